@@ -1,0 +1,10 @@
+// One bind_<area> per native area; module.cpp calls each once.
+#pragma once
+
+#include <pybind11/pybind11.h>
+
+namespace depict::python {
+
+void bind_geometry(pybind11::module_& m);
+
+}  // namespace depict::python

@@ -1,0 +1,15 @@
+// Entry point of depict_native._core. Each area binds itself in its own
+// bind_<area>.cpp; this file only calls them in order.
+#include <pybind11/pybind11.h>
+
+#include "bindings.h"
+
+#ifndef DEPICT_VERSION_STRING
+#define DEPICT_VERSION_STRING "unknown"
+#endif
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "Depict native geometry core";
+  m.attr("__version__") = DEPICT_VERSION_STRING;
+  depict::python::bind_geometry(m);
+}
