@@ -33,6 +33,11 @@ endif()
 
 add_subdirectory(native)
 
+# The staged Blender add-on (not part of the wheel build).
+if(DEPICT_BUILD_PYTHON AND NOT DEPICT_SANITIZE AND NOT SKBUILD)
+  add_subdirectory(addon)
+endif()
+
 if(DEPICT_BUILD_TESTS AND DEPICT_BUILD_PYTHON AND NOT DEPICT_SANITIZE)
   add_subdirectory(tests)
 endif()

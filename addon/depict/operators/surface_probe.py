@@ -188,6 +188,10 @@ class DEPICT_OT_surface_probe(bpy.types.Operator):
         core = native.require(self)
         if core is None:
             return {'CANCELLED'}
+        if not hasattr(core, "TriangleBvh"):
+            self.report({'ERROR'}, "Depict's native core has no TriangleBvh: it is older than this "
+                        "add-on. Rebuild it ('cmake --build build') and reinstall the add-on.")
+            return {'CANCELLED'}
 
         self._object = context.active_object
         try:
@@ -199,9 +203,6 @@ class DEPICT_OT_surface_probe(bpy.types.Operator):
             self.report({'WARNING'}, f"Surface Probe: '{self._object.name}' has no faces")
             return {'CANCELLED'}
 
-        self._region = context.region
-        self._region_3d = context.region_data
-        self._area = context.area
         self._hit = None
         self._dropped = []
         self._created_collection = None
@@ -231,7 +232,7 @@ class DEPICT_OT_surface_probe(bpy.types.Operator):
             if self._hit is not None:
                 self._dropped.append(drop_probe(self._collection(context), self._object,
                                                 self._hit, self._probe_size))
-                self._update_header()
+                self._update_header(context)
         elif event.type in _CONFIRM_EVENTS and event.value == 'PRESS':
             self._finish(context)
             if not self._dropped:
@@ -259,17 +260,19 @@ class DEPICT_OT_surface_probe(bpy.types.Operator):
         return collection
 
     def _update_hit(self, context, event):
-        region, rv3d = self._region, self._region_3d
+        # A modal handler runs in the context it was added in: this is the
+        # region the tool started in, and mouse_region_x/y are relative to it.
+        region, rv3d = context.region, context.region_data
         co = (event.mouse_region_x, event.mouse_region_y)
         self._hit = None
         if 0 <= co[0] < region.width and 0 <= co[1] < region.height:
             origin = view3d_utils.region_2d_to_origin_3d(region, rv3d, co)
             direction = view3d_utils.region_2d_to_vector_3d(region, rv3d, co)
             self._hit = self._target.pick(origin, direction)
-        self._update_header()
+        self._update_header(context)
         region.tag_redraw()
 
-    def _update_header(self):
+    def _update_header(self, context):
         dropped = f"{len(self._dropped)} dropped"
         hit = self._hit
         if hit is None:
@@ -278,7 +281,7 @@ class DEPICT_OT_surface_probe(bpy.types.Operator):
             w = hit.barycentric
             text = (f"Surface Probe: face {hit.face} (polygon {hit.polygon})  "
                     f"barycentric ({w[0]:.3f}, {w[1]:.3f}, {w[2]:.3f})  |  {dropped}")
-        self._area.header_text_set(text)
+        context.area.header_text_set(text)
 
     def _discard(self):
         """Remove everything this invocation added."""
@@ -296,10 +299,10 @@ class DEPICT_OT_surface_probe(bpy.types.Operator):
         if handler is not None:
             bpy.types.SpaceView3D.draw_handler_remove(handler, 'WINDOW')
             self._handler = None
-        area = getattr(self, "_area", None)
-        if area is not None:
-            area.header_text_set(None)
-            area.tag_redraw()
+        self._hit = None
+        if context.area is not None:
+            context.area.header_text_set(None)
+            context.area.tag_redraw()
         if context.workspace is not None:
             context.workspace.status_text_set(None)
 

@@ -1,0 +1,174 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Blender mesh <-> NumPy arrays, with foreach_get/foreach_set only.
+
+No per-vertex Python loops: every transfer is one bulk call. Blender stores
+positions, UVs and float attributes as float32; they are read into float64
+for the native core and cast back on write, so an unchanged array round-trips
+bit for bit.
+
+Version differences handled here (and only here):
+  * positions: Blender 3.5+ exposes them as the "position" attribute, older
+    versions only as ``MeshVertex.co``;
+  * the active colour attribute: ``color_attributes.active_color_name`` from
+    Blender 4.0 on, the ``active_color`` pointer before.
+"""
+
+from dataclasses import dataclass
+
+import bpy
+import numpy as np
+
+from . import triangles as _triangles
+
+_POSITION_ATTRIBUTE = bpy.app.version >= (3, 5, 0)
+_ACTIVE_COLOR_NAME = bpy.app.version >= (4, 0, 0)
+
+# Attribute data type -> (foreach key, components per element, NumPy dtype).
+_ATTRIBUTE_LAYOUT = {
+    'FLOAT': ("value", 1, np.float32),
+    'INT': ("value", 1, np.int32),
+    'BOOLEAN': ("value", 1, bool),
+    'FLOAT2': ("vector", 2, np.float32),
+    'FLOAT_VECTOR': ("vector", 3, np.float32),
+    'FLOAT_COLOR': ("color", 4, np.float32),
+    'BYTE_COLOR': ("color", 4, np.float32),
+}
+
+_DOMAIN_ELEMENTS = {'POINT': "vertices", 'EDGE': "edges", 'FACE': "polygons", 'CORNER': "loops"}
+
+
+@dataclass(frozen=True)
+class TriangleArrays:
+    """A Blender mesh's triangulation, as the native core takes it.
+
+    V                 (n, 3) float64, every vertex of the mesh (loose ones too)
+    F                 (m, 3) int32, vertex indices of the triangles
+    triangle_polygons (m,) int32, the polygon each triangle comes from
+    triangle_loops    (m, 3) int32, the loop (face corner) of each triangle corner
+    """
+
+    V: np.ndarray
+    F: np.ndarray
+    triangle_polygons: np.ndarray
+    triangle_loops: np.ndarray
+
+
+def read_positions(mesh):
+    """Vertex positions, (n, 3) float64."""
+    n = len(mesh.vertices)
+    buffer = np.empty(n * 3, dtype=np.float32)
+    if _POSITION_ATTRIBUTE:
+        mesh.attributes["position"].data.foreach_get("vector", buffer)
+    else:
+        mesh.vertices.foreach_get("co", buffer)
+    return _triangles.as_vertices(buffer.reshape(n, 3))
+
+
+def write_positions(mesh, V):
+    """Set every vertex position from V (n, 3) and update the mesh."""
+    n = len(mesh.vertices)
+    V = np.asarray(V)
+    if V.shape != (n, 3):
+        raise ValueError(f"positions must have shape ({n}, 3), got {V.shape}")
+    buffer = np.ascontiguousarray(V, dtype=np.float32).ravel()
+    if _POSITION_ATTRIBUTE:
+        mesh.attributes["position"].data.foreach_set("vector", buffer)
+    else:
+        mesh.vertices.foreach_set("co", buffer)
+    mesh.update()
+
+
+def loop_vertices(mesh):
+    """The vertex of every loop, (loops,) int32."""
+    buffer = np.empty(len(mesh.loops), dtype=np.int32)
+    mesh.loops.foreach_get("vertex_index", buffer)
+    return buffer
+
+
+def triangulate(mesh):
+    """Triangulate quads and n-gons through Blender's loop triangles.
+
+    Loose vertices stay in V (unreferenced), loose edges are ignored; see
+    triangles.compact() to drop them for a solver. The triangulation is the
+    one Blender draws, so results line up with what the user sees.
+    """
+    mesh.calc_loop_triangles()
+    tris = mesh.loop_triangles
+    m = len(tris)
+    F = np.empty(m * 3, dtype=np.int32)
+    loops = np.empty(m * 3, dtype=np.int32)
+    polygons = np.empty(m, dtype=np.int32)
+    tris.foreach_get("vertices", F)
+    tris.foreach_get("loops", loops)
+    tris.foreach_get("polygon_index", polygons)
+    return TriangleArrays(
+        V=read_positions(mesh),
+        F=F.reshape(m, 3),
+        triangle_polygons=polygons,
+        triangle_loops=loops.reshape(m, 3),
+    )
+
+
+def write_uv_map(mesh, name, uv, triangles=None):
+    """Write a UV map called ``name``, creating it if needed.
+
+    ``uv`` is per vertex (n, 2), or per triangle corner (m, 3, 2) together
+    with the ``triangles`` (TriangleArrays) it belongs to. Other UV maps,
+    and which map is active, are left as they are (a mesh's first UV map
+    becomes active, as in Blender).
+    """
+    uv = np.asarray(uv, dtype=np.float64)
+    n, loop_count = len(mesh.vertices), len(mesh.loops)
+    if uv.shape == (n, 2):
+        per_loop = _triangles.vertex_values_to_loops(loop_vertices(mesh), uv)
+    elif triangles is not None and uv.shape == triangles.triangle_loops.shape + (2,):
+        per_loop = _triangles.corner_values_to_loops(triangles.triangle_loops, uv, loop_count)
+    else:
+        raise ValueError(
+            f"UVs must have shape ({n}, 2) per vertex, or (triangles, 3, 2) per "
+            f"triangle corner with their triangles; got {uv.shape}"
+        )
+    layer = mesh.uv_layers.get(name)
+    if layer is None:
+        active = mesh.uv_layers.active_index
+        layer = mesh.uv_layers.new(name=name, do_init=False)
+        if layer is None:
+            raise RuntimeError(f"mesh '{mesh.name}' already has the maximum number of UV maps")
+        if active >= 0:
+            mesh.uv_layers.active_index = active
+        # Adding a layer may reallocate the others: look it up again by name.
+        layer = mesh.uv_layers[name]
+    layer.data.foreach_set("uv", np.ascontiguousarray(per_loop, dtype=np.float32).ravel())
+    mesh.update()
+
+
+def write_attribute(mesh, name, values, data_type='FLOAT', domain='POINT'):
+    """Write a generic attribute, replacing one of another type or domain.
+
+    ``values`` has one row per element of the domain, with the components of
+    ``data_type`` (FLOAT: (n,), FLOAT_VECTOR: (n, 3), FLOAT_COLOR: (n, 4), ...).
+    """
+    key, width, dtype = _ATTRIBUTE_LAYOUT[data_type]
+    count = len(getattr(mesh, _DOMAIN_ELEMENTS[domain]))
+    values = np.ascontiguousarray(values, dtype=dtype)
+    expected = (count,) if width == 1 else (count, width)
+    if values.shape != expected:
+        raise ValueError(f"attribute '{name}' needs values of shape {expected}, got {values.shape}")
+    attribute = mesh.attributes.get(name)
+    if attribute is not None and (attribute.data_type, attribute.domain) != (data_type, domain):
+        mesh.attributes.remove(attribute)
+        attribute = None
+    if attribute is None:
+        mesh.attributes.new(name, data_type, domain)
+    attribute = mesh.attributes[name]  # fresh reference, see write_uv_map
+    attribute.data.foreach_set(key, values.ravel())
+    mesh.update()
+    return attribute
+
+
+def set_active_color(mesh, name):
+    """Make colour attribute ``name`` the one the viewport shows."""
+    if _ACTIVE_COLOR_NAME:
+        mesh.color_attributes.active_color_name = name
+    else:
+        mesh.color_attributes.active_color = mesh.color_attributes[name]

@@ -1,0 +1,91 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Index bookkeeping between a Blender mesh and its triangle arrays.
+
+Pure NumPy, no bpy, no imports from the rest of the add-on, so that plain
+pytest can load this file on its own (tests/addon/).
+
+Vocabulary (Blender's): a *loop* is a face corner of a polygon; a
+*triangle corner* is corner k (0, 1, 2) of triangle t of the triangulation.
+Conventions follow the native core: V float64 (n, 3), F int32 (m, 3), both
+C-contiguous.
+"""
+
+import numpy as np
+
+
+def as_vertices(values):
+    """Positions as the native core takes them: float64, (n, 3), C-contiguous."""
+    V = np.ascontiguousarray(values, dtype=np.float64)
+    if V.ndim != 2 or V.shape[1] != 3:
+        raise ValueError(f"positions must have shape (n, 3), got {V.shape}")
+    return V
+
+
+def as_faces(values):
+    """Triangles as the native core takes them: int32, (m, 3), C-contiguous."""
+    F = np.ascontiguousarray(values, dtype=np.int32)
+    if F.ndim != 2 or F.shape[1] != 3:
+        raise ValueError(f"triangles must have shape (m, 3), got {F.shape}")
+    return F
+
+
+def compact(F, vertex_count):
+    """Drop vertices that no triangle uses (loose vertices, loose edges).
+
+    Returns (used, F_compact): ``used`` is the sorted int64 array of the
+    original indices of the kept vertices, and F_compact indexes into it, so
+    ``V[used][F_compact] == V[F]``.
+    """
+    F = as_faces(F)
+    mask = np.zeros(vertex_count, dtype=bool)
+    mask[F.ravel()] = True
+    used = np.flatnonzero(mask)
+    remap = np.full(vertex_count, -1, dtype=np.int32)
+    remap[used] = np.arange(used.size, dtype=np.int32)
+    return used, as_faces(remap[F])
+
+
+def scatter(values, used, vertex_count, fill=0.0):
+    """Inverse of ``values[used]``: a full-length array, ``fill`` elsewhere."""
+    values = np.asarray(values)
+    full = np.full((vertex_count,) + values.shape[1:], fill, dtype=values.dtype)
+    full[used] = values
+    return full
+
+
+def boundary_vertices(F, vertex_count):
+    """Mask of vertices on a boundary edge (an edge used by one triangle)."""
+    F = as_faces(F)
+    edges = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
+    edges.sort(axis=1)
+    unique, counts = np.unique(edges, axis=0, return_counts=True)
+    mask = np.zeros(vertex_count, dtype=bool)
+    mask[unique[counts == 1].ravel()] = True
+    return mask
+
+
+def corner_values_to_loops(triangle_loops, corner_values, loop_count, fill=0.0):
+    """Per-loop values from per-triangle-corner values.
+
+    ``triangle_loops`` (m, 3) is the loop of each triangle corner and
+    ``corner_values`` (m, 3, k) the value there. Every loop of a polygon is
+    a corner of at least one of its triangles; corners that share a loop
+    must carry the same value (NumPy does not define which of repeated
+    indices is kept). Loops of no triangle get ``fill``.
+    """
+    triangle_loops = np.asarray(triangle_loops)
+    corner_values = np.asarray(corner_values)
+    if corner_values.shape[:2] != triangle_loops.shape:
+        raise ValueError(
+            f"corner values of shape {corner_values.shape} do not match "
+            f"{triangle_loops.shape} triangle corners"
+        )
+    k = corner_values.shape[2:]
+    out = np.full((loop_count,) + k, fill, dtype=corner_values.dtype)
+    out[triangle_loops.ravel()] = corner_values.reshape((-1,) + k)
+    return out
+
+
+def vertex_values_to_loops(loop_vertices, vertex_values):
+    """Per-loop values from per-vertex values (``loop_vertices`` is each loop's vertex)."""
+    return np.asarray(vertex_values)[np.asarray(loop_vertices)]

@@ -1,0 +1,13 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Depict's operators, one module per operator.
+
+To add one: create operators/<name>.py with its class, import the module
+here and append the class to ``classes`` (the add-on registers them in this
+order and unregisters them in reverse).
+"""
+
+from . import analyze_mesh
+
+classes = (
+    analyze_mesh.DEPICT_OT_analyze_mesh,
+)

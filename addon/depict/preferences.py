@@ -1,0 +1,48 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Add-on preferences: native core status and options shared by the tools."""
+
+import bpy
+
+from . import native
+from .interface import draw_native_status
+
+
+class DepictPreferences(bpy.types.AddonPreferences):
+    # The package name: "depict" as a legacy add-on, "bl_ext.<repo>.depict"
+    # as an extension.
+    bl_idname = __package__
+
+    color_percentile: bpy.props.FloatProperty(
+        name="Colour Range Percentile",
+        description=(
+            "Analysis colours saturate at this percentile of the absolute values, "
+            "so a few extreme vertices do not wash out the rest"
+        ),
+        default=95.0,
+        min=50.0,
+        max=100.0,
+        subtype='PERCENTAGE',
+    )
+    report_timings: bpy.props.BoolProperty(
+        name="Report Timings",
+        description="Add the time spent in the native core to operator reports",
+        default=False,
+    )
+
+    def draw(self, context):
+        layout = self.layout
+        if native.available():
+            module = native.load()
+            layout.label(
+                text=f"Native core {module.__version__} loaded from {module.__file__}",
+                icon='CHECKMARK',
+            )
+        else:
+            draw_native_status(layout)
+        layout.prop(self, "color_percentile")
+        layout.prop(self, "report_timings")
+
+
+def get(context):
+    """This add-on's preferences (an AddonPreferences instance)."""
+    return context.preferences.addons[__package__].preferences

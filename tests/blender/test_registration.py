@@ -1,0 +1,114 @@
+"""The add-on enables, registers its panels, operator and preferences, and finds the native core."""
+
+import os
+from pathlib import Path
+from types import SimpleNamespace
+
+import bpy
+
+PANELS = ("DEPICT_PT_texture", "DEPICT_PT_shading", "DEPICT_PT_annotate")
+
+
+class LayoutRecorder:
+    """Stands in for UILayout in Panel.draw(): records labels and operator buttons."""
+
+    def __init__(self, log=None):
+        self.log = [] if log is None else log
+
+    def label(self, text="", icon='NONE'):
+        self.log.append(("label", text))
+
+    def operator(self, idname, **_kwargs):
+        self.log.append(("operator", idname))
+
+    def prop(self, _data, name, **_kwargs):
+        self.log.append(("prop", name))
+
+    def box(self):
+        return self
+
+    def column(self, **_kwargs):
+        return self
+
+    def row(self, **_kwargs):
+        return self
+
+    def text(self):
+        return " ".join(text for kind, text in self.log if kind == "label")
+
+
+def draw_panel(panel_name):
+    recorder = LayoutRecorder()
+    getattr(bpy.types, panel_name).draw(SimpleNamespace(layout=recorder), bpy.context)
+    return recorder
+
+
+def test_addon_enabled(addon_name):
+    assert addon_name in bpy.context.preferences.addons
+
+
+def test_panels_in_depict_sidebar_tab(addon):
+    for name in PANELS:
+        panel = getattr(bpy.types, name)
+        assert panel.bl_space_type == 'VIEW_3D'
+        assert panel.bl_region_type == 'UI'
+        assert panel.bl_category == "Depict"
+    assert [getattr(bpy.types, name).bl_label for name in PANELS] == ["Texture", "Shading", "Annotate"]
+
+
+def test_operator_registered_with_conventions(addon):
+    op = bpy.ops.depict.analyze_mesh
+    rna = op.get_rna_type()
+    assert rna.identifier == "DEPICT_OT_analyze_mesh"
+    cls = bpy.types.DEPICT_OT_analyze_mesh
+    assert {'REGISTER', 'UNDO'} <= set(cls.bl_options)
+
+
+def test_every_class_registered(addon):
+    for cls in addon.classes:
+        assert cls.is_registered, cls.__name__
+
+
+def test_preferences(addon_name):
+    prefs = bpy.context.preferences.addons[addon_name].preferences
+    assert prefs is not None
+    assert prefs.color_percentile == 95.0
+    recorder = LayoutRecorder()
+    type(prefs).draw(SimpleNamespace(layout=recorder, color_percentile=95.0), bpy.context)
+    assert "Native core 0.1.0 loaded" in recorder.text()
+
+
+def test_native_core_loaded_from_the_installed_layout(addon, addon_name):
+    assert addon.native.available(), addon.native.problem()
+    assert addon.native.problem() is None
+    module = addon.native.load()
+    location = Path(module.__file__).resolve()
+    if os.environ.get("DEPICT_EXTENSION_ZIP"):
+        # Extension: Blender installed the bundled wheel into its site-packages.
+        assert module.__name__ == "depict_native"
+        assert "_vendor" not in location.parts
+        assert "extensions" in location.parts
+    else:
+        # Legacy add-on: the copy vendored by tools/stage_addon.py.
+        assert module.__name__ == addon_name + "._vendor.depict_native"
+
+
+def test_panels_draw_without_native_message(addon):
+    for name in PANELS:
+        recorder = draw_panel(name)
+        assert "native core" not in recorder.text()
+    assert ("operator", "depict.analyze_mesh") in draw_panel("DEPICT_PT_shading").log
+
+
+def test_unregister_and_register_again(addon_name):
+    import addon_utils
+
+    addon_utils.disable(addon_name)
+    try:
+        for name in PANELS:
+            assert not hasattr(bpy.types, name)
+        assert not hasattr(bpy.types, "DEPICT_OT_analyze_mesh")
+    finally:
+        addon_utils.enable(addon_name, default_set=True)
+    for name in PANELS:
+        assert hasattr(bpy.types, name)
