@@ -11,3 +11,34 @@ add_test(NAME python.bindings
   COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/native)
 set_tests_properties(python.bindings PROPERTIES
   ENVIRONMENT "PYTHONPATH=${DEPICT_PYTHONPATH}" LABELS python)
+
+# Pure add-on modules (no bpy), in the build's Python.
+add_test(NAME addon.pure
+  COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/addon)
+set_tests_properties(addon.pure PROPERTIES
+  ENVIRONMENT "PYTHONPATH=${DEPICT_PYTHONPATH}" LABELS "python;addon")
+
+# Debian's Blender 3.4, headless: the staged legacy add-on (target
+# depict_addon, addon/CMakeLists.txt) through BLENDER_USER_SCRIPTS.
+find_program(BLENDER_EXECUTABLE blender REQUIRED)
+add_test(NAME blender34.headless
+  COMMAND ${BLENDER_EXECUTABLE} --background --factory-startup --python-exit-code 1
+    --python ${CMAKE_CURRENT_SOURCE_DIR}/blender/run_in_blender.py -- -q)
+set_tests_properties(blender34.headless PROPERTIES
+  ENVIRONMENT "BLENDER_USER_SCRIPTS=${DEPICT_BLENDER_USER_SCRIPTS}" LABELS blender TIMEOUT 300)
+
+# The extension package: native wheel (scikit-build-core) + add-on zip,
+# built and validated with Blender's own extension tool.
+add_test(NAME addon.package_extension
+  COMMAND ${Python_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/package_extension.py
+    --build-dir ${PROJECT_BINARY_DIR} --output ${DEPICT_EXTENSION_ZIP})
+set_tests_properties(addon.package_extension PROPERTIES
+  FIXTURES_SETUP depict_extension LABELS addon TIMEOUT 900)
+
+# The bpy module (PyPI), headless: installs that zip as an extension into a
+# temporary user folder, so the manifest and the bundled wheel are what runs.
+add_test(NAME bpy.headless
+  COMMAND ${Python_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/blender/run_in_blender.py -q)
+set_tests_properties(bpy.headless PROPERTIES
+  ENVIRONMENT "DEPICT_EXTENSION_ZIP=${DEPICT_EXTENSION_ZIP}"
+  FIXTURES_REQUIRED depict_extension LABELS blender TIMEOUT 300)

@@ -10,8 +10,8 @@ The add-on comes in one of two ways:
 import importlib
 import os
 
-import addon_utils
-import bpy
+import bpy  # first: under the bpy module, importing it puts addon_utils on sys.path
+import addon_utils  # noqa: E402
 import pytest
 
 EXTENSION_ZIP = os.environ.get("DEPICT_EXTENSION_ZIP")
