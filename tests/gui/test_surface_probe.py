@@ -43,6 +43,7 @@ import os
 import sys
 import tempfile
 import threading
+import time
 import traceback
 
 import addon_utils
@@ -54,7 +55,7 @@ from mathutils.bvhtree import BVHTree
 START_KEY = 'F19'          # unbound in Blender's default keymap
 STEP = 0.05                # seconds between simulated mouse moves
 SETTLE = 0.4               # seconds to let the viewport redraw before looking at it
-MOVE_STEPS = 8             # mouse moves between two targets
+MOVE_STEPS = 5             # mouse moves between two targets
 TOLERANCE = 1e-4           # metres: probe vs surface, probe vs stored face/barycentric
 WATCHDOG_SECONDS = 100
 
@@ -72,6 +73,7 @@ def _out_dir():
 
 
 OUT = _out_dir()
+_START = time.monotonic()
 
 
 class CheckFailed(Exception):
@@ -82,6 +84,10 @@ def check(condition, message):
     if not condition:
         raise CheckFailed(message)
     print(f"  ok: {message}", flush=True)
+
+
+def phase(message):
+    print(f"[{time.monotonic() - _START:5.1f} s] {message}", flush=True)
 
 
 def finish(code, message):
@@ -169,6 +175,9 @@ class Mouse:
 def setup_scene():
     prefs = bpy.context.preferences
     prefs.view.smooth_view = 0  # view changes happen at once, not animated
+    # No progressive anti-aliasing: on Xvfb's software GL each redraw would
+    # be followed by several more sample passes.
+    prefs.system.viewport_aa = 'OFF'
 
     addon_utils.enable("depict", default_set=True, handle_error=None)
     import depict  # noqa: F401  (enabled above; fails loudly if it did not load)
@@ -263,11 +272,21 @@ def check_probe(probe, clicked_pixel):
     check(hit is not None and (hit[1] - location).length < TOLERANCE,
           f"{name}: lies where Blender's ray cast through the clicked pixel {tuple(clicked_pixel)} lands "
           f"({tuple(location)} vs {hit and tuple(hit[1])})")
+    # The operator is thin over surface_probe's Python API: picking the same
+    # ray through that API gives the same triangle and coordinates.
+    from depict import native
+    from depict.operators import surface_probe
+    api_hit = surface_probe.build_target(native.load(), target, bpy.context.evaluated_depsgraph_get()).pick(
+        *ray_under(clicked_pixel))
+    check(api_hit is not None and api_hit.face == probe["depict_face"]
+          and max(abs(a - b) for a, b in zip(api_hit.barycentric, w)) < 1e-9,
+          f"{name}: surface_probe.build_target(...).pick() agrees with the operator")
     axis = (probe.matrix_world.to_3x3() @ Vector((0, 0, 1))).normalized()
     check(axis.dot(hit[2]) > 0.8, f"{name}: +Z follows the surface normal (dot {axis.dot(hit[2]):.3f})")
 
 
 def scenario():
+    phase("Blender is up: setting up the scene")
     setup_scene()
     yield SETTLE
     targets = pick_targets()
@@ -275,7 +294,7 @@ def scenario():
     objects_before = {o.name for o in bpy.data.objects}
     suzanne_matrix = bpy.data.objects[MESH_NAME].matrix_world.copy()
 
-    print("run 1: two clicks on the mesh, one off it, Enter", flush=True)
+    phase("run 1: two clicks on the mesh, one off it, Enter")
     yield from mouse.move_to(targets["hover"])
     yield from mouse.press(START_KEY)
     yield from mouse.move_to(targets["first"])
@@ -311,7 +330,7 @@ def scenario():
     saved = os.path.join(tempfile.mkdtemp(prefix="depict_gui_"), "probes.blend")
     bpy.ops.wm.save_as_mainfile(filepath=saved, copy=True)
 
-    print("undo: Ctrl+Z", flush=True)
+    phase("undo: Ctrl+Z")
     yield from mouse.press('Z', ctrl=True)
     yield SETTLE
     check(probes() == [], "Ctrl+Z removes the probes")
@@ -319,7 +338,7 @@ def scenario():
     check({o.name for o in bpy.data.objects} == objects_before, "Ctrl+Z restores the scene as it was")
     screenshot("probe_undone.png")
 
-    print("run 2: two clicks, Esc", flush=True)
+    phase("run 2: two clicks, Esc")
     yield from mouse.press(START_KEY)
     yield from mouse.move_to(targets["first"])
     yield from mouse.press('LEFTMOUSE')
@@ -333,7 +352,7 @@ def scenario():
     check({o.name for o in bpy.data.objects} == objects_before, "Esc leaves the scene as it was")
     screenshot("probe_cancelled.png")
 
-    print("run 3: one click, right click", flush=True)
+    phase("run 3: one click, right click")
     yield from mouse.press(START_KEY)
     yield from mouse.move_to(targets["second"])
     yield from mouse.press('LEFTMOUSE')
@@ -343,7 +362,7 @@ def scenario():
     check(probes() == [] and PROBE_COLLECTION not in bpy.data.collections,
           "right click removes this run's probe and collection")
 
-    print("reload the copy saved after run 1", flush=True)
+    phase("reload the copy saved after run 1")
     with override():
         bpy.ops.wm.open_mainfile(filepath=saved, load_ui=False)
     yield SETTLE
@@ -365,6 +384,7 @@ def _tick():
     try:
         return next(_steps)
     except StopIteration:
+        phase("done")
         finish(0, f"PASS: surface probe GUI test (screenshots in {OUT})")
     except CheckFailed as failure:
         finish(1, f"FAIL: {failure}")

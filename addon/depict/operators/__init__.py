@@ -6,8 +6,9 @@ here and append the class to ``classes`` (the add-on registers them in this
 order and unregisters them in reverse).
 """
 
-from . import analyze_mesh
+from . import analyze_mesh, surface_probe
 
 classes = (
     analyze_mesh.DEPICT_OT_analyze_mesh,
+    surface_probe.DEPICT_OT_surface_probe,
 )
