@@ -42,3 +42,16 @@ add_test(NAME bpy.headless
 set_tests_properties(bpy.headless PROPERTIES
   ENVIRONMENT "DEPICT_EXTENSION_ZIP=${DEPICT_EXTENSION_ZIP}"
   FIXTURES_REQUIRED depict_extension LABELS blender TIMEOUT 300)
+
+# Debian's Blender 3.4 as a real window under Xvfb, driven by simulated
+# events (tests/gui/run_gui_test.sh: fresh empty user resources per run,
+# the staged add-on as user scripts). Screenshots land in build/gui/.
+# PROCESSORS 2: software GL redraws are CPU-bound; on a 2-core machine this
+# keeps the test from sharing them, so its duration stays predictable.
+find_program(XVFB_RUN_EXECUTABLE xvfb-run REQUIRED)
+add_test(NAME gui.blender34.surface_probe
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/gui/run_gui_test.sh ${BLENDER_EXECUTABLE}
+    ${DEPICT_BLENDER_USER_SCRIPTS} ${PROJECT_BINARY_DIR}/gui
+    ${CMAKE_CURRENT_SOURCE_DIR}/gui/test_surface_probe.py)
+set_tests_properties(gui.blender34.surface_probe PROPERTIES
+  REQUIRED_FILES "${DEPICT_ADDON_STAGE}/__init__.py" LABELS gui TIMEOUT 120 PROCESSORS 2)
