@@ -1,6 +1,8 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Add-on preferences: native core status and options shared by the tools."""
 
+from types import SimpleNamespace
+
 import bpy
 
 from . import native
@@ -18,7 +20,7 @@ class DepictPreferences(bpy.types.AddonPreferences):
             "Analysis colours saturate at this percentile of the absolute values, "
             "so a few extreme vertices do not wash out the rest"
         ),
-        default=95.0,
+        default=80.0,
         min=50.0,
         max=100.0,
         subtype='PERCENTAGE',
@@ -44,5 +46,11 @@ class DepictPreferences(bpy.types.AddonPreferences):
 
 
 def get(context):
-    """This add-on's preferences (an AddonPreferences instance)."""
-    return context.preferences.addons[__package__].preferences
+    """This add-on's preferences, or their defaults when it was enabled without a
+    preferences entry (``addon_utils.enable(..., default_set=False)``)."""
+    addon = context.preferences.addons.get(__package__)
+    if addon is not None and addon.preferences is not None:
+        return addon.preferences
+    return SimpleNamespace(**{
+        name: prop.keywords["default"] for name, prop in DepictPreferences.__annotations__.items()
+    })
