@@ -18,6 +18,10 @@
 
 namespace depict::geometry {
 
+// Relative floor on twice the triangle area in cotangent computations; the
+// same value as kDegenerateFaceTolerance (triangle_mesh.h).
+inline constexpr double kCotangentGuard = 1e-12;
+
 // Cotangent Laplacian L (#V by #V, symmetric):
 //
 //   L(i, j) = (cot a_ij + cot b_ij) / 2   for an edge ij, i != j
@@ -25,31 +29,36 @@ namespace depict::geometry {
 //
 // where a_ij, b_ij are the angles opposite edge ij in its two triangles.
 // A boundary edge has one opposite angle and gets the single cotangent,
-// L(i, j) = cot a_ij / 2. Non-adjacent pairs are structural zeros.
+// L(i, j) = cot a_ij / 2 (thesis §2.6). Non-adjacent pairs are structural zeros.
 //
 // Sign convention (same as libigl's cotmatrix): L is NEGATIVE semi-definite,
 // i.e. -L is positive semi-definite: -x^T L x = integral of |grad x|^2 over
 // the piecewise-linear interpolant of x. (L x)_i = sum_{j != i} L(i, j)
 // (x_j - x_i) is the Laplacian integrated over vertex i's region; divide by
-// the mixed area A_i for the pointwise value (Meyer et al. 2003, §3.3).
+// the mixed area A_i for the pointwise value (Meyer et al. 2003).
 // L x vanishes at interior vertices of a planar mesh when x is linear.
 //
-// Cotangents are computed as dot / |cross| with a guard, so a degenerate
-// triangle yields finite (if huge) weights rather than inf or NaN; a
-// triangle with two coincident vertices contributes 0 for the angles whose
-// sides have zero length.
+// Each cotangent is dot / |cross| of the two sides at the corner, with
+// |cross| (twice the triangle area) floored at kCotangentGuard times the
+// squared longest side. A degenerate triangle thus yields finite (if huge,
+// up to 1/kCotangentGuard) weights instead of inf or NaN; an angle with a
+// zero-length side gets cot 0, and a triangle whose three corners coincide
+// contributes nothing. Triangles accepted by validate_mesh() with its
+// default tolerance are never affected by the floor.
 SparseMatrix cotan_laplacian(const Eigen::Ref<const Vertices>& V,
                              const Eigen::Ref<const Faces>& F);
 
 // Mixed Voronoi area of every vertex, Meyer, Desbrun, Schröder and Barr,
 // "Discrete Differential-Geometry Operators for Triangulated 2-Manifolds"
-// (2003), fig. 4 (A_mixed). Returns a #V vector. Per triangle:
+// (2003), their A_mixed. Returns a #V vector. Per triangle:
 //   - not obtuse: each vertex gets its Voronoi region,
 //       A_P = (|PR|^2 cot Q + |PQ|^2 cot R) / 8;
 //   - obtuse: the obtuse vertex gets area/2, the other two area/4 each.
-// A right angle counts as not obtuse (both rules agree there). Every
-// triangle is split exactly, so the entries sum to the total surface area
-// (up to rounding). Loose vertices get 0. Finite for any finite input.
+// A right angle counts as not obtuse (both rules agree there). A triangle
+// that the cotangent guard flags as degenerate (see cotan_laplacian) gives
+// area/3 to each corner. Every triangle is split exactly, so the entries
+// sum to the total surface area (up to rounding). Loose vertices get 0.
+// Finite for any finite input.
 Eigen::VectorXd mixed_voronoi_areas(const Eigen::Ref<const Vertices>& V,
                                     const Eigen::Ref<const Faces>& F);
 

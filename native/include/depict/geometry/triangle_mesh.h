@@ -1,0 +1,137 @@
+// Mesh validation and a connectivity-owning triangle mesh.
+//
+// validate_mesh() states what every Depict solver may assume about a mesh;
+// TriangleMesh checks it once and answers connectivity queries (boundary,
+// one-rings, adjacency, edges) from an OpenMesh halfedge structure.
+//
+// Arrays follow types.h:
+//   V  #V by 3 vertex positions (float64)
+//   F  #F by 3 vertex indices (int32), counter-clockwise seen from outside
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+
+#include "depict/geometry/types.h"
+
+namespace depict::geometry {
+
+// Thrown for a mesh that breaks the contract of validate_mesh(). what()
+// names the problem and the offending vertex, face or edge indices.
+class MeshError : public std::invalid_argument {
+ public:
+  enum class Kind {
+    kEmpty,              // no vertices or no faces
+    kIndexOutOfRange,    // F(f, k) < 0 or >= #V
+    kNonFiniteVertex,    // NaN or inf coordinate
+    kDegenerateFace,     // repeated index or (relatively) zero area
+    kNonManifoldEdge,    // edge in > 2 faces, or traversed twice the same way
+    kNonManifoldVertex,  // faces around a vertex form more than one fan
+  };
+
+  MeshError(Kind kind, const std::string& message)
+      : std::invalid_argument(message), kind_(kind) {}
+
+  Kind kind() const noexcept { return kind_; }
+
+ private:
+  Kind kind_;
+};
+
+// Default relative tolerance of the zero-area test in validate_mesh().
+inline constexpr double kDegenerateFaceTolerance = 1e-12;
+
+// Throws MeshError unless (V, F) is an oriented 2-manifold triangle mesh,
+// possibly with boundary. Checks, in this order (the first failure throws):
+//   1. #V > 0 and #F > 0;
+//   2. every index 0 <= F(f, k) < #V (names the face and the value);
+//   3. every coordinate of every vertex is finite (names the vertex);
+//   4. no face is degenerate (names the face): no repeated index, and
+//        2 area(f) > degenerate_tolerance * (longest edge of f)^2,
+//      which bounds the sine of every angle of f from below, so it is
+//      independent of scale and rejects needles as well as caps;
+//   5. every edge is used by at most 2 faces, and in opposite directions
+//      when used by 2 (consistent orientation; names the edge and faces);
+//   6. the faces around every vertex form a single fan, i.e. no bowtie
+//      (names the vertex).
+// Loose vertices (referenced by no face) are allowed and left alone.
+// Cost O(#V + #F log #F).
+void validate_mesh(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
+                   double degenerate_tolerance = kDegenerateFaceTolerance);
+
+// Steps 1 and 2 of validate_mesh() only: throws MeshError if V or F is
+// empty or an index is out of range. The minimum every geometry function
+// needs to stay memory-safe; O(#F).
+void validate_face_indices(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F);
+
+// An immutable triangle mesh that passed validate_mesh(), with its
+// connectivity in an OpenMesh halfedge structure. Vertex and face indices
+// are the rows of V and F, in OpenMesh as well (handle idx == row).
+class TriangleMesh {
+ public:
+  // OpenMesh kernel with double-precision points (OpenMesh's default is float).
+  struct OpenMeshTraits : OpenMesh::DefaultTraits {
+    using Point = OpenMesh::Vec3d;
+    using Normal = OpenMesh::Vec3d;
+  };
+  using OpenMeshType = OpenMesh::TriMesh_ArrayKernelT<OpenMeshTraits>;
+  using Edges = Eigen::Matrix<int, Eigen::Dynamic, 2, Eigen::RowMajor>;
+
+  // Validates (throws MeshError, see validate_mesh) and builds the halfedge
+  // structure. Copies V and F.
+  TriangleMesh(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
+               double degenerate_tolerance = kDegenerateFaceTolerance);
+
+  int num_vertices() const;
+  int num_faces() const;
+  int num_edges() const;  // undirected edges
+  const Vertices& vertices() const { return V_; }
+  const Faces& faces() const { return F_; }
+
+  // #E by 2 undirected edges, each row (a, b) with a < b, rows sorted
+  // lexicographically.
+  Edges edges() const;
+
+  // True if v lies on a boundary loop. Loose vertices are not boundary.
+  bool is_boundary_vertex(int v) const;
+  // True if no face references v.
+  bool is_loose_vertex(int v) const;
+
+  // All boundary vertices, ascending.
+  std::vector<int> boundary_vertices() const;
+
+  // One vector per boundary loop (hole or outer boundary). Within a loop,
+  // consecutive vertices (and last -> first) are a directed edge of the
+  // face on that boundary edge, so for a disk with faces counter-clockwise
+  // seen from +z the outer loop runs counter-clockwise. Each loop starts at
+  // its smallest vertex index; loops are sorted by that first vertex.
+  // Empty for a closed mesh.
+  std::vector<std::vector<int>> boundary_loops() const;
+
+  // Neighbours of v, counter-clockwise around v seen from outside, so that
+  // consecutive entries span a face of v. For an interior vertex the ring
+  // is cyclic and starts at an unspecified neighbour; for a boundary vertex
+  // it starts and ends at v's two boundary neighbours (consecutive pairs
+  // are exactly v's faces). Empty for a loose vertex. Throws
+  // std::out_of_range unless 0 <= v < #V.
+  std::vector<int> vertex_one_ring(int v) const;
+
+  // #F by 3: entry (f, k) is the face across edge (F(f, k), F(f, (k+1) % 3))
+  // of face f, or -1 on a boundary edge.
+  Faces face_adjacency() const;
+
+  // The halfedge structure, for solvers that walk the mesh. Vertex handle
+  // idx i is row i of V, face handle idx f is row f of F.
+  const OpenMeshType& openmesh() const { return mesh_; }
+
+ private:
+  Vertices V_;
+  Faces F_;
+  OpenMeshType mesh_;
+};
+
+}  // namespace depict::geometry

@@ -1,0 +1,313 @@
+#include "depict/geometry/triangle_mesh.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+#include <string>
+#include <tuple>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+namespace depict::geometry {
+namespace {
+
+using Kind = MeshError::Kind;
+
+[[noreturn]] void fail(Kind kind, const std::string& what) {
+  throw MeshError(kind, "invalid mesh: " + what);
+}
+
+std::string format_double(double x) {
+  std::ostringstream s;
+  s << x;
+  return s.str();
+}
+
+// Halfedge h = 3 f + k runs from F(f, k) to F(f, (k + 1) % 3).
+struct Halfedge {
+  int lo, hi;  // undirected edge, lo < hi
+  int id;      // 3 f + k
+};
+
+void check_counts(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F) {
+  if (V.rows() == 0) fail(Kind::kEmpty, "no vertices (V has 0 rows)");
+  if (F.rows() == 0) fail(Kind::kEmpty, "no faces (F has 0 rows)");
+}
+
+void check_indices(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F) {
+  const Eigen::Index n = V.rows();
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const int i = F(f, k);
+      if (i < 0 || i >= n) {
+        fail(Kind::kIndexOutOfRange, "face " + std::to_string(f) + " references vertex " +
+                                         std::to_string(i) + ", out of range [0, " +
+                                         std::to_string(n) + ")");
+      }
+    }
+  }
+}
+
+void check_finite(const Eigen::Ref<const Vertices>& V) {
+  for (Eigen::Index v = 0; v < V.rows(); ++v) {
+    if (!V.row(v).allFinite()) {
+      fail(Kind::kNonFiniteVertex, "vertex " + std::to_string(v) +
+                                       " has a non-finite coordinate (" +
+                                       format_double(V(v, 0)) + ", " + format_double(V(v, 1)) +
+                                       ", " + format_double(V(v, 2)) + ")");
+    }
+  }
+}
+
+void check_degenerate(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
+                      double tolerance) {
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const int a = F(f, 0), b = F(f, 1), c = F(f, 2);
+    if (a == b || b == c || c == a) {
+      const int repeated = (a == b || a == c) ? a : b;
+      fail(Kind::kDegenerateFace, "face " + std::to_string(f) + " is degenerate: vertex " +
+                                      std::to_string(repeated) + " is repeated");
+    }
+    const Eigen::RowVector3d e0 = V.row(b) - V.row(a);
+    const Eigen::RowVector3d e1 = V.row(c) - V.row(b);
+    const Eigen::RowVector3d e2 = V.row(a) - V.row(c);
+    const double longest_sq =
+        std::max({e0.squaredNorm(), e1.squaredNorm(), e2.squaredNorm()});
+    // 2 area / longest^2 <= sin of every angle: a scale-free flatness measure.
+    const double twice_area = e0.cross(-e2).norm();
+    if (!(twice_area > tolerance * longest_sq)) {
+      const double ratio = longest_sq > 0.0 ? twice_area / longest_sq : 0.0;
+      fail(Kind::kDegenerateFace, "face " + std::to_string(f) +
+                                      " is degenerate: zero area (2*area/longest_edge^2 = " +
+                                      format_double(ratio) + ", tolerance " +
+                                      format_double(tolerance) + ")");
+    }
+  }
+}
+
+// Checks edges (step 5) and returns twin[h], the opposite halfedge of h or -1
+// on a boundary edge.
+std::vector<int> check_edges(const Eigen::Ref<const Faces>& F) {
+  const int num_halfedges = static_cast<int>(3 * F.rows());
+  std::vector<Halfedge> hs(static_cast<std::size_t>(num_halfedges));
+  for (int h = 0; h < num_halfedges; ++h) {
+    const int from = F(h / 3, h % 3), to = F(h / 3, (h % 3 + 1) % 3);
+    hs[h] = {std::min(from, to), std::max(from, to), h};
+  }
+  std::sort(hs.begin(), hs.end(), [](const Halfedge& x, const Halfedge& y) {
+    return std::tie(x.lo, x.hi, x.id) < std::tie(y.lo, y.hi, y.id);
+  });
+  auto from_of = [&F](int h) { return F(h / 3, h % 3); };
+  std::vector<int> twin(static_cast<std::size_t>(num_halfedges), -1);
+  for (std::size_t begin = 0; begin < hs.size();) {
+    std::size_t end = begin + 1;
+    while (end < hs.size() && hs[end].lo == hs[begin].lo && hs[end].hi == hs[begin].hi) ++end;
+    const std::string edge =
+        "(" + std::to_string(hs[begin].lo) + ", " + std::to_string(hs[begin].hi) + ")";
+    if (end - begin > 2) {
+      std::string faces;
+      for (std::size_t i = begin; i < end; ++i) {
+        faces += (i == begin ? "" : ", ") + std::to_string(hs[i].id / 3);
+      }
+      fail(Kind::kNonManifoldEdge, "non-manifold edge " + edge + " is shared by " +
+                                       std::to_string(end - begin) + " faces (" + faces + ")");
+    }
+    if (end - begin == 2) {
+      const int h0 = hs[begin].id, h1 = hs[begin + 1].id;
+      if (from_of(h0) == from_of(h1)) {
+        fail(Kind::kNonManifoldEdge,
+             "faces " + std::to_string(h0 / 3) + " and " + std::to_string(h1 / 3) +
+                 " have inconsistent orientation: both traverse edge " + edge + " as " +
+                 std::to_string(from_of(h0)) + " -> " + std::to_string(F(h0 / 3, (h0 % 3 + 1) % 3)));
+      }
+      twin[h0] = h1;
+      twin[h1] = h0;
+    }
+    begin = end;
+  }
+  return twin;
+}
+
+int find_root(std::vector<int>& parent, int x) {
+  while (parent[x] != x) {
+    parent[x] = parent[parent[x]];  // path halving
+    x = parent[x];
+  }
+  return x;
+}
+
+// Step 6: corners (f, k) at the same vertex are joined when their faces
+// share an edge incident to that vertex; a manifold vertex has one class.
+void check_fans(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
+                const std::vector<int>& twin) {
+  const int num_corners = static_cast<int>(3 * F.rows());
+  std::vector<int> parent(static_cast<std::size_t>(num_corners));
+  std::iota(parent.begin(), parent.end(), 0);
+  for (int h = 0; h < num_corners; ++h) {
+    // h leaves vertex F[h]; its twin g arrives at F[h], whose corner in g's
+    // face is the next one.
+    const int g = twin[h];
+    if (g < 0) continue;
+    const int corner = 3 * (g / 3) + (g % 3 + 1) % 3;
+    const int rh = find_root(parent, h), rc = find_root(parent, corner);
+    if (rh != rc) parent[rh] = rc;
+  }
+  std::vector<int> fan(static_cast<std::size_t>(V.rows()), -1);
+  std::vector<int> seen_roots;
+  for (int c = 0; c < num_corners; ++c) {
+    const int v = F(c / 3, c % 3);
+    const int root = find_root(parent, c);
+    if (fan[v] == -1) {
+      fan[v] = root;
+    } else if (fan[v] != root) {
+      // Count distinct fans exactly for the message; cheap, only on failure.
+      seen_roots.clear();
+      for (int c2 = 0; c2 < num_corners; ++c2) {
+        if (F(c2 / 3, c2 % 3) == v) seen_roots.push_back(find_root(parent, c2));
+      }
+      std::sort(seen_roots.begin(), seen_roots.end());
+      const auto fans = std::unique(seen_roots.begin(), seen_roots.end()) - seen_roots.begin();
+      fail(Kind::kNonManifoldVertex, "non-manifold vertex " + std::to_string(v) +
+                                         ": its faces form " + std::to_string(fans) +
+                                         " separate fans (bowtie)");
+    }
+  }
+}
+
+}  // namespace
+
+void validate_face_indices(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F) {
+  check_counts(V, F);
+  check_indices(V, F);
+}
+
+void validate_mesh(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
+                   double degenerate_tolerance) {
+  validate_face_indices(V, F);
+  check_finite(V);
+  check_degenerate(V, F, degenerate_tolerance);
+  const std::vector<int> twin = check_edges(F);
+  check_fans(V, F, twin);
+}
+
+TriangleMesh::TriangleMesh(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
+                           double degenerate_tolerance)
+    : V_(V), F_(F) {
+  validate_mesh(V_, F_, degenerate_tolerance);
+  mesh_.reserve(static_cast<std::size_t>(V_.rows()), static_cast<std::size_t>(3 * F_.rows()),
+                static_cast<std::size_t>(F_.rows()));
+  for (Eigen::Index v = 0; v < V_.rows(); ++v) {
+    mesh_.add_vertex(OpenMeshType::Point(V_(v, 0), V_(v, 1), V_(v, 2)));
+  }
+  for (Eigen::Index f = 0; f < F_.rows(); ++f) {
+    const auto fh = mesh_.add_face(OpenMesh::VertexHandle(F_(f, 0)),
+                                   OpenMesh::VertexHandle(F_(f, 1)),
+                                   OpenMesh::VertexHandle(F_(f, 2)));
+    // validate_mesh() admits only meshes OpenMesh can represent.
+    if (!fh.is_valid() || fh.idx() != f) {
+      throw std::logic_error("TriangleMesh: OpenMesh rejected validated face " +
+                             std::to_string(f));
+    }
+  }
+}
+
+int TriangleMesh::num_vertices() const { return static_cast<int>(mesh_.n_vertices()); }
+int TriangleMesh::num_faces() const { return static_cast<int>(mesh_.n_faces()); }
+int TriangleMesh::num_edges() const { return static_cast<int>(mesh_.n_edges()); }
+
+TriangleMesh::Edges TriangleMesh::edges() const {
+  std::vector<std::pair<int, int>> list;
+  list.reserve(mesh_.n_edges());
+  for (const auto eh : mesh_.edges()) {
+    const int a = eh.v0().idx(), b = eh.v1().idx();
+    list.emplace_back(std::min(a, b), std::max(a, b));
+  }
+  std::sort(list.begin(), list.end());
+  Edges E(static_cast<Eigen::Index>(list.size()), 2);
+  for (std::size_t e = 0; e < list.size(); ++e) {
+    E(static_cast<Eigen::Index>(e), 0) = list[e].first;
+    E(static_cast<Eigen::Index>(e), 1) = list[e].second;
+  }
+  return E;
+}
+
+bool TriangleMesh::is_boundary_vertex(int v) const {
+  if (v < 0 || v >= num_vertices()) throw std::out_of_range("vertex index out of range");
+  const OpenMesh::VertexHandle vh(v);
+  return !mesh_.is_isolated(vh) && mesh_.is_boundary(vh);
+}
+
+bool TriangleMesh::is_loose_vertex(int v) const {
+  if (v < 0 || v >= num_vertices()) throw std::out_of_range("vertex index out of range");
+  return mesh_.is_isolated(OpenMesh::VertexHandle(v));
+}
+
+std::vector<int> TriangleMesh::boundary_vertices() const {
+  std::vector<int> out;
+  for (int v = 0; v < num_vertices(); ++v) {
+    if (is_boundary_vertex(v)) out.push_back(v);
+  }
+  return out;
+}
+
+std::vector<std::vector<int>> TriangleMesh::boundary_loops() const {
+  std::vector<std::vector<int>> loops;
+  std::vector<bool> visited(mesh_.n_halfedges(), false);
+  for (const auto start : mesh_.halfedges()) {
+    if (!start.is_boundary() || visited[static_cast<std::size_t>(start.idx())]) continue;
+    // Boundary halfedges (no face) run against the faces' direction; walk
+    // them and reverse, so the loop follows the faces' own edges.
+    std::vector<int> loop;
+    auto h = start;
+    do {
+      visited[static_cast<std::size_t>(h.idx())] = true;
+      loop.push_back(h.from().idx());
+      h = h.next();
+    } while (h != start);
+    std::reverse(loop.begin(), loop.end());
+    std::rotate(loop.begin(), std::min_element(loop.begin(), loop.end()), loop.end());
+    loops.push_back(std::move(loop));
+  }
+  std::sort(loops.begin(), loops.end(),
+            [](const std::vector<int>& x, const std::vector<int>& y) { return x[0] < y[0]; });
+  return loops;
+}
+
+std::vector<int> TriangleMesh::vertex_one_ring(int v) const {
+  if (v < 0 || v >= num_vertices()) {
+    throw std::out_of_range("vertex_one_ring: vertex " + std::to_string(v) +
+                            " out of range [0, " + std::to_string(num_vertices()) + ")");
+  }
+  std::vector<int> ring;
+  const auto vh = OpenMesh::make_smart(OpenMesh::VertexHandle(v), mesh_);
+  if (mesh_.is_isolated(vh)) return ring;
+  // OpenMesh keeps a boundary vertex's outgoing halfedge on the boundary:
+  // its face-less side is the hole. Rotating counter-clockwise from there
+  // first crosses the hole, so start one step later and end on it.
+  auto start = vh.out();
+  if (start.is_boundary()) start = start.prev().opp();
+  auto h = start;
+  do {
+    ring.push_back(h.to().idx());
+    h = h.prev().opp();  // counter-clockwise rotation around v
+  } while (h != start);
+  return ring;
+}
+
+Faces TriangleMesh::face_adjacency() const {
+  Faces A(F_.rows(), 3);
+  for (Eigen::Index f = 0; f < F_.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const auto h = mesh_.find_halfedge(OpenMesh::VertexHandle(F_(f, k)),
+                                         OpenMesh::VertexHandle(F_(f, (k + 1) % 3)));
+      const auto opposite_face = mesh_.opposite_face_handle(h);
+      A(f, k) = opposite_face.is_valid() ? opposite_face.idx() : -1;
+    }
+  }
+  return A;
+}
+
+}  // namespace depict::geometry

@@ -1,0 +1,354 @@
+// Tests for depict/geometry/triangle_mesh.h: one test per validation error
+// kind, then the connectivity accessors against hand-derived answers.
+#include "depict/geometry/triangle_mesh.h"
+
+#include <algorithm>
+#include <limits>
+#include <numeric>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "depict/geometry/primitives.h"
+
+namespace depict::geometry {
+namespace {
+
+using ::testing::ElementsAre;
+using ::testing::HasSubstr;
+using Kind = MeshError::Kind;
+
+// Runs validate_mesh and TriangleMesh's constructor; both must throw a
+// MeshError of `kind` whose message contains `expected`.
+void expect_mesh_error(const Vertices& V, const Faces& F, Kind kind, const std::string& expected) {
+  for (int use_class = 0; use_class < 2; ++use_class) {
+    SCOPED_TRACE(use_class ? "TriangleMesh" : "validate_mesh");
+    try {
+      if (use_class) {
+        TriangleMesh mesh(V, F);
+      } else {
+        validate_mesh(V, F);
+      }
+      ADD_FAILURE() << "no MeshError thrown, expected: " << expected;
+    } catch (const MeshError& e) {
+      EXPECT_EQ(e.kind(), kind) << e.what();
+      EXPECT_THAT(e.what(), HasSubstr(expected));
+      // MeshError is a std::invalid_argument, which Python maps to ValueError.
+      EXPECT_NE(dynamic_cast<const std::invalid_argument*>(&e), nullptr);
+    }
+  }
+}
+
+// Unit square split along its (0, 2) diagonal, counter-clockwise from +z.
+Vertices square_vertices() {
+  Vertices V(4, 3);
+  V << 0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0;
+  return V;
+}
+Faces square_faces() {
+  Faces F(2, 3);
+  F << 0, 1, 2, 0, 2, 3;
+  return F;
+}
+
+TEST(ValidateMesh, AcceptsPrimitivesAndSquare) {
+  EXPECT_NO_THROW(validate_mesh(square_vertices(), square_faces()));
+  const MeshData grid = grid_mesh(7, 3, 2.0, 0.5);
+  EXPECT_NO_THROW(validate_mesh(grid.V, grid.F));
+  const MeshData sphere = icosphere(3);
+  EXPECT_NO_THROW(validate_mesh(sphere.V, sphere.F));
+}
+
+TEST(ValidateMesh, EmptyVertices) {
+  expect_mesh_error(Vertices(0, 3), square_faces(), Kind::kEmpty, "no vertices");
+}
+
+TEST(ValidateMesh, EmptyFaces) {
+  expect_mesh_error(square_vertices(), Faces(0, 3), Kind::kEmpty, "no faces");
+}
+
+TEST(ValidateMesh, IndexTooLarge) {
+  Faces F = square_faces();
+  F(1, 2) = 4;
+  expect_mesh_error(square_vertices(), F, Kind::kIndexOutOfRange,
+                    "face 1 references vertex 4, out of range [0, 4)");
+}
+
+TEST(ValidateMesh, IndexNegative) {
+  Faces F = square_faces();
+  F(0, 1) = -1;
+  expect_mesh_error(square_vertices(), F, Kind::kIndexOutOfRange,
+                    "face 0 references vertex -1, out of range [0, 4)");
+}
+
+TEST(ValidateMesh, NanCoordinate) {
+  Vertices V = square_vertices();
+  V(2, 1) = std::numeric_limits<double>::quiet_NaN();
+  expect_mesh_error(V, square_faces(), Kind::kNonFiniteVertex,
+                    "vertex 2 has a non-finite coordinate");
+}
+
+TEST(ValidateMesh, InfCoordinate) {
+  Vertices V = square_vertices();
+  V(3, 0) = -std::numeric_limits<double>::infinity();
+  expect_mesh_error(V, square_faces(), Kind::kNonFiniteVertex,
+                    "vertex 3 has a non-finite coordinate (-inf, 1, 0)");
+}
+
+TEST(ValidateMesh, NonFiniteLooseVertexIsStillAnError) {
+  Vertices V(5, 3);
+  V.topRows(4) = square_vertices();
+  V.row(4) << 0, std::numeric_limits<double>::infinity(), 0;
+  expect_mesh_error(V, square_faces(), Kind::kNonFiniteVertex, "vertex 4");
+}
+
+TEST(ValidateMesh, RepeatedIndex) {
+  Faces F = square_faces();
+  F.row(1) << 0, 2, 2;
+  expect_mesh_error(square_vertices(), F, Kind::kDegenerateFace,
+                    "face 1 is degenerate: vertex 2 is repeated");
+}
+
+TEST(ValidateMesh, CollinearFace) {
+  Vertices V(3, 3);
+  V << 0, 0, 0, 1, 0, 0, 3, 0, 0;
+  Faces F(1, 3);
+  F << 0, 1, 2;
+  expect_mesh_error(V, F, Kind::kDegenerateFace, "face 0 is degenerate: zero area");
+}
+
+TEST(ValidateMesh, CoincidentVerticesFace) {
+  Vertices V = square_vertices();
+  V.row(3) = V.row(2);  // face 1 = (0, 2, 3) collapses onto an edge
+  expect_mesh_error(V, square_faces(), Kind::kDegenerateFace, "face 1 is degenerate: zero area");
+}
+
+TEST(ValidateMesh, DegeneracyToleranceIsRelative) {
+  // The same shape at any scale gets the same verdict.
+  Vertices V(3, 3);
+  Faces F(1, 3);
+  F << 0, 1, 2;
+  for (const double scale : {1e-9, 1.0, 1e9}) {
+    SCOPED_TRACE(scale);
+    V << 0, 0, 0, scale, 0, 0, 0.5 * scale, 1e-6 * scale, 0;  // 2A / l^2 = 1e-6
+    EXPECT_NO_THROW(validate_mesh(V, F));
+    EXPECT_THROW(validate_mesh(V, F, 1e-5), MeshError);
+    V(2, 1) = 1e-14 * scale;  // below the default 1e-12
+    EXPECT_THROW(validate_mesh(V, F), MeshError);
+  }
+}
+
+TEST(ValidateMesh, EdgeSharedByThreeFaces) {
+  // Three fins on edge (0, 1).
+  Vertices V(5, 3);
+  V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, -1, 0, 0, 0, 1;
+  Faces F(3, 3);
+  F << 0, 1, 2, 1, 0, 3, 0, 1, 4;
+  expect_mesh_error(V, F, Kind::kNonManifoldEdge,
+                    "non-manifold edge (0, 1) is shared by 3 faces (0, 1, 2)");
+}
+
+TEST(ValidateMesh, InconsistentOrientation) {
+  Faces F = square_faces();
+  F.row(1) << 0, 3, 2;  // flipped: face 0 traverses 2 -> 0, and so does face 1
+  expect_mesh_error(square_vertices(), F, Kind::kNonManifoldEdge,
+                    "faces 0 and 1 have inconsistent orientation: both traverse edge (0, 2) as 2 -> 0");
+}
+
+TEST(ValidateMesh, DuplicateFace) {
+  Faces F(3, 3);
+  F << 0, 1, 2, 0, 2, 3, 1, 2, 0;  // face 2 repeats face 0, rotated
+  expect_mesh_error(square_vertices(), F, Kind::kNonManifoldEdge, "inconsistent orientation");
+}
+
+TEST(ValidateMesh, BowtieVertex) {
+  // Two triangles touching only at vertex 2.
+  Vertices V(5, 3);
+  V << 0, 0, 0, 1, 0, 0, 0.5, 1, 0, 0, 2, 0, 1, 2, 0;
+  Faces F(2, 3);
+  F << 0, 1, 2, 2, 4, 3;
+  expect_mesh_error(V, F, Kind::kNonManifoldVertex,
+                    "non-manifold vertex 2: its faces form 2 separate fans");
+}
+
+TEST(ValidateMesh, TwoClosedSurfacesSharingAVertex) {
+  // Two icosahedra touching at one vertex: every edge is manifold, vertex 0 is not.
+  const MeshData a = icosphere(0);
+  Vertices V(2 * a.V.rows() - 1, 3);
+  V.topRows(a.V.rows()) = a.V;
+  Faces F(2 * a.F.rows(), 3);
+  F.topRows(a.F.rows()) = a.F;
+  // Second copy: reflect through vertex 0 and map its vertex 0 onto ours.
+  std::vector<int> map(static_cast<std::size_t>(a.V.rows()));
+  int next = static_cast<int>(a.V.rows());
+  for (int v = 0; v < a.V.rows(); ++v) {
+    if (v == 0) {
+      map[0] = 0;
+      continue;
+    }
+    map[static_cast<std::size_t>(v)] = next;
+    V.row(next++) = 2.0 * a.V.row(0) - a.V.row(v);
+  }
+  for (int f = 0; f < a.F.rows(); ++f) {
+    // Point reflection flips orientation: swap two corners.
+    F.row(a.F.rows() + f) << map[static_cast<std::size_t>(a.F(f, 0))],
+        map[static_cast<std::size_t>(a.F(f, 2))], map[static_cast<std::size_t>(a.F(f, 1))];
+  }
+  expect_mesh_error(V, F, Kind::kNonManifoldVertex, "non-manifold vertex 0: its faces form 2");
+}
+
+TEST(ValidateMesh, LooseVerticesAreAllowed) {
+  Vertices V(6, 3);
+  V.topRows(4) = square_vertices();
+  V.row(4) << 5, 5, 5;
+  V.row(5) << -1, 0, 0;
+  EXPECT_NO_THROW(validate_mesh(V, square_faces()));
+}
+
+TEST(ValidateFaceIndices, ChecksOnlyCountsAndRange) {
+  Vertices V = square_vertices();
+  V(0, 0) = std::numeric_limits<double>::quiet_NaN();
+  Faces F = square_faces();
+  F.row(1) << 0, 0, 0;
+  EXPECT_NO_THROW(validate_face_indices(V, F));
+  F(1, 1) = 9;
+  EXPECT_THROW(validate_face_indices(V, F), MeshError);
+  EXPECT_THROW(validate_face_indices(Vertices(0, 3), F), MeshError);
+}
+
+// --- TriangleMesh accessors -------------------------------------------------
+
+TEST(TriangleMesh, CountsAndEdgesOfSquare) {
+  const TriangleMesh mesh(square_vertices(), square_faces());
+  EXPECT_EQ(mesh.num_vertices(), 4);
+  EXPECT_EQ(mesh.num_faces(), 2);
+  EXPECT_EQ(mesh.num_edges(), 5);
+  TriangleMesh::Edges expected(5, 2);
+  expected << 0, 1, 0, 2, 0, 3, 1, 2, 2, 3;
+  EXPECT_EQ(mesh.edges(), expected);
+  EXPECT_EQ(mesh.vertices(), square_vertices());
+  EXPECT_EQ(mesh.faces(), square_faces());
+}
+
+TEST(TriangleMesh, FaceAdjacencyOfSquare) {
+  const TriangleMesh mesh(square_vertices(), square_faces());
+  Faces expected(2, 3);
+  expected << -1, -1, 1,  // edges (0,1) (1,2) (2,0)
+      0, -1, -1;          // edges (0,2) (2,3) (3,0)
+  EXPECT_EQ(mesh.face_adjacency(), expected);
+}
+
+TEST(TriangleMesh, GridBoundaryAndOneRings) {
+  // 2 x 2 cells, vertex (i, j) = i + 3 j:
+  //   6 7 8
+  //   3 4 5
+  //   0 1 2
+  const MeshData grid = grid_mesh(2, 2, 2.0, 2.0);
+  const TriangleMesh mesh(grid.V, grid.F);
+  EXPECT_EQ(mesh.num_edges(), 16);  // disk: V - E + F = 1
+  EXPECT_THAT(mesh.boundary_vertices(), ElementsAre(0, 1, 2, 3, 5, 6, 7, 8));
+  EXPECT_TRUE(mesh.is_boundary_vertex(3));
+  EXPECT_FALSE(mesh.is_boundary_vertex(4));
+  const auto loops = mesh.boundary_loops();
+  ASSERT_EQ(loops.size(), 1u);
+  EXPECT_THAT(loops[0], ElementsAre(0, 1, 2, 5, 8, 7, 6, 3));  // counter-clockwise
+
+  // Interior vertex 4: neighbours counter-clockwise are 1 5 8 7 3 0 (the
+  // diagonals run (i, j)-(i+1, j+1)), cyclic with unspecified start.
+  std::vector<int> ring = mesh.vertex_one_ring(4);
+  ASSERT_EQ(ring.size(), 6u);
+  std::rotate(ring.begin(), std::find(ring.begin(), ring.end(), 1), ring.end());
+  EXPECT_THAT(ring, ElementsAre(1, 5, 8, 7, 3, 0));
+
+  // Boundary vertices: from one boundary neighbour to the other.
+  EXPECT_THAT(mesh.vertex_one_ring(0), ElementsAre(1, 4, 3));
+  EXPECT_THAT(mesh.vertex_one_ring(2), ElementsAre(5, 1));
+  EXPECT_THAT(mesh.vertex_one_ring(7), ElementsAre(6, 3, 4, 8));
+  EXPECT_THROW(mesh.vertex_one_ring(9), std::out_of_range);
+  EXPECT_THROW(mesh.vertex_one_ring(-1), std::out_of_range);
+}
+
+TEST(TriangleMesh, AnnulusHasTwoBoundaryLoops) {
+  // 3 x 3 cells, vertex (i, j) = i + 4 j, without the middle cell (faces 8, 9).
+  const MeshData grid = grid_mesh(3, 3);
+  Faces F(grid.F.rows() - 2, 3);
+  F << grid.F.topRows(8), grid.F.bottomRows(8);
+  const TriangleMesh mesh(grid.V, F);
+  const auto loops = mesh.boundary_loops();
+  ASSERT_EQ(loops.size(), 2u);
+  EXPECT_THAT(loops[0], ElementsAre(0, 1, 2, 3, 7, 11, 15, 14, 13, 12, 8, 4));
+  // The faces run clockwise around the hole.
+  EXPECT_THAT(loops[1], ElementsAre(5, 9, 10, 6));
+  EXPECT_EQ(mesh.boundary_vertices().size(), 16u);
+}
+
+TEST(TriangleMesh, ClosedSphere) {
+  const MeshData s = icosphere(0);
+  const TriangleMesh mesh(s.V, s.F);
+  EXPECT_EQ(mesh.num_edges(), 30);
+  EXPECT_TRUE(mesh.boundary_loops().empty());
+  EXPECT_TRUE(mesh.boundary_vertices().empty());
+  for (int v = 0; v < mesh.num_vertices(); ++v) {
+    const std::vector<int> ring = mesh.vertex_one_ring(v);
+    ASSERT_EQ(ring.size(), 5u);
+    // Consecutive neighbours (cyclically) span a face of v, oriented v, a, b.
+    for (std::size_t k = 0; k < ring.size(); ++k) {
+      const int a = ring[k], b = ring[(k + 1) % ring.size()];
+      bool found = false;
+      for (int f = 0; f < s.F.rows(); ++f) {
+        for (int c = 0; c < 3; ++c) {
+          found |= s.F(f, c) == v && s.F(f, (c + 1) % 3) == a && s.F(f, (c + 2) % 3) == b;
+        }
+      }
+      EXPECT_TRUE(found) << "vertex " << v << " neighbours " << a << ", " << b;
+    }
+  }
+  const Faces A = mesh.face_adjacency();
+  for (int f = 0; f < A.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const int g = A(f, k);
+      ASSERT_GE(g, 0);
+      EXPECT_NE(g, f);
+      EXPECT_TRUE((A.row(g).array() == f).any()) << "adjacency not symmetric";
+    }
+  }
+}
+
+TEST(TriangleMesh, LooseVertex) {
+  Vertices V(5, 3);
+  V.topRows(4) = square_vertices();
+  V.row(4) << 3, 3, 3;
+  const TriangleMesh mesh(V, square_faces());
+  EXPECT_EQ(mesh.num_vertices(), 5);
+  EXPECT_TRUE(mesh.is_loose_vertex(4));
+  EXPECT_FALSE(mesh.is_loose_vertex(0));
+  EXPECT_FALSE(mesh.is_boundary_vertex(4));
+  EXPECT_TRUE(mesh.vertex_one_ring(4).empty());
+  EXPECT_THAT(mesh.boundary_vertices(), ElementsAre(0, 1, 2, 3));
+}
+
+TEST(TriangleMesh, AnyFaceOrderBuilds) {
+  // OpenMesh inserts faces one at a time; intermediate states may have
+  // several fans per vertex. Every order of a valid mesh must be accepted.
+  std::mt19937 rng(7);
+  for (const MeshData& m : {grid_mesh(6, 5), icosphere(2), uv_sphere(9, 6)}) {
+    for (int trial = 0; trial < 20; ++trial) {
+      std::vector<int> order(static_cast<std::size_t>(m.F.rows()));
+      std::iota(order.begin(), order.end(), 0);
+      std::shuffle(order.begin(), order.end(), rng);
+      Faces F(m.F.rows(), 3);
+      for (int f = 0; f < m.F.rows(); ++f) F.row(f) = m.F.row(order[static_cast<std::size_t>(f)]);
+      const TriangleMesh mesh(m.V, F);
+      ASSERT_EQ(mesh.num_faces(), m.F.rows());
+      ASSERT_EQ(mesh.num_vertices() - mesh.num_edges() + mesh.num_faces(),
+                mesh.boundary_loops().empty() ? 2 : 1);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace depict::geometry
