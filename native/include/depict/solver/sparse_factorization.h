@@ -1,0 +1,115 @@
+// Sparse Cholesky / LDL^T factorization of a symmetric positive definite
+// matrix, split into the three steps every Depict solver uses:
+//
+//   analyze(pattern)  ordering and symbolic factorization, from the sparsity
+//                     pattern alone (values ignored);
+//   factorize(A)      numeric factorization; reuses the analysis, so call it
+//                     again whenever only the values of A change (new mesh
+//                     positions, new constraint weights);
+//   solve(B)          cheap: forward and back substitution for an n by k
+//                     block of right-hand sides at once.
+//
+// compute(A) is analyze(A) followed by factorize(A).
+//
+// A is an n by n Eigen::SparseMatrix<double> (column-major, see
+// geometry/types.h). Only its lower triangle, diagonal included, is read:
+// the upper triangle may hold the mirrored entries, anything else, or
+// nothing. Symmetry is not checked. "Pattern" means the positions of the
+// stored entries of that lower triangle, explicit zeros included.
+//
+// Errors are reported as FactorizationError (a std::runtime_error) whose
+// kind() says what went wrong and whose what() gives the details. After a
+// failed factorize() the object is analyzed but not factored.
+#pragma once
+
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+
+namespace depict::solver {
+
+using SparseMatrix = Eigen::SparseMatrix<double>;
+
+enum class FactorizationBackend {
+  // Eigen::SimplicialLDLT with Eigen's AMD ordering; the multi-column solve
+  // is Depict's own and streams the factor once for all k columns.
+  kEigenSimplicialLdlt,
+  // CHOLMOD supernodal LL^T (dense BLAS kernels on supernodes); ordering is
+  // CHOLMOD's default choice between AMD and METIS.
+  kCholmodSupernodalLlt,
+  // CHOLMOD simplicial LDL^T, same ordering as kCholmodSupernodalLlt.
+  kCholmodSimplicialLdlt,
+};
+
+// The backend used when none is given, chosen on docs/performance.md.
+constexpr FactorizationBackend kDefaultFactorizationBackend = FactorizationBackend::kCholmodSupernodalLlt;
+
+const char* to_string(FactorizationBackend backend);
+
+class FactorizationError : public std::runtime_error {
+ public:
+  enum class Kind {
+    kNotSquare,             // A (or the pattern) is not n by n
+    kSizeMismatch,          // A or B does not have the analyzed size n
+    kPatternMismatch,       // factorize(A): A's pattern differs from the analyzed one
+    kNotAnalyzed,           // factorize() before analyze()
+    kNotFactored,           // solve() before a successful factorize()
+    kNotPositiveDefinite,   // a pivot is <= 0 (or not finite)
+    kBackendFailure,        // the backend failed otherwise (e.g. out of memory)
+  };
+  FactorizationError(Kind kind, const std::string& message) : std::runtime_error(message), kind_(kind) {}
+  Kind kind() const { return kind_; }
+
+ private:
+  Kind kind_;
+};
+
+class SparseFactorization {
+ public:
+  explicit SparseFactorization(FactorizationBackend backend = kDefaultFactorizationBackend);
+  ~SparseFactorization();
+  SparseFactorization(SparseFactorization&&) noexcept;
+  SparseFactorization& operator=(SparseFactorization&&) noexcept;
+  SparseFactorization(const SparseFactorization&) = delete;
+  SparseFactorization& operator=(const SparseFactorization&) = delete;
+
+  // Symbolic analysis of pattern's lower triangle. Discards any previous
+  // analysis and factorization. Throws kNotSquare.
+  void analyze(const SparseMatrix& pattern);
+
+  // Numeric factorization of A, whose lower-triangle pattern must equal the
+  // analyzed one (checked in O(nnz)). Throws kNotAnalyzed, kSizeMismatch,
+  // kPatternMismatch, and kNotPositiveDefinite when A is not positive
+  // definite (the message names the first failing column and pivot). A
+  // positive semi-definite but singular A is rejected only if a pivot comes
+  // out exactly <= 0; regularise it (or fix some unknowns) first.
+  void factorize(const SparseMatrix& A);
+
+  // analyze(A) then factorize(A).
+  void compute(const SparseMatrix& A);
+
+  // X = A^-1 B for an n by k dense B (k >= 0). Throws kNotFactored and
+  // kSizeMismatch. Not thread-safe: the CHOLMOD backends reuse workspace.
+  Eigen::MatrixXd solve(const Eigen::Ref<const Eigen::MatrixXd>& B) const;
+
+  FactorizationBackend backend() const { return backend_; }
+  bool analyzed() const;
+  bool factorized() const;
+  // n, or 0 before analyze().
+  Eigen::Index size() const;
+  // Number of stored entries of the factor L (diagonal included, supernodal
+  // padding included), 0 before factorize(). Each is one double (plus an
+  // index for the simplicial backends) that a solve reads twice.
+  Eigen::Index factor_nonzeros() const;
+
+  class Backend;  // implementation detail, one per FactorizationBackend
+
+ private:
+  FactorizationBackend backend_;
+  std::unique_ptr<Backend> impl_;
+};
+
+}  // namespace depict::solver

@@ -1,0 +1,403 @@
+#include "depict/solver/sparse_factorization.h"
+
+#include <cholmod.h>
+
+#include <Eigen/SparseCholesky>
+
+#include <algorithm>
+#include <cmath>
+#include <new>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace depict::solver {
+
+using Kind = FactorizationError::Kind;
+
+const char* to_string(FactorizationBackend backend) {
+  switch (backend) {
+    case FactorizationBackend::kEigenSimplicialLdlt:
+      return "EigenSimplicialLdlt";
+    case FactorizationBackend::kCholmodSupernodalLlt:
+      return "CholmodSupernodalLlt";
+    case FactorizationBackend::kCholmodSimplicialLdlt:
+      return "CholmodSimplicialLdlt";
+  }
+  return "unknown";
+}
+
+namespace {
+
+std::string shape(Eigen::Index rows, Eigen::Index cols) {
+  return std::to_string(rows) + " x " + std::to_string(cols);
+}
+
+std::string pivot_message(const char* backend, Eigen::Index column, double pivot) {
+  std::ostringstream s;
+  s.precision(17);
+  s << backend << ": matrix is not positive definite (pivot " << pivot << " at column " << column
+    << " of A)";
+  return s.str();
+}
+
+// Calls f(row, column) for each stored entry of A's lower triangle, in
+// storage order.
+template <typename Visit>
+void for_each_lower(const SparseMatrix& A, Visit&& visit) {
+  for (Eigen::Index j = 0; j < A.outerSize(); ++j)
+    for (SparseMatrix::InnerIterator it(A, j); it; ++it)
+      if (it.row() >= j) visit(it.row(), j);
+}
+
+}  // namespace
+
+// State shared by every backend: the analyzed pattern (for the mismatch
+// check) and the step reached. Subclasses implement the numeric parts.
+class SparseFactorization::Backend {
+ public:
+  virtual ~Backend() = default;
+
+  void analyze(const SparseMatrix& pattern) {
+    n_ = -1;
+    factored_ = false;
+    column_start_.assign(static_cast<std::size_t>(pattern.cols()) + 1, 0);
+    rows_.clear();
+    rows_.reserve(static_cast<std::size_t>(pattern.nonZeros()));
+    for_each_lower(pattern, [&](Eigen::Index i, Eigen::Index j) {
+      rows_.push_back(static_cast<int>(i));
+      column_start_[static_cast<std::size_t>(j) + 1] = static_cast<int>(rows_.size());
+    });
+    for (std::size_t j = 1; j < column_start_.size(); ++j)
+      column_start_[j] = std::max(column_start_[j], column_start_[j - 1]);
+    if (pattern.rows() > 0) do_analyze(pattern);
+    n_ = pattern.rows();
+  }
+
+  void factorize(const SparseMatrix& A) {
+    factored_ = false;
+    check_pattern(A);
+    if (n_ > 0) do_factorize(A);
+    factored_ = true;
+  }
+
+  Eigen::MatrixXd solve(const Eigen::Ref<const Eigen::MatrixXd>& B) {
+    if (!factored_) throw FactorizationError(Kind::kNotFactored, "SparseFactorization::solve: not factored (call factorize or compute first)");
+    if (B.rows() != n_)
+      throw FactorizationError(Kind::kSizeMismatch, "SparseFactorization::solve: B is " + shape(B.rows(), B.cols()) +
+                                                        ", expected " + std::to_string(n_) + " rows");
+    if (n_ == 0 || B.cols() == 0) return Eigen::MatrixXd::Zero(B.rows(), B.cols());
+    return do_solve(B);
+  }
+
+  bool analyzed() const { return n_ >= 0; }
+  bool factored() const { return factored_; }
+  Eigen::Index size() const { return std::max<Eigen::Index>(n_, 0); }
+  Eigen::Index factor_nonzeros() const { return factored_ && n_ > 0 ? do_factor_nonzeros() : 0; }
+
+ protected:
+  virtual void do_analyze(const SparseMatrix& pattern) = 0;
+  virtual void do_factorize(const SparseMatrix& A) = 0;
+  virtual Eigen::MatrixXd do_solve(const Eigen::Ref<const Eigen::MatrixXd>& B) = 0;
+  virtual Eigen::Index do_factor_nonzeros() const = 0;
+
+ private:
+  void check_pattern(const SparseMatrix& A) const {
+    if (n_ < 0)
+      throw FactorizationError(Kind::kNotAnalyzed, "SparseFactorization::factorize: not analyzed (call analyze or compute first)");
+    if (A.rows() != n_ || A.cols() != n_)
+      throw FactorizationError(Kind::kSizeMismatch, "SparseFactorization::factorize: A is " + shape(A.rows(), A.cols()) +
+                                                        ", the analyzed pattern is " + shape(n_, n_));
+    std::size_t k = 0;
+    bool same = true;
+    Eigen::Index bad_row = -1, bad_col = -1;
+    for_each_lower(A, [&](Eigen::Index i, Eigen::Index j) {
+      if (!same) return;
+      if (k >= rows_.size() || rows_[k] != i || static_cast<int>(k) >= column_start_[static_cast<std::size_t>(j) + 1] ||
+          static_cast<int>(k) < column_start_[static_cast<std::size_t>(j)]) {
+        same = false;
+        bad_row = i;
+        bad_col = j;
+      }
+      ++k;
+    });
+    if (same && k != rows_.size()) same = false;
+    if (!same) {
+      std::string where = bad_row >= 0 ? " (first difference at entry (" + std::to_string(bad_row) + ", " +
+                                             std::to_string(bad_col) + "))"
+                                       : "";
+      throw FactorizationError(Kind::kPatternMismatch,
+                               "SparseFactorization::factorize: the lower-triangle pattern of A (" +
+                                   std::to_string(k) + " entries) differs from the analyzed one (" +
+                                   std::to_string(rows_.size()) + " entries)" + where +
+                                   "; call analyze or compute for a new pattern");
+    }
+  }
+
+  Eigen::Index n_ = -1;  // -1 until analyzed
+  bool factored_ = false;
+  std::vector<int> column_start_;  // lower-triangle pattern, CSC
+  std::vector<int> rows_;
+};
+
+namespace {
+
+// ---------------------------------------------------------------------------
+// Eigen::SimplicialLDLT, with a blocked multi-column substitution.
+
+// Solves L D L^T Y = Y in place for W right-hand sides stored row-major
+// (row i of the block at y + i * W), L unit lower triangular in compressed
+// column storage without its diagonal. One pass over L per triangular
+// solve serves all W columns, which is what matters when the solve is
+// bound by reading the factor from memory.
+template <int W>
+void ldlt_substitute(Eigen::Index n, const int* Lp, const int* Li, const double* Lx, const double* D, double* y) {
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double yj[W];
+    for (int c = 0; c < W; ++c) yj[c] = y[j * W + c];
+    for (int p = Lp[j]; p < Lp[j + 1]; ++p) {
+      double* yi = y + static_cast<Eigen::Index>(Li[p]) * W;
+      for (int c = 0; c < W; ++c) yi[c] -= Lx[p] * yj[c];
+    }
+  }
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const double inv = 1.0 / D[j];
+    for (int c = 0; c < W; ++c) y[j * W + c] *= inv;
+  }
+  for (Eigen::Index j = n - 1; j >= 0; --j) {
+    double acc[W];
+    for (int c = 0; c < W; ++c) acc[c] = y[j * W + c];
+    for (int p = Lp[j]; p < Lp[j + 1]; ++p) {
+      const double* yi = y + static_cast<Eigen::Index>(Li[p]) * W;
+      for (int c = 0; c < W; ++c) acc[c] -= Lx[p] * yi[c];
+    }
+    for (int c = 0; c < W; ++c) y[j * W + c] = acc[c];
+  }
+}
+
+class EigenLdltBackend final : public SparseFactorization::Backend {
+ protected:
+  void do_analyze(const SparseMatrix& pattern) override { ldlt_.analyzePattern(pattern); }
+
+  void do_factorize(const SparseMatrix& A) override {
+    ldlt_.factorize(A);
+    // vectorD() returns a copy; keep it for the solves.
+    diagonal_ = ldlt_.vectorD();
+    const Eigen::VectorXd& d = diagonal_;
+    const auto& Pinv = ldlt_.permutationPinv().indices();
+    // Eigen stops at the first exactly zero pivot (NumericalIssue), leaving
+    // the later ones unset; a negative pivot means A is indefinite, which
+    // Eigen does not flag. Both show as the first pivot that is not > 0.
+    for (Eigen::Index k = 0; k < d.size(); ++k)
+      if (!(d[k] > 0.0) || !std::isfinite(d[k]))
+        throw FactorizationError(Kind::kNotPositiveDefinite, pivot_message("EigenSimplicialLdlt", Pinv[k], d[k]));
+    if (ldlt_.info() != Eigen::Success)
+      throw FactorizationError(Kind::kBackendFailure, "EigenSimplicialLdlt: factorization failed");
+  }
+
+  Eigen::MatrixXd do_solve(const Eigen::Ref<const Eigen::MatrixXd>& B) override {
+    const SparseMatrix& L = ldlt_.matrixL().nestedExpression();
+    const Eigen::Index n = B.rows(), k = B.cols();
+    const auto& P = ldlt_.permutationP().indices();
+    const int* Lp = L.outerIndexPtr();
+    const int* Li = L.innerIndexPtr();
+    const double* Lx = L.valuePtr();
+    const double* D = diagonal_.data();
+
+    Eigen::MatrixXd X(n, k);
+    for (Eigen::Index c0 = 0; c0 < k; c0 += 4) {
+      const Eigen::Index w = std::min<Eigen::Index>(4, k - c0);
+      // Permuted block, row-major: row P[i] holds row i of B.
+      work_.resize(static_cast<std::size_t>(n * w));
+      for (Eigen::Index i = 0; i < n; ++i)
+        for (Eigen::Index c = 0; c < w; ++c) work_[static_cast<std::size_t>(P[i] * w + c)] = B(i, c0 + c);
+      switch (w) {
+        case 1: ldlt_substitute<1>(n, Lp, Li, Lx, D, work_.data()); break;
+        case 2: ldlt_substitute<2>(n, Lp, Li, Lx, D, work_.data()); break;
+        case 3: ldlt_substitute<3>(n, Lp, Li, Lx, D, work_.data()); break;
+        default: ldlt_substitute<4>(n, Lp, Li, Lx, D, work_.data()); break;
+      }
+      for (Eigen::Index i = 0; i < n; ++i)
+        for (Eigen::Index c = 0; c < w; ++c) X(i, c0 + c) = work_[static_cast<std::size_t>(P[i] * w + c)];
+    }
+    return X;
+  }
+
+  Eigen::Index do_factor_nonzeros() const override {
+    return ldlt_.matrixL().nestedExpression().nonZeros() + diagonal_.size();
+  }
+
+ private:
+  Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower, Eigen::AMDOrdering<int>> ldlt_;
+  Eigen::VectorXd diagonal_;  // D of L D L^T
+  std::vector<double> work_;
+};
+
+// ---------------------------------------------------------------------------
+// CHOLMOD (32-bit indices, real double), called through its C API so that
+// status, factor size and solve workspace are under our control.
+
+class CholmodBackend final : public SparseFactorization::Backend {
+ public:
+  explicit CholmodBackend(bool supernodal) : supernodal_(supernodal) {
+    cholmod_start(&common_);
+    common_.print = 0;  // errors are reported as exceptions instead
+    common_.supernodal = supernodal ? CHOLMOD_SUPERNODAL : CHOLMOD_SIMPLICIAL;
+    common_.final_ll = supernodal ? 1 : 0;
+  }
+  ~CholmodBackend() override {
+    free_factor();
+    cholmod_free_dense(&x_, &common_);
+    cholmod_free_dense(&y_, &common_);
+    cholmod_free_dense(&e_, &common_);
+    cholmod_finish(&common_);
+  }
+  CholmodBackend(const CholmodBackend&) = delete;
+  CholmodBackend& operator=(const CholmodBackend&) = delete;
+
+ protected:
+  void do_analyze(const SparseMatrix& pattern) override {
+    free_factor();
+    cholmod_sparse view = lower_view(pattern);
+    factor_ = cholmod_analyze(&view, &common_);
+    if (!factor_) fail("cholmod_analyze");
+  }
+
+  void do_factorize(const SparseMatrix& A) override {
+    cholmod_sparse view = lower_view(A);
+    const int ok = cholmod_factorize(&view, factor_, &common_);
+    if (common_.status == CHOLMOD_NOT_POSDEF || (ok && factor_->minor < factor_->n)) {
+      const auto column = static_cast<Eigen::Index>(static_cast<const int*>(factor_->Perm)[factor_->minor]);
+      throw FactorizationError(Kind::kNotPositiveDefinite,
+                               std::string(name()) + ": matrix is not positive definite (factorization failed at column " +
+                                   std::to_string(column) + " of A)");
+    }
+    if (!ok || common_.status < CHOLMOD_OK) fail("cholmod_factorize");
+    if (!factor_->is_super && !factor_->is_ll) {
+      // Simplicial LDL^T: D(j, j) is the first entry of column j. CHOLMOD
+      // only flags zero pivots; negative ones mean A is indefinite.
+      const auto* p = static_cast<const int*>(factor_->p);
+      const auto* x = static_cast<const double*>(factor_->x);
+      const auto* perm = static_cast<const int*>(factor_->Perm);
+      for (std::size_t j = 0; j < factor_->n; ++j) {
+        const double d = x[p[j]];
+        if (!(d > 0.0) || !std::isfinite(d))
+          throw FactorizationError(Kind::kNotPositiveDefinite, pivot_message(name(), perm[j], d));
+      }
+    }
+  }
+
+  Eigen::MatrixXd do_solve(const Eigen::Ref<const Eigen::MatrixXd>& B) override {
+    cholmod_dense b{};
+    b.nrow = static_cast<std::size_t>(B.rows());
+    b.ncol = static_cast<std::size_t>(B.cols());
+    b.d = static_cast<std::size_t>(B.outerStride());
+    b.nzmax = b.d * b.ncol;
+    b.x = const_cast<double*>(B.data());  // read only
+    b.xtype = CHOLMOD_REAL;
+    b.dtype = CHOLMOD_DOUBLE;
+    if (!cholmod_solve2(CHOLMOD_A, factor_, &b, nullptr, &x_, nullptr, &y_, &e_, &common_)) fail("cholmod_solve2");
+    Eigen::MatrixXd X(B.rows(), B.cols());
+    const auto* x = static_cast<const double*>(x_->x);
+    for (Eigen::Index c = 0; c < B.cols(); ++c)
+      X.col(c) = Eigen::Map<const Eigen::VectorXd>(x + static_cast<std::size_t>(c) * x_->d, B.rows());
+    return X;
+  }
+
+  Eigen::Index do_factor_nonzeros() const override {
+    if (factor_->is_super) return static_cast<Eigen::Index>(factor_->xsize);
+    const auto* nz = static_cast<const int*>(factor_->nz);
+    Eigen::Index total = 0;
+    for (std::size_t j = 0; j < factor_->n; ++j) total += nz[j];
+    return total;
+  }
+
+ private:
+  const char* name() const { return supernodal_ ? "CholmodSupernodalLlt" : "CholmodSimplicialLdlt"; }
+
+  // A's lower triangle as a CHOLMOD matrix sharing A's arrays.
+  static cholmod_sparse lower_view(const SparseMatrix& A) {
+    cholmod_sparse v{};
+    v.nrow = static_cast<std::size_t>(A.rows());
+    v.ncol = static_cast<std::size_t>(A.cols());
+    v.nzmax = static_cast<std::size_t>(A.data().allocatedSize());
+    // CHOLMOD does not write through these: analyze and factorize take A
+    // as input only.
+    v.p = const_cast<int*>(A.outerIndexPtr());
+    v.i = const_cast<int*>(A.innerIndexPtr());
+    v.nz = const_cast<int*>(A.innerNonZeroPtr());
+    v.x = const_cast<double*>(A.valuePtr());
+    v.stype = -1;  // symmetric, lower triangle stored
+    v.itype = CHOLMOD_INT;
+    v.xtype = CHOLMOD_REAL;
+    v.dtype = CHOLMOD_DOUBLE;
+    v.sorted = 1;
+    v.packed = A.isCompressed() ? 1 : 0;
+    return v;
+  }
+
+  [[noreturn]] void fail(const char* call) const {
+    if (common_.status == CHOLMOD_OUT_OF_MEMORY) throw std::bad_alloc();
+    throw FactorizationError(Kind::kBackendFailure,
+                             std::string(name()) + ": " + call + " failed (CHOLMOD status " +
+                                 std::to_string(common_.status) + ")");
+  }
+
+  void free_factor() {
+    if (factor_) cholmod_free_factor(&factor_, &common_);
+  }
+
+  bool supernodal_;
+  mutable cholmod_common common_{};
+  cholmod_factor* factor_ = nullptr;
+  cholmod_dense* x_ = nullptr;  // solve2 output and workspace, reused
+  cholmod_dense* y_ = nullptr;
+  cholmod_dense* e_ = nullptr;
+};
+
+std::unique_ptr<SparseFactorization::Backend> make_backend(FactorizationBackend backend) {
+  switch (backend) {
+    case FactorizationBackend::kEigenSimplicialLdlt:
+      return std::make_unique<EigenLdltBackend>();
+    case FactorizationBackend::kCholmodSupernodalLlt:
+      return std::make_unique<CholmodBackend>(true);
+    case FactorizationBackend::kCholmodSimplicialLdlt:
+      return std::make_unique<CholmodBackend>(false);
+  }
+  throw std::invalid_argument("SparseFactorization: unknown backend");
+}
+
+}  // namespace
+
+SparseFactorization::SparseFactorization(FactorizationBackend backend)
+    : backend_(backend), impl_(make_backend(backend)) {}
+SparseFactorization::~SparseFactorization() = default;
+SparseFactorization::SparseFactorization(SparseFactorization&&) noexcept = default;
+SparseFactorization& SparseFactorization::operator=(SparseFactorization&&) noexcept = default;
+
+void SparseFactorization::analyze(const SparseMatrix& pattern) {
+  if (pattern.rows() != pattern.cols())
+    throw FactorizationError(Kind::kNotSquare,
+                             "SparseFactorization::analyze: matrix is " + shape(pattern.rows(), pattern.cols()) +
+                                 ", expected square");
+  impl_->analyze(pattern);
+}
+
+void SparseFactorization::factorize(const SparseMatrix& A) { impl_->factorize(A); }
+
+void SparseFactorization::compute(const SparseMatrix& A) {
+  analyze(A);
+  factorize(A);
+}
+
+Eigen::MatrixXd SparseFactorization::solve(const Eigen::Ref<const Eigen::MatrixXd>& B) const {
+  return impl_->solve(B);
+}
+
+bool SparseFactorization::analyzed() const { return impl_ && impl_->analyzed(); }
+bool SparseFactorization::factorized() const { return impl_ && impl_->factored(); }
+Eigen::Index SparseFactorization::size() const { return impl_ ? impl_->size() : 0; }
+Eigen::Index SparseFactorization::factor_nonzeros() const { return impl_ ? impl_->factor_nonzeros() : 0; }
+
+}  // namespace depict::solver
