@@ -1,0 +1,81 @@
+// Boundary checks for NumPy arrays handed to the native core.
+//
+// Bindings take Eigen::Ref<const ...> with py::arg().noconvert(), so an
+// array whose dtype or layout would need a copy is refused instead of being
+// silently converted. pybind11 then only says "incompatible function
+// arguments" (TypeError); these helpers turn that into a ValueError naming
+// what was received and what was expected. Typical use is a fallback
+// overload registered after the Ref one (see bind_geometry.cpp):
+//
+//   m.def("f", &f, py::arg("V").noconvert(), py::arg("F").noconvert());
+//   m.def("f", [](py::object V, py::object F) {
+//     require_vertices(V, "V"); require_faces(F, "F"); throw_unmatched("f");
+//   }, py::arg("V"), py::arg("F"));
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+namespace depict::python {
+
+// "(4, 2)" for a 2-d array; "(7,)" for 1-d.
+inline std::string shape_string(const pybind11::array& a) {
+  std::string s = "(";
+  for (pybind11::ssize_t d = 0; d < a.ndim(); ++d) {
+    s += (d ? ", " : "") + std::to_string(a.shape(d));
+  }
+  return s + (a.ndim() == 1 ? ",)" : ")");
+}
+
+// What the caller passed, for error messages: "an array of dtype int64 and
+// shape (4, 2)", "... that is not C-contiguous", or "an object of type list".
+inline std::string describe(pybind11::handle obj) {
+  if (!pybind11::isinstance<pybind11::array>(obj)) {
+    return "an object of type " +
+           std::string(pybind11::str(pybind11::type::handle_of(obj).attr("__name__")));
+  }
+  const auto a = pybind11::reinterpret_borrow<pybind11::array>(obj);
+  std::string s = "an array of dtype " + std::string(pybind11::str(a.dtype())) + " and shape " +
+                  shape_string(a);
+  if (!(a.flags() & pybind11::array::c_style)) s += " that is not C-contiguous";
+  return s;
+}
+
+// Throws ValueError unless obj is a C-contiguous NumPy array of dtype
+// Scalar with shape (n, cols), n >= 0: exactly what a noconvert
+// Eigen::Ref<const Matrix<Scalar, Dynamic, cols, RowMajor>> accepts.
+template <typename Scalar>
+void require_matrix(pybind11::handle obj, const char* name, pybind11::ssize_t cols,
+                    const char* dtype_name) {
+  bool ok = pybind11::isinstance<pybind11::array_t<Scalar>>(obj);
+  if (ok) {
+    const auto a = pybind11::reinterpret_borrow<pybind11::array>(obj);
+    ok = a.ndim() == 2 && a.shape(1) == cols && (a.flags() & pybind11::array::c_style);
+  }
+  if (!ok) {
+    throw pybind11::value_error(std::string(name) + " must be a C-contiguous " + dtype_name +
+                                " array of shape (n, " + std::to_string(cols) + "); got " +
+                                describe(obj));
+  }
+}
+
+// Vertex positions: float64, (n, 3), C-contiguous (types.h Vertices).
+inline void require_vertices(pybind11::handle obj, const char* name = "V") {
+  require_matrix<double>(obj, name, 3, "float64");
+}
+
+// Triangles: int32, (m, 3), C-contiguous (types.h Faces).
+inline void require_faces(pybind11::handle obj, const char* name = "F") {
+  require_matrix<std::int32_t>(obj, name, 3, "int32");
+}
+
+// For a fallback overload whose array checks all passed: some other
+// argument has the wrong type.
+[[noreturn]] inline void throw_unmatched(const char* function) {
+  throw pybind11::type_error(std::string(function) + ": incompatible argument types");
+}
+
+}  // namespace depict::python
