@@ -55,3 +55,12 @@ add_test(NAME gui.blender34.surface_probe
     ${CMAKE_CURRENT_SOURCE_DIR}/gui/test_surface_probe.py)
 set_tests_properties(gui.blender34.surface_probe PROPERTIES
   REQUIRED_FILES "${DEPICT_ADDON_STAGE}/__init__.py" LABELS gui TIMEOUT 120 PROCESSORS 2)
+
+# The main job's script, small and fast, on the staged add-on (the full
+# tools/main_job.sh also installs into the real user folder).
+add_test(NAME blender34.main_job
+  COMMAND ${BLENDER_EXECUTABLE} --background --factory-startup --python-exit-code 1
+    --python ${PROJECT_SOURCE_DIR}/blender_scripts/main_job.py --
+    --output ${PROJECT_BINARY_DIR}/main_job_test --samples 4 --resolution 320 240)
+set_tests_properties(blender34.main_job PROPERTIES
+  ENVIRONMENT "BLENDER_USER_SCRIPTS=${DEPICT_BLENDER_USER_SCRIPTS}" LABELS blender TIMEOUT 300)

@@ -83,3 +83,11 @@ def test_diverging_colors(curvature):
 
 def test_diverging_colors_of_constant_zero(curvature):
     assert np.all(curvature.diverging_colors(np.zeros(4)) == 1.0)
+
+
+def test_coo_matmul(curvature):
+    A = np.array([[2.0, 0.0, -1.0], [0.0, 0.0, 0.0], [-1.0, 3.0, 1.0]])
+    rows, cols = np.nonzero(A)
+    coo = (rows.astype(np.int32), cols.astype(np.int32), A[rows, cols], A.shape)
+    X = np.arange(6, dtype=np.float64).reshape(3, 2)
+    assert np.array_equal(curvature.coo_matmul(coo, X), A @ X)

@@ -25,16 +25,28 @@ def mean_curvature(core, V, F, boundary=None):
     mask (bridge.triangles.boundary_vertices) get 0.
     """
     core.validate_mesh(V, F)
-    L = core.cotan_laplacian(V, F)
+    L = core.cotan_laplacian(V, F)  # COO triplets (rows, cols, values, shape)
     areas = np.asarray(core.mixed_voronoi_areas(V, F), dtype=np.float64)
     normals = np.asarray(core.vertex_normals(V, F), dtype=np.float64)
-    LV = np.asarray(L @ V, dtype=np.float64)
+    LV = coo_matmul(L, V)
     magnitude = np.linalg.norm(LV, axis=1) / (2.0 * areas)
     sign = np.where(np.einsum("ij,ij->i", LV, normals) > 0.0, -1.0, 1.0)
     H = sign * magnitude
     if boundary is not None:
         H[boundary] = 0.0
     return H
+
+
+def coo_matmul(coo, X):
+    """A @ X for a sparse A given as the native core's COO triplets, X (n, k).
+
+    (rows, cols, values, shape) as returned by e.g. core.cotan_laplacian;
+    Blender has no SciPy, so the product is a weighted bincount per column.
+    """
+    rows, cols, values, (n, _m) = coo
+    X = np.asarray(X, dtype=np.float64)
+    columns = [np.bincount(rows, weights=values * X[cols, k], minlength=n) for k in range(X.shape[1])]
+    return np.stack(columns, axis=1)
 
 
 def diverging_colors(values, percentile=95.0):
