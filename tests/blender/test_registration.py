@@ -72,9 +72,9 @@ def test_every_class_registered(addon):
 def test_preferences(addon_name):
     prefs = bpy.context.preferences.addons[addon_name].preferences
     assert prefs is not None
-    assert prefs.color_percentile == 95.0
+    assert prefs.color_percentile == 80.0
     recorder = LayoutRecorder()
-    type(prefs).draw(SimpleNamespace(layout=recorder, color_percentile=95.0), bpy.context)
+    type(prefs).draw(SimpleNamespace(layout=recorder), bpy.context)
     assert "Native core 0.1.0 loaded" in recorder.text()
 
 
