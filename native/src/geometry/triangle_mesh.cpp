@@ -1,7 +1,16 @@
+// GCC 12 at -O2 and above reports OpenMesh's deliberately uninitialised
+// VectorT default constructor (PropertyT<Vec3d>::push_back) as
+// -Wmaybe-uninitialized from inside system headers; only this file
+// instantiates OpenMesh, so the suppression stays local.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+
 #include "depict/geometry/triangle_mesh.h"
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <numeric>
 #include <sstream>
 #include <string>
@@ -10,8 +19,23 @@
 #include <vector>
 
 #include <Eigen/Geometry>
+#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 
 namespace depict::geometry {
+
+// OpenMesh kernel with double-precision points (OpenMesh's default is float).
+struct OpenMeshTraits : OpenMesh::DefaultTraits {
+  using Point = OpenMesh::Vec3d;
+  using Normal = OpenMesh::Vec3d;
+};
+using OpenMeshType = OpenMesh::TriMesh_ArrayKernelT<OpenMeshTraits>;
+
+struct TriangleMesh::Impl {
+  Vertices V;
+  Faces F;
+  OpenMeshType mesh;  // vertex handle idx == row of V, face handle idx == row of F
+};
+
 namespace {
 
 using Kind = MeshError::Kind;
@@ -194,34 +218,40 @@ void validate_mesh(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const F
 }
 
 TriangleMesh::TriangleMesh(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
-                           double degenerate_tolerance)
-    : V_(V), F_(F) {
-  validate_mesh(V_, F_, degenerate_tolerance);
-  mesh_.reserve(static_cast<std::size_t>(V_.rows()), static_cast<std::size_t>(3 * F_.rows()),
-                static_cast<std::size_t>(F_.rows()));
-  for (Eigen::Index v = 0; v < V_.rows(); ++v) {
-    mesh_.add_vertex(OpenMeshType::Point(V_(v, 0), V_(v, 1), V_(v, 2)));
+                           double degenerate_tolerance) {
+  validate_mesh(V, F, degenerate_tolerance);
+  auto impl = std::make_shared<Impl>();
+  impl->V = V;
+  impl->F = F;
+  OpenMeshType& mesh = impl->mesh;
+  mesh.reserve(static_cast<std::size_t>(V.rows()), static_cast<std::size_t>(3 * F.rows()),
+               static_cast<std::size_t>(F.rows()));
+  for (Eigen::Index v = 0; v < V.rows(); ++v) {
+    mesh.add_vertex(OpenMeshType::Point(V(v, 0), V(v, 1), V(v, 2)));
   }
-  for (Eigen::Index f = 0; f < F_.rows(); ++f) {
-    const auto fh = mesh_.add_face(OpenMesh::VertexHandle(F_(f, 0)),
-                                   OpenMesh::VertexHandle(F_(f, 1)),
-                                   OpenMesh::VertexHandle(F_(f, 2)));
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const auto fh = mesh.add_face(OpenMesh::VertexHandle(F(f, 0)), OpenMesh::VertexHandle(F(f, 1)),
+                                  OpenMesh::VertexHandle(F(f, 2)));
     // validate_mesh() admits only meshes OpenMesh can represent.
     if (!fh.is_valid() || fh.idx() != f) {
       throw std::logic_error("TriangleMesh: OpenMesh rejected validated face " +
                              std::to_string(f));
     }
   }
+  impl_ = std::move(impl);
 }
 
-int TriangleMesh::num_vertices() const { return static_cast<int>(mesh_.n_vertices()); }
-int TriangleMesh::num_faces() const { return static_cast<int>(mesh_.n_faces()); }
-int TriangleMesh::num_edges() const { return static_cast<int>(mesh_.n_edges()); }
+int TriangleMesh::num_vertices() const { return static_cast<int>(impl_->mesh.n_vertices()); }
+int TriangleMesh::num_faces() const { return static_cast<int>(impl_->mesh.n_faces()); }
+int TriangleMesh::num_edges() const { return static_cast<int>(impl_->mesh.n_edges()); }
+const Vertices& TriangleMesh::vertices() const { return impl_->V; }
+const Faces& TriangleMesh::faces() const { return impl_->F; }
 
 TriangleMesh::Edges TriangleMesh::edges() const {
+  const OpenMeshType& mesh = impl_->mesh;
   std::vector<std::pair<int, int>> list;
-  list.reserve(mesh_.n_edges());
-  for (const auto eh : mesh_.edges()) {
+  list.reserve(mesh.n_edges());
+  for (const auto eh : mesh.edges()) {
     const int a = eh.v0().idx(), b = eh.v1().idx();
     list.emplace_back(std::min(a, b), std::max(a, b));
   }
@@ -235,14 +265,16 @@ TriangleMesh::Edges TriangleMesh::edges() const {
 }
 
 bool TriangleMesh::is_boundary_vertex(int v) const {
+  const OpenMeshType& mesh = impl_->mesh;
   if (v < 0 || v >= num_vertices()) throw std::out_of_range("vertex index out of range");
   const OpenMesh::VertexHandle vh(v);
-  return !mesh_.is_isolated(vh) && mesh_.is_boundary(vh);
+  return !mesh.is_isolated(vh) && mesh.is_boundary(vh);
 }
 
 bool TriangleMesh::is_loose_vertex(int v) const {
+  const OpenMeshType& mesh = impl_->mesh;
   if (v < 0 || v >= num_vertices()) throw std::out_of_range("vertex index out of range");
-  return mesh_.is_isolated(OpenMesh::VertexHandle(v));
+  return mesh.is_isolated(OpenMesh::VertexHandle(v));
 }
 
 std::vector<int> TriangleMesh::boundary_vertices() const {
@@ -254,9 +286,10 @@ std::vector<int> TriangleMesh::boundary_vertices() const {
 }
 
 std::vector<std::vector<int>> TriangleMesh::boundary_loops() const {
+  const OpenMeshType& mesh = impl_->mesh;
   std::vector<std::vector<int>> loops;
-  std::vector<bool> visited(mesh_.n_halfedges(), false);
-  for (const auto start : mesh_.halfedges()) {
+  std::vector<bool> visited(mesh.n_halfedges(), false);
+  for (const auto start : mesh.halfedges()) {
     if (!start.is_boundary() || visited[static_cast<std::size_t>(start.idx())]) continue;
     // Boundary halfedges (no face) run against the faces' direction; walk
     // them and reverse, so the loop follows the faces' own edges.
@@ -277,13 +310,14 @@ std::vector<std::vector<int>> TriangleMesh::boundary_loops() const {
 }
 
 std::vector<int> TriangleMesh::vertex_one_ring(int v) const {
+  const OpenMeshType& mesh = impl_->mesh;
   if (v < 0 || v >= num_vertices()) {
     throw std::out_of_range("vertex_one_ring: vertex " + std::to_string(v) +
                             " out of range [0, " + std::to_string(num_vertices()) + ")");
   }
   std::vector<int> ring;
-  const auto vh = OpenMesh::make_smart(OpenMesh::VertexHandle(v), mesh_);
-  if (mesh_.is_isolated(vh)) return ring;
+  const auto vh = OpenMesh::make_smart(OpenMesh::VertexHandle(v), mesh);
+  if (mesh.is_isolated(vh)) return ring;
   // OpenMesh keeps a boundary vertex's outgoing halfedge on the boundary:
   // its face-less side is the hole. Rotating counter-clockwise from there
   // first crosses the hole, so start one step later and end on it.
@@ -298,12 +332,14 @@ std::vector<int> TriangleMesh::vertex_one_ring(int v) const {
 }
 
 Faces TriangleMesh::face_adjacency() const {
-  Faces A(F_.rows(), 3);
-  for (Eigen::Index f = 0; f < F_.rows(); ++f) {
+  const OpenMeshType& mesh = impl_->mesh;
+  const Faces& F = impl_->F;
+  Faces A(F.rows(), 3);
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
     for (int k = 0; k < 3; ++k) {
-      const auto h = mesh_.find_halfedge(OpenMesh::VertexHandle(F_(f, k)),
-                                         OpenMesh::VertexHandle(F_(f, (k + 1) % 3)));
-      const auto opposite_face = mesh_.opposite_face_handle(h);
+      const auto h = mesh.find_halfedge(OpenMesh::VertexHandle(F(f, k)),
+                                         OpenMesh::VertexHandle(F(f, (k + 1) % 3)));
+      const auto opposite_face = mesh.opposite_face_handle(h);
       A(f, k) = opposite_face.is_valid() ? opposite_face.idx() : -1;
     }
   }

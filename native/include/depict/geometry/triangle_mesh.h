@@ -9,12 +9,12 @@
 //   F  #F by 3 vertex indices (int32), counter-clockwise seen from outside
 #pragma once
 
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
-#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 
 #include "depict/geometry/types.h"
 
@@ -69,16 +69,11 @@ void validate_mesh(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const F
 void validate_face_indices(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F);
 
 // An immutable triangle mesh that passed validate_mesh(), with its
-// connectivity in an OpenMesh halfedge structure. Vertex and face indices
-// are the rows of V and F, in OpenMesh as well (handle idx == row).
+// connectivity in an OpenMesh halfedge structure (kept in the .cpp so that
+// includers do not compile OpenMesh). Vertex and face indices are the rows
+// of V and F. Copies are cheap and share the immutable data.
 class TriangleMesh {
  public:
-  // OpenMesh kernel with double-precision points (OpenMesh's default is float).
-  struct OpenMeshTraits : OpenMesh::DefaultTraits {
-    using Point = OpenMesh::Vec3d;
-    using Normal = OpenMesh::Vec3d;
-  };
-  using OpenMeshType = OpenMesh::TriMesh_ArrayKernelT<OpenMeshTraits>;
   using Edges = Eigen::Matrix<int, Eigen::Dynamic, 2, Eigen::RowMajor>;
 
   // Validates (throws MeshError, see validate_mesh) and builds the halfedge
@@ -89,8 +84,8 @@ class TriangleMesh {
   int num_vertices() const;
   int num_faces() const;
   int num_edges() const;  // undirected edges
-  const Vertices& vertices() const { return V_; }
-  const Faces& faces() const { return F_; }
+  const Vertices& vertices() const;
+  const Faces& faces() const;
 
   // #E by 2 undirected edges, each row (a, b) with a < b, rows sorted
   // lexicographically.
@@ -124,14 +119,9 @@ class TriangleMesh {
   // of face f, or -1 on a boundary edge.
   Faces face_adjacency() const;
 
-  // The halfedge structure, for solvers that walk the mesh. Vertex handle
-  // idx i is row i of V, face handle idx f is row f of F.
-  const OpenMeshType& openmesh() const { return mesh_; }
-
  private:
-  Vertices V_;
-  Faces F_;
-  OpenMeshType mesh_;
+  struct Impl;
+  std::shared_ptr<const Impl> impl_;
 };
 
 }  // namespace depict::geometry
