@@ -64,3 +64,10 @@ add_test(NAME blender34.main_job
     --output ${PROJECT_BINARY_DIR}/main_job_test --samples 4 --resolution 320 240)
 set_tests_properties(blender34.main_job PROPERTIES
   ENVIRONMENT "BLENDER_USER_SCRIPTS=${DEPICT_BLENDER_USER_SCRIPTS}" LABELS blender TIMEOUT 300)
+
+# Debian's Blender embeds the system libpython but finds its prefix through
+# the first python3.11 on PATH. A pyenv or venv python3.11 there (pyenv's
+# cmake/ctest shims put one first) gives it a prefix without Debian's NumPy
+# and pytest. Putting /usr/bin first makes it the system Python again.
+set_property(TEST blender34.headless blender34.main_job gui.blender34.surface_probe
+  APPEND PROPERTY ENVIRONMENT_MODIFICATION "PATH=path_list_prepend:/usr/bin")

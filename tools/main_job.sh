@@ -13,6 +13,11 @@ output="$(realpath -m "${1:-$root/out}")"
 
 "$root/tools/install_deps.sh"
 
+# Debian's Blender takes its Python prefix from the first python3.11 on
+# PATH; keep it on the system Python (with Debian's NumPy) even when a
+# pyenv or venv python3.11 comes first.
+blender() { PATH="/usr/bin:$PATH" command blender "$@"; }
+
 jobs="${DEPICT_JOBS:-$(nproc)}"
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DPython_EXECUTABLE="$root/.venv/bin/python"
 # The native module and the staged add-on (build/addon/depict) are all the
