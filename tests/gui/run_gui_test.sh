@@ -20,7 +20,9 @@ resources="$(mktemp -d -t depict_gui_resources.XXXXXX)"
 trap 'rm -rf "$resources"' EXIT
 mkdir -p "$out"
 
-BLENDER_USER_RESOURCES="$resources" BLENDER_USER_SCRIPTS="$scripts" \
+# Debian's Blender finds its Python prefix through the first python3.11 on
+# PATH; keep that the system one (with Debian's NumPy), not a pyenv/venv one.
+PATH="/usr/bin:$PATH" BLENDER_USER_RESOURCES="$resources" BLENDER_USER_SCRIPTS="$scripts" \
   xvfb-run -a -s "-screen 0 1280x800x24" \
   "$blender" --factory-startup --enable-event-simulate --python-exit-code 1 \
   --python "$script" -- --out "$out"

@@ -209,8 +209,12 @@ class DEPICT_OT_surface_probe(bpy.types.Operator):
         self._probe_size = 0.08 * max(max(self._object.dimensions), 1e-3)
         self._handler = bpy.types.SpaceView3D.draw_handler_add(
             _draw_marker, (self,), 'WINDOW', 'POST_VIEW')
-        context.workspace.status_text_set(_STATUS_HINTS)
-        self._update_hit(context, event)
+        try:
+            context.workspace.status_text_set(_STATUS_HINTS)
+            self._update_hit(context, event)
+        except Exception:
+            self._finish(context)
+            raise
         context.window_manager.modal_handler_add(self)
         return {'RUNNING_MODAL'}
 
