@@ -1,0 +1,149 @@
+// The surface update of a stroke (thesis ch.2 §2.6.2): minimise
+//
+//   E = sum_i g_i A_i |Delta x_i - Delta x0_i|^2 + w_lsq (E_tangent + E_midpoint [+ E_point])
+//
+// over the positions x of the region of interest (ROI), every other vertex
+// fixed. Delta is the cotangent Laplacian of the undeformed mesh divided by
+// the mixed Voronoi area A_i (geometry/laplacian.h), g_i = h(d(P(x0_i), C))
+// the weighting of eq. 2.3, and
+//
+//   E_tangent  = sum_e |(x_v0 - x_v1) - e^trg|^2
+//   E_midpoint = sum_e |P_e(a x_v0 + (1 - a) x_v1 - p_e)|^2
+//   E_point    = sum_k |sum_j b_kj x_j - x^trg_k|^2          (highlight motion)
+//
+// where P_e = I - v_e v_e^T removes the component along the view direction
+// v_e at p_e. For an orthographic camera this keeps P(p) fixed; for a
+// perspective camera it keeps p on its view ray. Both are linear.
+//
+// Choices beyond the thesis, and why:
+//   - The Laplacian rows of the fixed vertices next to the ROI (weight 1)
+//     are included: they depend on ROI positions, and penalising them joins
+//     the edited patch smoothly to the fixed surface (§2.5.2).
+//   - Constraint residuals are measured in units of the mean ROI edge
+//     length l, i.e. w_lsq is divided by l^2, so results do not depend on
+//     the model's scale. w_lsq = 1e7 as in the thesis.
+//   - A tiny Tikhonov term (1e-9 x mean diagonal) keeps the system positive
+//     definite when nothing pins a translation (an ROI with no fixed
+//     neighbour); it changes solutions by about that relative amount.
+//
+// Decoupling (§2.6.2): the unknowns are displacements in the camera frame
+// (right, up, forward). With an orthographic camera every term separates by
+// coordinate and the system splits into one matrix for (right, up), which
+// carries E_midpoint, and one for forward, with the same sparsity pattern
+// (the two are factored side by side on two threads). A perspective camera
+// couples the coordinates through P_e; then one 3 #ROI system is solved.
+//
+// precompute() / solve() split, as in libigl's min_quad_with_fixed: all
+// matrix work depends only on the mesh, the ROI, the weights and which
+// edges are constrained, so changing a stroke's value, opacity, mode or
+// slope only changes right-hand sides and re-solving is two triangular
+// solves. precompute() on a system whose matrix pattern equals the previous
+// one skips the symbolic analysis.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "depict/geometry/types.h"
+#include "depict/shading/camera.h"
+#include "depict/shading/stroke.h"
+#include "depict/shading/stroke_constraints.h"
+
+namespace depict::shading {
+
+inline constexpr double kConstraintWeight = 1e7;  // w_lsq of §2.6.2
+
+struct RegionOptions {
+  // Automatic ROI: vertices whose image projection lies within this many
+  // pixels of the base curve. Infinity: no distance limit.
+  double radius = 1e300;
+  // Back-facing components smaller than this fraction of the front-facing
+  // ROI area stay in the ROI (§2.6.2: small cavities such as nostrils).
+  double back_facing_area_fraction = 0.1;
+};
+
+// The ROI of a stroke, ascending vertex indices (§2.6.2):
+//   1. vertices within options.radius pixels of `curve` in the image, in
+//      front of a perspective camera, and not frozen (frozen: #V booleans,
+//      or empty for none);
+//   2. minus the vertices of back-facing faces, except faces in connected
+//      back-facing components whose area is under back_facing_area_fraction
+//      of the front-facing area of step 1's faces;
+//   3. plus every non-frozen vertex in `seeds` (the constrained vertices);
+//   4. restricted to the vertices connected through ROI edges to a seed.
+// Returns an empty vector if no seed survives.
+std::vector<int> region_of_interest(const Eigen::Ref<const geometry::Vertices>& V,
+                                    const Eigen::Ref<const geometry::Faces>& F, const Camera& camera,
+                                    const Eigen::Ref<const Curve2>& curve, const std::vector<int>& seeds,
+                                    const std::vector<bool>& frozen, const RegionOptions& options = {});
+
+// Unsigned image distance from P(x0_i) to the polyline, for each vertex.
+Eigen::VectorXd image_distances(const Eigen::Ref<const geometry::Vertices>& V, const Camera& camera,
+                                const Eigen::Ref<const Curve2>& curve);
+
+// The linear constraints of one stroke, split into structure (which
+// vertices, with which coefficients: fixed at precompute) and targets
+// (right-hand sides: given to solve).
+struct ConstraintStructure {
+  // Crossed edges: tangent constraint x_v0 - x_v1 = e^trg and midpoint
+  // constraint through (a, 1 - a), anchored at p and the view direction
+  // there.
+  std::vector<EdgeCrossing> edges;
+  std::vector<Eigen::Vector3d> view_directions;  // v_e, one per edge
+  // Point constraints sum_k b_k x_{F(face, k)} = target.
+  std::vector<SurfacePoint> points;
+};
+
+struct ConstraintTargets {
+  std::vector<Eigen::Vector3d> edges;   // e^trg, one per structure edge
+  std::vector<Eigen::Vector3d> points;  // x^trg, one per structure point
+};
+
+// Timing of the last precompute / solve, seconds.
+struct SolverTimings {
+  double build = 0.0;    // Laplacian, weights, system matrices
+  double analyze = 0.0;  // symbolic factorization (0 when reused)
+  double factor = 0.0;   // numeric factorization
+  double solve = 0.0;    // right-hand sides and triangular solves
+};
+
+class StrokeSolver {
+ public:
+  StrokeSolver();
+  ~StrokeSolver();
+  StrokeSolver(StrokeSolver&&) noexcept;
+  StrokeSolver& operator=(StrokeSolver&&) noexcept;
+
+  // Builds and factors the system.
+  //   V, F      the undeformed mesh (x0); copied
+  //   camera    frame for the decoupling, and the projection kind
+  //   roi       ascending vertex indices that may move (region_of_interest)
+  //   weights   g: #V values in (0, 1] (only ROI and adjacent rows are read)
+  //   structure constrained edges and points; vertices outside the ROI in
+  //             them are constants
+  // Throws StrokeError kEmptyRegion if roi is empty or no constraint
+  // touches it, kSolverFailure if the factorization fails, and
+  // std::invalid_argument on inconsistent sizes.
+  void precompute(const Eigen::Ref<const geometry::Vertices>& V, const Eigen::Ref<const geometry::Faces>& F,
+                  const Camera& camera, const std::vector<int>& roi,
+                  const Eigen::Ref<const Eigen::VectorXd>& weights, const ConstraintStructure& structure);
+
+  // The new positions (#V by 3): rows outside the ROI are copied from V
+  // bit for bit. Throws std::logic_error before precompute, and
+  // std::invalid_argument if targets do not match the structure's sizes.
+  geometry::Vertices solve(const ConstraintTargets& targets);
+
+  bool ready() const;
+  const std::vector<int>& roi() const;
+  // True if the last precompute reused the previous symbolic analysis.
+  bool reused_analysis() const;
+  const SolverTimings& timings() const;
+
+ private:
+  struct Data;
+  std::unique_ptr<Data> data_;
+};
+
+}  // namespace depict::shading

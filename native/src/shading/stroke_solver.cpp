@@ -1,0 +1,509 @@
+#include "depict/shading/stroke_solver.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <stdexcept>
+#include <exception>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "curve_distance.h"
+#include "depict/geometry/laplacian.h"
+#include "depict/shading/stroke_error.h"
+#include "depict/solver/sparse_factorization.h"
+
+namespace depict::shading {
+namespace {
+
+using geometry::Faces;
+using geometry::SparseMatrix;
+using geometry::Vertices;
+using Triplet = Eigen::Triplet<double>;
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+Eigen::Vector3d row3(const Eigen::Ref<const Vertices>& V, int i) { return V.row(i).transpose(); }
+
+// Compressed vertex adjacency from faces.
+struct VertexGraph {
+  std::vector<int> offset, neighbour;
+  VertexGraph(Eigen::Index n, const Eigen::Ref<const Faces>& F) : offset(static_cast<std::size_t>(n) + 1, 0) {
+    for (Eigen::Index f = 0; f < F.rows(); ++f) {
+      for (int k = 0; k < 3; ++k) offset[F(f, k) + 1] += 2;
+    }
+    std::partial_sum(offset.begin(), offset.end(), offset.begin());
+    neighbour.resize(offset.back());
+    std::vector<int> fill(offset.begin(), offset.end() - 1);
+    for (Eigen::Index f = 0; f < F.rows(); ++f) {
+      for (int k = 0; k < 3; ++k) {
+        const int v = F(f, k);
+        neighbour[fill[v]++] = F(f, (k + 1) % 3);
+        neighbour[fill[v]++] = F(f, (k + 2) % 3);
+      }
+    }
+  }
+  template <class Fn>
+  void for_each(int v, Fn&& fn) const {
+    for (int i = offset[v]; i < offset[v + 1]; ++i) fn(neighbour[i]);
+  }
+};
+
+int find_root(std::vector<int>& parent, int x) {
+  while (parent[x] != x) {
+    parent[x] = parent[parent[x]];
+    x = parent[x];
+  }
+  return x;
+}
+
+}  // namespace
+
+Eigen::VectorXd image_distances(const Eigen::Ref<const Vertices>& V, const Camera& camera,
+                                const Eigen::Ref<const Curve2>& curve) {
+  Eigen::VectorXd dist = Eigen::VectorXd::Constant(V.rows(), std::numeric_limits<double>::infinity());
+  const detail::CurveDistance distance(curve);
+  for (Eigen::Index v = 0; v < V.rows(); ++v) {
+    const Eigen::Vector3d x = V.row(v).transpose();
+    if (camera.projection == Projection::kPerspective && !(camera.depth(x) > 0.0)) continue;
+    dist[v] = distance(camera.project(x));
+  }
+  return dist;
+}
+
+std::vector<int> region_of_interest(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
+                                    const Camera& camera, const Eigen::Ref<const Curve2>& curve,
+                                    const std::vector<int>& seeds, const std::vector<bool>& frozen,
+                                    const RegionOptions& options) {
+  const int n = static_cast<int>(V.rows());
+  if (!frozen.empty() && static_cast<int>(frozen.size()) != n) {
+    throw std::invalid_argument("region_of_interest: frozen must have #V = " + std::to_string(n) +
+                                " entries or none, got " + std::to_string(frozen.size()));
+  }
+  const auto is_frozen = [&](int v) { return !frozen.empty() && frozen[v]; };
+  std::vector<char> in(n, 0);
+  const bool limited = options.radius < 1e299;
+  const Eigen::VectorXd dist = limited ? image_distances(V, camera, curve) : Eigen::VectorXd();
+  for (int v = 0; v < n; ++v) {
+    const Eigen::Vector3d x = row3(V, v);
+    if (camera.projection == Projection::kPerspective && !(camera.depth(x) > 0.0)) continue;
+    if (limited && !(dist[v] <= options.radius)) continue;
+    if (is_frozen(v)) continue;
+    in[v] = 1;
+  }
+  // Back-facing faces touching the candidate region, grouped into
+  // components through shared vertices.
+  std::vector<int> parent(n);
+  std::iota(parent.begin(), parent.end(), 0);
+  std::vector<int> back_faces;
+  double front_area = 0.0;
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const int a = F(f, 0), b = F(f, 1), c = F(f, 2);
+    if (!in[a] && !in[b] && !in[c]) continue;
+    const Eigen::Vector3d pa = row3(V, a), pb = row3(V, b), pc = row3(V, c);
+    const double area = 0.5 * (pb - pa).cross(pc - pa).norm();
+    const Eigen::Vector2d qa = camera.project(pa), qb = camera.project(pb), qc = camera.project(pc);
+    const Eigen::Vector2d e1 = qb - qa, e2 = qc - qa;
+    const bool front = e1.x() * e2.y() - e1.y() * e2.x() > 0.0;
+    if (front) {
+      front_area += area;
+    } else {
+      back_faces.push_back(static_cast<int>(f));
+      parent[find_root(parent, b)] = find_root(parent, a);
+      parent[find_root(parent, c)] = find_root(parent, a);
+    }
+  }
+  std::vector<double> component_area(n, 0.0);
+  for (int f : back_faces) {
+    const Eigen::Vector3d pa = row3(V, F(f, 0)), pb = row3(V, F(f, 1)), pc = row3(V, F(f, 2));
+    component_area[find_root(parent, F(f, 0))] += 0.5 * (pb - pa).cross(pc - pa).norm();
+  }
+  for (int f : back_faces) {
+    if (component_area[find_root(parent, F(f, 0))] < options.back_facing_area_fraction * front_area) continue;
+    for (int k = 0; k < 3; ++k) in[F(f, k)] = 0;
+  }
+  for (int s : seeds) {
+    if (s < 0 || s >= n) throw std::invalid_argument("region_of_interest: seed out of range");
+    if (!is_frozen(s)) in[s] = 1;
+  }
+  // Keep what is connected to a seed.
+  const VertexGraph graph(n, F);
+  std::vector<char> reached(n, 0);
+  std::vector<int> queue;
+  for (int s : seeds) {
+    if (in[s] && !reached[s]) {
+      reached[s] = 1;
+      queue.push_back(s);
+    }
+  }
+  for (std::size_t i = 0; i < queue.size(); ++i) {
+    graph.for_each(queue[i], [&](int u) {
+      if (in[u] && !reached[u]) {
+        reached[u] = 1;
+        queue.push_back(u);
+      }
+    });
+  }
+  std::sort(queue.begin(), queue.end());
+  return queue;
+}
+
+struct StrokeSolver::Data {
+  Vertices V0;
+  Eigen::Matrix3d to_camera = Eigen::Matrix3d::Identity();  // rows right, up, forward
+  bool perspective = false;
+  std::vector<int> roi;
+  Eigen::VectorXi roi_index;  // #V -> position in roi or -1
+  // Full constraint rows (tangent and point), N columns.
+  SparseMatrix C_full;
+  std::vector<int> row_edge;                  // structure edge of each full row, or -1
+  std::vector<int> row_point;                 // structure point of each full row, or -1
+  std::vector<Eigen::Vector3d> row_offset;    // camera-frame constant of each row
+  std::size_t num_edges = 0, num_points = 0;
+  double weight = 0.0;  // w_lsq / l^2
+  // Orthographic: xy and z systems; perspective: one interleaved system.
+  solver::SparseFactorization fact_xy, fact_z, fact_full;
+  SparseMatrix analyzed_pattern;  // lower-triangle pattern the factorizations were analyzed on
+  bool have_analysis = false;
+  bool reused = false;
+  bool ready = false;
+  SolverTimings timings;
+};
+
+namespace {
+
+// Lower triangle pattern (values ignored) comparison.
+bool same_pattern(const SparseMatrix& a, const SparseMatrix& b) {
+  if (a.rows() != b.rows() || a.cols() != b.cols() || a.nonZeros() != b.nonZeros()) return false;
+  return std::equal(a.outerIndexPtr(), a.outerIndexPtr() + a.outerSize() + 1, b.outerIndexPtr()) &&
+         std::equal(a.innerIndexPtr(), a.innerIndexPtr() + a.nonZeros(), b.innerIndexPtr());
+}
+
+SparseMatrix lower_pattern(const SparseMatrix& A) {
+  SparseMatrix L = A.triangularView<Eigen::Lower>();
+  L.makeCompressed();
+  return L;
+}
+
+}  // namespace
+
+StrokeSolver::StrokeSolver() : data_(std::make_unique<Data>()) {}
+StrokeSolver::~StrokeSolver() = default;
+StrokeSolver::StrokeSolver(StrokeSolver&&) noexcept = default;
+StrokeSolver& StrokeSolver::operator=(StrokeSolver&&) noexcept = default;
+
+bool StrokeSolver::ready() const { return data_->ready; }
+const std::vector<int>& StrokeSolver::roi() const { return data_->roi; }
+bool StrokeSolver::reused_analysis() const { return data_->reused; }
+const SolverTimings& StrokeSolver::timings() const { return data_->timings; }
+
+void StrokeSolver::precompute(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
+                              const Camera& camera, const std::vector<int>& roi,
+                              const Eigen::Ref<const Eigen::VectorXd>& weights,
+                              const ConstraintStructure& structure) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Data& d = *data_;
+  d.ready = false;
+  d.timings = {};
+  const int n = static_cast<int>(V.rows());
+  if (weights.size() != n) {
+    throw std::invalid_argument("StrokeSolver::precompute: weights must have #V = " + std::to_string(n) +
+                                " entries, got " + std::to_string(weights.size()));
+  }
+  if (structure.view_directions.size() != structure.edges.size()) {
+    throw std::invalid_argument("StrokeSolver::precompute: one view direction per constrained edge");
+  }
+  if (roi.empty()) {
+    throw StrokeError(StrokeError::Kind::kEmptyRegion,
+                      "Nothing under the stroke may move: the region of interest is empty (is it frozen?).");
+  }
+  d.V0 = V;
+  d.perspective = camera.projection == Projection::kPerspective;
+  d.to_camera.row(0) = camera.right.transpose();
+  d.to_camera.row(1) = camera.up.transpose();
+  d.to_camera.row(2) = camera.forward.transpose();
+  d.roi = roi;
+  d.roi_index = Eigen::VectorXi::Constant(n, -1);
+  for (std::size_t i = 0; i < roi.size(); ++i) {
+    if (roi[i] < 0 || roi[i] >= n || (i > 0 && roi[i] <= roi[i - 1])) {
+      throw std::invalid_argument("StrokeSolver::precompute: roi must hold ascending vertex indices");
+    }
+    d.roi_index[roi[i]] = static_cast<int>(i);
+  }
+  const int N = static_cast<int>(roi.size());
+
+  // Laplacian rows: ROI and the fixed ring next to it. The submesh of all
+  // faces touching those rows gives them their complete one-rings.
+  const VertexGraph graph(n, F);
+  std::vector<char> is_row(n, 0);
+  for (int v : roi) {
+    is_row[v] = 1;
+    graph.for_each(v, [&](int u) { is_row[u] = 1; });
+  }
+  std::vector<int> sub_of(n, -1), vertex_of_sub;
+  std::vector<Eigen::Index> sub_faces;
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    if (is_row[F(f, 0)] || is_row[F(f, 1)] || is_row[F(f, 2)]) sub_faces.push_back(f);
+  }
+  Faces Fs(static_cast<Eigen::Index>(sub_faces.size()), 3);
+  for (std::size_t i = 0; i < sub_faces.size(); ++i) {
+    for (int k = 0; k < 3; ++k) {
+      const int v = F(sub_faces[i], k);
+      if (sub_of[v] < 0) {
+        sub_of[v] = static_cast<int>(vertex_of_sub.size());
+        vertex_of_sub.push_back(v);
+      }
+      Fs(static_cast<Eigen::Index>(i), k) = sub_of[v];
+    }
+  }
+  Vertices Vs(static_cast<Eigen::Index>(vertex_of_sub.size()), 3);
+  for (std::size_t i = 0; i < vertex_of_sub.size(); ++i) Vs.row(static_cast<Eigen::Index>(i)) = V.row(vertex_of_sub[i]);
+  const SparseMatrix L = geometry::cotan_laplacian(Vs, Fs);
+  const Eigen::VectorXd area = geometry::mixed_voronoi_areas(Vs, Fs);
+  double edge_sum = 0.0;
+  for (Eigen::Index f = 0; f < Fs.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) edge_sum += (Vs.row(Fs(f, k)) - Vs.row(Fs(f, (k + 1) % 3))).norm();
+  }
+  const double mean_edge = edge_sum / (3.0 * static_cast<double>(Fs.rows()));
+  const double mean_area = area.mean();
+
+  // Lr: (ROI + ring rows) x N, restricted to ROI columns; W = g / A.
+  std::vector<int> rows;
+  for (std::size_t i = 0; i < vertex_of_sub.size(); ++i) {
+    if (is_row[vertex_of_sub[i]]) rows.push_back(static_cast<int>(i));
+  }
+  std::vector<Triplet> lt;
+  Eigen::VectorXd row_weight(static_cast<Eigen::Index>(rows.size()));
+  const SparseMatrix Lrow = L;  // column-major symmetric: column j == row j
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    const int s = rows[r];
+    const int v = vertex_of_sub[s];
+    const double g = d.roi_index[v] >= 0 ? weights[v] : 1.0;
+    row_weight[static_cast<Eigen::Index>(r)] = g / std::max(area[s], 1e-12 * mean_area);
+    for (SparseMatrix::InnerIterator it(Lrow, s); it; ++it) {
+      const int col = d.roi_index[vertex_of_sub[it.row()]];
+      if (col >= 0) lt.emplace_back(static_cast<int>(r), col, it.value());
+    }
+  }
+  SparseMatrix Lr(static_cast<Eigen::Index>(rows.size()), N);
+  Lr.setFromTriplets(lt.begin(), lt.end());
+  SparseMatrix Q = SparseMatrix(Lr.transpose()) * row_weight.asDiagonal() * Lr;
+
+  // Constraint rows.
+  d.weight = kConstraintWeight / (mean_edge * mean_edge);
+  d.num_edges = structure.edges.size();
+  d.num_points = structure.points.size();
+  d.row_edge.clear();
+  d.row_point.clear();
+  d.row_offset.clear();
+  std::vector<Triplet> full_t, mid_t;  // mid rows: coefficients only
+  std::vector<Eigen::Vector3d> mid_view;  // camera frame
+  int full_rows = 0, mid_rows = 0;
+  const auto add_full = [&](const int* vs, const double* bs, int count, int edge, int point) {
+    bool any = false;
+    Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+    for (int k = 0; k < count; ++k) {
+      offset -= bs[k] * (d.to_camera * row3(V, vs[k]));
+      const int col = d.roi_index[vs[k]];
+      if (col >= 0 && bs[k] != 0.0) {
+        full_t.emplace_back(full_rows, col, bs[k]);
+        any = true;
+      }
+    }
+    if (!any) return false;
+    d.row_edge.push_back(edge);
+    d.row_point.push_back(point);
+    d.row_offset.push_back(offset);
+    ++full_rows;
+    return true;
+  };
+  for (std::size_t e = 0; e < structure.edges.size(); ++e) {
+    const EdgeCrossing& c = structure.edges[e];
+    const int vs[2] = {c.v0, c.v1};
+    const double tangent[2] = {1.0, -1.0};
+    if (!add_full(vs, tangent, 2, static_cast<int>(e), -1)) continue;
+    const double mid[2] = {c.a, 1.0 - c.a};
+    for (int k = 0; k < 2; ++k) {
+      const int col = d.roi_index[vs[k]];
+      if (col >= 0) mid_t.emplace_back(mid_rows, col, mid[k]);
+    }
+    mid_view.push_back(d.to_camera * structure.view_directions[e]);
+    ++mid_rows;
+  }
+  for (std::size_t p = 0; p < structure.points.size(); ++p) {
+    const SurfacePoint& s = structure.points[p];
+    const int vs[3] = {F(s.face, 0), F(s.face, 1), F(s.face, 2)};
+    const double bs[3] = {s.barycentric[0], s.barycentric[1], s.barycentric[2]};
+    add_full(vs, bs, 3, -1, static_cast<int>(p));
+  }
+  if (full_rows == 0) {
+    throw StrokeError(StrokeError::Kind::kEmptyRegion,
+                      "Nothing under the stroke may move: every constrained vertex is frozen or outside the region.");
+  }
+  d.C_full.resize(full_rows, N);
+  d.C_full.setFromTriplets(full_t.begin(), full_t.end());
+  SparseMatrix C_mid(mid_rows, N);
+  C_mid.setFromTriplets(mid_t.begin(), mid_t.end());
+  const SparseMatrix CtC = SparseMatrix(d.C_full.transpose()) * d.C_full;
+  SparseMatrix I(N, N);
+  I.setIdentity();
+  double diag_mean = 0.0;
+  for (int i = 0; i < N; ++i) diag_mean += Q.coeff(i, i) + d.weight * CtC.coeff(i, i);
+  diag_mean /= N;
+  const double reg = 1e-9 * diag_mean;
+  d.timings.build = seconds_since(t0);
+
+  const auto factor = [&](solver::SparseFactorization& fact, const SparseMatrix& A, bool analyze) {
+    try {
+      if (analyze) {
+        const auto ta = std::chrono::steady_clock::now();
+        fact.analyze(A);
+        d.timings.analyze += seconds_since(ta);
+      }
+      const auto tf = std::chrono::steady_clock::now();
+      fact.factorize(A);
+      d.timings.factor += seconds_since(tf);
+    } catch (const solver::FactorizationError& e) {
+      throw StrokeError(StrokeError::Kind::kSolverFailure, std::string("The stroke's system could not be solved: ") +
+                                                               e.what());
+    }
+  };
+
+  if (!d.perspective) {
+    // Midpoint rows act on right and up only (P = I - f f^T in camera frame).
+    const SparseMatrix MtM = SparseMatrix(C_mid.transpose()) * C_mid;
+    const auto tb = std::chrono::steady_clock::now();
+    SparseMatrix A_z = Q + d.weight * CtC + 0.0 * MtM + reg * I;
+    SparseMatrix A_xy = Q + d.weight * CtC + d.weight * MtM + reg * I;
+    A_z.makeCompressed();
+    A_xy.makeCompressed();
+    SparseMatrix pattern = lower_pattern(A_xy);
+    d.timings.build += seconds_since(tb);
+    const bool reuse = d.have_analysis && same_pattern(pattern, d.analyzed_pattern) &&
+                       d.fact_xy.analyzed() && d.fact_z.analyzed();
+    // The two factorizations are independent (separate CHOLMOD workspaces):
+    // run the forward one on a second thread.
+    SolverTimings z_timings;
+    std::exception_ptr z_error;
+    std::thread z_thread([&] {
+      try {
+        if (!reuse) {
+          const auto ta = std::chrono::steady_clock::now();
+          d.fact_z.analyze(A_z);
+          z_timings.analyze = seconds_since(ta);
+        }
+        const auto tf = std::chrono::steady_clock::now();
+        d.fact_z.factorize(A_z);
+        z_timings.factor = seconds_since(tf);
+      } catch (...) {
+        z_error = std::current_exception();
+      }
+    });
+    try {
+      factor(d.fact_xy, A_xy, !reuse);
+    } catch (...) {
+      z_thread.join();
+      throw;
+    }
+    z_thread.join();
+    if (z_error) {
+      try {
+        std::rethrow_exception(z_error);
+      } catch (const solver::FactorizationError& e) {
+        throw StrokeError(StrokeError::Kind::kSolverFailure,
+                          std::string("The stroke's system could not be solved: ") + e.what());
+      }
+    }
+    // Wall time: the two ran side by side.
+    d.timings.analyze = std::max(d.timings.analyze, z_timings.analyze);
+    d.timings.factor = std::max(d.timings.factor, z_timings.factor);
+    d.reused = reuse;
+    d.analyzed_pattern = std::move(pattern);
+  } else {
+    // Interleaved unknowns 3 i + c, c in camera frame.
+    const auto tb = std::chrono::steady_clock::now();
+    std::vector<Triplet> t;
+    t.reserve(static_cast<std::size_t>(Q.nonZeros() + CtC.nonZeros()) * 3 + static_cast<std::size_t>(mid_rows) * 36);
+    for (int j = 0; j < N; ++j) {
+      for (SparseMatrix::InnerIterator it(Q, j); it; ++it) {
+        for (int c = 0; c < 3; ++c) t.emplace_back(3 * it.row() + c, 3 * j + c, it.value());
+      }
+      for (SparseMatrix::InnerIterator it(CtC, j); it; ++it) {
+        for (int c = 0; c < 3; ++c) t.emplace_back(3 * it.row() + c, 3 * j + c, d.weight * it.value());
+      }
+      for (int c = 0; c < 3; ++c) t.emplace_back(3 * j + c, 3 * j + c, reg);
+    }
+    // Midpoint blocks: (sum_k m_k d_k)^T P (sum_k m_k d_k), P = I - v v^T.
+    const SparseMatrix Mt = C_mid.transpose();  // N x mid_rows, column r = row r's coefficients
+    for (int r = 0; r < mid_rows; ++r) {
+      const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - mid_view[r] * mid_view[r].transpose();
+      for (SparseMatrix::InnerIterator a(Mt, r); a; ++a) {
+        for (SparseMatrix::InnerIterator b(Mt, r); b; ++b) {
+          const double s = d.weight * a.value() * b.value();
+          for (int i = 0; i < 3; ++i) {
+            for (int j = 0; j < 3; ++j) t.emplace_back(3 * a.row() + i, 3 * b.row() + j, s * P(i, j));
+          }
+        }
+      }
+    }
+    SparseMatrix A(3 * N, 3 * N);
+    A.setFromTriplets(t.begin(), t.end());
+    A.makeCompressed();
+    SparseMatrix pattern = lower_pattern(A);
+    d.timings.build += seconds_since(tb);
+    const bool reuse = d.have_analysis && same_pattern(pattern, d.analyzed_pattern) && d.fact_full.analyzed();
+    factor(d.fact_full, A, !reuse);
+    d.reused = reuse;
+    d.analyzed_pattern = std::move(pattern);
+  }
+  d.have_analysis = true;
+  d.ready = true;
+}
+
+Vertices StrokeSolver::solve(const ConstraintTargets& targets) {
+  Data& d = *data_;
+  if (!d.ready) throw std::logic_error("StrokeSolver::solve before a successful precompute");
+  if (targets.edges.size() != d.num_edges || targets.points.size() != d.num_points) {
+    throw std::invalid_argument("StrokeSolver::solve: expected " + std::to_string(d.num_edges) +
+                                " edge targets and " + std::to_string(d.num_points) + " point targets, got " +
+                                std::to_string(targets.edges.size()) + " and " +
+                                std::to_string(targets.points.size()));
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const Eigen::Index K = d.C_full.rows();
+  const int N = static_cast<int>(d.roi.size());
+  Eigen::MatrixXd tau(K, 3);  // camera-frame targets of the full rows
+  for (Eigen::Index r = 0; r < K; ++r) {
+    const std::size_t ri = static_cast<std::size_t>(r);
+    const Eigen::Vector3d target = d.row_edge[ri] >= 0 ? targets.edges[static_cast<std::size_t>(d.row_edge[ri])]
+                                                       : targets.points[static_cast<std::size_t>(d.row_point[ri])];
+    tau.row(r) = (d.to_camera * target + d.row_offset[ri]).transpose();
+  }
+  const Eigen::MatrixXd B = d.weight * (d.C_full.transpose() * tau);  // N x 3
+  Eigen::MatrixXd D(N, 3);
+  if (!d.perspective) {
+    D.leftCols(2) = d.fact_xy.solve(B.leftCols(2));
+    D.col(2) = d.fact_z.solve(B.col(2));
+  } else {
+    Eigen::VectorXd b(3 * N);
+    for (int i = 0; i < N; ++i) b.segment<3>(3 * i) = B.row(i).transpose();
+    const Eigen::VectorXd x = d.fact_full.solve(b);
+    for (int i = 0; i < N; ++i) D.row(i) = x.segment<3>(3 * i).transpose();
+  }
+  Vertices V = d.V0;
+  for (int i = 0; i < N; ++i) {
+    const int v = d.roi[static_cast<std::size_t>(i)];
+    V.row(v) = d.V0.row(v) + (d.to_camera.transpose() * D.row(i).transpose()).transpose();
+  }
+  d.timings.solve = seconds_since(t0);
+  return V;
+}
+
+}  // namespace depict::shading
