@@ -1,0 +1,141 @@
+// Surfaces of generalized cylinders (thesis ch.3 §3.5.1): cross-sections
+// offset along integral curves of a smoothed distance field (after Peng,
+// Kristjansson and Zorin 2004), tangent-continuous end-caps with the
+// thesis's cubic Bezier profile, and the 2D outline the interaction view
+// shows.
+//
+// Mesh layout of cylinder_surface(gc, options), with S = #samples,
+// M = options.segments, K = options.cap_rings:
+//   rows [0, S M)                body: ring i (sample i), vertex k at
+//                                angle theta_k = 2 pi k / M from d toward
+//                                d_perp, row i M + k;
+//   rows [S M, S M + K M)        start cap, ring j = 1..K outward, row
+//                                S M + (j - 1) M + k;
+//   rows [S M + K M, S M + 2 K M) end cap, likewise;
+//   row S M + 2 K M              start tip, row S M + 2 K M + 1 end tip.
+// Faces are counter-clockwise seen from outside. The mesh is a closed,
+// oriented 2-manifold of genus 0 (watertight, no boundary) whenever the
+// spine is valid (cylinder.h).
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "depict/annotate/cylinder.h"
+#include "depict/annotate/types.h"
+
+namespace depict::annotate {
+
+// Mesh resolution and field parameters. The defaults are the "default
+// resolution" of docs/performance.md.
+struct SurfaceOptions {
+  int segments = 24;   // vertices per cross-section ring, >= 3
+  int cap_rings = 6;   // rings per end-cap between the end ring and the tip, >= 1
+  int ellipsoid_rings = 16;  // latitude bands of an ellipsoid, >= 2
+  // Smoothed distance field (see SmoothedDistanceField).
+  int field_exponent = 4;          // k >= 1
+  double field_radius_factor = 2.5;  // support R = factor * largest cross-section radius, > 1
+  // Adaptive integration: a step is accepted when the field direction
+  // turns by less than this (radians) over it.
+  double turn_tolerance = 0.03;
+  int max_steps = 64;  // per integral curve
+};
+
+// Throws AnnotateError(kInvalidArgument) unless every field is in range.
+void validate_surface_options(const SurfaceOptions& options);
+
+// Smoothed distance to a 3D polyline (the spine, extended beyond both ends
+// by straight segments of its end spacing, over a length R, so the field
+// at the end rings is that of a continuing tube):
+//
+//   F(x) = sum_j l_j w(d_j(x) / R),   w(q) = q^-k (1 - q^2)^2 for q < 1, else 0,
+//   f(x) = F(x)^(-1/k)  (up to a constant factor),
+//
+// d_j the distance to segment j and l_j its length. f is a smooth
+// soft minimum of the segment distances: it behaves like the distance near
+// one branch of the spine and blends the branches where two meet, so its
+// integral curves bend instead of crossing (the surface does not pinch
+// where the spine's curvature radius is below the cross-section scale).
+// The support R bounds the work per query; R exceeds every offset, so the
+// field is defined (F > 0) wherever the surface can reach.
+class SmoothedDistanceField {
+ public:
+  // spine is #S by 3 (S >= 2, distinct consecutive points); reach is the
+  // largest distance any query will be from the spine (the largest
+  // cross-section radius). Throws AnnotateError(kInvalidArgument).
+  SmoothedDistanceField(const Vertices& spine, double reach, int exponent = 4,
+                        double radius_factor = 2.5);
+
+  double support_radius() const { return radius_; }
+
+  // Unit direction of grad f at x (away from the spine), using only the
+  // segments in `candidates` (indices into the extended polyline; see
+  // segments_near); all segments when empty. Returns false where F = 0 or
+  // the gradient vanishes.
+  bool direction(const Eigen::Vector3d& x, const std::vector<int>& candidates,
+                 Eigen::Vector3d& out) const;
+
+  // Indices of the segments closer than `distance` to p: pass p = a spine
+  // sample and distance = R + (offset reach from it) to get every segment
+  // that can influence curves started there.
+  std::vector<int> segments_near(const Eigen::Vector3d& p, double distance) const;
+
+  // End point of the integral curve of grad f / |grad f| that leaves
+  // `start` (a spine sample) along the unit vector `initial` (perpendicular
+  // to the spine) and runs for arc length `length`. The first 10% is
+  // straight along `initial` (the field is singular on the spine), the
+  // rest is integrated with the explicit midpoint rule, step length
+  // adapted so the direction turns by less than turn_tolerance per step.
+  Eigen::Vector3d trace(const Eigen::Vector3d& start, const Eigen::Vector3d& initial, double length,
+                        const std::vector<int>& candidates, double turn_tolerance,
+                        int max_steps) const;
+
+  int num_segments() const { return static_cast<int>(a_.size()); }
+
+ private:
+  std::vector<Eigen::Vector3d> a_, b_;  // segment end points
+  std::vector<double> length_;
+  double radius_ = 1.0;
+  int exponent_ = 4;
+};
+
+// A triangle mesh with one part id per vertex.
+struct PrimitiveMesh {
+  Vertices V;  // #V by 3
+  Faces F;     // #F by 3, counter-clockwise seen from outside
+};
+
+// The surface of a solved cylinder (layout above). Ring i: every vertex
+// k is the end of the integral curve that leaves spine(i) along
+// cos(theta_k) d_i + sin(theta_k) d_perp_i for length scale_i * r_ik (r the
+// blended cross-section radii). End-caps (§3.5.1): the end ring is swept
+// along the outward end tangent; at sweep distance x it is scaled by
+// y(x) / s_0, (x, y) the cubic Bezier with control points
+//   (0, s0), (e/2, s0 + s' e / 2), (e, (s0 + s' e) / 2), (e, 0),
+// s0 the end scale, e the protrusion, s' the outward derivative of the
+// scale with respect to 3D arc length (clamped to |s' e| <= s0 so the
+// profile stays in y >= 0); cap ring j is at Bezier parameter j / (K + 1),
+// the tip at parameter 1. With e = s0 and s' = 0 the cap is (nearly) a
+// hemisphere. Throws AnnotateError(kInvalidArgument) for invalid options.
+PrimitiveMesh cylinder_surface(const GeneralizedCylinder& gc, const SurfaceOptions& options = {});
+
+// The 2D outline of the cylinder as the interaction view draws it, a
+// closed counter-clockwise polygon (last point not repeated): the spine
+// samples offset by scale * w+ along n and scale * w- along -n (w+-, the
+// cross-section's extents along +-n, see drag_scale_handle), joined at
+// each end by the outer side of the convex hull of the projected end-cap
+// rings (the tilted end ring projects to an ellipse, so the tilted cap's
+// outline is the hull of ellipses). Exact for a straight spine with a
+// circular section; for curved spines it is the usual offset curve.
+Points2 cylinder_outline(const GeneralizedCylinder& gc, const SurfaceOptions& options = {});
+
+// The intersection of the symmetry sheet with the surface (§3.4.1, shown in
+// purple): the vertices of `mesh` (from cylinder_surface with the same
+// options) that leave the spine along +d and along -d, as two open
+// polylines from the start tip to the end tip. Empty when M is odd for
+// the -d side (no vertex starts along -d).
+std::vector<Vertices> symmetry_sheet_curves(const GeneralizedCylinder& gc, const PrimitiveMesh& mesh,
+                                            const SurfaceOptions& options = {});
+
+}  // namespace depict::annotate

@@ -1,0 +1,411 @@
+#include "depict/annotate/surface.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "common.h"
+
+namespace depict::annotate {
+
+using detail::invalid;
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+
+void validate_surface_options(const SurfaceOptions& o) {
+  if (o.segments < 3) invalid("surface options: segments must be >= 3, got " + std::to_string(o.segments));
+  if (o.cap_rings < 1) invalid("surface options: cap_rings must be >= 1, got " + std::to_string(o.cap_rings));
+  if (o.ellipsoid_rings < 2) invalid("surface options: ellipsoid_rings must be >= 2");
+  if (o.field_exponent < 1 || o.field_exponent > 16) invalid("surface options: field_exponent must be in [1, 16]");
+  if (!(o.field_radius_factor > 1.0) || !std::isfinite(o.field_radius_factor)) {
+    invalid("surface options: field_radius_factor must be finite and > 1");
+  }
+  if (!(o.turn_tolerance > 0.0) || !std::isfinite(o.turn_tolerance)) {
+    invalid("surface options: turn_tolerance must be finite and > 0");
+  }
+  if (o.max_steps < 1) invalid("surface options: max_steps must be >= 1");
+}
+
+// ---- smoothed distance field
+
+SmoothedDistanceField::SmoothedDistanceField(const Vertices& spine, double reach, int exponent,
+                                             double radius_factor)
+    : exponent_(exponent) {
+  if (spine.rows() < 2 || !spine.allFinite()) invalid("SmoothedDistanceField: needs >= 2 finite spine points");
+  if (!(reach > 0.0) || !std::isfinite(reach)) invalid("SmoothedDistanceField: reach must be finite and > 0");
+  if (exponent < 1 || !(radius_factor > 1.0) || !std::isfinite(radius_factor)) {
+    invalid("SmoothedDistanceField: exponent must be >= 1 and radius_factor > 1");
+  }
+  radius_ = radius_factor * reach;
+  const Eigen::Index n = spine.rows();
+  auto add = [&](const Vector3d& a, const Vector3d& b) {
+    a_.push_back(a);
+    b_.push_back(b);
+    length_.push_back((b - a).norm());
+  };
+  // Straight extensions beyond both ends, spaced like the end segments, so
+  // the end rings see the field of a continuing tube.
+  auto extension = [&](const Vector3d& end, const Vector3d& inner, bool before) {
+    const Vector3d dir = end - inner;
+    const double h = dir.norm();
+    if (!(h > 0.0)) invalid("SmoothedDistanceField: repeated spine point at an end");
+    const int count = static_cast<int>(std::min(1000.0, std::ceil(radius_ / h)));
+    std::vector<Vector3d> pts;
+    for (int k = 0; k <= count; ++k) pts.push_back(end + dir * k);
+    if (before) {
+      for (int k = count; k > 0; --k) add(pts[static_cast<std::size_t>(k)], pts[static_cast<std::size_t>(k - 1)]);
+    } else {
+      for (int k = 0; k < count; ++k) add(pts[static_cast<std::size_t>(k)], pts[static_cast<std::size_t>(k + 1)]);
+    }
+  };
+  extension(spine.row(0).transpose(), spine.row(1).transpose(), true);
+  for (Eigen::Index i = 0; i + 1 < n; ++i) {
+    const Vector3d a = spine.row(i).transpose(), b = spine.row(i + 1).transpose();
+    if (!((b - a).norm() > 0.0)) invalid("SmoothedDistanceField: repeated spine point");
+    add(a, b);
+  }
+  extension(spine.row(n - 1).transpose(), spine.row(n - 2).transpose(), false);
+}
+
+std::vector<int> SmoothedDistanceField::segments_near(const Vector3d& p, double distance) const {
+  std::vector<int> out;
+  for (std::size_t j = 0; j < a_.size(); ++j) {
+    const Vector3d ab = b_[j] - a_[j];
+    const double u = std::clamp((p - a_[j]).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+    if ((p - a_[j] - u * ab).norm() < distance) out.push_back(static_cast<int>(j));
+  }
+  return out;
+}
+
+bool SmoothedDistanceField::direction(const Vector3d& x, const std::vector<int>& candidates, Vector3d& out) const {
+  Vector3d g = Vector3d::Zero();
+  const double inv_r = 1.0 / radius_;
+  auto accumulate = [&](std::size_t j) {
+    const Vector3d ab = b_[j] - a_[j];
+    const double u = std::clamp((x - a_[j]).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+    const Vector3d away = x - a_[j] - u * ab;
+    const double d2 = away.squaredNorm();
+    const double q2 = d2 * inv_r * inv_r;
+    if (q2 >= 1.0 || q2 < 1e-24) return;
+    const double q = std::sqrt(q2);
+    // -dW/dq for W(q) = q^-k (1 - q^2)^2, times the unit vector away / d.
+    double inv_qk1 = 1.0 / q;
+    for (int e = 0; e < exponent_; ++e) inv_qk1 /= q;
+    const double one_minus = 1.0 - q2;
+    const double c = inv_qk1 * one_minus * (exponent_ * one_minus + 4.0 * q2);
+    g += (length_[j] * c / (q * radius_)) * away;
+  };
+  if (candidates.empty()) {
+    for (std::size_t j = 0; j < a_.size(); ++j) accumulate(j);
+  } else {
+    for (int j : candidates) accumulate(static_cast<std::size_t>(j));
+  }
+  const double norm = g.norm();
+  if (!(norm > 0.0) || !std::isfinite(norm)) return false;
+  out = g / norm;
+  return true;
+}
+
+Vector3d SmoothedDistanceField::trace(const Vector3d& start, const Vector3d& initial, double length,
+                                      const std::vector<int>& candidates, double turn_tolerance,
+                                      int max_steps) const {
+  if (!(length > 0.0)) return start;
+  // The field is singular on the spine: leave it straight first.
+  Vector3d x = start + 0.1 * length * initial;
+  double remaining = 0.9 * length;
+  Vector3d previous = initial;
+  double h = remaining;
+  const double min_step = 1e-3 * length;
+  int evaluations = 0;
+  while (remaining > 1e-12 * length && evaluations < 2 * max_steps) {
+    Vector3d v1;
+    if (!direction(x, candidates, v1)) v1 = previous;
+    h = std::min(h, remaining);
+    Vector3d v2;
+    if (!direction(x + 0.5 * h * v1, candidates, v2)) v2 = v1;
+    evaluations += 2;
+    const double turn = (v2 - v1).norm();
+    if (turn > turn_tolerance && h > min_step) {
+      h = std::max(0.5 * h, min_step);
+      continue;
+    }
+    x += h * v2;
+    remaining -= h;
+    previous = v2;
+    if (turn < 0.25 * turn_tolerance) h *= 2.0;
+  }
+  if (remaining > 1e-12 * length) x += remaining * previous;
+  return x;
+}
+
+// ---- cylinder surface
+
+namespace {
+
+struct CapProfile {
+  std::vector<double> x, y;  // ring j = 1..K at (x_j, y_j); the tip at (e, 0)
+  double e = 0.0;
+};
+
+// §3.5.1: cubic Bezier with control points (0, s0), (e/2, s0 + s' e/2),
+// (e, (s0 + s' e)/2), (e, 0), sampled at tau = j / (K + 1).
+CapProfile cap_profile(double s0, double slope, double e, int rings) {
+  CapProfile p;
+  p.e = e;
+  double se = slope * e;
+  se = std::clamp(se, -s0, s0);
+  const Vector2d c0(0.0, s0), c1(e / 2, s0 + se / 2), c2(e, (s0 + se) / 2), c3(e, 0.0);
+  for (int j = 1; j <= rings; ++j) {
+    const double u = static_cast<double>(j) / (rings + 1), v = 1.0 - u;
+    const Vector2d b = v * v * v * c0 + 3 * v * v * u * c1 + 3 * v * u * u * c2 + u * u * u * c3;
+    p.x.push_back(b.x());
+    p.y.push_back(b.y());
+  }
+  return p;
+}
+
+struct RingLayout {
+  int S, M, K;
+  int body(int i, int k) const { return i * M + k; }
+  int start_cap(int j, int k) const { return S * M + (j - 1) * M + k; }  // j = 1..K
+  int end_cap(int j, int k) const { return S * M + K * M + (j - 1) * M + k; }
+  int start_tip() const { return S * M + 2 * K * M; }
+  int end_tip() const { return start_tip() + 1; }
+  int num_vertices() const { return end_tip() + 1; }
+  // Rings in order along +T: start cap K..1, body 0..S-1, end cap 1..K.
+  int num_rings() const { return S + 2 * K; }
+  int ring_vertex(int r, int k) const {
+    if (r < K) return start_cap(K - r, k);
+    if (r < K + S) return body(r - K, k);
+    return end_cap(r - K - S + 1, k);
+  }
+};
+
+Faces ring_faces(const RingLayout& L) {
+  const int M = L.M, R = L.num_rings();
+  Faces F(2 * M * (R - 1) + 2 * M, 3);
+  Eigen::Index f = 0;
+  for (int r = 0; r + 1 < R; ++r) {
+    for (int k = 0; k < M; ++k) {
+      const int k1 = (k + 1) % M;
+      const int a0 = L.ring_vertex(r, k), a1 = L.ring_vertex(r, k1);
+      const int b0 = L.ring_vertex(r + 1, k), b1 = L.ring_vertex(r + 1, k1);
+      F.row(f++) << a0, a1, b1;
+      F.row(f++) << a0, b1, b0;
+    }
+  }
+  for (int k = 0; k < M; ++k) {
+    const int k1 = (k + 1) % M;
+    F.row(f++) << L.start_tip(), L.ring_vertex(0, k1), L.ring_vertex(0, k);
+    F.row(f++) << L.ring_vertex(R - 1, k), L.ring_vertex(R - 1, k1), L.end_tip();
+  }
+  return F;
+}
+
+void require_solved(const GeneralizedCylinder& gc) {
+  const Eigen::Index n = gc.spine.rows();
+  if (n < 3 || gc.t.size() != n || gc.scale.size() != n || gc.tilt.size() != n || gc.director_angle.size() != n ||
+      gc.tangent.rows() != n || gc.director.rows() != n || gc.binormal.rows() != n) {
+    invalid("cylinder surface: the cylinder is not solved (use solve_cylinder)");
+  }
+  if (!gc.spine.allFinite() || !gc.scale.allFinite() || (gc.scale.array() <= 0.0).any()) {
+    invalid("cylinder surface: non-finite spine or non-positive scale");
+  }
+}
+
+// Radii of all samples for M directions.
+std::vector<Eigen::VectorXd> all_radii(const GeneralizedCylinder& gc, int M) {
+  const std::vector<Eigen::VectorXd> keys = detail::key_radii(gc.sections, M);
+  std::vector<Eigen::VectorXd> out;
+  for (Eigen::Index i = 0; i < gc.t.size(); ++i) out.push_back(detail::blend_radii(gc.sections, keys, gc.t(i), M));
+  return out;
+}
+
+Vector3d ring_direction(const GeneralizedCylinder& gc, Eigen::Index i, double theta) {
+  return (std::cos(theta) * gc.director.row(i) + std::sin(theta) * gc.binormal.row(i)).transpose();
+}
+
+// Outward derivative of the scale w.r.t. 3D arc length at an end.
+double outward_slope(const GeneralizedCylinder& gc, bool start) {
+  const Eigen::Index n = gc.spine.rows();
+  const Eigen::Index a = start ? 0 : n - 1, b = start ? 1 : n - 2;
+  return (gc.scale(a) - gc.scale(b)) / (gc.spine.row(a) - gc.spine.row(b)).norm();
+}
+
+}  // namespace
+
+PrimitiveMesh cylinder_surface(const GeneralizedCylinder& gc, const SurfaceOptions& options) {
+  validate_surface_options(options);
+  require_solved(gc);
+  const int S = detail::to_int(gc.spine.rows()), M = options.segments, K = options.cap_rings;
+  const RingLayout L{S, M, K};
+  const std::vector<Eigen::VectorXd> radii = all_radii(gc, M);
+  double reach = 0.0;
+  std::vector<double> ring_reach(static_cast<std::size_t>(S));
+  for (int i = 0; i < S; ++i) {
+    ring_reach[static_cast<std::size_t>(i)] = gc.scale(i) * radii[static_cast<std::size_t>(i)].maxCoeff();
+    reach = std::max(reach, ring_reach[static_cast<std::size_t>(i)]);
+  }
+  const SmoothedDistanceField field(gc.spine, reach, options.field_exponent, options.field_radius_factor);
+
+  PrimitiveMesh mesh;
+  mesh.V.resize(L.num_vertices(), 3);
+  for (int i = 0; i < S; ++i) {
+    const Vector3d origin = gc.spine.row(i).transpose();
+    const std::vector<int> candidates =
+        field.segments_near(origin, field.support_radius() + ring_reach[static_cast<std::size_t>(i)]);
+    for (int k = 0; k < M; ++k) {
+      const double theta = 2.0 * M_PI * k / M;
+      const double length = gc.scale(i) * radii[static_cast<std::size_t>(i)](k);
+      mesh.V.row(L.body(i, k)) = field
+                                     .trace(origin, ring_direction(gc, i, theta), length, candidates,
+                                            options.turn_tolerance, options.max_steps)
+                                     .transpose();
+    }
+  }
+  // End-caps: sweep the end ring along the outward tangent, scaled by the
+  // Bezier profile.
+  for (int end = 0; end < 2; ++end) {
+    const bool start = end == 0;
+    const int i = start ? 0 : S - 1;
+    const Vector3d origin = gc.spine.row(i).transpose();
+    const Vector3d out = (start ? -1.0 : 1.0) * gc.tangent.row(i).transpose();
+    const double s0 = gc.scale(i);
+    const CapProfile profile = cap_profile(s0, outward_slope(gc, start), start ? gc.cap_start : gc.cap_end, K);
+    for (int j = 1; j <= K; ++j) {
+      const Vector3d centre = origin + profile.x[static_cast<std::size_t>(j - 1)] * out;
+      const double f = profile.y[static_cast<std::size_t>(j - 1)] / s0;
+      for (int k = 0; k < M; ++k) {
+        const Vector3d offset = mesh.V.row(L.body(i, k)).transpose() - origin;
+        mesh.V.row(start ? L.start_cap(j, k) : L.end_cap(j, k)) = (centre + f * offset).transpose();
+      }
+    }
+    mesh.V.row(start ? L.start_tip() : L.end_tip()) = (origin + profile.e * out).transpose();
+  }
+  mesh.F = ring_faces(L);
+  return mesh;
+}
+
+// ---- outline
+
+namespace {
+
+double cross2(const Vector2d& a, const Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+// Convex hull, counter-clockwise, collinear points dropped (monotone chain).
+std::vector<Vector2d> convex_hull(std::vector<Vector2d> pts) {
+  std::sort(pts.begin(), pts.end(), [](const Vector2d& a, const Vector2d& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  if (pts.size() < 3) return pts;
+  std::vector<Vector2d> hull(2 * pts.size());
+  std::size_t k = 0;
+  for (const Vector2d& p : pts) {
+    while (k >= 2 && cross2(hull[k - 1] - hull[k - 2], p - hull[k - 2]) <= 0.0) --k;
+    hull[k++] = p;
+  }
+  for (std::size_t i = pts.size() - 1, lower = k + 1; i-- > 0;) {
+    while (k >= lower && cross2(hull[k - 1] - hull[k - 2], pts[i] - hull[k - 2]) <= 0.0) --k;
+    hull[k++] = pts[i];
+  }
+  hull.resize(k - 1);
+  return hull;
+}
+
+// The hull's counter-clockwise chain from the vertex nearest `from` to the
+// vertex nearest `to`, without points that coincide with from / to.
+std::vector<Vector2d> hull_chain(const std::vector<Vector2d>& hull, const Vector2d& from, const Vector2d& to,
+                                 double tolerance) {
+  auto nearest = [&](const Vector2d& p) {
+    std::size_t best = 0;
+    for (std::size_t i = 1; i < hull.size(); ++i) {
+      if ((hull[i] - p).norm() < (hull[best] - p).norm()) best = i;
+    }
+    return best;
+  };
+  std::vector<Vector2d> chain;
+  if (hull.empty()) return chain;
+  const std::size_t a = nearest(from), b = nearest(to);
+  for (std::size_t i = a;; i = (i + 1) % hull.size()) {
+    if ((hull[i] - from).norm() > tolerance && (hull[i] - to).norm() > tolerance) chain.push_back(hull[i]);
+    if (i == b) break;
+  }
+  return chain;
+}
+
+}  // namespace
+
+Points2 cylinder_outline(const GeneralizedCylinder& gc, const SurfaceOptions& options) {
+  validate_surface_options(options);
+  require_solved(gc);
+  const int S = detail::to_int(gc.spine.rows()), M = options.segments, K = options.cap_rings;
+  const std::vector<Eigen::VectorXd> radii = all_radii(gc, M);
+  std::vector<Vector2d> left(static_cast<std::size_t>(S)), right(static_cast<std::size_t>(S));
+  for (int i = 0; i < S; ++i) {
+    const Vector2d p(gc.spine(i, 0), gc.spine(i, 1));
+    const Vector2d t2 = Vector2d(gc.tangent(i, 0), gc.tangent(i, 1)).normalized();
+    const Vector2d n2(-t2.y(), t2.x());
+    double plus = 0.0, minus = 0.0;
+    for (int k = 0; k < M; ++k) {
+      const double e = radii[static_cast<std::size_t>(i)](k) * std::cos(2.0 * M_PI * k / M + gc.director_angle(i));
+      plus = std::max(plus, e);
+      minus = std::max(minus, -e);
+    }
+    left[static_cast<std::size_t>(i)] = p + gc.scale(i) * plus * n2;
+    right[static_cast<std::size_t>(i)] = p - gc.scale(i) * minus * n2;
+  }
+  // Projected end-cap rings (straight cross-sections, as drawn).
+  auto cap_points = [&](bool start) {
+    const int i = start ? 0 : S - 1;
+    const Vector3d origin = gc.spine.row(i).transpose();
+    const Vector3d out = (start ? -1.0 : 1.0) * gc.tangent.row(i).transpose();
+    const double s0 = gc.scale(i);
+    const CapProfile profile = cap_profile(s0, outward_slope(gc, start), start ? gc.cap_start : gc.cap_end, K);
+    std::vector<Vector2d> pts;
+    for (int j = 0; j <= K; ++j) {
+      const double x = j == 0 ? 0.0 : profile.x[static_cast<std::size_t>(j - 1)];
+      const double y = j == 0 ? s0 : profile.y[static_cast<std::size_t>(j - 1)];
+      for (int k = 0; k < M; ++k) {
+        const Vector3d q = origin + x * out +
+                           y * radii[static_cast<std::size_t>(i)](k) * ring_direction(gc, i, 2.0 * M_PI * k / M);
+        pts.emplace_back(q.x(), q.y());
+      }
+    }
+    const Vector3d tip = origin + profile.e * out;
+    pts.emplace_back(tip.x(), tip.y());
+    return convex_hull(pts);
+  };
+  const double tol = 1e-9 * std::max(gc.scale.maxCoeff(), 1e-300);
+  std::vector<Vector2d> outline;
+  for (int i = 0; i < S; ++i) outline.push_back(right[static_cast<std::size_t>(i)]);
+  for (const Vector2d& p : hull_chain(cap_points(false), right.back(), left.back(), tol)) outline.push_back(p);
+  for (int i = S - 1; i >= 0; --i) outline.push_back(left[static_cast<std::size_t>(i)]);
+  for (const Vector2d& p : hull_chain(cap_points(true), left.front(), right.front(), tol)) outline.push_back(p);
+  Points2 P(static_cast<Eigen::Index>(outline.size()), 2);
+  for (std::size_t k = 0; k < outline.size(); ++k) P.row(static_cast<Eigen::Index>(k)) = outline[k].transpose();
+  return P;
+}
+
+std::vector<Vertices> symmetry_sheet_curves(const GeneralizedCylinder& gc, const PrimitiveMesh& mesh,
+                                            const SurfaceOptions& options) {
+  validate_surface_options(options);
+  require_solved(gc);
+  const int S = detail::to_int(gc.spine.rows()), M = options.segments, K = options.cap_rings;
+  const RingLayout L{S, M, K};
+  if (mesh.V.rows() != L.num_vertices()) {
+    invalid("symmetry_sheet_curves: the mesh does not have the layout of these options (expected " +
+            std::to_string(L.num_vertices()) + " vertices, got " + std::to_string(mesh.V.rows()) + ")");
+  }
+  std::vector<Vertices> curves;
+  for (int k : {0, M / 2}) {
+    if (k == M / 2 && M % 2 != 0) break;
+    Vertices c(L.num_rings() + 2, 3);
+    c.row(0) = mesh.V.row(L.start_tip());
+    for (int r = 0; r < L.num_rings(); ++r) c.row(r + 1) = mesh.V.row(L.ring_vertex(r, k));
+    c.row(L.num_rings() + 1) = mesh.V.row(L.end_tip());
+    curves.push_back(c);
+  }
+  return curves;
+}
+
+}  // namespace depict::annotate
