@@ -1,0 +1,242 @@
+// Texture deformation mode (thesis ch.1 §1.3 "texture deformation mode",
+// "gluing mode and radius widget", §1.4 "constraints", "incremental matrix
+// updates", "plastic deformation").
+//
+// A DeformationSession owns one texture's patch, its rest state, its
+// constraints and glue, and ONE factorization of the deformation energy
+// with the patch boundary fixed. Each texture of an object gets its own
+// session; sessions share nothing.
+//
+// The unknowns are the displacements delta = t - t_rest of the patch
+// vertices from the rest texture coordinates t_rest, and every update
+// minimizes
+//
+//   E(delta) = 1/2 trace(delta^T Q delta)      (Q: bending_energy.h)
+//
+// with delta = 0 on the patch boundary, delta fixed on glued vertices, and
+// every constraint alpha_1 t_1 + alpha_2 t_2 + alpha_3 t_3 = t_fixed met
+// exactly (Lagrange multipliers through SmwConstraintSolver). Q is built
+// from the 3D surface (RestMetric::kSurface, the first session of a
+// texture) or from the rest texture coordinates themselves
+// (RestMetric::kTexture, after make_plastic()). With the boundary terms
+// dropped from the bending energy, t_rest itself has zero energy whenever
+// it is harmonic in the interior, which holds for an LSCM placement and for
+// any flat rest state; measuring the displacement from t_rest makes this
+// exact, so "no constraints" always means "exactly the rest state".
+//
+// Constraints. A constraint pins texture point t_fixed (uv) to a surface
+// point (mesh face + barycentric weights). Live constraints follow the
+// mouse; release() turns one into a pushpin; both are the same equation, the
+// kind is bookkeeping for the UI. Adding, moving (new surface point) or
+// removing any constraint never refactors: a new or moved constraint costs
+// one solve for its own column of W = A^-1 C^T (shared by u and v; a batch
+// move solves all its columns in one call), a new texture point or a removal
+// costs no solve at all. Removing every pushpin springs the texture back to
+// exactly its unconstrained state.
+//
+// Glue (hidden pushpins on the vertices of the faces a brush crossed) is a
+// Dirichlet condition, not a constraint column: glued vertices are fixed at
+// their texture coordinates of the moment they were glued, their rows and
+// columns of the system become identity rows (same sparsity pattern), and
+// the factor is refactored numerically ONCE per glue()/unglue() call (no new
+// symbolic analysis). Why not SMW columns, like the constraints:
+//   - a brush stroke or a radius ring glues hundreds to thousands of
+//     vertices at once; as SMW columns each costs a full solve and n doubles
+//     of W (1,000 glued vertices on a 100k patch: 1,000 solves and 800 MB),
+//     and S becomes a dense 1,000 x 1,000 system solved on every drag
+//     update; one numeric refactorization costs about as much as a few
+//     dozen solves;
+//   - glue changes the domain, not the drag: it happens once per stroke,
+//     so its cost is not on the per-update path, where only live
+//     constraints are (they stay SMW columns: drags never refactor);
+//   - as Dirichlet rows a glued band is an exact wall. The energy couples
+//     vertices at most two edges apart through a common neighbour. If the
+//     glued vertices include every vertex of the faces that a closed curve
+//     crosses, no edge joins a free vertex inside the curve to a free vertex
+//     outside or to a glued vertex that has free neighbours on the other
+//     side, so the two sides share no energy term: edits inside change
+//     nothing outside and vice versa, to rounding.
+// Gluing itself never moves the texture (the glued values are the current
+// solution, which stays optimal). A pushpin whose face becomes entirely
+// glued is absorbed (the glue holds it where it is); a live constraint
+// that would be covered is an error.
+//
+// Radius widget: glue the ring of faces under a screen circle
+// (radius_widget.h, faces_under_circle) before adding the constraint at its
+// centre, and unglue it when the constraint is removed.
+//
+// Plastic conversion (make_plastic): the current texture coordinates become
+// the rest state, Q is rebuilt from their cotangent weights and areas and
+// refactored once, and the pushpins are dropped. The texture does not move
+// (bit-exactly: the new displacement is zero); later deformations are
+// measured from, and compose on top of, the converted state (Figs. 1.4,
+// 1.5). Glue stays, at its (unchanged) positions.
+//
+// Every method gives the strong guarantee: when it throws TextureError the
+// session is as before the call.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "depict/solver/sparse_factorization.h"
+#include "depict/texture/bending_energy.h"
+#include "depict/texture/patch.h"
+#include "depict/texture/smw_solver.h"
+#include "depict/texture/types.h"
+
+namespace depict::texture {
+
+using ConstraintId = int;  // > 0, never reused within a session
+using GlueId = int;        // > 0, never reused within a session
+
+enum class ConstraintKind { kLive, kPushpin };
+
+enum class RestMetric {
+  kSurface,  // cotangents and areas of the 3D patch (a newly placed texture)
+  kTexture,  // cotangents and areas of the rest texture coordinates (after make_plastic)
+};
+
+struct SessionOptions {
+  DeformationEnergy energy = DeformationEnergy::kBending;
+  RestMetric metric = RestMetric::kSurface;
+  solver::FactorizationBackend backend = solver::kDefaultFactorizationBackend;
+  // Largest accepted relative residual, max_j |alpha . t - t_fixed_j| over
+  // the diameter of the rest texture coordinates; an update that misses it
+  // (constraints too close to each other) is rejected.
+  double residual_tolerance = 1e-9;
+};
+
+struct ConstraintInfo {
+  ConstraintId id = 0;
+  ConstraintKind kind = ConstraintKind::kLive;
+  SurfacePoint point;                                       // mesh face, normalized weights
+  Eigen::Vector2d texture_point = Eigen::Vector2d::Zero();  // t_fixed (uv)
+};
+
+class DeformationSession {
+ public:
+  // Factors the energy of `patch` with its boundary fixed, at rest state
+  // rest_uv (#PV by 2; for RestMetric::kTexture also the metric, which must
+  // have no flipped triangle). Throws TextureError (kInvalidArgument for
+  // sizes, non-finite values or a patch without boundary; kFoldedTexture)
+  // and solver::FactorizationError if the energy is singular.
+  DeformationSession(Patch patch, const Eigen::Ref<const TextureCoords>& rest_uv, const SessionOptions& options = {});
+
+  // --- constraints (never refactor) ---
+
+  // Grabs the texture where it currently lies under `point`: t_fixed is
+  // uv_at(point), so adding moves nothing until the constraint is moved.
+  ConstraintId add_constraint(const SurfacePoint& point, ConstraintKind kind = ConstraintKind::kLive);
+  // Constraint t(point) = texture_point. Throws TextureError:
+  // kPickOutsidePatch, kInvalidArgument (bad face / weights, non-finite
+  // texture_point), kConstraintInsideGlue / kConstraintOnBoundary (every
+  // corner with nonzero weight is glued or on the boundary),
+  // kDuplicateConstraint / kContradictoryConstraint (an existing constraint
+  // has the same surface point, with the same / another texture point),
+  // kTooManyConstraints (dependent on the others, or too ill-conditioned to
+  // meet residual_tolerance).
+  ConstraintId add_constraint(const SurfacePoint& point, const Eigen::Vector2d& texture_point,
+                              ConstraintKind kind = ConstraintKind::kLive);
+  // Drags constraint `id` (its texture point) to a new surface point; one
+  // solve. Errors as add_constraint, plus kUnknownId.
+  void move_constraint(ConstraintId id, const SurfacePoint& point);
+  // Several at once (multi-touch, or two live constraints per frame): one
+  // solve with ids.size() columns. Ids must be distinct.
+  void move_constraints(const std::vector<ConstraintId>& ids, const std::vector<SurfacePoint>& points);
+  // New texture point for constraint `id`; no solve.
+  void set_texture_point(ConstraintId id, const Eigen::Vector2d& texture_point);
+  // Live constraint -> pushpin (no-op for a pushpin).
+  void release(ConstraintId id);
+  // Removes a live constraint or pushpin; no solve.
+  void remove_constraint(ConstraintId id);
+
+  std::vector<ConstraintInfo> constraints() const;  // in no particular order
+  ConstraintInfo constraint(ConstraintId id) const;  // throws kUnknownId
+  int num_constraints() const { return static_cast<int>(constraints_.size()); }
+
+  // --- glue (one numeric refactorization per call) ---
+
+  // Glues every vertex of the given mesh faces (faces outside the patch are
+  // ignored; boundary vertices are fixed anyway) at its current texture
+  // coordinates, or at at_uv (#PV by 2) when restoring a saved session.
+  // Pushpins left with no free corner are removed and their ids appended to
+  // *absorbed. Throws TextureError: kConstraintInsideGlue if a LIVE
+  // constraint would be left without a free corner, kTooManyConstraints if
+  // the remaining constraints become dependent, kInvalidArgument.
+  GlueId glue(const std::vector<int>& mesh_faces, std::vector<ConstraintId>* absorbed = nullptr,
+              const TextureCoords* at_uv = nullptr);
+  // Frees the vertices that no other glue holds. Throws kUnknownId,
+  // kTooManyConstraints.
+  void unglue(GlueId id);
+  // Per patch vertex: 1 if glued.
+  std::vector<char> glued_mask() const;
+  std::vector<GlueId> glue_ids() const;
+
+  // --- plastic (one analysis-reusing refactorization) ---
+
+  // Throws TextureError: kLiveConstraints while a live constraint is held,
+  // kFoldedTexture if a texture triangle is flipped or degenerate.
+  void make_plastic();
+
+  // --- state ---
+
+  const TextureCoords& uv() const { return uv_; }         // #PV by 2, current texture coordinates
+  const TextureCoords& rest_uv() const { return rest_; }  // #PV by 2
+  Eigen::Vector2d uv_at(const SurfacePoint& point) const;  // throws kPickOutsidePatch
+  RestMetric metric() const { return metric_; }
+  const SessionOptions& options() const { return options_; }
+  const Patch& patch() const { return patch_; }
+  int plastic_conversions() const { return plastic_conversions_; }
+  // Relative residual of the current solution (see SessionOptions).
+  double residual() const;
+  // The energy matrix Q of the current rest state (#PV by #PV).
+  const SparseMatrix& energy_matrix() const { return Q_; }
+  const SmwConstraintSolver& solver() const { return solver_; }
+
+ private:
+  struct Constraint {
+    ConstraintInfo info;
+    int local_face = -1;
+  };
+  struct Row {
+    ConstraintRow row;
+    Eigen::RowVector2d value;
+  };
+
+  bool fixed(int v) const { return boundary_[v] || glue_count_[v] > 0; }
+  Constraint make_constraint(ConstraintId id, const SurfacePoint& point, const Eigen::Vector2d& texture_point,
+                             ConstraintKind kind) const;
+  Row make_row(const Constraint& c, const std::vector<int>& glue_count, const TextureCoords& fixed_delta) const;
+  void check_not_coincident(const Constraint& c, const std::vector<int>& skip_slots) const;
+  void assemble(const std::vector<int>& glue_count, const TextureCoords& fixed_delta, SparseMatrix& A,
+                Eigen::MatrixXd& B) const;
+  void refactor_with(const std::vector<int>& glue_count, const TextureCoords& fixed_delta,
+                     const std::vector<Constraint>& constraints);
+  // Solves, checks the residual; returns false (and leaves uv_ alone) if
+  // it misses the tolerance.
+  bool update();
+  int slot_of(ConstraintId id) const;
+
+  Patch patch_;
+  SessionOptions options_;
+  RestMetric metric_;
+  TextureCoords rest_;
+  TextureCoords uv_;
+  double scale_ = 1.0;
+  std::vector<char> boundary_;
+  std::vector<int> glue_count_;
+  std::map<GlueId, std::vector<int>> glue_;  // local vertices per glue
+  TextureCoords fixed_delta_;                  // delta of fixed vertices (0 elsewhere)
+  SparseMatrix Q_;
+  SmwConstraintSolver solver_;
+  std::vector<Constraint> constraints_;  // index = solver row
+  ConstraintId next_constraint_ = 1;
+  GlueId next_glue_ = 1;
+  int plastic_conversions_ = 0;
+};
+
+}  // namespace depict::texture

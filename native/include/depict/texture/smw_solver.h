@@ -1,0 +1,137 @@
+// Equality-constrained quadratic minimization with one factorization and
+// incremental constraint updates (thesis ch.1 §1.4 "Incremental matrix
+// updates" and Appendix A, Sherman-Morrison-Woodbury).
+//
+// For every column of a right-hand side B (n by k; k = 2 for u and v),
+//
+//   minimize 1/2 x^T A x - x^T b   subject to   C x = d,
+//
+// with A (n by n, symmetric positive definite, sparse) factored ONCE by
+// precompute(), and m constraint rows c_j (sparse; a point constraint has the
+// three barycentric weights of its face) that can be added, replaced and
+// removed afterwards without refactoring. The Lagrange system
+//
+//   [A  C^T] [x     ]   [B]
+//   [C  0  ] [lambda] = [D]          (the thesis' A^ext)
+//
+// is solved through its Schur complement, which is the thesis' SMW
+// algorithm (App. A steps 1-4) applied to A^ext = A^0 - U V:
+//   Y = A^-1 B          unconstrained solution             (step 1, cached)
+//   W = A^-1 C^T        one column per constraint          (step 2, cached)
+//   S = C W             m by m, SPD iff the rows of C are independent (step 3)
+//   x = Y + W S^-1 (D - C Y)                                 (step 4)
+// All k columns (u and v) share W and S: a new or moved constraint costs
+// one solve with the factor for its own column, whatever k is; a change of
+// d only costs the m by m solve; removal costs nothing but bookkeeping.
+// solve() itself never touches the factor: it is O(n m k + m^3).
+//
+// Shape follows libigl's min_quad_with_fixed: precompute() owns the
+// factorization, the cheap calls reuse it. Not thread-safe (the factor
+// reuses workspace). Every method gives the strong guarantee: if it throws,
+// the solver is unchanged.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+
+#include "depict/solver/sparse_factorization.h"
+#include "depict/texture/types.h"
+
+namespace depict::texture {
+
+// A sparse constraint row: c^T x = sum_i weight[i] * x[index[i]].
+struct ConstraintRow {
+  std::vector<int> index;
+  std::vector<double> weight;
+};
+
+class SmwConstraintSolver {
+ public:
+  // Smallest relative pivot of S accepted: the part of a constraint row
+  // that is independent of the others, measured in the A^-1 norm, must be
+  // at least this fraction of its whole (squared). Below it the rows are
+  // dependent (duplicates, contradictions, more constraints than unknowns).
+  static constexpr double kDependenceTolerance = 1e-11;
+
+  explicit SmwConstraintSolver(solver::FactorizationBackend backend = solver::kDefaultFactorizationBackend);
+
+  // Analyzes and factors A (n by n SPD; lower triangle read, see
+  // sparse_factorization.h), Y = A^-1 B for B n by k. Drops all
+  // constraints. Throws TextureError (kInvalidArgument) for mismatched
+  // sizes and solver::FactorizationError if A is not positive definite.
+  void precompute(const SparseMatrix& A, const Eigen::Ref<const Eigen::MatrixXd>& B);
+
+  // New values of A and B and a new constraint set (rows, values m by k),
+  // e.g. after unknowns became fixed: numeric factorization only when A has
+  // the analyzed pattern (else a new analysis), then Y and all m columns of
+  // W in one multi-column solve. Basic guarantee only: if it throws (A not
+  // positive definite, or kTooManyConstraints when the rows are dependent)
+  // the solver holds the new factor and no constraints; callers that need
+  // the old state call refactorize() again with the old data.
+  void refactorize(const SparseMatrix& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
+                   const std::vector<ConstraintRow>& rows, const Eigen::Ref<const Eigen::MatrixXd>& values);
+
+  // Appends constraint c^T x = d (d is 1 by k) as index m (one solve).
+  // Throws TextureError: kInvalidArgument (index outside [0, n), non-finite
+  // weight, d of the wrong size, or an empty row), kTooManyConstraints if it
+  // depends on the existing rows.
+  int add(const ConstraintRow& c, const Eigen::Ref<const Eigen::RowVectorXd>& d);
+
+  // Replaces rows which[i] by rows[i] with values values.row(i): one solve
+  // with rows.size() columns. Same errors as add(); on error nothing changes.
+  void replace(const std::vector<int>& which, const std::vector<ConstraintRow>& rows,
+               const Eigen::Ref<const Eigen::MatrixXd>& values);
+
+  // New value d for row j; no solve.
+  void set_value(int j, const Eigen::Ref<const Eigen::RowVectorXd>& d);
+
+  // Removes row j; the last row takes index j (like std::swap + pop_back).
+  // No solve.
+  void remove(int j);
+
+  // Removes every constraint.
+  void clear();
+
+  // x (n by k) = Y + W S^-1 (D - C Y), with one step of iterative
+  // refinement on the m by m system. Never touches the sparse factor.
+  Eigen::MatrixXd solve() const;
+
+  // max over rows and columns of |c_j^T X - d_j|.
+  double residual(const Eigen::Ref<const Eigen::MatrixXd>& X) const;
+
+  int size() const { return static_cast<int>(Y_.rows()); }    // n
+  int columns() const { return static_cast<int>(Y_.cols()); }  // k
+  int num_constraints() const { return static_cast<int>(rows_.size()); }  // m
+  const ConstraintRow& row(int j) const { return rows_.at(static_cast<std::size_t>(j)); }
+  // The cached n by m block W = A^-1 C^T and the Schur complement S = C W.
+  Eigen::Ref<const Eigen::MatrixXd> w() const { return W_.leftCols(num_constraints()); }
+  const Eigen::MatrixXd& schur() const { return S_; }
+
+  // Work counters, for tests and benchmarks: numeric factorizations done,
+  // and right-hand-side columns solved with the factor (B columns excluded).
+  std::int64_t factorizations() const { return factorizations_; }
+  std::int64_t column_solves() const { return column_solves_; }
+
+ private:
+  void check_row(const ConstraintRow& c, const char* what) const;
+  Eigen::VectorXd dense(const ConstraintRow& c) const;
+  double dot(const ConstraintRow& c, const Eigen::Ref<const Eigen::VectorXd>& x) const;
+  // LDL^T of S (m by m); throws kTooManyConstraints if its rows are dependent.
+  static Eigen::LDLT<Eigen::MatrixXd> factor_schur(const Eigen::MatrixXd& S);
+
+  solver::SparseFactorization factor_;
+  Eigen::MatrixXd Y_;                // n by k
+  Eigen::MatrixXd W_;                // n by capacity; columns [0, m) used
+  Eigen::MatrixXd S_;                // m by m
+  Eigen::MatrixXd D_;                // m by k
+  std::vector<ConstraintRow> rows_;  // m
+  Eigen::LDLT<Eigen::MatrixXd> S_factor_;
+  std::int64_t factorizations_ = 0;
+  std::int64_t column_solves_ = 0;
+};
+
+}  // namespace depict::texture

@@ -1,0 +1,129 @@
+#include "depict/texture/lscm.h"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "depict/geometry/laplacian.h"
+#include "depict/solver/sparse_factorization.h"
+#include "depict/texture/bending_energy.h"
+#include "depict/texture/errors.h"
+
+namespace depict::texture {
+
+using Kind = TextureError::Kind;
+
+TextureCoords lscm(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
+                   const std::vector<int>& boundary, int pin_a, int pin_b) {
+  const int n = static_cast<int>(V.rows());
+  const bool a_on = std::find(boundary.begin(), boundary.end(), pin_a) != boundary.end();
+  const bool b_on = std::find(boundary.begin(), boundary.end(), pin_b) != boundary.end();
+  if (pin_a == pin_b || !a_on || !b_on)
+    throw TextureError(Kind::kInvalidArgument, "lscm: pins " + std::to_string(pin_a) + " and " +
+                                                   std::to_string(pin_b) +
+                                                   " must be two distinct vertices of the boundary loop");
+  for (int b : boundary)
+    if (b < 0 || b >= n)
+      throw TextureError(Kind::kInvalidArgument, "lscm: boundary vertex " + std::to_string(b) +
+                                                     " is outside [0, " + std::to_string(n) + ")");
+
+  // Q = blockdiag(-L, -L) - K over x = [u; v], with 1/2 x^T K x = Area(u, v).
+  const SparseMatrix L = geometry::cotan_laplacian(V, F);
+  std::vector<Eigen::Triplet<double>> triplets;
+  triplets.reserve(static_cast<std::size_t>(2 * L.nonZeros() + 4 * boundary.size()));
+  for (Eigen::Index j = 0; j < L.outerSize(); ++j)
+    for (SparseMatrix::InnerIterator it(L, j); it; ++it) {
+      const int r = static_cast<int>(it.row()), c = static_cast<int>(it.col());
+      triplets.emplace_back(r, c, -it.value());
+      triplets.emplace_back(r + n, c + n, -it.value());
+    }
+  for (std::size_t k = 0; k < boundary.size(); ++k) {
+    const int i = boundary[k], j = boundary[(k + 1) % boundary.size()];
+    // u_i v_j - u_j v_i, symmetrised.
+    triplets.emplace_back(i, j + n, -0.5);
+    triplets.emplace_back(j + n, i, -0.5);
+    triplets.emplace_back(j, i + n, 0.5);
+    triplets.emplace_back(i + n, j, 0.5);
+  }
+  SparseMatrix Q(2 * n, 2 * n);
+  Q.setFromTriplets(triplets.begin(), triplets.end());
+
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(2 * n);
+  std::vector<char> pinned(static_cast<std::size_t>(2 * n), 0);
+  const double d = (V.row(pin_b) - V.row(pin_a)).norm();
+  x(pin_b) = d;
+  for (int p : {pin_a, pin_b}) pinned[p] = pinned[p + n] = 1;
+
+  std::vector<int> index(static_cast<std::size_t>(2 * n), -1);
+  int nfree = 0;
+  for (int i = 0; i < 2 * n; ++i)
+    if (!pinned[i]) index[i] = nfree++;
+  std::vector<Eigen::Triplet<double>> free_triplets;
+  free_triplets.reserve(static_cast<std::size_t>(Q.nonZeros()));
+  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(nfree);
+  for (Eigen::Index j = 0; j < Q.outerSize(); ++j)
+    for (SparseMatrix::InnerIterator it(Q, j); it; ++it) {
+      const int r = static_cast<int>(it.row()), c = static_cast<int>(it.col());
+      if (pinned[r]) continue;
+      if (pinned[c])
+        rhs(index[r]) -= it.value() * x(c);
+      else
+        free_triplets.emplace_back(index[r], index[c], it.value());
+    }
+  SparseMatrix Qff(nfree, nfree);
+  Qff.setFromTriplets(free_triplets.begin(), free_triplets.end());
+  solver::SparseFactorization factor;
+  factor.compute(Qff);
+  const Eigen::VectorXd xf = factor.solve(rhs);
+  for (int i = 0; i < 2 * n; ++i)
+    if (!pinned[i]) x(i) = xf(index[i]);
+
+  TextureCoords T(n, 2);
+  T.col(0) = x.head(n);
+  T.col(1) = x.tail(n);
+  return T;
+}
+
+TextureCoords free_boundary_parameterization(const Eigen::Ref<const Vertices>& V,
+                                             const Eigen::Ref<const Faces>& F,
+                                             const std::vector<int>& boundary) {
+  if (boundary.size() < 3)
+    throw TextureError(Kind::kInvalidArgument, "free_boundary_parameterization: the boundary loop has " +
+                                                   std::to_string(boundary.size()) + " vertices (need >= 3)");
+  auto farthest_from = [&](int from) {
+    int best = boundary.front();
+    double best_d = -1.0;
+    for (int b : boundary) {
+      const double d = (V.row(b) - V.row(from)).squaredNorm();
+      if (d > best_d) {
+        best_d = d;
+        best = b;
+      }
+    }
+    return best;
+  };
+  const int pin_a = farthest_from(boundary.front());
+  const int pin_b = farthest_from(pin_a);
+  TextureCoords T = lscm(V, F, boundary, pin_a, pin_b);
+
+  const Eigen::VectorXd a2 = signed_double_areas(F, T);
+  double surface = 0.0;
+  Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const Eigen::Vector3d e1 = V.row(F(f, 1)) - V.row(F(f, 0));
+    const Eigen::Vector3d e2 = V.row(F(f, 2)) - V.row(F(f, 0));
+    surface += 0.5 * e1.cross(e2).norm();
+    centroid += a2(f) * (T.row(F(f, 0)) + T.row(F(f, 1)) + T.row(F(f, 2))).transpose() / 3.0;
+  }
+  const double param = 0.5 * a2.sum();
+  centroid /= a2.sum();
+  const double scale = std::sqrt(surface / param);
+  T.rowwise() -= centroid.transpose();
+  T *= scale;
+  return T;
+}
+
+}  // namespace depict::texture

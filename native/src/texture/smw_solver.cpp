@@ -1,0 +1,259 @@
+#include "depict/texture/smw_solver.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <string>
+#include <utility>
+
+#include "depict/texture/errors.h"
+
+namespace depict::texture {
+
+using Kind = TextureError::Kind;
+
+namespace {
+
+std::string shape(Eigen::Index r, Eigen::Index c) { return std::to_string(r) + " x " + std::to_string(c); }
+
+}  // namespace
+
+SmwConstraintSolver::SmwConstraintSolver(solver::FactorizationBackend backend) : factor_(backend) {}
+
+void SmwConstraintSolver::check_row(const ConstraintRow& c, const char* what) const {
+  if (c.index.size() != c.weight.size() || c.index.empty())
+    throw TextureError(Kind::kInvalidArgument, std::string(what) + ": a constraint row needs as many weights (" +
+                                                   std::to_string(c.weight.size()) + ") as indices (" +
+                                                   std::to_string(c.index.size()) + "), at least one");
+  bool nonzero = false;
+  for (std::size_t i = 0; i < c.index.size(); ++i) {
+    if (c.index[i] < 0 || c.index[i] >= size())
+      throw TextureError(Kind::kInvalidArgument, std::string(what) + ": constraint index " +
+                                                     std::to_string(c.index[i]) + " is outside [0, " +
+                                                     std::to_string(size()) + ")");
+    if (!std::isfinite(c.weight[i]))
+      throw TextureError(Kind::kInvalidArgument, std::string(what) + ": constraint weight is not finite");
+    nonzero = nonzero || c.weight[i] != 0.0;
+  }
+  if (!nonzero) throw TextureError(Kind::kInvalidArgument, std::string(what) + ": constraint row is zero");
+}
+
+Eigen::VectorXd SmwConstraintSolver::dense(const ConstraintRow& c) const {
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(size());
+  for (std::size_t i = 0; i < c.index.size(); ++i) x(c.index[i]) += c.weight[i];
+  return x;
+}
+
+double SmwConstraintSolver::dot(const ConstraintRow& c, const Eigen::Ref<const Eigen::VectorXd>& x) const {
+  double s = 0.0;
+  for (std::size_t i = 0; i < c.index.size(); ++i) s += c.weight[i] * x(c.index[i]);
+  return s;
+}
+
+Eigen::LDLT<Eigen::MatrixXd> SmwConstraintSolver::factor_schur(const Eigen::MatrixXd& S) {
+  Eigen::LDLT<Eigen::MatrixXd> ldlt(S);
+  if (S.rows() == 0) return ldlt;
+  // Pivot k of the (diagonally pivoted) LDL^T is the part of its row's
+  // A^-1 norm^2 that the rows pivoted before it do not explain.
+  const Eigen::VectorXd diag = ldlt.transpositionsP() * S.diagonal();
+  const Eigen::VectorXd D = ldlt.vectorD();
+  double worst = 1.0;
+  for (Eigen::Index k = 0; k < D.size(); ++k) {
+    const double ratio = diag(k) > 0.0 ? D(k) / diag(k) : -1.0;
+    worst = std::min(worst, std::isfinite(ratio) ? ratio : -1.0);
+  }
+  if (ldlt.info() != Eigen::Success || !(worst >= kDependenceTolerance)) {
+    std::ostringstream s;
+    s << "more constraints than the patch can satisfy: the " << S.rows()
+      << " constraints are linearly dependent (singular Schur complement, relative pivot " << worst << " < "
+      << kDependenceTolerance << ")";
+    throw TextureError(Kind::kTooManyConstraints, s.str());
+  }
+  return ldlt;
+}
+
+void SmwConstraintSolver::precompute(const SparseMatrix& A, const Eigen::Ref<const Eigen::MatrixXd>& B) {
+  if (A.rows() != A.cols() || B.rows() != A.rows())
+    throw TextureError(Kind::kInvalidArgument,
+                       "SmwConstraintSolver::precompute: A is " + shape(A.rows(), A.cols()) + ", B is " +
+                           shape(B.rows(), B.cols()) + " (need n x n and n x k)");
+  clear();
+  Y_.resize(0, B.cols());
+  factor_.compute(A);
+  ++factorizations_;
+  Y_ = factor_.solve(B);
+  W_.resize(A.rows(), 0);
+}
+
+void SmwConstraintSolver::refactorize(const SparseMatrix& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
+                                      const std::vector<ConstraintRow>& rows,
+                                      const Eigen::Ref<const Eigen::MatrixXd>& values) {
+  if (A.rows() != A.cols() || B.rows() != A.rows() || values.rows() != static_cast<Eigen::Index>(rows.size()) ||
+      (values.rows() > 0 && values.cols() != B.cols()))
+    throw TextureError(Kind::kInvalidArgument, "SmwConstraintSolver::refactorize: A is " +
+                                                   shape(A.rows(), A.cols()) + ", B is " + shape(B.rows(), B.cols()) +
+                                                   ", values " + shape(values.rows(), values.cols()) + " for " +
+                                                   std::to_string(rows.size()) + " rows");
+  const Eigen::Index n = A.rows();
+  const int m = static_cast<int>(rows.size());
+  clear();
+  if (factor_.analyzed() && factor_.size() == n) {
+    try {
+      factor_.factorize(A);
+    } catch (const solver::FactorizationError& e) {
+      if (e.kind() != solver::FactorizationError::Kind::kPatternMismatch) throw;
+      factor_.compute(A);
+    }
+  } else {
+    factor_.compute(A);
+  }
+  ++factorizations_;
+  Y_.resize(n, B.cols());
+  for (const auto& r : rows) check_row(r, "SmwConstraintSolver::refactorize");
+  Eigen::MatrixXd rhs(n, B.cols() + m);
+  rhs.leftCols(B.cols()) = B;
+  for (int j = 0; j < m; ++j) rhs.col(B.cols() + j) = dense(rows[j]);
+  const Eigen::MatrixXd X = factor_.solve(rhs);
+  column_solves_ += m;
+  Y_ = X.leftCols(B.cols());
+  Eigen::MatrixXd W = X.rightCols(m);
+  Eigen::MatrixXd S(m, m);
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j <= i; ++j) S(i, j) = S(j, i) = dot(rows[i], W.col(j));
+  S_factor_ = factor_schur(S);
+  W_ = std::move(W);
+  S_ = std::move(S);
+  D_ = values;
+  rows_ = rows;
+}
+
+int SmwConstraintSolver::add(const ConstraintRow& c, const Eigen::Ref<const Eigen::RowVectorXd>& d) {
+  check_row(c, "SmwConstraintSolver::add");
+  if (d.size() != columns())
+    throw TextureError(Kind::kInvalidArgument, "SmwConstraintSolver::add: value has " + std::to_string(d.size()) +
+                                                   " columns, the right-hand side " + std::to_string(columns()));
+  const int m = num_constraints();
+  const Eigen::VectorXd w = factor_.solve(dense(c));
+  ++column_solves_;
+  Eigen::MatrixXd S(m + 1, m + 1);
+  S.topLeftCorner(m, m) = S_;
+  for (int j = 0; j < m; ++j) S(m, j) = S(j, m) = dot(c, W_.col(j));
+  S(m, m) = dot(c, w);
+  Eigen::LDLT<Eigen::MatrixXd> ldlt = factor_schur(S);
+
+  if (W_.cols() <= m) {
+    Eigen::MatrixXd grown(size(), std::max(4, 2 * m));
+    grown.leftCols(m) = W_.leftCols(m);
+    W_.swap(grown);
+  }
+  W_.col(m) = w;
+  S_ = std::move(S);
+  S_factor_ = std::move(ldlt);
+  D_.conservativeResize(m + 1, columns());
+  D_.row(m) = d;
+  rows_.push_back(c);
+  return m;
+}
+
+void SmwConstraintSolver::replace(const std::vector<int>& which, const std::vector<ConstraintRow>& rows,
+                                  const Eigen::Ref<const Eigen::MatrixXd>& values) {
+  const int m = num_constraints();
+  const int r = static_cast<int>(which.size());
+  if (rows.size() != which.size() || values.rows() != r || (r > 0 && values.cols() != columns()))
+    throw TextureError(Kind::kInvalidArgument, "SmwConstraintSolver::replace: " + std::to_string(r) +
+                                                   " indices, " + std::to_string(rows.size()) + " rows, values " +
+                                                   shape(values.rows(), values.cols()));
+  std::vector<int> slot_of(static_cast<std::size_t>(m), -1);
+  for (int i = 0; i < r; ++i) {
+    if (which[i] < 0 || which[i] >= m)
+      throw TextureError(Kind::kInvalidArgument, "SmwConstraintSolver::replace: index " +
+                                                     std::to_string(which[i]) + " is outside [0, " +
+                                                     std::to_string(m) + ")");
+    if (slot_of[which[i]] >= 0)
+      throw TextureError(Kind::kInvalidArgument,
+                         "SmwConstraintSolver::replace: index " + std::to_string(which[i]) + " given twice");
+    slot_of[which[i]] = i;
+    check_row(rows[i], "SmwConstraintSolver::replace");
+  }
+  if (r == 0) return;
+  Eigen::MatrixXd rhs(size(), r);
+  for (int i = 0; i < r; ++i) rhs.col(i) = dense(rows[i]);
+  const Eigen::MatrixXd Wnew = factor_.solve(rhs);
+  column_solves_ += r;
+
+  auto row_of = [&](int j) -> const ConstraintRow& { return slot_of[j] >= 0 ? rows[slot_of[j]] : rows_[j]; };
+  Eigen::MatrixXd S = S_;
+  for (int i = 0; i < r; ++i) {
+    const int j = which[i];
+    for (int k = 0; k < m; ++k) S(k, j) = S(j, k) = dot(row_of(k), Wnew.col(i));
+  }
+  Eigen::LDLT<Eigen::MatrixXd> ldlt = factor_schur(S);
+
+  for (int i = 0; i < r; ++i) {
+    W_.col(which[i]) = Wnew.col(i);
+    rows_[which[i]] = rows[i];
+    D_.row(which[i]) = values.row(i);
+  }
+  S_ = std::move(S);
+  S_factor_ = std::move(ldlt);
+}
+
+void SmwConstraintSolver::set_value(int j, const Eigen::Ref<const Eigen::RowVectorXd>& d) {
+  if (j < 0 || j >= num_constraints() || d.size() != columns())
+    throw TextureError(Kind::kInvalidArgument, "SmwConstraintSolver::set_value: index " + std::to_string(j) +
+                                                   " of " + std::to_string(num_constraints()) + ", value with " +
+                                                   std::to_string(d.size()) + " columns");
+  D_.row(j) = d;
+}
+
+void SmwConstraintSolver::remove(int j) {
+  const int m = num_constraints();
+  if (j < 0 || j >= m)
+    throw TextureError(Kind::kInvalidArgument, "SmwConstraintSolver::remove: index " + std::to_string(j) +
+                                                   " is outside [0, " + std::to_string(m) + ")");
+  const int last = m - 1;
+  if (j != last) {
+    W_.col(j) = W_.col(last);
+    rows_[j] = std::move(rows_[last]);
+    D_.row(j) = D_.row(last);
+    S_.row(j).swap(S_.row(last));
+    S_.col(j).swap(S_.col(last));
+  }
+  rows_.pop_back();
+  Eigen::MatrixXd S = S_.topLeftCorner(last, last);
+  Eigen::MatrixXd D = D_.topRows(last);
+  S_ = std::move(S);
+  D_ = std::move(D);
+  // A principal submatrix of an SPD matrix is SPD: no dependence check.
+  S_factor_.compute(S_);
+}
+
+void SmwConstraintSolver::clear() {
+  rows_.clear();
+  S_.resize(0, 0);
+  D_.resize(0, columns());
+  S_factor_.compute(S_);
+}
+
+Eigen::MatrixXd SmwConstraintSolver::solve() const {
+  const int m = num_constraints();
+  if (m == 0) return Y_;
+  Eigen::MatrixXd R = D_;
+  for (int j = 0; j < m; ++j)
+    for (int c = 0; c < columns(); ++c) R(j, c) -= dot(rows_[j], Y_.col(c));
+  Eigen::MatrixXd mu = S_factor_.solve(R);
+  const Eigen::MatrixXd correction = R - S_ * mu;
+  mu += S_factor_.solve(correction);
+  Eigen::MatrixXd X = Y_;
+  X.noalias() += W_.leftCols(m) * mu;
+  return X;
+}
+
+double SmwConstraintSolver::residual(const Eigen::Ref<const Eigen::MatrixXd>& X) const {
+  double worst = 0.0;
+  for (int j = 0; j < num_constraints(); ++j)
+    for (int c = 0; c < columns(); ++c) worst = std::max(worst, std::abs(dot(rows_[j], X.col(c)) - D_(j, c)));
+  return worst;
+}
+
+}  // namespace depict::texture

@@ -1,0 +1,144 @@
+// Tests for depict/texture/smw_solver.h against a dense KKT solve.
+#include "depict/texture/smw_solver.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+
+#include "depict/texture/errors.h"
+
+namespace depict::texture {
+namespace {
+
+// 1D Laplacian plus identity: SPD, sparse, n by n.
+SparseMatrix spd_matrix(int n) {
+  std::vector<Eigen::Triplet<double>> t;
+  for (int i = 0; i < n; ++i) {
+    t.emplace_back(i, i, 3.0 + 0.01 * i);
+    if (i + 1 < n) {
+      t.emplace_back(i, i + 1, -1.0);
+      t.emplace_back(i + 1, i, -1.0);
+    }
+  }
+  SparseMatrix A(n, n);
+  A.setFromTriplets(t.begin(), t.end());
+  return A;
+}
+
+Eigen::MatrixXd dense_kkt(const SparseMatrix& A, const Eigen::MatrixXd& B, const std::vector<ConstraintRow>& rows,
+                          const Eigen::MatrixXd& D) {
+  const int n = static_cast<int>(A.rows()), m = static_cast<int>(rows.size());
+  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(n + m, n + m);
+  K.topLeftCorner(n, n) = Eigen::MatrixXd(A);
+  for (int j = 0; j < m; ++j)
+    for (std::size_t i = 0; i < rows[j].index.size(); ++i) {
+      K(n + j, rows[j].index[i]) += rows[j].weight[i];
+      K(rows[j].index[i], n + j) += rows[j].weight[i];
+    }
+  Eigen::MatrixXd rhs(n + m, B.cols());
+  rhs.topRows(n) = B;
+  rhs.bottomRows(m) = D;
+  return K.fullPivLu().solve(rhs).topRows(n);
+}
+
+ConstraintRow row3(int a, double wa, int b, double wb, int c, double wc) { return {{a, b, c}, {wa, wb, wc}}; }
+
+TEST(SmwConstraintSolver, UnconstrainedIsPlainSolve) {
+  const SparseMatrix A = spd_matrix(20);
+  const Eigen::MatrixXd B = Eigen::MatrixXd::Random(20, 2);
+  SmwConstraintSolver s;
+  s.precompute(A, B);
+  EXPECT_LT((Eigen::MatrixXd(A) * s.solve() - B).norm(), 1e-12);
+  EXPECT_EQ(s.factorizations(), 1);
+}
+
+TEST(SmwConstraintSolver, AddReplaceRemoveMatchDenseKkt) {
+  const int n = 40;
+  const SparseMatrix A = spd_matrix(n);
+  const Eigen::MatrixXd B = Eigen::MatrixXd::Random(n, 2);
+  SmwConstraintSolver s;
+  s.precompute(A, B);
+  std::vector<ConstraintRow> rows;
+  Eigen::MatrixXd D(0, 2);
+  auto check = [&] {
+    EXPECT_LT((s.solve() - dense_kkt(A, B, rows, D)).cwiseAbs().maxCoeff(), 1e-11);
+    EXPECT_LT(s.residual(s.solve()), 1e-12);
+  };
+  for (int j = 0; j < 5; ++j) {
+    rows.push_back(row3(3 + 7 * j, 0.2, 4 + 7 * j, 0.5, 5 + 7 * j, 0.3));
+    D.conservativeResize(j + 1, 2);
+    D.row(j) = Eigen::RowVector2d(0.1 * j, -0.3 * j);
+    EXPECT_EQ(s.add(rows.back(), D.row(j)), j);
+    check();
+  }
+  EXPECT_EQ(s.column_solves(), 5);
+  // Replacing two rows solves exactly two columns.
+  rows[1] = row3(10, 0.6, 11, 0.2, 12, 0.2);
+  rows[3] = row3(30, 0.1, 31, 0.1, 32, 0.8);
+  s.replace({1, 3}, {rows[1], rows[3]}, Eigen::MatrixXd(D({1, 3}, Eigen::all)));
+  check();
+  EXPECT_EQ(s.column_solves(), 7);
+  // New values cost nothing.
+  D.row(2) << 5.0, 6.0;
+  s.set_value(2, D.row(2));
+  check();
+  // Removal: the last row moves into the hole.
+  s.remove(1);
+  rows[1] = rows.back();
+  rows.pop_back();
+  D.row(1) = D.row(4);
+  D.conservativeResize(4, 2);
+  check();
+  EXPECT_EQ(s.column_solves(), 7);
+  EXPECT_EQ(s.factorizations(), 1);
+}
+
+TEST(SmwConstraintSolver, DependentRowsAreRejectedAndStateKept) {
+  const SparseMatrix A = spd_matrix(10);
+  SmwConstraintSolver s;
+  s.precompute(A, Eigen::MatrixXd::Zero(10, 2));
+  s.add(row3(1, 0.5, 2, 0.25, 3, 0.25), Eigen::RowVector2d(1, 2));
+  const Eigen::MatrixXd before = s.solve();
+  try {
+    s.add(row3(1, 0.5, 2, 0.25, 3, 0.25), Eigen::RowVector2d(1, 3));
+    FAIL() << "expected kTooManyConstraints";
+  } catch (const TextureError& e) {
+    EXPECT_EQ(e.kind(), TextureError::Kind::kTooManyConstraints);
+    EXPECT_NE(std::string(e.what()).find("more constraints than the patch can satisfy"), std::string::npos);
+  }
+  EXPECT_EQ(s.num_constraints(), 1);
+  EXPECT_EQ(s.solve(), before);
+  // A sum of two rows depends on them.
+  s.add(row3(5, 1.0, 6, 0.0, 7, 0.0), Eigen::RowVector2d(0, 0));
+  EXPECT_THROW(s.add({{1, 2, 3, 5}, {0.5, 0.25, 0.25, 1.0}}, Eigen::RowVector2d(0, 0)), TextureError);
+  EXPECT_EQ(s.num_constraints(), 2);
+}
+
+TEST(SmwConstraintSolver, RefactorizeKeepsPatternAndRecomputesColumns) {
+  const int n = 30;
+  SparseMatrix A = spd_matrix(n);
+  const Eigen::MatrixXd B = Eigen::MatrixXd::Random(n, 2);
+  SmwConstraintSolver s;
+  s.precompute(A, B);
+  std::vector<ConstraintRow> rows = {row3(2, 0.3, 3, 0.3, 4, 0.4), row3(20, 1.0, 21, 0.0, 22, 0.0)};
+  Eigen::MatrixXd D(2, 2);
+  D << 1, 2, 3, 4;
+  A *= 2.0;
+  s.refactorize(A, B, rows, D);
+  EXPECT_EQ(s.factorizations(), 2);
+  EXPECT_LT((s.solve() - dense_kkt(A, B, rows, D)).cwiseAbs().maxCoeff(), 1e-11);
+}
+
+TEST(SmwConstraintSolver, BadInputNamesTheProblem) {
+  SmwConstraintSolver s;
+  s.precompute(spd_matrix(5), Eigen::MatrixXd::Zero(5, 2));
+  EXPECT_THROW(s.add(row3(1, 0.5, 9, 0.5, 2, 0.0), Eigen::RowVector2d(0, 0)), TextureError);
+  EXPECT_THROW(s.add({{}, {}}, Eigen::RowVector2d(0, 0)), TextureError);
+  EXPECT_THROW(s.add(row3(1, 0.0, 2, 0.0, 3, 0.0), Eigen::RowVector2d(0, 0)), TextureError);
+  EXPECT_THROW(s.add(row3(1, 0.5, 2, 0.5, 3, 0.0), Eigen::RowVectorXd::Zero(3)), TextureError);
+  EXPECT_THROW(s.remove(0), TextureError);
+  EXPECT_THROW(s.precompute(spd_matrix(5), Eigen::MatrixXd::Zero(4, 2)), TextureError);
+}
+
+}  // namespace
+}  // namespace depict::texture
