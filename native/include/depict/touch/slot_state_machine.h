@@ -123,8 +123,8 @@ class SlotStateMachine {
   // Ends every contact: returns a frame with final = true listing every
   // live contact (and any that ended since the last SYN_REPORT) as up with
   // the latest values fed, possibly empty. Contacts the device still
-  // reports afterwards are not revived: a slot restarts only with a new
-  // ABS_MT_TRACKING_ID.
+  // reports afterwards are not revived: a slot starts a contact again only
+  // at its next ABS_MT_TRACKING_ID >= 0.
   TouchFrame lift_all(std::int64_t time_us);
 
   // True between a SYN_DROPPED and the end of its incomplete frame (step 2).
