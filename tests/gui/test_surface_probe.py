@@ -55,9 +55,9 @@ from mathutils.bvhtree import BVHTree
 START_KEY = 'F19'          # unbound in Blender's default keymap
 STEP = 0.05                # seconds between simulated mouse moves
 SETTLE = 0.4               # seconds to let the viewport redraw before looking at it
-MOVE_STEPS = 5             # mouse moves between two targets
+MOVE_STEPS = 4             # mouse moves between two targets
 TOLERANCE = 1e-4           # metres: probe vs surface, probe vs stored face/barycentric
-WATCHDOG_SECONDS = 100
+WATCHDOG_SECONDS = 105     # below the CTest timeout (115 s), so a stall reports itself
 
 MESH_NAME = "Suzanne"
 PROBE_COLLECTION = "Depict Probes"
@@ -163,9 +163,9 @@ class Mouse:
             yield STEP
 
     def press(self, event_type, **modifiers):
+        """Press and release; both are queued, and handled in that order."""
         x, y = self._window_xy(self.co)
         window().event_simulate(event_type, 'PRESS', x=x, y=y, **modifiers)
-        yield STEP
         window().event_simulate(event_type, 'RELEASE', x=x, y=y, **modifiers)
         yield STEP
 
