@@ -13,6 +13,7 @@ changes the real user configuration and starts from factory settings.
 """
 
 import os
+import shutil
 import sys
 import tempfile
 from pathlib import Path
@@ -28,6 +29,7 @@ def pytest_arguments():
 
 def main():
     arguments = pytest_arguments()
+    user = None
     if "bpy" not in sys.modules:
         # The bpy module reads these when it is imported, in conftest.py.
         user = tempfile.mkdtemp(prefix="depict-bpy-user-")
@@ -37,6 +39,8 @@ def main():
 
     code = pytest.main(["-p", "no:cacheprovider", "--rootdir", str(HERE), str(HERE), *arguments])
     sys.stdout.flush()
+    if user is not None:
+        shutil.rmtree(user, ignore_errors=True)
     sys.exit(int(code))
 
 
