@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <map>
 #include <memory>
 #include <numeric>
@@ -204,9 +205,26 @@ void validate_model(const Model& model) {
   }
 }
 
-SurfaceDepth::SurfaceDepth(const PrimitiveMesh& mesh) : V_(mesh.V), F_(mesh.F) {
-  if (V_.rows() == 0 || F_.rows() == 0) invalid("SurfaceDepth: empty mesh");
-  bvh_ = geometry::TriangleBvh(V_, F_);
+SurfaceDepth::SurfaceDepth(const PrimitiveMesh& mesh)
+    : SurfaceDepth(mesh, Eigen::Vector2d::Constant(-std::numeric_limits<double>::infinity()),
+                   Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity())) {}
+
+SurfaceDepth::SurfaceDepth(const PrimitiveMesh& mesh, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi)
+    : V_(mesh.V) {
+  if (V_.rows() == 0 || mesh.F.rows() == 0) invalid("SurfaceDepth: empty mesh");
+  if (mesh.F.minCoeff() < 0 || mesh.F.maxCoeff() >= V_.rows()) invalid("SurfaceDepth: face index out of range");
+  std::vector<Eigen::Index> keep;
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
+    Eigen::Vector2d flo = V_.row(mesh.F(f, 0)).head<2>().transpose(), fhi = flo;
+    for (int k = 1; k < 3; ++k) {
+      flo = flo.cwiseMin(V_.row(mesh.F(f, k)).head<2>().transpose());
+      fhi = fhi.cwiseMax(V_.row(mesh.F(f, k)).head<2>().transpose());
+    }
+    if ((fhi.array() >= lo.array()).all() && (flo.array() <= hi.array()).all()) keep.push_back(f);
+  }
+  F_.resize(static_cast<Eigen::Index>(keep.size()), 3);
+  for (std::size_t k = 0; k < keep.size(); ++k) F_.row(static_cast<Eigen::Index>(k)) = mesh.F.row(keep[k]);
+  if (F_.rows() > 0) bvh_ = geometry::TriangleBvh(V_, F_);
   z_min_ = V_.col(2).minCoeff();
   z_max_ = V_.col(2).maxCoeff();
 }
@@ -217,7 +235,7 @@ std::optional<double> SurfaceDepth::at(const Vector2d& xy, FaceSide side) const 
   const bool front = side == FaceSide::kFront;
   const Vector3d origin(xy.x(), xy.y(), front ? z_max_ + margin : z_min_ - margin);
   const std::optional<geometry::RayHit> hit = bvh_.intersect(origin, Vector3d(0.0, 0.0, front ? -1.0 : 1.0));
-  if (!hit) return std::nullopt;
+  if (F_.rows() == 0 || !hit) return std::nullopt;
   double z = 0.0;
   for (int k = 0; k < 3; ++k) z += hit->barycentric(k) * V_(F_(hit->face, k), 2);
   return z;
@@ -342,12 +360,10 @@ ModelResult build_model(const Model& model, const SurfaceOptions& options) {
   }
   std::vector<int> parent(static_cast<std::size_t>(n), -1), parent_connection(static_cast<std::size_t>(n), -1);
   {
-    std::vector<std::unique_ptr<SurfaceDepth>> depth(static_cast<std::size_t>(n));
-    std::vector<double> shift(static_cast<std::size_t>(n), 0.0);
-    auto tree = [&](int i) -> const SurfaceDepth& {
-      auto& slot = depth[static_cast<std::size_t>(i)];
-      if (!slot) slot = std::make_unique<SurfaceDepth>(solved[static_cast<std::size_t>(i)].mesh);
-      return *slot;
+    // Depth queries (on the current, already placed meshes) only over the connection curve's box: small BVHs.
+    auto depth_near = [&](int i, const Points2& curve) {
+      const Eigen::Vector2d lo = curve.colwise().minCoeff().transpose(), hi = curve.colwise().maxCoeff().transpose();
+      return SurfaceDepth(solved[static_cast<std::size_t>(i)].mesh, lo, hi);
     };
     std::vector<char> visited(static_cast<std::size_t>(n), 0);
     for (int root = 0; root < n; ++root) {
@@ -366,16 +382,14 @@ ModelResult build_model(const Model& model, const SurfaceOptions& options) {
           const Connection& c = ann.connections[static_cast<std::size_t>(it->second)];
           const bool v_first = index.at(c.first) == v;
           const std::optional<double> offset =
-              connection_depth_offset(tree(v), tree(u), c.curve, v_first ? c.first_side : c.second_side,
-                                      v_first ? c.second_side : c.first_side);
+              connection_depth_offset(depth_near(v, c.curve), depth_near(u, c.curve), c.curve,
+                                      v_first ? c.first_side : c.second_side, v_first ? c.second_side : c.first_side);
           if (!offset) {
             fail(Kind::kConnectionOutsideOverlap,
                  "connection " + std::to_string(it->second) + " between primitives " + id_str(c.first) + " and " +
                      id_str(c.second) + ": the curve never lies over both primitives; draw it in their overlap");
           }
-          const double dz = *offset + shift[static_cast<std::size_t>(u)];
-          shift[static_cast<std::size_t>(v)] = dz;
-          translate(solved[static_cast<std::size_t>(v)], Vector3d(0.0, 0.0, dz));
+          translate(solved[static_cast<std::size_t>(v)], Vector3d(0.0, 0.0, *offset));
           parent[static_cast<std::size_t>(v)] = u;
           parent_connection[static_cast<std::size_t>(v)] = it->second;
           stack.push_back(v);

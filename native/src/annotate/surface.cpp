@@ -41,7 +41,15 @@ SmoothedDistanceField::SmoothedDistanceField(const Vertices& spine, double reach
   auto add = [&](const Vector3d& a, const Vector3d& b) {
     a_.push_back(a);
     b_.push_back(b);
-    length_.push_back((b - a).norm());
+    const Vector3d ab = b - a;
+    ax_.push_back(a.x());
+    ay_.push_back(a.y());
+    az_.push_back(a.z());
+    abx_.push_back(ab.x());
+    aby_.push_back(ab.y());
+    abz_.push_back(ab.z());
+    inv_len2_.push_back(1.0 / ab.squaredNorm());
+    weight_.push_back(ab.norm());
   };
   // Straight extensions beyond both ends, spaced like the end segments, so
   // the end rings see the field of a continuing tube.
@@ -78,31 +86,41 @@ std::vector<int> SmoothedDistanceField::segments_near(const Vector3d& p, double 
 }
 
 bool SmoothedDistanceField::direction(const Vector3d& x, const std::vector<int>& candidates, Vector3d& out) const {
-  Vector3d g = Vector3d::Zero();
-  const double inv_r = 1.0 / radius_;
+  // -grad F = sum_j l_j (-dW/dq)(q_j) / R * (x - c_j) / d_j with q = d / R and
+  // -dW/dq = q^-(k+1) (1 - q^2) (k (1 - q^2) + 4 q^2), so each term is
+  // l_j / R^2 * q^-(k+2) (1 - q^2) (k (1 - q^2) + 4 q^2) (x - c_j); the
+  // common factor 1 / R^2 does not change the direction. For even k,
+  // q^-(k+2) is a power of 1 / q^2: no square root in the loop.
+  const double inv_r2 = 1.0 / (radius_ * radius_);
+  const double k = static_cast<double>(exponent_);
+  const bool even = exponent_ % 2 == 0;
+  const int half = even ? (exponent_ + 2) / 2 : (exponent_ + 1) / 2;
+  double gx = 0.0, gy = 0.0, gz = 0.0;
   auto accumulate = [&](std::size_t j) {
-    const Vector3d ab = b_[j] - a_[j];
-    const double u = std::clamp((x - a_[j]).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
-    const Vector3d away = x - a_[j] - u * ab;
-    const double d2 = away.squaredNorm();
-    const double q2 = d2 * inv_r * inv_r;
+    const double px = x.x() - ax_[j], py = x.y() - ay_[j], pz = x.z() - az_[j];
+    double u = (px * abx_[j] + py * aby_[j] + pz * abz_[j]) * inv_len2_[j];
+    u = u < 0.0 ? 0.0 : (u > 1.0 ? 1.0 : u);
+    const double wx = px - u * abx_[j], wy = py - u * aby_[j], wz = pz - u * abz_[j];
+    const double q2 = (wx * wx + wy * wy + wz * wz) * inv_r2;
     if (q2 >= 1.0 || q2 < 1e-24) return;
-    const double q = std::sqrt(q2);
-    // -dW/dq for W(q) = q^-k (1 - q^2)^2, times the unit vector away / d.
-    double inv_qk1 = 1.0 / q;
-    for (int e = 0; e < exponent_; ++e) inv_qk1 /= q;
+    const double inv_q2 = 1.0 / q2;
+    double p = inv_q2;
+    for (int e = 1; e < half; ++e) p *= inv_q2;
+    if (!even) p /= std::sqrt(q2);
     const double one_minus = 1.0 - q2;
-    const double c = inv_qk1 * one_minus * (exponent_ * one_minus + 4.0 * q2);
-    g += (length_[j] * c / (q * radius_)) * away;
+    const double c = weight_[j] * p * one_minus * (k * one_minus + 4.0 * q2);
+    gx += c * wx;
+    gy += c * wy;
+    gz += c * wz;
   };
   if (candidates.empty()) {
-    for (std::size_t j = 0; j < a_.size(); ++j) accumulate(j);
+    for (std::size_t j = 0; j < ax_.size(); ++j) accumulate(j);
   } else {
     for (int j : candidates) accumulate(static_cast<std::size_t>(j));
   }
-  const double norm = g.norm();
+  const double norm = std::sqrt(gx * gx + gy * gy + gz * gz);
   if (!(norm > 0.0) || !std::isfinite(norm)) return false;
-  out = g / norm;
+  out = Vector3d(gx, gy, gz) / norm;
   return true;
 }
 
@@ -117,9 +135,13 @@ Vector3d SmoothedDistanceField::trace(const Vector3d& start, const Vector3d& ini
   double h = remaining;
   const double min_step = 1e-3 * length;
   int evaluations = 0;
+  bool first = true;
   while (remaining > 1e-12 * length && evaluations < 2 * max_steps) {
-    Vector3d v1;
-    if (!direction(x, candidates, v1)) v1 = previous;
+    // Near the spine the field points along `initial` (it is perpendicular
+    // to the spine there): the first step takes that as its start direction
+    // and saves an evaluation; the turn test below still checks it.
+    Vector3d v1 = previous;
+    if (!first && !direction(x, candidates, v1)) v1 = previous;
     h = std::min(h, remaining);
     Vector3d v2;
     if (!direction(x + 0.5 * h * v1, candidates, v2)) v2 = v1;
@@ -132,6 +154,7 @@ Vector3d SmoothedDistanceField::trace(const Vector3d& start, const Vector3d& ini
     x += h * v2;
     remaining -= h;
     previous = v2;
+    first = false;
     if (turn < 0.25 * turn_tolerance) h *= 2.0;
   }
   if (remaining > 1e-12 * length) x += remaining * previous;

@@ -186,9 +186,15 @@ ModelResult build_model(const Model& model, const SurfaceOptions& options = {});
 // and Q_f of §3.5.2). Owns a copy of the mesh and a BVH over it.
 class SurfaceDepth {
  public:
-  // Throws AnnotateError(kInvalidArgument) for an empty mesh, and what
-  // geometry::TriangleBvh throws for bad indices or non-finite vertices.
+  // Throws AnnotateError(kInvalidArgument) for an empty mesh or a face
+  // index out of range, and what geometry::TriangleBvh throws for
+  // non-finite vertices.
   explicit SurfaceDepth(const PrimitiveMesh& mesh);
+
+  // Only the faces whose xy bounding box meets the box [lo, hi]: queries
+  // inside that box are answered exactly as by the whole mesh, and the BVH
+  // is small (a connection curve covers a small part of a primitive).
+  SurfaceDepth(const PrimitiveMesh& mesh, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi);
 
   // The largest z of the surface over xy (front) or the smallest (back);
   // nullopt off the mesh. Cast along z from just beyond the mesh's depth

@@ -35,7 +35,7 @@ struct SurfaceOptions {
   int ellipsoid_rings = 16;  // latitude bands of an ellipsoid, >= 2
   // Smoothed distance field (see SmoothedDistanceField).
   int field_exponent = 4;          // k >= 1
-  double field_radius_factor = 2.5;  // support R = factor * largest cross-section radius, > 1
+  double field_radius_factor = 2.0;  // support R = factor * largest cross-section radius, > 1
   // Adaptive integration: a step is accepted when the field direction
   // turns by less than this (radians) over it.
   double turn_tolerance = 0.03;
@@ -65,7 +65,7 @@ class SmoothedDistanceField {
   // largest distance any query will be from the spine (the largest
   // cross-section radius). Throws AnnotateError(kInvalidArgument).
   SmoothedDistanceField(const Vertices& spine, double reach, int exponent = 4,
-                        double radius_factor = 2.5);
+                        double radius_factor = 2.0);
 
   double support_radius() const { return radius_; }
 
@@ -94,8 +94,10 @@ class SmoothedDistanceField {
   int num_segments() const { return static_cast<int>(a_.size()); }
 
  private:
-  std::vector<Eigen::Vector3d> a_, b_;  // segment end points
-  std::vector<double> length_;
+  // Segments as structure of arrays for the inner loop: start a, direction
+  // ab = b - a, 1 / |ab|^2 and the weight l_j / R^(k+2).
+  std::vector<double> ax_, ay_, az_, abx_, aby_, abz_, inv_len2_, weight_;
+  std::vector<Eigen::Vector3d> a_, b_;  // the same segments, for segments_near
   double radius_ = 1.0;
   int exponent_ = 4;
 };

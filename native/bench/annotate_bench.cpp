@@ -1,0 +1,133 @@
+// Structured annotations (thesis ch.3): the cost of one handle-drag event in
+// a 10-primitive character at the default resolution (SurfaceOptions{}):
+// the handle operation on the spec, then build_model() regenerating every
+// mesh and re-applying every annotation. Target: <= 16 ms (60 Hz).
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+
+#include "depict/annotate/model.h"
+#include "depict/annotate/polyline.h"
+
+namespace {
+
+using namespace depict::annotate;
+
+Points2 line(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  Points2 P(2, 2);
+  P.row(0) = a.transpose();
+  P.row(1) = b.transpose();
+  return P;
+}
+
+Primitive cylinder(int id, const Points2& spine, double scale, double tilt = 0.0) {
+  Primitive p;
+  p.id = id;
+  p.cylinder.spine = resample_polyline(spine, CylinderOptions{}.spine_samples);
+  p.cylinder.scale_handles = {{0.0, scale}, {1.0, 0.8 * scale}};
+  p.cylinder.tilt_handles = {{0.0, tilt}, {1.0, 0.0}};
+  p.cylinder.director_handles = {{0.5, 0.0}};
+  return p;
+}
+
+Primitive ellipsoid(int id, const Eigen::Vector2d& c, double a, double b) {
+  Primitive p;
+  p.id = id;
+  p.kind = PrimitiveKind::kEllipsoid;
+  p.ellipsoid.ellipse.center = c;
+  p.ellipsoid.ellipse.major = a;
+  p.ellipsoid.ellipse.minor = b;
+  p.ellipsoid.ellipse.angle = M_PI / 2;
+  return p;
+}
+
+Connection connect(int a, int b, double x, double y) {
+  Connection c;
+  c.first = a;
+  c.second = b;
+  c.curve = line({x, y - 0.02}, {x, y + 0.02});
+  return c;
+}
+
+// Body, head, two upper arms, two forearms, two thighs, two shins; the
+// body's sheet is the sagittal plane; same-length on the limbs; the
+// curved arms are tilted out of the image plane.
+Model character() {
+  Model m;
+  Primitive body = cylinder(1, line({0.0, -0.35}, {0.0, 0.35}), 0.2);
+  body.cylinder.director_handles = {{0.5, M_PI / 2}};
+  m.primitives.push_back(body);
+  m.primitives.push_back(ellipsoid(2, {0.0, 0.62}, 0.16, 0.13));
+  Points2 arm_r(3, 2), arm_l(3, 2);
+  arm_r << 0.12, 0.28, 0.35, 0.22, 0.5, 0.05;
+  arm_l << -0.12, 0.28, -0.35, 0.22, -0.5, 0.05;
+  m.primitives.push_back(cylinder(3, arm_r, 0.06, 0.4));
+  m.primitives.push_back(cylinder(4, arm_l, 0.06, -0.3));
+  m.primitives.push_back(cylinder(5, line({0.5, 0.05}, {0.55, -0.25}), 0.05));
+  m.primitives.push_back(cylinder(6, line({-0.5, 0.05}, {-0.55, -0.25}), 0.05));
+  m.primitives.push_back(cylinder(7, line({0.1, -0.4}, {0.15, -0.8}), 0.08));
+  m.primitives.push_back(cylinder(8, line({-0.1, -0.4}, {-0.15, -0.8}), 0.08));
+  m.primitives.push_back(cylinder(9, line({0.15, -0.8}, {0.17, -1.15}), 0.06));
+  m.primitives.push_back(cylinder(10, line({-0.15, -0.8}, {-0.17, -1.15}), 0.06));
+  Annotations& a = m.annotations;
+  a.connections = {connect(2, 1, 0.0, 0.46), connect(3, 1, 0.14, 0.27),  connect(4, 1, -0.14, 0.27),
+                   connect(5, 3, 0.5, 0.04), connect(6, 4, -0.5, 0.04),  connect(7, 1, 0.1, -0.42),
+                   connect(8, 1, -0.1, -0.42), connect(9, 7, 0.15, -0.8), connect(10, 8, -0.15, -0.8)};
+  a.same_length = {{{3, 4}}, {{7, 8}}};
+  a.same_scale = {{{{5, 0.0}, {6, 0.0}}}};
+  a.alignments = {{1, {3, 4}}};
+  return m;
+}
+
+// One drag event: the right arm's start scale handle follows the mouse.
+void BM_HandleDragRegeneratesModel(benchmark::State& state) {
+  const Model start = character();
+  const CylinderSpec arm = start.primitives[2].cylinder;
+  const GeneralizedCylinder gc = solve_cylinder(arm);
+  const Eigen::Vector2d p = gc.spine.row(0).head<2>().transpose();
+  int frame = 0;
+  Model model = start;
+  for (auto _ : state) {
+    const double grow = 1.0 + 0.3 * std::sin(0.1 * frame++);
+    const Eigen::Vector2d mouse = p + Eigen::Vector2d(0.0, -grow * gc.scale(0));
+    model.primitives[2].cylinder = drag_scale_handle(arm, 0, -1, mouse, false);
+    ModelResult result = build_model(model);
+    benchmark::DoNotOptimize(result.V.data());
+  }
+  state.counters["primitives"] = 10;
+  state.counters["vertices"] = static_cast<double>(build_model(start).V.rows());
+}
+BENCHMARK(BM_HandleDragRegeneratesModel)->Unit(benchmark::kMillisecond);
+
+// The same drag on a tilt handle (no spine edit, only the z solve).
+void BM_TiltDragRegeneratesModel(benchmark::State& state) {
+  Model model = character();
+  int frame = 0;
+  for (auto _ : state) {
+    model.primitives[2].cylinder.tilt_handles[0].angle = 0.6 * std::sin(0.1 * frame++);
+    ModelResult result = build_model(model);
+    benchmark::DoNotOptimize(result.V.data());
+  }
+}
+BENCHMARK(BM_TiltDragRegeneratesModel)->Unit(benchmark::kMillisecond);
+
+// Parts of the work: one cylinder surface, one solve.
+void BM_CylinderSurface(benchmark::State& state) {
+  const GeneralizedCylinder gc = solve_cylinder(character().primitives[2].cylinder);
+  for (auto _ : state) {
+    PrimitiveMesh mesh = cylinder_surface(gc);
+    benchmark::DoNotOptimize(mesh.V.data());
+  }
+}
+BENCHMARK(BM_CylinderSurface)->Unit(benchmark::kMicrosecond);
+
+void BM_SolveCylinder(benchmark::State& state) {
+  const CylinderSpec spec = character().primitives[2].cylinder;
+  for (auto _ : state) {
+    GeneralizedCylinder gc = solve_cylinder(spec);
+    benchmark::DoNotOptimize(gc.spine.data());
+  }
+}
+BENCHMARK(BM_SolveCylinder)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
