@@ -58,7 +58,8 @@ inline constexpr double kDegenerateFaceTolerance = 1e-12;
 //      when used by 2 (consistent orientation; names the edge and faces);
 //   6. the faces around every vertex form a single fan, i.e. no bowtie
 //      (names the vertex).
-// Loose vertices (referenced by no face) are allowed and left alone.
+// Loose vertices (referenced by no face) are allowed; step 3 still applies
+// to them.
 // Cost O(#V + #F log #F).
 void validate_mesh(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
                    double degenerate_tolerance = kDegenerateFaceTolerance);
