@@ -183,6 +183,7 @@ def setup_scene():
     import depict  # noqa: F401  (enabled above; fails loudly if it did not load)
     from depict import native
     check(native.problem() is None, f"native core loads in Blender ({native.problem()})")
+    check(hasattr(native.load(), "TriangleBvh"), "the native core binds TriangleBvh (the probe's picking)")
 
     keymap = bpy.context.window_manager.keyconfigs.addon.keymaps.new(name="3D View", space_type='VIEW_3D')
     keymap.keymap_items.new("depict.surface_probe", START_KEY, 'PRESS')
