@@ -12,5 +12,6 @@ PYBIND11_MODULE(_core, m) {
   m.doc() = "Depict native geometry core";
   m.attr("__version__") = DEPICT_VERSION_STRING;
   depict::python::bind_geometry(m);
+  depict::python::bind_annotate(m);
   depict::python::bind_touch(m);
 }

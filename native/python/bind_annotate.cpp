@@ -1,0 +1,431 @@
+// Python bindings of depict/annotate (thesis ch.3, structured annotations),
+// as the submodule depict_native.annotate.
+//
+// Every C++ plain-data struct is a Python class with the same fields;
+// construct it with keyword arguments (View(width=800, height=600,
+// pixel_size=0.01)) or set fields one by one. Array fields and arguments
+// are NumPy arrays with one dtype and layout per kind, checked at the
+// boundary (ValueError naming what was received):
+//   points   float64 (n, 2)  strokes, 2D spines, cross-sections, outlines
+//   vertices float64 (n, 3)  3D spines, mesh vertices, frames
+//   faces    int32 (m, 3)
+//   vectors  float64 (n,)    per-sample scale, tilt, t
+// Getters return copies; list fields (handles, annotations) are copies
+// too, so assign the whole list (spec.tilt_handles = [...]) rather than
+// mutating the returned one.
+//
+// Errors: AnnotateError (a ValueError) with the C++ message and a `kind`
+// attribute naming AnnotateError::Kind ("stroke_too_short",
+// "self_intersecting_spine", "degenerate_ellipse", "cyclic_connections",
+// "missing_primitive", ...).
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "array_checks.h"
+#include "bindings.h"
+#include "depict/annotate/cross_section.h"
+#include "depict/annotate/curve_editing.h"
+#include "depict/annotate/cylinder.h"
+#include "depict/annotate/ellipsoid.h"
+#include "depict/annotate/model.h"
+#include "depict/annotate/polyline.h"
+#include "depict/annotate/surface.h"
+#include "depict/annotate/view.h"
+
+namespace py = pybind11;
+
+namespace depict::python {
+namespace {
+
+using namespace depict::annotate;
+
+const char* kind_name(AnnotateError::Kind kind) {
+  switch (kind) {
+    case AnnotateError::Kind::kInvalidArgument: return "invalid_argument";
+    case AnnotateError::Kind::kStrokeTooShort: return "stroke_too_short";
+    case AnnotateError::Kind::kSelfIntersectingSpine: return "self_intersecting_spine";
+    case AnnotateError::Kind::kDegenerateEllipse: return "degenerate_ellipse";
+    case AnnotateError::Kind::kNotStarShaped: return "not_star_shaped";
+    case AnnotateError::Kind::kLastHandle: return "last_handle";
+    case AnnotateError::Kind::kDuplicatePrimitiveId: return "duplicate_primitive_id";
+    case AnnotateError::Kind::kMissingPrimitive: return "missing_primitive";
+    case AnnotateError::Kind::kCyclicConnections: return "cyclic_connections";
+    case AnnotateError::Kind::kConnectionOutsideOverlap: return "connection_outside_overlap";
+  }
+  return "unknown";
+}
+
+// ---- boundary conversions
+
+void require_vector(py::handle obj, const char* name) {
+  bool ok = py::isinstance<py::array_t<double>>(obj);
+  if (ok) {
+    const auto a = py::reinterpret_borrow<py::array>(obj);
+    ok = a.ndim() == 1 && (a.flags() & py::array::c_style);
+  }
+  if (!ok) {
+    throw py::value_error(std::string(name) + " must be a C-contiguous float64 array of shape (n,); got " +
+                          describe(obj));
+  }
+}
+
+Points2 to_points(py::handle obj, const char* name) {
+  require_matrix<double>(obj, name, 2, "float64");
+  return obj.cast<Points2>();
+}
+Vertices to_vertices(py::handle obj, const char* name) {
+  require_vertices(obj, name);
+  return obj.cast<Vertices>();
+}
+Faces to_faces(py::handle obj, const char* name) {
+  require_faces(obj, name);
+  return obj.cast<Faces>();
+}
+Eigen::VectorXd to_vector(py::handle obj, const char* name) {
+  require_vector(obj, name);
+  return obj.cast<Eigen::VectorXd>();
+}
+
+// Array-valued fields: getter returns a copy, setter checks dtype and shape.
+template <typename T, typename C>
+void points_field(C& cls, const char* name, Points2 T::*member) {
+  cls.def_property(
+      name, [member](const T& self) { return self.*member; },
+      [member, name](T& self, const py::object& v) { self.*member = to_points(v, name); });
+}
+template <typename T, typename C>
+void vertices_field(C& cls, const char* name, Vertices T::*member) {
+  cls.def_property(
+      name, [member](const T& self) { return self.*member; },
+      [member, name](T& self, const py::object& v) { self.*member = to_vertices(v, name); });
+}
+template <typename T, typename C>
+void faces_field(C& cls, const char* name, Faces T::*member) {
+  cls.def_property(
+      name, [member](const T& self) { return self.*member; },
+      [member, name](T& self, const py::object& v) { self.*member = to_faces(v, name); });
+}
+template <typename T, typename C>
+void vector_field(C& cls, const char* name, Eigen::VectorXd T::*member) {
+  cls.def_property(
+      name, [member](const T& self) { return self.*member; },
+      [member, name](T& self, const py::object& v) { self.*member = to_vector(v, name); });
+}
+
+// A class constructible with keyword arguments naming its fields.
+template <typename T>
+py::class_<T> plain_class(py::module_& m, const char* name, const char* doc) {
+  py::class_<T> cls(m, name, doc);
+  cls.def(py::init([](const py::kwargs& kwargs) {
+    T value{};
+    py::object self = py::cast(value);
+    for (const auto& item : kwargs) {
+      const std::string key = py::str(item.first);
+      if (!py::hasattr(self, key.c_str())) {
+        throw py::type_error(std::string(py::str(py::type::handle_of(self).attr("__name__"))) +
+                             " has no field '" + key + "'");
+      }
+      self.attr(key.c_str()) = item.second;
+    }
+    return self.cast<T>();
+  }));
+  return cls;
+}
+
+// Free function taking a points array first: checked, then converted.
+template <typename R, typename... Args>
+auto with_points(R (*fn)(const Points2&, Args...), const char* name) {
+  return [fn, name](const py::object& P, Args... args) { return fn(to_points(P, name), args...); };
+}
+
+}  // namespace
+
+void bind_annotate(py::module_& parent) {
+  py::module_ m = parent.def_submodule(
+      "annotate", "Structured annotations (thesis ch.3): primitives, annotations -> 3D model.");
+
+  // AnnotateError(ValueError) carrying `kind`; stored the way pybind11
+  // recommends so it outlives no interpreter.
+  PYBIND11_CONSTINIT static py::gil_safe_call_once_and_store<py::object> error_type;
+  error_type.call_once_and_store_result(
+      [&]() { return py::object(py::exception<AnnotateError>(m, "AnnotateError", PyExc_ValueError)); });
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const AnnotateError& e) {
+      const py::object& type = error_type.get_stored();
+      py::object instance = type(e.what());
+      instance.attr("kind") = kind_name(e.kind());
+      PyErr_SetObject(type.ptr(), instance.ptr());
+    }
+  });
+
+  py::enum_<PrimitiveKind>(m, "PrimitiveKind")
+      .value("GENERALIZED_CYLINDER", PrimitiveKind::kGeneralizedCylinder)
+      .value("ELLIPSOID", PrimitiveKind::kEllipsoid);
+  py::enum_<FaceSide>(m, "FaceSide").value("FRONT", FaceSide::kFront).value("BACK", FaceSide::kBack);
+  py::enum_<CrossSectionShape>(m, "CrossSectionShape")
+      .value("CIRCLE", CrossSectionShape::kCircle)
+      .value("ELLIPSE", CrossSectionShape::kEllipse)
+      .value("SQUARE", CrossSectionShape::kSquare)
+      .value("TRIANGLE", CrossSectionShape::kTriangle)
+      .value("HALF_DISK", CrossSectionShape::kHalfDisk);
+
+  // ---- view and polylines
+  plain_class<View>(m, "View", "Orthographic image: pixels <-> world xy (view.h).")
+      .def_readwrite("width", &View::width)
+      .def_readwrite("height", &View::height)
+      .def_readwrite("pixel_size", &View::pixel_size);
+  m.def("view_width", &view_width, py::arg("view"));
+  m.def("image_to_world", [](const View& v, const py::object& P) { return image_to_world(v, to_points(P, "pixels")); },
+        py::arg("view"), py::arg("pixels"), "(n, 2) pixel positions -> world xy.");
+  m.def("world_to_image", [](const View& v, const py::object& P) { return world_to_image(v, to_points(P, "world")); },
+        py::arg("view"), py::arg("world"));
+  m.def("polyline_length", with_points(&polyline_length, "P"), py::arg("P"));
+  m.def("resample_polyline", with_points(&resample_polyline, "P"), py::arg("P"), py::arg("n"));
+  m.def("smooth_polyline", with_points(&smooth_polyline, "P"), py::arg("P"), py::arg("iterations"));
+  m.def("polyline_self_intersects", with_points(&polyline_self_intersects, "P"), py::arg("P"));
+  m.def(
+      "closest_point_on_polyline",
+      [](const py::object& P, const Eigen::Vector2d& q) {
+        const PolylinePoint c = closest_point_on_polyline(to_points(P, "P"), q);
+        py::dict d;
+        d["t"] = c.t;
+        d["point"] = c.point;
+        d["distance"] = c.distance;
+        d["segment"] = c.segment;
+        return d;
+      },
+      py::arg("P"), py::arg("q"), "{'t', 'point', 'distance', 'segment'} of the point of P nearest q.");
+
+  // ---- cross-sections
+  auto cs = plain_class<CrossSection>(m, "CrossSection", "Normalised closed cross-section (cross_section.h).");
+  points_field(cs, "points", &CrossSection::points);
+  m.def("normalize_cross_section", with_points(&normalize_cross_section, "drawn"), py::arg("drawn"));
+  m.def("palette_cross_section", &palette_cross_section, py::arg("shape"), py::arg("points") = 64);
+  m.def("cross_section_radii", &cross_section_radii, py::arg("section"), py::arg("segments"));
+
+  // ---- cylinders
+  plain_class<ScaleHandle>(m, "ScaleHandle", "")
+      .def_readwrite("t", &ScaleHandle::t)
+      .def_readwrite("scale", &ScaleHandle::scale);
+  plain_class<TiltHandle>(m, "TiltHandle", "")
+      .def_readwrite("t", &TiltHandle::t)
+      .def_readwrite("angle", &TiltHandle::angle);
+  plain_class<DirectorHandle>(m, "DirectorHandle", "")
+      .def_readwrite("t", &DirectorHandle::t)
+      .def_readwrite("angle", &DirectorHandle::angle);
+  plain_class<SectionKey>(m, "SectionKey", "")
+      .def_readwrite("t", &SectionKey::t)
+      .def_readwrite("shape", &SectionKey::shape);
+  auto spec = plain_class<CylinderSpec>(m, "CylinderSpec", "What the user edits on a generalized cylinder (cylinder.h).");
+  points_field(spec, "spine", &CylinderSpec::spine);
+  spec.def_readwrite("scale_handles", &CylinderSpec::scale_handles)
+      .def_readwrite("tilt_handles", &CylinderSpec::tilt_handles)
+      .def_readwrite("director_handles", &CylinderSpec::director_handles)
+      .def_readwrite("sections", &CylinderSpec::sections)
+      .def_readwrite("cap_start", &CylinderSpec::cap_start)
+      .def_readwrite("cap_end", &CylinderSpec::cap_end)
+      .def_readwrite("depth", &CylinderSpec::depth);
+  plain_class<CylinderOptions>(m, "CylinderOptions", "")
+      .def_readwrite("spine_samples", &CylinderOptions::spine_samples)
+      .def_readwrite("default_scale_fraction", &CylinderOptions::default_scale_fraction)
+      .def_readwrite("min_stroke_length_px", &CylinderOptions::min_stroke_length_px)
+      .def_readwrite("smoothing_iterations", &CylinderOptions::smoothing_iterations);
+  auto gc = plain_class<GeneralizedCylinder>(m, "GeneralizedCylinder", "Solved per-sample cylinder (cylinder.h).");
+  vertices_field(gc, "spine", &GeneralizedCylinder::spine);
+  vector_field(gc, "t", &GeneralizedCylinder::t);
+  vector_field(gc, "scale", &GeneralizedCylinder::scale);
+  vector_field(gc, "tilt", &GeneralizedCylinder::tilt);
+  vector_field(gc, "director_angle", &GeneralizedCylinder::director_angle);
+  vertices_field(gc, "tangent", &GeneralizedCylinder::tangent);
+  vertices_field(gc, "director", &GeneralizedCylinder::director);
+  vertices_field(gc, "binormal", &GeneralizedCylinder::binormal);
+  gc.def_readwrite("sections", &GeneralizedCylinder::sections)
+      .def_readwrite("cap_start", &GeneralizedCylinder::cap_start)
+      .def_readwrite("cap_end", &GeneralizedCylinder::cap_end);
+
+  m.def(
+      "cylinder_from_stroke",
+      [](const py::object& stroke, const View& view, const CylinderOptions& o) {
+        return cylinder_from_stroke(to_points(stroke, "stroke_px"), view, o);
+      },
+      py::arg("stroke_px"), py::arg("view"), py::arg("options") = CylinderOptions{},
+      "New cylinder from a spine stroke in pixels with the thesis defaults.");
+  m.def("validate_cylinder", &validate_cylinder, py::arg("spec"));
+  m.def("solve_cylinder", &solve_cylinder, py::arg("spec"));
+  m.def("cylinder_scale_at", &cylinder_scale_at, py::arg("spec"), py::arg("t"));
+  m.def("cylinder_director_angle_at", &cylinder_director_angle_at, py::arg("spec"), py::arg("t"));
+  m.def("cylinder_tilt_at", &cylinder_tilt_at, py::arg("cylinder"), py::arg("t"));
+  m.def("cylinder_spine_point", &cylinder_spine_point, py::arg("cylinder"), py::arg("t"));
+  m.def("cylinder_spine_length", &cylinder_spine_length, py::arg("cylinder"));
+  m.def("cylinder_section_radii", &cylinder_section_radii, py::arg("cylinder"), py::arg("sample"), py::arg("segments"));
+  m.def("cross_section_curve", &cross_section_curve, py::arg("cylinder"), py::arg("t"), py::arg("n"));
+  m.def("cross_section_projection", &cross_section_projection, py::arg("cylinder"), py::arg("t"), py::arg("n"),
+        "2D projection of the cross-section at t: what the tilt handle shows.");
+  plain_class<Plane>(m, "Plane", "")
+      .def_readwrite("point", &Plane::point)
+      .def_readwrite("normal", &Plane::normal);
+  plain_class<SheetPoint>(m, "SheetPoint", "")
+      .def_readwrite("tangent_plane", &SheetPoint::tangent_plane)
+      .def_readwrite("t", &SheetPoint::t)
+      .def_readwrite("lambda_", &SheetPoint::lambda);
+  m.def("closest_point_on_sheet", &closest_point_on_sheet, py::arg("cylinder"), py::arg("p"));
+  m.def(
+      "reflect_across",
+      [](const py::object& X, const Plane& plane) { return reflect_across(to_vertices(X, "X"), plane); },
+      py::arg("X"), py::arg("plane"));
+  m.def("drag_scale_handle", &drag_scale_handle, py::arg("spec"), py::arg("handle"), py::arg("side"),
+        py::arg("mouse"), py::arg("symmetric") = false);
+  m.def("tilt_from_drag", &tilt_from_drag, py::arg("cylinder"), py::arg("t"), py::arg("mouse"),
+        py::arg("max_angle") = 1.4);
+  m.def("cap_protrusion_from_drag", &cap_protrusion_from_drag, py::arg("cylinder"), py::arg("end"),
+        py::arg("mouse"));
+  m.def("peel_spine", &peel_spine, py::arg("spec"), py::arg("grab_t"), py::arg("target"),
+        py::arg("peel_rate") = 1.0);
+  m.def(
+      "oversketch_spine",
+      [](const CylinderSpec& s, const py::object& stroke, double snap) {
+        return oversketch_spine(s, to_points(stroke, "stroke"), snap);
+      },
+      py::arg("spec"), py::arg("stroke"), py::arg("snap_distance"));
+  m.def("add_scale_handle", &add_scale_handle, py::arg("spec"), py::arg("t"));
+  m.def("add_tilt_handle", &add_tilt_handle, py::arg("spec"), py::arg("t"));
+  m.def("add_director_handle", &add_director_handle, py::arg("spec"), py::arg("t"));
+  m.def("remove_scale_handle", &remove_scale_handle, py::arg("spec"), py::arg("index"));
+  m.def("remove_tilt_handle", &remove_tilt_handle, py::arg("spec"), py::arg("index"));
+  m.def("remove_director_handle", &remove_director_handle, py::arg("spec"), py::arg("index"));
+
+  // ---- surfaces
+  plain_class<SurfaceOptions>(m, "SurfaceOptions", "Mesh resolution and field parameters (surface.h).")
+      .def_readwrite("segments", &SurfaceOptions::segments)
+      .def_readwrite("cap_rings", &SurfaceOptions::cap_rings)
+      .def_readwrite("ellipsoid_rings", &SurfaceOptions::ellipsoid_rings)
+      .def_readwrite("field_exponent", &SurfaceOptions::field_exponent)
+      .def_readwrite("field_radius_factor", &SurfaceOptions::field_radius_factor)
+      .def_readwrite("turn_tolerance", &SurfaceOptions::turn_tolerance)
+      .def_readwrite("max_steps", &SurfaceOptions::max_steps);
+  auto mesh = plain_class<PrimitiveMesh>(m, "PrimitiveMesh", "");
+  vertices_field(mesh, "V", &PrimitiveMesh::V);
+  faces_field(mesh, "F", &PrimitiveMesh::F);
+  m.def("cylinder_surface", &cylinder_surface, py::arg("cylinder"), py::arg("options") = SurfaceOptions{});
+  m.def("cylinder_outline", &cylinder_outline, py::arg("cylinder"), py::arg("options") = SurfaceOptions{});
+  m.def("symmetry_sheet_curves", &symmetry_sheet_curves, py::arg("cylinder"), py::arg("mesh"),
+        py::arg("options") = SurfaceOptions{});
+
+  // ---- ellipsoids
+  plain_class<Ellipse2>(m, "Ellipse2", "")
+      .def_readwrite("center", &Ellipse2::center)
+      .def_readwrite("major", &Ellipse2::major)
+      .def_readwrite("minor", &Ellipse2::minor)
+      .def_readwrite("angle", &Ellipse2::angle);
+  plain_class<EllipsoidSpec>(m, "EllipsoidSpec", "")
+      .def_readwrite("ellipse", &EllipsoidSpec::ellipse)
+      .def_readwrite("tilt", &EllipsoidSpec::tilt)
+      .def_readwrite("depth", &EllipsoidSpec::depth);
+  plain_class<Ellipsoid>(m, "Ellipsoid", "")
+      .def_readwrite("center", &Ellipsoid::center)
+      .def_readwrite("axes", &Ellipsoid::axes)
+      .def_readwrite("radii", &Ellipsoid::radii);
+  m.def("fit_ellipse", with_points(&fit_ellipse, "points"), py::arg("points"));
+  m.def("ellipse_points", &ellipse_points, py::arg("ellipse"), py::arg("n"));
+  m.def(
+      "ellipsoid_from_stroke",
+      [](const py::object& stroke, const View& view, double min_len) {
+        return ellipsoid_from_stroke(to_points(stroke, "stroke_px"), view, min_len);
+      },
+      py::arg("stroke_px"), py::arg("view"), py::arg("min_stroke_length_px") = 10.0);
+  m.def("validate_ellipsoid", &validate_ellipsoid, py::arg("spec"));
+  m.def("solve_ellipsoid", &solve_ellipsoid, py::arg("spec"));
+  m.def("ellipsoid_symmetry_plane", &ellipsoid_symmetry_plane, py::arg("ellipsoid"));
+  m.def("ellipsoid_length", &ellipsoid_length, py::arg("ellipsoid"));
+  m.def("major_for_long_radius", &major_for_long_radius, py::arg("spec"), py::arg("long_radius"));
+  m.def("ellipsoid_surface", &ellipsoid_surface, py::arg("ellipsoid"), py::arg("options") = SurfaceOptions{});
+  m.def("ellipsoid_cross_section", &ellipsoid_cross_section, py::arg("ellipsoid"), py::arg("n"));
+
+  // ---- model
+  plain_class<Primitive>(m, "Primitive", "A primitive placed over the drawing (model.h).")
+      .def_readwrite("id", &Primitive::id)
+      .def_readwrite("kind", &Primitive::kind)
+      .def_readwrite("cylinder", &Primitive::cylinder)
+      .def_readwrite("ellipsoid", &Primitive::ellipsoid);
+  plain_class<CrossSectionRef>(m, "CrossSectionRef", "")
+      .def_readwrite("primitive", &CrossSectionRef::primitive)
+      .def_readwrite("t", &CrossSectionRef::t);
+  auto conn = plain_class<Connection>(m, "Connection", "");
+  conn.def_readwrite("first", &Connection::first).def_readwrite("second", &Connection::second);
+  points_field(conn, "curve", &Connection::curve);
+  conn.def_readwrite("first_side", &Connection::first_side).def_readwrite("second_side", &Connection::second_side);
+  plain_class<SameScale>(m, "SameScale", "").def_readwrite("sections", &SameScale::sections);
+  plain_class<SameTilt>(m, "SameTilt", "").def_readwrite("sections", &SameTilt::sections);
+  plain_class<SameLength>(m, "SameLength", "").def_readwrite("primitives", &SameLength::primitives);
+  plain_class<Alignment>(m, "Alignment", "")
+      .def_readwrite("sheet_owner", &Alignment::sheet_owner)
+      .def_readwrite("primitives", &Alignment::primitives);
+  plain_class<Mirror>(m, "Mirror", "")
+      .def_readwrite("sheet_owner", &Mirror::sheet_owner)
+      .def_readwrite("primitive", &Mirror::primitive);
+  plain_class<Annotations>(m, "Annotations", "")
+      .def_readwrite("same_scale", &Annotations::same_scale)
+      .def_readwrite("same_tilt", &Annotations::same_tilt)
+      .def_readwrite("connections", &Annotations::connections)
+      .def_readwrite("same_length", &Annotations::same_length)
+      .def_readwrite("alignments", &Annotations::alignments)
+      .def_readwrite("mirrors", &Annotations::mirrors);
+  plain_class<Model>(m, "Model", "")
+      .def_readwrite("primitives", &Model::primitives)
+      .def_readwrite("annotations", &Model::annotations);
+  auto part = plain_class<Part>(m, "Part", "One connected piece of the output (model.h).");
+  part.def_readwrite("primitive", &Part::primitive)
+      .def_readwrite("mirror", &Part::mirror)
+      .def_readwrite("kind", &Part::kind);
+  vertices_field(part, "V", &Part::V);
+  faces_field(part, "F", &Part::F);
+  vertices_field(part, "spine", &Part::spine);
+  part.def_readwrite("length", &Part::length);
+  vector_field(part, "scale", &Part::scale);
+  vector_field(part, "tilt", &Part::tilt);
+  part.def_readwrite("symmetry", &Part::symmetry)
+      .def_readwrite("parent", &Part::parent)
+      .def_readwrite("translation", &Part::translation);
+  plain_class<Joint>(m, "Joint", "")
+      .def_readwrite("parent", &Joint::parent)
+      .def_readwrite("child", &Joint::child)
+      .def_readwrite("position", &Joint::position);
+  auto result = plain_class<ModelResult>(m, "ModelResult", "");
+  result.def_readwrite("parts", &ModelResult::parts)
+      .def_readwrite("joints", &ModelResult::joints)
+      .def_readwrite("mirror_planes", &ModelResult::mirror_planes);
+  vertices_field(result, "V", &ModelResult::V);
+  faces_field(result, "F", &ModelResult::F);
+  result.def_property(
+      "vertex_part", [](const ModelResult& r) { return r.vertex_part; },
+      [](ModelResult& r, const Eigen::VectorXi& v) { r.vertex_part = v; });
+  m.def("validate_model", &validate_model, py::arg("model"));
+  m.def("build_model", &build_model, py::arg("model"), py::arg("options") = SurfaceOptions{},
+        "Apply same-scale, same-tilt, connections, same-length, alignment and mirror "
+        "(in that order) and return the meshes.");
+
+  py::class_<SurfaceDepth>(m, "SurfaceDepth", "Front/back depth of a mesh over image points.")
+      .def(py::init([](const py::object& V, const py::object& F) {
+             return SurfaceDepth(PrimitiveMesh{to_vertices(V, "V"), to_faces(F, "F")});
+           }),
+           py::arg("V"), py::arg("F"))
+      .def("at", &SurfaceDepth::at, py::arg("xy"), py::arg("side") = FaceSide::kFront);
+  m.def(
+      "connection_depth_offset",
+      [](const SurfaceDepth& moving, const SurfaceDepth& fixed, const py::object& curve, FaceSide ms, FaceSide fs,
+         int samples) { return connection_depth_offset(moving, fixed, to_points(curve, "curve"), ms, fs, samples); },
+      py::arg("moving"), py::arg("fixed"), py::arg("curve"), py::arg("moving_side") = FaceSide::kFront,
+      py::arg("fixed_side") = FaceSide::kFront, py::arg("samples") = 32,
+      "Depth offset c of a connection (None if the curve misses the overlap).");
+}
+
+}  // namespace depict::python
