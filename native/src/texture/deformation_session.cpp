@@ -6,6 +6,7 @@
 #include <string>
 #include <utility>
 
+#include "depict/geometry/laplacian.h"
 #include "depict/texture/errors.h"
 
 namespace depict::texture {
@@ -73,35 +74,77 @@ DeformationSession::DeformationSession(Patch patch, const Eigen::Ref<const Textu
       throw TextureError(Kind::kFoldedTexture, "DeformationSession: " + std::to_string(flipped) +
                                                    " rest texture triangles are flipped or degenerate");
   }
-  const Vertices metric_V = metric_ == RestMetric::kSurface ? patch_.V : lift_to_plane(rest_);
-  Q_ = deformation_energy_matrix(options_.energy, metric_V, patch_.F, patch_.boundary);
-  SparseMatrix A;
-  Eigen::MatrixXd B;
-  assemble(glue_count_, fixed_delta_, A, B);
-  solver_.precompute(A, B);
+  frozen_ = TextureCoords::Zero(n, 2);
+  set_metric();
+  refactor_with(glue_count_, fixed_delta_, frozen_, {});
 }
 
-void DeformationSession::assemble(const std::vector<int>& glue_count, const TextureCoords& fixed_delta,
-                                  SparseMatrix& A, Eigen::MatrixXd& B) const {
+void DeformationSession::set_metric() {
+  const Vertices metric_V = metric_ == RestMetric::kSurface ? patch_.V : lift_to_plane(rest_);
+  SparseMatrix L = geometry::cotan_laplacian(metric_V, patch_.F);
+  Eigen::VectorXd areas = geometry::mixed_voronoi_areas(metric_V, patch_.F);
+  if (!(areas.minCoeff() > 0.0) || !areas.allFinite())
+    throw TextureError(Kind::kInvalidArgument,
+                       "DeformationSession: a patch vertex has zero mixed area (degenerate triangles)");
+  L_ = std::move(L);
+  areas_ = std::move(areas);
+}
+
+SparseMatrix DeformationSession::energy_matrix() const {
+  const Vertices metric_V = metric_ == RestMetric::kSurface ? patch_.V : lift_to_plane(rest_);
+  return deformation_energy_matrix(options_.energy, metric_V, patch_.F, patch_.boundary);
+}
+
+void DeformationSession::refactor_with(const std::vector<int>& glue_count, const TextureCoords& fixed_delta,
+                                       const TextureCoords& frozen, const std::vector<Constraint>& constraints) {
   const int n = patch_.num_vertices();
   auto is_fixed = [&](Eigen::Index v) { return boundary_[v] || glue_count[v] > 0; };
-  A = Q_;
-  B = Eigen::MatrixXd::Zero(n, 2);
-  // Fixed rows and columns become diagonal ones, keeping the pattern (and
-  // so the symbolic analysis); their known values move to the right side.
-  for (Eigen::Index j = 0; j < A.outerSize(); ++j)
-    for (SparseMatrix::InnerIterator it(A, j); it; ++it) {
-      const Eigen::Index i = it.row();
-      if (!is_fixed(i) && !is_fixed(j)) continue;
-      if (!is_fixed(i)) B.row(i) -= it.value() * fixed_delta.row(j);
-      it.valueRef() = 0.0;
+  std::vector<ConstraintRow> rows;
+  Eigen::MatrixXd values(static_cast<Eigen::Index>(constraints.size()), 2);
+  for (std::size_t i = 0; i < constraints.size(); ++i) {
+    const Row r = make_row(constraints[i], glue_count, fixed_delta);
+    rows.push_back(r.row);
+    values.row(static_cast<Eigen::Index>(i)) = r.value;
+  }
+  // -L with fixed rows and columns replaced by identity ones, keeping the
+  // pattern (and so the symbolic analysis) for every glue state.
+  SparseMatrix F = -L_;
+  for (Eigen::Index j = 0; j < F.outerSize(); ++j)
+    for (SparseMatrix::InnerIterator it(F, j); it; ++it)
+      if (is_fixed(it.row()) || is_fixed(j)) it.valueRef() = it.row() == j ? 1.0 : 0.0;
+  // L delta over the fixed columns only (fixed_delta is zero on free rows).
+  const Eigen::MatrixXd fixed_part = L_ * Eigen::MatrixXd(fixed_delta);
+  Eigen::MatrixXd B(n, 2);
+  if (options_.energy == DeformationEnergy::kBending) {
+    // Q_ff delta_f = F W r - g with r = fixed_part (free rows), W = diag(1/A)
+    // and g = L_fG W_G b_G from the frozen bending values b.
+    Eigen::MatrixXd weighted = Eigen::MatrixXd::Zero(n, 2);
+    for (int v = 0; v < n; ++v) {
+      if (!is_fixed(v))
+        weighted.row(v) = fixed_part.row(v) / areas_(v);
+      else if (glue_count[v] > 0)
+        weighted.row(v) = frozen.row(v) / areas_(v);
     }
-  for (Eigen::Index v = 0; v < n; ++v) {
-    if (!is_fixed(v)) continue;
-    const double q = Q_.coeff(v, v);
-    const double d = q > 0.0 ? q : 1.0;
-    A.coeffRef(v, v) = d;
-    B.row(v) = d * fixed_delta.row(v);
+    const Eigen::MatrixXd pushed = L_ * weighted;
+    Eigen::VectorXd d = areas_;
+    for (int v = 0; v < n; ++v) {
+      if (is_fixed(v)) {
+        B.row(v) = fixed_delta.row(v);
+        d(v) = 1.0;
+      } else {
+        B.row(v) = -pushed.row(v);
+      }
+    }
+    solver_.refactorize_product(F, d, B, rows, values);
+  } else {
+    // -L_ff delta_f = L_fG delta_G.
+    for (int v = 0; v < n; ++v) {
+      if (is_fixed(v))
+        B.row(v) = fixed_delta.row(v);
+      else
+        B.row(v) = fixed_part.row(v);
+    }
+    solver_.refactorize(F, B, rows, values);
   }
 }
 
@@ -331,21 +374,6 @@ std::vector<ConstraintInfo> DeformationSession::constraints() const {
 
 ConstraintInfo DeformationSession::constraint(ConstraintId id) const { return constraints_[slot_of(id)].info; }
 
-void DeformationSession::refactor_with(const std::vector<int>& glue_count, const TextureCoords& fixed_delta,
-                                       const std::vector<Constraint>& constraints) {
-  SparseMatrix A;
-  Eigen::MatrixXd B;
-  assemble(glue_count, fixed_delta, A, B);
-  std::vector<ConstraintRow> rows;
-  Eigen::MatrixXd values(static_cast<Eigen::Index>(constraints.size()), 2);
-  for (std::size_t i = 0; i < constraints.size(); ++i) {
-    const Row r = make_row(constraints[i], glue_count, fixed_delta);
-    rows.push_back(r.row);
-    values.row(static_cast<Eigen::Index>(i)) = r.value;
-  }
-  solver_.refactorize(A, B, rows, values);
-}
-
 GlueId DeformationSession::glue(const std::vector<int>& mesh_faces, std::vector<ConstraintId>* absorbed,
                                 const TextureCoords* at_uv) {
   const int n = patch_.num_vertices();
@@ -364,9 +392,14 @@ GlueId DeformationSession::glue(const std::vector<int>& mesh_faces, std::vector<
 
   std::vector<int> glue_count = glue_count_;
   TextureCoords fixed_delta = fixed_delta_;
-  const TextureCoords& source = at_uv != nullptr ? *at_uv : uv_;
+  TextureCoords frozen = frozen_;
+  const TextureCoords delta = (at_uv != nullptr ? *at_uv : uv_) - rest_;
+  const Eigen::MatrixXd bending = L_ * Eigen::MatrixXd(delta);
   for (int v : verts) {
-    if (!boundary_[v] && glue_count[v] == 0) fixed_delta.row(v) = source.row(v) - rest_.row(v);
+    if (!boundary_[v] && glue_count[v] == 0) {
+      fixed_delta.row(v) = delta.row(v);
+      if (options_.energy == DeformationEnergy::kBending) frozen.row(v) = bending.row(v);
+    }
     ++glue_count[v];
   }
   std::vector<Constraint> kept;
@@ -382,23 +415,22 @@ GlueId DeformationSession::glue(const std::vector<int>& mesh_faces, std::vector<
       gone.push_back(c.info.id);
     }
   }
-  const std::vector<int> old_count = glue_count_;
-  const TextureCoords old_delta = fixed_delta_;
-  const std::vector<Constraint> old_constraints = constraints_;
   try {
-    refactor_with(glue_count, fixed_delta, kept);
+    refactor_with(glue_count, fixed_delta, frozen, kept);
   } catch (...) {
-    refactor_with(old_count, old_delta, old_constraints);
+    refactor_with(glue_count_, fixed_delta_, frozen_, constraints_);
     throw;
   }
-  glue_count_ = std::move(glue_count);
-  fixed_delta_ = std::move(fixed_delta);
-  constraints_ = std::move(kept);
+  std::swap(glue_count_, glue_count);
+  std::swap(fixed_delta_, fixed_delta);
+  std::swap(frozen_, frozen);
+  std::swap(constraints_, kept);
   if (!update()) {
-    glue_count_ = old_count;
-    fixed_delta_ = old_delta;
-    constraints_ = old_constraints;
-    refactor_with(glue_count_, fixed_delta_, constraints_);
+    std::swap(glue_count_, glue_count);
+    std::swap(fixed_delta_, fixed_delta);
+    std::swap(frozen_, frozen);
+    std::swap(constraints_, kept);
+    refactor_with(glue_count_, fixed_delta_, frozen_, constraints_);
     update();
     throw TextureError(Kind::kTooManyConstraints, "glue: the constraints cannot be met to the residual "
                                                   "tolerance with these vertices glued");
@@ -414,22 +446,26 @@ void DeformationSession::unglue(GlueId id) {
   if (it == glue_.end()) throw TextureError(Kind::kUnknownId, "no glue " + std::to_string(id) + " in this session");
   std::vector<int> glue_count = glue_count_;
   TextureCoords fixed_delta = fixed_delta_;
+  TextureCoords frozen = frozen_;
   for (int v : it->second)
-    if (--glue_count[v] == 0 && !boundary_[v]) fixed_delta.row(v).setZero();
-  const std::vector<int> old_count = glue_count_;
-  const TextureCoords old_delta = fixed_delta_;
+    if (--glue_count[v] == 0 && !boundary_[v]) {
+      fixed_delta.row(v).setZero();
+      frozen.row(v).setZero();
+    }
   try {
-    refactor_with(glue_count, fixed_delta, constraints_);
+    refactor_with(glue_count, fixed_delta, frozen, constraints_);
   } catch (...) {
-    refactor_with(old_count, old_delta, constraints_);
+    refactor_with(glue_count_, fixed_delta_, frozen_, constraints_);
     throw;
   }
-  glue_count_ = std::move(glue_count);
-  fixed_delta_ = std::move(fixed_delta);
+  std::swap(glue_count_, glue_count);
+  std::swap(fixed_delta_, fixed_delta);
+  std::swap(frozen_, frozen);
   if (!update()) {
-    glue_count_ = old_count;
-    fixed_delta_ = old_delta;
-    refactor_with(glue_count_, fixed_delta_, constraints_);
+    std::swap(glue_count_, glue_count);
+    std::swap(fixed_delta_, fixed_delta);
+    std::swap(frozen_, frozen);
+    refactor_with(glue_count_, fixed_delta_, frozen_, constraints_);
     update();
     throw TextureError(Kind::kTooManyConstraints, "unglue: the constraints cannot be met to the residual tolerance");
   }
@@ -457,22 +493,27 @@ void DeformationSession::make_plastic() {
     throw TextureError(Kind::kFoldedTexture, "make_plastic: " + std::to_string(flipped) +
                                                  " texture triangles are flipped or degenerate; remove the pins "
                                                  "that fold the texture first");
-  SparseMatrix Q = deformation_energy_matrix(options_.energy, lift_to_plane(uv_), patch_.F, patch_.boundary);
   const TextureCoords zero = TextureCoords::Zero(patch_.num_vertices(), 2);
-  std::swap(Q, Q_);
-  const TextureCoords old_rest = rest_;
-  rest_ = uv_;
+  TextureCoords old_rest = uv_;
+  std::swap(old_rest, rest_);
+  const RestMetric old_metric = metric_;
+  SparseMatrix old_L = L_;
+  Eigen::VectorXd old_areas = areas_;
+  metric_ = RestMetric::kTexture;
   try {
-    refactor_with(glue_count_, zero, {});
+    set_metric();
+    refactor_with(glue_count_, zero, zero, {});
   } catch (...) {
-    std::swap(Q, Q_);
-    rest_ = old_rest;
-    refactor_with(glue_count_, fixed_delta_, constraints_);
+    std::swap(old_rest, rest_);
+    metric_ = old_metric;
+    L_ = std::move(old_L);
+    areas_ = std::move(old_areas);
+    refactor_with(glue_count_, fixed_delta_, frozen_, constraints_);
     throw;
   }
   fixed_delta_ = zero;
+  frozen_ = zero;
   constraints_.clear();
-  metric_ = RestMetric::kTexture;
   ++plastic_conversions_;
   // The new rest state is the current one: the displacement is zero.
   uv_ = rest_;

@@ -72,48 +72,85 @@ Eigen::LDLT<Eigen::MatrixXd> SmwConstraintSolver::factor_schur(const Eigen::Matr
   return ldlt;
 }
 
-void SmwConstraintSolver::precompute(const SparseMatrix& A, const Eigen::Ref<const Eigen::MatrixXd>& B) {
-  if (A.rows() != A.cols() || B.rows() != A.rows())
-    throw TextureError(Kind::kInvalidArgument,
-                       "SmwConstraintSolver::precompute: A is " + shape(A.rows(), A.cols()) + ", B is " +
-                           shape(B.rows(), B.cols()) + " (need n x n and n x k)");
-  clear();
-  Y_.resize(0, B.cols());
-  factor_.compute(A);
+Eigen::MatrixXd SmwConstraintSolver::apply_inverse(const Eigen::Ref<const Eigen::MatrixXd>& R) const {
+  if (!product_) return factor_.solve(R);
+  Eigen::MatrixXd X = factor_.solve(R);
+  X = d_.asDiagonal() * X;
+  return factor_.solve(X);
+}
+
+void SmwConstraintSolver::factor(const SparseMatrix& M) {
+  if (factor_.analyzed() && factor_.size() == M.rows()) {
+    try {
+      factor_.factorize(M);
+    } catch (const solver::FactorizationError& e) {
+      if (e.kind() != solver::FactorizationError::Kind::kPatternMismatch) throw;
+      factor_.compute(M);
+    }
+  } else {
+    factor_.compute(M);
+  }
   ++factorizations_;
-  Y_ = factor_.solve(B);
-  W_.resize(A.rows(), 0);
+}
+
+void SmwConstraintSolver::precompute(const SparseMatrix& A, const Eigen::Ref<const Eigen::MatrixXd>& B) {
+  refactorize(A, B, {}, Eigen::MatrixXd(0, B.cols()));
+}
+
+void SmwConstraintSolver::precompute_product(const SparseMatrix& F, const Eigen::Ref<const Eigen::VectorXd>& d,
+                                             const Eigen::Ref<const Eigen::MatrixXd>& B) {
+  refactorize_product(F, d, B, {}, Eigen::MatrixXd(0, B.cols()));
 }
 
 void SmwConstraintSolver::refactorize(const SparseMatrix& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
                                       const std::vector<ConstraintRow>& rows,
                                       const Eigen::Ref<const Eigen::MatrixXd>& values) {
-  if (A.rows() != A.cols() || B.rows() != A.rows() || values.rows() != static_cast<Eigen::Index>(rows.size()) ||
-      (values.rows() > 0 && values.cols() != B.cols()))
-    throw TextureError(Kind::kInvalidArgument, "SmwConstraintSolver::refactorize: A is " +
-                                                   shape(A.rows(), A.cols()) + ", B is " + shape(B.rows(), B.cols()) +
-                                                   ", values " + shape(values.rows(), values.cols()) + " for " +
-                                                   std::to_string(rows.size()) + " rows");
-  const Eigen::Index n = A.rows();
-  const int m = static_cast<int>(rows.size());
+  if (A.rows() != A.cols() || B.rows() != A.rows())
+    throw TextureError(Kind::kInvalidArgument, "SmwConstraintSolver: A is " + shape(A.rows(), A.cols()) +
+                                                   ", B is " + shape(B.rows(), B.cols()) +
+                                                   " (need n x n and n x k)");
   clear();
-  if (factor_.analyzed() && factor_.size() == n) {
-    try {
-      factor_.factorize(A);
-    } catch (const solver::FactorizationError& e) {
-      if (e.kind() != solver::FactorizationError::Kind::kPatternMismatch) throw;
-      factor_.compute(A);
-    }
-  } else {
-    factor_.compute(A);
-  }
-  ++factorizations_;
+  Y_.resize(0, B.cols());
+  factor(A);
+  product_ = false;
+  d_.resize(0);
+  refactor_columns(B, rows, values);
+}
+
+void SmwConstraintSolver::refactorize_product(const SparseMatrix& F, const Eigen::Ref<const Eigen::VectorXd>& d,
+                                              const Eigen::Ref<const Eigen::MatrixXd>& B,
+                                              const std::vector<ConstraintRow>& rows,
+                                              const Eigen::Ref<const Eigen::MatrixXd>& values) {
+  if (F.rows() != F.cols() || B.rows() != F.rows() || d.size() != F.rows())
+    throw TextureError(Kind::kInvalidArgument, "SmwConstraintSolver: F is " + shape(F.rows(), F.cols()) +
+                                                   ", d has " + std::to_string(d.size()) + " entries, B is " +
+                                                   shape(B.rows(), B.cols()) + " (need n x n, n and n x k)");
+  if (d.size() > 0 && !(d.minCoeff() > 0.0 && d.allFinite()))
+    throw TextureError(Kind::kInvalidArgument, "SmwConstraintSolver: the diagonal d must be positive and finite");
+  clear();
+  Y_.resize(0, B.cols());
+  factor(F);
+  product_ = true;
+  d_ = d;
+  refactor_columns(B, rows, values);
+}
+
+void SmwConstraintSolver::refactor_columns(const Eigen::Ref<const Eigen::MatrixXd>& B,
+                                           const std::vector<ConstraintRow>& rows,
+                                           const Eigen::Ref<const Eigen::MatrixXd>& values) {
+  const Eigen::Index n = factor_.size();
+  const int m = static_cast<int>(rows.size());
+  if (values.rows() != m || (m > 0 && values.cols() != B.cols()))
+    throw TextureError(Kind::kInvalidArgument, "SmwConstraintSolver: values are " +
+                                                   shape(values.rows(), values.cols()) + " for " +
+                                                   std::to_string(m) + " rows and " + std::to_string(B.cols()) +
+                                                   " columns");
   Y_.resize(n, B.cols());
   for (const auto& r : rows) check_row(r, "SmwConstraintSolver::refactorize");
   Eigen::MatrixXd rhs(n, B.cols() + m);
   rhs.leftCols(B.cols()) = B;
   for (int j = 0; j < m; ++j) rhs.col(B.cols() + j) = dense(rows[j]);
-  const Eigen::MatrixXd X = factor_.solve(rhs);
+  const Eigen::MatrixXd X = apply_inverse(rhs);
   column_solves_ += m;
   Y_ = X.leftCols(B.cols());
   Eigen::MatrixXd W = X.rightCols(m);
@@ -133,7 +170,7 @@ int SmwConstraintSolver::add(const ConstraintRow& c, const Eigen::Ref<const Eige
     throw TextureError(Kind::kInvalidArgument, "SmwConstraintSolver::add: value has " + std::to_string(d.size()) +
                                                    " columns, the right-hand side " + std::to_string(columns()));
   const int m = num_constraints();
-  const Eigen::VectorXd w = factor_.solve(dense(c));
+  const Eigen::VectorXd w = apply_inverse(dense(c));
   ++column_solves_;
   Eigen::MatrixXd S(m + 1, m + 1);
   S.topLeftCorner(m, m) = S_;
@@ -178,7 +215,7 @@ void SmwConstraintSolver::replace(const std::vector<int>& which, const std::vect
   if (r == 0) return;
   Eigen::MatrixXd rhs(size(), r);
   for (int i = 0; i < r; ++i) rhs.col(i) = dense(rows[i]);
-  const Eigen::MatrixXd Wnew = factor_.solve(rhs);
+  const Eigen::MatrixXd Wnew = apply_inverse(rhs);
   column_solves_ += r;
 
   auto row_of = [&](int j) -> const ConstraintRow& { return slot_of[j] >= 0 ? rows[slot_of[j]] : rows_[j]; };

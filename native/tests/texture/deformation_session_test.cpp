@@ -205,6 +205,31 @@ TEST(DeformationSession, GlueRingIsAWallInBothDirections) {
   EXPECT_GT(changed(s.uv(), after_inside, +1), 1e-4);
 }
 
+TEST(DeformationSession, GluingADeformedRegionMovesNothing) {
+  const Fixture fx(24);
+  DeformationSession s = fx.session();
+  const ConstraintId a = s.add_constraint(fx.at(0.0, 0.0));
+  s.move_constraint(a, fx.at(0.15, 0.1));
+  s.release(a);
+  const TextureCoords bent = s.uv();
+  // A stroke right through the bent area.
+  std::vector<int> stroke;
+  for (double x = -0.6; x <= 0.6; x += 0.02) stroke.push_back(fx.at(x, 0.25).face);
+  s.glue(stroke);
+  EXPECT_LT(max_abs_diff(s.uv(), bent), 1e-12);
+  EXPECT_GT(s.frozen_bending().cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_LT(max_abs_diff(s.uv(), reference_solve(s)), 1e-8);
+  // Removing the pin springs back, but the glued stroke stays put.
+  s.remove_constraint(a);
+  EXPECT_LT(max_abs_diff(s.uv(), reference_solve(s)), 1e-8);
+  const std::vector<char> glued = s.glued_mask();
+  for (int v = 0; v < s.patch().num_vertices(); ++v) {
+    if (glued[v]) {
+      EXPECT_EQ(s.uv().row(v), bent.row(v));
+    }
+  }
+}
+
 TEST(DeformationSession, RadiusWidgetLimitsTheEditToTheCircle) {
   const Fixture fx(30);
   DeformationSession s = fx.session();

@@ -129,6 +129,23 @@ TEST(SmwConstraintSolver, RefactorizeKeepsPatternAndRecomputesColumns) {
   EXPECT_LT((s.solve() - dense_kkt(A, B, rows, D)).cwiseAbs().maxCoeff(), 1e-11);
 }
 
+TEST(SmwConstraintSolver, ProductFormMatchesDenseKkt) {
+  const int n = 25;
+  const SparseMatrix F = spd_matrix(n);
+  const Eigen::VectorXd d = Eigen::VectorXd::LinSpaced(n, 0.5, 2.0);
+  const SparseMatrix A = F * d.cwiseInverse().asDiagonal() * F;
+  const Eigen::MatrixXd B = Eigen::MatrixXd::Random(n, 2);
+  SmwConstraintSolver s;
+  s.precompute_product(F, d, B);
+  std::vector<ConstraintRow> rows = {row3(3, 0.2, 4, 0.5, 5, 0.3), row3(15, 0.1, 16, 0.1, 17, 0.8)};
+  Eigen::MatrixXd D(2, 2);
+  D << 0.3, -0.2, 1.0, 0.5;
+  s.add(rows[0], D.row(0));
+  s.add(rows[1], D.row(1));
+  EXPECT_LT((s.solve() - dense_kkt(A, B, rows, D)).cwiseAbs().maxCoeff(), 1e-10);
+  EXPECT_THROW(s.precompute_product(F, -d, B), TextureError);
+}
+
 TEST(SmwConstraintSolver, BadInputNamesTheProblem) {
   SmwConstraintSolver s;
   s.precompute(spd_matrix(5), Eigen::MatrixXd::Zero(5, 2));

@@ -61,10 +61,14 @@ inline SurfacePoint point_above(const geometry::MeshData& m, double x, double y)
   return {-1, Eigen::Vector3d::Zero()};
 }
 
-// From-scratch solve of what a session should hold: minimize
-// 1/2 delta^T Q delta with delta fixed on the boundary (0) and on glued
-// vertices (read from the session), all constraints exact, through one
-// sparse LU of the full KKT system. Independent of SmwConstraintSolver.
+// From-scratch solve of what a session should hold, written from the
+// energy's definition (deformation_session.h) and independent of
+// SmwConstraintSolver: minimize
+//   bending:  1/2 sum_{i free} |(L delta)_i|^2 / A_i + sum_{i glued} b_i . (L delta)_i / A_i
+//   harmonic: 1/2 delta^T (-L) delta
+// with delta = 0 on the boundary, fixed on glued vertices (read from the
+// session, with the frozen bending values b), and every constraint exact,
+// through one sparse LU of the KKT system.
 inline TextureCoords reference_solve(const DeformationSession& s) {
   const Patch& p = s.patch();
   const int n = p.num_vertices();
@@ -74,33 +78,51 @@ inline TextureCoords reference_solve(const DeformationSession& s) {
   int nf = 0;
   for (int v = 0; v < n; ++v)
     if (!boundary[v] && !glued[v]) index[v] = nf++;
-  TextureCoords delta_fixed = TextureCoords::Zero(n, 2);
+  Eigen::MatrixXd delta_fixed = Eigen::MatrixXd::Zero(n, 2);
+  Eigen::MatrixXd frozen = Eigen::MatrixXd::Zero(n, 2);
   for (int v = 0; v < n; ++v)
-    if (glued[v]) delta_fixed.row(v) = s.uv().row(v) - s.rest_uv().row(v);
+    if (glued[v]) {
+      delta_fixed.row(v) = s.uv().row(v) - s.rest_uv().row(v);
+      frozen.row(v) = s.frozen_bending().row(v) / s.areas()(v);
+    }
+  const SparseMatrix& L = s.laplacian();
+  std::vector<Eigen::Triplet<double>> sel;
+  for (int v = 0; v < n; ++v)
+    if (index[v] >= 0) sel.emplace_back(index[v], v, 1.0);
+  SparseMatrix P(nf, n);
+  P.setFromTriplets(sel.begin(), sel.end());
+  const SparseMatrix Lf = P * L;
+  const SparseMatrix Lff = Lf * SparseMatrix(P.transpose());
+  SparseMatrix A;
+  Eigen::MatrixXd b;
+  const Eigen::MatrixXd r = Lf * delta_fixed;
+  if (s.options().energy == DeformationEnergy::kBending) {
+    Eigen::VectorXd w(nf);
+    for (int v = 0; v < n; ++v)
+      if (index[v] >= 0) w(index[v]) = 1.0 / s.areas()(v);
+    A = SparseMatrix(Lff.transpose()) * w.asDiagonal() * Lff;
+    b = -(SparseMatrix(Lff.transpose()) * (w.asDiagonal() * r)) - Lf * frozen;
+  } else {
+    A = -Lff;
+    b = r;
+  }
   const auto constraints = s.constraints();
   const int m = static_cast<int>(constraints.size());
   std::vector<Eigen::Triplet<double>> t;
+  for (Eigen::Index j = 0; j < A.outerSize(); ++j)
+    for (SparseMatrix::InnerIterator it(A, j); it; ++it) t.emplace_back(it.row(), it.col(), it.value());
   Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(nf + m, 2);
-  const SparseMatrix& Q = s.energy_matrix();
-  for (Eigen::Index j = 0; j < Q.outerSize(); ++j)
-    for (SparseMatrix::InnerIterator it(Q, j); it; ++it) {
-      const int r = index[it.row()], c = index[it.col()];
-      if (r < 0) continue;
-      if (c >= 0)
-        t.emplace_back(r, c, it.value());
-      else
-        rhs.row(r) -= it.value() * delta_fixed.row(it.col());
-    }
+  rhs.topRows(nf) = b;
   for (int j = 0; j < m; ++j) {
     const int f = p.local_face(constraints[j].point.face);
     Eigen::RowVector2d d = constraints[j].texture_point.transpose();
     for (int k = 0; k < 3; ++k) {
       const int v = p.F(f, k);
-      const double w = constraints[j].point.barycentric(k);
-      d -= w * (s.rest_uv().row(v) + delta_fixed.row(v));
-      if (index[v] >= 0 && w > 1e-12) {
-        t.emplace_back(nf + j, index[v], w);
-        t.emplace_back(index[v], nf + j, w);
+      const double wk = constraints[j].point.barycentric(k);
+      d -= wk * (s.rest_uv().row(v) + delta_fixed.row(v));
+      if (index[v] >= 0 && wk > 1e-12) {
+        t.emplace_back(nf + j, index[v], wk);
+        t.emplace_back(index[v], nf + j, wk);
       }
     }
     rhs.row(nf + j) = d;
@@ -109,7 +131,7 @@ inline TextureCoords reference_solve(const DeformationSession& s) {
   K.setFromTriplets(t.begin(), t.end());
   Eigen::SparseLU<SparseMatrix> lu(K);
   const Eigen::MatrixXd x = lu.solve(rhs);
-  TextureCoords uv = s.rest_uv() + delta_fixed;
+  TextureCoords uv = s.rest_uv() + TextureCoords(delta_fixed);
   for (int v = 0; v < n; ++v)
     if (index[v] >= 0) uv.row(v) += x.row(index[v]);
   return uv;

@@ -34,32 +34,44 @@
 // costs no solve at all. Removing every pushpin springs the texture back to
 // exactly its unconstrained state.
 //
+// Solving. The bending energy's rows are the free vertices, so its matrix
+// is Q_ff = F diag(1/A) F with F = -L_ff the Dirichlet Laplacian of the free
+// vertices (L = geometry::cotan_laplacian, A = mixed areas): the session
+// factors the Laplacian F, never the bilaplacian, and applies
+// Q_ff^-1 = F^-1 diag(A) F^-1 (SmwConstraintSolver::precompute_product).
+// The factor is ~3x sparser, a solve pair costs less than one bilaplacian
+// solve, and a refactorization is 5-10x cheaper (docs/performance.md).
+//
 // Glue (hidden pushpins on the vertices of the faces a brush crossed) is a
 // Dirichlet condition, not a constraint column: glued vertices are fixed at
 // their texture coordinates of the moment they were glued, their rows and
-// columns of the system become identity rows (same sparsity pattern), and
-// the factor is refactored numerically ONCE per glue()/unglue() call (no new
-// symbolic analysis). Why not SMW columns, like the constraints:
+// columns of F become identity rows (same sparsity pattern), and the factor
+// is refactored numerically ONCE per glue()/unglue() call (no new symbolic
+// analysis). A glued vertex's own bending term is frozen at the bending
+// value b_i = (L delta)_i it had when glued: it keeps pushing on its free
+// neighbours with the same force (its linearization), so gluing never moves
+// the texture, and the matrix stays the square product above. Why Dirichlet
+// rows and not SMW columns, like the constraints:
 //   - a brush stroke or a radius ring glues hundreds to thousands of
 //     vertices at once; as SMW columns each costs a full solve and n doubles
 //     of W (1,000 glued vertices on a 100k patch: 1,000 solves and 800 MB),
 //     and S becomes a dense 1,000 x 1,000 system solved on every drag
-//     update; one numeric refactorization costs about as much as a few
-//     dozen solves;
+//     update, while one numeric refactorization of F costs about as much as
+//     ten to twenty solves;
 //   - glue changes the domain, not the drag: it happens once per stroke,
 //     so its cost is not on the per-update path, where only live
 //     constraints are (they stay SMW columns: drags never refactor);
-//   - as Dirichlet rows a glued band is an exact wall. The energy couples
-//     vertices at most two edges apart through a common neighbour. If the
-//     glued vertices include every vertex of the faces that a closed curve
-//     crosses, no edge joins a free vertex inside the curve to a free vertex
-//     outside or to a glued vertex that has free neighbours on the other
-//     side, so the two sides share no energy term: edits inside change
-//     nothing outside and vice versa, to rounding.
-// Gluing itself never moves the texture (the glued values are the current
-// solution, which stays optimal). A pushpin whose face becomes entirely
-// glued is absorbed (the glue holds it where it is); a live constraint
-// that would be covered is an error.
+//   - as Dirichlet rows a glued band is an exact wall. Every energy term
+//     belongs to a free vertex and couples only its one-ring. If the glued
+//     vertices include every vertex of the faces that a closed curve crosses,
+//     no edge joins a free vertex inside the curve to one outside (such an
+//     edge crosses the curve), so no term couples the two sides: edits
+//     inside change nothing outside and vice versa (to the last bit: the
+//     factor's cross terms are exact zeros).
+// A pushpin whose face becomes entirely glued is absorbed (the glue holds
+// it where it is); a live constraint that would be covered is an error.
+// With DeformationEnergy::kHarmonic the glue is the same Dirichlet
+// condition without frozen terms (the harmonic energy has no vertex terms).
 //
 // Radius widget: glue the ring of faces under a screen circle
 // (radius_widget.h, faces_under_circle) before adding the constraint at its
@@ -103,7 +115,10 @@ enum class RestMetric {
 struct SessionOptions {
   DeformationEnergy energy = DeformationEnergy::kBending;
   RestMetric metric = RestMetric::kSurface;
-  solver::FactorizationBackend backend = solver::kDefaultFactorizationBackend;
+  // Eigen's simplicial LDL^T: its multi-column solve streams the factor once
+  // for all columns, which makes it the fastest for the per-update solves of
+  // a session (docs/performance.md, texture section).
+  solver::FactorizationBackend backend = solver::FactorizationBackend::kEigenSimplicialLdlt;
   // Largest accepted relative residual, max_j |alpha . t - t_fixed_j| over
   // the diameter of the rest texture coordinates; an update that misses it
   // (constraints too close to each other) is rejected.
@@ -193,8 +208,16 @@ class DeformationSession {
   int plastic_conversions() const { return plastic_conversions_; }
   // Relative residual of the current solution (see SessionOptions).
   double residual() const;
-  // The energy matrix Q of the current rest state (#PV by #PV).
-  const SparseMatrix& energy_matrix() const { return Q_; }
+  // The energy matrix Q of the current rest state (#PV by #PV, boundary
+  // terms dropped; computed on each call): E(delta) = 1/2 tr(delta^T Q delta)
+  // while nothing is glued.
+  SparseMatrix energy_matrix() const;
+  // The cotangent Laplacian and mixed areas of the current rest metric.
+  const SparseMatrix& laplacian() const { return L_; }
+  const Eigen::VectorXd& areas() const { return areas_; }
+  // #PV by 2: the frozen bending value b_i of each glued vertex (bending
+  // energy only), zero elsewhere.
+  const TextureCoords& frozen_bending() const { return frozen_; }
   const SmwConstraintSolver& solver() const { return solver_; }
 
  private:
@@ -212,10 +235,10 @@ class DeformationSession {
                              ConstraintKind kind) const;
   Row make_row(const Constraint& c, const std::vector<int>& glue_count, const TextureCoords& fixed_delta) const;
   void check_not_coincident(const Constraint& c, const std::vector<int>& skip_slots) const;
-  void assemble(const std::vector<int>& glue_count, const TextureCoords& fixed_delta, SparseMatrix& A,
-                Eigen::MatrixXd& B) const;
+  // Factors the system for this glue state and these constraints.
   void refactor_with(const std::vector<int>& glue_count, const TextureCoords& fixed_delta,
-                     const std::vector<Constraint>& constraints);
+                     const TextureCoords& frozen, const std::vector<Constraint>& constraints);
+  void set_metric();
   // Solves, checks the residual; returns false (and leaves uv_ alone) if
   // it misses the tolerance.
   bool update();
@@ -231,7 +254,9 @@ class DeformationSession {
   std::vector<int> glue_count_;
   std::map<GlueId, std::vector<int>> glue_;  // local vertices per glue
   TextureCoords fixed_delta_;                  // delta of fixed vertices (0 elsewhere)
-  SparseMatrix Q_;
+  TextureCoords frozen_;                       // frozen bending values of glued vertices
+  SparseMatrix L_;                             // cotangent Laplacian of the rest metric
+  Eigen::VectorXd areas_;                      // mixed areas of the rest metric
   SmwConstraintSolver solver_;
   std::vector<Constraint> constraints_;  // index = solver row
   ConstraintId next_constraint_ = 1;

@@ -25,6 +25,15 @@
 // d only costs the m by m solve; removal costs nothing but bookkeeping.
 // solve() itself never touches the factor: it is O(n m k + m^3).
 //
+// A is given either directly (precompute), or as the product
+//
+//   A = F diag(d)^-1 F,   F symmetric positive definite, d > 0   (precompute_product)
+//
+// which is the form of the bending energy L^T M^-1 L when its rows are its
+// unknowns (deformation_session.h): then A^-1 b = F^-1 (d .* (F^-1 b)), two
+// solves with the factor of the Laplacian F, whose factor is about three
+// times sparser than that of A and an order of magnitude faster to compute.
+//
 // Shape follows libigl's min_quad_with_fixed: precompute() owns the
 // factorization, the cheap calls reuse it. Not thread-safe (the factor
 // reuses workspace). Every method gives the strong guarantee: if it throws,
@@ -65,6 +74,10 @@ class SmwConstraintSolver {
   // sizes and solver::FactorizationError if A is not positive definite.
   void precompute(const SparseMatrix& A, const Eigen::Ref<const Eigen::MatrixXd>& B);
 
+  // The same for A = F diag(d)^-1 F (F n by n SPD, d an n-vector > 0).
+  void precompute_product(const SparseMatrix& F, const Eigen::Ref<const Eigen::VectorXd>& d,
+                          const Eigen::Ref<const Eigen::MatrixXd>& B);
+
   // New values of A and B and a new constraint set (rows, values m by k),
   // e.g. after unknowns became fixed: numeric factorization only when A has
   // the analyzed pattern (else a new analysis), then Y and all m columns of
@@ -74,6 +87,10 @@ class SmwConstraintSolver {
   // the old state call refactorize() again with the old data.
   void refactorize(const SparseMatrix& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
                    const std::vector<ConstraintRow>& rows, const Eigen::Ref<const Eigen::MatrixXd>& values);
+  // The same for A = F diag(d)^-1 F.
+  void refactorize_product(const SparseMatrix& F, const Eigen::Ref<const Eigen::VectorXd>& d,
+                           const Eigen::Ref<const Eigen::MatrixXd>& B, const std::vector<ConstraintRow>& rows,
+                           const Eigen::Ref<const Eigen::MatrixXd>& values);
 
   // Appends constraint c^T x = d (d is 1 by k) as index m (one solve).
   // Throws TextureError: kInvalidArgument (index outside [0, n), non-finite
@@ -112,7 +129,8 @@ class SmwConstraintSolver {
   const Eigen::MatrixXd& schur() const { return S_; }
 
   // Work counters, for tests and benchmarks: numeric factorizations done,
-  // and right-hand-side columns solved with the factor (B columns excluded).
+  // and constraint columns W_j computed (B columns excluded); in product
+  // form each column takes two solves with the factor of F.
   std::int64_t factorizations() const { return factorizations_; }
   std::int64_t column_solves() const { return column_solves_; }
 
@@ -120,10 +138,17 @@ class SmwConstraintSolver {
   void check_row(const ConstraintRow& c, const char* what) const;
   Eigen::VectorXd dense(const ConstraintRow& c) const;
   double dot(const ConstraintRow& c, const Eigen::Ref<const Eigen::VectorXd>& x) const;
+  // A^-1 R for an n by k block R.
+  Eigen::MatrixXd apply_inverse(const Eigen::Ref<const Eigen::MatrixXd>& R) const;
+  void factor(const SparseMatrix& M);
+  void refactor_columns(const Eigen::Ref<const Eigen::MatrixXd>& B, const std::vector<ConstraintRow>& rows,
+                        const Eigen::Ref<const Eigen::MatrixXd>& values);
   // LDL^T of S (m by m); throws kTooManyConstraints if its rows are dependent.
   static Eigen::LDLT<Eigen::MatrixXd> factor_schur(const Eigen::MatrixXd& S);
 
   solver::SparseFactorization factor_;
+  bool product_ = false;
+  Eigen::VectorXd d_;  // product form only
   Eigen::MatrixXd Y_;                // n by k
   Eigen::MatrixXd W_;                // n by capacity; columns [0, m) used
   Eigen::MatrixXd S_;                // m by m

@@ -1,0 +1,211 @@
+// Texture placement (thesis ch.1): per-update latency of dragging live
+// constraints through the SMW deformation session, against refactorizing
+// for every update, and the transparency airbrush on a 4096^2 mask.
+//
+//   BM_DragUpdate/<cells>/<m>      m live constraints, two of them moving
+//                                  (one when m = 1): one move_constraints()
+//                                  call, i.e. the work of one mouse event
+//   BM_Refactorize/<cells>/<m>/<b> the same update done by refactorizing:
+//                                  numeric factorization (analysis reused),
+//                                  m constraint columns, solve; b = 1 with
+//                                  the bilaplacian instead of the Laplacian
+//   BM_SessionPrecompute/<cells>   building a session (energy, analysis,
+//                                  factorization)
+//   BM_AirbrushDab/<radius px>     one dab on a 4096 x 4096 RGBA float mask
+// Patches are curved height-field grids of cells x cells quads:
+// 45 -> 2,116 vertices (the thesis' 2,138), 99 -> 10,000, 315 -> 99,856.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <map>
+#include <memory>
+#include <vector>
+
+#include "depict/geometry/primitives.h"
+#include "depict/geometry/triangle_mesh.h"
+#include "depict/texture/airbrush.h"
+#include "depict/texture/deformation_session.h"
+#include "depict/texture/patch.h"
+
+namespace {
+
+using namespace depict;
+using namespace depict::texture;
+
+struct Grid {
+  int cells = 0;
+  geometry::MeshData mesh;
+  Patch patch;
+  TextureCoords uv;
+
+  explicit Grid(int n) : cells(n), mesh(geometry::grid_mesh(n, n, 2.0, 2.0)) {
+    for (Eigen::Index i = 0; i < mesh.V.rows(); ++i) {
+      const double x = mesh.V(i, 0) - 1.0, y = mesh.V(i, 1) - 1.0;
+      mesh.V.row(i) << x, y, 0.35 * (x * x + y * y) + 0.25 * std::exp(-4.0 * ((x - 0.3) * (x - 0.3) + y * y));
+    }
+    const geometry::TriangleMesh tm(mesh.V, mesh.F);
+    std::vector<int> faces(static_cast<std::size_t>(mesh.F.rows()));
+    for (std::size_t f = 0; f < faces.size(); ++f) faces[f] = static_cast<int>(f);
+    patch = extract_patch(tm, faces);
+    uv = patch.V.leftCols<2>();  // any rest state will do for timing
+  }
+
+  // Surface point above (x, y) in [-1, 1]^2 (grid_mesh face layout).
+  SurfacePoint at(double x, double y) const {
+    const double h = 2.0 / cells;
+    const double fx = (x + 1.0) / h, fy = (y + 1.0) / h;
+    const int i = std::min(cells - 1, static_cast<int>(fx)), j = std::min(cells - 1, static_cast<int>(fy));
+    const double s = fx - i, t = fy - j;
+    const int cell = i + j * cells;
+    // Faces (v00, v10, v11) and (v00, v11, v01).
+    if (s >= t) return {2 * cell, Eigen::Vector3d(1.0 - s, s - t, t)};
+    return {2 * cell + 1, Eigen::Vector3d(1.0 - t, s, t - s)};
+  }
+};
+
+const Grid& grid(int cells) {
+  static std::map<int, std::unique_ptr<Grid>> cache;
+  auto& g = cache[cells];
+  if (!g) g = std::make_unique<Grid>(cells);
+  return *g;
+}
+
+DeformationSession& session(int cells) {
+  static std::map<int, std::unique_ptr<DeformationSession>> cache;
+  auto& s = cache[cells];
+  if (!s) s = std::make_unique<DeformationSession>(grid(cells).patch, grid(cells).uv);
+  return *s;
+}
+
+Eigen::Vector2d anchor(int k, int m) {
+  const double a = 2.0 * M_PI * k / m;
+  return {0.5 * std::cos(a), 0.5 * std::sin(a)};
+}
+
+void BM_DragUpdate(benchmark::State& state) {
+  const int cells = static_cast<int>(state.range(0)), m = static_cast<int>(state.range(1));
+  const Grid& g = grid(cells);
+  DeformationSession& s = session(cells);
+  for (const auto& c : s.constraints()) s.remove_constraint(c.id);
+  std::vector<ConstraintId> ids;
+  for (int k = 0; k < m; ++k) ids.push_back(s.add_constraint(g.at(anchor(k, m).x(), anchor(k, m).y())));
+  const int moving = std::min(m, 2);
+  const std::vector<ConstraintId> moved(ids.begin(), ids.begin() + moving);
+  // A small circular drag, precomputed: 64 frames.
+  std::vector<std::vector<SurfacePoint>> frames;
+  for (int f = 0; f < 64; ++f) {
+    std::vector<SurfacePoint> pts;
+    for (int k = 0; k < moving; ++k) {
+      const Eigen::Vector2d p = anchor(k, m) + 0.1 * Eigen::Vector2d(std::cos(0.1 * f + k), std::sin(0.1 * f + k));
+      pts.push_back(g.at(p.x(), p.y()));
+    }
+    frames.push_back(pts);
+  }
+  const auto factorizations = s.solver().factorizations();
+  std::size_t f = 0;
+  for (auto _ : state) {
+    s.move_constraints(moved, frames[f++ % frames.size()]);
+    benchmark::DoNotOptimize(s.uv().data());
+  }
+  if (s.solver().factorizations() != factorizations) state.SkipWithError("an update refactored");
+  state.counters["vertices"] = static_cast<double>(g.patch.num_vertices());
+  state.counters["residual"] = s.residual();
+  for (ConstraintId id : ids) s.remove_constraint(id);
+}
+
+// What an update costs without SMW: refactor the session's system
+// (numeric factorization of the Laplacian F, analysis reused), solve for the
+// m constraint columns and the right-hand side, solve the Schur system.
+// state.range(2) = 1 factors the bilaplacian Q = L^T M^-1 L directly instead
+// (the thesis' matrix A), for comparison.
+void BM_Refactorize(benchmark::State& state) {
+  const int cells = static_cast<int>(state.range(0)), m = static_cast<int>(state.range(1));
+  const bool bilaplacian = state.range(2) != 0;
+  const Grid& g = grid(cells);
+  const DeformationSession& s = session(cells);
+  const std::vector<char> boundary = g.patch.boundary_mask();
+  auto fix_boundary = [&](SparseMatrix M) {
+    for (Eigen::Index j = 0; j < M.outerSize(); ++j)
+      for (SparseMatrix::InnerIterator it(M, j); it; ++it)
+        if (boundary[it.row()] || boundary[j]) it.valueRef() = (it.row() == j) ? 1.0 : 0.0;
+    return M;
+  };
+  const SparseMatrix F = fix_boundary(-s.laplacian());
+  const SparseMatrix Q = fix_boundary(s.energy_matrix());
+  Eigen::VectorXd d = s.areas();
+  for (Eigen::Index v = 0; v < d.size(); ++v)
+    if (boundary[v]) d(v) = 1.0;
+  const Eigen::MatrixXd B = Eigen::MatrixXd::Zero(F.rows(), 2);
+  std::vector<ConstraintRow> rows;
+  Eigen::MatrixXd values = Eigen::MatrixXd::Constant(m, 2, 0.01);
+  for (int k = 0; k < m; ++k) {
+    const SurfacePoint p = g.at(anchor(k, m).x(), anchor(k, m).y());
+    ConstraintRow r;
+    for (int c = 0; c < 3; ++c)
+      if (!boundary[g.patch.F(p.face, c)] && p.barycentric(c) > 1e-12) {
+        r.index.push_back(g.patch.F(p.face, c));
+        r.weight.push_back(p.barycentric(c));
+      }
+    rows.push_back(r);
+  }
+  SmwConstraintSolver solver(s.options().backend);
+  if (bilaplacian)
+    solver.precompute(Q, B);
+  else
+    solver.precompute_product(F, d, B);
+  for (auto _ : state) {
+    if (bilaplacian)
+      solver.refactorize(Q, B, rows, values);
+    else
+      solver.refactorize_product(F, d, B, rows, values);
+    benchmark::DoNotOptimize(solver.solve().data());
+  }
+  state.counters["vertices"] = static_cast<double>(g.patch.num_vertices());
+}
+
+void BM_SessionPrecompute(benchmark::State& state) {
+  const Grid& g = grid(static_cast<int>(state.range(0)));
+  for (auto _ : state) {
+    DeformationSession s(g.patch, g.uv);
+    benchmark::DoNotOptimize(&s);
+  }
+  state.counters["vertices"] = static_cast<double>(g.patch.num_vertices());
+}
+
+void BM_AirbrushDab(benchmark::State& state) {
+  constexpr int kSize = 4096;
+  static std::vector<float> pixels(static_cast<std::size_t>(kSize) * kSize * 4, 1.0f);
+  const RgbaImage image{pixels.data(), kSize, kSize};
+  // 1 uv unit = 2048 screen pixels, rotated by 30 degrees: 2 texels per pixel.
+  Eigen::Matrix<double, 3, 2> uv, px;
+  uv << 0, 0, 1, 0, 0, 1;
+  const double c = std::cos(M_PI / 6), s = std::sin(M_PI / 6);
+  px << 100, 100, 100 + 2048 * c, 100 + 2048 * s, 100 - 2048 * s, 100 + 2048 * c;
+  const TextureToScreen map = TextureToScreen::from_triangle(uv, px);
+  const Eigen::Vector2d centre = map(Eigen::Vector2d(0.5, 0.5));
+  const double radius = static_cast<double>(state.range(0));
+  for (auto _ : state) {
+    // Tiny flow so the mask does not saturate over many iterations.
+    const TexelRect r = airbrush_dab(image, map, centre, radius, 1e-7);
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["texels"] = M_PI * (2 * radius) * (2 * radius);
+}
+
+void DragArgs(benchmark::internal::Benchmark* b) {
+  for (int cells : {45, 99, 315})
+    for (int m = 1; m <= 10; ++m) b->Args({cells, m});
+}
+
+void RefactorArgs(benchmark::internal::Benchmark* b) {
+  for (int cells : {45, 99, 315})
+    for (int m : {1, 10})
+      for (int bilaplacian : {0, 1}) b->Args({cells, m, bilaplacian});
+}
+
+BENCHMARK(BM_DragUpdate)->Apply(DragArgs)->Unit(benchmark::kMillisecond)->MinTime(0.2);
+BENCHMARK(BM_Refactorize)->Apply(RefactorArgs)->Unit(benchmark::kMillisecond)->MinTime(0.5);
+BENCHMARK(BM_SessionPrecompute)->Arg(45)->Arg(99)->Arg(315)->Unit(benchmark::kMillisecond)->MinTime(0.5);
+BENCHMARK(BM_AirbrushDab)->Arg(32)->Arg(128)->Arg(512)->Arg(2048)->Unit(benchmark::kMillisecond)->MinTime(0.2);
+
+}  // namespace
