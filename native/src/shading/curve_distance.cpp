@@ -2,67 +2,83 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 namespace depict::shading::detail {
 
-CurveDistance::CurveDistance(const Eigen::Ref<const Curve2>& curve) : curve_(curve) {
-  if (curve_.rows() == 0) return;
-  lo_ = curve_.colwise().minCoeff().transpose();
-  hi_ = curve_.colwise().maxCoeff().transpose();
-  const double extent = std::max((hi_ - lo_).maxCoeff(), 1.0);
-  cells_ = std::clamp(static_cast<int>(std::sqrt(static_cast<double>(curve_.rows()))), 1, 256);
-  cell_ = extent / cells_ * (1.0 + 1e-9);
-  bucket_.resize(static_cast<std::size_t>(cells_) * cells_);
-  const Eigen::Index segments = std::max<Eigen::Index>(curve_.rows() - 1, 1);
+CurveDistance::CurveDistance(const Eigen::Ref<const Curve2>& curve, double cell) {
+  const Eigen::Index n = curve.rows();
+  if (n == 0) return;
+  const Eigen::Index segments = std::max<Eigen::Index>(n - 1, 1);
   for (Eigen::Index s = 0; s < segments; ++s) {
-    const Eigen::Vector2d a = curve_.row(s).transpose();
-    const Eigen::Vector2d b = curve_.row(std::min(s + 1, curve_.rows() - 1)).transpose();
-    const auto [i0, j0] = cell_of(std::min(a.x(), b.x()), std::min(a.y(), b.y()));
-    const auto [i1, j1] = cell_of(std::max(a.x(), b.x()), std::max(a.y(), b.y()));
+    const Eigen::Vector2d a = curve.row(s).transpose();
+    const Eigen::Vector2d b = curve.row(std::min(s + 1, n - 1)).transpose();
+    a_.push_back(a);
+    ab_.push_back(b - a);
+    const double len2 = (b - a).squaredNorm();
+    inv_len2_.push_back(len2 > 0.0 ? 1.0 / len2 : 0.0);
+  }
+  lo_ = curve.colwise().minCoeff().transpose();
+  hi_ = curve.colwise().maxCoeff().transpose();
+  const Eigen::Vector2d extent = (hi_ - lo_).cwiseMax(1e-9);
+  cell_ = std::max({cell, 1.0, std::sqrt(extent.x() * extent.y() / 65536.0)});
+  cell_ = std::max(cell_, std::max(extent.x(), extent.y()) / 4096.0);
+  nx_ = std::max(1, static_cast<int>(std::ceil(extent.x() / cell_)));
+  ny_ = std::max(1, static_cast<int>(std::ceil(extent.y() / cell_)));
+  const auto clamp_cell = [&](double x, int count) { return std::clamp(static_cast<int>(x / cell_), 0, count - 1); };
+  std::vector<std::pair<int, int>> entries;  // (cell, segment)
+  for (std::size_t s = 0; s < a_.size(); ++s) {
+    const Eigen::Vector2d p = a_[s], q = a_[s] + ab_[s];
+    const int i0 = clamp_cell(std::min(p.x(), q.x()) - lo_.x(), nx_);
+    const int i1 = clamp_cell(std::max(p.x(), q.x()) - lo_.x(), nx_);
+    const int j0 = clamp_cell(std::min(p.y(), q.y()) - lo_.y(), ny_);
+    const int j1 = clamp_cell(std::max(p.y(), q.y()) - lo_.y(), ny_);
     for (int i = i0; i <= i1; ++i) {
-      for (int j = j0; j <= j1; ++j) bucket_[static_cast<std::size_t>(i) * cells_ + j].push_back(static_cast<int>(s));
+      for (int j = j0; j <= j1; ++j) entries.emplace_back(i * ny_ + j, static_cast<int>(s));
     }
   }
-}
-
-std::pair<int, int> CurveDistance::cell_of(double x, double y) const {
-  const int i = std::clamp(static_cast<int>((x - lo_.x()) / cell_), 0, cells_ - 1);
-  const int j = std::clamp(static_cast<int>((y - lo_.y()) / cell_), 0, cells_ - 1);
-  return {i, j};
+  offset_.assign(static_cast<std::size_t>(nx_) * ny_ + 1, 0);
+  for (const auto& e : entries) ++offset_[e.first + 1];
+  for (std::size_t c = 1; c < offset_.size(); ++c) offset_[c] += offset_[c - 1];
+  bucket_.resize(entries.size());
+  std::vector<int> fill(offset_.begin(), offset_.end() - 1);
+  for (const auto& e : entries) bucket_[fill[e.first]++] = e.second;
 }
 
 double CurveDistance::segment(const Eigen::Vector2d& q, int s) const {
-  const Eigen::Vector2d a = curve_.row(s).transpose();
-  const Eigen::Vector2d b = curve_.row(std::min<Eigen::Index>(s + 1, curve_.rows() - 1)).transpose();
-  const Eigen::Vector2d ab = b - a;
-  const double len2 = ab.squaredNorm();
-  const double t = len2 > 0.0 ? std::clamp((q - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-  return (q - (a + t * ab)).norm();
+  const Eigen::Vector2d d = q - a_[s];
+  const double t = std::clamp(d.dot(ab_[s]) * inv_len2_[s], 0.0, 1.0);
+  return (d - t * ab_[s]).squaredNorm();
 }
 
-double CurveDistance::operator()(const Eigen::Vector2d& q) const {
-  if (curve_.rows() == 0 || !q.allFinite()) return std::numeric_limits<double>::infinity();
+double CurveDistance::operator()(const Eigen::Vector2d& q, double cutoff) const {
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  if (a_.empty() || !q.allFinite()) return inf;
+  // Distance from q to the curve's box: every segment is at least that far.
   const double gx = std::max({lo_.x() - q.x(), q.x() - hi_.x(), 0.0});
   const double gy = std::max({lo_.y() - q.y(), q.y() - hi_.y(), 0.0});
   const double outside = std::hypot(gx, gy);
-  const auto [ci, cj] = cell_of(q.x(), q.y());
-  double best = std::numeric_limits<double>::infinity();
-  // Rings of cells around q's (clamped) cell. Points of ring r are at least
-  // (r - 1) cells from q's projection onto the curve's box, and that
-  // projection is the nearest box point to q, hence the hypot bound.
-  for (int r = 0; r <= cells_; ++r) {
-    if (best <= std::hypot(outside, std::max(0, r - 1) * cell_)) break;
-    for (int i = ci - r; i <= ci + r; ++i) {
-      if (i < 0 || i >= cells_) continue;
-      const bool edge_row = i == ci - r || i == ci + r;
-      for (int j = cj - r; j <= cj + r; j += (edge_row || r == 0) ? 1 : 2 * r) {
-        if (j < 0 || j >= cells_) continue;
-        for (int s : bucket_[static_cast<std::size_t>(i) * cells_ + j]) best = std::min(best, segment(q, s));
+  if (outside > cutoff) return inf;
+  const int ci = std::clamp(static_cast<int>((q.x() - lo_.x()) / cell_), 0, nx_ - 1);
+  const int cj = std::clamp(static_cast<int>((q.y() - lo_.y()) / cell_), 0, ny_ - 1);
+  double best2 = inf;
+  const int max_ring = std::max(nx_, ny_);
+  // Points of ring r are at least (r - 1) cells from q's projection onto
+  // the box, which is the box point nearest to q: hence the hypot bound.
+  for (int r = 0; r <= max_ring; ++r) {
+    const double bound = std::hypot(outside, std::max(0, r - 1) * cell_);
+    if (bound > cutoff || best2 <= bound * bound) break;
+    for (int i = std::max(ci - r, 0); i <= std::min(ci + r, nx_ - 1); ++i) {
+      const bool edge_column = i == ci - r || i == ci + r;
+      const int step = (edge_column || r == 0) ? 1 : 2 * r;
+      for (int j = cj - r; j <= cj + r; j += step) {
+        if (j < 0 || j >= ny_) continue;
+        const int c = i * ny_ + j;
+        for (int k = offset_[c]; k < offset_[c + 1]; ++k) best2 = std::min(best2, segment(q, bucket_[k]));
       }
     }
   }
-  return best;
+  const double best = std::sqrt(best2);
+  return best <= cutoff ? best : inf;
 }
 
 }  // namespace depict::shading::detail

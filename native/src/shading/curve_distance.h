@@ -2,6 +2,7 @@
 // with the segments bucketed in a uniform grid.
 #pragma once
 
+#include <limits>
 #include <vector>
 
 #include <Eigen/Core>
@@ -12,20 +13,23 @@ namespace depict::shading::detail {
 
 class CurveDistance {
  public:
-  explicit CurveDistance(const Eigen::Ref<const Curve2>& curve);
+  // cell: grid cell size in pixels; pick it near the distances that will
+  // be asked for (it is raised as needed to keep the grid under ~64k cells).
+  explicit CurveDistance(const Eigen::Ref<const Curve2>& curve, double cell = 4.0);
   // Unsigned distance from q to the polyline (to its single point if it
-  // has one row); +infinity for an empty curve.
-  double operator()(const Eigen::Vector2d& q) const;
+  // has one row), or +infinity if that is more than `cutoff` (or the curve
+  // is empty). Work grows with min(distance, cutoff) / cell size.
+  double operator()(const Eigen::Vector2d& q, double cutoff = std::numeric_limits<double>::infinity()) const;
 
  private:
-  std::pair<int, int> cell_of(double x, double y) const;
   double segment(const Eigen::Vector2d& q, int s) const;
 
-  Curve2 curve_;
-  Eigen::Vector2d lo_, hi_;
-  int cells_ = 1;
+  std::vector<Eigen::Vector2d> a_, ab_;  // segment start and direction
+  std::vector<double> inv_len2_;
+  Eigen::Vector2d lo_ = Eigen::Vector2d::Zero(), hi_ = Eigen::Vector2d::Zero();
+  int nx_ = 0, ny_ = 0;
   double cell_ = 1.0;
-  std::vector<std::vector<int>> bucket_;
+  std::vector<int> offset_, bucket_;  // CSR: cell -> segments
 };
 
 }  // namespace depict::shading::detail

@@ -67,15 +67,39 @@ int find_root(std::vector<int>& parent, int x) {
 }  // namespace
 
 Eigen::VectorXd image_distances(const Eigen::Ref<const Vertices>& V, const Camera& camera,
-                                const Eigen::Ref<const Curve2>& curve) {
+                                const Eigen::Ref<const Curve2>& curve, double cutoff) {
   Eigen::VectorXd dist = Eigen::VectorXd::Constant(V.rows(), std::numeric_limits<double>::infinity());
-  const detail::CurveDistance distance(curve);
+  const detail::CurveDistance distance(curve, std::isfinite(cutoff) ? std::max(4.0, cutoff / 4.0) : 16.0);
   for (Eigen::Index v = 0; v < V.rows(); ++v) {
     const Eigen::Vector3d x = V.row(v).transpose();
     if (camera.projection == Projection::kPerspective && !(camera.depth(x) > 0.0)) continue;
-    dist[v] = distance(camera.project(x));
+    dist[v] = distance(camera.project(x), cutoff);
   }
   return dist;
+}
+
+Eigen::VectorXd stroke_weights(const Eigen::Ref<const Eigen::VectorXd>& distances,
+                               const std::vector<std::vector<int>>& vertex_adjacency, const WeightProfile& profile) {
+  if (static_cast<Eigen::Index>(vertex_adjacency.size()) != distances.size()) {
+    throw std::invalid_argument("stroke_weights: vertex_adjacency must have one ring per distance");
+  }
+  const double half = profile.width / 2.0;
+  Eigen::VectorXd g(distances.size());
+  for (Eigen::Index i = 0; i < distances.size(); ++i) {
+    const double ri = distances[i];
+    double lo = ri, hi = ri;
+    double best = std::isfinite(ri) ? profile(ri) : 1.0;
+    for (int j : vertex_adjacency[static_cast<std::size_t>(i)]) {
+      const double rm = 0.5 * (ri + distances[j]);
+      if (!std::isfinite(rm)) continue;
+      lo = std::min(lo, rm);
+      hi = std::max(hi, rm);
+      best = std::min(best, profile(rm));
+    }
+    if (lo <= half && half <= hi) best = std::min(best, profile(half));
+    g[i] = best;
+  }
+  return g;
 }
 
 std::vector<int> region_of_interest(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
@@ -90,7 +114,7 @@ std::vector<int> region_of_interest(const Eigen::Ref<const Vertices>& V, const E
   const auto is_frozen = [&](int v) { return !frozen.empty() && frozen[v]; };
   std::vector<char> in(n, 0);
   const bool limited = options.radius < 1e299;
-  const Eigen::VectorXd dist = limited ? image_distances(V, camera, curve) : Eigen::VectorXd();
+  const Eigen::VectorXd dist = limited ? image_distances(V, camera, curve, options.radius) : Eigen::VectorXd();
   for (int v = 0; v < n; ++v) {
     const Eigen::Vector3d x = row3(V, v);
     if (camera.projection == Projection::kPerspective && !(camera.depth(x) > 0.0)) continue;

@@ -41,6 +41,7 @@
 // one skips the symbolic analysis.
 #pragma once
 
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -79,9 +80,24 @@ std::vector<int> region_of_interest(const Eigen::Ref<const geometry::Vertices>& 
                                     const Eigen::Ref<const Curve2>& curve, const std::vector<int>& seeds,
                                     const std::vector<bool>& frozen, const RegionOptions& options = {});
 
-// Unsigned image distance from P(x0_i) to the polyline, for each vertex.
+// Unsigned image distance from P(x0_i) to the polyline, for each vertex;
+// +infinity where it exceeds cutoff or the vertex is behind a perspective
+// camera.
 Eigen::VectorXd image_distances(const Eigen::Ref<const geometry::Vertices>& V, const Camera& camera,
-                                const Eigen::Ref<const Curve2>& curve);
+                                const Eigen::Ref<const Curve2>& curve,
+                                double cutoff = std::numeric_limits<double>::infinity());
+
+// The weights g_i of eq. 2.3 for each vertex: the smallest value of h over
+// vertex i's region, sampled at the vertex and at the midpoints of its
+// edges (distances interpolated linearly along the edge), and 1 - c if the
+// stroke boundary r = w/2 passes through that region. Taking the minimum
+// rather than h at the vertex is what gives the band of low weight a closed
+// chain of vertices around the stroke on any mesh (§2.5.3: "a closed chain
+// of mesh edges entirely within d of the stroke boundary"), so a hard stroke
+// can crease. distances: image_distances (infinite entries count as far);
+// vertex_adjacency: one-rings. Returns #V values in (0, 1].
+Eigen::VectorXd stroke_weights(const Eigen::Ref<const Eigen::VectorXd>& distances,
+                               const std::vector<std::vector<int>>& vertex_adjacency, const WeightProfile& profile);
 
 // The linear constraints of one stroke, split into structure (which
 // vertices, with which coefficients: fixed at precompute) and targets

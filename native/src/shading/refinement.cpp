@@ -1,0 +1,416 @@
+#include "depict/shading/refinement.h"
+
+// GCC 12 at -O3 reports a false -Wmaybe-uninitialized inside OpenMesh's
+// PropertyT<Vec3d>::push_back (a value-initialised T()) once it is inlined
+// into add_vertex; the warning is about third-party code.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
+#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+
+#include "curve_distance.h"
+#include "depict/geometry/triangle_mesh.h"
+
+namespace depict::shading {
+namespace {
+
+using geometry::Faces;
+using geometry::Vertices;
+// OpenMesh kernel with double-precision points (OpenMesh's default is float).
+struct MeshTraits : OpenMesh::DefaultTraits {
+  using Point = OpenMesh::Vec3d;
+  using Normal = OpenMesh::Vec3d;
+};
+using Mesh = OpenMesh::TriMesh_ArrayKernelT<MeshTraits>;
+using Weights = std::vector<std::pair<int, double>>;  // sparse combination of input vertices
+
+double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+// True if the image segment qa-qb meets the stroke boundary, the set at
+// distance `half` from the base curve. The distance r to the curve is
+// 1-Lipschitz, so from a point with |r - half| = s the segment cannot meet
+// the boundary within s: march by that much (sphere tracing), and report a
+// meeting once within a quarter pixel of it.
+bool overlaps_boundary(const Eigen::Vector2d& qa, const Eigen::Vector2d& qb, double half,
+                       const detail::CurveDistance& distance) {
+  const double len = (qb - qa).norm();
+  if (!std::isfinite(len)) return false;
+  // Distances beyond half + len come back as infinity: far enough.
+  const double cutoff = half + len;
+  const double da = distance(qa, cutoff), db = distance(qb, cutoff);
+  if (std::isinf(da) && std::isinf(db)) return false;
+  if ((da - half) * (db - half) <= 0.0) return true;
+  if (len <= 0.0) return false;
+  constexpr double kTolerance = 0.25;
+  const Eigen::Vector2d dir = (qb - qa) / len;
+  double t = 0.0, r = da;
+  for (int step = 0; step < 4096; ++step) {
+    const double gap = std::abs(r - half);
+    if (gap <= kTolerance) return true;
+    t += gap;
+    if (t >= len) return false;
+    r = distance(qa + t * dir, cutoff);
+    if (std::isinf(r)) r = cutoff;
+  }
+  return false;
+}
+
+std::uint64_t edge_key(int a, int b) {
+  if (a > b) std::swap(a, b);
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
+}
+
+double median(std::vector<double> x) {
+  if (x.empty()) return 0.0;
+  const auto mid = x.begin() + static_cast<std::ptrdiff_t>(x.size() / 2);
+  std::nth_element(x.begin(), mid, x.end());
+  return *mid;
+}
+
+}  // namespace
+
+BoundaryEdges boundary_edge_pixels(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
+                                   const Camera& camera, const Eigen::Ref<const Curve2>& curve, double width,
+                                   const std::vector<bool>& allowed) {
+  if (!allowed.empty() && static_cast<Eigen::Index>(allowed.size()) != V.rows()) {
+    throw std::invalid_argument("boundary_edge_pixels: allowed must have #V entries or none");
+  }
+  const detail::CurveDistance distance(curve, std::max(4.0, width / 4.0));
+  const Eigen::Index n = V.rows();
+  std::vector<Eigen::Vector2d> q(static_cast<std::size_t>(n));
+  std::vector<char> in_front(static_cast<std::size_t>(n));
+  for (Eigen::Index v = 0; v < n; ++v) {
+    const Eigen::Vector3d x = V.row(v).transpose();
+    in_front[v] = camera.projection == Projection::kOrthographic || camera.depth(x) > 0.0;
+    q[v] = camera.project(x);
+  }
+  // Faces with a mesh-boundary edge are left out (refinement does not
+  // split them, see refinement.h).
+  std::vector<std::uint64_t> keys;
+  keys.reserve(static_cast<std::size_t>(F.rows()) * 3);
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) keys.push_back(edge_key(F(f, k), F(f, (k + 1) % 3)));
+  }
+  std::sort(keys.begin(), keys.end());
+  const auto interior = [&](int a, int b) {
+    const auto range = std::equal_range(keys.begin(), keys.end(), edge_key(a, b));
+    return range.second - range.first >= 2;
+  };
+  std::vector<double> lengths;
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const int a = F(f, 0), b = F(f, 1), c = F(f, 2);
+    if (!in_front[a] || !in_front[b] || !in_front[c]) continue;
+    if (!allowed.empty() && !allowed[a] && !allowed[b] && !allowed[c]) continue;
+    if (!(cross2(q[b] - q[a], q[c] - q[a]) > 0.0)) continue;
+    if (!interior(a, b) || !interior(b, c) || !interior(c, a)) continue;
+    for (int k = 0; k < 3; ++k) {
+      const int u = F(f, k), w = F(f, (k + 1) % 3);
+      // Each interior edge once: from the face where it runs u -> w, u < w.
+      if (u > w) continue;
+      if (overlaps_boundary(q[u], q[w], width / 2.0, distance)) {
+        lengths.push_back((q[w] - q[u]).norm());
+      }
+    }
+  }
+  BoundaryEdges out;
+  out.count = static_cast<int>(lengths.size());
+  if (!lengths.empty()) out.max = *std::max_element(lengths.begin(), lengths.end());
+  out.median = median(std::move(lengths));
+  return out;
+}
+
+Refinement refine_under_stroke(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
+                               const Camera& camera, const Eigen::Ref<const Curve2>& curve, double width,
+                               const RefinementOptions& options, const std::vector<bool>& allowed,
+                               const std::vector<int>& face_labels,
+                               const Eigen::Ref<const Eigen::Matrix<int, Eigen::Dynamic, 2, Eigen::RowMajor>>&
+                                   locked_edges) {
+  const int n0 = static_cast<int>(V.rows());
+  const int f0 = static_cast<int>(F.rows());
+  if (!allowed.empty() && static_cast<int>(allowed.size()) != n0) {
+    throw std::invalid_argument("refine_under_stroke: allowed must have #V = " + std::to_string(n0) +
+                                " entries or none, got " + std::to_string(allowed.size()));
+  }
+  if (!face_labels.empty() && static_cast<int>(face_labels.size()) != f0) {
+    throw std::invalid_argument("refine_under_stroke: face_labels must have #F = " + std::to_string(f0) +
+                                " entries or none, got " + std::to_string(face_labels.size()));
+  }
+  if (!(options.max_edge_pixels > 0.0)) {
+    throw std::invalid_argument("refine_under_stroke: max_edge_pixels must be > 0");
+  }
+  geometry::validate_face_indices(V, F);
+  std::set<std::uint64_t> locked;
+  for (Eigen::Index i = 0; i < locked_edges.rows(); ++i) {
+    if (locked_edges(i, 0) < 0 || locked_edges(i, 0) >= n0 || locked_edges(i, 1) < 0 || locked_edges(i, 1) >= n0) {
+      throw std::invalid_argument("refine_under_stroke: locked_edges holds a vertex index out of range");
+    }
+    locked.insert(edge_key(locked_edges(i, 0), locked_edges(i, 1)));
+  }
+
+  Mesh mesh;
+  for (int v = 0; v < n0; ++v) mesh.add_vertex(Mesh::Point(V(v, 0), V(v, 1), V(v, 2)));
+  for (int f = 0; f < f0; ++f) {
+    const auto fh = mesh.add_face(OpenMesh::VertexHandle(F(f, 0)), OpenMesh::VertexHandle(F(f, 1)),
+                                  OpenMesh::VertexHandle(F(f, 2)));
+    if (!fh.is_valid()) throw std::invalid_argument("refine_under_stroke: (V, F) is not a manifold mesh");
+  }
+  OpenMesh::FPropHandleT<int> parent, label, born;
+  mesh.add_property(parent);
+  mesh.add_property(label);
+  mesh.add_property(born);
+  // An old edge of a split face that could not be flipped because its other
+  // face was not split: splitting the same side again would thin its
+  // triangles, so marking a face marks the face across its pending edges.
+  OpenMesh::EPropHandleT<char> pending;
+  mesh.add_property(pending);
+  for (auto eh : mesh.edges()) mesh.property(pending, eh) = 0;
+  for (int f = 0; f < f0; ++f) {
+    const OpenMesh::FaceHandle fh(f);
+    mesh.property(parent, fh) = f;
+    mesh.property(label, fh) = face_labels.empty() ? 0 : face_labels[f];
+    mesh.property(born, fh) = -1;
+  }
+
+  const detail::CurveDistance distance(curve, std::max(4.0, width / 4.0));
+  const double half = width / 2.0;
+  std::vector<Weights> weights(static_cast<std::size_t>(n0));
+  for (int v = 0; v < n0; ++v) weights[v] = {{v, 1.0}};
+  std::vector<Eigen::Vector3d> linear(static_cast<std::size_t>(n0));  // un-lifted positions
+  for (int v = 0; v < n0; ++v) linear[v] = V.row(v).transpose();
+  std::vector<Eigen::Vector2d> q;
+  std::vector<char> in_front, may;
+  const auto point = [&](OpenMesh::VertexHandle vh) {
+    const auto& p = mesh.point(vh);
+    return Eigen::Vector3d(p[0], p[1], p[2]);
+  };
+  const auto update_vertex = [&](int v) {
+    const Eigen::Vector3d x = point(OpenMesh::VertexHandle(v));
+    if (static_cast<int>(q.size()) <= v) {
+      q.resize(v + 1);
+      in_front.resize(v + 1);
+      may.resize(v + 1);
+    }
+    in_front[v] = camera.projection == Projection::kOrthographic || camera.depth(x) > 0.0;
+    q[v] = camera.project(x);
+  };
+  for (int v = 0; v < n0; ++v) {
+    update_vertex(v);
+    may[v] = allowed.empty() || allowed[v];
+  }
+  const auto vertex_normal = [&](OpenMesh::VertexHandle vh) {
+    Eigen::Vector3d n = Eigen::Vector3d::Zero();
+    for (auto fh : mesh.vf_range(vh)) {
+      Eigen::Vector3d c[3];
+      int k = 0;
+      for (auto u : mesh.fv_range(fh)) c[k++] = point(u);
+      n += (c[1] - c[0]).cross(c[2] - c[0]);
+    }
+    return n.norm() > 0.0 ? Eigen::Vector3d(n.normalized()) : n;
+  };
+  // Longest overlapped interior edge of a face (0 if none), and whether the
+  // face may be refined at all.
+  const auto face_excess = [&](OpenMesh::FaceHandle fh, double* longest, double* longest_base = nullptr) {
+    int c[3];
+    int k = 0;
+    for (auto u : mesh.fv_range(fh)) c[k++] = u.idx();
+    *longest = 0.0;
+    if (longest_base) *longest_base = 0.0;
+    if (!in_front[c[0]] || !in_front[c[1]] || !in_front[c[2]]) return false;
+    if (!may[c[0]] && !may[c[1]] && !may[c[2]]) return false;
+    if (!(cross2(q[c[1]] - q[c[0]], q[c[2]] - q[c[0]]) > 0.0)) return false;
+    for (auto heh : mesh.fh_range(fh)) {
+      if (mesh.is_boundary(mesh.edge_handle(heh))) return false;
+    }
+    for (auto heh : mesh.fh_range(fh)) {
+      const int u = mesh.from_vertex_handle(heh).idx(), w = mesh.to_vertex_handle(heh).idx();
+      const double len = (q[w] - q[u]).norm();
+      if (len > *longest && overlaps_boundary(q[u], q[w], half, distance)) *longest = len;
+      // Edges crossed by the base curve (its distance 0 level set).
+      if (longest_base && len > *longest_base && overlaps_boundary(q[u], q[w], 0.0, distance)) *longest_base = len;
+    }
+    return true;
+  };
+
+  Refinement out;
+  int rounds = 0;
+  for (; rounds <= options.max_rounds; ++rounds) {
+    std::vector<OpenMesh::FaceHandle> marked;
+    std::vector<double> longest_per_face;
+    for (auto fh : mesh.faces()) {
+      double longest = 0.0, longest_base = 0.0;
+      const bool base = options.base_curve_edge_pixels > 0.0;
+      if (!face_excess(fh, &longest, base ? &longest_base : nullptr)) continue;
+      if (longest > 0.0) longest_per_face.push_back(longest);
+      if (longest > options.max_edge_pixels || (base && longest_base > options.base_curve_edge_pixels)) {
+        marked.push_back(fh);
+      }
+    }
+    const double longest_all =
+        longest_per_face.empty() ? 0.0 : *std::max_element(longest_per_face.begin(), longest_per_face.end());
+    if (rounds == 0) out.max_edge_pixels_before = longest_all;
+    out.max_edge_pixels_after = longest_all;
+    out.median_edge_pixels_after = median(std::move(longest_per_face));
+    if (marked.empty() || rounds == options.max_rounds) break;
+    // Closure over pending edges (the adaptive rule that keeps neighbouring
+    // refinement levels within one of each other).
+    // A face whose pending edge borders a face that may not be split
+    // (mesh boundary, back-facing, outside `allowed`) is left alone.
+    std::vector<char> is_marked(mesh.n_faces(), 0);
+    for (auto fh : marked) is_marked[fh.idx()] = 1;
+    std::vector<char> blocked(mesh.n_faces(), 0);
+    for (std::size_t i = 0; i < marked.size(); ++i) {
+      for (auto heh : mesh.fh_range(marked[i])) {
+        if (!mesh.property(pending, mesh.edge_handle(heh))) continue;
+        const auto other = mesh.opposite_face_handle(heh);
+        if (!other.is_valid()) continue;
+        double ignored = 0.0;
+        if (!face_excess(other, &ignored)) {
+          blocked[marked[i].idx()] = 1;
+        } else if (!is_marked[other.idx()]) {
+          is_marked[other.idx()] = 1;
+          marked.push_back(other);
+        }
+      }
+    }
+    // Blocking propagates: a face must not split if a face it needs is blocked.
+    for (bool changed = true; changed;) {
+      changed = false;
+      for (auto fh : marked) {
+        if (blocked[fh.idx()]) continue;
+        for (auto heh : mesh.fh_range(fh)) {
+          if (!mesh.property(pending, mesh.edge_handle(heh))) continue;
+          const auto other = mesh.opposite_face_handle(heh);
+          if (other.is_valid() && blocked[other.idx()]) {
+            blocked[fh.idx()] = 1;
+            changed = true;
+            break;
+          }
+        }
+      }
+    }
+    marked.erase(std::remove_if(marked.begin(), marked.end(), [&](auto fh) { return blocked[fh.idx()] != 0; }),
+                 marked.end());
+    if (marked.empty()) break;
+    if (static_cast<int>(mesh.n_vertices()) + static_cast<int>(marked.size()) - n0 > options.max_new_vertices) break;
+
+    // Old edges of the marked faces, candidates for the flip.
+    std::vector<OpenMesh::EdgeHandle> old_edges;
+    for (auto fh : marked) {
+      for (auto eh : mesh.fe_range(fh)) old_edges.push_back(eh);
+    }
+    std::sort(old_edges.begin(), old_edges.end());
+    old_edges.erase(std::unique(old_edges.begin(), old_edges.end()), old_edges.end());
+
+    for (auto fh : marked) {
+      OpenMesh::VertexHandle c[3];
+      int k = 0;
+      for (auto u : mesh.fv_range(fh)) c[k++] = u;
+      Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+      Eigen::Vector3d lifted = Eigen::Vector3d::Zero();
+      Eigen::Vector3d lin = Eigen::Vector3d::Zero();
+      Weights w;
+      for (int j = 0; j < 3; ++j) centroid += point(c[j]) / 3.0;
+      for (int j = 0; j < 3; ++j) {
+        const Eigen::Vector3d p = point(c[j]);
+        const Eigen::Vector3d nj = vertex_normal(c[j]);
+        lifted += (centroid - (centroid - p).dot(nj) * nj) / 3.0;
+        lin += linear[c[j].idx()] / 3.0;
+        for (const auto& [u, wu] : weights[c[j].idx()]) w.emplace_back(u, wu / 3.0);
+      }
+      std::sort(w.begin(), w.end());
+      Weights merged;
+      for (const auto& e : w) {
+        if (!merged.empty() && merged.back().first == e.first) {
+          merged.back().second += e.second;
+        } else {
+          merged.push_back(e);
+        }
+      }
+      const Eigen::Vector3d p = (1.0 - options.phong_lift) * centroid + options.phong_lift * lifted;
+      mesh.property(born, fh) = rounds;
+      const auto vh = mesh.add_vertex(Mesh::Point(p.x(), p.y(), p.z()));
+      mesh.split_copy(fh, vh);
+      weights.push_back(std::move(merged));
+      linear.push_back(lin);
+      update_vertex(vh.idx());
+      may[vh.idx()] = 1;
+    }
+    for (auto eh : old_edges) {
+      if (mesh.is_boundary(eh)) continue;
+      const auto h0 = mesh.halfedge_handle(eh, 0), h1 = mesh.halfedge_handle(eh, 1);
+      const auto fa = mesh.face_handle(h0), fb = mesh.face_handle(h1);
+      const int a = mesh.from_vertex_handle(h0).idx(), b = mesh.to_vertex_handle(h0).idx();
+      const bool flip = mesh.property(born, fa) == rounds && mesh.property(born, fb) == rounds &&
+                        mesh.property(label, fa) == mesh.property(label, fb) &&
+                        !(a < n0 && b < n0 && locked.count(edge_key(a, b))) && mesh.is_flip_ok(eh);
+      if (flip) mesh.flip(eh);
+      mesh.property(pending, eh) = !flip;
+    }
+  }
+  out.rounds = rounds;
+
+  const int n = static_cast<int>(mesh.n_vertices());
+  const int m = static_cast<int>(mesh.n_faces());
+  out.V.resize(n, 3);
+  for (int v = 0; v < n; ++v) out.V.row(v) = point(OpenMesh::VertexHandle(v)).transpose();
+  out.V.topRows(n0) = V;  // bit for bit
+  out.F.resize(m, 3);
+  out.face_parent.resize(m);
+  out.corner_barycentric.resize(3 * m, 3);
+  for (int f = 0; f < m; ++f) {
+    const OpenMesh::FaceHandle fh(f);
+    int k = 0;
+    for (auto u : mesh.fv_range(fh)) out.F(f, k++) = u.idx();
+    const int pf = mesh.property(parent, fh);
+    out.face_parent[f] = pf;
+    const Eigen::Vector3d A = V.row(F(pf, 0)).transpose(), B = V.row(F(pf, 1)).transpose(),
+                          C = V.row(F(pf, 2)).transpose();
+    for (int j = 0; j < 3; ++j) {
+      const int v = out.F(f, j);
+      Eigen::Vector3d bary = Eigen::Vector3d::Zero();
+      bool exact = true;
+      for (const auto& [u, wu] : weights[v]) {
+        int slot = -1;
+        for (int s = 0; s < 3; ++s) {
+          if (F(pf, s) == u) slot = s;
+        }
+        if (slot < 0) {
+          exact = false;
+          break;
+        }
+        bary[slot] += wu;
+      }
+      if (!exact) {
+        // Least-squares barycentrics of the un-lifted position in pf's plane.
+        Eigen::Matrix<double, 3, 2> E;
+        E.col(0) = B - A;
+        E.col(1) = C - A;
+        const Eigen::Vector2d st = (E.transpose() * E).ldlt().solve(E.transpose() * (linear[v] - A));
+        bary = Eigen::Vector3d(1.0 - st.sum(), st.x(), st.y());
+      }
+      out.corner_barycentric.row(3 * f + j) = bary.transpose();
+    }
+  }
+  std::vector<Eigen::Triplet<double>> t;
+  for (int v = 0; v < n; ++v) {
+    for (const auto& [u, wu] : weights[v]) t.emplace_back(v, u, wu);
+  }
+  out.prolongation.resize(n, n0);
+  out.prolongation.setFromTriplets(t.begin(), t.end());
+  return out;
+}
+
+}  // namespace depict::shading

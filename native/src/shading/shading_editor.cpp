@@ -1,0 +1,364 @@
+#include "depict/shading/shading_editor.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+#include "depict/geometry/bvh.h"
+#include "depict/geometry/triangle_mesh.h"
+#include "depict/shading/stroke_error.h"
+
+namespace depict::shading {
+namespace {
+
+using geometry::Faces;
+using geometry::Vertices;
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+std::string fmt(double x) {
+  std::ostringstream s;
+  s.precision(1);
+  s << std::fixed << x;
+  return s.str();
+}
+
+// Connectivity and ray queries for one mesh.
+struct Topology {
+  Faces adjacency;
+  std::vector<std::vector<int>> rings;
+  geometry::TriangleBvh bvh;
+
+  Topology(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F) : bvh(V, F) {
+    const geometry::TriangleMesh mesh(V, F);
+    adjacency = mesh.face_adjacency();
+    rings.resize(static_cast<std::size_t>(V.rows()));
+    for (int v = 0; v < mesh.num_vertices(); ++v) rings[v] = mesh.vertex_one_ring(v);
+  }
+};
+
+struct MeshState {
+  Vertices V;
+  Faces F;
+  std::vector<bool> frozen;
+};
+
+// The part of a curve up to arc length s.
+Curve2 cut_curve(const Curve2& curve, double s) {
+  std::vector<Eigen::Vector2d> out{curve.row(0).transpose()};
+  double arc = 0.0;
+  for (Eigen::Index i = 1; i < curve.rows(); ++i) {
+    const Eigen::Vector2d a = curve.row(i - 1).transpose(), b = curve.row(i).transpose();
+    const double seg = (b - a).norm();
+    if (arc + seg >= s) {
+      if (seg > 0.0) out.push_back(a + (b - a) * ((s - arc) / seg));
+      break;
+    }
+    out.push_back(b);
+    arc += seg;
+  }
+  Curve2 c(static_cast<Eigen::Index>(out.size()), 2);
+  for (std::size_t i = 0; i < out.size(); ++i) c.row(static_cast<Eigen::Index>(i)) = out[i].transpose();
+  return c;
+}
+
+}  // namespace
+
+struct ShadingEditor::Impl {
+  MeshState current;
+  std::unique_ptr<Topology> topology;  // of current
+  std::vector<MeshState> history;      // state before each applied stroke
+
+  // Everything needed to re-solve the last applied stroke.
+  struct Last {
+    bool valid = false;
+    Curve2 points;
+    StrokeAttributes attributes;
+    Camera camera;
+    ShadingModel shading;
+    StrokeOptions options;
+    MeshState work;  // the mesh the stroke was solved on (after refinement)
+    std::shared_ptr<Topology> work_topology;
+    StrokeTrace trace;
+    std::vector<Highlight> highlights;
+    StrokeResult result;
+  } last;
+  StrokeSolver apply_solver, preview_solver;
+
+  // One full stroke computation on `current`; fills last if ctx.
+  StrokeResult run(const Eigen::Ref<const Curve2>& points, const StrokeAttributes& attributes, const Camera& camera,
+                   const ShadingModel& shading, const StrokeOptions& options, bool allow_refine,
+                   StrokeSolver& solver, Last* ctx);
+};
+
+StrokeResult ShadingEditor::Impl::run(const Eigen::Ref<const Curve2>& points, const StrokeAttributes& attributes,
+                                      const Camera& camera, const ShadingModel& shading,
+                                      const StrokeOptions& options, bool allow_refine, StrokeSolver& solver,
+                                      Last* ctx) {
+  const auto t0 = std::chrono::steady_clock::now();
+  attributes.validate();
+  camera.validate();
+  shading.validate();
+  StrokeResult result;
+  result.base_curve = smooth_base_curve(points, options.curve_spacing, options.curve_step);
+  if (result.base_curve.rows() < 2 || curve_length(result.base_curve) < 1.0) {
+    throw StrokeError(StrokeError::Kind::kZeroLength, "The stroke has zero length: draw a longer stroke.");
+  }
+
+  // Refinement under the stroke (§2.6.1).
+  const auto tr = std::chrono::steady_clock::now();
+  MeshState work;
+  std::shared_ptr<Topology> work_topology;
+  const MeshState* mesh = &current;
+  const int n0 = static_cast<int>(current.V.rows());
+  std::vector<bool> allowed(static_cast<std::size_t>(n0), true);
+  {
+    const bool limited = options.region.radius < 1e299;
+    const Eigen::VectorXd dist =
+        limited ? image_distances(current.V, camera, result.base_curve, options.region.radius) : Eigen::VectorXd();
+    for (int v = 0; v < n0; ++v) {
+      allowed[v] = !(current.frozen.size() == allowed.size() && current.frozen[v]) &&
+                   (!limited || dist[v] <= options.region.radius);
+    }
+  }
+  double typical_px = 0.0;
+  if (options.refine && allow_refine) {
+    result.refinement = refine_under_stroke(current.V, current.F, camera, result.base_curve, attributes.width,
+                                            options.refinement, allowed);
+    typical_px = result.refinement.median_edge_pixels_after;
+    if (result.refinement.changed()) {
+      work.V = result.refinement.V;
+      work.F = result.refinement.F;
+      if (!current.frozen.empty()) {
+        const auto& P = result.refinement.prolongation;
+        work.frozen.assign(static_cast<std::size_t>(work.V.rows()), false);
+        std::vector<int> free_parents(static_cast<std::size_t>(work.V.rows()), 0);
+        for (int k = 0; k < P.outerSize(); ++k) {
+          for (geometry::SparseMatrix::InnerIterator it(P, k); it; ++it) {
+            if (!current.frozen[it.col()]) ++free_parents[it.row()];
+          }
+        }
+        for (Eigen::Index v = 0; v < work.V.rows(); ++v) work.frozen[v] = free_parents[v] == 0;
+      }
+      work_topology = std::make_shared<Topology>(work.V, work.F);
+      mesh = &work;
+    } else {
+      result.refinement.V.resize(0, 3);
+      result.refinement.F.resize(0, 3);
+      result.refinement.prolongation.resize(0, 0);
+    }
+  } else {
+    const BoundaryEdges edges =
+        boundary_edge_pixels(current.V, current.F, camera, result.base_curve, attributes.width, allowed);
+    typical_px = edges.median;
+    result.refinement.max_edge_pixels_before = result.refinement.max_edge_pixels_after = edges.max;
+    result.refinement.median_edge_pixels_after = edges.median;
+  }
+  result.refine_seconds = seconds_since(tr);
+  if (typical_px > attributes.width) {
+    throw StrokeError(StrokeError::Kind::kMeshTooCoarse,
+                      "The mesh is too coarse for this stroke: edges under its boundary are " + fmt(typical_px) +
+                          " pixels long for a " + fmt(attributes.width) +
+                          " pixel wide stroke. Enable refinement, zoom in, or widen the stroke.");
+  }
+  if (!work_topology) {
+    if (!topology) topology = std::make_unique<Topology>(current.V, current.F);
+  }
+  const Topology& topo = work_topology ? *work_topology : *topology;
+  const Vertices& V = mesh->V;
+  const Faces& F = mesh->F;
+
+  // Constraints (§2.5.2, §2.6.1).
+  const auto tt = std::chrono::steady_clock::now();
+  StrokeTrace trace = trace_stroke(V, F, topo.adjacency, topo.bvh, camera, result.base_curve);
+  if (trace.crossings.empty()) {
+    throw StrokeError(StrokeError::Kind::kMeshTooCoarse,
+                      "The mesh is too coarse for this stroke: it crosses no edge. Enable refinement or zoom in.");
+  }
+  std::vector<Highlight> highlights;
+  if (attributes.kind != StrokeKind::kSilhouette) {
+    const Eigen::VectorXd intensity = vertex_intensities(V, F, camera, shading);
+    highlights = find_highlights(V, F, topo.rings, intensity, topo.bvh, camera, shading, options.targets.highlights);
+  }
+  result.targets = stroke_targets(V, F, trace, camera, shading, attributes, highlights, options.targets);
+  if (result.targets.terminated_at_highlight) {
+    result.base_curve = cut_curve(result.base_curve, result.targets.terminated_at);
+  }
+  ConstraintStructure structure;
+  structure.edges = result.targets.crossings;
+  for (const EdgeCrossing& c : structure.edges) structure.view_directions.push_back(camera.view_direction(c.point));
+  ConstraintTargets targets;
+  for (const EdgeTarget& e : result.targets.edges) targets.edges.push_back(e.target_edge);
+  std::vector<int> seeds;
+  for (const EdgeCrossing& c : structure.edges) {
+    seeds.push_back(c.v0);
+    seeds.push_back(c.v1);
+  }
+  for (const PointTarget& p : result.targets.points) {
+    structure.points.push_back(p.where);
+    targets.points.push_back(p.target);
+    for (int k = 0; k < 3; ++k) seeds.push_back(F(p.where.face, k));
+  }
+  result.roi = region_of_interest(V, F, camera, result.base_curve, seeds, mesh->frozen, options.region);
+  if (result.roi.empty()) {
+    throw StrokeError(StrokeError::Kind::kEmptyRegion,
+                      "Nothing under the stroke may move: the surface there is frozen.");
+  }
+  const double d = options.dip_width > 0.0 ? options.dip_width
+                                           : std::clamp(typical_px, 1.0, attributes.width / 2.0);
+  result.profile = WeightProfile::from_softness(attributes.width, attributes.softness, d, options.min_weight);
+  const Eigen::VectorXd dist =
+      image_distances(V, camera, result.base_curve, attributes.width + 2.0 * result.profile.d + 4.0 * typical_px);
+  const Eigen::VectorXd g = stroke_weights(dist, topo.rings, result.profile);
+  result.trace_seconds = seconds_since(tt);
+
+  // Surface update (§2.6.2).
+  solver.precompute(V, F, camera, result.roi, g, structure);
+  result.V = solver.solve(targets);
+  result.F = F;
+  result.timings = solver.timings();
+  result.total_seconds = seconds_since(t0);
+
+  if (ctx) {
+    ctx->valid = true;
+    ctx->points = points;
+    ctx->attributes = attributes;
+    ctx->camera = camera;
+    ctx->shading = shading;
+    ctx->options = options;
+    ctx->work = work_topology ? std::move(work) : MeshState{current.V, current.F, current.frozen};
+    ctx->work_topology = work_topology;
+    ctx->trace = std::move(trace);
+    ctx->highlights = std::move(highlights);
+    ctx->result = result;
+  }
+  return result;
+}
+
+ShadingEditor::ShadingEditor(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->topology = std::make_unique<Topology>(V, F);  // validates
+  impl_->current.V = V;
+  impl_->current.F = F;
+}
+
+ShadingEditor::~ShadingEditor() = default;
+ShadingEditor::ShadingEditor(ShadingEditor&&) noexcept = default;
+ShadingEditor& ShadingEditor::operator=(ShadingEditor&&) noexcept = default;
+
+const Vertices& ShadingEditor::vertices() const { return impl_->current.V; }
+const Faces& ShadingEditor::faces() const { return impl_->current.F; }
+const std::vector<bool>& ShadingEditor::frozen() const { return impl_->current.frozen; }
+int ShadingEditor::stroke_count() const { return static_cast<int>(impl_->history.size()); }
+
+void ShadingEditor::set_frozen(const std::vector<bool>& frozen) {
+  if (!frozen.empty() && static_cast<Eigen::Index>(frozen.size()) != impl_->current.V.rows()) {
+    throw std::invalid_argument("set_frozen: expected " + std::to_string(impl_->current.V.rows()) +
+                                " entries (one per vertex) or none, got " + std::to_string(frozen.size()));
+  }
+  impl_->current.frozen = frozen;
+  impl_->last.valid = false;
+}
+
+StrokeResult ShadingEditor::apply_stroke(const Eigen::Ref<const Curve2>& points, const StrokeAttributes& attributes,
+                                         const Camera& camera, const ShadingModel& shading,
+                                         const StrokeOptions& options) {
+  Impl::Last ctx;
+  StrokeResult result = impl_->run(points, attributes, camera, shading, options, true, impl_->apply_solver, &ctx);
+  // Commit.
+  impl_->history.push_back(impl_->current);
+  const bool topology_changed = result.refinement.changed();
+  impl_->current.V = result.V;
+  impl_->current.F = result.F;
+  impl_->current.frozen = ctx.work.frozen;
+  if (topology_changed || !impl_->topology) {
+    impl_->topology = std::make_unique<Topology>(impl_->current.V, impl_->current.F);
+  } else {
+    impl_->topology->bvh.refit(impl_->current.V);
+  }
+  impl_->last = std::move(ctx);
+  return result;
+}
+
+StrokeResult ShadingEditor::preview_stroke(const Eigen::Ref<const Curve2>& points,
+                                           const StrokeAttributes& attributes, const Camera& camera,
+                                           const ShadingModel& shading, const StrokeOptions& options) {
+  return impl_->run(points, attributes, camera, shading, options, false, impl_->preview_solver, nullptr);
+}
+
+StrokeResult ShadingEditor::resolve_last(const StrokeAttributes& attributes) {
+  Impl& m = *impl_;
+  if (!m.last.valid || m.history.empty()) throw std::logic_error("resolve_last: no stroke to re-solve");
+  attributes.validate();
+  Impl::Last& last = m.last;
+  const bool same_geometry = attributes.kind == last.attributes.kind && attributes.width == last.attributes.width &&
+                             attributes.softness == last.attributes.softness;
+  if (same_geometry && m.apply_solver.ready()) {
+    // Only the targets change: same crossings means same matrices.
+    StrokeTargets targets = stroke_targets(last.work.V, last.work.F, last.trace, last.camera, last.shading,
+                                           attributes, last.highlights, last.options.targets);
+    const auto& old = last.result.targets.crossings;
+    bool same = targets.crossings.size() == old.size() && targets.points.size() == last.result.targets.points.size();
+    for (std::size_t k = 0; same && k < old.size(); ++k) {
+      same = targets.crossings[k].v0 == old[k].v0 && targets.crossings[k].v1 == old[k].v1 &&
+             targets.crossings[k].a == old[k].a;
+    }
+    if (same) {
+      const auto t0 = std::chrono::steady_clock::now();
+      ConstraintTargets rhs;
+      for (const EdgeTarget& e : targets.edges) rhs.edges.push_back(e.target_edge);
+      for (const PointTarget& p : targets.points) rhs.points.push_back(p.target);
+      StrokeResult result = last.result;
+      result.V = m.apply_solver.solve(rhs);
+      result.targets = std::move(targets);
+      result.timings = SolverTimings{};
+      result.timings.solve = m.apply_solver.timings().solve;
+      result.refine_seconds = result.trace_seconds = 0.0;
+      result.total_seconds = seconds_since(t0);
+      m.current.V = result.V;
+      m.topology->bvh.refit(m.current.V);
+      last.attributes = attributes;
+      last.result = result;
+      return result;
+    }
+  }
+  // Structure changed: redo the stroke from the mesh before it.
+  MeshState before = m.history.back();
+  MeshState after = m.current;
+  Impl::Last saved = last;
+  m.current = before;
+  m.history.pop_back();
+  m.topology = std::make_unique<Topology>(m.current.V, m.current.F);
+  try {
+    return apply_stroke(saved.points, attributes, saved.camera, saved.shading, saved.options);
+  } catch (...) {
+    m.history.push_back(std::move(before));
+    m.current = std::move(after);
+    m.topology = std::make_unique<Topology>(m.current.V, m.current.F);
+    m.last = std::move(saved);
+    throw;
+  }
+}
+
+bool ShadingEditor::undo() {
+  Impl& m = *impl_;
+  if (m.history.empty()) return false;
+  const bool same_faces = m.history.back().F.rows() == m.current.F.rows() && m.history.back().F == m.current.F;
+  m.current = std::move(m.history.back());
+  m.history.pop_back();
+  if (same_faces && m.topology) {
+    m.topology->bvh.refit(m.current.V);
+  } else {
+    m.topology = std::make_unique<Topology>(m.current.V, m.current.F);
+  }
+  m.last.valid = false;
+  return true;
+}
+
+}  // namespace depict::shading
