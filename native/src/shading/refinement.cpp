@@ -39,26 +39,26 @@ using Weights = std::vector<std::pair<int, double>>;  // sparse combination of i
 
 double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
 
-// True if the image segment qa-qb meets the stroke boundary, the set at
-// distance `half` from the base curve. The distance r to the curve is
-// 1-Lipschitz, so from a point with |r - half| = s the segment cannot meet
-// the boundary within s: march by that much (sphere tracing), and report a
-// meeting once within a quarter pixel of it.
-bool overlaps_boundary(const Eigen::Vector2d& qa, const Eigen::Vector2d& qb, double half,
-                       const detail::CurveDistance& distance) {
+// True if the image segment qa-qb meets the level set at distance `level`
+// from the base curve (the stroke boundary for level = w/2, the base curve
+// for 0). da, db: distances of its ends, +infinity beyond cutoff, which must
+// be at least level + |qb - qa|. The distance r to the curve is 1-Lipschitz,
+// so from a point with |r - level| = s the segment cannot meet the level set
+// within s: march by that much (sphere tracing), and report a meeting once
+// within a quarter pixel of it.
+bool overlaps_level(const Eigen::Vector2d& qa, const Eigen::Vector2d& qb, double da, double db, double level,
+                    double cutoff, const detail::CurveDistance& distance) {
   const double len = (qb - qa).norm();
   if (!std::isfinite(len)) return false;
-  // Distances beyond half + len come back as infinity: far enough.
-  const double cutoff = half + len;
-  const double da = distance(qa, cutoff), db = distance(qb, cutoff);
+  // Every point is within len/2 of an end: both ends far means all far.
   if (std::isinf(da) && std::isinf(db)) return false;
-  if ((da - half) * (db - half) <= 0.0) return true;
+  if ((da - level) * (db - level) <= 0.0) return true;
   if (len <= 0.0) return false;
   constexpr double kTolerance = 0.25;
   const Eigen::Vector2d dir = (qb - qa) / len;
-  double t = 0.0, r = da;
+  double t = 0.0, r = std::isinf(da) ? cutoff : da;
   for (int step = 0; step < 4096; ++step) {
-    const double gap = std::abs(r - half);
+    const double gap = std::abs(r - level);
     if (gap <= kTolerance) return true;
     t += gap;
     if (t >= len) return false;
@@ -66,6 +66,13 @@ bool overlaps_boundary(const Eigen::Vector2d& qa, const Eigen::Vector2d& qb, dou
     if (std::isinf(r)) r = cutoff;
   }
   return false;
+}
+
+// overlaps_level for the stroke boundary, computing the end distances.
+bool overlaps_boundary(const Eigen::Vector2d& qa, const Eigen::Vector2d& qb, double half,
+                       const detail::CurveDistance& distance) {
+  const double cutoff = half + (qb - qa).norm();
+  return overlaps_level(qa, qb, distance(qa, cutoff), distance(qb, cutoff), half, cutoff, distance);
 }
 
 std::uint64_t edge_key(int a, int b) {
@@ -222,6 +229,15 @@ Refinement refine_under_stroke(const Eigen::Ref<const Vertices>& V, const Eigen:
   };
   // Longest overlapped interior edge of a face (0 if none), and whether the
   // face may be refined at all.
+  // Distances of vertices to the curve, +infinity beyond `cutoff` (which
+  // covers every edge examined: refinement only shortens edges).
+  double cutoff = half;
+  std::vector<double> vdist;
+  const auto vertex_distance = [&](int v) {
+    if (static_cast<int>(vdist.size()) <= v) vdist.resize(v + 1, -1.0);
+    if (vdist[v] < 0.0) vdist[v] = in_front[v] ? distance(q[v], cutoff) : std::numeric_limits<double>::infinity();
+    return vdist[v];
+  };
   const auto face_excess = [&](OpenMesh::FaceHandle fh, double* longest, double* longest_base = nullptr) {
     int c[3];
     int k = 0;
@@ -237,12 +253,31 @@ Refinement refine_under_stroke(const Eigen::Ref<const Vertices>& V, const Eigen:
     for (auto heh : mesh.fh_range(fh)) {
       const int u = mesh.from_vertex_handle(heh).idx(), w = mesh.to_vertex_handle(heh).idx();
       const double len = (q[w] - q[u]).norm();
-      if (len > *longest && overlaps_boundary(q[u], q[w], half, distance)) *longest = len;
+      const double du = vertex_distance(u), dw = vertex_distance(w);
+      if (len > *longest && overlaps_level(q[u], q[w], du, dw, half, cutoff, distance)) *longest = len;
       // Edges crossed by the base curve (its distance 0 level set).
-      if (longest_base && len > *longest_base && overlaps_boundary(q[u], q[w], 0.0, distance)) *longest_base = len;
+      if (longest_base && len > *longest_base && overlaps_level(q[u], q[w], du, dw, 0.0, cutoff, distance)) {
+        *longest_base = len;
+      }
     }
     return true;
   };
+
+  // Only faces that can reach the stroke are ever examined: some vertex
+  // within half + (longest edge) of the base curve. Split children inherit
+  // the flag through split_copy.
+  OpenMesh::FPropHandleT<char> near;
+  mesh.add_property(near);
+  for (auto fh : mesh.faces()) {
+    int c[3];
+    int k = 0;
+    for (auto u : mesh.fv_range(fh)) c[k++] = u.idx();
+    const double len = std::max({(q[c[0]] - q[c[1]]).norm(), (q[c[1]] - q[c[2]]).norm(), (q[c[2]] - q[c[0]]).norm()});
+    bool reach = false;
+    for (int j = 0; j < 3 && !reach; ++j) reach = in_front[c[j]] && std::isfinite(distance(q[c[j]], half + len));
+    mesh.property(near, fh) = reach;
+    if (reach && std::isfinite(len)) cutoff = std::max(cutoff, half + len);
+  }
 
   Refinement out;
   int rounds = 0;
@@ -250,6 +285,7 @@ Refinement refine_under_stroke(const Eigen::Ref<const Vertices>& V, const Eigen:
     std::vector<OpenMesh::FaceHandle> marked;
     std::vector<double> longest_per_face;
     for (auto fh : mesh.faces()) {
+      if (!mesh.property(near, fh)) continue;
       double longest = 0.0, longest_base = 0.0;
       const bool base = options.base_curve_edge_pixels > 0.0;
       if (!face_excess(fh, &longest, base ? &longest_base : nullptr)) continue;

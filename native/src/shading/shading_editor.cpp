@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -35,11 +36,40 @@ struct Topology {
   std::vector<std::vector<int>> rings;
   geometry::TriangleBvh bvh;
 
-  Topology(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F) : bvh(V, F) {
-    const geometry::TriangleMesh mesh(V, F);
-    adjacency = mesh.face_adjacency();
-    rings.resize(static_cast<std::size_t>(V.rows()));
-    for (int v = 0; v < mesh.num_vertices(); ++v) rings[v] = mesh.vertex_one_ring(v);
+  // validate: run validate_mesh first. Refined meshes are
+  // valid by construction and skip it.
+  Topology(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F, bool validate = true)
+      : bvh(V, F) {
+    if (validate) geometry::validate_mesh(V, F);
+    // Face adjacency from sorted directed edges (F(f, k) -> F(f, k + 1)).
+    std::vector<std::pair<std::uint64_t, int>> half;  // (undirected key, 3 f + k)
+    half.reserve(static_cast<std::size_t>(F.rows()) * 3);
+    for (Eigen::Index f = 0; f < F.rows(); ++f) {
+      for (int k = 0; k < 3; ++k) {
+        std::uint32_t a = static_cast<std::uint32_t>(F(f, k)), b = static_cast<std::uint32_t>(F(f, (k + 1) % 3));
+        if (a > b) std::swap(a, b);
+        half.emplace_back((static_cast<std::uint64_t>(a) << 32) | b, static_cast<int>(3 * f + k));
+      }
+    }
+    std::sort(half.begin(), half.end());
+    adjacency = Faces::Constant(F.rows(), 3, -1);
+    for (std::size_t i = 0; i + 1 < half.size(); ++i) {
+      if (half[i].first != half[i + 1].first) continue;
+      const int h0 = half[i].second, h1 = half[i + 1].second;
+      adjacency(h0 / 3, h0 % 3) = h1 / 3;
+      adjacency(h1 / 3, h1 % 3) = h0 / 3;
+      ++i;
+    }
+    rings.assign(static_cast<std::size_t>(V.rows()), {});
+    for (Eigen::Index f = 0; f < F.rows(); ++f) {
+      for (int k = 0; k < 3; ++k) rings[F(f, k)].push_back(F(f, (k + 1) % 3));
+    }
+    // Each interior edge appears once per direction; boundary edges once.
+    for (Eigen::Index f = 0; f < F.rows(); ++f) {
+      for (int k = 0; k < 3; ++k) {
+        if (adjacency(f, k) < 0) rings[F(f, (k + 1) % 3)].push_back(F(f, k));
+      }
+    }
   }
 };
 
@@ -72,7 +102,7 @@ Curve2 cut_curve(const Curve2& curve, double s) {
 
 struct ShadingEditor::Impl {
   MeshState current;
-  std::unique_ptr<Topology> topology;  // of current
+  std::shared_ptr<Topology> topology;  // of current
   std::vector<MeshState> history;      // state before each applied stroke
 
   // Everything needed to re-solve the last applied stroke.
@@ -146,7 +176,7 @@ StrokeResult ShadingEditor::Impl::run(const Eigen::Ref<const Curve2>& points, co
         }
         for (Eigen::Index v = 0; v < work.V.rows(); ++v) work.frozen[v] = free_parents[v] == 0;
       }
-      work_topology = std::make_shared<Topology>(work.V, work.F);
+      work_topology = std::make_shared<Topology>(work.V, work.F, /*validate=*/false);
       mesh = &work;
     } else {
       result.refinement.V.resize(0, 3);
@@ -168,7 +198,7 @@ StrokeResult ShadingEditor::Impl::run(const Eigen::Ref<const Curve2>& points, co
                           " pixel wide stroke. Enable refinement, zoom in, or widen the stroke.");
   }
   if (!work_topology) {
-    if (!topology) topology = std::make_unique<Topology>(current.V, current.F);
+    if (!topology) topology = std::make_shared<Topology>(current.V, current.F);
   }
   const Topology& topo = work_topology ? *work_topology : *topology;
   const Vertices& V = mesh->V;
@@ -243,7 +273,7 @@ StrokeResult ShadingEditor::Impl::run(const Eigen::Ref<const Curve2>& points, co
 
 ShadingEditor::ShadingEditor(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F)
     : impl_(std::make_unique<Impl>()) {
-  impl_->topology = std::make_unique<Topology>(V, F);  // validates
+  impl_->topology = std::make_shared<Topology>(V, F);  // validates
   impl_->current.V = V;
   impl_->current.F = F;
 }
@@ -277,11 +307,8 @@ StrokeResult ShadingEditor::apply_stroke(const Eigen::Ref<const Curve2>& points,
   impl_->current.V = result.V;
   impl_->current.F = result.F;
   impl_->current.frozen = ctx.work.frozen;
-  if (topology_changed || !impl_->topology) {
-    impl_->topology = std::make_unique<Topology>(impl_->current.V, impl_->current.F);
-  } else {
-    impl_->topology->bvh.refit(impl_->current.V);
-  }
+  if (topology_changed) impl_->topology = ctx.work_topology;  // built for the refined faces
+  impl_->topology->bvh.refit(impl_->current.V);
   impl_->last = std::move(ctx);
   return result;
 }
@@ -334,13 +361,13 @@ StrokeResult ShadingEditor::resolve_last(const StrokeAttributes& attributes) {
   Impl::Last saved = last;
   m.current = before;
   m.history.pop_back();
-  m.topology = std::make_unique<Topology>(m.current.V, m.current.F);
+  m.topology = std::make_shared<Topology>(m.current.V, m.current.F);
   try {
     return apply_stroke(saved.points, attributes, saved.camera, saved.shading, saved.options);
   } catch (...) {
     m.history.push_back(std::move(before));
     m.current = std::move(after);
-    m.topology = std::make_unique<Topology>(m.current.V, m.current.F);
+    m.topology = std::make_shared<Topology>(m.current.V, m.current.F);
     m.last = std::move(saved);
     throw;
   }
@@ -355,7 +382,7 @@ bool ShadingEditor::undo() {
   if (same_faces && m.topology) {
     m.topology->bvh.refit(m.current.V);
   } else {
-    m.topology = std::make_unique<Topology>(m.current.V, m.current.F);
+    m.topology = std::make_shared<Topology>(m.current.V, m.current.F);
   }
   m.last.valid = false;
   return true;

@@ -210,6 +210,15 @@ bool same_pattern(const SparseMatrix& a, const SparseMatrix& b) {
          std::equal(a.innerIndexPtr(), a.innerIndexPtr() + a.nonZeros(), b.innerIndexPtr());
 }
 
+// On these bi-Laplacian-like systems Eigen's simplicial LDL^T factors
+// faster than CHOLMOD's supernodal LL^T up to a few ten thousand unknowns
+// (with the reference BLAS of this platform); beyond, supernodal wins
+// (docs/performance.md, "Shading-based editing").
+solver::FactorizationBackend backend_for(Eigen::Index unknowns) {
+  return unknowns <= 30000 ? solver::FactorizationBackend::kEigenSimplicialLdlt
+                           : solver::FactorizationBackend::kCholmodSupernodalLlt;
+}
+
 SparseMatrix lower_pattern(const SparseMatrix& A) {
   SparseMatrix L = A.triangularView<Eigen::Lower>();
   L.makeCompressed();
@@ -410,6 +419,9 @@ void StrokeSolver::precompute(const Eigen::Ref<const Vertices>& V, const Eigen::
     A_xy.makeCompressed();
     SparseMatrix pattern = lower_pattern(A_xy);
     d.timings.build += seconds_since(tb);
+    const solver::FactorizationBackend backend = backend_for(N);
+    if (d.fact_xy.backend() != backend) d.fact_xy = solver::SparseFactorization(backend);
+    if (d.fact_z.backend() != backend) d.fact_z = solver::SparseFactorization(backend);
     const bool reuse = d.have_analysis && same_pattern(pattern, d.analyzed_pattern) &&
                        d.fact_xy.analyzed() && d.fact_z.analyzed();
     // The two factorizations are independent (separate CHOLMOD workspaces):
@@ -482,6 +494,8 @@ void StrokeSolver::precompute(const Eigen::Ref<const Vertices>& V, const Eigen::
     A.makeCompressed();
     SparseMatrix pattern = lower_pattern(A);
     d.timings.build += seconds_since(tb);
+    const solver::FactorizationBackend backend = backend_for(3 * N);
+    if (d.fact_full.backend() != backend) d.fact_full = solver::SparseFactorization(backend);
     const bool reuse = d.have_analysis && same_pattern(pattern, d.analyzed_pattern) && d.fact_full.analyzed();
     factor(d.fact_full, A, !reuse);
     d.reused = reuse;

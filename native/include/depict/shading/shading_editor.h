@@ -34,7 +34,7 @@ struct StrokeOptions {
   RefinementOptions refinement;
   TargetOptions targets;
   double curve_spacing = 6.0;  // smooth_base_curve subsampling, pixels
-  double curve_step = 1.0;     // smooth_base_curve output spacing, pixels
+  double curve_step = 2.0;     // smooth_base_curve output spacing, pixels
   // Half-width d of the weighting dips, pixels. 0: automatic, the median
   // image length of the edges under the stroke boundary (so that a closed
   // chain of edges lies within d of it, §2.5.3), at least 1 pixel, at most

@@ -1,0 +1,136 @@
+// One shading stroke end to end (thesis ch.2 §2.7): refine, trace and
+// targets, build, factor, solve, through ShadingEditor::apply_stroke, at
+// regions of interest of about 1k, 4k, 10k and 45k vertices.
+//
+//   build/native/depict_bench --benchmark_filter='Shading'
+//
+// Scene: an n x n grid with a gentle wave (so nothing is exactly planar),
+// seen from above at 4 pixels per cell, its outer tenth frozen; a 20-pixel
+// hard darkening stroke down the middle. The ROI is everything not frozen,
+// so #ROI ~ (0.8 n)^2 plus what refinement adds under the stroke. Counters:
+// roi (vertices that may move), constraints (crossed edges), and the
+// per-stroke split in milliseconds (refine, trace = trace + highlights +
+// targets + ROI + weights, build, analyze, factor, solve).
+//
+// BM_ShadingResolve: re-solving the last stroke with a new opacity
+// (right-hand sides only). BM_ShadingPreview: the live preview while
+// drawing (no refinement), on a stroke that grows every iteration.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <map>
+#include <memory>
+#include <vector>
+
+#include "depict/geometry/primitives.h"
+#include "depict/shading/shading_editor.h"
+#include "shading/shading_fixtures.h"
+
+namespace depict::shading {
+namespace {
+
+struct Scene {
+  geometry::MeshData mesh;
+  std::vector<bool> frozen;
+  Camera camera;
+  ShadingModel shading = fixtures::frontal_light();
+  StrokeAttributes attributes;
+  Curve2 stroke;
+};
+
+Scene make_scene(int n) {
+  Scene s;
+  s.mesh = geometry::grid_mesh(n, n);
+  for (Eigen::Index v = 0; v < s.mesh.V.rows(); ++v) {
+    s.mesh.V(v, 2) = 0.02 * std::sin(6.0 * s.mesh.V(v, 0)) * std::cos(5.0 * s.mesh.V(v, 1));
+  }
+  s.frozen.resize(static_cast<std::size_t>(s.mesh.V.rows()));
+  for (Eigen::Index v = 0; v < s.mesh.V.rows(); ++v) {
+    const double x = s.mesh.V(v, 0), y = s.mesh.V(v, 1);
+    s.frozen[v] = x < 0.1 || x > 0.9 || y < 0.1 || y > 0.9;
+  }
+  const double size = 4.0 * n;  // pixels
+  s.camera = fixtures::top_camera(size);
+  s.attributes.width = 20.0;
+  s.attributes.softness = 0.0;
+  s.attributes.value = 0.7;
+  s.stroke = fixtures::line({0.503 * size, 0.15 * size}, {0.52 * size, 0.85 * size}, 200);
+  return s;
+}
+
+// Grid sizes giving ROIs of about 1k, 4k, 10k and 45k vertices.
+int grid_for(benchmark::State& state) { return static_cast<int>(state.range(0)); }
+
+// The split of the last stroke (all strokes of a run are the same).
+void set_counters(benchmark::State& state, const StrokeResult& r) {
+  state.counters["roi"] = static_cast<double>(r.roi.size());
+  state.counters["constraints"] = static_cast<double>(r.targets.crossings.size());
+  state.counters["trace_ms"] = r.trace_seconds * 1e3;
+  state.counters["build_ms"] = r.timings.build * 1e3;
+  state.counters["analyze_ms"] = r.timings.analyze * 1e3;
+  state.counters["factor_ms"] = r.timings.factor * 1e3;
+  state.counters["solve_ms"] = r.timings.solve * 1e3;
+  state.counters["refine_ms"] = r.refine_seconds * 1e3;
+}
+
+void BM_ShadingStroke(benchmark::State& state) {
+  const Scene s = make_scene(grid_for(state));
+  StrokeResult last;
+  for (auto _ : state) {
+    // A fresh session per stroke, so nothing is reused from the last one
+    // (loading the mesh is not part of a stroke).
+    state.PauseTiming();
+    auto editor = std::make_unique<ShadingEditor>(s.mesh.V, s.mesh.F);
+    editor->set_frozen(s.frozen);
+    state.ResumeTiming();
+    last = editor->apply_stroke(s.stroke, s.attributes, s.camera, s.shading);
+    state.PauseTiming();
+    editor.reset();
+    state.ResumeTiming();
+  }
+  set_counters(state, last);
+}
+// CPU time is the whole process's (both factorization threads).
+BENCHMARK(BM_ShadingStroke)
+    ->Arg(40)
+    ->Arg(80)
+    ->Arg(125)
+    ->Arg(265)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
+
+void BM_ShadingResolve(benchmark::State& state) {
+  const Scene s = make_scene(grid_for(state));
+  ShadingEditor editor(s.mesh.V, s.mesh.F);
+  editor.set_frozen(s.frozen);
+  StrokeResult last = editor.apply_stroke(s.stroke, s.attributes, s.camera, s.shading);
+  StrokeAttributes a = s.attributes;
+  int i = 0;
+  for (auto _ : state) {
+    a.opacity = (i++ % 2) ? 1.0 : 0.6;
+    benchmark::DoNotOptimize(editor.resolve_last(a));
+  }
+  state.counters["roi"] = static_cast<double>(last.roi.size());
+}
+BENCHMARK(BM_ShadingResolve)->Arg(125)->Arg(265)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+
+void BM_ShadingPreview(benchmark::State& state) {
+  const Scene s = make_scene(grid_for(state));
+  ShadingEditor editor(s.mesh.V, s.mesh.F);
+  editor.set_frozen(s.frozen);
+  const Eigen::Index n = s.stroke.rows();
+  Eigen::Index length = n / 4;
+  StrokeResult last;
+  for (auto _ : state) {
+    // The stroke as drawn so far: a new structure every time.
+    last = editor.preview_stroke(s.stroke.topRows(length), s.attributes, s.camera, s.shading);
+    length = length + 8 <= n ? length + 8 : n / 4;
+  }
+  state.counters["roi"] = static_cast<double>(last.roi.size());
+  state.counters["factor_ms"] = last.timings.factor * 1e3;
+}
+BENCHMARK(BM_ShadingPreview)->Arg(125)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+
+}  // namespace
+}  // namespace depict::shading
