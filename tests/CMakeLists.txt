@@ -27,13 +27,17 @@ add_test(NAME blender34.headless
 set_tests_properties(blender34.headless PROPERTIES
   ENVIRONMENT "BLENDER_USER_SCRIPTS=${DEPICT_BLENDER_USER_SCRIPTS}" LABELS blender TIMEOUT 300)
 
-# The extension package: native wheel (scikit-build-core) + add-on zip,
-# built and validated with Blender's own extension tool.
+# The extension package: native wheel + add-on zip, built and validated
+# with Blender's own extension tool. The wheel packs the module this build
+# made (--native-from): building it through pip/scikit-build-core compiles
+# the whole native core a second time, which took 2 to 14 minutes on this
+# 2-core machine; that path is the target depict_extension.
 add_test(NAME addon.package_extension
   COMMAND ${Python_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/package_extension.py
-    --build-dir ${PROJECT_BINARY_DIR} --output ${DEPICT_EXTENSION_ZIP})
+    --build-dir ${PROJECT_BINARY_DIR} --output ${DEPICT_EXTENSION_ZIP}
+    --native-from ${PROJECT_BINARY_DIR}/python/depict_native)
 set_tests_properties(addon.package_extension PROPERTIES
-  FIXTURES_SETUP depict_extension LABELS addon TIMEOUT 900)
+  FIXTURES_SETUP depict_extension LABELS addon TIMEOUT 300)
 
 # The bpy module (PyPI), headless: installs that zip as an extension into a
 # temporary user folder, so the manifest and the bundled wheel are what runs.

@@ -2,10 +2,16 @@
 """Build Depict's Blender 4.2+ extension package: the native wheel plus the add-on.
 
     package_extension.py --build-dir build [--output build/dist/depict-0.1.0.zip]
+                         [--native-from build/python/depict_native]
 
-1. builds the native wheel with scikit-build-core through pip (no
-   dependencies, no build isolation: the venv has the build requirements),
-   into <build-dir>/wheels, reusing <build-dir>/wheel-build between runs;
+1. builds the native wheel into <build-dir>/wheels:
+   - by default with scikit-build-core through pip (no dependencies, no
+     build isolation: the venv has the build requirements), reusing
+     <build-dir>/wheel-build between runs; this compiles the native core
+     once more;
+   - with --native-from, by packing the module the CMake build already
+     made (the same sources, compiler and flags) into a wheel of the same
+     name and layout, in well under a second; CTest does this;
 2. checks that the wheel's file name is the one blender_manifest.toml lists;
 3. copies addon/depict (without _vendor/ and caches) and the wheel into
    <build-dir>/extension/depict/wheels/;
@@ -16,11 +22,15 @@ Run it with the project venv's Python (.venv/bin/python), which has bpy.
 """
 
 import argparse
+import base64
+import hashlib
 import importlib.util
 import shutil
 import subprocess
 import sys
+import sysconfig
 import tomllib
+import zipfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -56,17 +66,63 @@ def build_wheel(build_dir):
     return built[0]
 
 
+def pack_wheel(build_dir, native):
+    """A wheel of the already built package folder ``native`` (depict_native/)."""
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    name, version = project["name"].replace("-", "_"), project["version"]
+    python = "cp{}{}".format(*sys.version_info[:2])
+    platform = sysconfig.get_platform().replace("-", "_").replace(".", "_")
+    tag = f"{python}-{python}-{platform}"
+    dist_info = f"{name}-{version}.dist-info"
+    files = {}
+    for path in sorted(Path(native).rglob("*")):
+        if path.is_file() and "__pycache__" not in path.parts and path.suffix not in (".cpp", ".h"):
+            files[f"depict_native/{path.relative_to(native).as_posix()}"] = path.read_bytes()
+    if not any(key.startswith("depict_native/_core") for key in files):
+        sys.exit(f"package_extension: no built _core module in {native}")
+    requires = "".join(f"Requires-Dist: {d}\n" for d in project.get("dependencies", []))
+    files[f"{dist_info}/METADATA"] = (
+        f"Metadata-Version: 2.1\nName: {project['name']}\nVersion: {version}\n"
+        f"Summary: {project['description']}\nRequires-Python: {project['requires-python']}\n{requires}"
+    ).encode()
+    files[f"{dist_info}/WHEEL"] = (
+        f"Wheel-Version: 1.0\nGenerator: depict package_extension.py\n"
+        f"Root-Is-Purelib: false\nTag: {tag}\n"
+    ).encode()
+    record = []
+    for key, data in files.items():
+        digest = base64.urlsafe_b64encode(hashlib.sha256(data).digest()).rstrip(b"=").decode()
+        record.append(f"{key},sha256={digest},{len(data)}")
+    record.append(f"{dist_info}/RECORD,,")
+    files[f"{dist_info}/RECORD"] = ("\n".join(record) + "\n").encode()
+
+    wheels = build_dir / "wheels"
+    shutil.rmtree(wheels, ignore_errors=True)
+    wheels.mkdir(parents=True)
+    wheel = wheels / f"{name}-{version}-{tag}.whl"
+    with zipfile.ZipFile(wheel, "w", zipfile.ZIP_DEFLATED) as archive:
+        for key, data in files.items():
+            info = zipfile.ZipInfo(key, date_time=(2020, 1, 1, 0, 0, 0))
+            info.external_attr = (0o755 if key.endswith(".so") else 0o644) << 16
+            info.compress_type = zipfile.ZIP_DEFLATED
+            archive.writestr(info, data)
+    print(f"package_extension: packed {native} into {wheel.name}")
+    return wheel
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--build-dir", required=True, type=Path)
     parser.add_argument("--output", type=Path, help="the zip to write (default <build-dir>/dist/depict-<version>.zip)")
+    parser.add_argument("--native-from", type=Path,
+                        help="pack this already built depict_native folder instead of building with pip")
     args = parser.parse_args()
     build_dir = args.build_dir.resolve()
 
     manifest = tomllib.loads((ADDON / "blender_manifest.toml").read_text())
     output = (args.output or build_dir / "dist" / f"depict-{manifest['version']}.zip").resolve()
 
-    wheel = build_wheel(build_dir)
+    wheel = pack_wheel(build_dir, args.native_from) if args.native_from else build_wheel(build_dir)
     listed = [Path(w).name for w in manifest["wheels"]]
     if wheel.name not in listed:
         sys.exit(

@@ -62,20 +62,14 @@ def _import_candidates():
             yield label, error
 
 
-def _check(module):
-    """Return a problem message for a module that imported, or None."""
+def _check(label, module):
+    """Return why a module that imported cannot be used, or None."""
     version = getattr(module, "__version__", None)
     if version != VERSION:
-        return (
-            f"Depict's native core is version {version}, but this add-on is version "
-            f"{VERSION}. " + _HOW_TO_FIX
-        )
+        return f"the {label} is version {version}, but this add-on is version {VERSION}"
     missing = [name for name in REQUIRED_NAMES if not hasattr(module, name)]
     if missing:
-        return (
-            "Depict's native core is incomplete (missing {}). ".format(", ".join(missing))
-            + _HOW_TO_FIX
-        )
+        return "the {} is incomplete (missing {})".format(label, ", ".join(missing))
     return None
 
 
@@ -92,22 +86,20 @@ def load():
         if isinstance(result, BaseException):
             failures.append(f"the {label} failed to import ({type(result).__name__}: {result})")
             continue
-        problem = _check(result)
-        if problem is None:
+        failure = _check(label, result)
+        if failure is None:
             _module, _problem = result, None
             return _module
-        failures.append(problem)
-    if not failures:
-        _problem = (
-            f"Depict's native core (depict_native) is not installed for Blender's "
-            f"Python ({_python_tag()}). " + _HOW_TO_FIX
-        )
-    elif len(failures) == 1 and failures[0].startswith("Depict"):
-        _problem = failures[0]
-    else:
+        failures.append(failure)
+    if failures:
         _problem = (
             f"Depict's native core could not be loaded in Blender's Python ({_python_tag()}): "
             + "; ".join(failures) + ". " + _HOW_TO_FIX
+        )
+    else:
+        _problem = (
+            f"Depict's native core (depict_native) is not installed for Blender's "
+            f"Python ({_python_tag()}). " + _HOW_TO_FIX
         )
     return None
 
