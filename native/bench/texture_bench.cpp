@@ -189,7 +189,7 @@ void BM_AirbrushDab(benchmark::State& state) {
     const TexelRect r = airbrush_dab(image, map, centre, radius, 1e-7);
     benchmark::DoNotOptimize(r);
   }
-  state.counters["texels"] = M_PI * (2 * radius) * (2 * radius);
+  state.counters["texel_radius"] = 2.0 * radius;  // 2 texels per pixel
 }
 
 void DragArgs(benchmark::internal::Benchmark* b) {

@@ -1,0 +1,341 @@
+// Python bindings of depict/texture (thesis ch.1, direct texture placement),
+// as the submodule depict_native.texture.
+//
+// Arrays, one dtype and layout per kind, C-contiguous; array arguments are
+// Eigen::Ref with noconvert(), so a wrong dtype or layout raises ValueError
+// (naming the shape and dtype received) instead of silently copying:
+//   V       float64 (n, 3)    F        int32 (m, 3)
+//   uv      float64 (n, 2)    screen   float64 (n, 2), NaN = not visible
+//   pixels  float32 (h, w, 4) RGBA, row 0 = v = 0 (Blender Image.pixels), edited in place
+// Surface points are (face, barycentric): a MESH face id and 3 weights.
+// Results are NumPy copies.
+//
+// Errors: TextureError (a ValueError) with the C++ message and a `kind`
+// attribute naming TextureError::Kind ("pick_outside_patch", "not_a_disk",
+// "constraint_inside_glue", "duplicate_constraint", "too_many_constraints", ...).
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "array_checks.h"
+#include "bindings.h"
+#include "depict/geometry/triangle_mesh.h"
+#include "depict/texture/airbrush.h"
+#include "depict/texture/bending_energy.h"
+#include "depict/texture/deformation_session.h"
+#include "depict/texture/errors.h"
+#include "depict/texture/lscm.h"
+#include "depict/texture/patch.h"
+#include "depict/texture/placement.h"
+#include "depict/texture/radius_widget.h"
+
+namespace py = pybind11;
+
+namespace depict::python {
+namespace {
+
+using namespace depict::texture;
+using UvRef = Eigen::Ref<const TextureCoords>;
+using FacesRef = Eigen::Ref<const Faces>;
+using VerticesRef = Eigen::Ref<const Vertices>;
+using IndexArray = Eigen::Matrix<int, Eigen::Dynamic, 1>;
+
+const char* kind_name(TextureError::Kind kind) {
+  using K = TextureError::Kind;
+  switch (kind) {
+    case K::kInvalidArgument: return "invalid_argument";
+    case K::kPickOutsidePatch: return "pick_outside_patch";
+    case K::kNotADisk: return "not_a_disk";
+    case K::kConstraintInsideGlue: return "constraint_inside_glue";
+    case K::kConstraintOnBoundary: return "constraint_on_boundary";
+    case K::kDuplicateConstraint: return "duplicate_constraint";
+    case K::kContradictoryConstraint: return "contradictory_constraint";
+    case K::kTooManyConstraints: return "too_many_constraints";
+    case K::kUnknownId: return "unknown_id";
+    case K::kLiveConstraints: return "live_constraints";
+    case K::kFoldedTexture: return "folded_texture";
+  }
+  return "unknown";
+}
+
+void require_uv(py::handle obj, const char* name) { require_matrix<double>(obj, name, 2, "float64"); }
+
+SurfacePoint point(int face, const Eigen::Vector3d& barycentric) { return {face, barycentric}; }
+
+py::dict constraint_dict(const ConstraintInfo& c) {
+  py::dict d;
+  d["id"] = c.id;
+  d["kind"] = c.kind;
+  d["face"] = c.point.face;
+  d["barycentric"] = Eigen::Vector3d(c.point.barycentric);
+  d["texture_point"] = Eigen::Vector2d(c.texture_point);
+  return d;
+}
+
+py::array_t<bool> bool_array(const std::vector<char>& mask) {
+  py::array_t<bool> out(static_cast<py::ssize_t>(mask.size()));
+  auto r = out.mutable_unchecked<1>();
+  for (std::size_t i = 0; i < mask.size(); ++i) r(static_cast<py::ssize_t>(i)) = mask[i] != 0;
+  return out;
+}
+
+RgbaImage rgba_view(const py::object& obj) {
+  bool ok = py::isinstance<py::array_t<float>>(obj);
+  py::array a;
+  if (ok) {
+    a = py::reinterpret_borrow<py::array>(obj);
+    ok = a.ndim() == 3 && a.shape(2) == 4 && (a.flags() & py::array::c_style) && a.writeable();
+  }
+  if (!ok)
+    throw py::value_error("pixels must be a writeable C-contiguous float32 array of shape (height, width, 4); got " +
+                          describe(obj));
+  return {static_cast<float*>(a.mutable_data()), static_cast<int>(a.shape(1)), static_cast<int>(a.shape(0))};
+}
+
+}  // namespace
+
+void bind_texture(py::module_& parent) {
+  py::module_ m = parent.def_submodule(
+      "texture", "Direct texture placement (thesis ch.1): patches, LSCM placement, SMW deformation, airbrush.");
+
+  PYBIND11_CONSTINIT static py::gil_safe_call_once_and_store<py::object> error_type;
+  error_type.call_once_and_store_result(
+      [&]() { return py::object(py::exception<TextureError>(m, "TextureError", PyExc_ValueError)); });
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const TextureError& e) {
+      const py::object& type = error_type.get_stored();
+      py::object instance = type(e.what());
+      instance.attr("kind") = kind_name(e.kind());
+      PyErr_SetObject(type.ptr(), instance.ptr());
+    }
+  });
+
+  py::enum_<DeformationEnergy>(m, "DeformationEnergy")
+      .value("BENDING", DeformationEnergy::kBending)
+      .value("HARMONIC", DeformationEnergy::kHarmonic);
+  py::enum_<ConstraintKind>(m, "ConstraintKind")
+      .value("LIVE", ConstraintKind::kLive)
+      .value("PUSHPIN", ConstraintKind::kPushpin);
+  py::enum_<RestMetric>(m, "RestMetric").value("SURFACE", RestMetric::kSurface).value("TEXTURE", RestMetric::kTexture);
+
+  // ---- patches
+  py::class_<PatchTopology>(m, "PatchTopology", "Counts of a face set (patch.h).")
+      .def_readonly("vertices", &PatchTopology::vertices)
+      .def_readonly("edges", &PatchTopology::edges)
+      .def_readonly("faces", &PatchTopology::faces)
+      .def_readonly("components", &PatchTopology::components)
+      .def_readonly("boundary_loops", &PatchTopology::boundary_loops)
+      .def_property_readonly("euler_characteristic", &PatchTopology::euler_characteristic)
+      .def_property_readonly("is_disk", &PatchTopology::is_disk);
+  m.def("patch_topology", [](const FacesRef& F) { return patch_topology(F); }, py::arg("F").noconvert());
+  m.def("patch_topology", [](const py::object& F) -> PatchTopology {
+        require_faces(F);
+        throw_unmatched("patch_topology");
+      }, py::arg("F"));
+
+  py::class_<Patch>(m, "Patch", "A disk-like set of mesh faces with local indices (patch.h).")
+      .def_property_readonly("faces", [](const Patch& p) { return IndexArray(p.faces); },
+                             "int32 (#PF,): mesh face ids, ascending")
+      .def_property_readonly("vertices", [](const Patch& p) { return IndexArray(p.vertices); },
+                             "int32 (#PV,): mesh vertex id of each local vertex")
+      .def_property_readonly("V", [](const Patch& p) { return p.V; }, "float64 (#PV, 3)")
+      .def_property_readonly("F", [](const Patch& p) { return p.F; }, "int32 (#PF, 3) local indices")
+      .def_property_readonly("boundary", [](const Patch& p) {
+        return IndexArray(Eigen::Map<const IndexArray>(p.boundary.data(), static_cast<Eigen::Index>(p.boundary.size())));
+      }, "int32: local ids of the boundary loop in order")
+      .def_property_readonly("num_vertices", &Patch::num_vertices)
+      .def_property_readonly("num_faces", &Patch::num_faces)
+      .def("local_face", &Patch::local_face, py::arg("mesh_face"), "Row of F for a mesh face, or -1.");
+
+  m.def("extract_patch", &extract_patch, py::arg("mesh"), py::arg("faces"),
+        "Patch of the given mesh faces; TextureError(kind='not_a_disk') unless they form a disk.");
+  m.def("grow_disk_patch",
+        [](const geometry::TriangleMesh& mesh, int face, const Eigen::Vector3d& bary, double radius) {
+          return grow_disk_patch(mesh, point(face, bary), radius);
+        },
+        py::arg("mesh"), py::arg("face"), py::arg("barycentric"), py::arg("radius"),
+        "Disk-like patch reaching about `radius` (edge distance) around a surface point.");
+
+  // ---- parameterization and placement
+  m.def("free_boundary_parameterization",
+        [](const VerticesRef& V, const FacesRef& F, const std::vector<int>& boundary) {
+          return free_boundary_parameterization(V, F, boundary);
+        },
+        py::arg("V").noconvert(), py::arg("F").noconvert(), py::arg("boundary"),
+        "LSCM / natural-boundary conformal map, float64 (n, 2) in mesh units.");
+  m.def("free_boundary_parameterization",
+        [](const py::object& V, const py::object& F, const py::object&) -> TextureCoords {
+          require_vertices(V);
+          require_faces(F);
+          throw_unmatched("free_boundary_parameterization");
+        },
+        py::arg("V"), py::arg("F"), py::arg("boundary"));
+
+  py::class_<TexturePlacement>(m, "TexturePlacement", "Result of place_texture (placement.h).")
+      .def_readonly("patch", &TexturePlacement::patch)
+      .def_property_readonly("param", [](const TexturePlacement& t) { return t.param; })
+      .def_property_readonly("uv", [](const TexturePlacement& t) { return t.uv; })
+      .def_readonly("texture_inside", &TexturePlacement::texture_inside)
+      .def_readonly("radius", &TexturePlacement::radius)
+      .def_readonly("attempts", &TexturePlacement::attempts);
+  m.def("place_texture",
+        [](const geometry::TriangleMesh& mesh, int face, const Eigen::Vector3d& bary, double height, double aspect,
+           const Eigen::Vector3d& up, double margin) {
+          TexturePlacementRequest r;
+          r.center = point(face, bary);
+          r.height = height;
+          r.aspect = aspect;
+          r.up = up;
+          r.margin = margin;
+          return place_texture(mesh, r);
+        },
+        py::arg("mesh"), py::arg("face"), py::arg("barycentric"), py::arg("height"), py::arg("aspect") = 1.0,
+        py::arg("up") = Eigen::Vector3d::UnitZ(), py::arg("margin") = 0.05,
+        "Grow a disk patch until an image `height` mesh units tall (width = aspect * height) fits, "
+        "parameterize it, centre the image on the surface point with +v along `up`.");
+  m.def("place_two_points",
+        [](const Patch& patch, const UvRef& param, int face1, const Eigen::Vector3d& bary1, const Eigen::Vector2d& uv1,
+           int face2, const Eigen::Vector3d& bary2, const Eigen::Vector2d& uv2, double aspect) {
+          return place_two_points(patch, param, point(face1, bary1), uv1, point(face2, bary2), uv2, aspect);
+        },
+        py::arg("patch"), py::arg("param").noconvert(), py::arg("face1"), py::arg("barycentric1"), py::arg("uv1"),
+        py::arg("face2"), py::arg("barycentric2"), py::arg("uv2"), py::arg("aspect") = 1.0,
+        "Two-point similarity placement: texture point uv1 on surface point 1, uv2 on point 2.");
+  m.def("place_two_points",
+        [](const py::object&, const py::object& param, const py::args&, const py::kwargs&) -> TextureCoords {
+          require_uv(param, "param");
+          throw_unmatched("place_two_points");
+        },
+        py::arg("patch"), py::arg("param"));
+  m.def("texture_inside_patch", [](const Patch& p, const UvRef& uv) { return texture_inside_patch(p, uv); },
+        py::arg("patch"), py::arg("uv").noconvert(), "True if the image [0, 1]^2 lies inside the patch.");
+  m.def("texture_inside_patch", [](const py::object&, const py::object& uv) -> bool {
+        require_uv(uv, "uv");
+        throw_unmatched("texture_inside_patch");
+      }, py::arg("patch"), py::arg("uv"));
+  m.def("count_flipped_triangles", [](const FacesRef& F, const UvRef& uv) { return count_flipped_triangles(F, uv); },
+        py::arg("F").noconvert(), py::arg("uv").noconvert(), "Texture triangles with signed area <= 0.");
+  m.def("count_flipped_triangles", [](const py::object& F, const py::object& uv) -> int {
+        require_faces(F);
+        require_uv(uv, "uv");
+        throw_unmatched("count_flipped_triangles");
+      }, py::arg("F"), py::arg("uv"));
+
+  // ---- radius widget and airbrush
+  m.def("faces_under_circle",
+        [](const UvRef& screen, const FacesRef& F, const Eigen::Vector2d& center, double radius) {
+          const std::vector<int> f = faces_under_circle(screen, F, center, radius);
+          return IndexArray(Eigen::Map<const IndexArray>(f.data(), static_cast<Eigen::Index>(f.size())));
+        },
+        py::arg("screen").noconvert(), py::arg("F").noconvert(), py::arg("center"), py::arg("radius"),
+        "int32 ids of the faces crossed by the screen circle (the radius widget's glue ring).");
+  m.def("faces_under_circle", [](const py::object& screen, const py::object& F, const py::object&,
+                                 const py::object&) -> IndexArray {
+        require_uv(screen, "screen");
+        require_faces(F);
+        throw_unmatched("faces_under_circle");
+      }, py::arg("screen"), py::arg("F"), py::arg("center"), py::arg("radius"));
+  m.def("airbrush_falloff", &airbrush_falloff, py::arg("s"), "1 - 1/(2 - s)^2 for s < 1, else 0.");
+  m.def("airbrush_dab",
+        [](const py::object& pixels, const Eigen::Matrix<double, 3, 2>& uv_triangle,
+           const Eigen::Matrix<double, 3, 2>& screen_triangle, const Eigen::Vector2d& center, double radius,
+           double flow) {
+          const RgbaImage image = rgba_view(pixels);
+          const TextureToScreen map = TextureToScreen::from_triangle(uv_triangle, screen_triangle);
+          const TexelRect r = airbrush_dab(image, map, center, radius, flow);
+          return py::make_tuple(r.x0, r.y0, r.x1, r.y1);
+        },
+        py::arg("pixels"), py::arg("uv_triangle"), py::arg("screen_triangle"), py::arg("center"), py::arg("radius"),
+        py::arg("flow"),
+        "Transparency airbrush, in place on pixels' alpha; the picked triangle's uv and screen corners "
+        "(3, 2) give the texture-to-screen map. Returns the visited texel rect (x0, y0, x1, y1).");
+
+  // ---- deformation session
+  py::class_<DeformationSession>(m, "DeformationSession",
+                                 "One texture's deformation state with one factorization (deformation_session.h).")
+      .def(py::init([](const Patch& patch, const UvRef& rest_uv, DeformationEnergy energy, RestMetric metric) {
+             SessionOptions o;
+             o.energy = energy;
+             o.metric = metric;
+             return DeformationSession(patch, rest_uv, o);
+           }),
+           py::arg("patch"), py::arg("rest_uv").noconvert(), py::arg("energy") = DeformationEnergy::kBending,
+           py::arg("metric") = RestMetric::kSurface)
+      .def(py::init([](const py::object&, const py::object& rest_uv, const py::object&,
+                       const py::object&) -> DeformationSession {
+             require_uv(rest_uv, "rest_uv");
+             throw_unmatched("DeformationSession");
+           }),
+           py::arg("patch"), py::arg("rest_uv"), py::arg("energy") = py::none(), py::arg("metric") = py::none())
+      .def("add_constraint",
+           [](DeformationSession& s, int face, const Eigen::Vector3d& bary, const py::object& texture_point,
+              ConstraintKind kind) {
+             if (texture_point.is_none()) return s.add_constraint(point(face, bary), kind);
+             return s.add_constraint(point(face, bary), texture_point.cast<Eigen::Vector2d>(), kind);
+           },
+           py::arg("face"), py::arg("barycentric"), py::arg("texture_point") = py::none(),
+           py::arg("kind") = ConstraintKind::kLive,
+           "Pin texture_point (default: the uv under the point, a grab) to the surface point; returns its id.")
+      .def("move_constraint",
+           [](DeformationSession& s, ConstraintId id, int face, const Eigen::Vector3d& bary) {
+             s.move_constraint(id, point(face, bary));
+           },
+           py::arg("id"), py::arg("face"), py::arg("barycentric"))
+      .def("move_constraints",
+           [](DeformationSession& s, const std::vector<ConstraintId>& ids, const std::vector<int>& faces,
+              const std::vector<Eigen::Vector3d>& barys) {
+             if (faces.size() != ids.size() || barys.size() != ids.size())
+               throw py::value_error("move_constraints: ids, faces and barycentrics need the same length; got " +
+                                     std::to_string(ids.size()) + ", " + std::to_string(faces.size()) + ", " +
+                                     std::to_string(barys.size()));
+             std::vector<SurfacePoint> pts;
+             for (std::size_t i = 0; i < ids.size(); ++i) pts.push_back(point(faces[i], barys[i]));
+             s.move_constraints(ids, pts);
+           },
+           py::arg("ids"), py::arg("faces"), py::arg("barycentrics"))
+      .def("set_texture_point", &DeformationSession::set_texture_point, py::arg("id"), py::arg("texture_point"))
+      .def("release", &DeformationSession::release, py::arg("id"), "Live constraint -> pushpin.")
+      .def("pin", &DeformationSession::release, py::arg("id"), "Same as release().")
+      .def("remove_constraint", &DeformationSession::remove_constraint, py::arg("id"))
+      .def("constraints",
+           [](const DeformationSession& s) {
+             py::list out;
+             for (const auto& c : s.constraints()) out.append(constraint_dict(c));
+             return out;
+           })
+      .def_property_readonly("num_constraints", &DeformationSession::num_constraints)
+      .def("glue",
+           [](DeformationSession& s, const std::vector<int>& faces) {
+             std::vector<ConstraintId> absorbed;
+             const GlueId id = s.glue(faces, &absorbed);
+             return py::make_tuple(id, absorbed);
+           },
+           py::arg("faces"), "Glue the vertices of these mesh faces; returns (glue id, absorbed pushpin ids).")
+      .def("unglue", &DeformationSession::unglue, py::arg("id"))
+      .def("glued_mask", [](const DeformationSession& s) { return bool_array(s.glued_mask()); })
+      .def("glue_ids", &DeformationSession::glue_ids)
+      .def("make_plastic", &DeformationSession::make_plastic)
+      .def("uv", [](const DeformationSession& s) { return s.uv(); }, "float64 (#PV, 2) current texture coordinates")
+      .def("rest_uv", [](const DeformationSession& s) { return s.rest_uv(); })
+      .def("uv_at",
+           [](const DeformationSession& s, int face, const Eigen::Vector3d& bary) {
+             return Eigen::Vector2d(s.uv_at(point(face, bary)));
+           },
+           py::arg("face"), py::arg("barycentric"))
+      .def_property_readonly("metric", &DeformationSession::metric)
+      .def_property_readonly("patch", &DeformationSession::patch)
+      .def_property_readonly("plastic_conversions", &DeformationSession::plastic_conversions)
+      .def("residual", &DeformationSession::residual)
+      .def_property_readonly("factorizations", [](const DeformationSession& s) { return s.solver().factorizations(); })
+      .def_property_readonly("column_solves", [](const DeformationSession& s) { return s.solver().column_solves(); });
+}
+
+}  // namespace depict::python
