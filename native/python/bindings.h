@@ -8,6 +8,7 @@ namespace depict::python {
 void bind_geometry(pybind11::module_& m);
 void bind_annotate(pybind11::module_& m);
 void bind_touch(pybind11::module_& m);
+void bind_solver(pybind11::module_& m);
 void bind_texture(pybind11::module_& m);
 
 }  // namespace depict::python

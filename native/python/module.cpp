@@ -14,5 +14,6 @@ PYBIND11_MODULE(_core, m) {
   depict::python::bind_geometry(m);
   depict::python::bind_annotate(m);
   depict::python::bind_touch(m);
+  depict::python::bind_solver(m);
   depict::python::bind_texture(m);
 }
