@@ -4,7 +4,6 @@
 #include <array>
 #include <cmath>
 #include <limits>
-#include <numeric>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -230,6 +229,12 @@ ClosestPoint closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen::Ve
   return best;
 }
 
+struct TriangleBvh::BuildItem {
+  Box box;
+  Eigen::Vector3d centroid;
+  int face;
+};
+
 TriangleBvh::TriangleBvh(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F) {
   check_finite(V);
   if (V.rows() > std::numeric_limits<int>::max() || F.rows() >= std::numeric_limits<std::int32_t>::max())
@@ -243,48 +248,39 @@ TriangleBvh::TriangleBvh(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<c
                                     std::to_string(num_vertices_) + ")");
 
   const auto m = static_cast<std::size_t>(F.rows());
-  std::vector<Eigen::Vector3d> centroids(m);
+  std::vector<BuildItem> items(m);
   for (std::size_t f = 0; f < m; ++f) {
     const auto i = static_cast<Eigen::Index>(f);
-    centroids[f] = (V.row(F(i, 0)) + V.row(F(i, 1)) + V.row(F(i, 2))).transpose() / 3.0;
+    BuildItem& item = items[f];
+    item.face = static_cast<int>(f);
+    for (int k = 0; k < 3; ++k) item.box.extend(V.row(F(i, k)).transpose());
+    item.centroid = (V.row(F(i, 0)) + V.row(F(i, 1)) + V.row(F(i, 2))).transpose() / 3.0;
   }
+  build(items);
+
+  // Copy corners and faces into slot (leaf) order.
   face_of_slot_.resize(m);
-  std::iota(face_of_slot_.begin(), face_of_slot_.end(), 0);
   triangles_.resize(m);
   faces_in_slot_order_.resize(F.rows(), 3);
-  // The build needs each face's box; fill triangles_ in face order first,
-  // then permute into slot order.
-  for (std::size_t f = 0; f < m; ++f) {
-    const auto i = static_cast<Eigen::Index>(f);
-    triangles_[f] = {V.row(F(i, 0)).transpose(), V.row(F(i, 1)).transpose(), V.row(F(i, 2)).transpose()};
-  }
-  build(centroids);
-
-  std::vector<Triangle> by_face = std::move(triangles_);
-  triangles_.resize(m);
   for (std::size_t s = 0; s < m; ++s) {
-    const int f = face_of_slot_[s];
-    triangles_[s] = by_face[static_cast<std::size_t>(f)];
+    const int f = items[s].face;
+    face_of_slot_[s] = f;
+    triangles_[s] = {V.row(F(f, 0)).transpose(), V.row(F(f, 1)).transpose(), V.row(F(f, 2)).transpose()};
     faces_in_slot_order_.row(static_cast<Eigen::Index>(s)) = F.row(f);
   }
   refit_boxes();
 }
 
-void TriangleBvh::build(const std::vector<Eigen::Vector3d>& centroids) {
+// Top-down binned SAH: each node's items are binned by centroid along all
+// three axes in one pass, the cheapest of the 3 * (kBins - 1) planes is
+// taken if it beats a leaf, and the items are partitioned in place, so
+// items end up in slot order. Nodes are emitted depth first.
+void TriangleBvh::build(std::vector<BuildItem>& items) {
   nodes_.clear();
   depth_ = 0;
-  const int m = static_cast<int>(face_of_slot_.size());
+  const int m = static_cast<int>(items.size());
   if (m == 0) return;
-  nodes_.reserve(static_cast<std::size_t>(2 * (m / 2 + 1)));
-
-  const auto face_box = [&](int f) {
-    const Triangle& t = triangles_[static_cast<std::size_t>(f)];
-    Box box;
-    box.extend(t.a);
-    box.extend(t.b);
-    box.extend(t.c);
-    return box;
-  };
+  nodes_.reserve(static_cast<std::size_t>(m));
 
   struct Task {
     int begin, end;
@@ -292,7 +288,6 @@ void TriangleBvh::build(const std::vector<Eigen::Vector3d>& centroids) {
     int level;
   };
   std::vector<Task> tasks{{0, m, -1, 1}};
-  std::vector<int>& order = face_of_slot_;
 
   while (!tasks.empty()) {
     const Task task = tasks.back();
@@ -303,12 +298,6 @@ void TriangleBvh::build(const std::vector<Eigen::Vector3d>& centroids) {
     depth_ = std::max(depth_, task.level);
 
     const int count = task.end - task.begin;
-    Box bounds, centroid_bounds;
-    for (int s = task.begin; s < task.end; ++s) {
-      const int f = order[static_cast<std::size_t>(s)];
-      bounds.extend(face_box(f));
-      centroid_bounds.extend(centroids[static_cast<std::size_t>(f)]);
-    }
     const auto make_leaf = [&] {
       Node& node = nodes_.back();
       node.first_or_second_child = task.begin;
@@ -318,61 +307,73 @@ void TriangleBvh::build(const std::vector<Eigen::Vector3d>& centroids) {
       make_leaf();
       continue;
     }
+    const auto first = items.begin() + task.begin, last = items.begin() + task.end;
+    Box bounds, centroid_bounds;
+    for (auto it = first; it != last; ++it) {
+      bounds.extend(it->box);
+      centroid_bounds.extend(it->centroid);
+    }
 
-    // Best split plane over kBins bins of centroids along each axis.
-    double best_cost = kInf;
-    int best_axis = -1, best_split = 0;
+    // Bin index of a centroid along each axis with positive extent.
     const Eigen::Vector3d extent = centroid_bounds.hi - centroid_bounds.lo;
-    const auto bin_of = [&](int f, int axis) {
-      const double scale = kBins / extent[axis];
-      const auto b = static_cast<int>((centroids[static_cast<std::size_t>(f)][axis] - centroid_bounds.lo[axis]) * scale);
+    Eigen::Vector3d scale;
+    for (int axis = 0; axis < 3; ++axis) scale[axis] = extent[axis] > 0.0 ? kBins / extent[axis] : 0.0;
+    const auto bin_of = [&](const BuildItem& item, int axis) {
+      const auto b = static_cast<int>((item.centroid[axis] - centroid_bounds.lo[axis]) * scale[axis]);
       return std::clamp(b, 0, kBins - 1);
     };
+    std::array<std::array<Box, kBins>, 3> bin_box;
+    std::array<std::array<int, kBins>, 3> bin_count{};
+    for (auto it = first; it != last; ++it)
+      for (int axis = 0; axis < 3; ++axis) {
+        const auto b = static_cast<std::size_t>(bin_of(*it, axis));
+        ++bin_count[static_cast<std::size_t>(axis)][b];
+        bin_box[static_cast<std::size_t>(axis)][b].extend(it->box);
+      }
+
+    double best_cost = kInf;
+    int best_axis = -1, best_split = 0;
     for (int axis = 0; axis < 3; ++axis) {
       if (!(extent[axis] > 0.0)) continue;
-      std::array<Box, kBins> bin_box;
-      std::array<int, kBins> bin_count{};
-      for (int s = task.begin; s < task.end; ++s) {
-        const int f = order[static_cast<std::size_t>(s)];
-        const int b = bin_of(f, axis);
-        ++bin_count[static_cast<std::size_t>(b)];
-        bin_box[static_cast<std::size_t>(b)].extend(face_box(f));
-      }
-      // right_cost[i]: area * count of bins [i, kBins).
+      const auto& boxes = bin_box[static_cast<std::size_t>(axis)];
+      const auto& counts = bin_count[static_cast<std::size_t>(axis)];
+      // right_cost[i]: half area times count of bins [i, kBins).
       std::array<double, kBins> right_cost{};
       Box right;
       int right_count = 0;
-      for (int i = kBins - 1; i > 0; --i) {
-        right.extend(bin_box[static_cast<std::size_t>(i)]);
-        right_count += bin_count[static_cast<std::size_t>(i)];
-        right_cost[static_cast<std::size_t>(i)] = right.half_area() * right_count;
+      for (std::size_t i = kBins - 1; i > 0; --i) {
+        right.extend(boxes[i]);
+        right_count += counts[i];
+        right_cost[i] = right.half_area() * right_count;
       }
       Box left;
       int left_count = 0;
-      for (int i = 1; i < kBins; ++i) {
-        left.extend(bin_box[static_cast<std::size_t>(i - 1)]);
-        left_count += bin_count[static_cast<std::size_t>(i - 1)];
+      for (std::size_t i = 1; i < kBins; ++i) {
+        left.extend(boxes[i - 1]);
+        left_count += counts[i - 1];
         if (left_count == 0 || left_count == count) continue;
-        const double cost = left.half_area() * left_count + right_cost[static_cast<std::size_t>(i)];
+        const double cost = left.half_area() * left_count + right_cost[i];
         if (cost < best_cost) {
           best_cost = cost;
           best_axis = axis;
-          best_split = i;
+          best_split = static_cast<int>(i);
         }
       }
     }
 
     int middle;
     if (best_axis >= 0) {
+      // SAH: a leaf costs count triangle tests, a split one traversal step
+      // plus each child's tests weighted by its share of the surface area.
       const double area = bounds.half_area();
       const double split_cost = kTraversalCost + (area > 0.0 ? best_cost / area : 0.0);
       if (split_cost >= count && count <= kMaxLeafSize) {
         make_leaf();
         continue;
       }
-      const auto first = order.begin() + task.begin, last = order.begin() + task.end;
-      middle = static_cast<int>(std::partition(first, last, [&](int f) { return bin_of(f, best_axis) < best_split; }) -
-                                order.begin());
+      middle = static_cast<int>(
+          std::partition(first, last, [&](const BuildItem& item) { return bin_of(item, best_axis) < best_split; }) -
+          items.begin());
     } else {
       // All centroids coincide: no plane separates them.
       if (count <= kMaxLeafSize) {

@@ -140,7 +140,8 @@ class TriangleBvh {
     Eigen::Vector3d a, b, c;
   };
 
-  void build(const std::vector<Eigen::Vector3d>& centroids);
+  struct BuildItem;  // a face's box and centroid, during build()
+  void build(std::vector<BuildItem>& items);
   void refit_boxes();
 
   std::vector<Node> nodes_;
