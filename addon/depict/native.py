@@ -25,6 +25,7 @@ REQUIRED_NAMES = (
     "cotan_laplacian",
     "mixed_voronoi_areas",
     "vertex_normals",
+    "TriangleBvh",
 )
 
 _HOW_TO_FIX = (

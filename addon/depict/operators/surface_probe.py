@@ -188,10 +188,6 @@ class DEPICT_OT_surface_probe(bpy.types.Operator):
         core = native.require(self)
         if core is None:
             return {'CANCELLED'}
-        if not hasattr(core, "TriangleBvh"):
-            self.report({'ERROR'}, "Depict's native core has no TriangleBvh: it is older than this "
-                        "add-on. Rebuild it ('cmake --build build') and reinstall the add-on.")
-            return {'CANCELLED'}
 
         self._object = context.active_object
         try:
