@@ -10,5 +10,6 @@ void bind_annotate(pybind11::module_& m);
 void bind_touch(pybind11::module_& m);
 void bind_solver(pybind11::module_& m);
 void bind_texture(pybind11::module_& m);
+void bind_shading(pybind11::module_& m);
 
 }  // namespace depict::python

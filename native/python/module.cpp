@@ -16,4 +16,5 @@ PYBIND11_MODULE(_core, m) {
   depict::python::bind_touch(m);
   depict::python::bind_solver(m);
   depict::python::bind_texture(m);
+  depict::python::bind_shading(m);
 }

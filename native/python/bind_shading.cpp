@@ -1,0 +1,368 @@
+// Python bindings of depict/shading (thesis ch.2, shading-based surface
+// editing), as the submodule depict_native.shading.
+//
+// Plain-data structs (Camera, ShadingModel, StrokeAttributes, the option
+// structs) are Python classes with the same fields, constructible with
+// keyword arguments. Arrays cross the boundary with one dtype and layout
+// per kind, checked with ValueErrors naming what was received:
+//   V       float64 (n, 3) C-contiguous    F      int32 (m, 3)
+//   points  float64 (k, 2) pixels, x right, y up (Blender region coordinates)
+//   frozen  bool (n,)
+// Results are copies (StrokeResult holds NumPy arrays).
+//
+// Errors: StrokeError (a ValueError) with the C++ message, meant for the
+// user, and a `kind` attribute: "zero_length", "misses_mesh",
+// "crosses_silhouette", "starts_on_highlight", "not_on_highlight",
+// "mesh_too_coarse", "empty_region", "solver_failure". A non-manifold mesh
+// raises depict_native.MeshError when the ShadingEditor is created.
+// Out-of-range attributes raise ValueError.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "array_checks.h"
+#include "bindings.h"
+#include "depict/shading/camera.h"
+#include "depict/shading/refinement.h"
+#include "depict/shading/shading_editor.h"
+#include "depict/shading/shading_model.h"
+#include "depict/shading/stroke.h"
+#include "depict/shading/stroke_error.h"
+
+namespace py = pybind11;
+
+namespace depict::python {
+namespace {
+
+using namespace depict::shading;
+using VRef = Eigen::Ref<const geometry::Vertices>;
+using FRef = Eigen::Ref<const geometry::Faces>;
+
+Curve2 to_points(py::handle obj, const char* name) {
+  require_matrix<double>(obj, name, 2, "float64");
+  return py::cast<Eigen::Ref<const Curve2>>(obj);
+}
+
+std::vector<bool> to_mask(py::handle obj, const char* name, Eigen::Index n) {
+  if (obj.is_none()) return {};
+  bool ok = py::isinstance<py::array_t<bool>>(obj);
+  py::array a;
+  if (ok) {
+    a = py::reinterpret_borrow<py::array>(obj);
+    ok = a.ndim() == 1 && a.shape(0) == n;
+  }
+  if (!ok) {
+    throw py::value_error(std::string(name) + " must be a bool array of shape (" + std::to_string(n) +
+                          ",), one entry per vertex, or None; got " + describe(obj));
+  }
+  const auto m = py::reinterpret_borrow<py::array_t<bool>>(a);
+  const auto view = m.unchecked<1>();
+  std::vector<bool> mask(static_cast<std::size_t>(n));
+  for (Eigen::Index i = 0; i < n; ++i) mask[i] = view(i);
+  return mask;
+}
+
+Eigen::Vector3d to_vec3(py::handle obj, const char* name) {
+  const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(obj);
+  if (!a || a.ndim() != 1 || a.shape(0) != 3) {
+    throw py::value_error(std::string(name) + " must be 3 numbers; got " + describe(obj));
+  }
+  return Eigen::Vector3d(a.at(0), a.at(1), a.at(2));
+}
+
+// A vector-valued field exposed as a NumPy float64 (3,) array.
+template <typename T>
+void def_vec3(py::class_<T>& cls, const char* name, Eigen::Vector3d T::*field) {
+  cls.def_property(
+      name, [field](const T& t) { return Eigen::Vector3d(t.*field); },
+      [field, name](T& t, const py::object& v) { t.*field = to_vec3(v, name); });
+}
+
+Eigen::VectorXi to_indices(const std::vector<int>& v) {
+  return Eigen::Map<const Eigen::VectorXi>(v.data(), static_cast<Eigen::Index>(v.size()));
+}
+
+// What Python sees of a StrokeResult: arrays and plain values.
+py::dict result_to_dict(const StrokeResult& r) {
+  py::dict d;
+  d["V"] = r.V;
+  d["F"] = r.F;
+  d["roi"] = to_indices(r.roi);
+  d["base_curve"] = r.base_curve;
+  const std::size_t m = r.targets.crossings.size();
+  Eigen::Matrix<int, Eigen::Dynamic, 2, Eigen::RowMajor> edges(static_cast<Eigen::Index>(m), 2);
+  Eigen::VectorXd a(static_cast<Eigen::Index>(m)), original(static_cast<Eigen::Index>(m)),
+      target(static_cast<Eigen::Index>(m)), angle(static_cast<Eigen::Index>(m));
+  geometry::Vertices points(static_cast<Eigen::Index>(m), 3), normals(static_cast<Eigen::Index>(m), 3);
+  for (std::size_t k = 0; k < m; ++k) {
+    const auto i = static_cast<Eigen::Index>(k);
+    const EdgeCrossing& c = r.targets.crossings[k];
+    edges(i, 0) = c.v0;
+    edges(i, 1) = c.v1;
+    a[i] = c.a;
+    points.row(i) = c.point.transpose();
+    if (k < r.targets.edges.size()) {
+      original[i] = r.targets.edges[k].original_intensity;
+      target[i] = r.targets.edges[k].target_intensity;
+      angle[i] = r.targets.edges[k].angle;
+      normals.row(i) = r.targets.edges[k].target_normal.transpose();
+    }
+  }
+  d["constrained_edges"] = edges;
+  d["crossing_weights"] = a;
+  d["crossing_points"] = points;
+  d["original_intensity"] = original;
+  d["target_intensity"] = target;
+  d["rotation_angle"] = angle;
+  d["target_normals"] = normals;
+  d["rotation_sign"] = r.targets.rotation_sign;
+  d["terminated_at_highlight"] = r.targets.terminated_at_highlight;
+  d["refined"] = r.refinement.changed();
+  d["max_edge_pixels_before"] = r.refinement.max_edge_pixels_before;
+  d["max_edge_pixels_after"] = r.refinement.max_edge_pixels_after;
+  d["median_edge_pixels_after"] = r.refinement.median_edge_pixels_after;
+  if (r.refinement.changed()) {
+    // Attribute transfer for the add-on: prolongation as COO triplets.
+    const auto& P = r.refinement.prolongation;
+    Eigen::VectorXi rows(P.nonZeros()), cols(P.nonZeros());
+    Eigen::VectorXd vals(P.nonZeros());
+    Eigen::Index k = 0;
+    for (int j = 0; j < P.outerSize(); ++j) {
+      for (geometry::SparseMatrix::InnerIterator it(P, j); it; ++it, ++k) {
+        rows[k] = static_cast<int>(it.row());
+        cols[k] = static_cast<int>(it.col());
+        vals[k] = it.value();
+      }
+    }
+    d["prolongation"] = py::make_tuple(rows, cols, vals, py::make_tuple(P.rows(), P.cols()));
+    d["face_parent"] = r.refinement.face_parent;
+    d["corner_barycentric"] = r.refinement.corner_barycentric;
+  } else {
+    d["prolongation"] = py::none();
+    d["face_parent"] = py::none();
+    d["corner_barycentric"] = py::none();
+  }
+  py::dict t;
+  t["refine"] = r.refine_seconds;
+  t["trace"] = r.trace_seconds;
+  t["build"] = r.timings.build;
+  t["analyze"] = r.timings.analyze;
+  t["factor"] = r.timings.factor;
+  t["solve"] = r.timings.solve;
+  t["total"] = r.total_seconds;
+  d["seconds"] = t;
+  return d;
+}
+
+}  // namespace
+
+void bind_shading(py::module_& parent) {
+  py::module_ m = parent.def_submodule(
+      "shading", "Shading-based surface editing (thesis ch.2): strokes on the shaded image -> new surface.");
+
+  PYBIND11_CONSTINIT static py::gil_safe_call_once_and_store<py::object> error_type;
+  error_type.call_once_and_store_result(
+      [&]() { return py::object(py::exception<StrokeError>(m, "StrokeError", PyExc_ValueError)); });
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const StrokeError& e) {
+      const py::object& type = error_type.get_stored();
+      py::object instance = type(e.what());
+      instance.attr("kind") = to_string(e.kind());
+      PyErr_SetObject(type.ptr(), instance.ptr());
+    }
+  });
+
+  py::enum_<Projection>(m, "Projection")
+      .value("ORTHOGRAPHIC", Projection::kOrthographic)
+      .value("PERSPECTIVE", Projection::kPerspective);
+  py::enum_<StrokeKind>(m, "StrokeKind")
+      .value("SHADING", StrokeKind::kShading)
+      .value("SILHOUETTE", StrokeKind::kSilhouette)
+      .value("HIGHLIGHT_MOTION", StrokeKind::kHighlightMotion);
+  py::enum_<BlendMode>(m, "BlendMode").value("REPLACE", BlendMode::kReplace).value("MULTIPLY", BlendMode::kMultiply);
+
+  py::class_<Camera> camera_class(m, "Camera",
+                            "Orthographic or perspective view; image in pixels, x right, y up. "
+                            "right x up = -forward (the camera looks down its -z axis).");
+  camera_class.def(py::init<>())
+      .def_readwrite("projection", &Camera::projection)
+      .def_readwrite("scale", &Camera::scale, "pixels per unit (orthographic) or focal length in pixels")
+      .def_property(
+          "principal_point", [](const Camera& c) { return Eigen::Vector2d(c.principal_point); },
+          [](Camera& c, const Eigen::Vector2d& p) { c.principal_point = p; })
+      .def("validate", &Camera::validate)
+      .def("project", [](const Camera& c, const py::object& p) { return Eigen::Vector2d(c.project(to_vec3(p, "p"))); })
+      .def("depth", [](const Camera& c, const py::object& p) { return c.depth(to_vec3(p, "p")); })
+      .def("view_direction",
+           [](const Camera& c, const py::object& p) { return Eigen::Vector3d(c.view_direction(to_vec3(p, "p"))); })
+      .def_static(
+          "from_view_and_window",
+          [](const Eigen::Matrix4d& view, const Eigen::Matrix4d& window, double width, double height) {
+            return camera_from_view_and_window(view, window, width, height);
+          },
+          py::arg("view_matrix"), py::arg("window_matrix"), py::arg("width"), py::arg("height"),
+          "Camera from Blender's RegionView3D.view_matrix and .window_matrix (4x4) and the region size.");
+  def_vec3(camera_class, "eye", &Camera::eye);
+  def_vec3(camera_class, "right", &Camera::right);
+  def_vec3(camera_class, "up", &Camera::up);
+  def_vec3(camera_class, "forward", &Camera::forward);
+
+  py::class_<ShadingModel> shading_class(m, "ShadingModel",
+                                   "rho(n) = (1 - glossiness) <n, l>+ + glossiness <n, h>+^exponent.");
+  shading_class.def(py::init<>())
+      .def_readwrite("glossiness", &ShadingModel::glossiness)
+      .def_readwrite("exponent", &ShadingModel::exponent)
+      .def("validate", &ShadingModel::validate)
+      .def("intensity", [](const ShadingModel& s, const py::object& n, const py::object& to_eye) {
+        return s.intensity(to_vec3(n, "n"), to_vec3(to_eye, "to_eye"));
+      });
+  def_vec3(shading_class, "light", &ShadingModel::light);
+
+  py::class_<StrokeAttributes>(m, "StrokeAttributes")
+      .def(py::init<>())
+      .def_readwrite("kind", &StrokeAttributes::kind)
+      .def_readwrite("mode", &StrokeAttributes::mode)
+      .def_readwrite("width", &StrokeAttributes::width, "pixels")
+      .def_readwrite("softness", &StrokeAttributes::softness, "0 sharp .. 1 smooth")
+      .def_readwrite("opacity", &StrokeAttributes::opacity)
+      .def_readwrite("value", &StrokeAttributes::value, "[0, 1] replace, [0, 1.5] multiply")
+      .def_readwrite("flip_slope", &StrokeAttributes::flip_slope)
+      .def("validate", &StrokeAttributes::validate);
+
+  py::class_<RegionOptions>(m, "RegionOptions")
+      .def(py::init<>())
+      .def_readwrite("radius", &RegionOptions::radius, "pixels from the base curve (1e300: no limit)")
+      .def_readwrite("back_facing_area_fraction", &RegionOptions::back_facing_area_fraction);
+  py::class_<RefinementOptions>(m, "RefinementOptions")
+      .def(py::init<>())
+      .def_readwrite("max_edge_pixels", &RefinementOptions::max_edge_pixels)
+      .def_readwrite("base_curve_edge_pixels", &RefinementOptions::base_curve_edge_pixels)
+      .def_readwrite("max_rounds", &RefinementOptions::max_rounds)
+      .def_readwrite("max_new_vertices", &RefinementOptions::max_new_vertices)
+      .def_readwrite("phong_lift", &RefinementOptions::phong_lift);
+  py::class_<HighlightOptions>(m, "HighlightOptions")
+      .def(py::init<>())
+      .def_readwrite("min_fraction", &HighlightOptions::min_fraction)
+      .def_readwrite("tolerance", &HighlightOptions::tolerance)
+      .def_readwrite("point_extent_ratio", &HighlightOptions::point_extent_ratio);
+  py::class_<TargetOptions>(m, "TargetOptions")
+      .def(py::init<>())
+      .def_readwrite("highlights", &TargetOptions::highlights)
+      .def_readwrite("direction_jump", &TargetOptions::direction_jump);
+  py::class_<StrokeOptions>(m, "StrokeOptions")
+      .def(py::init<>())
+      .def_readwrite("region", &StrokeOptions::region)
+      .def_readwrite("refine", &StrokeOptions::refine)
+      .def_readwrite("refinement", &StrokeOptions::refinement)
+      .def_readwrite("targets", &StrokeOptions::targets)
+      .def_readwrite("curve_spacing", &StrokeOptions::curve_spacing)
+      .def_readwrite("curve_step", &StrokeOptions::curve_step)
+      .def_readwrite("dip_width", &StrokeOptions::dip_width)
+      .def_readwrite("min_weight", &StrokeOptions::min_weight);
+
+  m.def(
+      "target_intensity", &target_intensity, py::arg("mode"), py::arg("original"), py::arg("value"),
+      py::arg("opacity"),
+      "I_trg: replace alpha I_v + (1 - alpha) I_0; multiply alpha min(1, I_v I_0) + (1 - alpha) I_0.");
+  m.def(
+      "smooth_base_curve",
+      [](const py::object& points, double spacing, double step) {
+        return smooth_base_curve(to_points(points, "points"), spacing, step);
+      },
+      py::arg("points"), py::arg("spacing") = 6.0, py::arg("step") = 1.0,
+      "Subsample the drawn points, then interpolate a centripetal Catmull-Rom spline: float64 (k, 2).");
+  m.def(
+      "vertex_intensities",
+      [](const VRef& V, const FRef& F, const Camera& c, const ShadingModel& s) {
+        return vertex_intensities(V, F, c, s);
+      },
+      py::arg("V").noconvert(), py::arg("F").noconvert(), py::arg("camera"), py::arg("shading"),
+      "rho at every vertex with area-weighted vertex normals: float64 (n,).");
+  m.def(
+      "vertex_intensities",
+      [](const py::object& V, const py::object& F, const py::object&, const py::object&) {
+        require_vertices(V);
+        require_faces(F);
+        throw_unmatched("vertex_intensities");
+      },
+      py::arg("V"), py::arg("F"), py::arg("camera"), py::arg("shading"));
+
+  py::class_<ShadingEditor>(m, "ShadingEditor",
+                            "A shading-editing session: owns the mesh, its frozen region and the solver "
+                            "state. Strokes that fail raise StrokeError and leave the mesh untouched.")
+      .def(py::init([](const py::object& V, const py::object& F) {
+             require_vertices(V);
+             require_faces(F);
+             return std::make_unique<ShadingEditor>(py::cast<VRef>(V), py::cast<FRef>(F));
+           }),
+           py::arg("V"), py::arg("F"), "Copy and validate (MeshError) the mesh.")
+      .def_property_readonly("V", [](const ShadingEditor& e) { return geometry::Vertices(e.vertices()); })
+      .def_property_readonly("F", [](const ShadingEditor& e) { return geometry::Faces(e.faces()); })
+      .def_property(
+          "frozen",
+          [](const ShadingEditor& e) {
+            py::array_t<bool> out(static_cast<py::ssize_t>(e.vertices().rows()));
+            auto w = out.mutable_unchecked<1>();
+            for (py::ssize_t i = 0; i < out.shape(0); ++i) {
+              w(i) = !e.frozen().empty() && e.frozen()[static_cast<std::size_t>(i)];
+            }
+            return out;
+          },
+          [](ShadingEditor& e, const py::object& mask) { e.set_frozen(to_mask(mask, "frozen", e.vertices().rows())); },
+          "bool (n,): vertices that never move (assign None to clear).")
+      .def_property_readonly("stroke_count", &ShadingEditor::stroke_count)
+      .def(
+          "apply_stroke",
+          [](ShadingEditor& e, const py::object& points, const StrokeAttributes& a, const Camera& c,
+             const ShadingModel& s, const StrokeOptions& o) {
+            const Curve2 p = to_points(points, "points");
+            StrokeResult r;
+            {
+              py::gil_scoped_release release;
+              r = e.apply_stroke(p, a, c, s, o);
+            }
+            return result_to_dict(r);
+          },
+          py::arg("points"), py::arg("attributes"), py::arg("camera"), py::arg("shading"),
+          py::arg("options") = StrokeOptions{},
+          "Apply a stroke (points: float64 (k, 2) pixels) and make the result the session's mesh. Returns a "
+          "dict: V, F, roi, base_curve, constrained_edges, crossing_points, target_intensity, ..., refined, "
+          "prolongation (COO rows, cols, values, shape) / face_parent / corner_barycentric when refined, "
+          "seconds.")
+      .def(
+          "preview_stroke",
+          [](ShadingEditor& e, const py::object& points, const StrokeAttributes& a, const Camera& c,
+             const ShadingModel& s, const StrokeOptions& o) {
+            const Curve2 p = to_points(points, "points");
+            StrokeResult r;
+            {
+              py::gil_scoped_release release;
+              r = e.preview_stroke(p, a, c, s, o);
+            }
+            return result_to_dict(r);
+          },
+          py::arg("points"), py::arg("attributes"), py::arg("camera"), py::arg("shading"),
+          py::arg("options") = StrokeOptions{}, "apply_stroke without changing the mesh, and without refinement.")
+      .def(
+          "resolve_last",
+          [](ShadingEditor& e, const StrokeAttributes& a) {
+            StrokeResult r;
+            {
+              py::gil_scoped_release release;
+              r = e.resolve_last(a);
+            }
+            return result_to_dict(r);
+          },
+          py::arg("attributes"),
+          "Re-solve the last stroke with new attributes (cheap when only value, opacity, mode or slope change).")
+      .def("undo", &ShadingEditor::undo, "Restore the mesh from before the last stroke; False if there is none.");
+}
+
+}  // namespace depict::python
