@@ -4,6 +4,7 @@
 //   build/native/depict_bench --benchmark_filter='Bvh|Pick'
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <limits>
 #include <random>
@@ -14,6 +15,10 @@
 
 namespace depict::geometry {
 namespace {
+
+// With --benchmark_repetitions=N, also report the fastest repetition: on a
+// shared machine the minimum is the least disturbed measurement.
+double fastest(const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); }
 
 constexpr int kSubdivisions = 8;  // icosphere: 1,310,720 faces, 655,362 vertices
 
@@ -58,7 +63,7 @@ void BM_BvhBuild(benchmark::State& state) {
   }
   set_mesh_counters(state, big_tree());
 }
-BENCHMARK(BM_BvhBuild)->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK(BM_BvhBuild)->Unit(benchmark::kMillisecond)->Iterations(5)->ComputeStatistics("min", fastest);
 
 void BM_BvhRefit(benchmark::State& state) {
   const MeshData& mesh = big_sphere();
@@ -70,7 +75,7 @@ void BM_BvhRefit(benchmark::State& state) {
   }
   set_mesh_counters(state, tree);
 }
-BENCHMARK(BM_BvhRefit)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BvhRefit)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", fastest);
 
 // One pick per iteration, cycling through 4096 rays.
 void BM_BvhPick(benchmark::State& state) {
@@ -87,7 +92,7 @@ void BM_BvhPick(benchmark::State& state) {
   state.counters["hit_fraction"] = static_cast<double>(hits) / static_cast<double>(state.iterations());
   set_mesh_counters(state, tree);
 }
-BENCHMARK(BM_BvhPick)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_BvhPick)->Unit(benchmark::kMicrosecond)->ComputeStatistics("min", fastest);
 
 // A ray that misses the sphere but crosses its bounding box.
 void BM_BvhPickMiss(benchmark::State& state) {
@@ -95,7 +100,7 @@ void BM_BvhPickMiss(benchmark::State& state) {
   const Eigen::Vector3d origin(0.0, 0.0, 3.0), direction(0.95, 0.95, -3.0);
   for (auto _ : state) benchmark::DoNotOptimize(tree.intersect(origin, direction));
 }
-BENCHMARK(BM_BvhPickMiss)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_BvhPickMiss)->Unit(benchmark::kMicrosecond)->ComputeStatistics("min", fastest);
 
 // 4096 rays per iteration through intersect_many; items/s is rays/s.
 void BM_BvhPickBatch(benchmark::State& state) {
@@ -104,7 +109,7 @@ void BM_BvhPickBatch(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(tree.intersect_many(rays.origins, rays.directions));
   state.SetItemsProcessed(state.iterations() * rays.origins.rows());
 }
-BENCHMARK(BM_BvhPickBatch)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BvhPickBatch)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", fastest);
 
 // Closest point from points at relative distance range(0) / 1000 from the
 // unit sphere: 1 (a stroke sample just off the surface, a fifth of an
@@ -124,7 +129,7 @@ void BM_BvhClosestPoint(benchmark::State& state) {
     i = (i + 1) % points.size();
   }
 }
-BENCHMARK(BM_BvhClosestPoint)->Arg(1)->Arg(100)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_BvhClosestPoint)->Arg(1)->Arg(100)->Unit(benchmark::kMicrosecond)->ComputeStatistics("min", fastest);
 
 // Baseline: one pick by testing every face.
 void BM_BruteForcePick(benchmark::State& state) {
@@ -143,7 +148,7 @@ void BM_BruteForcePick(benchmark::State& state) {
     r = (r + 1) % rays.origins.rows();
   }
 }
-BENCHMARK(BM_BruteForcePick)->Unit(benchmark::kMillisecond)->Iterations(10);
+BENCHMARK(BM_BruteForcePick)->Unit(benchmark::kMillisecond)->Iterations(10)->ComputeStatistics("min", fastest);
 
 }  // namespace
 }  // namespace depict::geometry

@@ -165,14 +165,21 @@ void ldlt_substitute(Eigen::Index n, const int* Lp, const int* Li, const double*
     const double inv = 1.0 / D[j];
     for (int c = 0; c < W; ++c) y[j * W + c] *= inv;
   }
+  // Back substitution is a dot product per column; four partial sums keep
+  // it from waiting on the latency of each add.
   for (Eigen::Index j = n - 1; j >= 0; --j) {
-    double acc[W];
-    for (int c = 0; c < W; ++c) acc[c] = y[j * W + c];
-    for (int p = Lp[j]; p < Lp[j + 1]; ++p) {
+    double acc[4][W] = {};
+    int p = Lp[j];
+    for (; p + 4 <= Lp[j + 1]; p += 4)
+      for (int u = 0; u < 4; ++u) {
+        const double* yi = y + static_cast<Eigen::Index>(Li[p + u]) * W;
+        for (int c = 0; c < W; ++c) acc[u][c] += Lx[p + u] * yi[c];
+      }
+    for (; p < Lp[j + 1]; ++p) {
       const double* yi = y + static_cast<Eigen::Index>(Li[p]) * W;
-      for (int c = 0; c < W; ++c) acc[c] -= Lx[p] * yi[c];
+      for (int c = 0; c < W; ++c) acc[0][c] += Lx[p] * yi[c];
     }
-    for (int c = 0; c < W; ++c) y[j * W + c] = acc[c];
+    for (int c = 0; c < W; ++c) y[j * W + c] -= (acc[0][c] + acc[1][c]) + (acc[2][c] + acc[3][c]);
   }
 }
 
@@ -244,10 +251,22 @@ class CholmodBackend final : public SparseFactorization::Backend {
     cholmod_start(&common_);
     common_.print = 0;  // errors are reported as exceptions instead
     common_.supernodal = supernodal ? CHOLMOD_SUPERNODAL : CHOLMOD_SIMPLICIAL;
-    common_.final_ll = supernodal ? 1 : 0;
+    common_.final_ll = 0;
+    if (supernodal) {
+      // Factorize supernodally (dense kernels), then convert to a simplicial
+      // LDL^T without the zeros of relaxed supernode amalgamation: on the
+      // bending systems this keeps the supernodal factorization time and
+      // solves 1.2x (1 column) to 1.7x (3 columns) faster than the
+      // supernodal form (docs/performance.md).
+      common_.final_asis = 0;
+      common_.final_super = 0;
+      common_.final_resymbol = 1;
+      common_.final_pack = 1;
+    }
   }
   ~CholmodBackend() override {
     free_factor();
+    if (symbolic_) cholmod_free_factor(&symbolic_, &common_);
     cholmod_free_dense(&x_, &common_);
     cholmod_free_dense(&y_, &common_);
     cholmod_free_dense(&e_, &common_);
@@ -259,12 +278,25 @@ class CholmodBackend final : public SparseFactorization::Backend {
  protected:
   void do_analyze(const SparseMatrix& pattern) override {
     free_factor();
+    if (symbolic_) cholmod_free_factor(&symbolic_, &common_);
     cholmod_sparse view = lower_view(pattern);
     factor_ = cholmod_analyze(&view, &common_);
     if (!factor_) fail("cholmod_analyze");
+    if (supernodal_) {
+      // The converted factor is simplicial, and factorizing a simplicial
+      // factor again would take the slow simplicial path: keep the
+      // symbolic supernodal analysis and start every factorize from a copy.
+      symbolic_ = factor_;
+      factor_ = nullptr;
+    }
   }
 
   void do_factorize(const SparseMatrix& A) override {
+    if (supernodal_) {
+      free_factor();
+      factor_ = cholmod_copy_factor(symbolic_, &common_);
+      if (!factor_) fail("cholmod_copy_factor");
+    }
     cholmod_sparse view = lower_view(A);
     const int ok = cholmod_factorize(&view, factor_, &common_);
     if (common_.status == CHOLMOD_NOT_POSDEF || (ok && factor_->minor < factor_->n)) {
@@ -275,8 +307,9 @@ class CholmodBackend final : public SparseFactorization::Backend {
     }
     if (!ok || common_.status < CHOLMOD_OK) fail("cholmod_factorize");
     if (!factor_->is_super && !factor_->is_ll) {
-      // Simplicial LDL^T: D(j, j) is the first entry of column j. CHOLMOD
-      // only flags zero pivots; negative ones mean A is indefinite.
+      // Simplicial LDL^T: D(j, j) is the first entry of column j. CHOLMOD's
+      // simplicial LDL^T only flags zero pivots; negative ones mean A is
+      // indefinite.
       const auto* p = static_cast<const int*>(factor_->p);
       const auto* x = static_cast<const double*>(factor_->x);
       const auto* perm = static_cast<const int*>(factor_->Perm);
@@ -351,6 +384,7 @@ class CholmodBackend final : public SparseFactorization::Backend {
   bool supernodal_;
   mutable cholmod_common common_{};
   cholmod_factor* factor_ = nullptr;
+  cholmod_factor* symbolic_ = nullptr;  // supernodal analysis, kept for refactorization
   cholmod_dense* x_ = nullptr;  // solve2 output and workspace, reused
   cholmod_dense* y_ = nullptr;
   cholmod_dense* e_ = nullptr;

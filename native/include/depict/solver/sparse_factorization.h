@@ -37,8 +37,10 @@ enum class FactorizationBackend {
   // Eigen::SimplicialLDLT with Eigen's AMD ordering; the multi-column solve
   // is Depict's own and streams the factor once for all k columns.
   kEigenSimplicialLdlt,
-  // CHOLMOD supernodal LL^T (dense BLAS kernels on supernodes); ordering is
-  // CHOLMOD's default choice between AMD and METIS.
+  // CHOLMOD supernodal LL^T factorization (dense BLAS kernels on
+  // supernodes), then converted to a simplicial LDL^T without the zeros of
+  // supernode amalgamation, which CHOLMOD's solve streams faster. Ordering
+  // is CHOLMOD's default choice between AMD and METIS.
   kCholmodSupernodalLlt,
   // CHOLMOD simplicial LDL^T, same ordering as kCholmodSupernodalLlt.
   kCholmodSimplicialLdlt,
