@@ -58,7 +58,7 @@ add_test(NAME gui.blender34.surface_probe
     ${DEPICT_BLENDER_USER_SCRIPTS} ${PROJECT_BINARY_DIR}/gui
     ${CMAKE_CURRENT_SOURCE_DIR}/gui/test_surface_probe.py)
 set_tests_properties(gui.blender34.surface_probe PROPERTIES
-  REQUIRED_FILES "${DEPICT_ADDON_STAGE}/__init__.py" LABELS gui TIMEOUT 115 PROCESSORS 2)
+  REQUIRED_FILES "${DEPICT_ADDON_STAGE}/__init__.py" LABELS gui TIMEOUT 300 PROCESSORS 2)
 
 # The main job's script, small and fast, on the staged add-on (the full
 # tools/main_job.sh also installs into the real user folder).

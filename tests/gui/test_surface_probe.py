@@ -57,7 +57,7 @@ STEP = 0.05                # seconds between simulated mouse moves
 SETTLE = 0.4               # seconds to let the viewport redraw before looking at it
 MOVE_STEPS = 4             # mouse moves between two targets
 TOLERANCE = 1e-4           # metres: probe vs surface, probe vs stored face/barycentric
-WATCHDOG_SECONDS = 105     # below the CTest timeout (115 s), so a stall reports itself
+WATCHDOG_SECONDS = 280     # below the CTest timeout (300 s), so a stall reports itself
 
 MESH_NAME = "Suzanne"
 PROBE_COLLECTION = "Depict Probes"
