@@ -313,18 +313,29 @@ void bind_texture(py::module_& parent) {
            })
       .def_property_readonly("num_constraints", &DeformationSession::num_constraints)
       .def("glue",
-           [](DeformationSession& s, const std::vector<int>& faces) {
+           [](DeformationSession& s, const std::vector<int>& faces, const py::object& at_uv) {
              std::vector<ConstraintId> absorbed;
-             const GlueId id = s.glue(faces, &absorbed);
+             GlueId id = 0;
+             if (at_uv.is_none()) {
+               id = s.glue(faces, &absorbed);
+             } else {
+               require_uv(at_uv, "at_uv");
+               const TextureCoords uv = at_uv.cast<Eigen::Ref<const TextureCoords>>();
+               id = s.glue(faces, &absorbed, &uv);
+             }
              return py::make_tuple(id, absorbed);
            },
-           py::arg("faces"), "Glue the vertices of these mesh faces; returns (glue id, absorbed pushpin ids).")
+           py::arg("faces"), py::arg("at_uv") = py::none(),
+           "Glue the vertices of these mesh faces at their current texture coordinates (or at at_uv, "
+           "(#PV, 2), when restoring); returns (glue id, absorbed pushpin ids).")
       .def("unglue", &DeformationSession::unglue, py::arg("id"))
       .def("glued_mask", [](const DeformationSession& s) { return bool_array(s.glued_mask()); })
       .def("glue_ids", &DeformationSession::glue_ids)
       .def("make_plastic", &DeformationSession::make_plastic)
       .def("uv", [](const DeformationSession& s) { return s.uv(); }, "float64 (#PV, 2) current texture coordinates")
       .def("rest_uv", [](const DeformationSession& s) { return s.rest_uv(); })
+      .def("frozen_bending", [](const DeformationSession& s) { return s.frozen_bending(); },
+           "float64 (#PV, 2): bending values frozen on glued vertices")
       .def("uv_at",
            [](const DeformationSession& s, int face, const Eigen::Vector3d& bary) {
              return Eigen::Vector2d(s.uv_at(point(face, bary)));

@@ -98,6 +98,14 @@ def test_glue_and_radius_wall(placed):
     assert np.abs(s.uv()[~outside] - before[~outside]).max() > 1e-4
     assert s.glued_mask().dtype == np.bool_
     s.unglue(gid)
+    # Two moving constraints in one call; glue restored at given coordinates.
+    f2, b2 = point_above(V, F, -0.3, 0.2)
+    other = s.add_constraint(f2, b2)
+    f3, b3 = point_above(V, F, -0.35, 0.25)
+    s.move_constraints([cid, other], [f0, f3], [b0, b3])
+    assert s.residual() <= 1e-9
+    gid2, _ = s.glue(ring.tolist(), at_uv=s.uv())
+    assert gid2 in s.glue_ids()
 
 
 def test_errors_carry_their_kind(placed):

@@ -40,7 +40,7 @@
 // factors the Laplacian F, never the bilaplacian, and applies
 // Q_ff^-1 = F^-1 diag(A) F^-1 (SmwConstraintSolver::precompute_product).
 // The factor is ~3x sparser, a solve pair costs less than one bilaplacian
-// solve, and a refactorization is 5-10x cheaper (docs/performance.md).
+// solve, and a refactorization is 3-7x cheaper (docs/performance.md).
 //
 // Glue (hidden pushpins on the vertices of the faces a brush crossed) is a
 // Dirichlet condition, not a constraint column: glued vertices are fixed at
