@@ -80,7 +80,35 @@ Model character() {
 }
 
 // One drag event: the right arm's start scale handle follows the mouse.
+// The editing session keeps one ModelBuilder, so only the primitives the
+// drag changes are meshed again (the arm, and its same-length partner).
 void BM_HandleDragRegeneratesModel(benchmark::State& state) {
+  const Model start = character();
+  const CylinderSpec arm = start.primitives[2].cylinder;
+  const GeneralizedCylinder gc = solve_cylinder(arm);
+  const Eigen::Vector2d p = gc.spine.row(0).head<2>().transpose();
+  int frame = 0;
+  Model model = start;
+  ModelBuilder builder;
+  builder.build(model);
+  double meshed = 0.0;
+  for (auto _ : state) {
+    const double grow = 1.0 + 0.3 * std::sin(0.1 * frame++);
+    const Eigen::Vector2d mouse = p + Eigen::Vector2d(0.0, -grow * gc.scale(0));
+    model.primitives[2].cylinder = drag_scale_handle(arm, 0, -1, mouse, false);
+    ModelResult result = builder.build(model);
+    meshed += builder.surfaces_generated();
+    benchmark::DoNotOptimize(result.V.data());
+  }
+  state.counters["primitives"] = 10;
+  state.counters["vertices"] = static_cast<double>(build_model(start).V.rows());
+  state.counters["meshed_per_frame"] = meshed / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_HandleDragRegeneratesModel)->Unit(benchmark::kMillisecond);
+
+// The same drag without the session cache: every primitive is solved and
+// meshed again on every event (the worst case, e.g. the first frame).
+void BM_HandleDragRebuildsEverything(benchmark::State& state) {
   const Model start = character();
   const CylinderSpec arm = start.primitives[2].cylinder;
   const GeneralizedCylinder gc = solve_cylinder(arm);
@@ -94,18 +122,19 @@ void BM_HandleDragRegeneratesModel(benchmark::State& state) {
     ModelResult result = build_model(model);
     benchmark::DoNotOptimize(result.V.data());
   }
-  state.counters["primitives"] = 10;
-  state.counters["vertices"] = static_cast<double>(build_model(start).V.rows());
 }
-BENCHMARK(BM_HandleDragRegeneratesModel)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_HandleDragRebuildsEverything)->Unit(benchmark::kMillisecond);
 
-// The same drag on a tilt handle (no spine edit, only the z solve).
+// A tilt-handle drag on the body: the root moves in depth, its children
+// are translated, and only the body is meshed again.
 void BM_TiltDragRegeneratesModel(benchmark::State& state) {
   Model model = character();
+  ModelBuilder builder;
+  builder.build(model);
   int frame = 0;
   for (auto _ : state) {
-    model.primitives[2].cylinder.tilt_handles[0].angle = 0.6 * std::sin(0.1 * frame++);
-    ModelResult result = build_model(model);
+    model.primitives[0].cylinder.tilt_handles[0].angle = 0.3 * std::sin(0.1 * frame++);
+    ModelResult result = builder.build(model);
     benchmark::DoNotOptimize(result.V.data());
   }
 }

@@ -311,7 +311,9 @@ void bind_annotate(py::module_& parent) {
       .def_readwrite("field_exponent", &SurfaceOptions::field_exponent)
       .def_readwrite("field_radius_factor", &SurfaceOptions::field_radius_factor)
       .def_readwrite("turn_tolerance", &SurfaceOptions::turn_tolerance)
-      .def_readwrite("max_steps", &SurfaceOptions::max_steps);
+      .def_readwrite("max_steps", &SurfaceOptions::max_steps)
+      .def_readwrite("stop_coherence", &SurfaceOptions::stop_coherence)
+      .def_readwrite("slow_coherence", &SurfaceOptions::slow_coherence);
   auto mesh = plain_class<PrimitiveMesh>(m, "PrimitiveMesh", "");
   vertices_field(mesh, "V", &PrimitiveMesh::V);
   faces_field(mesh, "F", &PrimitiveMesh::F);
@@ -412,6 +414,16 @@ void bind_annotate(py::module_& parent) {
   m.def("build_model", &build_model, py::arg("model"), py::arg("options") = SurfaceOptions{},
         "Apply same-scale, same-tilt, connections, same-length, alignment and mirror "
         "(in that order) and return the meshes.");
+
+  py::class_<ModelBuilder>(m, "ModelBuilder",
+                           "build_model() with a per-primitive cache: keep one per editing session so a "
+                           "handle drag only re-meshes the primitives it changes.")
+      .def(py::init<const SurfaceOptions&>(), py::arg("options") = SurfaceOptions{})
+      .def("build", &ModelBuilder::build, py::arg("model"))
+      .def("clear", &ModelBuilder::clear)
+      .def_property_readonly("options", &ModelBuilder::options)
+      .def_property_readonly("surfaces_generated", &ModelBuilder::surfaces_generated)
+      .def_property_readonly("cached_primitives", &ModelBuilder::cached_primitives);
 
   py::class_<SurfaceDepth>(m, "SurfaceDepth", "Front/back depth of a mesh over image points.")
       .def(py::init([](const py::object& V, const py::object& F) {

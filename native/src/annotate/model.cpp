@@ -53,29 +53,76 @@ int find_root(std::vector<int>& parent, int a) {
   return a;
 }
 
-// The solved state of one primitive while the annotations are applied.
+// The solved state of one primitive while the annotations are applied:
+// its geometry in place (translated), its mesh before translation.
 struct Solved {
   PrimitiveKind kind = PrimitiveKind::kGeneralizedCylinder;
-  GeneralizedCylinder gc;
+  GeneralizedCylinder gc;  // translated
   EllipsoidSpec el_spec;
-  Ellipsoid el;
-  PrimitiveMesh mesh;
+  Ellipsoid el;             // translated
+  PrimitiveMesh mesh;       // untranslated: add `translation`
   Vector3d translation = Vector3d::Zero();
+  // Same-length scalings applied (pivot before translation, factor); the
+  // mesh is regenerated after step 4 if there is any.
+  std::vector<std::pair<Vector3d, double>> scalings;
 };
 
-void regenerate(Solved& s, const SurfaceOptions& options) {
-  s.mesh = s.kind == PrimitiveKind::kGeneralizedCylinder ? cylinder_surface(s.gc, options)
-                                                        : ellipsoid_surface(s.el, options);
+PrimitiveMesh surface_of(PrimitiveKind kind, const GeneralizedCylinder& gc, const Ellipsoid& el,
+                         const SurfaceOptions& options) {
+  return kind == PrimitiveKind::kGeneralizedCylinder ? cylinder_surface(gc, options) : ellipsoid_surface(el, options);
 }
 
 void translate(Solved& s, const Vector3d& delta) {
-  s.mesh.V.rowwise() += delta.transpose();
   if (s.kind == PrimitiveKind::kGeneralizedCylinder) {
     s.gc.spine.rowwise() += delta.transpose();
   } else {
     s.el.center += delta;
   }
   s.translation += delta;
+}
+
+PrimitiveMesh placed_mesh(const Solved& s) {
+  PrimitiveMesh m = s.mesh;
+  m.V.rowwise() += s.translation.transpose();
+  return m;
+}
+
+bool same_cylinder(const CylinderSpec& a, const CylinderSpec& b) {
+  auto same_points = [](const Points2& p, const Points2& q) { return p.rows() == q.rows() && p == q; };
+  if (!same_points(a.spine, b.spine) || a.cap_start != b.cap_start || a.cap_end != b.cap_end || a.depth != b.depth ||
+      a.scale_handles.size() != b.scale_handles.size() || a.tilt_handles.size() != b.tilt_handles.size() ||
+      a.director_handles.size() != b.director_handles.size() || a.sections.size() != b.sections.size()) {
+    return false;
+  }
+  for (std::size_t k = 0; k < a.scale_handles.size(); ++k) {
+    if (a.scale_handles[k].t != b.scale_handles[k].t || a.scale_handles[k].scale != b.scale_handles[k].scale) return false;
+  }
+  for (std::size_t k = 0; k < a.tilt_handles.size(); ++k) {
+    if (a.tilt_handles[k].t != b.tilt_handles[k].t || a.tilt_handles[k].angle != b.tilt_handles[k].angle) return false;
+  }
+  for (std::size_t k = 0; k < a.director_handles.size(); ++k) {
+    if (a.director_handles[k].t != b.director_handles[k].t || a.director_handles[k].angle != b.director_handles[k].angle) {
+      return false;
+    }
+  }
+  for (std::size_t k = 0; k < a.sections.size(); ++k) {
+    if (a.sections[k].t != b.sections[k].t || !same_points(a.sections[k].shape.points, b.sections[k].shape.points)) {
+      return false;
+    }
+  }
+  return true;
+}
+
+bool same_ellipsoid(const EllipsoidSpec& a, const EllipsoidSpec& b) {
+  return a.ellipse.center == b.ellipse.center && a.ellipse.major == b.ellipse.major &&
+         a.ellipse.minor == b.ellipse.minor && a.ellipse.angle == b.ellipse.angle && a.tilt == b.tilt &&
+         a.depth == b.depth;
+}
+
+bool same_primitive(const Primitive& a, const Primitive& b) {
+  if (a.kind != b.kind) return false;
+  return a.kind == PrimitiveKind::kGeneralizedCylinder ? same_cylinder(a.cylinder, b.cylinder)
+                                                       : same_ellipsoid(a.ellipsoid, b.ellipsoid);
 }
 
 Vector3d centre_of(const Solved& s) {
@@ -263,9 +310,32 @@ std::optional<double> connection_depth_offset(const SurfaceDepth& moving, const 
   return sum / count;
 }
 
+// What the builder keeps per primitive id from its last build.
+struct ModelBuilder::Entry {
+  Primitive spec;  // after same-scale and same-tilt
+  GeneralizedCylinder gc;
+  Ellipsoid el;
+  PrimitiveMesh mesh;  // before any translation or scaling
+  std::vector<std::pair<Vector3d, double>> scalings;
+  bool has_scaled = false;
+  PrimitiveMesh scaled_mesh;  // after `scalings`, before translation
+};
+
+ModelBuilder::ModelBuilder(const SurfaceOptions& options) : options_(options) {
+  validate_surface_options(options_);
+}
+
+void ModelBuilder::clear() { cache_.clear(); }
+
 ModelResult build_model(const Model& model, const SurfaceOptions& options) {
-  validate_surface_options(options);
+  ModelBuilder builder(options);
+  return builder.build(model);
+}
+
+ModelResult ModelBuilder::build(const Model& model) {
+  const SurfaceOptions& options = options_;
   validate_model(model);
+  generated_ = 0;
   const std::map<int, int> index = index_of(model);
   const Annotations& ann = model.annotations;
   const int n = static_cast<int>(model.primitives.size());
@@ -332,22 +402,35 @@ ModelResult build_model(const Model& model, const SurfaceOptions& options) {
     }
   }
 
+  // Solve and mesh, or take both from the cache when the spec is unchanged.
   std::vector<Solved> solved(static_cast<std::size_t>(n));
+  std::map<int, std::shared_ptr<Entry>> next_cache;
   for (int i = 0; i < n; ++i) {
     const Primitive& p = prims[static_cast<std::size_t>(i)];
     Solved& s = solved[static_cast<std::size_t>(i)];
     s.kind = p.kind;
-    try {
-      if (p.kind == PrimitiveKind::kGeneralizedCylinder) {
-        s.gc = solve_cylinder(p.cylinder);
-      } else {
-        s.el_spec = p.ellipsoid;
-        s.el = solve_ellipsoid(p.ellipsoid);
+    s.el_spec = p.ellipsoid;
+    const auto found = cache_.find(p.id);
+    std::shared_ptr<Entry> entry = found != cache_.end() ? found->second : nullptr;
+    if (!entry || !same_primitive(entry->spec, p)) {
+      entry = std::make_shared<Entry>();
+      entry->spec = p;
+      try {
+        if (p.kind == PrimitiveKind::kGeneralizedCylinder) {
+          entry->gc = solve_cylinder(p.cylinder);
+        } else {
+          entry->el = solve_ellipsoid(p.ellipsoid);
+        }
+      } catch (const AnnotateError& e) {
+        throw AnnotateError(e.kind(), "primitive " + id_str(p.id) + " (after same-scale / same-tilt): " + e.what());
       }
-    } catch (const AnnotateError& e) {
-      throw AnnotateError(e.kind(), "primitive " + id_str(p.id) + " (after same-scale / same-tilt): " + e.what());
+      entry->mesh = surface_of(p.kind, entry->gc, entry->el, options);
+      ++generated_;
     }
-    regenerate(s, options);
+    s.gc = entry->gc;
+    s.el = entry->el;
+    s.mesh = entry->mesh;
+    next_cache[p.id] = entry;
   }
 
   // 3. connections: depth-first walk from the first primitive of each component.
@@ -363,7 +446,7 @@ ModelResult build_model(const Model& model, const SurfaceOptions& options) {
     // Depth queries (on the current, already placed meshes) only over the connection curve's box: small BVHs.
     auto depth_near = [&](int i, const Points2& curve) {
       const Eigen::Vector2d lo = curve.colwise().minCoeff().transpose(), hi = curve.colwise().maxCoeff().transpose();
-      return SurfaceDepth(solved[static_cast<std::size_t>(i)].mesh, lo, hi);
+      return SurfaceDepth(placed_mesh(solved[static_cast<std::size_t>(i)]), lo, hi);
     };
     std::vector<char> visited(static_cast<std::size_t>(n), 0);
     for (int root = 0; root < n; ++root) {
@@ -445,21 +528,39 @@ ModelResult build_model(const Model& model, const SurfaceOptions& options) {
         const int up = parent[static_cast<std::size_t>(i)];
         const Vector3d pivot = attachment_origin(s, up < 0 ? nullptr : connection_curve(i));
         s.gc.spine = ((s.gc.spine.rowwise() - pivot.transpose()) * factor).rowwise() + pivot.transpose();
+        s.scalings.emplace_back(pivot - s.translation, factor);
         map = [pivot, factor](const Vector3d& x) { return Vector3d(pivot + factor * (x - pivot)); };
       } else {
         const Vector3d centre = s.el.center, axis = s.el.axes.col(0);
         s.el.radii(0) *= factor;
         s.el_spec.ellipse.major = major_for_long_radius(s.el_spec, s.el.radii(0));
+        s.scalings.emplace_back(centre - s.translation, factor);
         map = [centre, axis, factor](const Vector3d& x) {
           const double along = (x - centre).dot(axis);
           return Vector3d(x + (factor - 1.0) * along * axis);
         };
       }
-      const Vector3d kept = s.translation;
-      regenerate(s, options);
-      s.translation = kept;
       for (const auto& [v, anchor] : anchors) translate_subtree(v, map(anchor) - anchor);
     }
+  }
+
+  // Meshes of the scaled primitives: regenerated before translation, or
+  // taken from the cache when the same scalings were applied last time.
+  for (int i = 0; i < n; ++i) {
+    Solved& s = solved[static_cast<std::size_t>(i)];
+    if (s.scalings.empty()) continue;
+    Entry& entry = *next_cache.at(model.primitives[static_cast<std::size_t>(i)].id);
+    if (!entry.has_scaled || entry.scalings != s.scalings) {
+      GeneralizedCylinder gc = s.gc;
+      Ellipsoid el = s.el;
+      gc.spine.rowwise() -= s.translation.transpose();
+      el.center -= s.translation;
+      entry.scaled_mesh = surface_of(s.kind, gc, el, options);
+      entry.scalings = s.scalings;
+      entry.has_scaled = true;
+      ++generated_;
+    }
+    s.mesh = entry.scaled_mesh;
   }
 
   // 5. alignment.
@@ -514,7 +615,7 @@ ModelResult build_model(const Model& model, const SurfaceOptions& options) {
     Part part;
     part.primitive = model.primitives[static_cast<std::size_t>(i)].id;
     part.kind = s.kind;
-    part.V = s.mesh.V;
+    part.V = s.mesh.V.rowwise() + s.translation.transpose();
     part.F = s.mesh.F;
     if (s.kind == PrimitiveKind::kGeneralizedCylinder) {
       part.spine = s.gc.spine;
@@ -591,6 +692,7 @@ ModelResult build_model(const Model& model, const SurfaceOptions& options) {
     ov += p.V.rows();
     of += p.F.rows();
   }
+  cache_ = std::move(next_cache);
   return result;
 }
 

@@ -24,17 +24,44 @@ void validate_surface_options(const SurfaceOptions& o) {
     invalid("surface options: turn_tolerance must be finite and > 0");
   }
   if (o.max_steps < 1) invalid("surface options: max_steps must be >= 1");
+  if (!(o.stop_coherence >= 0.0 && o.stop_coherence < o.slow_coherence && o.slow_coherence <= 1.0)) {
+    invalid("surface options: need 0 <= stop_coherence < slow_coherence <= 1");
+  }
 }
 
 // ---- smoothed distance field
 
+namespace {
+
+Vector3d chord_direction(const Vertices& spine, bool start) {
+  const Eigen::Index n = spine.rows();
+  if (n < 2) invalid("SmoothedDistanceField: needs >= 2 spine points");
+  const Vector3d d = start ? Vector3d(spine.row(0) - spine.row(1)) : Vector3d(spine.row(n - 1) - spine.row(n - 2));
+  if (!(d.norm() > 0.0)) invalid("SmoothedDistanceField: repeated spine point at an end");
+  return d.normalized();
+}
+
+}  // namespace
+
 SmoothedDistanceField::SmoothedDistanceField(const Vertices& spine, double reach, int exponent,
                                              double radius_factor)
+    : SmoothedDistanceField(spine, reach, exponent, radius_factor, chord_direction(spine, true), 0.0,
+                            chord_direction(spine, false), 0.0) {}
+
+SmoothedDistanceField::SmoothedDistanceField(const Vertices& spine, double reach, int exponent,
+                                             double radius_factor, const Vector3d& start_direction,
+                                             double start_length, const Vector3d& end_direction,
+                                             double end_length)
     : exponent_(exponent) {
   if (spine.rows() < 2 || !spine.allFinite()) invalid("SmoothedDistanceField: needs >= 2 finite spine points");
   if (!(reach > 0.0) || !std::isfinite(reach)) invalid("SmoothedDistanceField: reach must be finite and > 0");
   if (exponent < 1 || !(radius_factor > 1.0) || !std::isfinite(radius_factor)) {
     invalid("SmoothedDistanceField: exponent must be >= 1 and radius_factor > 1");
+  }
+  if (!start_direction.allFinite() || !end_direction.allFinite() || std::abs(start_direction.norm() - 1.0) > 1e-9 ||
+      std::abs(end_direction.norm() - 1.0) > 1e-9 || !(start_length >= 0.0) || !(end_length >= 0.0) ||
+      !std::isfinite(start_length) || !std::isfinite(end_length)) {
+    invalid("SmoothedDistanceField: extension directions must be unit vectors and lengths finite, >= 0");
   }
   radius_ = radius_factor * reach;
   const Eigen::Index n = spine.rows();
@@ -52,27 +79,27 @@ SmoothedDistanceField::SmoothedDistanceField(const Vertices& spine, double reach
     weight_.push_back(ab.norm());
   };
   // Straight extensions beyond both ends, spaced like the end segments, so
-  // the end rings see the field of a continuing tube.
-  auto extension = [&](const Vector3d& end, const Vector3d& inner, bool before) {
-    const Vector3d dir = end - inner;
-    const double h = dir.norm();
+  // the end rings see the field of a continuing tube (and the end-cap
+  // rings start on them). They reach R beyond the caps.
+  auto extension = [&](const Vector3d& end, const Vector3d& dir, double h, double length, bool before) {
     if (!(h > 0.0)) invalid("SmoothedDistanceField: repeated spine point at an end");
-    const int count = static_cast<int>(std::min(1000.0, std::ceil(radius_ / h)));
+    const int count = static_cast<int>(std::min(4000.0, std::ceil((length + radius_) / h)));
     std::vector<Vector3d> pts;
-    for (int k = 0; k <= count; ++k) pts.push_back(end + dir * k);
+    for (int k = 0; k <= count; ++k) pts.push_back(end + dir * (h * k));
     if (before) {
       for (int k = count; k > 0; --k) add(pts[static_cast<std::size_t>(k)], pts[static_cast<std::size_t>(k - 1)]);
     } else {
       for (int k = 0; k < count; ++k) add(pts[static_cast<std::size_t>(k)], pts[static_cast<std::size_t>(k + 1)]);
     }
   };
-  extension(spine.row(0).transpose(), spine.row(1).transpose(), true);
+  extension(spine.row(0).transpose(), start_direction, (spine.row(1) - spine.row(0)).norm(), start_length, true);
   for (Eigen::Index i = 0; i + 1 < n; ++i) {
     const Vector3d a = spine.row(i).transpose(), b = spine.row(i + 1).transpose();
     if (!((b - a).norm() > 0.0)) invalid("SmoothedDistanceField: repeated spine point");
     add(a, b);
   }
-  extension(spine.row(n - 1).transpose(), spine.row(n - 2).transpose(), false);
+  extension(spine.row(n - 1).transpose(), end_direction, (spine.row(n - 1) - spine.row(n - 2)).norm(), end_length,
+            false);
 }
 
 std::vector<int> SmoothedDistanceField::segments_near(const Vector3d& p, double distance) const {
@@ -85,79 +112,127 @@ std::vector<int> SmoothedDistanceField::segments_near(const Vector3d& p, double 
   return out;
 }
 
-bool SmoothedDistanceField::direction(const Vector3d& x, const std::vector<int>& candidates, Vector3d& out) const {
-  // -grad F = sum_j l_j (-dW/dq)(q_j) / R * (x - c_j) / d_j with q = d / R and
-  // -dW/dq = q^-(k+1) (1 - q^2) (k (1 - q^2) + 4 q^2), so each term is
-  // l_j / R^2 * q^-(k+2) (1 - q^2) (k (1 - q^2) + 4 q^2) (x - c_j); the
-  // common factor 1 / R^2 does not change the direction. For even k,
-  // q^-(k+2) is a power of 1 / q^2: no square root in the loop.
+namespace {
+
+// q^-(k+2) from q^2, unrolled for the compile-time exponent K (even K
+// needs no square root).
+template <int K>
+inline double inverse_power(double q2) {
+  const double inv = 1.0 / q2;
+  double p = inv;
+  for (int e = 1; e < (K + 2) / 2; ++e) p *= inv;
+  if constexpr (K % 2 == 1) p /= std::sqrt(q2);
+  return p;
+}
+
+}  // namespace
+
+template <int K>
+void SmoothedDistanceField::accumulate(const Vector3d& x, const std::vector<int>& candidates, double& gx, double& gy,
+                                       double& gz, double& total) const {
   const double inv_r2 = 1.0 / (radius_ * radius_);
-  const double k = static_cast<double>(exponent_);
-  const bool even = exponent_ % 2 == 0;
-  const int half = even ? (exponent_ + 2) / 2 : (exponent_ + 1) / 2;
-  double gx = 0.0, gy = 0.0, gz = 0.0;
-  auto accumulate = [&](std::size_t j) {
+  const double k = static_cast<double>(K > 0 ? K : exponent_);
+  auto term = [&](std::size_t j) {
     const double px = x.x() - ax_[j], py = x.y() - ay_[j], pz = x.z() - az_[j];
     double u = (px * abx_[j] + py * aby_[j] + pz * abz_[j]) * inv_len2_[j];
     u = u < 0.0 ? 0.0 : (u > 1.0 ? 1.0 : u);
     const double wx = px - u * abx_[j], wy = py - u * aby_[j], wz = pz - u * abz_[j];
     const double q2 = (wx * wx + wy * wy + wz * wz) * inv_r2;
     if (q2 >= 1.0 || q2 < 1e-24) return;
-    const double inv_q2 = 1.0 / q2;
-    double p = inv_q2;
-    for (int e = 1; e < half; ++e) p *= inv_q2;
-    if (!even) p /= std::sqrt(q2);
+    double p;
+    if constexpr (K > 0) {
+      p = inverse_power<K>(q2);
+    } else {
+      p = std::pow(q2, -0.5 * (k + 2.0));
+    }
     const double one_minus = 1.0 - q2;
     const double c = weight_[j] * p * one_minus * (k * one_minus + 4.0 * q2);
     gx += c * wx;
     gy += c * wy;
     gz += c * wz;
+    total += c * std::sqrt(q2);  // |term| up to the common factor R
   };
   if (candidates.empty()) {
-    for (std::size_t j = 0; j < ax_.size(); ++j) accumulate(j);
+    for (std::size_t j = 0; j < ax_.size(); ++j) term(j);
   } else {
-    for (int j : candidates) accumulate(static_cast<std::size_t>(j));
+    for (int j : candidates) term(static_cast<std::size_t>(j));
+  }
+}
+
+bool SmoothedDistanceField::direction(const Vector3d& x, const std::vector<int>& candidates, Vector3d& out,
+                                      double* coherence) const {
+  // -grad F = sum_j l_j (-dW/dq)(q_j) / R * (x - c_j) / d_j with q = d / R and
+  // -dW/dq = q^-(k+1) (1 - q^2) (k (1 - q^2) + 4 q^2), so each term is
+  // l_j / R^2 * q^-(k+2) (1 - q^2) (k (1 - q^2) + 4 q^2) (x - c_j); the
+  // common factor 1 / R^2 does not change the direction.
+  double gx = 0.0, gy = 0.0, gz = 0.0, total = 0.0;
+  switch (exponent_) {
+    case 2: accumulate<2>(x, candidates, gx, gy, gz, total); break;
+    case 4: accumulate<4>(x, candidates, gx, gy, gz, total); break;
+    case 6: accumulate<6>(x, candidates, gx, gy, gz, total); break;
+    default: accumulate<0>(x, candidates, gx, gy, gz, total); break;
   }
   const double norm = std::sqrt(gx * gx + gy * gy + gz * gz);
+  if (coherence != nullptr) *coherence = total > 0.0 ? norm / (total * radius_) : 0.0;
   if (!(norm > 0.0) || !std::isfinite(norm)) return false;
   out = Vector3d(gx, gy, gz) / norm;
   return true;
 }
 
 Vector3d SmoothedDistanceField::trace(const Vector3d& start, const Vector3d& initial, double length,
-                                      const std::vector<int>& candidates, double turn_tolerance,
-                                      int max_steps) const {
+                                      const std::vector<int>& candidates, const SurfaceOptions& options) const {
   if (!(length > 0.0)) return start;
-  // The field is singular on the spine: leave it straight first.
+  // The followed field: the unit gradient direction times a speed that
+  // falls from 1 to 0 as the coherence drops (see SurfaceOptions).
+  double coherence = 1.0;
+  auto field = [&](const Vector3d& at) -> Vector3d {
+    Vector3d v;
+    double c = 0.0;
+    const bool ok = direction(at, candidates, v, &c);
+    coherence = std::min(coherence, c);
+    if (!ok) return Vector3d::Zero();
+    const double u = (c - options.stop_coherence) / (options.slow_coherence - options.stop_coherence);
+    return detail::smoothstep(u) * v;
+  };
+  // The field is singular on the spine: leave it straight first. Near the
+  // spine the field points along `initial` (perpendicular to the spine), so
+  // that is the direction at the start of the first step.
   Vector3d x = start + 0.1 * length * initial;
   double remaining = 0.9 * length;
-  Vector3d previous = initial;
+  Vector3d f1 = initial;
   double h = remaining;
   const double min_step = 1e-3 * length;
   int evaluations = 0;
   bool first = true;
-  while (remaining > 1e-12 * length && evaluations < 2 * max_steps) {
-    // Near the spine the field points along `initial` (it is perpendicular
-    // to the spine there): the first step takes that as its start direction
-    // and saves an evaluation; the turn test below still checks it.
-    Vector3d v1 = previous;
-    if (!first && !direction(x, candidates, v1)) v1 = previous;
+  while (remaining > 1e-12 * length && evaluations < 2 * options.max_steps) {
     h = std::min(h, remaining);
-    Vector3d v2;
-    if (!direction(x + 0.5 * h * v1, candidates, v2)) v2 = v1;
+    // Midpoint rule; the field at the step's end is checked too, so a step
+    // cannot jump over a place where it turns sharply (where two branches
+    // of the spine meet), and is reused as the next step's start.
+    coherence = 1.0;
+    const Vector3d f2 = field(x + 0.5 * h * f1);
+    const Vector3d f3 = field(x + h * f2);
     evaluations += 2;
-    const double turn = (v2 - v1).norm();
-    if (turn > turn_tolerance && h > min_step) {
+    // Where branches of the spine compete (lower coherence) the curves of
+    // both sides come close: integrate three times more carefully there.
+    const double tolerance =
+        coherence >= options.slow_coherence + 0.2 ? options.turn_tolerance : options.turn_tolerance / 3.0;
+    // On the first step f1 is `initial`, not a field value (the field's
+    // direction near a polyline joint differs from it a little): only the
+    // second half is compared.
+    const double change = first ? (f3 - f2).norm() : std::max((f2 - f1).norm(), (f3 - f2).norm());
+    if (change > tolerance && h > min_step) {
       h = std::max(0.5 * h, min_step);
       continue;
     }
-    x += h * v2;
+    x += h * f2;
     remaining -= h;
-    previous = v2;
+    f1 = f3;
     first = false;
-    if (turn < 0.25 * turn_tolerance) h *= 2.0;
+    if (change < 0.25 * tolerance) h *= 2.0;
   }
-  if (remaining > 1e-12 * length) x += remaining * previous;
+  // Out of steps (a curve crawling through a stagnation region): stop
+  // where it is rather than jump; the surface is only compressed more.
   return x;
 }
 
@@ -269,7 +344,9 @@ PrimitiveMesh cylinder_surface(const GeneralizedCylinder& gc, const SurfaceOptio
     ring_reach[static_cast<std::size_t>(i)] = gc.scale(i) * radii[static_cast<std::size_t>(i)].maxCoeff();
     reach = std::max(reach, ring_reach[static_cast<std::size_t>(i)]);
   }
-  const SmoothedDistanceField field(gc.spine, reach, options.field_exponent, options.field_radius_factor);
+  const Vector3d out_start = -gc.tangent.row(0).transpose(), out_end = gc.tangent.row(S - 1).transpose();
+  const SmoothedDistanceField field(gc.spine, reach, options.field_exponent, options.field_radius_factor,
+                                    out_start, gc.cap_start, out_end, gc.cap_end);
 
   PrimitiveMesh mesh;
   mesh.V.resize(L.num_vertices(), 3);
@@ -281,26 +358,28 @@ PrimitiveMesh cylinder_surface(const GeneralizedCylinder& gc, const SurfaceOptio
       const double theta = 2.0 * M_PI * k / M;
       const double length = gc.scale(i) * radii[static_cast<std::size_t>(i)](k);
       mesh.V.row(L.body(i, k)) = field
-                                     .trace(origin, ring_direction(gc, i, theta), length, candidates,
-                                            options.turn_tolerance, options.max_steps)
+                                     .trace(origin, ring_direction(gc, i, theta), length, candidates, options)
                                      .transpose();
     }
   }
-  // End-caps: sweep the end ring along the outward tangent, scaled by the
-  // Bezier profile.
+  // End-caps: the end cross-section swept along the outward tangent and
+  // scaled by the Bezier profile, each vertex traced from its point on the
+  // field's straight extension.
   for (int end = 0; end < 2; ++end) {
     const bool start = end == 0;
     const int i = start ? 0 : S - 1;
     const Vector3d origin = gc.spine.row(i).transpose();
-    const Vector3d out = (start ? -1.0 : 1.0) * gc.tangent.row(i).transpose();
+    const Vector3d out = start ? out_start : out_end;
     const double s0 = gc.scale(i);
+    const Eigen::VectorXd& r = radii[static_cast<std::size_t>(i)];
     const CapProfile profile = cap_profile(s0, outward_slope(gc, start), start ? gc.cap_start : gc.cap_end, K);
     for (int j = 1; j <= K; ++j) {
-      const Vector3d centre = origin + profile.x[static_cast<std::size_t>(j - 1)] * out;
-      const double f = profile.y[static_cast<std::size_t>(j - 1)] / s0;
+      const Vector3d seed = origin + profile.x[static_cast<std::size_t>(j - 1)] * out;
+      const double y = profile.y[static_cast<std::size_t>(j - 1)];
+      const std::vector<int> candidates = field.segments_near(seed, field.support_radius() + y * r.maxCoeff());
       for (int k = 0; k < M; ++k) {
-        const Vector3d offset = mesh.V.row(L.body(i, k)).transpose() - origin;
-        mesh.V.row(start ? L.start_cap(j, k) : L.end_cap(j, k)) = (centre + f * offset).transpose();
+        const Vector3d p = field.trace(seed, ring_direction(gc, i, 2.0 * M_PI * k / M), y * r(k), candidates, options);
+        mesh.V.row(start ? L.start_cap(j, k) : L.end_cap(j, k)) = p.transpose();
       }
     }
     mesh.V.row(start ? L.start_tip() : L.end_tip()) = (origin + profile.e * out).transpose();

@@ -256,5 +256,37 @@ TEST(AnnotateModel, SameScaleAndSameTiltAverage) {
   EXPECT_NEAR(left.tilt(0), -0.3, 1e-9);
 }
 
+TEST(AnnotateModel, BuilderReusesUnchangedPrimitives) {
+  Model m = body_arm_hand();
+  Primitive left = cylinder(4, {-0.1, 0.3}, {-0.45, 0.1}, 0.06);
+  m.primitives.push_back(left);
+  m.annotations.connections.push_back(connect(4, 1, point(-0.12, 0.29)));
+  m.annotations.same_length.push_back({{2, 4}});
+  ModelBuilder builder;
+  const ModelResult first = builder.build(m);
+  EXPECT_EQ(builder.surfaces_generated(), 4 + 2);  // four primitives, two re-scaled limbs
+  EXPECT_EQ(builder.cached_primitives(), 4);
+  const ModelResult again = builder.build(m);
+  EXPECT_EQ(builder.surfaces_generated(), 0);
+  EXPECT_LT((again.V - first.V).cwiseAbs().maxCoeff(), 1e-12);
+  // Moving the body (a root) only translates the rest: one new surface.
+  m.primitives[0].cylinder.spine.col(0).array() += 0.01;
+  const ModelResult moved = builder.build(m);
+  EXPECT_EQ(builder.surfaces_generated(), 1);
+  const ModelResult fresh = build_model(m);
+  EXPECT_LT((moved.V - fresh.V).cwiseAbs().maxCoeff(), 1e-12);
+  // Tilting a limb changes its length: it and its same-length partner are re-scaled.
+  m.primitives[3].cylinder.tilt_handles = {{0.0, 0.3}, {1.0, 0.3}};
+  const ModelResult tilted = builder.build(m);
+  EXPECT_EQ(builder.surfaces_generated(), 1 + 2);
+  EXPECT_LT((tilted.V - build_model(m).V).cwiseAbs().maxCoeff(), 1e-12);
+  // A failing build keeps the cache.
+  Model bad = m;
+  bad.annotations.mirrors.push_back({1, 99});
+  EXPECT_THROW(builder.build(bad), AnnotateError);
+  builder.build(m);
+  EXPECT_EQ(builder.surfaces_generated(), 0);
+}
+
 }  // namespace
 }  // namespace depict::annotate

@@ -36,13 +36,14 @@ TEST(AnnotateSurface, LayoutIsClosedOrientedAndManifold) {
       EXPECT_NEAR(d.dot(gc.tangent.row(i)), 0.0, 1e-6 * gc.scale(i));
     }
   }
-  // Hemispherical caps: tip one scale beyond the end, cap within 3% of the sphere.
+  // Hemispherical caps: tip one scale beyond the end, cap within 4% of the sphere
+  // (the thesis's Bezier profile is close to, not exactly, a quarter circle).
   const Eigen::Vector3d tip = mesh.V.row(mesh.V.rows() - 1);
   EXPECT_NEAR((tip - gc.spine.row(S - 1).transpose()).norm(), gc.scale(S - 1), 1e-12);
   for (int j = 1; j <= o.cap_rings; ++j) {
     const Eigen::Index row = S * o.segments + o.cap_rings * o.segments + (j - 1) * o.segments;
     const double r = (mesh.V.row(row) - gc.spine.row(S - 1)).norm();
-    EXPECT_NEAR(r, gc.scale(S - 1), 0.03 * gc.scale(S - 1));
+    EXPECT_NEAR(r, gc.scale(S - 1), 0.04 * gc.scale(S - 1));
   }
 }
 
@@ -152,7 +153,7 @@ TEST(AnnotateSurface, FieldIsSymmetricAlongAStraightSpine) {
   Eigen::Vector3d dir;
   ASSERT_TRUE(field.direction({0.0, 0.15, 0.0}, {}, dir));  // above the first sample: extension balances it
   EXPECT_LT((dir - Eigen::Vector3d::UnitY()).norm(), 1e-9);
-  const Eigen::Vector3d end = field.trace({0.2, 0, 0}, Eigen::Vector3d::UnitZ(), 0.18, {}, 0.03, 64);
+  const Eigen::Vector3d end = field.trace({0.2, 0, 0}, Eigen::Vector3d::UnitZ(), 0.18, {}, SurfaceOptions{});
   EXPECT_LT((end - Eigen::Vector3d(0.2, 0, 0.18)).norm(), 1e-9);
   EXPECT_THROW(SmoothedDistanceField(spine, -1.0), AnnotateError);
 }

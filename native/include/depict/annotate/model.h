@@ -49,6 +49,8 @@
 // sheet is its symmetry plane (ellipsoid.h).
 #pragma once
 
+#include <map>
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -181,6 +183,37 @@ struct ModelResult {
 // kConnectionOutsideOverlap when no sample of a connection curve lies over
 // both chosen surfaces (the message names the two ids).
 ModelResult build_model(const Model& model, const SurfaceOptions& options = {});
+
+// build_model() that remembers, per primitive id, the solved geometry and
+// meshes of its last build: a primitive whose spec (after same-scale and
+// same-tilt) is unchanged is not solved or meshed again, nor re-scaled when
+// its same-length scalings are unchanged; only translations are redone.
+// One builder per editing session makes a handle drag regenerate only the
+// dragged primitive and those an annotation ties to it. The result equals
+// build_model()'s up to rounding (cached meshes are translated, not
+// regenerated in place). A failed build() keeps the previous cache.
+class ModelBuilder {
+ public:
+  // Throws AnnotateError(kInvalidArgument) for invalid options.
+  explicit ModelBuilder(const SurfaceOptions& options = {});
+
+  ModelResult build(const Model& model);
+
+  // Forget every cached primitive.
+  void clear();
+
+  const SurfaceOptions& options() const { return options_; }
+  // Primitive surfaces meshed by the last build() (a cache miss each).
+  int surfaces_generated() const { return generated_; }
+  // Primitive ids currently cached.
+  int cached_primitives() const { return static_cast<int>(cache_.size()); }
+
+ private:
+  struct Entry;
+  SurfaceOptions options_;
+  std::map<int, std::shared_ptr<Entry>> cache_;
+  int generated_ = 0;
+};
 
 // Depth of the front or back surface of a mesh over image points (the P_f
 // and Q_f of §3.5.2). Owns a copy of the mesh and a BVH over it.

@@ -37,9 +37,23 @@ struct SurfaceOptions {
   int field_exponent = 4;          // k >= 1
   double field_radius_factor = 2.0;  // support R = factor * largest cross-section radius, > 1
   // Adaptive integration: a step is accepted when the field direction
-  // turns by less than this (radians) over it.
+  // turns by less than this (radians) over each half of it; a third of it
+  // where the coherence is below slow_coherence + 0.2 (two branches of the
+  // spine compete and curves from both sides come close).
   double turn_tolerance = 0.03;
   int max_steps = 64;  // per integral curve
+  // Integral curves slow down, then stop, where the field's coherence (see
+  // SmoothedDistanceField::direction) is low: there two branches of the
+  // spine pull in opposite directions (parallel arms closer than two
+  // scales, the middle of a hairpin turn) and the curves from both would
+  // meet. The curve follows speed(c) grad f / |grad f| with speed 1 for
+  // c >= slow_coherence, 0 for c <= stop_coherence and a smoothstep in
+  // between; that field is continuous, so curves still never cross and
+  // the surface is compressed instead of folding. A single straight branch
+  // has coherence about 0.9 (k = 4), two branches meeting at a right angle
+  // about 0.6 on their bisector. 0 <= stop_coherence < slow_coherence <= 1.
+  double stop_coherence = 0.45;
+  double slow_coherence = 0.6;
 };
 
 // Throws AnnotateError(kInvalidArgument) unless every field is in range.
@@ -63,18 +77,29 @@ class SmoothedDistanceField {
  public:
   // spine is #S by 3 (S >= 2, distinct consecutive points); reach is the
   // largest distance any query will be from the spine (the largest
-  // cross-section radius). Throws AnnotateError(kInvalidArgument).
+  // cross-section radius). The extensions continue the end chords over a
+  // length R. Throws AnnotateError(kInvalidArgument).
   SmoothedDistanceField(const Vertices& spine, double reach, int exponent = 4,
                         double radius_factor = 2.0);
+
+  // Same, with the extensions along the given outward unit directions
+  // (the end tangents, so end-cap rings can start on them) and at least the
+  // given lengths (the end-cap protrusions).
+  SmoothedDistanceField(const Vertices& spine, double reach, int exponent, double radius_factor,
+                        const Eigen::Vector3d& start_direction, double start_length,
+                        const Eigen::Vector3d& end_direction, double end_length);
 
   double support_radius() const { return radius_; }
 
   // Unit direction of grad f at x (away from the spine), using only the
   // segments in `candidates` (indices into the extended polyline; see
   // segments_near); all segments when empty. Returns false where F = 0 or
-  // the gradient vanishes.
-  bool direction(const Eigen::Vector3d& x, const std::vector<int>& candidates,
-                 Eigen::Vector3d& out) const;
+  // the gradient vanishes. If `coherence` is given it receives
+  // |grad f| / sum_j |term_j| in [0, 1], the gradient's length relative to
+  // the summed lengths of its per-segment terms: high where one branch of
+  // the spine dominates, 0 where branches cancel (a stagnation point).
+  bool direction(const Eigen::Vector3d& x, const std::vector<int>& candidates, Eigen::Vector3d& out,
+                 double* coherence = nullptr) const;
 
   // Indices of the segments closer than `distance` to p: pass p = a spine
   // sample and distance = R + (offset reach from it) to get every segment
@@ -85,15 +110,25 @@ class SmoothedDistanceField {
   // `start` (a spine sample) along the unit vector `initial` (perpendicular
   // to the spine) and runs for arc length `length`. The first 10% is
   // straight along `initial` (the field is singular on the spine), the
-  // rest is integrated with the explicit midpoint rule, step length
-  // adapted so the direction turns by less than turn_tolerance per step.
+  // rest is integrated with the explicit midpoint rule, the step length
+  // adapted so the direction turns by less than options.turn_tolerance from
+  // the step's start to its middle and from its middle to its end (so no
+  // step jumps across the place where two branches of the spine meet), at
+  // most options.max_steps steps. Where the coherence is low the curve is
+  // slowed down by the speed factor of SurfaceOptions (so it may end
+  // before running the whole `length`).
   Eigen::Vector3d trace(const Eigen::Vector3d& start, const Eigen::Vector3d& initial, double length,
-                        const std::vector<int>& candidates, double turn_tolerance,
-                        int max_steps) const;
+                        const std::vector<int>& candidates, const SurfaceOptions& options) const;
 
   int num_segments() const { return static_cast<int>(a_.size()); }
 
  private:
+  // Sums the gradient terms and their lengths; K is the exponent when it
+  // is a compile-time constant (2, 4, 6), 0 for any other.
+  template <int K>
+  void accumulate(const Eigen::Vector3d& x, const std::vector<int>& candidates, double& gx, double& gy, double& gz,
+                  double& total) const;
+
   // Segments as structure of arrays for the inner loop: start a, direction
   // ab = b - a, 1 / |ab|^2 and the weight l_j / R^(k+2).
   std::vector<double> ax_, ay_, az_, abx_, aby_, abz_, inv_len2_, weight_;
@@ -111,9 +146,14 @@ struct PrimitiveMesh {
 // The surface of a solved cylinder (layout above). Ring i: every vertex
 // k is the end of the integral curve that leaves spine(i) along
 // cos(theta_k) d_i + sin(theta_k) d_perp_i for length scale_i * r_ik (r the
-// blended cross-section radii). End-caps (§3.5.1): the end ring is swept
-// along the outward end tangent; at sweep distance x it is scaled by
-// y(x) / s_0, (x, y) the cubic Bezier with control points
+// blended cross-section radii). End-caps (§3.5.1): the end cross-section is
+// swept along the outward end tangent T; at sweep distance x it is scaled
+// by y(x) / s_0. Cap vertex k of the ring at x is the integral curve that
+// leaves spine_end + x T (a point of the field's straight extension) along
+// the end ring's direction k for length y(x) r_k: for an isolated tube
+// this is exactly the sweep, and near another part of the spine the cap
+// bends away instead of cutting through it. (x, y) is the cubic Bezier with
+// control points
 //   (0, s0), (e/2, s0 + s' e / 2), (e, (s0 + s' e) / 2), (e, 0),
 // s0 the end scale, e the protrusion, s' the outward derivative of the
 // scale with respect to 3D arc length (clamped to |s' e| <= s0 so the

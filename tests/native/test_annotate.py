@@ -1,0 +1,204 @@
+"""Tests of the depict_native.annotate bindings (native/python/bind_annotate.cpp).
+
+Run by CTest as ``python.bindings`` with PYTHONPATH=build/python. The
+geometry itself is tested by the GoogleTests in native/tests/annotate; these
+check that the Python path builds the same things, that arrays cross the
+boundary with the documented dtypes, and that bad input raises a clear
+AnnotateError (a ValueError) with its kind.
+"""
+import math
+
+import numpy as np
+import pytest
+
+import depict_native as dn
+
+an = dn.annotate
+
+VIEW = an.View(width=1000.0, height=1000.0, pixel_size=0.002)  # 2 world units wide
+
+
+def stroke(a, b, n=50):
+    """A straight stroke in pixels from a to b."""
+    t = np.linspace(0.0, 1.0, n)[:, None]
+    return np.ascontiguousarray((1 - t) * np.asarray(a, float) + t * np.asarray(b, float))
+
+
+def ellipse_stroke(cx, cy, a, b, n=60):
+    t = np.linspace(0.0, 2 * math.pi, n, endpoint=False)
+    return np.ascontiguousarray(np.stack([cx + a * np.cos(t), cy + b * np.sin(t)], axis=1))
+
+
+def test_view_round_trip():
+    px = np.array([[0.0, 0.0], [500.0, 500.0]])
+    w = an.image_to_world(VIEW, px)
+    np.testing.assert_allclose(w, [[-1.0, 1.0], [0.0, 0.0]])
+    np.testing.assert_allclose(an.world_to_image(VIEW, w), px)
+    assert an.view_width(VIEW) == pytest.approx(2.0)
+
+
+def test_cylinder_defaults_and_mesh():
+    spec = an.cylinder_from_stroke(stroke((200, 500), (800, 500)), VIEW)
+    assert spec.spine.shape == (48, 2) and spec.spine.dtype == np.float64
+    assert [h.scale for h in spec.scale_handles] == pytest.approx([0.1, 0.1])  # 5% of the width
+    assert [h.angle for h in spec.tilt_handles] == [0.0, 0.0]
+    assert spec.cap_start == 1.0 and spec.cap_end == 1.0
+    gc = an.solve_cylinder(spec)
+    assert gc.spine.shape == (48, 3)
+    np.testing.assert_allclose(gc.spine[:, 2], 0.0, atol=1e-12)
+    mesh = an.cylinder_surface(gc)
+    assert mesh.V.dtype == np.float64 and mesh.F.dtype == np.int32
+    dn.validate_mesh(mesh.V, mesh.F)
+    outline = an.cylinder_outline(gc)
+    assert outline.shape[1] == 2
+    # Projected bounding box of the mesh matches the outline's.
+    np.testing.assert_allclose(mesh.V[:, :2].min(axis=0), outline.min(axis=0), atol=1e-6)
+    np.testing.assert_allclose(mesh.V[:, :2].max(axis=0), outline.max(axis=0), atol=1e-6)
+
+
+def test_tilt_handle_lifts_the_spine():
+    spec = an.cylinder_from_stroke(stroke((200, 500), (800, 500)), VIEW)
+    spec.tilt_handles = [an.TiltHandle(t=0.0, angle=0.5), an.TiltHandle(t=1.0, angle=0.5)]
+    gc = an.solve_cylinder(spec)
+    np.testing.assert_allclose(gc.tilt, 0.5, atol=1e-9)
+    assert gc.spine[-1, 2] - gc.spine[0, 2] == pytest.approx(1.2 * math.tan(0.5), rel=1e-9)
+    proj = an.cross_section_projection(gc, 0.0, 64)
+    extent = proj[:, 0].max() - proj[:, 0].min()  # along the spine (x)
+    assert extent == pytest.approx(2 * 0.1 * math.sin(0.5), rel=1e-3)
+
+
+def test_handle_operations_return_new_specs():
+    spec = an.cylinder_from_stroke(stroke((200, 500), (800, 500)), VIEW)
+    before = spec.spine.copy()
+    wider = an.drag_scale_handle(spec, 0, 1, np.array([-0.6, 0.2]), True)
+    assert wider.scale_handles[0].scale == pytest.approx(0.2)
+    np.testing.assert_array_equal(spec.spine, before)  # input untouched
+    peeled = an.peel_spine(spec, 0.5, np.array([0.0, 0.2]))
+    assert an.closest_point_on_polyline(peeled.spine, np.array([0.0, 0.2]))["distance"] < 1e-2
+    assert peeled.spine[0, 1] == spec.spine[0, 1]  # beyond the peeled region the spine stays
+    with pytest.raises(an.AnnotateError) as err:
+        an.remove_tilt_handle(an.remove_tilt_handle(spec, 0), 0)
+    assert err.value.kind == "last_handle"
+
+
+def test_bad_strokes_raise_clear_errors():
+    with pytest.raises(an.AnnotateError) as err:
+        an.cylinder_from_stroke(stroke((10, 10), (13, 10), 4), VIEW)
+    assert err.value.kind == "stroke_too_short"
+    assert isinstance(err.value, ValueError)
+    t = np.linspace(-0.5, math.pi + 0.5, 120)  # a figure 8 through its crossing (t = 0 and t = pi)
+    loop = np.ascontiguousarray(np.stack([500 + 150 * np.sin(2 * t), 500 + 150 * np.sin(t)], axis=1))
+    with pytest.raises(an.AnnotateError) as err:
+        an.cylinder_from_stroke(loop, VIEW)
+    assert err.value.kind == "self_intersecting_spine"
+    with pytest.raises(an.AnnotateError) as err:
+        an.ellipsoid_from_stroke(stroke((100, 100), (400, 400), 30), VIEW)
+    assert err.value.kind == "degenerate_ellipse"
+
+
+def test_arrays_are_checked_at_the_boundary():
+    with pytest.raises(ValueError, match=r"float64 array of shape \(n, 2\).*int64"):
+        an.cylinder_from_stroke(np.zeros((5, 2), dtype=np.int64), VIEW)
+    with pytest.raises(ValueError, match=r"shape \(5, 3\)"):
+        an.cylinder_from_stroke(np.zeros((5, 3)), VIEW)
+    spec = an.CylinderSpec()
+    with pytest.raises(ValueError, match="spine"):
+        spec.spine = np.zeros((4, 2), dtype=np.float32)
+    with pytest.raises(TypeError, match="no field"):
+        an.View(widht=3)
+
+
+def test_ellipsoid_from_stroke():
+    spec = an.ellipsoid_from_stroke(ellipse_stroke(500, 500, 150, 60), VIEW)
+    assert spec.ellipse.major == pytest.approx(0.3, rel=1e-6)
+    assert spec.ellipse.minor == pytest.approx(0.12, rel=1e-6)
+    spec.tilt = 0.6
+    el = an.solve_ellipsoid(spec)
+    assert el.radii[1] == el.radii[2]
+    # Silhouette width along the major axis is preserved by the tilt.
+    a, b = el.radii[0], el.radii[1]
+    assert math.sqrt((a * math.cos(0.6)) ** 2 + (b * math.sin(0.6)) ** 2) == pytest.approx(0.3, rel=1e-9)
+    mesh = an.ellipsoid_surface(el)
+    dn.validate_mesh(mesh.V, mesh.F)
+
+
+def character():
+    def cyl(pid, a, b, scale):
+        spec = an.CylinderSpec(
+            spine=an.resample_polyline(np.array([a, b], float), 48),
+            scale_handles=[an.ScaleHandle(t=0.0, scale=scale), an.ScaleHandle(t=1.0, scale=scale)],
+            tilt_handles=[an.TiltHandle(t=0.0, angle=0.0), an.TiltHandle(t=1.0, angle=0.0)],
+            director_handles=[an.DirectorHandle(t=0.5, angle=0.0)],
+        )
+        return an.Primitive(id=pid, kind=an.PrimitiveKind.GENERALIZED_CYLINDER, cylinder=spec)
+
+    body = cyl(1, (0.0, -0.5), (0.0, 0.5), 0.2)
+    body.cylinder.director_handles = [an.DirectorHandle(t=0.5, angle=math.pi / 2)]  # sheet x = 0
+    arm = cyl(2, (0.1, 0.3), (0.7, 0.3), 0.06)
+    other = cyl(3, (-0.1, 0.3), (-0.5, 0.1), 0.06)
+    other.cylinder.tilt_handles = [an.TiltHandle(t=0.0, angle=0.4), an.TiltHandle(t=1.0, angle=0.4)]
+    connections = [
+        an.Connection(first=2, second=1, curve=np.array([[0.15, 0.27], [0.15, 0.33]])),
+        an.Connection(first=3, second=1, curve=np.array([[-0.12, 0.29]])),
+    ]
+    return an.Model(primitives=[body, arm, other], annotations=an.Annotations(connections=connections))
+
+
+def test_build_model_with_annotations():
+    model = character()
+    ann = model.annotations
+    ann.same_length = [an.SameLength(primitives=[2, 3])]
+    ann.mirrors = [an.Mirror(sheet_owner=1, primitive=2)]
+    model.annotations = ann
+    result = an.build_model(model)
+    assert len(result.parts) == 4
+    lengths = {p.primitive: p.length for p in result.parts if p.mirror < 0}
+    assert lengths[2] == pytest.approx(lengths[3], abs=1e-6)
+    arm = next(p for p in result.parts if p.primitive == 2 and p.mirror < 0)
+    copy = next(p for p in result.parts if p.primitive == 2 and p.mirror == 0)
+    plane = result.mirror_planes[0]
+    np.testing.assert_allclose(copy.V, an.reflect_across(arm.V, plane), atol=0)
+    assert arm.translation[2] > 0.0  # the connection pulled it onto the body
+    assert result.vertex_part.shape == (result.V.shape[0],)
+    assert result.F.dtype == np.int32
+    dn.validate_mesh(result.V, result.F)
+    # The connection depth offset is exposed for live previews.
+    body = next(p for p in result.parts if p.primitive == 1)
+    offset = an.connection_depth_offset(
+        an.SurfaceDepth(arm.V, arm.F), an.SurfaceDepth(body.V, body.F), np.array([[0.15, 0.3]])
+    )
+    assert offset == pytest.approx(an.SurfaceDepth(body.V, body.F).at(np.array([0.15, 0.3]))
+                                   - an.SurfaceDepth(arm.V, arm.F).at(np.array([0.15, 0.3])))
+
+
+def test_model_errors():
+    model = character()
+    ann = model.annotations
+    ann.connections = ann.connections + [an.Connection(first=2, second=3, curve=np.array([[0.0, 0.3]]))]
+    model.annotations = ann
+    with pytest.raises(an.AnnotateError) as err:
+        an.build_model(model)
+    assert err.value.kind == "cyclic_connections"
+
+    model = character()
+    ann = model.annotations
+    ann.mirrors = [an.Mirror(sheet_owner=1, primitive=9)]
+    model.annotations = ann
+    with pytest.raises(an.AnnotateError, match="9") as err:
+        an.build_model(model)
+    assert err.value.kind == "missing_primitive"
+
+
+def test_model_builder_caches_unchanged_primitives():
+    model = character()
+    builder = an.ModelBuilder()
+    first = builder.build(model)
+    assert builder.surfaces_generated == 3
+    again = builder.build(model)
+    assert builder.surfaces_generated == 0
+    np.testing.assert_array_equal(again.V, first.V)
+    prims = model.primitives
+    prims[1].cylinder.tilt_handles = [an.TiltHandle(t=0.0, angle=0.3), an.TiltHandle(t=1.0, angle=0.0)]
+    model.primitives = prims
+    builder.build(model)
+    assert builder.surfaces_generated == 1
