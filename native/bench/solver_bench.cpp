@@ -7,10 +7,10 @@
 //   build/native/depict_bench --benchmark_filter='Factorization|StreamRead'
 //
 // Counters: factor_nnz (stored entries of L), factor_MB (bytes of L read by
-// one triangular solve: values, plus 4-byte row indices for the simplicial
-// backends), GBps (2 * factor_MB per solve, forward and back substitution,
-// over the measured time). BM_StreamRead measures the machine's read
-// bandwidth on buffers of the same sizes for comparison.
+// one triangular solve: 8-byte values and 4-byte row indices), GBps
+// (2 * factor_MB per solve, forward and back substitution, over the CPU
+// time). BM_StreamRead measures the machine's read bandwidth on buffers of
+// similar sizes for comparison.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -51,10 +51,9 @@ FactorizationBackend backend_of(const benchmark::State& state) {
 
 int side_of(const benchmark::State& state) { return static_cast<int>(state.range(1)); }
 
-double factor_bytes(const SparseFactorization& solver) {
-  const double per_entry = solver.backend() == FactorizationBackend::kCholmodSupernodalLlt ? 8.0 : 12.0;
-  return per_entry * static_cast<double>(solver.factor_nonzeros());
-}
+// Every backend solves with a simplicial factor (the supernodal one is
+// converted): 8 bytes of value and 4 of row index per entry.
+double factor_bytes(const SparseFactorization& solver) { return 12.0 * static_cast<double>(solver.factor_nonzeros()); }
 
 void set_counters(benchmark::State& state, const SparseFactorization& solver) {
   state.counters["n"] = static_cast<double>(solver.size());

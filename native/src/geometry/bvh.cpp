@@ -288,6 +288,9 @@ void TriangleBvh::build(std::vector<BuildItem>& items) {
     int level;
   };
   std::vector<Task> tasks{{0, m, -1, 1}};
+  // Per-axis bins, reused by every node.
+  std::array<std::array<Box, kBins>, 3> bin_box;
+  std::array<std::array<int, kBins>, 3> bin_count;
 
   while (!tasks.empty()) {
     const Task task = tasks.back();
@@ -314,16 +317,22 @@ void TriangleBvh::build(std::vector<BuildItem>& items) {
       centroid_bounds.extend(it->centroid);
     }
 
-    // Bin index of a centroid along each axis with positive extent.
+    // Bin index of a centroid along each axis with positive extent. Small
+    // nodes get fewer bins: the per-node cost of the sweep below would
+    // otherwise dominate the lower levels, where most nodes are.
+    const int bins = std::min(kBins, std::max(4, count));
     const Eigen::Vector3d extent = centroid_bounds.hi - centroid_bounds.lo;
     Eigen::Vector3d scale;
-    for (int axis = 0; axis < 3; ++axis) scale[axis] = extent[axis] > 0.0 ? kBins / extent[axis] : 0.0;
+    for (int axis = 0; axis < 3; ++axis) scale[axis] = extent[axis] > 0.0 ? bins / extent[axis] : 0.0;
     const auto bin_of = [&](const BuildItem& item, int axis) {
       const auto b = static_cast<int>((item.centroid[axis] - centroid_bounds.lo[axis]) * scale[axis]);
-      return std::clamp(b, 0, kBins - 1);
+      return std::clamp(b, 0, bins - 1);
     };
-    std::array<std::array<Box, kBins>, 3> bin_box;
-    std::array<std::array<int, kBins>, 3> bin_count{};
+    for (int axis = 0; axis < 3; ++axis)
+      for (int b = 0; b < bins; ++b) {
+        bin_box[static_cast<std::size_t>(axis)][static_cast<std::size_t>(b)] = Box{};
+        bin_count[static_cast<std::size_t>(axis)][static_cast<std::size_t>(b)] = 0;
+      }
     for (auto it = first; it != last; ++it)
       for (int axis = 0; axis < 3; ++axis) {
         const auto b = static_cast<std::size_t>(bin_of(*it, axis));
@@ -338,17 +347,17 @@ void TriangleBvh::build(std::vector<BuildItem>& items) {
       const auto& boxes = bin_box[static_cast<std::size_t>(axis)];
       const auto& counts = bin_count[static_cast<std::size_t>(axis)];
       // right_cost[i]: half area times count of bins [i, kBins).
-      std::array<double, kBins> right_cost{};
+      std::array<double, kBins> right_cost;
       Box right;
       int right_count = 0;
-      for (std::size_t i = kBins - 1; i > 0; --i) {
+      for (auto i = static_cast<std::size_t>(bins - 1); i > 0; --i) {
         right.extend(boxes[i]);
         right_count += counts[i];
         right_cost[i] = right.half_area() * right_count;
       }
       Box left;
       int left_count = 0;
-      for (std::size_t i = 1; i < kBins; ++i) {
+      for (std::size_t i = 1; i < static_cast<std::size_t>(bins); ++i) {
         left.extend(boxes[i - 1]);
         left_count += counts[i - 1];
         if (left_count == 0 || left_count == count) continue;
