@@ -167,36 +167,123 @@ Refinement refine_under_stroke(const Eigen::Ref<const Vertices>& V, const Eigen:
     locked.insert(edge_key(locked_edges(i, 0), locked_edges(i, 1)));
   }
 
-  Mesh mesh;
-  for (int v = 0; v < n0; ++v) mesh.add_vertex(Mesh::Point(V(v, 0), V(v, 1), V(v, 2)));
-  for (int f = 0; f < f0; ++f) {
-    const auto fh = mesh.add_face(OpenMesh::VertexHandle(F(f, 0)), OpenMesh::VertexHandle(F(f, 1)),
-                                  OpenMesh::VertexHandle(F(f, 2)));
-    if (!fh.is_valid()) throw std::invalid_argument("refine_under_stroke: (V, F) is not a manifold mesh");
+  const detail::CurveDistance distance(curve, std::max(4.0, width / 4.0));
+  const double half = width / 2.0;
+
+  // Faces that can reach the stroke: some vertex within half + (longest
+  // edge) of the base curve. Only they are examined (split children inherit
+  // the flag), and only a submesh around them is given to OpenMesh.
+  std::vector<Eigen::Vector2d> q0(static_cast<std::size_t>(n0));
+  std::vector<char> front0(static_cast<std::size_t>(n0));
+  for (int v = 0; v < n0; ++v) {
+    const Eigen::Vector3d x = V.row(v).transpose();
+    front0[v] = camera.projection == Projection::kOrthographic || camera.depth(x) > 0.0;
+    q0[v] = camera.project(x);
   }
+  double cutoff = half;  // covers every edge examined: refinement only shortens edges
+  std::vector<char> near0(static_cast<std::size_t>(f0), 0);
+  for (int f = 0; f < f0; ++f) {
+    const int a = F(f, 0), b = F(f, 1), c = F(f, 2);
+    const double len = std::max({(q0[a] - q0[b]).norm(), (q0[b] - q0[c]).norm(), (q0[c] - q0[a]).norm()});
+    bool reach = false;
+    for (const int u : {a, b, c}) reach = reach || (front0[u] && std::isfinite(distance(q0[u], half + len)));
+    near0[f] = reach;
+    if (reach && std::isfinite(len)) cutoff = std::max(cutoff, half + len);
+  }
+  // The submesh: near faces and two rings of faces around them, so that
+  // near faces keep their neighbours (faces on the submesh border are not
+  // refined, like faces on the mesh boundary).
+  std::vector<int> region;  // global face of each local face
+  {
+    std::vector<int> vf_offset(static_cast<std::size_t>(n0) + 1, 0), vf;
+    for (int f = 0; f < f0; ++f) {
+      for (int k = 0; k < 3; ++k) ++vf_offset[F(f, k) + 1];
+    }
+    for (int v = 0; v < n0; ++v) vf_offset[v + 1] += vf_offset[v];
+    vf.resize(static_cast<std::size_t>(vf_offset[n0]));
+    std::vector<int> fill(vf_offset.begin(), vf_offset.end() - 1);
+    for (int f = 0; f < f0; ++f) {
+      for (int k = 0; k < 3; ++k) vf[fill[F(f, k)]++] = f;
+    }
+    std::vector<char> in(static_cast<std::size_t>(f0), 0);
+    for (int f = 0; f < f0; ++f) in[f] = near0[f];
+    for (int ring = 0; ring < 2; ++ring) {
+      std::vector<char> grow = in;
+      for (int f = 0; f < f0; ++f) {
+        if (!in[f]) continue;
+        for (int k = 0; k < 3; ++k) {
+          const int v = F(f, k);
+          for (int i = vf_offset[v]; i < vf_offset[v + 1]; ++i) grow[vf[i]] = 1;
+        }
+      }
+      in.swap(grow);
+    }
+    for (int f = 0; f < f0; ++f) {
+      if (in[f]) region.push_back(f);
+    }
+  }
+
+  Mesh mesh;
+  std::vector<int> global_of_local;  // input vertex of each original local vertex
+  std::vector<int> local_of_global(static_cast<std::size_t>(n0), -1);
+  const auto build = [&](const std::vector<int>& faces) {
+    mesh.clear();
+    global_of_local.clear();
+    std::fill(local_of_global.begin(), local_of_global.end(), -1);
+    for (int f : faces) {
+      OpenMesh::VertexHandle h[3];
+      for (int k = 0; k < 3; ++k) {
+        const int g = F(f, k);
+        if (local_of_global[g] < 0) {
+          local_of_global[g] = static_cast<int>(global_of_local.size());
+          global_of_local.push_back(g);
+          mesh.add_vertex(Mesh::Point(V(g, 0), V(g, 1), V(g, 2)));
+        }
+        h[k] = OpenMesh::VertexHandle(local_of_global[g]);
+      }
+      if (!mesh.add_face(h[0], h[1], h[2]).is_valid()) return false;
+    }
+    return true;
+  };
+  // OpenMesh may refuse a submesh whose border passes a vertex twice; the
+  // whole mesh always works (it is manifold).
+  if (!build(region)) {
+    region.resize(static_cast<std::size_t>(f0));
+    for (int f = 0; f < f0; ++f) region[f] = f;
+    if (!build(region)) throw std::invalid_argument("refine_under_stroke: (V, F) is not a manifold mesh");
+  }
+  const int nl0 = static_cast<int>(global_of_local.size());
+  const int fl0 = static_cast<int>(region.size());
+  const auto global_vertex = [&](int local) { return local < nl0 ? global_of_local[local] : n0 + (local - nl0); };
+
   OpenMesh::FPropHandleT<int> parent, label, born;
+  OpenMesh::FPropHandleT<char> near;
   mesh.add_property(parent);
   mesh.add_property(label);
   mesh.add_property(born);
+  mesh.add_property(near);
   // An old edge of a split face that could not be flipped because its other
   // face was not split: splitting the same side again would thin its
   // triangles, so marking a face marks the face across its pending edges.
   OpenMesh::EPropHandleT<char> pending;
   mesh.add_property(pending);
   for (auto eh : mesh.edges()) mesh.property(pending, eh) = 0;
-  for (int f = 0; f < f0; ++f) {
-    const OpenMesh::FaceHandle fh(f);
+  for (int r = 0; r < fl0; ++r) {
+    const OpenMesh::FaceHandle fh(r);
+    const int f = region[r];
     mesh.property(parent, fh) = f;
     mesh.property(label, fh) = face_labels.empty() ? 0 : face_labels[f];
     mesh.property(born, fh) = -1;
+    mesh.property(near, fh) = near0[f];
   }
 
-  const detail::CurveDistance distance(curve, std::max(4.0, width / 4.0));
-  const double half = width / 2.0;
-  std::vector<Weights> weights(static_cast<std::size_t>(n0));
-  for (int v = 0; v < n0; ++v) weights[v] = {{v, 1.0}};
-  std::vector<Eigen::Vector3d> linear(static_cast<std::size_t>(n0));  // un-lifted positions
-  for (int v = 0; v < n0; ++v) linear[v] = V.row(v).transpose();
+  // Per local vertex: weights over input vertices, un-lifted position.
+  std::vector<Weights> weights(static_cast<std::size_t>(nl0));
+  std::vector<Eigen::Vector3d> linear(static_cast<std::size_t>(nl0));
+  for (int v = 0; v < nl0; ++v) {
+    weights[v] = {{global_of_local[v], 1.0}};
+    linear[v] = V.row(global_of_local[v]).transpose();
+  }
   std::vector<Eigen::Vector2d> q;
   std::vector<char> in_front, may;
   const auto point = [&](OpenMesh::VertexHandle vh) {
@@ -213,9 +300,9 @@ Refinement refine_under_stroke(const Eigen::Ref<const Vertices>& V, const Eigen:
     in_front[v] = camera.projection == Projection::kOrthographic || camera.depth(x) > 0.0;
     q[v] = camera.project(x);
   };
-  for (int v = 0; v < n0; ++v) {
+  for (int v = 0; v < nl0; ++v) {
     update_vertex(v);
-    may[v] = allowed.empty() || allowed[v];
+    may[v] = allowed.empty() || allowed[global_of_local[v]];
   }
   const auto vertex_normal = [&](OpenMesh::VertexHandle vh) {
     Eigen::Vector3d n = Eigen::Vector3d::Zero();
@@ -229,9 +316,7 @@ Refinement refine_under_stroke(const Eigen::Ref<const Vertices>& V, const Eigen:
   };
   // Longest overlapped interior edge of a face (0 if none), and whether the
   // face may be refined at all.
-  // Distances of vertices to the curve, +infinity beyond `cutoff` (which
-  // covers every edge examined: refinement only shortens edges).
-  double cutoff = half;
+  // Distances of vertices to the curve, +infinity beyond `cutoff`.
   std::vector<double> vdist;
   const auto vertex_distance = [&](int v) {
     if (static_cast<int>(vdist.size()) <= v) vdist.resize(v + 1, -1.0);
@@ -262,22 +347,6 @@ Refinement refine_under_stroke(const Eigen::Ref<const Vertices>& V, const Eigen:
     }
     return true;
   };
-
-  // Only faces that can reach the stroke are ever examined: some vertex
-  // within half + (longest edge) of the base curve. Split children inherit
-  // the flag through split_copy.
-  OpenMesh::FPropHandleT<char> near;
-  mesh.add_property(near);
-  for (auto fh : mesh.faces()) {
-    int c[3];
-    int k = 0;
-    for (auto u : mesh.fv_range(fh)) c[k++] = u.idx();
-    const double len = std::max({(q[c[0]] - q[c[1]]).norm(), (q[c[1]] - q[c[2]]).norm(), (q[c[2]] - q[c[0]]).norm()});
-    bool reach = false;
-    for (int j = 0; j < 3 && !reach; ++j) reach = in_front[c[j]] && std::isfinite(distance(q[c[j]], half + len));
-    mesh.property(near, fh) = reach;
-    if (reach && std::isfinite(len)) cutoff = std::max(cutoff, half + len);
-  }
 
   Refinement out;
   int rounds = 0;
@@ -340,7 +409,7 @@ Refinement refine_under_stroke(const Eigen::Ref<const Vertices>& V, const Eigen:
     marked.erase(std::remove_if(marked.begin(), marked.end(), [&](auto fh) { return blocked[fh.idx()] != 0; }),
                  marked.end());
     if (marked.empty()) break;
-    if (static_cast<int>(mesh.n_vertices()) + static_cast<int>(marked.size()) - n0 > options.max_new_vertices) break;
+    if (static_cast<int>(mesh.n_vertices()) + static_cast<int>(marked.size()) - nl0 > options.max_new_vertices) break;
 
     // Old edges of the marked faces, candidates for the flip.
     std::vector<OpenMesh::EdgeHandle> old_edges;
@@ -388,7 +457,8 @@ Refinement refine_under_stroke(const Eigen::Ref<const Vertices>& V, const Eigen:
       if (mesh.is_boundary(eh)) continue;
       const auto h0 = mesh.halfedge_handle(eh, 0), h1 = mesh.halfedge_handle(eh, 1);
       const auto fa = mesh.face_handle(h0), fb = mesh.face_handle(h1);
-      const int a = mesh.from_vertex_handle(h0).idx(), b = mesh.to_vertex_handle(h0).idx();
+      const int a = global_vertex(mesh.from_vertex_handle(h0).idx());
+      const int b = global_vertex(mesh.to_vertex_handle(h0).idx());
       const bool flip = mesh.property(born, fa) == rounds && mesh.property(born, fb) == rounds &&
                         mesh.property(label, fa) == mesh.property(label, fb) &&
                         !(a < n0 && b < n0 && locked.count(edge_key(a, b))) && mesh.is_flip_ok(eh);
@@ -398,24 +468,39 @@ Refinement refine_under_stroke(const Eigen::Ref<const Vertices>& V, const Eigen:
   }
   out.rounds = rounds;
 
-  const int n = static_cast<int>(mesh.n_vertices());
-  const int m = static_cast<int>(mesh.n_faces());
+  // Back to input indexing: input vertices keep their rows, new vertices
+  // follow; faces outside the submesh keep their rows, each submesh face
+  // keeps the row of its input face (for the child that kept its handle)
+  // and the other children follow.
+  const int added_v = static_cast<int>(mesh.n_vertices()) - nl0;
+  const int added_f = static_cast<int>(mesh.n_faces()) - fl0;
+  const int n = n0 + added_v;
+  const int m = f0 + added_f;
   out.V.resize(n, 3);
-  for (int v = 0; v < n; ++v) out.V.row(v) = point(OpenMesh::VertexHandle(v)).transpose();
   out.V.topRows(n0) = V;  // bit for bit
+  for (int v = nl0; v < nl0 + added_v; ++v) out.V.row(n0 + v - nl0) = point(OpenMesh::VertexHandle(v)).transpose();
   out.F.resize(m, 3);
+  out.F.topRows(f0) = F;
   out.face_parent.resize(m);
+  for (int f = 0; f < f0; ++f) out.face_parent[f] = f;
   out.corner_barycentric.resize(3 * m, 3);
-  for (int f = 0; f < m; ++f) {
-    const OpenMesh::FaceHandle fh(f);
+  for (int f = 0; f < f0; ++f) out.corner_barycentric.middleRows<3>(3 * f).setIdentity();
+  for (int r = 0; r < fl0 + added_f; ++r) {
+    const OpenMesh::FaceHandle fh(r);
+    const int row = r < fl0 ? region[r] : f0 + (r - fl0);
     int k = 0;
-    for (auto u : mesh.fv_range(fh)) out.F(f, k++) = u.idx();
+    int local[3];
+    for (auto u : mesh.fv_range(fh)) {
+      local[k] = u.idx();
+      out.F(row, k) = global_vertex(u.idx());
+      ++k;
+    }
     const int pf = mesh.property(parent, fh);
-    out.face_parent[f] = pf;
+    out.face_parent[row] = pf;
     const Eigen::Vector3d A = V.row(F(pf, 0)).transpose(), B = V.row(F(pf, 1)).transpose(),
                           C = V.row(F(pf, 2)).transpose();
     for (int j = 0; j < 3; ++j) {
-      const int v = out.F(f, j);
+      const int v = local[j];
       Eigen::Vector3d bary = Eigen::Vector3d::Zero();
       bool exact = true;
       for (const auto& [u, wu] : weights[v]) {
@@ -437,12 +522,14 @@ Refinement refine_under_stroke(const Eigen::Ref<const Vertices>& V, const Eigen:
         const Eigen::Vector2d st = (E.transpose() * E).ldlt().solve(E.transpose() * (linear[v] - A));
         bary = Eigen::Vector3d(1.0 - st.sum(), st.x(), st.y());
       }
-      out.corner_barycentric.row(3 * f + j) = bary.transpose();
+      out.corner_barycentric.row(3 * row + j) = bary.transpose();
     }
   }
   std::vector<Eigen::Triplet<double>> t;
-  for (int v = 0; v < n; ++v) {
-    for (const auto& [u, wu] : weights[v]) t.emplace_back(v, u, wu);
+  t.reserve(static_cast<std::size_t>(n0) + static_cast<std::size_t>(added_v) * 6);
+  for (int v = 0; v < n0; ++v) t.emplace_back(v, v, 1.0);
+  for (int v = nl0; v < nl0 + added_v; ++v) {
+    for (const auto& [u, wu] : weights[v]) t.emplace_back(n0 + v - nl0, u, wu);
   }
   out.prolongation.resize(n, n0);
   out.prolongation.setFromTriplets(t.begin(), t.end());
