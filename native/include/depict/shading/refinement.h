@@ -13,6 +13,10 @@
 // used because it moves old vertices over its generations and does not
 // expose the linear weights the add-on needs to carry UVs and colours.
 //
+// Only the faces near the stroke and two rings around them are handed to
+// OpenMesh; faces on the border of that submesh are treated like faces on
+// the mesh boundary.
+//
 // Faces with an edge on the mesh boundary are neither refined nor measured:
 // sqrt(3)'s separate boundary rule is not implemented, and splitting them
 // with the interior rule would leave their boundary edge unflippable and
@@ -56,7 +60,9 @@ struct RefinementOptions {
 
 struct Refinement {
   geometry::Vertices V;  // #V' by 3; the first #V rows are the input vertices, unchanged
-  geometry::Faces F;     // #F' by 3
+  // #F' by 3. Row f < #F is input face f, or one of its children if it was
+  // split (or flipped); the other new faces follow.
+  geometry::Faces F;
   // #V' by #V, rows sum to 1: attribute(new) = prolongation * attribute(old).
   // Rows of old vertices are the identity.
   geometry::SparseMatrix prolongation;
