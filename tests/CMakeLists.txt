@@ -53,12 +53,19 @@ set_tests_properties(bpy.headless PROPERTIES
 # PROCESSORS 2: software GL redraws are CPU-bound; on a 2-core machine this
 # keeps the test from sharing them, so its duration stays predictable.
 find_program(XVFB_RUN_EXECUTABLE xvfb-run REQUIRED)
-add_test(NAME gui.blender34.surface_probe
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/gui/run_gui_test.sh ${BLENDER_EXECUTABLE}
-    ${DEPICT_BLENDER_USER_SCRIPTS} ${PROJECT_BINARY_DIR}/gui
-    ${CMAKE_CURRENT_SOURCE_DIR}/gui/test_surface_probe.py)
-set_tests_properties(gui.blender34.surface_probe PROPERTIES
-  REQUIRED_FILES "${DEPICT_ADDON_STAGE}/__init__.py" LABELS gui TIMEOUT 300 PROCESSORS 2)
+# One test per script: tests/gui/test_<name>.py becomes gui.blender34.<name>.
+file(GLOB depict_gui_scripts CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/gui/test_*.py)
+set(depict_gui_tests)
+foreach(script IN LISTS depict_gui_scripts)
+  get_filename_component(name "${script}" NAME_WE)
+  string(REGEX REPLACE "^test_" "" name "${name}")
+  add_test(NAME gui.blender34.${name}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/gui/run_gui_test.sh ${BLENDER_EXECUTABLE}
+      ${DEPICT_BLENDER_USER_SCRIPTS} ${PROJECT_BINARY_DIR}/gui ${script})
+  set_tests_properties(gui.blender34.${name} PROPERTIES
+    REQUIRED_FILES "${DEPICT_ADDON_STAGE}/__init__.py" LABELS gui TIMEOUT 300 PROCESSORS 2)
+  list(APPEND depict_gui_tests gui.blender34.${name})
+endforeach()
 
 # The main job's script, small and fast, on the staged add-on (the full
 # tools/main_job.sh also installs into the real user folder).
@@ -73,5 +80,5 @@ set_tests_properties(blender34.main_job PROPERTIES
 # the first python3.11 on PATH. A pyenv or venv python3.11 there (pyenv's
 # cmake/ctest shims put one first) gives it a prefix without Debian's NumPy
 # and pytest. Putting /usr/bin first makes it the system Python again.
-set_property(TEST blender34.headless blender34.main_job gui.blender34.surface_probe
+set_property(TEST blender34.headless blender34.main_job ${depict_gui_tests}
   APPEND PROPERTY ENVIRONMENT_MODIFICATION "PATH=path_list_prepend:/usr/bin")

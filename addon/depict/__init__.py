@@ -25,21 +25,26 @@ bl_info = {
 
 import bpy
 
-from . import interface, native, operators, preferences
+from . import annotate, interface, native, operators, preferences, shading, texture
+
+# Each system package owns its classes, its properties on Blender's types
+# and its tools (register()/unregister()), and its panel's contents.
+SYSTEMS = (texture, shading, annotate)
 
 classes = (
     preferences.DepictPreferences,
     *operators.classes,
+    *(cls for system in SYSTEMS for cls in system.classes),
     *interface.classes,
 )
 
 
-# No properties are added to Blender's types yet. Any that a later tool adds
-# in register() must be deleted in unregister(), in reverse order.
 def register():
     native.load()
     for cls in classes:
         bpy.utils.register_class(cls)
+    for system in SYSTEMS:
+        system.register()
     if native.problem():
         # One console line, not a traceback: the panels and the operators'
         # reports carry the full message.
@@ -47,5 +52,7 @@ def register():
 
 
 def unregister():
+    for system in reversed(SYSTEMS):
+        system.unregister()
     for cls in reversed(classes):
         bpy.utils.unregister_class(cls)

@@ -3,15 +3,16 @@
 
 Texture (thesis ch. 1, direct texture placement), Shading (ch. 2,
 shading-based surface editing) and Annotate (ch. 3, structured
-annotations). Later issues fill them in; each shows the native core's
-problem first when the core is unavailable.
+annotations). Each panel shows the native core's problem first when the
+core is unavailable, then hands its layout to its system's package
+(``texture``, ``shading``, ``annotate``: ``draw_panel(layout, context)``).
 """
 
 import textwrap
 
 import bpy
 
-from . import native
+from . import annotate, native, shading, texture
 
 # Characters per line of a wrapped message; the sidebar is narrow.
 _WRAP_WIDTH = 42
@@ -46,7 +47,7 @@ class DEPICT_PT_texture(_DepictPanel, bpy.types.Panel):
     def draw(self, context):
         layout = self.layout
         draw_native_status(layout)
-        layout.label(text="Direct texture placement", icon='TEXTURE')
+        texture.draw_panel(layout, context)
 
 
 class DEPICT_PT_shading(_DepictPanel, bpy.types.Panel):
@@ -56,7 +57,7 @@ class DEPICT_PT_shading(_DepictPanel, bpy.types.Panel):
     def draw(self, context):
         layout = self.layout
         draw_native_status(layout)
-        layout.operator("depict.analyze_mesh", icon='MOD_SMOOTH')
+        shading.draw_panel(layout, context)
 
 
 class DEPICT_PT_annotate(_DepictPanel, bpy.types.Panel):
@@ -66,7 +67,7 @@ class DEPICT_PT_annotate(_DepictPanel, bpy.types.Panel):
     def draw(self, context):
         layout = self.layout
         draw_native_status(layout)
-        layout.label(text="Structured annotations", icon='OUTLINER_OB_EMPTY')
+        annotate.draw_panel(layout, context)
 
 
 classes = (
