@@ -1,0 +1,222 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""One shading stroke on a Blender mesh (thesis ch. 2 §2.4-2.6), start to end.
+
+    Blender mesh -> world-space triangle arrays -> depict_native.shading
+    ShadingEditor.apply_stroke -> positions (and refinement's new vertices
+    and faces) back into the mesh, in one go.
+
+Everything the stroke needs is in a StrokeParams (plain numbers, float32
+where Blender stores float32), so the operator, the modal tool and the
+stroke list's replay run exactly the same computation. Any problem raises
+ShadingFailure with a sentence for the user before the mesh is touched.
+"""
+
+import hashlib
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..bridge import mesh as bridge_mesh
+from ..bridge import triangles
+from . import mesh_data
+
+FROZEN_THRESHOLD = 0.5
+
+
+class ShadingFailure(Exception):
+    """A stroke that cannot be applied; str() is the message for the user."""
+
+    def __init__(self, message, kind="invalid"):
+        super().__init__(message)
+        self.kind = kind
+
+
+@dataclass
+class StrokeParams:
+    kind: str = 'SHADING'          # SHADING, SILHOUETTE, HIGHLIGHT_MOTION
+    mode: str = 'MULTIPLY'         # MULTIPLY, REPLACE
+    width: float = 20.0            # pixels
+    softness: float = 0.5
+    opacity: float = 1.0
+    value: float = 0.7
+    flip_slope: bool = False
+    points: np.ndarray = None      # (k, 2) float64, pixels of the view below
+    view_matrix: np.ndarray = None    # (4, 4) world -> view (Blender's RegionView3D.view_matrix)
+    window_matrix: np.ndarray = None  # (4, 4) view -> clip
+    region_size: tuple = (1.0, 1.0)   # pixels
+    object_matrix: np.ndarray = None  # (4, 4) the object's matrix_world
+    light: np.ndarray = None       # (3,) towards the light, world
+    glossiness: float = 0.0
+    exponent: float = 32.0
+    roi_radius: float = 0.0        # pixels, 0: unlimited
+    refine: bool = True
+    refine_pixels: float = 4.0
+    frozen: str = 'NONE'           # NONE, GROUP, MASK
+    frozen_group: str = ""
+    extra: dict = field(default_factory=dict)
+
+
+@dataclass
+class StrokeOutcome:
+    roi_size: int
+    crossings: int
+    refined: bool
+    new_vertices: int
+    new_faces: int
+    terminated_at_highlight: bool
+    rotation_sign: int
+    seconds: dict
+    result: dict
+
+    def summary(self):
+        text = f"{self.crossings} edges constrained, {self.roi_size} vertices moved"
+        if self.refined:
+            text += f", refined (+{self.new_vertices} vertices)"
+        if self.terminated_at_highlight:
+            text += ", cut before a highlight"
+        return text
+
+
+def camera(core, params):
+    try:
+        cam = core.shading.Camera.from_view_and_window(
+            np.ascontiguousarray(params.view_matrix, dtype=np.float64),
+            np.ascontiguousarray(params.window_matrix, dtype=np.float64),
+            float(params.region_size[0]), float(params.region_size[1]))
+        cam.validate()
+    except ValueError as error:
+        raise ShadingFailure(f"The view cannot be used for strokes: {error}")
+    return cam
+
+
+def shading_model(core, params):
+    model = core.shading.ShadingModel()
+    light = np.asarray(params.light, dtype=np.float64)
+    length = np.linalg.norm(light)
+    if not np.isfinite(length) or length < 1e-9:
+        raise ShadingFailure("The light direction is zero")
+    model.light = light / length
+    model.glossiness = float(params.glossiness)
+    model.exponent = float(params.exponent)
+    try:
+        model.validate()
+    except ValueError as error:
+        raise ShadingFailure(f"Invalid material: {error}")
+    return model
+
+
+def stroke_attributes(core, params):
+    sh = core.shading
+    a = sh.StrokeAttributes()
+    a.kind = getattr(sh.StrokeKind, params.kind)
+    a.mode = getattr(sh.BlendMode, params.mode)
+    a.width = float(params.width)
+    a.softness = float(params.softness)
+    a.opacity = float(params.opacity)
+    a.value = float(params.value)
+    a.flip_slope = bool(params.flip_slope)
+    try:
+        a.validate()
+    except ValueError as error:
+        raise ShadingFailure(f"Invalid stroke attribute: {error}")
+    return a
+
+
+def stroke_options(core, params):
+    o = core.shading.StrokeOptions()
+    o.region.radius = float(params.roi_radius) if params.roi_radius > 0 else 1e300
+    o.refine = bool(params.refine)
+    o.refinement.max_edge_pixels = float(params.refine_pixels)
+    o.refinement.base_curve_edge_pixels = float(params.refine_pixels)
+    return o
+
+
+def to_world(V, M):
+    return V @ M[:3, :3].T + M[:3, 3]
+
+
+def to_local(V, M):
+    return np.linalg.solve(M[:3, :3], (V - M[:3, 3]).T).T
+
+
+def frozen_mask(mesh, group_index, params):
+    """(n,) bool: the frozen region of params on mesh (Blender vertex indices)."""
+    n = len(mesh.vertices)
+    if params.frozen == 'NONE':
+        return None
+    if params.frozen == 'MASK':
+        values = mesh_data.read_sculpt_mask(mesh)
+        if values is None:
+            raise ShadingFailure(f"The frozen region is the sculpt mask, but '{mesh.name}' has no mask")
+        return values >= FROZEN_THRESHOLD
+    if group_index is None:
+        raise ShadingFailure(f"The frozen region's vertex group '{params.frozen_group}' does not exist")
+    return mesh_data.vertex_group_weights(mesh, group_index, n) >= FROZEN_THRESHOLD
+
+
+def mesh_hash(mesh):
+    """Fingerprint of a mesh's positions and faces (stroke list consistency)."""
+    digest = hashlib.sha1()
+    digest.update(bridge_mesh.read_positions(mesh).astype(np.float32).tobytes())
+    digest.update(bridge_mesh.loop_vertices(mesh).tobytes())
+    return digest.hexdigest()
+
+
+def apply_stroke(core, mesh, params, group_index=None):
+    """Apply one stroke to ``mesh`` (in place); returns a StrokeOutcome.
+
+    group_index: index of params.frozen_group among the object's vertex
+    groups (None if it has none of that name).
+    """
+    sh = core.shading
+    if mesh.shape_keys is not None:
+        raise ShadingFailure(f"'{mesh.name}' has shape keys; apply or remove them before shading strokes")
+    tris = bridge_mesh.triangulate(mesh)
+    n = tris.V.shape[0]
+    if tris.F.shape[0] == 0:
+        raise ShadingFailure(f"'{mesh.name}' has no faces")
+    points = np.ascontiguousarray(params.points, dtype=np.float64)
+    if points.ndim != 2 or points.shape[1] != 2 or points.shape[0] < 2:
+        raise ShadingFailure("A stroke needs at least two points", "zero_length")
+    cam = camera(core, params)
+    model = shading_model(core, params)
+    attributes = stroke_attributes(core, params)
+    options = stroke_options(core, params)
+    M = np.asarray(params.object_matrix, dtype=np.float64).reshape(4, 4)
+    if abs(np.linalg.det(M[:3, :3])) < 1e-12:
+        raise ShadingFailure("The object's transform is degenerate (zero scale)")
+
+    used, F = triangles.compact(tris.F, n)
+    V = triangles.as_vertices(to_world(tris.V[used], M))
+    frozen = frozen_mask(mesh, group_index, params)
+    try:
+        editor = sh.ShadingEditor(V, F)
+    except core.MeshError as error:
+        raise ShadingFailure(f"'{mesh.name}' cannot be edited by shading strokes: {error}", "mesh")
+    if frozen is not None:
+        editor.frozen = np.ascontiguousarray(frozen[used])
+    try:
+        result = editor.apply_stroke(points, attributes, cam, model, options)
+    except sh.StrokeError as error:
+        raise ShadingFailure(str(error), error.kind)
+
+    roi = np.asarray(result["roi"], dtype=np.int64)
+    new_count = result["V"].shape[0] - used.size
+    old_roi = roi[roi < used.size]
+    positions = mesh_data.read_positions_float32(mesh)
+    # Only ROI rows change: every other vertex keeps its float32 bits.
+    positions[used[old_roi]] = to_local(result["V"][old_roi], M).astype(np.float32)
+    new_positions = to_local(result["V"][used.size:], M).astype(np.float32)
+    if not (np.all(np.isfinite(positions)) and np.all(np.isfinite(new_positions))):
+        raise ShadingFailure("The solver returned non-finite positions; the mesh was left as it was", "solver")
+
+    new_faces = 0
+    if result["refined"]:
+        new_faces = mesh_data.write_refined(mesh, tris, used, result, positions, new_positions)
+    else:
+        bridge_mesh.write_positions(mesh, positions)
+    return StrokeOutcome(
+        roi_size=int(roi.size), crossings=int(result["constrained_edges"].shape[0]),
+        refined=bool(result["refined"]), new_vertices=int(new_count), new_faces=int(new_faces),
+        terminated_at_highlight=bool(result["terminated_at_highlight"]),
+        rotation_sign=int(result["rotation_sign"]), seconds=dict(result["seconds"]), result=result)

@@ -1,0 +1,217 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The stroke list (thesis ch. 2 §2.4: "an applied stroke can be modified
+after application").
+
+The first stroke on an object keeps a copy of its mesh as the base
+(``Object.depict_shading.base_mesh``, a hidden mesh datablock with a fake
+user, saved in the .blend). Every applied stroke is stored with all it needs
+(properties.DepictShadingStroke). Editing a stored stroke's attribute, its
+slope flip, or deleting it replays the list on a copy of the base and, when
+every stroke still applies, copies the result into the object's mesh at
+once; otherwise the mesh and the list stay as they were and the problem is
+shown in the panel.
+
+A fingerprint of the mesh after the last stroke guards against losing
+other edits: if the mesh was changed by another tool since, a replay is
+refused, and a new stroke starts a new list from the current mesh.
+"""
+
+import json
+
+import bmesh
+import bpy
+import numpy as np
+
+from .. import native
+from . import engine
+
+_ATTRIBUTES = ("kind", "mode", "width", "softness", "opacity", "value", "flip_slope")
+_suspended = 0  # > 0 while the add-on itself writes stroke properties
+
+
+class _Suspend:
+    def __enter__(self):
+        global _suspended
+        _suspended += 1
+
+    def __exit__(self, *exc):
+        global _suspended
+        _suspended -= 1
+
+
+def group_index(obj, name):
+    group = obj.vertex_groups.get(name) if name else None
+    return None if group is None else group.index
+
+
+def store(item, params):
+    """Write StrokeParams into a stroke item of the list."""
+    with _Suspend():
+        for name in _ATTRIBUTES:
+            setattr(item, name, getattr(params, name))
+        item.points.clear()
+        for co in np.asarray(params.points).tolist():
+            item.points.add().co = co
+        item.view_matrix = np.asarray(params.view_matrix).ravel().tolist()
+        item.window_matrix = np.asarray(params.window_matrix).ravel().tolist()
+        item.region_size = tuple(params.region_size)
+        item.object_matrix = np.asarray(params.object_matrix).ravel().tolist()
+        item.light = np.asarray(params.light).tolist()
+        item.glossiness = params.glossiness
+        item.exponent = params.exponent
+        item.roi_radius = params.roi_radius
+        item.refine = params.refine
+        item.refine_pixels = params.refine_pixels
+        item.frozen = params.frozen
+        item.frozen_group = params.frozen_group
+        item.applied = _attributes_json(item)
+
+
+def _attributes_json(item):
+    return json.dumps({name: getattr(item, name) for name in _ATTRIBUTES})
+
+
+def _restore_attributes(item):
+    if not item.applied:
+        return
+    with _Suspend():
+        for name, value in json.loads(item.applied).items():
+            setattr(item, name, value)
+
+
+def params_of(item):
+    """StrokeParams of a stored stroke (the same numbers it was applied with)."""
+    def matrix(values):
+        return np.array(values[:], dtype=np.float32).astype(np.float64).reshape(4, 4)
+
+    points = np.empty(len(item.points) * 2, dtype=np.float32)
+    item.points.foreach_get("co", points)
+    return engine.StrokeParams(
+        kind=item.kind, mode=item.mode, width=item.width, softness=item.softness, opacity=item.opacity,
+        value=item.value, flip_slope=item.flip_slope,
+        points=points.astype(np.float64).reshape(-1, 2),
+        view_matrix=matrix(item.view_matrix), window_matrix=matrix(item.window_matrix),
+        region_size=tuple(item.region_size), object_matrix=matrix(item.object_matrix),
+        light=np.array(item.light[:], dtype=np.float32), glossiness=item.glossiness, exponent=item.exponent,
+        roi_radius=item.roi_radius, refine=item.refine, refine_pixels=item.refine_pixels,
+        frozen=item.frozen, frozen_group=item.frozen_group)
+
+
+def copy_mesh_into(source, target):
+    """Replace target's geometry and attributes with source's (keeps target's ID, materials list)."""
+    bm = bmesh.new()
+    try:
+        bm.from_mesh(source)
+        bm.to_mesh(target)
+    finally:
+        bm.free()
+    target.update()
+
+
+def _new_base(mesh):
+    base = mesh.copy()
+    base.name = ".depict_shading_base"
+    base.use_fake_user = True
+    return base
+
+
+def _drop_base(state):
+    base = state.base_mesh
+    state.base_mesh = None
+    if base is not None:
+        base.use_fake_user = False
+        if base.users == 0:
+            bpy.data.meshes.remove(base)
+
+
+def apply_and_record(core, obj, params, record=True):
+    """Apply a new stroke to obj's mesh; with record, append it to the list.
+
+    Returns (StrokeOutcome, note): note says when the list was restarted.
+    Raises engine.ShadingFailure with the mesh and the list untouched.
+    """
+    mesh = obj.data
+    state = obj.depict_shading
+    base = None
+    note = None
+    if record:
+        if state.base_mesh is None or len(state.strokes) == 0:
+            base = _new_base(mesh)
+        elif state.result_hash != engine.mesh_hash(mesh):
+            base = _new_base(mesh)
+            note = "the mesh was edited by another tool since the last stroke, so the stroke list starts anew"
+    try:
+        outcome = engine.apply_stroke(core, mesh, params, group_index(obj, params.frozen_group))
+    except Exception:
+        if base is not None:
+            bpy.data.meshes.remove(base)
+        raise
+    if record:
+        if base is not None:
+            _drop_base(state)
+            state.strokes.clear()
+            state.base_mesh = base
+        item = state.strokes.add()
+        store(item, params)
+        item.summary = outcome.summary()
+        state.active_stroke = len(state.strokes) - 1
+        state.result_hash = engine.mesh_hash(mesh)
+        state.message = ""
+    return outcome, note
+
+
+def replay(core, obj, params_list):
+    """Re-solve params_list from the base mesh; commit to obj's mesh if every stroke applies.
+
+    Returns the outcomes; raises engine.ShadingFailure (naming the stroke) and
+    leaves the mesh untouched otherwise.
+    """
+    state = obj.depict_shading
+    base = state.base_mesh
+    if base is None:
+        raise engine.ShadingFailure(f"'{obj.name}' has no stored base mesh to replay its strokes from")
+    if state.result_hash and engine.mesh_hash(obj.data) != state.result_hash:
+        raise engine.ShadingFailure(
+            f"'{obj.name}' was edited by another tool after its last stroke; replaying would lose that edit. "
+            "Clear the stroke list to keep the mesh as it is")
+    scratch = base.copy()
+    try:
+        outcomes = []
+        for number, params in enumerate(params_list, start=1):
+            try:
+                outcomes.append(engine.apply_stroke(core, scratch, params, group_index(obj, params.frozen_group)))
+            except engine.ShadingFailure as failure:
+                raise engine.ShadingFailure(f"Stroke {number} no longer applies: {failure}", failure.kind)
+        copy_mesh_into(scratch, obj.data)
+    finally:
+        bpy.data.meshes.remove(scratch)
+    state.result_hash = engine.mesh_hash(obj.data)
+    return outcomes
+
+
+def replay_items(core, obj, skip=None):
+    """Replay the stored list (without index ``skip``); updates summaries and snapshots."""
+    state = obj.depict_shading
+    items = [item for i, item in enumerate(state.strokes) if i != skip]
+    outcomes = replay(core, obj, [params_of(item) for item in items])
+    with _Suspend():
+        for item, outcome in zip(items, outcomes):
+            item.summary = outcome.summary()
+            item.applied = _attributes_json(item)
+    state.message = ""
+    return outcomes
+
+
+def on_stroke_edited(item, context):
+    """Update callback of a stored stroke's attributes: re-solve, replay the rest."""
+    if _suspended:
+        return
+    obj = item.id_data
+    core = native.load()
+    if core is None or not isinstance(obj, bpy.types.Object):
+        return
+    try:
+        replay_items(core, obj)
+    except engine.ShadingFailure as failure:
+        _restore_attributes(item)
+        obj.depict_shading.message = str(failure)

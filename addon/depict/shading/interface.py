@@ -1,0 +1,129 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Shading panel contents and its sub-panels (Brush, Shading Widget, Strokes)."""
+
+import bpy
+
+
+def draw_message(layout, message):
+    # The add-on's interface module imports this package: import it late.
+    from ..interface import draw_message as draw
+    draw(layout, message)
+
+
+def draw_panel(layout, context):
+    """The Shading panel's own rows (plain layout calls only; sub-panels hold the rest)."""
+    settings = context.scene.depict_shading
+    column = layout.column(align=True)
+    column.operator("depict.shading_draw", text="Draw Strokes", icon='BRUSH_DATA')
+    column.prop(settings, "display", text="Shading Edit Display", icon='SHADING_RENDERED')
+    column.operator("depict.shading_second_view", text="Second View", icon='WINDOW')
+    layout.operator("depict.analyze_mesh", icon='MOD_SMOOTH')
+
+
+class _SubPanel:
+    bl_space_type = 'VIEW_3D'
+    bl_region_type = 'UI'
+    bl_category = "Depict"
+    bl_parent_id = "DEPICT_PT_shading"
+
+
+class DEPICT_PT_shading_brush(_SubPanel, bpy.types.Panel):
+    bl_idname = "DEPICT_PT_shading_brush"
+    bl_label = "Brush"
+
+    def draw(self, context):
+        settings = context.scene.depict_shading
+        layout = self.layout
+        layout.use_property_split = True
+        layout.prop(settings, "kind")
+        column = layout.column()
+        column.prop(settings, "width")
+        column.prop(settings, "pressure_width")
+        column.prop(settings, "softness")
+        shading = column.column()
+        shading.active = settings.kind == 'SHADING'
+        shading.prop(settings, "mode")
+        shading.prop(settings, "value")
+        shading.prop(settings, "opacity")
+        layout.separator()
+        layout.prop(settings, "roi_radius")
+        layout.prop(settings, "refine")
+        row = layout.row()
+        row.active = settings.refine
+        row.prop(settings, "refine_pixels")
+        layout.prop(settings, "frozen")
+        if settings.frozen == 'GROUP' and context.active_object is not None:
+            layout.prop_search(settings, "frozen_group", context.active_object, "vertex_groups")
+
+
+class DEPICT_PT_shading_widget(_SubPanel, bpy.types.Panel):
+    bl_idname = "DEPICT_PT_shading_widget"
+    bl_label = "Light and Material"
+
+    def draw(self, context):
+        settings = context.scene.depict_shading
+        layout = self.layout
+        layout.use_property_split = True
+        layout.prop(settings, "light_source")
+        if settings.light_source == 'DIRECTION':
+            layout.prop(settings, "light_direction", text="")
+        layout.prop(settings, "glossiness")
+        layout.prop(settings, "exponent")
+
+
+class DEPICT_UL_shading_strokes(bpy.types.UIList):
+    def draw_item(self, context, layout, data, item, icon, active_data, active_property, index=0, flt_flag=0):
+        icons = {'SHADING': 'BRUSH_DATA', 'SILHOUETTE': 'MOD_OUTLINE', 'HIGHLIGHT_MOTION': 'LIGHT_SUN'}
+        row = layout.row(align=True)
+        label = f"{index + 1}. {item.bl_rna.properties['kind'].enum_items[item.kind].name}"
+        if item.kind == 'SHADING':
+            label += f" {item.mode.lower()} {item.value:.2f}"
+        row.label(text=label, icon=icons.get(item.kind, 'BRUSH_DATA'))
+        row.prop(item, "flip_slope", text="", icon='ARROW_LEFTRIGHT', emboss=False)
+
+
+class DEPICT_PT_shading_strokes(_SubPanel, bpy.types.Panel):
+    bl_idname = "DEPICT_PT_shading_strokes"
+    bl_label = "Strokes"
+
+    @classmethod
+    def poll(cls, context):
+        obj = context.active_object
+        return obj is not None and obj.type == 'MESH'
+
+    def draw(self, context):
+        obj = context.active_object
+        state = obj.depict_shading
+        layout = self.layout
+        row = layout.row()
+        row.template_list("DEPICT_UL_shading_strokes", "", state, "strokes", state, "active_stroke", rows=4)
+        side = row.column(align=True)
+        side.operator("depict.shading_stroke_delete", text="", icon='REMOVE')
+        side.operator("depict.shading_flip_slope", text="", icon='ARROW_LEFTRIGHT')
+        side.separator()
+        side.operator("depict.shading_strokes_clear", text="", icon='TRASH')
+        if state.message:
+            draw_message(layout, state.message)
+        if 0 <= state.active_stroke < len(state.strokes):
+            item = state.strokes[state.active_stroke]
+            column = layout.column()
+            column.use_property_split = True
+            column.prop(item, "kind")
+            column.prop(item, "width")
+            column.prop(item, "softness")
+            sub = column.column()
+            sub.active = item.kind == 'SHADING'
+            sub.prop(item, "mode")
+            sub.prop(item, "value")
+            sub.prop(item, "opacity")
+            column.prop(item, "flip_slope")
+            if item.summary:
+                column.label(text=item.summary, icon='INFO')
+
+
+classes = (
+    DEPICT_PT_shading_brush,
+    DEPICT_PT_shading_widget,
+    DEPICT_UL_shading_strokes,
+    DEPICT_PT_shading_strokes,
+)

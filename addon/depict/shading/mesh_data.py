@@ -1,0 +1,303 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Mesh reads and the topology write-back of a refined stroke (§2.6.1, Fig. 2.15).
+
+Refinement (native refine_under_stroke, inside ShadingEditor.apply_stroke)
+splits triangles under the stroke and appends vertices; its output keeps the
+input's triangle rows and gives, for every output triangle, the input
+triangle it lies in (face_parent) and barycentric coordinates of its corners
+there (corner_barycentric), and for every new vertex a convex combination of
+old vertices (prolongation). This module turns that into a Blender mesh:
+
+* polygons none of whose triangles changed stay as they are (quads stay
+  quads, with every corner value); the others ("touched") are replaced by
+  their output triangles;
+* new vertices are appended after the old ones, new faces after the
+  surviving old faces, so every old vertex keeps its index and its bits;
+* point attributes (float ones interpolated by the prolongation; integer and
+  boolean ones from the heaviest parent), vertex-group weights and the
+  sculpt mask of new vertices, and face-corner attributes (UV maps, corner
+  colours) of new faces are interpolated; new faces copy their parent
+  polygon's face data (material, smooth flag, face attributes) through
+  bmesh's ``example`` face.
+
+The new topology is assembled with bmesh into a scratch mesh, checked, given
+its attributes with bulk foreach_set calls, and only then copied into the
+user's mesh (one bmesh to_mesh), so a failure leaves the mesh untouched.
+The only Python loops run over the new elements (bmesh has no bulk element
+creation) and over vertices for vertex-group weights (Blender exposes no
+bulk access to them).
+"""
+
+import bmesh
+import bpy
+import numpy as np
+
+from ..bridge import mesh as bridge_mesh
+from ..bridge import triangles
+
+_POSITION_ATTRIBUTE = bpy.app.version >= (3, 5, 0)
+# Blender 3.5+: UV maps are generic FLOAT2 corner attributes.
+_UV_ARE_ATTRIBUTES = bpy.app.version >= (3, 5, 0)
+_SCULPT_MASK = ".sculpt_mask"
+
+# data_type -> (foreach key, components, interpolate linearly?)
+_LAYOUT = {
+    'FLOAT': ("value", 1, True),
+    'FLOAT2': ("vector", 2, True),
+    'FLOAT_VECTOR': ("vector", 3, True),
+    'FLOAT_COLOR': ("color", 4, True),
+    'BYTE_COLOR': ("color", 4, True),
+    'INT': ("value", 1, False),
+    'INT8': ("value", 1, False),
+    'BOOLEAN': ("value", 1, False),
+}
+
+
+class TopologyError(Exception):
+    pass
+
+
+def read_positions_float32(mesh):
+    """Vertex positions as Blender stores them, (n, 3) float32."""
+    n = len(mesh.vertices)
+    buffer = np.empty(n * 3, dtype=np.float32)
+    if _POSITION_ATTRIBUTE:
+        mesh.attributes["position"].data.foreach_get("vector", buffer)
+    else:
+        mesh.vertices.foreach_get("co", buffer)
+    return buffer.reshape(n, 3)
+
+
+def _mask_layer(mesh):
+    masks = getattr(mesh, "vertex_paint_masks", None)  # Blender < 4.1
+    if masks is not None and len(masks):
+        return masks[0].data, "value"
+    attribute = mesh.attributes.get(_SCULPT_MASK)
+    if attribute is not None and attribute.domain == 'POINT':
+        return attribute.data, "value"
+    return None
+
+
+def read_sculpt_mask(mesh):
+    """Sculpt mask per vertex, (n,) float32, or None if the mesh has none."""
+    layer = _mask_layer(mesh)
+    if layer is None:
+        return None
+    values = np.empty(len(mesh.vertices), dtype=np.float32)
+    layer[0].foreach_get(layer[1], values)
+    return values
+
+
+def vertex_group_weights(mesh, group_index, n):
+    """Weights of vertex group ``group_index``, (n,) float32 (0 outside it)."""
+    bm = bmesh.new()
+    try:
+        bm.from_mesh(mesh)
+        layer = bm.verts.layers.deform.active
+        if layer is None:
+            return np.zeros(n, dtype=np.float32)
+        # No bulk access to vertex groups exists: one pass over the vertices.
+        return np.fromiter((v[layer].get(group_index, 0.0) for v in bm.verts), dtype=np.float32, count=n)
+    finally:
+        bm.free()
+
+
+def _point_layers(mesh):
+    """(name, data collection getter, key, width, linear) of the point layers to interpolate."""
+    layers = []
+    for attribute in mesh.attributes:
+        name = attribute.name
+        if attribute.domain != 'POINT' or name == "position" or attribute.data_type not in _LAYOUT:
+            continue
+        if name.startswith(".") and name != _SCULPT_MASK:
+            continue
+        key, width, linear = _LAYOUT[attribute.data_type]
+        layers.append((name, lambda m, name=name: m.attributes[name].data, key, width, linear))
+    masks = getattr(mesh, "vertex_paint_masks", None)
+    if masks is not None and len(masks):
+        layers.append(("sculpt mask", lambda m: m.vertex_paint_masks[0].data, "value", 1, True))
+    return layers
+
+
+def _corner_layers(mesh):
+    layers = []
+    for attribute in mesh.attributes:
+        name = attribute.name
+        if attribute.domain != 'CORNER' or name.startswith(".") or attribute.data_type not in _LAYOUT:
+            continue
+        key, width, linear = _LAYOUT[attribute.data_type]
+        layers.append((name, lambda m, name=name: m.attributes[name].data, key, width, linear))
+    if not _UV_ARE_ATTRIBUTES:
+        for layer in mesh.uv_layers:
+            layers.append((layer.name, lambda m, name=layer.name: m.uv_layers[name].data, "uv", 2, True))
+    return layers
+
+
+def _read(collection, key, width, count):
+    values = np.empty(count * width, dtype=np.float64 if key != "value" else np.float64)
+    collection.foreach_get(key, values)
+    return values.reshape(count, width)
+
+
+def _write(collection, key, values, dtype):
+    collection.foreach_set(key, np.ascontiguousarray(values, dtype=dtype).ravel())
+
+
+def _dtype_of(mesh, name):
+    attribute = mesh.attributes.get(name)
+    if attribute is not None and attribute.data_type in ('INT', 'INT8'):
+        return np.int32
+    if attribute is not None and attribute.data_type == 'BOOLEAN':
+        return bool
+    return np.float32
+
+
+def touched_polygons(tris, F_compact, result):
+    """Polygons whose triangles refinement changed, and the output rows replacing them.
+
+    Returns (touched (#polygons,) bool, rows (t,) int of result["F"]).
+    """
+    m = tris.F.shape[0]
+    Fp = result["F"]
+    parent = np.asarray(result["face_parent"], dtype=np.int64)
+    changed = np.zeros(m, dtype=bool)
+    changed |= np.any(Fp[:m] != F_compact, axis=1)
+    changed[parent[m:]] = True
+    moved = parent[:m] != np.arange(m)
+    changed |= moved
+    changed[parent[:m][moved]] = True
+    tri_poly = tris.triangle_polygons
+    touched = np.zeros(int(tri_poly.max()) + 1 if m else 0, dtype=bool)
+    touched[tri_poly[changed]] = True
+    selected = touched[tri_poly[parent]]
+    selected[:m] |= touched[tri_poly[:m]]
+    return touched, np.flatnonzero(selected)
+
+
+def _prolongation_of_new(result, used, n_old_compact):
+    """COO (new vertex row, Blender parent vertex, weight) of the new vertices."""
+    rows, cols, vals, _shape = result["prolongation"]
+    rows = np.asarray(rows, dtype=np.int64)
+    keep = rows >= n_old_compact
+    return rows[keep] - n_old_compact, used[np.asarray(cols, dtype=np.int64)[keep]], np.asarray(vals)[keep]
+
+
+def _heaviest_parent(r, c, w, k):
+    order = np.lexsort((-w, r))  # by row, heaviest first
+    first = np.ones(order.size, dtype=bool)
+    first[1:] = r[order][1:] != r[order][:-1]
+    parent = np.zeros(k, dtype=np.int64)
+    parent[r[order][first]] = c[order][first]
+    return parent
+
+
+def write_refined(mesh, tris, used, result, positions, new_positions):
+    """Write a refined stroke result into ``mesh``; returns the number of new faces.
+
+    positions: (n, 3) float32 final positions of the old vertices;
+    new_positions: (k, 3) float32 positions of the new vertices (local).
+    Raises TopologyError (mesh untouched) if the result cannot be written.
+    """
+    from .engine import ShadingFailure
+
+    n = len(mesh.vertices)
+    k = new_positions.shape[0]
+    nu = used.size
+    _, F_compact = triangles.compact(tris.F, n)
+    touched, rows = touched_polygons(tris, F_compact, result)
+    index_map = np.concatenate([used, n + np.arange(k)])
+    new_tris = index_map[result["F"][rows]]
+    parent_tri = np.asarray(result["face_parent"], dtype=np.int64)[rows]
+    parent_poly = tris.triangle_polygons[parent_tri]
+    bary = np.asarray(result["corner_barycentric"]).reshape(-1, 3, 3)[rows]
+    doomed = np.flatnonzero(touched)
+    r, c, w = _prolongation_of_new(result, used, nu)
+
+    # Point and corner layers of the original, before anything changes.
+    loop_count = len(mesh.loops)
+    point_layers = _point_layers(mesh)
+    corner_layers = _corner_layers(mesh)
+    point_values = {name: _read(get(mesh), key, width, n) for name, get, key, width, _ in point_layers}
+    corner_values = {name: _read(get(mesh), key, width, loop_count) for name, get, key, width, _ in corner_layers}
+    loop_totals = np.empty(len(mesh.polygons), dtype=np.int64)
+    mesh.polygons.foreach_get("loop_total", loop_totals)
+    loop_vertex = bridge_mesh.loop_vertices(mesh)
+
+    scratch = bpy.data.meshes.new(".depict_shading_scratch")
+    try:
+        bm = bmesh.new()
+        try:
+            bm.from_mesh(mesh)
+            bm.verts.ensure_lookup_table()
+            bm.faces.ensure_lookup_table()
+            examples = [bm.faces[int(p)] for p in parent_poly]
+            doomed_faces = [bm.faces[int(p)] for p in doomed]
+            deform = bm.verts.layers.deform.active
+            parents_weights = None
+            if deform is not None and k:
+                parents_weights = {int(j): dict(bm.verts[int(j)][deform].items()) for j in np.unique(c)}
+            created = [bm.verts.new(co) for co in new_positions.tolist()]
+            if parents_weights is not None:
+                for vertex_row, parent, weight in zip(r.tolist(), c.tolist(), w.tolist()):
+                    target = created[vertex_row][deform]
+                    for group, value in parents_weights[parent].items():
+                        target[group] = target.get(group, 0.0) + weight * value
+            bm.verts.ensure_lookup_table()
+            verts = bm.verts
+            try:
+                for (a, b, cc), example in zip(new_tris.tolist(), examples):
+                    bm.faces.new((verts[a], verts[b], verts[cc]), example)
+            except ValueError as error:
+                raise ShadingFailure(f"Refinement produced a face Blender cannot add ({error})", "topology")
+            bmesh.ops.delete(bm, geom=doomed_faces, context='FACES_ONLY')
+            bm.to_mesh(scratch)
+        finally:
+            bm.free()
+
+        # Check the element order bmesh produced: old polygons first, in order.
+        keep_loops = ~touched[np.repeat(np.arange(loop_totals.size), loop_totals)]
+        kept = int(keep_loops.sum())
+        t = new_tris.shape[0]
+        scratch_loops = bridge_mesh.loop_vertices(scratch)
+        if (len(scratch.vertices) != n + k or scratch_loops.size != kept + 3 * t
+                or not np.array_equal(scratch_loops[:kept], loop_vertex[keep_loops])):
+            raise ShadingFailure("Refinement could not be written back (unexpected element order)", "topology")
+        new_loops = scratch_loops[kept:].reshape(t, 3)
+        start = np.argmax(new_loops == new_tris[:, :1], axis=1)
+        corner_loop = kept + 3 * np.arange(t)[:, None] + (start[:, None] + np.arange(3)) % 3
+        if not np.array_equal(scratch_loops[corner_loop], new_tris):
+            raise ShadingFailure("Refinement could not be written back (face corners)", "topology")
+
+        bridge_mesh.write_positions(scratch, np.concatenate([positions, new_positions]))
+        # Point layers: old rows as they were, new rows interpolated.
+        heaviest = _heaviest_parent(r, c, w, k) if k else np.zeros(0, dtype=np.int64)
+        for name, get, key, width, linear in point_layers:
+            old = point_values[name]
+            new = np.zeros((k, width))
+            if linear:
+                np.add.at(new, r, w[:, None] * old[c])
+            else:
+                new = old[heaviest]
+            _write(get(scratch), key, np.concatenate([old, new]), _dtype_of(mesh, name))
+        # Corner layers: each new corner from its parent triangle's corners.
+        parent_loops = tris.triangle_loops[parent_tri]  # (t, 3) loops of the original
+        for name, get, key, width, linear in corner_layers:
+            values = _read(get(scratch), key, width, len(scratch.loops))
+            old = corner_values[name]
+            if linear:
+                values[corner_loop] = np.einsum("tjq,tqk->tjk", bary, old[parent_loops])
+            else:
+                values[corner_loop] = old[parent_loops[np.arange(t)[:, None], np.argmax(bary, axis=2)]]
+            _write(get(scratch), key, values, _dtype_of(mesh, name))
+
+        # Commit: one copy of the finished scratch mesh into the user's mesh.
+        bm = bmesh.new()
+        try:
+            bm.from_mesh(scratch)
+            bm.to_mesh(mesh)
+        finally:
+            bm.free()
+        mesh.update()
+    finally:
+        bpy.data.meshes.remove(scratch)
+    return t

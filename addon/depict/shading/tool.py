@@ -1,0 +1,9 @@
+classes = ()
+
+
+def register():
+    pass
+
+
+def unregister():
+    pass
