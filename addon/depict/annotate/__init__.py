@@ -1,16 +1,82 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Structured annotations (thesis ch. 3): primitives and annotations over a drawing."""
+"""Structured annotations (thesis ch. 3): primitives and annotations over a drawing.
 
-classes = ()
+    properties.py  the model in the .blend (Scene.depict_annotate)
+    schema.py      the JSON format (pure Python)
+    model.py       scene data -> canonical dict -> native ModelBuilder -> part objects
+    handles.py     handle positions and drags (pure, over the native core)
+    operators.py   scripted operators: add/remove primitives and annotations, JSON load/save
+    drawing.py     Annotate Drawing: underlay, 2D camera, checking view
+    armature.py    Make Armature: bones along the spines, joined at connections
+    tool.py        the workspace tool: strokes create primitives, handles edit them
+"""
+
+from . import armature, drawing, operators, properties, tool
+from .model import settings
+
+classes = (
+    *properties.classes,
+    *operators.classes,
+    *drawing.classes,
+    *armature.classes,
+    *tool.classes,
+)
 
 
 def register():
     """Add this system's properties to Blender's types and its tools (after ``classes``)."""
+    properties.register()
+    tool.register()
 
 
 def unregister():
     """Undo ``register()``, in reverse order (before ``classes`` are unregistered)."""
+    tool.unregister()
+    properties.unregister()
 
 
 def draw_panel(layout, context):
-    layout.label(text="Structured annotations", icon='OUTLINER_OB_EMPTY')
+    scene = context.scene
+    if scene is None or not hasattr(scene, "depict_annotate"):
+        return
+    s = settings(scene)
+    col = layout.column(align=True)
+    col.operator("depict.annotate_drawing", icon='IMAGE_REFERENCE')
+    row = col.row(align=True)
+    row.operator("depict.load_annotations", icon='IMPORT', text="Load")
+    row.operator("depict.save_annotations", icon='EXPORT', text="Save")
+    if s.image is not None:
+        layout.label(text=f"{s.image.name}: {s.width} x {s.height} px", icon='IMAGE_DATA')
+    layout.label(text="Tool: Annotate (toolbar) draws primitives", icon='GREASEPENCIL')
+
+    box = layout.box()
+    box.label(text=f"Primitives ({len(s.primitives)})", icon='MESH_CYLINDER')
+    for p in s.primitives:
+        row = box.row(align=True)
+        row.label(text=f"{p.id}: {p.name}", icon='MESH_CYLINDER' if p.kind == 'CYLINDER' else 'MESH_UVSPHERE')
+        row.operator("depict.remove_primitive", text="", icon='X').primitive_id = p.id
+    if 0 <= s.active_primitive < len(s.primitives):
+        p = s.primitives[s.active_primitive]
+        col = box.column(align=True)
+        if p.kind == 'CYLINDER':
+            col.prop(p, "cap_start")
+            col.prop(p, "cap_end")
+        else:
+            col.prop(p, "tilt")
+        col.prop(p, "depth")
+
+    box = layout.box()
+    box.label(text=f"Annotations ({len(s.annotations)})", icon='CON_TRACKTO')
+    from . import model, schema
+    for i, a in enumerate(s.annotations):
+        row = box.row(align=True)
+        row.alert = bool(a.status)
+        row.label(text=schema.describe(model.annotation_dict(a)), icon='ERROR' if a.status else 'LINKED')
+        row.operator("depict.remove_annotation", text="", icon='X').index = i
+        if a.status:
+            box.label(text=a.status, icon='BLANK1')
+    col = layout.column(align=True)
+    col.operator("depict.rebuild_model", icon='FILE_REFRESH')
+    col.operator("depict.make_armature", icon='ARMATURE_DATA')
+    if s.status:
+        layout.label(text=s.status)

@@ -1,0 +1,141 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Structure out: the model's spines as an armature (thesis §3.4: spines and joints serve animation).
+
+Each part (a primitive or a mirrored copy, native ModelResult.parts) gets a
+chain of bones along its final 3D axis: a cylinder's spine resampled
+uniformly in 3D arc length into ``bones_per_spine`` segments, one bone per
+segment; an ellipsoid one bone along its long axis. A part attached to a
+parent in the connection walk (ModelResult.joints) starts its chain at the
+joint, and its first bone is parented to the parent part's bone nearest
+that joint, so the bones are joined at the connections. The part meshes
+stay separate objects, parented to the armature with Blender's automatic
+(bone heat) weights. Symmetry is stored: the armature object's
+``depict_mirror_planes`` holds each mirror plane (point, normal: 6 floats),
+and every bone of a mirrored copy carries ``depict_mirror_of``, the name of
+the bone it mirrors.
+"""
+
+import bpy
+import numpy as np
+from bpy.props import IntProperty
+
+from .. import native
+from . import model
+from .messages import explain
+
+ARMATURE_NAME = "Depict Armature"
+
+
+def resample(P, k):
+    """k + 1 points uniformly spaced in 3D arc length along the polyline P (n, 3)."""
+    P = np.asarray(P, dtype=np.float64)
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(P, axis=0), axis=1))])
+    x = np.linspace(0.0, s[-1], k + 1)
+    return np.stack([np.interp(x, s, P[:, j]) for j in range(3)], axis=1)
+
+
+def bone_chains(result, bones_per_spine):
+    """Per part: its bone joints (k + 1, 3), oriented to start at its joint with its parent."""
+    joint_of = {j.child: np.asarray(j.position, dtype=np.float64) for j in result.joints}
+    chains = []
+    for i, part in enumerate(result.parts):
+        k = 1 if len(part.spine) == 2 else bones_per_spine
+        C = resample(part.spine, k)
+        at = joint_of.get(i)
+        if at is not None and np.linalg.norm(C[-1] - at) < np.linalg.norm(C[0] - at):
+            C = C[::-1].copy()
+        chains.append(C)
+    return chains
+
+
+def nearest_segment(C, p):
+    """Index of the segment of chain C (k + 1, 3) nearest the point p."""
+    a, b = C[:-1], C[1:]
+    ab = b - a
+    t = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300), 0.0, 1.0)
+    d = np.linalg.norm(a + t[:, None] * ab - p, axis=1)
+    return int(np.argmin(d))
+
+
+class DEPICT_OT_make_armature(bpy.types.Operator):
+    """Turn the model's spines into an armature joined at the connections, parent the parts with automatic weights"""
+    bl_idname = "depict.make_armature"
+    bl_label = "Make Armature"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    bones_per_spine: IntProperty(name="Bones per Spine", default=3, min=1, max=32,
+                                 description="Bones along each cylinder's spine (an ellipsoid gets one)")
+
+    @classmethod
+    def poll(cls, context):
+        return context.scene is not None and context.mode == 'OBJECT'
+
+    def execute(self, context):
+        core = native.require(self)
+        if core is None:
+            return {'CANCELLED'}
+        scene = context.scene
+        if not len(model.settings(scene).primitives):
+            self.report({'ERROR'}, "The model has no primitives: add a cylinder or an ellipsoid first")
+            return {'CANCELLED'}
+        try:
+            result, _ = model.rebuild(core.annotate, scene)
+        except ValueError as error:
+            self.report({'ERROR'}, explain(error))
+            return {'CANCELLED'}
+        objects = model.part_objects(scene)
+        keys = [f"{p.primitive}:{p.mirror}" for p in result.parts]
+        chains = bone_chains(result, self.bones_per_spine)
+        names = [[f"{objects[key].name}.{j:02d}" for j in range(len(C) - 1)] for key, C in zip(keys, chains)]
+
+        old = scene.objects.get(ARMATURE_NAME)
+        if old is not None and old.type == 'ARMATURE':
+            data = old.data
+            bpy.data.objects.remove(old)
+            if data.users == 0:
+                bpy.data.armatures.remove(data)
+        arm = bpy.data.armatures.new(ARMATURE_NAME)
+        obj = bpy.data.objects.new(ARMATURE_NAME, arm)
+        model.model_collection(scene).objects.link(obj)
+        for o in context.view_layer.objects:
+            o.select_set(False)
+        context.view_layer.objects.active = obj
+        obj.select_set(True)
+        bpy.ops.object.mode_set(mode='EDIT')
+        try:
+            for C, part_names in zip(chains, names):
+                previous = None
+                for j, name in enumerate(part_names):
+                    bone = arm.edit_bones.new(name)
+                    bone.head, bone.tail = C[j], C[j + 1]
+                    if previous is not None:
+                        bone.parent = previous
+                        bone.use_connect = True
+                    previous = bone
+            for joint in result.joints:
+                parent_bone = names[joint.parent][nearest_segment(chains[joint.parent],
+                                                                  np.asarray(joint.position))]
+                arm.edit_bones[names[joint.child][0]].parent = arm.edit_bones[parent_bone]
+            originals = {p.primitive: i for i, p in enumerate(result.parts) if p.mirror < 0}
+            for i, part in enumerate(result.parts):
+                if part.mirror >= 0:
+                    source = names[originals[part.primitive]]
+                    for name, mirrored in zip(names[i], source if len(source) == len(names[i]) else []):
+                        arm.edit_bones[name]["depict_mirror_of"] = mirrored
+        finally:
+            bpy.ops.object.mode_set(mode='OBJECT')
+        obj["depict_mirror_planes"] = [float(v) for plane in result.mirror_planes
+                                       for v in (*plane.point, *plane.normal)]
+        obj.show_in_front = True
+
+        parts = [objects[key] for key in keys]
+        for part in parts:
+            part.select_set(True)
+        context.view_layer.objects.active = obj
+        bpy.ops.object.parent_set(type='ARMATURE_AUTO')
+        bone_count = sum(len(n) for n in names)
+        self.report({'INFO'}, f"Armature with {bone_count} bones for {len(parts)} parts")
+        return {'FINISHED'}
+
+
+classes = (DEPICT_OT_make_armature,)

@@ -1,0 +1,156 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Annotate Drawing: the drawing as a reference image, a 2D camera, a 3D checking view (thesis §3.4).
+
+The drawing plane is the world xy plane, the image centred on the origin,
+``pixel_size`` world units per pixel (native view.h). Following Blender's
+reference-image convention the drawing is an Empty of type IMAGE, drawn
+behind the model and only in views aligned with its axis (so the checking
+view is not cluttered). The camera looks down -z, orthographic, framing the
+image exactly (render resolution = the image's pixels), so a render of the
+camera view lines up pixel for pixel with the drawing. In a window, the 3D
+viewport is split: the left half looks through the camera (the 2D work),
+the right half is a perspective view of the model for checking.
+"""
+
+import bpy
+from bpy.props import FloatProperty, StringProperty
+from bpy_extras.io_utils import ImportHelper
+from mathutils import Euler
+
+from . import model
+
+UNDERLAY_NAME = "Depict Drawing"
+CAMERA_NAME = "Depict Camera"
+CAMERA_HEIGHT = 10.0  # world units above the drawing plane; the model's depth stays well within
+CHECK_VIEW_KEY = "depict_check_view"
+
+
+def _link(context, obj):
+    coll = context.scene.collection
+    if obj.name not in coll.objects:
+        coll.objects.link(obj)
+
+
+def set_up(context, image, keep_size=False, size=4.0):
+    """Point the scene's drawing at image; make or update the underlay and camera.
+
+    keep_size: keep the model's pixel_size (a loaded JSON fixes it); else the
+    larger image side becomes ``size`` world units wide.
+    """
+    scene = context.scene
+    s = model.settings(scene)
+    w, h = image.size
+    s.image = image
+    if not s.image_path:
+        s.image_path = image.filepath
+    if not keep_size or (s.width, s.height) != (w, h):
+        s.width, s.height = w, h
+    if not keep_size:
+        s["_pixel_size"] = float(size) / max(w, h)
+    extent = max(s.width, s.height) * model.double(s, "pixel_size")
+
+    underlay = s.underlay if s.underlay is not None and s.underlay.name in bpy.data.objects else None
+    if underlay is None:
+        underlay = bpy.data.objects.new(UNDERLAY_NAME, None)
+        s.underlay = underlay
+    _link(context, underlay)
+    underlay.empty_display_type = 'IMAGE'
+    underlay.data = image
+    underlay.empty_display_size = extent
+    underlay.empty_image_offset = (-0.5, -0.5)
+    underlay.location = (0.0, 0.0, 0.0)
+    underlay.rotation_euler = (0.0, 0.0, 0.0)
+    underlay.empty_image_depth = 'BACK'
+    underlay.show_empty_image_only_axis_aligned = True
+    underlay.use_empty_image_alpha = True
+    underlay.color[3] = 0.6
+    underlay.hide_select = True
+    underlay.hide_render = True
+
+    cam = scene.objects.get(CAMERA_NAME)
+    if cam is None or cam.type != 'CAMERA':
+        cam = bpy.data.objects.new(CAMERA_NAME, bpy.data.cameras.new(CAMERA_NAME))
+    _link(context, cam)
+    cam.data.type = 'ORTHO'
+    cam.data.ortho_scale = extent
+    cam.data.clip_end = 2 * CAMERA_HEIGHT
+    cam.data.sensor_fit = 'AUTO'
+    cam.location = (0.0, 0.0, CAMERA_HEIGHT)
+    cam.rotation_euler = (0.0, 0.0, 0.0)  # looks down -z, up is +y: the drawing as it is
+    scene.camera = cam
+    scene.render.resolution_x, scene.render.resolution_y = s.width, s.height
+    scene.render.resolution_percentage = 100
+    return underlay, cam
+
+
+def set_up_views(context):
+    """In a window: left half through the camera, right half a perspective checking view.
+
+    Returns the checking area, or None without a window (background mode).
+    """
+    screen = getattr(context, "screen", None)
+    window = getattr(context, "window", None)
+    if screen is None or window is None:
+        return None
+    areas = [a for a in screen.areas if a.type == 'VIEW_3D']
+    if not areas:
+        return None
+    area = max(areas, key=lambda a: a.width * a.height)
+    before = set(screen.areas)
+    checking = next((a for a in areas if a != area and a.spaces.active.get(CHECK_VIEW_KEY)), None)
+    if checking is None:
+        region = next(r for r in area.regions if r.type == 'WINDOW')
+        with context.temp_override(window=window, area=area, region=region):
+            bpy.ops.screen.area_split(direction='VERTICAL', factor=0.5)
+        new = [a for a in screen.areas if a not in before]
+        if not new:
+            return None
+        checking = new[0]
+        if checking.x < area.x:
+            area, checking = checking, area
+        checking.spaces.active[CHECK_VIEW_KEY] = True
+    work = area.spaces.active
+    work.region_3d.view_perspective = 'CAMERA'
+    check = checking.spaces.active
+    rv3d = check.region_3d
+    rv3d.view_perspective = 'PERSP'
+    rv3d.view_rotation = Euler((1.1, 0.0, 0.7)).to_quaternion()
+    rv3d.view_location = (0.0, 0.0, 0.0)
+    s = model.settings(context.scene)
+    rv3d.view_distance = 1.6 * max(s.width, s.height) * model.double(s, "pixel_size")
+    check.overlay.show_floor = False
+    return checking
+
+
+class DEPICT_OT_annotate_drawing(bpy.types.Operator, ImportHelper):
+    """Open a drawing to annotate: image underlay, orthographic 2D camera and a 3D checking view"""
+    bl_idname = "depict.annotate_drawing"
+    bl_label = "Annotate Drawing"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    filter_glob: StringProperty(default="*.png;*.jpg;*.jpeg;*.bmp;*.tif;*.tiff;*.webp", options={'HIDDEN'})
+    size: FloatProperty(name="Size", default=4.0, min=1e-3, unit='LENGTH',
+                        description="World width of the drawing's larger side")
+
+    @classmethod
+    def poll(cls, context):
+        return context.scene is not None and context.mode == 'OBJECT'
+
+    def execute(self, context):
+        from .operators import load_image
+        image, problem = load_image(bpy.path.abspath(self.filepath))
+        if image is None:
+            self.report({'ERROR'}, problem)
+            return {'CANCELLED'}
+        s = model.settings(context.scene)
+        s.image_path = self.filepath
+        # Primitives are in world units: with some already placed, the drawing keeps its scale.
+        set_up(context, image, keep_size=len(s.primitives) > 0, size=self.size)
+        set_up_views(context)
+        if len(s.primitives):
+            model.rebuild_quietly(context.scene)
+        self.report({'INFO'}, f"Annotating '{image.name}' ({image.size[0]} x {image.size[1]} px)")
+        return {'FINISHED'}
+
+
+classes = (DEPICT_OT_annotate_drawing,)

@@ -1,0 +1,149 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Handles of primitives (thesis §3.4.1): where they are, and what dragging one does.
+
+No bpy: positions are world xy, primitives are canonical dicts (schema.py),
+the native core ``an`` does every computation. The workspace tool and the
+scripted ``depict.drag_handle`` both call ``drag`` with the primitive as it
+was when the drag started and the current target, so a drag never drifts.
+
+Handles of a cylinder:
+  SCALE  index i, side +-1: the silhouette point spine(t_i) +- n s(t_i)
+         (n the 2D left normal); dragging it moves that silhouette point,
+         the opposite one stays and the spine follows (native
+         drag_scale_handle).
+  TILT   index i: the projection of the front-most point of the circular
+         cross-section at t_i, spine(t_i) - T s(t_i) sin(tilt_i) (T the 2D
+         tangent): on the spine at tilt 0; dragging it along the spine lifts
+         the cross-section out of the image plane (native tilt_from_drag).
+  CAP    end 0/1: the cap tip's projection; sets the protrusion.
+  SPINE  anywhere on the spine (grab_t): peels it (native peel_spine).
+An ellipsoid has MOVE (its centre) and TILT (c - u b sin(tilt), u the major
+direction, b the minor axis).
+"""
+
+import math
+
+import numpy as np
+
+from . import schema
+
+MAX_TILT = 1.4  # radians; the native default clamp of tilt_from_drag
+
+
+def _spec(an, p):
+    return schema._native_primitive(an, p)
+
+
+def solved(an, p):
+    """Native GeneralizedCylinder (cylinder) or Ellipsoid of a primitive dict."""
+    prim = _spec(an, p)
+    if p["type"] == schema.CYLINDER:
+        return prim.cylinder, an.solve_cylinder(prim.cylinder)
+    return prim.ellipsoid, an.solve_ellipsoid(prim.ellipsoid)
+
+
+def _frame2(spine, t):
+    """2D point and unit tangent of the spine polyline at normalised arc length t."""
+    P = np.asarray(spine, dtype=np.float64)
+    seg = np.linalg.norm(np.diff(P, axis=0), axis=1)
+    s = np.concatenate([[0.0], np.cumsum(seg)])
+    x = np.clip(t, 0.0, 1.0) * s[-1]
+    i = int(np.clip(np.searchsorted(s, x, side="right") - 1, 0, len(seg) - 1))
+    w = 0.0 if seg[i] == 0 else (x - s[i]) / seg[i]
+    T = (P[i + 1] - P[i]) / max(seg[i], 1e-300)
+    return P[i] + w * (P[i + 1] - P[i]), T
+
+
+def positions(an, p):
+    """List of (kind, index, side, xy) for every handle of primitive dict p."""
+    out = []
+    if p["type"] == schema.CYLINDER:
+        spec, gc = solved(an, p)
+        for i, h in enumerate(p["scale_handles"]):
+            c, T = _frame2(p["spine"], h["t"])
+            n = np.array([-T[1], T[0]])
+            out.append(("SCALE", i, 1, c + n * h["scale"]))
+            out.append(("SCALE", i, -1, c - n * h["scale"]))
+        for i, h in enumerate(p["tilt_handles"]):
+            c, T = _frame2(p["spine"], h["t"])
+            s = an.cylinder_scale_at(spec, h["t"])
+            out.append(("TILT", i, 0, c - T * s * math.sin(an.cylinder_tilt_at(gc, h["t"]))))
+        for end in (0, 1):
+            tip = gc.spine[-1 if end else 0, :2]
+            T = gc.tangent[-1 if end else 0][:2]  # projected 3D end tangent
+            e = gc.cap_end if end else gc.cap_start  # protrusion, world units
+            out.append(("CAP", end, 0, tip + (T if end else -T) * e))
+    else:
+        e = p
+        c = np.array(e["center"], dtype=np.float64)
+        u = np.array([math.cos(e["angle"]), math.sin(e["angle"])])
+        out.append(("MOVE", 0, 0, c))
+        out.append(("TILT", 0, 0, c - u * e["minor"] * math.sin(e["tilt"])))
+    return out
+
+
+def pick(an, primitives, xy, radius):
+    """(primitive index, kind, index, side, grab_t) of the handle nearest xy within radius.
+
+    Handles come first in the order SCALE, TILT, CAP, MOVE; then the spine
+    of a cylinder (kind SPINE, grab_t its parameter). None if nothing is close.
+    """
+    xy = np.asarray(xy, dtype=np.float64)
+    best = None
+    rank = {"SCALE": 0, "TILT": 1, "CAP": 2, "MOVE": 3}
+    for pi, p in enumerate(primitives):
+        for kind, index, side, pos in positions(an, p):
+            d = float(np.linalg.norm(pos - xy))
+            if d <= radius:
+                key = (rank[kind], d)
+                if best is None or key < best[0]:
+                    best = (key, (pi, kind, index, side, 0.0))
+    if best is not None:
+        return best[1]
+    for pi, p in enumerate(primitives):
+        if p["type"] != schema.CYLINDER:
+            continue
+        hit = an.closest_point_on_polyline(np.ascontiguousarray(p["spine"], dtype=np.float64), xy)
+        if hit["distance"] <= radius and (best is None or hit["distance"] < best[0]):
+            best = (hit["distance"], (pi, "SPINE", 0, 0, float(hit["t"])))
+    return None if best is None else best[1]
+
+
+def drag(an, p, kind, index, side, grab_t, target, symmetric=False):
+    """The primitive dict after dragging handle (kind, index, side) to world xy target.
+
+    p is the primitive as it was when the drag started; it is not changed.
+    Raises AnnotateError (a ValueError) for a drag the core rejects (e.g. a
+    peel that makes the spine cross itself).
+    """
+    target = np.asarray(target, dtype=np.float64)
+    q = dict(p)
+    if p["type"] == schema.CYLINDER:
+        spec, gc = solved(an, p)
+        if kind == "SCALE":
+            new = an.drag_scale_handle(spec, index, side, target, symmetric)
+            q["spine"] = new.spine.tolist()
+            q["scale_handles"] = [{"t": h.t, "scale": h.scale} for h in new.scale_handles]
+        elif kind == "TILT":
+            angle = an.tilt_from_drag(gc, p["tilt_handles"][index]["t"], target, MAX_TILT)
+            q["tilt_handles"] = [dict(h) for h in p["tilt_handles"]]
+            q["tilt_handles"][index]["angle"] = float(angle)
+        elif kind == "CAP":
+            key = "cap_end" if index else "cap_start"
+            q[key] = float(an.cap_protrusion_from_drag(gc, index, target))
+        elif kind == "SPINE":
+            new = an.peel_spine(spec, grab_t, target)
+            q["spine"] = new.spine.tolist()
+        else:
+            raise ValueError(f"a cylinder has no {kind} handle")
+    else:
+        if kind == "MOVE":
+            q["center"] = [float(target[0]), float(target[1])]
+        elif kind == "TILT":
+            c = np.array(p["center"], dtype=np.float64)
+            u = np.array([math.cos(p["angle"]), math.sin(p["angle"])])
+            x = -float((target - c) @ u) / p["minor"]
+            q["tilt"] = float(np.clip(math.asin(float(np.clip(x, -1.0, 1.0))), -MAX_TILT, MAX_TILT))
+        else:
+            raise ValueError(f"an ellipsoid has no {kind} handle")
+    return q

@@ -1,0 +1,353 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Scene data (properties.py) <-> the canonical model dict (schema.py) -> meshes.
+
+The one path from the .blend to geometry: ``read(scene)`` gives the canonical
+dict, ``schema.to_native`` the native Model, a per-scene native ModelBuilder
+(it re-meshes only the primitives that changed, so a handle drag stays
+cheap) builds it, and ``write_parts`` puts one mesh object per part (a
+primitive or a mirrored copy) into the model's collection. Annotations that
+name a deleted primitive are left out of the build and flagged in their
+``status``; they stay in the data.
+"""
+
+import json
+
+import bpy
+import numpy as np
+
+from . import schema
+
+COLLECTION_NAME = "Depict Model"
+PART_KEY = "depict_part"          # "<primitive id>:<mirror index or -1>" on each part object
+PRIMITIVE_KEY = "depict_primitive"
+MIRROR_KEY = "depict_mirror"
+
+# Part colours (viewport and render), by primitive order.
+_PALETTE = (
+    (0.85, 0.55, 0.35, 1.0), (0.45, 0.65, 0.85, 1.0), (0.55, 0.8, 0.45, 1.0), (0.85, 0.75, 0.35, 1.0),
+    (0.75, 0.5, 0.8, 1.0), (0.4, 0.8, 0.75, 1.0), (0.9, 0.45, 0.5, 1.0), (0.6, 0.6, 0.6, 1.0),
+)
+
+_builders = {}
+
+
+def settings(scene):
+    return scene.depict_annotate
+
+
+def view(an, scene):
+    s = settings(scene)
+    return an.View(width=float(s.width), height=float(s.height), pixel_size=double(s, "pixel_size"))
+
+
+def pixels_to_world(scene, P):
+    """(n, 2) drawing pixels (origin top-left, y down) -> world xy (native view.h)."""
+    s = settings(scene)
+    h = double(s, "pixel_size")
+    P = np.asarray(P, dtype=np.float64).reshape(-1, 2)
+    return np.stack([(P[:, 0] - s.width / 2.0) * h, (s.height / 2.0 - P[:, 1]) * h], axis=1)
+
+
+def world_to_pixels(scene, W):
+    s = settings(scene)
+    h = double(s, "pixel_size")
+    W = np.asarray(W, dtype=np.float64).reshape(-1, 2)
+    return np.stack([W[:, 0] / h + s.width / 2.0, s.height / 2.0 - W[:, 1] / h], axis=1)
+
+
+# ---- items <-> dicts
+
+def _pairs(item, key, names):
+    flat = np.asarray(list(item.get(key, ())), dtype=np.float64).reshape(-1, 2)
+    return [{names[0]: float(a), names[1]: float(b)} for a, b in flat]
+
+
+def _set_pairs(item, key, handles, names):
+    item[key] = [float(h[n]) for h in handles for n in names]
+
+
+_DEFAULTS = {"cap_start": 1.0, "cap_end": 1.0, "depth": 0.0, "major": 1.0, "minor": 1.0, "angle": 0.0,
+             "tilt": 0.0, "pixel_size": 0.002}
+
+
+def double(item, key):
+    """A double stored behind a FloatProperty (properties._double): read the ID property, not the
+    RNA value, which is single precision."""
+    return float(item.get("_" + key, _DEFAULTS[key]))
+
+
+def primitive_dict(item):
+    d = {"id": item.id, "name": item.name}
+    if item.kind == 'CYLINDER':
+        d["type"] = schema.CYLINDER
+        d["spine"] = np.asarray(list(item["spine"]), dtype=np.float64).reshape(-1, 2).tolist()
+        d["scale_handles"] = _pairs(item, "scale_handles", ("t", "scale"))
+        d["tilt_handles"] = _pairs(item, "tilt_handles", ("t", "angle"))
+        d["director_handles"] = _pairs(item, "director_handles", ("t", "angle"))
+        d["sections"] = json.loads(item.sections_json or "[]")
+        for key in ("cap_start", "cap_end", "depth"):
+            d[key] = double(item, key)
+    else:
+        d["type"] = schema.ELLIPSOID
+        d["center"] = [float(v) for v in item["center"]]
+        for key in ("major", "minor", "angle", "tilt", "depth"):
+            d[key] = double(item, key)
+    return d
+
+
+def set_primitive(item, d):
+    """Write a canonical primitive dict into a DepictPrimitive (doubles kept exactly)."""
+    item.id = d["id"]
+    item.name = d["name"]
+    if d["type"] == schema.CYLINDER:
+        item.kind = 'CYLINDER'
+        item["spine"] = [float(v) for p in d["spine"] for v in p]
+        _set_pairs(item, "scale_handles", d["scale_handles"], ("t", "scale"))
+        _set_pairs(item, "tilt_handles", d["tilt_handles"], ("t", "angle"))
+        _set_pairs(item, "director_handles", d["director_handles"], ("t", "angle"))
+        item.sections_json = json.dumps(d["sections"])
+        for key in ("cap_start", "cap_end", "depth"):
+            item["_" + key] = float(d[key])
+    else:
+        item.kind = 'ELLIPSOID'
+        item["center"] = [float(d["center"][0]), float(d["center"][1])]
+        for key in ("major", "minor", "angle", "tilt", "depth"):
+            item["_" + key] = float(d[key])
+
+
+def annotation_dict(item):
+    kind = item.kind
+    ids = [int(v) for v in item.get("ids", ())]
+    if kind == 'CONNECTION':
+        curve = np.asarray(list(item.get("curve", ())), dtype=np.float64).reshape(-1, 2).tolist()
+        return {"type": schema.CONNECTION, "first": ids[0], "second": ids[1], "curve": curve,
+                "first_side": item.first_side.lower(), "second_side": item.second_side.lower()}
+    if kind == 'MIRROR':
+        return {"type": schema.MIRROR, "sheet_owner": item.sheet_owner, "primitive": ids[0]}
+    if kind == 'ALIGNMENT':
+        return {"type": schema.ALIGNMENT, "sheet_owner": item.sheet_owner, "primitives": ids}
+    if kind == 'SAME_LENGTH':
+        return {"type": schema.SAME_LENGTH, "primitives": ids}
+    ts = [float(v) for v in item.get("ts", ())]
+    return {"type": kind.lower(), "sections": [{"primitive": p, "t": t} for p, t in zip(ids, ts)]}
+
+
+def set_annotation(item, d):
+    kind = d["type"]
+    item.kind = kind.upper()
+    item.status = ""
+    if kind == schema.CONNECTION:
+        item["ids"] = [d["first"], d["second"]]
+        item["curve"] = [float(v) for p in d["curve"] for v in p]
+        item.first_side, item.second_side = d["first_side"].upper(), d["second_side"].upper()
+    elif kind == schema.MIRROR:
+        item.sheet_owner = d["sheet_owner"]
+        item["ids"] = [d["primitive"]]
+    elif kind == schema.ALIGNMENT:
+        item.sheet_owner = d["sheet_owner"]
+        item["ids"] = list(d["primitives"])
+    elif kind == schema.SAME_LENGTH:
+        item["ids"] = list(d["primitives"])
+    else:
+        item["ids"] = [s["primitive"] for s in d["sections"]]
+        item["ts"] = [float(s["t"]) for s in d["sections"]]
+
+
+def read(scene):
+    """The scene's annotated drawing as a canonical dict."""
+    s = settings(scene)
+    return {
+        "format": schema.FORMAT, "version": schema.VERSION,
+        "drawing": {"image": s.image_path, "width": s.width, "height": s.height, "pixel_size": double(s, "pixel_size")},
+        "primitives": [primitive_dict(p) for p in s.primitives],
+        "annotations": [annotation_dict(a) for a in s.annotations],
+    }
+
+
+def write(scene, model):
+    """Replace the scene's primitives, annotations and drawing size by a canonical dict."""
+    s = settings(scene)
+    d = model["drawing"]
+    s.image_path, s.width, s.height = d["image"], d["width"], d["height"]
+    s["_pixel_size"] = float(d["pixel_size"])
+    s.primitives.clear()
+    for p in model["primitives"]:
+        set_primitive(s.primitives.add(), p)
+    s.annotations.clear()
+    for a in model["annotations"]:
+        set_annotation(s.annotations.add(), a)
+    s.next_id = max([p["id"] for p in model["primitives"]] + [0]) + 1
+    s.active_primitive = len(s.primitives) - 1
+
+
+def find_primitive(scene, pid):
+    """(index, item) of the primitive with id pid, or (-1, None)."""
+    for i, p in enumerate(settings(scene).primitives):
+        if p.id == pid:
+            return i, p
+    return -1, None
+
+
+def new_id(scene):
+    s = settings(scene)
+    used = {p.id for p in s.primitives}
+    pid = max(s.next_id, 1)
+    while pid in used:
+        pid += 1
+    s.next_id = pid + 1
+    return pid
+
+
+# ---- building
+
+def builder(an, scene):
+    key = scene.name_full if hasattr(scene, "name_full") else scene.name
+    b = _builders.get(key)
+    if b is None:
+        b = _builders[key] = an.ModelBuilder()
+    return b
+
+
+def check(an, model):
+    """Validate a canonical dict as the native core would build it (missing references skipped).
+
+    Returns the annotation problems {index: message}; raises AnnotateError for
+    the rest (cycles, bad primitives).
+    """
+    problems = schema.missing_references(model)
+    an.validate_model(schema.to_native(an, model, skip=problems))
+    return problems
+
+
+def rebuild(an, scene):
+    """Build the scene's model and update its part objects.
+
+    Returns (ModelResult, problems). Raises AnnotateError (a ValueError)
+    without touching any object when the model cannot be built.
+    """
+    s = settings(scene)
+    model = read(scene)
+    problems = schema.missing_references(model)
+    result = builder(an, scene).build(schema.to_native(an, model, skip=problems))
+    for i, a in enumerate(s.annotations):
+        message = problems.get(i, "")
+        if a.status != message:
+            a.status = message
+    write_parts(scene, model, result)
+    s.status = ("{} part(s); ".format(len(result.parts)) +
+                ("{} annotation(s) ignored: {}".format(len(problems), "; ".join(problems.values()))
+                 if problems else "all annotations applied"))
+    return result, problems
+
+
+def rebuild_quietly(scene):
+    """rebuild() for property update callbacks: failures go to the model's status."""
+    from .. import native
+    an = native.load()
+    if an is None:
+        return
+    try:
+        rebuild(an.annotate, scene)
+    except ValueError as error:
+        settings(scene).status = f"Model not rebuilt: {error}"
+
+
+def model_collection(scene):
+    s = settings(scene)
+    coll = s.collection
+    if coll is None or coll.name not in bpy.data.collections:
+        coll = bpy.data.collections.new(COLLECTION_NAME)
+        s.collection = coll
+    if coll.name not in scene.collection.children:
+        scene.collection.children.link(coll)
+    return coll
+
+
+def part_objects(scene):
+    """{part key: object} of the model's parts."""
+    coll = settings(scene).collection
+    if coll is None:
+        return {}
+    return {o[PART_KEY]: o for o in coll.objects if PART_KEY in o}
+
+
+def _material(index):
+    name = f"Depict Part {index % len(_PALETTE)}"
+    mat = bpy.data.materials.get(name)
+    if mat is None:
+        mat = bpy.data.materials.new(name)
+        color = _PALETTE[index % len(_PALETTE)]
+        mat.diffuse_color = color
+        if bpy.app.version < (5, 0, 0):
+            mat.use_nodes = True
+        tree = mat.node_tree
+        node = tree.nodes.get("Principled BSDF") if tree is not None else None
+        if node is not None:
+            node.inputs["Base Color"].default_value = color
+    return mat
+
+
+def set_mesh(mesh, V, F):
+    """Give mesh the triangles (V, F); only positions change if the topology is the same."""
+    V = np.ascontiguousarray(V, dtype=np.float32)
+    F = np.ascontiguousarray(F, dtype=np.int32)
+    same = len(mesh.vertices) == len(V) and len(mesh.polygons) == len(F) and len(mesh.loops) == F.size
+    if same:
+        loops = np.empty(F.size, dtype=np.int32)
+        mesh.loops.foreach_get("vertex_index", loops)
+        same = np.array_equal(loops, F.ravel())
+    if same:
+        mesh.vertices.foreach_set("co", V.ravel())
+        mesh.update()
+        return
+    mesh.clear_geometry()
+    mesh.vertices.add(len(V))
+    mesh.loops.add(F.size)
+    mesh.polygons.add(len(F))
+    mesh.vertices.foreach_set("co", V.ravel())
+    mesh.loops.foreach_set("vertex_index", F.ravel())
+    mesh.polygons.foreach_set("loop_start", np.arange(0, F.size, 3, dtype=np.int32))
+    mesh.polygons.foreach_set("loop_total", np.full(len(F), 3, dtype=np.int32))
+    mesh.update(calc_edges=True)
+    if hasattr(mesh, "shade_smooth"):  # Blender 4.1+
+        mesh.shade_smooth()
+    else:
+        mesh.polygons.foreach_set("use_smooth", np.ones(len(F), dtype=bool))
+
+
+def write_parts(scene, model, result):
+    coll = model_collection(scene)
+    existing = part_objects(scene)
+    names = {p["id"]: p["name"] for p in model["primitives"]}
+    order = {p["id"]: i for i, p in enumerate(model["primitives"])}
+    keep = set()
+    for part in result.parts:
+        key = f"{part.primitive}:{part.mirror}"
+        keep.add(key)
+        obj = existing.get(key)
+        name = names[part.primitive] + ("" if part.mirror < 0 else f".mirror{part.mirror}")
+        if obj is None:
+            mesh = bpy.data.meshes.new(name)
+            obj = bpy.data.objects.new(name, mesh)
+            obj[PART_KEY] = key
+            obj[PRIMITIVE_KEY] = part.primitive
+            obj[MIRROR_KEY] = part.mirror
+            coll.objects.link(obj)
+            mesh.materials.append(_material(order[part.primitive]))
+        elif obj.name != name and name not in bpy.data.objects:
+            obj.name = name
+        set_mesh(obj.data, part.V, part.F)
+    for key, obj in existing.items():
+        if key not in keep:
+            mesh = obj.data
+            bpy.data.objects.remove(obj)
+            if mesh is not None and mesh.users == 0:
+                bpy.data.meshes.remove(mesh)
+
+
+def clear_parts(scene):
+    for obj in part_objects(scene).values():
+        mesh = obj.data
+        bpy.data.objects.remove(obj)
+        if mesh is not None and mesh.users == 0:
+            bpy.data.meshes.remove(mesh)

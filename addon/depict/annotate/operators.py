@@ -1,0 +1,478 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Scripted operators for every primitive and annotation, JSON load/save and rebuilding.
+
+Each operator changes the scene's model data (properties.py), rebuilds the
+meshes through the native core, and either succeeds or reports why and
+leaves the model as it was (the data is restored from the canonical dict
+read before the change). They all undo with Ctrl+Z and work headless:
+
+    bpy.ops.depict.add_cylinder(points=[{"co": (100, 300)}, {"co": (400, 300)}])
+    bpy.ops.depict.add_annotation(kind='SAME_LENGTH', refs=[{"primitive": 1}, {"primitive": 2}])
+"""
+
+import os
+
+import bpy
+import numpy as np
+from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty, FloatVectorProperty,
+                       IntProperty, StringProperty)
+from bpy_extras.io_utils import ExportHelper, ImportHelper
+
+from .. import native
+from . import handles, model, schema
+from .messages import explain
+from .properties import ANNOTATION_KINDS, SIDES
+
+
+class DepictStrokePoint(bpy.types.PropertyGroup):
+    co: FloatVectorProperty(name="Point", size=2)
+
+
+class DepictRef(bpy.types.PropertyGroup):
+    primitive: IntProperty(name="Primitive", description="Primitive id")
+    t: FloatProperty(name="t", description="Cross-section parameter (same-tilt, same-scale)", min=0.0, max=1.0)
+
+
+UNITS = (
+    ('PIXELS', "Pixels", "Drawing pixels: origin top-left, y down"),
+    ('WORLD', "World", "World xy on the drawing plane"),
+)
+
+
+def _annotate(op):
+    core = native.require(op)
+    return None if core is None else core.annotate
+
+
+def _points(op, context, collection):
+    P = np.empty(len(collection) * 2, dtype=np.float64)
+    collection.foreach_get("co", P)
+    P = P.reshape(-1, 2)
+    if op.units == 'WORLD':
+        return P
+    return model.pixels_to_world(context.scene, P)
+
+
+def _world_to_px(scene, W):
+    return np.ascontiguousarray(model.world_to_pixels(scene, W))
+
+
+def apply_change(op, context, an, change):
+    """Run change(scene) on the model data, rebuild; on failure restore and report.
+
+    Returns {'FINISHED'} or {'CANCELLED'}.
+    """
+    scene = context.scene
+    before = model.read(scene)
+    try:
+        change(scene)
+        result, problems = model.rebuild(an, scene)
+    except ValueError as error:  # AnnotateError, SchemaError
+        restore(an, scene, before)
+        try:  # the parts as they were (a failed build touched none, a cleared model gets them back)
+            model.rebuild(an, scene)
+        except ValueError:
+            pass
+        op.report({'ERROR'}, explain(error))
+        return {'CANCELLED'}
+    for message in problems.values():
+        op.report({'WARNING'}, message + " (ignored, kept in the model)")
+    return {'FINISHED'}
+
+
+def restore(an, scene, before):
+    model.write(scene, before)
+    problems = schema.missing_references(before)
+    for i, a in enumerate(model.settings(scene).annotations):
+        a.status = problems.get(i, "")
+
+
+def add_primitive(scene, d):
+    s = model.settings(scene)
+    model.set_primitive(s.primitives.add(), d)
+    s.active_primitive = len(s.primitives) - 1
+
+
+class _ModelOperator:
+    bl_options = {'REGISTER', 'UNDO'}
+
+    @classmethod
+    def poll(cls, context):
+        return context.scene is not None and context.mode == 'OBJECT'
+
+
+class DEPICT_OT_add_cylinder(_ModelOperator, bpy.types.Operator):
+    """Add a generalized cylinder from a spine stroke (thesis §3.4.1 defaults)"""
+    bl_idname = "depict.add_cylinder"
+    bl_label = "Add Generalized Cylinder"
+
+    points: CollectionProperty(type=DepictStrokePoint, name="Spine Points")
+    units: EnumProperty(name="Units", items=UNITS, default='PIXELS')
+    exact_spine: BoolProperty(name="Exact Spine", default=False,
+                              description="Use the points as the spine as they are (>= 3), instead of "
+                                          "cleaning, smoothing and resampling them as a stroke")
+    scale: FloatProperty(name="Scale", default=0.0, min=0.0,
+                         description="Cross-section radius in world units; 0: 5% of the drawing width")
+    tilt: FloatProperty(name="Tilt", default=0.0, min=-1.5, max=1.5, subtype='ANGLE',
+                        description="Tilt of both end cross-sections")
+    primitive_id: IntProperty(name="Id", default=0, min=0, description="0: the next free id")
+    name: StringProperty(name="Name", default="")
+
+    def execute(self, context):
+        an = _annotate(self)
+        if an is None:
+            return {'CANCELLED'}
+        P = _points(self, context, self.points)
+        return create_cylinder(self, context, an, P, exact=self.exact_spine, scale=self.scale, tilt=self.tilt,
+                               pid=self.primitive_id, name=self.name)
+
+
+def create_cylinder(op, context, an, P, exact=False, scale=0.0, tilt=0.0, pid=0, name=""):
+    """Add a cylinder from world points P (n, 2): a stroke (cleaned, smoothed, resampled) or an exact spine."""
+    scene = context.scene
+    if exact:
+        if len(P) < 3:
+            op.report({'ERROR'}, "Stroke too short: an exact spine needs at least 3 points")
+            return {'CANCELLED'}
+        if an.polyline_self_intersects(np.ascontiguousarray(P)):
+            op.report({'ERROR'}, "The spine crosses itself: draw it without loops or crossings.")
+            return {'CANCELLED'}
+        s = scale or 0.05 * an.view_width(model.view(an, scene))
+        d = {"type": schema.CYLINDER, "spine": P.tolist(),
+             "scale_handles": [{"t": 0.0, "scale": s}, {"t": 1.0, "scale": s}],
+             "tilt_handles": [{"t": 0.0, "angle": 0.0}, {"t": 1.0, "angle": 0.0}],
+             "director_handles": [{"t": 0.5, "angle": 0.0}], "sections": [],
+             "cap_start": 1.0, "cap_end": 1.0, "depth": 0.0}
+    else:
+        try:
+            spec = an.cylinder_from_stroke(_world_to_px(scene, P), model.view(an, scene))
+        except ValueError as error:
+            op.report({'ERROR'}, explain(error))
+            return {'CANCELLED'}
+        d = schema.cylinder_dict(spec, 0, "")
+        if scale > 0:
+            d["scale_handles"] = [dict(h, scale=scale) for h in d["scale_handles"]]
+    if tilt:
+        d["tilt_handles"] = [dict(h, angle=tilt) for h in d["tilt_handles"]]
+    return add_new(op, context, an, d, pid, name)
+
+
+def create_ellipsoid(op, context, an, P, tilt=0.0, pid=0, name=""):
+    """Add an ellipsoid fitted to the world stroke P (n, 2)."""
+    try:
+        spec = an.ellipsoid_from_stroke(_world_to_px(context.scene, P), model.view(an, context.scene))
+    except ValueError as error:
+        op.report({'ERROR'}, explain(error))
+        return {'CANCELLED'}
+    d = schema.ellipsoid_dict(spec, 0, "")
+    d["tilt"] = float(tilt)
+    return add_new(op, context, an, d, pid, name)
+
+
+def add_new(op, context, an, d, pid=0, name=""):
+    scene = context.scene
+    if pid and model.find_primitive(scene, pid)[1] is not None:
+        op.report({'ERROR'}, f"Primitive id {pid} is already used")
+        return {'CANCELLED'}
+
+    def change(scene):
+        d["id"] = pid or model.new_id(scene)
+        d["name"] = name or f"{d['type']}_{d['id']}"
+        add_primitive(scene, d)
+
+    return apply_change(op, context, an, change)
+
+
+class DEPICT_OT_add_ellipsoid(_ModelOperator, bpy.types.Operator):
+    """Add an ellipsoid from a stroke fitted by least squares to an ellipse, or from its axes"""
+    bl_idname = "depict.add_ellipsoid"
+    bl_label = "Add Ellipsoid"
+
+    points: CollectionProperty(type=DepictStrokePoint, name="Stroke")
+    units: EnumProperty(name="Units", items=UNITS, default='PIXELS')
+    center: FloatVectorProperty(name="Center", size=2, description="Without a stroke: the ellipse centre")
+    major: FloatProperty(name="Major", default=0.0, min=0.0, description="Without a stroke: semi-major axis")
+    minor: FloatProperty(name="Minor", default=0.0, min=0.0, description="Without a stroke: semi-minor axis")
+    angle: FloatProperty(name="Angle", default=0.0, subtype='ANGLE', description="Without a stroke: major direction")
+    tilt: FloatProperty(name="Tilt", default=0.0, min=-1.5, max=1.5, subtype='ANGLE')
+    primitive_id: IntProperty(name="Id", default=0, min=0, description="0: the next free id")
+    name: StringProperty(name="Name", default="")
+
+    def execute(self, context):
+        an = _annotate(self)
+        if an is None:
+            return {'CANCELLED'}
+        scene = context.scene
+        if len(self.points):
+            return create_ellipsoid(self, context, an, _points(self, context, self.points), self.tilt,
+                                    self.primitive_id, self.name)
+        if self.minor <= 0 or self.major < self.minor:
+            self.report({'ERROR'}, "An ellipsoid needs a stroke, or 0 < minor <= major")
+            return {'CANCELLED'}
+        c = np.array(self.center, dtype=np.float64)
+        scale = 1.0
+        if self.units == 'PIXELS':
+            c = model.pixels_to_world(scene, c)[0]
+            scale = model.double(model.settings(scene), "pixel_size")
+        d = {"type": schema.ELLIPSOID, "center": c.tolist(), "major": self.major * scale,
+             "minor": self.minor * scale, "angle": -self.angle if self.units == 'PIXELS' else self.angle,
+             "tilt": float(self.tilt), "depth": 0.0}
+        return add_new(self, context, an, d, self.primitive_id, self.name)
+
+
+class DEPICT_OT_add_annotation(_ModelOperator, bpy.types.Operator):
+    """Add an annotation relating primitives by id (connection, mirror, alignment, same length/tilt/scale)"""
+    bl_idname = "depict.add_annotation"
+    bl_label = "Add Annotation"
+
+    kind: EnumProperty(name="Kind", items=ANNOTATION_KINDS)
+    refs: CollectionProperty(type=DepictRef, name="Primitives",
+                             description="Connection: the two primitives; mirror: the mirrored one; "
+                                         "alignment: one or two; same-*: two or more (with t for tilt/scale)")
+    sheet_owner: IntProperty(name="Sheet Owner", description="Mirror, alignment: whose symmetry sheet")
+    curve: CollectionProperty(type=DepictStrokePoint, name="Connection Curve")
+    units: EnumProperty(name="Units", items=UNITS, default='PIXELS')
+    first_side: EnumProperty(name="First Side", items=SIDES)
+    second_side: EnumProperty(name="Second Side", items=SIDES)
+
+    def execute(self, context):
+        an = _annotate(self)
+        if an is None:
+            return {'CANCELLED'}
+        ids = [r.primitive for r in self.refs]
+        kind = self.kind.lower()
+        if kind == schema.CONNECTION:
+            if len(ids) != 2 or not len(self.curve):
+                self.report({'ERROR'}, "A connection needs two primitives and a curve of at least one point")
+                return {'CANCELLED'}
+            d = {"type": kind, "first": ids[0], "second": ids[1], "curve": _points(self, context, self.curve).tolist(),
+                 "first_side": self.first_side.lower(), "second_side": self.second_side.lower()}
+        elif kind == schema.MIRROR:
+            if len(ids) != 1:
+                self.report({'ERROR'}, "A mirror annotation mirrors one primitive across the sheet owner's sheet")
+                return {'CANCELLED'}
+            d = {"type": kind, "sheet_owner": self.sheet_owner, "primitive": ids[0]}
+        elif kind == schema.ALIGNMENT:
+            d = {"type": kind, "sheet_owner": self.sheet_owner, "primitives": ids}
+        elif kind == schema.SAME_LENGTH:
+            d = {"type": kind, "primitives": ids}
+        else:
+            d = {"type": kind, "sections": [{"primitive": r.primitive, "t": r.t} for r in self.refs]}
+        scene = context.scene
+        known = {p.id for p in model.settings(scene).primitives}
+        missing = sorted(set(schema.referenced_ids(d)) - known)
+        if missing:
+            self.report({'ERROR'}, "No primitive with id {}".format(", ".join(map(str, missing))))
+            return {'CANCELLED'}
+        try:  # the core's own checks (cycles, counts) before anything changes
+            model.check(an, dict(model.read(scene), annotations=model.read(scene)["annotations"] + [d]))
+        except ValueError as error:
+            self.report({'ERROR'}, explain(error))
+            return {'CANCELLED'}
+        return apply_change(self, context, an,
+                            lambda scene: model.set_annotation(model.settings(scene).annotations.add(), d))
+
+
+class DEPICT_OT_remove_primitive(_ModelOperator, bpy.types.Operator):
+    """Remove a primitive; annotations that refer to it are kept and flagged"""
+    bl_idname = "depict.remove_primitive"
+    bl_label = "Remove Primitive"
+
+    primitive_id: IntProperty(name="Id", min=0)
+
+    def execute(self, context):
+        an = _annotate(self)
+        if an is None:
+            return {'CANCELLED'}
+        index, item = model.find_primitive(context.scene, self.primitive_id)
+        if item is None:
+            self.report({'ERROR'}, f"No primitive with id {self.primitive_id}")
+            return {'CANCELLED'}
+        return apply_change(self, context, an, lambda scene: model.settings(scene).primitives.remove(index))
+
+
+class DEPICT_OT_remove_annotation(_ModelOperator, bpy.types.Operator):
+    """Remove an annotation"""
+    bl_idname = "depict.remove_annotation"
+    bl_label = "Remove Annotation"
+
+    index: IntProperty(name="Index", min=0)
+
+    def execute(self, context):
+        an = _annotate(self)
+        if an is None:
+            return {'CANCELLED'}
+        if self.index >= len(model.settings(context.scene).annotations):
+            self.report({'ERROR'}, f"No annotation {self.index}")
+            return {'CANCELLED'}
+        return apply_change(self, context, an, lambda scene: model.settings(scene).annotations.remove(self.index))
+
+
+class DEPICT_OT_rebuild_model(_ModelOperator, bpy.types.Operator):
+    """Regenerate the model's meshes from its primitives and annotations"""
+    bl_idname = "depict.rebuild_model"
+    bl_label = "Rebuild Model"
+
+    def execute(self, context):
+        an = _annotate(self)
+        if an is None:
+            return {'CANCELLED'}
+        return apply_change(self, context, an, lambda scene: None)
+
+
+HANDLE_KINDS = (
+    ('SCALE', "Scale", ""), ('TILT', "Tilt", ""), ('CAP', "End Cap", ""), ('SPINE', "Spine", "Peel the spine"),
+    ('MOVE', "Move", "Ellipsoid centre"),
+)
+
+
+class DEPICT_OT_drag_handle(_ModelOperator, bpy.types.Operator):
+    """Drag a primitive's handle to a point, as the annotate tool does (see handles.py)"""
+    bl_idname = "depict.drag_handle"
+    bl_label = "Drag Handle"
+
+    primitive_id: IntProperty(name="Id", min=0)
+    handle: EnumProperty(name="Handle", items=HANDLE_KINDS)
+    index: IntProperty(name="Index", min=0, description="Handle index; end 0/1 for a cap")
+    side: IntProperty(name="Side", default=1, min=-1, max=1, description="Scale handle side, +1 or -1")
+    grab_t: FloatProperty(name="Grab t", min=0.0, max=1.0, description="Spine: where it is grabbed")
+    target: FloatVectorProperty(name="Target", size=2)
+    units: EnumProperty(name="Units", items=UNITS, default='WORLD')
+    symmetric: BoolProperty(name="Symmetric", description="Scale: keep the spine, move both silhouettes")
+
+    def execute(self, context):
+        an = _annotate(self)
+        if an is None:
+            return {'CANCELLED'}
+        scene = context.scene
+        index, item = model.find_primitive(scene, self.primitive_id)
+        if item is None:
+            self.report({'ERROR'}, f"No primitive with id {self.primitive_id}")
+            return {'CANCELLED'}
+        target = np.array(self.target, dtype=np.float64)
+        if self.units == 'PIXELS':
+            target = model.pixels_to_world(scene, target)[0]
+        p = model.primitive_dict(item)
+        try:
+            q = handles.drag(an, p, self.handle, self.index, self.side, self.grab_t, target, self.symmetric)
+        except (ValueError, IndexError) as error:
+            self.report({'ERROR'}, explain(error))
+            return {'CANCELLED'}
+        return apply_change(self, context, an,
+                            lambda scene: model.set_primitive(model.settings(scene).primitives[index], q))
+
+
+def _resolve(path, base):
+    if not path or os.path.isabs(path) or path.startswith("//"):
+        return bpy.path.abspath(path) if path else path
+    return os.path.normpath(os.path.join(base, path))
+
+
+def load_image(path):
+    """(image, None) or (None, message). Checks that the pixels really load."""
+    if not path:
+        return None, "No image file given"
+    if not os.path.isfile(path):
+        return None, f"Image '{path}' not found"
+    try:
+        image = bpy.data.images.load(path, check_existing=True)
+    except RuntimeError as error:
+        return None, f"Image '{path}' failed to load ({error})"
+    if image.size[0] == 0 or image.size[1] == 0:
+        bpy.data.images.remove(image)
+        return None, f"Image '{path}' failed to load (not an image Blender can read)"
+    return image, None
+
+
+class DEPICT_OT_load_annotations(_ModelOperator, bpy.types.Operator, ImportHelper):
+    """Load an annotated drawing (JSON, docs/annotate.md) and build its model"""
+    bl_idname = "depict.load_annotations"
+    bl_label = "Load Annotations"
+
+    filename_ext = ".json"
+    filter_glob: StringProperty(default="*.json", options={'HIDDEN'})
+    setup_drawing: BoolProperty(name="Set Up Drawing", default=True,
+                                description="Load the drawing as the underlay, with the 2D camera")
+
+    def execute(self, context):
+        an = _annotate(self)
+        if an is None:
+            return {'CANCELLED'}
+        try:
+            with open(self.filepath, encoding="utf-8") as f:
+                data = schema.loads(f.read(), an)
+        except (OSError, ValueError) as error:
+            self.report({'ERROR'}, f"Cannot load '{self.filepath}': {explain(error)}")
+            return {'CANCELLED'}
+        try:
+            model.check(an, data)
+        except ValueError as error:
+            self.report({'ERROR'}, f"'{self.filepath}' is not a consistent model: {explain(error)}")
+            return {'CANCELLED'}
+        status = apply_change(self, context, an, lambda scene: (model.clear_parts(scene), model.write(scene, data)))
+        if status != {'FINISHED'}:
+            return status
+        if self.setup_drawing and data["drawing"]["image"]:
+            from . import drawing
+            path = _resolve(data["drawing"]["image"], os.path.dirname(os.path.abspath(self.filepath)))
+            image, problem = load_image(path)
+            if image is None:
+                self.report({'WARNING'}, problem + "; the model is loaded without its drawing")
+            else:
+                drawing.set_up(context, image, keep_size=True)
+        return {'FINISHED'}
+
+
+class DEPICT_OT_save_annotations(bpy.types.Operator, ExportHelper):
+    """Save the annotated drawing (primitives, annotations, drawing) as JSON"""
+    bl_idname = "depict.save_annotations"
+    bl_label = "Save Annotations"
+    bl_options = {'REGISTER'}
+
+    filename_ext = ".json"
+    filter_glob: StringProperty(default="*.json", options={'HIDDEN'})
+
+    @classmethod
+    def poll(cls, context):
+        return context.scene is not None
+
+    def execute(self, context):
+        text = schema.dumps(model.read(context.scene))
+        try:
+            with open(self.filepath, "w", encoding="utf-8") as f:
+                f.write(text)
+        except OSError as error:
+            self.report({'ERROR'}, f"Cannot write '{self.filepath}': {error}")
+            return {'CANCELLED'}
+        self.report({'INFO'}, f"Saved {self.filepath}")
+        return {'FINISHED'}
+
+
+classes = (
+    DepictStrokePoint,
+    DepictRef,
+    DEPICT_OT_add_cylinder,
+    DEPICT_OT_add_ellipsoid,
+    DEPICT_OT_add_annotation,
+    DEPICT_OT_remove_primitive,
+    DEPICT_OT_remove_annotation,
+    DEPICT_OT_rebuild_model,
+    DEPICT_OT_drag_handle,
+    DEPICT_OT_load_annotations,
+    DEPICT_OT_save_annotations,
+)
+
+
+def points_arg(P):
+    """Operator argument for a points/curve collection from (n, 2) numbers.
+
+    Blender converts a list of dicts into a collection only when every
+    property is given, ``name`` (every PropertyGroup's) included.
+    """
+    return [{"name": "", "co": (float(x), float(y))} for x, y in np.asarray(P, dtype=np.float64).reshape(-1, 2)]
+
+
+def refs_arg(ids, ts=None):
+    """Operator argument for ``refs`` from primitive ids (and cross-section t's)."""
+    ts = [0.0] * len(ids) if ts is None else ts
+    return [{"name": "", "primitive": int(i), "t": float(t)} for i, t in zip(ids, ts)]

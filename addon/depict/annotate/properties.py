@@ -1,0 +1,118 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The annotated drawing as data in the .blend: ``Scene.depict_annotate``.
+
+Structure (ids, names, kinds, sides, references) is RNA properties; numbers
+are stored as double-precision ID properties on the items (RNA floats are
+single precision, and the JSON round trip and the thesis's equalities need
+doubles). The scalar ones are exposed to the UI through FloatProperties
+whose get/set read and write those doubles. Everything is ID data of the
+scene, so Blender's undo and save/reopen keep it.
+
+Per primitive (DepictPrimitive, the JSON "primitives" entries):
+    id, name, kind                    RNA
+    "spine"            cylinder       flat doubles, #S * 2, world xy
+    "scale_handles"    cylinder       flat (t, scale) pairs
+    "tilt_handles"     cylinder       flat (t, angle) pairs
+    "director_handles" cylinder       flat (t, angle) pairs
+    sections_json      cylinder       RNA string, the JSON list of section keys
+    cap_start, cap_end, depth         doubles ("_cap_start", ...)
+    "center"           ellipsoid      [x, y]
+    major, minor, angle, tilt, depth  doubles
+Per annotation (DepictAnnotation): kind, sheet_owner, first_side,
+second_side, status (RNA) and "ids" (int list), "ts" (doubles, one per id,
+same-tilt / same-scale), "curve" (flat doubles, connection).
+"""
+
+import bpy
+from bpy.props import (CollectionProperty, EnumProperty, FloatProperty, IntProperty, PointerProperty,
+                       StringProperty)
+
+
+
+def _rebuild(self, context):
+    # UI edits of a field rebuild the meshes (scripts call model.rebuild themselves).
+    from . import model
+    if context is not None and context.scene is not None:
+        model.rebuild_quietly(context.scene)
+
+
+def _double(key, default, name, description, unit='NONE', subtype='NONE', update=True, **kw):
+    def get(self):
+        return float(self.get(key, default))
+
+    def set_(self, value):
+        self[key] = float(value)
+
+    return FloatProperty(name=name, description=description, get=get, set=set_, unit=unit, subtype=subtype,
+                         update=_rebuild if update else None, **kw)
+
+
+PRIMITIVE_KINDS = (
+    ('CYLINDER', "Generalized Cylinder", "A spine with cross-sections (thesis §3.4.1)"),
+    ('ELLIPSOID', "Ellipsoid", "A spheroid fitted to an ellipse stroke"),
+)
+
+ANNOTATION_KINDS = (
+    ('CONNECTION', "Connection", "Two primitives touch along a connection curve"),
+    ('MIRROR', "Mirror", "A primitive and its attached ones mirrored across another's symmetry sheet"),
+    ('ALIGNMENT', "Alignment", "Attachment origins on another primitive's symmetry sheet"),
+    ('SAME_LENGTH', "Same Length", "Equal 3D lengths"),
+    ('SAME_TILT', "Same Tilt", "Equal cross-section tilts"),
+    ('SAME_SCALE', "Same Scale", "Equal cross-section scales"),
+)
+KIND_TO_TYPE = {k[0]: k[0].lower() for k in ANNOTATION_KINDS}
+TYPE_TO_KIND = {v: k for k, v in KIND_TO_TYPE.items()}
+
+SIDES = (('FRONT', "Front", "The surface facing the viewer"), ('BACK', "Back", "The surface facing away"))
+
+
+class DepictPrimitive(bpy.types.PropertyGroup):
+    id: IntProperty(name="Id", description="Stable id that annotations refer to", min=0)
+    # "name" is PropertyGroup's own name property: the part's object name.
+    kind: EnumProperty(name="Kind", items=PRIMITIVE_KINDS)
+    sections_json: StringProperty(name="Sections", default="[]",
+                                  description="Cross-section keys (JSON list, see docs/annotate.md)")
+    cap_start: _double("_cap_start", 1.0, "Start Cap", "End-cap protrusion at t = 0, times the end scale", min=0.0)
+    cap_end: _double("_cap_end", 1.0, "End Cap", "End-cap protrusion at t = 1, times the end scale", min=0.0)
+    depth: _double("_depth", 0.0, "Depth", "Translation toward the viewer", unit='LENGTH')
+    major: _double("_major", 1.0, "Major", "2D semi-major axis", unit='LENGTH', min=1e-6)
+    minor: _double("_minor", 1.0, "Minor", "2D semi-minor axis (= the two short 3D axes)", unit='LENGTH', min=1e-6)
+    angle: _double("_angle", 0.0, "Angle", "Direction of the major axis in the image", subtype='ANGLE')
+    tilt: _double("_tilt", 0.0, "Tilt", "Out-of-image-plane tilt of the circular cross-section",
+                  subtype='ANGLE', min=-1.5, max=1.5)
+
+
+class DepictAnnotation(bpy.types.PropertyGroup):
+    kind: EnumProperty(name="Kind", items=ANNOTATION_KINDS)
+    sheet_owner: IntProperty(name="Sheet Owner", description="Primitive whose symmetry sheet is used")
+    first_side: EnumProperty(name="First Side", items=SIDES, update=_rebuild)
+    second_side: EnumProperty(name="Second Side", items=SIDES, update=_rebuild)
+    status: StringProperty(name="Status", description="Why this annotation is ignored, empty when it is applied")
+
+
+class DepictAnnotateModel(bpy.types.PropertyGroup):
+    image: PointerProperty(name="Drawing", type=bpy.types.Image)
+    image_path: StringProperty(name="Image Path", description="The drawing's file as the JSON names it")
+    width: IntProperty(name="Width", description="Drawing width in pixels", default=1000, min=1)
+    height: IntProperty(name="Height", description="Drawing height in pixels", default=1000, min=1)
+    pixel_size: _double("_pixel_size", 0.002, "Pixel Size", "World units per drawing pixel", unit='LENGTH',
+                        update=False, min=1e-9)
+    next_id: IntProperty(name="Next Id", default=1, min=1)
+    primitives: CollectionProperty(type=DepictPrimitive)
+    active_primitive: IntProperty(name="Active Primitive", default=-1)
+    annotations: CollectionProperty(type=DepictAnnotation)
+    collection: PointerProperty(name="Model Collection", type=bpy.types.Collection)
+    underlay: PointerProperty(name="Underlay", type=bpy.types.Object)
+    status: StringProperty(name="Status", description="Result of the last model build")
+
+
+classes = (DepictPrimitive, DepictAnnotation, DepictAnnotateModel)
+
+
+def register():
+    bpy.types.Scene.depict_annotate = PointerProperty(type=DepictAnnotateModel)
+
+
+def unregister():
+    del bpy.types.Scene.depict_annotate
+

@@ -1,0 +1,319 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The Annotate workspace tool (thesis §3.4.1): strokes create primitives, handles edit them.
+
+With the tool active (toolbar of the 3D viewport, object mode), a left-button
+drag over the drawing plane either
+  * grabs a handle (handles.py: scale, tilt, end cap, ellipsoid centre and
+    tilt) or the spine (peeling) and drags it, regenerating the meshes on
+    every mouse move; or
+  * draws a stroke: an open stroke becomes a generalized cylinder with it as
+    its spine, a closed one (its ends closer than a quarter of its length)
+    an ellipsoid fitted to it.
+Esc or right click during a drag puts the primitive back as it was; a
+stroke the core rejects (too short, self-intersecting, no ellipse) is
+reported and adds nothing. The handles are drawn by one draw handler,
+registered with the tool and removed on unregister, that draws only while
+the tool is active; a modal drag adds its own for the stroke in progress
+and removes it on every exit.
+"""
+
+
+import bpy
+import gpu
+import numpy as np
+from bpy_extras import view3d_utils
+from gpu_extras.batch import batch_for_shader
+
+from .. import native
+from . import handles, model, operators, schema
+from .messages import explain
+
+TOOL_ID = "depict.annotate_tool"
+PICK_RADIUS_PX = 10.0
+HANDLE_SIZE_PX = 5.0
+CLOSED_STROKE_RATIO = 0.25  # end gap / stroke length below which a stroke is closed (an ellipse)
+
+_COLORS = {
+    "spine": (0.1, 0.8, 1.0, 1.0),
+    "SCALE": (1.0, 0.85, 0.1, 1.0),
+    "TILT": (1.0, 0.3, 0.9, 1.0),
+    "CAP": (0.3, 1.0, 0.4, 1.0),
+    "MOVE": (1.0, 1.0, 1.0, 1.0),
+    "stroke": (1.0, 0.5, 0.1, 1.0),
+    "ellipse": (1.0, 0.3, 0.9, 0.8),
+}
+
+_STROKE_HINT = "Draw: open stroke = cylinder, closed = ellipsoid    Release: create    Esc/RMB: cancel"
+_DRAG_HINT = "Drag the {} handle    Release: confirm    Esc/RMB: restore"
+
+_overlay = None
+
+
+def tool_active(context):
+    ws = context.workspace
+    if ws is None or context.mode != 'OBJECT':
+        return False
+    tool = ws.tools.from_space_view3d_mode('OBJECT', create=False)
+    return tool is not None and tool.idname == TOOL_ID
+
+
+def mouse_to_plane(region, rv3d, co):
+    """World xy where the view ray through region pixel co meets the drawing plane z = 0, or None."""
+    origin = np.array(view3d_utils.region_2d_to_origin_3d(region, rv3d, co), dtype=np.float64)
+    direction = np.array(view3d_utils.region_2d_to_vector_3d(region, rv3d, co), dtype=np.float64)
+    if abs(direction[2]) < 1e-6:
+        return None
+    return (origin - direction * (origin[2] / direction[2]))[:2]
+
+
+def world_per_pixel(region, rv3d, co):
+    a = mouse_to_plane(region, rv3d, co)
+    b = mouse_to_plane(region, rv3d, (co[0] + 1.0, co[1]))
+    return None if a is None or b is None else float(np.linalg.norm(b - a))
+
+
+# ---- drawing
+
+def _lines(points, closed=False):
+    """LINES vertex pairs (3D, z = 0) of a polyline (n, 2)."""
+    P = np.asarray(points, dtype=np.float32).reshape(-1, 2)
+    if closed:
+        P = np.vstack([P, P[:1]])
+    P3 = np.hstack([P, np.zeros((len(P), 1), dtype=np.float32)])
+    return np.repeat(P3, 2, axis=0)[1:-1].tolist()
+
+
+def _squares(centers, half):
+    """TRIS of squares of half-size `half` around each centre (n, 2)."""
+    C = np.asarray(centers, dtype=np.float32).reshape(-1, 2)
+    offs = np.array([[-1, -1], [1, -1], [1, 1], [-1, -1], [1, 1], [-1, 1]], dtype=np.float32) * half
+    T = (C[:, None, :] + offs[None, :, :]).reshape(-1, 2)
+    return np.hstack([T, np.zeros((len(T), 1), dtype=np.float32)]).tolist()
+
+
+def overlay_geometry(an, primitives, handle_half):
+    """{colour name: (LINES list, TRIS list)}: spines, tilt ellipses, ellipsoid outlines and handles."""
+    out = {k: ([], []) for k in _COLORS}
+    for p in primitives:
+        try:
+            if p["type"] == schema.CYLINDER:
+                out["spine"][0].extend(_lines(p["spine"]))
+                _spec, gc = handles.solved(an, p)
+                for h in p["tilt_handles"]:
+                    # What the tilt handle shows: the cross-section's projection.
+                    out["ellipse"][0].extend(_lines(an.cross_section_projection(gc, h["t"], 48), closed=True))
+            else:
+                e = p
+                ellipse = an.Ellipse2(center=np.array(e["center"]), major=e["major"], minor=e["minor"],
+                                      angle=e["angle"])
+                out["spine"][0].extend(_lines(an.ellipse_points(ellipse, 64), closed=True))
+                solid = an.solve_ellipsoid(handles._spec(an, p).ellipsoid)
+                section = an.ellipsoid_cross_section(solid, 48)[:, :2]
+                out["ellipse"][0].extend(_lines(section, closed=True))
+            for kind, _i, _s, pos in handles.positions(an, p):
+                out[kind][1].extend(_squares(pos, handle_half))
+        except ValueError:
+            continue  # an invalid primitive draws nothing; the panel shows the build status
+    return out
+
+
+def _draw(geometry, region):
+    blend, depth = gpu.state.blend_get(), gpu.state.depth_test_get()
+    gpu.state.blend_set('ALPHA')
+    gpu.state.depth_test_set('NONE')
+    try:
+        line = gpu.shader.from_builtin('POLYLINE_UNIFORM_COLOR')
+        fill = gpu.shader.from_builtin('UNIFORM_COLOR')
+        for name, (lines, tris) in geometry.items():
+            if lines:
+                line.bind()
+                line.uniform_float("viewportSize", (region.width, region.height))
+                line.uniform_float("lineWidth", 2.0)
+                line.uniform_float("color", _COLORS[name])
+                batch_for_shader(line, 'LINES', {"pos": lines}).draw(line)
+            if tris:
+                fill.bind()
+                fill.uniform_float("color", _COLORS[name])
+                batch_for_shader(fill, 'TRIS', {"pos": tris}).draw(fill)
+    finally:
+        gpu.state.blend_set(blend)
+        gpu.state.depth_test_set(depth)
+
+
+def _draw_overlay():
+    context = bpy.context
+    if not tool_active(context) or context.region is None or context.region_data is None:
+        return
+    core = native.load()
+    if core is None:
+        return
+    region, rv3d = context.region, context.region_data
+    scale = world_per_pixel(region, rv3d, (region.width / 2, region.height / 2))
+    if scale is None:
+        return
+    primitives = [model.primitive_dict(p) for p in model.settings(context.scene).primitives]
+    _draw(overlay_geometry(core.annotate, primitives, HANDLE_SIZE_PX * scale), region)
+
+
+# ---- the modal stroke / drag operator
+
+class DEPICT_OT_annotate_stroke(bpy.types.Operator):
+    """Draw a primitive (open stroke: cylinder, closed stroke: ellipsoid) or drag one of its handles"""
+    bl_idname = "depict.annotate_stroke"
+    bl_label = "Annotate Stroke"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    @classmethod
+    def poll(cls, context):
+        return context.area is not None and context.area.type == 'VIEW_3D' and context.mode == 'OBJECT'
+
+    def invoke(self, context, event):
+        core = native.require(self)
+        if core is None:
+            return {'CANCELLED'}
+        self._an = core.annotate
+        self._region, self._rv3d = context.region, context.region_data
+        co = (event.mouse_region_x, event.mouse_region_y)
+        xy = mouse_to_plane(self._region, self._rv3d, co)
+        scale = world_per_pixel(self._region, self._rv3d, co)
+        if xy is None or scale is None:
+            self.report({'WARNING'}, "Look at the drawing (camera or top view) to draw on it")
+            return {'CANCELLED'}
+        self._handler = None
+        s = model.settings(context.scene)
+        primitives = [model.primitive_dict(p) for p in s.primitives]
+        hit = handles.pick(self._an, primitives, xy, PICK_RADIUS_PX * scale)
+        if hit is not None:
+            index, kind, hindex, side, grab_t = hit
+            self._mode = 'DRAG'
+            self._index, self._handle = index, (kind, hindex, side, grab_t)
+            self._start = primitives[index]
+            self._last_error = ""
+            s.active_primitive = index
+            self._hint = _DRAG_HINT.format(kind.lower())
+        else:
+            self._mode = 'STROKE'
+            self._points = [xy]
+            self._hint = _STROKE_HINT
+            self._handler = bpy.types.SpaceView3D.draw_handler_add(self._draw_stroke, (), 'WINDOW', 'POST_VIEW')
+        context.area.header_text_set(self._hint)
+        context.workspace.status_text_set(self._hint)
+        context.window_manager.modal_handler_add(self)
+        return {'RUNNING_MODAL'}
+
+    def _draw_stroke(self):
+        if len(self._points) > 1:
+            _draw({"stroke": (_lines(self._points), [])}, bpy.context.region)
+
+    def _cleanup(self, context):
+        if self._handler is not None:
+            bpy.types.SpaceView3D.draw_handler_remove(self._handler, 'WINDOW')
+            self._handler = None
+        if context.area is not None:
+            context.area.header_text_set(None)
+            context.area.tag_redraw()
+        if context.workspace is not None:
+            context.workspace.status_text_set(None)
+
+    def _restore(self, context):
+        _i, item = model.find_primitive(context.scene, self._start["id"])
+        if item is not None:
+            model.set_primitive(item, self._start)
+            try:
+                model.rebuild(self._an, context.scene)
+            except ValueError:
+                pass
+
+    def _drag_to(self, context, xy):
+        kind, hindex, side, grab_t = self._handle
+        try:
+            q = handles.drag(self._an, self._start, kind, hindex, side, grab_t, xy)
+            _i, item = model.find_primitive(context.scene, self._start["id"])
+            before = model.primitive_dict(item)
+            model.set_primitive(item, q)
+            try:
+                model.rebuild(self._an, context.scene)
+            except ValueError:
+                model.set_primitive(item, before)  # keep the last shape that built
+                raise
+            self._last_error = ""
+            context.area.header_text_set(self._hint)
+        except ValueError as error:
+            self._last_error = explain(error)
+            context.area.header_text_set(f"{self._hint}    ({self._last_error})")
+
+    def modal(self, context, event):
+        try:
+            if event.type in {'ESC', 'RIGHTMOUSE'} and event.value == 'PRESS':
+                if self._mode == 'DRAG':
+                    self._restore(context)
+                self._cleanup(context)
+                return {'CANCELLED'}
+            if event.type in {'MOUSEMOVE', 'INBETWEEN_MOUSEMOVE', 'LEFTMOUSE'}:
+                xy = mouse_to_plane(self._region, self._rv3d, (event.mouse_region_x, event.mouse_region_y))
+                if xy is not None:
+                    if self._mode == 'STROKE':
+                        if np.linalg.norm(xy - self._points[-1]) > 0:
+                            self._points.append(xy)
+                    else:
+                        self._drag_to(context, xy)
+                context.area.tag_redraw()
+            if event.type == 'LEFTMOUSE' and event.value == 'RELEASE':
+                self._cleanup(context)
+                return self._finish(context)
+            return {'RUNNING_MODAL'}
+        except Exception:
+            self._cleanup(context)
+            raise
+
+    def _finish(self, context):
+        if self._mode == 'DRAG':
+            if self._last_error:
+                self.report({'WARNING'}, f"Kept the last valid shape: {self._last_error}")
+            return {'FINISHED'}
+        P = np.asarray(self._points, dtype=np.float64)
+        length = float(np.sum(np.linalg.norm(np.diff(P, axis=0), axis=1))) if len(P) > 1 else 0.0
+        closed = len(P) >= 5 and length > 0 and np.linalg.norm(P[-1] - P[0]) < CLOSED_STROKE_RATIO * length
+        if closed:
+            return operators.create_ellipsoid(self, context, self._an, P)
+        return operators.create_cylinder(self, context, self._an, P)
+
+    def cancel(self, context):
+        if self._mode == 'DRAG':
+            self._restore(context)
+        self._cleanup(context)
+
+
+class DEPICT_WT_annotate(bpy.types.WorkSpaceTool):
+    bl_space_type = 'VIEW_3D'
+    bl_context_mode = 'OBJECT'
+    bl_idname = TOOL_ID
+    bl_label = "Annotate"
+    bl_description = ("Draw primitives over the drawing: an open stroke makes a generalized cylinder, "
+                      "a closed one an ellipsoid. Drag handles to edit: scale (yellow), tilt (magenta), "
+                      "end caps (green), the spine itself (peeling)")
+    bl_icon = "ops.gpencil.draw"
+    bl_widget = None
+    bl_keymap = (
+        ("depict.annotate_stroke", {"type": 'LEFTMOUSE', "value": 'PRESS'}, None),
+    )
+
+    def draw_settings(context, layout, tool):
+        layout.label(text="Open stroke: cylinder, closed: ellipsoid; drag handles to edit")
+
+
+classes = (DEPICT_OT_annotate_stroke,)
+
+
+def register():
+    global _overlay
+    bpy.utils.register_tool(DEPICT_WT_annotate, separator=True)
+    _overlay = bpy.types.SpaceView3D.draw_handler_add(_draw_overlay, (), 'WINDOW', 'POST_VIEW')
+
+
+def unregister():
+    global _overlay
+    if _overlay is not None:
+        bpy.types.SpaceView3D.draw_handler_remove(_overlay, 'WINDOW')
+        _overlay = None
+    bpy.utils.unregister_tool(DEPICT_WT_annotate)
