@@ -1,0 +1,242 @@
+"""Structured annotations in Blender (thesis ch.3): primitives and annotations through the scripted
+operators give the meshes the thesis describes.
+
+Also the helpers the other test_annotate_*.py files import.
+"""
+
+import math
+
+import bpy
+import numpy as np
+import pytest
+
+# ---- helpers -------------------------------------------------------------------------
+
+
+def points_arg(P):
+    return [{"name": "", "co": (float(x), float(y))} for x, y in np.asarray(P, dtype=np.float64).reshape(-1, 2)]
+
+
+def refs_arg(ids, ts=None):
+    ts = [0.0] * len(ids) if ts is None else ts
+    return [{"name": "", "primitive": int(i), "t": float(t)} for i, t in zip(ids, ts)]
+
+
+def line_stroke(a, b, n=40):
+    t = np.linspace(0.0, 1.0, n)[:, None]
+    return (1 - t) * np.asarray(a, float) + t * np.asarray(b, float)
+
+
+def arc_stroke(center, radius, a0, a1, n=60):
+    a = np.linspace(a0, a1, n)
+    return np.stack([center[0] + radius * np.cos(a), center[1] + radius * np.sin(a)], axis=1)
+
+
+def ellipse_stroke(center, a, b, n=60):
+    s = np.linspace(0.0, 2 * math.pi, n, endpoint=False)
+    return np.stack([center[0] + a * np.cos(s), center[1] + b * np.sin(s)], axis=1)
+
+
+def annotate(addon):
+    return addon.native.load().annotate
+
+
+def settings():
+    return bpy.context.scene.depict_annotate
+
+
+def model_module(addon):
+    import importlib
+    return importlib.import_module(addon.__name__ + ".annotate.model")
+
+
+def part(pid, mirror=-1):
+    """The Blender object of a part."""
+    objs = [o for o in settings().collection.objects if o.get("depict_part") == f"{pid}:{mirror}"]
+    assert len(objs) == 1, f"one object for part {pid}:{mirror}, found {len(objs)}"
+    return objs[0]
+
+
+def mesh_arrays(addon, obj):
+    tri = addon.bridge.mesh.triangulate(obj.data)
+    M = np.array(obj.matrix_world, dtype=np.float64)
+    return tri.V @ M[:3, :3].T + M[:3, 3], tri.F
+
+
+def grid(lo, hi, n):
+    xs = lo[0] + (np.arange(n) + 0.5) * (hi[0] - lo[0]) / n
+    ys = lo[1] + (np.arange(n) + 0.5) * (hi[1] - lo[1]) / n
+    X, Y = np.meshgrid(xs, ys, indexing="xy")
+    return np.stack([X.ravel(), Y.ravel()], axis=1), xs, ys
+
+
+def raster_triangles(V2, F, lo, hi, n):
+    """Boolean n*n mask of the grid cells whose centre a projected triangle covers."""
+    _, xs, ys = grid(lo, hi, n)
+    mask = np.zeros((n, n), dtype=bool)
+    dx, dy = (hi[0] - lo[0]) / n, (hi[1] - lo[1]) / n
+    for a, b, c in V2[F]:
+        i0 = max(int((min(a[0], b[0], c[0]) - lo[0]) / dx) - 1, 0)
+        i1 = min(int((max(a[0], b[0], c[0]) - lo[0]) / dx) + 2, n)
+        j0 = max(int((min(a[1], b[1], c[1]) - lo[1]) / dy) - 1, 0)
+        j1 = min(int((max(a[1], b[1], c[1]) - lo[1]) / dy) + 2, n)
+        if i1 <= i0 or j1 <= j0:
+            continue
+        X, Y = np.meshgrid(xs[i0:i1], ys[j0:j1], indexing="xy")
+        d = (b[1] - c[1]) * (a[0] - c[0]) + (c[0] - b[0]) * (a[1] - c[1])
+        if abs(d) < 1e-18:
+            continue
+        w0 = ((b[1] - c[1]) * (X - c[0]) + (c[0] - b[0]) * (Y - c[1])) / d
+        w1 = ((c[1] - a[1]) * (X - c[0]) + (a[0] - c[0]) * (Y - c[1])) / d
+        inside = (w0 >= 0) & (w1 >= 0) & (w0 + w1 <= 1)
+        mask[j0:j1, i0:i1] |= inside
+    return mask
+
+
+def raster_polygon(P, lo, hi, n):
+    """Boolean n*n mask of the grid cells inside the closed polygon P (even-odd rule)."""
+    G, _, _ = grid(lo, hi, n)
+    inside = np.zeros(len(G), dtype=bool)
+    A, B = P, np.roll(P, -1, axis=0)
+    for a, b in zip(A, B):
+        crosses = (a[1] > G[:, 1]) != (b[1] > G[:, 1])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            x = a[0] + (G[:, 1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1])
+        inside ^= crosses & (G[:, 0] < x)
+    return inside.reshape(n, n)
+
+
+def silhouette_iou(V, F, outline, n=300):
+    lo = np.minimum(V[:, :2].min(axis=0), outline.min(axis=0)) - 1e-3
+    hi = np.maximum(V[:, :2].max(axis=0), outline.max(axis=0)) + 1e-3
+    a = raster_triangles(V[:, :2], F, lo, hi, n)
+    b = raster_polygon(outline, lo, hi, n)
+    return (a & b).sum() / (a | b).sum()
+
+
+def only_primitive(addon):
+    p = settings().primitives[-1]
+    return model_module(addon).primitive_dict(p)
+
+
+def solved_cylinder(addon, d):
+    an = annotate(addon)
+    import importlib
+    schema = importlib.import_module(addon.__name__ + ".annotate.schema")
+    return an.solve_cylinder(schema._native_primitive(an, d).cylinder)
+
+
+# ---- silhouettes ---------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("stroke", [
+    line_stroke((200, 520), (800, 480)),
+    arc_stroke((500, 700), 300, math.radians(200), math.radians(340)),
+], ids=["straight", "curved"])
+def test_cylinder_mesh_projects_onto_its_outline(addon, stroke):
+    assert bpy.ops.depict.add_cylinder(points=points_arg(stroke)) == {'FINISHED'}
+    d = only_primitive(addon)
+    # §3.4.1 defaults: scale 5% of the view width at both ends, no tilt, hemispherical caps.
+    assert [h["scale"] for h in d["scale_handles"]] == pytest.approx([0.1, 0.1])
+    assert [h["angle"] for h in d["tilt_handles"]] == [0.0, 0.0]
+    V, F = mesh_arrays(addon, part(d["id"]))
+    outline = annotate(addon).cylinder_outline(solved_cylinder(addon, d))
+    assert silhouette_iou(V, F, outline) >= 0.98
+
+
+@pytest.mark.parametrize("tilt", [0.0, 0.7])
+def test_ellipsoid_mesh_projects_onto_the_fitted_ellipse(addon, tilt):
+    stroke = ellipse_stroke((450, 500), 180, 90)
+    assert bpy.ops.depict.add_ellipsoid(points=points_arg(stroke), tilt=tilt) == {'FINISHED'}
+    d = only_primitive(addon)
+    assert d["major"] == pytest.approx(0.36, rel=1e-6) and d["minor"] == pytest.approx(0.18, rel=1e-6)
+    an = annotate(addon)
+    ellipse = an.Ellipse2(center=np.array(d["center"]), major=d["major"], minor=d["minor"], angle=d["angle"])
+    V, F = mesh_arrays(addon, part(d["id"]))
+    assert silhouette_iou(V, F, an.ellipse_points(ellipse, 256)) >= 0.98
+    if tilt:  # out of the image plane: the long axis leans toward the viewer
+        assert np.ptp(V[:, 2]) > 2 * d["minor"] + 1e-3
+
+
+def test_tilt_handle_drag_gives_the_ellipse_it_shows(addon):
+    assert bpy.ops.depict.add_cylinder(points=points_arg(line_stroke((200, 500), (800, 500)))) == {'FINISHED'}
+    d = only_primitive(addon)
+    pid, s = d["id"], d["scale_handles"][0]["scale"]
+    # Drag both tilt handles 0.06 along -T (T = +x): sin(tilt) = 0.06 / s.
+    for index in (0, 1):
+        end = np.array(d["spine"][-1 if index else 0])
+        assert bpy.ops.depict.drag_handle(primitive_id=pid, handle='TILT', index=index,
+                                          target=(end[0] - 0.06, end[1])) == {'FINISHED'}
+    d = only_primitive(addon)
+    expected = math.asin(0.06 / s)
+    # (operator arguments are single precision)
+    assert [h["angle"] for h in d["tilt_handles"]] == pytest.approx([expected, expected], abs=1e-6)
+    V, _F = mesh_arrays(addon, part(pid))
+    gc = solved_cylinder(addon, d)
+    M = 24  # default SurfaceOptions.segments: ring 0 is rows 0..M-1
+    ring = V[:M]
+    # The ring projects to the ellipse the handle shows: semi-axes s sin(tilt) along T, s along n.
+    q = ring[:, :2] - gc.spine[0, :2]
+    residual = (q[:, 0] / (s * math.sin(expected))) ** 2 + (q[:, 1] / s) ** 2 - 1.0
+    assert np.abs(residual).max() < 1e-4
+    shown = annotate(addon).cross_section_projection(gc, 0.0, 64)  # what the handle draws
+    assert np.ptp(shown[:, 0]) == pytest.approx(2 * s * math.sin(expected), rel=1e-4)
+    # and it is lifted out of the image plane: the ring spans depth 2 s cos(tilt).
+    assert np.ptp(ring[:, 2]) == pytest.approx(2 * s * math.cos(expected), rel=1e-4)
+
+
+# ---- annotations ------------------------------------------------------------------------------
+
+
+def test_same_length_gives_equal_3d_lengths(addon):
+    assert bpy.ops.depict.add_cylinder(points=points_arg(line_stroke((150, 300), (650, 300))), tilt=0.4) == {'FINISHED'}
+    assert bpy.ops.depict.add_cylinder(points=points_arg(line_stroke((150, 700), (450, 650)))) == {'FINISHED'}
+    an, model = annotate(addon), model_module(addon)
+    result, _ = model.rebuild(an, bpy.context.scene)
+    before = [p.length for p in result.parts]
+    assert abs(before[0] - before[1]) > 0.3
+    assert bpy.ops.depict.add_annotation(kind='SAME_LENGTH', refs=refs_arg([1, 2])) == {'FINISHED'}
+    result, problems = model.rebuild(an, bpy.context.scene)
+    assert problems == {}
+    lengths = [float(np.linalg.norm(np.diff(p.spine, axis=0), axis=1).sum()) for p in result.parts]
+    assert lengths[0] == pytest.approx(lengths[1], abs=1e-6)
+    assert lengths[0] == pytest.approx(sum(before) / 2, abs=1e-6)  # the mean
+    # the Blender meshes follow: the second part is longer now
+    V, _ = mesh_arrays(addon, part(2))
+    assert np.ptp(V[:, 0]) > 0.8
+
+
+def test_mirror_is_an_exact_reflection(addon):
+    assert bpy.ops.depict.add_ellipsoid(points=points_arg(ellipse_stroke((500, 500), 200, 120))) == {'FINISHED'}
+    assert bpy.ops.depict.add_cylinder(points=points_arg(line_stroke((380, 520), (150, 720)))) == {'FINISHED'}
+    assert bpy.ops.depict.add_annotation(kind='CONNECTION', refs=refs_arg([1, 2]),
+                                         curve=points_arg([(360, 540)])) == {'FINISHED'}
+    assert bpy.ops.depict.add_annotation(kind='MIRROR', refs=refs_arg([2]), sheet_owner=1) == {'FINISHED'}
+    an, model = annotate(addon), model_module(addon)
+    result, _ = model.rebuild(an, bpy.context.scene)
+    plane = result.mirror_planes[0]
+    # The body's symmetry plane: normal along its horizontal long axis, through its centre.
+    assert abs(plane.normal[0]) == pytest.approx(1.0, abs=1e-9)
+    original, copy = part(2), part(2, 0)
+    V, F = mesh_arrays(addon, original)
+    W, G = mesh_arrays(addon, copy)
+    n = np.asarray(plane.normal)
+    reflected = V - 2.0 * ((V - np.asarray(plane.point)) @ n)[:, None] * n
+    np.testing.assert_allclose(W, reflected, atol=2e-6)  # float32 mesh storage
+    np.testing.assert_array_equal(np.sort(G, axis=1), np.sort(F, axis=1))
+    # exact in the native result
+    parts = {(p.primitive, p.mirror): p for p in result.parts}
+    np.testing.assert_allclose(parts[(2, 0)].V, an.reflect_across(parts[(2, -1)].V, plane), atol=1e-12)
+
+
+def test_connection_puts_the_curve_on_both_surfaces(addon):
+    assert bpy.ops.depict.add_ellipsoid(points=points_arg(ellipse_stroke((500, 500), 200, 120))) == {'FINISHED'}
+    assert bpy.ops.depict.add_ellipsoid(points=points_arg(ellipse_stroke((680, 380), 90, 60)), tilt=0.5) == {'FINISHED'}
+    an, model = annotate(addon), model_module(addon)
+    point = np.array([[640.0, 420.0]])
+    assert bpy.ops.depict.add_annotation(kind='CONNECTION', refs=refs_arg([1, 2]), curve=points_arg(point)) == {'FINISHED'}
+    result, _ = model.rebuild(an, bpy.context.scene)
+    xy = model.pixels_to_world(bpy.context.scene, point)[0]
+    depths = [an.SurfaceDepth(p.V, p.F).at(xy, an.FaceSide.FRONT) for p in result.parts]
+    assert depths[0] is not None and depths[1] is not None
+    assert depths[0] == pytest.approx(depths[1], abs=1e-9)  # one-point connection: front surfaces meet there
