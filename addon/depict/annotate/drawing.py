@@ -22,7 +22,6 @@ from . import model
 UNDERLAY_NAME = "Depict Drawing"
 CAMERA_NAME = "Depict Camera"
 CAMERA_HEIGHT = 10.0  # world units above the drawing plane; the model's depth stays well within
-CHECK_VIEW_KEY = "depict_check_view"
 
 
 def _link(context, obj):
@@ -97,7 +96,9 @@ def set_up_views(context):
         return None
     area = max(areas, key=lambda a: a.width * a.height)
     before = set(screen.areas)
-    checking = next((a for a in areas if a != area and a.spaces.active.get(CHECK_VIEW_KEY)), None)
+    # A second 3D viewport beside the work area (ours from an earlier run, or the user's) is reused.
+    beside = [a for a in areas if a != area and a.y == area.y and a.height == area.height]
+    checking = beside[0] if beside else None
     if checking is None:
         region = next(r for r in area.regions if r.type == 'WINDOW')
         with context.temp_override(window=window, area=area, region=region):
@@ -106,9 +107,8 @@ def set_up_views(context):
         if not new:
             return None
         checking = new[0]
-        if checking.x < area.x:
-            area, checking = checking, area
-        checking.spaces.active[CHECK_VIEW_KEY] = True
+    if checking.x < area.x:
+        area, checking = checking, area
     work = area.spaces.active
     work.region_3d.view_perspective = 'CAMERA'
     check = checking.spaces.active
