@@ -313,21 +313,27 @@ void bind_texture(py::module_& parent) {
            })
       .def_property_readonly("num_constraints", &DeformationSession::num_constraints)
       .def("glue",
-           [](DeformationSession& s, const std::vector<int>& faces, const py::object& at_uv) {
+           [](DeformationSession& s, const std::vector<int>& faces, const py::object& at_uv,
+              const py::object& frozen_bending) {
              std::vector<ConstraintId> absorbed;
-             GlueId id = 0;
-             if (at_uv.is_none()) {
-               id = s.glue(faces, &absorbed);
-             } else {
+             TextureCoords uv, frozen;
+             if (!at_uv.is_none()) {
                require_uv(at_uv, "at_uv");
-               const TextureCoords uv = at_uv.cast<Eigen::Ref<const TextureCoords>>();
-               id = s.glue(faces, &absorbed, &uv);
+               uv = at_uv.cast<Eigen::Ref<const TextureCoords>>();
              }
+             if (!frozen_bending.is_none()) {
+               require_uv(frozen_bending, "frozen_bending");
+               frozen = frozen_bending.cast<Eigen::Ref<const TextureCoords>>();
+             }
+             const GlueId id = s.glue(faces, &absorbed, at_uv.is_none() ? nullptr : &uv,
+                                      frozen_bending.is_none() ? nullptr : &frozen);
              return py::make_tuple(id, absorbed);
            },
-           py::arg("faces"), py::arg("at_uv") = py::none(),
+           py::arg("faces"), py::arg("at_uv") = py::none(), py::arg("frozen_bending") = py::none(),
            "Glue the vertices of these mesh faces at their current texture coordinates (or at at_uv, "
-           "(#PV, 2), when restoring); returns (glue id, absorbed pushpin ids).")
+           "(#PV, 2), when restoring), freezing the new glued vertices' bending values at that state "
+           "(or at frozen_bending, (#PV, 2), as frozen_bending() returned them); returns (glue id, "
+           "absorbed pushpin ids).")
       .def("unglue", &DeformationSession::unglue, py::arg("id"))
       .def("glued_mask", [](const DeformationSession& s) { return bool_array(s.glued_mask()); })
       .def("glue_ids", &DeformationSession::glue_ids)

@@ -176,3 +176,33 @@ def test_airbrush_edits_alpha_in_place():
     readonly.setflags(write=False)
     with pytest.raises(ValueError, match="writeable"):
         tx.airbrush_dab(readonly, uv_tri, screen_tri, np.zeros(2), 5.0, 0.1)
+
+
+def test_glue_restores_frozen_bending(placed):
+    """A session saved after glue at two moments reopens exactly (the add-on's save/reopen path)."""
+    V, F, _, p = placed
+    s = tx.DeformationSession(p.patch, p.uv)
+    f0, b0 = point_above(V, F, 0.1, 0.05)
+    cid = s.add_constraint(f0, b0)
+    s.move_constraint(cid, *point_above(V, F, 0.18, 0.1))
+    first = sorted({point_above(V, F, x, 0.25)[0] for x in np.linspace(-0.3, 0.3, 25)})
+    s.glue(first)
+    s.move_constraint(cid, *point_above(V, F, 0.05, -0.05))
+    second = sorted({point_above(V, F, x, -0.2)[0] for x in np.linspace(-0.3, 0.3, 25)})
+    s.glue(second)
+    s.release(cid)
+    pin = s.constraints()[0]
+    frozen = s.frozen_bending()
+    assert frozen.dtype == np.float64 and np.abs(frozen).max() > 0.0
+
+    def restore(frozen_bending):
+        r = tx.DeformationSession(p.patch, s.rest_uv())
+        r.glue(first + second, at_uv=s.uv(), frozen_bending=frozen_bending)
+        r.add_constraint(pin["face"], pin["barycentric"], texture_point=pin["texture_point"],
+                         kind=tx.ConstraintKind.PUSHPIN)
+        return r
+
+    np.testing.assert_allclose(restore(frozen).uv(), s.uv(), atol=1e-10)
+    assert np.abs(restore(None).uv() - s.uv()).max() > 1e-7  # refreezing at the final state moves it
+    with pytest.raises(ValueError, match="frozen_bending must be"):
+        restore(frozen.astype(np.float32))

@@ -375,12 +375,16 @@ std::vector<ConstraintInfo> DeformationSession::constraints() const {
 ConstraintInfo DeformationSession::constraint(ConstraintId id) const { return constraints_[slot_of(id)].info; }
 
 GlueId DeformationSession::glue(const std::vector<int>& mesh_faces, std::vector<ConstraintId>* absorbed,
-                                const TextureCoords* at_uv) {
+                                const TextureCoords* at_uv, const TextureCoords* frozen_bending) {
   const int n = patch_.num_vertices();
   if (at_uv != nullptr && (at_uv->rows() != n || !at_uv->allFinite()))
     throw TextureError(Kind::kInvalidArgument, "glue: texture coordinates must be " + std::to_string(n) +
                                                    " by 2 and finite, got " + std::to_string(at_uv->rows()) +
                                                    " by 2");
+  if (frozen_bending != nullptr && (frozen_bending->rows() != n || !frozen_bending->allFinite()))
+    throw TextureError(Kind::kInvalidArgument, "glue: frozen bending values must be " + std::to_string(n) +
+                                                   " by 2 and finite, got " +
+                                                   std::to_string(frozen_bending->rows()) + " by 2");
   std::vector<int> verts;
   for (int mf : mesh_faces) {
     const int f = patch_.local_face(mf);
@@ -394,7 +398,8 @@ GlueId DeformationSession::glue(const std::vector<int>& mesh_faces, std::vector<
   TextureCoords fixed_delta = fixed_delta_;
   TextureCoords frozen = frozen_;
   const TextureCoords delta = (at_uv != nullptr ? *at_uv : uv_) - rest_;
-  const Eigen::MatrixXd bending = L_ * Eigen::MatrixXd(delta);
+  const Eigen::MatrixXd bending =
+      frozen_bending != nullptr ? Eigen::MatrixXd(*frozen_bending) : Eigen::MatrixXd(L_ * Eigen::MatrixXd(delta));
   for (int v : verts) {
     if (!boundary_[v] && glue_count[v] == 0) {
       fixed_delta.row(v) = delta.row(v);

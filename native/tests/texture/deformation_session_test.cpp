@@ -230,6 +230,46 @@ TEST(DeformationSession, GluingADeformedRegionMovesNothing) {
   }
 }
 
+// Saving and reopening a session (the add-on stores uv, glue faces and
+// frozen bending values): glue applied at two moments, with the pin moved
+// in between, is restored exactly only with the saved frozen values.
+TEST(DeformationSession, GlueAppliedAtSeveralTimesRestoresWithFrozenBending) {
+  const Fixture fx(24);
+  DeformationSession s = fx.session();
+  const ConstraintId a = s.add_constraint(fx.at(0.0, 0.0));
+  s.move_constraint(a, fx.at(0.12, 0.08));
+  std::vector<int> first, second;
+  for (double x = -0.6; x <= 0.6; x += 0.02) first.push_back(fx.at(x, 0.3).face);
+  s.glue(first);
+  s.move_constraint(a, fx.at(0.05, -0.1));
+  for (double x = -0.6; x <= 0.6; x += 0.02) second.push_back(fx.at(x, -0.3).face);
+  s.glue(second);
+  s.move_constraint(a, fx.at(-0.08, 0.05));
+  s.release(a);
+  const ConstraintInfo pin = s.constraint(a);
+
+  std::vector<int> all = first;
+  all.insert(all.end(), second.begin(), second.end());
+  auto restore = [&](const TextureCoords* frozen) {
+    DeformationSession r = fx.session();
+    r.glue(all, nullptr, &s.uv(), frozen);
+    r.add_constraint(pin.point, pin.texture_point, ConstraintKind::kPushpin);
+    return r;
+  };
+  const DeformationSession exact = restore(&s.frozen_bending());
+  EXPECT_LT(max_abs_diff(exact.uv(), s.uv()), 1e-10);
+  EXPECT_LT(max_abs_diff(exact.frozen_bending(), s.frozen_bending()), 1e-14);
+  EXPECT_EQ(exact.glued_mask(), s.glued_mask());
+  // Freezing at the final state instead moves the texture.
+  const DeformationSession refrozen = restore(nullptr);
+  EXPECT_GT(max_abs_diff(refrozen.uv(), s.uv()), 1e-6);
+  // Wrong size: an error, nothing changes.
+  DeformationSession r = fx.session();
+  const TextureCoords wrong = TextureCoords::Zero(3, 2);
+  EXPECT_EQ(kind_of([&] { r.glue(all, nullptr, nullptr, &wrong); }), Kind::kInvalidArgument);
+  EXPECT_TRUE(r.glue_ids().empty());
+}
+
 TEST(DeformationSession, RadiusWidgetLimitsTheEditToTheCircle) {
   const Fixture fx(30);
   DeformationSession s = fx.session();

@@ -178,12 +178,17 @@ class DeformationSession {
   // Glues every vertex of the given mesh faces (faces outside the patch are
   // ignored; boundary vertices are fixed anyway) at its current texture
   // coordinates, or at at_uv (#PV by 2) when restoring a saved session.
+  // The newly glued vertices' bending values are frozen at (L delta)_i of
+  // that state, or taken from frozen_bending (#PV by 2, as frozen_bending()
+  // of the saved session returned it) when restoring: a vertex's frozen
+  // value depends on the texture at the moment IT was glued, so a session
+  // whose glue went on at several times is only restored exactly with them.
   // Pushpins left with no free corner are removed and their ids appended to
   // *absorbed. Throws TextureError: kConstraintInsideGlue if a LIVE
   // constraint would be left without a free corner, kTooManyConstraints if
   // the remaining constraints become dependent, kInvalidArgument.
   GlueId glue(const std::vector<int>& mesh_faces, std::vector<ConstraintId>* absorbed = nullptr,
-              const TextureCoords* at_uv = nullptr);
+              const TextureCoords* at_uv = nullptr, const TextureCoords* frozen_bending = nullptr);
   // Frees the vertices that no other glue holds. Throws kUnknownId,
   // kTooManyConstraints.
   void unglue(GlueId id);
