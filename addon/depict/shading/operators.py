@@ -265,14 +265,14 @@ class DEPICT_OT_shading_second_view(bpy.types.Operator):
 
     def execute(self, context):
         before = {a.as_pointer() for a in context.screen.areas}
-        if self.split:
+        # A maximised ("full area") viewport cannot be split: a window then.
+        if self.split and bpy.ops.screen.area_split.poll():
             bpy.ops.screen.area_split(direction='VERTICAL', factor=0.5)
             new = [a for a in context.screen.areas if a.as_pointer() not in before]
             if not new:
                 self.report({'ERROR'}, "The viewport could not be split")
                 return {'CANCELLED'}
-            area = new[0]
-            self._look_from_side(area)
+            self._look_from_side(new[0])
             self.report({'INFO'}, "Second 3D view opened beside the first")
             return {'FINISHED'}
         windows = len(context.window_manager.windows)
@@ -287,10 +287,12 @@ class DEPICT_OT_shading_second_view(bpy.types.Operator):
     def _look_from_side(area):
         space = area.spaces.active
         rv3d = space.region_3d
-        # Turn the copy a quarter turn about the vertical axis: a side view.
+        # Tilt the copy 60 degrees about its horizontal axis and turn it 30
+        # degrees about the world's vertical: the relief shows from there.
         from mathutils import Quaternion
-        rv3d.view_rotation = Quaternion((0.0, 0.0, 1.0), 1.5708) @ rv3d.view_rotation
-        rv3d.view_perspective = 'PERSP' if rv3d.view_perspective == 'CAMERA' else rv3d.view_perspective
+        rv3d.view_rotation = (Quaternion((0.0, 0.0, 1.0), 0.5236) @ rv3d.view_rotation
+                              @ Quaternion((1.0, 0.0, 0.0), 1.0472))
+        rv3d.view_perspective = 'PERSP'
 
 
 classes = (

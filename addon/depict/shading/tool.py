@@ -1,4 +1,240 @@
-classes = ()
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""depict.shading_draw: the modal brush of Shading Edit mode (thesis ch. 2 §2.4).
+
+While it runs, the viewport shows the shading widget's rho (display.py).
+Drag with the left mouse button (or a pen) to draw a stroke; on release it
+is applied with the brush settings of the Depict > Shading > Brush panel
+(pen pressure scales the width when "Pressure Width" is on), added to the
+stroke list and pushed as its own undo step. F resizes the brush as in
+Blender's paint modes (move, then click or press F again; Esc/right click
+restores). 1 / 2 / 3 pick the shading, silhouette or highlight-motion brush.
+Esc or right click cancels the stroke being drawn; when no stroke is being
+drawn they, Enter and Space end the tool. Middle mouse and wheel navigate.
+"""
+
+import bpy
+import gpu
+import numpy as np
+from gpu_extras.batch import batch_for_shader
+
+from .. import native
+from . import display, engine, history, operators, views
+
+_NAVIGATION_EVENTS = {
+    'MIDDLEMOUSE', 'WHEELUPMOUSE', 'WHEELDOWNMOUSE', 'WHEELINMOUSE', 'WHEELOUTMOUSE',
+    'TRACKPADPAN', 'TRACKPADZOOM', 'NDOF_MOTION',
+}
+_KIND_KEYS = {'ONE': 'SHADING', 'TWO': 'SILHOUETTE', 'THREE': 'HIGHLIGHT_MOTION'}
+_STATUS = ("LMB drag: draw stroke    F: brush width    1/2/3: shading/silhouette/highlight brush    "
+           "Esc/RMB: cancel stroke or leave    Enter: leave    MMB/Wheel: navigate")
+_COLOR = (1.0, 0.45, 0.1, 0.9)
+_CIRCLE = 48
+
+
+def _window_region(area):
+    for region in area.regions:
+        if region.type == 'WINDOW':
+            return region
+    return None
+
+
+class DEPICT_OT_shading_draw(bpy.types.Operator):
+    """Draw shading, silhouette and highlight-motion strokes on the active mesh's shaded image"""
+
+    bl_idname = "depict.shading_draw"
+    bl_label = "Draw Shading Strokes"
+    # Every applied stroke pushes its own undo step (see _apply).
+    bl_options = {'REGISTER'}
+
+    @classmethod
+    def poll(cls, context):
+        problem = operators.mesh_problem(context)
+        if problem is None and (context.area is None or context.area.type != 'VIEW_3D'):
+            problem = "Draw strokes in a 3D viewport"
+        if problem:
+            cls.poll_message_set(problem)
+        return problem is None
+
+    def invoke(self, context, event):
+        if not self.poll(context):
+            self.report({'WARNING'}, "Drawing strokes needs an active mesh in Object Mode in a 3D viewport")
+            return {'CANCELLED'}
+        if native.require(self) is None:
+            return {'CANCELLED'}
+        self._area = context.area
+        self._region = _window_region(context.area)
+        if self._region is None:
+            self.report({'WARNING'}, "This 3D viewport has no main region")
+            return {'CANCELLED'}
+        self._rv3d = context.area.spaces.active.region_3d
+        self._points = []
+        self._pressure = []
+        self._drawing = False
+        self._resize = None  # (anchor, width before) while F resizes
+        self._cursor = self._region_co(event)
+        self._applied = 0
+        self._handler = bpy.types.SpaceView3D.draw_handler_add(_draw_overlay, (self,), 'WINDOW', 'POST_PIXEL')
+        display._force_on += 1
+        context.window_manager.modal_handler_add(self)
+        self._hints(context)
+        display.tag_redraw(context)
+        return {'RUNNING_MODAL'}
+
+    def _region_co(self, event):
+        return (event.mouse_x - self._region.x, event.mouse_y - self._region.y)
+
+    def _hints(self, context, text=None):
+        settings = context.scene.depict_shading
+        kind = settings.bl_rna.properties["kind"].enum_items[settings.kind].name
+        header = text or (f"Shading strokes: {kind} brush, width {settings.width:.0f} px, "
+                          f"{settings.mode.lower()} {settings.value:.2f}  |  {self._applied} applied")
+        self._area.header_text_set(header)
+        if context.workspace is not None:
+            context.workspace.status_text_set(_STATUS)
+
+    def modal(self, context, event):
+        try:
+            return self._handle(context, event)
+        except Exception:
+            self._finish(context)
+            raise
+
+    def _handle(self, context, event):
+        settings = context.scene.depict_shading
+        if event.type in _NAVIGATION_EVENTS and not self._drawing:
+            return {'PASS_THROUGH'}
+        if event.type in {'MOUSEMOVE', 'INBETWEEN_MOUSEMOVE'}:
+            self._cursor = self._region_co(event)
+            if self._resize is not None:
+                anchor, _ = self._resize
+                settings.width = max(1.0, 2.0 * float(np.hypot(self._cursor[0] - anchor[0],
+                                                               self._cursor[1] - anchor[1])))
+                self._hints(context)
+            elif self._drawing:
+                self._points.append(self._cursor)
+                self._pressure.append(event.pressure if event.pressure > 0 else 1.0)
+            self._region.tag_redraw()
+            return {'RUNNING_MODAL'}
+        if event.value != 'PRESS' and not (event.type == 'LEFTMOUSE' and event.value == 'RELEASE'):
+            return {'RUNNING_MODAL'}
+
+        if self._resize is not None:
+            if event.type in {'LEFTMOUSE', 'F', 'RET', 'NUMPAD_ENTER'} and event.value == 'PRESS':
+                self._resize = None
+            elif event.type in {'ESC', 'RIGHTMOUSE'}:
+                settings.width = self._resize[1]
+                self._resize = None
+            self._hints(context)
+            self._region.tag_redraw()
+            return {'RUNNING_MODAL'}
+
+        if event.type == 'LEFTMOUSE' and event.value == 'PRESS':
+            self._drawing = True
+            self._cursor = self._region_co(event)
+            self._points = [self._cursor]
+            self._pressure = [event.pressure if event.pressure > 0 else 1.0]
+            return {'RUNNING_MODAL'}
+        if event.type == 'LEFTMOUSE' and event.value == 'RELEASE':
+            if self._drawing:
+                self._drawing = False
+                self._apply(context)
+                self._points = []
+                self._region.tag_redraw()
+            return {'RUNNING_MODAL'}
+        if event.type in {'ESC', 'RIGHTMOUSE'}:
+            if self._drawing:
+                self._drawing = False
+                self._points = []
+                self._hints(context, "Shading strokes: stroke cancelled")
+                self._region.tag_redraw()
+                return {'RUNNING_MODAL'}
+            self._finish(context)
+            return {'CANCELLED'}
+        if event.type in {'RET', 'NUMPAD_ENTER', 'SPACE'} and not self._drawing:
+            self._finish(context)
+            return {'FINISHED'} if self._applied else {'CANCELLED'}
+        if event.type == 'F' and not self._drawing:
+            anchor = (self._cursor[0] - settings.width / 2.0, self._cursor[1])
+            self._resize = (anchor, settings.width)
+            self._hints(context, "Brush width: move the mouse, click or F to confirm, Esc to cancel")
+            return {'RUNNING_MODAL'}
+        if event.type in _KIND_KEYS and not self._drawing:
+            settings.kind = _KIND_KEYS[event.type]
+            self._hints(context)
+            return {'RUNNING_MODAL'}
+        return {'RUNNING_MODAL'}
+
+    def _apply(self, context):
+        settings = context.scene.depict_shading
+        points = np.asarray(self._points, dtype=np.float64)
+        if len(points) < 2:
+            self.report({'WARNING'}, "Stroke not applied: drag to draw a stroke")
+            return
+        view = views.region_view(self._region, self._rv3d)
+        core = native.load()
+        obj = context.active_object
+        try:
+            params = operators.build_params(context, settings, points, view)
+            if settings.pressure_width:
+                params.width = max(0.5, settings.width * float(np.mean(self._pressure)))
+            outcome, note = history.apply_and_record(core, obj, params)
+        except engine.ShadingFailure as failure:
+            self.report({'ERROR'}, f"Shading stroke not applied: {failure}")
+            self._hints(context, f"Shading strokes: not applied: {failure}")
+            return
+        self._applied += 1
+        bpy.ops.ed.undo_push(message="Shading Stroke")
+        self.report({'INFO'}, f"Shading stroke on '{obj.name}': {outcome.summary()}" + (f" ({note})" if note else ""))
+        self._hints(context)
+        display.tag_redraw(context)
+
+    def cancel(self, context):
+        self._finish(context)
+
+    def _finish(self, context):
+        handler = getattr(self, "_handler", None)
+        if handler is not None:
+            bpy.types.SpaceView3D.draw_handler_remove(handler, 'WINDOW')
+            self._handler = None
+            display._force_on = max(0, display._force_on - 1)
+        area = getattr(self, "_area", None)
+        if area is not None:
+            area.header_text_set(None)
+            area.tag_redraw()
+        if context.workspace is not None:
+            context.workspace.status_text_set(None)
+
+
+def _circle(center, radius):
+    a = np.linspace(0.0, 2.0 * np.pi, _CIRCLE + 1)
+    ring = np.stack([center[0] + radius * np.cos(a), center[1] + radius * np.sin(a)], axis=1)
+    return np.repeat(ring, 2, axis=0)[1:-1]
+
+
+def _draw_overlay(op):
+    """POST_PIXEL: the brush circle at the cursor and the stroke being drawn."""
+    if bpy.context.region != op._region:
+        return
+    settings = bpy.context.scene.depict_shading
+    center = op._resize[0] if op._resize is not None else op._cursor
+    radius = settings.width / 2.0
+    lines = [_circle(center, radius)]
+    if len(op._points) > 1:
+        p = np.asarray(op._points, dtype=np.float64)
+        lines.append(np.repeat(p, 2, axis=0)[1:-1])
+    coords = np.concatenate(lines).astype(np.float32)
+    blend = gpu.state.blend_get()
+    gpu.state.blend_set('ALPHA')
+    try:
+        program = gpu.shader.from_builtin('UNIFORM_COLOR' if bpy.app.version >= (4, 0, 0) else '2D_UNIFORM_COLOR')
+        program.bind()
+        program.uniform_float("color", _COLOR)
+        batch_for_shader(program, 'LINES', {"pos": coords}).draw(program)
+    finally:
+        gpu.state.blend_set(blend)
+
+
+classes = (DEPICT_OT_shading_draw,)
 
 
 def register():

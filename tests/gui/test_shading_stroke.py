@@ -1,0 +1,342 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""GUI test of Shading Edit mode (depict.shading_draw) in a real Blender 3.4 window.
+
+Run through tests/gui/run_gui_test.sh (fresh user resources, the staged
+add-on, Xvfb), like tests/gui/test_surface_probe.py, whose pattern this
+follows: a timer steps a generator; events come from Window.event_simulate;
+the tool starts from a spare key (F18) bound in a keymap registered here.
+
+Scenario:
+  1. A flat grid seen from the top (orthographic), Shading Edit display on,
+     light from the view: rho = 1 everywhere.
+  2. F18 starts the tool; a left-button drag across the grid draws a
+     darkening stroke (multiply 0.6); Enter leaves the tool. The mesh
+     changed, the stroke is in the list, and along the drawn line both the
+     widget's rho (native vertex_intensities of the new mesh in this view)
+     and the screenshot's pixels are darker than before; away from it they
+     are not.
+  3. Ctrl+Z: the mesh and the stroke list are back as they were.
+  4. Start again, drag, Esc (cancels the stroke being drawn), Esc (leaves):
+     nothing changed. F resizes the brush; Esc restores the width.
+  5. Second View splits the viewport into two 3D views.
+
+Screenshots in --out: shading_before.png, shading_drawing.png,
+shading_after.png, shading_undone.png, shading_second_view.png.
+"""
+
+import os
+import sys
+import threading
+import time
+import traceback
+
+import addon_utils
+import bpy
+import numpy as np
+from bpy_extras import view3d_utils
+from mathutils import Vector
+
+START_KEY = 'F18'
+STEP = 0.05
+SETTLE = 0.5
+WATCHDOG_SECONDS = 280
+
+
+def _out_dir():
+    argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
+    out = os.environ.get("DEPICT_GUI_OUT", os.path.join(os.getcwd(), "build", "gui"))
+    if "--out" in argv:
+        out = argv[argv.index("--out") + 1]
+    os.makedirs(out, exist_ok=True)
+    return out
+
+
+OUT = _out_dir()
+_START = time.monotonic()
+
+
+class CheckFailed(Exception):
+    pass
+
+
+def check(condition, message):
+    if not condition:
+        raise CheckFailed(message)
+    print(f"  ok: {message}", flush=True)
+
+
+def phase(message):
+    print(f"[{time.monotonic() - _START:5.1f} s] {message}", flush=True)
+
+
+def finish(code, message):
+    print(message, flush=True)
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
+def window():
+    return bpy.context.window_manager.windows[0]
+
+
+def view3d():
+    areas = [a for a in window().screen.areas if a.type == 'VIEW_3D']
+    area = max(areas, key=lambda a: a.width * a.height)
+    region = next(r for r in area.regions if r.type == 'WINDOW')
+    return area, region, area.spaces.active.region_3d
+
+
+def override():
+    area, region, _ = view3d()
+    return bpy.context.temp_override(window=window(), area=area, region=region)
+
+
+def screenshot(name):
+    path = os.path.join(OUT, name)
+    with override():
+        bpy.ops.wm.redraw_timer(type='DRAW_WIN_SWAP', iterations=1)
+        bpy.ops.screen.screenshot(filepath=path)
+    check(os.path.getsize(path) > 0, f"screenshot {path}")
+    return path
+
+
+def grey_at(path, window_points):
+    """Mean RGB of the screenshot at window pixels (x, y), origin bottom left."""
+    image = bpy.data.images.load(path)
+    try:
+        w, h = image.size
+        pixels = np.empty(w * h * 4, dtype=np.float32)
+        image.pixels.foreach_get(pixels)
+        pixels = pixels.reshape(h, w, 4)
+        win = window()
+        check((w, h) == (win.width, win.height), f"screenshot is the whole window ({w} x {h})")
+        xy = np.round(np.asarray(window_points)).astype(int)
+        return pixels[xy[:, 1], xy[:, 0], :3].mean(axis=1)
+    finally:
+        bpy.data.images.remove(image)
+
+
+class Mouse:
+    def __init__(self):
+        self.co = Vector((10.0, 10.0))
+
+    def _xy(self, co):
+        _, region, _ = view3d()
+        return region.x + int(round(co[0])), region.y + int(round(co[1]))
+
+    def move_to(self, target, steps=4):
+        start, target = self.co.copy(), Vector(target)
+        for i in range(1, steps + 1):
+            self.co = start.lerp(target, i / steps)
+            x, y = self._xy(self.co)
+            window().event_simulate('MOUSEMOVE', 'NOTHING', x=x, y=y)
+            yield STEP
+
+    def event(self, event_type, value, **modifiers):
+        x, y = self._xy(self.co)
+        window().event_simulate(event_type, value, x=x, y=y, **modifiers)
+        yield STEP
+
+    def press(self, event_type, **modifiers):
+        yield from self.event(event_type, 'PRESS', **modifiers)
+        yield from self.event(event_type, 'RELEASE', **modifiers)
+
+
+def positions(mesh):
+    V = np.empty(len(mesh.vertices) * 3)
+    mesh.vertices.foreach_get("co", V)
+    return V.reshape(-1, 3)
+
+
+def setup_scene():
+    prefs = bpy.context.preferences
+    prefs.view.smooth_view = 0
+    prefs.system.viewport_aa = 'OFF'
+    addon_utils.enable("depict", default_set=True, handle_error=None)
+    from depict import native
+    check(native.problem() is None, f"native core loads ({native.problem()})")
+    keymap = bpy.context.window_manager.keyconfigs.addon.keymaps.new(name="3D View", space_type='VIEW_3D')
+    keymap.keymap_items.new("depict.shading_draw", START_KEY, 'PRESS')
+
+    for obj in list(bpy.data.objects):
+        if obj.type == 'MESH':
+            bpy.data.objects.remove(obj)
+    with override():
+        bpy.ops.mesh.primitive_grid_add(x_subdivisions=30, y_subdivisions=30, size=2.0)
+    obj = bpy.context.active_object
+    obj.name = "Patch"
+    settings = bpy.context.scene.depict_shading
+    settings.display = True
+    settings.light_source = 'VIEW'
+    settings.kind = 'SHADING'
+    settings.mode = 'MULTIPLY'
+    settings.value = 0.6
+    settings.width = 30.0
+    settings.softness = 0.3
+    settings.pressure_width = False
+    with override():
+        bpy.ops.screen.screen_full_area()
+    with override():
+        bpy.ops.view3d.view_axis(type='TOP')
+        bpy.ops.view3d.view_selected()
+        bpy.ops.ed.undo_push(message="GUI test scene")
+    return obj
+
+
+def stroke_line():
+    """Region pixels of a vertical line over the middle of the grid, and two points off it."""
+    _, region, rv3d = view3d()
+
+    def px(x, y):
+        return view3d_utils.location_3d_to_region_2d(region, rv3d, Vector((x, y, 0.0)))
+
+    a, b = px(0.1, -0.6), px(0.1, 0.6)
+    line = [a.lerp(b, t) for t in np.linspace(0.0, 1.0, 13)]
+    far = [px(-0.6, -0.3), px(-0.6, 0.3), px(0.7, 0.0)]
+    return [Vector((round(p.x), round(p.y))) for p in line], far
+
+
+def widget_rho(obj, region_points):
+    """The widget's rho at the vertices nearest to region points (native vertex_intensities)."""
+    from depict import native
+    from depict.shading import views
+    core = native.load()
+    sh = core.shading
+    _, region, rv3d = view3d()
+    view, window_matrix, size = views.region_view(region, rv3d)
+    cam = sh.Camera.from_view_and_window(view, window_matrix, size[0], size[1])
+    model = sh.ShadingModel()
+    model.light = views.eye_direction(view)
+    mesh = obj.data
+    mesh.calc_loop_triangles()
+    F = np.empty(len(mesh.loop_triangles) * 3, dtype=np.int32)
+    mesh.loop_triangles.foreach_get("vertices", F)
+    V = np.ascontiguousarray(positions(mesh))
+    rho = sh.vertex_intensities(V, F.reshape(-1, 3), cam, model)
+    image = np.array([view3d_utils.location_3d_to_region_2d(region, rv3d, Vector(v))[:] for v in V])
+    out = []
+    for p in region_points:
+        d = np.hypot(image[:, 0] - p[0], image[:, 1] - p[1])
+        out.append(rho[d < 4.0].mean() if np.any(d < 4.0) else rho[np.argmin(d)])
+    return np.array(out)
+
+
+def draw_stroke(mouse, line, release=True):
+    yield from mouse.move_to(line[0])
+    yield from mouse.event('LEFTMOUSE', 'PRESS')
+    for p in line[1:]:
+        yield from mouse.move_to(p, steps=2)
+    if release:
+        yield from mouse.event('LEFTMOUSE', 'RELEASE')
+
+
+def scenario():
+    phase("setting up")
+    obj = setup_scene()
+    yield SETTLE
+    line, far = stroke_line()
+    _, region, _ = view3d()
+    to_window = lambda pts: [(region.x + p[0], region.y + p[1]) for p in pts]
+    inner = line[2:-2]
+    V0 = positions(obj.data)
+    rho0 = widget_rho(obj, inner)
+    check(np.allclose(rho0, 1.0, atol=1e-6), "before: rho = 1 on the flat patch under a headlight")
+    before = screenshot("shading_before.png")
+    grey0_line, grey0_far = grey_at(before, to_window(inner)), grey_at(before, to_window(far))
+    mouse = Mouse()
+
+    phase("draw a darkening stroke with the tool")
+    yield from mouse.move_to(line[0])
+    yield from mouse.press(START_KEY)
+    yield from draw_stroke(mouse, line, release=False)
+    yield SETTLE
+    screenshot("shading_drawing.png")
+    yield from mouse.event('LEFTMOUSE', 'RELEASE')
+    yield SETTLE
+    yield from mouse.press('RET')
+    yield SETTLE
+    state = obj.depict_shading
+    check(len(state.strokes) == 1, f"one stroke in the list ({len(state.strokes)})")
+    check(len(obj.data.vertices) >= len(V0) and not np.array_equal(positions(obj.data)[:len(V0)], V0),
+          "the mesh changed")
+    rho1 = widget_rho(obj, inner)
+    check(np.all(rho1 < 0.9) and abs(np.median(rho1) - 0.6) < 0.1,
+          f"rho along the drawn line darkened to about 0.6 (median {np.median(rho1):.3f})")
+    rho_far = widget_rho(obj, far)
+    check(np.all(rho_far > 0.97), f"rho away from the stroke stays (min {rho_far.min():.3f})")
+    after = screenshot("shading_after.png")
+    grey1_line, grey1_far = grey_at(after, to_window(inner)), grey_at(after, to_window(far))
+    check(np.all(grey1_line < grey0_line - 0.3),
+          f"the shaded image darkens along the stroke ({grey0_line.mean():.3f} -> {grey1_line.mean():.3f})")
+    # The display draws the widget's rho: on screen the drawn line is the stroke's target grey.
+    check(np.all(np.abs(grey1_line - 0.6) < 0.05),
+          f"the grey on screen along the stroke is its target 0.6 ({np.round(grey1_line, 3)})")
+    check(np.all(np.abs(grey1_far - grey0_far) < 0.03),
+          f"and not away from it ({grey0_far.mean():.3f} -> {grey1_far.mean():.3f})")
+
+    phase("undo")
+    yield from mouse.press('Z', ctrl=True)
+    yield SETTLE
+    obj = bpy.data.objects["Patch"]
+    check(len(obj.depict_shading.strokes) == 0, "Ctrl+Z removes the stroke from the list")
+    check(np.array_equal(positions(obj.data), V0), "Ctrl+Z restores the mesh")
+    screenshot("shading_undone.png")
+
+    phase("cancel: Esc while drawing, Esc to leave; F resize then Esc")
+    yield from mouse.move_to(line[0])
+    yield from mouse.press(START_KEY)
+    yield from draw_stroke(mouse, line, release=False)
+    yield from mouse.press('ESC')
+    yield from mouse.event('LEFTMOUSE', 'RELEASE')
+    settings = bpy.context.scene.depict_shading
+    width = settings.width
+    yield from mouse.press('F')
+    yield from mouse.move_to((mouse.co.x + 40, mouse.co.y), steps=3)
+    check(abs(settings.width - width) > 5, f"F resizes the brush ({width} -> {settings.width:.1f})")
+    yield from mouse.press('ESC')
+    check(settings.width == width, "Esc restores the brush width")
+    yield from mouse.press('ESC')
+    yield SETTLE
+    check(len(obj.depict_shading.strokes) == 0 and np.array_equal(positions(obj.data), V0),
+          "a cancelled stroke changes nothing")
+
+    phase("second view")
+    with override():
+        bpy.ops.screen.screen_full_area()  # back from the maximised viewport: it cannot be split
+    yield SETTLE
+    areas = sum(1 for a in window().screen.areas if a.type == 'VIEW_3D')
+    with override():
+        bpy.ops.depict.shading_second_view()
+    yield SETTLE
+    now = sum(1 for a in window().screen.areas if a.type == 'VIEW_3D')
+    check(now == areas + 1, f"Second View adds a 3D viewport ({areas} -> {now})")
+    screenshot("shading_second_view.png")
+
+
+_steps = scenario()
+
+
+def _tick():
+    try:
+        return next(_steps)
+    except StopIteration:
+        phase("done")
+        finish(0, f"PASS: shading stroke GUI test (screenshots in {OUT})")
+    except CheckFailed as failure:
+        finish(1, f"FAIL: {failure}")
+    except Exception:
+        traceback.print_exc()
+        finish(1, "FAIL: exception in the GUI scenario")
+    return None
+
+
+def _stalled():
+    finish(2, f"FAIL: GUI scenario still running after {WATCHDOG_SECONDS} s")
+
+
+bpy.context.preferences.view.show_splash = False
+watchdog = threading.Timer(WATCHDOG_SECONDS, _stalled)
+watchdog.daemon = True
+watchdog.start()
+bpy.app.timers.register(_tick, first_interval=0.5, persistent=True)
