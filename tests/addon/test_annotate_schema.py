@@ -1,0 +1,145 @@
+"""annotate/schema.py: the JSON format of an annotated drawing, without Blender."""
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import depict_native
+
+from conftest import load
+
+schema = load("annotate/schema.py")
+an = depict_native.annotate
+
+SAMPLE = Path(__file__).resolve().parents[2] / "blender_scripts" / "data" / "drawings" / "teddy_bear.json"
+DRAWING = {"image": "d.png", "width": 400, "height": 200, "pixel_size": 0.01}
+
+
+def canonical_model():
+    return {
+        "format": "depict-annotations", "version": 1, "drawing": dict(DRAWING),
+        "primitives": [
+            {"id": 4, "name": "body", "type": "ellipsoid", "center": [0.1, -0.2], "major": 0.7, "minor": 0.4,
+             "angle": 0.3, "tilt": -0.2, "depth": 0.0},
+            {"id": 9, "name": "arm", "type": "cylinder",
+             "spine": [[-0.5, 0.1], [-0.3, 0.15000000000000002], [-0.1, 0.1]],
+             "scale_handles": [{"t": 0.0, "scale": 0.1}, {"t": 1.0, "scale": 0.07}],
+             "tilt_handles": [{"t": 0.0, "angle": 0.25}, {"t": 1.0, "angle": 0.0}],
+             "director_handles": [{"t": 0.5, "angle": 0.0}],
+             "sections": [{"t": 0.5, "shape": "ellipse"}, {"t": 1.0, "points": [[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0]]}],
+             "cap_start": 1.0, "cap_end": 0.5, "depth": 0.01},
+        ],
+        "annotations": [
+            {"type": "connection", "first": 4, "second": 9, "curve": [[-0.2, 0.1]], "first_side": "front",
+             "second_side": "back"},
+            {"type": "mirror", "sheet_owner": 4, "primitive": 9},
+            {"type": "alignment", "sheet_owner": 4, "primitives": [9]},
+            {"type": "same_length", "primitives": [4, 9]},
+            {"type": "same_tilt", "sections": [{"primitive": 9, "t": 0.0}, {"primitive": 9, "t": 1.0}]},
+            {"type": "same_scale", "sections": [{"primitive": 9, "t": 0.0}, {"primitive": 4, "t": 0.0}]},
+        ],
+    }
+
+
+def test_canonical_form_round_trips_exactly():
+    model = canonical_model()
+    assert schema.canonical(model) == model
+    text = schema.dumps(model)
+    assert json.loads(text) == model
+    assert schema.loads(text) == model
+    assert schema.dumps(schema.loads(text)) == text
+    # number lists stay on one line
+    assert '"curve": [[-0.2, 0.1]]' in text
+
+
+def test_floats_keep_every_bit():
+    model = canonical_model()
+    x = 0.1 + 0.2  # 0.30000000000000004
+    model["primitives"][0]["major"] = x
+    assert schema.loads(schema.dumps(model))["primitives"][0]["major"] == x
+
+
+def test_pixel_units_become_world_units():
+    data = {"units": "pixels", "drawing": dict(DRAWING),
+            "primitives": [{"id": 1, "type": "ellipsoid", "center": [300, 50], "major": 40, "minor": 20,
+                            "angle": 30, "depth": 10}],
+            "annotations": [{"type": "connection", "first": 1, "second": 1, "curve": [[0, 200]]}]}
+    data["primitives"][0]["angle"] = math.radians(30)
+    model = schema.canonical(data)
+    e = model["primitives"][0]
+    # native view.h: x = (px - w/2) s, y = (h/2 - py) s
+    assert e["center"] == pytest.approx([1.0, 0.5])
+    assert e["major"] == pytest.approx(0.4) and e["minor"] == pytest.approx(0.2) and e["depth"] == pytest.approx(0.1)
+    assert e["angle"] == pytest.approx(-math.radians(30))  # y flips
+    assert model["annotations"][0]["curve"] == [[-2.0, -1.0]]
+    view = an.View(width=400.0, height=200.0, pixel_size=0.01)
+    np.testing.assert_allclose(an.image_to_world(view, np.array([[300.0, 50.0]]))[0], e["center"])
+
+
+def test_stroke_goes_through_the_native_defaults():
+    stroke = [[50, 100], [200, 90], [350, 100]]
+    data = {"units": "pixels", "drawing": dict(DRAWING),
+            "primitives": [{"id": 1, "type": "cylinder", "stroke": stroke}]}
+    cyl = schema.canonical(data, an)["primitives"][0]
+    view = an.View(width=400.0, height=200.0, pixel_size=0.01)
+    spec = an.cylinder_from_stroke(np.array(stroke, dtype=np.float64), view)
+    np.testing.assert_allclose(cyl["spine"], spec.spine, atol=1e-12)
+    assert [h["scale"] for h in cyl["scale_handles"]] == pytest.approx([0.2, 0.2])  # 5% of 4 world units
+    with pytest.raises(schema.SchemaError, match="needs the native core"):
+        schema.canonical(data)
+
+
+def test_errors_name_the_place():
+    def bad(mutate, match):
+        model = canonical_model()
+        mutate(model)
+        with pytest.raises(schema.SchemaError, match=match):
+            schema.canonical(model)
+
+    bad(lambda m: m["primitives"][1].update(id=4), r"primitives\[1\]\.id: id 4 is used by two")
+    bad(lambda m: m["primitives"][0].update(type="cone"), r"primitives\[0\]\.type")
+    bad(lambda m: m["primitives"][1].update(spine=[[0, 0], [1, "x"], [2, 2]]), r"primitives\[1\]\.spine\[1\]")
+    bad(lambda m: m["annotations"][0].update(first_side="left"), r"annotations\[0\]\.first_side")
+    bad(lambda m: m["annotations"][3].update(primitives=[4]), r"annotations\[3\]\.primitives")
+    bad(lambda m: m["drawing"].update(pixel_size=0), r"drawing")
+    bad(lambda m: m.update(version=2), r"version")
+    with pytest.raises(schema.SchemaError, match="not valid JSON"):
+        schema.loads("{")
+
+
+def test_missing_references_are_reported_per_annotation():
+    model = canonical_model()
+    model["primitives"] = model["primitives"][:1]  # primitive 9 deleted
+    problems = schema.missing_references(model)
+    assert sorted(problems) == [0, 1, 2, 3, 4, 5]
+    assert problems[3] == "same-length annotation refers to deleted primitive 9"
+    native = schema.to_native(an, model, skip=problems)
+    an.validate_model(native)
+    with pytest.raises(an.AnnotateError) as error:
+        an.validate_model(schema.to_native(an, model))
+    assert error.value.kind == "missing_primitive"
+
+
+def test_native_model_matches_the_dict():
+    model = canonical_model()
+    native = schema.to_native(an, model)
+    e, c = native.primitives
+    assert e.id == 4 and e.kind == an.PrimitiveKind.ELLIPSOID and e.ellipsoid.ellipse.angle == 0.3
+    assert c.cylinder.spine.tolist() == model["primitives"][1]["spine"]
+    assert [h.scale for h in c.cylinder.scale_handles] == [0.1, 0.07]
+    assert len(c.cylinder.sections) == 2
+    ann = native.annotations
+    assert ann.connections[0].second_side == an.FaceSide.BACK
+    assert (len(ann.mirrors), len(ann.alignments), len(ann.same_length), len(ann.same_tilt),
+            len(ann.same_scale)) == (1, 1, 1, 1, 1)
+
+
+def test_sample_annotation_file_builds():
+    model = schema.loads(SAMPLE.read_text(), an)
+    assert schema.missing_references(model) == {}
+    result = an.build_model(schema.to_native(an, model))
+    assert len(result.parts) == len(model["primitives"]) + 3  # three mirror annotations
+    assert schema.loads(schema.dumps(model)) == model
