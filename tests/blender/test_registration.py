@@ -20,18 +20,19 @@ class LayoutRecorder:
 
     def operator(self, idname, **_kwargs):
         self.log.append(("operator", idname))
+        return SimpleNamespace()  # the operator's properties, set by the panel
 
     def prop(self, _data, name, **_kwargs):
         self.log.append(("prop", name))
 
-    def box(self):
-        return self
-
-    def column(self, **_kwargs):
-        return self
-
-    def row(self, **_kwargs):
-        return self
+    def __getattr__(self, name):
+        # Any other layout call (box, column, row, template_list, separator,
+        # ...) is recorded by name and returns a layout that records into
+        # the same log; setting attributes (enabled, alert, ...) is allowed.
+        def call(*_args, **_kwargs):
+            self.log.append(("call", name))
+            return LayoutRecorder(self.log)
+        return call
 
     def text(self):
         return " ".join(text for kind, text in self.log if kind == "label")
