@@ -240,3 +240,41 @@ def test_connection_puts_the_curve_on_both_surfaces(addon):
     depths = [an.SurfaceDepth(p.V, p.F).at(xy, an.FaceSide.FRONT) for p in result.parts]
     assert depths[0] is not None and depths[1] is not None
     assert depths[0] == pytest.approx(depths[1], abs=1e-9)  # one-point connection: front surfaces meet there
+
+
+# ---- handles ------------------------------------------------------------------------------------
+
+
+def test_ellipsoid_move_and_tilt_handles(addon):
+    assert bpy.ops.depict.add_ellipsoid(points=points_arg(ellipse_stroke((500, 500), 200, 100))) == {'FINISHED'}
+    d = only_primitive(addon)
+    b = d["minor"]
+    assert bpy.ops.depict.drag_handle(primitive_id=d["id"], handle='MOVE', target=(0.25, -0.125)) == {'FINISHED'}
+    assert only_primitive(addon)["center"] == [0.25, -0.125]
+    # the tilt handle sits on the minor axis end; dragging it by b/2 against u tilts by asin(1/2)
+    c, u = np.array([0.25, -0.125]), np.array([math.cos(d["angle"]), math.sin(d["angle"])])
+    v = np.array([-u[1], u[0]])
+    target = c + v * b - u * 0.5 * b
+    assert bpy.ops.depict.drag_handle(primitive_id=d["id"], handle='TILT', target=tuple(target)) == {'FINISHED'}
+    e = only_primitive(addon)
+    assert e["tilt"] == pytest.approx(math.asin(0.5), abs=1e-6)
+    V, _ = mesh_arrays(addon, part(e["id"]))
+    assert np.ptp(V[:, 2]) > 2 * b + 1e-3  # the long axis now leans out of the image plane
+
+
+def test_scale_handle_drag(addon):
+    assert bpy.ops.depict.add_cylinder(points=points_arg(line_stroke((200, 500), (800, 500)))) == {'FINISHED'}
+    d = only_primitive(addon)
+    x0 = d["spine"][0][0]
+    # symmetric: the spine stays, both silhouettes move; the new scale is the distance to the mouse
+    assert bpy.ops.depict.drag_handle(primitive_id=d["id"], handle='SCALE', index=0, side=1, symmetric=True,
+                                      target=(x0, 0.25)) == {'FINISHED'}
+    e = only_primitive(addon)
+    assert e["scale_handles"][0]["scale"] == pytest.approx(0.25, abs=1e-6)
+    assert e["spine"] == d["spine"]
+    V, _ = mesh_arrays(addon, part(d["id"]))
+    assert V[:, 1].max() == pytest.approx(0.25, abs=2e-3)
+    # bad handle index: a message, nothing changes
+    with pytest.raises(RuntimeError):
+        bpy.ops.depict.drag_handle(primitive_id=d["id"], handle='SCALE', index=7, side=1, target=(0.0, 0.5))
+    assert only_primitive(addon) == e

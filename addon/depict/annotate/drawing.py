@@ -98,17 +98,22 @@ def set_up_views(context):
     before = set(screen.areas)
     # A second 3D viewport beside the work area (ours from an earlier run, or the user's) is reused.
     beside = [a for a in areas if a != area and a.y == area.y and a.height == area.height]
-    checking = beside[0] if beside else None
-    if checking is None:
+    if beside:
+        checking = beside[0]
+        if checking.x < area.x:
+            area, checking = checking, area
+    else:
         region = next(r for r in area.regions if r.type == 'WINDOW')
-        with context.temp_override(window=window, area=area, region=region):
-            bpy.ops.screen.area_split(direction='VERTICAL', factor=0.5)
+        try:
+            with context.temp_override(window=window, area=area, region=region):
+                bpy.ops.screen.area_split(direction='VERTICAL', factor=0.5)
+        except RuntimeError:  # e.g. a maximised (temporary) screen cannot be split
+            return None
         new = [a for a in screen.areas if a not in before]
         if not new:
             return None
-        checking = new[0]
-    if checking.x < area.x:
-        area, checking = checking, area
+        # The areas' sizes are laid out at the next redraw; the new half is the left one.
+        area, checking = new[0], area
     work = area.spaces.active
     work.region_3d.view_perspective = 'CAMERA'
     check = checking.spaces.active
@@ -146,7 +151,9 @@ class DEPICT_OT_annotate_drawing(bpy.types.Operator, ImportHelper):
         s.image_path = self.filepath
         # Primitives are in world units: with some already placed, the drawing keeps its scale.
         set_up(context, image, keep_size=len(s.primitives) > 0, size=self.size)
-        set_up_views(context)
+        if getattr(context, "window", None) is not None and set_up_views(context) is None:
+            self.report({'WARNING'}, "No second 3D view for checking the model: this screen cannot be "
+                                     "split (leave full-screen mode, or open one with View > Area > Vertical Split)")
         if len(s.primitives):
             model.rebuild_quietly(context.scene)
         self.report({'INFO'}, f"Annotating '{image.name}' ({image.size[0]} x {image.size[1]} px)")

@@ -17,8 +17,10 @@ Handles of a cylinder:
          the cross-section out of the image plane (native tilt_from_drag).
   CAP    end 0/1: the cap tip's projection; sets the protrusion.
   SPINE  anywhere on the spine (grab_t): peels it (native peel_spine).
-An ellipsoid has MOVE (its centre) and TILT (c - u b sin(tilt), u the major
-direction, b the minor axis).
+An ellipsoid has MOVE (its centre c) and TILT, at the end of the minor
+axis moved along the major direction u by -b sin(tilt), c + v b - u b sin(tilt)
+(v = z x u, b the minor axis): the front-most point of its tilted circular
+cross-section, on the outline at tilt 0, so it never hides MOVE.
 """
 
 import math
@@ -78,7 +80,8 @@ def positions(an, p):
         c = np.array(e["center"], dtype=np.float64)
         u = np.array([math.cos(e["angle"]), math.sin(e["angle"])])
         out.append(("MOVE", 0, 0, c))
-        out.append(("TILT", 0, 0, c - u * e["minor"] * math.sin(e["tilt"])))
+        v = np.array([-u[1], u[0]])
+        out.append(("TILT", 0, 0, c + v * e["minor"] - u * e["minor"] * math.sin(e["tilt"])))
     return out
 
 
@@ -142,7 +145,7 @@ def drag(an, p, kind, index, side, grab_t, target, symmetric=False):
         elif kind == "TILT":
             c = np.array(p["center"], dtype=np.float64)
             u = np.array([math.cos(p["angle"]), math.sin(p["angle"])])
-            x = -float((target - c) @ u) / p["minor"]
+            x = -float((target - c) @ u) / p["minor"]  # the handle's offset along u is -b sin(tilt)
             q["tilt"] = float(np.clip(math.asin(float(np.clip(x, -1.0, 1.0))), -MAX_TILT, MAX_TILT))
         else:
             raise ValueError(f"an ellipsoid has no {kind} handle")

@@ -1,0 +1,326 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""GUI test of the Annotate workspace tool in a real Blender 3.4 window.
+
+Run through tests/gui/run_gui_test.sh (fresh user resources, the staged
+add-on as user scripts, Xvfb, --enable-event-simulate); see
+tests/gui/test_surface_probe.py for how the timer-driven generator works.
+
+Scenario:
+  1. Annotate Drawing on the sample teddy bear: the window's 3D viewport is
+     split into the 2D work view (through the orthographic camera) and a
+     perspective checking view.
+  2. Activate the Annotate tool (wm.tool_set_by_id) over the work view and
+     draw a spine along the bear's left arm with simulated mouse events: a
+     generalized cylinder with the §3.4.1 defaults appears, its spine
+     where the mouse went, its mesh in the model collection.
+  3. Drag its start tilt handle along the spine: the cross-section lifts
+     out of the image plane (tilt > 0, the spine and the mesh gain depth),
+     and the meshes update during the drag.
+  4. Start dragging the other tilt handle and press Esc: it is restored.
+  5. Draw a closed loop over the head: an ellipsoid. Draw a 3-pixel
+     stroke: nothing is added.
+  6. Ctrl+Z three times: the ellipsoid, the tilt, then the cylinder are undone.
+
+Screenshots in --out: annotate_spine.png (after drawing), annotate_tilt.png
+(after the tilt drag, the checking view shows the lifted arm),
+annotate_ellipsoid.png, annotate_undone.png. Exit 0 on success, 1 on the
+first failed check, 2 from the watchdog.
+"""
+
+import math
+import os
+import sys
+import threading
+import time
+import traceback
+from pathlib import Path
+
+import addon_utils
+import bpy
+from bpy_extras import view3d_utils
+from mathutils import Vector
+
+STEP = 0.05
+SETTLE = 0.4
+WATCHDOG_SECONDS = 200
+TOOL_ID = "depict.annotate_tool"
+DRAWING = Path(__file__).resolve().parents[2] / "blender_scripts" / "data" / "drawings" / "teddy_bear.png"
+
+
+def _out_dir():
+    argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
+    out = os.environ.get("DEPICT_GUI_OUT", os.path.join(os.getcwd(), "build", "gui"))
+    if "--out" in argv:
+        out = argv[argv.index("--out") + 1]
+    os.makedirs(out, exist_ok=True)
+    return out
+
+
+OUT = _out_dir()
+_START = time.monotonic()
+
+
+class CheckFailed(Exception):
+    pass
+
+
+def check(condition, message):
+    if not condition:
+        raise CheckFailed(message)
+    print(f"  ok: {message}", flush=True)
+
+
+def phase(message):
+    print(f"[{time.monotonic() - _START:5.1f} s] {message}", flush=True)
+
+
+def finish(code, message):
+    print(message, flush=True)
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
+def window():
+    return bpy.context.window_manager.windows[0]
+
+
+def work_view():
+    """(area, region, rv3d) of the 3D viewport looking through the camera (the leftmost one)."""
+    areas = sorted((a for a in window().screen.areas if a.type == 'VIEW_3D'), key=lambda a: a.x)
+    area = areas[0]
+    region = next(r for r in area.regions if r.type == 'WINDOW')
+    return area, region, area.spaces.active.region_3d
+
+
+def override():
+    area, region, _ = work_view()
+    return bpy.context.temp_override(window=window(), area=area, region=region)
+
+
+def screenshot(name):
+    path = os.path.join(OUT, name)
+    with override():
+        bpy.ops.wm.redraw_timer(type='DRAW_WIN_SWAP', iterations=1)
+        bpy.ops.screen.screenshot(filepath=path)
+    check(os.path.getsize(path) > 0, f"screenshot {path}")
+
+
+def settings():
+    return bpy.context.scene.depict_annotate
+
+
+def to_region(world_xy):
+    _, region, rv3d = work_view()
+    p = view3d_utils.location_3d_to_region_2d(region, rv3d, Vector((world_xy[0], world_xy[1], 0.0)))
+    return Vector((round(p.x), round(p.y)))
+
+
+def pixel_to_world(px, py):
+    s = settings()
+    h = s["_pixel_size"]
+    return ((px - s.width / 2) * h, (s.height / 2 - py) * h)
+
+
+class Mouse:
+    def __init__(self):
+        self.co = Vector((20.0, 20.0))
+
+    def _window_xy(self, co):
+        _, region, _ = work_view()
+        return region.x + int(round(co[0])), region.y + int(round(co[1]))
+
+    def move_to(self, target, steps=4):
+        start, target = self.co.copy(), Vector(target)
+        for i in range(1, steps + 1):
+            self.co = start.lerp(target, i / steps)
+            x, y = self._window_xy(self.co)
+            window().event_simulate('MOUSEMOVE', 'NOTHING', x=x, y=y)
+            yield STEP
+
+    def event(self, event_type, value, **modifiers):
+        x, y = self._window_xy(self.co)
+        window().event_simulate(event_type, value, x=x, y=y, **modifiers)
+        yield STEP
+
+    def press(self, event_type, **modifiers):
+        yield from self.event(event_type, 'PRESS', **modifiers)
+        yield from self.event(event_type, 'RELEASE', **modifiers)
+
+    def stroke(self, points, steps=2):
+        """Press at the first point, move through the others, release."""
+        yield from self.move_to(points[0])
+        yield from self.event('LEFTMOUSE', 'PRESS')
+        for p in points[1:]:
+            yield from self.move_to(p, steps)
+        yield from self.event('LEFTMOUSE', 'RELEASE')
+        yield SETTLE
+
+
+def primitive(i):
+    from depict.annotate import model
+    return model.primitive_dict(settings().primitives[i])
+
+
+def part_depth(pid):
+    obj = next(o for o in settings().collection.objects if o.get("depict_part") == f"{pid}:-1")
+    zs = [v.co.z for v in obj.data.vertices]
+    return max(zs) - min(zs), obj
+
+
+def setup():
+    prefs = bpy.context.preferences
+    prefs.view.smooth_view = 0
+    prefs.system.viewport_aa = 'OFF'
+    addon_utils.enable("depict", default_set=True, handle_error=None)
+    from depict import native
+    check(native.problem() is None, f"native core loads ({native.problem()})")
+    for obj in list(bpy.data.objects):
+        bpy.data.objects.remove(obj)
+    area = max((a for a in window().screen.areas if a.type == 'VIEW_3D'), key=lambda a: a.width * a.height)
+    region = next(r for r in area.regions if r.type == 'WINDOW')
+    with bpy.context.temp_override(window=window(), area=area, region=region):
+        result = bpy.ops.depict.annotate_drawing(filepath=str(DRAWING))
+    check(result == {'FINISHED'}, "Annotate Drawing on the sample")
+
+
+def check_views():
+    views = [a for a in window().screen.areas if a.type == 'VIEW_3D']
+    check(len(views) == 2, "a second 3D view for checking the model")
+    check(work_view()[2].view_perspective == 'CAMERA', "the work view looks through the 2D camera")
+    other = max(views, key=lambda a: a.x).spaces.active.region_3d
+    check(other.view_perspective == 'PERSP', "the checking view is a perspective view")
+    s = settings()
+    check(s.underlay is not None and s.underlay.empty_display_type == 'IMAGE', "the drawing is an image underlay")
+    with override():
+        bpy.ops.wm.tool_set_by_id(name=TOOL_ID)
+        bpy.ops.ed.undo_push(message="GUI test scene")
+    ws = bpy.context.workspace
+    check(ws.tools.from_space_view3d_mode('OBJECT').idname == TOOL_ID, "the Annotate tool is active")
+
+
+def scenario():
+    phase("set up: Annotate Drawing, Annotate tool")
+    setup()
+    yield SETTLE  # the split areas get their sizes at the next redraw
+    check_views()
+    yield SETTLE
+    mouse = Mouse()
+
+    phase("draw a spine along the left arm")
+    arm_px = [(116, 208), (96, 214), (80, 222), (64, 231), (50, 242), (38, 254), (30, 268)]
+    arm = [to_region(pixel_to_world(*p)) for p in arm_px]
+    yield from mouse.stroke(arm)
+    s = settings()
+    check(len(s.primitives) == 1 and s.primitives[0].kind == 'CYLINDER', "the stroke made a generalized cylinder")
+    cyl = primitive(0)
+    start_world = pixel_to_world(*arm_px[0])
+    spine0 = cyl["spine"][0]
+    check(math.dist(spine0, start_world) < 3 * s["_pixel_size"],  # events are whole window pixels
+          f"the spine starts where the stroke did ({spine0} vs {start_world})")
+    check(all(h["angle"] == 0.0 for h in cyl["tilt_handles"]), "no tilt by default")
+    depth_flat, obj = part_depth(cyl["id"])
+    check(obj.type == 'MESH' and len(obj.data.polygons) > 100, "its mesh is in the model collection")
+    screenshot("annotate_spine.png")
+
+    phase("drag the start tilt handle along the spine")
+    handle = to_region(cyl["spine"][0])
+    tangent = Vector(cyl["spine"][1]) - Vector(cyl["spine"][0])
+    tangent.normalize()
+    radius_px = cyl["scale_handles"][0]["scale"] / s["_pixel_size"]
+    away = to_region((cyl["spine"][0][0] - tangent.x * 0.6 * cyl["scale_handles"][0]["scale"],
+                      cyl["spine"][0][1] - tangent.y * 0.6 * cyl["scale_handles"][0]["scale"]))
+    yield from mouse.move_to(handle)
+    yield from mouse.event('LEFTMOUSE', 'PRESS')
+    yield from mouse.move_to(handle.lerp(away, 0.5), 3)
+    yield SETTLE
+    mid = primitive(0)["tilt_handles"][0]["angle"]
+    check(mid > 0.05, f"the cross-section tilts during the drag ({mid:.3f} rad)")
+    mid_depth, _ = part_depth(cyl["id"])
+    yield from mouse.move_to(away, 3)
+    yield from mouse.event('LEFTMOUSE', 'RELEASE')
+    yield SETTLE
+    tilted = primitive(0)
+    angle = tilted["tilt_handles"][0]["angle"]
+    check(angle > mid, f"dragging further tilts more ({angle:.3f} > {mid:.3f} rad)")
+    check(abs(angle - math.asin(0.6)) < 0.15, f"tilt about asin(0.6) for a drag of 0.6 scale ({angle:.3f})")
+    from depict import native
+    from depict.annotate import handles as handle_api
+    an = native.load().annotate
+    _spec, gc = handle_api.solved(an, tilted)
+    lift = max(gc.spine[:, 2]) - min(gc.spine[:, 2])
+    check(lift > 0.05 * radius_px * s["_pixel_size"], f"the spine leaves the image plane (depth range {lift:.3f})")
+    depth_tilted, _ = part_depth(cyl["id"])
+    check(depth_tilted > depth_flat + 1e-3 and mid_depth > depth_flat,
+          f"the mesh was regenerated during and after the drag (depth {depth_flat:.3f} -> {mid_depth:.3f} -> "
+          f"{depth_tilted:.3f})")
+    screenshot("annotate_tilt.png")
+
+    phase("Esc during a drag of the end tilt handle restores it")
+    end = to_region(tilted["spine"][-1])
+    beyond = to_region((tilted["spine"][-1][0] + tangent.x * 0.5 * cyl["scale_handles"][1]["scale"],
+                        tilted["spine"][-1][1] + tangent.y * 0.5 * cyl["scale_handles"][1]["scale"]))
+    yield from mouse.move_to(end)
+    yield from mouse.event('LEFTMOUSE', 'PRESS')
+    yield from mouse.move_to(beyond, 3)
+    yield SETTLE
+    check(primitive(0)["tilt_handles"][1]["angle"] != 0.0, "the end handle moves while dragged")
+    yield from mouse.press('ESC')
+    yield from mouse.event('LEFTMOUSE', 'RELEASE')
+    yield SETTLE
+    check(primitive(0) == tilted, "Esc put the primitive back exactly")
+
+    phase("a closed loop over the head makes an ellipsoid; a tiny stroke makes nothing")
+    loop = [to_region(pixel_to_world(184 + 80 * math.cos(a), 118 + 60 * math.sin(a)))
+            for a in [2 * math.pi * k / 24 for k in range(25)]]
+    yield from mouse.stroke(loop, steps=1)
+    check(len(s.primitives) == 2 and s.primitives[1].kind == 'ELLIPSOID', "the closed stroke made an ellipsoid")
+    e = primitive(1)
+    check(abs(e["major"] / s["_pixel_size"] - 80) < 8 and abs(e["minor"] / s["_pixel_size"] - 60) < 8,
+          f"fitted axes match the loop ({e['major'] / s['_pixel_size']:.1f}, {e['minor'] / s['_pixel_size']:.1f} px)")
+    screenshot("annotate_ellipsoid.png")
+    tiny = to_region(pixel_to_world(300, 400))
+    yield from mouse.stroke([tiny, tiny + Vector((2, 1))])
+    check(len(s.primitives) == 2, "a too short stroke adds nothing")
+
+    phase("undo: Ctrl+Z")
+    yield from mouse.move_to(to_region(pixel_to_world(330, 40)))
+    yield from mouse.press('Z', ctrl=True)
+    yield SETTLE
+    check(len(settings().primitives) == 1, "Ctrl+Z removes the ellipsoid")
+    yield from mouse.press('Z', ctrl=True)
+    yield SETTLE
+    check(all(h["angle"] == 0.0 for h in primitive(0)["tilt_handles"]), "Ctrl+Z undoes the tilt")
+    yield from mouse.press('Z', ctrl=True)
+    yield SETTLE
+    check(len(settings().primitives) == 0, "Ctrl+Z removes the cylinder")
+    check(not [o for o in bpy.data.objects if "depict_part" in o], "and its mesh")
+    screenshot("annotate_undone.png")
+
+
+_steps = scenario()
+
+
+def _tick():
+    try:
+        return next(_steps)
+    except StopIteration:
+        phase("done")
+        finish(0, f"PASS: annotate spine GUI test (screenshots in {OUT})")
+    except CheckFailed as failure:
+        finish(1, f"FAIL: {failure}")
+    except Exception:
+        traceback.print_exc()
+        finish(1, "FAIL: exception in the GUI scenario")
+    return None
+
+
+def _stalled():
+    finish(2, f"FAIL: GUI scenario still running after {WATCHDOG_SECONDS} s")
+
+
+bpy.context.preferences.view.show_splash = False
+watchdog = threading.Timer(WATCHDOG_SECONDS, _stalled)
+watchdog.daemon = True
+watchdog.start()
+bpy.app.timers.register(_tick, first_interval=0.5, persistent=True)
