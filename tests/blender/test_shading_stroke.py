@@ -166,6 +166,14 @@ def test_refinement_interpolates_uvs_and_keeps_materials(addon):
     # The position before the stroke, as a point attribute: new vertices get it interpolated.
     rest = mesh.attributes.new("rest", 'FLOAT_VECTOR', 'POINT')
     rest.data.foreach_set("vector", positions(mesh).astype(np.float32).ravel())
+    # A vertex group and a corner colour, both affine in position.
+    ramp = obj.vertex_groups.new(name="Ramp")
+    V0 = positions(mesh)
+    for i, x in enumerate(V0[:, 0]):
+        ramp.add([i], float(x + 0.5), 'REPLACE')
+    color = mesh.attributes.new("tint", 'FLOAT_COLOR', 'CORNER')
+    color.data.foreach_set("color", np.stack([P[:, 0] + 0.5, P[:, 1] + 0.5, 0.5 + 0 * P[:, 0], 1 + 0 * P[:, 0]],
+                                             1).astype(np.float32).ravel())
     n0, p0 = len(mesh.vertices), len(mesh.polygons)
     before = snapshot(mesh)
     assert vertical_stroke(width=12.0) == {'FINISHED'}
@@ -189,6 +197,16 @@ def test_refinement_interpolates_uvs_and_keeps_materials(addon):
     Rn = R[loops[new_loops]]
     expected = np.stack([2 * Rn[:, 0] + 0.1, Rn[:, 1] - 0.3 * Rn[:, 0]], 1)
     np.testing.assert_allclose(uvs[new_loops], expected, atol=1e-5)
+    tint = np.empty(len(mesh.loops) * 4)
+    mesh.attributes["tint"].data.foreach_get("color", tint)
+    tint = tint.reshape(-1, 4)[new_loops]
+    np.testing.assert_allclose(tint[:, :2], Rn[:, :2] + 0.5, atol=1e-5)
+    np.testing.assert_allclose(tint[:, 2:], [[0.5, 1.0]] * len(tint), atol=1e-6)
+    # Vertex-group weights of new vertices are interpolated too; old ones kept.
+    group = obj.vertex_groups["Ramp"]
+    weights = np.array([group.weight(i) for i in range(len(mesh.vertices))])
+    np.testing.assert_allclose(weights[n0:], R[n0:, 0] + 0.5, atol=1e-5)
+    np.testing.assert_array_equal(weights[:n0], (V0[:, 0] + 0.5).astype(np.float32))
     # Polygons that were not split stay quads, in order, with their corner UVs bit for bit.
     totals = np.empty(len(mesh.polygons), dtype=np.int64)
     mesh.polygons.foreach_get("loop_total", totals)
