@@ -26,6 +26,7 @@ REQUIRED_NAMES = (
     "mixed_voronoi_areas",
     "vertex_normals",
     "TriangleBvh",
+    "texture",
 )
 
 _HOW_TO_FIX = (

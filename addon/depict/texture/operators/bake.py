@@ -1,0 +1,35 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""depict.bake_textures: all of a mesh's Depict textures into one image."""
+
+import bpy
+from bpy.props import BoolProperty, IntProperty, StringProperty
+
+from .. import bake
+from .common import OperatorProblem, TextureOperator
+
+
+class DEPICT_OT_bake_textures(TextureOperator, bpy.types.Operator):
+    """Bake every Depict texture of the mesh into one image on one new UV map (Cycles), with a material
+    that shows it: exports such as glTF then carry one material"""
+
+    bl_idname = "depict.bake_textures"
+    bl_label = "Bake to One Texture"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    resolution: IntProperty(name="Resolution", default=1024, min=16, max=16384)
+    margin: IntProperty(name="Margin", default=8, min=0, max=64, subtype='PIXEL')
+    uv_map: StringProperty(name="UV Map", default=bake.BAKED_UV_MAP)
+    assign: BoolProperty(name="Use Baked Material", default=True,
+                         description="Put the baked material in the first material slot")
+
+    def execute(self, context):
+        def body(core, obj):
+            try:
+                image = bake.bake_textures(context, obj, self.resolution, self.margin, self.uv_map, self.assign)
+            except (bake.BakeProblem, RuntimeError) as error:  # Blender's bake raises RuntimeError
+                raise OperatorProblem(f"Bake failed: {error}") from None
+            return f"Baked into '{image.name}' on UV map '{self.uv_map}'"
+        return self.run(context, body)
+
+
+classes = (DEPICT_OT_bake_textures,)

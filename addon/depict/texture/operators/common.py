@@ -1,0 +1,185 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""What the texture operators share: surface-point properties (region
+pixels OR loop triangle + barycentric), the 3D view they pick in, the
+layer they act on, and one error path (report, drop the uncommitted
+session, CANCELLED) so a failed operator leaves everything as it was."""
+
+import bpy
+import numpy as np
+from bpy.props import FloatVectorProperty, IntProperty
+
+from ... import native
+from .. import images, picking, session
+from ..picking import SurfacePoint
+
+UNSET_LOCATION = (-1.0, -1.0)
+
+
+class DepictStrokePoint(bpy.types.PropertyGroup):
+    """One point of a stroke: loop triangle + barycentric, or region pixels
+    (when face is -1). Scripts pass every key, as for Blender's own strokes:
+    {"name": "", "face": 3, "barycentric": (0.2, 0.3, 0.5), "location": (-1, -1)}."""
+
+    face: IntProperty(name="Triangle", default=-1)
+    barycentric: FloatVectorProperty(name="Barycentric", size=3, default=(1 / 3, 1 / 3, 1 / 3))
+    location: FloatVectorProperty(name="Location", size=2, default=UNSET_LOCATION,
+                                  description="Region pixels (used when face is -1)")
+
+
+def _face(what):
+    return IntProperty(name="Triangle", default=-1, min=-1,
+                       description=f"{what}: row of the mesh's loop triangles (-1: use the location)")
+
+
+def _barycentric(what):
+    return FloatVectorProperty(name="Barycentric", size=3, default=(1 / 3, 1 / 3, 1 / 3),
+                               description=f"{what}: weights of the triangle's corners")
+
+
+def _location(what):
+    return FloatVectorProperty(name="Location", size=2, default=UNSET_LOCATION,
+                               description=f"{what} in region pixels of the 3D viewport (used when the "
+                                           "triangle is -1)")
+
+
+class PointProperties:
+    """A surface point: face + barycentric, or location (region pixels)."""
+
+    face: _face("Surface point")
+    barycentric: _barycentric("Surface point")
+    location: _location("Surface point")
+
+
+class SecondPointProperties:
+    face_2: _face("Second surface point")
+    barycentric_2: _barycentric("Second surface point")
+    location_2: _location("Second surface point")
+
+
+class TargetPointProperties:
+    face_to: _face("Destination")
+    barycentric_to: _barycentric("Destination")
+    location_to: _location("Destination")
+
+
+class OperatorProblem(RuntimeError):
+    """Bad operator input; the message is reported."""
+
+
+def find_view(context):
+    """(region, region_3d) of the 3D viewport to pick in, or (None, None):
+    the operator's own region, else the largest 3D viewport of the screen."""
+    area, region = context.area, context.region
+    if area is not None and area.type == 'VIEW_3D' and region is not None and region.type == 'WINDOW':
+        return region, area.spaces.active.region_3d
+    screen = context.screen
+    if screen is None:
+        return None, None
+    best = None
+    for area in screen.areas:
+        if area.type != 'VIEW_3D':
+            continue
+        for region in area.regions:
+            if region.type == 'WINDOW' and (best is None or region.width * region.height > best[0].width * best[0].height):
+                best = (region, area.spaces.active.region_3d)
+    return best or (None, None)
+
+
+def surface_point(context, geo, obj, face, barycentric, location, what="point", required=True):
+    """The surface point given by the properties, picked if need be."""
+    if face >= 0:
+        if face >= geo.F.shape[0]:
+            raise OperatorProblem(f"The {what}'s triangle {face} does not exist: mesh '{obj.data.name}' has "
+                                  f"{geo.F.shape[0]} loop triangles")
+        w = np.asarray(barycentric, dtype=np.float64)
+        if not np.all(np.isfinite(w)) or w.min() < -1e-6 or abs(w.sum() - 1.0) > 1e-5:
+            raise OperatorProblem(f"The {what}'s barycentric weights {tuple(round(x, 6) for x in w)} must be "
+                                  "non-negative and sum to 1")
+        w = np.clip(w, 0.0, None)
+        return SurfacePoint.of(face, w / w.sum())
+    if location[0] >= 0.0 and location[1] >= 0.0:
+        region, rv3d = find_view(context)
+        if region is None:
+            raise OperatorProblem(f"The {what} is given in region pixels, but there is no 3D viewport to pick in; "
+                                  "give a triangle and barycentric weights instead")
+        return picking.pick_region(geo, obj, region, rv3d, location)
+    if required:
+        raise OperatorProblem(f"Give the {what}: a triangle with barycentric weights, or a location in region pixels")
+    return None
+
+
+def stroke_points(context, geo, obj, stroke):
+    points = [surface_point(context, geo, obj, p.face, p.barycentric, p.location, "stroke point") for p in stroke]
+    if not points:
+        raise OperatorProblem("The stroke has no points")
+    return points
+
+
+class TextureOperator:
+    """Mix-in: poll for an object-mode mesh, with a texture layer if
+    ``needs_layer``; run() wraps the body in the common error path."""
+
+    needs_layer = True
+
+    layer: IntProperty(name="Texture", default=-1, min=-1,
+                       description="Index of the texture layer (-1: the active one)")
+
+    @classmethod
+    def poll(cls, context):
+        obj = context.active_object
+        if obj is None or obj.type != 'MESH':
+            cls.poll_message_set("The active object must be a mesh")
+            return False
+        if context.mode != 'OBJECT':
+            cls.poll_message_set("Switch to Object Mode first")
+            return False
+        if cls.needs_layer and len(obj.data.depict_texture.layers) == 0:
+            cls.poll_message_set("The mesh has no Depict texture; add one first")
+            return False
+        return True
+
+    def target_layer(self, obj):
+        s = obj.data.depict_texture
+        index = self.layer if self.layer >= 0 else s.active_index
+        if not 0 <= index < len(s.layers):
+            raise OperatorProblem(f"'{obj.name}' has no texture layer {index} (it has {len(s.layers)})")
+        return s.layers[index]
+
+    def run(self, context, body):
+        """body(core, obj) -> report message (or None); everything it raises
+        becomes an ERROR report and CANCELLED, with the cached session dropped."""
+        core = native.require(self)
+        if core is None:
+            return {'CANCELLED'}
+        obj = context.active_object
+        try:
+            message = body(core, obj)
+        except (OperatorProblem, session.TextureOperationError, picking.PickMissed, images.ImageProblem,
+                core.texture.TextureError, core.MeshError) as error:
+            return self._fail(obj, str(error))
+        except RuntimeError as error:  # a singular factorization from the native solver
+            return self._fail(obj, f"The texture solver failed: {error}")
+        if message:
+            self.report({'INFO'}, message)
+        return {'FINISHED'}
+
+    def _fail(self, obj, message):
+        for layer in obj.data.depict_texture.layers:
+            session.drop_session(obj, layer)
+        self.report({'ERROR'}, message)
+        return {'CANCELLED'}
+
+
+def radius_ring(context, live, layer, obj, point):
+    """The radius widget's ring faces for a new constraint at ``point``, or None."""
+    if not layer.use_radius:
+        return None
+    if layer.radius_unit == 'SCENE':
+        return live.ring_faces_scene(point, layer.scene_radius)
+    region, rv3d = find_view(context)
+    if region is None:
+        raise OperatorProblem("The radius widget is in view pixels but there is no 3D viewport; set its unit "
+                              "to Scene for scripts")
+    screen = picking.project(obj, region, rv3d, live.geometry.V)
+    centre = picking.project(obj, region, rv3d, live.geometry.positions([point]))[0]
+    return live.ring_faces_view(screen, centre, layer.radius)

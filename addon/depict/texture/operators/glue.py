@@ -1,0 +1,82 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Deformable regions (thesis §1.3 "gluing mode and radius widget"):
+depict.glue_texture, depict.clear_glue, depict.set_texture_radius."""
+
+import bpy
+from bpy.props import BoolProperty, CollectionProperty, EnumProperty, FloatProperty
+
+from .. import session
+from .common import DepictStrokePoint, TextureOperator, stroke_points
+
+
+class DEPICT_OT_glue_texture(TextureOperator, bpy.types.Operator):
+    """Glue the texture to the surface under a brush stroke: glued areas do not move, and a closed
+    glued ring walls edits in (and out)"""
+
+    bl_idname = "depict.glue_texture"
+    bl_label = "Glue Texture"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    stroke: CollectionProperty(type=DepictStrokePoint, name="Stroke")
+    radius: FloatProperty(name="Brush Radius", default=0.0, min=0.0, subtype='DISTANCE',
+                          description="Brush radius in mesh units along the stroke (0: only the stroke points' "
+                                      "triangles, a face list)")
+
+    def execute(self, context):
+        def body(core, obj):
+            live = session.get_session(obj, self.target_layer(obj), core)
+            points = stroke_points(context, live.geometry, obj, self.stroke)
+            uid = live.glue_stroke(points, self.radius)
+            live.commit()
+            faces = next(g.faces for g in live.glues if g.uid == uid)
+            return f"{faces.size} triangles glued"
+        return self.run(context, body)
+
+
+class DEPICT_OT_clear_glue(TextureOperator, bpy.types.Operator):
+    """Remove all glue (and radius-widget rings) from the texture"""
+
+    bl_idname = "depict.clear_glue"
+    bl_label = "Clear Glue"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    def execute(self, context):
+        def body(core, obj):
+            live = session.get_session(obj, self.target_layer(obj), core)
+            live.clear_glue()
+            live.commit()
+            return None
+        return self.run(context, body)
+
+
+class DEPICT_OT_set_texture_radius(TextureOperator, bpy.types.Operator):
+    """Set the radius widget: new constraints influence only the surface inside its circle"""
+
+    bl_idname = "depict.set_texture_radius"
+    bl_label = "Set Texture Radius"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    use_radius: BoolProperty(name="Limit Radius", default=True)
+    unit: EnumProperty(name="Unit", items=(
+        ('VIEW', "View", "Screen pixels"),
+        ('SCENE', "Scene", "Mesh units"),
+    ))
+    radius: FloatProperty(name="Radius", default=80.0, min=1.0, subtype='PIXEL')
+    scene_radius: FloatProperty(name="Scene Radius", default=0.25, min=1e-6, subtype='DISTANCE')
+
+    def invoke(self, context, event):
+        layer = self.target_layer(context.active_object)
+        self.use_radius, self.unit = layer.use_radius, layer.radius_unit
+        self.radius, self.scene_radius = layer.radius, layer.scene_radius
+        return self.execute(context)
+
+    def execute(self, context):
+        def body(core, obj):
+            layer = self.target_layer(obj)
+            layer.use_radius, layer.radius_unit = self.use_radius, self.unit
+            layer.radius, layer.scene_radius = self.radius, self.scene_radius
+            return None
+        return self.run(context, body)
+
+
+classes = (DEPICT_OT_glue_texture, DEPICT_OT_clear_glue, DEPICT_OT_set_texture_radius)

@@ -1,0 +1,113 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""depict.add_texture, depict.remove_texture, depict.move_texture_layer."""
+
+import bpy
+import numpy as np
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, FloatVectorProperty, IntProperty, StringProperty
+
+from .. import images, picking, session
+from .common import PointProperties, TextureOperator, find_view, surface_point
+
+
+class DEPICT_OT_add_texture(TextureOperator, PointProperties, bpy.types.Operator):
+    """Put an image on the active mesh: it is laid on a disk of the surface around the point with a
+    distortion-minimizing map, ready to be placed and deformed (no unwrapping)"""
+
+    bl_idname = "depict.add_texture"
+    bl_label = "Add Texture"
+    bl_options = {'REGISTER', 'UNDO'}
+    needs_layer = False
+
+    filepath: StringProperty(name="Image", subtype='FILE_PATH', description="The image file (never modified)")
+    filter_image: BoolProperty(default=True, options={'HIDDEN', 'SKIP_SAVE'})
+    filter_folder: BoolProperty(default=True, options={'HIDDEN', 'SKIP_SAVE'})
+    height: FloatProperty(name="Height", default=0.0, min=0.0, subtype='DISTANCE',
+                          description="Image height on the surface in mesh units (0: 0.3 of the mesh's size)")
+    up: FloatVectorProperty(name="Up", size=3, default=(0.0, 0.0, 0.0), subtype='DIRECTION',
+                            description="Mesh direction of the image's top (zero: the view's up, else +Z)")
+    mask_resolution: IntProperty(name="Mask Resolution", default=images.DEFAULT_MASK_SIDE, min=16, max=8192,
+                                 description="Longest side of the blending mask, in pixels")
+
+    def invoke(self, context, event):
+        if not self.filepath:
+            context.window_manager.fileselect_add(self)
+            return {'RUNNING_MODAL'}
+        return self.execute(context)
+
+    def execute(self, context):
+        return self.run(context, lambda core, obj: self._add(context, core, obj))
+
+    def _add(self, context, core, obj):
+        geo = session.mesh_geometry(core, obj)
+        point = surface_point(context, geo, obj, self.face, self.barycentric, self.location, required=False)
+        region, rv3d = find_view(context)
+        if point is None:
+            point = self._default_point(geo, obj, context, region, rv3d)
+        up = np.array(self.up, dtype=np.float64)
+        if np.linalg.norm(up) < 1e-9:
+            corners = geo.V[geo.F[point.face]]
+            normal = np.cross(corners[1] - corners[0], corners[2] - corners[0])
+            up = picking.view_up(obj, rv3d, normal) if rv3d is not None else None
+        existing = {image.name for image in bpy.data.images}
+        image = images.load_image(self.filepath)
+        try:
+            layer, warnings = session.add_texture(obj, image, point, height=self.height, up=up,
+                                                  mask_side=self.mask_resolution, core=core)
+        except Exception:
+            if image.name not in existing and image.users == 0:
+                bpy.data.images.remove(image)
+            raise
+        for warning in warnings:
+            self.report({'WARNING'}, warning)
+        return (f"Texture '{layer.name}' added to '{obj.name}' (UV map '{layer.uv_map}', "
+                f"{len(layer['rest_uv']) // 2} patch vertices)")
+
+    @staticmethod
+    def _default_point(geo, obj, context, region, rv3d):
+        """Under the view's centre, else the surface point nearest to the 3D cursor."""
+        if region is not None:
+            try:
+                return picking.pick_region(geo, obj, region, rv3d, (region.width / 2, region.height / 2))
+            except picking.PickMissed:
+                pass
+        return picking.nearest_point(geo, obj, context.scene.cursor.location)
+
+
+class DEPICT_OT_remove_texture(TextureOperator, bpy.types.Operator):
+    """Remove a Depict texture with its UV map and mask (the image file is untouched)"""
+
+    bl_idname = "depict.remove_texture"
+    bl_label = "Remove Texture"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    def execute(self, context):
+        def body(core, obj):
+            layer = self.target_layer(obj)
+            name = layer.name
+            session.remove_texture(obj, layer)
+            return f"Texture '{name}' removed"
+        return self.run(context, body)
+
+
+class DEPICT_OT_move_texture_layer(TextureOperator, bpy.types.Operator):
+    """Move a texture up (drawn over the ones below) or down the layer list"""
+
+    bl_idname = "depict.move_texture_layer"
+    bl_label = "Move Texture"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    direction: EnumProperty(name="Direction", items=(
+        ('UP', "Up", "Over the texture above"),
+        ('DOWN', "Down", "Under the texture below"),
+    ))
+
+    def execute(self, context):
+        def body(core, obj):
+            layer = self.target_layer(obj)
+            index = next(i for i, other in enumerate(obj.data.depict_texture.layers) if other.uid == layer.uid)
+            session.move_layer(obj, index, +1 if self.direction == 'UP' else -1)
+            return None
+        return self.run(context, body)
+
+
+classes = (DEPICT_OT_add_texture, DEPICT_OT_remove_texture, DEPICT_OT_move_texture_layer)

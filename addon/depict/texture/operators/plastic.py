@@ -1,0 +1,28 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""depict.make_plastic (thesis §1.3, §1.4 "plastic deformation", Figs. 1.4, 1.5)."""
+
+import bpy
+
+from .. import session
+from .common import TextureOperator
+
+
+class DEPICT_OT_make_plastic(TextureOperator, bpy.types.Operator):
+    """Keep the current deformation without its pins: the texture stays as it is, the pins go, and
+    later deformations start from here"""
+
+    bl_idname = "depict.make_plastic"
+    bl_label = "Make Plastic"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    def execute(self, context):
+        def body(core, obj):
+            live = session.get_session(obj, self.target_layer(obj), core)
+            pins = len(live.pins)
+            live.make_plastic()
+            live.commit()
+            return f"Texture '{live.name}' made plastic ({pins} pins dropped)"
+        return self.run(context, body)
+
+
+classes = (DEPICT_OT_make_plastic,)

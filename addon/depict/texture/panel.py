@@ -1,0 +1,76 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The Texture panel's contents: the layer list (top = drawn on top), Add
+Texture, the active texture's state, radius widget, Make Plastic, Bake."""
+
+import bpy
+
+
+class DEPICT_UL_textures(bpy.types.UIList):
+    """Depict textures of a mesh, topmost first."""
+
+    bl_idname = "DEPICT_UL_textures"
+
+    def draw_item(self, context, layout, data, item, icon, active_data, active_property, index=0, flt_flag=0):
+        row = layout.row(align=True)
+        if item.image is not None and item.image.preview is not None:
+            row.label(text="", icon_value=item.image.preview.icon_id)
+        else:
+            row.label(text="", icon='TEXTURE')
+        row.prop(item, "name", text="", emboss=False)
+        if item.metric == 'TEXTURE':
+            row.label(text="", icon='MOD_SOFT')
+        if len(item.pins):
+            row.label(text=str(len(item.pins)), icon='PINNED')
+
+    def filter_items(self, context, data, propname):
+        items = getattr(data, propname)
+        count = len(items)
+        # The last layer is drawn over the others: list it first.
+        return [self.bitflag_filter_item] * count, list(reversed(range(count)))
+
+
+def draw(layout, context):
+    from .. import interface  # interface imports this package: import it when drawing
+
+    obj = context.active_object
+    if obj is None or obj.type != 'MESH':
+        layout.label(text="Select a mesh to texture", icon='INFO')
+        return
+    settings = obj.data.depict_texture
+    row = layout.row()
+    row.template_list("DEPICT_UL_textures", "", settings, "layers", settings, "active_index", rows=3)
+    column = row.column(align=True)
+    column.operator("depict.add_texture", text="", icon='ADD')
+    column.operator("depict.remove_texture", text="", icon='REMOVE')
+    column.separator()
+    column.operator("depict.move_texture_layer", text="", icon='TRIA_UP').direction = 'UP'
+    column.operator("depict.move_texture_layer", text="", icon='TRIA_DOWN').direction = 'DOWN'
+
+    if not (0 <= settings.active_index < len(settings.layers)):
+        interface.draw_message(layout, "Add Texture puts an image on the mesh around the point under the view "
+                                       "centre; then place it, pin it and blend it right on the surface.",
+                               icon='INFO')
+        return
+    layer = settings.layers[settings.active_index]
+    box = layout.box()
+    column = box.column(align=True)
+    column.label(text=f"{len(layer.pins)} pins, {len(layer.glues)} glue strokes", icon='PINNED')
+    column.label(text="Plastic" if layer.metric == 'TEXTURE' else "Elastic (springs back)",
+                 icon='MOD_SOFT' if layer.metric == 'TEXTURE' else 'MOD_PHYSICS')
+    column.label(text=f"UV map: {layer.uv_map}", icon='GROUP_UVS')
+    row = box.row(align=True)
+    row.operator("depict.make_plastic", icon='MOD_SOFT')
+    row.operator("depict.clear_glue", text="Clear Glue", icon='X')
+
+    radius = layout.box()
+    radius.prop(layer, "use_radius", text="Radius Widget")
+    row = radius.row(align=True)
+    row.active = layer.use_radius
+    row.prop(layer, "radius_unit", expand=True)
+    radius.prop(layer, "radius" if layer.radius_unit == 'VIEW' else "scene_radius")
+
+    layout.prop(settings, "base_color")
+    layout.operator("depict.bake_textures", icon='RENDER_STILL')
+    interface.draw_message(layout, "Drag features into place and release to pin them; glue protects areas; "
+                                   "Make Plastic keeps a deformation without its pins. Every step is also a "
+                                   "depict.* operator (docs/texture.md).", icon='INFO')

@@ -1,0 +1,134 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""What a mesh stores about its Depict textures (saved with the .blend,
+restored by undo): ``Mesh.depict_texture`` (DepictTextureSettings).
+
+Per texture layer (DepictTextureLayer), in stacking order (index 0 at the
+bottom):
+  image, mask         the user's image (never written) and the layer's own
+                      mask, a packed float RGBA image whose alpha the
+                      airbrush lowers (thesis §1.3 "blending")
+  uv_map              the UV map that places the image on the surface
+  aspect              image width / height when the texture was added
+  metric              SURFACE (the 3D patch) or TEXTURE (after Make Plastic)
+  pins                pushpins: surface point (loop triangle + barycentric)
+                      and the texture point held there
+  glues               glue strokes and radius-widget rings: triangle lists
+  radius, ...         the radius widget (thesis §1.3)
+The exact numerical state lives in float64 ID-property arrays on the layer
+(session.py reads and writes them; nothing else should):
+  layer["patch_faces"]  int32, loop triangles of the patch (whole polygons)
+  layer["rest_uv"]      float64 #PV*2, rest texture coordinates, image units
+  layer["uv"]           float64 #PV*2, current texture coordinates, image units
+  layer["frozen"]       float64 #PV*2, frozen bending values of glued vertices
+and on each pin, pin["barycentric"] (3) and pin["texture_point"] (2, UV).
+``state_token`` changes on every commit; session.py compares it with its
+cached native session to notice undo, redo and file reloads.
+"""
+
+import bpy
+from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty, FloatVectorProperty,
+                       IntProperty, PointerProperty, StringProperty)
+
+
+def _pin_barycentric(self):
+    return tuple(self.get("barycentric", (1.0, 0.0, 0.0)))
+
+
+def _pin_texture_point(self):
+    return tuple(self.get("texture_point", (0.0, 0.0)))
+
+
+class DepictTexturePin(bpy.types.PropertyGroup):
+    """A pushpin: texture point ``texture_point`` (UV) held at a surface point."""
+
+    uid: IntProperty(name="ID", description="Unique within its texture layer")
+    face: IntProperty(name="Triangle", description="Row of the mesh's loop triangles")
+    barycentric: FloatVectorProperty(name="Barycentric", size=3, get=_pin_barycentric,
+                                     description="Weights of the triangle's corners (read-only view)")
+    texture_point: FloatVectorProperty(name="Texture Point", size=2, get=_pin_texture_point,
+                                       description="The UV held at the surface point (read-only view)")
+    ring: IntProperty(name="Radius Ring", description="Glue ring of the radius widget around this pin (0: none)")
+
+
+class DepictTextureGlue(bpy.types.PropertyGroup):
+    """Glued triangles (hidden pushpins on their vertices): layer-glue["faces"]."""
+
+    uid: IntProperty(name="ID")
+    kind: EnumProperty(name="Kind", items=(
+        ('BRUSH', "Brush", "Glue brush stroke"),
+        ('RING', "Radius Ring", "Ring under the radius widget's circle, removed with its pin"),
+    ))
+
+
+class DepictTextureLayer(bpy.types.PropertyGroup):
+    """One texture placed on the mesh (thesis §1.3: each keeps its own patch,
+    constraints, glue and plastic state)."""
+
+    uid: IntProperty(name="ID", description="Unique within the mesh")
+    image: PointerProperty(name="Image", type=bpy.types.Image)
+    mask: PointerProperty(name="Mask", type=bpy.types.Image,
+                          description="Packed float image whose alpha fades this texture out")
+    uv_map: StringProperty(name="UV Map")
+    aspect: FloatProperty(name="Aspect", default=1.0, min=1e-6, description="Image width / height")
+    metric: EnumProperty(name="Rest State", items=(
+        ('SURFACE', "Surface", "Deformations bend the texture as laid on the 3D surface"),
+        ('TEXTURE', "Plastic", "Deformations start from the plastic (current) texture state"),
+    ))
+    plastic_conversions: IntProperty(name="Plastic Conversions")
+    pins: CollectionProperty(type=DepictTexturePin)
+    active_pin: IntProperty(name="Active Pin", default=-1)
+    glues: CollectionProperty(type=DepictTextureGlue)
+    next_uid: IntProperty(default=1)
+    use_radius: BoolProperty(
+        name="Limit Radius", default=False,
+        description="Limit each new constraint's influence to a circle (the radius widget) by gluing the "
+                    "triangles under it")
+    radius_unit: EnumProperty(name="Radius Unit", items=(
+        ('VIEW', "View", "Radius in screen pixels (needs a 3D viewport)"),
+        ('SCENE', "Scene", "Radius in mesh units, a sphere around the constraint"),
+    ))
+    radius: FloatProperty(name="Radius", default=80.0, min=1.0, soft_max=1000.0, subtype='PIXEL',
+                          description="Radius widget in screen pixels")
+    scene_radius: FloatProperty(name="Scene Radius", default=0.25, min=1e-6, soft_max=10.0, subtype='DISTANCE',
+                                description="Radius widget in mesh units")
+    triangle_count: IntProperty(description="Loop triangles of the mesh when the texture was added")
+    vertex_count: IntProperty(description="Vertices of the mesh when the texture was added")
+    state_token: IntProperty(description="Changes on every commit of this layer's state")
+    mask_token: IntProperty(description="Changes on every commit of this layer's mask")
+
+
+def _base_color_changed(self, _context):
+    from . import material
+
+    if len(self.layers):
+        material.rebuild(self.id_data)
+
+
+class DepictTextureSettings(bpy.types.PropertyGroup):
+    layers: CollectionProperty(type=DepictTextureLayer)
+    active_index: IntProperty(name="Active Texture", default=0)
+    next_uid: IntProperty(default=1)
+    material: PointerProperty(name="Material", type=bpy.types.Material,
+                              description="The material that layers this mesh's Depict textures")
+    previous_material: PointerProperty(name="Previous Material", type=bpy.types.Material,
+                                       description="The first material slot's material before Depict's")
+    baked_material: PointerProperty(name="Baked Material", type=bpy.types.Material)
+    base_color: FloatVectorProperty(name="Base Color", subtype='COLOR', size=4, min=0.0, max=1.0,
+                                    default=(0.8, 0.8, 0.8, 1.0), update=_base_color_changed,
+                                    description="Colour under all textures")
+
+
+classes = (
+    DepictTexturePin,
+    DepictTextureGlue,
+    DepictTextureLayer,
+    DepictTextureSettings,
+)
+
+
+def register():
+    bpy.types.Mesh.depict_texture = PointerProperty(type=DepictTextureSettings)
+
+
+def unregister():
+    del bpy.types.Mesh.depict_texture

@@ -1,0 +1,861 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Direct texture placement, the Python API (thesis ch. 1): what every
+depict.* texture operator calls, and what modal tools call per mouse move.
+
+API for tools
+-------------
+    from depict.texture import session as ts
+    from depict.texture.picking import SurfacePoint
+
+    s = ts.get_session(obj)            # LiveSession of the active layer (or get_session(obj, layer))
+    # Place (G/R/S-like): preview per mouse move, apply once on confirm
+    S = arrays.image_motion(translate=(du, dv), rotate=angle, scale=f, pivot=(0.5, 0.5), aspect=s.aspect)
+    s.preview_similarity(S)            # writes S(uv) to the UV map only, no solve
+    s.apply_similarity(S)              # on confirm; or s.place_two_points(p1, uv1, p2, uv2)
+    # Deform: click-drag = live constraint, release = pushpin
+    ring = s.ring_faces_view(screen, centre, radius_px)   # radius widget (optional), or ring_faces_scene
+    cid = s.begin_live_constraint(point, ring_faces=ring) # grabs the texture under `point`
+    s.move_live_constraint(cid, point); s.write_uvs()     # per mouse move: one solve, no refactor
+    pin = s.release_to_pin(cid)        # or s.cancel_live_constraint(cid)
+    s.remove_pin(pin.uid)              # X on a selected pin: springs back
+    s.glue_faces(faces) / s.glue_stroke(points, radius)   # Glue brush (one refactor per call)
+    s.make_plastic()
+    s.airbrush_dab(point, radius_px, flow, screen_triangle=..., centre=...)  # Blend
+    s.commit()                         # store everything in the .blend (one undo step's worth)
+    s.revert()                         # Esc / right click: back to the last commit
+Read-only helpers: s.uv (#PV, 2 UV), s.uv_at(point), s.pins, s.pin_locations(),
+s.glued_faces(), s.patch_faces, s.mask_pixels(), locations via picking.location.
+
+Hold a LiveSession only during one operator or modal invocation: undo and
+file loads replace Blender's data. get_session() is cheap when nothing
+changed: it returns the cached session, and rebuilds it from the stored
+state (properties.py) when the layer's state_token, the mesh's topology or
+its vertex positions differ from what the cache was built from, which is
+how undo, redo, save-and-reopen and edits outside Depict are noticed.
+
+Every method either succeeds or raises (TextureOperationError, or the
+native ``depict_native.texture.TextureError`` whose ``kind`` names the
+problem) and leaves the session as it was; nothing reaches Blender's data
+before commit() (write_uvs() and preview_similarity() only show a state).
+
+Coordinates: UV (Blender's, image on [0, 1]^2) in and out; the native
+session works in image units (arrays.py). Surface points are
+picking.SurfacePoint (loop triangle + barycentric weights, mesh-local).
+"""
+
+import hashlib
+import random
+from dataclasses import dataclass, field
+
+import bpy
+import numpy as np
+
+from .. import native
+from ..bridge import mesh as bridge_mesh
+from . import arrays, images, material
+from .picking import SurfacePoint
+
+MAX_UV_MAPS = 8  # Blender's limit per mesh
+
+
+class TextureOperationError(RuntimeError):
+    """A texture operation cannot be done; the message says why, for a report."""
+
+
+# ---------------------------------------------------------------- mesh arrays
+
+
+class MeshGeometry:
+    """A mesh's triangle arrays (local coordinates) with the native mesh and
+    BVH built on first use. ``key`` fingerprints topology and positions."""
+
+    def __init__(self, core, tris, loop_vertex, loop_polygon, key):
+        self.core = core
+        self.V = tris.V
+        self.F = tris.F
+        self.triangle_polygons = tris.triangle_polygons
+        self.triangle_loops = tris.triangle_loops
+        self.loop_vertex = loop_vertex
+        self.loop_polygon = loop_polygon
+        self.key = key
+        self._mesh = None
+        self._bvh = None
+
+    @property
+    def mesh(self):
+        """depict_native.TriangleMesh (raises MeshError for a bad mesh)."""
+        if self._mesh is None:
+            self._mesh = self.core.TriangleMesh(self.V, self.F)
+        return self._mesh
+
+    @property
+    def bvh(self):
+        if self._bvh is None:
+            self._bvh = self.core.TriangleBvh(self.V, self.F)
+        return self._bvh
+
+    def positions(self, points):
+        """Local positions (k, 3) of surface points."""
+        if not points:
+            return np.zeros((0, 3))
+        faces = np.array([p.face for p in points], dtype=np.int64)
+        W = np.array([p.barycentric for p in points], dtype=np.float64)
+        return np.einsum("kj,kjd->kd", W, self.V[self.F[faces]])
+
+
+_geometry = {}  # mesh pointer -> MeshGeometry
+
+
+def geometry(core, mesh):
+    """The mesh's arrays, reusing the cached ones while nothing changed."""
+    if mesh.is_editmode:
+        raise TextureOperationError(f"Mesh '{mesh.name}' is in Edit Mode; switch to Object Mode first")
+    tris = bridge_mesh.triangulate(mesh)
+    if tris.F.shape[0] == 0:
+        raise TextureOperationError(f"Mesh '{mesh.name}' has no faces to put a texture on")
+    loop_vertex = bridge_mesh.loop_vertices(mesh)
+    totals = np.empty(len(mesh.polygons), dtype=np.int32)
+    mesh.polygons.foreach_get("loop_total", totals)
+    loop_polygon = np.repeat(np.arange(totals.size, dtype=np.int32), totals)
+    digest = hashlib.blake2b(digest_size=16)
+    for array in (tris.V, tris.F, tris.triangle_polygons, loop_vertex, totals):
+        digest.update(np.ascontiguousarray(array).data)
+    key = (tris.V.shape[0], tris.F.shape[0], loop_vertex.size, digest.hexdigest())
+    pointer = mesh.as_pointer()
+    cached = _geometry.get(pointer)
+    if cached is not None and cached.key == key and cached.core is core:
+        return cached
+    geo = MeshGeometry(core, tris, loop_vertex, loop_polygon, key)
+    _geometry[pointer] = geo
+    return geo
+
+
+def mesh_geometry(core, obj):
+    """geometry() with bad meshes reported as TextureOperationError."""
+    geo = geometry(core, obj.data)
+    try:
+        geo.mesh
+    except core.MeshError as error:
+        raise TextureOperationError(f"Mesh '{obj.data.name}' cannot take a texture: {error}") from None
+    return geo
+
+
+# ---------------------------------------------------------------- layers
+
+
+def settings(obj):
+    return obj.data.depict_texture
+
+
+def active_layer(obj):
+    """The active texture layer of obj's mesh, or None."""
+    s = settings(obj)
+    if 0 <= s.active_index < len(s.layers):
+        return s.layers[s.active_index]
+    return None
+
+
+def layer_by_uid(mesh, uid):
+    for layer in mesh.depict_texture.layers:
+        if layer.uid == uid:
+            return layer
+    return None
+
+
+def _new_token():
+    return random.getrandbits(31) or 1
+
+
+def _unique_uv_name(mesh, base):
+    base = base[:50]
+    name, n = base, 1
+    while name in mesh.uv_layers:
+        name = f"{base}.{n:03d}"
+        n += 1
+    return name
+
+
+# ---------------------------------------------------------------- the session
+
+
+@dataclass
+class Pin:
+    """A pushpin of the live session (stored as properties.DepictTexturePin)."""
+
+    uid: int
+    cid: int                       # the native constraint id
+    point: SurfacePoint
+    texture_point: np.ndarray      # (2,) UV held at the point
+    ring: int = 0                  # glue uid of its radius-widget ring
+
+
+@dataclass
+class Glue:
+    uid: int
+    kind: str                      # 'BRUSH' or 'RING'
+    faces: np.ndarray              # int32 loop triangles inside the patch
+    native_id: int = 0
+
+
+@dataclass
+class _Live:
+    """A live constraint, under the handle the tools hold (native ids change
+    when the native session is rebuilt)."""
+
+    cid: int
+    ring: int = 0
+    face: int = 0
+    barycentric: np.ndarray = None
+    texture_point: np.ndarray = None   # image units, as the native session holds it
+
+
+@dataclass
+class _State:
+    """Everything a native session is rebuilt from."""
+
+    rest: np.ndarray               # (#PV, 2) image units
+    uv: np.ndarray                 # (#PV, 2) image units, current
+    frozen: np.ndarray             # (#PV, 2) frozen bending values
+    metric: str
+    pins: list = field(default_factory=list)
+    glues: list = field(default_factory=list)
+    live: dict = field(default_factory=dict)   # handle -> _Live
+
+
+class LiveSession:
+    """One texture layer's native DeformationSession, with the bookkeeping
+    that ties it to the layer's stored state (see the module docstring)."""
+
+    def __init__(self, core, geo, obj, layer, patch, state, *, next_uid, plastic_conversions, token,
+                 mask_token):
+        self.core = core
+        self.geometry = geo
+        self.obj = obj
+        self.uid = layer.uid
+        self.name = layer.name
+        self.aspect = layer.aspect
+        self.patch = patch
+        self.patch_faces = np.asarray(patch.faces, dtype=np.int32)
+        self.patch_vertices = np.asarray(patch.vertices, dtype=np.int32)
+        inside_polygons = np.zeros(len(obj.data.polygons), dtype=bool)
+        inside_polygons[geo.triangle_polygons[self.patch_faces]] = True
+        self.loop_inside = inside_polygons[geo.loop_polygon]
+        self.next_uid = next_uid
+        self.plastic_conversions = plastic_conversions
+        self.metric = state.metric
+        self.token = token
+        self.mask_token = mask_token
+        self._live = {}            # handle -> _Live
+        self._mask = None          # float32 (h, w, 4) while edited
+        self._mask_dirty = False
+        self.pins = []
+        self.glues = []
+        self._install(state)
+
+    # ---- construction
+
+    @classmethod
+    def from_layer(cls, core, geo, obj, layer):
+        """Rebuild the session from the layer's stored state."""
+        if (geo.F.shape[0], geo.V.shape[0]) != (layer.triangle_count, layer.vertex_count):
+            raise TextureOperationError(
+                f"The topology of mesh '{obj.data.name}' changed since texture '{layer.name}' was added "
+                f"({layer.vertex_count} vertices, {layer.triangle_count} triangles then, {geo.V.shape[0]} and "
+                f"{geo.F.shape[0]} now); remove the texture and add it again")
+        try:
+            faces = np.asarray(layer["patch_faces"], dtype=np.int32)
+            rest = np.asarray(layer["rest_uv"], dtype=np.float64).reshape(-1, 2)
+            uv = np.asarray(layer["uv"], dtype=np.float64).reshape(-1, 2)
+            frozen = np.asarray(layer["frozen"], dtype=np.float64).reshape(-1, 2)
+        except KeyError as missing:
+            raise TextureOperationError(f"Texture '{layer.name}' has no stored {missing}; add it again") from None
+        pins = []
+        for p in layer.pins:
+            pins.append(Pin(p.uid, 0, SurfacePoint.of(p.face, np.asarray(p["barycentric"], dtype=np.float64)),
+                            np.asarray(p["texture_point"], dtype=np.float64).copy(), p.ring))
+        glues = [Glue(g.uid, g.kind, np.asarray(g["faces"], dtype=np.int32).copy()) for g in layer.glues]
+        try:
+            patch = core.texture.extract_patch(geo.mesh, faces.tolist())
+        except core.texture.TextureError as error:
+            raise TextureOperationError(f"The patch of texture '{layer.name}' is no longer valid: {error}") from None
+        if patch.num_vertices != rest.shape[0]:
+            raise TextureOperationError(f"The stored state of texture '{layer.name}' does not match its patch")
+        state = _State(rest, uv, frozen, layer.metric, pins, glues)
+        try:
+            return cls(core, geo, obj, layer, patch, state, next_uid=layer.next_uid,
+                       plastic_conversions=layer.plastic_conversions, token=layer.state_token,
+                       mask_token=layer.mask_token)
+        except (ValueError, RuntimeError) as error:
+            raise TextureOperationError(f"The stored state of texture '{layer.name}' cannot be restored: "
+                                        f"{error}") from None
+
+    def _metric_enum(self, metric):
+        tx = self.core.texture
+        return tx.RestMetric.TEXTURE if metric == 'TEXTURE' else tx.RestMetric.SURFACE
+
+    def _to_x(self, uv):
+        return arrays.to_image_units(uv, self.aspect)
+
+    def _to_uv(self, X):
+        return arrays.from_image_units(X, self.aspect)
+
+    def _install(self, state):
+        """Build a native session from ``state`` and make it this session's
+        (all or nothing: on error the current one stays)."""
+        tx = self.core.texture
+        session = tx.DeformationSession(self.patch, np.ascontiguousarray(state.rest),
+                                        metric=self._metric_enum(state.metric))
+        glues = [Glue(g.uid, g.kind, g.faces) for g in state.glues]
+        if glues:
+            union = np.unique(np.concatenate([g.faces for g in glues]))
+            native_id, _absorbed = session.glue(union.tolist(), at_uv=np.ascontiguousarray(state.uv),
+                                                frozen_bending=np.ascontiguousarray(state.frozen))
+            for g in glues:
+                g.native_id = native_id
+        pins = []
+        for p in state.pins:
+            cid = session.add_constraint(p.point.face, p.point.weights,
+                                         texture_point=self._to_x(p.texture_point)[0],
+                                         kind=tx.ConstraintKind.PUSHPIN)
+            pins.append(Pin(p.uid, cid, p.point, p.texture_point.copy(), p.ring))
+        live = {}
+        for handle, c in state.live.items():
+            cid = session.add_constraint(c.face, c.barycentric, texture_point=c.texture_point)
+            live[handle] = _Live(cid, c.ring)
+        self.native = session
+        self.metric = state.metric
+        self.pins = pins
+        self.glues = glues
+        self._live = live
+
+    def _state(self):
+        """The current state, for a rebuild (live constraints included)."""
+        live = {}
+        infos = {c["id"]: c for c in self.native.constraints()}
+        for handle, c in self._live.items():
+            info = infos[c.cid]
+            live[handle] = _Live(c.cid, c.ring, info["face"], np.asarray(info["barycentric"]),
+                                 np.asarray(info["texture_point"]))
+        return _State(self.native.rest_uv(), self.native.uv(), self.native.frozen_bending(), self.metric,
+                      list(self.pins), list(self.glues), live)
+
+    def _take_uid(self):
+        uid = self.next_uid
+        self.next_uid += 1
+        return uid
+
+    # ---- reading
+
+    @property
+    def layer(self):
+        layer = layer_by_uid(self.obj.data, self.uid)
+        if layer is None:
+            raise TextureOperationError(f"Texture '{self.name}' was removed")
+        return layer
+
+    @property
+    def uv(self):
+        """Current texture coordinates (#PV, 2) in UV, rows = patch_vertices."""
+        return self._to_uv(self.native.uv())
+
+    @property
+    def rest_uv(self):
+        return self._to_uv(self.native.rest_uv())
+
+    @property
+    def live_constraints(self):
+        return tuple(self._live)
+
+    def uv_at(self, point):
+        """UV (2,) at a surface point of the patch."""
+        return self._to_uv(self.native.uv_at(point.face, point.weights))[0]
+
+    def in_patch(self, point):
+        return self.patch.local_face(point.face) >= 0
+
+    def pin(self, uid):
+        for p in self.pins:
+            if p.uid == uid:
+                return p
+        raise TextureOperationError(f"Texture '{self.name}' has no pin {uid}")
+
+    def pin_locations(self):
+        """Local positions (k, 3) of the pins, in self.pins order."""
+        return self.geometry.positions([p.point for p in self.pins])
+
+    def glued_faces(self):
+        """Loop triangles under glue (brush strokes and radius rings), ascending."""
+        if not self.glues:
+            return np.zeros(0, dtype=np.int32)
+        return np.unique(np.concatenate([g.faces for g in self.glues])).astype(np.int32)
+
+    # ---- placement (thesis §1.3 "texture placement mode", Fig. 1.3)
+
+    def preview_similarity(self, S):
+        """Show S applied to the current texture coordinates (image units);
+        nothing else changes (a Place tool's per-move preview)."""
+        self.write_uvs(self._to_uv(S.apply(self.native.uv())))
+
+    def apply_similarity(self, S):
+        """Move the whole texture state by the similarity S of image units:
+        rest state, pins, glue and frozen bending values alike, so the
+        deformation is kept and the result is S(uv). One factorization."""
+        state = self._state()
+        live = {h: _Live(c.cid, c.ring, c.face, c.barycentric, S.apply(c.texture_point))
+                for h, c in state.live.items()}
+        moved = _State(S.apply(state.rest), S.apply(state.uv), S.apply_linear(state.frozen), state.metric,
+                       [Pin(p.uid, 0, p.point, self._to_uv(S.apply(self._to_x(p.texture_point)))[0], p.ring)
+                        for p in state.pins],
+                       state.glues, live)
+        self._install(moved)
+
+    def place_two_points(self, p1, uv1, p2, uv2):
+        """Two-point placement: texture point uv1 lands on surface point p1
+        and uv2 on p2 (translation, rotation, scale; thesis Fig. 1.3)."""
+        for p in (p1, p2):
+            if not self.in_patch(p):
+                raise TextureOperationError(f"A placement point is outside the patch of texture '{self.name}'")
+        try:
+            S = arrays.Similarity.two_points(self.native.uv_at(p1.face, p1.weights),
+                                             self.native.uv_at(p2.face, p2.weights),
+                                             self._to_x(uv1)[0], self._to_x(uv2)[0])
+        except ValueError as error:
+            raise TextureOperationError(f"Two-point placement: {error}") from None
+        self.apply_similarity(S)
+        return S
+
+    # ---- constraints (thesis §1.3 "texture deformation mode", §1.4)
+
+    def ring_faces_view(self, screen, centre, radius):
+        """Radius widget: loop triangles of the patch under the screen circle
+        (screen: region pixels (#V, 2) of every mesh vertex, NaN if hidden)."""
+        F = np.ascontiguousarray(self.geometry.F[self.patch_faces])
+        ring = self.core.texture.faces_under_circle(np.ascontiguousarray(screen, dtype=np.float64), F,
+                                                    np.asarray(centre, dtype=np.float64), float(radius))
+        return self.patch_faces[ring]
+
+    def ring_faces_scene(self, point, radius):
+        """Radius widget in mesh units: the triangles crossed by the sphere of
+        ``radius`` around a surface point."""
+        centre = self.geometry.positions([point])[0]
+        return self.ring_faces_view(arrays.distance_plane(self.geometry.V, centre), (0.0, 0.0), radius)
+
+    def begin_live_constraint(self, point, ring_faces=None):
+        """Grab the texture at ``point`` (a live constraint that moves nothing
+        yet); with ``ring_faces`` its influence stops at that glued ring.
+        Returns the constraint id for move_live_constraint."""
+        ring = 0
+        if ring_faces is not None and len(ring_faces):
+            ring = self.glue_faces(ring_faces, kind='RING')
+        try:
+            cid = self.native.add_constraint(point.face, point.weights)
+        except Exception:
+            if ring:
+                self.unglue(ring)
+            raise
+        handle = self._take_uid()
+        self._live[handle] = _Live(cid, ring)
+        return handle
+
+    def move_live_constraint(self, handle, point):
+        """The live constraint's texture point follows to ``point`` (one solve)."""
+        self.native.move_constraint(self._require_live(handle).cid, point.face, point.weights)
+
+    def move_live_constraints(self, handles, points):
+        """Several live constraints at once (one solve with len(handles) columns)."""
+        cids = [self._require_live(h).cid for h in handles]
+        self.native.move_constraints(cids, [p.face for p in points], [p.weights for p in points])
+
+    def live_texture_point(self, handle):
+        """The UV a live constraint holds (what follows the mouse)."""
+        cid = self._require_live(handle).cid
+        info = next(c for c in self.native.constraints() if c["id"] == cid)
+        return self._to_uv(info["texture_point"])[0]
+
+    def release_to_pin(self, handle):
+        """Live constraint -> pushpin (thesis §1.3). Returns the Pin (its uid
+        is the handle)."""
+        live = self._require_live(handle)
+        self.native.release(live.cid)
+        info = next(c for c in self.native.constraints() if c["id"] == live.cid)
+        pin = Pin(handle, live.cid, SurfacePoint.of(info["face"], info["barycentric"]),
+                  self._to_uv(info["texture_point"])[0], live.ring)
+        del self._live[handle]
+        self.pins.append(pin)
+        return pin
+
+    def cancel_live_constraint(self, handle):
+        """Drop a live constraint (and its radius ring): the texture returns."""
+        live = self._require_live(handle)
+        self.native.remove_constraint(live.cid)
+        del self._live[handle]
+        if live.ring:
+            self.unglue(live.ring)
+
+    def _require_live(self, handle):
+        live = self._live.get(handle)
+        if live is None:
+            raise TextureOperationError(f"{handle} is not a live constraint of texture '{self.name}'")
+        return live
+
+    def add_pin(self, point, texture_point=None, ring_faces=None):
+        """A pushpin at ``point`` holding ``texture_point`` (UV; default: the
+        UV there now, which moves nothing). Returns the Pin."""
+        ring = 0
+        if ring_faces is not None and len(ring_faces):
+            ring = self.glue_faces(ring_faces, kind='RING')
+        tx = self.core.texture
+        target = None if texture_point is None else self._to_x(texture_point)[0]
+        try:
+            cid = self.native.add_constraint(point.face, point.weights, texture_point=target,
+                                             kind=tx.ConstraintKind.PUSHPIN)
+        except Exception:
+            if ring:
+                self.unglue(ring)
+            raise
+        info = next(c for c in self.native.constraints() if c["id"] == cid)
+        pin = Pin(self._take_uid(), cid, SurfacePoint.of(info["face"], info["barycentric"]),
+                  self._to_uv(info["texture_point"])[0], ring)
+        self.pins.append(pin)
+        return pin
+
+    def move_pin(self, uid, point):
+        """Carry pin ``uid``'s texture point to another surface point."""
+        pin = self.pin(uid)
+        self.native.move_constraint(pin.cid, point.face, point.weights)
+        pin.point = point
+
+    def remove_pin(self, uid):
+        """Remove a pushpin: the texture springs back (thesis §1.3)."""
+        pin = self.pin(uid)
+        self.native.remove_constraint(pin.cid)
+        self.pins.remove(pin)
+        if pin.ring and not any(p.ring == pin.ring for p in self.pins):
+            self.unglue(pin.ring)
+
+    # ---- glue (thesis §1.3 "gluing mode")
+
+    def glue_faces(self, faces, kind='BRUSH'):
+        """Glue the vertices of these loop triangles (those in the patch) where
+        they are. Pushpins left without a free corner are absorbed. Returns
+        the glue uid."""
+        faces = np.unique(np.asarray(faces, dtype=np.int32))
+        faces = faces[np.isin(faces, self.patch_faces)]
+        if faces.size == 0:
+            raise TextureOperationError(f"No glued face is inside the patch of texture '{self.name}'")
+        native_id, absorbed = self.native.glue(faces.tolist())
+        uid = self._take_uid()
+        self.glues.append(Glue(uid, kind, faces, native_id))
+        if absorbed:
+            self.pins = [p for p in self.pins if p.cid not in absorbed]
+        return uid
+
+    def glue_stroke(self, points, radius):
+        """Glue brush: the triangles a brush of ``radius`` (mesh units) sweeping
+        through the surface points crosses, plus the points' own triangles."""
+        stroke = self.geometry.positions(points)
+        faces = arrays.stroke_faces(self.geometry.V, self.geometry.F, self.patch_faces, stroke, radius)
+        faces = np.union1d(faces, np.array([p.face for p in points], dtype=np.int32))
+        return self.glue_faces(faces)
+
+    def unglue(self, uid):
+        """Remove one glue record (one factorization; glued vertices that no
+        other record holds become free)."""
+        state = self._state()
+        glues = [g for g in state.glues if g.uid != uid]
+        if len(glues) == len(state.glues):
+            raise TextureOperationError(f"Texture '{self.name}' has no glue {uid}")
+        state.pins = [Pin(p.uid, 0, p.point, p.texture_point, 0 if p.ring == uid else p.ring) for p in state.pins]
+        for c in state.live.values():
+            c.ring = 0 if c.ring == uid else c.ring
+        state.glues = glues
+        self._install(state)
+
+    def clear_glue(self):
+        """Remove all glue (radius rings included)."""
+        state = self._state()
+        state.pins = [Pin(p.uid, 0, p.point, p.texture_point, 0) for p in state.pins]
+        for c in state.live.values():
+            c.ring = 0
+        state.glues = []
+        self._install(state)
+
+    # ---- plastic (thesis §1.4 "plastic deformation", Figs. 1.4, 1.5)
+
+    def make_plastic(self):
+        """The current state becomes the rest state; pins (and their radius
+        rings) are dropped; the texture does not move."""
+        if self._live:
+            raise TextureOperationError("Release the live constraints before making the texture plastic")
+        self.native.make_plastic()
+        self.metric = 'TEXTURE'
+        self.plastic_conversions += 1
+        self.pins = []
+        if any(g.kind == 'RING' for g in self.glues):
+            state = self._state()
+            state.glues = [g for g in state.glues if g.kind != 'RING']
+            self._install(state)
+
+    # ---- transparency airbrush (thesis §1.3 "blending", §1.4)
+
+    def mask_pixels(self):
+        """The mask's float32 (h, w, 4) pixels that airbrush_dab edits."""
+        if self._mask is None:
+            self._mask = images.read_pixels(self.layer.mask)
+        return self._mask
+
+    def airbrush_dab(self, point, radius, flow, screen_triangle=None, centre=None):
+        """One dab: alpha -= flow * (1 - 1/(2 - s)^2) within ``radius`` of the
+        point. With screen_triangle ((3, 2) region pixels of the point's
+        triangle corners) and centre (region pixels) the circle is on the
+        screen; without, it is on the triangle's plane in mesh units.
+        Returns the texel rectangle (x0, y0, x1, y1) it visited."""
+        local = self.patch.local_face(point.face)
+        if local < 0:
+            raise TextureOperationError(f"The airbrush point is outside the patch of texture '{self.name}'")
+        uv_triangle = np.ascontiguousarray(self.uv[np.asarray(self.patch.F)[local]])
+        if screen_triangle is None:
+            screen_triangle = arrays.tangent_frame(self.geometry.V[self.geometry.F[point.face]])
+            centre = point.weights @ screen_triangle
+        pixels = self.mask_pixels()
+        rect = self.core.texture.airbrush_dab(pixels, uv_triangle, np.ascontiguousarray(screen_triangle,
+                                                                                         dtype=np.float64),
+                                              np.asarray(centre, dtype=np.float64), float(radius), float(flow))
+        if rect[0] < rect[2] and rect[1] < rect[3]:
+            images.write_pixels(self.layer.mask, pixels)
+            self._mask_dirty = True
+        return rect
+
+    # ---- Blender data
+
+    def write_uvs(self, uv=None):
+        """Show texture coordinates (default: the current ones) in the layer's
+        UV map; loops outside the patch get arrays.OUTSIDE_UV."""
+        mesh = self.obj.data
+        per_loop = arrays.loop_uvs(self.geometry.loop_vertex, self.loop_inside, self.patch_vertices,
+                                   self.uv if uv is None else uv)
+        name = self.layer.uv_map
+        uv_layer = mesh.uv_layers.get(name)
+        if uv_layer is None:
+            bridge_mesh.write_uv_map(mesh, name, np.zeros((len(mesh.vertices), 2)))
+            uv_layer = mesh.uv_layers[name]
+        uv_layer.data.foreach_set("uv", per_loop.ravel())
+        mesh.update()
+
+    def commit(self):
+        """Store the whole state in the layer (and the mask in the .blend)."""
+        if self._live:
+            raise TextureOperationError("Release or cancel the live constraints before storing the texture")
+        layer = self.layer
+        layer["rest_uv"] = np.ascontiguousarray(self.native.rest_uv()).ravel()
+        layer["uv"] = np.ascontiguousarray(self.native.uv()).ravel()
+        layer["frozen"] = np.ascontiguousarray(self.native.frozen_bending()).ravel()
+        layer.pins.clear()
+        for p in self.pins:
+            item = layer.pins.add()
+            item.uid, item.face, item.ring = p.uid, p.point.face, p.ring
+            item["barycentric"] = np.asarray(p.point.barycentric, dtype=np.float64)
+            item["texture_point"] = np.asarray(p.texture_point, dtype=np.float64)
+        layer.active_pin = min(layer.active_pin, len(self.pins) - 1)
+        layer.glues.clear()
+        for g in self.glues:
+            item = layer.glues.add()
+            item.uid, item.kind = g.uid, g.kind
+            item["faces"] = np.asarray(g.faces, dtype=np.int32)
+        layer.metric = self.metric
+        layer.plastic_conversions = self.plastic_conversions
+        layer.next_uid = self.next_uid
+        self.write_uvs()
+        self.token = _new_token()
+        layer.state_token = self.token
+        if self._mask_dirty:
+            self.mask_token = _new_token()
+            layer.mask_token = self.mask_token
+            images.pack_mask(layer.mask, self.mask_token)
+            self._mask_dirty = False
+
+    def revert(self):
+        """Back to the last commit: the stored state, its UVs and its mask."""
+        layer = self.layer
+        fresh = LiveSession.from_layer(self.core, self.geometry, self.obj, layer)
+        self.__dict__.update(fresh.__dict__)
+        self.write_uvs()
+        if layer.mask is not None:
+            images.forget_buffer(layer.mask, layer.mask_token)
+
+
+# ---------------------------------------------------------------- the cache
+
+_sessions = {}  # (mesh pointer, layer uid) -> LiveSession
+
+
+def require_core(core=None):
+    """The native module, checked for what restoring a session needs."""
+    core = core or native.load()
+    if core is None:
+        raise TextureOperationError(native.problem())
+    if "frozen_bending" not in (core.texture.DeformationSession.glue.__doc__ or ""):
+        raise TextureOperationError("Depict's native core is older than this add-on (its glue() cannot restore "
+                                    "frozen bending values); rebuild it with 'cmake --build build'")
+    return core
+
+
+def get_session(obj, layer=None, core=None):
+    """The live session of ``layer`` (default: the active one) of obj's mesh,
+    rebuilt from the stored state if it is missing or stale."""
+    core = require_core(core)
+    layer = layer or active_layer(obj)
+    if layer is None:
+        raise TextureOperationError(f"'{obj.name}' has no Depict texture")
+    geo = mesh_geometry(core, obj)
+    key = (obj.data.as_pointer(), layer.uid)
+    session = _sessions.get(key)
+    if session is None or session.token != layer.state_token or session.geometry is not geo:
+        session = LiveSession.from_layer(core, geo, obj, layer)
+        _sessions[key] = session
+    session.obj = obj
+    if session.mask_token != layer.mask_token or (layer.mask is not None
+                                                  and not images.is_current(layer.mask, layer.mask_token)):
+        if layer.mask is not None:
+            images.forget_buffer(layer.mask, layer.mask_token)
+        session.mask_token = layer.mask_token
+        session._mask = None
+        session._mask_dirty = False
+    return session
+
+
+def drop_session(obj, layer):
+    _sessions.pop((obj.data.as_pointer(), layer.uid), None)
+
+
+def clear_caches():
+    """Forget every cached session and mesh array (after loading a file)."""
+    _sessions.clear()
+    _geometry.clear()
+    images.forget_all()
+
+
+# ---------------------------------------------------------------- add / remove / order
+
+
+def default_height(geo):
+    """0.3 of the mesh's bounding-box diagonal."""
+    extent = np.ptp(geo.V[np.unique(geo.F)], axis=0)
+    return 0.3 * float(np.linalg.norm(extent))
+
+
+def _whole_polygons(core, geo, placement, centre, aspect):
+    """The placement's patch grown to whole polygons (so each loop has one
+    UV), re-parameterized and placed to agree with the placement at the
+    centre and at a second point. Returns (patch, uv)."""
+    tx = core.texture
+    faces = np.asarray(placement.patch.faces, dtype=np.int32)
+    closed = arrays.polygon_closure(faces, geo.triangle_polygons)
+    if closed.size == faces.size:
+        return placement.patch, np.asarray(placement.uv)
+    patch = tx.extract_patch(geo.mesh, closed.tolist())
+    param = tx.free_boundary_parameterization(patch.V, patch.F, patch.boundary.tolist())
+    # A second point: the old patch's vertex nearest to texture point (0.5, 0.75).
+    old_uv = np.asarray(placement.uv)
+    k = int(np.argmin(np.linalg.norm(old_uv - (0.5, 0.75), axis=1)))
+    face2, w2 = arrays.corner_point(geo.F, faces, int(placement.patch.vertices[k]))
+    uv = tx.place_two_points(patch, param, centre.face, centre.weights, np.array([0.5, 0.5]), face2, w2,
+                             old_uv[k].copy(), aspect)
+    return patch, np.asarray(uv)
+
+
+def add_texture(obj, image, point, height=0.0, up=None, mask_side=images.DEFAULT_MASK_SIDE, core=None):
+    """Put ``image`` on obj's mesh centred at surface point ``point``:
+    free-boundary (LSCM) initial placement on a disk patch grown until the
+    whole image fits (thesis §1.3-1.4), a UV map, a mask, the layered
+    material. ``height`` is the image's height in mesh units (0: 0.3 of the
+    mesh's size); ``up`` a local direction for the image's +v (default +Z,
+    or +Y where +Z is the normal). Returns (layer, warnings)."""
+    core = require_core(core)
+    mesh = obj.data
+    tx = core.texture
+    geo = mesh_geometry(core, obj)
+    if len(mesh.uv_layers) >= MAX_UV_MAPS:
+        raise TextureOperationError(f"Mesh '{mesh.name}' already has {MAX_UV_MAPS} UV maps, Blender's limit; "
+                                    "remove one (or a texture) first")
+    width, image_height = image.size[:]
+    aspect = width / image_height
+    height = float(height) if height > 0.0 else default_height(geo)
+    corners = geo.V[geo.F[point.face]]
+    normal = np.cross(corners[1] - corners[0], corners[2] - corners[0])
+    normal /= max(np.linalg.norm(normal), 1e-300)
+    if up is None:
+        up = np.array([0.0, 0.0, 1.0])
+        if abs(normal @ up) > 0.99:
+            up = np.array([0.0, 1.0, 0.0])
+    warnings = []
+    try:
+        placement = tx.place_texture(geo.mesh, point.face, point.weights, height=height, aspect=aspect,
+                                     up=np.asarray(up, dtype=np.float64))
+        patch, uv = _whole_polygons(core, geo, placement, point, aspect)
+        inside = tx.texture_inside_patch(patch, np.ascontiguousarray(uv))
+    except tx.TextureError as error:
+        if error.kind == "not_a_disk":
+            raise TextureOperationError(f"The texture does not fit on a disk-like part of '{mesh.name}' around "
+                                        f"that point ({error}); choose a smaller height or another point") from None
+        raise TextureOperationError(f"The texture cannot be placed: {error}") from None
+    if not inside:
+        warnings.append("The texture is larger than the surface around the point: it is clipped at the patch "
+                        "boundary")
+
+    s = mesh.depict_texture
+    uid = s.next_uid
+    layer = s.layers.add()
+    s.next_uid = uid + 1
+    layer.uid = uid
+    layer.name = image.name
+    layer.image = image
+    layer.aspect = aspect
+    layer.uv_map = _unique_uv_name(mesh, f"Depict {image.name}")
+    layer.triangle_count, layer.vertex_count = geo.F.shape[0], geo.V.shape[0]
+    mask_w, mask_h = images.mask_size(image, mask_side)
+    layer.mask = images.new_mask(f"{image.name} mask", mask_w, mask_h)
+    layer["patch_faces"] = np.asarray(patch.faces, dtype=np.int32)
+    X = arrays.to_image_units(uv, aspect)
+    layer["rest_uv"] = X.ravel()
+    layer["uv"] = X.ravel()
+    layer["frozen"] = np.zeros(X.size)
+    layer.metric = 'SURFACE'
+    layer.mask_token = _new_token()
+    images.mark_current(layer.mask, layer.mask_token)
+    session = LiveSession.from_layer(core, geo, obj, layer)
+    _sessions[(mesh.as_pointer(), uid)] = session
+    session.commit()
+    s.active_index = len(s.layers) - 1
+    material.rebuild(mesh)
+    return layer, warnings
+
+
+def remove_texture(obj, layer):
+    """Remove a layer, its UV map and mask, and rebuild the material."""
+    mesh = obj.data
+    s = mesh.depict_texture
+    index = next(i for i, candidate in enumerate(s.layers) if candidate.uid == layer.uid)
+    drop_session(obj, layer)
+    uv_layer = mesh.uv_layers.get(layer.uv_map)
+    if uv_layer is not None:
+        mesh.uv_layers.remove(uv_layer)
+    mask, image = layer.mask, layer.image
+    s.layers.remove(index)
+    s.active_index = min(s.active_index, len(s.layers) - 1)
+    material.rebuild(mesh)
+    for datablock in (mask, image):
+        if datablock is not None and datablock.users == 0:
+            bpy.data.images.remove(datablock)
+
+
+def move_layer(obj, index, direction):
+    """Move layer ``index`` one place up (+1, drawn over more) or down (-1)."""
+    s = settings(obj)
+    target = index + direction
+    if not (0 <= index < len(s.layers)) or not (0 <= target < len(s.layers)):
+        raise TextureOperationError("The texture cannot move further in that direction")
+    s.layers.move(index, target)
+    if s.active_index == index:
+        s.active_index = target
+    material.rebuild(obj.data)
