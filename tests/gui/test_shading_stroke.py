@@ -251,7 +251,12 @@ def scenario():
     yield from mouse.press(START_KEY)
     yield from draw_stroke(mouse, line, release=False)
     yield SETTLE
-    screenshot("shading_drawing.png")
+    drawing = screenshot("shading_drawing.png")
+    check(len(obj.depict_shading.strokes) == 0 and np.array_equal(positions(obj.data), V0),
+          "while the stroke is drawn the mesh is not changed yet")
+    grey_preview = grey_at(drawing, to_window(inner[1:-2]))
+    check(np.all(grey_preview < grey0_line[1:-2] - 0.2),
+          f"the live preview darkens the drawn part of the line ({np.round(grey_preview, 3)})")
     yield from mouse.event('LEFTMOUSE', 'RELEASE')
     yield SETTLE
     yield from mouse.press('RET')

@@ -55,6 +55,8 @@ _shader = None
 _handler = None
 _cache = {"key": None, "batch": None}
 _force_on = 0  # > 0 while the stroke tool runs
+# Live preview of the stroke being drawn: (object pointer, batch) or None.
+_preview = None
 
 
 def shader():
@@ -105,6 +107,19 @@ def _batch(obj):
     return _cache["batch"]
 
 
+def set_preview(obj, V, N, F):
+    """Draw these world arrays instead of obj's mesh until clear_preview()."""
+    global _preview
+    batch = batch_for_shader(shader(), 'TRIS', {"position": np.asarray(V, dtype=np.float32),
+                                                 "normal": np.asarray(N, dtype=np.float32)}, indices=F)
+    _preview = (obj.as_pointer(), batch)
+
+
+def clear_preview():
+    global _preview
+    _preview = None
+
+
 def enabled(context):
     settings = getattr(context.scene, "depict_shading", None)
     return settings is not None and (settings.display or _force_on > 0)
@@ -118,7 +133,8 @@ def _draw():
     region, rv3d = context.region, context.region_data
     if rv3d is None:
         return
-    batch = _batch(obj)
+    previewing = _preview is not None and _preview[0] == obj.as_pointer()
+    batch = _preview[1] if previewing else _batch(obj)
     if batch is None:
         return
     settings = context.scene.depict_shading
@@ -133,8 +149,13 @@ def _draw():
         eye = views.eye_direction(view)
     program = shader()
     depth = gpu.state.depth_test_get()
+    mask = gpu.state.depth_mask_get() if hasattr(gpu.state, "depth_mask_get") else False
+    if previewing:
+        # The preview surface may lie behind the mesh Blender draws: it gets
+        # a depth buffer of its own, so it covers the mesh while drawing.
+        gpu.state.active_framebuffer_get().clear(depth=1.0)
+        gpu.state.depth_mask_set(True)
     gpu.state.depth_test_set('LESS_EQUAL')
-    gpu.state.face_culling_set('NONE')
     try:
         program.bind()
         program.uniform_float("view_projection", rv3d.perspective_matrix)
@@ -146,6 +167,7 @@ def _draw():
         batch.draw(program)
     finally:
         gpu.state.depth_test_set(depth)
+        gpu.state.depth_mask_set(mask)
 
 
 _generation = 0
@@ -181,4 +203,5 @@ def unregister():
         bpy.types.SpaceView3D.draw_handler_remove(_handler, 'WINDOW')
         _handler = None
     _cache["key"], _cache["batch"] = None, None
+    clear_preview()
     _shader = None

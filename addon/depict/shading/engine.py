@@ -162,43 +162,62 @@ def mesh_hash(mesh):
     return digest.hexdigest()
 
 
+class Session:
+    """A mesh prepared for strokes: world-space arrays, the native editor and the solver inputs."""
+
+    def __init__(self, core, mesh, params, group_index=None):
+        sh = core.shading
+        if mesh.shape_keys is not None:
+            raise ShadingFailure(f"'{mesh.name}' has shape keys; apply or remove them before shading strokes")
+        self.core = core
+        self.tris = bridge_mesh.triangulate(mesh)
+        n = self.tris.V.shape[0]
+        if self.tris.F.shape[0] == 0:
+            raise ShadingFailure(f"'{mesh.name}' has no faces")
+        self.camera = camera(core, params)
+        self.model = shading_model(core, params)
+        self.attributes = stroke_attributes(core, params)
+        self.options = stroke_options(core, params)
+        self.M = np.asarray(params.object_matrix, dtype=np.float64).reshape(4, 4)
+        if abs(np.linalg.det(self.M[:3, :3])) < 1e-12:
+            raise ShadingFailure("The object's transform is degenerate (zero scale)")
+        self.used, self.F = triangles.compact(self.tris.F, n)
+        self.V = triangles.as_vertices(to_world(self.tris.V[self.used], self.M))
+        frozen = frozen_mask(mesh, group_index, params)
+        try:
+            self.editor = sh.ShadingEditor(self.V, self.F)
+        except core.MeshError as error:
+            raise ShadingFailure(f"'{mesh.name}' cannot be edited by shading strokes: {error}", "mesh")
+        if frozen is not None:
+            self.editor.frozen = np.ascontiguousarray(frozen[self.used])
+
+    def solve(self, points, preview=False):
+        """The native result dict for these points (pixels); ShadingFailure if the stroke cannot apply."""
+        sh = self.core.shading
+        points = np.ascontiguousarray(points, dtype=np.float64)
+        if points.ndim != 2 or points.shape[1] != 2 or points.shape[0] < 2:
+            raise ShadingFailure("A stroke needs at least two points", "zero_length")
+        solve = self.editor.preview_stroke if preview else self.editor.apply_stroke
+        try:
+            return solve(points, self.attributes, self.camera, self.model, self.options)
+        except sh.StrokeError as error:
+            raise ShadingFailure(str(error), error.kind)
+
+    def preview(self, points):
+        """World positions, the solver's vertex normals and faces of the stroke's result (no refinement)."""
+        result = self.solve(points, preview=True)
+        return result["V"], self.core.vertex_normals(result["V"], result["F"]), result["F"]
+
+
 def apply_stroke(core, mesh, params, group_index=None):
     """Apply one stroke to ``mesh`` (in place); returns a StrokeOutcome.
 
     group_index: index of params.frozen_group among the object's vertex
     groups (None if it has none of that name).
     """
-    sh = core.shading
-    if mesh.shape_keys is not None:
-        raise ShadingFailure(f"'{mesh.name}' has shape keys; apply or remove them before shading strokes")
-    tris = bridge_mesh.triangulate(mesh)
-    n = tris.V.shape[0]
-    if tris.F.shape[0] == 0:
-        raise ShadingFailure(f"'{mesh.name}' has no faces")
-    points = np.ascontiguousarray(params.points, dtype=np.float64)
-    if points.ndim != 2 or points.shape[1] != 2 or points.shape[0] < 2:
-        raise ShadingFailure("A stroke needs at least two points", "zero_length")
-    cam = camera(core, params)
-    model = shading_model(core, params)
-    attributes = stroke_attributes(core, params)
-    options = stroke_options(core, params)
-    M = np.asarray(params.object_matrix, dtype=np.float64).reshape(4, 4)
-    if abs(np.linalg.det(M[:3, :3])) < 1e-12:
-        raise ShadingFailure("The object's transform is degenerate (zero scale)")
-
-    used, F = triangles.compact(tris.F, n)
-    V = triangles.as_vertices(to_world(tris.V[used], M))
-    frozen = frozen_mask(mesh, group_index, params)
-    try:
-        editor = sh.ShadingEditor(V, F)
-    except core.MeshError as error:
-        raise ShadingFailure(f"'{mesh.name}' cannot be edited by shading strokes: {error}", "mesh")
-    if frozen is not None:
-        editor.frozen = np.ascontiguousarray(frozen[used])
-    try:
-        result = editor.apply_stroke(points, attributes, cam, model, options)
-    except sh.StrokeError as error:
-        raise ShadingFailure(str(error), error.kind)
+    session = Session(core, mesh, params, group_index)
+    result = session.solve(params.points)
+    tris, used, M = session.tris, session.used, session.M
 
     roi = np.asarray(result["roi"], dtype=np.int64)
     new_count = result["V"].shape[0] - used.size

@@ -39,6 +39,7 @@ class DEPICT_PT_shading_brush(_SubPanel, bpy.types.Panel):
         column = layout.column()
         column.prop(settings, "width")
         column.prop(settings, "pressure_width")
+        column.prop(settings, "live_preview")
         column.prop(settings, "softness")
         shading = column.column()
         shading.active = settings.kind == 'SHADING'

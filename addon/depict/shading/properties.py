@@ -125,6 +125,9 @@ class DepictShadingSettings(bpy.types.PropertyGroup):
     frozen: EnumProperty(name="Frozen", items=FROZEN_ITEMS, default='NONE')
     frozen_group: StringProperty(name="Frozen Group", description="Vertex group of the frozen region")
     pressure_width: BoolProperty(name="Pressure Width", description="Pen pressure scales the width", default=True)
+    live_preview: BoolProperty(name="Live Preview", default=True,
+                               description="Solve the stroke while it is drawn (without refinement) and show "
+                                           "the result")
     display: BoolProperty(name="Shading Edit Display", default=False,
                           description="Draw the active mesh with the shading widget's rho")
 

@@ -2,7 +2,9 @@
 """depict.shading_draw: the modal brush of Shading Edit mode (thesis ch. 2 §2.4).
 
 While it runs, the viewport shows the shading widget's rho (display.py).
-Drag with the left mouse button (or a pen) to draw a stroke; on release it
+Drag with the left mouse button (or a pen) to draw a stroke; while it is
+drawn, the stroke is solved without refinement about ten times a second and
+the display shows that result (Live Preview); on release it
 is applied with the brush settings of the Depict > Shading > Brush panel
 (pen pressure scales the width when "Pressure Width" is on), added to the
 stroke list and pushed as its own undo step. F resizes the brush as in
@@ -11,6 +13,8 @@ restores). 1 / 2 / 3 pick the shading, silhouette or highlight-motion brush.
 Esc or right click cancels the stroke being drawn; when no stroke is being
 drawn they, Enter and Space end the tool. Middle mouse and wheel navigate.
 """
+
+import time
 
 import bpy
 import gpu
@@ -28,6 +32,7 @@ _KIND_KEYS = {'ONE': 'SHADING', 'TWO': 'SILHOUETTE', 'THREE': 'HIGHLIGHT_MOTION'
 _STATUS = ("LMB drag: draw stroke    F: brush width    1/2/3: shading/silhouette/highlight brush    "
            "Esc/RMB: cancel stroke or leave    Enter: leave    MMB/Wheel: navigate")
 _COLOR = (1.0, 0.45, 0.1, 0.9)
+_PREVIEW_INTERVAL = 0.1  # seconds between live-preview solves while drawing
 _CIRCLE = 48
 
 
@@ -113,6 +118,7 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
             elif self._drawing:
                 self._points.append(self._cursor)
                 self._pressure.append(event.pressure if event.pressure > 0 else 1.0)
+                self._update_preview(context)
             self._region.tag_redraw()
             return {'RUNNING_MODAL'}
         if event.value != 'PRESS' and not (event.type == 'LEFTMOUSE' and event.value == 'RELEASE'):
@@ -133,10 +139,12 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
             self._cursor = self._region_co(event)
             self._points = [self._cursor]
             self._pressure = [event.pressure if event.pressure > 0 else 1.0]
+            self._start_preview(context)
             return {'RUNNING_MODAL'}
         if event.type == 'LEFTMOUSE' and event.value == 'RELEASE':
             if self._drawing:
                 self._drawing = False
+                self._stop_preview()
                 self._apply(context)
                 self._points = []
                 self._region.tag_redraw()
@@ -144,6 +152,7 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
         if event.type in {'ESC', 'RIGHTMOUSE'}:
             if self._drawing:
                 self._drawing = False
+                self._stop_preview()
                 self._points = []
                 self._hints(context, "Shading strokes: stroke cancelled")
                 self._region.tag_redraw()
@@ -164,6 +173,45 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
             return {'RUNNING_MODAL'}
         return {'RUNNING_MODAL'}
 
+    def _width(self, settings):
+        if settings.pressure_width and self._pressure:
+            return max(0.5, settings.width * float(np.mean(self._pressure)))
+        return settings.width
+
+    def _start_preview(self, context):
+        """A native session on the mesh as it is now, for live preview (no refinement)."""
+        self._session = None
+        self._last_preview = 0.0
+        settings = context.scene.depict_shading
+        if not settings.live_preview:
+            return
+        obj = context.active_object
+        try:
+            params = operators.build_params(context, settings, np.zeros((2, 2)),
+                                            views.region_view(self._region, self._rv3d))
+            self._session = engine.Session(native.load(), obj.data, params,
+                                           history.group_index(obj, params.frozen_group))
+        except engine.ShadingFailure:
+            self._session = None
+
+    def _update_preview(self, context):
+        session = getattr(self, "_session", None)
+        now = time.perf_counter()
+        if session is None or len(self._points) < 2 or now - self._last_preview < _PREVIEW_INTERVAL:
+            return
+        session.attributes.width = self._width(context.scene.depict_shading)
+        try:
+            display.set_preview(context.active_object, *session.preview(np.asarray(self._points)))
+        except engine.ShadingFailure:
+            display.clear_preview()
+        # Measured after the solve, so a slow solve does not starve the event loop.
+        self._last_preview = time.perf_counter()
+        display.tag_redraw(context)
+
+    def _stop_preview(self):
+        self._session = None
+        display.clear_preview()
+
     def _apply(self, context):
         settings = context.scene.depict_shading
         points = np.asarray(self._points, dtype=np.float64)
@@ -175,8 +223,7 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
         obj = context.active_object
         try:
             params = operators.build_params(context, settings, points, view)
-            if settings.pressure_width:
-                params.width = max(0.5, settings.width * float(np.mean(self._pressure)))
+            params.width = self._width(settings)
             outcome, note = history.apply_and_record(core, obj, params)
         except engine.ShadingFailure as failure:
             self.report({'ERROR'}, f"Shading stroke not applied: {failure}")
@@ -192,6 +239,7 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
         self._finish(context)
 
     def _finish(self, context):
+        self._stop_preview()
         handler = getattr(self, "_handler", None)
         if handler is not None:
             bpy.types.SpaceView3D.draw_handler_remove(handler, 'WINDOW')

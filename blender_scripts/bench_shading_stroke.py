@@ -1,0 +1,113 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Benchmark: one depict.shading_stroke end to end in Blender (thesis ch. 2 §2.7).
+
+    BLENDER_USER_SCRIPTS=<staged add-on scripts> blender --background --factory-startup \
+        --python blender_scripts/bench_shading_stroke.py [-- --repeat 3]
+
+A smooth height field (a grid with a Gaussian bump) seen from above by an
+orthographic scene camera, light from the view; one darkening stroke
+(multiply 0.7, width 30 px) across it, the light tilted so that the highlight lies away from it, with the ROI radius chosen so that
+about 1k, 4k, 10k and 45k vertices may move. For each size it prints the
+ROI size, the native time split (refine, trace, build, analyze, factor,
+solve; ShadingEditor.apply_stroke) and the whole operator's wall time
+(Blender mesh -> arrays, native stroke, write-back with refinement's new
+elements, stroke list), the minimum over the repeats (the mesh is rebuilt
+before each repeat).
+"""
+
+import sys
+import time
+
+import addon_utils
+import bpy
+import numpy as np
+
+CASES = (  # (grid cuts, ROI radius in pixels)
+    (40, 15.0),
+    (120, 60.0),
+    (200, 95.0),
+    (320, 185.0),
+)
+RESOLUTION = 1000
+
+
+def arguments():
+    argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
+    repeat = int(argv[argv.index("--repeat") + 1]) if "--repeat" in argv else 3
+    return repeat
+
+
+def build(cuts):
+    for obj in list(bpy.data.objects):
+        if obj.type == 'MESH':
+            bpy.data.objects.remove(obj)
+    for mesh in list(bpy.data.meshes):
+        if mesh.users == 0 or mesh.use_fake_user:
+            bpy.data.meshes.remove(mesh)
+    bpy.ops.mesh.primitive_grid_add(x_subdivisions=cuts, y_subdivisions=cuts, size=1.0)
+    obj = bpy.context.active_object
+    mesh = obj.data
+    V = np.empty(len(mesh.vertices) * 3, dtype=np.float32)
+    mesh.vertices.foreach_get("co", V)
+    V = V.reshape(-1, 3)
+    V[:, 2] = 0.08 * np.exp(-(V[:, 0] ** 2 + V[:, 1] ** 2) / (2 * 0.15 ** 2))
+    mesh.vertices.foreach_set("co", V.ravel())
+    mesh.update()
+    scene = bpy.context.scene
+    cam = scene.camera
+    cam.location = (0.0, 0.0, 5.0)
+    cam.rotation_euler = (0.0, 0.0, 0.0)
+    cam.data.type = 'ORTHO'
+    cam.data.ortho_scale = 1.2
+    scene.render.resolution_x = scene.render.resolution_y = RESOLUTION
+    scene.render.resolution_percentage = 100
+    return obj
+
+
+def stroke(radius):
+    points = [{"name": "", "co": (0.6, v)} for v in np.linspace(0.15, 0.85, 40)]
+    return bpy.ops.depict.shading_stroke(space='CAMERA', points=points, kind='SHADING', mode='MULTIPLY',
+                                         value=0.7, width=30.0, softness=0.5, light_source='DIRECTION',
+                                         light_direction=(-0.4, 0.0, 1.0),
+                                         roi_radius=radius)
+
+
+def main():
+    repeat = arguments()
+    addon_utils.enable("depict", default_set=True)
+    from depict.shading import engine
+
+    seconds_of = {}
+    original = engine.apply_stroke
+
+    def timed(*args, **kwargs):
+        outcome = original(*args, **kwargs)
+        seconds_of["last"] = outcome
+        return outcome
+
+    engine.apply_stroke = timed
+    print(f"Blender {bpy.app.version_string}")
+    print("| grid vertices | ROI vertices | new vertices | native refine | trace | build | analyze | factor "
+          "| solve | native total | operator (wall) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    for cuts, radius in CASES:
+        best = None
+        for _ in range(repeat):
+            obj = build(cuts)
+            n = len(obj.data.vertices)
+            start = time.perf_counter()
+            result = stroke(radius)
+            wall = time.perf_counter() - start
+            assert result == {'FINISHED'}, result
+            outcome = seconds_of["last"]
+            if best is None or wall < best[0]:
+                best = (wall, outcome, n)
+        wall, outcome, n = best
+        s = outcome.seconds
+        ms = {k: 1e3 * v for k, v in s.items()}
+        print(f"| {n:,} | {outcome.roi_size:,} | {outcome.new_vertices:,} | {ms['refine']:.0f} ms | "
+              f"{ms['trace']:.0f} ms | {ms['build']:.0f} ms | {ms['analyze']:.0f} ms | {ms['factor']:.0f} ms | "
+              f"{ms['solve']:.0f} ms | {ms['total']:.0f} ms | {1e3 * wall:.0f} ms |", flush=True)
+
+
+main()
