@@ -49,9 +49,8 @@ def bake_textures(context, obj, resolution=1024, margin=8, uv_map=BAKED_UV_MAP, 
     settings = mesh.depict_texture
     if len(settings.layers) == 0:
         raise BakeProblem(f"Mesh '{mesh.name}' has no Depict texture to bake")
-    if not hasattr(bpy.ops.object, "bake") or "CYCLES" not in {e.identifier for e in
-                                                            bpy.types.RenderSettings.bl_rna.properties["engine"].enum_items}:
-        raise BakeProblem("Baking needs the Cycles render engine, which this Blender does not have")
+    if not hasattr(context.scene, "cycles"):
+        raise BakeProblem("Baking needs the Cycles render engine; enable the Cycles add-on")
     layered = material.rebuild(mesh)
     _smart_project(context, obj, uv_map, island_margin=0.01)
 
@@ -83,10 +82,12 @@ def bake_textures(context, obj, resolution=1024, margin=8, uv_map=BAKED_UV_MAP, 
              "active": context.view_layer.objects.active}
     try:
         scene.render.engine = 'CYCLES'
-        saved["samples"] = scene.cycles.samples
-        saved["device"] = scene.cycles.device
-        scene.cycles.samples = 4
-        scene.cycles.device = 'CPU'
+        cycles = scene.cycles
+        saved["cycles"] = {key: getattr(cycles, key) for key in ("samples", "device", "use_denoising")}
+        cycles.samples = 4
+        cycles.device = 'CPU'
+        # A Cycles without OpenImageDenoise (Debian's 3.4) drops a denoised bake silently: all black.
+        cycles.use_denoising = False
         for o in saved["selection"]:
             o.select_set(False)
         obj.select_set(True)
@@ -102,9 +103,8 @@ def bake_textures(context, obj, resolution=1024, margin=8, uv_map=BAKED_UV_MAP, 
         tree.nodes.remove(emission)
         material.rebuild(mesh)
         scene.render.engine = saved["engine"]
-        if "samples" in saved:
-            scene.cycles.samples = saved["samples"]
-            scene.cycles.device = saved["device"]
+        for key, value in saved.get("cycles", {}).items():
+            setattr(scene.cycles, key, value)
         obj.select_set(False)
         for o in saved["selection"]:
             o.select_set(True)
