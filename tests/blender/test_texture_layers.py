@@ -144,7 +144,9 @@ def test_layers_reorder_and_remove_rebuild_the_material(addon, picture, tmp_path
     with pytest.raises(RuntimeError, match="cannot move further"):
         bpy.ops.depict.move_texture_layer(direction='DOWN')
     uv_names = [layer.uv_map for layer in settings.layers]
+    mask_names = [layer.mask.name for layer in settings.layers]
     assert bpy.ops.depict.remove_texture() == {'FINISHED'}
+    assert mask_names[0] not in bpy.data.images and mask_names[1] in bpy.data.images
     assert [layer.uid for layer in settings.layers] == [first_uid]
     assert uv_names[0] not in obj.data.uv_layers and uv_names[1] in obj.data.uv_layers
     assert f"Depict {second_uid} image" not in settings.material.node_tree.nodes

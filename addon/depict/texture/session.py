@@ -4,27 +4,39 @@ depict.* texture operator calls, and what modal tools call per mouse move.
 
 API for tools
 -------------
-    from depict.texture import session as ts
-    from depict.texture.picking import SurfacePoint
+    from depict.texture import arrays, session as ts      # (bl_ext.<repo>.depict... as an extension)
 
     s = ts.get_session(obj)            # LiveSession of the active layer (or get_session(obj, layer))
+    p = s.pick(region, rv3d, xy)       # SurfacePoint under region pixel xy (raises picking.PickMissed)
+
     # Place (G/R/S-like): preview per mouse move, apply once on confirm
     S = arrays.image_motion(translate=(du, dv), rotate=angle, scale=f, pivot=(0.5, 0.5), aspect=s.aspect)
-    s.preview_similarity(S)            # writes S(uv) to the UV map only, no solve
-    s.apply_similarity(S)              # on confirm; or s.place_two_points(p1, uv1, p2, uv2)
+    s.preview_similarity(S)            # writes S(uv) to the UV map only: no solve, nothing stored
+    s.apply_similarity(S)              # on confirm (one factorization); or s.place_two_points(p1, uv1, p2, uv2)
+
     # Deform: click-drag = live constraint, release = pushpin
-    ring = s.ring_faces_view(screen, centre, radius_px)   # radius widget (optional), or ring_faces_scene
-    cid = s.begin_live_constraint(point, ring_faces=ring) # grabs the texture under `point`
-    s.move_live_constraint(cid, point); s.write_uvs()     # per mouse move: one solve, no refactor
-    pin = s.release_to_pin(cid)        # or s.cancel_live_constraint(cid)
-    s.remove_pin(pin.uid)              # X on a selected pin: springs back
-    s.glue_faces(faces) / s.glue_stroke(points, radius)   # Glue brush (one refactor per call)
+    ring = s.ring_faces_view(s.vertex_screen(region, rv3d), xy, radius_px)   # radius widget (F), optional;
+                                       # s.ring_faces_scene(p, radius) for mesh units
+    h = s.begin_live_constraint(p, ring_faces=ring)   # grabs the texture under p; h is a handle
+    s.move_live_constraint(h, p2); s.write_uvs()      # per mouse move: one solve, never a refactor
+    s.move_live_constraints([h1, h2], [p1, p2])       # several at once, one solve
+    pin = s.release_to_pin(h)          # or s.cancel_live_constraint(h); pin.uid == h
+    s.remove_pin(pin.uid)              # X on a selected pin: the texture springs back
+    s.add_pin(p, texture_point=None)   # a pin without dragging; s.move_pin(uid, p)
+
+    # Glue brush, plastic, airbrush
+    s.glue_stroke(points, radius)      # or s.glue_faces(faces); one refactor per call; s.unglue(uid)
     s.make_plastic()
-    s.airbrush_dab(point, radius_px, flow, screen_triangle=..., centre=...)  # Blend
-    s.commit()                         # store everything in the .blend (one undo step's worth)
-    s.revert()                         # Esc / right click: back to the last commit
-Read-only helpers: s.uv (#PV, 2 UV), s.uv_at(point), s.pins, s.pin_locations(),
-s.glued_faces(), s.patch_faces, s.mask_pixels(), locations via picking.location.
+    s.airbrush_dab(p, radius_px, flow, screen_triangle=s.screen_triangle(region, rv3d, p.face), centre=xy)
+
+    s.commit()                         # store everything in the .blend (then return FINISHED: one undo step)
+    s.revert()                         # Esc / right click: back to the last commit, UVs and mask included
+
+Read-only: s.uv / s.rest_uv (#PV, 2 UV, rows = s.patch_vertices), s.uv_at(p),
+s.pins (Pin: uid, point, texture_point, ring), s.pin_locations() (mesh-local
+(k, 3)), s.glued_faces(), s.patch_faces, s.live_constraints,
+s.live_texture_point(h), s.mask_pixels(), s.geometry (V, F, positions()),
+s.project(region, rv3d, local_points).
 
 Hold a LiveSession only during one operator or modal invocation: undo and
 file loads replace Blender's data. get_session() is cheap when nothing
@@ -52,7 +64,7 @@ import numpy as np
 
 from .. import native
 from ..bridge import mesh as bridge_mesh
-from . import arrays, images, material
+from . import arrays, images, material, picking
 from .picking import SurfacePoint
 
 MAX_UV_MAPS = 8  # Blender's limit per mesh
@@ -382,6 +394,24 @@ class LiveSession:
     def pin_locations(self):
         """Local positions (k, 3) of the pins, in self.pins order."""
         return self.geometry.positions([p.point for p in self.pins])
+
+    # ---- the 3D viewport (region pixels; see picking.py)
+
+    def pick(self, region, rv3d, xy):
+        """The surface point under region pixel xy (raises picking.PickMissed)."""
+        return picking.pick_region(self.geometry, self.obj, region, rv3d, xy)
+
+    def project(self, region, rv3d, local_points):
+        """Region pixels (k, 2) of mesh-local points, NaN behind the viewer."""
+        return picking.project(self.obj, region, rv3d, local_points)
+
+    def screen_triangle(self, region, rv3d, face):
+        """Region pixels (3, 2) of a loop triangle's corners (for airbrush_dab)."""
+        return self.project(region, rv3d, self.geometry.V[self.geometry.F[face]])
+
+    def vertex_screen(self, region, rv3d):
+        """Region pixels (#V, 2) of every mesh vertex (for ring_faces_view)."""
+        return self.project(region, rv3d, self.geometry.V)
 
     def glued_faces(self):
         """Loop triangles under glue (brush strokes and radius rings), ascending."""

@@ -1,0 +1,156 @@
+"""texture.session, the Python API the modal tools call per mouse move:
+live constraints never refactor, the API and the operators agree, revert
+and the cache's staleness checks (vertex edits, undo of remove/reorder)."""
+
+import importlib
+
+import bpy
+import numpy as np
+import pytest
+
+from test_texture_support import (assert_same_state, curved_grid, layer_state, loop_uvs, point_above, positions,
+                                  texture_api, uv_at, window_override, write_image)
+
+
+@pytest.fixture
+def textured(addon, tmp_path):
+    path = write_image(tmp_path / "picture.png", 64, 32)
+    obj = curved_grid(24)
+    face, bary = point_above(obj, 0.0, 0.0)
+    assert bpy.ops.depict.add_texture(filepath=path, face=face, barycentric=bary, height=0.8,
+                                      up=(0.0, 1.0, 0.0)) == {'FINISHED'}
+    return obj
+
+
+def P(SurfacePoint, obj, x, y):
+    return SurfacePoint.of(*point_above(obj, x, y))
+
+
+def test_live_drag_is_exact_every_move_and_never_refactors(addon, textured):
+    session, SurfacePoint = texture_api(addon)
+    obj = textured
+    s = session.get_session(obj)
+    h = s.begin_live_constraint(P(SurfacePoint, obj, 0.0, 0.0))
+    grabbed = s.live_texture_point(h)
+    factorizations = s.native.factorizations
+    for t in np.linspace(0.0, 1.0, 12):
+        target = P(SurfacePoint, obj, 0.12 * t, 0.06 * t)
+        s.move_live_constraint(h, target)
+        np.testing.assert_allclose(s.uv_at(target), grabbed, atol=1e-9)
+    s.write_uvs()
+    np.testing.assert_allclose(uv_at(obj, obj.data.depict_texture.layers[0].uv_map, *point_above(obj, 0.12, 0.06)),
+                               grabbed, atol=1e-6)
+    # A second live constraint, both moving in one solve.
+    h2 = s.begin_live_constraint(P(SurfacePoint, obj, -0.3, 0.0))
+    second = s.live_texture_point(h2)
+    a, b = P(SurfacePoint, obj, 0.1, 0.1), P(SurfacePoint, obj, -0.35, -0.05)
+    s.move_live_constraints([h, h2], [a, b])
+    np.testing.assert_allclose(s.uv_at(a), grabbed, atol=1e-9)
+    np.testing.assert_allclose(s.uv_at(b), second, atol=1e-9)
+    assert s.native.factorizations == factorizations  # dragging never refactors
+    with pytest.raises(session.TextureOperationError, match="Release or cancel"):
+        s.commit()
+    s.cancel_live_constraint(h2)
+    pin = s.release_to_pin(h)
+    assert pin.uid == h and s.live_constraints == ()
+    s.commit()
+    layer = obj.data.depict_texture.layers[0]
+    assert len(layer.pins) == 1 and tuple(layer.pins[0]["texture_point"]) == tuple(grabbed)
+
+
+def test_api_and_operator_agree(addon, textured, tmp_path):
+    session, SurfacePoint = texture_api(addon)
+    obj = textured
+    start, end = point_above(obj, 0.05, 0.0), point_above(obj, 0.15, 0.08)
+    assert bpy.ops.depict.drag_texture(face=start[0], barycentric=start[1], face_to=end[0],
+                                       barycentric_to=end[1]) == {'FINISHED'}
+    by_operator = loop_uvs(obj.data, obj.data.depict_texture.layers[0].uv_map).copy()
+    bpy.ops.depict.remove_pin(index=0)
+    s = session.get_session(obj)
+    h = s.begin_live_constraint(SurfacePoint.of(*start))
+    s.move_live_constraint(h, SurfacePoint.of(*end))
+    s.release_to_pin(h)
+    s.commit()
+    np.testing.assert_array_equal(loop_uvs(obj.data, obj.data.depict_texture.layers[0].uv_map), by_operator)
+
+
+def test_revert_returns_to_the_last_commit(addon, textured):
+    session, SurfacePoint = texture_api(addon)
+    obj = textured
+    state = layer_state(obj)
+    s = session.get_session(obj)
+    h = s.begin_live_constraint(P(SurfacePoint, obj, 0.0, 0.0))
+    s.move_live_constraint(h, P(SurfacePoint, obj, 0.1, 0.0))
+    s.write_uvs()
+    s.airbrush_dab(P(SurfacePoint, obj, 0.0, 0.0), 0.2, 0.5)
+    assert np.abs(loop_uvs(obj.data, obj.data.depict_texture.layers[0].uv_map) - state["uv"]).max() > 1e-3
+    s.revert()
+    assert_same_state(state, layer_state(obj))
+    assert s.live_constraints == () and len(s.pins) == 0
+    mask = obj.data.depict_texture.layers[0].mask
+    alpha = np.empty(mask.size[0] * mask.size[1] * 4, dtype=np.float32)
+    mask.pixels.foreach_get(alpha)
+    assert np.all(alpha[3::4] == 1.0)
+    # A preview shows a similarity without storing anything.
+    arrays = importlib.import_module(addon.__name__ + ".texture.arrays")
+    s.preview_similarity(arrays.image_motion(translate=(0.2, 0.0), aspect=s.aspect))
+    assert np.abs(loop_uvs(obj.data, obj.data.depict_texture.layers[0].uv_map) - state["uv"]).max() > 0.1
+    assert obj.data.depict_texture.layers[0].state_token == state["token"]
+    s.revert()
+    assert_same_state(state, layer_state(obj))
+
+
+def test_moved_vertices_rebuild_the_session(addon, textured):
+    session, SurfacePoint = texture_api(addon)
+    obj = textured
+    s = session.get_session(obj)
+    assert session.get_session(obj) is s  # nothing changed: the cached session
+    V = positions(obj.data)
+    V[:, 2] *= 1.5
+    obj.data.vertices.foreach_set("co", V.ravel())
+    obj.data.update()
+    rebuilt = session.get_session(obj)
+    assert rebuilt is not s
+    np.testing.assert_allclose(rebuilt.geometry.V, V)
+    # A topology change is reported, not silently misread.
+    bpy.ops.object.mode_set(mode='EDIT')
+    bpy.ops.mesh.select_all(action='SELECT')
+    bpy.ops.mesh.subdivide()
+    bpy.ops.object.mode_set(mode='OBJECT')
+    with pytest.raises(session.TextureOperationError, match="topology of mesh 'Curved' changed"):
+        session.get_session(obj)
+    with pytest.raises(RuntimeError, match="topology of mesh 'Curved' changed"):
+        bpy.ops.depict.make_plastic()
+
+
+def test_undo_of_remove_and_reorder(addon, textured, tmp_path):
+    second = write_image(tmp_path / "second.png", 16, 16)
+    with window_override():
+        obj = textured
+        name = obj.name
+        face, bary = point_above(obj, 0.3, 0.3)
+        bpy.ops.depict.add_texture(filepath=second, face=face, barycentric=bary, height=0.3)
+        obj = bpy.data.objects[name]
+        uids = [layer.uid for layer in obj.data.depict_texture.layers]
+        states = [layer_state(obj, 0), layer_state(obj, 1)]
+        bpy.ops.ed.undo_push(message="two layers")
+        assert bpy.ops.depict.move_texture_layer('EXEC_DEFAULT', True, direction='DOWN') == {'FINISHED'}
+        obj = bpy.data.objects[name]
+        assert [layer.uid for layer in obj.data.depict_texture.layers] == uids[::-1]
+        bpy.ops.ed.undo()
+        obj = bpy.data.objects[name]
+        assert [layer.uid for layer in obj.data.depict_texture.layers] == uids
+        assert bpy.ops.depict.remove_texture('EXEC_DEFAULT', True, layer=0) == {'FINISHED'}
+        obj = bpy.data.objects[name]
+        assert [layer.uid for layer in obj.data.depict_texture.layers] == uids[1:]
+        bpy.ops.ed.undo()
+        obj = bpy.data.objects[name]
+        assert [layer.uid for layer in obj.data.depict_texture.layers] == uids
+        for i in range(2):
+            assert_same_state(states[i], layer_state(obj, i))
+        nodes = obj.data.depict_texture.material.node_tree.nodes
+        assert all(f"Depict {uid} image" in nodes for uid in uids)
+        # Edits work on both restored layers.
+        for i in range(2):
+            start = point_above(obj, 0.0, 0.0) if i == 0 else point_above(obj, 0.3, 0.3)
+            assert bpy.ops.depict.add_pin(layer=i, face=start[0], barycentric=start[1]) == {'FINISHED'}
