@@ -18,7 +18,8 @@ Scenario:
   3. Ctrl+Z: the mesh and the stroke list are back as they were.
   4. Start again, drag, Esc (cancels the stroke being drawn), Esc (leaves):
      nothing changed. F resizes the brush; Esc restores the width.
-  5. Second View splits the viewport into two 3D views.
+  5. depict.shading_stroke with the line's region points applies the same
+     stroke from a script; Second View splits the viewport into two 3D views.
 
 Screenshots in --out: shading_before.png, shading_drawing.png,
 shading_after.png, shading_undone.png, shading_second_view.png.
@@ -306,7 +307,14 @@ def scenario():
     check(len(obj.depict_shading.strokes) == 0 and np.array_equal(positions(obj.data), V0),
           "a cancelled stroke changes nothing")
 
-    phase("second view")
+    phase("the scripted operator in this viewport, then a second view")
+    with override():
+        result = bpy.ops.depict.shading_stroke(space='REGION',
+                                               points=[{"name": "", "co": tuple(p)} for p in line])
+    check(result == {'FINISHED'} and len(obj.depict_shading.strokes) == 1,
+          "depict.shading_stroke with region points applies the same stroke")
+    check(np.all(widget_rho(obj, inner) < 0.9), "and darkens the line")
+    yield SETTLE
     with override():
         bpy.ops.screen.screen_full_area()  # back from the maximised viewport: it cannot be split
     yield SETTLE
