@@ -9,10 +9,11 @@ orthographic scene camera, light from the view; one darkening stroke
 (multiply 0.7, width 30 px) across it, the light tilted so that the highlight lies away from it, with the ROI radius chosen so that
 about 1k, 4k, 10k and 45k vertices may move. For each size it prints the
 ROI size, the native time split (refine, trace, build, analyze, factor,
-solve; ShadingEditor.apply_stroke) and the whole operator's wall time
+solve; ShadingEditor.apply_stroke), the whole operator's wall time
 (Blender mesh -> arrays, native stroke, write-back with refinement's new
-elements, stroke list), the minimum over the repeats (the mesh is rebuilt
-before each repeat).
+elements, stroke list) and one live-preview solve (engine.Session.preview:
+preview_stroke, no refinement, plus vertex normals), the minimum over the
+repeats (the mesh is rebuilt before each repeat).
 """
 
 import sys
@@ -72,6 +73,24 @@ def stroke(radius):
                                          roi_radius=radius)
 
 
+def time_preview(cuts, radius):
+    """One live-preview solve of the same stroke (what the tool runs while drawing), seconds."""
+    from depict import native
+    from depict.shading import engine, views
+    obj = build(cuts)
+    scene = bpy.context.scene
+    view = views.camera_view(scene, bpy.context.evaluated_depsgraph_get())
+    light = np.array([-0.4, 0.0, 1.0], dtype=np.float32)
+    params = engine.StrokeParams(value=0.7, width=30.0, softness=0.5, view_matrix=view[0], window_matrix=view[1],
+                                 region_size=view[2], light=light, roi_radius=radius,
+                                 object_matrix=np.array([list(r) for r in obj.matrix_world]))
+    session = engine.Session(native.load(), obj.data, params)
+    points = np.array([(0.6 * view[2][0], v * view[2][1]) for v in np.linspace(0.15, 0.85, 40)])
+    start = time.perf_counter()
+    session.preview(points)
+    return time.perf_counter() - start
+
+
 def main():
     repeat = arguments()
     addon_utils.enable("depict", default_set=True)
@@ -88,8 +107,8 @@ def main():
     engine.apply_stroke = timed
     print(f"Blender {bpy.app.version_string}")
     print("| grid vertices | ROI vertices | new vertices | native refine | trace | build | analyze | factor "
-          "| solve | native total | operator (wall) |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+          "| solve | native total | operator (wall) | live preview |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for cuts, radius in CASES:
         best = None
         for _ in range(repeat):
@@ -103,11 +122,13 @@ def main():
             if best is None or wall < best[0]:
                 best = (wall, outcome, n)
         wall, outcome, n = best
+        preview = min(time_preview(cuts, radius) for _ in range(repeat))
         s = outcome.seconds
         ms = {k: 1e3 * v for k, v in s.items()}
         print(f"| {n:,} | {outcome.roi_size:,} | {outcome.new_vertices:,} | {ms['refine']:.0f} ms | "
               f"{ms['trace']:.0f} ms | {ms['build']:.0f} ms | {ms['analyze']:.0f} ms | {ms['factor']:.0f} ms | "
-              f"{ms['solve']:.0f} ms | {ms['total']:.0f} ms | {1e3 * wall:.0f} ms |", flush=True)
+              f"{ms['solve']:.0f} ms | {ms['total']:.0f} ms | {1e3 * wall:.0f} ms | {1e3 * preview:.0f} ms |",
+              flush=True)
 
 
 main()
