@@ -224,10 +224,10 @@ def widget_rho(obj, region_points):
 
 
 def draw_stroke(mouse, line, release=True):
-    yield from mouse.move_to(line[0])
+    yield from mouse.move_to(line[0], steps=2)
     yield from mouse.event('LEFTMOUSE', 'PRESS')
     for p in line[1:]:
-        yield from mouse.move_to(p, steps=2)
+        yield from mouse.move_to(p, steps=1)
     if release:
         yield from mouse.event('LEFTMOUSE', 'RELEASE')
 
@@ -287,18 +287,21 @@ def scenario():
     obj = bpy.data.objects["Patch"]
     check(len(obj.depict_shading.strokes) == 0, "Ctrl+Z removes the stroke from the list")
     check(np.array_equal(positions(obj.data), V0), "Ctrl+Z restores the mesh")
-    screenshot("shading_undone.png")
+    undone = screenshot("shading_undone.png")
+    grey_undone = grey_at(undone, to_window(inner))
+    check(np.all(np.abs(grey_undone - grey0_line) < 0.02),
+          f"and the display shows the restored mesh ({grey_undone.mean():.3f})")
 
     phase("cancel: Esc while drawing, Esc to leave; F resize then Esc")
-    yield from mouse.move_to(line[0])
+    yield from mouse.move_to(line[0], steps=2)
     yield from mouse.press(START_KEY)
-    yield from draw_stroke(mouse, line, release=False)
+    yield from draw_stroke(mouse, line[::3], release=False)
     yield from mouse.press('ESC')
     yield from mouse.event('LEFTMOUSE', 'RELEASE')
     settings = bpy.context.scene.depict_shading
     width = settings.width
     yield from mouse.press('F')
-    yield from mouse.move_to((mouse.co.x + 40, mouse.co.y), steps=3)
+    yield from mouse.move_to((mouse.co.x + 40, mouse.co.y), steps=2)
     check(abs(settings.width - width) > 5, f"F resizes the brush ({width} -> {settings.width:.1f})")
     yield from mouse.press('ESC')
     check(settings.width == width, "Esc restores the brush width")

@@ -173,6 +173,7 @@ def _draw():
 _generation = 0
 
 
+@bpy.app.handlers.persistent  # stays registered across file loads
 def _on_depsgraph_update(scene, depsgraph):
     global _generation
     for update in depsgraph.updates:
