@@ -32,9 +32,10 @@ def state(addon):
 
 def small_model():
     """A body, an arm connected to it, a second arm; returns nothing (uses the operators)."""
-    assert bpy.ops.depict.add_ellipsoid(points=points_arg(ellipse_stroke((500, 500), 200, 120)), name="body") == {'FINISHED'}
-    assert bpy.ops.depict.add_cylinder(points=points_arg(line_stroke((380, 520), (150, 720))), name="arm") == {'FINISHED'}
-    assert bpy.ops.depict.add_cylinder(points=points_arg(line_stroke((620, 520), (850, 700))), name="arm2") == {'FINISHED'}
+    ok = {'FINISHED'}
+    assert bpy.ops.depict.add_ellipsoid(points=points_arg(ellipse_stroke((500, 500), 200, 120)), name="body") == ok
+    assert bpy.ops.depict.add_cylinder(points=points_arg(line_stroke((380, 520), (150, 720))), name="arm") == ok
+    assert bpy.ops.depict.add_cylinder(points=points_arg(line_stroke((620, 520), (850, 700))), name="arm2") == ok
     assert bpy.ops.depict.add_annotation(kind='CONNECTION', refs=refs_arg([1, 2]),
                                          curve=points_arg([(360, 540)])) == {'FINISHED'}
     assert bpy.ops.depict.add_annotation(kind='CONNECTION', refs=refs_arg([1, 3]),
@@ -100,7 +101,7 @@ def test_bad_json_leaves_the_scene_unchanged(addon, tmp_path):
     assert state(addon) == before
 
 
-# ---- persistence (undo: tests/gui/test_annotate_spine.py, Ctrl+Z in a window) ---------------------------------------------------------------------
+# ---- persistence (undo: tests/gui/test_annotate_spine.py, Ctrl+Z in a window) -------------------
 
 
 def test_save_and_reopen_keeps_the_model_editable(addon, tmp_path):

@@ -234,7 +234,8 @@ def test_connection_puts_the_curve_on_both_surfaces(addon):
     assert bpy.ops.depict.add_ellipsoid(points=points_arg(ellipse_stroke((680, 380), 90, 60)), tilt=0.5) == {'FINISHED'}
     an, model = annotate(addon), model_module(addon)
     point = np.array([[640.0, 420.0]])
-    assert bpy.ops.depict.add_annotation(kind='CONNECTION', refs=refs_arg([1, 2]), curve=points_arg(point)) == {'FINISHED'}
+    assert bpy.ops.depict.add_annotation(kind='CONNECTION', refs=refs_arg([1, 2]),
+                                         curve=points_arg(point)) == {'FINISHED'}
     result, _ = model.rebuild(an, bpy.context.scene)
     xy = model.pixels_to_world(bpy.context.scene, point)[0]
     depths = [an.SurfaceDepth(p.V, p.F).at(xy, an.FaceSide.FRONT) for p in result.parts]

@@ -17,13 +17,17 @@ Scenario:
      out of the image plane (tilt > 0, the spine and the mesh gain depth),
      and the meshes update during the drag.
   4. Start dragging the other tilt handle and press Esc: it is restored.
-  5. Draw a closed loop over the head: an ellipsoid. Draw a 3-pixel
-     stroke: nothing is added.
-  6. Ctrl+Z three times: the ellipsoid, the tilt, then the cylinder are undone.
+  5. Draw a closed loop over the head: an ellipsoid.
+  6. Draw the body; Shift-click where the arm overlaps it: a connection
+     (the one-point variant) between the two. A Shift-click over one
+     primitive only is refused.
+  7. A 3-pixel stroke adds nothing, and the next stroke still works.
+  8. Ctrl+Z six times: the last cylinder, the connection, the body, the head ellipsoid, the
+     tilt, then the cylinder are undone.
 
 Screenshots in --out: annotate_spine.png (after drawing), annotate_tilt.png
 (after the tilt drag, the checking view shows the lifted arm),
-annotate_ellipsoid.png, annotate_undone.png. Exit 0 on success, 1 on the
+annotate_ellipsoid.png, annotate_connection.png, annotate_undone.png. Exit 0 on success, 1 on the
 first failed check, 2 from the watchdog.
 """
 
@@ -279,12 +283,48 @@ def scenario():
     check(abs(e["major"] / s["_pixel_size"] - 80) < 8 and abs(e["minor"] / s["_pixel_size"] - 60) < 8,
           f"fitted axes match the loop ({e['major'] / s['_pixel_size']:.1f}, {e['minor'] / s['_pixel_size']:.1f} px)")
     screenshot("annotate_ellipsoid.png")
+
+    phase("a body, and a Shift-click in the overlap of arm and body connects them")
+    body = [to_region(pixel_to_world(188 + 110 * math.cos(a), 282 + 88 * math.sin(a)))
+            for a in [2 * math.pi * k / 24 for k in range(25)]]
+    yield from mouse.stroke(body, steps=1)
+    check(len(s.primitives) == 3, f"the second closed stroke made the body ({[p.kind for p in s.primitives]})")
+    yield from mouse.move_to(to_region(pixel_to_world(108, 228)))
+    yield from mouse.event('LEFTMOUSE', 'PRESS', shift=True)
+    yield from mouse.event('LEFTMOUSE', 'RELEASE', shift=True)
+    yield SETTLE
+    check(len(s.annotations) == 1 and s.annotations[0].kind == 'CONNECTION', "Shift-click made a connection")
+    from depict.annotate import model as model_api
+    conn = model_api.annotation_dict(s.annotations[0])
+    check({conn["first"], conn["second"]} == {cyl["id"], primitive(2)["id"]} and len(conn["curve"]) == 1,
+          f"between the arm and the body, the one-point variant ({conn['first']}, {conn['second']})")
+    result, problems = model_api.rebuild(an, bpy.context.scene)
+    check(problems == {} and len(result.parts) == 3, "the connected model builds")
+    yield from mouse.move_to(to_region(pixel_to_world(300, 60)))
+    yield from mouse.event('LEFTMOUSE', 'PRESS', shift=True)
+    yield from mouse.event('LEFTMOUSE', 'RELEASE', shift=True)
+    yield SETTLE
+    check(len(s.annotations) == 1, "a connection over fewer than two primitives is refused")
     tiny = to_region(pixel_to_world(300, 400))
     yield from mouse.stroke([tiny, tiny + Vector((2, 1))])
-    check(len(s.primitives) == 2, "a too short stroke adds nothing")
+    check(len(s.primitives) == 3, "a too short stroke adds nothing")
+    # and the tool goes on: the rejections are status-bar warnings, no popup eats the next stroke
+    yield from mouse.stroke([to_region(pixel_to_world(*p)) for p in ((330, 300), (345, 330), (355, 360))])
+    check(len(s.primitives) == 4 and s.primitives[3].kind == 'CYLINDER',
+          f"the next stroke works ({[p.kind for p in s.primitives]})")
+    screenshot("annotate_connection.png")
 
     phase("undo: Ctrl+Z")
     yield from mouse.move_to(to_region(pixel_to_world(330, 40)))
+    yield from mouse.press('Z', ctrl=True)
+    yield SETTLE
+    check(len(settings().primitives) == 3, "Ctrl+Z removes the last cylinder")
+    yield from mouse.press('Z', ctrl=True)
+    yield SETTLE
+    check(len(settings().annotations) == 0, "Ctrl+Z removes the connection")
+    yield from mouse.press('Z', ctrl=True)
+    yield SETTLE
+    check(len(settings().primitives) == 2, "Ctrl+Z removes the body")
     yield from mouse.press('Z', ctrl=True)
     yield SETTLE
     check(len(settings().primitives) == 1, "Ctrl+Z removes the ellipsoid")

@@ -150,3 +150,38 @@ def drag(an, p, kind, index, side, grab_t, target, symmetric=False):
         else:
             raise ValueError(f"an ellipsoid has no {kind} handle")
     return q
+
+
+def outline(an, p):
+    """The 2D outline polygon (n, 2) of a primitive dict: what the interaction view shows."""
+    if p["type"] == schema.CYLINDER:
+        return an.cylinder_outline(solved(an, p)[1])
+    ellipse = an.Ellipse2(center=np.array(p["center"], dtype=np.float64), major=p["major"], minor=p["minor"],
+                          angle=p["angle"])
+    return an.ellipse_points(ellipse, 64)
+
+
+def inside(polygon, points):
+    """Boolean per point (m, 2): inside the closed polygon (n, 2), even-odd rule."""
+    Q = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    A = np.asarray(polygon, dtype=np.float64)
+    B = np.roll(A, -1, axis=0)
+    ay, by = A[None, :, 1], B[None, :, 1]
+    qy = Q[:, None, 1]
+    crosses = (ay > qy) != (by > qy)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        x = A[None, :, 0] + (qy - ay) * (B[None, :, 0] - A[None, :, 0]) / (by - ay)
+    return (np.count_nonzero(crosses & (Q[:, None, 0] < x), axis=1) % 2) == 1
+
+
+def primitives_under(an, primitives, points):
+    """Ids of the primitives whose outline covers some of the points, most covered first."""
+    counts = []
+    for p in primitives:
+        try:
+            n = int(np.count_nonzero(inside(outline(an, p), points)))
+        except ValueError:
+            continue
+        if n:
+            counts.append((-n, p["id"]))
+    return [pid for _n, pid in sorted(counts)]

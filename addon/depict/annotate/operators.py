@@ -258,19 +258,25 @@ class DEPICT_OT_add_annotation(_ModelOperator, bpy.types.Operator):
             d = {"type": kind, "primitives": ids}
         else:
             d = {"type": kind, "sections": [{"primitive": r.primitive, "t": r.t} for r in self.refs]}
-        scene = context.scene
-        known = {p.id for p in model.settings(scene).primitives}
-        missing = sorted(set(schema.referenced_ids(d)) - known)
-        if missing:
-            self.report({'ERROR'}, "No primitive with id {}".format(", ".join(map(str, missing))))
-            return {'CANCELLED'}
-        try:  # the core's own checks (cycles, counts) before anything changes
-            model.check(an, dict(model.read(scene), annotations=model.read(scene)["annotations"] + [d]))
-        except ValueError as error:
-            self.report({'ERROR'}, explain(error))
-            return {'CANCELLED'}
-        return apply_change(self, context, an,
-                            lambda scene: model.set_annotation(model.settings(scene).annotations.add(), d))
+        return add_annotation(self, context, an, d)
+
+
+def add_annotation(op, context, an, d):
+    """Add the canonical annotation dict d after the core's checks; report and change nothing if they fail."""
+    scene = context.scene
+    known = {p.id for p in model.settings(scene).primitives}
+    missing = sorted(set(schema.referenced_ids(d)) - known)
+    if missing:
+        op.report({'ERROR'}, "No primitive with id {}".format(", ".join(map(str, missing))))
+        return {'CANCELLED'}
+    current = model.read(scene)
+    try:  # the core's own checks (cycles, counts) before anything changes
+        model.check(an, dict(current, annotations=current["annotations"] + [d]))
+    except ValueError as error:
+        op.report({'ERROR'}, explain(error))
+        return {'CANCELLED'}
+    return apply_change(op, context, an,
+                        lambda scene: model.set_annotation(model.settings(scene).annotations.add(), d))
 
 
 class DEPICT_OT_remove_primitive(_ModelOperator, bpy.types.Operator):

@@ -8,7 +8,10 @@ drag over the drawing plane either
     every mouse move; or
   * draws a stroke: an open stroke becomes a generalized cylinder with it as
     its spine, a closed one (its ends closer than a quarter of its length)
-    an ellipsoid fitted to it.
+    an ellipsoid fitted to it;
+  * with Shift, draws a connection curve (§3.4.2): it connects the two
+    primitives whose outlines it covers most; a click is the one-point
+    variant. A connection that would close a cycle is refused.
 Esc or right click during a drag puts the primitive back as it was; a
 stroke the core rejects (too short, self-intersecting, no ellipse) is
 reported and adds nothing. The handles are drawn by one draw handler,
@@ -41,10 +44,14 @@ _COLORS = {
     "MOVE": (1.0, 1.0, 1.0, 1.0),
     "stroke": (1.0, 0.5, 0.1, 1.0),
     "ellipse": (1.0, 0.3, 0.9, 0.8),
+    "annotation": (1.0, 1.0, 1.0, 0.9),
 }
 
 _STROKE_HINT = "Draw: open stroke = cylinder, closed = ellipsoid    Release: create    Esc/RMB: cancel"
 _DRAG_HINT = "Drag the {} handle    Release: confirm    Esc/RMB: restore"
+_CONNECT_HINT = ("Connection: draw the intersection curve over two primitives (or click in their overlap)    "
+                 "Release: connect    Esc/RMB: cancel")
+CLICK_PX = 3.0  # a connection stroke shorter than this is the one-point (drag) variant
 
 _overlay = None
 
@@ -91,9 +98,38 @@ def _squares(centers, half):
     return np.hstack([T, np.zeros((len(T), 1), dtype=np.float32)]).tolist()
 
 
-def overlay_geometry(an, primitives, handle_half):
-    """{colour name: (LINES list, TRIS list)}: spines, tilt ellipses, ellipsoid outlines and handles."""
+def _ticks(p, count, half):
+    """Geometry-textbook equal-length marks: `count` short strokes across the middle of a primitive."""
+    if p["type"] == schema.CYLINDER:
+        c, T = handles._frame2(p["spine"], 0.5)
+    else:
+        c = np.array(p["center"], dtype=np.float64)
+        T = np.array([np.cos(p["angle"]), np.sin(p["angle"])])
+    n = np.array([-T[1], T[0]])
+    out = []
+    for k in range(count):
+        m = c + T * (k - (count - 1) / 2) * half
+        out.extend(_lines([m - n * 2 * half, m + n * 2 * half]))
+    return out
+
+
+def overlay_geometry(an, primitives, handle_half, annotations=()):
+    """{colour name: (LINES list, TRIS list)}: spines, tilt ellipses, ellipsoid outlines, handles,
+    connection curves and same-length marks."""
     out = {k: ([], []) for k in _COLORS}
+    by_id = {p["id"]: p for p in primitives}
+    lengths = 0
+    for a in annotations:
+        if a["type"] == schema.CONNECTION:
+            curve = np.asarray(a["curve"], dtype=np.float64)
+            if len(curve) > 1:
+                out["annotation"][0].extend(_lines(curve))
+            out["annotation"][1].extend(_squares(curve[:1], handle_half * 0.6))
+        elif a["type"] == schema.SAME_LENGTH:
+            lengths += 1
+            for pid in a["primitives"]:
+                if pid in by_id:
+                    out["annotation"][0].extend(_ticks(by_id[pid], lengths, handle_half))
     for p in primitives:
         try:
             if p["type"] == schema.CYLINDER:
@@ -151,17 +187,34 @@ def _draw_overlay():
     scale = world_per_pixel(region, rv3d, (region.width / 2, region.height / 2))
     if scale is None:
         return
-    primitives = [model.primitive_dict(p) for p in model.settings(context.scene).primitives]
-    _draw(overlay_geometry(core.annotate, primitives, HANDLE_SIZE_PX * scale), region)
+    s = model.settings(context.scene)
+    primitives = [model.primitive_dict(p) for p in s.primitives]
+    annotations = [model.annotation_dict(a) for a in s.annotations]
+    _draw(overlay_geometry(core.annotate, primitives, HANDLE_SIZE_PX * scale, annotations), region)
 
 
 # ---- the modal stroke / drag operator
+
+class _StatusReports:
+    """Stands in for the operator in the shared create/add helpers: a rejected stroke is reported as a
+    warning (status bar), since an error would open a popup under the cursor that swallows the next
+    stroke."""
+
+    def __init__(self, op):
+        self.op = op
+
+    def report(self, type, message):
+        self.op.report({'WARNING'} if 'ERROR' in type else type, message)
+
 
 class DEPICT_OT_annotate_stroke(bpy.types.Operator):
     """Draw a primitive (open stroke: cylinder, closed stroke: ellipsoid) or drag one of its handles"""
     bl_idname = "depict.annotate_stroke"
     bl_label = "Annotate Stroke"
     bl_options = {'REGISTER', 'UNDO'}
+
+    connect: bpy.props.BoolProperty(name="Connect", options={'SKIP_SAVE'},
+                                    description="Draw a connection curve between two primitives")
 
     @classmethod
     def poll(cls, context):
@@ -182,7 +235,8 @@ class DEPICT_OT_annotate_stroke(bpy.types.Operator):
         self._handler = None
         s = model.settings(context.scene)
         primitives = [model.primitive_dict(p) for p in s.primitives]
-        hit = handles.pick(self._an, primitives, xy, PICK_RADIUS_PX * scale)
+        self._scale = scale
+        hit = None if self.connect else handles.pick(self._an, primitives, xy, PICK_RADIUS_PX * scale)
         if hit is not None:
             index, kind, hindex, side, grab_t = hit
             self._mode = 'DRAG'
@@ -192,9 +246,9 @@ class DEPICT_OT_annotate_stroke(bpy.types.Operator):
             s.active_primitive = index
             self._hint = _DRAG_HINT.format(kind.lower())
         else:
-            self._mode = 'STROKE'
+            self._mode = 'CONNECT' if self.connect else 'STROKE'
             self._points = [xy]
-            self._hint = _STROKE_HINT
+            self._hint = _CONNECT_HINT if self.connect else _STROKE_HINT
             self._handler = bpy.types.SpaceView3D.draw_handler_add(self._draw_stroke, (), 'WINDOW', 'POST_VIEW')
         context.area.header_text_set(self._hint)
         context.workspace.status_text_set(self._hint)
@@ -252,7 +306,7 @@ class DEPICT_OT_annotate_stroke(bpy.types.Operator):
             if event.type in {'MOUSEMOVE', 'INBETWEEN_MOUSEMOVE', 'LEFTMOUSE'}:
                 xy = mouse_to_plane(self._region, self._rv3d, (event.mouse_region_x, event.mouse_region_y))
                 if xy is not None:
-                    if self._mode == 'STROKE':
+                    if self._mode in {'STROKE', 'CONNECT'}:
                         if np.linalg.norm(xy - self._points[-1]) > 0:
                             self._points.append(xy)
                     else:
@@ -273,10 +327,23 @@ class DEPICT_OT_annotate_stroke(bpy.types.Operator):
             return {'FINISHED'}
         P = np.asarray(self._points, dtype=np.float64)
         length = float(np.sum(np.linalg.norm(np.diff(P, axis=0), axis=1))) if len(P) > 1 else 0.0
+        if self._mode == 'CONNECT':
+            return self._connect(context, P if length > CLICK_PX * self._scale else P[:1])
         closed = len(P) >= 5 and length > 0 and np.linalg.norm(P[-1] - P[0]) < CLOSED_STROKE_RATIO * length
         if closed:
-            return operators.create_ellipsoid(self, context, self._an, P)
-        return operators.create_cylinder(self, context, self._an, P)
+            return operators.create_ellipsoid(_StatusReports(self), context, self._an, P)
+        return operators.create_cylinder(_StatusReports(self), context, self._an, P)
+
+    def _connect(self, context, curve):
+        primitives = [model.primitive_dict(p) for p in model.settings(context.scene).primitives]
+        under = handles.primitives_under(self._an, primitives, curve)
+        if len(under) < 2:
+            self.report({'WARNING'}, f"A connection curve must lie over two primitives (found {len(under)})")
+            return {'CANCELLED'}
+        first, second = under[:2]
+        d = {"type": schema.CONNECTION, "first": first, "second": second, "curve": curve.tolist(),
+             "first_side": "front", "second_side": "front"}
+        return operators.add_annotation(_StatusReports(self), context, self._an, d)
 
     def cancel(self, context):
         if self._mode == 'DRAG':
@@ -296,10 +363,13 @@ class DEPICT_WT_annotate(bpy.types.WorkSpaceTool):
     bl_widget = None
     bl_keymap = (
         ("depict.annotate_stroke", {"type": 'LEFTMOUSE', "value": 'PRESS'}, None),
+        ("depict.annotate_stroke", {"type": 'LEFTMOUSE', "value": 'PRESS', "shift": True},
+         {"properties": [("connect", True)]}),
     )
 
     def draw_settings(context, layout, tool):
-        layout.label(text="Open stroke: cylinder, closed: ellipsoid; drag handles to edit")
+        layout.label(text="Open stroke: cylinder, closed: ellipsoid; drag handles to edit; "
+                          "Shift: connection curve")
 
 
 classes = (DEPICT_OT_annotate_stroke,)
