@@ -95,7 +95,7 @@ def mesh_arrays(core, obj):
 def _batch(obj):
     core = native.load()
     if core is None:
-        return None
+        return None  # the panels show why
     mesh = obj.data
     key = (mesh.as_pointer(), len(mesh.vertices), len(mesh.polygons), tuple(map(tuple, obj.matrix_world)),
            _generation)

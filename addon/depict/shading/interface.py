@@ -66,6 +66,13 @@ class DEPICT_PT_shading_widget(_SubPanel, bpy.types.Panel):
         layout = self.layout
         layout.use_property_split = True
         layout.prop(settings, "light_source")
+        if settings.light_source == 'SUN':
+            from . import views
+            lamp = views.sun_lamp(context)
+            if lamp is None:
+                layout.label(text="No Sun lamp in the scene", icon='ERROR')
+            else:
+                layout.label(text=f"Light: {lamp.name}", icon='LIGHT_SUN')
         if settings.light_source == 'DIRECTION':
             layout.prop(settings, "light_direction", text="")
         layout.prop(settings, "glossiness")

@@ -134,7 +134,7 @@ def _corner_layers(mesh):
 
 
 def _read(collection, key, width, count):
-    values = np.empty(count * width, dtype=np.float64 if key != "value" else np.float64)
+    values = np.empty(count * width, dtype=np.float64)
     collection.foreach_get(key, values)
     return values.reshape(count, width)
 
@@ -152,7 +152,7 @@ def _dtype_of(mesh, name):
     return np.float32
 
 
-def touched_polygons(tris, F_compact, result):
+def touched_polygons(tris, F_compact, result, polygon_count):
     """Polygons whose triangles refinement changed, and the output rows replacing them.
 
     Returns (touched (#polygons,) bool, rows (t,) int of result["F"]).
@@ -167,7 +167,7 @@ def touched_polygons(tris, F_compact, result):
     changed |= moved
     changed[parent[:m][moved]] = True
     tri_poly = tris.triangle_polygons
-    touched = np.zeros(int(tri_poly.max()) + 1 if m else 0, dtype=bool)
+    touched = np.zeros(polygon_count, dtype=bool)
     touched[tri_poly[changed]] = True
     selected = touched[tri_poly[parent]]
     selected[:m] |= touched[tri_poly[:m]]
@@ -204,7 +204,7 @@ def write_refined(mesh, tris, used, result, positions, new_positions):
     k = new_positions.shape[0]
     nu = used.size
     _, F_compact = triangles.compact(tris.F, n)
-    touched, rows = touched_polygons(tris, F_compact, result)
+    touched, rows = touched_polygons(tris, F_compact, result, len(mesh.polygons))
     index_map = np.concatenate([used, n + np.arange(k)])
     new_tris = index_map[result["F"][rows]]
     parent_tri = np.asarray(result["face_parent"], dtype=np.int64)[rows]

@@ -73,9 +73,19 @@ def build_params(context, source, points, view, flip_slope=False):
         frozen=source.frozen, frozen_group=source.frozen_group)
 
 
+def require_core(operator):
+    """The native module with its shading part, or None after reporting why not."""
+    core = native.require(operator)
+    if core is not None and not hasattr(core, "shading"):
+        operator.report({'ERROR'}, "Depict's native core was built without shading editing "
+                                   "(depict_native.shading); rebuild it and reinstall the add-on")
+        return None
+    return core
+
+
 def run_stroke(operator, context, params, record=True):
     """Apply (and record) a stroke; reports; returns the operator result set."""
-    core = native.require(operator)
+    core = require_core(operator)
     if core is None:
         return {'CANCELLED'}
     obj = context.active_object
@@ -181,7 +191,7 @@ class DEPICT_OT_shading_flip_slope(_StrokeListOperator, bpy.types.Operator):
     bl_label = "Flip Slope"
 
     def execute(self, context):
-        core = native.require(self)
+        core = require_core(self)
         if core is None:
             return {'CANCELLED'}
         obj, item = _active_item(context)
@@ -205,7 +215,7 @@ class DEPICT_OT_shading_stroke_delete(_StrokeListOperator, bpy.types.Operator):
     bl_label = "Delete Stroke"
 
     def execute(self, context):
-        core = native.require(self)
+        core = require_core(self)
         if core is None:
             return {'CANCELLED'}
         obj, _item = _active_item(context)

@@ -64,7 +64,7 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
         if not self.poll(context):
             self.report({'WARNING'}, "Drawing strokes needs an active mesh in Object Mode in a 3D viewport")
             return {'CANCELLED'}
-        if native.require(self) is None:
+        if operators.require_core(self) is None:
             return {'CANCELLED'}
         self._area = context.area
         self._region = _window_region(context.area)
