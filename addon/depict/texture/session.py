@@ -754,6 +754,12 @@ def get_session(obj, layer=None, core=None):
     return session
 
 
+def surface_point_near(obj, world_location, core=None):
+    """The SurfacePoint of obj's mesh nearest to a world-space location
+    (for scripts: its .face and .barycentric go into the operators)."""
+    return picking.nearest_point(mesh_geometry(require_core(core), obj), obj, world_location)
+
+
 def drop_session(obj, layer):
     _sessions.pop((obj.data.as_pointer(), layer.uid), None)
 
