@@ -18,11 +18,12 @@ Scenario:
   3. Ctrl+Z: the mesh and the stroke list are back as they were.
   4. Start again, drag, Esc (cancels the stroke being drawn), Esc (leaves):
      nothing changed. F resizes the brush; Esc restores the width.
-  5. depict.shading_stroke with the line's region points applies the same
+  5. The Shading Stroke toolbar tool: one drag applies one stroke; Ctrl+Z.
+  6. depict.shading_stroke with the line's region points applies the same
      stroke from a script; Second View splits the viewport into two 3D views.
 
 Screenshots in --out: shading_before.png, shading_drawing.png,
-shading_after.png, shading_undone.png, shading_second_view.png.
+shading_after.png, shading_undone.png, shading_tool.png, shading_second_view.png.
 """
 
 import os
@@ -309,6 +310,23 @@ def scenario():
     yield SETTLE
     check(len(obj.depict_shading.strokes) == 0 and np.array_equal(positions(obj.data), V0),
           "a cancelled stroke changes nothing")
+
+    phase("the toolbar tool: drag once")
+    with override():
+        bpy.ops.wm.tool_set_by_id(name="depict.shading_stroke_tool")
+    yield SETTLE
+    yield from draw_stroke(mouse, line[::2])
+    yield SETTLE
+    screenshot("shading_tool.png")
+    check(len(obj.depict_shading.strokes) == 1, "a drag with the Shading Stroke tool applies one stroke")
+    check(np.all(widget_rho(obj, inner[1:-1]) < 0.9), "and darkens the line")
+    yield from mouse.press('Z', ctrl=True)
+    yield SETTLE
+    obj = bpy.data.objects["Patch"]
+    check(len(obj.depict_shading.strokes) == 0 and np.array_equal(positions(obj.data), V0),
+          "Ctrl+Z undoes the tool's stroke")
+    with override():
+        bpy.ops.wm.tool_set_by_id(name="builtin.select_box")
 
     phase("the scripted operator in this viewport, then a second view")
     with override():

@@ -121,8 +121,9 @@ def clear_preview():
 
 
 def enabled(context):
+    from .tool import tool_active
     settings = getattr(context.scene, "depict_shading", None)
-    return settings is not None and (settings.display or _force_on > 0)
+    return settings is not None and (settings.display or _force_on > 0 or tool_active(context))
 
 
 def _draw():

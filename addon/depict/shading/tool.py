@@ -19,6 +19,7 @@ import time
 import bpy
 import gpu
 import numpy as np
+from bpy.props import BoolProperty
 from gpu_extras.batch import batch_for_shader
 
 from .. import native
@@ -51,6 +52,10 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
     # Every applied stroke pushes its own undo step (see _apply).
     bl_options = {'REGISTER'}
 
+    single: BoolProperty(
+        name="Single Stroke", options={'SKIP_SAVE', 'HIDDEN'},
+        description="Start drawing at once and end after one stroke (the Shading Stroke toolbar tool)")
+
     @classmethod
     def poll(cls, context):
         problem = operators.mesh_problem(context)
@@ -82,8 +87,17 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
         display._force_on += 1
         context.window_manager.modal_handler_add(self)
         self._hints(context)
+        if self.single and event.type == 'LEFTMOUSE':
+            self._begin_stroke(context, event)
         display.tag_redraw(context)
         return {'RUNNING_MODAL'}
+
+    def _begin_stroke(self, context, event):
+        self._drawing = True
+        self._cursor = self._region_co(event)
+        self._points = [self._cursor]
+        self._pressure = [event.pressure if event.pressure > 0 else 1.0]
+        self._start_preview(context)
 
     def _region_co(self, event):
         return (event.mouse_x - self._region.x, event.mouse_y - self._region.y)
@@ -135,11 +149,7 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
             return {'RUNNING_MODAL'}
 
         if event.type == 'LEFTMOUSE' and event.value == 'PRESS':
-            self._drawing = True
-            self._cursor = self._region_co(event)
-            self._points = [self._cursor]
-            self._pressure = [event.pressure if event.pressure > 0 else 1.0]
-            self._start_preview(context)
+            self._begin_stroke(context, event)
             return {'RUNNING_MODAL'}
         if event.type == 'LEFTMOUSE' and event.value == 'RELEASE':
             if self._drawing:
@@ -148,9 +158,12 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
                 self._apply(context)
                 self._points = []
                 self._region.tag_redraw()
+                if self.single:
+                    self._finish(context)
+                    return {'FINISHED'} if self._applied else {'CANCELLED'}
             return {'RUNNING_MODAL'}
         if event.type in {'ESC', 'RIGHTMOUSE'}:
-            if self._drawing:
+            if self._drawing and not self.single:
                 self._drawing = False
                 self._stop_preview()
                 self._points = []
@@ -282,12 +295,49 @@ def _draw_overlay(op):
         gpu.state.blend_set(blend)
 
 
+class DepictShadingStrokeTool(bpy.types.WorkSpaceTool):
+    """The brush in the 3D viewport's toolbar (Object Mode): drag to draw one stroke."""
+
+    bl_space_type = 'VIEW_3D'
+    bl_context_mode = 'OBJECT'
+    bl_idname = "depict.shading_stroke_tool"
+    bl_label = "Shading Stroke"
+    bl_description = ("Draw shading, silhouette and highlight-motion strokes on the active mesh's shaded "
+                      "image; the surface changes to match (Depict, thesis ch. 2)")
+    bl_icon = "ops.gpencil.draw"
+    bl_keymap = (
+        ("depict.shading_draw", {"type": 'LEFTMOUSE', "value": 'PRESS'}, {"properties": [("single", True)]}),
+        # F: Blender's own radial control on the brush width.
+        ("wm.radial_control", {"type": 'F', "value": 'PRESS'},
+         {"properties": [("data_path_primary", "scene.depict_shading.width")]}),
+    )
+
+    def draw_settings(context, layout, tool):
+        settings = context.scene.depict_shading
+        layout.prop(settings, "kind", text="")
+        layout.prop(settings, "width")
+        layout.prop(settings, "softness")
+        if settings.kind == 'SHADING':
+            layout.prop(settings, "mode", text="")
+            layout.prop(settings, "value")
+            layout.prop(settings, "opacity")
+
+
+def tool_active(context):
+    """True if the Shading Stroke tool is the active tool of the 3D viewport."""
+    workspace = context.workspace
+    if workspace is None or context.mode != 'OBJECT':
+        return False
+    tool = workspace.tools.from_space_view3d_mode('OBJECT', create=False)
+    return tool is not None and tool.idname == DepictShadingStrokeTool.bl_idname
+
+
 classes = (DEPICT_OT_shading_draw,)
 
 
 def register():
-    pass
+    bpy.utils.register_tool(DepictShadingStrokeTool, separator=True)
 
 
 def unregister():
-    pass
+    bpy.utils.unregister_tool(DepictShadingStrokeTool)
