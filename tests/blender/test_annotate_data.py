@@ -226,3 +226,46 @@ def test_annotate_drawing_sets_up_underlay_and_camera(addon, tmp_path):
         x, y = model.pixels_to_world(scene, np.array(px))[0]
         u, v, _ = world_to_camera_view(scene, cam, Vector((x, y, 0.3)))
         assert (u * 200, (1 - v) * 100) == pytest.approx(tuple(px), abs=1e-4)
+
+
+# ---- the panel's paths ----------------------------------------------------------------------------
+
+
+def test_annotate_selected_parts(addon):
+    small_model()
+    objs = {o["depict_primitive"]: o for o in settings().collection.objects}
+    for o in bpy.data.objects:
+        o.select_set(False)
+    objs[2].select_set(True)
+    objs[1].select_set(True)
+    bpy.context.view_layer.objects.active = objs[1]
+    assert bpy.ops.depict.annotate_selected(kind='MIRROR') == {'FINISHED'}
+    a = model_module(addon).annotation_dict(settings().annotations[-1])
+    assert a == {"type": "mirror", "sheet_owner": 1, "primitive": 2}
+    assert len([o for o in settings().collection.objects if o["depict_mirror"] == 0]) == 1
+    objs[3].select_set(True)
+    assert bpy.ops.depict.annotate_selected(kind='SAME_TILT', t=1.0) == {'FINISHED'}
+    a = model_module(addon).annotation_dict(settings().annotations[-1])
+    assert a["type"] == "same_tilt" and sorted(s["primitive"] for s in a["sections"]) == [1, 2, 3]
+    for o in bpy.data.objects:
+        o.select_set(False)
+    objs[2].select_set(True)
+    before = state(addon)
+    with pytest.raises(RuntimeError, match="at least two parts"):
+        bpy.ops.depict.annotate_selected(kind='SAME_LENGTH')
+    assert state(addon) == before
+
+
+def test_panel_edit_rebuilds_and_panel_draws(addon):
+    small_model()
+    V0, _ = mesh_arrays(addon, part(2))
+    settings().primitives[1].cap_end = 0.0  # the UI's path: the property update rebuilds
+    assert model_module(addon).double(settings().primitives[1], "cap_end") == 0.0
+    V1, _ = mesh_arrays(addon, part(2))
+    assert np.abs(V1 - V0).max() > 0.01  # the flat cap moved the end-cap vertices
+    from types import SimpleNamespace
+    from test_registration import LayoutRecorder
+    recorder = LayoutRecorder()
+    bpy.types.DEPICT_PT_annotate.draw(SimpleNamespace(layout=recorder), bpy.context)
+    text = recorder.text()
+    assert "Primitives (3)" in text and "Annotations (2)" in text and "connection 1-2" in text

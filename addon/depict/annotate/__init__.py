@@ -11,8 +11,20 @@
     tool.py        the workspace tool: strokes create primitives, handles edit them
 """
 
+import bpy
+
 from . import armature, drawing, operators, properties, tool
 from .model import settings
+
+
+class DEPICT_UL_primitives(bpy.types.UIList):
+    """The model's primitives: id, name, kind."""
+
+    def draw_item(self, context, layout, data, item, icon, active_data, active_property, index=0, flt_flag=0):
+        icon = 'MESH_CYLINDER' if item.kind == 'CYLINDER' else 'MESH_UVSPHERE'
+        layout.label(text=f"{item.id}", icon=icon)
+        layout.prop(item, "name", text="", emboss=False)
+
 
 classes = (
     *properties.classes,
@@ -20,6 +32,7 @@ classes = (
     *drawing.classes,
     *armature.classes,
     *tool.classes,
+    DEPICT_UL_primitives,
 )
 
 
@@ -39,6 +52,7 @@ def draw_panel(layout, context):
     scene = context.scene
     if scene is None or not hasattr(scene, "depict_annotate"):
         return
+    from . import model, schema
     s = settings(scene)
     col = layout.column(align=True)
     col.operator("depict.annotate_drawing", icon='IMAGE_REFERENCE')
@@ -47,17 +61,15 @@ def draw_panel(layout, context):
     row.operator("depict.save_annotations", icon='EXPORT', text="Save")
     if s.image is not None:
         layout.label(text=f"{s.image.name}: {s.width} x {s.height} px", icon='IMAGE_DATA')
-    layout.label(text="Tool: Annotate (toolbar) draws primitives", icon='GREASEPENCIL')
+    layout.label(text="Annotate tool: strokes make primitives", icon='GREASEPENCIL')
 
-    box = layout.box()
-    box.label(text=f"Primitives ({len(s.primitives)})", icon='MESH_CYLINDER')
-    for p in s.primitives:
-        row = box.row(align=True)
-        row.label(text=f"{p.id}: {p.name}", icon='MESH_CYLINDER' if p.kind == 'CYLINDER' else 'MESH_UVSPHERE')
-        row.operator("depict.remove_primitive", text="", icon='X').primitive_id = p.id
+    layout.label(text=f"Primitives ({len(s.primitives)})")
+    row = layout.row()
+    row.template_list("DEPICT_UL_primitives", "", s, "primitives", s, "active_primitive", rows=3)
     if 0 <= s.active_primitive < len(s.primitives):
         p = s.primitives[s.active_primitive]
-        col = box.column(align=True)
+        row.operator("depict.remove_primitive", text="", icon='X').primitive_id = p.id
+        col = layout.column(align=True)
         if p.kind == 'CYLINDER':
             col.prop(p, "cap_start")
             col.prop(p, "cap_end")
@@ -65,16 +77,20 @@ def draw_panel(layout, context):
             col.prop(p, "tilt")
         col.prop(p, "depth")
 
-    box = layout.box()
-    box.label(text=f"Annotations ({len(s.annotations)})", icon='CON_TRACKTO')
-    from . import model, schema
+    layout.label(text=f"Annotations ({len(s.annotations)})")
     for i, a in enumerate(s.annotations):
-        row = box.row(align=True)
+        row = layout.row(align=True)
         row.alert = bool(a.status)
         row.label(text=schema.describe(model.annotation_dict(a)), icon='ERROR' if a.status else 'LINKED')
         row.operator("depict.remove_annotation", text="", icon='X').index = i
         if a.status:
-            box.label(text=a.status, icon='BLANK1')
+            layout.label(text=a.status, icon='BLANK1')
+    col = layout.column(align=True)
+    col.label(text="Selected parts (active: sheet owner):")
+    row = col.row(align=True)
+    for kind, label in (('MIRROR', "Mirror"), ('ALIGNMENT', "Align"), ('SAME_LENGTH', "Length"),
+                        ('SAME_TILT', "Tilt"), ('SAME_SCALE', "Scale")):
+        row.operator("depict.annotate_selected", text=label).kind = kind
     col = layout.column(align=True)
     col.operator("depict.rebuild_model", icon='FILE_REFRESH')
     col.operator("depict.make_armature", icon='ARMATURE_DATA')

@@ -279,6 +279,48 @@ def add_annotation(op, context, an, d):
                         lambda scene: model.set_annotation(model.settings(scene).annotations.add(), d))
 
 
+class DEPICT_OT_annotate_selected(_ModelOperator, bpy.types.Operator):
+    """Annotate the selected parts: mirror or align them on the active part's symmetry sheet, or give them the
+    same length, tilt or scale"""
+    bl_idname = "depict.annotate_selected"
+    bl_label = "Annotate Selected"
+
+    kind: EnumProperty(name="Kind", items=[k for k in ANNOTATION_KINDS if k[0] != 'CONNECTION'])
+    t: FloatProperty(name="t", default=0.0, min=0.0, max=1.0,
+                     description="Same tilt / scale: the cross-section's parameter on each cylinder")
+
+    def execute(self, context):
+        an = _annotate(self)
+        if an is None:
+            return {'CANCELLED'}
+        ids = []
+        for obj in context.selected_objects:
+            pid = obj.get(model.PRIMITIVE_KEY)
+            if pid is not None and obj.get(model.MIRROR_KEY, -1) < 0 and pid not in ids:
+                ids.append(int(pid))
+        active = context.active_object
+        owner = active.get(model.PRIMITIVE_KEY) if active is not None else None
+        kind = self.kind.lower()
+        if kind in (schema.MIRROR, schema.ALIGNMENT):
+            if owner is None:
+                self.report({'ERROR'}, "Make the part whose symmetry sheet is used the active object")
+                return {'CANCELLED'}
+            others = [i for i in ids if i != owner]
+            if not others or (kind == schema.MIRROR and len(others) != 1) or len(others) > 2:
+                self.report({'ERROR'}, "Select the part(s) to {} and then the sheet owner (active)".format(
+                    "mirror (one)" if kind == schema.MIRROR else "align (one or two)"))
+                return {'CANCELLED'}
+            d = ({"type": kind, "sheet_owner": int(owner), "primitive": others[0]} if kind == schema.MIRROR
+                 else {"type": kind, "sheet_owner": int(owner), "primitives": others})
+        else:
+            if len(ids) < 2:
+                self.report({'ERROR'}, "Select at least two parts (not mirrored copies)")
+                return {'CANCELLED'}
+            d = ({"type": kind, "primitives": ids} if kind == schema.SAME_LENGTH
+                 else {"type": kind, "sections": [{"primitive": i, "t": self.t} for i in ids]})
+        return add_annotation(self, context, an, d)
+
+
 class DEPICT_OT_remove_primitive(_ModelOperator, bpy.types.Operator):
     """Remove a primitive; annotations that refer to it are kept and flagged"""
     bl_idname = "depict.remove_primitive"
@@ -460,6 +502,7 @@ classes = (
     DEPICT_OT_add_cylinder,
     DEPICT_OT_add_ellipsoid,
     DEPICT_OT_add_annotation,
+    DEPICT_OT_annotate_selected,
     DEPICT_OT_remove_primitive,
     DEPICT_OT_remove_annotation,
     DEPICT_OT_rebuild_model,
