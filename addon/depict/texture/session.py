@@ -842,7 +842,27 @@ def add_texture(obj, image, point, height=0.0, up=None, mask_side=images.DEFAULT
     s = mesh.depict_texture
     uid = s.next_uid
     layer = s.layers.add()
+    try:
+        _fill_layer(core, geo, obj, layer, uid, image, aspect, patch, uv, mask_side)
+    except Exception:
+        # Nothing of a half-added texture stays behind.
+        index = next(i for i, candidate in enumerate(s.layers) if candidate.uid == uid or candidate.uid == 0)
+        mask, uv_name = layer.mask, layer.uv_map
+        _sessions.pop((mesh.as_pointer(), uid), None)
+        s.layers.remove(index)
+        if uv_name and uv_name in mesh.uv_layers:
+            mesh.uv_layers.remove(mesh.uv_layers[uv_name])
+        if mask is not None and mask.users == 0:
+            bpy.data.images.remove(mask)
+        raise
     s.next_uid = uid + 1
+    s.active_index = len(s.layers) - 1
+    material.rebuild(mesh)
+    return s.layers[s.active_index], warnings
+
+
+def _fill_layer(core, geo, obj, layer, uid, image, aspect, patch, uv, mask_side):
+    mesh = obj.data
     layer.uid = uid
     layer.name = image.name
     layer.image = image
@@ -862,9 +882,6 @@ def add_texture(obj, image, point, height=0.0, up=None, mask_side=images.DEFAULT
     session = LiveSession.from_layer(core, geo, obj, layer)
     _sessions[(mesh.as_pointer(), uid)] = session
     session.commit()
-    s.active_index = len(s.layers) - 1
-    material.rebuild(mesh)
-    return layer, warnings
 
 
 def remove_texture(obj, layer):
