@@ -315,6 +315,15 @@ def scenario():
     with override():
         bpy.ops.wm.tool_set_by_id(name="depict.shading_stroke_tool")
     yield SETTLE
+    width = settings.width
+    yield from mouse.move_to(line[6], steps=1)
+    yield from mouse.press('F')
+    yield from mouse.move_to((mouse.co.x + 30, mouse.co.y), steps=2)
+    yield from mouse.press('LEFTMOUSE')
+    yield SETTLE
+    check(abs(settings.width - width) > 5, f"F (radial control) resizes the tool's brush ({width} -> "
+                                           f"{settings.width:.1f})")
+    settings.width = width
     yield from draw_stroke(mouse, line[::2])
     yield SETTLE
     screenshot("shading_tool.png")
