@@ -1,8 +1,6 @@
 """The stroke list (thesis ch. 2 §2.4): stored in the .blend, re-solved on edit, replayed, undone;
 bad strokes leave mesh and list untouched with a message."""
 
-import os
-
 import bpy
 import numpy as np
 import pytest

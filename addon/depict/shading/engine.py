@@ -12,7 +12,7 @@ ShadingFailure with a sentence for the user before the mesh is touched.
 """
 
 import hashlib
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -53,7 +53,6 @@ class StrokeParams:
     refine_pixels: float = 4.0
     frozen: str = 'NONE'           # NONE, GROUP, MASK
     frozen_group: str = ""
-    extra: dict = field(default_factory=dict)
 
 
 @dataclass

@@ -53,10 +53,6 @@ _LAYOUT = {
 }
 
 
-class TopologyError(Exception):
-    pass
-
-
 def read_positions_float32(mesh):
     """Vertex positions as Blender stores them, (n, 3) float32."""
     n = len(mesh.vertices)
@@ -196,7 +192,7 @@ def write_refined(mesh, tris, used, result, positions, new_positions):
 
     positions: (n, 3) float32 final positions of the old vertices;
     new_positions: (k, 3) float32 positions of the new vertices (local).
-    Raises TopologyError (mesh untouched) if the result cannot be written.
+    Raises engine.ShadingFailure (mesh untouched) if the result cannot be written.
     """
     from .engine import ShadingFailure
 

@@ -4,8 +4,10 @@
 depict.shading_stroke is every brush as an operator taking stroke points and
 attributes, usable from ``blender --background``:
 
-    bpy.ops.depict.shading_stroke(space='CAMERA', points=[{"co": (0.2, 0.5)}, {"co": (0.8, 0.5)}],
-                                  kind='SHADING', mode='MULTIPLY', value=0.6, width=30)
+    bpy.ops.depict.shading_stroke(space='CAMERA', kind='SHADING', mode='MULTIPLY', value=0.6, width=30,
+                                  points=[{"name": "", "co": (0.2, 0.5)}, {"name": "", "co": (0.8, 0.5)}])
+
+(Blender needs the "name" key of every collection item.)
 
 Properties that are not given come from the scene's brush and shading
 widget settings (Scene.depict_shading), so the panel and the modal tool run
@@ -14,8 +16,8 @@ the same operator path.
 
 import bpy
 import numpy as np
-from bpy.props import BoolProperty, CollectionProperty, EnumProperty, FloatProperty, FloatVectorProperty, \
-    IntProperty, StringProperty
+from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty, FloatVectorProperty,
+                       StringProperty)
 
 from .. import native
 from . import engine, history, views
