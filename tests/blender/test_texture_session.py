@@ -154,3 +154,49 @@ def test_undo_of_remove_and_reorder(addon, textured, tmp_path):
         for i in range(2):
             start = point_above(obj, 0.0, 0.0) if i == 0 else point_above(obj, 0.3, 0.3)
             assert bpy.ops.depict.add_pin(layer=i, face=start[0], barycentric=start[1]) == {'FINISHED'}
+
+
+def test_each_texture_keeps_its_own_state(addon, textured, tmp_path):
+    session, SurfacePoint = texture_api(addon)
+    obj = textured
+    second = write_image(tmp_path / "second.png", 32, 32)
+    face, bary = point_above(obj, 0.2, 0.2)
+    bpy.ops.depict.add_texture(filepath=second, face=face, barycentric=bary, height=0.5, up=(0.0, 1.0, 0.0))
+    untouched = layer_state(obj, 1)
+    a, b = point_above(obj, 0.1, 0.1), point_above(obj, 0.15, 0.15)
+    assert bpy.ops.depict.drag_texture(layer=0, face=a[0], barycentric=a[1], face_to=b[0],
+                                       barycentric_to=b[1]) == {'FINISHED'}
+    assert bpy.ops.depict.glue_texture(layer=0, stroke=[{"name": "", "face": point_above(obj, -0.2, 0.0)[0],
+                                                         "barycentric": (1 / 3, 1 / 3, 1 / 3),
+                                                         "location": (-1, -1)}], radius=0.1) == {'FINISHED'}
+    assert bpy.ops.depict.make_plastic(layer=0) == {'FINISHED'}
+    assert_same_state(untouched, layer_state(obj, 1))
+    assert layer_state(obj, 0)["metric"] == 'TEXTURE' and untouched["metric"] == 'SURFACE'
+
+
+def test_default_point_is_under_the_view_centre_else_nearest_to_the_cursor(addon, tmp_path):
+    session, SurfacePoint = texture_api(addon)
+    picking = importlib.import_module(addon.__name__ + ".texture.picking")
+    common = importlib.import_module(addon.__name__ + ".texture.operators.common")
+    path = write_image(tmp_path / "picture.png", 32, 32)
+    obj = curved_grid(16)
+    region, rv3d = common.find_view(bpy.context)
+    geo = session.mesh_geometry(addon.native.load(), obj)
+    centre = picking.pick_region(geo, obj, region, rv3d, (region.width / 2, region.height / 2))
+    assert bpy.ops.depict.add_texture(filepath=path, height=0.3) == {'FINISHED'}
+    layer = obj.data.depict_texture.layers[0]
+    np.testing.assert_allclose(uv_at(obj, layer.uv_map, centre.face, centre.barycentric), [0.5, 0.5], atol=1e-6)
+    live = session.get_session(obj)
+    assert addon.native.load().texture.texture_inside_patch(live.patch, np.ascontiguousarray(live.uv))
+    # Out of the view: the point nearest to the 3D cursor.
+    obj.location = (50.0, 0.0, 0.0)
+    bpy.context.scene.cursor.location = (50.6, 0.4, 1.0)
+    bpy.context.view_layer.update()
+    assert bpy.ops.depict.add_texture(filepath=path, height=0.3) == {'FINISHED'}
+    layer = obj.data.depict_texture.layers[1]
+    near = session.surface_point_near(obj, (50.6, 0.4, 1.0))
+    # float32 world matrices at 50 units from the origin: ~50 * 6e-8 of rounding
+    np.testing.assert_allclose(uv_at(obj, layer.uv_map, near.face, near.barycentric), [0.5, 0.5], atol=2e-5)
+    cursor_local = np.array([0.6, 0.4, 1.0])
+    nearest = np.linalg.norm(live.geometry.positions([near])[0] - cursor_local)
+    assert nearest <= np.linalg.norm(positions(obj.data) - cursor_local, axis=1).min() + 1e-6
