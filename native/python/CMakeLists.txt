@@ -5,6 +5,11 @@ execute_process(COMMAND "${Python_EXECUTABLE}" -m pybind11 --cmakedir
   OUTPUT_VARIABLE _pybind11_dir OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
 find_package(pybind11 2.12 CONFIG REQUIRED HINTS "${_pybind11_dir}")
 
+# Link-time optimisation through CMake's own flags (-flto=auto with GCC)
+# rather than pybind11's plain -flto, whose serial LTRANS step prints a
+# warning on every link. pybind11 skips its own when this is defined.
+set(CMAKE_INTERPROCEDURAL_OPTIMIZATION ON)
+
 file(GLOB depict_bind_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 pybind11_add_module(_core ${depict_bind_sources})
 target_link_libraries(_core PRIVATE depict_core depict_warnings)
