@@ -200,3 +200,25 @@ def test_default_point_is_under_the_view_centre_else_nearest_to_the_cursor(addon
     cursor_local = np.array([0.6, 0.4, 1.0])
     nearest = np.linalg.norm(live.geometry.positions([near])[0] - cursor_local)
     assert nearest <= np.linalg.norm(positions(obj.data) - cursor_local, axis=1).min() + 1e-6
+
+
+def test_airbrush_without_upload_then_flush(addon, textured):
+    session, SurfacePoint = texture_api(addon)
+    obj = textured
+    s = session.get_session(obj)
+    mask = obj.data.depict_texture.layers[0].mask
+
+    def alpha():
+        buffer = np.empty(mask.size[0] * mask.size[1] * 4, dtype=np.float32)
+        mask.pixels.foreach_get(buffer)
+        return buffer[3::4]
+
+    s.airbrush_dab(SurfacePoint.of(*point_above(obj, 0.0, 0.0)), 0.2, 0.5, write=False)
+    assert np.all(alpha() == 1.0)  # not uploaded yet
+    edited = s.mask_pixels()[..., 3].ravel().copy()
+    assert edited.min() < 0.7
+    s.flush_mask()
+    np.testing.assert_array_equal(alpha(), edited)
+    token = obj.data.depict_texture.layers[0].mask_token
+    s.commit()
+    assert obj.data.depict_texture.layers[0].mask_token != token and mask.packed_file is not None

@@ -28,6 +28,7 @@ API for tools
     s.glue_stroke(points, radius)      # or s.glue_faces(faces); one refactor per call; s.unglue(uid)
     s.make_plastic()
     s.airbrush_dab(p, radius_px, flow, screen_triangle=s.screen_triangle(region, rv3d, p.face), centre=xy)
+                                       # write=False + s.flush_mask() every few dabs: the upload is the slow part
 
     s.commit()                         # store everything in the .blend (then return FINISHED: one undo step)
     s.revert()                         # Esc / right click: back to the last commit, UVs and mask included
@@ -260,6 +261,7 @@ class LiveSession:
         self._live = {}            # handle -> _Live
         self._mask = None          # float32 (h, w, 4) while edited
         self._mask_dirty = False
+        self._mask_shown = True
         self.pins = []
         self.glues = []
         self._install(state)
@@ -634,12 +636,14 @@ class LiveSession:
             self._mask = images.read_pixels(self.layer.mask)
         return self._mask
 
-    def airbrush_dab(self, point, radius, flow, screen_triangle=None, centre=None):
+    def airbrush_dab(self, point, radius, flow, screen_triangle=None, centre=None, write=True):
         """One dab: alpha -= flow * (1 - 1/(2 - s)^2) within ``radius`` of the
         point. With screen_triangle ((3, 2) region pixels of the point's
         triangle corners) and centre (region pixels) the circle is on the
         screen; without, it is on the triangle's plane in mesh units.
-        Returns the texel rectangle (x0, y0, x1, y1) it visited."""
+        ``write=False`` leaves Blender's image alone (a whole-image upload per
+        dab); call flush_mask() to show the dabs since. Returns the texel
+        rectangle (x0, y0, x1, y1) it visited."""
         local = self.patch.local_face(point.face)
         if local < 0:
             raise TextureOperationError(f"The airbrush point is outside the patch of texture '{self.name}'")
@@ -652,9 +656,17 @@ class LiveSession:
                                                                                          dtype=np.float64),
                                               np.asarray(centre, dtype=np.float64), float(radius), float(flow))
         if rect[0] < rect[2] and rect[1] < rect[3]:
-            images.write_pixels(self.layer.mask, pixels)
             self._mask_dirty = True
+            self._mask_shown = False
+            if write:
+                self.flush_mask()
         return rect
+
+    def flush_mask(self):
+        """Show the edited mask pixels in Blender's image (viewport, renders)."""
+        if self._mask is not None and not self._mask_shown:
+            images.write_pixels(self.layer.mask, self._mask)
+            self._mask_shown = True
 
     # ---- Blender data
 
@@ -699,6 +711,7 @@ class LiveSession:
         self.token = _new_token()
         layer.state_token = self.token
         if self._mask_dirty:
+            self.flush_mask()
             self.mask_token = _new_token()
             layer.mask_token = self.mask_token
             images.pack_mask(layer.mask, self.mask_token)
@@ -751,6 +764,7 @@ def get_session(obj, layer=None, core=None):
         session.mask_token = layer.mask_token
         session._mask = None
         session._mask_dirty = False
+        session._mask_shown = True
     return session
 
 
