@@ -339,12 +339,24 @@ def scenario():
 
     phase("the scripted operator in this viewport, then a second view")
     with override():
-        result = bpy.ops.depict.shading_stroke(space='REGION',
+        # 'EXEC_DEFAULT', True: push an undo step, as a button or F3 does (not by default from Python).
+        result = bpy.ops.depict.shading_stroke('EXEC_DEFAULT', True, space='REGION',
                                                points=[{"name": "", "co": tuple(p)} for p in line])
     check(result == {'FINISHED'} and len(obj.depict_shading.strokes) == 1,
           "depict.shading_stroke with region points applies the same stroke")
     check(np.all(widget_rho(obj, inner) < 0.9), "and darkens the line")
+    applied = positions(obj.data)
+    with override():
+        check(bpy.ops.depict.shading_flip_slope('EXEC_DEFAULT', True) == {'FINISHED'},
+              "flip slope of the listed stroke")
+    check(obj.depict_shading.strokes[0].flip_slope and not np.array_equal(positions(obj.data), applied),
+          "flipping re-solves the stroke")
     yield SETTLE
+    yield from mouse.press('Z', ctrl=True)
+    yield SETTLE
+    obj = bpy.data.objects["Patch"]
+    check(not obj.depict_shading.strokes[0].flip_slope and np.array_equal(positions(obj.data), applied),
+          "Ctrl+Z undoes the flip: stroke list and mesh as before")
     with override():
         bpy.ops.screen.screen_full_area()  # back from the maximised viewport: it cannot be split
     yield SETTLE
