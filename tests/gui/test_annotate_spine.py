@@ -17,13 +17,14 @@ Scenario:
      out of the image plane (tilt > 0, the spine and the mesh gain depth),
      and the meshes update during the drag.
   4. Start dragging the other tilt handle and press Esc: it is restored.
-  5. Draw a closed loop over the head: an ellipsoid.
+  5. Ctrl-stroke a bulge between two points of the arm's spine: the spine is
+     over-sketched there. Draw a closed loop over the head: an ellipsoid.
   6. Draw the body; Shift-click where the arm overlaps it: a connection
      (the one-point variant) between the two. A Shift-click over one
      primitive only is refused.
   7. A 3-pixel stroke adds nothing, and the next stroke still works.
-  8. Ctrl+Z six times: the last cylinder, the connection, the body, the head ellipsoid, the
-     tilt, then the cylinder are undone.
+  8. Ctrl+Z seven times: the last cylinder, the connection, the body, the head ellipsoid, the
+     over-sketch, the tilt, then the cylinder are undone.
 
 Screenshots in --out: annotate_spine.png (after drawing), annotate_tilt.png
 (after the tilt drag, the checking view shows the lifted arm),
@@ -274,6 +275,27 @@ def scenario():
     yield SETTLE
     check(primitive(0) == tilted, "Esc put the primitive back exactly")
 
+    phase("Ctrl-stroke over-sketches the arm's spine between two of its points")
+    spine = [Vector(p) for p in tilted["spine"]]
+    n = len(spine)
+    a, b = spine[n // 4], spine[3 * n // 4]
+    normal = Vector((-(b - a).y, (b - a).x)).normalized()
+    bulge = [a.lerp(b, k / 8) + normal * (0.25 * (a - b).length * math.sin(math.pi * k / 8)) for k in range(9)]
+    yield from mouse.move_to(to_region(bulge[0]))
+    yield from mouse.event('LEFTMOUSE', 'PRESS', ctrl=True)
+    for p in bulge[1:]:
+        yield from mouse.move_to(to_region(p), 2)
+    yield from mouse.event('LEFTMOUSE', 'RELEASE', ctrl=True)
+    yield SETTLE
+    sketched = primitive(0)
+    middle = Vector(sketched["spine"][n // 2])
+    check((middle - (a + b) / 2).length > 0.15 * (a - b).length,
+          "the spine follows the over-sketch in the middle")
+    check((Vector(sketched["spine"][0]) - spine[0]).length < 1e-6 and len(sketched["spine"]) == n,
+          "and keeps its start and its sample count")
+    check(sketched["tilt_handles"] == tilted["tilt_handles"], "the handles keep their values")
+    screenshot("annotate_oversketch.png")
+
     phase("a closed loop over the head makes an ellipsoid; a tiny stroke makes nothing")
     loop = [to_region(pixel_to_world(184 + 80 * math.cos(a), 118 + 60 * math.sin(a)))
             for a in [2 * math.pi * k / 24 for k in range(25)]]
@@ -328,6 +350,9 @@ def scenario():
     yield from mouse.press('Z', ctrl=True)
     yield SETTLE
     check(len(settings().primitives) == 1, "Ctrl+Z removes the ellipsoid")
+    yield from mouse.press('Z', ctrl=True)
+    yield SETTLE
+    check(primitive(0)["spine"] == tilted["spine"], "Ctrl+Z undoes the over-sketch")
     yield from mouse.press('Z', ctrl=True)
     yield SETTLE
     check(all(h["angle"] == 0.0 for h in primitive(0)["tilt_handles"]), "Ctrl+Z undoes the tilt")

@@ -11,7 +11,10 @@ drag over the drawing plane either
     an ellipsoid fitted to it;
   * with Shift, draws a connection curve (§3.4.2): it connects the two
     primitives whose outlines it covers most; a click is the one-point
-    variant. A connection that would close a cycle is refused.
+    variant. A connection that would close a cycle is refused;
+  * with Ctrl, over-sketches the nearest cylinder's spine (native
+    oversketch_spine: the part between the stroke's ends is replaced, or the
+    spine is continued).
 Esc or right click during a drag puts the primitive back as it was; a
 stroke the core rejects (too short, self-intersecting, no ellipse) is
 reported and adds nothing. The handles are drawn by one draw handler,
@@ -45,12 +48,14 @@ _COLORS = {
     "stroke": (1.0, 0.5, 0.1, 1.0),
     "ellipse": (1.0, 0.3, 0.9, 0.8),
     "annotation": (1.0, 1.0, 1.0, 0.9),
+    "sheet": (0.6, 0.2, 1.0, 1.0),
 }
 
 _STROKE_HINT = "Draw: open stroke = cylinder, closed = ellipsoid    Release: create    Esc/RMB: cancel"
 _DRAG_HINT = "Drag the {} handle    Release: confirm    Esc/RMB: restore"
 _CONNECT_HINT = ("Connection: draw the intersection curve over two primitives (or click in their overlap)    "
                  "Release: connect    Esc/RMB: cancel")
+_OVERSKETCH_HINT = "Over-sketch: redraw part of a spine (ends near it)    Release: apply    Esc/RMB: cancel"
 CLICK_PX = 3.0  # a connection stroke shorter than this is the one-point (drag) variant
 
 _overlay = None
@@ -88,6 +93,32 @@ def _lines(points, closed=False):
         P = np.vstack([P, P[:1]])
     P3 = np.hstack([P, np.zeros((len(P), 1), dtype=np.float32)])
     return np.repeat(P3, 2, axis=0)[1:-1].tolist()
+
+
+def _lines3(points):
+    """LINES vertex pairs of a 3D polyline (n, 3)."""
+    P = np.asarray(points, dtype=np.float32).reshape(-1, 3)
+    return np.repeat(P, 2, axis=0)[1:-1].tolist()
+
+
+def sheet_curves(scene, segments):
+    """The symmetry sheets' intersection curves with the cylinders' surfaces (§3.4.1, purple): the mesh
+    vertices that leave each spine sample along +d and -d (surface.h's ring layout), in 3D."""
+    s = model.settings(scene)
+    samples = {p.id: len(p["spine"]) // 2 for p in s.primitives if p.kind == 'CYLINDER'}
+    out = []
+    for obj in model.part_objects(scene).values():
+        S = samples.get(obj.get(model.PRIMITIVE_KEY))
+        mesh = obj.data
+        if S is None or len(mesh.vertices) < S * segments:
+            continue
+        V = np.empty(len(mesh.vertices) * 3, dtype=np.float32)
+        mesh.vertices.foreach_get("co", V)
+        rings = V.reshape(-1, 3)[:S * segments].reshape(S, segments, 3)
+        M = np.array(obj.matrix_world, dtype=np.float32)
+        for k in (0, segments // 2):
+            out.extend(_lines3(rings[:, k] @ M[:3, :3].T + M[:3, 3]))
+    return out
 
 
 def _squares(centers, half):
@@ -190,7 +221,9 @@ def _draw_overlay():
     s = model.settings(context.scene)
     primitives = [model.primitive_dict(p) for p in s.primitives]
     annotations = [model.annotation_dict(a) for a in s.annotations]
-    _draw(overlay_geometry(core.annotate, primitives, HANDLE_SIZE_PX * scale, annotations), region)
+    geometry = overlay_geometry(core.annotate, primitives, HANDLE_SIZE_PX * scale, annotations)
+    geometry["sheet"] = (sheet_curves(context.scene, model.builder(core.annotate, context.scene).options.segments), [])
+    _draw(geometry, region)
 
 
 # ---- the modal stroke / drag operator
@@ -215,6 +248,8 @@ class DEPICT_OT_annotate_stroke(bpy.types.Operator):
 
     connect: bpy.props.BoolProperty(name="Connect", options={'SKIP_SAVE'},
                                     description="Draw a connection curve between two primitives")
+    oversketch: bpy.props.BoolProperty(name="Over-sketch", options={'SKIP_SAVE'},
+                                       description="Redraw part of the nearest cylinder's spine")
 
     @classmethod
     def poll(cls, context):
@@ -236,7 +271,8 @@ class DEPICT_OT_annotate_stroke(bpy.types.Operator):
         s = model.settings(context.scene)
         primitives = [model.primitive_dict(p) for p in s.primitives]
         self._scale = scale
-        hit = None if self.connect else handles.pick(self._an, primitives, xy, PICK_RADIUS_PX * scale)
+        hit = None if self.connect or self.oversketch else handles.pick(self._an, primitives, xy,
+                                                                        PICK_RADIUS_PX * scale)
         if hit is not None:
             index, kind, hindex, side, grab_t = hit
             self._mode = 'DRAG'
@@ -246,9 +282,9 @@ class DEPICT_OT_annotate_stroke(bpy.types.Operator):
             s.active_primitive = index
             self._hint = _DRAG_HINT.format(kind.lower())
         else:
-            self._mode = 'CONNECT' if self.connect else 'STROKE'
+            self._mode = 'CONNECT' if self.connect else 'OVERSKETCH' if self.oversketch else 'STROKE'
             self._points = [xy]
-            self._hint = _CONNECT_HINT if self.connect else _STROKE_HINT
+            self._hint = {'CONNECT': _CONNECT_HINT, 'OVERSKETCH': _OVERSKETCH_HINT}.get(self._mode, _STROKE_HINT)
             self._handler = bpy.types.SpaceView3D.draw_handler_add(self._draw_stroke, (), 'WINDOW', 'POST_VIEW')
         context.area.header_text_set(self._hint)
         context.workspace.status_text_set(self._hint)
@@ -306,7 +342,7 @@ class DEPICT_OT_annotate_stroke(bpy.types.Operator):
             if event.type in {'MOUSEMOVE', 'INBETWEEN_MOUSEMOVE', 'LEFTMOUSE'}:
                 xy = mouse_to_plane(self._region, self._rv3d, (event.mouse_region_x, event.mouse_region_y))
                 if xy is not None:
-                    if self._mode in {'STROKE', 'CONNECT'}:
+                    if self._mode in {'STROKE', 'CONNECT', 'OVERSKETCH'}:
                         if np.linalg.norm(xy - self._points[-1]) > 0:
                             self._points.append(xy)
                     else:
@@ -329,10 +365,39 @@ class DEPICT_OT_annotate_stroke(bpy.types.Operator):
         length = float(np.sum(np.linalg.norm(np.diff(P, axis=0), axis=1))) if len(P) > 1 else 0.0
         if self._mode == 'CONNECT':
             return self._connect(context, P if length > CLICK_PX * self._scale else P[:1])
+        if self._mode == 'OVERSKETCH':
+            return self._oversketch(context, P)
         closed = len(P) >= 5 and length > 0 and np.linalg.norm(P[-1] - P[0]) < CLOSED_STROKE_RATIO * length
         if closed:
             return operators.create_ellipsoid(_StatusReports(self), context, self._an, P)
         return operators.create_cylinder(_StatusReports(self), context, self._an, P)
+
+    def _oversketch(self, context, stroke):
+        """§3.4.1 over-sketch: the stroke replaces the part of the nearest spine between its ends."""
+        s = model.settings(context.scene)
+        primitives = [model.primitive_dict(p) for p in s.primitives]
+        cylinders = [p for p in primitives if p["type"] == schema.CYLINDER]
+        if not cylinders or len(stroke) < 2:
+            self.report({'WARNING'}, "Over-sketch: draw a stroke along a cylinder's spine")
+            return {'CANCELLED'}
+        snap = PICK_RADIUS_PX * self._scale
+
+        def distance(p):
+            spine = np.ascontiguousarray(p["spine"], dtype=np.float64)
+            return min(self._an.closest_point_on_polyline(spine, q)["distance"] for q in (stroke[0], stroke[-1]))
+
+        target = min(cylinders, key=distance)
+        spec = schema._native_primitive(self._an, target).cylinder
+        try:
+            new = self._an.oversketch_spine(spec, np.ascontiguousarray(stroke), snap)
+        except ValueError as error:
+            self.report({'WARNING'}, explain(error))
+            return {'CANCELLED'}
+        q = dict(target, spine=new.spine.tolist())
+        index, _item = model.find_primitive(context.scene, target["id"])
+        return operators.apply_change(
+            _StatusReports(self), context, self._an,
+            lambda scene: model.set_primitive(model.settings(scene).primitives[index], q))
 
     def _connect(self, context, curve):
         primitives = [model.primitive_dict(p) for p in model.settings(context.scene).primitives]
@@ -359,17 +424,19 @@ class DEPICT_WT_annotate(bpy.types.WorkSpaceTool):
     bl_description = ("Draw primitives over the drawing: an open stroke makes a generalized cylinder, "
                       "a closed one an ellipsoid. Drag handles to edit: scale (yellow), tilt (magenta), "
                       "end caps (green), the spine itself (peeling)")
-    bl_icon = "ops.gpencil.draw"
+    bl_icon = "ops.curve.draw"  # a freehand curve: the spine stroke
     bl_widget = None
     bl_keymap = (
         ("depict.annotate_stroke", {"type": 'LEFTMOUSE', "value": 'PRESS'}, None),
         ("depict.annotate_stroke", {"type": 'LEFTMOUSE', "value": 'PRESS', "shift": True},
          {"properties": [("connect", True)]}),
+        ("depict.annotate_stroke", {"type": 'LEFTMOUSE', "value": 'PRESS', "ctrl": True},
+         {"properties": [("oversketch", True)]}),
     )
 
     def draw_settings(context, layout, tool):
         layout.label(text="Open stroke: cylinder, closed: ellipsoid; drag handles to edit; "
-                          "Shift: connection curve")
+                          "Shift: connection, Ctrl: over-sketch")
 
 
 classes = (DEPICT_OT_annotate_stroke,)
