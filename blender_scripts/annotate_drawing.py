@@ -89,12 +89,16 @@ def add_lights(scene, extent):
         background.inputs["Strength"].default_value = 0.8
 
 
-def build(json_path, output, samples=16, resolution=480, armature=False, view="three-quarter"):
-    """Load json_path, build the model, write <output>/<stem>.blend and .png. Returns the paths."""
+def build(json_path, output, samples=16, resolution=480, armature=False, view="three-quarter", clear=True):
+    """Load json_path, build the model, write <output>/<stem>.blend and .png. Returns the paths.
+
+    clear: start from a scene without objects (the factory cube, light and camera go).
+    """
     enable_addon()
     output = Path(output)
     output.mkdir(parents=True, exist_ok=True)
-    empty_scene()
+    if clear:
+        empty_scene()
     scene = bpy.context.scene
     start = time.perf_counter()
     result = bpy.ops.depict.load_annotations(filepath=str(json_path))

@@ -279,3 +279,24 @@ def test_scale_handle_drag(addon):
     with pytest.raises(RuntimeError):
         bpy.ops.depict.drag_handle(primitive_id=d["id"], handle='SCALE', index=7, side=1, target=(0.0, 0.5))
     assert only_primitive(addon) == e
+
+
+def test_cap_handle_and_a_peel_that_would_cross_the_spine(addon):
+    assert bpy.ops.depict.add_cylinder(points=points_arg(line_stroke((200, 500), (800, 500)))) == {'FINISHED'}
+    d = only_primitive(addon)
+    end = d["spine"][-1]
+    V, _ = mesh_arrays(addon, part(d["id"]))
+    assert V[:, 0].max() == pytest.approx(end[0] + 0.1, abs=1e-3)  # hemispherical cap: one scale beyond
+    # the end-cap handle dragged onto the spine end: a flat cap
+    assert bpy.ops.depict.drag_handle(primitive_id=d["id"], handle='CAP', index=1, target=tuple(end)) == {'FINISHED'}
+    assert only_primitive(addon)["cap_end"] == pytest.approx(0.0, abs=1e-6)
+    V, _ = mesh_arrays(addon, part(d["id"]))
+    assert V[:, 0].max() == pytest.approx(end[0], abs=1e-3)
+    # a U-shaped spine whose left tip is peeled across its right arm would cross itself
+    U = np.vstack([line_stroke((300, 300), (300, 700), 20)[:-1], line_stroke((300, 700), (700, 700), 20)[:-1],
+                   line_stroke((700, 700), (700, 300), 20)])
+    assert bpy.ops.depict.add_cylinder(points=points_arg(U)) == {'FINISHED'}
+    u = only_primitive(addon)
+    with pytest.raises(RuntimeError, match="crosses itself"):
+        bpy.ops.depict.drag_handle(primitive_id=u["id"], handle='SPINE', grab_t=0.05, target=(0.6, 0.2))
+    assert only_primitive(addon) == u
