@@ -300,3 +300,17 @@ def test_cap_handle_and_a_peel_that_would_cross_the_spine(addon):
     with pytest.raises(RuntimeError, match="crosses itself"):
         bpy.ops.depict.drag_handle(primitive_id=u["id"], handle='SPINE', grab_t=0.05, target=(0.6, 0.2))
     assert only_primitive(addon) == u
+
+
+def test_tight_curved_spine_gives_a_closed_manifold_mesh(addon):
+    # a hairpin: two arms 120 px apart, each tube 100 px wide (scale 50 px), bend radius 60 px
+    stroke = np.vstack([line_stroke((300, 380), (600, 380), 30)[:-1],
+                        arc_stroke((600, 440), 60, -math.pi / 2, math.pi / 2, 30)[:-1],
+                        line_stroke((600, 500), (300, 500), 30)])
+    assert bpy.ops.depict.add_cylinder(points=points_arg(stroke)) == {'FINISHED'}
+    V, F = mesh_arrays(addon, part(only_primitive(addon)["id"]))
+    addon.native.load().validate_mesh(V, F)  # raises MeshError for a non-manifold edge or vertex
+    edges = np.sort(np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]]), axis=1)
+    _, counts = np.unique(edges, axis=0, return_counts=True)
+    assert np.all(counts == 2)  # watertight: every edge between exactly two triangles
+    assert len(V) - len(counts) + len(F) == 2  # genus 0
