@@ -314,3 +314,22 @@ def test_tight_curved_spine_gives_a_closed_manifold_mesh(addon):
     _, counts = np.unique(edges, axis=0, return_counts=True)
     assert np.all(counts == 2)  # watertight: every edge between exactly two triangles
     assert len(V) - len(counts) + len(F) == 2  # genus 0
+
+
+def test_alignment_puts_the_attachment_origin_on_the_sheet(addon):
+    ok = {'FINISHED'}
+    assert bpy.ops.depict.add_ellipsoid(points=points_arg(ellipse_stroke((500, 600), 200, 150)), name="body") == ok
+    assert bpy.ops.depict.add_ellipsoid(points=points_arg(ellipse_stroke((560, 380), 110, 90)), name="head") == ok
+    assert bpy.ops.depict.add_annotation(kind='CONNECTION', refs=refs_arg([1, 2]),
+                                         curve=points_arg([(540, 460)])) == {'FINISHED'}
+    an, model = annotate(addon), model_module(addon)
+    result, _ = model.rebuild(an, bpy.context.scene)
+    head = result.parts[1].spine.mean(axis=0)
+    assert abs(head[0] - result.parts[0].spine.mean(axis=0)[0]) > 0.1  # off the body's sheet
+    assert bpy.ops.depict.add_annotation(kind='ALIGNMENT', refs=refs_arg([2]), sheet_owner=1) == {'FINISHED'}
+    result, _ = model.rebuild(an, bpy.context.scene)
+    plane = result.parts[0].symmetry  # the body's symmetry plane (its sheet)
+    head = result.parts[1].spine.mean(axis=0)  # the head's attachment origin: its centre
+    assert float((head - np.asarray(plane.point)) @ np.asarray(plane.normal)) == pytest.approx(0.0, abs=1e-9)
+    V, _ = mesh_arrays(addon, part(2))
+    assert V[:, 0].mean() == pytest.approx(plane.point[0], abs=1e-4)  # the Blender mesh moved with it
