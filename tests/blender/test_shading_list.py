@@ -61,6 +61,24 @@ def test_editing_a_stroke_resolves_it_and_replays_the_rest(addon):
     np.testing.assert_array_equal(positions(obj.data), expected)
 
 
+@pytest.mark.parametrize("attribute, before, after", [("value", 0.7, 0.5), ("mode", 'MULTIPLY', 'REPLACE'),
+                                                      ("width", 40.0, 30.0)])
+def test_editing_the_last_stroke_equals_a_fresh_application(addon, attribute, before, after):
+    history = __import__(addon.__name__ + ".shading.history", fromlist=["history"])
+    obj = flat_patch()
+    assert vertical_stroke(**{attribute: after}) == {'FINISHED'}
+    expected = positions(obj.data)
+    bpy.data.objects.remove(obj)
+    obj = flat_patch()
+    assert vertical_stroke(**{attribute: before}) == {'FINISHED'}
+    setattr(obj.depict_shading.strokes[0], attribute, after)
+    assert obj.depict_shading.message == ""
+    # Value and mode only change the targets: the last stroke is re-solved with its
+    # factorization (§2.6.2); a new width changes the constraints: the list is replayed.
+    assert history.last_method == ("replay" if attribute == "width" else "resolve")
+    np.testing.assert_array_equal(positions(obj.data), expected)
+
+
 def test_flip_slope_and_delete(addon):
     obj = flat_patch()
     assert vertical_stroke(value=0.6) == {'FINISHED'}

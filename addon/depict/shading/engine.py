@@ -66,6 +66,7 @@ class StrokeOutcome:
     rotation_sign: int
     seconds: dict
     result: dict
+    session: object = None  # the Session that applied it (history keeps it for resolve_last)
 
     def summary(self):
         text = f"{self.crossings} edges constrained, {self.roi_size} vertices moved"
@@ -237,4 +238,26 @@ def apply_stroke(core, mesh, params, group_index=None):
         roi_size=int(roi.size), crossings=int(result["constrained_edges"].shape[0]),
         refined=bool(result["refined"]), new_vertices=int(new_count), new_faces=int(new_faces),
         terminated_at_highlight=bool(result["terminated_at_highlight"]),
-        rotation_sign=int(result["rotation_sign"]), seconds=dict(result["seconds"]), result=result)
+        rotation_sign=int(result["rotation_sign"]), seconds=dict(result["seconds"]), result=result,
+        session=session)
+
+
+def write_resolved(mesh, session, result):
+    """Write a ShadingEditor.resolve_last result of ``session``'s stroke into ``mesh``.
+
+    The mesh must be the one that stroke produced (same vertices, refinement
+    included): result rows map to Blender vertices as in apply_stroke. Only
+    ROI rows are written.
+    """
+    used, n_before = session.used, session.tris.V.shape[0]
+    nu = used.size
+    positions = mesh_data.read_positions_float32(mesh)
+    if positions.shape[0] != n_before + result["V"].shape[0] - nu:
+        raise ShadingFailure(f"'{mesh.name}' no longer has the vertices of its last stroke")
+    roi = np.asarray(result["roi"], dtype=np.int64)
+    index = np.where(roi < nu, used[np.minimum(roi, nu - 1)], n_before + roi - nu)
+    local = to_local(result["V"][roi], session.M).astype(np.float32)
+    if not np.all(np.isfinite(local)):
+        raise ShadingFailure("The solver returned non-finite positions; the mesh was left as it was", "solver")
+    positions[index] = local
+    bridge_mesh.write_positions(mesh, positions)

@@ -26,7 +26,16 @@ from .. import native
 from . import engine
 
 _ATTRIBUTES = ("kind", "mode", "width", "softness", "opacity", "value", "flip_slope")
+# Attributes whose change keeps the stroke's constraints' structure: the last
+# stroke can then be re-solved with its factorization (resolve_last, §2.6.2).
+_TARGET_ONLY = ("mode", "value", "opacity", "flip_slope")
 _suspended = 0  # > 0 while the add-on itself writes stroke properties
+# Per object (as_pointer): (mesh fingerprint after its last stroke, the
+# engine.Session that applied that stroke). In memory only; any mismatch
+# (undo, reload, other edits) falls back to a replay.
+_last_session = {}
+# "resolve" or "replay": how the last edit was solved (for tests and reports).
+last_method = None
 
 
 class _Suspend:
@@ -157,6 +166,7 @@ def apply_and_record(core, obj, params, record=True):
         state.active_stroke = len(state.strokes) - 1
         state.result_hash = engine.mesh_hash(mesh)
         state.message = ""
+        _last_session[obj.as_pointer()] = (state.result_hash, outcome.session)
     return outcome, note
 
 
@@ -186,7 +196,43 @@ def replay(core, obj, params_list):
     finally:
         bpy.data.meshes.remove(scratch)
     state.result_hash = engine.mesh_hash(obj.data)
+    # The copy keeps the scratch mesh's vertex order: the last session still maps onto it.
+    if outcomes:
+        _last_session[obj.as_pointer()] = (state.result_hash, outcomes[-1].session)
+    else:
+        _last_session.pop(obj.as_pointer(), None)
     return outcomes
+
+
+def resolve_last(core, obj):
+    """Re-solve the list's last stroke with its factorization, if only its targets changed.
+
+    Returns the StrokeOutcome-like summary text, or None when the fast path
+    does not apply (then replay). Raises engine.ShadingFailure, mesh untouched.
+    """
+    state = obj.depict_shading
+    if not len(state.strokes) or not state.strokes[-1].applied:
+        return None
+    item = state.strokes[-1]
+    cached = _last_session.get(obj.as_pointer())
+    if cached is None or cached[0] != state.result_hash or engine.mesh_hash(obj.data) != state.result_hash:
+        return None
+    applied = json.loads(item.applied)
+    if any(applied[name] != getattr(item, name) for name in _ATTRIBUTES if name not in _TARGET_ONLY):
+        return None
+    session = cached[1]
+    attributes = engine.stroke_attributes(core, params_of(item))
+    try:
+        result = session.editor.resolve_last(attributes)
+    except core.shading.StrokeError as error:
+        raise engine.ShadingFailure(str(error), error.kind)
+    engine.write_resolved(obj.data, session, result)
+    state.result_hash = engine.mesh_hash(obj.data)
+    _last_session[obj.as_pointer()] = (state.result_hash, session)
+    with _Suspend():
+        item.applied = _attributes_json(item)
+    state.message = ""
+    return item.summary
 
 
 def replay_items(core, obj, skip=None):
@@ -211,7 +257,19 @@ def on_stroke_edited(item, context):
     if core is None or not hasattr(core, "shading") or not isinstance(obj, bpy.types.Object):
         return
     try:
-        replay_items(core, obj)
+        solve_edit(core, obj, item)
     except engine.ShadingFailure as failure:
         _restore_attributes(item)
         obj.depict_shading.message = str(failure)
+
+
+def solve_edit(core, obj, item):
+    """After an edit of stored stroke ``item``: re-solve the last stroke cheaply when only its
+    targets changed, replay the list otherwise. Raises engine.ShadingFailure, mesh untouched."""
+    global last_method
+    state = obj.depict_shading
+    if item == state.strokes[-1] and resolve_last(core, obj) is not None:
+        last_method = "resolve"
+        return
+    last_method = "replay"
+    replay_items(core, obj)

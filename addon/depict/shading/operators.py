@@ -200,7 +200,7 @@ class DEPICT_OT_shading_flip_slope(_StrokeListOperator, bpy.types.Operator):
         with history._Suspend():
             item.flip_slope = not item.flip_slope
         try:
-            history.replay_items(core, obj)
+            history.solve_edit(core, obj, item)
         except engine.ShadingFailure as failure:
             with history._Suspend():
                 item.flip_slope = not item.flip_slope
