@@ -13,7 +13,7 @@ Modules:
   interface   panel contents and sub-panels
 """
 
-from . import display, interface, operators, properties, tool
+from . import display, history, interface, operators, properties, tool
 
 classes = (
     *properties.classes,
@@ -39,6 +39,7 @@ def register():
 def unregister():
     """Undo ``register()``, in reverse order (before ``classes`` are unregistered)."""
     import bpy
+    history.forget_sessions()
     tool.unregister()
     display.unregister()
     for cls in reversed(_SUB_PANELS):

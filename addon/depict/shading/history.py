@@ -30,10 +30,21 @@ _ATTRIBUTES = ("kind", "mode", "width", "softness", "opacity", "value", "flip_sl
 # stroke can then be re-solved with its factorization (resolve_last, §2.6.2).
 _TARGET_ONLY = ("mode", "value", "opacity", "flip_slope")
 _suspended = 0  # > 0 while the add-on itself writes stroke properties
-# Per object (as_pointer): (mesh fingerprint after its last stroke, the
-# engine.Session that applied that stroke). In memory only; any mismatch
-# (undo, reload, other edits) falls back to a replay.
+# For the object stroked last (as_pointer): (mesh fingerprint after its last
+# stroke, the engine.Session that applied it, with its factorization). One
+# entry at most, to bound memory; in memory only: any mismatch (undo, reload,
+# other edits, another object) falls back to a replay.
 _last_session = {}
+
+
+def _remember(obj, session):
+    _last_session.clear()
+    if session is not None:
+        _last_session[obj.as_pointer()] = (obj.depict_shading.result_hash, session)
+
+
+def forget_sessions():
+    _last_session.clear()
 # "resolve" or "replay": how the last edit was solved (for tests and reports).
 last_method = None
 
@@ -166,7 +177,7 @@ def apply_and_record(core, obj, params, record=True):
         state.active_stroke = len(state.strokes) - 1
         state.result_hash = engine.mesh_hash(mesh)
         state.message = ""
-        _last_session[obj.as_pointer()] = (state.result_hash, outcome.session)
+        _remember(obj, outcome.session)
     return outcome, note
 
 
@@ -197,10 +208,7 @@ def replay(core, obj, params_list):
         bpy.data.meshes.remove(scratch)
     state.result_hash = engine.mesh_hash(obj.data)
     # The copy keeps the scratch mesh's vertex order: the last session still maps onto it.
-    if outcomes:
-        _last_session[obj.as_pointer()] = (state.result_hash, outcomes[-1].session)
-    else:
-        _last_session.pop(obj.as_pointer(), None)
+    _remember(obj, outcomes[-1].session if outcomes else None)
     return outcomes
 
 
@@ -228,7 +236,7 @@ def resolve_last(core, obj):
         raise engine.ShadingFailure(str(error), error.kind)
     engine.write_resolved(obj.data, session, result)
     state.result_hash = engine.mesh_hash(obj.data)
-    _last_session[obj.as_pointer()] = (state.result_hash, session)
+    _remember(obj, session)
     with _Suspend():
         item.applied = _attributes_json(item)
     state.message = ""
