@@ -333,3 +333,27 @@ def test_alignment_puts_the_attachment_origin_on_the_sheet(addon):
     assert float((head - np.asarray(plane.point)) @ np.asarray(plane.normal)) == pytest.approx(0.0, abs=1e-9)
     V, _ = mesh_arrays(addon, part(2))
     assert V[:, 0].mean() == pytest.approx(plane.point[0], abs=1e-4)  # the Blender mesh moved with it
+
+
+def test_symmetry_director_handle_and_cross_section_palette(addon):
+    assert bpy.ops.depict.add_cylinder(points=points_arg(line_stroke((200, 500), (800, 500)))) == {'FINISHED'}
+    d = only_primitive(addon)
+    an, model = annotate(addon), model_module(addon)
+    before, _ = model.rebuild(an, bpy.context.scene)
+    assert abs(before.parts[0].symmetry.normal[2]) > 0.99  # director in the image plane: the sheet is z = 0
+    mid = np.zeros(2)  # spine(0.5): the stroke is symmetric about the drawing's centre
+    s = d["scale_handles"][0]["scale"]
+    assert bpy.ops.depict.drag_handle(primitive_id=d["id"], handle='DIRECTOR', index=0,
+                                      target=(mid[0], mid[1] + s * math.cos(1.0))) == {'FINISHED'}
+    e = only_primitive(addon)
+    assert e["director_handles"][0]["angle"] == pytest.approx(1.0, abs=1e-5)
+    after, _ = model.rebuild(an, bpy.context.scene)
+    assert abs(after.parts[0].symmetry.normal[2]) == pytest.approx(math.cos(1.0), abs=1e-3)  # the sheet turned
+    # the palette: a square cross-section along the whole cylinder
+    p = settings().primitives[0]
+    assert p.section_shape == 'CIRCLE'
+    V0, _ = mesh_arrays(addon, part(d["id"]))
+    p.section_shape = 'SQUARE'
+    assert model.primitive_dict(p)["sections"] == [{"t": 0.5, "shape": "square"}]
+    V1, _ = mesh_arrays(addon, part(d["id"]))
+    assert np.abs(V1 - V0).max() > 0.01

@@ -71,6 +71,7 @@ def draw_panel(layout, context):
         row.operator("depict.remove_primitive", text="", icon='X').primitive_id = p.id
         col = layout.column(align=True)
         if p.kind == 'CYLINDER':
+            col.prop(p, "section_shape")
             col.prop(p, "cap_start")
             col.prop(p, "cap_end")
         else:

@@ -16,6 +16,10 @@ Handles of a cylinder:
          tangent): on the spine at tilt 0; dragging it along the spine lifts
          the cross-section out of the image plane (native tilt_from_drag).
   CAP    end 0/1: the cap tip's projection; sets the protrusion.
+  DIRECTOR index i: the projection of the symmetry director's tip,
+         spine(t_i) + n s(t_i) cos(phi_i) (phi the director angle, 0 in the
+         image plane); dragging it along n sets |phi| = acos((mouse - spine) . n / s),
+         keeping phi's sign (the director turns toward the viewer for phi > 0).
   SPINE  anywhere on the spine (grab_t): peels it (native peel_spine).
 An ellipsoid has MOVE (its centre c) and TILT, at the end of the minor
 axis moved along the major direction u by -b sin(tilt), c + v b - u b sin(tilt)
@@ -70,6 +74,11 @@ def positions(an, p):
             c, T = _frame2(p["spine"], h["t"])
             s = an.cylinder_scale_at(spec, h["t"])
             out.append(("TILT", i, 0, c - T * s * math.sin(an.cylinder_tilt_at(gc, h["t"]))))
+        for i, h in enumerate(p["director_handles"]):
+            c, T = _frame2(p["spine"], h["t"])
+            n = np.array([-T[1], T[0]])
+            s = an.cylinder_scale_at(spec, h["t"])
+            out.append(("DIRECTOR", i, 0, c + n * s * math.cos(h["angle"])))
         for end in (0, 1):
             tip = gc.spine[-1 if end else 0, :2]
             T = gc.tangent[-1 if end else 0][:2]  # projected 3D end tangent
@@ -88,12 +97,12 @@ def positions(an, p):
 def pick(an, primitives, xy, radius):
     """(primitive index, kind, index, side, grab_t) of the handle nearest xy within radius.
 
-    Handles come first in the order SCALE, TILT, CAP, MOVE; then the spine
+    Handles come first in the order SCALE, TILT, CAP, DIRECTOR, MOVE; then the spine
     of a cylinder (kind SPINE, grab_t its parameter). None if nothing is close.
     """
     xy = np.asarray(xy, dtype=np.float64)
     best = None
-    rank = {"SCALE": 0, "TILT": 1, "CAP": 2, "MOVE": 3}
+    rank = {"SCALE": 0, "TILT": 1, "CAP": 2, "DIRECTOR": 3, "MOVE": 4}
     for pi, p in enumerate(primitives):
         for kind, index, side, pos in positions(an, p):
             d = float(np.linalg.norm(pos - xy))
@@ -137,6 +146,14 @@ def drag(an, p, kind, index, side, grab_t, target, symmetric=False):
         elif kind == "SPINE":
             new = an.peel_spine(spec, grab_t, target)
             q["spine"] = new.spine.tolist()
+        elif kind == "DIRECTOR":
+            h = p["director_handles"][index]
+            c, T = _frame2(p["spine"], h["t"])
+            n = np.array([-T[1], T[0]])
+            s = an.cylinder_scale_at(spec, h["t"])
+            phi = math.acos(float(np.clip((target - c) @ n / s, -1.0, 1.0)))
+            q["director_handles"] = [dict(d) for d in p["director_handles"]]
+            q["director_handles"][index]["angle"] = -phi if h["angle"] < 0 else phi
         else:
             raise ValueError(f"a cylinder has no {kind} handle")
     else:

@@ -370,6 +370,7 @@ class DEPICT_OT_rebuild_model(_ModelOperator, bpy.types.Operator):
 
 HANDLE_KINDS = (
     ('SCALE', "Scale", ""), ('TILT', "Tilt", ""), ('CAP', "End Cap", ""), ('SPINE', "Spine", "Peel the spine"),
+    ('DIRECTOR', "Symmetry Director", "Turn the symmetry director out of the image plane"),
     ('MOVE', "Move", "Ellipsoid centre"),
 )
 

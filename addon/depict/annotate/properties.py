@@ -66,12 +66,45 @@ TYPE_TO_KIND = {v: k for k, v in KIND_TO_TYPE.items()}
 SIDES = (('FRONT', "Front", "The surface facing the viewer"), ('BACK', "Back", "The surface facing away"))
 
 
+SECTION_SHAPES = (
+    ('CIRCLE', "Circle", "Circular cross-section (the default)"),
+    ('ELLIPSE', "Ellipse", "2:1, long axis along the symmetry director"),
+    ('SQUARE', "Square", ""),
+    ('TRIANGLE', "Triangle", ""),
+    ('HALF_DISK', "Half Disk", "Flat side away from the director's normal"),
+    ('CUSTOM', "Custom", "Several or drawn cross-sections (set in the JSON file or by script)"),
+)
+_SHAPE_INDEX = {k[0]: i for i, k in enumerate(SECTION_SHAPES)}
+
+
+def _get_section_shape(self):
+    import json
+    sections = json.loads(self.sections_json or "[]")
+    if not sections:
+        return _SHAPE_INDEX['CIRCLE']
+    shapes = {s.get("shape") for s in sections}
+    if len(shapes) == 1 and None not in shapes:
+        return _SHAPE_INDEX.get(shapes.pop().upper(), _SHAPE_INDEX['CUSTOM'])
+    return _SHAPE_INDEX['CUSTOM']
+
+
+def _set_section_shape(self, value):
+    import json
+    key = SECTION_SHAPES[value][0]
+    if key == 'CUSTOM':
+        return  # keep whatever the file or script set
+    self.sections_json = "[]" if key == 'CIRCLE' else json.dumps([{"t": 0.5, "shape": key.lower()}])
+
+
 class DepictPrimitive(bpy.types.PropertyGroup):
     id: IntProperty(name="Id", description="Stable id that annotations refer to", min=0)
     # "name" is PropertyGroup's own name property: the part's object name.
     kind: EnumProperty(name="Kind", items=PRIMITIVE_KINDS)
     sections_json: StringProperty(name="Sections", default="[]",
                                   description="Cross-section keys (JSON list, see docs/annotate.md)")
+    section_shape: EnumProperty(name="Cross-Section", items=SECTION_SHAPES, get=_get_section_shape,
+                                set=_set_section_shape, update=_rebuild,
+                                description="Cross-section shape from the palette, along the whole cylinder")
     cap_start: _double("_cap_start", 1.0, "Start Cap", "End-cap protrusion at t = 0, times the end scale", min=0.0)
     cap_end: _double("_cap_end", 1.0, "End Cap", "End-cap protrusion at t = 1, times the end scale", min=0.0)
     depth: _double("_depth", 0.0, "Depth", "Translation toward the viewer", unit='LENGTH')

@@ -44,6 +44,7 @@ _COLORS = {
     "SCALE": (1.0, 0.85, 0.1, 1.0),
     "TILT": (1.0, 0.3, 0.9, 1.0),
     "CAP": (0.3, 1.0, 0.4, 1.0),
+    "DIRECTOR": (0.6, 0.2, 1.0, 1.0),
     "MOVE": (1.0, 1.0, 1.0, 1.0),
     "stroke": (1.0, 0.5, 0.1, 1.0),
     "ellipse": (1.0, 0.3, 0.9, 0.8),
@@ -423,7 +424,7 @@ class DEPICT_WT_annotate(bpy.types.WorkSpaceTool):
     bl_label = "Annotate"
     bl_description = ("Draw primitives over the drawing: an open stroke makes a generalized cylinder, "
                       "a closed one an ellipsoid. Drag handles to edit: scale (yellow), tilt (magenta), "
-                      "end caps (green), the spine itself (peeling)")
+                      "end caps (green), symmetry director (purple), the spine itself (peeling)")
     bl_icon = "ops.curve.draw"  # a freehand curve: the spine stroke
     bl_widget = None
     bl_keymap = (
