@@ -18,7 +18,12 @@ For each size n, a curved height-field grid of n x n quads, triangulated
     timed around the operator alone (already in Edit Mode; entering Edit
     Mode is not counted).
 
-Prints a Markdown table of the minimum wall and CPU (process) time over
+A second table gives what a modal tool pays per mouse move through the
+Python API (texture/session.py): one live-constraint move (the native solve
+with its bookkeeping), write_uvs (showing it in the UV map), one airbrush
+dab without the image upload, and flush_mask (the upload).
+
+Prints Markdown tables of the minimum wall and CPU (process) time over
 --repeat runs. The Depict add-on must be installed or on BLENDER_USER_SCRIPTS.
 """
 
@@ -90,7 +95,7 @@ def timed(fn, repeat):
 
 
 def picture(folder):
-    image = bpy.data.images.new("bench_picture", 256, 128)
+    image = bpy.data.images.new("bench_picture", 2048, 1024)
     path = str(Path(folder) / "bench_picture.png")
     image.filepath_raw = path
     image.file_format = 'PNG'
@@ -107,10 +112,11 @@ def main():
     if core is None:
         sys.exit(addon.native.problem())
     session = sys.modules[name + ".texture.session"]
+    images = sys.modules[name + ".texture.images"]
     tx = core.texture
     folder = tempfile.mkdtemp(prefix="depict-bench-")
     image_path = picture(folder)
-    rows = []
+    rows, api_rows = [], []
     for n in args.sizes:
         bpy.ops.wm.read_homefile(use_factory_startup=True)
         obj = grid(n)
@@ -134,6 +140,24 @@ def main():
 
         add_wall, add_cpu, _ = timed(add_texture, args.repeat)
 
+        # Per mouse move through the Python API (what a Deform tool pays): move one
+        # live constraint (native solve + bookkeeping), then show it (write_uvs).
+        live = session.get_session(obj)
+        centre = live.geometry.positions([session.SurfacePoint.of(centre_face, third)])[0]
+        targets = [session.surface_point_near(obj, centre + (0.02 * k, 0.01 * k, 0.0)) for k in range(1, 11)]
+        handle = live.begin_live_constraint(session.SurfacePoint.of(centre_face, third))
+        move_wall, move_cpu, _ = timed(lambda: [live.move_live_constraint(handle, t) for t in targets], args.repeat)
+        write_wall, write_cpu, _ = timed(live.write_uvs, args.repeat)
+        live.cancel_live_constraint(handle)
+        dab = session.SurfacePoint.of(centre_face, third)
+        dab_wall, dab_cpu, _ = timed(lambda: live.airbrush_dab(dab, 0.05, 0.01, write=False), args.repeat)
+        pixels = live.mask_pixels()
+        flush_wall, flush_cpu, _ = timed(lambda: images.write_pixels(live.layer.mask, pixels), args.repeat)
+        mask_size = tuple(live.layer.mask.size)
+        live.revert()
+        api_rows.append((geo.V.shape[0], live.patch.num_vertices, move_wall / 10, move_cpu / 10, write_wall,
+                         write_cpu, dab_wall, dab_cpu, flush_wall, flush_cpu, mask_size))
+
         bpy.ops.object.mode_set(mode='EDIT')
         bpy.ops.mesh.select_all(action='SELECT')
         unwrap_wall, unwrap_cpu, _ = timed(lambda: bpy.ops.uv.unwrap(method='CONFORMAL', margin=0.0),
@@ -154,6 +178,13 @@ def main():
               f"{uw:.1f} / {uc:.1f} | {uw / lw:.1f}x |")
         if flipped:
             print(f"  (LSCM flipped {flipped} triangles)")
+    print()
+    print("| mesh vertices | patch vertices | move_live_constraint (wall / CPU ms) | write_uvs (wall / CPU ms) | "
+          "airbrush_dab, no upload (wall / CPU ms) | flush_mask (wall / CPU ms; mask size) |")
+    print("|---|---|---|---|---|---|")
+    for (v, pv, mw, mc, ww, wc, dw, dc, fw, fc, size) in api_rows:
+        print(f"| {v:,} | {pv:,} | {mw:.2f} / {mc:.2f} | {ww:.2f} / {wc:.2f} | {dw:.2f} / {dc:.2f} | "
+              f"{fw:.2f} / {fc:.2f}; {size[0]} x {size[1]} |")
 
 
 main()

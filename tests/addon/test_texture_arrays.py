@@ -65,8 +65,10 @@ def test_polygon_closure_and_loop_uvs():
     assert per_loop.dtype == np.float32
     np.testing.assert_array_equal(per_loop[:4], [[0, 0], [1, 0], [1, 1], [0, 1]])
     assert np.all(per_loop[4:] == arrays.OUTSIDE_UV)
-    np.testing.assert_array_equal(arrays.vertex_uvs_from_loops(loop_vertex, loop_inside, patch_vertices, per_loop),
-                                  uv)
+    loops = arrays.patch_loops(loop_vertex, loop_inside, patch_vertices)
+    np.testing.assert_array_equal(loops[0], [0, 1, 2, 3])
+    np.testing.assert_array_equal(arrays.loop_uvs(loop_vertex, loop_inside, patch_vertices, uv, loops=loops),
+                                  per_loop)
 
 
 def test_segment_distances_and_stroke_faces():

@@ -134,23 +134,25 @@ def polygon_closure(faces, triangle_polygons):
     return np.flatnonzero(np.isin(triangle_polygons, polygons)).astype(np.int32)
 
 
-def loop_uvs(loop_vertex, loop_inside, patch_vertices, uv):
+def patch_loops(loop_vertex, loop_inside, patch_vertices):
+    """Indices of the loops of patch polygons and their vertices' rows in
+    the patch (``patch_vertices``: sorted mesh vertex ids): (loops, rows)."""
+    loops = np.flatnonzero(loop_inside)
+    return loops, np.searchsorted(patch_vertices, loop_vertex[loops])
+
+
+def loop_uvs(loop_vertex, loop_inside, patch_vertices, uv, loops=None):
     """Per-loop UVs of one texture: loops of patch polygons (``loop_inside``)
     take their vertex's UV (``uv`` is (#PV, 2) over the sorted mesh vertex ids
-    ``patch_vertices``); every other loop gets OUTSIDE_UV. float32 (loops, 2)."""
+    ``patch_vertices``); every other loop gets OUTSIDE_UV. float32 (loops, 2).
+    ``loops``: patch_loops() of the same arrays, precomputed (the gather is
+    then all that is left per call)."""
+    index, rows = loops if loops is not None else patch_loops(loop_vertex, loop_inside, patch_vertices)
     out = np.empty((loop_vertex.size, 2), dtype=np.float32)
     out[:] = OUTSIDE_UV
-    local = np.searchsorted(patch_vertices, loop_vertex[loop_inside])
-    out[loop_inside] = uv[local]
-    return out
-
-
-def vertex_uvs_from_loops(loop_vertex, loop_inside, patch_vertices, loop_uv):
-    """Inverse of loop_uvs on the patch: (#PV, 2) float64 per patch vertex
-    (a vertex's loops inside the patch all carry the same UV)."""
-    out = np.zeros((patch_vertices.size, 2), dtype=np.float64)
-    local = np.searchsorted(patch_vertices, loop_vertex[loop_inside])
-    out[local] = loop_uv[loop_inside]
+    values = np.take(np.asarray(uv, dtype=np.float32), rows, axis=0)
+    # One 8-byte element per loop (u, v as complex64): a 1-D put is ~7x faster than 2-D fancy indexing.
+    np.put(out.view(np.complex64).ravel(), index, values.view(np.complex64).ravel())
     return out
 
 

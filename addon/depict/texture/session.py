@@ -253,6 +253,7 @@ class LiveSession:
         inside_polygons = np.zeros(len(obj.data.polygons), dtype=bool)
         inside_polygons[geo.triangle_polygons[self.patch_faces]] = True
         self.loop_inside = inside_polygons[geo.loop_polygon]
+        self._patch_loops = arrays.patch_loops(geo.loop_vertex, self.loop_inside, self.patch_vertices)
         self.next_uid = next_uid
         self.plastic_conversions = plastic_conversions
         self.metric = state.metric
@@ -675,7 +676,7 @@ class LiveSession:
         UV map; loops outside the patch get arrays.OUTSIDE_UV."""
         mesh = self.obj.data
         per_loop = arrays.loop_uvs(self.geometry.loop_vertex, self.loop_inside, self.patch_vertices,
-                                   self.uv if uv is None else uv)
+                                   self.uv if uv is None else uv, loops=self._patch_loops)
         name = self.layer.uv_map
         uv_layer = mesh.uv_layers.get(name)
         if uv_layer is None:
