@@ -357,3 +357,19 @@ def test_symmetry_director_handle_and_cross_section_palette(addon):
     assert model.primitive_dict(p)["sections"] == [{"t": 0.5, "shape": "square"}]
     V1, _ = mesh_arrays(addon, part(d["id"]))
     assert np.abs(V1 - V0).max() > 0.01
+
+
+def test_handles_are_added_and_removed_but_one_of_each_type_stays(addon):
+    assert bpy.ops.depict.add_cylinder(points=points_arg(line_stroke((200, 500), (800, 500))), tilt=0.3) == {'FINISHED'}
+    pid = only_primitive(addon)["id"]
+    assert bpy.ops.depict.edit_handles(primitive_id=pid, action='ADD', handle='TILT', t=0.5) == {'FINISHED'}
+    added = {h["t"]: h["angle"] for h in only_primitive(addon)["tilt_handles"]}
+    assert sorted(added) == [0.0, 0.5, 1.0]
+    assert added[0.5] == pytest.approx(0.3, abs=1e-6)  # the current solved tilt there (single-precision arg)
+    for _ in range(2):
+        assert bpy.ops.depict.edit_handles(primitive_id=pid, action='REMOVE', handle='TILT', index=0) == {'FINISHED'}
+    before = only_primitive(addon)
+    assert len(before["tilt_handles"]) == 1
+    with pytest.raises(RuntimeError, match="at least one handle"):
+        bpy.ops.depict.edit_handles(primitive_id=pid, action='REMOVE', handle='TILT', index=0)
+    assert only_primitive(addon) == before

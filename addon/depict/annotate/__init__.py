@@ -71,6 +71,10 @@ def draw_panel(layout, context):
         row.operator("depict.remove_primitive", text="", icon='X').primitive_id = p.id
         col = layout.column(align=True)
         if p.kind == 'CYLINDER':
+            row = col.row(align=True)
+            for handle, label in (('SCALE', "Scale"), ('TILT', "Tilt"), ('DIRECTOR', "Director")):
+                op = row.operator("depict.edit_handles", text=f"+ {label}")
+                op.primitive_id, op.action, op.handle, op.t = p.id, 'ADD', handle, 0.5
             col.prop(p, "section_shape")
             col.prop(p, "cap_start")
             col.prop(p, "cap_end")

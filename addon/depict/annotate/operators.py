@@ -411,6 +411,44 @@ class DEPICT_OT_drag_handle(_ModelOperator, bpy.types.Operator):
                             lambda scene: model.set_primitive(model.settings(scene).primitives[index], q))
 
 
+class DEPICT_OT_edit_handles(_ModelOperator, bpy.types.Operator):
+    """Add a handle at t (with the current interpolated value) or remove one; each type keeps at least one"""
+    bl_idname = "depict.edit_handles"
+    bl_label = "Add/Remove Handle"
+
+    primitive_id: IntProperty(name="Id", min=0)
+    action: EnumProperty(name="Action", items=(('ADD', "Add", ""), ('REMOVE', "Remove", "")))
+    handle: EnumProperty(name="Handle", items=(('SCALE', "Scale", ""), ('TILT', "Tilt", ""),
+                                               ('DIRECTOR', "Symmetry Director", "")))
+    t: FloatProperty(name="t", min=0.0, max=1.0, default=0.5, description="Add: where on the spine")
+    index: IntProperty(name="Index", min=0, description="Remove: which handle")
+
+    def execute(self, context):
+        an = _annotate(self)
+        if an is None:
+            return {'CANCELLED'}
+        index, item = model.find_primitive(context.scene, self.primitive_id)
+        if item is None or item.kind != 'CYLINDER':
+            self.report({'ERROR'}, f"No generalized cylinder with id {self.primitive_id}")
+            return {'CANCELLED'}
+        p = model.primitive_dict(item)
+        spec = schema._native_primitive(an, p).cylinder
+        name = self.handle.lower()
+        try:
+            if self.action == 'ADD':
+                new = getattr(an, f"add_{name}_handle")(spec, self.t)
+            else:
+                new = getattr(an, f"remove_{name}_handle")(spec, self.index)
+        except ValueError as error:
+            self.report({'ERROR'}, explain(error))
+            return {'CANCELLED'}
+        edited = schema.cylinder_dict(new, p["id"], p["name"])
+        q = dict(p, scale_handles=edited["scale_handles"], tilt_handles=edited["tilt_handles"],
+                 director_handles=edited["director_handles"])
+        return apply_change(self, context, an,
+                            lambda scene: model.set_primitive(model.settings(scene).primitives[index], q))
+
+
 def _resolve(path, base):
     if not path or os.path.isabs(path) or path.startswith("//"):
         return bpy.path.abspath(path) if path else path
@@ -508,6 +546,7 @@ classes = (
     DEPICT_OT_remove_annotation,
     DEPICT_OT_rebuild_model,
     DEPICT_OT_drag_handle,
+    DEPICT_OT_edit_handles,
     DEPICT_OT_load_annotations,
     DEPICT_OT_save_annotations,
 )

@@ -251,6 +251,8 @@ class DEPICT_OT_annotate_stroke(bpy.types.Operator):
                                     description="Draw a connection curve between two primitives")
     oversketch: bpy.props.BoolProperty(name="Over-sketch", options={'SKIP_SAVE'},
                                        description="Redraw part of the nearest cylinder's spine")
+    symmetric: bpy.props.BoolProperty(name="Symmetric", options={'SKIP_SAVE'},
+                                      description="Scale handles: keep the spine, move both silhouettes")
 
     @classmethod
     def poll(cls, context):
@@ -318,7 +320,7 @@ class DEPICT_OT_annotate_stroke(bpy.types.Operator):
     def _drag_to(self, context, xy):
         kind, hindex, side, grab_t = self._handle
         try:
-            q = handles.drag(self._an, self._start, kind, hindex, side, grab_t, xy)
+            q = handles.drag(self._an, self._start, kind, hindex, side, grab_t, xy, self.symmetric)
             _i, item = model.find_primitive(context.scene, self._start["id"])
             before = model.primitive_dict(item)
             model.set_primitive(item, q)
@@ -433,11 +435,13 @@ class DEPICT_WT_annotate(bpy.types.WorkSpaceTool):
          {"properties": [("connect", True)]}),
         ("depict.annotate_stroke", {"type": 'LEFTMOUSE', "value": 'PRESS', "ctrl": True},
          {"properties": [("oversketch", True)]}),
+        ("depict.annotate_stroke", {"type": 'LEFTMOUSE', "value": 'PRESS', "alt": True},
+         {"properties": [("symmetric", True)]}),
     )
 
     def draw_settings(context, layout, tool):
         layout.label(text="Open stroke: cylinder, closed: ellipsoid; drag handles to edit; "
-                          "Shift: connection, Ctrl: over-sketch")
+                          "Shift: connection, Ctrl: over-sketch, Alt: symmetric scale")
 
 
 classes = (DEPICT_OT_annotate_stroke,)
