@@ -222,3 +222,18 @@ def test_airbrush_without_upload_then_flush(addon, textured):
     token = obj.data.depict_texture.layers[0].mask_token
     s.commit()
     assert obj.data.depict_texture.layers[0].mask_token != token and mask.packed_file is not None
+
+
+def test_nearest_pin_in_the_view(addon, textured):
+    session, SurfacePoint = texture_api(addon)
+    common = importlib.import_module(addon.__name__ + ".texture.operators.common")
+    obj = textured
+    region, rv3d = common.find_view(bpy.context)
+    s = session.get_session(obj)
+    assert s.nearest_pin(region, rv3d, (0.0, 0.0)) is None
+    a = s.add_pin(P(SurfacePoint, obj, -0.3, 0.0))
+    b = s.add_pin(P(SurfacePoint, obj, 0.3, 0.1))
+    xy = s.project(region, rv3d, s.geometry.positions([b.point]))[0]
+    assert s.nearest_pin(region, rv3d, xy + (3.0, -2.0)).uid == b.uid
+    assert s.nearest_pin(region, rv3d, xy + (40.0, 0.0), max_distance=12.0) is None
+    assert s.nearest_pin(region, rv3d, s.project(region, rv3d, s.geometry.positions([a.point]))[0]).uid == a.uid

@@ -21,7 +21,7 @@ API for tools
     s.move_live_constraint(h, p2); s.write_uvs()      # per mouse move: one solve, never a refactor
     s.move_live_constraints([h1, h2], [p1, p2])       # several at once, one solve
     pin = s.release_to_pin(h)          # or s.cancel_live_constraint(h); pin.uid == h
-    s.remove_pin(pin.uid)              # X on a selected pin: the texture springs back
+    s.remove_pin(s.nearest_pin(region, rv3d, xy).uid)  # X on a selected pin: the texture springs back
     s.add_pin(p, texture_point=None)   # a pin without dragging; s.move_pin(uid, p)
 
     # Glue brush, plastic, airbrush
@@ -411,6 +411,17 @@ class LiveSession:
     def screen_triangle(self, region, rv3d, face):
         """Region pixels (3, 2) of a loop triangle's corners (for airbrush_dab)."""
         return self.project(region, rv3d, self.geometry.V[self.geometry.F[face]])
+
+    def nearest_pin(self, region, rv3d, xy, max_distance=12.0):
+        """The pin drawn nearest to region pixel xy, within max_distance
+        pixels, or None (selecting a pin to remove it with X)."""
+        if not self.pins:
+            return None
+        screen = self.project(region, rv3d, self.pin_locations())
+        distance = np.linalg.norm(screen - np.asarray(xy, dtype=np.float64), axis=1)
+        distance[~np.isfinite(distance)] = np.inf
+        best = int(np.argmin(distance))
+        return self.pins[best] if distance[best] <= max_distance else None
 
     def vertex_screen(self, region, rv3d):
         """Region pixels (#V, 2) of every mesh vertex (for ring_faces_view)."""
