@@ -149,6 +149,10 @@ def test_bake_to_one_texture_and_export_one_material(addon, picture, tmp_path):
     assert np.ptp(base) < 0.02 and base[0] > 0.7                   # outside: the grey base colour
     # The Depict layers stay for further edits; the layered material is kept, unassigned.
     assert len(settings.layers) == 1 and settings.material is not None
+    a, b = point_above(obj, 0.0, 0.0), point_above(obj, 0.1, 0.05)
+    assert bpy.ops.depict.drag_texture(face=a[0], barycentric=a[1], face_to=b[0], barycentric_to=b[1]) \
+        == {'FINISHED'}
+    np.testing.assert_allclose(uv_at(obj, layer.uv_map, *b), tuple(layer.pins[0]["texture_point"]), atol=1e-6)
     for other in bpy.context.view_layer.objects:
         other.select_set(other == obj)
     path = tmp_path / "baked.gltf"

@@ -51,7 +51,7 @@ class DepictTexturePin(bpy.types.PropertyGroup):
 
 
 class DepictTextureGlue(bpy.types.PropertyGroup):
-    """Glued triangles (hidden pushpins on their vertices): layer-glue["faces"]."""
+    """Glued triangles (hidden pushpins on their vertices), in the ID property glue["faces"] (int32)."""
 
     uid: IntProperty(name="ID")
     kind: EnumProperty(name="Kind", items=(
