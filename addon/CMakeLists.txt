@@ -32,3 +32,12 @@ add_custom_target(depict_extension
   COMMENT "Building the native wheel and the Depict extension package"
   USES_TERMINAL
   VERBATIM)
+
+# The legacy add-on zip for Blender 3.x (the staged add-on, native module
+# included): build/dist/depict-<version>-legacy-<python>-<platform>.zip.
+add_custom_target(depict_legacy_package
+  COMMAND "${Python_EXECUTABLE}" "${PROJECT_SOURCE_DIR}/tools/package_legacy_addon.py"
+    --staged "${DEPICT_ADDON_STAGE}"
+  DEPENDS depict_addon
+  COMMENT "Building the Depict legacy add-on zip"
+  VERBATIM)

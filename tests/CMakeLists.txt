@@ -47,6 +47,29 @@ set_tests_properties(bpy.headless PROPERTIES
   ENVIRONMENT "DEPICT_EXTENSION_ZIP=${DEPICT_EXTENSION_ZIP}"
   FIXTURES_REQUIRED depict_extension LABELS blender TIMEOUT 300)
 
+# The two packages a user downloads (issue 7), each installed into a clean
+# profile (tests/packages/run_clean_profile.sh: an empty
+# BLENDER_USER_RESOURCES) the way Blender's preferences install them, then
+# used: the legacy add-on zip in Debian's Blender 3.4, the extension zip in
+# the bpy module (tests/packages/install_smoke.py).
+set(DEPICT_LEGACY_ZIP "${PROJECT_BINARY_DIR}/dist/depict-${PROJECT_VERSION}-legacy.zip")
+add_test(NAME addon.package_legacy
+  COMMAND ${Python_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/package_legacy_addon.py
+    --staged ${DEPICT_ADDON_STAGE} --output ${DEPICT_LEGACY_ZIP})
+set_tests_properties(addon.package_legacy PROPERTIES
+  REQUIRED_FILES "${DEPICT_ADDON_STAGE}/__init__.py" FIXTURES_SETUP depict_legacy_zip LABELS addon)
+add_test(NAME blender34.install_legacy_package
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/packages/run_clean_profile.sh ${BLENDER_EXECUTABLE}
+    --background --factory-startup --python-exit-code 1
+    --python ${CMAKE_CURRENT_SOURCE_DIR}/packages/install_smoke.py -- --legacy-zip ${DEPICT_LEGACY_ZIP})
+set_tests_properties(blender34.install_legacy_package PROPERTIES
+  FIXTURES_REQUIRED depict_legacy_zip LABELS "blender;addon" TIMEOUT 300)
+add_test(NAME bpy.install_extension_package
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/packages/run_clean_profile.sh ${Python_EXECUTABLE}
+    ${CMAKE_CURRENT_SOURCE_DIR}/packages/install_smoke.py --extension-zip ${DEPICT_EXTENSION_ZIP})
+set_tests_properties(bpy.install_extension_package PROPERTIES
+  FIXTURES_REQUIRED depict_extension LABELS "blender;addon" TIMEOUT 300)
+
 # Debian's Blender 3.4 as a real window under Xvfb, driven by simulated
 # events (tests/gui/run_gui_test.sh: fresh empty user resources per run,
 # the staged add-on as user scripts). Screenshots land in build/gui/.

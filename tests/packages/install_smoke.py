@@ -1,0 +1,134 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Install a Depict package into a clean Blender profile and use it.
+
+    run_clean_profile.sh blender --background --factory-startup --python-exit-code 1 \
+        --python tests/packages/install_smoke.py -- --legacy-zip build/dist/depict-...-legacy-....zip
+    run_clean_profile.sh .venv/bin/python tests/packages/install_smoke.py --extension-zip build/dist/depict-0.1.0.zip
+
+The first installs the legacy add-on zip the way Preferences > Add-ons >
+Install does (Blender 3.x); the second installs the extension zip the way
+Preferences > Get Extensions > Install from Disk does (Blender 4.2+, the
+bpy module). The profile must be empty (run_clean_profile.sh makes one), so
+the add-on that runs is the one inside the package. The smoke scenario:
+the native core loads from the package, depict.analyze_mesh writes its
+curvature attribute, depict.add_texture and depict.place_texture lay a
+generated picture on a sphere, and the texture layer survives saving and
+reopening the file. Exits 0 on success, 1 with a message otherwise.
+"""
+
+import argparse
+import os
+import sys
+import tempfile
+import traceback
+from pathlib import Path
+
+
+def arguments():
+    argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else sys.argv[1:]
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    kind = parser.add_mutually_exclusive_group(required=True)
+    kind.add_argument("--legacy-zip", type=Path)
+    kind.add_argument("--extension-zip", type=Path)
+    return parser.parse_args(argv)
+
+
+def check(condition, message):
+    if not condition:
+        raise AssertionError(message)
+
+
+def install(bpy, addon_utils, args):
+    if args.legacy_zip:
+        result = bpy.ops.preferences.addon_install(filepath=str(args.legacy_zip.resolve()))
+        check(result == {'FINISHED'}, f"addon_install returned {result}")
+        addon_utils.modules_refresh()
+        errors = []
+        addon_utils.enable("depict", default_set=True, handle_error=errors.append)
+        check(not errors, f"enabling the add-on failed: {errors}")
+        return "depict"
+    result = bpy.ops.extensions.package_install_files(
+        filepath=str(args.extension_zip.resolve()), repo="user_default", enable_on_install=True)
+    check(result == {'FINISHED'}, f"package_install_files returned {result}")
+    return "bl_ext.user_default.depict"
+
+
+def smoke(bpy, name, profile):
+    import importlib
+
+    import numpy as np
+
+    check(name in bpy.context.preferences.addons, f"{name} is not enabled")
+    package = importlib.import_module(name)
+    check(Path(package.__file__).resolve().is_relative_to(profile),
+          f"the add-on ran from {package.__file__}, not from the clean profile {profile}")
+    check(package.native.available(), f"native core unavailable: {package.native.problem()}")
+    native_file = Path(package.native.load().__file__).resolve()
+    check(native_file.is_relative_to(profile), f"the native core came from {native_file}, not from the package")
+
+    bpy.ops.wm.read_homefile(use_factory_startup=True)
+    for obj in list(bpy.data.objects):
+        bpy.data.objects.remove(obj)
+    bpy.ops.mesh.primitive_uv_sphere_add(segments=32, ring_count=16, radius=1.0)
+    sphere = bpy.context.object
+    check(bpy.ops.depict.analyze_mesh() == {'FINISHED'}, "analyze_mesh failed")
+    check("depict_mean_curvature" in sphere.data.attributes, "no curvature attribute")
+    curvature = np.zeros(len(sphere.data.vertices))
+    sphere.data.attributes["depict_mean_curvature"].data.foreach_get("value", curvature)
+    # A unit sphere's mean curvature is 1 everywhere (up to the mesh's discretisation).
+    check(abs(np.median(np.abs(curvature)) - 1.0) < 0.05, f"median |H| = {np.median(np.abs(curvature))}")
+
+    folder = Path(tempfile.mkdtemp(prefix="depict_smoke_"))
+    picture = bpy.data.images.new("smoke_picture", 32, 32)
+    pixels = np.ones((32, 32, 4), np.float32)
+    pixels[:, :16, :3] = (1.0, 0.0, 0.0)
+    picture.pixels.foreach_set(pixels.ravel())
+    picture.filepath_raw = str(folder / "smoke_picture.png")
+    picture.file_format = 'PNG'
+    picture.save()
+    bpy.data.images.remove(picture)
+
+    session = importlib.import_module(name + ".texture.session")
+    front = session.surface_point_near(sphere, (0.0, -1.0, 0.0))
+    check(bpy.ops.depict.add_texture(filepath=str(folder / "smoke_picture.png"), height=0.8,
+                                     face=front.face, barycentric=front.barycentric) == {'FINISHED'},
+          "add_texture failed")
+    first = session.surface_point_near(sphere, (-0.3, -0.95, 0.0))
+    second = session.surface_point_near(sphere, (0.3, -0.95, 0.0))
+    check(bpy.ops.depict.place_texture(face=first.face, barycentric=first.barycentric,
+                                       face_2=second.face, barycentric_2=second.barycentric,
+                                       texture_point=(0.2, 0.5), texture_point_2=(0.8, 0.5)) == {'FINISHED'},
+          "place_texture failed")
+    layers = sphere.data.depict_texture.layers
+    check(len(layers) == 1 and layers[0].uv_map in sphere.data.uv_layers, "no texture layer with its UV map")
+
+    path, sphere_name = folder / "smoke.blend", sphere.name
+    bpy.ops.wm.save_as_mainfile(filepath=str(path))
+    bpy.ops.wm.open_mainfile(filepath=str(path))
+    reopened = bpy.data.objects[sphere_name]
+    check(len(reopened.data.depict_texture.layers) == 1, "the texture layer did not survive reopening")
+    print(f"install_smoke: {name} installed into {profile} and working")
+
+
+def main():
+    args = arguments()
+    check(os.environ.get("BLENDER_USER_RESOURCES"), "run me through run_clean_profile.sh")
+    profile = Path(os.environ["BLENDER_USER_RESOURCES"]).resolve()
+    # Blender (the binary, already running, or the bpy module, imported
+    # below) has written nothing into it yet.
+    check(not any(profile.iterdir()), f"the profile {profile} is not empty")
+    import bpy  # noqa: E402  (the bpy module reads BLENDER_USER_RESOURCES here)
+    import addon_utils  # noqa: E402
+
+    name = install(bpy, addon_utils, args)
+    smoke(bpy, name, profile)
+
+
+try:
+    main()
+except Exception:  # noqa: BLE001  (any failure is the verdict)
+    traceback.print_exc()
+    sys.stdout.flush()
+    os._exit(1)
+sys.stdout.flush()
+os._exit(0)
