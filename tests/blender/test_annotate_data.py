@@ -269,3 +269,26 @@ def test_panel_edit_rebuilds_and_panel_draws(addon):
     bpy.types.DEPICT_PT_annotate.draw(SimpleNamespace(layout=recorder), bpy.context)
     text = recorder.text()
     assert "Primitives (3)" in text and "Annotations (2)" in text and "connection 1-2" in text
+
+
+def test_overlay_draws_handles_and_textbook_marks(addon):
+    small_model()
+    tool = importlib.import_module(addon.__name__ + ".annotate.tool")
+    model = model_module(addon)
+    an = addon.native.load().annotate
+
+    def overlay():
+        s = settings()
+        return tool.overlay_geometry(an, [model.primitive_dict(p) for p in s.primitives], 0.01,
+                                     [model.annotation_dict(a) for a in s.annotations])
+
+    g = overlay()
+    # 2 cylinders x (2 scale sides x 2 + 2 tilt + 1 director + 2 caps) + the ellipsoid's 2, 6 vertices a square
+    handle_squares = sum(len(tris) for key, (_lines, tris) in g.items() if key.isupper()) // 6
+    assert handle_squares == 2 * 9 + 2
+    connection_markers = len(g["annotation"][1]) // 6
+    assert connection_markers == 2 and len(g["annotation"][0]) == 0
+    assert bpy.ops.depict.add_annotation(kind='SAME_LENGTH', refs=refs_arg([2, 3])) == {'FINISHED'}
+    assert len(overlay()["annotation"][0]) == 2 * 2  # one tick (2 vertices) on each of the two arms
+    assert bpy.ops.depict.add_annotation(kind='SAME_SCALE', refs=refs_arg([2, 3], [0.0, 0.0])) == {'FINISHED'}
+    assert len(overlay()["annotation"][0]) == 2 * 2 + 2 * 3 * 2  # a bar with two end caps on each

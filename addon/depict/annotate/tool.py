@@ -130,10 +130,12 @@ def _squares(centers, half):
     return np.hstack([T, np.zeros((len(T), 1), dtype=np.float32)]).tolist()
 
 
-def _ticks(p, count, half):
-    """Geometry-textbook equal-length marks: `count` short strokes across the middle of a primitive."""
+def _ticks(p, count, half, t=0.5, style="length"):
+    """Geometry-textbook marks: `count` short strokes at parameter t of a primitive (its centre for an
+    ellipsoid): across the axis for equal lengths, small arcs for equal tilts (equal angles), and
+    double-headed bars along the cross-section for equal scales."""
     if p["type"] == schema.CYLINDER:
-        c, T = handles._frame2(p["spine"], 0.5)
+        c, T = handles._frame2(p["spine"], t)
     else:
         c = np.array(p["center"], dtype=np.float64)
         T = np.array([np.cos(p["angle"]), np.sin(p["angle"])])
@@ -141,16 +143,25 @@ def _ticks(p, count, half):
     out = []
     for k in range(count):
         m = c + T * (k - (count - 1) / 2) * half
-        out.extend(_lines([m - n * 2 * half, m + n * 2 * half]))
+        if style == "tilt":
+            r = (2.0 + k) * half
+            a = np.linspace(-0.6, 0.6, 9)
+            out.extend(_lines(c + r * (np.cos(a)[:, None] * T + np.sin(a)[:, None] * n)))
+        elif style == "scale":
+            out.extend(_lines([m - n * 3 * half, m + n * 3 * half]))
+            out.extend(_lines([m + n * 3 * half - T * 0.5 * half, m + n * 3 * half + T * 0.5 * half]))
+            out.extend(_lines([m - n * 3 * half - T * 0.5 * half, m - n * 3 * half + T * 0.5 * half]))
+        else:
+            out.extend(_lines([m - n * 2 * half, m + n * 2 * half]))
     return out
 
 
 def overlay_geometry(an, primitives, handle_half, annotations=()):
     """{colour name: (LINES list, TRIS list)}: spines, tilt ellipses, ellipsoid outlines, handles,
-    connection curves and same-length marks."""
+    connection curves and the same-length / tilt / scale marks (k marks for the k-th set of a kind)."""
     out = {k: ([], []) for k in _COLORS}
     by_id = {p["id"]: p for p in primitives}
-    lengths = 0
+    lengths, counts = 0, {}
     for a in annotations:
         if a["type"] == schema.CONNECTION:
             curve = np.asarray(a["curve"], dtype=np.float64)
@@ -162,6 +173,13 @@ def overlay_geometry(an, primitives, handle_half, annotations=()):
             for pid in a["primitives"]:
                 if pid in by_id:
                     out["annotation"][0].extend(_ticks(by_id[pid], lengths, handle_half))
+        elif a["type"] in (schema.SAME_TILT, schema.SAME_SCALE):
+            style = "tilt" if a["type"] == schema.SAME_TILT else "scale"
+            counts[style] = counts.get(style, 0) + 1
+            for ref in a["sections"]:
+                if ref["primitive"] in by_id:
+                    out["annotation"][0].extend(
+                        _ticks(by_id[ref["primitive"]], counts[style], handle_half, ref["t"], style))
     for p in primitives:
         try:
             if p["type"] == schema.CYLINDER:
