@@ -285,3 +285,40 @@ def test_poll(addon):
     bpy.ops.object.mode_set(mode='OBJECT')
     bpy.ops.object.camera_add()
     assert not bpy.ops.depict.add_texture.poll()
+
+
+def test_existing_material_ngons_and_loose_vertices(addon, picture):
+    obj = curved_grid(12)
+    mesh = obj.data
+    # Merge a 2 x 2 block of quads near the centre into one n-gon, and add a loose vertex.
+    bpy.ops.object.mode_set(mode='EDIT')
+    bpy.ops.mesh.select_all(action='DESELECT')
+    bpy.ops.object.mode_set(mode='OBJECT')
+    for polygon in mesh.polygons:
+        c = polygon.center
+        polygon.select = 0.0 < c.x < 0.34 and 0.0 < c.y < 0.34
+    bpy.ops.object.mode_set(mode='EDIT')
+    bpy.ops.mesh.dissolve_faces()
+    bpy.ops.object.mode_set(mode='OBJECT')
+    assert max(len(p.vertices) for p in mesh.polygons) > 4
+    mesh.vertices.add(1)
+    mesh.vertices[-1].co = (3.0, 3.0, 3.0)
+    mesh.update()
+    own = bpy.data.materials.new("Own")
+    mesh.materials.append(own)
+    assert add(obj, picture, height=0.6) == {'FINISHED'}
+    layer = mesh.depict_texture.layers[0]
+    face, bary = point_above(obj, 0.0, 0.0)
+    np.testing.assert_allclose(uv_at(obj, layer.uv_map, face, bary), [0.5, 0.5], atol=1e-6)
+    assert mesh.materials[0] == mesh.depict_texture.material and mesh.depict_texture.previous_material == own
+    # Every loop of a patch polygon (the n-gon too) carries its vertex's UV.
+    patch = np.asarray(layer["patch_faces"])
+    mesh.calc_loop_triangles()
+    polygons = {mesh.loop_triangles[int(t)].polygon_index for t in patch}
+    assert any(len(mesh.polygons[p].vertices) > 4 for p in polygons)  # the n-gon is in the patch
+    uv = loop_uvs(mesh, layer.uv_map)
+    for p in polygons:
+        loops = uv[mesh.polygons[p].loop_start:mesh.polygons[p].loop_start + mesh.polygons[p].loop_total]
+        assert np.all(loops != -8.0)  # not the outside value
+    assert bpy.ops.depict.remove_texture() == {'FINISHED'}
+    assert list(mesh.materials) == [own]
