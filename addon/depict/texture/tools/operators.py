@@ -1,0 +1,668 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The texture tools' modal operators (thesis ch. 1 §1.3), thin over the
+session API (texture/session.py, "API for tools"):
+
+  depict.texture_place    G/R/S-like: move, rotate, scale the active texture
+  depict.texture_deform   drag = live constraint, release = pushpin; click a pin to select it
+  depict.texture_glue     glue brush
+  depict.texture_blend    transparency airbrush
+  depict.texture_radius   F: the radius widget / brush radius, like Blender's radial control
+
+Each one is one undo step when it finishes (one commit); Esc or right
+click restores the texture as it was before it started (session.revert()).
+The toolbar tools (workspace.py) start them on a left-button press.
+"""
+
+import math
+
+import bpy
+import numpy as np
+from bpy.props import EnumProperty
+
+from ... import native
+from .. import picking
+from .. import session as ts
+from . import draw, motion
+
+_NAVIGATION = {'MIDDLEMOUSE', 'WHEELUPMOUSE', 'WHEELDOWNMOUSE', 'WHEELINMOUSE', 'WHEELOUTMOUSE',
+               'TRACKPADPAN', 'TRACKPADZOOM', 'NDOF_MOTION'}
+_CONFIRM = {'RET', 'NUMPAD_ENTER', 'SPACE'}
+_CANCEL = {'ESC', 'RIGHTMOUSE'}
+PIN_PICK_PIXELS = 10.0
+FLUSH_EVERY = 4          # airbrush dabs between mask uploads (session.flush_mask)
+
+running = 0              # texture modal operators running (the overlay shows pins while > 0)
+
+
+def mesh_problem(context):
+    """Why the texture tools cannot run here, or None."""
+    obj = context.active_object
+    if obj is None or obj.type != 'MESH':
+        return "The active object must be a mesh"
+    if context.mode != 'OBJECT':
+        return "Switch to Object Mode first"
+    if len(obj.data.depict_texture.layers) == 0:
+        return "The mesh has no Depict texture; add one first (Depict > Texture > Add Texture)"
+    return None
+
+
+def _set_status(context, text):
+    """Status-bar hints (Blender 3.4 and 5.0 both take a string or None)."""
+    workspace = context.workspace
+    if workspace is None:
+        return
+    try:
+        workspace.status_text_set(text)
+    except TypeError:  # a future signature: no hints rather than a broken tool
+        pass
+
+
+def _window_region(area):
+    return next((r for r in area.regions if r.type == 'WINDOW'), None)
+
+
+class TextureModal:
+    """The shared life cycle: invoke checks the context and opens the
+    session; _end() removes the draw handler and the hints and either
+    commits (FINISHED, one undo step) or reverts (CANCELLED)."""
+
+    bl_options = {'REGISTER', 'UNDO'}
+    hint = ""
+
+    @classmethod
+    def poll(cls, context):
+        problem = mesh_problem(context)
+        if problem:
+            cls.poll_message_set(problem)
+        return problem is None
+
+    def invoke(self, context, event):
+        problem = mesh_problem(context)
+        if problem is None and (context.area is None or context.area.type != 'VIEW_3D'):
+            problem = "Use the texture tools in a 3D viewport"
+        if problem:
+            self.report({'WARNING'}, f"{self.bl_label}: {problem}")
+            return {'CANCELLED'}
+        if native.require(self) is None:
+            return {'CANCELLED'}
+        self._area = context.area
+        self._region = _window_region(context.area)
+        if self._region is None:
+            self.report({'WARNING'}, "This 3D viewport has no main region")
+            return {'CANCELLED'}
+        self._rv3d = context.area.spaces.active.region_3d
+        self._obj = context.active_object
+        try:
+            self._session = ts.get_session(self._obj)
+        except ts.TextureOperationError as error:
+            self.report({'ERROR'}, str(error))
+            return {'CANCELLED'}
+        self._layer_uid = self._session.uid
+        self._cursor = self._xy(event)
+        self._changed = False
+        result = self.start(context, event)
+        if result is not None:
+            return result
+        global running
+        running += 1
+        self._handler = bpy.types.SpaceView3D.draw_handler_add(self._draw_callback, (), 'WINDOW', 'POST_PIXEL')
+        context.window_manager.modal_handler_add(self)
+        self._hints(context)
+        self._region.tag_redraw()
+        return {'RUNNING_MODAL'}
+
+    # ---- subclasses
+
+    def start(self, context, event):
+        """Set up; return a result set to end at once, None to run."""
+
+    def handle(self, context, event):
+        raise NotImplementedError
+
+    def header(self):
+        return self.bl_label
+
+    def draw_pixels(self):
+        pass
+
+    # ---- shared
+
+    def _xy(self, event):
+        return (float(event.mouse_x - self._region.x), float(event.mouse_y - self._region.y))
+
+    def _hints(self, context, text=None):
+        self._area.header_text_set(text or self.header())
+        _set_status(context, self.hint)
+
+    @property
+    def layer(self):
+        return self._session.layer
+
+    def pick(self, xy):
+        """The surface point under xy inside the texture's patch, or None."""
+        try:
+            point = self._session.pick(self._region, self._rv3d, xy)
+        except picking.PickMissed:
+            return None
+        return point if self._session.in_patch(point) else None
+
+    def modal(self, context, event):
+        try:
+            if event.type in {'MOUSEMOVE', 'INBETWEEN_MOUSEMOVE'}:
+                self._cursor = self._xy(event)
+            result = self.handle(context, event)
+        except (ts.TextureOperationError, RuntimeError, ValueError) as error:
+            # The session raises and stays as it was; the Blender data goes back to the last commit.
+            self.report({'ERROR'}, f"{self.bl_label}: {error}")
+            return self._end(context, commit=False)
+        self._region.tag_redraw()
+        return result
+
+    def _end(self, context, commit):
+        """Leave the tool on every path: draw handler and hints go, the
+        texture is committed (FINISHED) or reverted (CANCELLED)."""
+        global running
+        handler = getattr(self, "_handler", None)
+        if handler is not None:
+            bpy.types.SpaceView3D.draw_handler_remove(handler, 'WINDOW')
+            self._handler = None
+            running = max(0, running - 1)
+        self._area.header_text_set(None)
+        _set_status(context, None)
+        self._region.tag_redraw()
+        try:
+            if commit:
+                self._session.commit()
+                return {'FINISHED'}
+            self._session.revert()
+        except ts.TextureOperationError as error:
+            self.report({'ERROR'}, str(error))
+        return {'CANCELLED'}
+
+    def cancel(self, context):
+        self._end(context, commit=False)
+
+    def _draw_callback(self):
+        if bpy.context.region != self._region:
+            return
+        self.draw_pixels()
+
+
+# ---------------------------------------------------------------- Place
+
+
+class DEPICT_OT_texture_place(TextureModal, bpy.types.Operator):
+    """Move, rotate and scale the active texture on the surface with the mouse, as G, R and S do
+    for objects"""
+
+    bl_idname = "depict.texture_place"
+    bl_label = "Place Texture"
+    hint = ("Move mouse: transform    G/R/S: move/rotate/scale    X/Y: image axis    0-9 . -: type a value    "
+            "LMB/Enter: confirm    Esc/RMB: cancel")
+
+    mode: EnumProperty(name="Mode", options={'SKIP_SAVE'}, items=(
+        ('TRANSLATE', "Move", "Slide the texture over the surface"),
+        ('ROTATE', "Rotate", "Turn the texture about its centre"),
+        ('SCALE', "Scale", "Grow or shrink the texture about its centre"),
+    ))
+
+    def start(self, context, event):
+        s = self._session
+        self._done = None                       # the modes before the current one, composed
+        self._pressed = event.type == 'LEFTMOUSE' and event.value == 'PRESS'
+        self._press_xy = self._cursor
+        # The pivot: the patch vertex whose UV is nearest to the image centre.
+        uv = s.uv
+        k = int(np.argmin(np.hypot(uv[:, 0] - 0.5, uv[:, 1] - 0.5)))
+        vertex = int(s.patch_vertices[k])
+        self._pivot_uv = uv[k]
+        self._pivot_xy = s.project(self._region, self._rv3d, s.geometry.V[vertex][None, :])[0]
+        self._jacobian = self._pivot_jacobian(vertex, uv)
+        if self._jacobian is None or not np.all(np.isfinite(self._pivot_xy)):
+            self.report({'WARNING'}, "Place Texture: the texture's centre is not in view; turn the view toward it")
+            return {'CANCELLED'}
+        self._begin_mode(self.mode)
+        return None
+
+    def _pivot_jacobian(self, vertex, uv):
+        s = self._session
+        F = s.geometry.F
+        faces = s.patch_faces[(F[s.patch_faces] == vertex).any(axis=1)]
+        rows = np.searchsorted(s.patch_vertices, F[faces])
+        for face, row in zip(faces, rows):
+            try:
+                return motion.screen_to_uv_jacobian(s.screen_triangle(self._region, self._rv3d, int(face)), uv[row])
+            except ValueError:
+                continue
+        return None
+
+    def _begin_mode(self, mode):
+        if getattr(self, "_motion", None) is not None:
+            current = self._motion.motion(self._session.aspect)
+            self._done = current if self._done is None else self._done.then(current)
+        self._motion = motion.PlaceMotion(mode, self._cursor, self._pivot_xy, self._state_uv(self._pivot_uv),
+                                          self._state_jacobian())
+        self._number = motion.NumberInput()
+        self._grab = self._uv_under(self._cursor)
+
+    def _state_uv(self, uv):
+        """A UV of the committed state as the modes done so far show it."""
+        if self._done is None:
+            return np.asarray(uv, dtype=np.float64)
+        from .. import arrays
+        aspect = self._session.aspect
+        return arrays.from_image_units(self._done.apply(arrays.to_image_units(uv, aspect)), aspect)[0]
+
+    def _state_jacobian(self):
+        if self._done is None:
+            return self._jacobian
+        aspect = self._session.aspect
+        a = self._done.a
+        A = np.array([[a.real, -a.imag], [a.imag, a.real]])
+        D = np.diag([aspect, 1.0])
+        return np.linalg.inv(D) @ A @ D @ self._jacobian
+
+    def _uv_under(self, xy):
+        point = self.pick(xy)
+        return None if point is None else self._state_uv(self._session.uv_at(point))
+
+    def _similarity(self):
+        current = self._motion.motion(self._session.aspect)
+        return current if self._done is None else self._done.then(current)
+
+    def header(self):
+        m = self._motion
+        axis = f"  along image {m.axis}" if m.axis else ""
+        typed = f"  [{self._number.text}]" if self._number.text else ""
+        return f"Place Texture: {m.describe()}{axis}{typed}"
+
+    def _update(self):
+        value = self._number.value
+        if value is not None:
+            self._motion.set_typed(value)
+        else:
+            now = self._uv_under(self._cursor) if self._motion.mode == 'TRANSLATE' else None
+            self._motion.move(self._cursor, self._grab, now)
+        self._session.preview_similarity(self._similarity())
+        self._changed = True
+
+    def handle(self, context, event):
+        if event.type in _NAVIGATION:
+            return {'PASS_THROUGH'}
+        if event.type in {'MOUSEMOVE', 'INBETWEEN_MOUSEMOVE'}:
+            self._update()
+            self._hints(context)
+            return {'RUNNING_MODAL'}
+        if event.type == 'LEFTMOUSE' and event.value == 'RELEASE':
+            # Started by a press in the toolbar tool: a drag ends on release, a click goes on until the next click.
+            moved = math.hypot(self._cursor[0] - self._press_xy[0], self._cursor[1] - self._press_xy[1]) > 3
+            if self._pressed and moved:
+                return self._confirm(context)
+            self._pressed = False
+            return {'RUNNING_MODAL'}
+        if event.value != 'PRESS':
+            return {'RUNNING_MODAL'}
+        if event.type == 'LEFTMOUSE' or event.type in {'RET', 'NUMPAD_ENTER'}:
+            return self._confirm(context)
+        if event.type in _CANCEL:
+            return self._end(context, commit=False)
+        if event.type in {'G', 'R', 'S'}:
+            self._begin_mode({'G': 'TRANSLATE', 'R': 'ROTATE', 'S': 'SCALE'}[event.type])
+        elif event.type in {'X', 'Y'}:
+            self._motion.toggle_axis(event.type)
+        elif self._number.key(event.type):
+            pass
+        else:
+            return {'RUNNING_MODAL'}
+        self._update()
+        self._hints(context)
+        return {'RUNNING_MODAL'}
+
+    def _confirm(self, context):
+        if not self._changed:
+            return self._end(context, commit=False)
+        self._session.apply_similarity(self._similarity())
+        return self._end(context, commit=True)
+
+    def draw_pixels(self):
+        draw.circles([self._pivot_xy], 6.0, draw.RADIUS_COLOR, 2)
+        if self._motion.mode != 'TRANSLATE':
+            draw.polyline([self._pivot_xy, self._cursor], draw.BRUSH_COLOR)
+
+
+# ---------------------------------------------------------------- Deform
+
+
+class DEPICT_OT_texture_deform(TextureModal, bpy.types.Operator):
+    """Drag the texture: press on a feature, drag it where it belongs, release to pin it there
+    (a click on a pin selects it)"""
+
+    bl_idname = "depict.texture_deform"
+    bl_label = "Deform Texture"
+    hint = ("LMB drag: drag the texture and pin it    LMB on a pin: select it    X/Delete: remove the selected pin    "
+            "F: radius    Esc/RMB: cancel the drag")
+
+    def start(self, context, event):
+        self._handle_id = None
+        self._live_xy = None
+        if event.type == 'LEFTMOUSE' and event.value == 'PRESS':
+            return self._press(context)
+        return None
+
+    def header(self):
+        layer = self.layer
+        radius = f"radius {layer.radius:.0f} px" if layer.use_radius and layer.radius_unit == 'VIEW' else (
+            f"radius {layer.scene_radius:.3g}" if layer.use_radius else "no radius limit")
+        state = "dragging" if self._handle_id is not None else "press on the texture to drag it"
+        return f"Deform Texture '{layer.name}': {state}, {len(layer.pins)} pins, {radius}"
+
+    def _press(self, context):
+        """A press: select the pin under the mouse, or grab the texture there.
+        Returns a result set to end the operator, or None to run on."""
+        s = self._session
+        k = motion.nearest_index(s.project(self._region, self._rv3d, s.pin_locations()), self._cursor,
+                                 PIN_PICK_PIXELS)
+        if k is not None:
+            index = next(i for i, p in enumerate(self.layer.pins) if p.uid == s.pins[k].uid)
+            self.layer.active_pin = index
+            self.report({'INFO'}, f"Pin {index + 1} of {len(s.pins)} selected")
+            return self._end_selected(context)
+        point = self.pick(self._cursor)
+        if point is None:
+            self.report({'WARNING'}, "Deform Texture: press on the texture (nothing of it is under the cursor)")
+            return {'CANCELLED'} if getattr(self, "_handler", None) is None else self._end(context, commit=False)
+        layer = self.layer
+        ring = None
+        if layer.use_radius:
+            if layer.radius_unit == 'VIEW':
+                ring = s.ring_faces_view(s.vertex_screen(self._region, self._rv3d), self._cursor, layer.radius)
+            else:
+                ring = s.ring_faces_scene(point, layer.scene_radius)
+        self._handle_id = s.begin_live_constraint(point, ring_faces=ring)
+        self._live_xy = self._cursor
+        return None
+
+    def _end_selected(self, context):
+        if getattr(self, "_handler", None) is None:
+            return {'FINISHED'}
+        result = self._end(context, commit=False)
+        return {'FINISHED'} if result == {'CANCELLED'} else result
+
+    def handle(self, context, event):
+        s = self._session
+        if event.type in _NAVIGATION and self._handle_id is None:
+            return {'PASS_THROUGH'}
+        if event.type in {'MOUSEMOVE', 'INBETWEEN_MOUSEMOVE'}:
+            if self._handle_id is not None:
+                point = self.pick(self._cursor)
+                if point is not None:
+                    s.move_live_constraint(self._handle_id, point)
+                    s.write_uvs()
+                    self._live_xy = self._cursor
+                    self._changed = True
+            return {'RUNNING_MODAL'}
+        if event.type == 'LEFTMOUSE' and event.value == 'RELEASE' and self._handle_id is not None:
+            pin = s.release_to_pin(self._handle_id)
+            self._handle_id = None
+            result = self._end(context, commit=True)
+            if result == {'FINISHED'}:
+                layer = self.layer
+                layer.active_pin = len(layer.pins) - 1
+                u, v = pin.texture_point
+                self.report({'INFO'}, f"Texture point ({u:.4f}, {v:.4f}) pinned")
+            return result
+        if event.value != 'PRESS':
+            return {'RUNNING_MODAL'}
+        if event.type in _CANCEL:
+            if self._handle_id is not None:
+                s.cancel_live_constraint(self._handle_id)
+                self._handle_id = None
+            return self._end(context, commit=False)
+        if event.type == 'LEFTMOUSE' and self._handle_id is None:
+            result = self._press(context)
+            self._hints(context)
+            return result if result is not None else {'RUNNING_MODAL'}
+        return {'RUNNING_MODAL'}
+
+    def draw_pixels(self):
+        if self._handle_id is None or self._live_xy is None:
+            return
+        layer = self.layer
+        if layer.use_radius and layer.radius_unit == 'VIEW':
+            draw.circles([self._live_xy], layer.radius, draw.RADIUS_COLOR, 2)
+        draw.circles([self._live_xy], 5.0, draw.LIVE_COLOR, 3)
+
+
+# ---------------------------------------------------------------- Glue brush
+
+
+class DEPICT_OT_texture_glue(TextureModal, bpy.types.Operator):
+    """Paint glue on the texture: glued areas stay where they are, and a closed glued ring walls
+    edits in and out"""
+
+    bl_idname = "depict.texture_glue"
+    bl_label = "Glue Texture"
+    hint = "LMB drag: paint glue    F: brush radius    Esc/RMB: cancel the stroke"
+
+    def start(self, context, event):
+        self._stroke = []
+        if event.type == 'LEFTMOUSE' and event.value == 'PRESS':
+            self._stroke = [self._cursor]
+        return None
+
+    def header(self):
+        settings = bpy.context.scene.depict_texture_tools
+        painting = "painting" if self._stroke else "drag over the texture to glue it"
+        return f"Glue Texture: {painting}, brush {settings.glue_radius:.0f} px, {len(self._session.glues)} glue records"
+
+    def handle(self, context, event):
+        if event.type in _NAVIGATION and not self._stroke:
+            return {'PASS_THROUGH'}
+        if event.type in {'MOUSEMOVE', 'INBETWEEN_MOUSEMOVE'}:
+            if self._stroke:
+                self._stroke.append(self._cursor)
+            return {'RUNNING_MODAL'}
+        if event.type == 'LEFTMOUSE' and event.value == 'RELEASE' and self._stroke:
+            return self._apply(context)
+        if event.value != 'PRESS':
+            return {'RUNNING_MODAL'}
+        if event.type in _CANCEL:
+            return self._end(context, commit=False)
+        if event.type == 'LEFTMOUSE':
+            self._stroke = [self._cursor]
+            self._hints(context)
+        return {'RUNNING_MODAL'}
+
+    def _apply(self, context):
+        s = self._session
+        radius = context.scene.depict_texture_tools.glue_radius
+        faces = motion.brush_faces(s.vertex_screen(self._region, self._rv3d), s.geometry.F, s.patch_faces,
+                                   np.asarray(self._stroke), radius)
+        if faces.size == 0:
+            self.report({'WARNING'}, "Glue Texture: the stroke does not cross the texture")
+            return self._end(context, commit=False)
+        s.glue_faces(faces)
+        self.report({'INFO'}, f"{faces.size} triangles glued")
+        return self._end(context, commit=True)
+
+    def draw_pixels(self):
+        radius = bpy.context.scene.depict_texture_tools.glue_radius
+        draw.circles([self._cursor], radius, draw.BRUSH_COLOR)
+        draw.polyline(self._stroke, draw.GLUE_COLOR[:3] + (0.9,))
+
+
+# ---------------------------------------------------------------- Blend (airbrush)
+
+
+class DEPICT_OT_texture_blend(TextureModal, bpy.types.Operator):
+    """Airbrush transparency into the active texture (Ctrl: paint it back); the image file is not changed"""
+
+    bl_idname = "depict.texture_blend"
+    bl_label = "Blend Texture"
+    hint = "LMB drag: airbrush transparency    Ctrl+LMB drag: paint it back    F: radius    Esc/RMB: cancel the stroke"
+
+    def start(self, context, event):
+        self._painting = False
+        self._dabs = 0
+        self._last_dab = None
+        if event.type == 'LEFTMOUSE' and event.value == 'PRESS':
+            self._begin(event)
+        return None
+
+    def header(self):
+        settings = bpy.context.scene.depict_texture_tools
+        return (f"Blend Texture: radius {settings.blend_radius:.0f} px, flow {settings.blend_flow:.2f}"
+                f"{' (painting back)' if getattr(self, '_invert', False) else ''}, {self._dabs} dabs")
+
+    def _begin(self, event):
+        self._painting = True
+        self._invert = bool(event.ctrl)
+        self._dab()
+
+    def _dab(self):
+        settings = bpy.context.scene.depict_texture_tools
+        if not motion.dab_spacing_ok(self._last_dab, self._cursor, settings.blend_radius):
+            return
+        point = self.pick(self._cursor)
+        if point is None:
+            return
+        s = self._session
+        flow = -settings.blend_flow if self._invert else settings.blend_flow
+        s.airbrush_dab(point, settings.blend_radius, flow,
+                       screen_triangle=s.screen_triangle(self._region, self._rv3d, point.face),
+                       centre=self._cursor, write=False)
+        self._dabs += 1
+        self._changed = True
+        self._last_dab = self._cursor
+        if self._dabs % FLUSH_EVERY == 0:
+            s.flush_mask()
+
+    def handle(self, context, event):
+        if event.type in _NAVIGATION and not self._painting:
+            return {'PASS_THROUGH'}
+        if event.type in {'MOUSEMOVE', 'INBETWEEN_MOUSEMOVE'}:
+            if self._painting:
+                self._dab()
+                self._hints(context)
+            return {'RUNNING_MODAL'}
+        if event.type == 'LEFTMOUSE' and event.value == 'RELEASE' and self._painting:
+            if not self._changed:
+                self.report({'WARNING'}, "Blend Texture: the stroke does not cross the texture")
+                return self._end(context, commit=False)
+            self._session.flush_mask()
+            return self._end(context, commit=True)
+        if event.value != 'PRESS':
+            return {'RUNNING_MODAL'}
+        if event.type in _CANCEL:
+            return self._end(context, commit=False)
+        if event.type == 'LEFTMOUSE' and not self._painting:
+            self._begin(event)
+        return {'RUNNING_MODAL'}
+
+    def draw_pixels(self):
+        radius = bpy.context.scene.depict_texture_tools.blend_radius
+        draw.circles([self._cursor], radius, draw.BRUSH_COLOR)
+        draw.circles([self._cursor], 0.5 * radius, draw.BRUSH_COLOR[:3] + (0.35,))
+
+
+# ---------------------------------------------------------------- Radius (F)
+
+
+class DEPICT_OT_texture_radius(bpy.types.Operator):
+    """Resize the radius widget (Deform) or the brush (Glue, Blend): move the mouse, click to confirm"""
+
+    bl_idname = "depict.texture_radius"
+    bl_label = "Texture Tool Radius"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    target: EnumProperty(name="Radius", items=(
+        ('CONSTRAINT', "Radius Widget", "The radius of influence of new constraints (turned on)"),
+        ('GLUE', "Glue Brush", "The glue brush radius"),
+        ('BLEND', "Airbrush", "The airbrush radius"),
+    ))
+
+    @classmethod
+    def poll(cls, context):
+        problem = mesh_problem(context)
+        if problem:
+            cls.poll_message_set(problem)
+        return problem is None
+
+    def _get(self, context):
+        if self.target == 'CONSTRAINT':
+            return ts.active_layer(context.active_object).radius
+        settings = context.scene.depict_texture_tools
+        return settings.glue_radius if self.target == 'GLUE' else settings.blend_radius
+
+    def _set(self, context, value):
+        if self.target == 'CONSTRAINT':
+            ts.active_layer(context.active_object).radius = value
+        elif self.target == 'GLUE':
+            context.scene.depict_texture_tools.glue_radius = value
+        else:
+            context.scene.depict_texture_tools.blend_radius = value
+
+    def invoke(self, context, event):
+        problem = mesh_problem(context)
+        if problem is None and (context.area is None or context.area.type != 'VIEW_3D'):
+            problem = "Use the texture tools in a 3D viewport"
+        if problem:
+            self.report({'WARNING'}, f"Radius: {problem}")
+            return {'CANCELLED'}
+        self._area = context.area
+        self._region = _window_region(context.area)
+        cursor = (event.mouse_x - self._region.x, event.mouse_y - self._region.y)
+        self._layer = ts.active_layer(context.active_object)
+        self._use_radius = self._layer.use_radius
+        self._control = motion.RadiusControl(cursor, self._get(context))
+        self._handler = bpy.types.SpaceView3D.draw_handler_add(self._draw_callback, (), 'WINDOW', 'POST_PIXEL')
+        context.window_manager.modal_handler_add(self)
+        self._hints(context)
+        return {'RUNNING_MODAL'}
+
+    def _hints(self, context):
+        self._area.header_text_set(f"Radius: {self._control.radius:.0f} px")
+        _set_status(context, "Move mouse: radius    LMB/Enter/F: confirm    Esc/RMB: cancel")
+
+    def modal(self, context, event):
+        if event.type in {'MOUSEMOVE', 'INBETWEEN_MOUSEMOVE'}:
+            self._control.move((event.mouse_x - self._region.x, event.mouse_y - self._region.y))
+            self._set(context, self._control.radius)
+            self._hints(context)
+            self._region.tag_redraw()
+            return {'RUNNING_MODAL'}
+        if event.value != 'PRESS':
+            return {'RUNNING_MODAL'}
+        if event.type in {'LEFTMOUSE', 'F'} | _CONFIRM:
+            self._set(context, self._control.radius)
+            if self.target == 'CONSTRAINT':
+                self._layer.use_radius = True
+                self._layer.radius_unit = 'VIEW'
+            self._finish(context)
+            return {'FINISHED'}
+        if event.type in _CANCEL:
+            self._set(context, self._control.initial)
+            self._finish(context)
+            return {'CANCELLED'}
+        return {'RUNNING_MODAL'}
+
+    def cancel(self, context):
+        self._set(context, self._control.initial)
+        self._finish(context)
+
+    def _finish(self, context):
+        if self._handler is not None:
+            bpy.types.SpaceView3D.draw_handler_remove(self._handler, 'WINDOW')
+            self._handler = None
+        self._area.header_text_set(None)
+        _set_status(context, None)
+        self._region.tag_redraw()
+
+    def _draw_callback(self):
+        if bpy.context.region != self._region:
+            return
+        draw.circles([self._control.centre], self._control.radius, draw.RADIUS_COLOR, 2)
+
+
+classes = (DEPICT_OT_texture_place, DEPICT_OT_texture_deform, DEPICT_OT_texture_glue, DEPICT_OT_texture_blend,
+           DEPICT_OT_texture_radius)

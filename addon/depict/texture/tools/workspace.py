@@ -1,0 +1,217 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The texture tools in the 3D viewport's toolbar (Object Mode): Place,
+Deform, Glue and Blend WorkSpaceTools whose keymaps start the modal
+operators (operators.py) on a left-button press, their settings in the
+tool header, spare keys (F13-F16 over the viewport, for scripts and GUI
+tests), and the overlay that shows pins and glue while a texture tool is
+active."""
+
+import bpy
+import numpy as np
+from bpy.props import FloatProperty, PointerProperty
+
+from .. import session as ts
+from . import draw, operators
+
+SPARE_KEYS = (
+    ("depict.texture_place", 'F13'),
+    ("depict.texture_deform", 'F14'),
+    ("depict.texture_glue", 'F15'),
+    ("depict.texture_blend", 'F16'),
+)
+
+
+class DepictTextureToolSettings(bpy.types.PropertyGroup):
+    """Brush settings of the Glue and Blend tools (Scene.depict_texture_tools)."""
+
+    glue_radius: FloatProperty(name="Radius", default=25.0, min=1.0, soft_max=500.0, subtype='PIXEL',
+                               description="Glue brush radius in screen pixels")
+    blend_radius: FloatProperty(name="Radius", default=40.0, min=1.0, soft_max=500.0, subtype='PIXEL',
+                                description="Airbrush radius in screen pixels")
+    blend_flow: FloatProperty(name="Flow", default=0.5, min=0.0, max=1.0, subtype='FACTOR',
+                              description="Alpha removed at the brush centre per dab is 3/4 of the flow "
+                                          "(Ctrl paints it back)")
+
+
+def _radius_key(target):
+    return ("depict.texture_radius", {"type": 'F', "value": 'PRESS'}, {"properties": [("target", target)]})
+
+
+def _layer_settings(context, layout, *names):
+    obj = context.active_object
+    layer = ts.active_layer(obj) if obj is not None and obj.type == 'MESH' else None
+    if layer is None:
+        layout.label(text="No Depict texture on the active object")
+        return None
+    layout.label(text=layer.name, icon='TEXTURE')
+    for name in names:
+        layout.prop(layer, name)
+    return layer
+
+
+class DepictTexturePlaceTool(bpy.types.WorkSpaceTool):
+    bl_space_type = 'VIEW_3D'
+    bl_context_mode = 'OBJECT'
+    bl_idname = "depict.texture_place_tool"
+    bl_label = "Place Texture"
+    bl_description = ("Drag to slide the active Depict texture over the surface; G, R, S move, rotate and "
+                      "scale it (Depict, thesis ch. 1)")
+    bl_icon = "ops.transform.translate"
+    bl_keymap = (
+        ("depict.texture_place", {"type": 'LEFTMOUSE', "value": 'PRESS'},
+         {"properties": [("mode", 'TRANSLATE')]}),
+        ("depict.texture_place", {"type": 'G', "value": 'PRESS'}, {"properties": [("mode", 'TRANSLATE')]}),
+        ("depict.texture_place", {"type": 'R', "value": 'PRESS'}, {"properties": [("mode", 'ROTATE')]}),
+        ("depict.texture_place", {"type": 'S', "value": 'PRESS'}, {"properties": [("mode", 'SCALE')]}),
+    )
+
+    def draw_settings(context, layout, tool):
+        _layer_settings(context, layout)
+
+
+class DepictTextureDeformTool(bpy.types.WorkSpaceTool):
+    bl_space_type = 'VIEW_3D'
+    bl_context_mode = 'OBJECT'
+    bl_idname = "depict.texture_deform_tool"
+    bl_label = "Deform Texture"
+    bl_description = ("Drag a feature of the active Depict texture where it belongs; release pins it. Click a "
+                      "pin to select it, X removes it, F sets the radius of influence")
+    bl_icon = "ops.generic.cursor"
+    bl_keymap = (
+        ("depict.texture_deform", {"type": 'LEFTMOUSE', "value": 'PRESS'}, None),
+        ("depict.remove_pin", {"type": 'X', "value": 'PRESS'}, None),
+        ("depict.remove_pin", {"type": 'DEL', "value": 'PRESS'}, None),
+        _radius_key('CONSTRAINT'),
+    )
+
+    def draw_settings(context, layout, tool):
+        layer = _layer_settings(context, layout, "use_radius")
+        if layer is not None and layer.use_radius:
+            layout.prop(layer, "radius_unit", text="")
+            layout.prop(layer, "radius" if layer.radius_unit == 'VIEW' else "scene_radius")
+
+
+class DepictTextureGlueTool(bpy.types.WorkSpaceTool):
+    bl_space_type = 'VIEW_3D'
+    bl_context_mode = 'OBJECT'
+    bl_idname = "depict.texture_glue_tool"
+    bl_label = "Glue Texture"
+    bl_description = "Paint glue on the active Depict texture: glued areas stay put (F: brush radius)"
+    bl_icon = "ops.generic.select_paint"
+    bl_keymap = (
+        ("depict.texture_glue", {"type": 'LEFTMOUSE', "value": 'PRESS'}, None),
+        _radius_key('GLUE'),
+    )
+
+    def draw_settings(context, layout, tool):
+        layout.prop(context.scene.depict_texture_tools, "glue_radius")
+
+
+class DepictTextureBlendTool(bpy.types.WorkSpaceTool):
+    bl_space_type = 'VIEW_3D'
+    bl_context_mode = 'OBJECT'
+    bl_idname = "depict.texture_blend_tool"
+    bl_label = "Blend Texture"
+    bl_description = ("Airbrush transparency into the active Depict texture; Ctrl paints it back "
+                      "(F: radius)")
+    bl_icon = "brush.paint_texture.airbrush"
+    bl_keymap = (
+        ("depict.texture_blend", {"type": 'LEFTMOUSE', "value": 'PRESS'}, None),
+        ("depict.texture_blend", {"type": 'LEFTMOUSE', "value": 'PRESS', "ctrl": True}, None),
+        _radius_key('BLEND'),
+    )
+
+    def draw_settings(context, layout, tool):
+        settings = context.scene.depict_texture_tools
+        layout.prop(settings, "blend_radius")
+        layout.prop(settings, "blend_flow")
+
+
+TOOLS = (DepictTexturePlaceTool, DepictTextureDeformTool, DepictTextureGlueTool, DepictTextureBlendTool)
+_OVERLAY_TOOLS = {DepictTextureDeformTool.bl_idname, DepictTextureGlueTool.bl_idname,
+                  DepictTexturePlaceTool.bl_idname}
+
+
+def active_tool(context):
+    """The idname of the 3D viewport's active Object Mode tool, or None."""
+    workspace = context.workspace
+    if workspace is None or context.mode != 'OBJECT':
+        return None
+    tool = workspace.tools.from_space_view3d_mode('OBJECT', create=False)
+    return tool.idname if tool is not None else None
+
+
+def _overlay_session(context):
+    if operators.running == 0 and active_tool(context) not in _OVERLAY_TOOLS:
+        return None
+    obj = context.active_object
+    if obj is None or obj.type != 'MESH' or obj.mode != 'OBJECT' or not len(obj.data.depict_texture.layers):
+        return None
+    try:
+        return ts.get_session(obj)
+    except Exception:  # a draw callback must not fail; the tools report the problem
+        return None
+
+
+def _draw_pins():
+    context = bpy.context
+    s = _overlay_session(context)
+    if s is None or not s.pins:
+        return
+    screen = s.project(context.region, context.region_data, s.pin_locations())
+    layer = s.layer
+    active = -1
+    if 0 <= layer.active_pin < len(layer.pins):
+        uid = layer.pins[layer.active_pin].uid
+        active = next((k for k, p in enumerate(s.pins) if p.uid == uid), -1)
+    draw.pins(screen, active)
+
+
+def _draw_glue():
+    context = bpy.context
+    s = _overlay_session(context)
+    if s is None or not s.glues:
+        return
+    geo = s.geometry
+    M = np.array(s.obj.matrix_world, dtype=np.float64)
+    corners = geo.V[geo.F[s.glued_faces()]].reshape(-1, 3)
+    # Lifted a little along the face normals, so the tint does not fight the surface for depth.
+    tri = corners.reshape(-1, 3, 3)
+    n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
+    lift = 1e-3 * float(np.linalg.norm(np.ptp(geo.V, axis=0)))
+    lifted = (tri + lift * n[:, None, :]).reshape(-1, 3)
+    world = lifted @ M[:3, :3].T + M[:3, 3]
+    draw.tinted_triangles(world)
+
+
+_handlers = []
+_keymap_items = []
+
+
+def register():
+    bpy.types.Scene.depict_texture_tools = PointerProperty(type=DepictTextureToolSettings)
+    for i, tool in enumerate(TOOLS):
+        bpy.utils.register_tool(tool, separator=(i == 0), after={TOOLS[i - 1].bl_idname} if i else None)
+    _handlers.append(bpy.types.SpaceView3D.draw_handler_add(_draw_glue, (), 'WINDOW', 'POST_VIEW'))
+    _handlers.append(bpy.types.SpaceView3D.draw_handler_add(_draw_pins, (), 'WINDOW', 'POST_PIXEL'))
+    keyconfig = bpy.context.window_manager.keyconfigs.addon
+    if keyconfig is not None:  # None in background mode
+        keymap = keyconfig.keymaps.new(name="3D View", space_type='VIEW_3D')
+        for idname, key in SPARE_KEYS:
+            _keymap_items.append((keymap, keymap.keymap_items.new(idname, key, 'PRESS')))
+
+
+def unregister():
+    for keymap, item in reversed(_keymap_items):
+        try:
+            keymap.keymap_items.remove(item)
+        except (ReferenceError, RuntimeError):
+            pass
+    _keymap_items.clear()
+    for handler in reversed(_handlers):
+        bpy.types.SpaceView3D.draw_handler_remove(handler, 'WINDOW')
+    _handlers.clear()
+    for tool in reversed(TOOLS):
+        bpy.utils.unregister_tool(tool)
+    del bpy.types.Scene.depict_texture_tools
