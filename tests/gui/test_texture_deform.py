@@ -1,0 +1,413 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""GUI test of the texture tools (texture/tools/) in a real Blender 3.4 window.
+
+Run through tests/gui/run_gui_test.sh (fresh user resources, the staged
+add-on, Xvfb), like tests/gui/test_surface_probe.py, whose pattern this
+follows: a timer steps a generator; events come from Window.event_simulate.
+
+Scenario (a flat, rotated grid seen from the top, a picture added through
+depict.add_texture at the view centre; every UV below is read from the
+mesh's UV map at the surface point Blender's own ray cast through a pixel
+hits, independently of Depict's picking):
+  1. Deform toolbar tool: press on a pixel, drag in steps, release. The UV
+     at the release pixel is the UV that was under the press pixel (the
+     texture feature moved there); one pin. Ctrl+Z removes it, the UVs are
+     back. A drag cancelled with Esc changes nothing.
+  2. Two drags make two pins; a click on the first selects it, X removes
+     it and leaves the second.
+  3. F resizes the radius widget (Esc restores it, a click confirms).
+  4. Place (spare key F13): move the mouse, click: the feature under the
+     start pixel is under the end pixel.
+  5. Blend toolbar tool: a drag lowers the mask's alpha under the stroke,
+     and not far from it.
+
+Screenshots in --out: texture_tool_before.png, texture_tool_dragging.png,
+texture_tool_deform.png, texture_tool_pins.png, texture_tool_radius.png,
+texture_tool_place.png, texture_tool_blend.png.
+"""
+
+import os
+import sys
+import tempfile
+import threading
+import time
+import traceback
+
+import addon_utils
+import bpy
+import numpy as np
+from bpy_extras import view3d_utils
+from mathutils import Vector
+
+PLACE_KEY = 'F13'          # the add-on's spare key for depict.texture_place
+STEP = 0.04
+SETTLE = 0.3
+DRAG_STEPS = 6
+UV_TOLERANCE = 2e-3        # UV units: float32 UV maps, integer event pixels
+WATCHDOG_SECONDS = 200
+MESH_NAME = "Canvas"
+
+
+def _out_dir():
+    argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
+    out = os.environ.get("DEPICT_GUI_OUT", os.path.join(os.getcwd(), "build", "gui"))
+    if "--out" in argv:
+        out = argv[argv.index("--out") + 1]
+    os.makedirs(out, exist_ok=True)
+    return out
+
+
+OUT = _out_dir()
+_START = time.monotonic()
+
+
+class CheckFailed(Exception):
+    pass
+
+
+def check(condition, message):
+    if not condition:
+        raise CheckFailed(message)
+    print(f"  ok: {message}", flush=True)
+
+
+def phase(message):
+    print(f"[{time.monotonic() - _START:5.1f} s] {message}", flush=True)
+
+
+def finish(code, message):
+    print(message, flush=True)
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
+# --- Blender helpers -------------------------------------------------------------
+
+def window():
+    return bpy.context.window_manager.windows[0]
+
+
+def view3d():
+    areas = [a for a in window().screen.areas if a.type == 'VIEW_3D']
+    area = max(areas, key=lambda a: a.width * a.height)
+    region = next(r for r in area.regions if r.type == 'WINDOW')
+    return area, region, area.spaces.active.region_3d
+
+
+def override():
+    area, region, _ = view3d()
+    return bpy.context.temp_override(window=window(), area=area, region=region)
+
+
+def screenshot(name):
+    path = os.path.join(OUT, name)
+    with override():
+        bpy.ops.wm.redraw_timer(type='DRAW_WIN_SWAP', iterations=1)
+        bpy.ops.screen.screenshot(filepath=path)
+    check(os.path.getsize(path) > 0, f"screenshot {path}")
+
+
+def set_tool(idname):
+    with override():
+        bpy.ops.wm.tool_set_by_id(name=idname)
+    tool = bpy.context.workspace.tools.from_space_view3d_mode('OBJECT', create=False)
+    check(tool is not None and tool.idname == idname, f"the active tool is {idname}")
+
+
+class Mouse:
+    """Simulated mouse in region coordinates; moves in several steps."""
+
+    def __init__(self):
+        self.co = Vector((10.0, 10.0))
+
+    def _xy(self, co):
+        _, region, _ = view3d()
+        return region.x + int(round(co[0])), region.y + int(round(co[1]))
+
+    def move_to(self, target, steps=4):
+        start, target = self.co.copy(), Vector(target)
+        for i in range(1, steps + 1):
+            self.co = start.lerp(target, i / steps)
+            x, y = self._xy(self.co)
+            window().event_simulate('MOUSEMOVE', 'NOTHING', x=x, y=y)
+            yield STEP
+
+    def event(self, event_type, value, **modifiers):
+        x, y = self._xy(self.co)
+        window().event_simulate(event_type, value, x=x, y=y, **modifiers)
+        yield STEP
+
+    def press(self, event_type, **modifiers):
+        yield from self.event(event_type, 'PRESS', **modifiers)
+        yield from self.event(event_type, 'RELEASE', **modifiers)
+
+    def drag(self, start, end, steps=DRAG_STEPS, finish='RELEASE'):
+        yield from self.move_to(start)
+        yield from self.event('LEFTMOUSE', 'PRESS')
+        yield from self.move_to(end, steps)
+        if finish == 'RELEASE':
+            yield from self.event('LEFTMOUSE', 'RELEASE')
+        else:
+            yield from self.press(finish)
+            yield from self.event('LEFTMOUSE', 'RELEASE')
+
+
+# --- reading the UV map at a pixel, through Blender's own ray cast ------------------
+
+def obj():
+    return bpy.data.objects[MESH_NAME]
+
+
+def layer():
+    return obj().data.depict_texture.layers[0]
+
+
+def surface_hit(pixel):
+    """(polygon index, local location) where Blender's scene ray cast through the pixel lands."""
+    _, region, rv3d = view3d()
+    origin = view3d_utils.region_2d_to_origin_3d(region, rv3d, pixel)
+    direction = view3d_utils.region_2d_to_vector_3d(region, rv3d, pixel)
+    hit, location, _normal, index, hit_obj, _matrix = bpy.context.scene.ray_cast(
+        bpy.context.evaluated_depsgraph_get(), origin, direction)
+    check(hit and hit_obj.name == MESH_NAME, f"pixel {tuple(pixel)} is on {MESH_NAME}")
+    return index, obj().matrix_world.inverted() @ location
+
+
+def uv_at_pixel(pixel):
+    """The layer's UV map interpolated at the surface point under the pixel."""
+    mesh = obj().data
+    polygon, p = surface_hit(pixel)
+    mesh.calc_loop_triangles()
+    uv_layer = mesh.uv_layers[layer().uv_map]
+    for tri in mesh.loop_triangles:
+        if tri.polygon_index != polygon:
+            continue
+        a, b, c = (mesh.vertices[v].co for v in tri.vertices)
+        n = (b - a).cross(c - a)
+        w = np.array([(c - b).cross(p - b).dot(n), (a - c).cross(p - c).dot(n), (b - a).cross(p - a).dot(n)])
+        w /= n.dot(n)
+        if w.min() >= -1e-6:
+            uvs = np.array([uv_layer.data[loop].uv[:] for loop in tri.loops])
+            return w @ uvs
+    raise CheckFailed(f"no triangle of polygon {polygon} holds the hit point")
+
+
+def mask_alpha(uv):
+    mask = layer().mask
+    w, h = mask.size
+    pixels = np.empty(w * h * 4, dtype=np.float32)
+    mask.pixels.foreach_get(pixels)
+    x = min(w - 1, max(0, int(uv[0] * w)))
+    y = min(h - 1, max(0, int(uv[1] * h)))
+    return float(pixels.reshape(h, w, 4)[y, x, 3])
+
+
+def uv_distance(a, b):
+    return float(np.linalg.norm(np.asarray(a) - np.asarray(b)))
+
+
+# --- scenario ---------------------------------------------------------------------
+
+def write_picture(path):
+    """A 64 x 64 checkerboard with a red disc in the middle (alpha 1)."""
+    n = 64
+    y, x = np.mgrid[0:n, 0:n]
+    color = np.ones((n, n, 4), dtype=np.float32)
+    checker = ((x // 8 + y // 8) % 2).astype(np.float32)
+    color[..., 0] = color[..., 1] = color[..., 2] = 0.25 + 0.6 * checker
+    disc = (x - 31.5) ** 2 + (y - 31.5) ** 2 < 8.0 ** 2
+    color[disc] = (0.9, 0.1, 0.05, 1.0)
+    image = bpy.data.images.new("gui_picture", n, n, alpha=True)
+    image.pixels.foreach_set(color.ravel())
+    image.filepath_raw = path
+    image.file_format = 'PNG'
+    image.save()
+    bpy.data.images.remove(image)
+    return path
+
+
+def setup_scene():
+    prefs = bpy.context.preferences
+    prefs.view.smooth_view = 0
+    prefs.system.viewport_aa = 'OFF'
+    addon_utils.enable("depict", default_set=True, handle_error=None)
+    from depict import native
+    check(native.problem() is None, f"native core loads in Blender ({native.problem()})")
+    keymaps = bpy.context.window_manager.keyconfigs.addon.keymaps
+    check(any(item.idname == "depict.texture_place" and item.type == PLACE_KEY
+              for item in keymaps["3D View"].keymap_items), f"the add-on binds {PLACE_KEY} to depict.texture_place")
+
+    for o in list(bpy.data.objects):
+        if o.type == 'MESH':
+            bpy.data.objects.remove(o)
+    with override():
+        bpy.ops.mesh.primitive_grid_add(x_subdivisions=24, y_subdivisions=24, size=2.0)
+    canvas = bpy.context.active_object
+    canvas.name = MESH_NAME
+    canvas.location = (0.2, -0.1, 0.0)
+    canvas.rotation_euler = (0.0, 0.0, 0.3)
+    with override():
+        bpy.ops.screen.screen_full_area()
+    area, region, rv3d = view3d()
+    with override():
+        bpy.ops.view3d.view_axis(type='TOP')
+        bpy.ops.view3d.view_selected()
+    area.spaces.active.overlay.show_floor = False
+
+    picture = write_picture(os.path.join(tempfile.mkdtemp(prefix="depict_gui_"), "picture.png"))
+    centre = (region.width // 2, region.height // 2)
+    with override():
+        result = bpy.ops.depict.add_texture(filepath=picture, location=centre, height=1.0)
+    check(result == {'FINISHED'} and len(canvas.data.depict_texture.layers) == 1,
+          "depict.add_texture puts the picture on the grid")
+    # Solid shading with the picture (Material Preview's Eevee redraws too slowly on Xvfb's
+    # software GL): the workbench shows the active image node through its UV Map node, though
+    # repeated (it ignores the CLIP extension). DEPICT_GUI_MATERIAL_PREVIEW=1 (for the docs'
+    # screenshots) shows the real material instead, in about twice the time.
+    shading = area.spaces.active.shading
+    if os.environ.get("DEPICT_GUI_MATERIAL_PREVIEW") == "1":
+        shading.type = 'MATERIAL'
+    else:
+        shading.type, shading.light, shading.color_type = 'SOLID', 'FLAT', 'TEXTURE'
+    nodes = canvas.data.depict_texture.material.node_tree.nodes
+    nodes.active = next(n for n in nodes if n.type == 'TEX_IMAGE' and n.image == layer().image)
+    with override():
+        bpy.ops.ed.undo_push(message="GUI test scene")
+    return Vector(centre)
+
+
+def scenario():
+    phase("Blender is up: setting up the scene")
+    centre = setup_scene()
+    yield SETTLE
+    mouse = Mouse()
+    press, release = centre + Vector((-40, -25)), centre + Vector((45, 30))
+    uv_press, uv_release = uv_at_pixel(press), uv_at_pixel(release)
+    check(uv_distance(uv_press, uv_release) > 0.05, f"press and release show different texture points "
+                                                    f"({tuple(uv_press)}, {tuple(uv_release)})")
+    screenshot("texture_tool_before.png")
+
+    phase("Deform tool: drag from the press pixel to the release pixel")
+    set_tool("depict.texture_deform_tool")
+    yield from mouse.move_to(press)
+    yield from mouse.event('LEFTMOUSE', 'PRESS')
+    yield from mouse.move_to(release, DRAG_STEPS)
+    yield SETTLE
+    screenshot("texture_tool_dragging.png")
+    yield from mouse.event('LEFTMOUSE', 'RELEASE')
+    yield SETTLE
+    moved = uv_at_pixel(release)
+    check(uv_distance(moved, uv_press) < UV_TOLERANCE,
+          f"the UV at the release pixel {tuple(moved)} is the one that was under the press pixel {tuple(uv_press)}")
+    check(len(layer().pins) == 1, "the release made one pin")
+    check(uv_distance(uv_at_pixel(press), uv_press) > 0.02, "the texture under the press pixel moved on")
+    screenshot("texture_tool_deform.png")
+
+    phase("Ctrl+Z undoes the pin")
+    yield from mouse.press('Z', ctrl=True)
+    yield SETTLE
+    check(len(layer().pins) == 0, "Ctrl+Z removes the pin")
+    check(uv_distance(uv_at_pixel(release), uv_release) < 1e-5, "Ctrl+Z puts the UVs back")
+
+    phase("a drag cancelled with Esc changes nothing")
+    yield from mouse.drag(press, release, finish='ESC')
+    yield SETTLE
+    check(len(layer().pins) == 0 and uv_distance(uv_at_pixel(release), uv_release) < 1e-5,
+          "Esc during a drag leaves no pin and the UVs as they were")
+
+    phase("two pins; click the first, X removes it")
+    first_end, second_start, second_end = release, centre + Vector((40, -45)), centre + Vector((60, -70))
+    yield from mouse.drag(press, first_end)
+    yield from mouse.drag(second_start, second_end)
+    yield SETTLE
+    check(len(layer().pins) == 2, "two drags made two pins")
+    second_point = tuple(layer().pins[1].texture_point)
+    check(layer().active_pin == 1, "the last pin is the selected one")
+    yield from mouse.move_to(first_end)
+    yield from mouse.press('LEFTMOUSE')
+    yield SETTLE
+    check(layer().active_pin == 0 and len(layer().pins) == 2, "a click on the first pin selects it")
+    screenshot("texture_tool_pins.png")
+    yield from mouse.press('X')
+    yield SETTLE
+    check(len(layer().pins) == 1 and tuple(layer().pins[0].texture_point) == second_point,
+          "X removes the selected pin and leaves the other")
+    check(MESH_NAME in bpy.data.objects, "X in the Deform tool does not delete the object")
+
+    phase("F: the radius widget")
+    radius = layer().radius
+    yield from mouse.move_to(centre)
+    yield from mouse.press('F')
+    yield from mouse.move_to(centre + Vector((50, 0)))
+    yield from mouse.press('ESC')
+    yield SETTLE
+    check(layer().radius == radius and not layer().use_radius, "Esc restores the radius")
+    yield from mouse.move_to(centre)
+    yield from mouse.press('F')
+    yield from mouse.move_to(centre + Vector((-radius + 120, 0)))
+    yield SETTLE
+    screenshot("texture_tool_radius.png")
+    yield from mouse.press('LEFTMOUSE')
+    yield SETTLE
+    check(abs(layer().radius - 120.0) < 1.5 and layer().use_radius,
+          f"moving 120 px from the circle's centre and clicking sets the radius to {layer().radius:.1f}")
+    layer().use_radius = False
+
+    phase("Place (spare key): the texture slides with the mouse")
+    start, end = centre + Vector((-20, 40)), centre + Vector((25, 55))
+    uv_start = uv_at_pixel(start)
+    yield from mouse.move_to(start)
+    yield from mouse.press(PLACE_KEY)
+    yield from mouse.move_to(end, DRAG_STEPS)
+    yield from mouse.press('LEFTMOUSE')
+    yield SETTLE
+    placed = uv_at_pixel(end)
+    check(uv_distance(placed, uv_start) < UV_TOLERANCE,
+          f"after Place the UV at the end pixel {tuple(placed)} is the one under the start pixel {tuple(uv_start)}")
+    screenshot("texture_tool_place.png")
+
+    phase("Blend tool: the airbrush lowers alpha under the stroke")
+    set_tool("depict.texture_blend_tool")
+    a, b = centre + Vector((-60, 10)), centre + Vector((-10, 10))
+    middle = uv_at_pixel(centre + Vector((-35, 10)))
+    far = uv_at_pixel(centre + Vector((60, -40)))
+    check(mask_alpha(middle) == 1.0 and mask_alpha(far) == 1.0, "the mask is opaque before")
+    yield from mouse.drag(a, b)
+    yield SETTLE
+    check(mask_alpha(middle) < 0.9, f"alpha under the stroke dropped to {mask_alpha(middle):.3f}")
+    check(mask_alpha(far) == 1.0, "alpha far from the stroke is unchanged")
+    screenshot("texture_tool_blend.png")
+    yield from mouse.press('Z', ctrl=True)
+    yield SETTLE
+    check(mask_alpha(middle) == 1.0, "Ctrl+Z gives the alpha back")
+
+
+# --- driver -------------------------------------------------------------------------
+
+_steps = scenario()
+
+
+def _tick():
+    try:
+        return next(_steps)
+    except StopIteration:
+        phase("done")
+        finish(0, f"PASS: texture tools GUI test (screenshots in {OUT})")
+    except CheckFailed as failure:
+        finish(1, f"FAIL: {failure}")
+    except Exception:
+        traceback.print_exc()
+        finish(1, "FAIL: exception in the GUI scenario")
+    return None
+
+
+def _stalled():
+    finish(2, f"FAIL: GUI scenario still running after {WATCHDOG_SECONDS} s")
+
+
+bpy.context.preferences.view.show_splash = False
+watchdog = threading.Timer(WATCHDOG_SECONDS, _stalled)
+watchdog.daemon = True
+watchdog.start()
+bpy.app.timers.register(_tick, first_interval=0.5, persistent=True)
