@@ -265,7 +265,42 @@ void bind_shading(py::module_& parent) {
       .def_readwrite("curve_spacing", &StrokeOptions::curve_spacing)
       .def_readwrite("curve_step", &StrokeOptions::curve_step)
       .def_readwrite("dip_width", &StrokeOptions::dip_width)
-      .def_readwrite("min_weight", &StrokeOptions::min_weight);
+      .def_readwrite("min_weight", &StrokeOptions::min_weight)
+      .def_property(
+          "face_labels",
+          [](const StrokeOptions& o) {
+            py::array_t<std::int32_t> out(static_cast<py::ssize_t>(o.face_labels.size()));
+            auto w = out.mutable_unchecked<1>();
+            for (py::ssize_t i = 0; i < out.shape(0); ++i) w(i) = o.face_labels[static_cast<std::size_t>(i)];
+            return out;
+          },
+          [](StrokeOptions& o, const py::object& labels) {
+            o.face_labels.clear();
+            if (labels.is_none()) return;
+            const auto a = py::array_t<std::int32_t, py::array::c_style | py::array::forcecast>::ensure(labels);
+            if (!a || a.ndim() != 1) throw py::value_error("face_labels must be an int array of shape (m,) or None");
+            const auto r = a.unchecked<1>();
+            o.face_labels.resize(static_cast<std::size_t>(r.shape(0)));
+            for (py::ssize_t i = 0; i < r.shape(0); ++i) o.face_labels[static_cast<std::size_t>(i)] = r(i);
+          },
+          "int32 (m,): one label per face (e.g. material index); refinement never flips an edge between "
+          "faces of different labels. Empty/None: no labels.")
+      .def_property(
+          "locked_edges",
+          [](const StrokeOptions& o) { return o.locked_edges; },
+          [](StrokeOptions& o, const py::object& edges) {
+            o.locked_edges.resize(0, 2);
+            if (edges.is_none()) return;
+            const auto a = py::array_t<std::int32_t, py::array::c_style | py::array::forcecast>::ensure(edges);
+            if (!a || !((a.ndim() == 2 && a.shape(1) == 2) || (a.ndim() == 1 && a.shape(0) == 0))) {
+              throw py::value_error("locked_edges must be an int array of shape (k, 2) or None");
+            }
+            const py::ssize_t k = a.ndim() == 2 ? a.shape(0) : 0;
+            o.locked_edges.resize(static_cast<Eigen::Index>(k), 2);
+            const std::int32_t* data = a.data();
+            for (py::ssize_t i = 0; i < 2 * k; ++i) o.locked_edges.data()[i] = data[i];
+          },
+          "int32 (k, 2): vertex pairs refinement never flips (UV seams, sharp edges). Empty/None: none.");
 
   m.def(
       "target_intensity", &target_intensity, py::arg("mode"), py::arg("original"), py::arg("value"),

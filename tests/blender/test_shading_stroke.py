@@ -234,6 +234,53 @@ def test_refinement_interpolates_uvs_and_keeps_materials(addon):
     assert len(mesh.polygons) > p0
 
 
+def test_refinement_keeps_material_borders_seams_and_sharp_edges(addon):
+    # Materials split at the grid line y = 0, which the stroke crosses; a UV seam along
+    # y = 0.25 and sharp edges along y = -0.25 (both crossed too). Refinement may split
+    # the faces there but never flips those edges, so the border stays where it was.
+    obj = flat_patch()
+    mesh = obj.data
+    mesh.materials.append(bpy.data.materials.new("Red"))
+    mesh.materials.append(bpy.data.materials.new("Blue"))
+    centers = np.empty(len(mesh.polygons) * 3)
+    mesh.polygons.foreach_get("center", centers)
+    mesh.polygons.foreach_set("material_index", (centers.reshape(-1, 3)[:, 1] > 0).astype(np.int32))
+    V = positions(mesh)
+    pairs = np.empty(len(mesh.edges) * 2, dtype=np.int64)
+    mesh.edges.foreach_get("vertices", pairs)
+    pairs = pairs.reshape(-1, 2)
+    along = lambda y: np.all(np.abs(V[pairs][:, :, 1] - y) < 1e-6, axis=1)
+    near_stroke = np.all(np.abs(V[pairs][:, :, 0] - 0.03) < 0.15, axis=1)
+    seam, sharp = along(0.25) & near_stroke, along(-0.25) & near_stroke
+    mesh.edges.foreach_set("use_seam", seam)
+    mesh.edges.foreach_set("use_edge_sharp", sharp)
+    locked = {tuple(sorted(p)) for p in pairs[seam | sharp]}
+    # Positions before the stroke as a point attribute: new vertices get them interpolated,
+    # so faces are measured where refinement put them, before the solve moved anything.
+    rest = mesh.attributes.new("rest", 'FLOAT_VECTOR', 'POINT')
+    rest.data.foreach_set("vector", V.astype(np.float32).ravel())
+    n0 = len(mesh.vertices)
+    assert vertical_stroke(width=12.0) == {'FINISHED'}
+    assert len(mesh.vertices) > n0, "the stroke refined the mesh"
+    mats = np.empty(len(mesh.polygons), dtype=np.int64)
+    mesh.polygons.foreach_get("material_index", mats)
+    R = np.empty(len(mesh.vertices) * 3)
+    mesh.attributes["rest"].data.foreach_get("vector", R)
+    R = R.reshape(-1, 3)
+    loops = np.empty(len(mesh.loops), dtype=np.int64)
+    mesh.loops.foreach_get("vertex_index", loops)
+    totals = np.empty(len(mesh.polygons), dtype=np.int64)
+    mesh.polygons.foreach_get("loop_total", totals)
+    owner = np.repeat(np.arange(len(mesh.polygons)), totals)
+    center_y = np.bincount(owner, weights=R[loops, 1]) / totals
+    # Every face, the refined ones at the border included, is on its material's side.
+    np.testing.assert_array_equal(mats, (center_y > 0).astype(np.int64))
+    pairs = np.empty(len(mesh.edges) * 2, dtype=np.int64)
+    mesh.edges.foreach_get("vertices", pairs)
+    edges = {tuple(sorted(p)) for p in pairs.reshape(-1, 2)}
+    assert locked <= edges, "seams and sharp edges are still edges"
+
+
 def test_bad_inputs_leave_the_mesh_untouched(addon):
     obj = flat_patch()
     before = snapshot(obj.data)

@@ -207,3 +207,40 @@ def test_arrays_are_checked_at_the_boundary():
         editor.apply_stroke(line((10, 10), (90, 90)), a, top_camera(100.0), frontal_light())
     editor.frozen = None
     assert not editor.frozen.any()
+
+
+def test_refinement_keeps_face_label_borders():
+    # A 30 x 30 grid at 20 pixels per cell, labels 0 | 1 on either side of x = 0.5,
+    # a refined stroke across the border (native test RefinementKeepsLabelBordersAndLockedEdges).
+    V, F = dn.grid_mesh(30, 30)
+    cx = V[F].mean(axis=1)[:, 0]
+    labels = (cx >= 0.5).astype(np.int32)
+    points = line([200, 290], [400, 310])
+
+    def across(result):
+        parent = result["face_parent"]
+        # Measured before the solve moved the vertices: rows of V are the refined mesh's,
+        # and the old vertices on the border may move sideways a little.
+        rows, cols, vals, shape = result["prolongation"]
+        P = np.zeros(shape)
+        np.add.at(P, (rows, cols), vals)
+        refined = P @ V  # new vertices at their centroid rule position (no lift): same side
+        side = (refined[result["F"]].mean(axis=1)[:, 0] >= 0.5).astype(np.int32)
+        return int(np.sum(side != labels[parent]))
+
+    free = sh.ShadingEditor(V, F).apply_stroke(points, darkening(0.8), top_camera(600.0), frontal_light())
+    assert free["refined"] and across(free) > 0
+    options = sh.StrokeOptions()
+    options.face_labels = labels.astype(np.int64)  # any integer dtype is accepted
+    assert options.face_labels.dtype == np.int32 and options.face_labels.shape == (F.shape[0],)
+    kept = sh.ShadingEditor(V, F).apply_stroke(points, darkening(0.8), top_camera(600.0), frontal_light(), options)
+    assert kept["refined"] and across(kept) == 0
+    options.locked_edges = np.array([[0, 1], [1, 2]])
+    assert options.locked_edges.shape == (2, 2)
+    options.locked_edges = None
+    assert options.locked_edges.shape == (0, 2)
+    with pytest.raises(ValueError, match="locked_edges"):
+        options.locked_edges = np.zeros((3, 3))
+    options.face_labels = np.zeros(3)
+    with pytest.raises(ValueError, match="face_labels"):
+        sh.ShadingEditor(V, F).apply_stroke(points, darkening(0.8), top_camera(600.0), frontal_light(), options)

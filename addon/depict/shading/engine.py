@@ -131,6 +131,37 @@ def stroke_options(core, params):
     return o
 
 
+def refinement_locks(mesh, tris, used):
+    """(face_labels, locked_edges) for refinement on the session's triangles.
+
+    face_labels: the material index of each triangle's polygon, so no edge
+    between two materials is flipped (material borders stay where they are).
+    locked_edges: the mesh's UV seams and sharp edges as (k, 2) int32 pairs of
+    session vertex indices (indices into ``used``); edges touching an unused
+    vertex are dropped.
+    """
+    polygon_count = len(mesh.polygons)
+    materials = np.zeros(polygon_count, dtype=np.int32)
+    if polygon_count:
+        mesh.polygons.foreach_get("material_index", materials)
+    labels = np.ascontiguousarray(materials[tris.triangle_polygons], dtype=np.int32)
+    edge_count = len(mesh.edges)
+    if edge_count == 0:
+        return labels, np.zeros((0, 2), dtype=np.int32)
+    pairs = np.empty(2 * edge_count, dtype=np.int32)
+    mesh.edges.foreach_get("vertices", pairs)
+    seam = np.zeros(edge_count, dtype=bool)
+    sharp = np.zeros(edge_count, dtype=bool)
+    mesh.edges.foreach_get("use_seam", seam)
+    mesh.edges.foreach_get("use_edge_sharp", sharp)
+    pairs = pairs.reshape(-1, 2)[seam | sharp]
+    remap = np.full(len(mesh.vertices), -1, dtype=np.int32)
+    remap[used] = np.arange(used.size, dtype=np.int32)
+    pairs = remap[pairs]
+    pairs = pairs[np.all(pairs >= 0, axis=1)]
+    return labels, np.ascontiguousarray(pairs, dtype=np.int32)
+
+
 def to_world(V, M):
     return V @ M[:3, :3].T + M[:3, 3]
 
@@ -183,6 +214,8 @@ class Session:
             raise ShadingFailure("The object's transform is degenerate (zero scale)")
         self.used, self.F = triangles.compact(self.tris.F, n)
         self.V = triangles.as_vertices(to_world(self.tris.V[self.used], self.M))
+        # Refinement must not flip edges across material borders, UV seams or sharp edges.
+        self.options.face_labels, self.options.locked_edges = refinement_locks(mesh, self.tris, self.used)
         frozen = frozen_mask(mesh, group_index, params)
         try:
             self.editor = sh.ShadingEditor(self.V, self.F)

@@ -158,9 +158,18 @@ StrokeResult ShadingEditor::Impl::run(const Eigen::Ref<const Curve2>& points, co
     }
   }
   double typical_px = 0.0;
+  if (!options.face_labels.empty() && static_cast<Eigen::Index>(options.face_labels.size()) != current.F.rows()) {
+    throw std::invalid_argument("StrokeOptions.face_labels: expected " + std::to_string(current.F.rows()) +
+                                " entries (one per face) or none, got " + std::to_string(options.face_labels.size()));
+  }
+  if (options.locked_edges.size() > 0 &&
+      (options.locked_edges.minCoeff() < 0 || options.locked_edges.maxCoeff() >= n0)) {
+    throw std::invalid_argument("StrokeOptions.locked_edges: vertex index out of range [0, " + std::to_string(n0) +
+                                ")");
+  }
   if (options.refine && allow_refine) {
     result.refinement = refine_under_stroke(current.V, current.F, camera, result.base_curve, attributes.width,
-                                            options.refinement, allowed);
+                                            options.refinement, allowed, options.face_labels, options.locked_edges);
     typical_px = result.refinement.median_edge_pixels_after;
     if (result.refinement.changed()) {
       work.V = result.refinement.V;

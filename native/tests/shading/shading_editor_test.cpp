@@ -288,6 +288,93 @@ TEST(ShadingEditor, RefinesUnderTheStrokeBoundaryToTheThreshold) {
   EXPECT_LE(after.max, 4.0);
 }
 
+// A 30 x 30 grid (20-pixel cells) whose faces left of x = 0.5 have label 0
+// and the others label 1, and a refined stroke across that border.
+struct BorderStroke {
+  geometry::MeshData mesh = geometry::grid_mesh(30, 30);
+  std::vector<int> labels;
+  Camera camera = fixtures::top_camera(600.0);
+  StrokeAttributes attributes;
+  Curve2 curve = fixtures::line({200, 290}, {400, 310});
+  BorderStroke() {
+    for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) labels.push_back(centroid_x(mesh.V, mesh.F, f) < 0.5 ? 0 : 1);
+    attributes.width = 40.0;
+    attributes.value = 0.8;
+  }
+  static double centroid_x(const Vertices& V, const Faces& F, Eigen::Index f) {
+    return (V(F(f, 0), 0) + V(F(f, 1), 0) + V(F(f, 2), 0)) / 3.0;
+  }
+  // Faces whose label (their parent's) is not the side of x = 0.5 they lie
+  // on, measured on the refined mesh before the solve moved it.
+  int faces_across_the_border(const StrokeResult& r) const {
+    int count = 0;
+    for (Eigen::Index f = 0; f < r.F.rows(); ++f) {
+      const int parent = r.refinement.changed() ? r.refinement.face_parent[f] : static_cast<int>(f);
+      const double cx = centroid_x(r.refinement.changed() ? r.refinement.V : r.V, r.F, f);
+      if ((cx < 0.5 ? 0 : 1) != labels[static_cast<std::size_t>(parent)]) ++count;
+    }
+    return count;
+  }
+};
+
+TEST(ShadingEditor, RefinementKeepsLabelBordersAndLockedEdges) {
+  const BorderStroke s;
+  // Without labels refinement flips edges of the border (so the check below can fail).
+  {
+    ShadingEditor editor(s.mesh.V, s.mesh.F);
+    const StrokeResult r = editor.apply_stroke(s.curve, s.attributes, s.camera, fixtures::frontal_light());
+    ASSERT_TRUE(r.refinement.changed());
+    EXPECT_GT(s.faces_across_the_border(r), 0);
+  }
+  // With them the border stays a chain of old edges.
+  ShadingEditor editor(s.mesh.V, s.mesh.F);
+  StrokeOptions options;
+  options.face_labels = s.labels;
+  const StrokeResult r = editor.apply_stroke(s.curve, s.attributes, s.camera, fixtures::frontal_light(), options);
+  ASSERT_TRUE(r.refinement.changed());
+  EXPECT_EQ(s.faces_across_the_border(r), 0);
+
+  // Locked edges: the horizontal grid edges at y = 0.5 under the stroke stay edges.
+  std::vector<std::pair<int, int>> locked;
+  for (int i = 0; i < 30; ++i) locked.emplace_back(i + 15 * 31, i + 1 + 15 * 31);
+  StrokeOptions lock;
+  lock.locked_edges.resize(static_cast<Eigen::Index>(locked.size()), 2);
+  for (std::size_t k = 0; k < locked.size(); ++k) lock.locked_edges.row(static_cast<Eigen::Index>(k)) << locked[k].first, locked[k].second;
+  const auto edges_kept = [&](const Faces& F) {
+    int kept = 0;
+    for (const auto& [a, b] : locked) {
+      bool found = false;
+      for (Eigen::Index f = 0; f < F.rows() && !found; ++f) {
+        for (int k = 0; k < 3; ++k) {
+          const int u = F(f, k), v = F(f, (k + 1) % 3);
+          found = found || (u == a && v == b) || (u == b && v == a);
+        }
+      }
+      kept += found ? 1 : 0;
+    }
+    return kept;
+  };
+  ShadingEditor unlocked(s.mesh.V, s.mesh.F);
+  const StrokeResult free_r = unlocked.apply_stroke(s.curve, s.attributes, s.camera, fixtures::frontal_light());
+  EXPECT_LT(edges_kept(free_r.F), static_cast<int>(locked.size()));
+  ShadingEditor locked_editor(s.mesh.V, s.mesh.F);
+  const StrokeResult locked_r = locked_editor.apply_stroke(s.curve, s.attributes, s.camera, fixtures::frontal_light(), lock);
+  ASSERT_TRUE(locked_r.refinement.changed());
+  EXPECT_EQ(edges_kept(locked_r.F), static_cast<int>(locked.size()));
+
+  // Wrong sizes are refused before anything changes.
+  StrokeOptions bad;
+  bad.face_labels = {0, 1};
+  EXPECT_THROW(editor.apply_stroke(s.curve, s.attributes, s.camera, fixtures::frontal_light(), bad),
+               std::invalid_argument);
+  bad.face_labels.clear();
+  bad.locked_edges.resize(1, 2);
+  bad.locked_edges << 0, 1 << 20;
+  EXPECT_THROW(editor.apply_stroke(s.curve, s.attributes, s.camera, fixtures::frontal_light(), bad),
+               std::invalid_argument);
+  EXPECT_EQ(editor.stroke_count(), 1);
+}
+
 // The unit sphere seen from above at 200 pixels per unit, light = view: one
 // point highlight at the image centre.
 struct Sphere {

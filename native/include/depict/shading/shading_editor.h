@@ -44,6 +44,16 @@ struct StrokeOptions {
   // Floor of h (WeightProfile::from_softness's min_weight): the weight of
   // the stroke boundary for a hard stroke (softness 0).
   double min_weight = 1e-2;
+  // Passed to refine_under_stroke: refinement never flips an edge between
+  // faces of different labels (#F ints of the session's current faces, e.g.
+  // material indices; empty: none) nor a locked edge (#locked by 2 vertex
+  // pairs of the current mesh, e.g. UV seams, sharp edges). Refinement keeps
+  // both: a split face's children take its label, and old edges stay edges,
+  // so the same arrays mapped through face_parent stay valid afterwards.
+  // apply_stroke throws std::invalid_argument if face_labels has the wrong
+  // size or a locked edge names a vertex out of range.
+  std::vector<int> face_labels;
+  Eigen::Matrix<int, Eigen::Dynamic, 2, Eigen::RowMajor> locked_edges;
 };
 
 struct StrokeResult {
