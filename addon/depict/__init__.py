@@ -25,14 +25,14 @@ bl_info = {
 
 import bpy
 
-from . import annotate, interface, native, operators, preferences, shading, texture
+from . import annotate, interface, native, operators, preferences, shading, texture, touch
 from .texture import tools as texture_tools
 
 # Each system package owns its classes, its properties on Blender's types
 # and its tools (register()/unregister()); interface.py draws each one's
 # panel contents (draw_panel). The texture tools come after the texture
 # system, whose properties they use.
-SYSTEMS = (texture, texture_tools, shading, annotate)
+SYSTEMS = (texture, texture_tools, shading, annotate, touch)
 
 classes = (
     preferences.DepictPreferences,

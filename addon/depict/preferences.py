@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Add-on preferences: native core status and options shared by the tools."""
+"""Add-on preferences: native core status, options shared by the tools, and
+the multi-touch device and its mapping (touch/)."""
 
 from types import SimpleNamespace
 
@@ -7,6 +8,9 @@ import bpy
 
 from . import native
 from .interface import draw_native_status
+from .touch import devices as touch_devices
+from .touch import mapping as touch_mapping
+from .touch import panel as touch_panel
 
 
 class DepictPreferences(bpy.types.AddonPreferences):
@@ -31,6 +35,41 @@ class DepictPreferences(bpy.types.AddonPreferences):
         default=False,
     )
 
+    touch_device: bpy.props.EnumProperty(
+        name="Touch Device",
+        description="The multi-touch device the Touch Texture session reads (Refresh scans /dev/input again)",
+        items=touch_devices.enum_items,
+    )
+    touch_screen_mapping: bpy.props.EnumProperty(
+        name="Touchscreen Mapping",
+        description="Where a touchscreen's surface is on the screen",
+        items=(
+            (touch_mapping.SCREEN, "Whole Screen",
+             "The touchscreen is the monitor: the Blender window's position on it places the fingers"),
+            (touch_mapping.WINDOW, "Blender Window",
+             "The touchscreen covers exactly the Blender window (a full-screen window)"),
+        ),
+        default=touch_mapping.SCREEN,
+    )
+    touch_screen_size: bpy.props.IntVectorProperty(
+        name="Screen Size",
+        description="The monitor's size in pixels under the touchscreen (0, 0: the window fills it)",
+        size=2,
+        default=(0, 0),
+        min=0,
+        subtype='NONE',
+    )
+    touchpad_mapping: bpy.props.EnumProperty(
+        name="Touchpad Mapping",
+        description="How a touchpad maps onto the 3D viewport region under the mouse (absolute)",
+        items=(
+            (touch_mapping.STRETCH, "Whole Region", "The pad's rectangle onto the region's rectangle"),
+            (touch_mapping.ASPECT, "Keep Proportions",
+             "The pad keeps its proportions, centred in the region (needs the pad's size in mm)"),
+        ),
+        default=touch_mapping.STRETCH,
+    )
+
     def draw(self, context):
         layout = self.layout
         if native.available():
@@ -43,6 +82,7 @@ class DepictPreferences(bpy.types.AddonPreferences):
             draw_native_status(layout)
         layout.prop(self, "color_percentile")
         layout.prop(self, "report_timings")
+        touch_panel.draw_preferences(layout, self)
 
 
 def get(context):
@@ -51,6 +91,6 @@ def get(context):
     addon = context.preferences.addons.get(__package__)
     if addon is not None and addon.preferences is not None:
         return addon.preferences
-    return SimpleNamespace(**{
-        name: prop.keywords["default"] for name, prop in DepictPreferences.__annotations__.items()
-    })
+    defaults = {name: prop.keywords.get("default") for name, prop in DepictPreferences.__annotations__.items()}
+    defaults["touch_device"] = touch_devices.AUTO  # items from a callback: no static default
+    return SimpleNamespace(**defaults)

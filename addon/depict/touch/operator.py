@@ -1,0 +1,277 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""depict.touch_texture: the multi-touch texture session (thesis §1.2, §1.3).
+
+A modal operator that opens the touch device (native TouchReader: a reader
+thread, frames polled without blocking on a window-manager timer) and hands
+every frame to a TouchDispatcher. Mouse and keyboard events pass through,
+so the mouse tools keep working while fingers place, deform or airbrush
+the texture. Esc ends the session as if every finger lifted.
+"""
+
+import bpy
+import numpy as np
+from bpy.props import BoolProperty, EnumProperty, FloatProperty
+
+from .. import native
+from ..texture import session as texture_session
+from . import devices, dispatch, mapping
+
+TIMER_PERIOD = 1.0 / 120.0  # docs/performance.md "Multi-touch": a 60 Hz timer adds up to a frame
+
+# Tests (and replayed recordings) set this to a callable(context) -> frame source: an
+# object with start() -> status dict, poll_frames(), status(), stop() and a ``device``
+# dict, like depict_native.touch.TouchReader. None: the device from the preferences.
+frame_source_factory = None
+
+_HINT = {
+    'AUTO': "Two fingers on a pin-free texture: place it · one or more fingers: live constraints, "
+            "pinned on lift",
+    'DEFORM': "Each finger (up to 10): a live constraint, pinned on lift",
+    'BLEND': "Each finger: airbrush, pressure sets radius and flow",
+}
+
+
+def _uniform_shader():
+    import gpu
+    for name in ('UNIFORM_COLOR', '2D_UNIFORM_COLOR'):
+        try:
+            return gpu.shader.from_builtin(name)
+        except (ValueError, TypeError):
+            continue
+    return None
+
+
+def view_regions(window):
+    """[(area, region, rv3d)] of the window's 3D viewports (WINDOW regions)."""
+    out = []
+    for area in window.screen.areas:
+        if area.type != 'VIEW_3D':
+            continue
+        for region in area.regions:
+            if region.type == 'WINDOW':
+                out.append((area, region, area.spaces.active.region_3d))
+    return out
+
+
+def make_mapper(prefs, device, window, regions, mouse=None):
+    """mapping.Mapper for a device dict on ``window`` with its view regions."""
+    rects = [mapping.Rect.of(region) for _area, region, _rv3d in regions]
+    active = 0
+    if mouse is not None:
+        hit = mapping.region_at(mouse, rects)
+        active = hit[0] if hit is not None else 0
+    size = tuple(prefs.touch_screen_size)
+    pad = None
+    if device.get("width_mm") and device.get("height_mm"):
+        pad = (device["width_mm"], device["height_mm"])
+    return mapping.Mapper(device.get("direct", True), mapping.Rect.of(window), rects, active=active,
+                          screen_size=size if min(size) > 0 else None, screen_mode=prefs.touch_screen_mapping,
+                          pad_mode=prefs.touchpad_mapping, pad_size=pad)
+
+
+class DEPICT_OT_touch_texture(bpy.types.Operator):
+    """Place, deform and airbrush the active texture with a multi-touch screen or touchpad
+    (the mouse keeps working; Esc ends)"""
+
+    bl_idname = "depict.touch_texture"
+    bl_label = "Touch Texture"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    mode: EnumProperty(name="Mode", default='AUTO', items=(
+        ('AUTO', "Place / Deform", "Two fingers on a texture without pins place it; otherwise every finger is a "
+                                   "live constraint"),
+        ('DEFORM', "Deform", "Every finger is a live constraint that becomes a pushpin when lifted"),
+        ('BLEND', "Blend", "Every finger airbrushes the texture's transparency"),
+    ))
+    radius: FloatProperty(name="Radius", default=40.0, min=4.0, max=1000.0, subtype='PIXEL',
+                          description="Radius of influence (the radius widget; two fingers on it resize it)")
+    use_rings: BoolProperty(name="Limit Influence", default=False,
+                            description="Live constraints only move the texture inside the radius (glued ring)")
+    flow: FloatProperty(name="Flow", default=0.5, min=0.0, max=1.0, subtype='FACTOR',
+                        description="Airbrush flow at full pressure")
+    use_pressure: BoolProperty(name="Pressure", default=True,
+                               description="Finger pressure scales the radius of influence and the airbrush flow")
+
+    @classmethod
+    def poll(cls, context):
+        obj = context.active_object
+        if obj is None or obj.type != 'MESH' or not hasattr(obj.data, "depict_texture"):
+            cls.poll_message_set("Select a mesh with a Depict texture") if hasattr(cls, "poll_message_set") else None
+            return False
+        return texture_session.active_layer(obj) is not None
+
+    # ---- start
+
+    def _open_source(self, context, core, prefs):
+        """(source, device dict) or (None, message)."""
+        if frame_source_factory is not None:
+            source = frame_source_factory(context)
+            device = dict(source.device)
+        else:
+            devices.scan()
+            device, why = devices.choose(prefs.touch_device)
+            if device is None:
+                return None, why
+            source = core.touch.TouchReader(device["path"])
+        status = source.start()
+        if status["state"] != 'running':
+            source.stop()
+            return None, status["message"] or f"The touch device did not start ({status['state']})"
+        return source, device
+
+    def invoke(self, context, event):
+        from .. import preferences
+        core = native.require(self)
+        if core is None:
+            return {'CANCELLED'}
+        if context.window is None or context.area is None:
+            self.report({'WARNING'}, "Touch Texture runs in a 3D viewport of a window")
+            return {'CANCELLED'}
+        prefs = preferences.get(context)
+        source, device = self._open_source(context, core, prefs)
+        if source is None:
+            devices.set_status("Unavailable: " + device)
+            self.report({'WARNING'}, device + " Touch is off; the mouse tools work as usual.")
+            return {'CANCELLED'}
+        regions = view_regions(context.window)
+        mouse = (event.mouse_x, event.mouse_y)
+        self._mapper = make_mapper(prefs, device, context.window, regions, mouse)
+        self._areas = [a for a, _r, _v in regions]
+        self._regions = [r for _a, r, _v in regions]
+        self._commits_pushed = 0
+        self.dispatcher = dispatch.TouchDispatcher(
+            core, context.active_object, self._mapper, [(r, v) for _a, r, v in regions], mode=self.mode,
+            radius=self.radius, use_rings=self.use_rings, flow=self.flow, use_pressure=self.use_pressure,
+            on_commit=self._push_undo)
+        self._source = source
+        self._device = device
+        self._timer = context.window_manager.event_timer_add(TIMER_PERIOD, window=context.window)
+        self._draw = bpy.types.SpaceView3D.draw_handler_add(self._draw_overlay, (), 'WINDOW', 'POST_PIXEL')
+        self._area = context.area
+        devices.set_status(f"In use: {devices.describe(device)} at {device.get('path', '?')}")
+        self._hints(context)
+        context.window_manager.modal_handler_add(self)
+        return {'RUNNING_MODAL'}
+
+    def _push_undo(self):
+        bpy.ops.ed.undo_push(message="Touch Texture")
+        self._commits_pushed += 1
+
+    # ---- running
+
+    def _hints(self, context):
+        d = self.dispatcher
+        fingers = len(d.finger_points())
+        text = f"Touch ({self.mode.title()}): {fingers} finger(s) · radius {d.widget.radius:.0f} px · " \
+               f"{_HINT[self.mode]} · two fingers on the circle: resize · Esc: end"
+        if self._area is not None:
+            self._area.header_text_set(text)
+        if context.workspace is not None:
+            context.workspace.status_text_set("Touch Texture: Esc end · mouse tools work as usual")
+
+    def _report_messages(self):
+        for level, text in self.dispatcher.messages:
+            self.report({level}, text)
+        self.dispatcher.messages.clear()
+
+    def modal(self, context, event):
+        if event.type == 'TIMER':  # ours or not: polling never blocks, and other timers pass on
+            return self._poll(context)
+        if event.type == 'ESC' and event.value == 'PRESS':
+            return self._finish(context, "Touch session ended")
+        if event.type == 'MOUSEMOVE' and not self._mapper.direct:
+            hit = mapping.region_at((event.mouse_x, event.mouse_y), self._mapper.regions)
+            if hit is not None and not self.dispatcher.busy:
+                self._mapper.active = hit[0]
+        return {'PASS_THROUGH'}
+
+    def _poll(self, context):
+        frames = self._source.poll_frames()
+        for frame in frames:
+            self.dispatcher.feed(frame)
+        self._report_messages()
+        if frames:
+            for area in self._areas:
+                area.tag_redraw()
+            self._hints(context)
+        status = self._source.status()
+        if status["state"] != 'running':
+            message = status["message"] or f"The touch device stopped ({status['state']})"
+            devices.set_status("Unavailable: " + message)
+            return self._finish(context, message, level='WARNING')
+        return {'PASS_THROUGH'}
+
+    # ---- ending (every path)
+
+    def _cleanup(self, context):
+        if getattr(self, "_timer", None) is not None:
+            context.window_manager.event_timer_remove(self._timer)
+            self._timer = None
+        if getattr(self, "_draw", None) is not None:
+            bpy.types.SpaceView3D.draw_handler_remove(self._draw, 'WINDOW')
+            self._draw = None
+        if getattr(self, "_source", None) is not None:
+            self._source.stop()
+            self._source = None
+        if getattr(self, "_area", None) is not None:
+            self._area.header_text_set(None)
+            for area in self._areas:
+                area.tag_redraw()
+        if context.workspace is not None:
+            context.workspace.status_text_set(None)
+
+    def _finish(self, context, message, level='INFO'):
+        self.dispatcher.end_all()
+        self._report_messages()
+        self._cleanup(context)
+        if level == 'INFO':
+            devices.set_status("")
+        self.report({level}, message)
+        # Every gesture already pushed its own undo step (one per commit).
+        return {'CANCELLED'}
+
+    def cancel(self, context):
+        self.dispatcher.end_all()
+        self._cleanup(context)
+        devices.set_status("")
+
+    # ---- overlay
+
+    def _draw_overlay(self):
+        import gpu
+        from gpu_extras.batch import batch_for_shader
+        context = bpy.context
+        try:
+            index = self._regions.index(context.region)
+        except ValueError:
+            return
+        shader = _uniform_shader()
+        if shader is None:
+            return
+        d = self.dispatcher
+
+        def circle(centre, radius, colour, n=48):
+            t = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
+            points = np.column_stack([centre[0] + radius * np.cos(t), centre[1] + radius * np.sin(t)])
+            batch = batch_for_shader(shader, 'LINE_LOOP', {"pos": points.tolist()})
+            shader.bind()
+            shader.uniform_float("color", colour)
+            batch.draw(shader)
+
+        gpu.state.blend_set('ALPHA')
+        gpu.state.line_width_set(2.0)
+        try:
+            if index == self._mapper.active or self._mapper.direct:
+                held = d.widget.held is not None
+                circle(d.widget.centre, d.widget.radius, (1.0, 0.8, 0.2, 0.9 if held else 0.5))
+            colours = {'CONSTRAINT': (0.2, 0.9, 0.3, 0.9), 'PLACE': (0.3, 0.6, 1.0, 0.9),
+                       'WIDGET': (1.0, 0.8, 0.2, 0.9), 'IDLE': (0.7, 0.7, 0.7, 0.6)}
+            for view, xy, role in d.finger_points():
+                if view == index:
+                    circle(xy, 12.0, colours[role], n=24)
+        finally:
+            gpu.state.line_width_set(1.0)
+            gpu.state.blend_set('NONE')
+
+
+classes = (DEPICT_OT_touch_texture,)
