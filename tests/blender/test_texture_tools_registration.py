@@ -1,0 +1,51 @@
+"""texture.tools registration and context checks (headless: without a
+window Blender invokes no operator, so no modal runs here;
+tests/gui/test_texture_deform.py drives them): the toolbar tools and the
+brush settings are registered, the operators poll for an Object Mode mesh
+with a Depict texture."""
+
+import bpy
+
+from test_texture_support import curved_grid, point_above, write_image
+
+OPERATORS = ("texture_place", "texture_deform", "texture_glue", "texture_blend", "texture_radius")
+TOOLS = {"depict.texture_place_tool", "depict.texture_deform_tool", "depict.texture_glue_tool",
+         "depict.texture_blend_tool"}
+
+
+def _toolbar_idnames():
+    from bl_ui.space_toolsystem_common import ToolSelectPanelHelper
+
+    cls = ToolSelectPanelHelper._tool_class_from_space_type('VIEW_3D')
+    found = set()
+
+    def walk(items):
+        for item in items:
+            if hasattr(item, "idname"):      # a ToolDef (a namedtuple itself)
+                found.add(item.idname)
+            elif isinstance(item, tuple):     # a group of tools
+                walk(item)
+
+    walk(cls._tools['OBJECT'])
+    return found
+
+
+def test_tools_and_settings_are_registered(addon):
+    assert TOOLS <= _toolbar_idnames()
+    settings = bpy.context.scene.depict_texture_tools
+    assert settings.glue_radius > 0 and settings.blend_radius > 0 and 0 < settings.blend_flow <= 1
+
+
+def test_poll_needs_a_mesh_with_a_texture(addon, tmp_path):
+    bpy.ops.object.select_all(action='DESELECT')
+    bpy.context.view_layer.objects.active = bpy.data.objects["Camera"]
+    for name in OPERATORS:
+        assert not getattr(bpy.ops.depict, name).poll(), f"{name} polls without a mesh"
+    obj = curved_grid(8)
+    for name in OPERATORS:
+        assert not getattr(bpy.ops.depict, name).poll(), f"{name} polls without a texture"
+    face, bary = point_above(obj, 0.0, 0.0)
+    path = write_image(tmp_path / "picture.png", 16, 16)
+    assert bpy.ops.depict.add_texture(filepath=path, face=face, barycentric=bary, height=0.8) == {'FINISHED'}
+    for name in OPERATORS:
+        assert getattr(bpy.ops.depict, name).poll(), f"{name} does not poll on a textured mesh"
