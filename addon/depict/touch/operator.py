@@ -120,6 +120,13 @@ class DEPICT_OT_touch_texture(bpy.types.Operator):
         return source, device
 
     def invoke(self, context, event):
+        return self._start(context, (event.mouse_x, event.mouse_y))
+
+    def execute(self, context):
+        # Without an event (scripts, background mode): touchpads map to the first viewport.
+        return self._start(context, None)
+
+    def _start(self, context, mouse):
         from .. import preferences
         core = native.require(self)
         if core is None:
@@ -134,7 +141,6 @@ class DEPICT_OT_touch_texture(bpy.types.Operator):
             self.report({'WARNING'}, device + " Touch is off; the mouse tools work as usual.")
             return {'CANCELLED'}
         regions = view_regions(context.window)
-        mouse = (event.mouse_x, event.mouse_y)
         self._mapper = make_mapper(prefs, device, context.window, regions, mouse)
         self._areas = [a for a, _r, _v in regions]
         self._regions = [r for _a, r, _v in regions]
