@@ -162,6 +162,35 @@ def test_bake_to_one_texture_and_export_one_material(addon, picture, tmp_path):
     assert layer.image.packed_file is None  # the user's picture is still only linked
 
 
+def test_bake_keeps_the_colours_of_the_meshs_other_materials(addon, picture):
+    obj = curved_grid(16)
+    green = bpy.data.materials.new("green")
+    if bpy.app.version < (5, 0, 0):
+        green.use_nodes = True
+    bsdf = next(n for n in green.node_tree.nodes if n.bl_idname == "ShaderNodeBsdfPrincipled")
+    bsdf.inputs["Base Color"].default_value = (0.0, 1.0, 0.0, 1.0)
+    obj.data.materials.append(bpy.data.materials.new("first"))
+    obj.data.materials.append(green)
+    # The faces of the top rows use the green material; the texture lies elsewhere.
+    centres = np.array([tuple(p.center) for p in obj.data.polygons])
+    indices = (centres[:, 1] > 0.6).astype(np.int32)
+    obj.data.polygons.foreach_set("material_index", indices)
+    add(obj, picture)
+    assert bpy.ops.depict.bake_textures(resolution=64, margin=2) == {'FINISHED'}
+    baked = obj.data.depict_texture.baked_material
+    image = next(n.image for n in baked.node_tree.nodes if n.bl_idname == "ShaderNodeTexImage")
+    pixels = np.empty(64 * 64 * 4, dtype=np.float32)
+    image.pixels.foreach_get(pixels)
+    pixels = pixels.reshape(64, 64, 4)
+    u, v = uv_at(obj, "Depict Baked", *point_above(obj, 0.0, 0.85))
+    np.testing.assert_allclose(pixels[int(v * 64), int(u * 64), :3], (0.0, 1.0, 0.0), atol=0.02)
+    u, v = uv_at(obj, "Depict Baked", *point_above(obj, -0.3, 0.0))
+    assert pixels[int(v * 64), int(u * 64), 0] > 0.9  # the picture's red half
+    # The green material is exactly as it was: no node left behind by the bake.
+    assert sorted(n.bl_idname for n in green.node_tree.nodes) == ["ShaderNodeBsdfPrincipled",
+                                                                  "ShaderNodeOutputMaterial"]
+
+
 def test_bake_undo(addon, picture):
     with window_override():
         obj = curved_grid(8)

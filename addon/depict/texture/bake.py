@@ -3,9 +3,11 @@
 Blender's own bake (the thesis names the lack of this as a limitation,
 §1.6): Smart UV Project into a new UV map, then a Cycles EMIT bake of the
 layered colour (fed to a temporary Emission shader, so the baked colour is
-exactly the layered base colour in every Blender version), and a material
-that shows the result: a glTF export then carries one material and one
-image.
+exactly the layered base colour in every Blender version; the mesh's other
+materials emit their own colours the same way), and a material that shows
+the result: a glTF export then carries one material and one image.
+``bake_appearance`` is the same bake for any mesh (the main job bakes the
+whole joined model with it).
 """
 
 import math
@@ -43,40 +45,91 @@ def _smart_project(context, obj, uv_name, island_margin):
     mesh.uv_layers.active_index = previous_active
 
 
-def bake_textures(context, obj, resolution=1024, margin=8, uv_map=BAKED_UV_MAP, assign=True):
-    """Bake obj's Depict textures; returns the baked image."""
+def _colour_source(material):
+    """(socket or None, constant RGBA): what a material shows as its colour.
+
+    The Principled BSDF feeding the output's Surface gives it: the socket
+    linked to its Base Color, else that input's value; a material without
+    one shows its viewport colour."""
+    tree = material.node_tree
+    output = next((n for n in tree.nodes if n.bl_idname == "ShaderNodeOutputMaterial" and n.is_active_output),
+                  None) or next((n for n in tree.nodes if n.bl_idname == "ShaderNodeOutputMaterial"), None)
+    bsdf = None
+    if output is not None and output.inputs["Surface"].links:
+        node = output.inputs["Surface"].links[0].from_node
+        if node.bl_idname == "ShaderNodeBsdfPrincipled":
+            bsdf = node
+    if bsdf is None:
+        bsdf = next((n for n in tree.nodes if n.bl_idname == "ShaderNodeBsdfPrincipled"), None)
+    if bsdf is None:
+        return output, None, tuple(material.diffuse_color)
+    base = bsdf.inputs["Base Color"]
+    return output, (base.links[0].from_socket if base.links else None), tuple(base.default_value)
+
+
+def _emit_colours(materials, image):
+    """Make every material emit exactly its colour and bake into ``image``;
+    returns a function that puts the materials back as they were."""
+    undo = []
+    for slot_material in materials:
+        if bpy.app.version < (5, 0, 0) and not slot_material.use_nodes:
+            slot_material.use_nodes = True
+            undo.append(lambda m=slot_material: setattr(m, "use_nodes", False))
+        tree = slot_material.node_tree
+        output, source, constant = _colour_source(slot_material)
+        if output is None:
+            output = tree.nodes.new("ShaderNodeOutputMaterial")
+            undo.append(lambda t=tree, n=output: t.nodes.remove(n))
+        surface = output.inputs["Surface"]
+        previous = surface.links[0].from_socket if surface.links else None
+        emission = tree.nodes.new("ShaderNodeEmission")
+        emission.inputs["Strength"].default_value = 1.0
+        if source is not None:
+            tree.links.new(source, emission.inputs["Color"])
+        else:
+            emission.inputs["Color"].default_value = constant
+        tree.links.new(emission.outputs["Emission"], surface)
+        # The bake writes into the active image node of every material.
+        target = tree.nodes.new("ShaderNodeTexImage")
+        target.image = image
+        previous_active = tree.nodes.active
+        tree.nodes.active = target
+
+        def restore(t=tree, e=emission, n=target, s=surface, p=previous, a=previous_active):
+            t.nodes.remove(e)
+            t.nodes.remove(n)
+            if p is not None:
+                t.links.new(p, s)
+            if a is not None:
+                t.nodes.active = a
+        undo.append(restore)
+
+    def restore_all():
+        for step in reversed(undo):
+            step()
+    return restore_all
+
+
+def bake_appearance(context, obj, resolution=1024, margin=8, uv_map=BAKED_UV_MAP, name=None):
+    """Bake what obj's materials show (each one's colour, unlit) into one
+    image on a new Smart UV Project map ``uv_map``; returns the image (not
+    yet packed). The materials are left as they were."""
     mesh = obj.data
-    settings = mesh.depict_texture
-    if len(settings.layers) == 0:
-        raise BakeProblem(f"Mesh '{mesh.name}' has no Depict texture to bake")
+    materials = {m for m in mesh.materials if m is not None}
+    if not materials:
+        raise BakeProblem(f"Mesh '{mesh.name}' has no material to bake")
     if not hasattr(context.scene, "cycles"):
         raise BakeProblem("Baking needs the Cycles render engine; enable the Cycles add-on")
-    layered = material.rebuild(mesh)
     _smart_project(context, obj, uv_map, island_margin=0.01)
-
-    name = f"{mesh.name} baked"
+    name = name or f"{mesh.name} baked"
     image = bpy.data.images.get(name)
     if image is not None and tuple(image.size) != (resolution, resolution):
         bpy.data.images.remove(image)
         image = None
     if image is None:
         image = bpy.data.images.new(name, resolution, resolution, alpha=False)
-
     scene = context.scene
-    tree = layered.node_tree
-    output = next(n for n in tree.nodes if n.bl_idname == "ShaderNodeOutputMaterial")
-    emission = tree.nodes.new("ShaderNodeEmission")
-    tree.links.new(material.color_output(layered), emission.inputs["Color"])
-    emission.inputs["Strength"].default_value = 1.0
-    tree.links.new(emission.outputs["Emission"], output.inputs["Surface"])
-    # Every material of the object needs the target image node active.
-    targets = []
-    for slot_material in {m for m in mesh.materials if m is not None and m.node_tree is not None}:
-        node = slot_material.node_tree.nodes.new("ShaderNodeTexImage")
-        node.image = image
-        slot_material.node_tree.nodes.active = node
-        targets.append((slot_material, node))
-
+    restore_materials = _emit_colours(materials, image)
     saved = {"engine": scene.render.engine,
              "selection": [o for o in context.view_layer.objects if o.select_get()],
              "active": context.view_layer.objects.active}
@@ -98,10 +151,7 @@ def bake_textures(context, obj, resolution=1024, margin=8, uv_map=BAKED_UV_MAP, 
         if result != {'FINISHED'}:
             raise BakeProblem(f"Blender's bake did not finish ({result})")
     finally:
-        for slot_material, node in targets:
-            slot_material.node_tree.nodes.remove(node)
-        tree.nodes.remove(emission)
-        material.rebuild(mesh)
+        restore_materials()
         scene.render.engine = saved["engine"]
         for key, value in saved.get("cycles", {}).items():
             setattr(scene.cycles, key, value)
@@ -109,6 +159,17 @@ def bake_textures(context, obj, resolution=1024, margin=8, uv_map=BAKED_UV_MAP, 
         for o in saved["selection"]:
             o.select_set(True)
         context.view_layer.objects.active = saved["active"]
+    return image
+
+
+def bake_textures(context, obj, resolution=1024, margin=8, uv_map=BAKED_UV_MAP, assign=True):
+    """Bake obj's Depict textures (and the colours of its other materials); returns the baked image."""
+    mesh = obj.data
+    settings = mesh.depict_texture
+    if len(settings.layers) == 0:
+        raise BakeProblem(f"Mesh '{mesh.name}' has no Depict texture to bake")
+    material.rebuild(mesh)
+    image = bake_appearance(context, obj, resolution, margin, uv_map)
     image.pack()
     baked = material.baked_material(mesh, image, uv_map)
     if assign:

@@ -40,11 +40,26 @@ def _new_material(name):
     return material
 
 
+def surface_color(material):
+    """The colour a material shows: its Principled BSDF's Base Color, else its viewport colour."""
+    tree = material.node_tree if material.use_nodes or bpy.app.version >= (5, 0, 0) else None
+    if tree is not None:
+        for node in tree.nodes:
+            if node.type == 'BSDF_PRINCIPLED' and not node.inputs["Base Color"].is_linked:
+                return tuple(node.inputs["Base Color"].default_value)
+    return tuple(material.diffuse_color)
+
+
 def ensure_material(mesh):
-    """The mesh's Depict material, created and put in the first material slot."""
+    """The mesh's Depict material, created and put in the first material slot.
+
+    The first time, the colour under the textures becomes the colour of the
+    material it replaces, so adding a texture does not repaint the rest of
+    the surface."""
     settings = mesh.depict_texture
     material = settings.material
-    if material is None:
+    created = material is None
+    if created:
         material = _new_material(material_name(mesh))
         settings.material = material
     if len(mesh.materials) == 0:
@@ -53,6 +68,8 @@ def ensure_material(mesh):
         if mesh.materials[0] is not None and mesh.materials[0] != settings.baked_material:
             settings.previous_material = mesh.materials[0]
         mesh.materials[0] = material
+    if created and settings.previous_material is not None:
+        settings.base_color = surface_color(settings.previous_material)
     return material
 
 
