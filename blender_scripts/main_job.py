@@ -1,162 +1,304 @@
-"""Depict's main job, headless: a bundled mesh through the add-on to a .blend and a PNG.
+"""Depict's main job: a drawing through all three systems to a textured, rigged model.
 
-    blender --background --python blender_scripts/main_job.py -- --output out
+    blender --background --factory-startup --python blender_scripts/main_job.py -- \
+        [--output out] [--samples 16] [--resolution 640] [--bake-resolution 512]
 
-Loads data/elephant.off, runs depict.analyze_mesh (native validation, cotangent
-Laplacian, mixed Voronoi areas: mean curvature as point attributes), colours
-the surface by the curvature attribute, and writes <output>/depict_main.blend
-and <output>/depict_main.png (Cycles, CPU). The Depict add-on must be
+The thesis's concluding workflow (drawing -> model -> detail -> texture), on
+the bundled samples in data/drawings/, headless, through the add-on's
+operators only:
+  1. model:   teddy_bear.png and its annotations (teddy_bear.json) ->
+              depict.load_annotations (one mesh per part) -> depict.make_armature;
+  2. detail:  the shading strokes of teddy_bear_detail.json, drawn over the
+              drawing's view -> depict.shading_stroke (eye sockets, brow, a crease);
+  3. texture: flower.png on the body -> depict.add_texture, placed by two
+              points (depict.place_texture), adjusted with a live constraint
+              and pins (depict.drag_texture, depict.add_pin), blended with
+              the airbrush (depict.blend_texture);
+  4. bake:    depict.bake_textures on the textured part, then the whole
+              model (a joined copy of the parts) baked into one image;
+  5. out:     <output>/depict_demo.glb (that copy: one mesh, one material,
+              one texture, skinned to the armature), <output>/depict_demo.blend
+              (the parts and every tool's state, still editable), and Cycles
+              renders from the drawing's view and two other angles:
+              depict_demo_{drawing,three_quarter,side}.png.
+Progress goes to the console, one line a stage. The Depict add-on must be
 installed (tools/main_job.sh does that); it is enabled here if it is not yet.
-Later issues grow this into the drawing -> model -> detail -> texture pipeline.
+Exits non-zero with a message if a stage fails.
 """
 
 import argparse
-import math
+import json
 import sys
 import time
 from pathlib import Path
 
-import addon_utils
 import bpy
-import numpy as np
+from bpy_extras.object_utils import world_to_camera_view
 from mathutils import Vector
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
-from off_format import read_off  # noqa: E402
+import annotate_drawing  # noqa: E402  (camera views, lights, add-on enabling)
 
-COLOR_ATTRIBUTE = "depict_mean_curvature_color"
-CURVATURE_ATTRIBUTE = "depict_mean_curvature"
+DRAWINGS = HERE / "data" / "drawings"
+STEM = "depict_demo"
+STAGES = ("model", "detail", "texture", "bake", "export", "render", "save")
 
 
 def parse_arguments():
     argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
     parser = argparse.ArgumentParser(prog="main_job.py", description=__doc__.splitlines()[0])
     parser.add_argument("--output", type=Path, default=Path("out"), help="output folder (default: out)")
-    parser.add_argument("--mesh", type=Path, default=HERE / "data" / "elephant.off", help="an OFF triangle mesh")
-    parser.add_argument("--samples", type=int, default=24, help="Cycles samples per pixel")
-    parser.add_argument("--resolution", type=int, nargs=2, default=(800, 600), metavar=("X", "Y"))
+    parser.add_argument("--annotations", type=Path, default=DRAWINGS / "teddy_bear.json")
+    parser.add_argument("--detail", type=Path, default=DRAWINGS / "teddy_bear_detail.json",
+                        help="shading strokes and texture steps, in drawing pixels")
+    parser.add_argument("--samples", type=int, default=16, help="Cycles samples per pixel")
+    parser.add_argument("--resolution", type=int, default=640, help="render width and height")
+    parser.add_argument("--bake-resolution", type=int, default=512, help="baked texture size")
     return parser.parse_args(argv)
 
 
-def ensure_addon():
-    for name in ("depict", "bl_ext.user_default.depict"):
-        if name in bpy.context.preferences.addons:
-            return name
-    errors = []
-    addon_utils.enable("depict", default_set=True, handle_error=errors.append)
-    if "depict" not in bpy.context.preferences.addons:
-        sys.exit(f"main_job: the Depict add-on is not installed (run tools/main_job.sh): {errors}")
-    return "depict"
+class Progress:
+    """One console line per stage, numbered, with its duration."""
+
+    def __init__(self):
+        self.start = time.perf_counter()
+
+    def stage(self, name, message):
+        k = STAGES.index(name) + 1
+        print(f"main_job [{k}/{len(STAGES)}] {name}: {message} ({time.perf_counter() - self.start:.1f} s)",
+              flush=True)
 
 
-def clear_scene():
-    for collection in (bpy.data.objects, bpy.data.meshes, bpy.data.materials, bpy.data.cameras, bpy.data.lights):
-        for block in list(collection):
-            collection.remove(block)
+def fail(message):
+    sys.exit(f"main_job: {message}")
 
 
-def load_mesh(path):
-    V, F = read_off(path)
-    mesh = bpy.data.meshes.new(path.stem)
-    mesh.from_pydata(V.tolist(), [], F.tolist())
-    mesh.polygons.foreach_set("use_smooth", np.ones(len(mesh.polygons), dtype=bool))
-    mesh.update()
-    obj = bpy.data.objects.new(path.stem, mesh)
-    bpy.context.scene.collection.objects.link(obj)
+def run(operator, **properties):
+    """Call a depict.* operator; a refusal ends the job with the operator's message."""
+    try:
+        result = operator(**properties)
+    except RuntimeError as error:
+        fail(f"{operator.idname_py()} refused: {error}")
+    if result != {'FINISHED'}:
+        fail(f"{operator.idname_py()} returned {result}")
+
+
+def activate(obj):
+    for other in bpy.context.view_layer.objects:
+        other.select_set(other == obj)
     bpy.context.view_layer.objects.active = obj
-    obj.select_set(True)
+
+
+class Drawing:
+    """Drawing pixels <-> the world: the drawing plane (z = 0) and its orthographic camera."""
+
+    def __init__(self, scene, addon):
+        self.scene = scene
+        self.model = sys.modules[addon + ".annotate.model"]
+        self.session = sys.modules[addon + ".texture.session"]
+        self.camera = scene.camera
+        if self.camera is None or self.camera.data.type != 'ORTHO':
+            fail("depict.load_annotations did not set up the drawing's orthographic camera")
+
+    def world(self, pixel, z=0.0):
+        x, y = self.model.pixels_to_world(self.scene, [pixel])[0]
+        return Vector((x, y, z))
+
+    def camera_point(self, pixel):
+        """The scene camera's normalized image coordinates ((0, 0) bottom left) of a drawing pixel."""
+        u, v, _depth = world_to_camera_view(self.scene, self.camera, self.world(pixel))
+        return (u, v)
+
+    def surface(self, obj, pixel):
+        """The point of obj under a drawing pixel, seen from the drawing's view: (face, barycentric)."""
+        to_local = obj.matrix_world.inverted()
+        forward = self.camera.matrix_world.to_3x3() @ Vector((0.0, 0.0, -1.0))
+        origin = self.world(pixel) - 100.0 * forward
+        hit, location, _normal, _face = obj.ray_cast(to_local @ origin, to_local.to_3x3() @ forward)
+        if not hit:
+            fail(f"drawing pixel {pixel} is not over part '{obj.name}'")
+        point = self.session.surface_point_near(obj, obj.matrix_world @ location)
+        return {"face": point.face, "barycentric": tuple(point.barycentric)}
+
+
+def part(scene, addon, name):
+    parts = sys.modules[addon + ".annotate.model"].part_objects(scene)
+    for obj in parts.values():
+        if obj.name == name:
+            return obj
+    fail(f"the model has no part '{name}' (parts: {sorted(o.name for o in parts.values())})")
+
+
+def build_model(progress, args):
+    run(bpy.ops.depict.load_annotations, filepath=str(args.annotations))
+    scene = bpy.context.scene
+    settings = scene.depict_annotate
+    run(bpy.ops.depict.make_armature)
+    armatures = [o for o in scene.objects if o.type == 'ARMATURE']
+    progress.stage("model", f"{len(settings.primitives)} primitives, {len(settings.annotations)} annotations -> "
+                   f"{len(settings.collection.objects) - len(armatures)} parts, "
+                   f"{sum(len(a.data.bones) for a in armatures)} bones")
+
+
+def add_detail(progress, drawing, addon, strokes, light):
+    scene = drawing.scene
+    # Widths and refinement thresholds are render pixels of the scene camera:
+    # drawing pixels at the drawing's own resolution.
+    settings = scene.depict_annotate
+    scene.render.resolution_x, scene.render.resolution_y = settings.width, settings.height
+    scene.render.resolution_percentage = 100
+    for stroke in strokes:
+        obj = part(scene, addon, stroke["part"])
+        activate(obj)
+        points = [{"name": "", "co": drawing.camera_point(p)} for p in stroke["points"]]
+        run(bpy.ops.depict.shading_stroke, space='CAMERA', points=points, kind=stroke["kind"],
+            mode=stroke["mode"], value=stroke["value"], opacity=stroke["opacity"], width=stroke["width"],
+            softness=stroke["softness"], glossiness=stroke["glossiness"], light_source='DIRECTION', light_direction=light)
+    counts = {}
+    for stroke in strokes:
+        counts[stroke["part"]] = counts.get(stroke["part"], 0) + 1
+    progress.stage("detail", ", ".join(f"{n} strokes on {name}" for name, n in counts.items()))
+
+
+def add_texture(progress, drawing, addon, steps):
+    scene = drawing.scene
+    obj = part(scene, addon, steps["part"])
+    activate(obj)
+    at = lambda pixel: drawing.surface(obj, pixel)  # noqa: E731
+    place = steps["place"]
+    first, second = (at(p) for p in place["points"])
+    run(bpy.ops.depict.add_texture, filepath=str(DRAWINGS / steps["image"]), height=steps["height"],
+        up=(0.0, 1.0, 0.0), **first)
+    run(bpy.ops.depict.place_texture, face=first["face"], barycentric=first["barycentric"],
+        face_2=second["face"], barycentric_2=second["barycentric"],
+        texture_point=place["texture_points"][0], texture_point_2=place["texture_points"][1])
+    for pixel in steps["pins"]:
+        run(bpy.ops.depict.add_pin, **at(pixel))
+    for drag in steps["drags"]:
+        start, end = at(drag["from"]), at(drag["to"])
+        run(bpy.ops.depict.drag_texture, face=start["face"], barycentric=start["barycentric"],
+            face_to=end["face"], barycentric_to=end["barycentric"])
+    airbrush = steps["airbrush"]
+    stroke = [{"name": "", "location": (-1, -1), **at(p)} for p in airbrush["points"]]
+    run(bpy.ops.depict.blend_texture, stroke=stroke, radius=airbrush["radius"], unit='SCENE',
+        flow=airbrush["flow"])
+    layer = obj.data.depict_texture.layers[0]
+    progress.stage("texture", f"'{steps['image']}' on {obj.name}: placed by two points, "
+                   f"{len(layer.pins)} pins, airbrushed")
     return obj
 
 
-def curvature_material():
-    material = bpy.data.materials.new("Depict mean curvature")
-    material.use_nodes = True
-    nodes, links = material.node_tree.nodes, material.node_tree.links
-    shader = next(node for node in nodes if node.type == 'BSDF_PRINCIPLED')
-    shader.inputs["Roughness"].default_value = 0.6
-    attribute = nodes.new("ShaderNodeAttribute")
-    attribute.attribute_name = COLOR_ATTRIBUTE
-    attribute.location = (shader.location.x - 300, shader.location.y)
-    links.new(attribute.outputs["Color"], shader.inputs["Base Color"])
-    return material
+def bake(progress, obj, resolution):
+    activate(obj)
+    run(bpy.ops.depict.bake_textures, resolution=resolution, margin=4)
+    progress.stage("bake", f"{obj.name}'s textures baked into one {resolution}² image")
 
 
-def add_camera_and_light(obj):
-    bpy.context.view_layer.update()  # matrix_world after the rotation
-    corners = np.array([obj.matrix_world @ Vector(c) for c in obj.bound_box])
-    center = Vector(corners.mean(axis=0))
-    radius = float(np.linalg.norm(corners - np.array(center), axis=1).max())
-    camera = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
-    bpy.context.scene.collection.objects.link(camera)
-    direction = Vector((0.6, 1.0, 0.35)).normalized()  # three-quarter view of the face
-    fov = camera.data.angle
-    camera.location = center + direction * (radius / math.sin(fov / 2) * 1.05)
-    camera.rotation_euler = (-direction).to_track_quat('-Z', 'Y').to_euler()
-    bpy.context.scene.camera = camera
-    sun = bpy.data.objects.new("Sun", bpy.data.lights.new("Sun", 'SUN'))
-    sun.data.energy = 2.0
-    sun.rotation_euler = Vector((0.2, 1.0, 0.8)).normalized().to_track_quat('Z', 'Y').to_euler()
-    bpy.context.scene.collection.objects.link(sun)
+def export_gltf(progress, scene, addon, output, resolution):
+    """One mesh, one material, one texture, with the armature: a joined copy of
+    the parts whose whole appearance is baked into one image. The editable
+    parts stay as they are (the copy is removed after the export)."""
+    bake_module = sys.modules[addon + ".texture.bake"]
+    material_module = sys.modules[addon + ".texture.material"]
+    parts = list(sys.modules[addon + ".annotate.model"].part_objects(scene).values())
+    armatures = [o for o in scene.objects if o.type == 'ARMATURE']
+    copies = []
+    for obj in parts:
+        copy = obj.copy()
+        copy.data = obj.data.copy()
+        scene.collection.objects.link(copy)
+        copies.append(copy)
+    # The joined mesh keeps the active copy's own data: take a part that no
+    # Depict tool has touched, so no texture layers or strokes come along.
+    plain = [c for c in copies if not len(c.data.depict_texture.layers) and not len(c.depict_shading.strokes)]
+    active = (plain or copies)[0]
+    with bpy.context.temp_override(active_object=active, object=active, selected_objects=copies,
+                                   selected_editable_objects=copies):
+        bpy.ops.object.join()
+    joined = active
+    joined.name = joined.data.name = f"{STEM} (export)"
+    for key in list(joined.keys()):
+        del joined[key]  # the part's model keys: this copy is not a part of the editable model
+    image = bake_module.bake_appearance(bpy.context, joined, resolution, 4, uv_map="Depict Atlas",
+                                        name=f"{STEM} baked")
+    image.pack()
+    baked = material_module.baked_material(joined.data, image, "Depict Atlas")
+    joined.data.materials.clear()
+    joined.data.materials.append(baked)
+    joined.data.polygons.foreach_set("material_index", [0] * len(joined.data.polygons))
+
+    path = output / f"{STEM}.glb"
+    for obj in scene.objects:
+        obj.select_set(obj == joined or obj in armatures)
+    bpy.ops.export_scene.gltf(filepath=str(path), use_selection=True, export_format='GLB')
+    mesh = joined.data
+    bpy.data.objects.remove(joined)
+    bpy.data.meshes.remove(mesh)
+    bpy.data.materials.remove(baked)
+    if not path.is_file():
+        fail(f"glTF export did not write {path}")
+    progress.stage("export", f"{path.name}: {len(parts)} parts joined, one {resolution}² texture, "
+                   f"one material, {sum(len(a.data.bones) for a in armatures)} bones")
+    return path
 
 
-def configure_render(scene, samples, resolution, png):
+def render_views(progress, scene, output, samples, resolution):
+    settings = scene.depict_annotate
+    extent = max(settings.width, settings.height) * settings.pixel_size
+    drawing_camera = scene.camera
+    annotate_drawing.add_lights(scene, extent)
     scene.render.engine = 'CYCLES'
     scene.cycles.device = 'CPU'
     scene.cycles.samples = samples
-    scene.cycles.use_denoising = False
-    scene.render.resolution_x, scene.render.resolution_y = resolution
+    scene.cycles.use_denoising = False  # Debian's Blender is built without OpenImageDenoise
+    scene.render.resolution_x = scene.render.resolution_y = resolution
     scene.render.resolution_percentage = 100
-    scene.render.image_settings.file_format = 'PNG'
-    scene.render.filepath = str(png)
-    if scene.world is None:
-        scene.world = bpy.data.worlds.new("World")
-    scene.world.use_nodes = True
-    background = scene.world.node_tree.nodes.get("Background")
-    if background is not None:
-        background.inputs["Color"].default_value = (0.35, 0.36, 0.38, 1.0)
-        background.inputs["Strength"].default_value = 0.6
-    scene.view_settings.view_transform = 'Standard'
+    scene.render.film_transparent = False
+    underlays = [o for o in scene.objects if o.type == 'EMPTY' and o.empty_display_type == 'IMAGE']
+    for underlay in underlays:
+        underlay.hide_render = True
+    paths = []
+    for view in ("front", "three-quarter", "side"):
+        camera = annotate_drawing.add_view_camera(scene, extent, view)
+        scene.camera = camera
+        name = "drawing" if view == "front" else view.replace("-", "_")
+        path = output / f"{STEM}_{name}.png"
+        scene.render.filepath = str(path)
+        bpy.ops.render.render(write_still=True)
+        if not path.is_file():
+            fail(f"render did not write {path}")
+        paths.append(path)
+    scene.camera = drawing_camera  # the 2D work view stays the file's camera
+    scene.render.resolution_x, scene.render.resolution_y = settings.width, settings.height
+    progress.stage("render", ", ".join(p.name for p in paths))
+    return paths
 
 
 def main():
     args = parse_arguments()
     output = args.output.resolve()
     output.mkdir(parents=True, exist_ok=True)
-    addon = ensure_addon()
-    print(f"main_job: add-on '{addon}' enabled")
+    addon = annotate_drawing.enable_addon()
+    print(f"main_job: add-on '{addon}' enabled; writing into {output}", flush=True)
+    detail = json.loads(args.detail.read_text())
+    if detail.get("format") != "depict-demo-detail":
+        fail(f"{args.detail} is not a Depict demo detail file")
 
-    clear_scene()
-    obj = load_mesh(args.mesh)
-    # The sample's up axis is +y; Blender's is +z.
-    obj.rotation_euler = (math.pi / 2, 0.0, 0.0)
-
-    start = time.perf_counter()
-    result = bpy.ops.depict.analyze_mesh()
-    if result != {'FINISHED'}:
-        sys.exit(f"main_job: depict.analyze_mesh returned {result}")
-    values = np.empty(len(obj.data.vertices), dtype=np.float32)
-    obj.data.attributes[CURVATURE_ATTRIBUTE].data.foreach_get("value", values)
-    print(
-        f"main_job: mean curvature of {args.mesh.name} in {time.perf_counter() - start:.2f} s: "
-        f"median {np.median(values):.3f}, 5-95% [{np.percentile(values, 5):.3f}, {np.percentile(values, 95):.3f}]"
-    )
-
-    obj.data.materials.append(curvature_material())
-    add_camera_and_light(obj)
+    progress = Progress()
+    annotate_drawing.empty_scene()
+    build_model(progress, args)
     scene = bpy.context.scene
-    png = output / "depict_main.png"
-    configure_render(scene, args.samples, args.resolution, png)
-
-    blend = output / "depict_main.blend"
+    drawing = Drawing(scene, addon)
+    add_detail(progress, drawing, addon, detail["shading_strokes"], detail["light"]["direction"])
+    textured = add_texture(progress, drawing, addon, detail["texture"])
+    bake(progress, textured, args.bake_resolution)
+    export_gltf(progress, scene, addon, output, args.bake_resolution)
+    render_views(progress, scene, output, args.samples, args.resolution)
+    blend = output / f"{STEM}.blend"
     bpy.ops.wm.save_as_mainfile(filepath=str(blend), check_existing=False)
-    start = time.perf_counter()
-    bpy.ops.render.render(write_still=True)
-    if not png.is_file():
-        sys.exit(f"main_job: render did not write {png}")
-    print(f"main_job: rendered in {time.perf_counter() - start:.1f} s")
-    print(f"main_job: wrote {blend}")
-    print(f"main_job: wrote {png}")
+    progress.stage("save", f"{blend.name}")
+    print(f"main_job: done; outputs in {output}", flush=True)
 
 
 main()

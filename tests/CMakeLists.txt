@@ -90,18 +90,27 @@ foreach(script IN LISTS depict_gui_scripts)
   list(APPEND depict_gui_tests gui.blender34.${name})
 endforeach()
 
-# The main job's script, small and fast, on the staged add-on (the full
-# tools/main_job.sh also installs into the real user folder).
+# The main job's script (the thesis's whole workflow on the bundled samples),
+# small and fast, on the staged add-on (the full tools/main_job.sh also
+# installs into the real user folder); then its outputs are checked
+# (tests/workflow/check_demo.py: glTF, renders, the .blend's tool state).
 add_test(NAME blender34.main_job
   COMMAND ${BLENDER_EXECUTABLE} --background --factory-startup --python-exit-code 1
     --python ${PROJECT_SOURCE_DIR}/blender_scripts/main_job.py --
-    --output ${PROJECT_BINARY_DIR}/main_job_test --samples 4 --resolution 320 240)
+    --output ${PROJECT_BINARY_DIR}/main_job_test --samples 2 --resolution 200 --bake-resolution 128)
 set_tests_properties(blender34.main_job PROPERTIES
-  ENVIRONMENT "BLENDER_USER_SCRIPTS=${DEPICT_BLENDER_USER_SCRIPTS}" LABELS blender TIMEOUT 300)
+  ENVIRONMENT "BLENDER_USER_SCRIPTS=${DEPICT_BLENDER_USER_SCRIPTS}" FIXTURES_SETUP depict_demo
+  LABELS blender TIMEOUT 300)
+add_test(NAME blender34.main_job_outputs
+  COMMAND ${BLENDER_EXECUTABLE} --background --factory-startup --python-exit-code 1
+    --python ${CMAKE_CURRENT_SOURCE_DIR}/workflow/check_demo.py -- ${PROJECT_BINARY_DIR}/main_job_test)
+set_tests_properties(blender34.main_job_outputs PROPERTIES
+  ENVIRONMENT "BLENDER_USER_SCRIPTS=${DEPICT_BLENDER_USER_SCRIPTS}" FIXTURES_REQUIRED depict_demo
+  LABELS blender TIMEOUT 300)
 
 # Debian's Blender embeds the system libpython but finds its prefix through
 # the first python3.11 on PATH. A pyenv or venv python3.11 there (pyenv's
 # cmake/ctest shims put one first) gives it a prefix without Debian's NumPy
 # and pytest. Putting /usr/bin first makes it the system Python again.
-set_property(TEST blender34.headless blender34.main_job ${depict_gui_tests}
+set_property(TEST blender34.headless blender34.main_job blender34.main_job_outputs ${depict_gui_tests}
   APPEND PROPERTY ENVIRONMENT_MODIFICATION "PATH=path_list_prepend:/usr/bin")

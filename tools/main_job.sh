@@ -52,4 +52,4 @@ print('main_job: add-on enabled, native core', depict.native.load().__version__)
 blender --background --python-exit-code 1 --python "$root/blender_scripts/main_job.py" -- --output "$output"
 
 echo "main_job: done; outputs in $output:"
-ls -l "$output/depict_main.blend" "$output/depict_main.png"
+ls -l "$output"/depict_demo*
