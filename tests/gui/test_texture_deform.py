@@ -16,14 +16,18 @@ hits, independently of Depict's picking):
   2. Two drags make two pins; a click on the first selects it, X removes
      it and leaves the second.
   3. F resizes the radius widget (Esc restores it, a click confirms).
-  4. Place (spare key F13): move the mouse, click: the feature under the
+     With it, a drag leaves the texture outside the circle where it was;
+     Ctrl+Z takes the pin and its ring away.
+  4. Glue toolbar tool: a stroke glues triangles; a drag beside them leaves
+     the glued texture where it was.
+  5. Place (spare key F13): move the mouse, click: the feature under the
      start pixel is under the end pixel.
-  5. Blend toolbar tool: a drag lowers the mask's alpha under the stroke,
+  6. Blend toolbar tool: a drag lowers the mask's alpha under the stroke,
      and not far from it.
 
 Screenshots in --out: texture_tool_before.png, texture_tool_dragging.png,
 texture_tool_deform.png, texture_tool_pins.png, texture_tool_radius.png,
-texture_tool_place.png, texture_tool_blend.png.
+texture_tool_glue.png, texture_tool_place.png, texture_tool_blend.png.
 """
 
 import os
@@ -40,9 +44,9 @@ from bpy_extras import view3d_utils
 from mathutils import Vector
 
 PLACE_KEY = 'F13'          # the add-on's spare key for depict.texture_place
-STEP = 0.04
-SETTLE = 0.3
-DRAG_STEPS = 6
+STEP = 0.03
+SETTLE = 0.25
+DRAG_STEPS = 5
 UV_TOLERANCE = 2e-3        # UV units: float32 UV maps, integer event pixels
 WATCHDOG_SECONDS = 200
 MESH_NAME = "Canvas"
@@ -125,7 +129,7 @@ class Mouse:
         _, region, _ = view3d()
         return region.x + int(round(co[0])), region.y + int(round(co[1]))
 
-    def move_to(self, target, steps=4):
+    def move_to(self, target, steps=3):
         start, target = self.co.copy(), Vector(target)
         for i in range(1, steps + 1):
             self.co = start.lerp(target, i / steps)
@@ -352,7 +356,34 @@ def scenario():
     yield SETTLE
     check(abs(layer().radius - 120.0) < 1.5 and layer().use_radius,
           f"moving 120 px from the circle's centre and clicking sets the radius to {layer().radius:.1f}")
+    grab, outside = centre + Vector((-60, 0)), centre + Vector((90, 60))
+    uv_outside, uv_grab = uv_at_pixel(outside), uv_at_pixel(grab)
+    yield from mouse.drag(grab, grab + Vector((0, 30)))
+    yield SETTLE
+    check(uv_distance(uv_at_pixel(grab + Vector((0, 30))), uv_grab) < UV_TOLERANCE, "the radius-limited drag is exact")
+    check(uv_distance(uv_at_pixel(outside), uv_outside) < 1e-6,
+          "outside the radius widget's circle the texture did not move")
+    check(any(g.kind == 'RING' for g in layer().glues), "the pin has its radius ring")
+    yield from mouse.press('Z', ctrl=True)
+    yield SETTLE
+    check(len(layer().pins) == 1 and not layer().glues, "Ctrl+Z removes that pin and its ring")
     layer().use_radius = False
+
+    phase("Glue tool: glued texture stays put")
+    set_tool("depict.texture_glue_tool")
+    glued = centre + Vector((0, -45))
+    uv_glued = uv_at_pixel(glued)
+    yield from mouse.drag(centre + Vector((-70, -45)), centre + Vector((70, -45)))
+    yield SETTLE
+    check(len(layer().glues) == 1 and layer().glues[0].kind == 'BRUSH' and len(layer().glues[0]["faces"]) > 0,
+          f"the stroke glued {len(layer().glues[0]['faces']) if layer().glues else 0} triangles")
+    pins = len(layer().pins)  # a pin whose triangle is all glued is absorbed by the glue
+    set_tool("depict.texture_deform_tool")
+    yield from mouse.drag(centre + Vector((-10, 25)), centre + Vector((-10, 60)))
+    yield SETTLE
+    check(len(layer().pins) == pins + 1, "a drag beside the glue made a pin")
+    check(uv_distance(uv_at_pixel(glued), uv_glued) < 1e-6, "the glued texture did not move")
+    screenshot("texture_tool_glue.png")
 
     phase("Place (spare key): the texture slides with the mouse")
     start, end = centre + Vector((-20, 40)), centre + Vector((25, 55))
@@ -369,8 +400,8 @@ def scenario():
 
     phase("Blend tool: the airbrush lowers alpha under the stroke")
     set_tool("depict.texture_blend_tool")
-    a, b = centre + Vector((-60, 10)), centre + Vector((-10, 10))
-    middle = uv_at_pixel(centre + Vector((-35, 10)))
+    a, b = centre + Vector((10, 20)), centre + Vector((70, 20))
+    middle = uv_at_pixel(centre + Vector((40, 20)))
     far = uv_at_pixel(centre + Vector((60, -40)))
     check(mask_alpha(middle) == 1.0 and mask_alpha(far) == 1.0, "the mask is opaque before")
     yield from mouse.drag(a, b)
