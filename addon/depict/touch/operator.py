@@ -145,19 +145,29 @@ class DEPICT_OT_touch_texture(bpy.types.Operator):
         self._areas = [a for a, _r, _v in regions]
         self._regions = [r for _a, r, _v in regions]
         self._commits_pushed = 0
+        if not regions:
+            source.stop()
+            self.report({'WARNING'}, "Touch Texture needs a 3D viewport in this window")
+            return {'CANCELLED'}
+        # The radius widget in the bottom-right corner of the viewport, clear of the toolbar.
+        corner = self._regions_width(regions) - 1.5 * self.radius - 40.0, 1.5 * self.radius + 40.0
         self.dispatcher = dispatch.TouchDispatcher(
             core, context.active_object, self._mapper, [(r, v) for _a, r, v in regions], mode=self.mode,
             radius=self.radius, use_rings=self.use_rings, flow=self.flow, use_pressure=self.use_pressure,
-            on_commit=self._push_undo)
+            widget_centre=corner, on_commit=self._push_undo)
         self._source = source
         self._device = device
         self._timer = context.window_manager.event_timer_add(TIMER_PERIOD, window=context.window)
         self._draw = bpy.types.SpaceView3D.draw_handler_add(self._draw_overlay, (), 'WINDOW', 'POST_PIXEL')
         self._area = context.area
-        devices.set_status(f"In use: {devices.describe(device)} at {device.get('path', '?')}")
+        where = f" at {device['path']}" if device.get("path") else ""
+        devices.set_status(f"In use: {devices.describe(device)}{where}")
         self._hints(context)
         context.window_manager.modal_handler_add(self)
         return {'RUNNING_MODAL'}
+
+    def _regions_width(self, regions):
+        return regions[self._mapper.active][1].width if 0 <= self._mapper.active < len(regions) else 400.0
 
     def _push_undo(self):
         bpy.ops.ed.undo_push(message="Touch Texture")
