@@ -15,6 +15,7 @@ import json
 import bpy
 import numpy as np
 
+from .. import workflow
 from . import schema
 
 COLLECTION_NAME = "Depict Model"
@@ -233,10 +234,11 @@ def rebuild(an, scene):
         message = problems.get(i, "")
         if a.status != message:
             a.status = message
-    write_parts(scene, model, result)
+    notes = write_parts(scene, model, result)
     s.status = ("{} part(s); ".format(len(result.parts)) +
                 ("{} annotation(s) ignored: {}".format(len(problems), "; ".join(problems.values()))
-                 if problems else "all annotations applied"))
+                 if problems else "all annotations applied") +
+                "".join("; " + note for note in notes))
     return result, problems
 
 
@@ -321,6 +323,7 @@ def write_parts(scene, model, result):
     names = {p["id"]: p["name"] for p in model["primitives"]}
     order = {p["id"]: i for i, p in enumerate(model["primitives"])}
     keep = set()
+    notes = []
     for part in result.parts:
         key = f"{part.primitive}:{part.mirror}"
         keep.add(key)
@@ -336,13 +339,16 @@ def write_parts(scene, model, result):
             mesh.materials.append(_material(order[part.primitive]))
         elif obj.name != name and name not in bpy.data.objects:
             obj.name = name
-        set_mesh(obj.data, part.V, part.F)
+        note = workflow.write_part(obj, lambda mesh, part=part: set_mesh(mesh, part.V, part.F))
+        if note:
+            notes.append(note)
     for key, obj in existing.items():
         if key not in keep:
             mesh = obj.data
             bpy.data.objects.remove(obj)
             if mesh is not None and mesh.users == 0:
                 bpy.data.meshes.remove(mesh)
+    return notes
 
 
 def clear_parts(scene):

@@ -212,6 +212,38 @@ def replay(core, obj, params_list):
     return outcomes
 
 
+def replay_on(core, obj, source):
+    """Replay obj's stroke list on a new surface ``source`` (a mesh) into a
+    scratch copy, without touching obj: the workflow's answer to an earlier
+    stage rebuilding the surface (workflow.py). Returns the scratch mesh (the
+    caller commits it with commit_rebase() or removes it); raises
+    engine.ShadingFailure naming the stroke that no longer applies."""
+    state = obj.depict_shading
+    scratch = source.copy()
+    try:
+        for number, item in enumerate(state.strokes, start=1):
+            params = params_of(item)
+            try:
+                engine.apply_stroke(core, scratch, params, group_index(obj, params.frozen_group))
+            except engine.ShadingFailure as failure:
+                raise engine.ShadingFailure(f"Stroke {number} no longer applies: {failure}", failure.kind)
+    except Exception:
+        bpy.data.meshes.remove(scratch)
+        raise
+    return scratch
+
+
+def commit_rebase(obj, source, scratch):
+    """Make ``source`` the stroke list's base and the replayed ``scratch`` obj's mesh."""
+    state = obj.depict_shading
+    copy_mesh_into(scratch, obj.data)
+    _drop_base(state)
+    state.base_mesh = _new_base(source)
+    state.result_hash = engine.mesh_hash(obj.data)
+    state.message = ""
+    _last_session.clear()
+
+
 def resolve_last(core, obj):
     """Re-solve the list's last stroke with its factorization, if only its targets changed.
 
