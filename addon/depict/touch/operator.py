@@ -201,7 +201,17 @@ class DEPICT_OT_touch_texture(bpy.types.Operator):
                 self._mapper.active = hit[0]
         return {'PASS_THROUGH'}
 
+    def _follow_layout(self, context):
+        """The window and viewports may have moved or been resized since the start."""
+        try:
+            self._mapper.window = mapping.Rect.of(context.window)
+            self._mapper.regions = [mapping.Rect.of(r) for r in self._regions]
+        except ReferenceError:  # a viewport was closed: keep the last layout
+            pass
+
     def _poll(self, context):
+        if not self.dispatcher.busy:
+            self._follow_layout(context)
         frames = self._source.poll_frames()
         for frame in frames:
             self.dispatcher.feed(frame)
