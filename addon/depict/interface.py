@@ -1,18 +1,19 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """The "Depict" tab of the 3D viewport sidebar: one panel per system.
 
-Texture (thesis ch. 1, direct texture placement), Shading (ch. 2,
-shading-based surface editing) and Annotate (ch. 3, structured
-annotations). Each panel shows the native core's problem first when the
-core is unavailable, then hands its layout to its system's package
-(``texture``, ``shading``, ``annotate``: ``draw_panel(layout, context)``).
+In the workflow's order: Annotate (thesis ch. 3, structured annotations),
+Shading (ch. 2, shading-based surface editing) and Texture (ch. 1, direct
+texture placement, with multi-touch). Each panel shows the native core's
+problem first when the core is unavailable, then a one-line hint, then
+hands its layout to its systems' packages (``draw_panel(layout, context)``).
 """
 
+import importlib
 import textwrap
 
 import bpy
 
-from . import annotate, native, shading, texture
+from . import native
 
 # Characters per line of a wrapped message; the sidebar is narrow.
 _WRAP_WIDTH = 42
@@ -40,38 +41,30 @@ class _DepictPanel:
     bl_category = "Depict"
 
 
-class DEPICT_PT_texture(_DepictPanel, bpy.types.Panel):
-    bl_idname = "DEPICT_PT_texture"
-    bl_label = "Texture"
+def _stage_panel(order, key, label, systems, hint):
+    """A sidebar panel for one stage of the workflow: the native core's
+    problem if any, a one-line hint for first-time users, then the contents
+    of each system package named in ``systems`` (imported when drawing: the
+    systems import this module for its helpers)."""
 
     def draw(self, context):
         layout = self.layout
         draw_native_status(layout)
-        texture.draw_panel(layout, context)
+        layout.label(text=hint, icon='INFO')
+        for system in systems:
+            importlib.import_module("." + system, __package__).draw_panel(layout, context)
+
+    name = f"DEPICT_PT_{key}"
+    return type(name, (_DepictPanel, bpy.types.Panel),
+                {"bl_idname": name, "bl_label": label, "bl_order": order, "draw": draw})
 
 
-class DEPICT_PT_shading(_DepictPanel, bpy.types.Panel):
-    bl_idname = "DEPICT_PT_shading"
-    bl_label = "Shading"
-
-    def draw(self, context):
-        layout = self.layout
-        draw_native_status(layout)
-        shading.draw_panel(layout, context)
-
-
-class DEPICT_PT_annotate(_DepictPanel, bpy.types.Panel):
-    bl_idname = "DEPICT_PT_annotate"
-    bl_label = "Annotate"
-
-    def draw(self, context):
-        layout = self.layout
-        draw_native_status(layout)
-        annotate.draw_panel(layout, context)
-
-
+# The workflow's order (thesis conclusion): model, then detail, then texture.
 classes = (
-    DEPICT_PT_texture,
-    DEPICT_PT_shading,
-    DEPICT_PT_annotate,
+    _stage_panel(0, "annotate", "Annotate", ("annotate",),
+                 "1. Model: strokes over the drawing make primitives"),
+    _stage_panel(1, "shading", "Shading", ("shading",),
+                 "2. Detail: draw shading on the model"),
+    _stage_panel(2, "texture", "Texture", ("texture", "touch"),
+                 "3. Texture: drop a picture, drag it into place"),
 )

@@ -6,7 +6,7 @@ from types import SimpleNamespace
 
 import bpy
 
-PANELS = ("DEPICT_PT_texture", "DEPICT_PT_shading", "DEPICT_PT_annotate")
+PANELS = ("DEPICT_PT_annotate", "DEPICT_PT_shading", "DEPICT_PT_texture")  # the workflow's order
 
 
 class LayoutRecorder:
@@ -54,7 +54,11 @@ def test_panels_in_depict_sidebar_tab(addon):
         assert panel.bl_space_type == 'VIEW_3D'
         assert panel.bl_region_type == 'UI'
         assert panel.bl_category == "Depict"
-    assert [getattr(bpy.types, name).bl_label for name in PANELS] == ["Texture", "Shading", "Annotate"]
+    assert [getattr(bpy.types, name).bl_label for name in PANELS] == ["Annotate", "Shading", "Texture"]
+    assert [getattr(bpy.types, name).bl_order for name in PANELS] == [0, 1, 2]
+    hints = [draw_panel(name).text() for name in PANELS]
+    for number, text in enumerate(hints, start=1):
+        assert f"{number}. " in text
 
 
 def test_operator_registered_with_conventions(addon):
