@@ -117,3 +117,11 @@ def test_unregister_and_register_again(addon_name):
         addon_utils.enable(addon_name, default_set=True)
     for name in PANELS:
         assert hasattr(bpy.types, name)
+
+
+def test_every_operator_in_the_scripting_reference(addon):
+    reference = (Path(__file__).resolve().parents[2] / "docs" / "scripting.md").read_text()
+    operators = sorted(name for name in dir(bpy.ops.depict) if not name.startswith("_"))
+    assert len(operators) > 40
+    missing = [name for name in operators if f"`depict.{name}`" not in reference]
+    assert not missing, f"docs/scripting.md does not list {missing}"
