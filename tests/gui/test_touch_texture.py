@@ -27,6 +27,7 @@ ray cast through a pixel hits, independently of Depict's picking):
   5. A new session; two fingers land and move; the pipe closes (the device
      is unplugged): the session ends with a warning, both fingers pinned.
   6. Ctrl+Z removes the pins of the last gesture only.
+  7. A new session after the undo pins a finger on the restored data.
 
 Screenshots in --out: touch_place.png, touch_deform.png, touch_unplugged.png.
 """
@@ -350,6 +351,21 @@ def scenario():
     yield from press('Z', ctrl=True)
     yield SETTLE
     check(pins() == 4, f"Ctrl+Z removes the last gesture's two pins (pins: {pins()})")
+
+    phase("7: a session after the undo works on the restored data")
+    pipe3 = Pipe(touch)
+    operator.frame_source_factory = pipe3.reader
+    yield from press(START_KEY)
+    yield SETTLE
+    start, end = at(-0.35, -0.1), at(-0.4, -0.15)
+    uv = uv_under(start)
+    pipe3.send([(0, ('down', start))])
+    yield STEP
+    yield from gesture(pipe3, {0: (start, end)})
+    check(pins() == 5, f"one more pin (pins: {pins()})")
+    check(np.abs(uv_under(end) - uv).max() < UV_TOLERANCE, "it holds the UV under its finger")
+    yield from press('ESC')
+    yield SETTLE
     operator.frame_source_factory = None
 
 

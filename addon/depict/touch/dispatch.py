@@ -41,7 +41,8 @@ MODES = ('AUTO', 'DEFORM', 'BLEND')
 class TouchDispatcher:
     """One modal touch session on ``obj``'s active texture layer.
 
-    core: depict_native. mapper: (x, y) normalized -> (region index, region
+    obj: the object, or a callable returning it (the operator looks it up by
+    name at every gesture: undo replaces Blender's data). core: depict_native. mapper: (x, y) normalized -> (region index, region
     pixels) or None (mapping.Mapper). views: list of (region, rv3d), one per
     mapper region. on_commit: called after every commit (the operator pushes
     an undo step)."""
@@ -52,7 +53,8 @@ class TouchDispatcher:
             raise ValueError(f"mode must be one of {MODES}, got {mode!r}")
         self.core = core
         self.touch = core.touch
-        self.obj = obj
+        self._object = obj if callable(obj) else (lambda: obj)
+        self.obj = None
         self.mapper = mapper
         self.views = list(views)
         self.mode = mode
@@ -88,6 +90,9 @@ class TouchDispatcher:
 
     def _session(self):
         if self.session is None:
+            self.obj = self._object()
+            if self.obj is None:
+                raise texture_session.TextureOperationError("the textured object is gone")
             self.session = texture_session.get_session(self.obj, core=self.core)
         return self.session
 

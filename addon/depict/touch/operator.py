@@ -95,10 +95,11 @@ class DEPICT_OT_touch_texture(bpy.types.Operator):
     @classmethod
     def poll(cls, context):
         obj = context.active_object
-        if obj is None or obj.type != 'MESH' or not hasattr(obj.data, "depict_texture"):
-            cls.poll_message_set("Select a mesh with a Depict texture") if hasattr(cls, "poll_message_set") else None
+        if (obj is None or obj.type != 'MESH' or not hasattr(obj.data, "depict_texture")
+                or texture_session.active_layer(obj) is None):
+            cls.poll_message_set("Select a mesh with a Depict texture")
             return False
-        return texture_session.active_layer(obj) is not None
+        return True
 
     # ---- start
 
@@ -151,8 +152,9 @@ class DEPICT_OT_touch_texture(bpy.types.Operator):
             return {'CANCELLED'}
         # The radius widget in the bottom-right corner of the viewport, clear of the toolbar.
         corner = self._regions_width(regions) - 1.5 * self.radius - 40.0, 1.5 * self.radius + 40.0
+        name = context.active_object.name
         self.dispatcher = dispatch.TouchDispatcher(
-            core, context.active_object, self._mapper, [(r, v) for _a, r, v in regions], mode=self.mode,
+            core, lambda: bpy.data.objects.get(name), self._mapper, [(r, v) for _a, r, v in regions], mode=self.mode,
             radius=self.radius, use_rings=self.use_rings, flow=self.flow, use_pressure=self.use_pressure,
             widget_centre=corner, on_commit=self._push_undo)
         self._source = source
