@@ -20,7 +20,7 @@ import numpy as np
 from bpy.props import EnumProperty
 
 from ... import native
-from .. import picking
+from .. import arrays, picking
 from .. import session as ts
 from . import draw, motion
 
@@ -249,7 +249,6 @@ class DEPICT_OT_texture_place(TextureModal, bpy.types.Operator):
         """A UV of the committed state as the modes done so far show it."""
         if self._done is None:
             return np.asarray(uv, dtype=np.float64)
-        from .. import arrays
         aspect = self._session.aspect
         return arrays.from_image_units(self._done.apply(arrays.to_image_units(uv, aspect)), aspect)[0]
 
