@@ -143,6 +143,40 @@ def test_highlight_motion_moves_the_highlight(addon):
     assert np.linalg.norm(peak() - end) < 10.0
 
 
+def test_highlight_motion_from_the_highlight_near_the_top(addon):
+    # The issue #4 report: the bump has two point highlights on its +x side, one about 6 px
+    # from the apex and a brighter one on the far flank (the one argmax finds). A stroke
+    # started on the one near the top moves that one to its end (with refinement, the
+    # operator's default); the far one is a different highlight.
+    obj = flat_patch(cuts=60, frozen_left=False)
+    setup_camera(ortho_scale=1.0)
+    mesh = obj.data
+    V = positions(mesh)
+    V[:, 2] = 0.2 * np.exp(-(V[:, 0] ** 2 + V[:, 1] ** 2) / (2 * 0.12 ** 2))
+    mesh.vertices.foreach_set("co", V.astype(np.float32).ravel())
+    mesh.update()
+    camera, view, *_ = camera_of(addon)
+    sh = native(addon)
+    model = sh.ShadingModel()
+    model.light = np.array([0.2, 0.0, 1.0]) / np.linalg.norm([0.2, 0.0, 1.0])
+
+    def brightest(r0, r1):
+        tris = addon.bridge.mesh.triangulate(mesh)
+        I = sh.vertex_intensities(tris.V, tris.F, camera, model)
+        r = np.hypot(tris.V[:, 0], tris.V[:, 1])
+        I[(r < r0) | (r >= r1)] = -1.0
+        return camera.project(tris.V[np.argmax(I)])
+
+    top, far = brightest(0.0, 0.1), brightest(0.2, 0.45)
+    centre = camera.project([0.0, 0.0, 0.0])
+    assert np.linalg.norm(top - centre) < 10.0 and np.linalg.norm(far - centre) > 100.0
+    end = top + np.array([0.0, 40.0])
+    points = [tuple((top + t * (end - top)) / 400.0) for t in np.linspace(0, 1, 12)]
+    assert stroke(points, kind='HIGHLIGHT_MOTION', light_source='DIRECTION',
+                  light_direction=tuple(model.light)) == {'FINISHED'}
+    assert np.linalg.norm(brightest(0.0, 0.15) - end) < 10.0
+
+
 def test_sun_lamp_light(addon):
     flat_patch()
     points = [(0.52, 0.2), (0.52, 0.8)]

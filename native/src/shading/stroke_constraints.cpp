@@ -337,6 +337,7 @@ std::vector<Highlight> find_highlights(const Eigen::Ref<const Vertices>& V, cons
     const double big = extent(h.vertices, nullptr);
     const double small = extent(flood(peak, options.tolerance / 4.0, no_label), nullptr);
     h.image_radius = 2.0 * big;
+    h.core_radius = 2.0 * small;
     h.is_point = small <= 0.0 ? true : big >= options.point_extent_ratio * small;
     std::sort(h.vertices.begin(), h.vertices.end());
     result.push_back(std::move(h));
@@ -575,7 +576,10 @@ StrokeTargets stroke_targets(const Eigen::Ref<const Vertices>& V, const Eigen::R
     double best = std::numeric_limits<double>::infinity();
     for (const Highlight& h : highlights) {
       const double d = (start - h.image_position).norm();
-      if (d < attributes.width / 2.0 + h.image_radius && d < best) {
+      // The core, not the whole highlight: a highlight whose tolerance
+      // takes in a bright plane around it would otherwise claim strokes
+      // started anywhere on that plane, and move a far peak (issue #4).
+      if (d < attributes.width / 2.0 + h.core_radius && d < best) {
         best = d;
         from = &h;
       }

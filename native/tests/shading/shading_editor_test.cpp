@@ -450,6 +450,70 @@ TEST(ShadingEditorHighlights, HighlightMotionMovesTheHighlightToTheStrokeEnd) {
             StrokeError::Kind::kNotOnHighlight);
 }
 
+// The add-on engineer's report (issue #4): on the Gaussian bump with the
+// light slightly off the view there are two point highlights on the +x
+// side, one near the top (convex, about 6 pixels from the apex) and a
+// brighter one on the far flank (concave, 120 pixels out), and the plane
+// around is almost as bright (within the highlight tolerance of the far
+// one). A highlight-motion stroke started on the one near the top must move
+// that one, not the far one, to the stroke's end, with refinement (the
+// add-on's default) as without.
+TEST(ShadingEditorHighlights, HighlightMotionStartedNearTheTopMovesThatHighlight) {
+  auto mesh = geometry::grid_mesh(60, 60);
+  for (Eigen::Index v = 0; v < mesh.V.rows(); ++v) {
+    const double dx = mesh.V(v, 0) - 0.5, dy = mesh.V(v, 1) - 0.5;
+    mesh.V(v, 2) = 0.2 * std::exp(-(dx * dx + dy * dy) / (2 * 0.12 * 0.12));
+  }
+  const Camera c = fixtures::top_camera(400.0);
+  ShadingModel shading;
+  shading.light = Eigen::Vector3d(0.2, 0.0, 1.0).normalized();
+  // The two highlights: the brightest vertex within 0.1 of the apex, and the brightest beyond.
+  const auto brightest = [&](const Vertices& V, const Faces& F, double r0, double r1) {
+    const Eigen::VectorXd I = vertex_intensities(V, F, c, shading);
+    int best = -1;
+    for (Eigen::Index v = 0; v < V.rows(); ++v) {
+      const double r = std::hypot(V(v, 0) - 0.5, V(v, 1) - 0.5);
+      if (r >= r0 && r < r1 && (best < 0 || I[v] > I[best])) best = static_cast<int>(v);
+    }
+    return Eigen::Vector2d(c.project(V.row(best).transpose()));
+  };
+  const Eigen::Vector2d top = brightest(mesh.V, mesh.F, 0.0, 0.1), far = brightest(mesh.V, mesh.F, 0.2, 0.45);
+  ASSERT_LT((top - Eigen::Vector2d(200, 200)).norm(), 10.0);
+  ASSERT_GT((far - Eigen::Vector2d(200, 200)).norm(), 100.0);
+  const Eigen::Vector2d end = top + Eigen::Vector2d(0.0, 40.0);
+  StrokeAttributes a;
+  a.kind = StrokeKind::kHighlightMotion;
+  a.width = 30.0;
+  for (const bool refine : {false, true}) {
+    SCOPED_TRACE(refine ? "refined" : "not refined");
+    StrokeOptions options;
+    options.refine = refine;
+    ShadingEditor editor(mesh.V, mesh.F);
+    const StrokeResult r = editor.apply_stroke(fixtures::line(top, end), a, c, shading, options);
+    ASSERT_EQ(r.targets.points.size(), 2u);
+    // The highlight taken is the one under the stroke's start.
+    const Vertices& before = r.refinement.changed() ? r.refinement.V : mesh.V;
+    const Faces& F = r.F;
+    const SurfacePoint& from = r.targets.points[0].where;
+    Eigen::Vector3d x_old = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 3; ++k) x_old += from.barycentric[k] * before.row(F(from.face, k)).transpose();
+    EXPECT_LT((c.project(x_old) - top).norm(), 5.0) << "moved the highlight at " << c.project(x_old).transpose();
+    // ... and it is now at the end: the brightest point near the apex is within a cell of it.
+    const Eigen::Vector2d after = brightest(r.V, F, 0.0, 0.15);
+    EXPECT_LT((after - end).norm(), 10.0) << "highlight now at " << after.transpose();
+  }
+  // Started on the plane, 200 pixels from the far highlight but within the
+  // bright region its tolerance floods, the stroke is on no highlight.
+  ShadingEditor editor(mesh.V, mesh.F);
+  StrokeOptions options;
+  options.refine = false;
+  EXPECT_EQ(error_kind([&] {
+              editor.apply_stroke(fixtures::line({200, 30}, {200, 70}), a, c, shading, options);
+            }),
+            StrokeError::Kind::kNotOnHighlight);
+  EXPECT_EQ(editor.vertices(), mesh.V);
+}
+
 TEST(ShadingEditor, SilhouetteStrokeCreatesBackFacingFacesAlongTheCurve) {
   Sphere s;
   ShadingEditor editor(s.mesh.V, s.mesh.F);

@@ -82,6 +82,11 @@ struct Highlight {
   double intensity = 0.0;       // at the peak
   Eigen::Vector2d image_position = Eigen::Vector2d::Zero();  // P(x_peak)
   double image_radius = 0.0;    // 2 x the largest standard deviation of P(x), pixels
+  // The same for the core: the vertices within tolerance / 4 of the peak.
+  // On a bump above a plane almost as bright as its highlight, the
+  // highlight at tolerance can spread over the whole plane; its core stays
+  // around the peak.
+  double core_radius = 0.0;
   // A point highlight (a strict 2D maximum, as on a sphere) rather than a
   // highlight line or area: its extent shrinks when the tolerance does.
   bool is_point = false;
@@ -175,8 +180,10 @@ RotationRoots rotation_roots(const ShadingModel& shading, const Eigen::Vector3d&
 //              kStartsOnHighlight if that leaves nothing) and before a
 //              direction jump.
 //   kSilhouette: n(alpha) perpendicular to the view direction.
-//   kHighlightMotion: the stroke must start within w/2 of a highlight
-//              (else kNotOnHighlight). With x_old its peak and x_new the
+//   kHighlightMotion: the stroke moves the highlight under its start: the
+//              one whose peak is nearest in the image among those within
+//              w/2 + core_radius of it (else kNotOnHighlight). With x_old
+//              its peak and x_new the
 //              last curve point on the surface: x_new's target keeps its
 //              image position at x_old's depth and gets the brightest
 //              normal; x_old's target keeps its image position at x_new's
