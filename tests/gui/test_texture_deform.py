@@ -23,7 +23,9 @@ hits, independently of Depict's picking):
   5. Place (spare key F13): move the mouse, click: the feature under the
      start pixel is under the end pixel.
   6. Blend toolbar tool: a drag lowers the mask's alpha under the stroke,
-     and not far from it.
+     and not far from it; Ctrl+Z gives it back.
+  7. Invoked in the Properties editor, every tool is cancelled (with a
+     warning) and changes nothing.
 
 Screenshots in --out: texture_tool_before.png, texture_tool_dragging.png,
 texture_tool_deform.png, texture_tool_pins.png, texture_tool_radius.png,
@@ -46,7 +48,7 @@ from mathutils import Vector
 PLACE_KEY = 'F13'          # the add-on's spare key for depict.texture_place
 STEP = 0.03
 SETTLE = 0.25
-DRAG_STEPS = 5
+DRAG_STEPS = 4
 UV_TOLERANCE = 2e-3        # UV units: float32 UV maps, integer event pixels
 WATCHDOG_SECONDS = 200
 MESH_NAME = "Canvas"
@@ -129,7 +131,7 @@ class Mouse:
         _, region, _ = view3d()
         return region.x + int(round(co[0])), region.y + int(round(co[1]))
 
-    def move_to(self, target, steps=3):
+    def move_to(self, target, steps=2):
         start, target = self.co.copy(), Vector(target)
         for i in range(1, steps + 1):
             self.co = start.lerp(target, i / steps)
@@ -412,6 +414,19 @@ def scenario():
     yield from mouse.press('Z', ctrl=True)
     yield SETTLE
     check(mask_alpha(middle) == 1.0, "Ctrl+Z gives the alpha back")
+
+    phase("outside a 3D viewport the tools warn and do nothing")
+    with override():
+        bpy.ops.screen.back_to_previous()
+    yield SETTLE
+    area = next(a for a in window().screen.areas if a.type == 'PROPERTIES')
+    region = next(r for r in area.regions if r.type == 'WINDOW')
+    pins = len(layer().pins)
+    for name in ("texture_place", "texture_deform", "texture_glue", "texture_blend", "texture_radius"):
+        with bpy.context.temp_override(window=window(), area=area, region=region):
+            result = getattr(bpy.ops.depict, name)('INVOKE_DEFAULT')
+        check(result == {'CANCELLED'}, f"depict.{name} invoked in the Properties editor is cancelled")
+    check(len(layer().pins) == pins, "and changes nothing")
 
 
 # --- driver -------------------------------------------------------------------------

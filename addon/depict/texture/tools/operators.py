@@ -155,6 +155,9 @@ class TextureModal:
             # The session raises and stays as it was; the Blender data goes back to the last commit.
             self.report({'ERROR'}, f"{self.bl_label}: {error}")
             return self._end(context, commit=False)
+        except Exception:
+            self._end(context, commit=False)  # never leave the draw handler and hints behind
+            raise
         self._region.tag_redraw()
         return result
 
@@ -624,6 +627,13 @@ class DEPICT_OT_texture_radius(bpy.types.Operator):
         _set_status(context, "Move mouse: radius    LMB/Enter/F: confirm    Esc/RMB: cancel")
 
     def modal(self, context, event):
+        try:
+            return self._handle(context, event)
+        except Exception:
+            self.cancel(context)
+            raise
+
+    def _handle(self, context, event):
         if event.type in {'MOUSEMOVE', 'INBETWEEN_MOUSEMOVE'}:
             self._control.move((event.mouse_x - self._region.x, event.mouse_y - self._region.y))
             self._set(context, self._control.radius)
