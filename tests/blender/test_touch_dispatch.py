@@ -461,3 +461,21 @@ def test_fingers_off_the_texture_do_nothing_and_raise_nothing(rig, tmp_path):
     replay(rig, d, sc.take(), device=PRESSURELESS)
     assert d.commits == 0 and d.messages == []
     assert layer_state(obj)["token"] == state["token"]
+
+
+def test_a_touchpad_maps_onto_the_active_viewport_like_a_touchscreen_over_it(rig, tmp_path):
+    # The rig's touchscreen covers exactly the region; a touchpad stretched onto that same region
+    # (the one under the mouse) puts the fingers on the same pixels: same pins, same UVs.
+    screen_obj, pad_obj = textured(tmp_path, "Screen"), textured(tmp_path, "Pad")
+    w, h = rig.region.width, rig.region.height
+    far = rig.mapping.Rect(5000, 5000, 10, 10)  # another viewport, not under the mouse
+    pad = rig.mapping.Mapper(False, rig.mapping.Rect(0, 0, w, h), [far, rig.mapping.Rect(0, 0, w, h)], active=1)
+    a = rig.dispatcher(screen_obj, mode='DEFORM')
+    b = rig.dispatch.TouchDispatcher(rig.core, pad_obj, pad, [(None, None), (rig.region, rig.rv3d)], mode='DEFORM')
+    events = finger_script(rig, screen_obj)
+    replay(rig, a, events)
+    replay(rig, b, events)
+    assert a.commits == b.commits == 1 and a.messages == b.messages == []
+    sa, sb = rig.ts.get_session(screen_obj), rig.ts.get_session(pad_obj)
+    np.testing.assert_allclose(sa.uv, sb.uv, rtol=0, atol=1e-12)
+    assert [p.point for p in sa.pins] == [p.point for p in sb.pins]

@@ -150,6 +150,38 @@ def test_preferences_touch_section(addon, addon_name):
     assert "touch_device" in defaults
 
 
+def test_the_operator_maps_fingers_through_the_window_and_its_viewports(addon, operator_module):
+    regions = operator_module.view_regions(bpy.context.window_manager.windows[0])
+    assert regions, "the factory screen has a 3D viewport"
+    _area, region, _rv3d = regions[0]
+    # Background mode has no window on a screen (its size is 0): place one, holding the screen's areas.
+    areas = bpy.context.window_manager.windows[0].screen.areas
+    window = SimpleNamespace(x=150, y=60, width=max(a.x + a.width for a in areas),
+                             height=max(a.y + a.height for a in areas))
+    # A touchscreen: a monitor larger than the window, the window somewhere on it.
+    W, H = window.x + window.width + 100, window.y + window.height + 50
+    prefs = SimpleNamespace(touch_screen_size=(W, H), touch_screen_mapping='SCREEN', touchpad_mapping='STRETCH')
+    m = operator_module.make_mapper(prefs, {"direct": True}, window, regions)
+    sx, sy = window.x + region.x + 10, window.y + region.y + 20  # region pixel (10, 20) on the screen
+    index, xy = m(sx / W, 1.0 - sy / H)
+    assert index == 0 and xy == pytest.approx((10.0, 20.0), abs=1e-9)
+    # Full-window touchscreen (no screen size).
+    prefs.touch_screen_size = (0, 0)
+    m = operator_module.make_mapper(prefs, {"direct": True}, window, regions)
+    index, xy = m((region.x + 10) / window.width, 1.0 - (region.y + 20) / window.height)
+    assert index == 0 and xy == pytest.approx((10.0, 20.0), abs=1e-9)
+    # A touchpad: absolute onto the viewport under the mouse, keeping its 2:1 shape if asked.
+    mouse = (region.x + region.width // 2, region.y + region.height // 2)
+    pad = {"direct": False, "width_mm": 100.0, "height_mm": 50.0}
+    m = operator_module.make_mapper(prefs, pad, window, regions, mouse)
+    assert m(0.5, 0.5) == (0, (region.width / 2, region.height / 2))
+    assert m(1.0, 0.0) == (0, (float(region.width), float(region.height)))
+    prefs.touchpad_mapping = 'ASPECT'
+    m = operator_module.make_mapper(prefs, pad, window, regions, mouse)
+    w, h = m.isotropic_size()
+    assert w / h == pytest.approx(2.0) and (w == pytest.approx(region.width) or h == pytest.approx(region.height))
+
+
 # ---------------------------------------------------------------- /dev/uinput, end to end
 
 UI_SET_EVBIT, UI_SET_KEYBIT, UI_SET_ABSBIT, UI_SET_PROPBIT = 0x40045564, 0x40045565, 0x40045567, 0x4004556E

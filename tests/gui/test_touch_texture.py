@@ -41,7 +41,6 @@ import traceback
 import addon_utils
 import bpy
 import numpy as np
-from mathutils import Vector
 from mathutils.geometry import intersect_point_tri
 
 START_KEY = 'F19'

@@ -30,7 +30,13 @@ def scan(directory=INPUT_DIRECTORY):
 
 
 def last_scan():
+    """The last scan, scanning now if there was none."""
     return _scan if _scan is not None else scan()
+
+
+def scanned():
+    """The last scan, or None (no scan on a redraw)."""
+    return _scan
 
 
 def usable(scan_result=None):

@@ -7,8 +7,6 @@ import bpy
 from ..interface import draw_message
 from . import devices
 
-PERMISSION_HINT = "sudo usermod -aG input $USER"
-
 
 class DEPICT_OT_touch_refresh_devices(bpy.types.Operator):
     """Scan /dev/input again for multi-touch devices"""
@@ -45,7 +43,7 @@ def draw_preferences(layout, prefs):
     sub.prop(prefs, "touch_screen_size", text="Screen Size")
     column.prop(prefs, "touchpad_mapping", text="Touchpad")
     draw_status(box)
-    scan = devices._scan
+    scan = devices.scanned()
     if scan is not None:
         for d in scan["devices"]:
             line = devices.describe(d) if d["status"] == 'ok' else d["message"]
