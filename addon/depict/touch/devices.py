@@ -11,6 +11,8 @@ from .. import native
 
 INPUT_DIRECTORY = "/dev/input"
 AUTO = 'AUTO'
+NO_TOUCH_MODULE = ("Depict's native core is older than this add-on: it has no multi-touch module "
+                   "(depict_native.touch); rebuild it with 'cmake --build build'. The mouse keeps working.")
 
 _scan = None          # {"devices": [...], "message": str} of the last scan
 _items = []           # EnumProperty items; Blender needs the strings kept alive
@@ -24,6 +26,8 @@ def scan(directory=INPUT_DIRECTORY):
     core = native.load()
     if core is None:
         _scan = {"devices": [], "message": native.problem() or "The native core is not loaded"}
+    elif not hasattr(core, "touch"):
+        _scan = {"devices": [], "message": NO_TOUCH_MODULE}
     else:
         _scan = core.touch.scan_devices(directory)
     return _scan

@@ -132,6 +132,10 @@ class DEPICT_OT_touch_texture(bpy.types.Operator):
         core = native.require(self)
         if core is None:
             return {'CANCELLED'}
+        if not hasattr(core, "touch"):
+            devices.set_status("Unavailable: " + devices.NO_TOUCH_MODULE)
+            self.report({'WARNING'}, devices.NO_TOUCH_MODULE)
+            return {'CANCELLED'}
         if context.window is None or context.area is None:
             self.report({'WARNING'}, "Touch Texture runs in a 3D viewport of a window")
             return {'CANCELLED'}
