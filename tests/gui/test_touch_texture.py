@@ -47,7 +47,7 @@ START_KEY = 'F19'
 STEP = 0.05
 SETTLE = 0.25
 UV_TOLERANCE = 3e-3        # UV units: float32 UV maps, integer device and event pixels
-WATCHDOG_SECONDS = 110
+WATCHDOG_SECONDS = 200     # below the CTest timeout; ~45 s on an idle machine
 MESH_NAME = "Canvas"
 DEVICE = {"name": "pipe touchscreen", "kind": "touchscreen", "slots": 10,
           "x": {"min": 0, "max": 12800}, "y": {"min": 0, "max": 8000}, "pressure": {"min": 0, "max": 255}}
