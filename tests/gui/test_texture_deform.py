@@ -21,7 +21,8 @@ hits, independently of Depict's picking):
   4. Glue toolbar tool: a stroke glues triangles; a drag beside them leaves
      the glued texture where it was.
   5. Place (spare key F13): move the mouse, click: the feature under the
-     start pixel is under the end pixel.
+     start pixel is under the end pixel. Then R, 90, S, 2, Enter: the
+     texture turned a quarter turn and doubled.
   6. Blend toolbar tool: a drag lowers the mask's alpha under the stroke,
      and not far from it; Ctrl+Z gives it back.
   7. Invoked in the Properties editor, every tool is cancelled (with a
@@ -399,6 +400,20 @@ def scenario():
     check(uv_distance(placed, uv_start) < UV_TOLERANCE,
           f"after Place the UV at the end pixel {tuple(placed)} is the one under the start pixel {tuple(uv_start)}")
     screenshot("texture_tool_place.png")
+
+    phase("Place: R, typed 90, S, typed 2, Enter")
+    a, b = centre + Vector((-30, 20)), centre + Vector((40, -10))
+    d_before = uv_at_pixel(a) - uv_at_pixel(b)
+    yield from mouse.press(PLACE_KEY)
+    for key in ('R', 'NINE', 'ZERO', 'S', 'TWO', 'RET'):
+        yield from mouse.press(key)
+    yield SETTLE
+    # The whole texture state moved by one similarity: the image turned a quarter turn counter-clockwise
+    # and grew twice, so texture coordinates changed by the inverse (square image: UV = image units).
+    d_after = uv_at_pixel(a) - uv_at_pixel(b)
+    expected = 0.5 * np.array([d_before[1], -d_before[0]])
+    check(uv_distance(d_after, expected) < 1e-4,
+          f"R 90, S 2: UV differences turned by -90 degrees and halved ({tuple(d_after)} vs {tuple(expected)})")
 
     phase("Blend tool: the airbrush lowers alpha under the stroke")
     set_tool("depict.texture_blend_tool")
