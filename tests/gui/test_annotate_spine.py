@@ -35,9 +35,6 @@ first failed check, 2 from the watchdog.
 import math
 import os
 import sys
-import threading
-import time
-import traceback
 from pathlib import Path
 
 import addon_utils
@@ -45,49 +42,13 @@ import bpy
 from bpy_extras import view3d_utils
 from mathutils import Vector
 
-STEP = 0.05
-SETTLE = 0.4
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from gui_harness import Mouse, SETTLE, check, phase, run, window  # noqa: E402
+from gui_harness import override as harness_override, screenshot as harness_screenshot  # noqa: E402
+
 WATCHDOG_SECONDS = 200
 TOOL_ID = "depict.annotate_tool"
 DRAWING = Path(__file__).resolve().parents[2] / "blender_scripts" / "data" / "drawings" / "teddy_bear.png"
-
-
-def _out_dir():
-    argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
-    out = os.environ.get("DEPICT_GUI_OUT", os.path.join(os.getcwd(), "build", "gui"))
-    if "--out" in argv:
-        out = argv[argv.index("--out") + 1]
-    os.makedirs(out, exist_ok=True)
-    return out
-
-
-OUT = _out_dir()
-_START = time.monotonic()
-
-
-class CheckFailed(Exception):
-    pass
-
-
-def check(condition, message):
-    if not condition:
-        raise CheckFailed(message)
-    print(f"  ok: {message}", flush=True)
-
-
-def phase(message):
-    print(f"[{time.monotonic() - _START:5.1f} s] {message}", flush=True)
-
-
-def finish(code, message):
-    print(message, flush=True)
-    sys.stdout.flush()
-    sys.stderr.flush()
-    os._exit(code)
-
-
-def window():
-    return bpy.context.window_manager.windows[0]
 
 
 def work_view():
@@ -99,16 +60,11 @@ def work_view():
 
 
 def override():
-    area, region, _ = work_view()
-    return bpy.context.temp_override(window=window(), area=area, region=region)
+    return harness_override(work_view)
 
 
 def screenshot(name):
-    path = os.path.join(OUT, name)
-    with override():
-        bpy.ops.wm.redraw_timer(type='DRAW_WIN_SWAP', iterations=1)
-        bpy.ops.screen.screenshot(filepath=path)
-    check(os.path.getsize(path) > 0, f"screenshot {path}")
+    return harness_screenshot(name, work_view)
 
 
 def settings():
@@ -125,41 +81,6 @@ def pixel_to_world(px, py):
     s = settings()
     h = s["_pixel_size"]
     return ((px - s.width / 2) * h, (s.height / 2 - py) * h)
-
-
-class Mouse:
-    def __init__(self):
-        self.co = Vector((20.0, 20.0))
-
-    def _window_xy(self, co):
-        _, region, _ = work_view()
-        return region.x + int(round(co[0])), region.y + int(round(co[1]))
-
-    def move_to(self, target, steps=4):
-        start, target = self.co.copy(), Vector(target)
-        for i in range(1, steps + 1):
-            self.co = start.lerp(target, i / steps)
-            x, y = self._window_xy(self.co)
-            window().event_simulate('MOUSEMOVE', 'NOTHING', x=x, y=y)
-            yield STEP
-
-    def event(self, event_type, value, **modifiers):
-        x, y = self._window_xy(self.co)
-        window().event_simulate(event_type, value, x=x, y=y, **modifiers)
-        yield STEP
-
-    def press(self, event_type, **modifiers):
-        yield from self.event(event_type, 'PRESS', **modifiers)
-        yield from self.event(event_type, 'RELEASE', **modifiers)
-
-    def stroke(self, points, steps=2):
-        """Press at the first point, move through the others, release."""
-        yield from self.move_to(points[0])
-        yield from self.event('LEFTMOUSE', 'PRESS')
-        for p in points[1:]:
-            yield from self.move_to(p, steps)
-        yield from self.event('LEFTMOUSE', 'RELEASE')
-        yield SETTLE
 
 
 def primitive(i):
@@ -210,7 +131,7 @@ def scenario():
     yield SETTLE  # the split areas get their sizes at the next redraw
     check_views()
     yield SETTLE
-    mouse = Mouse()
+    mouse = Mouse(work_view, start=(20.0, 20.0))
 
     phase("draw a spine along the left arm")
     arm_px = [(116, 208), (96, 214), (80, 222), (64, 231), (50, 242), (38, 254), (30, 268)]
@@ -363,29 +284,4 @@ def scenario():
     screenshot("annotate_undone.png")
 
 
-_steps = scenario()
-
-
-def _tick():
-    try:
-        return next(_steps)
-    except StopIteration:
-        phase("done")
-        finish(0, f"PASS: annotate spine GUI test (screenshots in {OUT})")
-    except CheckFailed as failure:
-        finish(1, f"FAIL: {failure}")
-    except Exception:
-        traceback.print_exc()
-        finish(1, "FAIL: exception in the GUI scenario")
-    return None
-
-
-def _stalled():
-    finish(2, f"FAIL: GUI scenario still running after {WATCHDOG_SECONDS} s")
-
-
-bpy.context.preferences.view.show_splash = False
-watchdog = threading.Timer(WATCHDOG_SECONDS, _stalled)
-watchdog.daemon = True
-watchdog.start()
-bpy.app.timers.register(_tick, first_interval=0.5, persistent=True)
+run(scenario(), "annotate spine", WATCHDOG_SECONDS)

@@ -28,9 +28,6 @@ shading_after.png, shading_undone.png, shading_tool.png, shading_second_view.png
 
 import os
 import sys
-import threading
-import time
-import traceback
 
 import addon_utils
 import bpy
@@ -38,69 +35,15 @@ import numpy as np
 from bpy_extras import view3d_utils
 from mathutils import Vector
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from gui_harness import Mouse, check, largest_view3d, override, phase, run, screenshot, window  # noqa: E402
+
 START_KEY = 'F18'
-STEP = 0.05
-SETTLE = 0.5
+SETTLE = 0.5  # a little longer than the harness's: each stroke re-solves
 WATCHDOG_SECONDS = 280
 
 
-def _out_dir():
-    argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
-    out = os.environ.get("DEPICT_GUI_OUT", os.path.join(os.getcwd(), "build", "gui"))
-    if "--out" in argv:
-        out = argv[argv.index("--out") + 1]
-    os.makedirs(out, exist_ok=True)
-    return out
-
-
-OUT = _out_dir()
-_START = time.monotonic()
-
-
-class CheckFailed(Exception):
-    pass
-
-
-def check(condition, message):
-    if not condition:
-        raise CheckFailed(message)
-    print(f"  ok: {message}", flush=True)
-
-
-def phase(message):
-    print(f"[{time.monotonic() - _START:5.1f} s] {message}", flush=True)
-
-
-def finish(code, message):
-    print(message, flush=True)
-    sys.stdout.flush()
-    sys.stderr.flush()
-    os._exit(code)
-
-
-def window():
-    return bpy.context.window_manager.windows[0]
-
-
-def view3d():
-    areas = [a for a in window().screen.areas if a.type == 'VIEW_3D']
-    area = max(areas, key=lambda a: a.width * a.height)
-    region = next(r for r in area.regions if r.type == 'WINDOW')
-    return area, region, area.spaces.active.region_3d
-
-
-def override():
-    area, region, _ = view3d()
-    return bpy.context.temp_override(window=window(), area=area, region=region)
-
-
-def screenshot(name):
-    path = os.path.join(OUT, name)
-    with override():
-        bpy.ops.wm.redraw_timer(type='DRAW_WIN_SWAP', iterations=1)
-        bpy.ops.screen.screenshot(filepath=path)
-    check(os.path.getsize(path) > 0, f"screenshot {path}")
-    return path
+view3d = largest_view3d
 
 
 def grey_at(path, window_points):
@@ -117,32 +60,6 @@ def grey_at(path, window_points):
         return pixels[xy[:, 1], xy[:, 0], :3].mean(axis=1)
     finally:
         bpy.data.images.remove(image)
-
-
-class Mouse:
-    def __init__(self):
-        self.co = Vector((10.0, 10.0))
-
-    def _xy(self, co):
-        _, region, _ = view3d()
-        return region.x + int(round(co[0])), region.y + int(round(co[1]))
-
-    def move_to(self, target, steps=4):
-        start, target = self.co.copy(), Vector(target)
-        for i in range(1, steps + 1):
-            self.co = start.lerp(target, i / steps)
-            x, y = self._xy(self.co)
-            window().event_simulate('MOUSEMOVE', 'NOTHING', x=x, y=y)
-            yield STEP
-
-    def event(self, event_type, value, **modifiers):
-        x, y = self._xy(self.co)
-        window().event_simulate(event_type, value, x=x, y=y, **modifiers)
-        yield STEP
-
-    def press(self, event_type, **modifiers):
-        yield from self.event(event_type, 'PRESS', **modifiers)
-        yield from self.event(event_type, 'RELEASE', **modifiers)
 
 
 def positions(mesh):
@@ -369,29 +286,4 @@ def scenario():
     screenshot("shading_second_view.png")
 
 
-_steps = scenario()
-
-
-def _tick():
-    try:
-        return next(_steps)
-    except StopIteration:
-        phase("done")
-        finish(0, f"PASS: shading stroke GUI test (screenshots in {OUT})")
-    except CheckFailed as failure:
-        finish(1, f"FAIL: {failure}")
-    except Exception:
-        traceback.print_exc()
-        finish(1, "FAIL: exception in the GUI scenario")
-    return None
-
-
-def _stalled():
-    finish(2, f"FAIL: GUI scenario still running after {WATCHDOG_SECONDS} s")
-
-
-bpy.context.preferences.view.show_splash = False
-watchdog = threading.Timer(WATCHDOG_SECONDS, _stalled)
-watchdog.daemon = True
-watchdog.start()
-bpy.app.timers.register(_tick, first_interval=0.5, persistent=True)
+run(scenario(), "shading stroke", WATCHDOG_SECONDS)

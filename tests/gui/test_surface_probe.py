@@ -42,9 +42,6 @@ an exception inside a timer does not end Blender); a watchdog ends it with
 import os
 import sys
 import tempfile
-import threading
-import time
-import traceback
 
 import addon_utils
 import bpy
@@ -52,10 +49,10 @@ from bpy_extras import view3d_utils
 from mathutils import Vector
 from mathutils.bvhtree import BVHTree
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from gui_harness import SETTLE, Mouse, check, largest_view3d, override, phase, run, screenshot  # noqa: E402
+
 START_KEY = 'F19'          # unbound in Blender's default keymap
-STEP = 0.05                # seconds between simulated mouse moves
-SETTLE = 0.4               # seconds to let the viewport redraw before looking at it
-MOVE_STEPS = 4             # mouse moves between two targets
 TOLERANCE = 1e-4           # metres: probe vs surface, probe vs stored face/barycentric
 WATCHDOG_SECONDS = 280     # below the CTest timeout (300 s), so a stall reports itself
 
@@ -63,65 +60,7 @@ MESH_NAME = "Suzanne"
 PROBE_COLLECTION = "Depict Probes"
 
 
-def _out_dir():
-    argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
-    out = os.environ.get("DEPICT_GUI_OUT", os.path.join(os.getcwd(), "build", "gui"))
-    if "--out" in argv:
-        out = argv[argv.index("--out") + 1]
-    os.makedirs(out, exist_ok=True)
-    return out
-
-
-OUT = _out_dir()
-_START = time.monotonic()
-
-
-class CheckFailed(Exception):
-    pass
-
-
-def check(condition, message):
-    if not condition:
-        raise CheckFailed(message)
-    print(f"  ok: {message}", flush=True)
-
-
-def phase(message):
-    print(f"[{time.monotonic() - _START:5.1f} s] {message}", flush=True)
-
-
-def finish(code, message):
-    print(message, flush=True)
-    sys.stdout.flush()
-    sys.stderr.flush()
-    os._exit(code)
-
-
-# --- Blender helpers -------------------------------------------------------------
-
-def window():
-    return bpy.context.window_manager.windows[0]
-
-
-def view3d():
-    """(area, main region, RegionView3D) of the largest 3D viewport."""
-    areas = [a for a in window().screen.areas if a.type == 'VIEW_3D']
-    area = max(areas, key=lambda a: a.width * a.height)
-    region = next(r for r in area.regions if r.type == 'WINDOW')
-    return area, region, area.spaces.active.region_3d
-
-
-def override():
-    area, region, _ = view3d()
-    return bpy.context.temp_override(window=window(), area=area, region=region)
-
-
-def screenshot(name):
-    path = os.path.join(OUT, name)
-    with override():
-        bpy.ops.wm.redraw_timer(type='DRAW_WIN_SWAP', iterations=1)
-        bpy.ops.screen.screenshot(filepath=path)
-    check(os.path.getsize(path) > 0, f"screenshot {path}")
+view3d = largest_view3d
 
 
 def probes():
@@ -142,32 +81,6 @@ def blender_ray_cast(co):
     depsgraph = bpy.context.evaluated_depsgraph_get()
     hit, location, normal, _index, obj, _matrix = bpy.context.scene.ray_cast(depsgraph, origin, direction)
     return (obj, location, normal) if hit else None
-
-
-class Mouse:
-    """Simulated mouse in region coordinates; moves in several steps."""
-
-    def __init__(self):
-        self.co = Vector((10.0, 10.0))
-
-    def _window_xy(self, co):
-        _, region, _ = view3d()
-        return region.x + int(round(co[0])), region.y + int(round(co[1]))
-
-    def move_to(self, target, steps=MOVE_STEPS):
-        start, target = self.co.copy(), Vector(target)
-        for i in range(1, steps + 1):
-            self.co = start.lerp(target, i / steps)
-            x, y = self._window_xy(self.co)
-            window().event_simulate('MOUSEMOVE', 'NOTHING', x=x, y=y)
-            yield STEP
-
-    def press(self, event_type, **modifiers):
-        """Press and release; both are queued, and handled in that order."""
-        x, y = self._window_xy(self.co)
-        window().event_simulate(event_type, 'PRESS', x=x, y=y, **modifiers)
-        window().event_simulate(event_type, 'RELEASE', x=x, y=y, **modifiers)
-        yield STEP
 
 
 # --- scenario ---------------------------------------------------------------------
@@ -376,32 +289,4 @@ def scenario():
     screenshot("probe_reloaded.png")
 
 
-# --- driver -------------------------------------------------------------------------
-
-_steps = scenario()
-
-
-def _tick():
-    try:
-        return next(_steps)
-    except StopIteration:
-        phase("done")
-        finish(0, f"PASS: surface probe GUI test (screenshots in {OUT})")
-    except CheckFailed as failure:
-        finish(1, f"FAIL: {failure}")
-    except Exception:
-        traceback.print_exc()
-        finish(1, "FAIL: exception in the GUI scenario")
-    return None
-
-
-def _stalled():
-    finish(2, f"FAIL: GUI scenario still running after {WATCHDOG_SECONDS} s")
-
-
-bpy.context.preferences.view.show_splash = False
-watchdog = threading.Timer(WATCHDOG_SECONDS, _stalled)
-watchdog.daemon = True
-watchdog.start()
-# persistent: the last step loads a file, which would drop a normal timer.
-bpy.app.timers.register(_tick, first_interval=0.5, persistent=True)
+run(scenario(), "surface probe", WATCHDOG_SECONDS)

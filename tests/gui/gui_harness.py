@@ -1,0 +1,159 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""What every GUI test shares: checks, screenshots, a simulated mouse, and the
+timer that steps a scenario inside Blender's event loop.
+
+A GUI test script (tests/gui/test_<name>.py, run by run_gui_test.sh in a
+fresh Blender 3.4 window under Xvfb with --enable-event-simulate) imports
+this module from its own folder:
+
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    from gui_harness import check, phase, screenshot, Mouse, run
+
+and ends with ``run(scenario(), "name", watchdog_seconds)``. ``scenario()``
+is a generator: each ``yield seconds`` hands control back to Blender for
+that long, so the simulated events are handled and the viewport redraws
+before the next step looks at the scene. The process exits 0 when the
+scenario ends, 1 on the first failed check or exception (``os._exit``: an
+exception inside a timer does not end Blender), 2 when the watchdog fires.
+"""
+
+import os
+import sys
+import threading
+import time
+import traceback
+
+import bpy
+from mathutils import Vector
+
+STEP = 0.05     # seconds between simulated mouse events
+SETTLE = 0.4    # seconds to let the viewport redraw before looking at it
+
+
+def _out_dir():
+    argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
+    out = os.environ.get("DEPICT_GUI_OUT", os.path.join(os.getcwd(), "build", "gui"))
+    if "--out" in argv:
+        out = argv[argv.index("--out") + 1]
+    os.makedirs(out, exist_ok=True)
+    return out
+
+
+OUT = _out_dir()
+_START = time.monotonic()
+
+
+class CheckFailed(Exception):
+    pass
+
+
+def check(condition, message):
+    if not condition:
+        raise CheckFailed(message)
+    print(f"  ok: {message}", flush=True)
+
+
+def phase(message):
+    print(f"[{time.monotonic() - _START:5.1f} s] {message}", flush=True)
+
+
+def finish(code, message):
+    print(message, flush=True)
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
+def window():
+    return bpy.context.window_manager.windows[0]
+
+
+def largest_view3d():
+    """(area, main region, RegionView3D) of the window's largest 3D viewport."""
+    areas = [a for a in window().screen.areas if a.type == 'VIEW_3D']
+    area = max(areas, key=lambda a: a.width * a.height)
+    region = next(r for r in area.regions if r.type == 'WINDOW')
+    return area, region, area.spaces.active.region_3d
+
+
+def override(view=largest_view3d):
+    area, region, _ = view()
+    return bpy.context.temp_override(window=window(), area=area, region=region)
+
+
+def screenshot(name, view=largest_view3d):
+    """The whole window as OUT/name; returns the path."""
+    path = os.path.join(OUT, name)
+    with override(view):
+        bpy.ops.wm.redraw_timer(type='DRAW_WIN_SWAP', iterations=1)
+        bpy.ops.screen.screenshot(filepath=path)
+    check(os.path.getsize(path) > 0, f"screenshot {path}")
+    return path
+
+
+class Mouse:
+    """A simulated mouse in the region coordinates of ``view()``'s main
+    region; moves in several steps, so modal tools see real motion."""
+
+    def __init__(self, view=largest_view3d, start=(10.0, 10.0)):
+        self.view = view
+        self.co = Vector(start)
+
+    def window_xy(self, co=None):
+        _, region, _ = self.view()
+        co = self.co if co is None else co
+        return region.x + int(round(co[0])), region.y + int(round(co[1]))
+
+    def move_to(self, target, steps=4):
+        start, target = self.co.copy(), Vector(target)
+        for i in range(1, steps + 1):
+            self.co = start.lerp(target, i / steps)
+            x, y = self.window_xy()
+            window().event_simulate('MOUSEMOVE', 'NOTHING', x=x, y=y)
+            yield STEP
+
+    def event(self, event_type, value, **modifiers):
+        x, y = self.window_xy()
+        window().event_simulate(event_type, value, x=x, y=y, **modifiers)
+        yield STEP
+
+    def press(self, event_type, **modifiers):
+        """Press and release; both are queued, and handled in that order."""
+        yield from self.event(event_type, 'PRESS', **modifiers)
+        yield from self.event(event_type, 'RELEASE', **modifiers)
+
+    def stroke(self, points, steps=2):
+        """Left button down at the first point, through the others, up."""
+        yield from self.move_to(points[0])
+        yield from self.event('LEFTMOUSE', 'PRESS')
+        for p in points[1:]:
+            yield from self.move_to(p, steps)
+        yield from self.event('LEFTMOUSE', 'RELEASE')
+        yield SETTLE
+
+
+def run(scenario, name, watchdog_seconds):
+    """Step the generator ``scenario`` on a timer until it ends; exit with the verdict."""
+
+    def tick():
+        try:
+            return next(scenario)
+        except StopIteration:
+            phase("done")
+            finish(0, f"PASS: {name} GUI test (screenshots in {OUT})")
+        except CheckFailed as failure:
+            finish(1, f"FAIL: {failure}")
+        except Exception:
+            traceback.print_exc()
+            finish(1, "FAIL: exception in the GUI scenario")
+        return None
+
+    def stalled():
+        finish(2, f"FAIL: {name} GUI scenario still running after {watchdog_seconds} s")
+
+    bpy.context.preferences.view.show_splash = False
+    watchdog = threading.Timer(watchdog_seconds, stalled)
+    watchdog.daemon = True
+    watchdog.start()
+    # persistent: a step that loads a file would drop a normal timer.
+    bpy.app.timers.register(tick, first_interval=0.5, persistent=True)
