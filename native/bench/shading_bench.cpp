@@ -12,6 +12,7 @@
 // per-stroke split in milliseconds (refine, trace = trace + highlights +
 // targets + ROI + weights, build, analyze, factor, solve).
 //
+// BM_ShadingEditorConstruction: loading the mesh into a session.
 // BM_ShadingResolve: re-solving the last stroke with a new opacity
 // (right-hand sides only). BM_ShadingPreview: the live preview while
 // drawing (no refinement), on a stroke that grows every iteration.
@@ -131,6 +132,24 @@ void BM_ShadingPreview(benchmark::State& state) {
   state.counters["factor_ms"] = last.timings.factor * 1e3;
 }
 BENCHMARK(BM_ShadingPreview)->Arg(125)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+
+// Loading a mesh into a session (validation, adjacency, one-rings, BVH):
+// the add-on pays it once per stroke, as it opens a session per stroke.
+void BM_ShadingEditorConstruction(benchmark::State& state) {
+  const Scene s = make_scene(grid_for(state));
+  for (auto _ : state) {
+    ShadingEditor editor(s.mesh.V, s.mesh.F);
+    benchmark::DoNotOptimize(editor.vertices().data());
+  }
+  state.counters["vertices"] = static_cast<double>(s.mesh.V.rows());
+}
+BENCHMARK(BM_ShadingEditorConstruction)
+    ->Arg(125)
+    ->Arg(200)
+    ->Arg(265)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
 
 }  // namespace
 }  // namespace depict::shading

@@ -4,9 +4,11 @@
 #include <chrono>
 #include <cstdint>
 #include <cmath>
+#include <exception>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <utility>
 
 #include "depict/geometry/bvh.h"
@@ -38,8 +40,33 @@ struct Topology {
 
   // validate: run validate_mesh first. Refined meshes are
   // valid by construction and skip it.
-  Topology(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F, bool validate = true)
-      : bvh(V, F) {
+  //
+  // The BVH is built on a second thread while this one validates and
+  // builds the adjacency (the two are independent; the BVH is the larger
+  // part). Errors are reported as before: the BVH's (bad indices) first,
+  // then validate_mesh's.
+  Topology(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F, bool validate = true) {
+    std::exception_ptr bvh_error;
+    std::thread bvh_thread([&] {
+      try {
+        bvh = geometry::TriangleBvh(V, F);
+      } catch (...) {
+        bvh_error = std::current_exception();
+      }
+    });
+    try {
+      build(V, F, validate);
+    } catch (...) {
+      bvh_thread.join();
+      if (bvh_error) std::rethrow_exception(bvh_error);
+      throw;
+    }
+    bvh_thread.join();
+    if (bvh_error) std::rethrow_exception(bvh_error);
+  }
+
+ private:
+  void build(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F, bool validate) {
     if (validate) geometry::validate_mesh(V, F);
     // Face adjacency from sorted directed edges (F(f, k) -> F(f, k + 1)).
     std::vector<std::pair<std::uint64_t, int>> half;  // (undirected key, 3 f + k)
