@@ -97,7 +97,6 @@ class TextureModal:
         except ts.TextureOperationError as error:
             self.report({'ERROR'}, str(error))
             return {'CANCELLED'}
-        self._layer_uid = self._session.uid
         self._cursor = self._xy(event)
         self._changed = False
         result = self.start(context, event)
