@@ -1,0 +1,471 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""End-to-end GUI test: one model through all three tools in one Blender 3.4 window.
+
+Run through tests/gui/run_gui_test.sh (fresh user resources, the staged
+add-on, Xvfb); the timer-driven generator and the simulated events follow
+tests/gui/test_surface_probe.py. The thesis's workflow (drawing -> model ->
+detail -> texture), on the bundled teddy bear:
+
+  1. Annotate: depict.load_annotations (teddy_bear.json) gives the model,
+     depict.annotate_drawing splits the viewport into the 2D work view and a
+     checking view. The Annotate tool: one simulated mouse stroke beside the
+     bear adds a generalized cylinder, whose part mesh appears.
+  2. Shading: the head selected, the spare key F18 starts depict.shading_draw;
+     a darkening drag over the left eye socket, Enter. The head's mesh
+     changed and its stroke list holds one stroke.
+  3. Texture: depict.add_texture puts flower.png on the body at the work
+     view's pixel over the belly (the operator stands for the file browser);
+     the Deform tool drags from a press pixel to a release pixel: one pin,
+     and the texture point that was under the press pixel (read through
+     Blender's own ray cast and the UV map) is under the release pixel.
+  4. Back to the model: the Annotate tool drags the head's MOVE handle. The
+     head is rebuilt and its stroke replayed on the new surface (model
+     status "... replayed"), still one stroke; the textured body either
+     follows or keeps its surface, and the status says which. Ctrl+Z puts
+     the head, its stroke and its mesh back.
+
+Screenshots in --out: workflow_model.png, workflow_annotate.png,
+workflow_shading.png, workflow_texture.png, workflow_edit.png,
+workflow_undone.png, and for the tutorial (docs/tutorial.md) the sidebar's
+Depict tab (tutorial_panels.png) and downscaled crops of the work view:
+tutorial_annotate.png, tutorial_shading.png, tutorial_texture.png,
+tutorial_edit.png. Exit 0 on success, 1 on the
+first failed check, 2 from the watchdog.
+"""
+
+import hashlib
+import os
+import sys
+import threading
+import time
+import traceback
+from pathlib import Path
+
+import addon_utils
+import bpy
+import numpy as np
+from bpy_extras import view3d_utils
+from mathutils import Vector
+
+SHADING_KEY = 'F18'
+STEP = 0.04
+SETTLE = 0.3
+WATCHDOG_SECONDS = 240     # below the CTest timeout (300 s)
+UV_TOLERANCE = 3e-3        # UV units: float32 UV maps, integer event pixels
+DRAWINGS = Path(__file__).resolve().parents[2] / "blender_scripts" / "data" / "drawings"
+ANNOTATE_TOOL = "depict.annotate_tool"
+DEFORM_TOOL = "depict.texture_deform_tool"
+
+
+def _out_dir():
+    argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
+    out = os.environ.get("DEPICT_GUI_OUT", os.path.join(os.getcwd(), "build", "gui"))
+    if "--out" in argv:
+        out = argv[argv.index("--out") + 1]
+    os.makedirs(out, exist_ok=True)
+    return out
+
+
+OUT = _out_dir()
+_START = time.monotonic()
+
+
+class CheckFailed(Exception):
+    pass
+
+
+def check(condition, message):
+    if not condition:
+        raise CheckFailed(message)
+    print(f"  ok: {message}", flush=True)
+
+
+def phase(message):
+    print(f"[{time.monotonic() - _START:5.1f} s] {message}", flush=True)
+
+
+def finish(code, message):
+    print(message, flush=True)
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
+# --- Blender helpers -------------------------------------------------------------
+
+def window():
+    return bpy.context.window_manager.windows[0]
+
+
+def views():
+    return sorted((a for a in window().screen.areas if a.type == 'VIEW_3D'), key=lambda a: a.x)
+
+
+def work_view():
+    """(area, region, rv3d) of the 2D work view (the leftmost 3D viewport, through the camera)."""
+    area = views()[0]
+    region = next(r for r in area.regions if r.type == 'WINDOW')
+    return area, region, area.spaces.active.region_3d
+
+
+def override():
+    area, region, _ = work_view()
+    return bpy.context.temp_override(window=window(), area=area, region=region)
+
+
+def save_crop(path, name, box, scale):
+    """A downscaled PNG of a window box (x0, y0, x1, y1) of a screenshot, through Blender's image API."""
+    image = bpy.data.images.load(path)
+    try:
+        w, h = image.size
+        pixels = np.empty(w * h * 4, dtype=np.float32)
+        image.pixels.foreach_get(pixels)
+        x0, y0, x1, y1 = box
+        crop = np.ascontiguousarray(pixels.reshape(h, w, 4)[y0:y1, x0:x1])
+        crop[..., 3] = 1.0
+        out = bpy.data.images.new("crop", x1 - x0, y1 - y0, alpha=False)
+        try:
+            out.pixels.foreach_set(crop.ravel())
+            if scale != 1.0:
+                out.scale(int((x1 - x0) * scale), int((y1 - y0) * scale))
+            out.filepath_raw = os.path.join(OUT, name)
+            out.file_format = 'PNG'
+            out.save()
+        finally:
+            bpy.data.images.remove(out)
+    finally:
+        bpy.data.images.remove(image)
+
+
+def work_box():
+    """The window box of the work view's main region (the tutorial's pictures)."""
+    _, region, _ = work_view()
+    return region.x, region.y, region.x + region.width, region.y + region.height
+
+
+def sidebar_box():
+    area = views()[-1]
+    region = next(r for r in area.regions if r.type == 'UI')
+    return region.x, region.y, region.x + region.width, region.y + region.height
+
+
+def screenshot(name, tutorial=None, box=None, scale=0.6):
+    path = os.path.join(OUT, name)
+    with override():
+        bpy.ops.wm.redraw_timer(type='DRAW_WIN_SWAP', iterations=1)
+        bpy.ops.screen.screenshot(filepath=path)
+    check(os.path.getsize(path) > 0, f"screenshot {path}")
+    if tutorial:
+        save_crop(path, tutorial, box or work_box(), scale)
+    return path
+
+
+def set_tool(idname):
+    with override():
+        bpy.ops.wm.tool_set_by_id(name=idname)
+    tool = bpy.context.workspace.tools.from_space_view3d_mode('OBJECT', create=False)
+    check(tool is not None and tool.idname == idname, f"the active tool is {idname}")
+
+
+def activate(obj):
+    for other in bpy.context.view_layer.objects:
+        other.select_set(other == obj)
+    bpy.context.view_layer.objects.active = obj
+
+
+def settings():
+    return bpy.context.scene.depict_annotate
+
+
+def parts():
+    from depict.annotate import model
+    return model.part_objects(bpy.context.scene)
+
+
+def part(name):
+    return next(o for o in parts().values() if o.name == name)
+
+
+def digest(mesh):
+    co = np.empty(len(mesh.vertices) * 3)
+    mesh.vertices.foreach_get("co", co)
+    loops = np.empty(len(mesh.loops), dtype=np.int32)
+    mesh.loops.foreach_get("vertex_index", loops)
+    return hashlib.sha1(co.tobytes() + loops.tobytes()).hexdigest()
+
+
+def loops(mesh):
+    out = np.empty(len(mesh.loops), dtype=np.int32)
+    mesh.loops.foreach_get("vertex_index", out)
+    return out
+
+
+def at(pixel):
+    """The work view's region pixel over a drawing pixel (origin top left, y down)."""
+    from depict.annotate import model
+    x, y = model.pixels_to_world(bpy.context.scene, [pixel])[0]
+    _, region, rv3d = work_view()
+    p = view3d_utils.location_3d_to_region_2d(region, rv3d, Vector((x, y, 0.0)))
+    return Vector((round(p.x), round(p.y)))
+
+
+class Mouse:
+    """Simulated mouse in the work view's region coordinates; moves in several steps."""
+
+    def __init__(self):
+        self.co = Vector((10.0, 10.0))
+
+    def _xy(self, co):
+        _, region, _ = work_view()
+        return region.x + int(round(co[0])), region.y + int(round(co[1]))
+
+    def move_to(self, target, steps=3):
+        start, target = self.co.copy(), Vector(target)
+        for i in range(1, steps + 1):
+            self.co = start.lerp(target, i / steps)
+            x, y = self._xy(self.co)
+            window().event_simulate('MOUSEMOVE', 'NOTHING', x=x, y=y)
+            yield STEP
+
+    def event(self, event_type, value, **modifiers):
+        x, y = self._xy(self.co)
+        window().event_simulate(event_type, value, x=x, y=y, **modifiers)
+        yield STEP
+
+    def press(self, event_type, **modifiers):
+        yield from self.event(event_type, 'PRESS', **modifiers)
+        yield from self.event(event_type, 'RELEASE', **modifiers)
+
+    def stroke(self, points, steps=2):
+        """Press at the first point, move through the others, release."""
+        yield from self.move_to(points[0])
+        yield from self.event('LEFTMOUSE', 'PRESS')
+        for p in points[1:]:
+            yield from self.move_to(p, steps)
+        yield from self.event('LEFTMOUSE', 'RELEASE')
+        yield SETTLE
+
+
+def uv_at_pixel(obj, pixel):
+    """obj's texture UV map interpolated where Blender's scene ray cast through a work-view pixel lands."""
+    _, region, rv3d = work_view()
+    origin = view3d_utils.region_2d_to_origin_3d(region, rv3d, pixel)
+    direction = view3d_utils.region_2d_to_vector_3d(region, rv3d, pixel)
+    origin = origin - 1000.0 * direction  # an orthographic view's origin is mid clip range: start in front
+    hit, location, _normal, polygon, hit_obj, _matrix = bpy.context.scene.ray_cast(
+        bpy.context.evaluated_depsgraph_get(), origin, direction)
+    check(hit and hit_obj == obj, f"pixel {tuple(pixel)} is on '{obj.name}' ({hit_obj and hit_obj.name})")
+    p = obj.matrix_world.inverted() @ location
+    mesh = obj.data
+    mesh.calc_loop_triangles()
+    uv_layer = mesh.uv_layers[mesh.depict_texture.layers[0].uv_map]
+    for tri in mesh.loop_triangles:
+        if tri.polygon_index != polygon:
+            continue
+        a, b, c = (mesh.vertices[v].co for v in tri.vertices)
+        n = (b - a).cross(c - a)
+        w = np.array([(c - b).cross(p - b).dot(n), (a - c).cross(p - c).dot(n), (b - a).cross(p - a).dot(n)])
+        w /= n.dot(n)
+        if w.min() >= -1e-6:
+            return w @ np.array([uv_layer.data[loop].uv[:] for loop in tri.loops])
+    raise CheckFailed(f"no triangle of polygon {polygon} holds the hit point")
+
+
+# --- scenario ---------------------------------------------------------------------
+
+def setup():
+    prefs = bpy.context.preferences
+    prefs.view.smooth_view = 0
+    prefs.system.viewport_aa = 'OFF'
+    addon_utils.enable("depict", default_set=True, handle_error=None)
+    from depict import native
+    check(native.problem() is None, f"native core loads ({native.problem()})")
+    keymap = bpy.context.window_manager.keyconfigs.addon.keymaps.new(name="3D View", space_type='VIEW_3D')
+    keymap.keymap_items.new("depict.shading_draw", SHADING_KEY, 'PRESS')
+    for obj in list(bpy.data.objects):
+        bpy.data.objects.remove(obj)
+    area = max((a for a in window().screen.areas if a.type == 'VIEW_3D'), key=lambda a: a.width * a.height)
+    region = next(r for r in area.regions if r.type == 'WINDOW')
+    with bpy.context.temp_override(window=window(), area=area, region=region):
+        check(bpy.ops.depict.load_annotations(filepath=str(DRAWINGS / "teddy_bear.json")) == {'FINISHED'},
+              "Load Annotations: the teddy bear's model")
+        check(bpy.ops.depict.annotate_drawing(filepath=str(DRAWINGS / "teddy_bear.png")) == {'FINISHED'},
+              "Annotate Drawing: the work view and the checking view")
+
+
+def scenario():
+    phase("set up: the annotated teddy bear, two views")
+    setup()
+    yield SETTLE  # the split areas get their sizes at the next redraw
+    check(len(views()) == 2 and work_view()[2].view_perspective == 'CAMERA',
+          "the work view looks through the drawing's camera, a second view checks the model")
+    scene = bpy.context.scene
+    # The Shading Edit display: the grey on screen is the widget's rho under the demo's light.
+    shading = scene.depict_shading
+    shading.light_source = 'DIRECTION'
+    shading.light_direction = (-0.25, 0.8, 0.55)
+    shading.kind, shading.mode, shading.value = 'SHADING', 'MULTIPLY', 0.3
+    shading.width, shading.softness, shading.pressure_width = 14.0, 0.5, False
+    for area in views():
+        space = area.spaces.active
+        space.shading.type, space.shading.light, space.shading.color_type = 'SOLID', 'STUDIO', 'MATERIAL'
+        space.overlay.show_floor = space.overlay.show_axis_x = space.overlay.show_axis_y = False
+    s = settings()
+    rv3d = work_view()[2]
+    zoom = rv3d.view_camera_zoom
+    with override():
+        bpy.ops.view3d.view_center_camera()  # the camera frame fills the work view ...
+    rv3d.view_camera_zoom = 0.5 * (zoom + rv3d.view_camera_zoom)  # ... half way there: the whole drawing
+    views()[-1].spaces.active.show_region_ui = True  # the checking view's sidebar
+    yield SETTLE
+    set_tool(ANNOTATE_TOOL)
+    with override():
+        bpy.ops.ed.undo_push(message="GUI test scene")
+    yield SETTLE
+    primitives = len(s.primitives)
+    check(primitives == 5 and {"head", "body"} <= {o.name for o in parts().values()},
+          f"the model has its 5 primitives and their parts ({sorted(o.name for o in parts().values())})")
+    mouse = Mouse()
+    # Ctrl+Wheel over the sidebar's tabs steps to the next tab (Tool -> View -> Depict); Blender 3.4
+    # has no Region.active_panel_category to set it.
+    x0, y0, x1, y1 = sidebar_box()
+    tabs = (x1 - 10, y1 - 80)  # on the tab strip: the panels' empty space passes events to the viewport
+    for _ in range(2):
+        window().event_simulate('MOUSEMOVE', 'NOTHING', x=tabs[0], y=tabs[1])
+        yield STEP
+        window().event_simulate('WHEELDOWNMOUSE', 'PRESS', x=tabs[0], y=tabs[1], ctrl=True)
+        yield SETTLE
+    screenshot("workflow_model.png", "tutorial_panels.png", sidebar_box(), 1.0)
+
+    phase("Annotate tool: a stroke beside the bear adds a cylinder")
+    before = set(parts())
+    yield from mouse.stroke([at(p) for p in ((332, 300), (342, 330), (350, 360), (354, 390))])
+    check(len(s.primitives) == primitives + 1 and s.primitives[-1].kind == 'CYLINDER',
+          f"the stroke made a generalized cylinder ({[p.kind for p in s.primitives]})")
+    new = set(parts()) - before
+    check(len(new) == 1, f"and one new part ({sorted(new)})")
+    stick = parts()[new.pop()]
+    check(stick.type == 'MESH' and len(stick.data.polygons) > 100, f"its mesh '{stick.name}' is in the model")
+    screenshot("workflow_annotate.png", "tutorial_annotate.png")
+
+    phase("Shading: a darkening stroke over the head's left eye socket")
+    head = part("head")
+    activate(head)
+    plain = digest(head.data)
+    shading.display = True
+    yield SETTLE
+    socket = [at(p) for p in ((128, 122), (136, 114), (148, 112), (158, 118))]
+    yield from mouse.move_to(socket[0])
+    yield from mouse.press(SHADING_KEY)
+    yield from mouse.event('LEFTMOUSE', 'PRESS')
+    for p in socket[1:]:
+        yield from mouse.move_to(p, 2)
+    yield from mouse.event('LEFTMOUSE', 'RELEASE')
+    yield SETTLE
+    yield from mouse.press('RET')
+    yield SETTLE
+    head = part("head")
+    check(len(head.depict_shading.strokes) == 1, f"the head's list holds one stroke ({len(head.depict_shading.strokes)})")
+    stroked = digest(head.data)
+    check(stroked != plain, "the head's mesh changed")
+    screenshot("workflow_shading.png", "tutorial_shading.png")
+    shading.display = False
+
+    phase("Texture: the flower on the body, then a Deform drag")
+    body = part("body")
+    activate(body)
+    with override():
+        result = bpy.ops.depict.add_texture('EXEC_DEFAULT', True, filepath=str(DRAWINGS / "flower.png"),
+                                            location=tuple(at((188, 262))), height=0.9, up=(0.0, 1.0, 0.0))
+    check(result == {'FINISHED'} and len(body.data.depict_texture.layers) == 1, "Add Texture puts the flower on the body")
+    for area in views():  # the workbench shows the active image node
+        area.spaces.active.shading.color_type = 'TEXTURE'
+    nodes = body.data.depict_texture.material.node_tree.nodes
+    layer = body.data.depict_texture.layers[0]
+    nodes.active = next(n for n in nodes if n.type == 'TEX_IMAGE' and n.image == layer.image)
+    set_tool(DEFORM_TOOL)
+    press, release = at((172, 250)), at((200, 272))
+    uv_press, uv_release = uv_at_pixel(body, press), uv_at_pixel(body, release)
+    check(np.linalg.norm(uv_press - uv_release) > 0.05, f"press and release show different texture points "
+                                                          f"({tuple(uv_press)}, {tuple(uv_release)})")
+    yield from mouse.move_to(press)
+    yield from mouse.event('LEFTMOUSE', 'PRESS')
+    yield from mouse.move_to(release, 5)
+    yield from mouse.event('LEFTMOUSE', 'RELEASE')
+    yield SETTLE
+    layer = body.data.depict_texture.layers[0]
+    check(len(layer.pins) == 1, "the drag left one pin")
+    moved = uv_at_pixel(body, release)
+    check(np.linalg.norm(moved - uv_press) < UV_TOLERANCE,
+          f"the texture point under the press pixel {tuple(uv_press)} is under the release pixel {tuple(moved)}")
+    screenshot("workflow_texture.png", "tutorial_texture.png")
+    textured, body_loops = digest(body.data), loops(body.data)
+
+    phase("Back to the model: drag the head's MOVE handle")
+    set_tool(ANNOTATE_TOOL)
+    head_id = next(p.id for p in s.primitives if p.name == "head")
+    from depict.annotate import model
+    centre_before = tuple(model.primitive_dict(next(p for p in s.primitives if p.id == head_id))["center"])
+    yield from mouse.move_to(at((184, 118)))
+    yield from mouse.event('LEFTMOUSE', 'PRESS')
+    yield from mouse.move_to(at((184, 110)), 3)
+    yield from mouse.event('LEFTMOUSE', 'RELEASE')
+    yield SETTLE
+    centre = tuple(model.primitive_dict(next(p for p in s.primitives if p.id == head_id))["center"])
+    check(centre[1] > centre_before[1] + 0.04, f"the head moved up ({centre_before} -> {centre})")
+    head = part("head")
+    status = s.status
+    print(f"  model status: {status}", flush=True)
+    check("'head': 1 shading stroke(s) replayed" in status, "the status says the head's stroke was replayed")
+    check(len(head.depict_shading.strokes) == 1 and digest(head.data) not in (stroked, plain),
+          "the head has its stroke on its new surface")
+    body = part("body")
+    check(len(body.data.depict_texture.layers[0].pins) == 1, "the body keeps its texture and pin")
+    if "'body' kept its surface" in status:
+        check(digest(body.data) == textured, "the body kept its surface, and the status says so")
+    else:
+        check(np.array_equal(loops(body.data), body_loops), "the body followed with the same triangles")
+    screenshot("workflow_edit.png", "tutorial_edit.png")
+
+    phase("Ctrl+Z steps back")
+    yield from mouse.move_to(at((360, 40)))
+    yield from mouse.press('Z', ctrl=True)
+    yield SETTLE
+    s = settings()
+    centre = tuple(model.primitive_dict(next(p for p in s.primitives if p.id == head_id))["center"])
+    check(np.allclose(centre, centre_before), f"Ctrl+Z puts the head back ({centre})")
+    head = part("head")
+    check(len(head.depict_shading.strokes) == 1 and digest(head.data) == stroked,
+          "with its stroke and its stroked mesh")
+    body = part("body")
+    check(len(body.data.depict_texture.layers[0].pins) == 1 and digest(body.data) == textured,
+          "the body as it was after the Deform drag")
+    screenshot("workflow_undone.png")
+
+
+_steps = scenario()
+
+
+def _tick():
+    try:
+        return next(_steps)
+    except StopIteration:
+        phase("done")
+        finish(0, f"PASS: workflow GUI test (screenshots in {OUT})")
+    except CheckFailed as failure:
+        finish(1, f"FAIL: {failure}")
+    except Exception:
+        traceback.print_exc()
+        finish(1, "FAIL: exception in the GUI scenario")
+    return None
+
+
+def _stalled():
+    finish(2, f"FAIL: GUI scenario still running after {WATCHDOG_SECONDS} s")
+
+
+bpy.context.preferences.view.show_splash = False
+watchdog = threading.Timer(WATCHDOG_SECONDS, _stalled)
+watchdog.daemon = True
+watchdog.start()
+bpy.app.timers.register(_tick, first_interval=0.5, persistent=True)
