@@ -36,9 +36,6 @@ texture_tool_glue.png, texture_tool_place.png, texture_tool_blend.png.
 import os
 import sys
 import tempfile
-import threading
-import time
-import traceback
 
 import addon_utils
 import bpy
@@ -46,73 +43,17 @@ import numpy as np
 from bpy_extras import view3d_utils
 from mathutils import Vector
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from gui_harness import (CheckFailed, Mouse, check, largest_view3d, override, phase, run, screenshot,  # noqa: E402
+                         window)
+
 PLACE_KEY = 'F13'          # the add-on's spare key for depict.texture_place
-STEP = 0.03
 SETTLE = 0.25
 DRAG_STEPS = 4
 UV_TOLERANCE = 2e-3        # UV units: float32 UV maps, integer event pixels
 WATCHDOG_SECONDS = 200
 MESH_NAME = "Canvas"
-
-
-def _out_dir():
-    argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
-    out = os.environ.get("DEPICT_GUI_OUT", os.path.join(os.getcwd(), "build", "gui"))
-    if "--out" in argv:
-        out = argv[argv.index("--out") + 1]
-    os.makedirs(out, exist_ok=True)
-    return out
-
-
-OUT = _out_dir()
-_START = time.monotonic()
-
-
-class CheckFailed(Exception):
-    pass
-
-
-def check(condition, message):
-    if not condition:
-        raise CheckFailed(message)
-    print(f"  ok: {message}", flush=True)
-
-
-def phase(message):
-    print(f"[{time.monotonic() - _START:5.1f} s] {message}", flush=True)
-
-
-def finish(code, message):
-    print(message, flush=True)
-    sys.stdout.flush()
-    sys.stderr.flush()
-    os._exit(code)
-
-
-# --- Blender helpers -------------------------------------------------------------
-
-def window():
-    return bpy.context.window_manager.windows[0]
-
-
-def view3d():
-    areas = [a for a in window().screen.areas if a.type == 'VIEW_3D']
-    area = max(areas, key=lambda a: a.width * a.height)
-    region = next(r for r in area.regions if r.type == 'WINDOW')
-    return area, region, area.spaces.active.region_3d
-
-
-def override():
-    area, region, _ = view3d()
-    return bpy.context.temp_override(window=window(), area=area, region=region)
-
-
-def screenshot(name):
-    path = os.path.join(OUT, name)
-    with override():
-        bpy.ops.wm.redraw_timer(type='DRAW_WIN_SWAP', iterations=1)
-        bpy.ops.screen.screenshot(filepath=path)
-    check(os.path.getsize(path) > 0, f"screenshot {path}")
+view3d = largest_view3d
 
 
 def set_tool(idname):
@@ -122,32 +63,11 @@ def set_tool(idname):
     check(tool is not None and tool.idname == idname, f"the active tool is {idname}")
 
 
-class Mouse:
-    """Simulated mouse in region coordinates; moves in several steps."""
-
-    def __init__(self):
-        self.co = Vector((10.0, 10.0))
-
-    def _xy(self, co):
-        _, region, _ = view3d()
-        return region.x + int(round(co[0])), region.y + int(round(co[1]))
+class TextureMouse(Mouse):
+    """The harness's mouse, with fewer steps per move and a drag that can end in a key."""
 
     def move_to(self, target, steps=2):
-        start, target = self.co.copy(), Vector(target)
-        for i in range(1, steps + 1):
-            self.co = start.lerp(target, i / steps)
-            x, y = self._xy(self.co)
-            window().event_simulate('MOUSEMOVE', 'NOTHING', x=x, y=y)
-            yield STEP
-
-    def event(self, event_type, value, **modifiers):
-        x, y = self._xy(self.co)
-        window().event_simulate(event_type, value, x=x, y=y, **modifiers)
-        yield STEP
-
-    def press(self, event_type, **modifiers):
-        yield from self.event(event_type, 'PRESS', **modifiers)
-        yield from self.event(event_type, 'RELEASE', **modifiers)
+        yield from super().move_to(target, steps)
 
     def drag(self, start, end, steps=DRAG_STEPS, finish='RELEASE'):
         yield from self.move_to(start)
@@ -288,7 +208,7 @@ def scenario():
     phase("Blender is up: setting up the scene")
     centre = setup_scene()
     yield SETTLE
-    mouse = Mouse()
+    mouse = TextureMouse()
     press, release = centre + Vector((-40, -25)), centre + Vector((45, 30))
     uv_press, uv_release = uv_at_pixel(press), uv_at_pixel(release)
     check(uv_distance(uv_press, uv_release) > 0.05, f"press and release show different texture points "
@@ -446,29 +366,4 @@ def scenario():
 
 # --- driver -------------------------------------------------------------------------
 
-_steps = scenario()
-
-
-def _tick():
-    try:
-        return next(_steps)
-    except StopIteration:
-        phase("done")
-        finish(0, f"PASS: texture tools GUI test (screenshots in {OUT})")
-    except CheckFailed as failure:
-        finish(1, f"FAIL: {failure}")
-    except Exception:
-        traceback.print_exc()
-        finish(1, "FAIL: exception in the GUI scenario")
-    return None
-
-
-def _stalled():
-    finish(2, f"FAIL: GUI scenario still running after {WATCHDOG_SECONDS} s")
-
-
-bpy.context.preferences.view.show_splash = False
-watchdog = threading.Timer(WATCHDOG_SECONDS, _stalled)
-watchdog.daemon = True
-watchdog.start()
-bpy.app.timers.register(_tick, first_interval=0.5, persistent=True)
+run(scenario(), "texture tools", WATCHDOG_SECONDS)
