@@ -172,6 +172,9 @@ def setup_scene():
         bpy.ops.mesh.primitive_grid_add(x_subdivisions=24, y_subdivisions=24, size=2.0)
     canvas = bpy.context.active_object
     canvas.name = MESH_NAME
+    # Solid shading shows the active UV map: without the grid's own, that is the texture's.
+    while len(canvas.data.uv_layers):
+        canvas.data.uv_layers.remove(canvas.data.uv_layers[0])
     canvas.location = (0.2, -0.1, 0.0)
     canvas.rotation_euler = (0.0, 0.0, 0.3)
     with override():
@@ -189,9 +192,9 @@ def setup_scene():
     check(result == {'FINISHED'} and len(canvas.data.depict_texture.layers) == 1,
           "depict.add_texture puts the picture on the grid")
     # Solid shading with the picture (Material Preview's Eevee redraws too slowly on Xvfb's
-    # software GL): the workbench shows the active image node through its UV Map node, though
-    # repeated (it ignores the CLIP extension). DEPICT_GUI_MATERIAL_PREVIEW=1 (for the docs'
-    # screenshots) shows the real material instead, in about twice the time.
+    # software GL): the workbench shows the active image node through the active UV map (the
+    # texture's), without the mask. DEPICT_GUI_MATERIAL_PREVIEW=1 (for the docs' screenshots)
+    # shows the real material instead, in about twice the time.
     shading = area.spaces.active.shading
     if os.environ.get("DEPICT_GUI_MATERIAL_PREVIEW") == "1":
         shading.type = 'MATERIAL'
