@@ -14,10 +14,11 @@ operators only:
               points (depict.place_texture), adjusted with a live constraint
               and pins (depict.drag_texture, depict.add_pin), blended with
               the airbrush (depict.blend_texture);
-  4. bake:    depict.bake_textures on the textured part, then the whole
-              model (a joined copy of the parts) baked into one image;
-  5. out:     <output>/depict_demo.glb (that copy: one mesh, one material,
-              one texture, skinned to the armature), <output>/depict_demo.blend
+  4. bake:    depict.bake_textures on the textured part, then
+              depict.export_model: the whole model (a joined copy of the
+              parts) baked into one image;
+  5. out:     <output>/depict_demo.glb (one mesh, one material, one
+              texture, skinned to the armature), <output>/depict_demo.blend
               (the parts and every tool's state, still editable), and Cycles
               renders from the drawing's view and two other angles:
               depict_demo_{drawing,three_quarter,side}.png.
@@ -195,51 +196,14 @@ def bake(progress, obj, resolution):
     progress.stage("bake", f"{obj.name}'s textures baked into one {resolution}² image")
 
 
-def export_gltf(progress, scene, addon, output, resolution):
-    """One mesh, one material, one texture, with the armature: a joined copy of
-    the parts whose whole appearance is baked into one image. The editable
-    parts stay as they are (the copy is removed after the export)."""
-    bake_module = sys.modules[addon + ".texture.bake"]
-    material_module = sys.modules[addon + ".texture.material"]
-    parts = list(sys.modules[addon + ".annotate.model"].part_objects(scene).values())
-    armatures = [o for o in scene.objects if o.type == 'ARMATURE']
-    copies = []
-    for obj in parts:
-        copy = obj.copy()
-        copy.data = obj.data.copy()
-        scene.collection.objects.link(copy)
-        copies.append(copy)
-    # The joined mesh keeps the active copy's own data: take a part that no
-    # Depict tool has touched, so no texture layers or strokes come along.
-    plain = [c for c in copies if not len(c.data.depict_texture.layers) and not len(c.depict_shading.strokes)]
-    active = (plain or copies)[0]
-    with bpy.context.temp_override(active_object=active, object=active, selected_objects=copies,
-                                   selected_editable_objects=copies):
-        bpy.ops.object.join()
-    joined = active
-    joined.name = joined.data.name = f"{STEM} (export)"
-    for key in list(joined.keys()):
-        del joined[key]  # the part's model keys: this copy is not a part of the editable model
-    image = bake_module.bake_appearance(bpy.context, joined, resolution, 4, uv_map="Depict Atlas",
-                                        name=f"{STEM} baked")
-    image.pack()
-    baked = material_module.baked_material(joined.data, image, "Depict Atlas")
-    joined.data.materials.clear()
-    joined.data.materials.append(baked)
-    joined.data.polygons.foreach_set("material_index", [0] * len(joined.data.polygons))
-
+def export_gltf(progress, scene, output, resolution):
+    """The whole model as one mesh with one baked texture and the armature
+    (depict.export_model: a joined copy, baked, exported, removed)."""
     path = output / f"{STEM}.glb"
-    for obj in scene.objects:
-        obj.select_set(obj == joined or obj in armatures)
-    bpy.ops.export_scene.gltf(filepath=str(path), use_selection=True, export_format='GLB')
-    mesh = joined.data
-    bpy.data.objects.remove(joined)
-    bpy.data.meshes.remove(mesh)
-    bpy.data.materials.remove(baked)
-    if not path.is_file():
-        fail(f"glTF export did not write {path}")
-    progress.stage("export", f"{path.name}: {len(parts)} parts joined, one {resolution}² texture, "
-                   f"one material, {sum(len(a.data.bones) for a in armatures)} bones")
+    run(bpy.ops.depict.export_model, filepath=str(path), resolution=resolution)
+    armatures = [o for o in scene.objects if o.type == 'ARMATURE']
+    progress.stage("export", f"{path.name}: the parts as one mesh, one {resolution}² texture, one material, "
+                   f"{sum(len(a.data.bones) for a in armatures)} bones")
     return path
 
 
@@ -293,7 +257,7 @@ def main():
     add_detail(progress, drawing, addon, detail["shading_strokes"], detail["light"]["direction"])
     textured = add_texture(progress, drawing, addon, detail["texture"])
     bake(progress, textured, args.bake_resolution)
-    export_gltf(progress, scene, addon, output, args.bake_resolution)
+    export_gltf(progress, scene, output, args.bake_resolution)
     render_views(progress, scene, output, args.samples, args.resolution)
     blend = output / f"{STEM}.blend"
     bpy.ops.wm.save_as_mainfile(filepath=str(blend), check_existing=False)

@@ -27,6 +27,17 @@ def draw_message(layout, message, icon='ERROR'):
         column.label(text=line, icon=icon if i == 0 else 'BLANK1')
 
 
+def draw_hint(layout, context, text, icon='INFO'):
+    """Draw a short hint as labels wrapped to the sidebar's current width."""
+    region = getattr(context, "region", None)
+    # About 7 pixels a character at the default UI scale, less the icon and margins.
+    scale = context.preferences.system.ui_scale if context.preferences else 1.0
+    width = int((region.width / scale - 50) / 7) if region is not None and region.width > 0 else _WRAP_WIDTH
+    column = layout.column(align=True)
+    for i, line in enumerate(textwrap.wrap(text, max(width, 16))):
+        column.label(text=line, icon=icon if i == 0 else 'BLANK1')
+
+
 def draw_native_status(layout):
     """Draw the native core's problem, if any. Returns True if it is usable."""
     problem = native.problem()
@@ -50,7 +61,7 @@ def _stage_panel(order, key, label, systems, hint):
     def draw(self, context):
         layout = self.layout
         draw_native_status(layout)
-        layout.label(text=hint, icon='INFO')
+        draw_hint(layout, context, hint)
         for system in systems:
             importlib.import_module("." + system, __package__).draw_panel(layout, context)
 
@@ -65,6 +76,6 @@ classes = (
                  "1. Model: strokes over the drawing make primitives"),
     _stage_panel(1, "shading", "Shading", ("shading",),
                  "2. Detail: draw shading on the model"),
-    _stage_panel(2, "texture", "Texture", ("texture", "touch"),
+    _stage_panel(2, "texture", "Texture", ("texture", "touch", "operators"),
                  "3. Texture: drop a picture, drag it into place"),
 )

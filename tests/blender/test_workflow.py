@@ -92,3 +92,38 @@ def test_a_textured_part_keeps_its_triangles_and_says_so(addon, tmp_path):
     assert "'head' kept its surface" in scene.depict_annotate.status
     # An untouched part followed the edit, and the texture still works.
     assert bpy.ops.depict.add_pin(face=front.face, barycentric=front.barycentric) == {'FINISHED'}
+
+
+def test_export_model_writes_one_baked_mesh_and_leaves_the_scene_as_it_was(addon, tmp_path):
+    import json
+    import struct
+
+    scene, parts = load_teddy()
+    assert bpy.ops.depict.make_armature() == {'FINISHED'}
+    stroke_head(scene, addon, parts["head"])
+    before = sorted(o.name for o in bpy.data.objects), sorted(m.name for m in bpy.data.materials), \
+        len(bpy.data.meshes), len(bpy.data.images)
+    path = tmp_path / "model.glb"
+    assert bpy.ops.depict.export_model(filepath=str(path), resolution=64) == {'FINISHED'}
+    after = sorted(o.name for o in bpy.data.objects), sorted(m.name for m in bpy.data.materials), \
+        len(bpy.data.meshes), len(bpy.data.images)
+    assert after == before
+    data = path.read_bytes()
+    length, kind = struct.unpack_from("<I4s", data, 12)
+    gltf = json.loads(data[20:20 + length])
+    assert len(gltf["meshes"]) == 1 and len(gltf["materials"]) == 1 and len(gltf["images"]) == 1
+    assert len(gltf["skins"]) == 1 and len(gltf["skins"][0]["joints"]) == 12
+    # The joined mesh has every part's triangles, the stroked head's refinement included.
+    triangles = sum(len(o.data.loop_triangles) for o in parts.values() if not o.data.loop_triangles.update())
+    accessor = gltf["accessors"][gltf["meshes"][0]["primitives"][0]["indices"]]
+    assert accessor["count"] == 3 * triangles
+
+
+def test_export_model_without_a_model_is_refused(addon, tmp_path):
+    import pytest
+
+    for obj in list(bpy.data.objects):
+        bpy.data.objects.remove(obj)
+    with pytest.raises(RuntimeError, match="no annotated model"):
+        bpy.ops.depict.export_model(filepath=str(tmp_path / "none.glb"))
+    assert not (tmp_path / "none.glb").exists()

@@ -61,7 +61,8 @@ def draw_panel(layout, context):
     row.operator("depict.save_annotations", icon='EXPORT', text="Save")
     if s.image is not None:
         layout.label(text=f"{s.image.name}: {s.width} x {s.height} px", icon='IMAGE_DATA')
-    layout.label(text="Annotate tool: strokes make primitives", icon='GREASEPENCIL')
+    from .. import interface
+    interface.draw_hint(layout, context, "Annotate tool: strokes make primitives", icon='GREASEPENCIL')
 
     layout.label(text=f"Primitives ({len(s.primitives)})")
     row = layout.row()

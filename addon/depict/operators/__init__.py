@@ -6,9 +6,19 @@ here and append the class to ``classes`` (the add-on registers them in this
 order and unregisters them in reverse).
 """
 
-from . import analyze_mesh, surface_probe
+from . import analyze_mesh, export_model, surface_probe
 
 classes = (
     analyze_mesh.DEPICT_OT_analyze_mesh,
+    export_model.DEPICT_OT_export_model,
     surface_probe.DEPICT_OT_surface_probe,
 )
+
+
+def draw_panel(layout, context):
+    """The workflow's last step, under the Texture panel: the whole model out."""
+    from ..annotate import model
+
+    if model.part_objects(context.scene):
+        layout.separator()
+        layout.operator("depict.export_model", icon='EXPORT')

@@ -42,7 +42,8 @@ def _smart_project(context, obj, uv_name, island_margin):
     finally:
         bpy.ops.object.mode_set(mode='OBJECT')
         view_layer.objects.active = previous_object
-    mesh.uv_layers.active_index = previous_active
+    if previous_active >= 0:  # a mesh without UV maps keeps the new one active (the bake needs one)
+        mesh.uv_layers.active_index = previous_active
 
 
 def _colour_source(material):
