@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <cmath>
 #include <exception>
+#include <limits>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -33,10 +35,23 @@ std::string fmt(double x) {
 }
 
 // Connectivity and ray queries for one mesh.
+//
+// Ray queries: a BVH over the faces of some earlier mesh of the session
+// (`base`, shared) and, after refinement, a small BVH over the faces that
+// differ from it (`patch`): refinement keeps the old vertices where they are
+// and rewrites only the faces under the stroke, so rebuilding a tree over
+// the whole mesh after every refined stroke would repeat work. A base face
+// whose row changed is stale and skipped. When the patch grows beyond a
+// quarter of the faces the next topology starts a fresh base.
 struct Topology {
   Faces adjacency;
   std::vector<std::vector<int>> rings;
-  geometry::TriangleBvh bvh;
+  std::shared_ptr<geometry::TriangleBvh> base;
+  std::shared_ptr<const Faces> base_faces;
+  Eigen::Index base_vertices = 0;
+  std::vector<char> stale;  // per base face
+  geometry::TriangleBvh patch;
+  std::vector<int> patch_face;  // face row of each patch face
 
   // validate: run validate_mesh first. Refined meshes are
   // valid by construction and skip it.
@@ -49,7 +64,7 @@ struct Topology {
     std::exception_ptr bvh_error;
     std::thread bvh_thread([&] {
       try {
-        bvh = geometry::TriangleBvh(V, F);
+        base = std::make_shared<geometry::TriangleBvh>(V, F);
       } catch (...) {
         bvh_error = std::current_exception();
       }
@@ -63,6 +78,67 @@ struct Topology {
     }
     bvh_thread.join();
     if (bvh_error) std::rethrow_exception(bvh_error);
+    base_faces = std::make_shared<const Faces>(F);
+    base_vertices = V.rows();
+  }
+
+  // The topology of a refinement of `before`'s mesh (same first vertices,
+  // unmoved; faces rewritten under the stroke), sharing its base tree.
+  Topology(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F, const Topology& before)
+      : base(before.base), base_faces(before.base_faces), base_vertices(before.base_vertices) {
+    build(V, F, /*validate=*/false);
+    const Faces& B = *base_faces;
+    stale.assign(static_cast<std::size_t>(B.rows()), 0);
+    Faces changed(F.rows(), 3);
+    Eigen::Index count = 0;
+    for (Eigen::Index f = 0; f < F.rows(); ++f) {
+      if (f < B.rows() && F.row(f) == B.row(f)) continue;
+      if (f < B.rows()) stale[static_cast<std::size_t>(f)] = 1;
+      changed.row(count++) = F.row(f);
+      patch_face.push_back(static_cast<int>(f));
+    }
+    for (Eigen::Index f = F.rows(); f < B.rows(); ++f) stale[static_cast<std::size_t>(f)] = 1;
+    if (4 * count > F.rows()) {
+      base = std::make_shared<geometry::TriangleBvh>(V, F);
+      base_faces = std::make_shared<const Faces>(F);
+      base_vertices = V.rows();
+      stale.clear();
+      patch_face.clear();
+      patch = geometry::TriangleBvh();
+      return;
+    }
+    patch = geometry::TriangleBvh(V, changed.topRows(count));
+  }
+
+  // Closest hit over the current faces.
+  std::optional<geometry::RayHit> intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
+                                            double t_min) const {
+    std::optional<geometry::RayHit> best;
+    double t = t_min;
+    while (const auto hit = base->intersect(origin, direction, t)) {
+      if (stale.empty() || !stale[static_cast<std::size_t>(hit->face)]) {
+        best = hit;
+        break;
+      }
+      t = std::nextafter(hit->t, std::numeric_limits<double>::infinity());
+    }
+    if (!patch_face.empty()) {
+      if (auto hit = patch.intersect(origin, direction, t_min)) {
+        hit->face = patch_face[static_cast<std::size_t>(hit->face)];
+        if (!best || hit->t < best->t) best = hit;
+      }
+    }
+    return best;
+  }
+  RayQuery rays() const {
+    return [this](const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, double t_min) {
+      return intersect(origin, direction, t_min);
+    };
+  }
+  // After the vertices moved (same faces).
+  void refit(const Eigen::Ref<const Vertices>& V) {
+    base->refit(V.topRows(base_vertices));
+    if (!patch_face.empty()) patch.refit(V);
   }
 
  private:
@@ -212,7 +288,8 @@ StrokeResult ShadingEditor::Impl::run(const Eigen::Ref<const Curve2>& points, co
         }
         for (Eigen::Index v = 0; v < work.V.rows(); ++v) work.frozen[v] = free_parents[v] == 0;
       }
-      work_topology = std::make_shared<Topology>(work.V, work.F, /*validate=*/false);
+      if (!topology) topology = std::make_shared<Topology>(current.V, current.F);
+      work_topology = std::make_shared<Topology>(work.V, work.F, *topology);
       mesh = &work;
     } else {
       result.refinement.V.resize(0, 3);
@@ -242,7 +319,7 @@ StrokeResult ShadingEditor::Impl::run(const Eigen::Ref<const Curve2>& points, co
 
   // Constraints (§2.5.2, §2.6.1).
   const auto tt = std::chrono::steady_clock::now();
-  StrokeTrace trace = trace_stroke(V, F, topo.adjacency, topo.bvh, camera, result.base_curve);
+  StrokeTrace trace = trace_stroke(V, F, topo.adjacency, topo.rays(), camera, result.base_curve);
   if (trace.crossings.empty()) {
     throw StrokeError(StrokeError::Kind::kMeshTooCoarse,
                       "The mesh is too coarse for this stroke: it crosses no edge. Enable refinement or zoom in.");
@@ -250,7 +327,7 @@ StrokeResult ShadingEditor::Impl::run(const Eigen::Ref<const Curve2>& points, co
   std::vector<Highlight> highlights;
   if (attributes.kind != StrokeKind::kSilhouette) {
     const Eigen::VectorXd intensity = vertex_intensities(V, F, camera, shading);
-    highlights = find_highlights(V, F, topo.rings, intensity, topo.bvh, camera, shading, options.targets.highlights);
+    highlights = find_highlights(V, F, topo.rings, intensity, topo.rays(), camera, shading, options.targets.highlights);
   }
   result.targets = stroke_targets(V, F, trace, camera, shading, attributes, highlights, options.targets);
   if (result.targets.terminated_at_highlight) {
@@ -344,7 +421,7 @@ StrokeResult ShadingEditor::apply_stroke(const Eigen::Ref<const Curve2>& points,
   impl_->current.F = result.F;
   impl_->current.frozen = ctx.work.frozen;
   if (topology_changed) impl_->topology = ctx.work_topology;  // built for the refined faces
-  impl_->topology->bvh.refit(impl_->current.V);
+  impl_->topology->refit(impl_->current.V);
   impl_->last = std::move(ctx);
   return result;
 }
@@ -385,7 +462,7 @@ StrokeResult ShadingEditor::resolve_last(const StrokeAttributes& attributes) {
       result.refine_seconds = result.trace_seconds = 0.0;
       result.total_seconds = seconds_since(t0);
       m.current.V = result.V;
-      m.topology->bvh.refit(m.current.V);
+      m.topology->refit(m.current.V);
       last.attributes = attributes;
       last.result = result;
       return result;
@@ -416,7 +493,7 @@ bool ShadingEditor::undo() {
   m.current = std::move(m.history.back());
   m.history.pop_back();
   if (same_faces && m.topology) {
-    m.topology->bvh.refit(m.current.V);
+    m.topology->refit(m.current.V);
   } else {
     m.topology = std::make_shared<Topology>(m.current.V, m.current.F);
   }

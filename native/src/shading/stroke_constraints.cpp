@@ -48,13 +48,18 @@ Eigen::Vector3d row3(const Eigen::Ref<const Vertices>& V, int i) { return V.row(
 double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
 
 // First hit of the view ray through pixel q.
-std::optional<geometry::RayHit> view_hit(const geometry::TriangleBvh& bvh, const Camera& camera,
-                                         const Eigen::Vector2d& q) {
+std::optional<geometry::RayHit> view_hit(const RayQuery& rays, const Camera& camera, const Eigen::Vector2d& q) {
   const Ray ray = camera.ray(q);
   const double t_min = camera.projection == Projection::kOrthographic
                            ? -std::numeric_limits<double>::infinity()
                            : 0.0;
-  return bvh.intersect(ray.origin, ray.direction, t_min);
+  return rays(ray.origin, ray.direction, t_min);
+}
+
+RayQuery query_of(const geometry::TriangleBvh& bvh) {
+  return [&bvh](const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, double t_min) {
+    return bvh.intersect(origin, direction, t_min);
+  };
 }
 
 // The projected triangle of a face and helpers for walking across it.
@@ -104,6 +109,12 @@ SurfacePoint make_surface_point(const Eigen::Ref<const Vertices>& V, const Eigen
 
 StrokeTrace trace_stroke(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
                          const Eigen::Ref<const Faces>& face_adjacency, const geometry::TriangleBvh& bvh,
+                         const Camera& camera, const Eigen::Ref<const Curve2>& curve) {
+  return trace_stroke(V, F, face_adjacency, query_of(bvh), camera, curve);
+}
+
+StrokeTrace trace_stroke(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
+                         const Eigen::Ref<const Faces>& face_adjacency, const RayQuery& bvh,
                          const Camera& camera, const Eigen::Ref<const Curve2>& curve) {
   if (face_adjacency.rows() != F.rows()) {
     throw std::invalid_argument("trace_stroke: face_adjacency must have #F rows");
@@ -248,6 +259,14 @@ std::vector<Highlight> find_highlights(const Eigen::Ref<const Vertices>& V, cons
                                        const Eigen::Ref<const Eigen::VectorXd>& intensities,
                                        const geometry::TriangleBvh& bvh, const Camera& camera,
                                        const ShadingModel& shading, const HighlightOptions& options) {
+  return find_highlights(V, F, vertex_adjacency, intensities, query_of(bvh), camera, shading, options);
+}
+
+std::vector<Highlight> find_highlights(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
+                                       const std::vector<std::vector<int>>& vertex_adjacency,
+                                       const Eigen::Ref<const Eigen::VectorXd>& intensities, const RayQuery& bvh,
+                                       const Camera& camera, const ShadingModel& shading,
+                                       const HighlightOptions& options) {
   const int n = static_cast<int>(V.rows());
   if (static_cast<int>(vertex_adjacency.size()) != n || intensities.size() != n) {
     throw std::invalid_argument("find_highlights: vertex_adjacency and intensities must have #V entries");

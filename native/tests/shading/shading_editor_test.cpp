@@ -375,6 +375,29 @@ TEST(ShadingEditor, RefinementKeepsLabelBordersAndLockedEdges) {
   EXPECT_EQ(editor.stroke_count(), 1);
 }
 
+TEST(ShadingEditor, StrokesAfterARefinedStrokeMatchAFreshSessionOnItsResult) {
+  // After refinement the session answers ray queries from the tree of the
+  // mesh before it plus a tree over the rewritten faces; a fresh session
+  // builds one tree over the refined mesh. Both must give the same strokes.
+  const auto mesh = geometry::grid_mesh(20, 20);  // 20-pixel cells
+  const Camera c = fixtures::top_camera(400.0);
+  StrokeAttributes a;
+  a.width = 30.0;
+  a.value = 0.8;
+  ShadingEditor editor(mesh.V, mesh.F);
+  const StrokeResult first = editor.apply_stroke(fixtures::line({150, 110}, {250, 290}), a, c, fixtures::frontal_light());
+  ASSERT_TRUE(first.refinement.changed());
+  ShadingEditor fresh(first.V, first.F);
+  // Across the refined band, and along it (refining it again).
+  for (const Curve2& stroke : {fixtures::line({100, 220}, {300, 180}), fixtures::line({160, 100}, {260, 280})}) {
+    const StrokeResult x = editor.apply_stroke(stroke, a, c, fixtures::frontal_light());
+    const StrokeResult y = fresh.apply_stroke(stroke, a, c, fixtures::frontal_light());
+    ASSERT_EQ(x.F, y.F);
+    EXPECT_EQ(x.targets.crossings.size(), y.targets.crossings.size());
+    EXPECT_EQ(x.V, y.V);
+  }
+}
+
 // The unit sphere seen from above at 200 pixels per unit, light = view: one
 // point highlight at the image centre.
 struct Sphere {

@@ -17,6 +17,9 @@
 
 #include <Eigen/Core>
 
+#include <functional>
+#include <optional>
+
 #include "depict/geometry/bvh.h"
 #include "depict/geometry/types.h"
 #include "depict/shading/camera.h"
@@ -75,6 +78,17 @@ StrokeTrace trace_stroke(const Eigen::Ref<const geometry::Vertices>& V,
                          const geometry::TriangleBvh& bvh, const Camera& camera,
                          const Eigen::Ref<const Curve2>& curve);
 
+// The closest hit of a ray with (V, F), t >= t_min: what trace_stroke and
+// find_highlights ask of a BVH. The overloads taking one let a caller
+// answer from several trees (ShadingEditor: the tree of the mesh before
+// refinement plus one over the faces refinement changed).
+using RayQuery = std::function<std::optional<geometry::RayHit>(const Eigen::Vector3d& origin,
+                                                               const Eigen::Vector3d& direction, double t_min)>;
+StrokeTrace trace_stroke(const Eigen::Ref<const geometry::Vertices>& V,
+                         const Eigen::Ref<const geometry::Faces>& F,
+                         const Eigen::Ref<const geometry::Faces>& face_adjacency, const RayQuery& rays,
+                         const Camera& camera, const Eigen::Ref<const Curve2>& curve);
+
 // A highlight: a connected set of front-facing vertices whose intensity is
 // within `tolerance` of a local maximum of vertex intensity (the peak).
 struct Highlight {
@@ -115,6 +129,12 @@ std::vector<Highlight> find_highlights(const Eigen::Ref<const geometry::Vertices
                                        const Eigen::Ref<const Eigen::VectorXd>& intensities,
                                        const geometry::TriangleBvh& bvh, const Camera& camera,
                                        const ShadingModel& shading, const HighlightOptions& options = {});
+std::vector<Highlight> find_highlights(const Eigen::Ref<const geometry::Vertices>& V,
+                                       const Eigen::Ref<const geometry::Faces>& F,
+                                       const std::vector<std::vector<int>>& vertex_adjacency,
+                                       const Eigen::Ref<const Eigen::VectorXd>& intensities, const RayQuery& rays,
+                                       const Camera& camera, const ShadingModel& shading,
+                                       const HighlightOptions& options = {});
 
 // Target of one crossed edge.
 struct EdgeTarget {
