@@ -95,27 +95,29 @@ class Mouse:
     """A simulated mouse in the region coordinates of ``view()``'s main
     region; moves in several steps, so modal tools see real motion."""
 
-    def __init__(self, view=largest_view3d, start=(10.0, 10.0)):
+    def __init__(self, view=largest_view3d, start=(10.0, 10.0), step=STEP, settle=SETTLE, move_steps=4):
         self.view = view
         self.co = Vector(start)
+        self.step, self.settle, self.move_steps = step, settle, move_steps
 
     def window_xy(self, co=None):
         _, region, _ = self.view()
         co = self.co if co is None else co
         return region.x + int(round(co[0])), region.y + int(round(co[1]))
 
-    def move_to(self, target, steps=4):
+    def move_to(self, target, steps=None):
         start, target = self.co.copy(), Vector(target)
+        steps = steps or self.move_steps
         for i in range(1, steps + 1):
             self.co = start.lerp(target, i / steps)
             x, y = self.window_xy()
             window().event_simulate('MOUSEMOVE', 'NOTHING', x=x, y=y)
-            yield STEP
+            yield self.step
 
     def event(self, event_type, value, **modifiers):
         x, y = self.window_xy()
         window().event_simulate(event_type, value, x=x, y=y, **modifiers)
-        yield STEP
+        yield self.step
 
     def press(self, event_type, **modifiers):
         """Press and release; both are queued, and handled in that order."""
@@ -129,7 +131,7 @@ class Mouse:
         for p in points[1:]:
             yield from self.move_to(p, steps)
         yield from self.event('LEFTMOUSE', 'RELEASE')
-        yield SETTLE
+        yield self.settle
 
 
 def run(scenario, name, watchdog_seconds):

@@ -34,14 +34,16 @@ Screenshots in --out: touch_place.png, touch_deform.png, touch_unplugged.png.
 
 import os
 import sys
-import threading
 import time
-import traceback
 
 import addon_utils
 import bpy
 import numpy as np
 from mathutils.geometry import intersect_point_tri
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from gui_harness import OUT, CheckFailed, check, largest_view3d, override, phase, run, window  # noqa: E402
+from gui_harness import screenshot as harness_screenshot  # noqa: E402
 
 START_KEY = 'F19'
 STEP = 0.05
@@ -53,66 +55,17 @@ DEVICE = {"name": "pipe touchscreen", "kind": "touchscreen", "slots": 10,
           "x": {"min": 0, "max": 12800}, "y": {"min": 0, "max": 8000}, "pressure": {"min": 0, "max": 255}}
 
 
-def _out_dir():
-    argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
-    out = os.environ.get("DEPICT_GUI_OUT", os.path.join(os.getcwd(), "build", "gui"))
-    if "--out" in argv:
-        out = argv[argv.index("--out") + 1]
-    os.makedirs(out, exist_ok=True)
-    return out
-
-
-OUT = _out_dir()
-_START = time.monotonic()
-
-
-class CheckFailed(Exception):
-    pass
-
-
-def check(condition, message):
-    if not condition:
-        raise CheckFailed(message)
-    print(f"  ok: {message}", flush=True)
-
-
-def phase(message):
-    print(f"[{time.monotonic() - _START:5.1f} s] {message}", flush=True)
-
-
-def finish(code, message):
-    print(message, flush=True)
-    sys.stdout.flush()
-    sys.stderr.flush()
-    os._exit(code)
-
-
-def window():
-    return bpy.context.window_manager.windows[0]
-
-
-def view3d():
-    areas = [a for a in window().screen.areas if a.type == 'VIEW_3D']
-    area = max(areas, key=lambda a: a.width * a.height)
-    region = next(r for r in area.regions if r.type == 'WINDOW')
-    return area, region, area.spaces.active.region_3d
-
-
-def override():
-    area, region, _ = view3d()
-    return bpy.context.temp_override(window=window(), area=area, region=region)
+view3d = largest_view3d
 
 
 def screenshot(name):
     """Material Preview for the picture (slow on Xvfb's software GL: only for screenshots)."""
-    path = os.path.join(OUT, name)
     shading = view3d()[0].spaces.active.shading
     shading.type = 'MATERIAL'
-    with override():
-        bpy.ops.wm.redraw_timer(type='DRAW_WIN_SWAP', iterations=1)
-        bpy.ops.screen.screenshot(filepath=path)
-    shading.type = 'SOLID'
-    check(os.path.getsize(path) > 0, f"screenshot {path}")
+    try:
+        return harness_screenshot(name)
+    finally:
+        shading.type = 'SOLID'
 
 
 def press(event_type, **modifiers):
@@ -368,29 +321,4 @@ def scenario():
     operator.frame_source_factory = None
 
 
-_steps = scenario()
-
-
-def _tick():
-    try:
-        return next(_steps)
-    except StopIteration:
-        phase("done")
-        finish(0, f"PASS: touch texture GUI test (screenshots in {OUT})")
-    except CheckFailed as failure:
-        finish(1, f"FAIL: {failure}")
-    except Exception:
-        traceback.print_exc()
-        finish(1, "FAIL: exception in the GUI scenario")
-    return None
-
-
-def _stalled():
-    finish(2, f"FAIL: GUI scenario still running after {WATCHDOG_SECONDS} s")
-
-
-bpy.context.preferences.view.show_splash = False
-watchdog = threading.Timer(WATCHDOG_SECONDS, _stalled)
-watchdog.daemon = True
-watchdog.start()
-bpy.app.timers.register(_tick, first_interval=0.5, persistent=True)
+run(scenario(), "touch texture", WATCHDOG_SECONDS)

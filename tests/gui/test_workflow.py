@@ -36,9 +36,6 @@ first failed check, 2 from the watchdog.
 import hashlib
 import os
 import sys
-import threading
-import time
-import traceback
 from pathlib import Path
 
 import addon_utils
@@ -46,6 +43,10 @@ import bpy
 import numpy as np
 from bpy_extras import view3d_utils
 from mathutils import Vector
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import gui_harness as harness  # noqa: E402
+from gui_harness import OUT, CheckFailed, Mouse, check, phase, run, window  # noqa: E402
 
 SHADING_KEY = 'F18'
 STEP = 0.04
@@ -55,46 +56,6 @@ UV_TOLERANCE = 3e-3        # UV units: float32 UV maps, integer event pixels
 DRAWINGS = Path(__file__).resolve().parents[2] / "blender_scripts" / "data" / "drawings"
 ANNOTATE_TOOL = "depict.annotate_tool"
 DEFORM_TOOL = "depict.texture_deform_tool"
-
-
-def _out_dir():
-    argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
-    out = os.environ.get("DEPICT_GUI_OUT", os.path.join(os.getcwd(), "build", "gui"))
-    if "--out" in argv:
-        out = argv[argv.index("--out") + 1]
-    os.makedirs(out, exist_ok=True)
-    return out
-
-
-OUT = _out_dir()
-_START = time.monotonic()
-
-
-class CheckFailed(Exception):
-    pass
-
-
-def check(condition, message):
-    if not condition:
-        raise CheckFailed(message)
-    print(f"  ok: {message}", flush=True)
-
-
-def phase(message):
-    print(f"[{time.monotonic() - _START:5.1f} s] {message}", flush=True)
-
-
-def finish(code, message):
-    print(message, flush=True)
-    sys.stdout.flush()
-    sys.stderr.flush()
-    os._exit(code)
-
-
-# --- Blender helpers -------------------------------------------------------------
-
-def window():
-    return bpy.context.window_manager.windows[0]
 
 
 def views():
@@ -109,8 +70,7 @@ def work_view():
 
 
 def override():
-    area, region, _ = work_view()
-    return bpy.context.temp_override(window=window(), area=area, region=region)
+    return harness.override(work_view)
 
 
 def save_crop(path, name, box, scale):
@@ -150,11 +110,8 @@ def sidebar_box():
 
 
 def screenshot(name, tutorial=None, box=None, scale=0.6):
-    path = os.path.join(OUT, name)
-    with override():
-        bpy.ops.wm.redraw_timer(type='DRAW_WIN_SWAP', iterations=1)
-        bpy.ops.screen.screenshot(filepath=path)
-    check(os.path.getsize(path) > 0, f"screenshot {path}")
+    """The window as OUT/name; with ``tutorial``, also a crop of it for the docs."""
+    path = harness.screenshot(name, work_view)
     if tutorial:
         save_crop(path, tutorial, box or work_box(), scale)
     return path
@@ -207,43 +164,6 @@ def at(pixel):
     _, region, rv3d = work_view()
     p = view3d_utils.location_3d_to_region_2d(region, rv3d, Vector((x, y, 0.0)))
     return Vector((round(p.x), round(p.y)))
-
-
-class Mouse:
-    """Simulated mouse in the work view's region coordinates; moves in several steps."""
-
-    def __init__(self):
-        self.co = Vector((10.0, 10.0))
-
-    def _xy(self, co):
-        _, region, _ = work_view()
-        return region.x + int(round(co[0])), region.y + int(round(co[1]))
-
-    def move_to(self, target, steps=3):
-        start, target = self.co.copy(), Vector(target)
-        for i in range(1, steps + 1):
-            self.co = start.lerp(target, i / steps)
-            x, y = self._xy(self.co)
-            window().event_simulate('MOUSEMOVE', 'NOTHING', x=x, y=y)
-            yield STEP
-
-    def event(self, event_type, value, **modifiers):
-        x, y = self._xy(self.co)
-        window().event_simulate(event_type, value, x=x, y=y, **modifiers)
-        yield STEP
-
-    def press(self, event_type, **modifiers):
-        yield from self.event(event_type, 'PRESS', **modifiers)
-        yield from self.event(event_type, 'RELEASE', **modifiers)
-
-    def stroke(self, points, steps=2):
-        """Press at the first point, move through the others, release."""
-        yield from self.move_to(points[0])
-        yield from self.event('LEFTMOUSE', 'PRESS')
-        for p in points[1:]:
-            yield from self.move_to(p, steps)
-        yield from self.event('LEFTMOUSE', 'RELEASE')
-        yield SETTLE
 
 
 def uv_at_pixel(obj, pixel):
@@ -325,7 +245,7 @@ def scenario():
     primitives = len(s.primitives)
     check(primitives == 5 and {"head", "body"} <= {o.name for o in parts().values()},
           f"the model has its 5 primitives and their parts ({sorted(o.name for o in parts().values())})")
-    mouse = Mouse()
+    mouse = Mouse(work_view, step=STEP, settle=SETTLE, move_steps=3)
     # Ctrl+Wheel over the sidebar's tabs steps to the next tab (Tool -> View -> Depict); Blender 3.4
     # has no Region.active_panel_category to set it.
     x0, y0, x1, y1 = sidebar_box()
@@ -443,29 +363,4 @@ def scenario():
     screenshot("workflow_undone.png")
 
 
-_steps = scenario()
-
-
-def _tick():
-    try:
-        return next(_steps)
-    except StopIteration:
-        phase("done")
-        finish(0, f"PASS: workflow GUI test (screenshots in {OUT})")
-    except CheckFailed as failure:
-        finish(1, f"FAIL: {failure}")
-    except Exception:
-        traceback.print_exc()
-        finish(1, "FAIL: exception in the GUI scenario")
-    return None
-
-
-def _stalled():
-    finish(2, f"FAIL: GUI scenario still running after {WATCHDOG_SECONDS} s")
-
-
-bpy.context.preferences.view.show_splash = False
-watchdog = threading.Timer(WATCHDOG_SECONDS, _stalled)
-watchdog.daemon = True
-watchdog.start()
-bpy.app.timers.register(_tick, first_interval=0.5, persistent=True)
+run(scenario(), "workflow", WATCHDOG_SECONDS)
