@@ -9,7 +9,10 @@ The first installs the legacy add-on zip the way Preferences > Add-ons >
 Install does (Blender 3.x); the second installs the extension zip the way
 Preferences > Get Extensions > Install from Disk does (Blender 4.2+, the
 bpy module). The profile must be empty (run_clean_profile.sh makes one), so
-the add-on that runs is the one inside the package. The smoke scenario:
+the add-on that runs is the one inside the package; with the Blender
+binary, the preferences are then saved with the add-on enabled and Blender
+is started again in the background, where add-ons register before any key
+configuration exists. The smoke scenario:
 the native core loads from the package, depict.analyze_mesh writes its
 curvature attribute, depict.add_texture and depict.place_texture lay a
 generated picture on a sphere, and the texture layer survives saving and
@@ -107,7 +110,38 @@ def smoke(bpy, name, profile):
     bpy.ops.wm.open_mainfile(filepath=str(path))
     reopened = bpy.data.objects[sphere_name]
     check(len(reopened.data.depict_texture.layers) == 1, "the texture layer did not survive reopening")
+    if bpy.app.binary_path:  # the Blender binary; the bpy module ("") does not load saved add-ons on import
+        restart_with_the_addon_enabled(bpy, name)
     print(f"install_smoke: {name} installed into {profile} and working")
+
+
+RESTART_CHECK = """
+import sys, bpy
+enabled = {name!r} in bpy.context.preferences.addons
+operators = hasattr(bpy.types, "DEPICT_OT_add_texture") and hasattr(bpy.types, "DEPICT_OT_shading_stroke")
+print("restart:", "enabled" if enabled else "NOT enabled", "operators" if operators else "NO operators")
+sys.stdout.flush()
+import os
+os._exit(0 if enabled and operators else 1)
+"""
+
+
+def restart_with_the_addon_enabled(bpy, name):
+    """Save the preferences with the add-on enabled, start Blender again in
+    the background with them (no --factory-startup: the add-on registers
+    during start-up, before any key configuration exists), and check that
+    it registered cleanly."""
+    import subprocess
+
+    bpy.context.preferences.use_preferences_save = True
+    check(bpy.ops.wm.save_userpref() == {'FINISHED'}, "saving the preferences failed")
+    script = RESTART_CHECK.format(name=name)
+    command = [bpy.app.binary_path, "--background", "--python-exit-code", "1", "--python-expr", script]
+    result = subprocess.run(command, capture_output=True, text=True, timeout=240)
+    output = result.stdout + result.stderr
+    check(result.returncode == 0 and "Exception in module register()" not in output
+          and "Traceback" not in output,
+          f"a restart with the add-on enabled failed ({result.returncode}):\n{output[-3000:]}")
 
 
 def main():

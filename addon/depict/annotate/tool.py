@@ -31,6 +31,7 @@ from bpy_extras import view3d_utils
 from gpu_extras.batch import batch_for_shader
 
 from .. import native
+from ..utils import workspace_tools
 from . import handles, model, operators, schema
 from .messages import explain
 
@@ -467,7 +468,7 @@ classes = (DEPICT_OT_annotate_stroke,)
 
 def register():
     global _overlay
-    bpy.utils.register_tool(DEPICT_WT_annotate, separator=True)
+    workspace_tools.register(DEPICT_WT_annotate, separator=True)
     _overlay = bpy.types.SpaceView3D.draw_handler_add(_draw_overlay, (), 'WINDOW', 'POST_VIEW')
 
 
@@ -476,4 +477,4 @@ def unregister():
     if _overlay is not None:
         bpy.types.SpaceView3D.draw_handler_remove(_overlay, 'WINDOW')
         _overlay = None
-    bpy.utils.unregister_tool(DEPICT_WT_annotate)
+    workspace_tools.unregister(DEPICT_WT_annotate)

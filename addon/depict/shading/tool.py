@@ -23,6 +23,7 @@ from bpy.props import BoolProperty
 from gpu_extras.batch import batch_for_shader
 
 from .. import native
+from ..utils import workspace_tools
 from . import display, engine, history, operators, views
 
 _NAVIGATION_EVENTS = {
@@ -336,8 +337,8 @@ classes = (DEPICT_OT_shading_draw,)
 
 
 def register():
-    bpy.utils.register_tool(DepictShadingStrokeTool, separator=True)
+    workspace_tools.register(DepictShadingStrokeTool, separator=True)
 
 
 def unregister():
-    bpy.utils.unregister_tool(DepictShadingStrokeTool)
+    workspace_tools.unregister(DepictShadingStrokeTool)

@@ -10,6 +10,7 @@ import bpy
 import numpy as np
 from bpy.props import FloatProperty, PointerProperty
 
+from ...utils import workspace_tools
 from .. import session as ts
 from . import draw, operators
 
@@ -192,7 +193,7 @@ _keymap_items = []
 def register():
     bpy.types.Scene.depict_texture_tools = PointerProperty(type=DepictTextureToolSettings)
     for i, tool in enumerate(TOOLS):
-        bpy.utils.register_tool(tool, separator=(i == 0), after={TOOLS[i - 1].bl_idname} if i else None)
+        workspace_tools.register(tool, separator=(i == 0), after={TOOLS[i - 1].bl_idname} if i else None)
     _handlers.append(bpy.types.SpaceView3D.draw_handler_add(_draw_glue, (), 'WINDOW', 'POST_VIEW'))
     _handlers.append(bpy.types.SpaceView3D.draw_handler_add(_draw_pins, (), 'WINDOW', 'POST_PIXEL'))
     keyconfig = bpy.context.window_manager.keyconfigs.addon
@@ -213,5 +214,5 @@ def unregister():
         bpy.types.SpaceView3D.draw_handler_remove(handler, 'WINDOW')
     _handlers.clear()
     for tool in reversed(TOOLS):
-        bpy.utils.unregister_tool(tool)
+        workspace_tools.unregister(tool)
     del bpy.types.Scene.depict_texture_tools
