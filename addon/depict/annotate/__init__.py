@@ -89,6 +89,12 @@ def draw_panel(layout, context):
         row.alert = bool(a.status)
         row.label(text=schema.describe(model.annotation_dict(a)), icon='ERROR' if a.status else 'LINKED')
         row.operator("depict.remove_annotation", text="", icon='X').index = i
+        if a.kind == 'CONNECTION':
+            # Which surface of each primitive the connection curve lies on (§3.4: front or back).
+            row = layout.row(align=True)
+            row.label(text="", icon='BLANK1')
+            row.prop(a, "first_side", text="")
+            row.prop(a, "second_side", text="")
         if a.status:
             layout.label(text=a.status, icon='BLANK1')
     col = layout.column(align=True)
