@@ -192,7 +192,9 @@ def add_texture(progress, drawing, addon, steps):
 
 def bake(progress, obj, resolution):
     activate(obj)
-    run(bpy.ops.depict.bake_textures, resolution=resolution, margin=4)
+    # assign=False: the part keeps showing its live Depict material, so the
+    # textures stay editable by hand in the saved file (the bake is kept).
+    run(bpy.ops.depict.bake_textures, resolution=resolution, margin=4, assign=False)
     progress.stage("bake", f"{obj.name}'s textures baked into one {resolution}² image")
 
 

@@ -100,15 +100,18 @@ def check_render(path):
 def check_blend(path):
     bpy.ops.wm.open_mainfile(filepath=str(path))
     scene = bpy.context.scene
-    settings = scene.depict_annotate
-    check(len(settings.primitives) == 5 and len(settings.annotations) == 8,
-          f"annotated model: {len(settings.primitives)} primitives, {len(settings.annotations)} annotations")
+    model = scene.depict_annotate
+    check(len(model.primitives) == 5 and len(model.annotations) == 8,
+          f"annotated model: {len(model.primitives)} primitives, {len(model.annotations)} annotations")
     objects = bpy.data.objects
     head, body = objects["head"], objects["body"]
     check(len(head.depict_shading.strokes) == 3 and len(body.depict_shading.strokes) == 1,
           "the stroke lists did not survive")
     layers = body.data.depict_texture.layers
     check(len(layers) == 1 and len(layers[0].pins) == 3, "the texture layer or its pins did not survive")
+    texture_settings = body.data.depict_texture
+    check(body.data.materials[0] == texture_settings.material and texture_settings.baked_material is not None,
+          "the body should show its live Depict material, with the bake kept beside it")
     bones, parts = expected_bones(scene)
     armatures = [o for o in scene.objects if o.type == 'ARMATURE']
     check(len(armatures) == 1 and len(armatures[0].data.bones) == bones,
