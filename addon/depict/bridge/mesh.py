@@ -53,15 +53,20 @@ class TriangleArrays:
     triangle_loops: np.ndarray
 
 
-def read_positions(mesh):
-    """Vertex positions, (n, 3) float64."""
+def read_positions_float32(mesh):
+    """Vertex positions as Blender stores them, (n, 3) float32."""
     n = len(mesh.vertices)
     buffer = np.empty(n * 3, dtype=np.float32)
     if _POSITION_ATTRIBUTE:
         mesh.attributes["position"].data.foreach_get("vector", buffer)
     else:
         mesh.vertices.foreach_get("co", buffer)
-    return _triangles.as_vertices(buffer.reshape(n, 3))
+    return buffer.reshape(n, 3)
+
+
+def read_positions(mesh):
+    """Vertex positions, (n, 3) float64."""
+    return _triangles.as_vertices(read_positions_float32(mesh))
 
 
 def write_positions(mesh, V):

@@ -15,6 +15,7 @@ from .. import native, preferences
 from ..bridge import mesh as bridge_mesh
 from ..bridge import triangles
 from ..utils import curvature
+from ..utils.context import poll_mesh
 
 CURVATURE_ATTRIBUTE = "depict_mean_curvature"
 COLOR_ATTRIBUTE = "depict_mean_curvature_color"
@@ -29,14 +30,7 @@ class DEPICT_OT_analyze_mesh(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        obj = context.active_object
-        if obj is None or obj.type != 'MESH':
-            cls.poll_message_set("The active object must be a mesh")
-            return False
-        if context.mode != 'OBJECT':
-            cls.poll_message_set("Switch to Object Mode first")
-            return False
-        return True
+        return poll_mesh(cls, context)
 
     def execute(self, context):
         core = native.require(self)

@@ -188,7 +188,7 @@ def frozen_mask(mesh, group_index, params):
 def mesh_hash(mesh):
     """Fingerprint of a mesh's positions and faces (stroke list consistency)."""
     digest = hashlib.sha1()
-    digest.update(bridge_mesh.read_positions(mesh).astype(np.float32).tobytes())
+    digest.update(bridge_mesh.read_positions_float32(mesh).tobytes())
     digest.update(bridge_mesh.loop_vertices(mesh).tobytes())
     return digest.hexdigest()
 
@@ -255,7 +255,7 @@ def apply_stroke(core, mesh, params, group_index=None):
     roi = np.asarray(result["roi"], dtype=np.int64)
     new_count = result["V"].shape[0] - used.size
     old_roi = roi[roi < used.size]
-    positions = mesh_data.read_positions_float32(mesh)
+    positions = bridge_mesh.read_positions_float32(mesh)
     # Only ROI rows change: every other vertex keeps its float32 bits.
     positions[used[old_roi]] = to_local(result["V"][old_roi], M).astype(np.float32)
     new_positions = to_local(result["V"][used.size:], M).astype(np.float32)
@@ -284,7 +284,7 @@ def write_resolved(mesh, session, result):
     """
     used, n_before = session.used, session.tris.V.shape[0]
     nu = used.size
-    positions = mesh_data.read_positions_float32(mesh)
+    positions = bridge_mesh.read_positions_float32(mesh)
     if positions.shape[0] != n_before + result["V"].shape[0] - nu:
         raise ShadingFailure(f"'{mesh.name}' no longer has the vertices of its last stroke")
     roi = np.asarray(result["roi"], dtype=np.int64)

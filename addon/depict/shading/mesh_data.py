@@ -35,7 +35,6 @@ import numpy as np
 from ..bridge import mesh as bridge_mesh
 from ..bridge import triangles
 
-_POSITION_ATTRIBUTE = bpy.app.version >= (3, 5, 0)
 # Blender 3.5+: UV maps are generic FLOAT2 corner attributes.
 _UV_ARE_ATTRIBUTES = bpy.app.version >= (3, 5, 0)
 _SCULPT_MASK = ".sculpt_mask"
@@ -51,17 +50,6 @@ _LAYOUT = {
     'INT8': ("value", 1, False),
     'BOOLEAN': ("value", 1, False),
 }
-
-
-def read_positions_float32(mesh):
-    """Vertex positions as Blender stores them, (n, 3) float32."""
-    n = len(mesh.vertices)
-    buffer = np.empty(n * 3, dtype=np.float32)
-    if _POSITION_ATTRIBUTE:
-        mesh.attributes["position"].data.foreach_get("vector", buffer)
-    else:
-        mesh.vertices.foreach_get("co", buffer)
-    return buffer.reshape(n, 3)
 
 
 def _mask_layer(mesh):

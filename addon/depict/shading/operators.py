@@ -20,6 +20,7 @@ from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProp
                        StringProperty)
 
 from .. import native
+from ..utils import context as context_checks
 from . import engine, history, views
 from .properties import FROZEN_ITEMS, KIND_ITEMS, LIGHT_ITEMS, MODE_ITEMS, DepictStrokePoint
 
@@ -35,12 +36,7 @@ _FROM_SCENE = ("kind", "mode", "width", "softness", "opacity", "value", "light_s
 
 
 def mesh_problem(context):
-    obj = context.active_object
-    if obj is None or obj.type != 'MESH':
-        return "The active object must be a mesh"
-    if context.mode != 'OBJECT':
-        return "Shading strokes work in Object Mode"
-    return None
+    return context_checks.mesh_problem(context)
 
 
 def stroke_view(context, space):
@@ -134,10 +130,7 @@ class DEPICT_OT_shading_stroke(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        problem = mesh_problem(context)
-        if problem:
-            cls.poll_message_set(problem)
-        return problem is None
+        return context_checks.poll_mesh(cls, context)
 
     def execute(self, context):
         settings = context.scene.depict_shading
@@ -176,8 +169,7 @@ class _StrokeListOperator:
 
     @classmethod
     def poll(cls, context):
-        if mesh_problem(context):
-            cls.poll_message_set(mesh_problem(context))
+        if not context_checks.poll_mesh(cls, context):
             return False
         obj, item = _active_item(context)
         if item is None:

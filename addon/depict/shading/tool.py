@@ -24,6 +24,7 @@ from gpu_extras.batch import batch_for_shader
 
 from .. import native
 from ..utils import workspace_tools
+from ..utils.context import window_region
 from . import display, engine, history, operators, views
 
 _NAVIGATION_EVENTS = {
@@ -36,13 +37,6 @@ _STATUS = ("LMB drag: draw stroke    F: brush width    1/2/3: shading/silhouette
 _COLOR = (1.0, 0.45, 0.1, 0.9)
 _PREVIEW_INTERVAL = 0.1  # seconds between live-preview solves while drawing
 _CIRCLE = 48
-
-
-def _window_region(area):
-    for region in area.regions:
-        if region.type == 'WINDOW':
-            return region
-    return None
 
 
 class DEPICT_OT_shading_draw(bpy.types.Operator):
@@ -73,7 +67,7 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
         if operators.require_core(self) is None:
             return {'CANCELLED'}
         self._area = context.area
-        self._region = _window_region(context.area)
+        self._region = window_region(context.area)
         if self._region is None:
             self.report({'WARNING'}, "This 3D viewport has no main region")
             return {'CANCELLED'}

@@ -9,6 +9,7 @@ import numpy as np
 from bpy.props import FloatVectorProperty, IntProperty
 
 from ... import native
+from ...utils.context import poll_mesh
 from .. import images, picking, session
 from ..picking import SurfacePoint
 
@@ -126,17 +127,7 @@ class TextureOperator:
 
     @classmethod
     def poll(cls, context):
-        obj = context.active_object
-        if obj is None or obj.type != 'MESH':
-            cls.poll_message_set("The active object must be a mesh")
-            return False
-        if context.mode != 'OBJECT':
-            cls.poll_message_set("Switch to Object Mode first")
-            return False
-        if cls.needs_layer and len(obj.data.depict_texture.layers) == 0:
-            cls.poll_message_set("The mesh has no Depict texture; add one first")
-            return False
-        return True
+        return poll_mesh(cls, context, needs_texture=cls.needs_layer)
 
     def target_layer(self, obj):
         s = obj.data.depict_texture

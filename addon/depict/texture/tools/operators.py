@@ -20,6 +20,7 @@ import numpy as np
 from bpy.props import EnumProperty
 
 from ... import native
+from ...utils import context as context_checks
 from .. import arrays, picking
 from .. import session as ts
 from . import draw, motion
@@ -36,14 +37,7 @@ running = 0              # texture modal operators running (the overlay shows pi
 
 def mesh_problem(context):
     """Why the texture tools cannot run here, or None."""
-    obj = context.active_object
-    if obj is None or obj.type != 'MESH':
-        return "The active object must be a mesh"
-    if context.mode != 'OBJECT':
-        return "Switch to Object Mode first"
-    if len(obj.data.depict_texture.layers) == 0:
-        return "The mesh has no Depict texture; add one first (Depict > Texture > Add Texture)"
-    return None
+    return context_checks.mesh_problem(context, needs_texture=True)
 
 
 def _set_status(context, text):
@@ -57,10 +51,6 @@ def _set_status(context, text):
         pass
 
 
-def _window_region(area):
-    return next((r for r in area.regions if r.type == 'WINDOW'), None)
-
-
 class TextureModal:
     """The shared life cycle: invoke checks the context and opens the
     session; _end() removes the draw handler and the hints and either
@@ -71,10 +61,7 @@ class TextureModal:
 
     @classmethod
     def poll(cls, context):
-        problem = mesh_problem(context)
-        if problem:
-            cls.poll_message_set(problem)
-        return problem is None
+        return context_checks.poll_mesh(cls, context, needs_texture=True)
 
     def invoke(self, context, event):
         problem = mesh_problem(context)
@@ -86,7 +73,7 @@ class TextureModal:
         if native.require(self) is None:
             return {'CANCELLED'}
         self._area = context.area
-        self._region = _window_region(context.area)
+        self._region = context_checks.window_region(context.area)
         if self._region is None:
             self.report({'WARNING'}, "This 3D viewport has no main region")
             return {'CANCELLED'}
@@ -584,10 +571,7 @@ class DEPICT_OT_texture_radius(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        problem = mesh_problem(context)
-        if problem:
-            cls.poll_message_set(problem)
-        return problem is None
+        return context_checks.poll_mesh(cls, context, needs_texture=True)
 
     def _get(self, context):
         if self.target == 'CONSTRAINT':
@@ -611,7 +595,7 @@ class DEPICT_OT_texture_radius(bpy.types.Operator):
             self.report({'WARNING'}, f"Radius: {problem}")
             return {'CANCELLED'}
         self._area = context.area
-        self._region = _window_region(context.area)
+        self._region = context_checks.window_region(context.area)
         cursor = (event.mouse_x - self._region.x, event.mouse_y - self._region.y)
         self._layer = ts.active_layer(context.active_object)
         self._use_radius = self._layer.use_radius
