@@ -89,6 +89,16 @@ def add_lights(scene, extent):
         background.inputs["Strength"].default_value = 0.8
 
 
+def configure_cycles(scene, samples, resolution):
+    """Cycles on the CPU, square renders of ``resolution`` pixels."""
+    scene.render.engine = 'CYCLES'
+    scene.cycles.device = 'CPU'
+    scene.cycles.samples = samples
+    scene.cycles.use_denoising = False  # Debian's Blender is built without OpenImageDenoise
+    scene.render.resolution_x = scene.render.resolution_y = resolution
+    scene.render.resolution_percentage = 100
+
+
 def build(json_path, output, samples=16, resolution=480, armature=False, view="three-quarter", clear=True):
     """Load json_path, build the model, write <output>/<stem>.blend and .png. Returns the paths.
 
@@ -116,12 +126,7 @@ def build(json_path, output, samples=16, resolution=480, armature=False, view="t
     drawing_camera = scene.camera
     scene.camera = add_view_camera(scene, extent, view)
     add_lights(scene, extent)
-    scene.render.engine = 'CYCLES'
-    scene.cycles.device = 'CPU'
-    scene.cycles.samples = samples
-    scene.cycles.use_denoising = False  # Debian's Blender is built without OpenImageDenoise
-    scene.render.resolution_x = scene.render.resolution_y = resolution
-    scene.render.resolution_percentage = 100
+    configure_cycles(scene, samples, resolution)
     stem = Path(json_path).stem
     png = output / f"{stem}.png"
     scene.render.filepath = str(png)

@@ -214,12 +214,7 @@ def render_views(progress, scene, output, samples, resolution):
     extent = max(settings.width, settings.height) * settings.pixel_size
     drawing_camera = scene.camera
     annotate_drawing.add_lights(scene, extent)
-    scene.render.engine = 'CYCLES'
-    scene.cycles.device = 'CPU'
-    scene.cycles.samples = samples
-    scene.cycles.use_denoising = False  # Debian's Blender is built without OpenImageDenoise
-    scene.render.resolution_x = scene.render.resolution_y = resolution
-    scene.render.resolution_percentage = 100
+    annotate_drawing.configure_cycles(scene, samples, resolution)
     scene.render.film_transparent = False
     underlays = [o for o in scene.objects if o.type == 'EMPTY' and o.empty_display_type == 'IMAGE']
     for underlay in underlays:
