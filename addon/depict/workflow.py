@@ -5,6 +5,8 @@ drawing -> model -> detail -> texture).
 When the annotated model (ch. 3) is rebuilt, every part's new surface goes
 through ``write_part``:
   * a part no later tool has touched gets the new surface as it is;
+  * a part whose surface did not change keeps everything (a drag of one
+    primitive does not replay the strokes of the others);
   * a part with shading strokes (ch. 2) gets them replayed: the new surface
     becomes the stroke list's base and every stroke is applied again on it;
   * a part with textures (ch. 1) follows as long as its triangles stay the
@@ -18,6 +20,7 @@ Returns a note for the model's status, or "" when nothing needed saying.
 """
 
 import bpy
+import numpy as np
 
 from . import native
 
@@ -32,39 +35,50 @@ def has_textures(obj):
     return settings is not None and len(settings.layers) > 0
 
 
-def _triangles(mesh):
-    loops = [0] * len(mesh.loops)
-    mesh.loops.foreach_get("vertex_index", loops)
-    return len(mesh.vertices), len(mesh.polygons), loops
+def write_part(obj, V, F):
+    """Give part ``obj`` its rebuilt surface (V, F): the annotated model's triangles."""
+    from .annotate import model
 
-
-def write_part(obj, write_surface):
-    """Give part ``obj`` its rebuilt surface; ``write_surface(mesh)`` writes it into a mesh."""
     if not has_strokes(obj) and not has_textures(obj):
-        write_surface(obj.data)
+        model.set_mesh(obj.data, V, F)
         return ""
+    if not has_strokes(obj):
+        # Textured only: it follows while its triangles stay (positions only).
+        if len(obj.data.vertices) == len(V) and model.same_triangles(obj.data, F):
+            model.set_mesh(obj.data, V, F)
+            return ""
+        return _kept_for_textures(obj)
+    base = obj.depict_shading.base_mesh
+    if base is not None and model.same_surface(base, V, F):
+        return ""  # this part's surface did not change: its strokes stand as they are
     from .shading import engine, history
 
     source = bpy.data.meshes.new(f".depict_rebuilt_{obj.name}")
     scratch = None
     try:
-        write_surface(source)
-        if has_strokes(obj):
-            core = native.load()
-            try:
-                scratch = history.replay_on(core, obj, source)
-            except engine.ShadingFailure as failure:
-                return f"'{obj.name}' kept its surface: {failure}"
-        result = scratch if scratch is not None else source
-        if has_textures(obj) and _triangles(result) != _triangles(obj.data):
-            return (f"'{obj.name}' kept its surface: its textures' pins and glue refer to its triangles, "
-                    "which the rebuild would change; remove its textures to let it follow the model")
-        if scratch is not None:
-            history.commit_rebase(obj, source, scratch)
-            return f"'{obj.name}': {len(obj.depict_shading.strokes)} shading stroke(s) replayed"
-        write_surface(obj.data)
-        return ""
+        model.set_mesh(source, V, F)
+        try:
+            scratch = history.replay_on(native.load(), obj, source)
+        except engine.ShadingFailure as failure:
+            return f"'{obj.name}' kept its surface: {failure}"
+        if has_textures(obj) and not _same_topology(scratch, obj.data):
+            return _kept_for_textures(obj)
+        history.commit_rebase(obj, source, scratch)
+        return f"'{obj.name}': {len(obj.depict_shading.strokes)} shading stroke(s) replayed"
     finally:
         if scratch is not None:
             bpy.data.meshes.remove(scratch)
         bpy.data.meshes.remove(source)
+
+
+def _kept_for_textures(obj):
+    return (f"'{obj.name}' kept its surface: its textures' pins and glue refer to its triangles, "
+            "which the rebuild would change; remove its textures to let it follow the model")
+
+
+def _same_topology(a, b):
+    from .bridge import mesh as bridge_mesh
+
+    return len(a.vertices) == len(b.vertices) and np.array_equal(bridge_mesh.loop_vertices(a),
+                                                                  bridge_mesh.loop_vertices(b)) \
+        and len(a.polygons) == len(b.polygons)

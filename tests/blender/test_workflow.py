@@ -53,18 +53,19 @@ def test_rebuilding_the_model_replays_a_parts_shading_strokes(addon):
     stroke_head(scene, addon, head)
     stroked = digest(head.data)
     assert stroked != plain
-    # An edit elsewhere rebuilds every part: the head's surface is the same, so
-    # the replayed strokes give exactly the stroked head again.
+    # An edit elsewhere rebuilds the model, but the head's surface is the
+    # same: it keeps its stroked mesh, with nothing to replay.
     assert bpy.ops.depict.drag_handle(primitive_id=4, handle='TILT', index=0, target=(-1.4, -0.5)) == {'FINISHED'}
     assert digest(head.data) == stroked
     assert len(head.depict_shading.strokes) == 1
-    assert "replayed" in scene.depict_annotate.status
+    assert "'head'" not in scene.depict_annotate.status
     # Moving the head itself: the strokes are replayed on its new surface,
     # which becomes the list's base.
     centre = addon.annotate.model.pixels_to_world(scene, [(184, 112)])[0]
     assert bpy.ops.depict.drag_handle(primitive_id=2, handle='MOVE', target=tuple(centre)) == {'FINISHED'}
     moved = digest(head.data)
     assert moved not in (stroked, plain)
+    assert "'head': 1 shading stroke(s) replayed" in scene.depict_annotate.status
     base = head.depict_shading.base_mesh
     assert base is not None and digest(base) != digest(head.data)  # the strokes are on top of the base
     assert len(base.vertices) < len(head.data.vertices)           # refined under the stroke again
@@ -114,7 +115,9 @@ def test_export_model_writes_one_baked_mesh_and_leaves_the_scene_as_it_was(addon
     assert len(gltf["meshes"]) == 1 and len(gltf["materials"]) == 1 and len(gltf["images"]) == 1
     assert len(gltf["skins"]) == 1 and len(gltf["skins"][0]["joints"]) == 12
     # The joined mesh has every part's triangles, the stroked head's refinement included.
-    triangles = sum(len(o.data.loop_triangles) for o in parts.values() if not o.data.loop_triangles.update())
+    for obj in parts.values():
+        obj.data.calc_loop_triangles()
+    triangles = sum(len(obj.data.loop_triangles) for obj in parts.values())
     accessor = gltf["accessors"][gltf["meshes"][0]["primitives"][0]["indices"]]
     assert accessor["count"] == 3 * triangles
 

@@ -336,7 +336,12 @@ def scenario():
     head = part("head")
     status = s.status
     print(f"  model status: {status}", flush=True)
-    check("'head': 1 shading stroke(s) replayed" in status, "the status says the head's stroke was replayed")
+    # The status speaks of the drag's last rebuild (the head did not move in
+    # it, so it may say nothing of the head); the replay shows in the data:
+    # the stroke list's base is the moved, unstroked head, the stroke on top.
+    base = head.depict_shading.base_mesh
+    check(base is not None and digest(base) != plain and len(base.vertices) < len(head.data.vertices),
+          "the stroke list's base is the head's rebuilt surface, refined again under the stroke")
     check(len(head.depict_shading.strokes) == 1 and digest(head.data) not in (stroked, plain),
           "the head has its stroke on its new surface")
     body = part("body")

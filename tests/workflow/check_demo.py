@@ -127,8 +127,7 @@ def check_blend(path):
     stroke.value = 0.5  # re-solves the stroke (and replays the later ones)
     after = np.empty(len(head.data.vertices) * 3)
     head.data.vertices.foreach_get("co", after)
-    check(head.depict_shading.message == "" or "error" not in head.depict_shading.message.lower(),
-          f"editing a stroke failed: {head.depict_shading.message}")
+    check(head.depict_shading.message == "", f"editing a stroke failed: {head.depict_shading.message}")
     check(len(after) != len(before) or not np.array_equal(after, before), "editing a stroke changed nothing")
     bpy.context.view_layer.objects.active = body
     body.select_set(True)
@@ -138,6 +137,10 @@ def check_blend(path):
     result = bpy.ops.depict.add_pin(face=face, barycentric=(1 / 3, 1 / 3, 1 / 3))
     check(result == {'FINISHED'} and len(layers[0].pins) == 4, "adding a pin after reopening failed")
     check(bpy.ops.depict.rebuild_model() == {'FINISHED'}, "rebuilding the annotated model failed")
+    # Nothing later is lost by the rebuild: strokes, texture and pins stay.
+    check(len(head.depict_shading.strokes) == 3 and len(body.depict_shading.strokes) == 1
+          and len(layers) == 1 and len(layers[0].pins) == 4,
+          f"rebuilding the model lost later stages ({scene.depict_annotate.status})")
     return bones, parts
 
 

@@ -289,16 +289,30 @@ def _material(index):
     return mat
 
 
+def same_triangles(mesh, F):
+    """True if mesh is exactly the triangles F (same vertex count not checked)."""
+    F = np.asarray(F)
+    if len(mesh.polygons) != len(F) or len(mesh.loops) != F.size:
+        return False
+    loops = np.empty(F.size, dtype=np.int32)
+    mesh.loops.foreach_get("vertex_index", loops)
+    return np.array_equal(loops, F.ravel())
+
+
+def same_surface(mesh, V, F):
+    """True if mesh already is the surface (V, F), positions as Blender stores them."""
+    if len(mesh.vertices) != len(V) or not same_triangles(mesh, F):
+        return False
+    co = np.empty(len(V) * 3, dtype=np.float32)
+    mesh.vertices.foreach_get("co", co)
+    return np.array_equal(co, np.asarray(V, dtype=np.float32).ravel())
+
+
 def set_mesh(mesh, V, F):
     """Give mesh the triangles (V, F); only positions change if the topology is the same."""
     V = np.ascontiguousarray(V, dtype=np.float32)
     F = np.ascontiguousarray(F, dtype=np.int32)
-    same = len(mesh.vertices) == len(V) and len(mesh.polygons) == len(F) and len(mesh.loops) == F.size
-    if same:
-        loops = np.empty(F.size, dtype=np.int32)
-        mesh.loops.foreach_get("vertex_index", loops)
-        same = np.array_equal(loops, F.ravel())
-    if same:
+    if len(mesh.vertices) == len(V) and same_triangles(mesh, F):
         mesh.vertices.foreach_set("co", V.ravel())
         mesh.update()
         return
@@ -339,7 +353,7 @@ def write_parts(scene, model, result):
             mesh.materials.append(_material(order[part.primitive]))
         elif obj.name != name and name not in bpy.data.objects:
             obj.name = name
-        note = workflow.write_part(obj, lambda mesh, part=part: set_mesh(mesh, part.V, part.F))
+        note = workflow.write_part(obj, part.V, part.F)
         if note:
             notes.append(note)
     for key, obj in existing.items():

@@ -191,18 +191,8 @@ def replay(core, obj, params_list):
     base = state.base_mesh
     if base is None:
         raise engine.ShadingFailure(f"'{obj.name}' has no stored base mesh to replay its strokes from")
-    if state.result_hash and engine.mesh_hash(obj.data) != state.result_hash:
-        raise engine.ShadingFailure(
-            f"'{obj.name}' was edited by another tool after its last stroke; replaying would lose that edit. "
-            "Clear the stroke list to keep the mesh as it is")
-    scratch = base.copy()
+    scratch, outcomes = _replayed(core, obj, base, params_list)
     try:
-        outcomes = []
-        for number, params in enumerate(params_list, start=1):
-            try:
-                outcomes.append(engine.apply_stroke(core, scratch, params, group_index(obj, params.frozen_group)))
-            except engine.ShadingFailure as failure:
-                raise engine.ShadingFailure(f"Stroke {number} no longer applies: {failure}", failure.kind)
         copy_mesh_into(scratch, obj.data)
     finally:
         bpy.data.meshes.remove(scratch)
@@ -212,24 +202,38 @@ def replay(core, obj, params_list):
     return outcomes
 
 
-def replay_on(core, obj, source):
-    """Replay obj's stroke list on a new surface ``source`` (a mesh) into a
-    scratch copy, without touching obj: the workflow's answer to an earlier
-    stage rebuilding the surface (workflow.py). Returns the scratch mesh (the
-    caller commits it with commit_rebase() or removes it); raises
-    engine.ShadingFailure naming the stroke that no longer applies."""
+def _replayed(core, obj, source, params_list):
+    """params_list applied in order to a copy of the mesh ``source``: (scratch mesh, outcomes).
+
+    Refuses (engine.ShadingFailure, nothing made) when obj's mesh was edited by
+    another tool after its last stroke, since committing would lose that edit,
+    and names the stroke that no longer applies."""
     state = obj.depict_shading
+    if state.result_hash and engine.mesh_hash(obj.data) != state.result_hash:
+        raise engine.ShadingFailure(
+            f"'{obj.name}' was edited by another tool after its last stroke; replaying would lose that edit. "
+            "Clear the stroke list to keep the mesh as it is")
     scratch = source.copy()
     try:
-        for number, item in enumerate(state.strokes, start=1):
-            params = params_of(item)
+        outcomes = []
+        for number, params in enumerate(params_list, start=1):
             try:
-                engine.apply_stroke(core, scratch, params, group_index(obj, params.frozen_group))
+                outcomes.append(engine.apply_stroke(core, scratch, params, group_index(obj, params.frozen_group)))
             except engine.ShadingFailure as failure:
                 raise engine.ShadingFailure(f"Stroke {number} no longer applies: {failure}", failure.kind)
     except Exception:
         bpy.data.meshes.remove(scratch)
         raise
+    return scratch, outcomes
+
+
+def replay_on(core, obj, source):
+    """Replay obj's stroke list on a new surface ``source`` (a mesh) into a
+    scratch copy, without touching obj: the workflow's answer to an earlier
+    stage rebuilding the surface (workflow.py). Returns the scratch mesh (the
+    caller commits it with commit_rebase() or removes it); raises
+    engine.ShadingFailure as replay() does."""
+    scratch, _outcomes = _replayed(core, obj, source, [params_of(item) for item in obj.depict_shading.strokes])
     return scratch
 
 
@@ -241,7 +245,7 @@ def commit_rebase(obj, source, scratch):
     state.base_mesh = _new_base(source)
     state.result_hash = engine.mesh_hash(obj.data)
     state.message = ""
-    _last_session.clear()
+    _last_session.pop(obj.as_pointer(), None)
 
 
 def resolve_last(core, obj):
