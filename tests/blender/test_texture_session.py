@@ -237,3 +237,19 @@ def test_nearest_pin_in_the_view(addon, textured):
     assert s.nearest_pin(region, rv3d, xy + (3.0, -2.0)).uid == b.uid
     assert s.nearest_pin(region, rv3d, xy + (40.0, 0.0), max_distance=12.0) is None
     assert s.nearest_pin(region, rv3d, s.project(region, rv3d, s.geometry.positions([a.point]))[0]).uid == a.uid
+
+
+def test_cached_session_skips_the_mesh_check_until_the_state_changes(addon, textured, monkeypatch):
+    session, SurfacePoint = texture_api(addon)
+    obj = textured
+    s = session.get_session(obj)
+    calls = []
+    real = session.mesh_geometry
+    monkeypatch.setattr(session, "mesh_geometry", lambda *args: calls.append(1) or real(*args))
+    assert session.cached_session(obj) is s and not calls  # per redraw: no triangulation, no hashing
+    s.add_pin(P(SurfacePoint, obj, 0.1, 0.0))
+    s.commit()  # the session's own commit: it still is the stored state
+    assert session.cached_session(obj) is s and not calls
+    obj.data.depict_texture.layers[0].state_token += 1  # stored state changed elsewhere (undo, a reload)
+    rebuilt = session.cached_session(obj)
+    assert calls and rebuilt is not s

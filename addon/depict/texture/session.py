@@ -744,14 +744,20 @@ class LiveSession:
 _sessions = {}  # (mesh pointer, layer uid) -> LiveSession
 
 
+_checked_core = None  # the native module require_core() last accepted
+
+
 def require_core(core=None):
-    """The native module, checked for what restoring a session needs."""
+    """The native module, checked (once) for what restoring a session needs."""
+    global _checked_core
     core = core or native.load()
     if core is None:
         raise TextureOperationError(native.problem())
-    if "frozen_bending" not in (core.texture.DeformationSession.glue.__doc__ or ""):
-        raise TextureOperationError("Depict's native core is older than this add-on (its glue() cannot restore "
-                                    "frozen bending values); rebuild it with 'cmake --build build'")
+    if core is not _checked_core:
+        if "frozen_bending" not in (core.texture.DeformationSession.glue.__doc__ or ""):
+            raise TextureOperationError("Depict's native core is older than this add-on (its glue() cannot "
+                                        "restore frozen bending values); rebuild it with 'cmake --build build'")
+        _checked_core = core
     return core
 
 
@@ -778,6 +784,19 @@ def get_session(obj, layer=None, core=None):
         session._mask_dirty = False
         session._mask_shown = True
     return session
+
+
+def cached_session(obj):
+    """The active layer's session if one is cached and its stored state has not
+    changed since, else get_session(obj). For what runs on every redraw (the
+    tools' overlay): it skips get_session's check of the mesh's triangles and
+    positions, which the tools and operators make before every edit."""
+    layer = active_layer(obj)
+    if layer is not None:
+        session = _sessions.get((obj.data.as_pointer(), layer.uid))
+        if session is not None and session.token == layer.state_token:
+            return session
+    return get_session(obj)
 
 
 def surface_point_near(obj, world_location, core=None):

@@ -149,7 +149,7 @@ def _overlay_session(context):
     if obj is None or obj.type != 'MESH' or obj.mode != 'OBJECT' or not len(obj.data.depict_texture.layers):
         return None
     try:
-        return ts.get_session(obj)
+        return ts.cached_session(obj)
     except Exception:  # a draw callback must not fail; the tools report the problem
         return None
 
