@@ -37,17 +37,6 @@ class PickMissed(RuntimeError):
     """Nothing of the mesh is under the given pixels."""
 
 
-def location(geometry, point):
-    """The local position (3,) of a surface point."""
-    return point.weights @ geometry.V[geometry.F[point.face]]
-
-
-def locations(geometry, points):
-    if not points:
-        return np.zeros((0, 3))
-    return np.array([location(geometry, p) for p in points])
-
-
 def _world_to_local(obj):
     return np.array(obj.matrix_world.inverted(), dtype=np.float64)
 

@@ -659,7 +659,8 @@ class LiveSession:
         local = self.patch.local_face(point.face)
         if local < 0:
             raise TextureOperationError(f"The airbrush point is outside the patch of texture '{self.name}'")
-        uv_triangle = np.ascontiguousarray(self.uv[np.asarray(self.patch.F)[local]])
+        # Only the triangle's three corners go to UV (the whole patch would be copied per dab).
+        uv_triangle = np.ascontiguousarray(self._to_uv(self.native.uv()[np.asarray(self.patch.F)[local]]))
         if screen_triangle is None:
             screen_triangle = arrays.tangent_frame(self.geometry.V[self.geometry.F[point.face]])
             centre = point.weights @ screen_triangle
