@@ -177,8 +177,10 @@ _generation = 0
 @bpy.app.handlers.persistent  # stays registered across file loads
 def _on_depsgraph_update(scene, depsgraph):
     global _generation
+    # Geometry only: the cached batch's key already holds the object's matrix,
+    # so moving objects, the camera or the view does not rebuild it.
     for update in depsgraph.updates:
-        if update.is_updated_geometry or update.is_updated_transform:
+        if update.is_updated_geometry:
             _generation += 1
             return
 
