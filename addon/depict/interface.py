@@ -19,12 +19,14 @@ from . import native
 _WRAP_WIDTH = 42
 
 
+def _wrapped_labels(column, text, width, icon):
+    for i, line in enumerate(textwrap.wrap(text, width)):
+        column.label(text=line, icon=icon if i == 0 else 'BLANK1')
+
+
 def draw_message(layout, message, icon='ERROR'):
     """Draw a long message as wrapped labels in a box."""
-    box = layout.box()
-    column = box.column(align=True)
-    for i, line in enumerate(textwrap.wrap(message, _WRAP_WIDTH)):
-        column.label(text=line, icon=icon if i == 0 else 'BLANK1')
+    _wrapped_labels(layout.box().column(align=True), message, _WRAP_WIDTH, icon)
 
 
 def draw_hint(layout, context, text, icon='INFO'):
@@ -33,9 +35,7 @@ def draw_hint(layout, context, text, icon='INFO'):
     # About 7 pixels a character at the default UI scale, less the icon and margins.
     scale = context.preferences.system.ui_scale if context.preferences else 1.0
     width = int((region.width / scale - 50) / 7) if region is not None and region.width > 0 else _WRAP_WIDTH
-    column = layout.column(align=True)
-    for i, line in enumerate(textwrap.wrap(text, max(width, 16))):
-        column.label(text=line, icon=icon if i == 0 else 'BLANK1')
+    _wrapped_labels(layout.column(align=True), text, max(width, 16), icon)
 
 
 def draw_native_status(layout):
