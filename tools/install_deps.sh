@@ -9,6 +9,7 @@ debian_packages=(
   blender                      # Blender 3.4 binary for headless + GUI tests
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libopenmesh-dev libsuitesparse-dev libevdev-dev
+  libopenblas0-pthread         # optimized BLAS behind CHOLMOD (netlib's is 2-5x slower)
   pybind11-dev                 # headers only; the build prefers PyPI's newer pybind11
   libgtest-dev libgmock-dev libbenchmark-dev
   xvfb xauth x11-utils imagemagick
