@@ -41,7 +41,7 @@ get_target_property(_om_inc OpenMeshCore INTERFACE_INCLUDE_DIRECTORIES)
 target_include_directories(depict_core SYSTEM PUBLIC ${_eigen_inc} ${_om_inc})
 target_compile_definitions(depict_core PUBLIC _USE_MATH_DEFINES)
 target_link_libraries(depict_core
-  PUBLIC Eigen3::Eigen OpenMeshCore depict_cholmod PkgConfig::LIBEVDEV depict_sanitizers
+  PUBLIC Eigen3::Eigen OpenMeshCore depict_cholmod PkgConfig::LIBEVDEV depict_sanitizers ${CMAKE_DL_LIBS}
   PRIVATE depict_warnings)
 
 if(DEPICT_BUILD_PYTHON AND NOT DEPICT_SANITIZE)
