@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from test_texture_support import (assert_same_state, curved_grid, layer_state, loop_uvs, point_above, positions,
-                                  texture_api, uv_at, window_override, write_image)
+                                  shown_alpha, texture_api, uv_at, window_override, write_image)
 
 
 @pytest.fixture
@@ -208,20 +208,39 @@ def test_airbrush_without_upload_then_flush(addon, textured):
     s = session.get_session(obj)
     mask = obj.data.depict_texture.layers[0].mask
 
-    def alpha():
-        buffer = np.empty(mask.size[0] * mask.size[1] * 4, dtype=np.float32)
-        mask.pixels.foreach_get(buffer)
-        return buffer[3::4]
-
     s.airbrush_dab(SurfacePoint.of(*point_above(obj, 0.0, 0.0)), 0.2, 0.5, write=False)
-    assert np.all(alpha() == 1.0)  # not uploaded yet
+    assert np.all(shown_alpha(mask) == 1.0)  # not uploaded yet
     edited = s.mask_pixels()[..., 3].ravel().copy()
     assert edited.min() < 0.7
     s.flush_mask()
-    np.testing.assert_array_equal(alpha(), edited)
+    np.testing.assert_array_equal(shown_alpha(mask), edited)
     token = obj.data.depict_texture.layers[0].mask_token
     s.commit()
     assert obj.data.depict_texture.layers[0].mask_token != token and mask.packed_file is not None
+
+
+def test_airbrush_stroke_uploads_every_few_dabs_and_the_rest_when_it_ends(addon, textured):
+    session, SurfacePoint = texture_api(addon)
+    obj = textured
+    s = session.get_session(obj)
+    mask = obj.data.depict_texture.layers[0].mask
+
+    stroke = s.airbrush_stroke(flush_every=3)
+    edited = []
+    for k, x in enumerate(np.linspace(-0.2, 0.2, 7)):
+        stroke.dab(P(SurfacePoint, obj, x, 0.0), 0.1, 0.3)
+        edited.append(s.mask_pixels()[..., 3].ravel().copy())
+        assert stroke.dabs == k + 1 and stroke.uploads == (k + 1) // 3
+    # Blender's image shows the buffer as it was at the last upload (dabs 3 and 6), not after every dab.
+    np.testing.assert_array_equal(shown_alpha(mask), edited[5])
+    assert np.any(edited[6] != edited[5])
+    stroke.finish()
+    assert stroke.uploads == 3
+    np.testing.assert_array_equal(shown_alpha(mask), edited[6])  # nothing lost at the end
+    stroke.finish()
+    assert stroke.uploads == 3  # nothing new to show: no upload
+    with pytest.raises(ValueError, match="flush_every"):
+        s.airbrush_stroke(flush_every=0)
 
 
 def test_nearest_pin_in_the_view(addon, textured):

@@ -106,6 +106,13 @@ def write_image(path, width, height, alpha=None, color=None):
     return str(path)
 
 
+def shown_alpha(image):
+    """The alpha channel Blender's image holds (what the viewport and renders show), flat."""
+    buffer = np.empty(image.size[0] * image.size[1] * 4, dtype=np.float32)
+    image.pixels.foreach_get(buffer)
+    return buffer[3::4]
+
+
 def file_digest(path):
     with open(path, "rb") as f:
         return hashlib.sha256(f.read()).hexdigest()

@@ -11,7 +11,7 @@ import bpy
 import numpy as np
 import pytest
 
-from test_texture_support import curved_grid, layer_state, loop_uvs, point_above, write_image
+from test_texture_support import curved_grid, layer_state, loop_uvs, point_above, shown_alpha, write_image
 
 # A touchscreen with pressure: 10 slots, x 0..4000, y 0..2000 (tests/native/test_touch.py SCREEN).
 SCREEN = {
@@ -368,6 +368,32 @@ def test_blend_fingers_airbrush_harder_with_more_pressure(rig, tmp_path):
     assert light.min() < 1.0  # both dabbed
     assert np.all(firm <= light) and firm.min() < light.min()  # the firmer one more
     assert (firm < 1.0).sum() > (light < 1.0).sum()  # and wider
+
+
+def test_touch_airbrush_throttles_mask_uploads_like_the_mouse_and_shows_all_on_lift(rig, tmp_path):
+    obj = textured(tmp_path)
+    mask = layer(obj).mask
+
+    d = rig.dispatcher(obj, mode='BLEND', radius=30.0, flow=0.8, use_pressure=False)
+    machine = rig.touch.SlotStateMachine(SCREEN)
+    sc = Script(rig.touch)
+    sc.down(0, rig.raw_at(obj, -0.15, 0.0)).frame()
+    buffers = []
+    for x in np.linspace(-0.1, 0.15, rig.ts.FLUSH_EVERY + 1):
+        sc.move(0, rig.raw_at(obj, x, 0.0)).frame()
+    for f in machine.feed_events(sc.take()):
+        d.feed(f)
+        buffers.append(rig.ts.get_session(obj).mask_pixels()[..., 3].ravel().copy())
+    n = rig.ts.FLUSH_EVERY
+    assert d._stroke.dabs == n + 2 and d._stroke.uploads == 1 and d.commits == 0
+    # Blender's image was written once, after the FLUSH_EVERY-th frame's dab, not on every frame.
+    np.testing.assert_array_equal(shown_alpha(mask), buffers[n - 1])
+    assert np.any(buffers[-1] != buffers[n - 1])
+    sc.up(0).frame()
+    for f in machine.feed_events(sc.take()):
+        d.feed(f)
+    assert d.commits == 1 and d.messages == [] and not d.busy
+    np.testing.assert_array_equal(shown_alpha(mask), buffers[-1])  # the last dabs shown and stored on lift
 
 
 def test_two_fingers_on_the_radius_widget_resize_it_and_leave_the_texture(rig, tmp_path):

@@ -15,8 +15,8 @@ API for tools
     s.apply_similarity(S)              # on confirm (one factorization); or s.place_two_points(p1, uv1, p2, uv2)
 
     # Deform: click-drag = live constraint, release = pushpin
-    ring = s.ring_faces_view(s.vertex_screen(region, rv3d), xy, radius_px)   # radius widget (F), optional;
-                                       # s.ring_faces_scene(p, radius) for mesh units
+    ring = s.layer_radius_ring(p, (region, rv3d), centre=xy)   # the layer's radius widget (F), or None;
+                                       # s.radius_ring(p, radius_px, (region, rv3d), xy): any radius
     h = s.begin_live_constraint(p, ring_faces=ring)   # grabs the texture under p; h is a handle
     s.move_live_constraint(h, p2); s.write_uvs()      # per mouse move: one solve, never a refactor
     s.move_live_constraints([h1, h2], [p1, p2])       # several at once, one solve
@@ -28,7 +28,8 @@ API for tools
     s.glue_stroke(points, radius)      # or s.glue_faces(faces); one refactor per call; s.unglue(uid)
     s.make_plastic()
     s.airbrush_dab(p, radius_px, flow, screen_triangle=s.screen_triangle(region, rv3d, p.face), centre=xy)
-                                       # write=False + s.flush_mask() every few dabs: the upload is the slow part
+                                       # a tool's stroke: b = s.airbrush_stroke(); b.dab(...) per move; b.finish()
+                                       # (uploads the mask every FLUSH_EVERY dabs: the upload is the slow part)
 
     s.commit()                         # store everything in the .blend (then return FINISHED: one undo step)
     s.revert()                         # Esc / right click: back to the last commit, UVs and mask included
@@ -69,6 +70,7 @@ from . import arrays, images, material, picking
 from .picking import SurfacePoint
 
 MAX_UV_MAPS = 8  # Blender's limit per mesh
+FLUSH_EVERY = 4  # airbrush dabs between uploads of the mask to Blender's image (AirbrushStroke)
 
 
 class TextureOperationError(RuntimeError):
@@ -484,6 +486,31 @@ class LiveSession:
         centre = self.geometry.positions([point])[0]
         return self.ring_faces_view(arrays.distance_plane(self.geometry.V, centre), (0.0, 0.0), radius)
 
+    def radius_ring(self, point, radius, view=None, centre=None):
+        """The radius widget's ring for a new constraint at ``point`` (thesis
+        §1.3): with view = (region, rv3d), the triangles under the screen
+        circle of ``radius`` pixels around ``centre`` (region pixels; default:
+        where the point is drawn); without, ring_faces_scene (mesh units)."""
+        if view is None:
+            return self.ring_faces_scene(point, radius)
+        region, rv3d = view
+        if centre is None:
+            centre = self.project(region, rv3d, self.geometry.positions([point]))[0]
+        return self.ring_faces_view(self.vertex_screen(region, rv3d), centre, radius)
+
+    def layer_radius_ring(self, point, view=None, centre=None):
+        """radius_ring() as the layer's radius widget is set (None when it is
+        off); a radius in view pixels needs ``view``."""
+        layer = self.layer
+        if not layer.use_radius:
+            return None
+        if layer.radius_unit == 'SCENE':
+            return self.radius_ring(point, layer.scene_radius)
+        if view is None or view[0] is None:
+            raise TextureOperationError("The radius widget is in view pixels but there is no 3D viewport; set "
+                                        "its unit to Scene for scripts")
+        return self.radius_ring(point, layer.radius, view, centre)
+
     def begin_live_constraint(self, point, ring_faces=None):
         """Grab the texture at ``point`` (a live constraint that moves nothing
         yet); with ``ring_faces`` its influence stops at that glued ring.
@@ -681,6 +708,10 @@ class LiveSession:
             images.write_pixels(self.layer.mask, self._mask)
             self._mask_shown = True
 
+    def airbrush_stroke(self, flush_every=FLUSH_EVERY):
+        """An AirbrushStroke on this session's mask (a tool's stroke, mouse or touch)."""
+        return AirbrushStroke(self, flush_every)
+
     # ---- Blender data
 
     def write_uvs(self, uv=None):
@@ -738,6 +769,44 @@ class LiveSession:
         self.write_uvs()
         if layer.mask is not None:
             images.forget_buffer(layer.mask, layer.mask_token)
+
+
+class AirbrushStroke:
+    """One airbrush stroke's dabs, with the upload of the mask to Blender's
+    image throttled (the whole-image upload is what is slow,
+    docs/performance.md): the image is written after every ``flush_every``
+    dabs that reached the mask and by finish(), so no dab is lost. The mouse
+    Blend tool and the touch airbrush both paint through one."""
+
+    def __init__(self, session, flush_every=FLUSH_EVERY):
+        if flush_every < 1:
+            raise ValueError(f"flush_every must be at least 1, got {flush_every}")
+        self.session = session
+        self.flush_every = flush_every
+        self.dabs = 0             # dabs that visited texels
+        self.uploads = 0          # mask uploads so far
+        self._unshown = 0         # dabs since the last upload
+
+    def dab(self, point, radius, flow, screen_triangle=None, centre=None):
+        """LiveSession.airbrush_dab without the upload; returns its texel rectangle."""
+        rect = self.session.airbrush_dab(point, radius, flow, screen_triangle=screen_triangle, centre=centre,
+                                         write=False)
+        if rect[0] < rect[2] and rect[1] < rect[3]:
+            self.dabs += 1
+            self._unshown += 1
+            if self._unshown >= self.flush_every:
+                self._upload()
+        return rect
+
+    def finish(self):
+        """Show the dabs not uploaded yet (the stroke ends: release, Esc, commit)."""
+        if self._unshown:
+            self._upload()
+
+    def _upload(self):
+        self.session.flush_mask()
+        self.uploads += 1
+        self._unshown = 0
 
 
 # ---------------------------------------------------------------- the cache

@@ -16,11 +16,13 @@ layer's ``LiveSession`` through its public API (texture/session.py):
   constraint (``LiveConstraintTracker``): down begin_live_constraint, moves
   one move_live_constraints solve per frame, up release_to_pin. With
   ``use_rings`` its influence stops at the radius widget's circle
-  (ring_faces_view), the radius scaled by the finger's pressure. The state
+  (radius_ring), the radius scaled by the finger's pressure. The state
   is committed when the last live constraint became a pin (commit() stores
   no live constraint).
-* Airbrush, mode BLEND: every finger dabs (airbrush_dab) with a radius and
-  flow scaled by its pressure; committed when the last finger lifts.
+* Airbrush, mode BLEND: every finger dabs (one AirbrushStroke per gesture,
+  the mask upload throttled as the mouse tool's) with a radius and flow
+  scaled by its pressure; the rest shown and committed when the last
+  finger lifts.
 * Radius widget: two fingers that land inside its circle pick it up and
   resize it (gestures.RadiusWidget); one finger on it does nothing.
 
@@ -80,7 +82,7 @@ class TouchDispatcher:
         self._down = {}               # contact id -> last contact (every finger the device reports down)
         self._gesture_start = None    # time of the first finger of the current gesture
         self._placement = None        # _Placement while two fingers place the texture
-        self._blending = False
+        self._stroke = None           # the AirbrushStroke of the fingers down (mode BLEND)
 
     # ---- helpers
 
@@ -287,9 +289,8 @@ class TouchDispatcher:
                 index, xy, point = picked
                 ring = None
                 if self.use_rings:
-                    region, rv3d = self.views[index]
                     radius = gestures.pressure_radius(self.widget.radius, self._pressure(e.pressure))
-                    ring = s.ring_faces_view(s.vertex_screen(region, rv3d), xy, radius)
+                    ring = s.radius_ring(point, radius, self.views[index], centre=xy)
                 self._handles[cid] = s.begin_live_constraint(point, ring_faces=ring)
                 self._at[cid] = point
                 self._contact_view[cid] = index
@@ -316,7 +317,6 @@ class TouchDispatcher:
     # ---- airbrush
 
     def _airbrush(self, frame):
-        dabbed = False
         for c in frame.contacts:
             if c.phase not in ('down', 'move') or c.id in self._ignored or self.widget.holds(c.id):
                 continue
@@ -326,24 +326,27 @@ class TouchDispatcher:
             index, xy, point = picked
             region, rv3d = self.views[index]
             s = self._session()
+            if self._stroke is None:
+                self._stroke = s.airbrush_stroke()
             pressure = self._pressure(c.pressure)
-            s.airbrush_dab(point, gestures.pressure_radius(self.widget.radius, pressure),
-                           gestures.pressure_flow(self.flow, pressure),
-                           screen_triangle=s.screen_triangle(region, rv3d, point.face), centre=xy, write=False)
-            dabbed = True
-        if dabbed:
-            self._session().flush_mask()
-            self._blending = True
-        if self._blending and not any(c.phase != 'up' for c in frame.contacts):
-            self._blending = False
+            self._stroke.dab(point, gestures.pressure_radius(self.widget.radius, pressure),
+                             gestures.pressure_flow(self.flow, pressure),
+                             screen_triangle=s.screen_triangle(region, rv3d, point.face), centre=xy)
+        if self._stroke is not None and not any(c.phase != 'up' for c in frame.contacts):
+            self._end_stroke()
             self._commit()
+
+    def _end_stroke(self):
+        stroke, self._stroke = self._stroke, None
+        if stroke is not None:
+            stroke.finish()
 
     # ---- ending
 
     @property
     def busy(self):
         """A gesture holds state that end_all() would settle."""
-        return bool(self._handles) or self._placement is not None or self._blending
+        return bool(self._handles) or self._placement is not None or self._stroke is not None
 
     def end_all(self):
         """Every finger lifts (Esc, the reader stopped): live constraints
@@ -359,7 +362,7 @@ class TouchDispatcher:
             if s is not None:
                 s.write_uvs()
                 self._handles.clear()
-                self._blending = False
+                self._end_stroke()
                 self._commit()
         except (texture_session.TextureOperationError, self.core.texture.TextureError, ValueError,
                 RuntimeError) as error:

@@ -9,13 +9,17 @@ the texture. Esc ends the session as if every finger lifted.
 """
 
 import bpy
-import numpy as np
 from bpy.props import BoolProperty, EnumProperty, FloatProperty
 
 from .. import native
 from ..texture import session as texture_session
+from ..texture.tools import draw
 from . import devices, dispatch, mapping
 
+WIDGET_COLOR = (1.0, 0.8, 0.2, 0.9)
+FINGER_COLORS = {'CONSTRAINT': (0.2, 0.9, 0.3, 0.9), 'PLACE': (0.3, 0.6, 1.0, 0.9), 'WIDGET': WIDGET_COLOR,
+                 'IDLE': (0.7, 0.7, 0.7, 0.6)}
+FINGER_RADIUS = 12.0
 TIMER_PERIOD = 1.0 / 120.0  # docs/performance.md "Multi-touch": a 60 Hz timer adds up to a frame
 
 # Tests (and replayed recordings) set this to a callable(context) -> frame source: an
@@ -29,16 +33,6 @@ _HINT = {
     'DEFORM': "Each finger (up to 10): a live constraint, pinned on lift",
     'BLEND': "Each finger: airbrush, pressure sets radius and flow",
 }
-
-
-def _uniform_shader():
-    import gpu
-    for name in ('UNIFORM_COLOR', '2D_UNIFORM_COLOR'):
-        try:
-            return gpu.shader.from_builtin(name)
-        except (ValueError, TypeError):
-            continue
-    return None
 
 
 def view_regions(window):
@@ -270,40 +264,17 @@ class DEPICT_OT_touch_texture(bpy.types.Operator):
     # ---- overlay
 
     def _draw_overlay(self):
-        import gpu
-        from gpu_extras.batch import batch_for_shader
-        context = bpy.context
         try:
-            index = self._regions.index(context.region)
+            index = self._regions.index(bpy.context.region)
         except ValueError:
             return
-        shader = _uniform_shader()
-        if shader is None:
-            return
         d = self.dispatcher
-
-        def circle(centre, radius, colour, n=48):
-            t = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
-            points = np.column_stack([centre[0] + radius * np.cos(t), centre[1] + radius * np.sin(t)])
-            batch = batch_for_shader(shader, 'LINE_LOOP', {"pos": points.tolist()})
-            shader.bind()
-            shader.uniform_float("color", colour)
-            batch.draw(shader)
-
-        gpu.state.blend_set('ALPHA')
-        gpu.state.line_width_set(2.0)
-        try:
-            if index == self._mapper.active or self._mapper.direct:
-                held = d.widget.held is not None
-                circle(d.widget.centre, d.widget.radius, (1.0, 0.8, 0.2, 0.9 if held else 0.5))
-            colours = {'CONSTRAINT': (0.2, 0.9, 0.3, 0.9), 'PLACE': (0.3, 0.6, 1.0, 0.9),
-                       'WIDGET': (1.0, 0.8, 0.2, 0.9), 'IDLE': (0.7, 0.7, 0.7, 0.6)}
-            for view, xy, role in d.finger_points():
-                if view == index:
-                    circle(xy, 12.0, colours[role], n=24)
-        finally:
-            gpu.state.line_width_set(1.0)
-            gpu.state.blend_set('NONE')
+        if index == self._mapper.active or self._mapper.direct:
+            held = d.widget.held is not None
+            draw.circles([d.widget.centre], d.widget.radius, WIDGET_COLOR[:3] + (0.9 if held else 0.5,), 2)
+        fingers = [(xy, role) for view, xy, role in d.finger_points() if view == index]
+        for role, colour in FINGER_COLORS.items():
+            draw.circles([xy for xy, r in fingers if r == role], FINGER_RADIUS, colour, 2)
 
 
 classes = (DEPICT_OT_touch_texture,)

@@ -160,17 +160,3 @@ class TextureOperator:
         self.report({'ERROR'}, message)
         return {'CANCELLED'}
 
-
-def radius_ring(context, live, layer, obj, point):
-    """The radius widget's ring faces for a new constraint at ``point``, or None."""
-    if not layer.use_radius:
-        return None
-    if layer.radius_unit == 'SCENE':
-        return live.ring_faces_scene(point, layer.scene_radius)
-    region, rv3d = find_view(context)
-    if region is None:
-        raise OperatorProblem("The radius widget is in view pixels but there is no 3D viewport; set its unit "
-                              "to Scene for scripts")
-    screen = picking.project(obj, region, rv3d, live.geometry.V)
-    centre = picking.project(obj, region, rv3d, live.geometry.positions([point]))[0]
-    return live.ring_faces_view(screen, centre, layer.radius)

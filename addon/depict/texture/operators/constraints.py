@@ -7,8 +7,7 @@ import bpy
 from bpy.props import BoolProperty, FloatVectorProperty, IntProperty
 
 from .. import session
-from .common import (OperatorProblem, PointProperties, TargetPointProperties, TextureOperator, radius_ring,
-                     surface_point)
+from .common import OperatorProblem, PointProperties, TargetPointProperties, TextureOperator, find_view, surface_point
 
 
 class DEPICT_OT_drag_texture(TextureOperator, PointProperties, TargetPointProperties, bpy.types.Operator):
@@ -27,7 +26,7 @@ class DEPICT_OT_drag_texture(TextureOperator, PointProperties, TargetPointProper
                                   "start point")
             end = surface_point(context, live.geometry, obj, self.face_to, self.barycentric_to, self.location_to,
                                 "destination")
-            handle = live.begin_live_constraint(start, ring_faces=radius_ring(context, live, layer, obj, start))
+            handle = live.begin_live_constraint(start, ring_faces=live.layer_radius_ring(start, find_view(context)))
             live.move_live_constraint(handle, end)
             pin = live.release_to_pin(handle)
             live.commit()
@@ -53,7 +52,7 @@ class DEPICT_OT_add_pin(TextureOperator, PointProperties, bpy.types.Operator):
             layer = self.target_layer(obj)
             live = session.get_session(obj, layer, core)
             point = surface_point(context, live.geometry, obj, self.face, self.barycentric, self.location)
-            ring = radius_ring(context, live, layer, obj, point) if self.use_texture_point else None
+            ring = live.layer_radius_ring(point, find_view(context)) if self.use_texture_point else None
             pin = live.add_pin(point, self.texture_point if self.use_texture_point else None, ring_faces=ring)
             live.commit()
             layer.active_pin = len(layer.pins) - 1

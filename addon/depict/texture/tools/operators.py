@@ -30,7 +30,6 @@ _NAVIGATION = {'MIDDLEMOUSE', 'WHEELUPMOUSE', 'WHEELDOWNMOUSE', 'WHEELINMOUSE', 
 _CONFIRM = {'RET', 'NUMPAD_ENTER', 'SPACE'}
 _CANCEL = {'ESC', 'RIGHTMOUSE'}
 PIN_PICK_PIXELS = 10.0
-FLUSH_EVERY = 4          # airbrush dabs between mask uploads (session.flush_mask)
 
 running = 0              # texture modal operators running (the overlay shows pins while > 0)
 
@@ -359,13 +358,7 @@ class DEPICT_OT_texture_deform(TextureModal, bpy.types.Operator):
         if point is None:
             self.report({'WARNING'}, "Deform Texture: press on the texture (nothing of it is under the cursor)")
             return {'CANCELLED'} if getattr(self, "_handler", None) is None else self._end(context, commit=False)
-        layer = self.layer
-        ring = None
-        if layer.use_radius:
-            if layer.radius_unit == 'VIEW':
-                ring = s.ring_faces_view(s.vertex_screen(self._region, self._rv3d), self._cursor, layer.radius)
-            else:
-                ring = s.ring_faces_scene(point, layer.scene_radius)
+        ring = s.layer_radius_ring(point, (self._region, self._rv3d), centre=self._cursor)
         self._handle_id = s.begin_live_constraint(point, ring_faces=ring)
         self._live_xy = self._cursor
         return None
@@ -505,6 +498,7 @@ class DEPICT_OT_texture_blend(TextureModal, bpy.types.Operator):
     def _begin(self, event):
         self._painting = True
         self._invert = bool(event.ctrl)
+        self._stroke = self._session.airbrush_stroke()
         self._dab()
 
     def _dab(self):
@@ -514,16 +508,13 @@ class DEPICT_OT_texture_blend(TextureModal, bpy.types.Operator):
         point = self.pick(self._cursor)
         if point is None:
             return
-        s = self._session
         flow = -settings.blend_flow if self._invert else settings.blend_flow
-        s.airbrush_dab(point, settings.blend_radius, flow,
-                       screen_triangle=s.screen_triangle(self._region, self._rv3d, point.face),
-                       centre=self._cursor, write=False)
+        self._stroke.dab(point, settings.blend_radius, flow,
+                         screen_triangle=self._session.screen_triangle(self._region, self._rv3d, point.face),
+                         centre=self._cursor)
         self._dabs += 1
         self._changed = True
         self._last_dab = self._cursor
-        if self._dabs % FLUSH_EVERY == 0:
-            s.flush_mask()
 
     def handle(self, context, event):
         if event.type in _NAVIGATION and not self._painting:
@@ -537,7 +528,7 @@ class DEPICT_OT_texture_blend(TextureModal, bpy.types.Operator):
             if not self._changed:
                 self.report({'WARNING'}, "Blend Texture: the stroke does not cross the texture")
                 return self._end(context, commit=False)
-            self._session.flush_mask()
+            self._stroke.finish()
             return self._end(context, commit=True)
         if event.value != 'PRESS':
             return {'RUNNING_MODAL'}
