@@ -16,6 +16,7 @@
 #include "curve_distance.h"
 #include "depict/geometry/laplacian.h"
 #include "depict/shading/stroke_error.h"
+#include "depict/solver/blas_threads.h"
 #include "depict/solver/sparse_factorization.h"
 
 namespace depict::shading {
@@ -212,12 +213,32 @@ bool same_pattern(const SparseMatrix& a, const SparseMatrix& b) {
 
 // On these bi-Laplacian-like systems Eigen's simplicial LDL^T factors
 // faster than CHOLMOD's supernodal LL^T up to a few ten thousand unknowns
-// (with the reference BLAS of this platform); beyond, supernodal wins
-// (docs/performance.md, "Shading-based editing").
+// (with OpenBLAS on one thread: 13 vs 40 ms at 4.7k unknowns, 47 vs 55 ms
+// at 10.6k); beyond, supernodal is as fast or faster and its analysis is
+// cheaper (docs/performance.md, "Shading strokes, native").
 solver::FactorizationBackend backend_for(Eigen::Index unknowns) {
   return unknowns <= 30000 ? solver::FactorizationBackend::kEigenSimplicialLdlt
                            : solver::FactorizationBackend::kCholmodSupernodalLlt;
 }
+
+// One BLAS thread while it lives (then the count before). The decoupled
+// ortho systems are factored side by side on two threads; a multi-threaded
+// BLAS under each would oversubscribe the cores (docs/performance.md: a
+// 46k stroke 1.4 s with OpenBLAS's default threads, 0.75 s with one).
+class SingleBlasThread {
+ public:
+  SingleBlasThread() : before_(solver::blas_threads()) {
+    if (before_ > 1) solver::set_blas_threads(1);
+  }
+  ~SingleBlasThread() {
+    if (before_ > 1) solver::set_blas_threads(before_);
+  }
+  SingleBlasThread(const SingleBlasThread&) = delete;
+  SingleBlasThread& operator=(const SingleBlasThread&) = delete;
+
+ private:
+  int before_;
+};
 
 SparseMatrix lower_pattern(const SparseMatrix& A) {
   SparseMatrix L = A.triangularView<Eigen::Lower>();
@@ -425,7 +446,8 @@ void StrokeSolver::precompute(const Eigen::Ref<const Vertices>& V, const Eigen::
     const bool reuse = d.have_analysis && same_pattern(pattern, d.analyzed_pattern) &&
                        d.fact_xy.analyzed() && d.fact_z.analyzed();
     // The two factorizations are independent (separate CHOLMOD workspaces):
-    // run the forward one on a second thread.
+    // run the forward one on a second thread, each with one BLAS thread.
+    const SingleBlasThread single_blas;
     SolverTimings z_timings;
     std::exception_ptr z_error;
     std::thread z_thread([&] {
