@@ -131,6 +131,122 @@ def test_a_closed_glue_ring_is_a_wall_both_ways(textured, inside_edit):
     assert np.abs(after[edited] - before[edited]).max() > 1e-3
 
 
+STROKE = [(-0.4, -0.2), (-0.3, -0.2)]   # a glue brush stroke (radius 0.05), outside the ring below
+RING = 0.3                              # a closed glue ring around the origin, a wall
+
+
+def _glue(obj, which):
+    if which == "stroke":
+        return bpy.ops.depict.glue_texture(stroke=stroke(obj, STROKE), radius=0.05)
+    return bpy.ops.depict.glue_texture(stroke=stroke(obj, circle(RING)))
+
+
+def _drag_targets(obj):
+    """Two drags as (surface point, texture point pinned there): one inside the ring, one next to the
+    stroke, each carrying the texture point of the untouched texture at its start."""
+    return [(point_above(obj, *end), tuple(uv_at(obj, layer(obj).uv_map, *point_above(obj, *start))))
+            for start, end in (((0.02, 0.01), (0.1, 0.06)), ((-0.45, -0.1), (-0.5, -0.04)))]
+
+
+def _pin(obj, targets):
+    for (face, bary), texture_point in targets:
+        assert bpy.ops.depict.add_pin(face=face, barycentric=bary, use_texture_point=True,
+                                      texture_point=texture_point) == {'FINISHED'}
+
+
+def _twin(tmp_path, name):
+    """A second textured grid, made as the ``textured`` fixture makes its own."""
+    other = curved_grid(24, name=name)
+    face, bary = point_above(other, 0.0, 0.0)
+    assert bpy.ops.depict.add_texture(filepath=write_image(tmp_path / f"{name}.png", 64, 32), face=face,
+                                      barycentric=bary, height=0.8, up=(0.0, 1.0, 0.0)) == {'FINISHED'}
+    return other
+
+
+@pytest.mark.parametrize("removed", ["ring", "stroke"])
+def test_removing_one_glue_record_is_as_if_it_had_never_been_glued(addon, textured, tmp_path, removed):
+    from test_texture_support import texture_api
+    session, _ = texture_api(addon)
+    kept = "stroke" if removed == "ring" else "ring"
+    a = textured
+    targets = _drag_targets(a)
+    for which in ("stroke", "ring"):
+        assert _glue(a, which) == {'FINISHED'}
+    _pin(a, targets)
+    glued_uv = session.get_session(a).uv.copy()
+    b = _twin(tmp_path, "Twin")           # the same edits without the removed record
+    assert _glue(b, kept) == {'FINISHED'}
+    _pin(b, targets)
+    twin = session.get_session(b)
+    assert np.abs(glued_uv - twin.uv).max() > 1e-3  # the removed record made a difference
+    bpy.context.view_layer.objects.active = a
+    index = ["stroke", "ring"].index(removed)
+    assert bpy.ops.depict.remove_glue(index=index) == {'FINISHED'}
+    assert [g.kind for g in layer(a).glues] == [layer(b).glues[0].kind]
+    np.testing.assert_array_equal(layer(a).glues[0]["faces"], layer(b).glues[0]["faces"])
+    live = session.get_session(a)
+    np.testing.assert_allclose(live.uv, twin.uv, atol=1e-9)
+    np.testing.assert_allclose(uvs(a), uvs(b), atol=1e-6)  # the float32 UV map
+    assert len(layer(a).pins) == len(layer(b).pins) == 2
+    # And it goes on behaving so: the same drag, inside and outside the ring, gives the same texture.
+    for start, end in (((0.05, -0.05), (0.0, -0.12)), ((0.5, 0.2), (0.55, 0.3))):
+        for obj in (a, b):
+            bpy.context.view_layer.objects.active = obj
+            assert drag(obj, start, end) == {'FINISHED'}
+        np.testing.assert_allclose(session.get_session(a).uv, session.get_session(b).uv, atol=1e-9)
+    # Stored: saved and reopened, the texture is the same, still without the record.
+    uv, name, faces = session.get_session(a).uv.copy(), a.name, np.array(layer(a).glues[0]["faces"])
+    path = str(tmp_path / "unglued.blend")
+    bpy.ops.wm.save_as_mainfile(filepath=path)
+    bpy.ops.wm.open_mainfile(filepath=path)
+    a = bpy.data.objects[name]
+    assert len(layer(a).glues) == 1
+    np.testing.assert_array_equal(layer(a).glues[0]["faces"], faces)
+    np.testing.assert_allclose(session.get_session(a).uv, uv, atol=1e-12)
+
+
+def test_glue_eraser_takes_triangles_out_of_brush_strokes(addon, textured, tmp_path):
+    from test_texture_support import texture_api
+    session, _ = texture_api(addon)
+    a = textured
+    line = [(x, -0.2) for x in np.linspace(-0.4, 0.4, 9)]
+    assert bpy.ops.depict.glue_texture(stroke=stroke(a, line), radius=0.05) == {'FINISHED'}
+    assert layer(a).active_glue == 0
+    glued = np.array(layer(a).glues[0]["faces"])
+    state = layer_state(a)
+    with pytest.raises(RuntimeError, match="No glue brush stroke"):
+        bpy.ops.depict.glue_texture(stroke=stroke(a, [(0.3, 0.4)]), radius=0.05, erase=True)
+    assert_same_state(state, layer_state(a))
+    assert bpy.ops.depict.glue_texture(stroke=stroke(a, [(0.0, -0.2)]), radius=0.1, erase=True) == {'FINISHED'}
+    remaining = np.array(layer(a).glues[0]["faces"])
+    assert 0 < remaining.size < glued.size and np.all(np.isin(remaining, glued))
+    erased = np.setdiff1d(glued, remaining)
+    assert np.all(np.isin(erased, session.get_session(a).stroke_faces(
+        [session.surface_point_near(a, (0.0, -0.2, 0.0))], 0.1)))
+    drag(a, (0.0, -0.1), (0.05, -0.15))
+    # The same as gluing only what is left (session API), then the same drag.
+    b = _twin(tmp_path, "Twin")
+    twin = session.get_session(b)
+    twin.glue_faces(remaining)
+    twin.commit()
+    drag(b, (0.0, -0.1), (0.05, -0.15))
+    np.testing.assert_allclose(session.get_session(a).uv, session.get_session(b).uv, atol=1e-9)
+    # Erasing all of it removes the record.
+    bpy.context.view_layer.objects.active = a
+    assert bpy.ops.depict.glue_texture(stroke=stroke(a, line), radius=0.1, erase=True) == {'FINISHED'}
+    assert len(layer(a).glues) == 0 and layer(a).active_glue == -1
+
+
+def test_remove_glue_bad_input_reports_and_changes_nothing(textured):
+    obj = textured
+    state = layer_state(obj)
+    with pytest.raises(RuntimeError, match="No glue record .* is selected"):
+        bpy.ops.depict.remove_glue()
+    with pytest.raises(RuntimeError, match="has no glue record 3"):
+        bpy.ops.depict.remove_glue(index=3)
+    assert_same_state(state, layer_state(obj))
+
+
 def test_radius_widget_limits_the_edit_and_goes_with_its_pin(textured):
     obj = textured
     assert bpy.ops.depict.set_texture_radius(use_radius=True, unit='SCENE', scene_radius=0.3) == {'FINISHED'}
@@ -217,6 +333,9 @@ UNDO_CASES = {
     "glue": lambda obj: bpy.ops.depict.glue_texture('EXEC_DEFAULT', True, stroke=stroke(obj, [(0.3, 0.2)]),
                                                     radius=0.1),
     "clear_glue": lambda obj: bpy.ops.depict.clear_glue('EXEC_DEFAULT', True),
+    "remove_glue": lambda obj: bpy.ops.depict.remove_glue('EXEC_DEFAULT', True, index=0),
+    "erase_glue": lambda obj: bpy.ops.depict.glue_texture('EXEC_DEFAULT', True, erase=True, radius=0.05,
+                                                          stroke=stroke(obj, [(-0.35, -0.2)])),
     "plastic": lambda obj: bpy.ops.depict.make_plastic('EXEC_DEFAULT', True),
     "place": lambda obj: bpy.ops.depict.place_texture('EXEC_DEFAULT', True, face=point_above(obj, -0.1, 0.0)[0],
                                                       face_2=point_above(obj, 0.2, 0.0)[0]),

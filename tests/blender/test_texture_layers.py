@@ -322,3 +322,35 @@ def test_existing_material_ngons_and_loose_vertices(addon, picture):
         assert np.all(loops != -8.0)  # not the outside value
     assert bpy.ops.depict.remove_texture() == {'FINISHED'}
     assert list(mesh.materials) == [own]
+
+
+def test_panel_lists_the_glue_records_and_removes_the_selected_one(addon, picture):
+    import importlib
+
+    from test_registration import LayoutRecorder, draw_panel
+    panel = importlib.import_module(addon.__name__ + ".texture.panel")
+    obj = curved_grid(24)
+    add(obj, picture)
+    layer = obj.data.depict_texture.layers[0]
+    stroke = [{"name": "", "face": point_above(obj, x, -0.2)[0], "barycentric": (1 / 3, 1 / 3, 1 / 3),
+               "location": (-1.0, -1.0)} for x in (-0.3, -0.2)]
+    assert bpy.ops.depict.glue_texture(stroke=stroke, radius=0.05) == {'FINISHED'}
+    assert bpy.ops.depict.set_texture_radius(use_radius=True, unit='SCENE', scene_radius=0.3) == {'FINISHED'}
+    (f, w), (f_to, w_to) = point_above(obj, 0.1, 0.0), point_above(obj, 0.15, 0.05)
+    assert bpy.ops.depict.drag_texture(face=f, barycentric=w, face_to=f_to, barycentric_to=w_to) == {'FINISHED'}
+    assert [g.kind for g in layer.glues] == ['BRUSH', 'RING'] and layer.active_glue == 0
+    log = draw_panel("DEPICT_PT_texture").log
+    assert ("operator", "depict.remove_glue") in log and ("operator", "depict.clear_glue") in log
+    labels = []
+    for index, item in enumerate(layer.glues):
+        recorder = LayoutRecorder()
+        panel.DEPICT_UL_texture_glues.draw_item(None, bpy.context, recorder, layer, item, 0, layer, "active_glue",
+                                                index)
+        labels.append(recorder.text())
+    assert labels == [f"Glue stroke 1 {len(layer.glues[0]['faces'])} triangles",
+                      f"Radius ring of pin 1 {len(layer.glues[1]['faces'])} triangles"]
+    # The selected record is what remove_glue takes by default: the ring, and its pin stays, unlimited.
+    layer.active_glue = 1
+    assert bpy.ops.depict.remove_glue() == {'FINISHED'}
+    assert [g.kind for g in layer.glues] == ['BRUSH'] and len(layer.pins) == 1 and layer.pins[0].ring == 0
+    assert layer.active_glue == 0

@@ -19,7 +19,11 @@ hits, independently of Depict's picking):
      With it, a drag leaves the texture outside the circle where it was;
      Ctrl+Z takes the pin and its ring away.
   4. Glue toolbar tool: a stroke glues triangles; a drag beside them leaves
-     the glued texture where it was.
+     the glued texture where it was. Ctrl+drag erases part of the glue, X
+     removes the record (the texture there follows the pin beside it),
+     Ctrl+Z brings it back. Hovering with the Glue and Blend tools draws the
+     brush circle at the cursor (screenshot pixels compared with the mouse
+     elsewhere).
   5. Place (spare key F13): move the mouse, click: the feature under the
      start pixel is under the end pixel. Then R, 90, S, 2, Enter: the
      texture turned a quarter turn and doubled.
@@ -30,7 +34,8 @@ hits, independently of Depict's picking):
 
 Screenshots in --out: texture_tool_before.png, texture_tool_dragging.png,
 texture_tool_deform.png, texture_tool_pins.png, texture_tool_radius.png,
-texture_tool_glue.png, texture_tool_place.png, texture_tool_blend.png.
+texture_tool_glue.png, texture_tool_hover_glue.png, texture_tool_hover_blend.png,
+texture_tool_place.png, texture_tool_blend.png.
 """
 
 import os
@@ -128,6 +133,39 @@ def mask_alpha(uv):
     x = min(w - 1, max(0, int(uv[0] * w)))
     y = min(h - 1, max(0, int(uv[1] * h)))
     return float(pixels.reshape(h, w, 4)[y, x, 3])
+
+
+def read_screenshot(path):
+    """A screenshot's RGB (height, width, 3), row 0 at the bottom as in window coordinates."""
+    image = bpy.data.images.load(path)
+    w, h = image.size
+    pixels = np.empty(w * h * 4, dtype=np.float32)
+    image.pixels.foreach_get(pixels)
+    bpy.data.images.remove(image)
+    return pixels.reshape(h, w, 4)[..., :3]
+
+
+def check_circle_drawn(hovering, away, centre, radius):
+    """Between a screenshot with the mouse hovering at ``centre`` (window pixels) and one with it
+    elsewhere, pixels changed on the brush circle all around the cursor, they are light (the
+    brush colour is white), and nothing changed near the cursor inside the circle."""
+    changed = np.abs(hovering - away).max(axis=2) > 0.02
+    cx, cy = centre
+    angles = np.linspace(0.0, 2.0 * np.pi, 36, endpoint=False)
+    on_circle = 0
+    light = []
+    for a in angles:
+        x, y = int(round(cx + radius * np.cos(a))), int(round(cy + radius * np.sin(a)))
+        window = (slice(y - 2, y + 3), slice(x - 2, x + 3))
+        if changed[window].any():
+            on_circle += 1
+            light.append(hovering[window][changed[window]].min(axis=1).max())
+    check(on_circle >= 0.9 * angles.size,
+          f"the brush circle of {radius:.0f} px is drawn around the hovering cursor ({on_circle} of "
+          f"{angles.size} points on it changed)")
+    check(np.median(light) > 0.7, f"in the brush colour (median lightest channel minimum {np.median(light):.2f})")
+    inner = changed[cy - 5:cy + 6, cx - 5:cx + 6]
+    check(not inner.any(), "the texture under the cursor is not covered")
 
 
 def uv_distance(a, b):
@@ -310,6 +348,40 @@ def scenario():
     check(len(layer().pins) == pins + 1, "a drag beside the glue made a pin")
     check(uv_distance(uv_at_pixel(glued), uv_glued) < 1e-6, "the glued texture did not move")
     screenshot("texture_tool_glue.png")
+
+    phase("Glue tool: Ctrl+drag erases glue, X removes the record, Ctrl+Z brings it back")
+    set_tool("depict.texture_glue_tool")
+    faces = len(layer().glues[0]["faces"])
+    yield from mouse.move_to(centre + Vector((-12, -45)))
+    yield from mouse.event('LEFTMOUSE', 'PRESS', ctrl=True)
+    yield from mouse.move_to(centre + Vector((12, -45)), DRAG_STEPS)
+    yield from mouse.event('LEFTMOUSE', 'RELEASE')
+    yield SETTLE
+    check(len(layer().glues) == 1 and 0 < len(layer().glues[0]["faces"]) < faces,
+          f"Ctrl+drag erased glue: {faces} -> {len(layer().glues[0]['faces'])} glued triangles")
+    uv_erased = uv_at_pixel(glued)
+    yield from mouse.press('X')
+    yield SETTLE
+    check(len(layer().glues) == 0 and MESH_NAME in bpy.data.objects, "X removes the selected glue record")
+    check(uv_distance(uv_at_pixel(glued), uv_glued) > 1e-4,
+          "without the glue the texture there follows the pin beside it")
+    yield from mouse.press('Z', ctrl=True)
+    yield SETTLE
+    check(len(layer().glues) == 1 and uv_distance(uv_at_pixel(glued), uv_erased) < 1e-6,
+          "Ctrl+Z brings the glue record and the texture back")
+
+    phase("Glue and Blend tools: the brush circle follows the hovering mouse")
+    for tool, radius, name in (("depict.texture_glue_tool", 25.0, "texture_tool_hover_glue.png"),
+                               ("depict.texture_blend_tool", 40.0, "texture_tool_hover_blend.png")):
+        set_tool(tool)
+        here, elsewhere = centre + Vector((-30, 35)), centre + Vector((90, -80))
+        yield from mouse.move_to(elsewhere)
+        yield SETTLE
+        away = read_screenshot(screenshot("texture_tool_hover_away.png"))
+        yield from mouse.move_to(here)
+        yield SETTLE
+        hovering = read_screenshot(screenshot(name))
+        check_circle_drawn(hovering, away, mouse.window_xy(here), radius)
 
     phase("Place (spare key): the texture slides with the mouse")
     start, end = centre + Vector((-20, 40)), centre + Vector((25, 55))

@@ -13,7 +13,7 @@ from . import images, operators, panel, properties, session
 classes = (
     *properties.classes,
     *operators.classes,
-    panel.DEPICT_UL_textures,
+    *panel.classes,
 )
 
 

@@ -1,8 +1,11 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """The Texture panel's contents: the layer list (top = drawn on top), Add
-Texture, the active texture's state, radius widget, Make Plastic, Bake."""
+Texture, the active texture's state, its glue records, radius widget, Make
+Plastic, Bake."""
 
 import bpy
+
+from .operators.glue import glue_label
 
 
 class DEPICT_UL_textures(bpy.types.UIList):
@@ -27,6 +30,21 @@ class DEPICT_UL_textures(bpy.types.UIList):
         count = len(items)
         # The last layer is drawn over the others: list it first.
         return [self.bitflag_filter_item] * count, list(reversed(range(count)))
+
+
+class DEPICT_UL_texture_glues(bpy.types.UIList):
+    """Glue records of a texture (brush strokes and radius rings), oldest first."""
+
+    bl_idname = "DEPICT_UL_texture_glues"
+
+    def draw_item(self, context, layout, data, item, icon, active_data, active_property, index=0, flt_flag=0):
+        row = layout.row(align=True)
+        row.label(text=glue_label(data, index), icon='PROP_CON' if item.kind == 'RING' else 'BRUSH_DATA')
+        faces = item.get("faces")
+        row.label(text=f"{len(faces) if faces is not None else 0} triangles")
+
+
+classes = (DEPICT_UL_textures, DEPICT_UL_texture_glues)
 
 
 def draw(layout, context):
@@ -58,9 +76,15 @@ def draw(layout, context):
     column.label(text="Plastic" if layer.metric == 'TEXTURE' else "Elastic (springs back)",
                  icon='MOD_SOFT' if layer.metric == 'TEXTURE' else 'MOD_PHYSICS')
     column.label(text=f"UV map: {layer.uv_map}", icon='GROUP_UVS')
-    row = box.row(align=True)
-    row.operator("depict.make_plastic", icon='MOD_SOFT')
-    row.operator("depict.clear_glue", text="Clear Glue", icon='X')
+    box.operator("depict.make_plastic", icon='MOD_SOFT')
+
+    glue = layout.box()
+    glue.label(text="Glue", icon='BRUSH_DATA')
+    row = glue.row()
+    row.template_list("DEPICT_UL_texture_glues", "", layer, "glues", layer, "active_glue", rows=2)
+    column = row.column(align=True)
+    column.operator("depict.remove_glue", text="", icon='REMOVE')
+    column.operator("depict.clear_glue", text="", icon='X')
 
     radius = layout.box()
     radius.prop(layer, "use_radius", text="Radius Widget")

@@ -13,6 +13,7 @@ bottom):
   pins                pushpins: surface point (loop triangle + barycentric)
                       and the texture point held there
   glues               glue strokes and radius-widget rings: triangle lists
+                      (active_glue: the one selected in the panel's list)
   radius, ...         the radius widget (thesis §1.3)
 The exact numerical state lives in float64 ID-property arrays on the layer
 (session.py reads and writes them; nothing else should):
@@ -78,6 +79,8 @@ class DepictTextureLayer(bpy.types.PropertyGroup):
     pins: CollectionProperty(type=DepictTexturePin)
     active_pin: IntProperty(name="Active Pin", default=-1)
     glues: CollectionProperty(type=DepictTextureGlue)
+    active_glue: IntProperty(name="Active Glue", default=-1,
+                             description="The glue record depict.remove_glue removes by default")
     next_uid: IntProperty(default=1)
     use_radius: BoolProperty(
         name="Limit Radius", default=False,

@@ -26,6 +26,7 @@ API for tools
 
     # Glue brush, plastic, airbrush
     s.glue_stroke(points, radius)      # or s.glue_faces(faces); one refactor per call; s.unglue(uid)
+                                       # removes one record, s.unglue_faces(faces) erases (brush strokes)
     s.make_plastic()
     s.airbrush_dab(p, radius_px, flow, screen_triangle=s.screen_triangle(region, rv3d, p.face), centre=xy)
                                        # a tool's stroke: b = s.airbrush_stroke(); b.dab(...) per move; b.finish()
@@ -621,34 +622,57 @@ class LiveSession:
             self.pins = [p for p in self.pins if p.cid not in absorbed]
         return uid
 
-    def glue_stroke(self, points, radius):
-        """Glue brush: the triangles a brush of ``radius`` (mesh units) sweeping
-        through the surface points crosses, plus the points' own triangles."""
+    def stroke_faces(self, points, radius):
+        """The triangles a brush of ``radius`` (mesh units) sweeping through
+        the surface points crosses, plus the points' own triangles."""
         stroke = self.geometry.positions(points)
         faces = arrays.stroke_faces(self.geometry.V, self.geometry.F, self.patch_faces, stroke, radius)
-        faces = np.union1d(faces, np.array([p.face for p in points], dtype=np.int32))
-        return self.glue_faces(faces)
+        return np.union1d(faces, np.array([p.face for p in points], dtype=np.int32))
+
+    def glue_stroke(self, points, radius):
+        """Glue brush: glue_faces(stroke_faces(points, radius))."""
+        return self.glue_faces(self.stroke_faces(points, radius))
 
     def unglue(self, uid):
-        """Remove one glue record (one factorization; glued vertices that no
-        other record holds become free)."""
-        state = self._state()
-        glues = [g for g in state.glues if g.uid != uid]
-        if len(glues) == len(state.glues):
+        """Remove one glue record (one factorization): the texture is then as
+        if that record had never been glued (glued vertices that no other
+        record holds become free; pushpins it absorbed stay removed)."""
+        glues = [g for g in self.glues if g.uid != uid]
+        if len(glues) == len(self.glues):
             raise TextureOperationError(f"Texture '{self.name}' has no glue {uid}")
-        state.pins = [Pin(p.uid, 0, p.point, p.texture_point, 0 if p.ring == uid else p.ring) for p in state.pins]
-        for c in state.live.values():
-            c.ring = 0 if c.ring == uid else c.ring
-        state.glues = glues
-        self._install(state)
+        self._replace_glues(glues)
+
+    def unglue_faces(self, faces):
+        """Glue eraser: take these loop triangles out of every glue brush
+        stroke (one factorization); strokes left empty go. Radius rings stay
+        (they go with their pins). Returns how many triangles were freed."""
+        faces = np.asarray(faces, dtype=np.int32)
+        kept, freed = [], []
+        for g in self.glues:
+            erased = np.isin(g.faces, faces) if g.kind == 'BRUSH' else np.zeros(g.faces.size, dtype=bool)
+            freed.append(g.faces[erased])
+            if not erased.all():
+                kept.append(Glue(g.uid, g.kind, g.faces[~erased]))
+        freed = np.unique(np.concatenate(freed)) if freed else np.zeros(0, dtype=np.int32)
+        if freed.size == 0:
+            raise TextureOperationError(f"No glue brush stroke of texture '{self.name}' is under the eraser")
+        self._replace_glues(kept)
+        return int(freed.size)
 
     def clear_glue(self):
         """Remove all glue (radius rings included)."""
+        self._replace_glues([])
+
+    def _replace_glues(self, glues):
+        """Rebuild the native session with these glue records (one
+        factorization); pins and live constraints whose radius ring is gone
+        are no longer limited by it."""
         state = self._state()
-        state.pins = [Pin(p.uid, 0, p.point, p.texture_point, 0) for p in state.pins]
+        kept = {g.uid for g in glues}
+        state.pins = [Pin(p.uid, 0, p.point, p.texture_point, p.ring if p.ring in kept else 0) for p in state.pins]
         for c in state.live.values():
-            c.ring = 0
-        state.glues = []
+            c.ring = c.ring if c.ring in kept else 0
+        state.glues = glues
         self._install(state)
 
     # ---- plastic (thesis §1.4 "plastic deformation", Figs. 1.4, 1.5)
@@ -663,9 +687,7 @@ class LiveSession:
         self.plastic_conversions += 1
         self.pins = []
         if any(g.kind == 'RING' for g in self.glues):
-            state = self._state()
-            state.glues = [g for g in state.glues if g.kind != 'RING']
-            self._install(state)
+            self._replace_glues([g for g in self.glues if g.kind != 'RING'])
 
     # ---- transparency airbrush (thesis §1.3 "blending", §1.4)
 
@@ -743,6 +765,7 @@ class LiveSession:
             item["barycentric"] = np.asarray(p.point.barycentric, dtype=np.float64)
             item["texture_point"] = np.asarray(p.texture_point, dtype=np.float64)
         layer.active_pin = min(layer.active_pin, len(self.pins) - 1)
+        layer.active_glue = min(layer.active_glue, len(self.glues) - 1)
         layer.glues.clear()
         for g in self.glues:
             item = layer.glues.add()

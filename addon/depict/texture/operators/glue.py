@@ -1,12 +1,13 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Deformable regions (thesis §1.3 "gluing mode and radius widget"):
-depict.glue_texture, depict.clear_glue, depict.set_texture_radius."""
+depict.glue_texture (erase=True: the glue eraser), depict.remove_glue,
+depict.clear_glue, depict.set_texture_radius."""
 
 import bpy
-from bpy.props import BoolProperty, CollectionProperty, EnumProperty, FloatProperty
+from bpy.props import BoolProperty, CollectionProperty, EnumProperty, FloatProperty, IntProperty
 
 from .. import session
-from .common import DepictStrokePoint, TextureOperator, stroke_points
+from .common import DepictStrokePoint, OperatorProblem, TextureOperator, stroke_points
 
 
 class DEPICT_OT_glue_texture(TextureOperator, bpy.types.Operator):
@@ -22,14 +23,62 @@ class DEPICT_OT_glue_texture(TextureOperator, bpy.types.Operator):
                           description="Brush radius in mesh units along the stroke (0: only the stroke points' "
                                       "triangles, a face list)")
 
+    erase: BoolProperty(name="Erase", default=False,
+                        description="Take the glue brush strokes' triangles under the stroke out of them instead "
+                                    "(Ctrl in the Glue tool); radius-widget rings stay")
+
     def execute(self, context):
         def body(core, obj):
-            live = session.get_session(obj, self.target_layer(obj), core)
+            layer = self.target_layer(obj)
+            live = session.get_session(obj, layer, core)
             points = stroke_points(context, live.geometry, obj, self.stroke)
+            if self.erase:
+                freed = live.unglue_faces(live.stroke_faces(points, self.radius))
+                live.commit()
+                return f"{freed} triangles unglued; {len(layer.glues)} glue records left"
             uid = live.glue_stroke(points, self.radius)
             live.commit()
+            layer.active_glue = len(layer.glues) - 1
             faces = next(g.faces for g in live.glues if g.uid == uid)
             return f"{faces.size} triangles glued"
+        return self.run(context, body)
+
+
+def glue_label(layer, index):
+    """How the panel and reports name glue record ``index`` of a layer."""
+    glue = layer.glues[index]
+    if glue.kind == 'RING':
+        pin = next((k for k, p in enumerate(layer.pins) if p.ring == glue.uid), None)
+        return "Radius ring" + (f" of pin {pin + 1}" if pin is not None else "")
+    return f"Glue stroke {sum(1 for g in layer.glues[:index + 1] if g.kind == 'BRUSH')}"
+
+
+class DEPICT_OT_remove_glue(TextureOperator, bpy.types.Operator):
+    """Remove one glue record (a brush stroke or a radius ring): the texture is as if it had never been glued
+    there"""
+
+    bl_idname = "depict.remove_glue"
+    bl_label = "Remove Glue"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    index: IntProperty(name="Glue", default=-1, min=-1,
+                       description="Index of the glue record in the texture's list (-1: the active one)")
+
+    def execute(self, context):
+        def body(core, obj):
+            layer = self.target_layer(obj)
+            index = self.index if self.index >= 0 else layer.active_glue
+            if self.index < 0 and not 0 <= index < len(layer.glues):
+                raise OperatorProblem(f"No glue record of texture '{layer.name}' is selected (select one in the "
+                                      "Texture panel's Glue list)")
+            if not 0 <= index < len(layer.glues):
+                raise OperatorProblem(f"Texture '{layer.name}' has no glue record {index} (it has "
+                                      f"{len(layer.glues)})")
+            label, uid = glue_label(layer, index), layer.glues[index].uid
+            live = session.get_session(obj, layer, core)
+            live.unglue(uid)
+            live.commit()
+            return f"{label} removed; {len(layer.glues)} glue records left"
         return self.run(context, body)
 
 
@@ -79,4 +128,4 @@ class DEPICT_OT_set_texture_radius(TextureOperator, bpy.types.Operator):
         return self.run(context, body)
 
 
-classes = (DEPICT_OT_glue_texture, DEPICT_OT_clear_glue, DEPICT_OT_set_texture_radius)
+classes = (DEPICT_OT_glue_texture, DEPICT_OT_remove_glue, DEPICT_OT_clear_glue, DEPICT_OT_set_texture_radius)

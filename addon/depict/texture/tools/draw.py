@@ -16,6 +16,8 @@ OUTLINE_COLOR = (0.0, 0.0, 0.0, 0.9)
 BRUSH_COLOR = (1.0, 1.0, 1.0, 0.85)
 RADIUS_COLOR = (0.25, 0.8, 1.0, 0.9)
 GLUE_COLOR = (0.2, 0.6, 1.0, 0.35)
+ACTIVE_GLUE_COLOR = (0.1, 0.45, 1.0, 0.6)
+ERASE_COLOR = (1.0, 0.4, 0.3, 0.85)
 LIVE_COLOR = (1.0, 0.25, 0.2, 1.0)
 
 
@@ -80,6 +82,17 @@ def circles(centres, radius, color, width_pixels=1):
     with _State():
         for offset in range(width_pixels):
             _draw('LINES', np.concatenate([circle_lines(c, radius + offset) for c in centres]), color)
+
+
+def airbrush(centre, radius):
+    """The Blend tool's brush: its radius and, fainter, half of it."""
+    circles([centre], radius, BRUSH_COLOR)
+    circles([centre], 0.5 * radius, BRUSH_COLOR[:3] + (0.35,))
+
+
+def radius_widget(centre, radius):
+    """The Deform tool's radius widget (view pixels), two pixels wide."""
+    circles([centre], radius, RADIUS_COLOR, 2)
 
 
 def polyline(points, color):

@@ -410,7 +410,7 @@ class DEPICT_OT_texture_deform(TextureModal, bpy.types.Operator):
             return
         layer = self.layer
         if layer.use_radius and layer.radius_unit == 'VIEW':
-            draw.circles([self._live_xy], layer.radius, draw.RADIUS_COLOR, 2)
+            draw.radius_widget(self._live_xy, layer.radius)
         draw.circles([self._live_xy], 5.0, draw.LIVE_COLOR, 3)
 
 
@@ -419,22 +419,29 @@ class DEPICT_OT_texture_deform(TextureModal, bpy.types.Operator):
 
 class DEPICT_OT_texture_glue(TextureModal, bpy.types.Operator):
     """Paint glue on the texture: glued areas stay where they are, and a closed glued ring walls
-    edits in and out"""
+    edits in and out (Ctrl: erase glue)"""
 
     bl_idname = "depict.texture_glue"
     bl_label = "Glue Texture"
-    hint = "LMB drag: paint glue    F: brush radius    Esc/RMB: cancel the stroke"
+    hint = ("LMB drag: paint glue    Ctrl+LMB drag: erase glue    X/Delete: remove the selected glue record    "
+            "F: brush radius    Esc/RMB: cancel the stroke")
 
     def start(self, context, event):
         self._stroke = []
+        self._erase = False
         if event.type == 'LEFTMOUSE' and event.value == 'PRESS':
-            self._stroke = [self._cursor]
+            self._begin(event)
         return None
+
+    def _begin(self, event):
+        self._stroke = [self._cursor]
+        self._erase = bool(event.ctrl)
 
     def header(self):
         settings = bpy.context.scene.depict_texture_tools
-        painting = "painting" if self._stroke else "drag over the texture to glue it"
-        return f"Glue Texture: {painting}, brush {settings.glue_radius:.0f} px, {len(self._session.glues)} glue records"
+        verb = "erasing" if self._erase else "painting"
+        state = verb if self._stroke else "drag over the texture to glue it (Ctrl: erase)"
+        return f"Glue Texture: {state}, brush {settings.glue_radius:.0f} px, {len(self._session.glues)} glue records"
 
     def handle(self, context, event):
         if event.type in _NAVIGATION and not self._stroke:
@@ -450,7 +457,7 @@ class DEPICT_OT_texture_glue(TextureModal, bpy.types.Operator):
         if event.type in _CANCEL:
             return self._end(context, commit=False)
         if event.type == 'LEFTMOUSE':
-            self._stroke = [self._cursor]
+            self._begin(event)
             self._hints(context)
         return {'RUNNING_MODAL'}
 
@@ -462,14 +469,25 @@ class DEPICT_OT_texture_glue(TextureModal, bpy.types.Operator):
         if faces.size == 0:
             self.report({'WARNING'}, "Glue Texture: the stroke does not cross the texture")
             return self._end(context, commit=False)
+        if self._erase:
+            try:
+                freed = s.unglue_faces(faces)
+            except ts.TextureOperationError as error:
+                self.report({'WARNING'}, f"Glue Texture: {error}")
+                return self._end(context, commit=False)
+            self.report({'INFO'}, f"{freed} triangles unglued")
+            return self._end(context, commit=True)
         s.glue_faces(faces)
         self.report({'INFO'}, f"{faces.size} triangles glued")
-        return self._end(context, commit=True)
+        result = self._end(context, commit=True)
+        if result == {'FINISHED'}:
+            self.layer.active_glue = len(self.layer.glues) - 1
+        return result
 
     def draw_pixels(self):
         radius = bpy.context.scene.depict_texture_tools.glue_radius
-        draw.circles([self._cursor], radius, draw.BRUSH_COLOR)
-        draw.polyline(self._stroke, draw.GLUE_COLOR[:3] + (0.9,))
+        draw.circles([self._cursor], radius, draw.ERASE_COLOR if self._erase else draw.BRUSH_COLOR)
+        draw.polyline(self._stroke, (draw.ERASE_COLOR if self._erase else draw.GLUE_COLOR)[:3] + (0.9,))
 
 
 # ---------------------------------------------------------------- Blend (airbrush)
@@ -539,9 +557,7 @@ class DEPICT_OT_texture_blend(TextureModal, bpy.types.Operator):
         return {'RUNNING_MODAL'}
 
     def draw_pixels(self):
-        radius = bpy.context.scene.depict_texture_tools.blend_radius
-        draw.circles([self._cursor], radius, draw.BRUSH_COLOR)
-        draw.circles([self._cursor], 0.5 * radius, draw.BRUSH_COLOR[:3] + (0.35,))
+        draw.airbrush(self._cursor, bpy.context.scene.depict_texture_tools.blend_radius)
 
 
 # ---------------------------------------------------------------- Radius (F)
@@ -644,8 +660,35 @@ class DEPICT_OT_texture_radius(bpy.types.Operator):
     def _draw_callback(self):
         if bpy.context.region != self._region:
             return
-        draw.circles([self._control.centre], self._control.radius, draw.RADIUS_COLOR, 2)
+        draw.radius_widget(self._control.centre, self._control.radius)
 
 
-classes = (DEPICT_OT_texture_place, DEPICT_OT_texture_deform, DEPICT_OT_texture_glue, DEPICT_OT_texture_blend,
+# ---------------------------------------------------------------- brush circle while hovering
+
+
+hover = {"region": 0, "xy": None}   # where the mouse last moved over a 3D viewport with a brush tool
+
+
+class DEPICT_OT_texture_brush_hover(bpy.types.Operator):
+    """Follow the mouse over the viewport so the brush tools can draw their circle at the cursor"""
+
+    bl_idname = "depict.texture_brush_hover"
+    bl_label = "Texture Brush Cursor"
+    bl_options = {'INTERNAL'}
+
+    @classmethod
+    def poll(cls, context):
+        return context.area is not None and context.area.type == 'VIEW_3D' and context.region is not None
+
+    def invoke(self, context, event):
+        # Bound to MOUSEMOVE in the Deform, Glue and Blend tools' keymaps (workspace.py): records the
+        # position and lets the event go on, as Blender's paint cursors follow the mouse.
+        region = context.region
+        hover["region"] = region.as_pointer()
+        hover["xy"] = (float(event.mouse_region_x), float(event.mouse_region_y))
+        region.tag_redraw()
+        return {'PASS_THROUGH'}
+
+
+classes = (DEPICT_OT_texture_brush_hover, DEPICT_OT_texture_place, DEPICT_OT_texture_deform, DEPICT_OT_texture_glue, DEPICT_OT_texture_blend,
            DEPICT_OT_texture_radius)

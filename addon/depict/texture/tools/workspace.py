@@ -3,8 +3,10 @@
 Deform, Glue and Blend WorkSpaceTools whose keymaps start the modal
 operators (operators.py) on a left-button press, their settings in the
 tool header, spare keys (F13-F16 over the viewport, for scripts and GUI
-tests), and the overlay that shows pins and glue while a texture tool is
-active."""
+tests), the overlay that shows pins and glue while a texture tool is
+active, and the brush circle at the hovering mouse (a MOUSEMOVE keymap item
+of the brush tools feeds depict.texture_brush_hover, a POST_PIXEL handler
+draws)."""
 
 import bpy
 import numpy as np
@@ -32,6 +34,9 @@ class DepictTextureToolSettings(bpy.types.PropertyGroup):
     blend_flow: FloatProperty(name="Flow", default=0.5, min=0.0, max=1.0, subtype='FACTOR',
                               description="Alpha removed at the brush centre per dab is 3/4 of the flow "
                                           "(Ctrl paints it back)")
+
+
+_HOVER_KEY = ("depict.texture_brush_hover", {"type": 'MOUSEMOVE', "value": 'ANY', "any": True}, None)
 
 
 def _radius_key(target):
@@ -83,6 +88,7 @@ class DepictTextureDeformTool(bpy.types.WorkSpaceTool):
         ("depict.remove_pin", {"type": 'X', "value": 'PRESS'}, None),
         ("depict.remove_pin", {"type": 'DEL', "value": 'PRESS'}, None),
         _radius_key('CONSTRAINT'),
+        _HOVER_KEY,
     )
 
     def draw_settings(context, layout, tool):
@@ -97,11 +103,16 @@ class DepictTextureGlueTool(bpy.types.WorkSpaceTool):
     bl_context_mode = 'OBJECT'
     bl_idname = "depict.texture_glue_tool"
     bl_label = "Glue Texture"
-    bl_description = "Paint glue on the active Depict texture: glued areas stay put (F: brush radius)"
+    bl_description = ("Paint glue on the active Depict texture: glued areas stay put. Ctrl erases glue, X removes "
+                      "the selected glue record (F: brush radius)")
     bl_icon = "ops.generic.select_paint"
     bl_keymap = (
         ("depict.texture_glue", {"type": 'LEFTMOUSE', "value": 'PRESS'}, None),
+        ("depict.texture_glue", {"type": 'LEFTMOUSE', "value": 'PRESS', "ctrl": True}, None),
+        ("depict.remove_glue", {"type": 'X', "value": 'PRESS'}, None),
+        ("depict.remove_glue", {"type": 'DEL', "value": 'PRESS'}, None),
         _radius_key('GLUE'),
+        _HOVER_KEY,
     )
 
     def draw_settings(context, layout, tool):
@@ -120,6 +131,7 @@ class DepictTextureBlendTool(bpy.types.WorkSpaceTool):
         ("depict.texture_blend", {"type": 'LEFTMOUSE', "value": 'PRESS'}, None),
         ("depict.texture_blend", {"type": 'LEFTMOUSE', "value": 'PRESS', "ctrl": True}, None),
         _radius_key('BLEND'),
+        _HOVER_KEY,
     )
 
     def draw_settings(context, layout, tool):
@@ -129,6 +141,7 @@ class DepictTextureBlendTool(bpy.types.WorkSpaceTool):
 
 
 TOOLS = (DepictTexturePlaceTool, DepictTextureDeformTool, DepictTextureGlueTool, DepictTextureBlendTool)
+_BRUSH_TOOLS = {DepictTextureDeformTool.bl_idname, DepictTextureGlueTool.bl_idname, DepictTextureBlendTool.bl_idname}
 _OVERLAY_TOOLS = {DepictTextureDeformTool.bl_idname, DepictTextureGlueTool.bl_idname,
                   DepictTexturePlaceTool.bl_idname}
 
@@ -175,15 +188,47 @@ def _draw_glue():
         return
     geo = s.geometry
     M = np.array(s.obj.matrix_world, dtype=np.float64)
-    corners = geo.V[geo.F[s.glued_faces()]].reshape(-1, 3)
+    glued = s.glued_faces()
+    corners = geo.V[geo.F[glued]].reshape(-1, 3)
     # Lifted a little along the face normals, so the tint does not fight the surface for depth.
     tri = corners.reshape(-1, 3, 3)
     n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
     n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
     lift = 1e-3 * float(np.linalg.norm(np.ptp(geo.V, axis=0)))
     lifted = (tri + lift * n[:, None, :]).reshape(-1, 3)
-    world = lifted @ M[:3, :3].T + M[:3, 3]
+    world = (lifted @ M[:3, :3].T + M[:3, 3]).reshape(-1, 3, 3)
     draw.tinted_triangles(world)
+    # The glue record selected in the panel's list (what X and depict.remove_glue remove) is darker.
+    layer = s.layer
+    if 0 <= layer.active_glue < len(layer.glues):
+        uid = layer.glues[layer.active_glue].uid
+        record = next((g for g in s.glues if g.uid == uid), None)
+        if record is not None:
+            draw.tinted_triangles(world[np.searchsorted(glued, record.faces)], draw.ACTIVE_GLUE_COLOR)
+
+
+def _draw_brush_cursor():
+    """The active brush tool's circle at the hovering mouse (the modal tools draw their own while
+    they run; the Deform tool shows its radius widget when that is in view pixels)."""
+    context = bpy.context
+    xy = operators.hover["xy"]
+    if operators.running or xy is None or context.region is None or \
+            context.region.as_pointer() != operators.hover["region"]:
+        return
+    tool = active_tool(context)
+    if tool not in _BRUSH_TOOLS:
+        return
+    obj = context.active_object
+    layer = ts.active_layer(obj) if obj is not None and obj.type == 'MESH' and obj.mode == 'OBJECT' else None
+    if layer is None:
+        return
+    settings = context.scene.depict_texture_tools
+    if tool == DepictTextureGlueTool.bl_idname:
+        draw.circles([xy], settings.glue_radius, draw.BRUSH_COLOR)
+    elif tool == DepictTextureBlendTool.bl_idname:
+        draw.airbrush(xy, settings.blend_radius)
+    elif layer.use_radius and layer.radius_unit == 'VIEW':
+        draw.radius_widget(xy, layer.radius)
 
 
 _handlers = []
@@ -196,6 +241,7 @@ def register():
         workspace_tools.register(tool, separator=(i == 0), after={TOOLS[i - 1].bl_idname} if i else None)
     _handlers.append(bpy.types.SpaceView3D.draw_handler_add(_draw_glue, (), 'WINDOW', 'POST_VIEW'))
     _handlers.append(bpy.types.SpaceView3D.draw_handler_add(_draw_pins, (), 'WINDOW', 'POST_PIXEL'))
+    _handlers.append(bpy.types.SpaceView3D.draw_handler_add(_draw_brush_cursor, (), 'WINDOW', 'POST_PIXEL'))
     keyconfig = bpy.context.window_manager.keyconfigs.addon
     if keyconfig is not None:  # None in background mode
         keymap = keyconfig.keymaps.new(name="3D View", space_type='VIEW_3D')
