@@ -13,16 +13,20 @@ TOOLS = {"depict.texture_place_tool", "depict.texture_deform_tool", "depict.text
          "depict.texture_blend_tool"}
 
 
-def _toolbar_idnames():
+BRUSH_TOOLS = {"depict.texture_deform_tool", "depict.texture_glue_tool", "depict.texture_blend_tool"}
+
+
+def _toolbar_tools():
+    """idname -> ToolDef of the 3D viewport's Object Mode toolbar."""
     from bl_ui.space_toolsystem_common import ToolSelectPanelHelper
 
     cls = ToolSelectPanelHelper._tool_class_from_space_type('VIEW_3D')
-    found = set()
+    found = {}
 
     def walk(items):
         for item in items:
             if hasattr(item, "idname"):      # a ToolDef (a namedtuple itself)
-                found.add(item.idname)
+                found[item.idname] = item
             elif isinstance(item, tuple):     # a group of tools
                 walk(item)
 
@@ -31,7 +35,10 @@ def _toolbar_idnames():
 
 
 def test_tools_and_settings_are_registered(addon):
-    assert TOOLS <= _toolbar_idnames()
+    tools = _toolbar_tools()
+    assert TOOLS <= set(tools)
+    # The brush tools draw their circle at the hovering mouse (a paint cursor; the GUI test looks at it).
+    assert {idname for idname in TOOLS if tools[idname].draw_cursor is not None} == BRUSH_TOOLS
     settings = bpy.context.scene.depict_texture_tools
     assert settings.glue_radius > 0 and settings.blend_radius > 0 and 0 < settings.blend_flow <= 1
 

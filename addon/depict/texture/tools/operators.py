@@ -663,32 +663,5 @@ class DEPICT_OT_texture_radius(bpy.types.Operator):
         draw.radius_widget(self._control.centre, self._control.radius)
 
 
-# ---------------------------------------------------------------- brush circle while hovering
-
-
-hover = {"region": 0, "xy": None}   # where the mouse last moved over a 3D viewport with a brush tool
-
-
-class DEPICT_OT_texture_brush_hover(bpy.types.Operator):
-    """Follow the mouse over the viewport so the brush tools can draw their circle at the cursor"""
-
-    bl_idname = "depict.texture_brush_hover"
-    bl_label = "Texture Brush Cursor"
-    bl_options = {'INTERNAL'}
-
-    @classmethod
-    def poll(cls, context):
-        return context.area is not None and context.area.type == 'VIEW_3D' and context.region is not None
-
-    def invoke(self, context, event):
-        # Bound to MOUSEMOVE in the Deform, Glue and Blend tools' keymaps (workspace.py): records the
-        # position and lets the event go on, as Blender's paint cursors follow the mouse.
-        region = context.region
-        hover["region"] = region.as_pointer()
-        hover["xy"] = (float(event.mouse_region_x), float(event.mouse_region_y))
-        region.tag_redraw()
-        return {'PASS_THROUGH'}
-
-
-classes = (DEPICT_OT_texture_brush_hover, DEPICT_OT_texture_place, DEPICT_OT_texture_deform, DEPICT_OT_texture_glue, DEPICT_OT_texture_blend,
+classes = (DEPICT_OT_texture_place, DEPICT_OT_texture_deform, DEPICT_OT_texture_glue, DEPICT_OT_texture_blend,
            DEPICT_OT_texture_radius)

@@ -4,9 +4,8 @@ Deform, Glue and Blend WorkSpaceTools whose keymaps start the modal
 operators (operators.py) on a left-button press, their settings in the
 tool header, spare keys (F13-F16 over the viewport, for scripts and GUI
 tests), the overlay that shows pins and glue while a texture tool is
-active, and the brush circle at the hovering mouse (a MOUSEMOVE keymap item
-of the brush tools feeds depict.texture_brush_hover, a POST_PIXEL handler
-draws)."""
+active, and the brush circle at the hovering mouse (the tools'
+draw_cursor)."""
 
 import bpy
 import numpy as np
@@ -36,11 +35,37 @@ class DepictTextureToolSettings(bpy.types.PropertyGroup):
                                           "(Ctrl paints it back)")
 
 
-_HOVER_KEY = ("depict.texture_brush_hover", {"type": 'MOUSEMOVE', "value": 'ANY', "any": True}, None)
-
-
 def _radius_key(target):
     return ("depict.texture_radius", {"type": 'F', "value": 'PRESS'}, {"properties": [("target", target)]})
+
+
+def _brush_cursor(kind):
+    """A WorkSpaceTool.draw_cursor that draws the tool's brush circle at the
+    hovering mouse, as Blender's sculpt and paint brushes do (Blender calls
+    it as a paint cursor: on mouse moves, in the region under the mouse,
+    without redrawing the viewport). The modal operators draw their own
+    while a stroke runs; the Deform tool shows its radius widget when that
+    is in view pixels."""
+
+    def draw_cursor(_context, _tool, xy):
+        context = bpy.context  # the paint cursor's context (the one passed is the tool's activation's)
+        region = context.region
+        obj = context.active_object
+        if operators.running or region is None or obj is None or obj.type != 'MESH' or obj.mode != 'OBJECT':
+            return
+        layer = ts.active_layer(obj)
+        if layer is None:
+            return
+        centre = (float(xy[0]), float(xy[1]))  # window pixels: a paint cursor draws in the window's space
+        settings = context.scene.depict_texture_tools
+        if kind == 'GLUE':
+            draw.circles([centre], settings.glue_radius, draw.BRUSH_COLOR)
+        elif kind == 'BLEND':
+            draw.airbrush(centre, settings.blend_radius)
+        elif layer.use_radius and layer.radius_unit == 'VIEW':
+            draw.radius_widget(centre, layer.radius)
+
+    return draw_cursor
 
 
 def _layer_settings(context, layout, *names):
@@ -88,7 +113,6 @@ class DepictTextureDeformTool(bpy.types.WorkSpaceTool):
         ("depict.remove_pin", {"type": 'X', "value": 'PRESS'}, None),
         ("depict.remove_pin", {"type": 'DEL', "value": 'PRESS'}, None),
         _radius_key('CONSTRAINT'),
-        _HOVER_KEY,
     )
 
     def draw_settings(context, layout, tool):
@@ -96,6 +120,8 @@ class DepictTextureDeformTool(bpy.types.WorkSpaceTool):
         if layer is not None and layer.use_radius:
             layout.prop(layer, "radius_unit", text="")
             layout.prop(layer, "radius" if layer.radius_unit == 'VIEW' else "scene_radius")
+
+    draw_cursor = _brush_cursor('CONSTRAINT')
 
 
 class DepictTextureGlueTool(bpy.types.WorkSpaceTool):
@@ -112,11 +138,12 @@ class DepictTextureGlueTool(bpy.types.WorkSpaceTool):
         ("depict.remove_glue", {"type": 'X', "value": 'PRESS'}, None),
         ("depict.remove_glue", {"type": 'DEL', "value": 'PRESS'}, None),
         _radius_key('GLUE'),
-        _HOVER_KEY,
     )
 
     def draw_settings(context, layout, tool):
         layout.prop(context.scene.depict_texture_tools, "glue_radius")
+
+    draw_cursor = _brush_cursor('GLUE')
 
 
 class DepictTextureBlendTool(bpy.types.WorkSpaceTool):
@@ -131,7 +158,6 @@ class DepictTextureBlendTool(bpy.types.WorkSpaceTool):
         ("depict.texture_blend", {"type": 'LEFTMOUSE', "value": 'PRESS'}, None),
         ("depict.texture_blend", {"type": 'LEFTMOUSE', "value": 'PRESS', "ctrl": True}, None),
         _radius_key('BLEND'),
-        _HOVER_KEY,
     )
 
     def draw_settings(context, layout, tool):
@@ -139,9 +165,10 @@ class DepictTextureBlendTool(bpy.types.WorkSpaceTool):
         layout.prop(settings, "blend_radius")
         layout.prop(settings, "blend_flow")
 
+    draw_cursor = _brush_cursor('BLEND')
+
 
 TOOLS = (DepictTexturePlaceTool, DepictTextureDeformTool, DepictTextureGlueTool, DepictTextureBlendTool)
-_BRUSH_TOOLS = {DepictTextureDeformTool.bl_idname, DepictTextureGlueTool.bl_idname, DepictTextureBlendTool.bl_idname}
 _OVERLAY_TOOLS = {DepictTextureDeformTool.bl_idname, DepictTextureGlueTool.bl_idname,
                   DepictTexturePlaceTool.bl_idname}
 
@@ -207,30 +234,6 @@ def _draw_glue():
             draw.tinted_triangles(world[np.searchsorted(glued, record.faces)], draw.ACTIVE_GLUE_COLOR)
 
 
-def _draw_brush_cursor():
-    """The active brush tool's circle at the hovering mouse (the modal tools draw their own while
-    they run; the Deform tool shows its radius widget when that is in view pixels)."""
-    context = bpy.context
-    xy = operators.hover["xy"]
-    if operators.running or xy is None or context.region is None or \
-            context.region.as_pointer() != operators.hover["region"]:
-        return
-    tool = active_tool(context)
-    if tool not in _BRUSH_TOOLS:
-        return
-    obj = context.active_object
-    layer = ts.active_layer(obj) if obj is not None and obj.type == 'MESH' and obj.mode == 'OBJECT' else None
-    if layer is None:
-        return
-    settings = context.scene.depict_texture_tools
-    if tool == DepictTextureGlueTool.bl_idname:
-        draw.circles([xy], settings.glue_radius, draw.BRUSH_COLOR)
-    elif tool == DepictTextureBlendTool.bl_idname:
-        draw.airbrush(xy, settings.blend_radius)
-    elif layer.use_radius and layer.radius_unit == 'VIEW':
-        draw.radius_widget(xy, layer.radius)
-
-
 _handlers = []
 _keymap_items = []
 
@@ -241,7 +244,6 @@ def register():
         workspace_tools.register(tool, separator=(i == 0), after={TOOLS[i - 1].bl_idname} if i else None)
     _handlers.append(bpy.types.SpaceView3D.draw_handler_add(_draw_glue, (), 'WINDOW', 'POST_VIEW'))
     _handlers.append(bpy.types.SpaceView3D.draw_handler_add(_draw_pins, (), 'WINDOW', 'POST_PIXEL'))
-    _handlers.append(bpy.types.SpaceView3D.draw_handler_add(_draw_brush_cursor, (), 'WINDOW', 'POST_PIXEL'))
     keyconfig = bpy.context.window_manager.keyconfigs.addon
     if keyconfig is not None:  # None in background mode
         keymap = keyconfig.keymaps.new(name="3D View", space_type='VIEW_3D')
