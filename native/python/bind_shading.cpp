@@ -16,7 +16,9 @@
 // "mesh_too_coarse", "empty_region", "solver_failure". A non-manifold mesh
 // raises depict_native.MeshError when the ShadingEditor is created.
 // Out-of-range attributes raise ValueError.
+#include <algorithm>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -65,6 +67,29 @@ std::vector<bool> to_mask(py::handle obj, const char* name, Eigen::Index n) {
   std::vector<bool> mask(static_cast<std::size_t>(n));
   for (Eigen::Index i = 0; i < n; ++i) mask[i] = view(i);
   return mask;
+}
+
+// An integer array (any NumPy integer dtype, or a list of ints) as int32,
+// for the StrokeOptions index fields. A float or bool array is a TypeError
+// (no silent truncation), a value outside int32 a ValueError; an empty
+// sequence of any dtype is accepted.
+py::array_t<std::int32_t> to_int32_array(const py::object& obj, const std::string& what) {
+  py::array a = py::array::ensure(obj);
+  if (!a) throw py::type_error(what + "; got " + describe(obj));
+  if (a.size() == 0) return py::array_t<std::int32_t>(std::vector<py::ssize_t>(a.shape(), a.shape() + a.ndim()));
+  const char kind = a.dtype().kind();
+  if (kind != 'i' && kind != 'u') {
+    const bool converted = !py::isinstance<py::array>(obj);
+    throw py::type_error(what + "; got " + describe(obj) + (converted ? ", as an array " + describe(a) : ""));
+  }
+  const auto wide = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(a);
+  const std::int64_t* data = wide.data();
+  const auto [lo, hi] = std::minmax_element(data, data + wide.size());
+  if (*lo < std::numeric_limits<std::int32_t>::min() || *hi > std::numeric_limits<std::int32_t>::max() ||
+      (kind == 'u' && a.itemsize() == 8 && *lo < 0)) {
+    throw py::value_error(what + "; it holds values outside the int32 range");
+  }
+  return py::array_t<std::int32_t, py::array::c_style | py::array::forcecast>::ensure(a);
 }
 
 Eigen::Vector3d to_vec3(py::handle obj, const char* name) {
@@ -157,6 +182,23 @@ py::dict result_to_dict(const StrokeResult& r) {
   t["total"] = r.total_seconds;
   d["seconds"] = t;
   return d;
+}
+
+// ShadingEditor::apply_stroke or preview_stroke as a Python method: points
+// checked, the GIL released while it solves, the result as a dict.
+using StrokeMethod = StrokeResult (ShadingEditor::*)(const Eigen::Ref<const Curve2>&, const StrokeAttributes&,
+                                                      const Camera&, const ShadingModel&, const StrokeOptions&);
+auto stroke_method(StrokeMethod method) {
+  return [method](ShadingEditor& e, const py::object& points, const StrokeAttributes& a, const Camera& c,
+                  const ShadingModel& s, const StrokeOptions& o) {
+    const Curve2 p = to_points(points, "points");
+    StrokeResult r;
+    {
+      py::gil_scoped_release release;
+      r = (e.*method)(p, a, c, s, o);
+    }
+    return result_to_dict(r);
+  };
 }
 
 }  // namespace
@@ -275,13 +317,14 @@ void bind_shading(py::module_& parent) {
             return out;
           },
           [](StrokeOptions& o, const py::object& labels) {
-            o.face_labels.clear();
-            if (labels.is_none()) return;
-            const auto a = py::array_t<std::int32_t, py::array::c_style | py::array::forcecast>::ensure(labels);
-            if (!a || a.ndim() != 1) throw py::value_error("face_labels must be an int array of shape (m,) or None");
-            const auto r = a.unchecked<1>();
-            o.face_labels.resize(static_cast<std::size_t>(r.shape(0)));
-            for (py::ssize_t i = 0; i < r.shape(0); ++i) o.face_labels[static_cast<std::size_t>(i)] = r(i);
+            if (labels.is_none()) {
+              o.face_labels.clear();
+              return;
+            }
+            const std::string what = "face_labels must be an integer array of shape (m,) or None";
+            const auto a = to_int32_array(labels, what);
+            if (a.ndim() != 1) throw py::value_error(what + "; got " + describe(labels));
+            o.face_labels.assign(a.data(), a.data() + a.size());
           },
           "int32 (m,): one label per face (e.g. material index); refinement never flips an edge between "
           "faces of different labels. Empty/None: no labels.")
@@ -289,11 +332,14 @@ void bind_shading(py::module_& parent) {
           "locked_edges",
           [](const StrokeOptions& o) { return o.locked_edges; },
           [](StrokeOptions& o, const py::object& edges) {
-            o.locked_edges.resize(0, 2);
-            if (edges.is_none()) return;
-            const auto a = py::array_t<std::int32_t, py::array::c_style | py::array::forcecast>::ensure(edges);
-            if (!a || !((a.ndim() == 2 && a.shape(1) == 2) || (a.ndim() == 1 && a.shape(0) == 0))) {
-              throw py::value_error("locked_edges must be an int array of shape (k, 2) or None");
+            if (edges.is_none()) {
+              o.locked_edges.resize(0, 2);
+              return;
+            }
+            const std::string what = "locked_edges must be an integer array of shape (k, 2) or None";
+            const auto a = to_int32_array(edges, what);
+            if (!((a.ndim() == 2 && a.shape(1) == 2) || (a.ndim() == 1 && a.shape(0) == 0))) {
+              throw py::value_error(what + "; got " + describe(edges));
             }
             const py::ssize_t k = a.ndim() == 2 ? a.shape(0) : 0;
             o.locked_edges.resize(static_cast<Eigen::Index>(k), 2);
@@ -353,38 +399,29 @@ void bind_shading(py::module_& parent) {
           [](ShadingEditor& e, const py::object& mask) { e.set_frozen(to_mask(mask, "frozen", e.vertices().rows())); },
           "bool (n,): vertices that never move (assign None to clear).")
       .def_property_readonly("stroke_count", &ShadingEditor::stroke_count)
+      .def("apply_stroke", stroke_method(&ShadingEditor::apply_stroke), py::arg("points"), py::arg("attributes"),
+           py::arg("camera"), py::arg("shading"), py::arg("options") = StrokeOptions{},
+           "Apply a stroke (points: float64 (k, 2) pixels) and make the result the session's mesh. Returns a "
+           "dict: V, F, roi, base_curve, constrained_edges, crossing_points, target_intensity, ..., refined, "
+           "prolongation (COO rows, cols, values, shape) / face_parent / corner_barycentric when refined, "
+           "seconds.")
+      .def("preview_stroke", stroke_method(&ShadingEditor::preview_stroke), py::arg("points"),
+           py::arg("attributes"), py::arg("camera"), py::arg("shading"), py::arg("options") = StrokeOptions{},
+           "apply_stroke without changing the mesh, and without refinement.")
       .def(
-          "apply_stroke",
-          [](ShadingEditor& e, const py::object& points, const StrokeAttributes& a, const Camera& c,
-             const ShadingModel& s, const StrokeOptions& o) {
-            const Curve2 p = to_points(points, "points");
-            StrokeResult r;
-            {
-              py::gil_scoped_release release;
-              r = e.apply_stroke(p, a, c, s, o);
-            }
-            return result_to_dict(r);
+          "set_mesh",
+          [](ShadingEditor& e, const py::object& V, const py::object& F) {
+            require_vertices(V);
+            require_faces(F);
+            const VRef v = py::cast<VRef>(V);
+            const FRef f = py::cast<FRef>(F);
+            py::gil_scoped_release release;
+            e.set_mesh(v, f);
           },
-          py::arg("points"), py::arg("attributes"), py::arg("camera"), py::arg("shading"),
-          py::arg("options") = StrokeOptions{},
-          "Apply a stroke (points: float64 (k, 2) pixels) and make the result the session's mesh. Returns a "
-          "dict: V, F, roi, base_curve, constrained_edges, crossing_points, target_intensity, ..., refined, "
-          "prolongation (COO rows, cols, values, shape) / face_parent / corner_barycentric when refined, "
-          "seconds.")
-      .def(
-          "preview_stroke",
-          [](ShadingEditor& e, const py::object& points, const StrokeAttributes& a, const Camera& c,
-             const ShadingModel& s, const StrokeOptions& o) {
-            const Curve2 p = to_points(points, "points");
-            StrokeResult r;
-            {
-              py::gil_scoped_release release;
-              r = e.preview_stroke(p, a, c, s, o);
-            }
-            return result_to_dict(r);
-          },
-          py::arg("points"), py::arg("attributes"), py::arg("camera"), py::arg("shading"),
-          py::arg("options") = StrokeOptions{}, "apply_stroke without changing the mesh, and without refinement.")
+          py::arg("V"), py::arg("F"),
+          "Make (V, F) the session's mesh (validated: MeshError) with no frozen region and no stroke history, "
+          "as a new session on it would have it; cheaper than a new session when most faces are the "
+          "session's faces in any order.")
       .def(
           "resolve_last",
           [](ShadingEditor& e, const StrokeAttributes& a) {

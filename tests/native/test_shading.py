@@ -240,7 +240,64 @@ def test_refinement_keeps_face_label_borders():
     options.locked_edges = None
     assert options.locked_edges.shape == (0, 2)
     with pytest.raises(ValueError, match="locked_edges"):
-        options.locked_edges = np.zeros((3, 3))
-    options.face_labels = np.zeros(3)
+        options.locked_edges = np.zeros((3, 3), dtype=np.int32)
+    options.face_labels = np.zeros(3, dtype=np.int32)
     with pytest.raises(ValueError, match="face_labels"):
         sh.ShadingEditor(V, F).apply_stroke(points, darkening(0.8), top_camera(600.0), frontal_light(), options)
+
+
+def test_index_options_refuse_non_integer_arrays():
+    # face_labels and locked_edges are indices: floats or bools would be truncated silently.
+    options = sh.StrokeOptions()
+    options.face_labels = [0, 1, 1]  # a list of ints is fine
+    options.locked_edges = np.array([[0, 1]], dtype=np.uint16)
+    with pytest.raises(TypeError, match=r"face_labels must be an integer array of shape \(m,\).*float64"):
+        options.face_labels = np.array([0.0, 1.5])
+    with pytest.raises(TypeError, match="face_labels must be an integer array.*as an array.*float64"):
+        options.face_labels = [0.0, 1.0]
+    with pytest.raises(TypeError, match="face_labels.*bool"):
+        options.face_labels = np.array([True, False])
+    with pytest.raises(TypeError, match=r"locked_edges must be an integer array of shape \(k, 2\).*float64"):
+        options.locked_edges = np.zeros((2, 2))
+    with pytest.raises(TypeError, match="locked_edges"):
+        options.locked_edges = "0 1"
+    with pytest.raises(ValueError, match="int32 range"):
+        options.face_labels = np.array([0, 2 ** 40], dtype=np.int64)
+    with pytest.raises(ValueError, match=r"locked_edges must be .*shape \(k, 2\)"):
+        options.locked_edges = np.zeros(4, dtype=np.int32)
+    # Refused assignments change nothing.
+    np.testing.assert_array_equal(options.face_labels, [0, 1, 1])
+    np.testing.assert_array_equal(options.locked_edges, [[0, 1]])
+    options.face_labels = []
+    options.locked_edges = np.zeros((0, 2))  # empty: no dtype to check
+    assert options.face_labels.shape == (0,) and options.locked_edges.shape == (0, 2)
+
+
+def test_set_mesh_matches_a_fresh_session():
+    # The add-on keeps one session across strokes and hands it its mesh back
+    # (float32 positions, its own face order): strokes must not change.
+    V, F, frozen = patch(30)
+    editor = sh.ShadingEditor(V, F)
+    first = editor.apply_stroke(line((300, 60), (320, 540)), darkening(0.8), top_camera(600.0), frontal_light())
+    assert first["refined"]
+    V2 = first["V"].astype(np.float32).astype(np.float64)
+    F2 = np.ascontiguousarray(first["F"][::-1])
+    editor.set_mesh(V2, F2)
+    assert editor.stroke_count == 0 and not editor.frozen.any() and not editor.undo()
+    np.testing.assert_array_equal(editor.F, F2)
+    fresh = sh.ShadingEditor(V2, F2)
+    mask = np.ascontiguousarray(V2[:, 0] < 0.2)
+    editor.frozen = mask
+    fresh.frozen = mask
+    points = line((100, 280), (500, 330))
+    x = editor.apply_stroke(points, darkening(0.7), top_camera(600.0), frontal_light())
+    y = fresh.apply_stroke(points, darkening(0.7), top_camera(600.0), frontal_light())
+    np.testing.assert_array_equal(x["F"], y["F"])
+    assert np.array_equal(x["V"], y["V"])
+    with pytest.raises(ValueError, match="F must be"):
+        editor.set_mesh(V2, F2.astype(np.int64))
+    bad = F2.copy()
+    bad[1] = bad[0]
+    with pytest.raises(dn.MeshError):
+        editor.set_mesh(V2, bad)
+    np.testing.assert_array_equal(editor.F, x["F"])

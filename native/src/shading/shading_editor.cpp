@@ -1,6 +1,7 @@
 #include "depict/shading/shading_editor.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdint>
 #include <cmath>
@@ -37,19 +38,28 @@ std::string fmt(double x) {
 // Connectivity and ray queries for one mesh.
 //
 // Ray queries: a BVH over the faces of some earlier mesh of the session
-// (`base`, shared) and, after refinement, a small BVH over the faces that
-// differ from it (`patch`): refinement keeps the old vertices where they are
-// and rewrites only the faces under the stroke, so rebuilding a tree over
-// the whole mesh after every refined stroke would repeat work. A base face
-// whose row changed is stale and skipped. When the patch grows beyond a
-// quarter of the faces the next topology starts a fresh base.
+// (`base`, shared) and a small BVH over the current faces that are not faces
+// of it (`patch`): refinement keeps the old vertices where they are and
+// rewrites only the faces under the stroke, and a mesh handed back through
+// set_mesh is mostly the same faces in another order, so rebuilding a tree
+// over the whole mesh every time would repeat work. A base face that is no
+// current face is skipped. When the patch grows beyond a quarter of the
+// faces the topology starts a fresh base.
 struct Topology {
+  // How the faces of a later mesh are matched to the base tree's faces.
+  enum class Match {
+    kSameRow,   // refinement: a face is kept where its row is unchanged
+    kAnyOrder,  // set_mesh: a face is kept wherever its row is
+  };
+
   Faces adjacency;
   std::vector<std::vector<int>> rings;
   std::shared_ptr<geometry::TriangleBvh> base;
   std::shared_ptr<const Faces> base_faces;
+  // base_faces' rows sorted (for kAnyOrder), built on first use and shared.
+  std::shared_ptr<std::vector<std::pair<std::array<int, 3>, int>>> base_sorted;
   Eigen::Index base_vertices = 0;
-  std::vector<char> stale;  // per base face
+  std::vector<int> current_of_base;  // per base face: its current row, or -1; empty: the same rows
   geometry::TriangleBvh patch;
   std::vector<int> patch_face;  // face row of each patch face
 
@@ -82,29 +92,40 @@ struct Topology {
     base_vertices = V.rows();
   }
 
-  // The topology of a refinement of `before`'s mesh (same first vertices,
-  // unmoved; faces rewritten under the stroke), sharing its base tree.
-  Topology(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F, const Topology& before)
-      : base(before.base), base_faces(before.base_faces), base_vertices(before.base_vertices) {
-    build(V, F, /*validate=*/false);
+  // The topology of a later mesh of the session, sharing `before`'s base
+  // tree for the faces it still has. kSameRow: a refinement of `before`'s
+  // mesh (same first vertices, unmoved; faces rewritten under the stroke;
+  // valid by construction). kAnyOrder: any mesh (validated first).
+  Topology(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F, const Topology& before,
+           Match match)
+      : base(before.base), base_faces(before.base_faces), base_sorted(before.base_sorted),
+        base_vertices(before.base_vertices) {
+    build(V, F, /*validate=*/match == Match::kAnyOrder);
+    if (V.rows() < base_vertices) {
+      fresh_base(V, F);
+      return;
+    }
     const Faces& B = *base_faces;
-    stale.assign(static_cast<std::size_t>(B.rows()), 0);
+    if (match == Match::kAnyOrder && !base_sorted) {
+      base_sorted = std::make_shared<std::vector<std::pair<std::array<int, 3>, int>>>();
+      base_sorted->reserve(static_cast<std::size_t>(B.rows()));
+      for (Eigen::Index f = 0; f < B.rows(); ++f) base_sorted->emplace_back(face_key(B, f), static_cast<int>(f));
+      std::sort(base_sorted->begin(), base_sorted->end());
+    }
+    current_of_base.assign(static_cast<std::size_t>(B.rows()), -1);
     Faces changed(F.rows(), 3);
     Eigen::Index count = 0;
     for (Eigen::Index f = 0; f < F.rows(); ++f) {
-      if (f < B.rows() && F.row(f) == B.row(f)) continue;
-      if (f < B.rows()) stale[static_cast<std::size_t>(f)] = 1;
+      const int b = base_row(B, F, f, match);
+      if (b >= 0) {
+        current_of_base[static_cast<std::size_t>(b)] = static_cast<int>(f);
+        continue;
+      }
       changed.row(count++) = F.row(f);
       patch_face.push_back(static_cast<int>(f));
     }
-    for (Eigen::Index f = F.rows(); f < B.rows(); ++f) stale[static_cast<std::size_t>(f)] = 1;
     if (4 * count > F.rows()) {
-      base = std::make_shared<geometry::TriangleBvh>(V, F);
-      base_faces = std::make_shared<const Faces>(F);
-      base_vertices = V.rows();
-      stale.clear();
-      patch_face.clear();
-      patch = geometry::TriangleBvh();
+      fresh_base(V, F);
       return;
     }
     patch = geometry::TriangleBvh(V, changed.topRows(count));
@@ -115,8 +136,10 @@ struct Topology {
                                             double t_min) const {
     std::optional<geometry::RayHit> best;
     double t = t_min;
-    while (const auto hit = base->intersect(origin, direction, t)) {
-      if (stale.empty() || !stale[static_cast<std::size_t>(hit->face)]) {
+    while (auto hit = base->intersect(origin, direction, t)) {
+      const int row = current_of_base.empty() ? hit->face : current_of_base[static_cast<std::size_t>(hit->face)];
+      if (row >= 0) {
+        hit->face = row;
         best = hit;
         break;
       }
@@ -142,6 +165,29 @@ struct Topology {
   }
 
  private:
+  static std::array<int, 3> face_key(const Eigen::Ref<const Faces>& F, Eigen::Index f) {
+    return {F(f, 0), F(f, 1), F(f, 2)};
+  }
+
+  // The base face equal to F's row f (same corners in the same order), or -1.
+  int base_row(const Faces& B, const Eigen::Ref<const Faces>& F, Eigen::Index f, Match match) const {
+    if (f < B.rows() && F.row(f) == B.row(f)) return static_cast<int>(f);
+    if (match == Match::kSameRow) return -1;
+    const std::pair<std::array<int, 3>, int> probe{face_key(F, f), -1};
+    const auto it = std::lower_bound(base_sorted->begin(), base_sorted->end(), probe);
+    return it != base_sorted->end() && it->first == probe.first ? it->second : -1;
+  }
+
+  void fresh_base(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F) {
+    base = std::make_shared<geometry::TriangleBvh>(V, F);
+    base_faces = std::make_shared<const Faces>(F);
+    base_sorted.reset();
+    base_vertices = V.rows();
+    current_of_base.clear();
+    patch_face.clear();
+    patch = geometry::TriangleBvh();
+  }
+
   void build(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F, bool validate) {
     if (validate) geometry::validate_mesh(V, F);
     // Face adjacency from sorted directed edges (F(f, k) -> F(f, k + 1)).
@@ -289,7 +335,7 @@ StrokeResult ShadingEditor::Impl::run(const Eigen::Ref<const Curve2>& points, co
         for (Eigen::Index v = 0; v < work.V.rows(); ++v) work.frozen[v] = free_parents[v] == 0;
       }
       if (!topology) topology = std::make_shared<Topology>(current.V, current.F);
-      work_topology = std::make_shared<Topology>(work.V, work.F, *topology);
+      work_topology = std::make_shared<Topology>(work.V, work.F, *topology, Topology::Match::kSameRow);
       mesh = &work;
     } else {
       result.refinement.V.resize(0, 3);
@@ -484,6 +530,16 @@ StrokeResult ShadingEditor::resolve_last(const StrokeAttributes& attributes) {
     m.last = std::move(saved);
     throw;
   }
+}
+
+void ShadingEditor::set_mesh(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F) {
+  Impl& m = *impl_;
+  auto topology = std::make_shared<Topology>(V, F, *m.topology, Topology::Match::kAnyOrder);  // validates
+  topology->refit(V);
+  m.topology = std::move(topology);
+  m.current = MeshState{V, F, {}};
+  m.history.clear();
+  m.last.valid = false;
 }
 
 bool ShadingEditor::undo() {

@@ -398,6 +398,58 @@ TEST(ShadingEditor, StrokesAfterARefinedStrokeMatchAFreshSessionOnItsResult) {
   }
 }
 
+TEST(ShadingEditor, SetMeshGivesTheStrokesOfAFreshSessionOnThatMesh) {
+  // What the add-on does between strokes: its mesh holds the result rounded
+  // to float32, in its own face order, and it hands that back to the kept
+  // session instead of opening a new one.
+  const auto mesh = geometry::grid_mesh(20, 20);  // 20-pixel cells
+  const Camera c = fixtures::top_camera(400.0);
+  StrokeAttributes a;
+  a.width = 30.0;
+  a.value = 0.8;
+  ShadingEditor editor(mesh.V, mesh.F);
+  const StrokeResult first = editor.apply_stroke(fixtures::line({150, 110}, {250, 290}), a, c, fixtures::frontal_light());
+  ASSERT_TRUE(first.refinement.changed());
+  const Vertices V = first.V.cast<float>().cast<double>();
+  Faces F(first.F.rows(), 3);
+  for (Eigen::Index f = 0; f < F.rows(); ++f) F.row(f) = first.F.row((7 * f + 3) % F.rows());  // 7 coprime to #F
+  ASSERT_NE(F.rows() % 7, 0);
+  std::vector<bool> frozen(static_cast<std::size_t>(V.rows()), false);
+  for (Eigen::Index v = 0; v < V.rows(); ++v) frozen[static_cast<std::size_t>(v)] = V(v, 0) < 0.2;
+
+  editor.set_mesh(V, F);
+  EXPECT_EQ(editor.vertices(), V);
+  EXPECT_EQ(editor.faces(), F);
+  EXPECT_EQ(editor.stroke_count(), 0);
+  EXPECT_TRUE(editor.frozen().empty());
+  EXPECT_FALSE(editor.undo());
+  EXPECT_THROW(editor.resolve_last(a), std::logic_error);
+  editor.set_frozen(frozen);
+  ShadingEditor fresh(V, F);
+  fresh.set_frozen(frozen);
+  for (const Curve2& stroke : {fixtures::line({100, 220}, {300, 180}), fixtures::line({160, 100}, {260, 280})}) {
+    const StrokeResult x = editor.apply_stroke(stroke, a, c, fixtures::frontal_light());
+    const StrokeResult y = fresh.apply_stroke(stroke, a, c, fixtures::frontal_light());
+    ASSERT_EQ(x.F, y.F);
+    EXPECT_EQ(x.targets.crossings.size(), y.targets.crossings.size());
+    EXPECT_EQ(x.V, y.V);
+  }
+  EXPECT_EQ(editor.vertices(), fresh.vertices());
+}
+
+TEST(ShadingEditor, SetMeshRejectsABadMeshAndKeepsItsOwn) {
+  FlatPatch s;
+  ShadingEditor editor(s.mesh.V, s.mesh.F);
+  const StrokeResult first = editor.apply_stroke(s.stroke, s.attributes, s.camera, s.shading);
+  Faces F = first.F;
+  F.row(1) = F.row(0);  // the same face twice: not manifold
+  EXPECT_THROW(editor.set_mesh(first.V, F), geometry::MeshError);
+  EXPECT_EQ(editor.faces(), first.F);
+  EXPECT_EQ(editor.stroke_count(), 1);
+  EXPECT_TRUE(editor.undo());
+  EXPECT_EQ(editor.vertices(), s.mesh.V);
+}
+
 // The unit sphere seen from above at 200 pixels per unit, light = view: one
 // point highlight at the image centre.
 struct Sphere {

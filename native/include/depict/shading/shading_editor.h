@@ -105,6 +105,17 @@ class ShadingEditor {
   // Throws std::logic_error if there is no stroke to re-solve.
   StrokeResult resolve_last(const StrokeAttributes& attributes);
 
+  // Makes (V, F) the session's mesh, with no frozen region and no stroke
+  // history, as a new session on it would have it: strokes on it give the
+  // same results bit for bit (up to which of two faces a ray exactly
+  // through their shared edge hits). Cheaper than a new session when most faces
+  // are faces of the session's mesh (in any row order): their ray-query
+  // tree is kept, and the solvers keep their symbolic analyses. For a
+  // caller that mirrors the mesh elsewhere and keeps one session across
+  // strokes (e.g. positions rounded to float32, faces reordered). Throws
+  // geometry::MeshError as the constructor does, the session unchanged.
+  void set_mesh(const Eigen::Ref<const geometry::Vertices>& V, const Eigen::Ref<const geometry::Faces>& F);
+
   // Restores the mesh (and frozen mask) from before the last applied
   // stroke. Returns false if there is none.
   bool undo();
