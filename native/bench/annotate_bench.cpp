@@ -140,6 +140,49 @@ void BM_TiltDragRegeneratesModel(benchmark::State& state) {
 }
 BENCHMARK(BM_TiltDragRegeneratesModel)->Unit(benchmark::kMillisecond);
 
+// A spine peel on the right thigh (§3.4.1): its middle sample is dragged
+// sideways by up to a third of its length (as in
+// blender_scripts/bench_annotate_drag.py), so the spine bends sharply and its
+// surface needs the most integration work (the smoothed distance field
+// turns where the spine bends). The thigh is re-meshed, its shin follows.
+// This is the slowest handle drag of the add-on's Annotate tool.
+CylinderSpec peeled_thigh(const CylinderSpec& thigh, int frame) {
+  const GeneralizedCylinder gc = solve_cylinder(thigh);
+  const Eigen::Index mid = gc.spine.rows() / 2;
+  const Eigen::Vector2d grabbed = gc.spine.row(mid).head<2>().transpose();
+  const double amount = 0.13 * (0.5 + 0.5 * std::sin(0.1 * frame));
+  return peel_spine(thigh, 0.5, grabbed + Eigen::Vector2d(amount, 0.0));
+}
+
+void BM_PeelDragRegeneratesModel(benchmark::State& state) {
+  const Model start = character();
+  const CylinderSpec thigh = start.primitives[6].cylinder;
+  Model model = start;
+  ModelBuilder builder;
+  builder.build(model);
+  int frame = 0;
+  double meshed = 0.0;
+  for (auto _ : state) {
+    model.primitives[6].cylinder = peeled_thigh(thigh, frame++);
+    ModelResult result = builder.build(model);
+    meshed += builder.surfaces_generated();
+    benchmark::DoNotOptimize(result.V.data());
+  }
+  state.counters["meshed_per_frame"] = meshed / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_PeelDragRegeneratesModel)->Unit(benchmark::kMillisecond);
+
+// The surface of the thigh at its most bent (the peel's end).
+void BM_BentCylinderSurface(benchmark::State& state) {
+  const CylinderSpec thigh = character().primitives[6].cylinder;
+  const GeneralizedCylinder gc = solve_cylinder(peeled_thigh(thigh, 16));  // sin(1.6) ~ 1
+  for (auto _ : state) {
+    PrimitiveMesh mesh = cylinder_surface(gc);
+    benchmark::DoNotOptimize(mesh.V.data());
+  }
+}
+BENCHMARK(BM_BentCylinderSurface)->Unit(benchmark::kMicrosecond);
+
 // Parts of the work: one cylinder surface, one solve.
 void BM_CylinderSurface(benchmark::State& state) {
   const GeneralizedCylinder gc = solve_cylinder(character().primitives[2].cylinder);

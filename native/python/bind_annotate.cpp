@@ -313,7 +313,8 @@ void bind_annotate(py::module_& parent) {
       .def_readwrite("turn_tolerance", &SurfaceOptions::turn_tolerance)
       .def_readwrite("max_steps", &SurfaceOptions::max_steps)
       .def_readwrite("stop_coherence", &SurfaceOptions::stop_coherence)
-      .def_readwrite("slow_coherence", &SurfaceOptions::slow_coherence);
+      .def_readwrite("slow_coherence", &SurfaceOptions::slow_coherence)
+      .def_readwrite("threads", &SurfaceOptions::threads);
   auto mesh = plain_class<PrimitiveMesh>(m, "PrimitiveMesh", "");
   vertices_field(mesh, "V", &PrimitiveMesh::V);
   faces_field(mesh, "F", &PrimitiveMesh::F);

@@ -56,6 +56,19 @@ def test_cylinder_defaults_and_mesh():
     np.testing.assert_allclose(mesh.V[:, :2].max(axis=0), outline.max(axis=0), atol=1e-6)
 
 
+def test_surface_threads_option():
+    spec = an.cylinder_from_stroke(stroke((200, 500), (800, 500)), VIEW)
+    gc = an.solve_cylinder(spec)
+    options = an.SurfaceOptions()
+    assert options.threads == 2
+    options.threads = 1
+    serial = an.cylinder_surface(gc, options)
+    np.testing.assert_array_equal(serial.V, an.cylinder_surface(gc).V)  # threads never change the mesh
+    options.threads = 0
+    with pytest.raises(ValueError, match="threads must be >= 1"):
+        an.cylinder_surface(gc, options)
+
+
 def test_tilt_handle_lifts_the_spine():
     spec = an.cylinder_from_stroke(stroke((200, 500), (800, 500)), VIEW)
     spec.tilt_handles = [an.TiltHandle(t=0.0, angle=0.5), an.TiltHandle(t=1.0, angle=0.5)]

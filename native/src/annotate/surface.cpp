@@ -1,8 +1,15 @@
 #include "depict/annotate/surface.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <exception>
 #include <limits>
+#include <mutex>
+#include <system_error>
+#include <thread>
+
+#include <Eigen/Geometry>
 
 #include "common.h"
 
@@ -24,6 +31,7 @@ void validate_surface_options(const SurfaceOptions& o) {
     invalid("surface options: turn_tolerance must be finite and > 0");
   }
   if (o.max_steps < 1) invalid("surface options: max_steps must be >= 1");
+  if (o.threads < 1) invalid("surface options: threads must be >= 1, got " + std::to_string(o.threads));
   if (!(o.stop_coherence >= 0.0 && o.stop_coherence < o.slow_coherence && o.slow_coherence <= 1.0)) {
     invalid("surface options: need 0 <= stop_coherence < slow_coherence <= 1");
   }
@@ -65,9 +73,10 @@ SmoothedDistanceField::SmoothedDistanceField(const Vertices& spine, double reach
   }
   radius_ = radius_factor * reach;
   const Eigen::Index n = spine.rows();
+  std::vector<Vector3d> ends;  // a_j, b_j of every segment, for the chunk spheres
   auto add = [&](const Vector3d& a, const Vector3d& b) {
-    a_.push_back(a);
-    b_.push_back(b);
+    ends.push_back(a);
+    ends.push_back(b);
     const Vector3d ab = b - a;
     ax_.push_back(a.x());
     ay_.push_back(a.y());
@@ -100,16 +109,19 @@ SmoothedDistanceField::SmoothedDistanceField(const Vertices& spine, double reach
   }
   extension(spine.row(n - 1).transpose(), end_direction, (spine.row(n - 1) - spine.row(n - 2)).norm(), end_length,
             false);
-}
-
-std::vector<int> SmoothedDistanceField::segments_near(const Vector3d& p, double distance) const {
-  std::vector<int> out;
-  for (std::size_t j = 0; j < a_.size(); ++j) {
-    const Vector3d ab = b_[j] - a_[j];
-    const double u = std::clamp((p - a_[j]).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
-    if ((p - a_[j] - u * ab).norm() < distance) out.push_back(static_cast<int>(j));
+  segments_ = static_cast<int>(ax_.size());
+  for (std::size_t first = 0; first < ends.size(); first += 2 * kChunk) {
+    const std::size_t last = std::min(ends.size(), first + 2 * kChunk);
+    Eigen::AlignedBox3d box;
+    for (std::size_t e = first; e < last; ++e) box.extend(ends[e]);
+    const Vector3d centre = box.center();
+    double bound = 0.0;
+    for (std::size_t e = first; e < last; ++e) bound = std::max(bound, (ends[e] - centre).norm());
+    chunk_x_.push_back(centre.x());
+    chunk_y_.push_back(centre.y());
+    chunk_z_.push_back(centre.z());
+    chunk_radius_.push_back(bound);
   }
-  return out;
 }
 
 namespace {
@@ -128,49 +140,50 @@ inline double inverse_power(double q2) {
 }  // namespace
 
 template <int K>
-void SmoothedDistanceField::accumulate(const Vector3d& x, const std::vector<int>& candidates, double& gx, double& gy,
-                                       double& gz, double& total) const {
+void SmoothedDistanceField::accumulate(const Vector3d& x, double& gx, double& gy, double& gz, double& total) const {
   const double inv_r2 = 1.0 / (radius_ * radius_);
   const double k = static_cast<double>(K > 0 ? K : exponent_);
-  auto term = [&](std::size_t j) {
-    const double px = x.x() - ax_[j], py = x.y() - ay_[j], pz = x.z() - az_[j];
-    double u = (px * abx_[j] + py * aby_[j] + pz * abz_[j]) * inv_len2_[j];
-    u = u < 0.0 ? 0.0 : (u > 1.0 ? 1.0 : u);
-    const double wx = px - u * abx_[j], wy = py - u * aby_[j], wz = pz - u * abz_[j];
-    const double q2 = (wx * wx + wy * wy + wz * wz) * inv_r2;
-    if (q2 >= 1.0 || q2 < 1e-24) return;
-    double p;
-    if constexpr (K > 0) {
-      p = inverse_power<K>(q2);
-    } else {
-      p = std::pow(q2, -0.5 * (k + 2.0));
+  for (std::size_t chunk = 0; chunk < chunk_radius_.size(); ++chunk) {
+    // Every point of the chunk is within chunk_radius of its centre: if
+    // the centre is farther than R + chunk_radius, every q >= 1.
+    const double cx = x.x() - chunk_x_[chunk], cy = x.y() - chunk_y_[chunk], cz = x.z() - chunk_z_[chunk];
+    const double skip = radius_ + chunk_radius_[chunk];
+    if (cx * cx + cy * cy + cz * cz >= skip * skip) continue;
+    const std::size_t end = std::min((chunk + 1) * kChunk, static_cast<std::size_t>(segments_));
+    for (std::size_t j = chunk * kChunk; j < end; ++j) {
+      const double px = x.x() - ax_[j], py = x.y() - ay_[j], pz = x.z() - az_[j];
+      double u = (px * abx_[j] + py * aby_[j] + pz * abz_[j]) * inv_len2_[j];
+      u = u < 0.0 ? 0.0 : (u > 1.0 ? 1.0 : u);
+      const double wx = px - u * abx_[j], wy = py - u * aby_[j], wz = pz - u * abz_[j];
+      const double q2 = (wx * wx + wy * wy + wz * wz) * inv_r2;
+      if (q2 >= 1.0 || q2 < 1e-24) continue;  // outside the support, or on the segment (singular)
+      double p;
+      if constexpr (K > 0) {
+        p = inverse_power<K>(q2);
+      } else {
+        p = std::pow(q2, -0.5 * (k + 2.0));
+      }
+      const double one_minus = 1.0 - q2;
+      const double c = weight_[j] * p * one_minus * (k * one_minus + 4.0 * q2);
+      gx += c * wx;
+      gy += c * wy;
+      gz += c * wz;
+      total += c * std::sqrt(q2);  // |term| up to the common factor R
     }
-    const double one_minus = 1.0 - q2;
-    const double c = weight_[j] * p * one_minus * (k * one_minus + 4.0 * q2);
-    gx += c * wx;
-    gy += c * wy;
-    gz += c * wz;
-    total += c * std::sqrt(q2);  // |term| up to the common factor R
-  };
-  if (candidates.empty()) {
-    for (std::size_t j = 0; j < ax_.size(); ++j) term(j);
-  } else {
-    for (int j : candidates) term(static_cast<std::size_t>(j));
   }
 }
 
-bool SmoothedDistanceField::direction(const Vector3d& x, const std::vector<int>& candidates, Vector3d& out,
-                                      double* coherence) const {
+bool SmoothedDistanceField::direction(const Vector3d& x, Vector3d& out, double* coherence) const {
   // -grad F = sum_j l_j (-dW/dq)(q_j) / R * (x - c_j) / d_j with q = d / R and
   // -dW/dq = q^-(k+1) (1 - q^2) (k (1 - q^2) + 4 q^2), so each term is
   // l_j / R^2 * q^-(k+2) (1 - q^2) (k (1 - q^2) + 4 q^2) (x - c_j); the
   // common factor 1 / R^2 does not change the direction.
   double gx = 0.0, gy = 0.0, gz = 0.0, total = 0.0;
   switch (exponent_) {
-    case 2: accumulate<2>(x, candidates, gx, gy, gz, total); break;
-    case 4: accumulate<4>(x, candidates, gx, gy, gz, total); break;
-    case 6: accumulate<6>(x, candidates, gx, gy, gz, total); break;
-    default: accumulate<0>(x, candidates, gx, gy, gz, total); break;
+    case 2: accumulate<2>(x, gx, gy, gz, total); break;
+    case 4: accumulate<4>(x, gx, gy, gz, total); break;
+    case 6: accumulate<6>(x, gx, gy, gz, total); break;
+    default: accumulate<0>(x, gx, gy, gz, total); break;
   }
   const double norm = std::sqrt(gx * gx + gy * gy + gz * gz);
   if (coherence != nullptr) *coherence = total > 0.0 ? norm / (total * radius_) : 0.0;
@@ -180,7 +193,7 @@ bool SmoothedDistanceField::direction(const Vector3d& x, const std::vector<int>&
 }
 
 Vector3d SmoothedDistanceField::trace(const Vector3d& start, const Vector3d& initial, double length,
-                                      const std::vector<int>& candidates, const SurfaceOptions& options) const {
+                                      const SurfaceOptions& options) const {
   if (!(length > 0.0)) return start;
   // The followed field: the unit gradient direction times a speed that
   // falls from 1 to 0 as the coherence drops (see SurfaceOptions).
@@ -188,7 +201,7 @@ Vector3d SmoothedDistanceField::trace(const Vector3d& start, const Vector3d& ini
   auto field = [&](const Vector3d& at) -> Vector3d {
     Vector3d v;
     double c = 0.0;
-    const bool ok = direction(at, candidates, v, &c);
+    const bool ok = direction(at, v, &c);
     coherence = std::min(coherence, c);
     if (!ok) return Vector3d::Zero();
     const double u = (c - options.stop_coherence) / (options.slow_coherence - options.stop_coherence);
@@ -330,6 +343,39 @@ double outward_slope(const GeneralizedCylinder& gc, bool start) {
   return (gc.scale(a) - gc.scale(b)) / (gc.spine.row(a) - gc.spine.row(b)).norm();
 }
 
+// Calls job(r) once for every r in [0, count), on `threads` threads (the
+// calling one among them) that take the next r as they finish, so uneven
+// jobs (rings where the spine bends) balance. The first exception thrown
+// by a job is rethrown here after every thread has stopped.
+template <typename Job>
+void parallel_for(int count, int threads, const Job& job) {
+  std::atomic<int> next{0};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  auto work = [&] {
+    for (int r = next++; r < count; r = next++) {
+      try {
+        job(r);
+      } catch (...) {
+        const std::lock_guard<std::mutex> lock(error_mutex);
+        if (!error) error = std::current_exception();
+        next = count;
+      }
+    }
+  };
+  std::vector<std::thread> helpers;
+  for (int t = 1; t < std::min(threads, count); ++t) {
+    try {
+      helpers.emplace_back(work);
+    } catch (const std::system_error&) {
+      break;  // no more threads available: the running ones do the rest
+    }
+  }
+  work();
+  for (std::thread& helper : helpers) helper.join();
+  if (error) std::rethrow_exception(error);
+}
+
 }  // namespace
 
 PrimitiveMesh cylinder_surface(const GeneralizedCylinder& gc, const SurfaceOptions& options) {
@@ -339,51 +385,47 @@ PrimitiveMesh cylinder_surface(const GeneralizedCylinder& gc, const SurfaceOptio
   const RingLayout L{S, M, K};
   const std::vector<Eigen::VectorXd> radii = all_radii(gc, M);
   double reach = 0.0;
-  std::vector<double> ring_reach(static_cast<std::size_t>(S));
-  for (int i = 0; i < S; ++i) {
-    ring_reach[static_cast<std::size_t>(i)] = gc.scale(i) * radii[static_cast<std::size_t>(i)].maxCoeff();
-    reach = std::max(reach, ring_reach[static_cast<std::size_t>(i)]);
-  }
+  for (int i = 0; i < S; ++i) reach = std::max(reach, gc.scale(i) * radii[static_cast<std::size_t>(i)].maxCoeff());
   const Vector3d out_start = -gc.tangent.row(0).transpose(), out_end = gc.tangent.row(S - 1).transpose();
   const SmoothedDistanceField field(gc.spine, reach, options.field_exponent, options.field_radius_factor,
                                     out_start, gc.cap_start, out_end, gc.cap_end);
 
+  // End-caps (§3.5.1): the end cross-section swept along the outward
+  // tangent and scaled by the Bezier profile, each vertex traced from its
+  // point on the field's straight extension.
+  const CapProfile start_cap = cap_profile(gc.scale(0), outward_slope(gc, true), gc.cap_start, K);
+  const CapProfile end_cap = cap_profile(gc.scale(S - 1), outward_slope(gc, false), gc.cap_end, K);
+
   PrimitiveMesh mesh;
   mesh.V.resize(L.num_vertices(), 3);
-  for (int i = 0; i < S; ++i) {
-    const Vector3d origin = gc.spine.row(i).transpose();
-    const std::vector<int> candidates =
-        field.segments_near(origin, field.support_radius() + ring_reach[static_cast<std::size_t>(i)]);
-    for (int k = 0; k < M; ++k) {
-      const double theta = 2.0 * M_PI * k / M;
-      const double length = gc.scale(i) * radii[static_cast<std::size_t>(i)](k);
-      mesh.V.row(L.body(i, k)) = field
-                                     .trace(origin, ring_direction(gc, i, theta), length, candidates, options)
-                                     .transpose();
-    }
-  }
-  // End-caps: the end cross-section swept along the outward tangent and
-  // scaled by the Bezier profile, each vertex traced from its point on the
-  // field's straight extension.
-  for (int end = 0; end < 2; ++end) {
-    const bool start = end == 0;
-    const int i = start ? 0 : S - 1;
-    const Vector3d origin = gc.spine.row(i).transpose();
-    const Vector3d out = start ? out_start : out_end;
-    const double s0 = gc.scale(i);
-    const Eigen::VectorXd& r = radii[static_cast<std::size_t>(i)];
-    const CapProfile profile = cap_profile(s0, outward_slope(gc, start), start ? gc.cap_start : gc.cap_end, K);
-    for (int j = 1; j <= K; ++j) {
-      const Vector3d seed = origin + profile.x[static_cast<std::size_t>(j - 1)] * out;
-      const double y = profile.y[static_cast<std::size_t>(j - 1)];
-      const std::vector<int> candidates = field.segments_near(seed, field.support_radius() + y * r.maxCoeff());
+  // Ring r < S is body ring r; the others are cap ring j of one end. Every
+  // vertex is its own integral curve, so rings can be traced in any order
+  // and on several threads, each writing only its own rows.
+  auto trace_ring = [&](int r) {
+    if (r < S) {
+      const Vector3d origin = gc.spine.row(r).transpose();
       for (int k = 0; k < M; ++k) {
-        const Vector3d p = field.trace(seed, ring_direction(gc, i, 2.0 * M_PI * k / M), y * r(k), candidates, options);
-        mesh.V.row(start ? L.start_cap(j, k) : L.end_cap(j, k)) = p.transpose();
+        const double length = gc.scale(r) * radii[static_cast<std::size_t>(r)](k);
+        mesh.V.row(L.body(r, k)) = field.trace(origin, ring_direction(gc, r, 2.0 * M_PI * k / M), length, options)
+                                       .transpose();
       }
+      return;
     }
-    mesh.V.row(start ? L.start_tip() : L.end_tip()) = (origin + profile.e * out).transpose();
-  }
+    const bool start = r < S + K;
+    const int j = start ? r - S + 1 : r - S - K + 1, i = start ? 0 : S - 1;
+    const CapProfile& profile = start ? start_cap : end_cap;
+    const Vector3d seed =
+        gc.spine.row(i).transpose() + profile.x[static_cast<std::size_t>(j - 1)] * (start ? out_start : out_end);
+    const double y = profile.y[static_cast<std::size_t>(j - 1)];
+    const Eigen::VectorXd& radius = radii[static_cast<std::size_t>(i)];
+    for (int k = 0; k < M; ++k) {
+      const Vector3d p = field.trace(seed, ring_direction(gc, i, 2.0 * M_PI * k / M), y * radius(k), options);
+      mesh.V.row(start ? L.start_cap(j, k) : L.end_cap(j, k)) = p.transpose();
+    }
+  };
+  parallel_for(S + 2 * K, options.threads, trace_ring);
+  mesh.V.row(L.start_tip()) = (gc.spine.row(0).transpose() + start_cap.e * out_start).transpose();
+  mesh.V.row(L.end_tip()) = (gc.spine.row(S - 1).transpose() + end_cap.e * out_end).transpose();
   mesh.F = ring_faces(L);
   return mesh;
 }

@@ -151,11 +151,49 @@ TEST(AnnotateSurface, FieldIsSymmetricAlongAStraightSpine) {
   for (int i = 0; i < 5; ++i) spine.row(i) << i * 0.1, 0.0, 0.0;
   const SmoothedDistanceField field(spine, 0.2);
   Eigen::Vector3d dir;
-  ASSERT_TRUE(field.direction({0.0, 0.15, 0.0}, {}, dir));  // above the first sample: extension balances it
+  ASSERT_TRUE(field.direction({0.0, 0.15, 0.0}, dir));  // above the first sample: extension balances it
   EXPECT_LT((dir - Eigen::Vector3d::UnitY()).norm(), 1e-9);
-  const Eigen::Vector3d end = field.trace({0.2, 0, 0}, Eigen::Vector3d::UnitZ(), 0.18, {}, SurfaceOptions{});
+  const Eigen::Vector3d end = field.trace({0.2, 0, 0}, Eigen::Vector3d::UnitZ(), 0.18, SurfaceOptions{});
   EXPECT_LT((end - Eigen::Vector3d(0.2, 0, 0.18)).norm(), 1e-9);
   EXPECT_THROW(SmoothedDistanceField(spine, -1.0), AnnotateError);
+}
+
+TEST(AnnotateSurface, ThreadsDoNotChangeTheMesh) {
+  // A tight bend: the rings cost very different amounts of field work, so
+  // the threads take them in an order that differs from run to run.
+  CylinderOptions co;
+  co.smoothing_iterations = 0;
+  co.spine_samples = 64;
+  const GeneralizedCylinder gc = solve_cylinder(cylinder_from_stroke(elbow(25), kView, co));
+  SurfaceOptions one, two;
+  one.threads = 1;
+  two.threads = 2;
+  const PrimitiveMesh serial = cylinder_surface(gc, one);
+  for (int run = 0; run < 3; ++run) {
+    const PrimitiveMesh parallel = cylinder_surface(gc, two);
+    EXPECT_EQ(parallel.V, serial.V);  // bit for bit: every vertex is its own integral curve
+    EXPECT_EQ(parallel.F, serial.F);
+  }
+  SurfaceOptions none;
+  none.threads = 0;
+  EXPECT_THROW(cylinder_surface(gc, none), AnnotateError);
+}
+
+TEST(AnnotateSurface, FieldCullingKeepsTheFullSum) {
+  // A spine long enough for several chunks of segments; the field with the
+  // culled sum must equal the sum over every segment, which the direction
+  // far along a straight spine reduces to: perpendicular, exactly as the
+  // symmetric configuration demands.
+  Vertices spine(60, 3);
+  for (int i = 0; i < 60; ++i) spine.row(i) << i * 0.01, 0.0, 0.0;
+  const SmoothedDistanceField field(spine, 0.05);
+  ASSERT_GT(field.num_segments(), 3 * SmoothedDistanceField::kChunk);
+  Eigen::Vector3d dir;
+  double coherence = 0.0;
+  ASSERT_TRUE(field.direction({0.295, 0.04, 0.0}, dir, &coherence));  // above a joint in the middle
+  EXPECT_LT((dir - Eigen::Vector3d::UnitY()).norm(), 1e-9);
+  EXPECT_GT(coherence, 0.8);
+  EXPECT_FALSE(field.direction({0.3, 5.0, 0.0}, dir));  // beyond the support: F = 0
 }
 
 TEST(AnnotateSurface, RejectsBadOptions) {

@@ -54,6 +54,9 @@ struct SurfaceOptions {
   // about 0.6 on their bisector. 0 <= stop_coherence < slow_coherence <= 1.
   double stop_coherence = 0.45;
   double slow_coherence = 0.6;
+  // Threads that trace the rings' integral curves (each vertex is traced
+  // on its own, so the mesh does not depend on it), >= 1.
+  int threads = 2;
 };
 
 // Throws AnnotateError(kInvalidArgument) unless every field is in range.
@@ -73,8 +76,17 @@ void validate_surface_options(const SurfaceOptions& options);
 // where the spine's curvature radius is below the cross-section scale).
 // The support R bounds the work per query; R exceeds every offset, so the
 // field is defined (F > 0) wherever the surface can reach.
+//
+// Evaluation cost: the segments are kept in chunks of kChunk consecutive
+// ones with a bounding sphere each; a query skips every chunk whose sphere
+// is farther than R (all its terms are exactly 0) and sums the others in
+// segment order, so the result is that of the full sum, at the cost of the
+// segments near the query only. The field is
+// immutable after construction: queries from several threads are safe.
 class SmoothedDistanceField {
  public:
+  static constexpr int kChunk = 8;
+
   // spine is #S by 3 (S >= 2, distinct consecutive points); reach is the
   // largest distance any query will be from the spine (the largest
   // cross-section radius). The extensions continue the end chords over a
@@ -91,20 +103,13 @@ class SmoothedDistanceField {
 
   double support_radius() const { return radius_; }
 
-  // Unit direction of grad f at x (away from the spine), using only the
-  // segments in `candidates` (indices into the extended polyline; see
-  // segments_near); all segments when empty. Returns false where F = 0 or
-  // the gradient vanishes. If `coherence` is given it receives
-  // |grad f| / sum_j |term_j| in [0, 1], the gradient's length relative to
-  // the summed lengths of its per-segment terms: high where one branch of
-  // the spine dominates, 0 where branches cancel (a stagnation point).
-  bool direction(const Eigen::Vector3d& x, const std::vector<int>& candidates, Eigen::Vector3d& out,
-                 double* coherence = nullptr) const;
-
-  // Indices of the segments closer than `distance` to p: pass p = a spine
-  // sample and distance = R + (offset reach from it) to get every segment
-  // that can influence curves started there.
-  std::vector<int> segments_near(const Eigen::Vector3d& p, double distance) const;
+  // Unit direction of grad f at x (away from the spine). Returns false
+  // where F = 0 or the gradient vanishes. If `coherence` is given it
+  // receives |grad f| / sum_j |term_j| in [0, 1], the gradient's length
+  // relative to the summed lengths of its per-segment terms: high where one
+  // branch of the spine dominates, 0 where branches cancel (a stagnation
+  // point).
+  bool direction(const Eigen::Vector3d& x, Eigen::Vector3d& out, double* coherence = nullptr) const;
 
   // End point of the integral curve of grad f / |grad f| that leaves
   // `start` (a spine sample) along the unit vector `initial` (perpendicular
@@ -118,21 +123,23 @@ class SmoothedDistanceField {
   // slowed down by the speed factor of SurfaceOptions (so it may end
   // before running the whole `length`).
   Eigen::Vector3d trace(const Eigen::Vector3d& start, const Eigen::Vector3d& initial, double length,
-                        const std::vector<int>& candidates, const SurfaceOptions& options) const;
+                        const SurfaceOptions& options) const;
 
-  int num_segments() const { return static_cast<int>(a_.size()); }
+  // Segments of the extended polyline (the spine and both extensions).
+  int num_segments() const { return segments_; }
 
  private:
   // Sums the gradient terms and their lengths; K is the exponent when it
   // is a compile-time constant (2, 4, 6), 0 for any other.
   template <int K>
-  void accumulate(const Eigen::Vector3d& x, const std::vector<int>& candidates, double& gx, double& gy, double& gz,
-                  double& total) const;
+  void accumulate(const Eigen::Vector3d& x, double& gx, double& gy, double& gz, double& total) const;
 
   // Segments as structure of arrays for the inner loop: start a, direction
-  // ab = b - a, 1 / |ab|^2 and the weight l_j / R^(k+2).
+  // ab = b - a, 1 / |ab|^2 and the weight l_j.
   std::vector<double> ax_, ay_, az_, abx_, aby_, abz_, inv_len2_, weight_;
-  std::vector<Eigen::Vector3d> a_, b_;  // the same segments, for segments_near
+  // Per chunk: bounding sphere centre and radius of its segments.
+  std::vector<double> chunk_x_, chunk_y_, chunk_z_, chunk_radius_;
+  int segments_ = 0;
   double radius_ = 1.0;
   int exponent_ = 4;
 };
