@@ -103,6 +103,21 @@ def setup_scene():
     return obj
 
 
+def count_sessions():
+    """A list that grows by one for every native ShadingEditor (session) the add-on opens."""
+    from depict import native
+    sh = native.load().shading
+    made = []
+
+    class CountingEditor(sh.ShadingEditor):
+        def __init__(self, *args):
+            made.append(1)
+            super().__init__(*args)
+
+    sh.ShadingEditor = CountingEditor
+    return made
+
+
 def stroke_line():
     """Region pixels of a vertical line over the middle of the grid, and two points off it."""
     _, region, rv3d = view3d()
@@ -164,6 +179,7 @@ def scenario():
     before = screenshot("shading_before.png")
     grey0_line, grey0_far = grey_at(before, to_window(inner)), grey_at(before, to_window(far))
     mouse = Mouse()
+    sessions = count_sessions()
 
     phase("draw a darkening stroke with the tool")
     yield from mouse.move_to(line[0])
@@ -182,6 +198,7 @@ def scenario():
     yield SETTLE
     state = obj.depict_shading
     check(len(state.strokes) == 1, f"one stroke in the list ({len(state.strokes)})")
+    check(len(sessions) == 1, f"live preview and apply share one native session ({len(sessions)} opened)")
     check(len(obj.data.vertices) >= len(V0) and not np.array_equal(positions(obj.data)[:len(V0)], V0),
           "the mesh changed")
     rho1 = widget_rho(obj, inner)
@@ -241,10 +258,13 @@ def scenario():
     check(abs(settings.width - width) > 5, f"F (radial control) resizes the tool's brush ({width} -> "
                                            f"{settings.width:.1f})")
     settings.width = width
+    opened = len(sessions)
     yield from draw_stroke(mouse, line[::2])
     yield SETTLE
     screenshot("shading_tool.png")
     check(len(obj.depict_shading.strokes) == 1, "a drag with the Shading Stroke tool applies one stroke")
+    check(len(sessions) == opened + 1, "after undo the tool's stroke opens a new session, shared by its "
+                                       f"preview and its apply ({len(sessions) - opened} opened)")
     check(np.all(widget_rho(obj, inner[1:-1]) < 0.9), "and darkens the line")
     yield from mouse.press('Z', ctrl=True)
     yield SETTLE

@@ -194,35 +194,58 @@ def mesh_hash(mesh):
 
 
 class Session:
-    """A mesh prepared for strokes: world-space arrays, the native editor and the solver inputs."""
+    """A mesh prepared for strokes: world-space arrays, the native editor and the solver inputs.
+
+    One session can serve many strokes of one mesh: the tool previews and
+    applies a stroke with the same session, and history keeps it from one
+    stroke to the next. ``load`` reads the mesh again (the native editor's
+    set_mesh: cheaper than a new editor, same results bit for bit);
+    ``configure`` takes a stroke's settings without reading the mesh.
+    """
 
     def __init__(self, core, mesh, params, group_index=None):
-        sh = core.shading
+        self.core = core
+        self.editor = None
+        self.load(mesh, params, group_index)
+
+    def load(self, mesh, params, group_index=None):
+        """(Re)read ``mesh`` as it is now, then configure for params.
+
+        Raises ShadingFailure when the mesh or params cannot be used; after a
+        mesh problem the session is as it was."""
         if mesh.shape_keys is not None:
             raise ShadingFailure(f"'{mesh.name}' has shape keys; apply or remove them before shading strokes")
-        self.core = core
-        self.tris = bridge_mesh.triangulate(mesh)
-        n = self.tris.V.shape[0]
-        if self.tris.F.shape[0] == 0:
+        tris = bridge_mesh.triangulate(mesh)
+        if tris.F.shape[0] == 0:
             raise ShadingFailure(f"'{mesh.name}' has no faces")
-        self.camera = camera(core, params)
-        self.model = shading_model(core, params)
-        self.attributes = stroke_attributes(core, params)
-        self.options = stroke_options(core, params)
-        self.M = np.asarray(params.object_matrix, dtype=np.float64).reshape(4, 4)
-        if abs(np.linalg.det(self.M[:3, :3])) < 1e-12:
+        M = np.asarray(params.object_matrix, dtype=np.float64).reshape(4, 4)
+        if abs(np.linalg.det(M[:3, :3])) < 1e-12:
             raise ShadingFailure("The object's transform is degenerate (zero scale)")
-        self.used, self.F = triangles.compact(self.tris.F, n)
-        self.V = triangles.as_vertices(to_world(self.tris.V[self.used], self.M))
+        used, F = triangles.compact(tris.F, tris.V.shape[0])
+        V = triangles.as_vertices(to_world(tris.V[used], M))
         # Refinement must not flip edges across material borders, UV seams or sharp edges.
-        self.options.face_labels, self.options.locked_edges = refinement_locks(mesh, self.tris, self.used)
-        frozen = frozen_mask(mesh, group_index, params)
+        locks = refinement_locks(mesh, tris, used)
         try:
-            self.editor = sh.ShadingEditor(self.V, self.F)
-        except core.MeshError as error:
+            if self.editor is None:
+                editor = self.core.shading.ShadingEditor(V, F)
+            else:
+                editor = self.editor
+                editor.set_mesh(V, F)
+        except self.core.MeshError as error:
             raise ShadingFailure(f"'{mesh.name}' cannot be edited by shading strokes: {error}", "mesh")
-        if frozen is not None:
-            self.editor.frozen = np.ascontiguousarray(frozen[self.used])
+        self.editor, self.tris, self.used, self.F, self.V, self.M, self._locks = editor, tris, used, F, V, M, locks
+        self.mesh_pointer = mesh.as_pointer()
+        self.configure(mesh, params, group_index)
+
+    def configure(self, mesh, params, group_index=None):
+        """Take params' stroke settings and frozen region for the mesh as loaded."""
+        self.camera = camera(self.core, params)
+        self.model = shading_model(self.core, params)
+        self.attributes = stroke_attributes(self.core, params)
+        self.options = stroke_options(self.core, params)
+        self.options.face_labels, self.options.locked_edges = self._locks
+        frozen = frozen_mask(mesh, group_index, params)
+        self.editor.frozen = None if frozen is None else np.ascontiguousarray(frozen[self.used])
 
     def solve(self, points, preview=False):
         """The native result dict for these points (pixels); ShadingFailure if the stroke cannot apply."""
@@ -242,13 +265,19 @@ class Session:
         return result["V"], self.core.vertex_normals(result["V"], result["F"]), result["F"]
 
 
-def apply_stroke(core, mesh, params, group_index=None):
+def apply_stroke(core, mesh, params, group_index=None, session=None):
     """Apply one stroke to ``mesh`` (in place); returns a StrokeOutcome.
 
     group_index: index of params.frozen_group among the object's vertex
-    groups (None if it has none of that name).
+    groups (None if it has none of that name). session: a Session loaded
+    from ``mesh`` as it is now (new Session or Session.load), or None for a
+    new one. After the stroke the session's editor holds the result (for
+    resolve_last); load it again before its next stroke.
     """
-    session = Session(core, mesh, params, group_index)
+    if session is None:
+        session = Session(core, mesh, params, group_index)
+    else:
+        session.configure(mesh, params, group_index)
     result = session.solve(params.points)
     tris, used, M = session.tris, session.used, session.M
 

@@ -32,8 +32,11 @@ _TARGET_ONLY = ("mode", "value", "opacity", "flip_slope")
 _suspended = 0  # > 0 while the add-on itself writes stroke properties
 # For the object stroked last (as_pointer): (mesh fingerprint after its last
 # stroke, the engine.Session that applied it, with its factorization). One
-# entry at most, to bound memory; in memory only: any mismatch (undo, reload,
-# other edits, another object) falls back to a replay.
+# entry at most, to bound memory; in memory only. It serves two things while
+# the object's stored fingerprint and its mesh still match it: re-solving the
+# last stroke (resolve_last), and the next stroke (session_for), which loads
+# the mesh into it instead of opening a new session. Any mismatch (undo, redo,
+# reload, an edit by another tool, another object or mesh) drops it.
 _last_session = {}
 
 
@@ -41,6 +44,46 @@ def _remember(obj, session):
     _last_session.clear()
     if session is not None:
         _last_session[obj.as_pointer()] = (obj.depict_shading.result_hash, session)
+
+
+def _kept_session(obj, fingerprint):
+    """The session kept from obj's last stroke if obj's mesh is still what it left, else None."""
+    cached = _last_session.get(obj.as_pointer())
+    if cached is None or not cached[0]:
+        return None
+    kept_hash, session = cached
+    if (kept_hash != obj.depict_shading.result_hash or kept_hash != fingerprint
+            or session.mesh_pointer != obj.data.as_pointer()):
+        return None
+    return session
+
+
+def session_for(core, obj, params, fingerprint=None):
+    """An engine.Session on obj's mesh as it is now, for a new stroke with params.
+
+    The session of obj's last stroke, loaded with the mesh again (cheap), when
+    the mesh is still what that stroke left; a new one otherwise. The session
+    leaves the cache (its editor no longer holds the last stroke) until
+    apply_and_record or keep_session gives it back. fingerprint:
+    engine.mesh_hash(obj.data) if the caller has it. Raises engine.ShadingFailure.
+    """
+    fingerprint = engine.mesh_hash(obj.data) if fingerprint is None else fingerprint
+    session = _kept_session(obj, fingerprint)
+    _last_session.pop(obj.as_pointer(), None)
+    gi = group_index(obj, params.frozen_group)
+    if session is None:
+        session = engine.Session(core, obj.data, params, gi)
+    else:
+        session.load(obj.data, params, gi)
+    session.fingerprint = fingerprint
+    return session
+
+
+def keep_session(obj, session):
+    """Give back a session of session_for that applied no stroke (a cancelled or failed one)."""
+    if session is not None and getattr(session, "fingerprint", None) == obj.depict_shading.result_hash:
+        _last_session.clear()
+        _last_session[obj.as_pointer()] = (session.fingerprint, session)
 
 
 def forget_sessions():
@@ -144,27 +187,33 @@ def _drop_base(state):
             bpy.data.meshes.remove(base)
 
 
-def apply_and_record(core, obj, params, record=True):
+def apply_and_record(core, obj, params, record=True, session=None):
     """Apply a new stroke to obj's mesh; with record, append it to the list.
 
-    Returns (StrokeOutcome, note): note says when the list was restarted.
-    Raises engine.ShadingFailure with the mesh and the list untouched.
+    session: one of session_for(core, obj, ...) on the mesh as it is now (the
+    tool's live preview), or None for session_for's. Returns (StrokeOutcome,
+    note): note says when the list was restarted. Raises engine.ShadingFailure
+    with the mesh and the list untouched.
     """
     mesh = obj.data
     state = obj.depict_shading
     base = None
     note = None
+    fingerprint = engine.mesh_hash(mesh)
     if record:
         if state.base_mesh is None or len(state.strokes) == 0:
             base = _new_base(mesh)
-        elif state.result_hash != engine.mesh_hash(mesh):
+        elif state.result_hash != fingerprint:
             base = _new_base(mesh)
             note = "the mesh was edited by another tool since the last stroke, so the stroke list starts anew"
     try:
-        outcome = engine.apply_stroke(core, mesh, params, group_index(obj, params.frozen_group))
+        if session is None or getattr(session, "fingerprint", None) != fingerprint:
+            session = session_for(core, obj, params, fingerprint)
+        outcome = engine.apply_stroke(core, mesh, params, group_index(obj, params.frozen_group), session)
     except Exception:
         if base is not None:
             bpy.data.meshes.remove(base)
+        keep_session(obj, session)
         raise
     if record:
         if base is not None:
@@ -197,8 +246,11 @@ def replay(core, obj, params_list):
     finally:
         bpy.data.meshes.remove(scratch)
     state.result_hash = engine.mesh_hash(obj.data)
-    # The copy keeps the scratch mesh's vertex order: the last session still maps onto it.
-    _remember(obj, outcomes[-1].session if outcomes else None)
+    # The copy keeps the scratch mesh's elements in order: the last session still maps onto it.
+    session = outcomes[-1].session if outcomes else None
+    if session is not None:
+        session.mesh_pointer = obj.data.as_pointer()
+    _remember(obj, session)
     return outcomes
 
 
@@ -216,9 +268,14 @@ def _replayed(core, obj, source, params_list):
     scratch = source.copy()
     try:
         outcomes = []
+        session = None  # one session for the whole list, loaded again before each stroke
         for number, params in enumerate(params_list, start=1):
+            gi = group_index(obj, params.frozen_group)
             try:
-                outcomes.append(engine.apply_stroke(core, scratch, params, group_index(obj, params.frozen_group)))
+                if session is not None:
+                    session.load(scratch, params, gi)
+                outcomes.append(engine.apply_stroke(core, scratch, params, gi, session))
+                session = outcomes[-1].session
             except engine.ShadingFailure as failure:
                 raise engine.ShadingFailure(f"Stroke {number} no longer applies: {failure}", failure.kind)
     except Exception:
@@ -259,7 +316,8 @@ def resolve_last(core, obj):
         return None
     item = state.strokes[-1]
     cached = _last_session.get(obj.as_pointer())
-    if cached is None or cached[0] != state.result_hash or engine.mesh_hash(obj.data) != state.result_hash:
+    if (cached is None or cached[0] != state.result_hash or engine.mesh_hash(obj.data) != state.result_hash
+            or cached[1].editor.stroke_count == 0):
         return None
     applied = json.loads(item.applied)
     if any(applied[name] != getattr(item, name) for name in _ATTRIBUTES if name not in _TARGET_ONLY):

@@ -149,8 +149,9 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
         if event.type == 'LEFTMOUSE' and event.value == 'RELEASE':
             if self._drawing:
                 self._drawing = False
-                self._stop_preview()
+                display.clear_preview()
                 self._apply(context)
+                self._stop_preview()
                 self._points = []
                 self._region.tag_redraw()
                 if self.single:
@@ -160,7 +161,7 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
         if event.type in {'ESC', 'RIGHTMOUSE'}:
             if self._drawing and not self.single:
                 self._drawing = False
-                self._stop_preview()
+                self._stop_preview(context)
                 self._points = []
                 self._hints(context, "Shading strokes: stroke cancelled")
                 self._region.tag_redraw()
@@ -187,18 +188,17 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
         return settings.width
 
     def _start_preview(self, context):
-        """A native session on the mesh as it is now, for live preview (no refinement)."""
+        """The stroke's session on the mesh as it is now (history.session_for): live preview
+        solves on it (no refinement) and the release applies with it."""
         self._session = None
         self._last_preview = 0.0
         settings = context.scene.depict_shading
         if not settings.live_preview:
             return
-        obj = context.active_object
         try:
             params = operators.build_params(context, settings, np.zeros((2, 2)),
                                             views.region_view(self._region, self._rv3d))
-            self._session = engine.Session(native.load(), obj.data, params,
-                                           history.group_index(obj, params.frozen_group))
+            self._session = history.session_for(native.load(), context.active_object, params)
         except engine.ShadingFailure:
             self._session = None
 
@@ -216,7 +216,10 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
         self._last_preview = time.perf_counter()
         display.tag_redraw(context)
 
-    def _stop_preview(self):
+    def _stop_preview(self, context=None):
+        """End the live preview; with context (a cancelled stroke), keep its session for the next."""
+        if context is not None and context.active_object is not None:
+            history.keep_session(context.active_object, getattr(self, "_session", None))
         self._session = None
         display.clear_preview()
 
@@ -232,7 +235,7 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
         try:
             params = operators.build_params(context, settings, points, view)
             params.width = self._width(settings)
-            outcome, note = history.apply_and_record(core, obj, params)
+            outcome, note = history.apply_and_record(core, obj, params, session=self._session)
         except engine.ShadingFailure as failure:
             self.report({'ERROR'}, f"Shading stroke not applied: {failure}")
             self._hints(context, f"Shading strokes: not applied: {failure}")
@@ -247,7 +250,7 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
         self._finish(context)
 
     def _finish(self, context):
-        self._stop_preview()
+        self._stop_preview(context)
         handler = getattr(self, "_handler", None)
         if handler is not None:
             bpy.types.SpaceView3D.draw_handler_remove(handler, 'WINDOW')

@@ -1,0 +1,133 @@
+"""One native session across strokes (history.session_for): consecutive strokes on an unchanged mesh
+load it into the session of the stroke before instead of opening a new one, with the same result bit for
+bit; an edit by another tool, or undo, between strokes makes the next stroke open a new one."""
+
+import contextlib
+
+import bpy
+import numpy as np
+
+from mesh_state import positions
+from test_shading_list import horizontal_stroke
+from test_shading_stroke import flat_patch, vertical_stroke
+
+
+def history_of(addon):
+    return __import__(addon.__name__ + ".shading.history", fromlist=["history"])
+
+
+@contextlib.contextmanager
+def counted_editors(addon):
+    """Counts native ShadingEditor constructions (new sessions) while it lasts."""
+    sh = addon.native.load().shading
+    original = sh.ShadingEditor
+    made = []
+
+    class CountingEditor(original):
+        def __init__(self, *args):
+            made.append(1)
+            super().__init__(*args)
+
+    sh.ShadingEditor = CountingEditor
+    try:
+        yield made
+    finally:
+        sh.ShadingEditor = original
+
+
+def loops(mesh):
+    out = np.empty(len(mesh.loops), dtype=np.int64)
+    mesh.loops.foreach_get("vertex_index", out)
+    return out
+
+
+def three_strokes(**kw):
+    """Three refined strokes; the frozen group on, so every stroke reads it again."""
+    common = dict(frozen='GROUP', frozen_group="Left", **kw)
+    assert vertical_stroke(value=0.6, **common) == {'FINISHED'}
+    assert horizontal_stroke(value=0.8, **common) == {'FINISHED'}
+    assert vertical_stroke(x=-0.2, value=1.2, width=30.0, **common) == {'FINISHED'}
+
+
+def test_consecutive_strokes_share_one_session_and_match_fresh_sessions(addon):
+    history = history_of(addon)
+    history.forget_sessions()
+    obj = flat_patch()
+    with counted_editors(addon) as made:
+        three_strokes()
+    assert len(made) == 1, "the second and third stroke reuse the first stroke's session"
+    assert len(obj.data.vertices) > 25 * 25, "refinement added vertices (faces reordered in between)"
+    kept_V, kept_loops = positions(obj.data), loops(obj.data)
+    strokes = [item.summary for item in obj.depict_shading.strokes]
+
+    obj = flat_patch()
+    original_apply = history.apply_and_record
+
+    def fresh_apply(*args, **kw):  # forget the kept session before every stroke
+        history.forget_sessions()
+        return original_apply(*args, **kw)
+
+    with counted_editors(addon) as made:
+        history.apply_and_record = fresh_apply
+        try:
+            three_strokes()
+        finally:
+            history.apply_and_record = original_apply
+    assert len(made) == 3
+    np.testing.assert_array_equal(loops(obj.data), kept_loops)
+    np.testing.assert_array_equal(positions(obj.data), kept_V)
+    assert [item.summary for item in obj.depict_shading.strokes] == strokes
+
+
+def test_replay_uses_one_session_for_the_list(addon):
+    obj = flat_patch()
+    three_strokes()
+    expected = positions(obj.data)
+    with counted_editors(addon) as made:
+        obj.depict_shading.strokes[0].value = 0.5
+        assert obj.depict_shading.message == ""
+        obj.depict_shading.strokes[0].value = 0.6  # and back: the same mesh as before
+    assert len(made) == 2, "each replay of three strokes opens one session"
+    np.testing.assert_array_equal(positions(obj.data), expected)
+
+
+def test_an_edit_between_strokes_opens_a_new_session(addon):
+    obj = flat_patch()
+    with counted_editors(addon) as made:
+        assert vertical_stroke() == {'FINISHED'}
+        obj.data.vertices[3].co.z += 0.01  # another tool's edit
+        obj.data.update()
+        assert horizontal_stroke() == {'FINISHED'}
+        assert len(made) == 2
+        assert vertical_stroke(x=-0.2) == {'FINISHED'}
+        assert len(made) == 2, "after the new session's stroke it is kept again"
+    assert obj.data.vertices[3].co.z != 0.0, "the edit is kept"
+
+
+def test_undo_between_strokes_opens_a_new_session(addon):
+    window = bpy.context.window_manager.windows[0]
+    with bpy.context.temp_override(window=window, screen=window.screen):
+        obj = flat_patch()
+        name = obj.name
+        bpy.ops.ed.undo_push(message="before strokes")
+        with counted_editors(addon) as made:
+            assert vertical_stroke() == {'FINISHED'}
+            bpy.ops.ed.undo_push(message="first stroke")
+            after_first = positions(bpy.data.objects[name].data)
+            assert horizontal_stroke() == {'FINISHED'}
+            bpy.ops.ed.undo_push(message="second stroke")
+            assert len(made) == 1
+            bpy.ops.ed.undo()
+            obj = bpy.data.objects[name]
+            np.testing.assert_array_equal(positions(obj.data), after_first)
+            assert len(obj.depict_shading.strokes) == 1
+            # The kept session holds the second stroke's mesh: the next stroke must not use it.
+            assert vertical_stroke(x=-0.2) == {'FINISHED'}
+            assert len(made) == 2
+        reference = positions(bpy.data.objects[name].data)
+
+    # The same two strokes without the undone one give the same mesh.
+    obj = flat_patch()
+    assert vertical_stroke() == {'FINISHED'}
+    assert vertical_stroke(x=-0.2) == {'FINISHED'}
+    np.testing.assert_array_equal(positions(obj.data), reference)
