@@ -23,7 +23,7 @@ hits, independently of Depict's picking):
      removes the record (the texture there follows the pin beside it),
      Ctrl+Z brings it back. Hovering with the Glue and Blend tools draws the
      brush circle at the cursor (screenshot pixels compared with the mouse
-     elsewhere).
+     elsewhere), as the Deform tool draws its radius widget (step 3).
   5. Place (spare key F13): move the mouse, click: the feature under the
      start pixel is under the end pixel. Then R, 90, S, 2, Enter: the
      texture turned a quarter turn and doubled.
@@ -34,7 +34,8 @@ hits, independently of Depict's picking):
 
 Screenshots in --out: texture_tool_before.png, texture_tool_dragging.png,
 texture_tool_deform.png, texture_tool_pins.png, texture_tool_radius.png,
-texture_tool_glue.png, texture_tool_hover_glue.png, texture_tool_hover_blend.png,
+texture_tool_hover_radius.png, texture_tool_glue.png, texture_tool_hover_glue.png,
+texture_tool_hover_blend.png,
 texture_tool_place.png, texture_tool_blend.png.
 """
 
@@ -145,25 +146,30 @@ def read_screenshot(path):
     return pixels.reshape(h, w, 4)[..., :3]
 
 
-def check_circle_drawn(hovering, away, centre, radius):
+BRUSH_RGB = (1.0, 1.0, 1.0)          # draw.BRUSH_COLOR
+RADIUS_RGB = (0.25, 0.8, 1.0)        # draw.RADIUS_COLOR
+
+
+def check_circle_drawn(hovering, away, centre, radius, rgb=BRUSH_RGB):
     """Between a screenshot with the mouse hovering at ``centre`` (window pixels) and one with it
-    elsewhere, pixels changed on the brush circle all around the cursor, they are light (the
-    brush colour is white), and nothing changed near the cursor inside the circle."""
+    elsewhere, pixels changed on the circle all around the cursor, in the circle's colour ``rgb``
+    (alpha-blended: within 0.25), and nothing changed near the cursor inside the circle."""
     changed = np.abs(hovering - away).max(axis=2) > 0.02
     cx, cy = centre
     angles = np.linspace(0.0, 2.0 * np.pi, 36, endpoint=False)
     on_circle = 0
-    light = []
+    colour_error = []
     for a in angles:
         x, y = int(round(cx + radius * np.cos(a))), int(round(cy + radius * np.sin(a)))
         window = (slice(y - 2, y + 3), slice(x - 2, x + 3))
         if changed[window].any():
             on_circle += 1
-            light.append(hovering[window][changed[window]].min(axis=1).max())
+            colour_error.append(np.abs(hovering[window][changed[window]] - rgb).max(axis=1).min())
     check(on_circle >= 0.9 * angles.size,
-          f"the brush circle of {radius:.0f} px is drawn around the hovering cursor ({on_circle} of "
+          f"the circle of {radius:.0f} px is drawn around the hovering cursor ({on_circle} of "
           f"{angles.size} points on it changed)")
-    check(np.median(light) > 0.7, f"in the brush colour (median lightest channel minimum {np.median(light):.2f})")
+    error = float(np.median(colour_error))
+    check(error < 0.25, f"in its colour {rgb} (median difference {error:.2f})")
     inner = changed[cy - 5:cy + 6, cx - 5:cx + 6]
     check(not inner.any(), "the texture under the cursor is not covered")
 
@@ -321,6 +327,14 @@ def scenario():
     check(abs(layer().radius - 120.0) < 1.5 and layer().use_radius,
           f"moving 120 px from the circle's centre and clicking sets the radius to {layer().radius:.1f}")
     grab, outside = centre + Vector((-60, 0)), centre + Vector((90, 60))
+    # Hovering, the Deform tool shows the radius widget's circle at the cursor.
+    yield from mouse.move_to(centre + Vector((150, 100)))
+    yield SETTLE
+    away = read_screenshot(screenshot("texture_tool_hover_away.png"))
+    yield from mouse.move_to(grab)
+    yield SETTLE
+    check_circle_drawn(read_screenshot(screenshot("texture_tool_hover_radius.png")), away, mouse.window_xy(grab),
+                       layer().radius, RADIUS_RGB)
     uv_outside, uv_grab = uv_at_pixel(outside), uv_at_pixel(grab)
     yield from mouse.drag(grab, grab + Vector((0, 30)))
     yield SETTLE

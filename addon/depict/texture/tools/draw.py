@@ -16,7 +16,7 @@ OUTLINE_COLOR = (0.0, 0.0, 0.0, 0.9)
 BRUSH_COLOR = (1.0, 1.0, 1.0, 0.85)
 RADIUS_COLOR = (0.25, 0.8, 1.0, 0.9)
 GLUE_COLOR = (0.2, 0.6, 1.0, 0.35)
-ACTIVE_GLUE_COLOR = (0.1, 0.45, 1.0, 0.6)
+ACTIVE_GLUE_COLOR = (0.1, 0.4, 1.0, 0.3)   # drawn over GLUE_COLOR
 ERASE_COLOR = (1.0, 0.4, 0.3, 0.85)
 LIVE_COLOR = (1.0, 0.25, 0.2, 1.0)
 
