@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from test_texture_support import (assert_same_state, curved_grid, layer_state, loop_uvs, point_above, positions,
-                                  triangles, uv_at, window_override, write_image)
+                                  shown_alpha, texture_api, triangles, uv_at, window_override, write_image)
 
 
 @pytest.fixture
@@ -165,7 +165,6 @@ def _twin(tmp_path, name):
 
 @pytest.mark.parametrize("removed", ["ring", "stroke"])
 def test_removing_one_glue_record_is_as_if_it_had_never_been_glued(addon, textured, tmp_path, removed):
-    from test_texture_support import texture_api
     session, _ = texture_api(addon)
     kept = "stroke" if removed == "ring" else "ring"
     a = textured
@@ -206,7 +205,6 @@ def test_removing_one_glue_record_is_as_if_it_had_never_been_glued(addon, textur
 
 
 def test_glue_eraser_takes_triangles_out_of_brush_strokes(addon, textured, tmp_path):
-    from test_texture_support import texture_api
     session, _ = texture_api(addon)
     a = textured
     line = [(x, -0.2) for x in np.linspace(-0.4, 0.4, 9)]
@@ -317,10 +315,7 @@ def _setup_for_undo(obj):
 
 
 def _mask_alpha(obj):
-    mask = layer(obj).mask
-    buffer = np.empty(mask.size[0] * mask.size[1] * 4, dtype=np.float32)
-    mask.pixels.foreach_get(buffer)
-    return buffer[3::4].copy()
+    return shown_alpha(layer(obj).mask)
 
 
 UNDO_CASES = {
