@@ -9,11 +9,12 @@
     drawing.py     Annotate Drawing: underlay, 2D camera, checking view
     armature.py    Make Armature: bones along the spines, joined at connections
     tool.py        the workspace tool: strokes create primitives, handles edit them
+    section_tools.py  the tool's context menu, cross-section canvas and same-tilt/scale picking
 """
 
 import bpy
 
-from . import armature, drawing, operators, properties, tool
+from . import armature, drawing, operators, properties, section_tools, tool
 from .model import settings
 
 
@@ -32,6 +33,7 @@ classes = (
     *drawing.classes,
     *armature.classes,
     *tool.classes,
+    *section_tools.classes,
     DEPICT_UL_primitives,
 )
 
@@ -46,6 +48,45 @@ def unregister():
     """Undo ``register()``, in reverse order (before ``classes`` are unregistered)."""
     tool.unregister()
     properties.unregister()
+
+
+def draw_cylinder(col, s, p, d):
+    """The active cylinder's handles and cross-section keys: add at the edit t, remove any (§3.4.1)."""
+    col.prop(s, "edit_t")
+    row = col.row(align=True)
+    for handle, label in (('SCALE', "Scale"), ('TILT', "Tilt"), ('DIRECTOR', "Director")):
+        op = row.operator("depict.edit_handles", text=f"+ {label}")
+        op.primitive_id, op.action, op.handle, op.t = p.id, 'ADD', handle, s.edit_t
+    for key, handle, label in (("scale_handles", 'SCALE', "Scale"), ("tilt_handles", 'TILT', "Tilt"),
+                               ("director_handles", 'DIRECTOR', "Director")):
+        row = col.row(align=True)
+        row.label(text=f"{label} at t:")
+        for i, h in enumerate(d[key]):  # the core refuses to remove the last one of a type
+            op = row.operator("depict.edit_handles", text=f"{h['t']:.2f}", icon='X')
+            op.primitive_id, op.action, op.handle, op.index = p.id, 'REMOVE', handle, i
+    col.prop(p, "section_shape")
+    for i, key in enumerate(d["sections"]):
+        row = col.row(align=True)
+        row.label(text=f"Cross-section at t = {key['t']:.2f}: {key.get('shape', 'drawn').replace('_', ' ')}")
+        op = row.operator("depict.edit_section_key", text="", icon='X')
+        op.primitive_id, op.action, op.index = p.id, 'REMOVE', i
+    row = col.row(align=True)
+    row.menu("DEPICT_MT_section_palette", text="Add Cross-Section", icon='MESH_CIRCLE')
+    op = row.operator("depict.draw_cross_section", text="Draw...", icon='GREASEPENCIL')
+    op.primitive_id, op.t = p.id, s.edit_t
+    col.prop(p, "cap_start")
+    col.prop(p, "cap_end")
+
+
+def draw_positions(layout, index, sections):
+    """A same-tilt / same-scale annotation's cross-sections: each one's t (a dialog) and remove."""
+    for k, ref in enumerate(sections):
+        row = layout.row(align=True)
+        row.label(text=f"primitive {ref['primitive']}", icon='BLANK1')
+        op = row.operator("depict.edit_annotation_section", text=f"t = {ref['t']:.2f}")
+        op.index, op.action, op.position = index, 'SET', k
+        op = row.operator("depict.edit_annotation_section", text="", icon='X')
+        op.index, op.action, op.position = index, 'REMOVE', k
 
 
 def draw_panel(layout, context):
@@ -72,13 +113,7 @@ def draw_panel(layout, context):
         row.operator("depict.remove_primitive", text="", icon='X').primitive_id = p.id
         col = layout.column(align=True)
         if p.kind == 'CYLINDER':
-            row = col.row(align=True)
-            for handle, label in (('SCALE', "Scale"), ('TILT', "Tilt"), ('DIRECTOR', "Director")):
-                op = row.operator("depict.edit_handles", text=f"+ {label}")
-                op.primitive_id, op.action, op.handle, op.t = p.id, 'ADD', handle, 0.5
-            col.prop(p, "section_shape")
-            col.prop(p, "cap_start")
-            col.prop(p, "cap_end")
+            draw_cylinder(col, s, p, model.primitive_dict(p))
         else:
             col.prop(p, "tilt")
         col.prop(p, "depth")
@@ -95,6 +130,8 @@ def draw_panel(layout, context):
             row.label(text="", icon='BLANK1')
             row.prop(a, "first_side", text="")
             row.prop(a, "second_side", text="")
+        if a.kind in ('SAME_TILT', 'SAME_SCALE'):
+            draw_positions(layout, i, model.annotation_dict(a)["sections"])
         if a.status:
             layout.label(text=a.status, icon='BLANK1')
     col = layout.column(align=True)

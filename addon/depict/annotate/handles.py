@@ -60,11 +60,15 @@ def _frame2(spine, t):
     return P[i] + w * (P[i + 1] - P[i]), T
 
 
-def positions(an, p):
-    """List of (kind, index, side, xy) for every handle of primitive dict p."""
+def positions(an, p, solution=None):
+    """List of (kind, index, side, xy) for every handle of primitive dict p.
+
+    solution: what solved(an, p) returns, when the caller already has it (the overlay solves each
+    primitive once per redraw for the handles and the cross-sections alike).
+    """
     out = []
     if p["type"] == schema.CYLINDER:
-        spec, gc = solved(an, p)
+        spec, gc = solution if solution is not None else solved(an, p)
         for i, h in enumerate(p["scale_handles"]):
             c, T = _frame2(p["spine"], h["t"])
             n = np.array([-T[1], T[0]])
@@ -119,6 +123,31 @@ def pick(an, primitives, xy, radius):
         if hit["distance"] <= radius and (best is None or hit["distance"] < best[0]):
             best = (hit["distance"], (pi, "SPINE", 0, 0, float(hit["t"])))
     return None if best is None else best[1]
+
+
+def section_at(an, primitives, xy, radius):
+    """The cross-section under world xy: (primitive index, t, handle) or None.
+
+    A handle within radius gives its own t (``handle`` = (kind, index) for SCALE, TILT and DIRECTOR, the
+    ones a cylinder can add and remove); else the nearest spine within radius gives its closest point's
+    t; else the ellipsoid whose outline covers xy (t = 0, its one cross-section).
+    """
+    hit = pick(an, primitives, xy, radius)
+    if hit is not None:
+        pi, kind, index, _side, grab_t = hit
+        p = primitives[pi]
+        if p["type"] != schema.CYLINDER:
+            return pi, 0.0, None
+        if kind == "SPINE":
+            return pi, grab_t, None
+        if kind == "CAP":
+            return pi, float(index), None
+        key = {"SCALE": "scale_handles", "TILT": "tilt_handles", "DIRECTOR": "director_handles"}[kind]
+        return pi, p[key][index]["t"], (kind, index)
+    for pi, p in enumerate(primitives):
+        if p["type"] != schema.CYLINDER and inside(outline(an, p), xy)[0]:
+            return pi, 0.0, None
+    return None
 
 
 def drag(an, p, kind, index, side, grab_t, target, symmetric=False):

@@ -21,7 +21,7 @@ from bpy_extras.io_utils import ExportHelper, ImportHelper
 from .. import native
 from . import handles, model, schema
 from .messages import explain
-from .properties import ANNOTATION_KINDS, SIDES
+from .properties import ANNOTATION_KINDS, SECTION_SHAPES, SIDES
 
 
 class DepictStrokePoint(bpy.types.PropertyGroup):
@@ -37,11 +37,6 @@ UNITS = (
     ('PIXELS', "Pixels", "Drawing pixels: origin top-left, y down"),
     ('WORLD', "World", "World xy on the drawing plane"),
 )
-
-
-def _annotate(op):
-    core = native.require(op)
-    return None if core is None else core.annotate
 
 
 def _points(op, context, collection):
@@ -87,6 +82,19 @@ def restore(an, scene, before):
         a.status = problems.get(i, "")
 
 
+def cylinder_item(op, scene, pid):
+    """(index, primitive dict) of the cylinder with id pid; reports and returns (-1, None) if there is none."""
+    index, item = model.find_primitive(scene, pid)
+    if item is None or item.kind != 'CYLINDER':
+        op.report({'ERROR'}, f"No generalized cylinder with id {pid}")
+        return -1, None
+    return index, model.primitive_dict(item)
+
+
+def replace_primitive(op, context, an, index, q):
+    return apply_change(op, context, an, lambda scene: model.set_primitive(model.settings(scene).primitives[index], q))
+
+
 def add_primitive(scene, d):
     s = model.settings(scene)
     model.set_primitive(s.primitives.add(), d)
@@ -94,11 +102,19 @@ def add_primitive(scene, d):
 
 
 class _ModelOperator:
+    """Base of the model operators: execute() checks for the native core once, then calls
+    ``run(context, an)`` (``an`` = ``depict_native.annotate``), which returns the operator's status."""
     bl_options = {'REGISTER', 'UNDO'}
 
     @classmethod
     def poll(cls, context):
         return context.scene is not None and context.mode == 'OBJECT'
+
+    def execute(self, context):
+        core = native.require(self)
+        if core is None:
+            return {'CANCELLED'}
+        return self.run(context, core.annotate)
 
 
 class DEPICT_OT_add_cylinder(_ModelOperator, bpy.types.Operator):
@@ -118,10 +134,7 @@ class DEPICT_OT_add_cylinder(_ModelOperator, bpy.types.Operator):
     primitive_id: IntProperty(name="Id", default=0, min=0, description="0: the next free id")
     name: StringProperty(name="Name", default="")
 
-    def execute(self, context):
-        an = _annotate(self)
-        if an is None:
-            return {'CANCELLED'}
+    def run(self, context, an):
         P = _points(self, context, self.points)
         return create_cylinder(self, context, an, P, exact=self.exact_spine, scale=self.scale, tilt=self.tilt,
                                pid=self.primitive_id, name=self.name)
@@ -198,10 +211,7 @@ class DEPICT_OT_add_ellipsoid(_ModelOperator, bpy.types.Operator):
     primitive_id: IntProperty(name="Id", default=0, min=0, description="0: the next free id")
     name: StringProperty(name="Name", default="")
 
-    def execute(self, context):
-        an = _annotate(self)
-        if an is None:
-            return {'CANCELLED'}
+    def run(self, context, an):
         scene = context.scene
         if len(self.points):
             return create_ellipsoid(self, context, an, _points(self, context, self.points), self.tilt,
@@ -235,10 +245,7 @@ class DEPICT_OT_add_annotation(_ModelOperator, bpy.types.Operator):
     first_side: EnumProperty(name="First Side", items=SIDES)
     second_side: EnumProperty(name="Second Side", items=SIDES)
 
-    def execute(self, context):
-        an = _annotate(self)
-        if an is None:
-            return {'CANCELLED'}
+    def run(self, context, an):
         ids = [r.primitive for r in self.refs]
         kind = self.kind.lower()
         if kind == schema.CONNECTION:
@@ -289,10 +296,7 @@ class DEPICT_OT_annotate_selected(_ModelOperator, bpy.types.Operator):
     t: FloatProperty(name="t", default=0.0, min=0.0, max=1.0,
                      description="Same tilt / scale: the cross-section's parameter on each cylinder")
 
-    def execute(self, context):
-        an = _annotate(self)
-        if an is None:
-            return {'CANCELLED'}
+    def run(self, context, an):
         ids = []
         for obj in context.selected_objects:
             pid = obj.get(model.PRIMITIVE_KEY)
@@ -328,10 +332,7 @@ class DEPICT_OT_remove_primitive(_ModelOperator, bpy.types.Operator):
 
     primitive_id: IntProperty(name="Id", min=0)
 
-    def execute(self, context):
-        an = _annotate(self)
-        if an is None:
-            return {'CANCELLED'}
+    def run(self, context, an):
         index, item = model.find_primitive(context.scene, self.primitive_id)
         if item is None:
             self.report({'ERROR'}, f"No primitive with id {self.primitive_id}")
@@ -346,10 +347,7 @@ class DEPICT_OT_remove_annotation(_ModelOperator, bpy.types.Operator):
 
     index: IntProperty(name="Index", min=0)
 
-    def execute(self, context):
-        an = _annotate(self)
-        if an is None:
-            return {'CANCELLED'}
+    def run(self, context, an):
         if self.index >= len(model.settings(context.scene).annotations):
             self.report({'ERROR'}, f"No annotation {self.index}")
             return {'CANCELLED'}
@@ -361,10 +359,7 @@ class DEPICT_OT_rebuild_model(_ModelOperator, bpy.types.Operator):
     bl_idname = "depict.rebuild_model"
     bl_label = "Rebuild Model"
 
-    def execute(self, context):
-        an = _annotate(self)
-        if an is None:
-            return {'CANCELLED'}
+    def run(self, context, an):
         return apply_change(self, context, an, lambda scene: None)
 
 
@@ -389,10 +384,7 @@ class DEPICT_OT_drag_handle(_ModelOperator, bpy.types.Operator):
     units: EnumProperty(name="Units", items=UNITS, default='WORLD')
     symmetric: BoolProperty(name="Symmetric", description="Scale: keep the spine, move both silhouettes")
 
-    def execute(self, context):
-        an = _annotate(self)
-        if an is None:
-            return {'CANCELLED'}
+    def run(self, context, an):
         scene = context.scene
         index, item = model.find_primitive(scene, self.primitive_id)
         if item is None:
@@ -407,8 +399,7 @@ class DEPICT_OT_drag_handle(_ModelOperator, bpy.types.Operator):
         except (ValueError, IndexError) as error:
             self.report({'ERROR'}, explain(error))
             return {'CANCELLED'}
-        return apply_change(self, context, an,
-                            lambda scene: model.set_primitive(model.settings(scene).primitives[index], q))
+        return replace_primitive(self, context, an, index, q)
 
 
 class DEPICT_OT_edit_handles(_ModelOperator, bpy.types.Operator):
@@ -423,15 +414,10 @@ class DEPICT_OT_edit_handles(_ModelOperator, bpy.types.Operator):
     t: FloatProperty(name="t", min=0.0, max=1.0, default=0.5, description="Add: where on the spine")
     index: IntProperty(name="Index", min=0, description="Remove: which handle")
 
-    def execute(self, context):
-        an = _annotate(self)
-        if an is None:
+    def run(self, context, an):
+        index, p = cylinder_item(self, context.scene, self.primitive_id)
+        if p is None:
             return {'CANCELLED'}
-        index, item = model.find_primitive(context.scene, self.primitive_id)
-        if item is None or item.kind != 'CYLINDER':
-            self.report({'ERROR'}, f"No generalized cylinder with id {self.primitive_id}")
-            return {'CANCELLED'}
-        p = model.primitive_dict(item)
         spec = schema._native_primitive(an, p).cylinder
         name = self.handle.lower()
         try:
@@ -445,8 +431,119 @@ class DEPICT_OT_edit_handles(_ModelOperator, bpy.types.Operator):
         edited = schema.cylinder_dict(new, p["id"], p["name"])
         q = dict(p, scale_handles=edited["scale_handles"], tilt_handles=edited["tilt_handles"],
                  director_handles=edited["director_handles"])
-        return apply_change(self, context, an,
-                            lambda scene: model.set_primitive(model.settings(scene).primitives[index], q))
+        return replace_primitive(self, context, an, index, q)
+
+
+SECTION_KEY_SHAPES = tuple(k for k in SECTION_SHAPES if k[0] != 'CUSTOM') + (
+    ('DRAWN', "Drawn", "The closed curve in `points`, drawn freehand (x along the symmetry director)"),
+)
+
+
+def section_key(an, t, shape, points=None):
+    """The canonical section key at t: a palette shape (lower-case name) or, for 'drawn', the closed curve
+    `points` (n, 2) normalised by the core (raises AnnotateError: too few points, zero area, not
+    star-shaped about its centroid)."""
+    if shape != "drawn":
+        return {"t": float(t), "shape": shape}
+    drawn = an.normalize_cross_section(np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2))
+    return {"t": float(t), "points": drawn.points.tolist()}
+
+
+def with_section_key(sections, key):
+    """The cylinder's section keys with `key` added, sorted by t; a key at the same t is replaced."""
+    kept = [k for k in sections if abs(k["t"] - key["t"]) > 1e-9]
+    return sorted(kept + [key], key=lambda k: k["t"])
+
+
+class DEPICT_OT_edit_section_key(_ModelOperator, bpy.types.Operator):
+    """Add a cross-section key at t (a palette shape, or a drawn closed curve) or remove one (thesis §3.4.1:
+    cross-sections are blended between keys along the spine)"""
+    bl_idname = "depict.edit_section_key"
+    bl_label = "Add/Remove Cross-Section"
+
+    primitive_id: IntProperty(name="Id", min=0)
+    action: EnumProperty(name="Action", items=(('ADD', "Add", ""), ('REMOVE', "Remove", "")))
+    t: FloatProperty(name="t", min=0.0, max=1.0, default=0.5, description="Add: where on the spine")
+    shape: EnumProperty(name="Shape", items=SECTION_KEY_SHAPES, default='SQUARE')
+    points: CollectionProperty(type=DepictStrokePoint, name="Drawn Curve",
+                               description="Drawn: the closed curve, any units, x along the director")
+    index: IntProperty(name="Index", min=0, description="Remove: which key (in t order)")
+
+    def run(self, context, an):
+        index, p = cylinder_item(self, context.scene, self.primitive_id)
+        if p is None:
+            return {'CANCELLED'}
+        if self.action == 'REMOVE':
+            if self.index >= len(p["sections"]):
+                self.report({'ERROR'}, f"Cylinder {p['id']} has no cross-section key {self.index} "
+                                       f"(it has {len(p['sections'])})")
+                return {'CANCELLED'}
+            sections = [k for i, k in enumerate(p["sections"]) if i != self.index]
+        else:
+            P = np.empty(len(self.points) * 2, dtype=np.float64)
+            self.points.foreach_get("co", P)
+            try:
+                key = section_key(an, self.t, self.shape.lower(), P)
+            except ValueError as error:
+                self.report({'ERROR'}, "Cross-section: " + explain(error))
+                return {'CANCELLED'}
+            sections = with_section_key(p["sections"], key)
+        return replace_primitive(self, context, an, index, dict(p, sections=sections))
+
+
+class DEPICT_OT_edit_annotation_section(_ModelOperator, bpy.types.Operator):
+    """Edit a same-tilt or same-scale annotation's cross-section positions: move one along its spine (t),
+    add one, or remove one (at least two stay)"""
+    bl_idname = "depict.edit_annotation_section"
+    bl_label = "Edit Cross-Section Position"
+
+    index: IntProperty(name="Annotation", min=0, description="Which annotation")
+    action: EnumProperty(name="Action", items=(('SET', "Set t", "Move position `position` to t"),
+                                               ('ADD', "Add", "Add primitive `primitive_id` at t"),
+                                               ('REMOVE', "Remove", "Remove position `position`")))
+    position: IntProperty(name="Position", min=0, description="Set, remove: which position")
+    primitive_id: IntProperty(name="Primitive", min=0, description="Add: the primitive")
+    t: FloatProperty(name="t", min=0.0, max=1.0, description="The cross-section's parameter on the spine")
+
+    def invoke(self, context, event):
+        if self.action == 'SET':  # from the panel: show the current t in a dialog
+            sections = self._sections(context)
+            if sections is not None and self.position < len(sections):
+                self.t = sections[self.position]["t"]
+            return context.window_manager.invoke_props_dialog(self)
+        return self.execute(context)
+
+    def _sections(self, context):
+        annotations = model.settings(context.scene).annotations
+        if self.index >= len(annotations) or annotations[self.index].kind not in ('SAME_TILT', 'SAME_SCALE'):
+            return None
+        return model.annotation_dict(annotations[self.index])["sections"]
+
+    def run(self, context, an):
+        sections = self._sections(context)
+        if sections is None:
+            self.report({'ERROR'}, f"Annotation {self.index} is not a same-tilt or same-scale annotation")
+            return {'CANCELLED'}
+        if self.action == 'ADD':
+            if model.find_primitive(context.scene, self.primitive_id)[1] is None:
+                self.report({'ERROR'}, f"No primitive with id {self.primitive_id}")
+                return {'CANCELLED'}
+            sections = sections + [{"primitive": self.primitive_id, "t": self.t}]
+        elif self.position >= len(sections):
+            self.report({'ERROR'}, f"Annotation {self.index} has no position {self.position}")
+            return {'CANCELLED'}
+        elif self.action == 'SET':
+            sections = [dict(r, t=self.t) if i == self.position else r for i, r in enumerate(sections)]
+        elif len(sections) <= 2:
+            self.report({'ERROR'}, "A same-tilt or same-scale annotation keeps at least two positions; "
+                                   "remove the annotation instead")
+            return {'CANCELLED'}
+        else:
+            sections = [r for i, r in enumerate(sections) if i != self.position]
+        item = model.settings(context.scene).annotations[self.index]
+        d = dict(model.annotation_dict(item), sections=sections)
+        return apply_change(self, context, an, lambda scene: model.set_annotation(
+            model.settings(scene).annotations[self.index], d))
 
 
 def _resolve(path, base):
@@ -481,10 +578,7 @@ class DEPICT_OT_load_annotations(_ModelOperator, bpy.types.Operator, ImportHelpe
     setup_drawing: BoolProperty(name="Set Up Drawing", default=True,
                                 description="Load the drawing as the underlay, with the 2D camera")
 
-    def execute(self, context):
-        an = _annotate(self)
-        if an is None:
-            return {'CANCELLED'}
+    def run(self, context, an):
         try:
             with open(self.filepath, encoding="utf-8") as f:
                 data = schema.loads(f.read(), an)
@@ -547,6 +641,8 @@ classes = (
     DEPICT_OT_rebuild_model,
     DEPICT_OT_drag_handle,
     DEPICT_OT_edit_handles,
+    DEPICT_OT_edit_section_key,
+    DEPICT_OT_edit_annotation_section,
     DEPICT_OT_load_annotations,
     DEPICT_OT_save_annotations,
 )

@@ -137,6 +137,9 @@ class DepictAnnotateModel(bpy.types.PropertyGroup):
     collection: PointerProperty(name="Model Collection", type=bpy.types.Collection)
     underlay: PointerProperty(name="Underlay", type=bpy.types.Object)
     status: StringProperty(name="Status", description="Result of the last model build")
+    edit_t: FloatProperty(name="At t", default=0.5, min=0.0, max=1.0,
+                          description="Where on the active cylinder's spine the panel and the Annotate tool's "
+                                      "context menu add handles and cross-sections")
 
 
 classes = (DepictPrimitive, DepictAnnotation, DepictAnnotateModel)

@@ -15,6 +15,9 @@ drag over the drawing plane either
   * with Ctrl, over-sketches the nearest cylinder's spine (native
     oversketch_spine: the part between the stroke's ends is replaced, or the
     spine is continued).
+Right click opens the context menu of the cross-section under the mouse,
+Alt+C draws a cross-section there and Alt+T / Alt+S pick the cross-sections
+of a same-tilt / same-scale annotation (section_tools.py).
 Esc or right click during a drag puts the primitive back as it was; a
 stroke the core rejects (too short, self-intersecting, no ellipse) is
 reported and adds nothing. The handles are drawn by one draw handler,
@@ -183,21 +186,21 @@ def overlay_geometry(an, primitives, handle_half, annotations=()):
                         _ticks(by_id[ref["primitive"]], counts[style], handle_half, ref["t"], style))
     for p in primitives:
         try:
+            solution = handles.solved(an, p)  # once per primitive and redraw
             if p["type"] == schema.CYLINDER:
                 out["spine"][0].extend(_lines(p["spine"]))
-                _spec, gc = handles.solved(an, p)
                 for h in p["tilt_handles"]:
                     # What the tilt handle shows: the cross-section's projection.
-                    out["ellipse"][0].extend(_lines(an.cross_section_projection(gc, h["t"], 48), closed=True))
+                    out["ellipse"][0].extend(
+                        _lines(an.cross_section_projection(solution[1], h["t"], 48), closed=True))
             else:
                 e = p
                 ellipse = an.Ellipse2(center=np.array(e["center"]), major=e["major"], minor=e["minor"],
                                       angle=e["angle"])
                 out["spine"][0].extend(_lines(an.ellipse_points(ellipse, 64), closed=True))
-                solid = an.solve_ellipsoid(handles._spec(an, p).ellipsoid)
-                section = an.ellipsoid_cross_section(solid, 48)[:, :2]
+                section = an.ellipsoid_cross_section(solution[1], 48)[:, :2]
                 out["ellipse"][0].extend(_lines(section, closed=True))
-            for kind, _i, _s, pos in handles.positions(an, p):
+            for kind, _i, _s, pos in handles.positions(an, p, solution):
                 out[kind][1].extend(_squares(pos, handle_half))
         except ValueError:
             continue  # an invalid primitive draws nothing; the panel shows the build status
@@ -415,11 +418,9 @@ class DEPICT_OT_annotate_stroke(bpy.types.Operator):
         except ValueError as error:
             self.report({'WARNING'}, explain(error))
             return {'CANCELLED'}
-        q = dict(target, spine=new.spine.tolist())
         index, _item = model.find_primitive(context.scene, target["id"])
-        return operators.apply_change(
-            _StatusReports(self), context, self._an,
-            lambda scene: model.set_primitive(model.settings(scene).primitives[index], q))
+        return operators.replace_primitive(_StatusReports(self), context, self._an, index,
+                                           dict(target, spine=new.spine.tolist()))
 
     def _connect(self, context, curve):
         primitives = [model.primitive_dict(p) for p in model.settings(context.scene).primitives]
@@ -456,11 +457,19 @@ class DEPICT_WT_annotate(bpy.types.WorkSpaceTool):
          {"properties": [("oversketch", True)]}),
         ("depict.annotate_stroke", {"type": 'LEFTMOUSE', "value": 'PRESS', "alt": True},
          {"properties": [("symmetric", True)]}),
+        # The cross-section interactions (section_tools.py).
+        ("depict.annotate_context_menu", {"type": 'RIGHTMOUSE', "value": 'PRESS'}, None),
+        ("depict.draw_cross_section", {"type": 'C', "value": 'PRESS', "alt": True}, None),
+        ("depict.pick_sections", {"type": 'T', "value": 'PRESS', "alt": True},
+         {"properties": [("kind", 'SAME_TILT')]}),
+        ("depict.pick_sections", {"type": 'S', "value": 'PRESS', "alt": True},
+         {"properties": [("kind", 'SAME_SCALE')]}),
     )
 
     def draw_settings(context, layout, tool):
         layout.label(text="Open stroke: cylinder, closed: ellipsoid; drag handles to edit; "
-                          "Shift: connection, Ctrl: over-sketch, Alt: symmetric scale")
+                          "Shift: connection, Ctrl: over-sketch, Alt: symmetric scale; "
+                          "RMB: cross-section menu, Alt+C: draw cross-section, Alt+T / Alt+S: same tilt / scale")
 
 
 classes = (DEPICT_OT_annotate_stroke,)
