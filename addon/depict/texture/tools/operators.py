@@ -31,7 +31,8 @@ _CONFIRM = {'RET', 'NUMPAD_ENTER', 'SPACE'}
 _CANCEL = {'ESC', 'RIGHTMOUSE'}
 PIN_PICK_PIXELS = 10.0
 
-running = 0              # texture modal operators running (the overlay shows pins while > 0)
+running = 0              # texture modal operators running (the overlay shows pins while > 0; the
+                         # tools' hover circle hides: each draws its own)
 
 
 def mesh_problem(context):
@@ -607,6 +608,8 @@ class DEPICT_OT_texture_radius(bpy.types.Operator):
         self._layer = ts.active_layer(context.active_object)
         self._use_radius = self._layer.use_radius
         self._control = motion.RadiusControl(cursor, self._get(context))
+        global running
+        running += 1  # the tools' hover circle gives way to this one
         self._handler = bpy.types.SpaceView3D.draw_handler_add(self._draw_callback, (), 'WINDOW', 'POST_PIXEL')
         context.window_manager.modal_handler_add(self)
         self._hints(context)
@@ -650,9 +653,11 @@ class DEPICT_OT_texture_radius(bpy.types.Operator):
         self._finish(context)
 
     def _finish(self, context):
+        global running
         if self._handler is not None:
             bpy.types.SpaceView3D.draw_handler_remove(self._handler, 'WINDOW')
             self._handler = None
+            running = max(0, running - 1)
         self._area.header_text_set(None)
         _set_status(context, None)
         self._region.tag_redraw()
