@@ -83,13 +83,18 @@ class SparseFactorization::Backend {
   }
 
   Eigen::MatrixXd solve(const Eigen::Ref<const Eigen::MatrixXd>& B) {
-    if (!factored_) throw FactorizationError(Kind::kNotFactored, "SparseFactorization::solve: not factored (call factorize or compute first)");
-    if (B.rows() != n_)
-      throw FactorizationError(Kind::kSizeMismatch, "SparseFactorization::solve: B is " + shape(B.rows(), B.cols()) +
-                                                        ", expected " + std::to_string(n_) + " rows");
+    check_solve(B.rows(), B.cols());
     if (n_ == 0 || B.cols() == 0) return Eigen::MatrixXd::Zero(B.rows(), B.cols());
     return do_solve(B);
   }
+
+  Eigen::MatrixXd solve_sparse(const SparseMatrix& B) {
+    check_solve(B.rows(), B.cols());
+    forward_columns_ = 0;
+    if (n_ == 0 || B.cols() == 0) return Eigen::MatrixXd::Zero(B.rows(), B.cols());
+    return do_solve_sparse(B);
+  }
+  Eigen::Index last_forward_columns() const { return forward_columns_; }
 
   bool analyzed() const { return n_ >= 0; }
   bool factored() const { return factored_; }
@@ -100,9 +105,19 @@ class SparseFactorization::Backend {
   virtual void do_analyze(const SparseMatrix& pattern) = 0;
   virtual void do_factorize(const SparseMatrix& A) = 0;
   virtual Eigen::MatrixXd do_solve(const Eigen::Ref<const Eigen::MatrixXd>& B) = 0;
+  virtual Eigen::MatrixXd do_solve_sparse(const SparseMatrix& B) = 0;
   virtual Eigen::Index do_factor_nonzeros() const = 0;
 
+  Eigen::Index forward_columns_ = 0;  // of the last solve_sparse
+
  private:
+  void check_solve(Eigen::Index rows, Eigen::Index cols) const {
+    if (!factored_) throw FactorizationError(Kind::kNotFactored, "SparseFactorization::solve: not factored (call factorize or compute first)");
+    if (rows != n_)
+      throw FactorizationError(Kind::kSizeMismatch, "SparseFactorization::solve: B is " + shape(rows, cols) +
+                                                        ", expected " + std::to_string(n_) + " rows");
+  }
+
   void check_pattern(const SparseMatrix& A) const {
     if (n_ < 0)
       throw FactorizationError(Kind::kNotAnalyzed, "SparseFactorization::factorize: not analyzed (call analyze or compute first)");
@@ -144,6 +159,72 @@ class SparseFactorization::Backend {
 namespace {
 
 // ---------------------------------------------------------------------------
+// Sparse right-hand sides (Gilbert-Peierls). Column j of a Cholesky factor L
+// holds rows that are all ancestors of j in the elimination tree, whose
+// parent(j) is the smallest row below the diagonal of column j. So
+// L y = b with b nonzero only in rows R leaves y zero outside the reach of
+// R (R and all its ancestors), and the forward substitution need only visit
+// those columns, in increasing order (a parent comes after its children).
+
+// The strictly lower part of a factor in compressed columns: column j is
+// rows[p], values[p] for p in [begin[j], end[j]).
+struct LowerColumns {
+  const int* begin;
+  const int* end;
+  const int* rows;
+  const double* values;
+};
+
+class EliminationReach {
+ public:
+  void set_tree(Eigen::Index n, const LowerColumns& L) {
+    parent_.assign(static_cast<std::size_t>(n), -1);
+    for (Eigen::Index j = 0; j < n; ++j)
+      for (int p = L.begin[j]; p < L.end[j]; ++p)
+        if (parent_[j] < 0 || L.rows[p] < parent_[j]) parent_[j] = L.rows[p];
+    mark_.assign(static_cast<std::size_t>(n), 0);
+  }
+
+  // y = L^-1 y for one column y (permuted rows) that is zero outside
+  // `nonzero_rows`; returns the number of columns of L visited.
+  Eigen::Index forward(const LowerColumns& L, const std::vector<int>& nonzero_rows, double* y) {
+    reach_.clear();
+    for (int r : nonzero_rows)
+      for (int j = r; j >= 0 && !mark_[j]; j = parent_[j]) {
+        mark_[j] = 1;
+        reach_.push_back(j);
+      }
+    std::sort(reach_.begin(), reach_.end());
+    for (int j : reach_) {
+      mark_[j] = 0;
+      const double yj = y[j];
+      for (int p = L.begin[j]; p < L.end[j]; ++p) y[L.rows[p]] -= L.values[p] * yj;
+    }
+    return static_cast<Eigen::Index>(reach_.size());
+  }
+
+  // The reach of the last forward(), ascending.
+  const std::vector<int>& reach() const { return reach_; }
+
+ private:
+  std::vector<int> parent_;
+  std::vector<char> mark_;  // all zero between calls
+  std::vector<int> reach_;
+};
+
+// Column c of a sparse B as permuted rows (row i of B -> permuted[i]) and
+// their values scattered into y.
+template <typename Permuted>
+void scatter_column(const SparseMatrix& B, Eigen::Index c, Permuted&& permuted, std::vector<int>& rows, double* y) {
+  rows.clear();
+  for (SparseMatrix::InnerIterator it(B, c); it; ++it) {
+    const int r = permuted(it.row());
+    y[r] += it.value();
+    rows.push_back(r);
+  }
+}
+
+// ---------------------------------------------------------------------------
 // Eigen::SimplicialLDLT, with a blocked multi-column substitution.
 
 // Solves L D L^T Y = Y in place for W right-hand sides stored row-major
@@ -151,9 +232,12 @@ namespace {
 // column storage without its diagonal. One pass over L per triangular
 // solve serves all W columns, which is what matters when the solve is
 // bound by reading the factor from memory.
+// With forward_done the forward substitution L Y = Y has been done already
+// (sparse right-hand sides).
 template <int W>
-void ldlt_substitute(Eigen::Index n, const int* Lp, const int* Li, const double* Lx, const double* D, double* y) {
-  for (Eigen::Index j = 0; j < n; ++j) {
+void ldlt_substitute(Eigen::Index n, const int* Lp, const int* Li, const double* Lx, const double* D, double* y,
+                     bool forward_done) {
+  for (Eigen::Index j = 0; j < n && !forward_done; ++j) {
     double yj[W];
     for (int c = 0; c < W; ++c) yj[c] = y[j * W + c];
     for (int p = Lp[j]; p < Lp[j + 1]; ++p) {
@@ -201,34 +285,33 @@ class EigenLdltBackend final : public SparseFactorization::Backend {
         throw FactorizationError(Kind::kNotPositiveDefinite, pivot_message("EigenSimplicialLdlt", Pinv[k], d[k]));
     if (ldlt_.info() != Eigen::Success)
       throw FactorizationError(Kind::kBackendFailure, "EigenSimplicialLdlt: factorization failed");
+    tree_.set_tree(A.rows(), lower());
   }
 
   Eigen::MatrixXd do_solve(const Eigen::Ref<const Eigen::MatrixXd>& B) override {
-    const SparseMatrix& L = ldlt_.matrixL().nestedExpression();
-    const Eigen::Index n = B.rows(), k = B.cols();
     const auto& P = ldlt_.permutationP().indices();
-    const int* Lp = L.outerIndexPtr();
-    const int* Li = L.innerIndexPtr();
-    const double* Lx = L.valuePtr();
-    const double* D = diagonal_.data();
-
-    Eigen::MatrixXd X(n, k);
-    for (Eigen::Index c0 = 0; c0 < k; c0 += 4) {
-      const Eigen::Index w = std::min<Eigen::Index>(4, k - c0);
+    return solve_blocks(B.rows(), B.cols(), false, [&](Eigen::Index c0, Eigen::Index w) {
       // Permuted block, row-major: row P[i] holds row i of B.
-      work_.resize(static_cast<std::size_t>(n * w));
-      for (Eigen::Index i = 0; i < n; ++i)
+      for (Eigen::Index i = 0; i < B.rows(); ++i)
         for (Eigen::Index c = 0; c < w; ++c) work_[static_cast<std::size_t>(P[i] * w + c)] = B(i, c0 + c);
-      switch (w) {
-        case 1: ldlt_substitute<1>(n, Lp, Li, Lx, D, work_.data()); break;
-        case 2: ldlt_substitute<2>(n, Lp, Li, Lx, D, work_.data()); break;
-        case 3: ldlt_substitute<3>(n, Lp, Li, Lx, D, work_.data()); break;
-        default: ldlt_substitute<4>(n, Lp, Li, Lx, D, work_.data()); break;
+    });
+  }
+
+  Eigen::MatrixXd do_solve_sparse(const SparseMatrix& B) override {
+    const auto& P = ldlt_.permutationP().indices();
+    const Eigen::Index n = B.rows();
+    column_.assign(static_cast<std::size_t>(n), 0.0);
+    return solve_blocks(n, B.cols(), true, [&](Eigen::Index c0, Eigen::Index w) {
+      std::fill(work_.begin(), work_.end(), 0.0);
+      for (Eigen::Index c = 0; c < w; ++c) {
+        scatter_column(B, c0 + c, [&](Eigen::Index i) { return P[i]; }, rows_, column_.data());
+        forward_columns_ += tree_.forward(lower(), rows_, column_.data());
+        for (int j : tree_.reach()) {
+          work_[static_cast<std::size_t>(j * w + c)] = column_[static_cast<std::size_t>(j)];
+          column_[static_cast<std::size_t>(j)] = 0.0;
+        }
       }
-      for (Eigen::Index i = 0; i < n; ++i)
-        for (Eigen::Index c = 0; c < w; ++c) X(i, c0 + c) = work_[static_cast<std::size_t>(P[i] * w + c)];
-    }
-    return X;
+    });
   }
 
   Eigen::Index do_factor_nonzeros() const override {
@@ -236,9 +319,46 @@ class EigenLdltBackend final : public SparseFactorization::Backend {
   }
 
  private:
+  LowerColumns lower() const {
+    const SparseMatrix& L = ldlt_.matrixL().nestedExpression();
+    return {L.outerIndexPtr(), L.outerIndexPtr() + 1, L.innerIndexPtr(), L.valuePtr()};
+  }
+
+  // X (n by k) in blocks of up to 4 columns: fill(c0, w) writes columns
+  // [c0, c0 + w) into work_ (permuted, row-major; after the forward
+  // substitution if forward_done), then the rest of the substitution runs
+  // and the block is unpermuted into X.
+  template <typename Fill>
+  Eigen::MatrixXd solve_blocks(Eigen::Index n, Eigen::Index k, bool forward_done, Fill&& fill) {
+    const SparseMatrix& L = ldlt_.matrixL().nestedExpression();
+    const auto& P = ldlt_.permutationP().indices();
+    const int* Lp = L.outerIndexPtr();
+    const int* Li = L.innerIndexPtr();
+    const double* Lx = L.valuePtr();
+    const double* D = diagonal_.data();
+    Eigen::MatrixXd X(n, k);
+    for (Eigen::Index c0 = 0; c0 < k; c0 += 4) {
+      const Eigen::Index w = std::min<Eigen::Index>(4, k - c0);
+      work_.resize(static_cast<std::size_t>(n * w));
+      fill(c0, w);
+      switch (w) {
+        case 1: ldlt_substitute<1>(n, Lp, Li, Lx, D, work_.data(), forward_done); break;
+        case 2: ldlt_substitute<2>(n, Lp, Li, Lx, D, work_.data(), forward_done); break;
+        case 3: ldlt_substitute<3>(n, Lp, Li, Lx, D, work_.data(), forward_done); break;
+        default: ldlt_substitute<4>(n, Lp, Li, Lx, D, work_.data(), forward_done); break;
+      }
+      for (Eigen::Index i = 0; i < n; ++i)
+        for (Eigen::Index c = 0; c < w; ++c) X(i, c0 + c) = work_[static_cast<std::size_t>(P[i] * w + c)];
+    }
+    return X;
+  }
+
   Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower, Eigen::AMDOrdering<int>> ldlt_;
   Eigen::VectorXd diagonal_;  // D of L D L^T
   std::vector<double> work_;
+  EliminationReach tree_;
+  std::vector<double> column_;  // one permuted column, zero between uses
+  std::vector<int> rows_;
 };
 
 // ---------------------------------------------------------------------------
@@ -318,23 +438,43 @@ class CholmodBackend final : public SparseFactorization::Backend {
         if (!(d > 0.0) || !std::isfinite(d))
           throw FactorizationError(Kind::kNotPositiveDefinite, pivot_message(name(), perm[j], d));
       }
+      set_tree();
     }
   }
 
   Eigen::MatrixXd do_solve(const Eigen::Ref<const Eigen::MatrixXd>& B) override {
-    cholmod_dense b{};
-    b.nrow = static_cast<std::size_t>(B.rows());
-    b.ncol = static_cast<std::size_t>(B.cols());
-    b.d = static_cast<std::size_t>(B.outerStride());
-    b.nzmax = b.d * b.ncol;
-    b.x = const_cast<double*>(B.data());  // read only
-    b.xtype = CHOLMOD_REAL;
-    b.dtype = CHOLMOD_DOUBLE;
+    cholmod_dense b = dense_view(B);
     if (!cholmod_solve2(CHOLMOD_A, factor_, &b, nullptr, &x_, nullptr, &y_, &e_, &common_)) fail("cholmod_solve2");
     Eigen::MatrixXd X(B.rows(), B.cols());
     const auto* x = static_cast<const double*>(x_->x);
     for (Eigen::Index c = 0; c < B.cols(); ++c)
       X.col(c) = Eigen::Map<const Eigen::VectorXd>(x + static_cast<std::size_t>(c) * x_->d, B.rows());
+    return X;
+  }
+
+  Eigen::MatrixXd do_solve_sparse(const SparseMatrix& B) override {
+    // Both CHOLMOD backends end with a simplicial LDL^T (final_ll = 0,
+    // final_super = 0); any other factor solves densely.
+    if (factor_->is_super || factor_->is_ll) {
+      forward_columns_ = B.rows() * B.cols();
+      return do_solve(Eigen::MatrixXd(B));
+    }
+    // L D L^T = P A P^T, Perm[k] = the row of A that is row k of P A.
+    const Eigen::Index n = B.rows(), k = B.cols();
+    Eigen::MatrixXd Y = Eigen::MatrixXd::Zero(n, k);
+    for (Eigen::Index c = 0; c < k; ++c) {
+      scatter_column(B, c, [&](Eigen::Index i) { return permuted_row_[static_cast<std::size_t>(i)]; }, rows_,
+                     Y.col(c).data());
+      forward_columns_ += tree_.forward(lower(), rows_, Y.col(c).data());
+    }
+    // D L^T x = y, then undo the permutation.
+    cholmod_dense y = dense_view(Y);
+    if (!cholmod_solve2(CHOLMOD_DLt, factor_, &y, nullptr, &x_, nullptr, &y_, &e_, &common_)) fail("cholmod_solve2");
+    const auto* x = static_cast<const double*>(x_->x);
+    const auto* perm = static_cast<const int*>(factor_->Perm);
+    Eigen::MatrixXd X(n, k);
+    for (Eigen::Index c = 0; c < k; ++c)
+      for (Eigen::Index i = 0; i < n; ++i) X(perm[i], c) = x[static_cast<std::size_t>(c) * x_->d + static_cast<std::size_t>(i)];
     return X;
   }
 
@@ -348,6 +488,41 @@ class CholmodBackend final : public SparseFactorization::Backend {
 
  private:
   const char* name() const { return supernodal_ ? "CholmodSupernodalLlt" : "CholmodSimplicialLdlt"; }
+
+  // B as a CHOLMOD dense matrix sharing B's array, which solve2 only reads.
+  static cholmod_dense dense_view(const Eigen::Ref<const Eigen::MatrixXd>& B) {
+    cholmod_dense b{};
+    b.nrow = static_cast<std::size_t>(B.rows());
+    b.ncol = static_cast<std::size_t>(B.cols());
+    b.d = static_cast<std::size_t>(B.outerStride());
+    b.nzmax = b.d * b.ncol;
+    b.x = const_cast<double*>(B.data());
+    b.xtype = CHOLMOD_REAL;
+    b.dtype = CHOLMOD_DOUBLE;
+    return b;
+  }
+
+  // Simplicial LDL^T: column j holds D(j, j) first, then its entries of L.
+  LowerColumns lower() const {
+    return {column_begin_.data(), column_end_.data(), static_cast<const int*>(factor_->i),
+            static_cast<const double*>(factor_->x)};
+  }
+
+  void set_tree() {
+    const auto n = static_cast<std::size_t>(factor_->n);
+    const auto* p = static_cast<const int*>(factor_->p);
+    const auto* nz = static_cast<const int*>(factor_->nz);
+    const auto* perm = static_cast<const int*>(factor_->Perm);
+    column_begin_.resize(n);
+    column_end_.resize(n);
+    permuted_row_.resize(n);
+    for (std::size_t j = 0; j < n; ++j) {
+      column_begin_[j] = p[j] + 1;
+      column_end_[j] = p[j] + nz[j];
+      permuted_row_[static_cast<std::size_t>(perm[j])] = static_cast<int>(j);
+    }
+    tree_.set_tree(static_cast<Eigen::Index>(n), lower());
+  }
 
   // A's lower triangle as a CHOLMOD matrix sharing A's arrays.
   static cholmod_sparse lower_view(const SparseMatrix& A) {
@@ -388,6 +563,10 @@ class CholmodBackend final : public SparseFactorization::Backend {
   cholmod_dense* x_ = nullptr;  // solve2 output and workspace, reused
   cholmod_dense* y_ = nullptr;
   cholmod_dense* e_ = nullptr;
+  // Sparse right-hand sides (simplicial LDL^T factor only).
+  std::vector<int> column_begin_, column_end_, permuted_row_;
+  EliminationReach tree_;
+  std::vector<int> rows_;
 };
 
 std::unique_ptr<SparseFactorization::Backend> make_backend(FactorizationBackend backend) {
@@ -428,6 +607,10 @@ void SparseFactorization::compute(const SparseMatrix& A) {
 Eigen::MatrixXd SparseFactorization::solve(const Eigen::Ref<const Eigen::MatrixXd>& B) const {
   return impl_->solve(B);
 }
+
+Eigen::MatrixXd SparseFactorization::solve_sparse(const SparseMatrix& B) const { return impl_->solve_sparse(B); }
+
+Eigen::Index SparseFactorization::last_forward_columns() const { return impl_ ? impl_->last_forward_columns() : 0; }
 
 bool SparseFactorization::analyzed() const { return impl_ && impl_->analyzed(); }
 bool SparseFactorization::factorized() const { return impl_ && impl_->factored(); }

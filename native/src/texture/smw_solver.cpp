@@ -38,12 +38,6 @@ void SmwConstraintSolver::check_row(const ConstraintRow& c, const char* what) co
   if (!nonzero) throw TextureError(Kind::kInvalidArgument, std::string(what) + ": constraint row is zero");
 }
 
-Eigen::VectorXd SmwConstraintSolver::dense(const ConstraintRow& c) const {
-  Eigen::VectorXd x = Eigen::VectorXd::Zero(size());
-  for (std::size_t i = 0; i < c.index.size(); ++i) x(c.index[i]) += c.weight[i];
-  return x;
-}
-
 double SmwConstraintSolver::dot(const ConstraintRow& c, const Eigen::Ref<const Eigen::VectorXd>& x) const {
   double s = 0.0;
   for (std::size_t i = 0; i < c.index.size(); ++i) s += c.weight[i] * x(c.index[i]);
@@ -79,7 +73,34 @@ Eigen::MatrixXd SmwConstraintSolver::apply_inverse(const Eigen::Ref<const Eigen:
   return factor_.solve(X);
 }
 
+Eigen::MatrixXd SmwConstraintSolver::apply_inverse(const SparseMatrix& R) const {
+  if (!product_) return factor_.solve_sparse(R);
+  Eigen::MatrixXd X = factor_.solve_sparse(R);
+  X = d_.asDiagonal() * X;
+  return factor_.solve(X);
+}
+
+Eigen::MatrixXd SmwConstraintSolver::row_columns(const std::vector<ConstraintRow>& rows) {
+  std::vector<int> keys;
+  for (const auto& r : rows) keys.insert(keys.end(), r.index.begin(), r.index.end());
+  const std::vector<int> slots = unit_columns_.fetch(keys, [&](const std::vector<int>& missing) {
+    SparseMatrix E(size(), static_cast<Eigen::Index>(missing.size()));
+    E.reserve(Eigen::VectorXi::Ones(E.cols()));
+    for (std::size_t i = 0; i < missing.size(); ++i) E.insert(missing[i], static_cast<Eigen::Index>(i)) = 1.0;
+    Eigen::MatrixXd X = apply_inverse(E);
+    factor_solves_ += static_cast<std::int64_t>(missing.size());
+    return X;
+  });
+  Eigen::MatrixXd W = Eigen::MatrixXd::Zero(size(), static_cast<Eigen::Index>(rows.size()));
+  std::size_t k = 0;
+  for (std::size_t j = 0; j < rows.size(); ++j)
+    for (double weight : rows[j].weight) W.col(static_cast<Eigen::Index>(j)) += weight * unit_columns_.column(slots[k++]);
+  column_solves_ += static_cast<std::int64_t>(rows.size());
+  return W;
+}
+
 void SmwConstraintSolver::factor(const SparseMatrix& M) {
+  unit_columns_.reset(M.rows());  // columns of the old factor
   if (factor_.analyzed() && factor_.size() == M.rows()) {
     try {
       factor_.factorize(M);
@@ -147,13 +168,17 @@ void SmwConstraintSolver::refactor_columns(const Eigen::Ref<const Eigen::MatrixX
                                                    " columns");
   Y_.resize(n, B.cols());
   for (const auto& r : rows) check_row(r, "SmwConstraintSolver::refactorize");
-  Eigen::MatrixXd rhs(n, B.cols() + m);
-  rhs.leftCols(B.cols()) = B;
-  for (int j = 0; j < m; ++j) rhs.col(B.cols() + j) = dense(rows[j]);
-  const Eigen::MatrixXd X = apply_inverse(rhs);
+  // The rows as sparse right-hand sides, solved directly: after a
+  // refactorization their m columns are cheaper than 3m unit columns.
+  SparseMatrix C_t(n, m);
+  std::vector<Eigen::Triplet<double>> entries;
+  for (int j = 0; j < m; ++j)
+    for (std::size_t i = 0; i < rows[j].index.size(); ++i) entries.emplace_back(rows[j].index[i], j, rows[j].weight[i]);
+  C_t.setFromTriplets(entries.begin(), entries.end());
+  Y_ = apply_inverse(B);
+  Eigen::MatrixXd W = apply_inverse(C_t);
   column_solves_ += m;
-  Y_ = X.leftCols(B.cols());
-  Eigen::MatrixXd W = X.rightCols(m);
+  factor_solves_ += m;
   Eigen::MatrixXd S(m, m);
   for (int i = 0; i < m; ++i)
     for (int j = 0; j <= i; ++j) S(i, j) = S(j, i) = dot(rows[i], W.col(j));
@@ -170,8 +195,7 @@ int SmwConstraintSolver::add(const ConstraintRow& c, const Eigen::Ref<const Eige
     throw TextureError(Kind::kInvalidArgument, "SmwConstraintSolver::add: value has " + std::to_string(d.size()) +
                                                    " columns, the right-hand side " + std::to_string(columns()));
   const int m = num_constraints();
-  const Eigen::VectorXd w = apply_inverse(dense(c));
-  ++column_solves_;
+  const Eigen::VectorXd w = row_columns({c});
   Eigen::MatrixXd S(m + 1, m + 1);
   S.topLeftCorner(m, m) = S_;
   for (int j = 0; j < m; ++j) S(m, j) = S(j, m) = dot(c, W_.col(j));
@@ -213,10 +237,7 @@ void SmwConstraintSolver::replace(const std::vector<int>& which, const std::vect
     check_row(rows[i], "SmwConstraintSolver::replace");
   }
   if (r == 0) return;
-  Eigen::MatrixXd rhs(size(), r);
-  for (int i = 0; i < r; ++i) rhs.col(i) = dense(rows[i]);
-  const Eigen::MatrixXd Wnew = apply_inverse(rhs);
-  column_solves_ += r;
+  const Eigen::MatrixXd Wnew = row_columns(rows);
 
   auto row_of = [&](int j) -> const ConstraintRow& { return slot_of[j] >= 0 ? rows[slot_of[j]] : rows_[j]; };
   Eigen::MatrixXd S = S_;

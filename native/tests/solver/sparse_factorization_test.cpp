@@ -6,6 +6,7 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
 #include <random>
 #include <string>
 #include <utility>
@@ -104,6 +105,103 @@ TEST_P(SparseFactorizationTest, SolvesSeveralColumnsAtOnce) {
   const Eigen::MatrixXd tall = random_rhs(250, 3, 4);
   const Eigen::MatrixXd X = solver.solve(tall.middleRows(20, 200));
   EXPECT_LT(relative_error(X, dense_solve(A, tall.middleRows(20, 200))), 1e-12);
+}
+
+// The 5-point Laplacian of an s by s grid plus the identity: a mesh-like
+// SPD matrix whose elimination tree is bushy, so a unit vector's reach is a
+// small part of it.
+SparseMatrix grid_laplacian(int s) {
+  std::vector<Eigen::Triplet<double>> entries;
+  auto id = [s](int x, int y) { return x + s * y; };
+  for (int y = 0; y < s; ++y)
+    for (int x = 0; x < s; ++x) {
+      entries.emplace_back(id(x, y), id(x, y), 5.0);
+      if (x + 1 < s) {
+        entries.emplace_back(id(x + 1, y), id(x, y), -1.0);
+        entries.emplace_back(id(x, y), id(x + 1, y), -1.0);
+      }
+      if (y + 1 < s) {
+        entries.emplace_back(id(x, y + 1), id(x, y), -1.0);
+        entries.emplace_back(id(x, y), id(x, y + 1), -1.0);
+      }
+    }
+  SparseMatrix A(s * s, s * s);
+  A.setFromTriplets(entries.begin(), entries.end());
+  return A;
+}
+
+// Columns of unit vectors and of three-entry rows (a point constraint).
+SparseMatrix sparse_rhs(Eigen::Index n, int k, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<Eigen::Index> row(0, n - 1);
+  std::uniform_real_distribution<double> u(0.1, 1.0);
+  std::vector<Eigen::Triplet<double>> entries;
+  for (int c = 0; c < k; ++c) {
+    const int count = c % 2 == 0 ? 1 : 3;
+    std::vector<Eigen::Index> rows;
+    while (static_cast<int>(rows.size()) < count) {
+      const Eigen::Index r = row(rng);
+      if (std::find(rows.begin(), rows.end(), r) == rows.end()) rows.push_back(r);
+    }
+    for (Eigen::Index r : rows) entries.emplace_back(r, c, count == 1 ? 1.0 : u(rng));
+  }
+  SparseMatrix B(n, k);
+  B.setFromTriplets(entries.begin(), entries.end());
+  return B;
+}
+
+TEST_P(SparseFactorizationTest, SparseRightHandSidesMatchTheDenseSolve) {
+  for (const SparseMatrix& A : {grid_laplacian(30), random_spd(150, 0.02, 5)}) {
+    const Eigen::Index n = A.rows();
+    SparseFactorization solver(GetParam());
+    solver.compute(A);
+    for (int k : {0, 1, 2, 3, 4, 5, 7}) {
+      const SparseMatrix B = sparse_rhs(n, k, static_cast<unsigned>(k + n));
+      const Eigen::MatrixXd X = solver.solve_sparse(B);
+      ASSERT_EQ(X.rows(), n);
+      ASSERT_EQ(X.cols(), k);
+      if (k == 0) continue;
+      const Eigen::MatrixXd dense = solver.solve(Eigen::MatrixXd(B));
+      EXPECT_LT(relative_error(X, dense), 1e-13) << "k = " << k;
+      EXPECT_LT((A * X - Eigen::MatrixXd(B)).norm() / Eigen::MatrixXd(B).norm(), 1e-12);
+      EXPECT_GE(solver.last_forward_columns(), B.nonZeros());
+      EXPECT_LE(solver.last_forward_columns(), n * k);
+    }
+  }
+  // On the grid a unit vector's forward substitution visits a small part
+  // of the factor's columns: that is the point of the sparse solve.
+  SparseFactorization grid(GetParam());
+  grid.compute(grid_laplacian(40));
+  Eigen::Index most = 0;
+  for (Eigen::Index v = 0; v < 1600; v += 37) {
+    SparseMatrix e(1600, 1);
+    e.insert(v, 0) = 1.0;
+    const Eigen::MatrixXd x = grid.solve_sparse(e);
+    EXPECT_LT((x - grid.solve(Eigen::MatrixXd(e))).norm() / x.norm(), 1e-13);
+    most = std::max(most, grid.last_forward_columns());
+  }
+  EXPECT_LT(most, 1600 / 4);
+}
+
+TEST_P(SparseFactorizationTest, SparseSolveFollowsRefactorizationAndChecksItsInput) {
+  SparseMatrix A = grid_laplacian(12);
+  SparseFactorization solver(GetParam());
+  const SparseMatrix B = sparse_rhs(144, 3, 2);
+  EXPECT_EQ(kind_of_error([&] { solver.solve_sparse(B); }), Kind::kNotFactored);
+  solver.compute(A);
+  EXPECT_EQ(kind_of_error([&] { solver.solve_sparse(sparse_rhs(143, 1, 2)); }), Kind::kSizeMismatch);
+  // New values, same pattern: the tree and the values of the new factor.
+  A.diagonal() *= 3.0;
+  solver.factorize(A);
+  EXPECT_LT(relative_error(solver.solve_sparse(B), dense_solve(A, Eigen::MatrixXd(B))), 1e-12);
+  // An uncompressed right-hand side.
+  SparseMatrix loose(144, 2);
+  loose.reserve(Eigen::VectorXi::Constant(2, 4));
+  loose.insert(5, 0) = 1.0;
+  loose.insert(100, 1) = -2.0;
+  loose.insert(7, 1) = 0.5;
+  ASSERT_FALSE(loose.isCompressed());
+  EXPECT_LT(relative_error(solver.solve_sparse(loose), dense_solve(A, Eigen::MatrixXd(loose))), 1e-12);
 }
 
 TEST_P(SparseFactorizationTest, ReadsOnlyTheLowerTriangle) {

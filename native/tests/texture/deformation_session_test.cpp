@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <string>
 
 #include "depict/texture/errors.h"
 #include "depict/texture/lscm.h"
@@ -94,6 +96,65 @@ TEST(DeformationSession, IncrementalUpdatesMatchFromScratchKktAndNeverRefactor) 
   expect_matches("removed");
   EXPECT_EQ(s.solver().column_solves() - solves0, 11);
   EXPECT_EQ(s.solver().factorizations(), 1);
+}
+
+// A long drag of two live constraints, about one triangle edge per event
+// (the cached unit columns of SmwConstraintSolver), interleaved with what
+// changes the factor (glue, plastic) or the constraint set (pin removal):
+// every state equals the from-scratch solve, and the drag never refactors.
+TEST(DeformationSession, LongDragsWithCachedColumnsMatchFromScratch) {
+  const Fixture fx(20);  // triangle legs 0.1
+  DeformationSession s = fx.session();
+  const ConstraintId pin = s.add_constraint(fx.at(-0.5, -0.5));
+  s.move_constraint(pin, fx.at(-0.45, -0.52));
+  s.release(pin);
+  const ConstraintId a = s.add_constraint(fx.at(-0.33, 0.21)), b = s.add_constraint(fx.at(0.27, -0.18));
+  auto drag = [&](int events, double phase) {
+    for (int e = 1; e <= events; ++e) {
+      const double t = phase + 0.1 * e;  // ~0.1 along a circle of radius ~0.3 per event
+      s.move_constraints({a, b}, {fx.at(-0.33 + 0.3 * std::sin(t), 0.21 + 0.3 * (1.0 - std::cos(t))),
+                                  fx.at(0.27 - 0.25 * (1.0 - std::cos(t)), -0.18 + 0.25 * std::sin(t))});
+      if (e % 5 == 0) {
+        SCOPED_TRACE("event " + std::to_string(e));
+        EXPECT_LE(s.residual(), 1e-9);
+        EXPECT_LT(max_abs_diff(s.uv(), reference_solve(s)), 1e-8);
+      }
+    }
+  };
+  const auto solves0 = s.solver().factor_solves();
+  drag(20, 0.0);
+  // 40 moves cross about one triangle each: far fewer unit solves than the
+  // 3 unknowns of every moved row, and the second lap is all cached.
+  const auto lap = s.solver().factor_solves() - solves0;
+  EXPECT_LT(lap, 3 * 40);
+  drag(20, 0.0);
+  EXPECT_EQ(s.solver().factor_solves() - solves0, lap);
+  EXPECT_GT(s.solver().column_cache().hits(), 0);
+  EXPECT_EQ(s.solver().factorizations(), 1);
+  // Removing the pin changes the constraint set, not the factor.
+  s.remove_constraint(pin);
+  EXPECT_LT(max_abs_diff(s.uv(), reference_solve(s)), 1e-8);
+  drag(10, 0.5);
+  // Glue refactors: the cached columns of the old factor must not be used.
+  std::vector<int> stroke;
+  for (double x = -0.9; x <= 0.9; x += 0.05) stroke.push_back(fx.at(x, -0.75).face);
+  s.glue(stroke);
+  EXPECT_EQ(s.solver().factorizations(), 2);
+  EXPECT_LT(max_abs_diff(s.uv(), reference_solve(s)), 1e-8);
+  drag(20, 0.0);  // the first lap's triangles again
+  // Plastic: release, convert (refactors, drops the pins), grab and drag again.
+  s.release(a);
+  s.release(b);
+  s.make_plastic();
+  EXPECT_EQ(s.num_constraints(), 0);
+  const ConstraintId c = s.add_constraint(fx.at(-0.33, 0.21));
+  for (int e = 1; e <= 15; ++e) {
+    s.move_constraint(c, fx.at(-0.33 + 0.04 * e, 0.21 - 0.02 * e));
+    if (e % 5 == 0) {
+      EXPECT_LE(s.residual(), 1e-9);
+      EXPECT_LT(max_abs_diff(s.uv(), reference_solve(s)), 1e-8);
+    }
+  }
 }
 
 TEST(DeformationSession, RemovingPushpinsSpringsBackToTheUnconstrainedState) {

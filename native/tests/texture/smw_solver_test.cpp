@@ -146,6 +146,83 @@ TEST(SmwConstraintSolver, ProductFormMatchesDenseKkt) {
   EXPECT_THROW(s.precompute_product(F, -d, B), TextureError);
 }
 
+// A constraint walking along the strip of triangles (i, i+1, i+2) of the
+// unknowns, with varying weights: the cached unit columns give the same
+// solution as the dense KKT system at every step, and only the unknown that
+// enters a row is solved.
+TEST(SmwConstraintSolver, CachedUnitColumnsMatchTheKktAlongAWalk) {
+  const int n = 60;
+  const SparseMatrix F = spd_matrix(n);
+  const Eigen::VectorXd d = Eigen::VectorXd::LinSpaced(n, 0.5, 2.0);
+  const SparseMatrix A = F * d.cwiseInverse().asDiagonal() * F;
+  const Eigen::MatrixXd B = Eigen::MatrixXd::Random(n, 2);
+  for (bool product : {false, true}) {
+    SCOPED_TRACE(product ? "product form" : "direct");
+    SmwConstraintSolver s;
+    if (product)
+      s.precompute_product(F, d, B);
+    else
+      s.precompute(A, B);
+    std::vector<ConstraintRow> rows = {row3(40, 0.3, 41, 0.3, 42, 0.4), row3(2, 0.2, 3, 0.5, 4, 0.3)};
+    Eigen::MatrixXd D(2, 2);
+    D << 0.3, -0.2, 1.0, 0.5;
+    s.add(rows[0], D.row(0));
+    s.add(rows[1], D.row(1));
+    EXPECT_EQ(s.factor_solves(), 6);
+    for (int step = 0; step < 30; ++step) {
+      const auto before = s.factor_solves();
+      const int i = 2 + step / 3;  // three steps per triangle
+      const double t = 0.1 + 0.25 * (step % 3);
+      rows[1] = row3(i, 1.0 - t - 0.2, i + 1, t, i + 2, 0.2);
+      D.row(1) << 1.0 + 0.01 * step, 0.5 - 0.02 * step;
+      s.replace({1}, {rows[1]}, D.row(1));
+      EXPECT_EQ(s.factor_solves() - before, step % 3 == 0 && step > 0 ? 1 : 0) << "step " << step;
+      EXPECT_LT((s.solve() - dense_kkt(A, B, rows, D)).cwiseAbs().maxCoeff(), 1e-10) << "step " << step;
+    }
+    // W columns formed: two adds and 30 replacements, whatever the solves.
+    EXPECT_EQ(s.column_solves(), 32);
+    EXPECT_EQ(s.factorizations(), 1);
+    // Walking back over cached triangles solves nothing.
+    const auto before = s.factor_solves();
+    rows[1] = row3(5, 0.2, 6, 0.3, 7, 0.5);
+    s.replace({1}, {rows[1]}, D.row(1));
+    EXPECT_EQ(s.factor_solves(), before);
+    EXPECT_LT((s.solve() - dense_kkt(A, B, rows, D)).cwiseAbs().maxCoeff(), 1e-10);
+  }
+}
+
+TEST(SmwConstraintSolver, EvictionAndRefactorizationKeepTheSolutionExact) {
+  const int n = 50;
+  SparseMatrix A = spd_matrix(n);
+  const Eigen::MatrixXd B = Eigen::MatrixXd::Random(n, 2);
+  SmwConstraintSolver s;
+  s.set_column_cache_budget(0);  // only the columns of the last call
+  s.precompute(A, B);
+  std::vector<ConstraintRow> rows = {row3(10, 0.3, 11, 0.3, 12, 0.4), row3(30, 0.2, 31, 0.5, 32, 0.3)};
+  Eigen::MatrixXd D(2, 2);
+  D << 0.3, -0.2, 1.0, 0.5;
+  s.add(rows[0], D.row(0));
+  s.add(rows[1], D.row(1));
+  EXPECT_LE(s.column_cache().size(), 3);
+  for (int step = 0; step < 12; ++step) {
+    rows[step % 2] = row3(5 + 3 * step, 0.5, 6 + 3 * step, 0.25, 7 + 3 * step, 0.25);
+    s.replace({step % 2}, {rows[step % 2]}, D.row(step % 2));
+    EXPECT_LE(s.column_cache().size(), 3);
+    EXPECT_LT((s.solve() - dense_kkt(A, B, rows, D)).cwiseAbs().maxCoeff(), 1e-11) << "step " << step;
+  }
+  EXPECT_GT(s.column_cache().evictions(), 0);
+  // New values of A: the cached columns belong to the old factor and must go.
+  s.set_column_cache_budget(ColumnCache::kDefaultBudgetBytes);
+  s.replace({0, 1}, rows, D);
+  A *= 3.0;
+  s.refactorize(A, B, rows, D);
+  EXPECT_EQ(s.column_cache().size(), 0);
+  const auto before = s.factor_solves();
+  s.replace({0}, {rows[0]}, D.row(0));  // its unknowns were cached before the refactorization
+  EXPECT_EQ(s.factor_solves() - before, 3);
+  EXPECT_LT((s.solve() - dense_kkt(A, B, rows, D)).cwiseAbs().maxCoeff(), 1e-11);
+}
+
 TEST(SmwConstraintSolver, BadInputNamesTheProblem) {
   SmwConstraintSolver s;
   s.precompute(spd_matrix(5), Eigen::MatrixXd::Zero(5, 2));

@@ -7,7 +7,13 @@
 //                     again whenever only the values of A change (new mesh
 //                     positions, new constraint weights);
 //   solve(B)          cheap: forward and back substitution for an n by k
-//                     block of right-hand sides at once.
+//                     block of right-hand sides at once;
+//   solve_sparse(B)   the same for a sparse B (e.g. unit vectors): the
+//                     forward substitution of each column visits only the
+//                     elimination-tree ancestors of its nonzero rows
+//                     (Gilbert-Peierls reach), the back substitution is
+//                     dense as usual. Exact: the same arithmetic on the
+//                     nonzeros, the skipped columns would only add zeros.
 //
 // compute(A) is analyze(A) followed by factorize(A).
 //
@@ -96,6 +102,18 @@ class SparseFactorization {
   // X = A^-1 B for an n by k dense B (k >= 0). Throws kNotFactored and
   // kSizeMismatch. Not thread-safe: the CHOLMOD backends reuse workspace.
   Eigen::MatrixXd solve(const Eigen::Ref<const Eigen::MatrixXd>& B) const;
+
+  // X = A^-1 B for an n by k SPARSE B, column by column with the forward
+  // substitution restricted to the reach of the column's pattern (see the
+  // top of this file). Same errors as solve(). Every backend supports it;
+  // a backend whose final factor is not simplicial LDL^T (none today)
+  // would solve densely.
+  Eigen::MatrixXd solve_sparse(const SparseMatrix& B) const;
+
+  // Columns of L the forward substitutions of the last solve_sparse() call
+  // visited, summed over B's columns (n per column for a dense solve): a
+  // work counter for tests and benchmarks.
+  Eigen::Index last_forward_columns() const;
 
   FactorizationBackend backend() const { return backend_; }
   bool analyzed() const;

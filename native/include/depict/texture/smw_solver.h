@@ -21,9 +21,19 @@
 //   S = C W             m by m, SPD iff the rows of C are independent (step 3)
 //   x = Y + W S^-1 (D - C Y)                                 (step 4)
 // All k columns (u and v) share W and S: a new or moved constraint costs
-// one solve with the factor for its own column, whatever k is; a change of
-// d only costs the m by m solve; removal costs nothing but bookkeeping.
-// solve() itself never touches the factor: it is O(n m k + m^3).
+// at most one solve with the factor per unknown of its row, whatever k is; a
+// change of d only costs the m by m solve; removal costs nothing but
+// bookkeeping. solve() itself never touches the factor: it is O(n m k + m^3).
+//
+// Unit columns. add() and replace() build W_j = sum_i c_ji A^-1 e_i from
+// the unit columns A^-1 e_i of the row's unknowns, kept in a bounded LRU
+// cache (column_cache.h) until the factor changes: a point constraint that
+// moves inside its triangle costs no solve, one that enters a neighbouring
+// triangle solves only the vertex it does not share, and all the unit
+// columns missing in one call are solved together. Each solve has a
+// single-entry right-hand side, whose forward substitution only visits
+// that entry's elimination-tree ancestors (SparseFactorization::
+// solve_sparse). Exact: W_j differs from A^-1 c_j by rounding only.
 //
 // A is given either directly (precompute), or as the product
 //
@@ -48,6 +58,7 @@
 #include <Eigen/SparseCore>
 
 #include "depict/solver/sparse_factorization.h"
+#include "depict/texture/column_cache.h"
 #include "depict/texture/types.h"
 
 namespace depict::texture {
@@ -128,18 +139,29 @@ class SmwConstraintSolver {
   Eigen::Ref<const Eigen::MatrixXd> w() const { return W_.leftCols(num_constraints()); }
   const Eigen::MatrixXd& schur() const { return S_; }
 
-  // Work counters, for tests and benchmarks: numeric factorizations done,
-  // and constraint columns W_j computed (B columns excluded); in product
-  // form each column takes two solves with the factor of F.
+  // Work counters, for tests and benchmarks: numeric factorizations done;
+  // constraint columns W_j (re)computed, each from a solve or from cached
+  // unit columns (B columns excluded); and right-hand sides actually solved
+  // with A^-1 (unit columns, and the rows of refactorize(); in product form
+  // each takes two solves with the factor of F).
   std::int64_t factorizations() const { return factorizations_; }
   std::int64_t column_solves() const { return column_solves_; }
+  std::int64_t factor_solves() const { return factor_solves_; }
+
+  // The unit columns A^-1 e_i (see the top of this file). A budget of 0
+  // keeps only the columns of the last add() or replace().
+  const ColumnCache& column_cache() const { return unit_columns_; }
+  void set_column_cache_budget(std::size_t bytes) { unit_columns_.set_budget(bytes); }
+  void clear_column_cache() { unit_columns_.reset(size()); }
 
  private:
   void check_row(const ConstraintRow& c, const char* what) const;
-  Eigen::VectorXd dense(const ConstraintRow& c) const;
   double dot(const ConstraintRow& c, const Eigen::Ref<const Eigen::VectorXd>& x) const;
-  // A^-1 R for an n by k block R.
+  // A^-1 R for an n by k block R, dense or sparse.
   Eigen::MatrixXd apply_inverse(const Eigen::Ref<const Eigen::MatrixXd>& R) const;
+  Eigen::MatrixXd apply_inverse(const SparseMatrix& R) const;
+  // W columns A^-1 c of these (checked) rows, from the unit-column cache.
+  Eigen::MatrixXd row_columns(const std::vector<ConstraintRow>& rows);
   void factor(const SparseMatrix& M);
   void refactor_columns(const Eigen::Ref<const Eigen::MatrixXd>& B, const std::vector<ConstraintRow>& rows,
                         const Eigen::Ref<const Eigen::MatrixXd>& values);
@@ -155,8 +177,10 @@ class SmwConstraintSolver {
   Eigen::MatrixXd D_;                // m by k
   std::vector<ConstraintRow> rows_;  // m
   Eigen::LDLT<Eigen::MatrixXd> S_factor_;
+  ColumnCache unit_columns_;
   std::int64_t factorizations_ = 0;
   std::int64_t column_solves_ = 0;
+  std::int64_t factor_solves_ = 0;
 };
 
 }  // namespace depict::texture
