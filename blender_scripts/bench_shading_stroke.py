@@ -13,7 +13,10 @@ solve; ShadingEditor.apply_stroke), the whole operator's wall time
 (Blender mesh -> arrays, native stroke, write-back with refinement's new
 elements, stroke list) and one live-preview solve (engine.Session.preview:
 preview_stroke, no refinement, plus vertex normals), the minimum over the
-repeats (the mesh is rebuilt before each repeat).
+repeats (the mesh is rebuilt before each repeat). "next stroke": a second
+stroke beside the first on the mesh it left, once with the session the
+first stroke kept (history.session_for: ShadingEditor.set_mesh) and once
+with a new session (history.forget_sessions() before it).
 """
 
 import sys
@@ -65,8 +68,8 @@ def build(cuts):
     return obj
 
 
-def stroke(radius):
-    points = [{"name": "", "co": (0.6, v)} for v in np.linspace(0.15, 0.85, 40)]
+def stroke(radius, u=0.6):
+    points = [{"name": "", "co": (u, v)} for v in np.linspace(0.15, 0.85, 40)]
     return bpy.ops.depict.shading_stroke(space='CAMERA', points=points, kind='SHADING', mode='MULTIPLY',
                                          value=0.7, width=30.0, softness=0.5, light_source='DIRECTION',
                                          light_direction=(-0.4, 0.0, 1.0),
@@ -91,10 +94,18 @@ def time_preview(cuts, radius):
     return time.perf_counter() - start
 
 
+def timed_stroke(radius, u=0.6):
+    start = time.perf_counter()
+    result = stroke(radius, u)
+    wall = time.perf_counter() - start
+    assert result == {'FINISHED'}, result
+    return wall
+
+
 def main():
     repeat = arguments()
     addon_utils.enable("depict", default_set=True)
-    from depict.shading import engine
+    from depict.shading import engine, history
 
     seconds_of = {}
     original = engine.apply_stroke
@@ -107,28 +118,32 @@ def main():
     engine.apply_stroke = timed
     print(f"Blender {bpy.app.version_string}")
     print("| grid vertices | ROI vertices | new vertices | native refine | trace | build | analyze | factor "
-          "| solve | native total | operator (wall) | live preview |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "| solve | native total | operator (wall) | next stroke, kept session | next stroke, new session "
+          "| live preview |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for cuts, radius in CASES:
         best = None
+        kept, fresh = [], []
         for _ in range(repeat):
             obj = build(cuts)
             n = len(obj.data.vertices)
-            start = time.perf_counter()
-            result = stroke(radius)
-            wall = time.perf_counter() - start
-            assert result == {'FINISHED'}, result
+            wall = timed_stroke(radius)
             outcome = seconds_of["last"]
             if best is None or wall < best[0]:
                 best = (wall, outcome, n)
+            kept.append(timed_stroke(radius, 0.45))
+            build(cuts)
+            timed_stroke(radius)
+            history.forget_sessions()
+            fresh.append(timed_stroke(radius, 0.45))
         wall, outcome, n = best
         preview = min(time_preview(cuts, radius) for _ in range(repeat))
         s = outcome.seconds
         ms = {k: 1e3 * v for k, v in s.items()}
         print(f"| {n:,} | {outcome.roi_size:,} | {outcome.new_vertices:,} | {ms['refine']:.0f} ms | "
               f"{ms['trace']:.0f} ms | {ms['build']:.0f} ms | {ms['analyze']:.0f} ms | {ms['factor']:.0f} ms | "
-              f"{ms['solve']:.0f} ms | {ms['total']:.0f} ms | {1e3 * wall:.0f} ms | {1e3 * preview:.0f} ms |",
-              flush=True)
+              f"{ms['solve']:.0f} ms | {ms['total']:.0f} ms | {1e3 * wall:.0f} ms | {1e3 * min(kept):.0f} ms | "
+              f"{1e3 * min(fresh):.0f} ms | {1e3 * preview:.0f} ms |", flush=True)
 
 
 main()

@@ -13,6 +13,13 @@
 // targets + ROI + weights, build, analyze, factor, solve).
 //
 // BM_ShadingEditorConstruction: loading the mesh into a session.
+// BM_ShadingEditorSetMesh: loading the mesh a stroke left back into the
+// session that applied it (what the add-on does before its next stroke):
+// positions rounded to float32, faces in another order.
+// BM_ShadingTriangleMeshAdjacency: the face adjacency and one-rings the
+// session needs, through geometry::TriangleMesh (OpenMesh) instead of the
+// session's own sorted half-edges; BM_ShadingValidateMesh: the validation
+// both include (docs/performance.md: why the session keeps its own).
 // BM_ShadingResolve: re-solving the last stroke with a new opacity
 // (right-hand sides only). BM_ShadingPreview: the live preview while
 // drawing (no refinement), on a stroke that grows every iteration.
@@ -24,6 +31,7 @@
 #include <vector>
 
 #include "depict/geometry/primitives.h"
+#include "depict/geometry/triangle_mesh.h"
 #include "depict/shading/shading_editor.h"
 #include "shading/shading_fixtures.h"
 
@@ -150,6 +158,45 @@ BENCHMARK(BM_ShadingEditorConstruction)
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()
     ->UseRealTime();
+
+void BM_ShadingEditorSetMesh(benchmark::State& state) {
+  const Scene s = make_scene(grid_for(state));
+  ShadingEditor editor(s.mesh.V, s.mesh.F);
+  const StrokeResult first = editor.apply_stroke(s.stroke, s.attributes, s.camera, s.shading);
+  const geometry::Vertices V = first.V.cast<float>().cast<double>();
+  const geometry::Faces F = first.F.colwise().reverse();
+  for (auto _ : state) {
+    editor.set_mesh(V, F);
+    benchmark::DoNotOptimize(editor.vertices().data());
+  }
+  state.counters["vertices"] = static_cast<double>(V.rows());
+}
+BENCHMARK(BM_ShadingEditorSetMesh)
+    ->Arg(125)
+    ->Arg(200)
+    ->Arg(265)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
+
+void BM_ShadingTriangleMeshAdjacency(benchmark::State& state) {
+  const Scene s = make_scene(grid_for(state));
+  for (auto _ : state) {
+    const geometry::TriangleMesh mesh(s.mesh.V, s.mesh.F);
+    geometry::Faces adjacency = mesh.face_adjacency();
+    std::vector<std::vector<int>> rings(static_cast<std::size_t>(s.mesh.V.rows()));
+    for (int v = 0; v < static_cast<int>(s.mesh.V.rows()); ++v) rings[static_cast<std::size_t>(v)] = mesh.vertex_one_ring(v);
+    benchmark::DoNotOptimize(adjacency.data());
+    benchmark::DoNotOptimize(rings.data());
+  }
+}
+BENCHMARK(BM_ShadingTriangleMeshAdjacency)->Arg(265)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+
+void BM_ShadingValidateMesh(benchmark::State& state) {
+  const Scene s = make_scene(grid_for(state));
+  for (auto _ : state) geometry::validate_mesh(s.mesh.V, s.mesh.F);
+}
+BENCHMARK(BM_ShadingValidateMesh)->Arg(265)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 
 }  // namespace
 }  // namespace depict::shading
