@@ -23,12 +23,19 @@ Scenario:
      (the one-point variant) between the two. A Shift-click over one
      primitive only is refused.
   7. A 3-pixel stroke adds nothing, and the next stroke still works.
-  8. Ctrl+Z seven times: the last cylinder, the connection, the body, the head ellipsoid, the
-     over-sketch, the tilt, then the cylinder are undone.
+  8. Alt+C over the arm's spine opens the cross-section canvas; a drawn
+     triangle becomes a cross-section key there. Alt+T over the arm's tilt
+     handle, a click on the last cylinder's spine and Enter add a same-tilt
+     annotation (the cylinder tilts). A right click on a spine opens the
+     context menu for that cross-section.
+  9. Ctrl+Z nine times: the same tilt, the cross-section, the last cylinder, the connection, the
+     body, the head ellipsoid, the over-sketch, the tilt, then the cylinder are undone.
 
 Screenshots in --out: annotate_spine.png (after drawing), annotate_tilt.png
 (after the tilt drag, the checking view shows the lifted arm),
-annotate_ellipsoid.png, annotate_connection.png, annotate_undone.png. Exit 0 on success, 1 on the
+annotate_ellipsoid.png, annotate_connection.png, annotate_cross_section.png
+(the canvas while drawing), annotate_same_tilt.png, annotate_context_menu.png,
+annotate_undone.png. Exit 0 on success, 1 on the
 first failed check, 2 from the watchdog.
 """
 
@@ -257,8 +264,67 @@ def scenario():
           f"the next stroke works ({[p.kind for p in s.primitives]})")
     screenshot("annotate_connection.png")
 
+    phase("Alt+C over the arm's spine: draw its cross-section on the canvas")
+    arm_now = primitive(0)
+    spine_point = Vector(arm_now["spine"][len(arm_now["spine"]) // 3])
+    yield from mouse.move_to(to_region(spine_point))
+    yield from mouse.press('C', alt=True)
+    yield SETTLE
+    radius = 0.8 * 70.0 / (to_region((1.0, 0.0)) - to_region((0.0, 0.0))).length  # inside the canvas circle
+    corners = [spine_point + radius * Vector((math.cos(a), math.sin(a))) for a in (0.0, 2.1, 4.2)]
+    triangle = [corners[k // 6].lerp(corners[(k // 6 + 1) % 3], (k % 6) / 6) for k in range(18)] + [corners[0]]
+    yield from mouse.move_to(to_region(triangle[0]))
+    yield from mouse.event('LEFTMOUSE', 'PRESS')
+    for q in triangle[1:-1]:
+        yield from mouse.move_to(to_region(q), 1)
+    yield SETTLE
+    screenshot("annotate_cross_section.png")  # the canvas: unit circle, director arrow, the drawn curve
+    yield from mouse.move_to(to_region(triangle[-1]), 1)
+    yield from mouse.event('LEFTMOUSE', 'RELEASE')
+    yield SETTLE
+    keys = primitive(0)["sections"]
+    check(len(keys) == 1 and "points" in keys[0], f"the drawn curve became a cross-section key ({keys})")
+    check(abs(keys[0]["t"] - 1 / 3) < 0.05, f"at the spine point under the mouse (t = {keys[0]['t']:.3f})")
+    ring = [math.hypot(*q) for q in keys[0]["points"]]
+    check(abs(max(ring) - 1.0) < 1e-9 and min(ring) < 0.7, "normalised into the unit circle, a triangle")
+
+    phase("Alt+T on the arm's tilt handle, a click on the last cylinder, Enter: same tilt")
+    last = primitive(3)
+    depth_before, _ = part_depth(last["id"])
+    tilt_handle = next(pos for kind, i, _s, pos in handle_api.positions(an, primitive(0)) if kind == "TILT" and i == 0)
+    yield from mouse.move_to(to_region(tilt_handle))
+    yield from mouse.press('T', alt=True)
+    yield from mouse.move_to(to_region(last["spine"][len(last["spine"]) // 2]))
+    yield from mouse.press('LEFTMOUSE')
+    yield SETTLE
+    screenshot("annotate_same_tilt.png")  # the picked cross-sections are marked
+    yield from mouse.press('RET')
+    yield SETTLE
+    check(len(s.annotations) == 2 and s.annotations[1].kind == 'SAME_TILT', "Enter added a same-tilt annotation")
+    refs = model_api.annotation_dict(s.annotations[1])["sections"]
+    check([r["primitive"] for r in refs] == [cyl["id"], last["id"]] and refs[0]["t"] == 0.0
+          and abs(refs[1]["t"] - 0.5) < 0.1, f"over the arm's tilt handle and the cylinder's middle ({refs})")
+    depth_after, _ = part_depth(last["id"])
+    check(depth_after > depth_before + 1e-3, f"the cylinder tilts like the arm ({depth_before:.3f} -> {depth_after:.3f})")
+
+    phase("right click on a spine: the context menu of that cross-section")
+    yield from mouse.move_to(to_region(last["spine"][len(last["spine"]) // 4]))
+    yield from mouse.press('RIGHTMOUSE')
+    yield SETTLE
+    check(settings().active_primitive == 3 and abs(settings().edit_t - 0.25) < 0.1,
+          f"the menu works on the cross-section clicked (t = {settings().edit_t:.2f})")
+    screenshot("annotate_context_menu.png")
+    yield from mouse.press('ESC')
+    yield SETTLE
+
     phase("undo: Ctrl+Z")
     yield from mouse.move_to(to_region(pixel_to_world(330, 40)))
+    yield from mouse.press('Z', ctrl=True)
+    yield SETTLE
+    check(len(settings().annotations) == 1, "Ctrl+Z removes the same-tilt annotation")
+    yield from mouse.press('Z', ctrl=True)
+    yield SETTLE
+    check(primitive(0)["sections"] == [], "Ctrl+Z removes the cross-section key")
     yield from mouse.press('Z', ctrl=True)
     yield SETTLE
     check(len(settings().primitives) == 3, "Ctrl+Z removes the last cylinder")

@@ -78,7 +78,11 @@ class _Modal:
     """Status/header hints and the POST_VIEW draw handler of a modal interaction, removed on every exit."""
 
     def _start(self, context, draw):
-        self._handler = bpy.types.SpaceView3D.draw_handler_add(draw, (), 'WINDOW', 'POST_VIEW')
+        def draw_in_this_view():  # not in the checking view
+            if bpy.context.region == self._view.region:
+                draw()
+
+        self._handler = bpy.types.SpaceView3D.draw_handler_add(draw_in_this_view, (), 'WINDOW', 'POST_VIEW')
         context.window_manager.modal_handler_add(self)
         self._hint_set(context)
 
@@ -151,7 +155,8 @@ class DEPICT_OT_draw_cross_section(_Modal, bpy.types.Operator):
     def _draw(self):
         region = bpy.context.region
         c, r = self._center, self._radius
-        tool._draw({"annotation": (tool._lines(_circle(c, r), closed=True) +  # the unit circle
+        tool._draw({"canvas": ([], _disc_tris(c, 1.35 * r)),
+                    "annotation": (tool._lines(_circle(c, r), closed=True) +  # the unit circle
                                    tool._lines([c, c + [1.25 * r, 0.0]]) +  # x: the symmetry director
                                    tool._lines([c + [1.25 * r, 0.0], c + [1.1 * r, 0.08 * r]]) +
                                    tool._lines([c + [1.25 * r, 0.0], c + [1.1 * r, -0.08 * r]]), []),

@@ -54,6 +54,7 @@ _COLORS = {
     "ellipse": (1.0, 0.3, 0.9, 0.8),
     "annotation": (1.0, 1.0, 1.0, 0.9),
     "sheet": (0.6, 0.2, 1.0, 1.0),
+    "canvas": (0.0, 0.0, 0.0, 0.45),  # the cross-section canvas's backdrop (section_tools.py)
 }
 
 _STROKE_HINT = "Draw: open stroke = cylinder, closed = ellipsoid    Release: create    Esc/RMB: cancel"
