@@ -14,7 +14,7 @@ solve; ShadingEditor.apply_stroke), the whole operator's wall time
 elements, stroke list) and one live-preview solve (engine.Session.preview:
 preview_stroke, no refinement, plus vertex normals), the minimum over the
 repeats (the mesh is rebuilt before each repeat). "next stroke": a second
-stroke beside the first on the mesh it left, once with the session the
+(brightening: multiply 1.2) stroke beside the first on the mesh it left, once with the session the
 first stroke kept (history.session_for: ShadingEditor.set_mesh) and once
 with a new session (history.forget_sessions() before it).
 """
@@ -68,10 +68,10 @@ def build(cuts):
     return obj
 
 
-def stroke(radius, u=0.6):
+def stroke(radius, u=0.6, value=0.7):
     points = [{"name": "", "co": (u, v)} for v in np.linspace(0.15, 0.85, 40)]
     return bpy.ops.depict.shading_stroke(space='CAMERA', points=points, kind='SHADING', mode='MULTIPLY',
-                                         value=0.7, width=30.0, softness=0.5, light_source='DIRECTION',
+                                         value=value, width=30.0, softness=0.5, light_source='DIRECTION',
                                          light_direction=(-0.4, 0.0, 1.0),
                                          roi_radius=radius)
 
@@ -94,9 +94,9 @@ def time_preview(cuts, radius):
     return time.perf_counter() - start
 
 
-def timed_stroke(radius, u=0.6):
+def timed_stroke(radius, u=0.6, value=0.7):
     start = time.perf_counter()
-    result = stroke(radius, u)
+    result = stroke(radius, u, value)
     wall = time.perf_counter() - start
     assert result == {'FINISHED'}, result
     return wall
@@ -131,11 +131,11 @@ def main():
             outcome = seconds_of["last"]
             if best is None or wall < best[0]:
                 best = (wall, outcome, n)
-            kept.append(timed_stroke(radius, 0.45))
+            kept.append(timed_stroke(radius, 0.7, 1.2))
             build(cuts)
             timed_stroke(radius)
             history.forget_sessions()
-            fresh.append(timed_stroke(radius, 0.45))
+            fresh.append(timed_stroke(radius, 0.7, 1.2))
         wall, outcome, n = best
         preview = min(time_preview(cuts, radius) for _ in range(repeat))
         s = outcome.seconds

@@ -22,7 +22,8 @@
 // both include (docs/performance.md: why the session keeps its own).
 // BM_ShadingResolve: re-solving the last stroke with a new opacity
 // (right-hand sides only). BM_ShadingPreview: the live preview while
-// drawing (no refinement), on a stroke that grows every iteration.
+// drawing (no refinement), on a stroke that grows every iteration, with the
+// whole ROI and with the add-on's band of 4 stroke widths.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -126,6 +127,10 @@ BENCHMARK(BM_ShadingResolve)->Arg(125)->Arg(265)->Unit(benchmark::kMillisecond)-
 
 void BM_ShadingPreview(benchmark::State& state) {
   const Scene s = make_scene(grid_for(state));
+  StrokeOptions options;
+  // Second argument: the ROI radius in stroke widths (0: unlimited); the
+  // add-on's live preview uses 4 (engine.PREVIEW_BAND_WIDTHS).
+  if (state.range(1) > 0) options.region.radius = static_cast<double>(state.range(1)) * s.attributes.width;
   ShadingEditor editor(s.mesh.V, s.mesh.F);
   editor.set_frozen(s.frozen);
   const Eigen::Index n = s.stroke.rows();
@@ -133,13 +138,13 @@ void BM_ShadingPreview(benchmark::State& state) {
   StrokeResult last;
   for (auto _ : state) {
     // The stroke as drawn so far: a new structure every time.
-    last = editor.preview_stroke(s.stroke.topRows(length), s.attributes, s.camera, s.shading);
+    last = editor.preview_stroke(s.stroke.topRows(length), s.attributes, s.camera, s.shading, options);
     length = length + 8 <= n ? length + 8 : n / 4;
   }
   state.counters["roi"] = static_cast<double>(last.roi.size());
   state.counters["factor_ms"] = last.timings.factor * 1e3;
 }
-BENCHMARK(BM_ShadingPreview)->Arg(125)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK(BM_ShadingPreview)->Args({125, 0})->Args({125, 4})->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 
 // Loading a mesh into a session (validation, adjacency, one-rings, BVH):
 // the add-on pays it once per stroke, as it opens a session per stroke.

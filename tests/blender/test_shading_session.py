@@ -131,3 +131,42 @@ def test_undo_between_strokes_opens_a_new_session(addon):
     assert vertical_stroke() == {'FINISHED'}
     assert vertical_stroke(x=-0.2) == {'FINISHED'}
     np.testing.assert_array_equal(positions(obj.data), reference)
+
+
+def camera_params(addon, obj, points, **kw):
+    engine = __import__(addon.__name__ + ".shading.engine", fromlist=["engine"])
+    views = __import__(addon.__name__ + ".shading.views", fromlist=["views"])
+    view = views.camera_view(bpy.context.scene, bpy.context.evaluated_depsgraph_get())
+    size = np.array(view[2], dtype=np.float64)
+    return engine.StrokeParams(value=0.7, width=40.0, softness=0.0, view_matrix=view[0], window_matrix=view[1],
+                               region_size=view[2], light=np.array([0.0, 0.0, 1.0]),
+                               points=np.asarray(points, dtype=np.float64) * size,
+                               object_matrix=np.array([list(r) for r in obj.matrix_world]), **kw)
+
+
+def test_preview_solves_a_band_and_apply_after_it_is_the_exact_stroke(addon):
+    engine = __import__(addon.__name__ + ".shading.engine", fromlist=["engine"])
+    history = history_of(addon)
+    core = addon.native.load()
+    points = [(0.45, v) for v in np.linspace(0.1, 0.9, 25)]
+    obj = flat_patch(cuts=48)
+    params = camera_params(addon, obj, points)
+    session = history.session_for(core, obj, params)
+    V, _normals, _F = session.preview(params.points)
+    assert session.options.region.radius == 1e300, "the preview leaves the stroke's own ROI as it was"
+    image = np.array([session.camera.project(v) for v in session.V])
+    distance = np.min(np.linalg.norm(image[:, None, :] - params.points[None, :, :], axis=2), axis=1)
+    moved = np.any(V != session.V, axis=1)
+    band = engine.PREVIEW_BAND_WIDTHS * params.width
+    assert moved.any() and distance[moved].max() <= band + 1.0
+    assert np.any(distance > band + 10.0), "the patch reaches beyond the band"
+    outcome, _note = history.apply_and_record(core, obj, params, session=session)
+    assert outcome.session is session
+    assert outcome.roi_size > np.count_nonzero(distance <= band + 1.0), "the stroke solves its whole ROI"
+    roi_size = outcome.roi_size
+    previewed = positions(obj.data)
+
+    obj = flat_patch(cuts=48)
+    outcome, _note = history.apply_and_record(core, obj, camera_params(addon, obj, points))
+    assert outcome.session is not session and outcome.roi_size == roi_size
+    np.testing.assert_array_equal(positions(obj.data), previewed)

@@ -21,6 +21,11 @@ from ..bridge import triangles
 from . import mesh_data
 
 FROZEN_THRESHOLD = 0.5
+# The live preview solves only the part of the ROI within this many stroke
+# widths of the stroke (docs/performance.md, "Shading add-on": at 4 widths
+# about 4x faster at a 10k ROI, intensities along the stroke within about
+# 0.04 of a whole-ROI preview); the applied stroke always solves the whole ROI.
+PREVIEW_BAND_WIDTHS = 4.0
 
 
 class ShadingFailure(Exception):
@@ -260,8 +265,15 @@ class Session:
             raise ShadingFailure(str(error), error.kind)
 
     def preview(self, points):
-        """World positions, the solver's vertex normals and faces of the stroke's result (no refinement)."""
-        result = self.solve(points, preview=True)
+        """World positions, the solver's vertex normals and faces of the stroke's result: no
+        refinement, and the ROI cut to PREVIEW_BAND_WIDTHS stroke widths around the stroke."""
+        region = self.options.region
+        radius = region.radius
+        region.radius = min(radius, PREVIEW_BAND_WIDTHS * self.attributes.width)
+        try:
+            result = self.solve(points, preview=True)
+        finally:
+            region.radius = radius
         return result["V"], self.core.vertex_normals(result["V"], result["F"]), result["F"]
 
 
