@@ -156,13 +156,11 @@ void BM_ShadingEditorConstruction(benchmark::State& state) {
   }
   state.counters["vertices"] = static_cast<double>(s.mesh.V.rows());
 }
-BENCHMARK(BM_ShadingEditorConstruction)
-    ->Arg(125)
-    ->Arg(200)
-    ->Arg(265)
-    ->Unit(benchmark::kMillisecond)
-    ->MeasureProcessCPUTime()
-    ->UseRealTime();
+// Meshes of about 16k, 40k and 71k vertices.
+void mesh_sizes(benchmark::internal::Benchmark* b) {
+  b->Arg(125)->Arg(200)->Arg(265)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+}
+BENCHMARK(BM_ShadingEditorConstruction)->Apply(mesh_sizes);
 
 void BM_ShadingEditorSetMesh(benchmark::State& state) {
   const Scene s = make_scene(grid_for(state));
@@ -176,13 +174,7 @@ void BM_ShadingEditorSetMesh(benchmark::State& state) {
   }
   state.counters["vertices"] = static_cast<double>(V.rows());
 }
-BENCHMARK(BM_ShadingEditorSetMesh)
-    ->Arg(125)
-    ->Arg(200)
-    ->Arg(265)
-    ->Unit(benchmark::kMillisecond)
-    ->MeasureProcessCPUTime()
-    ->UseRealTime();
+BENCHMARK(BM_ShadingEditorSetMesh)->Apply(mesh_sizes);
 
 void BM_ShadingTriangleMeshAdjacency(benchmark::State& state) {
   const Scene s = make_scene(grid_for(state));

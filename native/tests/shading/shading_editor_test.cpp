@@ -375,66 +375,68 @@ TEST(ShadingEditor, RefinementKeepsLabelBordersAndLockedEdges) {
   EXPECT_EQ(editor.stroke_count(), 1);
 }
 
+// A 20 x 20 grid at 20 pixels per cell after one refined stroke.
+struct RefinedGrid {
+  geometry::MeshData mesh = geometry::grid_mesh(20, 20);
+  Camera camera = fixtures::top_camera(400.0);
+  StrokeAttributes attributes = [] {
+    StrokeAttributes a;
+    a.width = 30.0;
+    a.value = 0.8;
+    return a;
+  }();
+  ShadingEditor editor{mesh.V, mesh.F};
+  StrokeResult first = editor.apply_stroke(fixtures::line({150, 110}, {250, 290}), attributes, camera,
+                                           fixtures::frontal_light());
+
+  // Two strokes, across the refined band and along it (refining it again),
+  // give the same meshes in `editor` and in `other`.
+  void expect_same_strokes(ShadingEditor& other) {
+    for (const Curve2& stroke : {fixtures::line({100, 220}, {300, 180}), fixtures::line({160, 100}, {260, 280})}) {
+      const StrokeResult x = editor.apply_stroke(stroke, attributes, camera, fixtures::frontal_light());
+      const StrokeResult y = other.apply_stroke(stroke, attributes, camera, fixtures::frontal_light());
+      ASSERT_EQ(x.F, y.F);
+      EXPECT_EQ(x.targets.crossings.size(), y.targets.crossings.size());
+      EXPECT_EQ(x.V, y.V);
+    }
+  }
+};
+
 TEST(ShadingEditor, StrokesAfterARefinedStrokeMatchAFreshSessionOnItsResult) {
   // After refinement the session answers ray queries from the tree of the
   // mesh before it plus a tree over the rewritten faces; a fresh session
   // builds one tree over the refined mesh. Both must give the same strokes.
-  const auto mesh = geometry::grid_mesh(20, 20);  // 20-pixel cells
-  const Camera c = fixtures::top_camera(400.0);
-  StrokeAttributes a;
-  a.width = 30.0;
-  a.value = 0.8;
-  ShadingEditor editor(mesh.V, mesh.F);
-  const StrokeResult first = editor.apply_stroke(fixtures::line({150, 110}, {250, 290}), a, c, fixtures::frontal_light());
-  ASSERT_TRUE(first.refinement.changed());
-  ShadingEditor fresh(first.V, first.F);
-  // Across the refined band, and along it (refining it again).
-  for (const Curve2& stroke : {fixtures::line({100, 220}, {300, 180}), fixtures::line({160, 100}, {260, 280})}) {
-    const StrokeResult x = editor.apply_stroke(stroke, a, c, fixtures::frontal_light());
-    const StrokeResult y = fresh.apply_stroke(stroke, a, c, fixtures::frontal_light());
-    ASSERT_EQ(x.F, y.F);
-    EXPECT_EQ(x.targets.crossings.size(), y.targets.crossings.size());
-    EXPECT_EQ(x.V, y.V);
-  }
+  RefinedGrid g;
+  ASSERT_TRUE(g.first.refinement.changed());
+  ShadingEditor fresh(g.first.V, g.first.F);
+  g.expect_same_strokes(fresh);
 }
 
 TEST(ShadingEditor, SetMeshGivesTheStrokesOfAFreshSessionOnThatMesh) {
   // What the add-on does between strokes: its mesh holds the result rounded
   // to float32, in its own face order, and it hands that back to the kept
   // session instead of opening a new one.
-  const auto mesh = geometry::grid_mesh(20, 20);  // 20-pixel cells
-  const Camera c = fixtures::top_camera(400.0);
-  StrokeAttributes a;
-  a.width = 30.0;
-  a.value = 0.8;
-  ShadingEditor editor(mesh.V, mesh.F);
-  const StrokeResult first = editor.apply_stroke(fixtures::line({150, 110}, {250, 290}), a, c, fixtures::frontal_light());
-  ASSERT_TRUE(first.refinement.changed());
-  const Vertices V = first.V.cast<float>().cast<double>();
-  Faces F(first.F.rows(), 3);
-  for (Eigen::Index f = 0; f < F.rows(); ++f) F.row(f) = first.F.row((7 * f + 3) % F.rows());  // 7 coprime to #F
+  RefinedGrid g;
+  ASSERT_TRUE(g.first.refinement.changed());
+  const Vertices V = g.first.V.cast<float>().cast<double>();
+  Faces F(g.first.F.rows(), 3);
+  for (Eigen::Index f = 0; f < F.rows(); ++f) F.row(f) = g.first.F.row((7 * f + 3) % F.rows());  // 7 coprime to #F
   ASSERT_NE(F.rows() % 7, 0);
   std::vector<bool> frozen(static_cast<std::size_t>(V.rows()), false);
   for (Eigen::Index v = 0; v < V.rows(); ++v) frozen[static_cast<std::size_t>(v)] = V(v, 0) < 0.2;
 
-  editor.set_mesh(V, F);
-  EXPECT_EQ(editor.vertices(), V);
-  EXPECT_EQ(editor.faces(), F);
-  EXPECT_EQ(editor.stroke_count(), 0);
-  EXPECT_TRUE(editor.frozen().empty());
-  EXPECT_FALSE(editor.undo());
-  EXPECT_THROW(editor.resolve_last(a), std::logic_error);
-  editor.set_frozen(frozen);
+  g.editor.set_mesh(V, F);
+  EXPECT_EQ(g.editor.vertices(), V);
+  EXPECT_EQ(g.editor.faces(), F);
+  EXPECT_EQ(g.editor.stroke_count(), 0);
+  EXPECT_TRUE(g.editor.frozen().empty());
+  EXPECT_FALSE(g.editor.undo());
+  EXPECT_THROW(g.editor.resolve_last(g.attributes), std::logic_error);
+  g.editor.set_frozen(frozen);
   ShadingEditor fresh(V, F);
   fresh.set_frozen(frozen);
-  for (const Curve2& stroke : {fixtures::line({100, 220}, {300, 180}), fixtures::line({160, 100}, {260, 280})}) {
-    const StrokeResult x = editor.apply_stroke(stroke, a, c, fixtures::frontal_light());
-    const StrokeResult y = fresh.apply_stroke(stroke, a, c, fixtures::frontal_light());
-    ASSERT_EQ(x.F, y.F);
-    EXPECT_EQ(x.targets.crossings.size(), y.targets.crossings.size());
-    EXPECT_EQ(x.V, y.V);
-  }
-  EXPECT_EQ(editor.vertices(), fresh.vertices());
+  g.expect_same_strokes(fresh);
+  EXPECT_EQ(g.editor.vertices(), fresh.vertices());
 }
 
 TEST(ShadingEditor, SetMeshRejectsABadMeshAndKeepsItsOwn) {
