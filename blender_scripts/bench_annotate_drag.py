@@ -15,6 +15,7 @@ Prints min / median / max per mouse move and the native share.
 import argparse
 import importlib
 import math
+import os
 import statistics
 import sys
 import time
@@ -100,7 +101,9 @@ def main():
     s = bpy.context.scene.depict_annotate
     result, _ = model.rebuild(an, bpy.context.scene)
     faces = sum(len(p.F) for p in result.parts)
-    print(f"model: {len(s.primitives)} primitives, {len(result.parts)} parts, {faces} triangles")
+    print(f"model: {len(s.primitives)} primitives, {len(result.parts)} parts, {faces} triangles; "
+          f"surface threads {model.builder(an, bpy.context.scene).options.threads}; "
+          f"load average {os.getloadavg()[0]:.2f}")
 
     arm = model.primitive_dict(model.find_primitive(bpy.context.scene, 3)[1])
     a0, a1 = np.array(arm["spine"][0]), np.array(arm["spine"][1])

@@ -104,7 +104,7 @@ void BM_HandleDragRegeneratesModel(benchmark::State& state) {
   state.counters["vertices"] = static_cast<double>(build_model(start).V.rows());
   state.counters["meshed_per_frame"] = meshed / static_cast<double>(state.iterations());
 }
-BENCHMARK(BM_HandleDragRegeneratesModel)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_HandleDragRegeneratesModel)->MeasureProcessCPUTime()->UseRealTime()->Unit(benchmark::kMillisecond);
 
 // The same drag without the session cache: every primitive is solved and
 // meshed again on every event (the worst case, e.g. the first frame).
@@ -123,7 +123,7 @@ void BM_HandleDragRebuildsEverything(benchmark::State& state) {
     benchmark::DoNotOptimize(result.V.data());
   }
 }
-BENCHMARK(BM_HandleDragRebuildsEverything)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_HandleDragRebuildsEverything)->MeasureProcessCPUTime()->UseRealTime()->Unit(benchmark::kMillisecond);
 
 // A tilt-handle drag on the body: the root moves in depth, its children
 // are translated, and only the body is meshed again.
@@ -138,7 +138,7 @@ void BM_TiltDragRegeneratesModel(benchmark::State& state) {
     benchmark::DoNotOptimize(result.V.data());
   }
 }
-BENCHMARK(BM_TiltDragRegeneratesModel)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TiltDragRegeneratesModel)->MeasureProcessCPUTime()->UseRealTime()->Unit(benchmark::kMillisecond);
 
 // A spine peel on the right thigh (§3.4.1): its middle sample is dragged
 // sideways by up to a third of its length (as in
@@ -154,11 +154,19 @@ CylinderSpec peeled_thigh(const CylinderSpec& thigh, int frame) {
   return peel_spine(thigh, 0.5, grabbed + Eigen::Vector2d(amount, 0.0));
 }
 
+// Argument: SurfaceOptions::threads (1 = the serial tracing of before).
+// The CPU column is the whole process's (both threads).
+SurfaceOptions with_threads(const benchmark::State& state) {
+  SurfaceOptions options;
+  options.threads = static_cast<int>(state.range(0));
+  return options;
+}
+
 void BM_PeelDragRegeneratesModel(benchmark::State& state) {
   const Model start = character();
   const CylinderSpec thigh = start.primitives[6].cylinder;
   Model model = start;
-  ModelBuilder builder;
+  ModelBuilder builder(with_threads(state));
   builder.build(model);
   int frame = 0;
   double meshed = 0.0;
@@ -170,18 +178,21 @@ void BM_PeelDragRegeneratesModel(benchmark::State& state) {
   }
   state.counters["meshed_per_frame"] = meshed / static_cast<double>(state.iterations());
 }
-BENCHMARK(BM_PeelDragRegeneratesModel)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PeelDragRegeneratesModel)->Arg(1)->Arg(2)->MeasureProcessCPUTime()->UseRealTime()->Unit(
+    benchmark::kMillisecond);
 
 // The surface of the thigh at its most bent (the peel's end).
 void BM_BentCylinderSurface(benchmark::State& state) {
   const CylinderSpec thigh = character().primitives[6].cylinder;
   const GeneralizedCylinder gc = solve_cylinder(peeled_thigh(thigh, 16));  // sin(1.6) ~ 1
+  const SurfaceOptions options = with_threads(state);
   for (auto _ : state) {
-    PrimitiveMesh mesh = cylinder_surface(gc);
+    PrimitiveMesh mesh = cylinder_surface(gc, options);
     benchmark::DoNotOptimize(mesh.V.data());
   }
 }
-BENCHMARK(BM_BentCylinderSurface)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_BentCylinderSurface)->Arg(1)->Arg(2)->MeasureProcessCPUTime()->UseRealTime()->Unit(
+    benchmark::kMicrosecond);
 
 // Parts of the work: one cylinder surface, one solve.
 void BM_CylinderSurface(benchmark::State& state) {
@@ -191,7 +202,7 @@ void BM_CylinderSurface(benchmark::State& state) {
     benchmark::DoNotOptimize(mesh.V.data());
   }
 }
-BENCHMARK(BM_CylinderSurface)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_CylinderSurface)->MeasureProcessCPUTime()->UseRealTime()->Unit(benchmark::kMicrosecond);
 
 void BM_SolveCylinder(benchmark::State& state) {
   const CylinderSpec spec = character().primitives[2].cylinder;

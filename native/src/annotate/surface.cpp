@@ -13,6 +13,14 @@
 
 #include "common.h"
 
+// The distance field's AVX2 kernel (GCC / Clang on x86-64; chosen at run time).
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define DEPICT_FIELD_AVX2 1
+#include <immintrin.h>
+#else
+#define DEPICT_FIELD_AVX2 0
+#endif
+
 namespace depict::annotate {
 
 using detail::invalid;
@@ -110,6 +118,14 @@ SmoothedDistanceField::SmoothedDistanceField(const Vertices& spine, double reach
   extension(spine.row(n - 1).transpose(), end_direction, (spine.row(n - 1) - spine.row(n - 2)).norm(), end_length,
             false);
   segments_ = static_cast<int>(ax_.size());
+  // Pad to whole chunks with zero-weight copies of the last segment (their
+  // terms are exactly 0), so a chunk is always kChunk lanes.
+  while (ax_.size() % kChunk != 0) {
+    for (std::vector<double>* column : {&ax_, &ay_, &az_, &abx_, &aby_, &abz_, &inv_len2_}) {
+      column->push_back(column->back());
+    }
+    weight_.push_back(0.0);
+  }
   for (std::size_t first = 0; first < ends.size(); first += 2 * kChunk) {
     const std::size_t last = std::min(ends.size(), first + 2 * kChunk);
     Eigen::AlignedBox3d box;
@@ -137,40 +153,155 @@ inline double inverse_power(double q2) {
   return p;
 }
 
+constexpr std::size_t kLanes = static_cast<std::size_t>(SmoothedDistanceField::kChunk);
+
+// The terms of one chunk of segments, one lane per segment: the gradient
+// term's components and its length (c |x - c_j|); exactly 0 where a
+// segment has no term.
+struct ChunkTerms {
+  double x[kLanes], y[kLanes], z[kLanes], length[kLanes];
+};
+
+// Pointers to the field's segment columns (see SmoothedDistanceField).
+struct SegmentColumns {
+  const double *ax, *ay, *az, *abx, *aby, *abz, *inv_len2, *weight;
+};
+
+// The terms of segments base .. base + kChunk - 1 at x, one at a time.
+template <int K>
+void chunk_terms(const SegmentColumns& s, std::size_t base, const Vector3d& x, double inv_r2, double k,
+                 ChunkTerms& out) {
+  for (std::size_t l = 0; l < kLanes; ++l) {
+    const std::size_t j = base + l;
+    const double px = x.x() - s.ax[j], py = x.y() - s.ay[j], pz = x.z() - s.az[j];
+    double u = (px * s.abx[j] + py * s.aby[j] + pz * s.abz[j]) * s.inv_len2[j];
+    u = u < 0.0 ? 0.0 : (u > 1.0 ? 1.0 : u);
+    const double wx = px - u * s.abx[j], wy = py - u * s.aby[j], wz = pz - u * s.abz[j];
+    const double q2 = (wx * wx + wy * wy + wz * wz) * inv_r2;
+    if (q2 >= 1.0 || q2 < 1e-24) {  // outside the support, or on the segment (singular)
+      out.x[l] = out.y[l] = out.z[l] = out.length[l] = 0.0;
+      continue;
+    }
+    double p;
+    if constexpr (K > 0) {
+      p = inverse_power<K>(q2);
+    } else {
+      p = std::pow(q2, -0.5 * (k + 2.0));
+    }
+    const double one_minus = 1.0 - q2;
+    const double c = s.weight[j] * p * one_minus * (k * one_minus + 4.0 * q2);
+    out.x[l] = c * wx;
+    out.y[l] = c * wy;
+    out.z[l] = c * wz;
+    out.length[l] = c * std::sqrt(q2);  // |term| up to the common factor R
+  }
+}
+
+#if DEPICT_FIELD_AVX2
+// The same terms four lanes at a time with AVX2 (chosen at run time where
+// the CPU has it). Every lane does the scalar version's IEEE operations in
+// the same order, and no fused multiply-add (not enabled for this
+// function), so each term is bit for bit the scalar one; max/min/compare
+// operand orders reproduce the scalar clamps and tests, NaN included.
+template <int K>
+__attribute__((target("avx2"))) void chunk_terms_avx2(const SegmentColumns& s, std::size_t base, const Vector3d& x,
+                                                      double inv_r2, double k, ChunkTerms& out) {
+  const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0), tiny = _mm256_set1_pd(1e-24);
+  const __m256d filler = _mm256_set1_pd(0.5), kv = _mm256_set1_pd(k), four = _mm256_set1_pd(4.0);
+  const __m256d scale = _mm256_set1_pd(inv_r2);
+  const __m256d xx = _mm256_set1_pd(x.x()), xy = _mm256_set1_pd(x.y()), xz = _mm256_set1_pd(x.z());
+  for (std::size_t l = 0; l < kLanes; l += 4) {
+    const std::size_t j = base + l;
+    const __m256d abx = _mm256_loadu_pd(s.abx + j), aby = _mm256_loadu_pd(s.aby + j), abz = _mm256_loadu_pd(s.abz + j);
+    const __m256d px = _mm256_sub_pd(xx, _mm256_loadu_pd(s.ax + j));
+    const __m256d py = _mm256_sub_pd(xy, _mm256_loadu_pd(s.ay + j));
+    const __m256d pz = _mm256_sub_pd(xz, _mm256_loadu_pd(s.az + j));
+    __m256d u = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(px, abx), _mm256_mul_pd(py, aby)), _mm256_mul_pd(pz, abz));
+    u = _mm256_mul_pd(u, _mm256_loadu_pd(s.inv_len2 + j));
+    u = _mm256_min_pd(one, _mm256_max_pd(zero, u));  // = u < 0 ? 0 : (u > 1 ? 1 : u)
+    const __m256d wx = _mm256_sub_pd(px, _mm256_mul_pd(u, abx));
+    const __m256d wy = _mm256_sub_pd(py, _mm256_mul_pd(u, aby));
+    const __m256d wz = _mm256_sub_pd(pz, _mm256_mul_pd(u, abz));
+    const __m256d q2 = _mm256_mul_pd(
+        _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(wx, wx), _mm256_mul_pd(wy, wy)), _mm256_mul_pd(wz, wz)), scale);
+    // live = !(q2 >= 1) && !(q2 < 1e-24), as the scalar test.
+    const __m256d live = _mm256_and_pd(_mm256_cmp_pd(q2, one, _CMP_NGE_UQ), _mm256_cmp_pd(q2, tiny, _CMP_NLT_UQ));
+    const __m256d q2_live = _mm256_blendv_pd(filler, q2, live);  // finite terms in the dead lanes
+    const __m256d inv = _mm256_div_pd(one, q2_live);
+    __m256d p = inv;
+    for (int e = 1; e < (K + 2) / 2; ++e) p = _mm256_mul_pd(p, inv);
+    const __m256d root = _mm256_sqrt_pd(q2_live);
+    if constexpr (K % 2 == 1) p = _mm256_div_pd(p, root);
+    const __m256d one_minus = _mm256_sub_pd(one, q2_live);
+    __m256d c = _mm256_mul_pd(_mm256_mul_pd(_mm256_loadu_pd(s.weight + j), p), one_minus);
+    c = _mm256_mul_pd(c, _mm256_add_pd(_mm256_mul_pd(kv, one_minus), _mm256_mul_pd(four, q2_live)));
+    c = _mm256_and_pd(c, live);
+    _mm256_storeu_pd(out.x + l, _mm256_mul_pd(c, wx));
+    _mm256_storeu_pd(out.y + l, _mm256_mul_pd(c, wy));
+    _mm256_storeu_pd(out.z + l, _mm256_mul_pd(c, wz));
+    _mm256_storeu_pd(out.length + l, _mm256_mul_pd(c, root));
+  }
+}
+
+bool cpu_has_avx2() {
+  static const bool has = __builtin_cpu_supports("avx2") != 0;
+  return has;
+}
+#endif
+
 }  // namespace
+
+bool SmoothedDistanceField::vectorized() const {
+#if DEPICT_FIELD_AVX2
+  return !scalar_kernel_ && cpu_has_avx2() && exponent_ % 2 == 0 && exponent_ <= 6;
+#else
+  return false;
+#endif
+}
 
 template <int K>
 void SmoothedDistanceField::accumulate(const Vector3d& x, double& gx, double& gy, double& gz, double& total) const {
   const double inv_r2 = 1.0 / (radius_ * radius_);
   const double k = static_cast<double>(K > 0 ? K : exponent_);
+  const SegmentColumns columns{ax_.data(),  ay_.data(),  az_.data(),       abx_.data(),
+                               aby_.data(), abz_.data(), inv_len2_.data(), weight_.data()};
+  const bool simd = K > 0 && vectorized();
+  ChunkTerms terms;
+  double sx = gx, sy = gy, sz = gz, st = total;  // locals: the sums stay in registers
   for (std::size_t chunk = 0; chunk < chunk_radius_.size(); ++chunk) {
     // Every point of the chunk is within chunk_radius of its centre: if
     // the centre is farther than R + chunk_radius, every q >= 1.
     const double cx = x.x() - chunk_x_[chunk], cy = x.y() - chunk_y_[chunk], cz = x.z() - chunk_z_[chunk];
     const double skip = radius_ + chunk_radius_[chunk];
     if (cx * cx + cy * cy + cz * cz >= skip * skip) continue;
-    const std::size_t end = std::min((chunk + 1) * kChunk, static_cast<std::size_t>(segments_));
-    for (std::size_t j = chunk * kChunk; j < end; ++j) {
-      const double px = x.x() - ax_[j], py = x.y() - ay_[j], pz = x.z() - az_[j];
-      double u = (px * abx_[j] + py * aby_[j] + pz * abz_[j]) * inv_len2_[j];
-      u = u < 0.0 ? 0.0 : (u > 1.0 ? 1.0 : u);
-      const double wx = px - u * abx_[j], wy = py - u * aby_[j], wz = pz - u * abz_[j];
-      const double q2 = (wx * wx + wy * wy + wz * wz) * inv_r2;
-      if (q2 >= 1.0 || q2 < 1e-24) continue;  // outside the support, or on the segment (singular)
-      double p;
-      if constexpr (K > 0) {
-        p = inverse_power<K>(q2);
+    const std::size_t base = chunk * kLanes;
+#if DEPICT_FIELD_AVX2
+    if constexpr (K > 0) {
+      if (simd) {
+        chunk_terms_avx2<K>(columns, base, x, inv_r2, k, terms);
       } else {
-        p = std::pow(q2, -0.5 * (k + 2.0));
+        chunk_terms<K>(columns, base, x, inv_r2, k, terms);
       }
-      const double one_minus = 1.0 - q2;
-      const double c = weight_[j] * p * one_minus * (k * one_minus + 4.0 * q2);
-      gx += c * wx;
-      gy += c * wy;
-      gz += c * wz;
-      total += c * std::sqrt(q2);  // |term| up to the common factor R
+    } else {
+      chunk_terms<K>(columns, base, x, inv_r2, k, terms);
+    }
+#else
+    (void)simd;
+    chunk_terms<K>(columns, base, x, inv_r2, k, terms);
+#endif
+    // Summed in segment order (the padding after the last segment is 0).
+    const std::size_t count = std::min(kLanes, static_cast<std::size_t>(segments_) - base);
+    for (std::size_t l = 0; l < count; ++l) {
+      sx += terms.x[l];
+      sy += terms.y[l];
+      sz += terms.z[l];
+      st += terms.length[l];
     }
   }
+  gx = sx;
+  gy = sy;
+  gz = sz;
+  total = st;
 }
 
 bool SmoothedDistanceField::direction(const Vector3d& x, Vector3d& out, double* coherence) const {

@@ -1,5 +1,7 @@
 #include "depict/annotate/surface.h"
 
+#include <cstdlib>
+
 #include <gtest/gtest.h>
 
 #include "annotate_test_helpers.h"
@@ -194,6 +196,32 @@ TEST(AnnotateSurface, FieldCullingKeepsTheFullSum) {
   EXPECT_LT((dir - Eigen::Vector3d::UnitY()).norm(), 1e-9);
   EXPECT_GT(coherence, 0.8);
   EXPECT_FALSE(field.direction({0.3, 5.0, 0.0}, dir));  // beyond the support: F = 0
+}
+
+TEST(AnnotateSurface, VectorKernelMatchesTheScalarOneBitForBit) {
+  // A tight bend (two branches in each other's support) and queries around
+  // it, on both sides of the support boundary and next to the spine.
+  CylinderOptions co;
+  co.smoothing_iterations = 0;
+  co.spine_samples = 64;
+  const GeneralizedCylinder gc = solve_cylinder(cylinder_from_stroke(elbow(25), kView, co));
+  for (int exponent : {2, 4, 5, 6}) {
+    const SmoothedDistanceField fast(gc.spine, 0.1, exponent);
+    SmoothedDistanceField scalar(gc.spine, 0.1, exponent);
+    scalar.use_scalar_kernel();
+    EXPECT_FALSE(scalar.vectorized());
+    std::srand(7);
+    for (int q = 0; q < 2000; ++q) {
+      const Eigen::Vector3d x = gc.spine.row(q % gc.spine.rows()).transpose() +
+                                0.25 * Eigen::Vector3d::Random() * (q % 3 == 0 ? 0.1 : 1.0);
+      Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
+      double ca = -1.0, cb = -1.0;
+      const bool found = fast.direction(x, a, &ca);
+      ASSERT_EQ(found, scalar.direction(x, b, &cb));
+      EXPECT_EQ(a, b) << "query " << q << ", exponent " << exponent;
+      EXPECT_EQ(ca, cb);
+    }
+  }
 }
 
 TEST(AnnotateSurface, RejectsBadOptions) {

@@ -128,13 +128,21 @@ class SmoothedDistanceField {
   // Segments of the extended polyline (the spine and both extensions).
   int num_segments() const { return segments_; }
 
+  // Whether queries use the AVX2 kernel (x86-64 CPUs that have it, even
+  // exponents up to 6). Its results are bit for bit the scalar kernel's.
+  bool vectorized() const;
+  // Use the scalar kernel from now on (to compare the two); call before
+  // any query from other threads.
+  void use_scalar_kernel() { scalar_kernel_ = true; }
+
  private:
   // Sums the gradient terms and their lengths; K is the exponent when it
   // is a compile-time constant (2, 4, 6), 0 for any other.
   template <int K>
   void accumulate(const Eigen::Vector3d& x, double& gx, double& gy, double& gz, double& total) const;
 
-  // Segments as structure of arrays for the inner loop: start a, direction
+  // Segments as structure of arrays for the inner loop, padded to whole
+  // chunks with zero-weight copies of the last segment: start a, direction
   // ab = b - a, 1 / |ab|^2 and the weight l_j.
   std::vector<double> ax_, ay_, az_, abx_, aby_, abz_, inv_len2_, weight_;
   // Per chunk: bounding sphere centre and radius of its segments.
@@ -142,6 +150,7 @@ class SmoothedDistanceField {
   int segments_ = 0;
   double radius_ = 1.0;
   int exponent_ = 4;
+  bool scalar_kernel_ = false;
 };
 
 // A triangle mesh with one part id per vertex.
