@@ -4,7 +4,21 @@
 //
 //   BM_DragUpdate/<cells>/<m>      m live constraints, two of them moving
 //                                  (one when m = 1): one move_constraints()
-//                                  call, i.e. the work of one mouse event
+//                                  call, i.e. the work of one mouse event,
+//                                  cycling through 64 nearby points (so,
+//                                  with the unit-column cache, mostly warm)
+//   BM_DragPath/<cells>/<m>/<b>/<e> the honest drag: each moving constraint
+//                                  advances 1/e grid step (e = 1: about one
+//                                  triangle edge) per event along a circle that is
+//                                  never revisited (the column cache is
+//                                  emptied at every lap). Time = mean per
+//                                  event (thread CPU time); counters give the
+//                                  median, max and the unit solves per event
+//                                  of the warm events, and cold_ms, the first
+//                                  event of a lap with an empty cache (all 3
+//                                  unknowns of each moving constraint solved:
+//                                  the worst case). b = backend (0 Eigen,
+//                                  1 CHOLMOD simplicial, 2 CHOLMOD supernodal)
 //   BM_Refactorize/<cells>/<m>/<b> the same update done by refactorizing:
 //                                  numeric factorization (analysis reused),
 //                                  m constraint columns, solve; b = 1 with
@@ -16,7 +30,9 @@
 // 45 -> 2,116 vertices (the thesis' 2,138), 99 -> 10,000, 315 -> 99,856.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
+#include <ctime>
 #include <map>
 #include <memory>
 #include <vector>
@@ -70,11 +86,21 @@ const Grid& grid(int cells) {
   return *g;
 }
 
-DeformationSession& session(int cells) {
-  static std::map<int, std::unique_ptr<DeformationSession>> cache;
-  auto& s = cache[cells];
-  if (!s) s = std::make_unique<DeformationSession>(grid(cells).patch, grid(cells).uv);
+DeformationSession& session(int cells, solver::FactorizationBackend backend = SessionOptions().backend) {
+  static std::map<std::pair<int, solver::FactorizationBackend>, std::unique_ptr<DeformationSession>> cache;
+  auto& s = cache[{cells, backend}];
+  if (!s) {
+    SessionOptions o;
+    o.backend = backend;
+    s = std::make_unique<DeformationSession>(grid(cells).patch, grid(cells).uv, o);
+  }
   return *s;
+}
+
+double thread_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
 Eigen::Vector2d anchor(int k, int m) {
@@ -110,6 +136,68 @@ void BM_DragUpdate(benchmark::State& state) {
   if (s.solver().factorizations() != factorizations) state.SkipWithError("an update refactored");
   state.counters["vertices"] = static_cast<double>(g.patch.num_vertices());
   state.counters["residual"] = s.residual();
+  for (ConstraintId id : ids) s.remove_constraint(id);
+}
+
+void BM_DragPath(benchmark::State& state) {
+  const int cells = static_cast<int>(state.range(0)), m = static_cast<int>(state.range(1));
+  constexpr solver::FactorizationBackend kBackends[] = {solver::FactorizationBackend::kEigenSimplicialLdlt,
+                                                         solver::FactorizationBackend::kCholmodSimplicialLdlt,
+                                                         solver::FactorizationBackend::kCholmodSupernodalLlt};
+  const solver::FactorizationBackend backend = kBackends[state.range(2)];
+  const Grid& g = grid(cells);
+  DeformationSession& s = session(cells, backend);
+  for (const auto& c : s.constraints()) s.remove_constraint(c.id);
+  std::vector<ConstraintId> ids;
+  for (int k = 0; k < m; ++k) ids.push_back(s.add_constraint(g.at(anchor(k, m).x(), anchor(k, m).y())));
+  const int moving = std::min(m, 2);
+  const std::vector<ConstraintId> moved(ids.begin(), ids.begin() + moving);
+  // Circles of radius 0.2 through each moving anchor, 1/e grid step (the
+  // legs of the triangles) per event; constraint k turns the other way
+  // than constraint k - 1. Laps so that every case has >= 300 events.
+  const double radius = 0.2, step = 2.0 / cells / static_cast<double>(state.range(3));
+  const int lap = static_cast<int>(std::ceil(2.0 * M_PI * radius / step));
+  const int laps = std::max(2, (300 + lap - 1) / lap);
+  auto point = [&](int k, int event) {
+    const double a = (k % 2 == 0 ? 1.0 : -1.0) * step / radius * event;
+    const Eigen::Vector2d centre = anchor(k, m) - Eigen::Vector2d(radius, 0.0);
+    return g.at(centre.x() + radius * std::cos(a), centre.y() + radius * std::sin(a));
+  };
+  std::vector<double> warm, cold;
+  std::int64_t warm_solves = 0;
+  const auto factorizations = s.solver().factorizations();
+  for (auto _ : state) {
+    for (int l = 0; l < laps; ++l) {
+      s.clear_column_cache();
+      for (int e = 1; e <= lap; ++e) {
+        std::vector<SurfacePoint> pts;
+        for (int k = 0; k < moving; ++k) pts.push_back(point(k, e));
+        const auto solves = s.solver().factor_solves();
+        const double t0 = thread_cpu_seconds();
+        s.move_constraints(moved, pts);
+        benchmark::DoNotOptimize(s.uv().data());
+        const double t = thread_cpu_seconds() - t0;
+        (e == 1 ? cold : warm).push_back(t);
+        if (e > 1) warm_solves += s.solver().factor_solves() - solves;
+      }
+    }
+    double total = 0.0;
+    for (double t : warm) total += t;
+    state.SetIterationTime(total / static_cast<double>(warm.size()));
+  }
+  if (s.solver().factorizations() != factorizations) state.SkipWithError("an update refactored");
+  std::sort(warm.begin(), warm.end());
+  double cold_mean = 0.0;
+  for (double t : cold) cold_mean += t / static_cast<double>(cold.size());
+  state.counters["median_ms"] = 1e3 * warm[warm.size() / 2];
+  state.counters["p90_ms"] = 1e3 * warm[warm.size() * 9 / 10];
+  state.counters["max_ms"] = 1e3 * warm.back();
+  state.counters["cold_ms"] = 1e3 * cold_mean;
+  state.counters["solves"] = static_cast<double>(warm_solves) / static_cast<double>(warm.size());
+  state.counters["events"] = static_cast<double>(warm.size() + cold.size());
+  state.counters["vertices"] = static_cast<double>(g.patch.num_vertices());
+  state.counters["residual"] = s.residual();
+  state.SetLabel(solver::to_string(backend));
   for (ConstraintId id : ids) s.remove_constraint(id);
 }
 
@@ -197,6 +285,15 @@ void DragArgs(benchmark::internal::Benchmark* b) {
     for (int m = 1; m <= 10; ++m) b->Args({cells, m});
 }
 
+void DragPathArgs(benchmark::internal::Benchmark* b) {
+  for (int cells : {45, 99, 315})
+    for (int m = 1; m <= 10; ++m) b->Args({cells, m, 0, 1});
+  for (int cells : {45, 99, 315})
+    for (int m : {2, 10}) b->Args({cells, m, 0, 3});
+  for (int cells : {45, 99, 315})
+    for (int backend : {1, 2}) b->Args({cells, 2, backend, 1});
+}
+
 void RefactorArgs(benchmark::internal::Benchmark* b) {
   for (int cells : {45, 99, 315})
     for (int m : {1, 10})
@@ -204,6 +301,7 @@ void RefactorArgs(benchmark::internal::Benchmark* b) {
 }
 
 BENCHMARK(BM_DragUpdate)->Apply(DragArgs)->Unit(benchmark::kMillisecond)->MinTime(0.2);
+BENCHMARK(BM_DragPath)->Apply(DragPathArgs)->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(1);
 BENCHMARK(BM_Refactorize)->Apply(RefactorArgs)->Unit(benchmark::kMillisecond)->MinTime(0.5);
 BENCHMARK(BM_SessionPrecompute)->Arg(45)->Arg(99)->Arg(315)->Unit(benchmark::kMillisecond)->MinTime(0.5);
 BENCHMARK(BM_AirbrushDab)->Arg(32)->Arg(128)->Arg(512)->Arg(2048)->Unit(benchmark::kMillisecond)->MinTime(0.2);

@@ -352,7 +352,16 @@ void bind_texture(py::module_& parent) {
       .def_property_readonly("plastic_conversions", &DeformationSession::plastic_conversions)
       .def("residual", &DeformationSession::residual)
       .def_property_readonly("factorizations", [](const DeformationSession& s) { return s.solver().factorizations(); })
-      .def_property_readonly("column_solves", [](const DeformationSession& s) { return s.solver().column_solves(); });
+      .def_property_readonly("column_solves", [](const DeformationSession& s) { return s.solver().column_solves(); },
+                             "constraint columns (re)computed, by a solve or from cached unit columns")
+      .def_property_readonly("factor_solves", [](const DeformationSession& s) { return s.solver().factor_solves(); },
+                             "right-hand sides solved with the factorization (unit columns and direct rows)")
+      .def_property(
+          "column_cache_budget", [](const DeformationSession& s) { return s.solver().column_cache().budget(); },
+          [](DeformationSession& s, std::size_t bytes) { s.set_column_cache_budget(bytes); },
+          "bytes kept for cached unit columns (8 per patch vertex each); never changes a result")
+      .def("clear_column_cache", &DeformationSession::clear_column_cache,
+           "drop the cached unit columns (frees their memory; later moves solve them again)");
 }
 
 }  // namespace depict::python

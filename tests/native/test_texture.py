@@ -79,6 +79,30 @@ def test_drag_pin_spring_back_and_plastic(placed):
     assert s.num_constraints == 0 and s.metric == tx.RestMetric.TEXTURE
 
 
+def test_column_cache_controls_never_change_the_result(placed):
+    V, F, _, p = placed
+    s = tx.DeformationSession(p.patch, p.uv)
+    assert s.column_cache_budget == 64 << 20
+    cid = s.add_constraint(*point_above(V, F, 0.1, 0.05))
+    path = [point_above(V, F, 0.1 + 0.004 * k, 0.05 - 0.003 * k) for k in range(1, 16)]
+    for f, b in path:
+        s.move_constraint(cid, f, b)
+    dragged = s.uv()
+    solves = s.factor_solves
+    assert s.column_solves >= len(path) + 1  # one W column per add or move
+    # Dragging back along the same points reuses the cached unit columns.
+    for f, b in reversed(path[:-1]):
+        s.move_constraint(cid, f, b)
+    assert s.factor_solves == solves
+    s.clear_column_cache()
+    s.column_cache_budget = 0
+    for f, b in path:
+        s.move_constraint(cid, f, b)
+    assert s.factor_solves > solves
+    np.testing.assert_allclose(s.uv(), dragged, atol=1e-12)
+    assert s.residual() <= 1e-9 and s.factorizations == 1
+
+
 def test_glue_and_radius_wall(placed):
     V, F, _, p = placed
     s = tx.DeformationSession(p.patch, p.uv)

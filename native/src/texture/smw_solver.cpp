@@ -80,22 +80,67 @@ Eigen::MatrixXd SmwConstraintSolver::apply_inverse(const SparseMatrix& R) const 
   return factor_.solve(X);
 }
 
-Eigen::MatrixXd SmwConstraintSolver::row_columns(const std::vector<ConstraintRow>& rows) {
-  std::vector<int> keys;
-  for (const auto& r : rows) keys.insert(keys.end(), r.index.begin(), r.index.end());
-  const std::vector<int> slots = unit_columns_.fetch(keys, [&](const std::vector<int>& missing) {
-    SparseMatrix E(size(), static_cast<Eigen::Index>(missing.size()));
-    E.reserve(Eigen::VectorXi::Ones(E.cols()));
-    for (std::size_t i = 0; i < missing.size(); ++i) E.insert(missing[i], static_cast<Eigen::Index>(i)) = 1.0;
+namespace {
+
+bool same_unknowns(const ConstraintRow& a, const ConstraintRow& b) {
+  std::vector<int> x = a.index, y = b.index;
+  std::sort(x.begin(), x.end());
+  std::sort(y.begin(), y.end());
+  return x == y;
+}
+
+}  // namespace
+
+Eigen::MatrixXd SmwConstraintSolver::row_columns(const std::vector<ConstraintRow>& rows,
+                                                 const std::vector<const ConstraintRow*>& before) {
+  const auto r = static_cast<Eigen::Index>(rows.size());
+  // Which rows are built from unit columns, and which are solved directly
+  // (more than one unit missing, and the row just arrived on these unknowns:
+  // one solve now instead of two or three, which a fast drag would not use
+  // again).
+  std::vector<int> keys, direct;
+  std::vector<char> from_units(rows.size(), 0);
+  for (std::size_t j = 0; j < rows.size(); ++j) {
+    int missing = 0;
+    for (int i : rows[j].index) missing += unit_columns_.contains(i) ? 0 : 1;
+    const bool stays = j < before.size() && before[j] != nullptr && same_unknowns(*before[j], rows[j]);
+    if (missing <= 1 || stays) {
+      from_units[j] = 1;
+      keys.insert(keys.end(), rows[j].index.begin(), rows[j].index.end());
+    } else {
+      direct.push_back(static_cast<int>(j));
+    }
+  }
+  // All solves of the call in one sparse multi-column solve: the missing
+  // unit columns e_i, then the direct rows.
+  Eigen::MatrixXd direct_columns;
+  auto solve_with_direct = [&](const std::vector<int>& missing) {
+    const auto u = static_cast<Eigen::Index>(missing.size());
+    std::vector<Eigen::Triplet<double>> entries;
+    for (Eigen::Index k = 0; k < u; ++k) entries.emplace_back(missing[static_cast<std::size_t>(k)], k, 1.0);
+    for (std::size_t k = 0; k < direct.size(); ++k)
+      for (std::size_t i = 0; i < rows[direct[k]].index.size(); ++i)
+        entries.emplace_back(rows[direct[k]].index[i], u + static_cast<Eigen::Index>(k), rows[direct[k]].weight[i]);
+    SparseMatrix E(size(), u + static_cast<Eigen::Index>(direct.size()));
+    E.setFromTriplets(entries.begin(), entries.end());
     Eigen::MatrixXd X = apply_inverse(E);
-    factor_solves_ += static_cast<std::int64_t>(missing.size());
-    return X;
-  });
-  Eigen::MatrixXd W = Eigen::MatrixXd::Zero(size(), static_cast<Eigen::Index>(rows.size()));
-  std::size_t k = 0;
-  for (std::size_t j = 0; j < rows.size(); ++j)
+    factor_solves_ += E.cols();
+    direct_columns = X.rightCols(static_cast<Eigen::Index>(direct.size()));
+    return Eigen::MatrixXd(X.leftCols(u));
+  };
+  const std::vector<int> slots = unit_columns_.fetch(keys, solve_with_direct);
+  if (!direct.empty() && direct_columns.cols() == 0) solve_with_direct({});
+
+  Eigen::MatrixXd W = Eigen::MatrixXd::Zero(size(), r);
+  std::size_t k = 0, d = 0;
+  for (std::size_t j = 0; j < rows.size(); ++j) {
+    if (!from_units[j]) {
+      W.col(static_cast<Eigen::Index>(j)) = direct_columns.col(static_cast<Eigen::Index>(d++));
+      continue;
+    }
     for (double weight : rows[j].weight) W.col(static_cast<Eigen::Index>(j)) += weight * unit_columns_.column(slots[k++]);
-  column_solves_ += static_cast<std::int64_t>(rows.size());
+  }
+  column_solves_ += r;
   return W;
 }
 
@@ -195,7 +240,7 @@ int SmwConstraintSolver::add(const ConstraintRow& c, const Eigen::Ref<const Eige
     throw TextureError(Kind::kInvalidArgument, "SmwConstraintSolver::add: value has " + std::to_string(d.size()) +
                                                    " columns, the right-hand side " + std::to_string(columns()));
   const int m = num_constraints();
-  const Eigen::VectorXd w = row_columns({c});
+  const Eigen::VectorXd w = row_columns({c}, {});
   Eigen::MatrixXd S(m + 1, m + 1);
   S.topLeftCorner(m, m) = S_;
   for (int j = 0; j < m; ++j) S(m, j) = S(j, m) = dot(c, W_.col(j));
@@ -237,7 +282,9 @@ void SmwConstraintSolver::replace(const std::vector<int>& which, const std::vect
     check_row(rows[i], "SmwConstraintSolver::replace");
   }
   if (r == 0) return;
-  const Eigen::MatrixXd Wnew = row_columns(rows);
+  std::vector<const ConstraintRow*> before;
+  for (int j : which) before.push_back(&rows_[j]);
+  const Eigen::MatrixXd Wnew = row_columns(rows, before);
 
   auto row_of = [&](int j) -> const ConstraintRow& { return slot_of[j] >= 0 ? rows[slot_of[j]] : rows_[j]; };
   Eigen::MatrixXd S = S_;

@@ -98,7 +98,7 @@ TEST(DeformationSession, IncrementalUpdatesMatchFromScratchKktAndNeverRefactor) 
   EXPECT_EQ(s.solver().factorizations(), 1);
 }
 
-// A long drag of two live constraints, about one triangle edge per event
+// Long drags of two live constraints, a third of a triangle leg per event
 // (the cached unit columns of SmwConstraintSolver), interleaved with what
 // changes the factor (glue, plastic) or the constraint set (pin removal):
 // every state equals the from-scratch solve, and the drag never refactors.
@@ -111,7 +111,7 @@ TEST(DeformationSession, LongDragsWithCachedColumnsMatchFromScratch) {
   const ConstraintId a = s.add_constraint(fx.at(-0.33, 0.21)), b = s.add_constraint(fx.at(0.27, -0.18));
   auto drag = [&](int events, double phase) {
     for (int e = 1; e <= events; ++e) {
-      const double t = phase + 0.1 * e;  // ~0.1 along a circle of radius ~0.3 per event
+      const double t = phase + 0.11 * e;  // ~0.03 along a circle of radius ~0.3 per event
       s.move_constraints({a, b}, {fx.at(-0.33 + 0.3 * std::sin(t), 0.21 + 0.3 * (1.0 - std::cos(t))),
                                   fx.at(0.27 - 0.25 * (1.0 - std::cos(t)), -0.18 + 0.25 * std::sin(t))});
       if (e % 5 == 0) {
@@ -122,12 +122,12 @@ TEST(DeformationSession, LongDragsWithCachedColumnsMatchFromScratch) {
     }
   };
   const auto solves0 = s.solver().factor_solves();
-  drag(20, 0.0);
-  // 40 moves cross about one triangle each: far fewer unit solves than the
-  // 3 unknowns of every moved row, and the second lap is all cached.
+  drag(57, 0.0);  // a whole lap
+  // 114 moves, about three per triangle: fewer solves than moves, and the
+  // second lap is all cached.
   const auto lap = s.solver().factor_solves() - solves0;
-  EXPECT_LT(lap, 3 * 40);
-  drag(20, 0.0);
+  EXPECT_LT(lap, 114);
+  drag(57, 0.0);
   EXPECT_EQ(s.solver().factor_solves() - solves0, lap);
   EXPECT_GT(s.solver().column_cache().hits(), 0);
   EXPECT_EQ(s.solver().factorizations(), 1);
@@ -141,7 +141,7 @@ TEST(DeformationSession, LongDragsWithCachedColumnsMatchFromScratch) {
   s.glue(stroke);
   EXPECT_EQ(s.solver().factorizations(), 2);
   EXPECT_LT(max_abs_diff(s.uv(), reference_solve(s)), 1e-8);
-  drag(20, 0.0);  // the first lap's triangles again
+  drag(57, 0.0);  // the first lap's triangles again
   // Plastic: release, convert (refactors, drops the pins), grab and drag again.
   s.release(a);
   s.release(b);

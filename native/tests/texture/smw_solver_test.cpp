@@ -148,8 +148,9 @@ TEST(SmwConstraintSolver, ProductFormMatchesDenseKkt) {
 
 // A constraint walking along the strip of triangles (i, i+1, i+2) of the
 // unknowns, with varying weights: the cached unit columns give the same
-// solution as the dense KKT system at every step, and only the unknown that
-// enters a row is solved.
+// solution as the dense KKT system at every step. A new row is solved
+// directly (one solve), its unit columns once it moves on the same
+// unknowns, and then only the unknown that enters a row is solved.
 TEST(SmwConstraintSolver, CachedUnitColumnsMatchTheKktAlongAWalk) {
   const int n = 60;
   const SparseMatrix F = spd_matrix(n);
@@ -168,7 +169,8 @@ TEST(SmwConstraintSolver, CachedUnitColumnsMatchTheKktAlongAWalk) {
     D << 0.3, -0.2, 1.0, 0.5;
     s.add(rows[0], D.row(0));
     s.add(rows[1], D.row(1));
-    EXPECT_EQ(s.factor_solves(), 6);
+    EXPECT_EQ(s.factor_solves(), 2);
+    EXPECT_EQ(s.column_cache().size(), 0);
     for (int step = 0; step < 30; ++step) {
       const auto before = s.factor_solves();
       const int i = 2 + step / 3;  // three steps per triangle
@@ -176,7 +178,7 @@ TEST(SmwConstraintSolver, CachedUnitColumnsMatchTheKktAlongAWalk) {
       rows[1] = row3(i, 1.0 - t - 0.2, i + 1, t, i + 2, 0.2);
       D.row(1) << 1.0 + 0.01 * step, 0.5 - 0.02 * step;
       s.replace({1}, {rows[1]}, D.row(1));
-      EXPECT_EQ(s.factor_solves() - before, step % 3 == 0 && step > 0 ? 1 : 0) << "step " << step;
+      EXPECT_EQ(s.factor_solves() - before, step == 0 ? 3 : step % 3 == 0 ? 1 : 0) << "step " << step;
       EXPECT_LT((s.solve() - dense_kkt(A, B, rows, D)).cwiseAbs().maxCoeff(), 1e-10) << "step " << step;
     }
     // W columns formed: two adds and 30 replacements, whatever the solves.
@@ -203,9 +205,12 @@ TEST(SmwConstraintSolver, EvictionAndRefactorizationKeepTheSolutionExact) {
   D << 0.3, -0.2, 1.0, 0.5;
   s.add(rows[0], D.row(0));
   s.add(rows[1], D.row(1));
-  EXPECT_LE(s.column_cache().size(), 3);
   for (int step = 0; step < 12; ++step) {
+    // Twice on the same unknowns: the second time from unit columns.
     rows[step % 2] = row3(5 + 3 * step, 0.5, 6 + 3 * step, 0.25, 7 + 3 * step, 0.25);
+    s.replace({step % 2}, {rows[step % 2]}, D.row(step % 2));
+    EXPECT_LT((s.solve() - dense_kkt(A, B, rows, D)).cwiseAbs().maxCoeff(), 1e-11) << "step " << step;
+    rows[step % 2].weight = {0.25, 0.5, 0.25};
     s.replace({step % 2}, {rows[step % 2]}, D.row(step % 2));
     EXPECT_LE(s.column_cache().size(), 3);
     EXPECT_LT((s.solve() - dense_kkt(A, B, rows, D)).cwiseAbs().maxCoeff(), 1e-11) << "step " << step;

@@ -28,10 +28,13 @@
 // point (mesh face + barycentric weights). Live constraints follow the
 // mouse; release() turns one into a pushpin; both are the same equation, the
 // kind is bookkeeping for the UI. Adding, moving (new surface point) or
-// removing any constraint never refactors: a new or moved constraint costs
-// one solve for its own column of W = A^-1 C^T (shared by u and v; a batch
-// move solves all its columns in one call), a new texture point or a removal
-// costs no solve at all. Removing every pushpin springs the texture back to
+// removing any constraint never refactors: a new or moved constraint's
+// column of W = A^-1 C^T (shared by u and v) is built from the unit columns
+// A^-1 e_v of its triangle's free corners (smw_solver.h), which costs one
+// solve per corner not cached yet (a batch move solves all of them in one
+// call): none for a move inside the triangle or into one visited before,
+// one for a step into a neighbouring triangle, three for a new constraint
+// or a jump. A new texture point or a removal costs no solve at all. Removing every pushpin springs the texture back to
 // exactly its unconstrained state.
 //
 // Solving. The bending energy's rows are the free vertices, so its matrix
@@ -224,6 +227,12 @@ class DeformationSession {
   // energy only), zero elsewhere.
   const TextureCoords& frozen_bending() const { return frozen_; }
   const SmwConstraintSolver& solver() const { return solver_; }
+  // The solver's cache of unit columns A^-1 e_v (smw_solver.h): a memory
+  // budget in bytes (default 64 MiB; a column is 8 bytes per patch vertex),
+  // and emptying it. Neither changes any result, only the cost of later
+  // moves.
+  void set_column_cache_budget(std::size_t bytes) { solver_.set_column_cache_budget(bytes); }
+  void clear_column_cache() { solver_.clear_column_cache(); }
 
  private:
   struct Constraint {

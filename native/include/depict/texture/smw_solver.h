@@ -29,10 +29,14 @@
 // the unit columns A^-1 e_i of the row's unknowns, kept in a bounded LRU
 // cache (column_cache.h) until the factor changes: a point constraint that
 // moves inside its triangle costs no solve, one that enters a neighbouring
-// triangle solves only the vertex it does not share, and all the unit
-// columns missing in one call are solved together. Each solve has a
-// single-entry right-hand side, whose forward substitution only visits
-// that entry's elimination-tree ancestors (SparseFactorization::
+// triangle sharing an edge with cached ones solves only the vertex it does
+// not share. A row with two or more unknowns missing that has just arrived
+// on them (a new constraint, or a fast drag that jumped a triangle) is
+// solved directly instead, one solve rather than two or three; if it stays
+// on them for the next replace(), its unit columns are solved then. All
+// the solves of one call go in one sparse multi-column solve: their
+// right-hand sides have 1 to 3 entries, whose forward substitution only
+// visits their elimination-tree ancestors (SparseFactorization::
 // solve_sparse). Exact: W_j differs from A^-1 c_j by rounding only.
 //
 // A is given either directly (precompute), or as the product
@@ -160,8 +164,10 @@ class SmwConstraintSolver {
   // A^-1 R for an n by k block R, dense or sparse.
   Eigen::MatrixXd apply_inverse(const Eigen::Ref<const Eigen::MatrixXd>& R) const;
   Eigen::MatrixXd apply_inverse(const SparseMatrix& R) const;
-  // W columns A^-1 c of these (checked) rows, from the unit-column cache.
-  Eigen::MatrixXd row_columns(const std::vector<ConstraintRow>& rows);
+  // W columns A^-1 c of these (checked) rows, from the unit-column cache
+  // or solved directly (see the top of this file); before[j], if given, is
+  // the row that rows[j] replaces.
+  Eigen::MatrixXd row_columns(const std::vector<ConstraintRow>& rows, const std::vector<const ConstraintRow*>& before);
   void factor(const SparseMatrix& M);
   void refactor_columns(const Eigen::Ref<const Eigen::MatrixXd>& B, const std::vector<ConstraintRow>& rows,
                         const Eigen::Ref<const Eigen::MatrixXd>& values);
