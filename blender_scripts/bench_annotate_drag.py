@@ -9,7 +9,9 @@ arm and a spine peel on one leg the way the Annotate tool does on every mouse
 move: handles.drag() from the spec at drag start, write it into the scene
 data, model.rebuild() (native ModelBuilder: only the dragged primitive is
 re-meshed, the others translated) and the Blender mesh update of every part.
-Prints min / median / max per mouse move and the native share.
+Prints min / median / max per mouse move (wall clock), the median process
+CPU time (all threads; less sensitive to other jobs on the machine) and the
+native share.
 """
 
 import argparse
@@ -76,15 +78,16 @@ def drag(addon, an, pid, kind, targets):
     index, item = model.find_primitive(scene, pid)
     start = model.primitive_dict(item)
     builder = model.builder(an, scene)
-    times, natives = [], []
+    times, cpu, natives = [], [], []
     for target in targets:
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         q = handles.drag(an, start, kind, 0, 0, 0.5, target)
         model.set_primitive(model.settings(scene).primitives[index], q)
         result, _ = model.rebuild(an, scene)
         times.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)  # the whole process: Blender's and the surface threads
         natives.append(builder.surfaces_generated)
-    return times, natives
+    return times, cpu, natives
 
 
 def main():
@@ -117,7 +120,7 @@ def main():
     # Native share: the ModelBuilder alone on the same edits.
     for label, pid, kind, targets in (("tilt handle (arm)", 3, "TILT", tilt_targets),
                                       ("spine peel (leg)", 7, "SPINE", peel_targets)):
-        times, generated = drag(name, an, pid, kind, targets)
+        times, cpu, generated = drag(name, an, pid, kind, targets)
         native_times = []
         handles = importlib.import_module(name + ".annotate.handles")
         schema = importlib.import_module(name + ".annotate.schema")
@@ -134,7 +137,8 @@ def main():
         ms = [1000 * t for t in times]
         nms = [1000 * t for t in native_times]
         print(f"{label}: {len(ms)} moves, end to end min {min(ms):.2f} / median {statistics.median(ms):.2f} / "
-              f"max {max(ms):.2f} ms; native ModelBuilder.build median {statistics.median(nms):.2f} ms; "
+              f"max {max(ms):.2f} ms (process CPU median {1000 * statistics.median(cpu):.2f} ms); "
+              f"native ModelBuilder.build median {statistics.median(nms):.2f} ms; "
               f"surfaces re-meshed per move: {generated[-1]}")
 
 

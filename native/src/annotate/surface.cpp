@@ -353,18 +353,27 @@ Vector3d SmoothedDistanceField::trace(const Vector3d& start, const Vector3d& ini
     // Midpoint rule; the field at the step's end is checked too, so a step
     // cannot jump over a place where it turns sharply (where two branches
     // of the spine meet), and is reused as the next step's start.
-    coherence = 1.0;
-    const Vector3d f2 = field(x + 0.5 * h * f1);
-    const Vector3d f3 = field(x + h * f2);
-    evaluations += 2;
     // Where branches of the spine compete (lower coherence) the curves of
     // both sides come close: integrate three times more carefully there.
-    const double tolerance =
-        coherence >= options.slow_coherence + 0.2 ? options.turn_tolerance : options.turn_tolerance / 3.0;
+    auto tolerance_at = [&](double c) {
+      return c >= options.slow_coherence + 0.2 ? options.turn_tolerance : options.turn_tolerance / 3.0;
+    };
+    coherence = 1.0;
+    const Vector3d f2 = field(x + 0.5 * h * f1);
+    evaluations += 2;  // the step's budget, whether or not f3 is needed
     // On the first step f1 is `initial`, not a field value (the field's
     // direction near a polyline joint differs from it a little): only the
     // second half is compared.
-    const double change = first ? (f3 - f2).norm() : std::max((f2 - f1).norm(), (f3 - f2).norm());
+    const double first_half = first ? 0.0 : (f2 - f1).norm();
+    // The tolerance only falls with f3's coherence, so a first half that
+    // already turns too much rejects the step without evaluating f3.
+    if (first_half > tolerance_at(coherence) && h > min_step) {
+      h = std::max(0.5 * h, min_step);
+      continue;
+    }
+    const Vector3d f3 = field(x + h * f2);
+    const double tolerance = tolerance_at(coherence);
+    const double change = std::max(first_half, (f3 - f2).norm());
     if (change > tolerance && h > min_step) {
       h = std::max(0.5 * h, min_step);
       continue;
