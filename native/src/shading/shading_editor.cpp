@@ -268,7 +268,8 @@ struct ShadingEditor::Impl {
     std::vector<Highlight> highlights;
     StrokeResult result;
   } last;
-  StrokeSolver apply_solver, preview_solver;
+  StrokeSolver apply_solver;
+  StrokeSolver preview_solver{SolveMode::kPreview};
 
   // One full stroke computation on `current`; fills last if ctx.
   StrokeResult run(const Eigen::Ref<const Curve2>& points, const StrokeAttributes& attributes, const Camera& camera,

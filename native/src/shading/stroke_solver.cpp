@@ -181,6 +181,7 @@ std::vector<int> region_of_interest(const Eigen::Ref<const Vertices>& V, const E
 }
 
 struct StrokeSolver::Data {
+  SolveMode mode = SolveMode::kExact;
   Vertices V0;
   Eigen::Matrix3d to_camera = Eigen::Matrix3d::Identity();  // rows right, up, forward
   bool perspective = false;
@@ -248,7 +249,7 @@ SparseMatrix lower_pattern(const SparseMatrix& A) {
 
 }  // namespace
 
-StrokeSolver::StrokeSolver() : data_(std::make_unique<Data>()) {}
+StrokeSolver::StrokeSolver(SolveMode mode) : data_(std::make_unique<Data>()) { data_->mode = mode; }
 StrokeSolver::~StrokeSolver() = default;
 StrokeSolver::StrokeSolver(StrokeSolver&&) noexcept = default;
 StrokeSolver& StrokeSolver::operator=(StrokeSolver&&) noexcept = default;
@@ -434,17 +435,30 @@ void StrokeSolver::precompute(const Eigen::Ref<const Vertices>& V, const Eigen::
     // Midpoint rows act on right and up only (P = I - f f^T in camera frame).
     const SparseMatrix MtM = SparseMatrix(C_mid.transpose()) * C_mid;
     const auto tb = std::chrono::steady_clock::now();
-    SparseMatrix A_z = Q + d.weight * CtC + 0.0 * MtM + reg * I;
+    const bool preview = d.mode == SolveMode::kPreview;
     SparseMatrix A_xy = Q + d.weight * CtC + d.weight * MtM + reg * I;
-    A_z.makeCompressed();
     A_xy.makeCompressed();
+    SparseMatrix A_z;
+    if (!preview) {
+      A_z = Q + d.weight * CtC + 0.0 * MtM + reg * I;  // same pattern as A_xy
+      A_z.makeCompressed();
+    }
     SparseMatrix pattern = lower_pattern(A_xy);
     d.timings.build += seconds_since(tb);
     const solver::FactorizationBackend backend = backend_for(N);
     if (d.fact_xy.backend() != backend) d.fact_xy = solver::SparseFactorization(backend);
-    if (d.fact_z.backend() != backend) d.fact_z = solver::SparseFactorization(backend);
-    const bool reuse = d.have_analysis && same_pattern(pattern, d.analyzed_pattern) &&
-                       d.fact_xy.analyzed() && d.fact_z.analyzed();
+    if (!preview && d.fact_z.backend() != backend) d.fact_z = solver::SparseFactorization(backend);
+    const bool reuse = d.have_analysis && same_pattern(pattern, d.analyzed_pattern) && d.fact_xy.analyzed() &&
+                       (preview || d.fact_z.analyzed());
+    if (preview) {
+      // The forward coordinate is solved with the right/up system (header).
+      factor(d.fact_xy, A_xy, !reuse);
+      d.reused = reuse;
+      d.analyzed_pattern = std::move(pattern);
+      d.have_analysis = true;
+      d.ready = true;
+      return;
+    }
     // The two factorizations are independent (separate CHOLMOD workspaces):
     // run the forward one on a second thread, each with one BLAS thread.
     const SingleBlasThread single_blas;
@@ -549,8 +563,12 @@ Vertices StrokeSolver::solve(const ConstraintTargets& targets) {
   const Eigen::MatrixXd B = d.weight * (d.C_full.transpose() * tau);  // N x 3
   Eigen::MatrixXd D(N, 3);
   if (!d.perspective) {
-    D.leftCols(2) = d.fact_xy.solve(B.leftCols(2));
-    D.col(2) = d.fact_z.solve(B.col(2));
+    if (d.mode == SolveMode::kPreview) {
+      D = d.fact_xy.solve(B);
+    } else {
+      D.leftCols(2) = d.fact_xy.solve(B.leftCols(2));
+      D.col(2) = d.fact_z.solve(B.col(2));
+    }
   } else {
     Eigen::VectorXd b(3 * N);
     for (int i = 0; i < N; ++i) b.segment<3>(3 * i) = B.row(i).transpose();

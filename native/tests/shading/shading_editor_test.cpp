@@ -779,5 +779,27 @@ TEST(ShadingEditor, PreviewDoesNotChangeTheMesh) {
   EXPECT_EQ(editor.stroke_count(), 0);
 }
 
+TEST(ShadingEditor, PreviewShadesLikeTheAppliedStroke) {
+  // The preview solves the forward coordinate with the right/up system (one
+  // factorization): the crossing points keep their depth, the surface moves
+  // differently in depth, and its image stays that of the exact solve.
+  FlatPatch s;
+  s.shading.light = Eigen::Vector3d(0.3, 0.0, 1.0).normalized();
+  for (const double softness : {0.0, 0.5}) {
+    s.attributes.softness = softness;
+    StrokeOptions options;
+    options.refine = false;  // as the preview
+    ShadingEditor editor(s.mesh.V, s.mesh.F);
+    const StrokeResult preview = editor.preview_stroke(s.stroke, s.attributes, s.camera, s.shading, options);
+    const StrokeResult exact = editor.apply_stroke(s.stroke, s.attributes, s.camera, s.shading, options);
+    ASSERT_EQ(preview.roi, exact.roi);
+    EXPECT_GT((preview.V - exact.V).col(2).cwiseAbs().maxCoeff(), 1e-6) << "the depth differs";
+    const Eigen::VectorXd a = vertex_intensities(preview.V, preview.F, s.camera, s.shading);
+    const Eigen::VectorXd b = vertex_intensities(exact.V, exact.F, s.camera, s.shading);
+    EXPECT_LT((a - b).cwiseAbs().maxCoeff(), 0.01) << "softness " << softness;
+    EXPECT_GT((b - vertex_intensities(s.mesh.V, s.mesh.F, s.camera, s.shading)).cwiseAbs().maxCoeff(), 0.1);
+  }
+}
+
 }  // namespace
 }  // namespace depict::shading

@@ -96,7 +96,9 @@ class ShadingEditor {
                             const Camera& camera, const ShadingModel& shading, const StrokeOptions& options = {});
 
   // The same computation without changing the session's mesh (live
-  // preview while drawing). Refinement is skipped for speed.
+  // preview while drawing). Refinement is skipped for speed, and the
+  // solve is StrokeSolver's preview mode (one factorization; normals
+  // within a few thousandths of the exact solve's).
   StrokeResult preview_stroke(const Eigen::Ref<const Curve2>& points, const StrokeAttributes& attributes,
                               const Camera& camera, const ShadingModel& shading, const StrokeOptions& options = {});
 
