@@ -6,6 +6,10 @@
 //
 //   build/native/depict_bench --benchmark_filter='Factorization|StreamRead'
 //
+// BM_FactorizationSolveSparse: the same solve for unit-vector right-hand
+// sides through solve_sparse() (forward substitution on the elimination-tree
+// reach only).
+//
 // Counters: factor_nnz (stored entries of L), factor_MB (bytes of L read by
 // one triangular solve: 8-byte values and 4-byte row indices), GBps
 // (2 * factor_MB per solve, forward and back substitution, over the CPU
@@ -91,6 +95,33 @@ void BM_FactorizationSolve(benchmark::State& state) {
                                               benchmark::Counter::kIsRate);
 }
 
+// solve_sparse() on unit vectors e_v (what a texture constraint's unit
+// column costs), k of them at once, at vertices spread over the grid; the
+// counter forward_share is the fraction of the factor's columns the sparse
+// forward substitutions visited (1 for a dense solve).
+void BM_FactorizationSolveSparse(benchmark::State& state) {
+  const SparseMatrix& A = bending_system(side_of(state));
+  const auto columns = static_cast<Eigen::Index>(state.range(2));
+  SparseFactorization solver(backend_of(state));
+  solver.compute(A);
+  std::vector<SparseMatrix> unit_blocks;
+  for (Eigen::Index v0 = 0; v0 < 16; ++v0) {
+    SparseMatrix E(A.rows(), columns);
+    for (Eigen::Index c = 0; c < columns; ++c) E.insert((v0 * 7919 + c * 104729) % A.rows(), c) = 1.0;
+    unit_blocks.push_back(E);
+  }
+  std::size_t i = 0;
+  double visited = 0.0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(solver.solve_sparse(unit_blocks[i++ % unit_blocks.size()]));
+    visited += static_cast<double>(solver.last_forward_columns());
+  }
+  set_counters(state, solver);
+  state.counters["columns"] = static_cast<double>(columns);
+  state.counters["forward_share"] =
+      visited / static_cast<double>(state.iterations()) / static_cast<double>(A.rows() * columns);
+}
+
 void backends_and_sizes(benchmark::internal::Benchmark* b) {
   for (int backend = 0; backend < 3; ++backend)
     for (int side : {100, 316}) b->Args({backend, side});
@@ -104,6 +135,7 @@ void backends_sizes_columns(benchmark::internal::Benchmark* b) {
 
 BENCHMARK(BM_FactorizationAnalyze)->Apply(backends_and_sizes)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", fastest);
 BENCHMARK(BM_FactorizationFactorize)->Apply(backends_and_sizes)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", fastest);
+BENCHMARK(BM_FactorizationSolveSparse)->Apply(backends_sizes_columns)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", fastest);
 BENCHMARK(BM_FactorizationSolve)->Apply(backends_sizes_columns)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", fastest);
 
 // Sequential read bandwidth: sums a buffer of range(0) MB of doubles with
