@@ -129,12 +129,23 @@ TEST(SmwConstraintSolver, RefactorizeKeepsPatternAndRecomputesColumns) {
   EXPECT_LT((s.solve() - dense_kkt(A, B, rows, D)).cwiseAbs().maxCoeff(), 1e-11);
 }
 
+// A = F diag(d)^-1 F with F = spd_matrix(n), and a random B (n by 2).
+struct ProductSystem {
+  SparseMatrix F, A;
+  Eigen::VectorXd d;
+  Eigen::MatrixXd B;
+  explicit ProductSystem(int n)
+      : F(spd_matrix(n)), d(Eigen::VectorXd::LinSpaced(n, 0.5, 2.0)), B(Eigen::MatrixXd::Random(n, 2)) {
+    A = F * d.cwiseInverse().asDiagonal() * F;
+  }
+};
+
 TEST(SmwConstraintSolver, ProductFormMatchesDenseKkt) {
-  const int n = 25;
-  const SparseMatrix F = spd_matrix(n);
-  const Eigen::VectorXd d = Eigen::VectorXd::LinSpaced(n, 0.5, 2.0);
-  const SparseMatrix A = F * d.cwiseInverse().asDiagonal() * F;
-  const Eigen::MatrixXd B = Eigen::MatrixXd::Random(n, 2);
+  const ProductSystem sys(25);
+  const SparseMatrix& F = sys.F;
+  const SparseMatrix& A = sys.A;
+  const Eigen::VectorXd& d = sys.d;
+  const Eigen::MatrixXd& B = sys.B;
   SmwConstraintSolver s;
   s.precompute_product(F, d, B);
   std::vector<ConstraintRow> rows = {row3(3, 0.2, 4, 0.5, 5, 0.3), row3(15, 0.1, 16, 0.1, 17, 0.8)};
@@ -152,18 +163,14 @@ TEST(SmwConstraintSolver, ProductFormMatchesDenseKkt) {
 // directly (one solve), its unit columns once it moves on the same
 // unknowns, and then only the unknown that enters a row is solved.
 TEST(SmwConstraintSolver, CachedUnitColumnsMatchTheKktAlongAWalk) {
-  const int n = 60;
-  const SparseMatrix F = spd_matrix(n);
-  const Eigen::VectorXd d = Eigen::VectorXd::LinSpaced(n, 0.5, 2.0);
-  const SparseMatrix A = F * d.cwiseInverse().asDiagonal() * F;
-  const Eigen::MatrixXd B = Eigen::MatrixXd::Random(n, 2);
+  const ProductSystem sys(60);
   for (bool product : {false, true}) {
     SCOPED_TRACE(product ? "product form" : "direct");
     SmwConstraintSolver s;
     if (product)
-      s.precompute_product(F, d, B);
+      s.precompute_product(sys.F, sys.d, sys.B);
     else
-      s.precompute(A, B);
+      s.precompute(sys.A, sys.B);
     std::vector<ConstraintRow> rows = {row3(40, 0.3, 41, 0.3, 42, 0.4), row3(2, 0.2, 3, 0.5, 4, 0.3)};
     Eigen::MatrixXd D(2, 2);
     D << 0.3, -0.2, 1.0, 0.5;
@@ -179,7 +186,7 @@ TEST(SmwConstraintSolver, CachedUnitColumnsMatchTheKktAlongAWalk) {
       D.row(1) << 1.0 + 0.01 * step, 0.5 - 0.02 * step;
       s.replace({1}, {rows[1]}, D.row(1));
       EXPECT_EQ(s.factor_solves() - before, step == 0 ? 3 : step % 3 == 0 ? 1 : 0) << "step " << step;
-      EXPECT_LT((s.solve() - dense_kkt(A, B, rows, D)).cwiseAbs().maxCoeff(), 1e-10) << "step " << step;
+      EXPECT_LT((s.solve() - dense_kkt(sys.A, sys.B, rows, D)).cwiseAbs().maxCoeff(), 1e-10) << "step " << step;
     }
     // W columns formed: two adds and 30 replacements, whatever the solves.
     EXPECT_EQ(s.column_solves(), 32);
@@ -189,7 +196,7 @@ TEST(SmwConstraintSolver, CachedUnitColumnsMatchTheKktAlongAWalk) {
     rows[1] = row3(5, 0.2, 6, 0.3, 7, 0.5);
     s.replace({1}, {rows[1]}, D.row(1));
     EXPECT_EQ(s.factor_solves(), before);
-    EXPECT_LT((s.solve() - dense_kkt(A, B, rows, D)).cwiseAbs().maxCoeff(), 1e-10);
+    EXPECT_LT((s.solve() - dense_kkt(sys.A, sys.B, rows, D)).cwiseAbs().maxCoeff(), 1e-10);
   }
 }
 
