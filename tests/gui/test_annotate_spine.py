@@ -272,7 +272,7 @@ def scenario():
     yield SETTLE
     radius = 0.8 * 70.0 / (to_region((1.0, 0.0)) - to_region((0.0, 0.0))).length  # inside the canvas circle
     corners = [spine_point + radius * Vector((math.cos(a), math.sin(a))) for a in (0.0, 2.1, 4.2)]
-    triangle = [corners[k // 6].lerp(corners[(k // 6 + 1) % 3], (k % 6) / 6) for k in range(18)] + [corners[0]]
+    triangle = [corners[k // 3].lerp(corners[(k // 3 + 1) % 3], (k % 3) / 3) for k in range(9)] + [corners[0]]
     yield from mouse.move_to(to_region(triangle[0]))
     yield from mouse.event('LEFTMOUSE', 'PRESS')
     for q in triangle[1:-1]:

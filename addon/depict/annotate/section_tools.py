@@ -74,7 +74,18 @@ class _Region:
         return tool.world_per_pixel(self.region, self.rv3d, (self.region.width / 2, self.region.height / 2))
 
 
-class _Modal:
+class _ToolOperator(tool.ViewportOperator):
+    """invoke() checks for the native core, finds the main region, then calls
+    ``begin(context, event, an, view)`` (``an`` = ``depict_native.annotate``, ``view`` a _Region)."""
+
+    def invoke(self, context, event):
+        core = native.require(self)
+        if core is None:
+            return {'CANCELLED'}
+        return self.begin(context, event, core.annotate, _Region(context))
+
+
+class _Modal(_ToolOperator):
     """Status/header hints and the POST_VIEW draw handler of a modal interaction, removed on every exit."""
 
     def _start(self, context, draw):
@@ -87,22 +98,13 @@ class _Modal:
         self._hint_set(context)
 
     def _hint_set(self, context, extra=""):
-        text = self._hint() + (f"    ({extra})" if extra else "")
-        if context.area is not None:
-            context.area.header_text_set(text)
-            context.area.tag_redraw()
-        if context.workspace is not None:
-            context.workspace.status_text_set(text)
+        tool.show_hint(context, self._hint() + (f"    ({extra})" if extra else ""))
 
     def _cleanup(self, context):
         if getattr(self, "_handler", None) is not None:
             bpy.types.SpaceView3D.draw_handler_remove(self._handler, 'WINDOW')
             self._handler = None
-        if context.area is not None:
-            context.area.header_text_set(None)
-            context.area.tag_redraw()
-        if context.workspace is not None:
-            context.workspace.status_text_set(None)
+        tool.show_hint(context, None)
 
     def cancel(self, context):
         self._cleanup(context)
@@ -119,16 +121,9 @@ class DEPICT_OT_draw_cross_section(_Modal, bpy.types.Operator):
     t: bpy.props.FloatProperty(name="t", min=0.0, max=1.0, default=0.5,
                                description="Where on the spine (with an id)")
 
-    @classmethod
-    def poll(cls, context):
-        return context.area is not None and context.area.type == 'VIEW_3D' and context.mode == 'OBJECT'
-
-    def invoke(self, context, event):
-        core = native.require(self)
-        if core is None:
-            return {'CANCELLED'}
-        self._an, self._view = core.annotate, _Region(context)
-        xy, scale = self._view.xy(event), self._view.scale()
+    def begin(self, context, event, an, view):
+        self._an, self._view = an, view
+        xy, scale = view.xy(event), view.scale()
         if xy is None or scale is None:
             self.report({'WARNING'}, "Look at the drawing (camera or top view) to draw a cross-section")
             return {'CANCELLED'}
@@ -216,16 +211,9 @@ class DEPICT_OT_pick_sections(_Modal, bpy.types.Operator):
         ('ACTIVE', "Active", "Start with the active primitive's cross-section at the edit t"),
         ('NONE', "None", "Start with nothing picked")))
 
-    @classmethod
-    def poll(cls, context):
-        return context.area is not None and context.area.type == 'VIEW_3D' and context.mode == 'OBJECT'
-
-    def invoke(self, context, event):
-        core = native.require(self)
-        if core is None:
-            return {'CANCELLED'}
-        self._an, self._view = core.annotate, _Region(context)
-        self._scale = self._view.scale()
+    def begin(self, context, event, an, view):
+        self._an, self._view = an, view
+        self._scale = view.scale()
         if self._scale is None:
             self.report({'WARNING'}, "Look at the drawing (camera or top view) to pick cross-sections")
             return {'CANCELLED'}
@@ -294,27 +282,19 @@ class DEPICT_OT_pick_sections(_Modal, bpy.types.Operator):
 _menu_handle = {}  # the handle under the mouse at the last right click: {"kind", "index"}
 
 
-class DEPICT_OT_annotate_context_menu(bpy.types.Operator):
+class DEPICT_OT_annotate_context_menu(_ToolOperator, bpy.types.Operator):
     """The Annotate tool's context menu for the cross-section under the mouse (cross-sections, handles,
     same tilt / scale)"""
     bl_idname = "depict.annotate_context_menu"
     bl_label = "Annotate Context Menu"
     bl_options = {'REGISTER'}
 
-    @classmethod
-    def poll(cls, context):
-        return context.area is not None and context.area.type == 'VIEW_3D' and context.mode == 'OBJECT'
-
-    def invoke(self, context, event):
-        core = native.require(self)
-        if core is None:
-            return {'CANCELLED'}
-        view = _Region(context)
+    def begin(self, context, event, an, view):
         xy, scale = view.xy(event), view.scale()
         _menu_handle.clear()
         if xy is not None and scale is not None:
             s = model.settings(context.scene)
-            hit = handles.section_at(core.annotate, _primitives(context.scene), xy, tool.PICK_RADIUS_PX * scale)
+            hit = handles.section_at(an, _primitives(context.scene), xy, tool.PICK_RADIUS_PX * scale)
             if hit is not None:
                 s.active_primitive, s.edit_t = hit[0], hit[1]
                 if hit[2] is not None:

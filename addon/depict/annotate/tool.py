@@ -264,7 +264,24 @@ class _StatusReports:
         self.op.report({'WARNING'} if 'ERROR' in type else type, message)
 
 
-class DEPICT_OT_annotate_stroke(bpy.types.Operator):
+def show_hint(context, text):
+    """A modal interaction's hint in the area's header and in the status bar; None clears both."""
+    if context.area is not None:
+        context.area.header_text_set(text)
+        context.area.tag_redraw()
+    if context.workspace is not None:
+        context.workspace.status_text_set(text)
+
+
+class ViewportOperator:
+    """Base of the Annotate tool's operators: they work in a 3D viewport in Object Mode."""
+
+    @classmethod
+    def poll(cls, context):
+        return context.area is not None and context.area.type == 'VIEW_3D' and context.mode == 'OBJECT'
+
+
+class DEPICT_OT_annotate_stroke(ViewportOperator, bpy.types.Operator):
     """Draw a primitive (open stroke: cylinder, closed stroke: ellipsoid) or drag one of its handles"""
     bl_idname = "depict.annotate_stroke"
     bl_label = "Annotate Stroke"
@@ -276,10 +293,6 @@ class DEPICT_OT_annotate_stroke(bpy.types.Operator):
                                        description="Redraw part of the nearest cylinder's spine")
     symmetric: bpy.props.BoolProperty(name="Symmetric", options={'SKIP_SAVE'},
                                       description="Scale handles: keep the spine, move both silhouettes")
-
-    @classmethod
-    def poll(cls, context):
-        return context.area is not None and context.area.type == 'VIEW_3D' and context.mode == 'OBJECT'
 
     def invoke(self, context, event):
         core = native.require(self)
@@ -312,8 +325,7 @@ class DEPICT_OT_annotate_stroke(bpy.types.Operator):
             self._points = [xy]
             self._hint = {'CONNECT': _CONNECT_HINT, 'OVERSKETCH': _OVERSKETCH_HINT}.get(self._mode, _STROKE_HINT)
             self._handler = bpy.types.SpaceView3D.draw_handler_add(self._draw_stroke, (), 'WINDOW', 'POST_VIEW')
-        context.area.header_text_set(self._hint)
-        context.workspace.status_text_set(self._hint)
+        show_hint(context, self._hint)
         context.window_manager.modal_handler_add(self)
         return {'RUNNING_MODAL'}
 
@@ -325,11 +337,7 @@ class DEPICT_OT_annotate_stroke(bpy.types.Operator):
         if self._handler is not None:
             bpy.types.SpaceView3D.draw_handler_remove(self._handler, 'WINDOW')
             self._handler = None
-        if context.area is not None:
-            context.area.header_text_set(None)
-            context.area.tag_redraw()
-        if context.workspace is not None:
-            context.workspace.status_text_set(None)
+        show_hint(context, None)
 
     def _restore(self, context):
         _i, item = model.find_primitive(context.scene, self._start["id"])
