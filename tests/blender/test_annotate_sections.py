@@ -183,6 +183,16 @@ def test_panel_and_context_menu_reach_every_section_edit(addon):
     items = [name for kind, name in menu.log if kind == "operator"]
     assert items.count("depict.edit_handles") == 3 and items.count("depict.pick_sections") == 2
     assert "depict.draw_cross_section" in items
+    s.active_primitive = 0  # the body ellipsoid: its fitted ellipse is editable
+    recorder = LayoutRecorder()
+    bpy.types.DEPICT_PT_annotate.draw(SimpleNamespace(layout=recorder), bpy.context)
+    props = [name for kind, name in recorder.log if kind == "prop"]
+    assert {"major", "minor", "angle", "tilt", "depth"} <= set(props)
+    V0, _ = mesh_arrays(addon, part(1))
+    s.primitives[0].minor *= 0.8  # the panel's path: the property update rebuilds
+    V1, _ = mesh_arrays(addon, part(1))
+    assert np.abs(V1 - V0).max() > 0.01
+    s.active_primitive = 1
     palette = LayoutRecorder()
     bpy.types.DEPICT_MT_section_palette.draw(SimpleNamespace(layout=palette), bpy.context)
     assert [name for kind, name in palette.log if kind == "operator"] == ["depict.edit_section_key"] * 5

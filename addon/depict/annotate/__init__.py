@@ -115,7 +115,8 @@ def draw_panel(layout, context):
         if p.kind == 'CYLINDER':
             draw_cylinder(col, s, p, model.primitive_dict(p))
         else:
-            col.prop(p, "tilt")
+            for key in ("major", "minor", "angle", "tilt"):  # the fitted ellipse, editable after the stroke
+                col.prop(p, key)
         col.prop(p, "depth")
 
     layout.label(text=f"Annotations ({len(s.annotations)})")
