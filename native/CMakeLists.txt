@@ -10,6 +10,7 @@
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMesh REQUIRED)
+find_package(Threads REQUIRED)
 # Multi-touch input (include/depict/touch): libevdev reads /dev/input/event*.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBEVDEV REQUIRED IMPORTED_TARGET libevdev)
@@ -41,7 +42,7 @@ get_target_property(_om_inc OpenMeshCore INTERFACE_INCLUDE_DIRECTORIES)
 target_include_directories(depict_core SYSTEM PUBLIC ${_eigen_inc} ${_om_inc})
 target_compile_definitions(depict_core PUBLIC _USE_MATH_DEFINES)
 target_link_libraries(depict_core
-  PUBLIC Eigen3::Eigen OpenMeshCore depict_cholmod PkgConfig::LIBEVDEV depict_sanitizers ${CMAKE_DL_LIBS}
+  PUBLIC Eigen3::Eigen OpenMeshCore depict_cholmod PkgConfig::LIBEVDEV Threads::Threads depict_sanitizers ${CMAKE_DL_LIBS}
   PRIVATE depict_warnings)
 
 if(DEPICT_BUILD_PYTHON AND NOT DEPICT_SANITIZE)
