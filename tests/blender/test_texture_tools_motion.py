@@ -86,11 +86,13 @@ def test_translate_axis_constraint_and_typed_value(motion, arrays):
     m.toggle_axis('X')
     S = m.motion(1.0)
     np.testing.assert_allclose(S.apply(np.array([0.5, 0.5])), [0.5 - 0.1, 0.5], atol=1e-12)
+    assert m.describe() == "Move (+0.1000, +0.0000) UV"  # the header shows the constrained move
     m.toggle_axis('X')
     assert m.axis is None
     m.toggle_axis('Y')
     m.set_typed(0.25)
     np.testing.assert_allclose(m.motion(1.0).apply(np.array([0.5, 0.5])), [0.5, 0.25], atol=1e-12)
+    assert m.describe().startswith("Move (+0.0000, ")
 
 
 @pytest.mark.parametrize("aspect, scale, angle, mirrored", VIEWS)

@@ -105,15 +105,20 @@ class PlaceMotion:
     def toggle_axis(self, axis):
         self.axis = None if self.axis == axis else axis
 
+    def _constrained_translate(self):
+        """The translation with the other component dropped when X or Y is set."""
+        t = self.translate.copy()
+        if self.axis == 'X':
+            t[1] = 0.0
+        elif self.axis == 'Y':
+            t[0] = 0.0
+        return t
+
     def motion(self, aspect):
         """The coordinate change (arrays.Similarity of image units) that
         session.preview_similarity / apply_similarity take."""
         if self.mode == 'TRANSLATE':
-            t = self.translate.copy()
-            if self.axis == 'X':
-                t[1] = 0.0
-            elif self.axis == 'Y':
-                t[0] = 0.0
+            t = self._constrained_translate()
             return arrays.image_motion(translate=t, pivot=self.pivot_uv, aspect=aspect)
         if self.mode == 'ROTATE':
             # The image turns on the screen the way the mouse turned; in its
@@ -124,11 +129,7 @@ class PlaceMotion:
 
     def describe(self):
         if self.mode == 'TRANSLATE':
-            t = self.translate.copy()
-            if self.axis == 'X':
-                t[1] = 0.0
-            elif self.axis == 'Y':
-                t[0] = 0.0
+            t = self._constrained_translate()
             return f"Move ({t[0]:+.4f}, {t[1]:+.4f}) UV"
         if self.mode == 'ROTATE':
             return f"Rotate {math.degrees(self.angle):+.1f}°"
