@@ -56,3 +56,25 @@ def test_poll_needs_a_mesh_with_a_texture(addon, tmp_path):
     assert bpy.ops.depict.add_texture(filepath=path, face=face, barycentric=bary, height=0.8) == {'FINISHED'}
     for name in OPERATORS:
         assert getattr(bpy.ops.depict, name).poll(), f"{name} does not poll on a textured mesh"
+
+
+def test_tools_need_a_3d_viewport_with_a_main_region(addon, tmp_path):
+    import importlib
+
+    from test_texture_support import window_override
+
+    operators = importlib.import_module(addon.__name__ + ".texture.tools.operators")
+    obj = curved_grid(8)
+    assert operators.viewport_problem(bpy.context) is not None  # no texture yet
+    face, bary = point_above(obj, 0.0, 0.0)
+    path = write_image(tmp_path / "picture.png", 16, 16)
+    assert bpy.ops.depict.add_texture(filepath=path, face=face, barycentric=bary, height=0.8) == {'FINISHED'}
+    assert operators.viewport_problem(bpy.context) == "Use the texture tools in a 3D viewport"
+    with window_override():
+        areas = {area.type: area for area in bpy.context.screen.areas}
+    assert 'VIEW_3D' in areas and 'PROPERTIES' in areas
+    window = bpy.context.window_manager.windows[0]
+    with bpy.context.temp_override(window=window, screen=window.screen, area=areas['PROPERTIES']):
+        assert operators.viewport_problem(bpy.context) == "Use the texture tools in a 3D viewport"
+    with bpy.context.temp_override(window=window, screen=window.screen, area=areas['VIEW_3D']):
+        assert operators.viewport_problem(bpy.context) is None

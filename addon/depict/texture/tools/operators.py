@@ -35,9 +35,15 @@ running = 0              # texture modal operators running (the overlay shows pi
                          # tools' hover circle hides: each draws its own)
 
 
-def mesh_problem(context):
-    """Why the texture tools cannot run here, or None."""
-    return context_checks.mesh_problem(context, needs_texture=True)
+def viewport_problem(context):
+    """Why the texture tools cannot run here (no textured mesh, not in a 3D
+    viewport, or a viewport without a main region), or None."""
+    problem = context_checks.mesh_problem(context, needs_texture=True)
+    if problem is None and (context.area is None or context.area.type != 'VIEW_3D'):
+        problem = "Use the texture tools in a 3D viewport"
+    if problem is None and context_checks.window_region(context.area) is None:
+        problem = "This 3D viewport has no main region"
+    return problem
 
 
 def _set_status(context, text):
@@ -64,9 +70,7 @@ class TextureModal:
         return context_checks.poll_mesh(cls, context, needs_texture=True)
 
     def invoke(self, context, event):
-        problem = mesh_problem(context)
-        if problem is None and (context.area is None or context.area.type != 'VIEW_3D'):
-            problem = "Use the texture tools in a 3D viewport"
+        problem = viewport_problem(context)
         if problem:
             self.report({'WARNING'}, f"{self.bl_label}: {problem}")
             return {'CANCELLED'}
@@ -74,9 +78,6 @@ class TextureModal:
             return {'CANCELLED'}
         self._area = context.area
         self._region = context_checks.window_region(context.area)
-        if self._region is None:
-            self.report({'WARNING'}, "This 3D viewport has no main region")
-            return {'CANCELLED'}
         self._rv3d = context.area.spaces.active.region_3d
         self._obj = context.active_object
         try:
@@ -596,9 +597,7 @@ class DEPICT_OT_texture_radius(bpy.types.Operator):
             context.scene.depict_texture_tools.blend_radius = value
 
     def invoke(self, context, event):
-        problem = mesh_problem(context)
-        if problem is None and (context.area is None or context.area.type != 'VIEW_3D'):
-            problem = "Use the texture tools in a 3D viewport"
+        problem = viewport_problem(context)
         if problem:
             self.report({'WARNING'}, f"Radius: {problem}")
             return {'CANCELLED'}
