@@ -160,6 +160,7 @@ def test_preview_solves_a_band_and_apply_after_it_is_the_exact_stroke(addon):
     band = engine.PREVIEW_BAND_WIDTHS * params.width
     assert moved.any() and distance[moved].max() <= band + 1.0
     assert np.any(distance > band + 10.0), "the patch reaches beyond the band"
+    session.attributes.width = 0.5 * params.width  # as the tool's pressure-width preview leaves it
     outcome, _note = history.apply_and_record(core, obj, params, session=session)
     assert outcome.session is session
     assert outcome.roi_size > np.count_nonzero(distance <= band + 1.0), "the stroke solves its whole ROI"

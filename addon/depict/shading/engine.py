@@ -282,14 +282,13 @@ def apply_stroke(core, mesh, params, group_index=None, session=None):
 
     group_index: index of params.frozen_group among the object's vertex
     groups (None if it has none of that name). session: a Session loaded
-    from ``mesh`` as it is now (new Session or Session.load), or None for a
-    new one. After the stroke the session's editor holds the result (for
-    resolve_last); load it again before its next stroke.
+    from ``mesh`` as it is now and set up for params (a new Session,
+    Session.load or Session.configure), or None for a new one. After the
+    stroke the session's editor holds the result (for resolve_last); load it
+    again before its next stroke.
     """
     if session is None:
         session = Session(core, mesh, params, group_index)
-    else:
-        session.configure(mesh, params, group_index)
     result = session.solve(params.points)
     tris, used, M = session.tris, session.used, session.M
 

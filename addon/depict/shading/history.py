@@ -208,8 +208,10 @@ def apply_and_record(core, obj, params, record=True, session=None):
             note = "the mesh was edited by another tool since the last stroke, so the stroke list starts anew"
     try:
         if session is None or getattr(session, "fingerprint", None) != fingerprint:
-            session = session_for(core, obj, params, fingerprint)
-        outcome = engine.apply_stroke(core, mesh, params, group_index(obj, params.frozen_group), session)
+            session = session_for(core, obj, params, fingerprint)  # loaded and set up for params
+        else:
+            session.configure(mesh, params, group_index(obj, params.frozen_group))  # the preview's settings
+        outcome = engine.apply_stroke(core, mesh, params, session=session)
     except Exception:
         if base is not None:
             bpy.data.meshes.remove(base)
