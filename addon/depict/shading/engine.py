@@ -211,6 +211,7 @@ class Session:
     def __init__(self, core, mesh, params, group_index=None):
         self.core = core
         self.editor = None
+        self.fingerprint = None  # engine.mesh_hash of the loaded mesh, when the caller set it (history)
         self.load(mesh, params, group_index)
 
     def load(self, mesh, params, group_index=None):

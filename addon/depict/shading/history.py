@@ -46,14 +46,18 @@ def _remember(obj, session):
         _last_session[obj.as_pointer()] = (obj.depict_shading.result_hash, session)
 
 
-def _kept_session(obj, fingerprint):
-    """The session kept from obj's last stroke if obj's mesh is still what it left, else None."""
+def _kept_session(obj, fingerprint=None):
+    """The session kept from obj's last stroke if obj's mesh is still what it left, else None.
+
+    fingerprint: engine.mesh_hash(obj.data) if the caller has it (else computed
+    here, only when there is a kept session to check)."""
     cached = _last_session.get(obj.as_pointer())
     if cached is None or not cached[0]:
         return None
     kept_hash, session = cached
-    if (kept_hash != obj.depict_shading.result_hash or kept_hash != fingerprint
-            or session.mesh_pointer != obj.data.as_pointer()):
+    if kept_hash != obj.depict_shading.result_hash or session.mesh_pointer != obj.data.as_pointer():
+        return None
+    if kept_hash != (engine.mesh_hash(obj.data) if fingerprint is None else fingerprint):
         return None
     return session
 
@@ -81,9 +85,8 @@ def session_for(core, obj, params, fingerprint=None):
 
 def keep_session(obj, session):
     """Give back a session of session_for that applied no stroke (a cancelled or failed one)."""
-    if session is not None and getattr(session, "fingerprint", None) == obj.depict_shading.result_hash:
-        _last_session.clear()
-        _last_session[obj.as_pointer()] = (session.fingerprint, session)
+    if session is not None and session.fingerprint == obj.depict_shading.result_hash:
+        _remember(obj, session)
 
 
 def forget_sessions():
@@ -207,7 +210,7 @@ def apply_and_record(core, obj, params, record=True, session=None):
             base = _new_base(mesh)
             note = "the mesh was edited by another tool since the last stroke, so the stroke list starts anew"
     try:
-        if session is None or getattr(session, "fingerprint", None) != fingerprint:
+        if session is None or session.fingerprint != fingerprint:
             session = session_for(core, obj, params, fingerprint)  # loaded and set up for params
         else:
             session.configure(mesh, params, group_index(obj, params.frozen_group))  # the preview's settings
@@ -317,14 +320,12 @@ def resolve_last(core, obj):
     if not len(state.strokes) or not state.strokes[-1].applied:
         return None
     item = state.strokes[-1]
-    cached = _last_session.get(obj.as_pointer())
-    if (cached is None or cached[0] != state.result_hash or engine.mesh_hash(obj.data) != state.result_hash
-            or cached[1].editor.stroke_count == 0):
+    session = _kept_session(obj)
+    if session is None or session.editor.stroke_count == 0:
         return None
     applied = json.loads(item.applied)
     if any(applied[name] != getattr(item, name) for name in _ATTRIBUTES if name not in _TARGET_ONLY):
         return None
-    session = cached[1]
     attributes = engine.stroke_attributes(core, params_of(item))
     try:
         result = session.editor.resolve_last(attributes)
