@@ -115,8 +115,9 @@ def test_silhouette_stroke_folds_the_surface(addon):
     assert obj.depict_shading.strokes[0].kind == 'SILHOUETTE'
 
 
-def test_highlight_motion_moves_the_highlight(addon):
-    # The bump of the native test: 400 pixels per unit, light slightly off the view.
+def gaussian_bump(addon):
+    """The native tests' bump: a Gaussian bump on a 60-cut patch, 400 pixels per unit, and a light
+    slightly off the view. Returns (mesh, camera, shading module, shading model)."""
     obj = flat_patch(cuts=60, frozen_left=False)
     setup_camera(ortho_scale=1.0)
     mesh = obj.data
@@ -124,10 +125,15 @@ def test_highlight_motion_moves_the_highlight(addon):
     V[:, 2] = 0.2 * np.exp(-(V[:, 0] ** 2 + V[:, 1] ** 2) / (2 * 0.12 ** 2))
     mesh.vertices.foreach_set("co", V.astype(np.float32).ravel())
     mesh.update()
-    camera, view, *_ = camera_of(addon)
+    camera, _view, *_ = camera_of(addon)
     sh = native(addon)
     model = sh.ShadingModel()
     model.light = np.array([0.2, 0.0, 1.0]) / np.linalg.norm([0.2, 0.0, 1.0])
+    return mesh, camera, sh, model
+
+
+def test_highlight_motion_moves_the_highlight(addon):
+    mesh, camera, sh, model = gaussian_bump(addon)
 
     def peak():
         tris = addon.bridge.mesh.triangulate(mesh)
@@ -148,17 +154,7 @@ def test_highlight_motion_from_the_highlight_near_the_top(addon):
     # from the apex and a brighter one on the far flank (the one argmax finds). A stroke
     # started on the one near the top moves that one to its end (with refinement, the
     # operator's default); the far one is a different highlight.
-    obj = flat_patch(cuts=60, frozen_left=False)
-    setup_camera(ortho_scale=1.0)
-    mesh = obj.data
-    V = positions(mesh)
-    V[:, 2] = 0.2 * np.exp(-(V[:, 0] ** 2 + V[:, 1] ** 2) / (2 * 0.12 ** 2))
-    mesh.vertices.foreach_set("co", V.astype(np.float32).ravel())
-    mesh.update()
-    camera, view, *_ = camera_of(addon)
-    sh = native(addon)
-    model = sh.ShadingModel()
-    model.light = np.array([0.2, 0.0, 1.0]) / np.linalg.norm([0.2, 0.0, 1.0])
+    mesh, camera, sh, model = gaussian_bump(addon)
 
     def brightest(r0, r1):
         tris = addon.bridge.mesh.triangulate(mesh)
