@@ -9,17 +9,12 @@ import numpy as np
 import pytest
 
 from test_texture_support import (assert_same_state, curved_grid, layer_state, loop_uvs, point_above, positions,
-                                  shown_alpha, texture_api, uv_at, window_override, write_image)
+                                  shown_alpha, texture_api, textured_grid, uv_at, window_override, write_image)
 
 
 @pytest.fixture
 def textured(addon, tmp_path):
-    path = write_image(tmp_path / "picture.png", 64, 32)
-    obj = curved_grid(24)
-    face, bary = point_above(obj, 0.0, 0.0)
-    assert bpy.ops.depict.add_texture(filepath=path, face=face, barycentric=bary, height=0.8,
-                                      up=(0.0, 1.0, 0.0)) == {'FINISHED'}
-    return obj
+    return textured_grid(tmp_path)
 
 
 def P(SurfacePoint, obj, x, y):

@@ -44,6 +44,15 @@ def curved_grid(n=24, name="Curved", triangulate=False, height=0.3):
     return obj
 
 
+def textured_grid(tmp_path, n=24, name="Curved", image_size=(64, 32)):
+    """curved_grid(n) with a texture 0.8 high (aspect of image_size) centred at the origin, upright along +y."""
+    path = write_image(tmp_path / f"{name}.png", *image_size)
+    obj = curved_grid(n, name=name)
+    face, bary = point_above(obj, 0.0, 0.0)
+    assert bpy.ops.depict.add_texture(filepath=path, face=face, barycentric=bary, height=0.8,
+                                      up=(0.0, 1.0, 0.0)) == {'FINISHED'}
+    return obj
+
 def triangles(mesh):
     mesh.calc_loop_triangles()
     n = len(mesh.loop_triangles)

@@ -11,7 +11,7 @@ import bpy
 import numpy as np
 import pytest
 
-from test_texture_support import curved_grid, layer_state, loop_uvs, point_above, shown_alpha, write_image
+from test_texture_support import layer_state, loop_uvs, point_above, shown_alpha, textured_grid
 
 # A touchscreen with pressure: 10 slots, x 0..4000, y 0..2000 (tests/native/test_touch.py SCREEN).
 SCREEN = {
@@ -113,12 +113,7 @@ def rig(addon):
 
 
 def textured(tmp_path, name="Curved", n=16):
-    path = write_image(tmp_path / f"{name}.png", 64, 32)
-    obj = curved_grid(n, name=name)
-    face, bary = point_above(obj, 0.0, 0.0)
-    assert bpy.ops.depict.add_texture(filepath=path, face=face, barycentric=bary, height=0.8,
-                                      up=(0.0, 1.0, 0.0)) == {'FINISHED'}
-    return obj
+    return textured_grid(tmp_path, n, name)
 
 
 def layer(obj):

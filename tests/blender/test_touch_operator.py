@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from test_registration import LayoutRecorder
-from test_texture_support import curved_grid, layer_state, point_above, write_image
+from test_texture_support import layer_state, point_above, textured_grid
 
 PERMISSION = ("Permission denied reading /dev/input/event7. Touch devices belong to the 'input' group: run "
               "`sudo usermod -aG input $USER`, then log out and back in (or reboot). The mouse keeps working "
@@ -27,12 +27,7 @@ def mod(addon, name):
 
 @pytest.fixture
 def textured(addon, tmp_path):
-    path = write_image(tmp_path / "picture.png", 32, 16)
-    obj = curved_grid(12)
-    face, bary = point_above(obj, 0.0, 0.0)
-    assert bpy.ops.depict.add_texture(filepath=path, face=face, barycentric=bary, height=0.8,
-                                      up=(0.0, 1.0, 0.0)) == {'FINISHED'}
-    return obj
+    return textured_grid(tmp_path, 12, image_size=(32, 16))
 
 
 def view3d_override():
