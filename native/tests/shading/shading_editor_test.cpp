@@ -489,14 +489,21 @@ TEST(ShadingEditorHighlights, StrokeStartingOnAHighlightIsRejected) {
   EXPECT_NO_THROW(editor.apply_stroke(fixtures::line({2, 2}, {120, 2}), a, s.camera, s.shading));
 }
 
-TEST(ShadingEditorHighlights, HighlightMotionMovesTheHighlightToTheStrokeEnd) {
-  // A smooth bump on a plane; light slightly off the view so that only the
-  // bump has a point highlight.
+// The highlight tests' surface: a Gaussian bump (height 0.2, sigma 0.12)
+// in the middle of a 60 x 60 grid on the unit square.
+geometry::MeshData gaussian_bump() {
   auto mesh = geometry::grid_mesh(60, 60);
   for (Eigen::Index v = 0; v < mesh.V.rows(); ++v) {
     const double dx = mesh.V(v, 0) - 0.5, dy = mesh.V(v, 1) - 0.5;
     mesh.V(v, 2) = 0.2 * std::exp(-(dx * dx + dy * dy) / (2 * 0.12 * 0.12));
   }
+  return mesh;
+}
+
+TEST(ShadingEditorHighlights, HighlightMotionMovesTheHighlightToTheStrokeEnd) {
+  // A smooth bump on a plane; light slightly off the view so that only the
+  // bump has a point highlight.
+  const auto mesh = gaussian_bump();
   const Camera c = fixtures::top_camera(400.0);
   ShadingModel shading;
   shading.light = Eigen::Vector3d(0.2, 0.0, 1.0).normalized();
@@ -536,11 +543,7 @@ TEST(ShadingEditorHighlights, HighlightMotionMovesTheHighlightToTheStrokeEnd) {
 // that one, not the far one, to the stroke's end, with refinement (the
 // add-on's default) as without.
 TEST(ShadingEditorHighlights, HighlightMotionStartedNearTheTopMovesThatHighlight) {
-  auto mesh = geometry::grid_mesh(60, 60);
-  for (Eigen::Index v = 0; v < mesh.V.rows(); ++v) {
-    const double dx = mesh.V(v, 0) - 0.5, dy = mesh.V(v, 1) - 0.5;
-    mesh.V(v, 2) = 0.2 * std::exp(-(dx * dx + dy * dy) / (2 * 0.12 * 0.12));
-  }
+  const auto mesh = gaussian_bump();
   const Camera c = fixtures::top_camera(400.0);
   ShadingModel shading;
   shading.light = Eigen::Vector3d(0.2, 0.0, 1.0).normalized();
