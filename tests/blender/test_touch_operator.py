@@ -255,3 +255,17 @@ def test_uinput_touchscreen_end_to_end(addon, textured):
             reader.stop()
         fcntl.ioctl(fd, UI_DEV_DESTROY)
         os.close(fd)
+
+
+def test_poll_needs_a_textured_mesh_in_object_mode(addon, tmp_path):
+    obj = bpy.data.objects["Cube"]
+    bpy.context.view_layer.objects.active = obj
+    assert not bpy.ops.depict.touch_texture.poll()  # a mesh without a texture
+    obj = textured_grid(tmp_path, 8)
+    assert bpy.ops.depict.touch_texture.poll()
+    bpy.ops.object.mode_set(mode='EDIT')
+    try:
+        # The texture's UV maps are written to the mesh, which Edit Mode would overwrite.
+        assert not bpy.ops.depict.touch_texture.poll()
+    finally:
+        bpy.ops.object.mode_set(mode='OBJECT')

@@ -12,7 +12,7 @@ import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty
 
 from .. import native
-from ..texture import session as texture_session
+from ..utils import context as context_checks
 from ..texture.tools import draw
 from . import devices, dispatch, mapping
 
@@ -88,12 +88,7 @@ class DEPICT_OT_touch_texture(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        obj = context.active_object
-        if (obj is None or obj.type != 'MESH' or not hasattr(obj.data, "depict_texture")
-                or texture_session.active_layer(obj) is None):
-            cls.poll_message_set("Select a mesh with a Depict texture")
-            return False
-        return True
+        return context_checks.poll_mesh(cls, context, needs_texture=True)
 
     # ---- start
 
