@@ -6,6 +6,7 @@ import contextlib
 
 import bpy
 import numpy as np
+import pytest
 
 from mesh_state import positions
 from test_shading_list import horizontal_stroke
@@ -171,3 +172,26 @@ def test_preview_solves_a_band_and_apply_after_it_is_the_exact_stroke(addon):
     outcome, _note = history.apply_and_record(core, obj, camera_params(addon, obj, points))
     assert outcome.session is not session and outcome.roi_size == roi_size
     np.testing.assert_array_equal(positions(obj.data), previewed)
+
+
+def test_a_cancelled_or_failed_stroke_gives_its_session_back(addon):
+    engine = __import__(addon.__name__ + ".shading.engine", fromlist=["engine"])
+    history = history_of(addon)
+    core = addon.native.load()
+    obj = flat_patch()
+    assert vertical_stroke() == {'FINISHED'}
+    params = camera_params(addon, obj, [(0.45, v) for v in np.linspace(0.1, 0.9, 25)])
+    with counted_editors(addon) as made:
+        session = history.session_for(core, obj, params)  # the tool's press
+        assert len(made) == 0, "the last stroke's session"
+        history.keep_session(obj, session)  # Esc: the stroke being drawn is cancelled
+        assert history.session_for(core, obj, params) is session
+        with pytest.raises(engine.ShadingFailure, match="two points"):
+            history.apply_and_record(core, obj, camera_params(addon, obj, [(0.5, 0.5)]), session=session)
+        assert len(obj.depict_shading.strokes) == 1
+        assert history.session_for(core, obj, params) is session, "the failed stroke gave it back"
+        history.keep_session(obj, session)
+        obj.data.vertices[3].co.z += 0.01  # another tool's edit
+        obj.data.update()
+        assert history.session_for(core, obj, params) is not session
+        assert len(made) == 1
