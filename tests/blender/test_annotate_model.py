@@ -335,12 +335,27 @@ def test_alignment_puts_the_attachment_origin_on_the_sheet(addon):
     assert V[:, 0].mean() == pytest.approx(plane.point[0], abs=1e-4)  # the Blender mesh moved with it
 
 
+def sheet_curve_plane(addon, an, model):
+    """Unit normal of the plane through the overlay's symmetry-sheet curves (tool.sheet_curves), which must
+    be planar: two curves, each of many points."""
+    import importlib
+    tool = importlib.import_module(addon.__name__ + ".annotate.tool")
+    scene = bpy.context.scene
+    P = np.asarray(tool.sheet_curves(scene, model.builder(an, scene).options.segments), dtype=np.float64)
+    assert len(P) >= 20
+    _, sv, vt = np.linalg.svd(P - P.mean(axis=0))
+    assert sv[2] < 1e-4 * sv[0]  # planar
+    return vt[2]
+
+
 def test_symmetry_director_handle_and_cross_section_palette(addon):
     assert bpy.ops.depict.add_cylinder(points=points_arg(line_stroke((200, 500), (800, 500)))) == {'FINISHED'}
     d = only_primitive(addon)
     an, model = annotate(addon), model_module(addon)
     before, _ = model.rebuild(an, bpy.context.scene)
     assert abs(before.parts[0].symmetry.normal[2]) > 0.99  # director in the image plane: the sheet is z = 0
+    sheet_normal_z = lambda: abs(sheet_curve_plane(addon, an, model)[2])  # noqa: E731
+    assert sheet_normal_z() > 0.999  # the drawn sheet curves lie on that sheet
     mid = np.zeros(2)  # spine(0.5): the stroke is symmetric about the drawing's centre
     s = d["scale_handles"][0]["scale"]
     assert bpy.ops.depict.drag_handle(primitive_id=d["id"], handle='DIRECTOR', index=0,
@@ -349,6 +364,7 @@ def test_symmetry_director_handle_and_cross_section_palette(addon):
     assert e["director_handles"][0]["angle"] == pytest.approx(1.0, abs=1e-5)
     after, _ = model.rebuild(an, bpy.context.scene)
     assert abs(after.parts[0].symmetry.normal[2]) == pytest.approx(math.cos(1.0), abs=1e-3)  # the sheet turned
+    assert sheet_normal_z() == pytest.approx(math.cos(1.0), abs=1e-3)  # and its drawn curves with it
     # the palette: a square cross-section along the whole cylinder
     p = settings().primitives[0]
     assert p.section_shape == 'CIRCLE'
