@@ -320,11 +320,11 @@ def resolve_last(core, obj):
     if not len(state.strokes) or not state.strokes[-1].applied:
         return None
     item = state.strokes[-1]
-    session = _kept_session(obj)
-    if session is None or session.editor.stroke_count == 0:
-        return None
     applied = json.loads(item.applied)
     if any(applied[name] != getattr(item, name) for name in _ATTRIBUTES if name not in _TARGET_ONLY):
+        return None  # before _kept_session's mesh hash: the replay hashes the mesh too
+    session = _kept_session(obj)
+    if session is None or session.editor.stroke_count == 0:
         return None
     attributes = engine.stroke_attributes(core, params_of(item))
     try:
