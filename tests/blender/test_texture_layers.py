@@ -244,6 +244,26 @@ def test_image_that_fails_to_load_changes_nothing(addon, tmp_path, case):
     assert set(bpy.data.images.keys()) == images_before and len(obj.data.materials) == 0
 
 
+
+def test_a_texture_that_fails_half_way_leaves_nothing_behind(addon, picture, tmp_path, monkeypatch):
+    session, _ = texture_api(addon)
+    obj = curved_grid(16)
+    assert add(obj, picture) == {'FINISHED'}
+    first = layer_state(obj)
+    uv_maps, images_before = obj.data.uv_layers.keys(), set(bpy.data.images.keys())
+
+    def fail(*args, **kwargs):
+        raise session.TextureOperationError("injected failure")
+
+    # After the UV map and the mask of the second texture exist.
+    monkeypatch.setattr(session.LiveSession, "from_layer", fail)
+    with pytest.raises(RuntimeError, match="injected failure"):
+        add(obj, write_image(tmp_path / "second.png", 32, 32))
+    settings = obj.data.depict_texture
+    assert len(settings.layers) == 1 and settings.active_index == 0
+    assert obj.data.uv_layers.keys() == uv_maps and set(bpy.data.images.keys()) == images_before
+    assert_same_state(layer_state(obj), first)
+
 def test_pick_that_misses_and_patch_that_is_not_a_disk(addon, picture):
     obj = curved_grid(8)
     with pytest.raises(RuntimeError, match="Nothing of 'Curved' is under"):

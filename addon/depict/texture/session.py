@@ -979,15 +979,14 @@ def add_texture(obj, image, point, height=0.0, up=None, mask_side=images.DEFAULT
 
     s = mesh.depict_texture
     uid = s.next_uid
-    layer = s.layers.add()
+    layer = s.layers.add()  # the last one
     try:
         _fill_layer(core, geo, obj, layer, uid, image, aspect, patch, uv, mask_side)
     except Exception:
         # Nothing of a half-added texture stays behind.
-        index = next(i for i, candidate in enumerate(s.layers) if candidate.uid == uid or candidate.uid == 0)
         mask, uv_name = layer.mask, layer.uv_map
         _sessions.pop((mesh.as_pointer(), uid), None)
-        s.layers.remove(index)
+        s.layers.remove(len(s.layers) - 1)
         if uv_name and uv_name in mesh.uv_layers:
             mesh.uv_layers.remove(mesh.uv_layers[uv_name])
         if mask is not None and mask.users == 0:
