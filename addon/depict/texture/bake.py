@@ -47,7 +47,8 @@ def _smart_project(context, obj, uv_name, island_margin):
 
 
 def _colour_source(material):
-    """(socket or None, constant RGBA): what a material shows as its colour.
+    """(output node or None, colour socket or None, constant RGBA): the
+    material's output and what it shows as its colour.
 
     The Principled BSDF feeding the output's Surface gives it: the socket
     linked to its Base Color, else that input's value; a material without
