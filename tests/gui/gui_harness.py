@@ -81,6 +81,34 @@ def override(view=largest_view3d):
     return bpy.context.temp_override(window=window(), area=area, region=region)
 
 
+def enable_addon():
+    """Viewport settings for quick, deterministic redraws, then the add-on
+    enabled with its native core loaded; returns the native module wrapper."""
+    import addon_utils
+    prefs = bpy.context.preferences
+    prefs.view.smooth_view = 0  # view changes happen at once, not animated
+    # No progressive anti-aliasing: on Xvfb's software GL each redraw would
+    # be followed by several more sample passes.
+    prefs.system.viewport_aa = 'OFF'
+    addon_utils.enable("depict", default_set=True, handle_error=None)
+    from depict import native
+    check(native.problem() is None, f"native core loads in Blender ({native.problem()})")
+    return native
+
+
+def bind_key(idname, key):
+    """Bind ``key`` to operator ``idname`` in the add-on keymap of the 3D View."""
+    keymap = bpy.context.window_manager.keyconfigs.addon.keymaps.new(name="3D View", space_type='VIEW_3D')
+    keymap.keymap_items.new(idname, key, 'PRESS')
+
+
+def set_tool(idname, view=largest_view3d):
+    with override(view):
+        bpy.ops.wm.tool_set_by_id(name=idname)
+    tool = bpy.context.workspace.tools.from_space_view3d_mode('OBJECT', create=False)
+    check(tool is not None and tool.idname == idname, f"the active tool is {idname}")
+
+
 def screenshot(name, view=largest_view3d):
     """The whole window as OUT/name; returns the path."""
     path = os.path.join(OUT, name)

@@ -44,13 +44,12 @@ import os
 import sys
 from pathlib import Path
 
-import addon_utils
 import bpy
 from bpy_extras import view3d_utils
 from mathutils import Vector
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from gui_harness import Mouse, SETTLE, check, phase, run, window  # noqa: E402
+from gui_harness import Mouse, SETTLE, check, enable_addon, phase, run, window  # noqa: E402
 from gui_harness import override as harness_override, screenshot as harness_screenshot  # noqa: E402
 
 WATCHDOG_SECONDS = 200
@@ -102,17 +101,10 @@ def part_depth(pid):
 
 
 def setup():
-    prefs = bpy.context.preferences
-    prefs.view.smooth_view = 0
-    prefs.system.viewport_aa = 'OFF'
-    addon_utils.enable("depict", default_set=True, handle_error=None)
-    from depict import native
-    check(native.problem() is None, f"native core loads ({native.problem()})")
+    enable_addon()
     for obj in list(bpy.data.objects):
         bpy.data.objects.remove(obj)
-    area = max((a for a in window().screen.areas if a.type == 'VIEW_3D'), key=lambda a: a.width * a.height)
-    region = next(r for r in area.regions if r.type == 'WINDOW')
-    with bpy.context.temp_override(window=window(), area=area, region=region):
+    with harness_override():
         result = bpy.ops.depict.annotate_drawing(filepath=str(DRAWING))
     check(result == {'FINISHED'}, "Annotate Drawing on the sample")
 

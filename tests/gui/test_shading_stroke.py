@@ -29,14 +29,14 @@ shading_after.png, shading_undone.png, shading_tool.png, shading_second_view.png
 import os
 import sys
 
-import addon_utils
 import bpy
 import numpy as np
 from bpy_extras import view3d_utils
 from mathutils import Vector
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from gui_harness import Mouse, check, largest_view3d, override, phase, run, screenshot, window  # noqa: E402
+from gui_harness import (Mouse, bind_key, check, enable_addon, largest_view3d, override, phase, run,  # noqa: E402
+                         screenshot, window)
 
 START_KEY = 'F18'
 SETTLE = 0.5  # a little longer than the harness's: each stroke re-solves
@@ -69,14 +69,8 @@ def positions(mesh):
 
 
 def setup_scene():
-    prefs = bpy.context.preferences
-    prefs.view.smooth_view = 0
-    prefs.system.viewport_aa = 'OFF'
-    addon_utils.enable("depict", default_set=True, handle_error=None)
-    from depict import native
-    check(native.problem() is None, f"native core loads ({native.problem()})")
-    keymap = bpy.context.window_manager.keyconfigs.addon.keymaps.new(name="3D View", space_type='VIEW_3D')
-    keymap.keymap_items.new("depict.shading_draw", START_KEY, 'PRESS')
+    enable_addon()
+    bind_key("depict.shading_draw", START_KEY)
 
     for obj in list(bpy.data.objects):
         if obj.type == 'MESH':

@@ -43,14 +43,14 @@ import os
 import sys
 import tempfile
 
-import addon_utils
 import bpy
 from bpy_extras import view3d_utils
 from mathutils import Vector
 from mathutils.bvhtree import BVHTree
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from gui_harness import SETTLE, Mouse, check, largest_view3d, override, phase, run, screenshot  # noqa: E402
+from gui_harness import (SETTLE, Mouse, bind_key, check, enable_addon, largest_view3d, override, phase, run,  # noqa: E402
+                         screenshot)
 
 START_KEY = 'F19'          # unbound in Blender's default keymap
 TOLERANCE = 1e-4           # metres: probe vs surface, probe vs stored face/barycentric
@@ -86,20 +86,10 @@ def blender_ray_cast(co):
 # --- scenario ---------------------------------------------------------------------
 
 def setup_scene():
-    prefs = bpy.context.preferences
-    prefs.view.smooth_view = 0  # view changes happen at once, not animated
-    # No progressive anti-aliasing: on Xvfb's software GL each redraw would
-    # be followed by several more sample passes.
-    prefs.system.viewport_aa = 'OFF'
-
-    addon_utils.enable("depict", default_set=True, handle_error=None)
-    import depict  # noqa: F401  (enabled above; fails loudly if it did not load)
-    from depict import native
-    check(native.problem() is None, f"native core loads in Blender ({native.problem()})")
+    native = enable_addon()
     check(hasattr(native.load(), "TriangleBvh"), "the native core binds TriangleBvh (the probe's picking)")
 
-    keymap = bpy.context.window_manager.keyconfigs.addon.keymaps.new(name="3D View", space_type='VIEW_3D')
-    keymap.keymap_items.new("depict.surface_probe", START_KEY, 'PRESS')
+    bind_key("depict.surface_probe", START_KEY)
 
     for obj in list(bpy.data.objects):
         if obj.type == 'MESH':

@@ -43,15 +43,14 @@ import os
 import sys
 import tempfile
 
-import addon_utils
 import bpy
 import numpy as np
 from bpy_extras import view3d_utils
 from mathutils import Vector
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from gui_harness import (CheckFailed, Mouse, check, largest_view3d, override, phase, run, screenshot,  # noqa: E402
-                         window)
+from gui_harness import (CheckFailed, Mouse, check, enable_addon, largest_view3d, override, phase, run,  # noqa: E402
+                         screenshot, set_tool, window)
 
 PLACE_KEY = 'F13'          # the add-on's spare key for depict.texture_place
 SETTLE = 0.25
@@ -60,13 +59,6 @@ UV_TOLERANCE = 2e-3        # UV units: float32 UV maps, integer event pixels
 WATCHDOG_SECONDS = 200
 MESH_NAME = "Canvas"
 view3d = largest_view3d
-
-
-def set_tool(idname):
-    with override():
-        bpy.ops.wm.tool_set_by_id(name=idname)
-    tool = bpy.context.workspace.tools.from_space_view3d_mode('OBJECT', create=False)
-    check(tool is not None and tool.idname == idname, f"the active tool is {idname}")
 
 
 class TextureMouse(Mouse):
@@ -199,12 +191,7 @@ def write_picture(path):
 
 
 def setup_scene():
-    prefs = bpy.context.preferences
-    prefs.view.smooth_view = 0
-    prefs.system.viewport_aa = 'OFF'
-    addon_utils.enable("depict", default_set=True, handle_error=None)
-    from depict import native
-    check(native.problem() is None, f"native core loads in Blender ({native.problem()})")
+    enable_addon()
     keymaps = bpy.context.window_manager.keyconfigs.addon.keymaps
     check(any(item.idname == "depict.texture_place" and item.type == PLACE_KEY
               for item in keymaps["3D View"].keymap_items), f"the add-on binds {PLACE_KEY} to depict.texture_place")

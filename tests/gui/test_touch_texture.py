@@ -36,13 +36,13 @@ import os
 import sys
 import time
 
-import addon_utils
 import bpy
 import numpy as np
 from mathutils.geometry import intersect_point_tri
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from gui_harness import OUT, CheckFailed, check, largest_view3d, override, phase, run, window  # noqa: E402
+from gui_harness import (OUT, CheckFailed, bind_key, check, enable_addon, largest_view3d, override, phase,  # noqa: E402
+                         run, window)
 from gui_harness import screenshot as harness_screenshot  # noqa: E402
 
 START_KEY = 'F19'
@@ -165,16 +165,10 @@ def gesture(pipe, paths, steps=3, lift=True):
 
 
 def setup_scene():
-    prefs = bpy.context.preferences
-    prefs.view.smooth_view = 0
-    prefs.system.viewport_aa = 'OFF'
-    addon_utils.enable("depict", default_set=True, handle_error=None)
+    enable_addon()
     import depict
-    from depict import native
-    check(native.problem() is None, f"native core loads ({native.problem()})")
     depict.preferences.get(bpy.context).touch_screen_mapping = 'WINDOW'
-    keymap = bpy.context.window_manager.keyconfigs.addon.keymaps.new(name="3D View", space_type='VIEW_3D')
-    keymap.keymap_items.new("depict.touch_texture", START_KEY, 'PRESS')
+    bind_key("depict.touch_texture", START_KEY)
     for obj in list(bpy.data.objects):
         if obj.type == 'MESH':
             bpy.data.objects.remove(obj)

@@ -38,7 +38,6 @@ import os
 import sys
 from pathlib import Path
 
-import addon_utils
 import bpy
 import numpy as np
 from bpy_extras import view3d_utils
@@ -118,10 +117,7 @@ def screenshot(name, tutorial=None, box=None, scale=0.6):
 
 
 def set_tool(idname):
-    with override():
-        bpy.ops.wm.tool_set_by_id(name=idname)
-    tool = bpy.context.workspace.tools.from_space_view3d_mode('OBJECT', create=False)
-    check(tool is not None and tool.idname == idname, f"the active tool is {idname}")
+    harness.set_tool(idname, work_view)
 
 
 def activate(obj):
@@ -194,19 +190,11 @@ def uv_at_pixel(obj, pixel):
 # --- scenario ---------------------------------------------------------------------
 
 def setup():
-    prefs = bpy.context.preferences
-    prefs.view.smooth_view = 0
-    prefs.system.viewport_aa = 'OFF'
-    addon_utils.enable("depict", default_set=True, handle_error=None)
-    from depict import native
-    check(native.problem() is None, f"native core loads ({native.problem()})")
-    keymap = bpy.context.window_manager.keyconfigs.addon.keymaps.new(name="3D View", space_type='VIEW_3D')
-    keymap.keymap_items.new("depict.shading_draw", SHADING_KEY, 'PRESS')
+    harness.enable_addon()
+    harness.bind_key("depict.shading_draw", SHADING_KEY)
     for obj in list(bpy.data.objects):
         bpy.data.objects.remove(obj)
-    area = max((a for a in window().screen.areas if a.type == 'VIEW_3D'), key=lambda a: a.width * a.height)
-    region = next(r for r in area.regions if r.type == 'WINDOW')
-    with bpy.context.temp_override(window=window(), area=area, region=region):
+    with harness.override():
         check(bpy.ops.depict.load_annotations(filepath=str(DRAWINGS / "teddy_bear.json")) == {'FINISHED'},
               "Load Annotations: the teddy bear's model")
         check(bpy.ops.depict.annotate_drawing(filepath=str(DRAWINGS / "teddy_bear.png")) == {'FINISHED'},
