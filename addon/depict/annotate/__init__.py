@@ -108,8 +108,8 @@ def draw_panel(layout, context):
     layout.label(text=f"Primitives ({len(s.primitives)})")
     row = layout.row()
     row.template_list("DEPICT_UL_primitives", "", s, "primitives", s, "active_primitive", rows=3)
-    if 0 <= s.active_primitive < len(s.primitives):
-        p = s.primitives[s.active_primitive]
+    p = model.active_primitive(scene)
+    if p is not None:
         row.operator("depict.remove_primitive", text="", icon='X').primitive_id = p.id
         col = layout.column(align=True)
         if p.kind == 'CYLINDER':

@@ -189,6 +189,12 @@ def find_primitive(scene, pid):
     return -1, None
 
 
+def active_primitive(scene):
+    """The active primitive item, or None when the list has no active row."""
+    s = settings(scene)
+    return s.primitives[s.active_primitive] if 0 <= s.active_primitive < len(s.primitives) else None
+
+
 def new_id(scene):
     s = settings(scene)
     used = {p.id for p in s.primitives}

@@ -39,10 +39,15 @@ UNITS = (
 )
 
 
-def _points(op, context, collection):
+def _coords(collection):
+    """The (n, 2) coordinates of a DepictStrokePoint collection."""
     P = np.empty(len(collection) * 2, dtype=np.float64)
     collection.foreach_get("co", P)
-    P = P.reshape(-1, 2)
+    return P.reshape(-1, 2)
+
+
+def _points(op, context, collection):
+    P = _coords(collection)
     if op.units == 'WORLD':
         return P
     return model.pixels_to_world(context.scene, P)
@@ -480,10 +485,8 @@ class DEPICT_OT_edit_section_key(_ModelOperator, bpy.types.Operator):
                 return {'CANCELLED'}
             sections = [k for i, k in enumerate(p["sections"]) if i != self.index]
         else:
-            P = np.empty(len(self.points) * 2, dtype=np.float64)
-            self.points.foreach_get("co", P)
             try:
-                key = section_key(an, self.t, self.shape.lower(), P)
+                key = section_key(an, self.t, self.shape.lower(), _coords(self.points))
             except ValueError as error:
                 self.report({'ERROR'}, "Cross-section: " + explain(error))
                 return {'CANCELLED'}

@@ -218,12 +218,12 @@ class DEPICT_OT_pick_sections(_Modal, bpy.types.Operator):
             self.report({'WARNING'}, "Look at the drawing (camera or top view) to pick cross-sections")
             return {'CANCELLED'}
         self._picked = []  # section refs {"primitive", "t"}
-        s = model.settings(context.scene)
+        p = model.active_primitive(context.scene)
         if self.start == 'CURSOR':
             self._pick(context, event)
-        elif self.start == 'ACTIVE' and 0 <= s.active_primitive < len(s.primitives):
-            p = s.primitives[s.active_primitive]
-            self._picked.append({"primitive": p.id, "t": s.edit_t if p.kind == 'CYLINDER' else 0.0})
+        elif self.start == 'ACTIVE' and p is not None:
+            t = model.settings(context.scene).edit_t if p.kind == 'CYLINDER' else 0.0
+            self._picked.append({"primitive": p.id, "t": t})
         self._start(context, self._draw)
         return {'RUNNING_MODAL'}
 
@@ -303,22 +303,14 @@ class DEPICT_OT_annotate_context_menu(_ToolOperator, bpy.types.Operator):
         return {'FINISHED'}
 
 
-def active_cylinder(context):
-    """The active primitive item if it is a cylinder, else None."""
-    s = model.settings(context.scene)
-    if 0 <= s.active_primitive < len(s.primitives) and s.primitives[s.active_primitive].kind == 'CYLINDER':
-        return s.primitives[s.active_primitive]
-    return None
-
-
 class DEPICT_MT_section_palette(bpy.types.Menu):
     """Cross-section keys from the palette, at the active cylinder's edit t"""
     bl_idname = "DEPICT_MT_section_palette"
     bl_label = "Cross-Section from Palette"
 
     def draw(self, context):
-        p = active_cylinder(context)
-        if p is None:
+        p = model.active_primitive(context.scene)
+        if p is None or p.kind != 'CYLINDER':
             self.layout.label(text="Make a cylinder active first")
             return
         t = model.settings(context.scene).edit_t
@@ -335,12 +327,11 @@ class DEPICT_MT_annotate_context(bpy.types.Menu):
 
     def draw(self, context):
         layout = self.layout
-        s = model.settings(context.scene)
-        if not 0 <= s.active_primitive < len(s.primitives):
+        p = model.active_primitive(context.scene)
+        if p is None:
             layout.label(text="Right-click a primitive's spine or handle")
             return
-        p = s.primitives[s.active_primitive]
-        t = s.edit_t
+        t = model.settings(context.scene).edit_t
         layout.label(text=f"{p.name} (id {p.id})" + (f", t = {t:.2f}" if p.kind == 'CYLINDER' else ""))
         if p.kind == 'CYLINDER':
             layout.menu(DEPICT_MT_section_palette.bl_idname, icon='MESH_CIRCLE')
