@@ -311,33 +311,22 @@ def scenario():
 
     phase("undo: Ctrl+Z")
     yield from mouse.move_to(to_region(pixel_to_world(330, 40)))
-    yield from mouse.press('Z', ctrl=True)
-    yield SETTLE
-    check(len(settings().annotations) == 1, "Ctrl+Z removes the same-tilt annotation")
-    yield from mouse.press('Z', ctrl=True)
-    yield SETTLE
-    check(primitive(0)["sections"] == [], "Ctrl+Z removes the cross-section key")
-    yield from mouse.press('Z', ctrl=True)
-    yield SETTLE
-    check(len(settings().primitives) == 3, "Ctrl+Z removes the last cylinder")
-    yield from mouse.press('Z', ctrl=True)
-    yield SETTLE
-    check(len(settings().annotations) == 0, "Ctrl+Z removes the connection")
-    yield from mouse.press('Z', ctrl=True)
-    yield SETTLE
-    check(len(settings().primitives) == 2, "Ctrl+Z removes the body")
-    yield from mouse.press('Z', ctrl=True)
-    yield SETTLE
-    check(len(settings().primitives) == 1, "Ctrl+Z removes the ellipsoid")
-    yield from mouse.press('Z', ctrl=True)
-    yield SETTLE
-    check(primitive(0)["spine"] == tilted["spine"], "Ctrl+Z undoes the over-sketch")
-    yield from mouse.press('Z', ctrl=True)
-    yield SETTLE
-    check(all(h["angle"] == 0.0 for h in primitive(0)["tilt_handles"]), "Ctrl+Z undoes the tilt")
-    yield from mouse.press('Z', ctrl=True)
-    yield SETTLE
-    check(len(settings().primitives) == 0, "Ctrl+Z removes the cylinder")
+    # What each Ctrl+Z takes back, latest step first.
+    undo_steps = (
+        ("the same-tilt annotation", lambda: len(settings().annotations) == 1),
+        ("the cross-section key", lambda: primitive(0)["sections"] == []),
+        ("the last cylinder", lambda: len(settings().primitives) == 3),
+        ("the connection", lambda: len(settings().annotations) == 0),
+        ("the body", lambda: len(settings().primitives) == 2),
+        ("the ellipsoid", lambda: len(settings().primitives) == 1),
+        ("the over-sketch", lambda: primitive(0)["spine"] == tilted["spine"]),
+        ("the tilt", lambda: all(h["angle"] == 0.0 for h in primitive(0)["tilt_handles"])),
+        ("the cylinder", lambda: len(settings().primitives) == 0),
+    )
+    for step, undone in undo_steps:
+        yield from mouse.press('Z', ctrl=True)
+        yield SETTLE
+        check(undone(), f"Ctrl+Z undoes {step}")
     check(not [o for o in bpy.data.objects if "depict_part" in o], "and its mesh")
     screenshot("annotate_undone.png")
 
