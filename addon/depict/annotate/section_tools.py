@@ -175,8 +175,8 @@ class DEPICT_OT_draw_cross_section(_Modal, bpy.types.Operator):
                 xy = self._view.xy(event)
                 if event.type == 'LEFTMOUSE' and event.value == 'PRESS':
                     self._points = [] if xy is None else [xy]
-                elif self._points and xy is not None and np.linalg.norm(xy - self._points[-1]) > 0:
-                    self._points.append(xy)
+                else:
+                    tool.extend_stroke(self._points, xy)
                 context.area.tag_redraw()
                 if event.type == 'LEFTMOUSE' and event.value == 'RELEASE' and self._points:
                     return self._finish(context)

@@ -75,6 +75,12 @@ def tool_active(context):
     return tool is not None and tool.idname == TOOL_ID
 
 
+def extend_stroke(points, xy):
+    """Append the plane point xy to a stroke being drawn, unless it is None or repeats the last point."""
+    if points and xy is not None and np.linalg.norm(xy - points[-1]) > 0:
+        points.append(xy)
+
+
 def mouse_to_plane(region, rv3d, co):
     """World xy where the view ray through region pixel co meets the drawing plane z = 0, or None."""
     origin = np.array(view3d_utils.region_2d_to_origin_3d(region, rv3d, co), dtype=np.float64)
@@ -377,8 +383,7 @@ class DEPICT_OT_annotate_stroke(ViewportOperator, bpy.types.Operator):
                 xy = mouse_to_plane(self._region, self._rv3d, (event.mouse_region_x, event.mouse_region_y))
                 if xy is not None:
                     if self._mode in {'STROKE', 'CONNECT', 'OVERSKETCH'}:
-                        if np.linalg.norm(xy - self._points[-1]) > 0:
-                            self._points.append(xy)
+                        extend_stroke(self._points, xy)
                     else:
                         self._drag_to(context, xy)
                 context.area.tag_redraw()
