@@ -33,9 +33,11 @@
 // A^-1 e_v of its triangle's free corners (smw_solver.h), which costs one
 // solve per corner not cached yet (a batch move solves all of them in one
 // call): none for a move inside the triangle or into one visited before,
-// one for a step into a neighbouring triangle, three for a new constraint
-// or a jump. A new texture point or a removal costs no solve at all. Removing every pushpin springs the texture back to
-// exactly its unconstrained state.
+// one for a step into a neighbouring triangle; a new or jumping constraint
+// whose triangle has two or more corners not cached has its column solved
+// directly instead, one solve. A new texture point or a removal costs no
+// solve at all. Removing every pushpin springs the texture back to exactly its
+// unconstrained state.
 //
 // Solving. The bending energy's rows are the free vertices, so its matrix
 // is Q_ff = F diag(1/A) F with F = -L_ff the Dirichlet Laplacian of the free
