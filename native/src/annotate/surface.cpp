@@ -249,6 +249,22 @@ bool cpu_has_avx2() {
 }
 #endif
 
+// chunk_terms, with the AVX2 kernel where `simd` (vectorized()) says so.
+template <int K>
+void chunk_terms_dispatch(bool simd, const SegmentColumns& s, std::size_t base, const Vector3d& x, double inv_r2,
+                          double k, ChunkTerms& out) {
+#if DEPICT_FIELD_AVX2
+  if constexpr (K > 0) {
+    if (simd) {
+      chunk_terms_avx2<K>(s, base, x, inv_r2, k, out);
+      return;
+    }
+  }
+#endif
+  (void)simd;
+  chunk_terms<K>(s, base, x, inv_r2, k, out);
+}
+
 }  // namespace
 
 bool SmoothedDistanceField::vectorized() const {
@@ -275,20 +291,7 @@ void SmoothedDistanceField::accumulate(const Vector3d& x, double& gx, double& gy
     const double skip = radius_ + chunk_radius_[chunk];
     if (cx * cx + cy * cy + cz * cz >= skip * skip) continue;
     const std::size_t base = chunk * kLanes;
-#if DEPICT_FIELD_AVX2
-    if constexpr (K > 0) {
-      if (simd) {
-        chunk_terms_avx2<K>(columns, base, x, inv_r2, k, terms);
-      } else {
-        chunk_terms<K>(columns, base, x, inv_r2, k, terms);
-      }
-    } else {
-      chunk_terms<K>(columns, base, x, inv_r2, k, terms);
-    }
-#else
-    (void)simd;
-    chunk_terms<K>(columns, base, x, inv_r2, k, terms);
-#endif
+    chunk_terms_dispatch<K>(simd, columns, base, x, inv_r2, k, terms);
     // Summed in segment order (the padding after the last segment is 0).
     const std::size_t count = std::min(kLanes, static_cast<std::size_t>(segments_) - base);
     for (std::size_t l = 0; l < count; ++l) {
