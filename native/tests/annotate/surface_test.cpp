@@ -210,6 +210,10 @@ TEST(AnnotateSurface, VectorKernelMatchesTheScalarOneBitForBit) {
     SmoothedDistanceField scalar(gc.spine, 0.1, exponent);
     scalar.use_scalar_kernel();
     EXPECT_FALSE(scalar.vectorized());
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+    // On an AVX2 CPU the comparison below is really AVX2 against scalar.
+    EXPECT_EQ(fast.vectorized(), __builtin_cpu_supports("avx2") != 0 && exponent % 2 == 0);
+#endif
     std::srand(7);
     for (int q = 0; q < 2000; ++q) {
       const Eigen::Vector3d x = gc.spine.row(q % gc.spine.rows()).transpose() +
