@@ -24,6 +24,7 @@ import time
 import traceback
 
 import bpy
+import numpy as np
 from mathutils import Vector
 
 STEP = 0.05     # seconds between simulated mouse events
@@ -107,6 +108,23 @@ def set_tool(idname, view=largest_view3d):
         bpy.ops.wm.tool_set_by_id(name=idname)
     tool = bpy.context.workspace.tools.from_space_view3d_mode('OBJECT', create=False)
     check(tool is not None and tool.idname == idname, f"the active tool is {idname}")
+
+
+def uv_at_point(mesh, uv_map, polygon, p):
+    """UV map ``uv_map`` of ``mesh`` interpolated at the object-space point p on polygon ``polygon``
+    (a ray-cast hit): barycentric weights in the loop triangle of that polygon that holds p."""
+    mesh.calc_loop_triangles()
+    uv_layer = mesh.uv_layers[uv_map]
+    for tri in mesh.loop_triangles:
+        if tri.polygon_index != polygon:
+            continue
+        a, b, c = (mesh.vertices[v].co for v in tri.vertices)
+        n = (b - a).cross(c - a)
+        w = np.array([(c - b).cross(p - b).dot(n), (a - c).cross(p - c).dot(n), (b - a).cross(p - a).dot(n)])
+        w /= n.dot(n)
+        if w.min() >= -1e-6:
+            return w @ np.array([uv_layer.data[loop].uv[:] for loop in tri.loops])
+    raise CheckFailed(f"no triangle of polygon {polygon} holds the hit point")
 
 
 def screenshot(name, view=largest_view3d):

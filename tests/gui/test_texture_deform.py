@@ -49,8 +49,8 @@ from bpy_extras import view3d_utils
 from mathutils import Vector
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from gui_harness import (CheckFailed, Mouse, check, enable_addon, largest_view3d, override, phase, run,  # noqa: E402
-                         screenshot, set_tool, window)
+from gui_harness import (Mouse, check, enable_addon, largest_view3d, override, phase, run,  # noqa: E402
+                         screenshot, set_tool, uv_at_point, window)
 
 PLACE_KEY = 'F13'          # the add-on's spare key for depict.texture_place
 SETTLE = 0.25
@@ -101,21 +101,8 @@ def surface_hit(pixel):
 
 def uv_at_pixel(pixel):
     """The layer's UV map interpolated at the surface point under the pixel."""
-    mesh = obj().data
     polygon, p = surface_hit(pixel)
-    mesh.calc_loop_triangles()
-    uv_layer = mesh.uv_layers[layer().uv_map]
-    for tri in mesh.loop_triangles:
-        if tri.polygon_index != polygon:
-            continue
-        a, b, c = (mesh.vertices[v].co for v in tri.vertices)
-        n = (b - a).cross(c - a)
-        w = np.array([(c - b).cross(p - b).dot(n), (a - c).cross(p - c).dot(n), (b - a).cross(p - a).dot(n)])
-        w /= n.dot(n)
-        if w.min() >= -1e-6:
-            uvs = np.array([uv_layer.data[loop].uv[:] for loop in tri.loops])
-            return w @ uvs
-    raise CheckFailed(f"no triangle of polygon {polygon} holds the hit point")
+    return uv_at_point(obj().data, layer().uv_map, polygon, p)
 
 
 def mask_alpha(uv):

@@ -45,7 +45,7 @@ from mathutils import Vector
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import gui_harness as harness  # noqa: E402
-from gui_harness import OUT, CheckFailed, Mouse, check, phase, run, window  # noqa: E402
+from gui_harness import OUT, Mouse, check, phase, run, window  # noqa: E402
 
 SHADING_KEY = 'F18'
 STEP = 0.04
@@ -172,19 +172,7 @@ def uv_at_pixel(obj, pixel):
         bpy.context.evaluated_depsgraph_get(), origin, direction)
     check(hit and hit_obj == obj, f"pixel {tuple(pixel)} is on '{obj.name}' ({hit_obj and hit_obj.name})")
     p = obj.matrix_world.inverted() @ location
-    mesh = obj.data
-    mesh.calc_loop_triangles()
-    uv_layer = mesh.uv_layers[mesh.depict_texture.layers[0].uv_map]
-    for tri in mesh.loop_triangles:
-        if tri.polygon_index != polygon:
-            continue
-        a, b, c = (mesh.vertices[v].co for v in tri.vertices)
-        n = (b - a).cross(c - a)
-        w = np.array([(c - b).cross(p - b).dot(n), (a - c).cross(p - c).dot(n), (b - a).cross(p - a).dot(n)])
-        w /= n.dot(n)
-        if w.min() >= -1e-6:
-            return w @ np.array([uv_layer.data[loop].uv[:] for loop in tri.loops])
-    raise CheckFailed(f"no triangle of polygon {polygon} holds the hit point")
+    return harness.uv_at_point(obj.data, obj.data.depict_texture.layers[0].uv_map, polygon, p)
 
 
 # --- scenario ---------------------------------------------------------------------
