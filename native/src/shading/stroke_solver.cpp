@@ -16,6 +16,7 @@
 #include "curve_distance.h"
 #include "depict/geometry/laplacian.h"
 #include "depict/shading/stroke_error.h"
+#include "depict/shading/system_factorizations.h"
 #include "depict/solver/blas_threads.h"
 #include "depict/solver/sparse_factorization.h"
 
@@ -181,7 +182,8 @@ std::vector<int> region_of_interest(const Eigen::Ref<const Vertices>& V, const E
 }
 
 struct StrokeSolver::Data {
-  SolveMode mode = SolveMode::kExact;
+  Data(SolveMode solve_mode, FactorizationScheme scheme) : mode(solve_mode), factors(2, scheme) {}
+  SolveMode mode;
   Vertices V0;
   Eigen::Matrix3d to_camera = Eigen::Matrix3d::Identity();  // rows right, up, forward
   bool perspective = false;
@@ -194,10 +196,9 @@ struct StrokeSolver::Data {
   std::vector<Eigen::Vector3d> row_offset;    // camera-frame constant of each row
   std::size_t num_edges = 0, num_points = 0;
   double weight = 0.0;  // w_lsq / l^2
-  // Orthographic: xy and z systems; perspective: one interleaved system.
-  solver::SparseFactorization fact_xy, fact_z, fact_full;
-  SparseMatrix analyzed_pattern;  // lower-triangle pattern the factorizations were analyzed on
-  bool have_analysis = false;
+  // Orthographic: system kRightUp and kForward; perspective: one
+  // interleaved system (kRightUp's slot).
+  SystemFactorizations factors;
   bool reused = false;
   bool ready = false;
   SolverTimings timings;
@@ -205,27 +206,15 @@ struct StrokeSolver::Data {
 
 namespace {
 
-// Lower triangle pattern (values ignored) comparison.
-bool same_pattern(const SparseMatrix& a, const SparseMatrix& b) {
-  if (a.rows() != b.rows() || a.cols() != b.cols() || a.nonZeros() != b.nonZeros()) return false;
-  return std::equal(a.outerIndexPtr(), a.outerIndexPtr() + a.outerSize() + 1, b.outerIndexPtr()) &&
-         std::equal(a.innerIndexPtr(), a.innerIndexPtr() + a.nonZeros(), b.innerIndexPtr());
-}
-
-// On these bi-Laplacian-like systems Eigen's simplicial LDL^T factors
-// faster than CHOLMOD's supernodal LL^T up to a few ten thousand unknowns
-// (with OpenBLAS on one thread: 13 vs 40 ms at 4.7k unknowns, 47 vs 55 ms
-// at 10.6k); beyond, supernodal is as fast or faster and its analysis is
-// cheaper (docs/performance.md, "Shading strokes, native").
-solver::FactorizationBackend backend_for(Eigen::Index unknowns) {
-  return unknowns <= 30000 ? solver::FactorizationBackend::kEigenSimplicialLdlt
-                           : solver::FactorizationBackend::kCholmodSupernodalLlt;
-}
+constexpr int kRightUp = 0, kForward = 1;  // the ortho systems in Data::factors
 
 // One BLAS thread while it lives (then the count before). The decoupled
 // ortho systems are factored side by side on two threads; a multi-threaded
 // BLAS under each would oversubscribe the cores (docs/performance.md: a
-// 46k stroke 1.4 s with OpenBLAS's default threads, 0.75 s with one).
+// 46k stroke 1.4 s with OpenBLAS's default threads, 0.75 s with one). The
+// solves (1-3 columns) gain nothing from more threads, and after a threaded
+// call OpenBLAS's idle workers spin on sched_yield for a while, taking the
+// core the next stroke's second factorization needs.
 class SingleBlasThread {
  public:
   SingleBlasThread() : before_(solver::blas_threads()) {
@@ -241,15 +230,53 @@ class SingleBlasThread {
   int before_;
 };
 
-SparseMatrix lower_pattern(const SparseMatrix& A) {
-  SparseMatrix L = A.triangularView<Eigen::Lower>();
-  L.makeCompressed();
-  return L;
+// Factors `first` as system kRightUp of `factors` and, if given, `second`
+// as kForward (side by side on two threads, each with one BLAS thread),
+// after a symbolic analysis unless `first`'s pattern is the one analysed.
+// Adds the wall-clock times to `timings`; returns whether the analysis was
+// reused. Throws StrokeError kSolverFailure.
+bool factor_systems(SystemFactorizations& factors, const SparseMatrix& first, const SparseMatrix* second,
+                    SolverTimings& timings) {
+  try {
+    const bool reuse = factors.analyzed_for(first);
+    if (!reuse) {
+      const auto ta = std::chrono::steady_clock::now();
+      factors.analyze(first);
+      timings.analyze += seconds_since(ta);
+    }
+    const auto tf = std::chrono::steady_clock::now();
+    if (!second) {
+      factors.factorize(kRightUp, first);
+    } else {
+      const SingleBlasThread single_blas;
+      std::exception_ptr second_error;
+      std::thread second_thread([&] {
+        try {
+          factors.factorize(kForward, *second);
+        } catch (...) {
+          second_error = std::current_exception();
+        }
+      });
+      try {
+        factors.factorize(kRightUp, first);
+      } catch (...) {
+        second_thread.join();
+        throw;
+      }
+      second_thread.join();
+      if (second_error) std::rethrow_exception(second_error);
+    }
+    timings.factor += seconds_since(tf);
+    return reuse;
+  } catch (const solver::FactorizationError& e) {
+    throw StrokeError(StrokeError::Kind::kSolverFailure,
+                      std::string("The stroke's system could not be solved: ") + e.what());
+  }
 }
 
 }  // namespace
 
-StrokeSolver::StrokeSolver(SolveMode mode) : data_(std::make_unique<Data>()) { data_->mode = mode; }
+StrokeSolver::StrokeSolver(SolveMode mode, FactorizationScheme scheme) : data_(std::make_unique<Data>(mode, scheme)) {}
 StrokeSolver::~StrokeSolver() = default;
 StrokeSolver::StrokeSolver(StrokeSolver&&) noexcept = default;
 StrokeSolver& StrokeSolver::operator=(StrokeSolver&&) noexcept = default;
@@ -415,22 +442,6 @@ void StrokeSolver::precompute(const Eigen::Ref<const Vertices>& V, const Eigen::
   const double reg = 1e-9 * diag_mean;
   d.timings.build = seconds_since(t0);
 
-  const auto factor = [&](solver::SparseFactorization& fact, const SparseMatrix& A, bool analyze) {
-    try {
-      if (analyze) {
-        const auto ta = std::chrono::steady_clock::now();
-        fact.analyze(A);
-        d.timings.analyze += seconds_since(ta);
-      }
-      const auto tf = std::chrono::steady_clock::now();
-      fact.factorize(A);
-      d.timings.factor += seconds_since(tf);
-    } catch (const solver::FactorizationError& e) {
-      throw StrokeError(StrokeError::Kind::kSolverFailure, std::string("The stroke's system could not be solved: ") +
-                                                               e.what());
-    }
-  };
-
   if (!d.perspective) {
     // Midpoint rows act on right and up only (P = I - f f^T in camera frame).
     const SparseMatrix MtM = SparseMatrix(C_mid.transpose()) * C_mid;
@@ -443,61 +454,9 @@ void StrokeSolver::precompute(const Eigen::Ref<const Vertices>& V, const Eigen::
       A_z = Q + d.weight * CtC + 0.0 * MtM + reg * I;  // same pattern as A_xy
       A_z.makeCompressed();
     }
-    SparseMatrix pattern = lower_pattern(A_xy);
     d.timings.build += seconds_since(tb);
-    const solver::FactorizationBackend backend = backend_for(N);
-    if (d.fact_xy.backend() != backend) d.fact_xy = solver::SparseFactorization(backend);
-    if (!preview && d.fact_z.backend() != backend) d.fact_z = solver::SparseFactorization(backend);
-    const bool reuse = d.have_analysis && same_pattern(pattern, d.analyzed_pattern) && d.fact_xy.analyzed() &&
-                       (preview || d.fact_z.analyzed());
-    if (preview) {
-      // The forward coordinate is solved with the right/up system (header).
-      factor(d.fact_xy, A_xy, !reuse);
-      d.reused = reuse;
-      d.analyzed_pattern = std::move(pattern);
-      d.have_analysis = true;
-      d.ready = true;
-      return;
-    }
-    // The two factorizations are independent (separate CHOLMOD workspaces):
-    // run the forward one on a second thread, each with one BLAS thread.
-    const SingleBlasThread single_blas;
-    SolverTimings z_timings;
-    std::exception_ptr z_error;
-    std::thread z_thread([&] {
-      try {
-        if (!reuse) {
-          const auto ta = std::chrono::steady_clock::now();
-          d.fact_z.analyze(A_z);
-          z_timings.analyze = seconds_since(ta);
-        }
-        const auto tf = std::chrono::steady_clock::now();
-        d.fact_z.factorize(A_z);
-        z_timings.factor = seconds_since(tf);
-      } catch (...) {
-        z_error = std::current_exception();
-      }
-    });
-    try {
-      factor(d.fact_xy, A_xy, !reuse);
-    } catch (...) {
-      z_thread.join();
-      throw;
-    }
-    z_thread.join();
-    if (z_error) {
-      try {
-        std::rethrow_exception(z_error);
-      } catch (const solver::FactorizationError& e) {
-        throw StrokeError(StrokeError::Kind::kSolverFailure,
-                          std::string("The stroke's system could not be solved: ") + e.what());
-      }
-    }
-    // Wall time: the two ran side by side.
-    d.timings.analyze = std::max(d.timings.analyze, z_timings.analyze);
-    d.timings.factor = std::max(d.timings.factor, z_timings.factor);
-    d.reused = reuse;
-    d.analyzed_pattern = std::move(pattern);
+    // Preview: the forward coordinate is solved with the right/up system (header).
+    d.reused = factor_systems(d.factors, A_xy, preview ? nullptr : &A_z, d.timings);
   } else {
     // Interleaved unknowns 3 i + c, c in camera frame.
     const auto tb = std::chrono::steady_clock::now();
@@ -528,16 +487,9 @@ void StrokeSolver::precompute(const Eigen::Ref<const Vertices>& V, const Eigen::
     SparseMatrix A(3 * N, 3 * N);
     A.setFromTriplets(t.begin(), t.end());
     A.makeCompressed();
-    SparseMatrix pattern = lower_pattern(A);
     d.timings.build += seconds_since(tb);
-    const solver::FactorizationBackend backend = backend_for(3 * N);
-    if (d.fact_full.backend() != backend) d.fact_full = solver::SparseFactorization(backend);
-    const bool reuse = d.have_analysis && same_pattern(pattern, d.analyzed_pattern) && d.fact_full.analyzed();
-    factor(d.fact_full, A, !reuse);
-    d.reused = reuse;
-    d.analyzed_pattern = std::move(pattern);
+    d.reused = factor_systems(d.factors, A, nullptr, d.timings);
   }
-  d.have_analysis = true;
   d.ready = true;
 }
 
@@ -551,6 +503,7 @@ Vertices StrokeSolver::solve(const ConstraintTargets& targets) {
                                 std::to_string(targets.points.size()));
   }
   const auto t0 = std::chrono::steady_clock::now();
+  const SingleBlasThread single_blas;
   const Eigen::Index K = d.C_full.rows();
   const int N = static_cast<int>(d.roi.size());
   Eigen::MatrixXd tau(K, 3);  // camera-frame targets of the full rows
@@ -564,15 +517,15 @@ Vertices StrokeSolver::solve(const ConstraintTargets& targets) {
   Eigen::MatrixXd D(N, 3);
   if (!d.perspective) {
     if (d.mode == SolveMode::kPreview) {
-      D = d.fact_xy.solve(B);
+      D = d.factors.solve(kRightUp, B);
     } else {
-      D.leftCols(2) = d.fact_xy.solve(B.leftCols(2));
-      D.col(2) = d.fact_z.solve(B.col(2));
+      D.leftCols(2) = d.factors.solve(kRightUp, B.leftCols(2));
+      D.col(2) = d.factors.solve(kForward, B.col(2));
     }
   } else {
     Eigen::VectorXd b(3 * N);
     for (int i = 0; i < N; ++i) b.segment<3>(3 * i) = B.row(i).transpose();
-    const Eigen::VectorXd x = d.fact_full.solve(b);
+    const Eigen::VectorXd x = d.factors.solve(kRightUp, b);
     for (int i = 0; i < N; ++i) D.row(i) = x.segment<3>(3 * i).transpose();
   }
   Vertices V = d.V0;

@@ -198,6 +198,34 @@ TEST(StrokeSolver, PerspectiveFromAFarCameraMatchesOrthographic) {
   EXPECT_LT((result[0] - result[1]).cwiseAbs().maxCoeff(), 1e-3);
 }
 
+TEST(StrokeSolver, SharedAnalysisGivesTheMeshOfSeparateFactorizations) {
+  // Orthographic exact and preview, and perspective: the default scheme
+  // (one analysis, CHOLMOD supernodal) against the solver core's
+  // factorizations, one per system.
+  auto mesh = geometry::grid_mesh(30, 30);
+  for (Eigen::Index v = 0; v < mesh.V.rows(); ++v) mesh.V(v, 2) = 0.03 * std::sin(7.0 * mesh.V(v, 0) + mesh.V(v, 1));
+  const Camera ortho = fixtures::top_camera(300.0);
+  const Camera perspective = fixtures::top_perspective_camera(2.0, 600.0, 0.5, 0.5);
+  for (const Camera* c : {&ortho, &perspective}) {
+    const Curve2 curve = fixtures::line(c->project(Eigen::Vector3d(0.51, 0.15, 0.0)),
+                                        c->project(Eigen::Vector3d(0.53, 0.85, 0.0)));
+    const Problem p = make_problem(mesh.V, mesh.F, *c, curve, 0.6);
+    RegionOptions opt;
+    opt.radius = 60.0;
+    const std::vector<int> roi = region_of_interest(mesh.V, mesh.F, *c, curve, p.seeds, {}, opt);
+    Eigen::VectorXd g = Eigen::VectorXd::Ones(mesh.V.rows());
+    for (int v : roi) g[v] = 0.2 + 0.8 * std::abs(mesh.V(v, 0) - 0.52);
+    for (SolveMode mode : {SolveMode::kExact, SolveMode::kPreview}) {
+      StrokeSolver shared(mode), separate(mode, FactorizationScheme::kPerSystem);
+      shared.precompute(mesh.V, mesh.F, *c, roi, g, p.structure);
+      separate.precompute(mesh.V, mesh.F, *c, roi, g, p.structure);
+      const Vertices a = shared.solve(p.rhs), b = separate.solve(p.rhs);
+      EXPECT_GT((b - mesh.V).cwiseAbs().maxCoeff(), 1e-3);  // the stroke moved the mesh
+      EXPECT_LT((a - b).cwiseAbs().maxCoeff(), 1e-9);
+    }
+  }
+}
+
 TEST(StrokeSolver, ReportsEmptyRegionsAndMisuse) {
   const auto mesh = geometry::grid_mesh(10, 10);
   const Camera c = fixtures::top_camera(100.0);

@@ -29,9 +29,11 @@
 // Decoupling (§2.6.2): the unknowns are displacements in the camera frame
 // (right, up, forward). With an orthographic camera every term separates by
 // coordinate and the system splits into one matrix for (right, up), which
-// carries E_midpoint, and one for forward, with the same sparsity pattern
-// (the two are factored side by side on two threads). A perspective camera
-// couples the coordinates through P_e; then one 3 #ROI system is solved.
+// carries E_midpoint, and one for forward, with the same sparsity pattern:
+// one symbolic analysis serves both, and their numeric factorizations run
+// side by side on two threads (system_factorizations.h). A perspective
+// camera couples the coordinates through P_e; then one 3 #ROI system is
+// solved.
 //
 // Preview mode (StrokeSolver(SolveMode::kPreview), the live preview while
 // a stroke is drawn): orthographic cameras factor only the right/up matrix
@@ -60,6 +62,7 @@
 #include "depict/shading/camera.h"
 #include "depict/shading/stroke.h"
 #include "depict/shading/stroke_constraints.h"
+#include "depict/shading/system_factorizations.h"
 
 namespace depict::shading {
 
@@ -141,7 +144,10 @@ enum class SolveMode {
 
 class StrokeSolver {
  public:
-  explicit StrokeSolver(SolveMode mode = SolveMode::kExact);
+  // scheme: how the systems are factored; every scheme gives the same
+  // positions up to rounding (kPerSystem is the tests' reference).
+  explicit StrokeSolver(SolveMode mode = SolveMode::kExact,
+                        FactorizationScheme scheme = FactorizationScheme::kSharedAnalysis);
   ~StrokeSolver();
   StrokeSolver(StrokeSolver&&) noexcept;
   StrokeSolver& operator=(StrokeSolver&&) noexcept;

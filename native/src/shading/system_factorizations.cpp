@@ -1,0 +1,328 @@
+#include "depict/shading/system_factorizations.h"
+
+#include <cholmod.h>
+#include <dlfcn.h>
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "depict/solver/sparse_factorization.h"
+
+namespace depict::shading {
+
+using geometry::SparseMatrix;
+using solver::FactorizationError;
+using Kind = FactorizationError::Kind;
+
+// Shared by both schemes: the analysed pattern and which systems are
+// factored. Subclasses do the numeric work.
+class SystemFactorizations::Backend {
+ public:
+  Backend(int systems, FactorizationScheme scheme) : factored_(static_cast<std::size_t>(systems), 0), scheme_(scheme) {}
+  virtual ~Backend() = default;
+
+  void analyze(const SparseMatrix& A) {
+    if (A.rows() != A.cols()) {
+      throw FactorizationError(Kind::kNotSquare, "SystemFactorizations::analyze: A is " + std::to_string(A.rows()) +
+                                                     " x " + std::to_string(A.cols()));
+    }
+    if (!A.isCompressed()) throw std::invalid_argument("SystemFactorizations::analyze: A must be compressed");
+    analyzed_ = false;
+    std::fill(factored_.begin(), factored_.end(), 0);
+    outer_.assign(A.outerIndexPtr(), A.outerIndexPtr() + A.outerSize() + 1);
+    inner_.assign(A.innerIndexPtr(), A.innerIndexPtr() + A.nonZeros());
+    n_ = A.rows();
+    do_analyze(A);
+    analyzed_ = true;
+  }
+
+  bool analyzed_for(const SparseMatrix& A) const {
+    return analyzed_ && A.isCompressed() && A.rows() == n_ && A.cols() == n_ &&
+           static_cast<std::size_t>(A.nonZeros()) == inner_.size() &&
+           std::equal(outer_.begin(), outer_.end(), A.outerIndexPtr()) &&
+           std::equal(inner_.begin(), inner_.end(), A.innerIndexPtr());
+  }
+
+  void factorize(int k, const SparseMatrix& A) {
+    check_system(k);
+    if (!analyzed_) throw FactorizationError(Kind::kNotAnalyzed, "SystemFactorizations::factorize before analyze");
+    if (!analyzed_for(A)) {
+      throw FactorizationError(Kind::kPatternMismatch,
+                               "SystemFactorizations::factorize: A's pattern differs from the analysed one");
+    }
+    factored_[static_cast<std::size_t>(k)] = 0;
+    do_factorize(k, A);
+    factored_[static_cast<std::size_t>(k)] = 1;
+  }
+
+  Eigen::MatrixXd solve(int k, const Eigen::Ref<const Eigen::MatrixXd>& B) const {
+    check_system(k);
+    if (!factored(k)) throw FactorizationError(Kind::kNotFactored, "SystemFactorizations::solve before factorize");
+    if (B.rows() != n_) {
+      throw FactorizationError(Kind::kSizeMismatch, "SystemFactorizations::solve: B has " + std::to_string(B.rows()) +
+                                                        " rows, the systems " + std::to_string(n_));
+    }
+    return do_solve(k, B);
+  }
+
+  int systems() const { return static_cast<int>(factored_.size()); }
+  FactorizationScheme scheme() const { return scheme_; }
+  bool factorized(int k) const { return k >= 0 && k < systems() && factored(k); }
+  Eigen::Index size() const { return analyzed_ ? n_ : 0; }
+
+ protected:
+  virtual void do_analyze(const SparseMatrix& A) = 0;
+  virtual void do_factorize(int k, const SparseMatrix& A) = 0;
+  virtual Eigen::MatrixXd do_solve(int k, const Eigen::Ref<const Eigen::MatrixXd>& B) const = 0;
+
+ private:
+  void check_system(int k) const {
+    if (k < 0 || k >= systems()) {
+      throw std::out_of_range("SystemFactorizations: system " + std::to_string(k) + " of " +
+                              std::to_string(systems()));
+    }
+  }
+  bool factored(int k) const { return factored_[static_cast<std::size_t>(k)] != 0; }
+
+  std::vector<int> outer_, inner_;  // analysed pattern
+  Eigen::Index n_ = 0;
+  bool analyzed_ = false;
+  std::vector<char> factored_;  // char, not bool: systems are factored on separate threads
+  FactorizationScheme scheme_;
+};
+
+namespace {
+
+// The calling thread's OpenMP team size, set to one while it lives (then
+// restored). CHOLMOD's supernodal loops ask for num_threads(4) (Debian's
+// build); with dynamic adjustment on and one thread requested, libgomp
+// caps that at one. Looked up at run time, in the libgomp CHOLMOD loaded:
+// without it (another OpenMP runtime, or none) this does nothing.
+class OneOpenMpThread {
+ public:
+  OneOpenMpThread() {
+    const Api& api = openmp();
+    if (!api.available()) return;
+    dynamic_ = api.get_dynamic();
+    threads_ = api.get_max_threads();
+    api.set_dynamic(1);
+    api.set_num_threads(1);
+  }
+  ~OneOpenMpThread() {
+    const Api& api = openmp();
+    if (!api.available()) return;
+    api.set_dynamic(dynamic_);
+    api.set_num_threads(threads_);
+  }
+  OneOpenMpThread(const OneOpenMpThread&) = delete;
+  OneOpenMpThread& operator=(const OneOpenMpThread&) = delete;
+
+ private:
+  struct Api {
+    int (*get_dynamic)() = nullptr;
+    void (*set_dynamic)(int) = nullptr;
+    int (*get_max_threads)() = nullptr;
+    void (*set_num_threads)(int) = nullptr;
+    bool available() const { return get_dynamic && set_dynamic && get_max_threads && set_num_threads; }
+  };
+  template <typename Function>
+  static Function find(void* library, const char* name) {
+    return reinterpret_cast<Function>(dlsym(library, name));
+  }
+  static const Api& openmp() {
+    static const Api api = [] {
+      // A Python extension's libraries are not in the global scope: ask
+      // the loaded libgomp itself first (RTLD_NOLOAD never loads it).
+      void* library = dlopen("libgomp.so.1", RTLD_LAZY | RTLD_NOLOAD);
+      if (!library) library = RTLD_DEFAULT;
+      Api a;
+      a.get_dynamic = find<int (*)()>(library, "omp_get_dynamic");
+      a.set_dynamic = find<void (*)(int)>(library, "omp_set_dynamic");
+      a.get_max_threads = find<int (*)()>(library, "omp_get_max_threads");
+      a.set_num_threads = find<void (*)(int)>(library, "omp_set_num_threads");
+      return a;
+    }();
+    return api;
+  }
+
+  int dynamic_ = 0;
+  int threads_ = 1;
+};
+
+// CHOLMOD with 32-bit indices: one cholmod_common per system (CHOLMOD is
+// thread-safe across commons) and the analysis in a common of its own.
+class SharedAnalysisBackend final : public SystemFactorizations::Backend {
+ public:
+  explicit SharedAnalysisBackend(int systems)
+      : Backend(systems, FactorizationScheme::kSharedAnalysis), analysis_(std::make_unique<System>()) {
+    for (int k = 0; k < systems; ++k) systems_.push_back(std::make_unique<System>());
+  }
+
+ protected:
+  void do_analyze(const SparseMatrix& A) override {
+    for (auto& s : systems_) s->drop_factor();
+    analysis_->drop_factor();
+    cholmod_sparse view = lower_view(A);
+    analysis_->factor = cholmod_analyze(&view, &analysis_->common);
+    if (!analysis_->factor) fail("cholmod_analyze", analysis_->common);
+  }
+
+  void do_factorize(int k, const SparseMatrix& A) override {
+    System& s = *systems_[static_cast<std::size_t>(k)];
+    s.drop_factor();
+    s.factor = cholmod_copy_factor(analysis_->factor, &s.common);
+    if (!s.factor) fail("cholmod_copy_factor", s.common);
+    cholmod_sparse view = lower_view(A);
+    int ok = 0;
+    {
+      const OneOpenMpThread one_thread;
+      ok = cholmod_factorize(&view, s.factor, &s.common);
+    }
+    if (s.common.status == CHOLMOD_NOT_POSDEF || (ok && s.factor->minor < s.factor->n)) {
+      const int column = static_cast<const int*>(s.factor->Perm)[s.factor->minor];
+      s.drop_factor();
+      throw FactorizationError(Kind::kNotPositiveDefinite, "CHOLMOD: the matrix is not positive definite (column " +
+                                                               std::to_string(column) + " of A)");
+    }
+    if (!ok || s.common.status < CHOLMOD_OK) {
+      s.drop_factor();
+      fail("cholmod_factorize", s.common);
+    }
+  }
+
+  Eigen::MatrixXd do_solve(int k, const Eigen::Ref<const Eigen::MatrixXd>& B) const override {
+    System& s = *systems_[static_cast<std::size_t>(k)];
+    cholmod_dense b{};
+    b.nrow = static_cast<std::size_t>(B.rows());
+    b.ncol = static_cast<std::size_t>(B.cols());
+    b.d = static_cast<std::size_t>(B.outerStride());
+    b.nzmax = b.d * b.ncol;
+    b.x = const_cast<double*>(B.data());  // read only
+    b.xtype = CHOLMOD_REAL;
+    b.dtype = CHOLMOD_DOUBLE;
+    Eigen::MatrixXd X(B.rows(), B.cols());
+    if (B.cols() == 0) return X;
+    if (!cholmod_solve2(CHOLMOD_A, s.factor, &b, nullptr, &s.x, nullptr, &s.y, &s.e, &s.common)) {
+      fail("cholmod_solve2", s.common);
+    }
+    const double* x = static_cast<const double*>(s.x->x);
+    for (Eigen::Index c = 0; c < B.cols(); ++c) {
+      X.col(c) = Eigen::Map<const Eigen::VectorXd>(x + static_cast<std::size_t>(c) * s.x->d, B.rows());
+    }
+    return X;
+  }
+
+ private:
+  struct System {
+    System() {
+      cholmod_start(&common);
+      common.print = 0;  // errors are reported as exceptions instead
+      // Supernodal LL^T at every size: its pivots must be positive (a
+      // simplicial LDL^T would accept an indefinite matrix).
+      common.supernodal = CHOLMOD_SUPERNODAL;
+      // AMD only: METIS orders these systems with 3-10% less fill but
+      // costs 10x AMD's time, paid once per stroke (docs/performance.md).
+      common.nmethods = 1;
+      common.method[0].ordering = CHOLMOD_AMD;
+    }
+    ~System() {
+      drop_factor();
+      cholmod_free_dense(&x, &common);
+      cholmod_free_dense(&y, &common);
+      cholmod_free_dense(&e, &common);
+      cholmod_finish(&common);
+    }
+    System(const System&) = delete;
+    System& operator=(const System&) = delete;
+    void drop_factor() {
+      if (factor) cholmod_free_factor(&factor, &common);
+    }
+    cholmod_common common{};
+    cholmod_factor* factor = nullptr;
+    // solve2's output and workspace, reused between solves.
+    cholmod_dense* x = nullptr;
+    cholmod_dense* y = nullptr;
+    cholmod_dense* e = nullptr;
+  };
+
+  [[noreturn]] static void fail(const char* call, const cholmod_common& common) {
+    throw FactorizationError(Kind::kBackendFailure, std::string("CHOLMOD: ") + call + " failed (status " +
+                                                        std::to_string(common.status) + ")");
+  }
+
+  // A's lower triangle as CHOLMOD reads it (stype -1 ignores the upper
+  // one), without a copy.
+  static cholmod_sparse lower_view(const SparseMatrix& A) {
+    cholmod_sparse v{};
+    v.nrow = static_cast<std::size_t>(A.rows());
+    v.ncol = static_cast<std::size_t>(A.cols());
+    v.nzmax = static_cast<std::size_t>(A.nonZeros());
+    v.p = const_cast<int*>(A.outerIndexPtr());
+    v.i = const_cast<int*>(A.innerIndexPtr());
+    v.x = const_cast<double*>(A.valuePtr());
+    v.stype = -1;
+    v.itype = CHOLMOD_INT;
+    v.xtype = CHOLMOD_REAL;
+    v.dtype = CHOLMOD_DOUBLE;
+    v.sorted = 1;
+    v.packed = 1;
+    return v;
+  }
+
+  std::unique_ptr<System> analysis_;  // its factor is the symbolic one
+  std::vector<std::unique_ptr<System>> systems_;
+};
+
+class PerSystemBackend final : public SystemFactorizations::Backend {
+ public:
+  explicit PerSystemBackend(int systems) : Backend(systems, FactorizationScheme::kPerSystem) {
+    factorizations_.resize(static_cast<std::size_t>(systems));
+  }
+
+ protected:
+  void do_analyze(const SparseMatrix& A) override {
+    // Eigen's simplicial LDL^T up to 30k unknowns, CHOLMOD supernodal above.
+    const solver::FactorizationBackend backend = A.rows() <= 30000 ? solver::FactorizationBackend::kEigenSimplicialLdlt
+                                                                   : solver::FactorizationBackend::kCholmodSupernodalLlt;
+    for (auto& f : factorizations_) {
+      f = solver::SparseFactorization(backend);
+      f.analyze(A);
+    }
+  }
+  void do_factorize(int k, const SparseMatrix& A) override { factorizations_[static_cast<std::size_t>(k)].factorize(A); }
+  Eigen::MatrixXd do_solve(int k, const Eigen::Ref<const Eigen::MatrixXd>& B) const override {
+    return factorizations_[static_cast<std::size_t>(k)].solve(B);
+  }
+
+ private:
+  std::vector<solver::SparseFactorization> factorizations_;
+};
+
+}  // namespace
+
+SystemFactorizations::SystemFactorizations(int systems, FactorizationScheme scheme) {
+  if (systems < 1) throw std::invalid_argument("SystemFactorizations: at least one system");
+  if (scheme == FactorizationScheme::kSharedAnalysis) {
+    impl_ = std::make_unique<SharedAnalysisBackend>(systems);
+  } else {
+    impl_ = std::make_unique<PerSystemBackend>(systems);
+  }
+}
+SystemFactorizations::~SystemFactorizations() = default;
+SystemFactorizations::SystemFactorizations(SystemFactorizations&&) noexcept = default;
+SystemFactorizations& SystemFactorizations::operator=(SystemFactorizations&&) noexcept = default;
+
+void SystemFactorizations::analyze(const SparseMatrix& A) { impl_->analyze(A); }
+bool SystemFactorizations::analyzed_for(const SparseMatrix& A) const { return impl_->analyzed_for(A); }
+void SystemFactorizations::factorize(int system, const SparseMatrix& A) { impl_->factorize(system, A); }
+Eigen::MatrixXd SystemFactorizations::solve(int system, const Eigen::Ref<const Eigen::MatrixXd>& B) const {
+  return impl_->solve(system, B);
+}
+int SystemFactorizations::systems() const { return impl_->systems(); }
+FactorizationScheme SystemFactorizations::scheme() const { return impl_->scheme(); }
+bool SystemFactorizations::factorized(int system) const { return impl_->factorized(system); }
+Eigen::Index SystemFactorizations::size() const { return impl_->size(); }
+
+}  // namespace depict::shading
