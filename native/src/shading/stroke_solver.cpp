@@ -230,6 +230,124 @@ class SingleBlasThread {
   int before_;
 };
 
+// Rows a_r over the N ROI unknowns with weights w_r: the energy
+// sum_r w_r (a_r . x - b_r)^2, whose matrix is sum_r w_r a_r a_r^T.
+class WeightedRows {
+ public:
+  void add(int column, double value) {
+    column_.push_back(column);
+    value_.push_back(value);
+  }
+  // Closes the row of the entries added since the last end_row().
+  // right_up_only: a midpoint row, left out of the forward system.
+  void end_row(double weight, bool right_up_only) {
+    start_.push_back(static_cast<int>(column_.size()));
+    weight_.push_back(weight);
+    right_up_only_.push_back(right_up_only ? 1 : 0);
+  }
+  int rows() const { return static_cast<int>(weight_.size()); }
+  int entries() const { return static_cast<int>(column_.size()); }
+  double weight(int r) const { return weight_[static_cast<std::size_t>(r)]; }
+  bool right_up_only(int r) const { return right_up_only_[static_cast<std::size_t>(r)] != 0; }
+  // fn(column, value) for each entry of row r.
+  template <class Fn>
+  void for_each(int r, Fn&& fn) const {
+    for (int k = start_[static_cast<std::size_t>(r)]; k < start_[static_cast<std::size_t>(r) + 1]; ++k) {
+      fn(column_[static_cast<std::size_t>(k)], value_[static_cast<std::size_t>(k)]);
+    }
+  }
+  // fn(column a, value a, column b, value b) for each ordered pair of row r's entries.
+  template <class Fn>
+  void for_each_pair(int r, Fn&& fn) const {
+    for_each(r, [&](int a, double va) { for_each(r, [&](int b, double vb) { fn(a, va, b, vb); }); });
+  }
+
+ private:
+  std::vector<int> start_{0};
+  std::vector<int> column_;
+  std::vector<double> value_;
+  std::vector<double> weight_;
+  std::vector<char> right_up_only_;
+};
+
+// The lower triangles (diagonal included) of the two orthographic systems
+// of §2.6.2, in one pattern:
+//   right_up = sum_r w_r a_r a_r^T + reg I
+//   forward  = the same without the right_up_only rows, whose entries it
+//              stores as explicit zeros
+// reg = 1e-9 x the mean diagonal of forward without it (header: Tikhonov).
+struct NormalMatrices {
+  SparseMatrix right_up, forward;
+};
+
+NormalMatrices normal_matrices(const WeightedRows& rows, int N) {
+  // Column view: the (row, value) pairs touching each unknown, rows ascending.
+  std::vector<int> col_start(static_cast<std::size_t>(N) + 1, 0);
+  for (int r = 0; r < rows.rows(); ++r) rows.for_each(r, [&](int c, double) { ++col_start[static_cast<std::size_t>(c) + 1]; });
+  std::partial_sum(col_start.begin(), col_start.end(), col_start.begin());
+  std::vector<int> col_row(static_cast<std::size_t>(rows.entries()));
+  std::vector<double> col_value(col_row.size());
+  {
+    std::vector<int> fill(col_start.begin(), col_start.end() - 1);
+    for (int r = 0; r < rows.rows(); ++r) {
+      rows.for_each(r, [&](int c, double v) {
+        const std::size_t k = static_cast<std::size_t>(fill[static_cast<std::size_t>(c)]++);
+        col_row[k] = r;
+        col_value[k] = v;
+      });
+    }
+  }
+  double diagonal_sum = 0.0;
+  for (std::size_t k = 0; k < col_row.size(); ++k) {
+    if (!rows.right_up_only(col_row[k])) diagonal_sum += rows.weight(col_row[k]) * col_value[k] * col_value[k];
+  }
+  const double reg = 1e-9 * diagonal_sum / N;
+
+  // Column j of the lower triangle: sum over the rows r touching j of
+  // w_r a_rj a_ri, for i >= j (Gustavson's product, one column at a time).
+  std::vector<int> outer(static_cast<std::size_t>(N) + 1, 0), inner, seen(static_cast<std::size_t>(N), -1), column;
+  std::vector<double> right_up, forward, sum_right_up(static_cast<std::size_t>(N)), sum_forward(static_cast<std::size_t>(N));
+  for (int j = 0; j < N; ++j) {
+    column.clear();
+    const auto touch = [&](int i) {
+      if (seen[static_cast<std::size_t>(i)] == j) return;
+      seen[static_cast<std::size_t>(i)] = j;
+      column.push_back(i);
+      sum_right_up[static_cast<std::size_t>(i)] = 0.0;
+      sum_forward[static_cast<std::size_t>(i)] = 0.0;
+    };
+    touch(j);
+    for (int k = col_start[static_cast<std::size_t>(j)]; k < col_start[static_cast<std::size_t>(j) + 1]; ++k) {
+      const int r = col_row[static_cast<std::size_t>(k)];
+      const double wa = rows.weight(r) * col_value[static_cast<std::size_t>(k)];
+      const bool in_forward = !rows.right_up_only(r);
+      rows.for_each(r, [&](int i, double v) {
+        if (i < j) return;
+        touch(i);
+        sum_right_up[static_cast<std::size_t>(i)] += wa * v;
+        if (in_forward) sum_forward[static_cast<std::size_t>(i)] += wa * v;
+      });
+    }
+    std::sort(column.begin(), column.end());
+    for (int i : column) {
+      const double diagonal = i == j ? reg : 0.0;
+      inner.push_back(i);
+      right_up.push_back(sum_right_up[static_cast<std::size_t>(i)] + diagonal);
+      forward.push_back(sum_forward[static_cast<std::size_t>(i)] + diagonal);
+    }
+    outer[static_cast<std::size_t>(j) + 1] = static_cast<int>(inner.size());
+  }
+  const auto matrix = [&](const std::vector<double>& values) {
+    SparseMatrix A(N, N);
+    A.resizeNonZeros(static_cast<Eigen::Index>(inner.size()));
+    std::copy(outer.begin(), outer.end(), A.outerIndexPtr());
+    std::copy(inner.begin(), inner.end(), A.innerIndexPtr());
+    std::copy(values.begin(), values.end(), A.valuePtr());
+    return A;
+  };
+  return {matrix(right_up), matrix(forward)};
+}
+
 // Factors `first` as system kRightUp of `factors` and, if given, `second`
 // as kForward (side by side on two threads, each with one BLAS thread),
 // after a symbolic analysis unless `first`'s pattern is the one analysed.
@@ -356,27 +474,19 @@ void StrokeSolver::precompute(const Eigen::Ref<const Vertices>& V, const Eigen::
   const double mean_edge = edge_sum / (3.0 * static_cast<double>(Fs.rows()));
   const double mean_area = area.mean();
 
-  // Lr: (ROI + ring rows) x N, restricted to ROI columns; W = g / A.
-  std::vector<int> rows;
-  for (std::size_t i = 0; i < vertex_of_sub.size(); ++i) {
-    if (is_row[vertex_of_sub[i]]) rows.push_back(static_cast<int>(i));
-  }
-  std::vector<Triplet> lt;
-  Eigen::VectorXd row_weight(static_cast<Eigen::Index>(rows.size()));
-  const SparseMatrix Lrow = L;  // column-major symmetric: column j == row j
-  for (std::size_t r = 0; r < rows.size(); ++r) {
-    const int s = rows[r];
+  // Laplacian rows (ROI and ring), restricted to ROI columns, weight g / A.
+  WeightedRows rows;
+  for (std::size_t s = 0; s < vertex_of_sub.size(); ++s) {
     const int v = vertex_of_sub[s];
+    if (!is_row[v]) continue;
     const double g = d.roi_index[v] >= 0 ? weights[v] : 1.0;
-    row_weight[static_cast<Eigen::Index>(r)] = g / std::max(area[s], 1e-12 * mean_area);
-    for (SparseMatrix::InnerIterator it(Lrow, s); it; ++it) {
-      const int col = d.roi_index[vertex_of_sub[it.row()]];
-      if (col >= 0) lt.emplace_back(static_cast<int>(r), col, it.value());
+    // L is symmetric: column s holds row s.
+    for (SparseMatrix::InnerIterator it(L, static_cast<Eigen::Index>(s)); it; ++it) {
+      const int col = d.roi_index[vertex_of_sub[static_cast<std::size_t>(it.row())]];
+      if (col >= 0) rows.add(col, it.value());
     }
+    rows.end_row(g / std::max(area[static_cast<Eigen::Index>(s)], 1e-12 * mean_area), false);
   }
-  SparseMatrix Lr(static_cast<Eigen::Index>(rows.size()), N);
-  Lr.setFromTriplets(lt.begin(), lt.end());
-  SparseMatrix Q = SparseMatrix(Lr.transpose()) * row_weight.asDiagonal() * Lr;
 
   // Constraint rows.
   d.weight = kConstraintWeight / (mean_edge * mean_edge);
@@ -385,9 +495,10 @@ void StrokeSolver::precompute(const Eigen::Ref<const Vertices>& V, const Eigen::
   d.row_edge.clear();
   d.row_point.clear();
   d.row_offset.clear();
-  std::vector<Triplet> full_t, mid_t;  // mid rows: coefficients only
-  std::vector<Eigen::Vector3d> mid_view;  // camera frame
-  int full_rows = 0, mid_rows = 0;
+  std::vector<Triplet> full_t;
+  std::vector<Eigen::Vector3d> mid_view;  // camera frame, one per midpoint row
+  std::vector<int> mid_rows;              // their rows in `rows`
+  int full_rows = 0;
   const auto add_full = [&](const int* vs, const double* bs, int count, int edge, int point) {
     bool any = false;
     Eigen::Vector3d offset = Eigen::Vector3d::Zero();
@@ -396,10 +507,12 @@ void StrokeSolver::precompute(const Eigen::Ref<const Vertices>& V, const Eigen::
       const int col = d.roi_index[vs[k]];
       if (col >= 0 && bs[k] != 0.0) {
         full_t.emplace_back(full_rows, col, bs[k]);
+        rows.add(col, bs[k]);
         any = true;
       }
     }
     if (!any) return false;
+    rows.end_row(d.weight, false);
     d.row_edge.push_back(edge);
     d.row_point.push_back(point);
     d.row_offset.push_back(offset);
@@ -414,10 +527,13 @@ void StrokeSolver::precompute(const Eigen::Ref<const Vertices>& V, const Eigen::
     const double mid[2] = {c.a, 1.0 - c.a};
     for (int k = 0; k < 2; ++k) {
       const int col = d.roi_index[vs[k]];
-      if (col >= 0) mid_t.emplace_back(mid_rows, col, mid[k]);
+      if (col >= 0) rows.add(col, mid[k]);
     }
+    // Orthographic: P = I - f f^T in the camera frame, so the midpoint
+    // rows act on right and up only.
+    mid_rows.push_back(rows.rows());
+    rows.end_row(d.weight, true);
     mid_view.push_back(d.to_camera * structure.view_directions[e]);
-    ++mid_rows;
   }
   for (std::size_t p = 0; p < structure.points.size(); ++p) {
     const SurfacePoint& s = structure.points[p];
@@ -431,64 +547,42 @@ void StrokeSolver::precompute(const Eigen::Ref<const Vertices>& V, const Eigen::
   }
   d.C_full.resize(full_rows, N);
   d.C_full.setFromTriplets(full_t.begin(), full_t.end());
-  SparseMatrix C_mid(mid_rows, N);
-  C_mid.setFromTriplets(mid_t.begin(), mid_t.end());
-  const SparseMatrix CtC = SparseMatrix(d.C_full.transpose()) * d.C_full;
-  SparseMatrix I(N, N);
-  I.setIdentity();
-  double diag_mean = 0.0;
-  for (int i = 0; i < N; ++i) diag_mean += Q.coeff(i, i) + d.weight * CtC.coeff(i, i);
-  diag_mean /= N;
-  const double reg = 1e-9 * diag_mean;
+  NormalMatrices A = normal_matrices(rows, N);
   d.timings.build = seconds_since(t0);
 
   if (!d.perspective) {
-    // Midpoint rows act on right and up only (P = I - f f^T in camera frame).
-    const SparseMatrix MtM = SparseMatrix(C_mid.transpose()) * C_mid;
-    const auto tb = std::chrono::steady_clock::now();
-    const bool preview = d.mode == SolveMode::kPreview;
-    SparseMatrix A_xy = Q + d.weight * CtC + d.weight * MtM + reg * I;
-    A_xy.makeCompressed();
-    SparseMatrix A_z;
-    if (!preview) {
-      A_z = Q + d.weight * CtC + 0.0 * MtM + reg * I;  // same pattern as A_xy
-      A_z.makeCompressed();
-    }
-    d.timings.build += seconds_since(tb);
     // Preview: the forward coordinate is solved with the right/up system (header).
-    d.reused = factor_systems(d.factors, A_xy, preview ? nullptr : &A_z, d.timings);
+    const bool preview = d.mode == SolveMode::kPreview;
+    d.reused = factor_systems(d.factors, A.right_up, preview ? nullptr : &A.forward, d.timings);
   } else {
-    // Interleaved unknowns 3 i + c, c in camera frame.
+    // Interleaved unknowns 3 i + c, c in camera frame: the forward matrix
+    // (Laplacian, tangent and point rows, Tikhonov) on each coordinate, and
+    // the midpoint blocks (sum_k m_k d_k)^T P (sum_k m_k d_k), P = I - v v^T.
+    // Lower triangle only, as A.forward.
     const auto tb = std::chrono::steady_clock::now();
     std::vector<Triplet> t;
-    t.reserve(static_cast<std::size_t>(Q.nonZeros() + CtC.nonZeros()) * 3 + static_cast<std::size_t>(mid_rows) * 36);
+    t.reserve(static_cast<std::size_t>(A.forward.nonZeros()) * 3 + mid_rows.size() * 21);
     for (int j = 0; j < N; ++j) {
-      for (SparseMatrix::InnerIterator it(Q, j); it; ++it) {
+      for (SparseMatrix::InnerIterator it(A.forward, j); it; ++it) {
         for (int c = 0; c < 3; ++c) t.emplace_back(3 * it.row() + c, 3 * j + c, it.value());
       }
-      for (SparseMatrix::InnerIterator it(CtC, j); it; ++it) {
-        for (int c = 0; c < 3; ++c) t.emplace_back(3 * it.row() + c, 3 * j + c, d.weight * it.value());
-      }
-      for (int c = 0; c < 3; ++c) t.emplace_back(3 * j + c, 3 * j + c, reg);
     }
-    // Midpoint blocks: (sum_k m_k d_k)^T P (sum_k m_k d_k), P = I - v v^T.
-    const SparseMatrix Mt = C_mid.transpose();  // N x mid_rows, column r = row r's coefficients
-    for (int r = 0; r < mid_rows; ++r) {
-      const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - mid_view[r] * mid_view[r].transpose();
-      for (SparseMatrix::InnerIterator a(Mt, r); a; ++a) {
-        for (SparseMatrix::InnerIterator b(Mt, r); b; ++b) {
-          const double s = d.weight * a.value() * b.value();
-          for (int i = 0; i < 3; ++i) {
-            for (int j = 0; j < 3; ++j) t.emplace_back(3 * a.row() + i, 3 * b.row() + j, s * P(i, j));
+    for (std::size_t m = 0; m < mid_rows.size(); ++m) {
+      const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - mid_view[m] * mid_view[m].transpose();
+      rows.for_each_pair(mid_rows[m], [&](int a, double ma, int b, double mb) {
+        const double s = d.weight * ma * mb;
+        for (int i = 0; i < 3; ++i) {
+          for (int j = 0; j < 3; ++j) {
+            if (3 * a + i >= 3 * b + j) t.emplace_back(3 * a + i, 3 * b + j, s * P(i, j));
           }
         }
-      }
+      });
     }
-    SparseMatrix A(3 * N, 3 * N);
-    A.setFromTriplets(t.begin(), t.end());
-    A.makeCompressed();
+    SparseMatrix A3(3 * N, 3 * N);
+    A3.setFromTriplets(t.begin(), t.end());
+    A3.makeCompressed();
     d.timings.build += seconds_since(tb);
-    d.reused = factor_systems(d.factors, A, nullptr, d.timings);
+    d.reused = factor_systems(d.factors, A3, nullptr, d.timings);
   }
   d.ready = true;
 }

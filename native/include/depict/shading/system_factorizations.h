@@ -12,9 +12,10 @@
 //                       on different threads at the same time;
 //   solve(k, B)         X = A_k^-1 B for a dense n by m block B.
 //
-// A is an n by n Eigen::SparseMatrix<double> (column-major) holding both
-// triangles; only the lower one (diagonal included) is read. "Pattern"
-// means the stored entries of A, explicit zeros included.
+// A is an n by n compressed Eigen::SparseMatrix<double> (column-major,
+// sorted rows in each column). Only its lower triangle, diagonal included,
+// is read: the upper may hold the mirrored entries or nothing. "Pattern"
+// means all stored entries of A, explicit zeros included.
 //
 // Errors are solver::FactorizationError (sparse_factorization.h): kNotSquare,
 // kSizeMismatch, kPatternMismatch, kNotAnalyzed, kNotFactored,
