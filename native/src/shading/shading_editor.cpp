@@ -7,6 +7,7 @@
 #include <cmath>
 #include <exception>
 #include <limits>
+#include <numeric>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -190,26 +191,50 @@ struct Topology {
 
   void build(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F, bool validate) {
     if (validate) geometry::validate_mesh(V, F);
-    // Face adjacency from sorted directed edges (F(f, k) -> F(f, k + 1)).
-    std::vector<std::pair<std::uint64_t, int>> half;  // (undirected key, 3 f + k)
-    half.reserve(static_cast<std::size_t>(F.rows()) * 3);
+    // Face adjacency: the half-edges F(f, k) -> F(f, k + 1) bucketed by
+    // their smaller vertex (a counting sort, linear), then matched within
+    // each bucket by the larger one.
+    const std::size_t n = static_cast<std::size_t>(V.rows());
+    std::vector<int> bucket_start(n + 1, 0);
     for (Eigen::Index f = 0; f < F.rows(); ++f) {
-      for (int k = 0; k < 3; ++k) {
-        std::uint32_t a = static_cast<std::uint32_t>(F(f, k)), b = static_cast<std::uint32_t>(F(f, (k + 1) % 3));
-        if (a > b) std::swap(a, b);
-        half.emplace_back((static_cast<std::uint64_t>(a) << 32) | b, static_cast<int>(3 * f + k));
+      for (int k = 0; k < 3; ++k) ++bucket_start[static_cast<std::size_t>(std::min(F(f, k), F(f, (k + 1) % 3))) + 1];
+    }
+    std::partial_sum(bucket_start.begin(), bucket_start.end(), bucket_start.begin());
+    std::vector<int> half(static_cast<std::size_t>(F.rows()) * 3);  // 3 f + k, by bucket
+    {
+      std::vector<int> fill(bucket_start.begin(), bucket_start.end() - 1);
+      for (Eigen::Index f = 0; f < F.rows(); ++f) {
+        for (int k = 0; k < 3; ++k) {
+          const int low = std::min(F(f, k), F(f, (k + 1) % 3));
+          half[static_cast<std::size_t>(fill[static_cast<std::size_t>(low)]++)] = static_cast<int>(3 * f + k);
+        }
       }
     }
-    std::sort(half.begin(), half.end());
+    const auto high = [&](int h) { return std::max(F(h / 3, h % 3), F(h / 3, (h % 3 + 1) % 3)); };
     adjacency = Faces::Constant(F.rows(), 3, -1);
-    for (std::size_t i = 0; i + 1 < half.size(); ++i) {
-      if (half[i].first != half[i + 1].first) continue;
-      const int h0 = half[i].second, h1 = half[i + 1].second;
-      adjacency(h0 / 3, h0 % 3) = h1 / 3;
-      adjacency(h1 / 3, h1 % 3) = h0 / 3;
-      ++i;
+    for (std::size_t v = 0; v < n; ++v) {
+      for (int i = bucket_start[v]; i < bucket_start[v + 1]; ++i) {
+        const int h0 = half[static_cast<std::size_t>(i)];
+        if (adjacency(h0 / 3, h0 % 3) >= 0) continue;
+        for (int j = i + 1; j < bucket_start[v + 1]; ++j) {
+          const int h1 = half[static_cast<std::size_t>(j)];
+          if (high(h1) != high(h0) || adjacency(h1 / 3, h1 % 3) >= 0) continue;
+          adjacency(h0 / 3, h0 % 3) = h1 / 3;
+          adjacency(h1 / 3, h1 % 3) = h0 / 3;
+          break;
+        }
+      }
     }
-    rings.assign(static_cast<std::size_t>(V.rows()), {});
+    // One-rings, each allocated once at its final size.
+    std::vector<int> ring_size(n, 0);
+    for (Eigen::Index f = 0; f < F.rows(); ++f) {
+      for (int k = 0; k < 3; ++k) {
+        ++ring_size[static_cast<std::size_t>(F(f, k))];
+        if (adjacency(f, k) < 0) ++ring_size[static_cast<std::size_t>(F(f, (k + 1) % 3))];
+      }
+    }
+    rings.assign(n, {});
+    for (std::size_t v = 0; v < n; ++v) rings[v].reserve(static_cast<std::size_t>(ring_size[v]));
     for (Eigen::Index f = 0; f < F.rows(); ++f) {
       for (int k = 0; k < 3; ++k) rings[F(f, k)].push_back(F(f, (k + 1) % 3));
     }
