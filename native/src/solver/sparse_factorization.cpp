@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <limits>
 #include <new>
 #include <sstream>
 #include <string>
@@ -225,47 +227,265 @@ void scatter_column(const SparseMatrix& B, Eigen::Index c, Permuted&& permuted, 
 }
 
 // ---------------------------------------------------------------------------
-// Eigen::SimplicialLDLT, with a blocked multi-column substitution.
+// Supernodal substitution. Runs of columns j, j + 1, ... of L where each
+// column's pattern is the next column's plus that column itself (the
+// fundamental supernodes: parent(j) = j + 1 and one more entry) are stored
+// as one dense column-major block: the strictly lower triangle of its
+// diagonal part, then the rows below it, which all columns of the run share
+// and whose indices are stored once. A triangular solve then reads 8 bytes
+// per entry instead of 12, contiguously, and its inner loops are dense
+// axpys and dot products over several columns at once instead of one
+// indirect update per entry: on the Laplacians of the texture patches more
+// than 80% of the entries are in runs of 4 or more columns
+// (docs/performance.md). The same additions in another order: results
+// differ from the simplicial substitution by rounding only.
+class SupernodalFactor {
+ public:
+  // From a simplicial L D L^T (L strictly lower, any row order per column).
+  void build(Eigen::Index n, const LowerColumns& L, const double* D) {
+    first_.assign(1, 0);
+    for (Eigen::Index j = 0; j + 1 < n; ++j) {
+      // j + 1 continues j's run if it is j's parent (row j + 1 is in
+      // column j, whose rows are all > j) and has one entry less.
+      const bool chain = L.end[j] - L.begin[j] == L.end[j + 1] - L.begin[j + 1] + 1 &&
+                         std::find(L.rows + L.begin[j], L.rows + L.end[j], static_cast<int>(j + 1)) != L.rows + L.end[j];
+      if (!chain) first_.push_back(static_cast<int>(j + 1));
+    }
+    first_.push_back(static_cast<int>(n));
+    const std::size_t count = first_.size() - 1;
+    block_start_.assign(count + 1, 0);
+    rows_start_.assign(count + 1, 0);
+    below_rows_.clear();
+    std::vector<int> position(static_cast<std::size_t>(n), -1);
+    for (std::size_t s = 0; s < count; ++s) {
+      const int f = first_[s], last = first_[s + 1] - 1;
+      const auto width = static_cast<std::size_t>(last - f + 1);
+      // Rows below the run: the pattern of its last column, in the order
+      // stored there.
+      for (int p = L.begin[last]; p < L.end[last]; ++p) below_rows_.push_back(L.rows[p]);
+      rows_start_[s + 1] = static_cast<int>(below_rows_.size());
+      const auto height = width + static_cast<std::size_t>(rows_start_[s + 1] - rows_start_[s]);
+      block_start_[s + 1] = block_start_[s] + height * width;
+    }
+    values_.assign(block_start_[count], 0.0);
+    for (std::size_t s = 0; s < count; ++s) {
+      const int f = first_[s], last = first_[s + 1] - 1;
+      const int width = last - f + 1;
+      const auto height = static_cast<std::size_t>(width + rows_start_[s + 1] - rows_start_[s]);
+      for (int r = f; r <= last; ++r) position[static_cast<std::size_t>(r)] = r - f;
+      for (int q = rows_start_[s]; q < rows_start_[s + 1]; ++q)
+        position[static_cast<std::size_t>(below_rows_[static_cast<std::size_t>(q)])] = width + q - rows_start_[s];
+      double* block = values_.data() + block_start_[s];
+      for (int j = f; j <= last; ++j)
+        for (int p = L.begin[j]; p < L.end[j]; ++p)
+          block[static_cast<std::size_t>(j - f) * height + static_cast<std::size_t>(position[static_cast<std::size_t>(L.rows[p])])] =
+              L.values[p];
+      for (int r = f; r <= last; ++r) position[static_cast<std::size_t>(r)] = -1;
+      for (int q = rows_start_[s]; q < rows_start_[s + 1]; ++q)
+        position[static_cast<std::size_t>(below_rows_[static_cast<std::size_t>(q)])] = -1;
+    }
+    inverse_d_.resize(static_cast<std::size_t>(n));
+    for (Eigen::Index j = 0; j < n; ++j) inverse_d_[static_cast<std::size_t>(j)] = 1.0 / D[j];
+    std::size_t widest = 0;
+    for (std::size_t s = 0; s < count; ++s)
+      widest = std::max(widest, static_cast<std::size_t>(rows_start_[s + 1] - rows_start_[s]));
+    below_.assign(kMaxColumns * widest, 0.0);
+  }
 
-// Solves L D L^T Y = Y in place for W right-hand sides stored row-major
-// (row i of the block at y + i * W), L unit lower triangular in compressed
-// column storage without its diagonal. One pass over L per triangular
-// solve serves all W columns, which is what matters when the solve is
-// bound by reading the factor from memory.
-// With forward_done the forward substitution L Y = Y has been done already
-// (sparse right-hand sides).
-template <int W>
-void ldlt_substitute(Eigen::Index n, const int* Lp, const int* Li, const double* Lx, const double* D, double* y,
-                     bool forward_done) {
-  for (Eigen::Index j = 0; j < n && !forward_done; ++j) {
-    double yj[W];
-    for (int c = 0; c < W; ++c) yj[c] = y[j * W + c];
-    for (int p = Lp[j]; p < Lp[j + 1]; ++p) {
-      double* yi = y + static_cast<Eigen::Index>(Li[p]) * W;
-      for (int c = 0; c < W; ++c) yi[c] -= Lx[p] * yj[c];
-    }
+  // Y = (L D L^T)^-1 Y for W right-hand sides stored column after column
+  // (column k at y + k * n); with forward_done, L Y = Y has been done
+  // already (sparse right-hand sides).
+  template <int W>
+  void solve(double* y, bool forward_done) {
+    const std::size_t n = inverse_d_.size();
+    if (!forward_done) forward<W>(y);
+    for (int k = 0; k < W; ++k)
+      for (std::size_t j = 0; j < n; ++j) y[k * n + j] *= inverse_d_[j];
+    backward<W>(y);
   }
-  for (Eigen::Index j = 0; j < n; ++j) {
-    const double inv = 1.0 / D[j];
-    for (int c = 0; c < W; ++c) y[j * W + c] *= inv;
+
+  // Right-hand sides solved in one pass (more registers than that spill).
+  static constexpr int kMaxColumns = 2;
+
+ private:
+  struct Block {
+    int first, width, below;
+    std::size_t height;    // width + below
+    const double* values;  // height by width, column-major
+    const int* rows;       // the `below` rows under the diagonal part
+    const double* column(int c) const { return values + static_cast<std::size_t>(c) * height; }
+  };
+  Block block(std::size_t s) const {
+    const int width = first_[s + 1] - first_[s], below = rows_start_[s + 1] - rows_start_[s];
+    return {first_[s], width, below, static_cast<std::size_t>(width + below), values_.data() + block_start_[s],
+            below_rows_.data() + rows_start_[s]};
   }
-  // Back substitution is a dot product per column; four partial sums keep
-  // it from waiting on the latency of each add.
-  for (Eigen::Index j = n - 1; j >= 0; --j) {
-    double acc[4][W] = {};
-    int p = Lp[j];
-    for (; p + 4 <= Lp[j + 1]; p += 4)
-      for (int u = 0; u < 4; ++u) {
-        const double* yi = y + static_cast<Eigen::Index>(Li[p + u]) * W;
-        for (int c = 0; c < W; ++c) acc[u][c] += Lx[p + u] * yi[c];
+
+  // L Y = Y.
+  template <int W>
+  void forward(double* y) const {
+    const std::size_t n = inverse_d_.size();
+    for (std::size_t s = 0; s + 1 < first_.size(); ++s) {
+      const Block b = block(s);
+      double* run[W];
+      for (int k = 0; k < W; ++k) run[k] = y + k * n + b.first;
+      // Inside the run: a small dense forward substitution.
+      for (int c = 0; c + 1 < b.width; ++c) {
+        double x[W];
+        for (int k = 0; k < W; ++k) x[k] = run[k][c];
+        subtract_outer<W>(b.column(c) + c + 1, b.width - c - 1, x, run, c + 1);
       }
-    for (; p < Lp[j + 1]; ++p) {
-      const double* yi = y + static_cast<Eigen::Index>(Li[p]) * W;
-      for (int c = 0; c < W; ++c) acc[0][c] += Lx[p] * yi[c];
+      if (b.below == 0) continue;
+      const double* l = b.column(0) + b.width;
+      if (b.width == 1) {  // most runs: straight into the rows
+        for (int i = 0; i < b.below; ++i)
+          for (int k = 0; k < W; ++k) y[k * n + b.rows[i]] -= l[i] * run[k][0];
+        continue;
+      }
+      // Below it: t = L_below y_run, four columns per pass over t, then
+      // subtracted from the rows.
+      double* t[W];
+      for (int k = 0; k < W; ++k) {
+        t[k] = below_.data() + k * static_cast<std::size_t>(b.below);
+        std::fill(t[k], t[k] + b.below, 0.0);
+      }
+      int c = 0;
+      for (; c + 4 <= b.width; c += 4) add_four_columns<W>(l + c * b.height, b.height, run, c, b.below, t);
+      for (; c < b.width; ++c) {
+        double x[W];
+        for (int k = 0; k < W; ++k) x[k] = -run[k][c];
+        subtract_outer<W>(l + c * b.height, b.below, x, t, 0);
+      }
+      for (int i = 0; i < b.below; ++i)
+        for (int k = 0; k < W; ++k) y[k * n + b.rows[i]] -= t[k][i];
     }
-    for (int c = 0; c < W; ++c) y[j * W + c] -= (acc[0][c] + acc[1][c]) + (acc[2][c] + acc[3][c]);
   }
-}
+
+  // D^-1 has been applied; L^T Y = Y.
+  template <int W>
+  void backward(double* y) const {
+    const std::size_t n = inverse_d_.size();
+    for (std::size_t s = first_.size() - 1; s-- > 0;) {
+      const Block b = block(s);
+      double* run[W];
+      for (int k = 0; k < W; ++k) run[k] = y + k * n + b.first;
+      const double* l = b.column(0) + b.width;
+      if (b.width == 1) {
+        double a[W] = {};
+        for (int i = 0; i < b.below; ++i)
+          for (int k = 0; k < W; ++k) a[k] += l[i] * y[k * n + b.rows[i]];
+        for (int k = 0; k < W; ++k) run[k][0] -= a[k];
+        continue;
+      }
+      if (b.below > 0) {
+        // y_run -= L_below^T y_below: gathered once, then four dot
+        // products per pass over it.
+        const double* t[W];
+        for (int k = 0; k < W; ++k) {
+          double* gathered = below_.data() + k * static_cast<std::size_t>(b.below);
+          for (int i = 0; i < b.below; ++i) gathered[i] = y[k * n + b.rows[i]];
+          t[k] = gathered;
+        }
+        int c = 0;
+        for (; c + 4 <= b.width; c += 4) subtract_four_dots<W>(l + c * b.height, b.height, t, 0, b.below, run, c);
+        for (; c < b.width; ++c) subtract_dot<W>(l + c * b.height, t, 0, b.below, run, c);
+      }
+      // Inside the run, last column first.
+      for (int c = b.width - 2; c >= 0; --c) subtract_dot<W>(b.column(c) + c + 1, run, c + 1, b.width - c - 1, run, c);
+    }
+  }
+
+  // Two doubles per SIMD register (SSE2, which every x86-64 has); partial
+  // sums in registers keep the dot products from waiting on each add.
+  using Pair = double __attribute__((vector_size(16)));
+  static Pair load(const double* p) {
+    Pair v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+  }
+  static double sum(Pair a) { return a[0] + a[1]; }
+
+  // out[k][from + i] -= l[i] * x[k] for i < count.
+  template <int W>
+  static void subtract_outer(const double* l, int count, const double* x, double* const* out, int from) {
+    for (int k = 0; k < W; ++k) {
+      double* __restrict o = out[k] + from;
+      const double xk = x[k];
+      for (int i = 0; i < count; ++i) o[i] -= l[i] * xk;
+    }
+  }
+
+  // t[k][i] += sum over four columns c of l_c[i] * run[k][from + c]
+  // (columns `stride` apart).
+  template <int W>
+  static void add_four_columns(const double* l0, std::size_t stride, double* const* run, int from, int count,
+                               double* const* t) {
+    const double* l1 = l0 + stride;
+    const double* l2 = l1 + stride;
+    const double* l3 = l2 + stride;
+    double x[4][W];
+    for (int k = 0; k < W; ++k)
+      for (int c = 0; c < 4; ++c) x[c][k] = run[k][from + c];
+    for (int i = 0; i < count; ++i)
+      for (int k = 0; k < W; ++k) t[k][i] += (l0[i] * x[0][k] + l1[i] * x[1][k]) + (l2[i] * x[2][k] + l3[i] * x[3][k]);
+  }
+
+  // out[k][at] -= sum_i l[i] * x[k][from + i] for i < count.
+  template <int W>
+  static void subtract_dot(const double* l, const double* const* x, int from, int count, double* const* out, int at) {
+    Pair a[W], b[W];
+    for (int k = 0; k < W; ++k) a[k] = b[k] = Pair{0.0, 0.0};
+    int i = 0;
+    for (; i + 4 <= count; i += 4) {
+      const Pair l_a = load(l + i), l_b = load(l + i + 2);
+      for (int k = 0; k < W; ++k) {
+        a[k] += l_a * load(x[k] + from + i);
+        b[k] += l_b * load(x[k] + from + i + 2);
+      }
+    }
+    for (; i + 2 <= count; i += 2)
+      for (int k = 0; k < W; ++k) a[k] += load(l + i) * load(x[k] + from + i);
+    for (int k = 0; k < W; ++k) {
+      double total = sum(a[k] + b[k]);
+      if (i < count) total += l[i] * x[k][from + i];
+      out[k][at] -= total;
+    }
+  }
+
+  // out[k][at + c] -= l_c^T x[k][from...] for four columns c (`stride`
+  // apart).
+  template <int W>
+  static void subtract_four_dots(const double* l0, std::size_t stride, const double* const* x, int from, int count,
+                                 double* const* out, int at) {
+    const double* l[4] = {l0, l0 + stride, l0 + 2 * stride, l0 + 3 * stride};
+    Pair a[4][W];
+    for (int c = 0; c < 4; ++c)
+      for (int k = 0; k < W; ++k) a[c][k] = Pair{0.0, 0.0};
+    int i = 0;
+    for (; i + 2 <= count; i += 2)
+      for (int k = 0; k < W; ++k) {
+        const Pair xi = load(x[k] + from + i);
+        for (int c = 0; c < 4; ++c) a[c][k] += load(l[c] + i) * xi;
+      }
+    for (int c = 0; c < 4; ++c)
+      for (int k = 0; k < W; ++k) {
+        double total = sum(a[c][k]);
+        if (i < count) total += l[c][i] * x[k][from + i];
+        out[k][at + c] -= total;
+      }
+  }
+
+  std::vector<int> first_;                // first column of each run; n at the end
+  std::vector<std::size_t> block_start_;  // offset of each run's block in values_
+  std::vector<int> rows_start_;           // offset of each run's rows in below_rows_
+  std::vector<int> below_rows_;
+  std::vector<double> values_;
+  std::vector<double> inverse_d_;
+  mutable std::vector<double> below_;  // workspace: one run's below rows, per right-hand side
+};
+
+// ---------------------------------------------------------------------------
+// Eigen::SimplicialLDLT, solved through its supernodal form.
 
 class EigenLdltBackend final : public SparseFactorization::Backend {
  protected:
@@ -286,14 +506,15 @@ class EigenLdltBackend final : public SparseFactorization::Backend {
     if (ldlt_.info() != Eigen::Success)
       throw FactorizationError(Kind::kBackendFailure, "EigenSimplicialLdlt: factorization failed");
     tree_.set_tree(A.rows(), lower());
+    supernodes_.build(A.rows(), lower(), diagonal_.data());
   }
 
   Eigen::MatrixXd do_solve(const Eigen::Ref<const Eigen::MatrixXd>& B) override {
     const auto& P = ldlt_.permutationP().indices();
     return solve_blocks(B.rows(), B.cols(), false, [&](Eigen::Index c0, Eigen::Index w) {
-      // Permuted block, row-major: row P[i] holds row i of B.
-      for (Eigen::Index i = 0; i < B.rows(); ++i)
-        for (Eigen::Index c = 0; c < w; ++c) work_[static_cast<std::size_t>(P[i] * w + c)] = B(i, c0 + c);
+      // Permuted columns: row P[i] holds row i of B.
+      for (Eigen::Index c = 0; c < w; ++c)
+        for (Eigen::Index i = 0; i < B.rows(); ++i) work_[static_cast<std::size_t>(c * B.rows() + P[i])] = B(i, c0 + c);
     });
   }
 
@@ -307,7 +528,7 @@ class EigenLdltBackend final : public SparseFactorization::Backend {
         scatter_column(B, c0 + c, [&](Eigen::Index i) { return P[i]; }, rows_, column_.data());
         forward_columns_ += tree_.forward(lower(), rows_, column_.data());
         for (int j : tree_.reach()) {
-          work_[static_cast<std::size_t>(j * w + c)] = column_[static_cast<std::size_t>(j)];
+          work_[static_cast<std::size_t>(c * n + j)] = column_[static_cast<std::size_t>(j)];
           column_[static_cast<std::size_t>(j)] = 0.0;
         }
       }
@@ -324,31 +545,24 @@ class EigenLdltBackend final : public SparseFactorization::Backend {
     return {L.outerIndexPtr(), L.outerIndexPtr() + 1, L.innerIndexPtr(), L.valuePtr()};
   }
 
-  // X (n by k) in blocks of up to 4 columns: fill(c0, w) writes columns
-  // [c0, c0 + w) into work_ (permuted, row-major; after the forward
+  // X (n by k) in blocks of up to two columns: fill(c0, w) writes columns
+  // [c0, c0 + w) into work_ (permuted, column after column; after the forward
   // substitution if forward_done), then the rest of the substitution runs
   // and the block is unpermuted into X.
   template <typename Fill>
   Eigen::MatrixXd solve_blocks(Eigen::Index n, Eigen::Index k, bool forward_done, Fill&& fill) {
-    const SparseMatrix& L = ldlt_.matrixL().nestedExpression();
     const auto& P = ldlt_.permutationP().indices();
-    const int* Lp = L.outerIndexPtr();
-    const int* Li = L.innerIndexPtr();
-    const double* Lx = L.valuePtr();
-    const double* D = diagonal_.data();
     Eigen::MatrixXd X(n, k);
-    for (Eigen::Index c0 = 0; c0 < k; c0 += 4) {
-      const Eigen::Index w = std::min<Eigen::Index>(4, k - c0);
+    for (Eigen::Index c0 = 0; c0 < k; c0 += SupernodalFactor::kMaxColumns) {
+      const Eigen::Index w = std::min<Eigen::Index>(SupernodalFactor::kMaxColumns, k - c0);
       work_.resize(static_cast<std::size_t>(n * w));
       fill(c0, w);
-      switch (w) {
-        case 1: ldlt_substitute<1>(n, Lp, Li, Lx, D, work_.data(), forward_done); break;
-        case 2: ldlt_substitute<2>(n, Lp, Li, Lx, D, work_.data(), forward_done); break;
-        case 3: ldlt_substitute<3>(n, Lp, Li, Lx, D, work_.data(), forward_done); break;
-        default: ldlt_substitute<4>(n, Lp, Li, Lx, D, work_.data(), forward_done); break;
-      }
-      for (Eigen::Index i = 0; i < n; ++i)
-        for (Eigen::Index c = 0; c < w; ++c) X(i, c0 + c) = work_[static_cast<std::size_t>(P[i] * w + c)];
+      if (w == 1)
+        supernodes_.solve<1>(work_.data(), forward_done);
+      else
+        supernodes_.solve<2>(work_.data(), forward_done);
+      for (Eigen::Index c = 0; c < w; ++c)
+        for (Eigen::Index i = 0; i < n; ++i) X(i, c0 + c) = work_[static_cast<std::size_t>(c * n + P[i])];
     }
     return X;
   }
@@ -357,6 +571,7 @@ class EigenLdltBackend final : public SparseFactorization::Backend {
   Eigen::VectorXd diagonal_;  // D of L D L^T
   std::vector<double> work_;
   EliminationReach tree_;
+  SupernodalFactor supernodes_;
   std::vector<double> column_;  // one permuted column, zero between uses
   std::vector<int> rows_;
 };

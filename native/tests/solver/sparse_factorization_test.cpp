@@ -150,6 +150,31 @@ SparseMatrix sparse_rhs(Eigen::Index n, int k, unsigned seed) {
   return B;
 }
 
+// Mesh Laplacians factor into long runs of columns with a shared pattern
+// (the separators of nested dissection), which the Eigen backend solves as
+// dense blocks: every block width, tail and column count against the dense
+// solve, and again after a refactorization with new values.
+TEST_P(SparseFactorizationTest, SolvesMeshLaplaciansLikeDenseLdlt) {
+  SparseMatrix A = grid_laplacian(31);
+  SparseFactorization solver(GetParam());
+  solver.compute(A);
+  for (int round = 0; round < 2; ++round) {
+    const Eigen::LDLT<Eigen::MatrixXd> dense{Eigen::MatrixXd(A)};
+    for (int k : {1, 2, 3, 5}) {
+      const Eigen::MatrixXd B = random_rhs(A.rows(), k, static_cast<unsigned>(k + 10 * round));
+      const Eigen::MatrixXd X = solver.solve(B);
+      EXPECT_LT(relative_error(X, dense.solve(B)), 1e-13) << "k = " << k << ", round " << round;
+      for (int c = 0; c < k; ++c) EXPECT_LT(relative_error(X.col(c), solver.solve(B.col(c))), 1e-14);
+    }
+    const SparseMatrix E = sparse_rhs(A.rows(), 4, static_cast<unsigned>(3 + round));
+    EXPECT_LT(relative_error(solver.solve_sparse(E), dense.solve(Eigen::MatrixXd(E))), 1e-13) << "round " << round;
+    // New values, same pattern: the solves must follow them.
+    for (Eigen::Index j = 0; j < A.outerSize(); ++j)
+      for (SparseMatrix::InnerIterator it(A, j); it; ++it) it.valueRef() *= it.row() == j ? 1.5 : 0.75;
+    solver.factorize(A);
+  }
+}
+
 TEST_P(SparseFactorizationTest, SparseRightHandSidesMatchTheDenseSolve) {
   for (const SparseMatrix& A : {grid_laplacian(30), random_spd(150, 0.02, 5)}) {
     const Eigen::Index n = A.rows();
