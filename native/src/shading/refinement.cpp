@@ -180,13 +180,24 @@ Refinement refine_under_stroke(const Eigen::Ref<const Vertices>& V, const Eigen:
     front0[v] = camera.projection == Projection::kOrthographic || camera.depth(x) > 0.0;
     q0[v] = camera.project(x);
   }
+  // Each vertex's distance is asked once, up to half + its longest image
+  // edge: the largest cutoff any of its faces needs below.
+  std::vector<double> face_len(static_cast<std::size_t>(f0)), vertex_len(static_cast<std::size_t>(n0), 0.0);
+  for (int f = 0; f < f0; ++f) {
+    const int a = F(f, 0), b = F(f, 1), c = F(f, 2);
+    face_len[f] = std::max({(q0[a] - q0[b]).norm(), (q0[b] - q0[c]).norm(), (q0[c] - q0[a]).norm()});
+    for (const int u : {a, b, c}) vertex_len[u] = std::max(vertex_len[u], face_len[f]);
+  }
+  std::vector<double> dist0(static_cast<std::size_t>(n0), std::numeric_limits<double>::infinity());
+  for (int v = 0; v < n0; ++v) {
+    if (front0[v]) dist0[v] = distance(q0[v], half + vertex_len[v]);
+  }
   double cutoff = half;  // covers every edge examined: refinement only shortens edges
   std::vector<char> near0(static_cast<std::size_t>(f0), 0);
   for (int f = 0; f < f0; ++f) {
-    const int a = F(f, 0), b = F(f, 1), c = F(f, 2);
-    const double len = std::max({(q0[a] - q0[b]).norm(), (q0[b] - q0[c]).norm(), (q0[c] - q0[a]).norm()});
+    const double len = face_len[f];
     bool reach = false;
-    for (const int u : {a, b, c}) reach = reach || (front0[u] && std::isfinite(distance(q0[u], half + len)));
+    for (int k = 0; k < 3; ++k) reach = reach || dist0[F(f, k)] <= half + len;
     near0[f] = reach;
     if (reach && std::isfinite(len)) cutoff = std::max(cutoff, half + len);
   }
