@@ -284,6 +284,16 @@ class SupernodalFactor {
       for (int q = rows_start_[s]; q < rows_start_[s + 1]; ++q)
         position[static_cast<std::size_t>(below_rows_[static_cast<std::size_t>(q)])] = -1;
     }
+    // The tree of runs: a run's parent holds the smallest row below it.
+    run_of_.resize(static_cast<std::size_t>(n));
+    for (std::size_t s = 0; s < count; ++s)
+      for (int j = first_[s]; j < first_[s + 1]; ++j) run_of_[static_cast<std::size_t>(j)] = static_cast<int>(s);
+    parent_.assign(count, -1);
+    for (std::size_t s = 0; s < count; ++s)
+      if (rows_start_[s + 1] > rows_start_[s])
+        parent_[s] = run_of_[static_cast<std::size_t>(*std::min_element(below_rows_.begin() + rows_start_[s],
+                                                                         below_rows_.begin() + rows_start_[s + 1]))];
+    in_reach_.assign(count, 0);
     inverse_d_.resize(static_cast<std::size_t>(n));
     for (Eigen::Index j = 0; j < n; ++j) inverse_d_[static_cast<std::size_t>(j)] = 1.0 / D[j];
     std::size_t widest = 0;
@@ -302,6 +312,29 @@ class SupernodalFactor {
     for (int k = 0; k < W; ++k)
       for (std::size_t j = 0; j < n; ++j) y[k * n + j] *= inverse_d_[j];
     backward<W>(y);
+  }
+
+  // L Y = Y for a Y that is zero outside `nonzero_rows` (of any of its W
+  // columns): only the runs in the elimination-tree reach of those rows,
+  // in increasing order (a parent comes after its children). Returns the
+  // number of columns of L visited, per right-hand side.
+  template <int W>
+  Eigen::Index forward_reach(double* y, const std::vector<int>& nonzero_rows) {
+    reach_.clear();
+    for (int r : nonzero_rows)
+      for (int s = run_of_[static_cast<std::size_t>(r)]; s >= 0 && !in_reach_[static_cast<std::size_t>(s)];
+           s = parent_[static_cast<std::size_t>(s)]) {
+        in_reach_[static_cast<std::size_t>(s)] = 1;
+        reach_.push_back(s);
+      }
+    std::sort(reach_.begin(), reach_.end());
+    Eigen::Index columns = 0;
+    for (int s : reach_) {
+      in_reach_[static_cast<std::size_t>(s)] = 0;
+      forward_block<W>(static_cast<std::size_t>(s), y);
+      columns += first_[static_cast<std::size_t>(s) + 1] - first_[static_cast<std::size_t>(s)];
+    }
+    return columns;
   }
 
   // Right-hand sides solved in one pass (more registers than that spill).
@@ -324,41 +357,7 @@ class SupernodalFactor {
   // L Y = Y.
   template <int W>
   void forward(double* y) const {
-    const std::size_t n = inverse_d_.size();
-    for (std::size_t s = 0; s + 1 < first_.size(); ++s) {
-      const Block b = block(s);
-      double* run[W];
-      for (int k = 0; k < W; ++k) run[k] = y + k * n + b.first;
-      // Inside the run: a small dense forward substitution.
-      for (int c = 0; c + 1 < b.width; ++c) {
-        double x[W];
-        for (int k = 0; k < W; ++k) x[k] = run[k][c];
-        subtract_outer<W>(b.column(c) + c + 1, b.width - c - 1, x, run, c + 1);
-      }
-      if (b.below == 0) continue;
-      const double* l = b.column(0) + b.width;
-      if (b.width == 1) {  // most runs: straight into the rows
-        for (int i = 0; i < b.below; ++i)
-          for (int k = 0; k < W; ++k) y[k * n + b.rows[i]] -= l[i] * run[k][0];
-        continue;
-      }
-      // Below it: t = L_below y_run, four columns per pass over t, then
-      // subtracted from the rows.
-      double* t[W];
-      for (int k = 0; k < W; ++k) {
-        t[k] = below_.data() + k * static_cast<std::size_t>(b.below);
-        std::fill(t[k], t[k] + b.below, 0.0);
-      }
-      int c = 0;
-      for (; c + 4 <= b.width; c += 4) add_four_columns<W>(l + c * b.height, b.height, run, c, b.below, t);
-      for (; c < b.width; ++c) {
-        double x[W];
-        for (int k = 0; k < W; ++k) x[k] = -run[k][c];
-        subtract_outer<W>(l + c * b.height, b.below, x, t, 0);
-      }
-      for (int i = 0; i < b.below; ++i)
-        for (int k = 0; k < W; ++k) y[k * n + b.rows[i]] -= t[k][i];
-    }
+    for (std::size_t s = 0; s + 1 < first_.size(); ++s) forward_block<W>(s, y);
   }
 
   // D^-1 has been applied; L^T Y = Y.
@@ -393,6 +392,44 @@ class SupernodalFactor {
       // Inside the run, last column first.
       for (int c = b.width - 2; c >= 0; --c) subtract_dot<W>(b.column(c) + c + 1, run, c + 1, b.width - c - 1, run, c);
     }
+  }
+
+  // The forward substitution of run s (its columns' y are final).
+  template <int W>
+  void forward_block(std::size_t s, double* y) const {
+    const std::size_t n = inverse_d_.size();
+    const Block b = block(s);
+    double* run[W];
+    for (int k = 0; k < W; ++k) run[k] = y + k * n + b.first;
+    // Inside the run: a small dense forward substitution.
+    for (int c = 0; c + 1 < b.width; ++c) {
+      double x[W];
+      for (int k = 0; k < W; ++k) x[k] = run[k][c];
+      subtract_outer<W>(b.column(c) + c + 1, b.width - c - 1, x, run, c + 1);
+    }
+    if (b.below == 0) return;
+    const double* l = b.column(0) + b.width;
+    if (b.width == 1) {  // most runs: straight into the rows
+      for (int i = 0; i < b.below; ++i)
+        for (int k = 0; k < W; ++k) y[k * n + b.rows[i]] -= l[i] * run[k][0];
+      return;
+    }
+    // Below it: t = L_below y_run, four columns per pass over t, then
+    // subtracted from the rows.
+    double* t[W];
+    for (int k = 0; k < W; ++k) {
+      t[k] = below_.data() + k * static_cast<std::size_t>(b.below);
+      std::fill(t[k], t[k] + b.below, 0.0);
+    }
+    int c = 0;
+    for (; c + 4 <= b.width; c += 4) add_four_columns<W>(l + c * b.height, b.height, run, c, b.below, t);
+    for (; c < b.width; ++c) {
+      double x[W];
+      for (int k = 0; k < W; ++k) x[k] = -run[k][c];
+      subtract_outer<W>(l + c * b.height, b.below, x, t, 0);
+    }
+    for (int i = 0; i < b.below; ++i)
+      for (int k = 0; k < W; ++k) y[k * n + b.rows[i]] -= t[k][i];
   }
 
   // Two doubles per SIMD register (SSE2, which every x86-64 has); partial
@@ -480,6 +517,10 @@ class SupernodalFactor {
   std::vector<int> rows_start_;           // offset of each run's rows in below_rows_
   std::vector<int> below_rows_;
   std::vector<double> values_;
+  std::vector<int> run_of_;     // per column
+  std::vector<int> parent_;     // per run, -1 for a root
+  std::vector<char> in_reach_;  // per run, all zero between calls
+  std::vector<int> reach_;
   std::vector<double> inverse_d_;
   mutable std::vector<double> below_;  // workspace: one run's below rows, per right-hand side
 };
@@ -505,7 +546,6 @@ class EigenLdltBackend final : public SparseFactorization::Backend {
         throw FactorizationError(Kind::kNotPositiveDefinite, pivot_message("EigenSimplicialLdlt", Pinv[k], d[k]));
     if (ldlt_.info() != Eigen::Success)
       throw FactorizationError(Kind::kBackendFailure, "EigenSimplicialLdlt: factorization failed");
-    tree_.set_tree(A.rows(), lower());
     supernodes_.build(A.rows(), lower(), diagonal_.data());
   }
 
@@ -521,17 +561,16 @@ class EigenLdltBackend final : public SparseFactorization::Backend {
   Eigen::MatrixXd do_solve_sparse(const SparseMatrix& B) override {
     const auto& P = ldlt_.permutationP().indices();
     const Eigen::Index n = B.rows();
-    column_.assign(static_cast<std::size_t>(n), 0.0);
     return solve_blocks(n, B.cols(), true, [&](Eigen::Index c0, Eigen::Index w) {
       std::fill(work_.begin(), work_.end(), 0.0);
+      nonzero_rows_.clear();
       for (Eigen::Index c = 0; c < w; ++c) {
-        scatter_column(B, c0 + c, [&](Eigen::Index i) { return P[i]; }, rows_, column_.data());
-        forward_columns_ += tree_.forward(lower(), rows_, column_.data());
-        for (int j : tree_.reach()) {
-          work_[static_cast<std::size_t>(c * n + j)] = column_[static_cast<std::size_t>(j)];
-          column_[static_cast<std::size_t>(j)] = 0.0;
-        }
+        scatter_column(B, c0 + c, [&](Eigen::Index i) { return P[i]; }, rows_, work_.data() + c * n);
+        nonzero_rows_.insert(nonzero_rows_.end(), rows_.begin(), rows_.end());
       }
+      const Eigen::Index visited = w == 1 ? supernodes_.forward_reach<1>(work_.data(), nonzero_rows_)
+                                          : supernodes_.forward_reach<2>(work_.data(), nonzero_rows_);
+      forward_columns_ += visited * w;
     });
   }
 
@@ -570,10 +609,8 @@ class EigenLdltBackend final : public SparseFactorization::Backend {
   Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower, Eigen::AMDOrdering<int>> ldlt_;
   Eigen::VectorXd diagonal_;  // D of L D L^T
   std::vector<double> work_;
-  EliminationReach tree_;
   SupernodalFactor supernodes_;
-  std::vector<double> column_;  // one permuted column, zero between uses
-  std::vector<int> rows_;
+  std::vector<int> rows_, nonzero_rows_;  // of one column of B, of a block of them
 };
 
 // ---------------------------------------------------------------------------
