@@ -208,13 +208,14 @@ namespace {
 
 constexpr int kRightUp = 0, kForward = 1;  // the ortho systems in Data::factors
 
-// One BLAS thread while it lives (then the count before). The decoupled
-// ortho systems are factored side by side on two threads; a multi-threaded
-// BLAS under each would oversubscribe the cores (docs/performance.md: a
-// 46k stroke 1.4 s with OpenBLAS's default threads, 0.75 s with one). The
-// solves (1-3 columns) gain nothing from more threads, and after a threaded
-// call OpenBLAS's idle workers spin on sched_yield for a while, taking the
-// core the next stroke's second factorization needs.
+// One BLAS thread while it lives (then the count before), around every
+// factorization and solve. The decoupled ortho systems are factored side
+// by side on two threads; a multi-threaded BLAS under each would
+// oversubscribe the cores (docs/performance.md: a 46k stroke 1.4 s with
+// OpenBLAS's default threads, 0.75 s with one). Alone (preview,
+// perspective) a factorization is no faster with two BLAS threads on
+// these supernodes, and after a threaded call OpenBLAS's idle workers spin
+// on sched_yield for a while: twice the CPU time for the same wall time.
 class SingleBlasThread {
  public:
   SingleBlasThread() : before_(solver::blas_threads()) {
@@ -349,12 +350,13 @@ NormalMatrices normal_matrices(const WeightedRows& rows, int N) {
 }
 
 // Factors `first` as system kRightUp of `factors` and, if given, `second`
-// as kForward (side by side on two threads, each with one BLAS thread),
+// as kForward (side by side on two threads), with one BLAS thread,
 // after a symbolic analysis unless `first`'s pattern is the one analysed.
 // Adds the wall-clock times to `timings`; returns whether the analysis was
 // reused. Throws StrokeError kSolverFailure.
 bool factor_systems(SystemFactorizations& factors, const SparseMatrix& first, const SparseMatrix* second,
                     SolverTimings& timings) {
+  const SingleBlasThread single_blas;
   try {
     const bool reuse = factors.analyzed_for(first);
     if (!reuse) {
@@ -366,7 +368,6 @@ bool factor_systems(SystemFactorizations& factors, const SparseMatrix& first, co
     if (!second) {
       factors.factorize(kRightUp, first);
     } else {
-      const SingleBlasThread single_blas;
       std::exception_ptr second_error;
       std::thread second_thread([&] {
         try {
