@@ -11,14 +11,18 @@
 //                                  advances 1/e grid step (e = 1: about one
 //                                  triangle edge) per event along a circle that is
 //                                  never revisited (the column cache is
-//                                  emptied at every lap). Time = mean per
-//                                  event (thread CPU time); counters give the
-//                                  median, max and the unit solves per event
-//                                  of the warm events, and cold_ms, the first
+//                                  emptied at every lap). Time = mean
+//                                  wall-clock time per event (the latency;
+//                                  the solves of large factors use two
+//                                  threads); counters give the median, p90,
+//                                  max, cpu_ms (CPU time of all threads) and
+//                                  the unit solves per event of the warm
+//                                  events, and cold_ms, the first
 //                                  event of a lap with an empty cache (all 3
 //                                  unknowns of each moving constraint solved:
 //                                  the worst case). b = backend (0 Eigen,
-//                                  1 CHOLMOD simplicial, 2 CHOLMOD supernodal)
+//                                  1 CHOLMOD simplicial, 2 CHOLMOD supernodal,
+//                                  3 Eigen on one thread)
 //   BM_Refactorize/<cells>/<m>/<b> the same update done by refactorizing:
 //                                  numeric factorization (analysis reused),
 //                                  m constraint columns, solve; b = 1 with
@@ -33,8 +37,11 @@
 #include <algorithm>
 #include <cmath>
 #include <ctime>
+#include <limits>
 #include <map>
 #include <memory>
+#include <string>
+#include <tuple>
 #include <vector>
 
 #include "depict/geometry/primitives.h"
@@ -86,20 +93,22 @@ const Grid& grid(int cells) {
   return *g;
 }
 
-DeformationSession& session(int cells, solver::FactorizationBackend backend = SessionOptions().backend) {
-  static std::map<std::pair<int, solver::FactorizationBackend>, std::unique_ptr<DeformationSession>> cache;
-  auto& s = cache[{cells, backend}];
+DeformationSession& session(int cells, solver::FactorizationBackend backend = SessionOptions().backend,
+                            bool two_threads = true) {
+  static std::map<std::tuple<int, solver::FactorizationBackend, bool>, std::unique_ptr<DeformationSession>> cache;
+  auto& s = cache[{cells, backend, two_threads}];
   if (!s) {
     SessionOptions o;
     o.backend = backend;
+    if (!two_threads) o.two_thread_entries = std::numeric_limits<Eigen::Index>::max();
     s = std::make_unique<DeformationSession>(grid(cells).patch, grid(cells).uv, o);
   }
   return *s;
 }
 
-double thread_cpu_seconds() {
+double seconds(clockid_t clock) {
   timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  clock_gettime(clock, &t);
   return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
@@ -141,12 +150,12 @@ void BM_DragUpdate(benchmark::State& state) {
 
 void BM_DragPath(benchmark::State& state) {
   const int cells = static_cast<int>(state.range(0)), m = static_cast<int>(state.range(1));
-  constexpr solver::FactorizationBackend kBackends[] = {solver::FactorizationBackend::kEigenSimplicialLdlt,
-                                                         solver::FactorizationBackend::kCholmodSimplicialLdlt,
-                                                         solver::FactorizationBackend::kCholmodSupernodalLlt};
+  constexpr solver::FactorizationBackend kBackends[] = {
+      solver::FactorizationBackend::kEigenSimplicialLdlt, solver::FactorizationBackend::kCholmodSimplicialLdlt,
+      solver::FactorizationBackend::kCholmodSupernodalLlt, solver::FactorizationBackend::kEigenSimplicialLdlt};
   const solver::FactorizationBackend backend = kBackends[state.range(2)];
   const Grid& g = grid(cells);
-  DeformationSession& s = session(cells, backend);
+  DeformationSession& s = session(cells, backend, state.range(2) != 3);
   for (const auto& c : s.constraints()) s.remove_constraint(c.id);
   std::vector<ConstraintId> ids;
   for (int k = 0; k < m; ++k) ids.push_back(s.add_constraint(g.at(anchor(k, m).x(), anchor(k, m).y())));
@@ -164,6 +173,7 @@ void BM_DragPath(benchmark::State& state) {
     return g.at(centre.x() + radius * std::cos(a), centre.y() + radius * std::sin(a));
   };
   std::vector<double> warm, cold;
+  double warm_cpu = 0.0;
   std::int64_t warm_solves = 0;
   const auto factorizations = s.solver().factorizations();
   for (auto _ : state) {
@@ -173,12 +183,15 @@ void BM_DragPath(benchmark::State& state) {
         std::vector<SurfacePoint> pts;
         for (int k = 0; k < moving; ++k) pts.push_back(point(k, e));
         const auto solves = s.solver().factor_solves();
-        const double t0 = thread_cpu_seconds();
+        const double t0 = seconds(CLOCK_MONOTONIC), cpu0 = seconds(CLOCK_PROCESS_CPUTIME_ID);
         s.move_constraints(moved, pts);
         benchmark::DoNotOptimize(s.uv().data());
-        const double t = thread_cpu_seconds() - t0;
+        const double t = seconds(CLOCK_MONOTONIC) - t0, cpu = seconds(CLOCK_PROCESS_CPUTIME_ID) - cpu0;
         (e == 1 ? cold : warm).push_back(t);
-        if (e > 1) warm_solves += s.solver().factor_solves() - solves;
+        if (e > 1) {
+          warm_solves += s.solver().factor_solves() - solves;
+          warm_cpu += cpu;
+        }
       }
     }
     double total = 0.0;
@@ -193,11 +206,12 @@ void BM_DragPath(benchmark::State& state) {
   state.counters["p90_ms"] = 1e3 * warm[warm.size() * 9 / 10];
   state.counters["max_ms"] = 1e3 * warm.back();
   state.counters["cold_ms"] = 1e3 * cold_mean;
+  state.counters["cpu_ms"] = 1e3 * warm_cpu / static_cast<double>(warm.size());
   state.counters["solves"] = static_cast<double>(warm_solves) / static_cast<double>(warm.size());
   state.counters["events"] = static_cast<double>(warm.size() + cold.size());
   state.counters["vertices"] = static_cast<double>(g.patch.num_vertices());
   state.counters["residual"] = s.residual();
-  state.SetLabel(solver::to_string(backend));
+  state.SetLabel(std::string(solver::to_string(backend)) + (s.solver().solves_on_two_threads() ? ", 2 threads" : ""));
   for (ConstraintId id : ids) s.remove_constraint(id);
 }
 
@@ -292,6 +306,7 @@ void DragPathArgs(benchmark::internal::Benchmark* b) {
     for (int m : {2, 10}) b->Args({cells, m, 0, 3});
   for (int cells : {45, 99, 315})
     for (int backend : {1, 2}) b->Args({cells, 2, backend, 1});
+  for (int m : {1, 2, 10}) b->Args({315, m, 3, 1});
 }
 
 void RefactorArgs(benchmark::internal::Benchmark* b) {

@@ -11,6 +11,8 @@
 #include <new>
 #include <sstream>
 #include <string>
+#include <system_error>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -100,6 +102,9 @@ class SparseFactorization::Backend {
 
   bool analyzed() const { return n_ >= 0; }
   bool factored() const { return factored_; }
+  void set_two_thread_entries(Eigen::Index entries) { two_thread_entries_ = std::max<Eigen::Index>(entries, 0); }
+  Eigen::Index two_thread_entries() const { return two_thread_entries_; }
+  bool two_threads() const { return factored_ && n_ > 0 && do_two_threads(); }
   Eigen::Index size() const { return std::max<Eigen::Index>(n_, 0); }
   Eigen::Index factor_nonzeros() const { return factored_ && n_ > 0 ? do_factor_nonzeros() : 0; }
 
@@ -109,8 +114,10 @@ class SparseFactorization::Backend {
   virtual Eigen::MatrixXd do_solve(const Eigen::Ref<const Eigen::MatrixXd>& B) = 0;
   virtual Eigen::MatrixXd do_solve_sparse(const SparseMatrix& B) = 0;
   virtual Eigen::Index do_factor_nonzeros() const = 0;
+  virtual bool do_two_threads() const { return false; }
 
   Eigen::Index forward_columns_ = 0;  // of the last solve_sparse
+  Eigen::Index two_thread_entries_ = SparseFactorization::kDefaultTwoThreadEntries;
 
  private:
   void check_solve(Eigen::Index rows, Eigen::Index cols) const {
@@ -241,8 +248,9 @@ void scatter_column(const SparseMatrix& B, Eigen::Index c, Permuted&& permuted, 
 // differ from the simplicial substitution by rounding only.
 class SupernodalFactor {
  public:
-  // From a simplicial L D L^T (L strictly lower, any row order per column).
-  void build(Eigen::Index n, const LowerColumns& L, const double* D) {
+  // From a simplicial L D L^T (L strictly lower, any row order per column);
+  // passes split over two threads from split_entries stored doubles on.
+  void build(Eigen::Index n, const LowerColumns& L, const double* D, std::size_t split_entries) {
     first_.assign(1, 0);
     for (Eigen::Index j = 0; j + 1 < n; ++j) {
       // j + 1 continues j's run if it is j's parent (row j + 1 is in
@@ -300,6 +308,8 @@ class SupernodalFactor {
     for (std::size_t s = 0; s < count; ++s)
       widest = std::max(widest, static_cast<std::size_t>(rows_start_[s + 1] - rows_start_[s]));
     below_.assign(kMaxColumns * widest, 0.0);
+    split_tree(n, split_entries);
+    below_second_.assign(split() ? below_.size() : 0, 0.0);
   }
 
   // Y = (L D L^T)^-1 Y for W right-hand sides stored column after column
@@ -331,14 +341,19 @@ class SupernodalFactor {
     Eigen::Index columns = 0;
     for (int s : reach_) {
       in_reach_[static_cast<std::size_t>(s)] = 0;
-      forward_block<W>(static_cast<std::size_t>(s), y);
+      forward_block<W>(static_cast<std::size_t>(s), y, below_.data(), nullptr);
       columns += first_[static_cast<std::size_t>(s) + 1] - first_[static_cast<std::size_t>(s)];
     }
     return columns;
   }
 
+  // Whether the passes run on two threads (see split_tree).
+  bool split() const { return !group_[0].empty() && !group_[1].empty(); }
+
   // Right-hand sides solved in one pass (more registers than that spill).
   static constexpr int kMaxColumns = 2;
+  // How much the two groups' entries may differ, as a fraction of both.
+  static constexpr double kSplitImbalance = 0.05;
 
  private:
   struct Block {
@@ -354,49 +369,79 @@ class SupernodalFactor {
             below_rows_.data() + rows_start_[s]};
   }
 
-  // L Y = Y.
+  // L Y = Y. Split: the two groups of subtrees at once (the second one's
+  // updates of the top rows deferred into deferred_), then the top.
   template <int W>
   void forward(double* y) const {
-    for (std::size_t s = 0; s + 1 < first_.size(); ++s) forward_block<W>(s, y);
+    if (!split()) {
+      for (std::size_t s = 0; s + 1 < first_.size(); ++s) forward_block<W>(s, y, below_.data(), nullptr);
+      return;
+    }
+    const std::size_t n = inverse_d_.size(), top = top_rows_.size();
+    deferred_.assign(W * top, 0.0);
+    in_parallel([&] { for (int s : group_[1]) forward_block<W>(static_cast<std::size_t>(s), y, below_second_.data(), deferred_.data()); },
+                [&] { for (int s : group_[0]) forward_block<W>(static_cast<std::size_t>(s), y, below_.data(), nullptr); });
+    for (int k = 0; k < W; ++k)
+      for (std::size_t t = 0; t < top; ++t) y[k * n + static_cast<std::size_t>(top_rows_[t])] += deferred_[k * top + t];
+    for (int s : top_) forward_block<W>(static_cast<std::size_t>(s), y, below_.data(), nullptr);
   }
 
-  // D^-1 has been applied; L^T Y = Y.
+  // D^-1 has been applied; L^T Y = Y. Split: the top, then the two groups
+  // of subtrees at once (each writes only its own rows).
   template <int W>
   void backward(double* y) const {
-    const std::size_t n = inverse_d_.size();
-    for (std::size_t s = first_.size() - 1; s-- > 0;) {
-      const Block b = block(s);
-      double* run[W];
-      for (int k = 0; k < W; ++k) run[k] = y + k * n + b.first;
-      const double* l = b.column(0) + b.width;
-      if (b.width == 1) {
-        double a[W] = {};
-        for (int i = 0; i < b.below; ++i)
-          for (int k = 0; k < W; ++k) a[k] += l[i] * y[k * n + b.rows[i]];
-        for (int k = 0; k < W; ++k) run[k][0] -= a[k];
-        continue;
-      }
-      if (b.below > 0) {
-        // y_run -= L_below^T y_below: gathered once, then four dot
-        // products per pass over it.
-        const double* t[W];
-        for (int k = 0; k < W; ++k) {
-          double* gathered = below_.data() + k * static_cast<std::size_t>(b.below);
-          for (int i = 0; i < b.below; ++i) gathered[i] = y[k * n + b.rows[i]];
-          t[k] = gathered;
-        }
-        int c = 0;
-        for (; c + 4 <= b.width; c += 4) subtract_four_dots<W>(l + c * b.height, b.height, t, 0, b.below, run, c);
-        for (; c < b.width; ++c) subtract_dot<W>(l + c * b.height, t, 0, b.below, run, c);
-      }
-      // Inside the run, last column first.
-      for (int c = b.width - 2; c >= 0; --c) subtract_dot<W>(b.column(c) + c + 1, run, c + 1, b.width - c - 1, run, c);
+    if (!split()) {
+      for (std::size_t s = first_.size() - 1; s-- > 0;) backward_block<W>(s, y, below_.data());
+      return;
     }
+    for (auto s = top_.rbegin(); s != top_.rend(); ++s) backward_block<W>(static_cast<std::size_t>(*s), y, below_.data());
+    in_parallel(
+        [&] {
+          for (auto s = group_[1].rbegin(); s != group_[1].rend(); ++s)
+            backward_block<W>(static_cast<std::size_t>(*s), y, below_second_.data());
+        },
+        [&] {
+          for (auto s = group_[0].rbegin(); s != group_[0].rend(); ++s)
+            backward_block<W>(static_cast<std::size_t>(*s), y, below_.data());
+        });
   }
 
-  // The forward substitution of run s (its columns' y are final).
+  // The back substitution of run s (the rows below it are final).
   template <int W>
-  void forward_block(std::size_t s, double* y) const {
+  void backward_block(std::size_t s, double* y, double* workspace) const {
+    const std::size_t n = inverse_d_.size();
+    const Block b = block(s);
+    double* run[W];
+    for (int k = 0; k < W; ++k) run[k] = y + k * n + b.first;
+    const double* l = b.column(0) + b.width;
+    if (b.width == 1) {
+      double a[W] = {};
+      for (int i = 0; i < b.below; ++i)
+        for (int k = 0; k < W; ++k) a[k] += l[i] * y[k * n + b.rows[i]];
+      for (int k = 0; k < W; ++k) run[k][0] -= a[k];
+      return;
+    }
+    if (b.below > 0) {
+      // y_run -= L_below^T y_below: gathered once, then four dot
+      // products per pass over it.
+      const double* t[W];
+      for (int k = 0; k < W; ++k) {
+        double* gathered = workspace + k * static_cast<std::size_t>(b.below);
+        for (int i = 0; i < b.below; ++i) gathered[i] = y[k * n + b.rows[i]];
+        t[k] = gathered;
+      }
+      int c = 0;
+      for (; c + 4 <= b.width; c += 4) subtract_four_dots<W>(l + c * b.height, b.height, t, 0, b.below, run, c);
+      for (; c < b.width; ++c) subtract_dot<W>(l + c * b.height, t, 0, b.below, run, c);
+    }
+    // Inside the run, last column first.
+    for (int c = b.width - 2; c >= 0; --c) subtract_dot<W>(b.column(c) + c + 1, run, c + 1, b.width - c - 1, run, c);
+  }
+
+  // The forward substitution of run s (its columns' y are final). With
+  // `deferred`, the updates of top rows go there instead (slot top_slot_).
+  template <int W>
+  void forward_block(std::size_t s, double* y, double* workspace, double* deferred) const {
     const std::size_t n = inverse_d_.size();
     const Block b = block(s);
     double* run[W];
@@ -409,27 +454,110 @@ class SupernodalFactor {
     }
     if (b.below == 0) return;
     const double* l = b.column(0) + b.width;
-    if (b.width == 1) {  // most runs: straight into the rows
+    double* t[W];
+    for (int k = 0; k < W; ++k) t[k] = workspace + k * static_cast<std::size_t>(b.below);
+    if (b.width == 1) {  // most runs: t = l y_run
       for (int i = 0; i < b.below; ++i)
-        for (int k = 0; k < W; ++k) y[k * n + b.rows[i]] -= l[i] * run[k][0];
+        for (int k = 0; k < W; ++k) t[k][i] = l[i] * run[k][0];
+    } else {
+      // t = L_below y_run, four columns per pass over t.
+      for (int k = 0; k < W; ++k) std::fill(t[k], t[k] + b.below, 0.0);
+      int c = 0;
+      for (; c + 4 <= b.width; c += 4) add_four_columns<W>(l + c * b.height, b.height, run, c, b.below, t);
+      for (; c < b.width; ++c) {
+        double x[W];
+        for (int k = 0; k < W; ++k) x[k] = -run[k][c];
+        subtract_outer<W>(l + c * b.height, b.below, x, t, 0);
+      }
+    }
+    // Subtracted from the rows (or the deferred top rows).
+    const std::size_t top = top_rows_.size();
+    for (int i = 0; i < b.below; ++i) {
+      const int slot = deferred != nullptr ? top_slot_[static_cast<std::size_t>(b.rows[i])] : -1;
+      for (int k = 0; k < W; ++k) {
+        if (slot >= 0)
+          deferred[k * top + static_cast<std::size_t>(slot)] -= t[k][i];
+        else
+          y[k * n + b.rows[i]] -= t[k][i];
+      }
+    }
+  }
+
+  // For factors of split_entries stored doubles or more, two groups of whole subtrees of
+  // the tree of runs with about the same number of entries, and the runs
+  // above them (top_): their passes can run at once on two cores, which
+  // together read memory faster than one (docs/performance.md). The top is
+  // found by splitting the heaviest subtree at its root until the subtrees
+  // share out evenly.
+  void split_tree(Eigen::Index n, std::size_t split_entries) {
+    group_[0].clear();
+    group_[1].clear();
+    top_.clear();
+    top_rows_.clear();
+    top_slot_.assign(static_cast<std::size_t>(n), -1);
+    const std::size_t count = first_.size() - 1;
+    if (values_.size() < split_entries) return;
+    std::vector<double> weight(count, 0.0);
+    std::vector<std::vector<int>> children(count);
+    std::vector<int> subtrees;
+    for (std::size_t s = 0; s < count; ++s) {
+      weight[s] += static_cast<double>(block_start_[s + 1] - block_start_[s]);
+      if (parent_[s] >= 0) {
+        weight[static_cast<std::size_t>(parent_[s])] += weight[s];
+        children[static_cast<std::size_t>(parent_[s])].push_back(static_cast<int>(s));
+      } else {
+        subtrees.push_back(static_cast<int>(s));
+      }
+    }
+    std::vector<int> group(count, -1);
+    for (int round = 0; round < 256 && !subtrees.empty(); ++round) {
+      // Heaviest first into the lighter group.
+      std::sort(subtrees.begin(), subtrees.end(), [&](int a, int b) { return weight[a] > weight[b]; });
+      double load[2] = {0.0, 0.0};
+      for (int r : subtrees) {
+        const int g = load[0] <= load[1] ? 0 : 1;
+        load[g] += weight[static_cast<std::size_t>(r)];
+        group[static_cast<std::size_t>(r)] = g;
+      }
+      if (std::abs(load[0] - load[1]) <= kSplitImbalance * (load[0] + load[1])) break;
+      const int heaviest = subtrees.front();
+      group[static_cast<std::size_t>(heaviest)] = -1;
+      top_.push_back(heaviest);
+      subtrees.erase(subtrees.begin());
+      subtrees.insert(subtrees.end(), children[static_cast<std::size_t>(heaviest)].begin(),
+                      children[static_cast<std::size_t>(heaviest)].end());
+    }
+    if (subtrees.empty()) {
+      top_.clear();
       return;
     }
-    // Below it: t = L_below y_run, four columns per pass over t, then
-    // subtracted from the rows.
-    double* t[W];
-    for (int k = 0; k < W; ++k) {
-      t[k] = below_.data() + k * static_cast<std::size_t>(b.below);
-      std::fill(t[k], t[k] + b.below, 0.0);
+    // Every run below a subtree's root belongs to its group.
+    std::vector<char> is_top(count, 0);
+    for (int t : top_) is_top[static_cast<std::size_t>(t)] = 1;
+    for (std::size_t s = count; s-- > 0;)
+      if (!is_top[s] && group[s] < 0) group[s] = group[static_cast<std::size_t>(parent_[s])];
+    for (std::size_t s = 0; s < count; ++s)
+      if (!is_top[s]) group_[group[s]].push_back(static_cast<int>(s));
+    std::sort(top_.begin(), top_.end());
+    for (int t : top_)
+      for (int j = first_[static_cast<std::size_t>(t)]; j < first_[static_cast<std::size_t>(t) + 1]; ++j) {
+        top_slot_[static_cast<std::size_t>(j)] = static_cast<int>(top_rows_.size());
+        top_rows_.push_back(j);
+      }
+  }
+
+  // second() on another thread while first() runs on this one; both on
+  // this one if no thread can be started.
+  template <typename Second, typename First>
+  static void in_parallel(Second&& second, First&& first) {
+    std::thread helper;
+    try {
+      helper = std::thread(second);
+    } catch (const std::system_error&) {
+      second();
     }
-    int c = 0;
-    for (; c + 4 <= b.width; c += 4) add_four_columns<W>(l + c * b.height, b.height, run, c, b.below, t);
-    for (; c < b.width; ++c) {
-      double x[W];
-      for (int k = 0; k < W; ++k) x[k] = -run[k][c];
-      subtract_outer<W>(l + c * b.height, b.below, x, t, 0);
-    }
-    for (int i = 0; i < b.below; ++i)
-      for (int k = 0; k < W; ++k) y[k * n + b.rows[i]] -= t[k][i];
+    first();
+    if (helper.joinable()) helper.join();
   }
 
   // Two doubles per SIMD register (SSE2, which every x86-64 has); partial
@@ -521,6 +649,13 @@ class SupernodalFactor {
   std::vector<int> parent_;     // per run, -1 for a root
   std::vector<char> in_reach_;  // per run, all zero between calls
   std::vector<int> reach_;
+  // The split for two threads (split_tree).
+  std::vector<int> group_[2];  // runs of each group, ascending
+  std::vector<int> top_;       // runs above both groups, ascending
+  std::vector<int> top_rows_;  // their columns
+  std::vector<int> top_slot_;  // per column: its index in top_rows_, or -1
+  mutable std::vector<double> deferred_;      // the second group's updates of top rows
+  mutable std::vector<double> below_second_;  // the second thread's workspace
   std::vector<double> inverse_d_;
   mutable std::vector<double> below_;  // workspace: one run's below rows, per right-hand side
 };
@@ -546,7 +681,7 @@ class EigenLdltBackend final : public SparseFactorization::Backend {
         throw FactorizationError(Kind::kNotPositiveDefinite, pivot_message("EigenSimplicialLdlt", Pinv[k], d[k]));
     if (ldlt_.info() != Eigen::Success)
       throw FactorizationError(Kind::kBackendFailure, "EigenSimplicialLdlt: factorization failed");
-    supernodes_.build(A.rows(), lower(), diagonal_.data());
+    supernodes_.build(A.rows(), lower(), diagonal_.data(), static_cast<std::size_t>(two_thread_entries_));
   }
 
   Eigen::MatrixXd do_solve(const Eigen::Ref<const Eigen::MatrixXd>& B) override {
@@ -577,6 +712,7 @@ class EigenLdltBackend final : public SparseFactorization::Backend {
   Eigen::Index do_factor_nonzeros() const override {
     return ldlt_.matrixL().nestedExpression().nonZeros() + diagonal_.size();
   }
+  bool do_two_threads() const override { return supernodes_.split(); }
 
  private:
   LowerColumns lower() const {
@@ -863,6 +999,10 @@ Eigen::MatrixXd SparseFactorization::solve(const Eigen::Ref<const Eigen::MatrixX
 Eigen::MatrixXd SparseFactorization::solve_sparse(const SparseMatrix& B) const { return impl_->solve_sparse(B); }
 
 Eigen::Index SparseFactorization::last_forward_columns() const { return impl_ ? impl_->last_forward_columns() : 0; }
+
+void SparseFactorization::set_two_thread_entries(Eigen::Index entries) { impl_->set_two_thread_entries(entries); }
+Eigen::Index SparseFactorization::two_thread_entries() const { return impl_ ? impl_->two_thread_entries() : 0; }
+bool SparseFactorization::solves_on_two_threads() const { return impl_ && impl_->two_threads(); }
 
 bool SparseFactorization::analyzed() const { return impl_ && impl_->analyzed(); }
 bool SparseFactorization::factorized() const { return impl_ && impl_->factored(); }

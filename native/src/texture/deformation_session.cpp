@@ -76,6 +76,7 @@ DeformationSession::DeformationSession(Patch patch, const Eigen::Ref<const Textu
   }
   frozen_ = TextureCoords::Zero(n, 2);
   set_metric();
+  solver_.set_two_thread_entries(options_.two_thread_entries);
   refactor_with(glue_count_, fixed_delta_, frozen_, {});
 }
 

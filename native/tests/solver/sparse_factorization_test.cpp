@@ -7,6 +7,7 @@
 #include <Eigen/Dense>
 
 #include <algorithm>
+#include <limits>
 #include <random>
 #include <string>
 #include <utility>
@@ -172,6 +173,35 @@ TEST_P(SparseFactorizationTest, SolvesMeshLaplaciansLikeDenseLdlt) {
     for (Eigen::Index j = 0; j < A.outerSize(); ++j)
       for (SparseMatrix::InnerIterator it(A, j); it; ++it) it.valueRef() *= it.row() == j ? 1.5 : 0.75;
     solver.factorize(A);
+  }
+}
+
+// Passes split over two threads (forced on a grid big enough to have two
+// balanced groups of subtrees) give the one-thread results up to rounding,
+// for dense and sparse right-hand sides and after a refactorization.
+TEST(SparseFactorization, TwoThreadSolvesMatchOneThread) {
+  SparseMatrix A = grid_laplacian(70);
+  SparseFactorization two(FactorizationBackend::kEigenSimplicialLdlt), one(FactorizationBackend::kEigenSimplicialLdlt);
+  EXPECT_EQ(two.two_thread_entries(), SparseFactorization::kDefaultTwoThreadEntries);
+  two.compute(A);
+  EXPECT_FALSE(two.solves_on_two_threads());  // too small for the default
+  two.set_two_thread_entries(0);
+  one.set_two_thread_entries(std::numeric_limits<Eigen::Index>::max());
+  for (int round = 0; round < 2; ++round) {
+    two.compute(A);
+    one.compute(A);
+    ASSERT_TRUE(two.solves_on_two_threads());
+    ASSERT_FALSE(one.solves_on_two_threads());
+    for (int k : {1, 2, 3}) {
+      const Eigen::MatrixXd B = random_rhs(A.rows(), k, static_cast<unsigned>(k + round));
+      const Eigen::MatrixXd X = two.solve(B);
+      EXPECT_LT(relative_error(X, one.solve(B)), 1e-14) << "k = " << k;
+      EXPECT_LT((A * X - B).norm() / B.norm(), 1e-12);
+    }
+    const SparseMatrix E = sparse_rhs(A.rows(), 5, static_cast<unsigned>(7 + round));
+    EXPECT_LT(relative_error(two.solve_sparse(E), one.solve_sparse(E)), 1e-14);
+    for (Eigen::Index j = 0; j < A.outerSize(); ++j)
+      for (SparseMatrix::InnerIterator it(A, j); it; ++it) it.valueRef() *= it.row() == j ? 1.25 : 0.5;
   }
 }
 

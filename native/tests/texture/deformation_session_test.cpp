@@ -7,7 +7,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
+#include <vector>
 
 #include "depict/texture/errors.h"
 #include "depict/texture/lscm.h"
@@ -155,6 +157,44 @@ TEST(DeformationSession, LongDragsWithCachedColumnsMatchFromScratch) {
       EXPECT_LT(max_abs_diff(s.uv(), reference_solve(s)), 1e-8);
     }
   }
+}
+
+// Large patches solve on two threads (SessionOptions::two_thread_entries);
+// forced here on a small one: the same drag, a glue (refactorization) and
+// more drag match a one-thread session and the from-scratch solve.
+TEST(DeformationSession, TwoThreadSolvesMatchOneThreadAndFromScratch) {
+  const Fixture fx(40);
+  SessionOptions two, one;
+  two.two_thread_entries = 0;
+  one.two_thread_entries = std::numeric_limits<Eigen::Index>::max();
+  DeformationSession s(fx.patch, fx.uv, two), t(fx.patch, fx.uv, one);
+  ASSERT_TRUE(s.solver().solves_on_two_threads());
+  ASSERT_FALSE(t.solver().solves_on_two_threads());
+  std::vector<ConstraintId> ids;
+  for (DeformationSession* session : {&s, &t}) {
+    ids = {session->add_constraint(fx.at(-0.4, 0.2)), session->add_constraint(fx.at(0.3, -0.3)),
+           session->add_constraint(fx.at(0.5, 0.5))};
+    session->release(ids[2]);
+  }
+  auto drag = [&](int events) {
+    for (int e = 1; e <= events; ++e) {
+      const std::vector<SurfacePoint> points = {fx.at(-0.4 + 0.02 * e, 0.2 + 0.01 * e),
+                                                fx.at(0.3 - 0.015 * e, -0.3 + 0.02 * e)};
+      s.move_constraints({ids[0], ids[1]}, points);
+      t.move_constraints({ids[0], ids[1]}, points);
+    }
+    EXPECT_LE(s.residual(), 1e-9);
+    EXPECT_LT(max_abs_diff(s.uv(), t.uv()), 1e-12);
+    EXPECT_LT(max_abs_diff(s.uv(), reference_solve(s)), 1e-8);
+  };
+  drag(12);
+  std::vector<int> stroke;
+  for (double x = -0.9; x <= 0.9; x += 0.05) stroke.push_back(fx.at(x, -0.75).face);
+  s.glue(stroke);
+  t.glue(stroke);
+  EXPECT_TRUE(s.solver().solves_on_two_threads());
+  drag(12);
+  EXPECT_EQ(s.solver().factorizations(), 2);
 }
 
 TEST(DeformationSession, RemovingPushpinsSpringsBackToTheUnconstrainedState) {

@@ -102,7 +102,7 @@ class SparseFactorization {
   void compute(const SparseMatrix& A);
 
   // X = A^-1 B for an n by k dense B (k >= 0). Throws kNotFactored and
-  // kSizeMismatch. Not thread-safe: the CHOLMOD backends reuse workspace.
+  // kSizeMismatch. Not thread-safe: every backend reuses workspace.
   Eigen::MatrixXd solve(const Eigen::Ref<const Eigen::MatrixXd>& B) const;
 
   // X = A^-1 B for an n by k SPARSE B, column by column with the forward
@@ -116,6 +116,21 @@ class SparseFactorization {
   // visited, summed over B's columns (n per column for a dense solve): a
   // work counter for tests and benchmarks.
   Eigen::Index last_forward_columns() const;
+
+  // Two threads. With the Eigen backend, the passes over a factor of at
+  // least two_thread_entries() stored entries (default
+  // kDefaultTwoThreadEntries, about 1M: a 100k-vertex mesh Laplacian; 0:
+  // any factor whose elimination tree splits) run on two threads: two
+  // groups of elimination subtrees with about the same number of entries
+  // at once, then the separators above them. Same arithmetic, partial sums
+  // of the top rows added in another order: results differ by rounding
+  // only. Takes effect at the next factorize(); the CHOLMOD backends
+  // ignore it. solves_on_two_threads() says whether the current factor's
+  // solves do.
+  static constexpr Eigen::Index kDefaultTwoThreadEntries = Eigen::Index{1} << 20;
+  void set_two_thread_entries(Eigen::Index entries);
+  Eigen::Index two_thread_entries() const;
+  bool solves_on_two_threads() const;
 
   FactorizationBackend backend() const { return backend_; }
   bool analyzed() const;

@@ -124,6 +124,9 @@ struct SessionOptions {
   // for all columns, which makes it the fastest for the per-update solves of
   // a session (docs/performance.md, texture section).
   solver::FactorizationBackend backend = solver::FactorizationBackend::kEigenSimplicialLdlt;
+  // Its solves run on two threads for factors of at least this many entries
+  // (about 100k patch vertices; solver::SparseFactorization).
+  Eigen::Index two_thread_entries = solver::SparseFactorization::kDefaultTwoThreadEntries;
   // Largest accepted relative residual, max_j |alpha . t - t_fixed_j| over
   // the diameter of the rest texture coordinates; an update that misses it
   // (constraints too close to each other) is rejected.

@@ -156,6 +156,11 @@ class SmwConstraintSolver {
   // keeps only the columns of the last add() or replace().
   const ColumnCache& column_cache() const { return unit_columns_; }
   void set_column_cache_budget(std::size_t bytes) { unit_columns_.set_budget(bytes); }
+
+  // Factors with at least this many entries solve on two threads from the
+  // next factorization on (solver::SparseFactorization::set_two_thread_entries).
+  void set_two_thread_entries(Eigen::Index entries) { factor_.set_two_thread_entries(entries); }
+  bool solves_on_two_threads() const { return factor_.solves_on_two_threads(); }
   void clear_column_cache() { unit_columns_.reset(size()); }
 
  private:
