@@ -12,6 +12,8 @@
 // per-stroke split in milliseconds (refine, trace = trace + highlights +
 // targets + ROI + weights, build, analyze, factor, solve).
 //
+// BM_ShadingStrokePerspective: the same through a perspective camera (one
+// interleaved 3 #ROI system), at about 1k, 4k and 10k ROI vertices.
 // BM_ShadingEditorConstruction: loading the mesh into a session.
 // BM_ShadingEditorSetMesh: loading the mesh a stroke left back into the
 // session that applied it (what the add-on does before its next stroke):
@@ -83,12 +85,11 @@ void set_counters(benchmark::State& state, const StrokeResult& r) {
   state.counters["refine_ms"] = r.refine_seconds * 1e3;
 }
 
-void BM_ShadingStroke(benchmark::State& state) {
-  const Scene s = make_scene(grid_for(state));
+// One stroke per iteration, each in a fresh session, so nothing is reused
+// from the last one (loading the mesh is not part of a stroke).
+void run_strokes(benchmark::State& state, const Scene& s) {
   StrokeResult last;
   for (auto _ : state) {
-    // A fresh session per stroke, so nothing is reused from the last one
-    // (loading the mesh is not part of a stroke).
     state.PauseTiming();
     auto editor = std::make_unique<ShadingEditor>(s.mesh.V, s.mesh.F);
     editor->set_frozen(s.frozen);
@@ -100,12 +101,30 @@ void BM_ShadingStroke(benchmark::State& state) {
   }
   set_counters(state, last);
 }
+
+void BM_ShadingStroke(benchmark::State& state) { run_strokes(state, make_scene(grid_for(state))); }
 // CPU time is the whole process's (both factorization threads).
 BENCHMARK(BM_ShadingStroke)
     ->Arg(40)
     ->Arg(80)
     ->Arg(125)
     ->Arg(265)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
+
+// The same stroke seen by a perspective camera from above (same image):
+// one interleaved 3 #ROI system instead of the two ortho ones.
+void BM_ShadingStrokePerspective(benchmark::State& state) {
+  Scene s = make_scene(grid_for(state));
+  const double height = 2.0;
+  s.camera = fixtures::top_perspective_camera(height, s.camera.scale * height, 0.5, 0.5);
+  run_strokes(state, s);
+}
+BENCHMARK(BM_ShadingStrokePerspective)
+    ->Arg(40)
+    ->Arg(80)
+    ->Arg(125)
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()
     ->UseRealTime();

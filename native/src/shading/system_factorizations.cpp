@@ -222,8 +222,9 @@ class SharedAnalysisBackend final : public SystemFactorizations::Backend {
       // Supernodal LL^T at every size: its pivots must be positive (a
       // simplicial LDL^T would accept an indefinite matrix).
       common.supernodal = CHOLMOD_SUPERNODAL;
-      // AMD only: METIS orders these systems with 3-10% less fill but
-      // costs 10x AMD's time, paid once per stroke (docs/performance.md).
+      // AMD only: METIS orders these systems with 3-5% less fill (9-14%
+      // fewer flops) but its analysis costs about ten AMD analyses, paid
+      // again for every new stroke (docs/performance.md).
       common.nmethods = 1;
       common.method[0].ordering = CHOLMOD_AMD;
     }
