@@ -42,6 +42,35 @@ CurveDistance::CurveDistance(const Eigen::Ref<const Curve2>& curve, double cell)
   bucket_.resize(entries.size());
   std::vector<int> fill(offset_.begin(), offset_.end() - 1);
   for (const auto& e : entries) bucket_[fill[e.first]++] = e.second;
+  // Chessboard distance transform: two raster passes with the 3 x 3 mask
+  // are exact for it.
+  const int far = nx_ + ny_;
+  empty_rings_.assign(static_cast<std::size_t>(nx_) * ny_, far);
+  for (int c = 0; c < nx_ * ny_; ++c) {
+    if (offset_[c + 1] > offset_[c]) empty_rings_[c] = 0;
+  }
+  const auto relax = [&](int i, int j, int di, int dj) {
+    const int a = i + di, b = j + dj;
+    if (a < 0 || a >= nx_ || b < 0 || b >= ny_) return;
+    int& d = empty_rings_[i * ny_ + j];
+    d = std::min(d, empty_rings_[a * ny_ + b] + 1);
+  };
+  for (int i = 0; i < nx_; ++i) {
+    for (int j = 0; j < ny_; ++j) {
+      relax(i, j, -1, -1);
+      relax(i, j, -1, 0);
+      relax(i, j, -1, 1);
+      relax(i, j, 0, -1);
+    }
+  }
+  for (int i = nx_ - 1; i >= 0; --i) {
+    for (int j = ny_ - 1; j >= 0; --j) {
+      relax(i, j, 1, 1);
+      relax(i, j, 1, 0);
+      relax(i, j, 1, -1);
+      relax(i, j, 0, 1);
+    }
+  }
 }
 
 double CurveDistance::segment(const Eigen::Vector2d& q, int s) const {
@@ -64,7 +93,7 @@ double CurveDistance::operator()(const Eigen::Vector2d& q, double cutoff) const 
   const int max_ring = std::max(nx_, ny_);
   // Points of ring r are at least (r - 1) cells from q's projection onto
   // the box, which is the box point nearest to q: hence the hypot bound.
-  for (int r = 0; r <= max_ring; ++r) {
+  for (int r = empty_rings_[ci * ny_ + cj]; r <= max_ring; ++r) {
     const double bound = std::hypot(outside, std::max(0, r - 1) * cell_);
     if (bound > cutoff || best2 <= bound * bound) break;
     for (int i = std::max(ci - r, 0); i <= std::min(ci + r, nx_ - 1); ++i) {

@@ -30,6 +30,10 @@ class CurveDistance {
   int nx_ = 0, ny_ = 0;
   double cell_ = 1.0;
   std::vector<int> offset_, bucket_;  // CSR: cell -> segments
+  // Per cell, the chessboard distance in cells to the nearest cell holding
+  // a segment: rings closer than that are empty and skipped, and a query
+  // whose bound already exceeds its cutoff returns at once.
+  std::vector<int> empty_rings_;
 };
 
 }  // namespace depict::shading::detail
