@@ -242,9 +242,9 @@ void scatter_column(const SparseMatrix& B, Eigen::Index c, Permuted&& permuted, 
 // and whose indices are stored once. A triangular solve then reads 8 bytes
 // per entry instead of 12, contiguously, and its inner loops are dense
 // axpys and dot products over several columns at once instead of one
-// indirect update per entry: on the Laplacians of the texture patches more
-// than 80% of the entries are in runs of 4 or more columns
-// (docs/performance.md). The same additions in another order: results
+// indirect update per entry: on the Laplacians of the texture patches
+// 74% (10k vertices) to 82% (100k) of the entries are in runs of 4 or
+// more columns (docs/performance.md). The same additions in another order: results
 // differ from the simplicial substitution by rounding only.
 class SupernodalFactor {
  public:
