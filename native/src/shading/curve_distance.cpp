@@ -25,15 +25,24 @@ CurveDistance::CurveDistance(const Eigen::Ref<const Curve2>& curve, double cell)
   nx_ = std::max(1, static_cast<int>(std::ceil(extent.x() / cell_)));
   ny_ = std::max(1, static_cast<int>(std::ceil(extent.y() / cell_)));
   const auto clamp_cell = [&](double x, int count) { return std::clamp(static_cast<int>(x / cell_), 0, count - 1); };
-  std::vector<std::pair<int, int>> entries;  // (cell, segment)
-  for (std::size_t s = 0; s < a_.size(); ++s) {
-    const Eigen::Vector2d p = a_[s], q = a_[s] + ab_[s];
-    const int i0 = clamp_cell(std::min(p.x(), q.x()) - lo_.x(), nx_);
-    const int i1 = clamp_cell(std::max(p.x(), q.x()) - lo_.x(), nx_);
-    const int j0 = clamp_cell(std::min(p.y(), q.y()) - lo_.y(), ny_);
-    const int j1 = clamp_cell(std::max(p.y(), q.y()) - lo_.y(), ny_);
+  // Runs of kChunk consecutive segments and their boxes, widened by far
+  // more than rounding so that a box is never farther than a segment in it.
+  const double margin = 1e-9 * std::max({1.0, extent.x(), extent.y()});
+  std::vector<std::pair<int, int>> entries;  // (cell, chunk)
+  for (std::size_t first = 0; first < a_.size(); first += kChunk) {
+    const std::size_t last = std::min(first + kChunk, a_.size());
+    Eigen::Vector2d lo = a_[first], hi = a_[first];
+    for (std::size_t s = first; s < last; ++s) {
+      lo = lo.cwiseMin(a_[s]).cwiseMin(a_[s] + ab_[s]);
+      hi = hi.cwiseMax(a_[s]).cwiseMax(a_[s] + ab_[s]);
+    }
+    chunk_lo_.push_back(lo.array() - margin);
+    chunk_hi_.push_back(hi.array() + margin);
+    const int k = static_cast<int>(first / kChunk);
+    const int i0 = clamp_cell(lo.x() - lo_.x(), nx_), i1 = clamp_cell(hi.x() - lo_.x(), nx_);
+    const int j0 = clamp_cell(lo.y() - lo_.y(), ny_), j1 = clamp_cell(hi.y() - lo_.y(), ny_);
     for (int i = i0; i <= i1; ++i) {
-      for (int j = j0; j <= j1; ++j) entries.emplace_back(i * ny_ + j, static_cast<int>(s));
+      for (int j = j0; j <= j1; ++j) entries.emplace_back(i * ny_ + j, k);
     }
   }
   offset_.assign(static_cast<std::size_t>(nx_) * ny_ + 1, 0);
@@ -90,6 +99,7 @@ double CurveDistance::operator()(const Eigen::Vector2d& q, double cutoff) const 
   const int ci = std::clamp(static_cast<int>((q.x() - lo_.x()) / cell_), 0, nx_ - 1);
   const int cj = std::clamp(static_cast<int>((q.y() - lo_.y()) / cell_), 0, ny_ - 1);
   double best2 = inf;
+  const double cutoff2 = cutoff * cutoff;
   const int max_ring = std::max(nx_, ny_);
   // Points of ring r are at least (r - 1) cells from q's projection onto
   // the box, which is the box point nearest to q: hence the hypot bound.
@@ -102,7 +112,13 @@ double CurveDistance::operator()(const Eigen::Vector2d& q, double cutoff) const 
       for (int j = cj - r; j <= cj + r; j += step) {
         if (j < 0 || j >= ny_) continue;
         const int c = i * ny_ + j;
-        for (int k = offset_[c]; k < offset_[c + 1]; ++k) best2 = std::min(best2, segment(q, bucket_[k]));
+        for (int k = offset_[c]; k < offset_[c + 1]; ++k) {
+          const int chunk = bucket_[k];
+          const double gap2 = (chunk_lo_[chunk] - q).cwiseMax(q - chunk_hi_[chunk]).cwiseMax(0.0).squaredNorm();
+          if (gap2 >= best2 || gap2 > cutoff2) continue;  // nothing in it is nearer
+          const int end = std::min((chunk + 1) * kChunk, static_cast<int>(a_.size()));
+          for (int s = chunk * kChunk; s < end; ++s) best2 = std::min(best2, segment(q, s));
+        }
       }
     }
   }

@@ -1,5 +1,5 @@
 // Private to src/shading: distance queries from image points to a polyline,
-// with the segments bucketed in a uniform grid.
+// with runs of its segments bucketed in a uniform grid.
 #pragma once
 
 #include <limits>
@@ -29,7 +29,11 @@ class CurveDistance {
   Eigen::Vector2d lo_ = Eigen::Vector2d::Zero(), hi_ = Eigen::Vector2d::Zero();
   int nx_ = 0, ny_ = 0;
   double cell_ = 1.0;
-  std::vector<int> offset_, bucket_;  // CSR: cell -> segments
+  // Segments in runs of kChunk along the curve, each run with its box: a
+  // query skips a run whose box is farther than the best distance so far.
+  static constexpr int kChunk = 8;
+  std::vector<Eigen::Vector2d> chunk_lo_, chunk_hi_;
+  std::vector<int> offset_, bucket_;  // CSR: cell -> runs
   // Per cell, the chessboard distance in cells to the nearest cell holding
   // a segment: rings closer than that are empty and skipped, and a query
   // whose bound already exceeds its cutoff returns at once.
