@@ -11,7 +11,7 @@
 // reach only).
 //
 // Counters: factor_nnz (stored entries of L), factor_MB (bytes of L read by
-// one triangular solve: 8-byte values and 4-byte row indices), GBps
+// one triangular solve, see factor_bytes), GBps
 // (2 * factor_MB per solve, forward and back substitution, over the CPU
 // time). BM_StreamRead measures the machine's read bandwidth on buffers of
 // similar sizes for comparison.
@@ -55,9 +55,15 @@ FactorizationBackend backend_of(const benchmark::State& state) {
 
 int side_of(const benchmark::State& state) { return static_cast<int>(state.range(1)); }
 
-// Every backend solves with a simplicial factor (the supernodal one is
-// converted): 8 bytes of value and 4 of row index per entry.
-double factor_bytes(const SparseFactorization& solver) { return 12.0 * static_cast<double>(solver.factor_nonzeros()); }
+// Bytes of the factor one triangular solve reads: the CHOLMOD backends
+// solve with a simplicial factor (the supernodal one is converted), 8 bytes
+// of value and 4 of row index per entry; the Eigen backend with its
+// supernodal form, 8 bytes per entry (the row indices, one per row of a
+// run, are few).
+double factor_bytes(const SparseFactorization& solver) {
+  const double per_entry = solver.backend() == FactorizationBackend::kEigenSimplicialLdlt ? 8.0 : 12.0;
+  return per_entry * static_cast<double>(solver.factor_nonzeros());
+}
 
 void set_counters(benchmark::State& state, const SparseFactorization& solver) {
   state.counters["n"] = static_cast<double>(solver.size());
