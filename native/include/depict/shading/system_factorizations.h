@@ -46,7 +46,8 @@ enum class FactorizationScheme {
 
 class SystemFactorizations {
  public:
-  // systems >= 1 numeric factorizations over one analysis.
+  // `systems` numeric factorizations over one analysis; throws
+  // std::invalid_argument if systems < 1.
   explicit SystemFactorizations(int systems, FactorizationScheme scheme = FactorizationScheme::kSharedAnalysis);
   ~SystemFactorizations();
   SystemFactorizations(SystemFactorizations&&) noexcept;
@@ -55,7 +56,7 @@ class SystemFactorizations {
   SystemFactorizations& operator=(const SystemFactorizations&) = delete;
 
   // Analyses A's pattern (values ignored); drops every factorization.
-  // Throws kNotSquare.
+  // Throws kNotSquare, and std::invalid_argument if A is not compressed.
   void analyze(const geometry::SparseMatrix& A);
 
   // True if analyze() succeeded on a matrix with exactly A's pattern, so
