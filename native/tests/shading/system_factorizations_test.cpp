@@ -107,6 +107,9 @@ TEST(SystemFactorizations, ReanalysesOnlyForANewPatternAndReportsMisuse) {
     };
     EXPECT_EQ(kind_of([&] { f.factorize(0, s.plain); }), Kind::kNotAnalyzed);
     EXPECT_EQ(kind_of([&] { f.analyze(SparseMatrix(3, 4)); }), Kind::kNotSquare);
+    SparseMatrix uncompressed = s.plain;
+    uncompressed.uncompress();
+    EXPECT_THROW(f.analyze(uncompressed), std::invalid_argument);
     f.analyze(s.plain);
     EXPECT_EQ(f.size(), s.plain.rows());
     EXPECT_FALSE(f.analyzed_for(other.plain));
