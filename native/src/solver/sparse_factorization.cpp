@@ -350,8 +350,8 @@ class SupernodalFactor {
   // Whether the passes run on two threads (see split_tree).
   bool split() const { return !group_[0].empty() && !group_[1].empty(); }
 
-  // Right-hand sides solved in one pass (more registers than that spill).
-  static constexpr int kMaxColumns = 2;
+  // Right-hand sides solved in one pass.
+  static constexpr int kMaxColumns = 4;
   // How much the two groups' entries may differ, as a fraction of both.
   static constexpr double kSplitImbalance = 0.05;
 
@@ -703,8 +703,13 @@ class EigenLdltBackend final : public SparseFactorization::Backend {
         scatter_column(B, c0 + c, [&](Eigen::Index i) { return P[i]; }, rows_, work_.data() + c * n);
         nonzero_rows_.insert(nonzero_rows_.end(), rows_.begin(), rows_.end());
       }
-      const Eigen::Index visited = w == 1 ? supernodes_.forward_reach<1>(work_.data(), nonzero_rows_)
-                                          : supernodes_.forward_reach<2>(work_.data(), nonzero_rows_);
+      Eigen::Index visited = 0;
+      switch (w) {
+        case 1: visited = supernodes_.forward_reach<1>(work_.data(), nonzero_rows_); break;
+        case 2: visited = supernodes_.forward_reach<2>(work_.data(), nonzero_rows_); break;
+        case 3: visited = supernodes_.forward_reach<3>(work_.data(), nonzero_rows_); break;
+        default: visited = supernodes_.forward_reach<4>(work_.data(), nonzero_rows_); break;
+      }
       forward_columns_ += visited * w;
     });
   }
@@ -720,7 +725,7 @@ class EigenLdltBackend final : public SparseFactorization::Backend {
     return {L.outerIndexPtr(), L.outerIndexPtr() + 1, L.innerIndexPtr(), L.valuePtr()};
   }
 
-  // X (n by k) in blocks of up to two columns: fill(c0, w) writes columns
+  // X (n by k) in blocks of up to SupernodalFactor::kMaxColumns columns: fill(c0, w) writes columns
   // [c0, c0 + w) into work_ (permuted, column after column; after the forward
   // substitution if forward_done), then the rest of the substitution runs
   // and the block is unpermuted into X.
@@ -732,10 +737,12 @@ class EigenLdltBackend final : public SparseFactorization::Backend {
       const Eigen::Index w = std::min<Eigen::Index>(SupernodalFactor::kMaxColumns, k - c0);
       work_.resize(static_cast<std::size_t>(n * w));
       fill(c0, w);
-      if (w == 1)
-        supernodes_.solve<1>(work_.data(), forward_done);
-      else
-        supernodes_.solve<2>(work_.data(), forward_done);
+      switch (w) {
+        case 1: supernodes_.solve<1>(work_.data(), forward_done); break;
+        case 2: supernodes_.solve<2>(work_.data(), forward_done); break;
+        case 3: supernodes_.solve<3>(work_.data(), forward_done); break;
+        default: supernodes_.solve<4>(work_.data(), forward_done); break;
+      }
       for (Eigen::Index c = 0; c < w; ++c)
         for (Eigen::Index i = 0; i < n; ++i) X(i, c0 + c) = work_[static_cast<std::size_t>(c * n + P[i])];
     }

@@ -43,7 +43,7 @@ enum class FactorizationBackend {
   // Eigen::SimplicialLDLT with Eigen's AMD ordering. The solves are
   // Depict's own: the factor is regrouped into supernodes (runs of columns
   // sharing their pattern, stored as dense blocks with one row index per
-  // row), and each pass over it serves two right-hand sides.
+  // row), and each pass over it serves up to four right-hand sides.
   kEigenSimplicialLdlt,
   // CHOLMOD supernodal LL^T factorization (dense BLAS kernels on
   // supernodes), then converted to a simplicial LDL^T without the zeros of
