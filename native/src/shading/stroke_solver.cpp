@@ -17,8 +17,8 @@
 #include "depict/geometry/laplacian.h"
 #include "depict/shading/stroke_error.h"
 #include "depict/shading/system_factorizations.h"
-#include "depict/solver/blas_threads.h"
 #include "depict/solver/sparse_factorization.h"
+#include "depict/solver/thread_limits.h"
 
 namespace depict::shading {
 namespace {
@@ -208,28 +208,15 @@ namespace {
 
 constexpr int kRightUp = 0, kForward = 1;  // the ortho systems in Data::factors
 
-// One BLAS thread while it lives (then the count before), around every
-// factorization and solve. The decoupled ortho systems are factored side
-// by side on two threads; a multi-threaded BLAS under each would
-// oversubscribe the cores (docs/performance.md: a 46k stroke 1.4 s with
-// OpenBLAS's default threads, 0.75 s with one). Alone (preview,
-// perspective) a factorization is no faster with two BLAS threads on
-// these supernodes, and after a threaded call OpenBLAS's idle workers spin
-// on sched_yield for a while: twice the CPU time for the same wall time.
-class SingleBlasThread {
- public:
-  SingleBlasThread() : before_(solver::blas_threads()) {
-    if (before_ > 1) solver::set_blas_threads(1);
-  }
-  ~SingleBlasThread() {
-    if (before_ > 1) solver::set_blas_threads(before_);
-  }
-  SingleBlasThread(const SingleBlasThread&) = delete;
-  SingleBlasThread& operator=(const SingleBlasThread&) = delete;
-
- private:
-  int before_;
-};
+// BLAS threads around every factorization and solve. The decoupled ortho
+// systems are factored side by side on two threads; a multi-threaded BLAS
+// under each would oversubscribe the cores (docs/performance.md: a 46k
+// stroke 1.4 s with OpenBLAS's default threads, 0.75 s with one). Alone
+// (preview, perspective) a factorization is no faster with two BLAS
+// threads on these supernodes, and after a threaded call OpenBLAS's idle
+// workers spin on sched_yield for a while: twice the CPU time for the same
+// wall time.
+constexpr int kStrokeBlasThreads = 1;
 
 // Rows a_r over the N ROI unknowns with weights w_r: the energy
 // sum_r w_r (a_r . x - b_r)^2, whose matrix is sum_r w_r a_r a_r^T.
@@ -356,7 +343,7 @@ NormalMatrices normal_matrices(const WeightedRows& rows, int N) {
 // reused. Throws StrokeError kSolverFailure.
 bool factor_systems(SystemFactorizations& factors, const SparseMatrix& first, const SparseMatrix* second,
                     SolverTimings& timings) {
-  const SingleBlasThread single_blas;
+  const solver::ScopedBlasThreads single_blas(kStrokeBlasThreads);
   try {
     const bool reuse = factors.analyzed_for(first);
     if (!reuse) {
@@ -598,7 +585,7 @@ Vertices StrokeSolver::solve(const ConstraintTargets& targets) {
                                 std::to_string(targets.points.size()));
   }
   const auto t0 = std::chrono::steady_clock::now();
-  const SingleBlasThread single_blas;
+  const solver::ScopedBlasThreads single_blas(kStrokeBlasThreads);
   const Eigen::Index K = d.C_full.rows();
   const int N = static_cast<int>(d.roi.size());
   Eigen::MatrixXd tau(K, 3);  // camera-frame targets of the full rows

@@ -1,7 +1,6 @@
 #include "depict/shading/system_factorizations.h"
 
 #include <cholmod.h>
-#include <dlfcn.h>
 
 #include <algorithm>
 #include <stdexcept>
@@ -9,6 +8,7 @@
 #include <vector>
 
 #include "depict/solver/sparse_factorization.h"
+#include "depict/solver/thread_limits.h"
 
 namespace depict::shading {
 
@@ -95,62 +95,6 @@ class SystemFactorizations::Backend {
 
 namespace {
 
-// The calling thread's OpenMP team size, set to one while it lives (then
-// restored). CHOLMOD's supernodal loops ask for num_threads(4) (Debian's
-// build); with dynamic adjustment on and one thread requested, libgomp
-// caps that at one. Looked up at run time, in the libgomp CHOLMOD loaded:
-// without it (another OpenMP runtime, or none) this does nothing.
-class OneOpenMpThread {
- public:
-  OneOpenMpThread() {
-    const Api& api = openmp();
-    if (!api.available()) return;
-    dynamic_ = api.get_dynamic();
-    threads_ = api.get_max_threads();
-    api.set_dynamic(1);
-    api.set_num_threads(1);
-  }
-  ~OneOpenMpThread() {
-    const Api& api = openmp();
-    if (!api.available()) return;
-    api.set_dynamic(dynamic_);
-    api.set_num_threads(threads_);
-  }
-  OneOpenMpThread(const OneOpenMpThread&) = delete;
-  OneOpenMpThread& operator=(const OneOpenMpThread&) = delete;
-
- private:
-  struct Api {
-    int (*get_dynamic)() = nullptr;
-    void (*set_dynamic)(int) = nullptr;
-    int (*get_max_threads)() = nullptr;
-    void (*set_num_threads)(int) = nullptr;
-    bool available() const { return get_dynamic && set_dynamic && get_max_threads && set_num_threads; }
-  };
-  template <typename Function>
-  static Function find(void* library, const char* name) {
-    return reinterpret_cast<Function>(dlsym(library, name));
-  }
-  static const Api& openmp() {
-    static const Api api = [] {
-      // A Python extension's libraries are not in the global scope: ask
-      // the loaded libgomp itself first (RTLD_NOLOAD never loads it).
-      void* library = dlopen("libgomp.so.1", RTLD_LAZY | RTLD_NOLOAD);
-      if (!library) library = RTLD_DEFAULT;
-      Api a;
-      a.get_dynamic = find<int (*)()>(library, "omp_get_dynamic");
-      a.set_dynamic = find<void (*)(int)>(library, "omp_set_dynamic");
-      a.get_max_threads = find<int (*)()>(library, "omp_get_max_threads");
-      a.set_num_threads = find<void (*)(int)>(library, "omp_set_num_threads");
-      return a;
-    }();
-    return api;
-  }
-
-  int dynamic_ = 0;
-  int threads_ = 1;
-};
-
 // CHOLMOD with 32-bit indices: one cholmod_common per system (CHOLMOD is
 // thread-safe across commons) and the analysis in a common of its own.
 class SharedAnalysisBackend final : public SystemFactorizations::Backend {
@@ -177,7 +121,7 @@ class SharedAnalysisBackend final : public SystemFactorizations::Backend {
     cholmod_sparse view = lower_view(A);
     int ok = 0;
     {
-      const OneOpenMpThread one_thread;
+      const solver::ScopedOpenMpThreads one_openmp_thread(1);  // not Debian CHOLMOD's num_threads(4)
       ok = cholmod_factorize(&view, s.factor, &s.common);
     }
     if (s.common.status == CHOLMOD_NOT_POSDEF || (ok && s.factor->minor < s.factor->n)) {

@@ -16,6 +16,8 @@
 #include <utility>
 #include <vector>
 
+#include "depict/solver/thread_limits.h"
+
 namespace depict::solver {
 
 using Kind = FactorizationError::Kind;
@@ -813,7 +815,13 @@ class CholmodBackend final : public SparseFactorization::Backend {
       if (!factor_) fail("cholmod_copy_factor");
     }
     cholmod_sparse view = lower_view(A);
-    const int ok = cholmod_factorize(&view, factor_, &common_);
+    int ok = 0;
+    {
+      // Debian's CHOLMOD asks for num_threads(4) in its supernodal loops,
+      // ~4x slower on two cores (thread_limits.h).
+      const ScopedOpenMpThreads one_openmp_thread(1);
+      ok = cholmod_factorize(&view, factor_, &common_);
+    }
     if (common_.status == CHOLMOD_NOT_POSDEF || (ok && factor_->minor < factor_->n)) {
       const auto column = static_cast<Eigen::Index>(static_cast<const int*>(factor_->Perm)[factor_->minor]);
       throw FactorizationError(Kind::kNotPositiveDefinite,
