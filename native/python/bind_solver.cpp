@@ -1,5 +1,6 @@
 // Python bindings of the native solvers' query side: TriangleBvh picking
-// and closest-point queries (depict/geometry/bvh.h).
+// and closest-point queries (depict/geometry/bvh.h), and the thread limits
+// of the libraries under CHOLMOD (depict/solver/thread_limits.h).
 //
 // Arrays follow bind_geometry.cpp: V float64 (n, 3) and F int32 (m, 3), both
 // C-contiguous, taken without copies (Eigen::Ref + noconvert); ray batches
@@ -16,6 +17,7 @@
 #include "array_checks.h"
 #include "bindings.h"
 #include "depict/geometry/bvh.h"
+#include "depict/solver/thread_limits.h"
 
 namespace py = pybind11;
 
@@ -133,8 +135,20 @@ rays through shared edges and vertices do not fall through.)doc");
   });
 }
 
+void bind_thread_limits(py::module_& m) {
+  m.def("blas_threads", &solver::blas_threads,
+        "The BLAS thread count under CHOLMOD, or 0 when the loaded BLAS does not say (netlib).");
+  m.def("set_blas_threads", &solver::set_blas_threads, py::arg("threads"),
+        "Sets the BLAS thread count (>= 1); False when the loaded BLAS has no thread control.");
+  m.def("openmp_max_threads", &solver::openmp_max_threads,
+        "The calling thread's OpenMP team limit in the loaded libgomp, or 0 without it.");
+}
+
 }  // namespace
 
-void bind_solver(py::module_& m) { bind_picking(m); }
+void bind_solver(py::module_& m) {
+  bind_picking(m);
+  bind_thread_limits(m);
+}
 
 }  // namespace depict::python
