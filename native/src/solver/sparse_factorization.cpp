@@ -16,7 +16,7 @@
 #include <utility>
 #include <vector>
 
-#include "depict/solver/thread_limits.h"
+#include "cholmod_support.h"
 
 namespace depict::solver {
 
@@ -765,8 +765,7 @@ class EigenLdltBackend final : public SparseFactorization::Backend {
 class CholmodBackend final : public SparseFactorization::Backend {
  public:
   explicit CholmodBackend(bool supernodal) : supernodal_(supernodal) {
-    cholmod_start(&common_);
-    common_.print = 0;  // errors are reported as exceptions instead
+    cholmod_support::start(common_);
     common_.supernodal = supernodal ? CHOLMOD_SUPERNODAL : CHOLMOD_SIMPLICIAL;
     common_.final_ll = 0;
     if (supernodal) {
@@ -796,7 +795,7 @@ class CholmodBackend final : public SparseFactorization::Backend {
   void do_analyze(const SparseMatrix& pattern) override {
     free_factor();
     if (symbolic_) cholmod_free_factor(&symbolic_, &common_);
-    cholmod_sparse view = lower_view(pattern);
+    cholmod_sparse view = cholmod_support::lower_view(pattern);
     factor_ = cholmod_analyze(&view, &common_);
     if (!factor_) fail("cholmod_analyze");
     if (supernodal_) {
@@ -814,21 +813,7 @@ class CholmodBackend final : public SparseFactorization::Backend {
       factor_ = cholmod_copy_factor(symbolic_, &common_);
       if (!factor_) fail("cholmod_copy_factor");
     }
-    cholmod_sparse view = lower_view(A);
-    int ok = 0;
-    {
-      // Debian's CHOLMOD asks for num_threads(4) in its supernodal loops,
-      // ~4x slower on two cores (thread_limits.h).
-      const ScopedOpenMpThreads one_openmp_thread(1);
-      ok = cholmod_factorize(&view, factor_, &common_);
-    }
-    if (common_.status == CHOLMOD_NOT_POSDEF || (ok && factor_->minor < factor_->n)) {
-      const auto column = static_cast<Eigen::Index>(static_cast<const int*>(factor_->Perm)[factor_->minor]);
-      throw FactorizationError(Kind::kNotPositiveDefinite,
-                               std::string(name()) + ": matrix is not positive definite (factorization failed at column " +
-                                   std::to_string(column) + " of A)");
-    }
-    if (!ok || common_.status < CHOLMOD_OK) fail("cholmod_factorize");
+    cholmod_support::factorize(name(), cholmod_support::lower_view(A), factor_, common_);
     if (!factor_->is_super && !factor_->is_ll) {
       // Simplicial LDL^T: D(j, j) is the first entry of column j. CHOLMOD's
       // simplicial LDL^T only flags zero pivots; negative ones mean A is
@@ -846,13 +831,9 @@ class CholmodBackend final : public SparseFactorization::Backend {
   }
 
   Eigen::MatrixXd do_solve(const Eigen::Ref<const Eigen::MatrixXd>& B) override {
-    cholmod_dense b = dense_view(B);
+    cholmod_dense b = cholmod_support::dense_view(B);
     if (!cholmod_solve2(CHOLMOD_A, factor_, &b, nullptr, &x_, nullptr, &y_, &e_, &common_)) fail("cholmod_solve2");
-    Eigen::MatrixXd X(B.rows(), B.cols());
-    const auto* x = static_cast<const double*>(x_->x);
-    for (Eigen::Index c = 0; c < B.cols(); ++c)
-      X.col(c) = Eigen::Map<const Eigen::VectorXd>(x + static_cast<std::size_t>(c) * x_->d, B.rows());
-    return X;
+    return cholmod_support::to_matrix(*x_, B.rows(), B.cols());
   }
 
   Eigen::MatrixXd do_solve_sparse(const SparseMatrix& B) override {
@@ -871,7 +852,7 @@ class CholmodBackend final : public SparseFactorization::Backend {
       forward_columns_ += tree_.forward(lower(), rows_, Y.col(c).data());
     }
     // D L^T x = y, then undo the permutation.
-    cholmod_dense y = dense_view(Y);
+    cholmod_dense y = cholmod_support::dense_view(Y);
     if (!cholmod_solve2(CHOLMOD_DLt, factor_, &y, nullptr, &x_, nullptr, &y_, &e_, &common_)) fail("cholmod_solve2");
     const auto* x = static_cast<const double*>(x_->x);
     const auto* perm = static_cast<const int*>(factor_->Perm);
@@ -893,18 +874,6 @@ class CholmodBackend final : public SparseFactorization::Backend {
   const char* name() const { return supernodal_ ? "CholmodSupernodalLlt" : "CholmodSimplicialLdlt"; }
 
   // B as a CHOLMOD dense matrix sharing B's array, which solve2 only reads.
-  static cholmod_dense dense_view(const Eigen::Ref<const Eigen::MatrixXd>& B) {
-    cholmod_dense b{};
-    b.nrow = static_cast<std::size_t>(B.rows());
-    b.ncol = static_cast<std::size_t>(B.cols());
-    b.d = static_cast<std::size_t>(B.outerStride());
-    b.nzmax = b.d * b.ncol;
-    b.x = const_cast<double*>(B.data());
-    b.xtype = CHOLMOD_REAL;
-    b.dtype = CHOLMOD_DOUBLE;
-    return b;
-  }
-
   // Simplicial LDL^T: column j holds D(j, j) first, then its entries of L.
   LowerColumns lower() const {
     return {column_begin_.data(), column_end_.data(), static_cast<const int*>(factor_->i),
@@ -927,33 +896,7 @@ class CholmodBackend final : public SparseFactorization::Backend {
     tree_.set_tree(static_cast<Eigen::Index>(n), lower());
   }
 
-  // A's lower triangle as a CHOLMOD matrix sharing A's arrays.
-  static cholmod_sparse lower_view(const SparseMatrix& A) {
-    cholmod_sparse v{};
-    v.nrow = static_cast<std::size_t>(A.rows());
-    v.ncol = static_cast<std::size_t>(A.cols());
-    v.nzmax = static_cast<std::size_t>(A.data().allocatedSize());
-    // CHOLMOD does not write through these: analyze and factorize take A
-    // as input only.
-    v.p = const_cast<int*>(A.outerIndexPtr());
-    v.i = const_cast<int*>(A.innerIndexPtr());
-    v.nz = const_cast<int*>(A.innerNonZeroPtr());
-    v.x = const_cast<double*>(A.valuePtr());
-    v.stype = -1;  // symmetric, lower triangle stored
-    v.itype = CHOLMOD_INT;
-    v.xtype = CHOLMOD_REAL;
-    v.dtype = CHOLMOD_DOUBLE;
-    v.sorted = 1;
-    v.packed = A.isCompressed() ? 1 : 0;
-    return v;
-  }
-
-  [[noreturn]] void fail(const char* call) const {
-    if (common_.status == CHOLMOD_OUT_OF_MEMORY) throw std::bad_alloc();
-    throw FactorizationError(Kind::kBackendFailure,
-                             std::string(name()) + ": " + call + " failed (CHOLMOD status " +
-                                 std::to_string(common_.status) + ")");
-  }
+  [[noreturn]] void fail(const char* call) const { cholmod_support::fail(name(), call, common_); }
 
   void free_factor() {
     if (factor_) cholmod_free_factor(&factor_, &common_);

@@ -1,87 +1,16 @@
-// The factorizations of one stroke's linear systems (thesis ch.2 §2.6.2).
-//
-// An orthographic stroke solves two symmetric positive definite systems
-// with one sparsity pattern: (right, up), which carries E_midpoint, and
+// The factorizations of one stroke's linear systems (thesis ch.2 §2.6.2):
+// an orthographic stroke solves two symmetric positive definite systems
+// with one sparsity pattern, (right, up), which carries E_midpoint, and
 // forward, which stores the same entries with E_midpoint's values at zero
-// (stroke_solver.h). SystemFactorizations holds one numeric factorization
-// per system over one symbolic analysis of that pattern:
-//
-//   analyze(A)          ordering and symbolic factorization of A's pattern;
-//   factorize(k, A)     numeric factorization of system k (A has the
-//                       analysed pattern); calls for different k may run
-//                       on different threads at the same time;
-//   solve(k, B)         X = A_k^-1 B for a dense n by m block B.
-//
-// A is an n by n compressed Eigen::SparseMatrix<double> (column-major,
-// sorted rows in each column). Only its lower triangle, diagonal included,
-// is read: the upper may hold the mirrored entries or nothing. "Pattern"
-// means all stored entries of A, explicit zeros included.
-//
-// Errors are solver::FactorizationError (sparse_factorization.h): kNotSquare,
-// kSizeMismatch, kPatternMismatch, kNotAnalyzed, kNotFactored,
-// kNotPositiveDefinite, kBackendFailure.
+// (stroke_solver.h). They are the solver core's SystemFactorizations: one
+// numeric factorization per system over one symbolic analysis.
 #pragma once
 
-#include <memory>
-
-#include <Eigen/Core>
-#include <Eigen/SparseCore>
-
-#include "depict/geometry/types.h"
+#include "depict/solver/system_factorizations.h"
 
 namespace depict::shading {
 
-enum class FactorizationScheme {
-  // CHOLMOD, one analysis (AMD ordering, supernodes) shared by the systems
-  // and a supernodal LL^T per system, its OpenMP loops on one thread (the
-  // Debian build asks for 4 threads there, which on two cores makes a 10k
-  // factorization about 4x slower: docs/performance.md).
-  kSharedAnalysis,
-  // One solver::SparseFactorization per system, each analysing the pattern
-  // itself (Eigen's simplicial LDL^T up to 30,000 unknowns, CHOLMOD
-  // supernodal above): the scheme the stroke solver used before, kept as
-  // the reference the tests compare kSharedAnalysis with.
-  kPerSystem,
-};
-
-class SystemFactorizations {
- public:
-  // `systems` numeric factorizations over one analysis; throws
-  // std::invalid_argument if systems < 1.
-  explicit SystemFactorizations(int systems, FactorizationScheme scheme = FactorizationScheme::kSharedAnalysis);
-  ~SystemFactorizations();
-  SystemFactorizations(SystemFactorizations&&) noexcept;
-  SystemFactorizations& operator=(SystemFactorizations&&) noexcept;
-  SystemFactorizations(const SystemFactorizations&) = delete;
-  SystemFactorizations& operator=(const SystemFactorizations&) = delete;
-
-  // Analyses A's pattern (values ignored); drops every factorization.
-  // Throws kNotSquare, and std::invalid_argument if A is not compressed.
-  void analyze(const geometry::SparseMatrix& A);
-
-  // True if analyze() succeeded on a matrix with exactly A's pattern, so
-  // factorize() may be called with A without a new analysis.
-  bool analyzed_for(const geometry::SparseMatrix& A) const;
-
-  // Numeric factorization of system k in [0, systems) from A. Throws
-  // std::out_of_range for a bad k, kNotAnalyzed, kPatternMismatch and
-  // kNotPositiveDefinite (system k is then not factored).
-  void factorize(int system, const geometry::SparseMatrix& A);
-
-  // X = A_k^-1 B. Throws kNotFactored and kSizeMismatch. Not thread-safe
-  // for the same k (the solve workspace is reused).
-  Eigen::MatrixXd solve(int system, const Eigen::Ref<const Eigen::MatrixXd>& B) const;
-
-  int systems() const;
-  FactorizationScheme scheme() const;
-  bool factorized(int system) const;
-  // n, or 0 before analyze().
-  Eigen::Index size() const;
-
-  class Backend;  // one per FactorizationScheme
-
- private:
-  std::unique_ptr<Backend> impl_;
-};
+using solver::FactorizationScheme;
+using solver::SystemFactorizations;
 
 }  // namespace depict::shading

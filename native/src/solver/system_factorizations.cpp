@@ -1,19 +1,14 @@
-#include "depict/shading/system_factorizations.h"
-
-#include <cholmod.h>
+#include "depict/solver/system_factorizations.h"
 
 #include <algorithm>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
-#include "depict/solver/sparse_factorization.h"
-#include "depict/solver/thread_limits.h"
+#include "cholmod_support.h"
 
-namespace depict::shading {
+namespace depict::solver {
 
-using geometry::SparseMatrix;
-using solver::FactorizationError;
 using Kind = FactorizationError::Kind;
 
 // Shared by both schemes: the analysed pattern and which systems are
@@ -99,6 +94,8 @@ namespace {
 // thread-safe across commons) and the analysis in a common of its own.
 class SharedAnalysisBackend final : public SystemFactorizations::Backend {
  public:
+  static constexpr const char* kName = "SystemFactorizations (CHOLMOD)";
+
   explicit SharedAnalysisBackend(int systems)
       : Backend(systems, FactorizationScheme::kSharedAnalysis), analysis_(std::make_unique<System>()) {
     for (int k = 0; k < systems; ++k) systems_.push_back(std::make_unique<System>());
@@ -108,61 +105,38 @@ class SharedAnalysisBackend final : public SystemFactorizations::Backend {
   void do_analyze(const SparseMatrix& A) override {
     for (auto& s : systems_) s->drop_factor();
     analysis_->drop_factor();
-    cholmod_sparse view = lower_view(A);
+    cholmod_sparse view = cholmod_support::lower_view(A);
     analysis_->factor = cholmod_analyze(&view, &analysis_->common);
-    if (!analysis_->factor) fail("cholmod_analyze", analysis_->common);
+    if (!analysis_->factor) cholmod_support::fail(kName, "cholmod_analyze", analysis_->common);
   }
 
   void do_factorize(int k, const SparseMatrix& A) override {
     System& s = *systems_[static_cast<std::size_t>(k)];
     s.drop_factor();
     s.factor = cholmod_copy_factor(analysis_->factor, &s.common);
-    if (!s.factor) fail("cholmod_copy_factor", s.common);
-    cholmod_sparse view = lower_view(A);
-    int ok = 0;
-    {
-      const solver::ScopedOpenMpThreads one_openmp_thread(1);  // not Debian CHOLMOD's num_threads(4)
-      ok = cholmod_factorize(&view, s.factor, &s.common);
-    }
-    if (s.common.status == CHOLMOD_NOT_POSDEF || (ok && s.factor->minor < s.factor->n)) {
-      const int column = static_cast<const int*>(s.factor->Perm)[s.factor->minor];
+    if (!s.factor) cholmod_support::fail(kName, "cholmod_copy_factor", s.common);
+    try {
+      cholmod_support::factorize(kName, cholmod_support::lower_view(A), s.factor, s.common);
+    } catch (...) {
       s.drop_factor();
-      throw FactorizationError(Kind::kNotPositiveDefinite, "CHOLMOD: the matrix is not positive definite (column " +
-                                                               std::to_string(column) + " of A)");
-    }
-    if (!ok || s.common.status < CHOLMOD_OK) {
-      s.drop_factor();
-      fail("cholmod_factorize", s.common);
+      throw;
     }
   }
 
   Eigen::MatrixXd do_solve(int k, const Eigen::Ref<const Eigen::MatrixXd>& B) const override {
     System& s = *systems_[static_cast<std::size_t>(k)];
-    cholmod_dense b{};
-    b.nrow = static_cast<std::size_t>(B.rows());
-    b.ncol = static_cast<std::size_t>(B.cols());
-    b.d = static_cast<std::size_t>(B.outerStride());
-    b.nzmax = b.d * b.ncol;
-    b.x = const_cast<double*>(B.data());  // read only
-    b.xtype = CHOLMOD_REAL;
-    b.dtype = CHOLMOD_DOUBLE;
-    Eigen::MatrixXd X(B.rows(), B.cols());
-    if (B.cols() == 0) return X;
+    if (B.cols() == 0) return Eigen::MatrixXd(B.rows(), 0);
+    cholmod_dense b = cholmod_support::dense_view(B);
     if (!cholmod_solve2(CHOLMOD_A, s.factor, &b, nullptr, &s.x, nullptr, &s.y, &s.e, &s.common)) {
-      fail("cholmod_solve2", s.common);
+      cholmod_support::fail(kName, "cholmod_solve2", s.common);
     }
-    const double* x = static_cast<const double*>(s.x->x);
-    for (Eigen::Index c = 0; c < B.cols(); ++c) {
-      X.col(c) = Eigen::Map<const Eigen::VectorXd>(x + static_cast<std::size_t>(c) * s.x->d, B.rows());
-    }
-    return X;
+    return cholmod_support::to_matrix(*s.x, B.rows(), B.cols());
   }
 
  private:
   struct System {
     System() {
-      cholmod_start(&common);
-      common.print = 0;  // errors are reported as exceptions instead
+      cholmod_support::start(common);
       // Supernodal LL^T at every size: its pivots must be positive (a
       // simplicial LDL^T would accept an indefinite matrix).
       common.supernodal = CHOLMOD_SUPERNODAL;
@@ -192,30 +166,6 @@ class SharedAnalysisBackend final : public SystemFactorizations::Backend {
     cholmod_dense* e = nullptr;
   };
 
-  [[noreturn]] static void fail(const char* call, const cholmod_common& common) {
-    throw FactorizationError(Kind::kBackendFailure, std::string("CHOLMOD: ") + call + " failed (status " +
-                                                        std::to_string(common.status) + ")");
-  }
-
-  // A's lower triangle as CHOLMOD reads it (stype -1 ignores the upper
-  // one), without a copy.
-  static cholmod_sparse lower_view(const SparseMatrix& A) {
-    cholmod_sparse v{};
-    v.nrow = static_cast<std::size_t>(A.rows());
-    v.ncol = static_cast<std::size_t>(A.cols());
-    v.nzmax = static_cast<std::size_t>(A.nonZeros());
-    v.p = const_cast<int*>(A.outerIndexPtr());
-    v.i = const_cast<int*>(A.innerIndexPtr());
-    v.x = const_cast<double*>(A.valuePtr());
-    v.stype = -1;
-    v.itype = CHOLMOD_INT;
-    v.xtype = CHOLMOD_REAL;
-    v.dtype = CHOLMOD_DOUBLE;
-    v.sorted = 1;
-    v.packed = 1;
-    return v;
-  }
-
   std::unique_ptr<System> analysis_;  // its factor is the symbolic one
   std::vector<std::unique_ptr<System>> systems_;
 };
@@ -229,10 +179,10 @@ class PerSystemBackend final : public SystemFactorizations::Backend {
  protected:
   void do_analyze(const SparseMatrix& A) override {
     // Eigen's simplicial LDL^T up to 30k unknowns, CHOLMOD supernodal above.
-    const solver::FactorizationBackend backend = A.rows() <= 30000 ? solver::FactorizationBackend::kEigenSimplicialLdlt
-                                                                   : solver::FactorizationBackend::kCholmodSupernodalLlt;
+    const FactorizationBackend backend = A.rows() <= 30000 ? FactorizationBackend::kEigenSimplicialLdlt
+                                                           : FactorizationBackend::kCholmodSupernodalLlt;
     for (auto& f : factorizations_) {
-      f = solver::SparseFactorization(backend);
+      f = SparseFactorization(backend);
       f.analyze(A);
     }
   }
@@ -242,7 +192,7 @@ class PerSystemBackend final : public SystemFactorizations::Backend {
   }
 
  private:
-  std::vector<solver::SparseFactorization> factorizations_;
+  std::vector<SparseFactorization> factorizations_;
 };
 
 }  // namespace
@@ -270,4 +220,4 @@ FactorizationScheme SystemFactorizations::scheme() const { return impl_->scheme(
 bool SystemFactorizations::factorized(int system) const { return impl_->factorized(system); }
 Eigen::Index SystemFactorizations::size() const { return impl_->size(); }
 
-}  // namespace depict::shading
+}  // namespace depict::solver

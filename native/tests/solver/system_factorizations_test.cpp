@@ -1,5 +1,5 @@
-// Tests for depict/shading/system_factorizations.h.
-#include "depict/shading/system_factorizations.h"
+// Tests for depict/solver/system_factorizations.h.
+#include "depict/solver/system_factorizations.h"
 
 #include <gtest/gtest.h>
 
@@ -11,17 +11,16 @@
 
 #include "depict/geometry/laplacian.h"
 #include "depict/geometry/primitives.h"
-#include "depict/solver/sparse_factorization.h"
 
-namespace depict::shading {
+namespace depict::solver {
 namespace {
 
-using geometry::SparseMatrix;
-using Kind = solver::FactorizationError::Kind;
+using Kind = FactorizationError::Kind;
 
-// Two systems shaped like a stroke's (stroke_solver.h): a bilaplacian plus
-// identity, and the same plus a heavy penalty on a few vertex pairs, which
-// the first stores as explicit zeros so both have one pattern.
+// Two systems shaped like a shading stroke's (shading/stroke_solver.h): a
+// bilaplacian plus identity, and the same plus a heavy penalty on a few
+// vertex pairs, which the first stores as explicit zeros so both have one
+// pattern.
 struct Systems {
   SparseMatrix plain, penalised;
 };
@@ -67,7 +66,7 @@ TEST(SystemFactorizations, SharedAnalysisSolvesBothSystemsAsSeparateFactorizatio
   ASSERT_TRUE(shared.factorized(1));
   int k = 0;
   for (const SparseMatrix* A : {&s.penalised, &s.plain}) {
-    solver::SparseFactorization reference(solver::FactorizationBackend::kEigenSimplicialLdlt);
+    SparseFactorization reference(FactorizationBackend::kEigenSimplicialLdlt);
     reference.compute(*A);
     const Eigen::MatrixXd X = shared.solve(k++, B);
     EXPECT_LT(relative_difference(X, reference.solve(B)), 1e-9);
@@ -99,7 +98,7 @@ TEST(SystemFactorizations, ReanalysesOnlyForANewPatternAndReportsMisuse) {
     const auto kind_of = [](auto&& call) {
       try {
         call();
-      } catch (const solver::FactorizationError& e) {
+      } catch (const FactorizationError& e) {
         return e.kind();
       }
       ADD_FAILURE() << "expected a FactorizationError";
@@ -133,4 +132,4 @@ TEST(SystemFactorizations, ReanalysesOnlyForANewPatternAndReportsMisuse) {
 }
 
 }  // namespace
-}  // namespace depict::shading
+}  // namespace depict::solver
