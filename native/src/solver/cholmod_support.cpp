@@ -6,9 +6,24 @@
 
 namespace depict::solver::cholmod_support {
 
-void start(cholmod_common& common) {
+Common::Common() {
   cholmod_start(&common);
   common.print = 0;
+}
+
+Common::~Common() {
+  cholmod_free_dense(&x_, &common);
+  cholmod_free_dense(&y_, &common);
+  cholmod_free_dense(&e_, &common);
+  cholmod_finish(&common);
+}
+
+const cholmod_dense& Common::solve(int system, cholmod_factor* L, const cholmod_dense& B, const std::string& who) {
+  // B is input only.
+  if (!cholmod_solve2(system, L, const_cast<cholmod_dense*>(&B), nullptr, &x_, nullptr, &y_, &e_, &common)) {
+    fail(who, "cholmod_solve2", common);
+  }
+  return *x_;
 }
 
 cholmod_sparse lower_view(const SparseMatrix& A) {

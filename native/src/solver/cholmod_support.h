@@ -13,8 +13,28 @@
 
 namespace depict::solver::cholmod_support {
 
-// cholmod_start, with errors reported as exceptions instead of printed.
-void start(cholmod_common& common);
+// A cholmod_common (started by the constructor with errors reported as
+// exceptions instead of printed, finished by the destructor) and
+// cholmod_solve2's output and workspace, reused between solves. Free the
+// factors made with it before it is destroyed.
+class Common {
+ public:
+  Common();
+  ~Common();
+  Common(const Common&) = delete;
+  Common& operator=(const Common&) = delete;
+
+  // solve2 of `system` (CHOLMOD_A, CHOLMOD_DLt, ...) with L for B; the
+  // result stays valid until the next solve. Throws fail(who, ...).
+  const cholmod_dense& solve(int system, cholmod_factor* L, const cholmod_dense& B, const std::string& who);
+
+  cholmod_common common{};
+
+ private:
+  cholmod_dense* x_ = nullptr;
+  cholmod_dense* y_ = nullptr;
+  cholmod_dense* e_ = nullptr;
+};
 
 // A's lower triangle as a CHOLMOD matrix sharing A's arrays (stype -1:
 // the upper triangle is ignored), compressed or not.

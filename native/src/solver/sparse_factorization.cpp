@@ -765,28 +765,23 @@ class EigenLdltBackend final : public SparseFactorization::Backend {
 class CholmodBackend final : public SparseFactorization::Backend {
  public:
   explicit CholmodBackend(bool supernodal) : supernodal_(supernodal) {
-    cholmod_support::start(common_);
-    common_.supernodal = supernodal ? CHOLMOD_SUPERNODAL : CHOLMOD_SIMPLICIAL;
-    common_.final_ll = 0;
+    cholmod_.common.supernodal = supernodal ? CHOLMOD_SUPERNODAL : CHOLMOD_SIMPLICIAL;
+    cholmod_.common.final_ll = 0;
     if (supernodal) {
       // Factorize supernodally (dense kernels), then convert to a simplicial
       // LDL^T without the zeros of relaxed supernode amalgamation: on the
       // bending systems this keeps the supernodal factorization time and
       // solves 1.2x (1 column) to 1.7x (3 columns) faster than the
       // supernodal form (docs/performance.md).
-      common_.final_asis = 0;
-      common_.final_super = 0;
-      common_.final_resymbol = 1;
-      common_.final_pack = 1;
+      cholmod_.common.final_asis = 0;
+      cholmod_.common.final_super = 0;
+      cholmod_.common.final_resymbol = 1;
+      cholmod_.common.final_pack = 1;
     }
   }
   ~CholmodBackend() override {
     free_factor();
-    if (symbolic_) cholmod_free_factor(&symbolic_, &common_);
-    cholmod_free_dense(&x_, &common_);
-    cholmod_free_dense(&y_, &common_);
-    cholmod_free_dense(&e_, &common_);
-    cholmod_finish(&common_);
+    if (symbolic_) cholmod_free_factor(&symbolic_, &cholmod_.common);
   }
   CholmodBackend(const CholmodBackend&) = delete;
   CholmodBackend& operator=(const CholmodBackend&) = delete;
@@ -794,9 +789,9 @@ class CholmodBackend final : public SparseFactorization::Backend {
  protected:
   void do_analyze(const SparseMatrix& pattern) override {
     free_factor();
-    if (symbolic_) cholmod_free_factor(&symbolic_, &common_);
+    if (symbolic_) cholmod_free_factor(&symbolic_, &cholmod_.common);
     cholmod_sparse view = cholmod_support::lower_view(pattern);
-    factor_ = cholmod_analyze(&view, &common_);
+    factor_ = cholmod_analyze(&view, &cholmod_.common);
     if (!factor_) fail("cholmod_analyze");
     if (supernodal_) {
       // The converted factor is simplicial, and factorizing a simplicial
@@ -810,10 +805,10 @@ class CholmodBackend final : public SparseFactorization::Backend {
   void do_factorize(const SparseMatrix& A) override {
     if (supernodal_) {
       free_factor();
-      factor_ = cholmod_copy_factor(symbolic_, &common_);
+      factor_ = cholmod_copy_factor(symbolic_, &cholmod_.common);
       if (!factor_) fail("cholmod_copy_factor");
     }
-    cholmod_support::factorize(name(), cholmod_support::lower_view(A), factor_, common_);
+    cholmod_support::factorize(name(), cholmod_support::lower_view(A), factor_, cholmod_.common);
     if (!factor_->is_super && !factor_->is_ll) {
       // Simplicial LDL^T: D(j, j) is the first entry of column j. CHOLMOD's
       // simplicial LDL^T only flags zero pivots; negative ones mean A is
@@ -832,8 +827,7 @@ class CholmodBackend final : public SparseFactorization::Backend {
 
   Eigen::MatrixXd do_solve(const Eigen::Ref<const Eigen::MatrixXd>& B) override {
     cholmod_dense b = cholmod_support::dense_view(B);
-    if (!cholmod_solve2(CHOLMOD_A, factor_, &b, nullptr, &x_, nullptr, &y_, &e_, &common_)) fail("cholmod_solve2");
-    return cholmod_support::to_matrix(*x_, B.rows(), B.cols());
+    return cholmod_support::to_matrix(cholmod_.solve(CHOLMOD_A, factor_, b, name()), B.rows(), B.cols());
   }
 
   Eigen::MatrixXd do_solve_sparse(const SparseMatrix& B) override {
@@ -853,12 +847,12 @@ class CholmodBackend final : public SparseFactorization::Backend {
     }
     // D L^T x = y, then undo the permutation.
     cholmod_dense y = cholmod_support::dense_view(Y);
-    if (!cholmod_solve2(CHOLMOD_DLt, factor_, &y, nullptr, &x_, nullptr, &y_, &e_, &common_)) fail("cholmod_solve2");
-    const auto* x = static_cast<const double*>(x_->x);
+    const cholmod_dense& solution = cholmod_.solve(CHOLMOD_DLt, factor_, y, name());
+    const auto* x = static_cast<const double*>(solution.x);
     const auto* perm = static_cast<const int*>(factor_->Perm);
     Eigen::MatrixXd X(n, k);
     for (Eigen::Index c = 0; c < k; ++c)
-      for (Eigen::Index i = 0; i < n; ++i) X(perm[i], c) = x[static_cast<std::size_t>(c) * x_->d + static_cast<std::size_t>(i)];
+      for (Eigen::Index i = 0; i < n; ++i) X(perm[i], c) = x[static_cast<std::size_t>(c) * solution.d + static_cast<std::size_t>(i)];
     return X;
   }
 
@@ -896,19 +890,16 @@ class CholmodBackend final : public SparseFactorization::Backend {
     tree_.set_tree(static_cast<Eigen::Index>(n), lower());
   }
 
-  [[noreturn]] void fail(const char* call) const { cholmod_support::fail(name(), call, common_); }
+  [[noreturn]] void fail(const char* call) const { cholmod_support::fail(name(), call, cholmod_.common); }
 
   void free_factor() {
-    if (factor_) cholmod_free_factor(&factor_, &common_);
+    if (factor_) cholmod_free_factor(&factor_, &cholmod_.common);
   }
 
   bool supernodal_;
-  mutable cholmod_common common_{};
+  mutable cholmod_support::Common cholmod_;
   cholmod_factor* factor_ = nullptr;
   cholmod_factor* symbolic_ = nullptr;  // supernodal analysis, kept for refactorization
-  cholmod_dense* x_ = nullptr;  // solve2 output and workspace, reused
-  cholmod_dense* y_ = nullptr;
-  cholmod_dense* e_ = nullptr;
   // Sparse right-hand sides (simplicial LDL^T factor only).
   std::vector<int> column_begin_, column_end_, permuted_row_;
   EliminationReach tree_;

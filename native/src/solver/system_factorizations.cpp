@@ -106,17 +106,17 @@ class SharedAnalysisBackend final : public SystemFactorizations::Backend {
     for (auto& s : systems_) s->drop_factor();
     analysis_->drop_factor();
     cholmod_sparse view = cholmod_support::lower_view(A);
-    analysis_->factor = cholmod_analyze(&view, &analysis_->common);
-    if (!analysis_->factor) cholmod_support::fail(kName, "cholmod_analyze", analysis_->common);
+    analysis_->factor = cholmod_analyze(&view, &analysis_->cholmod.common);
+    if (!analysis_->factor) cholmod_support::fail(kName, "cholmod_analyze", analysis_->cholmod.common);
   }
 
   void do_factorize(int k, const SparseMatrix& A) override {
     System& s = *systems_[static_cast<std::size_t>(k)];
     s.drop_factor();
-    s.factor = cholmod_copy_factor(analysis_->factor, &s.common);
-    if (!s.factor) cholmod_support::fail(kName, "cholmod_copy_factor", s.common);
+    s.factor = cholmod_copy_factor(analysis_->factor, &s.cholmod.common);
+    if (!s.factor) cholmod_support::fail(kName, "cholmod_copy_factor", s.cholmod.common);
     try {
-      cholmod_support::factorize(kName, cholmod_support::lower_view(A), s.factor, s.common);
+      cholmod_support::factorize(kName, cholmod_support::lower_view(A), s.factor, s.cholmod.common);
     } catch (...) {
       s.drop_factor();
       throw;
@@ -126,17 +126,14 @@ class SharedAnalysisBackend final : public SystemFactorizations::Backend {
   Eigen::MatrixXd do_solve(int k, const Eigen::Ref<const Eigen::MatrixXd>& B) const override {
     System& s = *systems_[static_cast<std::size_t>(k)];
     if (B.cols() == 0) return Eigen::MatrixXd(B.rows(), 0);
-    cholmod_dense b = cholmod_support::dense_view(B);
-    if (!cholmod_solve2(CHOLMOD_A, s.factor, &b, nullptr, &s.x, nullptr, &s.y, &s.e, &s.common)) {
-      cholmod_support::fail(kName, "cholmod_solve2", s.common);
-    }
-    return cholmod_support::to_matrix(*s.x, B.rows(), B.cols());
+    return cholmod_support::to_matrix(s.cholmod.solve(CHOLMOD_A, s.factor, cholmod_support::dense_view(B), kName),
+                                      B.rows(), B.cols());
   }
 
  private:
   struct System {
     System() {
-      cholmod_support::start(common);
+      cholmod_common& common = cholmod.common;
       // Supernodal LL^T at every size: its pivots must be positive (a
       // simplicial LDL^T would accept an indefinite matrix).
       common.supernodal = CHOLMOD_SUPERNODAL;
@@ -148,22 +145,14 @@ class SharedAnalysisBackend final : public SystemFactorizations::Backend {
     }
     ~System() {
       drop_factor();
-      cholmod_free_dense(&x, &common);
-      cholmod_free_dense(&y, &common);
-      cholmod_free_dense(&e, &common);
-      cholmod_finish(&common);
     }
     System(const System&) = delete;
     System& operator=(const System&) = delete;
     void drop_factor() {
-      if (factor) cholmod_free_factor(&factor, &common);
+      if (factor) cholmod_free_factor(&factor, &cholmod.common);
     }
-    cholmod_common common{};
+    cholmod_support::Common cholmod;
     cholmod_factor* factor = nullptr;
-    // solve2's output and workspace, reused between solves.
-    cholmod_dense* x = nullptr;
-    cholmod_dense* y = nullptr;
-    cholmod_dense* e = nullptr;
   };
 
   std::unique_ptr<System> analysis_;  // its factor is the symbolic one
