@@ -558,7 +558,12 @@ class SupernodalFactor {
     } catch (const std::system_error&) {
       second();
     }
-    first();
+    try {
+      first();
+    } catch (...) {
+      if (helper.joinable()) helper.join();  // a joinable thread's destructor would terminate
+      throw;
+    }
     if (helper.joinable()) helper.join();
   }
 
