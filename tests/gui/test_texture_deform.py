@@ -23,7 +23,8 @@ hits, independently of Depict's picking):
      removes the record (the texture there follows the pin beside it),
      Ctrl+Z brings it back. Hovering with the Glue and Blend tools draws the
      brush circle at the cursor (screenshot pixels compared with the mouse
-     elsewhere), as the Deform tool draws its radius widget (step 3).
+     elsewhere), as the Deform tool draws its radius widget (step 3); with
+     Ctrl held before a press it is drawn in the inverted brush's colour.
   5. Place (spare key F13): move the mouse, click: the feature under the
      start pixel is under the end pixel. Then R, 90, S, 2, Enter: the
      texture turned a quarter turn and doubled.
@@ -126,6 +127,7 @@ def read_screenshot(path):
 
 
 BRUSH_RGB = (1.0, 1.0, 1.0)          # draw.BRUSH_COLOR
+ERASE_RGB = (1.0, 0.4, 0.3)          # draw.ERASE_COLOR: the inverted brush (Ctrl held)
 RADIUS_RGB = (0.25, 0.8, 1.0)        # draw.RADIUS_COLOR
 
 
@@ -370,6 +372,19 @@ def scenario():
         yield SETTLE
         hovering = read_screenshot(screenshot(name))
         check_circle_drawn(hovering, away, mouse.window_xy(here), radius)
+        # Ctrl held before any press: the hovering circle shows the inverted brush, and goes
+        # back when Ctrl is released.
+        yield from mouse.move_to(elsewhere)
+        yield from mouse.event('LEFT_CTRL', 'PRESS')
+        yield from mouse.move_to(here)
+        yield SETTLE
+        inverted = read_screenshot(screenshot(name.replace(".png", "_ctrl.png")))
+        check_circle_drawn(inverted, away, mouse.window_xy(here), radius, ERASE_RGB)
+        yield from mouse.event('LEFT_CTRL', 'RELEASE')
+        yield from mouse.move_to(here + Vector((1, 0)))
+        yield SETTLE
+        released = read_screenshot(screenshot("texture_tool_hover_released.png"))
+        check_circle_drawn(released, away, mouse.window_xy(here + Vector((1, 0))), radius)
 
     phase("Place (spare key): the texture slides with the mouse")
     start, end = centre + Vector((-20, 40)), centre + Vector((25, 55))

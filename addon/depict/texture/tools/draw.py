@@ -17,7 +17,7 @@ BRUSH_COLOR = (1.0, 1.0, 1.0, 0.85)
 RADIUS_COLOR = (0.25, 0.8, 1.0, 0.9)
 GLUE_COLOR = (0.2, 0.6, 1.0, 0.35)
 ACTIVE_GLUE_COLOR = (0.1, 0.4, 1.0, 0.3)   # drawn over GLUE_COLOR
-ERASE_COLOR = (1.0, 0.4, 0.3, 0.85)
+ERASE_COLOR = (1.0, 0.4, 0.3, 0.85)   # the inverted brush (Ctrl): glue erases, the airbrush paints back
 LIVE_COLOR = (1.0, 0.25, 0.2, 1.0)
 
 
@@ -84,10 +84,15 @@ def circles(centres, radius, color, width_pixels=1):
             _draw('LINES', np.concatenate([circle_lines(c, radius + offset) for c in centres]), color)
 
 
-def airbrush(centre, radius):
+def brush_color(inverted):
+    return ERASE_COLOR if inverted else BRUSH_COLOR
+
+
+def airbrush(centre, radius, inverted=False):
     """The Blend tool's brush: its radius and, fainter, half of it."""
-    circles([centre], radius, BRUSH_COLOR)
-    circles([centre], 0.5 * radius, BRUSH_COLOR[:3] + (0.35,))
+    color = brush_color(inverted)
+    circles([centre], radius, color)
+    circles([centre], 0.5 * radius, color[:3] + (0.35,))
 
 
 def radius_widget(centre, radius):

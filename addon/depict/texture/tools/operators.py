@@ -33,6 +33,8 @@ PIN_PICK_PIXELS = 10.0
 
 running = 0              # texture modal operators running (the overlay shows pins while > 0; the
                          # tools' hover circle hides: each draws its own)
+ctrl_held = False        # Ctrl over the viewport as the texture tools last saw it (the hover circle
+                         # of Glue and Blend shows the inverted brush, as sculpt brushes do)
 
 
 def viewport_problem(context):
@@ -134,6 +136,8 @@ class TextureModal:
         return point if self._session.in_patch(point) else None
 
     def modal(self, context, event):
+        global ctrl_held
+        ctrl_held = bool(event.ctrl)  # a Ctrl release during the stroke never reaches the tool's keymap
         try:
             if event.type in {'MOUSEMOVE', 'INBETWEEN_MOUSEMOVE'}:
                 self._cursor = self._xy(event)
@@ -488,7 +492,7 @@ class DEPICT_OT_texture_glue(TextureModal, bpy.types.Operator):
 
     def draw_pixels(self):
         radius = bpy.context.scene.depict_texture_tools.glue_radius
-        draw.circles([self._cursor], radius, draw.ERASE_COLOR if self._erase else draw.BRUSH_COLOR)
+        draw.circles([self._cursor], radius, draw.brush_color(self._erase))
         draw.polyline(self._stroke, (draw.ERASE_COLOR if self._erase else draw.GLUE_COLOR)[:3] + (0.9,))
 
 
@@ -559,7 +563,25 @@ class DEPICT_OT_texture_blend(TextureModal, bpy.types.Operator):
         return {'RUNNING_MODAL'}
 
     def draw_pixels(self):
-        draw.airbrush(self._cursor, bpy.context.scene.depict_texture_tools.blend_radius)
+        draw.airbrush(self._cursor, bpy.context.scene.depict_texture_tools.blend_radius,
+                      getattr(self, '_invert', False))
+
+
+class DEPICT_OT_texture_brush_modifier(bpy.types.Operator):
+    """Follow Ctrl over the viewport for the Glue and Blend tools' hover circle (the event passes on)"""
+
+    bl_idname = "depict.texture_brush_modifier"
+    bl_label = "Texture Brush Modifier"
+    bl_options = {'INTERNAL'}
+
+    def invoke(self, context, event):
+        global ctrl_held
+        held = {'PRESS': True, 'RELEASE': False}.get(event.value, ctrl_held)
+        if held != ctrl_held:
+            ctrl_held = held
+            if context.area is not None:
+                context.area.tag_redraw()
+        return {'PASS_THROUGH'}
 
 
 # ---------------------------------------------------------------- Radius (F)
@@ -668,4 +690,5 @@ class DEPICT_OT_texture_radius(bpy.types.Operator):
 
 
 classes = (DEPICT_OT_texture_place, DEPICT_OT_texture_deform, DEPICT_OT_texture_glue, DEPICT_OT_texture_blend,
+           DEPICT_OT_texture_brush_modifier,
            DEPICT_OT_texture_radius)

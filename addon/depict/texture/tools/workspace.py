@@ -35,6 +35,11 @@ class DepictTextureToolSettings(bpy.types.PropertyGroup):
                                           "(Ctrl paints it back)")
 
 
+# Ctrl pressed and released over the viewport: the hover circle turns to the inverted brush.
+_CTRL_KEYS = tuple(("depict.texture_brush_modifier", {"type": key, "value": value, "any": True}, None)
+                   for key in ('LEFT_CTRL', 'RIGHT_CTRL') for value in ('PRESS', 'RELEASE'))
+
+
 def _radius_key(target):
     return ("depict.texture_radius", {"type": 'F', "value": 'PRESS'}, {"properties": [("target", target)]})
 
@@ -59,9 +64,9 @@ def _brush_cursor(kind):
         centre = (float(xy[0]), float(xy[1]))  # window pixels: a paint cursor draws in the window's space
         settings = context.scene.depict_texture_tools
         if kind == 'GLUE':
-            draw.circles([centre], settings.glue_radius, draw.BRUSH_COLOR)
+            draw.circles([centre], settings.glue_radius, draw.brush_color(operators.ctrl_held))
         elif kind == 'BLEND':
-            draw.airbrush(centre, settings.blend_radius)
+            draw.airbrush(centre, settings.blend_radius, operators.ctrl_held)
         elif layer.use_radius and layer.radius_unit == 'VIEW':
             draw.radius_widget(centre, layer.radius)
 
@@ -138,6 +143,7 @@ class DepictTextureGlueTool(bpy.types.WorkSpaceTool):
         ("depict.remove_glue", {"type": 'X', "value": 'PRESS'}, None),
         ("depict.remove_glue", {"type": 'DEL', "value": 'PRESS'}, None),
         _radius_key('GLUE'),
+        *_CTRL_KEYS,
     )
 
     def draw_settings(context, layout, tool):
@@ -158,6 +164,7 @@ class DepictTextureBlendTool(bpy.types.WorkSpaceTool):
         ("depict.texture_blend", {"type": 'LEFTMOUSE', "value": 'PRESS'}, None),
         ("depict.texture_blend", {"type": 'LEFTMOUSE', "value": 'PRESS', "ctrl": True}, None),
         _radius_key('BLEND'),
+        *_CTRL_KEYS,
     )
 
     def draw_settings(context, layout, tool):
