@@ -361,6 +361,7 @@ def test_panel_lists_the_glue_records_and_removes_the_selected_one(addon, pictur
     assert [g.kind for g in layer.glues] == ['BRUSH', 'RING'] and layer.active_glue == 0
     log = draw_panel("DEPICT_PT_texture").log
     assert ("operator", "depict.remove_glue") in log and ("operator", "depict.clear_glue") in log
+    assert ("label", "1 pin, 2 glue records") in log  # the brush stroke and the pin's ring
     labels = []
     for index, item in enumerate(layer.glues):
         recorder = LayoutRecorder()
@@ -374,3 +375,4 @@ def test_panel_lists_the_glue_records_and_removes_the_selected_one(addon, pictur
     assert bpy.ops.depict.remove_glue() == {'FINISHED'}
     assert [g.kind for g in layer.glues] == ['BRUSH'] and len(layer.pins) == 1 and layer.pins[0].ring == 0
     assert layer.active_glue == 0
+    assert ("label", "1 pin, 1 glue record") in draw_panel("DEPICT_PT_texture").log

@@ -47,6 +47,10 @@ class DEPICT_UL_texture_glues(bpy.types.UIList):
 classes = (DEPICT_UL_textures, DEPICT_UL_texture_glues)
 
 
+def _count(n, noun):
+    return f"{n} {noun}" if n == 1 else f"{n} {noun}s"
+
+
 def draw(layout, context):
     from .. import interface  # interface imports this package: import it when drawing
 
@@ -72,7 +76,7 @@ def draw(layout, context):
     layer = settings.layers[settings.active_index]
     box = layout.box()
     column = box.column(align=True)
-    column.label(text=f"{len(layer.pins)} pins, {len(layer.glues)} glue strokes", icon='PINNED')
+    column.label(text=f"{_count(len(layer.pins), 'pin')}, {_count(len(layer.glues), 'glue record')}", icon='PINNED')
     column.label(text="Plastic" if layer.metric == 'TEXTURE' else "Elastic (springs back)",
                  icon='MOD_SOFT' if layer.metric == 'TEXTURE' else 'MOD_PHYSICS')
     column.label(text=f"UV map: {layer.uv_map}", icon='GROUP_UVS')
