@@ -564,7 +564,7 @@ class DEPICT_OT_texture_blend(TextureModal, bpy.types.Operator):
 
     def draw_pixels(self):
         draw.airbrush(self._cursor, bpy.context.scene.depict_texture_tools.blend_radius,
-                      getattr(self, '_invert', False))
+                      self._invert if self._painting else ctrl_held)
 
 
 class DEPICT_OT_texture_brush_modifier(bpy.types.Operator):
