@@ -872,7 +872,6 @@ class CholmodBackend final : public SparseFactorization::Backend {
  private:
   const char* name() const { return supernodal_ ? "CholmodSupernodalLlt" : "CholmodSimplicialLdlt"; }
 
-  // B as a CHOLMOD dense matrix sharing B's array, which solve2 only reads.
   // Simplicial LDL^T: column j holds D(j, j) first, then its entries of L.
   LowerColumns lower() const {
     return {column_begin_.data(), column_end_.data(), static_cast<const int*>(factor_->i),
