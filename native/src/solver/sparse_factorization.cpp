@@ -13,6 +13,7 @@
 #include <string>
 #include <system_error>
 #include <thread>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -670,6 +671,20 @@ class SupernodalFactor {
 // ---------------------------------------------------------------------------
 // Eigen::SimplicialLDLT, solved through its supernodal form.
 
+// f(std::integral_constant<int, W>{}) for a block of w right-hand sides,
+// 1 <= w <= SupernodalFactor::kMaxColumns (= 4): W is a template argument
+// of the supernodal passes.
+template <typename F>
+decltype(auto) with_width(Eigen::Index w, F&& f) {
+  static_assert(SupernodalFactor::kMaxColumns == 4, "one case per block width");
+  switch (w) {
+    case 1: return f(std::integral_constant<int, 1>{});
+    case 2: return f(std::integral_constant<int, 2>{});
+    case 3: return f(std::integral_constant<int, 3>{});
+    default: return f(std::integral_constant<int, 4>{});
+  }
+}
+
 class EigenLdltBackend final : public SparseFactorization::Backend {
  protected:
   void do_analyze(const SparseMatrix& pattern) override { ldlt_.analyzePattern(pattern); }
@@ -710,13 +725,8 @@ class EigenLdltBackend final : public SparseFactorization::Backend {
         scatter_column(B, c0 + c, [&](Eigen::Index i) { return P[i]; }, rows_, work_.data() + c * n);
         nonzero_rows_.insert(nonzero_rows_.end(), rows_.begin(), rows_.end());
       }
-      Eigen::Index visited = 0;
-      switch (w) {
-        case 1: visited = supernodes_.forward_reach<1>(work_.data(), nonzero_rows_); break;
-        case 2: visited = supernodes_.forward_reach<2>(work_.data(), nonzero_rows_); break;
-        case 3: visited = supernodes_.forward_reach<3>(work_.data(), nonzero_rows_); break;
-        default: visited = supernodes_.forward_reach<4>(work_.data(), nonzero_rows_); break;
-      }
+      const Eigen::Index visited = with_width(
+          w, [&](auto width) { return supernodes_.forward_reach<decltype(width)::value>(work_.data(), nonzero_rows_); });
       forward_columns_ += visited * w;
     });
   }
@@ -744,12 +754,7 @@ class EigenLdltBackend final : public SparseFactorization::Backend {
       const Eigen::Index w = std::min<Eigen::Index>(SupernodalFactor::kMaxColumns, k - c0);
       work_.resize(static_cast<std::size_t>(n * w));
       fill(c0, w);
-      switch (w) {
-        case 1: supernodes_.solve<1>(work_.data(), forward_done); break;
-        case 2: supernodes_.solve<2>(work_.data(), forward_done); break;
-        case 3: supernodes_.solve<3>(work_.data(), forward_done); break;
-        default: supernodes_.solve<4>(work_.data(), forward_done); break;
-      }
+      with_width(w, [&](auto width) { supernodes_.solve<decltype(width)::value>(work_.data(), forward_done); });
       for (Eigen::Index c = 0; c < w; ++c)
         for (Eigen::Index i = 0; i < n; ++i) X(i, c0 + c) = work_[static_cast<std::size_t>(c * n + P[i])];
     }
