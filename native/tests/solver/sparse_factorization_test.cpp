@@ -13,6 +13,8 @@
 #include <utility>
 #include <vector>
 
+#include "solver/factorization_errors.h"
+
 namespace depict::solver {
 namespace {
 
@@ -55,18 +57,6 @@ double relative_error(const Eigen::MatrixXd& X, const Eigen::MatrixXd& reference
 
 Eigen::MatrixXd dense_solve(const SparseMatrix& A, const Eigen::MatrixXd& B) {
   return Eigen::MatrixXd(A).ldlt().solve(B);
-}
-
-template <typename F>
-Kind kind_of_error(F&& f) {
-  try {
-    f();
-  } catch (const FactorizationError& e) {
-    EXPECT_FALSE(std::string(e.what()).empty());
-    return e.kind();
-  }
-  ADD_FAILURE() << "no FactorizationError thrown";
-  return Kind::kBackendFailure;
 }
 
 class SparseFactorizationTest : public ::testing::TestWithParam<FactorizationBackend> {};

@@ -11,6 +11,7 @@
 
 #include "depict/geometry/laplacian.h"
 #include "depict/geometry/primitives.h"
+#include "solver/factorization_errors.h"
 
 namespace depict::solver {
 namespace {
@@ -95,33 +96,24 @@ TEST(SystemFactorizations, ReanalysesOnlyForANewPatternAndReportsMisuse) {
     SystemFactorizations f(2, scheme);
     EXPECT_EQ(f.size(), 0);
     EXPECT_FALSE(f.analyzed_for(s.plain));
-    const auto kind_of = [](auto&& call) {
-      try {
-        call();
-      } catch (const FactorizationError& e) {
-        return e.kind();
-      }
-      ADD_FAILURE() << "expected a FactorizationError";
-      return Kind::kBackendFailure;
-    };
-    EXPECT_EQ(kind_of([&] { f.factorize(0, s.plain); }), Kind::kNotAnalyzed);
-    EXPECT_EQ(kind_of([&] { f.analyze(SparseMatrix(3, 4)); }), Kind::kNotSquare);
+    EXPECT_EQ(kind_of_error([&] { f.factorize(0, s.plain); }), Kind::kNotAnalyzed);
+    EXPECT_EQ(kind_of_error([&] { f.analyze(SparseMatrix(3, 4)); }), Kind::kNotSquare);
     SparseMatrix uncompressed = s.plain;
     uncompressed.uncompress();
     EXPECT_THROW(f.analyze(uncompressed), std::invalid_argument);
     f.analyze(s.plain);
     EXPECT_EQ(f.size(), s.plain.rows());
     EXPECT_FALSE(f.analyzed_for(other.plain));
-    EXPECT_EQ(kind_of([&] { f.factorize(0, other.plain); }), Kind::kPatternMismatch);
-    EXPECT_EQ(kind_of([&] { (void)f.solve(0, Eigen::MatrixXd::Ones(s.plain.rows(), 1)); }), Kind::kNotFactored);
+    EXPECT_EQ(kind_of_error([&] { f.factorize(0, other.plain); }), Kind::kPatternMismatch);
+    EXPECT_EQ(kind_of_error([&] { (void)f.solve(0, Eigen::MatrixXd::Ones(s.plain.rows(), 1)); }), Kind::kNotFactored);
     EXPECT_THROW(f.factorize(2, s.plain), std::out_of_range);
     f.factorize(0, s.plain);
     EXPECT_TRUE(f.factorized(0));
     EXPECT_FALSE(f.factorized(1));
-    EXPECT_EQ(kind_of([&] { (void)f.solve(0, Eigen::MatrixXd::Ones(3, 1)); }), Kind::kSizeMismatch);
+    EXPECT_EQ(kind_of_error([&] { (void)f.solve(0, Eigen::MatrixXd::Ones(3, 1)); }), Kind::kSizeMismatch);
     // Same pattern, indefinite values.
     const SparseMatrix indefinite = -1.0 * s.plain;
-    EXPECT_EQ(kind_of([&] { f.factorize(1, indefinite); }), Kind::kNotPositiveDefinite);
+    EXPECT_EQ(kind_of_error([&] { f.factorize(1, indefinite); }), Kind::kNotPositiveDefinite);
     EXPECT_FALSE(f.factorized(1));
     EXPECT_TRUE(f.factorized(0));
     // A new analysis drops the factorizations.
