@@ -272,6 +272,43 @@ Curve2 cut_curve(const Curve2& curve, double s) {
   return c;
 }
 
+// The highlights of a mesh seen by one camera under one light. They do not
+// change while a stroke is drawn, so its live previews search once.
+struct HighlightCache {
+  bool valid = false;
+  Vertices V;
+  Faces F;
+  Camera camera;
+  ShadingModel shading;
+  HighlightOptions options;
+  std::vector<Highlight> highlights;
+
+  bool holds(const Vertices& V1, const Faces& F1, const Camera& c, const ShadingModel& s,
+             const HighlightOptions& o) const {
+    return valid && V.rows() == V1.rows() && F.rows() == F1.rows() && V == V1 && F == F1 &&
+           c.projection == camera.projection && c.eye == camera.eye && c.right == camera.right && c.up == camera.up &&
+           c.forward == camera.forward && c.scale == camera.scale && c.principal_point == camera.principal_point &&
+           s.light == shading.light && s.glossiness == shading.glossiness && s.exponent == shading.exponent &&
+           o.min_fraction == options.min_fraction && o.tolerance == options.tolerance &&
+           o.point_extent_ratio == options.point_extent_ratio;
+  }
+
+  const std::vector<Highlight>& find(const Vertices& V1, const Faces& F1, const Topology& topo, const Camera& c,
+                                     const ShadingModel& s, const HighlightOptions& o) {
+    if (!holds(V1, F1, c, s, o)) {
+      valid = false;
+      highlights = find_highlights(V1, F1, topo.rings, vertex_intensities(V1, F1, c, s), topo.rays(), c, s, o);
+      V = V1;
+      F = F1;
+      camera = c;
+      shading = s;
+      options = o;
+      valid = true;
+    }
+    return highlights;
+  }
+};
+
 }  // namespace
 
 struct ShadingEditor::Impl {
@@ -295,6 +332,7 @@ struct ShadingEditor::Impl {
   } last;
   StrokeSolver apply_solver;
   StrokeSolver preview_solver{SolveMode::kPreview};
+  HighlightCache highlight_cache;
 
   // One full stroke computation on `current`; fills last if ctx.
   StrokeResult run(const Eigen::Ref<const Curve2>& points, const StrokeAttributes& attributes, const Camera& camera,
@@ -398,8 +436,7 @@ StrokeResult ShadingEditor::Impl::run(const Eigen::Ref<const Curve2>& points, co
   }
   std::vector<Highlight> highlights;
   if (attributes.kind != StrokeKind::kSilhouette) {
-    const Eigen::VectorXd intensity = vertex_intensities(V, F, camera, shading);
-    highlights = find_highlights(V, F, topo.rings, intensity, topo.rays(), camera, shading, options.targets.highlights);
+    highlights = highlight_cache.find(V, F, topo, camera, shading, options.targets.highlights);
   }
   result.targets = stroke_targets(V, F, trace, camera, shading, attributes, highlights, options.targets);
   if (result.targets.terminated_at_highlight) {

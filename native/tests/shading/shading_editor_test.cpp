@@ -9,6 +9,7 @@
 #include <cstring>
 #include <functional>
 #include <stdexcept>
+#include <string>
 
 #include <Eigen/Geometry>
 
@@ -532,6 +533,54 @@ TEST(ShadingEditorHighlights, HighlightMotionMovesTheHighlightToTheStrokeEnd) {
   ShadingEditor other(mesh.V, mesh.F);
   EXPECT_EQ(error_kind([&] { other.apply_stroke(fixtures::line({40, 40}, {60, 60}), a, c, shading, options); }),
             StrokeError::Kind::kNotOnHighlight);
+}
+
+TEST(ShadingEditorHighlights, PreviewsFindTheHighlightsOfTheMeshAndLightAsTheyAreNow) {
+  // The editor keeps the highlights found for its previews while mesh and
+  // light stay as they were; after a light change or an applied stroke its
+  // previews must be those of a fresh editor on the same mesh.
+  const auto mesh = gaussian_bump();
+  const Camera c = fixtures::top_camera(400.0);
+  ShadingModel shading;
+  shading.light = Eigen::Vector3d(0.2, 0.0, 1.0).normalized();
+  StrokeAttributes a;
+  a.kind = StrokeKind::kHighlightMotion;
+  a.width = 30.0;
+  StrokeOptions options;
+  options.refine = false;
+  // The stroke from the bump's highlight 40 pixels up (where the highlight
+  // motion test finds it under this light).
+  const Eigen::Vector3d apex(0.5, 0.5, 0.2);
+  const Eigen::Vector2d start = c.project(apex + Eigen::Vector3d(0.025, 0.0, 0.0));
+  const Curve2 stroke = fixtures::line(start, start + Eigen::Vector2d(0.0, 40.0));
+  const Curve2 next = fixtures::line(start + Eigen::Vector2d(0.0, 40.0), start + Eigen::Vector2d(0.0, 80.0));
+  // The preview's positions, or "error: <kind>".
+  const auto preview = [&](ShadingEditor& editor, const ShadingModel& light, const Curve2& curve) {
+    try {
+      const Vertices V = editor.preview_stroke(curve, a, c, light, options).V;
+      const std::string bits(reinterpret_cast<const char*>(V.data()), sizeof(double) * static_cast<std::size_t>(V.size()));
+      return "positions " + std::to_string(std::hash<std::string>{}(bits));
+    } catch (const StrokeError& e) {
+      return "error: " + std::to_string(static_cast<int>(e.kind()));
+    }
+  };
+  const std::string not_on_highlight = "error: " + std::to_string(static_cast<int>(StrokeError::Kind::kNotOnHighlight));
+  ShadingEditor editor(mesh.V, mesh.F);
+  const std::string first = preview(editor, shading, stroke);
+  ASSERT_EQ(first.rfind("positions ", 0), 0u) << "the stroke starts on the highlight";
+  EXPECT_EQ(preview(editor, shading, stroke), first);  // the kept highlights
+  ShadingModel opposite = shading;
+  opposite.light = Eigen::Vector3d(-0.2, 0.0, 1.0).normalized();
+  ShadingEditor fresh(mesh.V, mesh.F);
+  EXPECT_EQ(preview(fresh, opposite, stroke), not_on_highlight);
+  EXPECT_EQ(preview(editor, opposite, stroke), not_on_highlight);
+  // Applied, the stroke moves the highlight up to its end, where the next
+  // stroke starts.
+  const StrokeResult r = editor.apply_stroke(stroke, a, c, shading, options);
+  ShadingEditor on_result(r.V, r.F);
+  const std::string after = preview(on_result, shading, next);
+  EXPECT_EQ(after.rfind("positions ", 0), 0u) << after;
+  EXPECT_EQ(preview(editor, shading, next), after);
 }
 
 // The add-on engineer's report (issue #4): on the Gaussian bump with the
