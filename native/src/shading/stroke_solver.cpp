@@ -16,7 +16,7 @@
 #include "curve_distance.h"
 #include "depict/geometry/laplacian.h"
 #include "depict/shading/stroke_error.h"
-#include "depict/shading/system_factorizations.h"
+#include "depict/solver/system_factorizations.h"
 #include "depict/solver/sparse_factorization.h"
 #include "depict/solver/thread_limits.h"
 
@@ -182,7 +182,7 @@ std::vector<int> region_of_interest(const Eigen::Ref<const Vertices>& V, const E
 }
 
 struct StrokeSolver::Data {
-  Data(SolveMode solve_mode, FactorizationScheme scheme) : mode(solve_mode), factors(2, scheme) {}
+  Data(SolveMode solve_mode, solver::FactorizationScheme scheme) : mode(solve_mode), factors(2, scheme) {}
   SolveMode mode;
   Vertices V0;
   Eigen::Matrix3d to_camera = Eigen::Matrix3d::Identity();  // rows right, up, forward
@@ -198,7 +198,7 @@ struct StrokeSolver::Data {
   double weight = 0.0;  // w_lsq / l^2
   // Orthographic: system kRightUp and kForward; perspective: one
   // interleaved system (kRightUp's slot).
-  SystemFactorizations factors;
+  solver::SystemFactorizations factors;
   bool reused = false;
   bool ready = false;
   SolverTimings timings;
@@ -341,7 +341,7 @@ NormalMatrices normal_matrices(const WeightedRows& rows, int N) {
 // after a symbolic analysis unless `first`'s pattern is the one analysed.
 // Adds the wall-clock times to `timings`; returns whether the analysis was
 // reused. Throws StrokeError kSolverFailure.
-bool factor_systems(SystemFactorizations& factors, const SparseMatrix& first, const SparseMatrix* second,
+bool factor_systems(solver::SystemFactorizations& factors, const SparseMatrix& first, const SparseMatrix* second,
                     SolverTimings& timings) {
   const solver::ScopedBlasThreads single_blas(kStrokeBlasThreads);
   try {
@@ -382,7 +382,8 @@ bool factor_systems(SystemFactorizations& factors, const SparseMatrix& first, co
 
 }  // namespace
 
-StrokeSolver::StrokeSolver(SolveMode mode, FactorizationScheme scheme) : data_(std::make_unique<Data>(mode, scheme)) {}
+StrokeSolver::StrokeSolver(SolveMode mode, solver::FactorizationScheme scheme)
+    : data_(std::make_unique<Data>(mode, scheme)) {}
 StrokeSolver::~StrokeSolver() = default;
 StrokeSolver::StrokeSolver(StrokeSolver&&) noexcept = default;
 StrokeSolver& StrokeSolver::operator=(StrokeSolver&&) noexcept = default;

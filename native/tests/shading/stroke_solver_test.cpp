@@ -216,7 +216,7 @@ TEST(StrokeSolver, SharedAnalysisGivesTheMeshOfSeparateFactorizations) {
     Eigen::VectorXd g = Eigen::VectorXd::Ones(mesh.V.rows());
     for (int v : roi) g[v] = 0.2 + 0.8 * std::abs(mesh.V(v, 0) - 0.52);
     for (SolveMode mode : {SolveMode::kExact, SolveMode::kPreview}) {
-      StrokeSolver shared(mode), separate(mode, FactorizationScheme::kPerSystem);
+      StrokeSolver shared(mode), separate(mode, solver::FactorizationScheme::kPerSystem);
       shared.precompute(mesh.V, mesh.F, *c, roi, g, p.structure);
       separate.precompute(mesh.V, mesh.F, *c, roi, g, p.structure);
       const Vertices a = shared.solve(p.rhs), b = separate.solve(p.rhs);

@@ -31,7 +31,7 @@
 // coordinate and the system splits into one matrix for (right, up), which
 // carries E_midpoint, and one for forward, with the same sparsity pattern:
 // one symbolic analysis serves both, and their numeric factorizations run
-// side by side on two threads (system_factorizations.h). A perspective
+// side by side on two threads (solver/system_factorizations.h). A perspective
 // camera couples the coordinates through P_e; then one 3 #ROI system is
 // solved.
 //
@@ -62,7 +62,7 @@
 #include "depict/shading/camera.h"
 #include "depict/shading/stroke.h"
 #include "depict/shading/stroke_constraints.h"
-#include "depict/shading/system_factorizations.h"
+#include "depict/solver/system_factorizations.h"
 
 namespace depict::shading {
 
@@ -147,7 +147,7 @@ class StrokeSolver {
   // scheme: how the systems are factored; every scheme gives the same
   // positions up to rounding (kPerSystem is the tests' reference).
   explicit StrokeSolver(SolveMode mode = SolveMode::kExact,
-                        FactorizationScheme scheme = FactorizationScheme::kSharedAnalysis);
+                        solver::FactorizationScheme scheme = solver::FactorizationScheme::kSharedAnalysis);
   ~StrokeSolver();
   StrokeSolver(StrokeSolver&&) noexcept;
   StrokeSolver& operator=(StrokeSolver&&) noexcept;
