@@ -29,12 +29,13 @@ set(DEPICT_EXTENSION_ZIP "${PROJECT_BINARY_DIR}/dist/depict-${PROJECT_VERSION}.z
 add_custom_target(depict_extension
   COMMAND "${Python_EXECUTABLE}" "${PROJECT_SOURCE_DIR}/tools/package_extension.py"
     --build-dir "${PROJECT_BINARY_DIR}" --output "${DEPICT_EXTENSION_ZIP}"
-  COMMENT "Building the native wheel and the Depict extension package"
+    --pythons "${Python_EXECUTABLE}" ${DEPICT_EXTRA_PYTHONS}
+  COMMENT "Building the native wheels (one per CPython, with pip) and the Depict extension package"
   USES_TERMINAL
   VERBATIM)
 
-# The legacy add-on zip for Blender 3.x (the staged add-on, native module
-# included): build/dist/depict-<version>-legacy-<python>-<platform>.zip.
+# The legacy add-on zip for Blender 3.x (the staged add-on, its native module
+# made self-contained): build/dist/depict-<version>-legacy-<python>-<platform>.zip.
 add_custom_target(depict_legacy_package
   COMMAND "${Python_EXECUTABLE}" "${PROJECT_SOURCE_DIR}/tools/package_legacy_addon.py"
     --staged "${DEPICT_ADDON_STAGE}"

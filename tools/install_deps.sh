@@ -42,4 +42,43 @@ if ! cmp -s "$root/tools/requirements-dev.txt" "$stamp"; then
   "$venv/bin/python" -m pip install -q -r "$root/tools/requirements-dev.txt"
   cp "$root/tools/requirements-dev.txt" "$stamp"
 fi
+# Blender releases tested through PyPI's bpy module, each in its own venv
+# .venv-bpy/<release> on the CPython that release embeds: the newest runs
+# the whole headless suite, the others install the extension zip and run
+# one operation of each system (tests/packages/). The project venv's bpy
+# (requirements-dev.txt) is Blender 5.0.
+bpy_releases=(
+  # release  CPython  requirements
+  "4.2       3.11     bpy==4.2.23 pytest==8.3.4"
+  "4.5       3.11     bpy==4.5.18 pytest==8.3.4"
+  "5.3       3.13     bpy==5.3.1 pytest==8.3.4"
+)
+
+# A CPython of the given minor version: on PATH, else one of pyenv's.
+find_python() {
+  local version="$1" candidate
+  for candidate in "$(command -v "python$version" 2>/dev/null)" \
+      $(ls -d "${PYENV_ROOT:-$HOME/.pyenv}/versions/$version".*/bin/"python$version" 2>/dev/null | sort -V -r); do
+    [[ -n "$candidate" ]] && "$candidate" -c "import sys; sys.exit(sys.version_info[:2] != tuple(map(int, '$version'.split('.'))))" \
+      2>/dev/null && { echo "$candidate"; return 0; }
+  done
+  return 1
+}
+
+for entry in "${bpy_releases[@]}"; do
+  read -r release cpython requirements <<<"$entry"
+  release_venv="$root/.venv-bpy/$release"
+  release_stamp="$release_venv/.depict-requirements"
+  cmp -s <(echo "$requirements") "$release_stamp" 2>/dev/null && continue
+  interpreter="$(find_python "$cpython")" || {
+    echo "install_deps: Blender $release needs CPython $cpython (python$cpython on PATH or in pyenv); none found" >&2
+    exit 1
+  }
+  echo "install_deps: Blender $release (bpy, CPython $cpython) into $release_venv"
+  rm -rf "$release_venv"
+  "$interpreter" -m venv "$release_venv"
+  # shellcheck disable=SC2086  (the requirements are words)
+  "$release_venv/bin/python" -m pip install -q $requirements
+  echo "$requirements" >"$release_stamp"
+done
 echo "install_deps: ok"

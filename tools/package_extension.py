@@ -1,37 +1,40 @@
-#!/usr/bin/env python3
-"""Build Depict's Blender 4.2+ extension package: the native wheel plus the add-on.
+"""Build Depict's Blender 4.2+ extension package: the add-on and one native wheel per Blender Python.
 
     package_extension.py --build-dir build [--output build/dist/depict-0.1.0.zip]
-                         [--native-from build/python/depict_native]
+                         [--native-from build/python/depict_native build/python-cp313/depict_native]
+                         [--pythons .venv/bin/python python3.13]
 
-1. builds the native wheel into <build-dir>/wheels:
-   - by default with scikit-build-core through pip (no dependencies, no
-     build isolation: the venv has the build requirements), reusing
-     <build-dir>/wheel-build between runs; this compiles the native core
-     once more;
-   - with --native-from, by packing the module the CMake build already
-     made (the same sources, compiler and flags) into a wheel of the same
-     name and layout, in well under a second; CTest does this;
-2. checks that the wheel's file name is the one blender_manifest.toml lists;
-3. copies addon/depict (without _vendor/ and caches) and the wheel into
-   <build-dir>/extension/depict/wheels/;
+1. makes the native wheels, one per CPython (3.11 for Blender 4.2-5.0,
+   3.13 for 5.1 on):
+   - with --native-from, by packing the modules the CMake build already
+     made (the same sources, compiler and flags; DEPICT_EXTRA_PYTHONS builds
+     the others) in seconds; CTest does this;
+   - otherwise with scikit-build-core through ``pip wheel`` in each of
+     --pythons (default: this Python), reusing <build-dir>/wheel-build-<tag>
+     between runs; this compiles the native core once per Python;
+2. makes each wheel self-contained (tools/native_wheels.py: auditwheel
+   grafts the libraries a user's Linux does not have, with their licences,
+   and tags it manylinux);
+3. copies addon/depict (without _vendor/ and caches) and the wheels into
+   <build-dir>/extension/depict/wheels/, listing them in its
+   blender_manifest.toml (Blender installs the one for its Python);
 4. builds and validates the zip with Blender's own extension tool
    (bl_pkg/cli/blender_ext.py, shipped inside the bpy module).
 
-Run it with the project venv's Python (.venv/bin/python), which has bpy.
+Run it with the project venv's Python (.venv/bin/python), which has bpy and auditwheel.
 """
 
 import argparse
-import base64
-import hashlib
 import importlib.util
+import re
 import shutil
 import subprocess
 import sys
-import sysconfig
 import tomllib
 import zipfile
 from pathlib import Path
+
+import native_wheels
 
 ROOT = Path(__file__).resolve().parent.parent
 ADDON = ROOT / "addon" / "depict"
@@ -55,86 +58,64 @@ def blender_ext_tool():
     return tools[-1]
 
 
-def build_wheel(build_dir):
-    wheels = build_dir / "wheels"
+def build_native(build_dir, python):
+    """The depict_native folder scikit-build-core builds for ``python``
+    (a wheel through pip, unpacked)."""
+    tag = subprocess.run([python, "-c", "import sys; print('cp%d%d' % sys.version_info[:2])"],
+                         check=True, capture_output=True, text=True).stdout.strip()
+    wheels = build_dir / f"wheel-{tag}"
     shutil.rmtree(wheels, ignore_errors=True)
-    run(sys.executable, "-m", "pip", "wheel", ROOT, "--no-deps", "--no-build-isolation",
-        "--quiet", "-w", wheels, "-C", f"build-dir={build_dir / 'wheel-build'}")
+    run(python, "-m", "pip", "wheel", ROOT, "--no-deps", "--quiet", "-w", wheels,
+        "-C", f"build-dir={build_dir / f'wheel-build-{tag}'}")
     built = sorted(wheels.glob("depict_native-*.whl"))
     if len(built) != 1:
         sys.exit(f"package_extension: expected one depict_native wheel in {wheels}, found {built}")
-    return built[0]
+    unpacked = wheels / "unpacked"
+    with zipfile.ZipFile(built[0]) as archive:
+        archive.extractall(unpacked)
+    return unpacked / "depict_native"
 
 
-def pack_wheel(build_dir, native):
-    """A wheel of the already built package folder ``native`` (depict_native/)."""
-    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
-    name, version = project["name"].replace("-", "_"), project["version"]
-    python = "cp{}{}".format(*sys.version_info[:2])
-    platform = sysconfig.get_platform().replace("-", "_").replace(".", "_")
-    tag = f"{python}-{python}-{platform}"
-    dist_info = f"{name}-{version}.dist-info"
-    files = {}
-    for path in sorted(Path(native).rglob("*")):
-        if path.is_file() and "__pycache__" not in path.parts and path.suffix not in (".cpp", ".h"):
-            files[f"depict_native/{path.relative_to(native).as_posix()}"] = path.read_bytes()
-    if not any(key.startswith("depict_native/_core") for key in files):
-        sys.exit(f"package_extension: no built _core module in {native}")
-    requires = "".join(f"Requires-Dist: {d}\n" for d in project.get("dependencies", []))
-    files[f"{dist_info}/METADATA"] = (
-        f"Metadata-Version: 2.1\nName: {project['name']}\nVersion: {version}\n"
-        f"Summary: {project['description']}\nRequires-Python: {project['requires-python']}\n{requires}"
-    ).encode()
-    files[f"{dist_info}/WHEEL"] = (
-        f"Wheel-Version: 1.0\nGenerator: depict package_extension.py\n"
-        f"Root-Is-Purelib: false\nTag: {tag}\n"
-    ).encode()
-    record = []
-    for key, data in files.items():
-        digest = base64.urlsafe_b64encode(hashlib.sha256(data).digest()).rstrip(b"=").decode()
-        record.append(f"{key},sha256={digest},{len(data)}")
-    record.append(f"{dist_info}/RECORD,,")
-    files[f"{dist_info}/RECORD"] = ("\n".join(record) + "\n").encode()
-
-    wheels = build_dir / "wheels"
-    shutil.rmtree(wheels, ignore_errors=True)
-    wheels.mkdir(parents=True)
-    wheel = wheels / f"{name}-{version}-{tag}.whl"
-    with zipfile.ZipFile(wheel, "w", zipfile.ZIP_DEFLATED) as archive:
-        for key, data in files.items():
-            info = zipfile.ZipInfo(key, date_time=(2020, 1, 1, 0, 0, 0))
-            info.external_attr = (0o755 if key.endswith(".so") else 0o644) << 16
-            info.compress_type = zipfile.ZIP_DEFLATED
-            archive.writestr(info, data)
-    print(f"package_extension: packed {native} into {wheel.name}")
-    return wheel
+def with_wheels(manifest_text, names):
+    """The manifest's text with its wheels entry set to ``names``."""
+    entry = "wheels = [\n" + "".join(f'  "./wheels/{name}",\n' for name in names) + "]\n"
+    text = re.sub(r"(?ms)^wheels = \[.*?\]\n", "", manifest_text)
+    platforms = re.search(r"(?m)^platforms = .*\n", text)
+    if platforms is None:
+        sys.exit("package_extension: blender_manifest.toml has no platforms line")
+    return text[:platforms.end()] + entry + text[platforms.end():]
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--build-dir", required=True, type=Path)
     parser.add_argument("--output", type=Path, help="the zip to write (default <build-dir>/dist/depict-<version>.zip)")
-    parser.add_argument("--native-from", type=Path,
-                        help="pack this already built depict_native folder instead of building with pip")
+    parser.add_argument("--native-from", type=Path, nargs="+",
+                        help="pack these already built depict_native folders instead of building with pip")
+    parser.add_argument("--pythons", nargs="+",
+                        help="without --native-from: the interpreters to build a wheel for (default: this one)")
     args = parser.parse_args()
     build_dir = args.build_dir.resolve()
 
     manifest = tomllib.loads((ADDON / "blender_manifest.toml").read_text())
     output = (args.output or build_dir / "dist" / f"depict-{manifest['version']}.zip").resolve()
 
-    wheel = pack_wheel(build_dir, args.native_from) if args.native_from else build_wheel(build_dir)
-    listed = [Path(w).name for w in manifest["wheels"]]
-    if wheel.name not in listed:
-        sys.exit(
-            f"package_extension: built {wheel.name}, but blender_manifest.toml lists {listed}; "
-            "update the manifest's wheels entry"
-        )
+    if args.native_from:
+        natives = args.native_from
+    else:
+        natives = [build_native(build_dir, python) for python in args.pythons or [sys.executable]]
+    wheels = native_wheels.self_contained_wheels(natives, build_dir / "wheels")
 
     source = build_dir / "extension" / "depict"
     shutil.rmtree(source, ignore_errors=True)
     shutil.copytree(ADDON, source, ignore=IGNORE)
+    shutil.copy2(native_wheels.GPL_TEXT, source / "LICENSE")
     (source / "wheels").mkdir()
-    shutil.copy2(wheel, source / "wheels" / wheel.name)
+    for wheel in wheels:
+        shutil.copy2(wheel, source / "wheels" / wheel.name)
+    manifest_file = source / "blender_manifest.toml"
+    manifest_file.write_text(with_wheels(manifest_file.read_text(), [w.name for w in wheels]))
+    tomllib.loads(manifest_file.read_text())  # still TOML
 
     output.parent.mkdir(parents=True, exist_ok=True)
     output.unlink(missing_ok=True)

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Runs every Depict test: native GoogleTest cases, pytest on the bindings,
-# pytest inside Blender 3.4 and inside the bpy module, the Xvfb GUI tests,
-# and the native tests once more under ASan + UBSan. One CTest run per tree.
+# pytest inside Blender 3.4 and inside the newest bpy module, the packages
+# installed into every tested Blender on a system without the build's
+# libraries, the Xvfb GUI tests, and the native tests once more under
+# ASan + UBSan. One CTest run per tree.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -11,7 +13,19 @@ cd "$root"
 jobs="${DEPICT_JOBS:-$(nproc)}"
 python="$root/.venv/bin/python"
 
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DPython_EXECUTABLE="$python"
+# One native module per Blender Python: the build's, and the CPython of
+# each bpy venv (tools/install_deps.sh) that differs from it.
+cpython() { "$1" -c 'import sys; print("%d.%d" % sys.version_info[:2])'; }
+extra_pythons=() seen=" $(cpython "$python") "
+for interpreter in "$root"/.venv-bpy/*/bin/python; do
+  version="$(cpython "$interpreter")"
+  [[ "$seen" == *" $version "* ]] && continue
+  seen+="$version " extra_pythons+=("$interpreter")
+done
+extra="$(IFS=';'; echo "${extra_pythons[*]}")"
+
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DPython_EXECUTABLE="$python" \
+  -DDEPICT_EXTRA_PYTHONS="$extra"
 cmake --build build -j "$jobs"
 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DDEPICT_SANITIZE=ON -DDEPICT_BUILD_PYTHON=OFF -DDEPICT_BUILD_BENCHMARKS=OFF

@@ -1,25 +1,63 @@
-# pybind11 module depict_native._core. Prefer PyPI's pybind11 (numpy 2
-# support) over Debian's 2.10.
+# pybind11 module depict_native._core, once for the build's Python and once
+# for each interpreter in DEPICT_EXTRA_PYTHONS (the packages ship one wheel
+# per Blender Python: CPython 3.11 for Blender 4.2-5.0, 3.13 for 5.1 on).
+# Prefer PyPI's pybind11 (numpy 2 support) over Debian's 2.10.
 find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
 execute_process(COMMAND "${Python_EXECUTABLE}" -m pybind11 --cmakedir
   OUTPUT_VARIABLE _pybind11_dir OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
 find_package(pybind11 2.12 CONFIG REQUIRED HINTS "${_pybind11_dir}")
 
-# Link-time optimisation through CMake's own flags (-flto=auto with GCC)
-# rather than pybind11's plain -flto, whose serial LTRANS step prints a
-# warning on every link. pybind11 skips its own when this is defined.
-set(CMAKE_INTERPROCEDURAL_OPTIMIZATION ON)
+set(DEPICT_EXTRA_PYTHONS "" CACHE STRING
+  "Further CPython interpreters to build depict_native._core for (a list)")
 
 file(GLOB depict_bind_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-pybind11_add_module(_core ${depict_bind_sources})
-target_link_libraries(_core PRIVATE depict_core depict_warnings)
-target_compile_definitions(_core PRIVATE DEPICT_VERSION_STRING="${PROJECT_VERSION}")
 
-if(SKBUILD)
-  install(TARGETS _core DESTINATION depict_native)
-else()
-  # Development tree: build/python/depict_native is importable as is.
-  set(_pkg_dir "${PROJECT_BINARY_DIR}/python/depict_native")
-  set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY "${_pkg_dir}")
-  configure_file(${CMAKE_CURRENT_SOURCE_DIR}/depict_native/__init__.py "${_pkg_dir}/__init__.py" COPYONLY)
-endif()
+# One extension module `target` against `include_dir`'s Python.h, named
+# _core<suffix> in <output_dir>/depict_native (with the package's
+# __init__.py), or installed into depict_native by scikit-build-core.
+# Link-time optimisation through CMake's own flags (-flto=auto with GCC)
+# rather than pybind11's plain -flto, whose serial LTRANS step prints a
+# warning on every link.
+function(depict_add_core_module target include_dir suffix output_dir)
+  add_library(${target} MODULE ${depict_bind_sources})
+  target_include_directories(${target} SYSTEM PRIVATE "${include_dir}")
+  target_link_libraries(${target} PRIVATE pybind11::headers depict_core depict_warnings)
+  target_compile_definitions(${target} PRIVATE DEPICT_VERSION_STRING="${PROJECT_VERSION}")
+  set_target_properties(${target} PROPERTIES PREFIX "" OUTPUT_NAME _core SUFFIX "${suffix}"
+    CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON INTERPROCEDURAL_OPTIMIZATION ON)
+  if(CMAKE_BUILD_TYPE MATCHES "^(Release|MinSizeRel)$")
+    add_custom_command(TARGET ${target} POST_BUILD COMMAND ${CMAKE_STRIP} -x $<TARGET_FILE:${target}>)
+  endif()
+  if(SKBUILD)
+    install(TARGETS ${target} DESTINATION depict_native)
+  else()
+    set(package "${output_dir}/depict_native")
+    set_target_properties(${target} PROPERTIES LIBRARY_OUTPUT_DIRECTORY "${package}")
+    configure_file(${CMAKE_CURRENT_SOURCE_DIR}/depict_native/__init__.py "${package}/__init__.py" COPYONLY)
+  endif()
+endfunction()
+
+# The build's Python: build/python/depict_native is importable as is.
+depict_add_core_module(_core "${Python_INCLUDE_DIRS}" "${PYTHON_MODULE_EXTENSION}"
+  "${PROJECT_BINARY_DIR}/python")
+
+# The others: build/python-cp<XY>/depict_native.
+set(_describe "import sys, sysconfig\nprint('cp%d%d' % sys.version_info[:2])\nprint(sysconfig.get_paths()['include'])\nprint(sysconfig.get_config_var('EXT_SUFFIX'))")
+set(DEPICT_EXTRA_PYTHON_TAGS "" CACHE INTERNAL "")
+foreach(interpreter IN LISTS DEPICT_EXTRA_PYTHONS)
+  execute_process(COMMAND "${interpreter}" -c "${_describe}" RESULT_VARIABLE _failed
+    OUTPUT_VARIABLE _description OUTPUT_STRIP_TRAILING_WHITESPACE)
+  if(_failed)
+    message(FATAL_ERROR "DEPICT_EXTRA_PYTHONS: ${interpreter} does not run")
+  endif()
+  string(REPLACE "\n" ";" _description "${_description}")
+  list(GET _description 0 _tag)
+  list(GET _description 1 _include)
+  list(GET _description 2 _suffix)
+  if(NOT EXISTS "${_include}/Python.h")
+    message(FATAL_ERROR "DEPICT_EXTRA_PYTHONS: ${interpreter} has no Python.h in ${_include}")
+  endif()
+  depict_add_core_module(_core_${_tag} "${_include}" "${_suffix}" "${PROJECT_BINARY_DIR}/python-${_tag}")
+  list(APPEND DEPICT_EXTRA_PYTHON_TAGS ${_tag})
+endforeach()
+set(DEPICT_EXTRA_PYTHON_TAGS "${DEPICT_EXTRA_PYTHON_TAGS}" CACHE INTERNAL "")

@@ -12,11 +12,13 @@ bpy module). The profile must be empty (run_clean_profile.sh makes one), so
 the add-on that runs is the one inside the package; with the Blender
 binary, the preferences are then saved with the add-on enabled and Blender
 is started again in the background, where add-ons register before any key
-configuration exists. The smoke scenario:
-the native core loads from the package, depict.analyze_mesh writes its
-curvature attribute, depict.add_texture and depict.place_texture lay a
-generated picture on a sphere, and the texture layer survives saving and
-reopening the file. Exits 0 on success, 1 with a message otherwise.
+configuration exists. The smoke scenario, one real operation of each
+system: the native core loads from the package, depict.analyze_mesh writes
+its curvature attribute, depict.add_texture and depict.place_texture lay a
+generated picture on a sphere (ch. 1), depict.shading_stroke darkens a flat
+patch to its target intensity (ch. 2), depict.load_annotations builds the
+bundled teddy bear's parts (ch. 3), and the texture layer survives saving
+and reopening the file. Exits 0 on success, 1 with a message otherwise.
 """
 
 import argparse
@@ -26,6 +28,7 @@ import tempfile
 import traceback
 from pathlib import Path
 
+TEDDY_BEAR = Path(__file__).resolve().parents[2] / "blender_scripts" / "data" / "drawings" / "teddy_bear.json"
 
 def arguments():
     argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else sys.argv[1:]
@@ -68,6 +71,11 @@ def smoke(bpy, name, profile):
     check(package.native.available(), f"native core unavailable: {package.native.problem()}")
     native_file = Path(package.native.load().__file__).resolve()
     check(native_file.is_relative_to(profile), f"the native core came from {native_file}, not from the package")
+    # The thread controls of the BLAS and OpenMP runtime CHOLMOD calls are
+    # found, also when they are the package's own renamed copies.
+    native = package.native.load()
+    check(native.blas_threads() > 0 and native.openmp_max_threads() > 0,
+          f"no BLAS/OpenMP thread control: {native.blas_threads()}, {native.openmp_max_threads()}")
 
     bpy.ops.wm.read_homefile(use_factory_startup=True)
     for obj in list(bpy.data.objects):
@@ -105,6 +113,9 @@ def smoke(bpy, name, profile):
     layers = sphere.data.depict_texture.layers
     check(len(layers) == 1 and layers[0].uv_map in sphere.data.uv_layers, "no texture layer with its UV map")
 
+    shading_stroke(bpy, np)
+    annotated_model(bpy, np)
+
     path, sphere_name = folder / "smoke.blend", sphere.name
     bpy.ops.wm.save_as_mainfile(filepath=str(path))
     bpy.ops.wm.open_mainfile(filepath=str(path))
@@ -113,6 +124,49 @@ def smoke(bpy, name, profile):
     if bpy.app.binary_path:  # the Blender binary; the bpy module ("") does not load saved add-ons on import
         restart_with_the_addon_enabled(bpy, name)
     print(f"install_smoke: {name} installed into {profile} and working")
+
+
+def shading_stroke(bpy, np):
+    """Thesis Fig. 2.2: a darkening stroke (multiply by 0.7) on a flat patch
+    lit from the view tilts the faces under it to rho = <n, z> = 0.7."""
+    bpy.ops.mesh.primitive_grid_add(x_subdivisions=24, y_subdivisions=24, size=1.0, location=(0.0, 0.0, -3.0))
+    patch = bpy.context.object
+    scene = bpy.context.scene
+    bpy.ops.object.camera_add(location=(0.0, 0.0, 2.0), rotation=(0.0, 0.0, 0.0))
+    scene.camera = bpy.context.object
+    scene.camera.data.type, scene.camera.data.ortho_scale = 'ORTHO', 1.25
+    scene.render.resolution_x = scene.render.resolution_y = 400
+    scene.render.resolution_percentage = 100
+    bpy.context.view_layer.objects.active = patch
+    patch.select_set(True)
+    x, image = 0.03, (lambda w: 0.5 + w / 1.25)
+    points = [{"name": "", "co": (image(x), image(y))} for y in np.linspace(-0.6, 0.6, 25)]
+    result = bpy.ops.depict.shading_stroke(space='CAMERA', points=points, kind='SHADING', mode='MULTIPLY',
+                                           value=0.7, opacity=1.0, width=40.0, softness=0.0,
+                                           light_source='VIEW', glossiness=0.0)
+    check(result == {'FINISHED'}, f"shading_stroke returned {result}")
+    mesh = patch.data
+    mesh.update()
+    centers = np.empty(len(mesh.polygons) * 3)
+    normals = np.empty(len(mesh.polygons) * 3)
+    mesh.polygons.foreach_get("center", centers)
+    mesh.polygons.foreach_get("normal", normals)
+    centers, normals = centers.reshape(-1, 3), normals.reshape(-1, 3)
+    under = [np.argmin(np.linalg.norm(centers[:, :2] - (x, y), axis=1)) for y in np.linspace(-0.3, 0.3, 7)]
+    rho = normals[under, 2]
+    check(np.all(np.abs(rho - 0.7) < 0.05), f"rho under the stroke {rho}, not 0.7")
+
+
+def annotated_model(bpy, np):
+    """The bundled drawing's annotations build its parts, each a mesh."""
+    result = bpy.ops.depict.load_annotations(filepath=str(TEDDY_BEAR))
+    check(result == {'FINISHED'}, f"load_annotations returned {result}")
+    parts = [o for o in bpy.data.objects if o.get("depict_part") is not None]
+    check(len(parts) >= 8, f"{len(parts)} parts built from {TEDDY_BEAR.name}")
+    for obj in parts:
+        co = np.empty(len(obj.data.vertices) * 3)
+        obj.data.vertices.foreach_get("co", co)
+        check(len(obj.data.polygons) > 50 and np.all(np.isfinite(co)), f"part {obj.name} is not a mesh")
 
 
 RESTART_CHECK = """

@@ -7,19 +7,40 @@
 namespace depict::solver {
 namespace {
 
-// `name` from the first of `libraries` already loaded that has it (dlsym
-// on a handle also searches that library's dependencies), else from the
-// global scope. RTLD_NOLOAD never loads a library; the handle's reference
-// is kept, as the function pointer is used for the process's lifetime.
+// The loaded object this code is part of (the Python module, a test
+// binary), or null. A handle's dlsym also searches that object's
+// dependencies, whatever their file names: a wheel's bundled copies carry
+// hashed names (libopenblasp-r0-1a2b3c4d.3.21.so), not the system's.
+void* own_object() {
+  static const char anchor = 0;
+  static void* const handle = [] {
+    Dl_info info{};
+    return dladdr(&anchor, &info) && info.dli_fname ? dlopen(info.dli_fname, RTLD_LAZY | RTLD_NOLOAD)
+                                                    : nullptr;
+  }();
+  return handle;
+}
+
+// `name` as the libraries under CHOLMOD see it: from the global scope when
+// the program itself loads it (Debian's Blender links OpenBLAS and libgomp,
+// and global definitions win over a module's own copies), else from this
+// code's own object and its dependencies, else from the first of
+// `libraries` already loaded that has it. RTLD_NOLOAD never loads a
+// library; the handle's reference is kept, as the function pointer is used
+// for the process's lifetime.
 template <typename Function>
 Function find_symbol(std::initializer_list<const char*> libraries, const char* name) {
+  if (void* symbol = dlsym(RTLD_DEFAULT, name)) return reinterpret_cast<Function>(symbol);
+  if (void* own = own_object()) {
+    if (void* symbol = dlsym(own, name)) return reinterpret_cast<Function>(symbol);
+  }
   for (const char* library : libraries) {
     if (void* handle = dlopen(library, RTLD_LAZY | RTLD_NOLOAD)) {
       if (void* symbol = dlsym(handle, name)) return reinterpret_cast<Function>(symbol);
       dlclose(handle);
     }
   }
-  return reinterpret_cast<Function>(dlsym(RTLD_DEFAULT, name));
+  return nullptr;
 }
 
 template <typename Function>

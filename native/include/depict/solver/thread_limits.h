@@ -13,10 +13,13 @@
 // nthreads-var, which ScopedOpenMpThreads sets (per thread: two threads
 // factoring side by side each keep their own limit).
 //
-// Each function is looked up in the library already loaded (libopenblas.so.0
-// or the libblas.so.3 alternative; libgomp.so.1), then in the global scope:
-// inside a Python extension module its libraries are not global. With any
-// other BLAS or OpenMP runtime (or none) these calls do nothing.
+// Each function is looked up where CHOLMOD's calls go: the global scope
+// when the program loads the library itself (Debian's Blender), else among
+// the dependencies of the object this code is linked into (inside a Python
+// extension module its libraries are not global, and a wheel's bundled
+// copies carry hashed names), else in the library loaded under its system
+// name (libopenblas.so.0 or the libblas.so.3 alternative; libgomp.so.1).
+// With any other BLAS or OpenMP runtime (or none) these calls do nothing.
 #pragma once
 
 namespace depict::solver {
