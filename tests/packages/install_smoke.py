@@ -28,7 +28,8 @@ import tempfile
 import traceback
 from pathlib import Path
 
-TEDDY_BEAR = Path(__file__).resolve().parents[2] / "blender_scripts" / "data" / "drawings" / "teddy_bear.json"
+ROOT = Path(__file__).resolve().parents[2]
+TEDDY_BEAR = ROOT / "blender_scripts" / "data" / "drawings" / "teddy_bear.json"
 
 def arguments():
     argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else sys.argv[1:]
@@ -77,6 +78,8 @@ def smoke(bpy, name, profile):
     check(native.blas_threads() > 0 and native.openmp_max_threads() > 0,
           f"no BLAS/OpenMP thread control: {native.blas_threads()}, {native.openmp_max_threads()}")
 
+    blender_names(package)
+
     bpy.ops.wm.read_homefile(use_factory_startup=True)
     for obj in list(bpy.data.objects):
         bpy.data.objects.remove(obj)
@@ -124,6 +127,21 @@ def smoke(bpy, name, profile):
     if bpy.app.binary_path:  # the Blender binary; the bpy module ("") does not load saved add-ons on import
         restart_with_the_addon_enabled(bpy, name)
     print(f"install_smoke: {name} installed into {profile} and working")
+
+
+def blender_names(package):
+    """Every Blender name the installed add-on uses exists in this Blender,
+    and so does every built-in shader it asks for (tests/blender/blender_api.py)."""
+    sys.path.insert(0, str(ROOT / "tests" / "blender"))
+    import blender_api
+
+    uses = blender_api.scan(Path(package.__file__).parent)
+    check(len(uses) > 300, f"only {len(uses)} Blender API uses read from the add-on")
+    missing = blender_api.missing_names(uses)
+    check(not missing, "this Blender lacks: " + "; ".join(map(str, missing)))
+    shaders, how = blender_api.missing_shaders(uses)
+    check(not shaders, f"this Blender ({how}) lacks the shaders: " + "; ".join(map(str, shaders or [])))
+    print(f"install_smoke: {len(uses)} Blender API uses resolve; shaders {how}")
 
 
 def shading_stroke(bpy, np):
