@@ -19,7 +19,7 @@ output="$(realpath -m "${1:-$root/out}")"
 blender() { PATH="/usr/bin:$PATH" command blender "$@"; }
 
 jobs="${DEPICT_JOBS:-$(nproc)}"
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DPython_EXECUTABLE="$root/.venv/bin/python"
+"$root/tools/configure_build.sh"
 # The native module and the staged add-on (build/addon/depict) are all the
 # main job needs; tests and benchmarks are built by tools/run_tests.sh.
 cmake --build build -j "$jobs" --target depict_addon

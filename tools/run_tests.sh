@@ -11,21 +11,8 @@ cd "$root"
 "$root/tools/install_deps.sh"
 
 jobs="${DEPICT_JOBS:-$(nproc)}"
-python="$root/.venv/bin/python"
 
-# One native module per Blender Python: the build's, and the CPython of
-# each bpy venv (tools/install_deps.sh) that differs from it.
-cpython() { "$1" -c 'import sys; print("%d.%d" % sys.version_info[:2])'; }
-extra_pythons=() seen=" $(cpython "$python") "
-for interpreter in "$root"/.venv-bpy/*/bin/python; do
-  version="$(cpython "$interpreter")"
-  [[ "$seen" == *" $version "* ]] && continue
-  seen+="$version " extra_pythons+=("$interpreter")
-done
-extra="$(IFS=';'; echo "${extra_pythons[*]}")"
-
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DPython_EXECUTABLE="$python" \
-  -DDEPICT_EXTRA_PYTHONS="$extra"
+"$root/tools/configure_build.sh"
 cmake --build build -j "$jobs"
 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DDEPICT_SANITIZE=ON -DDEPICT_BUILD_PYTHON=OFF -DDEPICT_BUILD_BENCHMARKS=OFF
