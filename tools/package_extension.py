@@ -39,6 +39,8 @@ import native_wheels
 ROOT = Path(__file__).resolve().parent.parent
 ADDON = ROOT / "addon" / "depict"
 IGNORE = shutil.ignore_patterns("__pycache__", "*.pyc", "_vendor")
+# The CPython of every Blender the extension supports: the package carries a wheel for each.
+BLENDER_PYTHONS = {"cp311": "Blender 4.2 to 5.0", "cp313": "Blender 5.1 and later"}
 
 
 def run(*command):
@@ -104,6 +106,11 @@ def main():
         natives = args.native_from
     else:
         natives = [build_native(build_dir, python) for python in args.pythons or [sys.executable]]
+    tags = {native_wheels.python_tag(native_wheels.core_module(n)) for n in natives}
+    missing = [f"{tag} ({BLENDER_PYTHONS[tag]})" for tag in sorted(BLENDER_PYTHONS.keys() - tags)]
+    if missing:
+        sys.exit(f"package_extension: no native module for {', '.join(missing)}; build one "
+                 "(DEPICT_EXTRA_PYTHONS, see tools/configure_build.sh) and pass it")
     wheels = native_wheels.self_contained_wheels(natives, build_dir / "wheels")
 
     source = build_dir / "extension" / "depict"

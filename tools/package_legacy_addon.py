@@ -57,8 +57,8 @@ def main():
                 archive.write(path, (Path("depict") / relative).as_posix())
                 count += 1
             archive.write(native_wheels.GPL_TEXT, "depict/LICENSE")
-            for member in native.infolist():
-                if member.is_dir() or ".dist-info/" in member.filename:
+            for member in native.infolist():  # the dist-info's WHEEL names the module's tags
+                if member.is_dir() or (".dist-info/" in member.filename and not member.filename.endswith("/WHEEL")):
                     continue
                 info = zipfile.ZipInfo(f"depict/_vendor/{member.filename}", date_time=member.date_time)
                 info.external_attr = member.external_attr

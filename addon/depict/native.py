@@ -13,7 +13,15 @@ it and every operator reports it through ``require()``.
 """
 
 import importlib
+import platform
+import re
 import sys
+from pathlib import Path
+
+try:
+    import tomllib
+except ImportError:  # CPython 3.10 (Blender 3.x from blender.org): no manifest there to read
+    tomllib = None
 
 from .version import VERSION
 
@@ -29,11 +37,55 @@ REQUIRED_NAMES = (
     "texture",
 )
 
-_HOW_TO_FIX = (
+_HOW_TO_BUILD = (
     "Build it with 'cmake --build build' and reinstall the staged add-on "
     "(build/addon/depict), or install the Depict extension package, which "
     "bundles the native wheel."
 )
+_HERE = Path(__file__).resolve().parent
+
+
+def packaged_for():
+    """What the installed package carries the native core for, in words
+    ('CPython 3.11 and 3.13 on Linux x86-64 with glibc 2.35 or newer'), or
+    None for a development copy."""
+    # An extension lists its wheels (depict_native-0.1.0-cp313-cp313-manylinux_2_35_x86_64.whl)
+    # in its manifest; a legacy add-on keeps the wheel's tags in _vendor/*.dist-info/WHEEL.
+    tags = []
+    manifest = _HERE / "blender_manifest.toml"
+    if tomllib is not None and manifest.is_file():
+        try:
+            tags = tomllib.loads(manifest.read_text()).get("wheels", [])
+        except tomllib.TOMLDecodeError:
+            pass
+    for wheel_file in (_HERE / "_vendor").glob("*.dist-info/WHEEL"):
+        tags += re.findall(r"(?m)^Tag: (.+)$", wheel_file.read_text())
+    pythons = sorted({(m.group(1), m.group(2)) for t in tags if (m := re.search(r"cp(\d)(\d+)-", t))},
+                     key=lambda v: (int(v[0]), int(v[1])))
+    glibc = sorted({(int(m.group(1)), int(m.group(2))) for t in tags
+                    if (m := re.search(r"manylinux_(\d+)_(\d+)_x86_64", t))})
+    if not pythons:
+        return None
+    versions = " and ".join(".".join(v) for v in pythons)
+    where = "Linux x86-64" + (" with glibc {}.{} or newer".format(*glibc[-1]) if glibc else "")
+    return f"CPython {versions} on {where}"
+
+
+def how_to_fix(failures=()):
+    """What the user can do, given the import failures' messages."""
+    packaged = packaged_for()
+    glibc = next((m.group(1) for f in failures if (m := re.search(r"GLIBC_(\d+\.\d+)' not found", f))), None)
+    if glibc:
+        libc = " ".join(platform.libc_ver()).strip() or "an older C library"
+        built = f" (it is built for {packaged})" if packaged else ""
+        return (f"This Linux has {libc}, older than the glibc {glibc} the native core needs{built}. "
+                "Use a newer Linux distribution.")
+    if packaged is None:
+        return _HOW_TO_BUILD
+    here = "CPython {}.{} on {} {}".format(*sys.version_info[:2], platform.system(), platform.machine())
+    return (f"The package carries it for {packaged}; this Blender runs {here}. "
+            "Install the Depict package made for this Blender and system.")
+
 
 _module = None
 _problem = None
@@ -96,12 +148,12 @@ def load():
     if failures:
         _problem = (
             f"Depict's native core could not be loaded in Blender's Python ({_python_tag()}): "
-            + "; ".join(failures) + ". " + _HOW_TO_FIX
+            + "; ".join(failures) + ". " + how_to_fix(failures)
         )
     else:
         _problem = (
             f"Depict's native core (depict_native) is not installed for Blender's "
-            f"Python ({_python_tag()}). " + _HOW_TO_FIX
+            f"Python ({_python_tag()}). " + how_to_fix()
         )
     return None
 

@@ -80,7 +80,12 @@ def test_missing_native_core(addon_name, native_replaced):
     assert not native.available()
     message = native.problem()
     assert "native core (depict_native) is not installed" in message
-    assert "cmake --build build" in message
+    python = "CPython {}.{}".format(*sys.version_info[:2])
+    if native.packaged_for() is None:  # a development copy: how to build it
+        assert "cmake --build build" in message
+    else:  # a package: what it carries, and what this Blender runs
+        assert f"The package carries it for {native.packaged_for()}; this Blender runs {python}" in message
+        assert "CPython 3.11 and 3.13 on Linux x86-64 with glibc 2." in message
 
     # Every panel shows it.
     for name in PANELS:
@@ -117,3 +122,11 @@ def test_native_core_that_fails_to_import(addon_name, native_replaced):
     bpy.ops.mesh.primitive_ico_sphere_add()
     with pytest.raises(RuntimeError, match="could not be loaded"):
         bpy.ops.depict.analyze_mesh()
+
+
+def test_a_linux_older_than_the_package_is_named(addon):
+    failure = ("the installed module failed to import (ImportError: /lib/x86_64-linux-gnu/libm.so.6: "
+               "version `GLIBC_2.35' not found (required by .../_core.cpython-311-x86_64-linux-gnu.so))")
+    message = addon.native.how_to_fix([failure])
+    assert "older than the glibc 2.35 the native core needs" in message
+    assert "Use a newer Linux distribution" in message
