@@ -25,7 +25,7 @@ bl_info = {
 
 import bpy
 
-from . import annotate, interface, native, operators, preferences, shading, texture, touch
+from . import annotate, interface, menus, native, operators, preferences, shading, texture, touch
 from .texture import tools as texture_tools
 
 # Each system package owns its classes, its properties on Blender's types
@@ -39,6 +39,7 @@ classes = (
     *operators.classes,
     *(cls for system in SYSTEMS for cls in system.classes),
     *interface.classes,
+    *menus.classes,
 )
 
 
@@ -48,6 +49,7 @@ def register():
         bpy.utils.register_class(cls)
     for system in SYSTEMS:
         system.register()
+    menus.register()
     if native.problem():
         # One console line, not a traceback: the panels and the operators'
         # reports carry the full message.
@@ -55,6 +57,7 @@ def register():
 
 
 def unregister():
+    menus.unregister()
     for system in reversed(SYSTEMS):
         system.unregister()
     for cls in reversed(classes):

@@ -17,6 +17,7 @@ from bpy.props import FloatProperty, StringProperty
 from bpy_extras.io_utils import ImportHelper
 from mathutils import Euler
 
+from ..utils import redo
 from . import model
 
 UNDERLAY_NAME = "Depict Drawing"
@@ -127,7 +128,7 @@ def set_up_views(context):
     return checking
 
 
-class DEPICT_OT_annotate_drawing(bpy.types.Operator, ImportHelper):
+class DEPICT_OT_annotate_drawing(redo.FileBrowserOperator, bpy.types.Operator, ImportHelper):
     """Open a drawing to annotate: image underlay, orthographic 2D camera and a 3D checking view"""
     bl_idname = "depict.annotate_drawing"
     bl_label = "Annotate Drawing"
@@ -160,4 +161,4 @@ class DEPICT_OT_annotate_drawing(bpy.types.Operator, ImportHelper):
         return {'FINISHED'}
 
 
-classes = (DEPICT_OT_annotate_drawing,)
+classes = (DEPICT_OT_annotate_drawing, redo.file_browser_twin(DEPICT_OT_annotate_drawing))

@@ -19,6 +19,7 @@ from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProp
 from bpy_extras.io_utils import ExportHelper, ImportHelper
 
 from .. import native
+from ..utils import redo
 from . import handles, model, schema
 from .messages import explain
 from .properties import ANNOTATION_KINDS, SECTION_SHAPES, SIDES
@@ -126,6 +127,7 @@ class DEPICT_OT_add_cylinder(_ModelOperator, bpy.types.Operator):
     """Add a generalized cylinder from a spine stroke (thesis §3.4.1 defaults)"""
     bl_idname = "depict.add_cylinder"
     bl_label = "Add Generalized Cylinder"
+    bl_options = {'REGISTER', 'UNDO', 'INTERNAL'}
 
     points: CollectionProperty(type=DepictStrokePoint, name="Spine Points")
     units: EnumProperty(name="Units", items=UNITS, default='PIXELS')
@@ -205,6 +207,7 @@ class DEPICT_OT_add_ellipsoid(_ModelOperator, bpy.types.Operator):
     """Add an ellipsoid from a stroke fitted by least squares to an ellipse, or from its axes"""
     bl_idname = "depict.add_ellipsoid"
     bl_label = "Add Ellipsoid"
+    bl_options = {'REGISTER', 'UNDO', 'INTERNAL'}
 
     points: CollectionProperty(type=DepictStrokePoint, name="Stroke")
     units: EnumProperty(name="Units", items=UNITS, default='PIXELS')
@@ -239,6 +242,7 @@ class DEPICT_OT_add_annotation(_ModelOperator, bpy.types.Operator):
     """Add an annotation relating primitives by id (connection, mirror, alignment, same length/tilt/scale)"""
     bl_idname = "depict.add_annotation"
     bl_label = "Add Annotation"
+    bl_options = {'REGISTER', 'UNDO', 'INTERNAL'}
 
     kind: EnumProperty(name="Kind", items=ANNOTATION_KINDS)
     refs: CollectionProperty(type=DepictRef, name="Primitives",
@@ -292,8 +296,7 @@ def add_annotation(op, context, an, d):
 
 
 class DEPICT_OT_annotate_selected(_ModelOperator, bpy.types.Operator):
-    """Annotate the selected parts: mirror or align them on the active part's symmetry sheet, or give them the
-    same length, tilt or scale"""
+    """Mirror or align the selected parts on the active part's symmetry sheet, or give them the same length, tilt or scale"""
     bl_idname = "depict.annotate_selected"
     bl_label = "Annotate Selected"
 
@@ -379,6 +382,7 @@ class DEPICT_OT_drag_handle(_ModelOperator, bpy.types.Operator):
     """Drag a primitive's handle to a point, as the annotate tool does (see handles.py)"""
     bl_idname = "depict.drag_handle"
     bl_label = "Drag Handle"
+    bl_options = {'REGISTER', 'UNDO', 'INTERNAL'}
 
     primitive_id: IntProperty(name="Id", min=0)
     handle: EnumProperty(name="Handle", items=HANDLE_KINDS)
@@ -461,8 +465,7 @@ def with_section_key(sections, key):
 
 
 class DEPICT_OT_edit_section_key(_ModelOperator, bpy.types.Operator):
-    """Add a cross-section key at t (a palette shape, or a drawn closed curve) or remove one (thesis §3.4.1:
-    cross-sections are blended between keys along the spine)"""
+    """Add a cross-section key at t (a palette shape or a drawn curve) or remove one (thesis §3.4.1)"""
     bl_idname = "depict.edit_section_key"
     bl_label = "Add/Remove Cross-Section"
 
@@ -495,8 +498,7 @@ class DEPICT_OT_edit_section_key(_ModelOperator, bpy.types.Operator):
 
 
 class DEPICT_OT_edit_annotation_section(_ModelOperator, bpy.types.Operator):
-    """Edit a same-tilt or same-scale annotation's cross-section positions: move one along its spine (t),
-    add one, or remove one (at least two stay)"""
+    """Move, add or remove a cross-section position of a same-tilt or same-scale annotation"""
     bl_idname = "depict.edit_annotation_section"
     bl_label = "Edit Cross-Section Position"
 
@@ -571,7 +573,7 @@ def load_image(path):
     return image, None
 
 
-class DEPICT_OT_load_annotations(_ModelOperator, bpy.types.Operator, ImportHelper):
+class DEPICT_OT_load_annotations(redo.FileBrowserOperator, _ModelOperator, bpy.types.Operator, ImportHelper):
     """Load an annotated drawing (JSON, docs/annotate.md) and build its model"""
     bl_idname = "depict.load_annotations"
     bl_label = "Load Annotations"
@@ -647,6 +649,7 @@ classes = (
     DEPICT_OT_edit_section_key,
     DEPICT_OT_edit_annotation_section,
     DEPICT_OT_load_annotations,
+    redo.file_browser_twin(DEPICT_OT_load_annotations),
     DEPICT_OT_save_annotations,
 )
 

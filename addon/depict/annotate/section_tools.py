@@ -111,8 +111,7 @@ class _Modal(_ToolOperator):
 
 
 class DEPICT_OT_draw_cross_section(_Modal, bpy.types.Operator):
-    """Cross-section shape adjustment mode (thesis §3.4.1): draw the cross-section at t freehand on a canvas
-    over the spine, or pick it from the palette (1-5); it becomes a cross-section key of the cylinder"""
+    """Draw a cylinder's cross-section at t freehand over its spine, or pick one from the palette (thesis §3.4.1)"""
     bl_idname = "depict.draw_cross_section"
     bl_label = "Draw Cross-Section"
     bl_options = {'REGISTER', 'UNDO'}
@@ -198,8 +197,7 @@ class DEPICT_OT_draw_cross_section(_Modal, bpy.types.Operator):
 
 
 class DEPICT_OT_pick_sections(_Modal, bpy.types.Operator):
-    """Click the cross-sections that share a tilt or a scale (thesis §3.4.2), then Enter: adds a same-tilt or
-    same-scale annotation over them"""
+    """Click the cross-sections that share a tilt or a scale, then press Enter to annotate them (thesis §3.4.2)"""
     bl_idname = "depict.pick_sections"
     bl_label = "Pick Equal Cross-Sections"
     bl_options = {'REGISTER', 'UNDO'}
@@ -287,7 +285,7 @@ class DEPICT_OT_annotate_context_menu(_ToolOperator, bpy.types.Operator):
     same tilt / scale)"""
     bl_idname = "depict.annotate_context_menu"
     bl_label = "Annotate Context Menu"
-    bl_options = {'REGISTER'}
+    bl_options = {'INTERNAL'}
 
     def begin(self, context, event, an, view):
         xy, scale = view.xy(event), view.scale()

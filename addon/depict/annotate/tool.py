@@ -291,7 +291,7 @@ class DEPICT_OT_annotate_stroke(ViewportOperator, bpy.types.Operator):
     """Draw a primitive (open stroke: cylinder, closed stroke: ellipsoid) or drag one of its handles"""
     bl_idname = "depict.annotate_stroke"
     bl_label = "Annotate Stroke"
-    bl_options = {'REGISTER', 'UNDO'}
+    bl_options = {'REGISTER', 'UNDO', 'INTERNAL'}
 
     connect: bpy.props.BoolProperty(name="Connect", options={'SKIP_SAVE'},
                                     description="Draw a connection curve between two primitives")
@@ -307,6 +307,7 @@ class DEPICT_OT_annotate_stroke(ViewportOperator, bpy.types.Operator):
         self._an = core.annotate
         self._region, self._rv3d = context.region, context.region_data
         co = (event.mouse_region_x, event.mouse_region_y)
+        self._press_co, self._moved = co, False
         xy = mouse_to_plane(self._region, self._rv3d, co)
         scale = world_per_pixel(self._region, self._rv3d, co)
         if xy is None or scale is None:
@@ -380,11 +381,13 @@ class DEPICT_OT_annotate_stroke(ViewportOperator, bpy.types.Operator):
                 self._cleanup(context)
                 return {'CANCELLED'}
             if event.type in {'MOUSEMOVE', 'INBETWEEN_MOUSEMOVE', 'LEFTMOUSE'}:
+                self._moved = self._moved or max(abs(event.mouse_region_x - self._press_co[0]),
+                                                 abs(event.mouse_region_y - self._press_co[1])) > CLICK_PX
                 xy = mouse_to_plane(self._region, self._rv3d, (event.mouse_region_x, event.mouse_region_y))
                 if xy is not None:
                     if self._mode in {'STROKE', 'CONNECT', 'OVERSKETCH'}:
                         extend_stroke(self._points, xy)
-                    else:
+                    elif self._moved:  # a click on a handle only makes its primitive active
                         self._drag_to(context, xy)
                 context.area.tag_redraw()
             if event.type == 'LEFTMOUSE' and event.value == 'RELEASE':
@@ -397,6 +400,8 @@ class DEPICT_OT_annotate_stroke(ViewportOperator, bpy.types.Operator):
 
     def _finish(self, context):
         if self._mode == 'DRAG':
+            if not self._moved:
+                return {'CANCELLED'}  # a click that only made the primitive active: no undo step of its own
             if self._last_error:
                 self.report({'WARNING'}, f"Kept the last valid shape: {self._last_error}")
             return {'FINISHED'}

@@ -6,11 +6,13 @@ here and append the class to ``classes`` (the add-on registers them in this
 order and unregisters them in reverse).
 """
 
+from ..utils import redo
 from . import analyze_mesh, export_model, surface_probe
 
 classes = (
     analyze_mesh.DEPICT_OT_analyze_mesh,
     export_model.DEPICT_OT_export_model,
+    redo.file_browser_twin(export_model.DEPICT_OT_export_model),
     surface_probe.DEPICT_OT_surface_probe,
 )
 

@@ -14,6 +14,7 @@ import bpy
 from bpy_extras.io_utils import ExportHelper
 
 from ..annotate import model as annotate_model
+from ..utils import redo
 from ..texture import bake, material
 
 ATLAS_UV_MAP = "Depict Atlas"
@@ -89,7 +90,7 @@ def export_model(context, filepath, resolution=1024, margin=4):
     return len(parts), sum(len(a.data.bones) for a in armatures)
 
 
-class DEPICT_OT_export_model(bpy.types.Operator, ExportHelper):
+class DEPICT_OT_export_model(redo.FileBrowserOperator, bpy.types.Operator, ExportHelper):
     """Export the annotated model as one glTF mesh with one baked texture and its armature"""
 
     bl_idname = "depict.export_model"

@@ -163,8 +163,7 @@ def _context_problem(context):
 
 
 class DEPICT_OT_surface_probe(bpy.types.Operator):
-    """Pick points on the active mesh: move to preview, click to drop a probe,
-    Enter to keep, Esc to discard"""
+    """Drop probe points on the active mesh with the mouse (Enter keeps them, Esc discards them)"""
 
     bl_idname = "depict.surface_probe"
     bl_label = "Surface Probe"

@@ -104,7 +104,7 @@ class DEPICT_OT_shading_stroke(bpy.types.Operator):
 
     bl_idname = "depict.shading_stroke"
     bl_label = "Shading Stroke"
-    bl_options = {'REGISTER', 'UNDO'}
+    bl_options = {'REGISTER', 'UNDO', 'INTERNAL'}
 
     points: CollectionProperty(type=DepictStrokePoint, name="Points")
     space: EnumProperty(name="Space", items=SPACE_ITEMS, default='REGION')

@@ -308,6 +308,8 @@ class DepictShadingStrokeTool(bpy.types.WorkSpaceTool):
         # F: Blender's own radial control on the brush width.
         ("wm.radial_control", {"type": 'F', "value": 'PRESS'},
          {"properties": [("data_path_primary", "scene.depict_shading.width")]}),
+        # Right click: the shading menu (the stroke list, the second view).
+        ("wm.call_menu", {"type": 'RIGHTMOUSE', "value": 'PRESS'}, {"properties": [("name", "DEPICT_MT_shading")]}),
     )
 
     def draw_settings(context, layout, tool):

@@ -64,8 +64,7 @@ def make_mapper(prefs, device, window, regions, mouse=None):
 
 
 class DEPICT_OT_touch_texture(bpy.types.Operator):
-    """Place, deform and airbrush the active texture with a multi-touch screen or touchpad
-    (the mouse keeps working; Esc ends)"""
+    """Place, deform and airbrush the active texture with a multi-touch screen or touchpad (Esc ends)"""
 
     bl_idname = "depict.touch_texture"
     bl_label = "Touch Texture"

@@ -9,8 +9,7 @@ from .common import OperatorProblem, TextureOperator
 
 
 class DEPICT_OT_bake_textures(TextureOperator, bpy.types.Operator):
-    """Bake every Depict texture of the mesh into one image on one new UV map (Cycles), with a material
-    that shows it: exports such as glTF then carry one material"""
+    """Bake every Depict texture of the mesh into one image on a new UV map, with a material that shows it"""
 
     bl_idname = "depict.bake_textures"
     bl_label = "Bake to One Texture"

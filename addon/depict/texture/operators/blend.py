@@ -17,7 +17,7 @@ class DEPICT_OT_blend_texture(TextureOperator, bpy.types.Operator):
 
     bl_idname = "depict.blend_texture"
     bl_label = "Blend Texture"
-    bl_options = {'REGISTER', 'UNDO'}
+    bl_options = {'REGISTER', 'UNDO', 'INTERNAL'}
 
     stroke: CollectionProperty(type=DepictStrokePoint, name="Stroke", description="One dab per point")
     radius: FloatProperty(name="Radius", default=40.0, min=1e-6,

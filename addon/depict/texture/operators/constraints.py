@@ -16,7 +16,7 @@ class DEPICT_OT_drag_texture(TextureOperator, PointProperties, TargetPointProper
 
     bl_idname = "depict.drag_texture"
     bl_label = "Drag Texture"
-    bl_options = {'REGISTER', 'UNDO'}
+    bl_options = {'REGISTER', 'UNDO', 'INTERNAL'}
 
     def execute(self, context):
         def body(core, obj):
@@ -41,7 +41,7 @@ class DEPICT_OT_add_pin(TextureOperator, PointProperties, bpy.types.Operator):
 
     bl_idname = "depict.add_pin"
     bl_label = "Add Pin"
-    bl_options = {'REGISTER', 'UNDO'}
+    bl_options = {'REGISTER', 'UNDO', 'INTERNAL'}
 
     use_texture_point: BoolProperty(name="Move Texture Point Here", default=False,
                                     description="Pin the given texture point (not the one there now) to the point")
@@ -72,7 +72,7 @@ class DEPICT_OT_move_pin(TextureOperator, TargetPointProperties, bpy.types.Opera
 
     bl_idname = "depict.move_pin"
     bl_label = "Move Pin"
-    bl_options = {'REGISTER', 'UNDO'}
+    bl_options = {'REGISTER', 'UNDO', 'INTERNAL'}
 
     index: IntProperty(name="Pin", default=-1, min=-1, description="Index of the pin (-1: the active one)")
 

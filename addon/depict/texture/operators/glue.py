@@ -16,7 +16,7 @@ class DEPICT_OT_glue_texture(TextureOperator, bpy.types.Operator):
 
     bl_idname = "depict.glue_texture"
     bl_label = "Glue Texture"
-    bl_options = {'REGISTER', 'UNDO'}
+    bl_options = {'REGISTER', 'UNDO', 'INTERNAL'}
 
     stroke: CollectionProperty(type=DepictStrokePoint, name="Stroke")
     radius: FloatProperty(name="Brush Radius", default=0.0, min=0.0, subtype='DISTANCE',
@@ -54,8 +54,7 @@ def glue_label(layer, index):
 
 
 class DEPICT_OT_remove_glue(TextureOperator, bpy.types.Operator):
-    """Remove one glue record (a brush stroke or a radius ring): the texture is as if it had never been glued
-    there"""
+    """Remove one glue record (a brush stroke or a radius ring), as if the texture had never been glued there"""
 
     bl_idname = "depict.remove_glue"
     bl_label = "Remove Glue"

@@ -5,20 +5,21 @@ import bpy
 import numpy as np
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, FloatVectorProperty, IntProperty, StringProperty
 
+from ...utils import redo
 from .. import images, picking, session
 from .common import PointProperties, TextureOperator, find_view, surface_point
 
 
-class DEPICT_OT_add_texture(TextureOperator, PointProperties, bpy.types.Operator):
-    """Put an image on the active mesh: it is laid on a disk of the surface around the point with a
-    distortion-minimizing map, ready to be placed and deformed (no unwrapping)"""
+class DEPICT_OT_add_texture(redo.FileBrowserOperator, TextureOperator, PointProperties, bpy.types.Operator):
+    """Put an image on the active mesh around a surface point, ready to place and deform (no unwrapping)"""
 
     bl_idname = "depict.add_texture"
     bl_label = "Add Texture"
     bl_options = {'REGISTER', 'UNDO'}
     needs_layer = False
 
-    filepath: StringProperty(name="Image", subtype='FILE_PATH', description="The image file (never modified)")
+    filepath: StringProperty(name="Image", subtype='FILE_PATH', options={'SKIP_SAVE'},
+                             description="The image file (never modified)")
     filter_image: BoolProperty(default=True, options={'HIDDEN', 'SKIP_SAVE'})
     filter_folder: BoolProperty(default=True, options={'HIDDEN', 'SKIP_SAVE'})
     height: FloatProperty(name="Height", default=0.0, min=0.0, subtype='DISTANCE',
@@ -28,10 +29,16 @@ class DEPICT_OT_add_texture(TextureOperator, PointProperties, bpy.types.Operator
     mask_resolution: IntProperty(name="Mask Resolution", default=images.DEFAULT_MASK_SIDE, min=16, max=8192,
                                  description="Longest side of the blending mask, in pixels")
 
+    def draw(self, context):
+        """The redo panel and the file browser's options: what a user sets (scripts also give the point)."""
+        layout = self.layout
+        layout.use_property_split = True
+        for name in ("filepath", "height", "up", "mask_resolution"):
+            layout.prop(self, name)
+
     def invoke(self, context, event):
-        if not self.filepath:
-            context.window_manager.fileselect_add(self)
-            return {'RUNNING_MODAL'}
+        if not self.filepath:  # from the panel or a menu: pick the image
+            return super().invoke(context, event)
         return self.execute(context)
 
     def execute(self, context):
@@ -110,4 +117,5 @@ class DEPICT_OT_move_texture_layer(TextureOperator, bpy.types.Operator):
         return self.run(context, body)
 
 
-classes = (DEPICT_OT_add_texture, DEPICT_OT_remove_texture, DEPICT_OT_move_texture_layer)
+classes = (DEPICT_OT_add_texture, redo.file_browser_twin(DEPICT_OT_add_texture), DEPICT_OT_remove_texture,
+           DEPICT_OT_move_texture_layer)

@@ -16,7 +16,7 @@ class DEPICT_OT_place_texture(TextureOperator, PointProperties, SecondPointPrope
 
     bl_idname = "depict.place_texture"
     bl_label = "Place Texture (Two Points)"
-    bl_options = {'REGISTER', 'UNDO'}
+    bl_options = {'REGISTER', 'UNDO', 'INTERNAL'}
 
     texture_point: FloatVectorProperty(name="Texture Point", size=2, default=(0.0, 0.5),
                                        description="UV that goes to the first surface point")

@@ -8,8 +8,7 @@ from .common import TextureOperator
 
 
 class DEPICT_OT_make_plastic(TextureOperator, bpy.types.Operator):
-    """Keep the current deformation without its pins: the texture stays as it is, the pins go, and
-    later deformations start from here"""
+    """Keep the texture's current deformation without its pins, so that later deformations start from here"""
 
     bl_idname = "depict.make_plastic"
     bl_label = "Make Plastic"

@@ -8,8 +8,9 @@ session API (texture/session.py, "API for tools"):
   depict.texture_blend    transparency airbrush
   depict.texture_radius   F: the radius widget / brush radius, like Blender's radial control
 
-Each one is one undo step when it finishes (one commit); Esc or right
-click restores the texture as it was before it started (session.revert()).
+Each one is one undo step when it finishes (one commit); a click that only
+selects a pin is none; Esc or right click restores the texture as it was
+before it started (session.revert()).
 The toolbar tools (workspace.py) start them on a left-button press.
 """
 
@@ -186,8 +187,7 @@ class TextureModal:
 
 
 class DEPICT_OT_texture_place(TextureModal, bpy.types.Operator):
-    """Move, rotate and scale the active texture on the surface with the mouse, as G, R and S do
-    for objects"""
+    """Move, rotate or scale the active texture on the surface with the mouse, as G, R and S do for objects"""
 
     bl_idname = "depict.texture_place"
     bl_label = "Place Texture"
@@ -332,6 +332,7 @@ class DEPICT_OT_texture_deform(TextureModal, bpy.types.Operator):
 
     bl_idname = "depict.texture_deform"
     bl_label = "Deform Texture"
+    bl_options = {'REGISTER', 'UNDO', 'INTERNAL'}
     hint = ("LMB drag: drag the texture and pin it    LMB on a pin: select it    X/Delete: remove the selected pin    "
             "F: radius    Esc/RMB: cancel the drag")
 
@@ -370,10 +371,11 @@ class DEPICT_OT_texture_deform(TextureModal, bpy.types.Operator):
         return None
 
     def _end_selected(self, context):
-        if getattr(self, "_handler", None) is None:
-            return {'FINISHED'}
-        result = self._end(context, commit=False)
-        return {'FINISHED'} if result == {'CANCELLED'} else result
+        """A click that selects a pin ends without an undo step of its own (CANCELLED: Blender
+        pushes none), so one Ctrl+Z undoes the last edit, not the selection."""
+        if getattr(self, "_handler", None) is not None:
+            self._end(context, commit=False)
+        return {'CANCELLED'}
 
     def handle(self, context, event):
         s = self._session
@@ -429,6 +431,7 @@ class DEPICT_OT_texture_glue(TextureModal, bpy.types.Operator):
 
     bl_idname = "depict.texture_glue"
     bl_label = "Glue Texture"
+    bl_options = {'REGISTER', 'UNDO', 'INTERNAL'}
     hint = ("LMB drag: paint glue    Ctrl+LMB drag: erase glue    X/Delete: remove the selected glue record    "
             "F: brush radius    Esc/RMB: cancel the stroke")
 
@@ -504,6 +507,7 @@ class DEPICT_OT_texture_blend(TextureModal, bpy.types.Operator):
 
     bl_idname = "depict.texture_blend"
     bl_label = "Blend Texture"
+    bl_options = {'REGISTER', 'UNDO', 'INTERNAL'}
     hint = "LMB drag: airbrush transparency    Ctrl+LMB drag: paint it back    F: radius    Esc/RMB: cancel the stroke"
 
     def start(self, context, event):

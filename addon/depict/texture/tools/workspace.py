@@ -40,6 +40,11 @@ _CTRL_KEYS = tuple(("depict.texture_brush_modifier", {"type": key, "value": valu
                    for key in ('LEFT_CTRL', 'RIGHT_CTRL') for value in ('PRESS', 'RELEASE'))
 
 
+# Right click over the viewport (not during a stroke, where it cancels): the texture menu.
+_CONTEXT_MENU = ("wm.call_menu", {"type": 'RIGHTMOUSE', "value": 'PRESS'},
+                 {"properties": [("name", "DEPICT_MT_texture_context")]})
+
+
 def _radius_key(target):
     return ("depict.texture_radius", {"type": 'F', "value": 'PRESS'}, {"properties": [("target", target)]})
 
@@ -99,6 +104,7 @@ class DepictTexturePlaceTool(bpy.types.WorkSpaceTool):
         ("depict.texture_place", {"type": 'G', "value": 'PRESS'}, {"properties": [("mode", 'TRANSLATE')]}),
         ("depict.texture_place", {"type": 'R', "value": 'PRESS'}, {"properties": [("mode", 'ROTATE')]}),
         ("depict.texture_place", {"type": 'S', "value": 'PRESS'}, {"properties": [("mode", 'SCALE')]}),
+        _CONTEXT_MENU,
     )
 
     def draw_settings(context, layout, tool):
@@ -118,6 +124,7 @@ class DepictTextureDeformTool(bpy.types.WorkSpaceTool):
         ("depict.remove_pin", {"type": 'X', "value": 'PRESS'}, None),
         ("depict.remove_pin", {"type": 'DEL', "value": 'PRESS'}, None),
         _radius_key('CONSTRAINT'),
+        _CONTEXT_MENU,
     )
 
     def draw_settings(context, layout, tool):
@@ -144,6 +151,7 @@ class DepictTextureGlueTool(bpy.types.WorkSpaceTool):
         ("depict.remove_glue", {"type": 'DEL', "value": 'PRESS'}, None),
         _radius_key('GLUE'),
         *_CTRL_KEYS,
+        _CONTEXT_MENU,
     )
 
     def draw_settings(context, layout, tool):
@@ -165,6 +173,7 @@ class DepictTextureBlendTool(bpy.types.WorkSpaceTool):
         ("depict.texture_blend", {"type": 'LEFTMOUSE', "value": 'PRESS', "ctrl": True}, None),
         _radius_key('BLEND'),
         *_CTRL_KEYS,
+        _CONTEXT_MENU,
     )
 
     def draw_settings(context, layout, tool):
