@@ -18,12 +18,15 @@ Scenario:
   3. Ctrl+Z: the mesh and the stroke list are back as they were.
   4. Start again, drag, Esc (cancels the stroke being drawn), Esc (leaves):
      nothing changed. F resizes the brush; Esc restores the width.
-  5. The Shading Stroke toolbar tool: one drag applies one stroke; Ctrl+Z.
+  5. The Shading Stroke toolbar tool: one drag applies one stroke, as
+     depict.shading_stroke, the redo stack's last operator (its Adjust Last
+     Operation panel; F9); a redo with a wider brush; Ctrl+Z.
   6. depict.shading_stroke with the line's region points applies the same
      stroke from a script; Second View splits the viewport into two 3D views.
 
 Screenshots in --out: shading_before.png, shading_drawing.png,
-shading_after.png, shading_undone.png, shading_tool.png, shading_second_view.png.
+shading_after.png, shading_undone.png, shading_tool.png, shading_tool_redo.png,
+shading_second_view.png.
 """
 
 import os
@@ -260,6 +263,25 @@ def scenario():
     check(len(sessions) == opened + 1, "after undo the tool's stroke opens a new session, shared by its "
                                        f"preview and its apply ({len(sessions) - opened} opened)")
     check(np.all(widget_rho(obj, inner[1:-1]) < 0.9), "and darkens the line")
+    operators = bpy.context.window_manager.operators
+    check(len(operators) and operators[-1].bl_idname == "DEPICT_OT_shading_stroke",
+          "the tool's stroke is the redo stack's last operator, Shading Stroke")
+    area, _region, _ = largest_view3d()
+    check(any(r.type == 'HUD' for r in area.regions), "with its Adjust Last Operation panel")
+    yield from mouse.press('F9')
+    yield SETTLE
+    screenshot("shading_tool_redo.png")
+    yield from mouse.move_to((mouse.co.x + 250, mouse.co.y + 200), steps=4)  # off the popup: it closes
+    yield SETTLE
+    stroke = operators[-1]
+    wider = stroke.properties.width + 10.0
+    stroke.properties.width = wider
+    with override():  # what the panel does when a value changes
+        check(bpy.ops.ed.undo_redo('EXEC_DEFAULT', True) == {'FINISHED'}, "redo the stroke with a wider brush")
+    yield SETTLE
+    obj = bpy.data.objects["Patch"]
+    check(len(obj.depict_shading.strokes) == 1 and abs(obj.depict_shading.strokes[0].width - wider) < 1e-4,
+          "still one stroke, now with the wider brush")
     yield from mouse.press('Z', ctrl=True)
     yield SETTLE
     obj = bpy.data.objects["Patch"]

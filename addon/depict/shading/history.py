@@ -40,6 +40,18 @@ _suspended = 0  # > 0 while the add-on itself writes stroke properties
 _last_session = {}
 
 
+# A tool stroke's live-preview session handed on to the registered depict.shading_stroke that
+# applies the stroke (shading/tool.py): (object pointer, session), taken by the next
+# apply_and_record, on that object only.
+_handed = None
+
+
+def hand_to_next_stroke(obj, session):
+    """Let the next stroke applied to obj use ``session`` (one of session_for's, that applied nothing)."""
+    global _handed
+    _handed = (obj.as_pointer(), session) if session is not None else None
+
+
 def _remember(obj, session):
     _last_session.clear()
     if session is not None:
@@ -198,6 +210,10 @@ def apply_and_record(core, obj, params, record=True, session=None):
     note): note says when the list was restarted. Raises engine.ShadingFailure
     with the mesh and the list untouched.
     """
+    global _handed
+    if session is None and _handed is not None and _handed[0] == obj.as_pointer():
+        session = _handed[1]
+    _handed = None
     mesh = obj.data
     state = obj.depict_shading
     base = None

@@ -132,6 +132,24 @@ class DEPICT_OT_shading_stroke(bpy.types.Operator):
     def poll(cls, context):
         return context_checks.poll_mesh(cls, context)
 
+    def draw(self, context):
+        """The redo panel (after a Shading Stroke tool stroke, F9): the brush; light and points stay."""
+        layout = self.layout
+        layout.use_property_split = True
+        layout.prop(self, "kind")
+        layout.prop(self, "width")
+        layout.prop(self, "softness")
+        column = layout.column()
+        column.active = self.kind == 'SHADING'
+        for name in ("mode", "value", "opacity"):
+            column.prop(self, name)
+        layout.prop(self, "flip_slope")
+        layout.prop(self, "roi_radius")
+        layout.prop(self, "refine")
+        row = layout.row()
+        row.active = self.refine
+        row.prop(self, "refine_pixels")
+
     def execute(self, context):
         settings = context.scene.depict_shading
         for name in _FROM_SCENE:

@@ -23,7 +23,7 @@ from bpy.props import BoolProperty
 from gpu_extras.batch import batch_for_shader
 
 from .. import native
-from ..utils import workspace_tools
+from ..utils import redo, workspace_tools
 from ..utils.context import window_region
 from . import display, engine, history, operators, views
 
@@ -154,9 +154,9 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
                 self._stop_preview()
                 self._points = []
                 self._region.tag_redraw()
-                if self.single:
+                if self.single:  # the stroke is depict.shading_stroke's (_hand_over): nothing to register here
                     self._finish(context)
-                    return {'FINISHED'} if self._applied else {'CANCELLED'}
+                    return {'CANCELLED'}
             return {'RUNNING_MODAL'}
         if event.type in {'ESC', 'RIGHTMOUSE'}:
             if self._drawing and not self.single:
@@ -229,6 +229,9 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
         if len(points) < 2:
             self.report({'WARNING'}, "Stroke not applied: drag to draw a stroke")
             return
+        if self.single:
+            self._hand_over(context, settings, points)
+            return
         view = views.region_view(self._region, self._rv3d)
         core = native.load()
         obj = context.active_object
@@ -245,6 +248,20 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
         self.report({'INFO'}, f"Shading stroke on '{obj.name}': {outcome.summary()}" + (f" ({note})" if note else ""))
         self._hints(context)
         display.tag_redraw(context)
+
+    def _hand_over(self, context, settings, points):
+        """The toolbar tool's stroke: applied by depict.shading_stroke as a registered call in this
+        viewport (the next turn of the event loop), with the preview's session. That operator is
+        then the last of the redo stack: F9 and Adjust Last Operation edit the stroke's brush, and
+        its undo step is the stroke's."""
+        history.hand_to_next_stroke(context.active_object, self._session)
+        self._session = None
+        brush = {name: getattr(settings, name) for name in ("kind", "mode", "value", "softness", "opacity")}
+        redo.hand_over("depict.shading_stroke",
+                       dict(brush, space='REGION', width=self._width(settings),
+                            points=[{"name": "", "co": (float(x), float(y))} for x, y in points]),
+                       redo.caller(context.window, self._area, self._region))
+        self._applied += 1
 
     def cancel(self, context):
         self._finish(context)

@@ -28,10 +28,15 @@ def _pointer(struct):
     return struct.as_pointer() if struct is not None else 0
 
 
+def caller(window, area, region):
+    """A context to call an operator in later, as pointers: Python references to screen data may
+    outlive it, pointers are looked up again when the call runs."""
+    return (_pointer(window), _pointer(area), _pointer(region))
+
+
 def _caller(context):
-    """The invoking context as pointers (window, area, region): Python references to screen
-    data may outlive it, pointers are looked up again when the call runs."""
-    return tuple(_pointer(getattr(context, name, None)) for name in ("window", "area", "region"))
+    """The invoking context (caller())."""
+    return caller(*(getattr(context, name, None) for name in ("window", "area", "region")))
 
 
 def _find(caller):
