@@ -10,6 +10,8 @@
 
 #include <Eigen/Geometry>
 
+#include "depict/geometry/triangle_mesh.h"
+
 namespace depict::geometry {
 namespace {
 
@@ -139,8 +141,10 @@ class TraversalStack {
   std::size_t size_ = 0;
 };
 
+// MeshError naming the first non-finite vertex; the scan itself is the
+// cheap allFinite() so that refit() pays no more than before.
 void check_finite(const Eigen::Ref<const Vertices>& V) {
-  if (!V.allFinite()) throw std::invalid_argument("TriangleBvh: V has a non-finite entry");
+  if (!V.allFinite()) validate_finite_vertices(V);
 }
 
 // Closest point of segment [a, b] to p, as parameter s along it.
@@ -243,9 +247,10 @@ TriangleBvh::TriangleBvh(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<c
   for (Eigen::Index f = 0; f < F.rows(); ++f)
     for (int k = 0; k < 3; ++k)
       if (F(f, k) < 0 || F(f, k) >= num_vertices_)
-        throw std::invalid_argument("TriangleBvh: F(" + std::to_string(f) + ", " + std::to_string(k) +
-                                    ") = " + std::to_string(F(f, k)) + " is not a vertex index in [0, " +
-                                    std::to_string(num_vertices_) + ")");
+        throw MeshError(MeshError::Kind::kIndexOutOfRange,
+                        "TriangleBvh: F(" + std::to_string(f) + ", " + std::to_string(k) + ") = " +
+                            std::to_string(F(f, k)) + " is not a vertex index in [0, " +
+                            std::to_string(num_vertices_) + ")");
 
   const auto m = static_cast<std::size_t>(F.rows());
   std::vector<BuildItem> items(m);

@@ -52,7 +52,7 @@ double cot(const Corners& c, std::size_t k) { return c.dot[k] / c.guarded_twice_
 
 SparseMatrix cotan_laplacian(const Eigen::Ref<const Vertices>& V,
                              const Eigen::Ref<const Faces>& F) {
-  validate_face_indices(V, F);
+  validate_triangle_soup(V, F);
   std::vector<Eigen::Triplet<double>> triplets;
   triplets.reserve(static_cast<std::size_t>(12 * F.rows()));
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
@@ -77,7 +77,7 @@ SparseMatrix cotan_laplacian(const Eigen::Ref<const Vertices>& V,
 
 Eigen::VectorXd mixed_voronoi_areas(const Eigen::Ref<const Vertices>& V,
                                     const Eigen::Ref<const Faces>& F) {
-  validate_face_indices(V, F);
+  validate_triangle_soup(V, F);
   Eigen::VectorXd A = Eigen::VectorXd::Zero(V.rows());
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
     const Corners c = corners(V, F, f);

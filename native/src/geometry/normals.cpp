@@ -22,14 +22,14 @@ Eigen::RowVector3d normalized_or_zero(const Eigen::RowVector3d& n) {
 }  // namespace
 
 Normals face_normals(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F) {
-  validate_face_indices(V, F);
+  validate_triangle_soup(V, F);
   Normals N(F.rows(), 3);
   for (Eigen::Index f = 0; f < F.rows(); ++f) N.row(f) = normalized_or_zero(twice_area_normal(V, F, f));
   return N;
 }
 
 Normals vertex_normals(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F) {
-  validate_face_indices(V, F);
+  validate_triangle_soup(V, F);
   // The cross product's length is twice the area: summing it weights each
   // face by its area, and the common factor 2 cancels in normalisation.
   Normals sum = Normals::Zero(V.rows(), 3);

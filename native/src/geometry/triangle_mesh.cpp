@@ -86,6 +86,18 @@ void check_finite(const Eigen::Ref<const Vertices>& V) {
   }
 }
 
+// The combinatorial half of step 4: a face naming one vertex twice.
+void check_repeated(const Eigen::Ref<const Faces>& F) {
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const int a = F(f, 0), b = F(f, 1), c = F(f, 2);
+    if (a == b || b == c || c == a) {
+      const int repeated = (a == b || a == c) ? a : b;
+      fail(Kind::kDegenerateFace, "face " + std::to_string(f) + " is degenerate: vertex " +
+                                      std::to_string(repeated) + " is repeated");
+    }
+  }
+}
+
 void check_degenerate(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
                       double tolerance) {
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
@@ -206,6 +218,26 @@ void check_fans(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Face
 void validate_face_indices(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F) {
   check_counts(V, F);
   check_indices(V, F);
+}
+
+void validate_triangle_soup(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F) {
+  validate_face_indices(V, F);
+  check_finite(V);
+  check_repeated(F);
+}
+
+void validate_finite_vertices(const Eigen::Ref<const Vertices>& V) { check_finite(V); }
+
+void validate_face_array(const Eigen::Ref<const Faces>& F) {
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      if (F(f, k) < 0) {
+        fail(Kind::kIndexOutOfRange, "face " + std::to_string(f) + " references vertex " +
+                                         std::to_string(F(f, k)) + ", a negative index");
+      }
+    }
+  }
+  check_repeated(F);
 }
 
 void validate_mesh(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,

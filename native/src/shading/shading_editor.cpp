@@ -68,8 +68,8 @@ struct Topology {
   //
   // The BVH is built on a second thread while this one validates and
   // builds the adjacency (the two are independent; the BVH is the larger
-  // part). Errors are reported as before: the BVH's (bad indices) first,
-  // then validate_mesh's.
+  // part). validate_mesh's error wins over the BVH's: it is a MeshError
+  // naming the vertex or face.
   Topology(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F, bool validate = true) {
     std::exception_ptr bvh_error;
     std::thread bvh_thread([&] {
@@ -83,7 +83,6 @@ struct Topology {
       build(V, F, validate);
     } catch (...) {
       bvh_thread.join();
-      if (bvh_error) std::rethrow_exception(bvh_error);
       throw;
     }
     bvh_thread.join();

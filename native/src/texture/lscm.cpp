@@ -5,19 +5,72 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "depict/geometry/laplacian.h"
+#include "depict/geometry/triangle_mesh.h"
 #include "depict/solver/sparse_factorization.h"
 #include "depict/texture/bending_energy.h"
 #include "depict/texture/errors.h"
+#include "depict/texture/patch.h"
 
 namespace depict::texture {
 
 using Kind = TextureError::Kind;
 
-TextureCoords lscm(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
-                   const std::vector<int>& boundary, int pin_a, int pin_b) {
+namespace {
+
+// The input contract of lscm(), checked in O(#V + #F log #F): (V, F) a
+// manifold disk (MeshError for a bad mesh) whose every vertex is on a face,
+// and `boundary` its whole boundary loop in the faces' direction.
+void check_disk_and_loop(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
+                         const std::vector<int>& boundary, const std::string& what) {
+  geometry::validate_mesh(V, F, 0.0);
+  const PatchTopology t = patch_topology(F);
+  if (!t.is_disk() || t.vertices != V.rows())
+    throw TextureError(Kind::kNotADisk, what + ": the mesh is not a disk of " + std::to_string(V.rows()) +
+                                            " vertices: " + std::to_string(t.vertices) + " vertices on faces, " +
+                                            std::to_string(t.components) + " component(s), " +
+                                            std::to_string(t.boundary_loops) + " boundary loop(s)");
+  const int n = static_cast<int>(V.rows());
+  std::vector<char> seen(static_cast<std::size_t>(n), 0);
+  for (int b : boundary) {
+    if (b < 0 || b >= n)
+      throw TextureError(Kind::kInvalidArgument, what + ": boundary vertex " + std::to_string(b) + " is outside [0, " +
+                                                     std::to_string(n) + ")");
+    if (seen[static_cast<std::size_t>(b)])
+      throw TextureError(Kind::kInvalidArgument, what + ": boundary vertex " + std::to_string(b) + " is repeated");
+    seen[static_cast<std::size_t>(b)] = 1;
+  }
+  std::vector<std::pair<int, int>> halfedges;
+  halfedges.reserve(static_cast<std::size_t>(3 * F.rows()));
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) halfedges.emplace_back(F(f, k), F(f, (k + 1) % 3));
+  std::sort(halfedges.begin(), halfedges.end());
+  const auto has = [&](int from, int to) {
+    return std::binary_search(halfedges.begin(), halfedges.end(), std::make_pair(from, to));
+  };
+  std::size_t boundary_edges = 0;
+  for (const auto& [from, to] : halfedges)
+    if (!has(to, from)) ++boundary_edges;
+  for (std::size_t k = 0; k < boundary.size(); ++k) {
+    const int i = boundary[k], j = boundary[(k + 1) % boundary.size()];
+    if (!has(i, j) || has(j, i))
+      throw TextureError(Kind::kInvalidArgument, what + ": boundary vertices " + std::to_string(i) + " -> " +
+                                                     std::to_string(j) +
+                                                     " are not a boundary edge in the faces' direction");
+  }
+  // A disk has one loop: a cycle of its boundary edges without repeats that
+  // is shorter than the loop is impossible, so the counts settle it.
+  if (boundary.size() != boundary_edges)
+    throw TextureError(Kind::kInvalidArgument, what + ": the boundary has " + std::to_string(boundary.size()) +
+                                                   " vertices, the mesh's boundary loop " +
+                                                   std::to_string(boundary_edges));
+}
+
+TextureCoords lscm_checked(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
+                           const std::vector<int>& boundary, int pin_a, int pin_b) {
   const int n = static_cast<int>(V.rows());
   const bool a_on = std::find(boundary.begin(), boundary.end(), pin_a) != boundary.end();
   const bool b_on = std::find(boundary.begin(), boundary.end(), pin_b) != boundary.end();
@@ -25,10 +78,6 @@ TextureCoords lscm(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const F
     throw TextureError(Kind::kInvalidArgument, "lscm: pins " + std::to_string(pin_a) + " and " +
                                                    std::to_string(pin_b) +
                                                    " must be two distinct vertices of the boundary loop");
-  for (int b : boundary)
-    if (b < 0 || b >= n)
-      throw TextureError(Kind::kInvalidArgument, "lscm: boundary vertex " + std::to_string(b) +
-                                                     " is outside [0, " + std::to_string(n) + ")");
 
   // Q = blockdiag(-L, -L) - K over x = [u; v], with 1/2 x^T K x = Area(u, v).
   const SparseMatrix L = geometry::cotan_laplacian(V, F);
@@ -87,12 +136,21 @@ TextureCoords lscm(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const F
   return T;
 }
 
+}  // namespace
+
+TextureCoords lscm(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
+                   const std::vector<int>& boundary, int pin_a, int pin_b) {
+  check_disk_and_loop(V, F, boundary, "lscm");
+  return lscm_checked(V, F, boundary, pin_a, pin_b);
+}
+
 TextureCoords free_boundary_parameterization(const Eigen::Ref<const Vertices>& V,
                                              const Eigen::Ref<const Faces>& F,
                                              const std::vector<int>& boundary) {
   if (boundary.size() < 3)
     throw TextureError(Kind::kInvalidArgument, "free_boundary_parameterization: the boundary loop has " +
                                                    std::to_string(boundary.size()) + " vertices (need >= 3)");
+  check_disk_and_loop(V, F, boundary, "free_boundary_parameterization");
   auto farthest_from = [&](int from) {
     int best = boundary.front();
     double best_d = -1.0;
@@ -107,7 +165,7 @@ TextureCoords free_boundary_parameterization(const Eigen::Ref<const Vertices>& V
   };
   const int pin_a = farthest_from(boundary.front());
   const int pin_b = farthest_from(pin_a);
-  TextureCoords T = lscm(V, F, boundary, pin_a, pin_b);
+  TextureCoords T = lscm_checked(V, F, boundary, pin_a, pin_b);
 
   const Eigen::VectorXd a2 = signed_double_areas(F, T);
   double surface = 0.0;
@@ -123,6 +181,12 @@ TextureCoords free_boundary_parameterization(const Eigen::Ref<const Vertices>& V
   const double scale = std::sqrt(surface / param);
   T.rowwise() -= centroid.transpose();
   T *= scale;
+  // Faces that pass validate_mesh(V, F, 0) can still be too flat for the
+  // solve to mean anything; report that instead of returning NaN.
+  if (!T.allFinite() || !(param > 0.0))
+    throw TextureError(Kind::kInvalidArgument,
+                       "free_boundary_parameterization: the patch is too degenerate to parameterize "
+                       "(non-finite or zero parameter area)");
   return T;
 }
 

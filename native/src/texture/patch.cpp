@@ -95,15 +95,24 @@ Eigen::Vector3d checked_barycentric(const SurfacePoint& point, int num_faces, co
 PatchTopology patch_topology(const Eigen::Ref<const Faces>& F) {
   PatchTopology t;
   t.faces = static_cast<int>(F.rows());
+  geometry::validate_face_array(F);
   if (F.rows() == 0) return t;
-  const int n = F.maxCoeff() + 1;
+  // Vertices renumbered 0 .. n-1 in index order, so that memory follows
+  // the face count and not the largest index.
+  std::vector<int> ids(F.data(), F.data() + F.size());
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  const int n = static_cast<int>(ids.size());
+  const auto local = [&ids](int v) {
+    return static_cast<int>(std::lower_bound(ids.begin(), ids.end(), v) - ids.begin());
+  };
   std::vector<char> used(static_cast<std::size_t>(n), 0);
   UnionFind components(n);
   std::vector<std::pair<int, int>> edges;
   edges.reserve(static_cast<std::size_t>(3 * F.rows()));
   for (Eigen::Index f = 0; f < F.rows(); ++f)
     for (int k = 0; k < 3; ++k) {
-      const int a = F(f, k), b = F(f, (k + 1) % 3);
+      const int a = local(F(f, k)), b = local(F(f, (k + 1) % 3));
       used[a] = 1;
       components.unite(a, b);
       edges.emplace_back(std::min(a, b), std::max(a, b));

@@ -3,7 +3,9 @@
 #include "depict/geometry/laplacian.h"
 
 #include <cmath>
+#include <limits>
 #include <random>
+#include <string>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
@@ -134,10 +136,10 @@ TEST(CotanLaplacian, ChecksIndices) {
 TEST(CotanLaplacian, DegenerateTrianglesStayFinite) {
   Vertices V(4, 3);
   V << 0, 0, 0, 1, 0, 0, 0.5, 1e-300, 0, 0.5, 0, 0;
+  Vertices point = V;
+  point.row(3) = point.row(1) = point.row(0);
   for (const Eigen::RowVector3i& face : {Eigen::RowVector3i(0, 1, 2),    // sliver cap
-                                        Eigen::RowVector3i(0, 1, 3),    // collinear
-                                        Eigen::RowVector3i(0, 0, 1),    // repeated index
-                                        Eigen::RowVector3i(2, 2, 2)}) { // a single point
+                                        Eigen::RowVector3i(0, 1, 3)}) { // collinear
     Faces F(1, 3);
     F.row(0) = face;
     SCOPED_TRACE(::testing::Message() << face);
@@ -146,6 +148,49 @@ TEST(CotanLaplacian, DegenerateTrianglesStayFinite) {
     EXPECT_TRUE(A.allFinite());
     EXPECT_NEAR(A.sum(), surface_area(V, F), 1e-300);
     EXPECT_TRUE(dense(bilaplacian(V, F)).allFinite());
+  }
+  // Three distinct vertices at one point contribute nothing.
+  const Faces F = (Faces(1, 3) << 0, 1, 3).finished();
+  EXPECT_EQ(dense(cotan_laplacian(point, F)).norm(), 0.0);
+  EXPECT_EQ(mixed_voronoi_areas(point, F).norm(), 0.0);
+}
+
+// The audit's cases: a NaN vertex came back as NaN entries, and a face
+// naming one vertex twice was accepted. Both are MeshErrors naming the
+// vertex or the face, from all three functions.
+TEST(CotanLaplacian, NonFiniteVertexIsAMeshErrorNamingIt) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  for (const double bad : {std::numeric_limits<double>::quiet_NaN(), kInf, -kInf}) {
+    Kite k;
+    k.V(2, 1) = bad;
+    for (const auto& call : {+[](const Kite& m) { (void)cotan_laplacian(m.V, m.F); },
+                             +[](const Kite& m) { (void)mixed_voronoi_areas(m.V, m.F); },
+                             +[](const Kite& m) { (void)bilaplacian(m.V, m.F); }}) {
+      try {
+        call(k);
+        ADD_FAILURE() << "no MeshError for a coordinate " << bad;
+      } catch (const MeshError& e) {
+        EXPECT_EQ(e.kind(), MeshError::Kind::kNonFiniteVertex);
+        EXPECT_NE(std::string(e.what()).find("vertex 2 "), std::string::npos) << e.what();
+      }
+    }
+  }
+}
+
+TEST(CotanLaplacian, FaceWithARepeatedVertexIsAMeshErrorNamingIt) {
+  Kite k;
+  k.F.row(1) << 1, 3, 1;
+  for (const auto& call : {+[](const Kite& m) { (void)cotan_laplacian(m.V, m.F); },
+                           +[](const Kite& m) { (void)mixed_voronoi_areas(m.V, m.F); },
+                           +[](const Kite& m) { (void)bilaplacian(m.V, m.F); }}) {
+    try {
+      call(k);
+      ADD_FAILURE() << "no MeshError for face (1, 3, 1)";
+    } catch (const MeshError& e) {
+      EXPECT_EQ(e.kind(), MeshError::Kind::kDegenerateFace);
+      EXPECT_NE(std::string(e.what()).find("face 1 "), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("vertex 1 is repeated"), std::string::npos) << e.what();
+    }
   }
 }
 

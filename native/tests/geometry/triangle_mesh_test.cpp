@@ -220,6 +220,57 @@ TEST(ValidateFaceIndices, ChecksOnlyCountsAndRange) {
   EXPECT_THROW(validate_face_indices(Vertices(0, 3), F), MeshError);
 }
 
+// The first failing check's MeshError, or nullopt-like empty kind.
+template <typename Call>
+MeshError caught(Call call) {
+  try {
+    call();
+  } catch (const MeshError& e) {
+    return e;
+  }
+  ADD_FAILURE() << "no MeshError thrown";
+  return MeshError(Kind::kEmpty, "");
+}
+
+TEST(ValidateTriangleSoup, ChecksIndicesFinitenessAndRepeatsButNotManifoldness) {
+  // A fin (an edge in three faces) and a zero-area face pass: the
+  // per-triangle functions handle them.
+  Vertices V(5, 3);
+  V << 0, 0, 0, 1, 0, 0, 0.5, 1, 0, 0.5, -1, 0, 2, 0, 0;
+  Faces F(3, 3);
+  F << 0, 1, 2, 1, 0, 3, 0, 1, 4;
+  EXPECT_NO_THROW(validate_triangle_soup(V, F));
+  Vertices nan = V;
+  nan(3, 2) = std::numeric_limits<double>::quiet_NaN();
+  MeshError e = caught([&] { validate_triangle_soup(nan, F); });
+  EXPECT_EQ(e.kind(), Kind::kNonFiniteVertex);
+  EXPECT_THAT(e.what(), HasSubstr("vertex 3 has a non-finite coordinate"));
+  Faces repeated = F;
+  repeated.row(2) << 4, 0, 4;
+  e = caught([&] { validate_triangle_soup(V, repeated); });
+  EXPECT_EQ(e.kind(), Kind::kDegenerateFace);
+  EXPECT_THAT(e.what(), HasSubstr("face 2 is degenerate: vertex 4 is repeated"));
+  Faces out = F;
+  out(0, 1) = 5;
+  EXPECT_EQ(caught([&] { validate_triangle_soup(V, out); }).kind(), Kind::kIndexOutOfRange);
+  EXPECT_EQ(caught([&] { validate_triangle_soup(V, Faces(0, 3)); }).kind(), Kind::kEmpty);
+}
+
+TEST(ValidateFaceArray, NegativeIndicesAndRepeatsNameTheFace) {
+  Faces F(3, 3);
+  F << 0, 1, 2, 2, 1, std::numeric_limits<int>::max(), 4, 5, 6;
+  EXPECT_NO_THROW(validate_face_array(F));
+  EXPECT_NO_THROW(validate_face_array(Faces(0, 3)));
+  F(2, 1) = -7;
+  MeshError e = caught([&] { validate_face_array(F); });
+  EXPECT_EQ(e.kind(), Kind::kIndexOutOfRange);
+  EXPECT_THAT(e.what(), HasSubstr("face 2 references vertex -7, a negative index"));
+  F(2, 1) = 4;
+  e = caught([&] { validate_face_array(F); });
+  EXPECT_EQ(e.kind(), Kind::kDegenerateFace);
+  EXPECT_THAT(e.what(), HasSubstr("face 2 is degenerate: vertex 4 is repeated"));
+}
+
 // --- TriangleMesh accessors -------------------------------------------------
 
 TEST(TriangleMesh, CountsAndEdgesOfSquare) {

@@ -10,6 +10,7 @@
 #include <functional>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 
 #include <Eigen/Geometry>
 
@@ -767,6 +768,37 @@ TEST(ShadingEditor, RejectsNonManifoldMeshes) {
   Faces F(3, 3);
   F << 0, 1, 2, 1, 0, 3, 0, 1, 4;  // edge 0-1 in three faces
   EXPECT_THROW(ShadingEditor(V, F), geometry::MeshError);
+}
+
+// The audit's case: a NaN vertex or an out-of-range index reached the
+// caller as the picking tree's plain error, naming no vertex. It is the
+// MeshError of validate_mesh, naming the vertex or face, from the
+// constructor and from set_mesh alike.
+TEST(ShadingEditor, BadVerticesAndIndicesAreMeshErrorsNamingThem) {
+  FlatPatch s;
+  Vertices nan = s.mesh.V;
+  nan(7, 1) = std::nan("");
+  Faces out = s.mesh.F;
+  out(3, 2) = static_cast<int>(s.mesh.V.rows());
+  ShadingEditor editor(s.mesh.V, s.mesh.F);
+  for (int use_set_mesh = 0; use_set_mesh < 2; ++use_set_mesh) {
+    for (const auto& [V, F, kind, names] :
+         {std::make_tuple(nan, s.mesh.F, geometry::MeshError::Kind::kNonFiniteVertex, std::string("vertex 7 ")),
+          std::make_tuple(s.mesh.V, out, geometry::MeshError::Kind::kIndexOutOfRange, std::string("face 3 "))}) {
+      try {
+        if (use_set_mesh) {
+          editor.set_mesh(V, F);
+        } else {
+          ShadingEditor bad(V, F);
+        }
+        ADD_FAILURE() << "no MeshError, expected one naming " << names;
+      } catch (const geometry::MeshError& e) {
+        EXPECT_EQ(e.kind(), kind) << e.what();
+        EXPECT_NE(std::string(e.what()).find(names), std::string::npos) << e.what();
+      }
+    }
+  }
+  EXPECT_EQ(editor.vertices(), s.mesh.V);
 }
 
 TEST(ShadingEditor, ResolvingTheLastStrokeMatchesApplyingItAfresh) {

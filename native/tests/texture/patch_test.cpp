@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <string>
 
 #include "depict/texture/errors.h"
 #include "texture/texture_fixtures.h"
@@ -47,6 +49,43 @@ TEST(PatchTopology, DiskAnnulusAndClosed) {
   EXPECT_EQ(annulus.boundary_loops, 2);
   EXPECT_EQ(annulus.euler_characteristic(), 0);
   EXPECT_FALSE(annulus.is_disk());
+}
+
+// The audit's crash: a negative vertex index wrote outside patch_topology's
+// per-vertex arrays (a segfault or "double free or corruption"). It is a
+// MeshError naming the face and the index.
+TEST(PatchTopology, NegativeIndexIsAMeshErrorNamingTheFace) {
+  for (const int bad : {-1, -2, std::numeric_limits<int>::min()}) {
+    geometry::MeshData disk = testing::flat_grid(3);
+    disk.F(5, 2) = bad;
+    try {
+      (void)patch_topology(disk.F);
+      ADD_FAILURE() << "no MeshError for index " << bad;
+    } catch (const geometry::MeshError& e) {
+      EXPECT_EQ(e.kind(), geometry::MeshError::Kind::kIndexOutOfRange);
+      EXPECT_NE(std::string(e.what()).find("face 5 references vertex " + std::to_string(bad)), std::string::npos)
+          << e.what();
+    }
+  }
+  geometry::MeshData disk = testing::flat_grid(3);
+  disk.F(4, 0) = disk.F(4, 1);
+  EXPECT_THROW((void)patch_topology(disk.F), geometry::MeshError);
+}
+
+// Memory follows the faces, not the largest index: the counts of a disk
+// whose vertex ids are spread up to INT_MAX are those of the same disk.
+TEST(PatchTopology, HugeIndicesCountLikeContiguousOnes) {
+  const geometry::MeshData disk = testing::flat_grid(3);
+  const int top = disk.F.maxCoeff();
+  Faces spread = disk.F;
+  for (Eigen::Index i = 0; i < spread.size(); ++i)
+    if (spread.data()[i] == top) spread.data()[i] = std::numeric_limits<int>::max();
+  const PatchTopology a = patch_topology(disk.F), b = patch_topology(spread);
+  EXPECT_EQ(b.vertices, a.vertices);
+  EXPECT_EQ(b.edges, a.edges);
+  EXPECT_EQ(b.components, 1);
+  EXPECT_EQ(b.boundary_loops, 1);
+  EXPECT_TRUE(b.is_disk());
 }
 
 TEST(ExtractPatch, LocalIndicesAndBoundary) {

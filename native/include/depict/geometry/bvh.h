@@ -77,14 +77,16 @@ class TriangleBvh {
 
   // Builds the tree over all faces of (V, F). Degenerate (zero-area) faces
   // are allowed; rays never hit them, closest_point handles them as
-  // segments. Throws std::invalid_argument if some F(f, k) is outside
-  // [0, #V) or V has a non-finite entry.
+  // segments. Throws MeshError (triangle_mesh.h, a std::invalid_argument)
+  // naming the face if some F(f, k) is outside [0, #V), or the vertex if V
+  // has a non-finite entry.
   TriangleBvh(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F);
 
   // Takes new positions for the same vertices (same #V, same F as at
   // construction), then recomputes every box bottom-up in O(#F) without
   // changing the tree. Throws std::invalid_argument if V.rows() differs from
-  // the #V given at construction or V has a non-finite entry.
+  // the #V given at construction, MeshError naming the vertex if V has a
+  // non-finite entry.
   void refit(const Eigen::Ref<const Vertices>& V);
 
   // Closest hit of the ray origin + t * direction with t in [t_min, t_max],

@@ -5,9 +5,11 @@
 //   V  #V by 3 vertex positions (float64)
 //   F  #F by 3 vertex indices, counter-clockwise seen from outside (int32)
 // They do not require a manifold mesh: every triangle contributes on its
-// own. They do require 0 <= F(f, k) < #V and throw MeshError otherwise (and
-// for an empty V or F). Call validate_mesh() (triangle_mesh.h) first to get
-// the full set of checks. Loose vertices (referenced by no face) are
+// own. They do require 0 <= F(f, k) < #V, finite coordinates and faces of
+// three distinct vertices, and throw MeshError naming the vertex or face
+// otherwise (and for an empty V or F): validate_triangle_soup()
+// (triangle_mesh.h), O(#V + #F). Call validate_mesh() first to get the
+// full set of checks. Loose vertices (referenced by no face) are
 // allowed: their rows and columns of L are zero and their area is 0.
 #pragma once
 

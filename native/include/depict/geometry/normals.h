@@ -3,8 +3,9 @@
 //   V  #V by 3 vertex positions (float64)
 //   F  #F by 3 vertex indices (int32), counter-clockwise seen from outside
 //
-// Both throw MeshError if V or F is empty or an index is out of range
-// (validate_face_indices, triangle_mesh.h); neither needs a manifold mesh.
+// Both throw MeshError if V or F is empty, an index is out of range, a
+// coordinate is NaN or inf or a face repeats a vertex
+// (validate_triangle_soup, triangle_mesh.h); neither needs a manifold mesh.
 #pragma once
 
 #include "depict/geometry/types.h"

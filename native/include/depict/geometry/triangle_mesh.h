@@ -69,6 +69,22 @@ void validate_mesh(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const F
 // needs to stay memory-safe; O(#F).
 void validate_face_indices(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F);
 
+// Steps 1 to 3 of validate_mesh() and the combinatorial half of step 4 (no
+// face repeats a vertex): what the per-triangle functions (laplacian.h,
+// normals.h) need for a finite result of the documented meaning. Faces of
+// (nearly) zero area, non-manifold edges and bowties pass. O(#V + #F).
+void validate_triangle_soup(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F);
+
+// Step 3 of validate_mesh() alone: throws MeshError (kNonFiniteVertex)
+// naming the first vertex with a NaN or inf coordinate. O(#V).
+void validate_finite_vertices(const Eigen::Ref<const Vertices>& V);
+
+// A face array without its vertices (patch_topology() in texture/patch.h):
+// throws MeshError naming the face unless every F(f, k) >= 0
+// (kIndexOutOfRange) and no face repeats a vertex (kDegenerateFace). An
+// empty F passes. O(#F).
+void validate_face_array(const Eigen::Ref<const Faces>& F);
+
 // An immutable triangle mesh that passed validate_mesh(), with its
 // connectivity in an OpenMesh halfedge structure (kept in the .cpp so that
 // includers do not compile OpenMesh). Vertex and face indices are the rows

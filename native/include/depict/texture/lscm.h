@@ -28,16 +28,22 @@
 namespace depict::texture {
 
 // LSCM with vertex pin_a at (0, 0) and pin_b at (|V_b - V_a|, 0). Both must
-// be distinct vertices of the boundary loop. Throws TextureError
-// (kInvalidArgument) for bad pins, and solver::FactorizationError if the
-// system is singular (a degenerate patch).
+// be distinct vertices of the boundary loop. Checks its input first, in
+// O(#V + #F log #F): geometry::MeshError unless validate_mesh(V, F, 0)
+// passes; TextureError kNotADisk unless (V, F) is one disk with every
+// vertex on a face; kInvalidArgument unless `boundary` is its whole
+// boundary loop in the faces' direction (any start), and for bad pins.
+// Throws solver::FactorizationError if the system is singular (a
+// degenerate patch).
 TextureCoords lscm(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
                    const std::vector<int>& boundary, int pin_a, int pin_b);
 
 // LSCM with two far-apart boundary pins (the farthest boundary vertex from
 // boundary[0], then the farthest from that one), translated to the origin
 // at the area centroid and scaled so that the total parameter area equals
-// the surface area: coordinates are in mesh units. Throws like lscm().
+// the surface area: coordinates are in mesh units. Throws like lscm(), and
+// TextureError kInvalidArgument instead of returning non-finite
+// coordinates for a patch too flat to parameterize.
 TextureCoords free_boundary_parameterization(const Eigen::Ref<const Vertices>& V,
                                              const Eigen::Ref<const Faces>& F,
                                              const std::vector<int>& boundary);

@@ -47,8 +47,12 @@ struct PatchTopology {
 };
 
 // Topology of an arbitrary face array (#F by 3, indices >= 0); vertices
-// are those that some face references. Assumes edge-manifold input (every
-// edge in <= 2 faces), as every mesh accepted by TriangleMesh is.
+// are those that some face references, so indices need not be contiguous
+// and memory is O(#F) whatever the largest index. Throws
+// geometry::MeshError naming the face for a negative index or a face that
+// repeats a vertex (validate_face_array). Assumes edge-manifold input
+// (every edge in <= 2 faces), as every mesh accepted by TriangleMesh is;
+// other input gets counts, not an error. O(#F log #F).
 PatchTopology patch_topology(const Eigen::Ref<const Faces>& F);
 
 // The patch made of the given mesh faces (any order, duplicates allowed).
