@@ -283,3 +283,18 @@ def test_annotate_click_on_a_handle_is_no_undo_step(addon, annotated):
     assert tool.DEPICT_OT_annotate_stroke._finish(op, bpy.context) == {'CANCELLED'}
     op._moved = True
     assert tool.DEPICT_OT_annotate_stroke._finish(op, bpy.context) == {'FINISHED'}
+
+
+@pytest.mark.parametrize("a, b, pivot, aspect", [
+    (complex(0.0, 2.0), complex(0.1, -0.3), (0.5, 0.5), 1.0),
+    (complex(0.8, -0.3), complex(-0.4, 0.2), (0.42, 0.61), 2.0),
+    (complex(1.0, 0.0), complex(0.05, 0.02), (0.3, 0.7), 0.5),
+])
+def test_place_tool_result_as_transform_texture_properties(addon, a, b, pivot, aspect):
+    """The Place tool hands its similarity to depict.transform_texture (registered, F9 edits it):
+    that operator's motion from the handed properties is the same similarity."""
+    arrays = addon.texture.arrays
+    S = arrays.Similarity(a, b)
+    args = addon.texture.tools.operators.transform_arguments(S, pivot, aspect)
+    T = arrays.image_motion(args["translate"], args["rotate"], args["scale"], args["pivot"], aspect)
+    assert T.a == pytest.approx(S.a, abs=1e-12) and T.b == pytest.approx(S.b, abs=1e-12)

@@ -14,7 +14,8 @@ hits, independently of Depict's picking):
      texture feature moved there); one pin. Ctrl+Z removes it, the UVs are
      back. A drag cancelled with Esc changes nothing.
   2. Two drags make two pins; a click on the first selects it, X removes
-     it and leaves the second.
+     it and leaves the second. A click that selects a pin is no undo step:
+     after a drag and a selecting click, one Ctrl+Z undoes the drag.
   3. F resizes the radius widget (Esc restores it, a click confirms).
      With it, a drag leaves the texture outside the circle where it was;
      Ctrl+Z takes the pin and its ring away.
@@ -27,7 +28,8 @@ hits, independently of Depict's picking):
      Ctrl held before a press it is drawn in the inverted brush's colour.
   5. Place (spare key F13): move the mouse, click: the feature under the
      start pixel is under the end pixel. Then R, 90, S, 2, Enter: the
-     texture turned a quarter turn and doubled.
+     texture turned a quarter turn and doubled, and the redo stack's last
+     operator is depict.transform_texture with that rotation and scale.
   6. Blend toolbar tool: a drag lowers the mask's alpha under the stroke,
      and not far from it; Ctrl+Z gives it back.
   7. Invoked in the Properties editor, every tool is cancelled (with a
@@ -37,7 +39,7 @@ Screenshots in --out: texture_tool_before.png, texture_tool_dragging.png,
 texture_tool_deform.png, texture_tool_pins.png, texture_tool_radius.png,
 texture_tool_hover_radius.png, texture_tool_glue.png, texture_tool_hover_glue.png,
 texture_tool_hover_blend.png,
-texture_tool_place.png, texture_tool_blend.png.
+texture_tool_place.png, texture_tool_place_redo.png, texture_tool_blend.png.
 """
 
 import os
@@ -285,6 +287,19 @@ def scenario():
           "X removes the selected pin and leaves the other")
     check(MESH_NAME in bpy.data.objects, "X in the Deform tool does not delete the object")
 
+    phase("a click that selects a pin is no undo step: one Ctrl+Z undoes the last drag")
+    yield from mouse.drag(press, first_end)
+    yield SETTLE
+    check(len(layer().pins) == 2 and layer().active_pin == 1, "a third drag: two pins, the new one selected")
+    yield from mouse.move_to(second_end)
+    yield from mouse.press('LEFTMOUSE')
+    yield SETTLE
+    check(layer().active_pin == 0, "a click selects the other pin")
+    yield from mouse.press('Z', ctrl=True)
+    yield SETTLE
+    check(len(layer().pins) == 1 and tuple(layer().pins[0].texture_point) == second_point,
+          "one Ctrl+Z after the selecting click undoes the drag before it")
+
     phase("F: the radius widget")
     radius = layer().radius
     yield from mouse.move_to(centre)
@@ -412,6 +427,15 @@ def scenario():
     expected = 0.5 * np.array([d_before[1], -d_before[0]])
     check(uv_distance(d_after, expected) < 1e-4,
           f"R 90, S 2: UV differences turned by -90 degrees and halved ({tuple(d_after)} vs {tuple(expected)})")
+    operators = bpy.context.window_manager.operators
+    check(len(operators) and operators[-1].bl_idname == "DEPICT_OT_transform_texture",
+          "Place ends as Transform Texture, the redo stack's last operator (F9 edits it)")
+    placed = operators[-1].properties
+    check(abs(placed.rotate - np.pi / 2) < 1e-4 and abs(placed.scale - 2.0) < 1e-4,
+          f"with the typed rotation and scale ({placed.rotate:.4f}, {placed.scale:.4f})")
+    area, _region, _ = largest_view3d()
+    check(any(r.type == 'HUD' for r in area.regions), "and its Adjust Last Operation panel")
+    screenshot("texture_tool_place_redo.png")
 
     phase("Blend tool: the airbrush lowers alpha under the stroke")
     set_tool("depict.texture_blend_tool")

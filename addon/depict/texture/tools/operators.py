@@ -9,7 +9,8 @@ session API (texture/session.py, "API for tools"):
   depict.texture_radius   F: the radius widget / brush radius, like Blender's radial control
 
 Each one is one undo step when it finishes (one commit); a click that only
-selects a pin is none; Esc or right click restores the texture as it was
+selects a pin is none, and Place hands its result to depict.transform_texture
+(registered: F9 edits it); Esc or right click restores the texture as it was
 before it started (session.revert()).
 The toolbar tools (workspace.py) start them on a left-button press.
 """
@@ -22,6 +23,7 @@ from bpy.props import EnumProperty
 
 from ... import native
 from ...utils import context as context_checks
+from ...utils import redo
 from .. import arrays, picking
 from .. import session as ts
 from . import draw, motion
@@ -312,15 +314,35 @@ class DEPICT_OT_texture_place(TextureModal, bpy.types.Operator):
         return {'RUNNING_MODAL'}
 
     def _confirm(self, context):
+        """The placement is applied by depict.transform_texture as a registered call in this viewport
+        (the next turn of the event loop): it is then the redo stack's last operator, and F9 and
+        Adjust Last Operation edit its translation, rotation and scale as for G, R and S on objects.
+        This operator only previewed: it ends CANCELLED, with no undo step of its own."""
         if not self._changed:
             return self._end(context, commit=False)
-        self._session.apply_similarity(self._similarity())
-        return self._end(context, commit=True)
+        args = transform_arguments(self._similarity(), self._pivot_uv, self._session.aspect)
+        layers = self._obj.data.depict_texture.layers
+        args["layer"] = next(i for i, layer in enumerate(layers) if layer.uid == self.layer.uid)
+        self._end(context, commit=False)
+        redo.hand_over("depict.transform_texture", args, redo.caller(context.window, self._area, self._region))
+        return {'CANCELLED'}
 
     def draw_pixels(self):
         draw.circles([self._pivot_xy], 6.0, draw.RADIUS_COLOR, 2)
         if self._motion.mode != 'TRANSLATE':
             draw.polyline([self._pivot_xy, self._cursor], draw.BRUSH_COLOR)
+
+
+def transform_arguments(S, pivot_uv, aspect):
+    """depict.transform_texture's translate, rotate, scale and pivot for the coordinate change S
+    (image units) of a placement: that operator applies arrays.image_motion(...), which is S."""
+    M = S.inverse()  # the motion of the image on the surface: z -> a (z - p) + p + offset
+    p = arrays.to_image_units(np.asarray(pivot_uv, dtype=np.float64), aspect)[0]
+    pivot = complex(p[0], p[1])
+    offset = M.b - pivot + M.a * pivot
+    translate = arrays.from_image_units(np.array([[offset.real, offset.imag]]), aspect)[0]
+    return {"translate": (float(translate[0]), float(translate[1])), "rotate": float(math.atan2(M.a.imag, M.a.real)),
+            "scale": float(abs(M.a)), "pivot": (float(pivot_uv[0]), float(pivot_uv[1]))}
 
 
 # ---------------------------------------------------------------- Deform
