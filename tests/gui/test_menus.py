@@ -15,10 +15,11 @@ add-on, Xvfb). On the startup cube:
   3. Redo with another height, as the panel does when a value changes: one
      texture, the new height.
   4. One Ctrl+Z removes the texture: the hand-over added no undo step.
-  5. Right click in the Deform Texture tool opens the Depict Texture menu.
+  5. A hand-over that fails (a missing image) shows its message in a popup.
+  6. Right click in the Deform Texture tool opens the Depict Texture menu.
 
 Screenshots in --out: menus_search.png, menus_redo_panel.png, menus_f9.png,
-menus_texture_context.png. Exit 0 on success, 1 on the first failed check,
+menus_refused.png, menus_texture_context.png. Exit 0 on success, 1 on the first failed check,
 2 from the watchdog.
 """
 
@@ -147,6 +148,18 @@ def scenario():
     yield from mouse.press('Z', ctrl=True, shift=True)
     yield SETTLE
     check(len(layers()) == 1, "Ctrl+Shift+Z brings it back")
+
+    phase("a refused hand-over shows its message")
+    import depict
+    area, region, _ = harness.largest_view3d()
+    before = last_operator()
+    depict.utils.redo.hand_over("depict.add_texture", {"filepath": "/nonexistent/picture.png"},
+                                depict.utils.redo.caller(window(), area, region))
+    yield SETTLE
+    check(len(layers()) == 1 and last_operator() == before, "a missing image changes nothing")
+    screenshot("menus_refused.png")
+    yield from mouse.move_to((region.width / 2 + 300, region.height / 2 - 200), steps=6)  # off the popup
+    yield SETTLE
 
     phase("right click in the Deform Texture tool: the Depict Texture menu")
     harness.set_tool("depict.texture_deform_tool")

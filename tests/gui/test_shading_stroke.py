@@ -17,7 +17,8 @@ Scenario:
      are not.
   3. Ctrl+Z: the mesh and the stroke list are back as they were.
   4. Start again, drag, Esc (cancels the stroke being drawn), Esc (leaves):
-     nothing changed. F resizes the brush; Esc restores the width.
+     nothing changed. F resizes the brush; Esc restores the width. Two
+     strokes in one session, Esc: two Ctrl+Z undo one stroke each.
   5. The Shading Stroke toolbar tool: one drag applies one stroke, as
      depict.shading_stroke, the redo stack's last operator (its Adjust Last
      Operation panel; F9); a redo with a wider brush; Ctrl+Z.
@@ -195,6 +196,9 @@ def scenario():
     yield SETTLE
     state = obj.depict_shading
     check(len(state.strokes) == 1, f"one stroke in the list ({len(state.strokes)})")
+    operators = bpy.context.window_manager.operators
+    check(len(operators) and operators[-1].bl_idname == "DEPICT_OT_shading_draw",
+          "the session is the redo stack's last operator (F9 does not reach the one before it)")
     check(len(sessions) == 1, f"live preview and apply share one native session ({len(sessions)} opened)")
     check(len(obj.data.vertices) >= len(V0) and not np.array_equal(positions(obj.data)[:len(V0)], V0),
           "the mesh changed")
@@ -241,6 +245,31 @@ def scenario():
     yield SETTLE
     check(len(obj.depict_shading.strokes) == 0 and np.array_equal(positions(obj.data), V0),
           "a cancelled stroke changes nothing")
+
+    phase("two strokes in one session: two undo steps, Esc leaves")
+    width = settings.width
+    yield from mouse.move_to(line[0], steps=2)
+    yield from mouse.press(START_KEY)
+    for stroke in (line[::2], line[1::2]):
+        yield from draw_stroke(mouse, stroke)
+        yield SETTLE
+    yield from mouse.press('ESC')
+    yield SETTLE
+    check(len(obj.depict_shading.strokes) == 2, "two strokes applied")
+    check(bpy.context.window_manager.operators[-1].bl_idname == "DEPICT_OT_shading_draw",
+          "a session left with Esc is the redo stack's last operator too")
+    yield from mouse.press('Z', ctrl=True)
+    yield SETTLE
+    obj = bpy.data.objects["Patch"]
+    check(len(obj.depict_shading.strokes) == 1, "one Ctrl+Z undoes the second stroke")
+    yield from mouse.press('Z', ctrl=True)
+    yield SETTLE
+    obj = bpy.data.objects["Patch"]
+    check(len(obj.depict_shading.strokes) == 0 and np.array_equal(positions(obj.data), V0),
+          "the next undoes the first")
+    settings = bpy.context.scene.depict_shading
+    settings.width = width  # undo went back past the brush settings made after the scene's first step
+    yield SETTLE
 
     phase("the toolbar tool: drag once")
     with override():

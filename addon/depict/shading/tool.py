@@ -7,7 +7,8 @@ drawn, the stroke is solved without refinement about ten times a second and
 the display shows that result (Live Preview); on release it
 is applied with the brush settings of the Depict > Shading > Brush panel
 (pen pressure scales the width when "Pressure Width" is on), added to the
-stroke list and pushed as its own undo step. F resizes the brush as in
+stroke list and is its own undo step (pushed when the next stroke starts,
+the last one's when the tool ends, as this operator's). F resizes the brush as in
 Blender's paint modes (move, then click or press F again; Esc/right click
 restores). 1 / 2 / 3 pick the shading, silhouette or highlight-motion brush.
 Esc or right click cancels the stroke being drawn; when no stroke is being
@@ -44,8 +45,10 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
 
     bl_idname = "depict.shading_draw"
     bl_label = "Draw Shading Strokes"
-    # Every applied stroke pushes its own undo step (see _apply).
-    bl_options = {'REGISTER'}
+    # Every applied stroke is its own undo step: each one's step is pushed when the next stroke
+    # starts, the last one's as this operator's when the session ends (FINISHED), so the redo
+    # stack ends with this operator, not with the one run before the session (F9).
+    bl_options = {'REGISTER', 'UNDO'}
 
     single: BoolProperty(
         name="Single Stroke", options={'SKIP_SAVE', 'HIDDEN'},
@@ -78,6 +81,7 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
         self._resize = None  # (anchor, width before) while F resizes
         self._cursor = self._region_co(event)
         self._applied = 0
+        self._unpushed = False  # an applied stroke whose undo step is not pushed yet
         self._handler = bpy.types.SpaceView3D.draw_handler_add(_draw_overlay, (self,), 'WINDOW', 'POST_PIXEL')
         display._force_on += 1
         context.window_manager.modal_handler_add(self)
@@ -167,10 +171,10 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
                 self._region.tag_redraw()
                 return {'RUNNING_MODAL'}
             self._finish(context)
-            return {'CANCELLED'}
+            return {'FINISHED'} if self._unpushed else {'CANCELLED'}
         if event.type in {'RET', 'NUMPAD_ENTER', 'SPACE'} and not self._drawing:
             self._finish(context)
-            return {'FINISHED'} if self._applied else {'CANCELLED'}
+            return {'FINISHED'} if self._unpushed else {'CANCELLED'}
         if event.type == 'F' and not self._drawing:
             anchor = (self._cursor[0] - settings.width / 2.0, self._cursor[1])
             self._resize = (anchor, settings.width)
@@ -232,6 +236,9 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
         if self.single:
             self._hand_over(context, settings, points)
             return
+        if self._unpushed:
+            bpy.ops.ed.undo_push(message="Shading Stroke")  # the previous stroke's step
+            self._unpushed = False
         view = views.region_view(self._region, self._rv3d)
         core = native.load()
         obj = context.active_object
@@ -244,7 +251,7 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
             self._hints(context, f"Shading strokes: not applied: {failure}")
             return
         self._applied += 1
-        bpy.ops.ed.undo_push(message="Shading Stroke")
+        self._unpushed = True
         self.report({'INFO'}, f"Shading stroke on '{obj.name}': {outcome.summary()}" + (f" ({note})" if note else ""))
         self._hints(context)
         display.tag_redraw(context)

@@ -91,9 +91,35 @@ def call_registered(idname, args, caller=None):
     try:
         with bpy.context.temp_override(**context):
             return operator('EXEC_DEFAULT', True, **args)
-    except RuntimeError as error:  # the operator's ERROR report, already shown by Blender
-        print(f"Depict: {idname}: {error}")
+    except RuntimeError as error:
+        # A call from Python keeps the operator's reports to itself (they become this exception):
+        # show the refusal where the user is, as Blender does for an operator's error.
+        show_problem(operator.get_rna_type().name, str(error), context.get("window"))
         return {'CANCELLED'}
+
+
+def show_problem(title, message, window):
+    """A popup with the message of a failed call (Blender's 'Error: ...' prefixes dropped) in
+    ``window``; printed as well (in the background there is no window)."""
+    import textwrap
+
+    lines = []
+    for line in message.splitlines():
+        line = line.strip()
+        for prefix in ("Error: ", "Warning: "):
+            if line.startswith(prefix):
+                line = line[len(prefix):]
+        lines += textwrap.wrap(line, 80)
+    print(f"Depict: {title}: " + " ".join(lines))
+    if window is None or bpy.app.background or not lines:
+        return
+
+    def draw(menu, _context):
+        for line in lines:
+            menu.layout.label(text=line)
+
+    with bpy.context.temp_override(window=window):
+        bpy.context.window_manager.popup_menu(draw, title=title, icon='ERROR')
 
 
 TWIN_SUFFIX = "_file"
