@@ -28,7 +28,9 @@ Scenario:
      handle, a click on the last cylinder's spine and Enter add a same-tilt
      annotation (the cylinder tilts). A right click on a spine opens the
      context menu for that cross-section.
-  9. Ctrl+Z nine times: the same tilt, the cross-section, the last cylinder, the connection, the
+  9. A click on the arm's tilt handle makes the arm active; it is no undo
+     step, so:
+ 10. Ctrl+Z nine times: the same tilt, the cross-section, the last cylinder, the connection, the
      body, the head ellipsoid, the over-sketch, the tilt, then the cylinder are undone.
 
 Screenshots in --out: annotate_spine.png (after drawing), annotate_tilt.png
@@ -308,6 +310,16 @@ def scenario():
     screenshot("annotate_context_menu.png")
     yield from mouse.press('ESC')
     yield SETTLE
+
+    phase("a click on a handle makes its primitive active and is no undo step")
+    check(settings().active_primitive == 3, "the last cylinder is the active primitive")
+    tilt_handle = next(pos for kind, i, _s, pos in handle_api.positions(an, primitive(0)) if kind == "TILT" and i == 0)
+    before_click = primitive(0)
+    yield from mouse.move_to(to_region(tilt_handle))
+    yield from mouse.press('LEFTMOUSE')
+    yield SETTLE
+    check(settings().active_primitive == 0 and primitive(0) == before_click,
+          "a click on the arm's tilt handle makes the arm active and changes nothing")
 
     phase("undo: Ctrl+Z")
     yield from mouse.move_to(to_region(pixel_to_world(330, 40)))
