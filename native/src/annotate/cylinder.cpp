@@ -212,14 +212,29 @@ void validate_cylinder(const CylinderSpec& spec) {
   require_simple_spine(P, "cylinder");
 }
 
+namespace {
+
+template <typename Handle, typename Value>
+void require_finite_handles(const std::vector<Handle>& handles, double t, Value value, const char* what) {
+  if (!std::isfinite(t)) invalid(std::string(what) + ": non-finite t");
+  for (const Handle& h : handles) {
+    if (!std::isfinite(h.t) || !std::isfinite(value(h))) invalid(std::string(what) + ": non-finite handle");
+  }
+}
+
+}  // namespace
+
 double cylinder_scale_at(const CylinderSpec& spec, double t) {
   if (spec.scale_handles.empty()) invalid("cylinder: at least one scale handle is needed");
+  require_finite_handles(spec.scale_handles, t, [](const ScaleHandle& h) { return h.scale; }, "cylinder_scale_at");
   std::vector<double> ts, vs;
   sorted_values(spec.scale_handles, [](const ScaleHandle& h) { return h.scale; }, ts, vs);
   return detail::monotone_cubic(ts, vs, t);
 }
 
 double cylinder_director_angle_at(const CylinderSpec& spec, double t) {
+  require_finite_handles(spec.director_handles, t, [](const DirectorHandle& h) { return h.angle; },
+                         "cylinder_director_angle_at");
   if (spec.director_handles.empty()) return 0.0;
   std::vector<double> ts, vs;
   sorted_values(spec.director_handles, [](const DirectorHandle& h) { return h.angle; }, ts, vs);
@@ -325,12 +340,41 @@ GeneralizedCylinder solve_cylinder(const CylinderSpec& spec) {
 
 // ---- queries
 
+void validate_solved_cylinder(const GeneralizedCylinder& gc) {
+  const Eigen::Index n = gc.spine.rows();
+  if (n < 2 || gc.t.size() != n || gc.scale.size() != n || gc.tilt.size() != n || gc.director_angle.size() != n ||
+      gc.tangent.rows() != n || gc.director.rows() != n || gc.binormal.rows() != n) {
+    invalid("cylinder: not solved (use solve_cylinder): " + std::to_string(n) +
+            " spine samples and per-sample arrays of other lengths");
+  }
+  if (!gc.spine.allFinite() || !gc.t.allFinite() || !gc.scale.allFinite() || !gc.tilt.allFinite() ||
+      !gc.director_angle.allFinite() || !gc.tangent.allFinite() || !gc.director.allFinite() ||
+      !gc.binormal.allFinite() || !std::isfinite(gc.cap_start) || !std::isfinite(gc.cap_end)) {
+    invalid("cylinder: non-finite sample values");
+  }
+  if (!(gc.scale.minCoeff() > 0.0)) invalid("cylinder: scale must be > 0 at every sample");
+  if (!(gc.t(0) >= 0.0) || !(gc.t(n - 1) <= 1.0) || !(gc.t(n - 1) > gc.t(0))) {
+    invalid("cylinder: sample t must rise from 0 to 1");
+  }
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (i > 0 && gc.t(i) < gc.t(i - 1)) invalid("cylinder: sample t must be non-decreasing");
+    if (std::abs(gc.tangent.row(i).norm() - 1.0) > 1e-6 || std::abs(gc.director.row(i).norm() - 1.0) > 1e-6) {
+      invalid("cylinder: tangents and directors must have unit length (sample " + std::to_string(i) + ")");
+    }
+  }
+  if (gc.cap_start < 0.0 || gc.cap_end < 0.0) invalid("cylinder: end-cap protrusions must be >= 0");
+  for (const SectionKey& k : gc.sections) {
+    if (!(k.t >= 0.0 && k.t <= 1.0)) invalid("cylinder: cross-section t must be in [0, 1]");
+    validate_cross_section(k.shape);
+  }
+}
+
 namespace {
 
 // Fractional sample position of t: (segment, weight).
 std::pair<Eigen::Index, double> locate(const GeneralizedCylinder& gc, double t) {
+  validate_solved_cylinder(gc);
   const Eigen::Index n = gc.t.size();
-  if (n < 2) invalid("cylinder: not solved (fewer than 2 samples)");
   if (!std::isfinite(t)) invalid("cylinder: non-finite t");
   t = std::clamp(t, 0.0, 1.0);
   Eigen::Index k = 0;
@@ -352,12 +396,14 @@ Vector3d cylinder_spine_point(const GeneralizedCylinder& gc, double t) {
 }
 
 double cylinder_spine_length(const GeneralizedCylinder& gc) {
+  validate_solved_cylinder(gc);
   double length = 0.0;
   for (Eigen::Index i = 1; i < gc.spine.rows(); ++i) length += (gc.spine.row(i) - gc.spine.row(i - 1)).norm();
   return length;
 }
 
 Eigen::VectorXd cylinder_section_radii(const GeneralizedCylinder& gc, int sample, int segments) {
+  validate_solved_cylinder(gc);
   if (sample < 0 || sample >= gc.t.size()) invalid("cylinder_section_radii: sample out of range");
   if (segments < 3) invalid("cylinder_section_radii: segments must be >= 3");
   return detail::blend_radii(gc.sections, detail::key_radii(gc.sections, segments), gc.t(sample), segments);
@@ -366,6 +412,7 @@ Eigen::VectorXd cylinder_section_radii(const GeneralizedCylinder& gc, int sample
 Vertices cross_section_curve(const GeneralizedCylinder& gc, double t, int n) {
   if (n < 3) invalid("cross_section_curve: n must be >= 3");
   if (!std::isfinite(t)) invalid("cross_section_curve: non-finite t");
+  validate_solved_cylinder(gc);
   const int i = nearest_sample(gc.t, std::clamp(t, 0.0, 1.0));
   const Eigen::VectorXd r = cylinder_section_radii(gc, i, n);
   Vertices out(n, 3);
@@ -382,8 +429,8 @@ Points2 cross_section_projection(const GeneralizedCylinder& gc, double t, int n)
 }
 
 SheetPoint closest_point_on_sheet(const GeneralizedCylinder& gc, const Vector3d& p) {
+  validate_solved_cylinder(gc);
   const Eigen::Index n = gc.spine.rows();
-  if (n < 2) invalid("closest_point_on_sheet: the cylinder is not solved");
   if (!p.allFinite()) invalid("closest_point_on_sheet: non-finite point");
   // Sheet line through the interpolated spine point along the interpolated director.
   auto line_at = [&](Eigen::Index k, double w, Vector3d& o, Vector3d& d) {
@@ -520,7 +567,7 @@ CylinderSpec drag_scale_handle(const CylinderSpec& spec, int handle, int side, c
 double tilt_from_drag(const GeneralizedCylinder& gc, double t, const Vector2d& mouse, double max_angle) {
   if (!mouse.allFinite() || !std::isfinite(t)) invalid("tilt_from_drag: non-finite input");
   if (!(max_angle > 0.0 && max_angle < M_PI / 2)) invalid("tilt_from_drag: max_angle must be in (0, pi/2)");
-  if (gc.t.size() < 2) invalid("tilt_from_drag: the cylinder is not solved");
+  validate_solved_cylinder(gc);
   const int i = nearest_sample(gc.t, std::clamp(t, 0.0, 1.0));
   const Eigen::VectorXd radii = cylinder_section_radii(gc, i, 64);
   const auto [wplus, wminus] = extents_along_normal(radii, gc.director_angle(i));
@@ -535,8 +582,8 @@ double tilt_from_drag(const GeneralizedCylinder& gc, double t, const Vector2d& m
 double cap_protrusion_from_drag(const GeneralizedCylinder& gc, int end, const Vector2d& mouse) {
   if (end != 0 && end != 1) invalid("cap_protrusion_from_drag: end must be 0 or 1");
   if (!mouse.allFinite()) invalid("cap_protrusion_from_drag: non-finite mouse position");
+  validate_solved_cylinder(gc);
   const Eigen::Index n = gc.spine.rows();
-  if (n < 2) invalid("cap_protrusion_from_drag: the cylinder is not solved");
   const Eigen::Index i = end == 0 ? 0 : n - 1;
   const Vector3d T = (end == 0 ? -1.0 : 1.0) * gc.tangent.row(i).transpose();
   const Vector2d out2(T.x(), T.y());

@@ -107,6 +107,11 @@ Ellipse2 fit_ellipse(const Points2& points) {
 
 Points2 ellipse_points(const Ellipse2& e, int n) {
   if (n < 3) invalid("ellipse_points: n must be >= 3");
+  if (!e.center.allFinite() || !std::isfinite(e.angle) || !(e.minor > 0.0) || !(e.minor <= e.major) ||
+      !std::isfinite(e.major)) {
+    invalid("ellipse_points: need a finite ellipse with 0 < minor <= major, got minor " + std::to_string(e.minor) +
+            ", major " + std::to_string(e.major));
+  }
   const Vector2d u(std::cos(e.angle), std::sin(e.angle)), v(-u.y(), u.x());
   Points2 P(n, 2);
   for (int k = 0; k < n; ++k) {
@@ -160,11 +165,22 @@ Ellipsoid solve_ellipsoid(const EllipsoidSpec& spec) {
   return out;
 }
 
+void validate_solved_ellipsoid(const Ellipsoid& el) {
+  if (!el.center.allFinite() || !el.axes.allFinite() || !el.radii.allFinite() || !(el.radii.minCoeff() > 0.0) ||
+      !((el.axes.transpose() * el.axes - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() <= 1e-6)) {
+    invalid("ellipsoid: need a finite centre, radii > 0 and orthonormal axes (use solve_ellipsoid)");
+  }
+}
+
 Plane ellipsoid_symmetry_plane(const Ellipsoid& ellipsoid) {
+  validate_solved_ellipsoid(ellipsoid);
   return Plane{ellipsoid.center, ellipsoid.axes.col(0).normalized()};
 }
 
-double ellipsoid_length(const Ellipsoid& ellipsoid) { return 2.0 * ellipsoid.radii(0); }
+double ellipsoid_length(const Ellipsoid& ellipsoid) {
+  validate_solved_ellipsoid(ellipsoid);
+  return 2.0 * ellipsoid.radii(0);
+}
 
 double major_for_long_radius(const EllipsoidSpec& spec, double long_radius) {
   validate_ellipsoid(spec);
@@ -176,9 +192,7 @@ double major_for_long_radius(const EllipsoidSpec& spec, double long_radius) {
 
 PrimitiveMesh ellipsoid_surface(const Ellipsoid& el, const SurfaceOptions& options) {
   validate_surface_options(options);
-  if (!el.center.allFinite() || !el.axes.allFinite() || !el.radii.allFinite() || (el.radii.array() <= 0.0).any()) {
-    invalid("ellipsoid surface: invalid ellipsoid");
-  }
+  validate_solved_ellipsoid(el);
   const int M = options.segments, R = options.ellipsoid_rings;
   const Vector3d N = el.axes.col(0), v = el.axes.col(1), w = el.axes.col(2);
   PrimitiveMesh mesh;
@@ -213,6 +227,7 @@ PrimitiveMesh ellipsoid_surface(const Ellipsoid& el, const SurfaceOptions& optio
 
 Vertices ellipsoid_cross_section(const Ellipsoid& el, int n) {
   if (n < 3) invalid("ellipsoid_cross_section: n must be >= 3");
+  validate_solved_ellipsoid(el);
   Vertices out(n, 3);
   for (int k = 0; k < n; ++k) {
     const double b = 2.0 * M_PI * k / n;

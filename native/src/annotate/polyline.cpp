@@ -62,6 +62,7 @@ bool segments_meet(const Vector2d& p, const Vector2d& q, const Vector2d& r, cons
 }  // namespace
 
 double polyline_length(const Points2& P) {
+  require_finite(P, "polyline_length");
   double length = 0.0;
   for (Eigen::Index i = 1; i < P.rows(); ++i) length += (P.row(i) - P.row(i - 1)).norm();
   return length;

@@ -457,14 +457,8 @@ Faces ring_faces(const RingLayout& L) {
 }
 
 void require_solved(const GeneralizedCylinder& gc) {
-  const Eigen::Index n = gc.spine.rows();
-  if (n < 3 || gc.t.size() != n || gc.scale.size() != n || gc.tilt.size() != n || gc.director_angle.size() != n ||
-      gc.tangent.rows() != n || gc.director.rows() != n || gc.binormal.rows() != n) {
-    invalid("cylinder surface: the cylinder is not solved (use solve_cylinder)");
-  }
-  if (!gc.spine.allFinite() || !gc.scale.allFinite() || (gc.scale.array() <= 0.0).any()) {
-    invalid("cylinder surface: non-finite spine or non-positive scale");
-  }
+  if (gc.spine.rows() < 3) invalid("cylinder surface: the cylinder is not solved (use solve_cylinder)");
+  validate_solved_cylinder(gc);
 }
 
 // Radii of all samples for M directions.

@@ -37,7 +37,17 @@ Points2 world_to_image(const View& view, const Points2& world) {
   return out;
 }
 
+void validate_plane(const Plane& plane) {
+  if (!plane.point.allFinite() || !plane.normal.allFinite() || !(std::abs(plane.normal.norm() - 1.0) <= 1e-6)) {
+    invalid("plane: point and normal must be finite and the normal of unit length, got normal (" +
+            std::to_string(plane.normal.x()) + ", " + std::to_string(plane.normal.y()) + ", " +
+            std::to_string(plane.normal.z()) + ")");
+  }
+}
+
 Vertices reflect_across(const Vertices& X, const Plane& plane) {
+  validate_plane(plane);
+  if (!X.allFinite()) invalid("reflect_across: non-finite point");
   Vertices out(X.rows(), 3);
   for (Eigen::Index i = 0; i < X.rows(); ++i) {
     out.row(i) = reflect_across(Eigen::Vector3d(X.row(i).transpose()), plane).transpose();
@@ -46,6 +56,8 @@ Vertices reflect_across(const Vertices& X, const Plane& plane) {
 }
 
 Eigen::Vector3d reflect_across(const Eigen::Vector3d& x, const Plane& plane) {
+  validate_plane(plane);
+  if (!x.allFinite()) invalid("reflect_across: non-finite point");
   return x - 2.0 * (x - plane.point).dot(plane.normal) * plane.normal;
 }
 

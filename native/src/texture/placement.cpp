@@ -61,6 +61,10 @@ void check_param(const Patch& patch, const Eigen::Ref<const TextureCoords>& X, c
                                                    std::to_string(patch.num_vertices()) +
                                                    " by 2 coordinates (one row per patch vertex), got " +
                                                    std::to_string(X.rows()) + " by 2");
+  for (Eigen::Index v = 0; v < X.rows(); ++v)
+    if (!X.row(v).allFinite())
+      throw TextureError(Kind::kInvalidArgument, std::string(what) + ": the coordinates of patch vertex " +
+                                                     std::to_string(v) + " are not finite");
 }
 
 }  // namespace

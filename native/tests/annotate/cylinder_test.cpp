@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <vector>
+
 #include "annotate_test_helpers.h"
 #include "depict/annotate/polyline.h"
 
@@ -54,6 +57,32 @@ TEST(AnnotateCylinder, BadStrokes) {
   Points2 nan = straight_stroke();
   nan(3, 1) = std::nan("");
   EXPECT_EQ(thrown_kind([&] { cylinder_from_stroke(nan, kView); }), Kind::kInvalidArgument);
+}
+
+// A solved cylinder edited field by field (as Python can) must not give
+// NaN to the queries: each bad field is kInvalidArgument.
+TEST(AnnotateCylinder, QueriesRejectAnEditedCylinderThatIsNotSolved) {
+  const GeneralizedCylinder good = solve_cylinder(cylinder_from_stroke(straight_stroke(), kView));
+  EXPECT_NO_THROW(validate_solved_cylinder(good));
+  std::vector<GeneralizedCylinder> bad(6, good);
+  bad[0].spine(4, 2) = std::nan("");
+  bad[1].scale(2) = 0.0;
+  bad[2].t(3) = std::nan("");
+  bad[3].tangent.row(1) *= 2.0;
+  bad[4].tilt.resize(3);
+  bad[5].cap_end = -1.0;
+  for (std::size_t k = 0; k < bad.size(); ++k) {
+    SCOPED_TRACE(k);
+    const GeneralizedCylinder& gc = bad[k];
+    EXPECT_EQ(thrown_kind([&] { validate_solved_cylinder(gc); }), Kind::kInvalidArgument);
+    EXPECT_EQ(thrown_kind([&] { cylinder_spine_length(gc); }), Kind::kInvalidArgument);
+    EXPECT_EQ(thrown_kind([&] { cylinder_spine_point(gc, 0.5); }), Kind::kInvalidArgument);
+    EXPECT_EQ(thrown_kind([&] { cross_section_curve(gc, 0.5, 8); }), Kind::kInvalidArgument);
+    EXPECT_EQ(thrown_kind([&] { closest_point_on_sheet(gc, Eigen::Vector3d(0, 0, 1)); }), Kind::kInvalidArgument);
+  }
+  const CylinderSpec spec = cylinder_from_stroke(straight_stroke(), kView);
+  EXPECT_EQ(thrown_kind([&] { cylinder_scale_at(spec, std::nan("")); }), Kind::kInvalidArgument);
+  EXPECT_EQ(thrown_kind([&] { cylinder_director_angle_at(spec, INFINITY); }), Kind::kInvalidArgument);
 }
 
 TEST(AnnotateCylinder, UniformTiltLiftsTheSpineLinearly) {

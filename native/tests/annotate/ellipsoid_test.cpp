@@ -1,6 +1,8 @@
 #include "depict/annotate/ellipsoid.h"
 
+#include <cmath>
 #include <random>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -57,6 +59,30 @@ TEST(AnnotateEllipsoid, DegenerateStrokesAreRejected) {
   EXPECT_EQ(thrown_kind([&] { fit_ellipse(flat); }), Kind::kDegenerateEllipse);
   const View view;
   EXPECT_EQ(thrown_kind([&] { ellipsoid_from_stroke(Points2::Zero(3, 2), view); }), Kind::kStrokeTooShort);
+}
+
+TEST(AnnotateEllipsoid, EditedEllipsesEllipsoidsAndPlanesAreRejected) {
+  Ellipse2 e = sample_ellipse();
+  e.minor = std::nan("");
+  EXPECT_EQ(thrown_kind([&] { ellipse_points(e, 8); }), Kind::kInvalidArgument);
+  EllipsoidSpec spec;
+  spec.ellipse = sample_ellipse();
+  const Ellipsoid good = solve_ellipsoid(spec);
+  EXPECT_NO_THROW(validate_solved_ellipsoid(good));
+  std::vector<Ellipsoid> bad(3, good);
+  bad[0].radii(0) = -1.0;
+  bad[1].center(2) = INFINITY;
+  bad[2].axes.col(1) *= 3.0;
+  for (const Ellipsoid& el : bad) {
+    EXPECT_EQ(thrown_kind([&] { ellipsoid_length(el); }), Kind::kInvalidArgument);
+    EXPECT_EQ(thrown_kind([&] { ellipsoid_symmetry_plane(el); }), Kind::kInvalidArgument);
+    EXPECT_EQ(thrown_kind([&] { ellipsoid_cross_section(el, 8); }), Kind::kInvalidArgument);
+  }
+  const Plane tilted{Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, 2)};
+  EXPECT_EQ(thrown_kind([&] { reflect_across(Eigen::Vector3d(1, 2, 3), tilted); }), Kind::kInvalidArgument);
+  const Plane unit{Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ()};
+  EXPECT_EQ(reflect_across(Eigen::Vector3d(1, 2, 3), unit), Eigen::Vector3d(1, 2, -3));
+  EXPECT_EQ(thrown_kind([&] { reflect_across(Eigen::Vector3d(std::nan(""), 2, 3), unit); }), Kind::kInvalidArgument);
 }
 
 TEST(AnnotateEllipsoid, SilhouetteProjectsOntoTheEllipse) {

@@ -132,7 +132,16 @@ struct GeneralizedCylinder {
 //      smoothstep weights in t (cross-section radii, see surface.h).
 GeneralizedCylinder solve_cylinder(const CylinderSpec& spec);
 
+// Throws AnnotateError(kInvalidArgument) unless gc has the shape
+// solve_cylinder gives it: >= 2 samples, every per-sample array #S long and
+// finite, t non-decreasing in [0, 1], scale > 0, unit tangents and
+// directors, finite cap protrusions >= 0 and valid sections. Every function
+// below taking a GeneralizedCylinder checks it first (O(#S)), so a cylinder
+// edited from Python never yields NaN.
+void validate_solved_cylinder(const GeneralizedCylinder& gc);
+
 // Interpolated s(t) and phi(t) of the spec, as solve_cylinder computes them.
+// Throws AnnotateError(kInvalidArgument) for a non-finite t or handle value.
 double cylinder_scale_at(const CylinderSpec& spec, double t);
 double cylinder_director_angle_at(const CylinderSpec& spec, double t);
 

@@ -45,6 +45,8 @@ struct Ellipse2 {
 Ellipse2 fit_ellipse(const Points2& points);
 
 // n points on the ellipse, counter-clockwise from the +major end; n >= 3.
+// Throws AnnotateError(kInvalidArgument) for a non-finite ellipse or one
+// without 0 < minor <= major.
 Points2 ellipse_points(const Ellipse2& ellipse, int n);
 
 // What the user edits. The two shorter axes are equal by construction.
@@ -73,6 +75,11 @@ struct Ellipsoid {
 
 // The spheroid above. Throws what validate_ellipsoid throws.
 Ellipsoid solve_ellipsoid(const EllipsoidSpec& spec);
+
+// Throws AnnotateError(kInvalidArgument) unless the ellipsoid is what
+// solve_ellipsoid returns: finite, radii > 0, orthonormal axes (1e-6). Every
+// function below taking an Ellipsoid checks it first.
+void validate_solved_ellipsoid(const Ellipsoid& ellipsoid);
 
 // Symmetry plane: through the centre, normal N.
 Plane ellipsoid_symmetry_plane(const Ellipsoid& ellipsoid);

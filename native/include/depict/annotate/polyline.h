@@ -14,8 +14,8 @@
 
 namespace depict::annotate {
 
-// Total length, sum of |P_{i+1} - P_i|. 0 for fewer than 2 points (no
-// throw).
+// Total length, sum of |P_{i+1} - P_i|. 0 for fewer than 2 points. Throws
+// AnnotateError(kInvalidArgument) for a non-finite point.
 double polyline_length(const Points2& P);
 
 // #P vector of normalised arc-length parameters, 0 first, 1 last,

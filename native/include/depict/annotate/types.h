@@ -59,8 +59,13 @@ struct Plane {
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
 };
 
+// Throws AnnotateError(kInvalidArgument) unless point and normal are finite
+// and |normal| = 1 within 1e-6.
+void validate_plane(const Plane& plane);
+
 // Mirror image of each row of X (#X by 3) across the plane:
-// x - 2 ((x - point) . normal) normal. normal must have unit length.
+// x - 2 ((x - point) . normal) normal. Throws what validate_plane throws,
+// and AnnotateError(kInvalidArgument) for a non-finite row of X.
 Vertices reflect_across(const Vertices& X, const Plane& plane);
 Eigen::Vector3d reflect_across(const Eigen::Vector3d& x, const Plane& plane);
 

@@ -42,21 +42,23 @@ Similarity2d two_point_similarity(const Eigen::Vector2d& p1, const Eigen::Vector
 
 // Value of per-vertex coordinates X (#PV by 2) at a surface point of the
 // patch. Throws TextureError: kPickOutsidePatch if point.face is not a face
-// of the patch, kInvalidArgument for bad weights.
+// of the patch, kInvalidArgument for bad weights or an X that is not #PV by 2
+// finite coordinates (O(#PV)).
 Eigen::Vector2d interpolate_at(const Patch& patch, const Eigen::Ref<const TextureCoords>& X,
                                const SurfacePoint& point);
 
 // Two-point placement: the texture coordinates, a similarity of param in
 // image space, that put texture point uv1 at surface point s1 and uv2 at s2.
 // Throws TextureError: kPickOutsidePatch, kInvalidArgument (coincident
-// points, aspect <= 0, param of the wrong size).
+// points, aspect <= 0, param of the wrong size or not finite).
 TextureCoords place_two_points(const Patch& patch, const Eigen::Ref<const TextureCoords>& param,
                                const SurfacePoint& s1, const Eigen::Vector2d& uv1, const SurfacePoint& s2,
                                const Eigen::Vector2d& uv2, double aspect);
 
 // True if the whole image [0, 1]^2 lies inside the patch's texture image
 // (the polygon uv[patch.boundary]): its corners are inside and no boundary
-// edge meets its sides. Assumes uv is injective on the boundary.
+// edge meets its sides. Assumes uv is injective on the boundary. Throws
+// TextureError(kInvalidArgument) for uv of the wrong size or not finite.
 bool texture_inside_patch(const Patch& patch, const Eigen::Ref<const TextureCoords>& uv);
 
 struct TexturePlacementRequest {
