@@ -13,8 +13,11 @@
 //   }, py::arg("V"), py::arg("F"));
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <string>
+
+#include <Eigen/Core>
 
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -70,6 +73,26 @@ inline void require_vertices(pybind11::handle obj, const char* name = "V") {
 // Triangles: int32, (m, 3), C-contiguous (types.h Faces).
 inline void require_faces(pybind11::handle obj, const char* name = "F") {
   require_matrix<std::int32_t>(obj, name, 3, "int32");
+}
+
+// Scalars and small fixed vectors (points, directions, weights) at the
+// boundary: ValueError naming the argument unless every entry is finite,
+// so that NaN or inf never comes back out as a result.
+inline double require_finite(double x, const char* name) {
+  if (!std::isfinite(x)) {
+    throw pybind11::value_error(std::string(name) + " must be finite; got " + std::to_string(x));
+  }
+  return x;
+}
+template <typename Derived>
+const Derived& require_finite(const Eigen::MatrixBase<Derived>& x, const char* name) {
+  if (!x.allFinite()) {
+    std::string values;
+    for (Eigen::Index r = 0; r < x.rows(); ++r)
+      for (Eigen::Index c = 0; c < x.cols(); ++c) values += (values.empty() ? "" : ", ") + std::to_string(x(r, c));
+    throw pybind11::value_error(std::string(name) + " must be finite; got (" + values + ")");
+  }
+  return x.derived();
 }
 
 // For a fallback overload whose array checks all passed: some other

@@ -97,7 +97,7 @@ Eigen::Vector3d to_vec3(py::handle obj, const char* name) {
   if (!a || a.ndim() != 1 || a.shape(0) != 3) {
     throw py::value_error(std::string(name) + " must be 3 numbers; got " + describe(obj));
   }
-  return Eigen::Vector3d(a.at(0), a.at(1), a.at(2));
+  return require_finite(Eigen::Vector3d(a.at(0), a.at(1), a.at(2)), name);
 }
 
 // A vector-valued field exposed as a NumPy float64 (3,) array.
@@ -349,8 +349,12 @@ void bind_shading(py::module_& parent) {
           "int32 (k, 2): vertex pairs refinement never flips (UV seams, sharp edges). Empty/None: none.");
 
   m.def(
-      "target_intensity", &target_intensity, py::arg("mode"), py::arg("original"), py::arg("value"),
-      py::arg("opacity"),
+      "target_intensity",
+      [](BlendMode mode, double original, double value, double opacity) {
+        return target_intensity(mode, require_finite(original, "original"), require_finite(value, "value"),
+                                require_finite(opacity, "opacity"));
+      },
+      py::arg("mode"), py::arg("original"), py::arg("value"), py::arg("opacity"),
       "I_trg: replace alpha I_v + (1 - alpha) I_0; multiply alpha min(1, I_v I_0) + (1 - alpha) I_0.");
   m.def(
       "smooth_base_curve",

@@ -27,6 +27,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <system_error>
@@ -37,6 +38,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include "array_checks.h"
 #include "bindings.h"
 #include "depict/touch/event_source.h"
 #include "depict/touch/live_constraint_tracker.h"
@@ -52,7 +54,14 @@ namespace {
 
 using namespace depict::touch;
 
-std::int64_t to_us(double seconds) { return static_cast<std::int64_t>(std::llround(seconds * 1e6)); }
+// Event times in seconds as microseconds; ValueError for a time that is
+// not finite or does not fit (llround would be undefined).
+std::int64_t to_us(double seconds) {
+  if (!(std::abs(seconds) < 9e12)) {
+    throw py::value_error("an event time must be finite seconds within +-9e12; got " + std::to_string(seconds));
+  }
+  return static_cast<std::int64_t>(std::llround(seconds * 1e6));
+}
 double to_seconds(std::int64_t us) { return static_cast<double>(us) / 1e6; }
 
 py::object optional_double(const std::optional<double>& v) {
@@ -116,7 +125,7 @@ int int_item(const py::dict& d, const char* key, const char* where, int fallback
     return d[key].cast<int>();
   } catch (const py::cast_error&) {
     throw py::value_error(std::string(where) + ": '" + key + "' must be an int, got " +
-                          std::string(py::str(d[key].get_type().attr("__name__"))));
+                          std::string(py::str(py::type::handle_of(d[key]).attr("__name__"))));
   }
 }
 
@@ -140,7 +149,7 @@ AxisInfo parse_axis(const py::handle& h, const std::string& name) {
   }
   throw py::value_error("device axis '" + name +
                         "' must be a dict with 'min' and 'max' or a (min, max) pair, got " +
-                        std::string(py::str(h.get_type().attr("__name__"))));
+                        std::string(py::str(py::type::handle_of(h).attr("__name__"))));
 }
 
 TouchDeviceInfo parse_device(const py::dict& d) {
@@ -214,18 +223,47 @@ py::dict frame_dict(const TouchFrame& f) {
   return d;
 }
 
+// An event's type or code (16 bits in struct input_event) or value (32).
+template <typename T>
+T event_field(const py::handle& v, const char* name) {
+  long long x = 0;
+  try {
+    x = v.cast<long long>();
+  } catch (const py::cast_error&) {
+    throw py::value_error(std::string("an event's ") + name + " must be an integer; got " + std::string(py::repr(v)));
+  }
+  if (x < std::numeric_limits<T>::min() || x > std::numeric_limits<T>::max()) {
+    throw py::value_error(std::string("an event's ") + name + " must be in [" +
+                          std::to_string(std::numeric_limits<T>::min()) + ", " +
+                          std::to_string(std::numeric_limits<T>::max()) + "]; got " + std::to_string(x));
+  }
+  return static_cast<T>(x);
+}
+
+InputEvent event(const py::handle& type, const py::handle& code, const py::handle& value, double time) {
+  InputEvent e;
+  e.type = event_field<std::uint16_t>(type, "type");
+  e.code = event_field<std::uint16_t>(code, "code");
+  e.value = event_field<std::int32_t>(value, "value");
+  e.time_us = to_us(time);
+  return e;
+}
+
 InputEvent parse_event(const py::handle& h) {
   if (!py::isinstance<py::sequence>(h) || py::len(h) < 3 || py::len(h) > 4) {
     throw py::value_error("an event is (type, code, value) or (type, code, value, time_s), got " +
                           std::string(py::repr(h)));
   }
   const py::sequence s = py::reinterpret_borrow<py::sequence>(h);
-  InputEvent e;
-  e.type = s[0].cast<std::uint16_t>();
-  e.code = s[1].cast<std::uint16_t>();
-  e.value = s[2].cast<std::int32_t>();
-  e.time_us = py::len(s) == 4 ? to_us(s[3].cast<double>()) : 0;
-  return e;
+  double time = 0.0;
+  if (py::len(s) == 4) {
+    try {
+      time = s[3].cast<double>();
+    } catch (const py::cast_error&) {
+      throw py::value_error("an event's time_s must be a number; got " + std::string(py::repr(s[3])));
+    }
+  }
+  return event(s[0], s[1], s[2], time);
 }
 
 py::bytes encode_events(const py::iterable& events) {
@@ -245,7 +283,9 @@ py::bytes encode_events(const py::iterable& events) {
 }
 
 std::pair<double, double> as_pair(const Point2& p) { return {p.x, p.y}; }
-Point2 as_point(const std::pair<double, double>& p) { return {p.first, p.second}; }
+Point2 as_point(const std::pair<double, double>& p, const char* name) {
+  return {require_finite(p.first, name), require_finite(p.second, name)};
+}
 
 }  // namespace
 
@@ -347,18 +387,14 @@ void bind_touch(py::module_& parent) {
            py::arg("device"))
       .def(
           "feed",
-          [](SlotStateMachine& self, int type, int code, int value, double time) {
-            return self.feed({to_us(time), static_cast<std::uint16_t>(type),
-                              static_cast<std::uint16_t>(code), value});
-          },
+          [](SlotStateMachine& self, const py::int_& type, const py::int_& code, const py::int_& value,
+             double time) { return self.feed(event(type, code, value, time)); },
           py::arg("type"), py::arg("code"), py::arg("value"), py::arg("time") = 0.0,
           "One event read in normal mode; a TouchFrame at SYN_REPORT, else None.")
       .def(
           "feed_sync",
-          [](SlotStateMachine& self, int type, int code, int value, double time) {
-            return self.feed_sync({to_us(time), static_cast<std::uint16_t>(type),
-                                   static_cast<std::uint16_t>(code), value});
-          },
+          [](SlotStateMachine& self, const py::int_& type, const py::int_& code, const py::int_& value,
+             double time) { return self.feed_sync(event(type, code, value, time)); },
           py::arg("type"), py::arg("code"), py::arg("value"), py::arg("time") = 0.0,
           "One event of a libevdev resync (LIBEVDEV_READ_FLAG_SYNC).")
       .def(
@@ -459,11 +495,17 @@ void bind_touch(py::module_& parent) {
 
   py::class_<Similarity2D>(m, "Similarity2D", "z -> a z + b, a = a_re + i a_im, b = tx + i ty")
       .def(py::init([](double a_re, double a_im, double tx, double ty) {
-             return Similarity2D{a_re, a_im, tx, ty};
+             return Similarity2D{require_finite(a_re, "a_re"), require_finite(a_im, "a_im"),
+                                 require_finite(tx, "tx"), require_finite(ty, "ty")};
            }),
            py::arg("a_re") = 1.0, py::arg("a_im") = 0.0, py::arg("tx") = 0.0, py::arg("ty") = 0.0)
-      .def_static("from_parts", &Similarity2D::from_parts, py::arg("scale"), py::arg("rotation"),
-                  py::arg("tx"), py::arg("ty"))
+      .def_static(
+          "from_parts",
+          [](double scale, double rotation, double tx, double ty) {
+            return Similarity2D::from_parts(require_finite(scale, "scale"), require_finite(rotation, "rotation"),
+                                            require_finite(tx, "tx"), require_finite(ty, "ty"));
+          },
+          py::arg("scale"), py::arg("rotation"), py::arg("tx"), py::arg("ty"))
       .def_readonly("a_re", &Similarity2D::a_re)
       .def_readonly("a_im", &Similarity2D::a_im)
       .def_readonly("tx", &Similarity2D::tx)
@@ -471,9 +513,12 @@ void bind_touch(py::module_& parent) {
       .def_property_readonly("scale", &Similarity2D::scale)
       .def_property_readonly("rotation", &Similarity2D::rotation, "radians, +x towards +y")
       .def("apply", [](const Similarity2D& s, std::pair<double, double> p) {
-             return as_pair(s.apply(as_point(p)));
+             return as_pair(s.apply(as_point(p, "point")));
            }, py::arg("point"))
-      .def("inverse", &Similarity2D::inverse)
+      .def("inverse", [](const Similarity2D& s) {
+             if (!(s.scale() > 0.0)) throw py::value_error("Similarity2D.inverse: scale 0 has no inverse");
+             return s.inverse();
+           })
       .def("then", &Similarity2D::then, py::arg("next"), "this, then next")
       .def("matrix", [](const Similarity2D& s) {
         return std::vector<std::vector<double>>{{s.a_re, -s.a_im, s.tx}, {s.a_im, s.a_re, s.ty}};
@@ -488,8 +533,8 @@ void bind_touch(py::module_& parent) {
       "similarity_from_two_fingers",
       [](std::pair<double, double> p0, std::pair<double, double> p1, std::pair<double, double> q0,
          std::pair<double, double> q1, double min_separation) {
-        return similarity_from_two_fingers(as_point(p0), as_point(p1), as_point(q0), as_point(q1),
-                                           min_separation);
+        return similarity_from_two_fingers(as_point(p0, "p0"), as_point(p1, "p1"), as_point(q0, "q0"),
+                                           as_point(q1, "q1"), require_finite(min_separation, "min_separation"));
       },
       py::arg("p0"), py::arg("p1"), py::arg("q0"), py::arg("q1"),
       py::arg("min_separation") = kMinFingerSeparation,
