@@ -27,6 +27,7 @@ import bpy
 
 from . import annotate, interface, menus, native, operators, preferences, shading, texture, touch
 from .texture import tools as texture_tools
+from .utils import redo
 
 # Each system package owns its classes, its properties on Blender's types
 # and its tools (register()/unregister()); interface.py draws each one's
@@ -57,6 +58,7 @@ def register():
 
 
 def unregister():
+    redo.unregister()
     menus.unregister()
     for system in reversed(SYSTEMS):
         system.unregister()

@@ -145,8 +145,11 @@ def _ours(addon_name):
 def test_disable_leaves_no_menu_entries_behind(addon_name):
     count = len(importlib.import_module(addon_name).menus.APPENDED)
     assert len(_ours(addon_name)) == count
+    redo = importlib.import_module(addon_name).utils.redo
+    redo.hand_over("depict.rebuild_model", {}, None)  # a confirmed file browser whose call is still waiting
     addon_utils.disable(addon_name)
     try:
+        assert not redo.pending and not bpy.app.timers.is_registered(redo.run_pending)
         assert _ours(addon_name) == []
         assert not hasattr(bpy.types, "DEPICT_MT_object") and not hasattr(bpy.types, "DEPICT_MT_texture_context")
     finally:

@@ -192,3 +192,10 @@ def run_pending():
     while pending:
         call_registered(*pending.pop(0))
     return None
+
+
+def unregister():
+    """Drop the calls still waiting (the add-on goes before the timer fires)."""
+    pending.clear()
+    if bpy.app.timers.is_registered(run_pending):
+        bpy.app.timers.unregister(run_pending)
