@@ -25,6 +25,12 @@ function(depict_add_core_module target include_dir suffix output_dir)
   target_compile_definitions(${target} PRIVATE DEPICT_VERSION_STRING="${PROJECT_VERSION}")
   set_target_properties(${target} PROPERTIES PREFIX "" OUTPUT_NAME _core SUFFIX "${suffix}"
     CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON INTERPROCEDURAL_OPTIMIZATION ON)
+  if(CMAKE_SYSTEM_NAME STREQUAL "Linux" AND CMAKE_SYSTEM_PROCESSOR STREQUAL "x86_64")
+    target_link_options(${target} PRIVATE "LINKER:--wrap=hypot")  # glibc_compat.cpp
+    # Its .symver directive names a versioned symbol for the assembler:
+    # a plain object file, not LTO bytecode.
+    set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/glibc_compat.cpp PROPERTIES COMPILE_OPTIONS -fno-lto)
+  endif()
   if(CMAKE_BUILD_TYPE MATCHES "^(Release|MinSizeRel)$")
     add_custom_command(TARGET ${target} POST_BUILD COMMAND ${CMAKE_STRIP} -x $<TARGET_FILE:${target}>)
   endif()
