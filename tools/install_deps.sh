@@ -37,10 +37,11 @@ if [[ ! -x "$venv/bin/python" ]]; then
   "$python" -m venv "$venv"
 fi
 stamp="$venv/.depict-requirements"
-if ! cmp -s "$root/tools/requirements-dev.txt" "$stamp"; then
+requirements="$(cat "$root/tools/requirements-dev.txt" "$root/tools/requirements-test.txt")"
+if ! cmp -s <(echo "$requirements") "$stamp"; then
   "$venv/bin/python" -m pip install -q --upgrade pip
   "$venv/bin/python" -m pip install -q -r "$root/tools/requirements-dev.txt"
-  cp "$root/tools/requirements-dev.txt" "$stamp"
+  echo "$requirements" >"$stamp"
 fi
 # Blender releases tested through PyPI's bpy module, each in its own venv
 # .venv-bpy/<release> on the CPython that release embeds: the newest runs
@@ -48,10 +49,10 @@ fi
 # one operation of each system (tests/packages/). The project venv's bpy
 # (requirements-dev.txt) is Blender 5.0.
 bpy_releases=(
-  # release  CPython  requirements
-  "4.2       3.11     bpy==4.2.23 pytest==8.3.4"
-  "4.5       3.11     bpy==4.5.18 pytest==8.3.4"
-  "5.3       3.13     bpy==5.3.1 pytest==8.3.4"
+  # release  CPython  bpy (the tests' own tools: requirements-test.txt)
+  "4.2       3.11     4.2.23"
+  "4.5       3.11     4.5.18"
+  "5.3       3.13     5.3.1"
 )
 
 # A CPython of the given minor version: on PATH, else one of pyenv's.
@@ -66,9 +67,10 @@ find_python() {
 }
 
 for entry in "${bpy_releases[@]}"; do
-  read -r release cpython requirements <<<"$entry"
+  read -r release cpython bpy_version <<<"$entry"
   release_venv="$root/.venv-bpy/$release"
   release_stamp="$release_venv/.depict-requirements"
+  requirements="bpy==$bpy_version $(cat "$root/tools/requirements-test.txt")"
   cmp -s <(echo "$requirements") "$release_stamp" 2>/dev/null && continue
   interpreter="$(find_python "$cpython")" || {
     echo "install_deps: Blender $release needs CPython $cpython (python$cpython on PATH or in pyenv); none found" >&2
@@ -77,8 +79,7 @@ for entry in "${bpy_releases[@]}"; do
   echo "install_deps: Blender $release (bpy, CPython $cpython) into $release_venv"
   rm -rf "$release_venv"
   "$interpreter" -m venv "$release_venv"
-  # shellcheck disable=SC2086  (the requirements are words)
-  "$release_venv/bin/python" -m pip install -q $requirements
+  "$release_venv/bin/python" -m pip install -q "bpy==$bpy_version" -r "$root/tools/requirements-test.txt"
   echo "$requirements" >"$release_stamp"
 done
 echo "install_deps: ok"
