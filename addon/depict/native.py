@@ -47,9 +47,9 @@ _HERE = Path(__file__).resolve().parent
 
 def packaged_for():
     """What the installed package carries the native core for, in words
-    ('CPython 3.11 and 3.13 on Linux x86-64 with glibc 2.35 or newer'), or
+    ('CPython 3.11 and 3.13 on Linux x86-64 with glibc 2.34 or newer'), or
     None for a development copy."""
-    # An extension lists its wheels (depict_native-0.1.0-cp313-cp313-manylinux_2_35_x86_64.whl)
+    # An extension lists its wheels (depict_native-0.1.0-cp313-cp313-manylinux_2_34_x86_64.whl)
     # in its manifest; a legacy add-on keeps the wheel's tags in _vendor/*.dist-info/WHEEL.
     tags = []
     manifest = _HERE / "blender_manifest.toml"

@@ -42,7 +42,7 @@ def test_manifest_leaves_the_wheels_to_the_packager():
 
 def test_the_packaged_manifest_lists_one_wheel_per_blender_python():
     text = (ADDON / "blender_manifest.toml").read_text()
-    names = [f"depict_native-0.1.0-{tag}-{tag}-manylinux_2_35_x86_64.whl" for tag in ("cp311", "cp313")]
+    names = [f"depict_native-0.1.0-{tag}-{tag}-manylinux_2_34_x86_64.whl" for tag in ("cp311", "cp313")]
     packaged = tomllib.loads(package_extension.with_wheels(text, names))
     assert packaged["wheels"] == [f"./wheels/{name}" for name in names]
     assert {k: v for k, v in packaged.items() if k != "wheels"} == tomllib.loads(text)
