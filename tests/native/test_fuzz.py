@@ -152,10 +152,10 @@ def _curved(V, F):
 
 
 BASE_MESHES = [
-    (np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0]]), np.array([[0, 1, 2]], np.int32)),
-    dn.grid_mesh(1, 1),
-    _curved(*dn.grid_mesh(3, 2)),
     _curved(*dn.grid_mesh(4, 4)),
+    _curved(*dn.grid_mesh(3, 2)),
+    dn.grid_mesh(1, 1),
+    (np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0]]), np.array([[0, 1, 2]], np.int32)),
     dn.icosphere(0),
     dn.uv_sphere(5, 3),
     _two_triangles_sharing("bowtie"),
@@ -232,6 +232,11 @@ def barycentric(draw):
         return np.array([draw(finite_or_special) for _ in range(3)])
     w = np.array([draw(st.floats(0.0, 1.0)) for _ in range(3)]) + 1e-3
     return w / w.sum()
+
+
+def mostly(good, bad):
+    """good most of the time, bad now and then: so that deep paths run too."""
+    return st.integers(0, 7).flatmap(lambda i: good if i < 6 else bad)
 
 
 def valid_mesh_or_none(V, F):
@@ -487,8 +492,8 @@ def test_texture_arrays(uv_spec, mesh, f1, b1, f2, b2, numbers):
 
 @covers("texture.airbrush_dab")
 @fuzz(200)
-@given(st.integers(0, 9), st.integers(0, 9), st.sampled_from(["good", "f64", "3ch", "readonly", "fortran"]),
-       st.lists(finite_or_special, min_size=16, max_size=16))
+@given(st.integers(0, 9), st.integers(0, 9), mostly(st.just("good"), st.sampled_from(["f64", "3ch", "readonly", "fortran"])),
+       st.lists(mostly(st.floats(-1.0, 1.0), finite_or_special), min_size=16, max_size=16))
 def test_airbrush_dab(h, w, layout, numbers):
     pixels = np.ones((h, w, 4), np.float32)
     pixels = {"f64": pixels.astype(np.float64), "3ch": pixels[:, :, :3].copy(),
@@ -522,11 +527,12 @@ def test_deformation_session(rest_spec, energy, metric, data):
     if s is RAISED:
         return
     ids = [0, -1, 2 ** 31 - 1]
-    face = st.one_of(st.sampled_from(faces), index_like)
+    face = mostly(st.sampled_from(faces), index_like)
     for _ in range(data.draw(st.integers(1, 6))):
         op = data.draw(st.sampled_from(SESSION_OPS))
-        point = st.lists(finite_or_special, min_size=2, max_size=2).map(np.array)
-        some_id = data.draw(st.sampled_from(ids))
+        point = st.lists(mostly(st.floats(-1.0, 2.0), finite_or_special), min_size=2, max_size=2).map(np.array)
+        some_id = data.draw(st.sampled_from(ids[3:] or ids) if data.draw(st.integers(0, 3)) < 3 else
+                            st.sampled_from(ids))
         if op in ("add", "add_pin"):
             kind = tx.ConstraintKind.LIVE if op == "add" else tx.ConstraintKind.PUSHPIN
             tp = data.draw(st.one_of(st.none(), point))
@@ -652,14 +658,15 @@ def test_shading_editor(mesh, data):
         a = sh.StrokeAttributes()
         a.kind = data.draw(st.sampled_from(list(sh.StrokeKind.__members__.values())))
         a.mode = data.draw(st.sampled_from(list(sh.BlendMode.__members__.values())))
-        a.width = data.draw(st.sampled_from([12.0, 4.0, 60.0]))
+        a.width = data.draw(st.sampled_from([40.0, 12.0, 4.0]))
         a.value = data.draw(st.floats(0.0, 1.0))
         o = sh.StrokeOptions()
-        o.refine = data.draw(st.booleans())
+        o.refine = data.draw(mostly(st.just(True), st.just(False)))
         o.refinement.max_new_vertices = 200
         if op in ("apply", "preview"):
-            k = data.draw(st.sampled_from([30, 12, 2, 1, 0]))
-            start, end = rng.uniform(-5, 45, 2), rng.uniform(-5, 45, 2)
+            k = data.draw(st.one_of(st.integers(8, 30), st.sampled_from([0, 1, 2])))
+            start = np.array(data.draw(st.lists(st.floats(-5.0, 30.0), min_size=2, max_size=2)))
+            end = start + np.array(data.draw(st.tuples(st.floats(12.0, 40.0), st.floats(-15.0, 15.0))))
             points = np.ascontiguousarray(start + np.linspace(0, 1, k)[:, None] * (end - start))
             if k and data.draw(st.integers(0, 4)) == 4:
                 points[rng.integers(k), rng.integers(2)] = data.draw(st.sampled_from(SPECIALS))
@@ -702,7 +709,7 @@ def _annotate_fixture():
     spec = an.cylinder_from_stroke(_stroke((200, 500), (800, 560)), VIEW)
     gc = an.solve_cylinder(spec)
     t = np.linspace(0, 2 * np.pi, 40, endpoint=False)
-    espec = an.ellipsoid_from_stroke(np.ascontiguousarray(np.c_[500 + 200 * np.cos(t), 400 + 90 * np.sin(t)]), VIEW)
+    espec = an.ellipsoid_from_stroke(np.ascontiguousarray(np.c_[500 + 200 * np.cos(t), 500 + 90 * np.sin(t)]), VIEW)
     ellipsoid = an.solve_ellipsoid(espec)
     options = an.SurfaceOptions(segments=8, cap_rings=2, ellipsoid_rings=4)
     mesh = an.cylinder_surface(gc, options)
@@ -710,7 +717,7 @@ def _annotate_fixture():
     model = an.Model(primitives=[an.Primitive(id=1, kind=an.PrimitiveKind.GENERALIZED_CYLINDER, cylinder=spec),
                                  an.Primitive(id=2, kind=an.PrimitiveKind.ELLIPSOID, ellipsoid=espec)],
                      annotations=an.Annotations(connections=[
-                         an.Connection(first=1, second=2, curve=np.array([[0.0, 0.1]]))]))
+                         an.Connection(first=1, second=2, curve=np.array([[0.0, -0.02]]))]))
     return dict(spec=spec, cylinder=gc, ellipsoid_spec=espec, ellipsoid=ellipsoid, options=options, mesh=mesh,
                 emesh=emesh, model=model)
 
@@ -868,11 +875,14 @@ def _fixture(kind, data):
     elif kind == "model":
         m = ANN["model"]
         prims = list(m.primitives)
-        prims[0] = an.Primitive(id=data.draw(st.sampled_from([1, 2, 3])), kind=prims[0].kind,
+        prims[0] = an.Primitive(id=data.draw(mostly(st.just(1), st.sampled_from([2, 3]))), kind=prims[0].kind,
                                 cylinder=_fixture("spec", data), ellipsoid=prims[0].ellipsoid)
-        curve = np.asarray(data.draw(points2()), np.float64)
-        curve = np.ascontiguousarray(curve[:, :2] * 1e-3) if curve.ndim == 2 else np.zeros((0, 2))
-        ann = an.Annotations(connections=[an.Connection(first=data.draw(index_like), second=2, curve=curve)],
+        curve = np.array([[0.0, -0.02]])
+        if data.draw(st.booleans()):
+            curve = np.asarray(data.draw(points2()), np.float64)
+            curve = np.ascontiguousarray(curve[:, :2] * 1e-3) if curve.ndim == 2 else np.zeros((0, 2))
+        ann = an.Annotations(connections=[an.Connection(first=data.draw(st.sampled_from([1, 2, 3, -1])), second=2,
+                                                        curve=curve)],
                              same_scale=[an.SameScale(sections=[an.CrossSectionRef(primitive=data.draw(index_like),
                                                                                    t=data.draw(_scalar("t")))])],
                              mirrors=[an.Mirror(sheet_owner=data.draw(index_like), primitive=2)] if x > 0 else [])

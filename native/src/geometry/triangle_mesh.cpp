@@ -61,8 +61,24 @@ void check_counts(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Fa
   if (F.rows() == 0) fail(Kind::kEmpty, "no faces (F has 0 rows)");
 }
 
+// The checks below run on every call of the per-triangle functions, so
+// each first answers "all good?" with one vectorised pass over the array
+// as a flat vector (rows are contiguous for arrays from NumPy) and only
+// looks for the offending element when the answer is no.
+template <typename Matrix>
+bool contiguous(const Eigen::Ref<const Matrix>& A) {
+  return A.outerStride() == A.cols();
+}
+
 void check_indices(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F) {
   const Eigen::Index n = V.rows();
+  if (F.rows() == 0) return;
+  if (contiguous(F)) {
+    const Eigen::Map<const Eigen::VectorXi> all(F.data(), F.size());
+    if (all.minCoeff() >= 0 && all.maxCoeff() < n) return;
+  } else if (F.minCoeff() >= 0 && F.maxCoeff() < n) {
+    return;
+  }
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
     for (int k = 0; k < 3; ++k) {
       const int i = F(f, k);
@@ -76,6 +92,7 @@ void check_indices(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const F
 }
 
 void check_finite(const Eigen::Ref<const Vertices>& V) {
+  if (contiguous(V) ? Eigen::Map<const Eigen::VectorXd>(V.data(), V.size()).allFinite() : V.allFinite()) return;
   for (Eigen::Index v = 0; v < V.rows(); ++v) {
     if (!V.row(v).allFinite()) {
       fail(Kind::kNonFiniteVertex, "vertex " + std::to_string(v) +
@@ -88,6 +105,12 @@ void check_finite(const Eigen::Ref<const Vertices>& V) {
 
 // The combinatorial half of step 4: a face naming one vertex twice.
 void check_repeated(const Eigen::Ref<const Faces>& F) {
+  bool any = false;
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const int a = F(f, 0), b = F(f, 1), c = F(f, 2);
+    any |= (a == b) | (b == c) | (c == a);
+  }
+  if (!any) return;
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
     const int a = F(f, 0), b = F(f, 1), c = F(f, 2);
     if (a == b || b == c || c == a) {

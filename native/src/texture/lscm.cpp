@@ -165,7 +165,14 @@ TextureCoords free_boundary_parameterization(const Eigen::Ref<const Vertices>& V
   };
   const int pin_a = farthest_from(boundary.front());
   const int pin_b = farthest_from(pin_a);
-  TextureCoords T = lscm_checked(V, F, boundary, pin_a, pin_b);
+  TextureCoords T;
+  try {
+    T = lscm_checked(V, F, boundary, pin_a, pin_b);
+  } catch (const solver::FactorizationError& e) {
+    throw TextureError(Kind::kInvalidArgument,
+                       std::string("free_boundary_parameterization: the patch is too degenerate to parameterize (") +
+                           e.what() + ")");
+  }
 
   const Eigen::VectorXd a2 = signed_double_areas(F, T);
   double surface = 0.0;

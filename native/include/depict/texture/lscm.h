@@ -41,9 +41,9 @@ TextureCoords lscm(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const F
 // LSCM with two far-apart boundary pins (the farthest boundary vertex from
 // boundary[0], then the farthest from that one), translated to the origin
 // at the area centroid and scaled so that the total parameter area equals
-// the surface area: coordinates are in mesh units. Throws like lscm(), and
-// TextureError kInvalidArgument instead of returning non-finite
-// coordinates for a patch too flat to parameterize.
+// the surface area: coordinates are in mesh units. Throws like lscm(),
+// except that a patch too flat to parameterize (a singular system, or
+// non-finite coordinates) is TextureError kInvalidArgument.
 TextureCoords free_boundary_parameterization(const Eigen::Ref<const Vertices>& V,
                                              const Eigen::Ref<const Faces>& F,
                                              const std::vector<int>& boundary);
