@@ -543,7 +543,15 @@ void bind_touch(py::module_& parent) {
 
   py::class_<TwoFingerPlacement>(m, "TwoFingerPlacement",
                                  "Two-finger texture placement over a frame sequence.")
-      .def(py::init<double, double>(), py::arg("width"), py::arg("height"))
+      .def(py::init([](double width, double height) {
+             // The contacts' x, y in [0, 1] are scaled by these: a size, so
+             // finite and > 0 (NaN here came out as a NaN transform).
+             if (!(require_finite(width, "width") > 0.0) || !(require_finite(height, "height") > 0.0))
+               throw py::value_error("TwoFingerPlacement: width and height must be > 0; got " +
+                                     std::to_string(width) + ", " + std::to_string(height));
+             return TwoFingerPlacement(width, height);
+           }),
+           py::arg("width"), py::arg("height"))
       .def(
           "update",
           [](TwoFingerPlacement& self, const TouchFrame& frame) -> py::object {

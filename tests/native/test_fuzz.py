@@ -939,10 +939,17 @@ def test_touch(events, device, x, sync):
     if machine is RAISED:
         return
     tracker = tc.LiveConstraintTracker(max_live=3)
-    placement = tc.TwoFingerPlacement(800.0, 600.0)
+    placement = call(tc.TwoFingerPlacement, x[6] * 800.0, 600.0) if x[7] > 1.0 else tc.TwoFingerPlacement(800.0, 600.0)
+    if placement is RAISED:
+        placement = tc.TwoFingerPlacement(800.0, 600.0)
     frames = call(machine.feed_events, events, sync)
     if frames is RAISED:
         return
+    one_by_one = tc.SlotStateMachine(DEVICE)
+    for event in events[:8]:
+        frame = call(one_by_one.feed_sync if sync else one_by_one.feed, *event)
+        if frame is not RAISED and frame is not None:
+            frames.append(frame)
     frames.append(machine.lift_all(1.0))
     for frame in frames:
         assert_finite(frame.to_dict(), "frame")
