@@ -12,12 +12,14 @@ of the documented shape or raises one of those errors. A crash takes the
 interpreter down and fails the run.
 
 The runs are deterministic (derandomize=True, no example database) and
-bounded: a few thousand cases in all, a few tens of seconds.
+bounded: about 4500 cases in all, 15 to 30 seconds (DEPICT_FUZZ_SCALE
+multiplies the count for a longer search).
 test_every_binding_has_a_fuzz_case fails when a binding is added without
 a case here.
 """
 import inspect
 import math
+import os
 
 import numpy as np
 import pytest
@@ -37,8 +39,13 @@ ALLOWED = (ValueError, TypeError)
 INDEX_QUERY = ALLOWED + (IndexError,)
 
 
+# DEPICT_FUZZ_SCALE=10 searches ten times as many cases (still the same
+# deterministic sequence, extended); the suite runs with 1.
+FUZZ_SCALE = max(1, int(os.environ.get("DEPICT_FUZZ_SCALE", "1")))
+
+
 def fuzz(examples):
-    return settings(max_examples=examples, derandomize=True, database=None, deadline=None,
+    return settings(max_examples=examples * FUZZ_SCALE, derandomize=True, database=None, deadline=None,
                     suppress_health_check=list(HealthCheck))
 
 
@@ -255,7 +262,7 @@ def test_geometry_functions(mesh):
     for fn in (dn.cotan_laplacian, dn.bilaplacian):
         r = call(fn, V, F)
         if r is not RAISED:
-            assert_coo(r, len(V))
+            assert_coo(r, np.reshape(V, (-1, 3)).shape[0])
         elif valid:
             pytest.fail(f"{fn.__name__} refused a mesh validate_mesh accepts")
     for fn, rows in ((dn.mixed_voronoi_areas, None), (dn.vertex_normals, 3), (dn.face_normals, 3)):
@@ -263,7 +270,9 @@ def test_geometry_functions(mesh):
         if r is RAISED:
             assert not valid, f"{fn.__name__} refused a mesh validate_mesh accepts"
             continue
-        assert r.shape == ((len(F), 3) if fn is dn.face_normals else (len(V),) if rows is None else (len(V), 3))
+        # pybind11's Eigen caster reads a (3,) array as one row: count rows that way.
+        n, m = np.reshape(V, (-1, 3)).shape[0], np.reshape(F, (-1, 3)).shape[0]
+        assert r.shape == ((m, 3) if fn is dn.face_normals else (n,) if rows is None else (n, 3))
         assert_finite(r, fn.__name__)
 
 
@@ -295,13 +304,13 @@ def test_triangle_mesh(mesh, vertices):
     m = valid_mesh_or_none(V, F)
     if m is None:
         return
-    assert m.num_vertices == len(V) and m.num_faces == len(F)
+    assert m.num_vertices == len(V) and m.num_faces == np.reshape(F, (-1, 3)).shape[0]
     E = m.edges()
     assert E.shape == (m.num_edges, 2)
     assert all(0 <= v < len(V) for v in m.boundary_vertices())
     assert all(0 <= v < len(V) for loop in m.boundary_loops() for v in loop)
     A = m.face_adjacency()
-    assert A.shape == F.shape and A.min() >= -1 and A.max() < len(F)
+    assert A.shape == (m.num_faces, 3) and A.min() >= -1 and A.max() < m.num_faces
     for v in vertices:
         for query in (m.vertex_one_ring, m.is_boundary_vertex, m.is_loose_vertex):
             r = call(query, v, allowed=INDEX_QUERY)

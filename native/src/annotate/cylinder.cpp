@@ -699,6 +699,7 @@ namespace {
 template <typename Handle>
 CylinderSpec remove_handle(const CylinderSpec& spec, std::vector<Handle> CylinderSpec::*member, int index,
                            const char* what) {
+  validate_cylinder(spec);  // as the add_* operations: a bad spec never passes through
   const std::vector<Handle>& list = spec.*member;
   if (index < 0 || index >= static_cast<int>(list.size())) {
     invalid(std::string("remove ") + what + " handle: no handle " + std::to_string(index));

@@ -233,7 +233,8 @@ CylinderSpec oversketch_spine(const CylinderSpec& spec, const Points2& stroke, d
 // inserts a handle at t with the current interpolated value (scale: s(t),
 // tilt: the solved tilt, director: phi(t)); remove_* throws
 // AnnotateError(kLastHandle) when removing the last handle of its type and
-// kInvalidArgument for a bad index.
+// kInvalidArgument for a bad index. All six throw what validate_cylinder
+// throws for the spec they are given.
 CylinderSpec add_scale_handle(const CylinderSpec& spec, double t);
 CylinderSpec add_tilt_handle(const CylinderSpec& spec, double t);
 CylinderSpec add_director_handle(const CylinderSpec& spec, double t);
