@@ -516,8 +516,12 @@ void bind_touch(py::module_& parent) {
              return as_pair(s.apply(as_point(p, "point")));
            }, py::arg("point"))
       .def("inverse", [](const Similarity2D& s) {
-             if (!(s.scale() > 0.0)) throw py::value_error("Similarity2D.inverse: scale 0 has no inverse");
-             return s.inverse();
+             const Similarity2D inverse = s.inverse();
+             if (!(s.scale() > 0.0) || !std::isfinite(inverse.a_re) || !std::isfinite(inverse.a_im) ||
+                 !std::isfinite(inverse.tx) || !std::isfinite(inverse.ty))
+               throw py::value_error("Similarity2D.inverse: scale " + std::to_string(s.scale()) +
+                                     " has no finite inverse");
+             return inverse;
            })
       .def("then", &Similarity2D::then, py::arg("next"), "this, then next")
       .def("matrix", [](const Similarity2D& s) {

@@ -34,6 +34,7 @@ Points2 world_to_image(const View& view, const Points2& world) {
   Points2 out(world.rows(), 2);
   out.col(0) = world.col(0).array() / view.pixel_size + view.width / 2.0;
   out.col(1) = view.height / 2.0 - world.col(1).array() / view.pixel_size;
+  if (!out.allFinite()) invalid("world_to_image: the pixel positions overflow (pixel_size too small)");
   return out;
 }
 

@@ -123,6 +123,9 @@ TextureCoords place_two_points(const Patch& patch, const Eigen::Ref<const Textur
   const Similarity2d s = two_point_similarity(p1, p2, uv1.cwiseProduct(to_image), uv2.cwiseProduct(to_image));
   TextureCoords uv = s.apply_rows(param);
   uv.col(0) /= aspect;
+  if (!uv.allFinite())
+    throw TextureError(Kind::kInvalidArgument, "two-point placement: the surface points are too close for these "
+                                               "texture points (the texture coordinates overflow)");
   return uv;
 }
 

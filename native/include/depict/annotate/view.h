@@ -27,7 +27,8 @@ void validate_view(const View& view);
 double view_width(const View& view);
 
 // #P by 2 pixel positions -> #P by 2 world xy, and back. Throw
-// AnnotateError(kInvalidArgument) for an invalid view or a non-finite entry.
+// AnnotateError(kInvalidArgument) for an invalid view, a non-finite entry or
+// a result that overflows.
 Points2 image_to_world(const View& view, const Points2& pixels);
 Points2 world_to_image(const View& view, const Points2& world);
 

@@ -50,7 +50,8 @@ Eigen::Vector2d interpolate_at(const Patch& patch, const Eigen::Ref<const Textur
 // Two-point placement: the texture coordinates, a similarity of param in
 // image space, that put texture point uv1 at surface point s1 and uv2 at s2.
 // Throws TextureError: kPickOutsidePatch, kInvalidArgument (coincident
-// points, aspect <= 0, param of the wrong size or not finite).
+// points, aspect <= 0, param of the wrong size or not finite, a result that
+// overflows).
 TextureCoords place_two_points(const Patch& patch, const Eigen::Ref<const TextureCoords>& param,
                                const SurfacePoint& s1, const Eigen::Vector2d& uv1, const SurfacePoint& s2,
                                const Eigen::Vector2d& uv2, double aspect);
