@@ -23,13 +23,9 @@ import os
 
 import numpy as np
 import pytest
-
-# The project venv has hypothesis (tools/requirements-dev.txt); a Python
-# that runs these tests without it (another CPython's venv) skips the fuzz
-# and still runs the regression cases in test_validation.py.
-pytest.importorskip("hypothesis", reason="hypothesis is not installed in this Python")
-from hypothesis import HealthCheck, given, settings  # noqa: E402
-from hypothesis import strategies as st  # noqa: E402
+# Every Python that runs the tests has it (tools/requirements-test.txt).
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 import depict_native as dn
 
