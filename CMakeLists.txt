@@ -31,6 +31,18 @@ if(DEPICT_BUILD_TESTS)
   enable_testing()
 endif()
 
+# Sets `out` to the lines `script` (Python source) prints when `interpreter`
+# runs it; a failing run stops the configuration with `failure`.
+function(depict_python_lines interpreter script out failure)
+  execute_process(COMMAND "${interpreter}" -c "${script}" RESULT_VARIABLE failed
+    OUTPUT_VARIABLE lines OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  if(failed)
+    message(FATAL_ERROR "${failure}")
+  endif()
+  string(REPLACE "\n" ";" lines "${lines}")
+  set(${out} "${lines}" PARENT_SCOPE)
+endfunction()
+
 add_subdirectory(native)
 
 # The staged Blender add-on (not part of the wheel build).

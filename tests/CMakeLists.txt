@@ -37,16 +37,12 @@ set(depict_native_modules "${PROJECT_BINARY_DIR}/python/depict_native")
 foreach(tag IN LISTS DEPICT_EXTRA_PYTHON_TAGS)
   list(APPEND depict_native_modules "${PROJECT_BINARY_DIR}/python-${tag}/depict_native")
 endforeach()
-execute_process(COMMAND "${Python_EXECUTABLE}" -c "import sys; print('cp%d%d' % sys.version_info[:2])"
-  OUTPUT_VARIABLE _build_tag OUTPUT_STRIP_TRAILING_WHITESPACE)
+depict_python_lines("${Python_EXECUTABLE}" "import sys; print('cp%d%d' % sys.version_info[:2])" _build_tag
+  "${Python_EXECUTABLE} does not run")
 list(PREPEND _release_pythons "${Python_EXECUTABLE}")
 foreach(interpreter IN LISTS _release_pythons)
-  execute_process(COMMAND "${interpreter}" -c "${_describe_bpy}" RESULT_VARIABLE _failed
-    OUTPUT_VARIABLE _description OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-  if(_failed)
-    message(FATAL_ERROR "${interpreter} has no bpy module: run tools/install_deps.sh")
-  endif()
-  string(REPLACE "\n" ";" _description "${_description}")
+  depict_python_lines("${interpreter}" "${_describe_bpy}" _description
+    "${interpreter} has no bpy module: run tools/install_deps.sh")
   list(GET _description 0 _version)
   list(GET _description 1 _tag)
   list(GET _description 2 _module)

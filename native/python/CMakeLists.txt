@@ -51,12 +51,8 @@ depict_add_core_module(_core "${Python_INCLUDE_DIRS}" "${PYTHON_MODULE_EXTENSION
 set(_describe "import sys, sysconfig\nprint('cp%d%d' % sys.version_info[:2])\nprint(sysconfig.get_paths()['include'])\nprint(sysconfig.get_config_var('EXT_SUFFIX'))")
 set(DEPICT_EXTRA_PYTHON_TAGS "" CACHE INTERNAL "")
 foreach(interpreter IN LISTS DEPICT_EXTRA_PYTHONS)
-  execute_process(COMMAND "${interpreter}" -c "${_describe}" RESULT_VARIABLE _failed
-    OUTPUT_VARIABLE _description OUTPUT_STRIP_TRAILING_WHITESPACE)
-  if(_failed)
-    message(FATAL_ERROR "DEPICT_EXTRA_PYTHONS: ${interpreter} does not run")
-  endif()
-  string(REPLACE "\n" ";" _description "${_description}")
+  depict_python_lines("${interpreter}" "${_describe}" _description
+    "DEPICT_EXTRA_PYTHONS: ${interpreter} does not run")
   list(GET _description 0 _tag)
   list(GET _description 1 _include)
   list(GET _description 2 _suffix)
