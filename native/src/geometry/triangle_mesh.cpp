@@ -103,6 +103,15 @@ void check_finite(const Eigen::Ref<const Vertices>& V) {
   }
 }
 
+// Fails when face f (vertices a, b, c) names one vertex twice.
+void require_distinct(Eigen::Index f, int a, int b, int c) {
+  if (a == b || b == c || c == a) {
+    const int repeated = (a == b || a == c) ? a : b;
+    fail(Kind::kDegenerateFace, "face " + std::to_string(f) + " is degenerate: vertex " +
+                                    std::to_string(repeated) + " is repeated");
+  }
+}
+
 // The combinatorial half of step 4: a face naming one vertex twice.
 void check_repeated(const Eigen::Ref<const Faces>& F) {
   bool any = false;
@@ -111,25 +120,14 @@ void check_repeated(const Eigen::Ref<const Faces>& F) {
     any |= (a == b) | (b == c) | (c == a);
   }
   if (!any) return;
-  for (Eigen::Index f = 0; f < F.rows(); ++f) {
-    const int a = F(f, 0), b = F(f, 1), c = F(f, 2);
-    if (a == b || b == c || c == a) {
-      const int repeated = (a == b || a == c) ? a : b;
-      fail(Kind::kDegenerateFace, "face " + std::to_string(f) + " is degenerate: vertex " +
-                                      std::to_string(repeated) + " is repeated");
-    }
-  }
+  for (Eigen::Index f = 0; f < F.rows(); ++f) require_distinct(f, F(f, 0), F(f, 1), F(f, 2));
 }
 
 void check_degenerate(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
                       double tolerance) {
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
     const int a = F(f, 0), b = F(f, 1), c = F(f, 2);
-    if (a == b || b == c || c == a) {
-      const int repeated = (a == b || a == c) ? a : b;
-      fail(Kind::kDegenerateFace, "face " + std::to_string(f) + " is degenerate: vertex " +
-                                      std::to_string(repeated) + " is repeated");
-    }
+    require_distinct(f, a, b, c);
     const Eigen::RowVector3d e0 = V.row(b) - V.row(a);
     const Eigen::RowVector3d e1 = V.row(c) - V.row(b);
     const Eigen::RowVector3d e2 = V.row(a) - V.row(c);
