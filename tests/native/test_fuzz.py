@@ -388,7 +388,7 @@ def test_patch_topology(mesh, index, poke):
     _, F = mesh
     if poke and isinstance(F, np.ndarray) and F.ndim == 2 and len(F):
         F = F.copy()
-        F[len(F) // 2, 2] = index
+        F[len(F) // 2, 2] = np.array(index).astype(F.dtype)  # wrapped as C does (NumPy 2 refuses -1 as uint32)
     t = call(tx.patch_topology, F)
     if t is RAISED:
         return
