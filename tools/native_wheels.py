@@ -32,6 +32,9 @@ ROOT = Path(__file__).resolve().parent.parent
 # The add-on's own licence (GPL-3.0-or-later), shipped as LICENSE in both packages.
 GPL_TEXT = Path("/usr/share/common-licenses/GPL-3")
 
+# The newest glibc a wheel may need: RHEL/Rocky/Alma 9's (README, "Installing Depict").
+NEWEST_GLIBC = (2, 34)
+
 # The manylinux allow-list (PEP 600): libraries every Linux has. Anything
 # else the module needs travels in the wheel.
 SYSTEM_LIBRARIES = re.compile(
@@ -81,15 +84,10 @@ def linked_libraries(module):
 
 
 def debian_package(path):
-    """The Debian package that installed the file at `path`."""
-    for candidate in (path, *(p for p in path.parent.glob("*") if p.is_symlink() and p.resolve() == path)):
-        result = subprocess.run(["dpkg", "-S", str(candidate)], capture_output=True, text=True)
-        if result.returncode == 0:
-            return result.stdout.split(":")[0].strip()
-    # /lib is /usr/lib on merged-/usr systems; dpkg knows one of the two.
-    alternative = Path(str(path).replace("/usr/lib/", "/lib/", 1))
-    if alternative != path:
-        result = subprocess.run(["dpkg", "-S", str(alternative)], capture_output=True, text=True)
+    """The Debian package that installed the file at `path`; dpkg may know it
+    under /lib rather than /usr/lib (merged /usr)."""
+    for candidate in dict.fromkeys((str(path), str(path).replace("/usr/lib/", "/lib/", 1))):
+        result = subprocess.run(["dpkg", "-S", candidate], capture_output=True, text=True)
         if result.returncode == 0:
             return result.stdout.split(":")[0].strip()
     sys.exit(f"native_wheels: no Debian package owns {path}; its licence cannot be bundled")
@@ -172,9 +170,10 @@ def repair(wheel, wheels):
     if len(made) != 1:
         sys.exit(f"native_wheels: auditwheel made {made} from {wheel}")
     repaired = made[0]
-    report = show(repaired)
-    if "manylinux" not in repaired.name:
-        sys.exit(f"native_wheels: {repaired.name} is not a manylinux wheel:\n{report}")
+    glibc = re.search(r"manylinux_(\d+)_(\d+)_", repaired.name)
+    if glibc is None or tuple(map(int, glibc.groups())) > NEWEST_GLIBC:
+        sys.exit(f"native_wheels: {repaired.name} needs a glibc newer than {'.'.join(map(str, NEWEST_GLIBC))}, "
+                 f"the oldest the README promises:\n{show(repaired)}")
     print(f"native_wheels: {repaired.name}, {repaired.stat().st_size / 2**20:.1f} MiB")
     return repaired
 
@@ -187,14 +186,12 @@ def show(wheel):
 def self_contained_wheels(natives, wheels):
     """Pack and repair one wheel per built depict_native folder; returns the
     repaired wheels (in ``wheels``), one per CPython."""
-    wheels = Path(wheels)
-    shutil.rmtree(wheels, ignore_errors=True)
-    raw = wheels / "linux"
-    repaired = []
-    for native in natives:
-        repaired.append(repair(pack_wheel(native, raw), wheels))
-    shutil.rmtree(raw)
     tags = [python_tag(core_module(n)) for n in natives]
     if len(set(tags)) != len(tags):
         sys.exit(f"native_wheels: two modules for the same CPython among {natives}")
+    wheels = Path(wheels)
+    shutil.rmtree(wheels, ignore_errors=True)
+    raw = wheels / "linux"
+    repaired = [repair(pack_wheel(native, raw), wheels) for native in natives]
+    shutil.rmtree(raw)
     return repaired
