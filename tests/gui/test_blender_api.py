@@ -36,9 +36,8 @@ def scenario():
     check(how == "compiled", f"shaders checked by compiling them ({how})")
     names = sorted({u.name for u in uses if u.shader})
     check(not shaders, f"every built-in shader compiles ({', '.join(names)}): " + "; ".join(map(str, shaders)))
-    phase("the Shading Edit display's shader draws rho offscreen")
-    check_rho_sphere(draw_rho_sphere(addon))
-    check(True, "rho = <n, l> drawn on the sphere")
+    phase("the Shading Edit display's shader draws rho = <n, l> on a sphere offscreen")
+    check_rho_sphere(draw_rho_sphere(addon))  # raises on a wrong grey
 
 
 run(scenario(), "blender_api", 120)
