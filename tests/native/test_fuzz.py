@@ -28,6 +28,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import depict_native as dn
+from test_shading import top_camera  # orthographic, looking down -z
 
 tx, sh, an, tc = dn.texture, dn.shading, dn.annotate, dn.touch
 
@@ -589,14 +590,6 @@ def test_deformation_session(rest_spec, energy, metric, data):
 
 # ---- shading
 
-def top_camera(scale=40.0):
-    cam = sh.Camera()
-    cam.projection = sh.Projection.ORTHOGRAPHIC
-    cam.eye = [0.0, 0.0, 10.0]
-    cam.scale = scale
-    return cam
-
-
 def frontal_light():
     s = sh.ShadingModel()
     s.light = np.array([0.3, 0.2, 1.0]) / np.linalg.norm([0.3, 0.2, 1.0])
@@ -621,13 +614,13 @@ def test_shading_functions(mesh, x, seed, mode):
     if r is not RAISED:
         assert r.ndim == 2 and r.shape[1] == 2 and len(r) >= 1
         assert_finite(r, "smooth_base_curve")
-    cam, shading = top_camera(), frontal_light()
+    cam, shading = top_camera(40.0), frontal_light()
     for obj, field, value in ((cam, "scale", x[6]), (shading, "glossiness", x[7]), (shading, "exponent", x[8]),
                               (cam, "eye", x[9:12]), (shading, "light", x[6:9])):
         if seed % 3 == 0:
             call(setattr, obj, field, value)
     if call(cam.validate) is RAISED or call(shading.validate) is RAISED:
-        cam, shading = top_camera(), frontal_light()
+        cam, shading = top_camera(40.0), frontal_light()
     V, F = mesh
     r = call(sh.vertex_intensities, V, F, cam, shading)
     if r is not RAISED:
@@ -660,7 +653,7 @@ def test_shading_editor(mesh, data):
     if editor is RAISED:
         return
     n = len(V)
-    cam, shading = top_camera(), frontal_light()
+    cam, shading = top_camera(40.0), frontal_light()
     rng = np.random.default_rng(data.draw(st.integers(0, 2 ** 32 - 1)))
     for _ in range(data.draw(st.integers(1, 4))):
         op = data.draw(st.sampled_from(["apply", "preview", "resolve", "apply", "undo", "frozen", "set_mesh"]))
