@@ -3,6 +3,8 @@
 
 import bpy
 
+from .properties import draw_brush
+
 
 def draw_message(layout, message):
     # The add-on's interface module imports this package: import it late.
@@ -116,15 +118,7 @@ class DEPICT_PT_shading_strokes(_SubPanel, bpy.types.Panel):
             item = state.strokes[state.active_stroke]
             column = layout.column()
             column.use_property_split = True
-            column.prop(item, "kind")
-            column.prop(item, "width")
-            column.prop(item, "softness")
-            sub = column.column()
-            sub.active = item.kind == 'SHADING'
-            sub.prop(item, "mode")
-            sub.prop(item, "value")
-            sub.prop(item, "opacity")
-            column.prop(item, "flip_slope")
+            draw_brush(column, item)
             if item.summary:
                 column.label(text=item.summary, icon='INFO')
 

@@ -22,7 +22,7 @@ from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProp
 from .. import native
 from ..utils import context as context_checks
 from . import engine, history, views
-from .properties import FROZEN_ITEMS, KIND_ITEMS, LIGHT_ITEMS, MODE_ITEMS, DepictStrokePoint
+from .properties import FROZEN_ITEMS, KIND_ITEMS, LIGHT_ITEMS, MODE_ITEMS, DepictStrokePoint, draw_brush
 
 SPACE_ITEMS = (
     ('REGION', "Region", "Pixels of the 3D viewport the operator runs in (x right, y up)", 0),
@@ -136,14 +136,7 @@ class DEPICT_OT_shading_stroke(bpy.types.Operator):
         """The redo panel (after a Shading Stroke tool stroke, F9): the brush; light and points stay."""
         layout = self.layout
         layout.use_property_split = True
-        layout.prop(self, "kind")
-        layout.prop(self, "width")
-        layout.prop(self, "softness")
-        column = layout.column()
-        column.active = self.kind == 'SHADING'
-        for name in ("mode", "value", "opacity"):
-            column.prop(self, name)
-        layout.prop(self, "flip_slope")
+        draw_brush(layout, self)
         layout.prop(self, "roi_radius")
         layout.prop(self, "refine")
         row = layout.row()

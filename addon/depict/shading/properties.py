@@ -148,3 +148,16 @@ def register():
 def unregister():
     del bpy.types.Scene.depict_shading
     del bpy.types.Object.depict_shading
+
+
+def draw_brush(layout, brush):
+    """A stroke's brush (a recorded stroke, or the Shading Stroke operator's
+    redo panel): kind, width, softness, then what only shading strokes use."""
+    layout.prop(brush, "kind")
+    layout.prop(brush, "width")
+    layout.prop(brush, "softness")
+    shading_only = layout.column()
+    shading_only.active = brush.kind == 'SHADING'
+    for name in ("mode", "value", "opacity"):
+        shading_only.prop(brush, name)
+    layout.prop(brush, "flip_slope")
