@@ -12,6 +12,7 @@ debian_packages=(
   libopenblas0-pthread         # optimized BLAS behind CHOLMOD (netlib's is 2-5x slower)
   pybind11-dev                 # headers only; the build prefers PyPI's newer pybind11
   libgtest-dev libgmock-dev libbenchmark-dev
+  libcgal-demo                 # real scanned and sculpted meshes for the tests (tests/real_data.py)
   xvfb xauth x11-utils imagemagick
   python3-numpy python3-pytest # Blender 3.4 runs on Debian's python3
   python3-venv python3-dev

@@ -9,10 +9,14 @@ The add-on comes in one of two ways:
 
 import importlib
 import os
+import sys
+from pathlib import Path
 
 import bpy  # first: under the bpy module, importing it puts addon_utils on sys.path
 import addon_utils  # noqa: E402
 import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # tests/real_data.py
 
 EXTENSION_ZIP = os.environ.get("DEPICT_EXTENSION_ZIP")
 
