@@ -1,4 +1,4 @@
-"""Benchmark: one touch frame through the add-on's dispatcher (issue 6), in Blender.
+"""Benchmark: one touch frame through the add-on's dispatcher, in Blender.
 
     blender --background --factory-startup --python blender_scripts/bench_touch_dispatch.py -- \
         [--grid 48] [--frames 60] [--fingers 1 2 10]

@@ -150,7 +150,7 @@ def test_highlight_motion_moves_the_highlight(addon):
 
 
 def test_highlight_motion_from_the_highlight_near_the_top(addon):
-    # The issue #4 report: the bump has two point highlights on its +x side, one about 6 px
+    # The bump has two point highlights on its +x side, one about 6 px
     # from the apex and a brighter one on the far flank (the one argmax finds). A stroke
     # started on the one near the top moves that one to its end (with refinement, the
     # operator's default); the far one is a different highlight.

@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Checks the main job's outputs (issue 7), inside Blender 3.4.
+"""Checks the main job's outputs, inside Blender 3.4.
 
     blender --background --factory-startup --python-exit-code 1 \
         --python tests/workflow/check_demo.py -- <main job output folder>

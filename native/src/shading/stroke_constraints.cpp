@@ -597,7 +597,7 @@ StrokeTargets stroke_targets(const Eigen::Ref<const Vertices>& V, const Eigen::R
       const double d = (start - h.image_position).norm();
       // The core, not the whole highlight: a highlight whose tolerance
       // takes in a bright plane around it would otherwise claim strokes
-      // started anywhere on that plane, and move a far peak (issue #4).
+      // started anywhere on that plane, and move a far peak.
       if (d < attributes.width / 2.0 + h.core_radius && d < best) {
         best = d;
         from = &h;

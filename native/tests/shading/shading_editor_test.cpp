@@ -584,7 +584,7 @@ TEST(ShadingEditorHighlights, PreviewsFindTheHighlightsOfTheMeshAndLightAsTheyAr
   EXPECT_EQ(preview(editor, shading, next), after);
 }
 
-// The add-on engineer's report (issue #4): on the Gaussian bump with the
+// A case seen through the add-on: on the Gaussian bump with the
 // light slightly off the view there are two point highlights on the +x
 // side, one near the top (convex, about 6 pixels from the apex) and a
 // brighter one on the far flank (concave, 120 pixels out), and the plane
