@@ -977,6 +977,13 @@ def add_texture(obj, image, point, height=0.0, up=None, mask_side=images.DEFAULT
         warnings.append("The texture is larger than the surface around the point: it is clipped at the patch "
                         "boundary")
 
+    return _add_layer(core, geo, obj, image, aspect, patch, uv, mask_side), warnings
+
+
+def _add_layer(core, geo, obj, image, aspect, patch, uv, mask_side):
+    """A new top layer of ``image`` on ``patch`` at texture coordinates ``uv``
+    (UV per patch vertex), all or nothing."""
+    mesh = obj.data
     s = mesh.depict_texture
     uid = s.next_uid
     layer = s.layers.add()  # the last one
@@ -995,7 +1002,29 @@ def add_texture(obj, image, point, height=0.0, up=None, mask_side=images.DEFAULT
     s.next_uid = uid + 1
     s.active_index = len(s.layers) - 1
     material.rebuild(mesh)
-    return s.layers[s.active_index], warnings
+    return s.layers[s.active_index]
+
+
+def add_texture_at(obj, image, faces, vertex_uv, mask_side=images.DEFAULT_MASK_SIDE, core=None):
+    """Put ``image`` on obj's mesh where the caller already placed it: a
+    layer like add_texture's (drag, pins, glue, airbrush, bake) whose patch
+    is the loop triangles ``faces`` (grown to whole polygons; a disk) and
+    whose rest texture coordinates are ``vertex_uv`` (one UV per mesh
+    vertex). Returns the layer; raises TextureOperationError."""
+    core = require_core(core)
+    mesh = obj.data
+    geo = mesh_geometry(core, obj)
+    if len(mesh.uv_layers) >= MAX_UV_MAPS:
+        raise TextureOperationError(f"Mesh '{mesh.name}' already has {MAX_UV_MAPS} UV maps, Blender's limit; "
+                                    "remove one (or a texture) first")
+    closed = arrays.polygon_closure(np.asarray(faces, dtype=np.int32), geo.triangle_polygons)
+    try:
+        patch = core.texture.extract_patch(geo.mesh, closed.tolist())
+    except core.texture.TextureError as error:
+        raise TextureOperationError(f"The texture cannot be placed on '{mesh.name}': {error}") from None
+    aspect = image.size[0] / image.size[1]
+    uv = np.asarray(vertex_uv, dtype=np.float64)[np.asarray(patch.vertices)]
+    return _add_layer(core, geo, obj, image, aspect, patch, uv, mask_side)
 
 
 def _fill_layer(core, geo, obj, layer, uid, image, aspect, patch, uv, mask_side):
