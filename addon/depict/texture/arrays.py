@@ -141,19 +141,36 @@ def patch_loops(loop_vertex, loop_inside, patch_vertices):
     return loops, np.searchsorted(patch_vertices, loop_vertex[loops])
 
 
-def loop_uvs(loop_vertex, loop_inside, patch_vertices, uv, loops=None):
+def loop_uvs(loop_vertex, loop_inside, patch_vertices, uv, loops=None, out=None):
     """Per-loop UVs of one texture: loops of patch polygons (``loop_inside``)
     take their vertex's UV (``uv`` is (#PV, 2) over the sorted mesh vertex ids
     ``patch_vertices``); every other loop gets OUTSIDE_UV. float32 (loops, 2).
     ``loops``: patch_loops() of the same arrays, precomputed (the gather is
-    then all that is left per call)."""
+    then all that is left per call). ``out``: a float32 (loops, 2) buffer a
+    previous call returned, whose loops outside the patch still hold
+    OUTSIDE_UV: only the patch loops are written (a drag's per-move cost)."""
     index, rows = loops if loops is not None else patch_loops(loop_vertex, loop_inside, patch_vertices)
-    out = np.empty((loop_vertex.size, 2), dtype=np.float32)
-    out[:] = OUTSIDE_UV
+    if out is None:
+        out = np.empty((loop_vertex.size, 2), dtype=np.float32)
+        out[:] = OUTSIDE_UV
     values = np.take(np.asarray(uv, dtype=np.float32), rows, axis=0)
     # One 8-byte element per loop (u, v as complex64): a 1-D put is ~7x faster than 2-D fancy indexing.
     np.put(out.view(np.complex64).ravel(), index, values.view(np.complex64).ravel())
     return out
+
+
+def signed_uv_areas(F, uv):
+    """Twice the signed area of each texture triangle F (m, 3) over uv (n, 2):
+    positive counter-clockwise, as the surface triangle is seen from its front."""
+    T = np.asarray(uv, dtype=np.float64)[np.asarray(F)]
+    e1, e2 = T[:, 1] - T[:, 0], T[:, 2] - T[:, 0]
+    return e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
+
+
+def flipped_triangles(F, uv):
+    """Rows of F whose texture triangle is inside out or flat (signed area
+    <= 0: a fold of the map), ascending int32."""
+    return np.flatnonzero(signed_uv_areas(F, uv) <= 0.0).astype(np.int32)
 
 
 def segment_distances(P, A, B):

@@ -113,6 +113,7 @@ def rebuild(mesh):
     base.location = (-400, 300)
     below = base.outputs[0]
 
+    shown = None  # the image node Solid shading's Texture colour shows: the active layer's
     for i, layer in enumerate(settings.layers):
         x = 400 * i
         tag = f"{NODE_PREFIX} {layer.uid}"
@@ -125,6 +126,8 @@ def rebuild(mesh):
         image.image = layer.image
         image.extension = 'CLIP'
         image.location = (x - 200, -100)
+        if i == settings.active_index or shown is None:
+            shown = image
         mask = nodes.new("ShaderNodeTexImage")
         mask.name, mask.label = f"{tag} mask", f"{layer.name} mask"
         mask.image = layer.mask
@@ -149,6 +152,7 @@ def rebuild(mesh):
         below = _socket(mix.outputs, "Result_Color")
 
     links.new(below, bsdf.inputs["Base Color"])
+    tree.nodes.active = shown
     return material
 
 

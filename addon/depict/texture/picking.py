@@ -95,6 +95,23 @@ def project(obj, region, rv3d, local_points):
     return np.ascontiguousarray(screen)
 
 
+def view_height(obj, region, rv3d, local_point):
+    """The height the region shows at a local point's depth, in mesh units
+    (what the view sees of the surface there); None without a view or with
+    the point behind the viewer."""
+    if region is None or rv3d is None:
+        return None
+    M = _clip_from_local(obj, rv3d)
+    c = M @ np.append(np.asarray(local_point, dtype=np.float64), 1.0)
+    if c[3] <= 1e-12:
+        return None
+    top, bottom = c.copy(), c.copy()
+    top[1], bottom[1] = c[3], -c[3]           # the region's top and bottom edges at the point's depth
+    inverse = np.linalg.inv(M)
+    a, b = inverse @ top, inverse @ bottom
+    return float(np.linalg.norm(a[:3] / a[3] - b[:3] / b[3]))
+
+
 def view_up(obj, rv3d, normal=None):
     """The direction, in the mesh's local coordinates, that looks "up" on
     the screen. With the surface ``normal`` (local) it lies in the tangent

@@ -94,6 +94,8 @@ class DepictTextureLayer(bpy.types.PropertyGroup):
                           description="Radius widget in screen pixels")
     scene_radius: FloatProperty(name="Scene Radius", default=0.25, min=1e-6, soft_max=10.0, subtype='DISTANCE',
                                 description="Radius widget in mesh units")
+    flipped_triangles: IntProperty(name="Flipped Triangles",
+                                   description="Triangles of the stored texture map that are inside out (folds)")
     triangle_count: IntProperty(description="Loop triangles of the mesh when the texture was added")
     vertex_count: IntProperty(description="Vertices of the mesh when the texture was added")
     state_token: IntProperty(description="Changes on every commit of this layer's state")

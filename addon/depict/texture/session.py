@@ -257,6 +257,8 @@ class LiveSession:
         inside_polygons[geo.triangle_polygons[self.patch_faces]] = True
         self.loop_inside = inside_polygons[geo.loop_polygon]
         self._patch_loops = arrays.patch_loops(geo.loop_vertex, self.loop_inside, self.patch_vertices)
+        self._loop_uv_buffer = None  # float32 (loops, 2): what write_uvs last wrote (outside loops fixed)
+        self._flipped = None         # flipped_faces() of the UVs last shown
         self.next_uid = next_uid
         self.plastic_conversions = plastic_conversions
         self.metric = state.metric
@@ -384,6 +386,13 @@ class LiveSession:
     def live_constraints(self):
         return tuple(self._live)
 
+    @property
+    def clamped(self):
+        """True when the last solve stopped a constraint short of its target
+        (at the last fold-free position), if the native core reports it."""
+        flag = getattr(self.native, "clamped", False)
+        return bool(flag() if callable(flag) else flag)
+
     def uv_at(self, point):
         """UV (2,) at a surface point of the patch."""
         return self._to_uv(self.native.uv_at(point.face, point.weights))[0]
@@ -426,9 +435,28 @@ class LiveSession:
         best = int(np.argmin(distance))
         return self.pins[best] if distance[best] <= max_distance else None
 
+    def image_screen_diagonal(self, region, rv3d):
+        """Diagonal (region pixels) of the screen box of the patch vertices
+        that show the image (UV in [0, 1]^2); 0 when none is in view."""
+        uv = self.uv
+        shown = np.all((uv >= 0.0) & (uv <= 1.0), axis=1)
+        screen = self.project(region, rv3d, self.geometry.V[self.patch_vertices[shown]])
+        screen = screen[np.all(np.isfinite(screen), axis=1)]
+        if screen.shape[0] < 2:
+            return 0.0
+        return float(np.linalg.norm(np.ptp(screen, axis=0)))
+
     def vertex_screen(self, region, rv3d):
         """Region pixels (#V, 2) of every mesh vertex (for ring_faces_view)."""
         return self.project(region, rv3d, self.geometry.V)
+
+    def flipped_faces(self):
+        """Loop triangles of the patch whose texture triangle is inside out
+        (signed UV area <= 0, a fold), ascending int32; of the UVs last shown."""
+        if self._flipped is None:
+            local = arrays.flipped_triangles(self.patch.F, self.native.uv())
+            self._flipped = self.patch_faces[local]
+        return self._flipped
 
     def glued_faces(self):
         """Loop triangles under glue (brush strokes and radius rings), ascending."""
@@ -607,10 +635,11 @@ class LiveSession:
 
     # ---- glue (thesis §1.3 "gluing mode")
 
-    def glue_faces(self, faces, kind='BRUSH'):
+    def glue_faces(self, faces, kind='BRUSH', absorbed_pins=None):
         """Glue the vertices of these loop triangles (those in the patch) where
-        they are. Pushpins left without a free corner are absorbed. Returns
-        the glue uid."""
+        they are. Pushpins left without a free corner are absorbed (the glue
+        holds them); they are appended to the list ``absorbed_pins`` if one is
+        given, for the report. Returns the glue uid."""
         faces = np.unique(np.asarray(faces, dtype=np.int32))
         faces = faces[np.isin(faces, self.patch_faces)]
         if faces.size == 0:
@@ -619,6 +648,8 @@ class LiveSession:
         uid = self._take_uid()
         self.glues.append(Glue(uid, kind, faces, native_id))
         if absorbed:
+            if absorbed_pins is not None:
+                absorbed_pins.extend(p for p in self.pins if p.cid in absorbed)
             self.pins = [p for p in self.pins if p.cid not in absorbed]
         return uid
 
@@ -629,9 +660,9 @@ class LiveSession:
         faces = arrays.stroke_faces(self.geometry.V, self.geometry.F, self.patch_faces, stroke, radius)
         return np.union1d(faces, np.array([p.face for p in points], dtype=np.int32))
 
-    def glue_stroke(self, points, radius):
+    def glue_stroke(self, points, radius, absorbed_pins=None):
         """Glue brush: glue_faces(stroke_faces(points, radius))."""
-        return self.glue_faces(self.stroke_faces(points, radius))
+        return self.glue_faces(self.stroke_faces(points, radius), absorbed_pins=absorbed_pins)
 
     def unglue(self, uid):
         """Remove one glue record (one factorization): the texture is then as
@@ -738,10 +769,15 @@ class LiveSession:
 
     def write_uvs(self, uv=None):
         """Show texture coordinates (default: the current ones) in the layer's
-        UV map; loops outside the patch get arrays.OUTSIDE_UV."""
+        UV map; loops outside the patch get arrays.OUTSIDE_UV. Per call only
+        the patch loops of a kept float32 buffer change (a drag's per-move
+        cost, docs/performance.md)."""
         mesh = self.obj.data
         per_loop = arrays.loop_uvs(self.geometry.loop_vertex, self.loop_inside, self.patch_vertices,
-                                   self.uv if uv is None else uv, loops=self._patch_loops)
+                                   self.uv if uv is None else uv, loops=self._patch_loops,
+                                   out=self._loop_uv_buffer)
+        self._loop_uv_buffer = per_loop
+        self._flipped = None
         name = self.layer.uv_map
         uv_layer = mesh.uv_layers.get(name)
         if uv_layer is None:
@@ -775,6 +811,7 @@ class LiveSession:
         layer.plastic_conversions = self.plastic_conversions
         layer.next_uid = self.next_uid
         self.write_uvs()
+        layer.flipped_triangles = len(self.flipped_faces())
         self.token = _new_token()
         layer.state_token = self.token
         if self._mask_dirty:
@@ -792,6 +829,15 @@ class LiveSession:
         self.write_uvs()
         if layer.mask is not None:
             images.forget_buffer(layer.mask, layer.mask_token)
+
+
+def absorbed_warning(pins):
+    """What a glue stroke that absorbed these pins reports (None for none)."""
+    if not pins:
+        return None
+    what = "1 pin was" if len(pins) == 1 else f"{len(pins)} pins were"
+    return (f"{what} under the glue and became part of it (the texture stays where it was pinned; "
+            "Ctrl+Z brings the pin back)")
 
 
 class AirbrushStroke:
@@ -912,10 +958,16 @@ def clear_caches():
 # ---------------------------------------------------------------- add / remove / order
 
 
-def default_height(geo):
-    """0.3 of the mesh's bounding-box diagonal."""
-    extent = np.ptp(geo.V[np.unique(geo.F)], axis=0)
-    return 0.3 * float(np.linalg.norm(extent))
+DEFAULT_HEIGHT_FRACTION = 0.3
+
+
+def default_height(geo, view_height=None):
+    """DEFAULT_HEIGHT_FRACTION of the mesh's bounding-box diagonal, or of the
+    height the view shows at the texture's centre (mesh units) if smaller."""
+    extent = float(np.linalg.norm(np.ptp(geo.V[np.unique(geo.F)], axis=0)))
+    if view_height is not None and 0.0 < view_height < extent:
+        extent = view_height
+    return DEFAULT_HEIGHT_FRACTION * extent
 
 
 def _whole_polygons(core, geo, placement, centre, aspect):
@@ -1005,15 +1057,19 @@ def _add_layer(core, geo, obj, image, aspect, patch, uv, mask_side):
     return s.layers[s.active_index]
 
 
-def add_texture_at(obj, image, faces, vertex_uv, mask_side=images.DEFAULT_MASK_SIDE, core=None):
+def add_texture_at(obj, image, faces, vertex_uv, uv_map="", mask_side=images.DEFAULT_MASK_SIDE, core=None):
     """Put ``image`` on obj's mesh where the caller already placed it: a
     layer like add_texture's (drag, pins, glue, airbrush, bake) whose patch
     is the loop triangles ``faces`` (grown to whole polygons; a disk) and
     whose rest texture coordinates are ``vertex_uv`` (one UV per mesh
-    vertex). Returns the layer; raises TextureOperationError."""
+    vertex). ``uv_map``: the layer's UV map name if the mesh has none of
+    that name (meshes joined for an export share a UV map by its name).
+    Returns the layer; raises TextureOperationError."""
     core = require_core(core)
     mesh = obj.data
     geo = mesh_geometry(core, obj)
+    if uv_map and uv_map in mesh.uv_layers:
+        raise TextureOperationError(f"Mesh '{mesh.name}' already has a UV map '{uv_map}'")
     if len(mesh.uv_layers) >= MAX_UV_MAPS:
         raise TextureOperationError(f"Mesh '{mesh.name}' already has {MAX_UV_MAPS} UV maps, Blender's limit; "
                                     "remove one (or a texture) first")
@@ -1024,7 +1080,12 @@ def add_texture_at(obj, image, faces, vertex_uv, mask_side=images.DEFAULT_MASK_S
         raise TextureOperationError(f"The texture cannot be placed on '{mesh.name}': {error}") from None
     aspect = image.size[0] / image.size[1]
     uv = np.asarray(vertex_uv, dtype=np.float64)[np.asarray(patch.vertices)]
-    return _add_layer(core, geo, obj, image, aspect, patch, uv, mask_side)
+    layer = _add_layer(core, geo, obj, image, aspect, patch, uv, mask_side)
+    if uv_map:
+        mesh.uv_layers[layer.uv_map].name = uv_map
+        layer.uv_map = uv_map
+        material.rebuild(mesh)
+    return layer
 
 
 def _fill_layer(core, geo, obj, layer, uid, image, aspect, patch, uv, mask_side):

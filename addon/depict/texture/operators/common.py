@@ -67,23 +67,35 @@ class OperatorProblem(RuntimeError):
     """Bad operator input; the message is reported."""
 
 
-def find_view(context):
-    """(region, region_3d) of the 3D viewport to pick in, or (None, None):
-    the operator's own region, else the largest 3D viewport of the screen."""
+def find_view_area(context):
+    """(area, region, region_3d) of the 3D viewport to pick in, or (None,
+    None, None): the operator's own region, else the largest 3D viewport of
+    the screen, else of any window (a file browser opened in its own window
+    runs the operator there)."""
     area, region = context.area, context.region
     if area is not None and area.type == 'VIEW_3D' and region is not None and region.type == 'WINDOW':
-        return region, area.spaces.active.region_3d
-    screen = context.screen
-    if screen is None:
-        return None, None
-    best = None
-    for area in screen.areas:
-        if area.type != 'VIEW_3D':
-            continue
-        for region in area.regions:
-            if region.type == 'WINDOW' and (best is None or region.width * region.height > best[0].width * best[0].height):
-                best = (region, area.spaces.active.region_3d)
-    return best or (None, None)
+        return area, region, area.spaces.active.region_3d
+    screens = [context.screen] if context.screen is not None else []
+    if context.window_manager is not None:
+        screens += [window.screen for window in context.window_manager.windows if window.screen is not None]
+    for screen in screens:
+        best = None
+        for area in screen.areas:
+            if area.type != 'VIEW_3D':
+                continue
+            for region in area.regions:
+                if region.type == 'WINDOW' and (best is None or region.width * region.height
+                                                > best[1].width * best[1].height):
+                    best = (area, region, area.spaces.active.region_3d)
+        if best is not None:
+            return best
+    return None, None, None
+
+
+def find_view(context):
+    """(region, region_3d) of find_view_area(), or (None, None)."""
+    _area, region, rv3d = find_view_area(context)
+    return region, rv3d
 
 
 def surface_point(context, geo, obj, face, barycentric, location, what="point", required=True):

@@ -36,8 +36,12 @@ class DEPICT_OT_glue_texture(TextureOperator, bpy.types.Operator):
                 freed = live.unglue_faces(live.stroke_faces(points, self.radius))
                 live.commit()
                 return f"{freed} triangles unglued; {len(layer.glues)} glue records left"
-            uid = live.glue_stroke(points, self.radius)
+            absorbed = []
+            uid = live.glue_stroke(points, self.radius, absorbed_pins=absorbed)
             live.commit()
+            warning = session.absorbed_warning(absorbed)
+            if warning:
+                self.report({'WARNING'}, warning)
             layer.active_glue = len(layer.glues) - 1
             faces = next(g.faces for g in live.glues if g.uid == uid)
             return f"{faces.size} triangles glued"

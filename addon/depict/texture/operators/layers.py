@@ -7,7 +7,7 @@ from bpy.props import BoolProperty, EnumProperty, FloatProperty, FloatVectorProp
 
 from ...utils import redo
 from .. import images, picking, session
-from .common import PointProperties, TextureOperator, find_view, surface_point
+from .common import PointProperties, TextureOperator, find_view_area, surface_point
 
 
 class DEPICT_OT_add_texture(redo.FileBrowserOperator, TextureOperator, PointProperties, bpy.types.Operator):
@@ -23,7 +23,8 @@ class DEPICT_OT_add_texture(redo.FileBrowserOperator, TextureOperator, PointProp
     filter_image: BoolProperty(default=True, options={'HIDDEN', 'SKIP_SAVE'})
     filter_folder: BoolProperty(default=True, options={'HIDDEN', 'SKIP_SAVE'})
     height: FloatProperty(name="Height", default=0.0, min=0.0, subtype='DISTANCE',
-                          description="Image height on the surface in mesh units (0: 0.3 of the mesh's size)")
+                          description="Image height on the surface in mesh units (0: 0.3 of what the view shows "
+                                      "at the point, at most 0.3 of the mesh's size)")
     up: FloatVectorProperty(name="Up", size=3, default=(0.0, 0.0, 0.0), subtype='DIRECTION',
                             description="Mesh direction of the image's top (zero: the view's up, else +Z)")
     mask_resolution: IntProperty(name="Mask Resolution", default=images.DEFAULT_MASK_SIDE, min=16, max=8192,
@@ -47,9 +48,12 @@ class DEPICT_OT_add_texture(redo.FileBrowserOperator, TextureOperator, PointProp
     def _add(self, context, core, obj):
         geo = session.mesh_geometry(core, obj)
         point = surface_point(context, geo, obj, self.face, self.barycentric, self.location, required=False)
-        region, rv3d = find_view(context)
+        area, region, rv3d = find_view_area(context)
         if point is None:
             point = self._default_point(geo, obj, context, region, rv3d)
+        height = self.height
+        if height <= 0.0:
+            height = session.default_height(geo, picking.view_height(obj, region, rv3d, geo.positions([point])[0]))
         up = np.array(self.up, dtype=np.float64)
         if np.linalg.norm(up) < 1e-9:
             corners = geo.V[geo.F[point.face]]
@@ -58,7 +62,7 @@ class DEPICT_OT_add_texture(redo.FileBrowserOperator, TextureOperator, PointProp
         existing = {image.name for image in bpy.data.images}
         image = images.load_image(self.filepath)
         try:
-            layer, warnings = session.add_texture(obj, image, point, height=self.height, up=up,
+            layer, warnings = session.add_texture(obj, image, point, height=height, up=up,
                                                   mask_side=self.mask_resolution, core=core)
         except Exception:
             if image.name not in existing and image.users == 0:
@@ -66,8 +70,25 @@ class DEPICT_OT_add_texture(redo.FileBrowserOperator, TextureOperator, PointProp
             raise
         for warning in warnings:
             self.report({'WARNING'}, warning)
+        self._show_in_view(area, obj.data, layer)
         return (f"Texture '{layer.name}' added to '{obj.name}' (UV map '{layer.uv_map}', "
                 f"{len(layer['rest_uv']) // 2} patch vertices)")
+
+    def _show_in_view(self, area, mesh, layer):
+        """The viewport the user is in shows the texture: Solid shading's colour
+        turns to Texture (its image and UV map are the new layer's)."""
+        uv_layer = mesh.uv_layers.get(layer.uv_map)
+        if uv_layer is not None:
+            mesh.uv_layers.active = uv_layer
+        if area is None:
+            return
+        shading = area.spaces.active.shading
+        if shading.type == 'SOLID' and shading.color_type != 'TEXTURE':
+            shading.color_type = 'TEXTURE'
+            self.report({'INFO'}, "Solid shading now colours by Texture so the texture shows (Viewport Shading, "
+                                  "Color); Material Preview shows every texture layer with its blending")
+        elif shading.type == 'WIREFRAME':
+            self.report({'INFO'}, "Switch the viewport to Solid or Material Preview shading to see the texture")
 
     @staticmethod
     def _default_point(geo, obj, context, region, rv3d):

@@ -19,6 +19,7 @@ GLUE_COLOR = (0.2, 0.6, 1.0, 0.35)
 ACTIVE_GLUE_COLOR = (0.1, 0.4, 1.0, 0.3)   # drawn over GLUE_COLOR
 ERASE_COLOR = (1.0, 0.4, 0.3, 0.85)   # the inverted brush (Ctrl): glue erases, the airbrush paints back
 LIVE_COLOR = (1.0, 0.25, 0.2, 1.0)
+FOLD_COLOR = (1.0, 0.0, 0.85, 0.55)   # flipped (inside-out) texture triangles
 
 
 def _shader(dimensions):

@@ -40,6 +40,19 @@ ctrl_held = False        # Ctrl over the viewport as the texture tools last saw 
                          # of Glue and Blend shows the inverted brush, as sculpt brushes do)
 
 
+BLEND_AUTO_FRACTION = 0.08  # the automatic airbrush radius, of the image's on-screen diagonal
+
+
+def blend_radius(context, session, region, rv3d):
+    """The Blend brush's radius in pixels: the tool setting, or with Auto
+    Radius on, BLEND_AUTO_FRACTION of the texture's on-screen diagonal."""
+    settings = context.scene.depict_texture_tools
+    if not settings.blend_auto_radius:
+        return settings.blend_radius
+    diagonal = session.image_screen_diagonal(region, rv3d)
+    return max(2.0, BLEND_AUTO_FRACTION * diagonal) if diagonal > 0.0 else settings.blend_radius
+
+
 def viewport_problem(context):
     """Why the texture tools cannot run here (no textured mesh, not in a 3D
     viewport, or a viewport without a main region), or None."""
@@ -370,7 +383,11 @@ class DEPICT_OT_texture_deform(TextureModal, bpy.types.Operator):
         radius = f"radius {layer.radius:.0f} px" if layer.use_radius and layer.radius_unit == 'VIEW' else (
             f"radius {layer.scene_radius:.3g}" if layer.use_radius else "no radius limit")
         state = "dragging" if self._handle_id is not None else "press on the texture to drag it"
-        return f"Deform Texture '{layer.name}': {state}, {len(layer.pins)} pins, {radius}"
+        if self._handle_id is not None and self._session.clamped:
+            state = "dragging, stopped at the last position without folds"
+        flipped = len(self._session.flipped_faces())
+        folds = f", {flipped} flipped triangles (folds)" if flipped else ""
+        return f"Deform Texture '{layer.name}': {state}, {len(layer.pins)} pins, {radius}{folds}"
 
     def _press(self, context):
         """A press: select the pin under the mouse, or grab the texture there.
@@ -411,6 +428,7 @@ class DEPICT_OT_texture_deform(TextureModal, bpy.types.Operator):
                     s.write_uvs()
                     self._live_xy = self._cursor
                     self._changed = True
+                    self._hints(context)
             return {'RUNNING_MODAL'}
         if event.type == 'LEFTMOUSE' and event.value == 'RELEASE' and self._handle_id is not None:
             pin = s.release_to_pin(self._handle_id)
@@ -508,8 +526,10 @@ class DEPICT_OT_texture_glue(TextureModal, bpy.types.Operator):
                 return self._end(context, commit=False)
             self.report({'INFO'}, f"{freed} triangles unglued")
             return self._end(context, commit=True)
-        s.glue_faces(faces)
-        self.report({'INFO'}, f"{faces.size} triangles glued")
+        absorbed = []
+        s.glue_faces(faces, absorbed_pins=absorbed)
+        warning = ts.absorbed_warning(absorbed)
+        self.report({'WARNING'} if warning else {'INFO'}, warning or f"{faces.size} triangles glued")
         result = self._end(context, commit=True)
         if result == {'FINISHED'}:
             self.layer.active_glue = len(self.layer.glues) - 1
@@ -536,13 +556,15 @@ class DEPICT_OT_texture_blend(TextureModal, bpy.types.Operator):
         self._painting = False
         self._dabs = 0
         self._last_dab = None
+        self._radius = blend_radius(context, self._session, self._region, self._rv3d)
         if event.type == 'LEFTMOUSE' and event.value == 'PRESS':
             self._begin(event)
         return None
 
     def header(self):
         settings = bpy.context.scene.depict_texture_tools
-        return (f"Blend Texture: radius {settings.blend_radius:.0f} px, flow {settings.blend_flow:.2f}"
+        auto = " (auto)" if settings.blend_auto_radius else ""
+        return (f"Blend Texture: radius {self._radius:.0f} px{auto}, flow {settings.blend_flow:.2f}"
                 f"{' (painting back)' if getattr(self, '_invert', False) else ''}, {self._dabs} dabs")
 
     def _begin(self, event):
@@ -553,13 +575,13 @@ class DEPICT_OT_texture_blend(TextureModal, bpy.types.Operator):
 
     def _dab(self):
         settings = bpy.context.scene.depict_texture_tools
-        if not motion.dab_spacing_ok(self._last_dab, self._cursor, settings.blend_radius):
+        if not motion.dab_spacing_ok(self._last_dab, self._cursor, self._radius):
             return
         point = self.pick(self._cursor)
         if point is None:
             return
         flow = -settings.blend_flow if self._invert else settings.blend_flow
-        self._stroke.dab(point, settings.blend_radius, flow,
+        self._stroke.dab(point, self._radius, flow,
                          screen_triangle=self._session.screen_triangle(self._region, self._rv3d, point.face),
                          centre=self._cursor)
         self._dabs += 1
@@ -589,7 +611,7 @@ class DEPICT_OT_texture_blend(TextureModal, bpy.types.Operator):
         return {'RUNNING_MODAL'}
 
     def draw_pixels(self):
-        draw.airbrush(self._cursor, bpy.context.scene.depict_texture_tools.blend_radius,
+        draw.airbrush(self._cursor, self._radius,
                       self._invert if self._painting else ctrl_held)
 
 
@@ -634,7 +656,13 @@ class DEPICT_OT_texture_radius(bpy.types.Operator):
         if self.target == 'CONSTRAINT':
             return ts.active_layer(context.active_object).radius
         settings = context.scene.depict_texture_tools
-        return settings.glue_radius if self.target == 'GLUE' else settings.blend_radius
+        if self.target == 'GLUE':
+            return settings.glue_radius
+        try:
+            live = ts.cached_session(context.active_object)
+        except ts.TextureOperationError:
+            return settings.blend_radius
+        return blend_radius(context, live, self._region, context.area.spaces.active.region_3d)
 
     def _set(self, context, value):
         if self.target == 'CONSTRAINT':
@@ -655,6 +683,7 @@ class DEPICT_OT_texture_radius(bpy.types.Operator):
         self._layer = ts.active_layer(context.active_object)
         self._use_radius = self._layer.use_radius
         self._control = motion.RadiusControl(cursor, self._get(context))
+        self._blend_auto = context.scene.depict_texture_tools.blend_auto_radius
         global running
         running += 1  # the tools' hover circle gives way to this one
         self._handler = bpy.types.SpaceView3D.draw_handler_add(self._draw_callback, (), 'WINDOW', 'POST_PIXEL')
@@ -690,13 +719,13 @@ class DEPICT_OT_texture_radius(bpy.types.Operator):
             self._finish(context)
             return {'FINISHED'}
         if event.type in _CANCEL:
-            self._set(context, self._control.initial)
-            self._finish(context)
+            self.cancel(context)
             return {'CANCELLED'}
         return {'RUNNING_MODAL'}
 
     def cancel(self, context):
         self._set(context, self._control.initial)
+        context.scene.depict_texture_tools.blend_auto_radius = self._blend_auto
         self._finish(context)
 
     def _finish(self, context):

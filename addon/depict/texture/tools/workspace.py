@@ -9,7 +9,7 @@ draw_cursor)."""
 
 import bpy
 import numpy as np
-from bpy.props import FloatProperty, PointerProperty
+from bpy.props import BoolProperty, FloatProperty, PointerProperty
 
 from ...utils import workspace_tools
 from .. import session as ts
@@ -23,13 +23,21 @@ SPARE_KEYS = (
 )
 
 
+def _blend_radius_set(settings, _context):
+    settings.blend_auto_radius = False
+
+
 class DepictTextureToolSettings(bpy.types.PropertyGroup):
     """Brush settings of the Glue and Blend tools (Scene.depict_texture_tools)."""
 
     glue_radius: FloatProperty(name="Radius", default=25.0, min=1.0, soft_max=500.0, subtype='PIXEL',
                                description="Glue brush radius in screen pixels")
     blend_radius: FloatProperty(name="Radius", default=40.0, min=1.0, soft_max=500.0, subtype='PIXEL',
-                                description="Airbrush radius in screen pixels")
+                                update=_blend_radius_set,
+                                description="Airbrush radius in screen pixels (with Auto Radius off)")
+    blend_auto_radius: BoolProperty(name="Auto Radius", default=True,
+                                    description="Airbrush radius follows the texture's size on screen (a small "
+                                                "fraction of its diagonal); F or a typed radius turns it off")
     blend_flow: FloatProperty(name="Flow", default=0.5, min=0.0, max=1.0, subtype='FACTOR',
                               description="Alpha removed at the brush centre per dab is 3/4 of the flow "
                                           "(Ctrl paints it back)")
@@ -71,7 +79,11 @@ def _brush_cursor(kind):
         if kind == 'GLUE':
             draw.circles([centre], settings.glue_radius, draw.brush_color(operators.ctrl_held))
         elif kind == 'BLEND':
-            draw.airbrush(centre, settings.blend_radius, operators.ctrl_held)
+            try:
+                radius = operators.blend_radius(context, ts.cached_session(obj), region, context.region_data)
+            except Exception:  # a draw callback must not fail; the tool reports the problem
+                return
+            draw.airbrush(centre, radius, operators.ctrl_held)
         elif layer.use_radius and layer.radius_unit == 'VIEW':
             draw.radius_widget(centre, layer.radius)
 
@@ -178,7 +190,10 @@ class DepictTextureBlendTool(bpy.types.WorkSpaceTool):
 
     def draw_settings(context, layout, tool):
         settings = context.scene.depict_texture_tools
-        layout.prop(settings, "blend_radius")
+        layout.prop(settings, "blend_auto_radius")
+        row = layout.row()
+        row.active = not settings.blend_auto_radius
+        row.prop(settings, "blend_radius")
         layout.prop(settings, "blend_flow")
 
     draw_cursor = _brush_cursor('BLEND')
@@ -224,22 +239,34 @@ def _draw_pins():
     draw.pins(screen, active)
 
 
-def _draw_glue():
-    context = bpy.context
-    s = _overlay_session(context)
-    if s is None or not s.glues:
-        return
+def _world_triangles(s, faces):
+    """World corners (k, 3, 3) of loop triangles, lifted a little along their
+    normals so a tint does not fight the surface for depth."""
     geo = s.geometry
     M = np.array(s.obj.matrix_world, dtype=np.float64)
-    glued = s.glued_faces()
-    corners = geo.V[geo.F[glued]].reshape(-1, 3)
-    # Lifted a little along the face normals, so the tint does not fight the surface for depth.
-    tri = corners.reshape(-1, 3, 3)
+    tri = geo.V[geo.F[faces]]
     n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
     n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
     lift = 1e-3 * float(np.linalg.norm(np.ptp(geo.V, axis=0)))
     lifted = (tri + lift * n[:, None, :]).reshape(-1, 3)
-    world = (lifted @ M[:3, :3].T + M[:3, 3]).reshape(-1, 3, 3)
+    return (lifted @ M[:3, :3].T + M[:3, 3]).reshape(-1, 3, 3)
+
+
+def _draw_surface():
+    """POST_VIEW: the glued triangles' tint, then the folds (flipped texture triangles) over it."""
+    s = _overlay_session(bpy.context)
+    if s is None:
+        return
+    if s.glues:
+        _draw_glue(s)
+    flipped = s.flipped_faces()
+    if flipped.size:
+        draw.tinted_triangles(_world_triangles(s, flipped), draw.FOLD_COLOR)
+
+
+def _draw_glue(s):
+    glued = s.glued_faces()
+    world = _world_triangles(s, glued)
     draw.tinted_triangles(world)
     # The glue record selected in the panel's list (what X and depict.remove_glue remove) is darker.
     layer = s.layer
@@ -258,7 +285,7 @@ def register():
     bpy.types.Scene.depict_texture_tools = PointerProperty(type=DepictTextureToolSettings)
     for i, tool in enumerate(TOOLS):
         workspace_tools.register(tool, separator=(i == 0), after={TOOLS[i - 1].bl_idname} if i else None)
-    _handlers.append(bpy.types.SpaceView3D.draw_handler_add(_draw_glue, (), 'WINDOW', 'POST_VIEW'))
+    _handlers.append(bpy.types.SpaceView3D.draw_handler_add(_draw_surface, (), 'WINDOW', 'POST_VIEW'))
     _handlers.append(bpy.types.SpaceView3D.draw_handler_add(_draw_pins, (), 'WINDOW', 'POST_PIXEL'))
     keyconfig = bpy.context.window_manager.keyconfigs.addon
     if keyconfig is not None:  # None in background mode
