@@ -8,13 +8,14 @@
     operators.py   scripted operators: add/remove primitives and annotations, JSON load/save
     drawing.py     Annotate Drawing: underlay, 2D camera, checking view
     armature.py    Make Armature: bones along the spines, joined at connections
+    colours.py     Colours from Drawing: the drawing projected onto the parts as texture layers
     tool.py        the workspace tool: strokes create primitives, handles edit them
     section_tools.py  the tool's context menu, cross-section canvas and same-tilt/scale picking
 """
 
 import bpy
 
-from . import armature, drawing, operators, properties, section_tools, tool
+from . import armature, colours, drawing, operators, properties, section_tools, tool
 from .model import settings
 
 
@@ -32,6 +33,7 @@ classes = (
     *operators.classes,
     *drawing.classes,
     *armature.classes,
+    *colours.classes,
     *tool.classes,
     *section_tools.classes,
     DEPICT_UL_primitives,
@@ -144,5 +146,6 @@ def draw_panel(layout, context):
     col = layout.column(align=True)
     col.operator("depict.rebuild_model", icon='FILE_REFRESH')
     col.operator("depict.make_armature", icon='ARMATURE_DATA')
+    col.operator("depict.project_drawing", icon='BRUSH_DATA')
     if s.status:
         layout.label(text=s.status)

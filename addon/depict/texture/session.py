@@ -484,18 +484,23 @@ class LiveSession:
                        state.glues, live)
         self._install(moved)
 
-    def place_two_points(self, p1, uv1, p2, uv2):
-        """Two-point placement: texture point uv1 lands on surface point p1
-        and uv2 on p2 (translation, rotation, scale; thesis Fig. 1.3)."""
+    def two_point_similarity(self, p1, uv1, p2, uv2):
+        """The coordinate change (image units) of two-point placement: texture
+        point uv1 lands on surface point p1 and uv2 on p2 (thesis Fig. 1.3)."""
         for p in (p1, p2):
             if not self.in_patch(p):
                 raise TextureOperationError(f"A placement point is outside the patch of texture '{self.name}'")
         try:
-            S = arrays.Similarity.two_points(self.native.uv_at(p1.face, p1.weights),
-                                             self.native.uv_at(p2.face, p2.weights),
-                                             self._to_x(uv1)[0], self._to_x(uv2)[0])
+            return arrays.Similarity.two_points(self.native.uv_at(p1.face, p1.weights),
+                                                self.native.uv_at(p2.face, p2.weights),
+                                                self._to_x(uv1)[0], self._to_x(uv2)[0])
         except ValueError as error:
             raise TextureOperationError(f"Two-point placement: {error}") from None
+
+    def place_two_points(self, p1, uv1, p2, uv2):
+        """Two-point placement: apply two_point_similarity() (translation,
+        rotation, scale). Returns it."""
+        S = self.two_point_similarity(p1, uv1, p2, uv2)
         self.apply_similarity(S)
         return S
 
