@@ -125,9 +125,10 @@ def nearest_seed(seeds):
     (h, w): jump flooding (steps n/2, ..., 1, then 1 again), each step nine
     shifted comparisons over the whole image. Needs one seed at least."""
     h, w = seeds.shape
-    rows, cols = np.indices((h, w))
-    best = np.where(seeds, rows * w + cols, -1)
-    best_d = np.where(seeds, 0.0, np.inf)
+    rows, cols = np.indices((h, w), dtype=np.int32)
+    far = np.iinfo(np.int32).max
+    best = np.where(seeds, rows * w + cols, -1).astype(np.int32)
+    best_d = np.where(seeds, 0, far).astype(np.int32)
     step = 1 << max(0, math.ceil(math.log2(max(h, w))) - 1)
     steps = []
     while step >= 1:
@@ -143,7 +144,7 @@ def nearest_seed(seeds):
                     best[max(0, dy):h - max(0, -dy), max(0, dx):w - max(0, -dx)]
                 valid = candidate >= 0
                 cy, cx = np.divmod(np.where(valid, candidate, 0), w)
-                d = np.where(valid, (cy - rows) ** 2 + (cx - cols) ** 2, np.inf)
+                d = np.where(valid, (cy - rows) ** 2 + (cx - cols) ** 2, far)
                 better = d < best_d
                 best = np.where(better, candidate, best)
                 best_d = np.where(better, d, best_d)
@@ -276,10 +277,6 @@ def project_drawing(context, parts, outline_width=6):
 
     added, notes = 0, []
     for obj in parts:
-        seeds = own[obj.name]
-        if not seeds.any():
-            seeds = any_own
-            notes.append(f"'{obj.name}' is hidden in the drawing: it takes the nearest colours of the others")
         geo = texture_session.mesh_geometry(core, obj)
         M = np.array(obj.matrix_world, dtype=np.float64)
         W = geo.V @ M[:3, :3].T + M[:3, 3]
@@ -290,8 +287,14 @@ def project_drawing(context, parts, outline_width=6):
         if (lo >= np.array(grid_shape[::-1])).any():
             notes.append(f"'{obj.name}' lies outside the drawing: not coloured")
             continue
-        nearest = nearest_seed(seeds)[lo[1]:hi[1], lo[0]:hi[0]]
-        colours = samples.reshape(-1, 4)[nearest.ravel()].reshape(*nearest.shape, 4).copy()
+        window = (slice(lo[1], hi[1]), slice(lo[0], hi[0]))
+        seeds = own[obj.name][window]
+        if seeds.any():
+            colours = samples[window].reshape(-1, 4)[nearest_seed(seeds).ravel()]
+        else:
+            notes.append(f"'{obj.name}' is hidden in the drawing: it takes the nearest colours of the others")
+            colours = samples.reshape(-1, 4)[nearest_seed(any_own)[window].ravel()]
+        colours = colours.reshape(hi[1] - lo[1], hi[0] - lo[0], 4).copy()
         colours[..., 3] = 1.0
         remove_projection(obj)
         image = _part_image(obj, colours)
@@ -316,7 +319,7 @@ def project_drawing(context, parts, outline_width=6):
             settings.layers.move(next(i for i, item in enumerate(settings.layers) if item.uid == uid), k)
         settings.active_index = 0
         # Under the layers (a face in neither half): the part's average colour.
-        settings.base_color = (*samples[seeds][:, :3].mean(axis=0), 1.0)
+        settings.base_color = (*colours[..., :3].reshape(-1, 3).mean(axis=0), 1.0)
         material.rebuild(obj.data)
         added += len(uids)
     return added, notes
