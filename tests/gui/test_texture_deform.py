@@ -30,6 +30,15 @@ hits, independently of Depict's picking):
      start pixel is under the end pixel. Then R, 90, S, 2, Enter: the
      texture turned a quarter turn and doubled, and the redo stack's last
      operator is depict.transform_texture with that rotation and scale.
+     The Place tool's Two Points method: a click on a first pixel, then on
+     a second, puts the middle of the image's left edge (UV (0, 0.5)) under
+     the first and of its right edge under the second; the redo stack's
+     last operator is depict.place_texture; Ctrl+Z undoes it. The same
+     clicks after depict.place_texture invoked without points (F3).
+Set-up checks: Add Texture in Solid shading (colour: Material) turns the
+colour to Texture, with the new image node and UV map active; the Blend
+tool's hover circle (step 4) has the automatic radius, 0.08 of the
+texture's on-screen diagonal measured here from the UV map.
   6. Blend toolbar tool: a drag lowers the mask's alpha under the stroke,
      and not far from it; Ctrl+Z gives it back.
   7. Invoked in the Properties editor, every tool is cancelled (with a
@@ -39,7 +48,8 @@ Screenshots in --out: texture_tool_before.png, texture_tool_dragging.png,
 texture_tool_deform.png, texture_tool_pins.png, texture_tool_radius.png,
 texture_tool_hover_radius.png, texture_tool_glue.png, texture_tool_hover_glue.png,
 texture_tool_hover_blend.png,
-texture_tool_place.png, texture_tool_place_redo.png, texture_tool_blend.png.
+texture_tool_place.png, texture_tool_place_redo.png, texture_tool_two_points.png,
+texture_tool_two_points_placed.png, texture_tool_blend.png.
 """
 
 import os
@@ -59,7 +69,7 @@ PLACE_KEY = 'F13'          # the add-on's spare key for depict.texture_place
 SETTLE = 0.25
 DRAG_STEPS = 4
 UV_TOLERANCE = 2e-3        # UV units: float32 UV maps, integer event pixels
-WATCHDOG_SECONDS = 200
+WATCHDOG_SECONDS = 320
 MESH_NAME = "Canvas"
 view3d = largest_view3d
 
@@ -157,6 +167,22 @@ def check_circle_drawn(hovering, away, centre, radius, rgb=BRUSH_RGB):
     check(not inner.any(), "the texture under the cursor is not covered")
 
 
+def image_screen_diagonal():
+    """Diagonal (region pixels) of the screen box of the vertices whose UV shows the image."""
+    mesh = obj().data
+    uv = np.empty(2 * len(mesh.loops), dtype=np.float32)
+    mesh.uv_layers[layer().uv_map].data.foreach_get("uv", uv)
+    uv = uv.reshape(-1, 2)
+    loop_vertex = np.empty(len(mesh.loops), dtype=np.int32)
+    mesh.loops.foreach_get("vertex_index", loop_vertex)
+    shown = np.unique(loop_vertex[np.all((uv >= 0.0) & (uv <= 1.0), axis=1)])
+    _, region, rv3d = view3d()
+    M = obj().matrix_world
+    screen = np.array([view3d_utils.location_3d_to_region_2d(region, rv3d, M @ mesh.vertices[int(v)].co)
+                       for v in shown])
+    return float(np.linalg.norm(np.ptp(screen, axis=0)))
+
+
 def uv_distance(a, b):
     return float(np.linalg.norm(np.asarray(a) - np.asarray(b)))
 
@@ -209,21 +235,25 @@ def setup_scene():
 
     picture = write_picture(os.path.join(tempfile.mkdtemp(prefix="depict_gui_"), "picture.png"))
     centre = (region.width // 2, region.height // 2)
+    shading = area.spaces.active.shading
+    shading.type, shading.color_type = 'SOLID', 'MATERIAL'
     with override():
         result = bpy.ops.depict.add_texture(filepath=picture, location=centre, height=1.0)
     check(result == {'FINISHED'} and len(canvas.data.depict_texture.layers) == 1,
           "depict.add_texture puts the picture on the grid")
+    nodes = canvas.data.depict_texture.material.node_tree.nodes
+    check(shading.color_type == 'TEXTURE', "Add Texture in Solid shading turns its colour to Texture")
+    check(nodes.active is not None and nodes.active.type == 'TEX_IMAGE' and nodes.active.image == layer().image,
+          "with the picture's image node active (what Solid shading shows)")
+    check(canvas.data.uv_layers.active.name == layer().uv_map, "through the texture's UV map")
     # Solid shading with the picture (Material Preview's Eevee redraws too slowly on Xvfb's
     # software GL): the workbench shows the active image node through the active UV map (the
     # texture's), without the mask. DEPICT_GUI_MATERIAL_PREVIEW=1 (for the docs' screenshots)
     # shows the real material instead, in about twice the time.
-    shading = area.spaces.active.shading
     if os.environ.get("DEPICT_GUI_MATERIAL_PREVIEW") == "1":
         shading.type = 'MATERIAL'
     else:
-        shading.type, shading.light, shading.color_type = 'SOLID', 'FLAT', 'TEXTURE'
-    nodes = canvas.data.depict_texture.material.node_tree.nodes
-    nodes.active = next(n for n in nodes if n.type == 'TEX_IMAGE' and n.image == layer().image)
+        shading.light = 'FLAT'
     with override():
         bpy.ops.ed.undo_push(message="GUI test scene")
     return Vector(centre)
@@ -376,8 +406,11 @@ def scenario():
           "Ctrl+Z brings the glue record and the texture back")
 
     phase("Glue and Blend tools: the brush circle follows the hovering mouse")
+    blend_radius = 0.08 * image_screen_diagonal()  # Auto Radius (the default)
+    check(10.0 < blend_radius < 40.0, f"the automatic airbrush radius {blend_radius:.1f} px is a fraction of the "
+                                      "texture on screen")
     for tool, radius, name in (("depict.texture_glue_tool", 25.0, "texture_tool_hover_glue.png"),
-                               ("depict.texture_blend_tool", 40.0, "texture_tool_hover_blend.png")):
+                               ("depict.texture_blend_tool", blend_radius, "texture_tool_hover_blend.png")):
         set_tool(tool)
         here, elsewhere = centre + Vector((-30, 35)), centre + Vector((90, -80))
         yield from mouse.move_to(elsewhere)
@@ -436,6 +469,51 @@ def scenario():
     area, _region, _ = largest_view3d()
     check(any(r.type == 'HUD' for r in area.regions), "and its Adjust Last Operation panel")
     screenshot("texture_tool_place_redo.png")
+
+    phase("Place tool, Two Points: click the first point, then the second")
+    set_tool("depict.texture_place_tool")
+    bpy.context.scene.depict_texture_tools.place_method = 'TWO_POINTS'
+    first, second = centre + Vector((-50, 10)), centre + Vector((40, 35))
+    uv_before = uv_at_pixel(first)
+    yield from mouse.move_to(first)
+    yield from mouse.press('LEFTMOUSE')
+    yield from mouse.move_to(second + Vector((-20, 10)), DRAG_STEPS)
+    yield SETTLE
+    screenshot("texture_tool_two_points.png")
+    check(len(bpy.context.window_manager.operators) and
+          bpy.context.window_manager.operators[-1].bl_idname == "DEPICT_OT_transform_texture",
+          "between the clicks nothing is applied yet (the last operator is still the previous placement)")
+    yield from mouse.move_to(second, 2)
+    yield from mouse.press('LEFTMOUSE')
+    yield SETTLE
+    for pixel, expected in ((first, (0.0, 0.5)), (second, (1.0, 0.5))):
+        got = uv_at_pixel(pixel)
+        check(uv_distance(got, expected) < UV_TOLERANCE,
+              f"after two-point placement the UV at {tuple(pixel)} is {tuple(got)}, expected {expected}")
+    operators = bpy.context.window_manager.operators
+    check(operators[-1].bl_idname == "DEPICT_OT_place_texture",
+          "two-point placement ends as Place Texture (Two Points), the redo stack's last operator")
+    screenshot("texture_tool_two_points_placed.png")
+    yield from mouse.press('Z', ctrl=True)
+    yield SETTLE
+    check(uv_distance(uv_at_pixel(first), uv_before) < 1e-5, "Ctrl+Z undoes the two-point placement")
+    bpy.context.scene.depict_texture_tools.place_method = 'DRAG'
+
+    phase("Place Texture (Two Points) without its points (F3): the same two clicks")
+    yield from mouse.move_to(second)
+    with override():
+        bpy.ops.depict.place_texture('INVOKE_DEFAULT')
+    yield from mouse.move_to(first)
+    yield from mouse.press('LEFTMOUSE')
+    yield from mouse.move_to(second, DRAG_STEPS)
+    yield from mouse.press('LEFTMOUSE')
+    yield SETTLE
+    check(uv_distance(uv_at_pixel(first), (0.0, 0.5)) < UV_TOLERANCE
+          and uv_distance(uv_at_pixel(second), (1.0, 0.5)) < UV_TOLERANCE,
+          "invoked without points, the operator takes the two clicks")
+    yield from mouse.press('Z', ctrl=True)
+    yield SETTLE
+    check(uv_distance(uv_at_pixel(first), uv_before) < 1e-5, "and Ctrl+Z undoes it")
 
     phase("Blend tool: the airbrush lowers alpha under the stroke")
     set_tool("depict.texture_blend_tool")

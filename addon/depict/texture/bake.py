@@ -35,12 +35,19 @@ def _smart_project(context, obj, uv_name, island_margin):
     view_layer = context.view_layer
     previous_object = view_layer.objects.active
     view_layer.objects.active = obj
+    # Edit Mode takes every selected mesh along, and Smart UV Project would
+    # overwrite their active UV maps: only obj is selected meanwhile.
+    others = [o for o in view_layer.objects if o.select_get() and o != obj]
+    for other in others:
+        other.select_set(False)
     try:
         bpy.ops.object.mode_set(mode='EDIT')
         bpy.ops.mesh.select_all(action='SELECT')
         bpy.ops.uv.smart_project(angle_limit=math.radians(66.0), island_margin=island_margin)
     finally:
         bpy.ops.object.mode_set(mode='OBJECT')
+        for other in others:
+            other.select_set(True)
         view_layer.objects.active = previous_object
     if previous_active >= 0:  # a mesh without UV maps keeps the new one active (the bake needs one)
         mesh.uv_layers.active_index = previous_active

@@ -16,12 +16,21 @@ class DEPICT_OT_place_texture(TextureOperator, PointProperties, SecondPointPrope
 
     bl_idname = "depict.place_texture"
     bl_label = "Place Texture (Two Points)"
-    bl_options = {'REGISTER', 'UNDO', 'INTERNAL'}
+    bl_options = {'REGISTER', 'UNDO'}
 
     texture_point: FloatVectorProperty(name="Texture Point", size=2, default=(0.0, 0.5),
                                        description="UV that goes to the first surface point")
     texture_point_2: FloatVectorProperty(name="Texture Point 2", size=2, default=(1.0, 0.5),
                                          description="UV that goes to the second surface point")
+
+    def invoke(self, context, event):
+        """Without its points (a menu, F3): click them in the viewport with the Place tool's two-point mode
+        (its texture points are the tool's settings)."""
+        given = self.face >= 0 or (self.location[0] >= 0.0 and self.location[1] >= 0.0)
+        if not given and context.area is not None and context.area.type == 'VIEW_3D':
+            bpy.ops.depict.texture_place('INVOKE_DEFAULT', mode='TWO_POINTS')
+            return {'CANCELLED'}
+        return self.execute(context)
 
     def execute(self, context):
         def body(core, obj):

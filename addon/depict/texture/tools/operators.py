@@ -2,7 +2,8 @@
 """The texture tools' modal operators (thesis ch. 1 §1.3), thin over the
 session API (texture/session.py, "API for tools"):
 
-  depict.texture_place    G/R/S-like: move, rotate, scale the active texture
+  depict.texture_place    G/R/S-like: move, rotate, scale the active texture; or two-point
+                          placement: click where two texture points go (thesis Fig. 1.3)
   depict.texture_deform   drag = live constraint, release = pushpin; click a pin to select it
   depict.texture_glue     glue brush
   depict.texture_blend    transparency airbrush
@@ -208,14 +209,27 @@ class DEPICT_OT_texture_place(TextureModal, bpy.types.Operator):
     bl_label = "Place Texture"
     hint = ("Move mouse: transform    G/R/S: move/rotate/scale    X/Y: image axis    0-9 . -: type a value    "
             "LMB/Enter: confirm    Esc/RMB: cancel")
+    two_point_hint = "LMB: first point, then second point    Esc/RMB: cancel"
 
     mode: EnumProperty(name="Mode", options={'SKIP_SAVE'}, items=(
         ('TRANSLATE', "Move", "Slide the texture over the surface"),
         ('ROTATE', "Rotate", "Turn the texture about its centre"),
         ('SCALE', "Scale", "Grow or shrink the texture about its centre"),
+        ('TWO_POINTS', "Two Points", "Click where the tool's first texture point goes, then where the second "
+                                     "goes: the texture moves, turns and scales to fit (thesis Fig. 1.3)"),
     ))
 
     def start(self, context, event):
+        settings = context.scene.depict_texture_tools
+        pressed = event.type == 'LEFTMOUSE' and event.value == 'PRESS'
+        if self.mode == 'TWO_POINTS' or (pressed and self.mode == 'TRANSLATE'
+                                         and settings.place_method == 'TWO_POINTS'):
+            self.mode = 'TWO_POINTS'
+            self.hint = self.two_point_hint
+            self._first = None
+            if pressed:
+                self._click(context)
+            return None
         s = self._session
         self._done = None                       # the modes before the current one, composed
         self._pressed = event.type == 'LEFTMOUSE' and event.value == 'PRESS'
@@ -278,7 +292,75 @@ class DEPICT_OT_texture_place(TextureModal, bpy.types.Operator):
         current = self._motion.motion(self._session.aspect)
         return current if self._done is None else self._done.then(current)
 
+    # ---- two-point placement
+
+    def _texture_points(self, context):
+        settings = context.scene.depict_texture_tools
+        return tuple(settings.place_point_1), tuple(settings.place_point_2)
+
+    def _click(self, context):
+        """A click of two-point placement: the first point, or the second (which confirms)."""
+        point = self.pick(self._cursor)
+        if point is None:
+            self.report({'WARNING'}, "Place Texture: click on the texture (nothing of it is under the cursor)")
+            return None
+        if self._first is None:
+            self._first = (point, self._cursor)
+            return None
+        if math.hypot(self._cursor[0] - self._first[1][0], self._cursor[1] - self._first[1][1]) <= 3:
+            self.report({'WARNING'}, "Place Texture: click the second point away from the first")
+            return None
+        return self._confirm_two_points(context, point)
+
+    def _preview_two_points(self, context):
+        point = self.pick(self._cursor)
+        if self._first is None or point is None:
+            return
+        uv1, uv2 = self._texture_points(context)
+        try:
+            S = self._session.two_point_similarity(self._first[0], uv1, point, uv2)
+        except ts.TextureOperationError:
+            return  # the mouse is still on the first point
+        self._session.preview_similarity(S)
+        self._changed = True
+
+    def _confirm_two_points(self, context, point):
+        """Applied by depict.place_texture as a registered call (F9 edits its points), as _confirm does."""
+        uv1, uv2 = self._texture_points(context)
+        first = self._first[0]
+        self._session.two_point_similarity(first, uv1, point, uv2)  # raises (reported) for coinciding points
+        layers = self._obj.data.depict_texture.layers
+        args = {"face": int(first.face), "barycentric": tuple(map(float, first.barycentric)),
+                "face_2": int(point.face), "barycentric_2": tuple(map(float, point.barycentric)),
+                "texture_point": uv1, "texture_point_2": uv2,
+                "layer": next(i for i, layer in enumerate(layers) if layer.uid == self.layer.uid)}
+        self._end(context, commit=False)
+        redo.hand_over("depict.place_texture", args, redo.caller(context.window, self._area, self._region))
+        return {'CANCELLED'}
+
+    def _handle_two_points(self, context, event):
+        if event.type in _NAVIGATION:
+            return {'PASS_THROUGH'}
+        if event.type in {'MOUSEMOVE', 'INBETWEEN_MOUSEMOVE'}:
+            self._preview_two_points(context)
+            return {'RUNNING_MODAL'}
+        if event.value != 'PRESS':
+            return {'RUNNING_MODAL'}
+        if event.type in _CANCEL:
+            return self._end(context, commit=False)
+        if event.type == 'LEFTMOUSE':
+            result = self._click(context)
+            if result is not None:
+                return result
+            self._hints(context)
+        return {'RUNNING_MODAL'}
+
     def header(self):
+        if self.mode == 'TWO_POINTS':
+            uv1, uv2 = self._texture_points(bpy.context)
+            which, uv = ("first", uv1) if self._first is None else ("second", uv2)
+            return (f"Place Texture (two points): click where texture point ({uv[0]:.2f}, {uv[1]:.2f}) goes, "
+                    f"the {which} point")
         m = self._motion
         axis = f"  along image {m.axis}" if m.axis else ""
         typed = f"  [{self._number.text}]" if self._number.text else ""
@@ -295,6 +377,8 @@ class DEPICT_OT_texture_place(TextureModal, bpy.types.Operator):
         self._changed = True
 
     def handle(self, context, event):
+        if self.mode == 'TWO_POINTS':
+            return self._handle_two_points(context, event)
         if event.type in _NAVIGATION:
             return {'PASS_THROUGH'}
         if event.type in {'MOUSEMOVE', 'INBETWEEN_MOUSEMOVE'}:
@@ -341,6 +425,12 @@ class DEPICT_OT_texture_place(TextureModal, bpy.types.Operator):
         return {'CANCELLED'}
 
     def draw_pixels(self):
+        if self.mode == 'TWO_POINTS':
+            if self._first is not None:
+                draw.polyline([self._first[1], self._cursor], draw.BRUSH_COLOR)
+                draw.circles([self._first[1]], 5.0, draw.LIVE_COLOR, 3)
+            draw.circles([self._cursor], 5.0, draw.RADIUS_COLOR, 2)
+            return
         draw.circles([self._pivot_xy], 6.0, draw.RADIUS_COLOR, 2)
         if self._motion.mode != 'TRANSLATE':
             draw.polyline([self._pivot_xy, self._cursor], draw.BRUSH_COLOR)

@@ -9,7 +9,7 @@ draw_cursor)."""
 
 import bpy
 import numpy as np
-from bpy.props import BoolProperty, FloatProperty, PointerProperty
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, FloatVectorProperty, PointerProperty
 
 from ...utils import workspace_tools
 from .. import session as ts
@@ -28,7 +28,19 @@ def _blend_radius_set(settings, _context):
 
 
 class DepictTextureToolSettings(bpy.types.PropertyGroup):
-    """Brush settings of the Glue and Blend tools (Scene.depict_texture_tools)."""
+    """Settings of the Place, Glue and Blend tools (Scene.depict_texture_tools)."""
+
+    place_method: EnumProperty(name="Method", items=(
+        ('DRAG', "Drag", "Drag to slide the texture; G, R, S move, rotate and scale it"),
+        ('TWO_POINTS', "Two Points", "Click where the first texture point goes, then where the second goes: "
+                                     "the texture moves, turns and scales to fit (two-point placement)"),
+    ))
+    place_point_1: FloatVectorProperty(name="First Texture Point", size=2, default=(0.0, 0.5),
+                                       description="UV of the image that the first click places (0.0, 0.5: "
+                                                   "the middle of its left edge)")
+    place_point_2: FloatVectorProperty(name="Second Texture Point", size=2, default=(1.0, 0.5),
+                                       description="UV of the image that the second click places (1.0, 0.5: "
+                                                   "the middle of its right edge)")
 
     glue_radius: FloatProperty(name="Radius", default=25.0, min=1.0, soft_max=500.0, subtype='PIXEL',
                                description="Glue brush radius in screen pixels")
@@ -108,7 +120,7 @@ class DepictTexturePlaceTool(bpy.types.WorkSpaceTool):
     bl_idname = "depict.texture_place_tool"
     bl_label = "Place Texture"
     bl_description = ("Drag to slide the active Depict texture over the surface; G, R, S move, rotate and "
-                      "scale it (Depict, thesis ch. 1)")
+                      "scale it. Method Two Points: click where two points of the image go (Depict, thesis ch. 1)")
     bl_icon = "ops.transform.translate"
     bl_keymap = (
         ("depict.texture_place", {"type": 'LEFTMOUSE', "value": 'PRESS'},
@@ -120,7 +132,13 @@ class DepictTexturePlaceTool(bpy.types.WorkSpaceTool):
     )
 
     def draw_settings(context, layout, tool):
-        _layer_settings(context, layout)
+        if _layer_settings(context, layout) is None:
+            return
+        settings = context.scene.depict_texture_tools
+        layout.prop(settings, "place_method", expand=True)
+        if settings.place_method == 'TWO_POINTS':
+            layout.prop(settings, "place_point_1", text="First")
+            layout.prop(settings, "place_point_2", text="Second")
 
 
 class DepictTextureDeformTool(bpy.types.WorkSpaceTool):
