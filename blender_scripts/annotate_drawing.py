@@ -20,7 +20,7 @@ from pathlib import Path
 
 import addon_utils
 import bpy
-from mathutils import Matrix, Vector
+from mathutils import Euler, Matrix, Vector
 
 HERE = Path(__file__).resolve().parent
 DEFAULT_JSON = HERE / "data" / "drawings" / "teddy_bear.json"
@@ -53,11 +53,17 @@ def empty_scene():
         bpy.data.objects.remove(obj)
 
 
-VIEWS = {
-    "three-quarter": (-0.6, 0.25, 1.0),  # toward the viewer (+z), from the left, above
-    "side": (-1.0, 0.05, 0.02),
-    "front": (0.0, 0.0, 1.0),
+VIEWS = {  # world directions toward the camera; the drawing is the front view (from -y)
+    "three-quarter": (-0.6, -1.0, 0.25),  # from the front, the left, above
+    "side": (-1.0, -0.02, 0.05),
+    "front": (0.0, -1.0, 0.0),
 }
+
+
+def model_centre(scene):
+    """The drawing's centre in the world (the model frame's origin, on the floor at half its height)."""
+    s = scene.depict_annotate
+    return Vector((0.0, 0.0, 0.5 * s.height * s.get("_pixel_size", s.pixel_size)))
 
 
 def add_view_camera(scene, extent, view="three-quarter"):
@@ -66,9 +72,9 @@ def add_view_camera(scene, extent, view="three-quarter"):
     scene.collection.objects.link(cam)
     direction = Vector(VIEWS[view]).normalized()
     forward = -direction
-    right = forward.cross(Vector((0.0, 1.0, 0.0))).normalized()  # the drawing's up (+y) stays up
+    right = forward.cross(Vector((0.0, 0.0, 1.0))).normalized()  # world up (the drawing's up) stays up
     up = right.cross(forward)
-    cam.matrix_world = Matrix.Translation(direction * 2.6 * extent) @ Matrix(
+    cam.matrix_world = Matrix.Translation(model_centre(scene) + direction * 2.6 * extent) @ Matrix(
         (right, up, -forward)).transposed().to_4x4()
     cam.data.lens = 50
     cam.data.clip_end = 20 * extent
@@ -78,7 +84,9 @@ def add_view_camera(scene, extent, view="three-quarter"):
 def add_lights(scene, extent):
     sun = bpy.data.objects.new("Sun", bpy.data.lights.new("Sun", 'SUN'))
     sun.data.energy = 3.0
-    sun.rotation_euler = (math.radians(-35), math.radians(-25), 0.0)
+    # From the front (-y), above and from the left, as the drawing's view sees it.
+    sun.matrix_world = Matrix.Rotation(math.pi / 2, 4, 'X') @ Euler(
+        (math.radians(-35), math.radians(-25), 0.0)).to_matrix().to_4x4()
     scene.collection.objects.link(sun)
     world = scene.world or bpy.data.worlds.new("World")
     scene.world = world

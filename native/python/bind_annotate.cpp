@@ -30,12 +30,14 @@
 
 #include "array_checks.h"
 #include "bindings.h"
+#include "depict/annotate/blend.h"
 #include "depict/annotate/cross_section.h"
 #include "depict/annotate/curve_editing.h"
 #include "depict/annotate/cylinder.h"
 #include "depict/annotate/ellipsoid.h"
 #include "depict/annotate/model.h"
 #include "depict/annotate/polyline.h"
+#include "depict/annotate/stroke_width.h"
 #include "depict/annotate/surface.h"
 #include "depict/annotate/view.h"
 
@@ -329,14 +331,19 @@ void bind_annotate(py::module_& parent) {
       .def_readwrite("major", &Ellipse2::major)
       .def_readwrite("minor", &Ellipse2::minor)
       .def_readwrite("angle", &Ellipse2::angle);
+  py::enum_<EllipsoidSheet>(m, "EllipsoidSheet")
+      .value("PERPENDICULAR_TO_LONG_AXIS", EllipsoidSheet::kPerpendicularToLongAxis)
+      .value("THROUGH_LONG_AXIS", EllipsoidSheet::kThroughLongAxis);
   plain_class<EllipsoidSpec>(m, "EllipsoidSpec", "")
       .def_readwrite("ellipse", &EllipsoidSpec::ellipse)
       .def_readwrite("tilt", &EllipsoidSpec::tilt)
-      .def_readwrite("depth", &EllipsoidSpec::depth);
+      .def_readwrite("depth", &EllipsoidSpec::depth)
+      .def_readwrite("sheet", &EllipsoidSpec::sheet);
   plain_class<Ellipsoid>(m, "Ellipsoid", "")
       .def_readwrite("center", &Ellipsoid::center)
       .def_readwrite("axes", &Ellipsoid::axes)
-      .def_readwrite("radii", &Ellipsoid::radii);
+      .def_readwrite("radii", &Ellipsoid::radii)
+      .def_readwrite("sheet", &Ellipsoid::sheet);
   m.def("fit_ellipse", with_points(&fit_ellipse, "points"), py::arg("points"));
   m.def("ellipse_points", &ellipse_points, py::arg("ellipse"), py::arg("n"));
   m.def(
@@ -374,7 +381,8 @@ void bind_annotate(py::module_& parent) {
       .def_readwrite("primitives", &Alignment::primitives);
   plain_class<Mirror>(m, "Mirror", "")
       .def_readwrite("sheet_owner", &Mirror::sheet_owner)
-      .def_readwrite("primitive", &Mirror::primitive);
+      .def_readwrite("primitive", &Mirror::primitive)
+      .def_readwrite("with_attached", &Mirror::with_attached);
   plain_class<Annotations>(m, "Annotations", "")
       .def_readwrite("same_scale", &Annotations::same_scale)
       .def_readwrite("same_tilt", &Annotations::same_tilt)
@@ -439,6 +447,59 @@ void bind_annotate(py::module_& parent) {
       py::arg("moving"), py::arg("fixed"), py::arg("curve"), py::arg("moving_side") = FaceSide::kFront,
       py::arg("fixed_side") = FaceSide::kFront, py::arg("samples") = 32,
       "Depth offset c of a connection (None if the curve misses the overlap).");
+
+  // One surface (blend.h): the parts as a list of (V, F) pairs.
+  auto to_parts = [](const py::list& parts) {
+    std::vector<PartSurface> out;
+    out.reserve(parts.size());
+    for (std::size_t i = 0; i < parts.size(); ++i) {
+      const auto pair = parts[i].cast<py::tuple>();
+      if (pair.size() != 2) throw py::value_error("parts[" + std::to_string(i) + "] must be a (V, F) pair");
+      out.push_back(PartSurface{to_vertices(pair[0], "parts[i][0]"), to_faces(pair[1], "parts[i][1]")});
+    }
+    return out;
+  };
+  m.def(
+      "junction_weights",
+      [to_parts](const py::object& V, const py::list& parts, double radius) {
+        const Vertices X = to_vertices(V, "V");
+        const std::vector<PartSurface> P = to_parts(parts);
+        py::gil_scoped_release release;
+        return junction_weights(X, P, radius);
+      },
+      py::arg("V"), py::arg("parts"), py::arg("radius"),
+      "Per vertex of V: smoothstep(1 - d2 / radius), d2 its distance to the second-nearest part (V, F).");
+  m.def(
+      "blend_junctions",
+      [to_parts](const py::object& V, const py::object& F, const py::list& parts, double radius, int iterations) {
+        const Vertices X = to_vertices(V, "V");
+        const Faces T = to_faces(F, "F");
+        const std::vector<PartSurface> P = to_parts(parts);
+        py::gil_scoped_release release;
+        return blend_junctions(X, T, P, radius, iterations);
+      },
+      py::arg("V"), py::arg("F"), py::arg("parts"), py::arg("radius"), py::arg("iterations"),
+      "V after `iterations` umbrella smoothing steps weighted by junction_weights: fillets where parts meet.");
+
+  m.def(
+      "radius_from_alpha",
+      [](const py::object& stroke, const py::object& alpha, double threshold, int samples) -> std::optional<double> {
+        const Points2 P = to_points(stroke, "stroke");
+        const bool ok = py::isinstance<py::array_t<float>>(alpha) &&
+                        py::reinterpret_borrow<py::array>(alpha).ndim() == 2 &&
+                        (py::reinterpret_borrow<py::array>(alpha).flags() & py::array::c_style);
+        if (!ok) {
+          throw py::value_error("alpha must be a C-contiguous float32 array of shape (height, width); got " +
+                                describe(alpha));
+        }
+        const auto a = py::reinterpret_borrow<py::array_t<float>>(alpha);
+        const AlphaImage image = Eigen::Map<const AlphaImage>(a.data(), a.shape(0), a.shape(1));
+        py::gil_scoped_release release;
+        return radius_from_alpha(P, image, threshold, samples);
+      },
+      py::arg("stroke"), py::arg("alpha"), py::arg("threshold") = 0.5, py::arg("samples") = 16,
+      "Half the drawing's local width across a pixel stroke (the median over samples of the opaque run, "
+      "alpha >= threshold, row 0 the image's top); None if the stroke is mostly off opaque pixels.");
 }
 
 }  // namespace depict::python

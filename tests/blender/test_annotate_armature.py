@@ -42,7 +42,8 @@ def test_one_bone_per_spine_segment_joined_at_connections(addon, rigged):
             owner[b.name] = i
             # every bone lies on its part's final 3D axis
             for end in (b.head_local, b.tail_local):
-                assert distance_to_polyline(p.spine, np.array(end)) < 1e-5
+                end = model_module(addon).to_model(bpy.context.scene, np.array(end))[0]
+                assert distance_to_polyline(p.spine, end) < 1e-5
         for previous, bone in zip(chain, chain[1:]):
             assert bone.parent == previous and bone.use_connect
     # joined at the connections: each child part's first bone hangs from a bone of its parent part,
@@ -71,8 +72,11 @@ def test_symmetry_is_stored(addon, rigged):
     arm, result = rigged
     planes = np.array(arm["depict_mirror_planes"]).reshape(-1, 6)
     assert len(planes) == 3  # ear, arm, foot
-    for plane, native in zip(planes, result.mirror_planes):
-        np.testing.assert_allclose(plane, [*native.point, *native.normal])
+    model = model_module(addon)
+    for plane, native in zip(planes, result.mirror_planes):  # the native planes, in the world
+        point = model.to_world(bpy.context.scene, native.point)[0]
+        normal = model.FRAME_ROTATION @ np.asarray(native.normal)
+        np.testing.assert_allclose(plane, [*point, *normal], atol=1e-12)
     mirrored = [b for b in arm.data.bones if "depict_mirror_of" in b]
     assert len(mirrored) == BONES_PER_SPINE + 2
     for b in mirrored:

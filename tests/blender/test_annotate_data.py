@@ -223,8 +223,9 @@ def test_annotate_drawing_sets_up_underlay_and_camera(addon, tmp_path):
     from mathutils import Vector
     model = model_module(addon)
     for px in ([0.0, 0.0], [200.0, 100.0], [37.0, 81.0]):
-        x, y = model.pixels_to_world(scene, np.array(px))[0]
-        u, v, _ = world_to_camera_view(scene, cam, Vector((x, y, 0.3)))
+        point = model.pixels_to_world(scene, np.array(px))[0]
+        assert point[1] == 0.0  # on the drawing plane
+        u, v, _ = world_to_camera_view(scene, cam, Vector(point) + Vector((0.0, -0.3, 0.0)))
         assert (u * 200, (1 - v) * 100) == pytest.approx(tuple(px), abs=1e-4)
 
 

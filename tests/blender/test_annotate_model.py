@@ -58,9 +58,10 @@ def part(pid, mirror=-1):
 
 
 def mesh_arrays(addon, obj):
+    """A part's triangles in the model frame (the native core's: the drawing plane is z = 0)."""
     tri = addon.bridge.mesh.triangulate(obj.data)
     M = np.array(obj.matrix_world, dtype=np.float64)
-    return tri.V @ M[:3, :3].T + M[:3, 3], tri.F
+    return model_module(addon).to_model(bpy.context.scene, tri.V @ M[:3, :3].T + M[:3, 3]), tri.F
 
 
 def grid(lo, hi, n):
@@ -237,7 +238,7 @@ def test_connection_puts_the_curve_on_both_surfaces(addon):
     assert bpy.ops.depict.add_annotation(kind='CONNECTION', refs=refs_arg([1, 2]),
                                          curve=points_arg(point)) == {'FINISHED'}
     result, _ = model.rebuild(an, bpy.context.scene)
-    xy = model.pixels_to_world(bpy.context.scene, point)[0]
+    xy = model.pixels_to_drawing(bpy.context.scene, point)[0]
     depths = [an.SurfaceDepth(p.V, p.F).at(xy, an.FaceSide.FRONT) for p in result.parts]
     assert depths[0] is not None and depths[1] is not None
     assert depths[0] == pytest.approx(depths[1], abs=1e-9)  # one-point connection: front surfaces meet there

@@ -8,9 +8,10 @@ from test_workflow import load_teddy
 
 
 def part_depth(obj):
+    """Mean distance toward the drawing's viewer (who looks along +y)."""
     co = np.empty(len(obj.data.vertices) * 3)
     obj.data.vertices.foreach_get("co", co)
-    return co.reshape(-1, 3)[:, 2].mean()
+    return -co.reshape(-1, 3)[:, 1].mean()
 
 
 def test_connection_sides_in_the_panel_and_a_back_connection_moves_the_part(addon):
@@ -24,6 +25,6 @@ def test_connection_sides_in_the_panel_and_a_back_connection_moves_the_part(addo
     arm = parts["arm"]
     front = part_depth(arm)
     connection.first_side = 'BACK'
-    assert part_depth(arm) < front - 1e-3  # behind the body now (the viewer looks down -z)
+    assert part_depth(arm) < front - 1e-3  # behind the body now
     connection.first_side = 'FRONT'
     assert abs(part_depth(arm) - front) < 1e-9

@@ -28,8 +28,8 @@ def load_teddy():
 
 
 def camera_point(scene, addon, pixel):
-    x, y = addon.annotate.model.pixels_to_world(scene, [pixel])[0]
-    u, v, _ = world_to_camera_view(scene, scene.camera, Vector((x, y, 0.0)))
+    point = addon.annotate.model.pixels_to_world(scene, [pixel])[0]
+    u, v, _ = world_to_camera_view(scene, scene.camera, Vector(point))
     return {"name": "", "co": (u, v)}
 
 
@@ -42,7 +42,7 @@ def stroke_head(scene, addon, head):
     points = [camera_point(scene, addon, p) for p in ((128, 122), (140, 113), (158, 118))]
     assert bpy.ops.depict.shading_stroke(space='CAMERA', points=points, kind='SHADING', mode='MULTIPLY',
                                          value=0.3, width=16, softness=0.5, glossiness=0.0,
-                                         light_source='DIRECTION', light_direction=(-0.25, 0.8, 0.55)) \
+                                         light_source='DIRECTION', light_direction=(-0.25, -0.55, 0.8)) \
         == {'FINISHED'}
 
 
@@ -61,7 +61,7 @@ def test_rebuilding_the_model_replays_a_parts_shading_strokes(addon):
     assert "'head'" not in scene.depict_annotate.status
     # Moving the head itself: the strokes are replayed on its new surface,
     # which becomes the list's base.
-    centre = addon.annotate.model.pixels_to_world(scene, [(184, 112)])[0]
+    centre = addon.annotate.model.pixels_to_drawing(scene, [(184, 112)])[0]
     assert bpy.ops.depict.drag_handle(primitive_id=2, handle='MOVE', target=tuple(centre)) == {'FINISHED'}
     moved = digest(head.data)
     assert moved not in (stroked, plain)
@@ -86,7 +86,7 @@ def test_a_textured_part_keeps_its_triangles_and_says_so(addon, tmp_path):
     assert bpy.ops.depict.add_texture(filepath=str(tmp_path / "picture.png"), height=0.5,
                                       face=front.face, barycentric=front.barycentric) == {'FINISHED'}
     textured = digest(head.data)
-    centre = addon.annotate.model.pixels_to_world(scene, [(184, 108)])[0]
+    centre = addon.annotate.model.pixels_to_drawing(scene, [(184, 108)])[0]
     assert bpy.ops.depict.drag_handle(primitive_id=2, handle='MOVE', target=tuple(centre)) == {'FINISHED'}
     # The replayed strokes would refine differently: the head keeps its surface.
     assert digest(head.data) == textured

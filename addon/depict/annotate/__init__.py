@@ -9,13 +9,15 @@
     drawing.py     Annotate Drawing: underlay, 2D camera, checking view
     armature.py    Make Armature: bones along the spines, joined at connections
     colours.py     Colours from Drawing: the drawing projected onto the parts as texture layers
+    upright.py     scenes made before the upright frame, converted once
+    one_surface.py Make One Surface: the parts' voxel union with blended junctions
     tool.py        the workspace tool: strokes create primitives, handles edit them
     section_tools.py  the tool's context menu, cross-section canvas and same-tilt/scale picking
 """
 
 import bpy
 
-from . import armature, colours, drawing, operators, properties, section_tools, tool
+from . import armature, colours, drawing, one_surface, operators, properties, section_tools, tool, upright
 from .model import settings
 
 
@@ -33,6 +35,7 @@ classes = (
     *operators.classes,
     *drawing.classes,
     *armature.classes,
+    *one_surface.classes,
     *colours.classes,
     *tool.classes,
     *section_tools.classes,
@@ -44,10 +47,12 @@ def register():
     """Add this system's properties to Blender's types and its tools (after ``classes``)."""
     properties.register()
     tool.register()
+    upright.register()
 
 
 def unregister():
     """Undo ``register()``, in reverse order (before ``classes`` are unregistered)."""
+    upright.unregister()
     tool.unregister()
     properties.unregister()
 
@@ -119,6 +124,7 @@ def draw_panel(layout, context):
         else:
             for key in ("major", "minor", "angle", "tilt"):  # the fitted ellipse, editable after the stroke
                 col.prop(p, key)
+            col.prop(p, "sheet")
         col.prop(p, "depth")
 
     layout.label(text=f"Annotations ({len(s.annotations)})")
@@ -135,6 +141,10 @@ def draw_panel(layout, context):
             row.prop(a, "second_side", text="")
         if a.kind in ('SAME_TILT', 'SAME_SCALE'):
             draw_positions(layout, i, model.annotation_dict(a)["sections"])
+        if a.kind == 'MIRROR':
+            row = layout.row(align=True)
+            row.label(text="", icon='BLANK1')
+            row.prop(a, "with_attached")
         if a.status:
             layout.label(text=a.status, icon='BLANK1')
     col = layout.column(align=True)
@@ -146,6 +156,11 @@ def draw_panel(layout, context):
     col = layout.column(align=True)
     col.operator("depict.rebuild_model", icon='FILE_REFRESH')
     col.operator("depict.make_armature", icon='ARMATURE_DATA')
+    row = col.row(align=True)
+    row.operator("depict.make_surface", icon='MOD_REMESH')
+    if s.surface is not None:
+        row.operator("depict.remove_surface", text="", icon='X')
+        col.prop(s, "blend_radius")
     col.operator("depict.project_drawing", icon='BRUSH_DATA')
     if s.status:
         layout.label(text=s.status)

@@ -10,7 +10,7 @@ joint, and its first bone is parented to the parent part's bone nearest
 that joint, so the bones are joined at the connections. The part meshes
 stay separate objects, parented to the armature with Blender's automatic
 (bone heat) weights. Symmetry is stored: the armature object's
-``depict_mirror_planes`` holds each mirror plane (point, normal: 6 floats),
+``depict_mirror_planes`` holds each mirror plane (world point, normal: 6 floats),
 and every bone of a mirrored copy carries ``depict_mirror_of``, the name of
 the bone it mirrors.
 """
@@ -34,13 +34,15 @@ def resample(P, k):
     return np.stack([np.interp(x, s, P[:, j]) for j in range(3)], axis=1)
 
 
-def bone_chains(result, bones_per_spine):
-    """Per part: its bone joints (k + 1, 3), oriented to start at its joint with its parent."""
-    joint_of = {j.child: np.asarray(j.position, dtype=np.float64) for j in result.joints}
+def bone_chains(result, bones_per_spine, to_world=lambda X: X):
+    """Per part: its bone joints (k + 1, 3), oriented to start at its joint with its parent.
+
+    to_world maps the model frame's (n, 3) points to the world's (model.to_world)."""
+    joint_of = {j.child: to_world(np.asarray(j.position, dtype=np.float64))[0] for j in result.joints}
     chains = []
     for i, part in enumerate(result.parts):
         k = 1 if len(part.spine) == 2 else bones_per_spine
-        C = resample(part.spine, k)
+        C = to_world(resample(part.spine, k))
         at = joint_of.get(i)
         if at is not None and np.linalg.norm(C[-1] - at) < np.linalg.norm(C[0] - at):
             C = C[::-1].copy()
@@ -85,7 +87,7 @@ class DEPICT_OT_make_armature(bpy.types.Operator):
             return {'CANCELLED'}
         objects = model.part_objects(scene)
         keys = [f"{p.primitive}:{p.mirror}" for p in result.parts]
-        chains = bone_chains(result, self.bones_per_spine)
+        chains = bone_chains(result, self.bones_per_spine, lambda X: model.to_world(scene, X))
         names = [[f"{objects[key].name}.{j:02d}" for j in range(len(C) - 1)] for key, C in zip(keys, chains)]
 
         old = scene.objects.get(ARMATURE_NAME)
@@ -114,7 +116,7 @@ class DEPICT_OT_make_armature(bpy.types.Operator):
                     previous = bone
             for joint in result.joints:
                 parent_bone = names[joint.parent][nearest_segment(chains[joint.parent],
-                                                                  np.asarray(joint.position))]
+                                                                  model.to_world(scene, joint.position)[0])]
                 arm.edit_bones[names[joint.child][0]].parent = arm.edit_bones[parent_bone]
             originals = {p.primitive: i for i, p in enumerate(result.parts) if p.mirror < 0}
             for i, part in enumerate(result.parts):
@@ -125,7 +127,8 @@ class DEPICT_OT_make_armature(bpy.types.Operator):
         finally:
             bpy.ops.object.mode_set(mode='OBJECT')
         obj["depict_mirror_planes"] = [float(v) for plane in result.mirror_planes
-                                       for v in (*plane.point, *plane.normal)]
+                                       for v in (*model.to_world(scene, plane.point)[0],
+                                                 *(model.FRAME_ROTATION @ np.asarray(plane.normal)))]
         obj.show_in_front = True
 
         parts = [objects[key] for key in keys]

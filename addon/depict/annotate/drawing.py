@@ -1,32 +1,35 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Annotate Drawing: the drawing as a reference image, a 2D camera, a 3D checking view (thesis §3.4).
 
-The drawing plane is the world xy plane, the image centred on the origin,
-``pixel_size`` world units per pixel (native view.h). Following Blender's
-reference-image convention the drawing is an Empty of type IMAGE, drawn
-behind the model and only in views aligned with its axis (so the checking
-view is not cluttered). The camera looks down -z, orthographic, framing the
-image exactly (render resolution = the image's pixels), so a render of the
-camera view lines up pixel for pixel with the drawing. In a window, the 3D
+The drawing is Blender's front view (model.world_matrix): it stands in the
+world xz plane, image up +z, its bottom edge on the floor, ``pixel_size``
+world units per pixel (native view.h), and the model stands in front of it
+facing -y. Following Blender's reference-image convention the drawing is an
+Empty of type IMAGE, drawn behind the model and only in views aligned with
+its axis (so the checking view is not cluttered). The camera looks along +y,
+orthographic, framing the image exactly (render resolution = the image's
+pixels), so a render of the camera view lines up pixel for pixel with the
+drawing, as does Blender's own front view (numpad 1). In a window, the 3D
 viewport is split: the left half looks through the camera (the 2D work),
 the right half is a perspective view of the model for checking.
 """
 
 import bpy
+import numpy as np
 from bpy.props import FloatProperty, StringProperty
 from bpy_extras.io_utils import ImportHelper
-from mathutils import Euler
+from mathutils import Euler, Matrix
 
 from ..utils import redo
 from . import model
 
 UNDERLAY_NAME = "Depict Drawing"
 CAMERA_NAME = "Depict Camera"
-CAMERA_HEIGHT = 10.0  # world units above the drawing plane; the model's depth stays well within
+CAMERA_DISTANCE = 10.0  # world units in front of the drawing plane; the model's depth stays well within
 
 
-def _link(context, obj):
-    coll = context.scene.collection
+def _link(scene, obj):
+    coll = scene.collection
     if obj.name not in coll.objects:
         coll.objects.link(obj)
 
@@ -37,7 +40,9 @@ def set_up(context, image, keep_size=False, size=4.0):
     keep_size: keep the model's pixel_size (a loaded JSON fixes it); else the
     larger image side becomes ``size`` world units wide.
     """
+    from . import upright
     scene = context.scene
+    upright.convert(scene)  # an old scene's model moves with its drawing
     s = model.settings(scene)
     w, h = image.size
     s.image = image
@@ -47,19 +52,25 @@ def set_up(context, image, keep_size=False, size=4.0):
         s.width, s.height = w, h
     if not keep_size:
         s["_pixel_size"] = float(size) / max(w, h)
-    extent = max(s.width, s.height) * model.double(s, "pixel_size")
+    return place(scene)
 
+
+def place(scene):
+    """Put the underlay and the drawing's camera where the model frame puts the drawing."""
+    s = model.settings(scene)
+    extent = max(s.width, s.height) * model.double(s, "pixel_size")
+    M = Matrix(model.world_matrix(scene).tolist())
     underlay = s.underlay if s.underlay is not None and s.underlay.name in bpy.data.objects else None
     if underlay is None:
         underlay = bpy.data.objects.new(UNDERLAY_NAME, None)
         s.underlay = underlay
-    _link(context, underlay)
+    _link(scene, underlay)
     underlay.empty_display_type = 'IMAGE'
-    underlay.data = image
+    if s.image is not None:
+        underlay.data = s.image
     underlay.empty_display_size = extent
     underlay.empty_image_offset = (-0.5, -0.5)
-    underlay.location = (0.0, 0.0, 0.0)
-    underlay.rotation_euler = (0.0, 0.0, 0.0)
+    underlay.matrix_world = M  # the image's plane is the model frame's xy plane
     underlay.empty_image_depth = 'BACK'
     underlay.show_empty_image_only_axis_aligned = True
     underlay.use_empty_image_alpha = True
@@ -70,17 +81,36 @@ def set_up(context, image, keep_size=False, size=4.0):
     cam = scene.objects.get(CAMERA_NAME)
     if cam is None or cam.type != 'CAMERA':
         cam = bpy.data.objects.new(CAMERA_NAME, bpy.data.cameras.new(CAMERA_NAME))
-    _link(context, cam)
+    _link(scene, cam)
     cam.data.type = 'ORTHO'
     cam.data.ortho_scale = extent
-    cam.data.clip_end = 2 * CAMERA_HEIGHT
+    cam.data.clip_end = 2 * CAMERA_DISTANCE
     cam.data.sensor_fit = 'AUTO'
-    cam.location = (0.0, 0.0, CAMERA_HEIGHT)
-    cam.rotation_euler = (0.0, 0.0, 0.0)  # looks down -z, up is +y: the drawing as it is
+    # In the model frame the camera looks down -z with up +y: in the world along +y, up +z.
+    cam.matrix_world = M @ Matrix.Translation((0.0, 0.0, CAMERA_DISTANCE))
     scene.camera = cam
     scene.render.resolution_x, scene.render.resolution_y = s.width, s.height
     scene.render.resolution_percentage = 100
     return underlay, cam
+
+
+_alpha_cache = {}
+
+
+def alpha_mask(image):
+    """The image's alpha channel as float32 (height, width), row 0 its top row, or None when it has no
+    transparency (every pixel at least half opaque). Cached per image and size."""
+    if image is None or image.channels < 4 or not image.size[0] or not image.size[1]:
+        return None
+    key = (image.name_full if hasattr(image, "name_full") else image.name, tuple(image.size), image.filepath)
+    if key not in _alpha_cache:
+        w, h = image.size
+        pixels = np.empty(w * h * 4, dtype=np.float32)
+        image.pixels.foreach_get(pixels)
+        alpha = np.ascontiguousarray(pixels[3::4].reshape(h, w)[::-1])  # Blender's rows go bottom up
+        _alpha_cache.clear()
+        _alpha_cache[key] = alpha if alpha.min() < 0.5 else None
+    return _alpha_cache[key]
 
 
 def set_up_views(context):
@@ -120,8 +150,8 @@ def set_up_views(context):
     check = checking.spaces.active
     rv3d = check.region_3d
     rv3d.view_perspective = 'PERSP'
-    rv3d.view_rotation = Euler((1.1, 0.0, 0.7)).to_quaternion()
-    rv3d.view_location = (0.0, 0.0, 0.0)
+    rv3d.view_rotation = Euler((1.25, 0.0, -0.6)).to_quaternion()  # front left, a little above
+    rv3d.view_location = (0.0, 0.0, model.lift(context.scene))
     s = model.settings(context.scene)
     rv3d.view_distance = 1.6 * max(s.width, s.height) * model.double(s, "pixel_size")
     check.overlay.show_floor = False

@@ -24,7 +24,10 @@ Handles of a cylinder:
 An ellipsoid has MOVE (its centre c) and TILT, at the end of the minor
 axis moved along the major direction u by -b sin(tilt), c + v b - u b sin(tilt)
 (v = z x u, b the minor axis): the front-most point of its tilted circular
-cross-section, on the outline at tilt 0, so it never hides MOVE.
+cross-section, on the outline at tilt 0, so it never hides MOVE. Its 2D
+axes have handles too (thesis Fig. 3.12): MAJOR at c + u a sets the major
+axis's length a and direction, MINOR at the other end of the minor axis,
+c - v b, its length b (at most a).
 """
 
 import math
@@ -95,18 +98,20 @@ def positions(an, p, solution=None):
         out.append(("MOVE", 0, 0, c))
         v = np.array([-u[1], u[0]])
         out.append(("TILT", 0, 0, c + v * e["minor"] - u * e["minor"] * math.sin(e["tilt"])))
+        out.append(("MAJOR", 0, 0, c + u * e["major"]))
+        out.append(("MINOR", 0, 0, c - v * e["minor"]))
     return out
 
 
 def pick(an, primitives, xy, radius):
     """(primitive index, kind, index, side, grab_t) of the handle nearest xy within radius.
 
-    Handles come first in the order SCALE, TILT, CAP, DIRECTOR, MOVE; then the spine
+    Handles come first in the order SCALE, TILT, CAP, DIRECTOR, MAJOR, MINOR, MOVE; then the spine
     of a cylinder (kind SPINE, grab_t its parameter). None if nothing is close.
     """
     xy = np.asarray(xy, dtype=np.float64)
     best = None
-    rank = {"SCALE": 0, "TILT": 1, "CAP": 2, "DIRECTOR": 3, "MOVE": 4}
+    rank = {"SCALE": 0, "TILT": 1, "CAP": 2, "DIRECTOR": 3, "MAJOR": 4, "MINOR": 5, "MOVE": 6}
     for pi, p in enumerate(primitives):
         for kind, index, side, pos in positions(an, p):
             d = float(np.linalg.norm(pos - xy))
@@ -193,6 +198,15 @@ def drag(an, p, kind, index, side, grab_t, target, symmetric=False):
             u = np.array([math.cos(p["angle"]), math.sin(p["angle"])])
             x = -float((target - c) @ u) / p["minor"]  # the handle's offset along u is -b sin(tilt)
             q["tilt"] = float(np.clip(math.asin(float(np.clip(x, -1.0, 1.0))), -MAX_TILT, MAX_TILT))
+        elif kind == "MAJOR":
+            d = target - np.array(p["center"], dtype=np.float64)
+            q["major"] = max(float(np.linalg.norm(d)), p["minor"])
+            if np.linalg.norm(d) > 0:
+                q["angle"] = math.atan2(float(d[1]), float(d[0]))
+        elif kind == "MINOR":
+            d = target - np.array(p["center"], dtype=np.float64)
+            v = np.array([-math.sin(p["angle"]), math.cos(p["angle"])])
+            q["minor"] = float(np.clip(abs(float(d @ v)), 1e-6 * p["major"], p["major"]))
         else:
             raise ValueError(f"an ellipsoid has no {kind} handle")
     return q

@@ -30,6 +30,7 @@ _PALETTE = (
 )
 
 _builders = {}
+_placements = {}  # scene key -> {primitive id: the xy translation its built part got (alignment, same length)}
 
 
 def settings(scene):
@@ -41,19 +42,67 @@ def view(an, scene):
     return an.View(width=float(s.width), height=float(s.height), pixel_size=double(s, "pixel_size"))
 
 
-def pixels_to_world(scene, P):
-    """(n, 2) drawing pixels (origin top-left, y down) -> world xy (native view.h)."""
+# ---- the drawing's frame in Blender's world
+
+# The native core works in the drawing's frame (view.h): x right, y up, z
+# toward the viewer. In Blender the drawing is the front view: image right is
+# +x, image up is +z and the viewer looks along +y. So a model point (x, y, z)
+# is the world point (x, -z, y + lift), lift half the drawing's height: the
+# drawing's bottom edge rests on the floor (z = 0), the model stands on it and
+# faces -y. Files made before this frame are converted once (upright.py).
+FRAME_ROTATION = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])
+
+
+def lift(scene):
+    """World height of the drawing's centre (the model frame's origin) above the floor."""
+    s = settings(scene)
+    return 0.5 * s.height * double(s, "pixel_size")
+
+
+def world_matrix(scene):
+    """4x4 model frame -> Blender world (a rotation and a lift: rigid, det +1)."""
+    M = np.eye(4)
+    M[:3, :3] = FRAME_ROTATION
+    M[2, 3] = lift(scene)
+    return M
+
+
+def to_world(scene, X):
+    """(n, 3) model-frame points -> world points."""
+    X = np.asarray(X, dtype=np.float64).reshape(-1, 3)
+    return X @ FRAME_ROTATION.T + np.array([0.0, 0.0, lift(scene)])
+
+
+def to_model(scene, W):
+    """(n, 3) world points -> model-frame points (the inverse of to_world)."""
+    W = np.asarray(W, dtype=np.float64).reshape(-1, 3)
+    return (W - np.array([0.0, 0.0, lift(scene)])) @ FRAME_ROTATION
+
+
+def pixels_to_drawing(scene, P):
+    """(n, 2) drawing pixels (origin top-left, y down) -> the drawing plane's xy (native view.h)."""
     s = settings(scene)
     h = double(s, "pixel_size")
     P = np.asarray(P, dtype=np.float64).reshape(-1, 2)
     return np.stack([(P[:, 0] - s.width / 2.0) * h, (s.height / 2.0 - P[:, 1]) * h], axis=1)
 
 
-def world_to_pixels(scene, W):
+def drawing_to_pixels(scene, D):
     s = settings(scene)
     h = double(s, "pixel_size")
-    W = np.asarray(W, dtype=np.float64).reshape(-1, 2)
-    return np.stack([W[:, 0] / h + s.width / 2.0, s.height / 2.0 - W[:, 1] / h], axis=1)
+    D = np.asarray(D, dtype=np.float64).reshape(-1, 2)
+    return np.stack([D[:, 0] / h + s.width / 2.0, s.height / 2.0 - D[:, 1] / h], axis=1)
+
+
+def pixels_to_world(scene, P):
+    """(n, 2) drawing pixels -> (n, 3) world points on the drawing plane (y = 0)."""
+    D = pixels_to_drawing(scene, P)
+    return to_world(scene, np.hstack([D, np.zeros((len(D), 1))]))
+
+
+def world_to_pixels(scene, W):
+    """(n, 3) world points -> (n, 2) drawing pixels of their projection in the drawing's (front) view."""
+    return drawing_to_pixels(scene, to_model(scene, W)[:, :2])
 
 
 # ---- items <-> dicts
@@ -93,6 +142,7 @@ def primitive_dict(item):
         d["center"] = [float(v) for v in item["center"]]
         for key in ("major", "minor", "angle", "tilt", "depth"):
             d[key] = double(item, key)
+        d["sheet"] = item.sheet.lower()
     return d
 
 
@@ -114,6 +164,7 @@ def set_primitive(item, d):
         item["center"] = [float(d["center"][0]), float(d["center"][1])]
         for key in ("major", "minor", "angle", "tilt", "depth"):
             item["_" + key] = float(d[key])
+        item["sheet"] = schema.SHEETS.index(d.get("sheet", schema.SHEETS[0]))  # without its update
 
 
 def annotation_dict(item):
@@ -124,7 +175,8 @@ def annotation_dict(item):
         return {"type": schema.CONNECTION, "first": ids[0], "second": ids[1], "curve": curve,
                 "first_side": item.first_side.lower(), "second_side": item.second_side.lower()}
     if kind == 'MIRROR':
-        return {"type": schema.MIRROR, "sheet_owner": item.sheet_owner, "primitive": ids[0]}
+        return {"type": schema.MIRROR, "sheet_owner": item.sheet_owner, "primitive": ids[0],
+                "with_attached": item.with_attached}
     if kind == 'ALIGNMENT':
         return {"type": schema.ALIGNMENT, "sheet_owner": item.sheet_owner, "primitives": ids}
     if kind == 'SAME_LENGTH':
@@ -144,6 +196,7 @@ def set_annotation(item, d):
     elif kind == schema.MIRROR:
         item.sheet_owner = d["sheet_owner"]
         item["ids"] = [d["primitive"]]
+        item["with_attached"] = bool(d.get("with_attached", True))  # without its update
     elif kind == schema.ALIGNMENT:
         item.sheet_owner = d["sheet_owner"]
         item["ids"] = list(d["primitives"])
@@ -207,8 +260,34 @@ def new_id(scene):
 
 # ---- building
 
+def _key(scene):
+    return scene.name_full if hasattr(scene, "name_full") else scene.name
+
+
+def shifted(d, offset):
+    """A primitive dict moved by the drawing-plane offset (2,) (a copy)."""
+    offset = np.asarray(offset, dtype=np.float64)
+    q = dict(d)
+    if d["type"] == schema.CYLINDER:
+        q["spine"] = (np.asarray(d["spine"], dtype=np.float64) + offset).tolist()
+    else:
+        q["center"] = (np.asarray(d["center"], dtype=np.float64) + offset).tolist()
+    return q
+
+
+def placement(scene, pid):
+    """The drawing-plane offset (2,) of primitive pid's part from its own handles in the last build."""
+    return np.asarray(_placements.get(_key(scene), {}).get(pid, (0.0, 0.0)), dtype=np.float64)
+
+
+def placed_primitives(scene):
+    """The primitive dicts where the last build put their parts (annotations move them: alignment,
+    same length), so the tool draws and picks handles on the parts as they are."""
+    return [shifted(d, placement(scene, d["id"])) for d in (primitive_dict(p) for p in settings(scene).primitives)]
+
+
 def builder(an, scene):
-    key = scene.name_full if hasattr(scene, "name_full") else scene.name
+    key = _key(scene)
     b = _builders.get(key)
     if b is None:
         b = _builders[key] = an.ModelBuilder()
@@ -226,12 +305,15 @@ def check(an, model):
     return problems
 
 
-def rebuild(an, scene):
-    """Build the scene's model and update its part objects.
+def rebuild(an, scene, surface=True):
+    """Build the scene's model and update its part objects (and the one surface, if it has one and
+    ``surface``; the Annotate tool makes it once a drag ends, one_surface.py).
 
     Returns (ModelResult, problems). Raises AnnotateError (a ValueError)
     without touching any object when the model cannot be built.
     """
+    from . import upright
+    upright.convert(scene)
     s = settings(scene)
     model = read(scene)
     problems = schema.missing_references(model)
@@ -241,6 +323,15 @@ def rebuild(an, scene):
         if a.status != message:
             a.status = message
     notes = write_parts(scene, model, result)
+    _placements[_key(scene)] = {p.primitive: tuple(np.asarray(p.translation, dtype=np.float64)[:2])
+                                for p in result.parts if p.mirror < 0}
+    if surface:
+        from . import one_surface
+        try:
+            notes.append(one_surface.update(an, scene))
+        except ValueError as error:
+            notes.append(f"the one surface was not remade: {error}")
+        notes = [n for n in notes if n]
     s.status = ("{} part(s); ".format(len(result.parts)) +
                 ("{} annotation(s) ignored: {}".format(len(problems), "; ".join(problems.values()))
                  if problems else "all annotations applied") +
@@ -359,7 +450,7 @@ def write_parts(scene, model, result):
             mesh.materials.append(_material(order[part.primitive]))
         elif obj.name != name and name not in bpy.data.objects:
             obj.name = name
-        note = workflow.write_part(obj, part.V, part.F)
+        note = workflow.write_part(obj, to_world(scene, part.V), part.F)
         if note:
             notes.append(note)
     for key, obj in existing.items():

@@ -20,7 +20,7 @@ from bpy_extras.io_utils import ExportHelper, ImportHelper
 
 from .. import native
 from ..utils import redo
-from . import handles, model, schema
+from . import drawing, handles, model, schema
 from .messages import explain
 from .properties import ANNOTATION_KINDS, SECTION_SHAPES, SIDES
 
@@ -36,7 +36,8 @@ class DepictRef(bpy.types.PropertyGroup):
 
 UNITS = (
     ('PIXELS', "Pixels", "Drawing pixels: origin top-left, y down"),
-    ('WORLD', "World", "World xy on the drawing plane"),
+    ('WORLD', "World", "World units on the drawing plane: x right, y up from the drawing's centre "
+                       "(the model frame, model.world_matrix)"),
 )
 
 
@@ -51,16 +52,17 @@ def _points(op, context, collection):
     P = _coords(collection)
     if op.units == 'WORLD':
         return P
-    return model.pixels_to_world(context.scene, P)
+    return model.pixels_to_drawing(context.scene, P)
 
 
 def _world_to_px(scene, W):
-    return np.ascontiguousarray(model.world_to_pixels(scene, W))
+    return np.ascontiguousarray(model.drawing_to_pixels(scene, W))
 
 
-def apply_change(op, context, an, change):
+def apply_change(op, context, an, change, after=None):
     """Run change(scene) on the model data, rebuild; on failure restore and report.
 
+    after(result): called with the new ModelResult on success (more reports).
     Returns {'FINISHED'} or {'CANCELLED'}.
     """
     scene = context.scene
@@ -78,6 +80,8 @@ def apply_change(op, context, an, change):
         return {'CANCELLED'}
     for message in problems.values():
         op.report({'WARNING'}, message + " (ignored, kept in the model)")
+    if after is not None:
+        after(result)
     return {'FINISHED'}
 
 
@@ -135,7 +139,8 @@ class DEPICT_OT_add_cylinder(_ModelOperator, bpy.types.Operator):
                               description="Use the points as the spine as they are (>= 3), instead of "
                                           "cleaning, smoothing and resampling them as a stroke")
     scale: FloatProperty(name="Scale", default=0.0, min=0.0,
-                         description="Cross-section radius in world units; 0: 5% of the drawing width")
+                         description="Cross-section radius, in the operator's units (pixels or world); "
+                                     "0: fitted to the drawing (see create_cylinder)")
     tilt: FloatProperty(name="Tilt", default=0.0, min=-1.5, max=1.5, subtype='ANGLE',
                         description="Tilt of both end cross-sections")
     primitive_id: IntProperty(name="Id", default=0, min=0, description="0: the next free id")
@@ -143,13 +148,36 @@ class DEPICT_OT_add_cylinder(_ModelOperator, bpy.types.Operator):
 
     def run(self, context, an):
         P = _points(self, context, self.points)
-        return create_cylinder(self, context, an, P, exact=self.exact_spine, scale=self.scale, tilt=self.tilt,
+        scale = self.scale
+        if self.units == 'PIXELS':
+            scale *= model.double(model.settings(context.scene), "pixel_size")
+        return create_cylinder(self, context, an, P, exact=self.exact_spine, scale=scale, tilt=self.tilt,
                                pid=self.primitive_id, name=self.name)
 
 
+def fitted_radius(an, scene, P):
+    """A new cylinder's radius for the stroke P (drawing-plane xy, n by 2): half the drawing's local width
+    under it where the image has an alpha mask (native radius_from_alpha), else a tenth of the stroke's
+    length; never more than the thesis's 5% of the drawing's width."""
+    limit = 0.05 * an.view_width(model.view(an, scene))
+    alpha = drawing.alpha_mask(model.settings(scene).image)
+    if alpha is not None:
+        radius = an.radius_from_alpha(np.ascontiguousarray(model.drawing_to_pixels(scene, P)), alpha)
+        if radius is not None:
+            return min(radius * model.double(model.settings(scene), "pixel_size"), limit)
+    return min(0.1 * an.polyline_length(np.ascontiguousarray(P, dtype=np.float64)), limit)
+
+
 def create_cylinder(op, context, an, P, exact=False, scale=0.0, tilt=0.0, pid=0, name=""):
-    """Add a cylinder from world points P (n, 2): a stroke (cleaned, smoothed, resampled) or an exact spine."""
+    """Add a cylinder from world points P (n, 2): a stroke (cleaned, smoothed, resampled) or an exact spine.
+
+    scale 0: fitted_radius."""
     scene = context.scene
+    if not scale and len(P) >= 2:
+        try:
+            scale = fitted_radius(an, scene, P)
+        except ValueError:  # a stroke of one repeated point: the checks below say so
+            scale = 0.0
     if exact:
         if len(P) < 3:
             op.report({'ERROR'}, "Stroke too short: an exact spine needs at least 3 points")
@@ -230,7 +258,7 @@ class DEPICT_OT_add_ellipsoid(_ModelOperator, bpy.types.Operator):
         c = np.array(self.center, dtype=np.float64)
         scale = 1.0
         if self.units == 'PIXELS':
-            c = model.pixels_to_world(scene, c)[0]
+            c = model.pixels_to_drawing(scene, c)[0]
             scale = model.double(model.settings(scene), "pixel_size")
         d = {"type": schema.ELLIPSOID, "center": c.tolist(), "major": self.major * scale,
              "minor": self.minor * scale, "angle": -self.angle if self.units == 'PIXELS' else self.angle,
@@ -253,6 +281,8 @@ class DEPICT_OT_add_annotation(_ModelOperator, bpy.types.Operator):
     units: EnumProperty(name="Units", items=UNITS, default='PIXELS')
     first_side: EnumProperty(name="First Side", items=SIDES)
     second_side: EnumProperty(name="Second Side", items=SIDES)
+    with_attached: BoolProperty(name="With Attached Parts", default=True,
+                                description="Mirror: copy the primitives attached to the mirrored one too")
 
     def run(self, context, an):
         ids = [r.primitive for r in self.refs]
@@ -267,7 +297,8 @@ class DEPICT_OT_add_annotation(_ModelOperator, bpy.types.Operator):
             if len(ids) != 1:
                 self.report({'ERROR'}, "A mirror annotation mirrors one primitive across the sheet owner's sheet")
                 return {'CANCELLED'}
-            d = {"type": kind, "sheet_owner": self.sheet_owner, "primitive": ids[0]}
+            d = {"type": kind, "sheet_owner": self.sheet_owner, "primitive": ids[0],
+                 "with_attached": self.with_attached}
         elif kind == schema.ALIGNMENT:
             d = {"type": kind, "sheet_owner": self.sheet_owner, "primitives": ids}
         elif kind == schema.SAME_LENGTH:
@@ -291,8 +322,83 @@ def add_annotation(op, context, an, d):
     except ValueError as error:
         op.report({'ERROR'}, explain(error))
         return {'CANCELLED'}
+    if d["type"] == schema.CONNECTION:
+        problem = connection_problem(an, scene, d)
+        s = model.settings(scene)
+        s["_failed_curve"], s["_failed_near"] = problem[1] if problem else ([], [])
+        if problem:
+            op.report({'ERROR'}, problem[0])
+            return {'CANCELLED'}
+    after = None
+    if d["type"] == schema.MIRROR:
+        mirror = sum(1 for a in current["annotations"] if a["type"] == schema.MIRROR)  # its index among mirrors
+        after = lambda result: report_mirror(op, scene, result, mirror)  # noqa: E731
     return apply_change(op, context, an,
-                        lambda scene: model.set_annotation(model.settings(scene).annotations.add(), d))
+                        lambda scene: model.set_annotation(model.settings(scene).annotations.add(), d), after)
+
+
+def connection_problem(an, scene, d):
+    """None if some point of the connection curve lies over both primitives' outlines; else (message naming the
+    two parts and where their overlap is, (curve, nearest)): what the overlay marks in red, flat lists of
+    drawing-plane xy: the curve and the overlap's point nearest to it (empty if they do not overlap)."""
+    by_id = {p["id"]: p for p in model.placed_primitives(scene)}
+    first, second = by_id.get(d["first"]), by_id.get(d["second"])
+    if first is None or second is None:
+        return None
+    curve = np.asarray(d["curve"], dtype=np.float64).reshape(-1, 2)
+    outlines = [handles.outline(an, first), handles.outline(an, second)]
+    over = [handles.inside(outline, curve) for outline in outlines]
+    if np.any(over[0] & over[1]):
+        return None
+    names = [f"'{first['name']}' ({first['id']})", f"'{second['name']}' ({second['id']})"]
+    overlap = np.vstack([outlines[0][handles.inside(outlines[1], outlines[0])],
+                         outlines[1][handles.inside(outlines[0], outlines[1])]])
+    marks = (curve.ravel().tolist(), [])
+    where = "their outlines do not overlap at all: move one over the other first"
+    if len(overlap):
+        distance = np.linalg.norm(overlap[:, None, :] - curve[None, :, :], axis=2).min(axis=1)
+        nearest = overlap[int(np.argmin(distance))]
+        pixel = model.drawing_to_pixels(scene, nearest)[0]
+        marks = (marks[0], nearest.tolist())
+        where = "their overlap's nearest point is at pixel ({:.0f}, {:.0f}), {:.0f} px away (marked in red)".format(
+            pixel[0], pixel[1], distance.min() / model.double(model.settings(scene), "pixel_size"))
+    counts = "; ".join(f"{int(np.count_nonzero(o))} over {n}" for o, n in zip(over, names))
+    return (f"The connection curve between {names[0]} and {names[1]} never lies over both "
+            f"(of its {len(curve)} point(s): {counts}): {where}", marks)
+
+
+PARALLEL_SHEET = 0.5  # |offset . normal| / |offset| below this: the sheet is within 30 degrees of the offset
+
+
+def report_mirror(op, scene, result, mirror):
+    """Say what a new mirror made: how many parts, and a warning when the copy will not be where a
+    left-right mirror image is expected (the sheet nearly parallel to the offset from its owner)."""
+    names = {p.id: p.name for p in model.settings(scene).primitives}
+    copies = [p for p in result.parts if p.mirror == mirror]
+    if not copies:
+        return
+    plane = result.mirror_planes[mirror]
+    n = np.asarray(plane.normal, dtype=np.float64)
+    original = next(p for p in result.parts if p.mirror < 0 and p.primitive == copies[0].primitive)
+    # The first copy hangs from the sheet owner (native ModelBuilder: its parent is the owner's part).
+    owner = result.parts[copies[0].parent] if 0 <= copies[0].parent < len(result.parts) else None
+    attached = [names.get(p.primitive, str(p.primitive)) for p in copies[1:]]
+    op.report({'INFO'}, "Mirror of '{}': {} new part(s){}".format(
+        names.get(original.primitive, original.primitive), len(copies),
+        " (with the attached {})".format(", ".join(f"'{a}'" for a in attached)) if attached else ""))
+    if owner is None:
+        return
+    offset = np.asarray(original.spine, dtype=np.float64).mean(axis=0) - \
+        np.asarray(owner.spine, dtype=np.float64).mean(axis=0)
+    length = float(np.linalg.norm(offset))
+    if length > 0 and abs(float(offset @ n)) < PARALLEL_SHEET * length:
+        shift = 2.0 * abs(float((np.asarray(original.spine).mean(axis=0) - np.asarray(plane.point)) @ n))
+        pixels = shift / model.double(model.settings(scene), "pixel_size")
+        op.report({'WARNING'}, "The copy of '{}' lands {:.0f} px from it along '{}''s symmetry sheet normal, "
+                  "which is nearly perpendicular to the offset between them: for a left-right copy choose "
+                  "'Through Long Axis' as that ellipsoid's Symmetry Sheet, or mirror across another part".format(
+                      names.get(original.primitive, original.primitive), pixels,
+                      names.get(owner.primitive, owner.primitive)))
 
 
 class DEPICT_OT_annotate_selected(_ModelOperator, bpy.types.Operator):
@@ -303,6 +409,8 @@ class DEPICT_OT_annotate_selected(_ModelOperator, bpy.types.Operator):
     kind: EnumProperty(name="Kind", items=[k for k in ANNOTATION_KINDS if k[0] != 'CONNECTION'])
     t: FloatProperty(name="t", default=0.0, min=0.0, max=1.0,
                      description="Same tilt / scale: the cross-section's parameter on each cylinder")
+    with_attached: BoolProperty(name="With Attached Parts", default=True,
+                                description="Mirror: copy the primitives attached to the mirrored one too")
 
     def run(self, context, an):
         ids = []
@@ -322,7 +430,8 @@ class DEPICT_OT_annotate_selected(_ModelOperator, bpy.types.Operator):
                 self.report({'ERROR'}, "Select the part(s) to {} and then the sheet owner (active)".format(
                     "mirror (one)" if kind == schema.MIRROR else "align (one or two)"))
                 return {'CANCELLED'}
-            d = ({"type": kind, "sheet_owner": int(owner), "primitive": others[0]} if kind == schema.MIRROR
+            d = ({"type": kind, "sheet_owner": int(owner), "primitive": others[0],
+                  "with_attached": self.with_attached} if kind == schema.MIRROR
                  else {"type": kind, "sheet_owner": int(owner), "primitives": others})
         else:
             if len(ids) < 2:
@@ -375,6 +484,8 @@ HANDLE_KINDS = (
     ('SCALE', "Scale", ""), ('TILT', "Tilt", ""), ('CAP', "End Cap", ""), ('SPINE', "Spine", "Peel the spine"),
     ('DIRECTOR', "Symmetry Director", "Turn the symmetry director out of the image plane"),
     ('MOVE', "Move", "Ellipsoid centre"),
+    ('MAJOR', "Major Axis", "Ellipsoid: the end of its 2D major axis (length and direction)"),
+    ('MINOR', "Minor Axis", "Ellipsoid: the end of its 2D minor axis (length)"),
 )
 
 
@@ -401,7 +512,7 @@ class DEPICT_OT_drag_handle(_ModelOperator, bpy.types.Operator):
             return {'CANCELLED'}
         target = np.array(self.target, dtype=np.float64)
         if self.units == 'PIXELS':
-            target = model.pixels_to_world(scene, target)[0]
+            target = model.pixels_to_drawing(scene, target)[0]
         p = model.primitive_dict(item)
         try:
             q = handles.drag(an, p, self.handle, self.index, self.side, self.grab_t, target, self.symmetric)

@@ -24,9 +24,21 @@ same-tilt / same-scale), "curve" (flat doubles, connection).
 """
 
 import bpy
-from bpy.props import (CollectionProperty, EnumProperty, FloatProperty, IntProperty, PointerProperty,
+from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty, IntProperty, PointerProperty,
                        StringProperty)
 
+
+
+def _remake_surface(self, context):
+    from .. import native
+    from . import model, one_surface
+    core = native.load()
+    if core is None or context.scene is None:
+        return
+    try:
+        one_surface.update(core.annotate, context.scene)
+    except ValueError as error:
+        model.settings(context.scene).status = f"The one surface was not remade: {error}"
 
 
 def _rebuild(self, context):
@@ -96,6 +108,14 @@ def _set_section_shape(self, value):
     self.sections_json = "[]" if key == 'CIRCLE' else json.dumps([{"t": 0.5, "shape": key.lower()}])
 
 
+ELLIPSOID_SHEETS = (  # schema.SHEETS, in order
+    ('PERPENDICULAR', "Across Long Axis", "The plane through the centre perpendicular to the long axis "
+                                          "(tied to the tilt handle)"),
+    ('LONG_AXIS', "Through Long Axis", "The plane through the long axis and the view direction: left-right "
+                                       "symmetry, for a character's head or body"),
+)
+
+
 class DepictPrimitive(bpy.types.PropertyGroup):
     id: IntProperty(name="Id", description="Stable id that annotations refer to", min=0)
     # "name" is PropertyGroup's own name property: the part's object name.
@@ -113,6 +133,8 @@ class DepictPrimitive(bpy.types.PropertyGroup):
     angle: _double("_angle", 0.0, "Angle", "Direction of the major axis in the image", subtype='ANGLE')
     tilt: _double("_tilt", 0.0, "Tilt", "Out-of-image-plane tilt of the circular cross-section",
                   subtype='ANGLE', min=-1.5, max=1.5)
+    sheet: EnumProperty(name="Symmetry Sheet", items=ELLIPSOID_SHEETS, update=_rebuild,
+                        description="The ellipsoid's symmetry sheet, which mirrors and alignments use")
 
 
 class DepictAnnotation(bpy.types.PropertyGroup):
@@ -121,6 +143,8 @@ class DepictAnnotation(bpy.types.PropertyGroup):
     first_side: EnumProperty(name="First Side", items=SIDES, update=_rebuild)
     second_side: EnumProperty(name="Second Side", items=SIDES, update=_rebuild)
     status: StringProperty(name="Status", description="Why this annotation is ignored, empty when it is applied")
+    with_attached: BoolProperty(name="With Attached Parts", default=True, update=_rebuild,
+                                description="A mirror copies the primitives attached to the mirrored one too")
 
 
 class DepictAnnotateModel(bpy.types.PropertyGroup):
@@ -137,6 +161,13 @@ class DepictAnnotateModel(bpy.types.PropertyGroup):
     collection: PointerProperty(name="Model Collection", type=bpy.types.Collection)
     underlay: PointerProperty(name="Underlay", type=bpy.types.Object)
     status: StringProperty(name="Status", description="Result of the last model build")
+    surface: PointerProperty(name="One Surface", type=bpy.types.Object,
+                             description="The parts as one blended surface (Make One Surface), remade on rebuilds")
+    blend_radius: FloatProperty(name="Blend Radius", default=0.0, min=0.0, unit='LENGTH',
+                                description="Width of the one surface's fillets where parts meet; "
+                                            "0: 2% of the drawing's width", update=_remake_surface)
+    voxel_size: FloatProperty(name="Voxel Size", default=0.0, min=0.0, unit='LENGTH',
+                              description="Detail of the one surface; 0: automatic")
     edit_t: FloatProperty(name="At t", default=0.5, min=0.0, max=1.0,
                           description="Where on the active cylinder's spine the panel and the Annotate tool's "
                                       "context menu add handles and cross-sections")

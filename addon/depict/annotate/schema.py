@@ -42,6 +42,9 @@ SAME_SCALE = "same_scale"
 ANNOTATION_TYPES = (CONNECTION, MIRROR, ALIGNMENT, SAME_LENGTH, SAME_TILT, SAME_SCALE)
 
 SIDES = ("front", "back")
+# An ellipsoid's symmetry sheet (native EllipsoidSheet): perpendicular to its long axis (the thesis's),
+# or through it and the view direction (left-right symmetry, for a character's head or body).
+SHEETS = ("perpendicular", "long_axis")
 SHAPES = ("circle", "ellipse", "square", "triangle", "half_disk")
 
 
@@ -90,6 +93,7 @@ def _handles(value, where, key):
         h = _object(h, f"{where}[{i}]")
         out.append({"t": _number(h.get("t"), f"{where}[{i}].t"),
                     key: _number(h.get(key), f"{where}[{i}].{key}")})
+    out.sort(key=lambda h: h["t"])  # stored in t order (stable: equal t keep the file's order)
     return out
 
 
@@ -209,7 +213,20 @@ def _ellipsoid(p, where, units):
         "angle": units.angle(_number(p.get("angle", 0.0), f"{where}.angle")),
         "tilt": _number(p.get("tilt", 0.0), f"{where}.tilt"),
         "depth": units.length(_number(p.get("depth", 0.0), f"{where}.depth")),
+        "sheet": _choice(p.get("sheet", SHEETS[0]), SHEETS, f"{where}.sheet"),
     }
+
+
+def _choice(value, choices, where):
+    if value not in choices:
+        _fail(where, "expected one of {}, got {!r}".format(", ".join(repr(c) for c in choices), value))
+    return value
+
+
+def _flag(value, where):
+    if not isinstance(value, bool):
+        _fail(where, f"expected true or false, got {value!r}")
+    return value
 
 
 def _ids(value, where, minimum):
@@ -245,7 +262,8 @@ def _annotation(a, where, units):
                 "first_side": sides[0], "second_side": sides[1]}
     if kind == MIRROR:
         return {"type": kind, "sheet_owner": _integer(a.get("sheet_owner"), f"{where}.sheet_owner"),
-                "primitive": _integer(a.get("primitive"), f"{where}.primitive")}
+                "primitive": _integer(a.get("primitive"), f"{where}.primitive"),
+                "with_attached": _flag(a.get("with_attached", True), f"{where}.with_attached")}
     if kind == ALIGNMENT:
         return {"type": kind, "sheet_owner": _integer(a.get("sheet_owner"), f"{where}.sheet_owner"),
                 "primitives": _ids(a.get("primitives"), f"{where}.primitives", 1)}
@@ -378,7 +396,8 @@ def describe(annotation):
     kind = annotation["type"]
     ids = referenced_ids(annotation)
     if kind == MIRROR:
-        return f"mirror {ids[1]} across {ids[0]}"
+        alone = "" if annotation.get("with_attached", True) else " alone"
+        return f"mirror {ids[1]}{alone} across {ids[0]}"
     if kind == ALIGNMENT:
         return "align {} on {}".format(", ".join(map(str, ids[1:])), ids[0])
     return "{} {}".format(kind.replace("_", "-"), "-".join(map(str, ids)))
@@ -411,7 +430,12 @@ def _native_primitive(an, p):
         ellipse = an.Ellipse2(center=np.array(p["center"], dtype=np.float64), major=p["major"],
                               minor=p["minor"], angle=p["angle"])
         prim.ellipsoid = an.EllipsoidSpec(ellipse=ellipse, tilt=p["tilt"], depth=p["depth"])
+        prim.ellipsoid.sheet = _SHEET_KINDS[p.get("sheet", SHEETS[0])](an)
     return prim
+
+
+_SHEET_NAMES = {"PERPENDICULAR_TO_LONG_AXIS": "perpendicular", "THROUGH_LONG_AXIS": "long_axis"}
+_SHEET_KINDS = {sheet: (lambda an, name=name: getattr(an.EllipsoidSheet, name)) for name, sheet in _SHEET_NAMES.items()}
 
 
 def _refs(an, sections):
@@ -435,7 +459,8 @@ def to_native(an, model, skip=()):
             c.curve = np.ascontiguousarray(a["curve"], dtype=np.float64).reshape(-1, 2)
             groups[kind].append(c)
         elif kind == MIRROR:
-            groups[kind].append(an.Mirror(sheet_owner=a["sheet_owner"], primitive=a["primitive"]))
+            groups[kind].append(an.Mirror(sheet_owner=a["sheet_owner"], primitive=a["primitive"],
+                                          with_attached=a.get("with_attached", True)))
         elif kind == ALIGNMENT:
             groups[kind].append(an.Alignment(sheet_owner=a["sheet_owner"], primitives=list(a["primitives"])))
         elif kind == SAME_LENGTH:
@@ -467,4 +492,5 @@ def ellipsoid_dict(spec, pid, name):
     """Canonical dict of a native EllipsoidSpec."""
     e = spec.ellipse
     return {"id": pid, "name": name, "type": ELLIPSOID, "center": [float(e.center[0]), float(e.center[1])],
-            "major": e.major, "minor": e.minor, "angle": e.angle, "tilt": spec.tilt, "depth": spec.depth}
+            "major": e.major, "minor": e.minor, "angle": e.angle, "tilt": spec.tilt, "depth": spec.depth,
+            "sheet": _SHEET_NAMES[spec.sheet.name]}

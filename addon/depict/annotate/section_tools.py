@@ -35,7 +35,7 @@ _PICK_HINT = ("{}: click the cross-sections to make equal ({} picked)    Backspa
 
 
 def _primitives(scene):
-    return [model.primitive_dict(p) for p in model.settings(scene).primitives]
+    return model.placed_primitives(scene)  # where the parts are
 
 
 def _circle(center, radius, n=64):

@@ -32,6 +32,7 @@ import gpu
 import numpy as np
 from bpy_extras import view3d_utils
 from gpu_extras.batch import batch_for_shader
+from mathutils import Matrix
 
 from .. import native
 from ..utils import workspace_tools
@@ -50,11 +51,14 @@ _COLORS = {
     "CAP": (0.3, 1.0, 0.4, 1.0),
     "DIRECTOR": (0.6, 0.2, 1.0, 1.0),
     "MOVE": (1.0, 1.0, 1.0, 1.0),
+    "MAJOR": (0.3, 0.7, 1.0, 1.0),  # an ellipsoid's 2D axes (Fig. 3.12)
+    "MINOR": (0.3, 0.7, 1.0, 1.0),
     "stroke": (1.0, 0.5, 0.1, 1.0),
     "ellipse": (1.0, 0.3, 0.9, 0.8),
     "annotation": (1.0, 1.0, 1.0, 0.9),
     "sheet": (0.6, 0.2, 1.0, 1.0),
     "canvas": (0.0, 0.0, 0.0, 0.45),  # the cross-section canvas's backdrop (section_tools.py)
+    "failed": (1.0, 0.15, 0.1, 1.0),  # a refused connection's curve and the nearest point of the overlap
 }
 
 _STROKE_HINT = "Draw: open stroke = cylinder, closed = ellipsoid    Release: create    Esc/RMB: cancel"
@@ -81,10 +85,12 @@ def extend_stroke(points, xy):
         points.append(xy)
 
 
-def mouse_to_plane(region, rv3d, co):
-    """World xy where the view ray through region pixel co meets the drawing plane z = 0, or None."""
-    origin = np.array(view3d_utils.region_2d_to_origin_3d(region, rv3d, co), dtype=np.float64)
-    direction = np.array(view3d_utils.region_2d_to_vector_3d(region, rv3d, co), dtype=np.float64)
+def mouse_to_plane(region, rv3d, co, scene=None):
+    """Drawing-plane xy (the model frame's z = 0, model.world_matrix) under region pixel co, or None."""
+    scene = scene if scene is not None else bpy.context.scene
+    origin = model.to_model(scene, view3d_utils.region_2d_to_origin_3d(region, rv3d, co))[0]
+    direction = np.asarray(view3d_utils.region_2d_to_vector_3d(region, rv3d, co), dtype=np.float64) \
+        @ model.FRAME_ROTATION
     if abs(direction[2]) < 1e-6:
         return None
     return (origin - direction * (origin[2] / direction[2]))[:2]
@@ -127,9 +133,9 @@ def sheet_curves(scene, segments):
         V = np.empty(len(mesh.vertices) * 3, dtype=np.float32)
         mesh.vertices.foreach_get("co", V)
         rings = V.reshape(-1, 3)[:S * segments].reshape(S, segments, 3)
-        M = np.array(obj.matrix_world, dtype=np.float32)
-        for k in (0, segments // 2):
-            out.extend(_lines3(rings[:, k] @ M[:3, :3].T + M[:3, 3]))
+        M = np.array(obj.matrix_world, dtype=np.float64)
+        for k in (0, segments // 2):  # drawn in the model frame, as the rest of the overlay
+            out.extend(_lines3(model.to_model(scene, rings[:, k] @ M[:3, :3].T + M[:3, 3])))
     return out
 
 
@@ -214,10 +220,23 @@ def overlay_geometry(an, primitives, handle_half, annotations=()):
     return out
 
 
-def _draw(geometry, region):
+def failed_connection(s, handle_half):
+    """(LINES, TRIS) of the last refused connection (operators.connection_problem): its curve, a square on
+    each of its points and a larger one on the overlap's nearest point."""
+    curve = np.asarray(s.get("_failed_curve", []), dtype=np.float64).reshape(-1, 2)
+    near = np.asarray(s.get("_failed_near", []), dtype=np.float64).reshape(-1, 2)
+    lines = _lines(curve) if len(curve) > 1 else []
+    return lines, _squares(curve, handle_half * 0.6) + _squares(near, handle_half * 1.5)
+
+
+def _draw(geometry, region, scene=None):
+    """Draw the overlay geometry, given in the model frame (the drawing plane is its z = 0)."""
     blend, depth = gpu.state.blend_get(), gpu.state.depth_test_get()
     gpu.state.blend_set('ALPHA')
     gpu.state.depth_test_set('NONE')
+    gpu.matrix.push()
+    frame = model.world_matrix(scene if scene is not None else bpy.context.scene)
+    gpu.matrix.multiply_matrix(Matrix(frame.tolist()))
     try:
         line = gpu.shader.from_builtin('POLYLINE_UNIFORM_COLOR')
         fill = gpu.shader.from_builtin('UNIFORM_COLOR')
@@ -233,6 +252,7 @@ def _draw(geometry, region):
                 fill.uniform_float("color", _COLORS[name])
                 batch_for_shader(fill, 'TRIS', {"pos": tris}).draw(fill)
     finally:
+        gpu.matrix.pop()
         gpu.state.blend_set(blend)
         gpu.state.depth_test_set(depth)
 
@@ -249,10 +269,11 @@ def _draw_overlay():
     if scale is None:
         return
     s = model.settings(context.scene)
-    primitives = [model.primitive_dict(p) for p in s.primitives]
+    primitives = model.placed_primitives(context.scene)
     annotations = [model.annotation_dict(a) for a in s.annotations]
     geometry = overlay_geometry(core.annotate, primitives, HANDLE_SIZE_PX * scale, annotations)
     geometry["sheet"] = (sheet_curves(context.scene, model.builder(core.annotate, context.scene).options.segments), [])
+    geometry["failed"] = failed_connection(s, HANDLE_SIZE_PX * scale)
     _draw(geometry, region)
 
 
@@ -315,7 +336,7 @@ class DEPICT_OT_annotate_stroke(ViewportOperator, bpy.types.Operator):
             return {'CANCELLED'}
         self._handler = None
         s = model.settings(context.scene)
-        primitives = [model.primitive_dict(p) for p in s.primitives]
+        primitives = model.placed_primitives(context.scene)  # handles where the parts are
         self._scale = scale
         hit = None if self.connect or self.oversketch else handles.pick(self._an, primitives, xy,
                                                                         PICK_RADIUS_PX * scale)
@@ -324,6 +345,7 @@ class DEPICT_OT_annotate_stroke(ViewportOperator, bpy.types.Operator):
             self._mode = 'DRAG'
             self._index, self._handle = index, (kind, hindex, side, grab_t)
             self._start = primitives[index]
+            self._offset = model.placement(context.scene, self._start["id"])
             self._last_error = ""
             s.active_primitive = index
             self._hint = _DRAG_HINT.format(kind.lower())
@@ -349,7 +371,7 @@ class DEPICT_OT_annotate_stroke(ViewportOperator, bpy.types.Operator):
     def _restore(self, context):
         _i, item = model.find_primitive(context.scene, self._start["id"])
         if item is not None:
-            model.set_primitive(item, self._start)
+            model.set_primitive(item, model.shifted(self._start, -self._offset))
             try:
                 model.rebuild(self._an, context.scene)
             except ValueError:
@@ -361,9 +383,9 @@ class DEPICT_OT_annotate_stroke(ViewportOperator, bpy.types.Operator):
             q = handles.drag(self._an, self._start, kind, hindex, side, grab_t, xy, self.symmetric)
             _i, item = model.find_primitive(context.scene, self._start["id"])
             before = model.primitive_dict(item)
-            model.set_primitive(item, q)
+            model.set_primitive(item, model.shifted(q, -self._offset))  # back to its own frame
             try:
-                model.rebuild(self._an, context.scene)
+                model.rebuild(self._an, context.scene, surface=False)  # the one surface follows on release
             except ValueError:
                 model.set_primitive(item, before)  # keep the last shape that built
                 raise
@@ -404,6 +426,14 @@ class DEPICT_OT_annotate_stroke(ViewportOperator, bpy.types.Operator):
                 return {'CANCELLED'}  # a click that only made the primitive active: no undo step of its own
             if self._last_error:
                 self.report({'WARNING'}, f"Kept the last valid shape: {self._last_error}")
+            from . import one_surface
+            if one_surface.surface_object(context.scene) is not None:
+                try:
+                    note = one_surface.update(self._an, context.scene)
+                except ValueError as error:
+                    note = f"the one surface was not remade: {error}"
+                if note:
+                    model.settings(context.scene).status += "; " + note
             return {'FINISHED'}
         P = np.asarray(self._points, dtype=np.float64)
         length = float(np.sum(np.linalg.norm(np.diff(P, axis=0), axis=1))) if len(P) > 1 else 0.0
@@ -442,7 +472,7 @@ class DEPICT_OT_annotate_stroke(ViewportOperator, bpy.types.Operator):
                                            dict(target, spine=new.spine.tolist()))
 
     def _connect(self, context, curve):
-        primitives = [model.primitive_dict(p) for p in model.settings(context.scene).primitives]
+        primitives = model.placed_primitives(context.scene)
         under = handles.primitives_under(self._an, primitives, curve)
         if len(under) < 2:
             self.report({'WARNING'}, f"A connection curve must lie over two primitives (found {len(under)})")

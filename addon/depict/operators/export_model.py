@@ -14,6 +14,7 @@ import bpy
 from bpy_extras.io_utils import ExportHelper
 
 from ..annotate import model as annotate_model
+from ..annotate import one_surface
 from ..utils import redo
 from ..texture import bake, material
 
@@ -29,11 +30,14 @@ def _untouched(copy):
     return not len(copy.data.depict_texture.layers) and not len(copy.depict_shading.strokes)
 
 
-def export_model(context, filepath, resolution=1024, margin=4):
+def export_model(context, filepath, resolution=1024, margin=4, use_surface=True):
     """Write the model's parts as one baked mesh (+ armature) to ``filepath``
-    (.glb or .gltf). Returns (parts, bones)."""
+    (.glb or .gltf); its one surface instead when it has one and use_surface
+    (closed and manifold: annotate/one_surface.py). Returns (parts, bones)."""
     scene = context.scene
-    parts = [o for o in annotate_model.part_objects(scene).values() if o.type == 'MESH']
+    surface = one_surface.surface_object(scene) if use_surface else None
+    parts = [surface] if surface is not None else \
+        [o for o in annotate_model.part_objects(scene).values() if o.type == 'MESH']
     if not parts:
         raise ExportProblem("The scene has no annotated model to export (Annotate panel: load or draw one)")
     armatures = [o for o in scene.objects if o.type == 'ARMATURE' and any(p.parent == o for p in parts)]
@@ -103,6 +107,9 @@ class DEPICT_OT_export_model(redo.FileBrowserOperator, bpy.types.Operator, Expor
                                       description="Width and height of the baked texture in pixels")
     margin: bpy.props.IntProperty(name="Margin", default=4, min=0, max=64,
                                   description="Pixels baked past the edge of each UV island")
+    use_surface: bpy.props.BoolProperty(name="One Surface", default=True,
+                                        description="Export the model's one surface (Make One Surface) "
+                                                    "instead of its separate parts, when it has one")
 
     @classmethod
     def poll(cls, context):
@@ -116,7 +123,7 @@ class DEPICT_OT_export_model(redo.FileBrowserOperator, bpy.types.Operator, Expor
         if native.require(self) is None:
             return {'CANCELLED'}
         try:
-            parts, bones = export_model(context, self.filepath, self.resolution, self.margin)
+            parts, bones = export_model(context, self.filepath, self.resolution, self.margin, self.use_surface)
         except (ExportProblem, bake.BakeProblem) as problem:
             self.report({'ERROR'}, str(problem))
             return {'CANCELLED'}

@@ -718,11 +718,23 @@ void check_new_t(double t) {
 
 }  // namespace
 
+namespace {
+
+// Handles are kept in t order: a new one goes before the first with a larger t.
+template <typename Handle>
+void insert_in_t_order(std::vector<Handle>& handles, const Handle& handle) {
+  const auto at = std::upper_bound(handles.begin(), handles.end(), handle.t,
+                                   [](double t, const Handle& h) { return t < h.t; });
+  handles.insert(at, handle);
+}
+
+}  // namespace
+
 CylinderSpec add_scale_handle(const CylinderSpec& spec, double t) {
   validate_cylinder(spec);
   check_new_t(t);
   CylinderSpec out = spec;
-  out.scale_handles.push_back({t, cylinder_scale_at(spec, t)});
+  insert_in_t_order(out.scale_handles, {t, cylinder_scale_at(spec, t)});
   validate_cylinder(out);
   return out;
 }
@@ -731,7 +743,7 @@ CylinderSpec add_tilt_handle(const CylinderSpec& spec, double t) {
   const GeneralizedCylinder gc = solve_cylinder(spec);
   check_new_t(t);
   CylinderSpec out = spec;
-  out.tilt_handles.push_back({t, cylinder_tilt_at(gc, t)});
+  insert_in_t_order(out.tilt_handles, {t, cylinder_tilt_at(gc, t)});
   validate_cylinder(out);
   return out;
 }
@@ -740,7 +752,7 @@ CylinderSpec add_director_handle(const CylinderSpec& spec, double t) {
   validate_cylinder(spec);
   check_new_t(t);
   CylinderSpec out = spec;
-  out.director_handles.push_back({t, cylinder_director_angle_at(spec, t)});
+  insert_in_t_order(out.director_handles, {t, cylinder_director_angle_at(spec, t)});
   validate_cylinder(out);
   return out;
 }

@@ -162,6 +162,7 @@ Ellipsoid solve_ellipsoid(const EllipsoidSpec& spec) {
   out.axes.col(1) = v;
   out.axes.col(2) = N.cross(v);
   out.radii = Vector3d(std::max(A, e.minor), e.minor, e.minor);
+  out.sheet = spec.sheet;
   return out;
 }
 
@@ -174,7 +175,8 @@ void validate_solved_ellipsoid(const Ellipsoid& el) {
 
 Plane ellipsoid_symmetry_plane(const Ellipsoid& ellipsoid) {
   validate_solved_ellipsoid(ellipsoid);
-  return Plane{ellipsoid.center, ellipsoid.axes.col(0).normalized()};
+  const int normal = ellipsoid.sheet == EllipsoidSheet::kThroughLongAxis ? 1 : 0;
+  return Plane{ellipsoid.center, ellipsoid.axes.col(normal).normalized()};
 }
 
 double ellipsoid_length(const Ellipsoid& ellipsoid) {

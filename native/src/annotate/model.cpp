@@ -116,7 +116,7 @@ bool same_cylinder(const CylinderSpec& a, const CylinderSpec& b) {
 bool same_ellipsoid(const EllipsoidSpec& a, const EllipsoidSpec& b) {
   return a.ellipse.center == b.ellipse.center && a.ellipse.major == b.ellipse.major &&
          a.ellipse.minor == b.ellipse.minor && a.ellipse.angle == b.ellipse.angle && a.tilt == b.tilt &&
-         a.depth == b.depth;
+         a.depth == b.depth && a.sheet == b.sheet;
 }
 
 bool same_primitive(const Primitive& a, const Primitive& b) {
@@ -652,6 +652,7 @@ ModelResult ModelBuilder::build(const Model& model) {
     result.mirror_planes.push_back(plane);
     std::map<int, int> copy_of;  // primitive index -> part index of its copy
     for (const auto& [v, from] : graph.attached(i, m)) {
+      if (!a.with_attached && v != i) continue;
       Part part = result.parts[static_cast<std::size_t>(v)];
       part.mirror = static_cast<int>(k);
       part.V = reflect_across(part.V, plane);

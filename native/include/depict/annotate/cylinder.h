@@ -230,7 +230,8 @@ CylinderSpec peel_spine(const CylinderSpec& spec, double grab_t, const Eigen::Ve
 CylinderSpec oversketch_spine(const CylinderSpec& spec, const Points2& stroke, double snap_distance);
 
 // Handle bookkeeping that keeps at least one handle of each type. add_*
-// inserts a handle at t with the current interpolated value (scale: s(t),
+// inserts a handle at t, in t order (after any handle at the same t), with
+// the current interpolated value (scale: s(t),
 // tilt: the solved tilt, director: phi(t)); remove_* throws
 // AnnotateError(kLastHandle) when removing the last handle of its type and
 // kInvalidArgument for a bad index. All six throw what validate_cylinder

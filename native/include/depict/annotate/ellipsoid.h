@@ -50,10 +50,18 @@ Ellipse2 fit_ellipse(const Points2& points);
 Points2 ellipse_points(const Ellipse2& ellipse, int n);
 
 // What the user edits. The two shorter axes are equal by construction.
+// Which plane through the centre is an ellipsoid's symmetry sheet. The
+// thesis's (§3.4.1) is perpendicular to the long axis N, tied to the tilt
+// handle; a character's head or body is symmetric left to right instead,
+// across the plane through N and the view direction (normal v, in the image
+// plane, perpendicular to the 2D major axis).
+enum class EllipsoidSheet { kPerpendicularToLongAxis, kThroughLongAxis };
+
 struct EllipsoidSpec {
   Ellipse2 ellipse;    // world units
   double tilt = 0.0;   // radians, |tilt| < pi/2; > 0 lifts the +major end toward the viewer
   double depth = 0.0;  // z of the centre
+  EllipsoidSheet sheet = EllipsoidSheet::kPerpendicularToLongAxis;
 };
 
 // A new ellipsoid from a stroke in pixels: the fit, converted to world
@@ -71,6 +79,7 @@ struct Ellipsoid {
   // Columns: N (long axis), v, N x v; orthonormal, right-handed.
   Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();
   Eigen::Vector3d radii = Eigen::Vector3d::Ones();  // (A, b, b)
+  EllipsoidSheet sheet = EllipsoidSheet::kPerpendicularToLongAxis;
 };
 
 // The spheroid above. Throws what validate_ellipsoid throws.
@@ -81,7 +90,8 @@ Ellipsoid solve_ellipsoid(const EllipsoidSpec& spec);
 // function below taking an Ellipsoid checks it first.
 void validate_solved_ellipsoid(const Ellipsoid& ellipsoid);
 
-// Symmetry plane: through the centre, normal N.
+// Symmetry plane: through the centre, normal N (kPerpendicularToLongAxis)
+// or v (kThroughLongAxis).
 Plane ellipsoid_symmetry_plane(const Ellipsoid& ellipsoid);
 
 // Length of the long axis, 2 A (what same-length annotations equalise).

@@ -33,7 +33,7 @@
 //                   the smallest least-squares translations that make their
 //                   attachment origins mirror images across the average of
 //                   their two tangent planes. Attached primitives follow;
-//   6. mirror       the primitive and its attached primitives are
+//   6. mirror       the primitive and (with_attached) its attached primitives are
 //                   duplicated and reflected across the tangent plane of the
 //                   sheet owner's symmetry sheet at the point closest to the
 //                   primitive's attachment origin.
@@ -106,6 +106,9 @@ struct Alignment {
 struct Mirror {
   int sheet_owner = 0;
   int primitive = 0;  // != sheet_owner
+  // Copy the primitives attached to `primitive` too (§3.5.2); false: only
+  // `primitive` itself, joined to the sheet owner.
+  bool with_attached = true;
 };
 
 struct Annotations {

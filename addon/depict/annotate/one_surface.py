@@ -1,0 +1,229 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""One Surface: the model's parts as one closed, manifold mesh with smooth blends where they meet.
+
+The union is Blender's own voxel remesh (OpenVDB's mesh -> level set ->
+mesh, the Remesh modifier in Voxel mode, triangulated): it resolves every
+overlap of the parts, whatever their triangles, and its output is closed and
+manifold by construction. The blends are the native core's
+(annotate/blend.h): umbrella smoothing weighted by the distance to a second
+part's surface, so only a band of ``blend radius`` around each junction
+rounds into a fillet and the rest of every part keeps its remeshed shape.
+docs/annotate.md ("One surface") explains the choice.
+
+The surface is one object, ``Depict Surface``, in the model's collection;
+the parts stay, hidden, as the editable source. Every rebuild of the model
+makes the surface again (a drag of the Annotate tool once, on release), and
+it goes through workflow.write_part like a part: its shading strokes are
+replayed on the new surface, its textures keep it while its triangles stay.
+"""
+
+import bpy
+import numpy as np
+from bpy.props import FloatProperty
+
+from .. import native, workflow
+from . import model
+from .messages import explain
+
+SURFACE_NAME = "Depict Surface"
+SURFACE_KEY = "depict_surface"
+MAX_ITERATIONS = 400
+
+
+class SurfaceProblem(ValueError):
+    pass
+
+
+def drawing_extent(scene):
+    s = model.settings(scene)
+    return max(s.width, s.height) * model.double(s, "pixel_size")
+
+
+def resolved(scene):
+    """(blend radius, voxel size) in world units: the settings, or their defaults (0 = automatic)."""
+    s = model.settings(scene)
+    extent = drawing_extent(scene)
+    radius = s.blend_radius if s.blend_radius > 0 else 0.02 * extent
+    voxel = s.voxel_size if s.voxel_size > 0 else min(0.004 * extent, radius / 2.0)
+    return radius, voxel
+
+
+def _triangles(mesh):
+    from ..bridge import mesh as bridge_mesh
+
+    tri = bridge_mesh.triangulate(mesh)
+    return np.asarray(tri.V, dtype=np.float64), np.asarray(tri.F, dtype=np.int32)
+
+
+def part_surfaces(scene):
+    """[(V world, F)] of every part object, in the part order."""
+    out = []
+    for obj in model.part_objects(scene).values():
+        if obj.type != 'MESH' or not len(obj.data.polygons):
+            continue
+        V, F = _triangles(obj.data)
+        M = np.array(obj.matrix_world, dtype=np.float64)
+        out.append((np.ascontiguousarray(V @ M[:3, :3].T + M[:3, 3]), np.ascontiguousarray(F)))
+    return out
+
+
+def voxel_union(scene, parts, voxel):
+    """Blender's voxel remesh of all parts together, triangulated: (V, F) of their closed union."""
+    offsets = np.cumsum([0] + [len(V) for V, _ in parts])
+    V = np.vstack([V for V, _ in parts])
+    F = np.vstack([F + o for (_, F), o in zip(parts, offsets)])
+    source = bpy.data.meshes.new(".depict_union")
+    obj = bpy.data.objects.new(".depict_union", source)
+    result = None
+    try:
+        model.set_mesh(source, V, F)
+        scene.collection.objects.link(obj)
+        remesh = obj.modifiers.new("Remesh", 'REMESH')
+        remesh.mode = 'VOXEL'
+        remesh.voxel_size = voxel
+        remesh.adaptivity = 0.0
+        obj.modifiers.new("Triangulate", 'TRIANGULATE')
+        depsgraph = bpy.context.evaluated_depsgraph_get()
+        depsgraph.update()
+        result = bpy.data.meshes.new_from_object(obj.evaluated_get(depsgraph))
+        return _triangles(result)
+    finally:
+        bpy.data.objects.remove(obj)
+        bpy.data.meshes.remove(source)
+        if result is not None:
+            bpy.data.meshes.remove(result)
+
+
+def make(an, scene):
+    """(V, F) of the one surface of the scene's current parts. Raises SurfaceProblem."""
+    parts = part_surfaces(scene)
+    if not parts:
+        raise SurfaceProblem("The model has no parts: add a primitive first")
+    radius, voxel = resolved(scene)
+    extent = drawing_extent(scene)
+    if extent / voxel > 2000:
+        raise SurfaceProblem(f"Voxel size {voxel:.4g} is too fine for a model {extent:.4g} wide "
+                             f"(at most 2000 voxels across): raise it")
+    V, F = voxel_union(scene, parts, voxel)
+    if not len(F):
+        raise SurfaceProblem(f"The voxel remesh left nothing: voxel size {voxel:.4g} is larger than the parts")
+    iterations = int(np.clip(round(2.0 * (radius / voxel) ** 2), 1, MAX_ITERATIONS))
+    return an.blend_junctions(V, F, parts, radius, iterations), F
+
+
+def surface_object(scene):
+    s = model.settings(scene)
+    obj = s.surface
+    return obj if obj is not None and obj.name in bpy.data.objects and obj.type == 'MESH' else None
+
+
+def _material():
+    mat = bpy.data.materials.get("Depict Surface")
+    if mat is None:
+        mat = model._material(0).copy()
+        mat.name = "Depict Surface"
+    return mat
+
+
+def show_parts(scene, visible):
+    for obj in model.part_objects(scene).values():
+        obj.hide_render = not visible
+        if obj.name in bpy.context.view_layer.objects:
+            obj.hide_set(not visible)
+
+
+def update(an, scene, create=False):
+    """Make the surface again from the current parts (create: even if the scene has none yet).
+
+    Returns a note for the model's status ("" when nothing needed saying).
+    """
+    obj = surface_object(scene)
+    if obj is None and not create:
+        return ""
+    V, F = make(an, scene)
+    if obj is None:
+        mesh = bpy.data.meshes.new(SURFACE_NAME)
+        obj = bpy.data.objects.new(SURFACE_NAME, mesh)
+        obj[SURFACE_KEY] = True
+        model.model_collection(scene).objects.link(obj)
+        mesh.materials.append(_material())
+        model.settings(scene).surface = obj
+    note = workflow.write_part(obj, V, F)
+    show_parts(scene, False)
+    return note
+
+
+def remove(scene):
+    obj = surface_object(scene)
+    if obj is not None:
+        mesh = obj.data
+        bpy.data.objects.remove(obj)
+        if mesh.users == 0:
+            bpy.data.meshes.remove(mesh)
+    model.settings(scene).surface = None
+    show_parts(scene, True)
+
+
+class DEPICT_OT_make_surface(bpy.types.Operator):
+    """Make the model's parts into one closed surface with smooth blends where they meet (remade on every rebuild)"""
+    bl_idname = "depict.make_surface"
+    bl_label = "Make One Surface"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    blend_radius: FloatProperty(name="Blend Radius", default=0.0, min=0.0, unit='LENGTH',
+                                description="Width of the fillet where parts meet; 0: 2% of the drawing's width")
+    voxel_size: FloatProperty(name="Voxel Size", default=0.0, min=0.0, unit='LENGTH',
+                              description="Detail of the remeshed surface; 0: 0.4% of the drawing's width "
+                                          "(at most half the blend radius)")
+
+    @classmethod
+    def poll(cls, context):
+        return context.scene is not None and context.mode == 'OBJECT'
+
+    def invoke(self, context, event):
+        s = model.settings(context.scene)
+        self.blend_radius, self.voxel_size = s.blend_radius, s.voxel_size
+        return self.execute(context)
+
+    def execute(self, context):
+        core = native.require(self)
+        if core is None:
+            return {'CANCELLED'}
+        scene = context.scene
+        s = model.settings(scene)
+        if not len(s.primitives):
+            self.report({'ERROR'}, "The model has no primitives: add a cylinder or an ellipsoid first")
+            return {'CANCELLED'}
+        before = (s.blend_radius, s.voxel_size)
+        s.blend_radius, s.voxel_size = self.blend_radius, self.voxel_size
+        try:
+            model.rebuild(core.annotate, scene, surface=False)
+            note = update(core.annotate, scene, create=True)
+        except ValueError as error:
+            s.blend_radius, s.voxel_size = before
+            self.report({'ERROR'}, explain(error))
+            return {'CANCELLED'}
+        obj = surface_object(scene)
+        radius, voxel = resolved(scene)
+        self.report({'INFO'}, f"One surface of {len(obj.data.vertices)} vertices from "
+                    f"{len(model.part_objects(scene))} parts (blend radius {radius:.3g}, voxel {voxel:.3g})"
+                    + (f"; {note}" if note else ""))
+        return {'FINISHED'}
+
+
+class DEPICT_OT_remove_surface(bpy.types.Operator):
+    """Remove the one surface and show the separate parts again"""
+    bl_idname = "depict.remove_surface"
+    bl_label = "Remove One Surface"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    @classmethod
+    def poll(cls, context):
+        return context.scene is not None and context.mode == 'OBJECT' and surface_object(context.scene) is not None
+
+    def execute(self, context):
+        remove(context.scene)
+        return {'FINISHED'}
+
+
+classes = (DEPICT_OT_make_surface, DEPICT_OT_remove_surface)
