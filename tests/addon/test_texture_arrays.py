@@ -69,6 +69,22 @@ def test_polygon_closure_and_loop_uvs():
     np.testing.assert_array_equal(loops[0], [0, 1, 2, 3])
     np.testing.assert_array_equal(arrays.loop_uvs(loop_vertex, loop_inside, patch_vertices, uv, loops=loops),
                                   per_loop)
+    # With a kept buffer only the patch loops are written: the same array comes back, updated.
+    buffer = per_loop
+    again = arrays.loop_uvs(loop_vertex, loop_inside, patch_vertices, uv + 0.25, loops=loops, out=buffer)
+    assert again is buffer
+    np.testing.assert_array_equal(again[:4], [[0.25, 0.25], [1.25, 0.25], [1.25, 1.25], [0.25, 1.25]])
+    assert np.all(again[4:] == arrays.OUTSIDE_UV)
+
+
+def test_flipped_triangles():
+    uv = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]])
+    F = np.array([[0, 1, 2], [1, 3, 2], [0, 2, 1], [0, 1, 1]])  # ccw, ccw, clockwise, flat
+    np.testing.assert_allclose(arrays.signed_uv_areas(F, uv), [1.0, 1.0, -1.0, 0.0])
+    flipped = arrays.flipped_triangles(F, uv)
+    assert flipped.dtype == np.int32
+    np.testing.assert_array_equal(flipped, [2, 3])
+    np.testing.assert_array_equal(arrays.flipped_triangles(F[:2], uv), [])
 
 
 def test_segment_distances_and_stroke_faces():

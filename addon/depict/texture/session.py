@@ -452,7 +452,8 @@ class LiveSession:
 
     def flipped_faces(self):
         """Loop triangles of the patch whose texture triangle is inside out
-        (signed UV area <= 0, a fold), ascending int32; of the UVs last shown."""
+        (signed UV area <= 0, a fold), ascending int32. Kept until the next
+        write_uvs() (what runs on every redraw of the overlay reads it)."""
         if self._flipped is None:
             local = arrays.flipped_triangles(self.patch.F, self.native.uv())
             self._flipped = self.patch_faces[local]

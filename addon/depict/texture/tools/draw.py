@@ -1,7 +1,8 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """What the texture tools draw over the 3D viewport with the gpu module:
 circles (brush, radius widget), pins, stroke paths (POST_PIXEL, region
-pixels) and the glued triangles' tint (POST_VIEW, world space). Every
+pixels) and the tint of glued and of flipped (folded) triangles
+(POST_VIEW, world space). Every
 function leaves gpu.state as it found it."""
 
 import bpy
