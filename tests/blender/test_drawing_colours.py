@@ -73,11 +73,14 @@ def drawing_pixels(scene):
     return pixels.reshape(image.size[1], image.size[0], 4)
 
 
-def mean_delta_e(addon, scene, render):
-    """Mean ΔE76 between the render and the drawing where both are opaque."""
+def mean_delta_e(addon, scene, render, without_strokes=False):
+    """Mean ΔE76 between the render and the drawing where both are opaque
+    (without_strokes: and the drawing has no outline or hatching stroke)."""
     drawing = drawing_pixels(scene)
     inside = (render[..., 3] > 0.99) & (drawing[..., 3] > 0.5)
     assert inside.mean() > 0.2, "the model hardly covers the drawing"
+    if without_strokes:
+        inside &= ~colours(addon).strokes(drawing, 8.0)
     difference = lab(addon, render[..., :3][inside]) - lab(addon, drawing[..., :3][inside])
     return float(np.linalg.norm(difference, axis=1).mean())
 
@@ -92,8 +95,11 @@ def test_teddy_matches_the_drawing_from_its_view(addon, tmp_path):
     w, h = scene.depict_annotate.width, scene.depict_annotate.height
     palette = mean_delta_e(addon, scene, render_unlit(scene, camera, tmp_path / "palette.png", w, h))
     assert bpy.ops.depict.project_drawing() == {'FINISHED'}
-    projected = mean_delta_e(addon, scene, render_unlit(scene, camera, tmp_path / "projected.png", w, h))
+    render = render_unlit(scene, camera, tmp_path / "projected.png", w, h)
+    projected, colour = mean_delta_e(addon, scene, render), mean_delta_e(addon, scene, render, without_strokes=True)
+    print(f"mean ΔE from the drawing's view: {projected:.2f} inside the silhouette, {colour:.2f} off the strokes")
     assert projected < 10.0, f"mean ΔE {projected:.1f} from the drawing's view"
+    assert colour < 5.0, f"mean ΔE {colour:.1f} from the drawing's view, off the drawing's strokes"
     assert palette > 20.0, f"the part palette already matches the drawing (ΔE {palette:.1f}): the check is void"
     for obj in parts.values():
         layers = obj.data.depict_texture.layers
@@ -201,9 +207,33 @@ def test_the_colours_are_texture_layers_that_drag_and_bake(addon):
     pixels = np.empty(128 * 128 * 4, dtype=np.float32)
     image.pixels.foreach_get(pixels)
     rgb = pixels.reshape(-1, 4)[:, :3]
+    rgb = rgb[rgb.max(axis=1) > 0.02]  # the baked islands, not the empty space between them
     drawing = drawing_pixels(scene).reshape(-1, 4)
     brown = drawing[drawing[:, 3] > 0.5, :3].mean(axis=0)
     assert np.linalg.norm(lab(addon, np.median(rgb, axis=0)) - lab(addon, brown)) < 15.0
+
+
+def test_export_leaves_the_parts_uv_maps_as_they_were(addon, tmp_path):
+    scene, parts = load_teddy()
+    assert bpy.ops.depict.project_drawing() == {'FINISHED'}
+
+    def uv_maps():
+        out = {}
+        for obj in parts.values():
+            for uv_map in obj.data.uv_layers:
+                values = np.empty(len(obj.data.loops) * 2)
+                uv_map.data.foreach_get("uv", values)
+                out[obj.name, uv_map.name] = values
+        return out
+
+    before = uv_maps()
+    for obj in parts.values():
+        obj.select_set(True)  # Edit Mode for the export's bake must not take them along
+    assert bpy.ops.depict.export_model(filepath=str(tmp_path / "model.glb"), resolution=64) == {'FINISHED'}
+    after = uv_maps()
+    assert before.keys() == after.keys()
+    assert all(np.array_equal(before[key], after[key]) for key in before), \
+        [key for key in before if not np.array_equal(before[key], after[key])]
 
 
 def test_refuses_without_a_drawing(addon):
