@@ -10,14 +10,16 @@ operators only:
               depict.load_annotations (one mesh per part) -> depict.make_armature;
   2. detail:  the shading strokes of teddy_bear_detail.json, drawn over the
               drawing's view -> depict.shading_stroke (eye sockets, brow, a crease);
-  3. texture: flower.png on the body -> depict.add_texture, placed by two
+  3. colour:  the drawing's colours on every part, projected from its view
+              (depict.project_drawing: texture layers under the others);
+  4. texture: flower.png on the body -> depict.add_texture, placed by two
               points (depict.place_texture), adjusted with a live constraint
               and pins (depict.drag_texture, depict.add_pin), blended with
               the airbrush (depict.blend_texture);
-  4. bake:    depict.bake_textures on the textured part, then
+  5. bake:    depict.bake_textures on the textured part, then
               depict.export_model: the whole model (a joined copy of the
               parts) baked into one image;
-  5. out:     <output>/depict_demo.glb (one mesh, one material, one
+  6. out:     <output>/depict_demo.glb (one mesh, one material, one
               texture, skinned to the armature), <output>/depict_demo.blend
               (the parts and every tool's state, still editable), and Cycles
               renders from the drawing's view and two other angles:
@@ -34,7 +36,7 @@ import time
 from pathlib import Path
 
 import bpy
-from bpy_extras.object_utils import world_to_camera_view
+import numpy as np
 from mathutils import Vector
 
 HERE = Path(__file__).resolve().parent
@@ -43,7 +45,7 @@ import annotate_drawing  # noqa: E402  (camera views, lights, add-on enabling)
 
 DRAWINGS = HERE / "data" / "drawings"
 STEM = "depict_demo"
-STAGES = ("model", "detail", "texture", "bake", "export", "render", "save")
+STAGES = ("model", "detail", "colour", "texture", "bake", "export", "render", "save")
 
 
 def parse_arguments():
@@ -92,31 +94,36 @@ def activate(obj):
 
 
 class Drawing:
-    """Drawing pixels <-> the world: the drawing plane (z = 0) and its orthographic camera."""
+    """Drawing pixels <-> the world, through the drawing's orthographic camera
+    (it frames the drawing exactly, whichever way the world holds it)."""
 
     def __init__(self, scene, addon):
         self.scene = scene
-        self.model = sys.modules[addon + ".annotate.model"]
+        self.colours = sys.modules[addon + ".annotate.colours"]
         self.session = sys.modules[addon + ".texture.session"]
         self.camera = scene.camera
         if self.camera is None or self.camera.data.type != 'ORTHO':
             fail("depict.load_annotations did not set up the drawing's orthographic camera")
+        settings = scene.depict_annotate
+        self.size = (settings.width, settings.height)
+        self.clip = self.colours.world_to_clip(scene, self.camera, *self.size)
 
-    def world(self, pixel, z=0.0):
-        x, y = self.model.pixels_to_world(self.scene, [pixel])[0]
-        return Vector((x, y, z))
+    def ray(self, pixel):
+        """(origin, direction) in the world of the drawing's view ray through a pixel (origin top left, y down)."""
+        x, y = pixel
+        origins, directions = self.colours.pixel_rays(self.clip, np.array([[x, self.size[1] - y]], dtype=float),
+                                                      *self.size)
+        return Vector(origins[0]), Vector(directions[0])
 
     def camera_point(self, pixel):
-        """The scene camera's normalized image coordinates ((0, 0) bottom left) of a drawing pixel."""
-        u, v, _depth = world_to_camera_view(self.scene, self.camera, self.world(pixel))
-        return (u, v)
+        """The drawing camera's normalized image coordinates ((0, 0) bottom left) of a drawing pixel."""
+        return (pixel[0] / self.size[0], 1.0 - pixel[1] / self.size[1])
 
     def surface(self, obj, pixel):
         """The point of obj under a drawing pixel, seen from the drawing's view: (face, barycentric)."""
         to_local = obj.matrix_world.inverted()
-        forward = self.camera.matrix_world.to_3x3() @ Vector((0.0, 0.0, -1.0))
-        origin = self.world(pixel) - 100.0 * forward
-        hit, location, _normal, _face = obj.ray_cast(to_local @ origin, to_local.to_3x3() @ forward)
+        origin, direction = self.ray(pixel)
+        hit, location, _normal, _face = obj.ray_cast(to_local @ origin, to_local.to_3x3() @ direction)
         if not hit:
             fail(f"drawing pixel {pixel} is not over part '{obj.name}'")
         point = self.session.surface_point_near(obj, obj.matrix_world @ location)
@@ -162,6 +169,14 @@ def add_detail(progress, drawing, addon, strokes, light):
     progress.stage("detail", ", ".join(f"{n} strokes on {name}" for name, n in counts.items()))
 
 
+def add_colours(progress, scene):
+    """The drawing's colours on every part (depict.project_drawing), under the textures that follow."""
+    run(bpy.ops.depict.project_drawing)
+    parts = [o for o in scene.depict_annotate.collection.objects if o.type == 'MESH']
+    layers = sum(len(o.data.depict_texture.layers) for o in parts)
+    progress.stage("colour", f"the drawing projected onto {len(parts)} parts ({layers} texture layers)")
+
+
 def add_texture(progress, drawing, addon, steps):
     scene = drawing.scene
     obj = part(scene, addon, steps["part"])
@@ -170,7 +185,7 @@ def add_texture(progress, drawing, addon, steps):
     place = steps["place"]
     first, second = (at(p) for p in place["points"])
     run(bpy.ops.depict.add_texture, filepath=str(DRAWINGS / steps["image"]), height=steps["height"],
-        up=(0.0, 1.0, 0.0), **first)
+        up=tuple(obj.matrix_world.inverted().to_3x3() @ drawing.camera.matrix_world.to_3x3().col[1]), **first)
     run(bpy.ops.depict.place_texture, face=first["face"], barycentric=first["barycentric"],
         face_2=second["face"], barycentric_2=second["barycentric"],
         texture_point=place["texture_points"][0], texture_point_2=place["texture_points"][1])
@@ -184,7 +199,7 @@ def add_texture(progress, drawing, addon, steps):
     stroke = [{"name": "", "location": (-1, -1), **at(p)} for p in airbrush["points"]]
     run(bpy.ops.depict.blend_texture, stroke=stroke, radius=airbrush["radius"], unit='SCENE',
         flow=airbrush["flow"])
-    layer = obj.data.depict_texture.layers[0]
+    layer = obj.data.depict_texture.layers[-1]
     progress.stage("texture", f"'{steps['image']}' on {obj.name}: placed by two points, "
                    f"{len(layer.pins)} pins, airbrushed")
     return obj
@@ -252,6 +267,7 @@ def main():
     scene = bpy.context.scene
     drawing = Drawing(scene, addon)
     add_detail(progress, drawing, addon, detail["shading_strokes"], detail["light"]["direction"])
+    add_colours(progress, scene)
     textured = add_texture(progress, drawing, addon, detail["texture"])
     bake(progress, textured, args.bake_resolution)
     export_gltf(progress, scene, output, args.bake_resolution)

@@ -28,6 +28,7 @@ import bpy
 import numpy as np
 
 STEM = "depict_demo"
+SAMPLE = Path(__file__).resolve().parents[2] / "blender_scripts" / "data" / "drawings" / "teddy_bear.json"
 
 
 def check(condition, message):
@@ -97,18 +98,42 @@ def check_render(path):
     return fraction
 
 
+def check_drawing_colours(scene, body):
+    """The body's projected image shows the drawing's brown, not a palette colour."""
+    drawing = scene.depict_annotate.image
+    layer = body.data.depict_texture.layers[0]
+    medians = []
+    for image in (drawing, layer.image):
+        pixels = np.empty(image.size[0] * image.size[1] * 4, np.float32)
+        image.pixels.foreach_get(pixels)
+        pixels = pixels.reshape(-1, 4)
+        medians.append(np.median(pixels[pixels[:, 3] > 0.5, :3], axis=0))
+    lab = sys.modules["depict.annotate.colours"].srgb_to_lab
+    delta = float(np.linalg.norm(lab(medians[0]) - lab(medians[1])))
+    check(delta < 10.0, f"the body's colours are ΔE {delta:.1f} from the drawing's")
+
+
 def check_blend(path):
     bpy.ops.wm.open_mainfile(filepath=str(path))
     scene = bpy.context.scene
     model = scene.depict_annotate
-    check(len(model.primitives) == 5 and len(model.annotations) == 8,
+    sample = json.loads(SAMPLE.read_text())
+    check(len(model.primitives) == len(sample["primitives"]) and len(model.annotations) == len(sample["annotations"]),
           f"annotated model: {len(model.primitives)} primitives, {len(model.annotations)} annotations")
     objects = bpy.data.objects
+    for name in ("muzzle", "nose", "eye", "eye.mirror0", "paw pad", "toe pad"):
+        check(name in objects, f"the model has no part '{name}'")
     head, body = objects["head"], objects["body"]
     check(len(head.depict_shading.strokes) == 3 and len(body.depict_shading.strokes) == 1,
           "the stroke lists did not survive")
+    projected = list(sys.modules["depict.annotate.colours"].PROJECTED_UV_MAPS)
+    for obj in sys.modules["depict.annotate.model"].part_objects(scene).values():
+        check([layer.uv_map for layer in obj.data.depict_texture.layers][:2] == projected,
+              f"part '{obj.name}' does not carry the drawing's colours")
+    check_drawing_colours(scene, body)
     layers = body.data.depict_texture.layers
-    check(len(layers) == 1 and len(layers[0].pins) == 3, "the texture layer or its pins did not survive")
+    check(len(layers) == 3 and len(layers[2].pins) == 3, "the flower's texture layer or its pins did not survive")
+    flower = layers[2]
     texture_settings = body.data.depict_texture
     check(body.data.materials[0] == texture_settings.material and texture_settings.baked_material is not None,
           "the body should show its live Depict material, with the bake kept beside it")
@@ -131,15 +156,16 @@ def check_blend(path):
     check(len(after) != len(before) or not np.array_equal(after, before), "editing a stroke changed nothing")
     bpy.context.view_layer.objects.active = body
     body.select_set(True)
+    texture_settings.active_index = 2
     session = sys.modules["depict.texture.session"].get_session(body)
-    pinned = {pin.face for pin in layers[0].pins}
+    pinned = {pin.face for pin in flower.pins}
     face = next(int(f) for f in session.patch_faces[len(session.patch_faces) // 2:] if int(f) not in pinned)
     result = bpy.ops.depict.add_pin(face=face, barycentric=(1 / 3, 1 / 3, 1 / 3))
-    check(result == {'FINISHED'} and len(layers[0].pins) == 4, "adding a pin after reopening failed")
+    check(result == {'FINISHED'} and len(flower.pins) == 4, "adding a pin after reopening failed")
     check(bpy.ops.depict.rebuild_model() == {'FINISHED'}, "rebuilding the annotated model failed")
     # Nothing later is lost by the rebuild: strokes, texture and pins stay.
     check(len(head.depict_shading.strokes) == 3 and len(body.depict_shading.strokes) == 1
-          and len(layers) == 1 and len(layers[0].pins) == 4,
+          and len(layers) == 3 and len(body.data.depict_texture.layers[2].pins) == 4,
           f"rebuilding the model lost later stages ({scene.depict_annotate.status})")
     return bones, parts
 

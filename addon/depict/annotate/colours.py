@@ -117,7 +117,8 @@ def strokes(rgba, width, contrast=0.15):
     luminance = rgba[..., :3] @ np.array([0.2126, 0.7152, 0.0722])
     luminance = np.where(rgba[..., 3] >= ALPHA_OPAQUE, luminance, 1.0)
     closed = window_extreme(window_extreme(luminance, r, np.maximum), r, np.minimum)
-    return closed - luminance > contrast
+    # Grown by a pixel: the anti-aliased rim of a stroke is darker than the colour beside it.
+    return window_extreme(closed - luminance > contrast, 1, np.maximum)
 
 
 def nearest_seed(seeds):
