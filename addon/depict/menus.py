@@ -109,6 +109,7 @@ class DEPICT_MT_texture(bpy.types.Menu):
         layout.separator()
         for mode, text in (('TRANSLATE', "Move Texture"), ('ROTATE', "Rotate Texture"), ('SCALE', "Scale Texture")):
             _entry(layout, "depict.texture_place", text, mode=mode)
+        _entry(layout, "depict.place_texture", "Place Texture by Two Points")
         _entry(layout, "depict.transform_texture", "Transform Texture by Values")
         _entry(layout, "depict.make_plastic", icon='MOD_SOFT')
         layout.separator()

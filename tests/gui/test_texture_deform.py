@@ -41,7 +41,10 @@ tool's hover circle (step 4) has the automatic radius, 0.08 of the
 texture's on-screen diagonal measured here from the UV map.
   6. Blend toolbar tool: a drag lowers the mask's alpha under the stroke,
      and not far from it; Ctrl+Z gives it back.
-  7. Invoked in the Properties editor, every tool is cancelled (with a
+  7. A pin that pulls the texture far: the layer counts its flipped
+     triangles, and exactly when there are some the viewport shows pixels
+     newly tinted in the fold colour.
+  8. Invoked in the Properties editor, every tool is cancelled (with a
      warning) and changes nothing.
 
 Screenshots in --out: texture_tool_before.png, texture_tool_dragging.png,
@@ -49,7 +52,7 @@ texture_tool_deform.png, texture_tool_pins.png, texture_tool_radius.png,
 texture_tool_hover_radius.png, texture_tool_glue.png, texture_tool_hover_glue.png,
 texture_tool_hover_blend.png,
 texture_tool_place.png, texture_tool_place_redo.png, texture_tool_two_points.png,
-texture_tool_two_points_placed.png, texture_tool_blend.png.
+texture_tool_two_points_placed.png, texture_tool_blend.png, texture_tool_folds.png.
 """
 
 import os
@@ -69,7 +72,7 @@ PLACE_KEY = 'F13'          # the add-on's spare key for depict.texture_place
 SETTLE = 0.25
 DRAG_STEPS = 4
 UV_TOLERANCE = 2e-3        # UV units: float32 UV maps, integer event pixels
-WATCHDOG_SECONDS = 320
+WATCHDOG_SECONDS = 480
 MESH_NAME = "Canvas"
 view3d = largest_view3d
 
@@ -529,6 +532,27 @@ def scenario():
     yield from mouse.press('Z', ctrl=True)
     yield SETTLE
     check(mask_alpha(middle) == 1.0, "Ctrl+Z gives the alpha back")
+
+    phase("folds: flipped texture triangles are tinted while a texture tool is active")
+    set_tool("depict.texture_deform_tool")
+    here = centre + Vector((10, 5))
+    polygon, p = surface_hit(here)
+    pull = uv_at_pixel(here) + np.array([0.8, 0.0])  # a pin that pulls the texture far over the surface
+    before = read_screenshot(screenshot("texture_tool_folds_before.png"))
+    obj().data.calc_loop_triangles()
+    with override():
+        face = next(t for t in obj().data.loop_triangles if t.polygon_index == polygon).index
+        result = bpy.ops.depict.add_pin(face=face, use_texture_point=True, texture_point=tuple(pull))
+    yield SETTLE
+    folded = read_screenshot(screenshot("texture_tool_folds.png"))
+    flipped = layer().flipped_triangles
+    tinted = int(((folded[..., 0] > 0.55) & (folded[..., 1] < 0.35) & (folded[..., 2] > 0.45)
+                  & (np.abs(folded - before).max(axis=2) > 0.05)).sum())
+    check(result == {'FINISHED'}, "a pin pulls the texture far")
+    check((tinted > 20) == (flipped > 0),
+          f"{flipped} flipped triangles counted, {tinted} pixels newly tinted in the fold colour")
+    yield from mouse.press('Z', ctrl=True)
+    yield SETTLE
 
     phase("outside a 3D viewport the tools warn and do nothing")
     with override():
