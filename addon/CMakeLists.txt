@@ -9,7 +9,8 @@ set(DEPICT_ADDON_STAGE "${PROJECT_BINARY_DIR}/addon/depict" CACHE INTERNAL "")
 set(DEPICT_BLENDER_USER_SCRIPTS "${PROJECT_BINARY_DIR}/blender_user/scripts" CACHE INTERNAL "")
 
 file(GLOB_RECURSE depict_addon_sources CONFIGURE_DEPENDS
-  ${CMAKE_CURRENT_SOURCE_DIR}/depict/*.py ${CMAKE_CURRENT_SOURCE_DIR}/depict/*.toml)
+  ${CMAKE_CURRENT_SOURCE_DIR}/depict/*.py ${CMAKE_CURRENT_SOURCE_DIR}/depict/*.toml
+  ${CMAKE_CURRENT_SOURCE_DIR}/depict/icons/*.dat)
 set(_stamp "${PROJECT_BINARY_DIR}/addon/depict.stamp")
 add_custom_command(OUTPUT "${_stamp}"
   COMMAND "${Python_EXECUTABLE}" "${PROJECT_SOURCE_DIR}/tools/stage_addon.py"
