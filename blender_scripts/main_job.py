@@ -1,7 +1,7 @@
 """Depict's main job: a drawing through all three systems to a textured, rigged model.
 
     blender --background --factory-startup --python blender_scripts/main_job.py -- \
-        [--output out] [--samples 16] [--resolution 640] [--bake-resolution 512]
+        [--output out] [--samples 16] [--resolution 640] [--bake-resolution 512] [--docs-images docs/images]
 
 The thesis's concluding workflow (drawing -> model -> detail -> texture), on
 the bundled samples in data/drawings/, headless, through the add-on's
@@ -58,6 +58,8 @@ def parse_arguments():
     parser.add_argument("--samples", type=int, default=16, help="Cycles samples per pixel")
     parser.add_argument("--resolution", type=int, default=640, help="render width and height")
     parser.add_argument("--bake-resolution", type=int, default=512, help="baked texture size")
+    parser.add_argument("--docs-images", type=Path, default=None,
+                        help="also write the renders as JPEG into this folder (the README's: docs/images)")
     return parser.parse_args(argv)
 
 
@@ -224,7 +226,30 @@ def export_gltf(progress, scene, output, resolution):
     return path
 
 
-def render_views(progress, scene, output, samples, resolution):
+def frame_closer(camera, factor):
+    """Move ``camera`` along its view axis to ``factor`` of its distance from
+    what it looks at (add_view_camera frames the whole drawing; the model is
+    smaller)."""
+    target = annotate_drawing.model_centre(camera.users_scene[0])
+    forward = camera.matrix_world.to_3x3() @ Vector((0.0, 0.0, -1.0))
+    distance = (target - camera.matrix_world.translation).dot(forward)
+    camera.location = camera.matrix_world.translation + forward * (1.0 - factor) * distance
+
+
+def save_jpeg(scene, png, jpeg, quality=90):
+    """A JPEG copy of a render (for the docs)."""
+    image = bpy.data.images.load(str(png))
+    settings = scene.render.image_settings
+    saved = settings.file_format, settings.color_mode, settings.quality
+    settings.file_format, settings.color_mode, settings.quality = 'JPEG', 'RGB', quality
+    try:
+        image.save_render(str(jpeg), scene=scene)
+    finally:
+        settings.file_format, settings.color_mode, settings.quality = saved
+        bpy.data.images.remove(image)
+
+
+def render_views(progress, scene, output, samples, resolution, docs=None):
     settings = scene.depict_annotate
     extent = max(settings.width, settings.height) * settings.pixel_size
     drawing_camera = scene.camera
@@ -237,6 +262,7 @@ def render_views(progress, scene, output, samples, resolution):
     paths = []
     for view in ("front", "three-quarter", "side"):
         camera = annotate_drawing.add_view_camera(scene, extent, view)
+        frame_closer(camera, 0.6)
         scene.camera = camera
         name = "drawing" if view == "front" else view.replace("-", "_")
         path = output / f"{STEM}_{name}.png"
@@ -245,6 +271,8 @@ def render_views(progress, scene, output, samples, resolution):
         if not path.is_file():
             fail(f"render did not write {path}")
         paths.append(path)
+        if docs is not None:
+            save_jpeg(scene, path, docs / f"{STEM}_{name}.jpg")
     scene.camera = drawing_camera  # the 2D work view stays the file's camera
     scene.render.resolution_x, scene.render.resolution_y = settings.width, settings.height
     progress.stage("render", ", ".join(p.name for p in paths))
@@ -271,7 +299,7 @@ def main():
     textured = add_texture(progress, drawing, addon, detail["texture"])
     bake(progress, textured, args.bake_resolution)
     export_gltf(progress, scene, output, args.bake_resolution)
-    render_views(progress, scene, output, args.samples, args.resolution)
+    render_views(progress, scene, output, args.samples, args.resolution, args.docs_images)
     blend = output / f"{STEM}.blend"
     bpy.ops.wm.save_as_mainfile(filepath=str(blend), check_existing=False)
     progress.stage("save", f"{blend.name}")

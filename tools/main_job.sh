@@ -5,7 +5,7 @@
 #
 #   tools/main_job.sh [OUTPUT_DIR]      (default: out/)
 #
-# Writes OUTPUT_DIR/depict_main.blend and OUTPUT_DIR/depict_main.png.
+# Writes OUTPUT_DIR/depict_demo.{blend,glb} and OUTPUT_DIR/depict_demo_*.png.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"

@@ -31,6 +31,8 @@ def render_unlit(scene, camera, path, width, height, mirror_view=False):
     row 0 at the bottom."""
     saved = []
     for obj in scene.depict_annotate.collection.objects:
+        if obj.type != 'MESH':
+            continue
         for material in {m for m in obj.data.materials if m is not None}:
             tree = material.node_tree
             bsdf = next(n for n in tree.nodes if n.bl_idname == "ShaderNodeBsdfPrincipled")
@@ -89,21 +91,48 @@ def drawing_camera(scene, addon):
     return colours(addon).drawing_camera(scene)
 
 
-def test_teddy_matches_the_drawing_from_its_view(addon, tmp_path):
-    scene, parts = load_teddy()
+DRAWINGS = {
+    "teddy_bear": ROOT / "blender_scripts" / "data" / "drawings" / "teddy_bear.json",  # outlined, flat colours
+    "rubber_duck": ROOT / "tests" / "data" / "drawings" / "rubber_duck.json",  # no outlines, shaded (openclipart)
+}
+
+
+def load(path):
+    for obj in list(bpy.data.objects):
+        bpy.data.objects.remove(obj)
+    assert bpy.ops.depict.load_annotations(filepath=str(path)) == {'FINISHED'}
+    scene = bpy.context.scene
+    return scene, {o.name: o for o in scene.depict_annotate.collection.objects if o.type == 'MESH'}
+
+
+@pytest.mark.parametrize("name", sorted(DRAWINGS))
+def test_the_model_matches_the_drawing_from_its_view(addon, tmp_path, name):
+    scene, parts = load(DRAWINGS[name])
     camera = drawing_camera(scene, addon)
     w, h = scene.depict_annotate.width, scene.depict_annotate.height
     palette = mean_delta_e(addon, scene, render_unlit(scene, camera, tmp_path / "palette.png", w, h))
     assert bpy.ops.depict.project_drawing() == {'FINISHED'}
     render = render_unlit(scene, camera, tmp_path / "projected.png", w, h)
     projected, colour = mean_delta_e(addon, scene, render), mean_delta_e(addon, scene, render, without_strokes=True)
-    print(f"mean ΔE from the drawing's view: {projected:.2f} inside the silhouette, {colour:.2f} off the strokes")
+    print(f"{name}: mean ΔE from the drawing's view: {projected:.2f} inside the silhouette, "
+          f"{colour:.2f} off the strokes")
     assert projected < 10.0, f"mean ΔE {projected:.1f} from the drawing's view"
     assert colour < 5.0, f"mean ΔE {colour:.1f} from the drawing's view, off the drawing's strokes"
     assert palette > 20.0, f"the part palette already matches the drawing (ΔE {palette:.1f}): the check is void"
     for obj in parts.values():
         layers = obj.data.depict_texture.layers
         assert [layer.uv_map for layer in layers] == list(colours(addon).PROJECTED_UV_MAPS), obj.name
+
+
+def test_the_one_surface_takes_the_drawing_too(addon, tmp_path):
+    scene, _parts = load(DRAWINGS["rubber_duck"])
+    assert bpy.ops.depict.make_surface() == {'FINISHED'}
+    surface = scene.depict_annotate.surface
+    assert bpy.ops.depict.project_drawing() == {'FINISHED'}
+    assert [layer.uv_map for layer in surface.data.depict_texture.layers] == list(colours(addon).PROJECTED_UV_MAPS)
+    w, h = scene.depict_annotate.width, scene.depict_annotate.height
+    render = render_unlit(scene, drawing_camera(scene, addon), tmp_path / "surface.png", w, h)
+    assert mean_delta_e(addon, scene, render) < 10.0
 
 
 def synthetic_drawing(path):

@@ -232,6 +232,16 @@ def _world_triangles(parts):
     return np.concatenate(Vs), np.concatenate(Fs).astype(np.int32), np.array(offsets)
 
 
+def shown_objects(scene):
+    """What the model shows: its one surface if it has one, else its parts."""
+    from . import one_surface
+
+    surface = one_surface.surface_object(scene)
+    if surface is not None:
+        return [surface]
+    return [o for o in model.part_objects(scene).values() if o.type == 'MESH']
+
+
 def remove_projection(obj):
     """Remove obj's projected layers (and their image when unused)."""
     settings = obj.data.depict_texture
@@ -240,8 +250,9 @@ def remove_projection(obj):
 
 
 def project_drawing(context, parts, outline_width=6):
-    """Put the drawing's colours on ``parts`` (part objects of the scene's
-    annotated model). Returns (layers added, notes about parts that got less)."""
+    """Put the drawing's colours on ``parts`` (of shown_objects(scene): the
+    annotated model's parts or its one surface). Returns (layers added,
+    notes about parts that got less)."""
     scene = context.scene
     s = model.settings(scene)
     if s.image is None or not s.image.has_data:
@@ -263,7 +274,7 @@ def project_drawing(context, parts, outline_width=6):
     grid_shape = gy.shape
     samples = pixels[gy, gx]
     X = np.c_[gx.ravel() + 0.5, gy.ravel() + 0.5]
-    all_parts = list(model.part_objects(scene).values())
+    all_parts = shown_objects(scene)
     V, F, offsets = _world_triangles(all_parts)
     origins, directions = pixel_rays(clip, X, width, height)
     face, _weights, _t = core.TriangleBvh(V, F).intersect_many(origins, directions, 0.0, 1.0)
@@ -350,7 +361,7 @@ def _part_image(obj, colours):
 
 
 class DEPICT_OT_project_drawing(bpy.types.Operator):
-    """Colour the model's parts with the drawing, projected from the drawing's view as texture layers"""
+    """Colour the model (its parts or its one surface) with the drawing, projected from its view as texture layers"""
     bl_idname = "depict.project_drawing"
     bl_label = "Colours from Drawing"
     bl_options = {'REGISTER', 'UNDO'}
@@ -371,7 +382,7 @@ class DEPICT_OT_project_drawing(bpy.types.Operator):
         return bool(model.part_objects(scene))
 
     def execute(self, context):
-        parts = [o for o in model.part_objects(context.scene).values() if o.type == 'MESH']
+        parts = shown_objects(context.scene)
         if self.only_selected:
             parts = [o for o in parts if o.select_get()]
             if not parts:
