@@ -11,8 +11,7 @@ from .common import PointProperties, SecondPointProperties, TextureOperator, sur
 
 
 class DEPICT_OT_place_texture(TextureOperator, PointProperties, SecondPointProperties, bpy.types.Operator):
-    """Two-point placement: move, turn and scale the texture so that two texture points land on two
-    surface points"""
+    """Two-point placement: move, turn and scale the texture so that two texture points land on two surface points"""
 
     bl_idname = "depict.place_texture"
     bl_label = "Place Texture (Two Points)"
