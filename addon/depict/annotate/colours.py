@@ -218,16 +218,20 @@ def facing_halves(V, F, towards_viewer):
 # ---------------------------------------------------------------- the projection
 
 
-def _world_triangles(parts):
-    """All parts in world coordinates: (V, F, face offsets, per-part (V, F) local->world)."""
+def world_vertices(obj, geo):
+    """obj's triangle vertices (texture_session.MeshGeometry) in world coordinates."""
+    M = np.array(obj.matrix_world, dtype=np.float64)
+    return geo.V @ M[:3, :3].T + M[:3, 3]
+
+
+def _world_triangles(core, objects):
+    """All objects' triangles in world coordinates: (V, F, first face of each object and the end)."""
     Vs, Fs, offsets, n = [], [], [0], 0
-    for obj in parts:
-        geo = texture_session.mesh_geometry(texture_session.require_core(), obj)
-        M = np.array(obj.matrix_world, dtype=np.float64)
-        W = geo.V @ M[:3, :3].T + M[:3, 3]
-        Vs.append(W)
+    for obj in objects:
+        geo = texture_session.mesh_geometry(core, obj)
+        Vs.append(world_vertices(obj, geo))
         Fs.append(geo.F + n)
-        n += len(W)
+        n += len(geo.V)
         offsets.append(offsets[-1] + len(geo.F))
     return np.concatenate(Vs), np.concatenate(Fs).astype(np.int32), np.array(offsets)
 
@@ -261,7 +265,10 @@ def project_drawing(context, parts, outline_width=6):
         raise ProjectionProblem("The scene has no annotated model to colour")
     camera = drawing_camera(scene)
     core = texture_session.require_core()
+    all_parts = shown_objects(scene)
     for obj in parts:
+        if obj not in all_parts:
+            raise ProjectionProblem(f"'{obj.name}' is not what the model shows (its parts, or its one surface)")
         if obj.data.is_editmode:
             raise ProjectionProblem(f"Part '{obj.name}' is in Edit Mode; switch to Object Mode first")
     pixels = images.read_pixels(s.image)
@@ -274,8 +281,7 @@ def project_drawing(context, parts, outline_width=6):
     grid_shape = gy.shape
     samples = pixels[gy, gx]
     X = np.c_[gx.ravel() + 0.5, gy.ravel() + 0.5]
-    all_parts = shown_objects(scene)
-    V, F, offsets = _world_triangles(all_parts)
+    V, F, offsets = _world_triangles(core, all_parts)
     origins, directions = pixel_rays(clip, X, width, height)
     face, _weights, _t = core.TriangleBvh(V, F).intersect_many(origins, directions, 0.0, 1.0)
     shown = np.where(face >= 0, np.searchsorted(offsets, face, side='right') - 1, -1).reshape(grid_shape)
@@ -290,8 +296,7 @@ def project_drawing(context, parts, outline_width=6):
     added, notes = 0, []
     for obj in parts:
         geo = texture_session.mesh_geometry(core, obj)
-        M = np.array(obj.matrix_world, dtype=np.float64)
-        W = geo.V @ M[:3, :3].T + M[:3, 3]
+        W = world_vertices(obj, geo)
         P = to_pixels(clip, W, width, height) / step
         # The part's image: its footprint on the grid (with a margin), filled from its seeds.
         lo = np.clip(np.floor(P.min(axis=0)).astype(int) - 2, 0, None)
