@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import real_data
+from test_registration import draw_panel
 from test_texture_support import loop_uvs, texture_api, triangles, window_override, write_image
 
 pytestmark = pytest.mark.skipif(not real_data.available(), reason="libcgal-demo's data is not installed")
@@ -103,7 +104,13 @@ def test_flipped_faces_are_the_inside_out_triangles_of_the_uv_map(addon, human):
     np.testing.assert_array_equal(np.isin(live.patch_faces, flipped)[clear], (areas <= 0.0)[clear])
     live.release_to_pin(handle)
     live.commit()
-    assert obj.data.depict_texture.layers[0].flipped_triangles == len(live.flipped_faces())
+    count = obj.data.depict_texture.layers[0].flipped_triangles
+    assert count == len(live.flipped_faces())
+    labels = [text for kind, text in draw_panel("DEPICT_PT_texture").log if kind == "label"]
+    if count:
+        assert any(text.startswith(f"{count} flipped triangle") for text in labels), labels
+    else:
+        assert "No flipped triangles" in labels
 
 
 def test_glue_over_a_pin_says_so_and_undo_brings_it_back(addon, human):
