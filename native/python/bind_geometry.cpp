@@ -70,6 +70,17 @@ void def_mesh_function(py::module_& m, const char* name, Fn&& fn, const char* do
       py::arg("V"), py::arg("F"));
 }
 
+// A 1-d index array: int32, C-contiguous, as a noconvert Eigen::Ref<const VectorXi> takes it.
+void require_index_vector(const py::object& obj, const char* name) {
+  const bool ok = py::isinstance<py::array_t<std::int32_t>>(obj) &&
+                  py::reinterpret_borrow<py::array>(obj).ndim() == 1 &&
+                  (py::reinterpret_borrow<py::array>(obj).flags() & py::array::c_style);
+  if (!ok) {
+    throw py::value_error(std::string(name) + " must be a C-contiguous int32 array of shape (n,); got " +
+                          describe(obj));
+  }
+}
+
 }  // namespace
 
 void bind_geometry(py::module_& m) {
@@ -120,6 +131,27 @@ void bind_geometry(py::module_& m) {
       m, "face_normals",
       [](const VRef& V, const FRef& F) { return geometry::face_normals(V, F); },
       "Unit face normals, float64 (m, 3); zero for zero-area faces.");
+
+  using IRef = Eigen::Ref<const Eigen::VectorXi>;
+  m.def(
+      "triangulate_polygons",
+      [](const VRef& V, const IRef& corners, const IRef& sizes) {
+        return geometry::triangulate_polygons(V, corners, sizes);
+      },
+      py::arg("V").noconvert(), py::arg("corners").noconvert(), py::arg("sizes").noconvert(),
+      "Triangles (sum(sizes - 2), 3) int32 of corner indices (rows of corners) "
+      "for polygons of sizes[p] >= 3 consecutive corners (vertex indices into V), "
+      "clipped without zero-area triangles at collinear corners. MeshError for "
+      "a bad vertex index or a non-finite vertex, ValueError for bad sizes.");
+  m.def(
+      "triangulate_polygons",
+      [](const py::object& V, const py::object& corners, const py::object& sizes) -> py::object {
+        require_vertices(V);
+        require_index_vector(corners, "corners");
+        require_index_vector(sizes, "sizes");
+        throw_unmatched("triangulate_polygons");
+      },
+      py::arg("V"), py::arg("corners"), py::arg("sizes"));
 
   m.def("grid_mesh", [](int nx, int ny, double width, double height) {
         return to_tuple(geometry::grid_mesh(nx, ny, width, height));

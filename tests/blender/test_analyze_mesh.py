@@ -79,7 +79,7 @@ def _zero_area_face():
 
 
 @pytest.mark.parametrize("make, problem", [
-    (_non_manifold_edge, r"(?i)non-manifold"),
+    (_non_manifold_edge, r"(?i)non.manifold"),
     (_zero_area_face, r"(?i)degenerate|zero.area"),
 ])
 def test_bad_mesh_reports_clear_error_and_is_untouched(addon, make, problem):
@@ -87,7 +87,7 @@ def test_bad_mesh_reports_clear_error_and_is_untouched(addon, make, problem):
     before = snapshot(obj.data)
     with pytest.raises(RuntimeError, match=problem) as error:
         bpy.ops.depict.analyze_mesh()
-    assert f"Mesh '{obj.data.name}' cannot be analyzed" in str(error.value)
+    assert "Cannot analyze: " in str(error.value) and f"'{obj.data.name}'" in str(error.value)
     assert_unchanged(before, snapshot(obj.data))
     assert H not in obj.data.attributes and COLOR not in obj.data.attributes
 

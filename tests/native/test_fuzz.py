@@ -297,6 +297,21 @@ def test_primitives(nx, ny, width, height, big):
             assert_finite(r)
 
 
+@covers("triangulate_polygons")
+@fuzz(200)
+@given(mesh_arrays(), st.lists(st.integers(-1, 9), min_size=0, max_size=5), st.integers(0, 2 ** 32 - 1))
+def test_triangulate_polygons(mesh, sizes, seed):
+    V, _ = mesh
+    rng = np.random.default_rng(seed)
+    n = np.reshape(V, (-1, 3)).shape[0] if isinstance(V, np.ndarray) else 0
+    corners = rng.integers(-1, n + 1, sum(max(s, 0) for s in sizes)).astype(np.int32)
+    r = call(dn.triangulate_polygons, V, corners, np.array(sizes, dtype=np.int32))
+    if r is not RAISED:
+        assert r.shape == (sum(s - 2 for s in sizes), 3) and r.dtype == np.int32
+        if r.size:
+            assert r.min() >= 0 and r.max() < len(corners)
+
+
 @covers("TriangleMesh")
 @fuzz(300)
 @given(mesh_arrays(), st.lists(index_like, max_size=4))

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import bpy
 import numpy as np
 
+from .. import native
 from . import triangles as _triangles
 
 _POSITION_ATTRIBUTE = bpy.app.version >= (3, 5, 0)
@@ -90,12 +91,25 @@ def loop_vertices(mesh):
     return buffer
 
 
+def polygon_loops(mesh):
+    """Each polygon's first loop and loop count, two (polygons,) int32 arrays."""
+    starts = np.empty(len(mesh.polygons), dtype=np.int32)
+    totals = np.empty(len(mesh.polygons), dtype=np.int32)
+    mesh.polygons.foreach_get("loop_start", starts)
+    mesh.polygons.foreach_get("loop_total", totals)
+    return starts, totals
+
+
 def triangulate(mesh):
     """Triangulate quads and n-gons through Blender's loop triangles.
 
     Loose vertices stay in V (unreferenced), loose edges are ignored; see
     triangles.compact() to drop them for a solver. The triangulation is the
-    one Blender draws, so results line up with what the user sees.
+    one Blender draws, so results line up with what the user sees, except
+    in a polygon where Blender's has a zero-area triangle (corners on one
+    line, as Dissolve Faces leaves them): that polygon is clipped again
+    without one (native triangulate_polygons), with the same number of
+    triangles, so a valid n-gon never fails validation as "degenerate".
     """
     mesh.calc_loop_triangles()
     tris = mesh.loop_triangles
@@ -106,12 +120,40 @@ def triangulate(mesh):
     tris.foreach_get("vertices", F)
     tris.foreach_get("loops", loops)
     tris.foreach_get("polygon_index", polygons)
-    return TriangleArrays(
+    arrays = TriangleArrays(
         V=read_positions(mesh),
         F=F.reshape(m, 3),
         triangle_polygons=polygons,
         triangle_loops=loops.reshape(m, 3),
     )
+    _reclip_degenerate_polygons(mesh, arrays)
+    return arrays
+
+
+def _reclip_degenerate_polygons(mesh, arrays):
+    """Replace, in place, the triangles of n-gons that have a zero-area one."""
+    core = native.load()
+    if core is None or not hasattr(core, "triangulate_polygons") or arrays.F.shape[0] == 0:
+        return
+    bad = _triangles.degenerate_triangles(arrays.V, arrays.F)
+    if not bad.any():
+        return
+    starts, totals = polygon_loops(mesh)
+    chosen = np.unique(arrays.triangle_polygons[bad])
+    chosen = chosen[totals[chosen] > 3]  # a degenerate triangle polygon stays one: validation names it
+    if chosen.size == 0:
+        return
+    corner_loops, sizes = _triangles.polygon_corners(starts, totals, chosen)
+    loop_vertex = loop_vertices(mesh)
+    try:
+        T = core.triangulate_polygons(arrays.V, np.ascontiguousarray(loop_vertex[corner_loops], dtype=np.int32),
+                                      np.ascontiguousarray(sizes, dtype=np.int32))
+    except ValueError:  # a bad vertex: validation reports it on Blender's triangles
+        return
+    rows = _triangles.polygon_rows(arrays.triangle_polygons, chosen)
+    new_loops = corner_loops[T]
+    arrays.triangle_loops[rows] = new_loops
+    arrays.F[rows] = loop_vertex[new_loops]
 
 
 def write_uv_map(mesh, name, uv, triangles=None):

@@ -89,3 +89,46 @@ def corner_values_to_loops(triangle_loops, corner_values, loop_count, fill=0.0):
 def vertex_values_to_loops(loop_vertices, vertex_values):
     """Per-loop values from per-vertex values (``loop_vertices`` is each loop's vertex)."""
     return np.asarray(vertex_values)[np.asarray(loop_vertices)]
+
+
+# 2 area / longest edge^2 below which the native core calls a triangle
+# degenerate (kDegenerateFaceTolerance in native geometry/triangle_mesh.h).
+DEGENERATE_TOLERANCE = 1e-12
+
+
+def degenerate_triangles(V, F, tolerance=DEGENERATE_TOLERANCE):
+    """Mask of the finite triangles the native core would refuse as zero-area.
+
+    The same scale-free measure as its validation (2 area / longest
+    edge^2); triangles with a NaN or inf corner are left to validation,
+    which names the vertex.
+    """
+    a, b, c = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
+    e0, e1, e2 = b - a, c - b, a - c
+    longest_sq = np.maximum(np.maximum(np.einsum("ij,ij->i", e0, e0), np.einsum("ij,ij->i", e1, e1)),
+                            np.einsum("ij,ij->i", e2, e2))
+    twice_area = np.linalg.norm(np.cross(e0, -e2), axis=1)
+    finite = np.isfinite(longest_sq) & np.isfinite(twice_area)
+    return finite & ~(twice_area > tolerance * longest_sq)
+
+
+def polygon_corners(loop_starts, loop_totals, polygons):
+    """The loops of ``polygons``, polygon after polygon, and their sizes."""
+    sizes = np.asarray(loop_totals, dtype=np.int32)[polygons]
+    first = np.cumsum(sizes) - sizes
+    within = np.arange(int(sizes.sum())) - np.repeat(first, sizes)
+    return np.repeat(np.asarray(loop_starts)[polygons], sizes) + within, sizes
+
+
+def polygon_rows(triangle_polygons, polygons):
+    """Rows of the triangles of ``polygons`` (sorted), polygon after polygon."""
+    rows = np.flatnonzero(np.isin(triangle_polygons, polygons))
+    return rows[np.argsort(triangle_polygons[rows], kind="stable")]
+
+
+def signed_volume(V, F):
+    """Volume enclosed by a closed triangle mesh: negative when its faces
+    are wound inward (inside out). Computed about the centroid for precision."""
+    centre = V[F].reshape(-1, 3).mean(axis=0)
+    a, b, c = V[F[:, 0]] - centre, V[F[:, 1]] - centre, V[F[:, 2]] - centre
+    return float(np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6.0)

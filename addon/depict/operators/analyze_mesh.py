@@ -13,7 +13,7 @@ import bpy
 
 from .. import native, preferences
 from ..bridge import mesh as bridge_mesh
-from ..bridge import triangles
+from ..bridge import triangles, validation
 from ..utils import curvature
 from ..utils.context import poll_mesh
 
@@ -51,9 +51,10 @@ class DEPICT_OT_analyze_mesh(bpy.types.Operator):
         V = triangles.as_vertices(tris.V[used])
         start = time.perf_counter()
         try:
+            validation.validate(core, V, F, mesh, tris, used)
             H = curvature.mean_curvature(core, V, F, triangles.boundary_vertices(F, used.size))
-        except core.MeshError as error:
-            self.report({'ERROR'}, f"Mesh '{mesh.name}' cannot be analyzed: {error}")
+        except validation.MeshProblem as problem:
+            self.report({'ERROR'}, f"Cannot analyze: {problem}")
             return {'CANCELLED'}
         elapsed = time.perf_counter() - start
         H = triangles.scatter(H, used, vertex_count)

@@ -101,7 +101,10 @@ def _batch(obj):
            _generation)
     if _cache["key"] != key:
         _cache["key"], _cache["batch"] = key, None
-        V, N, F = mesh_arrays(core, obj)
+        try:
+            V, N, F = mesh_arrays(core, obj)
+        except core.MeshError:  # NaN or inf vertices: nothing to draw, the tools say what is wrong
+            return None
         if len(F):
             _cache["batch"] = batch_for_shader(shader(), 'TRIS', {"position": V, "normal": N}, indices=F)
     return _cache["batch"]

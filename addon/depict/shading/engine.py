@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..bridge import mesh as bridge_mesh
-from ..bridge import triangles
+from ..bridge import triangles, validation
 from . import mesh_data
 
 FROZEN_THRESHOLD = 0.5
@@ -229,6 +229,11 @@ class Session:
             raise ShadingFailure("The object's transform is degenerate (zero scale)")
         used, F = triangles.compact(tris.F, tris.V.shape[0])
         V = triangles.as_vertices(to_world(tris.V[used], M))
+        try:
+            validation.check_geometry(tris.V[used], F, mesh)  # scale and orientation of the mesh itself
+            validation.check_geometry(V, F, mesh, closed=False)  # and scale in the world
+        except validation.MeshProblem as problem:
+            raise ShadingFailure(f"No shading strokes here: {problem}", "mesh") from None
         # Refinement must not flip edges across material borders, UV seams or sharp edges.
         locks = refinement_locks(mesh, tris, used)
         try:
@@ -238,7 +243,7 @@ class Session:
                 editor = self.editor
                 editor.set_mesh(V, F)
         except self.core.MeshError as error:
-            raise ShadingFailure(f"'{mesh.name}' cannot be edited by shading strokes: {error}", "mesh")
+            raise ShadingFailure("No shading strokes here: " + validation.describe(error, mesh, tris, used), "mesh")
         self.editor, self.tris, self.used, self.F, self.V, self.M, self._locks = editor, tris, used, F, V, M, locks
         self.mesh_pointer = mesh.as_pointer()
         self.configure(mesh, params, group_index)

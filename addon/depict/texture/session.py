@@ -67,6 +67,7 @@ import numpy as np
 
 from .. import native
 from ..bridge import mesh as bridge_mesh
+from ..bridge import validation
 from . import arrays, images, material, picking
 from .picking import SurfacePoint
 
@@ -147,12 +148,18 @@ def geometry(core, mesh):
 
 
 def mesh_geometry(core, obj):
-    """geometry() with bad meshes reported as TextureOperationError."""
+    """geometry() with bad meshes reported as TextureOperationError (in
+    Blender's terms, bridge.validation), scale and orientation checked once."""
     geo = geometry(core, obj.data)
     try:
+        if not getattr(geo, "checked", False):
+            validation.check_geometry(geo.V, geo.F, obj.data)
+            geo.checked = True
         geo.mesh
     except core.MeshError as error:
-        raise TextureOperationError(f"Mesh '{obj.data.name}' cannot take a texture: {error}") from None
+        raise TextureOperationError("No texture here: " + validation.describe(error, obj.data, geo)) from None
+    except validation.MeshProblem as problem:
+        raise TextureOperationError(f"No texture here: {problem}") from None
     return geo
 
 

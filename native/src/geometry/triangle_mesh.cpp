@@ -234,7 +234,130 @@ void check_fans(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Face
   }
 }
 
+// 2 area / longest edge^2 of triangle (a, b, c): check_degenerate's
+// measure, a lower bound on the sine of every angle; 0 for a point.
+double triangle_quality(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  const Eigen::Vector3d e0 = b - a, e1 = c - b, e2 = a - c;
+  const double longest_sq = std::max({e0.squaredNorm(), e1.squaredNorm(), e2.squaredNorm()});
+  return longest_sq > 0.0 ? e0.cross(-e2).norm() / longest_sq : 0.0;
+}
+
+// Ear clipping of one polygon with corners P (k >= 3, in order); appends
+// its k - 2 triangles as local corner indices. See triangulate_polygons().
+void clip_polygon(const std::vector<Eigen::Vector3d>& P, std::vector<Eigen::Vector3i>& out) {
+  const int k = static_cast<int>(P.size());
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (const auto& p : P) centre += p / k;
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();  // Newell: 2 area times the unit normal
+  for (int i = 0; i < k; ++i) normal += (P[i] - centre).cross(P[(i + 1) % k] - centre);
+  const Eigen::Vector3d u = normal.isZero(0.0) ? Eigen::Vector3d::UnitX().eval() : normal.unitOrthogonal();
+  const Eigen::Vector3d v = normal.normalized().cross(u);  // (u, v) sees the polygon counter-clockwise
+  std::vector<Eigen::Vector2d> q(static_cast<std::size_t>(k));
+  double extent_sq = 0.0;
+  for (int i = 0; i < k; ++i) {
+    q[i] = {(P[i] - centre).dot(u), (P[i] - centre).dot(v)};
+    extent_sq = std::max(extent_sq, q[i].squaredNorm());
+  }
+  // Twice the signed area of (a, b, c) in the plane; "on an edge" within
+  // rounding of the polygon's size counts as inside, so that no ear leaves
+  // a corner on its new edge.
+  auto orient = [&q](int a, int b, int c) {
+    const Eigen::Vector2d x = q[b] - q[a], y = q[c] - q[a];
+    return x.x() * y.y() - x.y() * y.x();
+  };
+  const double on_edge = -1e-12 * extent_sq;
+  std::vector<int> prev(static_cast<std::size_t>(k)), next(static_cast<std::size_t>(k));
+  for (int i = 0; i < k; ++i) {
+    prev[i] = (i + k - 1) % k;
+    next[i] = (i + 1) % k;
+  }
+  // An ear's quality, or -1 when i is reflex, flat or its triangle holds another corner.
+  auto ear = [&](int i) {
+    const int a = prev[i], c = next[i];
+    if (!(orient(a, i, c) > 0.0)) return -1.0;
+    for (int j = next[c]; j != a; j = next[j]) {
+      if (orient(a, i, j) >= on_edge && orient(i, c, j) >= on_edge && orient(c, a, j) >= on_edge) return -1.0;
+    }
+    return triangle_quality(P[a], P[i], P[c]);
+  };
+  std::vector<double> score(static_cast<std::size_t>(k));
+  for (int i = 0; i < k; ++i) score[i] = ear(i);
+  int start = 0;
+  for (int left = k; left > 3; --left) {
+    auto widest = [&]() {
+      int best = start;
+      for (int i = next[start]; i != start; i = next[i]) {
+        if (score[i] > score[best]) best = i;
+      }
+      return best;
+    };
+    int best = widest();
+    if (score[best] < 0.0) {  // scores of far corners go stale as corners leave: refresh once
+      for (int i = start, n = 0; n < left; i = next[i], ++n) score[i] = ear(i);
+      best = widest();
+    }
+    if (score[best] < 0.0) {  // self-overlapping or flat: the most convex corner, as a last resort
+      for (int i = next[start]; i != start; i = next[i]) {
+        if (orient(prev[i], i, next[i]) > orient(prev[best], best, next[best])) best = i;
+      }
+    }
+    const int a = prev[best], c = next[best];
+    out.emplace_back(a, best, c);
+    next[a] = c;
+    prev[c] = a;
+    start = a;
+    score[a] = ear(a);
+    score[c] = ear(c);
+  }
+  out.emplace_back(prev[start], start, next[start]);
+}
+
 }  // namespace
+
+Faces triangulate_polygons(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Eigen::VectorXi>& corners,
+                           const Eigen::Ref<const Eigen::VectorXi>& sizes) {
+  Eigen::Index total = 0;
+  for (Eigen::Index p = 0; p < sizes.size(); ++p) {
+    if (sizes(p) < 3) {
+      throw std::invalid_argument("polygon " + std::to_string(p) + " has " + std::to_string(sizes(p)) +
+                                  " corners; a polygon needs at least 3");
+    }
+    total += sizes(p);
+  }
+  if (total != corners.size()) {
+    throw std::invalid_argument("the polygon sizes add up to " + std::to_string(total) + " corners, but " +
+                                std::to_string(corners.size()) + " corners were given");
+  }
+  const Eigen::Index n = V.rows();
+  for (Eigen::Index c = 0; c < corners.size(); ++c) {
+    const int i = corners(c);
+    if (i < 0 || i >= n) {
+      fail(Kind::kIndexOutOfRange, "polygon corner " + std::to_string(c) + " references vertex " +
+                                       std::to_string(i) + ", out of range [0, " + std::to_string(n) + ")");
+    }
+    if (!V.row(i).allFinite()) {
+      fail(Kind::kNonFiniteVertex, "vertex " + std::to_string(i) + " has a non-finite coordinate (" +
+                                       format_double(V(i, 0)) + ", " + format_double(V(i, 1)) + ", " +
+                                       format_double(V(i, 2)) + ")");
+    }
+  }
+  Faces T(total - 2 * sizes.size(), 3);
+  std::vector<Eigen::Vector3d> P;
+  std::vector<Eigen::Vector3i> local;
+  Eigen::Index first = 0, row = 0;
+  for (Eigen::Index p = 0; p < sizes.size(); ++p) {
+    P.clear();
+    local.clear();
+    for (int k = 0; k < sizes(p); ++k) P.push_back(V.row(corners(first + k)).transpose());
+    clip_polygon(P, local);
+    const int offset = static_cast<int>(first);
+    for (const auto& t : local) {
+      T.row(row++) << t(0) + offset, t(1) + offset, t(2) + offset;
+    }
+    first += sizes(p);
+  }
+  return T;
+}
 
 void validate_face_indices(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F) {
   check_counts(V, F);

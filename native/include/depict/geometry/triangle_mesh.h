@@ -85,6 +85,22 @@ void validate_finite_vertices(const Eigen::Ref<const Vertices>& V);
 // empty F passes. O(#F).
 void validate_face_array(const Eigen::Ref<const Faces>& F);
 
+// Triangulates polygons (Blender's faces: quads, n-gons) without the
+// zero-area triangles a plain ear clipping makes at collinear corners.
+// Polygon p has sizes(p) >= 3 corners, listed counter-clockwise (seen from
+// outside) in `corners` after those of polygons 0..p-1; corners(c) is a
+// vertex index. Returns sum(sizes - 2) triangles, polygon by polygon, each
+// row three corner indices c (rows of `corners`, not vertex indices), in
+// the polygon's winding. Each polygon is clipped in its Newell plane, one
+// ear at a time, always the ear with the widest smallest angle
+// (2 area / longest edge^2) that contains no other corner; so a polygon
+// whose corners are not all collinear gets no zero-area triangle unless it
+// overlaps itself. Throws MeshError for a vertex index out of range or a
+// non-finite vertex of a polygon (naming the vertex), std::invalid_argument
+// for sizes that are < 3 or do not add up to #corners. O(sum sizes^2).
+Faces triangulate_polygons(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Eigen::VectorXi>& corners,
+                           const Eigen::Ref<const Eigen::VectorXi>& sizes);
+
 // An immutable triangle mesh that passed validate_mesh(), with its
 // connectivity in an OpenMesh halfedge structure (kept in the .cpp so that
 // includers do not compile OpenMesh). Vertex and face indices are the rows
