@@ -303,7 +303,7 @@ def test_primitives(nx, ny, width, height, big):
 def test_triangulate_polygons(mesh, sizes, seed):
     V, _ = mesh
     rng = np.random.default_rng(seed)
-    n = np.reshape(V, (-1, 3)).shape[0] if isinstance(V, np.ndarray) else 0
+    n = len(V) if V is not None else 0
     corners = rng.integers(-1, n + 1, sum(max(s, 0) for s in sizes)).astype(np.int32)
     r = call(dn.triangulate_polygons, V, corners, np.array(sizes, dtype=np.int32))
     if r is not RAISED:

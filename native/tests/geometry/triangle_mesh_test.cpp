@@ -401,5 +401,111 @@ TEST(TriangleMesh, AnyFaceOrderBuilds) {
   }
 }
 
+// ---- triangulate_polygons
+
+// One polygon through the points (x, y, 0) in order: its vertices and corners 0..k-1.
+struct Polygon {
+  Vertices V;
+  Eigen::VectorXi corners, sizes;
+};
+
+Polygon planar_polygon(const std::vector<std::pair<double, double>>& points) {
+  Polygon p{Vertices(static_cast<Eigen::Index>(points.size()), 3), Eigen::VectorXi(), Eigen::VectorXi(1)};
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    p.V.row(static_cast<Eigen::Index>(i)) << points[i].first, points[i].second, 0.0;
+  }
+  p.corners = Eigen::VectorXi::LinSpaced(p.V.rows(), 0, static_cast<int>(p.V.rows()) - 1);
+  p.sizes(0) = static_cast<int>(p.V.rows());
+  return p;
+}
+
+// Every triangle faces +z with 2 area / longest^2 above `quality`; the areas add up to `area`.
+void expect_tiling(const Polygon& p, const Faces& T, double area, double quality) {
+  ASSERT_EQ(T.rows(), p.V.rows() - 2);
+  double sum = 0.0;
+  for (Eigen::Index t = 0; t < T.rows(); ++t) {
+    const Eigen::Vector3d a = p.V.row(p.corners(T(t, 0))), b = p.V.row(p.corners(T(t, 1))),
+                          c = p.V.row(p.corners(T(t, 2)));
+    const Eigen::Vector3d n = (b - a).cross(c - a);
+    const double longest_sq = std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
+    EXPECT_GT(n.z(), 0.0) << "triangle " << t;
+    EXPECT_GT(n.norm() / longest_sq, quality) << "triangle " << t;
+    sum += n.z() / 2.0;
+  }
+  EXPECT_NEAR(sum, area, 1e-12 * area);
+}
+
+TEST(TriangulatePolygons, CollinearCornersGetNoZeroAreaTriangle) {
+  // A 4 x 1 rectangle with three corners on each long side and one on each
+  // short side (what Dissolve Faces leaves of a 4 x 2 grid): every corner
+  // but the four of the rectangle is flat, and a fan from any corner
+  // would make zero-area triangles.
+  const Polygon p = planar_polygon({{0, 0}, {1, 0}, {2, 0}, {3, 0}, {4, 0}, {4, 0.5}, {4, 1}, {3, 1},
+                                    {2, 1}, {1, 1}, {0, 1}, {0, 0.5}});
+  const Faces T = triangulate_polygons(p.V, p.corners, p.sizes);
+  expect_tiling(p, T, 4.0, 0.1);
+  validate_mesh(p.V, T);  // the corners are the vertices here
+}
+
+TEST(TriangulatePolygons, NonConvexPolygonStaysInside) {
+  // An L with collinear corners along its inner edges: no triangle may
+  // cross the notch, so the areas add up to the L's, all facing up.
+  const Polygon p = planar_polygon({{0, 0}, {1, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 2}, {1, 3}, {0, 3}, {0, 2}, {0, 1}});
+  expect_tiling(p, triangulate_polygons(p.V, p.corners, p.sizes), 4.0, 0.05);
+}
+
+TEST(TriangulatePolygons, SeveralPolygonsKeepTheirCornersAndOrder) {
+  // A triangle, then a quad listed from corner 3 on: rows name corners, not vertices.
+  Vertices V(5, 3);
+  V << 0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 2, 0, 0;
+  Eigen::VectorXi corners(7), sizes(2);
+  corners << 1, 4, 2, 0, 1, 2, 3;
+  sizes << 3, 4;
+  const Faces T = triangulate_polygons(V, corners, sizes);
+  ASSERT_EQ(T.rows(), 3);
+  EXPECT_THAT(std::vector<int>({T(0, 0), T(0, 1), T(0, 2)}), ElementsAre(0, 1, 2));
+  for (int t = 1; t < 3; ++t) {
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_GE(T(t, k), 3);
+      EXPECT_LT(T(t, k), 7);
+    }
+  }
+}
+
+TEST(TriangulatePolygons, AllCollinearPolygonStillGetsItsTriangles) {
+  const Polygon p = planar_polygon({{0, 0}, {1, 0}, {2, 0}, {3, 0}, {4, 0}});
+  const Faces T = triangulate_polygons(p.V, p.corners, p.sizes);
+  EXPECT_EQ(T.rows(), 3);
+  EXPECT_GE(T.minCoeff(), 0);
+  EXPECT_LT(T.maxCoeff(), 5);
+}
+
+TEST(TriangulatePolygons, BadInputIsRefusedNamingTheElement) {
+  Polygon p = planar_polygon({{0, 0}, {1, 0}, {1, 1}, {0, 1}});
+  Eigen::VectorXi two(1);
+  two << 2;
+  EXPECT_THROW(triangulate_polygons(p.V, p.corners.head(2), two), std::invalid_argument);
+  Eigen::VectorXi three(1);
+  three << 3;
+  EXPECT_THROW(triangulate_polygons(p.V, p.corners, three), std::invalid_argument);  // 4 corners given
+  Eigen::VectorXi corners = p.corners;
+  corners(2) = 7;
+  try {
+    triangulate_polygons(p.V, corners, p.sizes);
+    ADD_FAILURE() << "no MeshError for vertex 7 of 4";
+  } catch (const MeshError& e) {
+    EXPECT_EQ(e.kind(), Kind::kIndexOutOfRange);
+    EXPECT_THAT(e.what(), HasSubstr("references vertex 7"));
+  }
+  p.V(3, 1) = std::numeric_limits<double>::quiet_NaN();
+  try {
+    triangulate_polygons(p.V, p.corners, p.sizes);
+    ADD_FAILURE() << "no MeshError for a NaN vertex";
+  } catch (const MeshError& e) {
+    EXPECT_EQ(e.kind(), Kind::kNonFiniteVertex);
+    EXPECT_THAT(e.what(), HasSubstr("vertex 3 has a non-finite coordinate"));
+  }
+}
+
 }  // namespace
 }  // namespace depict::geometry
