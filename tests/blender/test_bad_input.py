@@ -215,3 +215,38 @@ def test_texture_refuses_bad_meshes_in_blender_terms(addon, tmp_path, kind):
     picture = write_image(tmp_path / "picture.png", 32, 32)
     refused(lambda: bpy.ops.depict.add_texture(filepath=str(picture), face=0, barycentric=(1 / 3, 1 / 3, 1 / 3),
                                                height=0.5), obj, r"No texture here", pattern)
+
+
+# ---- shading strokes
+
+
+@pytest.mark.parametrize("kind", sorted(bad_meshes()))
+def test_shading_refuses_bad_meshes_in_blender_terms(addon, kind):
+    from test_shading_stroke import setup_camera, vertical_stroke
+    obj, pattern = bad_meshes()[kind]()
+    setup_camera()
+    refused(vertical_stroke, obj, r"No shading strokes here", pattern)
+
+
+def test_shading_refuses_a_non_finite_stroke_point(addon):
+    from test_shading_stroke import flat_patch, vertical_stroke
+    obj = flat_patch(frozen_left=False)
+    points = [{"name": "", "co": (0.5, v)} for v in (0.2, float("nan"), 0.8)]
+    refused(lambda: vertical_stroke(points=points), obj, r"not a finite number")
+
+
+def test_mirrored_object_takes_shading_strokes(addon):
+    # Scale -1 winds the faces backwards in the world; the stroke must still
+    # find the front of the surface, and move what lies under it.
+    from test_shading_stroke import flat_patch, vertical_stroke
+    obj = flat_patch(frozen_left=False)
+    obj.scale = (-1.0, 1.0, 1.0)
+    bpy.context.view_layer.update()
+    before = positions(obj.data)
+    assert vertical_stroke(x=0.1) == {'FINISHED'}
+    after = positions(obj.data)[: len(before)]
+    moved = np.linalg.norm(after - before, axis=1)
+    assert moved.max() > 1e-4
+    # World x = 0.1 is local x = -0.1: the displacement is centred there.
+    centre = float(np.sum(before[:, 0] * moved) / moved.sum())
+    assert centre == pytest.approx(-0.1, abs=0.05)

@@ -89,6 +89,8 @@ def mesh_arrays(core, obj):
     M = np.array([list(r) for r in obj.matrix_world], dtype=np.float64)
     V = np.ascontiguousarray(tris.V @ M[:3, :3].T + M[:3, 3])
     N = core.vertex_normals(V, tris.F)
+    if np.linalg.det(M[:3, :3]) < 0.0:  # mirrored: the faces' winding is backwards in the world
+        N = -N
     return V.astype(np.float32), np.asarray(N, dtype=np.float32), tris.F
 
 

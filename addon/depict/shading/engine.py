@@ -236,15 +236,20 @@ class Session:
             raise ShadingFailure(f"No shading strokes here: {problem}", "mesh") from None
         # Refinement must not flip edges across material borders, UV seams or sharp edges.
         locks = refinement_locks(mesh, tris, used)
+        # A mirrored object (negative scale) turns its faces inward in the world: the editor
+        # gets them re-wound, and solve() winds its results back.
+        mirrored = bool(np.linalg.det(M[:3, :3]) < 0.0)
+        F_world = np.ascontiguousarray(F[:, ::-1]) if mirrored else F
         try:
             if self.editor is None:
-                editor = self.core.shading.ShadingEditor(V, F)
+                editor = self.core.shading.ShadingEditor(V, F_world)
             else:
                 editor = self.editor
-                editor.set_mesh(V, F)
+                editor.set_mesh(V, F_world)
         except self.core.MeshError as error:
             raise ShadingFailure("No shading strokes here: " + validation.describe(error, mesh, tris, used), "mesh")
         self.editor, self.tris, self.used, self.F, self.V, self.M, self._locks = editor, tris, used, F, V, M, locks
+        self.mirrored = mirrored
         self.mesh_pointer = mesh.as_pointer()
         self.configure(mesh, params, group_index)
 
@@ -264,11 +269,14 @@ class Session:
         points = np.ascontiguousarray(points, dtype=np.float64)
         if points.ndim != 2 or points.shape[1] != 2 or points.shape[0] < 2:
             raise ShadingFailure("A stroke needs at least two points", "zero_length")
+        if not np.isfinite(points).all():
+            raise ShadingFailure("A stroke point is not a finite number (NaN or infinite)", "points")
         solve = self.editor.preview_stroke if preview else self.editor.apply_stroke
         try:
-            return solve(points, self.attributes, self.camera, self.model, self.options)
+            result = solve(points, self.attributes, self.camera, self.model, self.options)
         except sh.StrokeError as error:
             raise ShadingFailure(str(error), error.kind)
+        return unmirrored(result) if self.mirrored else result
 
     def preview(self, points):
         """World positions, the solver's vertex normals and faces of the stroke's result: no
@@ -280,7 +288,19 @@ class Session:
             result = self.solve(points, preview=True)
         finally:
             region.radius = radius
-        return result["V"], self.core.vertex_normals(result["V"], result["F"]), result["F"]
+        N = self.core.vertex_normals(result["V"], result["F"])
+        return result["V"], -N if self.mirrored else N, result["F"]
+
+
+def unmirrored(result):
+    """A result of the editor's re-wound faces (Session.load) in the mesh's own winding:
+    faces (a, b, c) back to (c, b, a), and each new corner's weights of its parent's
+    corners reversed on both axes."""
+    result["F"] = np.ascontiguousarray(result["F"][:, ::-1])
+    if "corner_barycentric" in result:
+        weights = np.asarray(result["corner_barycentric"])
+        result["corner_barycentric"] = np.ascontiguousarray(weights.reshape(-1, 3, 3)[:, ::-1, ::-1].reshape(weights.shape))
+    return result
 
 
 def apply_stroke(core, mesh, params, group_index=None, session=None):
