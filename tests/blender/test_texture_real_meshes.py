@@ -164,3 +164,36 @@ def test_default_height_is_a_fraction_of_the_view_at_most_of_the_mesh(addon):
     assert session.default_height(geo, 0.1 * diagonal) == pytest.approx(fraction * 0.1 * diagonal)
     assert session.default_height(geo, 10.0 * diagonal) == pytest.approx(fraction * diagonal)
     assert session.default_height(geo, None) == session.default_height(geo, 0.0)
+
+
+def test_default_point_is_the_visible_surface_nearest_the_view_centre(addon, tmp_path):
+    """With the view's centre off the mesh, Add Texture centres the texture on the surface drawn nearest
+    to it (not at the 3D cursor): the image centre shows within a few pixels of the nearest vertex."""
+    session, _ = texture_api(addon)
+    common = importlib.import_module(addon.__name__ + ".texture.operators.common")
+    picking = importlib.import_module(addon.__name__ + ".texture.picking")
+    area, region, rv3d = common.find_view_area(bpy.context)
+    if region is None:
+        pytest.skip("no 3D viewport in this Blender")
+    obj = real_object("cow")
+    obj.scale = (0.5, 0.5, 0.5)
+    centre = np.array([region.width / 2, region.height / 2])
+    # Move the cow a third of the region to the right of the view's centre, at the depth of the origin.
+    from bpy_extras import view3d_utils
+    obj.location = view3d_utils.region_2d_to_location_3d(region, rv3d, tuple(centre + (region.width / 3, 0.0)),
+                                                         (0.0, 0.0, 0.0))
+    bpy.context.view_layer.update()
+    geo = session.mesh_geometry(addon.native.load(), obj)
+    screen = picking.project(obj, region, rv3d, geo.V)
+    nearest = float(np.linalg.norm(screen - centre, axis=1).min())
+    assert nearest > 50.0, "the view's centre is off the mesh"
+    # The 3D cursor beyond the cow's far side: where the texture went before (the surface nearest to it).
+    bpy.context.scene.cursor.location = view3d_utils.region_2d_to_location_3d(
+        region, rv3d, tuple(centre + (0.48 * region.width, 0.0)), (0.0, 0.0, 0.0))
+    path = write_image(tmp_path / "offside.png", 32, 32)
+    assert bpy.ops.depict.add_texture(filepath=path) == {'FINISHED'}
+    live = session.get_session(obj)
+    uv = live.uv
+    middle = live.patch_vertices[np.argmin(np.linalg.norm(uv - 0.5, axis=1))]
+    shown_at = picking.project(obj, region, rv3d, geo.V[middle][None, :])[0]
+    assert abs(float(np.linalg.norm(shown_at - centre)) - nearest) < 15.0

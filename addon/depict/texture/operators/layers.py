@@ -92,12 +92,22 @@ class DEPICT_OT_add_texture(redo.FileBrowserOperator, TextureOperator, PointProp
 
     @staticmethod
     def _default_point(geo, obj, context, region, rv3d):
-        """Under the view's centre, else the surface point nearest to the 3D cursor."""
+        """Under the view's centre; where the mesh is not there, under its vertex drawn nearest to the
+        centre; with no view, the surface point nearest to the 3D cursor."""
         if region is not None:
+            centre = np.array([region.width / 2, region.height / 2])
             try:
-                return picking.pick_region(geo, obj, region, rv3d, (region.width / 2, region.height / 2))
+                return picking.pick_region(geo, obj, region, rv3d, centre)
             except picking.PickMissed:
                 pass
+            screen = picking.project(obj, region, rv3d, geo.V)
+            shown = np.all(np.isfinite(screen) & (screen >= 0.0) & (screen <= 2.0 * centre), axis=1)
+            if shown.any():
+                nearest = screen[shown][np.argmin(np.linalg.norm(screen[shown] - centre, axis=1))]
+                try:
+                    return picking.pick_region(geo, obj, region, rv3d, nearest)
+                except picking.PickMissed:
+                    pass
         return picking.nearest_point(geo, obj, context.scene.cursor.location)
 
 
