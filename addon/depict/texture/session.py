@@ -462,8 +462,11 @@ class LiveSession:
         (signed UV area <= 0, a fold), ascending int32. Kept until the next
         write_uvs() (what runs on every redraw of the overlay reads it)."""
         if self._flipped is None:
-            local = arrays.flipped_triangles(self.patch.F, self.native.uv())
-            self._flipped = self.patch_faces[local]
+            native_flipped = getattr(self.native, "flipped_faces", None)  # mesh face ids, where the core has it
+            if native_flipped is not None:
+                self._flipped = np.sort(np.asarray(native_flipped(), dtype=np.int32))
+            else:
+                self._flipped = self.patch_faces[arrays.flipped_triangles(self.patch.F, self.native.uv())]
         return self._flipped
 
     def glued_faces(self):
