@@ -1,6 +1,14 @@
-"""Benchmark: regenerating the model on a handle drag, from Python end to end (thesis ch.3, issue target 16 ms).
+"""Benchmark: regenerating the model on a handle drag, from Python end to end (thesis ch.3, target 16 ms),
+and the model's operators on a 17-part character (--model17).
 
     blender --background --factory-startup --python blender_scripts/bench_annotate_drag.py -- [--steps 60]
+    blender --background --factory-startup --python blender_scripts/bench_annotate_drag.py -- --model17
+
+--model17 loads a 17-part character (11 primitives, 6 mirrors; written as a
+JSON file in pixels) and times, as a user meets them: depict.load_annotations,
+depict.rebuild_model cold (a fresh ModelBuilder: every primitive meshed) and
+warm after one primitive changed, one depict.drag_handle, depict.make_armature
+and depict.export_model (a 512² bake), each the median of --repeat runs.
 
 Builds a 10-primitive model through the scripted operators (a body
 ellipsoid, a head, six limb cylinders, two ears; every part connected, so a
@@ -31,7 +39,110 @@ def arguments():
     argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
     parser = argparse.ArgumentParser(prog="bench_annotate_drag.py")
     parser.add_argument("--steps", type=int, default=60, help="mouse moves per drag")
+    parser.add_argument("--model17", action="store_true", help="time the operators on a 17-part character")
+    parser.add_argument("--repeat", type=int, default=5, help="runs per operator (--model17)")
     return parser.parse_args(argv)
+
+
+CHARACTER = {  # pixels of a 1000 x 1000 drawing: 11 primitives and 6 mirrors, 17 parts
+    "format": "depict-annotations", "version": 1, "units": "pixels",
+    "drawing": {"image": "", "width": 1000, "height": 1000, "pixel_size": 0.004},
+    "primitives": [
+        {"id": 1, "name": "body", "type": "ellipsoid", "center": [500, 600], "major": 240, "minor": 170,
+         "angle": 1.5708, "sheet": "long_axis"},
+        {"id": 2, "name": "head", "type": "ellipsoid", "center": [500, 280], "major": 130, "minor": 115,
+         "angle": 1.5708, "sheet": "long_axis"},
+        {"id": 3, "name": "beak", "type": "cylinder", "stroke": [[500, 300], [500, 340], [505, 380]], "scale": 22},
+        {"id": 4, "name": "eye", "type": "ellipsoid", "center": [455, 250], "major": 22, "minor": 16, "angle": 1.5708},
+        {"id": 5, "name": "wing", "type": "cylinder", "stroke": [[360, 480], [300, 580], [280, 700]], "scale": 40},
+        {"id": 6, "name": "leg", "type": "cylinder", "stroke": [[440, 800], [430, 880]], "scale": 30},
+        {"id": 7, "name": "foot", "type": "ellipsoid", "center": [420, 900], "major": 60, "minor": 25, "angle": 0.2},
+        {"id": 8, "name": "tuft", "type": "cylinder", "stroke": [[470, 160], [450, 110], [420, 80]], "scale": 12},
+        {"id": 9, "name": "cheek", "type": "ellipsoid", "center": [430, 310], "major": 30, "minor": 22, "angle": 0},
+        {"id": 10, "name": "belly", "type": "ellipsoid", "center": [500, 640], "major": 170, "minor": 120,
+         "angle": 1.5708},
+        {"id": 11, "name": "tail", "type": "cylinder", "stroke": [[520, 820], [560, 870], [600, 900]], "scale": 25}
+    ],
+    "annotations": [
+        {"type": "connection", "first": 1, "second": 2, "curve": [[440, 380], [500, 390], [560, 380]]},
+        {"type": "connection", "first": 2, "second": 3, "curve": [[500, 320]]},
+        {"type": "connection", "first": 2, "second": 4, "curve": [[455, 250]], "second_side": "back"},
+        {"type": "connection", "first": 1, "second": 5, "curve": [[350, 500]]},
+        {"type": "connection", "first": 1, "second": 6, "curve": [[440, 805]]},
+        {"type": "connection", "first": 6, "second": 7, "curve": [[430, 885]]},
+        {"type": "connection", "first": 2, "second": 8, "curve": [[468, 162]]},
+        {"type": "connection", "first": 2, "second": 9, "curve": [[430, 310]], "second_side": "back"},
+        {"type": "connection", "first": 1, "second": 10, "curve": [[500, 640]], "second_side": "back"},
+        {"type": "connection", "first": 1, "second": 11, "curve": [[522, 818]]},
+        {"type": "mirror", "sheet_owner": 2, "primitive": 4},
+        {"type": "mirror", "sheet_owner": 1, "primitive": 5},
+        {"type": "mirror", "sheet_owner": 1, "primitive": 6},
+        {"type": "mirror", "sheet_owner": 2, "primitive": 8},
+        {"type": "mirror", "sheet_owner": 2, "primitive": 9},
+        {"type": "mirror", "sheet_owner": 1, "primitive": 11}
+    ]
+}
+
+
+def timed(run, repeat):
+    """Median and minimum wall-clock ms of `repeat` calls of run()."""
+    ms = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        run()
+        ms.append(1000 * (time.perf_counter() - t0))
+    return statistics.median(ms), min(ms)
+
+
+def model17(addon, an, repeat):
+    import json
+    import tempfile
+    model = importlib.import_module(addon + ".annotate.model")
+    folder = tempfile.mkdtemp()
+    path = os.path.join(folder, "character17.json")
+    with open(path, "w") as f:
+        json.dump(CHARACTER, f)
+    scene = bpy.context.scene
+    ok = {'FINISHED'}
+
+    def load():
+        for obj in list(bpy.data.objects):
+            bpy.data.objects.remove(obj)
+        assert bpy.ops.depict.load_annotations(filepath=path) == ok
+
+    rows = [("load_annotations", timed(load, repeat))]
+    parts = len(model.part_objects(scene))
+    triangles = sum(len(o.data.polygons) for o in model.part_objects(scene).values())
+
+    def cold():
+        model.builder(an, scene).clear()
+        assert bpy.ops.depict.rebuild_model() == ok
+
+    rows.append(("rebuild_model, cold (every primitive meshed)", timed(cold, repeat)))
+    tilt = [0.0]
+
+    def warm():  # one primitive changed: the wing's tilt
+        tilt[0] = 0.3 - tilt[0]
+        _i, item = model.find_primitive(scene, 5)
+        item["tilt_handles"] = [0.0, tilt[0], 1.0, tilt[0]]
+        assert bpy.ops.depict.rebuild_model() == ok
+
+    rows.append(("rebuild_model, one primitive changed", timed(warm, repeat)))
+    centre = [model.primitive_dict(model.find_primitive(scene, 9)[1])["center"]]
+
+    def drag():
+        centre[0] = [centre[0][0] + 0.002, centre[0][1]]
+        assert bpy.ops.depict.drag_handle(primitive_id=9, handle='MOVE', target=tuple(centre[0])) == ok
+
+    rows.append(("drag_handle (cheek centre)", timed(drag, repeat)))
+    rows.append(("make_armature", timed(lambda: bpy.ops.depict.make_armature(), repeat)))
+    glb = os.path.join(folder, "character17.glb")
+    rows.append(("export_model (512² bake)",
+                 timed(lambda: bpy.ops.depict.export_model(filepath=glb, resolution=512), repeat)))
+    print(f"model17: {len(CHARACTER['primitives'])} primitives -> {parts} parts, {triangles} triangles; "
+          f"load average {os.getloadavg()[0]:.2f}; median / min of {repeat} runs")
+    for label, (median, low) in rows:
+        print(f"  {label}: {median:.1f} / {low:.1f} ms")
 
 
 def pts(P):
@@ -97,6 +208,9 @@ def main():
         addon_utils.enable(name, default_set=True, handle_error=None)
     addon = importlib.import_module(name)
     an = addon.native.load().annotate
+    if args.model17:
+        model17(name, an, args.repeat)
+        return
     for obj in list(bpy.data.objects):
         bpy.data.objects.remove(obj)
     build_model()

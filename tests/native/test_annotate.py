@@ -215,3 +215,89 @@ def test_model_builder_caches_unchanged_primitives():
     model.primitives = prims
     builder.build(model)
     assert builder.surfaces_generated == 1
+
+
+def test_added_handles_are_kept_in_t_order():
+    spec = an.cylinder_from_stroke(stroke((200, 500), (800, 500)), VIEW)
+    spec = an.add_scale_handle(an.add_scale_handle(spec, 0.7), 0.3)
+    assert [h.t for h in spec.scale_handles] == [0.0, 0.3, 0.7, 1.0]
+    spec = an.add_tilt_handle(an.add_tilt_handle(spec, 0.8), 0.2)
+    assert [h.t for h in spec.tilt_handles] == [0.0, 0.2, 0.8, 1.0]
+    spec = an.add_director_handle(spec, 0.1)
+    assert [h.t for h in spec.director_handles] == [0.1, 0.5]
+
+
+def test_ellipsoid_sheet_through_or_across_the_long_axis():
+    e = an.Ellipse2(center=np.array([0.3, 0.1]), major=0.4, minor=0.2, angle=math.pi / 2)  # a tall head
+    spec = an.EllipsoidSpec(ellipse=e, tilt=0.3, depth=0.0)
+    across = an.ellipsoid_symmetry_plane(an.solve_ellipsoid(spec))
+    np.testing.assert_allclose(across.normal, [0.0, math.cos(0.3), math.sin(0.3)], atol=1e-12)  # the long axis
+    spec.sheet = an.EllipsoidSheet.THROUGH_LONG_AXIS
+    through = an.ellipsoid_symmetry_plane(an.solve_ellipsoid(spec))
+    np.testing.assert_allclose(through.normal, [-1.0, 0.0, 0.0], atol=1e-12)  # left-right, in the image plane
+    np.testing.assert_allclose(through.point, [0.3, 0.1, 0.0], atol=1e-12)
+
+
+def test_mirror_with_or_without_the_attached_chain():
+    model = character()
+    hand = an.CylinderSpec(spine=an.resample_polyline(np.array([[0.7, 0.3], [0.9, 0.3]]), 24),
+                           scale_handles=[an.ScaleHandle(t=0.0, scale=0.04), an.ScaleHandle(t=1.0, scale=0.04)],
+                           tilt_handles=[an.TiltHandle(t=0.0, angle=0.0), an.TiltHandle(t=1.0, angle=0.0)],
+                           director_handles=[an.DirectorHandle(t=0.5, angle=0.0)])
+    model.primitives = model.primitives + [an.Primitive(id=4, kind=an.PrimitiveKind.GENERALIZED_CYLINDER,
+                                                        cylinder=hand)]
+    ann = model.annotations
+    ann.connections = ann.connections + [an.Connection(first=4, second=2, curve=np.array([[0.7, 0.3]]))]
+    ann.mirrors = [an.Mirror(sheet_owner=1, primitive=2)]
+    model.annotations = ann
+    assert [p.primitive for p in an.build_model(model).parts if p.mirror == 0] == [2, 4]  # the arm and its hand
+    ann.mirrors = [an.Mirror(sheet_owner=1, primitive=2, with_attached=False)]
+    model.annotations = ann
+    result = an.build_model(model)
+    copies = [p for p in result.parts if p.mirror == 0]
+    assert [p.primitive for p in copies] == [2] and copies[0].parent == 0  # the arm alone, on the body
+    arm = next(p for p in result.parts if p.primitive == 2 and p.mirror < 0)
+    np.testing.assert_allclose(copies[0].V, an.reflect_across(arm.V, result.mirror_planes[0]), atol=0)
+
+
+def test_junction_weights_are_one_on_the_intersection_and_zero_beyond_the_radius():
+    V0, F0 = dn.icosphere(3)
+    V0 = np.ascontiguousarray(V0 * 0.5)
+    left = (np.ascontiguousarray(V0 - [0.35, 0.0, 0.0]), F0)
+    right = (np.ascontiguousarray(V0 + [0.35, 0.0, 0.0]), F0)
+    # Points on the intersection circle (x = 0, radius sqrt(0.25 - 0.35^2)), on the far caps, and between.
+    r = math.sqrt(0.25 - 0.35 ** 2)
+    P = np.array([[0.0, r, 0.0], [0.0, 0.0, r], [-0.85, 0.0, 0.0], [0.85, 0.0, 0.0]])
+    w = an.junction_weights(P, [left, right], 0.1)
+    assert w[0] == pytest.approx(1.0, abs=0.05) and w[1] == pytest.approx(1.0, abs=0.05)  # (mesh facets)
+    assert w[2] == 0.0 and w[3] == 0.0
+    assert np.all(an.junction_weights(P, [left], 0.1) == 0.0)  # one part: no junction
+    with pytest.raises(an.AnnotateError) as err:
+        an.junction_weights(P, [left, right], 0.0)
+    assert err.value.kind == "invalid_argument"
+
+
+def test_blend_junctions_moves_only_the_band_around_a_junction():
+    V0, F0 = dn.icosphere(3)
+    V0 = np.ascontiguousarray(V0 * 0.5)
+    parts = [(np.ascontiguousarray(V0 - [0.35, 0.0, 0.0]), F0), (np.ascontiguousarray(V0 + [0.35, 0.0, 0.0]), F0)]
+    V = np.vstack([parts[0][0], parts[1][0]])
+    F = np.vstack([F0, F0 + len(V0)])
+    out = an.blend_junctions(V, F, parts, 0.1, 20)
+    moved = np.linalg.norm(out - V, axis=1) > 0
+    weights = an.junction_weights(V, parts, 0.1)
+    np.testing.assert_array_equal(moved, weights > 0)  # exactly the vertices within the radius of a junction
+    assert moved.any() and not moved.all()
+    np.testing.assert_array_equal(an.blend_junctions(V, F, parts, 0.1, 0), V)
+    with pytest.raises(an.AnnotateError):
+        an.blend_junctions(V, np.array([[0, 0, 1]], dtype=np.int32), parts, 0.1, 1)
+
+
+def test_radius_from_alpha_is_half_the_local_width():
+    alpha = np.zeros((100, 200), dtype=np.float32)
+    alpha[40:60, 20:180] = 1.0  # a bar 20 px thick
+    r = an.radius_from_alpha(stroke((30, 50), (170, 50)), alpha)
+    assert r == pytest.approx(10.0, abs=0.5)
+    assert an.radius_from_alpha(stroke((30, 90), (170, 90)), alpha) is None  # off the shape
+    with pytest.raises(ValueError):
+        an.radius_from_alpha(stroke((30, 50), (170, 50)), alpha.astype(np.float64))

@@ -8,8 +8,9 @@ segment; an ellipsoid one bone along its long axis. A part attached to a
 parent in the connection walk (ModelResult.joints) starts its chain at the
 joint, and its first bone is parented to the parent part's bone nearest
 that joint, so the bones are joined at the connections. The part meshes
-stay separate objects, parented to the armature with Blender's automatic
-(bone heat) weights. Symmetry is stored: the armature object's
+stay separate objects, parented to the armature, each weighted to the bones
+of its own chain by distance (``bind``; the one surface, if the model has
+one, to all bones). Symmetry is stored: the armature object's
 ``depict_mirror_planes`` holds each mirror plane (world point, normal: 6 floats),
 and every bone of a mirrored copy carries ``depict_mirror_of``, the name of
 the bone it mirrors.
@@ -59,8 +60,53 @@ def nearest_segment(C, p):
     return int(np.argmin(d))
 
 
+WEIGHT_POWER = 4  # bone weight ~ distance^-4: the nearest bone dominates, neighbours blend near a joint
+WEIGHT_LEVELS = 20  # weights are set in steps of 1/20 (one vertex_groups.add call per bone and step)
+
+
+def bone_weights(V, chains):
+    """(n, bones) weights of the points V (n, 3) for the bones of the chains (each (k + 1, 3)), by distance
+    to each bone's segment; rows sum to 1."""
+    A = np.vstack([C[:-1] for C in chains])
+    B = np.vstack([C[1:] for C in chains])
+    AB = B - A
+    t = np.clip(np.einsum("nbj,bj->nb", V[:, None, :] - A[None], AB) / np.maximum(np.einsum("bj,bj->b", AB, AB),
+                                                                                    1e-300), 0.0, 1.0)
+    d = np.linalg.norm(A[None] + t[..., None] * AB[None] - V[:, None, :], axis=2)
+    w = 1.0 / np.maximum(d, 1e-9) ** WEIGHT_POWER
+    return w / w.sum(axis=1, keepdims=True)
+
+
+def bind(obj, armature, chains, names):
+    """Parent obj to the armature with an Armature modifier and vertex groups weighted by bone_weights
+    (the parts are separate meshes, so a part follows its own chain; Blender's bone heat took seconds
+    on a 20k-vertex model)."""
+    co = np.empty(len(obj.data.vertices) * 3)
+    obj.data.vertices.foreach_get("co", co)
+    M = np.array(obj.matrix_world, dtype=np.float64)
+    V = co.reshape(-1, 3) @ M[:3, :3].T + M[:3, 3]
+    rows = 20000  # bounded temporaries for a large surface
+    W = np.vstack([np.round(bone_weights(V[i:i + rows], chains) * WEIGHT_LEVELS).astype(np.int64)
+                   for i in range(0, max(len(V), 1), rows)])
+    W[np.arange(len(W)), np.argmax(W, axis=1)] += W.sum(axis=1) == 0  # every vertex keeps a weight
+    obj.vertex_groups.clear()
+    for b, name in enumerate(n for part in names for n in part):
+        group = obj.vertex_groups.new(name=name)
+        for level in np.unique(W[:, b]):
+            if level > 0:
+                group.add(np.flatnonzero(W[:, b] == level).tolist(), float(level) / WEIGHT_LEVELS, 'REPLACE')
+    world = obj.matrix_world.copy()
+    obj.parent = armature
+    obj.matrix_parent_inverse = armature.matrix_world.inverted()
+    obj.matrix_world = world
+    for modifier in [m for m in obj.modifiers if m.type == 'ARMATURE']:
+        obj.modifiers.remove(modifier)
+    modifier = obj.modifiers.new("Armature", 'ARMATURE')
+    modifier.object = armature
+
+
 class DEPICT_OT_make_armature(bpy.types.Operator):
-    """Turn the model's spines into an armature joined at the connections, parent the parts with automatic weights"""
+    """Turn the model's spines into an armature joined at the connections, parent the parts weighted to their bones"""
     bl_idname = "depict.make_armature"
     bl_label = "Make Armature"
     bl_options = {'REGISTER', 'UNDO'}
@@ -132,10 +178,12 @@ class DEPICT_OT_make_armature(bpy.types.Operator):
         obj.show_in_front = True
 
         parts = [objects[key] for key in keys]
-        for part in parts:
-            part.select_set(True)
-        context.view_layer.objects.active = obj
-        bpy.ops.object.parent_set(type='ARMATURE_AUTO')
+        for part, C, part_names in zip(parts, chains, names):
+            bind(part, obj, [C], [part_names])
+        from . import one_surface
+        surface = one_surface.surface_object(scene)
+        if surface is not None:  # the one surface spans every part: weighted to all their bones
+            bind(surface, obj, chains, names)
         bone_count = sum(len(n) for n in names)
         self.report({'INFO'}, f"Armature with {bone_count} bones for {len(parts)} parts")
         return {'FINISHED'}

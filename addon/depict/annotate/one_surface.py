@@ -107,7 +107,7 @@ def make(an, scene):
     V, F = voxel_union(scene, parts, voxel)
     if not len(F):
         raise SurfaceProblem(f"The voxel remesh left nothing: voxel size {voxel:.4g} is larger than the parts")
-    iterations = int(np.clip(round(2.0 * (radius / voxel) ** 2), 1, MAX_ITERATIONS))
+    iterations = int(np.clip(round(2.0 * (radius / voxel) ** 2), 0, MAX_ITERATIONS))
     return an.blend_junctions(V, F, parts, radius, iterations), F
 
 
@@ -195,12 +195,12 @@ class DEPICT_OT_make_surface(bpy.types.Operator):
             self.report({'ERROR'}, "The model has no primitives: add a cylinder or an ellipsoid first")
             return {'CANCELLED'}
         before = (s.blend_radius, s.voxel_size)
-        s.blend_radius, s.voxel_size = self.blend_radius, self.voxel_size
+        s["blend_radius"], s["voxel_size"] = self.blend_radius, self.voxel_size  # (no update: made below)
         try:
             model.rebuild(core.annotate, scene, surface=False)
             note = update(core.annotate, scene, create=True)
         except ValueError as error:
-            s.blend_radius, s.voxel_size = before
+            s["blend_radius"], s["voxel_size"] = before
             self.report({'ERROR'}, explain(error))
             return {'CANCELLED'}
         obj = surface_object(scene)

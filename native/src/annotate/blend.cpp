@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <limits>
+#include <utility>
+
+#include <Eigen/Geometry>
 
 #include "common.h"
 #include "depict/geometry/bvh.h"
