@@ -158,7 +158,7 @@ def test_non_manifold_mesh_is_refused(addon):
     obj = mesh_from_pydata("Fan", V, [(0, 1, 2), (1, 0, 3), (0, 1, 4)])
     setup_camera()
     before = snapshot(obj.data)
-    with pytest.raises(RuntimeError, match="cannot be edited"):
+    with pytest.raises(RuntimeError, match="No shading strokes here: Edge 1 .* is shared by 3 faces"):
         stroke([(0.45, 0.55), (0.65, 0.55)])
     assert_unchanged(before, snapshot(obj.data))
 
