@@ -41,6 +41,12 @@ def test_tools_and_settings_are_registered(addon):
     assert {idname for idname in TOOLS if tools[idname].draw_cursor is not None} == BRUSH_TOOLS
     settings = bpy.context.scene.depict_texture_tools
     assert settings.glue_radius > 0 and settings.blend_radius > 0 and 0 < settings.blend_flow <= 1
+    assert settings.blend_auto_radius and settings.place_method == 'DRAG'
+    assert tuple(settings.place_point_1) == (0.0, 0.5) and tuple(settings.place_point_2) == (1.0, 0.5)
+    # A typed radius is the user's: Auto Radius goes off.
+    settings.blend_radius = 30.0
+    assert not settings.blend_auto_radius
+    settings.blend_auto_radius = True
 
 
 def test_poll_needs_a_mesh_with_a_texture(addon, tmp_path):
