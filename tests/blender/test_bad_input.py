@@ -250,3 +250,16 @@ def test_mirrored_object_takes_shading_strokes(addon):
     # World x = 0.1 is local x = -0.1: the displacement is centred there.
     centre = float(np.sum(before[:, 0] * moved) / moved.sum())
     assert centre == pytest.approx(-0.1, abs=0.05)
+
+
+def test_bake_refuses_a_mesh_that_became_non_finite(addon, tmp_path):
+    from test_texture_support import curved_grid, point_above
+    obj = curved_grid(8)
+    face, bary = point_above(obj, 0.0, 0.0)
+    picture = write_image(tmp_path / "picture.png", 32, 32)
+    assert bpy.ops.depict.add_texture(filepath=str(picture), face=face, barycentric=bary, height=0.8) == {'FINISHED'}
+    obj.data.vertices[3].co = (0.0, float("nan"), 0.0)
+    images = set(bpy.data.images.keys())
+    refused(lambda: bpy.ops.depict.bake_textures(resolution=32, margin=1), obj,
+            r"Vertex 3 of 'Curved' has a coordinate that is not a number")
+    assert set(bpy.data.images.keys()) == images

@@ -118,3 +118,34 @@ def test_free_boundary_parameterization_accepts_the_loop_from_any_start():
     loop = patch.boundary.tolist()
     uv = tx.free_boundary_parameterization(patch.V, patch.F, loop[5:] + loop[:5])
     assert np.isfinite(uv).all() and tx.count_flipped_triangles(patch.F, uv) == 0
+
+
+# A polygon with collinear corners (Dissolve Faces leaves them) was
+# triangulated with zero-area triangles that validate_mesh refused as
+# "face N is degenerate"; triangulate_polygons clips it without them.
+def test_triangulate_polygons_clips_collinear_corners_without_zero_area():
+    xs = np.arange(5.0)
+    outline = ([(x, 0.0) for x in xs] + [(4.0, 0.5)] + [(x, 1.0) for x in xs[::-1]] + [(0.0, 0.5)])
+    V = np.array([(x, y, 0.0) for x, y in outline])
+    corners = np.arange(len(V), dtype=np.int32)
+    T = dn.triangulate_polygons(V, corners, np.array([len(V)], np.int32))
+    assert T.shape == (len(V) - 2, 3) and T.dtype == np.int32
+    cross = np.cross(V[T[:, 1]] - V[T[:, 0]], V[T[:, 2]] - V[T[:, 0]])
+    assert np.all(cross[:, 2] > 0.0) and cross[:, 2].sum() / 2 == pytest.approx(4.0, rel=1e-12)
+    dn.validate_mesh(V, T)
+
+
+def test_triangulate_polygons_refuses_bad_input():
+    V = np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]])
+    corners = np.arange(4, dtype=np.int32)
+    with pytest.raises(ValueError, match="polygon 0 has 2 corners"):
+        dn.triangulate_polygons(V, corners[:2], np.array([2], np.int32))
+    with pytest.raises(ValueError, match="add up to 3 corners, but 4"):
+        dn.triangulate_polygons(V, corners, np.array([3], np.int32))
+    with pytest.raises(dn.MeshError, match="references vertex 9"):
+        dn.triangulate_polygons(V, np.array([0, 1, 9, 3], np.int32), np.array([4], np.int32))
+    V[2, 0] = np.inf
+    with pytest.raises(dn.MeshError, match="vertex 2 has a non-finite coordinate"):
+        dn.triangulate_polygons(V, corners, np.array([4], np.int32))
+    with pytest.raises(ValueError, match="corners must be a C-contiguous int32"):
+        dn.triangulate_polygons(V, corners.astype(np.int64), np.array([4], np.int32))
