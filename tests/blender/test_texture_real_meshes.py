@@ -197,3 +197,21 @@ def test_default_point_is_the_visible_surface_nearest_the_view_centre(addon, tmp
     middle = live.patch_vertices[np.argmin(np.linalg.norm(uv - 0.5, axis=1))]
     shown_at = picking.project(obj, region, rv3d, geo.V[middle][None, :])[0]
     assert abs(float(np.linalg.norm(shown_at - centre)) - nearest) < 15.0
+
+
+def test_a_radius_ring_over_a_pin_says_so(addon, human):
+    """The radius widget's ring is glue too: a pin whose triangle it covers is absorbed, and reported."""
+    session, _ = texture_api(addon)
+    obj, centre = human
+    live = session.get_session(obj)
+    pin = live.add_pin(centre)
+    geo = live.geometry
+    at = geo.positions([centre])[0]
+    ring_radius = 4.0 * float(np.linalg.norm(geo.V[geo.F[centre.face]] - at, axis=1).max())
+    grab = session.surface_point_near(obj, at + (ring_radius, 0.0, 0.0))
+    absorbed = []
+    handle = live.begin_live_constraint(grab, ring_faces=live.ring_faces_scene(grab, float(np.linalg.norm(
+        geo.positions([grab])[0] - at))), absorbed_pins=absorbed)
+    assert centre.face in live.glued_faces()
+    assert [p.uid for p in absorbed] == [pin.uid] and not live.pins
+    live.cancel_live_constraint(handle)

@@ -556,13 +556,14 @@ class LiveSession:
                                         "its unit to Scene for scripts")
         return self.radius_ring(point, layer.radius, view, centre)
 
-    def begin_live_constraint(self, point, ring_faces=None):
+    def begin_live_constraint(self, point, ring_faces=None, absorbed_pins=None):
         """Grab the texture at ``point`` (a live constraint that moves nothing
-        yet); with ``ring_faces`` its influence stops at that glued ring.
+        yet); with ``ring_faces`` its influence stops at that glued ring
+        (pins the ring absorbs go to ``absorbed_pins``, as for glue_faces).
         Returns the constraint id for move_live_constraint."""
         ring = 0
         if ring_faces is not None and len(ring_faces):
-            ring = self.glue_faces(ring_faces, kind='RING')
+            ring = self.glue_faces(ring_faces, kind='RING', absorbed_pins=absorbed_pins)
         try:
             cid = self.native.add_constraint(point.face, point.weights)
         except Exception:
@@ -614,12 +615,13 @@ class LiveSession:
             raise TextureOperationError(f"{handle} is not a live constraint of texture '{self.name}'")
         return live
 
-    def add_pin(self, point, texture_point=None, ring_faces=None):
+    def add_pin(self, point, texture_point=None, ring_faces=None, absorbed_pins=None):
         """A pushpin at ``point`` holding ``texture_point`` (UV; default: the
-        UV there now, which moves nothing). Returns the Pin."""
+        UV there now, which moves nothing); ``ring_faces`` and
+        ``absorbed_pins`` as for begin_live_constraint. Returns the Pin."""
         ring = 0
         if ring_faces is not None and len(ring_faces):
-            ring = self.glue_faces(ring_faces, kind='RING')
+            ring = self.glue_faces(ring_faces, kind='RING', absorbed_pins=absorbed_pins)
         tx = self.core.texture
         target = None if texture_point is None else self._to_x(texture_point)[0]
         try:

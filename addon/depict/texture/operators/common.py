@@ -166,6 +166,12 @@ class TextureOperator:
             self.report({'INFO'}, message)
         return {'FINISHED'}
 
+    def _warn_absorbed(self, pins):
+        """Report the pins a glue (a stroke or a radius ring) absorbed, if any."""
+        warning = session.absorbed_warning(pins)
+        if warning:
+            self.report({'WARNING'}, warning)
+
     def _fail(self, obj, message):
         for layer in obj.data.depict_texture.layers:
             session.drop_session(obj, layer)

@@ -26,10 +26,13 @@ class DEPICT_OT_drag_texture(TextureOperator, PointProperties, TargetPointProper
                                   "start point")
             end = surface_point(context, live.geometry, obj, self.face_to, self.barycentric_to, self.location_to,
                                 "destination")
-            handle = live.begin_live_constraint(start, ring_faces=live.layer_radius_ring(start, find_view(context)))
+            absorbed = []
+            handle = live.begin_live_constraint(start, ring_faces=live.layer_radius_ring(start, find_view(context)),
+                                                absorbed_pins=absorbed)
             live.move_live_constraint(handle, end)
             pin = live.release_to_pin(handle)
             live.commit()
+            self._warn_absorbed(absorbed)
             layer.active_pin = len(layer.pins) - 1
             u, v = pin.texture_point
             return f"Texture point ({u:.4f}, {v:.4f}) pinned at triangle {pin.point.face}"
@@ -53,8 +56,11 @@ class DEPICT_OT_add_pin(TextureOperator, PointProperties, bpy.types.Operator):
             live = session.get_session(obj, layer, core)
             point = surface_point(context, live.geometry, obj, self.face, self.barycentric, self.location)
             ring = live.layer_radius_ring(point, find_view(context)) if self.use_texture_point else None
-            pin = live.add_pin(point, self.texture_point if self.use_texture_point else None, ring_faces=ring)
+            absorbed = []
+            pin = live.add_pin(point, self.texture_point if self.use_texture_point else None, ring_faces=ring,
+                               absorbed_pins=absorbed)
             live.commit()
+            self._warn_absorbed(absorbed)
             layer.active_pin = len(layer.pins) - 1
             return f"Pin {len(layer.pins)} holds texture point ({pin.texture_point[0]:.4f}, {pin.texture_point[1]:.4f})"
         return self.run(context, body)

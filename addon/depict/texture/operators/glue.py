@@ -39,9 +39,7 @@ class DEPICT_OT_glue_texture(TextureOperator, bpy.types.Operator):
             absorbed = []
             uid = live.glue_stroke(points, self.radius, absorbed_pins=absorbed)
             live.commit()
-            warning = session.absorbed_warning(absorbed)
-            if warning:
-                self.report({'WARNING'}, warning)
+            self._warn_absorbed(absorbed)
             layer.active_glue = len(layer.glues) - 1
             faces = next(g.faces for g in live.glues if g.uid == uid)
             return f"{faces.size} triangles glued"

@@ -495,7 +495,11 @@ class DEPICT_OT_texture_deform(TextureModal, bpy.types.Operator):
             self.report({'WARNING'}, "Deform Texture: press on the texture (nothing of it is under the cursor)")
             return {'CANCELLED'} if getattr(self, "_handler", None) is None else self._end(context, commit=False)
         ring = s.layer_radius_ring(point, (self._region, self._rv3d), centre=self._cursor)
-        self._handle_id = s.begin_live_constraint(point, ring_faces=ring)
+        absorbed = []
+        self._handle_id = s.begin_live_constraint(point, ring_faces=ring, absorbed_pins=absorbed)
+        warning = ts.absorbed_warning(absorbed)
+        if warning:
+            self.report({'WARNING'}, f"Deform Texture: the radius widget's ring glued over a pin: {warning}")
         self._live_xy = self._cursor
         return None
 
