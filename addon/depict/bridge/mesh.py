@@ -135,14 +135,14 @@ def _reclip_degenerate_polygons(mesh, arrays):
     core = native.load()
     if core is None or not hasattr(core, "triangulate_polygons") or arrays.F.shape[0] == 0:
         return
-    bad = _triangles.degenerate_triangles(arrays.V, arrays.F)
-    if not bad.any():
-        return
     starts, totals = polygon_loops(mesh)
-    chosen = np.unique(arrays.triangle_polygons[bad])
-    chosen = chosen[totals[chosen] > 3]  # a degenerate triangle polygon stays one: validation names it
-    if chosen.size == 0:
+    # Only a polygon of 4 or more corners can be clipped otherwise: a triangle
+    # of no area stays one, and validation names it.
+    of_ngons = np.flatnonzero(totals[arrays.triangle_polygons] > 3)
+    bad = of_ngons[_triangles.degenerate_triangles(arrays.V, arrays.F[of_ngons])]
+    if bad.size == 0:
         return
+    chosen = np.unique(arrays.triangle_polygons[bad])
     corner_loops, sizes = _triangles.polygon_corners(starts, totals, chosen)
     loop_vertex = loop_vertices(mesh)
     try:

@@ -29,6 +29,7 @@ from mathutils import Matrix, Vector
 
 from .. import native
 from ..bridge import mesh as bridge_mesh
+from ..bridge import validation
 
 PROBE_COLLECTION = "Depict Probes"
 
@@ -126,7 +127,10 @@ def build_target(core, obj, depsgraph):
     # Normals transform with the inverse transpose.
     N = corner_normals @ np.linalg.inv(M[:3, :3])
     N /= np.maximum(np.linalg.norm(N, axis=2, keepdims=True), 1e-30)
-    return ProbeTarget(core, np.ascontiguousarray(V), tri.F, N, tri.triangle_polygons)
+    try:
+        return ProbeTarget(core, np.ascontiguousarray(V), tri.F, N, tri.triangle_polygons)
+    except core.MeshError as error:  # in Blender's terms; modifiers renumber, so then without edge indices
+        raise validation.MeshProblem(validation.describe(error, None if obj.modifiers else obj.data, tri)) from None
 
 
 def _orientation(normal):
