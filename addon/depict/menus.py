@@ -46,6 +46,8 @@ class DEPICT_MT_annotate(bpy.types.Menu):
         layout.separator()
         _entry(layout, "depict.rebuild_model", icon='FILE_REFRESH')
         _entry(layout, "depict.make_armature", icon='ARMATURE_DATA')
+        _entry(layout, "depict.make_surface", icon='MOD_REMESH')
+        _entry(layout, "depict.remove_surface", icon='X')
         _entry(layout, "depict.project_drawing", icon='BRUSH_DATA')
         layout.operator_menu_enum("depict.annotate_selected", "kind", text="Annotate Selected Parts")
         layout.menu(DEPICT_MT_annotations.bl_idname)

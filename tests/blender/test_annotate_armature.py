@@ -32,7 +32,7 @@ def test_one_bone_per_spine_segment_joined_at_connections(addon, rigged):
     objects = model_module(addon).part_objects(bpy.context.scene)
     bones = arm.data.bones
     expected = sum(BONES_PER_SPINE if len(p.spine) > 2 else 1 for p in result.parts)
-    assert len(bones) == expected == 2 * BONES_PER_SPINE + 6  # two arms, six ellipsoid parts
+    assert len(bones) == expected == 2 * BONES_PER_SPINE + 18  # two arms, eighteen ellipsoid parts
     owner = {}
     for i, p in enumerate(result.parts):
         name = objects[f"{p.primitive}:{p.mirror}"].name
@@ -60,7 +60,7 @@ def test_one_bone_per_spine_segment_joined_at_connections(addon, rigged):
 def test_parts_stay_segmented_with_automatic_weights(addon, rigged):
     arm, result = rigged
     parts = [o for o in settings().collection.objects if o.type == 'MESH']
-    assert len(parts) == len(result.parts) == 8
+    assert len(parts) == len(result.parts) == 20  # 12 primitives, 8 mirrored copies
     for obj in parts:
         assert obj.parent == arm and obj.parent_type == 'OBJECT'
         assert any(m.type == 'ARMATURE' and m.object == arm for m in obj.modifiers)
@@ -71,14 +71,14 @@ def test_parts_stay_segmented_with_automatic_weights(addon, rigged):
 def test_symmetry_is_stored(addon, rigged):
     arm, result = rigged
     planes = np.array(arm["depict_mirror_planes"]).reshape(-1, 6)
-    assert len(planes) == 3  # ear, arm, foot
+    assert len(planes) == 4  # eye, ear, arm, foot
     model = model_module(addon)
     for plane, native in zip(planes, result.mirror_planes):  # the native planes, in the world
         point = model.to_world(bpy.context.scene, native.point)[0]
         normal = model.FRAME_ROTATION @ np.asarray(native.normal)
         np.testing.assert_allclose(plane, [*point, *normal], atol=1e-12)
     mirrored = [b for b in arm.data.bones if "depict_mirror_of" in b]
-    assert len(mirrored) == BONES_PER_SPINE + 2
+    assert len(mirrored) == BONES_PER_SPINE + 7  # the arm's chain; eye, ear, foot with its pad and three toes
     for b in mirrored:
         assert b["depict_mirror_of"] in arm.data.bones
 

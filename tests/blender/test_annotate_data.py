@@ -70,9 +70,11 @@ def test_json_round_trip_is_exact(addon, tmp_path):
 def test_sample_drawing_loads_and_builds(addon):
     assert bpy.ops.depict.load_annotations(filepath=str(SAMPLE)) == {'FINISHED'}
     s = settings()
-    assert [p.name for p in s.primitives] == ["body", "head", "ear", "arm", "foot"]
+    assert [p.name for p in s.primitives] == ["body", "head", "ear", "arm", "foot", "muzzle", "nose", "eye",
+                                              "paw pad", "toe pad", "toe pad", "toe pad"]
     assert all(a.status == "" for a in s.annotations)
-    assert len([o for o in s.collection.objects if o.type == 'MESH']) == 8  # 5 primitives + 3 mirrored copies
+    # 12 primitives + 8 mirrored copies (eye, ear, arm; the foot with its pad and toes)
+    assert len([o for o in s.collection.objects if o.type == 'MESH']) == 20
     assert s.image is not None and tuple(s.image.size) == (377, 432)
     underlay = s.underlay
     assert underlay.type == 'EMPTY' and underlay.empty_display_type == 'IMAGE' and underlay.data == s.image
@@ -242,7 +244,7 @@ def test_annotate_selected_parts(addon):
     bpy.context.view_layer.objects.active = objs[1]
     assert bpy.ops.depict.annotate_selected(kind='MIRROR') == {'FINISHED'}
     a = model_module(addon).annotation_dict(settings().annotations[-1])
-    assert a == {"type": "mirror", "sheet_owner": 1, "primitive": 2}
+    assert a == {"type": "mirror", "sheet_owner": 1, "primitive": 2, "with_attached": True}
     assert len([o for o in settings().collection.objects if o["depict_mirror"] == 0]) == 1
     objs[3].select_set(True)
     assert bpy.ops.depict.annotate_selected(kind='SAME_TILT', t=1.0) == {'FINISHED'}
@@ -284,9 +286,9 @@ def test_overlay_draws_handles_and_textbook_marks(addon):
                                      [model.annotation_dict(a) for a in s.annotations])
 
     g = overlay()
-    # 2 cylinders x (2 scale sides x 2 + 2 tilt + 1 director + 2 caps) + the ellipsoid's 2, 6 vertices a square
+    # 2 cylinders x (2 scale sides x 2 + 2 tilt + 1 director + 2 caps) + the ellipsoid's 4 (centre, tilt, two axes), 6 vertices a square
     handle_squares = sum(len(tris) for key, (_lines, tris) in g.items() if key.isupper()) // 6
-    assert handle_squares == 2 * 9 + 2
+    assert handle_squares == 2 * 9 + 4
     connection_markers = len(g["annotation"][1]) // 6
     assert connection_markers == 2 and len(g["annotation"][0]) == 0
     assert bpy.ops.depict.add_annotation(kind='SAME_LENGTH', refs=refs_arg([2, 3])) == {'FINISHED'}

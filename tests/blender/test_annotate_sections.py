@@ -158,7 +158,8 @@ def test_overlay_solves_each_primitive_once(addon):
     primitives = [model.primitive_dict(p) for p in settings().primitives]
     geometry = tool.overlay_geometry(Counting(), primitives, 0.01)
     assert sorted(calls) == ["solve_cylinder", "solve_cylinder", "solve_ellipsoid"]
-    assert sum(len(tris) for key, (_l, tris) in geometry.items() if key.isupper()) // 6 == 2 * 9 + 2
+    # two cylinders' 9 handles, the ellipsoid's centre, tilt and two axes
+    assert sum(len(tris) for key, (_l, tris) in geometry.items() if key.isupper()) // 6 == 2 * 9 + 4
 
 
 def test_panel_and_context_menu_reach_every_section_edit(addon):

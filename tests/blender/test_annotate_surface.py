@@ -80,7 +80,7 @@ def test_the_blend_radius_rounds_only_the_junctions(addon):
 def test_the_surface_follows_a_rebuild_and_exports_closed(addon, tmp_path, monkeypatch):
     scene, parts = load_teddy()
     before = arrays(make().data)[0]
-    centre = addon.annotate.model.pixels_to_drawing(scene, [(184, 100)])[0]
+    centre = addon.annotate.model.pixels_to_drawing(scene, [(184, 112)])[0]
     assert bpy.ops.depict.drag_handle(primitive_id=2, handle='MOVE', target=tuple(centre)) == {'FINISHED'}
     after = arrays(scene.depict_annotate.surface.data)[0]
     assert after.shape != before.shape or not np.allclose(after, before)  # made again from the moved head

@@ -61,7 +61,7 @@ def test_the_camera_underlay_and_front_view_show_the_drawing(addon):
     corner = underlay.matrix_world @ Vector((-0.5 * underlay.empty_display_size, -0.5 * underlay.empty_display_size, 0))
     width = max(s.width, s.height) * model.double(s, "pixel_size")
     assert tuple(corner) == pytest.approx((-width / 2, 0.0, model.lift(scene) - width / 2), abs=1e-6)
-    assert underlay.matrix_world.to_3x3() @ Vector((0.0, 0.0, 1.0)) == pytest.approx(Vector((0.0, -1.0, 0.0)))
+    assert tuple(underlay.matrix_world.to_3x3() @ Vector((0.0, 0.0, 1.0))) == pytest.approx((0.0, -1.0, 0.0), abs=1e-6)
 
 
 def test_the_armature_follows(addon):

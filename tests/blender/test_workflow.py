@@ -113,7 +113,7 @@ def test_export_model_writes_one_baked_mesh_and_leaves_the_scene_as_it_was(addon
     length, kind = struct.unpack_from("<I4s", data, 12)
     gltf = json.loads(data[20:20 + length])
     assert len(gltf["meshes"]) == 1 and len(gltf["materials"]) == 1 and len(gltf["images"]) == 1
-    assert len(gltf["skins"]) == 1 and len(gltf["skins"][0]["joints"]) == 12
+    assert len(gltf["skins"]) == 1 and len(gltf["skins"][0]["joints"]) == 24
     # The joined mesh has every part's triangles, the stroked head's refinement included.
     for obj in parts.values():
         obj.data.calc_loop_triangles()

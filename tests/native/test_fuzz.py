@@ -931,6 +931,21 @@ def test_annotate(name, data):
         assert_finite(call(builder.build, args[0]), "ModelBuilder.build")
 
 
+@covers("annotate.junction_weights", "annotate.blend_junctions", "annotate.radius_from_alpha")
+@fuzz(200)
+@given(mesh_arrays(), mesh_arrays(), points2(), moderate_or_special, st.sampled_from([0, 1, 3, -1, 20000]), st.data())
+def test_annotate_blend(part, other, stroke, radius, iterations, data):
+    V, F = part
+    parts = [part, other][:data.draw(st.integers(0, 2))]
+    w = call(an.junction_weights, V, parts, radius)
+    assert w is RAISED or bool(np.all((w >= 0.0) & (w <= 1.0)))
+    assert_finite(call(an.blend_junctions, V, F, parts, radius, iterations), "blend_junctions")
+    alpha = data.draw(st.sampled_from([np.zeros((0, 0), np.float32), np.ones((8, 8), np.float32),
+                                       np.full((4, 9), np.nan, np.float32), np.ones((3, 3))]))
+    assert_finite(call(an.radius_from_alpha, stroke, alpha, data.draw(moderate_or_special),
+                       data.draw(_scalar("count"))), "radius_from_alpha")
+
+
 # ---- touch
 
 DEVICE = {"slots": 4, "x": (0, 1000), "y": (0, 800), "pressure": (0, 255)}

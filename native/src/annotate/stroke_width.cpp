@@ -15,12 +15,15 @@ std::optional<double> radius_from_alpha(const Points2& stroke, const AlphaImage&
                                         int samples) {
   if (!stroke.allFinite()) invalid("radius_from_alpha: non-finite stroke point");
   if (alpha.rows() == 0 || alpha.cols() == 0) invalid("radius_from_alpha: the image is empty");
-  if (samples < 1) invalid("radius_from_alpha: samples must be >= 1, got " + std::to_string(samples));
+  if (samples < 1 || samples > 4096) {
+    invalid("radius_from_alpha: samples must be in [1, 4096], got " + std::to_string(samples));
+  }
   if (!(threshold > 0.0 && threshold <= 1.0)) {
     invalid("radius_from_alpha: the threshold must be in (0, 1], got " + std::to_string(threshold));
   }
+  if (stroke.rows() < 2) invalid("radius_from_alpha: the stroke needs 2 distinct points");
   const double length = polyline_length(stroke);
-  if (stroke.rows() < 2 || !(length > 0.0)) invalid("radius_from_alpha: the stroke needs 2 distinct points");
+  if (!(length > 0.0) || !std::isfinite(length)) invalid("radius_from_alpha: the stroke needs 2 distinct points");
   const Eigen::Index width = alpha.cols(), height = alpha.rows();
   auto opaque = [&](const Eigen::Vector2d& p) {
     const double x = std::floor(p.x()), y = std::floor(p.y());

@@ -19,7 +19,7 @@ using AlphaImage = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::R
 // than half the samples lie on opaque pixels (the stroke is not drawn over
 // a shape, or the image has no transparency there). Throws
 // AnnotateError(kInvalidArgument) for a stroke of fewer than 2 distinct
-// points, a non-finite point, an empty image, samples < 1 or a threshold
+// points, a non-finite point, an empty image, samples outside [1, 4096] or a threshold
 // outside (0, 1].
 std::optional<double> radius_from_alpha(const Points2& stroke, const AlphaImage& alpha, double threshold = 0.5,
                                         int samples = 16);
