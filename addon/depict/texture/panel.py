@@ -81,8 +81,8 @@ def draw(layout, context):
                  icon='MOD_SOFT' if layer.metric == 'TEXTURE' else 'MOD_PHYSICS')
     column.label(text=f"UV map: {layer.uv_map}", icon='GROUP_UVS')
     if layer.flipped_triangles:
-        column.label(text=f"{_count(layer.flipped_triangles, 'flipped triangle')} (folds, drawn in the "
-                          "viewport while a texture tool is active)", icon='ERROR')
+        # The texture tools tint them in the viewport.
+        column.label(text=f"{_count(layer.flipped_triangles, 'flipped triangle')} (folds)", icon='ERROR')
     else:
         column.label(text="No flipped triangles", icon='CHECKMARK')
     box.operator("depict.make_plastic", icon='MOD_SOFT')
