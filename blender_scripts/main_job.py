@@ -262,7 +262,7 @@ def render_views(progress, scene, output, samples, resolution, docs=None):
     paths = []
     for view in ("front", "three-quarter", "side"):
         camera = annotate_drawing.add_view_camera(scene, extent, view)
-        frame_closer(camera, 0.6)
+        frame_closer(camera, 0.75)
         scene.camera = camera
         name = "drawing" if view == "front" else view.replace("-", "_")
         path = output / f"{STEM}_{name}.png"

@@ -132,7 +132,9 @@ def test_the_one_surface_takes_the_drawing_too(addon, tmp_path):
     assert [layer.uv_map for layer in surface.data.depict_texture.layers] == list(colours(addon).PROJECTED_UV_MAPS)
     w, h = scene.depict_annotate.width, scene.depict_annotate.height
     render = render_unlit(scene, drawing_camera(scene, addon), tmp_path / "surface.png", w, h)
-    assert mean_delta_e(addon, scene, render) < 10.0
+    delta = mean_delta_e(addon, scene, render)
+    print(f"rubber duck, one surface: mean ΔE from the drawing's view: {delta:.2f} inside the silhouette")
+    assert delta < 10.0
 
 
 def synthetic_drawing(path):
