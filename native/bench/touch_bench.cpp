@@ -105,20 +105,6 @@ void BM_TouchSlotStateMachine(benchmark::State& state) {
 }
 BENCHMARK(BM_TouchSlotStateMachine)->Arg(1)->Arg(2)->Arg(10);
 
-std::vector<unsigned char> encode(const std::vector<InputEvent>& events) {
-  std::vector<unsigned char> bytes(events.size() * sizeof(input_event));
-  for (std::size_t i = 0; i < events.size(); ++i) {
-    input_event ev{};
-    ev.input_event_sec = static_cast<decltype(ev.input_event_sec)>(events[i].time_us / 1000000);
-    ev.input_event_usec = static_cast<decltype(ev.input_event_usec)>(events[i].time_us % 1000000);
-    ev.type = events[i].type;
-    ev.code = events[i].code;
-    ev.value = events[i].value;
-    std::memcpy(bytes.data() + i * sizeof ev, &ev, sizeof ev);
-  }
-  return bytes;
-}
-
 // One frame's trip: the consumer gets it, latency = now - frame time
 // (the frame carries the time stamped just before the write).
 template <typename Write>
@@ -156,13 +142,13 @@ void BM_TouchReaderPipeLatency(benchmark::State& state) {
                      testing::info_of(testing::kTouchscreen));
   ::close(fds[0]);
   reader.start();
-  const auto down = encode(down_frame(2, now_us()));
+  const auto down = encode_kernel_events(down_frame(2, now_us()));
   if (::write(fds[1], down.data(), down.size()) != static_cast<ssize_t>(down.size())) {
     state.SkipWithError("write failed");
   }
   while (reader.poll_frames().empty()) reader.wait_for_frames(std::chrono::milliseconds(10));
   measure_trips(state, reader, block, [&](int step, std::int64_t t_us) {
-    const auto bytes = encode(move_frame(2, step, t_us));
+    const auto bytes = encode_kernel_events(move_frame(2, step, t_us));
     [[maybe_unused]] const ssize_t n = ::write(fds[1], bytes.data(), bytes.size());
   });
   reader.stop();

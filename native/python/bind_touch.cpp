@@ -267,19 +267,10 @@ InputEvent parse_event(const py::handle& h) {
 }
 
 py::bytes encode_events(const py::iterable& events) {
-  std::string bytes;
-  for (const py::handle& h : events) {
-    const InputEvent e = parse_event(h);
-    input_event ev{};
-    const std::int64_t sec = e.time_us >= 0 ? e.time_us / 1000000 : -((-e.time_us + 999999) / 1000000);
-    ev.input_event_sec = static_cast<decltype(ev.input_event_sec)>(sec);
-    ev.input_event_usec = static_cast<decltype(ev.input_event_usec)>(e.time_us - sec * 1000000);
-    ev.type = e.type;
-    ev.code = e.code;
-    ev.value = e.value;
-    bytes.append(reinterpret_cast<const char*>(&ev), sizeof ev);
-  }
-  return py::bytes(bytes);
+  std::vector<InputEvent> parsed;
+  for (const py::handle& h : events) parsed.push_back(parse_event(h));
+  const std::vector<unsigned char> bytes = encode_kernel_events(parsed);
+  return py::bytes(reinterpret_cast<const char*>(bytes.data()), bytes.size());
 }
 
 std::pair<double, double> as_pair(const Point2& p) { return {p.x, p.y}; }

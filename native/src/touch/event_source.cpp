@@ -39,6 +39,22 @@ bool is_disconnection(int err) { return err == ENODEV; }
 
 }  // namespace
 
+std::vector<unsigned char> encode_kernel_events(const std::vector<InputEvent>& events) {
+  std::vector<unsigned char> bytes(events.size() * sizeof(input_event));
+  for (std::size_t i = 0; i < events.size(); ++i) {
+    const std::int64_t t = events[i].time_us;
+    const std::int64_t sec = t >= 0 ? t / 1000000 : -((-t + 999999) / 1000000);
+    input_event ev{};
+    ev.input_event_sec = static_cast<decltype(ev.input_event_sec)>(sec);
+    ev.input_event_usec = static_cast<decltype(ev.input_event_usec)>(t - sec * 1000000);
+    ev.type = events[i].type;
+    ev.code = events[i].code;
+    ev.value = events[i].value;
+    std::memcpy(bytes.data() + i * sizeof ev, &ev, sizeof ev);
+  }
+  return bytes;
+}
+
 std::vector<SourceEvent> EventSource::initial_state(std::int64_t) const { return {}; }
 
 LibevdevSource::LibevdevSource(int fd, libevdev* dev, TouchDeviceInfo info)

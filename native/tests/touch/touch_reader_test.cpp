@@ -30,20 +30,6 @@ constexpr TouchPhase kDown = TouchPhase::down;
 constexpr TouchPhase kMove = TouchPhase::move;
 constexpr TouchPhase kUp = TouchPhase::up;
 
-std::vector<unsigned char> encode(const std::vector<InputEvent>& events) {
-  std::vector<unsigned char> bytes(events.size() * sizeof(input_event));
-  for (std::size_t i = 0; i < events.size(); ++i) {
-    input_event ev{};
-    ev.input_event_sec = static_cast<decltype(ev.input_event_sec)>(events[i].time_us / 1000000);
-    ev.input_event_usec = static_cast<decltype(ev.input_event_usec)>(events[i].time_us % 1000000);
-    ev.type = events[i].type;
-    ev.code = events[i].code;
-    ev.value = events[i].value;
-    std::memcpy(bytes.data() + i * sizeof ev, &ev, sizeof ev);
-  }
-  return bytes;
-}
-
 class PipeReader : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -62,7 +48,7 @@ class PipeReader : public ::testing::Test {
   void write_bytes(const std::vector<unsigned char>& bytes) {
     ASSERT_EQ(::write(fds_[1], bytes.data(), bytes.size()), static_cast<ssize_t>(bytes.size()));
   }
-  void write_events(const std::vector<InputEvent>& events) { write_bytes(encode(events)); }
+  void write_events(const std::vector<InputEvent>& events) { write_bytes(encode_kernel_events(events)); }
   void close_writer() {
     if (fds_[1] >= 0) ::close(fds_[1]);
     fds_[1] = -1;
@@ -108,7 +94,7 @@ TEST_F(PipeReader, RecordsSplitAcrossWritesAreReassembled) {
   ASSERT_EQ(reader_->start().state, ReaderState::running);
   TouchScript s;
   s.down(0, 1000, 500).frame();
-  const std::vector<unsigned char> bytes = encode(s.events());
+  const std::vector<unsigned char> bytes = encode_kernel_events(s.events());
   const std::size_t cut = sizeof(input_event) + 5;
   write_bytes({bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(cut)});
   std::this_thread::sleep_for(20ms);
@@ -216,6 +202,39 @@ TEST(TouchReader, FileThatIsNotAnInputDeviceIsAnError) {
   EXPECT_EQ(st.state, ReaderState::error);
   EXPECT_NE(st.message.find("not an evdev input device"), std::string::npos) << st.message;
   ::unlink(path);
+}
+
+// encode_kernel_events is the inverse of reading: every field, times before
+// the origin included (seconds rounded down, microseconds in [0, 1e6)).
+TEST(EncodeKernelEvents, RawEventSourceReadsBackWhatWasEncoded) {
+  const std::vector<InputEvent> events = {
+      {0, EV_ABS, ABS_MT_SLOT, 1},
+      {1'500'000, EV_ABS, ABS_MT_POSITION_X, -7},
+      {-1, EV_KEY, BTN_TOUCH, 1},
+      {-2'000'001, EV_SYN, SYN_REPORT, 0},
+  };
+  const std::vector<unsigned char> bytes = encode_kernel_events(events);
+  ASSERT_EQ(bytes.size(), events.size() * sizeof(input_event));
+  input_event last{};
+  std::memcpy(&last, bytes.data() + 3 * sizeof last, sizeof last);
+  EXPECT_EQ(last.input_event_sec, -3);
+  EXPECT_EQ(last.input_event_usec, 999'999);
+
+  int fds[2];
+  ASSERT_EQ(::pipe2(fds, O_CLOEXEC), 0);
+  ASSERT_EQ(::write(fds[1], bytes.data(), bytes.size()), static_cast<ssize_t>(bytes.size()));
+  RawEventSource source(fds[0]);
+  std::vector<SourceEvent> read;
+  EXPECT_EQ(source.read_available(read).outcome, ReadOutcome::ok);
+  ::close(fds[0]);
+  ::close(fds[1]);
+  ASSERT_EQ(read.size(), events.size());
+  for (std::size_t i = 0; i < events.size(); ++i) {
+    EXPECT_EQ(read[i].event.time_us, events[i].time_us) << i;
+    EXPECT_EQ(read[i].event.type, events[i].type) << i;
+    EXPECT_EQ(read[i].event.code, events[i].code) << i;
+    EXPECT_EQ(read[i].event.value, events[i].value) << i;
+  }
 }
 
 }  // namespace

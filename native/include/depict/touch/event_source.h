@@ -87,6 +87,13 @@ class LibevdevSource final : public EventSource {
   TouchDeviceInfo info_;
 };
 
+// The bytes of struct input_event records (the kernel's layout on this
+// machine) for events, as a device node or RawEventSource delivers them:
+// what recorded streams, tests and benchmarks write into a pipe. Times
+// before the origin are split with the seconds rounded down, as the kernel
+// does (usec stays in [0, 1e6)).
+std::vector<unsigned char> encode_kernel_events(const std::vector<InputEvent>& events);
+
 // Raw struct input_event records (the kernel's layout on this machine) from
 // any descriptor. A record split across reads is reassembled. End of stream
 // (read returns 0) counts as a disconnection.
