@@ -122,11 +122,16 @@ def test_the_model_matches_the_drawing_from_its_view(addon, tmp_path, name):
     for obj in parts.values():
         layers = obj.data.depict_texture.layers
         assert [layer.uv_map for layer in layers] == list(colours(addon).PROJECTED_UV_MAPS), obj.name
+    # A second run replaces the first one's layers and images.
+    images = len(bpy.data.images)
+    assert bpy.ops.depict.project_drawing() == {'FINISHED'}
+    assert len(bpy.data.images) == images
+    assert all(len(obj.data.depict_texture.layers) == 2 for obj in parts.values())
 
 
 def test_the_one_surface_takes_the_drawing_too(addon, tmp_path):
     scene, _parts = load(DRAWINGS["rubber_duck"])
-    assert bpy.ops.depict.make_surface() == {'FINISHED'}
+    assert bpy.ops.depict.make_surface(voxel_size=0.04, blend_radius=0.08) == {'FINISHED'}  # coarse: fast
     surface = scene.depict_annotate.surface
     assert bpy.ops.depict.project_drawing() == {'FINISHED'}
     assert [layer.uv_map for layer in surface.data.depict_texture.layers] == list(colours(addon).PROJECTED_UV_MAPS)

@@ -248,9 +248,10 @@ def shown_objects(scene):
 
 def remove_projection(obj):
     """Remove obj's projected layers (and their image when unused)."""
-    settings = obj.data.depict_texture
-    for layer in [layer for layer in settings.layers if layer.uv_map in PROJECTED_UV_MAPS]:
-        texture_session.remove_texture(obj, layer)
+    mesh = obj.data
+    # By uid: removing a layer moves the others in the collection.
+    for uid in [layer.uid for layer in mesh.depict_texture.layers if layer.uv_map in PROJECTED_UV_MAPS]:
+        texture_session.remove_texture(obj, texture_session.layer_by_uid(mesh, uid))
 
 
 def project_drawing(context, parts, outline_width=6):
