@@ -12,7 +12,7 @@
 //
 // Errors: StrokeError (a ValueError) with the C++ message, meant for the
 // user, and a `kind` attribute: "zero_length", "misses_mesh",
-// "crosses_silhouette", "starts_on_highlight", "not_on_highlight",
+// "starts_on_highlight", "not_on_highlight",
 // "mesh_too_coarse", "empty_region", "solver_failure". A non-manifold mesh
 // raises depict_native.MeshError when the ShadingEditor is created.
 // Out-of-range attributes raise ValueError.
@@ -146,7 +146,14 @@ py::dict result_to_dict(const StrokeResult& r) {
   d["rotation_angle"] = angle;
   d["target_normals"] = normals;
   d["rotation_sign"] = r.targets.rotation_sign;
+  // What of the stroke was left out, by arc length along the base curve
+  // as drawn (pixels): see StrokeTargets.
+  d["started_past_highlight"] = r.targets.started_past_highlight;
+  d["started_at"] = r.targets.started_at;
   d["terminated_at_highlight"] = r.targets.terminated_at_highlight;
+  d["terminated_at"] = r.targets.terminated_at;
+  d["clipped_at_silhouette"] = r.targets.clipped_at_silhouette;
+  d["clipped_at"] = r.targets.clipped_at;
   d["refined"] = r.refinement.changed();
   d["max_edge_pixels_before"] = r.refinement.max_edge_pixels_before;
   d["max_edge_pixels_after"] = r.refinement.max_edge_pixels_after;

@@ -77,9 +77,23 @@ class StrokeOutcome:
         text = f"{self.crossings} edges constrained, {self.roi_size} vertices moved"
         if self.refined:
             text += f", refined (+{self.new_vertices} vertices)"
-        if self.terminated_at_highlight:
-            text += ", cut before a highlight"
+        clipped = clip_note(self.result)
+        if clipped:
+            text += ", " + clipped
         return text
+
+
+def clip_note(result):
+    """What of a stroke the solver left out (a darkening stroke stops at a highlight, every
+    stroke at a silhouette), in words; "" if nothing."""
+    notes = []
+    if result.get("started_past_highlight"):
+        notes.append(f"started past a highlight (its first {result['started_at']:.0f} px left out)")
+    if result.get("terminated_at_highlight"):
+        notes.append(f"cut before a highlight {result['terminated_at']:.0f} px from its start")
+    if result.get("clipped_at_silhouette"):
+        notes.append(f"clipped at a silhouette {result['clipped_at']:.0f} px from its start")
+    return ", ".join(notes)
 
 
 def camera(core, params):
@@ -279,8 +293,9 @@ class Session:
         return unmirrored(result) if self.mirrored else result
 
     def preview(self, points):
-        """World positions, the solver's vertex normals and faces of the stroke's result: no
-        refinement, and the ROI cut to PREVIEW_BAND_WIDTHS stroke widths around the stroke."""
+        """World positions, the solver's vertex normals and faces of the stroke's result: refined
+        as the stroke would be on apply, with the ROI cut to PREVIEW_BAND_WIDTHS stroke widths
+        around the stroke."""
         region = self.options.region
         radius = region.radius
         region.radius = min(radius, PREVIEW_BAND_WIDTHS * self.attributes.width)

@@ -214,8 +214,14 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
         session.attributes.width = self._width(context.scene.depict_shading)
         try:
             display.set_preview(context.active_object, *session.preview(np.asarray(self._points)))
-        except engine.ShadingFailure:
+            if getattr(self, "_preview_failed", False):
+                self._preview_failed = False
+                self._hints(context)
+        except engine.ShadingFailure as error:
+            # Shown, not swallowed: the header says why the surface does not follow.
             display.clear_preview()
+            self._preview_failed = True
+            self._hints(context, f"No preview: {error}")
         # Measured after the solve, so a slow solve does not starve the event loop.
         self._last_preview = time.perf_counter()
         display.tag_redraw(context)

@@ -251,20 +251,23 @@ struct MeshState {
   std::vector<bool> frozen;
 };
 
-// The part of a curve up to arc length s.
-Curve2 cut_curve(const Curve2& curve, double s) {
-  std::vector<Eigen::Vector2d> out{curve.row(0).transpose()};
+// The part of a curve between arc lengths s0 and s1.
+Curve2 cut_curve(const Curve2& curve, double s0, double s1) {
+  std::vector<Eigen::Vector2d> out;
   double arc = 0.0;
   for (Eigen::Index i = 1; i < curve.rows(); ++i) {
     const Eigen::Vector2d a = curve.row(i - 1).transpose(), b = curve.row(i).transpose();
     const double seg = (b - a).norm();
-    if (arc + seg >= s) {
-      if (seg > 0.0) out.push_back(a + (b - a) * ((s - arc) / seg));
+    const auto at = [&](double s) { return seg > 0.0 ? Eigen::Vector2d(a + (b - a) * ((s - arc) / seg)) : a; };
+    if (out.empty() && arc + seg >= s0) out.push_back(at(std::max(s0, arc)));
+    if (arc + seg >= s1) {
+      out.push_back(at(s1));
       break;
     }
-    out.push_back(b);
+    if (!out.empty()) out.push_back(b);
     arc += seg;
   }
+  if (out.size() < 2) out = {curve.row(0).transpose(), curve.row(curve.rows() - 1).transpose()};
   Curve2 c(static_cast<Eigen::Index>(out.size()), 2);
   for (std::size_t i = 0; i < out.size(); ++i) c.row(static_cast<Eigen::Index>(i)) = out[i].transpose();
   return c;
@@ -334,13 +337,13 @@ struct ShadingEditor::Impl {
 
   // One full stroke computation on `current`; fills last if ctx.
   StrokeResult run(const Eigen::Ref<const Curve2>& points, const StrokeAttributes& attributes, const Camera& camera,
-                   const ShadingModel& shading, const StrokeOptions& options, bool allow_refine,
-                   StrokeSolver& solver, Last* ctx);
+                   const ShadingModel& shading, const StrokeOptions& options, StrokeSolver& solver,
+                   Last* ctx);
 };
 
 StrokeResult ShadingEditor::Impl::run(const Eigen::Ref<const Curve2>& points, const StrokeAttributes& attributes,
                                       const Camera& camera, const ShadingModel& shading,
-                                      const StrokeOptions& options, bool allow_refine, StrokeSolver& solver,
+                                      const StrokeOptions& options, StrokeSolver& solver,
                                       Last* ctx) {
   const auto t0 = std::chrono::steady_clock::now();
   attributes.validate();
@@ -378,7 +381,7 @@ StrokeResult ShadingEditor::Impl::run(const Eigen::Ref<const Curve2>& points, co
     throw std::invalid_argument("StrokeOptions.locked_edges: vertex index out of range [0, " + std::to_string(n0) +
                                 ")");
   }
-  if (options.refine && allow_refine) {
+  if (options.refine) {
     result.refinement = refine_under_stroke(current.V, current.F, camera, result.base_curve, attributes.width,
                                             options.refinement, allowed, options.face_labels, options.locked_edges);
     typical_px = result.refinement.median_edge_pixels_after;
@@ -437,8 +440,11 @@ StrokeResult ShadingEditor::Impl::run(const Eigen::Ref<const Curve2>& points, co
     highlights = highlight_cache.find(V, F, topo, camera, shading, options.targets.highlights);
   }
   result.targets = stroke_targets(V, F, trace, camera, shading, attributes, highlights, options.targets);
-  if (result.targets.terminated_at_highlight) {
-    result.base_curve = cut_curve(result.base_curve, result.targets.terminated_at);
+  if (result.targets.started_past_highlight || result.targets.terminated_at_highlight) {
+    result.base_curve =
+        cut_curve(result.base_curve, result.targets.started_past_highlight ? result.targets.started_at : 0.0,
+                  result.targets.terminated_at_highlight ? result.targets.terminated_at
+                                                         : std::numeric_limits<double>::infinity());
   }
   ConstraintStructure structure;
   structure.edges = result.targets.crossings;
@@ -520,7 +526,7 @@ StrokeResult ShadingEditor::apply_stroke(const Eigen::Ref<const Curve2>& points,
                                          const Camera& camera, const ShadingModel& shading,
                                          const StrokeOptions& options) {
   Impl::Last ctx;
-  StrokeResult result = impl_->run(points, attributes, camera, shading, options, true, impl_->apply_solver, &ctx);
+  StrokeResult result = impl_->run(points, attributes, camera, shading, options, impl_->apply_solver, &ctx);
   // Commit.
   impl_->history.push_back(impl_->current);
   const bool topology_changed = result.refinement.changed();
@@ -536,7 +542,7 @@ StrokeResult ShadingEditor::apply_stroke(const Eigen::Ref<const Curve2>& points,
 StrokeResult ShadingEditor::preview_stroke(const Eigen::Ref<const Curve2>& points,
                                            const StrokeAttributes& attributes, const Camera& camera,
                                            const ShadingModel& shading, const StrokeOptions& options) {
-  return impl_->run(points, attributes, camera, shading, options, false, impl_->preview_solver, nullptr);
+  return impl_->run(points, attributes, camera, shading, options, impl_->preview_solver, nullptr);
 }
 
 StrokeResult ShadingEditor::resolve_last(const StrokeAttributes& attributes) {

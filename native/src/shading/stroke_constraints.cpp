@@ -5,7 +5,6 @@
 #include <limits>
 #include <numeric>
 #include <optional>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -20,7 +19,6 @@ const char* to_string(StrokeError::Kind kind) {
   switch (kind) {
     case StrokeError::Kind::kZeroLength: return "zero_length";
     case StrokeError::Kind::kMissesMesh: return "misses_mesh";
-    case StrokeError::Kind::kCrossesSilhouette: return "crosses_silhouette";
     case StrokeError::Kind::kStartsOnHighlight: return "starts_on_highlight";
     case StrokeError::Kind::kNotOnHighlight: return "not_on_highlight";
     case StrokeError::Kind::kMeshTooCoarse: return "mesh_too_coarse";
@@ -35,13 +33,6 @@ namespace {
 using geometry::Faces;
 using geometry::Vertices;
 using Kind = StrokeError::Kind;
-
-std::string fmt(double x) {
-  std::ostringstream s;
-  s.precision(3);
-  s << std::fixed << x;
-  return s.str();
-}
 
 Eigen::Vector3d row3(const Eigen::Ref<const Vertices>& V, int i) { return V.row(i).transpose(); }
 
@@ -133,6 +124,25 @@ StrokeTrace trace_stroke(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<c
   int entry_edge = -1;  // local edge index (face_adjacency convention) we entered through
   double arc = 0.0;
   const int max_steps = 4 * static_cast<int>(F.rows()) + 64;
+  const auto clip_at_silhouette = [&](double at) {
+    if (!trace.clipped_at_silhouette) trace.clipped_at = at;
+    trace.clipped_at_silhouette = true;
+    trace.left_mesh = true;
+  };
+  // Whether a hit after a silhouette lies on the surface the stroke left:
+  // within a few times the image gap (in world units, at the last point's
+  // depth) plus the hit face's size of the last point on the surface.
+  const auto continues_surface = [&](const geometry::RayHit& hit, double at) {
+    const Eigen::Vector3d x = hit.barycentric[0] * row3(V, F(hit.face, 0)) +
+                              hit.barycentric[1] * row3(V, F(hit.face, 1)) +
+                              hit.barycentric[2] * row3(V, F(hit.face, 2));
+    const Eigen::Vector2d q = camera.project(trace.last.point);
+    const double z = camera.depth(trace.last.point);
+    const double pixel = (camera.unproject(q + Eigen::Vector2d::UnitX(), z) - camera.unproject(q, z)).norm();
+    double size = 0.0;
+    for (int k = 0; k < 3; ++k) size = std::max(size, (row3(V, F(hit.face, k)) - row3(V, F(hit.face, (k + 1) % 3))).norm());
+    return (x - trace.last.point).norm() <= 3.0 * pixel * (at - trace.last.arc_length) + 2.0 * size;
+  };
 
   for (Eigen::Index k = 0; k + 1 < curve.rows(); ++k) {
     const Eigen::Vector2d a = curve.row(k).transpose();
@@ -144,6 +154,7 @@ StrokeTrace trace_stroke(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<c
     if (!walking) {
       const auto hit = view_hit(bvh, camera, a);
       if (hit && ImageTriangle(V, F, camera, hit->face).front_facing()) {
+        if (trace.clipped_at_silhouette && !continues_surface(*hit, arc)) break;  // another part of the surface
         walking = true;
         face = hit->face;
         entry_edge = -1;
@@ -160,6 +171,8 @@ StrokeTrace trace_stroke(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<c
     }
 
     // Walk from a to b across faces.
+    const std::size_t segment_start = trace.crossings.size();
+    const SurfacePoint last_visible = trace.last;
     double t = 0.0;
     for (int step = 0;; ++step) {
       if (step > max_steps) throw std::runtime_error("trace_stroke: the walk across faces did not terminate");
@@ -201,9 +214,12 @@ StrokeTrace trace_stroke(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<c
       }
       const ImageTriangle next_tri(V, F, camera, next);
       if (!next_tri.front_facing()) {
-        throw StrokeError(Kind::kCrossesSilhouette,
-                          "The stroke crosses a silhouette " + fmt(arc + t_exit * seg) +
-                              " pixels from its start: strokes must stay on the visible front of the surface.");
+        // A silhouette: the stroke is clipped here, and goes on only where
+        // it comes back onto the same stretch of surface (a fold of a few
+        // faces), not onto another part seen behind the silhouette.
+        walking = false;
+        clip_at_silhouette(arc + t_exit * seg);
+        break;
       }
       EdgeCrossing c;
       c.v0 = u;
@@ -242,9 +258,11 @@ StrokeTrace trace_stroke(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<c
                                  hit->barycentric[2] * row3(V, F(hit->face, 2));
       const double local = (row3(V, F(face, 0)) - row3(V, F(face, 1))).norm();
       if (camera.depth(hp) < camera.depth(trace.last.point) - (1e-6 * scene + 1e-2 * local)) {
-        throw StrokeError(Kind::kCrossesSilhouette,
-                          "The stroke passes behind another part of the surface " + fmt(arc) +
-                              " pixels from its start: strokes must stay on the visible surface.");
+        // b is hidden: drop what this segment crossed, clip the stroke at a.
+        trace.crossings.resize(segment_start);
+        trace.last = last_visible;
+        walking = false;
+        clip_at_silhouette(arc - seg);
       }
     }
   }
@@ -460,6 +478,94 @@ Eigen::Vector3d rotated(const CrossingFrame& fr, double alpha) {
   return std::cos(alpha) * fr.normal + std::sin(alpha) * fr.binormal;
 }
 
+// The run of a shading stroke's crossings that is applied (§2.5.3, Fig.
+// 2.11): a darkening stroke that passes a highlight, a local maximum of rho,
+// is terminated there. Two signs of that:
+//   - the preferred direction of rotation jumps: the smaller of the two
+//     rotations reaching I_trg changes side. The preference (difference of
+//     the two angles, averaged over w/2 of arc length so that the normal
+//     noise of a scanned surface does not flip it) must exceed jump the
+//     other way; the stroke is split where it changed sign, and half a
+//     width is left out on both sides (the stroke's area would cover it);
+//   - the curve runs within the core of a point highlight (find_highlights).
+// Of the runs left, the first at least as long as the stroke is wide is
+// kept (a stroke that starts on a highlight starts past it), else the
+// longest. Brightening crossings neither split nor end a run.
+struct StrokeSpan {
+  std::size_t begin = 0, end = 0;
+};
+
+StrokeSpan highlight_free_span(const std::vector<EdgeCrossing>& crossings, const std::vector<RotationRoots>& roots,
+                               const std::vector<double>& original, const std::vector<double>& target,
+                               const std::vector<Highlight>& highlights, double width, double jump) {
+  const std::size_t m = crossings.size();
+  const double half = width / 2.0;
+  const auto darkening = [&](std::size_t k) { return target[k] < original[k] - 1e-9; };
+  // pull > 0: the plus direction is the shorter way.
+  std::vector<double> pull(m, 0.0);
+  for (std::size_t k = 0; k < m; ++k) {
+    if (!darkening(k)) continue;
+    const double plus = std::abs(roots[k].plus) + (roots[k].reached_plus ? 0.0 : M_PI);
+    const double minus = std::abs(roots[k].minus) + (roots[k].reached_minus ? 0.0 : M_PI);
+    pull[k] = minus - plus;
+  }
+  std::vector<double> smooth(m, 0.0);
+  {
+    std::size_t lo = 0, hi = 0;
+    double sum = 0.0;
+    for (std::size_t k = 0; k < m; ++k) {
+      while (hi < m && crossings[hi].arc_length <= crossings[k].arc_length + half / 2.0) sum += pull[hi++];
+      while (crossings[lo].arc_length < crossings[k].arc_length - half / 2.0) sum -= pull[lo++];
+      smooth[k] = sum / static_cast<double>(hi - lo);
+    }
+  }
+  std::vector<char> dropped(m, 0);
+  // Direction jumps.
+  int state = 0;
+  std::size_t run_start = 0;
+  for (std::size_t k = 0; k < m; ++k) {
+    const int want = smooth[k] > jump ? +1 : smooth[k] < -jump ? -1 : 0;
+    if (state == 0) {
+      state = want;
+    } else if (want == -state) {
+      std::size_t split = k;
+      while (split > run_start && smooth[split - 1] * state <= 0.0) --split;
+      const double at = crossings[split].arc_length;
+      for (std::size_t j = 0; j < m; ++j) {
+        if (std::abs(crossings[j].arc_length - at) < half) dropped[j] = 1;
+      }
+      if (split < m) dropped[split] = 1;
+      state = want;
+      run_start = split;
+    }
+  }
+  // Point highlight cores.
+  for (std::size_t k = 0; k < m; ++k) {
+    if (!darkening(k)) continue;
+    for (const Highlight& h : highlights) {
+      if (h.is_point && (crossings[k].image_point - h.image_position).norm() < h.core_radius) dropped[k] = 1;
+    }
+  }
+  StrokeSpan first_long, longest;
+  double longest_length = -1.0;
+  for (std::size_t k = 0; k < m;) {
+    if (dropped[k]) {
+      ++k;
+      continue;
+    }
+    std::size_t e = k;
+    while (e < m && !dropped[e]) ++e;
+    const double length = crossings[e - 1].arc_length - crossings[k].arc_length;
+    if (length > longest_length) {
+      longest_length = length;
+      longest = {k, e};
+    }
+    if (length >= width && first_long.end == 0) first_long = {k, e};
+    k = e;
+  }
+  return first_long.end > 0 ? first_long : longest;
+}
+
 // A surface point exactly at vertex v, on one of its faces.
 SurfacePoint vertex_point(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F, int v) {
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
@@ -485,6 +591,8 @@ StrokeTargets stroke_targets(const Eigen::Ref<const Vertices>& V, const Eigen::R
   const geometry::Normals face_normal = geometry::face_normals(V, F);
   StrokeTargets out;
   out.crossings = trace.crossings;
+  out.clipped_at_silhouette = trace.clipped_at_silhouette;
+  out.clipped_at = trace.clipped_at;
   std::vector<CrossingFrame> frames;
   frames.reserve(out.crossings.size());
   for (const EdgeCrossing& c : out.crossings) frames.push_back(crossing_frame(face_normal, c, camera));
@@ -499,60 +607,41 @@ StrokeTargets stroke_targets(const Eigen::Ref<const Vertices>& V, const Eigen::R
       target[k] = target_intensity(attributes.mode, original[k], attributes.value, attributes.opacity);
       roots[k] = rotation_roots(shading, frames[k].normal, frames[k].binormal, frames[k].to_eye, target[k]);
     }
-    // Cut a darkening stroke before a point highlight (§2.5.3, Fig. 2.11).
-    std::size_t cut = m;
-    const double half = attributes.width / 2.0;
-    const Eigen::Vector2d start = camera.project(trace.first.point);
-    for (const Highlight& h : highlights) {
-      if (!h.is_point) continue;
-      const bool darkening = m > 0 && target[0] < original[0] - 1e-9;
-      if (darkening && (start - h.image_position).norm() < half + h.image_radius) {
-        throw StrokeError(StrokeError::Kind::kStartsOnHighlight,
-                          "The stroke starts on a highlight: a darkening stroke cannot erase a point highlight. "
-                          "Start it away from the highlight, or use the highlight-motion brush.");
-      }
-    }
-    for (std::size_t k = 0; k < m && cut == m; ++k) {
-      if (!(target[k] < original[k] - 1e-9)) continue;
-      for (const Highlight& h : highlights) {
-        if (h.is_point && (out.crossings[k].image_point - h.image_position).norm() < half + h.image_radius) {
-          cut = k;
-          break;
-        }
-      }
-    }
-    // One rotation direction for the whole stroke: the smaller total angle.
-    const auto choose_sign = [&](std::size_t end) {
+    // One rotation direction for the part kept: the smaller total angle.
+    const auto choose_sign = [&](std::size_t begin, std::size_t end) {
       double plus = 0.0, minus = 0.0;
-      for (std::size_t k = 0; k < end; ++k) {
+      for (std::size_t k = begin; k < end; ++k) {
         plus += std::abs(roots[k].plus) + (roots[k].reached_plus ? 0.0 : 10.0);
         minus += std::abs(roots[k].minus) + (roots[k].reached_minus ? 0.0 : 10.0);
       }
       return minus < plus - 1e-9 ? -1 : +1;
     };
-    int sign = choose_sign(cut);
-    // A jump of the preferred direction is a highlight as well.
-    for (std::size_t k = 0; k < cut; ++k) {
-      if (!(target[k] < original[k] - 1e-9)) continue;
-      const double mine = std::abs(sign > 0 ? roots[k].plus : roots[k].minus);
-      const double other = std::abs(sign > 0 ? roots[k].minus : roots[k].plus);
-      if (mine > other + options.direction_jump) {
-        cut = k;
-        break;
-      }
+    const StrokeSpan span = highlight_free_span(out.crossings, roots, original, target, highlights,
+                                                attributes.width, options.direction_jump);
+    if (span.begin >= span.end) {
+      throw StrokeError(StrokeError::Kind::kStartsOnHighlight,
+                        "The stroke lies on a highlight: a darkening stroke cannot erase a highlight, so nothing "
+                        "of it is left. Draw it longer, beside the highlight, or use the highlight-motion brush.");
     }
-    if (cut < m) {
-      if (cut == 0) {
-        throw StrokeError(StrokeError::Kind::kStartsOnHighlight,
-                          "The stroke starts on a highlight: a darkening stroke cannot erase a point highlight. "
-                          "Start it away from the highlight, or use the highlight-motion brush.");
-      }
+    if (span.begin > 0) {
+      out.started_past_highlight = true;
+      out.started_at = out.crossings[span.begin - 1].arc_length;
+    }
+    if (span.end < m) {
       out.terminated_at_highlight = true;
-      out.terminated_at = out.crossings[cut].arc_length;
-      out.crossings.resize(cut);
-      frames.resize(cut);
-      sign = choose_sign(cut);
+      out.terminated_at = out.crossings[span.end].arc_length;
     }
+    out.crossings = std::vector<EdgeCrossing>(out.crossings.begin() + static_cast<std::ptrdiff_t>(span.begin),
+                                              out.crossings.begin() + static_cast<std::ptrdiff_t>(span.end));
+    frames = std::vector<CrossingFrame>(frames.begin() + static_cast<std::ptrdiff_t>(span.begin),
+                                        frames.begin() + static_cast<std::ptrdiff_t>(span.end));
+    roots = std::vector<RotationRoots>(roots.begin() + static_cast<std::ptrdiff_t>(span.begin),
+                                       roots.begin() + static_cast<std::ptrdiff_t>(span.end));
+    original = std::vector<double>(original.begin() + static_cast<std::ptrdiff_t>(span.begin),
+                                   original.begin() + static_cast<std::ptrdiff_t>(span.end));
+    target = std::vector<double>(target.begin() + static_cast<std::ptrdiff_t>(span.begin),
+                                 target.begin() + static_cast<std::ptrdiff_t>(span.end));
+    int sign = choose_sign(0, out.crossings.size());
     if (attributes.flip_slope) sign = -sign;
     out.rotation_sign = sign;
     for (std::size_t k = 0; k < out.crossings.size(); ++k) {

@@ -477,18 +477,25 @@ TEST(ShadingEditorHighlights, DarkeningStrokeStopsBeforeAPointHighlight) {
   EXPECT_GT(I.maxCoeff(), 0.999);
 }
 
-TEST(ShadingEditorHighlights, StrokeStartingOnAHighlightIsRejected) {
+TEST(ShadingEditorHighlights, StrokeStartingOnAHighlightStartsPastIt) {
   Sphere s;
   ShadingEditor editor(s.mesh.V, s.mesh.F);
   StrokeAttributes a;
   a.width = 16.0;
   a.value = 0.8;
-  EXPECT_EQ(error_kind([&] { editor.apply_stroke(fixtures::line({2, 2}, {120, 2}), a, s.camera, s.shading); }),
-            StrokeError::Kind::kStartsOnHighlight);
-  EXPECT_EQ(editor.vertices(), s.mesh.V);
-  // A brightening stroke there is fine.
+  const StrokeResult r = editor.apply_stroke(fixtures::line({2, 2}, {120, 2}), a, s.camera, s.shading);
+  EXPECT_TRUE(r.targets.started_past_highlight);
+  EXPECT_FALSE(r.targets.terminated_at_highlight);
+  ASSERT_FALSE(r.targets.crossings.empty());
+  // Nothing within the highlight's core (cos > 0.9875: 31 pixels).
+  for (const EdgeCrossing& x : r.targets.crossings) EXPECT_GT(x.image_point.norm(), 25.0);
+  EXPECT_NEAR(r.base_curve(0, 0), r.targets.started_at + 2.0, 3.0);
+  const Eigen::VectorXd I = vertex_intensities(r.V, r.F, s.camera, s.shading);
+  EXPECT_GT(I.maxCoeff(), 0.999);
+  // A brightening stroke there is not cut.
   a.value = 1.2;
-  EXPECT_NO_THROW(editor.apply_stroke(fixtures::line({2, 2}, {120, 2}), a, s.camera, s.shading));
+  const StrokeResult b = editor.apply_stroke(fixtures::line({2, 2}, {120, 2}), a, s.camera, s.shading);
+  EXPECT_FALSE(b.targets.started_past_highlight);
 }
 
 // The highlight tests' surface: a Gaussian bump (height 0.2, sigma 0.12)
@@ -757,9 +764,14 @@ TEST(ShadingEditor, BadStrokesLeaveTheMeshUntouched) {
   ShadingEditor round(sphere.mesh.V, sphere.mesh.F);
   StrokeAttributes a;
   a.value = 0.8;
-  EXPECT_EQ(error_kind([&] { round.apply_stroke(fixtures::line({50, 100}, {50, 260}), a, sphere.camera, sphere.shading); }),
-            StrokeError::Kind::kCrossesSilhouette);
-  EXPECT_EQ(round.vertices(), sphere.mesh.V);
+  // Over the silhouette (the sphere's outline is 200 pixels from its
+  // centre): applied up to it.
+  const StrokeResult r = round.apply_stroke(fixtures::line({50, 100}, {50, 260}), a, sphere.camera, sphere.shading);
+  EXPECT_TRUE(r.targets.clipped_at_silhouette);
+  for (const EdgeCrossing& x : r.targets.crossings) EXPECT_LT(x.image_point.norm(), 200.0);
+  // Wholly off the front: misses.
+  EXPECT_EQ(error_kind([&] { round.apply_stroke(fixtures::line({250, 0}, {300, 50}), a, sphere.camera, sphere.shading); }),
+            StrokeError::Kind::kMissesMesh);
 }
 
 TEST(ShadingEditor, RejectsNonManifoldMeshes) {

@@ -83,20 +83,26 @@ TEST(TraceStroke, PerspectiveCrossingsProjectOntoTheCurve) {
   }
 }
 
-TEST(TraceStroke, ReportsMissesZeroLengthAndSilhouettes) {
+TEST(TraceStroke, ReportsMissesAndZeroLengthAndClipsAtSilhouettes) {
   const auto grid = geometry::grid_mesh(10, 10);
   const Scene flat(grid.V, grid.F);
   const Camera c = fixtures::top_camera(100.0);
   EXPECT_EQ(error_kind([&] { flat.trace(c, fixtures::line({200, 0}, {300, 0})); }), StrokeError::Kind::kMissesMesh);
   EXPECT_EQ(error_kind([&] { flat.trace(c, Curve2(Eigen::RowVector2d(50, 50))); }), StrokeError::Kind::kZeroLength);
 
+  // From the centre of the unit sphere out over its silhouette (100 pixels
+  // away): clipped there, nothing traced beyond it.
   const auto sphere = geometry::icosphere(3);
   const Scene round(sphere.V, sphere.F);
-  EXPECT_EQ(error_kind([&] { round.trace(c, fixtures::line({0, 0}, {150, 0})); }),
-            StrokeError::Kind::kCrossesSilhouette);
+  const StrokeTrace t = round.trace(c, fixtures::line({0, 0}, {150, 0}));
+  EXPECT_TRUE(t.clipped_at_silhouette);
+  EXPECT_NEAR(t.clipped_at, 100.0, 5.0);
+  ASSERT_FALSE(t.crossings.empty());
+  for (const EdgeCrossing& x : t.crossings) EXPECT_LT(x.image_point.x(), 100.0);
+  EXPECT_GT(t.crossings.back().image_point.x(), 90.0);
 }
 
-TEST(TraceStroke, ReportsAStrokeThatPassesUnderAnotherPart) {
+TEST(TraceStroke, ClipsAStrokeWhereItPassesUnderAnotherPart) {
   // A lower sheet at z = 0 and an upper one at z = 0.5 over its right half.
   const auto a = geometry::grid_mesh(10, 10);
   Vertices V(2 * a.V.rows(), 3);
@@ -108,8 +114,17 @@ TEST(TraceStroke, ReportsAStrokeThatPassesUnderAnotherPart) {
   F.topRows(a.F.rows()) = a.F;
   F.bottomRows(a.F.rows()) = a.F.array() + static_cast<int>(a.V.rows());
   const Scene s(V, F);
-  EXPECT_EQ(error_kind([&] { s.trace(fixtures::top_camera(100.0), fixtures::line({20, 45}, {90, 45})); }),
-            StrokeError::Kind::kCrossesSilhouette);
+  // The lower sheet is hidden from x = 60 pixels on; the upper sheet seen
+  // there is another part of the surface, so the stroke ends at 60.
+  const StrokeTrace t = s.trace(fixtures::top_camera(100.0), fixtures::line({20, 45}, {90, 45}));
+  EXPECT_TRUE(t.clipped_at_silhouette);
+  EXPECT_NEAR(t.clipped_at, 40.0, 3.0);  // arc length from x = 20
+  ASSERT_FALSE(t.crossings.empty());
+  for (const EdgeCrossing& x : t.crossings) {
+    EXPECT_LT(x.image_point.x(), 60.0 + 1e-9);
+    EXPECT_LT(x.v0, a.V.rows());  // all on the lower sheet
+  }
+  EXPECT_LT(t.last.point.z(), 0.25);
 }
 
 TEST(StrokeConstraints, MinimalRotationMapsFromToTo) {

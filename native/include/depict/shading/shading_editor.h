@@ -96,9 +96,10 @@ class ShadingEditor {
                             const Camera& camera, const ShadingModel& shading, const StrokeOptions& options = {});
 
   // The same computation without changing the session's mesh (live
-  // preview while drawing). Refinement is skipped for speed, and the
-  // solve is StrokeSolver's preview mode (one factorization; normals
-  // within a few thousandths of the exact solve's).
+  // preview while drawing): the same refinement, trace and targets as
+  // apply_stroke, so preview and apply accept, clip or refuse a stroke
+  // alike; only the solve is StrokeSolver's preview mode (one
+  // factorization; normals within a few thousandths of the exact solve's).
   StrokeResult preview_stroke(const Eigen::Ref<const Curve2>& points, const StrokeAttributes& attributes,
                               const Camera& camera, const ShadingModel& shading, const StrokeOptions& options = {});
 

@@ -54,9 +54,16 @@ struct StrokeTrace {
   std::vector<EdgeCrossing> crossings;  // in curve order
   SurfacePoint first;                   // first curve point on the mesh
   SurfacePoint last;                    // last curve point on the mesh
-  // Parts of the curve off the mesh (outside it in the image, or beyond a
-  // mesh boundary) are skipped; true if any was.
+  // Parts of the curve off the mesh (outside it in the image, beyond a
+  // mesh boundary, over back-facing faces or behind an occluder) are
+  // skipped; true if any was.
   bool left_mesh = false;
+  // The curve ran onto a silhouette (a back-facing face) or behind another
+  // part of the surface, first at arc length clipped_at. The stroke is
+  // clipped there (§2.5: silhouettes are fixed): the walk resumes only where
+  // the curve comes back onto the same stretch of surface.
+  bool clipped_at_silhouette = false;
+  double clipped_at = 0.0;
 };
 
 // Traces the polyline `curve` (pixels, see smooth_base_curve) over the
@@ -66,12 +73,16 @@ struct StrokeTrace {
 // crosses. The walk stops at a boundary edge and restarts at the next
 // curve point whose ray hits the mesh.
 //
+// When the walk enters a back-facing face, or a curve point's surface is
+// hidden behind another part, the stroke is clipped there
+// (clipped_at_silhouette): it resumes at a later curve point only if that
+// point's surface is within a few image gaps of the last one (a small fold
+// of a scanned surface), and ends otherwise.
+//
 // face_adjacency is TriangleMesh::face_adjacency() of (V, F); bvh is built
 // on the same (V, F). Throws StrokeError:
 //   kZeroLength          curve has fewer than 2 points or zero length;
-//   kMissesMesh          no curve point hits a front-facing face;
-//   kCrossesSilhouette   the walk enters a back-facing face, or at a curve
-//                        point the surface is hidden behind another part.
+//   kMissesMesh          no curve point hits a front-facing face.
 StrokeTrace trace_stroke(const Eigen::Ref<const geometry::Vertices>& V,
                          const Eigen::Ref<const geometry::Faces>& F,
                          const Eigen::Ref<const geometry::Faces>& face_adjacency,
@@ -162,16 +173,24 @@ struct StrokeTargets {
   // +1 or -1: the direction of rotation about t shared by the whole stroke
   // (after flip_slope); 0 if every angle is 0.
   int rotation_sign = 0;
-  // The stroke was cut before a point highlight (or before a jump of the
-  // preferred rotation direction, §2.5.3), at this arc length.
+  // A darkening stroke is terminated at a highlight (§2.5.3): the crossings
+  // kept are those between arc lengths started_at and terminated_at of the
+  // base curve. started_past_highlight: the stroke started on a highlight
+  // and begins past it; terminated_at_highlight: it was cut before one.
+  bool started_past_highlight = false;
+  double started_at = 0.0;
   bool terminated_at_highlight = false;
   double terminated_at = 0.0;
+  // The trace's: the stroke was clipped at a silhouette at this arc length.
+  bool clipped_at_silhouette = false;
+  double clipped_at = 0.0;
 };
 
 struct TargetOptions {
   HighlightOptions highlights;
-  // Cut a darkening stroke where its preferred rotation would exceed the
-  // opposite one by more than this (radians): the direction jump of §2.5.3.
+  // Split a darkening stroke where its preferred rotation, averaged over
+  // half a stroke width, exceeds the opposite one by more than this
+  // (radians) after favouring it: the direction jump of §2.5.3.
   double direction_jump = 0.35;
 };
 
@@ -195,10 +214,15 @@ RotationRoots rotation_roots(const ShadingModel& shading, const Eigen::Vector3d&
 //   kShading:  I_trg from I_0 by the blend mode; alpha is the minimal
 //              rotation reaching it, in one direction for the whole stroke
 //              (the direction with the smaller total |alpha|, reversed by
-//              flip_slope). A darkening stroke is cut before any point
-//              highlight within w/2 of its base curve (StrokeError
-//              kStartsOnHighlight if that leaves nothing) and before a
-//              direction jump.
+//              flip_slope). A darkening stroke is terminated where it
+//              passes a highlight: where its preferred direction of
+//              rotation jumps (by more than direction_jump), half a width
+//              before and after, and within the core of a point highlight.
+//              The first part left that is at least as long as the stroke
+//              is wide is kept, else the longest (StrokeError
+//              kStartsOnHighlight if nothing is left). With or without
+//              gloss: the brightest diffuse point is a local maximum of
+//              rho, a highlight in the thesis' sense.
 //   kSilhouette: n(alpha) perpendicular to the view direction.
 //   kHighlightMotion: the stroke moves the highlight under its start: the
 //              one whose peak is nearest in the image among those within

@@ -13,8 +13,7 @@ class StrokeError : public std::runtime_error {
   enum class Kind {
     kZeroLength,         // the base curve has (almost) no length
     kMissesMesh,         // no point of the stroke lies on the visible mesh
-    kCrossesSilhouette,  // the stroke runs over a silhouette or under an occluder
-    kStartsOnHighlight,  // a darkening stroke starts on a point highlight
+    kStartsOnHighlight,  // a darkening stroke lies on a highlight: nothing of it is left
     kNotOnHighlight,     // a highlight-motion stroke does not start on a highlight
     kMeshTooCoarse,      // the mesh cannot resolve the stroke (and may not be refined)
     kEmptyRegion,        // nothing may move: every constrained vertex is frozen or fixed
