@@ -30,6 +30,7 @@
 #include "depict/texture/bending_energy.h"
 #include "depict/texture/deformation_session.h"
 #include "depict/texture/errors.h"
+#include "depict/texture/fold_repair.h"
 #include "depict/texture/lscm.h"
 #include "depict/texture/patch.h"
 #include "depict/texture/placement.h"
@@ -75,6 +76,8 @@ py::dict constraint_dict(const ConstraintInfo& c) {
   d["face"] = c.point.face;
   d["barycentric"] = Eigen::Vector3d(c.point.barycentric);
   d["texture_point"] = Eigen::Vector2d(c.texture_point);
+  d["held_point"] = Eigen::Vector2d(c.held_point);
+  d["clamped"] = c.clamped;
   return d;
 }
 
@@ -165,6 +168,12 @@ void bind_texture(py::module_& parent) {
         "Disk-like patch reaching about `radius` (edge distance) around a surface point.");
 
   // ---- parameterization and placement
+  m.def("lscm",
+        [](const VerticesRef& V, const FacesRef& F, const std::vector<int>& boundary, int pin_a, int pin_b) {
+          return lscm(V, F, boundary, pin_a, pin_b);
+        },
+        py::arg("V").noconvert(), py::arg("F").noconvert(), py::arg("boundary"), py::arg("pin_a"), py::arg("pin_b"),
+        "Plain least-squares conformal map with two boundary pins (no fold repair), float64 (n, 2).");
   m.def("free_boundary_parameterization",
         [](const VerticesRef& V, const FacesRef& F, const std::vector<int>& boundary) {
           return free_boundary_parameterization(V, F, boundary);
@@ -221,6 +230,12 @@ void bind_texture(py::module_& parent) {
         require_uv(uv, "uv");
         throw_unmatched("texture_inside_patch");
       }, py::arg("patch"), py::arg("uv"));
+  m.def("flipped_triangles",
+        [](const FacesRef& F, const UvRef& uv) {
+          const std::vector<int> f = flipped_triangles(F, uv);
+          return IndexArray(Eigen::Map<const IndexArray>(f.data(), static_cast<Eigen::Index>(f.size())));
+        },
+        py::arg("F").noconvert(), py::arg("uv").noconvert(), "int32 rows of F whose texture triangle has signed area <= 0.");
   m.def("count_flipped_triangles", [](const FacesRef& F, const UvRef& uv) { return count_flipped_triangles(F, uv); },
         py::arg("F").noconvert(), py::arg("uv").noconvert(), "Texture triangles with signed area <= 0.");
   m.def("count_flipped_triangles", [](const py::object& F, const py::object& uv) -> int {
@@ -261,14 +276,20 @@ void bind_texture(py::module_& parent) {
   // ---- deformation session
   py::class_<DeformationSession>(m, "DeformationSession",
                                  "One texture's deformation state with one factorization (deformation_session.h).")
-      .def(py::init([](const Patch& patch, const UvRef& rest_uv, DeformationEnergy energy, RestMetric metric) {
+      .def(py::init([](const Patch& patch, const UvRef& rest_uv, DeformationEnergy energy, RestMetric metric,
+                       int repair_iterations, int release_repair_iterations) {
              SessionOptions o;
              o.energy = energy;
              o.metric = metric;
+             o.repair_iterations = repair_iterations;
+             o.release_repair_iterations = release_repair_iterations;
              return DeformationSession(patch, rest_uv, o);
            }),
            py::arg("patch"), py::arg("rest_uv").noconvert(), py::arg("energy") = DeformationEnergy::kBending,
-           py::arg("metric") = RestMetric::kSurface)
+           py::arg("metric") = RestMetric::kSurface, py::arg("repair_iterations") = SessionOptions{}.repair_iterations,
+           py::arg("release_repair_iterations") = SessionOptions{}.release_repair_iterations,
+           "repair_iterations: fold-repair Newton steps per update while the linear solve folds (0: off); "
+           "release_repair_iterations: on release().")
       .def(py::init([](const py::object&, const py::object& rest_uv, const py::object&,
                        const py::object&) -> DeformationSession {
              require_uv(rest_uv, "rest_uv");
@@ -350,7 +371,35 @@ void bind_texture(py::module_& parent) {
       .def_property_readonly("metric", &DeformationSession::metric)
       .def_property_readonly("patch", &DeformationSession::patch)
       .def_property_readonly("plastic_conversions", &DeformationSession::plastic_conversions)
-      .def("residual", &DeformationSession::residual)
+      .def("residual", &DeformationSession::residual, "relative residual at the held points")
+      .def("flipped_faces",
+           [](const DeformationSession& s) {
+             IndexArray out(static_cast<Eigen::Index>(0));
+             const std::vector<int> local = s.flipped_faces();
+             out.resize(static_cast<Eigen::Index>(local.size()));
+             for (std::size_t i = 0; i < local.size(); ++i) out(static_cast<Eigen::Index>(i)) = s.patch().faces(local[i]);
+             return out;
+           },
+           "int32: MESH face ids of the flipped texture triangles of uv() (for the overlay; empty unless the "
+           "texture had no fold-free start)")
+      .def_property_readonly("clamped", &DeformationSession::clamped,
+                             "True if fold repair holds a constraint short of its texture point (the last "
+                             "fold-free position); constraints() gives held_point and clamped per constraint")
+      .def("fold_report",
+           [](const DeformationSession& s) {
+             const FoldReport& r = s.fold_report();
+             py::dict d;
+             d["linear_flips"] = r.linear_flips;
+             d["repaired"] = r.repaired;
+             d["converged"] = r.converged;
+             d["iterations"] = r.iterations;
+             d["region_vertices"] = r.region_vertices;
+             d["clamped"] = s.clamped();
+             d["flipped"] = static_cast<int>(s.flipped_faces().size());
+             return d;
+           },
+           "the last update's fold repair: linear_flips (of the linear solve), repaired, converged, "
+           "iterations, region_vertices, clamped, flipped (of uv())")
       .def_property_readonly("factorizations", [](const DeformationSession& s) { return s.solver().factorizations(); })
       .def_property_readonly("column_solves", [](const DeformationSession& s) { return s.solver().column_solves(); },
                              "constraint columns (re)computed, by a solve or from cached unit columns")

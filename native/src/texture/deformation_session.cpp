@@ -8,6 +8,7 @@
 
 #include "depict/geometry/laplacian.h"
 #include "depict/texture/errors.h"
+#include "depict/texture/fold_repair.h"
 
 namespace depict::texture {
 
@@ -99,6 +100,7 @@ SparseMatrix DeformationSession::energy_matrix() const {
 void DeformationSession::refactor_with(const std::vector<int>& glue_count, const TextureCoords& fixed_delta,
                                        const TextureCoords& frozen, const std::vector<Constraint>& constraints) {
   const int n = patch_.num_vertices();
+  repair_Q_valid_ = false;
   auto is_fixed = [&](Eigen::Index v) { return boundary_[v] || glue_count[v] > 0; };
   std::vector<ConstraintRow> rows;
   Eigen::MatrixXd values(static_cast<Eigen::Index>(constraints.size()), 2);
@@ -165,6 +167,7 @@ DeformationSession::Constraint DeformationSession::make_constraint(ConstraintId 
   c.info.point.face = point.face;
   c.info.point.barycentric = checked_barycentric({f, point.barycentric}, patch_.num_faces(), "constraint");
   c.info.texture_point = texture_point;
+  c.info.held_point = texture_point;
   c.local_face = f;
   return c;
 }
@@ -217,7 +220,7 @@ void DeformationSession::check_not_coincident(const Constraint& c, const std::ve
   }
 }
 
-bool DeformationSession::update() {
+bool DeformationSession::update(int repair_iterations) {
   Eigen::MatrixXd X = solver_.solve();
   TextureCoords uv = rest_;
   uv += X;
@@ -230,8 +233,84 @@ bool DeformationSession::update() {
     worst = std::max(worst, (p - c.info.texture_point).norm());
   }
   if (!(worst <= options_.residual_tolerance * scale_)) return false;
+  fold_report_ = {};
+  fold_report_.linear_flips = static_cast<int>(flipped_triangles(patch_.F, uv).size());
+  if (fold_report_.linear_flips > 0 && repair_iterations > 0) uv = repair(uv, repair_iterations);
   uv_ = std::move(uv);
+  for (Constraint& c : constraints_) {
+    c.info.held_point.setZero();
+    for (int k = 0; k < 3; ++k)
+      c.info.held_point += c.info.point.barycentric(k) * uv_.row(patch_.F(c.local_face, k)).transpose();
+    c.info.clamped = (c.info.held_point - c.info.texture_point).norm() > options_.residual_tolerance * scale_;
+    if (!c.info.clamped) c.info.held_point = c.info.texture_point;
+  }
   return true;
+}
+
+const SparseMatrix& DeformationSession::repair_matrix() const {
+  if (repair_Q_valid_) return repair_Q_;
+  const int n = patch_.num_vertices();
+  // The energy of the free displacements (boundary terms dropped):
+  // bending F diag(1/A) F = M^T M with M = diag(1/sqrt(A)) L_ff, harmonic
+  // F = -L_ff; zero rows and columns for fixed vertices.
+  std::vector<Eigen::Triplet<double>> t;
+  for (Eigen::Index j = 0; j < L_.outerSize(); ++j)
+    for (SparseMatrix::InnerIterator it(L_, j); it; ++it) {
+      const int i = static_cast<int>(it.row());
+      if (fixed(i) || fixed(static_cast<int>(j))) continue;
+      const double value = options_.energy == DeformationEnergy::kBending ? it.value() / std::sqrt(areas_(i))
+                                                                          : -it.value();
+      t.emplace_back(i, static_cast<int>(j), value);
+    }
+  SparseMatrix M(n, n);
+  M.setFromTriplets(t.begin(), t.end());
+  const SparseMatrix Qn =
+      options_.energy == DeformationEnergy::kBending ? SparseMatrix(SparseMatrix(M.transpose()) * M) : M;
+  t.clear();
+  t.reserve(static_cast<std::size_t>(2 * Qn.nonZeros()));
+  for (Eigen::Index j = 0; j < Qn.outerSize(); ++j)
+    for (SparseMatrix::InnerIterator it(Qn, j); it; ++it)
+      for (int c = 0; c < 2; ++c)
+        t.emplace_back(static_cast<int>(it.row()) + c * n, static_cast<int>(j) + c * n, it.value());
+  repair_Q_.resize(2 * n, 2 * n);
+  repair_Q_.setFromTriplets(t.begin(), t.end());
+  repair_Q_valid_ = true;
+  return repair_Q_;
+}
+
+TextureCoords DeformationSession::repair(const TextureCoords& linear, int iterations) {
+  const int n = patch_.num_vertices();
+  TextureCoords start = uv_;
+  for (int v = 0; v < n; ++v)
+    if (fixed(v)) start.row(v) = linear.row(v);
+  if (!flipped_triangles(patch_.F, start).empty()) return linear;  // no fold-free start
+  FoldRepairProblem p;
+  p.F = patch_.F;
+  p.target = linear;
+  const Eigen::VectorXd rest_area = signed_double_areas(patch_.F, rest_).cwiseAbs();
+  const double floor = 1e-3 * rest_area.mean();
+  p.reference_area = rest_area.cwiseMax(floor);
+  p.fixed.resize(static_cast<std::size_t>(n));
+  for (int v = 0; v < n; ++v) p.fixed[v] = fixed(v) ? 1 : 0;
+  p.values.resize(static_cast<Eigen::Index>(constraints_.size()), 2);
+  for (std::size_t j = 0; j < constraints_.size(); ++j) {
+    const Constraint& c = constraints_[j];
+    ConstraintRow row;
+    for (int k = 0; k < 3; ++k) {
+      row.index.push_back(patch_.F(c.local_face, k));
+      row.weight.push_back(c.info.point.barycentric(k));
+    }
+    p.rows.push_back(std::move(row));
+    p.values.row(static_cast<Eigen::Index>(j)) = c.info.texture_point.transpose();
+  }
+  FoldRepairOptions o;
+  o.max_iterations = iterations;
+  FoldRepairResult r = repair_folds(p, repair_matrix(), start, o);
+  fold_report_.repaired = true;
+  fold_report_.converged = r.converged;
+  fold_report_.iterations = r.iterations;
+  fold_report_.region_vertices = r.region_vertices;
+  return std::move(r.uv);
 }
 
 double DeformationSession::residual() const {
@@ -239,9 +318,15 @@ double DeformationSession::residual() const {
   for (const Constraint& c : constraints_) {
     Eigen::Vector2d p = Eigen::Vector2d::Zero();
     for (int k = 0; k < 3; ++k) p += c.info.point.barycentric(k) * uv_.row(patch_.F(c.local_face, k)).transpose();
-    worst = std::max(worst, (p - c.info.texture_point).norm());
+    worst = std::max(worst, (p - c.info.held_point).norm());
   }
   return worst / scale_;
+}
+
+std::vector<int> DeformationSession::flipped_faces() const { return flipped_triangles(patch_.F, uv_); }
+
+bool DeformationSession::clamped() const {
+  return std::any_of(constraints_.begin(), constraints_.end(), [](const Constraint& c) { return c.info.clamped; });
 }
 
 int DeformationSession::slot_of(ConstraintId id) const {
@@ -354,7 +439,22 @@ void DeformationSession::set_texture_point(ConstraintId id, const Eigen::Vector2
   }
 }
 
-void DeformationSession::release(ConstraintId id) { constraints_[slot_of(id)].info.kind = ConstraintKind::kPushpin; }
+void DeformationSession::release(ConstraintId id) {
+  const int s = slot_of(id);
+  const Constraint old = constraints_[s];
+  constraints_[s].info.kind = ConstraintKind::kPushpin;
+  if (!fold_report_.repaired && !old.info.clamped) return;
+  // Settle the repair; a clamped constraint becomes a pushpin where it is held.
+  Constraint& c = constraints_[s];
+  c.info.texture_point = c.info.held_point;
+  c.info.clamped = false;
+  solver_.set_value(s, make_row(c, glue_count_, fixed_delta_).value);
+  if (!update(options_.release_repair_iterations)) {
+    solver_.set_value(s, make_row(old, glue_count_, fixed_delta_).value);
+    constraints_[s] = old;
+    constraints_[s].info.kind = ConstraintKind::kPushpin;
+  }
+}
 
 void DeformationSession::remove_constraint(ConstraintId id) {
   const int s = slot_of(id);
@@ -520,6 +620,7 @@ void DeformationSession::make_plastic() {
   fixed_delta_ = zero;
   frozen_ = zero;
   constraints_.clear();
+  fold_report_ = {};
   ++plastic_conversions_;
   // The new rest state is the current one: the displacement is zero.
   uv_ = rest_;

@@ -13,6 +13,7 @@
 #include "depict/solver/sparse_factorization.h"
 #include "depict/texture/bending_energy.h"
 #include "depict/texture/errors.h"
+#include "depict/texture/fold_repair.h"
 #include "depict/texture/patch.h"
 
 namespace depict::texture {
@@ -69,17 +70,11 @@ void check_disk_and_loop(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<c
                                                    std::to_string(boundary_edges));
 }
 
-TextureCoords lscm_checked(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
-                           const std::vector<int>& boundary, int pin_a, int pin_b) {
+// Q = blockdiag(-L, -L) - K over x = [u; v], with 1/2 x^T K x = Area(u, v):
+// E_C = 1/2 x^T Q x.
+SparseMatrix conformal_energy_matrix(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
+                                     const std::vector<int>& boundary) {
   const int n = static_cast<int>(V.rows());
-  const bool a_on = std::find(boundary.begin(), boundary.end(), pin_a) != boundary.end();
-  const bool b_on = std::find(boundary.begin(), boundary.end(), pin_b) != boundary.end();
-  if (pin_a == pin_b || !a_on || !b_on)
-    throw TextureError(Kind::kInvalidArgument, "lscm: pins " + std::to_string(pin_a) + " and " +
-                                                   std::to_string(pin_b) +
-                                                   " must be two distinct vertices of the boundary loop");
-
-  // Q = blockdiag(-L, -L) - K over x = [u; v], with 1/2 x^T K x = Area(u, v).
   const SparseMatrix L = geometry::cotan_laplacian(V, F);
   std::vector<Eigen::Triplet<double>> triplets;
   triplets.reserve(static_cast<std::size_t>(2 * L.nonZeros() + 4 * boundary.size()));
@@ -99,6 +94,21 @@ TextureCoords lscm_checked(const Eigen::Ref<const Vertices>& V, const Eigen::Ref
   }
   SparseMatrix Q(2 * n, 2 * n);
   Q.setFromTriplets(triplets.begin(), triplets.end());
+
+  return Q;
+}
+
+TextureCoords lscm_checked(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
+                           const std::vector<int>& boundary, int pin_a, int pin_b) {
+  const int n = static_cast<int>(V.rows());
+  const bool a_on = std::find(boundary.begin(), boundary.end(), pin_a) != boundary.end();
+  const bool b_on = std::find(boundary.begin(), boundary.end(), pin_b) != boundary.end();
+  if (pin_a == pin_b || !a_on || !b_on)
+    throw TextureError(Kind::kInvalidArgument, "lscm: pins " + std::to_string(pin_a) + " and " +
+                                                   std::to_string(pin_b) +
+                                                   " must be two distinct vertices of the boundary loop");
+
+  const SparseMatrix Q = conformal_energy_matrix(V, F, boundary);
 
   Eigen::VectorXd x = Eigen::VectorXd::Zero(2 * n);
   std::vector<char> pinned(static_cast<std::size_t>(2 * n), 0);
@@ -136,6 +146,45 @@ TextureCoords lscm_checked(const Eigen::Ref<const Vertices>& V, const Eigen::Ref
   return T;
 }
 
+// The fold-free map nearest to the LSCM map T (fold_repair.h): conformal
+// energy plus the barrier, from fold_free_start, the pins kept.
+TextureCoords repair_conformal_folds(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
+                                     const std::vector<int>& boundary, const TextureCoords& T, int pin_a,
+                                     int pin_b) {
+  const int n = static_cast<int>(V.rows());
+  const FoldFreeStart start = fold_free_start(V, F, boundary, T, pin_a, pin_b);
+  FoldRepairProblem p;
+  p.F = F;
+  p.target = T;
+  p.fixed.assign(static_cast<std::size_t>(n), 0);
+  p.fixed[pin_a] = p.fixed[pin_b] = 1;
+  p.values.resize(0, 2);
+  // Reference area: the largest LSCM triangle around each face (the local
+  // scale of the map, which a flipped triangle's own area is not), or the
+  // surface area scaled to the map where no neighbour is positive.
+  const Eigen::VectorXd a2 = signed_double_areas(F, T);
+  double surface = 0.0;
+  Eigen::VectorXd a3(F.rows());
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const Eigen::Vector3d e1 = V.row(F(f, 1)) - V.row(F(f, 0)), e2 = V.row(F(f, 2)) - V.row(F(f, 0));
+    a3(f) = e1.cross(e2).norm();
+    surface += a3(f);
+  }
+  const double ratio = a2.cwiseMax(0.0).sum() / surface;
+  Eigen::VectorXd vertex_max = Eigen::VectorXd::Zero(n);
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) vertex_max(F(f, k)) = std::max(vertex_max(F(f, k)), a2(f));
+  p.reference_area.resize(F.rows());
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    double r = std::max({vertex_max(F(f, 0)), vertex_max(F(f, 1)), vertex_max(F(f, 2))});
+    p.reference_area(f) = r > 0.0 ? r : a3(f) * ratio;
+  }
+  FoldRepairOptions o;
+  o.max_iterations = 200;
+  o.initial_rings = start.rings;
+  return repair_folds(p, conformal_energy_matrix(V, F, boundary), start.uv, o).uv;
+}
+
 }  // namespace
 
 TextureCoords lscm(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
@@ -146,7 +195,7 @@ TextureCoords lscm(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const F
 
 TextureCoords free_boundary_parameterization(const Eigen::Ref<const Vertices>& V,
                                              const Eigen::Ref<const Faces>& F,
-                                             const std::vector<int>& boundary) {
+                                             const std::vector<int>& boundary, bool repair_folds) {
   if (boundary.size() < 3)
     throw TextureError(Kind::kInvalidArgument, "free_boundary_parameterization: the boundary loop has " +
                                                    std::to_string(boundary.size()) + " vertices (need >= 3)");
@@ -173,6 +222,7 @@ TextureCoords free_boundary_parameterization(const Eigen::Ref<const Vertices>& V
                        std::string("free_boundary_parameterization: the patch is too degenerate to parameterize (") +
                            e.what() + ")");
   }
+  if (repair_folds && T.allFinite() && !flipped_triangles(F, T).empty()) T = repair_conformal_folds(V, F, boundary, T, pin_a, pin_b);
 
   const Eigen::VectorXd a2 = signed_double_areas(F, T);
   double surface = 0.0;

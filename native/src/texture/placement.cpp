@@ -11,6 +11,7 @@
 #include <string>
 
 #include "depict/texture/errors.h"
+#include "depict/texture/bending_energy.h"
 #include "depict/texture/lscm.h"
 
 namespace depict::texture {
@@ -65,6 +66,48 @@ void check_param(const Patch& patch, const Eigen::Ref<const TextureCoords>& X, c
     if (!X.row(v).allFinite())
       throw TextureError(Kind::kInvalidArgument, std::string(what) + ": the coordinates of patch vertex " +
                                                      std::to_string(v) + " are not finite");
+}
+
+// The image coordinates of placement `request` for the parameterization
+// param of patch: the centre at uv (0.5, 0.5), the image `height` mesh
+// units tall there (the local stretch of param at the centre face), +v
+// toward `up`.
+TextureCoords image_coordinates(const Patch& patch, const TextureCoords& param,
+                                const TexturePlacementRequest& request) {
+  // Local stretch and the direction of `up` on the centre face.
+  const int f = patch.local_face(request.center.face);
+  const Eigen::Vector3d x0 = patch.V.row(patch.F(f, 0)), x1 = patch.V.row(patch.F(f, 1)),
+                        x2 = patch.V.row(patch.F(f, 2));
+  const Eigen::Vector2d p0 = param.row(patch.F(f, 0)), p1 = param.row(patch.F(f, 1)),
+                        p2 = param.row(patch.F(f, 2));
+  const Eigen::Vector3d e1 = x1 - x0, e2 = x2 - x0;
+  const Eigen::Vector3d normal = e1.cross(e2);
+  const double area3 = 0.5 * normal.norm();
+  const double area2 = 0.5 * orient(p0, p1, p2);
+  const double stretch = std::sqrt(std::abs(area2) / area3);  // param units per mesh unit
+  // Gradient-based Jacobian: a tangent vector t maps to [e1 e2]^+ t in the
+  // face's affine coordinates, then to param.
+  Eigen::Matrix<double, 3, 2> E;
+  E << e1, e2;
+  Eigen::Matrix<double, 2, 2> P;
+  P << (p1 - p0), (p2 - p0);
+  const Eigen::Vector3d n = normal.normalized();
+  const Eigen::Vector3d up_t = request.up - request.up.dot(n) * n;
+  Complex up_dir(0.0, 1.0);
+  if (up_t.norm() > 1e-9 * std::max(1.0, request.up.norm())) {
+    const Eigen::Vector2d coeff = (E.transpose() * E).ldlt().solve(E.transpose() * up_t);
+    const Eigen::Vector2d d = P * coeff;
+    if (d.norm() > 0.0) up_dir = as_complex(d) / std::abs(as_complex(d));
+  }
+  const Eigen::Vector2d centre = interpolate_at(patch, param, request.center);
+  // Image coordinates: centre -> (aspect/2, 1/2), up -> +Y, `height` mesh
+  // units -> 1.
+  Similarity2d s;
+  s.a = Complex(0.0, 1.0) / up_dir / (stretch * request.height);
+  s.b = Complex(0.5 * request.aspect, 0.5) - s.a * as_complex(centre);
+  TextureCoords uv = s.apply_rows(param);
+  uv.col(0) /= request.aspect;
+  return uv;
 }
 
 }  // namespace
@@ -172,50 +215,26 @@ TexturePlacement place_texture(const geometry::TriangleMesh& mesh, const Texture
         << "around the pick: at radius " << radius << " " << e.what();
       throw TextureError(Kind::kNotADisk, s.str());
     }
-    TextureCoords param = free_boundary_parameterization(patch.V, patch.F, patch.boundary);
-
-    // Local stretch and the direction of `up` on the centre face.
-    const int f = patch.local_face(request.center.face);
-    const Eigen::Vector3d x0 = patch.V.row(patch.F(f, 0)), x1 = patch.V.row(patch.F(f, 1)),
-                          x2 = patch.V.row(patch.F(f, 2));
-    const Eigen::Vector2d p0 = param.row(patch.F(f, 0)), p1 = param.row(patch.F(f, 1)),
-                          p2 = param.row(patch.F(f, 2));
-    const Eigen::Vector3d e1 = x1 - x0, e2 = x2 - x0;
-    const Eigen::Vector3d normal = e1.cross(e2);
-    const double area3 = 0.5 * normal.norm();
-    const double area2 = 0.5 * orient(p0, p1, p2);
-    const double stretch = std::sqrt(area2 / area3);  // param units per mesh unit
-    // Gradient-based Jacobian: a tangent vector t maps to [e1 e2]^+ t in the
-    // face's affine coordinates, then to param.
-    Eigen::Matrix<double, 3, 2> E;
-    E << e1, e2;
-    Eigen::Matrix<double, 2, 2> P;
-    P << (p1 - p0), (p2 - p0);
-    const Eigen::Vector3d n = normal.normalized();
-    const Eigen::Vector3d up_t = request.up - request.up.dot(n) * n;
-    Complex up_dir(0.0, 1.0);
-    if (up_t.norm() > 1e-9 * std::max(1.0, request.up.norm())) {
-      const Eigen::Vector2d coeff = (E.transpose() * E).ldlt().solve(E.transpose() * up_t);
-      const Eigen::Vector2d d = P * coeff;
-      if (d.norm() > 0.0) up_dir = as_complex(d) / std::abs(as_complex(d));
-    }
-    const Eigen::Vector2d centre = interpolate_at(patch, param, request.center);
-    // Image coordinates: centre -> (aspect/2, 1/2), up -> +Y, `height` mesh
-    // units -> 1.
-    Similarity2d s;
-    s.a = Complex(0.0, 1.0) / up_dir / (stretch * request.height);
-    s.b = Complex(0.5 * request.aspect, 0.5) - s.a * as_complex(centre);
-    TextureCoords uv = s.apply_rows(param);
-    uv.col(0) /= request.aspect;
-
-    result.texture_inside = texture_inside_patch(patch, uv);
+    // Growth tries the plain LSCM map; the accepted patch gets the fold-free one.
+    TextureCoords param = free_boundary_parameterization(patch.V, patch.F, patch.boundary, false);
+    TextureCoords uv = image_coordinates(patch, param, request);
+    bool inside = texture_inside_patch(patch, uv);
     const bool whole = patch.num_faces() >= reachable_faces;
+    if (!inside && !whole) {
+      radius *= 1.25;
+      continue;
+    }
+    if (count_flipped_triangles(patch.F, param) > 0) {
+      param = free_boundary_parameterization(patch.V, patch.F, patch.boundary, true);
+      uv = image_coordinates(patch, param, request);
+      inside = texture_inside_patch(patch, uv);
+    }
+    result.texture_inside = inside;
     result.patch = std::move(patch);
     result.param = std::move(param);
     result.uv = std::move(uv);
     result.radius = radius;
-    if (result.texture_inside || whole) return result;
-    radius *= 1.25;
+    return result;
   }
 }
 

@@ -89,6 +89,25 @@
 // measured from, and compose on top of, the converted state (Figs. 1.4,
 // 1.5). Glue stays, at its (unchanged) positions.
 //
+// Fold repair (fold_repair.h). The linear solve is the fast path: after
+// every update (add, move, set_texture_point, remove, glue, unglue) the
+// session counts the solve's flipped triangles, O(#PF), and keeps the solve
+// when there is none. When it folds, repair_folds starts from the previous
+// (fold-free) texture and takes up to SessionOptions::repair_iterations
+// Newton steps on the same quadratic energy plus a barrier on inverted
+// triangles, restricted to the folds and a few rings around them, with the
+// constraints as hard equalities: the result is fold-free and, when the
+// repair reaches them, meets the constraints to the residual tolerance.
+// When it does not (no fold-free map within reach, or the budget ran out),
+// each constraint stops where the last fold-free iterate put it:
+// ConstraintInfo::held_point is then where the texture point actually is,
+// `clamped` says so, and clamped() is true. A clamped constraint keeps its
+// texture_point, so later updates keep pulling it toward it. release()
+// settles the texture with up to release_repair_iterations steps and, if
+// the live constraint is still clamped, turns it into a pushpin at its
+// held point. flipped_faces() lists the flipped triangles of uv() (empty
+// unless the rest state itself folds, so that no fold-free start exists).
+//
 // Every method gives the strong guarantee: when it throws TextureError the
 // session is as before the call.
 #pragma once
@@ -131,6 +150,10 @@ struct SessionOptions {
   // the diameter of the rest texture coordinates; an update that misses it
   // (constraints too close to each other) is rejected.
   double residual_tolerance = 1e-9;
+  // Fold repair (above): Newton steps per update while the linear solve
+  // folds, and on release; 0 turns repair off (pure linear maps).
+  int repair_iterations = 12;
+  int release_repair_iterations = 100;
 };
 
 struct ConstraintInfo {
@@ -138,6 +161,19 @@ struct ConstraintInfo {
   ConstraintKind kind = ConstraintKind::kLive;
   SurfacePoint point;                                       // mesh face, normalized weights
   Eigen::Vector2d texture_point = Eigen::Vector2d::Zero();  // t_fixed (uv)
+  // Where the texture point is: texture_point unless fold repair clamped
+  // the constraint at the last fold-free position.
+  Eigen::Vector2d held_point = Eigen::Vector2d::Zero();
+  bool clamped = false;
+};
+
+// What the last update did about folds.
+struct FoldReport {
+  int linear_flips = 0;        // flipped triangles of the linear solve
+  bool repaired = false;       // fold repair ran
+  bool converged = true;       // ... and settled (reached every constraint, step below tolerance)
+  int iterations = 0;          // Newton steps
+  int region_vertices = 0;     // vertices the repair moved freely
 };
 
 class DeformationSession {
@@ -219,8 +255,15 @@ class DeformationSession {
   const SessionOptions& options() const { return options_; }
   const Patch& patch() const { return patch_; }
   int plastic_conversions() const { return plastic_conversions_; }
-  // Relative residual of the current solution (see SessionOptions).
+  // Relative residual of the current solution (see SessionOptions), at
+  // the held points.
   double residual() const;
+  // Fold repair (above): local ids of uv()'s flipped triangles (rows of
+  // patch().F), whether a constraint is clamped, and the last update's
+  // report.
+  std::vector<int> flipped_faces() const;
+  bool clamped() const;
+  const FoldReport& fold_report() const { return fold_report_; }
   // The energy matrix Q of the current rest state (#PV by #PV, boundary
   // terms dropped; computed on each call): E(delta) = 1/2 tr(delta^T Q delta)
   // while nothing is glued.
@@ -260,7 +303,11 @@ class DeformationSession {
   void set_metric();
   // Solves, checks the residual; returns false (and leaves uv_ alone) if
   // it misses the tolerance.
-  bool update();
+  bool update(int repair_iterations);
+  bool update() { return update(options_.repair_iterations); }
+  // Fold repair of the linear solve `linear` from uv_ (fold_repair.h).
+  TextureCoords repair(const TextureCoords& linear, int iterations);
+  const SparseMatrix& repair_matrix() const;
   int slot_of(ConstraintId id) const;
 
   Patch patch_;
@@ -281,6 +328,9 @@ class DeformationSession {
   ConstraintId next_constraint_ = 1;
   GlueId next_glue_ = 1;
   int plastic_conversions_ = 0;
+  FoldReport fold_report_;
+  mutable SparseMatrix repair_Q_;  // 2#PV by 2#PV energy over [u; v], built on the first repair after a refactor
+  mutable bool repair_Q_valid_ = false;
 };
 
 }  // namespace depict::texture

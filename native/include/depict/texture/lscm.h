@@ -41,11 +41,15 @@ TextureCoords lscm(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const F
 // LSCM with two far-apart boundary pins (the farthest boundary vertex from
 // boundary[0], then the farthest from that one), translated to the origin
 // at the area centroid and scaled so that the total parameter area equals
-// the surface area: coordinates are in mesh units. Throws like lscm(),
-// except that a patch too flat to parameterize (a singular system, or
-// non-finite coordinates) is TextureError kInvalidArgument.
+// the surface area: coordinates are in mesh units. LSCM folds on real
+// meshes (slivers, strong curvature): with repair_folds the result is then
+// the fold-free map nearest to it (fold_repair.h: the conformal energy plus
+// an inversion barrier, both pins kept, from a fold-free start), identical
+// to LSCM where LSCM has no flipped triangle. Throws like lscm(), except
+// that a patch too flat to parameterize (a singular system, or non-finite
+// coordinates) is TextureError kInvalidArgument.
 TextureCoords free_boundary_parameterization(const Eigen::Ref<const Vertices>& V,
                                              const Eigen::Ref<const Faces>& F,
-                                             const std::vector<int>& boundary);
+                                             const std::vector<int>& boundary, bool repair_folds = true);
 
 }  // namespace depict::texture

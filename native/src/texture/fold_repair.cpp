@@ -1,0 +1,459 @@
+#include "depict/texture/fold_repair.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <complex>
+#include <limits>
+#include <string>
+#include <utility>
+
+#include <Eigen/Dense>
+#include <Eigen/SparseCholesky>
+
+#include "depict/texture/errors.h"
+
+namespace depict::texture {
+
+using Kind = TextureError::Kind;
+
+namespace {
+
+using Vector6d = Eigen::Matrix<double, 6, 1>;
+using Matrix6d = Eigen::Matrix<double, 6, 6>;
+
+double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+Eigen::Vector2d corner(const TextureCoords& X, const Faces& F, int f, int k) { return X.row(F(f, k)).transpose(); }
+
+double double_area(const TextureCoords& X, const Faces& F, int f) {
+  const Eigen::Vector2d p0 = corner(X, F, f, 0);
+  return cross(corner(X, F, f, 1) - p0, corner(X, F, f, 2) - p0);
+}
+
+// Clamped log barrier on s = a / r (fold_repair.h) and its derivatives.
+struct Barrier {
+  double s0;
+  double value(double s) const { return s >= s0 ? 0.0 : -(s - s0) * (s - s0) * std::log(s / s0); }
+  double d1(double s) const { return s >= s0 ? 0.0 : -2.0 * (s - s0) * std::log(s / s0) - (s - s0) * (s - s0) / s; }
+  double d2(double s) const {
+    return s >= s0 ? 0.0 : -2.0 * std::log(s / s0) - 4.0 * (s - s0) / s + (s - s0) * (s - s0) / (s * s);
+  }
+};
+
+// Gradient of a face's double area over (u0, u1, u2, v0, v1, v2).
+Vector6d area_gradient(const TextureCoords& X, const Faces& F, int f) {
+  const Eigen::Vector2d p0 = corner(X, F, f, 0), p1 = corner(X, F, f, 1), p2 = corner(X, F, f, 2);
+  Vector6d g;
+  g << p1.y() - p2.y(), p2.y() - p0.y(), p0.y() - p1.y(), p2.x() - p1.x(), p0.x() - p2.x(), p1.x() - p0.x();
+  return g;
+}
+
+// The (constant) Hessian of the double area over (u0, u1, u2, v0, v1, v2).
+Matrix6d area_hessian() {
+  Eigen::Matrix3d K;
+  K << 0, 1, -1, -1, 0, 1, 1, -1, 0;
+  Matrix6d H = Matrix6d::Zero();
+  H.topRightCorner<3, 3>() = K;
+  H.bottomLeftCorner<3, 3>() = K.transpose();
+  return H;
+}
+
+Matrix6d project_psd(const Matrix6d& H) {
+  Eigen::SelfAdjointEigenSolver<Matrix6d> eig(H);
+  const Vector6d lambda = eig.eigenvalues().cwiseMax(0.0);
+  return eig.eigenvectors() * lambda.asDiagonal() * eig.eigenvectors().transpose();
+}
+
+// Largest alpha in (0, inf] such that face f stays positive along X + alpha D.
+double face_max_step(const TextureCoords& X, const TextureCoords& D, const Faces& F, int f) {
+  const Eigen::Vector2d e1 = corner(X, F, f, 1) - corner(X, F, f, 0), e2 = corner(X, F, f, 2) - corner(X, F, f, 0);
+  const Eigen::Vector2d g1 = corner(D, F, f, 1) - corner(D, F, f, 0), g2 = corner(D, F, f, 2) - corner(D, F, f, 0);
+  const double c = cross(e1, e2), b = cross(e1, g2) + cross(g1, e2), a = cross(g1, g2);
+  const double inf = std::numeric_limits<double>::infinity();
+  const double scale = std::abs(a) + std::abs(b) + std::abs(c);
+  if (std::abs(a) <= 1e-14 * scale) return b < 0.0 ? -c / b : inf;
+  const double disc = b * b - 4.0 * a * c;
+  if (disc < 0.0) return inf;
+  const double sq = std::sqrt(disc);
+  // Stable roots of a t^2 + b t + c.
+  const double q = -0.5 * (b + (b >= 0.0 ? sq : -sq));
+  double best = inf;
+  for (double t : {q / a, q != 0.0 ? c / q : inf})
+    if (t > 0.0) best = std::min(best, t);
+  return best;
+}
+
+struct Adjacency {
+  std::vector<std::vector<int>> faces_of;  // per vertex
+};
+
+Adjacency vertex_faces(const Faces& F, int n) {
+  Adjacency a;
+  a.faces_of.resize(static_cast<std::size_t>(n));
+  for (int f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) a.faces_of[F(f, k)].push_back(f);
+  return a;
+}
+
+// Adds to `in` every vertex within `rings` face-rings of the seeds.
+void grow(const Adjacency& adj, const Faces& F, std::vector<int> seeds, int rings, std::vector<char>& in) {
+  for (int v : seeds) in[v] = 1;
+  for (int r = 0; r < rings; ++r) {
+    std::vector<int> next;
+    for (int v : seeds)
+      for (int f : adj.faces_of[v])
+        for (int k = 0; k < 3; ++k)
+          if (!in[F(f, k)]) {
+            in[F(f, k)] = 1;
+            next.push_back(F(f, k));
+          }
+    seeds = std::move(next);
+  }
+}
+
+}  // namespace
+
+std::vector<int> flipped_triangles(const Eigen::Ref<const Faces>& F, const Eigen::Ref<const TextureCoords>& uv) {
+  std::vector<int> out;
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const Eigen::Vector2d p0 = uv.row(F(f, 0)).transpose();
+    if (!(cross(Eigen::Vector2d(uv.row(F(f, 1)).transpose()) - p0, Eigen::Vector2d(uv.row(F(f, 2)).transpose()) - p0) >
+          0.0))
+      out.push_back(static_cast<int>(f));
+  }
+  return out;
+}
+
+FoldRepairResult repair_folds(const FoldRepairProblem& p, const SparseMatrix& Q,
+                              const Eigen::Ref<const TextureCoords>& start,
+                              const FoldRepairOptions& options) {
+  const int n = static_cast<int>(p.target.rows());
+  const Faces& F = p.F;
+  if (start.rows() != n || Q.rows() != 2 * n || Q.cols() != 2 * n ||
+      p.reference_area.size() != F.rows() || static_cast<int>(p.fixed.size()) != n ||
+      p.values.rows() != static_cast<Eigen::Index>(p.rows.size()))
+    throw TextureError(Kind::kInvalidArgument, "repair_folds: inconsistent problem sizes");
+  const int start_flips = static_cast<int>(flipped_triangles(F, start).size());
+  if (start_flips > 0)
+    throw TextureError(Kind::kFoldedTexture, "repair_folds: the start has " + std::to_string(start_flips) +
+                                                 " flipped triangles");
+  const Barrier barrier{options.barrier_start};
+  // phi' < 0 where the barrier acts, so its Hessian mu (phi'' / r^2 ga ga^T
+  // + |phi'| / r (-H_a)) is made PSD by keeping the positive part of the
+  // constant -H_a: cheaper than projecting each face's sum, and still PSD.
+  const Matrix6d curvature = project_psd(-area_hessian());
+  double q_mean = 0.0;
+  int q_count = 0;
+  for (int j = 0; j < 2 * n; ++j)
+    if (!p.fixed[j % n]) {
+      q_mean += Q.coeff(j, j);
+      ++q_count;
+    }
+  q_mean = q_count > 0 ? q_mean / q_count : 1.0;
+  const Eigen::Vector2d extent = p.target.colwise().maxCoeff() - p.target.colwise().minCoeff();
+  const double step_tolerance = options.tolerance * std::max(extent.norm(), 1e-300);
+
+  const Adjacency adj = vertex_faces(F, n);
+  std::vector<char> in_region(static_cast<std::size_t>(n), 0);
+  {
+    std::vector<int> seeds;
+    for (int f : flipped_triangles(F, p.target))
+      for (int k = 0; k < 3; ++k) seeds.push_back(F(f, k));
+    if (options.initial_rings < 0)
+      std::fill(in_region.begin(), in_region.end(), 1);
+    else
+      grow(adj, F, seeds, options.initial_rings, in_region);
+  }
+
+  FoldRepairResult result;
+  TextureCoords X = start;
+  double remaining = 1.0;  // fraction of the constraint rows' residual still to go
+  {
+    double worst = 0.0;
+    for (std::size_t j = 0; j < p.rows.size(); ++j) {
+      Eigen::RowVector2d value = p.values.row(static_cast<Eigen::Index>(j));
+      for (std::size_t k = 0; k < p.rows[j].index.size(); ++k) value -= p.rows[j].weight[k] * X.row(p.rows[j].index[k]);
+      worst = std::max(worst, value.cwiseAbs().maxCoeff());
+    }
+    if (worst <= 1e-12 * std::max(extent.norm(), 1e-300)) remaining = 0.0;
+  }
+  for (; result.iterations < options.max_iterations; ++result.iterations) {
+    // Region indexing.
+    std::vector<int> region, local(static_cast<std::size_t>(n), -1);
+    for (int v = 0; v < n; ++v)
+      if (in_region[v] && !p.fixed[v]) {
+        local[v] = static_cast<int>(region.size());
+        region.push_back(v);
+      }
+    const int m = static_cast<int>(region.size());
+    result.region_vertices = m;
+    std::vector<char> face_in(static_cast<std::size_t>(F.rows()), 0);
+    std::vector<int> region_faces;
+    for (int v : region)
+      for (int f : adj.faces_of[v])
+        if (!face_in[f]) {
+          face_in[f] = 1;
+          region_faces.push_back(f);
+        }
+    auto local_var = [&](int global_var) {
+      const int v = global_var % n, l = local[v];
+      return l < 0 ? -1 : (global_var / n) * m + l;
+    };
+
+    // Outside vertices walk straight to the target.
+    TextureCoords D = TextureCoords::Zero(n, 2);
+    bool outside_moves = false;
+    for (int v = 0; v < n; ++v)
+      if (local[v] < 0 && !p.fixed[v]) {
+        D.row(v) = p.target.row(v) - X.row(v);
+        outside_moves = outside_moves || D.row(v).squaredNorm() > 0.0;
+      }
+    const TextureCoords Y = X - p.target;
+    Eigen::VectorXd y(2 * n);
+    y << Y.col(0), Y.col(1);
+
+    // Gradient, and Hessian of Q restricted to the region.
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(2 * m);
+    std::vector<Eigen::Triplet<double>> triplets;
+    for (int c = 0; c < 2; ++c)
+      for (int l = 0; l < m; ++l) {
+        const int j = c * n + region[l];
+        double gj = 0.0;
+        for (SparseMatrix::InnerIterator it(Q, j); it; ++it) {
+          gj += it.value() * y(it.row());
+          const int li = local_var(static_cast<int>(it.row()));
+          if (li >= 0) triplets.emplace_back(li, c * m + l, it.value());
+        }
+        g(c * m + l) = gj;
+      }
+    const std::size_t q_triplets = triplets.size();
+    double barrier_energy = 0.0;
+    for (int f : region_faces) {
+      const double r = p.reference_area(f), s = double_area(X, F, f) / r;
+      if (s >= barrier.s0) continue;
+      const double mu = q_mean * r;
+      barrier_energy += mu * barrier.value(s);
+      const Vector6d ga = area_gradient(X, F, f);
+      const Vector6d gf = mu * barrier.d1(s) / r * ga;
+      const Matrix6d Hf = mu * (barrier.d2(s) / (r * r) * ga * ga.transpose() - barrier.d1(s) / r * curvature);
+      int vars[6];
+      for (int c = 0; c < 2; ++c)
+        for (int k = 0; k < 3; ++k) vars[c * 3 + k] = local_var(c * n + F(f, k));
+      for (int a = 0; a < 6; ++a) {
+        if (vars[a] < 0) continue;
+        g(vars[a]) += gf(a);
+        for (int b = 0; b < 6; ++b)
+          if (vars[b] >= 0) triplets.emplace_back(vars[a], vars[b], Hf(a, b));
+      }
+    }
+    SparseMatrix H(2 * m, 2 * m);
+    H.setFromTriplets(triplets.begin(), triplets.end());
+    SparseMatrix QR(2 * m, 2 * m);
+    QR.setFromTriplets(triplets.begin(), triplets.begin() + static_cast<std::ptrdiff_t>(q_triplets));
+
+    // Constraint rows touching the region: C_R d_R = residual - C_out d_out.
+    std::vector<Eigen::VectorXd> C;
+    std::vector<double> rhs;
+    for (std::size_t j = 0; j < p.rows.size(); ++j)
+      for (int c = 0; c < 2; ++c) {
+        Eigen::VectorXd row = Eigen::VectorXd::Zero(2 * m);
+        double value = p.values(static_cast<Eigen::Index>(j), c);
+        bool touches = false;
+        for (std::size_t k = 0; k < p.rows[j].index.size(); ++k) {
+          const int v = p.rows[j].index[k];
+          const double w = p.rows[j].weight[k];
+          value -= w * (X(v, c) + D(v, c));
+          if (local[v] >= 0) {
+            row(c * m + local[v]) += w;
+            touches = true;
+          }
+        }
+        if (touches) {
+          C.push_back(std::move(row));
+          rhs.push_back(value);
+        }
+      }
+
+    if (m == 0 && !outside_moves) break;
+    Eigen::SimplicialLDLT<SparseMatrix> factor;
+    if (m > 0) {
+      factor.compute(H);
+      if (factor.info() != Eigen::Success) break;
+    }
+    Eigen::VectorXd d = m > 0 ? Eigen::VectorXd(-factor.solve(g)) : Eigen::VectorXd();
+    if (!C.empty()) {
+      const int k = static_cast<int>(C.size());
+      Eigen::MatrixXd Ct(2 * m, k);
+      for (int i = 0; i < k; ++i) Ct.col(i) = C[static_cast<std::size_t>(i)];
+      const Eigen::MatrixXd W = factor.solve(Ct);
+      const Eigen::MatrixXd S = Ct.transpose() * W;
+      const Eigen::VectorXd b = Ct.transpose() * d - Eigen::Map<const Eigen::VectorXd>(rhs.data(), k);
+      d -= W * S.completeOrthogonalDecomposition().solve(b);
+    }
+    for (int c = 0; c < 2; ++c)
+      for (int l = 0; l < m; ++l) D(region[l], c) = d(c * m + l);
+
+    // Longest fold-free step; the faces that cut it short from outside
+    // the region grow the region.
+    double alpha_max = std::numeric_limits<double>::infinity();
+    std::vector<int> blocking;
+    for (int f = 0; f < F.rows(); ++f) {
+      if (!face_in[f] && !outside_moves) continue;
+      const double t = face_max_step(X, D, F, f);
+      alpha_max = std::min(alpha_max, t);
+      if (t < 1.0 / 0.9 && !face_in[f]) blocking.push_back(f);
+    }
+    double alpha = std::min(1.0, 0.9 * alpha_max);
+    if (remaining == 0.0 && !outside_moves && alpha > 0.0) {
+      // Feasible: backtrack on the energy (only the region's terms change).
+      auto energy_at = [&](double step) {
+        TextureCoords Xs = X;
+        for (int v : region) Xs.row(v) += step * D.row(v);
+        Eigen::VectorXd yr(2 * m);
+        for (int c = 0; c < 2; ++c)
+          for (int l = 0; l < m; ++l) yr(c * m + l) = Xs(region[l], c) - p.target(region[l], c);
+        double e = 0.5 * yr.dot(QR * yr);
+        for (int f : region_faces) {
+          const double r = p.reference_area(f), s = double_area(Xs, F, f) / r;
+          if (!(s > 0.0)) return std::numeric_limits<double>::infinity();
+          e += q_mean * r * barrier.value(s);
+        }
+        return e;
+      };
+      Eigen::VectorXd yr(2 * m);
+      for (int c = 0; c < 2; ++c)
+        for (int l = 0; l < m; ++l) yr(c * m + l) = Y(region[l], c);
+      const double e0 = 0.5 * yr.dot(QR * yr) + barrier_energy;
+      const double slope = g.dot(d);
+      for (int i = 0; i < 40 && energy_at(alpha) > e0 + 1e-4 * alpha * slope; ++i) alpha *= 0.5;
+    }
+    X += alpha * D;
+    if (alpha >= 1.0)
+      for (int v = 0; v < n; ++v)
+        if (local[v] < 0 && !p.fixed[v]) X.row(v) = p.target.row(v);
+    remaining = alpha >= 1.0 ? 0.0 : remaining * (1.0 - alpha);
+    const double moved = alpha * D.cwiseAbs().maxCoeff();
+    if (!blocking.empty()) {
+      std::vector<int> seeds;
+      for (int f : blocking)
+        for (int k = 0; k < 3; ++k) seeds.push_back(F(f, k));
+      grow(adj, F, seeds, 1, in_region);
+    } else if (remaining == 0.0 && moved <= step_tolerance) {
+      result.converged = true;
+      ++result.iterations;
+      break;
+    }
+  }
+  if (std::getenv("DEPICT_FOLD_DEBUG"))
+    std::fprintf(stderr, "repair: n %d region %d iterations %d remaining %g converged %d\n", n,
+                 result.region_vertices, result.iterations, remaining, result.converged ? 1 : 0);
+  result.uv = std::move(X);
+  result.reached = 1.0 - remaining;
+  return result;
+}
+
+TextureCoords uniform_fill(const Eigen::Ref<const Faces>& F, const Eigen::Ref<const TextureCoords>& uv,
+                           const std::vector<char>& movable) {
+  const int n = static_cast<int>(uv.rows());
+  TextureCoords X = uv;
+  std::vector<int> index(static_cast<std::size_t>(n), -1);
+  int count = 0;
+  for (int v = 0; v < n; ++v)
+    if (movable[v]) index[v] = count++;
+  if (count == 0) return X;
+  std::vector<std::pair<int, int>> edges;
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = F(f, k), b = F(f, (k + 1) % 3);
+      edges.emplace_back(std::min(a, b), std::max(a, b));
+    }
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  std::vector<Eigen::Triplet<double>> t;
+  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(count, 2);
+  for (const auto& [a, b] : edges)
+    for (const auto& [i, j] : {std::make_pair(a, b), std::make_pair(b, a)}) {
+      if (index[i] < 0) continue;
+      t.emplace_back(index[i], index[i], 1.0);
+      if (index[j] >= 0)
+        t.emplace_back(index[i], index[j], -1.0);
+      else
+        rhs.row(index[i]) += X.row(j);
+    }
+  SparseMatrix L(count, count);
+  L.setFromTriplets(t.begin(), t.end());
+  Eigen::SimplicialLDLT<SparseMatrix> factor(L);
+  const Eigen::MatrixXd inner = factor.solve(rhs);
+  if (factor.info() != Eigen::Success || !inner.allFinite())
+    throw TextureError(Kind::kInvalidArgument, "uniform_fill: a movable vertex has no path to a kept one");
+  for (int v = 0; v < n; ++v)
+    if (index[v] >= 0) X.row(v) = inner.row(index[v]);
+  return X;
+}
+
+TextureCoords tutte_embedding(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
+                              const std::vector<int>& boundary) {
+  const int n = static_cast<int>(V.rows());
+  if (boundary.size() < 3)
+    throw TextureError(Kind::kInvalidArgument, "tutte_embedding: the boundary loop has fewer than 3 vertices");
+  TextureCoords X = TextureCoords::Zero(n, 2);
+  std::vector<char> interior(static_cast<std::size_t>(n), 1);
+  std::vector<double> arc(boundary.size() + 1, 0.0);
+  for (std::size_t k = 0; k < boundary.size(); ++k)
+    arc[k + 1] = arc[k] + (V.row(boundary[(k + 1) % boundary.size()]) - V.row(boundary[k])).norm();
+  for (std::size_t k = 0; k < boundary.size(); ++k) {
+    const double theta = 2.0 * M_PI * arc[k] / arc.back();
+    X.row(boundary[k]) << std::cos(theta), std::sin(theta);
+    interior[boundary[k]] = 0;
+  }
+  return uniform_fill(F, X, interior);
+}
+
+FoldFreeStart fold_free_start(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
+                              const std::vector<int>& boundary, const Eigen::Ref<const TextureCoords>& uv,
+                              int anchor_a, int anchor_b) {
+  const int n = static_cast<int>(uv.rows());
+  const Faces faces = F;
+  const std::vector<int> flips = flipped_triangles(F, uv);
+  FoldFreeStart out;
+  if (flips.empty()) {
+    out.uv = uv;
+    out.rings = 0;
+    return out;
+  }
+  const Adjacency adj = vertex_faces(faces, n);
+  std::vector<int> seeds;
+  for (int f : flips)
+    for (int k = 0; k < 3; ++k) seeds.push_back(F(f, k));
+  for (int rings = 2; rings <= 16; rings *= 2) {
+    std::vector<char> movable(static_cast<std::size_t>(n), 0);
+    grow(adj, faces, seeds, rings, movable);
+    movable[anchor_a] = movable[anchor_b] = 0;
+    TextureCoords X = uniform_fill(F, uv, movable);
+    if (std::getenv("DEPICT_FOLD_DEBUG"))
+      std::fprintf(stderr, "fill rings %d flips %zu\n", rings, flipped_triangles(F, X).size());
+    if (flipped_triangles(F, X).empty()) {
+      out.uv = std::move(X);
+      out.rings = rings;
+      return out;
+    }
+  }
+  // Tutte on a circle, then the similarity that puts the anchors back.
+  const TextureCoords T = tutte_embedding(V, F, boundary);
+  const std::complex<double> ta(T(anchor_a, 0), T(anchor_a, 1)), tb(T(anchor_b, 0), T(anchor_b, 1));
+  const std::complex<double> ua(uv(anchor_a, 0), uv(anchor_a, 1)), ub(uv(anchor_b, 0), uv(anchor_b, 1));
+  const std::complex<double> a = (ub - ua) / (tb - ta);
+  out.uv.resize(n, 2);
+  for (int v = 0; v < n; ++v) {
+    const std::complex<double> z = a * (std::complex<double>(T(v, 0), T(v, 1)) - ta) + ua;
+    out.uv.row(v) << z.real(), z.imag();
+  }
+  out.uv.row(anchor_a) = uv.row(anchor_a);
+  out.uv.row(anchor_b) = uv.row(anchor_b);
+  out.rings = -1;
+  return out;
+}
+
+}  // namespace depict::texture
