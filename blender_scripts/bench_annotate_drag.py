@@ -4,7 +4,7 @@ and the model's operators on a 17-part character (--model17).
     blender --background --factory-startup --python blender_scripts/bench_annotate_drag.py -- [--steps 60]
     blender --background --factory-startup --python blender_scripts/bench_annotate_drag.py -- --model17
 
---model17 loads a 17-part character (11 primitives, 6 mirrors; written as a
+--model17 loads a 17-part character (11 primitives, 5 mirrors; written as a
 JSON file in pixels) and times, as a user meets them: depict.load_annotations,
 depict.rebuild_model cold (a fresh ModelBuilder: every primitive meshed) and
 warm after one primitive changed, one depict.drag_handle, depict.make_armature
@@ -44,7 +44,7 @@ def arguments():
     return parser.parse_args(argv)
 
 
-CHARACTER = {  # pixels of a 1000 x 1000 drawing: 11 primitives and 6 mirrors, 17 parts
+CHARACTER = {  # pixels of a 1000 x 1000 drawing: 11 primitives and 5 mirrors (one with its chain), 17 parts
     "format": "depict-annotations", "version": 1, "units": "pixels",
     "drawing": {"image": "", "width": 1000, "height": 1000, "pixel_size": 0.004},
     "primitives": [
@@ -78,8 +78,7 @@ CHARACTER = {  # pixels of a 1000 x 1000 drawing: 11 primitives and 6 mirrors, 1
         {"type": "mirror", "sheet_owner": 1, "primitive": 5},
         {"type": "mirror", "sheet_owner": 1, "primitive": 6},
         {"type": "mirror", "sheet_owner": 2, "primitive": 8},
-        {"type": "mirror", "sheet_owner": 2, "primitive": 9},
-        {"type": "mirror", "sheet_owner": 1, "primitive": 11}
+        {"type": "mirror", "sheet_owner": 2, "primitive": 9}
     ]
 }
 

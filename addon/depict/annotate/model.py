@@ -218,8 +218,24 @@ def read(scene):
     }
 
 
+_writing = [0]
+
+
+def writing():
+    """True while write() fills the scene's model: its fields' update callbacks do not rebuild."""
+    return _writing[0] > 0
+
+
 def write(scene, model):
-    """Replace the scene's primitives, annotations and drawing size by a canonical dict."""
+    """Replace the scene's primitives, annotations and drawing size by a canonical dict (no rebuild)."""
+    _writing[0] += 1
+    try:
+        _write(scene, model)
+    finally:
+        _writing[0] -= 1
+
+
+def _write(scene, model):
     s = settings(scene)
     d = model["drawing"]
     s.image_path, s.width, s.height = d["image"], d["width"], d["height"]
@@ -386,11 +402,23 @@ def _material(index):
     return mat
 
 
+TOPOLOGY_KEY = "depict_topology"  # on a mesh set_mesh wrote: a digest of its triangles
+
+
+def _topology_digest(F):
+    import hashlib
+    return hashlib.sha1(np.ascontiguousarray(F, dtype=np.int32).tobytes()).hexdigest()[:20]
+
+
 def same_triangles(mesh, F):
-    """True if mesh is exactly the triangles F (same vertex count not checked)."""
+    """True if mesh is exactly the triangles F (same vertex count not checked). A mesh set_mesh wrote
+    carries a digest of its triangles (undone and redone with it), so the loops are read only when
+    the digest differs."""
     F = np.asarray(F)
     if len(mesh.polygons) != len(F) or len(mesh.loops) != F.size:
         return False
+    if mesh.get(TOPOLOGY_KEY) == _topology_digest(F):
+        return True
     loops = np.empty(F.size, dtype=np.int32)
     mesh.loops.foreach_get("vertex_index", loops)
     return np.array_equal(loops, F.ravel())
@@ -412,6 +440,8 @@ def set_mesh(mesh, V, F):
     if len(mesh.vertices) == len(V) and same_triangles(mesh, F):
         mesh.vertices.foreach_set("co", V.ravel())
         mesh.update()
+        if TOPOLOGY_KEY not in mesh:
+            mesh[TOPOLOGY_KEY] = _topology_digest(F)
         return
     mesh.clear_geometry()
     mesh.vertices.add(len(V))
@@ -422,6 +452,7 @@ def set_mesh(mesh, V, F):
     mesh.polygons.foreach_set("loop_start", np.arange(0, F.size, 3, dtype=np.int32))
     mesh.polygons.foreach_set("loop_total", np.full(len(F), 3, dtype=np.int32))
     mesh.update(calc_edges=True)
+    mesh[TOPOLOGY_KEY] = _topology_digest(F)
     if hasattr(mesh, "shade_smooth"):  # Blender 4.1+
         mesh.shade_smooth()
     else:

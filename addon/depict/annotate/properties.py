@@ -44,7 +44,7 @@ def _remake_surface(self, context):
 def _rebuild(self, context):
     # UI edits of a field rebuild the meshes (scripts call model.rebuild themselves).
     from . import model
-    if context is not None and context.scene is not None:
+    if context is not None and context.scene is not None and not model.writing():
         model.rebuild_quietly(context.scene)
 
 

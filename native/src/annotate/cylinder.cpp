@@ -6,6 +6,8 @@
 #include <numeric>
 
 #include <Eigen/Dense>
+#include <Eigen/Sparse>
+#include <Eigen/SparseLU>
 
 #include "common.h"
 #include "depict/annotate/curve_editing.h"
@@ -270,36 +272,44 @@ GeneralizedCylinder solve_cylinder(const CylinderSpec& spec) {
       }
     }
   }
+  // A sparse KKT system (banded energy, a few constraint rows): near-linear in the sample count. The
+  // energy and the slopes do not see a constant, so z_0 = 0 fixes it and the mean is removed after.
   const Eigen::Index m = static_cast<Eigen::Index>(slopes.size()) + 1;
-  Eigen::MatrixXd kkt = Eigen::MatrixXd::Zero(n + m, n + m);
+  std::vector<Eigen::Triplet<double>> entries;
+  entries.reserve(static_cast<std::size_t>(9 * n + 6 * m));
   Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n + m);
+  // Rows scaled to O(1) entries (the energy by h^3, a slope row by h, h the mean spacing): the same
+  // minimiser, and a residual test that means the same at every sample count.
+  const double spacing = L / static_cast<double>(n - 1);
   for (Eigen::Index i = 1; i + 1 < n; ++i) {
     const double h0 = s(i) - s(i - 1), h1 = s(i + 1) - s(i);
     const double c = 2.0 / (h0 + h1);
     Eigen::Vector3d row(c / h0, -c / h0 - c / h1, c / h1);  // second difference at i
-    const double w = 0.5 * (h0 + h1);
+    const double w = 0.5 * (h0 + h1) * spacing * spacing * spacing;
     for (int a = 0; a < 3; ++a) {
-      for (int b = 0; b < 3; ++b) kkt(i - 1 + a, i - 1 + b) += w * row(a) * row(b);
+      for (int b = 0; b < 3; ++b) entries.emplace_back(i - 1 + a, i - 1 + b, w * row(a) * row(b));
     }
   }
-  // Scale the constraint rows like the energy so the KKT matrix is well balanced.
   for (std::size_t k = 0; k < slopes.size(); ++k) {
     const Eigen::Index r = n + static_cast<Eigen::Index>(k);
     for (const auto& [j, w] : derivative_row(s, slopes[k].first)) {
-      kkt(r, j) = w;
-      kkt(j, r) = w;
+      entries.emplace_back(r, j, w * spacing);
+      entries.emplace_back(j, r, w * spacing);
     }
-    rhs(r) = slopes[k].second;
+    rhs(r) = slopes[k].second * spacing;
   }
-  for (Eigen::Index j = 0; j < n; ++j) {
-    kkt(n + m - 1, j) = 1.0 / static_cast<double>(n);
-    kkt(j, n + m - 1) = 1.0 / static_cast<double>(n);
-  }
-  const Eigen::VectorXd sol = kkt.partialPivLu().solve(rhs);
-  Eigen::VectorXd z = sol.head(n);
-  if (!z.allFinite() || (kkt * sol - rhs).norm() > 1e-6 * (1.0 + rhs.norm())) {
+  entries.emplace_back(n + m - 1, 0, 1.0);
+  entries.emplace_back(0, n + m - 1, 1.0);
+  Eigen::SparseMatrix<double> kkt(n + m, n + m);
+  kkt.setFromTriplets(entries.begin(), entries.end());
+  Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> lu;
+  lu.compute(kkt);
+  Eigen::VectorXd sol = lu.info() == Eigen::Success ? Eigen::VectorXd(lu.solve(rhs)) : Eigen::VectorXd();
+  if (lu.info() != Eigen::Success || !sol.allFinite() || (kkt * sol - rhs).norm() > 1e-6 * (1.0 + rhs.norm())) {
     invalid("cylinder: the tilt handles are inconsistent (too many for the spine's samples)");
   }
+  Eigen::VectorXd z = sol.head(n);
+  z.array() -= z.mean();
 
   gc.spine.resize(n, 3);
   gc.spine.leftCols<2>() = P;
