@@ -80,8 +80,11 @@ def settings():
 
 
 def to_region(world_xy):
+    """The work view's region pixel over a drawing-plane point (the model frame's xy, model.world_matrix)."""
+    from depict.annotate import model
     _, region, rv3d = work_view()
-    p = view3d_utils.location_3d_to_region_2d(region, rv3d, Vector((world_xy[0], world_xy[1], 0.0)))
+    world = model.to_world(bpy.context.scene, [(world_xy[0], world_xy[1], 0.0)])[0]
+    p = view3d_utils.location_3d_to_region_2d(region, rv3d, Vector(world))
     return Vector((round(p.x), round(p.y)))
 
 
@@ -98,7 +101,7 @@ def primitive(i):
 
 def part_depth(pid):
     obj = next(o for o in settings().collection.objects if o.get("depict_part") == f"{pid}:-1")
-    zs = [v.co.z for v in obj.data.vertices]
+    zs = [v.co.y for v in obj.data.vertices]  # depth: the viewer of the drawing looks along +y
     return max(zs) - min(zs), obj
 
 

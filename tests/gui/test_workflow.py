@@ -156,9 +156,9 @@ def loops(mesh):
 def at(pixel):
     """The work view's region pixel over a drawing pixel (origin top left, y down)."""
     from depict.annotate import model
-    x, y = model.pixels_to_world(bpy.context.scene, [pixel])[0]
+    point = model.pixels_to_world(bpy.context.scene, [pixel])[0]  # on the drawing plane
     _, region, rv3d = work_view()
-    p = view3d_utils.location_3d_to_region_2d(region, rv3d, Vector((x, y, 0.0)))
+    p = view3d_utils.location_3d_to_region_2d(region, rv3d, Vector(point))
     return Vector((round(p.x), round(p.y)))
 
 
@@ -199,7 +199,7 @@ def scenario():
     # The Shading Edit display: the grey on screen is the widget's rho under the demo's light.
     shading = scene.depict_shading
     shading.light_source = 'DIRECTION'
-    shading.light_direction = (-0.25, 0.8, 0.55)
+    shading.light_direction = (-0.25, -0.55, 0.8)  # in front of the drawing (-y) and above
     shading.kind, shading.mode, shading.value = 'SHADING', 'MULTIPLY', 0.3
     shading.width, shading.softness, shading.pressure_width = 14.0, 0.5, False
     for area in views():
@@ -272,7 +272,7 @@ def scenario():
     activate(body)
     with override():
         result = bpy.ops.depict.add_texture('EXEC_DEFAULT', True, filepath=str(DRAWINGS / "flower.png"),
-                                            location=tuple(at((188, 262))), height=0.9, up=(0.0, 1.0, 0.0))
+                                            location=tuple(at((188, 262))), height=0.9, up=(0.0, 0.0, 1.0))
     check(result == {'FINISHED'} and len(body.data.depict_texture.layers) == 1, "Add Texture puts the flower on the body")
     for area in views():  # the workbench shows the active image node
         area.spaces.active.shading.color_type = 'TEXTURE'
