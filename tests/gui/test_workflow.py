@@ -219,8 +219,8 @@ def scenario():
         bpy.ops.ed.undo_push(message="GUI test scene")
     yield SETTLE
     primitives = len(s.primitives)
-    check(primitives == 5 and {"head", "body"} <= {o.name for o in parts().values()},
-          f"the model has its 5 primitives and their parts ({sorted(o.name for o in parts().values())})")
+    check(primitives == 12 and {"head", "body"} <= {o.name for o in parts().values()},
+          f"the model has its 12 primitives and their parts ({sorted(o.name for o in parts().values())})")
     mouse = Mouse(work_view, step=STEP, settle=SETTLE, move_steps=3)
     # Ctrl+Wheel over the sidebar's tabs steps to the next tab (Tool -> View -> Depict); Blender 3.4
     # has no Region.active_panel_category to set it.
