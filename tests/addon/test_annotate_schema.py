@@ -23,7 +23,7 @@ def canonical_model():
         "format": "depict-annotations", "version": 1, "drawing": dict(DRAWING),
         "primitives": [
             {"id": 4, "name": "body", "type": "ellipsoid", "center": [0.1, -0.2], "major": 0.7, "minor": 0.4,
-             "angle": 0.3, "tilt": -0.2, "depth": 0.0},
+             "angle": 0.3, "tilt": -0.2, "depth": 0.0, "sheet": "long_axis"},
             {"id": 9, "name": "arm", "type": "cylinder",
              "spine": [[-0.5, 0.1], [-0.3, 0.15000000000000002], [-0.1, 0.1]],
              "scale_handles": [{"t": 0.0, "scale": 0.1}, {"t": 1.0, "scale": 0.07}],
@@ -35,7 +35,7 @@ def canonical_model():
         "annotations": [
             {"type": "connection", "first": 4, "second": 9, "curve": [[-0.2, 0.1]], "first_side": "front",
              "second_side": "back"},
-            {"type": "mirror", "sheet_owner": 4, "primitive": 9},
+            {"type": "mirror", "sheet_owner": 4, "primitive": 9, "with_attached": False},
             {"type": "alignment", "sheet_owner": 4, "primitives": [9]},
             {"type": "same_length", "primitives": [4, 9]},
             {"type": "same_tilt", "sections": [{"primitive": 9, "t": 0.0}, {"primitive": 9, "t": 1.0}]},
@@ -105,9 +105,19 @@ def test_errors_name_the_place():
     bad(lambda m: m["annotations"][0].update(first_side="left"), r"annotations\[0\]\.first_side")
     bad(lambda m: m["annotations"][3].update(primitives=[4]), r"annotations\[3\]\.primitives")
     bad(lambda m: m["drawing"].update(pixel_size=0), r"drawing")
+    bad(lambda m: m["primitives"][0].update(sheet="sideways"), r"primitives\[0\]\.sheet: expected one of")
+    bad(lambda m: m["annotations"][1].update(with_attached="no"), r"annotations\[1\]\.with_attached")
     bad(lambda m: m.update(version=2), r"version")
     with pytest.raises(schema.SchemaError, match="not valid JSON"):
         schema.loads("{")
+
+
+def test_handles_are_stored_in_t_order():
+    model = canonical_model()
+    model["primitives"][1]["scale_handles"] = [{"t": 1.0, "scale": 0.1}, {"t": 0.0, "scale": 0.2},
+                                               {"t": 0.5, "scale": 0.3}]
+    handles = schema.canonical(model)["primitives"][1]["scale_handles"]
+    assert handles == [{"t": 0.0, "scale": 0.2}, {"t": 0.5, "scale": 0.3}, {"t": 1.0, "scale": 0.1}]
 
 
 def test_missing_references_are_reported_per_annotation():
@@ -141,5 +151,6 @@ def test_sample_annotation_file_builds():
     model = schema.loads(SAMPLE.read_text(), an)
     assert schema.missing_references(model) == {}
     result = an.build_model(schema.to_native(an, model))
-    assert len(result.parts) == len(model["primitives"]) + 3  # three mirror annotations
+    copies = sum(1 for p in result.parts if p.mirror >= 0)
+    assert len(result.parts) == len(model["primitives"]) + copies == 20  # the foot's mirror copies its pad and toes
     assert schema.loads(schema.dumps(model)) == model
