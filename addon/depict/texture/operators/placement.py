@@ -3,11 +3,13 @@
 depict.transform_texture (translate / rotate / scale, the mouse's way of
 placing, thesis §1.3)."""
 
+import math
+
 import bpy
 from bpy.props import FloatProperty, FloatVectorProperty
 
 from .. import arrays, session
-from .common import PointProperties, SecondPointProperties, TextureOperator, surface_point
+from .common import OperatorProblem, PointProperties, SecondPointProperties, TextureOperator, surface_point
 
 
 class DEPICT_OT_place_texture(TextureOperator, PointProperties, SecondPointProperties, bpy.types.Operator):
@@ -62,6 +64,8 @@ class DEPICT_OT_transform_texture(TextureOperator, bpy.types.Operator):
 
     def execute(self, context):
         def body(core, obj):
+            if not all(math.isfinite(x) for x in (*self.translate, self.rotate, self.scale, *self.pivot)):
+                raise OperatorProblem("Translate, rotate, scale and pivot must be finite numbers")
             live = session.get_session(obj, self.target_layer(obj), core)
             live.apply_similarity(arrays.image_motion(self.translate, self.rotate, self.scale, self.pivot,
                                                       live.aspect))

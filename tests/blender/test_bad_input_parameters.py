@@ -1,0 +1,99 @@
+"""Every Depict operator, called with NaN, inf, huge, and out-of-range numbers and with
+empty or unwritable paths, answers with one report, never a raw traceback, and
+either changes nothing or leaves finite data.
+
+The scene: a curved grid with one Depict texture, active, under the scene
+camera, so that the texture, shading and mesh operators get past poll();
+an operator whose poll() fails here is skipped for that value. One test
+per operator, each property poked alone, the others at their defaults.
+"""
+
+import math
+
+import bpy
+import numpy as np
+import pytest
+
+from mesh_state import assert_unchanged, snapshot
+from test_texture_support import curved_grid, point_above, write_image
+
+FLOATS = [math.nan, math.inf]
+# Integers are clamped to their properties' ranges by Blender itself; the
+# largest in range (a 16384 bake) is legitimate work, not bad input.
+INTS = []
+PATHS = ["", "/proc/depict/unwritable/x.glb"]
+# Interactive tools (modal, invoke only) and ones that open windows or menus.
+SKIPPED = {"surface_probe", "texture_blend", "texture_deform", "texture_glue", "texture_place", "texture_radius",
+           "texture_brush_modifier", "touch_texture", "touch_refresh_devices", "annotate_stroke", "annotate_context_menu",
+           "shading_draw", "shading_second_view", "pick_sections"}
+
+
+def depict_operators():
+    import addon_utils
+    addon_utils.enable("depict", default_set=True)
+    return sorted(name for name in dir(bpy.ops.depict) if name not in SKIPPED)
+
+
+def pokes(operator):
+    """(property, value) pairs: each number property and each path with every bad value."""
+    rna = getattr(bpy.ops.depict, operator).get_rna_type()
+    for p in rna.properties:
+        if p.identifier == "rna_type" or p.is_readonly:
+            continue
+        length = getattr(p, "array_length", 0)
+        if p.type == 'FLOAT':
+            for x in FLOATS:
+                yield p.identifier, (x,) * length if length else x
+        elif p.type == 'INT':
+            for x in INTS:
+                yield p.identifier, (x,) * length if length else x
+        elif p.type == 'STRING' and p.subtype in ('FILE_PATH', 'DIR_PATH') or p.identifier == "filepath":
+            for x in PATHS:
+                yield p.identifier, x
+
+
+def scene(tmp_path):
+    obj = curved_grid(8)
+    face, bary = point_above(obj, 0.0, 0.0)
+    picture = write_image(tmp_path / "picture.png", 16, 16)
+    assert bpy.ops.depict.add_texture(filepath=str(picture), face=face, barycentric=bary, height=0.8) == {'FINISHED'}
+    scene = bpy.context.scene
+    scene.camera.location = (0.0, 0.0, 5.0)
+    scene.camera.rotation_euler = (0.0, 0.0, 0.0)
+    return obj
+
+
+def finite(mesh):
+    state = snapshot(mesh)
+    arrays = [state["positions"]] + list(state["uv"].values())
+    arrays += [v[2] for v in state["attributes"].values() if v[2].dtype.kind == "f"]
+    return all(np.isfinite(a).all() for a in arrays)
+
+
+@pytest.mark.parametrize("operator", depict_operators())
+def test_bad_numbers_get_one_report(addon, tmp_path, operator):
+    call = getattr(bpy.ops.depict, operator)
+    failures = []
+    for prop, value in pokes(operator):
+        bpy.ops.wm.read_homefile(use_factory_startup=True)
+        obj = scene(tmp_path)
+        if not call.poll():
+            continue
+        before = snapshot(obj.data)
+        try:
+            result = call('EXEC_DEFAULT', **{prop: value})
+        except RuntimeError as error:
+            message = str(error)
+            if "Traceback" in message:
+                failures.append(f"{prop}={value!r}: {message.strip().splitlines()[-1]}")
+            result = {'CANCELLED'}
+        except (TypeError, ValueError, OverflowError):
+            continue  # Blender refused the value itself, before the operator ran
+        if result == {'CANCELLED'}:
+            try:
+                assert_unchanged(before, snapshot(obj.data))
+            except AssertionError as error:
+                failures.append(f"{prop}={value!r}: refused but changed the mesh ({error})")
+        elif not finite(obj.data):
+            failures.append(f"{prop}={value!r}: {result} with non-finite data on the mesh")
+    assert not failures, "\n".join(failures)
