@@ -100,3 +100,22 @@ def test_a_connection_off_the_overlap_names_the_parts_and_marks_the_overlap(addo
     status, op = add(addon, {"type": "connection", "first": 1, "second": 2, "curve": [[0.0, 0.0]],
                              "first_side": "front", "second_side": "front"})
     assert status == OK and list(s["_failed_curve"]) == []
+
+
+def test_a_new_cylinders_radius_fits_the_drawing_and_scale_takes_the_operators_units(addon):
+    s = settings()
+    image = bpy.data.images.new("bar", 200, 100, alpha=True)
+    pixels = np.zeros((100, 200, 4), dtype=np.float32)
+    pixels[40:60, 20:180] = 1.0  # an opaque bar 20 px thick (rows from the bottom; it is centred)
+    image.pixels.foreach_set(pixels.ravel())
+    s.image, s.width, s.height = image, 200, 100
+    h = model_module(addon).double(s, "pixel_size")
+    assert bpy.ops.depict.add_cylinder(points=points_arg(line_stroke((30, 50), (170, 50)))) == OK
+    radii = [handle["scale"] for handle in model_module(addon).primitive_dict(s.primitives[-1])["scale_handles"]]
+    assert np.allclose(radii, 10.0 * h, rtol=0.06)  # half the bar's width, not 5% of the drawing
+    assert bpy.ops.depict.add_cylinder(points=points_arg(line_stroke((30, 90), (90, 90)))) == OK  # off the bar
+    radii = [handle["scale"] for handle in model_module(addon).primitive_dict(s.primitives[-1])["scale_handles"]]
+    assert np.allclose(radii, 0.1 * 60 * h, rtol=0.05)  # a tenth of the stroke (under 5% of the drawing)
+    assert bpy.ops.depict.add_cylinder(points=points_arg(line_stroke((30, 20), (170, 20))), scale=7.0) == OK
+    radii = [handle["scale"] for handle in model_module(addon).primitive_dict(s.primitives[-1])["scale_handles"]]
+    assert np.allclose(radii, 7.0 * h)  # pixels, as the points are
