@@ -309,7 +309,7 @@ void clip_polygon(const std::vector<Eigen::Vector3d>& P, std::vector<Eigen::Vect
     score[a] = ear(a);
     score[c] = ear(c);
   }
-  out.emplace_back(prev[start], start, next[start]);
+  out.emplace_back(start, next[start], next[next[start]]);  // a triangle keeps its corners' order
 }
 
 }  // namespace
