@@ -80,10 +80,15 @@ def test_the_blend_radius_rounds_only_the_junctions(addon):
 def test_the_surface_follows_a_rebuild_and_exports_closed(addon, tmp_path, monkeypatch):
     scene, parts = load_teddy()
     before = arrays(make().data)[0]
+    assert bpy.ops.depict.make_armature() == {'FINISHED'}
     centre = addon.annotate.model.pixels_to_drawing(scene, [(184, 112)])[0]
     assert bpy.ops.depict.drag_handle(primitive_id=2, handle='MOVE', target=tuple(centre)) == {'FINISHED'}
-    after = arrays(scene.depict_annotate.surface.data)[0]
+    surface = scene.depict_annotate.surface
+    after = arrays(surface.data)[0]
     assert after.shape != before.shape or not np.allclose(after, before)  # made again from the moved head
+    # and still skinned: every vertex weighted to a bone of the armature it is parented to
+    assert surface.parent is not None and surface.parent.type == 'ARMATURE'
+    assert all(any(g.weight > 0 for g in v.groups) for v in surface.data.vertices)
     path = tmp_path / "surface.glb"
     assert bpy.ops.depict.export_model(filepath=str(path), resolution=64) == {'FINISHED'}
     if not hasattr(np, "bool"):

@@ -150,7 +150,20 @@ def update(an, scene, create=False):
         model.settings(scene).surface = obj
     note = workflow.write_part(obj, V, F)
     show_parts(scene, False)
+    rebind(obj)
     return note
+
+
+def rebind(obj):
+    """A surface made again keeps following its armature: its weights from the armature's bones."""
+    arm = obj.parent
+    if arm is None or arm.type != 'ARMATURE' or not len(arm.data.bones):
+        return
+    from .armature import bind
+    M = arm.matrix_world
+    bones = list(arm.data.bones)
+    chains = [np.array([tuple(M @ b.head_local), tuple(M @ b.tail_local)], dtype=np.float64) for b in bones]
+    bind(obj, arm, chains, [[b.name] for b in bones])
 
 
 def remove(scene):
