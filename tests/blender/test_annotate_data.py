@@ -286,7 +286,8 @@ def test_overlay_draws_handles_and_textbook_marks(addon):
                                      [model.annotation_dict(a) for a in s.annotations])
 
     g = overlay()
-    # 2 cylinders x (2 scale sides x 2 + 2 tilt + 1 director + 2 caps) + the ellipsoid's 4 (centre, tilt, two axes), 6 vertices a square
+    # 2 cylinders x (2 scale sides x 2 + 2 tilt + 1 director + 2 caps) + the ellipsoid's 4 (centre, tilt,
+    # two axes), 6 vertices a square
     handle_squares = sum(len(tris) for key, (_lines, tris) in g.items() if key.isupper()) // 6
     assert handle_squares == 2 * 9 + 4
     connection_markers = len(g["annotation"][1]) // 6
