@@ -81,9 +81,13 @@ def make_old(addon, scene):
     M = Matrix(model.world_matrix(scene).tolist())
     back = M.inverted()
     s = scene.depict_annotate
+    for arm in [o for o in s.collection.objects if o.type == 'ARMATURE']:
+        children = [(child, child.matrix_world.copy()) for child in arm.children]
+        arm.matrix_world = back @ arm.matrix_world
+        for child, world in children:
+            child.matrix_world = world
     for obj in s.collection.objects:
         if obj.type == 'ARMATURE':
-            obj.matrix_world = back @ obj.matrix_world
             continue
         obj.data.transform(back)
         if obj.depict_shading.base_mesh is not None:
@@ -109,6 +113,9 @@ def test_a_scene_saved_lying_down_loads_upright_and_replays_its_strokes(addon, t
 
     scene, parts = load_teddy()
     stroke_head(scene, addon, parts["head"])
+    assert bpy.ops.depict.make_armature() == {'FINISHED'}
+    bones = {b.name: tuple(scene.objects["Depict Armature"].matrix_world @ b.head_local)
+             for b in scene.objects["Depict Armature"].data.bones}
     make_old(addon, scene)
     # lying in the world xy plane, as the native core's frame has it
     np.testing.assert_allclose(world_vertices(parts["head"]), model_of(addon).to_model(scene, upright["head"]),
@@ -120,6 +127,9 @@ def test_a_scene_saved_lying_down_loads_upright_and_replays_its_strokes(addon, t
     parts = {o.name: o for o in scene.depict_annotate.collection.objects}
     for name, V in upright.items():
         np.testing.assert_allclose(world_vertices(parts[name]), V, atol=1e-5)
+    arm = scene.objects["Depict Armature"]
+    for bone in arm.data.bones:  # the armature stands with the parts, which keep their own place
+        np.testing.assert_allclose(tuple(arm.matrix_world @ bone.head_local), bones[bone.name], atol=1e-5)
     assert np.allclose(np.array(scene.camera.matrix_world), np.array(cam), atol=1e-9)
     assert np.allclose(np.array(scene.depict_annotate.underlay.matrix_world), np.array(underlay), atol=1e-9)
     assert bpy.ops.depict.drag_handle(primitive_id=2, handle='MOVE', target=tuple(centre)) == {'FINISHED'}

@@ -39,10 +39,13 @@ def convert(scene):
     matrix = Matrix(M.tolist())
     view_fix = np.linalg.inv(M)
     moved = set()
+    for arm in [o for o in coll.objects if o.type == 'ARMATURE']:
+        # Its parts are its children: they keep their own world matrices (their meshes move below).
+        children = [(child, child.matrix_world.copy()) for child in arm.children]
+        arm.matrix_world = matrix @ arm.matrix_world
+        for child, world in children:
+            child.matrix_world = world
     for obj in coll.objects:
-        if obj.type == 'ARMATURE':
-            obj.matrix_world = matrix @ obj.matrix_world
-            continue
         if model.PART_KEY not in obj or obj.type != 'MESH':
             continue
         for mesh in (obj.data, getattr(getattr(obj, "depict_shading", None), "base_mesh", None)):
