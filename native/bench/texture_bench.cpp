@@ -30,6 +30,16 @@
 //   BM_SessionPrecompute/<cells>   building a session (energy, analysis,
 //                                  factorization)
 //   BM_AirbrushDab/<radius px>     one dab on a 4096 x 4096 RGBA float mask
+//   BM_FoldRepairDrag/<cells>      a drag of 0.4 of the patch size (grab at
+//                                  the centre, 24 events) with 4 pushpins,
+//                                  far enough that the linear solve folds:
+//                                  time = mean per event of the events that
+//                                  repaired folds; counters: max_ms of those,
+//                                  release_ms (release() settling the
+//                                  repair), linear_flips (most flipped
+//                                  triangles of a linear solve), repaired
+//                                  events, clamped events, flips after
+//                                  release (must be 0)
 // Patches are curved height-field grids of cells x cells quads:
 // 45 -> 2,116 vertices (the thesis' 2,138), 99 -> 10,000, 315 -> 99,856.
 #include <benchmark/benchmark.h>
@@ -294,6 +304,44 @@ void BM_AirbrushDab(benchmark::State& state) {
   state.counters["texel_radius"] = 2.0 * radius;  // 2 texels per pixel
 }
 
+void BM_FoldRepairDrag(benchmark::State& state) {
+  const int cells = static_cast<int>(state.range(0));
+  const Grid& g = grid(cells);
+  for (auto _ : state) {
+    DeformationSession s(g.patch, g.uv);
+    for (const auto& [x, y] : {std::pair{-0.4, 0.4}, {-0.4, -0.4}, {0.5, 0.5}, {0.5, -0.5}})
+      s.add_constraint(g.at(x, y), ConstraintKind::kPushpin);
+    const ConstraintId live = s.add_constraint(g.at(0.0, 0.0));
+    constexpr int kEvents = 24;
+    double total = 0.0, worst = 0.0;
+    int repaired = 0, clamped = 0, flips = 0;
+    for (int e = 1; e <= kEvents; ++e) {
+      const double t0 = seconds(CLOCK_MONOTONIC);
+      s.move_constraint(live, g.at(0.8 * e / kEvents, 0.05 * e / kEvents));
+      const double dt = seconds(CLOCK_MONOTONIC) - t0;
+      flips = std::max(flips, s.fold_report().linear_flips);
+      if (s.fold_report().repaired) {
+        ++repaired;
+        total += dt;
+        worst = std::max(worst, dt);
+      }
+      clamped += s.clamped() ? 1 : 0;
+    }
+    const double t0 = seconds(CLOCK_MONOTONIC);
+    s.release(live);
+    const double release = seconds(CLOCK_MONOTONIC) - t0;
+    state.SetIterationTime(repaired > 0 ? total / repaired : 0.0);
+    state.counters["max_ms"] = 1e3 * worst;
+    state.counters["release_ms"] = 1e3 * release;
+    state.counters["linear_flips"] = flips;
+    state.counters["repaired"] = repaired;
+    state.counters["clamped"] = clamped;
+    state.counters["flips_after"] = static_cast<double>(s.flipped_faces().size());
+    state.counters["residual"] = s.residual();
+    state.counters["vertices"] = static_cast<double>(g.patch.num_vertices());
+  }
+}
+
 void DragArgs(benchmark::internal::Benchmark* b) {
   for (int cells : {45, 99, 315})
     for (int m = 1; m <= 10; ++m) b->Args({cells, m});
@@ -319,6 +367,7 @@ BENCHMARK(BM_DragUpdate)->Apply(DragArgs)->Unit(benchmark::kMillisecond)->MinTim
 BENCHMARK(BM_DragPath)->Apply(DragPathArgs)->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(1);
 BENCHMARK(BM_Refactorize)->Apply(RefactorArgs)->Unit(benchmark::kMillisecond)->MinTime(0.5);
 BENCHMARK(BM_SessionPrecompute)->Arg(45)->Arg(99)->Arg(315)->Unit(benchmark::kMillisecond)->MinTime(0.5);
+BENCHMARK(BM_FoldRepairDrag)->Arg(99)->Arg(315)->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(1);
 BENCHMARK(BM_AirbrushDab)->Arg(32)->Arg(128)->Arg(512)->Arg(2048)->Unit(benchmark::kMillisecond)->MinTime(0.2);
 
 }  // namespace

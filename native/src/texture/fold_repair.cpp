@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <complex>
 #include <limits>
 #include <string>
@@ -305,6 +303,15 @@ FoldRepairResult repair_folds(const FoldRepairProblem& p, const SparseMatrix& Q,
       alpha_max = std::min(alpha_max, t);
       if (t < 1.0 / 0.9 && !face_in[f]) blocking.push_back(f);
     }
+    if (!blocking.empty()) {
+      // A face outside the region would fold on the way: take it (and a
+      // ring around it) into the region and solve again.
+      std::vector<int> seeds;
+      for (int f : blocking)
+        for (int k = 0; k < 3; ++k) seeds.push_back(F(f, k));
+      grow(adj, F, seeds, 1, in_region);
+      continue;
+    }
     double alpha = std::min(1.0, 0.9 * alpha_max);
     if (remaining == 0.0 && !outside_moves && alpha > 0.0) {
       // Feasible: backtrack on the energy (only the region's terms change).
@@ -335,20 +342,17 @@ FoldRepairResult repair_folds(const FoldRepairProblem& p, const SparseMatrix& Q,
         if (local[v] < 0 && !p.fixed[v]) X.row(v) = p.target.row(v);
     remaining = alpha >= 1.0 ? 0.0 : remaining * (1.0 - alpha);
     const double moved = alpha * D.cwiseAbs().maxCoeff();
-    if (!blocking.empty()) {
-      std::vector<int> seeds;
-      for (int f : blocking)
-        for (int k = 0; k < 3; ++k) seeds.push_back(F(f, k));
-      grow(adj, F, seeds, 1, in_region);
-    } else if (remaining == 0.0 && moved <= step_tolerance) {
+    if (remaining == 0.0 && moved <= step_tolerance) {
       result.converged = true;
       ++result.iterations;
       break;
     }
   }
-  if (std::getenv("DEPICT_FOLD_DEBUG"))
-    std::fprintf(stderr, "repair: n %d region %d iterations %d remaining %g converged %d\n", n,
-                 result.region_vertices, result.iterations, remaining, result.converged ? 1 : 0);
+  if (!flipped_triangles(F, X).empty()) {  // rounding on a near-degenerate face: keep the start
+    X = start;
+    remaining = 1.0;
+    result.converged = false;
+  }
   result.uv = std::move(X);
   result.reached = 1.0 - remaining;
   return result;
@@ -432,8 +436,6 @@ FoldFreeStart fold_free_start(const Eigen::Ref<const Vertices>& V, const Eigen::
     grow(adj, faces, seeds, rings, movable);
     movable[anchor_a] = movable[anchor_b] = 0;
     TextureCoords X = uniform_fill(F, uv, movable);
-    if (std::getenv("DEPICT_FOLD_DEBUG"))
-      std::fprintf(stderr, "fill rings %d flips %zu\n", rings, flipped_triangles(F, X).size());
     if (flipped_triangles(F, X).empty()) {
       out.uv = std::move(X);
       out.rings = rings;
