@@ -589,6 +589,17 @@ class LiveSession:
         info = next(c for c in self.native.constraints() if c["id"] == cid)
         return self._to_uv(info["texture_point"])[0]
 
+    def fold_report(self):
+        """The last update's fold repair (native DeformationSession.fold_report):
+        dict with 'clamped' (a constraint is held at the last fold-free
+        position, short of its texture point), 'flipped' (flipped triangles
+        left), 'linear_flips', 'repaired', 'converged', 'iterations'."""
+        return self.native.fold_report()
+
+    def flipped_faces(self):
+        """Mesh face ids whose texture triangle is flipped (for the overlay)."""
+        return self.native.flipped_faces()
+
     def release_to_pin(self, handle):
         """Live constraint -> pushpin (thesis §1.3). Returns the Pin (its uid
         is the handle)."""
