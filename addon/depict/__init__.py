@@ -31,9 +31,10 @@ from .utils import redo
 
 # Each system package owns its classes, its properties on Blender's types
 # and its tools (register()/unregister()); interface.py draws each one's
-# panel contents (draw_panel). The texture tools come after the texture
-# system, whose properties they use.
-SYSTEMS = (texture, texture_tools, shading, annotate, touch)
+# panel contents (draw_panel). Tools join the toolbar in registration order,
+# which is the workflow's (thesis conclusion): annotate, shading, texture.
+# The texture system's properties come first: the other systems read them.
+SYSTEMS = (texture, annotate, shading, texture_tools, touch)
 
 classes = (
     preferences.DepictPreferences,

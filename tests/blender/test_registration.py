@@ -125,3 +125,39 @@ def test_every_operator_in_the_scripting_reference(addon):
     assert len(operators) > 40
     missing = [name for name in operators if f"`depict.{name}`" not in reference]
     assert not missing, f"docs/scripting.md does not list {missing}"
+
+
+# The toolbar in the workflow's order (thesis conclusion): model, detail, texture.
+WORKFLOW_TOOLS = ["depict.annotate_tool", "depict.shading_stroke_tool", "depict.texture_place_tool",
+                  "depict.texture_deform_tool", "depict.texture_glue_tool", "depict.texture_blend_tool"]
+
+
+def _object_mode_tools():
+    """ToolDefs of the 3D viewport's Object Mode toolbar, top to bottom."""
+    from bl_ui.space_toolsystem_common import ToolSelectPanelHelper
+
+    tools = []
+
+    def walk(items):
+        for item in items:
+            if hasattr(item, "idname"):
+                tools.append(item)
+            elif isinstance(item, tuple):
+                walk(item)
+
+    walk(ToolSelectPanelHelper._tool_class_from_space_type('VIEW_3D')._tools['OBJECT'])
+    return tools
+
+
+def test_toolbar_follows_the_workflow_with_depicts_own_icons(addon):
+    from bl_ui.space_toolsystem_common import ToolSelectPanelHelper
+
+    tools = [tool for tool in _object_mode_tools() if tool.idname.startswith("depict.")]
+    assert [tool.idname for tool in tools] == WORKFLOW_TOOLS
+    icons_dir = (Path(addon.__file__).parent / "icons").resolve()
+    fallback = ToolSelectPanelHelper._icon_value_from_icon_handle("none")
+    for tool in tools:
+        assert Path(tool.icon).parent.resolve() == icons_dir, f"{tool.idname} uses Blender's icon {tool.icon}"
+        assert (Path(tool.icon + ".dat")).is_file()
+        assert ToolSelectPanelHelper._icon_value_from_icon_handle(tool.icon) != fallback, tool.idname
+    assert len({tool.icon for tool in tools}) == len(tools)

@@ -35,6 +35,7 @@ from gpu_extras.batch import batch_for_shader
 from mathutils import Matrix
 
 from .. import native
+from ..icons import tool_icon
 from ..utils import workspace_tools
 from . import handles, model, operators, schema
 from .messages import explain
@@ -496,7 +497,7 @@ class DEPICT_WT_annotate(bpy.types.WorkSpaceTool):
     bl_description = ("Draw primitives over the drawing: an open stroke makes a generalized cylinder, "
                       "a closed one an ellipsoid. Drag handles to edit: scale (yellow), tilt (magenta), "
                       "end caps (green), symmetry director (purple), the spine itself (peeling)")
-    bl_icon = "ops.curve.draw"  # a freehand curve: the spine stroke
+    bl_icon = tool_icon("depict.annotate")
     bl_widget = None
     bl_keymap = (
         ("depict.annotate_stroke", {"type": 'LEFTMOUSE', "value": 'PRESS'}, None),

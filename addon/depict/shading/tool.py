@@ -24,6 +24,7 @@ from bpy.props import BoolProperty
 from gpu_extras.batch import batch_for_shader
 
 from .. import native
+from ..icons import tool_icon
 from ..utils import redo, workspace_tools
 from ..utils.context import window_region
 from . import display, engine, history, operators, views
@@ -332,7 +333,7 @@ class DepictShadingStrokeTool(bpy.types.WorkSpaceTool):
     bl_label = "Shading Stroke"
     bl_description = ("Draw shading, silhouette and highlight-motion strokes on the active mesh's shaded "
                       "image; the surface changes to match (Depict, thesis ch. 2)")
-    bl_icon = "ops.gpencil.draw"
+    bl_icon = tool_icon("depict.shading")
     bl_keymap = (
         ("depict.shading_draw", {"type": 'LEFTMOUSE', "value": 'PRESS'}, {"properties": [("single", True)]}),
         # F: Blender's own radial control on the brush width.

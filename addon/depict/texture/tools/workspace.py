@@ -11,6 +11,7 @@ import bpy
 import numpy as np
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, FloatVectorProperty, PointerProperty
 
+from ...icons import tool_icon
 from ...utils import workspace_tools
 from .. import session as ts
 from . import draw, operators
@@ -121,7 +122,7 @@ class DepictTexturePlaceTool(bpy.types.WorkSpaceTool):
     bl_label = "Place Texture"
     bl_description = ("Drag to slide the active Depict texture over the surface; G, R, S move, rotate and "
                       "scale it. Method Two Points: click where two points of the image go (Depict, thesis ch. 1)")
-    bl_icon = "ops.transform.translate"
+    bl_icon = tool_icon("depict.texture_place")
     bl_keymap = (
         ("depict.texture_place", {"type": 'LEFTMOUSE', "value": 'PRESS'},
          {"properties": [("mode", 'TRANSLATE')]}),
@@ -148,7 +149,7 @@ class DepictTextureDeformTool(bpy.types.WorkSpaceTool):
     bl_label = "Deform Texture"
     bl_description = ("Drag a feature of the active Depict texture where it belongs; release pins it. Click a "
                       "pin to select it, X removes it, F sets the radius of influence")
-    bl_icon = "ops.generic.cursor"
+    bl_icon = tool_icon("depict.texture_deform")
     bl_keymap = (
         ("depict.texture_deform", {"type": 'LEFTMOUSE', "value": 'PRESS'}, None),
         ("depict.remove_pin", {"type": 'X', "value": 'PRESS'}, None),
@@ -173,7 +174,7 @@ class DepictTextureGlueTool(bpy.types.WorkSpaceTool):
     bl_label = "Glue Texture"
     bl_description = ("Paint glue on the active Depict texture: glued areas stay put. Ctrl erases glue, X removes "
                       "the selected glue record (F: brush radius)")
-    bl_icon = "ops.generic.select_paint"
+    bl_icon = tool_icon("depict.texture_glue")
     bl_keymap = (
         ("depict.texture_glue", {"type": 'LEFTMOUSE', "value": 'PRESS'}, None),
         ("depict.texture_glue", {"type": 'LEFTMOUSE', "value": 'PRESS', "ctrl": True}, None),
@@ -197,7 +198,7 @@ class DepictTextureBlendTool(bpy.types.WorkSpaceTool):
     bl_label = "Blend Texture"
     bl_description = ("Airbrush transparency into the active Depict texture; Ctrl paints it back "
                       "(F: radius)")
-    bl_icon = "brush.paint_texture.airbrush"
+    bl_icon = tool_icon("depict.texture_blend")
     bl_keymap = (
         ("depict.texture_blend", {"type": 'LEFTMOUSE', "value": 'PRESS'}, None),
         ("depict.texture_blend", {"type": 'LEFTMOUSE', "value": 'PRESS', "ctrl": True}, None),
