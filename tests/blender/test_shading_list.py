@@ -135,8 +135,6 @@ def stroke(points, **kw):
     ("misses", flat_patch, [(0.95, 0.05), (0.99, 0.3)], {}, "no point of the stroke|miss"),
     ("zero length", flat_patch, [(0.5, 0.5), (0.5, 0.5)], {}, "length"),
     ("one point", flat_patch, [(0.5, 0.5)], {}, "two points"),
-    ("silhouette", sphere, [(0.5 + 0.1, 0.5 + 0.3), (0.5 + 0.1, 0.5 + 0.5)], {}, "silhouette"),
-    ("highlight", sphere, [(0.5, 0.5), (0.5 + 0.25, 0.5)], {}, "highlight"),
     ("too coarse", flat_patch, [(0.3, 0.5), (0.7, 0.5)], {"refine": False, "width": 1.0}, "coarse"),
 ])
 def test_bad_strokes_leave_mesh_and_list_untouched(addon, name, make, points, kw, message):
@@ -150,6 +148,17 @@ def test_bad_strokes_leave_mesh_and_list_untouched(addon, name, make, points, kw
     assert len(obj.depict_shading.strokes) == 0
     assert obj.depict_shading.base_mesh is None
     assert not any(m.name.startswith(".depict") for m in bpy.data.meshes)
+
+
+@pytest.mark.parametrize("name, points, clipped", [
+    ("silhouette", [(0.5 + 0.1, 0.5 + 0.1), (0.5 + 0.1, 0.5 + 0.5)], "clipped at a silhouette"),
+    ("highlight", [(0.5, 0.5), (0.5 + 0.25, 0.5)], "started past a highlight"),
+])
+def test_strokes_over_a_silhouette_or_from_a_highlight_apply_clipped(addon, name, points, clipped):
+    obj = sphere()
+    assert stroke(points) == {'FINISHED'}
+    assert len(obj.depict_shading.strokes) == 1
+    assert clipped in obj.depict_shading.strokes[0].summary, obj.depict_shading.strokes[0].summary
 
 
 def test_non_manifold_mesh_is_refused(addon):

@@ -483,7 +483,7 @@ Eigen::Vector3d rotated(const CrossingFrame& fr, double alpha) {
 // is terminated there. Two signs of that:
 //   - the preferred direction of rotation jumps: the smaller of the two
 //     rotations reaching I_trg changes side. The preference (difference of
-//     the two angles, averaged over w/2 of arc length so that the normal
+//     the two angles, averaged over a width of arc length so that the normal
 //     noise of a scanned surface does not flip it) must exceed jump the
 //     other way; the stroke is split where it changed sign, and half a
 //     width is left out on both sides (the stroke's area would cover it);
@@ -514,8 +514,8 @@ StrokeSpan highlight_free_span(const std::vector<EdgeCrossing>& crossings, const
     std::size_t lo = 0, hi = 0;
     double sum = 0.0;
     for (std::size_t k = 0; k < m; ++k) {
-      while (hi < m && crossings[hi].arc_length <= crossings[k].arc_length + half / 2.0) sum += pull[hi++];
-      while (crossings[lo].arc_length < crossings[k].arc_length - half / 2.0) sum -= pull[lo++];
+      while (hi < m && crossings[hi].arc_length <= crossings[k].arc_length + half) sum += pull[hi++];
+      while (crossings[lo].arc_length < crossings[k].arc_length - half) sum -= pull[lo++];
       smooth[k] = sum / static_cast<double>(hi - lo);
     }
   }

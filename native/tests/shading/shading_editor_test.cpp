@@ -869,10 +869,19 @@ TEST(ShadingEditor, PreviewDoesNotChangeTheMesh) {
   ShadingEditor editor(s.mesh.V, s.mesh.F);
   editor.set_frozen(s.frozen_where([](double x) { return x < 0.1; }));
   const StrokeResult p = editor.preview_stroke(s.stroke, s.attributes, s.camera, s.shading);
-  EXPECT_FALSE(p.refinement.changed());
-  EXPECT_GT((p.V - s.mesh.V).cwiseAbs().maxCoeff(), 1e-3);
+  EXPECT_GT((p.V.topRows(s.mesh.V.rows()) - s.mesh.V).cwiseAbs().maxCoeff(), 1e-3);
   EXPECT_EQ(editor.vertices(), s.mesh.V);
+  EXPECT_EQ(editor.faces(), s.mesh.F);
   EXPECT_EQ(editor.stroke_count(), 0);
+  // Refined as the apply refines, with the same constraints.
+  const StrokeResult a = editor.apply_stroke(s.stroke, s.attributes, s.camera, s.shading);
+  EXPECT_EQ(p.refinement.changed(), a.refinement.changed());
+  EXPECT_EQ(p.F, a.F);
+  ASSERT_EQ(p.targets.crossings.size(), a.targets.crossings.size());
+  for (std::size_t k = 0; k < a.targets.crossings.size(); ++k) {
+    EXPECT_EQ(p.targets.crossings[k].v0, a.targets.crossings[k].v0);
+    EXPECT_EQ(p.targets.crossings[k].v1, a.targets.crossings[k].v1);
+  }
 }
 
 TEST(ShadingEditor, PreviewShadesLikeTheAppliedStroke) {

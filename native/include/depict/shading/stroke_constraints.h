@@ -189,7 +189,7 @@ struct StrokeTargets {
 struct TargetOptions {
   HighlightOptions highlights;
   // Split a darkening stroke where its preferred rotation, averaged over
-  // half a stroke width, exceeds the opposite one by more than this
+  // a stroke width, exceeds the opposite one by more than this
   // (radians) after favouring it: the direction jump of §2.5.3.
   double direction_jump = 0.35;
 };
