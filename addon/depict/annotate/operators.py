@@ -182,7 +182,12 @@ def create_cylinder(op, context, an, P, exact=False, scale=0.0, tilt=0.0, pid=0,
         if len(P) < 3:
             op.report({'ERROR'}, "Stroke too short: an exact spine needs at least 3 points")
             return {'CANCELLED'}
-        if an.polyline_self_intersects(np.ascontiguousarray(P)):
+        try:
+            crossing = an.polyline_self_intersects(np.ascontiguousarray(P))
+        except ValueError as error:  # all points the same
+            op.report({'ERROR'}, explain(error))
+            return {'CANCELLED'}
+        if crossing:
             op.report({'ERROR'}, "The spine crosses itself: draw it without loops or crossings.")
             return {'CANCELLED'}
         s = scale or 0.05 * an.view_width(model.view(an, scene))
@@ -222,6 +227,11 @@ def add_new(op, context, an, d, pid=0, name=""):
     if pid and model.find_primitive(scene, pid)[1] is not None:
         op.report({'ERROR'}, f"Primitive id {pid} is already used")
         return {'CANCELLED'}
+    try:
+        schema.check_primitive(d)  # NaN or inf from the operator's properties, named by field
+    except schema.SchemaError as error:
+        op.report({'ERROR'}, explain(error))
+        return {'CANCELLED'}
 
     def change(scene):
         d["id"] = pid or model.new_id(scene)
@@ -252,7 +262,7 @@ class DEPICT_OT_add_ellipsoid(_ModelOperator, bpy.types.Operator):
         if len(self.points):
             return create_ellipsoid(self, context, an, _points(self, context, self.points), self.tilt,
                                     self.primitive_id, self.name)
-        if self.minor <= 0 or self.major < self.minor:
+        if self.minor <= 0 or self.major < self.minor:  # NaN passes: add_new names it
             self.report({'ERROR'}, "An ellipsoid needs a stroke, or 0 < minor <= major")
             return {'CANCELLED'}
         c = np.array(self.center, dtype=np.float64)

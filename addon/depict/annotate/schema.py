@@ -56,15 +56,35 @@ def _fail(where, message):
     raise SchemaError(f"{where}: {message}")
 
 
+# Larger coordinates and lengths (world units or pixels) are refused: the meshes
+# built from them would be past what the tools compute with reliably
+# (bridge/validation.py), and Blender clamps an infinite property to 3.4e38.
+LARGEST_NUMBER = 1e6
+
+
 def _number(value, where):
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
         _fail(where, f"expected a finite number, got {value!r}")
-    return float(value)
+    try:
+        value = float(value)
+    except OverflowError:  # an integer past the doubles
+        _fail(where, f"expected a finite number, got an integer of {len(str(abs(value)))} digits")
+    if not math.isfinite(value):
+        _fail(where, f"expected a finite number, got {value!r}")
+    if abs(value) > LARGEST_NUMBER:
+        _fail(where, f"{value:.3g} is out of range: numbers here go up to {LARGEST_NUMBER:.0e}")
+    return value
+
+
+# Ids, sizes and counts are C ints in the native core.
+LARGEST_INTEGER = 2 ** 31 - 1
 
 
 def _integer(value, where):
     if isinstance(value, bool) or not isinstance(value, int):
         _fail(where, f"expected an integer, got {value!r}")
+    if not -LARGEST_INTEGER <= value <= LARGEST_INTEGER:
+        _fail(where, f"{value} is out of range: integers here go up to {LARGEST_INTEGER}")
     return value
 
 
@@ -102,7 +122,8 @@ class _Units:
 
     def __init__(self, drawing, pixels):
         self.pixels = pixels
-        self.w, self.h, self.s = drawing["width"], drawing["height"], drawing["pixel_size"]
+        if pixels:
+            self.w, self.h, self.s = drawing["width"], drawing["height"], drawing["pixel_size"]
 
     def point(self, p):
         if not self.pixels:
@@ -319,9 +340,23 @@ def canonical(data, an=None):
 def loads(text, an=None):
     try:
         data = json.loads(text)
-    except json.JSONDecodeError as error:
+    except RecursionError:
+        raise SchemaError("not valid JSON for Depict: lists or objects are nested too deeply") from None
+    except ValueError as error:  # JSONDecodeError, or an integer of more than 4300 digits
         raise SchemaError(f"not valid JSON: {error}") from None
     return canonical(data, an)
+
+
+def check_primitive(p):
+    """Raise SchemaError, naming the field, when the canonical primitive dict p
+    (world units, as an operator builds it) has a field out of the format."""
+    where = p.get("name") or p.get("type", "primitive")
+    if p.get("type") == CYLINDER:
+        _cylinder(p, where, _Units(None, False), None, None)
+    elif p.get("type") == ELLIPSOID:
+        _ellipsoid(p, where, _Units(None, False))
+    else:
+        _fail(f"{where}.type", f"expected 'cylinder' or 'ellipsoid', got {p.get('type')!r}")
 
 
 def _flat(value):

@@ -10,11 +10,15 @@ the copy goes out with the armature and is deleted again. The scene is left
 as it was.
 """
 
+import os
+
 import bpy
+import numpy as np
 from bpy_extras.io_utils import ExportHelper
 
 from ..annotate import model as annotate_model
 from ..annotate import one_surface
+from ..bridge import validation
 from ..utils import redo
 from ..texture import bake, material
 
@@ -30,6 +34,30 @@ def _untouched(copy):
     return not len(copy.data.depict_texture.layers) and not len(copy.depict_shading.strokes)
 
 
+def _check_finite(parts):
+    """Refuse a part with a NaN or infinite vertex: the bake would leave it out of the model."""
+    for obj in parts:
+        co = np.empty(len(obj.data.vertices) * 3)
+        obj.data.vertices.foreach_get("co", co)
+        bad = np.flatnonzero(~np.isfinite(co.reshape(-1, 3)).all(axis=1))
+        if bad.size:
+            # The shared message (vertex index as Blender shows it, what to do), naming the part.
+            raise ExportProblem(validation.describe(f"non-finite coordinate at vertex {bad[0]}", obj))
+
+
+def _check_writable(filepath):
+    """Refuse a path the glTF export could not write, before any baking."""
+    existed = os.path.exists(filepath)
+    try:
+        with open(filepath, "ab"):
+            pass
+    except OSError as error:
+        raise ExportProblem(f"Cannot write '{filepath}': {error.strerror or error}. "
+                            f"Choose a file in a folder you can write to") from None
+    if not existed:
+        os.remove(filepath)
+
+
 def export_model(context, filepath, resolution=1024, margin=4, use_surface=True):
     """Write the model's parts as one baked mesh (+ armature) to ``filepath``
     (.glb or .gltf); its one surface instead when it has one and use_surface
@@ -40,6 +68,8 @@ def export_model(context, filepath, resolution=1024, margin=4, use_surface=True)
         [o for o in annotate_model.part_objects(scene).values() if o.type == 'MESH']
     if not parts:
         raise ExportProblem("The scene has no annotated model to export (Annotate panel: load or draw one)")
+    _check_finite(parts)
+    _check_writable(filepath)
     armatures = [o for o in scene.objects if o.type == 'ARMATURE' and any(p.parent == o for p in parts)]
     copies = []
     for obj in parts:
@@ -72,7 +102,11 @@ def export_model(context, filepath, resolution=1024, margin=4, use_surface=True)
             obj.select_set(obj == joined or obj in armatures)
         export_format = 'GLTF_SEPARATE' if filepath.lower().endswith(".gltf") else 'GLB'
         with context.temp_override(active_object=joined, object=joined):
-            result = bpy.ops.export_scene.gltf(filepath=filepath, use_selection=True, export_format=export_format)
+            try:
+                result = bpy.ops.export_scene.gltf(filepath=filepath, use_selection=True,
+                                                   export_format=export_format)
+            except RuntimeError as error:  # the exporter's own traceback: its last line says why
+                raise ExportProblem(f"Cannot write '{filepath}': {str(error).strip().splitlines()[-1]}") from None
         if result != {'FINISHED'}:
             raise ExportProblem(f"Blender's glTF export did not finish ({result})")
     finally:
