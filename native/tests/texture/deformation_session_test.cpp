@@ -34,9 +34,12 @@ struct Fixture {
     uv = free_boundary_parameterization(patch.V, patch.F, patch.boundary);
   }
   SurfacePoint at(double x, double y) const { return point_above(mesh, x, y); }
-  DeformationSession session(DeformationEnergy e = DeformationEnergy::kBending) const {
+  // repair_iterations = 0: the linear maps alone (no fold repair).
+  DeformationSession session(DeformationEnergy e = DeformationEnergy::kBending,
+                             int repair_iterations = SessionOptions{}.repair_iterations) const {
     SessionOptions o;
     o.energy = e;
+    o.repair_iterations = repair_iterations;
     return DeformationSession(patch, uv, o);
   }
 };
@@ -73,7 +76,7 @@ TEST(DeformationSession, ConstraintIsExactAnywhereInAFace) {
 
 TEST(DeformationSession, IncrementalUpdatesMatchFromScratchKktAndNeverRefactor) {
   const Fixture fx;
-  DeformationSession s = fx.session();
+  DeformationSession s = fx.session(DeformationEnergy::kBending, 0);  // the linear path
   std::vector<ConstraintId> ids;
   const double xs[] = {-0.5, -0.2, 0.1, 0.4, 0.6};
   for (double x : xs) ids.push_back(s.add_constraint(fx.at(x, 0.3 * x)));
@@ -106,7 +109,7 @@ TEST(DeformationSession, IncrementalUpdatesMatchFromScratchKktAndNeverRefactor) 
 // every state equals the from-scratch solve, and the drag never refactors.
 TEST(DeformationSession, LongDragsWithCachedColumnsMatchFromScratch) {
   const Fixture fx(20);  // triangle legs 0.1
-  DeformationSession s = fx.session();
+  DeformationSession s = fx.session(DeformationEnergy::kBending, 0);  // the linear path
   const ConstraintId pin = s.add_constraint(fx.at(-0.5, -0.5));
   s.move_constraint(pin, fx.at(-0.45, -0.52));
   s.release(pin);
@@ -414,16 +417,37 @@ TEST(DeformationSession, GlueAbsorbsCoveredPushpinsAndRefusesLiveOnes) {
 TEST(DeformationSession, FoldOversBendingNoneHarmonicSome) {
   // Fig. 1.8: a large interior constraint displacement on a curved mesh.
   const Fixture fx(24);
-  DeformationSession bending = fx.session(DeformationEnergy::kBending);
-  DeformationSession harmonic = fx.session(DeformationEnergy::kHarmonic);
+  // The linear maps alone: bending does not fold, harmonic does.
+  DeformationSession bending = fx.session(DeformationEnergy::kBending, 0);
+  DeformationSession harmonic = fx.session(DeformationEnergy::kHarmonic, 0);
+  // With fold repair the harmonic drag is fold-free, the constraint exact
+  // or clamped (held where the last fold-free iterate put it).
+  DeformationSession repaired = fx.session(DeformationEnergy::kHarmonic);
   ASSERT_EQ(count_flipped_triangles(fx.patch.F, fx.uv), 0);
-  for (DeformationSession* s : {&bending, &harmonic}) {
+  ConstraintId repaired_id = 0;
+  for (DeformationSession* s : {&bending, &harmonic, &repaired}) {
     const ConstraintId id = s->add_constraint(fx.at(-0.05, 0.02));
     s->move_constraint(id, fx.at(0.4, 0.25));
     EXPECT_LE(s->residual(), 1e-9);
+    repaired_id = id;
   }
   EXPECT_EQ(count_flipped_triangles(fx.patch.F, bending.uv()), 0);
+  EXPECT_FALSE(bending.fold_report().repaired);
   EXPECT_GT(count_flipped_triangles(fx.patch.F, harmonic.uv()), 0);
+  EXPECT_GT(repaired.fold_report().linear_flips, 0);
+  EXPECT_TRUE(repaired.fold_report().repaired);
+  EXPECT_EQ(count_flipped_triangles(fx.patch.F, repaired.uv()), 0);
+  EXPECT_TRUE(repaired.flipped_faces().empty());
+  const ConstraintInfo c = repaired.constraint(repaired_id);
+  EXPECT_EQ(c.clamped, repaired.clamped());
+  if (!c.clamped) {
+    EXPECT_LE((repaired.uv_at(c.point) - c.texture_point).norm(), 1e-9);
+  }
+  repaired.release(repaired_id);
+  EXPECT_EQ(count_flipped_triangles(fx.patch.F, repaired.uv()), 0);
+  EXPECT_LE(repaired.residual(), 1e-9);
+  EXPECT_FALSE(repaired.clamped());
+  EXPECT_LE((repaired.uv_at(c.point) - repaired.constraint(repaired_id).texture_point).norm(), 1e-9);
 }
 
 TEST(DeformationSession, ErrorsLeaveTheSessionUnchanged) {
@@ -485,7 +509,7 @@ TEST(DeformationSession, MoreConstraintsThanThePatchCanSatisfy) {
 
 TEST(DeformationSession, PlasticRefusesFoldedTexture) {
   const Fixture fx;
-  DeformationSession s = fx.session(DeformationEnergy::kHarmonic);
+  DeformationSession s = fx.session(DeformationEnergy::kHarmonic, 0);  // linear: it folds
   const ConstraintId id = s.add_constraint(fx.at(-0.05, 0.02));
   s.move_constraint(id, fx.at(0.4, 0.25));
   s.release(id);
