@@ -157,7 +157,7 @@ def test_preview_solves_a_band_and_apply_after_it_is_the_exact_stroke(addon):
     assert session.options.region.radius == 1e300, "the preview leaves the stroke's own ROI as it was"
     image = np.array([session.camera.project(v) for v in session.V])
     distance = np.min(np.linalg.norm(image[:, None, :] - params.points[None, :, :], axis=2), axis=1)
-    moved = np.any(V != session.V, axis=1)
+    moved = np.any(V[:len(session.V)] != session.V, axis=1)  # new vertices of refinement follow
     band = engine.PREVIEW_BAND_WIDTHS * params.width
     assert moved.any() and distance[moved].max() <= band + 1.0
     assert np.any(distance > band + 10.0), "the patch reaches beyond the band"
