@@ -154,3 +154,43 @@ def test_sample_annotation_file_builds():
     copies = sum(1 for p in result.parts if p.mirror >= 0)
     assert len(result.parts) == len(model["primitives"]) + copies == 20  # the foot's mirror copies its pad and toes
     assert schema.loads(schema.dumps(model)) == model
+
+
+def test_out_of_range_numbers_are_refused_where_they_are():
+    def bad(mutate, match):
+        model = canonical_model()
+        mutate(model)
+        with pytest.raises(schema.SchemaError, match=match):
+            schema.loads(json.dumps(model), an)
+
+    largest = schema.LARGEST_INTEGER
+    bad(lambda m: m["primitives"][1].update(id=2 ** 70), rf"primitives\[1\]\.id: {2 ** 70} is out of range")
+    bad(lambda m: m["primitives"][1].update(id=-(largest + 1)), r"primitives\[1\]\.id: .* out of range")
+    bad(lambda m: m["annotations"][3].update(primitives=[4, 2 ** 31]), r"annotations\[3\]\.primitives\[1\]")
+    bad(lambda m: m["drawing"].update(width=2 ** 64), r"drawing\.width")
+    bad(lambda m: m["primitives"][0].update(major=10 ** 400), r"primitives\[0\]\.major: .*401 digits")
+    bad(lambda m: m["primitives"][0].update(major=2e6), r"primitives\[0\]\.major: 2e\+06 is out of range")
+    model = canonical_model()
+    model["primitives"][1]["id"] = largest  # the bounds themselves are in range
+    model["primitives"][0]["major"] = schema.LARGEST_NUMBER
+    assert schema.canonical(model)["primitives"][1]["id"] == largest
+
+
+def test_deep_nesting_and_huge_integers_are_not_valid_json():
+    text = json.dumps(canonical_model()).replace('"name": "arm"', '"name": ' + "[" * 100000 + "]" * 100000)
+    with pytest.raises(schema.SchemaError, match="nested too deeply"):
+        schema.loads(text, an)
+    text = json.dumps(canonical_model()).replace('"id": 9', '"id": ' + "9" * 5000)
+    with pytest.raises(schema.SchemaError, match="not valid JSON"):
+        schema.loads(text, an)
+
+
+def test_check_primitive_names_a_non_finite_field():
+    ellipsoid, cylinder = canonical_model()["primitives"]
+    schema.check_primitive(ellipsoid)
+    schema.check_primitive(cylinder)
+    for key, value in (("major", math.nan), ("minor", math.inf), ("center", [0.0, math.nan])):
+        with pytest.raises(schema.SchemaError, match=rf"body\.{key}"):
+            schema.check_primitive(dict(ellipsoid, **{key: value}))
+    with pytest.raises(schema.SchemaError, match=r"arm\.scale_handles\[1\]\.scale"):
+        schema.check_primitive(dict(cylinder, scale_handles=[{"t": 0.0, "scale": 0.1}, {"t": 1.0, "scale": math.nan}]))

@@ -130,3 +130,4 @@ def test_export_still_writes_a_valid_model(loaded, tmp_path):
     assert bpy.ops.depict.export_model(filepath=str(path), resolution=64) == {'FINISHED'}
     assert path.read_bytes()[:4] == b"glTF"
     assert_same_scene(before, scene_state())
+

@@ -29,7 +29,7 @@ SKIPPED = {"surface_probe", "texture_blend", "texture_deform", "texture_glue", "
 
 
 # Raw tracebacks still to be turned into reports.
-KNOWN = {"add_ellipsoid": "a NaN axis length reaches the native spec as a traceback"}
+KNOWN = {}
 
 
 def depict_operators():
