@@ -266,12 +266,10 @@ def test_panel_edit_rebuilds_and_panel_draws(addon):
     assert model_module(addon).double(settings().primitives[1], "cap_end") == 0.0
     V1, _ = mesh_arrays(addon, part(2))
     assert np.abs(V1 - V0).max() > 0.01  # the flat cap moved the end-cap vertices
-    from types import SimpleNamespace
-    from test_registration import LayoutRecorder
-    recorder = LayoutRecorder()
-    bpy.types.DEPICT_PT_annotate.draw(SimpleNamespace(layout=recorder), bpy.context)
-    text = recorder.text()
-    assert "Primitives (3)" in text and "Annotations (2)" in text and "connection 1-2" in text
+    from test_registration import draw_panel
+    recorder = draw_panel("DEPICT_PT_annotate")
+    assert recorder.log.count(("operator", "depict.remove_annotation")) == 2
+    assert "connection 1-2" in recorder.text()
 
 
 def test_overlay_draws_handles_and_textbook_marks(addon):

@@ -12,7 +12,7 @@ import pytest
 
 from test_annotate_data import schema_module, small_model, state
 from test_annotate_model import annotate, line_stroke, mesh_arrays, model_module, part, points_arg, refs_arg, settings
-from test_registration import LayoutRecorder
+from test_registration import LayoutRecorder, draw_panel
 
 
 def cylinder(addon, a=(200, 500), b=(800, 500)):
@@ -169,8 +169,7 @@ def test_panel_and_context_menu_reach_every_section_edit(addon):
     assert bpy.ops.depict.add_annotation(kind='SAME_SCALE', refs=refs_arg([2, 3], [0.0, 1.0])) == ok
     s = settings()
     s.active_primitive = 1  # the arm
-    recorder = LayoutRecorder()
-    bpy.types.DEPICT_PT_annotate.draw(SimpleNamespace(layout=recorder), bpy.context)
+    recorder = draw_panel("DEPICT_PT_annotate")
     ops = [name for kind, name in recorder.log if kind == "operator"]
     props = [name for kind, name in recorder.log if kind == "prop"]
     assert "edit_t" in props and "section_shape" in props
@@ -178,15 +177,14 @@ def test_panel_and_context_menu_reach_every_section_edit(addon):
     assert ops.count("depict.edit_section_key") == 1  # remove the one key
     assert "depict.draw_cross_section" in ops
     assert ops.count("depict.edit_annotation_section") == 2 * 2  # t and remove for both positions
-    assert "Cross-section at t = 0.25: ellipse" in recorder.text()
+    assert "t = 0.25: ellipse" in recorder.text()
     menu = LayoutRecorder()
     bpy.types.DEPICT_MT_annotate_context.draw(SimpleNamespace(layout=menu), bpy.context)
     items = [name for kind, name in menu.log if kind == "operator"]
     assert items.count("depict.edit_handles") == 3 and items.count("depict.pick_sections") == 2
     assert "depict.draw_cross_section" in items
     s.active_primitive = 0  # the body ellipsoid: its fitted ellipse is editable
-    recorder = LayoutRecorder()
-    bpy.types.DEPICT_PT_annotate.draw(SimpleNamespace(layout=recorder), bpy.context)
+    recorder = draw_panel("DEPICT_PT_annotate")
     props = [name for kind, name in recorder.log if kind == "prop"]
     assert {"major", "minor", "angle", "tilt", "depth"} <= set(props)
     V0, _ = mesh_arrays(addon, part(1))

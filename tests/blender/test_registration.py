@@ -38,9 +38,20 @@ class LayoutRecorder:
         return " ".join(text for kind, text in self.log if kind == "label")
 
 
-def draw_panel(panel_name):
-    recorder = LayoutRecorder()
-    getattr(bpy.types, panel_name).draw(SimpleNamespace(layout=recorder), bpy.context)
+def sub_panels(panel_name):
+    """The registered sub-panels of a panel, as Blender would show them (their poll passes)."""
+    panels = (getattr(bpy.types, name) for name in dir(bpy.types) if name.startswith("DEPICT_PT_"))
+    return [panel for panel in panels if getattr(panel, "bl_parent_id", "") == panel_name
+            and (not hasattr(panel, "poll") or panel.poll(bpy.context))]
+
+
+def draw_panel(panel_name, recorder=None, context=None):
+    """Draw a panel and its sub-panels (unfolded) into one recorder."""
+    recorder = LayoutRecorder() if recorder is None else recorder
+    context = bpy.context if context is None else context
+    getattr(bpy.types, panel_name).draw(SimpleNamespace(layout=recorder), context)
+    for panel in sub_panels(panel_name):
+        panel.draw(SimpleNamespace(layout=recorder), context)
     return recorder
 
 

@@ -61,25 +61,26 @@ def draw_cylinder(col, s, p, d):
     """The active cylinder's handles and cross-section keys: add at the edit t, remove any (§3.4.1)."""
     col.prop(s, "edit_t")
     row = col.row(align=True)
+    row.label(text="Add:")
     for handle, label in (('SCALE', "Scale"), ('TILT', "Tilt"), ('DIRECTOR', "Director")):
-        op = row.operator("depict.edit_handles", text=f"+ {label}")
+        op = row.operator("depict.edit_handles", text=label)
         op.primitive_id, op.action, op.handle, op.t = p.id, 'ADD', handle, s.edit_t
     for key, handle, label in (("scale_handles", 'SCALE', "Scale"), ("tilt_handles", 'TILT', "Tilt"),
                                ("director_handles", 'DIRECTOR', "Director")):
+        col.label(text=f"{label} handles at t:")
         row = col.row(align=True)
-        row.label(text=f"{label} at t:")
         for i, h in enumerate(d[key]):  # the core refuses to remove the last one of a type
             op = row.operator("depict.edit_handles", text=f"{h['t']:.2f}", icon='X')
             op.primitive_id, op.action, op.handle, op.index = p.id, 'REMOVE', handle, i
     col.prop(p, "section_shape")
     for i, key in enumerate(d["sections"]):
         row = col.row(align=True)
-        row.label(text=f"Cross-section at t = {key['t']:.2f}: {key.get('shape', 'drawn').replace('_', ' ')}")
+        row.label(text=f"t = {key['t']:.2f}: {key.get('shape', 'drawn').replace('_', ' ')}", icon='MESH_CIRCLE')
         op = row.operator("depict.edit_section_key", text="", icon='X')
         op.primitive_id, op.action, op.index = p.id, 'REMOVE', i
     row = col.row(align=True)
-    row.menu("DEPICT_MT_section_palette", text="Add Cross-Section", icon='MESH_CIRCLE')
-    op = row.operator("depict.draw_cross_section", text="Draw...", icon='GREASEPENCIL')
+    row.menu("DEPICT_MT_section_palette", text="Add Section", icon='MESH_CIRCLE')
+    op = row.operator("depict.draw_cross_section", text="Draw", icon='GREASEPENCIL')
     op.primitive_id, op.t = p.id, s.edit_t
     col.prop(p, "cap_start")
     col.prop(p, "cap_end")
@@ -96,23 +97,34 @@ def draw_positions(layout, index, sections):
         op.index, op.action, op.position = index, 'REMOVE', k
 
 
+def has_annotate(context):
+    return context.scene is not None and hasattr(context.scene, "depict_annotate")
+
+
 def draw_panel(layout, context):
-    scene = context.scene
-    if scene is None or not hasattr(scene, "depict_annotate"):
+    """The Annotate panel's own rows: the drawing, load/save, rebuild, the model's status."""
+    if not has_annotate(context):
         return
-    from . import model, schema
-    s = settings(scene)
+    from .. import interface
+    s = settings(context.scene)
     col = layout.column(align=True)
     col.operator("depict.annotate_drawing", icon='IMAGE_REFERENCE')
     row = col.row(align=True)
     row.operator("depict.load_annotations", icon='IMPORT', text="Load")
     row.operator("depict.save_annotations", icon='EXPORT', text="Save")
+    col.operator("depict.rebuild_model", icon='FILE_REFRESH')
     if s.image is not None:
-        layout.label(text=f"{s.image.name}: {s.width} x {s.height} px", icon='IMAGE_DATA')
-    from .. import interface
+        interface.draw_wrapped(layout, context, f"{s.image.name}: {s.width} x {s.height} px", icon='IMAGE_DATA')
     interface.draw_hint(layout, context, "Annotate tool: strokes make primitives", icon='GREASEPENCIL')
+    if s.status:
+        interface.draw_wrapped(layout, context, s.status, icon='INFO')
 
-    layout.label(text=f"Primitives ({len(s.primitives)})")
+
+def draw_primitives(layout, context):
+    """The Primitives sub-panel: the list and the active primitive's parameters."""
+    from . import model
+    scene = context.scene
+    s = settings(scene)
     row = layout.row()
     row.template_list("DEPICT_UL_primitives", "", s, "primitives", s, "active_primitive", rows=3)
     p = model.active_primitive(scene)
@@ -127,7 +139,14 @@ def draw_panel(layout, context):
             col.prop(p, "sheet")
         col.prop(p, "depth")
 
-    layout.label(text=f"Annotations ({len(s.annotations)})")
+
+def draw_annotations(layout, context):
+    """The Annotations sub-panel: each annotation with its options, then new ones over the selected parts."""
+    from .. import interface
+    from . import model, schema
+    s = settings(context.scene)
+    if not s.annotations:
+        layout.label(text="No annotations")
     for i, a in enumerate(s.annotations):
         row = layout.row(align=True)
         row.alert = bool(a.status)
@@ -146,15 +165,20 @@ def draw_panel(layout, context):
             row.label(text="", icon='BLANK1')
             row.prop(a, "with_attached")
         if a.status:
-            layout.label(text=a.status, icon='BLANK1')
+            interface.draw_wrapped(layout, context, a.status, icon='BLANK1')
+    interface.draw_wrapped(layout, context, "New, over the selected parts (the active one owns a sheet):")
     col = layout.column(align=True)
-    col.label(text="Selected parts (active: sheet owner):")
-    row = col.row(align=True)
-    for kind, label in (('MIRROR', "Mirror"), ('ALIGNMENT', "Align"), ('SAME_LENGTH', "Length"),
-                        ('SAME_TILT', "Tilt"), ('SAME_SCALE', "Scale")):
-        row.operator("depict.annotate_selected", text=label).kind = kind
+    for kinds in ((('MIRROR', "Mirror"), ('ALIGNMENT', "Align"), ('SAME_LENGTH', "Length")),
+                  (('SAME_TILT', "Same Tilt"), ('SAME_SCALE', "Same Scale"))):
+        row = col.row(align=True)
+        for kind, label in kinds:
+            row.operator("depict.annotate_selected", text=label).kind = kind
+
+
+def draw_parts(layout, context):
+    """The parts' sub-panel: armature, one surface and the drawing's colours, made from the parts."""
+    s = settings(context.scene)
     col = layout.column(align=True)
-    col.operator("depict.rebuild_model", icon='FILE_REFRESH')
     col.operator("depict.make_armature", icon='ARMATURE_DATA')
     row = col.row(align=True)
     row.operator("depict.make_surface", icon='MOD_REMESH')
@@ -162,5 +186,3 @@ def draw_panel(layout, context):
         row.operator("depict.remove_surface", text="", icon='X')
         col.prop(s, "blend_radius")
     col.operator("depict.project_drawing", icon='BRUSH_DATA')
-    if s.status:
-        layout.label(text=s.status)

@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """The Texture panel's contents: the layer list (top = drawn on top), Add
-Texture, the active texture's state, its glue records, radius widget, Make
-Plastic, Bake."""
+Texture, the active texture's state, Make Plastic, Bake; and its sub-panels:
+the glue records, the radius widget, tips."""
 
 import bpy
 
@@ -51,6 +51,15 @@ def _count(n, noun):
     return f"{n} {noun}" if n == 1 else f"{n} {noun}s"
 
 
+def active_layer(context):
+    """The active mesh's active Depict texture, or None."""
+    obj = context.active_object
+    if obj is None or obj.type != 'MESH':
+        return None
+    settings = obj.data.depict_texture
+    return settings.layers[settings.active_index] if 0 <= settings.active_index < len(settings.layers) else None
+
+
 def draw(layout, context):
     from .. import interface  # interface imports this package: import it when drawing
 
@@ -68,42 +77,50 @@ def draw(layout, context):
     column.operator("depict.move_texture_layer", text="", icon='TRIA_UP').direction = 'UP'
     column.operator("depict.move_texture_layer", text="", icon='TRIA_DOWN').direction = 'DOWN'
 
-    if not (0 <= settings.active_index < len(settings.layers)):
+    layer = active_layer(context)
+    if layer is None:
         interface.draw_message(layout, "Add Texture puts an image on the mesh around the point under the view "
                                        "centre; then place it, pin it and blend it right on the surface.",
                                icon='INFO')
         return
-    layer = settings.layers[settings.active_index]
     box = layout.box()
     column = box.column(align=True)
     column.label(text=f"{_count(len(layer.pins), 'pin')}, {_count(len(layer.glues), 'glue record')}", icon='PINNED')
     column.label(text="Plastic" if layer.metric == 'TEXTURE' else "Elastic (springs back)",
                  icon='MOD_SOFT' if layer.metric == 'TEXTURE' else 'MOD_PHYSICS')
-    column.label(text=f"UV map: {layer.uv_map}", icon='GROUP_UVS')
+    interface.draw_wrapped(column, context, f"UV map: {layer.uv_map}", icon='GROUP_UVS', in_box=True)
     if layer.flipped_triangles:
         # The texture tools tint them in the viewport.
         column.label(text=f"{_count(layer.flipped_triangles, 'flipped triangle')} (folds)", icon='ERROR')
     else:
         column.label(text="No flipped triangles", icon='CHECKMARK')
     box.operator("depict.make_plastic", icon='MOD_SOFT')
+    layout.prop(settings, "base_color")
+    layout.operator("depict.bake_textures", icon='RENDER_STILL')
 
-    glue = layout.box()
-    glue.label(text="Glue", icon='BRUSH_DATA')
-    row = glue.row()
+
+def draw_glue(layout, context):
+    """The Glue sub-panel: the active texture's glue records, oldest first."""
+    layer = active_layer(context)
+    row = layout.row()
     row.template_list("DEPICT_UL_texture_glues", "", layer, "glues", layer, "active_glue", rows=2)
     column = row.column(align=True)
     column.operator("depict.remove_glue", text="", icon='REMOVE')
     column.operator("depict.clear_glue", text="", icon='X')
 
-    radius = layout.box()
-    radius.prop(layer, "use_radius", text="Radius Widget")
-    row = radius.row(align=True)
+
+def draw_radius(layout, context):
+    """The Radius Widget sub-panel: the ring around a pin that limits its drag."""
+    layer = active_layer(context)
+    layout.prop(layer, "use_radius", text="Use Radius")
+    row = layout.row(align=True)
     row.active = layer.use_radius
     row.prop(layer, "radius_unit", expand=True)
-    radius.prop(layer, "radius" if layer.radius_unit == 'VIEW' else "scene_radius")
+    layout.prop(layer, "radius" if layer.radius_unit == 'VIEW' else "scene_radius")
 
-    layout.prop(settings, "base_color")
-    layout.operator("depict.bake_textures", icon='RENDER_STILL')
-    interface.draw_message(layout, "Drag features into place and release to pin them; glue protects areas; "
-                                   "Make Plastic keeps a deformation without its pins. Every step is also a "
-                                   "depict.* operator (docs/texture.md).", icon='INFO')
+
+def draw_tips(layout, context):
+    from .. import interface
+    interface.draw_wrapped(layout, context, "Drag features into place and release to pin them; glue protects "
+                                            "areas; Make Plastic keeps a deformation without its pins. Every step "
+                                            "is also a depict.* operator (docs/texture.md).", icon='INFO')

@@ -4,7 +4,7 @@ Texture panel: device picker, mapping, status, and the Touch Texture button."""
 
 import bpy
 
-from ..interface import draw_message
+from ..interface import draw_message, draw_wrapped
 from . import devices
 
 
@@ -63,10 +63,10 @@ def draw_panel(layout, context):
     column = layout.column(align=True)
     row = column.row(align=True)
     row.operator("depict.touch_texture", text="Touch", icon='HAND').mode = 'AUTO'
-    row.operator("depict.touch_texture", text="Touch Blend", icon='BRUSH_DATA').mode = 'BLEND'
+    row.operator("depict.touch_texture", text="Blend", icon='BRUSH_DATA').mode = 'BLEND'
     row.operator(DEPICT_OT_touch_refresh_devices.bl_idname, text="", icon='FILE_REFRESH')
     text = devices.status()
     if _status_icon(text) == 'CHECKMARK':
-        column.label(text=text, icon='CHECKMARK')
+        draw_wrapped(column, context, text, icon='CHECKMARK')
     else:
         draw_message(column, text, icon='INFO')
