@@ -42,8 +42,12 @@ class WidthRecorder:
             row = self.row()
             for item in rna.enum_items:
                 row._leaf(item.name, 'NONE')
-        elif rna.type == 'ENUM':
-            self._leaf(text if text is not None else rna.enum_items[getattr(data, name)].name, icon)
+        elif rna.type == 'ENUM':  # its name beside a menu of the current item
+            label = rna.name if text is None else text
+            row = self.row() if label else self
+            if label:
+                row._leaf(label, 'NONE')
+            row._leaf(rna.enum_items[getattr(data, name)].name, 'DOWNARROW_HLT')
         elif rna.type == 'BOOLEAN':
             self._leaf(rna.name if text is None else text, 'CHECKBOX')
         elif rna.type in ('FLOAT', 'INT') and not getattr(rna, "array_length", 0):

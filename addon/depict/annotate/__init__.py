@@ -136,7 +136,8 @@ def draw_primitives(layout, context):
         else:
             for key in ("major", "minor", "angle", "tilt"):  # the fitted ellipse, editable after the stroke
                 col.prop(p, key)
-            col.prop(p, "sheet")
+            col.label(text=p.bl_rna.properties["sheet"].name + ":")  # its items are long: a line of their own
+            col.prop(p, "sheet", text="")
         col.prop(p, "depth")
 
 
