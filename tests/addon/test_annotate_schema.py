@@ -194,3 +194,12 @@ def test_check_primitive_names_a_non_finite_field():
             schema.check_primitive(dict(ellipsoid, **{key: value}))
     with pytest.raises(schema.SchemaError, match=r"arm\.scale_handles\[1\]\.scale"):
         schema.check_primitive(dict(cylinder, scale_handles=[{"t": 0.0, "scale": 0.1}, {"t": 1.0, "scale": math.nan}]))
+
+
+def test_a_stroke_asks_for_at_most_so_many_spine_samples():
+    data = {"units": "pixels", "drawing": dict(DRAWING),
+            "primitives": [{"id": 1, "type": "cylinder", "stroke": [[50, 100], [350, 100]], "samples": 2 ** 30}]}
+    with pytest.raises(schema.SchemaError, match=r"primitives\[0\]\.samples: 1073741824 is more than the 10000"):
+        schema.canonical(data, an)
+    data["primitives"][0]["samples"] = schema.MOST_SPINE_SAMPLES
+    assert len(schema.canonical(data, an)["primitives"][0]["spine"]) == schema.MOST_SPINE_SAMPLES

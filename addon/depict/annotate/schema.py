@@ -56,6 +56,8 @@ def _fail(where, message):
     raise SchemaError(f"{where}: {message}")
 
 
+# A resampled spine's most samples (the native default is 48): more only costs time and memory.
+MOST_SPINE_SAMPLES = 10000
 # Larger coordinates and lengths (world units or pixels) are refused: the meshes
 # built from them would be past what the tools compute with reliably
 # (bridge/validation.py), and Blender clamps an infinite property to 3.4e38.
@@ -194,7 +196,10 @@ def _cylinder(p, where, units, an, drawing):
                        pixel_size=drawing["pixel_size"])
         options = an.CylinderOptions()
         if "samples" in p:
-            options.spine_samples = _integer(p["samples"], f"{where}.samples")
+            samples = _integer(p["samples"], f"{where}.samples")
+            if samples > MOST_SPINE_SAMPLES:
+                _fail(f"{where}.samples", f"{samples} is more than the {MOST_SPINE_SAMPLES} a spine may have")
+            options.spine_samples = samples
         defaults = an.cylinder_from_stroke(np.ascontiguousarray(px), view, options)
         out["spine"] = defaults.spine.tolist()
     else:
