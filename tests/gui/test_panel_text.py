@@ -7,7 +7,8 @@ loaded and a textured mesh made active; the sidebar opens on the Depict tab
 and UI scale it reports, every label and button of the Annotate and Texture
 panels and their sub-panels fits the width its row gives it (measured with
 blf, as tests/blender/test_panel_text.py does headless), and the long hints
-are wrapped into several lines. Screenshots in --out: panel_text.png, panel_text_scrolled.png.
+are wrapped into several lines. Screenshots in --out: panel_text.png, then a page down
+each: panel_text_1.png ... panel_text_4.png.
 """
 
 import os
@@ -50,13 +51,11 @@ def scenario():
         window().event_simulate('WHEELDOWNMOUSE', 'PRESS', x=tabs[0], y=tabs[1], ctrl=True)
         yield SETTLE
     harness.screenshot("panel_text.png")
-    inside = (region.x + region.width // 2, region.y + region.height // 2)
-    for _ in range(12):  # scroll the sidebar down to the Texture panel
-        window().event_simulate('MOUSEMOVE', 'NOTHING', x=inside[0], y=inside[1])
-        window().event_simulate('WHEELDOWNMOUSE', 'PRESS', x=inside[0], y=inside[1])
-        yield 0.1
-    yield SETTLE
-    harness.screenshot("panel_text_scrolled.png")
+    for page in range(1, 5):  # a page down the sidebar at a time, to the Texture panel's end
+        with bpy.context.temp_override(window=window(), area=area, region=region):
+            bpy.ops.view2d.scroll_down(page=True)
+        yield SETTLE
+        harness.screenshot(f"panel_text_{page}.png")
 
     phase("every text fits the width Blender reports")
     area, region = sidebar()
