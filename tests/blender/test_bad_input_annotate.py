@@ -43,7 +43,7 @@ def scene_state():
 
 def assert_same_scene(before, after):
     assert before[0].keys() == after[0].keys()
-    for name, (kind, mesh) in before[0].items():
+    for name, (_, mesh) in before[0].items():
         if mesh is not None:
             assert_unchanged(mesh, after[0][name][1])
     assert before[1:] == after[1:]
