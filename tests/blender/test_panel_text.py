@@ -99,6 +99,7 @@ def natural_width(item):
 
 
 def _text_width(text):
+    """Width of text in Blender's UI font (11 points) at a UI scale of 1."""
     import blf
     blf.size(0, 11)
     return blf.dimensions(0, text)[0]
@@ -124,7 +125,7 @@ def clipped(layout, width):
 
 
 class Context:
-    """bpy.context with the sidebar region of Blender's default width (220 pixels at a UI scale of 1)."""
+    """bpy.context with a sidebar region of the given width (Blender's default: 220 pixels at a UI scale of 1)."""
 
     def __init__(self, width):
         self.region = SimpleNamespace(width=width)
