@@ -26,8 +26,9 @@ class DEPICT_UL_primitives(bpy.types.UIList):
 
     def draw_item(self, context, layout, data, item, icon, active_data, active_property, index=0, flt_flag=0):
         icon = 'MESH_CYLINDER' if item.kind == 'CYLINDER' else 'MESH_UVSPHERE'
-        layout.label(text=f"{item.id}", icon=icon)
-        layout.prop(item, "name", text="", emboss=False)
+        split = layout.split(factor=0.4)  # the id is short: leave the name the rest
+        split.label(text=f"{item.id}", icon=icon)
+        split.prop(item, "name", text="", emboss=False)
 
 
 classes = (
