@@ -154,12 +154,15 @@ def test_annotate_panel_has_no_clipped_text_at_the_default_width(interface):
     scene, _parts = load_teddy()
     s = scene.depict_annotate
     s.status = "Built 6 parts from 9 primitives and 8 annotations in the drawing's frame"
+    # A same-scale annotation draws a row per cross-section (its primitive, its t, remove).
+    refs = [{"name": "", "primitive": 4, "t": t} for t in (0.0, 1.0)]
+    assert bpy.ops.depict.add_annotation(kind='SAME_SCALE', refs=refs) == {'FINISHED'}
     cylinder = next(i for i, p in enumerate(s.primitives) if p.kind == 'CYLINDER')
     for active in (cylinder, 0):
         s.active_primitive = active
         found, texts = check_panel(interface, "DEPICT_PT_annotate")
         assert not found, found
-    assert "Same Tilt" in texts and any(text.startswith("teddy") for text in texts)
+    assert "Same Tilt" in texts and "t = 1.00" in texts and any(text.startswith("teddy") for text in texts)
     # The check sees a clipped row: five annotation buttons side by side do not fit.
     row = WidthRecorder("row")
     for label in ("Mirror", "Align", "Length", "Same Tilt", "Same Scale"):
