@@ -235,9 +235,9 @@ void bind_texture(py::module_& parent) {
           const std::vector<int> f = flipped_triangles(F, uv);
           return IndexArray(Eigen::Map<const IndexArray>(f.data(), static_cast<Eigen::Index>(f.size())));
         },
-        py::arg("F").noconvert(), py::arg("uv").noconvert(), "int32 rows of F whose texture triangle has signed area <= 0.");
+        py::arg("F").noconvert(), py::arg("uv").noconvert(), "int32 rows of F whose texture triangle has signed area <= 0 (or NaN).");
   m.def("count_flipped_triangles", [](const FacesRef& F, const UvRef& uv) { return count_flipped_triangles(F, uv); },
-        py::arg("F").noconvert(), py::arg("uv").noconvert(), "Texture triangles with signed area <= 0.");
+        py::arg("F").noconvert(), py::arg("uv").noconvert(), "Texture triangles with signed area <= 0 (or NaN).");
   m.def("count_flipped_triangles", [](const py::object& F, const py::object& uv) -> int {
         require_faces(F);
         require_uv(uv, "uv");

@@ -438,7 +438,7 @@ def test_patches_and_placement(mesh, faces, face, bary, radius, height, aspect):
         assert_finite(r)
 
 
-@covers("texture.free_boundary_parameterization")
+@covers("texture.free_boundary_parameterization", "texture.lscm")
 @fuzz(250)
 @given(st.booleans(), mesh_arrays(), st.sampled_from(["same", "rotate", "reverse", "drop", "interior", "repeat",
                                                       "out_of_range", "empty", "all"]), st.integers(0, 50))
@@ -473,6 +473,11 @@ def test_free_boundary_parameterization(use_patch, mesh, edit, k):
     if uv is not RAISED:
         assert uv.shape == (len(V), 2)
         assert_finite(uv, "uv")
+    pins = (boundary[0], boundary[len(boundary) // 2]) if boundary else (0, k)
+    uv = call(tx.lscm, V, F, boundary, *pins)
+    if uv is not RAISED:
+        assert uv.shape == (len(V), 2)
+        assert_finite(uv, "lscm uv")
 
 
 uv_arrays = st.tuples(st.integers(0, 2 ** 32 - 1), st.sampled_from(["good", "nan", "rows", "f32", "3col", "list"]))
@@ -488,7 +493,7 @@ def make_uv(spec, n):
 
 
 @covers("texture.place_two_points", "texture.texture_inside_patch", "texture.count_flipped_triangles",
-        "texture.faces_under_circle", "texture.airbrush_falloff")
+        "texture.flipped_triangles", "texture.faces_under_circle", "texture.airbrush_falloff")
 @fuzz(300)
 @given(uv_arrays, mesh_arrays(), st.one_of(st.sampled_from(PLACED[3].patch.faces.tolist()), index_like), barycentric(),
        st.one_of(st.sampled_from(PLACED[3].patch.faces.tolist()), index_like), barycentric(),
@@ -508,6 +513,10 @@ def test_texture_arrays(uv_spec, mesh, f1, b1, f2, b2, numbers):
     uv = make_uv(uv_spec, n)
     r = call(tx.count_flipped_triangles, F, uv)
     assert r is RAISED or 0 <= r <= len(F)
+    flipped = call(tx.flipped_triangles, F, uv)
+    if flipped is not RAISED:
+        assert r is RAISED or len(flipped) == r
+        assert len(flipped) == 0 or (flipped.min() >= 0 and flipped.max() < len(F))
     r = call(tx.faces_under_circle, uv, F, numbers[0:2], abs(numbers[2]))
     if r is not RAISED:
         assert r.dtype == np.int32 and (len(r) == 0 or (r.min() >= 0 and r.max() < len(F)))

@@ -85,7 +85,7 @@ Eigen::VectorXd signed_double_areas(const Eigen::Ref<const Faces>& F, const Eige
 
 int count_flipped_triangles(const Eigen::Ref<const Faces>& F, const Eigen::Ref<const TextureCoords>& T) {
   const Eigen::VectorXd a = signed_double_areas(F, T);
-  return static_cast<int>((a.array() <= 0.0).count());
+  return static_cast<int>((!(a.array() > 0.0)).count());  // NaN areas count, as in flipped_triangles
 }
 
 }  // namespace depict::texture

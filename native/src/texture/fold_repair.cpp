@@ -10,6 +10,7 @@
 #include <Eigen/Dense>
 #include <Eigen/SparseCholesky>
 
+#include "depict/texture/bending_energy.h"
 #include "depict/texture/errors.h"
 
 namespace depict::texture {
@@ -114,13 +115,12 @@ void grow(const Adjacency& adj, const Faces& F, std::vector<int> seeds, int ring
 }  // namespace
 
 std::vector<int> flipped_triangles(const Eigen::Ref<const Faces>& F, const Eigen::Ref<const TextureCoords>& uv) {
+  // The same areas and test as count_flipped_triangles (face indices
+  // checked); a NaN area counts as flipped, so no repair accepts it.
+  const Eigen::VectorXd a = signed_double_areas(F, uv);
   std::vector<int> out;
-  for (Eigen::Index f = 0; f < F.rows(); ++f) {
-    const Eigen::Vector2d p0 = uv.row(F(f, 0)).transpose();
-    if (!(cross(Eigen::Vector2d(uv.row(F(f, 1)).transpose()) - p0, Eigen::Vector2d(uv.row(F(f, 2)).transpose()) - p0) >
-          0.0))
-      out.push_back(static_cast<int>(f));
-  }
+  for (Eigen::Index f = 0; f < a.size(); ++f)
+    if (!(a(f) > 0.0)) out.push_back(static_cast<int>(f));
   return out;
 }
 

@@ -71,9 +71,9 @@ Vertices lift_to_plane(const Eigen::Ref<const TextureCoords>& T);
 // positive for a counter-clockwise (orientation-preserving) triangle.
 Eigen::VectorXd signed_double_areas(const Eigen::Ref<const Faces>& F, const Eigen::Ref<const TextureCoords>& T);
 
-// Number of fold-overs: texture triangles whose signed area is <= 0, i.e.
-// flipped or degenerate with respect to the counter-clockwise orientation
-// every Depict parameterization has.
+// Number of fold-overs: texture triangles whose signed area is not > 0 (NaN
+// included), i.e. flipped or degenerate with respect to the
+// counter-clockwise orientation every Depict parameterization has.
 int count_flipped_triangles(const Eigen::Ref<const Faces>& F, const Eigen::Ref<const TextureCoords>& T);
 
 }  // namespace depict::texture

@@ -63,7 +63,8 @@ struct FoldRepairResult {
   int region_vertices = 0;     // movable vertices of the final region
 };
 
-// Indices of the texture triangles with signed area <= 0.
+// Indices of the texture triangles with signed area <= 0 or NaN (the ones
+// count_flipped_triangles counts); TextureError for a face index outside uv.
 std::vector<int> flipped_triangles(const Eigen::Ref<const Faces>& F, const Eigen::Ref<const TextureCoords>& uv);
 
 // Q: 2n by 2n over x = [u; v], symmetric PSD, PD on the movable vertices.
