@@ -29,16 +29,28 @@ def real_object(name):
     return obj
 
 
-@pytest.fixture
-def human(addon, tmp_path):
-    """The human scan with a texture added at the surface point nearest to its centroid."""
+def textured(addon, tmp_path, name):
+    """Real mesh ``name`` with a texture added at the surface point nearest to its centroid."""
     session, _ = texture_api(addon)
-    obj = real_object("human")
+    obj = real_object(name)
     V = np.array([v.co for v in obj.data.vertices])
     centre = session.surface_point_near(obj, V.mean(axis=0))
     path = write_image(tmp_path / "real.png", 64, 64)
     assert bpy.ops.depict.add_texture(filepath=path, face=centre.face, barycentric=centre.barycentric) == {'FINISHED'}
     return obj, centre
+
+
+@pytest.fixture
+def human(addon, tmp_path):
+    return textured(addon, tmp_path, "human")
+
+
+@pytest.fixture
+def head(addon, tmp_path):
+    # The write-back test needs a drag that moves the texture. On the human
+    # scan the fold repair holds small drags almost still (its placement has
+    # near-zero-area texture triangles), so the head scan carries that test.
+    return textured(addon, tmp_path, "head")
 
 
 def drag_far(addon, live, start, fraction):
@@ -55,10 +67,10 @@ def drag_far(addon, live, start, fraction):
     return handle
 
 
-def test_uv_write_back_writes_what_a_full_rewrite_would(addon, human):
+def test_uv_write_back_writes_what_a_full_rewrite_would(addon, head):
     session, _ = texture_api(addon)
     arrays = importlib.import_module(addon.__name__ + ".texture.arrays")
-    obj, centre = human
+    obj, centre = head
     live = session.get_session(obj)
     added = loop_uvs(obj.data, live.layer.uv_map).copy()
     handle = drag_far(addon, live, centre, 0.05)
