@@ -97,7 +97,9 @@ def test_the_surface_follows_a_rebuild_and_exports_closed(addon, tmp_path, monke
     for obj in list(bpy.data.objects):
         bpy.data.objects.remove(obj)
     assert bpy.ops.import_scene.gltf(filepath=str(path)) == {'FINISHED'}
-    meshes = [o for o in bpy.data.objects if o.type == 'MESH']
+    # Newer glTF importers add an icosphere as the bones' display shape: not a mesh of the model.
+    bone_shapes = {b.custom_shape for o in bpy.data.objects if o.type == 'ARMATURE' for b in o.pose.bones}
+    meshes = [o for o in bpy.data.objects if o.type == 'MESH' and o not in bone_shapes]
     assert len(meshes) == 1
     bm = bmesh.new()
     bm.from_mesh(meshes[0].data)

@@ -29,14 +29,15 @@ def real_object(name):
     return obj
 
 
-def textured(addon, tmp_path, name):
+def textured(addon, tmp_path, name, **size):
     """Real mesh ``name`` with a texture added at the surface point nearest to its centroid."""
     session, _ = texture_api(addon)
     obj = real_object(name)
     V = np.array([v.co for v in obj.data.vertices])
     centre = session.surface_point_near(obj, V.mean(axis=0))
     path = write_image(tmp_path / "real.png", 64, 64)
-    assert bpy.ops.depict.add_texture(filepath=path, face=centre.face, barycentric=centre.barycentric) == {'FINISHED'}
+    assert bpy.ops.depict.add_texture(filepath=path, face=centre.face, barycentric=centre.barycentric,
+                                      **size) == {'FINISHED'}
     return obj, centre
 
 
@@ -50,7 +51,9 @@ def head(addon, tmp_path):
     # The write-back test needs a drag that moves the texture. On the human
     # scan the fold repair holds small drags almost still (its placement has
     # near-zero-area texture triangles), so the head scan carries that test.
-    return textured(addon, tmp_path, "head")
+    # A picture 0.1 of the bounding diagonal high: the default (from the view) depends on the release.
+    V, _ = real_data.mesh("head")
+    return textured(addon, tmp_path, "head", height=0.1 * float(np.linalg.norm(np.ptp(V, axis=0))))
 
 
 def drag_far(addon, live, start, fraction):
