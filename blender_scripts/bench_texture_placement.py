@@ -33,9 +33,11 @@ import tempfile
 import time
 from pathlib import Path
 
-import addon_utils
 import bpy
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_support import ensure_addon  # noqa: E402
 
 
 def parse_arguments():
@@ -44,17 +46,6 @@ def parse_arguments():
     parser.add_argument("--sizes", type=int, nargs="+", default=[44, 99, 315], help="grid cells per side")
     parser.add_argument("--repeat", type=int, default=3)
     return parser.parse_args(argv)
-
-
-def ensure_addon():
-    for name in ("depict", "bl_ext.user_default.depict"):
-        if name in bpy.context.preferences.addons:
-            return name
-    errors = []
-    addon_utils.enable("depict", default_set=True, handle_error=errors.append)
-    if "depict" not in bpy.context.preferences.addons:
-        sys.exit(f"bench_texture_placement: the Depict add-on is not installed: {errors}")
-    return "depict"
 
 
 def grid(n):
@@ -106,7 +97,7 @@ def picture(folder):
 
 def main():
     args = parse_arguments()
-    name = ensure_addon()
+    name = ensure_addon("bench_texture_placement")
     addon = sys.modules[name]
     core = addon.native.load()
     if core is None:

@@ -20,12 +20,11 @@ import tempfile
 import time
 from pathlib import Path
 
-import addon_utils
 import bpy
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-import real_data  # noqa: E402
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_support import ensure_addon, real_data, real_object  # noqa: E402
 
 
 def parse_arguments():
@@ -35,29 +34,6 @@ def parse_arguments():
     parser.add_argument("--moves", type=int, default=50)
     parser.add_argument("--repeat", type=int, default=5)
     return parser.parse_args(argv)
-
-
-def ensure_addon():
-    for name in ("depict", "bl_ext.user_default.depict"):
-        if name in bpy.context.preferences.addons:
-            return name
-    errors = []
-    addon_utils.enable("depict", default_set=True, handle_error=errors.append)
-    if "depict" not in bpy.context.preferences.addons:
-        sys.exit(f"bench_texture_write_uvs: the Depict add-on is not installed: {errors}")
-    return "depict"
-
-
-def real_object(name):
-    V, F = real_data.mesh(name)
-    mesh = bpy.data.meshes.new(name)
-    mesh.from_pydata(V.tolist(), [], F.tolist())
-    mesh.update()
-    obj = bpy.data.objects.new(name, mesh)
-    bpy.context.collection.objects.link(obj)
-    bpy.context.view_layer.objects.active = obj
-    obj.select_set(True)
-    return obj
 
 
 def picture(folder):
@@ -72,7 +48,7 @@ def picture(folder):
 
 def main():
     args = parse_arguments()
-    name = ensure_addon()
+    name = ensure_addon("bench_texture_write_uvs")
     session = sys.modules[name + ".texture.session"]
     bpy.ops.wm.read_homefile(use_factory_startup=True)
     for obj in list(bpy.data.objects):

@@ -10,23 +10,13 @@ import pytest
 
 import real_data
 from test_registration import draw_panel
-from test_texture_support import loop_uvs, texture_api, triangles, window_override, write_image
+from test_texture_support import loop_uvs, mesh_object, texture_api, triangles, window_override, write_image
 
 pytestmark = pytest.mark.skipif(not real_data.available(), reason="libcgal-demo's data is not installed")
 
 
 def real_object(name):
-    V, F = real_data.mesh(name)
-    mesh = bpy.data.meshes.new(name)
-    mesh.from_pydata(V.tolist(), [], F.tolist())
-    mesh.update()
-    obj = bpy.data.objects.new(name, mesh)
-    bpy.context.collection.objects.link(obj)
-    for other in bpy.context.view_layer.objects:
-        other.select_set(False)
-    obj.select_set(True)
-    bpy.context.view_layer.objects.active = obj
-    return obj
+    return mesh_object(name, *real_data.mesh(name))
 
 
 def textured(addon, tmp_path, name, **size):

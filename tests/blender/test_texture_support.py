@@ -32,8 +32,13 @@ def curved_grid(n=24, name="Curved", triangulate=False, height=0.3):
                 faces += [(quad[0], quad[1], quad[2]), (quad[0], quad[2], quad[3])]
             else:
                 faces.append(quad)
+    return mesh_object(name, V, faces)
+
+
+def mesh_object(name, V, faces):
+    """A new mesh object from vertices and faces, linked, the only one selected and active."""
     mesh = bpy.data.meshes.new(name)
-    mesh.from_pydata(V.tolist(), [], faces)
+    mesh.from_pydata(np.asarray(V).tolist(), [], np.asarray(faces).tolist())
     mesh.update()
     obj = bpy.data.objects.new(name, mesh)
     bpy.context.collection.objects.link(obj)

@@ -1,0 +1,35 @@
+"""What the operation benchmarks share: the add-on enabled, real meshes as objects."""
+
+import sys
+from pathlib import Path
+
+import addon_utils
+import bpy
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+import real_data  # noqa: E402
+
+
+def ensure_addon(script):
+    """The enabled Depict add-on's module name; exits naming ``script`` if it is not installed."""
+    for name in ("depict", "bl_ext.user_default.depict"):
+        if name in bpy.context.preferences.addons:
+            return name
+    errors = []
+    addon_utils.enable("depict", default_set=True, handle_error=errors.append)
+    if "depict" not in bpy.context.preferences.addons:
+        sys.exit(f"{script}: the Depict add-on is not installed: {errors}")
+    return "depict"
+
+
+def real_object(name):
+    """One of tests/real_data.py's meshes as a new, active, selected object."""
+    V, F = real_data.mesh(name)
+    mesh = bpy.data.meshes.new(name)
+    mesh.from_pydata(V.tolist(), [], F.tolist())
+    mesh.update()
+    obj = bpy.data.objects.new(name, mesh)
+    bpy.context.collection.objects.link(obj)
+    bpy.context.view_layer.objects.active = obj
+    obj.select_set(True)
+    return obj
