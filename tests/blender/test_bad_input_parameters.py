@@ -18,9 +18,15 @@ from mesh_state import assert_unchanged, snapshot
 from test_texture_support import curved_grid, point_above, write_image
 
 FLOATS = [math.nan, math.inf]
-# Integers are clamped to their properties' ranges by Blender itself; the
-# largest in range (a 16384 bake) is legitimate work, not bad input.
-INTS = []
+# Blender clamps an integer to its property's hard range: these become the
+# range's ends (an index past every element, a largest texture or bake).
+INTS = [-(2 ** 31), 2 ** 31 - 1]
+# Every value of a range this small (a margin in pixels, bones per spine)
+# is legitimate work, not bad input.
+SMALL_RANGE = 64
+# Free memory the bakes are measured against here, so that the largest
+# bake is refused at once rather than run for a quarter of an hour.
+FREE_MEMORY = 2 ** 30
 PATHS = ["", "/proc/depict/unwritable/x.glb"]
 # Interactive tools (modal, invoke only) and ones that open windows or menus.
 SKIPPED = {"surface_probe", "texture_blend", "texture_deform", "texture_glue", "texture_place", "texture_radius",
@@ -49,9 +55,14 @@ def pokes(operator):
         if p.type == 'FLOAT':
             for x in FLOATS:
                 yield p.identifier, (x,) * length if length else x
-        elif p.type == 'INT':
+        elif p.type == 'INT' and p.hard_max - p.hard_min > SMALL_RANGE:
             for x in INTS:
-                yield p.identifier, (x,) * length if length else x
+                if min(max(x, p.hard_min), p.hard_max) != p.default:
+                    yield p.identifier, (x,) * length if length else x
+        elif p.type == 'ENUM' and not p.is_enum_flag:
+            for item in p.enum_items:
+                if item.identifier != p.default:
+                    yield p.identifier, item.identifier
         elif p.type == 'STRING' and p.subtype in ('FILE_PATH', 'DIR_PATH') or p.identifier == "filepath":
             for x in PATHS:
                 yield p.identifier, x
@@ -76,7 +87,8 @@ def finite(mesh):
 
 
 @pytest.mark.parametrize("operator", depict_operators())
-def test_bad_numbers_get_one_report(addon, tmp_path, operator):
+def test_bad_numbers_get_one_report(addon, tmp_path, monkeypatch, operator):
+    monkeypatch.setattr(addon.texture.bake, "available_memory", lambda: FREE_MEMORY)
     call = getattr(bpy.ops.depict, operator)
     failures = []
     for prop, value in pokes(operator):
@@ -103,3 +115,16 @@ def test_bad_numbers_get_one_report(addon, tmp_path, operator):
         elif not finite(obj.data):
             failures.append(f"{prop}={value!r}: {result} with non-finite data on the mesh")
     assert not failures, "\n".join(failures)
+
+
+def test_a_bake_larger_than_free_memory_is_refused_before_it_starts(addon, tmp_path, monkeypatch):
+    monkeypatch.setattr(addon.texture.bake, "available_memory", lambda: FREE_MEMORY)
+    obj = scene(tmp_path)
+    images = len(bpy.data.images)
+    before = snapshot(obj.data)
+    with pytest.raises(RuntimeError, match=r"8192×8192 bake needs about 12.5 GB .* 1.0 GB is free: "
+                                           r"choose a resolution of 2048 or less"):
+        bpy.ops.depict.bake_textures(resolution=8192)
+    assert_unchanged(before, snapshot(obj.data))
+    assert len(bpy.data.images) == images
+    assert addon.texture.bake.MAX_RESOLUTION ** 2 * addon.texture.bake.BAKE_BYTES_PER_PIXEL < 16 * 2 ** 30

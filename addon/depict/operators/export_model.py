@@ -70,6 +70,7 @@ def export_model(context, filepath, resolution=1024, margin=4, use_surface=True)
         raise ExportProblem("The scene has no annotated model to export (Annotate panel: load or draw one)")
     _check_finite(parts)
     _check_writable(filepath)
+    bake.check_bake_memory(resolution)
     armatures = [o for o in scene.objects if o.type == 'ARMATURE' and any(p.parent == o for p in parts)]
     copies = []
     for obj in parts:
@@ -137,7 +138,8 @@ class DEPICT_OT_export_model(redo.FileBrowserOperator, bpy.types.Operator, Expor
 
     filename_ext = ".glb"
     filter_glob: bpy.props.StringProperty(default="*.glb;*.gltf", options={'HIDDEN'})
-    resolution: bpy.props.IntProperty(name="Texture Size", default=1024, min=64, max=8192,
+    resolution: bpy.props.IntProperty(name="Texture Size", default=1024, min=64, max=bake.MAX_RESOLUTION,
+                                      soft_max=4096,
                                       description="Width and height of the baked texture in pixels")
     margin: bpy.props.IntProperty(name="Margin", default=4, min=0, max=64,
                                   description="Pixels baked past the edge of each UV island")

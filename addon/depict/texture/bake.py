@@ -11,16 +11,52 @@ whole joined model with it).
 """
 
 import math
+import os
 
 import bpy
 
 from . import material
 
 BAKED_UV_MAP = "Depict Baked"
+# Largest bake and export texture side. A Cycles bake needs about
+# BAKE_BYTES_PER_PIXEL bytes a pixel (measured: a 1024² bake peaks 200 MB
+# above the scene), so 8192² is already 13 GB.
+MAX_RESOLUTION = 8192
+BAKE_BYTES_PER_PIXEL = 200
 
 
 class BakeProblem(RuntimeError):
     pass
+
+
+def available_memory():
+    """Bytes of memory free for new work, or None where the system does not say."""
+    try:
+        with open("/proc/meminfo") as meminfo:
+            for line in meminfo:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (AttributeError, ValueError, OSError):
+        return None
+
+
+def check_bake_memory(resolution):
+    """Refuse a bake the free memory cannot hold, before anything is allocated."""
+    if not 16 <= resolution <= MAX_RESOLUTION:
+        raise BakeProblem(f"A bake resolution of {resolution} is outside 16 to {MAX_RESOLUTION} pixels")
+    free = available_memory()
+    need = resolution * resolution * BAKE_BYTES_PER_PIXEL
+    if free is None or need <= free:
+        return
+    fits = 16
+    while (2 * fits) ** 2 * BAKE_BYTES_PER_PIXEL <= free and 2 * fits <= MAX_RESOLUTION:
+        fits *= 2
+    raise BakeProblem(f"A {resolution}×{resolution} bake needs about {need / 2 ** 30:.1f} GB of memory and "
+                      f"{free / 2 ** 30:.1f} GB is free: choose a resolution of {fits} or less")
 
 
 def _smart_project(context, obj, uv_name, island_margin):
@@ -127,6 +163,7 @@ def bake_appearance(context, obj, resolution=1024, margin=8, uv_map=BAKED_UV_MAP
     materials = {m for m in mesh.materials if m is not None}
     if not materials:
         raise BakeProblem(f"Mesh '{mesh.name}' has no material to bake")
+    check_bake_memory(resolution)
     if not hasattr(context.scene, "cycles"):
         raise BakeProblem("Baking needs the Cycles render engine; enable the Cycles add-on")
     _smart_project(context, obj, uv_map, island_margin=0.01)

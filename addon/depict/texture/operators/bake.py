@@ -15,7 +15,9 @@ class DEPICT_OT_bake_textures(TextureOperator, bpy.types.Operator):
     bl_label = "Bake to One Texture"
     bl_options = {'REGISTER', 'UNDO'}
 
-    resolution: IntProperty(name="Resolution", default=1024, min=16, max=16384)
+    resolution: IntProperty(name="Resolution", default=1024, min=16, max=bake.MAX_RESOLUTION, soft_max=4096,
+                            description="Width and height of the baked image in pixels (a 4096² bake takes "
+                                        "minutes and about 3 GB of memory)")
     margin: IntProperty(name="Margin", default=8, min=0, max=64, subtype='PIXEL')
     uv_map: StringProperty(name="UV Map", default=bake.BAKED_UV_MAP)
     assign: BoolProperty(name="Use Baked Material", default=True,
