@@ -8,6 +8,7 @@ an operator whose poll() fails here is skipped for that value. One test
 per operator, each property poked alone, the others at their defaults.
 """
 
+import json
 import math
 
 import bpy
@@ -68,7 +69,21 @@ def pokes(operator):
                 yield p.identifier, x
 
 
+# Two ellipsoids (ids 1 and 2), so that the annotate operators reach their
+# deeper checks: every operator with a primitive_id runs on part 1 unless
+# that is the property poked.
+MODEL = {"format": "depict-annotations", "version": 1,
+         "drawing": {"image": "", "width": 200, "height": 100, "pixel_size": 0.01},
+         "primitives": [{"id": 1, "type": "ellipsoid", "center": [0.0, 0.0], "major": 0.6, "minor": 0.3},
+                        {"id": 2, "type": "ellipsoid", "center": [0.5, 0.2], "major": 0.25, "minor": 0.2}],
+         "annotations": []}
+BASELINE = {"primitive_id": 1}
+
+
 def scene(tmp_path):
+    model = tmp_path / "model.json"
+    model.write_text(json.dumps(MODEL), encoding="utf-8")
+    assert bpy.ops.depict.load_annotations(filepath=str(model), setup_drawing=False) == {'FINISHED'}
     obj = curved_grid(8)
     face, bary = point_above(obj, 0.0, 0.0)
     picture = write_image(tmp_path / "picture.png", 16, 16)
@@ -79,11 +94,17 @@ def scene(tmp_path):
     return obj
 
 
-def finite(mesh):
-    state = snapshot(mesh)
-    arrays = [state["positions"]] + list(state["uv"].values())
-    arrays += [v[2] for v in state["attributes"].values() if v[2].dtype.kind == "f"]
-    return all(np.isfinite(a).all() for a in arrays)
+def meshes():
+    return {o.name: snapshot(o.data) for o in bpy.data.objects if o.type == 'MESH'}
+
+
+def finite(states):
+    for state in states.values():
+        arrays = [state["positions"]] + list(state["uv"].values())
+        arrays += [v[2] for v in state["attributes"].values() if v[2].dtype.kind == "f"]
+        if not all(np.isfinite(a).all() for a in arrays):
+            return False
+    return True
 
 
 @pytest.mark.parametrize("operator", depict_operators())
@@ -96,9 +117,11 @@ def test_bad_numbers_get_one_report(addon, tmp_path, monkeypatch, operator):
         obj = scene(tmp_path)
         if not call.poll():
             continue
-        before = snapshot(obj.data)
+        before = meshes()
+        arguments = {key: v for key, v in BASELINE.items() if key in call.get_rna_type().properties.keys()}
+        arguments[prop] = value
         try:
-            result = call('EXEC_DEFAULT', **{prop: value})
+            result = call('EXEC_DEFAULT', **arguments)
         except RuntimeError as error:
             message = str(error)
             if "Traceback" in message:
@@ -108,11 +131,14 @@ def test_bad_numbers_get_one_report(addon, tmp_path, monkeypatch, operator):
         except (TypeError, ValueError, OverflowError):
             continue  # Blender refused the value itself, before the operator ran
         if result == {'CANCELLED'}:
+            after = meshes()
             try:
-                assert_unchanged(before, snapshot(obj.data))
+                assert before.keys() == after.keys(), f"objects {sorted(before)} became {sorted(after)}"
+                for name, state in before.items():
+                    assert_unchanged(state, after[name])
             except AssertionError as error:
-                failures.append(f"{prop}={value!r}: refused but changed the mesh ({error})")
-        elif not finite(obj.data):
+                failures.append(f"{prop}={value!r}: refused but changed the scene ({error})")
+        elif not finite(meshes()):
             failures.append(f"{prop}={value!r}: {result} with non-finite data on the mesh")
     assert not failures, "\n".join(failures)
 
