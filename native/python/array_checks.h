@@ -95,6 +95,19 @@ const Derived& require_finite(const Eigen::MatrixBase<Derived>& x, const char* n
   return x.derived();
 }
 
+// Counts that size an allocation or a loop (samples, segments, smoothing
+// iterations): ValueError outside [lo, hi], so that no caller can ask the
+// core for gigabytes or hours. kMaxCount is far above any drawing's or
+// mesh's need (a million samples of one curve).
+constexpr int kMaxCount = 1 << 20;
+inline int require_count(long long n, const char* name, long long lo = 0, long long hi = kMaxCount) {
+  if (n < lo || n > hi) {
+    throw pybind11::value_error(std::string(name) + " must be between " + std::to_string(lo) + " and " +
+                                std::to_string(hi) + "; got " + std::to_string(n));
+  }
+  return static_cast<int>(n);
+}
+
 // For a fallback overload whose array checks all passed: some other
 // argument has the wrong type.
 [[noreturn]] inline void throw_unmatched(const char* function) {

@@ -147,6 +147,10 @@ auto with_points(R (*fn)(const Points2&, Args...), const char* name) {
   return [fn, name](const py::object& P, Args... args) { return fn(to_points(P, name), args...); };
 }
 
+// Umbrella smoothing sweeps every vertex each step: a few thousand steps are
+// already minutes on a sculpt-sized part.
+constexpr int kMaxSmoothingIterations = 10000;
+
 }  // namespace
 
 void bind_annotate(py::module_& parent) {
@@ -191,8 +195,16 @@ void bind_annotate(py::module_& parent) {
   m.def("world_to_image", [](const View& v, const py::object& P) { return world_to_image(v, to_points(P, "world")); },
         py::arg("view"), py::arg("world"));
   m.def("polyline_length", with_points(&polyline_length, "P"), py::arg("P"));
-  m.def("resample_polyline", with_points(&resample_polyline, "P"), py::arg("P"), py::arg("n"));
-  m.def("smooth_polyline", with_points(&smooth_polyline, "P"), py::arg("P"), py::arg("iterations"));
+  m.def(
+      "resample_polyline",
+      [](const py::object& P, long long n) { return resample_polyline(to_points(P, "P"), require_count(n, "n")); },
+      py::arg("P"), py::arg("n"));
+  m.def(
+      "smooth_polyline",
+      [](const py::object& P, long long iterations) {
+        return smooth_polyline(to_points(P, "P"), require_count(iterations, "iterations"));
+      },
+      py::arg("P"), py::arg("iterations"));
   m.def("polyline_self_intersects", with_points(&polyline_self_intersects, "P"), py::arg("P"));
   m.def(
       "closest_point_on_polyline",
@@ -211,8 +223,18 @@ void bind_annotate(py::module_& parent) {
   auto cs = plain_class<CrossSection>(m, "CrossSection", "Normalised closed cross-section (cross_section.h).");
   points_field(cs, "points", &CrossSection::points);
   m.def("normalize_cross_section", with_points(&normalize_cross_section, "drawn"), py::arg("drawn"));
-  m.def("palette_cross_section", &palette_cross_section, py::arg("shape"), py::arg("points") = 64);
-  m.def("cross_section_radii", &cross_section_radii, py::arg("section"), py::arg("segments"));
+  m.def(
+      "palette_cross_section",
+      [](CrossSectionShape shape, long long points) {
+        return palette_cross_section(shape, require_count(points, "points"));
+      },
+      py::arg("shape"), py::arg("points") = 64);
+  m.def(
+      "cross_section_radii",
+      [](const CrossSection& section, long long segments) {
+        return cross_section_radii(section, require_count(segments, "segments"));
+      },
+      py::arg("section"), py::arg("segments"));
 
   // ---- cylinders
   plain_class<ScaleHandle>(m, "ScaleHandle", "")
@@ -268,10 +290,22 @@ void bind_annotate(py::module_& parent) {
   m.def("cylinder_tilt_at", &cylinder_tilt_at, py::arg("cylinder"), py::arg("t"));
   m.def("cylinder_spine_point", &cylinder_spine_point, py::arg("cylinder"), py::arg("t"));
   m.def("cylinder_spine_length", &cylinder_spine_length, py::arg("cylinder"));
-  m.def("cylinder_section_radii", &cylinder_section_radii, py::arg("cylinder"), py::arg("sample"), py::arg("segments"));
-  m.def("cross_section_curve", &cross_section_curve, py::arg("cylinder"), py::arg("t"), py::arg("n"));
-  m.def("cross_section_projection", &cross_section_projection, py::arg("cylinder"), py::arg("t"), py::arg("n"),
-        "2D projection of the cross-section at t: what the tilt handle shows.");
+  m.def(
+      "cylinder_section_radii",
+      [](const GeneralizedCylinder& gc, int sample, long long segments) {
+        return cylinder_section_radii(gc, sample, require_count(segments, "segments"));
+      },
+      py::arg("cylinder"), py::arg("sample"), py::arg("segments"));
+  m.def(
+      "cross_section_curve",
+      [](const GeneralizedCylinder& gc, double t, long long n) { return cross_section_curve(gc, t, require_count(n, "n")); },
+      py::arg("cylinder"), py::arg("t"), py::arg("n"));
+  m.def(
+      "cross_section_projection",
+      [](const GeneralizedCylinder& gc, double t, long long n) {
+        return cross_section_projection(gc, t, require_count(n, "n"));
+      },
+      py::arg("cylinder"), py::arg("t"), py::arg("n"), "2D projection of the cross-section at t: what the tilt handle shows.");
   plain_class<Plane>(m, "Plane", "")
       .def_readwrite("point", &Plane::point)
       .def_readwrite("normal", &Plane::normal);
@@ -345,7 +379,9 @@ void bind_annotate(py::module_& parent) {
       .def_readwrite("radii", &Ellipsoid::radii)
       .def_readwrite("sheet", &Ellipsoid::sheet);
   m.def("fit_ellipse", with_points(&fit_ellipse, "points"), py::arg("points"));
-  m.def("ellipse_points", &ellipse_points, py::arg("ellipse"), py::arg("n"));
+  m.def(
+      "ellipse_points", [](const Ellipse2& e, long long n) { return ellipse_points(e, require_count(n, "n")); },
+      py::arg("ellipse"), py::arg("n"));
   m.def(
       "ellipsoid_from_stroke",
       [](const py::object& stroke, const View& view, double min_len) {
@@ -358,7 +394,10 @@ void bind_annotate(py::module_& parent) {
   m.def("ellipsoid_length", &ellipsoid_length, py::arg("ellipsoid"));
   m.def("major_for_long_radius", &major_for_long_radius, py::arg("spec"), py::arg("long_radius"));
   m.def("ellipsoid_surface", &ellipsoid_surface, py::arg("ellipsoid"), py::arg("options") = SurfaceOptions{});
-  m.def("ellipsoid_cross_section", &ellipsoid_cross_section, py::arg("ellipsoid"), py::arg("n"));
+  m.def(
+      "ellipsoid_cross_section",
+      [](const Ellipsoid& e, long long n) { return ellipsoid_cross_section(e, require_count(n, "n")); },
+      py::arg("ellipsoid"), py::arg("n"));
 
   // ---- model
   plain_class<Primitive>(m, "Primitive", "A primitive placed over the drawing (model.h).")
@@ -443,7 +482,9 @@ void bind_annotate(py::module_& parent) {
   m.def(
       "connection_depth_offset",
       [](const SurfaceDepth& moving, const SurfaceDepth& fixed, const py::object& curve, FaceSide ms, FaceSide fs,
-         int samples) { return connection_depth_offset(moving, fixed, to_points(curve, "curve"), ms, fs, samples); },
+         long long samples) {
+        return connection_depth_offset(moving, fixed, to_points(curve, "curve"), ms, fs, require_count(samples, "samples"));
+      },
       py::arg("moving"), py::arg("fixed"), py::arg("curve"), py::arg("moving_side") = FaceSide::kFront,
       py::arg("fixed_side") = FaceSide::kFront, py::arg("samples") = 32,
       "Depth offset c of a connection (None if the curve misses the overlap).");
@@ -471,19 +512,23 @@ void bind_annotate(py::module_& parent) {
       "Per vertex of V: smoothstep(1 - d2 / radius), d2 its distance to the second-nearest part (V, F).");
   m.def(
       "blend_junctions",
-      [to_parts](const py::object& V, const py::object& F, const py::list& parts, double radius, int iterations) {
+      [to_parts](const py::object& V, const py::object& F, const py::list& parts, double radius,
+                 long long iterations) {
+        require_count(iterations, "iterations", 0, kMaxSmoothingIterations);
         const Vertices X = to_vertices(V, "V");
         const Faces T = to_faces(F, "F");
         const std::vector<PartSurface> P = to_parts(parts);
         py::gil_scoped_release release;
-        return blend_junctions(X, T, P, radius, iterations);
+        return blend_junctions(X, T, P, radius, static_cast<int>(iterations));
       },
       py::arg("V"), py::arg("F"), py::arg("parts"), py::arg("radius"), py::arg("iterations"),
       "V after `iterations` umbrella smoothing steps weighted by junction_weights: fillets where parts meet.");
 
   m.def(
       "radius_from_alpha",
-      [](const py::object& stroke, const py::object& alpha, double threshold, int samples) -> std::optional<double> {
+      [](const py::object& stroke, const py::object& alpha, double threshold,
+         long long samples) -> std::optional<double> {
+        require_count(samples, "samples");
         const Points2 P = to_points(stroke, "stroke");
         const bool ok = py::isinstance<py::array_t<float>>(alpha) &&
                         py::reinterpret_borrow<py::array>(alpha).ndim() == 2 &&
@@ -495,7 +540,7 @@ void bind_annotate(py::module_& parent) {
         const auto a = py::reinterpret_borrow<py::array_t<float>>(alpha);
         const AlphaImage image = Eigen::Map<const AlphaImage>(a.data(), a.shape(0), a.shape(1));
         py::gil_scoped_release release;
-        return radius_from_alpha(P, image, threshold, samples);
+        return radius_from_alpha(P, image, threshold, static_cast<int>(samples));
       },
       py::arg("stroke"), py::arg("alpha"), py::arg("threshold") = 0.5, py::arg("samples") = 16,
       "Half the drawing's local width across a pixel stroke (the median over samples of the opaque run, "

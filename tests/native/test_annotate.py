@@ -65,7 +65,7 @@ def test_surface_threads_option():
     serial = an.cylinder_surface(gc, options)
     np.testing.assert_array_equal(serial.V, an.cylinder_surface(gc).V)  # threads never change the mesh
     options.threads = 0
-    with pytest.raises(ValueError, match="threads must be >= 1"):
+    with pytest.raises(ValueError, match=r"threads must be in \[1, 256\]"):
         an.cylinder_surface(gc, options)
 
 

@@ -154,8 +154,9 @@ CylinderSpec cylinder_from_stroke(const Points2& stroke_px, const View& view, co
   if (!(options.default_scale_fraction > 0.0) || !std::isfinite(options.default_scale_fraction)) {
     invalid("cylinder_from_stroke: default_scale_fraction must be finite and > 0");
   }
-  if (!(options.min_stroke_length_px >= 0.0) || options.smoothing_iterations < 0) {
-    invalid("cylinder_from_stroke: min_stroke_length_px and smoothing_iterations must be >= 0");
+  if (!(options.min_stroke_length_px >= 0.0) || options.smoothing_iterations < 0 ||
+      options.smoothing_iterations > 10000) {
+    invalid("cylinder_from_stroke: min_stroke_length_px must be >= 0 and smoothing_iterations in [0, 10000]");
   }
   if (!stroke_px.allFinite()) invalid("cylinder_from_stroke: non-finite stroke point");
   const Points2 cleaned = remove_close_points(stroke_px, 0.5);

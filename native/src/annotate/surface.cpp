@@ -28,9 +28,16 @@ using Eigen::Vector2d;
 using Eigen::Vector3d;
 
 void validate_surface_options(const SurfaceOptions& o) {
-  if (o.segments < 3) invalid("surface options: segments must be >= 3, got " + std::to_string(o.segments));
-  if (o.cap_rings < 1) invalid("surface options: cap_rings must be >= 1, got " + std::to_string(o.cap_rings));
-  if (o.ellipsoid_rings < 2) invalid("surface options: ellipsoid_rings must be >= 2");
+  // Upper bounds keep a mesh's size and the work in reach (4096 x 4096 is 16M vertices).
+  if (o.segments < 3 || o.segments > 4096) {
+    invalid("surface options: segments must be in [3, 4096], got " + std::to_string(o.segments));
+  }
+  if (o.cap_rings < 1 || o.cap_rings > 4096) {
+    invalid("surface options: cap_rings must be in [1, 4096], got " + std::to_string(o.cap_rings));
+  }
+  if (o.ellipsoid_rings < 2 || o.ellipsoid_rings > 4096) {
+    invalid("surface options: ellipsoid_rings must be in [2, 4096], got " + std::to_string(o.ellipsoid_rings));
+  }
   if (o.field_exponent < 1 || o.field_exponent > 16) invalid("surface options: field_exponent must be in [1, 16]");
   if (!(o.field_radius_factor > 1.0) || !std::isfinite(o.field_radius_factor)) {
     invalid("surface options: field_radius_factor must be finite and > 1");
@@ -38,8 +45,10 @@ void validate_surface_options(const SurfaceOptions& o) {
   if (!(o.turn_tolerance > 0.0) || !std::isfinite(o.turn_tolerance)) {
     invalid("surface options: turn_tolerance must be finite and > 0");
   }
-  if (o.max_steps < 1) invalid("surface options: max_steps must be >= 1");
-  if (o.threads < 1) invalid("surface options: threads must be >= 1, got " + std::to_string(o.threads));
+  if (o.max_steps < 1 || o.max_steps > 100000) invalid("surface options: max_steps must be in [1, 100000]");
+  if (o.threads < 1 || o.threads > 256) {
+    invalid("surface options: threads must be in [1, 256], got " + std::to_string(o.threads));
+  }
   if (!(o.stop_coherence >= 0.0 && o.stop_coherence < o.slow_coherence && o.slow_coherence <= 1.0)) {
     invalid("surface options: need 0 <= stop_coherence < slow_coherence <= 1");
   }

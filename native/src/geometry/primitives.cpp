@@ -13,6 +13,10 @@
 namespace depict::geometry {
 namespace {
 
+// Largest primitive made: 2^25 vertices (0.8 GB of positions), far past
+// any test or tool, so that no count asks for gigabytes.
+constexpr std::int64_t kMaxVertices = std::int64_t{1} << 25;
+
 constexpr double kPi = 3.14159265358979323846;
 
 void require(bool ok, const std::string& message) {
@@ -77,9 +81,8 @@ MeshData grid_mesh(int nx, int ny, double width, double height) {
   require(std::isfinite(width) && std::isfinite(height) && width > 0.0 && height > 0.0,
           "grid_mesh: width and height must be finite and > 0");
   const std::int64_t num_vertices = std::int64_t{nx + 1} * std::int64_t{ny + 1};
-  require(2 * std::int64_t{nx} * std::int64_t{ny} <= std::numeric_limits<int>::max() &&
-              num_vertices <= std::numeric_limits<int>::max(),
-          "grid_mesh: too many cells for int32 indices");
+  require(num_vertices <= kMaxVertices, "grid_mesh: " + std::to_string(nx) + " x " + std::to_string(ny) +
+                                           " cells make more than " + std::to_string(kMaxVertices) + " vertices");
   const int stride = nx + 1;
   MeshData m;
   m.V.resize(num_vertices, 3);
@@ -140,8 +143,9 @@ MeshData uv_sphere(int segments, int rings) {
   require(segments >= 3 && rings >= 2, "uv_sphere: need segments >= 3 and rings >= 2, got " +
                                            std::to_string(segments) + " and " +
                                            std::to_string(rings));
-  require(std::int64_t{segments} * rings <= std::numeric_limits<int>::max() / 2,
-          "uv_sphere: too many vertices for int32 indices");
+  require(std::int64_t{segments} * rings <= kMaxVertices,
+          "uv_sphere: " + std::to_string(segments) + " segments x " + std::to_string(rings) +
+              " rings make more than " + std::to_string(kMaxVertices) + " vertices");
   std::vector<Eigen::RowVector3d> points;
   points.emplace_back(0.0, 0.0, 1.0);
   for (int r = 1; r < rings; ++r) {

@@ -1,0 +1,114 @@
+"""Benchmark: Depict's mesh and texture operators on a mesh of about a
+million triangles, a real scan subdivided at run time.
+
+    BLENDER_USER_SCRIPTS=<staged scripts> blender --background --factory-startup \
+        --python blender_scripts/bench_large_mesh.py -- [--mesh human] [--levels 2] [--pins 3]
+
+The scan (tests/real_data.py) gets a Simple subdivision of --levels levels,
+applied: the human's 35k triangles become 420k quads, 840k loop triangles.
+Timed, each operator as a script calls it (wall time):
+
+  * depict.analyze_mesh;
+  * depict.add_texture of a 64 x 64 picture, 0.05 of the mesh's height,
+    at a surface point near the front of the scan;
+  * depict.add_pin at points of that texture, then depict.move_pin of the
+    last pin to a nearby point (one pin event each).
+
+Prints a Markdown table. The Depict add-on must be installed or on
+BLENDER_USER_SCRIPTS.
+"""
+
+import argparse
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import bpy
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_support import ensure_addon, real_object  # noqa: E402
+
+
+def parse_arguments():
+    argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
+    parser = argparse.ArgumentParser(prog="bench_large_mesh.py", description=__doc__.splitlines()[0])
+    parser.add_argument("--mesh", default="human")
+    parser.add_argument("--levels", type=int, default=2)
+    parser.add_argument("--pins", type=int, default=3)
+    return parser.parse_args(argv)
+
+
+def subdivided(name, levels):
+    obj = real_object(name)
+    modifier = obj.modifiers.new("Subdivide", 'SUBSURF')
+    modifier.subdivision_type = 'SIMPLE'
+    modifier.levels = modifier.render_levels = levels
+    with bpy.context.temp_override(object=obj, active_object=obj):
+        bpy.ops.object.modifier_apply(modifier=modifier.name)
+    obj.data.calc_loop_triangles()
+    return obj
+
+
+def loop_triangles(mesh):
+    F = np.empty(len(mesh.loop_triangles) * 3, np.int32)
+    mesh.loop_triangles.foreach_get("vertices", F)
+    return F.reshape(-1, 3)
+
+
+def front_triangles(obj, count):
+    """Loop triangles nearest the scan's front (its -y side), centre first."""
+    mesh = obj.data
+    V = np.empty(len(mesh.vertices) * 3)
+    mesh.vertices.foreach_get("co", V)
+    V = V.reshape(-1, 3)
+    C = V[loop_triangles(mesh)].mean(axis=1)
+    centre = V.mean(axis=0)
+    front = C[:, 1] - 10.0 * np.hypot(C[:, 0] - centre[0], C[:, 2] - centre[2])
+    return np.argsort(front)[:count], float(np.ptp(V[:, 2]))
+
+
+def timed(call):
+    start = time.perf_counter()
+    result = call()
+    return time.perf_counter() - start, result
+
+
+def picture(folder):
+    image = bpy.data.images.new("bench picture", 64, 64, alpha=True)
+    pixels = np.ones((64, 64, 4), np.float32)
+    pixels[:, :32, 1:3] = 0.0
+    image.pixels.foreach_set(pixels.ravel())
+    image.filepath_raw = str(Path(folder) / "picture.png")
+    image.file_format = 'PNG'
+    image.save()
+    bpy.data.images.remove(image)
+    return str(Path(folder) / "picture.png")
+
+
+def main():
+    args = parse_arguments()
+    ensure_addon("bench_large_mesh.py")
+    obj = subdivided(args.mesh, args.levels)
+    triangles = len(obj.data.loop_triangles)
+    rows = [("analyze_mesh", *timed(bpy.ops.depict.analyze_mesh))]
+    faces, height = front_triangles(obj, 200)
+    third = (1 / 3, 1 / 3, 1 / 3)
+    with tempfile.TemporaryDirectory() as folder:
+        path = picture(folder)
+        rows.append(("add_texture 64²", *timed(lambda: bpy.ops.depict.add_texture(
+            filepath=path, face=int(faces[0]), barycentric=third, height=0.05 * height))))
+    for k in range(args.pins):
+        face = int(faces[20 * (k + 1)])
+        rows.append((f"add_pin {k + 1}", *timed(lambda: bpy.ops.depict.add_pin(face=face, barycentric=third))))
+    if args.pins:
+        rows.append(("move_pin", *timed(lambda: bpy.ops.depict.move_pin(face_to=int(faces[5]), barycentric_to=third))))
+    print(f"\n{args.mesh}, {args.levels} subdivision levels: {len(obj.data.vertices)} vertices, "
+          f"{triangles} loop triangles\n")
+    print("| operation | wall time | result |\n|---|---:|---|")
+    for name, seconds, result in rows:
+        print(f"| {name} | {seconds * 1000:.0f} ms | {sorted(result)[0]} |")
+
+
+main()
