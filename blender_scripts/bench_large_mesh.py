@@ -11,8 +11,9 @@ Timed, each operator as a script calls it (wall time):
   * depict.analyze_mesh;
   * depict.add_texture of a 64 x 64 picture, 0.05 of the mesh's height,
     at a surface point near the front of the scan;
-  * depict.add_pin at points of that texture, then depict.move_pin of the
-    last pin to a nearby point (one pin event each).
+  * depict.add_pin at --pins points of that texture (the median per pin
+    over blocks of pins: how the cost grows with the pins already there),
+    then depict.move_pin of the last pin to a nearby point.
 
 Prints a Markdown table. The Depict add-on must be installed or on
 BLENDER_USER_SCRIPTS.
@@ -69,6 +70,17 @@ def front_triangles(obj, count):
     return np.argsort(front)[:count], float(np.ptp(V[:, 2]))
 
 
+def pin_blocks(count):
+    """(first, last) pin numbers of the table's rows: 1, 2, 3, then 4–10, 11–100, 101–1000."""
+    blocks, first = [], 1
+    for last in (1, 2, 3, 10, 100, 1000, 10000):
+        if first > count:
+            break
+        blocks.append((first, min(last, count)))
+        first = last + 1
+    return blocks
+
+
 def timed(call):
     start = time.perf_counter()
     result = call()
@@ -93,15 +105,19 @@ def main():
     obj = subdivided(args.mesh, args.levels)
     triangles = len(obj.data.loop_triangles)
     rows = [("analyze_mesh", *timed(bpy.ops.depict.analyze_mesh))]
-    faces, height = front_triangles(obj, 200)
+    faces, height = front_triangles(obj, 4 * args.pins + 200)
     third = (1 / 3, 1 / 3, 1 / 3)
     with tempfile.TemporaryDirectory() as folder:
         path = picture(folder)
         rows.append(("add_texture 64²", *timed(lambda: bpy.ops.depict.add_texture(
             filepath=path, face=int(faces[0]), barycentric=third, height=0.05 * height))))
+    pins = []
     for k in range(args.pins):
-        face = int(faces[20 * (k + 1)])
-        rows.append((f"add_pin {k + 1}", *timed(lambda: bpy.ops.depict.add_pin(face=face, barycentric=third))))
+        face = int(faces[4 * k + 8])
+        pins.append(timed(lambda: bpy.ops.depict.add_pin(face=face, barycentric=third)))
+    for first, last in pin_blocks(args.pins):
+        seconds = float(np.median([t for t, _ in pins[first - 1:last]]))
+        rows.append((f"add_pin {first}" + (f"–{last} (median)" if last > first else ""), seconds, pins[last - 1][1]))
     if args.pins:
         rows.append(("move_pin", *timed(lambda: bpy.ops.depict.move_pin(face_to=int(faces[5]), barycentric_to=third))))
     print(f"\n{args.mesh}, {args.levels} subdivision levels: {len(obj.data.vertices)} vertices, "

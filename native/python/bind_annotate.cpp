@@ -147,10 +147,6 @@ auto with_points(R (*fn)(const Points2&, Args...), const char* name) {
   return [fn, name](const py::object& P, Args... args) { return fn(to_points(P, name), args...); };
 }
 
-// Umbrella smoothing sweeps every vertex each step: a few thousand steps are
-// already minutes on a sculpt-sized part.
-constexpr int kMaxSmoothingIterations = 10000;
-
 }  // namespace
 
 void bind_annotate(py::module_& parent) {
@@ -512,14 +508,12 @@ void bind_annotate(py::module_& parent) {
       "Per vertex of V: smoothstep(1 - d2 / radius), d2 its distance to the second-nearest part (V, F).");
   m.def(
       "blend_junctions",
-      [to_parts](const py::object& V, const py::object& F, const py::list& parts, double radius,
-                 long long iterations) {
-        require_count(iterations, "iterations", 0, kMaxSmoothingIterations);
+      [to_parts](const py::object& V, const py::object& F, const py::list& parts, double radius, int iterations) {
         const Vertices X = to_vertices(V, "V");
         const Faces T = to_faces(F, "F");
         const std::vector<PartSurface> P = to_parts(parts);
         py::gil_scoped_release release;
-        return blend_junctions(X, T, P, radius, static_cast<int>(iterations));
+        return blend_junctions(X, T, P, radius, iterations);
       },
       py::arg("V"), py::arg("F"), py::arg("parts"), py::arg("radius"), py::arg("iterations"),
       "V after `iterations` umbrella smoothing steps weighted by junction_weights: fillets where parts meet.");

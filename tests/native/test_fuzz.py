@@ -861,8 +861,6 @@ def _fixture(kind, data):
                                                "stop_coherence", "slow_coherence", "threads"]))
             value = data.draw(st.one_of(_scalar("count"), moderate_or_special))
             call(setattr, o, field, value)
-            if isinstance(getattr(o, field), int) and getattr(o, field) > 64:
-                setattr(o, field, 64)  # counts are sizes: no fuzzing of memory use
         return o
     value = ANN[kind]
     if not bad:
@@ -925,10 +923,7 @@ def test_annotate(name, data):
         if kind in ("view", "section", "plane", "ellipse", "depth", "options") or kind in ANN:
             args.append(_fixture(kind, data))
         else:
-            value = data.draw(_scalar(kind))
-            if kind == "count" and isinstance(value, int) and value > 4096:
-                value = 4096  # counts are sizes: large ones are valid, and only slow
-            args.append(value)
+            args.append(data.draw(_scalar(kind)))
     if any(a is RAISED for a in args):
         return
     fn = getattr(an, name)
@@ -1019,3 +1014,30 @@ def test_every_binding_has_a_fuzz_case():
     assert not missing, f"bindings without a fuzz case in {__file__}: {missing}"
     stale = sorted(set(COVERED) - public_bindings())
     assert not stale, f"fuzz cases for bindings that no longer exist: {stale}"
+
+
+def test_huge_counts_are_refused_by_name():
+    """A count past the core's bound is a ValueError naming the argument, before any allocation."""
+    P = np.array([[0.0, 0.0], [1.0, 0.2], [2.0, 0.0]])
+    square = an.palette_cross_section(an.CrossSectionShape.SQUARE, 8)
+    gc = an.solve_cylinder(ANN["spec"])
+    ellipse = an.Ellipse2(center=np.zeros(2), major=1.0, minor=0.5, angle=0.0)
+    calls = {"n": [lambda n: an.resample_polyline(P, n), lambda n: an.cross_section_curve(gc, 0.5, n),
+                   lambda n: an.cross_section_projection(gc, 0.5, n), lambda n: an.ellipse_points(ellipse, n),
+                   lambda n: an.ellipsoid_cross_section(an.solve_ellipsoid(ANN["ellipsoid_spec"]), n)],
+             "iterations": [lambda n: an.smooth_polyline(P, n)],
+             "points": [lambda n: an.palette_cross_section(an.CrossSectionShape.SQUARE, n)],
+             "segments": [lambda n: an.cross_section_radii(square, n), lambda n: an.cylinder_section_radii(gc, 0, n)],
+             "samples": [lambda n: an.radius_from_alpha(P, np.ones((8, 8), np.float32), 0.5, n)]}
+    for name, fns in calls.items():
+        for fn in fns:
+            with pytest.raises(ValueError, match=rf"{name} must be between 0 and \d+; got 2147483647"):
+                fn(2 ** 31 - 1)
+    for fn, match in ((lambda: dn.grid_mesh(20000, 20000), "more than 33554432 vertices"),
+                      (lambda: dn.uv_sphere(10000, 10000), "more than 33554432 vertices")):
+        with pytest.raises(ValueError, match=match):
+            fn()
+    options = an.SurfaceOptions()
+    options.segments = 2 ** 31 - 1
+    with pytest.raises(ValueError, match=r"segments must be in \[3, 4096\]"):
+        an.cylinder_surface(gc, options)

@@ -166,8 +166,18 @@ def bake_appearance(context, obj, resolution=1024, margin=8, uv_map=BAKED_UV_MAP
     check_bake_memory(resolution)
     if not hasattr(context.scene, "cycles"):
         raise BakeProblem("Baking needs the Cycles render engine; enable the Cycles add-on")
-    _smart_project(context, obj, uv_map, island_margin=0.01)
-    name = name or f"{mesh.name} baked"
+    # Blender's progress counter: 1 once the UV map is made, 3 once the bake is done.
+    progress = context.window_manager
+    progress.progress_begin(0, 3)
+    try:
+        _smart_project(context, obj, uv_map, island_margin=0.01)
+        progress.progress_update(1)
+        return _bake_image(context, obj, materials, resolution, margin, uv_map, name or f"{mesh.name} baked")
+    finally:
+        progress.progress_end()
+
+
+def _bake_image(context, obj, materials, resolution, margin, uv_map, name):
     image = bpy.data.images.get(name)
     if image is not None and tuple(image.size) != (resolution, resolution):
         bpy.data.images.remove(image)
@@ -196,6 +206,7 @@ def bake_appearance(context, obj, resolution=1024, margin=8, uv_map=BAKED_UV_MAP
                                          target='IMAGE_TEXTURES')
         if result != {'FINISHED'}:
             raise BakeProblem(f"Blender's bake did not finish ({result})")
+        context.window_manager.progress_update(3)
     finally:
         restore_materials()
         scene.render.engine = saved["engine"]

@@ -50,6 +50,8 @@ def ray_from_region(obj, region, rv3d, xy):
     through region pixel xy: the exact inverse of project() (both use the
     view's perspective matrix only, so they agree even where Blender's
     other view matrices are stale, as in background mode)."""
+    if not np.isfinite(xy[:2]).all():
+        raise PickMissed(f"The pixel ({xy[0]}, {xy[1]}) is not a point of the view")
     inverse = np.linalg.inv(_clip_from_local(obj, rv3d))
     x = 2.0 * float(xy[0]) / region.width - 1.0
     y = 2.0 * float(xy[1]) / region.height - 1.0
