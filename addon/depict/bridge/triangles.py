@@ -55,12 +55,17 @@ def scatter(values, used, vertex_count, fill=0.0):
 
 def boundary_vertices(F, vertex_count):
     """Mask of vertices on a boundary edge (an edge used by one triangle)."""
-    F = as_faces(F)
-    edges = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
-    edges.sort(axis=1)
-    unique, counts = np.unique(edges, axis=0, return_counts=True)
+    F = as_faces(F).astype(np.int64)
+    a, b = F.ravel(), F[:, [1, 2, 0]].ravel()
+    # One int64 key per undirected edge: a 1-d sort, many times faster than np.unique(axis=0).
+    keys = np.sort(np.minimum(a, b) * vertex_count + np.maximum(a, b))
+    repeated = keys[1:] == keys[:-1]
+    once = np.ones(keys.size, dtype=bool)
+    once[1:] &= ~repeated
+    once[:-1] &= ~repeated
     mask = np.zeros(vertex_count, dtype=bool)
-    mask[unique[counts == 1].ravel()] = True
+    mask[keys[once] // vertex_count] = True
+    mask[keys[once] % vertex_count] = True
     return mask
 
 
@@ -129,6 +134,6 @@ def polygon_rows(triangle_polygons, polygons):
 def signed_volume(V, F):
     """Volume enclosed by a closed triangle mesh: negative when its faces
     are wound inward (inside out). Computed about the centroid for precision."""
-    centre = V[F].reshape(-1, 3).mean(axis=0)
+    centre = V[F[0, 0]]  # any point of the mesh: the volume is the same, the precision that of the mesh's size
     a, b, c = V[F[:, 0]] - centre, V[F[:, 1]] - centre, V[F[:, 2]] - centre
     return float(np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6.0)

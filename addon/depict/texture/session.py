@@ -124,24 +124,29 @@ _geometry = {}  # mesh pointer -> MeshGeometry
 
 
 def geometry(core, mesh):
-    """The mesh's arrays, reusing the cached ones while nothing changed."""
+    """The mesh's arrays, reusing the cached ones while nothing changed.
+
+    Positions, each loop's vertex and each polygon's size decide Blender's
+    loop triangles, so they are the key: an unchanged mesh is not
+    triangulated again."""
     if mesh.is_editmode:
         raise TextureOperationError(f"Mesh '{mesh.name}' is in Edit Mode; switch to Object Mode first")
-    tris = bridge_mesh.triangulate(mesh)
-    if tris.F.shape[0] == 0:
-        raise TextureOperationError(f"Mesh '{mesh.name}' has no faces to put a texture on")
+    V = bridge_mesh.read_positions_float32(mesh)
     loop_vertex = bridge_mesh.loop_vertices(mesh)
     totals = np.empty(len(mesh.polygons), dtype=np.int32)
     mesh.polygons.foreach_get("loop_total", totals)
-    loop_polygon = np.repeat(np.arange(totals.size, dtype=np.int32), totals)
     digest = hashlib.blake2b(digest_size=16)
-    for array in (tris.V, tris.F, tris.triangle_polygons, loop_vertex, totals):
+    for array in (V, loop_vertex, totals):
         digest.update(np.ascontiguousarray(array).data)
-    key = (tris.V.shape[0], tris.F.shape[0], loop_vertex.size, digest.hexdigest())
+    key = (V.shape[0], totals.size, loop_vertex.size, digest.hexdigest())
     pointer = mesh.as_pointer()
     cached = _geometry.get(pointer)
     if cached is not None and cached.key == key and cached.core is core:
         return cached
+    tris = bridge_mesh.triangulate(mesh)
+    if tris.F.shape[0] == 0:
+        raise TextureOperationError(f"Mesh '{mesh.name}' has no faces to put a texture on")
+    loop_polygon = np.repeat(np.arange(totals.size, dtype=np.int32), totals)
     geo = MeshGeometry(core, tris, loop_vertex, loop_polygon, key)
     _geometry[pointer] = geo
     return geo

@@ -8,7 +8,7 @@ the add-on is imported, so plain pytest loads this file on its own.
 import numpy as np
 
 
-def mean_curvature(core, V, F, boundary=None):
+def mean_curvature(core, V, F, boundary=None, validated=False):
     """Signed mean curvature H per vertex of a valid triangle mesh.
 
     ``core`` is the native module; V (n, 3) float64, F (m, 3) int32 with no
@@ -22,9 +22,11 @@ def mean_curvature(core, V, F, boundary=None):
     bends away from its normal (convex, e.g. a sphere with outward normals).
     The formula does not give mean curvature on the boundary, where (L x)
     also measures the boundary's own bending: vertices in the ``boundary``
-    mask (bridge.triangles.boundary_vertices) get 0.
+    mask (bridge.triangles.boundary_vertices) get 0. ``validated``: the
+    caller has already run validate_mesh on (V, F).
     """
-    core.validate_mesh(V, F)
+    if not validated:
+        core.validate_mesh(V, F)
     L = core.cotan_laplacian(V, F)  # COO triplets (rows, cols, values, shape)
     areas = np.asarray(core.mixed_voronoi_areas(V, F), dtype=np.float64)
     normals = np.asarray(core.vertex_normals(V, F), dtype=np.float64)
