@@ -127,4 +127,5 @@ def main():
         print(f"| {name} | {seconds * 1000:.0f} ms | {sorted(result)[0]} |")
 
 
-main()
+if __name__ == "__main__":
+    main()

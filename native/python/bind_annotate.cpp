@@ -288,18 +288,20 @@ void bind_annotate(py::module_& parent) {
   m.def("cylinder_spine_length", &cylinder_spine_length, py::arg("cylinder"));
   m.def(
       "cylinder_section_radii",
-      [](const GeneralizedCylinder& gc, int sample, long long segments) {
-        return cylinder_section_radii(gc, sample, require_count(segments, "segments"));
+      [](const GeneralizedCylinder& cylinder, int sample, long long segments) {
+        return cylinder_section_radii(cylinder, sample, require_count(segments, "segments"));
       },
       py::arg("cylinder"), py::arg("sample"), py::arg("segments"));
   m.def(
       "cross_section_curve",
-      [](const GeneralizedCylinder& gc, double t, long long n) { return cross_section_curve(gc, t, require_count(n, "n")); },
+      [](const GeneralizedCylinder& cylinder, double t, long long n) {
+        return cross_section_curve(cylinder, t, require_count(n, "n"));
+      },
       py::arg("cylinder"), py::arg("t"), py::arg("n"));
   m.def(
       "cross_section_projection",
-      [](const GeneralizedCylinder& gc, double t, long long n) {
-        return cross_section_projection(gc, t, require_count(n, "n"));
+      [](const GeneralizedCylinder& cylinder, double t, long long n) {
+        return cross_section_projection(cylinder, t, require_count(n, "n"));
       },
       py::arg("cylinder"), py::arg("t"), py::arg("n"), "2D projection of the cross-section at t: what the tilt handle shows.");
   plain_class<Plane>(m, "Plane", "")

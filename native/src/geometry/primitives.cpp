@@ -80,7 +80,7 @@ MeshData grid_mesh(int nx, int ny, double width, double height) {
                                   " and " + std::to_string(ny));
   require(std::isfinite(width) && std::isfinite(height) && width > 0.0 && height > 0.0,
           "grid_mesh: width and height must be finite and > 0");
-  const std::int64_t num_vertices = std::int64_t{nx + 1} * std::int64_t{ny + 1};
+  const std::int64_t num_vertices = (std::int64_t{nx} + 1) * (std::int64_t{ny} + 1);
   require(num_vertices <= kMaxVertices, "grid_mesh: " + std::to_string(nx) + " x " + std::to_string(ny) +
                                            " cells make more than " + std::to_string(kMaxVertices) + " vertices");
   const int stride = nx + 1;
