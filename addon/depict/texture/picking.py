@@ -50,8 +50,6 @@ def ray_from_region(obj, region, rv3d, xy):
     through region pixel xy: the exact inverse of project() (both use the
     view's perspective matrix only, so they agree even where Blender's
     other view matrices are stale, as in background mode)."""
-    if not np.isfinite(xy[:2]).all():
-        raise PickMissed(f"The pixel ({xy[0]}, {xy[1]}) is not a point of the view")
     inverse = np.linalg.inv(_clip_from_local(obj, rv3d))
     x = 2.0 * float(xy[0]) / region.width - 1.0
     y = 2.0 * float(xy[1]) / region.height - 1.0
@@ -59,7 +57,10 @@ def ray_from_region(obj, region, rv3d, xy):
     far = inverse @ np.array([x, y, 1.0, 1.0])
     near, far = near[:3] / near[3], far[:3] / far[3]
     direction = far - near
-    return near, direction / np.linalg.norm(direction)
+    length = np.linalg.norm(direction)
+    if not (np.isfinite(near).all() and np.isfinite(length) and length > 0.0):
+        raise PickMissed(f"The pixel ({xy[0]}, {xy[1]}) is not a point of the view")
+    return near, direction / length
 
 
 def pick_region(geometry, obj, region, rv3d, xy):
