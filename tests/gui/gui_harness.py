@@ -127,6 +127,27 @@ def uv_at_point(mesh, uv_map, polygon, p):
     raise CheckFailed(f"no triangle of polygon {polygon} holds the hit point")
 
 
+def check_framed(area, objects, what, least=0.35):
+    """Check that the bounding box of ``objects`` seen in ``area``'s main region fills at least
+    ``least`` of the region on its fuller side, lies inside it and is about centred (the region's
+    matrices are the last redraw's: yield before calling)."""
+    from bpy_extras import view3d_utils
+    region = next(r for r in area.regions if r.type == 'WINDOW')
+    rv3d = area.spaces.active.region_3d
+    corners = [obj.matrix_world @ Vector(c) for obj in objects for c in obj.bound_box]
+    P = np.array([tuple(view3d_utils.location_3d_to_region_2d(region, rv3d, c) or (np.nan, np.nan))
+                  for c in corners])
+    size = np.array([region.width, region.height], dtype=np.float64)
+    lo, hi = P.min(axis=0) / size, P.max(axis=0) / size
+    fill = float(np.max(hi - lo))
+    centre = 0.5 * (lo + hi)
+    check(np.all(np.isfinite(P)) and least <= fill and lo.min() > -0.02 and hi.max() < 1.02
+          and np.all(np.abs(centre - 0.5) < 0.15),
+          f"{what} frames the model: its box spans {lo.round(2)}..{hi.round(2)} of the region, "
+          f"{fill:.2f} on its fuller side")
+    return fill
+
+
 def screenshot(name, view=largest_view3d):
     """The whole window as OUT/name; returns the path."""
     path = os.path.join(OUT, name)

@@ -39,7 +39,7 @@ from bpy_extras import view3d_utils
 from mathutils import Vector
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from gui_harness import (Mouse, bind_key, check, enable_addon, largest_view3d, override, phase, run,  # noqa: E402
+from gui_harness import (Mouse, bind_key, check, check_framed, enable_addon, largest_view3d, override, phase, run,  # noqa: E402
                          screenshot, window)
 
 START_KEY = 'F18'
@@ -343,11 +343,16 @@ def scenario():
         bpy.ops.screen.screen_full_area()  # back from the maximised viewport: it cannot be split
     yield SETTLE
     areas = sum(1 for a in window().screen.areas if a.type == 'VIEW_3D')
+    views_before = {a.as_pointer() for a in window().screen.areas}
     with override():
         bpy.ops.depict.shading_second_view()
     yield SETTLE
     now = sum(1 for a in window().screen.areas if a.type == 'VIEW_3D')
     check(now == areas + 1, f"Second View adds a 3D viewport ({areas} -> {now})")
+    yield SETTLE  # the new view's matrices are its first redraw's
+    second = next(a for a in window().screen.areas if a.type == 'VIEW_3D' and a.as_pointer() not in views_before)
+    check(not second.spaces.active.show_region_ui, "the Second View opens without a sidebar")
+    check_framed(second, [obj], "the Second View")
     screenshot("shading_second_view.png")
 
 

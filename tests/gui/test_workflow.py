@@ -102,13 +102,35 @@ def work_box():
     return region.x, region.y, region.x + region.width, region.y + region.height
 
 
+def views_box():
+    """The window box of both 3D views (the tutorial's full-view pictures)."""
+    boxes = [(a.x, a.y, a.x + a.width, a.y + a.height) for a in views()]
+    return min(b[0] for b in boxes), min(b[1] for b in boxes), max(b[2] for b in boxes), max(b[3] for b in boxes)
+
+
+def popup_box():
+    """Around the mouse: where F9's redo popup opens."""
+    x, y = Mouse(work_view).window_xy(at((300, 200)))
+    win = window()
+    return max(0, x - 220), max(0, y - 260), min(win.width, x + 220), min(win.height, y + 60)
+
+
+def work_view_area():
+    return work_view()[0]
+
+
+def last_operator():
+    operators = bpy.context.window_manager.operators
+    return operators[-1].bl_idname if len(operators) else None
+
+
 def sidebar_box():
     area = views()[-1]
     region = next(r for r in area.regions if r.type == 'UI')
     return region.x, region.y, region.x + region.width, region.y + region.height
 
 
-def screenshot(name, tutorial=None, box=None, scale=0.6):
+def screenshot(name, tutorial=None, box=None, scale=1.0):
     """The window as OUT/name; with ``tutorial``, also a crop of it for the docs."""
     path = harness.screenshot(name, work_view)
     if tutorial:
@@ -180,8 +202,9 @@ def uv_at_pixel(obj, pixel):
 def setup():
     harness.enable_addon()
     harness.bind_key("depict.shading_draw", SHADING_KEY)
-    for obj in list(bpy.data.objects):
-        bpy.data.objects.remove(obj)
+    # The startup scene stays (its cube stands where the drawing goes), and the sidebar is open,
+    # as for a user who pressed N to find the Depict tab.
+    harness.largest_view3d()[0].spaces.active.show_region_ui = True
     with harness.override():
         check(bpy.ops.depict.load_annotations(filepath=str(DRAWINGS / "teddy_bear.json")) == {'FINISHED'},
               "Load Annotations: the teddy bear's model")
@@ -195,6 +218,12 @@ def scenario():
     yield SETTLE  # the split areas get their sizes at the next redraw
     check(len(views()) == 2 and work_view()[2].view_perspective == 'CAMERA',
           "the work view looks through the drawing's camera, a second view checks the model")
+    cube = bpy.data.objects.get("Cube")
+    check(cube is not None and cube.hide_get() and not cube.visible_get(),
+          "the startup cube, which covered the drawing, is hidden, not deleted")
+    check(not views()[0].spaces.active.show_region_ui and views()[-1].spaces.active.show_region_ui,
+          "the split left the sidebar in the checking view only")
+    harness.check_framed(views()[-1], list(parts().values()), "the checking view")
     scene = bpy.context.scene
     # The Shading Edit display: the grey on screen is the widget's rho under the demo's light.
     shading = scene.depict_shading
@@ -212,7 +241,21 @@ def scenario():
     with override():
         bpy.ops.view3d.view_center_camera()  # the camera frame fills the work view ...
     rv3d.view_camera_zoom = 0.5 * (zoom + rv3d.view_camera_zoom)  # ... half way there: the whole drawing
-    views()[-1].spaces.active.show_region_ui = True  # the checking view's sidebar
+    yield SETTLE
+
+    phase("middle mouse in the work view pans and keeps the camera")
+    rv3d = work_view()[2]
+    offset = tuple(rv3d.view_camera_offset)
+    _, region, _ = work_view()
+    nav = Mouse(work_view, start=(region.width / 2, region.height / 2), step=STEP, move_steps=4)
+    yield from nav.move_to((region.width / 2, region.height / 2))
+    yield from nav.event('MIDDLEMOUSE', 'PRESS')
+    yield from nav.move_to((region.width / 2 + 60, region.height / 2 + 30))
+    yield from nav.event('MIDDLEMOUSE', 'RELEASE')
+    yield SETTLE
+    check(rv3d.view_perspective == 'CAMERA' and tuple(rv3d.view_camera_offset) != offset,
+          f"still through the camera, panned ({offset} -> {tuple(rv3d.view_camera_offset)})")
+    rv3d.view_camera_offset = offset
     yield SETTLE
     set_tool(ANNOTATE_TOOL)
     with override():
@@ -242,7 +285,15 @@ def scenario():
     check(len(new) == 1, f"and one new part ({sorted(new)})")
     stick = parts()[new.pop()]
     check(stick.type == 'MESH' and len(stick.data.polygons) > 100, f"its mesh '{stick.name}' is in the model")
-    screenshot("workflow_annotate.png", "tutorial_annotate.png")
+    check(last_operator() == "DEPICT_OT_add_cylinder" and any(r.type == 'HUD' for r in work_view_area().regions),
+          f"the stroke is Add Generalized Cylinder, the last operator, with its redo panel ({last_operator()})")
+    screenshot("workflow_annotate.png", "tutorial_annotate.png", views_box())
+    yield from mouse.move_to(at((300, 200)))
+    yield from mouse.press('F9')
+    yield SETTLE
+    screenshot("workflow_annotate_f9.png", "tutorial_annotate_f9.png", popup_box(), 1.0)
+    yield from mouse.move_to(at((40, 400)), 6)  # off the popup, which closes
+    yield SETTLE
 
     phase("Shading: a darkening stroke over the head's left eye socket")
     head = part("head")
@@ -264,7 +315,7 @@ def scenario():
     check(len(head.depict_shading.strokes) == 1, f"the head's list holds one stroke ({len(head.depict_shading.strokes)})")
     stroked = digest(head.data)
     check(stroked != plain, "the head's mesh changed")
-    screenshot("workflow_shading.png", "tutorial_shading.png")
+    screenshot("workflow_shading.png", "tutorial_shading.png", views_box())
     shading.display = False
 
     phase("Texture: the flower on the body, then a Deform drag")
@@ -294,7 +345,8 @@ def scenario():
     moved = uv_at_pixel(body, release)
     check(np.linalg.norm(moved - uv_press) < UV_TOLERANCE,
           f"the texture point under the press pixel {tuple(uv_press)} is under the release pixel {tuple(moved)}")
-    screenshot("workflow_texture.png", "tutorial_texture.png")
+    check(last_operator() == "DEPICT_OT_texture_deform", f"the drag is Deform Texture, the last operator ({last_operator()})")
+    screenshot("workflow_texture.png", "tutorial_texture.png", views_box())
     textured, body_loops = digest(body.data), loops(body.data)
 
     phase("Back to the model: drag the head's MOVE handle")
@@ -326,7 +378,7 @@ def scenario():
         check(digest(body.data) == textured, "the body kept its surface, and the status says so")
     else:
         check(np.array_equal(loops(body.data), body_loops), "the body followed with the same triangles")
-    screenshot("workflow_edit.png", "tutorial_edit.png")
+    screenshot("workflow_edit.png", "tutorial_edit.png", views_box())
 
     phase("Ctrl+Z steps back")
     yield from mouse.move_to(at((360, 40)))

@@ -11,7 +11,10 @@ orthographic, framing the image exactly (render resolution = the image's
 pixels), so a render of the camera view lines up pixel for pixel with the
 drawing, as does Blender's own front view (numpad 1). In a window, the 3D
 viewport is split: the left half looks through the camera (the 2D work),
-the right half is a perspective view of the model for checking.
+the right half is a perspective view framed on the model for checking.
+Objects that stand over the drawing in the camera's view (the startup cube)
+are hidden, not deleted (Alt+H shows them). Middle mouse in the work view
+pans, as Shift+middle mouse does, instead of rotating out of the camera.
 """
 
 import bpy
@@ -20,7 +23,7 @@ from bpy.props import FloatProperty, StringProperty
 from bpy_extras.io_utils import ImportHelper
 from mathutils import Euler, Matrix
 
-from ..utils import redo
+from ..utils import framing, redo
 from . import model
 
 UNDERLAY_NAME = "Depict Drawing"
@@ -113,8 +116,42 @@ def alpha_mask(image):
     return _alpha_cache[key]
 
 
+def model_objects(scene):
+    """The objects Depict made for the drawing: the parts (and what else is in the model's
+    collection), the one surface, the underlay and the camera."""
+    s = model.settings(scene)
+    found = set(s.collection.objects) if s.collection is not None else set()
+    found.update(obj for obj in (s.surface, s.underlay, scene.objects.get(CAMERA_NAME)) if obj is not None)
+    return found
+
+
+def hide_covering(scene):
+    """Hide (in the view layer, as H does) the other objects that stand over the drawing in its
+    camera's view, such as the startup cube; returns their names."""
+    s = model.settings(scene)
+    half = 0.5 * np.array([s.width, s.height]) * model.double(s, "pixel_size")
+    covering = framing.covering(scene, model_objects(scene), lambda W: model.to_model(scene, W),
+                                (-half, half), CAMERA_DISTANCE)
+    for obj in covering:
+        obj.hide_set(True)
+    return [obj.name for obj in covering]
+
+
+def frame_model(scene, space, size):
+    """Point a perspective view at the model's parts, or at the drawing while there are none."""
+    parts = [obj for obj in model.part_objects(scene).values() if obj.visible_get()]
+    if parts:
+        corners = framing.world_corners(parts)
+    else:
+        s = model.settings(scene)
+        half = 0.5 * np.array([s.width, s.height]) * model.double(s, "pixel_size")
+        corners = model.to_world(scene, [(x, y, 0.0) for x in (-half[0], half[0]) for y in (-half[1], half[1])])
+    framing.frame(space, corners, size)
+
+
 def set_up_views(context):
-    """In a window: left half through the camera, right half a perspective checking view.
+    """In a window: left half through the camera, right half a perspective checking view framed on
+    the model. A new split leaves the sidebar in the checking half only.
 
     Returns the checking area, or None without a window (background mode).
     """
@@ -133,7 +170,9 @@ def set_up_views(context):
         checking = beside[0]
         if checking.x < area.x:
             area, checking = checking, area
+        size = (checking.width, checking.height)
     else:
+        size = (area.width // 2, area.height)
         region = next(r for r in area.regions if r.type == 'WINDOW')
         try:
             with context.temp_override(window=window, area=area, region=region):
@@ -145,17 +184,38 @@ def set_up_views(context):
             return None
         # The areas' sizes are laid out at the next redraw; the new half is the left one.
         area, checking = new[0], area
+        framing.close_sidebar(area)
     work = area.spaces.active
     work.region_3d.view_perspective = 'CAMERA'
     check = checking.spaces.active
-    rv3d = check.region_3d
-    rv3d.view_perspective = 'PERSP'
-    rv3d.view_rotation = Euler((1.25, 0.0, -0.6)).to_quaternion()  # front left, a little above
-    rv3d.view_location = (0.0, 0.0, model.lift(context.scene))
-    s = model.settings(context.scene)
-    rv3d.view_distance = 1.6 * max(s.width, s.height) * model.double(s, "pixel_size")
+    check.region_3d.view_rotation = Euler((1.25, 0.0, -0.6)).to_quaternion()  # front left, a little above
+    frame_model(context.scene, check, size)
     check.overlay.show_floor = False
     return checking
+
+
+def in_work_view(context):
+    """True in a 3D viewport that looks through the drawing's camera."""
+    rv3d = getattr(context, "region_data", None)
+    camera = context.scene.camera if context.scene is not None else None
+    return rv3d is not None and rv3d.view_perspective == 'CAMERA' and camera is not None \
+        and camera.name == CAMERA_NAME
+
+
+class DEPICT_OT_work_view_pan(bpy.types.Operator):
+    """Pan the view through the drawing's camera (middle mouse there pans and keeps the camera)"""
+    bl_idname = "depict.work_view_pan"
+    bl_label = "Pan Work View"
+    bl_options = {'INTERNAL'}
+
+    @classmethod
+    def poll(cls, context):
+        return in_work_view(context)
+
+    def invoke(self, context, event):
+        # Blender's own pan runs on (modal) in its place: this operator is done.
+        return {'FINISHED'} if bpy.ops.view3d.move('INVOKE_DEFAULT') & {'RUNNING_MODAL', 'FINISHED'} \
+            else {'PASS_THROUGH'}
 
 
 class DEPICT_OT_annotate_drawing(redo.FileBrowserOperator, bpy.types.Operator, ImportHelper):
@@ -178,17 +238,20 @@ class DEPICT_OT_annotate_drawing(redo.FileBrowserOperator, bpy.types.Operator, I
         if image is None:
             self.report({'ERROR'}, problem)
             return {'CANCELLED'}
-        s = model.settings(context.scene)
+        scene = context.scene
+        s = model.settings(scene)
         s.image_path = self.filepath
         # Primitives are in world units: with some already placed, the drawing keeps its scale.
         set_up(context, image, keep_size=len(s.primitives) > 0, size=self.size)
+        if len(s.primitives):
+            model.rebuild_quietly(scene)
+        hidden = hide_covering(scene)
         if getattr(context, "window", None) is not None and set_up_views(context) is None:
             self.report({'WARNING'}, "No second 3D view for checking the model: this screen cannot be "
                                      "split (leave full-screen mode, or open one with View > Area > Vertical Split)")
-        if len(s.primitives):
-            model.rebuild_quietly(context.scene)
-        self.report({'INFO'}, f"Annotating '{image.name}' ({image.size[0]} x {image.size[1]} px)")
+        note = f"; hid {', '.join(hidden)}, which covered it (Alt+H shows it again)" if hidden else ""
+        self.report({'INFO'}, f"Annotating '{image.name}' ({image.size[0]} x {image.size[1]} px){note}")
         return {'FINISHED'}
 
 
-classes = (DEPICT_OT_annotate_drawing, redo.file_browser_twin(DEPICT_OT_annotate_drawing))
+classes = (DEPICT_OT_annotate_drawing, redo.file_browser_twin(DEPICT_OT_annotate_drawing), DEPICT_OT_work_view_pan)

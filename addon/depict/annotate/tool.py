@@ -36,7 +36,7 @@ from mathutils import Matrix
 
 from .. import native
 from ..icons import tool_icon
-from ..utils import workspace_tools
+from ..utils import redo, workspace_tools
 from . import handles, model, operators, schema
 from .messages import explain
 
@@ -95,6 +95,26 @@ def mouse_to_plane(region, rv3d, co, scene=None):
     if abs(direction[2]) < 1e-6:
         return None
     return (origin - direction * (origin[2] / direction[2]))[:2]
+
+
+_NO_DRAWING = ("There is no drawing to annotate: open one with Annotate Drawing (Depict tab, or "
+               "Add > Depict Model > Drawing to Annotate), then draw in its work view")
+_LOOK_AT_DRAWING = ("Strokes go on the drawing: draw in a view that looks at it, the work view through the "
+                    "drawing's camera (Numpad 0) or Front (Numpad 1)")
+FACING_COSINE = 0.98  # a view whose direction is within about 11 degrees of the drawing's normal
+
+
+def drawing_problem(context):
+    """Why the Annotate tool cannot draw in this scene (it has no drawing and no model), or None."""
+    s = model.settings(context.scene)
+    return _NO_DRAWING if s.image is None and len(s.primitives) == 0 else None
+
+
+def facing_drawing(region, rv3d):
+    """True when the view at the region's centre looks at the drawing (nearly along its normal)."""
+    direction = np.asarray(view3d_utils.region_2d_to_vector_3d(region, rv3d, (region.width / 2, region.height / 2)),
+                           dtype=np.float64) @ model.FRAME_ROTATION
+    return abs(direction[2]) >= FACING_COSINE * np.linalg.norm(direction)
 
 
 def world_per_pixel(region, rv3d, co):
@@ -330,10 +350,14 @@ class DEPICT_OT_annotate_stroke(ViewportOperator, bpy.types.Operator):
         self._region, self._rv3d = context.region, context.region_data
         co = (event.mouse_region_x, event.mouse_region_y)
         self._press_co, self._moved = co, False
+        problem = drawing_problem(context)
+        if problem:
+            self.report({'WARNING'}, problem)
+            return {'CANCELLED'}
         xy = mouse_to_plane(self._region, self._rv3d, co)
         scale = world_per_pixel(self._region, self._rv3d, co)
         if xy is None or scale is None:
-            self.report({'WARNING'}, "Look at the drawing (camera or top view) to draw on it")
+            self.report({'WARNING'}, _LOOK_AT_DRAWING)
             return {'CANCELLED'}
         self._handler = None
         s = model.settings(context.scene)
@@ -350,6 +374,9 @@ class DEPICT_OT_annotate_stroke(ViewportOperator, bpy.types.Operator):
             self._last_error = ""
             s.active_primitive = index
             self._hint = _DRAG_HINT.format(kind.lower())
+        elif not facing_drawing(self._region, self._rv3d):
+            self.report({'WARNING'}, _LOOK_AT_DRAWING)
+            return {'CANCELLED'}
         else:
             self._mode = 'CONNECT' if self.connect else 'OVERSKETCH' if self.oversketch else 'STROKE'
             self._points = [xy]
@@ -443,9 +470,26 @@ class DEPICT_OT_annotate_stroke(ViewportOperator, bpy.types.Operator):
         if self._mode == 'OVERSKETCH':
             return self._oversketch(context, P)
         closed = len(P) >= 5 and length > 0 and np.linalg.norm(P[-1] - P[0]) < CLOSED_STROKE_RATIO * length
-        if closed:
-            return operators.create_ellipsoid(_StatusReports(self), context, self._an, P)
-        return operators.create_cylinder(_StatusReports(self), context, self._an, P)
+        return self._hand_over(context, P, closed)
+
+    def _hand_over(self, context, P, closed):
+        """A new primitive's stroke: fitted here first, so that a stroke the core rejects is a
+        status-bar warning (a popup under the cursor would swallow the next stroke), then added
+        by depict.add_ellipsoid / add_cylinder as a registered call in this viewport (the next
+        turn of the event loop). That operator is the last of the redo stack: F9 and Adjust Last
+        Operation set the new primitive's scale and tilt, and its undo step is the stroke's."""
+        pixels = np.ascontiguousarray(model.drawing_to_pixels(context.scene, P))
+        fit = self._an.ellipsoid_from_stroke if closed else self._an.cylinder_from_stroke
+        try:
+            fit(pixels, model.view(self._an, context.scene))
+        except ValueError as error:
+            self.report({'WARNING'}, explain(error))
+            return {'CANCELLED'}
+        idname = "depict.add_ellipsoid" if closed else "depict.add_cylinder"
+        points = [{"name": "", "co": (float(x), float(y))} for x, y in P]
+        redo.hand_over(idname, {"points": points, "units": 'WORLD'},
+                       redo.caller(context.window, context.area, self._region))
+        return {'CANCELLED'}  # the registered call pushes the undo step
 
     def _oversketch(self, context, stroke):
         """§3.4.1 over-sketch: the stroke replaces the part of the nearest spine between its ends."""
@@ -525,14 +569,29 @@ class DEPICT_WT_annotate(bpy.types.WorkSpaceTool):
 classes = (DEPICT_OT_annotate_stroke,)
 
 
+_keymap_items = []
+
+
 def register():
     global _overlay
     workspace_tools.register(DEPICT_WT_annotate, separator=True)
     _overlay = bpy.types.SpaceView3D.draw_handler_add(_draw_overlay, (), 'WINDOW', 'POST_VIEW')
+    keyconfig = bpy.context.window_manager.keyconfigs.addon
+    if keyconfig is not None:  # None in background mode
+        # Add-on items come before Blender's own: middle mouse pans the work view (drawing.py) and
+        # rotates everywhere else, where depict.work_view_pan's poll passes the event on.
+        keymap = keyconfig.keymaps.new(name="3D View", space_type='VIEW_3D')
+        _keymap_items.append((keymap, keymap.keymap_items.new("depict.work_view_pan", 'MIDDLEMOUSE', 'PRESS')))
 
 
 def unregister():
     global _overlay
+    for keymap, item in reversed(_keymap_items):
+        try:
+            keymap.keymap_items.remove(item)
+        except (ReferenceError, RuntimeError):
+            pass
+    _keymap_items.clear()
     if _overlay is not None:
         bpy.types.SpaceView3D.draw_handler_remove(_overlay, 'WINDOW')
         _overlay = None

@@ -282,12 +282,14 @@ class DEPICT_OT_shading_second_view(bpy.types.Operator):
         before = {a.as_pointer() for a in context.screen.areas}
         # A maximised ("full area") viewport cannot be split: a window then.
         if self.split and bpy.ops.screen.area_split.poll():
+            size = (context.area.width // 2, context.area.height)
             bpy.ops.screen.area_split(direction='VERTICAL', factor=0.5)
             new = [a for a in context.screen.areas if a.as_pointer() not in before]
             if not new:
                 self.report({'ERROR'}, "The viewport could not be split")
                 return {'CANCELLED'}
             self._look_from_side(new[0])
+            views.frame_shaded(context, new[0], size)
             self.report({'INFO'}, "Second 3D view opened beside the first")
             return {'FINISHED'}
         windows = len(context.window_manager.windows)

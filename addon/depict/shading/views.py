@@ -74,3 +74,15 @@ def resolve_light(context, source, direction, view_matrix):
     if not np.isfinite(length) or length < 1e-9:
         return None, "The light direction is zero"
     return (light / length).astype(np.float32), None
+
+
+def frame_shaded(context, area, size):
+    """A Second View split off ``area``'s viewport: framed on the active object (or on every visible
+    mesh without one), with no copy of the sidebar. ``size`` is its main region's (width, height)."""
+    from ..utils import framing
+
+    obj = context.active_object
+    objects = [obj] if obj is not None and obj.type == 'MESH' else \
+        [o for o in context.scene.objects if o.type == 'MESH' and o.visible_get()]
+    framing.frame(area.spaces.active, framing.world_corners(objects), size)
+    framing.close_sidebar(area)
