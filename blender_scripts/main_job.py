@@ -23,7 +23,9 @@ operators only:
               texture, skinned to the armature), <output>/depict_demo.blend
               (the parts and every tool's state, still editable), and Cycles
               renders from the drawing's view and two other angles:
-              depict_demo_{drawing,three_quarter,side}.png.
+              depict_demo_{drawing,three_quarter,side}.png. The file opens as
+              the tutorial leaves it: the drawing's camera view beside a
+              framed three-quarter view, bones hidden, the Direction light.
 Progress goes to the console, one line a stage. The Depict add-on must be
 installed (tools/main_job.sh does that); it is enabled here if it is not yet.
 Exits non-zero with a message if a stage fails.
@@ -274,9 +276,29 @@ def render_views(progress, scene, output, samples, resolution, docs=None):
         if docs is not None:
             save_jpeg(scene, path, docs / f"{STEM}_{name}.jpg")
     scene.camera = drawing_camera  # the 2D work view stays the file's camera
+    for camera in [o for o in scene.objects if o.type == 'CAMERA' and o != drawing_camera]:
+        data = camera.data
+        bpy.data.objects.remove(camera)  # the render cameras are no part of the model
+        bpy.data.cameras.remove(data)
     scene.render.resolution_x, scene.render.resolution_y = settings.width, settings.height
     progress.stage("render", ", ".join(p.name for p in paths))
     return paths
+
+
+def set_up_file(progress, scene, addon, light):
+    """The saved file as the tutorial leaves it: the drawing's camera in the left view and the model
+    framed from the front left in the right one, bones hidden, Shading's light the tutorial's
+    Direction (the one the strokes were drawn under)."""
+    for armature in [o for o in scene.objects if o.type == 'ARMATURE']:
+        armature.hide_set(True)
+    scene.depict_shading.light_source = 'DIRECTION'
+    scene.depict_shading.light_direction = light
+    window = bpy.context.window_manager.windows[0]
+    with bpy.context.temp_override(window=window, screen=window.screen):
+        checking = sys.modules[addon + ".annotate.drawing"].set_up_views(bpy.context)
+    if checking is None:
+        fail("the file's screen could not be split into the work view and the checking view")
+    progress.stage("views", "work view through the drawing's camera, checking view from the front left")
 
 
 def main():
@@ -300,6 +322,7 @@ def main():
     bake(progress, textured, args.bake_resolution)
     export_gltf(progress, scene, output, args.bake_resolution)
     render_views(progress, scene, output, args.samples, args.resolution, args.docs_images)
+    set_up_file(progress, scene, addon, detail["light"]["direction"])
     blend = output / f"{STEM}.blend"
     bpy.ops.wm.save_as_mainfile(filepath=str(blend), check_existing=False)
     progress.stage("save", f"{blend.name}")

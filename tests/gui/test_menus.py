@@ -17,9 +17,11 @@ add-on, Xvfb). On the startup cube:
   4. One Ctrl+Z removes the texture: the hand-over added no undo step.
   5. A hand-over that fails (a missing image) shows its message in a popup.
   6. Right click in the Deform Texture tool opens the Depict Texture menu.
+  7. A stroke of the Annotate tool in this view, which has no drawing, makes
+     nothing and says to open one.
 
 Screenshots in --out: menus_search.png, menus_redo_panel.png, menus_f9.png,
-menus_refused.png, menus_texture_context.png. Exit 0 on success, 1 on the first failed check,
+menus_refused.png, menus_texture_context.png, menus_no_drawing.png. Exit 0 on success, 1 on the first failed check,
 2 from the watchdog.
 """
 
@@ -85,6 +87,21 @@ def undo_steps():
         text = pipe.read()
     print(text, end="")
     return re.findall(r"name='([^']*)'", text)
+
+
+def last_report():
+    """The newest of the window's reports, through an Info editor (the timeline area for a moment)."""
+    area = next(a for a in window().screen.areas if a.type == 'DOPESHEET_EDITOR')
+    area.type = 'INFO'
+    try:
+        region = next(r for r in area.regions if r.type == 'WINDOW')
+        with bpy.context.temp_override(window=window(), area=area, region=region):
+            bpy.ops.info.select_all(action='SELECT')
+            bpy.ops.info.report_copy()  # oldest first, one a line
+    finally:
+        area.type = 'DOPESHEET_EDITOR'
+    lines = [line for line in bpy.context.window_manager.clipboard.splitlines() if line.strip()]
+    return lines[-1] if lines else ""
 
 
 def scenario():
@@ -172,6 +189,14 @@ def scenario():
     yield from mouse.press('ESC')
     yield SETTLE
     check(len(bpy.context.window_manager.operators) >= operators_before, "the menu closed")
+
+    phase("the Annotate tool in a view with no drawing says what to do")
+    harness.set_tool("depict.annotate_tool")
+    yield from mouse.stroke([(region.width / 2 + dx, region.height / 2 + dx / 2) for dx in (-80, -40, 0, 40, 80)])
+    check(len(bpy.context.scene.depict_annotate.primitives) == 0, "the stroke made nothing")
+    from depict.annotate import tool
+    check(tool._NO_DRAWING in last_report(), f"the status bar says to open a drawing ({last_report()!r})")
+    screenshot("menus_no_drawing.png")
 
 
 run(scenario(), "menus", WATCHDOG_SECONDS)

@@ -112,7 +112,7 @@ def popup_box():
     """Around the mouse: where F9's redo popup opens."""
     x, y = Mouse(work_view).window_xy(at((300, 200)))
     win = window()
-    return max(0, x - 220), max(0, y - 260), min(win.width, x + 220), min(win.height, y + 60)
+    return max(0, x - 20), max(0, y - 230), min(win.width, x + 460), min(win.height, y + 30)
 
 
 def work_view_area():
@@ -265,11 +265,11 @@ def scenario():
     check(primitives == 12 and {"head", "body"} <= {o.name for o in parts().values()},
           f"the model has its 12 primitives and their parts ({sorted(o.name for o in parts().values())})")
     mouse = Mouse(work_view, step=STEP, settle=SETTLE, move_steps=3)
-    # Ctrl+Wheel over the sidebar's tabs steps to the next tab (Tool -> View -> Depict); Blender 3.4
-    # has no Region.active_panel_category to set it.
+    # Ctrl+Wheel over the sidebar's tabs steps to the next tab (Item -> Tool -> View -> Depict: the
+    # hidden cube is still the active object); Blender 3.4 has no Region.active_panel_category to set it.
     x0, y0, x1, y1 = sidebar_box()
     tabs = (x1 - 10, y1 - 80)  # on the tab strip: the panels' empty space passes events to the viewport
-    for _ in range(2):
+    for _ in range(3):
         window().event_simulate('MOUSEMOVE', 'NOTHING', x=tabs[0], y=tabs[1])
         yield STEP
         window().event_simulate('WHEELDOWNMOUSE', 'PRESS', x=tabs[0], y=tabs[1], ctrl=True)
