@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Opens Blender's window on the main job's scene, with the Depict add-on
 # enabled, ready to continue by hand: the annotated drawing, the shaded and
-# textured model, every tool's state editable.
+# textured model, every tool's state editable. The file opens in the
+# drawing's camera view (left) beside the model framed from the front left
+# (right), bones hidden, Shading's light the tutorial's Direction.
 #
 #   ./tools/open_demo.sh [output folder, default out]
 #

@@ -210,6 +210,14 @@ def write_picture(path):
     return path
 
 
+def check_last_operator(idname):
+    """The tool's drag is the redo stack's last operator (F9 names it; its settings are in the tool
+    settings header)."""
+    operators = bpy.context.window_manager.operators
+    last = operators[-1].bl_idname if len(operators) else None
+    check(last == idname, f"the drag is the last operator, {idname} ({last})")
+
+
 def setup_scene():
     enable_addon()
     keymaps = bpy.context.window_manager.keyconfigs.addon.keymaps
@@ -379,11 +387,13 @@ def scenario():
     yield SETTLE
     check(len(layer().glues) == 1 and layer().glues[0].kind == 'BRUSH' and len(layer().glues[0]["faces"]) > 0,
           f"the stroke glued {len(layer().glues[0]['faces']) if layer().glues else 0} triangles")
+    check_last_operator("DEPICT_OT_texture_glue")
     pins = len(layer().pins)  # a pin whose triangle is all glued is absorbed by the glue
     set_tool("depict.texture_deform_tool")
     yield from mouse.drag(centre + Vector((-10, 25)), centre + Vector((-10, 60)))
     yield SETTLE
     check(len(layer().pins) == pins + 1, "a drag beside the glue made a pin")
+    check_last_operator("DEPICT_OT_texture_deform")
     check(uv_distance(uv_at_pixel(glued), uv_glued) < 1e-6, "the glued texture did not move")
     screenshot("texture_tool_glue.png")
 
@@ -528,6 +538,7 @@ def scenario():
     yield SETTLE
     check(mask_alpha(middle) < 0.9, f"alpha under the stroke dropped to {mask_alpha(middle):.3f}")
     check(mask_alpha(far) == 1.0, "alpha far from the stroke is unchanged")
+    check_last_operator("DEPICT_OT_texture_blend")
     screenshot("texture_tool_blend.png")
     yield from mouse.press('Z', ctrl=True)
     yield SETTLE

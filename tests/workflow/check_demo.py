@@ -113,6 +113,19 @@ def check_drawing_colours(scene, body):
     check(delta < 10.0, f"the body's colours are ΔE {delta:.1f} from the drawing's")
 
 
+def check_file_views(scene, armature):
+    """The file opens as the tutorial leaves it: the drawing's camera beside a perspective view of
+    the model, bones hidden, no other camera, Shading's light the tutorial's Direction."""
+    views = sorted((a for a in bpy.context.window_manager.windows[0].screen.areas if a.type == 'VIEW_3D'),
+                   key=lambda a: a.x)
+    kinds = [a.spaces.active.region_3d.view_perspective for a in views]
+    check(kinds == ['CAMERA', 'PERSP'], f"the file's 3D views are {kinds}, not the work view and the checking view")
+    cameras = [o.name for o in scene.objects if o.type == 'CAMERA']
+    check(cameras == [scene.camera.name], f"the file has cameras {cameras} besides the drawing's")
+    check(armature.hide_get(), "the armature's bones are drawn over the model")
+    check(scene.depict_shading.light_source == 'DIRECTION', f"Shading's light is {scene.depict_shading.light_source}")
+
+
 def check_blend(path):
     bpy.ops.wm.open_mainfile(filepath=str(path))
     scene = bpy.context.scene
@@ -141,6 +154,7 @@ def check_blend(path):
     armatures = [o for o in scene.objects if o.type == 'ARMATURE']
     check(len(armatures) == 1 and len(armatures[0].data.bones) == bones,
           f"the .blend's armature has {[len(a.data.bones) for a in armatures]} bones, not {bones}")
+    check_file_views(scene, armatures[0])
 
     # Every stage is still editable.
     for obj in bpy.context.view_layer.objects:

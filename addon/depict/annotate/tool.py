@@ -8,7 +8,10 @@ drag over the drawing plane either
     every mouse move; or
   * draws a stroke: an open stroke becomes a generalized cylinder with it as
     its spine, a closed one (its ends closer than a quarter of its length)
-    an ellipsoid fitted to it;
+    an ellipsoid fitted to it, added by a registered depict.add_cylinder /
+    add_ellipsoid, so F9 sets the new primitive's scale and tilt. New
+    strokes need a view that faces the drawing; elsewhere, or with no
+    drawing, the tool says what to do;
   * with Shift, draws a connection curve (§3.4.2): it connects the two
     primitives whose outlines it covers most; a click is the one-point
     variant. A connection that would close a cycle is refused;
@@ -97,10 +100,8 @@ def mouse_to_plane(region, rv3d, co, scene=None):
     return (origin - direction * (origin[2] / direction[2]))[:2]
 
 
-_NO_DRAWING = ("There is no drawing to annotate: open one with Annotate Drawing (Depict tab, or "
-               "Add > Depict Model > Drawing to Annotate), then draw in its work view")
-_LOOK_AT_DRAWING = ("Strokes go on the drawing: draw in a view that looks at it, the work view through the "
-                    "drawing's camera (Numpad 0) or Front (Numpad 1)")
+_NO_DRAWING = "No drawing yet: open one with Add > Depict Model > Drawing to Annotate"
+_LOOK_AT_DRAWING = "Draw strokes in a view that faces the drawing: its camera (Numpad 0) or Front (Numpad 1)"
 FACING_COSINE = 0.98  # a view whose direction is within about 11 degrees of the drawing's normal
 
 
@@ -477,7 +478,8 @@ class DEPICT_OT_annotate_stroke(ViewportOperator, bpy.types.Operator):
         status-bar warning (a popup under the cursor would swallow the next stroke), then added
         by depict.add_ellipsoid / add_cylinder as a registered call in this viewport (the next
         turn of the event loop). That operator is the last of the redo stack: F9 and Adjust Last
-        Operation set the new primitive's scale and tilt, and its undo step is the stroke's."""
+        Operation set the new primitive's scale (the fitted radius, in world units) and tilt, and
+        its undo step is the stroke's."""
         pixels = np.ascontiguousarray(model.drawing_to_pixels(context.scene, P))
         fit = self._an.ellipsoid_from_stroke if closed else self._an.cylinder_from_stroke
         try:
@@ -485,9 +487,13 @@ class DEPICT_OT_annotate_stroke(ViewportOperator, bpy.types.Operator):
         except ValueError as error:
             self.report({'WARNING'}, explain(error))
             return {'CANCELLED'}
-        idname = "depict.add_ellipsoid" if closed else "depict.add_cylinder"
-        points = [{"name": "", "co": (float(x), float(y))} for x, y in P]
-        redo.hand_over(idname, {"points": points, "units": 'WORLD'},
+        args = {"points": [{"name": "", "co": (float(x), float(y))} for x, y in P], "units": 'WORLD'}
+        if not closed:  # the radius it gets, so that the redo panel shows it
+            try:
+                args["scale"] = operators.fitted_radius(self._an, context.scene, P)
+            except ValueError:
+                pass  # add_cylinder fits it, or says why it cannot
+        redo.hand_over("depict.add_ellipsoid" if closed else "depict.add_cylinder", args,
                        redo.caller(context.window, context.area, self._region))
         return {'CANCELLED'}  # the registered call pushes the undo step
 

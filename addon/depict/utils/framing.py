@@ -13,7 +13,7 @@ import numpy as np
 SENSOR_WIDTH = 36.0
 PERSPECTIVE_ZOOM = 2.0
 FILL = 0.8  # of the region's smaller side: the model with a margin around it
-GEOMETRY = {'MESH', 'CURVE', 'SURFACE', 'META', 'FONT', 'VOLUME', 'GPENCIL', 'CURVES', 'POINTCLOUD'}
+GEOMETRY = {'MESH', 'CURVE', 'SURFACE', 'META', 'FONT', 'VOLUME', 'GPENCIL', 'GREASEPENCIL', 'CURVES', 'POINTCLOUD'}
 
 
 def world_corners(objects):
