@@ -23,7 +23,8 @@ Scenario:
      depict.shading_stroke, the redo stack's last operator (its Adjust Last
      Operation panel; F9); a redo with a wider brush; Ctrl+Z.
   6. depict.shading_stroke with the line's region points applies the same
-     stroke from a script; Second View splits the viewport into two 3D views.
+     stroke from a script; Second View splits the viewport into two 3D views,
+     the new one without a sidebar and framed on the patch.
 
 Screenshots in --out: shading_before.png, shading_drawing.png,
 shading_after.png, shading_undone.png, shading_tool.png, shading_tool_redo.png,

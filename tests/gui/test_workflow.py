@@ -7,9 +7,13 @@ tests/gui/test_surface_probe.py. The thesis's workflow (drawing -> model ->
 detail -> texture), on the bundled teddy bear:
 
   1. Annotate: depict.load_annotations (teddy_bear.json) gives the model,
-     depict.annotate_drawing splits the viewport into the 2D work view and a
-     checking view. The Annotate tool: one simulated mouse stroke beside the
-     bear adds a generalized cylinder, whose part mesh appears.
+     depict.annotate_drawing (the sidebar open, the startup cube in place)
+     splits the viewport into the 2D work view and a checking view: the cube
+     is hidden, the sidebar is in the checking view only, which frames the
+     model; middle mouse pans the work view and keeps its camera. The
+     Annotate tool: one simulated mouse stroke beside the bear adds a
+     generalized cylinder, whose part mesh appears; it is Add Generalized
+     Cylinder, the last operator, with its redo panel, and F9 opens it.
   2. Shading: the head selected, the spare key F18 starts depict.shading_draw;
      a darkening drag over the left eye socket, Enter. The head's mesh
      changed and its stroke list holds one stroke.
@@ -17,7 +21,8 @@ detail -> texture), on the bundled teddy bear:
      view's pixel over the belly (the operator stands for the file browser);
      the Deform tool drags from a press pixel to a release pixel: one pin,
      and the texture point that was under the press pixel (read through
-     Blender's own ray cast and the UV map) is under the release pixel.
+     Blender's own ray cast and the UV map) is under the release pixel; the
+     drag is the last operator.
   4. Back to the model: the Annotate tool drags the head's MOVE handle. The
      head is rebuilt and its stroke replayed on the new surface (model
      status "... replayed"), still one stroke; the textured body either
@@ -25,9 +30,11 @@ detail -> texture), on the bundled teddy bear:
      the head, its stroke and its mesh back.
 
 Screenshots in --out: workflow_model.png, workflow_annotate.png,
-workflow_shading.png, workflow_texture.png, workflow_edit.png,
-workflow_undone.png, and for the tutorial (docs/tutorial.md) the sidebar's
-Depict tab (tutorial_panels.png) and downscaled crops of the work view:
+workflow_annotate_f9.png, workflow_shading.png, workflow_texture.png,
+workflow_edit.png, workflow_undone.png, and for the tutorial
+(docs/tutorial.md, tools/update_doc_screenshots.sh) the sidebar's Depict tab
+(tutorial_panels.png), F9's popup after the Annotate stroke
+(tutorial_annotate_f9.png) and both 3D views at full size:
 tutorial_annotate.png, tutorial_shading.png, tutorial_texture.png,
 tutorial_edit.png. Exit 0 on success, 1 on the
 first failed check, 2 from the watchdog.
