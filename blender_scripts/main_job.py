@@ -285,7 +285,7 @@ def render_views(progress, scene, output, samples, resolution, docs=None):
     return paths
 
 
-def set_up_file(progress, scene, addon, light):
+def set_up_file(scene, addon, light):
     """The saved file as the tutorial leaves it: the drawing's camera in the left view and the model
     framed from the front left in the right one, bones hidden, Shading's light the tutorial's
     Direction (the one the strokes were drawn under)."""
@@ -298,7 +298,6 @@ def set_up_file(progress, scene, addon, light):
         checking = sys.modules[addon + ".annotate.drawing"].set_up_views(bpy.context)
     if checking is None:
         fail("the file's screen could not be split into the work view and the checking view")
-    progress.stage("views", "work view through the drawing's camera, checking view from the front left")
 
 
 def main():
@@ -322,7 +321,7 @@ def main():
     bake(progress, textured, args.bake_resolution)
     export_gltf(progress, scene, output, args.bake_resolution)
     render_views(progress, scene, output, args.samples, args.resolution, args.docs_images)
-    set_up_file(progress, scene, addon, detail["light"]["direction"])
+    set_up_file(scene, addon, detail["light"]["direction"])
     blend = output / f"{STEM}.blend"
     bpy.ops.wm.save_as_mainfile(filepath=str(blend), check_existing=False)
     progress.stage("save", f"{blend.name}")

@@ -116,9 +116,9 @@ def check_drawing_colours(scene, body):
 def check_file_views(scene, armature):
     """The file opens as the tutorial leaves it: the drawing's camera beside a perspective view of
     the model, bones hidden, no other camera, Shading's light the tutorial's Direction."""
-    views = sorted((a for a in bpy.context.window_manager.windows[0].screen.areas if a.type == 'VIEW_3D'),
-                   key=lambda a: a.x)
-    kinds = [a.spaces.active.region_3d.view_perspective for a in views]
+    # Headless, a split's areas are laid out only when a window draws them: their order is not known yet.
+    kinds = sorted(a.spaces.active.region_3d.view_perspective
+                   for a in bpy.context.window_manager.windows[0].screen.areas if a.type == 'VIEW_3D')
     check(kinds == ['CAMERA', 'PERSP'], f"the file's 3D views are {kinds}, not the work view and the checking view")
     cameras = [o.name for o in scene.objects if o.type == 'CAMERA']
     check(cameras == [scene.camera.name], f"the file has cameras {cameras} besides the drawing's")
