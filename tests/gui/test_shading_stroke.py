@@ -40,8 +40,8 @@ from bpy_extras import view3d_utils
 from mathutils import Vector
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from gui_harness import (Mouse, bind_key, check, check_framed, enable_addon, largest_view3d, override, phase, run,  # noqa: E402
-                         screenshot, window)
+from gui_harness import (Mouse, bind_key, check, check_framed, enable_addon, largest_view3d, override,  # noqa: E402
+                         phase, run, screenshot, window)
 
 START_KEY = 'F18'
 SETTLE = 0.5  # a little longer than the harness's: each stroke re-solves

@@ -352,7 +352,8 @@ def scenario():
     moved = uv_at_pixel(body, release)
     check(np.linalg.norm(moved - uv_press) < UV_TOLERANCE,
           f"the texture point under the press pixel {tuple(uv_press)} is under the release pixel {tuple(moved)}")
-    check(last_operator() == "DEPICT_OT_texture_deform", f"the drag is Deform Texture, the last operator ({last_operator()})")
+    check(last_operator() == "DEPICT_OT_texture_deform",
+          f"the drag is Deform Texture, the last operator ({last_operator()})")
     screenshot("workflow_texture.png", "tutorial_texture.png", views_box())
     textured, body_loops = digest(body.data), loops(body.data)
 
