@@ -119,7 +119,7 @@ def popup_box():
     """Around the mouse: where F9's redo popup opens."""
     x, y = Mouse(work_view).window_xy(at((300, 200)))
     win = window()
-    return max(0, x - 20), max(0, y - 230), min(win.width, x + 460), min(win.height, y + 30)
+    return max(0, x - 20), max(0, y - 150), min(win.width, x + 460), min(win.height, y + 30)
 
 
 def work_view_area():

@@ -127,6 +127,12 @@ class _ModelOperator:
         return self.run(context, core.annotate)
 
 
+def _draw_redo(layout, op, names):
+    layout.use_property_split = True
+    for name in names:
+        layout.prop(op, name)
+
+
 class DEPICT_OT_add_cylinder(_ModelOperator, bpy.types.Operator):
     """Add a generalized cylinder from a spine stroke (thesis §3.4.1 defaults)"""
     bl_idname = "depict.add_cylinder"
@@ -145,6 +151,10 @@ class DEPICT_OT_add_cylinder(_ModelOperator, bpy.types.Operator):
                         description="Tilt of both end cross-sections")
     primitive_id: IntProperty(name="Id", default=0, min=0, description="0: the next free id")
     name: StringProperty(name="Name", default="")
+
+    def draw(self, context):
+        """The redo panel (F9) of a stroke's cylinder: what is left to adjust."""
+        _draw_redo(self.layout, self, ("scale", "tilt", "name"))
 
     def run(self, context, an):
         P = _points(self, context, self.points)
@@ -256,6 +266,11 @@ class DEPICT_OT_add_ellipsoid(_ModelOperator, bpy.types.Operator):
     tilt: FloatProperty(name="Tilt", default=0.0, min=-1.5, max=1.5, subtype='ANGLE')
     primitive_id: IntProperty(name="Id", default=0, min=0, description="0: the next free id")
     name: StringProperty(name="Name", default="")
+
+    def draw(self, context):
+        """The redo panel (F9): a stroke's ellipsoid keeps its fitted axes; one from its axes shows them."""
+        axes = () if len(self.points) else ("units", "center", "major", "minor", "angle")
+        _draw_redo(self.layout, self, (*axes, "tilt", "name"))
 
     def run(self, context, an):
         scene = context.scene
