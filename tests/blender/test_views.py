@@ -39,6 +39,11 @@ def test_annotate_drawing_hides_what_covers_the_drawing(addon, drawn):
     assert addon.annotate.drawing.hide_covering(drawn) == [], "nothing else covers it"
 
 
+def test_load_annotations_hides_what_covers_its_drawing(addon):
+    assert bpy.ops.depict.load_annotations(filepath=str(DRAWINGS / "teddy_bear.json")) == {'FINISHED'}
+    assert bpy.data.objects["Cube"].hide_get() and not bpy.data.objects["Light"].hide_get()
+
+
 def test_frame_points_a_view_at_the_box(addon):
     """The box's bounding sphere at FILL of the smaller side, through Blender's viewport lens."""
     framing = addon.utils.framing

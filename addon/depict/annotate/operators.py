@@ -742,6 +742,9 @@ class DEPICT_OT_load_annotations(redo.FileBrowserOperator, _ModelOperator, bpy.t
                 self.report({'WARNING'}, problem + "; the model is loaded without its drawing")
             else:
                 drawing.set_up(context, image, keep_size=True)
+                hidden = drawing.hide_covering(context.scene)
+                if hidden:
+                    self.report({'INFO'}, f"Hid {', '.join(hidden)}, which covered the drawing (Alt+H shows it again)")
         return {'FINISHED'}
 
 
