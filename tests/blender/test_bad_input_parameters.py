@@ -1,6 +1,7 @@
-"""Every Depict operator, called with NaN, inf, huge, and out-of-range numbers and with
-empty or unwritable paths, answers with one report, never a raw traceback, and
-either changes nothing or leaves finite data.
+"""Every Depict operator, called with NaN, inf, huge, and out-of-range numbers (floats,
+integers at the int32 extremes, every item of each enum) and with empty or unwritable
+paths, answers with one report, never a raw traceback, a freeze or a bake larger than
+memory, and either changes nothing or leaves finite data.
 
 The scene: a curved grid with one Depict texture, active, under the scene
 camera, so that the texture, shading and mesh operators get past poll();
@@ -69,9 +70,10 @@ def pokes(operator):
                 yield p.identifier, x
 
 
-# Two ellipsoids (ids 1 and 2), so that the annotate operators reach their
-# deeper checks: every operator with a primitive_id runs on part 1 unless
-# that is the property poked.
+# Two ellipsoids (ids 1 and 2), so that the operators on one part reach
+# their deeper checks: each operator with a primitive_id runs on part 1
+# unless that is the property poked. (The others run without a model:
+# Make One Surface on one is seconds of legitimate work per value.)
 MODEL = {"format": "depict-annotations", "version": 1,
          "drawing": {"image": "", "width": 200, "height": 100, "pixel_size": 0.01},
          "primitives": [{"id": 1, "type": "ellipsoid", "center": [0.0, 0.0], "major": 0.6, "minor": 0.3},
@@ -80,10 +82,11 @@ MODEL = {"format": "depict-annotations", "version": 1,
 BASELINE = {"primitive_id": 1}
 
 
-def scene(tmp_path):
-    model = tmp_path / "model.json"
-    model.write_text(json.dumps(MODEL), encoding="utf-8")
-    assert bpy.ops.depict.load_annotations(filepath=str(model), setup_drawing=False) == {'FINISHED'}
+def scene(tmp_path, with_model=False):
+    if with_model:
+        model = tmp_path / "model.json"
+        model.write_text(json.dumps(MODEL), encoding="utf-8")
+        assert bpy.ops.depict.load_annotations(filepath=str(model), setup_drawing=False) == {'FINISHED'}
     obj = curved_grid(8)
     face, bary = point_above(obj, 0.0, 0.0)
     picture = write_image(tmp_path / "picture.png", 16, 16)
@@ -111,15 +114,15 @@ def finite(states):
 def test_bad_numbers_get_one_report(addon, tmp_path, monkeypatch, operator):
     monkeypatch.setattr(addon.texture.bake, "available_memory", lambda: FREE_MEMORY)
     call = getattr(bpy.ops.depict, operator)
+    baseline = {key: v for key, v in BASELINE.items() if key in call.get_rna_type().properties.keys()}
     failures = []
     for prop, value in pokes(operator):
         bpy.ops.wm.read_homefile(use_factory_startup=True)
-        obj = scene(tmp_path)
+        scene(tmp_path, with_model=bool(baseline))
         if not call.poll():
             continue
         before = meshes()
-        arguments = {key: v for key, v in BASELINE.items() if key in call.get_rna_type().properties.keys()}
-        arguments[prop] = value
+        arguments = dict(baseline, **{prop: value})
         try:
             result = call('EXEC_DEFAULT', **arguments)
         except RuntimeError as error:
