@@ -225,6 +225,7 @@ def bake_textures(context, obj, resolution=1024, margin=8, uv_map=BAKED_UV_MAP, 
     settings = mesh.depict_texture
     if len(settings.layers) == 0:
         raise BakeProblem(f"Mesh '{mesh.name}' has no Depict texture to bake")
+    check_bake_memory(resolution)  # before the material is touched
     material.rebuild(mesh)
     image = bake_appearance(context, obj, resolution, margin, uv_map)
     image.pack()
