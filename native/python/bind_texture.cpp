@@ -194,7 +194,11 @@ void bind_texture(py::module_& parent) {
       .def_property_readonly("uv", [](const TexturePlacement& t) { return t.uv; })
       .def_readonly("texture_inside", &TexturePlacement::texture_inside)
       .def_readonly("radius", &TexturePlacement::radius)
-      .def_readonly("attempts", &TexturePlacement::attempts);
+      .def_readonly("attempts", &TexturePlacement::attempts)
+      .def_readonly("shrunk", &TexturePlacement::shrunk,
+                    "the image needed a patch with a hole or a handle: the patch is the largest disk grown, "
+                    "the image clipped")
+      .def_readonly("limit", &TexturePlacement::limit, "why and where the patch stopped (when shrunk)");
   m.def("place_texture",
         [](const geometry::TriangleMesh& mesh, int face, const Eigen::Vector3d& bary, double height, double aspect,
            const Eigen::Vector3d& up, double margin) {
@@ -277,19 +281,23 @@ void bind_texture(py::module_& parent) {
   py::class_<DeformationSession>(m, "DeformationSession",
                                  "One texture's deformation state with one factorization (deformation_session.h).")
       .def(py::init([](const Patch& patch, const UvRef& rest_uv, DeformationEnergy energy, RestMetric metric,
-                       int repair_iterations, int release_repair_iterations) {
+                       int repair_iterations, int release_repair_iterations, int repair_descent_steps) {
              SessionOptions o;
              o.energy = energy;
              o.metric = metric;
              o.repair_iterations = repair_iterations;
              o.release_repair_iterations = release_repair_iterations;
+             o.repair_descent_steps = repair_descent_steps;
              return DeformationSession(patch, rest_uv, o);
            }),
            py::arg("patch"), py::arg("rest_uv").noconvert(), py::arg("energy") = DeformationEnergy::kBending,
-           py::arg("metric") = RestMetric::kSurface, py::arg("repair_iterations") = SessionOptions{}.repair_iterations,
+           py::arg("metric") = SessionOptions{}.metric, py::arg("repair_iterations") = SessionOptions{}.repair_iterations,
            py::arg("release_repair_iterations") = SessionOptions{}.release_repair_iterations,
+           py::arg("repair_descent_steps") = SessionOptions{}.repair_descent_steps,
+           "metric: TEXTURE (default: the rest texture's own cotangents and areas) or SURFACE (the 3D patch's); "
            "repair_iterations: fold-repair Newton steps per update while the linear solve folds (0: off); "
-           "release_repair_iterations: on release().")
+           "repair_descent_steps: of those, the steps toward the energy's minimum once the constraints are "
+           "reached; release_repair_iterations: on release().")
       .def(py::init([](const py::object&, const py::object& rest_uv, const py::object&,
                        const py::object&) -> DeformationSession {
              require_uv(rest_uv, "rest_uv");

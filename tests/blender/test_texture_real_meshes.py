@@ -38,9 +38,6 @@ def human(addon, tmp_path):
 
 @pytest.fixture
 def head(addon, tmp_path):
-    # The write-back test needs a drag that moves the texture. On the human
-    # scan the fold repair holds small drags almost still (its placement has
-    # near-zero-area texture triangles), so the head scan carries that test.
     # A picture 0.1 of the bounding diagonal high: the default (from the view) depends on the release.
     V, _ = real_data.mesh("head")
     return textured(addon, tmp_path, "head", height=0.1 * float(np.linalg.norm(np.ptp(V, axis=0))))
@@ -60,10 +57,14 @@ def drag_far(addon, live, start, fraction):
     return handle
 
 
-def test_uv_write_back_writes_what_a_full_rewrite_would(addon, head):
+@pytest.mark.parametrize("scan", ["human", "head"])
+def test_uv_write_back_writes_what_a_full_rewrite_would(addon, scan, request):
+    # On the human scan the placement squeezes parts of the patch by 1e-7 in
+    # area; a small drag there must still move the texture (not be held by
+    # the fold repair).
     session, _ = texture_api(addon)
     arrays = importlib.import_module(addon.__name__ + ".texture.arrays")
-    obj, centre = head
+    obj, centre = request.getfixturevalue(scan)
     live = session.get_session(obj)
     added = loop_uvs(obj.data, live.layer.uv_map).copy()
     handle = drag_far(addon, live, centre, 0.05)
@@ -77,6 +78,7 @@ def test_uv_write_back_writes_what_a_full_rewrite_would(addon, head):
     shown = loop_uvs(obj.data, live.layer.uv_map)
     np.testing.assert_array_equal(shown, full)
     assert np.abs(shown - added).max() > 1e-4, "the drag moved the texture"
+    assert not live.clamped and len(live.flipped_faces()) == 0
     assert np.all(shown[~live.loop_inside] == arrays.OUTSIDE_UV)
     live.cancel_live_constraint(handle)
     live.revert()

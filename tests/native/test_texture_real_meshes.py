@@ -11,6 +11,8 @@ displacements only):
     flipped triangle after every event and after release, with the
     constraints exact (residual <= 1e-9) unless reported clamped.
 """
+import functools
+
 import numpy as np
 import pytest
 
@@ -57,6 +59,7 @@ def farthest_pins(P):
     return int(a), int(b)
 
 
+@functools.lru_cache(maxsize=None)
 def placements(name, count, seed):
     V, F = load(name)
     mesh = dn.TriangleMesh(V, F)
@@ -72,6 +75,15 @@ def placements(name, count, seed):
             continue
         done.append((face, bary, p))
     return V, F, done
+
+
+def texture_scale(P, uv):
+    """Per face: texture area over surface area, over its median."""
+    a, b, c = (uv[P.F[:, k]] for k in range(3))
+    texture = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+    surface = np.linalg.norm(np.cross(P.V[P.F[:, 1]] - P.V[P.F[:, 0]], P.V[P.F[:, 2]] - P.V[P.F[:, 0]]), axis=1)
+    ratio = texture / surface
+    return ratio / np.median(ratio)
 
 
 @pytest.mark.parametrize("name", MESHES)
@@ -176,3 +188,39 @@ def test_large_drags_never_fold(name, pins, glue):
         report = drag(session, P, rest, start, start + length * size * direction)
         folded_linear += report["linear_flips"] > 0 or report["repaired"]
     assert folded_linear > 0, "the linear solve never folded: the drags are too small to test the repair"
+
+
+def test_small_drags_on_the_human_scan_are_followed_exactly():
+    """A conformal placement squeezes what sticks out of the patch (on the
+    human scan, texture triangles down to 1e-7 of the median area). The
+    bending energy measured in the texture plane moves a squeezed region
+    along with its surroundings, so a small drag (up to 0.1 of the patch
+    size, in steps of 0.02) folds nothing and the live constraint follows
+    it exactly; measured on the 3D surface, the same drag folded hundreds
+    of squeezed triangles and the fold repair held it still."""
+    _, _, done = placements("human", 6, seed=13)
+    squeezed = 0
+    for _, _, p in done:
+        P = p.patch
+        squeezed += texture_scale(P, p.uv).min() < 1e-3
+        session = tx.DeformationSession(P, p.uv)
+        rest = session.uv()
+        boundary = rest[P.boundary]
+        size = (boundary.max(0) - boundary.min(0)).max()
+        centre = np.array([0.5, 0.5])
+        for direction in ([1.0, 0.3], [-0.4, 1.0]):
+            direction = np.asarray(direction) / np.linalg.norm(direction)
+            cid = session.add_constraint(*rest_point(P, rest, centre))
+            for step in range(1, 6):
+                session.move_constraint(cid, *rest_point(P, rest, centre + 0.02 * step * size * direction))
+                c = next(c for c in session.constraints() if c["id"] == cid)
+                assert not c["clamped"], (step, session.fold_report())
+                np.testing.assert_allclose(session.uv_at(c["face"], c["barycentric"]), c["texture_point"],
+                                           atol=1e-9 * size)
+                assert session.residual() <= 1e-9
+                assert len(session.flipped_faces()) == 0
+            session.release(cid)
+            assert len(session.flipped_faces()) == 0
+            session.remove_constraint(cid)
+            np.testing.assert_allclose(session.uv(), rest, atol=1e-9 * size)
+    assert squeezed > 0, "no placement squeezes the texture: the test checks nothing"

@@ -9,7 +9,8 @@ bottom):
                       airbrush lowers (thesis §1.3 "blending")
   uv_map              the UV map that places the image on the surface
   aspect              image width / height when the texture was added
-  metric              SURFACE (the 3D patch) or TEXTURE (after Make Plastic)
+  metric              SURFACE (as placed) or TEXTURE (after Make Plastic); both
+                      deform in the rest texture's own plane
   pins                pushpins: surface point (loop triangle + barycentric)
                       and the texture point held there
   glues               glue strokes and radius-widget rings: triangle lists
@@ -72,7 +73,7 @@ class DepictTextureLayer(bpy.types.PropertyGroup):
     uv_map: StringProperty(name="UV Map")
     aspect: FloatProperty(name="Aspect", default=1.0, min=1e-6, description="Image width / height")
     metric: EnumProperty(name="Rest State", items=(
-        ('SURFACE', "Surface", "Deformations bend the texture as laid on the 3D surface"),
+        ('SURFACE', "Surface", "Deformations start from the texture as placed on the surface"),
         ('TEXTURE', "Plastic", "Deformations start from the plastic (current) texture state"),
     ))
     plastic_conversions: IntProperty(name="Plastic Conversions")

@@ -316,10 +316,6 @@ class LiveSession:
             raise TextureOperationError(f"The stored state of texture '{layer.name}' cannot be restored: "
                                         f"{error}") from None
 
-    def _metric_enum(self, metric):
-        tx = self.core.texture
-        return tx.RestMetric.TEXTURE if metric == 'TEXTURE' else tx.RestMetric.SURFACE
-
     def _to_x(self, uv):
         return arrays.to_image_units(uv, self.aspect)
 
@@ -330,8 +326,10 @@ class LiveSession:
         """Build a native session from ``state`` and make it this session's
         (all or nothing: on error the current one stays)."""
         tx = self.core.texture
+        # Both rest states bend in the rest texture's own plane (RestMetric.TEXTURE:
+        # a placement squeezes parts of the surface, where the 3D metric folds).
         session = tx.DeformationSession(self.patch, np.ascontiguousarray(state.rest),
-                                        metric=self._metric_enum(state.metric))
+                                        metric=tx.RestMetric.TEXTURE)
         glues = [Glue(g.uid, g.kind, g.faces) for g in state.glues]
         if glues:
             union = np.unique(np.concatenate([g.faces for g in glues]))
@@ -1052,9 +1050,15 @@ def add_texture(obj, image, point, height=0.0, up=None, mask_side=images.DEFAULT
     except tx.TextureError as error:
         if error.kind == "not_a_disk":
             raise TextureOperationError(f"The texture does not fit on a disk-like part of '{mesh.name}' around "
-                                        f"that point ({error}); choose a smaller height or another point") from None
+                                        f"that point: within its size the surface has a hole or a handle, which "
+                                        f"cannot be flattened without folds ({error}); choose a smaller height or "
+                                        f"another point") from None
         raise TextureOperationError(f"The texture cannot be placed: {error}") from None
-    if not inside:
+    if placement.shrunk:
+        warnings.append("The texture is clipped: past the clipped edge the surface has a hole or a handle, which "
+                        "cannot be flattened without folds, so the texture covers only the part around the point "
+                        "that can; choose a smaller height to fit it whole")
+    elif not inside:
         warnings.append("The texture is larger than the surface around the point: it is clipped at the patch "
                         "boundary")
 

@@ -291,7 +291,11 @@ class TouchDispatcher:
                 if self.use_rings:
                     radius = gestures.pressure_radius(self.widget.radius, self._pressure(e.pressure))
                     ring = s.radius_ring(point, radius, self.views[index], centre=xy)
-                self._handles[cid] = s.begin_live_constraint(point, ring_faces=ring)
+                absorbed = []
+                self._handles[cid] = s.begin_live_constraint(point, ring_faces=ring, absorbed_pins=absorbed)
+                warning = texture_session.absorbed_warning(absorbed)
+                if warning:
+                    self._note('WARNING', warning)
                 self._at[cid] = point
                 self._contact_view[cid] = index
                 self._landing[cid] = (point, s.uv_at(point))

@@ -220,7 +220,7 @@ void DeformationSession::check_not_coincident(const Constraint& c, const std::ve
   }
 }
 
-bool DeformationSession::update(int repair_iterations) {
+bool DeformationSession::update(int repair_iterations, int descent_steps, bool keep_uv) {
   Eigen::MatrixXd X = solver_.solve();
   TextureCoords uv = rest_;
   uv += X;
@@ -233,9 +233,10 @@ bool DeformationSession::update(int repair_iterations) {
     worst = std::max(worst, (p - c.info.texture_point).norm());
   }
   if (!(worst <= options_.residual_tolerance * scale_)) return false;
+  if (keep_uv) return true;
   fold_report_ = {};
   fold_report_.linear_flips = static_cast<int>(flipped_triangles(patch_.F, uv).size());
-  if (fold_report_.linear_flips > 0 && repair_iterations > 0) uv = repair(uv, repair_iterations);
+  if (fold_report_.linear_flips > 0 && repair_iterations > 0) uv = repair(uv, repair_iterations, descent_steps);
   uv_ = std::move(uv);
   for (Constraint& c : constraints_) {
     c.info.held_point.setZero();
@@ -278,7 +279,7 @@ const SparseMatrix& DeformationSession::repair_matrix() const {
   return repair_Q_;
 }
 
-TextureCoords DeformationSession::repair(const TextureCoords& linear, int iterations) {
+TextureCoords DeformationSession::repair(const TextureCoords& linear, int iterations, int descent_steps) {
   const int n = patch_.num_vertices();
   TextureCoords start = uv_;
   for (int v = 0; v < n; ++v)
@@ -287,9 +288,10 @@ TextureCoords DeformationSession::repair(const TextureCoords& linear, int iterat
   FoldRepairProblem p;
   p.F = patch_.F;
   p.target = linear;
+  // The barrier acts on a triangle squeezed to a tenth of its rest area,
+  // however small that is.
   const Eigen::VectorXd rest_area = signed_double_areas(patch_.F, rest_).cwiseAbs();
-  const double floor = 1e-3 * rest_area.mean();
-  p.reference_area = rest_area.cwiseMax(floor);
+  p.reference_area = rest_area.cwiseMax(1e-12 * rest_area.mean());
   p.fixed.resize(static_cast<std::size_t>(n));
   for (int v = 0; v < n; ++v) p.fixed[v] = fixed(v) ? 1 : 0;
   p.values.resize(static_cast<Eigen::Index>(constraints_.size()), 2);
@@ -305,6 +307,7 @@ TextureCoords DeformationSession::repair(const TextureCoords& linear, int iterat
   }
   FoldRepairOptions o;
   o.max_iterations = iterations;
+  o.max_descent_steps = descent_steps;
   FoldRepairResult r = repair_folds(p, repair_matrix(), start, o);
   fold_report_.repaired = true;
   fold_report_.converged = r.converged;
@@ -449,7 +452,7 @@ void DeformationSession::release(ConstraintId id) {
   c.info.texture_point = c.info.held_point;
   c.info.clamped = false;
   solver_.set_value(s, make_row(c, glue_count_, fixed_delta_).value);
-  if (!update(options_.release_repair_iterations)) {
+  if (!update(options_.release_repair_iterations, options_.release_repair_iterations)) {
     solver_.set_value(s, make_row(old, glue_count_, fixed_delta_).value);
     constraints_[s] = old;
     constraints_[s].info.kind = ConstraintKind::kPushpin;
@@ -531,13 +534,18 @@ GlueId DeformationSession::glue(const std::vector<int>& mesh_faces, std::vector<
   std::swap(fixed_delta_, fixed_delta);
   std::swap(frozen_, frozen);
   std::swap(constraints_, kept);
-  if (!update()) {
+  // Gluing where the texture is moves nothing: the glued vertices are fixed
+  // where they are, and uv_ (a linear solve, which the frozen bending values
+  // keep, or a fold repair) stays; only the new system is checked. Glue at
+  // saved coordinates (at_uv) solves for the texture they hold.
+  const bool in_place = at_uv == nullptr;
+  if (!(in_place ? update(0, 0, true) : update())) {
     std::swap(glue_count_, glue_count);
     std::swap(fixed_delta_, fixed_delta);
     std::swap(frozen_, frozen);
     std::swap(constraints_, kept);
     refactor_with(glue_count_, fixed_delta_, frozen_, constraints_);
-    update();
+    if (!in_place) update();
     throw TextureError(Kind::kTooManyConstraints, "glue: the constraints cannot be met to the residual "
                                                   "tolerance with these vertices glued");
   }

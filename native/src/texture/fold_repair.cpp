@@ -142,14 +142,32 @@ FoldRepairResult repair_folds(const FoldRepairProblem& p, const SparseMatrix& Q,
   // + |phi'| / r (-H_a)) is made PSD by keeping the positive part of the
   // constant -H_a: cheaper than projecting each face's sum, and still PSD.
   const Matrix6d curvature = project_psd(-area_hessian());
+  // Barrier weight per face: its reference area times the energy's local
+  // stiffness (the mean diagonal of Q over its movable corners), so the
+  // barrier is as strong against the energy where the map is squeezed as
+  // where it is not.
+  Eigen::VectorXd stiffness(n);
   double q_mean = 0.0;
   int q_count = 0;
-  for (int j = 0; j < 2 * n; ++j)
-    if (!p.fixed[j % n]) {
-      q_mean += Q.coeff(j, j);
+  for (int v = 0; v < n; ++v) {
+    stiffness(v) = 0.5 * (Q.coeff(v, v) + Q.coeff(v + n, v + n));
+    if (!p.fixed[v]) {
+      q_mean += stiffness(v);
       ++q_count;
     }
+  }
   q_mean = q_count > 0 ? q_mean / q_count : 1.0;
+  Eigen::VectorXd mu(F.rows());
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    double sum = 0.0;
+    int count = 0;
+    for (int k = 0; k < 3; ++k)
+      if (!p.fixed[F(f, k)]) {
+        sum += stiffness(F(f, k));
+        ++count;
+      }
+    mu(f) = p.reference_area(f) * (count > 0 && sum > 0.0 ? sum / count : q_mean);
+  }
   const Eigen::Vector2d extent = p.target.colwise().maxCoeff() - p.target.colwise().minCoeff();
   const double step_tolerance = options.tolerance * std::max(extent.norm(), 1e-300);
 
@@ -177,28 +195,50 @@ FoldRepairResult repair_folds(const FoldRepairProblem& p, const SparseMatrix& Q,
     }
     if (worst <= 1e-12 * std::max(extent.norm(), 1e-300)) remaining = 0.0;
   }
+
+  // The region's indexing, faces, restricted Q and symbolic factorization;
+  // rebuilt only when the region grows.
+  std::vector<int> region, local(static_cast<std::size_t>(n), -1), region_faces;
+  std::vector<char> face_in(static_cast<std::size_t>(F.rows()), 0);
+  SparseMatrix QR;
+  std::vector<Eigen::Triplet<double>> q_triplets;
+  Eigen::SimplicialLDLT<SparseMatrix> factor;
+  bool region_changed = true;
+  int m = 0;
+  auto local_var = [&](int global_var) {
+    const int v = global_var % n, l = local[v];
+    return l < 0 ? -1 : (global_var / n) * m + l;
+  };
+  int descent_steps = 0;
   for (; result.iterations < options.max_iterations; ++result.iterations) {
-    // Region indexing.
-    std::vector<int> region, local(static_cast<std::size_t>(n), -1);
-    for (int v = 0; v < n; ++v)
-      if (in_region[v] && !p.fixed[v]) {
-        local[v] = static_cast<int>(region.size());
-        region.push_back(v);
-      }
-    const int m = static_cast<int>(region.size());
-    result.region_vertices = m;
-    std::vector<char> face_in(static_cast<std::size_t>(F.rows()), 0);
-    std::vector<int> region_faces;
-    for (int v : region)
-      for (int f : adj.faces_of[v])
-        if (!face_in[f]) {
-          face_in[f] = 1;
-          region_faces.push_back(f);
+    if (region_changed) {
+      region.clear();
+      std::fill(local.begin(), local.end(), -1);
+      for (int v = 0; v < n; ++v)
+        if (in_region[v] && !p.fixed[v]) {
+          local[v] = static_cast<int>(region.size());
+          region.push_back(v);
         }
-    auto local_var = [&](int global_var) {
-      const int v = global_var % n, l = local[v];
-      return l < 0 ? -1 : (global_var / n) * m + l;
-    };
+      m = static_cast<int>(region.size());
+      std::fill(face_in.begin(), face_in.end(), 0);
+      region_faces.clear();
+      for (int v : region)
+        for (int f : adj.faces_of[v])
+          if (!face_in[f]) {
+            face_in[f] = 1;
+            region_faces.push_back(f);
+          }
+      q_triplets.clear();
+      for (int c = 0; c < 2; ++c)
+        for (int l = 0; l < m; ++l)
+          for (SparseMatrix::InnerIterator it(Q, c * n + region[l]); it; ++it) {
+            const int li = local_var(static_cast<int>(it.row()));
+            if (li >= 0) q_triplets.emplace_back(li, c * m + l, it.value());
+          }
+      QR.resize(2 * m, 2 * m);
+      QR.setFromTriplets(q_triplets.begin(), q_triplets.end());
+    }
+    result.region_vertices = m;
 
     // Outside vertices walk straight to the target.
     TextureCoords D = TextureCoords::Zero(n, 2);
@@ -208,50 +248,59 @@ FoldRepairResult repair_folds(const FoldRepairProblem& p, const SparseMatrix& Q,
         D.row(v) = p.target.row(v) - X.row(v);
         outside_moves = outside_moves || D.row(v).squaredNorm() > 0.0;
       }
+    if (m == 0 && !outside_moves) break;
+    // Two kinds of steps. While the constraints or the outside vertices are
+    // still on their way (reaching), the region follows them at the least
+    // cost in the local model of the energy and the barrier (no pull toward
+    // the target, which folds); then Newton steps on the energy with the
+    // constraints held (descent).
+    const bool reaching = remaining > 0.0 || outside_moves;
     const TextureCoords Y = X - p.target;
-    Eigen::VectorXd y(2 * n);
+    Eigen::VectorXd y(2 * n), dout(2 * n);
     y << Y.col(0), Y.col(1);
+    dout << D.col(0), D.col(1);
+    const Eigen::VectorXd& pulled = reaching ? dout : y;
 
-    // Gradient, and Hessian of Q restricted to the region.
+    // Linear term (Q pulled over the region's rows), and Hessian.
     Eigen::VectorXd g = Eigen::VectorXd::Zero(2 * m);
-    std::vector<Eigen::Triplet<double>> triplets;
     for (int c = 0; c < 2; ++c)
       for (int l = 0; l < m; ++l) {
-        const int j = c * n + region[l];
         double gj = 0.0;
-        for (SparseMatrix::InnerIterator it(Q, j); it; ++it) {
-          gj += it.value() * y(it.row());
-          const int li = local_var(static_cast<int>(it.row()));
-          if (li >= 0) triplets.emplace_back(li, c * m + l, it.value());
-        }
+        for (SparseMatrix::InnerIterator it(Q, c * n + region[l]); it; ++it) gj += it.value() * pulled(it.row());
         g(c * m + l) = gj;
       }
-    const std::size_t q_triplets = triplets.size();
+    std::vector<Eigen::Triplet<double>> triplets = q_triplets;
     double barrier_energy = 0.0;
     for (int f : region_faces) {
       const double r = p.reference_area(f), s = double_area(X, F, f) / r;
-      if (s >= barrier.s0) continue;
-      const double mu = q_mean * r;
-      barrier_energy += mu * barrier.value(s);
-      const Vector6d ga = area_gradient(X, F, f);
-      const Vector6d gf = mu * barrier.d1(s) / r * ga;
-      const Matrix6d Hf = mu * (barrier.d2(s) / (r * r) * ga * ga.transpose() - barrier.d1(s) / r * curvature);
       int vars[6];
       for (int c = 0; c < 2; ++c)
         for (int k = 0; k < 3; ++k) vars[c * 3 + k] = local_var(c * n + F(f, k));
+      const bool active = s < barrier.s0;
+      Matrix6d Hf = Matrix6d::Zero();
+      if (active) {
+        barrier_energy += mu(f) * barrier.value(s);
+        const Vector6d ga = area_gradient(X, F, f);
+        if (!reaching) {
+          const Vector6d gf = mu(f) * barrier.d1(s) / r * ga;
+          for (int a = 0; a < 6; ++a)
+            if (vars[a] >= 0) g(vars[a]) += gf(a);
+        }
+        Hf = mu(f) * (barrier.d2(s) / (r * r) * ga * ga.transpose() - barrier.d1(s) / r * curvature);
+      }
+      // Every region face's block, zero while its barrier sleeps: one
+      // pattern per region, so the symbolic factorization is reused.
       for (int a = 0; a < 6; ++a) {
         if (vars[a] < 0) continue;
-        g(vars[a]) += gf(a);
         for (int b = 0; b < 6; ++b)
           if (vars[b] >= 0) triplets.emplace_back(vars[a], vars[b], Hf(a, b));
       }
     }
     SparseMatrix H(2 * m, 2 * m);
     H.setFromTriplets(triplets.begin(), triplets.end());
-    SparseMatrix QR(2 * m, 2 * m);
-    QR.setFromTriplets(triplets.begin(), triplets.begin() + static_cast<std::ptrdiff_t>(q_triplets));
 
-    // Constraint rows touching the region: C_R d_R = residual - C_out d_out.
+    // Constraint rows touching the region: C_R d_R = residual - C_out d_out
+    // while reaching; C_R d_R = residual (rounding only) in descent.
     std::vector<Eigen::VectorXd> C;
     std::vector<double> rhs;
     for (std::size_t j = 0; j < p.rows.size(); ++j)
@@ -274,12 +323,12 @@ FoldRepairResult repair_folds(const FoldRepairProblem& p, const SparseMatrix& Q,
         }
       }
 
-    if (m == 0 && !outside_moves) break;
-    Eigen::SimplicialLDLT<SparseMatrix> factor;
     if (m > 0) {
-      factor.compute(H);
+      if (region_changed) factor.analyzePattern(H);
+      factor.factorize(H);
       if (factor.info() != Eigen::Success) break;
     }
+    region_changed = false;
     Eigen::VectorXd d = m > 0 ? Eigen::VectorXd(-factor.solve(g)) : Eigen::VectorXd();
     if (!C.empty()) {
       const int k = static_cast<int>(C.size());
@@ -310,40 +359,52 @@ FoldRepairResult repair_folds(const FoldRepairProblem& p, const SparseMatrix& Q,
       for (int f : blocking)
         for (int k = 0; k < 3; ++k) seeds.push_back(F(f, k));
       grow(adj, F, seeds, 1, in_region);
+      region_changed = true;
       continue;
     }
     double alpha = std::min(1.0, 0.9 * alpha_max);
-    if (remaining == 0.0 && !outside_moves && alpha > 0.0) {
+    if (!reaching && alpha > 0.0) {
       // Feasible: backtrack on the energy (only the region's terms change).
-      auto energy_at = [&](double step) {
-        TextureCoords Xs = X;
-        for (int v : region) Xs.row(v) += step * D.row(v);
-        Eigen::VectorXd yr(2 * m);
-        for (int c = 0; c < 2; ++c)
-          for (int l = 0; l < m; ++l) yr(c * m + l) = Xs(region[l], c) - p.target(region[l], c);
-        double e = 0.5 * yr.dot(QR * yr);
-        for (int f : region_faces) {
-          const double r = p.reference_area(f), s = double_area(Xs, F, f) / r;
-          if (!(s > 0.0)) return std::numeric_limits<double>::infinity();
-          e += q_mean * r * barrier.value(s);
-        }
-        return e;
-      };
       Eigen::VectorXd yr(2 * m);
       for (int c = 0; c < 2; ++c)
         for (int l = 0; l < m; ++l) yr(c * m + l) = Y(region[l], c);
+      auto energy_at = [&](double step) {
+        const Eigen::VectorXd ys = yr + step * d;
+        double e = 0.5 * ys.dot(QR * ys);
+        for (int f : region_faces) {
+          auto at = [&](int k) {
+            const int v = F(f, k), l = local[v];
+            Eigen::Vector2d q = X.row(v).transpose();
+            if (l >= 0) q += step * Eigen::Vector2d(d(l), d(m + l));
+            return q;
+          };
+          const Eigen::Vector2d q0 = at(0);
+          const double r = p.reference_area(f), s = cross(at(1) - q0, at(2) - q0) / r;
+          if (!(s > 0.0)) return std::numeric_limits<double>::infinity();
+          e += mu(f) * barrier.value(s);
+        }
+        return e;
+      };
       const double e0 = 0.5 * yr.dot(QR * yr) + barrier_energy;
       const double slope = g.dot(d);
       for (int i = 0; i < 40 && energy_at(alpha) > e0 + 1e-4 * alpha * slope; ++i) alpha *= 0.5;
     }
     X += alpha * D;
-    if (alpha >= 1.0)
-      for (int v = 0; v < n; ++v)
-        if (local[v] < 0 && !p.fixed[v]) X.row(v) = p.target.row(v);
-    remaining = alpha >= 1.0 ? 0.0 : remaining * (1.0 - alpha);
+    if (reaching) {
+      if (alpha >= 1.0)
+        for (int v = 0; v < n; ++v)
+          if (local[v] < 0 && !p.fixed[v]) X.row(v) = p.target.row(v);
+      remaining = alpha >= 1.0 ? 0.0 : remaining * (1.0 - alpha);
+      continue;
+    }
+    ++descent_steps;
     const double moved = alpha * D.cwiseAbs().maxCoeff();
-    if (remaining == 0.0 && moved <= step_tolerance) {
+    if (moved <= step_tolerance) {
       result.converged = true;
+      ++result.iterations;
+      break;
+    }
+    if (descent_steps >= options.max_descent_steps) {
       ++result.iterations;
       break;
     }

@@ -203,9 +203,11 @@ TexturePlacement place_texture(const geometry::TriangleMesh& mesh, const Texture
   const double width = request.aspect * request.height;
   double radius = 0.5 * std::hypot(width, request.height) * (1.0 + request.margin);
   TexturePlacement result;
+  Patch patch, last_disk;
+  TextureCoords param, uv;
+  double last_radius = 0.0;
   for (;;) {
     ++result.attempts;
-    Patch patch;
     try {
       patch = grow_disk_patch(mesh, request.center, radius);
     } catch (const TextureError& e) {
@@ -213,29 +215,37 @@ TexturePlacement place_texture(const geometry::TriangleMesh& mesh, const Texture
       std::ostringstream s;
       s << "a " << width << " x " << request.height << " texture does not fit on a disk-like part of the mesh "
         << "around the pick: at radius " << radius << " " << e.what();
-      throw TextureError(Kind::kNotADisk, s.str());
+      if (last_disk.num_faces() == 0) throw TextureError(Kind::kNotADisk, s.str());
+      // Shrink back to the largest disk tried: the picture is clipped there.
+      result.shrunk = true;
+      result.limit = s.str();
+      patch = std::move(last_disk);
+      radius = last_radius;
+      param = free_boundary_parameterization(patch.V, patch.F, patch.boundary, false);
+      uv = image_coordinates(patch, param, request);
+      break;
     }
     // Growth tries the plain LSCM map; the accepted patch gets the fold-free one.
-    TextureCoords param = free_boundary_parameterization(patch.V, patch.F, patch.boundary, false);
-    TextureCoords uv = image_coordinates(patch, param, request);
-    bool inside = texture_inside_patch(patch, uv);
+    param = free_boundary_parameterization(patch.V, patch.F, patch.boundary, false);
+    uv = image_coordinates(patch, param, request);
     const bool whole = patch.num_faces() >= reachable_faces;
-    if (!inside && !whole) {
-      radius *= 1.25;
-      continue;
-    }
-    if (count_flipped_triangles(patch.F, param) > 0) {
-      param = free_boundary_parameterization(patch.V, patch.F, patch.boundary, true);
-      uv = image_coordinates(patch, param, request);
-      inside = texture_inside_patch(patch, uv);
-    }
-    result.texture_inside = inside;
-    result.patch = std::move(patch);
-    result.param = std::move(param);
-    result.uv = std::move(uv);
-    result.radius = radius;
-    return result;
+    if (texture_inside_patch(patch, uv) || whole) break;
+    last_disk = std::move(patch);
+    last_radius = radius;
+    radius *= 1.25;
   }
+  bool inside = texture_inside_patch(patch, uv);
+  if (count_flipped_triangles(patch.F, param) > 0) {
+    param = free_boundary_parameterization(patch.V, patch.F, patch.boundary, true);
+    uv = image_coordinates(patch, param, request);
+    inside = texture_inside_patch(patch, uv);
+  }
+  result.texture_inside = inside;
+  result.patch = std::move(patch);
+  result.param = std::move(param);
+  result.uv = std::move(uv);
+  result.radius = radius;
+  return result;
 }
 
 }  // namespace depict::texture

@@ -131,14 +131,21 @@ using GlueId = int;        // > 0, never reused within a session
 
 enum class ConstraintKind { kLive, kPushpin };
 
+// Where the energy's cotangents and areas come from. kTexture (the default,
+// and what make_plastic() switches to) bends the texture as a sheet in its
+// own plane: a displacement is smooth in the texture. kSurface measures it
+// on the 3D patch instead, so where the placement squeezes the surface
+// (a conformal map shrinks what sticks out of the patch, on real scans by
+// up to 1e7 in area) the surface energy is cheap and a small drag folds
+// the squeezed triangles: it is kept for comparison.
 enum class RestMetric {
-  kSurface,  // cotangents and areas of the 3D patch (a newly placed texture)
-  kTexture,  // cotangents and areas of the rest texture coordinates (after make_plastic)
+  kSurface,  // cotangents and areas of the 3D patch
+  kTexture,  // cotangents and areas of the rest texture coordinates (a newly placed texture; after make_plastic)
 };
 
 struct SessionOptions {
   DeformationEnergy energy = DeformationEnergy::kBending;
-  RestMetric metric = RestMetric::kSurface;
+  RestMetric metric = RestMetric::kTexture;
   // Eigen's simplicial LDL^T: its multi-column solve streams the factor once
   // for all columns, which makes it the fastest for the per-update solves of
   // a session (docs/performance.md, texture section).
@@ -152,7 +159,11 @@ struct SessionOptions {
   double residual_tolerance = 1e-9;
   // Fold repair (above): Newton steps per update while the linear solve
   // folds, and on release; 0 turns repair off (pure linear maps).
+  // Per update the repair first reaches the constraints, then takes at most
+  // repair_descent_steps Newton steps toward the energy's minimum (the rest
+  // waits for release, which runs to convergence within its budget).
   int repair_iterations = 12;
+  int repair_descent_steps = 2;
   int release_repair_iterations = 100;
 };
 
@@ -303,10 +314,11 @@ class DeformationSession {
   void set_metric();
   // Solves, checks the residual; returns false (and leaves uv_ alone) if
   // it misses the tolerance.
-  bool update(int repair_iterations);
-  bool update() { return update(options_.repair_iterations); }
+  // With keep_uv (glue: nothing moves) only the check is made.
+  bool update(int repair_iterations, int descent_steps, bool keep_uv = false);
+  bool update() { return update(options_.repair_iterations, options_.repair_descent_steps); }
   // Fold repair of the linear solve `linear` from uv_ (fold_repair.h).
-  TextureCoords repair(const TextureCoords& linear, int iterations);
+  TextureCoords repair(const TextureCoords& linear, int iterations, int descent_steps);
   const SparseMatrix& repair_matrix() const;
   int slot_of(ConstraintId id) const;
 

@@ -15,19 +15,26 @@
 // the first term is the quadratic energy minus its minimum, so where x* is
 // comfortably fold-free (every s_t >= s0) the repair returns x* itself.
 //
-// Projected Newton with an infeasible start (Boyd & Vandenberghe §10.3):
-// every step meets the constraint rows at full length, and a step is cut to
-// 0.9 of the largest length that keeps every triangle positive, so every
-// iterate is fold-free, and a constraint left unreached after the budget
-// stops where the last fold-free iterate put it (a fraction of the way,
-// the same for every row). Only a region moves freely: the free vertices
-// within a few rings of x*'s flipped triangles; every other vertex walks
-// straight from X0 to x* (where x* is fold-free), and the region grows
-// when that walk would fold a triangle outside it. Each Newton step
+// Projected Newton in two phases, every iterate fold-free. Reaching: while
+// the constraint rows (or the vertices outside the region, below) are not
+// where x* puts them, each step meets them at full length with the least
+// change in the local model of the energy and the barrier (no pull toward
+// x*, which folds); a step is cut to 0.9 of the largest length that keeps
+// every triangle positive, so a constraint left unreached after the budget
+// stops where the last fold-free iterate put it (a fraction of the way, the
+// same for every row). Descent: Newton steps on E with the rows held, with
+// the same cut and an Armijo backtracking. Only a region moves freely: the
+// free vertices within a few rings of x*'s flipped triangles; every other
+// vertex walks straight from X0 to x* (where x* is fold-free), and the
+// region grows when that walk would fold a triangle outside it. A step
 // factors the region's Hessian (Q restricted plus the projected barrier
-// Hessians of its triangles).
+// Hessians of its triangles) numerically; its symbolic analysis is redone
+// only when the region grows. The barrier weight of a face is its reference
+// area times the mean diagonal of Q at its movable corners, so it holds as
+// firmly where the map is squeezed as elsewhere.
 #pragma once
 
+#include <limits>
 #include <vector>
 
 #include <Eigen/Core>
@@ -49,7 +56,8 @@ struct FoldRepairProblem {
 };
 
 struct FoldRepairOptions {
-  int max_iterations = 30;
+  int max_iterations = 30;  // reaching and descent steps
+  int max_descent_steps = std::numeric_limits<int>::max();  // descent steps once the rows are reached
   int initial_rings = 2;  // region: free vertices within this many rings of x*'s flips
   double barrier_start = 0.1;  // s0
   double tolerance = 1e-9;     // on the step, relative to the map's extent
@@ -58,7 +66,7 @@ struct FoldRepairOptions {
 struct FoldRepairResult {
   TextureCoords uv;            // fold-free whenever the start was
   double reached = 1.0;        // fraction of the way from X0's constraint values to the rows' values
-  bool converged = false;      // reached == 1 and the Newton step fell below the tolerance
+  bool converged = false;      // reached == 1 and a descent step fell below the tolerance
   int iterations = 0;
   int region_vertices = 0;     // movable vertices of the final region
 };

@@ -12,6 +12,7 @@
 #pragma once
 
 #include <complex>
+#include <string>
 
 #include <Eigen/Core>
 
@@ -77,6 +78,11 @@ struct TexturePlacement {
   bool texture_inside = false;  // texture_inside_patch(patch, uv)
   double radius = 0.0;          // edge-distance radius of the final patch
   int attempts = 0;             // patches grown and parameterized
+  // The image needed a patch with a hole or a handle (no fold-free
+  // flattening exists): the patch shrank back to the largest disk grown and
+  // the image is clipped at its boundary; limit says where and why.
+  bool shrunk = false;
+  std::string limit;
 };
 
 // Places a texture of the requested size: grows grow_disk_patch() around
@@ -87,8 +93,10 @@ struct TexturePlacement {
 // uv (0.5, 0.5), scales by the parameterization's local stretch at the centre
 // face so the image is `height` mesh units tall there, and turns image +v
 // toward `up` (or the parameter v axis if up is normal to the centre face).
-// Throws TextureError: kInvalidArgument (bad request), kNotADisk (the disk
-// needed for the image reaches a hole or a handle; the message gives the
+// When a grown patch reaches a hole or a handle, the placement shrinks back
+// to the previous (disk) patch, clipped (`shrunk`). Throws TextureError:
+// kInvalidArgument (bad request), kNotADisk (already the first patch, the
+// image's half diagonal, reaches a hole or a handle; the message gives the
 // radius).
 TexturePlacement place_texture(const geometry::TriangleMesh& mesh, const TexturePlacementRequest& request);
 
