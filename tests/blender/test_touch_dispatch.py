@@ -500,3 +500,25 @@ def test_a_touchpad_maps_onto_the_active_viewport_like_a_touchscreen_over_it(rig
     sa, sb = rig.ts.get_session(screen_obj), rig.ts.get_session(pad_obj)
     np.testing.assert_allclose(sa.uv, sb.uv, rtol=0, atol=1e-12)
     assert [p.point for p in sa.pins] == [p.point for p in sb.pins]
+
+
+def test_a_ring_that_absorbs_a_pin_says_so(rig, tmp_path):
+    """A finger's radius ring is glue, as the mouse's is: a pin under it is
+    absorbed and the dispatcher reports it (the same warning as the tools)."""
+    obj = textured(tmp_path, n=24)
+    a = rig.raw_at(obj, 0.0, 0.0)
+    s = rig.ts.get_session(obj)
+    radius = 0.15 * rig.region.height
+    d = rig.dispatcher(obj, mode='DEFORM', use_rings=True, radius=radius)
+    sc = Script(rig.touch)
+    sc.down(0, a, pressure=128).frame()
+    events = sc.take()
+    contact_px = np.array(rig.mapper(a[0] / 4000, a[1] / 2000)[1])
+    ring = s.ring_faces_view(s.vertex_screen(rig.region, rig.rv3d), contact_px, radius * (0.5 + 128 / 255))
+    assert len(ring) > 0
+    s.add_pin(rig.SurfacePoint.of(int(ring[len(ring) // 2]), np.full(3, 1 / 3)))
+    rig.ts.get_session(obj).commit()
+    replay(rig, d, events)
+    warning = rig.ts.absorbed_warning([None])
+    assert ('WARNING', warning) in d.messages, d.messages
+    assert not rig.ts.get_session(obj).pins

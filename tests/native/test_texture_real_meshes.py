@@ -98,7 +98,7 @@ def test_repaired_placement_keeps_lscm_distortion():
     """Where LSCM folds, the repair is the fold-free map nearest to it: away
     from the folds the angle distortion is LSCM's (the same map), and over
     the patch it stays within a few percent of LSCM's."""
-    V, F, done = placements("human", 5, seed=13)
+    V, F, done = placements("human", 6, seed=13)
     repaired = 0
     for _, _, p in done:
         P = p.patch

@@ -251,9 +251,9 @@ FoldRepairResult repair_folds(const FoldRepairProblem& p, const SparseMatrix& Q,
     if (m == 0 && !outside_moves) break;
     // Two kinds of steps. While the constraints or the outside vertices are
     // still on their way (reaching), the region follows them at the least
-    // cost in the local model of the energy and the barrier (no pull toward
-    // the target, which folds); then Newton steps on the energy with the
-    // constraints held (descent).
+    // cost in the local model of the energy and the barrier (the barrier's
+    // push included, but no pull toward the target, which folds); then
+    // Newton steps on the energy with the constraints held (descent).
     const bool reaching = remaining > 0.0 || outside_moves;
     const TextureCoords Y = X - p.target;
     Eigen::VectorXd y(2 * n), dout(2 * n);
@@ -281,11 +281,9 @@ FoldRepairResult repair_folds(const FoldRepairProblem& p, const SparseMatrix& Q,
       if (active) {
         barrier_energy += mu(f) * barrier.value(s);
         const Vector6d ga = area_gradient(X, F, f);
-        if (!reaching) {
-          const Vector6d gf = mu(f) * barrier.d1(s) / r * ga;
-          for (int a = 0; a < 6; ++a)
-            if (vars[a] >= 0) g(vars[a]) += gf(a);
-        }
+        const Vector6d gf = mu(f) * barrier.d1(s) / r * ga;
+        for (int a = 0; a < 6; ++a)
+          if (vars[a] >= 0) g(vars[a]) += gf(a);
         Hf = mu(f) * (barrier.d2(s) / (r * r) * ga * ga.transpose() - barrier.d1(s) / r * curvature);
       }
       // Every region face's block, zero while its barrier sleeps: one
@@ -350,11 +348,13 @@ FoldRepairResult repair_folds(const FoldRepairProblem& p, const SparseMatrix& Q,
       if (!face_in[f] && !outside_moves) continue;
       const double t = face_max_step(X, D, F, f);
       alpha_max = std::min(alpha_max, t);
-      if (t < 1.0 / 0.9 && !face_in[f]) blocking.push_back(f);
+      bool outside_corner = false;
+      for (int k = 0; k < 3; ++k) outside_corner = outside_corner || (local[F(f, k)] < 0 && !p.fixed[F(f, k)]);
+      if (t < 1.0 / 0.9 && outside_corner) blocking.push_back(f);
     }
     if (!blocking.empty()) {
-      // A face outside the region would fold on the way: take it (and a
-      // ring around it) into the region and solve again.
+      // A face with a corner outside the region would fold on the way: take
+      // it (and a ring around it) into the region and solve again.
       std::vector<int> seeds;
       for (int f : blocking)
         for (int k = 0; k < 3; ++k) seeds.push_back(F(f, k));

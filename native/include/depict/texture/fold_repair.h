@@ -18,15 +18,16 @@
 // Projected Newton in two phases, every iterate fold-free. Reaching: while
 // the constraint rows (or the vertices outside the region, below) are not
 // where x* puts them, each step meets them at full length with the least
-// change in the local model of the energy and the barrier (no pull toward
-// x*, which folds); a step is cut to 0.9 of the largest length that keeps
+// change in the local model of the energy and the barrier (the barrier's
+// push included, no pull toward x*, which folds); a step is cut to 0.9 of the largest length that keeps
 // every triangle positive, so a constraint left unreached after the budget
 // stops where the last fold-free iterate put it (a fraction of the way, the
 // same for every row). Descent: Newton steps on E with the rows held, with
 // the same cut and an Armijo backtracking. Only a region moves freely: the
 // free vertices within a few rings of x*'s flipped triangles; every other
 // vertex walks straight from X0 to x* (where x* is fold-free), and the
-// region grows when that walk would fold a triangle outside it. A step
+// region grows when a step would fold a triangle with a corner outside it
+// (a ring around such triangles joins). A step
 // factors the region's Hessian (Q restricted plus the projected barrier
 // Hessians of its triangles) numerically; its symbolic analysis is redone
 // only when the region grows. The barrier weight of a face is its reference
