@@ -8,6 +8,8 @@ import pytest
 from test_texture_support import (assert_same_state, curved_grid, file_digest, layer_state, loop_uvs, point_above,
                                   texture_api, triangles, uv_at, window_override, write_image)
 
+HANDLE_HEIGHT = 0.6  # a 2:1 picture on a torus (tube radius 0.25): the first patch is a disk, the next wraps the tube
+
 
 @pytest.fixture
 def picture(tmp_path):
@@ -273,12 +275,30 @@ def test_pick_that_misses_and_patch_that_is_not_a_disk(addon, picture):
     bpy.ops.mesh.primitive_torus_add(major_segments=24, minor_segments=8)
     torus = bpy.context.object
     uv_maps = torus.data.uv_layers.keys()
-    with pytest.raises(RuntimeError, match="does not fit on a disk-like part"):
+    with pytest.raises(RuntimeError, match="a hole or a handle, which cannot be flattened without folds"):
         bpy.ops.depict.add_texture(filepath=picture, face=0, height=3.0)
     assert len(torus.data.depict_texture.layers) == 0 and torus.data.uv_layers.keys() == uv_maps
     assert len(torus.data.materials) == 0
     # A small texture on the torus is fine.
     assert bpy.ops.depict.add_texture(filepath=picture, face=0, height=0.2) == {'FINISHED'}
+
+
+def test_a_texture_that_would_wrap_a_handle_shrinks_to_a_disk_and_says_so(addon, picture):
+    """A picture whose patch would have to go around the torus' tube: the
+    patch stops at the largest disk grown, clipped, with a warning (what the
+    operator reports); a texture there is fold-free."""
+    session, SurfacePoint = texture_api(addon)
+    core = addon.native.load()
+    bpy.ops.mesh.primitive_torus_add(major_segments=48, minor_segments=16)
+    torus = bpy.context.object
+    image = bpy.data.images.load(picture)
+    layer, warnings = session.add_texture(torus, image, SurfacePoint.of(0, np.full(3, 1 / 3)), height=HANDLE_HEIGHT)
+    assert len(warnings) == 1 and "a hole or a handle, which cannot be flattened without folds" in warnings[0]
+    live = session.get_session(torus)
+    assert core.texture.patch_topology(np.ascontiguousarray(live.patch.F)).is_disk
+    assert len(live.flipped_faces()) == 0
+    assert bpy.ops.depict.add_texture(filepath=picture, face=0, height=HANDLE_HEIGHT) == {'FINISHED'}
+    assert len(torus.data.depict_texture.layers) == 2
 
 
 def test_region_pixels_pick_the_point_under_them(addon, picture):

@@ -506,15 +506,15 @@ def test_a_ring_that_absorbs_a_pin_says_so(rig, tmp_path):
     """A finger's radius ring is glue, as the mouse's is: a pin under it is
     absorbed and the dispatcher reports it (the same warning as the tools)."""
     obj = textured(tmp_path, n=24)
-    a = rig.raw_at(obj, 0.0, 0.0)
+    a, b = rig.raw_at(obj, 0.0, 0.0), rig.raw_at(obj, 0.3, 0.0)
     s = rig.ts.get_session(obj)
-    radius = 0.15 * rig.region.height
+    pa, pb = (np.array(rig.mapper(x / 4000, y / 2000)[1]) for x, y in (a, b))
+    radius = float(np.linalg.norm(pa - pb))
     d = rig.dispatcher(obj, mode='DEFORM', use_rings=True, radius=radius)
     sc = Script(rig.touch)
     sc.down(0, a, pressure=128).frame()
     events = sc.take()
-    contact_px = np.array(rig.mapper(a[0] / 4000, a[1] / 2000)[1])
-    ring = s.ring_faces_view(s.vertex_screen(rig.region, rig.rv3d), contact_px, radius * (0.5 + 128 / 255))
+    ring = s.ring_faces_view(s.vertex_screen(rig.region, rig.rv3d), pa, radius * (0.5 + 128 / 255))
     assert len(ring) > 0
     s.add_pin(rig.SurfacePoint.of(int(ring[len(ring) // 2]), np.full(3, 1 / 3)))
     rig.ts.get_session(obj).commit()
