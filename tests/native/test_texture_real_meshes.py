@@ -224,3 +224,35 @@ def test_small_drags_on_the_human_scan_are_followed_exactly():
             session.remove_constraint(cid)
             np.testing.assert_allclose(session.uv(), rest, atol=1e-9 * size)
     assert squeezed > 0, "no placement squeezes the texture: the test checks nothing"
+
+
+def test_glue_after_a_fold_repair_moves_nothing():
+    """Gluing fixes the glued vertices where they are and keeps the texture,
+    also when the current state is a fold repair (not the linear solve)."""
+    _, _, done = placements("head", 2, seed=7)
+    repaired = 0
+    for _, _, p in done:
+        P = p.patch
+        session = tx.DeformationSession(P, p.uv)
+        rest = session.uv()
+        boundary = rest[P.boundary]
+        size = (boundary.max(0) - boundary.min(0)).max()
+        centre = rest.mean(0)
+        start, step = centre, np.array([0.35, 0.1]) * size / 8
+        cid = session.add_constraint(*rest_point(P, rest, start))
+        for k in range(1, 9):
+            point = rest_point(P, rest, start + k * step)
+            if point is None:
+                break
+            session.move_constraint(cid, *point)
+            if session.fold_report()["repaired"]:
+                break
+        if not session.fold_report()["repaired"]:
+            continue
+        repaired += 1
+        before = session.uv()
+        far = np.flatnonzero(np.linalg.norm(rest[P.F].mean(1) - centre, axis=1) > 0.3 * size)
+        session.glue([int(P.faces[f]) for f in far[:60]])
+        np.testing.assert_array_equal(session.uv(), before)
+        assert len(session.flipped_faces()) == 0 and session.residual() <= 1e-9
+    assert repaired > 0, "no drag needed a fold repair: the test checks nothing"
