@@ -35,7 +35,9 @@
 //                                  far enough that the linear solve folds:
 //                                  time = mean per event of the events that
 //                                  repaired folds; counters: max_ms of those,
-//                                  release_ms (release() settling the
+//                                  cpu_ms (their mean process CPU time, for a
+//                                  loaded machine), release_ms and
+//                                  release_cpu_ms (release() settling the
 //                                  repair), linear_flips (most flipped
 //                                  triangles of a linear solve), repaired
 //                                  events, clamped events, flips after
@@ -313,26 +315,29 @@ void BM_FoldRepairDrag(benchmark::State& state) {
       s.add_constraint(g.at(x, y), ConstraintKind::kPushpin);
     const ConstraintId live = s.add_constraint(g.at(0.0, 0.0));
     constexpr int kEvents = 24;
-    double total = 0.0, worst = 0.0;
+    double total = 0.0, worst = 0.0, cpu = 0.0;
     int repaired = 0, clamped = 0, flips = 0;
     for (int e = 1; e <= kEvents; ++e) {
-      const double t0 = seconds(CLOCK_MONOTONIC);
+      const double t0 = seconds(CLOCK_MONOTONIC), c0 = seconds(CLOCK_PROCESS_CPUTIME_ID);
       s.move_constraint(live, g.at(0.8 * e / kEvents, 0.05 * e / kEvents));
-      const double dt = seconds(CLOCK_MONOTONIC) - t0;
+      const double dt = seconds(CLOCK_MONOTONIC) - t0, dc = seconds(CLOCK_PROCESS_CPUTIME_ID) - c0;
       flips = std::max(flips, s.fold_report().linear_flips);
       if (s.fold_report().repaired) {
         ++repaired;
         total += dt;
+        cpu += dc;
         worst = std::max(worst, dt);
       }
       clamped += s.clamped() ? 1 : 0;
     }
-    const double t0 = seconds(CLOCK_MONOTONIC);
+    const double t0 = seconds(CLOCK_MONOTONIC), c0 = seconds(CLOCK_PROCESS_CPUTIME_ID);
     s.release(live);
-    const double release = seconds(CLOCK_MONOTONIC) - t0;
+    const double release = seconds(CLOCK_MONOTONIC) - t0, release_cpu = seconds(CLOCK_PROCESS_CPUTIME_ID) - c0;
     state.SetIterationTime(repaired > 0 ? total / repaired : 0.0);
     state.counters["max_ms"] = 1e3 * worst;
+    state.counters["cpu_ms"] = repaired > 0 ? 1e3 * cpu / repaired : 0.0;
     state.counters["release_ms"] = 1e3 * release;
+    state.counters["release_cpu_ms"] = 1e3 * release_cpu;
     state.counters["linear_flips"] = flips;
     state.counters["repaired"] = repaired;
     state.counters["clamped"] = clamped;

@@ -532,7 +532,7 @@ TEST(DeformationSession, EachTextureHasItsOwnSession) {
   EXPECT_TRUE(first.glue_ids().empty());
   first.release(id);
   first.make_plastic();
-  EXPECT_EQ(second.metric(), RestMetric::kSurface);
+  EXPECT_EQ(second.plastic_conversions(), 0);
   EXPECT_EQ(second.uv(), fx.uv);
 }
 
