@@ -54,7 +54,9 @@ void main()
 _shader = None
 _handler = None
 _cache = {"key": None, "batch": None}
-_force_on = 0  # > 0 while the stroke tool runs
+_holds = 0  # hold() calls not yet released: the stroke tool while it runs
+# The Shading Stroke toolbar tool: the display is on while it is the active tool.
+TOOL_IDNAME = "depict.shading_stroke_tool"
 # Live preview of the stroke being drawn: (object pointer, batch) or None.
 _preview = None
 
@@ -125,10 +127,29 @@ def clear_preview():
     _preview = None
 
 
+def hold():
+    """Show the display until the matching release(), whatever the panel's setting."""
+    global _holds
+    _holds += 1
+
+
+def release():
+    global _holds
+    _holds = max(0, _holds - 1)
+
+
+def tool_active(context):
+    """True if the Shading Stroke tool is the active tool of the 3D viewport."""
+    workspace = context.workspace
+    if workspace is None or context.mode != 'OBJECT':
+        return False
+    tool = workspace.tools.from_space_view3d_mode('OBJECT', create=False)
+    return tool is not None and tool.idname == TOOL_IDNAME
+
+
 def enabled(context):
-    from .tool import tool_active
     settings = getattr(context.scene, "depict_shading", None)
-    return settings is not None and (settings.display or _force_on > 0 or tool_active(context))
+    return settings is not None and (settings.display or _holds > 0 or tool_active(context))
 
 
 def _draw():

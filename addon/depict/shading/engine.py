@@ -19,6 +19,7 @@ import numpy as np
 from ..bridge import mesh as bridge_mesh
 from ..bridge import triangles, validation
 from . import mesh_data
+from .failure import ShadingFailure
 
 FROZEN_THRESHOLD = 0.5
 # The live preview solves only the part of the ROI within this many stroke
@@ -26,14 +27,6 @@ FROZEN_THRESHOLD = 0.5
 # about 4x faster at a 10k ROI, intensities along the stroke within about
 # 0.04 of a whole-ROI preview); the applied stroke always solves the whole ROI.
 PREVIEW_BAND_WIDTHS = 4.0
-
-
-class ShadingFailure(Exception):
-    """A stroke that cannot be applied; str() is the message for the user."""
-
-    def __init__(self, message, kind="invalid"):
-        super().__init__(message)
-        self.kind = kind
 
 
 @dataclass
@@ -292,17 +285,19 @@ class Session:
             raise ShadingFailure(str(error), error.kind)
         return unmirrored(result) if self.mirrored else result
 
-    def preview(self, points):
+    def preview(self, points, band=True):
         """World positions, the solver's vertex normals and faces of the stroke's result: refined
         as the stroke would be on apply, with the ROI cut to PREVIEW_BAND_WIDTHS stroke widths
-        around the stroke."""
+        around the stroke (band) or the stroke's own ROI."""
         region = self.options.region
         radius = region.radius
-        region.radius = min(radius, PREVIEW_BAND_WIDTHS * self.attributes.width)
+        if band:
+            region.radius = min(radius, PREVIEW_BAND_WIDTHS * self.attributes.width)
         try:
             result = self.solve(points, preview=True)
         finally:
             region.radius = radius
+        self.last_preview_roi = len(result["roi"])
         N = self.core.vertex_normals(result["V"], result["F"])
         return result["V"], -N if self.mirrored else N, result["F"]
 

@@ -34,6 +34,7 @@ import numpy as np
 
 from ..bridge import mesh as bridge_mesh
 from ..bridge import triangles
+from .failure import ShadingFailure
 
 # Blender 3.5+: UV maps are generic FLOAT2 corner attributes.
 _UV_ARE_ATTRIBUTES = bpy.app.version >= (3, 5, 0)
@@ -180,10 +181,8 @@ def write_refined(mesh, tris, used, result, positions, new_positions):
 
     positions: (n, 3) float32 final positions of the old vertices;
     new_positions: (k, 3) float32 positions of the new vertices (local).
-    Raises engine.ShadingFailure (mesh untouched) if the result cannot be written.
+    Raises ShadingFailure (mesh untouched) if the result cannot be written.
     """
-    from .engine import ShadingFailure
-
     n = len(mesh.vertices)
     k = new_positions.shape[0]
     nu = used.size

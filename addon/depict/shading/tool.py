@@ -84,7 +84,7 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
         self._applied = 0
         self._unpushed = False  # an applied stroke whose undo step is not pushed yet
         self._handler = bpy.types.SpaceView3D.draw_handler_add(_draw_overlay, (self,), 'WINDOW', 'POST_PIXEL')
-        display._force_on += 1
+        display.hold()
         context.window_manager.modal_handler_add(self)
         self._hints(context)
         if self.single and event.type == 'LEFTMOUSE':
@@ -286,7 +286,7 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
         if handler is not None:
             bpy.types.SpaceView3D.draw_handler_remove(handler, 'WINDOW')
             self._handler = None
-            display._force_on = max(0, display._force_on - 1)
+            display.release()
         area = getattr(self, "_area", None)
         if area is not None:
             area.header_text_set(None)
@@ -329,7 +329,7 @@ class DepictShadingStrokeTool(bpy.types.WorkSpaceTool):
 
     bl_space_type = 'VIEW_3D'
     bl_context_mode = 'OBJECT'
-    bl_idname = "depict.shading_stroke_tool"
+    bl_idname = display.TOOL_IDNAME
     bl_label = "Shading Stroke"
     bl_description = ("Draw shading, silhouette and highlight-motion strokes on the active mesh's shaded "
                       "image; the surface changes to match (Depict, thesis ch. 2)")
@@ -352,15 +352,6 @@ class DepictShadingStrokeTool(bpy.types.WorkSpaceTool):
             layout.prop(settings, "mode", text="")
             layout.prop(settings, "value")
             layout.prop(settings, "opacity")
-
-
-def tool_active(context):
-    """True if the Shading Stroke tool is the active tool of the 3D viewport."""
-    workspace = context.workspace
-    if workspace is None or context.mode != 'OBJECT':
-        return False
-    tool = workspace.tools.from_space_view3d_mode('OBJECT', create=False)
-    return tool is not None and tool.idname == DepictShadingStrokeTool.bl_idname
 
 
 classes = (DEPICT_OT_shading_draw,)
