@@ -6,7 +6,7 @@ from types import SimpleNamespace
 import bpy
 import pytest
 
-from test_registration import draw_panel, sub_panels
+from test_registration import sub_panels
 from test_workflow import load_teddy
 
 # The add-on's widths (pixels at a UI scale of 1): margins around a text, an icon, a box's inner margin.
@@ -17,11 +17,15 @@ class WidthRecorder:
     """Stands in for UILayout: a tree of rows (items side by side) and columns (items stacked),
     whose leaves are the texts Blender would draw, with their icons."""
 
-    def __init__(self, kind="column", boxed=False):
+    def __init__(self, kind="column", boxed=False, split=False):
         self.kind, self.boxed, self.items = kind, boxed, []
+        self.use_property_split = split  # children inherit it, as Blender's layouts do
 
-    def _leaf(self, text, icon):
-        self.items.append(SimpleNamespace(kind="leaf", text=text, icon=icon not in ('NONE', None)))
+    def _leaf(self, text, icon, fraction=1.0):
+        """fraction: the part of the row's width the text gets (use_property_split gives a property's
+        label the left 40% and its value, a checkbox's text included, the right 60%)."""
+        self.items.append(SimpleNamespace(kind="leaf", text=text, icon=icon not in ('NONE', None),
+                                          fraction=fraction))
         return SimpleNamespace()  # an operator's properties, set by the panel
 
     def label(self, text="", icon='NONE', **_kwargs):
@@ -38,6 +42,19 @@ class WidthRecorder:
 
     def prop(self, data, name, text=None, icon='NONE', expand=False, **_kwargs):
         rna = data.bl_rna.properties[name]
+        if self.use_property_split and not (rna.type == 'ENUM' and expand):
+            label = rna.name if text is None else text
+            row = self.column()  # the split's two parts: each text against its fraction of the width
+            if rna.type == 'BOOLEAN':
+                row._leaf(label, 'CHECKBOX', fraction=0.6)
+                return
+            if label:
+                row._leaf(label, 'NONE', fraction=0.4)
+            value = (rna.enum_items[getattr(data, name)].name if rna.type == 'ENUM'
+                     else f"{getattr(data, name):.3f}" if rna.type in ('FLOAT', 'INT')
+                     and not getattr(rna, "array_length", 0) else "")
+            row._leaf(value, 'DOWNARROW_HLT' if rna.type == 'ENUM' else 'NONE', fraction=0.6)
+            return
         if rna.type == 'ENUM' and expand:
             row = self.row()
             for item in rna.enum_items:
@@ -57,7 +74,7 @@ class WidthRecorder:
             self._leaf(rna.name if text is None else text, icon)
 
     def _child(self, kind, boxed=False):
-        child = WidthRecorder(kind, boxed)
+        child = WidthRecorder(kind, boxed, self.use_property_split)
         self.items.append(child)
         return child
 
@@ -95,7 +112,7 @@ def natural_width(item):
     if item.kind == "list":
         return 0
     return (_text_width(item.text) + (MARGINS.TEXT_PADDING if item.text else 0)
-            + (MARGINS.ICON_WIDTH if item.icon else 0))
+            + (MARGINS.ICON_WIDTH if item.icon else 0)) / item.fraction
 
 
 def _text_width(text):
@@ -144,7 +161,10 @@ def interface(addon):
 
 def check_panel(interface, name, width=220):
     recorder = WidthRecorder()
-    draw_panel(name, recorder, Context(width))
+    context = Context(width)
+    # Each panel draws into a layout of its own (use_property_split is per panel).
+    for panel in [getattr(bpy.types, name)] + sub_panels(name):
+        panel.draw(SimpleNamespace(layout=recorder.column()), context)
     texts = list(recorder.texts())
     assert texts, name
     return clipped(recorder, width - interface.PANEL_MARGIN), texts
@@ -204,3 +224,21 @@ def test_long_text_wraps_to_the_sidebar_width_at_any_width(interface):
         assert all(_text_width(a + " " + b.split()[0]) > available for a, b in zip(lines, lines[1:]))
         counts.append(len(lines))
     assert counts == sorted(counts, reverse=True) and counts[0] > counts[2] and counts[-1] == 1
+
+
+def test_shading_panel_has_no_clipped_text_at_the_default_width(interface):
+    from test_shading_stroke import flat_patch, vertical_stroke
+    obj = flat_patch()
+    settings = bpy.context.scene.depict_shading
+    assert vertical_stroke(width=30.0) == {'FINISHED'}  # the Strokes list shows it and its result
+    obj.depict_shading.message = ("Stroke 1 no longer applies: The mesh is too coarse for this stroke: edges under "
+                                  "its boundary are 22.9 pixels long for a 16.0 pixel wide stroke.")
+    for source in ('VIEW', 'SUN', 'DIRECTION'):
+        settings.light_source = source
+        for kind in ('SHADING', 'SILHOUETTE'):
+            settings.kind = kind
+            found, texts = check_panel(interface, "DEPICT_PT_shading")
+            assert not found, (source, kind, found)
+    assert any("Shading Edit" in t for t in texts) and any("coarse" in t for t in texts)
+    for panel in sub_panels("DEPICT_PT_shading"):
+        assert _text_width(panel.bl_label) + interface.ICON_WIDTH <= 220 - interface.PANEL_MARGIN, panel.bl_label

@@ -10,7 +10,8 @@ from mesh_state import positions
 from test_registration import LayoutRecorder
 from test_shading_stroke import flat_patch, vertical_stroke
 
-SUB_PANELS = ("DEPICT_PT_shading_brush", "DEPICT_PT_shading_widget", "DEPICT_PT_shading_strokes")
+SUB_PANELS = ("DEPICT_PT_shading_brush", "DEPICT_PT_shading_region", "DEPICT_PT_shading_widget",
+              "DEPICT_PT_shading_marks", "DEPICT_PT_shading_strokes")
 
 
 def drawn(panel):
@@ -25,10 +26,16 @@ def test_sub_panels_draw(addon):
         assert panel.bl_parent_id == "DEPICT_PT_shading" and panel.bl_category == "Depict"
     obj = flat_patch()
     brush = drawn("DEPICT_PT_shading_brush")
-    for prop in ("kind", "width", "softness", "mode", "value", "opacity", "roi_radius", "refine", "frozen"):
+    for prop in ("kind", "width", "softness", "mode", "value", "opacity", "pressure_width", "live_preview"):
         assert ("prop", prop) in brush, prop
+    region = drawn("DEPICT_PT_shading_region")
+    for prop in ("roi_radius", "refine", "refine_pixels", "frozen"):
+        assert ("prop", prop) in region, prop
+    # The advanced parts start folded.
+    for name in ("DEPICT_PT_shading_region", "DEPICT_PT_shading_marks"):
+        assert 'DEFAULT_CLOSED' in getattr(bpy.types, name).bl_options, name
     widget = drawn("DEPICT_PT_shading_widget")
-    assert ("prop", "glossiness") in widget and ("prop", "exponent") in widget
+    assert ("prop", "glossiness") in widget and ("prop", "exponent") in widget and ("prop", "ambient") in widget
     empty = drawn("DEPICT_PT_shading_strokes")
     assert ("call", "template_list") in empty and ("prop", "value") not in empty
     assert vertical_stroke() == {'FINISHED'}

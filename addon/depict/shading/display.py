@@ -3,12 +3,14 @@
 
     rho(n) = (1 - beta) <n, l>+ + beta <n, h>+^p,   h = (e + l) / |e + l|
 
-per pixel (the grey on screen is rho), with the solver's vertex normals (area-weighted, the native
+per pixel, with the solver's vertex normals (area-weighted, the native
 vertex_normals) interpolated over each triangle, e the unit direction to
 the eye (the view's +z for an orthographic view, towards the eye position
 for a perspective one) and l from the Light setting: the viewer
-(headlight), the Sun lamp, or a direction. The image the user shades over
-is therefore the one the solver matches.
+(headlight), the Sun lamp, or a direction. The grey on screen is
+a + (1 - a) rho, a the Ambient setting: the image the user shades over is
+the one the solver matches, with the side the light does not reach lifted
+from black (a = 0 shows rho itself).
 
 One POST_VIEW draw handler for every 3D viewport, active while
 Scene.depict_shading.display is on (or the stroke tool runs). The GPU batch
@@ -43,9 +45,10 @@ void main()
   vec3 h = normalize(e + light);
   float rho = (1.0 - glossiness) * max(dot(n, light), 0.0)
             + glossiness * pow(max(dot(n, h), 0.0), exponent);
-  /* The viewport stores linear values and shows them sRGB-encoded: encode
-   * rho so that the grey on screen is rho itself. */
-  float c = clamp(rho, 0.0, 1.0);
+  /* Ambient lifts what the light does not reach (display only: strokes edit rho). The
+   * viewport stores linear values and shows them sRGB-encoded: encode the grey so that
+   * the grey on screen is this value itself. */
+  float c = clamp(ambient + (1.0 - ambient) * rho, 0.0, 1.0);
   float linear = c <= 0.04045 ? c / 12.92 : pow((c + 0.055) / 1.055, 2.4);
   frag_color = vec4(vec3(linear), 1.0);
 }
@@ -75,6 +78,7 @@ def shader():
         info.push_constant('FLOAT', "perspective")
         info.push_constant('FLOAT', "glossiness")
         info.push_constant('FLOAT', "exponent")
+        info.push_constant('FLOAT', "ambient")
         info.vertex_in(0, 'VEC3', "position")
         info.vertex_in(1, 'VEC3', "normal")
         info.vertex_out(interface)
@@ -191,6 +195,7 @@ def _draw():
         program.uniform_float("perspective", 1.0 if perspective else 0.0)
         program.uniform_float("glossiness", settings.glossiness)
         program.uniform_float("exponent", settings.exponent)
+        program.uniform_float("ambient", settings.ambient)
         batch.draw(program)
     finally:
         gpu.state.depth_test_set(depth)

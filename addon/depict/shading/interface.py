@@ -1,11 +1,22 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Shading panel contents and its sub-panels (Brush, Shading Widget, Strokes)."""
+"""Shading panel contents and its sub-panels: Brush, Region and Refinement (folded), Light and
+Material, What You See (folded), Strokes. Long text wraps to the sidebar's width (draw_wrapped)."""
 
 import bpy
 
-from ..interface import draw_message
+from ..interface import draw_message, draw_wrapped
 from . import views
 from .properties import draw_brush
+
+# What each mark over the model means (docs/shading.md, "What you see").
+MARKS = (
+    ("SHADING_RENDERED", "Grey: the shading the strokes edit (rho of the light and material below), "
+                         "lifted by Ambient where the light does not reach."),
+    ("BRUSH_DATA", "Orange circle: the brush, as wide as the stroke. Orange line: the stroke being drawn; "
+                   "it turns red when the live preview fails, and the header says why."),
+    ("OUTLINER_OB_ARMATURE", "Coloured squares, lines and tick marks are the Annotate tool's handles and "
+                             "annotations; they show while the Annotate tool is active."),
+)
 
 
 def draw_panel(layout, context):
@@ -36,23 +47,35 @@ class DEPICT_PT_shading_brush(_SubPanel, bpy.types.Panel):
         layout.prop(settings, "kind")
         column = layout.column()
         column.prop(settings, "width")
-        column.prop(settings, "pressure_width")
-        column.prop(settings, "live_preview")
         column.prop(settings, "softness")
         shading = column.column()
         shading.active = settings.kind == 'SHADING'
         shading.prop(settings, "mode")
         shading.prop(settings, "value")
         shading.prop(settings, "opacity")
-        layout.separator()
+        # Checkboxes take the whole width: beside a split's label column their names would clip.
+        flags = layout.column()
+        flags.use_property_split = False
+        flags.prop(settings, "pressure_width")
+        flags.prop(settings, "live_preview")
+
+
+class DEPICT_PT_shading_region(_SubPanel, bpy.types.Panel):
+    bl_idname = "DEPICT_PT_shading_region"
+    bl_label = "Region and Refinement"
+    bl_options = {'DEFAULT_CLOSED'}
+
+    def draw(self, context):
+        settings = context.scene.depict_shading
+        layout = self.layout
         layout.prop(settings, "roi_radius")
         layout.prop(settings, "refine")
         row = layout.row()
         row.active = settings.refine
         row.prop(settings, "refine_pixels")
-        layout.prop(settings, "frozen")
+        layout.prop(settings, "frozen", text="")
         if settings.frozen == 'GROUP' and context.active_object is not None:
-            layout.prop_search(settings, "frozen_group", context.active_object, "vertex_groups")
+            layout.prop_search(settings, "frozen_group", context.active_object, "vertex_groups", text="")
 
 
 class DEPICT_PT_shading_widget(_SubPanel, bpy.types.Panel):
@@ -67,13 +90,24 @@ class DEPICT_PT_shading_widget(_SubPanel, bpy.types.Panel):
         if settings.light_source == 'SUN':
             lamp = views.sun_lamp(context)
             if lamp is None:
-                layout.label(text="No Sun lamp in the scene", icon='ERROR')
+                draw_wrapped(layout, context, "No Sun lamp in the scene", icon='ERROR')
             else:
-                layout.label(text=f"Light: {lamp.name}", icon='LIGHT_SUN')
+                draw_wrapped(layout, context, f"Light: {lamp.name}", icon='LIGHT_SUN')
         if settings.light_source == 'DIRECTION':
             layout.prop(settings, "light_direction", text="")
+        layout.prop(settings, "ambient")
         layout.prop(settings, "glossiness")
         layout.prop(settings, "exponent")
+
+
+class DEPICT_PT_shading_marks(_SubPanel, bpy.types.Panel):
+    bl_idname = "DEPICT_PT_shading_marks"
+    bl_label = "What You See"
+    bl_options = {'DEFAULT_CLOSED'}
+
+    def draw(self, context):
+        for icon, text in MARKS:
+            draw_wrapped(self.layout, context, text, icon=icon)
 
 
 class DEPICT_UL_shading_strokes(bpy.types.UIList):
@@ -115,12 +149,14 @@ class DEPICT_PT_shading_strokes(_SubPanel, bpy.types.Panel):
             column.use_property_split = True
             draw_brush(column, item)
             if item.summary:
-                column.label(text=item.summary, icon='INFO')
+                draw_wrapped(layout, context, item.summary, icon='INFO')
 
 
 classes = (
     DEPICT_PT_shading_brush,
+    DEPICT_PT_shading_region,
     DEPICT_PT_shading_widget,
+    DEPICT_PT_shading_marks,
     DEPICT_UL_shading_strokes,
     DEPICT_PT_shading_strokes,
 )
