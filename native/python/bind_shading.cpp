@@ -434,6 +434,17 @@ void bind_shading(py::module_& parent) {
           "as a new session on it would have it; cheaper than a new session when most faces are the "
           "session's faces in any order.")
       .def(
+          "set_vertices",
+          [](ShadingEditor& e, const py::object& V) {
+            require_vertices(V);
+            const VRef v = py::cast<VRef>(V);
+            py::gil_scoped_release release;
+            e.set_vertices(v);
+          },
+          py::arg("V"),
+          "set_mesh(V, F) with the session's own faces F: new positions of its vertices (validated: "
+          "MeshError; ValueError for a wrong row count), without rebuilding the topology.")
+      .def(
           "resolve_last",
           [](ShadingEditor& e, const StrokeAttributes& a) {
             StrokeResult r;

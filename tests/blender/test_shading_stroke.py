@@ -8,6 +8,7 @@ rho(n) = <n, z>. Intensities are computed here in NumPy from the normals of
 the mesh Blender ends up with.
 """
 
+import bmesh
 import bpy
 import numpy as np
 import pytest
@@ -298,3 +299,82 @@ def test_bad_inputs_leave_the_mesh_untouched(addon):
             bpy.ops.depict.shading_stroke(**args)
         assert_unchanged(before, snapshot(obj.data))
         assert len(obj.depict_shading.strokes) == 0, name
+
+
+def polygons_by_corners(mesh, uv_name, tint_name):
+    """{polygon's vertices from its smallest one: (material, smooth, its corner UVs and tints)}."""
+    loops = np.empty(len(mesh.loops), dtype=np.int64)
+    mesh.loops.foreach_get("vertex_index", loops)
+    uvs = np.empty(len(mesh.loops) * 2)
+    mesh.uv_layers[uv_name].data.foreach_get("uv", uvs)
+    tint = np.empty(len(mesh.loops) * 4)
+    mesh.attributes[tint_name].data.foreach_get("color", tint)
+    uvs, tint = uvs.reshape(-1, 2), tint.reshape(-1, 4)
+    out = {}
+    for polygon in mesh.polygons:
+        corners = list(range(polygon.loop_start, polygon.loop_start + polygon.loop_total))
+        first = int(np.argmin(loops[corners]))
+        corners = corners[first:] + corners[:first]
+        out[tuple(loops[corners])] = (polygon.material_index, polygon.use_smooth,
+                                      np.round(uvs[corners], 6).tolist(), np.round(tint[corners], 6).tolist())
+    return out
+
+
+def test_refinement_written_in_place_equals_the_bmesh_write(addon):
+    """A triangle mesh without vertex groups takes the in-place write (no bmesh): the same
+    vertices, faces, edges (none loose: refinement's flipped edges go) and interpolated
+    attributes as the bmesh write, in a valid mesh."""
+    mesh_data = __import__(addon.__name__ + ".shading.mesh_data", fromlist=["mesh_data"])
+    results = []
+    for in_place in (True, False):
+        obj = flat_patch(frozen_left=False)
+        mesh = obj.data
+        bm = bmesh.new()
+        bm.from_mesh(mesh)
+        bmesh.ops.triangulate(bm, faces=bm.faces[:])
+        bm.to_mesh(mesh)
+        bm.free()
+        mesh.materials.append(bpy.data.materials.new("Red"))
+        mesh.materials.append(bpy.data.materials.new("Blue"))
+        centers = np.empty(len(mesh.polygons) * 3)
+        mesh.polygons.foreach_get("center", centers)
+        mesh.polygons.foreach_set("material_index", (centers.reshape(-1, 3)[:, 1] > 0).astype(np.int32))
+        mesh.polygons.foreach_set("use_smooth", np.ones(len(mesh.polygons), dtype=bool))
+        loops = np.empty(len(mesh.loops), dtype=np.int64)
+        mesh.loops.foreach_get("vertex_index", loops)
+        P = positions(mesh)[loops]
+        mesh.uv_layers.active.data.foreach_set("uv", np.stack([2 * P[:, 0], P[:, 1]], 1).astype(np.float32).ravel())
+        tint = mesh.attributes.new("tint", 'FLOAT_COLOR', 'CORNER')
+        tint.data.foreach_set("color", np.stack([P[:, 0], P[:, 1], P[:, 0], P[:, 1]], 1).astype(np.float32).ravel())
+        rest = mesh.attributes.new("rest", 'FLOAT_VECTOR', 'POINT')
+        rest.data.foreach_set("vector", positions(mesh).astype(np.float32).ravel())
+        n0, e0 = len(mesh.vertices), len(mesh.edges)
+        calls = []
+        original = mesh_data.write_refined_in_place
+        mesh_data.write_refined_in_place = lambda *args: calls.append(1) or (original(*args) if in_place else None)
+        try:
+            assert vertical_stroke(width=12.0) == {'FINISHED'}
+        finally:
+            mesh_data.write_refined_in_place = original
+        assert calls and len(mesh.vertices) > n0 and len(mesh.edges) > e0
+        assert not mesh.validate(verbose=False), "the written mesh needed no repair"
+        R = np.empty(len(mesh.vertices) * 3)
+        mesh.attributes["rest"].data.foreach_get("vector", R)
+        edges = np.empty(len(mesh.edges) * 2, dtype=np.int64)
+        mesh.edges.foreach_get("vertices", edges)
+        edges = {tuple(sorted(e)) for e in edges.reshape(-1, 2).tolist()}
+        assert len(edges) == len(mesh.edges)
+        faces = {tuple(sorted(pair)) for polygon in mesh.polygons
+                 for pair in zip(polygon.vertices, list(polygon.vertices[1:]) + [polygon.vertices[0]])}
+        assert edges == faces, "no loose edge"
+        results.append((positions(mesh), R, edges,
+                        polygons_by_corners(mesh, mesh.uv_layers.active.name, "tint")))
+    (V1, R1, E1, P1), (V2, R2, E2, P2) = results
+    np.testing.assert_array_equal(V1, V2)
+    np.testing.assert_allclose(R1, R2, atol=1e-6)
+    assert E1 == E2
+    assert P1.keys() == P2.keys()
+    for corners, (material, smooth, uv, tint) in P1.items():
+        assert (material, smooth) == P2[corners][:2], corners
+        np.testing.assert_allclose(uv, P2[corners][2], atol=1e-5)
+        np.testing.assert_allclose(tint, P2[corners][3], atol=1e-5)

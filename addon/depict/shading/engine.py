@@ -219,30 +219,39 @@ class Session:
         self.core = core
         self.editor = None
         self.fingerprint = None  # engine.mesh_hash of the loaded mesh, when the caller set it (history)
+        # The triangulation of the mesh as this session's last stroke wrote it (apply_stroke), or
+        # None: the next load takes it instead of triangulating and checking the mesh again.
+        self.written = None
         self.load(mesh, params, group_index)
 
     def load(self, mesh, params, group_index=None):
         """(Re)read ``mesh`` as it is now, then configure for params.
 
-        Raises ShadingFailure when the mesh or params cannot be used; after a
-        mesh problem the session is as it was."""
+        The caller guarantees that a mesh this session's last stroke wrote has
+        not changed since (history compares fingerprints). Raises ShadingFailure
+        when the mesh or params cannot be used; after a mesh problem the session
+        is as it was."""
         if mesh.shape_keys is not None:
             raise ShadingFailure(f"'{mesh.name}' has shape keys; apply or remove them before shading strokes")
-        tris = bridge_mesh.triangulate(mesh)
-        if tris.F.shape[0] == 0:
-            raise ShadingFailure(f"'{mesh.name}' has no faces")
         M = np.asarray(params.object_matrix, dtype=np.float64).reshape(4, 4)
         if abs(np.linalg.det(M[:3, :3])) < 1e-12:
             raise ShadingFailure("The object's transform is degenerate (zero scale)")
+        written = self.written if self.editor is not None and mesh.as_pointer() == self.mesh_pointer \
+            and np.array_equal(M, self.M) else None
+        self.written = None
+        tris = bridge_mesh.triangulate(mesh) if written is None else written[0]
+        if tris.F.shape[0] == 0:
+            raise ShadingFailure(f"'{mesh.name}' has no faces")
         used, F = triangles.compact(tris.F, tris.V.shape[0])
         V = triangles.as_vertices(to_world(tris.V[used], M))
-        try:
-            validation.check_geometry(tris.V[used], F, mesh)  # scale and orientation of the mesh itself
-            validation.check_geometry(V, F, mesh, closed=False)  # and scale in the world
-        except validation.MeshProblem as problem:
-            raise ShadingFailure(f"No shading strokes here: {problem}", "mesh") from None
+        if written is None:  # a written mesh is the checked one, its positions moved by a stroke
+            try:
+                validation.check_geometry(tris.V[used], F, mesh)  # scale and orientation of the mesh itself
+                validation.check_geometry(V, F, mesh, closed=False)  # and scale in the world
+            except validation.MeshProblem as problem:
+                raise ShadingFailure(f"No shading strokes here: {problem}", "mesh") from None
         # Refinement must not flip edges across material borders, UV seams or sharp edges.
-        locks = refinement_locks(mesh, tris, used)
+        locks = refinement_locks(mesh, tris, used) if written is None else written[1]
         # A mirrored object (negative scale) turns its faces inward in the world: the editor
         # gets them re-wound, and solve() winds its results back.
         mirrored = bool(np.linalg.det(M[:3, :3]) < 0.0)
@@ -250,6 +259,9 @@ class Session:
         try:
             if self.editor is None:
                 editor = self.core.shading.ShadingEditor(V, F_world)
+            elif written is not None:  # the editor has these faces: its last stroke's
+                editor = self.editor
+                editor.set_vertices(V)
             else:
                 editor = self.editor
                 editor.set_mesh(V, F_world)
@@ -313,15 +325,16 @@ def unmirrored(result):
     return result
 
 
-def apply_stroke(core, mesh, params, group_index=None, session=None):
+def apply_stroke(core, mesh, params, group_index=None, session=None, in_place=False):
     """Apply one stroke to ``mesh`` (in place); returns a StrokeOutcome.
 
     group_index: index of params.frozen_group among the object's vertex
     groups (None if it has none of that name). session: a Session loaded
     from ``mesh`` as it is now and set up for params (a new Session,
-    Session.load or Session.configure), or None for a new one. After the
-    stroke the session's editor holds the result (for resolve_last); load it
-    again before its next stroke.
+    Session.load or Session.configure), or None for a new one. in_place: the
+    mesh has no vertex groups, so refinement may be written without bmesh
+    (mesh_data.write_refined_in_place). After the stroke the session's editor
+    holds the result (for resolve_last); load it again before its next stroke.
     """
     if session is None:
         session = Session(core, mesh, params, group_index)
@@ -339,10 +352,23 @@ def apply_stroke(core, mesh, params, group_index=None, session=None):
         raise ShadingFailure("The solver returned non-finite positions; the mesh was left as it was", "solver")
 
     new_faces = 0
-    if result["refined"]:
-        new_faces = mesh_data.write_refined(mesh, tris, used, result, positions, new_positions)
-    else:
+    written = None
+    labels, locked = session.options.face_labels, session.options.locked_edges
+    if not result["refined"]:
         bridge_mesh.write_positions(mesh, positions)
+        written = bridge_mesh.TriangleArrays(V=triangles.as_vertices(positions), F=tris.F,
+                                             triangle_polygons=tris.triangle_polygons,
+                                             triangle_loops=tris.triangle_loops)
+    elif in_place:
+        written = mesh_data.write_refined_in_place(mesh, tris, session.F, used, result, positions, new_positions)
+        if written is not None:
+            new_faces, written = written
+            # Refinement keeps labels (a face's children take its label) and old edges.
+            labels = np.ascontiguousarray(np.asarray(labels)[result["face_parent"]], dtype=np.int32)
+    if result["refined"] and written is None:
+        new_faces = mesh_data.write_refined(mesh, tris, used, result, positions, new_positions)
+    # What the next load takes instead of reading the mesh again (Session.load).
+    session.written = None if written is None else (written, (labels, locked))
     return StrokeOutcome(
         roi_size=int(roi.size), crossings=int(result["constrained_edges"].shape[0]),
         refined=bool(result["refined"]), new_vertices=int(new_count), new_faces=int(new_faces),
@@ -370,3 +396,4 @@ def write_resolved(mesh, session, result):
         raise ShadingFailure("The solver returned non-finite positions; the mesh was left as it was", "solver")
     positions[index] = local
     bridge_mesh.write_positions(mesh, positions)
+    session.written = None

@@ -230,7 +230,9 @@ def apply_and_record(core, obj, params, record=True, session=None):
             session = session_for(core, obj, params, fingerprint)  # loaded and set up for params
         else:
             session.configure(mesh, params, group_index(obj, params.frozen_group))  # the preview's settings
-        outcome = engine.apply_stroke(core, mesh, params, session=session)
+        # Without vertex groups (on any user of the mesh) refinement is written without bmesh.
+        in_place = mesh.users == 1 and len(obj.vertex_groups) == 0
+        outcome = engine.apply_stroke(core, mesh, params, session=session, in_place=in_place)
     except Exception:
         if base is not None:
             bpy.data.meshes.remove(base)

@@ -38,6 +38,8 @@ from .failure import ShadingFailure
 
 # Blender 3.5+: UV maps are generic FLOAT2 corner attributes.
 _UV_ARE_ATTRIBUTES = bpy.app.version >= (3, 5, 0)
+# Blender 4.0+: a polygon's loop count follows from the next polygon's loop_start.
+_LOOP_TOTAL_WRITABLE = bpy.app.version < (4, 0, 0)
 _SCULPT_MASK = ".sculpt_mask"
 
 # data_type -> (foreach key, components, interpolate linearly?)
@@ -232,7 +234,10 @@ def write_refined(mesh, tris, used, result, positions, new_positions):
                     bm.faces.new((verts[a], verts[b], verts[cc]), example)
             except ValueError as error:
                 raise ShadingFailure(f"Refinement produced a face Blender cannot add ({error})", "topology")
+            doomed_edges = {edge for face in doomed_faces for edge in face.edges}
             bmesh.ops.delete(bm, geom=doomed_faces, context='FACES_ONLY')
+            # Edges refinement flipped away: no face has them now, and they must not stay loose.
+            bmesh.ops.delete(bm, geom=[edge for edge in doomed_edges if not edge.link_faces], context='EDGES')
             bm.to_mesh(scratch)
         finally:
             bm.free()
@@ -284,3 +289,167 @@ def write_refined(mesh, tris, used, result, positions, new_positions):
     finally:
         bpy.data.meshes.remove(scratch)
     return t
+
+
+def _edge_flags():
+    """MeshEdge's writable flags and weights that a new edge starts without (Blender < 4 keeps some
+    outside the generic attributes)."""
+    properties = bpy.types.MeshEdge.bl_rna.properties
+    names = ("use_seam", "use_edge_sharp", "crease", "bevel_weight", "use_freestyle_mark")
+    return [name for name in names if name in properties and not properties[name].is_readonly]
+
+
+def _get_each(collection, key, indices):
+    """collection[i].key for each index, as an array (one element per index)."""
+    return np.array([getattr(collection[i], key) for i in indices.tolist()])
+
+
+def _set_each(collection, key, indices, values):
+    """collection[i].key = value for each index and value (the few elements a stroke changes:
+    Blender 3.4's bulk access to loops, edges and polygons reads or writes every element)."""
+    values = values.tolist() if isinstance(values, np.ndarray) else values
+    for i, value in zip(indices.tolist(), values):
+        setattr(collection[i], key, value)
+
+
+def write_refined_in_place(mesh, tris, F_compact, used, result, positions, new_positions):
+    """write_refined without bmesh, for the common case of a triangle mesh: every polygon
+    refinement touched is a triangle, and the mesh has no custom normals.
+
+    The touched triangles' slots take their first replacement triangles and the others are
+    appended; the old edges no face uses any more take the new edges, the rest are appended.
+    The loops, edges and polygons a stroke changes are read and written one by one (Blender
+    3.4's bulk access to them costs as much as the solve on a large mesh), the positions and
+    attribute layers in bulk. Every value is computed before the first write, so a refusal leaves the mesh as it
+    was. The mesh must have no vertex groups (Blender adds vertex-group weights only through
+    the object). Returns (number of new faces, the TriangleArrays of the written mesh in the
+    rows of result["F"], so the next stroke need not triangulate it again), or None (nothing
+    written) when the in-place write does not apply; write_refined then does it.
+    """
+    if mesh.has_custom_normals:
+        return None
+    n, k, nu = len(mesh.vertices), new_positions.shape[0], used.size
+    polygon_count, loop_count, edge_count = len(mesh.polygons), len(mesh.loops), len(mesh.edges)
+    touched, rows = touched_polygons(tris, F_compact, result, polygon_count)
+    doomed = np.flatnonzero(touched)
+    polygons, loops, edges = mesh.polygons, mesh.loops, mesh.edges
+    if np.any(_get_each(polygons, "loop_total", doomed) != 3):
+        return None
+    t, d = rows.size, doomed.size
+    extra = t - d  # appended polygons (t >= d: every touched triangle's own row is in rows)
+    index_map = np.concatenate([used, n + np.arange(k)])
+    new_tris = index_map[result["F"][rows]].astype(np.int64)
+    polygon_of_row = np.concatenate([doomed, polygon_count + np.arange(extra)])
+    slot_loops = _get_each(polygons, "loop_start", doomed)[:, None] + np.arange(3)
+    corner_loops = np.concatenate([slot_loops, loop_count + 3 * np.arange(extra)[:, None] + np.arange(3)])
+    parent_tri = np.asarray(result["face_parent"], dtype=np.int64)[rows]
+    parent_poly = tris.triangle_polygons[parent_tri]
+    parent_loops = tris.triangle_loops[parent_tri]
+    bary = np.asarray(result["corner_barycentric"]).reshape(-1, 3, 3)[rows]
+    r, c, w = _prolongation_of_new(result, used, nu)
+
+    # Edges: the touched triangles' own edges (every old edge a new triangle has is one of
+    # them) by key, the new triangles' edges looked up among them or added.
+    vertex_count = n + k
+
+    def key(a, b):
+        return np.minimum(a, b) * vertex_count + np.maximum(a, b)
+
+    old_vertex = _get_each(loops, "vertex_index", slot_loops.ravel()).reshape(-1, 3).astype(np.int64)
+    old_edge = _get_each(loops, "edge_index", slot_loops.ravel())
+    old_keys, first = np.unique(key(old_vertex, np.roll(old_vertex, -1, axis=1)).ravel(), return_index=True)
+    old_edges = old_edge[first]
+    new_keys = key(new_tris, np.roll(new_tris, -1, axis=1)).ravel()
+    at = np.minimum(np.searchsorted(old_keys, new_keys), old_keys.size - 1)
+    found = old_keys[at] == new_keys
+    loop_edge = np.where(found, old_edges[at], -1)
+    # An old edge stays when a new triangle or an untouched face still has it.
+    near = np.zeros(n, dtype=bool)
+    near[old_vertex.ravel()] = True
+    F_old = tris.F.astype(np.int64)
+    keep = ~touched[tris.triangle_polygons] & near[F_old].any(axis=1)
+    kept_keys = key(F_old[keep], np.roll(F_old[keep], -1, axis=1)).ravel()
+    free = old_edges[~np.isin(old_keys, new_keys) & ~np.isin(old_keys, kept_keys)]
+    missing, which = np.unique(new_keys[~found], return_inverse=True)
+    if missing.size < free.size:
+        return None  # the freed edges would stay as loose edges
+    added = missing.size - free.size
+    slots = np.concatenate([free, edge_count + np.arange(added)])
+    loop_edge[~found] = slots[which]
+    slot_vertices = np.stack([missing // vertex_count, missing % vertex_count], axis=1)
+
+    # Attribute layers (bulk access is fast for them): new points from the prolongation,
+    # new corners from their parent triangle's corners, new faces from their parent polygon.
+    point_layers = [(get, key_name, _dtype_of(mesh, name), _new_point_values(
+        _read(get(mesh), key_name, width, n), linear, r, c, w, k))
+        for name, get, key_name, width, linear in _point_layers(mesh)]
+    corner_layers = []
+    for name, get, key_name, width, linear in _corner_layers(mesh):
+        old = _read(get(mesh), key_name, width, loop_count)
+        values = np.concatenate([old, np.zeros((3 * extra, width))])
+        if linear:
+            values[corner_loops] = np.einsum("tjq,tqk->tjk", bary, old[parent_loops])
+        else:
+            values[corner_loops] = old[parent_loops[np.arange(t)[:, None], np.argmax(bary, axis=2)]]
+        corner_layers.append((get, key_name, values, _dtype_of(mesh, name)))
+    face_layers, edge_layers = [], []
+    for attribute in mesh.attributes:
+        if attribute.data_type not in _LAYOUT or attribute.name in ("material_index", "sharp_face"):
+            continue
+        key_name, width, _linear = _LAYOUT[attribute.data_type]
+        if attribute.domain == 'FACE':
+            values = np.concatenate([_read(attribute.data, key_name, width, polygon_count), np.zeros((extra, width))])
+            values[polygon_of_row] = values[parent_poly]
+            face_layers.append((attribute.name, key_name, values, _dtype_of(mesh, attribute.name)))
+        elif attribute.domain == 'EDGE':
+            values = np.concatenate([_read(attribute.data, key_name, width, edge_count), np.zeros((added, width))])
+            values[slots] = 0
+            edge_layers.append((attribute.name, key_name, values, _dtype_of(mesh, attribute.name)))
+    face_values = [(key_name, _get_each(polygons, key_name, parent_poly)) for key_name in ("material_index", "use_smooth")]
+    all_positions = np.concatenate([positions, new_positions]).astype(np.float32)
+
+    # Write: grow the element arrays, set the changed elements, the positions in bulk.
+    mesh.vertices.add(k)
+    mesh.edges.add(added)
+    mesh.loops.add(3 * extra)
+    mesh.polygons.add(extra)
+    appended = polygon_count + np.arange(extra)
+    _set_each(polygons, "loop_start", appended, loop_count + 3 * np.arange(extra))
+    if _LOOP_TOTAL_WRITABLE:
+        _set_each(polygons, "loop_total", appended, [3] * extra)
+    _set_each(loops, "vertex_index", corner_loops.ravel(), new_tris.ravel())
+    _set_each(loops, "edge_index", corner_loops.ravel(), loop_edge)
+    _set_each(edges, "vertices", slots, slot_vertices)
+    for name in _edge_flags():
+        _set_each(edges, name, slots, [0] * slots.size)
+    for key_name, values in face_values:
+        _set_each(polygons, key_name, polygon_of_row, values)
+    for get, key_name, dtype, values in point_layers:
+        _write(get(mesh), key_name, values, dtype)
+    for get, key_name, values, dtype in corner_layers:
+        _write(get(mesh), key_name, values, dtype)
+    for name, key_name, values, dtype in face_layers + edge_layers:
+        _write(mesh.attributes[name].data, key_name, values, dtype)
+    bridge_mesh.write_positions(mesh, all_positions)
+
+    m_new = result["F"].shape[0]
+    triangle_polygons = np.concatenate([tris.triangle_polygons, np.zeros(m_new - len(tris.F), np.int32)])
+    triangle_loops = np.concatenate([tris.triangle_loops, np.zeros((m_new - len(tris.F), 3), np.int32)])
+    triangle_polygons[rows] = polygon_of_row
+    triangle_loops[rows] = corner_loops
+    arrays = bridge_mesh.TriangleArrays(V=triangles.as_vertices(all_positions),
+                                        F=index_map[result["F"]].astype(np.int32),
+                                        triangle_polygons=triangle_polygons, triangle_loops=triangle_loops)
+    return t, arrays
+
+
+def _new_point_values(old, linear, r, c, w, k):
+    """A point layer's values with its k new rows: the prolongation's weights of the parents'
+    values, or the heaviest parent's value for a layer that cannot be interpolated."""
+    width = old.shape[1]
+    if linear:
+        new = np.zeros((k, width))
+        np.add.at(new, r, w[:, None] * old[c])
+    else:
+        new = old[_heaviest_parent(r, c, w, k)] if k else np.zeros((0, width))
+    return np.concatenate([old, new])

@@ -37,6 +37,7 @@ _KIND_KEYS = {'ONE': 'SHADING', 'TWO': 'SILHOUETTE', 'THREE': 'HIGHLIGHT_MOTION'
 _STATUS = ("LMB drag: draw stroke    F: brush width    1/2/3: shading/silhouette/highlight brush    "
            "Esc/RMB: cancel stroke or leave    Enter: leave    MMB/Wheel: navigate")
 _COLOR = (1.0, 0.45, 0.1, 0.9)
+_FAILED_COLOR = (1.0, 0.1, 0.1, 0.9)  # the stroke while its live preview fails (the header says why)
 _PREVIEW_INTERVAL = 0.1  # seconds between live-preview solves while drawing
 _CIRCLE = 48
 
@@ -83,6 +84,7 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
         self._cursor = self._region_co(event)
         self._applied = 0
         self._unpushed = False  # an applied stroke whose undo step is not pushed yet
+        self._preview_failed = False  # the stroke then draws in _FAILED_COLOR
         self._handler = bpy.types.SpaceView3D.draw_handler_add(_draw_overlay, (self,), 'WINDOW', 'POST_PIXEL')
         display.hold()
         context.window_manager.modal_handler_add(self)
@@ -197,6 +199,7 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
         solves on it (no refinement) and the release applies with it."""
         self._session = None
         self._last_preview = 0.0
+        self._preview_failed = False
         settings = context.scene.depict_shading
         if not settings.live_preview:
             return
@@ -204,8 +207,10 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
             params = operators.build_params(context, settings, np.zeros((2, 2)),
                                             views.region_view(self._region, self._rv3d))
             self._session = history.session_for(native.load(), context.active_object, params)
-        except engine.ShadingFailure:
+        except engine.ShadingFailure as error:
             self._session = None
+            self._preview_failed = True
+            self._hints(context, f"No preview: {error}")
 
     def _update_preview(self, context):
         session = getattr(self, "_session", None)
@@ -215,7 +220,7 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
         session.attributes.width = self._width(context.scene.depict_shading)
         try:
             display.set_preview(context.active_object, *session.preview(np.asarray(self._points)))
-            if getattr(self, "_preview_failed", False):
+            if self._preview_failed:
                 self._preview_failed = False
                 self._hints(context)
         except engine.ShadingFailure as error:
@@ -318,7 +323,7 @@ def _draw_overlay(op):
     try:
         program = gpu.shader.from_builtin('UNIFORM_COLOR' if bpy.app.version >= (4, 0, 0) else '2D_UNIFORM_COLOR')
         program.bind()
-        program.uniform_float("color", _COLOR)
+        program.uniform_float("color", _FAILED_COLOR if op._preview_failed else _COLOR)
         batch_for_shader(program, 'LINES', {"pos": coords}).draw(program)
     finally:
         gpu.state.blend_set(blend)

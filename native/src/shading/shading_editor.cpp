@@ -609,6 +609,19 @@ void ShadingEditor::set_mesh(const Eigen::Ref<const Vertices>& V, const Eigen::R
   m.last.valid = false;
 }
 
+void ShadingEditor::set_vertices(const Eigen::Ref<const Vertices>& V) {
+  Impl& m = *impl_;
+  if (V.rows() != m.current.V.rows()) {
+    throw std::invalid_argument("set_vertices: expected " + std::to_string(m.current.V.rows()) +
+                                " vertices (the session's), got " + std::to_string(V.rows()));
+  }
+  geometry::validate_mesh(V, m.current.F);  // as set_mesh: finite, no degenerate face
+  m.current = MeshState{V, m.current.F, {}};
+  m.topology->refit(m.current.V);
+  m.history.clear();
+  m.last.valid = false;
+}
+
 bool ShadingEditor::undo() {
   Impl& m = *impl_;
   if (m.history.empty()) return false;

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstring>
 #include <functional>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <tuple>
@@ -439,6 +440,37 @@ TEST(ShadingEditor, SetMeshGivesTheStrokesOfAFreshSessionOnThatMesh) {
   fresh.set_frozen(frozen);
   g.expect_same_strokes(fresh);
   EXPECT_EQ(g.editor.vertices(), fresh.vertices());
+}
+
+TEST(ShadingEditor, SetVerticesGivesTheStrokesOfAFreshSessionOnThatMesh) {
+  // The add-on's shortcut when it wrote the last stroke's faces itself: only
+  // the positions, rounded to float32, go back to the kept session.
+  RefinedGrid g;
+  ASSERT_TRUE(g.first.refinement.changed());
+  const Vertices V = g.first.V.cast<float>().cast<double>();
+  g.editor.set_vertices(V);
+  EXPECT_EQ(g.editor.vertices(), V);
+  EXPECT_EQ(g.editor.faces(), g.first.F);
+  EXPECT_EQ(g.editor.stroke_count(), 0);
+  EXPECT_THROW(g.editor.resolve_last(g.attributes), std::logic_error);
+  ShadingEditor fresh(V, g.first.F);
+  g.expect_same_strokes(fresh);
+  EXPECT_EQ(g.editor.vertices(), fresh.vertices());
+}
+
+TEST(ShadingEditor, SetVerticesRejectsBadPositionsAndKeepsItsOwn) {
+  FlatPatch s;
+  ShadingEditor editor(s.mesh.V, s.mesh.F);
+  const StrokeResult first = editor.apply_stroke(s.stroke, s.attributes, s.camera, s.shading);
+  Vertices V = first.V;
+  EXPECT_THROW(editor.set_vertices(V.topRows(V.rows() - 1)), std::invalid_argument);
+  V(3, 1) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(editor.set_vertices(V), geometry::MeshError);
+  V = first.V;
+  V.row(first.F(0, 1)) = V.row(first.F(0, 0));  // face 0 with two corners at one point: degenerate
+  EXPECT_THROW(editor.set_vertices(V), geometry::MeshError);
+  EXPECT_EQ(editor.vertices(), first.V);
+  EXPECT_EQ(editor.stroke_count(), 1);
 }
 
 TEST(ShadingEditor, SetMeshRejectsABadMeshAndKeepsItsOwn) {

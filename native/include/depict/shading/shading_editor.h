@@ -119,6 +119,14 @@ class ShadingEditor {
   // geometry::MeshError as the constructor does, the session unchanged.
   void set_mesh(const Eigen::Ref<const geometry::Vertices>& V, const Eigen::Ref<const geometry::Faces>& F);
 
+  // set_mesh(V, faces()) for new positions of the session's own vertices
+  // (#V rows, finite): the same state, without rebuilding or matching the
+  // topology (validate_mesh and a tree refit only). For a caller that
+  // rounds the result of its last stroke as it stores it (e.g. to float32).
+  // Throws geometry::MeshError (the session unchanged) as set_mesh does,
+  // std::invalid_argument for a wrong row count.
+  void set_vertices(const Eigen::Ref<const geometry::Vertices>& V);
+
   // Restores the mesh (and frozen mask) from before the last applied
   // stroke. Returns false if there is none.
   bool undo();
