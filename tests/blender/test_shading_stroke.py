@@ -325,6 +325,7 @@ def test_refinement_written_in_place_equals_the_bmesh_write(addon):
     vertices, faces, edges (none loose: refinement's flipped edges go) and interpolated
     attributes as the bmesh write, in a valid mesh."""
     mesh_data = __import__(addon.__name__ + ".shading.mesh_data", fromlist=["mesh_data"])
+    engine = __import__(addon.__name__ + ".shading.engine", fromlist=["engine"])
     results = []
     for in_place in (True, False):
         obj = flat_patch(frozen_left=False)
@@ -358,6 +359,8 @@ def test_refinement_written_in_place_equals_the_bmesh_write(addon):
             mesh_data.write_refined_in_place = original
         assert calls and len(mesh.vertices) > n0 and len(mesh.edges) > e0
         assert not mesh.validate(verbose=False), "the written mesh needed no repair"
+        # The fingerprint computed from the written arrays is the mesh's (the next stroke keeps the session).
+        assert obj.depict_shading.result_hash == engine.mesh_hash(mesh)
         R = np.empty(len(mesh.vertices) * 3)
         mesh.attributes["rest"].data.foreach_get("vector", R)
         edges = np.empty(len(mesh.edges) * 2, dtype=np.int64)

@@ -65,6 +65,7 @@ class StrokeOutcome:
     seconds: dict
     result: dict
     session: object = None  # the Session that applied it (history keeps it for resolve_last)
+    fingerprint: str = ""  # mesh_hash of the mesh it left
 
     def summary(self):
         text = f"{self.crossings} edges constrained, {self.roi_size} vertices moved"
@@ -197,11 +198,14 @@ def frozen_mask(mesh, group_index, params):
     return mesh_data.vertex_group_weights(mesh, group_index, n) >= FROZEN_THRESHOLD
 
 
-def mesh_hash(mesh):
-    """Fingerprint of a mesh's positions and faces (stroke list consistency)."""
+def mesh_hash(mesh, positions=None, loop_vertices=None):
+    """Fingerprint of a mesh's positions and faces (stroke list consistency). positions ((n, 3)
+    float32) and loop_vertices ((loops,) int32): the mesh's own, when the caller has them."""
+    positions = bridge_mesh.read_positions_float32(mesh) if positions is None else positions
+    loop_vertices = bridge_mesh.loop_vertices(mesh) if loop_vertices is None else loop_vertices
     digest = hashlib.sha1()
-    digest.update(bridge_mesh.read_positions_float32(mesh).tobytes())
-    digest.update(bridge_mesh.loop_vertices(mesh).tobytes())
+    digest.update(np.ascontiguousarray(positions, dtype=np.float32).tobytes())
+    digest.update(np.ascontiguousarray(loop_vertices, dtype=np.int32).tobytes())
     return digest.hexdigest()
 
 
@@ -325,7 +329,7 @@ def unmirrored(result):
     return result
 
 
-def apply_stroke(core, mesh, params, group_index=None, session=None, in_place=False):
+def apply_stroke(core, mesh, params, group_index=None, session=None, in_place=False, loop_vertices=None):
     """Apply one stroke to ``mesh`` (in place); returns a StrokeOutcome.
 
     group_index: index of params.frozen_group among the object's vertex
@@ -333,8 +337,10 @@ def apply_stroke(core, mesh, params, group_index=None, session=None, in_place=Fa
     from ``mesh`` as it is now and set up for params (a new Session,
     Session.load or Session.configure), or None for a new one. in_place: the
     mesh has no vertex groups, so refinement may be written without bmesh
-    (mesh_data.write_refined_in_place). After the stroke the session's editor
-    holds the result (for resolve_last); load it again before its next stroke.
+    (mesh_data.write_refined_in_place). loop_vertices: the mesh's, when the
+    caller has them (the outcome's fingerprint then needs no read of the
+    mesh). After the stroke the session's editor holds the result (for
+    resolve_last); load it again before its next stroke.
     """
     if session is None:
         session = Session(core, mesh, params, group_index)
@@ -365,8 +371,17 @@ def apply_stroke(core, mesh, params, group_index=None, session=None, in_place=Fa
             new_faces, written = written
             # Refinement keeps labels (a face's children take its label) and old edges.
             labels = np.ascontiguousarray(np.asarray(labels)[result["face_parent"]], dtype=np.int32)
+            if loop_vertices is not None:  # the written loops: the old ones, the new faces' after them
+                loop_vertices = np.concatenate([loop_vertices, np.zeros(len(mesh.loops) - len(loop_vertices),
+                                                                         dtype=np.int32)])
+                loop_vertices[written.triangle_loops] = written.F
     if result["refined"] and written is None:
         new_faces = mesh_data.write_refined(mesh, tris, used, result, positions, new_positions)
+        loop_vertices = None
+    if written is not None and loop_vertices is not None:
+        fingerprint = mesh_hash(mesh, written.V.astype(np.float32), loop_vertices)
+    else:
+        fingerprint = mesh_hash(mesh)
     # What the next load takes instead of reading the mesh again (Session.load).
     session.written = None if written is None else (written, (labels, locked))
     return StrokeOutcome(
@@ -374,7 +389,7 @@ def apply_stroke(core, mesh, params, group_index=None, session=None, in_place=Fa
         refined=bool(result["refined"]), new_vertices=int(new_count), new_faces=int(new_faces),
         terminated_at_highlight=bool(result["terminated_at_highlight"]),
         rotation_sign=int(result["rotation_sign"]), seconds=dict(result["seconds"]), result=result,
-        session=session)
+        session=session, fingerprint=fingerprint)
 
 
 def write_resolved(mesh, session, result):

@@ -23,6 +23,7 @@ import bpy
 import numpy as np
 
 from .. import native
+from ..bridge import mesh as bridge_mesh
 from . import engine
 
 _ATTRIBUTES = ("kind", "mode", "width", "softness", "opacity", "value", "flip_slope")
@@ -218,7 +219,8 @@ def apply_and_record(core, obj, params, record=True, session=None):
     state = obj.depict_shading
     base = None
     note = None
-    fingerprint = engine.mesh_hash(mesh)
+    loop_vertices = bridge_mesh.loop_vertices(mesh)  # read once: the fingerprints before and after
+    fingerprint = engine.mesh_hash(mesh, loop_vertices=loop_vertices)
     if record:
         if state.base_mesh is None or len(state.strokes) == 0:
             base = _new_base(mesh)
@@ -232,7 +234,8 @@ def apply_and_record(core, obj, params, record=True, session=None):
             session.configure(mesh, params, group_index(obj, params.frozen_group))  # the preview's settings
         # Without vertex groups (on any user of the mesh) refinement is written without bmesh.
         in_place = mesh.users == 1 and len(obj.vertex_groups) == 0
-        outcome = engine.apply_stroke(core, mesh, params, session=session, in_place=in_place)
+        outcome = engine.apply_stroke(core, mesh, params, session=session, in_place=in_place,
+                                      loop_vertices=loop_vertices)
     except Exception:
         if base is not None:
             bpy.data.meshes.remove(base)
@@ -247,7 +250,7 @@ def apply_and_record(core, obj, params, record=True, session=None):
         store(item, params)
         item.summary = outcome.summary()
         state.active_stroke = len(state.strokes) - 1
-        state.result_hash = engine.mesh_hash(mesh)
+        state.result_hash = outcome.fingerprint
         state.message = ""
         _remember(obj, outcome.session)
     return outcome, note
