@@ -8,9 +8,10 @@ vertex_normals) interpolated over each triangle, e the unit direction to
 the eye (the view's +z for an orthographic view, towards the eye position
 for a perspective one) and l from the Light setting: the viewer
 (headlight), the Sun lamp, or a direction. The grey on screen is
-a + (1 - a) rho, a the Ambient setting: the image the user shades over is
-the one the solver matches, with the side the light does not reach lifted
-from black (a = 0 shows rho itself).
+a <n, e>+ + (1 - a) rho, a the Ambient setting: a fill light from the
+viewer, so the side the light does not reach shows its shape instead of
+black. Under the default headlight (l = e) that is rho itself, the image
+the solver matches; a = 0 shows rho under any light.
 
 One POST_VIEW draw handler for every 3D viewport, active while
 Scene.depict_shading.display is on (or the stroke tool runs). The GPU batch
@@ -45,10 +46,11 @@ void main()
   vec3 h = normalize(e + light);
   float rho = (1.0 - glossiness) * max(dot(n, light), 0.0)
             + glossiness * pow(max(dot(n, h), 0.0), exponent);
-  /* Ambient lifts what the light does not reach (display only: strokes edit rho). The
+  /* Ambient: a fill light from the viewer shows the shape where the light does not reach
+   * (display only: strokes edit rho; under a headlight the grey is rho itself). The
    * viewport stores linear values and shows them sRGB-encoded: encode the grey so that
    * the grey on screen is this value itself. */
-  float c = clamp(ambient + (1.0 - ambient) * rho, 0.0, 1.0);
+  float c = clamp(ambient * max(dot(n, e), 0.0) + (1.0 - ambient) * rho, 0.0, 1.0);
   float linear = c <= 0.04045 ? c / 12.92 : pow((c + 0.055) / 1.055, 2.4);
   frag_color = vec4(vec3(linear), 1.0);
 }

@@ -10,8 +10,8 @@ from .properties import draw_brush
 
 # What each mark over the model means (docs/shading.md, "What you see").
 MARKS = (
-    ("SHADING_RENDERED", "Grey: the shading the strokes edit (rho of the light and material below), "
-                         "lifted by Ambient where the light does not reach."),
+    ("SHADING_RENDERED", "Grey: the shading the strokes edit (rho of the light and material below); "
+                         "where the light does not reach, Ambient's fill light from the view shows the shape."),
     ("BRUSH_DATA", "Orange circle: the brush, as wide as the stroke. Orange line: the stroke being drawn; "
                    "it turns red when the live preview fails, and the header says why."),
     ("OUTLINER_OB_ARMATURE", "Coloured squares, lines and tick marks are the Annotate tool's handles and "

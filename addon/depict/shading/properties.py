@@ -113,10 +113,10 @@ class DepictShadingSettings(bpy.types.PropertyGroup):
     light_source: EnumProperty(name="Light", items=LIGHT_ITEMS, default='VIEW')
     light_direction: FloatVectorProperty(name="Light Direction", size=3, subtype='DIRECTION',
                                          default=(0.3, -0.5, 0.81))
-    ambient: FloatProperty(name="Ambient", default=0.2, min=0.0, max=0.9, subtype='FACTOR',
-                           description="Display only: the grey shown is ambient + (1 - ambient) rho, so the side "
-                                       "the light does not reach keeps its shape instead of turning black; the "
-                                       "strokes still edit rho")
+    ambient: FloatProperty(name="Ambient", default=0.3, min=0.0, max=0.9, subtype='FACTOR',
+                           description="Display only: a fill light from the viewer, so the side the light does "
+                                       "not reach shows its shape instead of black (grey = ambient <n, view> + "
+                                       "(1 - ambient) rho; rho itself under the View light). Strokes edit rho")
     glossiness: FloatProperty(name="Glossiness", description="beta: 0 matte, 1 glossy", default=0.0,
                               min=0.0, max=1.0, subtype='FACTOR')
     exponent: FloatProperty(name="Exponent", description="Phong exponent p", default=32.0, min=1.0, soft_max=256.0)
