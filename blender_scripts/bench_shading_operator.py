@@ -17,9 +17,11 @@ it (the session and the caches the first one left):
 * operator: the wall time of bpy.ops.depict.shading_stroke (the mesh read,
   the native stroke, the write-back, the stroke list);
 * the ratio operator / native (target <= 1.25);
-* preview: one live-preview solve at a 10k-vertex ROI band (engine.Session
-  .preview plus the GPU batch's arrays; the tool runs it while drawing),
-  and the rate it allows.
+* preview: one live-preview solve (engine.Session.preview: the native
+  preview_stroke and the vertex normals the display draws; the tool runs it
+  about ten times a second while drawing), with the tool's band (4 stroke
+  widths) and with an ROI of about 10k vertices, the rate each allows, and
+  the native split of the second (milliseconds).
 
 --profile prints the cProfile of one second stroke per mesh (where the
 operator's time goes beyond the native solve).
@@ -126,8 +128,10 @@ def run_stroke(points, value=0.7):
     return wall
 
 
-def time_preview(native, engine, views, obj, points, band_vertices=10000):
-    """One live-preview solve with its ROI cut to about band_vertices vertices, seconds."""
+def time_preview(native, engine, views, obj, points, roi_vertices=10000):
+    """Live-preview solves of one stroke (engine.Session.preview, what the tool runs about ten
+    times a second while drawing): (seconds with the tool's band, its ROI size, seconds with the
+    ROI radius that holds about roi_vertices vertices, its ROI size, the native split of that)."""
     scene = bpy.context.scene
     view = views.camera_view(scene, bpy.context.evaluated_depsgraph_get())
     params = engine.StrokeParams(value=0.7, width=16.0, softness=0.5, view_matrix=view[0],
@@ -136,17 +140,29 @@ def time_preview(native, engine, views, obj, points, band_vertices=10000):
                                  object_matrix=np.array([list(r) for r in obj.matrix_world]))
     session = engine.Session(native.load(), obj.data, params)
     pixels = points * np.array(view[2])
-    # The band radius that holds about band_vertices vertices: the image density of the mesh.
-    density = len(obj.data.vertices) / (0.8 * RESOLUTION ** 2 / 1.2 ** 2)
-    radius = (band_vertices / density) / (2 * 60.0 + np.pi * 40.0)
-    session.options.region.radius = float(radius)
-    best, roi = None, 0
-    for _ in range(3):
-        start = time.perf_counter()
-        V, N, F = session.preview(pixels, band=False)
-        best = min(best or 1e9, time.perf_counter() - start)
-        roi = session.last_preview_roi
-    return best, roi
+    # The radius whose image disc around the stroke holds roi_vertices vertices (top view:
+    # pixel = (x + ortho_scale / 2) / ortho_scale * resolution).
+    V = session.V
+    image = (V[:, :2] + 0.6) / 1.2 * RESOLUTION
+    a, b = pixels[:-1], pixels[1:]
+    d = b - a
+    t = np.clip(np.einsum("nsk,sk->ns", image[:, None, :] - a[None], d) / np.einsum("sk,sk->s", d, d), 0.0, 1.0)
+    distance = np.linalg.norm(image[:, None, :] - (a[None] + t[..., None] * d[None]), axis=2).min(axis=1)
+    radius = float(np.sort(distance)[min(roi_vertices, len(distance)) - 1])
+
+    def best_of(band, repeat=3):
+        seconds = []
+        for _ in range(repeat):
+            start = time.perf_counter()
+            session.preview(pixels, band=band)
+            seconds.append(time.perf_counter() - start)
+        return min(seconds), session.last_preview_roi
+
+    band_seconds, band_roi = best_of(True)
+    session.options.region.radius = radius
+    roi_seconds, roi = best_of(False)
+    split = session.solve(pixels, preview=True)["seconds"]
+    return band_seconds, band_roi, roi_seconds, roi, split
 
 
 def main():
@@ -164,8 +180,8 @@ def main():
     engine.apply_stroke = recorded
     print(f"Blender {bpy.app.version_string}")
     print("| mesh | vertices | ROI vertices | native, first | operator, first | ratio | native, next "
-          "| operator, next | ratio | preview at a 10k ROI | preview rate |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+          "| operator, next | ratio | preview, tool's band | preview at about 10k ROI | its native split |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for mesh_name, cuts in CASES:
         first, second = [], []
         for _ in range(repeat):
@@ -186,12 +202,14 @@ def main():
             pstats.Stats(profiler, stream=text).sort_stats("cumulative").print_stats(25)
             print(text.getvalue())
         obj = build(mesh_name, cuts)
-        preview, preview_roi = time_preview(native, engine, views, obj, lit_stroke(obj))
+        band, band_roi, preview, preview_roi, split = time_preview(native, engine, views, obj, lit_stroke(obj))
         w1, n1, roi = min(first)
         w2, n2 = min(second)
+        parts = ", ".join(f"{key} {1e3 * split[key]:.0f}" for key in ("refine", "trace", "build", "factor", "solve"))
         print(f"| {mesh_name}{' subdivided' if cuts else ''} | {n:,} | {roi:,} | {1e3 * n1:.0f} ms "
               f"| {1e3 * w1:.0f} ms | {w1 / n1:.2f} | {1e3 * n2:.0f} ms | {1e3 * w2:.0f} ms | {w2 / n2:.2f} "
-              f"| {1e3 * preview:.0f} ms ({preview_roi:,} vertices) | {1 / preview:.0f} Hz |", flush=True)
+              f"| {1e3 * band:.0f} ms, {1 / band:.1f} Hz ({band_roi:,} vertices) "
+              f"| {1e3 * preview:.0f} ms, {1 / preview:.1f} Hz ({preview_roi:,} vertices) | {parts} ms |", flush=True)
 
 
 main()

@@ -276,6 +276,7 @@ def replay(core, obj, params_list):
     session = outcomes[-1].session if outcomes else None
     if session is not None:
         session.mesh_pointer = obj.data.as_pointer()
+        session.written = None  # the scratch mesh's triangulation: obj's is read again
     _remember(obj, session)
     return outcomes
 
