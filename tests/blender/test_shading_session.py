@@ -43,8 +43,8 @@ def loops(mesh):
 
 
 def three_strokes(**kw):
-    """Three refined strokes; the frozen group on, so every stroke reads it again."""
-    common = dict(frozen='GROUP', frozen_group="Left", **kw)
+    """Three refined strokes; the frozen group on (unless kw says otherwise), so every stroke reads it again."""
+    common = {"frozen": 'GROUP', "frozen_group": "Left", **kw}
     assert vertical_stroke(value=0.6, **common) == {'FINISHED'}
     assert horizontal_stroke(value=0.8, **common) == {'FINISHED'}
     assert vertical_stroke(x=-0.2, value=1.2, width=30.0, **common) == {'FINISHED'}
@@ -195,3 +195,52 @@ def test_a_cancelled_or_failed_stroke_gives_its_session_back(addon):
         obj.data.update()
         assert history.session_for(core, obj, params) is not session
         assert len(made) == 1
+
+
+def triangle_patch():
+    """flat_patch triangulated, without vertex groups: its refined strokes are written in place."""
+    import bmesh
+    obj = flat_patch(frozen_left=False)
+    bm = bmesh.new()
+    bm.from_mesh(obj.data)
+    bmesh.ops.triangulate(bm, faces=bm.faces[:])
+    bm.to_mesh(obj.data)
+    bm.free()
+    return obj
+
+
+def test_strokes_written_in_place_keep_the_session_and_match_fresh_sessions(addon):
+    history = history_of(addon)
+    engine = __import__(addon.__name__ + ".shading.engine", fromlist=["engine"])
+    history.forget_sessions()
+    obj = triangle_patch()
+    loads = []
+    original_load = engine.Session.load
+
+    def counted_load(session, *args, **kw):
+        loads.append(session.written is not None)
+        return original_load(session, *args, **kw)
+
+    engine.Session.load = counted_load
+    try:
+        with counted_editors(addon) as made:
+            three_strokes(frozen='NONE', frozen_group="")
+    finally:
+        engine.Session.load = original_load
+    assert len(made) == 1 and loads[1:] == [True, True], "strokes 2 and 3 take the written mesh (set_vertices)"
+    kept_V, kept_loops = positions(obj.data), loops(obj.data)
+
+    obj = triangle_patch()
+    original_apply = history.apply_and_record
+
+    def fresh_apply(*args, **kw):
+        history.forget_sessions()
+        return original_apply(*args, **kw)
+
+    history.apply_and_record = fresh_apply
+    try:
+        three_strokes(frozen='NONE', frozen_group="")
+    finally:
+        history.apply_and_record = original_apply
+    np.testing.assert_array_equal(loops(obj.data), kept_loops)
+    np.testing.assert_array_equal(positions(obj.data), kept_V)
