@@ -115,12 +115,13 @@ def scenario():
     check(settings.ambient > 0.0, f"the default Ambient lifts the display ({settings.ambient})")
     disc = disc_pixels()
     yield SETTLE
-    grey = grey_at(screenshot("shading_light_ambient.png"), disc)
+    lit = screenshot("shading_light_ambient.png")
+    grey = grey_at(lit, disc)
     black = float(np.mean(grey < 0.05))
     check(black == 0.0, f"with the default Ambient no part of the sphere is black ({100 * black:.1f}% black, "
                         f"darkest {grey.min():.3f})")
     # Ambient is a fill light from the view: the unlit half shows its shape (brighter facing the viewer).
-    centre = grey_at(screenshot("shading_light_ambient.png"), disc_pixels(0.1)).mean()
+    centre = grey_at(lit, disc_pixels(0.1)).mean()
     rim = np.sort(grey)[:len(grey) // 10].mean()
     check(centre > rim + 0.05, f"the unlit half shows its shape (centre {centre:.3f}, darkest tenth {rim:.3f})")
     ambient = settings.ambient
@@ -132,9 +133,10 @@ def scenario():
 
     phase("live preview on the coarse sphere")
     settings.light_source = 'VIEW'
-    line = [region_point(0.55, -0.7, z) for z in np.linspace(-0.45, 0.45, 12)]
+    # Few mouse moves: under Xvfb every redraw of the window is drawn in software (about a second).
+    line = [region_point(0.55, -0.7, z) for z in np.linspace(-0.45, 0.45, 7)]
     _, region, _ = largest_view3d()
-    on_line = [(region.x + p.x, region.y + p.y) for p in line[3:-3]]
+    on_line = [(region.x + p.x, region.y + p.y) for p in line[2:-2]]
     yield SETTLE
     grey0 = grey_at(screenshot("shading_preview_before.png"), on_line)
     V0 = positions(obj.data)
@@ -144,7 +146,7 @@ def scenario():
     yield from mouse.move_to(line[0], steps=1)
     yield from mouse.event('LEFTMOUSE', 'PRESS')
     for p in line[1:]:
-        yield from mouse.move_to(p, steps=2)
+        yield from mouse.move_to(p, steps=1)
     yield 1.0  # past the preview interval: the last points are previewed too
     yield from mouse.move_to(line[-1] + Vector((0.0, 1.0)), steps=1)
     yield SETTLE
