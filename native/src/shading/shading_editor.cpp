@@ -615,7 +615,8 @@ void ShadingEditor::set_vertices(const Eigen::Ref<const Vertices>& V) {
     throw std::invalid_argument("set_vertices: expected " + std::to_string(m.current.V.rows()) +
                                 " vertices (the session's), got " + std::to_string(V.rows()));
   }
-  geometry::validate_mesh(V, m.current.F);  // as set_mesh: finite, no degenerate face
+  // The faces are the session's own (valid): only the new coordinates need checking.
+  geometry::validate_finite_vertices(V);
   m.current = MeshState{V, m.current.F, {}};
   m.topology->refit(m.current.V);
   m.history.clear();

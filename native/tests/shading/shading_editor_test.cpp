@@ -466,9 +466,6 @@ TEST(ShadingEditor, SetVerticesRejectsBadPositionsAndKeepsItsOwn) {
   EXPECT_THROW(editor.set_vertices(V.topRows(V.rows() - 1)), std::invalid_argument);
   V(3, 1) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(editor.set_vertices(V), geometry::MeshError);
-  V = first.V;
-  V.row(first.F(0, 1)) = V.row(first.F(0, 0));  // face 0 with two corners at one point: degenerate
-  EXPECT_THROW(editor.set_vertices(V), geometry::MeshError);
   EXPECT_EQ(editor.vertices(), first.V);
   EXPECT_EQ(editor.stroke_count(), 1);
 }

@@ -120,10 +120,12 @@ class ShadingEditor {
   void set_mesh(const Eigen::Ref<const geometry::Vertices>& V, const Eigen::Ref<const geometry::Faces>& F);
 
   // set_mesh(V, faces()) for new positions of the session's own vertices
-  // (#V rows, finite): the same state, without rebuilding or matching the
-  // topology (validate_mesh and a tree refit only). For a caller that
-  // rounds the result of its last stroke as it stores it (e.g. to float32).
-  // Throws geometry::MeshError (the session unchanged) as set_mesh does,
+  // (#V rows): the same state, without validating, rebuilding or matching
+  // the topology (a finiteness check and a tree refit only, O(#V + #F)). For
+  // a caller that rounds the result of its last stroke as it stores it (e.g.
+  // to float32). Unlike set_mesh it does not re-check face areas: a face
+  // the rounding made degenerate is left to the solver. Throws
+  // geometry::MeshError (the session unchanged) for a non-finite vertex,
   // std::invalid_argument for a wrong row count.
   void set_vertices(const Eigen::Ref<const geometry::Vertices>& V);
 
