@@ -159,15 +159,14 @@ def refinement_locks(mesh, tris, used):
         mesh.polygons.foreach_get("material_index", materials)
     labels = np.ascontiguousarray(materials[tris.triangle_polygons], dtype=np.int32)
     edge_count = len(mesh.edges)
-    if edge_count == 0:
-        return labels, np.zeros((0, 2), dtype=np.int32)
-    pairs = np.empty(2 * edge_count, dtype=np.int32)
-    mesh.edges.foreach_get("vertices", pairs)
     seam = np.zeros(edge_count, dtype=bool)
     sharp = np.zeros(edge_count, dtype=bool)
     mesh.edges.foreach_get("use_seam", seam)
     mesh.edges.foreach_get("use_edge_sharp", sharp)
-    pairs = pairs.reshape(-1, 2)[seam | sharp]
+    # The locked edges' vertices one by one: Blender 3.4 reads every edge's in bulk slowly.
+    edges = mesh.edges
+    pairs = np.array([edges[i].vertices[:] for i in np.flatnonzero(seam | sharp).tolist()],
+                     dtype=np.int32).reshape(-1, 2)
     remap = np.full(len(mesh.vertices), -1, dtype=np.int32)
     remap[used] = np.arange(used.size, dtype=np.int32)
     pairs = remap[pairs]
