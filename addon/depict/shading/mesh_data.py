@@ -392,12 +392,19 @@ def write_refined_in_place(mesh, tris, F_compact, used, result, positions, new_p
         else:
             values[corner_loops] = old[parent_loops[np.arange(t)[:, None], np.argmax(bary, axis=2)]]
         corner_layers.append((get, key_name, values, _dtype_of(mesh, name)))
-    face_layers, edge_layers = [], []
+    face_layers, edge_layers, element_layers = [], [], []
     for attribute in mesh.attributes:
         if attribute.data_type not in _LAYOUT or attribute.name in ("material_index", "sharp_face"):
             continue
         key_name, width, _linear = _LAYOUT[attribute.data_type]
-        if attribute.domain == 'FACE':
+        if attribute.domain in ('FACE', 'EDGE') and attribute.data_type in ('BOOLEAN', 'INT', 'INT8'):
+            # Whole numbers, unclamped one by one (selection, face sets): only the changed elements.
+            if attribute.domain == 'FACE':
+                element_layers.append((attribute.name, key_name, polygon_of_row,
+                                       _get_each(attribute.data, key_name, parent_poly)))
+            else:
+                element_layers.append((attribute.name, key_name, slots, np.zeros(slots.size, dtype=np.int32)))
+        elif attribute.domain == 'FACE':
             values = np.concatenate([_read(attribute.data, key_name, width, polygon_count), np.zeros((extra, width))])
             values[polygon_of_row] = values[parent_poly]
             face_layers.append((attribute.name, key_name, values, _dtype_of(mesh, attribute.name)))
@@ -430,6 +437,10 @@ def write_refined_in_place(mesh, tris, F_compact, used, result, positions, new_p
         _write(get(mesh), key_name, values, dtype)
     for name, key_name, values, dtype in face_layers + edge_layers:
         _write(mesh.attributes[name].data, key_name, values, dtype)
+    for name, key_name, indices, values in element_layers:
+        data = mesh.attributes[name].data
+        _set_each(data, key_name, indices, values.astype(bool) if isinstance(getattr(data[0], key_name), bool)
+                  else values)
     bridge_mesh.write_positions(mesh, all_positions)
 
     m_new = result["F"].shape[0]
