@@ -10,6 +10,8 @@ list stores them as they are so a replay builds the very same camera.
 
 import numpy as np
 
+from ..utils import framing
+
 
 def _array(matrix):
     return np.array([list(row) for row in matrix], dtype=np.float32).astype(np.float64)
@@ -79,8 +81,6 @@ def resolve_light(context, source, direction, view_matrix):
 def frame_shaded(context, area, size):
     """A Second View split off ``area``'s viewport: framed on the active object (or on every visible
     mesh without one), with no copy of the sidebar. ``size`` is its main region's (width, height)."""
-    from ..utils import framing
-
     obj = context.active_object
     objects = [obj] if obj is not None and obj.type == 'MESH' else \
         [o for o in context.scene.objects if o.type == 'MESH' and o.visible_get()]
