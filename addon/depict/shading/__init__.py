@@ -4,11 +4,12 @@
 Modules:
   properties  stroke list and brush/widget settings stored in the .blend
   views       the stroke's view (3D viewport or scene camera) and the light
+  failure     ShadingFailure, the one error every module raises for the user
   engine      one stroke on a Blender mesh through depict_native.shading
   mesh_data   mesh reads; refinement's new vertices/faces with interpolated attributes
   history     the stroke list: record, re-solve and replay
   operators   depict.shading_stroke (scripted brush), list operators, second view
-  display     Shading Edit display: the widget's rho drawn by a GPU shader
+  display     Shading Edit display: the widget's rho drawn by a GPU shader (hold/release)
   tool        depict.shading_draw: the modal brush (mouse or pen)
   interface   panel contents and sub-panels
 """
