@@ -20,12 +20,16 @@ old vertices (prolongation). This module turns that into a Blender mesh:
   polygon's face data (material, smooth flag, face attributes) through
   bmesh's ``example`` face.
 
-The new topology is assembled with bmesh into a scratch mesh, checked, given
-its attributes with bulk foreach_set calls, and only then copied into the
-user's mesh (one bmesh to_mesh), so a failure leaves the mesh untouched.
-The only Python loops run over the new elements (bmesh has no bulk element
-creation) and over vertices for vertex-group weights (Blender exposes no
-bulk access to them).
+On a triangle mesh without vertex groups, write_refined_in_place writes the
+result into the mesh itself: the touched triangles' slots and appended
+elements, the changed loops, edges and polygons one by one, attribute layers
+in bulk. Otherwise the new topology is assembled with bmesh into a scratch
+mesh, checked, given its attributes with bulk foreach_set calls, and only
+then copied into the user's mesh (one bmesh to_mesh). Either way a failure
+leaves the mesh untouched. The only Python loops run over the elements a
+stroke changes or creates (bmesh has no bulk element creation, and Blender
+3.4's bulk access to loops, edges and polygons reads every element) and over
+vertices for vertex-group weights (Blender exposes no bulk access to them).
 """
 
 import bmesh
@@ -320,9 +324,9 @@ def write_refined_in_place(mesh, tris, F_compact, used, result, positions, new_p
     appended; the old edges no face uses any more take the new edges, the rest are appended.
     The loops, edges and polygons a stroke changes are read and written one by one (Blender
     3.4's bulk access to them costs as much as the solve on a large mesh), the positions and
-    attribute layers in bulk. Every value is computed before the first write, so a refusal leaves the mesh as it
-    was. The mesh must have no vertex groups (Blender adds vertex-group weights only through
-    the object). Returns (number of new faces, the TriangleArrays of the written mesh in the
+    attribute layers in bulk. Every value is computed before the first write, so a refusal
+    leaves the mesh as it was. The mesh must have no vertex groups (Blender adds
+    vertex-group weights only through the object). Returns (number of new faces, the TriangleArrays of the written mesh in the
     rows of result["F"], so the next stroke need not triangulate it again), or None (nothing
     written) when the in-place write does not apply; write_refined then does it.
     """
