@@ -18,6 +18,7 @@ import bpy
 import numpy as np
 from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty, FloatVectorProperty,
                        StringProperty)
+from mathutils import Quaternion
 
 from .. import native
 from ..utils import context as context_checks
@@ -282,12 +283,14 @@ class DEPICT_OT_shading_second_view(bpy.types.Operator):
         before = {a.as_pointer() for a in context.screen.areas}
         # A maximised ("full area") viewport cannot be split: a window then.
         if self.split and bpy.ops.screen.area_split.poll():
+            size = (context.area.width // 2, context.area.height)
             bpy.ops.screen.area_split(direction='VERTICAL', factor=0.5)
             new = [a for a in context.screen.areas if a.as_pointer() not in before]
             if not new:
                 self.report({'ERROR'}, "The viewport could not be split")
                 return {'CANCELLED'}
             self._look_from_side(new[0])
+            views.frame_shaded(context, new[0], size)
             self.report({'INFO'}, "Second 3D view opened beside the first")
             return {'FINISHED'}
         windows = len(context.window_manager.windows)
@@ -304,7 +307,6 @@ class DEPICT_OT_shading_second_view(bpy.types.Operator):
         rv3d = space.region_3d
         # Tilt the copy 60 degrees about its horizontal axis and turn it 30
         # degrees about the world's vertical: the relief shows from there.
-        from mathutils import Quaternion
         rv3d.view_rotation = (Quaternion((0.0, 0.0, 1.0), 0.5236) @ rv3d.view_rotation
                               @ Quaternion((1.0, 0.0, 0.0), 1.0472))
         rv3d.view_perspective = 'PERSP'
