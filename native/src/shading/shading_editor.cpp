@@ -461,6 +461,10 @@ StrokeResult ShadingEditor::Impl::run(const Eigen::Ref<const Curve2>& points, co
     targets.points.push_back(p.target);
     for (int k = 0; k < 3; ++k) seeds.push_back(F(p.where.face, k));
   }
+  for (const EndEdgeTarget& e : result.targets.end_edges) {
+    structure.end_edges.emplace_back(e.v0, e.v1);
+    targets.end_edges.push_back(e.target);
+  }
   result.roi = region_of_interest(V, F, camera, result.base_curve, seeds, mesh->frozen, options.region);
   if (result.roi.empty()) {
     throw StrokeError(StrokeError::Kind::kEmptyRegion,
@@ -476,7 +480,7 @@ StrokeResult ShadingEditor::Impl::run(const Eigen::Ref<const Curve2>& points, co
 
   // Surface update (§2.6.2).
   solver.precompute(V, F, camera, result.roi, g, structure);
-  result.V = solver.solve(targets);
+  result.V = solve_stroke(solver, V, F, camera, shading, attributes.kind, result.targets, targets);
   result.F = F;
   result.timings = solver.timings();
   result.total_seconds = seconds_since(t0);
@@ -557,7 +561,8 @@ StrokeResult ShadingEditor::resolve_last(const StrokeAttributes& attributes) {
     StrokeTargets targets = stroke_targets(last.work.V, last.work.F, last.trace, last.camera, last.shading,
                                            attributes, last.highlights, last.options.targets);
     const auto& old = last.result.targets.crossings;
-    bool same = targets.crossings.size() == old.size() && targets.points.size() == last.result.targets.points.size();
+    bool same = targets.crossings.size() == old.size() && targets.points.size() == last.result.targets.points.size() &&
+                targets.end_edges.size() == last.result.targets.end_edges.size();
     for (std::size_t k = 0; same && k < old.size(); ++k) {
       same = targets.crossings[k].v0 == old[k].v0 && targets.crossings[k].v1 == old[k].v1 &&
              targets.crossings[k].a == old[k].a;
@@ -567,8 +572,10 @@ StrokeResult ShadingEditor::resolve_last(const StrokeAttributes& attributes) {
       ConstraintTargets rhs;
       for (const EdgeTarget& e : targets.edges) rhs.edges.push_back(e.target_edge);
       for (const PointTarget& p : targets.points) rhs.points.push_back(p.target);
+      for (const EndEdgeTarget& e : targets.end_edges) rhs.end_edges.push_back(e.target);
       StrokeResult result = last.result;
-      result.V = m.apply_solver.solve(rhs);
+      result.V = solve_stroke(m.apply_solver, last.work.V, last.work.F, last.camera, last.shading, attributes.kind,
+                              targets, rhs);
       result.targets = std::move(targets);
       result.timings = SolverTimings{};
       result.timings.solve = m.apply_solver.timings().solve;

@@ -673,6 +673,7 @@ StrokeTargets stroke_targets(const Eigen::Ref<const Vertices>& V, const Eigen::R
       e.tangent = frames[k].tangent;
       e.original_intensity = shading.intensity(frames[k].normal, frames[k].to_eye);
       e.angle = sign > 0 ? phi[k] + M_PI / 2.0 : phi[k] - M_PI / 2.0;
+
       e.target_normal = rotated(frames[k], e.angle);
       e.target_intensity = shading.intensity(e.target_normal, frames[k].to_eye);
       out.edges.push_back(e);
@@ -736,6 +737,25 @@ StrokeTargets stroke_targets(const Eigen::Ref<const Vertices>& V, const Eigen::R
     const EdgeCrossing& c = out.crossings[k];
     EdgeTarget& e = out.edges[k];
     e.target_edge = minimal_rotation(e.edge_normal, e.target_normal) * (row3(V, c.v0) - row3(V, c.v1));
+  }
+  // End faces of each run of crossings: their third vertex turns with the
+  // crossed edge (StrokeTargets::end_edges).
+  const auto add_end_face = [&](int face, std::size_t k) {
+    const EdgeCrossing& c = out.crossings[k];
+    for (int j = 0; j < 3; ++j) {
+      const int o = F(face, j);
+      if (o == c.v0 || o == c.v1) continue;
+      const EdgeTarget& e = out.edges[k];
+      out.end_edges.push_back(
+          {o, c.v0, k, minimal_rotation(e.edge_normal, e.target_normal) * (row3(V, o) - row3(V, c.v0))});
+    }
+  };
+  for (std::size_t k = 0; k < out.edges.size(); ++k) {
+    const EdgeCrossing& c = out.crossings[k];
+    if (k == 0 || out.crossings[k - 1].face_to != c.face_from) add_end_face(c.face_from, k);
+    if (c.face_to >= 0 && (k + 1 == out.edges.size() || out.crossings[k + 1].face_from != c.face_to)) {
+      add_end_face(c.face_to, k);
+    }
   }
   return out;
 }

@@ -9,6 +9,7 @@
 #include <exception>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -191,10 +192,11 @@ struct StrokeSolver::Data {
   Eigen::VectorXi roi_index;  // #V -> position in roi or -1
   // Full constraint rows (tangent and point), N columns.
   SparseMatrix C_full;
-  std::vector<int> row_edge;                  // structure edge of each full row, or -1
-  std::vector<int> row_point;                 // structure point of each full row, or -1
+  // The target of each full row: its kind and its index in the structure.
+  enum class Source { kEdge, kPoint, kEndEdge };
+  std::vector<std::pair<Source, int>> row_source;
   std::vector<Eigen::Vector3d> row_offset;    // camera-frame constant of each row
-  std::size_t num_edges = 0, num_points = 0;
+  std::size_t num_edges = 0, num_points = 0, num_end_edges = 0;
   double weight = 0.0;  // w_lsq / l^2
   // Orthographic: system kRightUp and kForward; perspective: one
   // interleaved system (kRightUp's slot).
@@ -481,14 +483,15 @@ void StrokeSolver::precompute(const Eigen::Ref<const Vertices>& V, const Eigen::
   d.weight = kConstraintWeight / (mean_edge * mean_edge);
   d.num_edges = structure.edges.size();
   d.num_points = structure.points.size();
-  d.row_edge.clear();
-  d.row_point.clear();
+  d.num_end_edges = structure.end_edges.size();
+  d.row_source.clear();
   d.row_offset.clear();
   std::vector<Triplet> full_t;
   std::vector<Eigen::Vector3d> mid_view;  // camera frame, one per midpoint row
   std::vector<int> mid_rows;              // their rows in `rows`
   int full_rows = 0;
-  const auto add_full = [&](const int* vs, const double* bs, int count, int edge, int point) {
+  using Source = Data::Source;
+  const auto add_full = [&](const int* vs, const double* bs, int count, Source source, int index) {
     bool any = false;
     Eigen::Vector3d offset = Eigen::Vector3d::Zero();
     for (int k = 0; k < count; ++k) {
@@ -502,8 +505,7 @@ void StrokeSolver::precompute(const Eigen::Ref<const Vertices>& V, const Eigen::
     }
     if (!any) return false;
     rows.end_row(d.weight, false);
-    d.row_edge.push_back(edge);
-    d.row_point.push_back(point);
+    d.row_source.emplace_back(source, index);
     d.row_offset.push_back(offset);
     ++full_rows;
     return true;
@@ -512,7 +514,7 @@ void StrokeSolver::precompute(const Eigen::Ref<const Vertices>& V, const Eigen::
     const EdgeCrossing& c = structure.edges[e];
     const int vs[2] = {c.v0, c.v1};
     const double tangent[2] = {1.0, -1.0};
-    if (!add_full(vs, tangent, 2, static_cast<int>(e), -1)) continue;
+    if (!add_full(vs, tangent, 2, Source::kEdge, static_cast<int>(e))) continue;
     const double mid[2] = {c.a, 1.0 - c.a};
     for (int k = 0; k < 2; ++k) {
       const int col = d.roi_index[vs[k]];
@@ -528,7 +530,12 @@ void StrokeSolver::precompute(const Eigen::Ref<const Vertices>& V, const Eigen::
     const SurfacePoint& s = structure.points[p];
     const int vs[3] = {F(s.face, 0), F(s.face, 1), F(s.face, 2)};
     const double bs[3] = {s.barycentric[0], s.barycentric[1], s.barycentric[2]};
-    add_full(vs, bs, 3, -1, static_cast<int>(p));
+    add_full(vs, bs, 3, Source::kPoint, static_cast<int>(p));
+  }
+  for (std::size_t e = 0; e < structure.end_edges.size(); ++e) {
+    const int vs[2] = {structure.end_edges[e][0], structure.end_edges[e][1]};
+    const double tangent[2] = {1.0, -1.0};
+    add_full(vs, tangent, 2, Source::kEndEdge, static_cast<int>(e));
   }
   if (full_rows == 0) {
     throw StrokeError(StrokeError::Kind::kEmptyRegion,
@@ -579,11 +586,13 @@ void StrokeSolver::precompute(const Eigen::Ref<const Vertices>& V, const Eigen::
 Vertices StrokeSolver::solve(const ConstraintTargets& targets) {
   Data& d = *data_;
   if (!d.ready) throw std::logic_error("StrokeSolver::solve before a successful precompute");
-  if (targets.edges.size() != d.num_edges || targets.points.size() != d.num_points) {
-    throw std::invalid_argument("StrokeSolver::solve: expected " + std::to_string(d.num_edges) +
-                                " edge targets and " + std::to_string(d.num_points) + " point targets, got " +
-                                std::to_string(targets.edges.size()) + " and " +
-                                std::to_string(targets.points.size()));
+  if (targets.edges.size() != d.num_edges || targets.points.size() != d.num_points ||
+      targets.end_edges.size() != d.num_end_edges) {
+    throw std::invalid_argument("StrokeSolver::solve: expected " + std::to_string(d.num_edges) + " edge, " +
+                                std::to_string(d.num_points) + " point and " + std::to_string(d.num_end_edges) +
+                                " end edge targets, got " + std::to_string(targets.edges.size()) + ", " +
+                                std::to_string(targets.points.size()) + " and " +
+                                std::to_string(targets.end_edges.size()));
   }
   const auto t0 = std::chrono::steady_clock::now();
   const solver::ScopedBlasThreads single_blas(kStrokeBlasThreads);
@@ -592,8 +601,11 @@ Vertices StrokeSolver::solve(const ConstraintTargets& targets) {
   Eigen::MatrixXd tau(K, 3);  // camera-frame targets of the full rows
   for (Eigen::Index r = 0; r < K; ++r) {
     const std::size_t ri = static_cast<std::size_t>(r);
-    const Eigen::Vector3d target = d.row_edge[ri] >= 0 ? targets.edges[static_cast<std::size_t>(d.row_edge[ri])]
-                                                       : targets.points[static_cast<std::size_t>(d.row_point[ri])];
+    const auto [source, index] = d.row_source[ri];
+    const std::vector<Eigen::Vector3d>& list = source == Data::Source::kEdge    ? targets.edges
+                                               : source == Data::Source::kPoint ? targets.points
+                                                                                : targets.end_edges;
+    const Eigen::Vector3d target = list[static_cast<std::size_t>(index)];
     tau.row(r) = (d.to_camera * target + d.row_offset[ri]).transpose();
   }
   const Eigen::MatrixXd B = d.weight * (d.C_full.transpose() * tau);  // N x 3
@@ -617,6 +629,73 @@ Vertices StrokeSolver::solve(const ConstraintTargets& targets) {
     V.row(v) = d.V0.row(v) + (d.to_camera.transpose() * D.row(i).transpose()).transpose();
   }
   d.timings.solve = seconds_since(t0);
+  return V;
+}
+
+Vertices solve_stroke(StrokeSolver& solver, const Eigen::Ref<const Vertices>& V0, const Eigen::Ref<const Faces>& F,
+                      const Camera& camera, const ShadingModel& shading, StrokeKind kind, StrokeTargets& targets,
+                      ConstraintTargets& constraints) {
+  Vertices V = solver.solve(constraints);
+  if (kind != StrokeKind::kSilhouette || targets.edges.empty()) return V;
+  // Faces touching the ROI and their normals before the stroke.
+  std::vector<char> in_roi(static_cast<std::size_t>(V0.rows()), 0);
+  for (int v : solver.roi()) in_roi[static_cast<std::size_t>(v)] = 1;
+  const auto normal = [&](const Eigen::Ref<const Vertices>& X, Eigen::Index f) {
+    const Eigen::Vector3d a = row3(X, F(f, 0)), b = row3(X, F(f, 1)), c = row3(X, F(f, 2));
+    return Eigen::Vector3d((b - a).cross(c - a).normalized());
+  };
+  std::vector<Eigen::Index> faces;
+  std::vector<Eigen::Vector3d> before;
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    if (in_roi[F(f, 0)] || in_roi[F(f, 1)] || in_roi[F(f, 2)]) {
+      faces.push_back(f);
+      before.push_back(normal(V0, f));
+    }
+  }
+  const double max_turn = kMaxFaceTurn * M_PI / 180.0, step = M_PI / 180.0;
+  constexpr int kMaxRepeats = 12;
+  for (int repeat = 0; repeat < kMaxRepeats; ++repeat) {
+    // The largest excess over max_turn of the faces nearest each crossing.
+    std::vector<double> excess(targets.edges.size(), 0.0);
+    bool folded = false;
+    for (std::size_t i = 0; i < faces.size(); ++i) {
+      const Eigen::Vector3d n = normal(V, faces[i]);
+      const double turn = std::acos(std::clamp(n.dot(before[i]), -1.0, 1.0));
+      if (!(turn > max_turn) && n.allFinite()) continue;
+      folded = true;
+      const Eigen::Vector3d centroid =
+          (row3(V0, F(faces[i], 0)) + row3(V0, F(faces[i], 1)) + row3(V0, F(faces[i], 2))) / 3.0;
+      std::size_t nearest = 0;
+      for (std::size_t k = 1; k < targets.crossings.size(); ++k) {
+        if ((targets.crossings[k].point - centroid).squaredNorm() <
+            (targets.crossings[nearest].point - centroid).squaredNorm()) {
+          nearest = k;
+        }
+      }
+      excess[nearest] = std::max(excess[nearest], std::isfinite(turn) ? turn - max_turn : M_PI / 2.0);
+    }
+    if (!folded) break;
+    for (std::size_t k = 0; k < targets.edges.size(); ++k) {
+      if (excess[k] <= 0.0) continue;
+      EdgeTarget& e = targets.edges[k];
+      const double size = std::max(0.0, std::abs(e.angle) - excess[k] - step);
+      e.angle = std::copysign(size, e.angle);
+      e.target_normal = Eigen::AngleAxisd(e.angle, e.tangent) * e.edge_normal;
+      e.target_intensity = shading.intensity(e.target_normal, -camera.view_direction(targets.crossings[k].point));
+      e.reached = false;
+      const Eigen::Matrix3d R = minimal_rotation(e.edge_normal, e.target_normal);
+      const EdgeCrossing& c = targets.crossings[k];
+      e.target_edge = R * (row3(V0, c.v0) - row3(V0, c.v1));
+    }
+    for (std::size_t k = 0; k < targets.edges.size(); ++k) constraints.edges[k] = targets.edges[k].target_edge;
+    for (std::size_t j = 0; j < targets.end_edges.size(); ++j) {
+      EndEdgeTarget& end = targets.end_edges[j];
+      const EdgeTarget& e = targets.edges[end.crossing];
+      end.target = minimal_rotation(e.edge_normal, e.target_normal) * (row3(V0, end.v0) - row3(V0, end.v1));
+      constraints.end_edges[j] = end.target;
+    }
+    V = solver.solve(constraints);
+  }
   return V;
 }
 

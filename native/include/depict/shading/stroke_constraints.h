@@ -166,10 +166,25 @@ struct PointTarget {
   Eigen::Vector3d target = Eigen::Vector3d::Zero();
 };
 
+// An edge of a face where the chain of crossed edges begins or ends,
+// turned with the rotation of that face's crossed edge: x_v0 - x_v1 = target.
+struct EndEdgeTarget {
+  int v0 = -1, v1 = -1;
+  std::size_t crossing = 0;  // whose rotation it takes
+  Eigen::Vector3d target = Eigen::Vector3d::Zero();
+};
+
 struct StrokeTargets {
   std::vector<EdgeCrossing> crossings;  // trace.crossings, possibly cut at a highlight
   std::vector<EdgeTarget> edges;        // one per crossing
   std::vector<PointTarget> points;      // highlight motion only
+  // The end faces of each run of crossings (where the curve starts, ends or
+  // leaves the mesh): a face between two crossed edges has both constrained,
+  // which fixes its normal, but an end face has one only, and its normal
+  // (half of the end crossing's edge normal) would be left to the
+  // smoothness energy. Its edge from the third vertex to v0 gets the
+  // crossing's rotation too, so the shading is on target up to the ends.
+  std::vector<EndEdgeTarget> end_edges;
   // +1 or -1: the direction of rotation about t shared by the whole stroke
   // (after flip_slope); 0 if every angle is 0.
   int rotation_sign = 0;

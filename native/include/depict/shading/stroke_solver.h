@@ -7,7 +7,7 @@
 // the mixed Voronoi area A_i (geometry/laplacian.h), g_i = h(d(P(x0_i), C))
 // the weighting of eq. 2.3, and
 //
-//   E_tangent  = sum_e |(x_v0 - x_v1) - e^trg|^2
+//   E_tangent  = sum_e |(x_v0 - x_v1) - e^trg|^2      (crossed edges and end edges)
 //   E_midpoint = sum_e |P_e(a x_v0 + (1 - a) x_v1 - p_e)|^2
 //   E_point    = sum_k |sum_j b_kj x_j - x^trg_k|^2          (highlight motion)
 //
@@ -122,11 +122,14 @@ struct ConstraintStructure {
   std::vector<Eigen::Vector3d> view_directions;  // v_e, one per edge
   // Point constraints sum_k b_k x_{F(face, k)} = target.
   std::vector<SurfacePoint> points;
+  // Tangent constraints only, x_v0 - x_v1 = target (StrokeTargets::end_edges).
+  std::vector<Eigen::Vector2i> end_edges;
 };
 
 struct ConstraintTargets {
-  std::vector<Eigen::Vector3d> edges;   // e^trg, one per structure edge
-  std::vector<Eigen::Vector3d> points;  // x^trg, one per structure point
+  std::vector<Eigen::Vector3d> edges;      // e^trg, one per structure edge
+  std::vector<Eigen::Vector3d> points;     // x^trg, one per structure point
+  std::vector<Eigen::Vector3d> end_edges;  // one per structure end edge
 };
 
 // Timing of the last precompute / solve, seconds.
@@ -181,5 +184,22 @@ class StrokeSolver {
   struct Data;
   std::unique_ptr<Data> data_;
 };
+
+// The surface of a stroke: solver.solve(constraints) after
+// solver.precompute on (V0, F). For a silhouette stroke the solve is
+// repeated while it folds a face over, i.e. turns a face of the ROI by more
+// than a right angle from its normal in V0: the normal rotates by up to a
+// right angle at the base curve, and where the crossed edges' rotations
+// disagree (a noisy scan, a stroke whose side needs more than a right
+// angle) the least-squares compromise tips faces of the strip over. The
+// crossing nearest each such face turns less, by the face's excess over
+// kMaxFaceTurn (degrees) plus one degree; targets and constraints are
+// updated to what was solved (angle, target normal and intensity, target
+// edges). Only right-hand sides change: each repeat is a triangular solve.
+inline constexpr double kMaxFaceTurn = 88.0;
+geometry::Vertices solve_stroke(StrokeSolver& solver, const Eigen::Ref<const geometry::Vertices>& V0,
+                                const Eigen::Ref<const geometry::Faces>& F, const Camera& camera,
+                                const ShadingModel& shading, StrokeKind kind, StrokeTargets& targets,
+                                ConstraintTargets& constraints);
 
 }  // namespace depict::shading
