@@ -653,48 +653,50 @@ Vertices solve_stroke(StrokeSolver& solver, const Eigen::Ref<const Vertices>& V0
     }
   }
   const double max_turn = kMaxFaceTurn * M_PI / 180.0, step = M_PI / 180.0;
-  constexpr int kMaxRepeats = 12;
-  for (int repeat = 0; repeat < kMaxRepeats; ++repeat) {
-    // The largest excess over max_turn of the faces nearest each crossing.
-    std::vector<double> excess(targets.edges.size(), 0.0);
-    bool folded = false;
+  std::vector<double> wanted;
+  for (const EdgeTarget& e : targets.edges) wanted.push_back(e.angle);
+  double cap = max_turn;  // the largest rotation left to the crossings
+  bool capped = false;
+  for (int repeat = 0; repeat <= kMaxSilhouetteRepeats; ++repeat) {
+    if (repeat > 0 || capped) {
+      for (std::size_t k = 0; k < targets.edges.size(); ++k) {
+        EdgeTarget& e = targets.edges[k];
+        const EdgeCrossing& c = targets.crossings[k];
+        e.angle = std::clamp(wanted[k], -cap, cap);
+        e.target_normal = Eigen::AngleAxisd(e.angle, e.tangent) * e.edge_normal;
+        e.target_intensity = shading.intensity(e.target_normal, -camera.view_direction(c.point));
+        e.target_edge = minimal_rotation(e.edge_normal, e.target_normal) * (row3(V0, c.v0) - row3(V0, c.v1));
+        constraints.edges[k] = e.target_edge;
+      }
+      for (std::size_t j = 0; j < targets.end_edges.size(); ++j) {
+        EndEdgeTarget& end = targets.end_edges[j];
+        const EdgeTarget& e = targets.edges[end.crossing];
+        end.target = minimal_rotation(e.edge_normal, e.target_normal) * (row3(V0, end.v0) - row3(V0, end.v1));
+        constraints.end_edges[j] = end.target;
+      }
+      V = solver.solve(constraints);
+    }
+    // The largest turn of a face beyond max_turn.
+    double excess = 0.0;
     for (std::size_t i = 0; i < faces.size(); ++i) {
       const Eigen::Vector3d n = normal(V, faces[i]);
-      const double turn = std::acos(std::clamp(n.dot(before[i]), -1.0, 1.0));
-      if (!(turn > max_turn) && n.allFinite()) continue;
-      folded = true;
-      const Eigen::Vector3d centroid =
-          (row3(V0, F(faces[i], 0)) + row3(V0, F(faces[i], 1)) + row3(V0, F(faces[i], 2))) / 3.0;
-      std::size_t nearest = 0;
-      for (std::size_t k = 1; k < targets.crossings.size(); ++k) {
-        if ((targets.crossings[k].point - centroid).squaredNorm() <
-            (targets.crossings[nearest].point - centroid).squaredNorm()) {
-          nearest = k;
-        }
-      }
-      excess[nearest] = std::max(excess[nearest], std::isfinite(turn) ? turn - max_turn : M_PI / 2.0);
+      const double turn = n.allFinite() ? std::acos(std::clamp(n.dot(before[i]), -1.0, 1.0)) : M_PI;
+      excess = std::max(excess, turn - max_turn);
     }
-    if (!folded) break;
-    for (std::size_t k = 0; k < targets.edges.size(); ++k) {
-      if (excess[k] <= 0.0) continue;
-      EdgeTarget& e = targets.edges[k];
-      const double size = std::max(0.0, std::abs(e.angle) - excess[k] - step);
-      e.angle = std::copysign(size, e.angle);
-      e.target_normal = Eigen::AngleAxisd(e.angle, e.tangent) * e.edge_normal;
-      e.target_intensity = shading.intensity(e.target_normal, -camera.view_direction(targets.crossings[k].point));
-      e.reached = false;
-      const Eigen::Matrix3d R = minimal_rotation(e.edge_normal, e.target_normal);
-      const EdgeCrossing& c = targets.crossings[k];
-      e.target_edge = R * (row3(V0, c.v0) - row3(V0, c.v1));
+    if (excess <= 0.0 && capped) break;
+    if (excess <= 0.0) {
+      // No fold and nothing capped yet: the first solve stands if no
+      // crossing wants more than max_turn.
+      bool over = false;
+      for (double a : wanted) over = over || std::abs(a) > cap;
+      if (!over) break;
+      capped = true;
+      continue;
     }
-    for (std::size_t k = 0; k < targets.edges.size(); ++k) constraints.edges[k] = targets.edges[k].target_edge;
-    for (std::size_t j = 0; j < targets.end_edges.size(); ++j) {
-      EndEdgeTarget& end = targets.end_edges[j];
-      const EdgeTarget& e = targets.edges[end.crossing];
-      end.target = minimal_rotation(e.edge_normal, e.target_normal) * (row3(V0, end.v0) - row3(V0, end.v1));
-      constraints.end_edges[j] = end.target;
-    }
-    V = solver.solve(constraints);
+    capped = true;
+    double largest = 0.0;
+    for (double a : wanted) largest = std::max(largest, std::abs(a));
+    cap = std::max(0.0, std::min(cap, largest) - excess - step);
   }
   return V;
 }

@@ -186,17 +186,19 @@ class StrokeSolver {
 };
 
 // The surface of a stroke: solver.solve(constraints) after
-// solver.precompute on (V0, F). For a silhouette stroke the solve is
-// repeated while it folds a face over, i.e. turns a face of the ROI by more
-// than a right angle from its normal in V0: the normal rotates by up to a
-// right angle at the base curve, and where the crossed edges' rotations
-// disagree (a noisy scan, a stroke whose side needs more than a right
-// angle) the least-squares compromise tips faces of the strip over. The
-// crossing nearest each such face turns less, by the face's excess over
-// kMaxFaceTurn (degrees) plus one degree; targets and constraints are
-// updated to what was solved (angle, target normal and intensity, target
-// edges). Only right-hand sides change: each repeat is a triangular solve.
+// solver.precompute on (V0, F). A silhouette stroke must not fold a face
+// over (turn a face of the ROI by more than a right angle from its normal in
+// V0): its normals rotate by about a right angle at the base curve, more
+// where the one direction of the stroke is the long way round, and where
+// the crossed edges' rotations disagree (a noisy scan) the least-squares
+// compromise tips faces of the strip over. So the rotations are capped at
+// kMaxFaceTurn degrees, and while a face still turns further the cap is
+// lowered by that excess plus one degree and the stroke solved again (at
+// most kMaxSilhouetteRepeats times; each is a triangular solve, only
+// right-hand sides change). targets and constraints are updated to what was
+// solved (angles, target normals and intensities, target edges).
 inline constexpr double kMaxFaceTurn = 88.0;
+inline constexpr int kMaxSilhouetteRepeats = 12;
 geometry::Vertices solve_stroke(StrokeSolver& solver, const Eigen::Ref<const geometry::Vertices>& V0,
                                 const Eigen::Ref<const geometry::Faces>& F, const Camera& camera,
                                 const ShadingModel& shading, StrokeKind kind, StrokeTargets& targets,
