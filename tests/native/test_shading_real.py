@@ -99,3 +99,108 @@ def test_most_strokes_over_lit_areas_apply_and_preview_decides_alike(name, count
             assert editor.undo()
     assert applied >= 0.9 * count
     np.testing.assert_array_equal(editor.V, V)
+
+
+def edge_normal_errors(r, light):
+    """Relative error against its target of the shading at each crossing of the base curve,
+    first to last: rho of the crossed edge's normal in the result (the normalised sum of the
+    normals of its two faces), the normal the stroke constrains and flat shading shows there."""
+    V, F = r["V"], r["F"]
+    FN = dn.face_normals(V, F)
+    edge_faces = {}
+    for f, face in enumerate(F):
+        for k in range(3):
+            edge_faces.setdefault(frozenset((face[k], face[(k + 1) % 3])), []).append(f)
+    errors = []
+    for (v0, v1), target in zip(r["constrained_edges"], r["target_intensity"]):
+        n = FN[edge_faces[frozenset((v0, v1))]].sum(axis=0)
+        errors.append(abs(light.intensity(n / np.linalg.norm(n), [0.0, 0.0, 1.0]) - target) / target)
+    return np.array(errors)
+
+
+def end_errors(name, refine, count, width):
+    V, F, camera, light = scene(name)
+    editor = sh.ShadingEditor(V, F)
+    options = sh.StrokeOptions()
+    options.refine = refine
+    attributes = darkening()
+    attributes.width = width
+    ends = []
+    for points in lit_strokes(V, F, count):
+        try:
+            r = editor.apply_stroke(points, attributes, camera, light, options)
+        except sh.StrokeError:
+            continue
+        errors = edge_normal_errors(r, light)
+        ends += [errors[0], errors[-1]]
+        assert editor.undo()
+    return np.array(ends)
+
+
+@pytest.mark.parametrize("name, refine, width", [("head", True, 16.0), ("elephant", True, 16.0),
+                                                 ("human", True, 16.0)])
+def test_the_first_and_last_crossings_are_shaded_as_the_interior(name, refine, width):
+    """Both faces of an end crossing turn with its edge (end-edge constraints), so its shading
+    is on target as inside the stroke: before, the end faces' normals were left to the
+    smoothness energy (median end error 5-9%)."""
+    ends = end_errors(name, refine, 10, width)
+    assert len(ends) >= 10
+    assert np.median(ends) < 0.005
+    assert np.mean(ends < 0.02) >= 0.85
+
+
+@pytest.mark.parametrize("refine", [True, False])
+@pytest.mark.parametrize("softness", [0.0, 0.5])
+def test_a_stroke_inside_the_fig_2_2_patch_is_on_target_to_its_ends(refine, softness):
+    """The Fig. 2.2 set-up (flat patch, light = view, one side frozen) with a stroke that
+    starts and ends inside the patch: every crossing, the first and last included, within 0.1%
+    (before: 5.6-6.7% at the ends without refinement, 0.1-0.2% with it)."""
+    V, F = dn.grid_mesh(40, 40)
+    editor = sh.ShadingEditor(V, F)
+    editor.frozen = np.ascontiguousarray(V[:, 0] < 0.1)
+    camera = sh.Camera()
+    camera.projection = sh.Projection.ORTHOGRAPHIC
+    camera.eye = [0.0, 0.0, 10.0]
+    camera.scale = 400.0
+    light = sh.ShadingModel()
+    light.light = [0.0, 0.0, 1.0]
+    light.glossiness = 0.0
+    attributes = darkening()
+    attributes.width = 40.0
+    attributes.softness = softness
+    options = sh.StrokeOptions()
+    options.refine = refine
+    points = np.ascontiguousarray(np.linspace([205.0, 103.0], [215.0, 297.0], 60))
+    r = editor.apply_stroke(points, attributes, camera, light, options)
+    errors = edge_normal_errors(r, light)
+    assert len(errors) > 30
+    assert errors.max() < 1e-3
+
+
+def flipped_faces(V0, F0, r):
+    """Faces of the result whose normal turned by more than 90 degrees from the normal of the
+    face they come from (their refinement parent) before the stroke."""
+    after = dn.face_normals(r["V"], r["F"])
+    parent = r["face_parent"] if r["refined"] else np.arange(len(F0))
+    before = dn.face_normals(V0, F0)[parent]
+    return np.count_nonzero(np.einsum("ij,ij->i", after, before) < 0.0)
+
+
+@pytest.mark.parametrize("refine", [True, False])
+def test_silhouette_strokes_on_a_scan_fold_no_face_over(refine):
+    V, F, camera, light = scene("human")
+    editor = sh.ShadingEditor(V, F)
+    options = sh.StrokeOptions()
+    options.refine = refine
+    a = sh.StrokeAttributes()
+    a.kind = sh.StrokeKind.SILHOUETTE
+    a.width = 16.0
+    a.softness = 0.5
+    turned = 0
+    for points in lit_strokes(V, F, 6, seed=2):
+        r = editor.apply_stroke(points, a, camera, light, options)
+        assert flipped_faces(V, F, r) == 0
+        # Still a silhouette stroke: the normals along the curve turn by tens of degrees.
+        turned += np.degrees(np.abs(r["rotation_angle"])).max() > 40.0
+        assert editor.undo()
+    assert turned >= 4

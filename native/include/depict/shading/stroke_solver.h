@@ -198,7 +198,7 @@ class StrokeSolver {
 // right-hand sides change). targets and constraints are updated to what was
 // solved (angles, target normals and intensities, target edges).
 inline constexpr double kMaxFaceTurn = 88.0;
-inline constexpr int kMaxSilhouetteRepeats = 12;
+inline constexpr int kMaxSilhouetteRepeats = 40;
 geometry::Vertices solve_stroke(StrokeSolver& solver, const Eigen::Ref<const geometry::Vertices>& V0,
                                 const Eigen::Ref<const geometry::Faces>& F, const Camera& camera,
                                 const ShadingModel& shading, StrokeKind kind, StrokeTargets& targets,
