@@ -177,17 +177,20 @@ def test_a_stroke_inside_the_fig_2_2_patch_is_on_target_to_its_ends(refine, soft
     assert errors.max() < 1e-3
 
 
-def flipped_faces(V0, F0, r):
-    """Faces of the result whose normal turned by more than 90 degrees from the normal of the
-    face they come from (their refinement parent) before the stroke."""
-    after = dn.face_normals(r["V"], r["F"])
-    parent = r["face_parent"] if r["refined"] else np.arange(len(F0))
-    before = dn.face_normals(V0, F0)[parent]
-    return np.count_nonzero(np.einsum("ij,ij->i", after, before) < 0.0)
+def flipped_faces(before, after):
+    """Faces whose normal turned by more than 90 degrees from `before` to `after` (same faces)."""
+    np.testing.assert_array_equal(before["F"], after["F"])
+    n0, n1 = dn.face_normals(before["V"], before["F"]), dn.face_normals(after["V"], after["F"])
+    return np.count_nonzero(np.einsum("ij,ij->i", n0, n1) < 0.0)
 
 
 @pytest.mark.parametrize("refine", [True, False])
 def test_silhouette_strokes_on_a_scan_fold_no_face_over(refine):
+    """A face folds over when its normal turns by more than 90 degrees from the surface the
+    stroke starts from: the mesh, refined under the curve as the stroke refines it (the same
+    curve and width with opacity 0: no rotation). Before, the strip along the curve folded
+    (tens of faces per stroke: rotations past a right angle, or the least-squares compromise
+    of disagreeing edges)."""
     V, F, camera, light = scene("human")
     editor = sh.ShadingEditor(V, F)
     options = sh.StrokeOptions()
@@ -196,10 +199,14 @@ def test_silhouette_strokes_on_a_scan_fold_no_face_over(refine):
     a.kind = sh.StrokeKind.SILHOUETTE
     a.width = 16.0
     a.softness = 0.5
+    start = darkening()
+    start.width, start.opacity = a.width, 0.0
     turned = 0
     for points in lit_strokes(V, F, 6, seed=2):
+        before = editor.apply_stroke(points, start, camera, light, options)
+        assert editor.undo()
         r = editor.apply_stroke(points, a, camera, light, options)
-        assert flipped_faces(V, F, r) == 0
+        assert flipped_faces(before, r) == 0
         # Still a silhouette stroke: the normals along the curve turn by tens of degrees.
         turned += np.degrees(np.abs(r["rotation_angle"])).max() > 40.0
         assert editor.undo()
