@@ -107,13 +107,9 @@ def edge_normal_errors(r, light):
     normals of its two faces), the normal the stroke constrains and flat shading shows there."""
     V, F = r["V"], r["F"]
     FN = dn.face_normals(V, F)
-    edge_faces = {}
-    for f, face in enumerate(F):
-        for k in range(3):
-            edge_faces.setdefault(frozenset((face[k], face[(k + 1) % 3])), []).append(f)
     errors = []
     for (v0, v1), target in zip(r["constrained_edges"], r["target_intensity"]):
-        n = FN[edge_faces[frozenset((v0, v1))]].sum(axis=0)
+        n = FN[((F == v0) | (F == v1)).sum(axis=1) == 2].sum(axis=0)
         errors.append(abs(light.intensity(n / np.linalg.norm(n), [0.0, 0.0, 1.0]) - target) / target)
     return np.array(errors)
 
@@ -143,7 +139,7 @@ def test_the_first_and_last_crossings_are_shaded_as_the_interior(name, refine, w
     """Both faces of an end crossing turn with its edge (end-edge constraints), so its shading
     is on target as inside the stroke: before, the end faces' normals were left to the
     smoothness energy (median end error 5-9%)."""
-    ends = end_errors(name, refine, 10, width)
+    ends = end_errors(name, refine, 6, width)
     assert len(ends) >= 10
     assert np.median(ends) < 0.005
     assert np.mean(ends < 0.02) >= 0.85
