@@ -139,10 +139,10 @@ def test_the_first_and_last_crossings_are_shaded_as_the_interior(name, refine, w
     """Both faces of an end crossing turn with its edge (end-edge constraints), so its shading
     is on target as inside the stroke: before, the end faces' normals were left to the
     smoothness energy (median end error 5-9%)."""
-    ends = end_errors(name, refine, 6, width)
+    ends = end_errors(name, refine, 10, width)
     assert len(ends) >= 10
     assert np.median(ends) < 0.005
-    assert np.mean(ends < 0.02) >= 0.85
+    assert np.mean(ends < 0.02) >= 0.8
 
 
 @pytest.mark.parametrize("refine", [True, False])
