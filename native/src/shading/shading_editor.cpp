@@ -480,7 +480,10 @@ StrokeResult ShadingEditor::Impl::run(const Eigen::Ref<const Curve2>& points, co
 
   // Surface update (§2.6.2).
   solver.precompute(V, F, camera, result.roi, g, structure);
-  result.V = solve_stroke(solver, V, F, camera, shading, attributes.kind, result.targets, targets);
+  result.V = solve_stroke(solver, V, F, camera, shading, attributes.kind, result.targets, targets,
+                          attributes.kind == StrokeKind::kSilhouette && result.refinement.changed()
+                              ? parent_normals(current.V, current.F, result.refinement.face_parent)
+                              : std::vector<Eigen::Vector3d>{});
   result.F = F;
   result.timings = solver.timings();
   result.total_seconds = seconds_since(t0);
@@ -574,8 +577,12 @@ StrokeResult ShadingEditor::resolve_last(const StrokeAttributes& attributes) {
       for (const PointTarget& p : targets.points) rhs.points.push_back(p.target);
       for (const EndEdgeTarget& e : targets.end_edges) rhs.end_edges.push_back(e.target);
       StrokeResult result = last.result;
+      const MeshState& before = m.history.back();
       result.V = solve_stroke(m.apply_solver, last.work.V, last.work.F, last.camera, last.shading, attributes.kind,
-                              targets, rhs);
+                              targets, rhs,
+                              attributes.kind == StrokeKind::kSilhouette && last.result.refinement.changed()
+                                  ? parent_normals(before.V, before.F, last.result.refinement.face_parent)
+                                  : std::vector<Eigen::Vector3d>{});
       result.targets = std::move(targets);
       result.timings = SolverTimings{};
       result.timings.solve = m.apply_solver.timings().solve;

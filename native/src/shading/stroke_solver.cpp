@@ -632,9 +632,21 @@ Vertices StrokeSolver::solve(const ConstraintTargets& targets) {
   return V;
 }
 
+std::vector<Eigen::Vector3d> parent_normals(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
+                                            const Eigen::Ref<const Eigen::VectorXi>& face_parent) {
+  std::vector<Eigen::Vector3d> normals(static_cast<std::size_t>(face_parent.size()));
+  for (Eigen::Index f = 0; f < face_parent.size(); ++f) {
+    const int p = face_parent[f];
+    if (p < 0 || p >= F.rows()) throw std::invalid_argument("parent_normals: face_parent out of range");
+    const Eigen::Vector3d a = row3(V, F(p, 0)), b = row3(V, F(p, 1)), c = row3(V, F(p, 2));
+    normals[static_cast<std::size_t>(f)] = (b - a).cross(c - a).normalized();
+  }
+  return normals;
+}
+
 Vertices solve_stroke(StrokeSolver& solver, const Eigen::Ref<const Vertices>& V0, const Eigen::Ref<const Faces>& F,
                       const Camera& camera, const ShadingModel& shading, StrokeKind kind, StrokeTargets& targets,
-                      ConstraintTargets& constraints) {
+                      ConstraintTargets& constraints, const std::vector<Eigen::Vector3d>& reference) {
   Vertices V = solver.solve(constraints);
   if (kind != StrokeKind::kSilhouette || targets.edges.empty()) return V;
   // Faces touching the ROI and their normals before the stroke.
@@ -644,15 +656,18 @@ Vertices solve_stroke(StrokeSolver& solver, const Eigen::Ref<const Vertices>& V0
     const Eigen::Vector3d a = row3(X, F(f, 0)), b = row3(X, F(f, 1)), c = row3(X, F(f, 2));
     return Eigen::Vector3d((b - a).cross(c - a).normalized());
   };
+  // (A face that refinement already turned that far is left out: the solve
+  // cannot undo it.)
+  const double max_turn = kMaxFaceTurn * M_PI / 180.0, step = M_PI / 180.0;
   std::vector<Eigen::Index> faces;
   std::vector<Eigen::Vector3d> before;
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
-    if (in_roi[F(f, 0)] || in_roi[F(f, 1)] || in_roi[F(f, 2)]) {
-      faces.push_back(f);
-      before.push_back(normal(V0, f));
-    }
+    if (!in_roi[F(f, 0)] && !in_roi[F(f, 1)] && !in_roi[F(f, 2)]) continue;
+    const Eigen::Vector3d n = reference.empty() ? normal(V0, f) : reference.at(static_cast<std::size_t>(f));
+    if (!(normal(V0, f).dot(n) > std::cos(max_turn))) continue;
+    faces.push_back(f);
+    before.push_back(n);
   }
-  const double max_turn = kMaxFaceTurn * M_PI / 180.0, step = M_PI / 180.0;
   std::vector<double> wanted;
   for (const EdgeTarget& e : targets.edges) wanted.push_back(e.angle);
   double cap = max_turn;  // the largest rotation left to the crossings

@@ -197,11 +197,19 @@ class StrokeSolver {
 // most kMaxSilhouetteRepeats times; each is a triangular solve, only
 // right-hand sides change). targets and constraints are updated to what was
 // solved (angles, target normals and intensities, target edges).
+// before: the face normals before the edit, one per face of F (on a refined
+// mesh: parent_normals, so that refinement and solve together fold no
+// face), or empty for those of V0.
 inline constexpr double kMaxFaceTurn = 88.0;
 inline constexpr int kMaxSilhouetteRepeats = 40;
 geometry::Vertices solve_stroke(StrokeSolver& solver, const Eigen::Ref<const geometry::Vertices>& V0,
                                 const Eigen::Ref<const geometry::Faces>& F, const Camera& camera,
                                 const ShadingModel& shading, StrokeKind kind, StrokeTargets& targets,
-                                ConstraintTargets& constraints);
+                                ConstraintTargets& constraints, const std::vector<Eigen::Vector3d>& before = {});
+
+// The normal of each refined face's parent face (RefinementResult::face_parent) in (V, F).
+std::vector<Eigen::Vector3d> parent_normals(const Eigen::Ref<const geometry::Vertices>& V,
+                                            const Eigen::Ref<const geometry::Faces>& F,
+                                            const Eigen::Ref<const Eigen::VectorXi>& face_parent);
 
 }  // namespace depict::shading
