@@ -3,12 +3,15 @@
 
     rho(n) = (1 - beta) <n, l>+ + beta <n, h>+^p,   h = (e + l) / |e + l|
 
-per pixel (the grey on screen is rho), with the solver's vertex normals (area-weighted, the native
+per pixel, with the solver's vertex normals (area-weighted, the native
 vertex_normals) interpolated over each triangle, e the unit direction to
 the eye (the view's +z for an orthographic view, towards the eye position
 for a perspective one) and l from the Light setting: the viewer
-(headlight), the Sun lamp, or a direction. The image the user shades over
-is therefore the one the solver matches.
+(headlight), the Sun lamp, or a direction. The grey on screen is
+a <n, e>+ + (1 - a) rho, a the Ambient setting: a fill light from the
+viewer, so the side the light does not reach shows its shape instead of
+black. Under the default headlight (l = e) that is rho itself, the image
+the solver matches; a = 0 shows rho under any light.
 
 One POST_VIEW draw handler for every 3D viewport, active while
 Scene.depict_shading.display is on (or the stroke tool runs). The GPU batch
@@ -43,9 +46,11 @@ void main()
   vec3 h = normalize(e + light);
   float rho = (1.0 - glossiness) * max(dot(n, light), 0.0)
             + glossiness * pow(max(dot(n, h), 0.0), exponent);
-  /* The viewport stores linear values and shows them sRGB-encoded: encode
-   * rho so that the grey on screen is rho itself. */
-  float c = clamp(rho, 0.0, 1.0);
+  /* Ambient: a fill light from the viewer shows the shape where the light does not reach
+   * (display only: strokes edit rho; under a headlight the grey is rho itself). The
+   * viewport stores linear values and shows them sRGB-encoded: encode the grey so that
+   * the grey on screen is this value itself. */
+  float c = clamp(ambient * max(dot(n, e), 0.0) + (1.0 - ambient) * rho, 0.0, 1.0);
   float linear = c <= 0.04045 ? c / 12.92 : pow((c + 0.055) / 1.055, 2.4);
   frag_color = vec4(vec3(linear), 1.0);
 }
@@ -54,7 +59,9 @@ void main()
 _shader = None
 _handler = None
 _cache = {"key": None, "batch": None}
-_force_on = 0  # > 0 while the stroke tool runs
+_holds = 0  # hold() calls not yet released: the stroke tool while it runs
+# The Shading Stroke toolbar tool: the display is on while it is the active tool.
+TOOL_IDNAME = "depict.shading_stroke_tool"
 # Live preview of the stroke being drawn: (object pointer, batch) or None.
 _preview = None
 
@@ -73,6 +80,7 @@ def shader():
         info.push_constant('FLOAT', "perspective")
         info.push_constant('FLOAT', "glossiness")
         info.push_constant('FLOAT', "exponent")
+        info.push_constant('FLOAT', "ambient")
         info.vertex_in(0, 'VEC3', "position")
         info.vertex_in(1, 'VEC3', "normal")
         info.vertex_out(interface)
@@ -125,10 +133,29 @@ def clear_preview():
     _preview = None
 
 
+def hold():
+    """Show the display until the matching release(), whatever the panel's setting."""
+    global _holds
+    _holds += 1
+
+
+def release():
+    global _holds
+    _holds = max(0, _holds - 1)
+
+
+def tool_active(context):
+    """True if the Shading Stroke tool is the active tool of the 3D viewport."""
+    workspace = context.workspace
+    if workspace is None or context.mode != 'OBJECT':
+        return False
+    tool = workspace.tools.from_space_view3d_mode('OBJECT', create=False)
+    return tool is not None and tool.idname == TOOL_IDNAME
+
+
 def enabled(context):
-    from .tool import tool_active
     settings = getattr(context.scene, "depict_shading", None)
-    return settings is not None and (settings.display or _force_on > 0 or tool_active(context))
+    return settings is not None and (settings.display or _holds > 0 or tool_active(context))
 
 
 def _draw():
@@ -170,6 +197,7 @@ def _draw():
         program.uniform_float("perspective", 1.0 if perspective else 0.0)
         program.uniform_float("glossiness", settings.glossiness)
         program.uniform_float("exponent", settings.exponent)
+        program.uniform_float("ambient", settings.ambient)
         batch.draw(program)
     finally:
         gpu.state.depth_test_set(depth)

@@ -623,6 +623,20 @@ void ShadingEditor::set_mesh(const Eigen::Ref<const Vertices>& V, const Eigen::R
   m.last.valid = false;
 }
 
+void ShadingEditor::set_vertices(const Eigen::Ref<const Vertices>& V) {
+  Impl& m = *impl_;
+  if (V.rows() != m.current.V.rows()) {
+    throw std::invalid_argument("set_vertices: expected " + std::to_string(m.current.V.rows()) +
+                                " vertices (the session's), got " + std::to_string(V.rows()));
+  }
+  // The faces are the session's own (valid): only the new coordinates need checking.
+  geometry::validate_finite_vertices(V);
+  m.current = MeshState{V, m.current.F, {}};
+  m.topology->refit(m.current.V);
+  m.history.clear();
+  m.last.valid = false;
+}
+
 bool ShadingEditor::undo() {
   Impl& m = *impl_;
   if (m.history.empty()) return false;
