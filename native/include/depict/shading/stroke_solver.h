@@ -7,7 +7,7 @@
 // the mixed Voronoi area A_i (geometry/laplacian.h), g_i = h(d(P(x0_i), C))
 // the weighting of eq. 2.3, and
 //
-//   E_tangent  = sum_e |(x_v0 - x_v1) - e^trg|^2
+//   E_tangent  = sum_e |(x_v0 - x_v1) - e^trg|^2      (crossed edges and end edges)
 //   E_midpoint = sum_e |P_e(a x_v0 + (1 - a) x_v1 - p_e)|^2
 //   E_point    = sum_k |sum_j b_kj x_j - x^trg_k|^2          (highlight motion)
 //
@@ -122,11 +122,14 @@ struct ConstraintStructure {
   std::vector<Eigen::Vector3d> view_directions;  // v_e, one per edge
   // Point constraints sum_k b_k x_{F(face, k)} = target.
   std::vector<SurfacePoint> points;
+  // Tangent constraints only, x_v0 - x_v1 = target (StrokeTargets::end_edges).
+  std::vector<Eigen::Vector2i> end_edges;
 };
 
 struct ConstraintTargets {
-  std::vector<Eigen::Vector3d> edges;   // e^trg, one per structure edge
-  std::vector<Eigen::Vector3d> points;  // x^trg, one per structure point
+  std::vector<Eigen::Vector3d> edges;      // e^trg, one per structure edge
+  std::vector<Eigen::Vector3d> points;     // x^trg, one per structure point
+  std::vector<Eigen::Vector3d> end_edges;  // one per structure end edge
 };
 
 // Timing of the last precompute / solve, seconds.
@@ -181,5 +184,32 @@ class StrokeSolver {
   struct Data;
   std::unique_ptr<Data> data_;
 };
+
+// The surface of a stroke: solver.solve(constraints) after
+// solver.precompute on (V0, F). A silhouette stroke must not fold a face
+// over (turn a face of the ROI by more than a right angle from its normal in
+// V0): its normals rotate by about a right angle at the base curve, more
+// where the one direction of the stroke is the long way round, and where
+// the crossed edges' rotations disagree (a noisy scan) the least-squares
+// compromise tips faces of the strip over. So the rotations are capped at
+// kMaxFaceTurn degrees, and while a face still turns further the cap is
+// lowered by that excess plus one degree and the stroke solved again (at
+// most kMaxSilhouetteRepeats times; each is a triangular solve, only
+// right-hand sides change). targets and constraints are updated to what was
+// solved (angles, target normals and intensities, target edges).
+// before: the face normals before the edit, one per face of F (on a refined
+// mesh: parent_normals, so that refinement and solve together fold no
+// face), or empty for those of V0.
+inline constexpr double kMaxFaceTurn = 88.0;
+inline constexpr int kMaxSilhouetteRepeats = 40;
+geometry::Vertices solve_stroke(StrokeSolver& solver, const Eigen::Ref<const geometry::Vertices>& V0,
+                                const Eigen::Ref<const geometry::Faces>& F, const Camera& camera,
+                                const ShadingModel& shading, StrokeKind kind, StrokeTargets& targets,
+                                ConstraintTargets& constraints, const std::vector<Eigen::Vector3d>& before = {});
+
+// The normal of each refined face's parent face (RefinementResult::face_parent) in (V, F).
+std::vector<Eigen::Vector3d> parent_normals(const Eigen::Ref<const geometry::Vertices>& V,
+                                            const Eigen::Ref<const geometry::Faces>& F,
+                                            const Eigen::Ref<const Eigen::VectorXi>& face_parent);
 
 }  // namespace depict::shading
