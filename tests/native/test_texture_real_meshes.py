@@ -11,6 +11,8 @@ displacements only):
     flipped triangle after every event and after release, with the
     constraints exact (residual <= 1e-9) unless reported clamped.
 """
+import functools
+
 import numpy as np
 import pytest
 
@@ -57,6 +59,7 @@ def farthest_pins(P):
     return int(a), int(b)
 
 
+@functools.lru_cache(maxsize=None)
 def placements(name, count, seed):
     V, F = load(name)
     mesh = dn.TriangleMesh(V, F)
@@ -74,6 +77,15 @@ def placements(name, count, seed):
     return V, F, done
 
 
+def texture_scale(P, uv):
+    """Per face: texture area over surface area, over its median."""
+    a, b, c = (uv[P.F[:, k]] for k in range(3))
+    texture = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+    surface = np.linalg.norm(np.cross(P.V[P.F[:, 1]] - P.V[P.F[:, 0]], P.V[P.F[:, 2]] - P.V[P.F[:, 0]]), axis=1)
+    ratio = texture / surface
+    return ratio / np.median(ratio)
+
+
 @pytest.mark.parametrize("name", MESHES)
 def test_random_placements_never_fold(name):
     V, F, done = placements(name, 6, seed=13)
@@ -86,7 +98,7 @@ def test_repaired_placement_keeps_lscm_distortion():
     """Where LSCM folds, the repair is the fold-free map nearest to it: away
     from the folds the angle distortion is LSCM's (the same map), and over
     the patch it stays within a few percent of LSCM's."""
-    V, F, done = placements("human", 5, seed=13)
+    V, F, done = placements("human", 6, seed=13)
     repaired = 0
     for _, _, p in done:
         P = p.patch
@@ -176,3 +188,71 @@ def test_large_drags_never_fold(name, pins, glue):
         report = drag(session, P, rest, start, start + length * size * direction)
         folded_linear += report["linear_flips"] > 0 or report["repaired"]
     assert folded_linear > 0, "the linear solve never folded: the drags are too small to test the repair"
+
+
+def test_small_drags_on_the_human_scan_are_followed_exactly():
+    """A conformal placement squeezes what sticks out of the patch (on the
+    human scan, texture triangles down to 1e-7 of the median area). The
+    bending energy measured in the texture plane moves a squeezed region
+    along with its surroundings, so a small drag (up to 0.1 of the patch
+    size, in steps of 0.02) folds nothing and the live constraint follows
+    it exactly; measured on the 3D surface, the same drag folded hundreds
+    of squeezed triangles and the fold repair held it still."""
+    _, _, done = placements("human", 6, seed=13)
+    squeezed = 0
+    for _, _, p in done:
+        P = p.patch
+        squeezed += texture_scale(P, p.uv).min() < 1e-3
+        session = tx.DeformationSession(P, p.uv)
+        rest = session.uv()
+        boundary = rest[P.boundary]
+        size = (boundary.max(0) - boundary.min(0)).max()
+        centre = np.array([0.5, 0.5])
+        for direction in ([1.0, 0.3], [-0.4, 1.0]):
+            direction = np.asarray(direction) / np.linalg.norm(direction)
+            cid = session.add_constraint(*rest_point(P, rest, centre))
+            for step in range(1, 6):
+                session.move_constraint(cid, *rest_point(P, rest, centre + 0.02 * step * size * direction))
+                c = next(c for c in session.constraints() if c["id"] == cid)
+                assert not c["clamped"], (step, session.fold_report())
+                np.testing.assert_allclose(session.uv_at(c["face"], c["barycentric"]), c["texture_point"],
+                                           atol=1e-9 * size)
+                assert session.residual() <= 1e-9
+                assert len(session.flipped_faces()) == 0
+            session.release(cid)
+            assert len(session.flipped_faces()) == 0
+            session.remove_constraint(cid)
+            np.testing.assert_allclose(session.uv(), rest, atol=1e-9 * size)
+    assert squeezed > 0, "no placement squeezes the texture: the test checks nothing"
+
+
+def test_glue_after_a_fold_repair_moves_nothing():
+    """Gluing fixes the glued vertices where they are and keeps the texture,
+    also when the current state is a fold repair (not the linear solve)."""
+    _, _, done = placements("head", 2, seed=7)
+    repaired = 0
+    for _, _, p in done:
+        P = p.patch
+        session = tx.DeformationSession(P, p.uv)
+        rest = session.uv()
+        boundary = rest[P.boundary]
+        size = (boundary.max(0) - boundary.min(0)).max()
+        centre = rest.mean(0)
+        start, step = centre, np.array([0.35, 0.1]) * size / 8
+        cid = session.add_constraint(*rest_point(P, rest, start))
+        for k in range(1, 9):
+            point = rest_point(P, rest, start + k * step)
+            if point is None:
+                break
+            session.move_constraint(cid, *point)
+            if session.fold_report()["repaired"]:
+                break
+        if not session.fold_report()["repaired"]:
+            continue
+        repaired += 1
+        before = session.uv()
+        far = np.flatnonzero(np.linalg.norm(rest[P.F].mean(1) - centre, axis=1) > 0.3 * size)
+        session.glue([int(P.faces[f]) for f in far[:60]])
+        np.testing.assert_array_equal(session.uv(), before)
+        assert len(session.flipped_faces()) == 0 and session.residual() <= 1e-9
+    assert repaired > 0, "no drag needed a fold repair: the test checks nothing"

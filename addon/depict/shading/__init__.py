@@ -4,14 +4,17 @@
 Modules:
   properties  stroke list and brush/widget settings stored in the .blend
   views       the stroke's view (3D viewport or scene camera) and the light
+  failure     ShadingFailure, the one error every module raises for the user
   engine      one stroke on a Blender mesh through depict_native.shading
   mesh_data   mesh reads; refinement's new vertices/faces with interpolated attributes
   history     the stroke list: record, re-solve and replay
   operators   depict.shading_stroke (scripted brush), list operators, second view
-  display     Shading Edit display: the widget's rho drawn by a GPU shader
+  display     Shading Edit display: the widget's rho drawn by a GPU shader (hold/release)
   tool        depict.shading_draw: the modal brush (mouse or pen)
   interface   panel contents and sub-panels
 """
+
+import bpy
 
 from . import display, history, interface, operators, properties, tool
 
@@ -28,7 +31,6 @@ _SUB_PANELS = tuple(cls for cls in interface.classes if cls is not interface.DEP
 
 def register():
     """Add this system's properties to Blender's types and its tools (after ``classes``)."""
-    import bpy
     properties.register()
     for cls in _SUB_PANELS:
         bpy.utils.register_class(cls)
@@ -38,7 +40,6 @@ def register():
 
 def unregister():
     """Undo ``register()``, in reverse order (before ``classes`` are unregistered)."""
-    import bpy
     history.forget_sessions()
     tool.unregister()
     display.unregister()

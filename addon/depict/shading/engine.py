@@ -19,6 +19,7 @@ import numpy as np
 from ..bridge import mesh as bridge_mesh
 from ..bridge import triangles, validation
 from . import mesh_data
+from .failure import ShadingFailure
 
 FROZEN_THRESHOLD = 0.5
 # The live preview solves only the part of the ROI within this many stroke
@@ -26,14 +27,6 @@ FROZEN_THRESHOLD = 0.5
 # about 4x faster at a 10k ROI, intensities along the stroke within about
 # 0.04 of a whole-ROI preview); the applied stroke always solves the whole ROI.
 PREVIEW_BAND_WIDTHS = 4.0
-
-
-class ShadingFailure(Exception):
-    """A stroke that cannot be applied; str() is the message for the user."""
-
-    def __init__(self, message, kind="invalid"):
-        super().__init__(message)
-        self.kind = kind
 
 
 @dataclass
@@ -72,6 +65,7 @@ class StrokeOutcome:
     seconds: dict
     result: dict
     session: object = None  # the Session that applied it (history keeps it for resolve_last)
+    fingerprint: str = ""  # mesh_hash of the mesh it left
 
     def summary(self):
         text = f"{self.crossings} edges constrained, {self.roi_size} vertices moved"
@@ -165,15 +159,14 @@ def refinement_locks(mesh, tris, used):
         mesh.polygons.foreach_get("material_index", materials)
     labels = np.ascontiguousarray(materials[tris.triangle_polygons], dtype=np.int32)
     edge_count = len(mesh.edges)
-    if edge_count == 0:
-        return labels, np.zeros((0, 2), dtype=np.int32)
-    pairs = np.empty(2 * edge_count, dtype=np.int32)
-    mesh.edges.foreach_get("vertices", pairs)
     seam = np.zeros(edge_count, dtype=bool)
     sharp = np.zeros(edge_count, dtype=bool)
     mesh.edges.foreach_get("use_seam", seam)
     mesh.edges.foreach_get("use_edge_sharp", sharp)
-    pairs = pairs.reshape(-1, 2)[seam | sharp]
+    # The locked edges' vertices one by one: Blender 3.4 reads every edge's in bulk slowly.
+    edges = mesh.edges
+    pairs = np.array([edges[i].vertices[:] for i in np.flatnonzero(seam | sharp).tolist()],
+                     dtype=np.int32).reshape(-1, 2)
     remap = np.full(len(mesh.vertices), -1, dtype=np.int32)
     remap[used] = np.arange(used.size, dtype=np.int32)
     pairs = remap[pairs]
@@ -204,11 +197,14 @@ def frozen_mask(mesh, group_index, params):
     return mesh_data.vertex_group_weights(mesh, group_index, n) >= FROZEN_THRESHOLD
 
 
-def mesh_hash(mesh):
-    """Fingerprint of a mesh's positions and faces (stroke list consistency)."""
+def mesh_hash(mesh, positions=None, loop_vertices=None):
+    """Fingerprint of a mesh's positions and faces (stroke list consistency). positions ((n, 3)
+    float32) and loop_vertices ((loops,) int32): the mesh's own, when the caller has them."""
+    positions = bridge_mesh.read_positions_float32(mesh) if positions is None else positions
+    loop_vertices = bridge_mesh.loop_vertices(mesh) if loop_vertices is None else loop_vertices
     digest = hashlib.sha1()
-    digest.update(bridge_mesh.read_positions_float32(mesh).tobytes())
-    digest.update(bridge_mesh.loop_vertices(mesh).tobytes())
+    digest.update(np.ascontiguousarray(positions, dtype=np.float32).tobytes())
+    digest.update(np.ascontiguousarray(loop_vertices, dtype=np.int32).tobytes())
     return digest.hexdigest()
 
 
@@ -226,30 +222,39 @@ class Session:
         self.core = core
         self.editor = None
         self.fingerprint = None  # engine.mesh_hash of the loaded mesh, when the caller set it (history)
+        # The triangulation of the mesh as this session's last stroke wrote it (apply_stroke), or
+        # None: the next load takes it instead of triangulating and checking the mesh again.
+        self.written = None
         self.load(mesh, params, group_index)
 
     def load(self, mesh, params, group_index=None):
         """(Re)read ``mesh`` as it is now, then configure for params.
 
-        Raises ShadingFailure when the mesh or params cannot be used; after a
-        mesh problem the session is as it was."""
+        The caller guarantees that a mesh this session's last stroke wrote has
+        not changed since (history compares fingerprints). Raises ShadingFailure
+        when the mesh or params cannot be used; after a mesh problem the session
+        is as it was."""
         if mesh.shape_keys is not None:
             raise ShadingFailure(f"'{mesh.name}' has shape keys; apply or remove them before shading strokes")
-        tris = bridge_mesh.triangulate(mesh)
-        if tris.F.shape[0] == 0:
-            raise ShadingFailure(f"'{mesh.name}' has no faces")
         M = np.asarray(params.object_matrix, dtype=np.float64).reshape(4, 4)
         if abs(np.linalg.det(M[:3, :3])) < 1e-12:
             raise ShadingFailure("The object's transform is degenerate (zero scale)")
+        written = self.written if self.editor is not None and mesh.as_pointer() == self.mesh_pointer \
+            and np.array_equal(M, self.M) else None
+        self.written = None
+        tris = bridge_mesh.triangulate(mesh) if written is None else written[0]
+        if tris.F.shape[0] == 0:
+            raise ShadingFailure(f"'{mesh.name}' has no faces")
         used, F = triangles.compact(tris.F, tris.V.shape[0])
         V = triangles.as_vertices(to_world(tris.V[used], M))
-        try:
-            validation.check_geometry(tris.V[used], F, mesh)  # scale and orientation of the mesh itself
-            validation.check_geometry(V, F, mesh, closed=False)  # and scale in the world
-        except validation.MeshProblem as problem:
-            raise ShadingFailure(f"No shading strokes here: {problem}", "mesh") from None
+        if written is None:  # a written mesh is the checked one, its positions moved by a stroke
+            try:
+                validation.check_geometry(tris.V[used], F, mesh)  # scale and orientation of the mesh itself
+                validation.check_geometry(V, F, mesh, closed=False)  # and scale in the world
+            except validation.MeshProblem as problem:
+                raise ShadingFailure(f"No shading strokes here: {problem}", "mesh") from None
         # Refinement must not flip edges across material borders, UV seams or sharp edges.
-        locks = refinement_locks(mesh, tris, used)
+        locks = refinement_locks(mesh, tris, used) if written is None else written[1]
         # A mirrored object (negative scale) turns its faces inward in the world: the editor
         # gets them re-wound, and solve() winds its results back.
         mirrored = bool(np.linalg.det(M[:3, :3]) < 0.0)
@@ -257,6 +262,9 @@ class Session:
         try:
             if self.editor is None:
                 editor = self.core.shading.ShadingEditor(V, F_world)
+            elif written is not None:  # the editor has these faces: its last stroke's
+                editor = self.editor
+                editor.set_vertices(V)
             else:
                 editor = self.editor
                 editor.set_mesh(V, F_world)
@@ -292,17 +300,19 @@ class Session:
             raise ShadingFailure(str(error), error.kind)
         return unmirrored(result) if self.mirrored else result
 
-    def preview(self, points):
+    def preview(self, points, band=True):
         """World positions, the solver's vertex normals and faces of the stroke's result: refined
         as the stroke would be on apply, with the ROI cut to PREVIEW_BAND_WIDTHS stroke widths
-        around the stroke."""
+        around the stroke (band) or the stroke's own ROI."""
         region = self.options.region
         radius = region.radius
-        region.radius = min(radius, PREVIEW_BAND_WIDTHS * self.attributes.width)
+        if band:
+            region.radius = min(radius, PREVIEW_BAND_WIDTHS * self.attributes.width)
         try:
             result = self.solve(points, preview=True)
         finally:
             region.radius = radius
+        self.last_preview_roi = len(result["roi"])
         N = self.core.vertex_normals(result["V"], result["F"])
         return result["V"], -N if self.mirrored else N, result["F"]
 
@@ -318,15 +328,18 @@ def unmirrored(result):
     return result
 
 
-def apply_stroke(core, mesh, params, group_index=None, session=None):
+def apply_stroke(core, mesh, params, group_index=None, session=None, in_place=False, loop_vertices=None):
     """Apply one stroke to ``mesh`` (in place); returns a StrokeOutcome.
 
     group_index: index of params.frozen_group among the object's vertex
     groups (None if it has none of that name). session: a Session loaded
     from ``mesh`` as it is now and set up for params (a new Session,
-    Session.load or Session.configure), or None for a new one. After the
-    stroke the session's editor holds the result (for resolve_last); load it
-    again before its next stroke.
+    Session.load or Session.configure), or None for a new one. in_place: the
+    mesh has no vertex groups, so refinement may be written without bmesh
+    (mesh_data.write_refined_in_place). loop_vertices: the mesh's, when the
+    caller has them (the outcome's fingerprint then needs no read of the
+    mesh). After the stroke the session's editor holds the result (for
+    resolve_last); load it again before its next stroke.
     """
     if session is None:
         session = Session(core, mesh, params, group_index)
@@ -344,16 +357,38 @@ def apply_stroke(core, mesh, params, group_index=None, session=None):
         raise ShadingFailure("The solver returned non-finite positions; the mesh was left as it was", "solver")
 
     new_faces = 0
-    if result["refined"]:
-        new_faces = mesh_data.write_refined(mesh, tris, used, result, positions, new_positions)
-    else:
+    written = None
+    labels, locked = session.options.face_labels, session.options.locked_edges
+    if not result["refined"]:
         bridge_mesh.write_positions(mesh, positions)
+        written = bridge_mesh.TriangleArrays(V=triangles.as_vertices(positions), F=tris.F,
+                                             triangle_polygons=tris.triangle_polygons,
+                                             triangle_loops=tris.triangle_loops)
+    elif in_place:
+        written = mesh_data.write_refined_in_place(mesh, tris, session.F, used, result, positions, new_positions)
+        if written is not None:
+            new_faces, written = written
+            # Refinement keeps labels (a face's children take its label) and old edges.
+            labels = np.ascontiguousarray(np.asarray(labels)[result["face_parent"]], dtype=np.int32)
+            if loop_vertices is not None:  # the written loops: the old ones, the new faces' after them
+                loop_vertices = np.concatenate([loop_vertices, np.zeros(len(mesh.loops) - len(loop_vertices),
+                                                                         dtype=np.int32)])
+                loop_vertices[written.triangle_loops] = written.F
+    if result["refined"] and written is None:
+        new_faces = mesh_data.write_refined(mesh, tris, used, result, positions, new_positions)
+        loop_vertices = None
+    if written is not None and loop_vertices is not None:
+        fingerprint = mesh_hash(mesh, written.V.astype(np.float32), loop_vertices)
+    else:
+        fingerprint = mesh_hash(mesh)
+    # What the next load takes instead of reading the mesh again (Session.load).
+    session.written = None if written is None else (written, (labels, locked))
     return StrokeOutcome(
         roi_size=int(roi.size), crossings=int(result["constrained_edges"].shape[0]),
         refined=bool(result["refined"]), new_vertices=int(new_count), new_faces=int(new_faces),
         terminated_at_highlight=bool(result["terminated_at_highlight"]),
         rotation_sign=int(result["rotation_sign"]), seconds=dict(result["seconds"]), result=result,
-        session=session)
+        session=session, fingerprint=fingerprint)
 
 
 def write_resolved(mesh, session, result):
@@ -375,3 +410,4 @@ def write_resolved(mesh, session, result):
         raise ShadingFailure("The solver returned non-finite positions; the mesh was left as it was", "solver")
     positions[index] = local
     bridge_mesh.write_positions(mesh, positions)
+    session.written = None
