@@ -331,10 +331,14 @@ class LiveSession:
         """Build a native session from ``state`` and make it this session's
         (all or nothing: on error the current one stays)."""
         tx = self.core.texture
-        # Both rest states bend in the rest texture's own plane (RestMetric.TEXTURE:
-        # a placement squeezes parts of the surface, where the 3D metric folds).
-        session = tx.DeformationSession(self.patch, np.ascontiguousarray(state.rest),
-                                        metric=tx.RestMetric.TEXTURE)
+        # A rest texture bends in its own plane (RestMetric.TEXTURE: a placement
+        # squeezes parts of the surface, where the 3D metric folds). A rest that
+        # is not fold-free itself, such as a projection from the drawing that sees
+        # faces edge-on, has no such plane and bends over the surface instead.
+        rest = np.ascontiguousarray(state.rest)
+        metric = (tx.RestMetric.TEXTURE if tx.count_flipped_triangles(self.patch.F, rest) == 0
+                  else tx.RestMetric.SURFACE)
+        session = tx.DeformationSession(self.patch, rest, metric=metric)
         glues = [Glue(g.uid, g.kind, g.faces) for g in state.glues]
         if glues:
             union = np.unique(np.concatenate([g.faces for g in glues]))
