@@ -21,6 +21,8 @@ import os
 
 import bpy
 
+from .annotate import model, schema
+
 
 def _entry(layout, idname, text=None, icon='NONE', **props):
     op = layout.operator(idname, text=text, icon=icon) if text is not None else layout.operator(idname, icon=icon)
@@ -38,7 +40,6 @@ class DEPICT_MT_annotate(bpy.types.Menu):
     bl_label = "Annotate"
 
     def draw(self, context):
-        from .annotate import model
         layout = self.layout
         _entry(layout, "depict.annotate_drawing", "Annotate Drawing...", 'IMAGE_REFERENCE')
         _entry(layout, "depict.load_annotations", "Load Annotations...", 'IMPORT')
@@ -65,7 +66,6 @@ class DEPICT_MT_annotations(bpy.types.Menu):
     bl_label = "Annotations"
 
     def draw(self, context):
-        from .annotate import model, schema
         layout = self.layout
         annotations = model.settings(context.scene).annotations if context.scene is not None else ()
         if not len(annotations):

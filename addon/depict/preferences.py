@@ -7,7 +7,7 @@ from types import SimpleNamespace
 import bpy
 
 from . import native
-from .interface import draw_native_status
+from .utils.ui import draw_native_status
 from .touch import devices as touch_devices
 from .touch import mapping as touch_mapping
 from .touch import panel as touch_panel

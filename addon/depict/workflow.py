@@ -23,6 +23,8 @@ import bpy
 import numpy as np
 
 from . import native
+from .bridge import mesh as bridge_mesh
+from .shading import engine, history
 
 
 def has_strokes(obj):
@@ -37,26 +39,22 @@ def has_textures(obj):
 
 def write_part(obj, V, F):
     """Give part ``obj`` its rebuilt surface (V, F): the annotated model's triangles."""
-    from .annotate import model
-
     if not has_strokes(obj) and not has_textures(obj):
-        model.set_mesh(obj.data, V, F)
+        bridge_mesh.set_mesh(obj.data, V, F)
         return ""
     if not has_strokes(obj):
         # Textured only: it follows while its triangles stay (positions only).
-        if len(obj.data.vertices) == len(V) and model.same_triangles(obj.data, F):
-            model.set_mesh(obj.data, V, F)
+        if len(obj.data.vertices) == len(V) and bridge_mesh.same_triangles(obj.data, F):
+            bridge_mesh.set_mesh(obj.data, V, F)
             return ""
         return _kept_for_textures(obj)
     base = obj.depict_shading.base_mesh
-    if base is not None and model.same_surface(base, V, F):
+    if base is not None and bridge_mesh.same_surface(base, V, F):
         return ""  # this part's surface did not change: its strokes stand as they are
-    from .shading import engine, history
-
     source = bpy.data.meshes.new(f".depict_rebuilt_{obj.name}")
     scratch = None
     try:
-        model.set_mesh(source, V, F)
+        bridge_mesh.set_mesh(source, V, F)
         try:
             scratch = history.replay_on(native.load(), obj, source)
         except engine.ShadingFailure as failure:
@@ -77,8 +75,6 @@ def _kept_for_textures(obj):
 
 
 def _same_topology(a, b):
-    from .bridge import mesh as bridge_mesh
-
     return len(a.vertices) == len(b.vertices) and np.array_equal(bridge_mesh.loop_vertices(a),
                                                                   bridge_mesh.loop_vertices(b)) \
         and len(a.polygons) == len(b.polygons)

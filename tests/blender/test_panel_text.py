@@ -138,7 +138,7 @@ class Context:
 def interface(addon):
     import importlib
     global MARGINS
-    MARGINS = importlib.import_module(addon.__name__ + ".interface")
+    MARGINS = importlib.import_module(addon.__name__ + ".utils.ui")
     return MARGINS
 
 

@@ -37,7 +37,7 @@ def scenario():
     phase("the teddy bear's model and the sidebar's Depict tab")
     harness.enable_addon()
     import test_panel_text as text_check
-    from depict import interface
+    from depict.utils import ui as interface
     text_check.MARGINS = interface
     check(bpy.ops.depict.load_annotations(filepath=str(TEDDY)) == {'FINISHED'}, "the teddy bear loads")
     area, region = sidebar()

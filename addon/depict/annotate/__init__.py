@@ -17,7 +17,9 @@
 
 import bpy
 
-from . import armature, colours, drawing, one_surface, operators, properties, section_tools, tool, upright
+from ..utils import ui
+from . import (armature, colours, drawing, model, one_surface, operators, properties, schema, section_tools, tool,
+               upright)
 from .model import settings
 
 
@@ -106,7 +108,6 @@ def draw_panel(layout, context):
     """The Annotate panel's own rows: the drawing, load/save, rebuild, the model's status."""
     if not has_annotate(context):
         return
-    from .. import interface
     s = settings(context.scene)
     col = layout.column(align=True)
     col.operator("depict.annotate_drawing", icon='IMAGE_REFERENCE')
@@ -115,15 +116,14 @@ def draw_panel(layout, context):
     row.operator("depict.save_annotations", icon='EXPORT', text="Save")
     col.operator("depict.rebuild_model", icon='FILE_REFRESH')
     if s.image is not None:
-        interface.draw_wrapped(layout, context, f"{s.image.name}: {s.width} x {s.height} px", icon='IMAGE_DATA')
-    interface.draw_hint(layout, context, "Annotate tool: strokes make primitives", icon='GREASEPENCIL')
+        ui.draw_wrapped(layout, context, f"{s.image.name}: {s.width} x {s.height} px", icon='IMAGE_DATA')
+    ui.draw_hint(layout, context, "Annotate tool: strokes make primitives", icon='GREASEPENCIL')
     if s.status:
-        interface.draw_wrapped(layout, context, s.status, icon='INFO')
+        ui.draw_wrapped(layout, context, s.status, icon='INFO')
 
 
 def draw_primitives(layout, context):
     """The Primitives sub-panel: the list and the active primitive's parameters."""
-    from . import model
     scene = context.scene
     s = settings(scene)
     row = layout.row()
@@ -144,8 +144,6 @@ def draw_primitives(layout, context):
 
 def draw_annotations(layout, context):
     """The Annotations sub-panel: each annotation with its options, then new ones over the selected parts."""
-    from .. import interface
-    from . import model, schema
     s = settings(context.scene)
     if not s.annotations:
         layout.label(text="No annotations")
@@ -167,8 +165,8 @@ def draw_annotations(layout, context):
             row.label(text="", icon='BLANK1')
             row.prop(a, "with_attached")
         if a.status:
-            interface.draw_wrapped(layout, context, a.status, icon='BLANK1')
-    interface.draw_wrapped(layout, context, "New, over the selected parts (the active one owns a sheet):")
+            ui.draw_wrapped(layout, context, a.status, icon='BLANK1')
+    ui.draw_wrapped(layout, context, "New, over the selected parts (the active one owns a sheet):")
     col = layout.column(align=True)
     for kinds in ((('MIRROR', "Mirror"), ('ALIGNMENT', "Align"), ('SAME_LENGTH', "Length")),
                   (('SAME_TILT', "Same Tilt"), ('SAME_SCALE', "Same Scale"))):

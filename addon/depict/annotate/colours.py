@@ -31,7 +31,7 @@ import numpy as np
 
 from ..texture import images, material
 from ..texture import session as texture_session
-from . import drawing, model
+from . import drawing, model, one_surface
 
 PROJECTED_UV_MAPS = ("Depict Drawing", "Depict Drawing Back")
 IMAGE_KEY = "depict_projected_part"   # on each projected image: the name of its part
@@ -238,8 +238,6 @@ def _world_triangles(core, objects):
 
 def shown_objects(scene):
     """What the model shows: its one surface if it has one, else its parts."""
-    from . import one_surface
-
     surface = one_surface.surface_object(scene)
     if surface is not None:
         return [surface]

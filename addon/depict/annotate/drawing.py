@@ -14,6 +14,8 @@ viewport is split: the left half looks through the camera (the 2D work),
 the right half is a perspective view of the model for checking.
 """
 
+import os
+
 import bpy
 import numpy as np
 from bpy.props import FloatProperty, StringProperty
@@ -26,6 +28,22 @@ from . import model
 UNDERLAY_NAME = "Depict Drawing"
 CAMERA_NAME = "Depict Camera"
 CAMERA_DISTANCE = 10.0  # world units in front of the drawing plane; the model's depth stays well within
+
+
+def load_image(path):
+    """(image, None) or (None, message). Checks that the pixels really load."""
+    if not path:
+        return None, "No image file given"
+    if not os.path.isfile(path):
+        return None, f"Image '{path}' not found"
+    try:
+        image = bpy.data.images.load(path, check_existing=True)
+    except RuntimeError as error:
+        return None, f"Image '{path}' failed to load ({error})"
+    if image.size[0] == 0 or image.size[1] == 0:
+        bpy.data.images.remove(image)
+        return None, f"Image '{path}' failed to load (not an image Blender can read)"
+    return image, None
 
 
 def _link(scene, obj):
@@ -173,7 +191,6 @@ class DEPICT_OT_annotate_drawing(redo.FileBrowserOperator, bpy.types.Operator, I
         return context.scene is not None and context.mode == 'OBJECT'
 
     def execute(self, context):
-        from .operators import load_image
         image, problem = load_image(bpy.path.abspath(self.filepath))
         if image is None:
             self.report({'ERROR'}, problem)

@@ -22,6 +22,7 @@ import numpy as np
 from bpy.props import FloatProperty
 
 from .. import native, workflow
+from ..bridge import mesh as bridge_mesh
 from . import model
 from .messages import explain
 
@@ -49,7 +50,6 @@ def resolved(scene):
 
 
 def _triangles(mesh):
-    from ..bridge import mesh as bridge_mesh
 
     tri = bridge_mesh.triangulate(mesh)
     return np.asarray(tri.V, dtype=np.float64), np.asarray(tri.F, dtype=np.int32)
@@ -76,7 +76,7 @@ def voxel_union(scene, parts, voxel):
     obj = bpy.data.objects.new(".depict_union", source)
     result = None
     try:
-        model.set_mesh(source, V, F)
+        bridge_mesh.set_mesh(source, V, F)
         scene.collection.objects.link(obj)
         remesh = obj.modifiers.new("Remesh", 'REMESH')
         remesh.mode = 'VOXEL'

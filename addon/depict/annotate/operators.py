@@ -678,22 +678,6 @@ def _resolve(path, base):
     return os.path.normpath(os.path.join(base, path))
 
 
-def load_image(path):
-    """(image, None) or (None, message). Checks that the pixels really load."""
-    if not path:
-        return None, "No image file given"
-    if not os.path.isfile(path):
-        return None, f"Image '{path}' not found"
-    try:
-        image = bpy.data.images.load(path, check_existing=True)
-    except RuntimeError as error:
-        return None, f"Image '{path}' failed to load ({error})"
-    if image.size[0] == 0 or image.size[1] == 0:
-        bpy.data.images.remove(image)
-        return None, f"Image '{path}' failed to load (not an image Blender can read)"
-    return image, None
-
-
 class DEPICT_OT_load_annotations(redo.FileBrowserOperator, _ModelOperator, bpy.types.Operator, ImportHelper):
     """Load an annotated drawing (JSON, docs/annotate.md) and build its model"""
     bl_idname = "depict.load_annotations"
@@ -720,9 +704,8 @@ class DEPICT_OT_load_annotations(redo.FileBrowserOperator, _ModelOperator, bpy.t
         if status != {'FINISHED'}:
             return status
         if self.setup_drawing and data["drawing"]["image"]:
-            from . import drawing
             path = _resolve(data["drawing"]["image"], os.path.dirname(os.path.abspath(self.filepath)))
-            image, problem = load_image(path)
+            image, problem = drawing.load_image(path)
             if image is None:
                 self.report({'WARNING'}, problem + "; the model is loaded without its drawing")
             else:

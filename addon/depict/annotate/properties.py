@@ -23,15 +23,17 @@ second_side, status (RNA) and "ids" (int list), "ts" (doubles, one per id,
 same-tilt / same-scale), "curve" (flat doubles, connection).
 """
 
+import json
+
 import bpy
 from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty, IntProperty, PointerProperty,
                        StringProperty)
 
+from .. import native
+from . import model, one_surface
 
 
 def _remake_surface(self, context):
-    from .. import native
-    from . import model, one_surface
     core = native.load()
     if core is None or context.scene is None:
         return
@@ -43,7 +45,6 @@ def _remake_surface(self, context):
 
 def _rebuild(self, context):
     # UI edits of a field rebuild the meshes (scripts call model.rebuild themselves).
-    from . import model
     if context is not None and context.scene is not None and not model.writing():
         model.rebuild_quietly(context.scene)
 
@@ -90,7 +91,6 @@ _SHAPE_INDEX = {k[0]: i for i, k in enumerate(SECTION_SHAPES)}
 
 
 def _get_section_shape(self):
-    import json
     sections = json.loads(self.sections_json or "[]")
     if not sections:
         return _SHAPE_INDEX['CIRCLE']
@@ -101,7 +101,6 @@ def _get_section_shape(self):
 
 
 def _set_section_shape(self, value):
-    import json
     key = SECTION_SHAPES[value][0]
     if key == 'CUSTOM':
         return  # keep whatever the file or script set

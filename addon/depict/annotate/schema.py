@@ -26,6 +26,8 @@ Authoring conveniences, only on input:
 import json
 import math
 
+import numpy as np
+
 FORMAT = "depict-annotations"
 VERSION = 1
 
@@ -187,7 +189,6 @@ def _cylinder(p, where, units, an, drawing):
         if an is None:
             _fail(where, "a 'stroke' needs the native core to become a spine")
         stroke = _points(p["stroke"], f"{where}.stroke", 2)
-        import numpy as np  # only here: the rest of the module is plain Python
         world = np.array(units.points(stroke), dtype=np.float64)
         px = np.empty_like(world)  # cylinder_from_stroke takes pixels of the drawing's view
         px[:, 0] = world[:, 0] / drawing["pixel_size"] + drawing["width"] / 2.0
@@ -447,7 +448,6 @@ def describe(annotation):
 
 def _native_primitive(an, p):
     prim = an.Primitive(id=p["id"])
-    import numpy as np
     if p["type"] == CYLINDER:
         prim.kind = an.PrimitiveKind.GENERALIZED_CYLINDER
         spec = an.CylinderSpec()
@@ -484,7 +484,6 @@ def _refs(an, sections):
 
 def to_native(an, model, skip=()):
     """an.Model of the canonical dict, leaving out the annotation indices in ``skip``."""
-    import numpy as np
     native = an.Model()
     native.primitives = [_native_primitive(an, p) for p in model["primitives"]]
     groups = {k: [] for k in ANNOTATION_TYPES}

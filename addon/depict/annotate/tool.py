@@ -37,7 +37,7 @@ from mathutils import Matrix
 from .. import native
 from ..icons import tool_icon
 from ..utils import workspace_tools
-from . import handles, model, operators, schema
+from . import handles, model, one_surface, operators, schema
 from .messages import explain
 
 TOOL_ID = "depict.annotate_tool"
@@ -427,7 +427,6 @@ class DEPICT_OT_annotate_stroke(ViewportOperator, bpy.types.Operator):
                 return {'CANCELLED'}  # a click that only made the primitive active: no undo step of its own
             if self._last_error:
                 self.report({'WARNING'}, f"Kept the last valid shape: {self._last_error}")
-            from . import one_surface
             if one_surface.surface_object(context.scene) is not None:
                 try:
                     note = one_surface.update(self._an, context.scene)

@@ -13,6 +13,7 @@ Version differences handled here (and only here):
     Blender 4.0 on, the ``active_color`` pointer before.
 """
 
+import hashlib
 from dataclasses import dataclass
 
 import bpy
@@ -219,3 +220,59 @@ def set_active_color(mesh, name):
         mesh.color_attributes.active_color_name = name
     else:
         mesh.color_attributes.active_color = mesh.color_attributes[name]
+
+
+TOPOLOGY_KEY = "depict_topology"  # on a mesh set_mesh wrote: a digest of its triangles
+
+
+def _topology_digest(F):
+    return hashlib.sha1(np.ascontiguousarray(F, dtype=np.int32).tobytes()).hexdigest()[:20]
+
+
+def same_triangles(mesh, F):
+    """True if mesh is exactly the triangles F (same vertex count not checked). A mesh set_mesh wrote
+    carries a digest of its triangles (undone and redone with it), so the loops are read only when
+    the digest differs."""
+    F = np.asarray(F)
+    if len(mesh.polygons) != len(F) or len(mesh.loops) != F.size:
+        return False
+    if mesh.get(TOPOLOGY_KEY) == _topology_digest(F):
+        return True
+    loops = np.empty(F.size, dtype=np.int32)
+    mesh.loops.foreach_get("vertex_index", loops)
+    return np.array_equal(loops, F.ravel())
+
+
+def same_surface(mesh, V, F):
+    """True if mesh already is the surface (V, F), positions as Blender stores them."""
+    if len(mesh.vertices) != len(V) or not same_triangles(mesh, F):
+        return False
+    co = np.empty(len(V) * 3, dtype=np.float32)
+    mesh.vertices.foreach_get("co", co)
+    return np.array_equal(co, np.asarray(V, dtype=np.float32).ravel())
+
+
+def set_mesh(mesh, V, F):
+    """Give mesh the triangles (V, F); only positions change if the topology is the same."""
+    V = np.ascontiguousarray(V, dtype=np.float32)
+    F = np.ascontiguousarray(F, dtype=np.int32)
+    if len(mesh.vertices) == len(V) and same_triangles(mesh, F):
+        mesh.vertices.foreach_set("co", V.ravel())
+        mesh.update()
+        if TOPOLOGY_KEY not in mesh:
+            mesh[TOPOLOGY_KEY] = _topology_digest(F)
+        return
+    mesh.clear_geometry()
+    mesh.vertices.add(len(V))
+    mesh.loops.add(F.size)
+    mesh.polygons.add(len(F))
+    mesh.vertices.foreach_set("co", V.ravel())
+    mesh.loops.foreach_set("vertex_index", F.ravel())
+    mesh.polygons.foreach_set("loop_start", np.arange(0, F.size, 3, dtype=np.int32))
+    mesh.polygons.foreach_set("loop_total", np.full(len(F), 3, dtype=np.int32))
+    mesh.update(calc_edges=True)
+    mesh[TOPOLOGY_KEY] = _topology_digest(F)
+    if hasattr(mesh, "shade_smooth"):  # Blender 4.1+
+        mesh.shade_smooth()
+    else:
+        mesh.polygons.foreach_set("use_smooth", np.ones(len(F), dtype=bool))

@@ -16,6 +16,7 @@ import bpy
 import numpy as np
 from bpy_extras.io_utils import ExportHelper
 
+from .. import native
 from ..annotate import model as annotate_model
 from ..annotate import one_surface
 from ..bridge import validation
@@ -153,7 +154,6 @@ class DEPICT_OT_export_model(redo.FileBrowserOperator, bpy.types.Operator, Expor
         return context.scene is not None
 
     def execute(self, context):
-        from .. import native
         if native.require(self) is None:
             return {'CANCELLED'}
         try:

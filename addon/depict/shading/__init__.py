@@ -13,6 +13,8 @@ Modules:
   interface   panel contents and sub-panels
 """
 
+import bpy
+
 from . import display, history, interface, operators, properties, tool
 
 classes = (
@@ -28,7 +30,6 @@ _SUB_PANELS = tuple(cls for cls in interface.classes if cls is not interface.DEP
 
 def register():
     """Add this system's properties to Blender's types and its tools (after ``classes``)."""
-    import bpy
     properties.register()
     for cls in _SUB_PANELS:
         bpy.utils.register_class(cls)
@@ -38,7 +39,6 @@ def register():
 
 def unregister():
     """Undo ``register()``, in reverse order (before ``classes`` are unregistered)."""
-    import bpy
     history.forget_sessions()
     tool.unregister()
     display.unregister()

@@ -3,13 +3,13 @@
 
 import bpy
 
+from ..utils import ui
+from . import views
 from .properties import draw_brush
 
 
 def draw_message(layout, message):
-    # The add-on's interface module imports this package: import it late.
-    from ..interface import draw_message as draw
-    draw(layout, message)
+    ui.draw_message(layout, message)
 
 
 def draw_panel(layout, context):
@@ -69,7 +69,6 @@ class DEPICT_PT_shading_widget(_SubPanel, bpy.types.Panel):
         layout.use_property_split = True
         layout.prop(settings, "light_source")
         if settings.light_source == 'SUN':
-            from . import views
             lamp = views.sun_lamp(context)
             if lamp is None:
                 layout.label(text="No Sun lamp in the scene", icon='ERROR')

@@ -18,6 +18,7 @@ import bpy
 import numpy as np
 from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty, FloatVectorProperty,
                        StringProperty)
+from mathutils import Quaternion
 
 from .. import native
 from ..utils import context as context_checks
@@ -304,7 +305,6 @@ class DEPICT_OT_shading_second_view(bpy.types.Operator):
         rv3d = space.region_3d
         # Tilt the copy 60 degrees about its horizontal axis and turn it 30
         # degrees about the world's vertical: the relief shows from there.
-        from mathutils import Quaternion
         rv3d.view_rotation = (Quaternion((0.0, 0.0, 1.0), 0.5236) @ rv3d.view_rotation
                               @ Quaternion((1.0, 0.0, 0.0), 1.0472))
         rv3d.view_perspective = 'PERSP'

@@ -20,6 +20,8 @@ import bpy
 from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty, FloatVectorProperty,
                        IntProperty, PointerProperty, StringProperty)
 
+from . import history
+
 KIND_ITEMS = (
     ('SHADING', "Shading", "Change the shading under the stroke (§2.5.2)", 'BRUSH_DATA', 0),
     ('SILHOUETTE', "Silhouette", "Add a silhouette line (fold) along the stroke (§2.5.3)", 'MOD_OUTLINE', 1),
@@ -47,8 +49,6 @@ PROJECTION_ITEMS = (
 
 
 def _stroke_edited(stroke, context):
-    # Imported here: history imports this module.
-    from . import history
     history.on_stroke_edited(stroke, context)
 
 

@@ -5,6 +5,7 @@ the glue records, the radius widget, tips."""
 
 import bpy
 
+from ..utils import ui
 from .operators.glue import glue_label
 
 
@@ -61,8 +62,6 @@ def active_layer(context):
 
 
 def draw(layout, context):
-    from .. import interface  # interface imports this package: import it when drawing
-
     obj = context.active_object
     if obj is None or obj.type != 'MESH':
         layout.label(text="Select a mesh to texture", icon='INFO')
@@ -79,7 +78,7 @@ def draw(layout, context):
 
     layer = active_layer(context)
     if layer is None:
-        interface.draw_message(layout, "Add Texture puts an image on the mesh around the point under the view "
+        ui.draw_message(layout, "Add Texture puts an image on the mesh around the point under the view "
                                        "centre; then place it, pin it and blend it right on the surface.",
                                icon='INFO')
         return
@@ -88,7 +87,7 @@ def draw(layout, context):
     column.label(text=f"{_count(len(layer.pins), 'pin')}, {_count(len(layer.glues), 'glue record')}", icon='PINNED')
     column.label(text="Plastic" if layer.metric == 'TEXTURE' else "Elastic (springs back)",
                  icon='MOD_SOFT' if layer.metric == 'TEXTURE' else 'MOD_PHYSICS')
-    interface.draw_wrapped(column, context, f"UV map: {layer.uv_map}", icon='GROUP_UVS', in_box=True)
+    ui.draw_wrapped(column, context, f"UV map: {layer.uv_map}", icon='GROUP_UVS', in_box=True)
     if layer.flipped_triangles:
         # The texture tools tint them in the viewport.
         column.label(text=f"{_count(layer.flipped_triangles, 'flipped triangle')} (folds)", icon='ERROR')
@@ -120,7 +119,6 @@ def draw_radius(layout, context):
 
 
 def draw_tips(layout, context):
-    from .. import interface
-    interface.draw_wrapped(layout, context, "Drag features into place and release to pin them; glue protects "
+    ui.draw_wrapped(layout, context, "Drag features into place and release to pin them; glue protects "
                                             "areas; Make Plastic keeps a deformation without its pins. Every step "
                                             "is also a depict.* operator (docs/texture.md).", icon='INFO')

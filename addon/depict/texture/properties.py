@@ -30,6 +30,8 @@ import bpy
 from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty, FloatVectorProperty,
                        IntProperty, PointerProperty, StringProperty)
 
+from . import material
+
 
 def _pin_barycentric(self):
     return tuple(self.get("barycentric", (1.0, 0.0, 0.0)))
@@ -103,7 +105,6 @@ class DepictTextureLayer(bpy.types.PropertyGroup):
 
 
 def _base_color_changed(self, _context):
-    from . import material
 
     if len(self.layers):
         material.rebuild(self.id_data)

@@ -11,7 +11,7 @@ the texture. Esc ends the session as if every finger lifted.
 import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty
 
-from .. import native
+from .. import native, preferences
 from ..utils import context as context_checks
 from ..texture.tools import draw
 from . import devices, dispatch, mapping
@@ -116,7 +116,6 @@ class DEPICT_OT_touch_texture(bpy.types.Operator):
         return self._start(context, None)
 
     def _start(self, context, mouse):
-        from .. import preferences
         core = native.require(self)
         if core is None:
             return {'CANCELLED'}

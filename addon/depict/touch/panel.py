@@ -4,7 +4,7 @@ Texture panel: device picker, mapping, status, and the Touch Texture button."""
 
 import bpy
 
-from ..interface import draw_message, draw_wrapped
+from ..utils.ui import draw_message, draw_wrapped
 from . import devices
 
 

@@ -17,7 +17,10 @@ Usage: put FileBrowserOperator first among an operator's bases and
 register ``file_browser_twin(cls)`` with it.
 """
 
+import textwrap
+
 import bpy
+from bpy_extras.io_utils import ExportHelper, ImportHelper
 
 # Seconds before the handed-over call runs: the next turn of Blender's event loop, once the
 # file browser's window has closed.
@@ -101,8 +104,6 @@ def call_registered(idname, args, caller=None):
 def show_problem(title, message, window):
     """A popup with the message of a failed call (Blender's 'Error: ...' prefixes dropped) in
     ``window``; printed as well (in the background there is no window)."""
-    import textwrap
-
     lines = []
     for line in message.splitlines():
         line = line.strip()
@@ -155,8 +156,6 @@ class _Twin:
 def file_browser_twin(cls):
     """The operator class the file browser runs for ``cls``: 'depict.<name>_file', 'INTERNAL', without
     UNDO, with cls's properties, file helper (ImportHelper / ExportHelper), extension and draw()."""
-    from bpy_extras.io_utils import ExportHelper, ImportHelper
-
     annotations = {}
     for klass in reversed(cls.__mro__):
         annotations.update(klass.__dict__.get("__annotations__", {}))
