@@ -10,9 +10,13 @@ from pathlib import Path
 
 ADDON = Path(__file__).resolve().parents[2] / "addon" / "depict"
 
-# Cycles still being cut in the shading package, as sets of modules. Each
-# must still exist (a cut one fails the test until it is removed here).
+# Cycles still to be cut, as sets of modules. Each must still exist (a cut
+# one fails the test until it is removed here). In annotate, operators share
+# their modules with the functions the model rebuild calls (one_surface.py,
+# armature.py, drawing.py): the cut is annotate's operators/ package.
 PENDING = {
+    frozenset({"annotate.armature", "annotate.drawing", "annotate.model", "annotate.one_surface",
+               "annotate.upright"}),
     frozenset({"shading.display", "shading.tool"}),
     frozenset({"shading.engine", "shading.mesh_data"}),
 }
@@ -114,3 +118,23 @@ def test_no_import_cycles():
     cut = PENDING - found
     assert not cut, "no longer cycles, remove from PENDING: " + "; ".join(" <-> ".join(sorted(c)) for c in cut)
 
+
+
+def test_function_local_imports_say_why():
+    """An import inside a function hides a dependency: each one carries a comment saying why
+    (the modules of a pending cycle are left until it is cut)."""
+    pending = set().union(*PENDING)
+    unexplained = []
+    for name, path in modules().items():
+        if name in pending:
+            continue
+        lines = path.read_text().splitlines()
+        for function in ast.walk(ast.parse("\n".join(lines))):
+            if not isinstance(function, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                continue
+            for node in ast.walk(function):
+                if isinstance(node, (ast.Import, ast.ImportFrom)):
+                    here, above = lines[node.lineno - 1], lines[node.lineno - 2].strip()
+                    if "#" not in here and not above.startswith("#"):
+                        unexplained.append(f"{path.relative_to(ADDON)}:{node.lineno}: {here.strip()}")
+    assert not unexplained, "function-local imports without a reason:\n" + "\n".join(unexplained)

@@ -180,7 +180,7 @@ class DEPICT_OT_make_armature(bpy.types.Operator):
         parts = [objects[key] for key in keys]
         for part, C, part_names in zip(parts, chains, names):
             bind(part, obj, [C], [part_names])
-        from . import one_surface
+        from . import one_surface  # annotate's import cycle (tests/addon/test_import_graph.py)
         surface = one_surface.surface_object(scene)
         if surface is not None:  # the one surface spans every part: weighted to all their bones
             bind(surface, obj, chains, names)

@@ -58,7 +58,7 @@ def set_up(context, image, keep_size=False, size=4.0):
     keep_size: keep the model's pixel_size (a loaded JSON fixes it); else the
     larger image side becomes ``size`` world units wide.
     """
-    from . import upright
+    from . import upright  # annotate's import cycle (tests/addon/test_import_graph.py)
     scene = context.scene
     upright.convert(scene)  # an old scene's model moves with its drawing
     s = model.settings(scene)

@@ -328,7 +328,7 @@ def rebuild(an, scene, surface=True):
     Returns (ModelResult, problems). Raises AnnotateError (a ValueError)
     without touching any object when the model cannot be built.
     """
-    from . import upright
+    from . import upright  # annotate's import cycle (tests/addon/test_import_graph.py)
     upright.convert(scene)
     s = settings(scene)
     model = read(scene)
@@ -342,7 +342,7 @@ def rebuild(an, scene, surface=True):
     _placements[_key(scene)] = {p.primitive: tuple(np.asarray(p.translation, dtype=np.float64)[:2])
                                 for p in result.parts if p.mirror < 0}
     if surface:
-        from . import one_surface
+        from . import one_surface  # annotate's import cycle (tests/addon/test_import_graph.py)
         try:
             notes.append(one_surface.update(an, scene))
         except ValueError as error:

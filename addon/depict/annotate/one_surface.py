@@ -159,7 +159,7 @@ def rebind(obj):
     arm = obj.parent
     if arm is None or arm.type != 'ARMATURE' or not len(arm.data.bones):
         return
-    from .armature import bind
+    from .armature import bind  # annotate's import cycle (tests/addon/test_import_graph.py)
     M = arm.matrix_world
     bones = list(arm.data.bones)
     chains = [np.array([tuple(M @ b.head_local), tuple(M @ b.tail_local)], dtype=np.float64) for b in bones]

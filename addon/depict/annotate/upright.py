@@ -58,7 +58,7 @@ def convert(scene):
             stroke.view_matrix = (view @ view_fix).ravel().tolist()
             stroke.light = (M[:3, :3] @ np.array(stroke.light[:], dtype=np.float64)).tolist()
     if s.image is not None:
-        from . import drawing
+        from . import drawing  # annotate's import cycle (tests/addon/test_import_graph.py)
         drawing.place(scene)
     return True
 
