@@ -21,7 +21,7 @@ add_custom_command(OUTPUT "${_stamp}"
     --stamp "${_stamp}"
   DEPENDS ${depict_addon_sources} _core
     "${PROJECT_BINARY_DIR}/python/depict_native/__init__.py"
-    "${PROJECT_SOURCE_DIR}/tools/stage_addon.py"
+    "${PROJECT_SOURCE_DIR}/tools/stage_addon.py" "${PROJECT_SOURCE_DIR}/tools/build_id.py"
   COMMENT "Staging the Depict add-on in ${DEPICT_ADDON_STAGE}"
   VERBATIM)
 add_custom_target(depict_addon ALL DEPENDS "${_stamp}")

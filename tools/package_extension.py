@@ -17,7 +17,8 @@
    and tags it manylinux);
 3. copies addon/depict (without _vendor/ and caches) and the wheels into
    <build-dir>/extension/depict/wheels/, listing them in its
-   blender_manifest.toml (Blender installs the one for its Python);
+   blender_manifest.toml (Blender installs the one for its Python), with
+   the build identifier of the native sources (tools/build_id.py);
 4. builds and validates the zip with Blender's own extension tool
    (bl_pkg/cli/blender_ext.py, shipped inside the bpy module).
 
@@ -34,6 +35,7 @@ import tomllib
 import zipfile
 from pathlib import Path
 
+import build_id
 import native_wheels
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -117,6 +119,7 @@ def main():
     shutil.rmtree(source, ignore_errors=True)
     shutil.copytree(ADDON, source, ignore=IGNORE)
     shutil.copy2(native_wheels.GPL_TEXT, source / "LICENSE")
+    (source / build_id.NATIVE_BUILD_FILE).write_text(build_id.compute(ROOT / "native") + "\n")
     (source / "wheels").mkdir()
     for wheel in wheels:
         shutil.copy2(wheel, source / "wheels" / wheel.name)

@@ -6,7 +6,8 @@
 
 Writes --output as a complete legacy add-on: a copy of the sources with the
 native package vendored in _vendor/depict_native/ (native.py imports it from
-there first). With --user-scripts, also makes <dir>/addons/depict a symlink
+there first) and the build identifier of the native sources
+(tools/build_id.py), which the vendored module must carry. With --user-scripts, also makes <dir>/addons/depict a symlink
 to the staged add-on, so BLENDER_USER_SCRIPTS=<dir> loads it.
 
 Called by the CMake target depict_addon; tools/main_job.sh copies the result
@@ -19,7 +20,10 @@ import shutil
 import sys
 from pathlib import Path
 
+import build_id
+
 IGNORE = shutil.ignore_patterns("__pycache__", "*.pyc", "_vendor")
+NATIVE_SOURCES = Path(__file__).resolve().parent.parent / "native"
 
 
 def stage(source, native, output):
@@ -38,6 +42,7 @@ def stage(source, native, output):
         "# Native modules vendored by tools/stage_addon.py; not in the sources.\n"
     )
     shutil.copytree(native, vendor / "depict_native", ignore=IGNORE)
+    (tmp / build_id.NATIVE_BUILD_FILE).write_text(build_id.compute(NATIVE_SOURCES) + "\n")
     shutil.rmtree(output, ignore_errors=True)
     tmp.rename(output)
 

@@ -6,10 +6,17 @@ Two layouts are supported:
   * extension or pip install: ``depict_native`` on ``sys.path`` (Blender
     installs the extension's wheel into its site-packages).
 
-Whatever goes wrong (missing module, a build for another Python, an old
-build without the functions the add-on calls) ends up as one human message
-in ``problem()``: registration never raises because of it, the panels show
-it and every operator reports it through ``require()``.
+Whatever goes wrong (missing module, a build for another Python, a build
+from other sources) ends up as one human message in ``problem()``:
+registration never raises because of it, the panels show it and every
+operator reports it through ``require()``.
+
+The one capability check is the build identifier: a hash of the native
+sources compiled into the module as ``__build_id__`` (tools/build_id.py).
+A staged or packaged add-on records the identifier of the sources it was
+made from in ``native_build.txt``; a module that carries another one was not
+rebuilt after the sources changed, or is an older install found first. A
+copy of the add-on without that file (the sources themselves) takes any build.
 """
 
 import importlib
@@ -23,19 +30,6 @@ try:
 except ImportError:  # CPython 3.10 (Blender 3.x from blender.org): no manifest there to read
     tomllib = None
 
-from .version import VERSION
-
-# Functions and types the add-on calls. A build that lacks one of them is
-# from another version of the sources.
-REQUIRED_NAMES = (
-    "MeshError",
-    "validate_mesh",
-    "cotan_laplacian",
-    "mixed_voronoi_areas",
-    "vertex_normals",
-    "TriangleBvh",
-    "texture",
-)
 
 _HOW_TO_BUILD = (
     "Build it with 'cmake --build build' and reinstall the staged add-on "
@@ -43,6 +37,7 @@ _HOW_TO_BUILD = (
     "bundles the native wheel."
 )
 _HERE = Path(__file__).resolve().parent
+NATIVE_BUILD_FILE = "native_build.txt"  # written by tools/stage_addon.py and tools/package_extension.py
 
 
 def packaged_for():
@@ -116,14 +111,19 @@ def _import_candidates():
             yield label, error
 
 
+def expected_build():
+    """The build identifier of the native sources this add-on was staged or packaged with, or None."""
+    path = _HERE / NATIVE_BUILD_FILE
+    return path.read_text().strip() if path.is_file() else None
+
+
 def _check(label, module):
     """Return why a module that imported cannot be used, or None."""
-    version = getattr(module, "__version__", None)
-    if version != VERSION:
-        return f"the {label} is version {version}, but this add-on is version {VERSION}"
-    missing = [name for name in REQUIRED_NAMES if not hasattr(module, name)]
-    if missing:
-        return "the {} is incomplete (missing {})".format(label, ", ".join(missing))
+    expected = expected_build()
+    build = getattr(module, "__build_id__", None)
+    if expected is not None and build != expected:
+        return (f"the {label} is build {build or '(none)'}, but this add-on was made from the sources of "
+                f"build {expected}: the module is stale or from another version")
     return None
 
 

@@ -75,7 +75,8 @@ class DepictPreferences(bpy.types.AddonPreferences):
         if native.available():
             module = native.load()
             layout.label(
-                text=f"Native core {module.__version__} loaded from {module.__file__}",
+                text=f"Native core {module.__version__} (build {getattr(module, '__build_id__', '?')}) "
+                     f"loaded from {module.__file__}",
                 icon='CHECKMARK',
             )
         else:

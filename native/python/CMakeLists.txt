@@ -12,6 +12,21 @@ set(DEPICT_EXTRA_PYTHONS "" CACHE STRING
 
 file(GLOB depict_bind_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 
+# __build_id__, a hash of the native sources (tools/build_id.py), remade on
+# every build; the staged or packaged add-on records the one of its sources
+# and refuses a module built from others (addon/depict/native.py).
+file(GLOB_RECURSE depict_build_id_inputs CONFIGURE_DEPENDS
+  ${PROJECT_SOURCE_DIR}/native/include/* ${PROJECT_SOURCE_DIR}/native/src/* ${CMAKE_CURRENT_SOURCE_DIR}/*)
+list(FILTER depict_build_id_inputs EXCLUDE REGEX "__pycache__")
+set(depict_build_id_header "${CMAKE_CURRENT_BINARY_DIR}/generated/depict_build_id.h")
+add_custom_command(OUTPUT "${depict_build_id_header}"
+  COMMAND "${Python_EXECUTABLE}" "${PROJECT_SOURCE_DIR}/tools/build_id.py"
+    --native "${PROJECT_SOURCE_DIR}/native" --header "${depict_build_id_header}"
+  DEPENDS ${depict_build_id_inputs} "${PROJECT_SOURCE_DIR}/native/CMakeLists.txt"
+    "${PROJECT_SOURCE_DIR}/tools/build_id.py"
+  COMMENT "Native build identifier" VERBATIM)
+add_custom_target(depict_build_id DEPENDS "${depict_build_id_header}")
+
 # One extension module `target` against `include_dir`'s Python.h, named
 # _core<suffix> in <output_dir>/depict_native (with the package's
 # __init__.py), or installed into depict_native by scikit-build-core.
@@ -23,6 +38,8 @@ function(depict_add_core_module target include_dir suffix output_dir)
   target_include_directories(${target} SYSTEM PRIVATE "${include_dir}")
   target_link_libraries(${target} PRIVATE pybind11::headers depict_core depict_warnings)
   target_compile_definitions(${target} PRIVATE DEPICT_VERSION_STRING="${PROJECT_VERSION}")
+  target_include_directories(${target} PRIVATE "${CMAKE_CURRENT_BINARY_DIR}/generated")
+  add_dependencies(${target} depict_build_id)
   set_target_properties(${target} PROPERTIES PREFIX "" OUTPUT_NAME _core SUFFIX "${suffix}"
     CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON INTERPROCEDURAL_OPTIMIZATION ON)
   if(CMAKE_SYSTEM_NAME STREQUAL "Linux" AND CMAKE_SYSTEM_PROCESSOR STREQUAL "x86_64")

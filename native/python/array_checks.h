@@ -14,10 +14,13 @@
 #pragma once
 
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/SparseCore>
 
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -93,6 +96,58 @@ const Derived& require_finite(const Eigen::MatrixBase<Derived>& x, const char* n
     throw pybind11::value_error(std::string(name) + " must be finite; got (" + values + ")");
   }
   return x.derived();
+}
+
+// A sparse matrix as COO triplets (rows int32 (nnz,), cols int32 (nnz,),
+// values float64 (nnz,), shape (rows, cols)), entries in storage order:
+// scipy.sparse.coo_array((values, (rows, cols)), shape=shape) rebuilds it.
+template <typename Scalar, int Options, typename Index>
+pybind11::tuple to_coo(const Eigen::SparseMatrix<Scalar, Options, Index>& A) {
+  const auto nnz = static_cast<pybind11::ssize_t>(A.nonZeros());
+  pybind11::array_t<std::int32_t> rows(nnz), cols(nnz);
+  pybind11::array_t<double> values(nnz);
+  auto r = rows.mutable_unchecked<1>();
+  auto c = cols.mutable_unchecked<1>();
+  auto v = values.mutable_unchecked<1>();
+  pybind11::ssize_t k = 0;
+  for (Eigen::Index j = 0; j < A.outerSize(); ++j) {
+    for (typename Eigen::SparseMatrix<Scalar, Options, Index>::InnerIterator it(A, j); it; ++it, ++k) {
+      r(k) = static_cast<std::int32_t>(it.row());
+      c(k) = static_cast<std::int32_t>(it.col());
+      v(k) = static_cast<double>(it.value());
+    }
+  }
+  return pybind11::make_tuple(rows, cols, values, pybind11::make_tuple(A.rows(), A.cols()));
+}
+
+// A bool array of shape (n,) (NumPy's bool dtype, any layout) as one flag
+// per entry; ValueError naming `what` (e.g. "one entry per vertex") otherwise.
+inline std::vector<bool> to_bool_mask(pybind11::handle obj, const char* name, Eigen::Index n, const char* what) {
+  const bool ok = pybind11::isinstance<pybind11::array_t<bool>>(obj) &&
+                  pybind11::reinterpret_borrow<pybind11::array>(obj).ndim() == 1 &&
+                  pybind11::reinterpret_borrow<pybind11::array>(obj).shape(0) == n;
+  if (!ok) {
+    throw pybind11::value_error(std::string(name) + " must be a bool array of shape (" + std::to_string(n) +
+                                ",), " + what + "; got " + describe(obj));
+  }
+  const auto view = pybind11::reinterpret_borrow<pybind11::array_t<bool>>(obj).unchecked<1>();
+  std::vector<bool> mask(static_cast<std::size_t>(n));
+  for (Eigen::Index i = 0; i < n; ++i) mask[static_cast<std::size_t>(i)] = view(i);
+  return mask;
+}
+
+// Flags (std::vector<bool>, or <char> with nonzero = set) as a NumPy bool
+// array of shape (n,); an empty mask means all clear.
+template <typename Flag>
+pybind11::array_t<bool> to_bool_array(const std::vector<Flag>& mask, std::size_t n) {
+  pybind11::array_t<bool> out(static_cast<pybind11::ssize_t>(n));
+  auto w = out.mutable_unchecked<1>();
+  for (std::size_t i = 0; i < n; ++i) w(static_cast<pybind11::ssize_t>(i)) = !mask.empty() && mask[i];
+  return out;
+}
+template <typename Flag>
+pybind11::array_t<bool> to_bool_array(const std::vector<Flag>& mask) {
+  return to_bool_array(mask, mask.size());
 }
 
 // For a fallback overload whose array checks all passed: some other

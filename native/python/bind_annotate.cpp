@@ -30,6 +30,7 @@
 
 #include "array_checks.h"
 #include "bindings.h"
+#include "errors.h"
 #include "depict/annotate/blend.h"
 #include "depict/annotate/cross_section.h"
 #include "depict/annotate/curve_editing.h"
@@ -47,22 +48,6 @@ namespace depict::python {
 namespace {
 
 using namespace depict::annotate;
-
-const char* kind_name(AnnotateError::Kind kind) {
-  switch (kind) {
-    case AnnotateError::Kind::kInvalidArgument: return "invalid_argument";
-    case AnnotateError::Kind::kStrokeTooShort: return "stroke_too_short";
-    case AnnotateError::Kind::kSelfIntersectingSpine: return "self_intersecting_spine";
-    case AnnotateError::Kind::kDegenerateEllipse: return "degenerate_ellipse";
-    case AnnotateError::Kind::kNotStarShaped: return "not_star_shaped";
-    case AnnotateError::Kind::kLastHandle: return "last_handle";
-    case AnnotateError::Kind::kDuplicatePrimitiveId: return "duplicate_primitive_id";
-    case AnnotateError::Kind::kMissingPrimitive: return "missing_primitive";
-    case AnnotateError::Kind::kCyclicConnections: return "cyclic_connections";
-    case AnnotateError::Kind::kConnectionOutsideOverlap: return "connection_outside_overlap";
-  }
-  return "unknown";
-}
 
 // ---- boundary conversions
 
@@ -153,21 +138,7 @@ void bind_annotate(py::module_& parent) {
   py::module_ m = parent.def_submodule(
       "annotate", "Structured annotations (thesis ch.3): primitives, annotations -> 3D model.");
 
-  // AnnotateError(ValueError) carrying `kind`; stored the way pybind11
-  // recommends so it outlives no interpreter.
-  PYBIND11_CONSTINIT static py::gil_safe_call_once_and_store<py::object> error_type;
-  error_type.call_once_and_store_result(
-      [&]() { return py::object(py::exception<AnnotateError>(m, "AnnotateError", PyExc_ValueError)); });
-  py::register_exception_translator([](std::exception_ptr p) {
-    try {
-      if (p) std::rethrow_exception(p);
-    } catch (const AnnotateError& e) {
-      const py::object& type = error_type.get_stored();
-      py::object instance = type(e.what());
-      instance.attr("kind") = kind_name(e.kind());
-      PyErr_SetObject(type.ptr(), instance.ptr());
-    }
-  });
+  register_error<AnnotateError>(m, "AnnotateError", PyExc_ValueError);
 
   py::enum_<PrimitiveKind>(m, "PrimitiveKind")
       .value("GENERALIZED_CYLINDER", PrimitiveKind::kGeneralizedCylinder)

@@ -29,6 +29,7 @@
 
 #include "array_checks.h"
 #include "bindings.h"
+#include "errors.h"
 #include "depict/shading/camera.h"
 #include "depict/shading/refinement.h"
 #include "depict/shading/shading_editor.h"
@@ -48,25 +49,6 @@ using FRef = Eigen::Ref<const geometry::Faces>;
 Curve2 to_points(py::handle obj, const char* name) {
   require_matrix<double>(obj, name, 2, "float64");
   return py::cast<Eigen::Ref<const Curve2>>(obj);
-}
-
-std::vector<bool> to_mask(py::handle obj, const char* name, Eigen::Index n) {
-  if (obj.is_none()) return {};
-  bool ok = py::isinstance<py::array_t<bool>>(obj);
-  py::array a;
-  if (ok) {
-    a = py::reinterpret_borrow<py::array>(obj);
-    ok = a.ndim() == 1 && a.shape(0) == n;
-  }
-  if (!ok) {
-    throw py::value_error(std::string(name) + " must be a bool array of shape (" + std::to_string(n) +
-                          ",), one entry per vertex, or None; got " + describe(obj));
-  }
-  const auto m = py::reinterpret_borrow<py::array_t<bool>>(a);
-  const auto view = m.unchecked<1>();
-  std::vector<bool> mask(static_cast<std::size_t>(n));
-  for (Eigen::Index i = 0; i < n; ++i) mask[i] = view(i);
-  return mask;
 }
 
 // An integer array (any NumPy integer dtype, or a list of ints) as int32,
@@ -160,18 +142,7 @@ py::dict result_to_dict(const StrokeResult& r) {
   d["median_edge_pixels_after"] = r.refinement.median_edge_pixels_after;
   if (r.refinement.changed()) {
     // Attribute transfer for the add-on: prolongation as COO triplets.
-    const auto& P = r.refinement.prolongation;
-    Eigen::VectorXi rows(P.nonZeros()), cols(P.nonZeros());
-    Eigen::VectorXd vals(P.nonZeros());
-    Eigen::Index k = 0;
-    for (int j = 0; j < P.outerSize(); ++j) {
-      for (geometry::SparseMatrix::InnerIterator it(P, j); it; ++it, ++k) {
-        rows[k] = static_cast<int>(it.row());
-        cols[k] = static_cast<int>(it.col());
-        vals[k] = it.value();
-      }
-    }
-    d["prolongation"] = py::make_tuple(rows, cols, vals, py::make_tuple(P.rows(), P.cols()));
+    d["prolongation"] = to_coo(r.refinement.prolongation);
     d["face_parent"] = r.refinement.face_parent;
     d["corner_barycentric"] = r.refinement.corner_barycentric;
   } else {
@@ -214,19 +185,7 @@ void bind_shading(py::module_& parent) {
   py::module_ m = parent.def_submodule(
       "shading", "Shading-based surface editing (thesis ch.2): strokes on the shaded image -> new surface.");
 
-  PYBIND11_CONSTINIT static py::gil_safe_call_once_and_store<py::object> error_type;
-  error_type.call_once_and_store_result(
-      [&]() { return py::object(py::exception<StrokeError>(m, "StrokeError", PyExc_ValueError)); });
-  py::register_exception_translator([](std::exception_ptr p) {
-    try {
-      if (p) std::rethrow_exception(p);
-    } catch (const StrokeError& e) {
-      const py::object& type = error_type.get_stored();
-      py::object instance = type(e.what());
-      instance.attr("kind") = to_string(e.kind());
-      PyErr_SetObject(type.ptr(), instance.ptr());
-    }
-  });
+  register_error<StrokeError>(m, "StrokeError", PyExc_ValueError);
 
   py::enum_<Projection>(m, "Projection")
       .value("ORTHOGRAPHIC", Projection::kOrthographic)
@@ -400,14 +359,13 @@ void bind_shading(py::module_& parent) {
       .def_property(
           "frozen",
           [](const ShadingEditor& e) {
-            py::array_t<bool> out(static_cast<py::ssize_t>(e.vertices().rows()));
-            auto w = out.mutable_unchecked<1>();
-            for (py::ssize_t i = 0; i < out.shape(0); ++i) {
-              w(i) = !e.frozen().empty() && e.frozen()[static_cast<std::size_t>(i)];
-            }
-            return out;
+            return to_bool_array(e.frozen(), static_cast<std::size_t>(e.vertices().rows()));
           },
-          [](ShadingEditor& e, const py::object& mask) { e.set_frozen(to_mask(mask, "frozen", e.vertices().rows())); },
+          [](ShadingEditor& e, const py::object& mask) {
+            e.set_frozen(mask.is_none() ? std::vector<bool>{}
+                                        : to_bool_mask(mask, "frozen", e.vertices().rows(),
+                                                       "one entry per vertex, or None"));
+          },
           "bool (n,): vertices that never move (assign None to clear).")
       .def_property_readonly("stroke_count", &ShadingEditor::stroke_count)
       .def("apply_stroke", stroke_method(&ShadingEditor::apply_stroke), py::arg("points"), py::arg("attributes"),

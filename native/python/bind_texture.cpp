@@ -25,6 +25,7 @@
 
 #include "array_checks.h"
 #include "bindings.h"
+#include "errors.h"
 #include "depict/geometry/triangle_mesh.h"
 #include "depict/texture/airbrush.h"
 #include "depict/texture/bending_energy.h"
@@ -47,24 +48,6 @@ using FacesRef = Eigen::Ref<const Faces>;
 using VerticesRef = Eigen::Ref<const Vertices>;
 using IndexArray = Eigen::Matrix<int, Eigen::Dynamic, 1>;
 
-const char* kind_name(TextureError::Kind kind) {
-  using K = TextureError::Kind;
-  switch (kind) {
-    case K::kInvalidArgument: return "invalid_argument";
-    case K::kPickOutsidePatch: return "pick_outside_patch";
-    case K::kNotADisk: return "not_a_disk";
-    case K::kConstraintInsideGlue: return "constraint_inside_glue";
-    case K::kConstraintOnBoundary: return "constraint_on_boundary";
-    case K::kDuplicateConstraint: return "duplicate_constraint";
-    case K::kContradictoryConstraint: return "contradictory_constraint";
-    case K::kTooManyConstraints: return "too_many_constraints";
-    case K::kUnknownId: return "unknown_id";
-    case K::kLiveConstraints: return "live_constraints";
-    case K::kFoldedTexture: return "folded_texture";
-  }
-  return "unknown";
-}
-
 void require_uv(py::handle obj, const char* name) { require_matrix<double>(obj, name, 2, "float64"); }
 
 SurfacePoint point(int face, const Eigen::Vector3d& barycentric) { return {face, barycentric}; }
@@ -79,13 +62,6 @@ py::dict constraint_dict(const ConstraintInfo& c) {
   d["held_point"] = Eigen::Vector2d(c.held_point);
   d["clamped"] = c.clamped;
   return d;
-}
-
-py::array_t<bool> bool_array(const std::vector<char>& mask) {
-  py::array_t<bool> out(static_cast<py::ssize_t>(mask.size()));
-  auto r = out.mutable_unchecked<1>();
-  for (std::size_t i = 0; i < mask.size(); ++i) r(static_cast<py::ssize_t>(i)) = mask[i] != 0;
-  return out;
 }
 
 RgbaImage rgba_view(const py::object& obj) {
@@ -107,19 +83,7 @@ void bind_texture(py::module_& parent) {
   py::module_ m = parent.def_submodule(
       "texture", "Direct texture placement (thesis ch.1): patches, LSCM placement, SMW deformation, airbrush.");
 
-  PYBIND11_CONSTINIT static py::gil_safe_call_once_and_store<py::object> error_type;
-  error_type.call_once_and_store_result(
-      [&]() { return py::object(py::exception<TextureError>(m, "TextureError", PyExc_ValueError)); });
-  py::register_exception_translator([](std::exception_ptr p) {
-    try {
-      if (p) std::rethrow_exception(p);
-    } catch (const TextureError& e) {
-      const py::object& type = error_type.get_stored();
-      py::object instance = type(e.what());
-      instance.attr("kind") = kind_name(e.kind());
-      PyErr_SetObject(type.ptr(), instance.ptr());
-    }
-  });
+  register_error<TextureError>(m, "TextureError", PyExc_ValueError);
 
   py::enum_<DeformationEnergy>(m, "DeformationEnergy")
       .value("BENDING", DeformationEnergy::kBending)
@@ -356,7 +320,7 @@ void bind_texture(py::module_& parent) {
            "(or at frozen_bending, (#PV, 2), as frozen_bending() returned them); returns (glue id, "
            "absorbed pushpin ids).")
       .def("unglue", &DeformationSession::unglue, py::arg("id"))
-      .def("glued_mask", [](const DeformationSession& s) { return bool_array(s.glued_mask()); })
+      .def("glued_mask", [](const DeformationSession& s) { return to_bool_array(s.glued_mask()); })
       .def("glue_ids", &DeformationSession::glue_ids)
       .def("make_plastic", &DeformationSession::make_plastic)
       .def("uv", [](const DeformationSession& s) { return s.uv(); }, "float64 (#PV, 2) current texture coordinates")

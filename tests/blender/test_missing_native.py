@@ -100,15 +100,22 @@ def test_missing_native_core(addon_name, native_replaced):
     assert set(bpy.context.object.data.attributes.keys()) == names_before
 
 
-def test_wrong_version_native_core(addon_name, native_replaced):
+def test_stale_native_core(addon_name, native_replaced):
+    # The real module under another build identifier: same version, every
+    # function there, but built from other sources.
+    native = sys.modules[addon_name].native
+    expected = native.expected_build()
+    assert expected is not None and native.load().__build_id__ == expected, "the staged add-on records its build"
     stale = types.ModuleType("depict_native")
-    stale.__version__ = "0.0.1"
+    stale.__dict__.update(native.load().__dict__)
+    stale.__build_id__ = "0123456789abcdef"
     errors = native_replaced({name: stale for name in _native_names(addon_name)})
     assert errors == []
     message = sys.modules[addon_name].native.problem()
-    assert "version 0.0.1, but this add-on is version 0.1.0" in message
+    assert f"is build 0123456789abcdef, but this add-on was made from the sources of build {expected}" in message
+    assert "stale" in message
     bpy.ops.mesh.primitive_ico_sphere_add()
-    with pytest.raises(RuntimeError, match="version 0.0.1"):
+    with pytest.raises(RuntimeError, match="build 0123456789abcdef"):
         bpy.ops.depict.analyze_mesh()
 
 

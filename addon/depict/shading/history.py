@@ -375,7 +375,7 @@ def on_stroke_edited(item, context):
         return
     obj = item.id_data
     core = native.load()
-    if core is None or not hasattr(core, "shading") or not isinstance(obj, bpy.types.Object):
+    if core is None or not isinstance(obj, bpy.types.Object):
         return
     try:
         solve_edit(core, obj, item)

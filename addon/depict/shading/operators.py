@@ -73,13 +73,8 @@ def build_params(context, source, points, view, flip_slope=False):
 
 
 def require_core(operator):
-    """The native module with its shading part, or None after reporting why not."""
-    core = native.require(operator)
-    if core is not None and not hasattr(core, "shading"):
-        operator.report({'ERROR'}, "Depict's native core was built without shading editing "
-                                   "(depict_native.shading); rebuild it and reinstall the add-on")
-        return None
-    return core
+    """The native module (native.py checks its build), or None after reporting why not."""
+    return native.require(operator)
 
 
 def run_stroke(operator, context, params, record=True):

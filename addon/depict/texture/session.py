@@ -912,20 +912,11 @@ class AirbrushStroke:
 _sessions = {}  # (mesh pointer, layer uid) -> LiveSession
 
 
-_checked_core = None  # the native module require_core() last accepted
-
-
 def require_core(core=None):
-    """The native module, checked (once) for what restoring a session needs."""
-    global _checked_core
+    """The native module (native.py checks its build), or TextureOperationError saying why not."""
     core = core or native.load()
     if core is None:
         raise TextureOperationError(native.problem())
-    if core is not _checked_core:
-        if "frozen_bending" not in (core.texture.DeformationSession.glue.__doc__ or ""):
-            raise TextureOperationError("Depict's native core is older than this add-on (its glue() cannot "
-                                        "restore frozen bending values); rebuild it with 'cmake --build build'")
-        _checked_core = core
     return core
 
 

@@ -23,6 +23,19 @@
 
 namespace depict::geometry {
 
+const char* to_string(MeshError::Kind kind) {
+  using K = MeshError::Kind;
+  switch (kind) {
+    case K::kEmpty: return "empty";
+    case K::kIndexOutOfRange: return "index_out_of_range";
+    case K::kNonFiniteVertex: return "non_finite_vertex";
+    case K::kDegenerateFace: return "degenerate_face";
+    case K::kNonManifoldEdge: return "non_manifold_edge";
+    case K::kNonManifoldVertex: return "non_manifold_vertex";
+  }
+  return "unknown";
+}
+
 // OpenMesh kernel with double-precision points (OpenMesh's default is float).
 struct OpenMeshTraits : OpenMesh::DefaultTraits {
   using Point = OpenMesh::Vec3d;

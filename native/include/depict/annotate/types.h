@@ -52,6 +52,9 @@ class AnnotateError : public std::invalid_argument {
   Kind kind_;
 };
 
+// "invalid_argument", "stroke_too_short", ... (stable names for the Python side).
+const char* to_string(AnnotateError::Kind kind);
+
 // A plane through `point` with unit `normal`: tangent planes of symmetry
 // sheets, mirror and alignment planes.
 struct Plane {

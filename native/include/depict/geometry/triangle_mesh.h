@@ -42,6 +42,9 @@ class MeshError : public std::invalid_argument {
   Kind kind_;
 };
 
+// "empty", "index_out_of_range", ... (stable names for the Python side).
+const char* to_string(MeshError::Kind kind);
+
 // Default relative tolerance of the zero-area test in validate_mesh().
 inline constexpr double kDegenerateFaceTolerance = 1e-12;
 

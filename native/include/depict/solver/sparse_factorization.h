@@ -77,6 +77,9 @@ class FactorizationError : public std::runtime_error {
   Kind kind_;
 };
 
+// "not_square", "size_mismatch", ... (stable names for the Python side).
+const char* to_string(FactorizationError::Kind kind);
+
 class SparseFactorization {
  public:
   explicit SparseFactorization(FactorizationBackend backend = kDefaultFactorizationBackend);

@@ -35,4 +35,7 @@ class TextureError : public std::invalid_argument {
   Kind kind_;
 };
 
+// "invalid_argument", "pick_outside_patch", ... (stable names for the Python side).
+const char* to_string(TextureError::Kind kind);
+
 }  // namespace depict::texture
