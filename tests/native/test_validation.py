@@ -30,6 +30,21 @@ def test_patch_topology_negative_index_is_a_mesh_error(bad):
         tx.patch_topology(F)
 
 
+def test_mesh_errors_name_their_kind():
+    V, F = dn.grid_mesh(3, 3)
+    bad = F.copy()
+    bad[4, 1] = len(V)
+    with pytest.raises(dn.MeshError) as error:
+        dn.validate_mesh(V, bad)
+    assert error.value.kind == "index_out_of_range"
+    V = V.copy()
+    V[2, 0] = np.nan
+    with pytest.raises(dn.MeshError) as error:
+        dn.validate_mesh(V, F)
+    assert error.value.kind == "non_finite_vertex"
+    assert issubclass(dn.FactorizationError, RuntimeError)
+
+
 def test_patch_topology_huge_index_counts_like_a_small_one():
     _, F = dn.grid_mesh(3, 3)
     spread = F.copy()

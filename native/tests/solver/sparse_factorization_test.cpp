@@ -434,5 +434,18 @@ TEST(SparseFactorization, BackendsAgreeOnALargerSystem) {
   }
 }
 
+TEST(FactorizationError, EveryKindHasItsOwnName) {
+  using K = FactorizationError::Kind;
+  const std::vector<std::string> names = {
+      to_string(K::kNotSquare),      to_string(K::kSizeMismatch),        to_string(K::kPatternMismatch),
+      to_string(K::kNotAnalyzed),    to_string(K::kNotFactored),         to_string(K::kNotPositiveDefinite),
+      to_string(K::kBackendFailure)};
+  EXPECT_EQ(names[5], "not_positive_definite");
+  std::vector<std::string> sorted = names;
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_EQ(std::unique(sorted.begin(), sorted.end()), sorted.end());
+  EXPECT_EQ(std::count(names.begin(), names.end(), "unknown"), 0);
+}
+
 }  // namespace
 }  // namespace depict::solver
