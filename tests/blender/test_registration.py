@@ -85,13 +85,13 @@ def test_every_class_registered(addon):
         assert cls.is_registered, cls.__name__
 
 
-def test_preferences(addon_name):
+def test_preferences(addon, addon_name):
     prefs = bpy.context.preferences.addons[addon_name].preferences
     assert prefs is not None
     assert prefs.color_percentile == 80.0
     recorder = LayoutRecorder()
     type(prefs).draw(SimpleNamespace(layout=recorder), bpy.context)
-    assert "Native core 0.1.0 loaded" in recorder.text()
+    assert f"Native core 0.1.0 (build {addon.native.expected_build()}) loaded" in recorder.text()
 
 
 def test_native_core_loaded_from_the_installed_layout(addon, addon_name):
