@@ -17,8 +17,6 @@ ADDON = Path(__file__).resolve().parents[2] / "addon" / "depict"
 PENDING = {
     frozenset({"annotate.armature", "annotate.drawing", "annotate.model", "annotate.one_surface",
                "annotate.upright"}),
-    frozenset({"shading.display", "shading.tool"}),
-    frozenset({"shading.engine", "shading.mesh_data"}),
 }
 
 

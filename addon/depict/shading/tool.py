@@ -37,6 +37,7 @@ _KIND_KEYS = {'ONE': 'SHADING', 'TWO': 'SILHOUETTE', 'THREE': 'HIGHLIGHT_MOTION'
 _STATUS = ("LMB drag: draw stroke    F: brush width    1/2/3: shading/silhouette/highlight brush    "
            "Esc/RMB: cancel stroke or leave    Enter: leave    MMB/Wheel: navigate")
 _COLOR = (1.0, 0.45, 0.1, 0.9)
+_FAILED_COLOR = (1.0, 0.1, 0.1, 0.9)  # the stroke while its live preview fails (the header says why)
 _PREVIEW_INTERVAL = 0.1  # seconds between live-preview solves while drawing
 _CIRCLE = 48
 
@@ -83,8 +84,9 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
         self._cursor = self._region_co(event)
         self._applied = 0
         self._unpushed = False  # an applied stroke whose undo step is not pushed yet
+        self._preview_failed = False  # the stroke then draws in _FAILED_COLOR
         self._handler = bpy.types.SpaceView3D.draw_handler_add(_draw_overlay, (self,), 'WINDOW', 'POST_PIXEL')
-        display._force_on += 1
+        display.hold()
         context.window_manager.modal_handler_add(self)
         self._hints(context)
         if self.single and event.type == 'LEFTMOUSE':
@@ -197,6 +199,7 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
         solves on it (no refinement) and the release applies with it."""
         self._session = None
         self._last_preview = 0.0
+        self._preview_failed = False
         settings = context.scene.depict_shading
         if not settings.live_preview:
             return
@@ -204,8 +207,10 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
             params = operators.build_params(context, settings, np.zeros((2, 2)),
                                             views.region_view(self._region, self._rv3d))
             self._session = history.session_for(native.load(), context.active_object, params)
-        except engine.ShadingFailure:
+        except engine.ShadingFailure as error:
             self._session = None
+            self._preview_failed = True
+            self._hints(context, f"No preview: {error}")
 
     def _update_preview(self, context):
         session = getattr(self, "_session", None)
@@ -215,7 +220,7 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
         session.attributes.width = self._width(context.scene.depict_shading)
         try:
             display.set_preview(context.active_object, *session.preview(np.asarray(self._points)))
-            if getattr(self, "_preview_failed", False):
+            if self._preview_failed:
                 self._preview_failed = False
                 self._hints(context)
         except engine.ShadingFailure as error:
@@ -286,7 +291,7 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
         if handler is not None:
             bpy.types.SpaceView3D.draw_handler_remove(handler, 'WINDOW')
             self._handler = None
-            display._force_on = max(0, display._force_on - 1)
+            display.release()
         area = getattr(self, "_area", None)
         if area is not None:
             area.header_text_set(None)
@@ -318,7 +323,7 @@ def _draw_overlay(op):
     try:
         program = gpu.shader.from_builtin('UNIFORM_COLOR' if bpy.app.version >= (4, 0, 0) else '2D_UNIFORM_COLOR')
         program.bind()
-        program.uniform_float("color", _COLOR)
+        program.uniform_float("color", _FAILED_COLOR if op._preview_failed else _COLOR)
         batch_for_shader(program, 'LINES', {"pos": coords}).draw(program)
     finally:
         gpu.state.blend_set(blend)
@@ -329,7 +334,7 @@ class DepictShadingStrokeTool(bpy.types.WorkSpaceTool):
 
     bl_space_type = 'VIEW_3D'
     bl_context_mode = 'OBJECT'
-    bl_idname = "depict.shading_stroke_tool"
+    bl_idname = display.TOOL_IDNAME
     bl_label = "Shading Stroke"
     bl_description = ("Draw shading, silhouette and highlight-motion strokes on the active mesh's shaded "
                       "image; the surface changes to match (Depict, thesis ch. 2)")
@@ -352,15 +357,6 @@ class DepictShadingStrokeTool(bpy.types.WorkSpaceTool):
             layout.prop(settings, "mode", text="")
             layout.prop(settings, "value")
             layout.prop(settings, "opacity")
-
-
-def tool_active(context):
-    """True if the Shading Stroke tool is the active tool of the 3D viewport."""
-    workspace = context.workspace
-    if workspace is None or context.mode != 'OBJECT':
-        return False
-    tool = workspace.tools.from_space_view3d_mode('OBJECT', create=False)
-    return tool is not None and tool.idname == DepictShadingStrokeTool.bl_idname
 
 
 classes = (DEPICT_OT_shading_draw,)
