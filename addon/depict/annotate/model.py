@@ -438,6 +438,10 @@ def set_mesh(mesh, V, F):
     V = np.ascontiguousarray(V, dtype=np.float32)
     F = np.ascontiguousarray(F, dtype=np.int32)
     if len(mesh.vertices) == len(V) and same_triangles(mesh, F):
+        co = np.empty(V.size, dtype=np.float32)
+        mesh.vertices.foreach_get("co", co)
+        if np.array_equal(co, V.ravel()):
+            return  # untouched: no depsgraph update, no undo data for an unchanged part
         mesh.vertices.foreach_set("co", V.ravel())
         mesh.update()
         if TOPOLOGY_KEY not in mesh:

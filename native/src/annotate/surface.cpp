@@ -560,7 +560,12 @@ PrimitiveMesh cylinder_surface(const GeneralizedCylinder& gc, const SurfaceOptio
       mesh.V.row(start ? L.start_cap(j, k) : L.end_cap(j, k)) = p.transpose();
     }
   };
-  parallel_for(S + 2 * K, options.threads, trace_ring);
+  // A helper thread only pays for itself on large meshes: a part of a few
+  // thousand vertices traces in about a millisecond, less than starting and
+  // scheduling a thread costs on a loaded machine.
+  constexpr int kVerticesPerThread = 8192;
+  const int threads = std::max(1, std::min(options.threads, L.num_vertices() / kVerticesPerThread));
+  parallel_for(S + 2 * K, threads, trace_ring);
   mesh.V.row(L.start_tip()) = (gc.spine.row(0).transpose() + start_cap.e * out_start).transpose();
   mesh.V.row(L.end_tip()) = (gc.spine.row(S - 1).transpose() + end_cap.e * out_end).transpose();
   mesh.F = ring_faces(L);
