@@ -55,8 +55,7 @@ struct SurfaceOptions {
   double stop_coherence = 0.45;
   double slow_coherence = 0.6;
   // Threads that trace the rings' integral curves (each vertex is traced
-  // on its own, so the mesh does not depend on it), >= 1; at most one per
-  // 8192 vertices of the surface (smaller ones trace on the calling thread).
+  // on its own, so the mesh does not depend on it), >= 1.
   int threads = 2;
 };
 
