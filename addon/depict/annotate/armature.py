@@ -131,6 +131,10 @@ class DEPICT_OT_make_armature(bpy.types.Operator):
         except ValueError as error:
             self.report({'ERROR'}, explain(error))
             return {'CANCELLED'}
+        if model.merged_object(scene) is not None:
+            self.report({'ERROR'}, f"The model has {len(result.parts)} parts, shown as one mesh: an armature is "
+                        f"made for up to {model.MERGED_PARTS} parts (join primitives to have fewer)")
+            return {'CANCELLED'}
         objects = model.part_objects(scene)
         keys = [f"{p.primitive}:{p.mirror}" for p in result.parts]
         chains = bone_chains(result, self.bones_per_spine, lambda X: model.to_world(scene, X))

@@ -302,11 +302,35 @@ def placed_primitives(scene):
     return [shifted(d, placement(scene, d["id"])) for d in (primitive_dict(p) for p in settings(scene).primitives)]
 
 
-def builder(an, scene):
+# Very large models (a drawing of thousands of small primitives) stay light: past
+# FULL_DETAIL_PRIMITIVES the surfaces get fewer vertices (about the square root of
+# the ratio fewer rings and segments), and past MERGED_PARTS the model is one mesh
+# object instead of one object per part (Blender's cost per object, not the
+# geometry, is what makes ten thousand objects take minutes).
+FULL_DETAIL_PRIMITIVES = 1000
+MERGED_PARTS = 1000
+MERGED_NAME = "Depict Model (merged)"
+MERGED_KEY = "depict_merged"  # on the merged object; its "depict_part" vertex attribute is the part index
+
+
+def surface_detail(count):
+    """(segments, ellipsoid rings, cap rings) of the surfaces of a model of ``count`` primitives."""
+    k = min(1.0, (FULL_DETAIL_PRIMITIVES / max(count, 1)) ** 0.5)
+    return max(8, round(24 * k)), max(4, round(16 * k)), max(1, round(6 * k))
+
+
+def builder(an, scene, count=None):
+    """The scene's ModelBuilder; ``count`` (the model's primitives) picks its surface detail."""
     key = _key(scene)
     b = _builders.get(key)
+    detail = None if count is None else surface_detail(count)
+    if b is not None and detail is not None and \
+            (b.options.segments, b.options.ellipsoid_rings, b.options.cap_rings) != detail:
+        b = None
     if b is None:
-        b = _builders[key] = an.ModelBuilder()
+        options = an.SurfaceOptions()
+        options.segments, options.ellipsoid_rings, options.cap_rings = detail or surface_detail(0)
+        b = _builders[key] = an.ModelBuilder(options)
     return b
 
 
@@ -333,7 +357,7 @@ def rebuild(an, scene, surface=True):
     s = settings(scene)
     model = read(scene)
     problems = schema.missing_references(model)
-    result = builder(an, scene).build(schema.to_native(an, model, skip=problems))
+    result = builder(an, scene, len(model["primitives"])).build(schema.to_native(an, model, skip=problems))
     for i, a in enumerate(s.annotations):
         message = problems.get(i, "")
         if a.status != message:
@@ -379,11 +403,27 @@ def model_collection(scene):
 
 
 def part_objects(scene):
-    """{part key: object} of the model's parts."""
+    """{part key: object} of the model's parts (empty for a merged model: merged_object)."""
     coll = settings(scene).collection
     if coll is None:
         return {}
     return {o[PART_KEY]: o for o in coll.objects if PART_KEY in o}
+
+
+def merged_object(scene):
+    """The one mesh object of a model of more than MERGED_PARTS parts, or None."""
+    coll = settings(scene).collection
+    if coll is None:
+        return None
+    return next((o for o in coll.objects if MERGED_KEY in o), None)
+
+
+def remove_objects(objects):
+    """Delete objects and their meshes left without users, in one batch (linear in their number)."""
+    objects = list(objects)
+    meshes = {o.data for o in objects if o.type == 'MESH' and o.data is not None}
+    bpy.data.batch_remove(objects)
+    bpy.data.batch_remove([m for m in meshes if m.users == 0])
 
 
 def _material(index):
@@ -463,8 +503,31 @@ def set_mesh(mesh, V, F):
         mesh.polygons.foreach_set("use_smooth", np.ones(len(F), dtype=bool))
 
 
-def write_parts(scene, model, result):
+def write_merged(scene, result):
+    """Write the whole model as one mesh object (a model of more than MERGED_PARTS parts)."""
     coll = model_collection(scene)
+    remove_objects(part_objects(scene).values())
+    obj = merged_object(scene)
+    if obj is None:
+        mesh = bpy.data.meshes.new(MERGED_NAME)
+        obj = bpy.data.objects.new(MERGED_NAME, mesh)
+        obj[MERGED_KEY] = True
+        coll.objects.link(obj)
+        mesh.materials.append(_material(0))
+    set_mesh(obj.data, to_world(scene, result.V), result.F)
+    mesh = obj.data
+    attribute = mesh.attributes.get(PART_KEY) or mesh.attributes.new(PART_KEY, 'INT', 'POINT')
+    attribute.data.foreach_set("value", np.ascontiguousarray(result.vertex_part, dtype=np.int32))
+    return [f"{len(result.parts)} parts shown as one mesh (more than {MERGED_PARTS})"]
+
+
+def write_parts(scene, model, result):
+    if len(result.parts) > MERGED_PARTS:
+        return write_merged(scene, result)
+    coll = model_collection(scene)
+    merged = merged_object(scene)
+    if merged is not None:
+        remove_objects([merged])
     existing = part_objects(scene)
     names = {p["id"]: p["name"] for p in model["primitives"]}
     order = {p["id"]: i for i, p in enumerate(model["primitives"])}
@@ -488,18 +551,10 @@ def write_parts(scene, model, result):
         note = workflow.write_part(obj, to_world(scene, part.V), part.F)
         if note:
             notes.append(note)
-    for key, obj in existing.items():
-        if key not in keep:
-            mesh = obj.data
-            bpy.data.objects.remove(obj)
-            if mesh is not None and mesh.users == 0:
-                bpy.data.meshes.remove(mesh)
+    remove_objects(obj for key, obj in existing.items() if key not in keep)
     return notes
 
 
 def clear_parts(scene):
-    for obj in part_objects(scene).values():
-        mesh = obj.data
-        bpy.data.objects.remove(obj)
-        if mesh is not None and mesh.users == 0:
-            bpy.data.meshes.remove(mesh)
+    merged = merged_object(scene)
+    remove_objects(list(part_objects(scene).values()) + ([merged] if merged is not None else []))

@@ -58,7 +58,8 @@ def _triangles(mesh):
 def part_surfaces(scene):
     """[(V world, F)] of every part object, in the part order."""
     out = []
-    for obj in model.part_objects(scene).values():
+    merged = model.merged_object(scene)
+    for obj in list(model.part_objects(scene).values()) + ([merged] if merged is not None else []):
         if obj.type != 'MESH' or not len(obj.data.polygons):
             continue
         V, F = _triangles(obj.data)

@@ -65,7 +65,8 @@ def export_model(context, filepath, resolution=1024, margin=4, use_surface=True)
     scene = context.scene
     surface = one_surface.surface_object(scene) if use_surface else None
     parts = [surface] if surface is not None else \
-        [o for o in annotate_model.part_objects(scene).values() if o.type == 'MESH']
+        [o for o in annotate_model.part_objects(scene).values() if o.type == 'MESH'] + \
+        [o for o in (annotate_model.merged_object(scene),) if o is not None]
     if not parts:
         raise ExportProblem("The scene has no annotated model to export (Annotate panel: load or draw one)")
     _check_finite(parts)

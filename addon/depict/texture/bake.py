@@ -146,7 +146,7 @@ def bake_appearance(context, obj, resolution=1024, margin=8, uv_map=BAKED_UV_MAP
         scene.render.engine = 'CYCLES'
         cycles = scene.cycles
         saved["cycles"] = {key: getattr(cycles, key) for key in ("samples", "device", "use_denoising")}
-        cycles.samples = 4
+        cycles.samples = 1  # an emission bake: one sample per texel is its exact colour
         cycles.device = 'CPU'
         # A Cycles without OpenImageDenoise (Debian's 3.4) drops a denoised bake silently: all black.
         cycles.use_denoising = False
