@@ -7,21 +7,23 @@ The thesis's concluding workflow (drawing -> model -> detail -> texture), on
 the bundled samples in data/drawings/, headless, through the add-on's
 operators only:
   1. model:   teddy_bear.png and its annotations (teddy_bear.json) ->
-              depict.load_annotations (one mesh per part) -> depict.make_armature;
+              depict.load_annotations (one mesh per part) -> depict.make_surface
+              (the parts as one closed surface, blended where they meet) ->
+              depict.make_armature;
   2. detail:  the shading strokes of teddy_bear_detail.json, drawn over the
-              drawing's view -> depict.shading_stroke (eye sockets, brow, a crease);
-  3. colour:  the drawing's colours on every part, projected from its view
+              drawing's view -> depict.shading_stroke (eye sockets, brow, a
+              crease) on the one surface;
+  3. colour:  the drawing's colours on the one surface, projected from its view
               (depict.project_drawing: texture layers under the others);
-  4. texture: flower.png on the body -> depict.add_texture, placed by two
+  4. texture: flower.png on the body's side of the surface -> depict.add_texture, placed by two
               points (depict.place_texture), adjusted with a live constraint
               and pins (depict.drag_texture, depict.add_pin), blended with
               the airbrush (depict.blend_texture);
-  5. bake:    depict.bake_textures on the textured part, then
-              depict.export_model: the whole model (a joined copy of the
-              parts) baked into one image;
+  5. bake:    depict.bake_textures on the surface, then
+              depict.export_model: the surface (a copy) baked into one image;
   6. out:     <output>/depict_demo.glb (one mesh, one material, one
               texture, skinned to the armature), <output>/depict_demo.blend
-              (the parts and every tool's state, still editable), and Cycles
+              (the surface, the parts and every tool's state, still editable), and Cycles
               renders from the drawing's view and two other angles:
               depict_demo_{drawing,three_quarter,side}.png.
 Progress goes to the console, one line a stage. The Depict add-on must be
@@ -133,6 +135,10 @@ class Drawing:
 
 
 def part(scene, addon, name):
+    """The object that shows part ``name``: the one surface, or the part itself when there is none."""
+    surface = sys.modules[addon + ".annotate.one_surface"].surface_object(scene)
+    if surface is not None:
+        return surface
     parts = sys.modules[addon + ".annotate.model"].part_objects(scene)
     for obj in parts.values():
         if obj.name == name:
@@ -140,14 +146,17 @@ def part(scene, addon, name):
     fail(f"the model has no part '{name}' (parts: {sorted(o.name for o in parts.values())})")
 
 
-def build_model(progress, args):
+def build_model(progress, args, addon):
     run(bpy.ops.depict.load_annotations, filepath=str(args.annotations))
     scene = bpy.context.scene
     settings = scene.depict_annotate
+    parts = len(sys.modules[addon + ".annotate.model"].part_objects(scene))
+    run(bpy.ops.depict.make_surface)
     run(bpy.ops.depict.make_armature)
     armatures = [o for o in scene.objects if o.type == 'ARMATURE']
+    surface = settings.surface
     progress.stage("model", f"{len(settings.primitives)} primitives, {len(settings.annotations)} annotations -> "
-                   f"{len(settings.collection.objects) - len(armatures)} parts, "
+                   f"{parts} parts -> one surface of {len(surface.data.vertices)} vertices, "
                    f"{sum(len(a.data.bones) for a in armatures)} bones")
 
 
@@ -172,11 +181,12 @@ def add_detail(progress, drawing, addon, strokes, light):
 
 
 def add_colours(progress, scene):
-    """The drawing's colours on every part (depict.project_drawing), under the textures that follow."""
+    """The drawing's colours on what the model shows (depict.project_drawing), under the textures that follow."""
     run(bpy.ops.depict.project_drawing)
-    parts = [o for o in scene.depict_annotate.collection.objects if o.type == 'MESH']
-    layers = sum(len(o.data.depict_texture.layers) for o in parts)
-    progress.stage("colour", f"the drawing projected onto {len(parts)} parts ({layers} texture layers)")
+    shown = [o for o in scene.depict_annotate.collection.objects if o.type == 'MESH' and o.visible_get()]
+    layers = sum(len(o.data.depict_texture.layers) for o in shown)
+    progress.stage("colour", f"the drawing projected onto {', '.join(o.name for o in shown)} "
+                   f"({layers} texture layers)")
 
 
 def add_texture(progress, drawing, addon, steps):
@@ -221,7 +231,7 @@ def export_gltf(progress, scene, output, resolution):
     path = output / f"{STEM}.glb"
     run(bpy.ops.depict.export_model, filepath=str(path), resolution=resolution)
     armatures = [o for o in scene.objects if o.type == 'ARMATURE']
-    progress.stage("export", f"{path.name}: the parts as one mesh, one {resolution}² texture, one material, "
+    progress.stage("export", f"{path.name}: the one surface, one {resolution}² texture, one material, "
                    f"{sum(len(a.data.bones) for a in armatures)} bones")
     return path
 
@@ -291,7 +301,7 @@ def main():
 
     progress = Progress()
     annotate_drawing.empty_scene()
-    build_model(progress, args)
+    build_model(progress, args, addon)
     scene = bpy.context.scene
     drawing = Drawing(scene, addon)
     add_detail(progress, drawing, addon, detail["shading_strokes"], detail["light"]["direction"])
