@@ -101,8 +101,6 @@ def make_old(addon, scene):
     del s["_frame"]
 
 
-@pytest.mark.xfail(bpy.app.version >= (5, 0, 0), strict=True,
-                   reason="on Blender 5.x the converted armature is moved by the upright frame twice")
 def test_a_scene_saved_lying_down_loads_upright_and_replays_its_strokes(addon, tmp_path):
     scene, parts = load_teddy()
     stroke_head(scene, addon, parts["head"])

@@ -40,11 +40,16 @@ def convert(scene):
     view_fix = np.linalg.inv(M)
     moved = set()
     for arm in [o for o in coll.objects if o.type == 'ARMATURE']:
-        # Its parts are its children: they keep their own world matrices (their meshes move below).
-        children = [(child, child.matrix_world.copy()) for child in arm.children]
-        arm.matrix_world = matrix @ arm.matrix_world
-        for child, world in children:
-            child.matrix_world = world
+        # Its parts are its children: they keep their own world matrices (their meshes move below),
+        # through their parent inverse. From the objects' own transforms, not matrix_world: in a
+        # load_post handler Blender 4.x+ has not evaluated a loaded file's matrix_world yet (the
+        # identity there would move the armature by the frame on top of where it is).
+        world = _world(arm)
+        moved_world = matrix @ world
+        for child in arm.children:
+            child.matrix_parent_inverse = moved_world.inverted() @ world @ child.matrix_parent_inverse
+        above = _world(arm.parent) @ arm.matrix_parent_inverse if arm.parent is not None else Matrix.Identity(4)
+        arm.matrix_basis = above.inverted() @ moved_world
     for obj in coll.objects:
         if model.PART_KEY not in obj or obj.type != 'MESH':
             continue
@@ -61,6 +66,16 @@ def convert(scene):
         from . import drawing
         drawing.place(scene)
     return True
+
+
+def _world(obj):
+    """obj's world matrix from its own and its parents' transforms (object parents)."""
+    M = obj.matrix_basis.copy()
+    while obj.parent is not None:
+        M = obj.matrix_parent_inverse @ M
+        obj = obj.parent
+        M = obj.matrix_basis @ M
+    return M
 
 
 @bpy.app.handlers.persistent
