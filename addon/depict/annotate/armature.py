@@ -133,7 +133,7 @@ class DEPICT_OT_make_armature(bpy.types.Operator):
             return {'CANCELLED'}
         if model.merged_object(scene) is not None:
             self.report({'ERROR'}, f"The model has {len(result.parts)} parts, shown as one mesh: an armature is "
-                        f"made for up to {model.MERGED_PARTS} parts (join primitives to have fewer)")
+                        f"made for up to {model.MERGED_PARTS} parts")
             return {'CANCELLED'}
         objects = model.part_objects(scene)
         keys = [f"{p.primitive}:{p.mirror}" for p in result.parts]
