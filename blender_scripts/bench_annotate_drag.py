@@ -84,13 +84,15 @@ CHARACTER = {  # pixels of a 1000 x 1000 drawing: 11 primitives and 5 mirrors (o
 
 
 def timed(run, repeat):
-    """Median and minimum wall-clock ms of `repeat` calls of run()."""
-    ms = []
+    """Median and minimum wall-clock ms of `repeat` calls of run(), and the median process CPU ms (all
+    threads: steadier than the wall clock when other jobs hold the cores)."""
+    ms, cpu = [], []
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         run()
         ms.append(1000 * (time.perf_counter() - t0))
-    return statistics.median(ms), min(ms)
+        cpu.append(1000 * (time.process_time() - c0))
+    return statistics.median(ms), min(ms), statistics.median(cpu)
 
 
 def model17(addon, an, repeat):
@@ -139,9 +141,9 @@ def model17(addon, an, repeat):
     rows.append(("export_model (512² bake)",
                  timed(lambda: bpy.ops.depict.export_model(filepath=glb, resolution=512), repeat)))
     print(f"model17: {len(CHARACTER['primitives'])} primitives -> {parts} parts, {triangles} triangles; "
-          f"load average {os.getloadavg()[0]:.2f}; median / min of {repeat} runs")
-    for label, (median, low) in rows:
-        print(f"  {label}: {median:.1f} / {low:.1f} ms")
+          f"load average {os.getloadavg()[0]:.2f}; wall median / min, CPU median of {repeat} runs")
+    for label, (median, low, cpu) in rows:
+        print(f"  {label}: {median:.1f} / {low:.1f} ms (CPU {cpu:.1f} ms)")
 
 
 def pts(P):

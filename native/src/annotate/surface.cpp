@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <condition_variable>
 #include <exception>
 #include <limits>
+#include <memory>
 #include <mutex>
 #include <system_error>
 #include <thread>
@@ -484,33 +486,56 @@ double outward_slope(const GeneralizedCylinder& gc, bool start) {
 // calling one among them) that take the next r as they finish, so uneven
 // jobs (rings where the spine bends) balance. The first exception thrown
 // by a job is rethrown here after every thread has stopped.
+//
+// The helpers are detached, and the caller waits only for those that have
+// started working: a helper the scheduler has not run by the time the
+// caller took the last r finds the work closed and touches nothing. On a
+// loaded machine a small surface is then traced on the calling thread in
+// its own time, instead of waiting a scheduler slice for a helper to start
+// and find nothing left.
 template <typename Job>
 void parallel_for(int count, int threads, const Job& job) {
-  std::atomic<int> next{0};
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  auto work = [&] {
-    for (int r = next++; r < count; r = next++) {
+  struct Shared {
+    std::atomic<int> next{0};
+    std::mutex mutex;
+    std::condition_variable idle;
+    bool closed = false;
+    int working = 0;
+    std::exception_ptr error;
+  };
+  const auto shared = std::make_shared<Shared>();
+  const auto work = [count, &job](Shared& state) {
+    for (int r = state.next++; r < count; r = state.next++) {
       try {
         job(r);
       } catch (...) {
-        const std::lock_guard<std::mutex> lock(error_mutex);
-        if (!error) error = std::current_exception();
-        next = count;
+        const std::lock_guard<std::mutex> lock(state.mutex);
+        if (!state.error) state.error = std::current_exception();
+        state.next = count;
       }
     }
   };
-  std::vector<std::thread> helpers;
   for (int t = 1; t < std::min(threads, count); ++t) {
     try {
-      helpers.emplace_back(work);
+      std::thread([shared, &work] {
+        {
+          const std::lock_guard<std::mutex> lock(shared->mutex);
+          if (shared->closed) return;  // the caller has returned: work and job may be gone
+          ++shared->working;
+        }
+        work(*shared);
+        const std::lock_guard<std::mutex> lock(shared->mutex);
+        if (--shared->working == 0) shared->idle.notify_all();
+      }).detach();
     } catch (const std::system_error&) {
       break;  // no more threads available: the running ones do the rest
     }
   }
-  work();
-  for (std::thread& helper : helpers) helper.join();
-  if (error) std::rethrow_exception(error);
+  work(*shared);
+  std::unique_lock<std::mutex> lock(shared->mutex);
+  shared->closed = true;
+  shared->idle.wait(lock, [&] { return shared->working == 0; });
+  if (shared->error) std::rethrow_exception(shared->error);
 }
 
 }  // namespace
@@ -560,12 +585,7 @@ PrimitiveMesh cylinder_surface(const GeneralizedCylinder& gc, const SurfaceOptio
       mesh.V.row(start ? L.start_cap(j, k) : L.end_cap(j, k)) = p.transpose();
     }
   };
-  // A helper thread only pays for itself on large meshes: a part of a few
-  // thousand vertices traces in about a millisecond, less than starting and
-  // scheduling a thread costs on a loaded machine.
-  constexpr int kVerticesPerThread = 8192;
-  const int threads = std::max(1, std::min(options.threads, L.num_vertices() / kVerticesPerThread));
-  parallel_for(S + 2 * K, threads, trace_ring);
+  parallel_for(S + 2 * K, options.threads, trace_ring);
   mesh.V.row(L.start_tip()) = (gc.spine.row(0).transpose() + start_cap.e * out_start).transpose();
   mesh.V.row(L.end_tip()) = (gc.spine.row(S - 1).transpose() + end_cap.e * out_end).transpose();
   mesh.F = ring_faces(L);

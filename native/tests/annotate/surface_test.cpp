@@ -168,7 +168,6 @@ TEST(AnnotateSurface, ThreadsDoNotChangeTheMesh) {
   co.spine_samples = 64;
   const GeneralizedCylinder gc = solve_cylinder(cylinder_from_stroke(elbow(25), kView, co));
   SurfaceOptions one, two;
-  one.segments = two.segments = 160;  // 64 x 160 vertices: large enough for a helper thread
   one.threads = 1;
   two.threads = 2;
   const PrimitiveMesh serial = cylinder_surface(gc, one);
