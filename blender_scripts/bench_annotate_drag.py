@@ -6,9 +6,11 @@ and the model's operators on a 17-part character (--model17).
 
 --model17 loads a 17-part character (11 primitives, 5 mirrors; written as a
 JSON file in pixels) and times, as a user meets them: depict.load_annotations,
-depict.rebuild_model cold (a fresh ModelBuilder: every primitive meshed) and
-warm after one primitive changed, one depict.drag_handle, depict.make_armature
-and depict.export_model (a 512² bake), each the median of --repeat runs.
+depict.rebuild_model cold (a fresh ModelBuilder: every primitive meshed, the
+parts as they were, so none is written back), after every primitive moved
+(every part meshed and written back) and warm after one primitive changed,
+one depict.drag_handle, depict.make_armature and depict.export_model (a 512²
+bake), each the median of --repeat runs.
 
 Builds a 10-primitive model through the scripted operators (a body
 ellipsoid, a head, six limb cylinders, two ears; every part connected, so a
@@ -119,7 +121,17 @@ def model17(addon, an, repeat):
         model.builder(an, scene).clear()
         assert bpy.ops.depict.rebuild_model() == ok
 
-    rows.append(("rebuild_model, cold (every primitive meshed)", timed(cold, repeat)))
+    rows.append(("rebuild_model, cold (every primitive meshed, no part changed)", timed(cold, repeat)))
+    step = [0.0]
+
+    def every():  # every primitive moved: each one meshed again and every part written back
+        step[0] = 0.002 - step[0]
+        for item in model.settings(scene).primitives:
+            d = model.primitive_dict(item)
+            model.set_primitive(item, model.shifted(d, (0.002 if step[0] else -0.002, 0.0)))
+        assert bpy.ops.depict.rebuild_model() == ok
+
+    rows.append(("rebuild_model, every primitive moved (every part written)", timed(every, repeat)))
     tilt = [0.0]
 
     def warm():  # one primitive changed: the wing's tilt
