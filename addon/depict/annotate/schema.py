@@ -65,6 +65,8 @@ LARGEST_NUMBER = 1e6
 
 
 def _number(value, where):
+    if type(value) in (float, int) and -LARGEST_NUMBER <= value <= LARGEST_NUMBER:
+        return float(value)  # the common case first (NaN fails the comparison: checked below)
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         _fail(where, f"expected a finite number, got {value!r}")
     try:
