@@ -1,4 +1,5 @@
-"""A very large annotated drawing stays light: coarser surfaces past FULL_DETAIL_PRIMITIVES, one merged
+"""Models stay light: a rebuild touches only the parts that changed; a very large annotated drawing gets
+coarser surfaces past FULL_DETAIL_PRIMITIVES and one merged
 mesh object past MERGED_PARTS (the thresholds lowered here so the model is small)."""
 
 import importlib
@@ -68,3 +69,26 @@ def test_fewer_parts_bring_the_part_objects_back(large):
     assert model.merged_object(scene) is None
     assert sorted(model.part_objects(scene)) == [f"{i}:-1" for i in range(1, 5)]
     assert len(bpy.data.meshes) == meshes - 1 + 4  # the merged mesh removed with its object
+
+
+def test_a_rebuild_leaves_the_unchanged_parts_untouched(addon, tmp_path):
+    """Only the dragged part's mesh is written and re-evaluated: the other parts are not tagged."""
+    model = importlib.import_module(addon.__name__ + ".annotate.model")
+    path = tmp_path / "six.json"
+    path.write_text(json.dumps(drawing(6)))
+    assert bpy.ops.depict.load_annotations(filepath=str(path)) == {'FINISHED'}
+    scene = bpy.context.scene
+    parts = model.part_objects(scene)
+    assert len(parts) == 6
+    updated = []
+
+    def collect(_scene, depsgraph):
+        updated.extend(u.id.original.name for u in depsgraph.updates if isinstance(u.id, bpy.types.Mesh))
+
+    bpy.app.handlers.depsgraph_update_post.append(collect)
+    try:
+        centre = model.pixels_to_drawing(scene, [(53.0, 52.0)])[0]
+        assert bpy.ops.depict.drag_handle(primitive_id=2, handle='MOVE', target=tuple(centre)) == {'FINISHED'}
+    finally:
+        bpy.app.handlers.depsgraph_update_post.remove(collect)
+    assert set(updated) == {parts["2:-1"].data.name}
