@@ -99,7 +99,7 @@ def check_render(path):
 
 
 def check_drawing_colours(scene, body):
-    """The body's projected image shows the drawing's brown, not a palette colour."""
+    """The body's (the one surface's) projected image shows the drawing's brown, not a palette colour."""
     drawing = scene.depict_annotate.image
     layer = body.data.depict_texture.layers[0]
     medians = []
@@ -136,20 +136,23 @@ def check_blend(path):
     objects = bpy.data.objects
     for name in ("muzzle", "nose", "eye", "eye.mirror0", "paw pad", "toe pad"):
         check(name in objects, f"the model has no part '{name}'")
-    head, body = objects["head"], objects["body"]
-    check(len(head.depict_shading.strokes) == 3 and len(body.depict_shading.strokes) == 1,
-          "the stroke lists did not survive")
+    # The one surface shows the model: it carries the strokes, the colours and the flower; the parts
+    # stay, hidden, as its source.
+    surface = model.surface
+    check(surface is not None and surface.visible_get(), "the model does not show its one surface")
+    hidden = [o.name for o in sys.modules["depict.annotate.model"].part_objects(scene).values() if o.visible_get()]
+    check(not hidden, f"parts {hidden} show beside the one surface")
+    check(len(surface.depict_shading.strokes) == 4, "the stroke list did not survive")
     projected = list(sys.modules["depict.annotate.colours"].PROJECTED_UV_MAPS)
-    for obj in sys.modules["depict.annotate.model"].part_objects(scene).values():
-        check([layer.uv_map for layer in obj.data.depict_texture.layers][:2] == projected,
-              f"part '{obj.name}' does not carry the drawing's colours")
-    check_drawing_colours(scene, body)
-    layers = body.data.depict_texture.layers
+    check([layer.uv_map for layer in surface.data.depict_texture.layers][:2] == projected,
+          "the one surface does not carry the drawing's colours")
+    check_drawing_colours(scene, surface)
+    layers = surface.data.depict_texture.layers
     check(len(layers) == 3 and len(layers[2].pins) == 3, "the flower's texture layer or its pins did not survive")
     flower = layers[2]
-    texture_settings = body.data.depict_texture
-    check(body.data.materials[0] == texture_settings.material and texture_settings.baked_material is not None,
-          "the body should show its live Depict material, with the bake kept beside it")
+    texture_settings = surface.data.depict_texture
+    check(surface.data.materials[0] == texture_settings.material and texture_settings.baked_material is not None,
+          "the surface should show its live Depict material, with the bake kept beside it")
     bones, parts = expected_bones(scene)
     armatures = [o for o in scene.objects if o.type == 'ARMATURE']
     check(len(armatures) == 1 and len(armatures[0].data.bones) == bones,
@@ -159,27 +162,27 @@ def check_blend(path):
     # Every stage is still editable.
     for obj in bpy.context.view_layer.objects:
         obj.select_set(False)
-    bpy.context.view_layer.objects.active = head
-    before = np.empty(len(head.data.vertices) * 3)
-    head.data.vertices.foreach_get("co", before)
-    stroke = head.depict_shading.strokes[0]
+    bpy.context.view_layer.objects.active = surface
+    before = np.empty(len(surface.data.vertices) * 3)
+    surface.data.vertices.foreach_get("co", before)
+    stroke = surface.depict_shading.strokes[0]
     stroke.value = 0.5  # re-solves the stroke (and replays the later ones)
-    after = np.empty(len(head.data.vertices) * 3)
-    head.data.vertices.foreach_get("co", after)
-    check(head.depict_shading.message == "", f"editing a stroke failed: {head.depict_shading.message}")
+    after = np.empty(len(surface.data.vertices) * 3)
+    surface.data.vertices.foreach_get("co", after)
+    check(surface.depict_shading.message == "", f"editing a stroke failed: {surface.depict_shading.message}")
     check(len(after) != len(before) or not np.array_equal(after, before), "editing a stroke changed nothing")
-    bpy.context.view_layer.objects.active = body
-    body.select_set(True)
+    bpy.context.view_layer.objects.active = surface
+    surface.select_set(True)
     texture_settings.active_index = 2
-    session = sys.modules["depict.texture.session"].get_session(body)
+    session = sys.modules["depict.texture.session"].get_session(surface)
     pinned = {pin.face for pin in flower.pins}
     face = next(int(f) for f in session.patch_faces[len(session.patch_faces) // 2:] if int(f) not in pinned)
     result = bpy.ops.depict.add_pin(face=face, barycentric=(1 / 3, 1 / 3, 1 / 3))
     check(result == {'FINISHED'} and len(flower.pins) == 4, "adding a pin after reopening failed")
     check(bpy.ops.depict.rebuild_model() == {'FINISHED'}, "rebuilding the annotated model failed")
     # Nothing later is lost by the rebuild: strokes, texture and pins stay.
-    check(len(head.depict_shading.strokes) == 3 and len(body.depict_shading.strokes) == 1
-          and len(layers) == 3 and len(body.data.depict_texture.layers[2].pins) == 4,
+    check(len(surface.depict_shading.strokes) == 4
+          and len(layers) == 3 and len(surface.data.depict_texture.layers[2].pins) == 4,
           f"rebuilding the model lost later stages ({scene.depict_annotate.status})")
     return bones, parts
 
