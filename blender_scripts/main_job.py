@@ -153,10 +153,7 @@ def build_model(progress, args, addon):
     scene = bpy.context.scene
     settings = scene.depict_annotate
     parts = len(sys.modules[addon + ".annotate.model"].part_objects(scene))
-    # Voxels of 0.6% of the drawing (the default is 0.4%): half the vertices, so the strokes, the
-    # projection and the bake on the surface stay quick; the fillets are still several voxels wide.
-    extent = max(settings.width, settings.height) * settings.pixel_size
-    run(bpy.ops.depict.make_surface, voxel_size=0.006 * extent)
+    run(bpy.ops.depict.make_surface)
     run(bpy.ops.depict.make_armature)
     armatures = [o for o in scene.objects if o.type == 'ARMATURE']
     surface = settings.surface
@@ -182,7 +179,8 @@ def add_detail(progress, drawing, addon, strokes, light):
     counts = {}
     for stroke in strokes:
         counts[stroke["part"]] = counts.get(stroke["part"], 0) + 1
-    progress.stage("detail", ", ".join(f"{n} strokes on {name}" for name, n in counts.items()))
+    shown = part(scene, addon, strokes[0]["part"]).name if strokes else ""
+    progress.stage("detail", ", ".join(f"{n} strokes on {name}" for name, n in counts.items()) + f" ({shown})")
 
 
 def add_colours(progress, scene):
