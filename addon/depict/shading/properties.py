@@ -20,6 +20,8 @@ import bpy
 from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty, FloatVectorProperty,
                        IntProperty, PointerProperty, StringProperty)
 
+from . import history
+
 KIND_ITEMS = (
     ('SHADING', "Shading", "Change the shading under the stroke (§2.5.2)", 'BRUSH_DATA', 0),
     ('SILHOUETTE', "Silhouette", "Add a silhouette line (fold) along the stroke (§2.5.3)", 'MOD_OUTLINE', 1),
@@ -47,8 +49,6 @@ PROJECTION_ITEMS = (
 
 
 def _stroke_edited(stroke, context):
-    # Imported here: history imports this module.
-    from . import history
     history.on_stroke_edited(stroke, context)
 
 
@@ -113,6 +113,10 @@ class DepictShadingSettings(bpy.types.PropertyGroup):
     light_source: EnumProperty(name="Light", items=LIGHT_ITEMS, default='VIEW')
     light_direction: FloatVectorProperty(name="Light Direction", size=3, subtype='DIRECTION',
                                          default=(0.3, -0.5, 0.81))
+    ambient: FloatProperty(name="Ambient", default=0.3, min=0.0, max=0.9, subtype='FACTOR',
+                           description="Display only: a fill light from the viewer, so the side the light does "
+                                       "not reach shows its shape instead of black (grey = ambient <n, view> + "
+                                       "(1 - ambient) rho; rho itself under the View light). Strokes edit rho")
     glossiness: FloatProperty(name="Glossiness", description="beta: 0 matte, 1 glossy", default=0.0,
                               min=0.0, max=1.0, subtype='FACTOR')
     exponent: FloatProperty(name="Exponent", description="Phong exponent p", default=32.0, min=1.0, soft_max=256.0)
