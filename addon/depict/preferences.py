@@ -7,7 +7,7 @@ from types import SimpleNamespace
 import bpy
 
 from . import native
-from .interface import draw_native_status
+from .utils.ui import draw_native_status
 from .touch import devices as touch_devices
 from .touch import mapping as touch_mapping
 from .touch import panel as touch_panel
@@ -75,7 +75,8 @@ class DepictPreferences(bpy.types.AddonPreferences):
         if native.available():
             module = native.load()
             layout.label(
-                text=f"Native core {module.__version__} loaded from {module.__file__}",
+                text=f"Native core {module.__version__} (build {getattr(module, '__build_id__', '?')}) "
+                     f"loaded from {module.__file__}",
                 icon='CHECKMARK',
             )
         else:

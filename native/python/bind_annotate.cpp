@@ -30,6 +30,7 @@
 
 #include "array_checks.h"
 #include "bindings.h"
+#include "errors.h"
 #include "depict/annotate/blend.h"
 #include "depict/annotate/cross_section.h"
 #include "depict/annotate/curve_editing.h"
@@ -47,22 +48,6 @@ namespace depict::python {
 namespace {
 
 using namespace depict::annotate;
-
-const char* kind_name(AnnotateError::Kind kind) {
-  switch (kind) {
-    case AnnotateError::Kind::kInvalidArgument: return "invalid_argument";
-    case AnnotateError::Kind::kStrokeTooShort: return "stroke_too_short";
-    case AnnotateError::Kind::kSelfIntersectingSpine: return "self_intersecting_spine";
-    case AnnotateError::Kind::kDegenerateEllipse: return "degenerate_ellipse";
-    case AnnotateError::Kind::kNotStarShaped: return "not_star_shaped";
-    case AnnotateError::Kind::kLastHandle: return "last_handle";
-    case AnnotateError::Kind::kDuplicatePrimitiveId: return "duplicate_primitive_id";
-    case AnnotateError::Kind::kMissingPrimitive: return "missing_primitive";
-    case AnnotateError::Kind::kCyclicConnections: return "cyclic_connections";
-    case AnnotateError::Kind::kConnectionOutsideOverlap: return "connection_outside_overlap";
-  }
-  return "unknown";
-}
 
 // ---- boundary conversions
 
@@ -153,21 +138,7 @@ void bind_annotate(py::module_& parent) {
   py::module_ m = parent.def_submodule(
       "annotate", "Structured annotations (thesis ch.3): primitives, annotations -> 3D model.");
 
-  // AnnotateError(ValueError) carrying `kind`; stored the way pybind11
-  // recommends so it outlives no interpreter.
-  PYBIND11_CONSTINIT static py::gil_safe_call_once_and_store<py::object> error_type;
-  error_type.call_once_and_store_result(
-      [&]() { return py::object(py::exception<AnnotateError>(m, "AnnotateError", PyExc_ValueError)); });
-  py::register_exception_translator([](std::exception_ptr p) {
-    try {
-      if (p) std::rethrow_exception(p);
-    } catch (const AnnotateError& e) {
-      const py::object& type = error_type.get_stored();
-      py::object instance = type(e.what());
-      instance.attr("kind") = kind_name(e.kind());
-      PyErr_SetObject(type.ptr(), instance.ptr());
-    }
-  });
+  register_error<AnnotateError>(m, "AnnotateError", PyExc_ValueError);
 
   py::enum_<PrimitiveKind>(m, "PrimitiveKind")
       .value("GENERALIZED_CYLINDER", PrimitiveKind::kGeneralizedCylinder)
@@ -191,8 +162,16 @@ void bind_annotate(py::module_& parent) {
   m.def("world_to_image", [](const View& v, const py::object& P) { return world_to_image(v, to_points(P, "world")); },
         py::arg("view"), py::arg("world"));
   m.def("polyline_length", with_points(&polyline_length, "P"), py::arg("P"));
-  m.def("resample_polyline", with_points(&resample_polyline, "P"), py::arg("P"), py::arg("n"));
-  m.def("smooth_polyline", with_points(&smooth_polyline, "P"), py::arg("P"), py::arg("iterations"));
+  m.def(
+      "resample_polyline",
+      [](const py::object& P, long long n) { return resample_polyline(to_points(P, "P"), require_count(n, "n")); },
+      py::arg("P"), py::arg("n"));
+  m.def(
+      "smooth_polyline",
+      [](const py::object& P, long long iterations) {
+        return smooth_polyline(to_points(P, "P"), require_count(iterations, "iterations"));
+      },
+      py::arg("P"), py::arg("iterations"));
   m.def("polyline_self_intersects", with_points(&polyline_self_intersects, "P"), py::arg("P"));
   m.def(
       "closest_point_on_polyline",
@@ -211,8 +190,18 @@ void bind_annotate(py::module_& parent) {
   auto cs = plain_class<CrossSection>(m, "CrossSection", "Normalised closed cross-section (cross_section.h).");
   points_field(cs, "points", &CrossSection::points);
   m.def("normalize_cross_section", with_points(&normalize_cross_section, "drawn"), py::arg("drawn"));
-  m.def("palette_cross_section", &palette_cross_section, py::arg("shape"), py::arg("points") = 64);
-  m.def("cross_section_radii", &cross_section_radii, py::arg("section"), py::arg("segments"));
+  m.def(
+      "palette_cross_section",
+      [](CrossSectionShape shape, long long points) {
+        return palette_cross_section(shape, require_count(points, "points"));
+      },
+      py::arg("shape"), py::arg("points") = 64);
+  m.def(
+      "cross_section_radii",
+      [](const CrossSection& section, long long segments) {
+        return cross_section_radii(section, require_count(segments, "segments"));
+      },
+      py::arg("section"), py::arg("segments"));
 
   // ---- cylinders
   plain_class<ScaleHandle>(m, "ScaleHandle", "")
@@ -268,10 +257,24 @@ void bind_annotate(py::module_& parent) {
   m.def("cylinder_tilt_at", &cylinder_tilt_at, py::arg("cylinder"), py::arg("t"));
   m.def("cylinder_spine_point", &cylinder_spine_point, py::arg("cylinder"), py::arg("t"));
   m.def("cylinder_spine_length", &cylinder_spine_length, py::arg("cylinder"));
-  m.def("cylinder_section_radii", &cylinder_section_radii, py::arg("cylinder"), py::arg("sample"), py::arg("segments"));
-  m.def("cross_section_curve", &cross_section_curve, py::arg("cylinder"), py::arg("t"), py::arg("n"));
-  m.def("cross_section_projection", &cross_section_projection, py::arg("cylinder"), py::arg("t"), py::arg("n"),
-        "2D projection of the cross-section at t: what the tilt handle shows.");
+  m.def(
+      "cylinder_section_radii",
+      [](const GeneralizedCylinder& cylinder, int sample, long long segments) {
+        return cylinder_section_radii(cylinder, sample, require_count(segments, "segments"));
+      },
+      py::arg("cylinder"), py::arg("sample"), py::arg("segments"));
+  m.def(
+      "cross_section_curve",
+      [](const GeneralizedCylinder& cylinder, double t, long long n) {
+        return cross_section_curve(cylinder, t, require_count(n, "n"));
+      },
+      py::arg("cylinder"), py::arg("t"), py::arg("n"));
+  m.def(
+      "cross_section_projection",
+      [](const GeneralizedCylinder& cylinder, double t, long long n) {
+        return cross_section_projection(cylinder, t, require_count(n, "n"));
+      },
+      py::arg("cylinder"), py::arg("t"), py::arg("n"), "2D projection of the cross-section at t: what the tilt handle shows.");
   plain_class<Plane>(m, "Plane", "")
       .def_readwrite("point", &Plane::point)
       .def_readwrite("normal", &Plane::normal);
@@ -345,7 +348,9 @@ void bind_annotate(py::module_& parent) {
       .def_readwrite("radii", &Ellipsoid::radii)
       .def_readwrite("sheet", &Ellipsoid::sheet);
   m.def("fit_ellipse", with_points(&fit_ellipse, "points"), py::arg("points"));
-  m.def("ellipse_points", &ellipse_points, py::arg("ellipse"), py::arg("n"));
+  m.def(
+      "ellipse_points", [](const Ellipse2& e, long long n) { return ellipse_points(e, require_count(n, "n")); },
+      py::arg("ellipse"), py::arg("n"));
   m.def(
       "ellipsoid_from_stroke",
       [](const py::object& stroke, const View& view, double min_len) {
@@ -358,7 +363,10 @@ void bind_annotate(py::module_& parent) {
   m.def("ellipsoid_length", &ellipsoid_length, py::arg("ellipsoid"));
   m.def("major_for_long_radius", &major_for_long_radius, py::arg("spec"), py::arg("long_radius"));
   m.def("ellipsoid_surface", &ellipsoid_surface, py::arg("ellipsoid"), py::arg("options") = SurfaceOptions{});
-  m.def("ellipsoid_cross_section", &ellipsoid_cross_section, py::arg("ellipsoid"), py::arg("n"));
+  m.def(
+      "ellipsoid_cross_section",
+      [](const Ellipsoid& e, long long n) { return ellipsoid_cross_section(e, require_count(n, "n")); },
+      py::arg("ellipsoid"), py::arg("n"));
 
   // ---- model
   plain_class<Primitive>(m, "Primitive", "A primitive placed over the drawing (model.h).")
@@ -443,7 +451,9 @@ void bind_annotate(py::module_& parent) {
   m.def(
       "connection_depth_offset",
       [](const SurfaceDepth& moving, const SurfaceDepth& fixed, const py::object& curve, FaceSide ms, FaceSide fs,
-         int samples) { return connection_depth_offset(moving, fixed, to_points(curve, "curve"), ms, fs, samples); },
+         long long samples) {
+        return connection_depth_offset(moving, fixed, to_points(curve, "curve"), ms, fs, require_count(samples, "samples"));
+      },
       py::arg("moving"), py::arg("fixed"), py::arg("curve"), py::arg("moving_side") = FaceSide::kFront,
       py::arg("fixed_side") = FaceSide::kFront, py::arg("samples") = 32,
       "Depth offset c of a connection (None if the curve misses the overlap).");
@@ -483,7 +493,9 @@ void bind_annotate(py::module_& parent) {
 
   m.def(
       "radius_from_alpha",
-      [](const py::object& stroke, const py::object& alpha, double threshold, int samples) -> std::optional<double> {
+      [](const py::object& stroke, const py::object& alpha, double threshold,
+         long long samples) -> std::optional<double> {
+        require_count(samples, "samples");
         const Points2 P = to_points(stroke, "stroke");
         const bool ok = py::isinstance<py::array_t<float>>(alpha) &&
                         py::reinterpret_borrow<py::array>(alpha).ndim() == 2 &&
@@ -495,7 +507,7 @@ void bind_annotate(py::module_& parent) {
         const auto a = py::reinterpret_borrow<py::array_t<float>>(alpha);
         const AlphaImage image = Eigen::Map<const AlphaImage>(a.data(), a.shape(0), a.shape(1));
         py::gil_scoped_release release;
-        return radius_from_alpha(P, image, threshold, samples);
+        return radius_from_alpha(P, image, threshold, static_cast<int>(samples));
       },
       py::arg("stroke"), py::arg("alpha"), py::arg("threshold") = 0.5, py::arg("samples") = 16,
       "Half the drawing's local width across a pixel stroke (the median over samples of the opaque run, "

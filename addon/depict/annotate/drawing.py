@@ -17,6 +17,8 @@ are hidden, not deleted (Alt+H shows them). Middle mouse in the work view
 pans, as Shift+middle mouse does, instead of rotating out of the camera.
 """
 
+import os
+
 import bpy
 import numpy as np
 from bpy.props import FloatProperty, StringProperty
@@ -31,6 +33,22 @@ CAMERA_NAME = "Depict Camera"
 CAMERA_DISTANCE = 10.0  # world units in front of the drawing plane; the model's depth stays well within
 
 
+def load_image(path):
+    """(image, None) or (None, message). Checks that the pixels really load."""
+    if not path:
+        return None, "No image file given"
+    if not os.path.isfile(path):
+        return None, f"Image '{path}' not found"
+    try:
+        image = bpy.data.images.load(path, check_existing=True)
+    except RuntimeError as error:
+        return None, f"Image '{path}' failed to load ({error})"
+    if image.size[0] == 0 or image.size[1] == 0:
+        bpy.data.images.remove(image)
+        return None, f"Image '{path}' failed to load (not an image Blender can read)"
+    return image, None
+
+
 def _link(scene, obj):
     coll = scene.collection
     if obj.name not in coll.objects:
@@ -43,7 +61,7 @@ def set_up(context, image, keep_size=False, size=4.0):
     keep_size: keep the model's pixel_size (a loaded JSON fixes it); else the
     larger image side becomes ``size`` world units wide.
     """
-    from . import upright
+    from . import upright  # annotate's import cycle (tests/addon/test_import_graph.py)
     scene = context.scene
     upright.convert(scene)  # an old scene's model moves with its drawing
     s = model.settings(scene)
@@ -233,7 +251,6 @@ class DEPICT_OT_annotate_drawing(redo.FileBrowserOperator, bpy.types.Operator, I
         return context.scene is not None and context.mode == 'OBJECT'
 
     def execute(self, context):
-        from .operators import load_image
         image, problem = load_image(bpy.path.abspath(self.filepath))
         if image is None:
             self.report({'ERROR'}, problem)

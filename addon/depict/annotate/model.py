@@ -15,7 +15,7 @@ import json
 import bpy
 import numpy as np
 
-from .. import workflow
+from .. import native, workflow
 from . import schema
 
 COLLECTION_NAME = "Depict Model"
@@ -352,7 +352,7 @@ def rebuild(an, scene, surface=True):
     Returns (ModelResult, problems). Raises AnnotateError (a ValueError)
     without touching any object when the model cannot be built.
     """
-    from . import upright
+    from . import upright  # annotate's import cycle (tests/addon/test_import_graph.py)
     upright.convert(scene)
     s = settings(scene)
     model = read(scene)
@@ -366,7 +366,7 @@ def rebuild(an, scene, surface=True):
     _placements[_key(scene)] = {p.primitive: tuple(np.asarray(p.translation, dtype=np.float64)[:2])
                                 for p in result.parts if p.mirror < 0}
     if surface:
-        from . import one_surface
+        from . import one_surface  # annotate's import cycle (tests/addon/test_import_graph.py)
         try:
             notes.append(one_surface.update(an, scene))
         except ValueError as error:
@@ -381,7 +381,6 @@ def rebuild(an, scene, surface=True):
 
 def rebuild_quietly(scene):
     """rebuild() for property update callbacks: failures go to the model's status."""
-    from .. import native
     an = native.load()
     if an is None:
         return
@@ -442,67 +441,6 @@ def _material(index):
     return mat
 
 
-TOPOLOGY_KEY = "depict_topology"  # on a mesh set_mesh wrote: a digest of its triangles
-
-
-def _topology_digest(F):
-    import hashlib
-    return hashlib.sha1(np.ascontiguousarray(F, dtype=np.int32).tobytes()).hexdigest()[:20]
-
-
-def same_triangles(mesh, F):
-    """True if mesh is exactly the triangles F (same vertex count not checked). A mesh set_mesh wrote
-    carries a digest of its triangles (undone and redone with it), so the loops are read only when
-    the digest differs."""
-    F = np.asarray(F)
-    if len(mesh.polygons) != len(F) or len(mesh.loops) != F.size:
-        return False
-    if mesh.get(TOPOLOGY_KEY) == _topology_digest(F):
-        return True
-    loops = np.empty(F.size, dtype=np.int32)
-    mesh.loops.foreach_get("vertex_index", loops)
-    return np.array_equal(loops, F.ravel())
-
-
-def same_surface(mesh, V, F):
-    """True if mesh already is the surface (V, F), positions as Blender stores them."""
-    if len(mesh.vertices) != len(V) or not same_triangles(mesh, F):
-        return False
-    co = np.empty(len(V) * 3, dtype=np.float32)
-    mesh.vertices.foreach_get("co", co)
-    return np.array_equal(co, np.asarray(V, dtype=np.float32).ravel())
-
-
-def set_mesh(mesh, V, F):
-    """Give mesh the triangles (V, F); only positions change if the topology is the same."""
-    V = np.ascontiguousarray(V, dtype=np.float32)
-    F = np.ascontiguousarray(F, dtype=np.int32)
-    if len(mesh.vertices) == len(V) and same_triangles(mesh, F):
-        co = np.empty(V.size, dtype=np.float32)
-        mesh.vertices.foreach_get("co", co)
-        if np.array_equal(co, V.ravel()):
-            return  # untouched: no depsgraph update, no undo data for an unchanged part
-        mesh.vertices.foreach_set("co", V.ravel())
-        mesh.update()
-        if TOPOLOGY_KEY not in mesh:
-            mesh[TOPOLOGY_KEY] = _topology_digest(F)
-        return
-    mesh.clear_geometry()
-    mesh.vertices.add(len(V))
-    mesh.loops.add(F.size)
-    mesh.polygons.add(len(F))
-    mesh.vertices.foreach_set("co", V.ravel())
-    mesh.loops.foreach_set("vertex_index", F.ravel())
-    mesh.polygons.foreach_set("loop_start", np.arange(0, F.size, 3, dtype=np.int32))
-    mesh.polygons.foreach_set("loop_total", np.full(len(F), 3, dtype=np.int32))
-    mesh.update(calc_edges=True)
-    mesh[TOPOLOGY_KEY] = _topology_digest(F)
-    if hasattr(mesh, "shade_smooth"):  # Blender 4.1+
-        mesh.shade_smooth()
-    else:
-        mesh.polygons.foreach_set("use_smooth", np.ones(len(F), dtype=bool))
-
-
 def write_merged(scene, result):
     """Write the whole model as one mesh object (a model of more than MERGED_PARTS parts)."""
     coll = model_collection(scene)
@@ -514,7 +452,9 @@ def write_merged(scene, result):
         obj[MERGED_KEY] = True
         coll.objects.link(obj)
         mesh.materials.append(_material(0))
-    set_mesh(obj.data, to_world(scene, result.V), result.F)
+    from ..bridge import mesh as bridge_mesh
+
+    bridge_mesh.set_mesh(obj.data, to_world(scene, result.V), result.F)
     mesh = obj.data
     attribute = mesh.attributes.get(PART_KEY) or mesh.attributes.new(PART_KEY, 'INT', 'POINT')
     attribute.data.foreach_set("value", np.ascontiguousarray(result.vertex_part, dtype=np.int32))

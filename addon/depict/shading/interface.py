@@ -4,7 +4,7 @@ Material, What You See (folded), Strokes. Long text wraps to the sidebar's width
 
 import bpy
 
-from ..interface import draw_message, draw_wrapped
+from ..utils.ui import draw_message, draw_wrapped
 from . import views
 from .properties import draw_brush
 

@@ -57,7 +57,10 @@ def ray_from_region(obj, region, rv3d, xy):
     far = inverse @ np.array([x, y, 1.0, 1.0])
     near, far = near[:3] / near[3], far[:3] / far[3]
     direction = far - near
-    return near, direction / np.linalg.norm(direction)
+    length = np.linalg.norm(direction)
+    if not (np.isfinite(near).all() and np.isfinite(length) and length > 0.0):
+        raise PickMissed(f"The pixel ({xy[0]}, {xy[1]}) is not a point of the view")
+    return near, direction / length
 
 
 def pick_region(geometry, obj, region, rv3d, xy):

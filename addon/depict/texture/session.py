@@ -124,24 +124,29 @@ _geometry = {}  # mesh pointer -> MeshGeometry
 
 
 def geometry(core, mesh):
-    """The mesh's arrays, reusing the cached ones while nothing changed."""
+    """The mesh's arrays, reusing the cached ones while nothing changed.
+
+    Positions, each loop's vertex and each polygon's size decide Blender's
+    loop triangles, so they are the key: an unchanged mesh is not
+    triangulated again."""
     if mesh.is_editmode:
         raise TextureOperationError(f"Mesh '{mesh.name}' is in Edit Mode; switch to Object Mode first")
-    tris = bridge_mesh.triangulate(mesh)
-    if tris.F.shape[0] == 0:
-        raise TextureOperationError(f"Mesh '{mesh.name}' has no faces to put a texture on")
+    V = bridge_mesh.read_positions_float32(mesh)
     loop_vertex = bridge_mesh.loop_vertices(mesh)
     totals = np.empty(len(mesh.polygons), dtype=np.int32)
     mesh.polygons.foreach_get("loop_total", totals)
-    loop_polygon = np.repeat(np.arange(totals.size, dtype=np.int32), totals)
     digest = hashlib.blake2b(digest_size=16)
-    for array in (tris.V, tris.F, tris.triangle_polygons, loop_vertex, totals):
+    for array in (V, loop_vertex, totals):
         digest.update(np.ascontiguousarray(array).data)
-    key = (tris.V.shape[0], tris.F.shape[0], loop_vertex.size, digest.hexdigest())
+    key = (V.shape[0], totals.size, loop_vertex.size, digest.hexdigest())
     pointer = mesh.as_pointer()
     cached = _geometry.get(pointer)
     if cached is not None and cached.key == key and cached.core is core:
         return cached
+    tris = bridge_mesh.triangulate(mesh)
+    if tris.F.shape[0] == 0:
+        raise TextureOperationError(f"Mesh '{mesh.name}' has no faces to put a texture on")
+    loop_polygon = np.repeat(np.arange(totals.size, dtype=np.int32), totals)
     geo = MeshGeometry(core, tris, loop_vertex, loop_polygon, key)
     _geometry[pointer] = geo
     return geo
@@ -326,10 +331,14 @@ class LiveSession:
         """Build a native session from ``state`` and make it this session's
         (all or nothing: on error the current one stays)."""
         tx = self.core.texture
-        # Both rest states bend in the rest texture's own plane (RestMetric.TEXTURE:
-        # a placement squeezes parts of the surface, where the 3D metric folds).
-        session = tx.DeformationSession(self.patch, np.ascontiguousarray(state.rest),
-                                        metric=tx.RestMetric.TEXTURE)
+        # A rest texture bends in its own plane (RestMetric.TEXTURE: a placement
+        # squeezes parts of the surface, where the 3D metric folds). A rest that
+        # is not fold-free itself, such as a projection from the drawing that sees
+        # faces edge-on, has no such plane and bends over the surface instead.
+        rest = np.ascontiguousarray(state.rest)
+        metric = (tx.RestMetric.TEXTURE if tx.count_flipped_triangles(self.patch.F, rest) == 0
+                  else tx.RestMetric.SURFACE)
+        session = tx.DeformationSession(self.patch, rest, metric=metric)
         glues = [Glue(g.uid, g.kind, g.faces) for g in state.glues]
         if glues:
             union = np.unique(np.concatenate([g.faces for g in glues]))
@@ -910,20 +919,11 @@ class AirbrushStroke:
 _sessions = {}  # (mesh pointer, layer uid) -> LiveSession
 
 
-_checked_core = None  # the native module require_core() last accepted
-
-
 def require_core(core=None):
-    """The native module, checked (once) for what restoring a session needs."""
-    global _checked_core
+    """The native module (native.py checks its build), or TextureOperationError saying why not."""
     core = core or native.load()
     if core is None:
         raise TextureOperationError(native.problem())
-    if core is not _checked_core:
-        if "frozen_bending" not in (core.texture.DeformationSession.glue.__doc__ or ""):
-            raise TextureOperationError("Depict's native core is older than this add-on (its glue() cannot "
-                                        "restore frozen bending values); rebuild it with 'cmake --build build'")
-        _checked_core = core
     return core
 
 
