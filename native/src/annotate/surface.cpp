@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <condition_variable>
 #include <exception>
@@ -543,7 +544,10 @@ void parallel_for(int count, int threads, const Job& job) {
   work(*shared);
   std::unique_lock<std::mutex> lock(shared->mutex);
   shared->closed = true;
-  shared->idle.wait(lock, [&] { return shared->working == 0; });
+  // wait_for, not wait: GCC 12's condition_variable::wait needs GLIBCXX_3.4.30,
+  // newer than the libstdc++ of the glibc 2.34 systems the wheels support.
+  while (!shared->idle.wait_for(lock, std::chrono::seconds(1), [&] { return shared->working == 0; })) {
+  }
   if (shared->error) std::rethrow_exception(shared->error);
 }
 
