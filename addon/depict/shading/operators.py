@@ -114,7 +114,7 @@ class DEPICT_OT_shading_stroke(bpy.types.Operator):
     light_source: EnumProperty(name="Light", items=LIGHT_ITEMS)
     light_direction: FloatVectorProperty(name="Light Direction", size=3, subtype='DIRECTION',
                                          default=(0.0, 0.0, 1.0))
-    glossiness: FloatProperty(name="Glossiness", default=0.0, min=0.0, max=1.0)
+    glossiness: FloatProperty(name="Gloss", default=0.0, min=0.0, max=1.0)
     exponent: FloatProperty(name="Exponent", default=32.0, min=1.0)
     roi_radius: FloatProperty(name="ROI Radius", default=0.0, min=0.0, subtype='PIXEL',
                               description="Pixels from the stroke that may move (0: unlimited)")

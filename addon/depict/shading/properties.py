@@ -117,7 +117,7 @@ class DepictShadingSettings(bpy.types.PropertyGroup):
                            description="Display only: a fill light from the viewer, so the side the light does "
                                        "not reach shows its shape instead of black (grey = ambient <n, view> + "
                                        "(1 - ambient) rho; rho itself under the View light). Strokes edit rho")
-    glossiness: FloatProperty(name="Glossiness", description="beta: 0 matte, 1 glossy", default=0.0,
+    glossiness: FloatProperty(name="Gloss", description="beta: 0 matte, 1 glossy", default=0.0,
                               min=0.0, max=1.0, subtype='FACTOR')
     exponent: FloatProperty(name="Exponent", description="Phong exponent p", default=32.0, min=1.0, soft_max=256.0)
     roi_radius: FloatProperty(name="ROI Radius", description="Pixels from the stroke that may move (0: unlimited)",
