@@ -77,18 +77,7 @@ def build(name, cuts):
     V = (V - (low + high) / 2) / (high - low)[:2].max()
     mesh.vertices.foreach_set("co", V.astype(np.float32).ravel())
     mesh.update()
-    scene = bpy.context.scene
-    if scene.camera is None:
-        camera = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
-        scene.collection.objects.link(camera)
-        scene.camera = camera
-    cam = scene.camera
-    cam.location = (0.0, 0.0, 5.0)
-    cam.rotation_euler = (0.0, 0.0, 0.0)
-    cam.data.type = 'ORTHO'
-    cam.data.ortho_scale = 1.2
-    scene.render.resolution_x = scene.render.resolution_y = RESOLUTION
-    scene.render.resolution_percentage = 100
+    bench_support.front_ortho_camera(1.2, RESOLUTION)
     bpy.context.view_layer.update()
     return obj
 

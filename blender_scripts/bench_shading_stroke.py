@@ -21,10 +21,14 @@ with a new session (history.forget_sessions() before it).
 
 import sys
 import time
+from pathlib import Path
 
 import addon_utils
 import bpy
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import bench_support  # noqa: E402
 
 CASES = (  # (grid cuts, ROI radius in pixels)
     (40, 15.0),
@@ -57,14 +61,7 @@ def build(cuts):
     V[:, 2] = 0.08 * np.exp(-(V[:, 0] ** 2 + V[:, 1] ** 2) / (2 * 0.15 ** 2))
     mesh.vertices.foreach_set("co", V.ravel())
     mesh.update()
-    scene = bpy.context.scene
-    cam = scene.camera
-    cam.location = (0.0, 0.0, 5.0)
-    cam.rotation_euler = (0.0, 0.0, 0.0)
-    cam.data.type = 'ORTHO'
-    cam.data.ortho_scale = 1.2
-    scene.render.resolution_x = scene.render.resolution_y = RESOLUTION
-    scene.render.resolution_percentage = 100
+    bench_support.front_ortho_camera(1.2, RESOLUTION)
     return obj
 
 

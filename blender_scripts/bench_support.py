@@ -33,3 +33,20 @@ def real_object(name):
     bpy.context.view_layer.objects.active = obj
     obj.select_set(True)
     return obj
+
+
+def front_ortho_camera(ortho_scale, resolution):
+    """The scene's camera (made if missing) looking down -Z from z = 5, orthographic."""
+    scene = bpy.context.scene
+    if scene.camera is None:
+        camera = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
+        scene.collection.objects.link(camera)
+        scene.camera = camera
+    cam = scene.camera
+    cam.location = (0.0, 0.0, 5.0)
+    cam.rotation_euler = (0.0, 0.0, 0.0)
+    cam.data.type = 'ORTHO'
+    cam.data.ortho_scale = ortho_scale
+    scene.render.resolution_x = scene.render.resolution_y = resolution
+    scene.render.resolution_percentage = 100
+    return cam

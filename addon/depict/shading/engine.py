@@ -222,7 +222,7 @@ class Session:
         self.core = core
         self.editor = None
         self.fingerprint = None  # engine.mesh_hash of the loaded mesh, when the caller set it (history)
-        # The triangulation of the mesh as this session's last stroke wrote it (apply_stroke), or
+        # The triangulation of the mesh as the last stroke through this object wrote it (apply_stroke), or
         # None: the next load takes it instead of triangulating and checking the mesh again.
         self.written = None
         self.load(mesh, params, group_index)
@@ -230,7 +230,7 @@ class Session:
     def load(self, mesh, params, group_index=None):
         """(Re)read ``mesh`` as it is now, then configure for params.
 
-        The caller guarantees that a mesh this session's last stroke wrote has
+        The caller guarantees that a mesh the last stroke through this object wrote has
         not changed since (history compares fingerprints). Raises ShadingFailure
         when the mesh or params cannot be used; after a mesh problem the session
         is as it was."""
