@@ -13,7 +13,7 @@ from bpy.props import BoolProperty, EnumProperty, FloatProperty
 
 from .. import native, preferences
 from ..utils import context as context_checks
-from ..texture.tools import draw
+from ..utils import draw
 from . import devices, dispatch, mapping
 
 WIDGET_COLOR = (1.0, 0.8, 0.2, 0.9)

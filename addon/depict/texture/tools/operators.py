@@ -24,6 +24,7 @@ from bpy.props import EnumProperty
 
 from ... import native
 from ...utils import context as context_checks
+from ...utils import draw as overlay
 from ...utils import redo
 from .. import arrays, picking
 from .. import session as ts
@@ -427,13 +428,13 @@ class DEPICT_OT_texture_place(TextureModal, bpy.types.Operator):
     def draw_pixels(self):
         if self.mode == 'TWO_POINTS':
             if self._first is not None:
-                draw.polyline([self._first[1], self._cursor], draw.BRUSH_COLOR)
-                draw.circles([self._first[1]], 5.0, draw.LIVE_COLOR, 3)
-            draw.circles([self._cursor], 5.0, draw.RADIUS_COLOR, 2)
+                overlay.polyline([self._first[1], self._cursor], draw.BRUSH_COLOR)
+                overlay.circles([self._first[1]], 5.0, draw.LIVE_COLOR, 3)
+            overlay.circles([self._cursor], 5.0, draw.RADIUS_COLOR, 2)
             return
-        draw.circles([self._pivot_xy], 6.0, draw.RADIUS_COLOR, 2)
+        overlay.circles([self._pivot_xy], 6.0, draw.RADIUS_COLOR, 2)
         if self._motion.mode != 'TRANSLATE':
-            draw.polyline([self._pivot_xy, self._cursor], draw.BRUSH_COLOR)
+            overlay.polyline([self._pivot_xy, self._cursor], draw.BRUSH_COLOR)
 
 
 def transform_arguments(S, pivot_uv, aspect):
@@ -553,7 +554,7 @@ class DEPICT_OT_texture_deform(TextureModal, bpy.types.Operator):
         layer = self.layer
         if layer.use_radius and layer.radius_unit == 'VIEW':
             draw.radius_widget(self._live_xy, layer.radius)
-        draw.circles([self._live_xy], 5.0, draw.LIVE_COLOR, 3)
+        overlay.circles([self._live_xy], 5.0, draw.LIVE_COLOR, 3)
 
 
 # ---------------------------------------------------------------- Glue brush
@@ -631,8 +632,8 @@ class DEPICT_OT_texture_glue(TextureModal, bpy.types.Operator):
 
     def draw_pixels(self):
         radius = bpy.context.scene.depict_texture_tools.glue_radius
-        draw.circles([self._cursor], radius, draw.brush_color(self._erase))
-        draw.polyline(self._stroke, (draw.ERASE_COLOR if self._erase else draw.GLUE_COLOR)[:3] + (0.9,))
+        overlay.circles([self._cursor], radius, draw.brush_color(self._erase))
+        overlay.polyline(self._stroke, (draw.ERASE_COLOR if self._erase else draw.GLUE_COLOR)[:3] + (0.9,))
 
 
 # ---------------------------------------------------------------- Blend (airbrush)

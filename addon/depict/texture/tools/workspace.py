@@ -12,6 +12,7 @@ import numpy as np
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, FloatVectorProperty, PointerProperty
 
 from ...icons import tool_icon
+from ...utils import draw as overlay
 from ...utils import workspace_tools
 from .. import session as ts
 from . import draw, operators
@@ -90,7 +91,7 @@ def _brush_cursor(kind):
         centre = (float(xy[0]), float(xy[1]))  # window pixels: a paint cursor draws in the window's space
         settings = context.scene.depict_texture_tools
         if kind == 'GLUE':
-            draw.circles([centre], settings.glue_radius, draw.brush_color(operators.ctrl_held))
+            overlay.circles([centre], settings.glue_radius, draw.brush_color(operators.ctrl_held))
         elif kind == 'BLEND':
             try:
                 radius = operators.blend_radius(context, ts.cached_session(obj), region, context.region_data)
