@@ -17,7 +17,7 @@ ellipsoid, a head, six limb cylinders, two ears; every part connected, so a
 drag moves its attached parts too), then replays a tilt-handle drag on one
 arm and a spine peel on one leg the way the Annotate tool does on every mouse
 move: handles.drag() from the spec at drag start, write it into the scene
-data, model.rebuild() (native ModelBuilder: only the dragged primitive is
+data, annotate.api.rebuild() (native ModelBuilder: only the dragged primitive is
 re-meshed, the others translated) and the Blender mesh update of every part.
 Prints min / median / max per mouse move (wall clock), the median process
 CPU time (all threads; less sensitive to other jobs on the machine) and the
@@ -198,6 +198,7 @@ def build_model():
 def drag(addon, an, pid, kind, targets):
     model = importlib.import_module(addon + ".annotate.model")
     handles = importlib.import_module(addon + ".annotate.handles")
+    api = importlib.import_module(addon + ".annotate.api")
     scene = bpy.context.scene
     index, item = model.find_primitive(scene, pid)
     start = model.primitive_dict(item)
@@ -207,7 +208,7 @@ def drag(addon, an, pid, kind, targets):
         t0, c0 = time.perf_counter(), time.process_time()
         q = handles.drag(an, start, kind, 0, 0, 0.5, target)
         model.set_primitive(model.settings(scene).primitives[index], q)
-        result, _ = model.rebuild(an, scene)
+        result, _ = api.rebuild(an, scene)
         times.append(time.perf_counter() - t0)
         cpu.append(time.process_time() - c0)  # the whole process: Blender's and the surface threads
         natives.append(builder.surfaces_generated)
@@ -229,7 +230,7 @@ def main():
     build_model()
     model = importlib.import_module(name + ".annotate.model")
     s = bpy.context.scene.depict_annotate
-    result, _ = model.rebuild(an, bpy.context.scene)
+    result, _ = importlib.import_module(name + ".annotate.api").rebuild(an, bpy.context.scene)
     faces = sum(len(p.F) for p in result.parts)
     print(f"model: {len(s.primitives)} primitives, {len(result.parts)} parts, {faces} triangles; "
           f"surface threads {model.builder(an, bpy.context.scene).options.threads}; "

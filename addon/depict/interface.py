@@ -11,6 +11,7 @@ hands its layout to its systems' packages (``draw_panel(layout, context)``).
 import bpy
 
 from . import annotate, native, operators, shading, texture, touch
+from .annotate import panel as annotate_panel
 from .texture import panel as texture_panel
 from .utils import ui
 
@@ -60,9 +61,9 @@ def _sub_panel(parent, key, label, module, draw_name, poll_name=None, closed=Fal
 classes = (
     _stage_panel(0, "annotate", "Annotate", (annotate,),
                  "1. Model: strokes over the drawing make primitives"),
-    _sub_panel("annotate", "primitives", "Primitives", annotate, "draw_primitives", "has_annotate"),
-    _sub_panel("annotate", "annotations", "Annotations", annotate, "draw_annotations", "has_annotate"),
-    _sub_panel("annotate", "parts", "Armature, Surface, Colours", annotate, "draw_parts", "has_annotate",
+    _sub_panel("annotate", "primitives", "Primitives", annotate_panel, "draw_primitives", "has_annotate"),
+    _sub_panel("annotate", "annotations", "Annotations", annotate_panel, "draw_annotations", "has_annotate"),
+    _sub_panel("annotate", "parts", "Armature, Surface, Colours", annotate_panel, "draw_parts", "has_annotate",
                closed=True),
     _stage_panel(1, "shading", "Shading", (shading,),
                  "2. Detail: draw shading on the model"),

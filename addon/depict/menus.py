@@ -8,7 +8,7 @@ menu search (F3) finds what the editors' menus hold, so it finds these too.
                                            Texture), also in the Object context menu
     Image Editor > Image                   annotate the image being shown
     File > Import / Export                 annotations (.json), the baked model (.glb)
-    right click in the Depict tools        the Annotate tool's menu (annotate/section_tools.py),
+    right click in the Depict tools        the Annotate tool's menu (annotate/tools/context_menu.py),
                                            DEPICT_MT_shading and DEPICT_MT_texture_context
 
 Operators that only scripts and tool strokes call (a stroke's points, a
@@ -21,7 +21,7 @@ import os
 
 import bpy
 
-from .annotate import model, schema
+from .annotate import api as annotate
 
 
 def _entry(layout, idname, text=None, icon='NONE', **props):
@@ -53,7 +53,7 @@ class DEPICT_MT_annotate(bpy.types.Menu):
         layout.operator_menu_enum("depict.annotate_selected", "kind", text="Annotate Selected Parts")
         layout.menu(DEPICT_MT_annotations.bl_idname)
         layout.separator()
-        p = model.active_primitive(context.scene) if context.scene is not None else None
+        p = annotate.active_primitive(context.scene) if context.scene is not None else None
         row = layout.row()
         row.enabled = p is not None
         _entry(row, "depict.remove_primitive", "Remove Active Primitive" + (f" '{p.name}'" if p else ""), 'X',
@@ -67,12 +67,12 @@ class DEPICT_MT_annotations(bpy.types.Menu):
 
     def draw(self, context):
         layout = self.layout
-        annotations = model.settings(context.scene).annotations if context.scene is not None else ()
+        annotations = annotate.settings(context.scene).annotations if context.scene is not None else ()
         if not len(annotations):
             layout.label(text="No annotations yet")
         for i, a in enumerate(annotations):
-            d = model.annotation_dict(a)
-            _entry(layout, "depict.remove_annotation", f"Remove {schema.describe(d)}", 'X', index=i)
+            d = annotate.annotation_dict(a)
+            _entry(layout, "depict.remove_annotation", f"Remove {annotate.describe(d)}", 'X', index=i)
             if a.kind in ('SAME_TILT', 'SAME_SCALE'):
                 for k, ref in enumerate(d["sections"]):
                     _entry(layout, "depict.edit_annotation_section",

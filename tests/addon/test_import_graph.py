@@ -11,13 +11,8 @@ from pathlib import Path
 ADDON = Path(__file__).resolve().parents[2] / "addon" / "depict"
 
 # Cycles still to be cut, as sets of modules. Each must still exist (a cut
-# one fails the test until it is removed here). In annotate, operators share
-# their modules with the functions the model rebuild calls (one_surface.py,
-# armature.py, drawing.py): the cut is annotate's operators/ package.
-PENDING = {
-    frozenset({"annotate.armature", "annotate.drawing", "annotate.model", "annotate.one_surface",
-               "annotate.upright"}),
-}
+# one fails the test until it is removed here).
+PENDING = set()
 
 
 def module_name(path, root=ADDON):

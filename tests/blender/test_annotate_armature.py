@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from test_annotate_data import SAMPLE
-from test_annotate_model import annotate, model_module, settings
+from test_annotate_model import annotate, api_module, model_module, settings
 
 BONES_PER_SPINE = 3
 
@@ -23,7 +23,7 @@ def rigged(addon):
         bpy.data.objects.remove(obj)
     assert bpy.ops.depict.load_annotations(filepath=str(SAMPLE)) == {'FINISHED'}
     assert bpy.ops.depict.make_armature(bones_per_spine=BONES_PER_SPINE) == {'FINISHED'}
-    result, _ = model_module(addon).rebuild(annotate(addon), bpy.context.scene)
+    result, _ = api_module(addon).rebuild(annotate(addon), bpy.context.scene)
     return bpy.data.objects["Depict Armature"], result
 
 

@@ -274,14 +274,14 @@ def test_panel_edit_rebuilds_and_panel_draws(addon):
 
 def test_overlay_draws_handles_and_textbook_marks(addon):
     small_model()
-    tool = importlib.import_module(addon.__name__ + ".annotate.tool")
+    tool_overlay = importlib.import_module(addon.__name__ + ".annotate.tools.overlay")
     model = model_module(addon)
     an = addon.native.load().annotate
 
     def overlay():
         s = settings()
-        return tool.overlay_geometry(an, [model.primitive_dict(p) for p in s.primitives], 0.01,
-                                     [model.annotation_dict(a) for a in s.annotations])
+        return tool_overlay.overlay_geometry(an, [model.primitive_dict(p) for p in s.primitives], 0.01,
+                                             [model.annotation_dict(a) for a in s.annotations])
 
     g = overlay()
     # 2 cylinders x (2 scale sides x 2 + 2 tilt + 1 director + 2 caps) + the ellipsoid's 4 (centre, tilt,

@@ -1,5 +1,5 @@
 """Annotations that explain themselves: what a mirror makes and when it will surprise, a refused connection
-naming its parts and marking where they overlap (annotate/operators.py)."""
+naming its parts and marking where they overlap (annotate/api.py)."""
 
 from types import SimpleNamespace
 
@@ -26,7 +26,7 @@ class Reports(SimpleNamespace):
 
 def add(addon, d):
     op = Reports()
-    status = addon.annotate.operators.add_annotation(op, bpy.context, annotate(addon), d)
+    status = addon.annotate.api.add_annotation(op, bpy.context, annotate(addon), d)
     return status, op
 
 
@@ -94,7 +94,7 @@ def test_a_connection_off_the_overlap_names_the_parts_and_marks_the_overlap(addo
     s = settings()
     near = np.array(s["_failed_near"])
     assert abs(model_module(addon).drawing_to_pixels(bpy.context.scene, near)[0][0] - 500) < 25
-    lines, tris = addon.annotate.tool.failed_connection(s, 0.01)
+    lines, tris = addon.annotate.tools.overlay.failed_connection(s, 0.01)
     assert len(tris) == 2 * 6  # a square on the curve's point and one on the overlap's
     # Over both: accepted, and the marks go.
     status, op = add(addon, {"type": "connection", "first": 1, "second": 2, "curve": [[0.0, 0.0]],

@@ -50,6 +50,11 @@ def model_module(addon):
     return importlib.import_module(addon.__name__ + ".annotate.model")
 
 
+def api_module(addon):
+    import importlib
+    return importlib.import_module(addon.__name__ + ".annotate.api")
+
+
 def part(pid, mirror=-1):
     """The Blender object of a part."""
     objs = [o for o in settings().collection.objects if o.get("depict_part") == f"{pid}:{mirror}"]
@@ -193,11 +198,11 @@ def test_same_length_gives_equal_3d_lengths(addon):
     assert bpy.ops.depict.add_cylinder(points=points_arg(line_stroke((150, 300), (650, 300))), tilt=0.4) == {'FINISHED'}
     assert bpy.ops.depict.add_cylinder(points=points_arg(line_stroke((150, 700), (450, 650)))) == {'FINISHED'}
     an, model = annotate(addon), model_module(addon)
-    result, _ = model.rebuild(an, bpy.context.scene)
+    result, _ = api_module(addon).rebuild(an, bpy.context.scene)
     before = [p.length for p in result.parts]
     assert abs(before[0] - before[1]) > 0.3
     assert bpy.ops.depict.add_annotation(kind='SAME_LENGTH', refs=refs_arg([1, 2])) == {'FINISHED'}
-    result, problems = model.rebuild(an, bpy.context.scene)
+    result, problems = api_module(addon).rebuild(an, bpy.context.scene)
     assert problems == {}
     lengths = [float(np.linalg.norm(np.diff(p.spine, axis=0), axis=1).sum()) for p in result.parts]
     assert lengths[0] == pytest.approx(lengths[1], abs=1e-6)
@@ -214,7 +219,7 @@ def test_mirror_is_an_exact_reflection(addon):
                                          curve=points_arg([(360, 540)])) == {'FINISHED'}
     assert bpy.ops.depict.add_annotation(kind='MIRROR', refs=refs_arg([2]), sheet_owner=1) == {'FINISHED'}
     an, model = annotate(addon), model_module(addon)
-    result, _ = model.rebuild(an, bpy.context.scene)
+    result, _ = api_module(addon).rebuild(an, bpy.context.scene)
     plane = result.mirror_planes[0]
     # The body's symmetry plane: normal along its horizontal long axis, through its centre.
     assert abs(plane.normal[0]) == pytest.approx(1.0, abs=1e-9)
@@ -237,7 +242,7 @@ def test_connection_puts_the_curve_on_both_surfaces(addon):
     point = np.array([[640.0, 420.0]])
     assert bpy.ops.depict.add_annotation(kind='CONNECTION', refs=refs_arg([1, 2]),
                                          curve=points_arg(point)) == {'FINISHED'}
-    result, _ = model.rebuild(an, bpy.context.scene)
+    result, _ = api_module(addon).rebuild(an, bpy.context.scene)
     xy = model.pixels_to_drawing(bpy.context.scene, point)[0]
     depths = [an.SurfaceDepth(p.V, p.F).at(xy, an.FaceSide.FRONT) for p in result.parts]
     assert depths[0] is not None and depths[1] is not None
@@ -324,11 +329,11 @@ def test_alignment_puts_the_attachment_origin_on_the_sheet(addon):
     assert bpy.ops.depict.add_annotation(kind='CONNECTION', refs=refs_arg([1, 2]),
                                          curve=points_arg([(540, 460)])) == {'FINISHED'}
     an, model = annotate(addon), model_module(addon)
-    result, _ = model.rebuild(an, bpy.context.scene)
+    result, _ = api_module(addon).rebuild(an, bpy.context.scene)
     head = result.parts[1].spine.mean(axis=0)
     assert abs(head[0] - result.parts[0].spine.mean(axis=0)[0]) > 0.1  # off the body's sheet
     assert bpy.ops.depict.add_annotation(kind='ALIGNMENT', refs=refs_arg([2]), sheet_owner=1) == {'FINISHED'}
-    result, _ = model.rebuild(an, bpy.context.scene)
+    result, _ = api_module(addon).rebuild(an, bpy.context.scene)
     plane = result.parts[0].symmetry  # the body's symmetry plane (its sheet)
     head = result.parts[1].spine.mean(axis=0)  # the head's attachment origin: its centre
     assert float((head - np.asarray(plane.point)) @ np.asarray(plane.normal)) == pytest.approx(0.0, abs=1e-9)
@@ -337,12 +342,12 @@ def test_alignment_puts_the_attachment_origin_on_the_sheet(addon):
 
 
 def sheet_curve_plane(addon, an, model):
-    """Unit normal of the plane through the overlay's symmetry-sheet curves (tool.sheet_curves), which must
+    """Unit normal of the plane through the overlay's symmetry-sheet curves (overlay.sheet_curves), which must
     be planar: two curves, each of many points."""
     import importlib
-    tool = importlib.import_module(addon.__name__ + ".annotate.tool")
+    overlay = importlib.import_module(addon.__name__ + ".annotate.tools.overlay")
     scene = bpy.context.scene
-    P = np.asarray(tool.sheet_curves(scene, model.builder(an, scene).options.segments), dtype=np.float64)
+    P = np.asarray(overlay.sheet_curves(scene, model.builder(an, scene).options.segments), dtype=np.float64)
     assert len(P) >= 20
     _, sv, vt = np.linalg.svd(P - P.mean(axis=0))
     assert sv[2] < 1e-4 * sv[0]  # planar
@@ -353,7 +358,7 @@ def test_symmetry_director_handle_and_cross_section_palette(addon):
     assert bpy.ops.depict.add_cylinder(points=points_arg(line_stroke((200, 500), (800, 500)))) == {'FINISHED'}
     d = only_primitive(addon)
     an, model = annotate(addon), model_module(addon)
-    before, _ = model.rebuild(an, bpy.context.scene)
+    before, _ = api_module(addon).rebuild(an, bpy.context.scene)
     assert abs(before.parts[0].symmetry.normal[2]) > 0.99  # director in the image plane: the sheet is z = 0
     sheet_normal_z = lambda: abs(sheet_curve_plane(addon, an, model)[2])  # noqa: E731
     assert sheet_normal_z() > 0.999  # the drawn sheet curves lie on that sheet
@@ -363,7 +368,7 @@ def test_symmetry_director_handle_and_cross_section_palette(addon):
                                       target=(mid[0], mid[1] + s * math.cos(1.0))) == {'FINISHED'}
     e = only_primitive(addon)
     assert e["director_handles"][0]["angle"] == pytest.approx(1.0, abs=1e-5)
-    after, _ = model.rebuild(an, bpy.context.scene)
+    after, _ = api_module(addon).rebuild(an, bpy.context.scene)
     assert abs(after.parts[0].symmetry.normal[2]) == pytest.approx(math.cos(1.0), abs=1e-3)  # the sheet turned
     assert sheet_normal_z() == pytest.approx(math.cos(1.0), abs=1e-3)  # and its drawn curves with it
     # the palette: a square cross-section along the whole cylinder

@@ -89,7 +89,7 @@ def test_same_tilt_positions_are_edited(addon):
     index, item = model.find_primitive(bpy.context.scene, a["id"])
     model.set_primitive(item, dict(a, tilt_handles=[{"t": 0.0, "angle": 0.0}, {"t": 0.5, "angle": 0.6},
                                                     {"t": 1.0, "angle": 0.0}]))
-    model.rebuild(an, bpy.context.scene)
+    addon.annotate.api.rebuild(an, bpy.context.scene)
     alone, _ = mesh_arrays(addon, part(b["id"]))
     assert bpy.ops.depict.add_annotation(kind='SAME_TILT', refs=refs_arg([a["id"], b["id"]], [0.0, 0.0])) == ok
     flat, _ = mesh_arrays(addon, part(b["id"]))
@@ -144,7 +144,7 @@ def test_section_at_picks_handles_spines_and_ellipsoids(addon):
 
 def test_overlay_solves_each_primitive_once(addon):
     small_model()
-    tool = importlib.import_module(addon.__name__ + ".annotate.tool")
+    overlay = importlib.import_module(addon.__name__ + ".annotate.tools.overlay")
     model, an = model_module(addon), annotate(addon)
     calls = []
 
@@ -156,7 +156,7 @@ def test_overlay_solves_each_primitive_once(addon):
             return value
 
     primitives = [model.primitive_dict(p) for p in settings().primitives]
-    geometry = tool.overlay_geometry(Counting(), primitives, 0.01)
+    geometry = overlay.overlay_geometry(Counting(), primitives, 0.01)
     assert sorted(calls) == ["solve_cylinder", "solve_cylinder", "solve_ellipsoid"]
     # two cylinders' 9 handles, the ellipsoid's centre, tilt and two axes
     assert sum(len(tris) for key, (_l, tris) in geometry.items() if key.isupper()) // 6 == 2 * 9 + 4
@@ -198,9 +198,9 @@ def test_panel_and_context_menu_reach_every_section_edit(addon):
 
 
 def test_tool_keymap_offers_the_section_interactions(addon):
-    tool = importlib.import_module(addon.__name__ + ".annotate.tool")
+    workspace = importlib.import_module(addon.__name__ + ".annotate.tools.workspace")
     items = {(idname, event["type"], event.get("alt", False)) for idname, event, _props in
-             tool.DEPICT_WT_annotate.bl_keymap}
+             workspace.DEPICT_WT_annotate.bl_keymap}
     assert ("depict.annotate_context_menu", 'RIGHTMOUSE', False) in items
     assert ("depict.draw_cross_section", 'C', True) in items
     assert ("depict.pick_sections", 'T', True) in items and ("depict.pick_sections", 'S', True) in items

@@ -25,7 +25,7 @@ def test_the_model_stands_on_the_floor_facing_minus_y(addon):
     model = model_of(addon)
     s = scene.depict_annotate
     height = s.height * model.double(s, "pixel_size")
-    result, _ = model.rebuild(addon.native.load().annotate, scene)
+    result, _ = addon.annotate.api.rebuild(addon.native.load().annotate, scene)
     for part in result.parts:
         obj = next(o for o in parts.values() if o["depict_part"] == f"{part.primitive}:{part.mirror}")
         W = world_vertices(obj)

@@ -39,7 +39,7 @@ class MenuRecorder:
 
 def _tool_menus(addon):
     """The menus the Depict tools open on a right click (from their keymaps)."""
-    tools = [addon.annotate.tool.DEPICT_WT_annotate, addon.shading.tool.DepictShadingStrokeTool]
+    tools = [addon.annotate.tools.workspace.DEPICT_WT_annotate, addon.shading.tool.DepictShadingStrokeTool]
     workspace = addon.texture.tools.workspace
     tools += [getattr(workspace, name) for name in dir(workspace) if name.startswith("DepictTexture")
               and name.endswith("Tool")]
@@ -90,7 +90,7 @@ def annotated(addon):
     s = bpy.context.scene.depict_annotate
     arm = next(i for i, p in enumerate(s.primitives) if p.kind == 'CYLINDER')
     s.active_primitive = arm
-    refs = addon.annotate.operators.refs_arg([s.primitives[arm].id] * 2, [0.2, 0.8])
+    refs = addon.annotate.api.refs_arg([s.primitives[arm].id] * 2, [0.2, 0.8])
     assert bpy.ops.depict.add_annotation(kind='SAME_TILT', refs=refs) == {'FINISHED'}
     return s
 
@@ -281,7 +281,7 @@ def test_file_browser_confirmation_is_handed_over_to_a_registered_call(addon, tm
 def test_annotate_click_on_a_handle_is_no_undo_step(addon, annotated):
     """A press and release on a handle without moving only makes its primitive active: CANCELLED, which
     Blender pushes no undo step for."""
-    tool = addon.annotate.tool
+    tool = addon.annotate.tools.stroke
     op = SimpleNamespace(_mode='DRAG', _moved=False, _start={"id": 1}, _last_error="")
     assert tool.DEPICT_OT_annotate_stroke._finish(op, bpy.context) == {'CANCELLED'}
     op._moved = True

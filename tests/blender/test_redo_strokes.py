@@ -22,14 +22,14 @@ def bear(addon):
 
 
 def _stroke(addon, P, closed):
-    tool = addon.annotate.tool
+    tool = addon.annotate.tools.stroke
     op = SimpleNamespace(_an=addon.native.load().annotate, _region=None, reports=[])
     op.report = lambda kind, message: op.reports.append(message)
     return tool.DEPICT_OT_annotate_stroke._hand_over(op, bpy.context, np.asarray(P, dtype=np.float64), closed), op
 
 
 def test_an_open_stroke_is_add_cylinder_with_its_fitted_radius(addon, bear):
-    redo, operators = addon.utils.redo, addon.annotate.operators
+    redo, api = addon.utils.redo, addon.annotate.api
     before = len(bear.primitives)
     P = np.column_stack([np.linspace(1.0, 1.3, 12), np.linspace(-0.9, -0.4, 12)])
     result, op = _stroke(addon, P, closed=False)
@@ -38,7 +38,7 @@ def test_an_open_stroke_is_add_cylinder_with_its_fitted_radius(addon, bear):
     assert len(bear.primitives) == before + 1 and bear.primitives[-1].kind == 'CYLINDER'
     last = last_operator()
     assert_redo_panel(last, "depict.add_cylinder")
-    radius = operators.fitted_radius(addon.native.load().annotate, bpy.context.scene, P)
+    radius = api.fitted_radius(addon.native.load().annotate, bpy.context.scene, P)
     assert last.properties.scale == pytest.approx(radius, rel=1e-6) and last.properties.units == 'WORLD'
     model = addon.annotate.model
     assert [h["scale"] for h in model.primitive_dict(bear.primitives[-1])["scale_handles"]] == \

@@ -59,11 +59,11 @@ def test_frame_points_a_view_at_the_box(addon):
 
 
 def test_annotate_tool_refuses_without_a_drawing(addon):
-    tool = addon.annotate.tool
-    assert tool.drawing_problem(bpy.context) == tool._NO_DRAWING
+    viewport = addon.annotate.tools.viewport
+    assert viewport.drawing_problem(bpy.context) == viewport.NO_DRAWING
     assert bpy.ops.depict.load_annotations(filepath=str(DRAWINGS / "teddy_bear.json"),
                                            setup_drawing=False) == {'FINISHED'}
-    assert tool.drawing_problem(bpy.context) is None, "a model's frame is enough to draw in"
+    assert viewport.drawing_problem(bpy.context) is None, "a model's frame is enough to draw in"
 
 
 def _view(rotation):
@@ -81,4 +81,4 @@ def _view(rotation):
 ])
 def test_strokes_need_a_view_that_faces_the_drawing(addon, rotation, facing):
     region, rv3d = _view(rotation)
-    assert addon.annotate.tool.facing_drawing(region, rv3d) == facing
+    assert addon.annotate.tools.viewport.facing_drawing(region, rv3d) == facing

@@ -241,7 +241,7 @@ def scenario():
     yield from mouse.event('LEFTMOUSE', 'RELEASE', shift=True)
     yield SETTLE
     check(len(s.annotations) == 1 and s.annotations[0].kind == 'CONNECTION', "Shift-click made a connection")
-    from depict.annotate import model as model_api
+    from depict.annotate import api as model_api
     conn = model_api.annotation_dict(s.annotations[0])
     check({conn["first"], conn["second"]} == {cyl["id"], primitive(2)["id"]} and len(conn["curve"]) == 1,
           f"between the arm and the body, the one-point variant ({conn['first']}, {conn['second']})")

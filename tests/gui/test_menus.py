@@ -194,8 +194,8 @@ def scenario():
     harness.set_tool("depict.annotate_tool")
     yield from mouse.stroke([(region.width / 2 + dx, region.height / 2 + dx / 2) for dx in (-80, -40, 0, 40, 80)])
     check(len(bpy.context.scene.depict_annotate.primitives) == 0, "the stroke made nothing")
-    from depict.annotate import tool
-    check(tool._NO_DRAWING in last_report(), f"the status bar says to open a drawing ({last_report()!r})")
+    from depict.annotate.tools import viewport
+    check(viewport.NO_DRAWING in last_report(), f"the status bar says to open a drawing ({last_report()!r})")
     screenshot("menus_no_drawing.png")
 
 

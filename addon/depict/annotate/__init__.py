@@ -1,188 +1,45 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Structured annotations (thesis ch. 3): primitives and annotations over a drawing.
 
-    properties.py  the model in the .blend (Scene.depict_annotate)
-    schema.py      the JSON format (pure Python)
-    model.py       scene data -> canonical dict -> native ModelBuilder -> part objects
-    handles.py     handle positions and drags (pure, over the native core)
-    operators.py   scripted operators: add/remove primitives and annotations, JSON load/save
-    drawing.py     Annotate Drawing: underlay, 2D camera, checking view
-    armature.py    Make Armature: bones along the spines, joined at connections
-    colours.py     Colours from Drawing: the drawing projected onto the parts as texture layers
-    upright.py     scenes made before the upright frame, converted once
-    one_surface.py Make One Surface: the parts' voxel union with blended junctions
-    tool.py        the workspace tool: strokes create primitives, handles edit them
-    section_tools.py  the tool's context menu, cross-section canvas and same-tilt/scale picking
+    properties.py   the model in the .blend (Scene.depict_annotate), the operators' stroke points
+    api.py          the Python API: rebuild, and one edit at a time (add, replace, annotate)
+    operators/      the operators: primitives, annotations, JSON files, the drawing, armature/surface/colours
+    tools/          the Annotate tool: strokes, handle drags, cross-section modes, context menu, overlay
+    panel.py        the sidebar's Annotate panel and sub-panels
+    schema.py       the JSON format (pure Python)
+    model.py        scene data -> canonical dict -> native ModelBuilder -> part objects; the model frame
+    handles.py      handle positions and drags (pure, over the native core)
+    messages.py     user-facing messages for the native core's errors
+    drawing.py      the drawing's underlay, 2D camera, checking view
+    upright.py      scenes made before the upright frame, converted once
+    armature.py     bones along the spines, joined at connections
+    one_surface.py  the parts' voxel union with blended junctions
+    colours.py      the drawing projected onto the parts as texture layers
 """
 
-import bpy
-
-from ..utils import ui
-from . import (armature, colours, drawing, model, one_surface, operators, properties, schema, section_tools, tool,
-               upright)
-from .model import settings
-
-
-class DEPICT_UL_primitives(bpy.types.UIList):
-    """The model's primitives: id, name, kind."""
-
-    def draw_item(self, context, layout, data, item, icon, active_data, active_property, index=0, flt_flag=0):
-        icon = 'MESH_CYLINDER' if item.kind == 'CYLINDER' else 'MESH_UVSPHERE'
-        split = layout.split(factor=0.4)  # the id is short: leave the name the rest
-        split.label(text=f"{item.id}", icon=icon)
-        split.prop(item, "name", text="", emboss=False)
-
+from . import operators, panel, properties, tools, upright
 
 classes = (
     *properties.classes,
     *operators.classes,
-    *drawing.classes,
-    *armature.classes,
-    *one_surface.classes,
-    *colours.classes,
-    *tool.classes,
-    *section_tools.classes,
-    DEPICT_UL_primitives,
+    *tools.classes,
+    *panel.classes,
 )
 
 
 def register():
-    """Add this system's properties to Blender's types and its tools (after ``classes``)."""
+    """Add this system's properties to Blender's types, its load handler and its tools (after ``classes``)."""
     properties.register()
-    tool.register()
+    tools.register()
     upright.register()
 
 
 def unregister():
     """Undo ``register()``, in reverse order (before ``classes`` are unregistered)."""
     upright.unregister()
-    tool.unregister()
+    tools.unregister()
     properties.unregister()
 
 
-def draw_cylinder(col, s, p, d):
-    """The active cylinder's handles and cross-section keys: add at the edit t, remove any (§3.4.1)."""
-    col.prop(s, "edit_t")
-    row = col.row(align=True)
-    row.label(text="Add:")
-    for handle, label in (('SCALE', "Scale"), ('TILT', "Tilt"), ('DIRECTOR', "Director")):
-        op = row.operator("depict.edit_handles", text=label)
-        op.primitive_id, op.action, op.handle, op.t = p.id, 'ADD', handle, s.edit_t
-    for key, handle, label in (("scale_handles", 'SCALE', "Scale"), ("tilt_handles", 'TILT', "Tilt"),
-                               ("director_handles", 'DIRECTOR', "Director")):
-        col.label(text=f"{label} handles at t:")
-        row = col.row(align=True)
-        for i, h in enumerate(d[key]):  # the core refuses to remove the last one of a type
-            op = row.operator("depict.edit_handles", text=f"{h['t']:.2f}", icon='X')
-            op.primitive_id, op.action, op.handle, op.index = p.id, 'REMOVE', handle, i
-    col.prop(p, "section_shape")
-    for i, key in enumerate(d["sections"]):
-        row = col.row(align=True)
-        row.label(text=f"t = {key['t']:.2f}: {key.get('shape', 'drawn').replace('_', ' ')}", icon='MESH_CIRCLE')
-        op = row.operator("depict.edit_section_key", text="", icon='X')
-        op.primitive_id, op.action, op.index = p.id, 'REMOVE', i
-    row = col.row(align=True)
-    row.menu("DEPICT_MT_section_palette", text="Add Section", icon='MESH_CIRCLE')
-    op = row.operator("depict.draw_cross_section", text="Draw", icon='GREASEPENCIL')
-    op.primitive_id, op.t = p.id, s.edit_t
-    col.prop(p, "cap_start")
-    col.prop(p, "cap_end")
-
-
-def draw_positions(layout, index, sections):
-    """A same-tilt / same-scale annotation's cross-sections: each one's t (a dialog) and remove."""
-    for k, ref in enumerate(sections):
-        row = layout.row(align=True)
-        row.label(text=f"primitive {ref['primitive']}", icon='BLANK1')
-        op = row.operator("depict.edit_annotation_section", text=f"t = {ref['t']:.2f}")
-        op.index, op.action, op.position = index, 'SET', k
-        op = row.operator("depict.edit_annotation_section", text="", icon='X')
-        op.index, op.action, op.position = index, 'REMOVE', k
-
-
-def has_annotate(context):
-    return context.scene is not None and hasattr(context.scene, "depict_annotate")
-
-
 def draw_panel(layout, context):
-    """The Annotate panel's own rows: the drawing, load/save, rebuild, the model's status."""
-    if not has_annotate(context):
-        return
-    s = settings(context.scene)
-    col = layout.column(align=True)
-    col.operator("depict.annotate_drawing", icon='IMAGE_REFERENCE')
-    row = col.row(align=True)
-    row.operator("depict.load_annotations", icon='IMPORT', text="Load")
-    row.operator("depict.save_annotations", icon='EXPORT', text="Save")
-    col.operator("depict.rebuild_model", icon='FILE_REFRESH')
-    if s.image is not None:
-        ui.draw_wrapped(layout, context, f"{s.image.name}: {s.width} x {s.height} px", icon='IMAGE_DATA')
-    ui.draw_hint(layout, context, "Annotate tool: strokes make primitives", icon='GREASEPENCIL')
-    if s.status:
-        ui.draw_wrapped(layout, context, s.status, icon='INFO')
-
-
-def draw_primitives(layout, context):
-    """The Primitives sub-panel: the list and the active primitive's parameters."""
-    scene = context.scene
-    s = settings(scene)
-    row = layout.row()
-    row.template_list("DEPICT_UL_primitives", "", s, "primitives", s, "active_primitive", rows=3)
-    p = model.active_primitive(scene)
-    if p is not None:
-        row.operator("depict.remove_primitive", text="", icon='X').primitive_id = p.id
-        col = layout.column(align=True)
-        if p.kind == 'CYLINDER':
-            draw_cylinder(col, s, p, model.primitive_dict(p))
-        else:
-            for key in ("major", "minor", "angle", "tilt"):  # the fitted ellipse, editable after the stroke
-                col.prop(p, key)
-            col.label(text=p.bl_rna.properties["sheet"].name + ":")  # its items are long: a line of their own
-            col.prop(p, "sheet", text="")
-        col.prop(p, "depth")
-
-
-def draw_annotations(layout, context):
-    """The Annotations sub-panel: each annotation with its options, then new ones over the selected parts."""
-    s = settings(context.scene)
-    if not s.annotations:
-        layout.label(text="No annotations")
-    for i, a in enumerate(s.annotations):
-        row = layout.row(align=True)
-        row.alert = bool(a.status)
-        row.label(text=schema.describe(model.annotation_dict(a)), icon='ERROR' if a.status else 'LINKED')
-        row.operator("depict.remove_annotation", text="", icon='X').index = i
-        if a.kind == 'CONNECTION':
-            # Which surface of each primitive the connection curve lies on (§3.4: front or back).
-            row = layout.row(align=True)
-            row.label(text="", icon='BLANK1')
-            row.prop(a, "first_side", text="")
-            row.prop(a, "second_side", text="")
-        if a.kind in ('SAME_TILT', 'SAME_SCALE'):
-            draw_positions(layout, i, model.annotation_dict(a)["sections"])
-        if a.kind == 'MIRROR':
-            row = layout.row(align=True)
-            row.label(text="", icon='BLANK1')
-            row.prop(a, "with_attached")
-        if a.status:
-            ui.draw_wrapped(layout, context, a.status, icon='BLANK1')
-    ui.draw_wrapped(layout, context, "New, over the selected parts (the active one owns a sheet):")
-    col = layout.column(align=True)
-    for kinds in ((('MIRROR', "Mirror"), ('ALIGNMENT', "Align"), ('SAME_LENGTH', "Length")),
-                  (('SAME_TILT', "Same Tilt"), ('SAME_SCALE', "Same Scale"))):
-        row = col.row(align=True)
-        for kind, label in kinds:
-            row.operator("depict.annotate_selected", text=label).kind = kind
-
-
-def draw_parts(layout, context):
-    """The parts' sub-panel: armature, one surface and the drawing's colours, made from the parts."""
-    s = settings(context.scene)
-    col = layout.column(align=True)
-    col.operator("depict.make_armature", icon='ARMATURE_DATA')
-    row = col.row(align=True)
-    row.operator("depict.make_surface", icon='MOD_REMESH')
-    if s.surface is not None:
-        row.operator("depict.remove_surface", text="", icon='X')
-        col.prop(s, "blend_radius")
-    col.operator("depict.project_drawing", icon='BRUSH_DATA')
+    panel.draw(layout, context)

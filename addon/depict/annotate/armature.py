@@ -18,11 +18,8 @@ the bone it mirrors.
 
 import bpy
 import numpy as np
-from bpy.props import IntProperty
 
-from .. import native
 from . import model
-from .messages import explain
 
 ARMATURE_NAME = "Depict Armature"
 
@@ -105,92 +102,70 @@ def bind(obj, armature, chains, names):
     modifier.object = armature
 
 
-class DEPICT_OT_make_armature(bpy.types.Operator):
-    """Turn the model's spines into an armature joined at the connections, parent the parts weighted to their bones"""
-    bl_idname = "depict.make_armature"
-    bl_label = "Make Armature"
-    bl_options = {'REGISTER', 'UNDO'}
-
-    bones_per_spine: IntProperty(name="Bones per Spine", default=3, min=1, max=32,
-                                 description="Bones along each cylinder's spine (an ellipsoid gets one)")
-
-    @classmethod
-    def poll(cls, context):
-        return context.scene is not None and context.mode == 'OBJECT'
-
-    def execute(self, context):
-        core = native.require(self)
-        if core is None:
-            return {'CANCELLED'}
-        scene = context.scene
-        if not len(model.settings(scene).primitives):
-            self.report({'ERROR'}, "The model has no primitives: add a cylinder or an ellipsoid first")
-            return {'CANCELLED'}
-        try:
-            result, _ = model.rebuild(core.annotate, scene)
-        except ValueError as error:
-            self.report({'ERROR'}, explain(error))
-            return {'CANCELLED'}
-        if model.merged_object(scene) is not None:
-            self.report({'ERROR'}, f"The model has {len(result.parts)} parts, shown as one mesh: an armature is "
-                        f"made for up to {model.MERGED_PARTS} parts")
-            return {'CANCELLED'}
-        objects = model.part_objects(scene)
-        keys = [f"{p.primitive}:{p.mirror}" for p in result.parts]
-        chains = bone_chains(result, self.bones_per_spine, lambda X: model.to_world(scene, X))
-        names = [[f"{objects[key].name}.{j:02d}" for j in range(len(C) - 1)] for key, C in zip(keys, chains)]
-
-        old = scene.objects.get(ARMATURE_NAME)
-        if old is not None and old.type == 'ARMATURE':
-            data = old.data
-            bpy.data.objects.remove(old)
-            if data.users == 0:
-                bpy.data.armatures.remove(data)
-        arm = bpy.data.armatures.new(ARMATURE_NAME)
-        obj = bpy.data.objects.new(ARMATURE_NAME, arm)
-        model.model_collection(scene).objects.link(obj)
-        for o in context.view_layer.objects:
-            o.select_set(False)
-        context.view_layer.objects.active = obj
-        obj.select_set(True)
-        bpy.ops.object.mode_set(mode='EDIT')
-        try:
-            for C, part_names in zip(chains, names):
-                previous = None
-                for j, name in enumerate(part_names):
-                    bone = arm.edit_bones.new(name)
-                    bone.head, bone.tail = C[j], C[j + 1]
-                    if previous is not None:
-                        bone.parent = previous
-                        bone.use_connect = True
-                    previous = bone
-            for joint in result.joints:
-                parent_bone = names[joint.parent][nearest_segment(chains[joint.parent],
-                                                                  model.to_world(scene, joint.position)[0])]
-                arm.edit_bones[names[joint.child][0]].parent = arm.edit_bones[parent_bone]
-            originals = {p.primitive: i for i, p in enumerate(result.parts) if p.mirror < 0}
-            for i, part in enumerate(result.parts):
-                if part.mirror >= 0:
-                    source = names[originals[part.primitive]]
-                    for name, mirrored in zip(names[i], source if len(source) == len(names[i]) else []):
-                        arm.edit_bones[name]["depict_mirror_of"] = mirrored
-        finally:
-            bpy.ops.object.mode_set(mode='OBJECT')
-        obj["depict_mirror_planes"] = [float(v) for plane in result.mirror_planes
-                                       for v in (*model.to_world(scene, plane.point)[0],
-                                                 *(model.FRAME_ROTATION @ np.asarray(plane.normal)))]
-        obj.show_in_front = True
-
-        parts = [objects[key] for key in keys]
-        for part, C, part_names in zip(parts, chains, names):
-            bind(part, obj, [C], [part_names])
-        from . import one_surface  # annotate's import cycle (tests/addon/test_import_graph.py)
-        surface = one_surface.surface_object(scene)
-        if surface is not None:  # the one surface spans every part: weighted to all their bones
-            bind(surface, obj, chains, names)
-        bone_count = sum(len(n) for n in names)
-        self.report({'INFO'}, f"Armature with {bone_count} bones for {len(parts)} parts")
-        return {'FINISHED'}
+def _replace_armature(context, scene):
+    """A new, empty armature object in the model's collection, selected and active (an old one is removed)."""
+    old = scene.objects.get(ARMATURE_NAME)
+    if old is not None and old.type == 'ARMATURE':
+        data = old.data
+        bpy.data.objects.remove(old)
+        if data.users == 0:
+            bpy.data.armatures.remove(data)
+    arm = bpy.data.armatures.new(ARMATURE_NAME)
+    obj = bpy.data.objects.new(ARMATURE_NAME, arm)
+    model.model_collection(scene).objects.link(obj)
+    for o in context.view_layer.objects:
+        o.select_set(False)
+    context.view_layer.objects.active = obj
+    obj.select_set(True)
+    return obj
 
 
-classes = (DEPICT_OT_make_armature,)
+def _add_bones(arm, scene, result, chains, names):
+    """Edit mode: one bone chain per part, each child's first bone parented at its joint, and each mirrored
+    bone's ``depict_mirror_of``."""
+    for C, part_names in zip(chains, names):
+        previous = None
+        for j, name in enumerate(part_names):
+            bone = arm.edit_bones.new(name)
+            bone.head, bone.tail = C[j], C[j + 1]
+            if previous is not None:
+                bone.parent = previous
+                bone.use_connect = True
+            previous = bone
+    for joint in result.joints:
+        parent_bone = names[joint.parent][nearest_segment(chains[joint.parent],
+                                                          model.to_world(scene, joint.position)[0])]
+        arm.edit_bones[names[joint.child][0]].parent = arm.edit_bones[parent_bone]
+    originals = {p.primitive: i for i, p in enumerate(result.parts) if p.mirror < 0}
+    for i, part in enumerate(result.parts):
+        if part.mirror >= 0:
+            source = names[originals[part.primitive]]
+            for name, mirrored in zip(names[i], source if len(source) == len(names[i]) else []):
+                arm.edit_bones[name]["depict_mirror_of"] = mirrored
+
+
+def make(context, result, bones_per_spine, surface=None):
+    """The armature of a just-built model (``result``, its parts in the scene): bones along the spines,
+    joined at the connections, every part bound to its own chain and ``surface`` (the one surface, if any)
+    to all bones. Returns (armature object, bone count, part count)."""
+    scene = context.scene
+    objects = model.part_objects(scene)
+    keys = [f"{p.primitive}:{p.mirror}" for p in result.parts]
+    chains = bone_chains(result, bones_per_spine, lambda X: model.to_world(scene, X))
+    names = [[f"{objects[key].name}.{j:02d}" for j in range(len(C) - 1)] for key, C in zip(keys, chains)]
+    obj = _replace_armature(context, scene)
+    bpy.ops.object.mode_set(mode='EDIT')
+    try:
+        _add_bones(obj.data, scene, result, chains, names)
+    finally:
+        bpy.ops.object.mode_set(mode='OBJECT')
+    obj["depict_mirror_planes"] = [float(v) for plane in result.mirror_planes
+                                   for v in (*model.to_world(scene, plane.point)[0],
+                                             *(model.FRAME_ROTATION @ np.asarray(plane.normal)))]
+    obj.show_in_front = True
+    parts = [objects[key] for key in keys]
+    for part, C, part_names in zip(parts, chains, names):
+        bind(part, obj, [C], [part_names])
+    if surface is not None:  # the one surface spans every part: weighted to all their bones
+        bind(surface, obj, chains, names)
+    return obj, sum(len(n) for n in names), len(parts)

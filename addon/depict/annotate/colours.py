@@ -252,92 +252,118 @@ def remove_projection(obj):
         texture_session.remove_texture(obj, texture_session.layer_by_uid(mesh, uid))
 
 
-def project_drawing(context, parts, outline_width=6):
-    """Put the drawing's colours on ``parts`` (of shown_objects(scene): the
-    annotated model's parts or its one surface). Returns (layers added,
-    notes about parts that got less)."""
-    scene = context.scene
+class _Sampled:
+    """The drawing sampled on a grid (every ``step`` pixels) from its camera, and which part shows at each
+    grid pixel: ``own[name]``, the pixels whose colour is that part's own (in front, off the outlines)."""
+
+    def __init__(self, core, scene, image, camera, shown, outline_width):
+        pixels = images.read_pixels(image)
+        self.height, self.width = pixels.shape[:2]
+        self.clip = world_to_clip(scene, camera, self.width, self.height)
+        self.step = max(1, math.ceil(max(self.width, self.height) / MAX_GRID_SIDE))
+        gy, gx = np.mgrid[0:self.height:self.step, 0:self.width:self.step]
+        self.shape = gy.shape
+        self.samples = pixels[gy, gx]
+        X = np.c_[gx.ravel() + 0.5, gy.ravel() + 0.5]
+        V, F, offsets = _world_triangles(core, shown)
+        origins, directions = pixel_rays(self.clip, X, self.width, self.height)
+        face, _weights, _t = core.TriangleBvh(V, F).intersect_many(origins, directions, 0.0, 1.0)
+        front = np.where(face >= 0, np.searchsorted(offsets, face, side='right') - 1, -1).reshape(self.shape)
+        opaque = self.samples[..., 3] >= ALPHA_OPAQUE
+        radius = max(0, round(outline_width / self.step / 2))
+        colour = opaque & ~strokes(self.samples, outline_width / self.step) if outline_width > 0 else opaque
+        self.own = {obj.name: erode(front == i, radius) & colour for i, obj in enumerate(shown)}
+        self.any_own = np.logical_or.reduce(list(self.own.values()))
+
+
+def _check_parts(scene, parts):
+    """What the model shows (shown_objects), after checking that ``parts`` can be coloured; raises
+    ProjectionProblem."""
     s = model.settings(scene)
     if s.image is None or not s.image.has_data:
         raise ProjectionProblem("The annotated model has no drawing (Annotate Drawing or Load Annotations)")
     if not parts:
         raise ProjectionProblem("The scene has no annotated model to colour")
-    camera = drawing_camera(scene)
-    core = texture_session.require_core()
-    all_parts = shown_objects(scene)
+    shown = shown_objects(scene)
     for obj in parts:
-        if obj not in all_parts:
+        if obj not in shown:
             raise ProjectionProblem(f"'{obj.name}' is not what the model shows (its parts, or its one surface)")
         if obj.data.is_editmode:
             raise ProjectionProblem(f"Part '{obj.name}' is in Edit Mode; switch to Object Mode first")
-    pixels = images.read_pixels(s.image)
-    height, width = pixels.shape[:2]
-    clip = world_to_clip(scene, camera, width, height)
+    return shown
 
-    # Which part shows at each grid pixel (the drawing sampled every ``step`` pixels).
-    step = max(1, math.ceil(max(width, height) / MAX_GRID_SIDE))
-    gy, gx = np.mgrid[0:height:step, 0:width:step]
-    grid_shape = gy.shape
-    samples = pixels[gy, gx]
-    X = np.c_[gx.ravel() + 0.5, gy.ravel() + 0.5]
-    V, F, offsets = _world_triangles(core, all_parts)
-    origins, directions = pixel_rays(clip, X, width, height)
-    face, _weights, _t = core.TriangleBvh(V, F).intersect_many(origins, directions, 0.0, 1.0)
-    shown = np.where(face >= 0, np.searchsorted(offsets, face, side='right') - 1, -1).reshape(grid_shape)
-    opaque = samples[..., 3] >= ALPHA_OPAQUE
-    radius = max(0, round(outline_width / step / 2))
-    colour = opaque & ~strokes(samples, outline_width / step) if outline_width > 0 else opaque
-    own = {obj.name: erode(shown == i, radius) & colour for i, obj in enumerate(all_parts)}
-    any_own = np.logical_or.reduce(list(own.values()))
-    if not any_own.any():
+
+def _part_colours(obj, sampled, P, notes):
+    """obj's image (its footprint on the grid, with a margin, filled from its own pixels) and that
+    footprint's (lo, hi) grid corners; None when it lies outside the drawing."""
+    grid = np.array(sampled.shape[::-1])
+    lo = np.clip(np.floor(P.min(axis=0)).astype(int) - 2, 0, None)
+    hi = np.maximum(np.minimum(np.ceil(P.max(axis=0)).astype(int) + 2, grid), lo + 1)
+    if (lo >= grid).any():
+        notes.append(f"'{obj.name}' lies outside the drawing: not coloured")
+        return None
+    window = (slice(lo[1], hi[1]), slice(lo[0], hi[0]))
+    seeds = sampled.own[obj.name][window]
+    if seeds.any():
+        colours = sampled.samples[window].reshape(-1, 4)[nearest_seed(seeds).ravel()]
+    else:
+        notes.append(f"'{obj.name}' is hidden in the drawing: it takes the nearest colours of the others")
+        colours = sampled.samples.reshape(-1, 4)[nearest_seed(sampled.any_own)[window].ravel()]
+    colours = colours.reshape(hi[1] - lo[1], hi[0] - lo[0], 4).copy()
+    colours[..., 3] = 1.0
+    return colours, lo, hi
+
+
+def _colour_part(core, obj, sampled, camera, notes):
+    """Give obj its two projected layers (the halves facing and facing away from the drawing's camera);
+    returns how many it got."""
+    geo = texture_session.mesh_geometry(core, obj)
+    W = world_vertices(obj, geo)
+    P = to_pixels(sampled.clip, W, sampled.width, sampled.height) / sampled.step
+    found = _part_colours(obj, sampled, P, notes)
+    if found is None:
+        return 0
+    colours, lo, hi = found
+    remove_projection(obj)
+    image = _part_image(obj, colours)
+    uv = (P - lo) / (hi - lo)
+    halves = facing_halves(W, geo.F, _towards_camera(camera, W[geo.F].mean(axis=1)))
+    uids = []
+    try:
+        for faces, name in zip(halves, PROJECTED_UV_MAPS):
+            if faces.any():
+                layer = texture_session.add_texture_at(obj, image, np.flatnonzero(faces), uv, uv_map=name, core=core)
+                uids.append(layer.uid)
+    except texture_session.TextureOperationError as error:
+        if not uids:
+            if image.users == 0:
+                bpy.data.images.remove(image)
+            notes.append(f"'{obj.name}' not coloured: {error}")
+            return 0
+        notes.append(f"'{obj.name}': only the side facing the drawing is coloured ({error})")
+    settings = obj.data.depict_texture
+    for k, uid in enumerate(uids):  # under the textures the part already had
+        settings.layers.move(next(i for i, item in enumerate(settings.layers) if item.uid == uid), k)
+    settings.active_index = 0
+    # Under the layers (a face in neither half): the part's average colour.
+    settings.base_color = (*colours[..., :3].reshape(-1, 3).mean(axis=0), 1.0)
+    material.rebuild(obj.data)
+    return len(uids)
+
+
+def project_drawing(context, parts, outline_width=6):
+    """Put the drawing's colours on ``parts`` (of shown_objects(scene): the
+    annotated model's parts or its one surface). Returns (layers added,
+    notes about parts that got less)."""
+    scene = context.scene
+    shown = _check_parts(scene, parts)
+    camera = drawing_camera(scene)
+    core = texture_session.require_core()
+    sampled = _Sampled(core, scene, model.settings(scene).image, camera, shown, outline_width)
+    if not sampled.any_own.any():
         raise ProjectionProblem("No part of the model lies over the drawing's opaque pixels from the drawing's view")
-
-    added, notes = 0, []
-    for obj in parts:
-        geo = texture_session.mesh_geometry(core, obj)
-        W = world_vertices(obj, geo)
-        P = to_pixels(clip, W, width, height) / step
-        # The part's image: its footprint on the grid (with a margin), filled from its seeds.
-        lo = np.clip(np.floor(P.min(axis=0)).astype(int) - 2, 0, None)
-        hi = np.maximum(np.minimum(np.ceil(P.max(axis=0)).astype(int) + 2, grid_shape[::-1]), lo + 1)
-        if (lo >= np.array(grid_shape[::-1])).any():
-            notes.append(f"'{obj.name}' lies outside the drawing: not coloured")
-            continue
-        window = (slice(lo[1], hi[1]), slice(lo[0], hi[0]))
-        seeds = own[obj.name][window]
-        if seeds.any():
-            colours = samples[window].reshape(-1, 4)[nearest_seed(seeds).ravel()]
-        else:
-            notes.append(f"'{obj.name}' is hidden in the drawing: it takes the nearest colours of the others")
-            colours = samples.reshape(-1, 4)[nearest_seed(any_own)[window].ravel()]
-        colours = colours.reshape(hi[1] - lo[1], hi[0] - lo[0], 4).copy()
-        colours[..., 3] = 1.0
-        remove_projection(obj)
-        image = _part_image(obj, colours)
-        uv = (P - lo) / (hi - lo)
-        halves = facing_halves(W, geo.F, _towards_camera(camera, W[geo.F].mean(axis=1)))
-        uids = []
-        try:
-            for faces, name in zip(halves, PROJECTED_UV_MAPS):
-                if faces.any():
-                    layer = texture_session.add_texture_at(obj, image, np.flatnonzero(faces), uv, uv_map=name,
-                                                           core=core)
-                    uids.append(layer.uid)
-        except texture_session.TextureOperationError as error:
-            if not uids:
-                if image.users == 0:
-                    bpy.data.images.remove(image)
-                notes.append(f"'{obj.name}' not coloured: {error}")
-                continue
-            notes.append(f"'{obj.name}': only the side facing the drawing is coloured ({error})")
-        settings = obj.data.depict_texture
-        for k, uid in enumerate(uids):  # under the textures the part already had
-            settings.layers.move(next(i for i, item in enumerate(settings.layers) if item.uid == uid), k)
-        settings.active_index = 0
-        # Under the layers (a face in neither half): the part's average colour.
-        settings.base_color = (*colours[..., :3].reshape(-1, 3).mean(axis=0), 1.0)
-        material.rebuild(obj.data)
-        added += len(uids)
+    notes = []
+    added = sum(_colour_part(core, obj, sampled, camera, notes) for obj in parts)
     return added, notes
 
 
@@ -362,45 +388,3 @@ def _part_image(obj, colours):
     images.write_pixels(image, colours)
     image.pack()
     return image
-
-
-class DEPICT_OT_project_drawing(bpy.types.Operator):
-    """Colour the model (its parts or its one surface) with the drawing, projected from its view as texture layers"""
-    bl_idname = "depict.project_drawing"
-    bl_label = "Colours from Drawing"
-    bl_options = {'REGISTER', 'UNDO'}
-
-    outline_width: bpy.props.FloatProperty(
-        name="Outline Width", default=6.0, min=0.0, soft_max=40.0, subtype='PIXEL',
-        description="Width of the drawing's outlines in drawing pixels: this much of each part's border in the "
-                    "drawing is not taken as its colour")
-    only_selected: bpy.props.BoolProperty(name="Only Selected Parts", default=False,
-                                          description="Colour the selected parts only (all parts still hide "
-                                                      "one another)")
-
-    @classmethod
-    def poll(cls, context):
-        scene = context.scene
-        if scene is None or context.mode != 'OBJECT' or model.settings(scene).image is None:
-            return False
-        return bool(model.part_objects(scene))
-
-    def execute(self, context):
-        parts = shown_objects(context.scene)
-        if self.only_selected:
-            parts = [o for o in parts if o.select_get()]
-            if not parts:
-                self.report({'ERROR'}, "No part of the model is selected")
-                return {'CANCELLED'}
-        try:
-            added, notes = project_drawing(context, parts, self.outline_width)
-        except (ProjectionProblem, texture_session.TextureOperationError) as problem:
-            self.report({'ERROR'}, str(problem))
-            return {'CANCELLED'}
-        for note in notes:
-            self.report({'WARNING'}, note)
-        self.report({'INFO'}, f"The drawing's colours on {len(parts)} parts ({added} texture layers)")
-        return {'FINISHED'}
-
-
-classes = (DEPICT_OT_project_drawing,)

@@ -21,11 +21,9 @@ import os
 
 import bpy
 import numpy as np
-from bpy.props import FloatProperty, StringProperty
-from bpy_extras.io_utils import ImportHelper
 from mathutils import Euler, Matrix
 
-from ..utils import framing, redo
+from ..utils import framing
 from . import model
 
 UNDERLAY_NAME = "Depict Drawing"
@@ -59,11 +57,10 @@ def set_up(context, image, keep_size=False, size=4.0):
     """Point the scene's drawing at image; make or update the underlay and camera.
 
     keep_size: keep the model's pixel_size (a loaded JSON fixes it); else the
-    larger image side becomes ``size`` world units wide.
+    larger image side becomes ``size`` world units wide. An old scene is
+    converted to the upright frame first (annotate.api.set_up_drawing).
     """
-    from . import upright  # annotate's import cycle (tests/addon/test_import_graph.py)
     scene = context.scene
-    upright.convert(scene)  # an old scene's model moves with its drawing
     s = model.settings(scene)
     w, h = image.size
     s.image = image
@@ -218,57 +215,3 @@ def in_work_view(context):
     camera = context.scene.camera if context.scene is not None else None
     return rv3d is not None and rv3d.view_perspective == 'CAMERA' and camera is not None \
         and camera.name == CAMERA_NAME
-
-
-class DEPICT_OT_work_view_pan(bpy.types.Operator):
-    """Pan the view through the drawing's camera (middle mouse there pans and keeps the camera)"""
-    bl_idname = "depict.work_view_pan"
-    bl_label = "Pan Work View"
-    bl_options = {'INTERNAL'}
-
-    @classmethod
-    def poll(cls, context):
-        return in_work_view(context)
-
-    def invoke(self, context, event):
-        # Blender's own pan runs on (modal) in its place: this operator is done.
-        return {'FINISHED'} if bpy.ops.view3d.move('INVOKE_DEFAULT') & {'RUNNING_MODAL', 'FINISHED'} \
-            else {'PASS_THROUGH'}
-
-
-class DEPICT_OT_annotate_drawing(redo.FileBrowserOperator, bpy.types.Operator, ImportHelper):
-    """Open a drawing to annotate: image underlay, orthographic 2D camera and a 3D checking view"""
-    bl_idname = "depict.annotate_drawing"
-    bl_label = "Annotate Drawing"
-    bl_options = {'REGISTER', 'UNDO'}
-
-    filter_glob: StringProperty(default="*.png;*.jpg;*.jpeg;*.bmp;*.tif;*.tiff;*.webp", options={'HIDDEN'})
-    size: FloatProperty(name="Size", default=4.0, min=1e-3, unit='LENGTH',
-                        description="World width of the drawing's larger side")
-
-    @classmethod
-    def poll(cls, context):
-        return context.scene is not None and context.mode == 'OBJECT'
-
-    def execute(self, context):
-        image, problem = load_image(bpy.path.abspath(self.filepath))
-        if image is None:
-            self.report({'ERROR'}, problem)
-            return {'CANCELLED'}
-        scene = context.scene
-        s = model.settings(scene)
-        s.image_path = self.filepath
-        # Primitives are in world units: with some already placed, the drawing keeps its scale.
-        set_up(context, image, keep_size=len(s.primitives) > 0, size=self.size)
-        if len(s.primitives):
-            model.rebuild_quietly(scene)
-        hidden = hide_covering(scene)
-        if getattr(context, "window", None) is not None and set_up_views(context) is None:
-            self.report({'WARNING'}, "No second 3D view for checking the model: this screen cannot be "
-                                     "split (leave full-screen mode, or open one with View > Area > Vertical Split)")
-        note = f"; hid {', '.join(hidden)}, which covered it (Alt+H shows it again)" if hidden else ""
-        self.report({'INFO'}, f"Annotating '{image.name}' ({image.size[0]} x {image.size[1]} px){note}")
-        return {'FINISHED'}
-
-
-classes = (DEPICT_OT_annotate_drawing, redo.file_browser_twin(DEPICT_OT_annotate_drawing), DEPICT_OT_work_view_pan)

@@ -51,7 +51,7 @@ def solved(an, p):
     return prim.ellipsoid, an.solve_ellipsoid(prim.ellipsoid)
 
 
-def _frame2(spine, t):
+def frame2(spine, t):
     """2D point and unit tangent of the spine polyline at normalised arc length t."""
     P = np.asarray(spine, dtype=np.float64)
     seg = np.linalg.norm(np.diff(P, axis=0), axis=1)
@@ -73,16 +73,16 @@ def positions(an, p, solution=None):
     if p["type"] == schema.CYLINDER:
         spec, gc = solution if solution is not None else solved(an, p)
         for i, h in enumerate(p["scale_handles"]):
-            c, T = _frame2(p["spine"], h["t"])
+            c, T = frame2(p["spine"], h["t"])
             n = np.array([-T[1], T[0]])
             out.append(("SCALE", i, 1, c + n * h["scale"]))
             out.append(("SCALE", i, -1, c - n * h["scale"]))
         for i, h in enumerate(p["tilt_handles"]):
-            c, T = _frame2(p["spine"], h["t"])
+            c, T = frame2(p["spine"], h["t"])
             s = an.cylinder_scale_at(spec, h["t"])
             out.append(("TILT", i, 0, c - T * s * math.sin(an.cylinder_tilt_at(gc, h["t"]))))
         for i, h in enumerate(p["director_handles"]):
-            c, T = _frame2(p["spine"], h["t"])
+            c, T = frame2(p["spine"], h["t"])
             n = np.array([-T[1], T[0]])
             s = an.cylinder_scale_at(spec, h["t"])
             out.append(("DIRECTOR", i, 0, c + n * s * math.cos(h["angle"])))
@@ -182,7 +182,7 @@ def drag(an, p, kind, index, side, grab_t, target, symmetric=False):
             q["spine"] = new.spine.tolist()
         elif kind == "DIRECTOR":
             h = p["director_handles"][index]
-            c, T = _frame2(p["spine"], h["t"])
+            c, T = frame2(p["spine"], h["t"])
             n = np.array([-T[1], T[0]])
             s = an.cylinder_scale_at(spec, h["t"])
             phi = math.acos(float(np.clip((target - c) @ n / s, -1.0, 1.0)))

@@ -15,7 +15,8 @@ import json
 import bpy
 import numpy as np
 
-from .. import native, workflow
+from .. import workflow
+from ..bridge import mesh as bridge_mesh
 from . import schema
 
 COLLECTION_NAME = "Depict Model"
@@ -345,15 +346,13 @@ def check(an, model):
     return problems
 
 
-def rebuild(an, scene, surface=True):
-    """Build the scene's model and update its part objects (and the one surface, if it has one and
-    ``surface``; the Annotate tool makes it once a drag ends, one_surface.py).
+def build(an, scene):
+    """Build the scene's model and update its part objects (annotate.api.rebuild: the whole step).
 
-    Returns (ModelResult, problems). Raises AnnotateError (a ValueError)
-    without touching any object when the model cannot be built.
+    Returns (ModelResult, problems {annotation index: message}, notes for the
+    status). Raises AnnotateError (a ValueError) without touching any object
+    when the model cannot be built.
     """
-    from . import upright  # annotate's import cycle (tests/addon/test_import_graph.py)
-    upright.convert(scene)
     s = settings(scene)
     model = read(scene)
     problems = schema.missing_references(model)
@@ -365,29 +364,15 @@ def rebuild(an, scene, surface=True):
     notes = write_parts(scene, model, result)
     _placements[_key(scene)] = {p.primitive: tuple(np.asarray(p.translation, dtype=np.float64)[:2])
                                 for p in result.parts if p.mirror < 0}
-    if surface:
-        from . import one_surface  # annotate's import cycle (tests/addon/test_import_graph.py)
-        try:
-            notes.append(one_surface.update(an, scene))
-        except ValueError as error:
-            notes.append(f"the one surface was not remade: {error}")
-        notes = [n for n in notes if n]
-    s.status = ("{} part(s); ".format(len(result.parts)) +
-                ("{} annotation(s) ignored: {}".format(len(problems), "; ".join(problems.values()))
-                 if problems else "all annotations applied") +
-                "".join("; " + note for note in notes))
-    return result, problems
+    return result, problems, notes
 
 
-def rebuild_quietly(scene):
-    """rebuild() for property update callbacks: failures go to the model's status."""
-    an = native.load()
-    if an is None:
-        return
-    try:
-        rebuild(an.annotate, scene)
-    except ValueError as error:
-        settings(scene).status = f"Model not rebuilt: {error}"
+def set_status(scene, result, problems, notes):
+    """The model's status line after a build: its parts, the annotations ignored, then the notes."""
+    settings(scene).status = ("{} part(s); ".format(len(result.parts)) +
+                              ("{} annotation(s) ignored: {}".format(len(problems), "; ".join(problems.values()))
+                               if problems else "all annotations applied") +
+                              "".join("; " + note for note in notes))
 
 
 def model_collection(scene):
@@ -452,8 +437,6 @@ def write_merged(scene, result):
         obj[MERGED_KEY] = True
         coll.objects.link(obj)
         mesh.materials.append(_material(0))
-    from ..bridge import mesh as bridge_mesh
-
     bridge_mesh.set_mesh(obj.data, to_world(scene, result.V), result.F)
     mesh = obj.data
     attribute = mesh.attributes.get(PART_KEY) or mesh.attributes.new(PART_KEY, 'INT', 'POINT')

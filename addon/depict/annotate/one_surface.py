@@ -19,12 +19,10 @@ replayed on the new surface, its textures keep it while its triangles stay.
 
 import bpy
 import numpy as np
-from bpy.props import FloatProperty
 
-from .. import native, workflow
+from .. import workflow
 from ..bridge import mesh as bridge_mesh
-from . import model
-from .messages import explain
+from . import armature, model
 
 SURFACE_NAME = "Depict Surface"
 SURFACE_KEY = "depict_surface"
@@ -50,7 +48,6 @@ def resolved(scene):
 
 
 def _triangles(mesh):
-
     tri = bridge_mesh.triangulate(mesh)
     return np.asarray(tri.V, dtype=np.float64), np.asarray(tri.F, dtype=np.int32)
 
@@ -160,11 +157,10 @@ def rebind(obj):
     arm = obj.parent
     if arm is None or arm.type != 'ARMATURE' or not len(arm.data.bones):
         return
-    from .armature import bind  # annotate's import cycle (tests/addon/test_import_graph.py)
     M = arm.matrix_world
     bones = list(arm.data.bones)
     chains = [np.array([tuple(M @ b.head_local), tuple(M @ b.tail_local)], dtype=np.float64) for b in bones]
-    bind(obj, arm, chains, [[b.name] for b in bones])
+    armature.bind(obj, arm, chains, [[b.name] for b in bones])
 
 
 def remove(scene):
@@ -176,68 +172,3 @@ def remove(scene):
             bpy.data.meshes.remove(mesh)
     model.settings(scene).surface = None
     show_parts(scene, True)
-
-
-class DEPICT_OT_make_surface(bpy.types.Operator):
-    """Make the model's parts into one closed surface with smooth blends where they meet (remade on every rebuild)"""
-    bl_idname = "depict.make_surface"
-    bl_label = "Make One Surface"
-    bl_options = {'REGISTER', 'UNDO'}
-
-    blend_radius: FloatProperty(name="Blend Radius", default=0.0, min=0.0, unit='LENGTH',
-                                description="Width of the fillet where parts meet; 0: 2% of the drawing's width")
-    voxel_size: FloatProperty(name="Voxel Size", default=0.0, min=0.0, unit='LENGTH',
-                              description="Detail of the remeshed surface; 0: 0.4% of the drawing's width "
-                                          "(at most half the blend radius)")
-
-    @classmethod
-    def poll(cls, context):
-        return context.scene is not None and context.mode == 'OBJECT'
-
-    def invoke(self, context, event):
-        s = model.settings(context.scene)
-        self.blend_radius, self.voxel_size = s.blend_radius, s.voxel_size
-        return self.execute(context)
-
-    def execute(self, context):
-        core = native.require(self)
-        if core is None:
-            return {'CANCELLED'}
-        scene = context.scene
-        s = model.settings(scene)
-        if not len(s.primitives):
-            self.report({'ERROR'}, "The model has no primitives: add a cylinder or an ellipsoid first")
-            return {'CANCELLED'}
-        before = (s.blend_radius, s.voxel_size)
-        s["blend_radius"], s["voxel_size"] = self.blend_radius, self.voxel_size  # (no update: made below)
-        try:
-            model.rebuild(core.annotate, scene, surface=False)
-            note = update(core.annotate, scene, create=True)
-        except ValueError as error:
-            s["blend_radius"], s["voxel_size"] = before
-            self.report({'ERROR'}, explain(error))
-            return {'CANCELLED'}
-        obj = surface_object(scene)
-        radius, voxel = resolved(scene)
-        self.report({'INFO'}, f"One surface of {len(obj.data.vertices)} vertices from "
-                    f"{len(model.part_objects(scene))} parts (blend radius {radius:.3g}, voxel {voxel:.3g})"
-                    + (f"; {note}" if note else ""))
-        return {'FINISHED'}
-
-
-class DEPICT_OT_remove_surface(bpy.types.Operator):
-    """Remove the one surface and show the separate parts again"""
-    bl_idname = "depict.remove_surface"
-    bl_label = "Remove One Surface"
-    bl_options = {'REGISTER', 'UNDO'}
-
-    @classmethod
-    def poll(cls, context):
-        return context.scene is not None and context.mode == 'OBJECT' and surface_object(context.scene) is not None
-
-    def execute(self, context):
-        remove(context.scene)
-        return {'FINISHED'}
-
-
-classes = (DEPICT_OT_make_surface, DEPICT_OT_remove_surface)

@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""The annotated drawing as data in the .blend: ``Scene.depict_annotate``.
+"""The annotated drawing as data in the .blend: ``Scene.depict_annotate``; and the operators' stroke
+points and primitive references (DepictStrokePoint, DepictRef).
 
 Structure (ids, names, kinds, sides, references) is RNA properties; numbers
 are stored as double-precision ID properties on the items (RNA floats are
@@ -26,27 +27,21 @@ same-tilt / same-scale), "curve" (flat doubles, connection).
 import json
 
 import bpy
-from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty, IntProperty, PointerProperty,
-                       StringProperty)
+from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty, FloatVectorProperty,
+                       IntProperty, PointerProperty, StringProperty)
 
-from .. import native
-from . import model, one_surface
+from . import api, model
 
 
 def _remake_surface(self, context):
-    core = native.load()
-    if core is None or context.scene is None:
-        return
-    try:
-        one_surface.update(core.annotate, context.scene)
-    except ValueError as error:
-        model.settings(context.scene).status = f"The one surface was not remade: {error}"
+    if context.scene is not None:
+        api.remake_surface(context.scene)
 
 
 def _rebuild(self, context):
-    # UI edits of a field rebuild the meshes (scripts call model.rebuild themselves).
+    # UI edits of a field rebuild the meshes (scripts call api.rebuild themselves).
     if context is not None and context.scene is not None and not model.writing():
-        model.rebuild_quietly(context.scene)
+        api.rebuild_quietly(context.scene)
 
 
 def _double(key, default, name, description, unit='NONE', subtype='NONE', update=True, **kw):
@@ -88,6 +83,9 @@ SECTION_SHAPES = (
     ('CUSTOM', "Custom", "Several or drawn cross-sections (set in the JSON file or by script)"),
 )
 _SHAPE_INDEX = {k[0]: i for i, k in enumerate(SECTION_SHAPES)}
+SECTION_KEY_SHAPES = tuple(k for k in SECTION_SHAPES if k[0] != 'CUSTOM') + (
+    ('DRAWN', "Drawn", "The closed curve in `points`, drawn freehand (x along the symmetry director)"),
+)
 
 
 def _get_section_shape(self):
@@ -113,6 +111,17 @@ ELLIPSOID_SHEETS = (  # schema.SHEETS, in order
     ('LONG_AXIS', "Through Long Axis", "The plane through the long axis and the view direction: left-right "
                                        "symmetry, for a character's head or body"),
 )
+
+
+class DepictStrokePoint(bpy.types.PropertyGroup):
+    """A point of an operator's stroke or curve (the operators' ``points`` and ``curve``)."""
+    co: FloatVectorProperty(name="Point", size=2)
+
+
+class DepictRef(bpy.types.PropertyGroup):
+    """A primitive (and a cross-section t) an operator's annotation refers to."""
+    primitive: IntProperty(name="Primitive", description="Primitive id")
+    t: FloatProperty(name="t", description="Cross-section parameter (same-tilt, same-scale)", min=0.0, max=1.0)
 
 
 class DepictPrimitive(bpy.types.PropertyGroup):
@@ -172,7 +181,7 @@ class DepictAnnotateModel(bpy.types.PropertyGroup):
                                       "context menu add handles and cross-sections")
 
 
-classes = (DepictPrimitive, DepictAnnotation, DepictAnnotateModel)
+classes = (DepictStrokePoint, DepictRef, DepictPrimitive, DepictAnnotation, DepictAnnotateModel)
 
 
 def register():

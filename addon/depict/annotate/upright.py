@@ -17,7 +17,7 @@ import bpy
 import numpy as np
 from mathutils import Matrix
 
-from . import model
+from . import drawing, model
 
 FRAME = 1  # model.world_matrix's frame: the drawing is the front view
 
@@ -63,7 +63,6 @@ def convert(scene):
             stroke.view_matrix = (view @ view_fix).ravel().tolist()
             stroke.light = (M[:3, :3] @ np.array(stroke.light[:], dtype=np.float64)).tolist()
     if s.image is not None:
-        from . import drawing  # annotate's import cycle (tests/addon/test_import_graph.py)
         drawing.place(scene)
     return True
 

@@ -6,7 +6,7 @@ here and append the class to ``classes`` (the add-on registers them in this
 order and unregisters them in reverse).
 """
 
-from ..annotate import model
+from ..annotate import api as annotate
 from ..utils import redo
 from . import analyze_mesh, export_model, surface_probe
 
@@ -20,6 +20,6 @@ classes = (
 
 def draw_panel(layout, context):
     """The workflow's last step, under the Texture panel: the whole model out."""
-    if model.part_objects(context.scene):
+    if annotate.part_objects(context.scene):
         layout.separator()
         layout.operator("depict.export_model", icon='EXPORT')

@@ -17,8 +17,7 @@ import numpy as np
 from bpy_extras.io_utils import ExportHelper
 
 from .. import native
-from ..annotate import model as annotate_model
-from ..annotate import one_surface
+from ..annotate import api as annotate
 from ..bridge import validation
 from ..utils import redo
 from ..texture import bake, material
@@ -64,10 +63,10 @@ def export_model(context, filepath, resolution=1024, margin=4, use_surface=True)
     (.glb or .gltf); its one surface instead when it has one and use_surface
     (closed and manifold: annotate/one_surface.py). Returns (parts, bones)."""
     scene = context.scene
-    surface = one_surface.surface_object(scene) if use_surface else None
+    surface = annotate.surface_object(scene) if use_surface else None
     parts = [surface] if surface is not None else \
-        [o for o in annotate_model.part_objects(scene).values() if o.type == 'MESH'] + \
-        [o for o in (annotate_model.merged_object(scene),) if o is not None]
+        [o for o in annotate.part_objects(scene).values() if o.type == 'MESH'] + \
+        [o for o in (annotate.merged_object(scene),) if o is not None]
     if not parts:
         raise ExportProblem("The scene has no annotated model to export (Annotate panel: load or draw one)")
     _check_finite(parts)

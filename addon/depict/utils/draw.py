@@ -1,12 +1,14 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Viewport overlays with the gpu module, shared by every tool: circles,
-squares, polylines (POST_PIXEL, region pixels) and tinted triangles
-(POST_VIEW, world space). Every function leaves gpu.state as it found it."""
+squares, polylines (POST_PIXEL, region pixels), tinted triangles, and lines
+and triangles in a frame (POST_VIEW, world space). Every function leaves
+gpu.state as it found it."""
 
 import bpy
 import gpu
 import numpy as np
 from gpu_extras.batch import batch_for_shader
+from mathutils import Matrix
 
 CIRCLE_SEGMENTS = 48
 
@@ -95,3 +97,25 @@ def tinted_triangles(world_triangles, color):
         return
     with Blended(depth='LESS_EQUAL'):
         primitives('TRIS', T, color, dimensions=3)
+
+
+def world_lines_and_triangles(layers, region, matrix=None, line_width=2.0):
+    """POST_VIEW: ``layers``, a sequence of (color, LINES vertices (k, 3), TRIS vertices (k, 3)), in the
+    frame ``matrix`` (4x4 to world; None: world itself), lines ``line_width`` pixels wide, drawn over
+    everything (no depth test)."""
+    with Blended(depth='NONE'):
+        gpu.matrix.push()
+        try:
+            if matrix is not None:
+                gpu.matrix.multiply_matrix(Matrix(np.asarray(matrix, dtype=np.float64).tolist()))
+            line = gpu.shader.from_builtin('POLYLINE_UNIFORM_COLOR')
+            for color, lines, triangles in layers:
+                if len(lines):
+                    line.bind()
+                    line.uniform_float("viewportSize", (region.width, region.height))
+                    line.uniform_float("lineWidth", line_width)
+                    line.uniform_float("color", color)
+                    batch_for_shader(line, 'LINES', {"pos": np.ascontiguousarray(lines, dtype=np.float32)}).draw(line)
+                primitives('TRIS', triangles, color, dimensions=3)
+        finally:
+            gpu.matrix.pop()

@@ -1,18 +1,14 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""The Annotate tool's cross-section interactions (thesis §3.4.1, §3.4.2).
+"""The Annotate tool's cross-section modes (thesis §3.4.1, §3.4.2).
 
-* Right click (tool keymap) opens the context menu for the cross-section under the cursor: cross-section
-  keys from the palette or drawn, handles added there or the one under the cursor removed, and same-tilt /
-  same-scale annotations started there. The menu works on the active primitive at ``edit_t``
-  (properties.py), which the right click sets, so the panel's buttons and the menu act alike.
-* ``depict.draw_cross_section`` (Alt+C, or the menu): the cross-section shape adjustment mode, a canvas
-  over the spine where a closed curve is drawn freehand (x along the symmetry director, normalised by the
-  core) or a palette shape is picked with 1-5.
-* ``depict.pick_sections`` (Alt+T same tilt, Alt+S same scale, or the menu): click the cross-sections
-  (handles or spine points; an ellipsoid's one) that share a tilt or scale, Enter to add the annotation.
+* ``depict.draw_cross_section`` (Alt+C, or the context menu): the cross-section shape adjustment mode, a
+  canvas over the spine where a closed curve is drawn freehand (x along the symmetry director, normalised
+  by the core) or a palette shape is picked with 1-5.
+* ``depict.pick_sections`` (Alt+T same tilt, Alt+S same scale, or the context menu): click the
+  cross-sections (handles or spine points; an ellipsoid's one) that share a tilt or scale, Enter to add
+  the annotation.
 
-Every change goes through the scripted operators' helpers (operators.py), so it undoes, rebuilds and
-reports like them.
+Every change goes through annotate.api's edits, so it undoes, rebuilds and reports like the operators.
 """
 
 import math
@@ -20,9 +16,9 @@ import math
 import bpy
 import numpy as np
 
-from .. import native
-from . import handles, model, operators, schema, tool
-from .messages import explain
+from .. import api, handles, model, schema
+from ..messages import explain
+from . import overlay, viewport
 
 CANVAS_RADIUS_PX = 70.0  # radius of the unit circle on the cross-section canvas
 PALETTE_KEYS = {'ONE': 'CIRCLE', 'TWO': 'ELLIPSE', 'THREE': 'SQUARE', 'FOUR': 'TRIANGLE', 'FIVE': 'HALF_DISK',
@@ -51,41 +47,7 @@ def _disc_tris(center, radius, n=64):
     return np.hstack([tris, np.zeros((len(tris), 1))]).tolist()
 
 
-class _Region:
-    """The 3D view's main region and the mouse in it, in window coordinates (the operators also start
-    from the sidebar's buttons, whose own region is not the one drawn on)."""
-
-    def __init__(self, context):
-        area = context.area
-        self.region = next((r for r in area.regions if r.type == 'WINDOW'), None) if area is not None else None
-        self.rv3d = area.spaces.active.region_3d if self.region is not None else None
-
-    def xy(self, event):
-        """World xy on the drawing plane under the mouse, or None."""
-        if self.region is None:
-            return None
-        return tool.mouse_to_plane(self.region, self.rv3d, (event.mouse_x - self.region.x,
-                                                            event.mouse_y - self.region.y))
-
-    def scale(self):
-        """World units per pixel at the region's centre, or None."""
-        if self.region is None:
-            return None
-        return tool.world_per_pixel(self.region, self.rv3d, (self.region.width / 2, self.region.height / 2))
-
-
-class _ToolOperator(tool.ViewportOperator):
-    """invoke() checks for the native core, finds the main region, then calls
-    ``begin(context, event, an, view)`` (``an`` = ``depict_native.annotate``, ``view`` a _Region)."""
-
-    def invoke(self, context, event):
-        core = native.require(self)
-        if core is None:
-            return {'CANCELLED'}
-        return self.begin(context, event, core.annotate, _Region(context))
-
-
-class _Modal(_ToolOperator):
+class _Modal(viewport.ToolOperator):
     """Status/header hints and the POST_VIEW draw handler of a modal interaction, removed on every exit."""
 
     def _start(self, context, draw):
@@ -98,13 +60,13 @@ class _Modal(_ToolOperator):
         self._hint_set(context)
 
     def _hint_set(self, context, extra=""):
-        tool.show_hint(context, self._hint() + (f"    ({extra})" if extra else ""))
+        viewport.show_hint(context, self._hint() + (f"    ({extra})" if extra else ""))
 
     def _cleanup(self, context):
         if getattr(self, "_handler", None) is not None:
             bpy.types.SpaceView3D.draw_handler_remove(self._handler, 'WINDOW')
             self._handler = None
-        tool.show_hint(context, None)
+        viewport.show_hint(context, None)
 
     def cancel(self, context):
         self._cleanup(context)
@@ -128,16 +90,16 @@ class DEPICT_OT_draw_cross_section(_Modal, bpy.types.Operator):
             return {'CANCELLED'}
         primitives = _primitives(context.scene)
         if not self.primitive_id:
-            hit = handles.section_at(self._an, primitives, xy, tool.PICK_RADIUS_PX * scale)
+            hit = handles.section_at(self._an, primitives, xy, viewport.PICK_RADIUS_PX * scale)
             if hit is None or primitives[hit[0]]["type"] != schema.CYLINDER:
                 self.report({'WARNING'}, "Point at a generalized cylinder's spine to draw its cross-section")
                 return {'CANCELLED'}
             self.primitive_id, self.t = primitives[hit[0]]["id"], hit[1]
-        index, p = operators.cylinder_item(self, context.scene, self.primitive_id)
+        index, p = api.cylinder_item(self, context.scene, self.primitive_id)
         if p is None:
             return {'CANCELLED'}
         self._index, self._p = index, p
-        self._center = handles._frame2(p["spine"], self.t)[0]
+        self._center = handles.frame2(p["spine"], self.t)[0]
         self._radius = CANVAS_RADIUS_PX * scale
         self._points = []
         self._start(context, self._draw)
@@ -149,16 +111,16 @@ class DEPICT_OT_draw_cross_section(_Modal, bpy.types.Operator):
     def _draw(self):
         region = bpy.context.region
         c, r = self._center, self._radius
-        tool._draw({"canvas": ([], _disc_tris(c, 1.35 * r)),
-                    "annotation": (tool._lines(_circle(c, r), closed=True) +  # the unit circle
-                                   tool._lines([c, c + [1.25 * r, 0.0]]) +  # x: the symmetry director
-                                   tool._lines([c + [1.25 * r, 0.0], c + [1.1 * r, 0.08 * r]]) +
-                                   tool._lines([c + [1.25 * r, 0.0], c + [1.1 * r, -0.08 * r]]), []),
-                    "stroke": (tool._lines(self._points) if len(self._points) > 1 else [], [])}, region)
+        overlay.draw_geometry({"canvas": ([], _disc_tris(c, 1.35 * r)),
+                    "annotation": (overlay.lines(_circle(c, r), closed=True) +  # the unit circle
+                                   overlay.lines([c, c + [1.25 * r, 0.0]]) +  # x: the symmetry director
+                                   overlay.lines([c + [1.25 * r, 0.0], c + [1.1 * r, 0.08 * r]]) +
+                                   overlay.lines([c + [1.25 * r, 0.0], c + [1.1 * r, -0.08 * r]]), []),
+                    "stroke": (overlay.lines(self._points) if len(self._points) > 1 else [], [])}, region)
 
     def _apply(self, context, key):
-        sections = operators.with_section_key(self._p["sections"], key)
-        return operators.replace_primitive(tool._StatusReports(self), context, self._an, self._index,
+        sections = api.with_section_key(self._p["sections"], key)
+        return api.replace_primitive(viewport.StatusReports(self), context, self._an, self._index,
                                            dict(self._p, sections=sections))
 
     def modal(self, context, event):
@@ -168,14 +130,14 @@ class DEPICT_OT_draw_cross_section(_Modal, bpy.types.Operator):
                 return {'CANCELLED'}
             if event.type in PALETTE_KEYS and event.value == 'PRESS':
                 self._cleanup(context)
-                return self._apply(context, operators.section_key(self._an, self.t,
+                return self._apply(context, api.section_key(self._an, self.t,
                                                                   PALETTE_KEYS[event.type].lower()))
             if event.type in {'MOUSEMOVE', 'INBETWEEN_MOUSEMOVE', 'LEFTMOUSE'}:
                 xy = self._view.xy(event)
                 if event.type == 'LEFTMOUSE' and event.value == 'PRESS':
                     self._points = [] if xy is None else [xy]
                 else:
-                    tool.extend_stroke(self._points, xy)
+                    viewport.extend_stroke(self._points, xy)
                 context.area.tag_redraw()
                 if event.type == 'LEFTMOUSE' and event.value == 'RELEASE' and self._points:
                     return self._finish(context)
@@ -188,7 +150,7 @@ class DEPICT_OT_draw_cross_section(_Modal, bpy.types.Operator):
         drawn = np.asarray(self._points, dtype=np.float64) - self._center
         self._points = []
         try:
-            key = operators.section_key(self._an, self.t, "drawn", drawn)
+            key = api.section_key(self._an, self.t, "drawn", drawn)
         except ValueError as error:  # stay in the mode: the user draws again or cancels
             self._hint_set(context, "Cross-section: " + explain(error) + "; draw again")
             return {'RUNNING_MODAL'}
@@ -233,7 +195,7 @@ class DEPICT_OT_pick_sections(_Modal, bpy.types.Operator):
         if xy is None:
             return
         primitives = _primitives(context.scene)
-        hit = handles.section_at(self._an, primitives, xy, tool.PICK_RADIUS_PX * self._scale)
+        hit = handles.section_at(self._an, primitives, xy, viewport.PICK_RADIUS_PX * self._scale)
         if hit is not None:
             self._picked.append({"primitive": primitives[hit[0]]["id"], "t": float(hit[1])})
 
@@ -243,10 +205,10 @@ class DEPICT_OT_pick_sections(_Modal, bpy.types.Operator):
         for ref in self._picked:
             p = by_id.get(ref["primitive"])
             if p is not None:
-                centers.append(handles._frame2(p["spine"], ref["t"])[0] if p["type"] == schema.CYLINDER
+                centers.append(handles.frame2(p["spine"], ref["t"])[0] if p["type"] == schema.CYLINDER
                                else np.array(p["center"]))
         if centers:
-            tool._draw({"stroke": ([], tool._squares(centers, 1.6 * tool.HANDLE_SIZE_PX * self._scale))},
+            overlay.draw_geometry({"stroke": ([], overlay.squares(centers, 1.6 * viewport.HANDLE_SIZE_PX * self._scale))},
                        bpy.context.region)
 
     def modal(self, context, event):
@@ -266,7 +228,7 @@ class DEPICT_OT_pick_sections(_Modal, bpy.types.Operator):
                     return {'RUNNING_MODAL'}
                 self._cleanup(context)
                 d = {"type": self.kind.lower(), "sections": self._picked}
-                return operators.add_annotation(tool._StatusReports(self), context, self._an, d)
+                return api.add_annotation(viewport.StatusReports(self), context, self._an, d)
             elif event.type in {'MIDDLEMOUSE', 'WHEELUPMOUSE', 'WHEELDOWNMOUSE'}:
                 return {'PASS_THROUGH'}  # navigate while picking
             return {'RUNNING_MODAL'}
@@ -275,84 +237,4 @@ class DEPICT_OT_pick_sections(_Modal, bpy.types.Operator):
             raise
 
 
-# ---- the context menu
-
-_menu_handle = {}  # the handle under the mouse at the last right click: {"kind", "index"}
-
-
-class DEPICT_OT_annotate_context_menu(_ToolOperator, bpy.types.Operator):
-    """The Annotate tool's context menu for the cross-section under the mouse (cross-sections, handles,
-    same tilt / scale)"""
-    bl_idname = "depict.annotate_context_menu"
-    bl_label = "Annotate Context Menu"
-    bl_options = {'INTERNAL'}
-
-    def begin(self, context, event, an, view):
-        xy, scale = view.xy(event), view.scale()
-        _menu_handle.clear()
-        if xy is not None and scale is not None:
-            s = model.settings(context.scene)
-            hit = handles.section_at(an, _primitives(context.scene), xy, tool.PICK_RADIUS_PX * scale)
-            if hit is not None:
-                s.active_primitive, s.edit_t = hit[0], hit[1]
-                if hit[2] is not None:
-                    _menu_handle.update(kind=hit[2][0], index=hit[2][1])
-        bpy.ops.wm.call_menu(name=DEPICT_MT_annotate_context.bl_idname)
-        return {'FINISHED'}
-
-
-class DEPICT_MT_section_palette(bpy.types.Menu):
-    """Cross-section keys from the palette, at the active cylinder's edit t"""
-    bl_idname = "DEPICT_MT_section_palette"
-    bl_label = "Cross-Section from Palette"
-
-    def draw(self, context):
-        p = model.active_primitive(context.scene)
-        if p is None or p.kind != 'CYLINDER':
-            self.layout.label(text="Make a cylinder active first")
-            return
-        t = model.settings(context.scene).edit_t
-        for shape, label, _description in operators.SECTION_KEY_SHAPES:
-            if shape == 'DRAWN':
-                continue
-            op = self.layout.operator("depict.edit_section_key", text=label)
-            op.primitive_id, op.action, op.t, op.shape = p.id, 'ADD', t, shape
-
-
-class DEPICT_MT_annotate_context(bpy.types.Menu):
-    bl_idname = "DEPICT_MT_annotate_context"
-    bl_label = "Annotate"
-
-    def draw(self, context):
-        layout = self.layout
-        p = model.active_primitive(context.scene)
-        if p is None:
-            layout.label(text="Right-click a primitive's spine or handle")
-            return
-        t = model.settings(context.scene).edit_t
-        layout.label(text=f"{p.name} (id {p.id})" + (f", t = {t:.2f}" if p.kind == 'CYLINDER' else ""))
-        if p.kind == 'CYLINDER':
-            layout.menu(DEPICT_MT_section_palette.bl_idname, icon='MESH_CIRCLE')
-            op = layout.operator("depict.draw_cross_section", text="Draw Cross-Section...", icon='GREASEPENCIL')
-            op.primitive_id, op.t = p.id, t
-            layout.separator()
-            for handle, label in (('SCALE', "Scale"), ('TILT', "Tilt"), ('DIRECTOR', "Symmetry Director")):
-                op = layout.operator("depict.edit_handles", text=f"Add {label} Handle Here")
-                op.primitive_id, op.action, op.handle, op.t = p.id, 'ADD', handle, t
-            if _menu_handle:
-                kind = _menu_handle["kind"]
-                op = layout.operator("depict.edit_handles", text=f"Remove This {kind.title()} Handle", icon='X')
-                op.primitive_id, op.action, op.handle, op.index = p.id, 'REMOVE', kind, _menu_handle["index"]
-        layout.separator()
-        for kind, label in (('SAME_TILT', "Same Tilt from Here..."), ('SAME_SCALE', "Same Scale from Here...")):
-            op = layout.operator("depict.pick_sections", text=label)
-            op.kind, op.start = kind, 'ACTIVE'
-
-
-classes = (
-    DEPICT_OT_draw_cross_section,
-    DEPICT_OT_pick_sections,
-    DEPICT_OT_annotate_context_menu,
-    DEPICT_MT_section_palette,
-    DEPICT_MT_annotate_context,
-)
+classes = (DEPICT_OT_draw_cross_section, DEPICT_OT_pick_sections)
