@@ -18,10 +18,10 @@
 // BM_ShadingEditorSetMesh: loading the mesh a stroke left back into the
 // session that applied it (what the add-on does before its next stroke):
 // positions rounded to float32, faces in another order.
-// BM_ShadingTriangleMeshAdjacency: the face adjacency and one-rings the
-// session needs, through geometry::TriangleMesh (OpenMesh) instead of the
-// session's own sorted half-edges; BM_ShadingValidateMesh: the validation
-// both include (docs/performance.md: why the session keeps its own).
+// BM_ShadingMeshTopology: the connectivity the session builds for every
+// mesh (geometry::MeshTopology); BM_ShadingTriangleMeshAdjacency: the face
+// adjacency and one-rings through geometry::TriangleMesh (OpenMesh)
+// instead; BM_ShadingValidateMesh: the validation both include.
 // BM_ShadingResolve: re-solving the last stroke with a new opacity
 // (right-hand sides only). BM_ShadingPreview: the live preview while
 // drawing (no refinement), on a stroke that grows every iteration, with the
@@ -33,6 +33,7 @@
 #include <memory>
 #include <vector>
 
+#include "depict/geometry/mesh_topology.h"
 #include "depict/geometry/primitives.h"
 #include "depict/geometry/triangle_mesh.h"
 #include "depict/shading/shading_editor.h"
@@ -165,7 +166,7 @@ void BM_ShadingPreview(benchmark::State& state) {
 }
 BENCHMARK(BM_ShadingPreview)->Args({125, 0})->Args({125, 4})->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 
-// Loading a mesh into a session (validation, adjacency, one-rings, BVH):
+// Loading a mesh into a session (validation, connectivity, BVH):
 // the add-on pays it once per stroke, as it opens a session per stroke.
 void BM_ShadingEditorConstruction(benchmark::State& state) {
   const Scene s = make_scene(grid_for(state));
@@ -194,6 +195,15 @@ void BM_ShadingEditorSetMesh(benchmark::State& state) {
   state.counters["vertices"] = static_cast<double>(V.rows());
 }
 BENCHMARK(BM_ShadingEditorSetMesh)->Apply(mesh_sizes);
+
+void BM_ShadingMeshTopology(benchmark::State& state) {
+  const Scene s = make_scene(grid_for(state));
+  for (auto _ : state) {
+    const geometry::MeshTopology topology(s.mesh.V.rows(), s.mesh.F);
+    benchmark::DoNotOptimize(topology.face_adjacency().data());
+  }
+}
+BENCHMARK(BM_ShadingMeshTopology)->Arg(265)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 
 void BM_ShadingTriangleMeshAdjacency(benchmark::State& state) {
   const Scene s = make_scene(grid_for(state));

@@ -14,7 +14,6 @@
 #include <numeric>
 #include <sstream>
 #include <string>
-#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -47,6 +46,7 @@ struct TriangleMesh::Impl {
   Vertices V;
   Faces F;
   OpenMeshType mesh;  // vertex handle idx == row of V, face handle idx == row of F
+  MeshTopology topology;
 };
 
 namespace {
@@ -62,12 +62,6 @@ std::string format_double(double x) {
   s << x;
   return s.str();
 }
-
-// Halfedge h = 3 f + k runs from F(f, k) to F(f, (k + 1) % 3).
-struct Halfedge {
-  int lo, hi;  // undirected edge, lo < hi
-  int id;      // 3 f + k
-};
 
 void check_counts(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F) {
   if (V.rows() == 0) fail(Kind::kEmpty, "no vertices (V has 0 rows)");
@@ -158,45 +152,19 @@ void check_degenerate(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<cons
   }
 }
 
-// Checks edges (step 5) and returns twin[h], the opposite halfedge of h or -1
-// on a boundary edge.
-std::vector<int> check_edges(const Eigen::Ref<const Faces>& F) {
-  const int num_halfedges = static_cast<int>(3 * F.rows());
-  std::vector<Halfedge> hs(static_cast<std::size_t>(num_halfedges));
-  for (int h = 0; h < num_halfedges; ++h) {
-    const int from = F(h / 3, h % 3), to = F(h / 3, (h % 3 + 1) % 3);
-    hs[h] = {std::min(from, to), std::max(from, to), h};
-  }
-  std::sort(hs.begin(), hs.end(), [](const Halfedge& x, const Halfedge& y) {
-    return std::tie(x.lo, x.hi, x.id) < std::tie(y.lo, y.hi, y.id);
-  });
-  auto from_of = [&F](int h) { return F(h / 3, h % 3); };
-  std::vector<int> twin(static_cast<std::size_t>(num_halfedges), -1);
-  for (std::size_t begin = 0; begin < hs.size();) {
-    std::size_t end = begin + 1;
-    while (end < hs.size() && hs[end].lo == hs[begin].lo && hs[end].hi == hs[begin].hi) ++end;
-    const std::string edge =
-        "(" + std::to_string(hs[begin].lo) + ", " + std::to_string(hs[begin].hi) + ")";
-    if (end - begin > 2) {
-      std::string faces;
-      for (std::size_t i = begin; i < end; ++i) {
-        faces += (i == begin ? "" : ", ") + std::to_string(hs[i].id / 3);
-      }
-      fail(Kind::kNonManifoldEdge, "non-manifold edge " + edge + " is shared by " +
-                                       std::to_string(end - begin) + " faces (" + faces + ")");
+// twin[h]: the opposite halfedge of halfedge h = 3 f + k, or -1 on a
+// boundary edge.
+std::vector<int> twins(const Eigen::Ref<const Faces>& F, const MeshTopology& topology) {
+  const Faces& adjacency = topology.face_adjacency();
+  std::vector<int> twin(static_cast<std::size_t>(3 * F.rows()), -1);
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const int g = adjacency(f, k);
+      if (g < 0) continue;
+      const int to = F(f, (k + 1) % 3);
+      const int j = F(g, 0) == to ? 0 : F(g, 1) == to ? 1 : 2;
+      twin[static_cast<std::size_t>(3 * f + k)] = static_cast<int>(3 * g + j);
     }
-    if (end - begin == 2) {
-      const int h0 = hs[begin].id, h1 = hs[begin + 1].id;
-      if (from_of(h0) == from_of(h1)) {
-        fail(Kind::kNonManifoldEdge,
-             "faces " + std::to_string(h0 / 3) + " and " + std::to_string(h1 / 3) +
-                 " have inconsistent orientation: both traverse edge " + edge + " as " +
-                 std::to_string(from_of(h0)) + " -> " + std::to_string(F(h0 / 3, (h0 % 3 + 1) % 3)));
-      }
-      twin[h0] = h1;
-      twin[h1] = h0;
-    }
-    begin = end;
   }
   return twin;
 }
@@ -397,19 +365,25 @@ void validate_face_array(const Eigen::Ref<const Faces>& F) {
   check_repeated(F);
 }
 
-void validate_mesh(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
-                   double degenerate_tolerance) {
+MeshTopology validated_topology(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
+                                double degenerate_tolerance) {
   validate_face_indices(V, F);
   check_finite(V);
   check_degenerate(V, F, degenerate_tolerance);
-  const std::vector<int> twin = check_edges(F);
-  check_fans(V, F, twin);
+  MeshTopology topology(V.rows(), F);  // step 5: throws kNonManifoldEdge
+  check_fans(V, F, twins(F, topology));
+  return topology;
+}
+
+void validate_mesh(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
+                   double degenerate_tolerance) {
+  validated_topology(V, F, degenerate_tolerance);
 }
 
 TriangleMesh::TriangleMesh(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
                            double degenerate_tolerance) {
-  validate_mesh(V, F, degenerate_tolerance);
   auto impl = std::make_shared<Impl>();
+  impl->topology = validated_topology(V, F, degenerate_tolerance);
   impl->V = V;
   impl->F = F;
   OpenMeshType& mesh = impl->mesh;
@@ -534,5 +508,7 @@ Faces TriangleMesh::face_adjacency() const {
   }
   return A;
 }
+
+const MeshTopology& TriangleMesh::topology() const { return impl_->topology; }
 
 }  // namespace depict::geometry

@@ -9,9 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
 #include <limits>
-#include <set>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -75,11 +73,6 @@ bool overlaps_boundary(const Eigen::Vector2d& qa, const Eigen::Vector2d& qb, dou
   return overlaps_level(qa, qb, distance(qa, cutoff), distance(qb, cutoff), half, cutoff, distance);
 }
 
-std::uint64_t edge_key(int a, int b) {
-  if (a > b) std::swap(a, b);
-  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
-}
-
 double median(std::vector<double> x) {
   if (x.empty()) return 0.0;
   const auto mid = x.begin() + static_cast<std::ptrdiff_t>(x.size() / 2);
@@ -90,8 +83,10 @@ double median(std::vector<double> x) {
 }  // namespace
 
 BoundaryEdges boundary_edge_pixels(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
-                                   const Camera& camera, const Eigen::Ref<const Curve2>& curve, double width,
+                                   const geometry::MeshTopology& topology, const Camera& camera,
+                                   const Eigen::Ref<const Curve2>& curve, double width,
                                    const std::vector<bool>& allowed) {
+  topology.require_size(V.rows(), F.rows(), "boundary_edge_pixels");
   if (!allowed.empty() && static_cast<Eigen::Index>(allowed.size()) != V.rows()) {
     throw std::invalid_argument("boundary_edge_pixels: allowed must have #V entries or none");
   }
@@ -106,23 +101,14 @@ BoundaryEdges boundary_edge_pixels(const Eigen::Ref<const Vertices>& V, const Ei
   }
   // Faces with a mesh-boundary edge are left out (refinement does not
   // split them, see refinement.h).
-  std::vector<std::uint64_t> keys;
-  keys.reserve(static_cast<std::size_t>(F.rows()) * 3);
-  for (Eigen::Index f = 0; f < F.rows(); ++f) {
-    for (int k = 0; k < 3; ++k) keys.push_back(edge_key(F(f, k), F(f, (k + 1) % 3)));
-  }
-  std::sort(keys.begin(), keys.end());
-  const auto interior = [&](int a, int b) {
-    const auto range = std::equal_range(keys.begin(), keys.end(), edge_key(a, b));
-    return range.second - range.first >= 2;
-  };
+  const Faces& adjacency = topology.face_adjacency();
   std::vector<double> lengths;
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
     const int a = F(f, 0), b = F(f, 1), c = F(f, 2);
     if (!in_front[a] || !in_front[b] || !in_front[c]) continue;
     if (!allowed.empty() && !allowed[a] && !allowed[b] && !allowed[c]) continue;
     if (!(cross2(q[b] - q[a], q[c] - q[a]) > 0.0)) continue;
-    if (!interior(a, b) || !interior(b, c) || !interior(c, a)) continue;
+    if (adjacency(f, 0) < 0 || adjacency(f, 1) < 0 || adjacency(f, 2) < 0) continue;
     for (int k = 0; k < 3; ++k) {
       const int u = F(f, k), w = F(f, (k + 1) % 3);
       // Each interior edge once: from the face where it runs u -> w, u < w.
@@ -140,7 +126,8 @@ BoundaryEdges boundary_edge_pixels(const Eigen::Ref<const Vertices>& V, const Ei
 }
 
 Refinement refine_under_stroke(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
-                               const Camera& camera, const Eigen::Ref<const Curve2>& curve, double width,
+                               const geometry::MeshTopology& topology, const Camera& camera,
+                               const Eigen::Ref<const Curve2>& curve, double width,
                                const RefinementOptions& options, const std::vector<bool>& allowed,
                                const std::vector<int>& face_labels,
                                const Eigen::Ref<const Eigen::Matrix<int, Eigen::Dynamic, 2, Eigen::RowMajor>>&
@@ -159,13 +146,22 @@ Refinement refine_under_stroke(const Eigen::Ref<const Vertices>& V, const Eigen:
     throw std::invalid_argument("refine_under_stroke: max_edge_pixels must be > 0");
   }
   geometry::validate_face_indices(V, F);
-  std::set<std::uint64_t> locked;
+  topology.require_size(V.rows(), F.rows(), "refine_under_stroke");
+  // Per input edge. A flip never makes an edge between two input vertices
+  // (sqrt(3) flips join two new centroids), so every such edge met below is
+  // an input edge.
+  std::vector<char> locked(static_cast<std::size_t>(topology.num_edges()), 0);
   for (Eigen::Index i = 0; i < locked_edges.rows(); ++i) {
     if (locked_edges(i, 0) < 0 || locked_edges(i, 0) >= n0 || locked_edges(i, 1) < 0 || locked_edges(i, 1) >= n0) {
       throw std::invalid_argument("refine_under_stroke: locked_edges holds a vertex index out of range");
     }
-    locked.insert(edge_key(locked_edges(i, 0), locked_edges(i, 1)));
+    const int e = topology.edge(locked_edges(i, 0), locked_edges(i, 1));
+    if (e >= 0) locked[static_cast<std::size_t>(e)] = 1;
   }
+  const auto is_locked = [&](int a, int b) {
+    const int e = topology.edge(a, b);
+    return e >= 0 && locked[static_cast<std::size_t>(e)];
+  };
 
   const detail::CurveDistance distance(curve, std::max(4.0, width / 4.0));
   const double half = width / 2.0;
@@ -206,16 +202,6 @@ Refinement refine_under_stroke(const Eigen::Ref<const Vertices>& V, const Eigen:
   // refined, like faces on the mesh boundary).
   std::vector<int> region;  // global face of each local face
   {
-    std::vector<int> vf_offset(static_cast<std::size_t>(n0) + 1, 0), vf;
-    for (int f = 0; f < f0; ++f) {
-      for (int k = 0; k < 3; ++k) ++vf_offset[F(f, k) + 1];
-    }
-    for (int v = 0; v < n0; ++v) vf_offset[v + 1] += vf_offset[v];
-    vf.resize(static_cast<std::size_t>(vf_offset[n0]));
-    std::vector<int> fill(vf_offset.begin(), vf_offset.end() - 1);
-    for (int f = 0; f < f0; ++f) {
-      for (int k = 0; k < 3; ++k) vf[fill[F(f, k)]++] = f;
-    }
     std::vector<char> in(static_cast<std::size_t>(f0), 0);
     for (int f = 0; f < f0; ++f) in[f] = near0[f];
     for (int ring = 0; ring < 2; ++ring) {
@@ -223,8 +209,7 @@ Refinement refine_under_stroke(const Eigen::Ref<const Vertices>& V, const Eigen:
       for (int f = 0; f < f0; ++f) {
         if (!in[f]) continue;
         for (int k = 0; k < 3; ++k) {
-          const int v = F(f, k);
-          for (int i = vf_offset[v]; i < vf_offset[v + 1]; ++i) grow[vf[i]] = 1;
+          for (const int g : topology.vertex_faces(F(f, k))) grow[g] = 1;
         }
       }
       in.swap(grow);
@@ -472,7 +457,7 @@ Refinement refine_under_stroke(const Eigen::Ref<const Vertices>& V, const Eigen:
       const int b = global_vertex(mesh.to_vertex_handle(h0).idx());
       const bool flip = mesh.property(born, fa) == rounds && mesh.property(born, fb) == rounds &&
                         mesh.property(label, fa) == mesh.property(label, fb) &&
-                        !(a < n0 && b < n0 && locked.count(edge_key(a, b))) && mesh.is_flip_ok(eh);
+                        !(a < n0 && b < n0 && is_locked(a, b)) && mesh.is_flip_ok(eh);
       if (flip) mesh.flip(eh);
       mesh.property(pending, eh) = !flip;
     }

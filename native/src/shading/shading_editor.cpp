@@ -6,7 +6,6 @@
 #include <cmath>
 #include <exception>
 #include <limits>
-#include <numeric>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -15,6 +14,7 @@
 #include <utility>
 
 #include "depict/geometry/bvh.h"
+#include "depict/geometry/mesh_topology.h"
 #include "depict/geometry/triangle_mesh.h"
 #include "depict/shading/stroke_error.h"
 
@@ -35,7 +35,8 @@ std::string fmt(double x) {
   return s.str();
 }
 
-// Connectivity and ray queries for one mesh.
+// Connectivity (geometry::MeshTopology, shared by every step of a stroke)
+// and ray queries for one mesh.
 //
 // Ray queries: a BVH over the faces of some earlier mesh of the session
 // (`base`, shared) and a small BVH over the current faces that are not faces
@@ -52,8 +53,7 @@ struct Topology {
     kAnyOrder,  // set_mesh: a face is kept wherever its row is
   };
 
-  Faces adjacency;
-  std::vector<std::vector<int>> rings;
+  geometry::MeshTopology connectivity;
   std::shared_ptr<geometry::TriangleBvh> base;
   std::shared_ptr<const Faces> base_faces;
   // base_faces' rows sorted (for kAnyOrder), built on first use and shared.
@@ -67,7 +67,7 @@ struct Topology {
   // valid by construction and skip it.
   //
   // The BVH is built on a second thread while this one validates and
-  // builds the adjacency (the two are independent; the BVH is the larger
+  // builds the connectivity (the two are independent; the BVH is the larger
   // part). validate_mesh's error wins over the BVH's: it is a MeshError
   // naming the vertex or face.
   Topology(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F, bool validate = true) {
@@ -188,60 +188,7 @@ struct Topology {
   }
 
   void build(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F, bool validate) {
-    if (validate) geometry::validate_mesh(V, F);
-    // Face adjacency: the half-edges F(f, k) -> F(f, k + 1) bucketed by
-    // their smaller vertex (a counting sort, linear), then matched within
-    // each bucket by the larger one.
-    const std::size_t n = static_cast<std::size_t>(V.rows());
-    std::vector<int> bucket_start(n + 1, 0);
-    for (Eigen::Index f = 0; f < F.rows(); ++f) {
-      for (int k = 0; k < 3; ++k) ++bucket_start[static_cast<std::size_t>(std::min(F(f, k), F(f, (k + 1) % 3))) + 1];
-    }
-    std::partial_sum(bucket_start.begin(), bucket_start.end(), bucket_start.begin());
-    std::vector<int> half(static_cast<std::size_t>(F.rows()) * 3);  // 3 f + k, by bucket
-    {
-      std::vector<int> fill(bucket_start.begin(), bucket_start.end() - 1);
-      for (Eigen::Index f = 0; f < F.rows(); ++f) {
-        for (int k = 0; k < 3; ++k) {
-          const int low = std::min(F(f, k), F(f, (k + 1) % 3));
-          half[static_cast<std::size_t>(fill[static_cast<std::size_t>(low)]++)] = static_cast<int>(3 * f + k);
-        }
-      }
-    }
-    const auto high = [&](int h) { return std::max(F(h / 3, h % 3), F(h / 3, (h % 3 + 1) % 3)); };
-    adjacency = Faces::Constant(F.rows(), 3, -1);
-    for (std::size_t v = 0; v < n; ++v) {
-      for (int i = bucket_start[v]; i < bucket_start[v + 1]; ++i) {
-        const int h0 = half[static_cast<std::size_t>(i)];
-        if (adjacency(h0 / 3, h0 % 3) >= 0) continue;
-        for (int j = i + 1; j < bucket_start[v + 1]; ++j) {
-          const int h1 = half[static_cast<std::size_t>(j)];
-          if (high(h1) != high(h0) || adjacency(h1 / 3, h1 % 3) >= 0) continue;
-          adjacency(h0 / 3, h0 % 3) = h1 / 3;
-          adjacency(h1 / 3, h1 % 3) = h0 / 3;
-          break;
-        }
-      }
-    }
-    // One-rings, each allocated once at its final size.
-    std::vector<int> ring_size(n, 0);
-    for (Eigen::Index f = 0; f < F.rows(); ++f) {
-      for (int k = 0; k < 3; ++k) {
-        ++ring_size[static_cast<std::size_t>(F(f, k))];
-        if (adjacency(f, k) < 0) ++ring_size[static_cast<std::size_t>(F(f, (k + 1) % 3))];
-      }
-    }
-    rings.assign(n, {});
-    for (std::size_t v = 0; v < n; ++v) rings[v].reserve(static_cast<std::size_t>(ring_size[v]));
-    for (Eigen::Index f = 0; f < F.rows(); ++f) {
-      for (int k = 0; k < 3; ++k) rings[F(f, k)].push_back(F(f, (k + 1) % 3));
-    }
-    // Each interior edge appears once per direction; boundary edges once.
-    for (Eigen::Index f = 0; f < F.rows(); ++f) {
-      for (int k = 0; k < 3; ++k) {
-        if (adjacency(f, k) < 0) rings[F(f, (k + 1) % 3)].push_back(F(f, k));
-      }
-    }
+    connectivity = validate ? geometry::validated_topology(V, F) : geometry::MeshTopology(V.rows(), F);
   }
 };
 
@@ -298,7 +245,7 @@ struct HighlightCache {
                                      const ShadingModel& s, const HighlightOptions& o) {
     if (!holds(V1, F1, c, s, o)) {
       valid = false;
-      highlights = find_highlights(V1, F1, topo.rings, vertex_intensities(V1, F1, c, s), topo.rays(), c, s, o);
+      highlights = find_highlights(V1, F1, topo.connectivity, vertex_intensities(V1, F1, c, s), topo.rays(), c, s, o);
       V = V1;
       F = F1;
       camera = c;
@@ -381,9 +328,11 @@ StrokeResult ShadingEditor::Impl::run(const Eigen::Ref<const Curve2>& points, co
     throw std::invalid_argument("StrokeOptions.locked_edges: vertex index out of range [0, " + std::to_string(n0) +
                                 ")");
   }
+  if (!topology) topology = std::make_shared<Topology>(current.V, current.F);
   if (options.refine) {
-    result.refinement = refine_under_stroke(current.V, current.F, camera, result.base_curve, attributes.width,
-                                            options.refinement, allowed, options.face_labels, options.locked_edges);
+    result.refinement =
+        refine_under_stroke(current.V, current.F, topology->connectivity, camera, result.base_curve, attributes.width,
+                            options.refinement, allowed, options.face_labels, options.locked_edges);
     typical_px = result.refinement.median_edge_pixels_after;
     if (result.refinement.changed()) {
       work.V = result.refinement.V;
@@ -399,7 +348,6 @@ StrokeResult ShadingEditor::Impl::run(const Eigen::Ref<const Curve2>& points, co
         }
         for (Eigen::Index v = 0; v < work.V.rows(); ++v) work.frozen[v] = free_parents[v] == 0;
       }
-      if (!topology) topology = std::make_shared<Topology>(current.V, current.F);
       work_topology = std::make_shared<Topology>(work.V, work.F, *topology, Topology::Match::kSameRow);
       mesh = &work;
     } else {
@@ -408,8 +356,8 @@ StrokeResult ShadingEditor::Impl::run(const Eigen::Ref<const Curve2>& points, co
       result.refinement.prolongation.resize(0, 0);
     }
   } else {
-    const BoundaryEdges edges =
-        boundary_edge_pixels(current.V, current.F, camera, result.base_curve, attributes.width, allowed);
+    const BoundaryEdges edges = boundary_edge_pixels(current.V, current.F, topology->connectivity, camera,
+                                                     result.base_curve, attributes.width, allowed);
     typical_px = edges.median;
     result.refinement.max_edge_pixels_before = result.refinement.max_edge_pixels_after = edges.max;
     result.refinement.median_edge_pixels_after = edges.median;
@@ -421,16 +369,13 @@ StrokeResult ShadingEditor::Impl::run(const Eigen::Ref<const Curve2>& points, co
                           " pixels long for a " + fmt(attributes.width) +
                           " pixel wide stroke. Enable refinement, zoom in, or widen the stroke.");
   }
-  if (!work_topology) {
-    if (!topology) topology = std::make_shared<Topology>(current.V, current.F);
-  }
   const Topology& topo = work_topology ? *work_topology : *topology;
   const Vertices& V = mesh->V;
   const Faces& F = mesh->F;
 
   // Constraints (§2.5.2, §2.6.1).
   const auto tt = std::chrono::steady_clock::now();
-  StrokeTrace trace = trace_stroke(V, F, topo.adjacency, topo.rays(), camera, result.base_curve);
+  StrokeTrace trace = trace_stroke(V, F, topo.connectivity.face_adjacency(), topo.rays(), camera, result.base_curve);
   if (trace.crossings.empty()) {
     throw StrokeError(StrokeError::Kind::kMeshTooCoarse,
                       "The mesh is too coarse for this stroke: it crosses no edge. Enable refinement or zoom in.");
@@ -465,7 +410,8 @@ StrokeResult ShadingEditor::Impl::run(const Eigen::Ref<const Curve2>& points, co
     structure.end_edges.emplace_back(e.v0, e.v1);
     targets.end_edges.push_back(e.target);
   }
-  result.roi = region_of_interest(V, F, camera, result.base_curve, seeds, mesh->frozen, options.region);
+  result.roi =
+      region_of_interest(V, F, topo.connectivity, camera, result.base_curve, seeds, mesh->frozen, options.region);
   if (result.roi.empty()) {
     throw StrokeError(StrokeError::Kind::kEmptyRegion,
                       "Nothing under the stroke may move: the surface there is frozen.");
@@ -475,11 +421,11 @@ StrokeResult ShadingEditor::Impl::run(const Eigen::Ref<const Curve2>& points, co
   result.profile = WeightProfile::from_softness(attributes.width, attributes.softness, d, options.min_weight);
   const Eigen::VectorXd dist =
       image_distances(V, camera, result.base_curve, attributes.width + 2.0 * result.profile.d + 4.0 * typical_px);
-  const Eigen::VectorXd g = stroke_weights(dist, topo.rings, result.profile);
+  const Eigen::VectorXd g = stroke_weights(dist, topo.connectivity, result.profile);
   result.trace_seconds = seconds_since(tt);
 
   // Surface update (§2.6.2).
-  solver.precompute(V, F, camera, result.roi, g, structure);
+  solver.precompute(V, F, topo.connectivity, camera, result.roi, g, structure);
   result.V = solve_stroke(solver, V, F, camera, shading, attributes.kind, result.targets, targets,
                           attributes.kind == StrokeKind::kSilhouette && result.refinement.changed()
                               ? parent_normals(current.V, current.F, result.refinement.face_parent)

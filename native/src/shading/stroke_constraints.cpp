@@ -273,21 +273,22 @@ StrokeTrace trace_stroke(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<c
 }
 
 std::vector<Highlight> find_highlights(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
-                                       const std::vector<std::vector<int>>& vertex_adjacency,
+                                       const geometry::MeshTopology& topology,
                                        const Eigen::Ref<const Eigen::VectorXd>& intensities,
                                        const geometry::TriangleBvh& bvh, const Camera& camera,
                                        const ShadingModel& shading, const HighlightOptions& options) {
-  return find_highlights(V, F, vertex_adjacency, intensities, query_of(bvh), camera, shading, options);
+  return find_highlights(V, F, topology, intensities, query_of(bvh), camera, shading, options);
 }
 
 std::vector<Highlight> find_highlights(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
-                                       const std::vector<std::vector<int>>& vertex_adjacency,
+                                       const geometry::MeshTopology& topology,
                                        const Eigen::Ref<const Eigen::VectorXd>& intensities, const RayQuery& bvh,
                                        const Camera& camera, const ShadingModel& shading,
                                        const HighlightOptions& options) {
   const int n = static_cast<int>(V.rows());
-  if (static_cast<int>(vertex_adjacency.size()) != n || intensities.size() != n) {
-    throw std::invalid_argument("find_highlights: vertex_adjacency and intensities must have #V entries");
+  topology.require_size(n, F.rows(), "find_highlights");
+  if (intensities.size() != n) {
+    throw std::invalid_argument("find_highlights: intensities must have #V entries");
   }
   const geometry::Normals N = geometry::vertex_normals(V, F);
   std::vector<char> facing(n, 0);
@@ -301,7 +302,7 @@ std::vector<Highlight> find_highlights(const Eigen::Ref<const Vertices>& V, cons
   for (int v = 0; v < n; ++v) {
     if (!facing[v]) continue;
     bool is_max = true;
-    for (int u : vertex_adjacency[v]) {
+    for (int u : topology.neighbours(v)) {
       if (facing[u] && intensities[u] > intensities[v]) {
         is_max = false;
         break;
@@ -324,7 +325,7 @@ std::vector<Highlight> find_highlights(const Eigen::Ref<const Vertices>& V, cons
                                hit->barycentric[1] * row3(V, F(hit->face, 1)) +
                                hit->barycentric[2] * row3(V, F(hit->face, 2));
     double local = 0.0;
-    for (int u : vertex_adjacency[v]) local = std::max(local, (row3(V, u) - x).norm());
+    for (int u : topology.neighbours(v)) local = std::max(local, (row3(V, u) - x).norm());
     return camera.depth(hp) >= camera.depth(x) - 1e-3 * local;
   };
   // Flood fill from a peak over facing vertices within tol of its intensity.
@@ -334,7 +335,7 @@ std::vector<Highlight> find_highlights(const Eigen::Ref<const Vertices>& V, cons
     std::vector<int> out{peak};
     stamp[peak] = stamp_id;
     for (std::size_t i = 0; i < out.size(); ++i) {
-      for (int u : vertex_adjacency[out[i]]) {
+      for (int u : topology.neighbours(out[i])) {
         if (stamp[u] == stamp_id || !facing[u] || label[u] >= 0) continue;
         if (intensities[u] < intensities[peak] - tol) continue;
         stamp[u] = stamp_id;

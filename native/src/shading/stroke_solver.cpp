@@ -35,30 +35,6 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 
 Eigen::Vector3d row3(const Eigen::Ref<const Vertices>& V, int i) { return V.row(i).transpose(); }
 
-// Compressed vertex adjacency from faces.
-struct VertexGraph {
-  std::vector<int> offset, neighbour;
-  VertexGraph(Eigen::Index n, const Eigen::Ref<const Faces>& F) : offset(static_cast<std::size_t>(n) + 1, 0) {
-    for (Eigen::Index f = 0; f < F.rows(); ++f) {
-      for (int k = 0; k < 3; ++k) offset[F(f, k) + 1] += 2;
-    }
-    std::partial_sum(offset.begin(), offset.end(), offset.begin());
-    neighbour.resize(offset.back());
-    std::vector<int> fill(offset.begin(), offset.end() - 1);
-    for (Eigen::Index f = 0; f < F.rows(); ++f) {
-      for (int k = 0; k < 3; ++k) {
-        const int v = F(f, k);
-        neighbour[fill[v]++] = F(f, (k + 1) % 3);
-        neighbour[fill[v]++] = F(f, (k + 2) % 3);
-      }
-    }
-  }
-  template <class Fn>
-  void for_each(int v, Fn&& fn) const {
-    for (int i = offset[v]; i < offset[v + 1]; ++i) fn(neighbour[i]);
-  }
-};
-
 int find_root(std::vector<int>& parent, int x) {
   while (parent[x] != x) {
     parent[x] = parent[parent[x]];
@@ -82,17 +58,15 @@ Eigen::VectorXd image_distances(const Eigen::Ref<const Vertices>& V, const Camer
 }
 
 Eigen::VectorXd stroke_weights(const Eigen::Ref<const Eigen::VectorXd>& distances,
-                               const std::vector<std::vector<int>>& vertex_adjacency, const WeightProfile& profile) {
-  if (static_cast<Eigen::Index>(vertex_adjacency.size()) != distances.size()) {
-    throw std::invalid_argument("stroke_weights: vertex_adjacency must have one ring per distance");
-  }
+                               const geometry::MeshTopology& topology, const WeightProfile& profile) {
+  topology.require_size(distances.size(), topology.num_faces(), "stroke_weights");
   const double half = profile.width / 2.0;
   Eigen::VectorXd g(distances.size());
   for (Eigen::Index i = 0; i < distances.size(); ++i) {
     const double ri = distances[i];
     double lo = ri, hi = ri;
     double best = std::isfinite(ri) ? profile(ri) : 1.0;
-    for (int j : vertex_adjacency[static_cast<std::size_t>(i)]) {
+    for (int j : topology.neighbours(static_cast<int>(i))) {
       const double rm = 0.5 * (ri + distances[j]);
       if (!std::isfinite(rm)) continue;
       lo = std::min(lo, rm);
@@ -106,10 +80,11 @@ Eigen::VectorXd stroke_weights(const Eigen::Ref<const Eigen::VectorXd>& distance
 }
 
 std::vector<int> region_of_interest(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
-                                    const Camera& camera, const Eigen::Ref<const Curve2>& curve,
-                                    const std::vector<int>& seeds, const std::vector<bool>& frozen,
-                                    const RegionOptions& options) {
+                                    const geometry::MeshTopology& topology, const Camera& camera,
+                                    const Eigen::Ref<const Curve2>& curve, const std::vector<int>& seeds,
+                                    const std::vector<bool>& frozen, const RegionOptions& options) {
   const int n = static_cast<int>(V.rows());
+  topology.require_size(n, F.rows(), "region_of_interest");
   if (!frozen.empty() && static_cast<int>(frozen.size()) != n) {
     throw std::invalid_argument("region_of_interest: frozen must have #V = " + std::to_string(n) +
                                 " entries or none, got " + std::to_string(frozen.size()));
@@ -161,7 +136,6 @@ std::vector<int> region_of_interest(const Eigen::Ref<const Vertices>& V, const E
     if (!is_frozen(s)) in[s] = 1;
   }
   // Keep what is connected to a seed.
-  const VertexGraph graph(n, F);
   std::vector<char> reached(n, 0);
   std::vector<int> queue;
   for (int s : seeds) {
@@ -171,12 +145,12 @@ std::vector<int> region_of_interest(const Eigen::Ref<const Vertices>& V, const E
     }
   }
   for (std::size_t i = 0; i < queue.size(); ++i) {
-    graph.for_each(queue[i], [&](int u) {
+    for (const int u : topology.neighbours(queue[i])) {
       if (in[u] && !reached[u]) {
         reached[u] = 1;
         queue.push_back(u);
       }
-    });
+    }
   }
   std::sort(queue.begin(), queue.end());
   return queue;
@@ -396,7 +370,8 @@ bool StrokeSolver::reused_analysis() const { return data_->reused; }
 const SolverTimings& StrokeSolver::timings() const { return data_->timings; }
 
 void StrokeSolver::precompute(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
-                              const Camera& camera, const std::vector<int>& roi,
+                              const geometry::MeshTopology& topology, const Camera& camera,
+                              const std::vector<int>& roi,
                               const Eigen::Ref<const Eigen::VectorXd>& weights,
                               const ConstraintStructure& structure) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -404,6 +379,7 @@ void StrokeSolver::precompute(const Eigen::Ref<const Vertices>& V, const Eigen::
   d.ready = false;
   d.timings = {};
   const int n = static_cast<int>(V.rows());
+  topology.require_size(n, F.rows(), "StrokeSolver::precompute");
   if (weights.size() != n) {
     throw std::invalid_argument("StrokeSolver::precompute: weights must have #V = " + std::to_string(n) +
                                 " entries, got " + std::to_string(weights.size()));
@@ -432,11 +408,10 @@ void StrokeSolver::precompute(const Eigen::Ref<const Vertices>& V, const Eigen::
 
   // Laplacian rows: ROI and the fixed ring next to it. The submesh of all
   // faces touching those rows gives them their complete one-rings.
-  const VertexGraph graph(n, F);
   std::vector<char> is_row(n, 0);
   for (int v : roi) {
     is_row[v] = 1;
-    graph.for_each(v, [&](int u) { is_row[u] = 1; });
+    for (const int u : topology.neighbours(v)) is_row[u] = 1;
   }
   std::vector<int> sub_of(n, -1), vertex_of_sub;
   std::vector<Eigen::Index> sub_faces;

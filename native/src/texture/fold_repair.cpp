@@ -10,6 +10,7 @@
 #include <Eigen/Dense>
 #include <Eigen/SparseCholesky>
 
+#include "depict/geometry/mesh_topology.h"
 #include "depict/texture/bending_energy.h"
 #include "depict/texture/errors.h"
 
@@ -84,25 +85,14 @@ double face_max_step(const TextureCoords& X, const TextureCoords& D, const Faces
   return best;
 }
 
-struct Adjacency {
-  std::vector<std::vector<int>> faces_of;  // per vertex
-};
-
-Adjacency vertex_faces(const Faces& F, int n) {
-  Adjacency a;
-  a.faces_of.resize(static_cast<std::size_t>(n));
-  for (int f = 0; f < F.rows(); ++f)
-    for (int k = 0; k < 3; ++k) a.faces_of[F(f, k)].push_back(f);
-  return a;
-}
-
 // Adds to `in` every vertex within `rings` face-rings of the seeds.
-void grow(const Adjacency& adj, const Faces& F, std::vector<int> seeds, int rings, std::vector<char>& in) {
+void grow(const geometry::MeshTopology& topology, const Faces& F, std::vector<int> seeds, int rings,
+          std::vector<char>& in) {
   for (int v : seeds) in[v] = 1;
   for (int r = 0; r < rings; ++r) {
     std::vector<int> next;
     for (int v : seeds)
-      for (int f : adj.faces_of[v])
+      for (const int f : topology.vertex_faces(v))
         for (int k = 0; k < 3; ++k)
           if (!in[F(f, k)]) {
             in[F(f, k)] = 1;
@@ -171,7 +161,7 @@ FoldRepairResult repair_folds(const FoldRepairProblem& p, const SparseMatrix& Q,
   const Eigen::Vector2d extent = p.target.colwise().maxCoeff() - p.target.colwise().minCoeff();
   const double step_tolerance = options.tolerance * std::max(extent.norm(), 1e-300);
 
-  const Adjacency adj = vertex_faces(F, n);
+  const geometry::MeshTopology topology(n, F);
   std::vector<char> in_region(static_cast<std::size_t>(n), 0);
   {
     std::vector<int> seeds;
@@ -180,7 +170,7 @@ FoldRepairResult repair_folds(const FoldRepairProblem& p, const SparseMatrix& Q,
     if (options.initial_rings < 0)
       std::fill(in_region.begin(), in_region.end(), 1);
     else
-      grow(adj, F, seeds, options.initial_rings, in_region);
+      grow(topology, F, seeds, options.initial_rings, in_region);
   }
 
   FoldRepairResult result;
@@ -223,7 +213,7 @@ FoldRepairResult repair_folds(const FoldRepairProblem& p, const SparseMatrix& Q,
       std::fill(face_in.begin(), face_in.end(), 0);
       region_faces.clear();
       for (int v : region)
-        for (int f : adj.faces_of[v])
+        for (const int f : topology.vertex_faces(v))
           if (!face_in[f]) {
             face_in[f] = 1;
             region_faces.push_back(f);
@@ -358,7 +348,7 @@ FoldRepairResult repair_folds(const FoldRepairProblem& p, const SparseMatrix& Q,
       std::vector<int> seeds;
       for (int f : blocking)
         for (int k = 0; k < 3; ++k) seeds.push_back(F(f, k));
-      grow(adj, F, seeds, 1, in_region);
+      grow(topology, F, seeds, 1, in_region);
       region_changed = true;
       continue;
     }
@@ -488,13 +478,13 @@ FoldFreeStart fold_free_start(const Eigen::Ref<const Vertices>& V, const Eigen::
     out.rings = 0;
     return out;
   }
-  const Adjacency adj = vertex_faces(faces, n);
+  const geometry::MeshTopology topology(n, faces);
   std::vector<int> seeds;
   for (int f : flips)
     for (int k = 0; k < 3; ++k) seeds.push_back(F(f, k));
   for (int rings = 2; rings <= 16; rings *= 2) {
     std::vector<char> movable(static_cast<std::size_t>(n), 0);
-    grow(adj, faces, seeds, rings, movable);
+    grow(topology, faces, seeds, rings, movable);
     movable[anchor_a] = movable[anchor_b] = 0;
     TextureCoords X = uniform_fill(F, uv, movable);
     if (flipped_triangles(F, X).empty()) {

@@ -11,6 +11,7 @@
 #include <string>
 #include <utility>
 
+#include "depict/geometry/mesh_topology.h"
 #include "depict/texture/errors.h"
 
 namespace depict::texture {
@@ -34,27 +35,6 @@ struct UnionFind {
     return x;
   }
   void unite(int a, int b) { parent[find(a)] = find(b); }
-};
-
-// Vertex adjacency of a mesh in compressed rows, from its edge list.
-struct VertexGraph {
-  std::vector<int> start, neighbor;
-  explicit VertexGraph(const geometry::TriangleMesh& mesh) {
-    const auto E = mesh.edges();
-    const int n = mesh.num_vertices();
-    start.assign(static_cast<std::size_t>(n) + 1, 0);
-    for (Eigen::Index e = 0; e < E.rows(); ++e) {
-      ++start[E(e, 0) + 1];
-      ++start[E(e, 1) + 1];
-    }
-    for (int v = 0; v < n; ++v) start[v + 1] += start[v];
-    neighbor.resize(static_cast<std::size_t>(start[n]));
-    std::vector<int> fill(start.begin(), start.end() - 1);
-    for (Eigen::Index e = 0; e < E.rows(); ++e) {
-      neighbor[fill[E(e, 0)]++] = E(e, 1);
-      neighbor[fill[E(e, 1)]++] = E(e, 0);
-    }
-  }
 };
 
 std::string describe(const PatchTopology& t) {
@@ -171,9 +151,7 @@ Patch extract_patch(const geometry::TriangleMesh& mesh, const std::vector<int>& 
     throw TextureError(Kind::kNotADisk, "the texture's patch is not a disk: " + describe(topology) +
                                             "; it contains a hole of the mesh or wraps around a handle");
   try {
-    const geometry::TriangleMesh local(patch.V, patch.F, 0.0);
-    const auto loops = local.boundary_loops();
-    patch.boundary = loops.front();
+    patch.boundary = geometry::validated_topology(patch.V, patch.F, 0.0).boundary_loops().front();
   } catch (const geometry::MeshError& e) {
     throw TextureError(Kind::kNotADisk, std::string("the texture's patch is not a disk: ") + e.what());
   }
@@ -187,7 +165,7 @@ Eigen::VectorXd edge_distances(const geometry::TriangleMesh& mesh, const Surface
   const Eigen::Vector3d p = w(0) * V.row(F(source.face, 0)).transpose() +
                             w(1) * V.row(F(source.face, 1)).transpose() +
                             w(2) * V.row(F(source.face, 2)).transpose();
-  const VertexGraph graph(mesh);
+  const geometry::MeshTopology& topology = mesh.topology();
   Eigen::VectorXd dist = Eigen::VectorXd::Constant(mesh.num_vertices(), std::numeric_limits<double>::infinity());
   using Item = std::pair<double, int>;
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
@@ -203,8 +181,7 @@ Eigen::VectorXd edge_distances(const geometry::TriangleMesh& mesh, const Surface
     const auto [d, v] = queue.top();
     queue.pop();
     if (d > dist(v)) continue;
-    for (int i = graph.start[v]; i < graph.start[v + 1]; ++i) {
-      const int u = graph.neighbor[i];
+    for (const int u : topology.neighbours(v)) {
       const double du = d + (V.row(u) - V.row(v)).norm();
       if (du < dist(u)) {
         dist(u) = du;
@@ -317,7 +294,7 @@ Patch grow_disk_patch(const geometry::TriangleMesh& mesh, const SurfacePoint& so
     throw TextureError(Kind::kInvalidArgument, "grow_disk_patch: radius must be positive and finite, got " +
                                                    std::to_string(radius));
   const Eigen::VectorXd dist = edge_distances(mesh, source);
-  return extract_patch(mesh, ball_faces(mesh, mesh.face_adjacency(), dist, source.face, radius));
+  return extract_patch(mesh, ball_faces(mesh, mesh.topology().face_adjacency(), dist, source.face, radius));
 }
 
 }  // namespace depict::texture

@@ -28,12 +28,14 @@ TEST(Refinement, ShortensEdgesUnderTheStrokeBoundaryToTheThreshold) {
   const GridStroke s;
   RefinementOptions opt;
   opt.max_edge_pixels = 3.0;
-  const Refinement r = refine_under_stroke(s.mesh.V, s.mesh.F, s.camera, s.curve, s.width, opt);
+  const Refinement r = refine_under_stroke(s.mesh.V, s.mesh.F, fixtures::topology(s.mesh),
+                                           s.camera, s.curve, s.width, opt);
   EXPECT_TRUE(r.changed());
   EXPECT_GT(r.rounds, 1);
   EXPECT_GT(r.max_edge_pixels_before, 10.0);
   EXPECT_LE(r.max_edge_pixels_after, 3.0);
-  const BoundaryEdges after = boundary_edge_pixels(r.V, r.F, s.camera, s.curve, s.width);
+  const BoundaryEdges after = boundary_edge_pixels(r.V, r.F, geometry::MeshTopology(r.V.rows(), r.F),
+                                                   s.camera, s.curve, s.width);
   EXPECT_GT(after.count, 50);
   EXPECT_LE(after.max, 3.0);
   // Refinement is local: far fewer vertices than refining everywhere.
@@ -42,7 +44,7 @@ TEST(Refinement, ShortensEdgesUnderTheStrokeBoundaryToTheThreshold) {
 
 TEST(Refinement, KeepsOldVerticesAndProducesAValidMeshOfBoundedAngles) {
   const GridStroke s;
-  const Refinement r = refine_under_stroke(s.mesh.V, s.mesh.F, s.camera, s.curve, s.width);
+  const Refinement r = refine_under_stroke(s.mesh.V, s.mesh.F, fixtures::topology(s.mesh), s.camera, s.curve, s.width);
   ASSERT_TRUE(r.changed());
   EXPECT_EQ(std::memcmp(r.V.data(), s.mesh.V.data(), sizeof(double) * s.mesh.V.size()), 0);
   EXPECT_NO_THROW(geometry::validate_mesh(r.V, r.F));
@@ -58,7 +60,7 @@ TEST(Refinement, KeepsOldVerticesAndProducesAValidMeshOfBoundedAngles) {
 
 TEST(Refinement, ReportsWeightsThatReproducePositionsAndCorners) {
   const GridStroke s;
-  const Refinement r = refine_under_stroke(s.mesh.V, s.mesh.F, s.camera, s.curve, s.width);
+  const Refinement r = refine_under_stroke(s.mesh.V, s.mesh.F, fixtures::topology(s.mesh), s.camera, s.curve, s.width);
   ASSERT_EQ(r.prolongation.rows(), r.V.rows());
   ASSERT_EQ(r.prolongation.cols(), s.mesh.V.rows());
   const Eigen::VectorXd sums = r.prolongation * Eigen::VectorXd::Ones(s.mesh.V.rows());
@@ -84,11 +86,11 @@ TEST(Refinement, LiftsNewVerticesOntoCurvedSurfaces) {
   const auto sphere = geometry::icosphere(2);
   const Camera c = fixtures::top_camera(200.0);
   const Curve2 curve = smooth_base_curve(fixtures::line({-60, -10}, {60, 10}));
-  const Refinement r = refine_under_stroke(sphere.V, sphere.F, c, curve, 30.0);
+  const Refinement r = refine_under_stroke(sphere.V, sphere.F, fixtures::topology(sphere), c, curve, 30.0);
   ASSERT_TRUE(r.changed());
   RefinementOptions flat;
   flat.phong_lift = 0.0;
-  const Refinement f = refine_under_stroke(sphere.V, sphere.F, c, curve, 30.0, flat);
+  const Refinement f = refine_under_stroke(sphere.V, sphere.F, fixtures::topology(sphere), c, curve, 30.0, flat);
   // New vertices of the lifted refinement lie closer to the unit sphere.
   double lifted = 0.0, centroid = 0.0;
   for (Eigen::Index v = sphere.V.rows(); v < r.V.rows(); ++v) lifted += std::abs(r.V.row(v).norm() - 1.0);
@@ -101,13 +103,15 @@ TEST(Refinement, LeavesFineMeshesAndOtherFacesAlone) {
   RefinementOptions coarse;
   coarse.max_edge_pixels = 20.0;
   coarse.base_curve_edge_pixels = 20.0;
-  const Refinement none = refine_under_stroke(s.mesh.V, s.mesh.F, s.camera, s.curve, s.width, coarse);
+  const Refinement none = refine_under_stroke(s.mesh.V, s.mesh.F, fixtures::topology(s.mesh),
+                                              s.camera, s.curve, s.width, coarse);
   EXPECT_FALSE(none.changed());
   EXPECT_EQ(none.rounds, 0);
   EXPECT_EQ(none.F, s.mesh.F);
   // Nothing allowed: nothing refined.
   const std::vector<bool> allowed(s.mesh.V.rows(), false);
-  EXPECT_FALSE(refine_under_stroke(s.mesh.V, s.mesh.F, s.camera, s.curve, s.width, {}, allowed).changed());
+  EXPECT_FALSE(refine_under_stroke(s.mesh.V, s.mesh.F, fixtures::topology(s.mesh),
+                                   s.camera, s.curve, s.width, {}, allowed).changed());
 }
 
 TEST(Refinement, NeverFlipsLockedEdgesOrEdgesBetweenLabels) {
@@ -117,7 +121,8 @@ TEST(Refinement, NeverFlipsLockedEdgesOrEdgesBetweenLabels) {
     const double cx = (s.mesh.V(s.mesh.F(f, 0), 0) + s.mesh.V(s.mesh.F(f, 1), 0) + s.mesh.V(s.mesh.F(f, 2), 0)) / 3;
     labels[f] = cx < 0.5 ? 0 : 1;
   }
-  const Refinement r = refine_under_stroke(s.mesh.V, s.mesh.F, s.camera, s.curve, s.width, {}, {}, labels);
+  const Refinement r = refine_under_stroke(s.mesh.V, s.mesh.F, fixtures::topology(s.mesh),
+                                           s.camera, s.curve, s.width, {}, {}, labels);
   ASSERT_TRUE(r.changed());
   // Every output face lies on one side of x = 0.5, like its parent's label.
   for (Eigen::Index f = 0; f < r.F.rows(); ++f) {

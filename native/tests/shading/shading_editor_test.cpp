@@ -287,7 +287,8 @@ TEST(ShadingEditor, RefinesUnderTheStrokeBoundaryToTheThreshold) {
   EXPECT_LE(r.refinement.max_edge_pixels_after, 4.0);
   EXPECT_EQ(editor.faces().rows(), r.F.rows());
   // Measured on the original base curve: new vertices moved only slightly.
-  const BoundaryEdges after = boundary_edge_pixels(r.refinement.V, r.refinement.F, c, r.base_curve, a.width);
+  const BoundaryEdges after = boundary_edge_pixels(r.refinement.V, r.refinement.F, geometry::MeshTopology(r.refinement.V.rows(), r.refinement.F),
+                                                   c, r.base_curve, a.width);
   EXPECT_LE(after.max, 4.0);
 }
 

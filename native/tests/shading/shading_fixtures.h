@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 
+#include "depict/geometry/mesh_topology.h"
 #include "depict/geometry/normals.h"
 #include "depict/geometry/primitives.h"
 #include "depict/shading/camera.h"
@@ -15,6 +16,9 @@
 #include "depict/shading/stroke.h"
 
 namespace depict::shading::fixtures {
+
+// The connectivity every stroke step takes with the mesh.
+inline geometry::MeshTopology topology(const geometry::MeshData& mesh) { return {mesh.V.rows(), mesh.F}; }
 
 // Orthographic camera looking down -z at the xy plane, `scale` pixels per
 // unit, world origin at pixel (0, 0).

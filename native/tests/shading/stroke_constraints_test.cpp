@@ -9,7 +9,6 @@
 
 #include "depict/geometry/bvh.h"
 #include "depict/geometry/primitives.h"
-#include "depict/geometry/triangle_mesh.h"
 #include "depict/shading/stroke_error.h"
 #include "shading/shading_fixtures.h"
 
@@ -22,15 +21,12 @@ using geometry::Vertices;
 struct Scene {
   Vertices V;
   Faces F;
-  Faces adjacency;
-  std::vector<std::vector<int>> rings;
+  geometry::MeshTopology topology;
   geometry::TriangleBvh bvh;
-  Scene(const Vertices& v, const Faces& f) : V(v), F(f), bvh(v, f) {
-    const geometry::TriangleMesh mesh(V, F);
-    adjacency = mesh.face_adjacency();
-    for (int i = 0; i < mesh.num_vertices(); ++i) rings.push_back(mesh.vertex_one_ring(i));
+  Scene(const Vertices& v, const Faces& f) : V(v), F(f), topology(v.rows(), f), bvh(v, f) {}
+  StrokeTrace trace(const Camera& c, const Curve2& curve) const {
+    return trace_stroke(V, F, topology.face_adjacency(), bvh, c, curve);
   }
-  StrokeTrace trace(const Camera& c, const Curve2& curve) const { return trace_stroke(V, F, adjacency, bvh, c, curve); }
 };
 
 StrokeError::Kind error_kind(const std::function<void()>& f) {
@@ -202,7 +198,7 @@ TEST(FindHighlights, SphereHasOnePointHighlightAndAPlaneHasAnArea) {
   const ShadingModel shading = fixtures::frontal_light();
   const auto sphere = geometry::icosphere(4);
   const Scene round(sphere.V, sphere.F);
-  const auto hs = find_highlights(round.V, round.F, round.rings, vertex_intensities(round.V, round.F, c, shading),
+  const auto hs = find_highlights(round.V, round.F, round.topology, vertex_intensities(round.V, round.F, c, shading),
                                   round.bvh, c, shading);
   ASSERT_EQ(hs.size(), 1u);
   EXPECT_TRUE(hs[0].is_point);
@@ -211,7 +207,7 @@ TEST(FindHighlights, SphereHasOnePointHighlightAndAPlaneHasAnArea) {
 
   const auto grid = geometry::grid_mesh(10, 10);
   const Scene flat(grid.V, grid.F);
-  const auto hf = find_highlights(flat.V, flat.F, flat.rings, vertex_intensities(flat.V, flat.F, c, shading),
+  const auto hf = find_highlights(flat.V, flat.F, flat.topology, vertex_intensities(flat.V, flat.F, c, shading),
                                   flat.bvh, c, shading);
   ASSERT_EQ(hf.size(), 1u);
   EXPECT_FALSE(hf[0].is_point);

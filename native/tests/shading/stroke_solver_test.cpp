@@ -59,7 +59,8 @@ TEST(RegionOfInterest, RespectsRadiusFrozenAndSeeds) {
   for (Eigen::Index v = 0; v < mesh.V.rows(); ++v) frozen[v] = mesh.V(v, 1) > 0.8;
   RegionOptions opt;
   opt.radius = 30.0;
-  const std::vector<int> roi = region_of_interest(mesh.V, mesh.F, c, curve, {220}, frozen, opt);
+  const std::vector<int> roi = region_of_interest(mesh.V, mesh.F, fixtures::topology(mesh),
+                                                  c, curve, {220}, frozen, opt);
   ASSERT_FALSE(roi.empty());
   EXPECT_TRUE(std::is_sorted(roi.begin(), roi.end()));
   for (int v : roi) {
@@ -70,7 +71,7 @@ TEST(RegionOfInterest, RespectsRadiusFrozenAndSeeds) {
   }
   EXPECT_TRUE(std::binary_search(roi.begin(), roi.end(), 220));
   // A frozen seed stays out, and nothing is reachable from it.
-  EXPECT_TRUE(region_of_interest(mesh.V, mesh.F, c, curve, {420}, frozen, opt).empty());
+  EXPECT_TRUE(region_of_interest(mesh.V, mesh.F, fixtures::topology(mesh), c, curve, {420}, frozen, opt).empty());
 }
 
 TEST(RegionOfInterest, DropsTheBackOfASphere) {
@@ -81,7 +82,8 @@ TEST(RegionOfInterest, DropsTheBackOfASphere) {
     if (sphere.V(v, 2) > sphere.V(seed, 2)) seed = static_cast<int>(v);
   }
   const std::vector<int> roi =
-      region_of_interest(sphere.V, sphere.F, c, fixtures::line({-10, 0}, {10, 0}), {seed}, {}, {});
+      region_of_interest(sphere.V, sphere.F, fixtures::topology(sphere),
+                         c, fixtures::line({-10, 0}, {10, 0}), {seed}, {}, {});
   ASSERT_FALSE(roi.empty());
   for (int v : roi) EXPECT_GT(sphere.V(v, 2), 0.0);
   EXPECT_LT(roi.size(), static_cast<std::size_t>(sphere.V.rows()) / 2);
@@ -96,11 +98,12 @@ TEST(RegionOfInterest, KeepsSmallBackFacingComponents) {
   mesh.V(v, 2) += 0.02;
   const Camera c = fixtures::top_camera(300.0);
   const Curve2 curve = fixtures::line({100, 150}, {200, 150});
-  const std::vector<int> keep = region_of_interest(mesh.V, mesh.F, c, curve, {100}, {}, {});
+  const std::vector<int> keep = region_of_interest(mesh.V, mesh.F, fixtures::topology(mesh), c, curve, {100}, {}, {});
   EXPECT_TRUE(std::binary_search(keep.begin(), keep.end(), v));
   RegionOptions strict;
   strict.back_facing_area_fraction = 0.0;
-  const std::vector<int> drop = region_of_interest(mesh.V, mesh.F, c, curve, {100}, {}, strict);
+  const std::vector<int> drop = region_of_interest(mesh.V, mesh.F, fixtures::topology(mesh),
+                                                   c, curve, {100}, {}, strict);
   EXPECT_FALSE(std::binary_search(drop.begin(), drop.end(), v));
   EXPECT_LT(drop.size(), keep.size());
 }
@@ -112,9 +115,10 @@ TEST(StrokeSolver, MeetsTheConstraintsAndLeavesTheRestBitForBit) {
   const Problem p = make_problem(mesh.V, mesh.F, c, curve, 0.6);
   RegionOptions opt;
   opt.radius = 80.0;
-  const std::vector<int> roi = region_of_interest(mesh.V, mesh.F, c, curve, p.seeds, {}, opt);
+  const std::vector<int> roi = region_of_interest(mesh.V, mesh.F, fixtures::topology(mesh), c, curve, p.seeds, {}, opt);
   StrokeSolver solver;
-  solver.precompute(mesh.V, mesh.F, c, roi, Eigen::VectorXd::Ones(mesh.V.rows()), p.structure);
+  solver.precompute(mesh.V, mesh.F, fixtures::topology(mesh),
+                    c, roi, Eigen::VectorXd::Ones(mesh.V.rows()), p.structure);
   ASSERT_TRUE(solver.ready());
   const Vertices V = solver.solve(p.rhs);
   double edge = 1.0 / 30.0;
@@ -145,19 +149,20 @@ TEST(StrokeSolver, ReusesTheSymbolicAnalysisForTheSameStructure) {
   const Problem p = make_problem(mesh.V, mesh.F, c, curve, 0.6);
   RegionOptions opt;
   opt.radius = 60.0;
-  const std::vector<int> roi = region_of_interest(mesh.V, mesh.F, c, curve, p.seeds, {}, opt);
+  const std::vector<int> roi = region_of_interest(mesh.V, mesh.F, fixtures::topology(mesh), c, curve, p.seeds, {}, opt);
   StrokeSolver solver;
-  solver.precompute(mesh.V, mesh.F, c, roi, Eigen::VectorXd::Ones(mesh.V.rows()), p.structure);
+  solver.precompute(mesh.V, mesh.F, fixtures::topology(mesh),
+                    c, roi, Eigen::VectorXd::Ones(mesh.V.rows()), p.structure);
   EXPECT_FALSE(solver.reused_analysis());
   const Vertices a = solver.solve(p.rhs);
   Eigen::VectorXd g = Eigen::VectorXd::Constant(mesh.V.rows(), 0.5);
-  solver.precompute(mesh.V, mesh.F, c, roi, g, p.structure);
+  solver.precompute(mesh.V, mesh.F, fixtures::topology(mesh), c, roi, g, p.structure);
   EXPECT_TRUE(solver.reused_analysis());
   EXPECT_EQ(solver.timings().analyze, 0.0);
   const Vertices b = solver.solve(p.rhs);
   EXPECT_GT((a - b).norm(), 1e-6);  // new weights, same pattern: refactored, not re-analysed
   std::vector<int> smaller(roi.begin() + 1, roi.end());
-  solver.precompute(mesh.V, mesh.F, c, smaller, g, p.structure);
+  solver.precompute(mesh.V, mesh.F, fixtures::topology(mesh), c, smaller, g, p.structure);
   EXPECT_FALSE(solver.reused_analysis());
 }
 
@@ -170,9 +175,10 @@ TEST(StrokeSolver, PerspectiveKeepsCrossingPointsOnTheirViewRays) {
   const Problem p = make_problem(mesh.V, mesh.F, c, curve, 0.6);
   RegionOptions opt;
   opt.radius = 50.0;  // fixed surroundings force the strip to bend
-  const std::vector<int> roi = region_of_interest(mesh.V, mesh.F, c, curve, p.seeds, {}, opt);
+  const std::vector<int> roi = region_of_interest(mesh.V, mesh.F, fixtures::topology(mesh), c, curve, p.seeds, {}, opt);
   StrokeSolver solver;
-  solver.precompute(mesh.V, mesh.F, c, roi, Eigen::VectorXd::Ones(mesh.V.rows()), p.structure);
+  solver.precompute(mesh.V, mesh.F, fixtures::topology(mesh),
+                    c, roi, Eigen::VectorXd::Ones(mesh.V.rows()), p.structure);
   const Vertices V = solver.solve(p.rhs);
   for (const EdgeCrossing& x : p.structure.edges) {
     const Eigen::Vector3d mid = (x.a * V.row(x.v0) + (1 - x.a) * V.row(x.v1)).transpose();
@@ -190,9 +196,11 @@ TEST(StrokeSolver, PerspectiveFromAFarCameraMatchesOrthographic) {
   int i = 0;
   for (const Camera* c : {&ortho, &far}) {
     const Problem p = make_problem(mesh.V, mesh.F, *c, curve, 0.6);
-    const std::vector<int> roi = region_of_interest(mesh.V, mesh.F, *c, curve, p.seeds, {}, {});
+    const std::vector<int> roi = region_of_interest(mesh.V, mesh.F, fixtures::topology(mesh),
+                                                    *c, curve, p.seeds, {}, {});
     StrokeSolver solver;
-    solver.precompute(mesh.V, mesh.F, *c, roi, Eigen::VectorXd::Ones(mesh.V.rows()), p.structure);
+    solver.precompute(mesh.V, mesh.F, fixtures::topology(mesh),
+                      *c, roi, Eigen::VectorXd::Ones(mesh.V.rows()), p.structure);
     result[i++] = solver.solve(p.rhs);
   }
   EXPECT_LT((result[0] - result[1]).cwiseAbs().maxCoeff(), 1e-3);
@@ -212,13 +220,14 @@ TEST(StrokeSolver, SharedAnalysisGivesTheMeshOfSeparateFactorizations) {
     const Problem p = make_problem(mesh.V, mesh.F, *c, curve, 0.6);
     RegionOptions opt;
     opt.radius = 60.0;
-    const std::vector<int> roi = region_of_interest(mesh.V, mesh.F, *c, curve, p.seeds, {}, opt);
+    const std::vector<int> roi = region_of_interest(mesh.V, mesh.F, fixtures::topology(mesh),
+                                                    *c, curve, p.seeds, {}, opt);
     Eigen::VectorXd g = Eigen::VectorXd::Ones(mesh.V.rows());
     for (int v : roi) g[v] = 0.2 + 0.8 * std::abs(mesh.V(v, 0) - 0.52);
     for (SolveMode mode : {SolveMode::kExact, SolveMode::kPreview}) {
       StrokeSolver shared(mode), separate(mode, solver::FactorizationScheme::kPerSystem);
-      shared.precompute(mesh.V, mesh.F, *c, roi, g, p.structure);
-      separate.precompute(mesh.V, mesh.F, *c, roi, g, p.structure);
+      shared.precompute(mesh.V, mesh.F, fixtures::topology(mesh), *c, roi, g, p.structure);
+      separate.precompute(mesh.V, mesh.F, fixtures::topology(mesh), *c, roi, g, p.structure);
       const Vertices a = shared.solve(p.rhs), b = separate.solve(p.rhs);
       EXPECT_GT((b - mesh.V).cwiseAbs().maxCoeff(), 1e-3);  // the stroke moved the mesh
       EXPECT_LT((a - b).cwiseAbs().maxCoeff(), 1e-9);
@@ -233,18 +242,23 @@ TEST(StrokeSolver, ReportsEmptyRegionsAndMisuse) {
   StrokeSolver solver;
   EXPECT_THROW(solver.solve(p.rhs), std::logic_error);
   try {
-    solver.precompute(mesh.V, mesh.F, c, {}, Eigen::VectorXd::Ones(mesh.V.rows()), p.structure);
+    solver.precompute(mesh.V, mesh.F, fixtures::topology(mesh),
+                      c, {}, Eigen::VectorXd::Ones(mesh.V.rows()), p.structure);
     FAIL() << "expected StrokeError";
   } catch (const StrokeError& e) {
     EXPECT_EQ(e.kind(), StrokeError::Kind::kEmptyRegion);
   }
   // An ROI that no constraint touches.
-  EXPECT_THROW(solver.precompute(mesh.V, mesh.F, c, {0}, Eigen::VectorXd::Ones(mesh.V.rows()), p.structure),
+  EXPECT_THROW(solver.precompute(mesh.V, mesh.F, fixtures::topology(mesh),
+                                 c, {0}, Eigen::VectorXd::Ones(mesh.V.rows()), p.structure),
                StrokeError);
-  const std::vector<int> roi = region_of_interest(mesh.V, mesh.F, c, fixtures::line({51, 10}, {51, 90}), p.seeds, {}, {});
-  solver.precompute(mesh.V, mesh.F, c, roi, Eigen::VectorXd::Ones(mesh.V.rows()), p.structure);
+  const std::vector<int> roi = region_of_interest(mesh.V, mesh.F, fixtures::topology(mesh),
+                                                  c, fixtures::line({51, 10}, {51, 90}), p.seeds, {}, {});
+  solver.precompute(mesh.V, mesh.F, fixtures::topology(mesh),
+                    c, roi, Eigen::VectorXd::Ones(mesh.V.rows()), p.structure);
   EXPECT_THROW(solver.solve(ConstraintTargets{}), std::invalid_argument);
-  EXPECT_THROW(solver.precompute(mesh.V, mesh.F, c, roi, Eigen::VectorXd::Ones(3), p.structure),
+  EXPECT_THROW(solver.precompute(mesh.V, mesh.F, fixtures::topology(mesh),
+                                 c, roi, Eigen::VectorXd::Ones(3), p.structure),
                std::invalid_argument);
 }
 

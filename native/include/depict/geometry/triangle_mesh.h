@@ -2,7 +2,8 @@
 //
 // validate_mesh() states what every Depict solver may assume about a mesh;
 // TriangleMesh checks it once and answers connectivity queries (boundary,
-// one-rings, adjacency, edges) from an OpenMesh halfedge structure.
+// one-rings, adjacency, edges) from an OpenMesh halfedge structure, and
+// holds the mesh's flat MeshTopology (mesh_topology.h) for the hot paths.
 //
 // Arrays follow types.h:
 //   V  #V by 3 vertex positions (float64)
@@ -16,6 +17,7 @@
 
 #include <Eigen/Core>
 
+#include "depict/geometry/mesh_topology.h"
 #include "depict/geometry/types.h"
 
 namespace depict::geometry {
@@ -66,6 +68,11 @@ inline constexpr double kDegenerateFaceTolerance = 1e-12;
 // Cost O(#V + #F log #F).
 void validate_mesh(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
                    double degenerate_tolerance = kDegenerateFaceTolerance);
+
+// validate_mesh() that returns the connectivity its step 5 builds
+// (MeshTopology(#V, F), mesh_topology.h), for callers that need both.
+MeshTopology validated_topology(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
+                                double degenerate_tolerance = kDegenerateFaceTolerance);
 
 // Steps 1 and 2 of validate_mesh() only: throws MeshError if V or F is
 // empty or an index is out of range. The minimum every geometry function
@@ -154,6 +161,10 @@ class TriangleMesh {
   // #F by 3: entry (f, k) is the face across edge (F(f, k), F(f, (k+1) % 3))
   // of face f, or -1 on a boundary edge.
   Faces face_adjacency() const;
+
+  // The same connectivity in flat arrays (mesh_topology.h), built by the
+  // validation and shared by every copy.
+  const MeshTopology& topology() const;
 
  private:
   struct Impl;

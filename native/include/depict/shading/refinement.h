@@ -38,6 +38,7 @@
 
 #include <Eigen/Core>
 
+#include "depict/geometry/mesh_topology.h"
 #include "depict/geometry/types.h"
 #include "depict/shading/camera.h"
 #include "depict/shading/stroke.h"
@@ -91,30 +92,34 @@ struct Refinement {
 // (see above). Edges of faces that are back-facing, behind a
 // perspective camera or on the mesh boundary are ignored; so are faces
 // none of whose vertices is in `allowed` (#V booleans, or empty for all).
+// topology: MeshTopology(#V, F).
 struct BoundaryEdges {
   double max = 0.0;     // pixels, 0 if count == 0
   double median = 0.0;  // pixels
   int count = 0;        // edges under the stroke boundary
 };
 BoundaryEdges boundary_edge_pixels(const Eigen::Ref<const geometry::Vertices>& V,
-                                   const Eigen::Ref<const geometry::Faces>& F, const Camera& camera,
+                                   const Eigen::Ref<const geometry::Faces>& F,
+                                   const geometry::MeshTopology& topology, const Camera& camera,
                                    const Eigen::Ref<const Curve2>& curve, double width,
                                    const std::vector<bool>& allowed = {});
 
-// Refines (V, F), which must be a valid mesh (validate_mesh), under the
-// stroke. Faces are marked when they are front-facing, have a vertex in
+// Refines (V, F), which must be a valid mesh (validate_mesh) with
+// topology MeshTopology(#V, F), under the stroke. Faces are marked when they are front-facing, have a vertex in
 // `allowed` (empty: all), and one of their edges is overlapped by the
 // stroke boundary and longer than max_edge_pixels in the image, or crossed
 // by the base curve and longer than base_curve_edge_pixels. Edges
 // between faces of different `face_labels` (#F ints, e.g. material
 // indices; empty: none) and the edges listed in `locked_edges` (UV seams,
-// #locked by 2 vertex pairs) are never flipped, so per-face and per-corner
-// attributes stay consistent across them.
+// #locked by 2 vertex pairs; a pair that is no edge of F locks nothing)
+// are never flipped, so per-face and per-corner attributes stay consistent
+// across them.
 // Stops when no face is marked, after max_rounds, or before exceeding
 // max_new_vertices. Returns the input unchanged (rounds = 0) if nothing is
 // marked. Throws std::invalid_argument on mismatched sizes.
 Refinement refine_under_stroke(const Eigen::Ref<const geometry::Vertices>& V,
-                               const Eigen::Ref<const geometry::Faces>& F, const Camera& camera,
+                               const Eigen::Ref<const geometry::Faces>& F,
+                               const geometry::MeshTopology& topology, const Camera& camera,
                                const Eigen::Ref<const Curve2>& curve, double width,
                                const RefinementOptions& options = {}, const std::vector<bool>& allowed = {},
                                const std::vector<int>& face_labels = {},

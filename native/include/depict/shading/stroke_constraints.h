@@ -21,6 +21,7 @@
 #include <optional>
 
 #include "depict/geometry/bvh.h"
+#include "depict/geometry/mesh_topology.h"
 #include "depict/geometry/types.h"
 #include "depict/shading/camera.h"
 #include "depict/shading/shading_model.h"
@@ -79,7 +80,7 @@ struct StrokeTrace {
 // point's surface is within a few image gaps of the last one (a small fold
 // of a scanned surface), and ends otherwise.
 //
-// face_adjacency is TriangleMesh::face_adjacency() of (V, F); bvh is built
+// face_adjacency is MeshTopology::face_adjacency() of (V, F); bvh is built
 // on the same (V, F). Throws StrokeError:
 //   kZeroLength          curve has fewer than 2 points or zero length;
 //   kMissesMesh          no curve point hits a front-facing face.
@@ -133,16 +134,16 @@ struct HighlightOptions {
 // Highlights of the visible part of the mesh, brightest first. Vertices
 // count as visible when their normal faces the eye and their view ray's
 // first hit lies on one of their faces. intensities is vertex_intensities()
-// of (V, F), vertex_adjacency the one-rings (TriangleMesh::vertex_one_ring).
+// of (V, F), topology MeshTopology(#V, F) (for the one-rings).
 std::vector<Highlight> find_highlights(const Eigen::Ref<const geometry::Vertices>& V,
                                        const Eigen::Ref<const geometry::Faces>& F,
-                                       const std::vector<std::vector<int>>& vertex_adjacency,
+                                       const geometry::MeshTopology& topology,
                                        const Eigen::Ref<const Eigen::VectorXd>& intensities,
                                        const geometry::TriangleBvh& bvh, const Camera& camera,
                                        const ShadingModel& shading, const HighlightOptions& options = {});
 std::vector<Highlight> find_highlights(const Eigen::Ref<const geometry::Vertices>& V,
                                        const Eigen::Ref<const geometry::Faces>& F,
-                                       const std::vector<std::vector<int>>& vertex_adjacency,
+                                       const geometry::MeshTopology& topology,
                                        const Eigen::Ref<const Eigen::VectorXd>& intensities, const RayQuery& rays,
                                        const Camera& camera, const ShadingModel& shading,
                                        const HighlightOptions& options = {});

@@ -58,6 +58,7 @@
 
 #include <Eigen/Core>
 
+#include "depict/geometry/mesh_topology.h"
 #include "depict/geometry/types.h"
 #include "depict/shading/camera.h"
 #include "depict/shading/stroke.h"
@@ -86,9 +87,10 @@ struct RegionOptions {
 //      of the front-facing area of step 1's faces;
 //   3. plus every non-frozen vertex in `seeds` (the constrained vertices);
 //   4. restricted to the vertices connected through ROI edges to a seed.
-// Returns an empty vector if no seed survives.
+// Returns an empty vector if no seed survives. topology: MeshTopology(#V, F).
 std::vector<int> region_of_interest(const Eigen::Ref<const geometry::Vertices>& V,
-                                    const Eigen::Ref<const geometry::Faces>& F, const Camera& camera,
+                                    const Eigen::Ref<const geometry::Faces>& F,
+                                    const geometry::MeshTopology& topology, const Camera& camera,
                                     const Eigen::Ref<const Curve2>& curve, const std::vector<int>& seeds,
                                     const std::vector<bool>& frozen, const RegionOptions& options = {});
 
@@ -107,9 +109,9 @@ Eigen::VectorXd image_distances(const Eigen::Ref<const geometry::Vertices>& V, c
 // chain of vertices around the stroke on any mesh (§2.5.3: "a closed chain
 // of mesh edges entirely within d of the stroke boundary"), so a hard stroke
 // can crease. distances: image_distances (infinite entries count as far);
-// vertex_adjacency: one-rings. Returns #V values in (0, 1].
+// topology: the mesh's, for the one-rings. Returns #V values in (0, 1].
 Eigen::VectorXd stroke_weights(const Eigen::Ref<const Eigen::VectorXd>& distances,
-                               const std::vector<std::vector<int>>& vertex_adjacency, const WeightProfile& profile);
+                               const geometry::MeshTopology& topology, const WeightProfile& profile);
 
 // The linear constraints of one stroke, split into structure (which
 // vertices, with which coefficients: fixed at precompute) and targets
@@ -157,6 +159,7 @@ class StrokeSolver {
 
   // Builds and factors the system.
   //   V, F      the undeformed mesh (x0); copied
+  //   topology  MeshTopology(#V, F), for the ring of fixed rows around the ROI
   //   camera    frame for the decoupling, and the projection kind
   //   roi       ascending vertex indices that may move (region_of_interest)
   //   weights   g: #V values in (0, 1] (only ROI and adjacent rows are read)
@@ -166,7 +169,7 @@ class StrokeSolver {
   // touches it, kSolverFailure if the factorization fails, and
   // std::invalid_argument on inconsistent sizes.
   void precompute(const Eigen::Ref<const geometry::Vertices>& V, const Eigen::Ref<const geometry::Faces>& F,
-                  const Camera& camera, const std::vector<int>& roi,
+                  const geometry::MeshTopology& topology, const Camera& camera, const std::vector<int>& roi,
                   const Eigen::Ref<const Eigen::VectorXd>& weights, const ConstraintStructure& structure);
 
   // The new positions (#V by 3): rows outside the ROI are copied from V
