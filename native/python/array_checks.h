@@ -98,6 +98,29 @@ const Derived& require_finite(const Eigen::MatrixBase<Derived>& x, const char* n
   return x.derived();
 }
 
+// Coordinates, lengths and factors of the drawing-scale areas (annotate,
+// shading, touch: pixels, world units of a scene, millimetres of a touch
+// pad): ValueError naming the argument past kMaxMagnitude, far beyond any
+// image or scene, so that no product of a few of them overflows to inf.
+constexpr double kMaxMagnitude = 1e12;
+inline double require_moderate(double x, const char* name) {
+  if (!(std::abs(x) <= kMaxMagnitude)) {
+    throw pybind11::value_error(std::string(name) + " must be finite and within +-1e12; got " + std::to_string(x));
+  }
+  return x;
+}
+template <typename Derived>
+const Derived& require_moderate(const Eigen::MatrixBase<Derived>& x, const char* name) {
+  for (Eigen::Index r = 0; r < x.rows(); ++r)
+    for (Eigen::Index c = 0; c < x.cols(); ++c)
+      if (!(std::abs(x(r, c)) <= kMaxMagnitude)) {
+        throw pybind11::value_error(std::string(name) + " must be finite and within +-1e12; got " +
+                                    std::to_string(x(r, c)) + " at [" + std::to_string(r) +
+                                    (x.cols() > 1 ? ", " + std::to_string(c) : std::string()) + "]");
+      }
+  return x.derived();
+}
+
 // Counts that size an allocation or a loop (samples, segments, smoothing
 // iterations): ValueError outside [lo, hi], so that no caller can ask the
 // core for gigabytes or hours. kMaxCount is far above any drawing's or

@@ -63,13 +63,19 @@ void require_vector(py::handle obj, const char* name) {
   }
 }
 
+// Coordinates are bounded like every length of the core (kMaxMagnitude):
+// NaN and inf are refused where they are used, with the function's name.
 Points2 to_points(py::handle obj, const char* name) {
   require_matrix<double>(obj, name, 2, "float64");
-  return obj.cast<Points2>();
+  Points2 P = obj.cast<Points2>();
+  if (P.allFinite()) require_moderate(P, name);
+  return P;
 }
 Vertices to_vertices(py::handle obj, const char* name) {
   require_vertices(obj, name);
-  return obj.cast<Vertices>();
+  Vertices V = obj.cast<Vertices>();
+  if (V.allFinite()) require_moderate(V, name);
+  return V;
 }
 Faces to_faces(py::handle obj, const char* name) {
   require_faces(obj, name);
@@ -77,7 +83,9 @@ Faces to_faces(py::handle obj, const char* name) {
 }
 Eigen::VectorXd to_vector(py::handle obj, const char* name) {
   require_vector(obj, name);
-  return obj.cast<Eigen::VectorXd>();
+  Eigen::VectorXd v = obj.cast<Eigen::VectorXd>();
+  if (v.allFinite()) require_moderate(v, name);
+  return v;
 }
 
 // Array-valued fields: getter returns a copy, setter checks dtype and shape.
@@ -132,26 +140,8 @@ auto with_points(R (*fn)(const Points2&, Args...), const char* name) {
   return [fn, name](const py::object& P, Args... args) { return fn(to_points(P, name), args...); };
 }
 
-}  // namespace
-
-void bind_annotate(py::module_& parent) {
-  py::module_ m = parent.def_submodule(
-      "annotate", "Structured annotations (thesis ch.3): primitives, annotations -> 3D model.");
-
-  register_error<AnnotateError>(m, "AnnotateError", PyExc_ValueError);
-
-  py::enum_<PrimitiveKind>(m, "PrimitiveKind")
-      .value("GENERALIZED_CYLINDER", PrimitiveKind::kGeneralizedCylinder)
-      .value("ELLIPSOID", PrimitiveKind::kEllipsoid);
-  py::enum_<FaceSide>(m, "FaceSide").value("FRONT", FaceSide::kFront).value("BACK", FaceSide::kBack);
-  py::enum_<CrossSectionShape>(m, "CrossSectionShape")
-      .value("CIRCLE", CrossSectionShape::kCircle)
-      .value("ELLIPSE", CrossSectionShape::kEllipse)
-      .value("SQUARE", CrossSectionShape::kSquare)
-      .value("TRIANGLE", CrossSectionShape::kTriangle)
-      .value("HALF_DISK", CrossSectionShape::kHalfDisk);
-
-  // ---- view and polylines
+// Views (view.h) and polylines (polyline.h).
+void bind_view_and_polylines(py::module_& m) {
   plain_class<View>(m, "View", "Orthographic image: pixels <-> world xy (view.h).")
       .def_readwrite("width", &View::width)
       .def_readwrite("height", &View::height)
@@ -185,8 +175,10 @@ void bind_annotate(py::module_& parent) {
         return d;
       },
       py::arg("P"), py::arg("q"), "{'t', 'point', 'distance', 'segment'} of the point of P nearest q.");
+}
 
-  // ---- cross-sections
+// Cross-sections (cross_section.h).
+void bind_cross_sections(py::module_& m) {
   auto cs = plain_class<CrossSection>(m, "CrossSection", "Normalised closed cross-section (cross_section.h).");
   points_field(cs, "points", &CrossSection::points);
   m.def("normalize_cross_section", with_points(&normalize_cross_section, "drawn"), py::arg("drawn"));
@@ -202,8 +194,10 @@ void bind_annotate(py::module_& parent) {
         return cross_section_radii(section, require_count(segments, "segments"));
       },
       py::arg("section"), py::arg("segments"));
+}
 
-  // ---- cylinders
+// Generalized cylinders (cylinder.h): what the user edits, and the solved cylinder.
+void bind_cylinders(py::module_& m) {
   plain_class<ScaleHandle>(m, "ScaleHandle", "")
       .def_readwrite("t", &ScaleHandle::t)
       .def_readwrite("scale", &ScaleHandle::scale);
@@ -275,6 +269,10 @@ void bind_annotate(py::module_& parent) {
         return cross_section_projection(cylinder, t, require_count(n, "n"));
       },
       py::arg("cylinder"), py::arg("t"), py::arg("n"), "2D projection of the cross-section at t: what the tilt handle shows.");
+}
+
+// Symmetry sheets and the handle, peel and oversketch edits of a cylinder (cylinder.h).
+void bind_cylinder_editing(py::module_& m) {
   plain_class<Plane>(m, "Plane", "")
       .def_readwrite("point", &Plane::point)
       .def_readwrite("normal", &Plane::normal);
@@ -307,8 +305,10 @@ void bind_annotate(py::module_& parent) {
   m.def("remove_scale_handle", &remove_scale_handle, py::arg("spec"), py::arg("index"));
   m.def("remove_tilt_handle", &remove_tilt_handle, py::arg("spec"), py::arg("index"));
   m.def("remove_director_handle", &remove_director_handle, py::arg("spec"), py::arg("index"));
+}
 
-  // ---- surfaces
+// Primitive surfaces (surface.h).
+void bind_surfaces(py::module_& m) {
   plain_class<SurfaceOptions>(m, "SurfaceOptions", "Mesh resolution and field parameters (surface.h).")
       .def_readwrite("segments", &SurfaceOptions::segments)
       .def_readwrite("cap_rings", &SurfaceOptions::cap_rings)
@@ -327,8 +327,10 @@ void bind_annotate(py::module_& parent) {
   m.def("cylinder_outline", &cylinder_outline, py::arg("cylinder"), py::arg("options") = SurfaceOptions{});
   m.def("symmetry_sheet_curves", &symmetry_sheet_curves, py::arg("cylinder"), py::arg("mesh"),
         py::arg("options") = SurfaceOptions{});
+}
 
-  // ---- ellipsoids
+// Ellipsoids (ellipsoid.h).
+void bind_ellipsoids(py::module_& m) {
   plain_class<Ellipse2>(m, "Ellipse2", "")
       .def_readwrite("center", &Ellipse2::center)
       .def_readwrite("major", &Ellipse2::major)
@@ -367,8 +369,10 @@ void bind_annotate(py::module_& parent) {
       "ellipsoid_cross_section",
       [](const Ellipsoid& e, long long n) { return ellipsoid_cross_section(e, require_count(n, "n")); },
       py::arg("ellipsoid"), py::arg("n"));
+}
 
-  // ---- model
+// The model: primitives, annotations and the build (model.h).
+void bind_model(py::module_& m) {
   plain_class<Primitive>(m, "Primitive", "A primitive placed over the drawing (model.h).")
       .def_readwrite("id", &Primitive::id)
       .def_readwrite("kind", &Primitive::kind)
@@ -441,7 +445,10 @@ void bind_annotate(py::module_& parent) {
       .def_property_readonly("options", &ModelBuilder::options)
       .def_property_readonly("surfaces_generated", &ModelBuilder::surfaces_generated)
       .def_property_readonly("cached_primitives", &ModelBuilder::cached_primitives);
+}
 
+// Connection depth (model.h): SurfaceDepth and the offset c.
+void bind_connection_depth(py::module_& m) {
   py::class_<SurfaceDepth>(m, "SurfaceDepth", "Front/back depth of a mesh over image points.")
       .def(py::init([](const py::object& V, const py::object& F) {
              return SurfaceDepth(PrimitiveMesh{to_vertices(V, "V"), to_faces(F, "F")});
@@ -457,8 +464,10 @@ void bind_annotate(py::module_& parent) {
       py::arg("moving"), py::arg("fixed"), py::arg("curve"), py::arg("moving_side") = FaceSide::kFront,
       py::arg("fixed_side") = FaceSide::kFront, py::arg("samples") = 32,
       "Depth offset c of a connection (None if the curve misses the overlap).");
+}
 
-  // One surface (blend.h): the parts as a list of (V, F) pairs.
+// One surface (blend.h): the parts as a list of (V, F) pairs.
+void bind_one_surface(py::module_& m) {
   auto to_parts = [](const py::list& parts) {
     std::vector<PartSurface> out;
     out.reserve(parts.size());
@@ -490,7 +499,10 @@ void bind_annotate(py::module_& parent) {
       },
       py::arg("V"), py::arg("F"), py::arg("parts"), py::arg("radius"), py::arg("iterations"),
       "V after `iterations` umbrella smoothing steps weighted by junction_weights: fillets where parts meet.");
+}
 
+// Stroke width from the drawing's alpha (stroke_width.h).
+void bind_stroke_width(py::module_& m) {
   m.def(
       "radius_from_alpha",
       [](const py::object& stroke, const py::object& alpha, double threshold,
@@ -512,6 +524,37 @@ void bind_annotate(py::module_& parent) {
       py::arg("stroke"), py::arg("alpha"), py::arg("threshold") = 0.5, py::arg("samples") = 16,
       "Half the drawing's local width across a pixel stroke (the median over samples of the opaque run, "
       "alpha >= threshold, row 0 the image's top); None if the stroke is mostly off opaque pixels.");
+}
+
+}  // namespace
+
+void bind_annotate(py::module_& parent) {
+  py::module_ m = parent.def_submodule(
+      "annotate", "Structured annotations (thesis ch.3): primitives, annotations -> 3D model.");
+
+  register_error<AnnotateError>(m, "AnnotateError", PyExc_ValueError);
+
+  py::enum_<PrimitiveKind>(m, "PrimitiveKind")
+      .value("GENERALIZED_CYLINDER", PrimitiveKind::kGeneralizedCylinder)
+      .value("ELLIPSOID", PrimitiveKind::kEllipsoid);
+  py::enum_<FaceSide>(m, "FaceSide").value("FRONT", FaceSide::kFront).value("BACK", FaceSide::kBack);
+  py::enum_<CrossSectionShape>(m, "CrossSectionShape")
+      .value("CIRCLE", CrossSectionShape::kCircle)
+      .value("ELLIPSE", CrossSectionShape::kEllipse)
+      .value("SQUARE", CrossSectionShape::kSquare)
+      .value("TRIANGLE", CrossSectionShape::kTriangle)
+      .value("HALF_DISK", CrossSectionShape::kHalfDisk);
+
+  bind_view_and_polylines(m);
+  bind_cross_sections(m);
+  bind_cylinders(m);
+  bind_cylinder_editing(m);
+  bind_surfaces(m);
+  bind_ellipsoids(m);
+  bind_model(m);
+  bind_connection_depth(m);
+  bind_one_surface(m);
+  bind_stroke_width(m);
 }
 
 }  // namespace depict::python

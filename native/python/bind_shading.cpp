@@ -17,6 +17,7 @@
 // raises depict_native.MeshError when the ShadingEditor is created.
 // Out-of-range attributes raise ValueError.
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <string>
@@ -48,7 +49,7 @@ using FRef = Eigen::Ref<const geometry::Faces>;
 
 Curve2 to_points(py::handle obj, const char* name) {
   require_matrix<double>(obj, name, 2, "float64");
-  return py::cast<Eigen::Ref<const Curve2>>(obj);
+  return require_moderate(Curve2(py::cast<Eigen::Ref<const Curve2>>(obj)), name);
 }
 
 // An integer array (any NumPy integer dtype, or a list of ints) as int32,
@@ -79,7 +80,32 @@ Eigen::Vector3d to_vec3(py::handle obj, const char* name) {
   if (!a || a.ndim() != 1 || a.shape(0) != 3) {
     throw py::value_error(std::string(name) + " must be 3 numbers; got " + describe(obj));
   }
-  return require_finite(Eigen::Vector3d(a.at(0), a.at(1), a.at(2)), name);
+  return require_moderate(Eigen::Vector3d(a.at(0), a.at(1), a.at(2)), name);
+}
+
+// The base curve's spacing and step (pixels) for a stroke: moderate, and a
+// step that keeps smooth_base_curve's spline (about 4 samples per step of
+// arc length) within kMaxCount samples.
+void check_base_curve(const Curve2& points, double spacing, double step, const char* spacing_name,
+                      const char* step_name) {
+  require_moderate(spacing, spacing_name);
+  require_moderate(step, step_name);
+  double length = 0.0;
+  for (Eigen::Index i = 1; i < points.rows(); ++i) length += (points.row(i) - points.row(i - 1)).norm();
+  if (step > 0.0 && 4.0 * length / step > kMaxCount) {
+    throw py::value_error(std::string(step_name) + " " + std::to_string(step) + " is too small for a stroke " +
+                          std::to_string(length) + " pixels long (at most " + std::to_string(kMaxCount) +
+                          " base curve samples)");
+  }
+}
+
+// A unit vector argument (a normal, a direction to the eye).
+Eigen::Vector3d to_unit_vec3(py::handle obj, const char* name) {
+  const Eigen::Vector3d v = to_vec3(obj, name);
+  if (!(std::abs(v.norm() - 1.0) <= 1e-6)) {
+    throw py::value_error(std::string(name) + " must be a unit vector; got one of length " + std::to_string(v.norm()));
+  }
+  return v;
 }
 
 // A vector-valued field exposed as a NumPy float64 (3,) array.
@@ -170,6 +196,7 @@ auto stroke_method(StrokeMethod method) {
   return [method](ShadingEditor& e, const py::object& points, const StrokeAttributes& a, const Camera& c,
                   const ShadingModel& s, const StrokeOptions& o) {
     const Curve2 p = to_points(points, "points");
+    check_base_curve(p, o.curve_spacing, o.curve_step, "options.curve_spacing", "options.curve_step");
     StrokeResult r;
     {
       py::gil_scoped_release release;
@@ -179,14 +206,8 @@ auto stroke_method(StrokeMethod method) {
   };
 }
 
-}  // namespace
-
-void bind_shading(py::module_& parent) {
-  py::module_ m = parent.def_submodule(
-      "shading", "Shading-based surface editing (thesis ch.2): strokes on the shaded image -> new surface.");
-
-  register_error<StrokeError>(m, "StrokeError", PyExc_ValueError);
-
+// Projections, stroke kinds and blend modes (camera.h, stroke.h).
+void bind_enums(py::module_& m) {
   py::enum_<Projection>(m, "Projection")
       .value("ORTHOGRAPHIC", Projection::kOrthographic)
       .value("PERSPECTIVE", Projection::kPerspective);
@@ -195,7 +216,10 @@ void bind_shading(py::module_& parent) {
       .value("SILHOUETTE", StrokeKind::kSilhouette)
       .value("HIGHLIGHT_MOTION", StrokeKind::kHighlightMotion);
   py::enum_<BlendMode>(m, "BlendMode").value("REPLACE", BlendMode::kReplace).value("MULTIPLY", BlendMode::kMultiply);
+}
 
+// The camera (camera.h).
+void bind_camera(py::module_& m) {
   py::class_<Camera> camera_class(m, "Camera",
                             "Orthographic or perspective view; image in pixels, x right, y up. "
                             "right x up = -forward (the camera looks down its -z axis).");
@@ -213,7 +237,8 @@ void bind_shading(py::module_& parent) {
       .def_static(
           "from_view_and_window",
           [](const Eigen::Matrix4d& view, const Eigen::Matrix4d& window, double width, double height) {
-            return camera_from_view_and_window(view, window, width, height);
+            return camera_from_view_and_window(view, window, require_moderate(width, "width"),
+                                               require_moderate(height, "height"));
           },
           py::arg("view_matrix"), py::arg("window_matrix"), py::arg("width"), py::arg("height"),
           "Camera from Blender's RegionView3D.view_matrix and .window_matrix (4x4) and the region size.");
@@ -221,7 +246,10 @@ void bind_shading(py::module_& parent) {
   def_vec3(camera_class, "right", &Camera::right);
   def_vec3(camera_class, "up", &Camera::up);
   def_vec3(camera_class, "forward", &Camera::forward);
+}
 
+// The shading model rho(n) (shading_model.h).
+void bind_shading_model(py::module_& m) {
   py::class_<ShadingModel> shading_class(m, "ShadingModel",
                                    "rho(n) = (1 - glossiness) <n, l>+ + glossiness <n, h>+^exponent.");
   shading_class.def(py::init<>())
@@ -229,10 +257,13 @@ void bind_shading(py::module_& parent) {
       .def_readwrite("exponent", &ShadingModel::exponent)
       .def("validate", &ShadingModel::validate)
       .def("intensity", [](const ShadingModel& s, const py::object& n, const py::object& to_eye) {
-        return s.intensity(to_vec3(n, "n"), to_vec3(to_eye, "to_eye"));
+        return s.intensity(to_unit_vec3(n, "n"), to_unit_vec3(to_eye, "to_eye"));
       });
   def_vec3(shading_class, "light", &ShadingModel::light);
+}
 
+// A stroke's attributes (stroke.h).
+void bind_stroke_attributes(py::module_& m) {
   py::class_<StrokeAttributes>(m, "StrokeAttributes")
       .def(py::init<>())
       .def_readwrite("kind", &StrokeAttributes::kind)
@@ -243,7 +274,11 @@ void bind_shading(py::module_& parent) {
       .def_readwrite("value", &StrokeAttributes::value, "[0, 1] replace, [0, 1.5] multiply")
       .def_readwrite("flip_slope", &StrokeAttributes::flip_slope)
       .def("validate", &StrokeAttributes::validate);
+}
 
+// The options of a stroke: region, refinement, targets (stroke_solver.h, refinement.h,
+// stroke_constraints.h, shading_editor.h).
+void bind_stroke_options(py::module_& m) {
   py::class_<RegionOptions>(m, "RegionOptions")
       .def(py::init<>())
       .def_readwrite("radius", &RegionOptions::radius, "pixels from the base curve (1e300: no limit)")
@@ -313,19 +348,31 @@ void bind_shading(py::module_& parent) {
             for (py::ssize_t i = 0; i < 2 * k; ++i) o.locked_edges.data()[i] = data[i];
           },
           "int32 (k, 2): vertex pairs refinement never flips (UV seams, sharp edges). Empty/None: none.");
+}
 
+// Target intensity, base curve and vertex intensities (stroke.h, shading_model.h).
+void bind_stroke_functions(py::module_& m) {
   m.def(
       "target_intensity",
       [](BlendMode mode, double original, double value, double opacity) {
-        return target_intensity(mode, require_finite(original, "original"), require_finite(value, "value"),
-                                require_finite(opacity, "opacity"));
+        StrokeAttributes ranges;  // value and opacity as a stroke's
+        ranges.mode = mode;
+        ranges.value = value;
+        ranges.opacity = opacity;
+        ranges.validate();
+        if (!(original >= 0.0 && original <= 1.0)) {
+          throw py::value_error("original must be an intensity in [0, 1]; got " + std::to_string(original));
+        }
+        return target_intensity(mode, original, value, opacity);
       },
       py::arg("mode"), py::arg("original"), py::arg("value"), py::arg("opacity"),
       "I_trg: replace alpha I_v + (1 - alpha) I_0; multiply alpha min(1, I_v I_0) + (1 - alpha) I_0.");
   m.def(
       "smooth_base_curve",
       [](const py::object& points, double spacing, double step) {
-        return smooth_base_curve(to_points(points, "points"), spacing, step);
+        const Curve2 p = to_points(points, "points");
+        check_base_curve(p, spacing, step, "spacing", "step");
+        return smooth_base_curve(p, spacing, step);
       },
       py::arg("points"), py::arg("spacing") = 6.0, py::arg("step") = 1.0,
       "Subsample the drawn points, then interpolate a centripetal Catmull-Rom spline: float64 (k, 2).");
@@ -344,7 +391,10 @@ void bind_shading(py::module_& parent) {
         throw_unmatched("vertex_intensities");
       },
       py::arg("V"), py::arg("F"), py::arg("camera"), py::arg("shading"));
+}
 
+// The shading-editing session (shading_editor.h).
+void bind_shading_editor(py::module_& m) {
   py::class_<ShadingEditor>(m, "ShadingEditor",
                             "A shading-editing session: owns the mesh, its frozen region and the solver "
                             "state. Strokes that fail raise StrokeError and leave the mesh untouched.")
@@ -415,6 +465,23 @@ void bind_shading(py::module_& parent) {
           py::arg("attributes"),
           "Re-solve the last stroke with new attributes (cheap when only value, opacity, mode or slope change).")
       .def("undo", &ShadingEditor::undo, "Restore the mesh from before the last stroke; False if there is none.");
+}
+
+}  // namespace
+
+void bind_shading(py::module_& parent) {
+  py::module_ m = parent.def_submodule(
+      "shading", "Shading-based surface editing (thesis ch.2): strokes on the shaded image -> new surface.");
+
+  register_error<StrokeError>(m, "StrokeError", PyExc_ValueError);
+
+  bind_enums(m);
+  bind_camera(m);
+  bind_shading_model(m);
+  bind_stroke_attributes(m);
+  bind_stroke_options(m);
+  bind_stroke_functions(m);
+  bind_shading_editor(m);
 }
 
 }  // namespace depict::python

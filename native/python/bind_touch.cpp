@@ -275,18 +275,11 @@ py::bytes encode_events(const py::iterable& events) {
 
 std::pair<double, double> as_pair(const Point2& p) { return {p.x, p.y}; }
 Point2 as_point(const std::pair<double, double>& p, const char* name) {
-  return {require_finite(p.first, name), require_finite(p.second, name)};
+  return {require_moderate(p.first, name), require_moderate(p.second, name)};
 }
 
-}  // namespace
-
-void bind_touch(py::module_& parent) {
-  py::module_ m = parent.def_submodule(
-      "touch",
-      "Multi-touch input through libevdev (thesis §1.2-1.3): device scan, MT protocol-B "
-      "slot state machine, reader thread, two-finger similarity, live constraints.");
-
-  // Kernel event codes, for feeding recorded streams.
+// Kernel event codes, for feeding recorded streams.
+void bind_event_codes(py::module_& m) {
   for (const auto& [name, value] : std::vector<std::pair<const char*, int>>{
            {"EV_SYN", EV_SYN}, {"EV_KEY", EV_KEY}, {"EV_ABS", EV_ABS}, {"EV_MSC", EV_MSC},
            {"SYN_REPORT", SYN_REPORT}, {"SYN_MT_REPORT", SYN_MT_REPORT},
@@ -298,7 +291,10 @@ void bind_touch(py::module_& parent) {
     m.attr(name) = value;
   }
   m.attr("INPUT_EVENT_SIZE") = sizeof(input_event);
+}
 
+// Device scan (touch_device.h) and the event encoder (event_source.h).
+void bind_devices(py::module_& m) {
   m.def(
       "list_devices",
       [](const std::string& directory) {
@@ -336,7 +332,10 @@ void bind_touch(py::module_& parent) {
   m.def("encode_events", &encode_events, py::arg("events"),
         "Packs (type, code, value[, time_s]) tuples as struct input_event records, the format "
         "TouchReader.from_fd reads.");
+}
 
+// Contacts and frames (slot_state_machine.h).
+void bind_frames(py::module_& m) {
   py::class_<TouchContact>(m, "TouchContact")
       .def_readonly("id", &TouchContact::id)
       .def_readonly("slot", &TouchContact::slot)
@@ -370,7 +369,10 @@ void bind_touch(py::module_& parent) {
                std::to_string(f.contacts.size()) + (f.resynced ? ", resynced" : "") +
                (f.final ? ", final" : "") + ")";
       });
+}
 
+// The MT protocol-B slot state machine (slot_state_machine.h).
+void bind_slot_state_machine(py::module_& m) {
   py::class_<SlotStateMachine>(m, "SlotStateMachine",
                                "MT protocol-B slot state machine (see slot_state_machine.h for "
                                "the SYN_DROPPED contract).")
@@ -410,7 +412,10 @@ void bind_touch(py::module_& parent) {
       .def_property_readonly("slots", &SlotStateMachine::slots)
       .def_property_readonly("stats",
                              [](const SlotStateMachine& self) { return stats_dict(self.stats()); });
+}
 
+// The reader thread (touch_reader.h).
+void bind_reader(py::module_& m) {
   py::class_<TouchReader>(m, "TouchReader",
                           "A reader thread on one touch device; poll_frames() never blocks.")
       .def(py::init([](const std::string& path, std::size_t capacity) {
@@ -483,18 +488,21 @@ void bind_touch(py::module_& parent) {
         py::gil_scoped_release release;
         self.stop();
       });
+}
 
+// The similarity of two fingers' motion (two_finger_similarity.h).
+void bind_similarity(py::module_& m) {
   py::class_<Similarity2D>(m, "Similarity2D", "z -> a z + b, a = a_re + i a_im, b = tx + i ty")
       .def(py::init([](double a_re, double a_im, double tx, double ty) {
-             return Similarity2D{require_finite(a_re, "a_re"), require_finite(a_im, "a_im"),
-                                 require_finite(tx, "tx"), require_finite(ty, "ty")};
+             return Similarity2D{require_moderate(a_re, "a_re"), require_moderate(a_im, "a_im"),
+                                 require_moderate(tx, "tx"), require_moderate(ty, "ty")};
            }),
            py::arg("a_re") = 1.0, py::arg("a_im") = 0.0, py::arg("tx") = 0.0, py::arg("ty") = 0.0)
       .def_static(
           "from_parts",
           [](double scale, double rotation, double tx, double ty) {
-            return Similarity2D::from_parts(require_finite(scale, "scale"), require_finite(rotation, "rotation"),
-                                            require_finite(tx, "tx"), require_finite(ty, "ty"));
+            return Similarity2D::from_parts(require_moderate(scale, "scale"), require_moderate(rotation, "rotation"),
+                                            require_moderate(tx, "tx"), require_moderate(ty, "ty"));
           },
           py::arg("scale"), py::arg("rotation"), py::arg("tx"), py::arg("ty"))
       .def_readonly("a_re", &Similarity2D::a_re)
@@ -529,19 +537,22 @@ void bind_touch(py::module_& parent) {
       [](std::pair<double, double> p0, std::pair<double, double> p1, std::pair<double, double> q0,
          std::pair<double, double> q1, double min_separation) {
         return similarity_from_two_fingers(as_point(p0, "p0"), as_point(p1, "p1"), as_point(q0, "q0"),
-                                           as_point(q1, "q1"), require_finite(min_separation, "min_separation"));
+                                           as_point(q1, "q1"), require_moderate(min_separation, "min_separation"));
       },
       py::arg("p0"), py::arg("p1"), py::arg("q0"), py::arg("q1"),
       py::arg("min_separation") = kMinFingerSeparation,
       "The similarity S with S(p0) = q0, S(p1) = q1 (thesis Fig. 1.3), or None when the "
       "fingers started closer than min_separation. Use isotropic units (pixels, mm).");
+}
 
+// Two-finger texture placement (two_finger_similarity.h).
+void bind_two_finger_placement(py::module_& m) {
   py::class_<TwoFingerPlacement>(m, "TwoFingerPlacement",
                                  "Two-finger texture placement over a frame sequence.")
       .def(py::init([](double width, double height) {
              // The contacts' x, y in [0, 1] are scaled by these: a size, so
-             // finite and > 0 (NaN here came out as a NaN transform).
-             if (!(require_finite(width, "width") > 0.0) || !(require_finite(height, "height") > 0.0))
+             // moderate and > 0 (NaN here came out as a NaN transform).
+             if (!(require_moderate(width, "width") > 0.0) || !(require_moderate(height, "height") > 0.0))
                throw py::value_error("TwoFingerPlacement: width and height must be > 0; got " +
                                      std::to_string(width) + ", " + std::to_string(height));
              return TwoFingerPlacement(width, height);
@@ -563,7 +574,10 @@ void bind_touch(py::module_& parent) {
           "None, or {'transform': Similarity2D since the gesture began, 'fingers', 'began', "
           "'ended'}.")
       .def_property_readonly("active", &TwoFingerPlacement::active);
+}
 
+// Live constraints (live_constraint_tracker.h).
+void bind_live_constraints(py::module_& m) {
   py::class_<ConstraintEvent>(m, "ConstraintEvent")
       .def_property_readonly("kind", [](const ConstraintEvent& e) { return to_string(e.kind); },
                              "'add' | 'move' | 'pin'")
@@ -607,6 +621,24 @@ void bind_touch(py::module_& parent) {
           py::arg("frames"))
       .def_property_readonly("live_count", &LiveConstraintTracker::live_count)
       .def("constraint_of", &LiveConstraintTracker::constraint_of, py::arg("contact_id"));
+}
+
+}  // namespace
+
+void bind_touch(py::module_& parent) {
+  py::module_ m = parent.def_submodule(
+      "touch",
+      "Multi-touch input through libevdev (thesis §1.2-1.3): device scan, MT protocol-B "
+      "slot state machine, reader thread, two-finger similarity, live constraints.");
+
+  bind_event_codes(m);
+  bind_devices(m);
+  bind_frames(m);
+  bind_slot_state_machine(m);
+  bind_reader(m);
+  bind_similarity(m);
+  bind_two_finger_placement(m);
+  bind_live_constraints(m);
 }
 
 }  // namespace depict::python

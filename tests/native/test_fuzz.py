@@ -228,9 +228,10 @@ def mesh_arrays(draw, bad_layout=True):
 
 finite_or_special = st.one_of(st.floats(-3.0, 3.0), st.sampled_from(SPECIALS + [0.0, 1e300, -1e300]))
 # Shading, annotate and touch work in pixels and world units of a view or
-# drawing: NaN, inf and values far outside it, but not 1e300, whose squares
-# overflow in any length or dot product (the core does not bound magnitudes).
-moderate_or_special = st.one_of(st.floats(-3.0, 3.0), st.sampled_from(SPECIALS + [0.0, 1e6, -1e6]))
+# drawing: NaN, inf, values far outside it, and 1e300, whose squares
+# overflow in any length or dot product; past 1e12 they refuse a value by
+# name (kMaxMagnitude).
+drawing_or_special = st.one_of(st.floats(-3.0, 3.0), st.sampled_from(SPECIALS + [0.0, 1e6, -1e6, 1e300, -1e300]))
 index_like = st.one_of(st.integers(-3, 40), st.sampled_from(BAD_INDICES))
 
 
@@ -625,7 +626,7 @@ def frontal_light():
         "shading.ShadingModel", "shading.StrokeAttributes", "shading.StrokeOptions", "shading.RegionOptions",
         "shading.RefinementOptions", "shading.HighlightOptions", "shading.TargetOptions")
 @fuzz(300)
-@given(mesh_arrays(), st.lists(moderate_or_special, min_size=12, max_size=12), st.integers(0, 2 ** 32 - 1),
+@given(mesh_arrays(), st.lists(drawing_or_special, min_size=12, max_size=12), st.integers(0, 2 ** 32 - 1),
        st.sampled_from(list(sh.BlendMode.__members__.values())))
 def test_shading_functions(mesh, x, seed, mode):
     r = call(sh.target_intensity, mode, x[0], x[1], x[2])
@@ -769,7 +770,7 @@ def points2(draw, cols=2):
         P = np.c_[500 + 150 * np.cos(t), 500 + 80 * np.sin(2 * t)] if cols == 2 else np.c_[np.cos(t), np.sin(t), t]
     P = np.ascontiguousarray(P, np.float64).reshape(k, cols)
     if k and draw(st.integers(0, 4)) == 4:
-        P[rng.integers(k), rng.integers(cols)] = draw(st.sampled_from(SPECIALS))
+        P[rng.integers(k), rng.integers(cols)] = draw(st.sampled_from(SPECIALS + [1e300, -1e300]))
     layout = draw(st.integers(0, 12))
     if layout == 12:
         return P.astype(np.float32)
@@ -782,12 +783,12 @@ def points2(draw, cols=2):
 
 def _scalar(kind):
     return {"t": st.one_of(st.floats(-0.5, 1.5), st.sampled_from(SPECIALS)),
-            "float": moderate_or_special,
+            "float": drawing_or_special,
             "count": st.sampled_from([7, 64, 4, 3, 2, 1, 0, -1, 2 ** 31 - 1, -(2 ** 31)]),
             "index": index_like,
             "side": st.sampled_from([-1, 0, 1, 2]),
-            "vec2": st.lists(moderate_or_special, min_size=2, max_size=2).map(np.array),
-            "vec3": st.lists(moderate_or_special, min_size=3, max_size=3).map(np.array),
+            "vec2": st.lists(drawing_or_special, min_size=2, max_size=2).map(np.array),
+            "vec3": st.lists(drawing_or_special, min_size=3, max_size=3).map(np.array),
             "bool": st.booleans(),
             "points": points2(),
             "points3": points2(cols=3),
@@ -835,7 +836,7 @@ ANNOTATE_CLASSES = ["View", "CrossSection", "ScaleHandle", "TiltHandle", "Direct
 def _fixture(kind, data):
     """A fixture of this kind, sometimes with a field made bad."""
     bad = data.draw(st.integers(0, 3)) == 3
-    x = data.draw(moderate_or_special)
+    x = data.draw(drawing_or_special)
     if kind == "view":
         return an.View(width=abs(x) * 300 if bad else 1000.0, height=1000.0, pixel_size=x if bad else 0.002)
     if kind == "section":
@@ -847,8 +848,8 @@ def _fixture(kind, data):
             normal = normal / np.linalg.norm(normal)
         return an.Plane(point=data.draw(_scalar("vec3")), normal=normal)
     if kind == "ellipse":
-        return an.Ellipse2(center=data.draw(_scalar("vec2")), major=x, minor=data.draw(moderate_or_special),
-                           angle=data.draw(moderate_or_special))
+        return an.Ellipse2(center=data.draw(_scalar("vec2")), major=x, minor=data.draw(drawing_or_special),
+                           angle=data.draw(drawing_or_special))
     if kind == "depth":
         mesh = ANN["mesh"] if data.draw(st.booleans()) else ANN["emesh"]
         V, F = data.draw(mesh_arrays()) if bad else (mesh.V, mesh.F)
@@ -859,7 +860,7 @@ def _fixture(kind, data):
             field = data.draw(st.sampled_from(["segments", "cap_rings", "ellipsoid_rings", "field_exponent",
                                                "field_radius_factor", "turn_tolerance", "max_steps",
                                                "stop_coherence", "slow_coherence", "threads"]))
-            value = data.draw(st.one_of(_scalar("count"), moderate_or_special))
+            value = data.draw(st.one_of(_scalar("count"), drawing_or_special))
             call(setattr, o, field, value)
         return o
     value = ANN[kind]
@@ -890,7 +891,7 @@ def _fixture(kind, data):
     elif kind == "ellipsoid_spec":
         value = an.EllipsoidSpec(ellipse=an.Ellipse2(center=value.ellipse.center, major=value.ellipse.major,
                                                      minor=x, angle=value.ellipse.angle), tilt=value.tilt,
-                                 depth=data.draw(moderate_or_special))
+                                 depth=data.draw(drawing_or_special))
     elif kind == "ellipsoid":
         value = an.Ellipsoid(center=value.center, axes=value.axes, radii=np.array([x, 1.0, 0.5]))
     elif kind == "mesh":
@@ -937,7 +938,7 @@ def test_annotate(name, data):
 
 @covers("annotate.junction_weights", "annotate.blend_junctions", "annotate.radius_from_alpha")
 @fuzz(200)
-@given(mesh_arrays(), mesh_arrays(), points2(), moderate_or_special, st.sampled_from([0, 1, 3, -1, 20000]), st.data())
+@given(mesh_arrays(), mesh_arrays(), points2(), drawing_or_special, st.sampled_from([0, 1, 3, -1, 20000]), st.data())
 def test_annotate_blend(part, other, stroke, radius, iterations, data):
     V, F = part
     parts = [part, other][:data.draw(st.integers(0, 2))]
@@ -946,7 +947,7 @@ def test_annotate_blend(part, other, stroke, radius, iterations, data):
     assert_finite(call(an.blend_junctions, V, F, parts, radius, iterations), "blend_junctions")
     alpha = data.draw(st.sampled_from([np.zeros((0, 0), np.float32), np.ones((8, 8), np.float32),
                                        np.full((4, 9), np.nan, np.float32), np.ones((3, 3))]))
-    assert_finite(call(an.radius_from_alpha, stroke, alpha, data.draw(moderate_or_special),
+    assert_finite(call(an.radius_from_alpha, stroke, alpha, data.draw(drawing_or_special),
                        data.draw(_scalar("count"))), "radius_from_alpha")
 
 
@@ -967,7 +968,7 @@ DEVICE = {"slots": 4, "x": (0, 1000), "y": (0, 800), "pressure": (0, 255)}
                           st.one_of(st.floats(0, 10), st.sampled_from([-1.0, 1e300]))), max_size=40),
        st.dictionaries(st.sampled_from(["slots", "x", "y", "pressure", "touch_major"]),
                        st.one_of(st.integers(-2, 64), st.tuples(st.integers(-5, 5), st.integers(-5, 2000)))),
-       st.lists(moderate_or_special, min_size=8, max_size=8), st.booleans())
+       st.lists(drawing_or_special, min_size=8, max_size=8), st.booleans())
 def test_touch(events, device, x, sync):
     r = call(tc.encode_events, events)
     assert r is RAISED or len(r) == tc.INPUT_EVENT_SIZE * len(events)
@@ -1041,3 +1042,40 @@ def test_huge_counts_are_refused_by_name():
     options.segments = 2 ** 31 - 1
     with pytest.raises(ValueError, match=r"segments must be in \[3, 4096\]"):
         an.cylinder_surface(gc, options)
+
+
+def test_huge_magnitudes_are_refused_by_name():
+    """A coordinate, length or factor past 1e12 is a ValueError naming it, never an inf or NaN result."""
+    P = np.array([[0.0, 0.0], [1.0, 0.2], [2.0, 0.0]])
+    gc = an.solve_cylinder(ANN["spec"])
+    bound = r"within \+-1e12"
+    calls = {
+        "width": lambda: an.view_width(an.View(width=1e300, height=1000.0, pixel_size=1e300)),
+        "query": lambda: an.closest_point_on_polyline(P, np.array([1e300, 0.0])),
+        "radius": lambda: an.major_for_long_radius(ANN["ellipsoid_spec"], 1e300),
+        "mouse position": lambda: an.tilt_from_drag(gc, 0.5, np.array([0.0, 1e300])),
+        "the point": lambda: an.closest_point_on_sheet(gc, np.array([1e300, 0.0, 0.0])),
+        "stroke_px": lambda: an.cylinder_from_stroke(np.array([[0.0, 0.0], [1e300, 0.0], [2e300, 1.0]]), VIEW),
+        "a_re": lambda: tc.Similarity2D(1e300, 0.0, 0.0, 0.0),
+        "p1": lambda: tc.similarity_from_two_fingers((0.0, 0.0), (1e300, 0.0), (0.0, 0.0), (1.0, 0.0)),
+        "points": lambda: sh.smooth_base_curve(np.array([[0.0, 0.0], [1e300, 0.0]])),
+        "eye": lambda: setattr(sh.Camera(), "eye", np.array([0.0, 0.0, 1e300])),
+    }
+    for name, fn in calls.items():
+        with pytest.raises(ValueError, match=rf"{name}.*{bound}"):
+            fn()
+    radius = r"radius must be finite, > 0 and at most 1e12"
+    for r in (np.inf, 1e300):
+        with pytest.raises(ValueError, match=radius):
+            an.junction_weights(ANN["mesh"].V, [(ANN["mesh"].V, ANN["mesh"].F)] * 2, r)
+    # The shading model's directions are unit vectors and a target intensity's inputs are in range.
+    with pytest.raises(ValueError, match="n must be a unit vector"):
+        frontal_light().intensity(np.array([1e300, 0.0, 0.0]), np.array([0.0, 0.0, 1.0]))
+    with pytest.raises(ValueError, match="value"):
+        sh.target_intensity(sh.BlendMode.REPLACE, 0.5, 1e300, 1.0)
+    with pytest.raises(ValueError, match=r"original must be an intensity in \[0, 1\]"):
+        sh.target_intensity(sh.BlendMode.MULTIPLY, 1e300, 0.5, 1.0)
+    with pytest.raises(ValueError, match="step .* is too small"):
+        sh.smooth_base_curve(np.array([[0.0, 0.0], [1e6, 0.0]]), 6.0, 1e-300)
+    # Fingers so close that the similarity would overflow: none, as for fingers closer than min_separation.
+    assert tc.similarity_from_two_fingers((0.0, 0.0), (1e-310, 0.0), (0.0, 0.0), (1e12, 0.0), 0.0) is None

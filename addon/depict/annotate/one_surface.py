@@ -102,6 +102,12 @@ def make(an, scene):
         raise SurfaceProblem("The model has no parts: add a primitive first")
     radius, voxel = resolved(scene)
     extent = drawing_extent(scene)
+    if not (np.isfinite(radius) and radius <= extent):
+        raise SurfaceProblem(f"Blend Radius {radius:.4g} is not a length up to the drawing's width "
+                             f"({extent:.4g}): lower it, or set 0 for the default")
+    if not (np.isfinite(voxel) and voxel <= extent):
+        raise SurfaceProblem(f"Voxel Size {voxel:.4g} is not a length up to the drawing's width "
+                             f"({extent:.4g}): lower it, or set 0 for the default")
     if extent / voxel > 2000:
         raise SurfaceProblem(f"Voxel size {voxel:.4g} is too fine for a model {extent:.4g} wide "
                              f"(at most 2000 voxels across): raise it")

@@ -17,13 +17,15 @@ namespace {
 
 void validate(const Vertices& V, const std::vector<PartSurface>& parts, double radius) {
   if (!V.allFinite()) invalid("blend: non-finite vertex");
-  if (!std::isfinite(radius) || radius <= 0.0) {
-    invalid("blend: the radius must be finite and > 0, got " + std::to_string(radius));
+  detail::require_moderate(V, "blend: the vertices");
+  if (!std::isfinite(radius) || radius <= 0.0 || radius > kMaxMagnitude) {
+    invalid("blend: the radius must be finite, > 0 and at most 1e12, got " + std::to_string(radius));
   }
   for (std::size_t i = 0; i < parts.size(); ++i) {
     const PartSurface& p = parts[i];
     if (p.V.rows() == 0 || p.F.rows() == 0) invalid("blend: part " + std::to_string(i) + " has no triangles");
     if (!p.V.allFinite()) invalid("blend: part " + std::to_string(i) + " has a non-finite vertex");
+    detail::require_moderate(p.V, "blend: a part's vertices");
     if (p.F.minCoeff() < 0 || p.F.maxCoeff() >= p.V.rows()) {
       invalid("blend: part " + std::to_string(i) + " has a face index outside its " +
               std::to_string(p.V.rows()) + " vertices");

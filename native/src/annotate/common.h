@@ -22,6 +22,20 @@ bool all_finite(const Eigen::DenseBase<Derived>& m) {
   return m.allFinite();
 }
 
+// AnnotateError(kInvalidArgument) "<what> must be finite and within
+// +-1e12" unless every entry is (kMaxMagnitude).
+inline void require_moderate(double x, const char* what) {
+  if (!(std::abs(x) <= kMaxMagnitude)) {
+    invalid(std::string(what) + " must be finite and within +-1e12, got " + std::to_string(x));
+  }
+}
+template <typename Derived>
+void require_moderate(const Eigen::DenseBase<Derived>& m, const char* what) {
+  if (!(m.derived().array().abs() <= kMaxMagnitude).all()) {
+    invalid(std::string(what) + " must be finite and within +-1e12");
+  }
+}
+
 inline int to_int(Eigen::Index i) { return static_cast<int>(i); }
 
 inline std::string shape_of(Eigen::Index rows, Eigen::Index cols) {

@@ -159,6 +159,8 @@ CylinderSpec cylinder_from_stroke(const Points2& stroke_px, const View& view, co
     invalid("cylinder_from_stroke: min_stroke_length_px must be >= 0 and smoothing_iterations in [0, 10000]");
   }
   if (!stroke_px.allFinite()) invalid("cylinder_from_stroke: non-finite stroke point");
+  detail::require_moderate(options.default_scale_fraction, "cylinder_from_stroke: default_scale_fraction");
+  detail::require_moderate(options.min_stroke_length_px, "cylinder_from_stroke: min_stroke_length_px");
   const Points2 cleaned = remove_close_points(stroke_px, 0.5);
   const double length_px = polyline_length(cleaned);
   if (cleaned.rows() < 2 || length_px < options.min_stroke_length_px || length_px <= 0.0) {
@@ -180,6 +182,7 @@ void validate_cylinder(const CylinderSpec& spec) {
   const Points2& P = spec.spine;
   if (P.rows() < 3) invalid("cylinder: the spine needs >= 3 samples, got " + std::to_string(P.rows()));
   if (!P.allFinite()) invalid("cylinder: non-finite spine point");
+  detail::require_moderate(P, "cylinder: the spine's coordinates");
   const double length = polyline_length(P);
   if (!(length > 0.0)) fail(Kind::kStrokeTooShort, "cylinder: the spine has zero length");
   for (Eigen::Index i = 1; i < P.rows(); ++i) {
@@ -212,6 +215,10 @@ void validate_cylinder(const CylinderSpec& spec) {
     invalid("cylinder: end-cap protrusions must be finite and >= 0");
   }
   if (!std::isfinite(spec.depth)) invalid("cylinder: non-finite depth");
+  detail::require_moderate(spec.depth, "cylinder: depth");
+  detail::require_moderate(spec.cap_start, "cylinder: cap_start");
+  detail::require_moderate(spec.cap_end, "cylinder: cap_end");
+  for (const ScaleHandle& h : spec.scale_handles) detail::require_moderate(h.scale, "cylinder: scale");
   require_simple_spine(P, "cylinder");
 }
 
@@ -246,33 +253,33 @@ double cylinder_director_angle_at(const CylinderSpec& spec, double t) {
 
 // ---- solve (§3.5.1)
 
-GeneralizedCylinder solve_cylinder(const CylinderSpec& spec) {
-  validate_cylinder(spec);
-  const Points2& P = spec.spine;
-  const Eigen::Index n = P.rows();
-  const Eigen::VectorXd s = cumulative_length(P);
-  const double L = s(n - 1);
+namespace {
 
-  GeneralizedCylinder gc;
-  gc.t = s / L;
-
-  // z: minimise sum_i (z''_i)^2 w_i under D z = tan(tilt) at the handles' samples and mean z = 0.
-  // Tilt handles sharing a sample are averaged (in slope).
+// The tilt handles as slope constraints dz/ds at their nearest samples;
+// handles sharing a sample are averaged (in slope).
+std::vector<std::pair<int, double>> tilt_slopes(const CylinderSpec& spec, const Eigen::VectorXd& ts) {
+  const Eigen::Index n = ts.size();
+  std::vector<double> sum(static_cast<std::size_t>(n), 0.0);
+  std::vector<int> count(static_cast<std::size_t>(n), 0);
+  for (const TiltHandle& h : spec.tilt_handles) {
+    const int i = nearest_sample(ts, h.t);
+    sum[static_cast<std::size_t>(i)] += std::tan(h.angle);
+    ++count[static_cast<std::size_t>(i)];
+  }
   std::vector<std::pair<int, double>> slopes;  // (sample, slope)
-  {
-    std::vector<double> sum(static_cast<std::size_t>(n), 0.0);
-    std::vector<int> count(static_cast<std::size_t>(n), 0);
-    for (const TiltHandle& h : spec.tilt_handles) {
-      const int i = nearest_sample(gc.t, h.t);
-      sum[static_cast<std::size_t>(i)] += std::tan(h.angle);
-      ++count[static_cast<std::size_t>(i)];
-    }
-    for (Eigen::Index i = 0; i < n; ++i) {
-      if (count[static_cast<std::size_t>(i)] > 0) {
-        slopes.emplace_back(detail::to_int(i), sum[static_cast<std::size_t>(i)] / count[static_cast<std::size_t>(i)]);
-      }
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (count[static_cast<std::size_t>(i)] > 0) {
+      slopes.emplace_back(detail::to_int(i), sum[static_cast<std::size_t>(i)] / count[static_cast<std::size_t>(i)]);
     }
   }
+  return slopes;
+}
+
+// The spine's z at the samples (arc lengths s): minimise sum_i (z''_i)^2 w_i
+// under D z = slope at the constrained samples and mean z = 0.
+Eigen::VectorXd spine_depth(const Eigen::VectorXd& s, const std::vector<std::pair<int, double>>& slopes) {
+  const Eigen::Index n = s.size();
+  const double L = s(n - 1);
   // A sparse KKT system (banded energy, a few constraint rows): near-linear in the sample count. The
   // energy and the slopes do not see a constant, so z_0 = 0 fixes it and the mean is removed after.
   const Eigen::Index m = static_cast<Eigen::Index>(slopes.size()) + 1;
@@ -311,18 +318,13 @@ GeneralizedCylinder solve_cylinder(const CylinderSpec& spec) {
   }
   Eigen::VectorXd z = sol.head(n);
   z.array() -= z.mean();
+  return z;
+}
 
-  gc.spine.resize(n, 3);
-  gc.spine.leftCols<2>() = P;
-  gc.spine.col(2) = z.array() + spec.depth;
-
-  std::vector<double> ts, vs;
-  sorted_values(spec.scale_handles, [](const ScaleHandle& h) { return h.scale; }, ts, vs);
-  gc.scale.resize(n);
-  for (Eigen::Index i = 0; i < n; ++i) gc.scale(i) = detail::monotone_cubic(ts, vs, gc.t(i));
-  gc.director_angle.resize(n);
-  for (Eigen::Index i = 0; i < n; ++i) gc.director_angle(i) = cylinder_director_angle_at(spec, gc.t(i));
-
+// Per-sample tilt and frame (tangent, director d, binormal d_perp) of the
+// solved spine: 2D spine P, arc lengths s, depths z, director angles set.
+void sample_frames(const Points2& P, const Eigen::VectorXd& s, const Eigen::VectorXd& z, GeneralizedCylinder& gc) {
+  const Eigen::Index n = P.rows();
   const Points2 T2 = sample_tangents2(P);
   gc.tilt.resize(n);
   gc.tangent.resize(n, 3);
@@ -340,6 +342,30 @@ GeneralizedCylinder solve_cylinder(const CylinderSpec& spec) {
     gc.director.row(i) = d.transpose();
     gc.binormal.row(i) = T.cross(d).transpose();
   }
+}
+
+}  // namespace
+
+GeneralizedCylinder solve_cylinder(const CylinderSpec& spec) {
+  validate_cylinder(spec);
+  const Points2& P = spec.spine;
+  const Eigen::Index n = P.rows();
+  const Eigen::VectorXd s = cumulative_length(P);
+
+  GeneralizedCylinder gc;
+  gc.t = s / s(n - 1);
+  const Eigen::VectorXd z = spine_depth(s, tilt_slopes(spec, gc.t));
+  gc.spine.resize(n, 3);
+  gc.spine.leftCols<2>() = P;
+  gc.spine.col(2) = z.array() + spec.depth;
+
+  std::vector<double> ts, vs;
+  sorted_values(spec.scale_handles, [](const ScaleHandle& h) { return h.scale; }, ts, vs);
+  gc.scale.resize(n);
+  for (Eigen::Index i = 0; i < n; ++i) gc.scale(i) = detail::monotone_cubic(ts, vs, gc.t(i));
+  gc.director_angle.resize(n);
+  for (Eigen::Index i = 0; i < n; ++i) gc.director_angle(i) = cylinder_director_angle_at(spec, gc.t(i));
+  sample_frames(P, s, z, gc);
 
   gc.sections = spec.sections;
   std::sort(gc.sections.begin(), gc.sections.end(),
@@ -363,6 +389,10 @@ void validate_solved_cylinder(const GeneralizedCylinder& gc) {
       !gc.binormal.allFinite() || !std::isfinite(gc.cap_start) || !std::isfinite(gc.cap_end)) {
     invalid("cylinder: non-finite sample values");
   }
+  detail::require_moderate(gc.spine, "cylinder: the spine's coordinates");
+  detail::require_moderate(gc.scale, "cylinder: scale");
+  detail::require_moderate(gc.cap_start, "cylinder: cap_start");
+  detail::require_moderate(gc.cap_end, "cylinder: cap_end");
   if (!(gc.scale.minCoeff() > 0.0)) invalid("cylinder: scale must be > 0 at every sample");
   if (!(gc.t(0) >= 0.0) || !(gc.t(n - 1) <= 1.0) || !(gc.t(n - 1) > gc.t(0))) {
     invalid("cylinder: sample t must rise from 0 to 1");
@@ -442,7 +472,7 @@ Points2 cross_section_projection(const GeneralizedCylinder& gc, double t, int n)
 SheetPoint closest_point_on_sheet(const GeneralizedCylinder& gc, const Vector3d& p) {
   validate_solved_cylinder(gc);
   const Eigen::Index n = gc.spine.rows();
-  if (!p.allFinite()) invalid("closest_point_on_sheet: non-finite point");
+  detail::require_moderate(p, "closest_point_on_sheet: the point");
   // Sheet line through the interpolated spine point along the interpolated director.
   auto line_at = [&](Eigen::Index k, double w, Vector3d& o, Vector3d& d) {
     o = ((1.0 - w) * gc.spine.row(k) + w * gc.spine.row(k + 1)).transpose();
@@ -525,7 +555,7 @@ CylinderSpec drag_scale_handle(const CylinderSpec& spec, int handle, int side, c
     invalid("drag_scale_handle: no scale handle " + std::to_string(handle));
   }
   if (side != 1 && side != -1) invalid("drag_scale_handle: side must be +1 or -1");
-  if (!mouse.allFinite()) invalid("drag_scale_handle: non-finite mouse position");
+  detail::require_moderate(mouse, "drag_scale_handle: the mouse position");
   const int n = detail::to_int(spec.spine.rows());
   const ScaleHandle& h = spec.scale_handles[static_cast<std::size_t>(handle)];
   const int i = nearest_sample(gc.t, h.t);
@@ -577,6 +607,7 @@ CylinderSpec drag_scale_handle(const CylinderSpec& spec, int handle, int side, c
 
 double tilt_from_drag(const GeneralizedCylinder& gc, double t, const Vector2d& mouse, double max_angle) {
   if (!mouse.allFinite() || !std::isfinite(t)) invalid("tilt_from_drag: non-finite input");
+  detail::require_moderate(mouse, "tilt_from_drag: the mouse position");
   if (!(max_angle > 0.0 && max_angle < M_PI / 2)) invalid("tilt_from_drag: max_angle must be in (0, pi/2)");
   validate_solved_cylinder(gc);
   const int i = nearest_sample(gc.t, std::clamp(t, 0.0, 1.0));
@@ -592,7 +623,7 @@ double tilt_from_drag(const GeneralizedCylinder& gc, double t, const Vector2d& m
 
 double cap_protrusion_from_drag(const GeneralizedCylinder& gc, int end, const Vector2d& mouse) {
   if (end != 0 && end != 1) invalid("cap_protrusion_from_drag: end must be 0 or 1");
-  if (!mouse.allFinite()) invalid("cap_protrusion_from_drag: non-finite mouse position");
+  detail::require_moderate(mouse, "cap_protrusion_from_drag: the mouse position");
   validate_solved_cylinder(gc);
   const Eigen::Index n = gc.spine.rows();
   const Eigen::Index i = end == 0 ? 0 : n - 1;
@@ -607,6 +638,8 @@ CylinderSpec peel_spine(const CylinderSpec& spec, double grab_t, const Vector2d&
   validate_cylinder(spec);
   if (!std::isfinite(grab_t) || !target.allFinite()) invalid("peel_spine: non-finite input");
   if (!(peel_rate > 0.0) || !std::isfinite(peel_rate)) invalid("peel_spine: peel_rate must be finite and > 0");
+  detail::require_moderate(target, "peel_spine: the target");
+  detail::require_moderate(peel_rate, "peel_spine: peel_rate");
   const Points2& P = spec.spine;
   const int n = detail::to_int(P.rows());
   const Eigen::VectorXd s = cumulative_length(P);

@@ -112,6 +112,8 @@ Points2 ellipse_points(const Ellipse2& e, int n) {
     invalid("ellipse_points: need a finite ellipse with 0 < minor <= major, got minor " + std::to_string(e.minor) +
             ", major " + std::to_string(e.major));
   }
+  detail::require_moderate(e.center, "ellipse_points: the centre");
+  detail::require_moderate(e.major, "ellipse_points: major");
   const Vector2d u(std::cos(e.angle), std::sin(e.angle)), v(-u.y(), u.x());
   Points2 P(n, 2);
   for (int k = 0; k < n; ++k) {
@@ -124,6 +126,7 @@ Points2 ellipse_points(const Ellipse2& e, int n) {
 EllipsoidSpec ellipsoid_from_stroke(const Points2& stroke_px, const View& view, double min_stroke_length_px) {
   validate_view(view);
   if (!stroke_px.allFinite()) invalid("ellipsoid_from_stroke: non-finite stroke point");
+  detail::require_moderate(min_stroke_length_px, "ellipsoid_from_stroke: min_stroke_length_px");
   const Points2 cleaned = remove_close_points(stroke_px, 0.5);
   const double length = polyline_length(cleaned);
   if (cleaned.rows() < 2 || length < min_stroke_length_px || length <= 0.0) {
@@ -146,6 +149,9 @@ void validate_ellipsoid(const EllipsoidSpec& spec) {
             std::to_string(e.major));
   }
   if (std::abs(spec.tilt) >= M_PI / 2) invalid("ellipsoid: tilt must be in (-pi/2, pi/2)");
+  detail::require_moderate(e.center, "ellipsoid: the centre");
+  detail::require_moderate(e.major, "ellipsoid: major");
+  detail::require_moderate(spec.depth, "ellipsoid: depth");
 }
 
 Ellipsoid solve_ellipsoid(const EllipsoidSpec& spec) {
@@ -171,6 +177,8 @@ void validate_solved_ellipsoid(const Ellipsoid& el) {
       !((el.axes.transpose() * el.axes - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() <= 1e-6)) {
     invalid("ellipsoid: need a finite centre, radii > 0 and orthonormal axes (use solve_ellipsoid)");
   }
+  detail::require_moderate(el.center, "ellipsoid: the centre");
+  detail::require_moderate(el.radii, "ellipsoid: radii");
 }
 
 Plane ellipsoid_symmetry_plane(const Ellipsoid& ellipsoid) {
@@ -187,6 +195,7 @@ double ellipsoid_length(const Ellipsoid& ellipsoid) {
 double major_for_long_radius(const EllipsoidSpec& spec, double long_radius) {
   validate_ellipsoid(spec);
   if (!(long_radius > 0.0) || !std::isfinite(long_radius)) invalid("major_for_long_radius: radius must be > 0");
+  detail::require_moderate(long_radius, "major_for_long_radius: radius");
   const double s = std::sin(spec.tilt), c = std::cos(spec.tilt);
   const double b = spec.ellipse.minor;
   return std::sqrt(long_radius * long_radius * c * c + b * b * s * s);

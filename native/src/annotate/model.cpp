@@ -217,6 +217,7 @@ void validate_model(const Model& model) {
     const std::string where = "connection " + std::to_string(k);
     const int i = lookup(index, c.first, where), j = lookup(index, c.second, where);
     if (c.curve.rows() < 1 || !c.curve.allFinite()) invalid(where + ": the curve needs >= 1 finite point");
+    detail::require_moderate(c.curve, "a connection curve's points");
     if (i == j) fail(Kind::kCyclicConnections, where + " connects primitive " + id_str(c.first) + " to itself");
     const int ri = find_root(uf, i), rj = find_root(uf, j);
     if (ri == rj) {
@@ -321,135 +322,162 @@ struct ModelBuilder::Entry {
   PrimitiveMesh scaled_mesh;  // after `scalings`, before translation
 };
 
-ModelBuilder::ModelBuilder(const SurfaceOptions& options) : options_(options) {
-  validate_surface_options(options_);
-}
+namespace {
 
-void ModelBuilder::clear() { cache_.clear(); }
-
-ModelResult build_model(const Model& model, const SurfaceOptions& options) {
-  ModelBuilder builder(options);
-  return builder.build(model);
-}
-
-ModelResult ModelBuilder::build(const Model& model) {
-  const SurfaceOptions& options = options_;
-  validate_model(model);
-  generated_ = 0;
-  const std::map<int, int> index = index_of(model);
-  const Annotations& ann = model.annotations;
-  const int n = static_cast<int>(model.primitives.size());
-  std::vector<Primitive> prims = model.primitives;
-
-  // Set (or insert) a handle at t.
-  auto set_scale = [](CylinderSpec& spec, double t, double value) {
-    for (ScaleHandle& h : spec.scale_handles) {
-      if (std::abs(h.t - t) < 1e-3) {
-        h.scale = value;
-        return;
-      }
-    }
-    spec.scale_handles.push_back({t, value});
-  };
-  auto set_tilt = [](CylinderSpec& spec, double t, double value) {
-    for (TiltHandle& h : spec.tilt_handles) {
-      if (std::abs(h.t - t) < 1e-3) {
-        h.angle = value;
-        return;
-      }
-    }
-    spec.tilt_handles.push_back({t, value});
-  };
-
-  // 1. same-scale.
-  for (const SameScale& a : ann.same_scale) {
-    double mean = 0.0;
-    for (const CrossSectionRef& r : a.sections) {
-      const Primitive& p = prims[static_cast<std::size_t>(index.at(r.primitive))];
-      mean += p.kind == PrimitiveKind::kGeneralizedCylinder ? cylinder_scale_at(p.cylinder, r.t) : p.ellipsoid.ellipse.minor;
-    }
-    mean /= static_cast<double>(a.sections.size());
-    for (const CrossSectionRef& r : a.sections) {
-      Primitive& p = prims[static_cast<std::size_t>(index.at(r.primitive))];
-      if (p.kind == PrimitiveKind::kGeneralizedCylinder) {
-        set_scale(p.cylinder, r.t, mean);
-      } else {
-        p.ellipsoid.ellipse.minor = mean;
-        p.ellipsoid.ellipse.major = std::max(p.ellipsoid.ellipse.major, mean);
-      }
+// Set (or insert) a handle at t.
+void set_scale_handle(CylinderSpec& spec, double t, double value) {
+  for (ScaleHandle& h : spec.scale_handles) {
+    if (std::abs(h.t - t) < 1e-3) {
+      h.scale = value;
+      return;
     }
   }
-  // 2. same-tilt: mean magnitude, each keeps its sign.
-  for (const SameTilt& a : ann.same_tilt) {
-    std::vector<double> tilt;
-    for (const CrossSectionRef& r : a.sections) {
-      const Primitive& p = prims[static_cast<std::size_t>(index.at(r.primitive))];
-      tilt.push_back(p.kind == PrimitiveKind::kGeneralizedCylinder ? cylinder_tilt_at(solve_cylinder(p.cylinder), r.t)
-                                                                   : p.ellipsoid.tilt);
-    }
-    double mean = 0.0;
-    for (double v : tilt) mean += std::abs(v);
-    mean /= static_cast<double>(tilt.size());
-    for (std::size_t k = 0; k < a.sections.size(); ++k) {
-      const CrossSectionRef& r = a.sections[k];
-      Primitive& p = prims[static_cast<std::size_t>(index.at(r.primitive))];
-      const double value = tilt[k] < 0.0 ? -mean : mean;
-      if (p.kind == PrimitiveKind::kGeneralizedCylinder) {
-        set_tilt(p.cylinder, r.t, value);
-      } else {
-        p.ellipsoid.tilt = value;
-      }
+  spec.scale_handles.push_back({t, value});
+}
+
+void set_tilt_handle(CylinderSpec& spec, double t, double value) {
+  for (TiltHandle& h : spec.tilt_handles) {
+    if (std::abs(h.t - t) < 1e-3) {
+      h.angle = value;
+      return;
     }
   }
+  spec.tilt_handles.push_back({t, value});
+}
 
-  // Solve and mesh, or take both from the cache when the spec is unchanged.
-  std::vector<Solved> solved(static_cast<std::size_t>(n));
-  std::map<int, std::shared_ptr<Entry>> next_cache;
-  for (int i = 0; i < n; ++i) {
-    const Primitive& p = prims[static_cast<std::size_t>(i)];
-    Solved& s = solved[static_cast<std::size_t>(i)];
-    s.kind = p.kind;
-    s.el_spec = p.ellipsoid;
-    const auto found = cache_.find(p.id);
-    std::shared_ptr<Entry> entry = found != cache_.end() ? found->second : nullptr;
-    if (!entry || !same_primitive(entry->spec, p)) {
-      entry = std::make_shared<Entry>();
-      entry->spec = p;
-      try {
+// All parts one after the other in result.V / F, and each vertex's part.
+void concatenate_parts(ModelResult& result) {
+  Eigen::Index nv = 0, nf = 0;
+  for (const Part& p : result.parts) {
+    nv += p.V.rows();
+    nf += p.F.rows();
+  }
+  result.V.resize(nv, 3);
+  result.F.resize(nf, 3);
+  result.vertex_part.resize(nv);
+  Eigen::Index ov = 0, of = 0;
+  for (std::size_t k = 0; k < result.parts.size(); ++k) {
+    const Part& p = result.parts[k];
+    result.V.middleRows(ov, p.V.rows()) = p.V;
+    result.F.middleRows(of, p.F.rows()) = p.F.array() + static_cast<int>(ov);
+    result.vertex_part.segment(ov, p.V.rows()).setConstant(static_cast<int>(k));
+    ov += p.V.rows();
+    of += p.F.rows();
+  }
+}
+
+}  // namespace
+
+// One build(): the primitives as the annotations change them, stage by
+// stage in the thesis's order (§3.5), and the cache the next build starts
+// from. Stages index primitives by their position in the model.
+class ModelBuilder::Pass {
+ public:
+  Pass(const Model& model, const SurfaceOptions& options, const std::map<int, std::shared_ptr<Entry>>& cache)
+      : model_(model),
+        options_(options),
+        cache_(cache),
+        index_(index_of(model)),
+        ann_(model.annotations),
+        n_(static_cast<int>(model.primitives.size())),
+        prims_(model.primitives),
+        solved_(static_cast<std::size_t>(n_)),
+        parent_(static_cast<std::size_t>(n_), -1),
+        parent_connection_(static_cast<std::size_t>(n_), -1) {}
+
+  // 1. Same scale (§3.5.2): every cross-section of a set gets the set's mean scale.
+  void apply_same_scale() {
+    for (const SameScale& a : ann_.same_scale) {
+      double mean = 0.0;
+      for (const CrossSectionRef& r : a.sections) {
+        const Primitive& p = prim(r.primitive);
+        mean += p.kind == PrimitiveKind::kGeneralizedCylinder ? cylinder_scale_at(p.cylinder, r.t)
+                                                              : p.ellipsoid.ellipse.minor;
+      }
+      mean /= static_cast<double>(a.sections.size());
+      for (const CrossSectionRef& r : a.sections) {
+        Primitive& p = prim(r.primitive);
         if (p.kind == PrimitiveKind::kGeneralizedCylinder) {
-          entry->gc = solve_cylinder(p.cylinder);
+          set_scale_handle(p.cylinder, r.t, mean);
         } else {
-          entry->el = solve_ellipsoid(p.ellipsoid);
+          p.ellipsoid.ellipse.minor = mean;
+          p.ellipsoid.ellipse.major = std::max(p.ellipsoid.ellipse.major, mean);
         }
-      } catch (const AnnotateError& e) {
-        throw AnnotateError(e.kind(), "primitive " + id_str(p.id) + " (after same-scale / same-tilt): " + e.what());
       }
-      entry->mesh = surface_of(p.kind, entry->gc, entry->el, options);
-      ++generated_;
     }
-    s.gc = entry->gc;
-    s.el = entry->el;
-    s.mesh = entry->mesh;
-    next_cache[p.id] = entry;
   }
 
-  // 3. connections: depth-first walk from the first primitive of each component.
-  Graph graph;
-  graph.adjacent.resize(static_cast<std::size_t>(n));
-  for (std::size_t c = 0; c < ann.connections.size(); ++c) {
-    const int i = index.at(ann.connections[c].first), j = index.at(ann.connections[c].second);
-    graph.adjacent[static_cast<std::size_t>(i)].emplace_back(j, static_cast<int>(c));
-    graph.adjacent[static_cast<std::size_t>(j)].emplace_back(i, static_cast<int>(c));
+  // 2. Same tilt (§3.5.2): the mean magnitude, each cross-section keeps its sign.
+  void apply_same_tilt() {
+    for (const SameTilt& a : ann_.same_tilt) {
+      std::vector<double> tilt;
+      for (const CrossSectionRef& r : a.sections) {
+        const Primitive& p = prim(r.primitive);
+        tilt.push_back(p.kind == PrimitiveKind::kGeneralizedCylinder
+                           ? cylinder_tilt_at(solve_cylinder(p.cylinder), r.t)
+                           : p.ellipsoid.tilt);
+      }
+      double mean = 0.0;
+      for (double v : tilt) mean += std::abs(v);
+      mean /= static_cast<double>(tilt.size());
+      for (std::size_t k = 0; k < a.sections.size(); ++k) {
+        const CrossSectionRef& r = a.sections[k];
+        Primitive& p = prim(r.primitive);
+        const double value = tilt[k] < 0.0 ? -mean : mean;
+        if (p.kind == PrimitiveKind::kGeneralizedCylinder) {
+          set_tilt_handle(p.cylinder, r.t, value);
+        } else {
+          p.ellipsoid.tilt = value;
+        }
+      }
+    }
   }
-  std::vector<int> parent(static_cast<std::size_t>(n), -1), parent_connection(static_cast<std::size_t>(n), -1);
-  {
-    // Depth queries (on the current, already placed meshes) only over the connection curve's box: small BVHs.
-    auto depth_near = [&](int i, const Points2& curve) {
-      const Eigen::Vector2d lo = curve.colwise().minCoeff().transpose(), hi = curve.colwise().maxCoeff().transpose();
-      return SurfaceDepth(placed_mesh(solved[static_cast<std::size_t>(i)]), lo, hi);
-    };
-    std::vector<char> visited(static_cast<std::size_t>(n), 0);
-    for (int root = 0; root < n; ++root) {
+
+  // The primitives solved (§3.5.1) and meshed, or both taken from the cache
+  // when the spec is unchanged. Returns the number of surfaces meshed.
+  int solve_primitives() {
+    int generated = 0;
+    for (int i = 0; i < n_; ++i) {
+      const Primitive& p = prims_[static_cast<std::size_t>(i)];
+      Solved& s = solved_[static_cast<std::size_t>(i)];
+      s.kind = p.kind;
+      s.el_spec = p.ellipsoid;
+      const auto found = cache_.find(p.id);
+      std::shared_ptr<Entry> entry = found != cache_.end() ? found->second : nullptr;
+      if (!entry || !same_primitive(entry->spec, p)) {
+        entry = std::make_shared<Entry>();
+        entry->spec = p;
+        try {
+          if (p.kind == PrimitiveKind::kGeneralizedCylinder) {
+            entry->gc = solve_cylinder(p.cylinder);
+          } else {
+            entry->el = solve_ellipsoid(p.ellipsoid);
+          }
+        } catch (const AnnotateError& e) {
+          throw AnnotateError(e.kind(), "primitive " + id_str(p.id) + " (after same-scale / same-tilt): " + e.what());
+        }
+        entry->mesh = surface_of(p.kind, entry->gc, entry->el, options_);
+        ++generated;
+      }
+      s.gc = entry->gc;
+      s.el = entry->el;
+      s.mesh = entry->mesh;
+      next_cache[p.id] = entry;
+    }
+    return generated;
+  }
+
+  // 3. Connection curves (§3.5.2): a depth-first walk from the first
+  // primitive of each component translates each primitive in z once.
+  void place_by_connections() {
+    graph_.adjacent.resize(static_cast<std::size_t>(n_));
+    for (std::size_t c = 0; c < ann_.connections.size(); ++c) {
+      const int i = index_.at(ann_.connections[c].first), j = index_.at(ann_.connections[c].second);
+      graph_.adjacent[static_cast<std::size_t>(i)].emplace_back(j, static_cast<int>(c));
+      graph_.adjacent[static_cast<std::size_t>(j)].emplace_back(i, static_cast<int>(c));
+    }
+    std::vector<char> visited(static_cast<std::size_t>(n_), 0);
+    for (int root = 0; root < n_; ++root) {
       if (visited[static_cast<std::size_t>(root)]) continue;
       visited[static_cast<std::size_t>(root)] = 1;
       std::vector<int> stack{root};
@@ -457,125 +485,182 @@ ModelResult ModelBuilder::build(const Model& model) {
         const int u = stack.back();
         stack.pop_back();
         // Push in reverse so neighbours are walked in annotation order.
-        const auto& adj = graph.adjacent[static_cast<std::size_t>(u)];
+        const auto& adj = graph_.adjacent[static_cast<std::size_t>(u)];
         for (auto it = adj.rbegin(); it != adj.rend(); ++it) {
           const int v = it->first;
           if (visited[static_cast<std::size_t>(v)]) continue;
           visited[static_cast<std::size_t>(v)] = 1;
-          const Connection& c = ann.connections[static_cast<std::size_t>(it->second)];
-          const bool v_first = index.at(c.first) == v;
-          const std::optional<double> offset =
-              connection_depth_offset(depth_near(v, c.curve), depth_near(u, c.curve), c.curve,
-                                      v_first ? c.first_side : c.second_side, v_first ? c.second_side : c.first_side);
-          if (!offset) {
-            fail(Kind::kConnectionOutsideOverlap,
-                 "connection " + std::to_string(it->second) + " between primitives " + id_str(c.first) + " and " +
-                     id_str(c.second) + ": the curve never lies over both primitives; draw it in their overlap");
-          }
-          translate(solved[static_cast<std::size_t>(v)], Vector3d(0.0, 0.0, *offset));
-          parent[static_cast<std::size_t>(v)] = u;
-          parent_connection[static_cast<std::size_t>(v)] = it->second;
+          place_on(v, u, it->second);
           stack.push_back(v);
         }
       }
     }
   }
-  auto connection_curve = [&](int child) -> const Points2* {
-    const int c = parent_connection[static_cast<std::size_t>(child)];
-    return c < 0 ? nullptr : &ann.connections[static_cast<std::size_t>(c)].curve;
-  };
-  auto translate_subtree = [&](int root, const Vector3d& delta) {
-    std::vector<int> stack{root};
-    while (!stack.empty()) {
-      const int u = stack.back();
-      stack.pop_back();
-      translate(solved[static_cast<std::size_t>(u)], delta);
-      for (int v = 0; v < n; ++v) {
-        if (parent[static_cast<std::size_t>(v)] == u) stack.push_back(v);
-      }
-    }
-  };
 
-  // 4. same-length.
-  for (const SameLength& a : ann.same_length) {
-    std::vector<double> length;
-    for (int id : a.primitives) {
-      const Solved& s = solved[static_cast<std::size_t>(index.at(id))];
-      length.push_back(s.kind == PrimitiveKind::kGeneralizedCylinder ? cylinder_spine_length(s.gc) : ellipsoid_length(s.el));
-    }
-    const double mean = std::accumulate(length.begin(), length.end(), 0.0) / static_cast<double>(length.size());
-    for (std::size_t k = 0; k < a.primitives.size(); ++k) {
-      const int i = index.at(a.primitives[k]);
-      Solved& s = solved[static_cast<std::size_t>(i)];
-      const double factor = mean / length[k];
-      if (factor == 1.0) continue;
-      // Anchors of the attached children, before scaling.
-      std::vector<std::pair<int, Vector3d>> anchors;
-      for (int v = 0; v < n; ++v) {
-        if (parent[static_cast<std::size_t>(v)] != i) continue;
-        const Vector2d c = centroid(*connection_curve(v));
-        Vector3d anchor;
-        if (s.kind == PrimitiveKind::kGeneralizedCylinder) {
-          const Points2 spine2 = s.gc.spine.leftCols<2>();
-          anchor = cylinder_spine_point(s.gc, closest_point_on_polyline(spine2, c).t);
-        } else {
-          anchor = Vector3d(c.x(), c.y(), s.el.center.z());
-        }
-        anchors.emplace_back(v, anchor);
+  // 4. Same length (§3.5.2): each primitive of a set scaled to the set's mean
+  // length; the primitives attached below it follow so they stay connected.
+  void apply_same_length() {
+    for (const SameLength& a : ann_.same_length) {
+      std::vector<double> length;
+      for (int id : a.primitives) {
+        const Solved& s = solved_[static_cast<std::size_t>(index_.at(id))];
+        length.push_back(s.kind == PrimitiveKind::kGeneralizedCylinder ? cylinder_spine_length(s.gc)
+                                                                       : ellipsoid_length(s.el));
       }
-      std::function<Vector3d(const Vector3d&)> map;
-      if (s.kind == PrimitiveKind::kGeneralizedCylinder) {
-        const int up = parent[static_cast<std::size_t>(i)];
-        const Vector3d pivot = attachment_origin(s, up < 0 ? nullptr : connection_curve(i));
-        s.gc.spine = ((s.gc.spine.rowwise() - pivot.transpose()) * factor).rowwise() + pivot.transpose();
-        s.scalings.emplace_back(pivot - s.translation, factor);
-        map = [pivot, factor](const Vector3d& x) { return Vector3d(pivot + factor * (x - pivot)); };
-      } else {
-        const Vector3d centre = s.el.center, axis = s.el.axes.col(0);
-        s.el.radii(0) *= factor;
-        s.el_spec.ellipse.major = major_for_long_radius(s.el_spec, s.el.radii(0));
-        s.scalings.emplace_back(centre - s.translation, factor);
-        map = [centre, axis, factor](const Vector3d& x) {
-          const double along = (x - centre).dot(axis);
-          return Vector3d(x + (factor - 1.0) * along * axis);
-        };
+      const double mean = std::accumulate(length.begin(), length.end(), 0.0) / static_cast<double>(length.size());
+      for (std::size_t k = 0; k < a.primitives.size(); ++k) {
+        const double factor = mean / length[k];
+        if (factor != 1.0) scale_length(index_.at(a.primitives[k]), factor);
       }
-      for (const auto& [v, anchor] : anchors) translate_subtree(v, map(anchor) - anchor);
     }
   }
 
   // Meshes of the scaled primitives: regenerated before translation, or
   // taken from the cache when the same scalings were applied last time.
-  for (int i = 0; i < n; ++i) {
-    Solved& s = solved[static_cast<std::size_t>(i)];
-    if (s.scalings.empty()) continue;
-    Entry& entry = *next_cache.at(model.primitives[static_cast<std::size_t>(i)].id);
-    if (!entry.has_scaled || entry.scalings != s.scalings) {
-      GeneralizedCylinder gc = s.gc;
-      Ellipsoid el = s.el;
-      gc.spine.rowwise() -= s.translation.transpose();
-      el.center -= s.translation;
-      entry.scaled_mesh = surface_of(s.kind, gc, el, options);
-      entry.scalings = s.scalings;
-      entry.has_scaled = true;
-      ++generated_;
+  // Returns the number of surfaces meshed.
+  int mesh_scaled_primitives() {
+    int generated = 0;
+    for (int i = 0; i < n_; ++i) {
+      Solved& s = solved_[static_cast<std::size_t>(i)];
+      if (s.scalings.empty()) continue;
+      Entry& entry = *next_cache.at(model_.primitives[static_cast<std::size_t>(i)].id);
+      if (!entry.has_scaled || entry.scalings != s.scalings) {
+        GeneralizedCylinder gc = s.gc;
+        Ellipsoid el = s.el;
+        gc.spine.rowwise() -= s.translation.transpose();
+        el.center -= s.translation;
+        entry.scaled_mesh = surface_of(s.kind, gc, el, options_);
+        entry.scalings = s.scalings;
+        entry.has_scaled = true;
+        ++generated;
+      }
+      s.mesh = entry.scaled_mesh;
     }
-    s.mesh = entry.scaled_mesh;
+    return generated;
   }
 
-  // 5. alignment.
-  for (std::size_t k = 0; k < ann.alignments.size(); ++k) {
-    const Alignment& a = ann.alignments[k];
-    const int m = index.at(a.sheet_owner);
+  // 5. Alignment (§3.5.2): the smallest least-squares translations onto the
+  // sheet owner's symmetry sheet; attached primitives follow.
+  void apply_alignments() {
+    for (std::size_t k = 0; k < ann_.alignments.size(); ++k) align(k);
+  }
+
+  // The originals as parts, in model order, and the joints to their parents.
+  ModelResult original_parts() const {
+    ModelResult result;
+    for (int i = 0; i < n_; ++i) result.parts.push_back(part_of(i));
+    for (int i = 0; i < n_; ++i) {
+      const int up = parent_[static_cast<std::size_t>(i)];
+      if (up >= 0) {
+        result.joints.push_back({up, i, attachment_origin(solved_[static_cast<std::size_t>(i)], connection_curve(i))});
+      }
+    }
+    return result;
+  }
+
+  // 6. Mirror (§3.5.2): the primitive (and its attached primitives) copied and
+  // reflected across the tangent plane of the sheet owner's symmetry sheet.
+  void apply_mirrors(ModelResult& result) const {
+    for (std::size_t k = 0; k < ann_.mirrors.size(); ++k) mirror(k, result);
+  }
+
+  std::map<int, std::shared_ptr<Entry>> next_cache;
+
+ private:
+  Primitive& prim(int id) { return prims_[static_cast<std::size_t>(index_.at(id))]; }
+
+  // The curve of the connection to the parent in the walk; nullptr for a root.
+  const Points2* connection_curve(int child) const {
+    const int c = parent_connection_[static_cast<std::size_t>(child)];
+    return c < 0 ? nullptr : &ann_.connections[static_cast<std::size_t>(c)].curve;
+  }
+
+  // Depth queries (on the current, already placed meshes) only over the
+  // connection curve's box: small BVHs.
+  SurfaceDepth depth_near(int i, const Points2& curve) const {
+    const Eigen::Vector2d lo = curve.colwise().minCoeff().transpose(), hi = curve.colwise().maxCoeff().transpose();
+    return SurfaceDepth(placed_mesh(solved_[static_cast<std::size_t>(i)]), lo, hi);
+  }
+
+  // Primitive v translated in z by connection c's offset to the placed u.
+  void place_on(int v, int u, int connection) {
+    const Connection& c = ann_.connections[static_cast<std::size_t>(connection)];
+    const bool v_first = index_.at(c.first) == v;
+    const std::optional<double> offset =
+        connection_depth_offset(depth_near(v, c.curve), depth_near(u, c.curve), c.curve,
+                                v_first ? c.first_side : c.second_side, v_first ? c.second_side : c.first_side);
+    if (!offset) {
+      fail(Kind::kConnectionOutsideOverlap,
+           "connection " + std::to_string(connection) + " between primitives " + id_str(c.first) + " and " +
+               id_str(c.second) + ": the curve never lies over both primitives; draw it in their overlap");
+    }
+    translate(solved_[static_cast<std::size_t>(v)], Vector3d(0.0, 0.0, *offset));
+    parent_[static_cast<std::size_t>(v)] = u;
+    parent_connection_[static_cast<std::size_t>(v)] = connection;
+  }
+
+  void translate_subtree(int root, const Vector3d& delta) {
+    std::vector<int> stack{root};
+    while (!stack.empty()) {
+      const int u = stack.back();
+      stack.pop_back();
+      translate(solved_[static_cast<std::size_t>(u)], delta);
+      for (int v = 0; v < n_; ++v) {
+        if (parent_[static_cast<std::size_t>(v)] == u) stack.push_back(v);
+      }
+    }
+  }
+
+  // Primitive i's length times factor: a cylinder's spine about its pivot,
+  // an ellipsoid's long axis about its centre; its children follow their anchors.
+  void scale_length(int i, double factor) {
+    Solved& s = solved_[static_cast<std::size_t>(i)];
+    // Anchors of the attached children, before scaling.
+    std::vector<std::pair<int, Vector3d>> anchors;
+    for (int v = 0; v < n_; ++v) {
+      if (parent_[static_cast<std::size_t>(v)] != i) continue;
+      const Vector2d c = centroid(*connection_curve(v));
+      Vector3d anchor;
+      if (s.kind == PrimitiveKind::kGeneralizedCylinder) {
+        const Points2 spine2 = s.gc.spine.leftCols<2>();
+        anchor = cylinder_spine_point(s.gc, closest_point_on_polyline(spine2, c).t);
+      } else {
+        anchor = Vector3d(c.x(), c.y(), s.el.center.z());
+      }
+      anchors.emplace_back(v, anchor);
+    }
+    std::function<Vector3d(const Vector3d&)> map;
+    if (s.kind == PrimitiveKind::kGeneralizedCylinder) {
+      const int up = parent_[static_cast<std::size_t>(i)];
+      const Vector3d pivot = attachment_origin(s, up < 0 ? nullptr : connection_curve(i));
+      s.gc.spine = ((s.gc.spine.rowwise() - pivot.transpose()) * factor).rowwise() + pivot.transpose();
+      s.scalings.emplace_back(pivot - s.translation, factor);
+      map = [pivot, factor](const Vector3d& x) { return Vector3d(pivot + factor * (x - pivot)); };
+    } else {
+      const Vector3d centre = s.el.center, axis = s.el.axes.col(0);
+      s.el.radii(0) *= factor;
+      s.el_spec.ellipse.major = major_for_long_radius(s.el_spec, s.el.radii(0));
+      s.scalings.emplace_back(centre - s.translation, factor);
+      map = [centre, axis, factor](const Vector3d& x) {
+        const double along = (x - centre).dot(axis);
+        return Vector3d(x + (factor - 1.0) * along * axis);
+      };
+    }
+    for (const auto& [v, anchor] : anchors) translate_subtree(v, map(anchor) - anchor);
+  }
+
+  void align(std::size_t k) {
+    const Alignment& a = ann_.alignments[k];
+    const int m = index_.at(a.sheet_owner);
     std::vector<int> members;
     std::vector<Vector3d> origin;
     std::vector<Plane> plane;
     for (int id : a.primitives) {
-      const int i = index.at(id);
+      const int i = index_.at(id);
       members.push_back(i);
-      const Connection* c = graph.between(ann.connections, i, m);
-      origin.push_back(attachment_origin(solved[static_cast<std::size_t>(i)], c ? &c->curve : nullptr));
-      plane.push_back(sheet_plane_near(solved[static_cast<std::size_t>(m)], origin.back()));
+      const Connection* c = graph_.between(ann_.connections, i, m);
+      origin.push_back(attachment_origin(solved_[static_cast<std::size_t>(i)], c ? &c->curve : nullptr));
+      plane.push_back(sheet_plane_near(solved_[static_cast<std::size_t>(m)], origin.back()));
     }
     std::vector<Vector3d> delta;
     if (members.size() == 1) {
@@ -591,7 +676,7 @@ ModelResult ModelBuilder::build(const Model& model) {
       delta.push_back(reflect_across(o1, avg) - origin[1]);
     }
     std::vector<std::vector<std::pair<int, int>>> sets;
-    for (int i : members) sets.push_back(graph.attached(i, m));
+    for (int i : members) sets.push_back(graph_.attached(i, m));
     if (sets.size() == 2) {
       for (const auto& [v, from] : sets[0]) {
         for (const auto& [w, from2] : sets[1]) {
@@ -604,16 +689,14 @@ ModelResult ModelBuilder::build(const Model& model) {
       }
     }
     for (std::size_t j = 0; j < sets.size(); ++j) {
-      for (const auto& [v, from] : sets[j]) translate(solved[static_cast<std::size_t>(v)], delta[j]);
+      for (const auto& [v, from] : sets[j]) translate(solved_[static_cast<std::size_t>(v)], delta[j]);
     }
   }
 
-  // Output parts: originals.
-  ModelResult result;
-  auto make_part = [&](int i) {
-    const Solved& s = solved[static_cast<std::size_t>(i)];
+  Part part_of(int i) const {
+    const Solved& s = solved_[static_cast<std::size_t>(i)];
     Part part;
-    part.primitive = model.primitives[static_cast<std::size_t>(i)].id;
+    part.primitive = model_.primitives[static_cast<std::size_t>(i)].id;
     part.kind = s.kind;
     part.V = s.mesh.V.rowwise() + s.translation.transpose();
     part.F = s.mesh.F;
@@ -632,26 +715,20 @@ ModelResult ModelBuilder::build(const Model& model) {
       part.scale = Eigen::VectorXd::Constant(1, s.el.radii(1));
       part.tilt = Eigen::VectorXd::Constant(1, s.el_spec.tilt);
     }
-    part.parent = parent[static_cast<std::size_t>(i)];
+    part.parent = parent_[static_cast<std::size_t>(i)];
     part.translation = s.translation;
     return part;
-  };
-  for (int i = 0; i < n; ++i) result.parts.push_back(make_part(i));
-  for (int i = 0; i < n; ++i) {
-    const int up = parent[static_cast<std::size_t>(i)];
-    if (up >= 0) result.joints.push_back({up, i, attachment_origin(solved[static_cast<std::size_t>(i)], connection_curve(i))});
   }
 
-  // 6. mirror.
-  for (std::size_t k = 0; k < ann.mirrors.size(); ++k) {
-    const Mirror& a = ann.mirrors[k];
-    const int m = index.at(a.sheet_owner), i = index.at(a.primitive);
-    const Connection* c = graph.between(ann.connections, i, m);
-    const Vector3d origin = attachment_origin(solved[static_cast<std::size_t>(i)], c ? &c->curve : nullptr);
-    const Plane plane = sheet_plane_near(solved[static_cast<std::size_t>(m)], origin);
+  void mirror(std::size_t k, ModelResult& result) const {
+    const Mirror& a = ann_.mirrors[k];
+    const int m = index_.at(a.sheet_owner), i = index_.at(a.primitive);
+    const Connection* c = graph_.between(ann_.connections, i, m);
+    const Vector3d origin = attachment_origin(solved_[static_cast<std::size_t>(i)], c ? &c->curve : nullptr);
+    const Plane plane = sheet_plane_near(solved_[static_cast<std::size_t>(m)], origin);
     result.mirror_planes.push_back(plane);
     std::map<int, int> copy_of;  // primitive index -> part index of its copy
-    for (const auto& [v, from] : graph.attached(i, m)) {
+    for (const auto& [v, from] : graph_.attached(i, m)) {
       if (!a.with_attached && v != i) continue;
       Part part = result.parts[static_cast<std::size_t>(v)];
       part.mirror = static_cast<int>(k);
@@ -668,32 +745,54 @@ ModelResult ModelBuilder::build(const Model& model) {
       // The joint to the parent, mirrored: the copy meets its parent where
       // the original meets its neighbour toward n (or m).
       const int neighbour = from < 0 ? m : from;
-      const Connection* link = graph.between(ann.connections, v, neighbour);
-      const Vector3d joint = attachment_origin(solved[static_cast<std::size_t>(v)], link ? &link->curve : nullptr);
+      const Connection* link = graph_.between(ann_.connections, v, neighbour);
+      const Vector3d joint = attachment_origin(solved_[static_cast<std::size_t>(v)], link ? &link->curve : nullptr);
       result.joints.push_back({part.parent, self, reflect_across(joint, plane)});
       result.parts.push_back(std::move(part));
     }
   }
 
-  // Concatenate.
-  Eigen::Index nv = 0, nf = 0;
-  for (const Part& p : result.parts) {
-    nv += p.V.rows();
-    nf += p.F.rows();
-  }
-  result.V.resize(nv, 3);
-  result.F.resize(nf, 3);
-  result.vertex_part.resize(nv);
-  Eigen::Index ov = 0, of = 0;
-  for (std::size_t k = 0; k < result.parts.size(); ++k) {
-    const Part& p = result.parts[k];
-    result.V.middleRows(ov, p.V.rows()) = p.V;
-    result.F.middleRows(of, p.F.rows()) = p.F.array() + static_cast<int>(ov);
-    result.vertex_part.segment(ov, p.V.rows()).setConstant(static_cast<int>(k));
-    ov += p.V.rows();
-    of += p.F.rows();
-  }
-  cache_ = std::move(next_cache);
+  const Model& model_;
+  const SurfaceOptions& options_;
+  const std::map<int, std::shared_ptr<Entry>>& cache_;
+  const std::map<int, int> index_;  // primitive id -> position in the model
+  const Annotations& ann_;
+  const int n_;
+  std::vector<Primitive> prims_;  // after same-scale and same-tilt
+  std::vector<Solved> solved_;
+  Graph graph_;  // the connection graph
+  // Each primitive's parent in the connection walk and the connection to it; -1 for a root.
+  std::vector<int> parent_, parent_connection_;
+};
+
+ModelBuilder::ModelBuilder(const SurfaceOptions& options) : options_(options) {
+  validate_surface_options(options_);
+}
+
+void ModelBuilder::clear() { cache_.clear(); }
+
+ModelResult build_model(const Model& model, const SurfaceOptions& options) {
+  ModelBuilder builder(options);
+  return builder.build(model);
+}
+
+// The annotations in the thesis's order (§3.5); the cache is replaced only
+// when every stage succeeded.
+ModelResult ModelBuilder::build(const Model& model) {
+  validate_model(model);
+  generated_ = 0;
+  Pass pass(model, options_, cache_);
+  pass.apply_same_scale();
+  pass.apply_same_tilt();
+  generated_ += pass.solve_primitives();
+  pass.place_by_connections();
+  pass.apply_same_length();
+  generated_ += pass.mesh_scaled_primitives();
+  pass.apply_alignments();
+  ModelResult result = pass.original_parts();
+  pass.apply_mirrors(result);
+  concatenate_parts(result);
+  cache_ = std::move(pass.next_cache);
   return result;
 }
 

@@ -155,7 +155,7 @@ Vector2d polyline_tangent(const Points2& P, double t) {
 
 PolylinePoint closest_point_on_polyline(const Points2& P, const Vector2d& q) {
   require_curve(P, "closest_point_on_polyline");
-  if (!q.allFinite()) invalid("closest_point_on_polyline: non-finite query");
+  detail::require_moderate(q, "closest_point_on_polyline: the query");
   const Eigen::VectorXd s = cumulative(P);
   PolylinePoint best;
   best.distance = std::numeric_limits<double>::infinity();

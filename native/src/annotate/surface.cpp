@@ -48,6 +48,8 @@ void validate_surface_options(const SurfaceOptions& o) {
   if (!(o.turn_tolerance > 0.0) || !std::isfinite(o.turn_tolerance)) {
     invalid("surface options: turn_tolerance must be finite and > 0");
   }
+  detail::require_moderate(o.field_radius_factor, "surface options: field_radius_factor");
+  detail::require_moderate(o.turn_tolerance, "surface options: turn_tolerance");
   if (o.max_steps < 1 || o.max_steps > 100000) invalid("surface options: max_steps must be in [1, 100000]");
   if (o.threads < 1 || o.threads > 256) {
     invalid("surface options: threads must be in [1, 256], got " + std::to_string(o.threads));

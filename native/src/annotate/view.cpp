@@ -12,6 +12,9 @@ void validate_view(const View& view) {
     invalid("view: width, height and pixel_size must be finite and > 0, got " + std::to_string(view.width) +
             ", " + std::to_string(view.height) + ", " + std::to_string(view.pixel_size));
   }
+  detail::require_moderate(view.width, "view: width");
+  detail::require_moderate(view.height, "view: height");
+  detail::require_moderate(view.pixel_size, "view: pixel_size");
 }
 
 double view_width(const View& view) {
@@ -44,11 +47,12 @@ void validate_plane(const Plane& plane) {
             std::to_string(plane.normal.x()) + ", " + std::to_string(plane.normal.y()) + ", " +
             std::to_string(plane.normal.z()) + ")");
   }
+  detail::require_moderate(plane.point, "plane: point");
 }
 
 Vertices reflect_across(const Vertices& X, const Plane& plane) {
   validate_plane(plane);
-  if (!X.allFinite()) invalid("reflect_across: non-finite point");
+  detail::require_moderate(X, "reflect_across: the points");
   Vertices out(X.rows(), 3);
   for (Eigen::Index i = 0; i < X.rows(); ++i) {
     out.row(i) = reflect_across(Eigen::Vector3d(X.row(i).transpose()), plane).transpose();
@@ -58,7 +62,7 @@ Vertices reflect_across(const Vertices& X, const Plane& plane) {
 
 Eigen::Vector3d reflect_across(const Eigen::Vector3d& x, const Plane& plane) {
   validate_plane(plane);
-  if (!x.allFinite()) invalid("reflect_across: non-finite point");
+  detail::require_moderate(x, "reflect_across: the point");
   return x - 2.0 * (x - plane.point).dot(plane.normal) * plane.normal;
 }
 

@@ -276,6 +276,84 @@ TriangleBvh::TriangleBvh(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<c
   refit_boxes();
 }
 
+namespace {
+
+// A node's face boxes and centroids binned along all three axes.
+struct CentroidBins {
+  int bins = 0;  // per axis, at most kBins
+  Eigen::Vector3d lo, extent, scale;
+  std::array<std::array<Box, kBins>, 3> box;
+  std::array<std::array<int, kBins>, 3> count;
+
+  // Small nodes get fewer bins: the per-node cost of the sweep in
+  // cheapest_split() would otherwise dominate the lower levels, where most
+  // nodes are.
+  void reset(const Box& centroid_bounds, int items) {
+    bins = std::min(kBins, std::max(4, items));
+    lo = centroid_bounds.lo;
+    extent = centroid_bounds.hi - centroid_bounds.lo;
+    for (int axis = 0; axis < 3; ++axis) scale[axis] = extent[axis] > 0.0 ? bins / extent[axis] : 0.0;
+    for (int axis = 0; axis < 3; ++axis)
+      for (int b = 0; b < bins; ++b) {
+        box[static_cast<std::size_t>(axis)][static_cast<std::size_t>(b)] = Box{};
+        count[static_cast<std::size_t>(axis)][static_cast<std::size_t>(b)] = 0;
+      }
+  }
+  // Bin index of a centroid along an axis with positive extent.
+  int bin_of(const Eigen::Vector3d& centroid, int axis) const {
+    const auto b = static_cast<int>((centroid[axis] - lo[axis]) * scale[axis]);
+    return std::clamp(b, 0, bins - 1);
+  }
+  template <typename Iterator>
+  void add(Iterator first, Iterator last) {
+    for (auto it = first; it != last; ++it)
+      for (int axis = 0; axis < 3; ++axis) {
+        const auto b = static_cast<std::size_t>(bin_of(it->centroid, axis));
+        ++count[static_cast<std::size_t>(axis)][b];
+        box[static_cast<std::size_t>(axis)][b].extend(it->box);
+      }
+  }
+};
+
+// The plane between bins split - 1 and split along axis; axis -1 if none
+// separates the items.
+struct SplitPlane {
+  double cost = kInf;  // sum over both sides of half area times count
+  int axis = -1;
+  int split = 0;
+};
+
+// The cheapest of the 3 * (bins - 1) planes by the surface area heuristic.
+SplitPlane cheapest_split(const CentroidBins& bins, int items) {
+  SplitPlane best;
+  for (int axis = 0; axis < 3; ++axis) {
+    if (!(bins.extent[axis] > 0.0)) continue;
+    const auto& boxes = bins.box[static_cast<std::size_t>(axis)];
+    const auto& counts = bins.count[static_cast<std::size_t>(axis)];
+    // right_cost[i]: half area times count of bins [i, kBins).
+    std::array<double, kBins> right_cost;
+    Box right;
+    int right_count = 0;
+    for (auto i = static_cast<std::size_t>(bins.bins - 1); i > 0; --i) {
+      right.extend(boxes[i]);
+      right_count += counts[i];
+      right_cost[i] = right.half_area() * right_count;
+    }
+    Box left;
+    int left_count = 0;
+    for (std::size_t i = 1; i < static_cast<std::size_t>(bins.bins); ++i) {
+      left.extend(boxes[i - 1]);
+      left_count += counts[i - 1];
+      if (left_count == 0 || left_count == items) continue;
+      const double cost = left.half_area() * left_count + right_cost[i];
+      if (cost < best.cost) best = {cost, axis, static_cast<int>(i)};
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
 // Top-down binned SAH: each node's items are binned by centroid along all
 // three axes in one pass, the cheapest of the 3 * (kBins - 1) planes is
 // taken if it beats a leaf, and the items are partitioned in place, so
@@ -293,9 +371,7 @@ void TriangleBvh::build(std::vector<BuildItem>& items) {
     int level;
   };
   std::vector<Task> tasks{{0, m, -1, 1}};
-  // Per-axis bins, reused by every node.
-  std::array<std::array<Box, kBins>, 3> bin_box;
-  std::array<std::array<int, kBins>, 3> bin_count;
+  CentroidBins bins;  // reused by every node
 
   while (!tasks.empty()) {
     const Task task = tasks.back();
@@ -321,73 +397,24 @@ void TriangleBvh::build(std::vector<BuildItem>& items) {
       bounds.extend(it->box);
       centroid_bounds.extend(it->centroid);
     }
-
-    // Bin index of a centroid along each axis with positive extent. Small
-    // nodes get fewer bins: the per-node cost of the sweep below would
-    // otherwise dominate the lower levels, where most nodes are.
-    const int bins = std::min(kBins, std::max(4, count));
-    const Eigen::Vector3d extent = centroid_bounds.hi - centroid_bounds.lo;
-    Eigen::Vector3d scale;
-    for (int axis = 0; axis < 3; ++axis) scale[axis] = extent[axis] > 0.0 ? bins / extent[axis] : 0.0;
-    const auto bin_of = [&](const BuildItem& item, int axis) {
-      const auto b = static_cast<int>((item.centroid[axis] - centroid_bounds.lo[axis]) * scale[axis]);
-      return std::clamp(b, 0, bins - 1);
-    };
-    for (int axis = 0; axis < 3; ++axis)
-      for (int b = 0; b < bins; ++b) {
-        bin_box[static_cast<std::size_t>(axis)][static_cast<std::size_t>(b)] = Box{};
-        bin_count[static_cast<std::size_t>(axis)][static_cast<std::size_t>(b)] = 0;
-      }
-    for (auto it = first; it != last; ++it)
-      for (int axis = 0; axis < 3; ++axis) {
-        const auto b = static_cast<std::size_t>(bin_of(*it, axis));
-        ++bin_count[static_cast<std::size_t>(axis)][b];
-        bin_box[static_cast<std::size_t>(axis)][b].extend(it->box);
-      }
-
-    double best_cost = kInf;
-    int best_axis = -1, best_split = 0;
-    for (int axis = 0; axis < 3; ++axis) {
-      if (!(extent[axis] > 0.0)) continue;
-      const auto& boxes = bin_box[static_cast<std::size_t>(axis)];
-      const auto& counts = bin_count[static_cast<std::size_t>(axis)];
-      // right_cost[i]: half area times count of bins [i, kBins).
-      std::array<double, kBins> right_cost;
-      Box right;
-      int right_count = 0;
-      for (auto i = static_cast<std::size_t>(bins - 1); i > 0; --i) {
-        right.extend(boxes[i]);
-        right_count += counts[i];
-        right_cost[i] = right.half_area() * right_count;
-      }
-      Box left;
-      int left_count = 0;
-      for (std::size_t i = 1; i < static_cast<std::size_t>(bins); ++i) {
-        left.extend(boxes[i - 1]);
-        left_count += counts[i - 1];
-        if (left_count == 0 || left_count == count) continue;
-        const double cost = left.half_area() * left_count + right_cost[i];
-        if (cost < best_cost) {
-          best_cost = cost;
-          best_axis = axis;
-          best_split = static_cast<int>(i);
-        }
-      }
-    }
+    bins.reset(centroid_bounds, count);
+    bins.add(first, last);
+    const SplitPlane best = cheapest_split(bins, count);
 
     int middle;
-    if (best_axis >= 0) {
+    if (best.axis >= 0) {
       // SAH: a leaf costs count triangle tests, a split one traversal step
       // plus each child's tests weighted by its share of the surface area.
       const double area = bounds.half_area();
-      const double split_cost = kTraversalCost + (area > 0.0 ? best_cost / area : 0.0);
+      const double split_cost = kTraversalCost + (area > 0.0 ? best.cost / area : 0.0);
       if (split_cost >= count && count <= kMaxLeafSize) {
         make_leaf();
         continue;
       }
-      middle = static_cast<int>(
-          std::partition(first, last, [&](const BuildItem& item) { return bin_of(item, best_axis) < best_split; }) -
-          items.begin());
+      middle = static_cast<int>(std::partition(first, last, [&](const BuildItem& item) {
+                                  return bins.bin_of(item.centroid, best.axis) < best.split;
+                                }) -
+                                items.begin());
     } else {
       // All centroids coincide: no plane separates them.
       if (count <= kMaxLeafSize) {

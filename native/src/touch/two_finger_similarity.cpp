@@ -53,6 +53,10 @@ std::optional<Similarity2D> similarity_from_two_fingers(const Point2& p0, const 
   const Complex pm = 0.5 * (to_complex(p0) + to_complex(p1));
   const Complex qm = 0.5 * (to_complex(q0) + to_complex(q1));
   const Complex b = qm - a * pm;
+  // Fingers so close that the scale overflows (a min_separation near 0): no similarity.
+  if (!std::isfinite(a.real()) || !std::isfinite(a.imag()) || !std::isfinite(b.real()) || !std::isfinite(b.imag())) {
+    return std::nullopt;
+  }
   return Similarity2D{a.real(), a.imag(), b.real(), b.imag()};
 }
 

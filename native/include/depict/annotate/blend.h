@@ -26,8 +26,9 @@ struct PartSurface {
 };
 
 // Per vertex of V: the blend weight above (0 with fewer than two parts).
-// Throws AnnotateError(kInvalidArgument) for a non-finite V, radius not
-// finite and > 0, or a part mesh that is empty or invalid.
+// Throws AnnotateError(kInvalidArgument) for a V or part vertex not finite
+// or past kMaxMagnitude, a radius not finite, > 0 and at most kMaxMagnitude,
+// or a part mesh that is empty or invalid.
 Eigen::VectorXd junction_weights(const Vertices& V, const std::vector<PartSurface>& parts, double radius);
 
 // V after `iterations` weighted umbrella steps over the triangles F (indices

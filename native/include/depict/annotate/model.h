@@ -213,6 +213,7 @@ class ModelBuilder {
 
  private:
   struct Entry;
+  class Pass;  // one build(): the state its stages share
   SurfaceOptions options_;
   std::map<int, std::shared_ptr<Entry>> cache_;
   int generated_ = 0;

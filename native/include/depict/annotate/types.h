@@ -52,6 +52,12 @@ class AnnotateError : public std::invalid_argument {
   Kind kind_;
 };
 
+// Coordinates, lengths and scales (pixels or world units) are refused
+// (kInvalidArgument) past this magnitude, far beyond any drawing, so that
+// no square or product of a few of them overflows: huge input never comes
+// back as inf or NaN. The bindings bound their arrays the same way.
+inline constexpr double kMaxMagnitude = 1e12;
+
 // "invalid_argument", "stroke_too_short", ... (stable names for the Python side).
 const char* to_string(AnnotateError::Kind kind);
 

@@ -20,7 +20,7 @@ struct View {
 };
 
 // Throws AnnotateError(kInvalidArgument) unless width, height and
-// pixel_size are finite and > 0.
+// pixel_size are finite, > 0 and at most kMaxMagnitude.
 void validate_view(const View& view);
 
 // Width of the image in world units, width * pixel_size.

@@ -59,7 +59,8 @@ struct Similarity2D {
 inline constexpr double kMinFingerSeparation = 1e-9;
 
 // The similarity with S(p0) = q0 and S(p1) = q1. nullopt when
-// |p1 - p0| < min_separation. If the fingers now coincide (q0 = q1) the
+// |p1 - p0| < min_separation, or when they are so close that the similarity
+// overflows (a min_separation of 0). If the fingers now coincide (q0 = q1) the
 // result has scale 0: callers clamp the scale to what the texture allows.
 std::optional<Similarity2D> similarity_from_two_fingers(const Point2& p0, const Point2& p1,
                                                         const Point2& q0, const Point2& q1,
