@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -103,9 +104,14 @@ const Derived& require_finite(const Eigen::MatrixBase<Derived>& x, const char* n
 // pad): ValueError naming the argument past kMaxMagnitude, far beyond any
 // image or scene, so that no product of a few of them overflows to inf.
 constexpr double kMaxMagnitude = 1e12;
+inline std::string short_number(double x) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g", x);
+  return text;
+}
 inline double require_moderate(double x, const char* name) {
   if (!(std::abs(x) <= kMaxMagnitude)) {
-    throw pybind11::value_error(std::string(name) + " must be finite and within +-1e12; got " + std::to_string(x));
+    throw pybind11::value_error(std::string(name) + " must be finite and within +-1e12; got " + short_number(x));
   }
   return x;
 }
@@ -115,7 +121,7 @@ const Derived& require_moderate(const Eigen::MatrixBase<Derived>& x, const char*
     for (Eigen::Index c = 0; c < x.cols(); ++c)
       if (!(std::abs(x(r, c)) <= kMaxMagnitude)) {
         throw pybind11::value_error(std::string(name) + " must be finite and within +-1e12; got " +
-                                    std::to_string(x(r, c)) + " at [" + std::to_string(r) +
+                                    short_number(x(r, c)) + " at [" + std::to_string(r) +
                                     (x.cols() > 1 ? ", " + std::to_string(c) : std::string()) + "]");
       }
   return x.derived();

@@ -93,8 +93,8 @@ void check_base_curve(const Curve2& points, double spacing, double step, const c
   double length = 0.0;
   for (Eigen::Index i = 1; i < points.rows(); ++i) length += (points.row(i) - points.row(i - 1)).norm();
   if (step > 0.0 && 4.0 * length / step > kMaxCount) {
-    throw py::value_error(std::string(step_name) + " " + std::to_string(step) + " is too small for a stroke " +
-                          std::to_string(length) + " pixels long (at most " + std::to_string(kMaxCount) +
+    throw py::value_error(std::string(step_name) + " " + short_number(step) + " is too small for a stroke " +
+                          short_number(length) + " pixels long (at most " + std::to_string(kMaxCount) +
                           " base curve samples)");
   }
 }
@@ -103,7 +103,7 @@ void check_base_curve(const Curve2& points, double spacing, double step, const c
 Eigen::Vector3d to_unit_vec3(py::handle obj, const char* name) {
   const Eigen::Vector3d v = to_vec3(obj, name);
   if (!(std::abs(v.norm() - 1.0) <= 1e-6)) {
-    throw py::value_error(std::string(name) + " must be a unit vector; got one of length " + std::to_string(v.norm()));
+    throw py::value_error(std::string(name) + " must be a unit vector; got one of length " + short_number(v.norm()));
   }
   return v;
 }
@@ -361,7 +361,7 @@ void bind_stroke_functions(py::module_& m) {
         ranges.opacity = opacity;
         ranges.validate();
         if (!(original >= 0.0 && original <= 1.0)) {
-          throw py::value_error("original must be an intensity in [0, 1]; got " + std::to_string(original));
+          throw py::value_error("original must be an intensity in [0, 1]; got " + short_number(original));
         }
         return target_intensity(mode, original, value, opacity);
       },

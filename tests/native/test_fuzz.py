@@ -1069,8 +1069,10 @@ def test_huge_magnitudes_are_refused_by_name():
         with pytest.raises(ValueError, match=radius):
             an.junction_weights(ANN["mesh"].V, [(ANN["mesh"].V, ANN["mesh"].F)] * 2, r)
     # The shading model's directions are unit vectors and a target intensity's inputs are in range.
-    with pytest.raises(ValueError, match="n must be a unit vector"):
+    with pytest.raises(ValueError, match=rf"n must be finite and within \+-1e12; got 1e\+300 at \[0\]"):
         frontal_light().intensity(np.array([1e300, 0.0, 0.0]), np.array([0.0, 0.0, 1.0]))
+    with pytest.raises(ValueError, match="to_eye must be a unit vector; got one of length 2$"):
+        frontal_light().intensity(np.array([0.0, 0.0, 1.0]), np.array([0.0, 0.0, 2.0]))
     with pytest.raises(ValueError, match="value"):
         sh.target_intensity(sh.BlendMode.REPLACE, 0.5, 1e300, 1.0)
     with pytest.raises(ValueError, match=r"original must be an intensity in \[0, 1\]"):

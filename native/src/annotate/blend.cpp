@@ -19,7 +19,7 @@ void validate(const Vertices& V, const std::vector<PartSurface>& parts, double r
   if (!V.allFinite()) invalid("blend: non-finite vertex");
   detail::require_moderate(V, "blend: the vertices");
   if (!std::isfinite(radius) || radius <= 0.0 || radius > kMaxMagnitude) {
-    invalid("blend: the radius must be finite, > 0 and at most 1e12, got " + std::to_string(radius));
+    invalid("blend: the radius must be finite, > 0 and at most 1e12, got " + detail::number(radius));
   }
   for (std::size_t i = 0; i < parts.size(); ++i) {
     const PartSurface& p = parts[i];

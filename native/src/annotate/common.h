@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -22,11 +23,18 @@ bool all_finite(const Eigen::DenseBase<Derived>& m) {
   return m.allFinite();
 }
 
+// x in 6 significant digits (1e+300, not 300 digits), for messages.
+inline std::string number(double x) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g", x);
+  return text;
+}
+
 // AnnotateError(kInvalidArgument) "<what> must be finite and within
 // +-1e12" unless every entry is (kMaxMagnitude).
 inline void require_moderate(double x, const char* what) {
   if (!(std::abs(x) <= kMaxMagnitude)) {
-    invalid(std::string(what) + " must be finite and within +-1e12, got " + std::to_string(x));
+    invalid(std::string(what) + " must be finite and within +-1e12, got " + number(x));
   }
 }
 template <typename Derived>

@@ -31,5 +31,18 @@ TEST(AnnotateTypes, ReflectionAcrossAPlane) {
   EXPECT_LT((R.row(1).transpose() - r).norm(), 1e-15);
 }
 
+// kMaxMagnitude: a view, plane or point past 1e12 is refused, never an inf result.
+TEST(AnnotateTypes, HugeMagnitudesAreRefused) {
+  EXPECT_THROW(view_width(View{1e300, 1.0, 1e300}), AnnotateError);
+  EXPECT_THROW(view_width(View{1.0, 1.0, 2.0 * kMaxMagnitude}), AnnotateError);
+  EXPECT_DOUBLE_EQ(view_width(View{kMaxMagnitude, 1.0, 1.0}), kMaxMagnitude);
+  const Plane plane{{0.0, 0.0, 0.0}, Eigen::Vector3d::UnitX()};
+  EXPECT_THROW(reflect_across(Eigen::Vector3d(1e300, 0.0, 0.0), plane), AnnotateError);
+  EXPECT_THROW(reflect_across(Eigen::Vector3d(0.0, 0.0, 0.0), Plane{{1e300, 0.0, 0.0}, plane.normal}),
+               AnnotateError);
+  EXPECT_TRUE(reflect_across(Eigen::Vector3d(kMaxMagnitude, 0.0, 0.0), plane).isApprox(
+      Eigen::Vector3d(-kMaxMagnitude, 0.0, 0.0)));
+}
+
 }  // namespace
 }  // namespace depict::annotate
