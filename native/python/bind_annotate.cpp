@@ -323,7 +323,8 @@ void bind_annotate(py::module_& parent) {
   auto mesh = plain_class<PrimitiveMesh>(m, "PrimitiveMesh", "");
   vertices_field(mesh, "V", &PrimitiveMesh::V);
   faces_field(mesh, "F", &PrimitiveMesh::F);
-  m.def("cylinder_surface", &cylinder_surface, py::arg("cylinder"), py::arg("options") = SurfaceOptions{});
+  m.def("cylinder_surface", &cylinder_surface, py::arg("cylinder"), py::arg("options") = SurfaceOptions{},
+        py::arg("cancel") = nullptr, py::call_guard<py::gil_scoped_release>());
   m.def("cylinder_outline", &cylinder_outline, py::arg("cylinder"), py::arg("options") = SurfaceOptions{});
   m.def("symmetry_sheet_curves", &symmetry_sheet_curves, py::arg("cylinder"), py::arg("mesh"),
         py::arg("options") = SurfaceOptions{});
@@ -429,6 +430,7 @@ void bind_annotate(py::module_& parent) {
       [](ModelResult& r, const Eigen::VectorXi& v) { r.vertex_part = v; });
   m.def("validate_model", &validate_model, py::arg("model"));
   m.def("build_model", &build_model, py::arg("model"), py::arg("options") = SurfaceOptions{},
+        py::arg("cancel") = nullptr, py::call_guard<py::gil_scoped_release>(),
         "Apply same-scale, same-tilt, connections, same-length, alignment and mirror "
         "(in that order) and return the meshes.");
 
@@ -436,7 +438,8 @@ void bind_annotate(py::module_& parent) {
                            "build_model() with a per-primitive cache: keep one per editing session so a "
                            "handle drag only re-meshes the primitives it changes.")
       .def(py::init<const SurfaceOptions&>(), py::arg("options") = SurfaceOptions{})
-      .def("build", &ModelBuilder::build, py::arg("model"))
+      .def("build", &ModelBuilder::build, py::arg("model"), py::arg("cancel") = nullptr,
+           py::call_guard<py::gil_scoped_release>(), "cancel: a CancelToken (progress: primitives meshed).")
       .def("clear", &ModelBuilder::clear)
       .def_property_readonly("options", &ModelBuilder::options)
       .def_property_readonly("surfaces_generated", &ModelBuilder::surfaces_generated)
@@ -481,14 +484,16 @@ void bind_annotate(py::module_& parent) {
       "Per vertex of V: smoothstep(1 - d2 / radius), d2 its distance to the second-nearest part (V, F).");
   m.def(
       "blend_junctions",
-      [to_parts](const py::object& V, const py::object& F, const py::list& parts, double radius, int iterations) {
+      [to_parts](const py::object& V, const py::object& F, const py::list& parts, double radius, int iterations,
+                 CancelToken* cancel) {
         const Vertices X = to_vertices(V, "V");
         const Faces T = to_faces(F, "F");
         const std::vector<PartSurface> P = to_parts(parts);
         py::gil_scoped_release release;
-        return blend_junctions(X, T, P, radius, iterations);
+        return blend_junctions(X, T, P, radius, iterations, cancel);
       },
       py::arg("V"), py::arg("F"), py::arg("parts"), py::arg("radius"), py::arg("iterations"),
+      py::arg("cancel") = nullptr,
       "V after `iterations` umbrella smoothing steps weighted by junction_weights: fillets where parts meet.");
 
   m.def(

@@ -5,6 +5,7 @@
 
 namespace depict::python {
 
+void bind_common(pybind11::module_& m);
 void bind_geometry(pybind11::module_& m);
 void bind_annotate(pybind11::module_& m);
 void bind_touch(pybind11::module_& m);

@@ -13,6 +13,7 @@ PYBIND11_MODULE(_core, m) {
   m.doc() = "Depict native geometry core";
   m.attr("__version__") = DEPICT_VERSION_STRING;
   m.attr("__build_id__") = DEPICT_BUILD_ID;  // what addon/depict/native.py checks
+  depict::python::bind_common(m);
   depict::python::bind_geometry(m);
   depict::python::bind_annotate(m);
   depict::python::bind_touch(m);

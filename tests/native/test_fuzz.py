@@ -312,6 +312,18 @@ def test_triangulate_polygons(mesh, sizes, seed):
             assert r.min() >= 0 and r.max() < len(corners)
 
 
+@covers("CancelToken")
+@fuzz(50)
+@given(st.lists(finite_or_special, max_size=4))
+def test_fuzz_cancel_token(values):
+    token = dn.CancelToken()
+    for value in values:
+        call(setattr, token, "progress", value)
+        assert 0.0 <= token.progress <= 1.0
+    token.cancel()
+    assert token.cancelled
+
+
 @covers("TriangleMesh")
 @fuzz(300)
 @given(mesh_arrays(), st.lists(index_like, max_size=4))

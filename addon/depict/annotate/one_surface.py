@@ -22,6 +22,7 @@ import numpy as np
 from bpy.props import FloatProperty
 
 from .. import native, workflow
+from ..utils import long_work
 from ..bridge import mesh as bridge_mesh
 from . import model
 from .messages import explain
@@ -40,12 +41,15 @@ def drawing_extent(scene):
     return max(s.width, s.height) * model.double(s, "pixel_size")
 
 
-def resolved(scene):
-    """(blend radius, voxel size) in world units: the settings, or their defaults (0 = automatic)."""
+def resolved(scene, blend_radius=None, voxel_size=None):
+    """(blend radius, voxel size) in world units: the settings (or the values given), or their
+    defaults (0 = automatic)."""
     s = model.settings(scene)
     extent = drawing_extent(scene)
-    radius = s.blend_radius if s.blend_radius > 0 else 0.02 * extent
-    voxel = s.voxel_size if s.voxel_size > 0 else min(0.004 * extent, radius / 2.0)
+    blend_radius = s.blend_radius if blend_radius is None else blend_radius
+    voxel_size = s.voxel_size if voxel_size is None else voxel_size
+    radius = blend_radius if blend_radius > 0 else 0.02 * extent
+    voxel = voxel_size if voxel_size > 0 else min(0.004 * extent, radius / 2.0)
     return radius, voxel
 
 
@@ -97,19 +101,36 @@ def voxel_union(scene, parts, voxel):
 
 def make(an, scene):
     """(V, F) of the one surface of the scene's current parts. Raises SurfaceProblem."""
+    V, F, _parts = long_work.run_to_end(make_steps(an, scene))
+    return V, F
+
+
+def make_steps(an, scene, token=None, blend_radius=None, voxel_size=None):
+    """make() as long work (utils/long_work.py), with these settings (resolved()): it writes
+    nothing; returns (V, F, parts), parts what it was made from (part_surfaces)."""
     parts = part_surfaces(scene)
     if not parts:
         raise SurfaceProblem("The model has no parts: add a primitive first")
-    radius, voxel = resolved(scene)
+    radius, voxel = resolved(scene, blend_radius, voxel_size)
     extent = drawing_extent(scene)
     if extent / voxel > 2000:
         raise SurfaceProblem(f"Voxel size {voxel:.4g} is too fine for a model {extent:.4g} wide "
                              f"(at most 2000 voxels across): raise it")
-    V, F = voxel_union(scene, parts, voxel)
+    yield long_work.step(0.05, "Remeshing the parts")
+    union_V, F = voxel_union(scene, parts, voxel)
     if not len(F):
         raise SurfaceProblem(f"The voxel remesh left nothing: voxel size {voxel:.4g} is larger than the parts")
     iterations = int(np.clip(round(2.0 * (radius / voxel) ** 2), 0, MAX_ITERATIONS))
-    return an.blend_junctions(V, F, parts, radius, iterations), F
+    yield long_work.step(0.4, "Blending the junctions")
+    V = yield long_work.native(lambda: an.blend_junctions(union_V, F, parts, radius, iterations, cancel=token),
+                               until=1.0)
+    return V, F, parts
+
+
+def same_parts(a, b):
+    """Whether two part_surfaces() lists hold the same triangles."""
+    return len(a) == len(b) and all(np.array_equal(Va, Vb) and np.array_equal(Fa, Fb)
+                                    for (Va, Fa), (Vb, Fb) in zip(a, b))
 
 
 def surface_object(scene):
@@ -138,10 +159,14 @@ def update(an, scene, create=False):
 
     Returns a note for the model's status ("" when nothing needed saying).
     """
-    obj = surface_object(scene)
-    if obj is None and not create:
+    if surface_object(scene) is None and not create:
         return ""
-    V, F = make(an, scene)
+    return write(scene, *make(an, scene))
+
+
+def write(scene, V, F):
+    """Put (V, F) in the scene's surface object (made if need be); returns update()'s note."""
+    obj = surface_object(scene)
     if obj is None:
         mesh = bpy.data.meshes.new(SURFACE_NAME)
         obj = bpy.data.objects.new(SURFACE_NAME, mesh)

@@ -20,7 +20,7 @@ from .. import native
 from ..annotate import model as annotate_model
 from ..annotate import one_surface
 from ..bridge import validation
-from ..utils import redo
+from ..utils import long_work, redo
 from ..texture import bake, material
 
 ATLAS_UV_MAP = "Depict Atlas"
@@ -63,6 +63,12 @@ def export_model(context, filepath, resolution=1024, margin=4, use_surface=True)
     """Write the model's parts as one baked mesh (+ armature) to ``filepath``
     (.glb or .gltf); its one surface instead when it has one and use_surface
     (closed and manifold: annotate/one_surface.py). Returns (parts, bones)."""
+    return long_work.run_to_end(export_steps(context, filepath, resolution, margin, use_surface))
+
+
+def export_steps(context, filepath, resolution=1024, margin=4, use_surface=True):
+    """export_model() as long work (utils/long_work.py): Esc between the join, the UV map, the
+    bake and the export leaves the scene as it was and writes no file."""
     scene = context.scene
     surface = one_surface.surface_object(scene) if use_surface else None
     parts = [surface] if surface is not None else \
@@ -93,8 +99,10 @@ def export_model(context, filepath, resolution=1024, margin=4, use_surface=True)
             bpy.ops.object.join()
         for key in list(joined.keys()):
             del joined[key]  # a part's model keys: the copy is not part of the editable model
-        image = bake.bake_appearance(context, joined, resolution, margin, uv_map=ATLAS_UV_MAP,
-                                     name="Depict model baked")
+        yield long_work.step(0.1, "Baking the model's texture")
+        image = yield from bake.bake_steps(context, joined, resolution, margin, uv_map=ATLAS_UV_MAP,
+                                           name="Depict model baked", span=(0.1, 0.9))
+        yield long_work.step(0.9, "Writing the glTF file")
         image.pack()
         mesh = joined.data
         baked = material.baked_material(mesh, image, ATLAS_UV_MAP)
@@ -131,12 +139,13 @@ def export_model(context, filepath, resolution=1024, margin=4, use_surface=True)
     return len(parts), sum(len(a.data.bones) for a in armatures)
 
 
-class DEPICT_OT_export_model(redo.FileBrowserOperator, bpy.types.Operator, ExportHelper):
+class DEPICT_OT_export_model(redo.FileBrowserOperator, long_work.LongWork, bpy.types.Operator, ExportHelper):
     """Export the annotated model as one glTF mesh with one baked texture and its armature"""
 
     bl_idname = "depict.export_model"
     bl_label = "Export Baked Model (glTF)"
     bl_options = {'REGISTER', 'UNDO'}  # the scene ends as it was; undo also covers a failed export
+    long_work_text = "Exporting the model"
 
     filename_ext = ".glb"
     filter_glob: bpy.props.StringProperty(default="*.glb;*.gltf", options={'HIDDEN'})
@@ -156,11 +165,12 @@ class DEPICT_OT_export_model(redo.FileBrowserOperator, bpy.types.Operator, Expor
             return False
         return context.scene is not None
 
-    def execute(self, context):
+    def work(self, context, token):
         if native.require(self) is None:
             return {'CANCELLED'}
         try:
-            parts, bones = export_model(context, self.filepath, self.resolution, self.margin, self.use_surface)
+            parts, bones = yield from export_steps(context, self.filepath, self.resolution, self.margin,
+                                                   self.use_surface)
         except (ExportProblem, bake.BakeProblem) as problem:
             self.report({'ERROR'}, str(problem))
             return {'CANCELLED'}

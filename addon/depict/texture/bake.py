@@ -14,7 +14,9 @@ import math
 import os
 
 import bpy
+import numpy as np
 
+from ..utils import long_work
 from . import material
 
 BAKED_UV_MAP = "Depict Baked"
@@ -159,22 +161,58 @@ def bake_appearance(context, obj, resolution=1024, margin=8, uv_map=BAKED_UV_MAP
     """Bake what obj's materials show (each one's colour, unlit) into one
     image on a new Smart UV Project map ``uv_map``; returns the image (not
     yet packed). The materials are left as they were."""
+    return long_work.run_to_end(bake_steps(context, obj, resolution, margin, uv_map, name),
+                                context.window_manager)
+
+
+def bake_steps(context, obj, resolution=1024, margin=8, uv_map=BAKED_UV_MAP, name=None, span=(0.0, 1.0),
+               before_bake=None):
+    """bake_appearance() as long work (utils/long_work.py), its progress in ``span``: a cancel
+    between the UV map and Blender's bake, or a failed bake, leaves obj's UV maps as they were.
+    ``before_bake()`` runs past the cancel point, just before the bake (what it writes stays)."""
     mesh = obj.data
-    materials = {m for m in mesh.materials if m is not None}
-    if not materials:
+    if before_bake is None and not any(mesh.materials):
         raise BakeProblem(f"Mesh '{mesh.name}' has no material to bake")
     check_bake_memory(resolution)
     if not hasattr(context.scene, "cycles"):
         raise BakeProblem("Baking needs the Cycles render engine; enable the Cycles add-on")
-    # Blender's progress counter: 1 once the UV map is made, 3 once the bake is done.
-    progress = context.window_manager
-    progress.progress_begin(0, 3)
+    restore_uvs = _uv_map_restorer(mesh, uv_map)
+    baked = False
     try:
         _smart_project(context, obj, uv_map, island_margin=0.01)
-        progress.progress_update(1)
-        return _bake_image(context, obj, materials, resolution, margin, uv_map, name or f"{mesh.name} baked")
+        yield long_work.step(span[0] + 0.2 * (span[1] - span[0]), "Baking")
+        if before_bake is not None:
+            before_bake()
+        materials = {m for m in mesh.materials if m is not None}
+        if not materials:
+            raise BakeProblem(f"Mesh '{mesh.name}' has no material to bake")
+        image = _bake_image(context, obj, materials, resolution, margin, uv_map, name or f"{mesh.name} baked")
+        baked = True
     finally:
-        progress.progress_end()
+        if not baked:
+            restore_uvs()
+    return image
+
+
+def _uv_map_restorer(mesh, uv_map):
+    """A function that puts mesh's UV map ``uv_map`` (or its absence) and the active one back."""
+    active = mesh.uv_layers.active_index
+    layer = mesh.uv_layers.get(uv_map)
+    saved = None
+    if layer is not None:
+        saved = np.empty(2 * len(layer.data), dtype=np.float32)
+        layer.data.foreach_get("uv", saved)
+
+    def restore():
+        current = mesh.uv_layers.get(uv_map)
+        if saved is None:
+            if current is not None:
+                mesh.uv_layers.remove(current)
+        elif current is not None:
+            current.data.foreach_set("uv", saved)
+        if 0 <= active < len(mesh.uv_layers):
+            mesh.uv_layers.active_index = active
+    return restore
 
 
 def _bake_image(context, obj, materials, resolution, margin, uv_map, name):
@@ -206,7 +244,6 @@ def _bake_image(context, obj, materials, resolution, margin, uv_map, name):
                                          target='IMAGE_TEXTURES')
         if result != {'FINISHED'}:
             raise BakeProblem(f"Blender's bake did not finish ({result})")
-        context.window_manager.progress_update(3)
     finally:
         restore_materials()
         scene.render.engine = saved["engine"]
@@ -221,13 +258,20 @@ def _bake_image(context, obj, materials, resolution, margin, uv_map, name):
 
 def bake_textures(context, obj, resolution=1024, margin=8, uv_map=BAKED_UV_MAP, assign=True):
     """Bake obj's Depict textures (and the colours of its other materials); returns the baked image."""
+    return long_work.run_to_end(bake_textures_steps(context, obj, resolution, margin, uv_map, assign),
+                                context.window_manager)
+
+
+def bake_textures_steps(context, obj, resolution=1024, margin=8, uv_map=BAKED_UV_MAP, assign=True):
+    """bake_textures() as long work (utils/long_work.py): cancelled, the mesh is as it was."""
     mesh = obj.data
     settings = mesh.depict_texture
     if len(settings.layers) == 0:
         raise BakeProblem(f"Mesh '{mesh.name}' has no Depict texture to bake")
     check_bake_memory(resolution)  # before the material is touched
-    material.rebuild(mesh)
-    image = bake_appearance(context, obj, resolution, margin, uv_map)
+    yield long_work.step(0.0, "Making the baked UV map")
+    image = yield from bake_steps(context, obj, resolution, margin, uv_map, span=(0.0, 0.95),
+                                  before_bake=lambda: material.rebuild(mesh))
     image.pack()
     baked = material.baked_material(mesh, image, uv_map)
     if assign:

@@ -22,6 +22,8 @@ import textwrap
 import bpy
 from bpy_extras.io_utils import ExportHelper, ImportHelper
 
+from . import long_work
+
 # Seconds before the handed-over call runs: the next turn of Blender's event loop, once the
 # file browser's window has closed.
 _DELAY = 0.0
@@ -91,14 +93,21 @@ def call_registered(idname, args, caller=None):
     category, name = _python_idname(idname).split(".")
     operator = getattr(getattr(bpy.ops, category), name)
     context = _find(caller) if caller is not None else {}
+    # Long work (utils/long_work.py) runs modal in a window, with progress and Esc.
+    modal = "window" in context and issubclass(getattr(bpy.types, f"{category.upper()}_OT_{name}", object),
+                                               long_work.LongWork)
+    global _handing_over
     try:
+        _handing_over = modal
         with bpy.context.temp_override(**context):
-            return operator('EXEC_DEFAULT', True, **args)
+            return operator('INVOKE_DEFAULT' if modal else 'EXEC_DEFAULT', True, **args)
     except RuntimeError as error:
         # A call from Python keeps the operator's reports to itself (they become this exception):
         # show the refusal where the user is, as Blender does for an operator's error.
         show_problem(operator.get_rna_type().name, str(error), context.get("window"))
         return {'CANCELLED'}
+    finally:
+        _handing_over = False
 
 
 def show_problem(title, message, window):
@@ -124,6 +133,8 @@ def show_problem(title, message, window):
 
 
 TWIN_SUFFIX = "_file"
+# True while call_registered() invokes a confirmed long-work operator (not its file browser).
+_handing_over = False
 
 
 class FileBrowserOperator:
@@ -131,6 +142,8 @@ class FileBrowserOperator:
     with the properties given so far; the operator itself ends here (nothing to undo yet)."""
 
     def invoke(self, context, event):
+        if _handing_over:  # the confirmed call of long work: its own invoke (modal)
+            return super().invoke(context, event)
         category, name = _python_idname(self.bl_idname).split(".")
         twin = getattr(getattr(bpy.ops, category), name + TWIN_SUFFIX)
         twin('INVOKE_DEFAULT', **arguments(self))

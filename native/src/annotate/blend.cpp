@@ -33,7 +33,8 @@ void validate(const Vertices& V, const std::vector<PartSurface>& parts, double r
 
 }  // namespace
 
-Eigen::VectorXd junction_weights(const Vertices& V, const std::vector<PartSurface>& parts, double radius) {
+Eigen::VectorXd junction_weights(const Vertices& V, const std::vector<PartSurface>& parts, double radius,
+                                 CancelToken* cancel) {
   validate(V, parts, radius);
   Eigen::VectorXd w = Eigen::VectorXd::Zero(V.rows());
   if (parts.size() < 2) return w;
@@ -48,6 +49,10 @@ Eigen::VectorXd junction_weights(const Vertices& V, const std::vector<PartSurfac
   }
   constexpr double kInf = std::numeric_limits<double>::infinity();
   for (Eigen::Index v = 0; v < V.rows(); ++v) {
+    if (v % 1024 == 0) {
+      check_cancelled(cancel);
+      report_progress(cancel, static_cast<double>(v), 2.0 * static_cast<double>(V.rows()));
+    }
     const Eigen::Vector3d x = V.row(v).transpose();
     double d1 = kInf, d2 = kInf;  // nearest and second-nearest part surface
     for (std::size_t i = 0; i < trees.size(); ++i) {
@@ -67,7 +72,7 @@ Eigen::VectorXd junction_weights(const Vertices& V, const std::vector<PartSurfac
 }
 
 Vertices blend_junctions(const Vertices& V, const Faces& F, const std::vector<PartSurface>& parts, double radius,
-                         int iterations) {
+                         int iterations, CancelToken* cancel) {
   if (iterations < 0 || iterations > 10000) {
     invalid("blend_junctions: iterations must be in [0, 10000], got " + std::to_string(iterations));
   }
@@ -79,7 +84,7 @@ Vertices blend_junctions(const Vertices& V, const Faces& F, const std::vector<Pa
       invalid("blend_junctions: face " + std::to_string(f) + " repeats a vertex");
     }
   }
-  const Eigen::VectorXd w = junction_weights(V, parts, radius);
+  const Eigen::VectorXd w = junction_weights(V, parts, radius, cancel);
   // Unique edges in compressed rows: each vertex's neighbours once.
   std::vector<std::pair<int, int>> edges;
   edges.reserve(static_cast<std::size_t>(F.rows()) * 6);
@@ -102,6 +107,8 @@ Vertices blend_junctions(const Vertices& V, const Faces& F, const std::vector<Pa
   }
   Vertices X = V, next = V;
   for (int it = 0; it < iterations; ++it) {
+    check_cancelled(cancel);
+    report_progress(cancel, iterations + it, 2.0 * iterations);
     for (std::size_t k = 0; k < moving.size(); ++k) {
       const int v = moving[k];
       Eigen::RowVector3d mean = Eigen::RowVector3d::Zero();

@@ -68,8 +68,10 @@ struct Solved {
 };
 
 PrimitiveMesh surface_of(PrimitiveKind kind, const GeneralizedCylinder& gc, const Ellipsoid& el,
-                         const SurfaceOptions& options) {
-  return kind == PrimitiveKind::kGeneralizedCylinder ? cylinder_surface(gc, options) : ellipsoid_surface(el, options);
+                         const SurfaceOptions& options, CancelToken* cancel) {
+  check_cancelled(cancel);
+  return kind == PrimitiveKind::kGeneralizedCylinder ? cylinder_surface(gc, options, cancel)
+                                                     : ellipsoid_surface(el, options);
 }
 
 void translate(Solved& s, const Vector3d& delta) {
@@ -327,12 +329,12 @@ ModelBuilder::ModelBuilder(const SurfaceOptions& options) : options_(options) {
 
 void ModelBuilder::clear() { cache_.clear(); }
 
-ModelResult build_model(const Model& model, const SurfaceOptions& options) {
+ModelResult build_model(const Model& model, const SurfaceOptions& options, CancelToken* cancel) {
   ModelBuilder builder(options);
-  return builder.build(model);
+  return builder.build(model, cancel);
 }
 
-ModelResult ModelBuilder::build(const Model& model) {
+ModelResult ModelBuilder::build(const Model& model, CancelToken* cancel) {
   const SurfaceOptions& options = options_;
   validate_model(model);
   generated_ = 0;
@@ -424,9 +426,10 @@ ModelResult ModelBuilder::build(const Model& model) {
       } catch (const AnnotateError& e) {
         throw AnnotateError(e.kind(), "primitive " + id_str(p.id) + " (after same-scale / same-tilt): " + e.what());
       }
-      entry->mesh = surface_of(p.kind, entry->gc, entry->el, options);
+      entry->mesh = surface_of(p.kind, entry->gc, entry->el, options, cancel);
       ++generated_;
     }
+    report_progress(cancel, i + 1, n);
     s.gc = entry->gc;
     s.el = entry->el;
     s.mesh = entry->mesh;
@@ -555,7 +558,7 @@ ModelResult ModelBuilder::build(const Model& model) {
       Ellipsoid el = s.el;
       gc.spine.rowwise() -= s.translation.transpose();
       el.center -= s.translation;
-      entry.scaled_mesh = surface_of(s.kind, gc, el, options);
+      entry.scaled_mesh = surface_of(s.kind, gc, el, options, cancel);
       entry.scalings = s.scalings;
       entry.has_scaled = true;
       ++generated_;

@@ -553,7 +553,7 @@ void parallel_for(int count, int threads, const Job& job) {
 
 }  // namespace
 
-PrimitiveMesh cylinder_surface(const GeneralizedCylinder& gc, const SurfaceOptions& options) {
+PrimitiveMesh cylinder_surface(const GeneralizedCylinder& gc, const SurfaceOptions& options, CancelToken* cancel) {
   validate_surface_options(options);
   require_solved(gc);
   const int S = detail::to_int(gc.spine.rows()), M = options.segments, K = options.cap_rings;
@@ -577,6 +577,7 @@ PrimitiveMesh cylinder_surface(const GeneralizedCylinder& gc, const SurfaceOptio
   // vertex is its own integral curve, so rings can be traced in any order
   // and on several threads, each writing only its own rows.
   auto trace_ring = [&](int r) {
+    check_cancelled(cancel);  // parallel_for rethrows it once every helper has stopped
     if (r < S) {
       const Vector3d origin = gc.spine.row(r).transpose();
       for (int k = 0; k < M; ++k) {

@@ -4,16 +4,18 @@
 import bpy
 from bpy.props import BoolProperty, IntProperty, StringProperty
 
+from ...utils import long_work
 from .. import bake, session
 from .common import OperatorProblem, TextureOperator
 
 
-class DEPICT_OT_bake_textures(TextureOperator, bpy.types.Operator):
+class DEPICT_OT_bake_textures(long_work.LongWork, TextureOperator, bpy.types.Operator):
     """Bake every Depict texture of the mesh into one image on a new UV map, with a material that shows it"""
 
     bl_idname = "depict.bake_textures"
     bl_label = "Bake to One Texture"
     bl_options = {'REGISTER', 'UNDO'}
+    long_work_text = "Baking textures"
 
     resolution: IntProperty(name="Resolution", default=1024, min=16, max=bake.MAX_RESOLUTION, soft_max=4096,
                             description="Width and height of the baked image in pixels (a 4096² bake takes "
@@ -23,15 +25,16 @@ class DEPICT_OT_bake_textures(TextureOperator, bpy.types.Operator):
     assign: BoolProperty(name="Use Baked Material", default=True,
                          description="Put the baked material in the first material slot")
 
-    def execute(self, context):
+    def work(self, context, token):
         def body(core, obj):
             session.mesh_geometry(core, obj)  # refuses NaN, extreme scale or an inside-out mesh first
             try:
-                image = bake.bake_textures(context, obj, self.resolution, self.margin, self.uv_map, self.assign)
+                image = yield from bake.bake_textures_steps(context, obj, self.resolution, self.margin,
+                                                            self.uv_map, self.assign)
             except (bake.BakeProblem, RuntimeError) as error:  # Blender's bake raises RuntimeError
                 raise OperatorProblem(f"Bake failed: {error}") from None
             return f"Baked into '{image.name}' on UV map '{self.uv_map}'"
-        return self.run(context, body)
+        return (yield from self.run_steps(context, body))
 
 
 classes = (DEPICT_OT_bake_textures,)

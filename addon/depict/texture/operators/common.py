@@ -128,6 +128,12 @@ def stroke_points(context, geo, obj, stroke):
     return points
 
 
+def _problems(core):
+    """The errors a texture operator reports as they are."""
+    return (OperatorProblem, session.TextureOperationError, picking.PickMissed, images.ImageProblem,
+            core.texture.TextureError, core.MeshError)
+
+
 class TextureOperator:
     """Mix-in: poll for an object-mode mesh, with a texture layer if
     ``needs_layer``; run() wraps the body in the common error path."""
@@ -157,11 +163,28 @@ class TextureOperator:
         obj = context.active_object
         try:
             message = body(core, obj)
-        except (OperatorProblem, session.TextureOperationError, picking.PickMissed, images.ImageProblem,
-                core.texture.TextureError, core.MeshError) as error:
+        except _problems(core) as error:
             return self._fail(obj, str(error))
         except RuntimeError as error:  # a singular factorization from the native solver
             return self._fail(obj, f"The texture solver failed: {error}")
+        return self._finish(message)
+
+    def run_steps(self, context, body):
+        """run() for long work (utils/long_work.py): body(core, obj) is a generator that returns
+        the report message."""
+        core = native.require(self)
+        if core is None:
+            return {'CANCELLED'}
+        obj = context.active_object
+        try:
+            message = yield from body(core, obj)
+        except _problems(core) as error:
+            return self._fail(obj, str(error))
+        except RuntimeError as error:
+            return self._fail(obj, f"The texture solver failed: {error}")
+        return self._finish(message)
+
+    def _finish(self, message):
         if message:
             self.report({'INFO'}, message)
         return {'FINISHED'}

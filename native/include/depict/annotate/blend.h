@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "depict/annotate/types.h"
+#include "depict/common/cancellation.h"
 
 namespace depict::annotate {
 
@@ -27,14 +28,18 @@ struct PartSurface {
 
 // Per vertex of V: the blend weight above (0 with fewer than two parts).
 // Throws AnnotateError(kInvalidArgument) for a non-finite V, radius not
-// finite and > 0, or a part mesh that is empty or invalid.
-Eigen::VectorXd junction_weights(const Vertices& V, const std::vector<PartSurface>& parts, double radius);
+// finite and > 0, or a part mesh that is empty or invalid, and Cancelled
+// once `cancel` is cancelled (checked every 1024 vertices).
+Eigen::VectorXd junction_weights(const Vertices& V, const std::vector<PartSurface>& parts, double radius,
+                                 CancelToken* cancel = nullptr);
 
 // V after `iterations` weighted umbrella steps over the triangles F (indices
 // into V). Throws AnnotateError(kInvalidArgument) for what junction_weights
 // refuses, an out-of-range or repeated face index, or iterations outside
-// [0, 10000].
+// [0, 10000], and Cancelled once `cancel` is cancelled (checked every 1024
+// weighted vertices and every iteration). Its progress: the weights are the
+// first half, the iterations the second.
 Vertices blend_junctions(const Vertices& V, const Faces& F, const std::vector<PartSurface>& parts, double radius,
-                         int iterations);
+                         int iterations, CancelToken* cancel = nullptr);
 
 }  // namespace depict::annotate

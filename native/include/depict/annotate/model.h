@@ -184,8 +184,11 @@ struct ModelResult {
 // Builds the 3D model (steps above). Throws what validate_model throws,
 // kInvalidArgument for invalid options, and
 // kConnectionOutsideOverlap when no sample of a connection curve lies over
-// both chosen surfaces (the message names the two ids).
-ModelResult build_model(const Model& model, const SurfaceOptions& options = {});
+// both chosen surfaces (the message names the two ids). With a `cancel`
+// token: its progress is the fraction of primitives solved and meshed, and
+// once it is cancelled the build throws Cancelled at the next primitive or
+// surface ring.
+ModelResult build_model(const Model& model, const SurfaceOptions& options = {}, CancelToken* cancel = nullptr);
 
 // build_model() that remembers, per primitive id, the solved geometry and
 // meshes of its last build: a primitive whose spec (after same-scale and
@@ -200,7 +203,8 @@ class ModelBuilder {
   // Throws AnnotateError(kInvalidArgument) for invalid options.
   explicit ModelBuilder(const SurfaceOptions& options = {});
 
-  ModelResult build(const Model& model);
+  // `cancel` as for build_model(); a cancelled build keeps the previous cache.
+  ModelResult build(const Model& model, CancelToken* cancel = nullptr);
 
   // Forget every cached primitive.
   void clear();

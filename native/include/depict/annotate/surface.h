@@ -24,6 +24,7 @@
 
 #include "depict/annotate/cylinder.h"
 #include "depict/annotate/types.h"
+#include "depict/common/cancellation.h"
 
 namespace depict::annotate {
 
@@ -175,8 +176,10 @@ struct PrimitiveMesh {
 // scale with respect to 3D arc length (clamped to |s' e| <= s0 so the
 // profile stays in y >= 0); cap ring j is at Bezier parameter j / (K + 1),
 // the tip at parameter 1. With e = s0 and s' = 0 the cap is (nearly) a
-// hemisphere. Throws AnnotateError(kInvalidArgument) for invalid options.
-PrimitiveMesh cylinder_surface(const GeneralizedCylinder& gc, const SurfaceOptions& options = {});
+// hemisphere. Throws AnnotateError(kInvalidArgument) for invalid options,
+// and Cancelled (between rings) once `cancel` is cancelled.
+PrimitiveMesh cylinder_surface(const GeneralizedCylinder& gc, const SurfaceOptions& options = {},
+                               CancelToken* cancel = nullptr);
 
 // The 2D outline of the cylinder as the interaction view draws it, a
 // closed counter-clockwise polygon (last point not repeated): the spine
