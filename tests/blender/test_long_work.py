@@ -114,3 +114,58 @@ def test_an_export_cancelled_at_any_step_writes_nothing(addon, tmp_path):
     assert bpy.ops.depict.export_model(filepath=str(path), resolution=32) == {'FINISHED'}
     assert path.stat().st_size > 0
     assert_same_scene(before, scene_state())
+
+
+class Caller:
+    """What an operator's work reads of its operator: its properties, and report()."""
+
+    def __init__(self, **properties):
+        self.__dict__.update(properties)
+        self.reports = []
+
+    def report(self, kind, message):
+        self.reports.append((set(kind), message))
+
+
+def operator_work(idname, context, token, **properties):
+    cls = getattr(bpy.types, idname)
+    caller = Caller(**properties)
+    return caller, cls.work(caller, context, token)
+
+
+def new_token(addon):
+    return addon.native.load().CancelToken()
+
+
+def test_make_surface_cancelled_at_any_step_leaves_the_scene_as_it_was(addon, tmp_path):
+    assert load(tmp_path, json.dumps(small_model())) == {'FINISHED'}
+    properties = dict(blend_radius=0.1, voxel_size=0.02)
+    steps = cancel_at_every_step(addon, lambda: operator_work("DEPICT_OT_make_surface", bpy.context,
+                                                             new_token(addon), **properties)[1])
+    assert steps == 3  # before the remesh, before the blend, during the blend
+    # To the end with the blend on a worker thread: the EXEC call's surface.
+    caller, work = operator_work("DEPICT_OT_make_surface", bpy.context, new_token(addon), **properties)
+    assert run_threaded(addon, work) == {'FINISHED'}, caller.reports
+    surface = addon.annotate.one_surface.surface_object(bpy.context.scene)
+    threaded = snapshot(surface.data)["positions"]
+    addon.annotate.one_surface.remove(bpy.context.scene)
+    assert bpy.ops.depict.make_surface(**properties) == {'FINISHED'}
+    surface = addon.annotate.one_surface.surface_object(bpy.context.scene)
+    np.testing.assert_array_equal(snapshot(surface.data)["positions"], threaded)
+
+
+def test_load_annotations_cancelled_at_any_step_leaves_the_scene_as_it_was(addon, tmp_path):
+    assert load(tmp_path, json.dumps(small_model())) == {'FINISHED'}
+    data = small_model()
+    data["primitives"].append({"id": 3, "name": "tail", "type": "ellipsoid", "center": [-0.6, 0.1],
+                               "major": 0.2, "minor": 0.1})
+    path = tmp_path / "other.json"
+    path.write_text(json.dumps(data), encoding="utf-8")
+    properties = dict(filepath=str(path), setup_drawing=False)
+    steps = cancel_at_every_step(addon, lambda: operator_work("DEPICT_OT_load_annotations", bpy.context,
+                                                             new_token(addon), **properties)[1])
+    assert steps == 3  # reading the file, building the model, before writing the parts
+    assert [p.id for p in bpy.context.scene.depict_annotate.primitives] == [1, 2]
+    caller, work = operator_work("DEPICT_OT_load_annotations", bpy.context, new_token(addon), **properties)
+    assert run_threaded(addon, work) == {'FINISHED'}, caller.reports
+    assert [p.id for p in bpy.context.scene.depict_annotate.primitives] == [1, 2, 3]

@@ -14,9 +14,11 @@ the operator's result set:
 
 ``native(call, until)`` runs ``call()`` on a worker thread (a native call
 that releases the GIL and takes ``cancel=token``, a depict_native.CancelToken)
-and sends its result back into the generator; the progress bar runs up to
-``until`` as the token's progress (the native side's fraction done) goes
-from 0 to 1. The worker never touches bpy. Everything the work writes to
+and sends its result back into the generator (or raises its error there);
+the progress bar runs up to ``until`` as the token's progress (the native
+side's fraction done) goes from 0 to 1. ``python(call, until)`` runs plain
+Python the same way (JSON parsing): a cancel does not wait for it. The
+worker never touches bpy. Everything the work writes to
 Blender data comes after its last yield, on the main thread, so a cancel
 (at any yield) leaves nothing behind; temporary data made before must be
 removed in a ``finally`` (closing the generator runs it).
@@ -40,10 +42,13 @@ POLL_INTERVAL = 0.05
 _PASS_THROUGH = {'TIMER', 'TIMER_REPORT', 'TIMERREGION', 'MOUSEMOVE', 'INBETWEEN_MOUSEMOVE',
                  'WINDOW_DEACTIVATE', 'NONE'}
 _CANCEL_KEYS = {'ESC', 'RIGHTMOUSE'}
+# What the header and the status bar say while long work runs ("" otherwise).
+_shown = ""
 
 
-class Cancelled(Exception):
-    """The user cancelled the work (Esc or right-click)."""
+def shown():
+    """The header and status text of the long work running now, "" when none runs."""
+    return _shown
 
 
 class Step:
@@ -56,9 +61,18 @@ class Step:
 class Native(Step):
     """``call()`` on a worker thread; the bar runs from where it is to ``until`` with the token's progress."""
 
+    waited_for = True  # a cancel waits for it: it stops at its next check of the token
+
     def __init__(self, call, until, text=None):
         super().__init__(until, text)
         self.call = call
+
+
+class Python(Native):
+    """Plain Python (no bpy) on a worker thread: a cancel does not wait for it, it ends alone
+    and its result is dropped."""
+
+    waited_for = False
 
 
 def step(fraction, text=None):
@@ -67,6 +81,10 @@ def step(fraction, text=None):
 
 def native(call, until, text=None):
     return Native(call, until, text)
+
+
+def python(call, until, text=None):
+    return Python(call, until, text)
 
 
 def new_token():
@@ -78,25 +96,31 @@ def new_token():
 class _Progress:
     """The progress bar, header and status text of one run (what exists in the context)."""
 
-    def __init__(self, context, text):
+    def __init__(self, context, title):
         self.wm = context.window_manager
         self.area = context.area
         self.workspace = getattr(context, "workspace", None)
-        self.text = text
+        self.title, self.doing = title, ""
         self.wm.progress_begin(0, 100)
         self.show(0.0)
 
-    def show(self, fraction, text=None):
-        if text:
-            self.text = text
-        self.wm.progress_update(int(100 * min(max(fraction, 0.0), 1.0)))
-        message = f"{self.text}… {100 * fraction:.0f}%  Esc to cancel"
+    def show(self, fraction, doing=None):
+        """Show, as "Making one surface… 40%, blending the junctions. Esc to cancel"."""
+        global _shown
+        if doing:
+            self.doing = doing[:1].lower() + doing[1:]
+        fraction = min(max(fraction, 0.0), 1.0)
+        self.wm.progress_update(int(100 * fraction))
+        message = _shown = (f"{self.title}… {100 * fraction:.0f}%" + (f", {self.doing}" if self.doing else "")
+                            + ". Esc to cancel")
         if self.area is not None:
             self.area.header_text_set(message)
         if self.workspace is not None and hasattr(self.workspace, "status_text_set"):
             self.workspace.status_text_set(message)
 
     def end(self):
+        global _shown
+        _shown = ""
         self.wm.progress_end()
         if self.area is not None:
             self.area.header_text_set(None)
@@ -168,7 +192,7 @@ class LongWork:
                 return {'RUNNING_MODAL'}
             self._worker = None
             self._from = self._item.fraction
-            return self._advance(context, self._outcome)
+            return self._advance(context, tuple(self._outcome))
         return {'PASS_THROUGH'} if event.type in _PASS_THROUGH else {'RUNNING_MODAL'}
 
     def cancel(self, context):
@@ -176,46 +200,46 @@ class LongWork:
         self._stop(context)
 
     def _advance(self, context, outcome):
-        """Resume the generator on the main thread up to its next native call; finish at its end."""
+        """Resume the generator on the main thread, with ``outcome`` (the last native call's
+        ("value", v) or ("error", e)), up to its next yield; finish at its end."""
         try:
-            while True:
-                if outcome is not None and outcome[0] == "error":
-                    item = self._work.throw(outcome[1])
-                else:
-                    item = self._work.send(outcome[1] if outcome is not None else None)
-                outcome = None
-                if isinstance(item, Native):
-                    self._start_worker(item)
-                else:
-                    self._from = item.fraction
-                    self._progress.show(item.fraction, item.text)
-                return {'RUNNING_MODAL'}
+            if outcome is not None and outcome[0] == "error":
+                item = self._work.throw(outcome[1])
+            else:
+                item = self._work.send(outcome[1] if outcome is not None else None)
         except StopIteration as stop:
             self._end(context)
             return stop.value
         except BaseException:
             self._end(context)
             raise
+        if isinstance(item, Native):
+            self._start_worker(item)
+        else:
+            self._from = item.fraction
+            self._progress.show(item.fraction, item.text)
+        return {'RUNNING_MODAL'}
 
     def _start_worker(self, item):
         self._item = item
         self._progress.show(self._from, item.text)
         self._token.reset()
+        outcome = self._outcome = []  # the worker's own list: it may outlive a cancelled operator
 
         def run():
             try:
-                self._outcome = ("value", item.call())
+                outcome.extend(("value", item.call()))
             except BaseException as error:  # handed to the generator on the main thread
-                self._outcome = ("error", error)
+                outcome.extend(("error", error))
         self._worker = threading.Thread(target=run, name="depict long work", daemon=True)
         self._worker.start()
 
     def _stop(self, context):
         if self._token is not None:
             self._token.cancel()
-        if self._worker is not None:
+        if self._worker is not None and self._item.waited_for:
             self._worker.join()  # the native call stops at its next loop point
-            self._worker = None
+        self._worker = None
         self._work.close()  # its finally blocks remove what it made meanwhile
         self._end(context)
 
