@@ -68,8 +68,10 @@ struct Solved {
 };
 
 PrimitiveMesh surface_of(PrimitiveKind kind, const GeneralizedCylinder& gc, const Ellipsoid& el,
-                         const SurfaceOptions& options) {
-  return kind == PrimitiveKind::kGeneralizedCylinder ? cylinder_surface(gc, options) : ellipsoid_surface(el, options);
+                         const SurfaceOptions& options, CancelToken* cancel) {
+  check_cancelled(cancel);
+  return kind == PrimitiveKind::kGeneralizedCylinder ? cylinder_surface(gc, options, cancel)
+                                                     : ellipsoid_surface(el, options);
 }
 
 void translate(Solved& s, const Vector3d& delta) {
@@ -373,10 +375,12 @@ void concatenate_parts(ModelResult& result) {
 // from. Stages index primitives by their position in the model.
 class ModelBuilder::Pass {
  public:
-  Pass(const Model& model, const SurfaceOptions& options, const std::map<int, std::shared_ptr<Entry>>& cache)
+  Pass(const Model& model, const SurfaceOptions& options, const std::map<int, std::shared_ptr<Entry>>& cache,
+       CancelToken* cancel)
       : model_(model),
         options_(options),
         cache_(cache),
+        cancel_(cancel),
         index_(index_of(model)),
         ann_(model.annotations),
         n_(static_cast<int>(model.primitives.size())),
@@ -456,9 +460,10 @@ class ModelBuilder::Pass {
         } catch (const AnnotateError& e) {
           throw AnnotateError(e.kind(), "primitive " + id_str(p.id) + " (after same-scale / same-tilt): " + e.what());
         }
-        entry->mesh = surface_of(p.kind, entry->gc, entry->el, options_);
+        entry->mesh = surface_of(p.kind, entry->gc, entry->el, options_, cancel_);
         ++generated;
       }
+      report_progress(cancel_, i + 1, n_);
       s.gc = entry->gc;
       s.el = entry->el;
       s.mesh = entry->mesh;
@@ -529,7 +534,7 @@ class ModelBuilder::Pass {
         Ellipsoid el = s.el;
         gc.spine.rowwise() -= s.translation.transpose();
         el.center -= s.translation;
-        entry.scaled_mesh = surface_of(s.kind, gc, el, options_);
+        entry.scaled_mesh = surface_of(s.kind, gc, el, options_, cancel_);
         entry.scalings = s.scalings;
         entry.has_scaled = true;
         ++generated;
@@ -755,6 +760,7 @@ class ModelBuilder::Pass {
   const Model& model_;
   const SurfaceOptions& options_;
   const std::map<int, std::shared_ptr<Entry>>& cache_;
+  CancelToken* cancel_;  // nullptr: not cancellable
   const std::map<int, int> index_;  // primitive id -> position in the model
   const Annotations& ann_;
   const int n_;
@@ -771,17 +777,17 @@ ModelBuilder::ModelBuilder(const SurfaceOptions& options) : options_(options) {
 
 void ModelBuilder::clear() { cache_.clear(); }
 
-ModelResult build_model(const Model& model, const SurfaceOptions& options) {
+ModelResult build_model(const Model& model, const SurfaceOptions& options, CancelToken* cancel) {
   ModelBuilder builder(options);
-  return builder.build(model);
+  return builder.build(model, cancel);
 }
 
 // The annotations in the thesis's order (§3.5); the cache is replaced only
 // when every stage succeeded.
-ModelResult ModelBuilder::build(const Model& model) {
+ModelResult ModelBuilder::build(const Model& model, CancelToken* cancel) {
   validate_model(model);
   generated_ = 0;
-  Pass pass(model, options_, cache_);
+  Pass pass(model, options_, cache_, cancel);
   pass.apply_same_scale();
   pass.apply_same_tilt();
   generated_ += pass.solve_primitives();
