@@ -102,7 +102,7 @@ def main():
     core = addon.native.load()
     if core is None:
         sys.exit(addon.native.problem())
-    session = sys.modules[name + ".texture.session"]
+    session = sys.modules[name + ".texture.api"]
     images = sys.modules[name + ".texture.images"]
     tx = core.texture
     folder = tempfile.mkdtemp(prefix="depict-bench-")

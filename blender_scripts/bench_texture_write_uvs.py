@@ -49,7 +49,7 @@ def picture(folder):
 def main():
     args = parse_arguments()
     name = ensure_addon("bench_texture_write_uvs")
-    session = sys.modules[name + ".texture.session"]
+    session = sys.modules[name + ".texture.api"]
     bpy.ops.wm.read_homefile(use_factory_startup=True)
     for obj in list(bpy.data.objects):
         bpy.data.objects.remove(obj)

@@ -106,7 +106,7 @@ class Drawing:
     def __init__(self, scene, addon):
         self.scene = scene
         self.colours = sys.modules[addon + ".annotate.colours"]
-        self.session = sys.modules[addon + ".texture.session"]
+        self.session = sys.modules[addon + ".texture.api"]
         self.camera = scene.camera
         if self.camera is None or self.camera.data.type != 'ORTHO':
             fail("depict.load_annotations did not set up the drawing's orthographic camera")

@@ -26,15 +26,13 @@ bl_info = {
 import bpy
 
 from . import annotate, interface, menus, native, operators, preferences, shading, texture, touch
-from .texture import tools as texture_tools
 from .utils import redo
 
 # Each system package owns its classes, its properties on Blender's types
 # and its tools (register()/unregister()); interface.py draws each one's
 # panel contents (draw_panel). Tools join the toolbar in registration order,
 # which is the workflow's (thesis conclusion): annotate, shading, texture.
-# The texture system's properties come first: the other systems read them.
-SYSTEMS = (texture, annotate, shading, texture_tools, touch)
+SYSTEMS = (annotate, shading, texture, touch)
 
 classes = (
     preferences.DepictPreferences,

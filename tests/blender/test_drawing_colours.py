@@ -228,7 +228,7 @@ def test_the_colours_are_texture_layers_that_drag_and_bake(addon):
     for obj in bpy.context.view_layer.objects:
         obj.select_set(obj == head)
     bpy.context.view_layer.objects.active = head
-    session = addon.texture.session
+    session = addon.texture.api
     s = session.get_session(head, head.data.depict_texture.layers[0])
     before = s.uv.copy()
     faces = s.patch_faces

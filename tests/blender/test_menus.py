@@ -298,6 +298,6 @@ def test_place_tool_result_as_transform_texture_properties(addon, a, b, pivot, a
     that operator's motion from the handed properties is the same similarity."""
     arrays = addon.texture.arrays
     S = arrays.Similarity(a, b)
-    args = addon.texture.tools.operators.transform_arguments(S, pivot, aspect)
+    args = addon.texture.tools.place.transform_arguments(S, pivot, aspect)
     T = arrays.image_motion(args["translate"], args["rotate"], args["scale"], args["pivot"], aspect)
     assert T.a == pytest.approx(S.a, abs=1e-12) and T.b == pytest.approx(S.b, abs=1e-12)

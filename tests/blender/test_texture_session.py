@@ -1,4 +1,4 @@
-"""texture.session, the Python API the modal tools call per mouse move:
+"""texture.api, the Python API the modal tools call per mouse move:
 live constraints never refactor, the API and the operators agree, revert
 and the cache's staleness checks (vertex edits, undo of remove/reorder)."""
 
@@ -258,8 +258,9 @@ def test_cached_session_skips_the_mesh_check_until_the_state_changes(addon, text
     obj = textured
     s = session.get_session(obj)
     calls = []
-    real = session.mesh_geometry
-    monkeypatch.setattr(session, "mesh_geometry", lambda *args: calls.append(1) or real(*args))
+    geometry = importlib.import_module(addon.__name__ + ".texture.geometry")  # where get_session looks it up
+    real = geometry.mesh_geometry
+    monkeypatch.setattr(geometry, "mesh_geometry", lambda *args: calls.append(1) or real(*args))
     assert session.cached_session(obj) is s and not calls  # per redraw: no triangulation, no hashing
     s.add_pin(P(SurfacePoint, obj, 0.1, 0.0))
     s.commit()  # the session's own commit: it still is the stored state

@@ -13,7 +13,7 @@ import numpy as np
 
 def texture_api(addon):
     """(session module, SurfacePoint) of the installed add-on."""
-    session = importlib.import_module(addon.__name__ + ".texture.session")
+    session = importlib.import_module(addon.__name__ + ".texture.api")
     picking = importlib.import_module(addon.__name__ + ".texture.picking")
     return session, picking.SurfacePoint
 

@@ -69,7 +69,7 @@ def test_tools_need_a_3d_viewport_with_a_main_region(addon, tmp_path):
 
     from test_texture_support import window_override
 
-    operators = importlib.import_module(addon.__name__ + ".texture.tools.operators")
+    operators = importlib.import_module(addon.__name__ + ".texture.tools.modal")
     obj = curved_grid(8)
     assert operators.viewport_problem(bpy.context) is not None  # no texture yet
     face, bary = point_above(obj, 0.0, 0.0)

@@ -76,7 +76,7 @@ class Rig:
         self.core = addon.native.load()
         self.touch = self.core.touch
         mod = lambda name: importlib.import_module(addon.__name__ + name)  # noqa: E731
-        self.ts = mod(".texture.session")
+        self.ts = mod(".texture.api")
         self.arrays = mod(".texture.arrays")
         self.SurfacePoint = mod(".texture.picking").SurfacePoint
         self.dispatch = mod(".touch.dispatch")

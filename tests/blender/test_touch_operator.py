@@ -230,7 +230,7 @@ def test_uinput_touchscreen_end_to_end(addon, textured):
         rect = mapping.Rect(0, 0, region.width, region.height)
         mapper = mapping.Mapper(True, rect, [rect], screen_mode=mapping.WINDOW)
         d = dispatch.TouchDispatcher(core, textured, mapper, [(region, rv3d)], mode='DEFORM')
-        session = mod(addon, ".texture.session").get_session(textured)
+        session = mod(addon, ".texture.api").get_session(textured)
         px = session.project(region, rv3d, session.geometry.positions(
             [mod(addon, ".texture.picking").SurfacePoint.of(*point_above(textured, 0.0, 0.0))]))[0]
         x, y = int(px[0] / region.width * 4000), int((1 - px[1] / region.height) * 2000)

@@ -82,7 +82,7 @@ def test_a_textured_part_keeps_its_triangles_and_says_so(addon, tmp_path):
     picture.filepath_raw = str(tmp_path / "picture.png")
     picture.file_format = 'PNG'
     picture.save()
-    front = addon.texture.session.surface_point_near(head, head.matrix_world @ Vector((0.0, 1.2, 1.0)))
+    front = addon.texture.api.surface_point_near(head, head.matrix_world @ Vector((0.0, 1.2, 1.0)))
     assert bpy.ops.depict.add_texture(filepath=str(tmp_path / "picture.png"), height=0.5,
                                       face=front.face, barycentric=front.barycentric) == {'FINISHED'}
     textured = digest(head.data)

@@ -102,7 +102,7 @@ def smoke(bpy, name, profile):
     picture.save()
     bpy.data.images.remove(picture)
 
-    session = importlib.import_module(name + ".texture.session")
+    session = importlib.import_module(name + ".texture.api")
     front = session.surface_point_near(sphere, (0.0, -1.0, 0.0))
     check(bpy.ops.depict.add_texture(filepath=str(folder / "smoke_picture.png"), height=0.8,
                                      face=front.face, barycentric=front.barycentric) == {'FINISHED'},

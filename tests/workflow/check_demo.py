@@ -174,7 +174,7 @@ def check_blend(path):
     bpy.context.view_layer.objects.active = surface
     surface.select_set(True)
     texture_settings.active_index = 2
-    session = sys.modules["depict.texture.session"].get_session(surface)
+    session = sys.modules["depict.texture.api"].get_session(surface)
     pinned = {pin.face for pin in flower.pins}
     face = next(int(f) for f in session.patch_faces[len(session.patch_faces) // 2:] if int(f) not in pinned)
     result = bpy.ops.depict.add_pin(face=face, barycentric=(1 / 3, 1 / 3, 1 / 3))

@@ -29,8 +29,8 @@ import math
 import bpy
 import numpy as np
 
-from ..texture import images, material
-from ..texture import session as texture_session
+from ..texture import api as texture_session
+from ..texture.api import images, material
 from . import drawing, model, one_surface
 
 PROJECTED_UV_MAPS = ("Depict Drawing", "Depict Drawing Back")

@@ -21,7 +21,7 @@ from ..annotate import model as annotate_model
 from ..annotate import one_surface
 from ..bridge import validation
 from ..utils import redo
-from ..texture import bake, material
+from ..texture.api import bake, material
 
 ATLAS_UV_MAP = "Depict Atlas"
 

@@ -1,6 +1,8 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """What a mesh stores about its Depict textures (saved with the .blend,
-restored by undo): ``Mesh.depict_texture`` (DepictTextureSettings).
+restored by undo): ``Mesh.depict_texture`` (DepictTextureSettings); and the
+texture tools' settings, ``Scene.depict_texture_tools``
+(DepictTextureToolSettings).
 
 Per texture layer (DepictTextureLayer), in stacking order (index 0 at the
 bottom):
@@ -17,13 +19,13 @@ bottom):
                       (active_glue: the one selected in the panel's list)
   radius, ...         the radius widget (thesis §1.3)
 The exact numerical state lives in float64 ID-property arrays on the layer
-(session.py reads and writes them; nothing else should):
+(live.py reads and writes them, stack.py fills a new layer's; nothing else should):
   layer["patch_faces"]  int32, loop triangles of the patch (whole polygons)
   layer["rest_uv"]      float64 #PV*2, rest texture coordinates, image units
   layer["uv"]           float64 #PV*2, current texture coordinates, image units
   layer["frozen"]       float64 #PV*2, frozen bending values of glued vertices
 and on each pin, pin["barycentric"] (3) and pin["texture_point"] (2, UV).
-``state_token`` changes on every commit; session.py compares it with its
+``state_token`` changes on every commit; sessions.py compares it with its
 cached native session to notice undo, redo and file reloads.
 """
 
@@ -125,17 +127,52 @@ class DepictTextureSettings(bpy.types.PropertyGroup):
                                     description="Colour under all textures")
 
 
+def _blend_radius_set(settings, _context):
+    settings.blend_auto_radius = False
+
+
+class DepictTextureToolSettings(bpy.types.PropertyGroup):
+    """Settings of the Place, Glue and Blend tools (Scene.depict_texture_tools)."""
+
+    place_method: EnumProperty(name="Method", items=(
+        ('DRAG', "Drag", "Drag to slide the texture; G, R, S move, rotate and scale it"),
+        ('TWO_POINTS', "Two Points", "Click where the first texture point goes, then where the second goes: "
+                                     "the texture moves, turns and scales to fit (two-point placement)"),
+    ))
+    place_point_1: FloatVectorProperty(name="First Texture Point", size=2, default=(0.0, 0.5),
+                                       description="UV of the image that the first click places (0.0, 0.5: "
+                                                   "the middle of its left edge)")
+    place_point_2: FloatVectorProperty(name="Second Texture Point", size=2, default=(1.0, 0.5),
+                                       description="UV of the image that the second click places (1.0, 0.5: "
+                                                   "the middle of its right edge)")
+
+    glue_radius: FloatProperty(name="Radius", default=25.0, min=1.0, soft_max=500.0, subtype='PIXEL',
+                               description="Glue brush radius in screen pixels")
+    blend_radius: FloatProperty(name="Radius", default=40.0, min=1.0, soft_max=500.0, subtype='PIXEL',
+                                update=_blend_radius_set,
+                                description="Airbrush radius in screen pixels (with Auto Radius off)")
+    blend_auto_radius: BoolProperty(name="Auto Radius", default=True,
+                                    description="Airbrush radius follows the texture's size on screen (a small "
+                                                "fraction of its diagonal); F or a typed radius turns it off")
+    blend_flow: FloatProperty(name="Flow", default=0.5, min=0.0, max=1.0, subtype='FACTOR',
+                              description="Alpha removed at the brush centre per dab is 3/4 of the flow "
+                                          "(Ctrl paints it back)")
+
+
 classes = (
     DepictTexturePin,
     DepictTextureGlue,
     DepictTextureLayer,
     DepictTextureSettings,
+    DepictTextureToolSettings,
 )
 
 
 def register():
     bpy.types.Mesh.depict_texture = PointerProperty(type=DepictTextureSettings)
+    bpy.types.Scene.depict_texture_tools = PointerProperty(type=DepictTextureToolSettings)
 
 
 def unregister():
+    del bpy.types.Scene.depict_texture_tools
     del bpy.types.Mesh.depict_texture

@@ -33,8 +33,8 @@ never raise: they are collected in ``messages`` for the operator to report.
 
 import numpy as np
 
-from ..texture import arrays, picking
-from ..texture import session as texture_session
+from ..texture import api as texture_session
+from ..texture.api import arrays, picking
 from . import gestures
 
 MODES = ('AUTO', 'DEFORM', 'BLEND')

@@ -4,7 +4,7 @@
 import bpy
 from bpy.props import BoolProperty, IntProperty, StringProperty
 
-from .. import bake, session
+from .. import api, bake
 from .common import OperatorProblem, TextureOperator
 
 
@@ -25,7 +25,7 @@ class DEPICT_OT_bake_textures(TextureOperator, bpy.types.Operator):
 
     def execute(self, context):
         def body(core, obj):
-            session.mesh_geometry(core, obj)  # refuses NaN, extreme scale or an inside-out mesh first
+            api.mesh_geometry(core, obj)  # refuses NaN, extreme scale or an inside-out mesh first
             try:
                 image = bake.bake_textures(context, obj, self.resolution, self.margin, self.uv_map, self.assign)
             except (bake.BakeProblem, RuntimeError) as error:  # Blender's bake raises RuntimeError

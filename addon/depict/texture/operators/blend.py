@@ -7,7 +7,7 @@ import bpy
 import numpy as np
 from bpy.props import CollectionProperty, EnumProperty, FloatProperty
 
-from .. import picking, session
+from .. import api, picking
 from .common import DepictStrokePoint, OperatorProblem, TextureOperator, find_view, stroke_points
 
 
@@ -31,7 +31,7 @@ class DEPICT_OT_blend_texture(TextureOperator, bpy.types.Operator):
 
     def execute(self, context):
         def body(core, obj):
-            live = session.get_session(obj, self.target_layer(obj), core)
+            live = api.get_session(obj, self.target_layer(obj), core)
             points = stroke_points(context, live.geometry, obj, self.stroke)
             region = rv3d = None
             if self.unit == 'VIEW':

@@ -10,7 +10,7 @@ from bpy.props import FloatVectorProperty, IntProperty
 
 from ... import native
 from ...utils.context import poll_mesh
-from .. import images, picking, session
+from .. import api, images, picking
 from ..picking import SurfacePoint
 
 UNSET_LOCATION = (-1.0, -1.0)
@@ -157,7 +157,7 @@ class TextureOperator:
         obj = context.active_object
         try:
             message = body(core, obj)
-        except (OperatorProblem, session.TextureOperationError, picking.PickMissed, images.ImageProblem,
+        except (OperatorProblem, api.TextureOperationError, picking.PickMissed, images.ImageProblem,
                 core.texture.TextureError, core.MeshError) as error:
             return self._fail(obj, str(error))
         except RuntimeError as error:  # a singular factorization from the native solver
@@ -168,13 +168,13 @@ class TextureOperator:
 
     def _warn_absorbed(self, pins):
         """Report the pins a glue (a stroke or a radius ring) absorbed, if any."""
-        warning = session.absorbed_warning(pins)
+        warning = api.absorbed_warning(pins)
         if warning:
             self.report({'WARNING'}, warning)
 
     def _fail(self, obj, message):
         for layer in obj.data.depict_texture.layers:
-            session.drop_session(obj, layer)
+            api.drop_session(obj, layer)
         self.report({'ERROR'}, message)
         return {'CANCELLED'}
 

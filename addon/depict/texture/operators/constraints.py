@@ -6,7 +6,7 @@ pushpin), depict.add_pin, depict.move_pin and depict.remove_pin."""
 import bpy
 from bpy.props import BoolProperty, FloatVectorProperty, IntProperty
 
-from .. import session
+from .. import api
 from .common import OperatorProblem, PointProperties, TargetPointProperties, TextureOperator, find_view, surface_point
 
 
@@ -21,7 +21,7 @@ class DEPICT_OT_drag_texture(TextureOperator, PointProperties, TargetPointProper
     def execute(self, context):
         def body(core, obj):
             layer = self.target_layer(obj)
-            live = session.get_session(obj, layer, core)
+            live = api.get_session(obj, layer, core)
             start = surface_point(context, live.geometry, obj, self.face, self.barycentric, self.location,
                                   "start point")
             end = surface_point(context, live.geometry, obj, self.face_to, self.barycentric_to, self.location_to,
@@ -53,7 +53,7 @@ class DEPICT_OT_add_pin(TextureOperator, PointProperties, bpy.types.Operator):
     def execute(self, context):
         def body(core, obj):
             layer = self.target_layer(obj)
-            live = session.get_session(obj, layer, core)
+            live = api.get_session(obj, layer, core)
             point = surface_point(context, live.geometry, obj, self.face, self.barycentric, self.location)
             ring = live.layer_radius_ring(point, find_view(context)) if self.use_texture_point else None
             absorbed = []
@@ -86,7 +86,7 @@ class DEPICT_OT_move_pin(TextureOperator, TargetPointProperties, bpy.types.Opera
         def body(core, obj):
             layer = self.target_layer(obj)
             uid = _pin_uid(layer, self.index)
-            live = session.get_session(obj, layer, core)
+            live = api.get_session(obj, layer, core)
             end = surface_point(context, live.geometry, obj, self.face_to, self.barycentric_to, self.location_to,
                                 "destination")
             live.move_pin(uid, end)
@@ -108,7 +108,7 @@ class DEPICT_OT_remove_pin(TextureOperator, bpy.types.Operator):
         def body(core, obj):
             layer = self.target_layer(obj)
             uid = _pin_uid(layer, self.index)
-            live = session.get_session(obj, layer, core)
+            live = api.get_session(obj, layer, core)
             live.remove_pin(uid)
             live.commit()
             return f"Pin removed; {len(layer.pins)} left"

@@ -6,7 +6,7 @@ depict.clear_glue, depict.set_texture_radius."""
 import bpy
 from bpy.props import BoolProperty, CollectionProperty, EnumProperty, FloatProperty, IntProperty
 
-from .. import session
+from .. import api
 from .common import DepictStrokePoint, OperatorProblem, TextureOperator, stroke_points
 
 
@@ -30,7 +30,7 @@ class DEPICT_OT_glue_texture(TextureOperator, bpy.types.Operator):
     def execute(self, context):
         def body(core, obj):
             layer = self.target_layer(obj)
-            live = session.get_session(obj, layer, core)
+            live = api.get_session(obj, layer, core)
             points = stroke_points(context, live.geometry, obj, self.stroke)
             if self.erase:
                 freed = live.unglue_faces(live.stroke_faces(points, self.radius))
@@ -76,7 +76,7 @@ class DEPICT_OT_remove_glue(TextureOperator, bpy.types.Operator):
                 raise OperatorProblem(f"Texture '{layer.name}' has no glue record {index} (it has "
                                       f"{len(layer.glues)})")
             label, uid = glue_label(layer, index), layer.glues[index].uid
-            live = session.get_session(obj, layer, core)
+            live = api.get_session(obj, layer, core)
             live.unglue(uid)
             live.commit()
             return f"{label} removed; {len(layer.glues)} glue records left"
@@ -92,7 +92,7 @@ class DEPICT_OT_clear_glue(TextureOperator, bpy.types.Operator):
 
     def execute(self, context):
         def body(core, obj):
-            live = session.get_session(obj, self.target_layer(obj), core)
+            live = api.get_session(obj, self.target_layer(obj), core)
             live.clear_glue()
             live.commit()
             return None

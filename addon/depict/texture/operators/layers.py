@@ -6,7 +6,7 @@ import numpy as np
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, FloatVectorProperty, IntProperty, StringProperty
 
 from ...utils import redo
-from .. import images, picking, session
+from .. import api, images, picking
 from .common import PointProperties, TextureOperator, find_view_area, surface_point
 
 
@@ -46,14 +46,14 @@ class DEPICT_OT_add_texture(redo.FileBrowserOperator, TextureOperator, PointProp
         return self.run(context, lambda core, obj: self._add(context, core, obj))
 
     def _add(self, context, core, obj):
-        geo = session.mesh_geometry(core, obj)
+        geo = api.mesh_geometry(core, obj)
         point = surface_point(context, geo, obj, self.face, self.barycentric, self.location, required=False)
         area, region, rv3d = find_view_area(context)
         if point is None:
             point = self._default_point(geo, obj, context, region, rv3d)
         height = self.height
         if height <= 0.0:
-            height = session.default_height(geo, picking.view_height(obj, region, rv3d, geo.positions([point])[0]))
+            height = api.default_height(geo, picking.view_height(obj, region, rv3d, geo.positions([point])[0]))
         up = np.array(self.up, dtype=np.float64)
         if np.linalg.norm(up) < 1e-9:
             corners = geo.V[geo.F[point.face]]
@@ -62,7 +62,7 @@ class DEPICT_OT_add_texture(redo.FileBrowserOperator, TextureOperator, PointProp
         existing = {image.name for image in bpy.data.images}
         image = images.load_image(self.filepath)
         try:
-            layer, warnings = session.add_texture(obj, image, point, height=height, up=up,
+            layer, warnings = api.add_texture(obj, image, point, height=height, up=up,
                                                   mask_side=self.mask_resolution, core=core)
         except Exception:
             if image.name not in existing and image.users == 0:
@@ -122,7 +122,7 @@ class DEPICT_OT_remove_texture(TextureOperator, bpy.types.Operator):
         def body(core, obj):
             layer = self.target_layer(obj)
             name = layer.name
-            session.remove_texture(obj, layer)
+            api.remove_texture(obj, layer)
             return f"Texture '{name}' removed"
         return self.run(context, body)
 
@@ -143,7 +143,7 @@ class DEPICT_OT_move_texture_layer(TextureOperator, bpy.types.Operator):
         def body(core, obj):
             layer = self.target_layer(obj)
             index = next(i for i, other in enumerate(obj.data.depict_texture.layers) if other.uid == layer.uid)
-            session.move_layer(obj, index, +1 if self.direction == 'UP' else -1)
+            api.move_layer(obj, index, +1 if self.direction == 'UP' else -1)
             return None
         return self.run(context, body)
 

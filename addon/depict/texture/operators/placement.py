@@ -8,7 +8,7 @@ import math
 import bpy
 from bpy.props import FloatProperty, FloatVectorProperty
 
-from .. import arrays, session
+from .. import api, arrays
 from .common import OperatorProblem, PointProperties, SecondPointProperties, TextureOperator, surface_point
 
 
@@ -35,7 +35,7 @@ class DEPICT_OT_place_texture(TextureOperator, PointProperties, SecondPointPrope
 
     def execute(self, context):
         def body(core, obj):
-            live = session.get_session(obj, self.target_layer(obj), core)
+            live = api.get_session(obj, self.target_layer(obj), core)
             p1 = surface_point(context, live.geometry, obj, self.face, self.barycentric, self.location,
                                "first point")
             p2 = surface_point(context, live.geometry, obj, self.face_2, self.barycentric_2, self.location_2,
@@ -66,7 +66,7 @@ class DEPICT_OT_transform_texture(TextureOperator, bpy.types.Operator):
         def body(core, obj):
             if not all(math.isfinite(x) for x in (*self.translate, self.rotate, self.scale, *self.pivot)):
                 raise OperatorProblem("Translate, rotate, scale and pivot must be finite numbers")
-            live = session.get_session(obj, self.target_layer(obj), core)
+            live = api.get_session(obj, self.target_layer(obj), core)
             live.apply_similarity(arrays.image_motion(self.translate, self.rotate, self.scale, self.pivot,
                                                       live.aspect))
             live.commit()

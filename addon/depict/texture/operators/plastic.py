@@ -3,7 +3,7 @@
 
 import bpy
 
-from .. import session
+from .. import api
 from .common import TextureOperator
 
 
@@ -16,7 +16,7 @@ class DEPICT_OT_make_plastic(TextureOperator, bpy.types.Operator):
 
     def execute(self, context):
         def body(core, obj):
-            live = session.get_session(obj, self.target_layer(obj), core)
+            live = api.get_session(obj, self.target_layer(obj), core)
             pins = len(live.pins)
             live.make_plastic()
             live.commit()

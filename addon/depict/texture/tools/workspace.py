@@ -1,21 +1,19 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """The texture tools in the 3D viewport's toolbar (Object Mode): Place,
 Deform, Glue and Blend WorkSpaceTools whose keymaps start the modal
-operators (operators.py) on a left-button press, their settings in the
-tool header, spare keys (F13-F16 over the viewport, for scripts and GUI
-tests), the overlay that shows pins and glue while a texture tool is
-active, and the brush circle at the hovering mouse (the tools'
-draw_cursor)."""
+operators (place.py, deform.py, glue.py, blend.py, radius.py) on a
+left-button press, their settings in the tool header, spare keys (F13-F16
+over the viewport, for scripts and GUI tests), and the brush circle at the
+hovering mouse (the tools' draw_cursor, with Ctrl followed by
+depict.texture_brush_modifier)."""
 
 import bpy
-import numpy as np
-from bpy.props import BoolProperty, EnumProperty, FloatProperty, FloatVectorProperty, PointerProperty
 
 from ...icons import tool_icon
 from ...utils import draw as overlay
 from ...utils import workspace_tools
-from .. import session as ts
-from . import draw, operators
+from .. import api
+from . import blend, draw, modal
 
 SPARE_KEYS = (
     ("depict.texture_place", 'F13'),
@@ -23,38 +21,6 @@ SPARE_KEYS = (
     ("depict.texture_glue", 'F15'),
     ("depict.texture_blend", 'F16'),
 )
-
-
-def _blend_radius_set(settings, _context):
-    settings.blend_auto_radius = False
-
-
-class DepictTextureToolSettings(bpy.types.PropertyGroup):
-    """Settings of the Place, Glue and Blend tools (Scene.depict_texture_tools)."""
-
-    place_method: EnumProperty(name="Method", items=(
-        ('DRAG', "Drag", "Drag to slide the texture; G, R, S move, rotate and scale it"),
-        ('TWO_POINTS', "Two Points", "Click where the first texture point goes, then where the second goes: "
-                                     "the texture moves, turns and scales to fit (two-point placement)"),
-    ))
-    place_point_1: FloatVectorProperty(name="First Texture Point", size=2, default=(0.0, 0.5),
-                                       description="UV of the image that the first click places (0.0, 0.5: "
-                                                   "the middle of its left edge)")
-    place_point_2: FloatVectorProperty(name="Second Texture Point", size=2, default=(1.0, 0.5),
-                                       description="UV of the image that the second click places (1.0, 0.5: "
-                                                   "the middle of its right edge)")
-
-    glue_radius: FloatProperty(name="Radius", default=25.0, min=1.0, soft_max=500.0, subtype='PIXEL',
-                               description="Glue brush radius in screen pixels")
-    blend_radius: FloatProperty(name="Radius", default=40.0, min=1.0, soft_max=500.0, subtype='PIXEL',
-                                update=_blend_radius_set,
-                                description="Airbrush radius in screen pixels (with Auto Radius off)")
-    blend_auto_radius: BoolProperty(name="Auto Radius", default=True,
-                                    description="Airbrush radius follows the texture's size on screen (a small "
-                                                "fraction of its diagonal); F or a typed radius turns it off")
-    blend_flow: FloatProperty(name="Flow", default=0.5, min=0.0, max=1.0, subtype='FACTOR',
-                              description="Alpha removed at the brush centre per dab is 3/4 of the flow "
-                                          "(Ctrl paints it back)")
 
 
 # Ctrl pressed and released over the viewport: the hover circle turns to the inverted brush.
@@ -83,21 +49,21 @@ def _brush_cursor(kind):
         context = bpy.context  # the paint cursor's context (the one passed is the tool's activation's)
         region = context.region
         obj = context.active_object
-        if operators.running or region is None or obj is None or obj.type != 'MESH' or obj.mode != 'OBJECT':
+        if modal.running or region is None or obj is None or obj.type != 'MESH' or obj.mode != 'OBJECT':
             return
-        layer = ts.active_layer(obj)
+        layer = api.active_layer(obj)
         if layer is None:
             return
         centre = (float(xy[0]), float(xy[1]))  # window pixels: a paint cursor draws in the window's space
         settings = context.scene.depict_texture_tools
         if kind == 'GLUE':
-            overlay.circles([centre], settings.glue_radius, draw.brush_color(operators.ctrl_held))
+            overlay.circles([centre], settings.glue_radius, draw.brush_color(modal.ctrl_held))
         elif kind == 'BLEND':
             try:
-                radius = operators.blend_radius(context, ts.cached_session(obj), region, context.region_data)
+                radius = blend.blend_radius(context, api.cached_session(obj), region, context.region_data)
             except Exception:  # a draw callback must not fail; the tool reports the problem
                 return
-            draw.airbrush(centre, radius, operators.ctrl_held)
+            draw.airbrush(centre, radius, modal.ctrl_held)
         elif layer.use_radius and layer.radius_unit == 'VIEW':
             draw.radius_widget(centre, layer.radius)
 
@@ -106,7 +72,7 @@ def _brush_cursor(kind):
 
 def _layer_settings(context, layout, *names):
     obj = context.active_object
-    layer = ts.active_layer(obj) if obj is not None and obj.type == 'MESH' else None
+    layer = api.active_layer(obj) if obj is not None and obj.type == 'MESH' else None
     if layer is None:
         layout.label(text="No Depict texture on the active object")
         return None
@@ -219,94 +185,28 @@ class DepictTextureBlendTool(bpy.types.WorkSpaceTool):
     draw_cursor = _brush_cursor('BLEND')
 
 
+class DEPICT_OT_texture_brush_modifier(bpy.types.Operator):
+    """Follow Ctrl over the viewport for the Glue and Blend tools' hover circle (the event passes on)"""
+
+    bl_idname = "depict.texture_brush_modifier"
+    bl_label = "Texture Brush Modifier"
+    bl_options = {'INTERNAL'}
+
+    def invoke(self, context, event):
+        held = {'PRESS': True, 'RELEASE': False}.get(event.value, modal.ctrl_held)
+        if modal.set_ctrl_held(held) and context.area is not None:
+            context.area.tag_redraw()
+        return {'PASS_THROUGH'}
+
+
 TOOLS = (DepictTexturePlaceTool, DepictTextureDeformTool, DepictTextureGlueTool, DepictTextureBlendTool)
-_OVERLAY_TOOLS = {DepictTextureDeformTool.bl_idname, DepictTextureGlueTool.bl_idname,
-                  DepictTexturePlaceTool.bl_idname}
 
-
-def active_tool(context):
-    """The idname of the 3D viewport's active Object Mode tool, or None."""
-    workspace = context.workspace
-    if workspace is None or context.mode != 'OBJECT':
-        return None
-    tool = workspace.tools.from_space_view3d_mode('OBJECT', create=False)
-    return tool.idname if tool is not None else None
-
-
-def _overlay_session(context):
-    if operators.running == 0 and active_tool(context) not in _OVERLAY_TOOLS:
-        return None
-    obj = context.active_object
-    if obj is None or obj.type != 'MESH' or obj.mode != 'OBJECT' or not len(obj.data.depict_texture.layers):
-        return None
-    try:
-        return ts.cached_session(obj)
-    except Exception:  # a draw callback must not fail; the tools report the problem
-        return None
-
-
-def _draw_pins():
-    context = bpy.context
-    s = _overlay_session(context)
-    if s is None or not s.pins:
-        return
-    screen = s.project(context.region, context.region_data, s.pin_locations())
-    layer = s.layer
-    active = -1
-    if 0 <= layer.active_pin < len(layer.pins):
-        uid = layer.pins[layer.active_pin].uid
-        active = next((k for k, p in enumerate(s.pins) if p.uid == uid), -1)
-    draw.pins(screen, active)
-
-
-def _world_triangles(s, faces):
-    """World corners (k, 3, 3) of loop triangles, lifted a little along their
-    normals so a tint does not fight the surface for depth."""
-    geo = s.geometry
-    M = np.array(s.obj.matrix_world, dtype=np.float64)
-    tri = geo.V[geo.F[faces]]
-    n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
-    n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
-    lift = 1e-3 * float(np.linalg.norm(np.ptp(geo.V, axis=0)))
-    lifted = (tri + lift * n[:, None, :]).reshape(-1, 3)
-    return (lifted @ M[:3, :3].T + M[:3, 3]).reshape(-1, 3, 3)
-
-
-def _draw_surface():
-    """POST_VIEW: the glued triangles' tint, then the folds (flipped texture triangles) over it."""
-    s = _overlay_session(bpy.context)
-    if s is None:
-        return
-    if s.glues:
-        _draw_glue(s)
-    flipped = s.flipped_faces()
-    if flipped.size:
-        draw.tinted_triangles(_world_triangles(s, flipped), draw.FOLD_COLOR)
-
-
-def _draw_glue(s):
-    glued = s.glued_faces()
-    world = _world_triangles(s, glued)
-    draw.tinted_triangles(world)
-    # The glue record selected in the panel's list (what X and depict.remove_glue remove) is darker.
-    layer = s.layer
-    if 0 <= layer.active_glue < len(layer.glues):
-        uid = layer.glues[layer.active_glue].uid
-        record = next((g for g in s.glues if g.uid == uid), None)
-        if record is not None:
-            draw.tinted_triangles(world[np.searchsorted(glued, record.faces)], draw.ACTIVE_GLUE_COLOR)
-
-
-_handlers = []
 _keymap_items = []
 
 
 def register():
-    bpy.types.Scene.depict_texture_tools = PointerProperty(type=DepictTextureToolSettings)
     for i, tool in enumerate(TOOLS):
         workspace_tools.register(tool, separator=(i == 0), after={TOOLS[i - 1].bl_idname} if i else None)
-    _handlers.append(bpy.types.SpaceView3D.draw_handler_add(_draw_surface, (), 'WINDOW', 'POST_VIEW'))
-    _handlers.append(bpy.types.SpaceView3D.draw_handler_add(_draw_pins, (), 'WINDOW', 'POST_PIXEL'))
     keyconfig = bpy.context.window_manager.keyconfigs.addon
     if keyconfig is not None:  # None in background mode
         keymap = keyconfig.keymaps.new(name="3D View", space_type='VIEW_3D')
@@ -321,9 +221,5 @@ def unregister():
         except (ReferenceError, RuntimeError):
             pass
     _keymap_items.clear()
-    for handler in reversed(_handlers):
-        bpy.types.SpaceView3D.draw_handler_remove(handler, 'WINDOW')
-    _handlers.clear()
     for tool in reversed(TOOLS):
         workspace_tools.unregister(tool)
-    del bpy.types.Scene.depict_texture_tools

@@ -1,209 +1,18 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Direct texture placement, the Python API (thesis ch. 1): what every
-depict.* texture operator calls, and what modal tools call per mouse move.
+"""LiveSession: one texture layer's native DeformationSession (thesis §1.3,
+§1.4) with the bookkeeping that ties it to the layer's stored state
+(properties.py), and the records it keeps (pins, glue, live constraints).
+What it offers is listed in api.py ("API for tools")."""
 
-API for tools
--------------
-    from depict.texture import arrays, session as ts      # (bl_ext.<repo>.depict... as an extension)
-
-    s = ts.get_session(obj)            # LiveSession of the active layer (or get_session(obj, layer))
-    p = s.pick(region, rv3d, xy)       # SurfacePoint under region pixel xy (raises picking.PickMissed)
-
-    # Place (G/R/S-like): preview per mouse move, apply once on confirm
-    S = arrays.image_motion(translate=(du, dv), rotate=angle, scale=f, pivot=(0.5, 0.5), aspect=s.aspect)
-    s.preview_similarity(S)            # writes S(uv) to the UV map only: no solve, nothing stored
-    s.apply_similarity(S)              # on confirm (one factorization); or s.place_two_points(p1, uv1, p2, uv2)
-
-    # Deform: click-drag = live constraint, release = pushpin
-    ring = s.layer_radius_ring(p, (region, rv3d), centre=xy)   # the layer's radius widget (F), or None;
-                                       # s.radius_ring(p, radius_px, (region, rv3d), xy): any radius
-    h = s.begin_live_constraint(p, ring_faces=ring)   # grabs the texture under p; h is a handle
-    s.move_live_constraint(h, p2); s.write_uvs()      # per mouse move: one solve, never a refactor
-    s.move_live_constraints([h1, h2], [p1, p2])       # several at once, one solve
-    pin = s.release_to_pin(h)          # or s.cancel_live_constraint(h); pin.uid == h
-    s.remove_pin(s.nearest_pin(region, rv3d, xy).uid)  # X on a selected pin: the texture springs back
-    s.add_pin(p, texture_point=None)   # a pin without dragging; s.move_pin(uid, p)
-
-    # Glue brush, plastic, airbrush
-    s.glue_stroke(points, radius)      # or s.glue_faces(faces); one refactor per call; s.unglue(uid)
-                                       # removes one record, s.unglue_faces(faces) erases (brush strokes)
-    s.make_plastic()
-    s.airbrush_dab(p, radius_px, flow, screen_triangle=s.screen_triangle(region, rv3d, p.face), centre=xy)
-                                       # a tool's stroke: b = s.airbrush_stroke(); b.dab(...) per move; b.finish()
-                                       # (uploads the mask every FLUSH_EVERY dabs: the upload is the slow part)
-
-    s.commit()                         # store everything in the .blend (then return FINISHED: one undo step)
-    s.revert()                         # Esc / right click: back to the last commit, UVs and mask included
-
-Read-only: s.uv / s.rest_uv (#PV, 2 UV, rows = s.patch_vertices), s.uv_at(p),
-s.pins (Pin: uid, point, texture_point, ring), s.pin_locations() (mesh-local
-(k, 3)), s.glued_faces(), s.patch_faces, s.live_constraints,
-s.live_texture_point(h), s.mask_pixels(), s.geometry (V, F, positions()),
-s.project(region, rv3d, local_points).
-
-Hold a LiveSession only during one operator or modal invocation: undo and
-file loads replace Blender's data. get_session() is cheap when nothing
-changed: it returns the cached session, and rebuilds it from the stored
-state (properties.py) when the layer's state_token, the mesh's topology or
-its vertex positions differ from what the cache was built from, which is
-how undo, redo, save-and-reopen and edits outside Depict are noticed.
-
-Every method either succeeds or raises (TextureOperationError, or the
-native ``depict_native.texture.TextureError`` whose ``kind`` names the
-problem) and leaves the session as it was; nothing reaches Blender's data
-before commit() (write_uvs() and preview_similarity() only show a state).
-
-Coordinates: UV (Blender's, image on [0, 1]^2) in and out; the native
-session works in image units (arrays.py). Surface points are
-picking.SurfacePoint (loop triangle + barycentric weights, mesh-local).
-"""
-
-import hashlib
-import random
 from dataclasses import dataclass, field
 
-import bpy
 import numpy as np
 
-from .. import native
 from ..bridge import mesh as bridge_mesh
-from ..bridge import validation
-from . import arrays, images, material, picking
+from . import arrays, images, layers, picking
+from .airbrush import FLUSH_EVERY, AirbrushStroke
+from .errors import TextureOperationError
 from .picking import SurfacePoint
-
-MAX_UV_MAPS = 8  # Blender's limit per mesh
-FLUSH_EVERY = 4  # airbrush dabs between uploads of the mask to Blender's image (AirbrushStroke)
-
-
-class TextureOperationError(RuntimeError):
-    """A texture operation cannot be done; the message says why, for a report."""
-
-
-# ---------------------------------------------------------------- mesh arrays
-
-
-class MeshGeometry:
-    """A mesh's triangle arrays (local coordinates) with the native mesh and
-    BVH built on first use. ``key`` fingerprints topology and positions."""
-
-    def __init__(self, core, tris, loop_vertex, loop_polygon, key):
-        self.core = core
-        self.V = tris.V
-        self.F = tris.F
-        self.triangle_polygons = tris.triangle_polygons
-        self.triangle_loops = tris.triangle_loops
-        self.loop_vertex = loop_vertex
-        self.loop_polygon = loop_polygon
-        self.key = key
-        self._mesh = None
-        self._bvh = None
-
-    @property
-    def mesh(self):
-        """depict_native.TriangleMesh (raises MeshError for a bad mesh)."""
-        if self._mesh is None:
-            self._mesh = self.core.TriangleMesh(self.V, self.F)
-        return self._mesh
-
-    @property
-    def bvh(self):
-        if self._bvh is None:
-            self._bvh = self.core.TriangleBvh(self.V, self.F)
-        return self._bvh
-
-    def positions(self, points):
-        """Local positions (k, 3) of surface points."""
-        if not points:
-            return np.zeros((0, 3))
-        faces = np.array([p.face for p in points], dtype=np.int64)
-        W = np.array([p.barycentric for p in points], dtype=np.float64)
-        return np.einsum("kj,kjd->kd", W, self.V[self.F[faces]])
-
-
-_geometry = {}  # mesh pointer -> MeshGeometry
-
-
-def geometry(core, mesh):
-    """The mesh's arrays, reusing the cached ones while nothing changed.
-
-    Positions, each loop's vertex and each polygon's size decide Blender's
-    loop triangles, so they are the key: an unchanged mesh is not
-    triangulated again."""
-    if mesh.is_editmode:
-        raise TextureOperationError(f"Mesh '{mesh.name}' is in Edit Mode; switch to Object Mode first")
-    V = bridge_mesh.read_positions_float32(mesh)
-    loop_vertex = bridge_mesh.loop_vertices(mesh)
-    totals = np.empty(len(mesh.polygons), dtype=np.int32)
-    mesh.polygons.foreach_get("loop_total", totals)
-    digest = hashlib.blake2b(digest_size=16)
-    for array in (V, loop_vertex, totals):
-        digest.update(np.ascontiguousarray(array).data)
-    key = (V.shape[0], totals.size, loop_vertex.size, digest.hexdigest())
-    pointer = mesh.as_pointer()
-    cached = _geometry.get(pointer)
-    if cached is not None and cached.key == key and cached.core is core:
-        return cached
-    tris = bridge_mesh.triangulate(mesh)
-    if tris.F.shape[0] == 0:
-        raise TextureOperationError(f"Mesh '{mesh.name}' has no faces to put a texture on")
-    loop_polygon = np.repeat(np.arange(totals.size, dtype=np.int32), totals)
-    geo = MeshGeometry(core, tris, loop_vertex, loop_polygon, key)
-    _geometry[pointer] = geo
-    return geo
-
-
-def mesh_geometry(core, obj):
-    """geometry() with bad meshes reported as TextureOperationError (in
-    Blender's terms, bridge.validation), scale and orientation checked once."""
-    geo = geometry(core, obj.data)
-    try:
-        if not getattr(geo, "checked", False):
-            validation.check_geometry(geo.V, geo.F, obj.data)
-            geo.checked = True
-        geo.mesh
-    except core.MeshError as error:
-        raise TextureOperationError("No texture here: " + validation.describe(error, obj.data, geo)) from None
-    except validation.MeshProblem as problem:
-        raise TextureOperationError(f"No texture here: {problem}") from None
-    return geo
-
-
-# ---------------------------------------------------------------- layers
-
-
-def settings(obj):
-    return obj.data.depict_texture
-
-
-def active_layer(obj):
-    """The active texture layer of obj's mesh, or None."""
-    s = settings(obj)
-    if 0 <= s.active_index < len(s.layers):
-        return s.layers[s.active_index]
-    return None
-
-
-def layer_by_uid(mesh, uid):
-    for layer in mesh.depict_texture.layers:
-        if layer.uid == uid:
-            return layer
-    return None
-
-
-def _new_token():
-    return random.getrandbits(31) or 1
-
-
-def _unique_uv_name(mesh, base):
-    base = base[:50]
-    name, n = base, 1
-    while name in mesh.uv_layers:
-        name = f"{base}.{n:03d}"
-        n += 1
-    return name
-
-
-# ---------------------------------------------------------------- the session
 
 
 @dataclass
@@ -270,7 +79,6 @@ class LiveSession:
         self.loop_inside = inside_polygons[geo.loop_polygon]
         self._patch_loops = arrays.patch_loops(geo.loop_vertex, self.loop_inside, self.patch_vertices)
         self._loop_uv_buffer = None  # float32 (loops, 2): what write_uvs last wrote (outside loops fixed)
-        self._flipped = None         # flipped_faces() of the UVs last shown
         self.next_uid = next_uid
         self.plastic_conversions = plastic_conversions
         self.metric = state.metric
@@ -382,7 +190,7 @@ class LiveSession:
 
     @property
     def layer(self):
-        layer = layer_by_uid(self.obj.data, self.uid)
+        layer = layers.layer_by_uid(self.obj.data, self.uid)
         if layer is None:
             raise TextureOperationError(f"Texture '{self.name}' was removed")
         return layer
@@ -403,9 +211,8 @@ class LiveSession:
     @property
     def clamped(self):
         """True when the last solve stopped a constraint short of its target
-        (at the last fold-free position), if the native core reports it."""
-        flag = getattr(self.native, "clamped", False)
-        return bool(flag() if callable(flag) else flag)
+        (at the last fold-free position)."""
+        return bool(self.native.clamped)
 
     def uv_at(self, point):
         """UV (2,) at a surface point of the patch."""
@@ -466,15 +273,8 @@ class LiveSession:
 
     def flipped_faces(self):
         """Loop triangles of the patch whose texture triangle is inside out
-        (signed UV area <= 0, a fold), ascending int32. Kept until the next
-        write_uvs() (what runs on every redraw of the overlay reads it)."""
-        if self._flipped is None:
-            native_flipped = getattr(self.native, "flipped_faces", None)  # mesh face ids, where the core has it
-            if native_flipped is not None:
-                self._flipped = np.sort(np.asarray(native_flipped(), dtype=np.int32))
-            else:
-                self._flipped = self.patch_faces[arrays.flipped_triangles(self.patch.F, self.native.uv())]
-        return self._flipped
+        (signed UV area <= 0, a fold), for the overlay and the panel's count."""
+        return self.native.flipped_faces()
 
     def glued_faces(self):
         """Loop triangles under glue (brush strokes and radius rings), ascending."""
@@ -602,10 +402,6 @@ class LiveSession:
         position, short of its texture point), 'flipped' (flipped triangles
         left), 'linear_flips', 'repaired', 'converged', 'iterations'."""
         return self.native.fold_report()
-
-    def flipped_faces(self):
-        """Mesh face ids whose texture triangle is flipped (for the overlay)."""
-        return self.native.flipped_faces()
 
     def release_to_pin(self, handle):
         """Live constraint -> pushpin (thesis §1.3). Returns the Pin (its uid
@@ -791,6 +587,14 @@ class LiveSession:
                 self.flush_mask()
         return rect
 
+    def forget_mask_edits(self, mask_token):
+        """Drop the mask pixels read for editing: the layer's mask is now the
+        one stored under ``mask_token`` (undo, redo, a reload changed it)."""
+        self.mask_token = mask_token
+        self._mask = None
+        self._mask_dirty = False
+        self._mask_shown = True
+
     def flush_mask(self):
         """Show the edited mask pixels in Blender's image (viewport, renders)."""
         if self._mask is not None and not self._mask_shown:
@@ -813,7 +617,6 @@ class LiveSession:
                                    self.uv if uv is None else uv, loops=self._patch_loops,
                                    out=self._loop_uv_buffer)
         self._loop_uv_buffer = per_loop
-        self._flipped = None
         name = self.layer.uv_map
         uv_layer = mesh.uv_layers.get(name)
         if uv_layer is None:
@@ -848,11 +651,11 @@ class LiveSession:
         layer.next_uid = self.next_uid
         self.write_uvs()
         layer.flipped_triangles = len(self.flipped_faces())
-        self.token = _new_token()
+        self.token = layers.new_token()
         layer.state_token = self.token
         if self._mask_dirty:
             self.flush_mask()
-            self.mask_token = _new_token()
+            self.mask_token = layers.new_token()
             layer.mask_token = self.mask_token
             images.pack_mask(layer.mask, self.mask_token)
             self._mask_dirty = False
@@ -865,310 +668,3 @@ class LiveSession:
         self.write_uvs()
         if layer.mask is not None:
             images.forget_buffer(layer.mask, layer.mask_token)
-
-
-def absorbed_warning(pins):
-    """What a glue stroke that absorbed these pins reports (None for none)."""
-    if not pins:
-        return None
-    what = "1 pin was" if len(pins) == 1 else f"{len(pins)} pins were"
-    return (f"{what} under the glue and became part of it (the texture stays where it was pinned; "
-            "Ctrl+Z brings the pin back)")
-
-
-class AirbrushStroke:
-    """One airbrush stroke's dabs, with the upload of the mask to Blender's
-    image throttled (the whole-image upload is what is slow,
-    docs/performance.md): the image is written after every ``flush_every``
-    dabs that reached the mask and by finish(), so no dab is lost. The mouse
-    Blend tool and the touch airbrush both paint through one."""
-
-    def __init__(self, session, flush_every=FLUSH_EVERY):
-        if flush_every < 1:
-            raise ValueError(f"flush_every must be at least 1, got {flush_every}")
-        self.session = session
-        self.flush_every = flush_every
-        self.dabs = 0             # dabs that visited texels
-        self.uploads = 0          # mask uploads so far
-        self._unshown = 0         # dabs since the last upload
-
-    def dab(self, point, radius, flow, screen_triangle=None, centre=None):
-        """LiveSession.airbrush_dab without the upload; returns its texel rectangle."""
-        rect = self.session.airbrush_dab(point, radius, flow, screen_triangle=screen_triangle, centre=centre,
-                                         write=False)
-        if rect[0] < rect[2] and rect[1] < rect[3]:
-            self.dabs += 1
-            self._unshown += 1
-            if self._unshown >= self.flush_every:
-                self._upload()
-        return rect
-
-    def finish(self):
-        """Show the dabs not uploaded yet (the stroke ends: release, Esc, commit)."""
-        if self._unshown:
-            self._upload()
-
-    def _upload(self):
-        self.session.flush_mask()
-        self.uploads += 1
-        self._unshown = 0
-
-
-# ---------------------------------------------------------------- the cache
-
-_sessions = {}  # (mesh pointer, layer uid) -> LiveSession
-
-
-def require_core(core=None):
-    """The native module (native.py checks its build), or TextureOperationError saying why not."""
-    core = core or native.load()
-    if core is None:
-        raise TextureOperationError(native.problem())
-    return core
-
-
-def get_session(obj, layer=None, core=None):
-    """The live session of ``layer`` (default: the active one) of obj's mesh,
-    rebuilt from the stored state if it is missing or stale."""
-    core = require_core(core)
-    layer = layer or active_layer(obj)
-    if layer is None:
-        raise TextureOperationError(f"'{obj.name}' has no Depict texture")
-    geo = mesh_geometry(core, obj)
-    key = (obj.data.as_pointer(), layer.uid)
-    session = _sessions.get(key)
-    if session is None or session.token != layer.state_token or session.geometry is not geo:
-        session = LiveSession.from_layer(core, geo, obj, layer)
-        _sessions[key] = session
-    session.obj = obj
-    if session.mask_token != layer.mask_token or (layer.mask is not None
-                                                  and not images.is_current(layer.mask, layer.mask_token)):
-        if layer.mask is not None:
-            images.forget_buffer(layer.mask, layer.mask_token)
-        session.mask_token = layer.mask_token
-        session._mask = None
-        session._mask_dirty = False
-        session._mask_shown = True
-    return session
-
-
-def cached_session(obj):
-    """The active layer's session if one is cached and its stored state has not
-    changed since, else get_session(obj). For what runs on every redraw (the
-    tools' overlay): it skips get_session's check of the mesh's triangles and
-    positions, which the tools and operators make before every edit."""
-    layer = active_layer(obj)
-    if layer is not None:
-        session = _sessions.get((obj.data.as_pointer(), layer.uid))
-        if session is not None and session.token == layer.state_token:
-            return session
-    return get_session(obj)
-
-
-def surface_point_near(obj, world_location, core=None):
-    """The SurfacePoint of obj's mesh nearest to a world-space location
-    (for scripts: its .face and .barycentric go into the operators)."""
-    return picking.nearest_point(mesh_geometry(require_core(core), obj), obj, world_location)
-
-
-def drop_session(obj, layer):
-    _sessions.pop((obj.data.as_pointer(), layer.uid), None)
-
-
-def clear_caches():
-    """Forget every cached session and mesh array (after loading a file)."""
-    _sessions.clear()
-    _geometry.clear()
-    images.forget_all()
-
-
-# ---------------------------------------------------------------- add / remove / order
-
-
-DEFAULT_HEIGHT_FRACTION = 0.3
-
-
-def default_height(geo, view_height=None):
-    """DEFAULT_HEIGHT_FRACTION of the mesh's bounding-box diagonal, or of the
-    height the view shows at the texture's centre (mesh units) if smaller."""
-    extent = float(np.linalg.norm(np.ptp(geo.V[np.unique(geo.F)], axis=0)))
-    if view_height is not None and 0.0 < view_height < extent:
-        extent = view_height
-    return DEFAULT_HEIGHT_FRACTION * extent
-
-
-def _whole_polygons(core, geo, placement, centre, aspect):
-    """The placement's patch grown to whole polygons (so each loop has one
-    UV), re-parameterized and placed to agree with the placement at the
-    centre and at a second point. Returns (patch, uv)."""
-    tx = core.texture
-    faces = np.asarray(placement.patch.faces, dtype=np.int32)
-    closed = arrays.polygon_closure(faces, geo.triangle_polygons)
-    if closed.size == faces.size:
-        return placement.patch, np.asarray(placement.uv)
-    patch = tx.extract_patch(geo.mesh, closed.tolist())
-    param = tx.free_boundary_parameterization(patch.V, patch.F, patch.boundary.tolist())
-    # A second point: the old patch's vertex nearest to texture point (0.5, 0.75).
-    old_uv = np.asarray(placement.uv)
-    k = int(np.argmin(np.linalg.norm(old_uv - (0.5, 0.75), axis=1)))
-    face2, w2 = arrays.corner_point(geo.F, faces, int(placement.patch.vertices[k]))
-    uv = tx.place_two_points(patch, param, centre.face, centre.weights, np.array([0.5, 0.5]), face2, w2,
-                             old_uv[k].copy(), aspect)
-    return patch, np.asarray(uv)
-
-
-def add_texture(obj, image, point, height=0.0, up=None, mask_side=images.DEFAULT_MASK_SIDE, core=None):
-    """Put ``image`` on obj's mesh centred at surface point ``point``:
-    free-boundary (LSCM) initial placement on a disk patch grown until the
-    whole image fits (thesis §1.3-1.4), a UV map, a mask, the layered
-    material. ``height`` is the image's height in mesh units (0: 0.3 of the
-    mesh's size); ``up`` a local direction for the image's +v (default +Z,
-    or +Y where +Z is the normal). Returns (layer, warnings)."""
-    core = require_core(core)
-    mesh = obj.data
-    tx = core.texture
-    geo = mesh_geometry(core, obj)
-    if len(mesh.uv_layers) >= MAX_UV_MAPS:
-        raise TextureOperationError(f"Mesh '{mesh.name}' already has {MAX_UV_MAPS} UV maps, Blender's limit; "
-                                    "remove one (or a texture) first")
-    width, image_height = image.size[:]
-    aspect = width / image_height
-    height = float(height) if height > 0.0 else default_height(geo)
-    corners = geo.V[geo.F[point.face]]
-    normal = np.cross(corners[1] - corners[0], corners[2] - corners[0])
-    normal /= max(np.linalg.norm(normal), 1e-300)
-    if up is None:
-        up = np.array([0.0, 0.0, 1.0])
-        if abs(normal @ up) > 0.99:
-            up = np.array([0.0, 1.0, 0.0])
-    warnings = []
-    try:
-        placement = tx.place_texture(geo.mesh, point.face, point.weights, height=height, aspect=aspect,
-                                     up=np.asarray(up, dtype=np.float64))
-        patch, uv = _whole_polygons(core, geo, placement, point, aspect)
-        inside = tx.texture_inside_patch(patch, np.ascontiguousarray(uv))
-    except tx.TextureError as error:
-        if error.kind == "not_a_disk":
-            raise TextureOperationError(f"The texture does not fit on a disk-like part of '{mesh.name}' around "
-                                        f"that point: within its size the surface has a hole or a handle, which "
-                                        f"cannot be flattened without folds ({error}); choose a smaller height or "
-                                        f"another point") from None
-        raise TextureOperationError(f"The texture cannot be placed: {error}") from None
-    if placement.shrunk:
-        warnings.append("The texture is clipped: past the clipped edge the surface has a hole or a handle, which "
-                        "cannot be flattened without folds, so the texture covers only the part around the point "
-                        "that can; choose a smaller height to fit it whole")
-    elif not inside:
-        warnings.append("The texture is larger than the surface around the point: it is clipped at the patch "
-                        "boundary")
-
-    return _add_layer(core, geo, obj, image, aspect, patch, uv, mask_side), warnings
-
-
-def _add_layer(core, geo, obj, image, aspect, patch, uv, mask_side):
-    """A new top layer of ``image`` on ``patch`` at texture coordinates ``uv``
-    (UV per patch vertex), all or nothing."""
-    mesh = obj.data
-    s = mesh.depict_texture
-    uid = s.next_uid
-    layer = s.layers.add()  # the last one
-    try:
-        _fill_layer(core, geo, obj, layer, uid, image, aspect, patch, uv, mask_side)
-    except Exception:
-        # Nothing of a half-added texture stays behind.
-        mask, uv_name = layer.mask, layer.uv_map
-        _sessions.pop((mesh.as_pointer(), uid), None)
-        s.layers.remove(len(s.layers) - 1)
-        if uv_name and uv_name in mesh.uv_layers:
-            mesh.uv_layers.remove(mesh.uv_layers[uv_name])
-        if mask is not None and mask.users == 0:
-            bpy.data.images.remove(mask)
-        raise
-    s.next_uid = uid + 1
-    s.active_index = len(s.layers) - 1
-    material.rebuild(mesh)
-    return s.layers[s.active_index]
-
-
-def add_texture_at(obj, image, faces, vertex_uv, uv_map="", mask_side=images.DEFAULT_MASK_SIDE, core=None):
-    """Put ``image`` on obj's mesh where the caller already placed it: a
-    layer like add_texture's (drag, pins, glue, airbrush, bake) whose patch
-    is the loop triangles ``faces`` (grown to whole polygons; a disk) and
-    whose rest texture coordinates are ``vertex_uv`` (one UV per mesh
-    vertex). ``uv_map``: the layer's UV map name if the mesh has none of
-    that name (meshes joined for an export share a UV map by its name).
-    Returns the layer; raises TextureOperationError."""
-    core = require_core(core)
-    mesh = obj.data
-    geo = mesh_geometry(core, obj)
-    if uv_map and uv_map in mesh.uv_layers:
-        raise TextureOperationError(f"Mesh '{mesh.name}' already has a UV map '{uv_map}'")
-    if len(mesh.uv_layers) >= MAX_UV_MAPS:
-        raise TextureOperationError(f"Mesh '{mesh.name}' already has {MAX_UV_MAPS} UV maps, Blender's limit; "
-                                    "remove one (or a texture) first")
-    closed = arrays.polygon_closure(np.asarray(faces, dtype=np.int32), geo.triangle_polygons)
-    try:
-        patch = core.texture.extract_patch(geo.mesh, closed.tolist())
-    except core.texture.TextureError as error:
-        raise TextureOperationError(f"The texture cannot be placed on '{mesh.name}': {error}") from None
-    aspect = image.size[0] / image.size[1]
-    uv = np.asarray(vertex_uv, dtype=np.float64)[np.asarray(patch.vertices)]
-    layer = _add_layer(core, geo, obj, image, aspect, patch, uv, mask_side)
-    if uv_map:
-        mesh.uv_layers[layer.uv_map].name = uv_map
-        layer.uv_map = uv_map
-        material.rebuild(mesh)
-    return layer
-
-
-def _fill_layer(core, geo, obj, layer, uid, image, aspect, patch, uv, mask_side):
-    mesh = obj.data
-    layer.uid = uid
-    layer.name = image.name
-    layer.image = image
-    layer.aspect = aspect
-    layer.uv_map = _unique_uv_name(mesh, f"Depict {image.name}")
-    layer.triangle_count, layer.vertex_count = geo.F.shape[0], geo.V.shape[0]
-    mask_w, mask_h = images.mask_size(image, mask_side)
-    layer.mask = images.new_mask(f"{image.name} mask", mask_w, mask_h)
-    layer["patch_faces"] = np.asarray(patch.faces, dtype=np.int32)
-    X = arrays.to_image_units(uv, aspect)
-    layer["rest_uv"] = X.ravel()
-    layer["uv"] = X.ravel()
-    layer["frozen"] = np.zeros(X.size)
-    layer.metric = 'SURFACE'
-    layer.mask_token = _new_token()
-    images.mark_current(layer.mask, layer.mask_token)
-    session = LiveSession.from_layer(core, geo, obj, layer)
-    _sessions[(mesh.as_pointer(), uid)] = session
-    session.commit()
-
-
-def remove_texture(obj, layer):
-    """Remove a layer, its UV map and mask, and rebuild the material."""
-    mesh = obj.data
-    s = mesh.depict_texture
-    index = next(i for i, candidate in enumerate(s.layers) if candidate.uid == layer.uid)
-    drop_session(obj, layer)
-    uv_layer = mesh.uv_layers.get(layer.uv_map)
-    if uv_layer is not None:
-        mesh.uv_layers.remove(uv_layer)
-    mask, image = layer.mask, layer.image
-    s.layers.remove(index)
-    s.active_index = min(s.active_index, len(s.layers) - 1)
-    material.rebuild(mesh)
-    for datablock in (mask, image):
-        if datablock is not None and datablock.users == 0:
-            bpy.data.images.remove(datablock)
-
-
-def move_layer(obj, index, direction):
-    """Move layer ``index`` one place up (+1, drawn over more) or down (-1)."""
-    s = settings(obj)
-    target = index + direction
-    if not (0 <= index < len(s.layers)) or not (0 <= target < len(s.layers)):
-        raise TextureOperationError("The texture cannot move further in that direction")
-    s.layers.move(index, target)
-    if s.active_index == index:
-        s.active_index = target
-    material.rebuild(obj.data)
