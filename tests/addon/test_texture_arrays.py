@@ -77,16 +77,6 @@ def test_polygon_closure_and_loop_uvs():
     assert np.all(again[4:] == arrays.OUTSIDE_UV)
 
 
-def test_flipped_triangles():
-    uv = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]])
-    F = np.array([[0, 1, 2], [1, 3, 2], [0, 2, 1], [0, 1, 1]])  # ccw, ccw, clockwise, flat
-    np.testing.assert_allclose(arrays.signed_uv_areas(F, uv), [1.0, 1.0, -1.0, 0.0])
-    flipped = arrays.flipped_triangles(F, uv)
-    assert flipped.dtype == np.int32
-    np.testing.assert_array_equal(flipped, [2, 3])
-    np.testing.assert_array_equal(arrays.flipped_triangles(F[:2], uv), [])
-
-
 def test_segment_distances_and_stroke_faces():
     P = np.array([[0.0, 1.0, 0.0], [2.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.5, 0.0, 0.0]])
     d = arrays.segment_distances(P, [[0.0, 0.0, 0.0]], [[1.0, 0.0, 0.0]])

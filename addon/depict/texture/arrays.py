@@ -159,20 +159,6 @@ def loop_uvs(loop_vertex, loop_inside, patch_vertices, uv, loops=None, out=None)
     return out
 
 
-def signed_uv_areas(F, uv):
-    """Twice the signed area of each texture triangle F (m, 3) over uv (n, 2):
-    positive counter-clockwise, as the surface triangle is seen from its front."""
-    T = np.asarray(uv, dtype=np.float64)[np.asarray(F)]
-    e1, e2 = T[:, 1] - T[:, 0], T[:, 2] - T[:, 0]
-    return e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
-
-
-def flipped_triangles(F, uv):
-    """Rows of F whose texture triangle is inside out or flat (signed area
-    <= 0: a fold of the map), ascending int32."""
-    return np.flatnonzero(signed_uv_areas(F, uv) <= 0.0).astype(np.int32)
-
-
 def segment_distances(P, A, B):
     """Distance of each point P (n, 3) to the nearest of the segments A[k]-B[k]
     (k, 3); a segment may be a point (A[k] == B[k]). (n,) float64."""

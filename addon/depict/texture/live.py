@@ -61,7 +61,8 @@ class _State:
 
 class LiveSession:
     """One texture layer's native DeformationSession, with the bookkeeping
-    that ties it to the layer's stored state (see the module docstring)."""
+    that ties it to the layer's stored state; api.py's docstring lists its
+    calls and their contract (each succeeds or raises and changes nothing)."""
 
     def __init__(self, core, geo, obj, layer, patch, state, *, next_uid, plastic_conversions, token,
                  mask_token):
