@@ -12,10 +12,9 @@ import numpy as np
 
 
 def texture_api(addon):
-    """(session module, SurfacePoint) of the installed add-on."""
-    session = importlib.import_module(addon.__name__ + ".texture.api")
-    picking = importlib.import_module(addon.__name__ + ".texture.picking")
-    return session, picking.SurfacePoint
+    """(texture.api module, SurfacePoint) of the installed add-on."""
+    api = importlib.import_module(addon.__name__ + ".texture.api")
+    return api, api.SurfacePoint
 
 
 def curved_grid(n=24, name="Curved", triangulate=False, height=0.3):
