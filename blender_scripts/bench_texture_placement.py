@@ -19,7 +19,7 @@ For each size n, a curved height-field grid of n x n quads, triangulated
     Mode is not counted).
 
 A second table gives what a modal tool pays per mouse move through the
-Python API (texture/session.py): one live-constraint move (the native solve
+Python API (texture/api.py): one live-constraint move (the native solve
 with its bookkeeping), write_uvs (showing it in the UV map), one airbrush
 dab without the image upload, and flush_mask (the upload).
 

@@ -1,6 +1,6 @@
 """Benchmark: what a Deform drag pays per mouse move on a real mesh, the
 native solve (move_live_constraint) against showing it in Blender's UV map
-(write_uvs), through the Python API (texture/session.py).
+(write_uvs), through the Python API (texture/api.py).
 
     BLENDER_USER_SCRIPTS=<staged scripts> blender --background --factory-startup \
         --python blender_scripts/bench_texture_write_uvs.py -- [--mesh bunny] [--moves 50] [--repeat 5]
