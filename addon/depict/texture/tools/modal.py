@@ -63,13 +63,52 @@ def set_status(context, text):
         pass
 
 
-class TextureModal:
-    """The shared life cycle: invoke checks the context and opens the
-    session; _end() removes the draw handler and the hints and either
-    commits (FINISHED, one undo step) or reverts (CANCELLED)."""
+class ViewportModal:
+    """A modal operator over one 3D viewport region (``_area``, ``_region``):
+    show_overlay() adds its draw handler (draw_pixels) and its header and
+    status-bar hints, hide_overlay() removes them; every way out calls it."""
+
+    hint = ""
+
+    def header(self):
+        return self.bl_label
+
+    def draw_pixels(self):
+        pass
+
+    def _hints(self, context, text=None):
+        self._area.header_text_set(text or self.header())
+        set_status(context, self.hint)
+
+    def show_overlay(self, context):
+        tool_started()
+        self._handler = bpy.types.SpaceView3D.draw_handler_add(self._draw_callback, (), 'WINDOW', 'POST_PIXEL')
+        context.window_manager.modal_handler_add(self)
+        self._hints(context)
+        self._region.tag_redraw()
+
+    def hide_overlay(self, context):
+        handler = getattr(self, "_handler", None)
+        if handler is not None:
+            bpy.types.SpaceView3D.draw_handler_remove(handler, 'WINDOW')
+            self._handler = None
+            tool_ended()
+        self._area.header_text_set(None)
+        set_status(context, None)
+        self._region.tag_redraw()
+
+    def _draw_callback(self):
+        if bpy.context.region != self._region:
+            return
+        self.draw_pixels()
+
+
+class TextureModal(ViewportModal):
+    """The shared life cycle of the texture tools: invoke checks the context
+    and opens the session; _end() removes the draw handler and the hints and
+    either commits (FINISHED, one undo step) or reverts (CANCELLED)."""
 
     bl_options = {'REGISTER', 'UNDO'}
-    hint = ""
 
     @classmethod
     def poll(cls, context):
@@ -96,11 +135,7 @@ class TextureModal:
         result = self.start(context, event)
         if result is not None:
             return result
-        tool_started()
-        self._handler = bpy.types.SpaceView3D.draw_handler_add(self._draw_callback, (), 'WINDOW', 'POST_PIXEL')
-        context.window_manager.modal_handler_add(self)
-        self._hints(context)
-        self._region.tag_redraw()
+        self.show_overlay(context)
         return {'RUNNING_MODAL'}
 
     # ---- subclasses
@@ -111,20 +146,10 @@ class TextureModal:
     def handle(self, context, event):
         raise NotImplementedError
 
-    def header(self):
-        return self.bl_label
-
-    def draw_pixels(self):
-        pass
-
     # ---- shared
 
     def _xy(self, event):
         return (float(event.mouse_x - self._region.x), float(event.mouse_y - self._region.y))
-
-    def _hints(self, context, text=None):
-        self._area.header_text_set(text or self.header())
-        set_status(context, self.hint)
 
     @property
     def layer(self):
@@ -157,14 +182,7 @@ class TextureModal:
     def _end(self, context, commit):
         """Leave the tool on every path: draw handler and hints go, the
         texture is committed (FINISHED) or reverted (CANCELLED)."""
-        handler = getattr(self, "_handler", None)
-        if handler is not None:
-            bpy.types.SpaceView3D.draw_handler_remove(handler, 'WINDOW')
-            self._handler = None
-            tool_ended()
-        self._area.header_text_set(None)
-        set_status(context, None)
-        self._region.tag_redraw()
+        self.hide_overlay(context)
         try:
             if commit:
                 self._session.commit()
@@ -187,8 +205,3 @@ class TextureModal:
         self._end(context, commit=False)
         redo.hand_over(idname, args, redo.caller(context.window, self._area, self._region))
         return {'CANCELLED'}
-
-    def _draw_callback(self):
-        if bpy.context.region != self._region:
-            return
-        self.draw_pixels()

@@ -8,16 +8,17 @@ from bpy.props import EnumProperty
 
 from ...utils import context as context_checks
 from .. import api
-from . import blend, draw, modal, motion
-from .modal import CANCEL, CONFIRM, MOUSE_MOVES
+from . import blend, draw, motion
+from .modal import CANCEL, CONFIRM, MOUSE_MOVES, ViewportModal, viewport_problem
 
 
-class DEPICT_OT_texture_radius(bpy.types.Operator):
+class DEPICT_OT_texture_radius(ViewportModal, bpy.types.Operator):
     """Resize the radius widget (Deform) or the brush (Glue, Blend): move the mouse, click to confirm"""
 
     bl_idname = "depict.texture_radius"
     bl_label = "Texture Tool Radius"
     bl_options = {'REGISTER', 'UNDO'}
+    hint = "Move mouse: radius    LMB/Enter/F: confirm    Esc/RMB: cancel"
 
     target: EnumProperty(name="Radius", items=(
         ('CONSTRAINT', "Radius Widget", "The radius of influence of new constraints (turned on)"),
@@ -50,7 +51,7 @@ class DEPICT_OT_texture_radius(bpy.types.Operator):
             context.scene.depict_texture_tools.blend_radius = value
 
     def invoke(self, context, event):
-        problem = modal.viewport_problem(context)
+        problem = viewport_problem(context)
         if problem:
             self.report({'WARNING'}, f"Radius: {problem}")
             return {'CANCELLED'}
@@ -58,18 +59,13 @@ class DEPICT_OT_texture_radius(bpy.types.Operator):
         self._region = context_checks.window_region(context.area)
         cursor = (event.mouse_x - self._region.x, event.mouse_y - self._region.y)
         self._layer = api.active_layer(context.active_object)
-        self._use_radius = self._layer.use_radius
         self._control = motion.RadiusControl(cursor, self._get(context))
         self._blend_auto = context.scene.depict_texture_tools.blend_auto_radius
-        modal.tool_started()  # the tools' hover circle gives way to this one
-        self._handler = bpy.types.SpaceView3D.draw_handler_add(self._draw_callback, (), 'WINDOW', 'POST_PIXEL')
-        context.window_manager.modal_handler_add(self)
-        self._hints(context)
+        self.show_overlay(context)  # the tools' hover circle gives way to this one's
         return {'RUNNING_MODAL'}
 
-    def _hints(self, context):
-        self._area.header_text_set(f"Radius: {self._control.radius:.0f} px")
-        modal.set_status(context, "Move mouse: radius    LMB/Enter/F: confirm    Esc/RMB: cancel")
+    def header(self):
+        return f"Radius: {self._control.radius:.0f} px"
 
     def modal(self, context, event):
         try:
@@ -92,7 +88,7 @@ class DEPICT_OT_texture_radius(bpy.types.Operator):
             if self.target == 'CONSTRAINT':
                 self._layer.use_radius = True
                 self._layer.radius_unit = 'VIEW'
-            self._finish(context)
+            self.hide_overlay(context)
             return {'FINISHED'}
         if event.type in CANCEL:
             self.cancel(context)
@@ -102,20 +98,9 @@ class DEPICT_OT_texture_radius(bpy.types.Operator):
     def cancel(self, context):
         self._set(context, self._control.initial)
         context.scene.depict_texture_tools.blend_auto_radius = self._blend_auto
-        self._finish(context)
+        self.hide_overlay(context)
 
-    def _finish(self, context):
-        if self._handler is not None:
-            bpy.types.SpaceView3D.draw_handler_remove(self._handler, 'WINDOW')
-            self._handler = None
-            modal.tool_ended()
-        self._area.header_text_set(None)
-        modal.set_status(context, None)
-        self._region.tag_redraw()
-
-    def _draw_callback(self):
-        if bpy.context.region != self._region:
-            return
+    def draw_pixels(self):
         draw.radius_widget(self._control.centre, self._control.radius)
 
 
