@@ -1,6 +1,6 @@
 """Benchmark: what a Deform drag pays per mouse move on a real mesh, the
 native solve (move_live_constraint) against showing it in Blender's UV map
-(write_uvs), through the Python API (texture/session.py).
+(write_uvs), through the Python API (texture/api.py).
 
     BLENDER_USER_SCRIPTS=<staged scripts> blender --background --factory-startup \
         --python blender_scripts/bench_texture_write_uvs.py -- [--mesh bunny] [--moves 50] [--repeat 5]
@@ -49,7 +49,7 @@ def picture(folder):
 def main():
     args = parse_arguments()
     name = ensure_addon("bench_texture_write_uvs")
-    session = sys.modules[name + ".texture.session"]
+    session = sys.modules[name + ".texture.api"]
     bpy.ops.wm.read_homefile(use_factory_startup=True)
     for obj in list(bpy.data.objects):
         bpy.data.objects.remove(obj)

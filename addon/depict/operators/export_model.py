@@ -20,7 +20,7 @@ from .. import native
 from ..annotate import api as annotate
 from ..bridge import validation
 from ..utils import long_work, redo
-from ..texture import bake, material
+from ..texture.api import bake, material
 
 ATLAS_UV_MAP = "Depict Atlas"
 

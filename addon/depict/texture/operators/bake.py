@@ -5,7 +5,7 @@ import bpy
 from bpy.props import BoolProperty, IntProperty, StringProperty
 
 from ...utils import long_work
-from .. import bake, session
+from .. import api, bake
 from .common import OperatorProblem, TextureOperator
 
 
@@ -27,7 +27,7 @@ class DEPICT_OT_bake_textures(long_work.LongWork, TextureOperator, bpy.types.Ope
 
     def work(self, context, token):
         def body(core, obj):
-            session.mesh_geometry(core, obj)  # refuses NaN, extreme scale or an inside-out mesh first
+            api.mesh_geometry(core, obj)  # refuses NaN, extreme scale or an inside-out mesh first
             try:
                 image = yield from bake.bake_textures_steps(context, obj, self.resolution, self.margin,
                                                             self.uv_map, self.assign)

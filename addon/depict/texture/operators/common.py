@@ -10,7 +10,7 @@ from bpy.props import FloatVectorProperty, IntProperty
 
 from ... import native
 from ...utils.context import poll_mesh
-from .. import images, picking, session
+from .. import api, images, picking
 from ..picking import SurfacePoint
 
 UNSET_LOCATION = (-1.0, -1.0)
@@ -130,7 +130,7 @@ def stroke_points(context, geo, obj, stroke):
 
 def _problems(core):
     """The errors a texture operator reports as they are."""
-    return (OperatorProblem, session.TextureOperationError, picking.PickMissed, images.ImageProblem,
+    return (OperatorProblem, api.TextureOperationError, picking.PickMissed, images.ImageProblem,
             core.texture.TextureError, core.MeshError)
 
 
@@ -191,13 +191,13 @@ class TextureOperator:
 
     def _warn_absorbed(self, pins):
         """Report the pins a glue (a stroke or a radius ring) absorbed, if any."""
-        warning = session.absorbed_warning(pins)
+        warning = api.absorbed_warning(pins)
         if warning:
             self.report({'WARNING'}, warning)
 
     def _fail(self, obj, message):
         for layer in obj.data.depict_texture.layers:
-            session.drop_session(obj, layer)
+            api.drop_session(obj, layer)
         self.report({'ERROR'}, message)
         return {'CANCELLED'}
 
