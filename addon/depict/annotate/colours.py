@@ -29,7 +29,7 @@ import math
 import bpy
 import numpy as np
 
-from ..texture import api as texture_session
+from ..texture import api as texture
 from ..texture.api import images, material
 from . import drawing, model, one_surface
 
@@ -219,7 +219,7 @@ def facing_halves(V, F, towards_viewer):
 
 
 def world_vertices(obj, geo):
-    """obj's triangle vertices (texture_session.MeshGeometry) in world coordinates."""
+    """obj's triangle vertices (texture.MeshGeometry) in world coordinates."""
     M = np.array(obj.matrix_world, dtype=np.float64)
     return geo.V @ M[:3, :3].T + M[:3, 3]
 
@@ -228,7 +228,7 @@ def _world_triangles(core, objects):
     """All objects' triangles in world coordinates: (V, F, first face of each object and the end)."""
     Vs, Fs, offsets, n = [], [], [0], 0
     for obj in objects:
-        geo = texture_session.mesh_geometry(core, obj)
+        geo = texture.mesh_geometry(core, obj)
         Vs.append(world_vertices(obj, geo))
         Fs.append(geo.F + n)
         n += len(geo.V)
@@ -249,7 +249,7 @@ def remove_projection(obj):
     mesh = obj.data
     # By uid: removing a layer moves the others in the collection.
     for uid in [layer.uid for layer in mesh.depict_texture.layers if layer.uv_map in PROJECTED_UV_MAPS]:
-        texture_session.remove_texture(obj, texture_session.layer_by_uid(mesh, uid))
+        texture.remove_texture(obj, texture.layer_by_uid(mesh, uid))
 
 
 class _Sampled:
@@ -317,7 +317,7 @@ def _part_colours(obj, sampled, P, notes):
 def _colour_part(core, obj, sampled, camera, notes):
     """Give obj its two projected layers (the halves facing and facing away from the drawing's camera);
     returns how many it got."""
-    geo = texture_session.mesh_geometry(core, obj)
+    geo = texture.mesh_geometry(core, obj)
     W = world_vertices(obj, geo)
     P = to_pixels(sampled.clip, W, sampled.width, sampled.height) / sampled.step
     found = _part_colours(obj, sampled, P, notes)
@@ -332,9 +332,9 @@ def _colour_part(core, obj, sampled, camera, notes):
     try:
         for faces, name in zip(halves, PROJECTED_UV_MAPS):
             if faces.any():
-                layer = texture_session.add_texture_at(obj, image, np.flatnonzero(faces), uv, uv_map=name, core=core)
+                layer = texture.add_texture_at(obj, image, np.flatnonzero(faces), uv, uv_map=name, core=core)
                 uids.append(layer.uid)
-    except texture_session.TextureOperationError as error:
+    except texture.TextureOperationError as error:
         if not uids:
             if image.users == 0:
                 bpy.data.images.remove(image)
@@ -358,7 +358,7 @@ def project_drawing(context, parts, outline_width=6):
     scene = context.scene
     shown = _check_parts(scene, parts)
     camera = drawing_camera(scene)
-    core = texture_session.require_core()
+    core = texture.require_core()
     sampled = _Sampled(core, scene, model.settings(scene).image, camera, shown, outline_width)
     if not sampled.any_own.any():
         raise ProjectionProblem("No part of the model lies over the drawing's opaque pixels from the drawing's view")

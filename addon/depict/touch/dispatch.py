@@ -3,7 +3,7 @@
 
 ``TouchDispatcher.feed(frame)`` takes the native ``TouchFrame``s a
 ``TouchReader`` (or any frame source) produces and drives the texture
-layer's ``LiveSession`` through its public API (texture/session.py):
+layer's ``LiveSession`` through its public API (texture/api.py):
 
 * Two-finger placement (Fig. 1.3), mode AUTO: when two fingers land on the
   texture within ``placement_window`` seconds and the texture holds no
@@ -33,7 +33,7 @@ never raise: they are collected in ``messages`` for the operator to report.
 
 import numpy as np
 
-from ..texture import api as texture_session
+from ..texture import api as texture
 from ..texture.api import arrays, picking
 from . import gestures
 
@@ -94,8 +94,8 @@ class TouchDispatcher:
         if self.session is None:
             self.obj = self._object()
             if self.obj is None:
-                raise texture_session.TextureOperationError("the textured object is gone")
-            self.session = texture_session.get_session(self.obj, core=self.core)
+                raise texture.TextureOperationError("the textured object is gone")
+            self.session = texture.get_session(self.obj, core=self.core)
         return self.session
 
     def _pressure(self, value):
@@ -131,7 +131,7 @@ class TouchDispatcher:
         s = self._session()
         try:
             s.commit()
-        except (texture_session.TextureOperationError, RuntimeError, ValueError) as error:
+        except (texture.TextureOperationError, RuntimeError, ValueError) as error:
             self._note('WARNING', f"Touch: the texture could not be stored: {error}")
             return
         self.commits += 1
@@ -144,7 +144,7 @@ class TouchDispatcher:
         """Apply one TouchFrame."""
         try:
             self._feed(frame)
-        except (texture_session.TextureOperationError, self.core.texture.TextureError, ValueError,
+        except (texture.TextureOperationError, self.core.texture.TextureError, ValueError,
                 RuntimeError) as error:
             self._note('WARNING', f"Touch: {error}")
         if frame.final:
@@ -293,7 +293,7 @@ class TouchDispatcher:
                     ring = s.radius_ring(point, radius, self.views[index], centre=xy)
                 absorbed = []
                 self._handles[cid] = s.begin_live_constraint(point, ring_faces=ring, absorbed_pins=absorbed)
-                warning = texture_session.absorbed_warning(absorbed)
+                warning = texture.absorbed_warning(absorbed)
                 if warning:
                     self._note('WARNING', warning)
                 self._at[cid] = point
@@ -368,7 +368,7 @@ class TouchDispatcher:
                 self._handles.clear()
                 self._end_stroke()
                 self._commit()
-        except (texture_session.TextureOperationError, self.core.texture.TextureError, ValueError,
+        except (texture.TextureOperationError, self.core.texture.TextureError, ValueError,
                 RuntimeError) as error:
             self._note('WARNING', f"Touch: {error}")
         self._handles.clear()

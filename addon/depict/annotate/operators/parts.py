@@ -6,7 +6,7 @@ import bpy
 from bpy.props import FloatProperty, IntProperty
 
 from ... import native
-from ...texture import session as texture_session
+from ...texture import api as texture
 from .. import api, armature, colours, model, one_surface
 from ..messages import explain
 
@@ -139,7 +139,7 @@ class DEPICT_OT_project_drawing(bpy.types.Operator):
                 return {'CANCELLED'}
         try:
             added, notes = colours.project_drawing(context, parts, self.outline_width)
-        except (colours.ProjectionProblem, texture_session.TextureOperationError) as problem:
+        except (colours.ProjectionProblem, texture.TextureOperationError) as problem:
             self.report({'ERROR'}, str(problem))
             return {'CANCELLED'}
         for note in notes:
