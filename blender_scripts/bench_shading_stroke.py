@@ -15,8 +15,8 @@ elements, stroke list) and one live-preview solve (engine.Session.preview:
 preview_stroke, no refinement, plus vertex normals), the minimum over the
 repeats (the mesh is rebuilt before each repeat). "next stroke": a second
 (brightening: multiply 1.2) stroke beside the first on the mesh it left, once with the session the
-first stroke kept (history.session_for: ShadingEditor.set_mesh) and once
-with a new session (history.forget_sessions() before it).
+first stroke kept (sessions.session_for: ShadingEditor.set_mesh) and once
+with a new session (sessions.forget_sessions() before it).
 """
 
 import sys
@@ -102,7 +102,7 @@ def timed_stroke(radius, u=0.6, value=0.7):
 def main():
     repeat = arguments()
     addon_utils.enable("depict", default_set=True)
-    from depict.shading import engine, history
+    from depict.shading import engine, sessions
 
     seconds_of = {}
     original = engine.apply_stroke
@@ -131,7 +131,7 @@ def main():
             kept.append(timed_stroke(radius, 0.7, 1.2))
             build(cuts)
             timed_stroke(radius)
-            history.forget_sessions()
+            sessions.forget_sessions()
             fresh.append(timed_stroke(radius, 0.7, 1.2))
         wall, outcome, n = best
         preview = min(time_preview(cuts, radius) for _ in range(repeat))

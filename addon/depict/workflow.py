@@ -24,7 +24,7 @@ import numpy as np
 
 from . import native
 from .bridge import mesh as bridge_mesh
-from .shading import engine, history
+from .shading import api as shading
 
 
 def has_strokes(obj):
@@ -56,12 +56,12 @@ def write_part(obj, V, F):
     try:
         bridge_mesh.set_mesh(source, V, F)
         try:
-            scratch = history.replay_on(native.load(), obj, source)
-        except engine.ShadingFailure as failure:
+            scratch = shading.replay_on(native.load(), obj, source)
+        except shading.ShadingFailure as failure:
             return f"'{obj.name}' kept its surface: {failure}"
         if has_textures(obj) and not _same_topology(scratch, obj.data):
             return _kept_for_textures(obj)
-        history.commit_rebase(obj, source, scratch)
+        shading.commit_rebase(obj, source, scratch)
         return f"'{obj.name}': {len(obj.depict_shading.strokes)} shading stroke(s) replayed"
     finally:
         if scratch is not None:

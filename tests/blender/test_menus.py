@@ -39,7 +39,7 @@ class MenuRecorder:
 
 def _tool_menus(addon):
     """The menus the Depict tools open on a right click (from their keymaps)."""
-    tools = [addon.annotate.tool.DEPICT_WT_annotate, addon.shading.tool.DepictShadingStrokeTool]
+    tools = [addon.annotate.tool.DEPICT_WT_annotate, addon.shading.tools.workspace.DepictShadingStrokeTool]
     workspace = addon.texture.tools.workspace
     tools += [getattr(workspace, name) for name in dir(workspace) if name.startswith("DepictTexture")
               and name.endswith("Tool")]

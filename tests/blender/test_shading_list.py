@@ -39,8 +39,8 @@ def test_strokes_are_stored_and_survive_save_and_reload(addon, tmp_path):
     assert np.all(positions(state.base_mesh)[:, 2] == 0.0)
     # Replaying the stored list from the base gives the same mesh, bit for bit.
     core = addon.native.load()
-    history = __import__(addon.__name__ + ".shading.history", fromlist=["history"])
-    history.replay_items(core, obj)
+    api = __import__(addon.__name__ + ".shading.api", fromlist=["api"])
+    api.replay_items(core, obj)
     np.testing.assert_array_equal(positions(obj.data), V)
 
 
@@ -64,7 +64,7 @@ def test_editing_a_stroke_resolves_it_and_replays_the_rest(addon):
 @pytest.mark.parametrize("attribute, before, after", [("value", 0.7, 0.5), ("mode", 'MULTIPLY', 'REPLACE'),
                                                       ("width", 40.0, 30.0)])
 def test_editing_the_last_stroke_equals_a_fresh_application(addon, attribute, before, after):
-    history = __import__(addon.__name__ + ".shading.history", fromlist=["history"])
+    api = __import__(addon.__name__ + ".shading.api", fromlist=["api"])
     obj = flat_patch()
     assert vertical_stroke(**{attribute: after}) == {'FINISHED'}
     expected = positions(obj.data)
@@ -75,7 +75,7 @@ def test_editing_the_last_stroke_equals_a_fresh_application(addon, attribute, be
     assert obj.depict_shading.message == ""
     # Value and mode only change the targets: the last stroke is re-solved with its
     # factorization (§2.6.2); a new width changes the constraints: the list is replayed.
-    assert history.last_method == ("replay" if attribute == "width" else "resolve")
+    assert api.last_method == ("replay" if attribute == "width" else "resolve")
     np.testing.assert_array_equal(positions(obj.data), expected)
 
 

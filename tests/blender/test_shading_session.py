@@ -1,4 +1,4 @@
-"""One native session across strokes (history.session_for): consecutive strokes on an unchanged mesh
+"""One native session across strokes (sessions.session_for): consecutive strokes on an unchanged mesh
 load it into the session of the stroke before instead of opening a new one, with the same result bit for
 bit; an edit by another tool, or undo, between strokes makes the next stroke open a new one."""
 
@@ -13,8 +13,10 @@ from test_shading_list import horizontal_stroke
 from test_shading_stroke import flat_patch, vertical_stroke
 
 
-def history_of(addon):
-    return __import__(addon.__name__ + ".shading.history", fromlist=["history"])
+def shading_modules(addon):
+    """(shading.api, shading.sessions) of the installed add-on."""
+    return (__import__(addon.__name__ + ".shading.api", fromlist=["api"]),
+            __import__(addon.__name__ + ".shading.sessions", fromlist=["sessions"]))
 
 
 @contextlib.contextmanager
@@ -51,8 +53,8 @@ def three_strokes(**kw):
 
 
 def test_consecutive_strokes_share_one_session_and_match_fresh_sessions(addon):
-    history = history_of(addon)
-    history.forget_sessions()
+    api, sessions = shading_modules(addon)
+    sessions.forget_sessions()
     obj = flat_patch()
     with counted_editors(addon) as made:
         three_strokes()
@@ -62,18 +64,18 @@ def test_consecutive_strokes_share_one_session_and_match_fresh_sessions(addon):
     strokes = [item.summary for item in obj.depict_shading.strokes]
 
     obj = flat_patch()
-    original_apply = history.apply_and_record
+    original_apply = api.apply_and_record
 
     def fresh_apply(*args, **kw):  # forget the kept session before every stroke
-        history.forget_sessions()
+        sessions.forget_sessions()
         return original_apply(*args, **kw)
 
     with counted_editors(addon) as made:
-        history.apply_and_record = fresh_apply
+        api.apply_and_record = fresh_apply
         try:
             three_strokes()
         finally:
-            history.apply_and_record = original_apply
+            api.apply_and_record = original_apply
     assert len(made) == 3
     np.testing.assert_array_equal(loops(obj.data), kept_loops)
     np.testing.assert_array_equal(positions(obj.data), kept_V)
@@ -147,12 +149,12 @@ def camera_params(addon, obj, points, **kw):
 
 def test_preview_solves_a_band_and_apply_after_it_is_the_exact_stroke(addon):
     engine = __import__(addon.__name__ + ".shading.engine", fromlist=["engine"])
-    history = history_of(addon)
+    api, sessions = shading_modules(addon)
     core = addon.native.load()
     points = [(0.45, v) for v in np.linspace(0.1, 0.9, 25)]
     obj = flat_patch(cuts=48)
     params = camera_params(addon, obj, points)
-    session = history.session_for(core, obj, params)
+    session = sessions.session_for(core, obj, params)
     V, _normals, _F = session.preview(params.points)
     assert session.options.region.radius == 1e300, "the preview leaves the stroke's own ROI as it was"
     image = np.array([session.camera.project(v) for v in session.V])
@@ -162,38 +164,38 @@ def test_preview_solves_a_band_and_apply_after_it_is_the_exact_stroke(addon):
     assert moved.any() and distance[moved].max() <= band + 1.0
     assert np.any(distance > band + 10.0), "the patch reaches beyond the band"
     session.attributes.width = 0.5 * params.width  # as the tool's pressure-width preview leaves it
-    outcome, _note = history.apply_and_record(core, obj, params, session=session)
+    outcome, _note = api.apply_and_record(core, obj, params, session=session)
     assert outcome.session is session
     assert outcome.roi_size > np.count_nonzero(distance <= band + 1.0), "the stroke solves its whole ROI"
     roi_size = outcome.roi_size
     previewed = positions(obj.data)
 
     obj = flat_patch(cuts=48)
-    outcome, _note = history.apply_and_record(core, obj, camera_params(addon, obj, points))
+    outcome, _note = api.apply_and_record(core, obj, camera_params(addon, obj, points))
     assert outcome.session is not session and outcome.roi_size == roi_size
     np.testing.assert_array_equal(positions(obj.data), previewed)
 
 
 def test_a_cancelled_or_failed_stroke_gives_its_session_back(addon):
     engine = __import__(addon.__name__ + ".shading.engine", fromlist=["engine"])
-    history = history_of(addon)
+    api, sessions = shading_modules(addon)
     core = addon.native.load()
     obj = flat_patch()
     assert vertical_stroke() == {'FINISHED'}
     params = camera_params(addon, obj, [(0.45, v) for v in np.linspace(0.1, 0.9, 25)])
     with counted_editors(addon) as made:
-        session = history.session_for(core, obj, params)  # the tool's press
+        session = sessions.session_for(core, obj, params)  # the tool's press
         assert len(made) == 0, "the last stroke's session"
-        history.keep_session(obj, session)  # Esc: the stroke being drawn is cancelled
-        assert history.session_for(core, obj, params) is session
+        sessions.keep_session(obj, session)  # Esc: the stroke being drawn is cancelled
+        assert sessions.session_for(core, obj, params) is session
         with pytest.raises(engine.ShadingFailure, match="two points"):
-            history.apply_and_record(core, obj, camera_params(addon, obj, [(0.5, 0.5)]), session=session)
+            api.apply_and_record(core, obj, camera_params(addon, obj, [(0.5, 0.5)]), session=session)
         assert len(obj.depict_shading.strokes) == 1
-        assert history.session_for(core, obj, params) is session, "the failed stroke gave it back"
-        history.keep_session(obj, session)
+        assert sessions.session_for(core, obj, params) is session, "the failed stroke gave it back"
+        sessions.keep_session(obj, session)
         obj.data.vertices[3].co.z += 0.01  # another tool's edit
         obj.data.update()
-        assert history.session_for(core, obj, params) is not session
+        assert sessions.session_for(core, obj, params) is not session
         assert len(made) == 1
 
 
@@ -210,9 +212,9 @@ def triangle_patch():
 
 
 def test_strokes_written_in_place_keep_the_session_and_match_fresh_sessions(addon):
-    history = history_of(addon)
+    api, sessions = shading_modules(addon)
     engine = __import__(addon.__name__ + ".shading.engine", fromlist=["engine"])
-    history.forget_sessions()
+    sessions.forget_sessions()
     obj = triangle_patch()
     loads = []
     original_load = engine.Session.load
@@ -231,16 +233,16 @@ def test_strokes_written_in_place_keep_the_session_and_match_fresh_sessions(addo
     kept_V, kept_loops = positions(obj.data), loops(obj.data)
 
     obj = triangle_patch()
-    original_apply = history.apply_and_record
+    original_apply = api.apply_and_record
 
     def fresh_apply(*args, **kw):
-        history.forget_sessions()
+        sessions.forget_sessions()
         return original_apply(*args, **kw)
 
-    history.apply_and_record = fresh_apply
+    api.apply_and_record = fresh_apply
     try:
         three_strokes(frozen='NONE', frozen_group="")
     finally:
-        history.apply_and_record = original_apply
+        api.apply_and_record = original_apply
     np.testing.assert_array_equal(loops(obj.data), kept_loops)
     np.testing.assert_array_equal(positions(obj.data), kept_V)

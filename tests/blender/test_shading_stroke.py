@@ -324,7 +324,7 @@ def test_refinement_written_in_place_equals_the_bmesh_write(addon):
     """A triangle mesh without vertex groups takes the in-place write (no bmesh): the same
     vertices, faces, edges (none loose: refinement's flipped edges go) and interpolated
     attributes as the bmesh write, in a valid mesh."""
-    mesh_data = __import__(addon.__name__ + ".shading.mesh_data", fromlist=["mesh_data"])
+    refined_write = __import__(addon.__name__ + ".shading.refined_write", fromlist=["refined_write"])
     engine = __import__(addon.__name__ + ".shading.engine", fromlist=["engine"])
     results = []
     for in_place in (True, False):
@@ -351,12 +351,12 @@ def test_refinement_written_in_place_equals_the_bmesh_write(addon):
         rest.data.foreach_set("vector", positions(mesh).astype(np.float32).ravel())
         n0, e0 = len(mesh.vertices), len(mesh.edges)
         calls = []
-        original = mesh_data.write_refined_in_place
-        mesh_data.write_refined_in_place = lambda *args: calls.append(1) or (original(*args) if in_place else None)
+        original = refined_write.write_refined_in_place
+        refined_write.write_refined_in_place = lambda *args: calls.append(1) or (original(*args) if in_place else None)
         try:
             assert vertical_stroke(width=12.0) == {'FINISHED'}
         finally:
-            mesh_data.write_refined_in_place = original
+            refined_write.write_refined_in_place = original
         assert calls and len(mesh.vertices) > n0 and len(mesh.edges) > e0
         assert not mesh.validate(verbose=False), "the written mesh needed no repair"
         # The fingerprint computed from the written arrays is the mesh's (the next stroke keeps the session).

@@ -18,7 +18,7 @@ import numpy as np
 
 from ..bridge import mesh as bridge_mesh
 from ..bridge import triangles, validation
-from . import mesh_data
+from . import mesh_data, refined_write
 from .failure import ShadingFailure
 
 FROZEN_THRESHOLD = 0.5
@@ -64,7 +64,7 @@ class StrokeOutcome:
     rotation_sign: int
     seconds: dict
     result: dict
-    session: object = None  # the Session that applied it (history keeps it for resolve_last)
+    session: object = None  # the Session that applied it (sessions.py keeps it for resolve_last)
     fingerprint: str = ""  # mesh_hash of the mesh it left
 
     def summary(self):
@@ -212,7 +212,7 @@ class Session:
     """A mesh prepared for strokes: world-space arrays, the native editor and the solver inputs.
 
     One session can serve many strokes of one mesh: the tool previews and
-    applies a stroke with the same session, and history keeps it from one
+    applies a stroke with the same session, and sessions.py keeps it from one
     stroke to the next. ``load`` reads the mesh again (the native editor's
     set_mesh: cheaper than a new editor, same results bit for bit);
     ``configure`` takes a stroke's settings without reading the mesh.
@@ -221,7 +221,7 @@ class Session:
     def __init__(self, core, mesh, params, group_index=None):
         self.core = core
         self.editor = None
-        self.fingerprint = None  # engine.mesh_hash of the loaded mesh, when the caller set it (history)
+        self.fingerprint = None  # engine.mesh_hash of the loaded mesh, when the caller set it (sessions.session_for)
         # The triangulation of the mesh as the last stroke through this object wrote it (apply_stroke), or
         # None: the next load takes it instead of triangulating and checking the mesh again.
         self.written = None
@@ -231,7 +231,7 @@ class Session:
         """(Re)read ``mesh`` as it is now, then configure for params.
 
         The caller guarantees that a mesh the last stroke through this object wrote has
-        not changed since (history compares fingerprints). Raises ShadingFailure
+        not changed since (api compares fingerprints). Raises ShadingFailure
         when the mesh or params cannot be used; after a mesh problem the session
         is as it was."""
         if mesh.shape_keys is not None:
@@ -336,7 +336,7 @@ def apply_stroke(core, mesh, params, group_index=None, session=None, in_place=Fa
     from ``mesh`` as it is now and set up for params (a new Session,
     Session.load or Session.configure), or None for a new one. in_place: the
     mesh has no vertex groups, so refinement may be written without bmesh
-    (mesh_data.write_refined_in_place). loop_vertices: the mesh's, when the
+    (refined_write.write_refined_in_place). loop_vertices: the mesh's, when the
     caller has them (the outcome's fingerprint then needs no read of the
     mesh). After the stroke the session's editor holds the result (for
     resolve_last); load it again before its next stroke.
@@ -365,7 +365,7 @@ def apply_stroke(core, mesh, params, group_index=None, session=None, in_place=Fa
                                              triangle_polygons=tris.triangle_polygons,
                                              triangle_loops=tris.triangle_loops)
     elif in_place:
-        written = mesh_data.write_refined_in_place(mesh, tris, session.F, used, result, positions, new_positions)
+        written = refined_write.write_refined_in_place(mesh, tris, session.F, used, result, positions, new_positions)
         if written is not None:
             new_faces, written = written
             # Refinement keeps labels (a face's children take its label) and old edges.
@@ -375,7 +375,7 @@ def apply_stroke(core, mesh, params, group_index=None, session=None, in_place=Fa
                                                                          dtype=np.int32)])
                 loop_vertices[written.triangle_loops] = written.F
     if result["refined"] and written is None:
-        new_faces = mesh_data.write_refined(mesh, tris, used, result, positions, new_positions)
+        new_faces = refined_write.write_refined(mesh, tris, used, result, positions, new_positions)
         loop_vertices = None
     if written is not None and loop_vertices is not None:
         fingerprint = mesh_hash(mesh, written.V.astype(np.float32), loop_vertices)

@@ -13,14 +13,14 @@ in image pixels, the float32 view/window matrices and region size it was
 drawn with (the native Camera is rebuilt from exactly these numbers), the
 object's world matrix then, the light and material, and its options.
 Editing a stroke's attribute in the list re-solves it and replays the
-strokes after it (history.replay, called from the update callbacks).
+strokes after it (api.on_stroke_edited, the update callback).
 """
 
 import bpy
 from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty, FloatVectorProperty,
                        IntProperty, PointerProperty, StringProperty)
 
-from . import history
+from . import api
 
 KIND_ITEMS = (
     ('SHADING', "Shading", "Change the shading under the stroke (§2.5.2)", 'BRUSH_DATA', 0),
@@ -49,7 +49,7 @@ PROJECTION_ITEMS = (
 
 
 def _stroke_edited(stroke, context):
-    history.on_stroke_edited(stroke, context)
+    api.on_stroke_edited(stroke, context)
 
 
 def _brush_props(edit_update=None):
@@ -153,15 +153,3 @@ def unregister():
     del bpy.types.Scene.depict_shading
     del bpy.types.Object.depict_shading
 
-
-def draw_brush(layout, brush):
-    """A stroke's brush (a recorded stroke, or the Shading Stroke operator's
-    redo panel): kind, width, softness, then what only shading strokes use."""
-    layout.prop(brush, "kind")
-    layout.prop(brush, "width")
-    layout.prop(brush, "softness")
-    shading_only = layout.column()
-    shading_only.active = brush.kind == 'SHADING'
-    for name in ("mode", "value", "opacity"):
-        shading_only.prop(brush, name)
-    layout.prop(brush, "flip_slope")

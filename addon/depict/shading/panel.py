@@ -1,12 +1,12 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Shading panel contents and its sub-panels: Brush, Region and Refinement (folded), Light and
-Material, What You See (folded), Strokes. Long text wraps to the sidebar's width (draw_wrapped)."""
+"""The Shading panel's contents and its sub-panels: Brush, Region and Refinement (folded), Light and
+Material, What You See (folded), Strokes; and draw_brush, a stroke's brush (the Strokes sub-panel and
+the Shading Stroke operator's redo panel). Long text wraps to the sidebar's width (draw_wrapped)."""
 
 import bpy
 
 from ..utils.ui import draw_message, draw_wrapped
 from . import views
-from .properties import draw_brush
 
 # What each mark over the model means (docs/shading.md, "What you see").
 MARKS = (
@@ -27,6 +27,19 @@ def draw_panel(layout, context):
     column.prop(settings, "display", text="Shading Edit Display", icon='SHADING_RENDERED')
     column.operator("depict.shading_second_view", text="Second View", icon='WINDOW')
     layout.operator("depict.analyze_mesh", icon='MOD_SMOOTH')
+
+
+def draw_brush(layout, brush):
+    """A stroke's brush (a recorded stroke, or the Shading Stroke operator's
+    redo panel): kind, width, softness, then what only shading strokes use."""
+    layout.prop(brush, "kind")
+    layout.prop(brush, "width")
+    layout.prop(brush, "softness")
+    shading_only = layout.column()
+    shading_only.active = brush.kind == 'SHADING'
+    for name in ("mode", "value", "opacity"):
+        shading_only.prop(brush, name)
+    layout.prop(brush, "flip_slope")
 
 
 class _SubPanel:
@@ -152,11 +165,13 @@ class DEPICT_PT_shading_strokes(_SubPanel, bpy.types.Panel):
                 draw_wrapped(layout, context, item.summary, icon='INFO')
 
 
-classes = (
+classes = (DEPICT_UL_shading_strokes,)
+# Sub-panels of the add-on's Shading panel (interface.py), which registers after the systems'
+# classes: __init__.register() registers them after it.
+SUB_PANELS = (
     DEPICT_PT_shading_brush,
     DEPICT_PT_shading_region,
     DEPICT_PT_shading_widget,
     DEPICT_PT_shading_marks,
-    DEPICT_UL_shading_strokes,
     DEPICT_PT_shading_strokes,
 )

@@ -13,21 +13,21 @@ Blender's paint modes (move, then click or press F again; Esc/right click
 restores). 1 / 2 / 3 pick the shading, silhouette or highlight-motion brush.
 Esc or right click cancels the stroke being drawn; when no stroke is being
 drawn they, Enter and Space end the tool. Middle mouse and wheel navigate.
+Its overlay (utils/draw.py): the brush circle and the stroke, red while the preview fails.
 """
 
 import time
 
 import bpy
-import gpu
 import numpy as np
 from bpy.props import BoolProperty
-from gpu_extras.batch import batch_for_shader
 
-from .. import native
-from ..icons import tool_icon
-from ..utils import redo, workspace_tools
-from ..utils.context import window_region
-from . import display, engine, history, operators, views
+from ... import native
+from ...utils import context as context_checks
+from ...utils import draw, redo
+from ...utils.context import window_region
+from .. import api, display, sessions, views
+from ..failure import ShadingFailure
 
 _NAVIGATION_EVENTS = {
     'MIDDLEMOUSE', 'WHEELUPMOUSE', 'WHEELDOWNMOUSE', 'WHEELINMOUSE', 'WHEELOUTMOUSE',
@@ -39,7 +39,6 @@ _STATUS = ("LMB drag: draw stroke    F: brush width    1/2/3: shading/silhouette
 _COLOR = (1.0, 0.45, 0.1, 0.9)
 _FAILED_COLOR = (1.0, 0.1, 0.1, 0.9)  # the stroke while its live preview fails (the header says why)
 _PREVIEW_INTERVAL = 0.1  # seconds between live-preview solves while drawing
-_CIRCLE = 48
 
 
 class DEPICT_OT_shading_draw(bpy.types.Operator):
@@ -58,7 +57,7 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        problem = operators.mesh_problem(context)
+        problem = context_checks.mesh_problem(context)
         if problem is None and (context.area is None or context.area.type != 'VIEW_3D'):
             problem = "Draw strokes in a 3D viewport"
         if problem:
@@ -69,7 +68,7 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
         if not self.poll(context):
             self.report({'WARNING'}, "Drawing strokes needs an active mesh in Object Mode in a 3D viewport")
             return {'CANCELLED'}
-        if operators.require_core(self) is None:
+        if native.require(self) is None:
             return {'CANCELLED'}
         self._area = context.area
         self._region = window_region(context.area)
@@ -195,7 +194,7 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
         return settings.width
 
     def _start_preview(self, context):
-        """The stroke's session on the mesh as it is now (history.session_for): live preview
+        """The stroke's session on the mesh as it is now (sessions.session_for): live preview
         solves on it (no refinement) and the release applies with it."""
         self._session = None
         self._last_preview = 0.0
@@ -204,10 +203,10 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
         if not settings.live_preview:
             return
         try:
-            params = operators.build_params(context, settings, np.zeros((2, 2)),
+            params = api.build_params(context, settings, np.zeros((2, 2)),
                                             views.region_view(self._region, self._rv3d))
-            self._session = history.session_for(native.load(), context.active_object, params)
-        except engine.ShadingFailure as error:
+            self._session = sessions.session_for(native.load(), context.active_object, params)
+        except ShadingFailure as error:
             self._session = None
             self._preview_failed = True
             self._hints(context, f"No preview: {error}")
@@ -223,7 +222,7 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
             if self._preview_failed:
                 self._preview_failed = False
                 self._hints(context)
-        except engine.ShadingFailure as error:
+        except ShadingFailure as error:
             # Shown, not swallowed: the header says why the surface does not follow.
             display.clear_preview()
             self._preview_failed = True
@@ -235,7 +234,7 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
     def _stop_preview(self, context=None):
         """End the live preview; with context (a cancelled stroke), keep its session for the next."""
         if context is not None and context.active_object is not None:
-            history.keep_session(context.active_object, getattr(self, "_session", None))
+            sessions.keep_session(context.active_object, getattr(self, "_session", None))
         self._session = None
         display.clear_preview()
 
@@ -255,10 +254,10 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
         core = native.load()
         obj = context.active_object
         try:
-            params = operators.build_params(context, settings, points, view)
+            params = api.build_params(context, settings, points, view)
             params.width = self._width(settings)
-            outcome, note = history.apply_and_record(core, obj, params, session=self._session)
-        except engine.ShadingFailure as failure:
+            outcome, note = api.apply_and_record(core, obj, params, session=self._session)
+        except ShadingFailure as failure:
             self.report({'ERROR'}, f"Shading stroke not applied: {failure}")
             self._hints(context, f"Shading strokes: not applied: {failure}")
             return
@@ -273,7 +272,7 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
         viewport (the next turn of the event loop), with the preview's session. That operator is
         then the last of the redo stack: F9 and Adjust Last Operation edit the stroke's brush, and
         its undo step is the stroke's."""
-        history.hand_to_next_stroke(context.active_object, self._session)
+        sessions.hand_to_next_stroke(context.active_object, self._session)
         self._session = None
         brush = {name: getattr(settings, name) for name in ("kind", "mode", "value", "softness", "opacity")}
         redo.hand_over("depict.shading_stroke",
@@ -300,71 +299,15 @@ class DEPICT_OT_shading_draw(bpy.types.Operator):
             context.workspace.status_text_set(None)
 
 
-def _circle(center, radius):
-    a = np.linspace(0.0, 2.0 * np.pi, _CIRCLE + 1)
-    ring = np.stack([center[0] + radius * np.cos(a), center[1] + radius * np.sin(a)], axis=1)
-    return np.repeat(ring, 2, axis=0)[1:-1]
-
-
 def _draw_overlay(op):
     """POST_PIXEL: the brush circle at the cursor and the stroke being drawn."""
     if bpy.context.region != op._region:
         return
     settings = bpy.context.scene.depict_shading
     center = op._resize[0] if op._resize is not None else op._cursor
-    radius = settings.width / 2.0
-    lines = [_circle(center, radius)]
-    if len(op._points) > 1:
-        p = np.asarray(op._points, dtype=np.float64)
-        lines.append(np.repeat(p, 2, axis=0)[1:-1])
-    coords = np.concatenate(lines).astype(np.float32)
-    blend = gpu.state.blend_get()
-    gpu.state.blend_set('ALPHA')
-    try:
-        program = gpu.shader.from_builtin('UNIFORM_COLOR' if bpy.app.version >= (4, 0, 0) else '2D_UNIFORM_COLOR')
-        program.bind()
-        program.uniform_float("color", _FAILED_COLOR if op._preview_failed else _COLOR)
-        batch_for_shader(program, 'LINES', {"pos": coords}).draw(program)
-    finally:
-        gpu.state.blend_set(blend)
-
-
-class DepictShadingStrokeTool(bpy.types.WorkSpaceTool):
-    """The brush in the 3D viewport's toolbar (Object Mode): drag to draw one stroke."""
-
-    bl_space_type = 'VIEW_3D'
-    bl_context_mode = 'OBJECT'
-    bl_idname = display.TOOL_IDNAME
-    bl_label = "Shading Stroke"
-    bl_description = ("Draw shading, silhouette and highlight-motion strokes on the active mesh's shaded "
-                      "image; the surface changes to match (Depict, thesis ch. 2)")
-    bl_icon = tool_icon("depict.shading")
-    bl_keymap = (
-        ("depict.shading_draw", {"type": 'LEFTMOUSE', "value": 'PRESS'}, {"properties": [("single", True)]}),
-        # F: Blender's own radial control on the brush width.
-        ("wm.radial_control", {"type": 'F', "value": 'PRESS'},
-         {"properties": [("data_path_primary", "scene.depict_shading.width")]}),
-        # Right click: the shading menu (the stroke list, the second view).
-        ("wm.call_menu", {"type": 'RIGHTMOUSE', "value": 'PRESS'}, {"properties": [("name", "DEPICT_MT_shading")]}),
-    )
-
-    def draw_settings(context, layout, tool):
-        settings = context.scene.depict_shading
-        layout.prop(settings, "kind", text="")
-        layout.prop(settings, "width")
-        layout.prop(settings, "softness")
-        if settings.kind == 'SHADING':
-            layout.prop(settings, "mode", text="")
-            layout.prop(settings, "value")
-            layout.prop(settings, "opacity")
+    color = _FAILED_COLOR if op._preview_failed else _COLOR
+    draw.circles([center], settings.width / 2.0, color)
+    draw.polyline(op._points, color)
 
 
 classes = (DEPICT_OT_shading_draw,)
-
-
-def register():
-    workspace_tools.register(DepictShadingStrokeTool, separator=True)
-
-
-def unregister():
-    workspace_tools.unregister(DepictShadingStrokeTool)
