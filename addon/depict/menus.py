@@ -138,7 +138,6 @@ class DEPICT_MT_object(bpy.types.Menu):
         layout.menu(DEPICT_MT_shading.bl_idname, icon='BRUSH_DATA')
         layout.menu(DEPICT_MT_texture.bl_idname, icon='TEXTURE')
         layout.separator()
-        _entry(layout, "depict.surface_probe", icon='CURSOR')
         _entry(layout, "depict.export_model", "Export Baked Model (glTF)...", 'EXPORT')
 
 

@@ -31,7 +31,7 @@ SMALL_RANGE = 64
 FREE_MEMORY = 2 ** 30
 PATHS = ["", "/proc/depict/unwritable/x.glb"]
 # Interactive tools (modal, invoke only) and ones that open windows or menus.
-SKIPPED = {"surface_probe", "texture_blend", "texture_deform", "texture_glue", "texture_place", "texture_radius",
+SKIPPED = {"texture_blend", "texture_deform", "texture_glue", "texture_place", "texture_radius",
            "texture_brush_modifier", "touch_texture", "touch_refresh_devices", "annotate_stroke", "annotate_context_menu",
            "shading_draw", "shading_second_view", "pick_sections"}
 

@@ -83,7 +83,6 @@ class Rig:
         self.mapping = mod(".touch.mapping")
         self.gestures = mod(".touch.gestures")
         self.devices = mod(".touch.devices")
-        self.operator = mod(".touch.operator")
         common = mod(".texture.operators.common")
         self.region, self.rv3d = common.find_view(bpy.context)
         w, h = self.region.width, self.region.height

@@ -60,9 +60,10 @@ class RefusingSource:
 
 @pytest.fixture
 def operator_module(addon):
-    op = mod(addon, ".touch.operator")
-    yield op
-    op.frame_source_factory = None
+    """The touch API the operator runs on (its frame source hook, viewports and mapping)."""
+    api = mod(addon, ".touch.api")
+    yield api
+    api.frame_source_factory = None
     mod(addon, ".touch.devices").set_status("")
 
 

@@ -3,7 +3,7 @@
 
 Run through tests/gui/run_gui_test.sh (fresh user resources, the staged
 add-on as user scripts, Xvfb, --enable-event-simulate); see
-tests/gui/test_surface_probe.py for how the timer-driven generator works.
+tests/gui/gui_harness.py for how the timer-driven generator works.
 
 Scenario:
   1. Annotate Drawing on the sample teddy bear: the window's 3D viewport is

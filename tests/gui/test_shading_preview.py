@@ -2,7 +2,8 @@
 """GUI test: the live preview shows on a coarse sphere, and the default ambient leaves no half black.
 
 Run through tests/gui/run_gui_test.sh (Xvfb, simulated events; see
-test_shading_stroke.py for the harness's pattern).
+test_shading_stroke.py for the harness's pattern); the scene and the stroke
+drag are shading_scene.py's, shared with test_shading_stroke.py.
 
 Scenario, on a 48 x 24 UV sphere (edges about 40 pixels long at this zoom,
 longer than the 16-pixel brush: the preview must refine, as the apply does):
@@ -30,61 +31,22 @@ from bpy_extras import view3d_utils
 from mathutils import Vector
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from gui_harness import (Mouse, bind_key, check, enable_addon, largest_view3d, override, phase, run,  # noqa: E402
-                         screenshot, window)
+from gui_harness import Mouse, check, largest_view3d, phase, run, screenshot  # noqa: E402
+from shading_scene import START_KEY, draw_stroke, grey_at, positions  # noqa: E402
+from shading_scene import setup_scene as setup_shading_scene  # noqa: E402
 
-START_KEY = 'F18'
 SETTLE = 0.5
 WATCHDOG_SECONDS = 200
 TUTORIAL_LIGHT = (-0.25, 0.8, 0.55)
 
 
-def grey_at(path, window_points):
-    """Mean RGB of the screenshot at window pixels (x, y), origin bottom left."""
-    image = bpy.data.images.load(path)
-    try:
-        w, h = image.size
-        pixels = np.empty(w * h * 4, dtype=np.float32)
-        image.pixels.foreach_get(pixels)
-        pixels = pixels.reshape(h, w, 4)
-        check((w, h) == (window().width, window().height), f"screenshot is the whole window ({w} x {h})")
-        xy = np.round(np.asarray(window_points)).astype(int)
-        return pixels[xy[:, 1], xy[:, 0], :3].mean(axis=1)
-    finally:
-        bpy.data.images.remove(image)
-
-
-def positions(mesh):
-    V = np.empty(len(mesh.vertices) * 3)
-    mesh.vertices.foreach_get("co", V)
-    return V.reshape(-1, 3)
-
-
 def setup_scene():
-    enable_addon()
-    bind_key("depict.shading_draw", START_KEY)
-    for obj in list(bpy.data.objects):
-        if obj.type == 'MESH':
-            bpy.data.objects.remove(obj)
-    with override():
+    def add_sphere():
         bpy.ops.mesh.primitive_uv_sphere_add(segments=48, ring_count=24, radius=1.0)
         bpy.ops.object.shade_smooth()
-    obj = bpy.context.active_object
-    settings = bpy.context.scene.depict_shading
-    settings.display = True
-    settings.kind = 'SHADING'
-    settings.mode = 'MULTIPLY'
-    settings.value = 0.5
-    settings.width = 16.0
-    settings.softness = 0.5
-    settings.pressure_width = False
-    with override():
-        bpy.ops.screen.screen_full_area()
-    with override():
-        bpy.ops.view3d.view_axis(type='FRONT')
-        bpy.ops.view3d.view_selected()
-        bpy.ops.ed.undo_push(message="GUI test scene")
-    return obj
+
+    return setup_shading_scene(add_sphere, 'FRONT', kind='SHADING', mode='MULTIPLY', value=0.5, width=16.0,
+                               softness=0.5)
 
 
 def region_point(x, y, z):
@@ -143,10 +105,7 @@ def scenario():
     mouse = Mouse()
     yield from mouse.move_to(line[0])
     yield from mouse.press(START_KEY)
-    yield from mouse.move_to(line[0], steps=1)
-    yield from mouse.event('LEFTMOUSE', 'PRESS')
-    for p in line[1:]:
-        yield from mouse.move_to(p, steps=1)
+    yield from draw_stroke(mouse, line, release=False)
     yield 1.0  # past the preview interval: the last points are previewed too
     yield from mouse.move_to(line[-1] + Vector((0.0, 1.0)), steps=1)
     yield SETTLE

@@ -2,9 +2,9 @@
 """GUI test of Shading Edit mode (depict.shading_draw) in a real Blender 3.4 window.
 
 Run through tests/gui/run_gui_test.sh (fresh user resources, the staged
-add-on, Xvfb), like tests/gui/test_surface_probe.py, whose pattern this
-follows: a timer steps a generator; events come from Window.event_simulate;
-the tool starts from a spare key (F18) bound in a keymap registered here.
+add-on, Xvfb), with tests/gui/gui_harness.py: a timer steps a generator;
+events come from Window.event_simulate; the tool starts from a spare key
+(F18) bound in a keymap registered here.
 
 Scenario:
   1. A flat grid seen from the top (orthographic), Shading Edit display on,
@@ -40,10 +40,11 @@ from bpy_extras import view3d_utils
 from mathutils import Vector
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from gui_harness import (Mouse, bind_key, check, check_framed, enable_addon, largest_view3d, override,  # noqa: E402
-                         phase, run, screenshot, window)
+from gui_harness import (Mouse, check, check_framed, largest_view3d, override, phase, run, screenshot,  # noqa: E402
+                         window)
+from shading_scene import START_KEY, draw_stroke, grey_at, positions  # noqa: E402
+from shading_scene import setup_scene as setup_shading_scene  # noqa: E402
 
-START_KEY = 'F18'
 SETTLE = 0.5  # a little longer than the harness's: each stroke re-solves
 WATCHDOG_SECONDS = 280
 
@@ -51,54 +52,13 @@ WATCHDOG_SECONDS = 280
 view3d = largest_view3d
 
 
-def grey_at(path, window_points):
-    """Mean RGB of the screenshot at window pixels (x, y), origin bottom left."""
-    image = bpy.data.images.load(path)
-    try:
-        w, h = image.size
-        pixels = np.empty(w * h * 4, dtype=np.float32)
-        image.pixels.foreach_get(pixels)
-        pixels = pixels.reshape(h, w, 4)
-        win = window()
-        check((w, h) == (win.width, win.height), f"screenshot is the whole window ({w} x {h})")
-        xy = np.round(np.asarray(window_points)).astype(int)
-        return pixels[xy[:, 1], xy[:, 0], :3].mean(axis=1)
-    finally:
-        bpy.data.images.remove(image)
-
-
-def positions(mesh):
-    V = np.empty(len(mesh.vertices) * 3)
-    mesh.vertices.foreach_get("co", V)
-    return V.reshape(-1, 3)
-
-
 def setup_scene():
-    enable_addon()
-    bind_key("depict.shading_draw", START_KEY)
-
-    for obj in list(bpy.data.objects):
-        if obj.type == 'MESH':
-            bpy.data.objects.remove(obj)
-    with override():
+    def add_grid():
         bpy.ops.mesh.primitive_grid_add(x_subdivisions=30, y_subdivisions=30, size=2.0)
-    obj = bpy.context.active_object
+
+    obj = setup_shading_scene(add_grid, 'TOP', light_source='VIEW', kind='SHADING', mode='MULTIPLY', value=0.6,
+                              width=30.0, softness=0.3)
     obj.name = "Patch"
-    settings = bpy.context.scene.depict_shading
-    settings.display = True
-    settings.light_source = 'VIEW'
-    settings.kind = 'SHADING'
-    settings.mode = 'MULTIPLY'
-    settings.value = 0.6
-    settings.width = 30.0
-    settings.softness = 0.3
-    settings.pressure_width = False
-    with override():
-        bpy.ops.screen.screen_full_area()
-    with override():
-        bpy.ops.view3d.view_axis(type='TOP')
-        bpy.ops.view3d.view_selected()
-        bpy.ops.ed.undo_push(message="GUI test scene")
     return obj
 
 
@@ -153,15 +113,6 @@ def widget_rho(obj, region_points):
         d = np.hypot(image[:, 0] - p[0], image[:, 1] - p[1])
         out.append(rho[d < 4.0].mean() if np.any(d < 4.0) else rho[np.argmin(d)])
     return np.array(out)
-
-
-def draw_stroke(mouse, line, release=True):
-    yield from mouse.move_to(line[0], steps=2)
-    yield from mouse.event('LEFTMOUSE', 'PRESS')
-    for p in line[1:]:
-        yield from mouse.move_to(p, steps=1)
-    if release:
-        yield from mouse.event('LEFTMOUSE', 'RELEASE')
 
 
 def scenario():

@@ -2,8 +2,8 @@
 """GUI test of the texture tools (texture/tools/) in a real Blender 3.4 window.
 
 Run through tests/gui/run_gui_test.sh (fresh user resources, the staged
-add-on, Xvfb), like tests/gui/test_surface_probe.py, whose pattern this
-follows: a timer steps a generator; events come from Window.event_simulate.
+add-on, Xvfb), with tests/gui/gui_harness.py: a timer steps a generator;
+events come from Window.event_simulate.
 
 Scenario (a flat, rotated grid seen from the top, a picture added through
 depict.add_texture at the view centre; every UV below is read from the

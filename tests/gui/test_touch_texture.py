@@ -2,9 +2,8 @@
 """GUI test of depict.touch_texture (multi-touch texture session) in a real
 Blender 3.4 window, with the touch device replaced by a pipe.
 
-Run through tests/gui/run_gui_test.sh, like tests/gui/test_surface_probe.py,
-whose pattern this follows (a timer steps a generator; keys and the mouse
-come from Window.event_simulate). The fingers come from a real native
+Run through tests/gui/run_gui_test.sh, with tests/gui/gui_harness.py (a timer
+steps a generator; keys and the mouse come from Window.event_simulate). The fingers come from a real native
 TouchReader reading struct input_event records from a pipe
 (TouchReader.from_fd): the reader thread, the non-blocking poll on the
 operator's timer and the dispatch are the ones a /dev/input touchscreen
@@ -22,7 +21,8 @@ ray cast through a pixel hits, independently of Depict's picking):
      session runs: events pass through.
   3. Three fingers land a third of a second apart (a deformation: too far
      apart in time for a placement), move, lift: three pins, each holding
-     the UV that was under its finger's start pixel at its end pixel.
+     the UV that was under its finger's start pixel at its end pixel, its
+     surface point where Blender's ray cast through that pixel lands.
   4. A finger lands and moves; Esc ends the session as if it lifted: a 4th pin.
   5. A new session; two fingers land and move; the pipe closes (the device
      is unplugged): the session ends with a warning, both fingers pinned.
@@ -49,6 +49,7 @@ START_KEY = 'F19'
 STEP = 0.05
 SETTLE = 0.25
 UV_TOLERANCE = 3e-3        # UV units: float32 UV maps, integer device and event pixels
+PICK_TOLERANCE = 1e-4      # metres: a pin's surface point vs Blender's ray cast (float32 positions)
 WATCHDOG_SECONDS = 200     # below the CTest timeout; ~45 s on an idle machine
 MESH_NAME = "Canvas"
 DEVICE = {"name": "pipe touchscreen", "kind": "touchscreen", "slots": 10,
@@ -108,6 +109,29 @@ def pins():
     return len(bpy.data.objects[MESH_NAME].data.depict_texture.layers[0].pins)
 
 
+def pin_locations():
+    """World positions of the first layer's pins: their triangle (a row of the mesh's loop
+    triangles) and barycentric weights, evaluated on the mesh."""
+    from depict.bridge import mesh as bridge_mesh
+    obj = bpy.data.objects[MESH_NAME]
+    tris = bridge_mesh.triangulate(obj.data)
+    M = np.array(obj.matrix_world)
+    local = [np.asarray(pin.barycentric) @ tris.V[tris.F[pin.face]] for pin in obj.data.depict_texture.layers[0].pins]
+    return [M[:3, :3] @ p + M[:3, 3] for p in local]
+
+
+def blender_hit(pixel):
+    """World location where Blender's own scene ray cast through a region pixel (floats) lands."""
+    from bpy_extras import view3d_utils
+    _, region, rv3d = view3d()
+    origin = view3d_utils.region_2d_to_origin_3d(region, rv3d, pixel)
+    direction = view3d_utils.region_2d_to_vector_3d(region, rv3d, pixel)
+    hit, location, _n, _polygon, hit_obj, _m = bpy.context.scene.ray_cast(
+        bpy.context.evaluated_depsgraph_get(), origin, direction)
+    check(hit and hit_obj.name == MESH_NAME, f"pixel {tuple(pixel)} is on {MESH_NAME}")
+    return np.array(location)
+
+
 class Pipe:
     """The 'device': a pipe the operator's TouchReader reads; fingers in region pixels."""
 
@@ -120,6 +144,14 @@ class Pipe:
         reader = self.t.TouchReader.from_fd(self.r, DEVICE)
         os.close(self.r)
         return reader
+
+    def finger_pixel(self, pixel):
+        """The region pixel (floats) where the finger sent for ``pixel`` lands: its device
+        units mapped back onto the window, as the touchscreen covers it."""
+        x, y = self.raw(pixel)
+        _, region, _ = view3d()
+        win = window()
+        return (x / 12800 * win.width - region.x, (1.0 - y / 8000) * win.height - region.y)
 
     def raw(self, pixel):
         _, region, _ = view3d()
@@ -207,7 +239,8 @@ def scenario():
             bpy.ops.wm.redraw_timer(type='DRAW_WIN_SWAP', iterations=1)
         yield 0.5
     shading.type = 'SOLID'
-    from depict.touch import devices, operator
+    from depict.touch import api as touch_api
+    from depict.touch import devices
     from depict import native
     touch = native.load().touch
     _, region, _ = view3d()
@@ -219,7 +252,7 @@ def scenario():
 
     phase("1: two-finger placement")
     pipe = Pipe(touch)
-    operator.frame_source_factory = pipe.reader
+    touch_api.frame_source_factory = pipe.reader
     yield from press(START_KEY)
     yield SETTLE
     check(devices.status().startswith("In use"), f"the session runs ({devices.status()})")
@@ -261,6 +294,13 @@ def scenario():
     for pixel, uv in zip(ends, held):
         got = uv_under(pixel)
         check(np.abs(got - uv).max() < UV_TOLERANCE, f"the pin at {pixel} holds {uv} (got {got})")
+    # Depict's picking (the native BVH, as the texture tools pick) puts each pin's surface point
+    # where Blender's own ray cast through its finger's last pixel lands.
+    located = pin_locations()
+    for pixel in ends:
+        expected = blender_hit(pipe.finger_pixel(pixel))
+        error = min(float(np.linalg.norm(p - expected)) for p in located)
+        check(error < PICK_TOLERANCE, f"a pin lies where Blender's ray cast through {pixel} lands ({error:.2e})")
 
     phase("4: Esc mid-gesture")
     start, end = at(0.1, 0.3), at(0.15, 0.35)
@@ -277,7 +317,7 @@ def scenario():
 
     phase("5: unplugged mid-gesture")
     pipe2 = Pipe(touch)
-    operator.frame_source_factory = pipe2.reader
+    touch_api.frame_source_factory = pipe2.reader
     yield from press(START_KEY)
     yield SETTLE
     p0, p1 = at(-0.1, -0.4), at(0.3, -0.35)
@@ -300,7 +340,7 @@ def scenario():
 
     phase("7: a session after the undo works on the restored data")
     pipe3 = Pipe(touch)
-    operator.frame_source_factory = pipe3.reader
+    touch_api.frame_source_factory = pipe3.reader
     yield from press(START_KEY)
     yield SETTLE
     start, end = at(-0.35, -0.1), at(-0.4, -0.15)
@@ -312,7 +352,7 @@ def scenario():
     check(np.abs(uv_under(end) - uv).max() < UV_TOLERANCE, "it holds the UV under its finger")
     yield from press('ESC')
     yield SETTLE
-    operator.frame_source_factory = None
+    touch_api.frame_source_factory = None
 
 
 run(scenario(), "touch texture", WATCHDOG_SECONDS)

@@ -3,7 +3,7 @@
 
 Run through tests/gui/run_gui_test.sh (fresh user resources, the staged
 add-on, Xvfb); the timer-driven generator and the simulated events follow
-tests/gui/test_surface_probe.py. The thesis's workflow (drawing -> model ->
+tests/gui/gui_harness.py. The thesis's workflow (drawing -> model ->
 detail -> texture), on the bundled teddy bear:
 
   1. Annotate: depict.load_annotations (teddy_bear.json) gives the model,

@@ -8,13 +8,12 @@ order and unregisters them in reverse).
 
 from ..annotate import model
 from ..utils import redo
-from . import analyze_mesh, export_model, surface_probe
+from . import analyze_mesh, export_model
 
 classes = (
     analyze_mesh.DEPICT_OT_analyze_mesh,
     export_model.DEPICT_OT_export_model,
     redo.file_browser_twin(export_model.DEPICT_OT_export_model),
-    surface_probe.DEPICT_OT_surface_probe,
 )
 
 

@@ -1,17 +1,24 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Multi-touch input for the texture tools (thesis ch. 1 §1.2, §1.3).
 
-Modules: mapping and gestures (pure Python), devices (scan and status),
-dispatch (touch frames -> texture session calls), operator
-(depict.touch_texture, the modal touch session), panel (preferences
-section and the Texture panel's touch line).
+Modules:
+  api          the Python API: the session's frame source, its viewports and finger mapping
+  operators/   depict.touch_refresh_devices
+  tools/       depict.touch_texture, the modal touch session, and its overlay
+  panel        the preferences' touch section and the Texture panel's touch line
+  mapping      device -> window -> viewport region (pure Python)
+  gestures     pressure and the radius widget (pure Python)
+  devices      device scan and status
+  dispatch     touch frames -> texture session calls
+
+No properties on Blender's types: the add-on preferences hold the touch settings.
 """
 
-from . import devices, operator, panel
+from . import devices, operators, panel, tools
 
 classes = (
-    panel.DEPICT_OT_touch_refresh_devices,
-    *operator.classes,
+    *operators.classes,
+    *tools.classes,
 )
 
 

@@ -1,28 +1,12 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """The touch section of the add-on preferences and the touch line of the
-Texture panel: device picker, mapping, status, and the Touch Texture button."""
-
-import bpy
+Texture panel: device picker, mapping, status, and the Touch Texture buttons."""
 
 from ..utils.ui import draw_message, draw_wrapped
 from . import devices
 
 
-class DEPICT_OT_touch_refresh_devices(bpy.types.Operator):
-    """Scan /dev/input again for multi-touch devices"""
-
-    bl_idname = "depict.touch_refresh_devices"
-    bl_label = "Refresh Touch Devices"
-    bl_options = {'REGISTER', 'INTERNAL'}
-
-    def execute(self, context):
-        result = devices.scan()
-        found = devices.usable(result)
-        if found:
-            self.report({'INFO'}, f"{len(found)} touch device(s): " + ", ".join(d["path"] for d in found))
-        else:
-            self.report({'WARNING'}, result["message"])
-        return {'FINISHED'}
+REFRESH = "depict.touch_refresh_devices"  # operators/devices.py
 
 
 def _status_icon(text):
@@ -35,7 +19,7 @@ def draw_preferences(layout, prefs):
     box.label(text="Multi-Touch", icon='HAND')
     row = box.row(align=True)
     row.prop(prefs, "touch_device", text="Device")
-    row.operator(DEPICT_OT_touch_refresh_devices.bl_idname, text="", icon='FILE_REFRESH')
+    row.operator(REFRESH, text="", icon='FILE_REFRESH')
     column = box.column()
     column.prop(prefs, "touch_screen_mapping", text="Touchscreen")
     sub = column.row()
@@ -64,7 +48,7 @@ def draw_panel(layout, context):
     row = column.row(align=True)
     row.operator("depict.touch_texture", text="Touch", icon='HAND').mode = 'AUTO'
     row.operator("depict.touch_texture", text="Blend", icon='BRUSH_DATA').mode = 'BLEND'
-    row.operator(DEPICT_OT_touch_refresh_devices.bl_idname, text="", icon='FILE_REFRESH')
+    row.operator(REFRESH, text="", icon='FILE_REFRESH')
     text = devices.status()
     if _status_icon(text) == 'CHECKMARK':
         draw_wrapped(column, context, text, icon='CHECKMARK')

@@ -5,16 +5,17 @@ A modal operator that opens the touch device (native TouchReader: a reader
 thread, frames polled without blocking on a window-manager timer) and hands
 every frame to a TouchDispatcher. Mouse and keyboard events pass through,
 so the mouse tools keep working while fingers place, deform or airbrush
-the texture. Esc ends the session as if every finger lifted.
+the texture. Esc ends the session as if every finger lifted. Its overlay
+(utils/draw.py): the radius widget and a circle per finger, coloured by role.
 """
 
 import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty
 
-from .. import native, preferences
-from ..utils import context as context_checks
-from ..utils import draw
-from . import devices, dispatch, mapping
+from ... import native, preferences
+from ...utils import context as context_checks
+from ...utils import draw
+from .. import api, devices, dispatch, mapping
 
 WIDGET_COLOR = (1.0, 0.8, 0.2, 0.9)
 FINGER_COLORS = {'CONSTRAINT': (0.2, 0.9, 0.3, 0.9), 'PLACE': (0.3, 0.6, 1.0, 0.9), 'WIDGET': WIDGET_COLOR,
@@ -22,45 +23,12 @@ FINGER_COLORS = {'CONSTRAINT': (0.2, 0.9, 0.3, 0.9), 'PLACE': (0.3, 0.6, 1.0, 0.
 FINGER_RADIUS = 12.0
 TIMER_PERIOD = 1.0 / 120.0  # docs/performance.md "Multi-touch": a 60 Hz timer adds up to a frame
 
-# Tests (and replayed recordings) set this to a callable(context) -> frame source: an
-# object with start() -> status dict, poll_frames(), status(), stop() and a ``device``
-# dict, like depict_native.touch.TouchReader. None: the device from the preferences.
-frame_source_factory = None
-
 _HINT = {
     'AUTO': "Two fingers on a pin-free texture: place it · one or more fingers: live constraints, "
             "pinned on lift",
     'DEFORM': "Each finger (up to 10): a live constraint, pinned on lift",
     'BLEND': "Each finger: airbrush, pressure sets radius and flow",
 }
-
-
-def view_regions(window):
-    """[(area, region, rv3d)] of the window's 3D viewports (WINDOW regions)."""
-    out = []
-    for area in window.screen.areas:
-        if area.type != 'VIEW_3D':
-            continue
-        for region in area.regions:
-            if region.type == 'WINDOW':
-                out.append((area, region, area.spaces.active.region_3d))
-    return out
-
-
-def make_mapper(prefs, device, window, regions, mouse=None):
-    """mapping.Mapper for a device dict on ``window`` with its view regions."""
-    rects = [mapping.Rect.of(region) for _area, region, _rv3d in regions]
-    active = 0
-    if mouse is not None:
-        hit = mapping.region_at(mouse, rects)
-        active = hit[0] if hit is not None else 0
-    size = tuple(prefs.touch_screen_size)
-    pad = None
-    if device.get("width_mm") and device.get("height_mm"):
-        pad = (device["width_mm"], device["height_mm"])
-    return mapping.Mapper(device.get("direct", True), mapping.Rect.of(window), rects, active=active,
-                          screen_size=size if min(size) > 0 else None, screen_mode=prefs.touch_screen_mapping,
-                          pad_mode=prefs.touchpad_mapping, pad_size=pad)
 
 
 class DEPICT_OT_touch_texture(bpy.types.Operator):
@@ -91,23 +59,6 @@ class DEPICT_OT_touch_texture(bpy.types.Operator):
 
     # ---- start
 
-    def _open_source(self, context, core, prefs):
-        """(source, device dict) or (None, message)."""
-        if frame_source_factory is not None:
-            source = frame_source_factory(context)
-            device = dict(source.device)
-        else:
-            devices.scan()
-            device, why = devices.choose(prefs.touch_device)
-            if device is None:
-                return None, why
-            source = core.touch.TouchReader(device["path"])
-        status = source.start()
-        if status["state"] != 'running':
-            source.stop()
-            return None, status["message"] or f"The touch device did not start ({status['state']})"
-        return source, device
-
     def invoke(self, context, event):
         return self._start(context, (event.mouse_x, event.mouse_y))
 
@@ -127,13 +78,13 @@ class DEPICT_OT_touch_texture(bpy.types.Operator):
             self.report({'WARNING'}, "Touch Texture runs in a 3D viewport of a window")
             return {'CANCELLED'}
         prefs = preferences.get(context)
-        source, device = self._open_source(context, core, prefs)
+        source, device = api.open_frame_source(context, core, prefs)
         if source is None:
             devices.set_status("Unavailable: " + device)
             self.report({'WARNING'}, device + " Touch is off; the mouse tools work as usual.")
             return {'CANCELLED'}
-        regions = view_regions(context.window)
-        self._mapper = make_mapper(prefs, device, context.window, regions, mouse)
+        regions = api.view_regions(context.window)
+        self._mapper = api.make_mapper(prefs, device, context.window, regions, mouse)
         self._areas = [a for a, _r, _v in regions]
         self._regions = [r for _a, r, _v in regions]
         self._commits_pushed = 0
