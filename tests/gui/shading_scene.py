@@ -11,10 +11,10 @@ from gui_harness import bind_key, check, enable_addon, override, window
 START_KEY = 'F18'  # starts depict.shading_draw (unbound in Blender's default keymap)
 
 
-def setup_scene(add_mesh, view_axis, **brush):
+def setup_scene(add_mesh, view_axis, name=None, **brush):
     """Enable the add-on, bind START_KEY to the modal brush, replace every mesh by the one
-    ``add_mesh()`` adds (an operator call), turn the Shading Edit display on with ``brush``
-    (Scene.depict_shading settings, pressure off), and look at it maximised along
+    ``add_mesh()`` adds (an operator call; named ``name``), turn the Shading Edit display on
+    with ``brush`` (Scene.depict_shading settings, pressure off), and look at it maximised along
     ``view_axis``. The scene is the first undo step. Returns the mesh object."""
     enable_addon()
     bind_key("depict.shading_draw", START_KEY)
@@ -24,6 +24,8 @@ def setup_scene(add_mesh, view_axis, **brush):
     with override():
         add_mesh()
     obj = bpy.context.active_object
+    if name is not None:
+        obj.name = name
     settings = bpy.context.scene.depict_shading
     settings.display = True
     settings.pressure_width = False

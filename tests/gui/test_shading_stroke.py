@@ -56,10 +56,8 @@ def setup_scene():
     def add_grid():
         bpy.ops.mesh.primitive_grid_add(x_subdivisions=30, y_subdivisions=30, size=2.0)
 
-    obj = setup_shading_scene(add_grid, 'TOP', light_source='VIEW', kind='SHADING', mode='MULTIPLY', value=0.6,
-                              width=30.0, softness=0.3)
-    obj.name = "Patch"
-    return obj
+    return setup_shading_scene(add_grid, 'TOP', name="Patch", light_source='VIEW', kind='SHADING', mode='MULTIPLY',
+                               value=0.6, width=30.0, softness=0.3)
 
 
 def count_sessions():
