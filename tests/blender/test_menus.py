@@ -280,12 +280,13 @@ def test_file_browser_confirmation_is_handed_over_to_a_registered_call(addon, tm
 
 def test_annotate_click_on_a_handle_is_no_undo_step(addon, annotated):
     """A press and release on a handle without moving only makes its primitive active: CANCELLED, which
-    Blender pushes no undo step for."""
+    Blender pushes no undo step for, and nothing is handed on (a drag is: test_redo_strokes.py)."""
     tool = addon.annotate.tools.stroke
     op = SimpleNamespace(_mode='DRAG', _moved=False, _start={"id": 1}, _last_error="")
+    op._finish_drag = tool.DEPICT_OT_annotate_stroke._finish_drag.__get__(op)
+    pending = list(addon.utils.redo.pending)
     assert tool.DEPICT_OT_annotate_stroke._finish(op, bpy.context) == {'CANCELLED'}
-    op._moved = True
-    assert tool.DEPICT_OT_annotate_stroke._finish(op, bpy.context) == {'FINISHED'}
+    assert addon.utils.redo.pending == pending
 
 
 @pytest.mark.parametrize("a, b, pivot, aspect", [

@@ -69,18 +69,6 @@ def remake_surface(scene):
         settings(scene).status = f"The one surface was not remade: {error}"
 
 
-def update_surface(an, scene):
-    """After a drag of the Annotate tool: the one surface (if any) follows; a failure goes to the status."""
-    if one_surface.surface_object(scene) is None:
-        return
-    try:
-        note = one_surface.update(an, scene)
-    except ValueError as error:
-        note = f"the one surface was not remade: {error}"
-    if note:
-        settings(scene).status += "; " + note
-
-
 def set_up_drawing(context, image, keep_size=False, size=4.0):
     """Point the scene's drawing at image, with its underlay and camera (drawing.set_up); an old
     scene's model is moved into the upright frame first, so that it moves with its drawing."""
@@ -237,33 +225,49 @@ def add_new(op, context, an, d, pid=0, name=""):
     return apply_change(op, context, an, change)
 
 
-def add_annotation(op, context, an, d):
-    """Add the canonical annotation dict d after the core's checks; report and change nothing if they fail."""
-    scene = context.scene
+def annotation_problem(an, scene, d):
+    """Why the canonical annotation dict d cannot be added to the scene's model (missing primitives, the
+    core's checks: cycles, counts; a connection curve that never lies over both primitives), or None. A
+    refused connection's curve is kept for the overlay to mark in red (``_failed_curve``, ``_failed_near``)."""
     known = {p.id for p in settings(scene).primitives}
     missing = sorted(set(schema.referenced_ids(d)) - known)
     if missing:
-        op.report({'ERROR'}, "No primitive with id {}".format(", ".join(map(str, missing))))
-        return {'CANCELLED'}
+        return "No primitive with id {}".format(", ".join(map(str, missing)))
     current = model.read(scene)
     try:  # the core's own checks (cycles, counts) before anything changes
         model.check(an, dict(current, annotations=current["annotations"] + [d]))
     except ValueError as error:
-        op.report({'ERROR'}, explain(error))
-        return {'CANCELLED'}
+        return explain(error)
     if d["type"] == schema.CONNECTION:
         problem = connection_problem(an, scene, d)
         s = settings(scene)
         s["_failed_curve"], s["_failed_near"] = problem[1] if problem else ([], [])
         if problem:
-            op.report({'ERROR'}, problem[0])
-            return {'CANCELLED'}
+            return problem[0]
+    return None
+
+
+def add_annotation(op, context, an, d):
+    """Add the canonical annotation dict d after the core's checks; report and change nothing if they fail."""
+    scene = context.scene
+    problem = annotation_problem(an, scene, d)
+    if problem:
+        op.report({'ERROR'}, problem)
+        return {'CANCELLED'}
     after = None
     if d["type"] == schema.MIRROR:
-        mirror = sum(1 for a in current["annotations"] if a["type"] == schema.MIRROR)  # its index among mirrors
+        # Its index among the mirrors.
+        mirror = sum(1 for a in settings(scene).annotations if a.kind == 'MIRROR')
         after = lambda result: report_mirror(op, scene, result, mirror)  # noqa: E731
     return apply_change(op, context, an, lambda scene: model.set_annotation(settings(scene).annotations.add(), d),
                         after)
+
+
+def connection(first, second, curve, first_side="front", second_side="front"):
+    """The canonical dict of a connection between primitives first and second along curve (n, 2)."""
+    return {"type": schema.CONNECTION, "first": int(first), "second": int(second),
+            "curve": np.asarray(curve, dtype=np.float64).reshape(-1, 2).tolist(),
+            "first_side": first_side, "second_side": second_side}
 
 
 def connection_problem(an, scene, d):

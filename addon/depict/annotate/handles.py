@@ -245,3 +245,76 @@ def primitives_under(an, primitives, points):
         if n:
             counts.append((-n, p["id"]))
     return [pid for _n, pid in sorted(counts)]
+
+
+_HANDLE_VALUES = {"SCALE": ("scale_handles", "scale"), "TILT": ("tilt_handles", "angle"),
+                  "DIRECTOR": ("director_handles", "angle")}
+ANGLE_HANDLES = {"TILT", "DIRECTOR"}  # their value is an angle (a cylinder's and an ellipsoid's TILT)
+
+
+def handle_t(p, kind, index):
+    """Where on the spine a cylinder's handle (kind, index) is (a cap: its end), or None."""
+    if p["type"] != schema.CYLINDER:
+        return None
+    if kind in _HANDLE_VALUES:
+        return float(p[_HANDLE_VALUES[kind][0]][index]["t"])
+    return float(index) if kind == "CAP" else None
+
+
+def has_value(p, kind):
+    """True when handle ``kind`` of primitive dict p stands for a number (handle_value), not a point."""
+    if p["type"] == schema.CYLINDER:
+        return kind in _HANDLE_VALUES or kind == "CAP"
+    return kind in {"TILT", "MAJOR", "MINOR"}
+
+
+def handle_value(p, kind, index):
+    """The number handle (kind, index) of primitive dict p stands for: a scale (world units), a tilt or
+    director angle, an end cap's protrusion, an ellipsoid's axis or tilt; None for MOVE and SPINE, whose
+    drag sets a point."""
+    if p["type"] == schema.CYLINDER:
+        if kind in _HANDLE_VALUES:
+            key, name = _HANDLE_VALUES[kind]
+            return float(p[key][index][name])
+        return float(p["cap_end" if index else "cap_start"]) if kind == "CAP" else None
+    key = {"TILT": "tilt", "MAJOR": "major", "MINOR": "minor"}.get(kind)
+    return None if key is None else float(p[key])
+
+
+def with_value(p, kind, index, value):
+    """A copy of primitive dict p with handle (kind, index) set to value (handle_value's number), in the
+    ranges a drag keeps: tilts within MAX_TILT, an ellipsoid's minor axis at most its major one."""
+    q = dict(p)
+    value = float(value)
+    if kind == "TILT":
+        value = float(np.clip(value, -MAX_TILT, MAX_TILT))
+    if p["type"] == schema.CYLINDER:
+        if kind in _HANDLE_VALUES:
+            key, name = _HANDLE_VALUES[kind]
+            q[key] = [dict(h, **{name: value}) if i == index else dict(h) for i, h in enumerate(p[key])]
+        elif kind == "CAP":
+            q["cap_end" if index else "cap_start"] = value
+        else:
+            raise ValueError(f"a cylinder's {kind} handle has no value")
+    elif kind == "TILT":
+        q["tilt"] = value
+    elif kind == "MAJOR":
+        q["major"] = max(value, p["minor"])
+    elif kind == "MINOR":
+        q["minor"] = min(value, p["major"])
+    else:
+        raise ValueError(f"an ellipsoid's {kind} handle has no value")
+    return q
+
+
+def nearest_cylinder(an, primitives, stroke):
+    """The cylinder dict whose spine is nearest either end of the stroke (n, 2), or None."""
+    cylinders = [p for p in primitives if p["type"] == schema.CYLINDER]
+    if not cylinders or len(stroke) < 1:
+        return None
+
+    def distance(p):
+        spine = np.ascontiguousarray(p["spine"], dtype=np.float64)
+        return min(an.closest_point_on_polyline(spine, q)["distance"] for q in (stroke[0], stroke[-1]))
+
+    return min(cylinders, key=distance)

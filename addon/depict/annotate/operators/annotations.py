@@ -39,8 +39,8 @@ class DEPICT_OT_add_annotation(base.ModelOperator, bpy.types.Operator):
             if len(ids) != 2 or not len(self.curve):
                 self.report({'ERROR'}, "A connection needs two primitives and a curve of at least one point")
                 return {'CANCELLED'}
-            d = {"type": kind, "first": ids[0], "second": ids[1], "curve": base.points(self, context, self.curve).tolist(),
-                 "first_side": self.first_side.lower(), "second_side": self.second_side.lower()}
+            d = api.connection(ids[0], ids[1], base.points(self, context, self.curve), self.first_side.lower(),
+                               self.second_side.lower())
         elif kind == schema.MIRROR:
             if len(ids) != 1:
                 self.report({'ERROR'}, "A mirror annotation mirrors one primitive across the sheet owner's sheet")
@@ -53,6 +53,44 @@ class DEPICT_OT_add_annotation(base.ModelOperator, bpy.types.Operator):
             d = {"type": kind, "primitives": ids}
         else:
             d = {"type": kind, "sections": [{"primitive": r.primitive, "t": r.t} for r in self.refs]}
+        return api.add_annotation(self, context, an, d)
+
+
+class DEPICT_OT_add_connection(base.ModelOperator, bpy.types.Operator):
+    """Connect two primitives along a connection curve (thesis §3.4.2), as the Annotate tool's Shift stroke does"""
+    bl_idname = "depict.add_connection"
+    bl_label = "Add Connection"
+    bl_options = {'REGISTER', 'UNDO', 'INTERNAL'}
+
+    first: IntProperty(name="First", min=0, description="Id of the first primitive (the connection's parent)")
+    second: IntProperty(name="Second", min=0, description="Id of the second primitive (attached to the first)")
+    curve: CollectionProperty(type=DepictStrokePoint, name="Connection Curve",
+                              description="Where the two surfaces meet; one point: the click variant")
+    units: EnumProperty(name="Units", items=base.UNITS, default='PIXELS')
+    first_side: EnumProperty(name="First Side", items=SIDES,
+                             description="Which surface of the first primitive the curve lies on")
+    second_side: EnumProperty(name="Second Side", items=SIDES,
+                              description="Which surface of the second primitive the curve lies on")
+
+    def draw(self, context):
+        """The redo panel (F9) of a connection stroke: which primitives, on which of their sides."""
+        names = {p.id: p.name for p in model.settings(context.scene).primitives}
+        layout = self.layout
+        layout.use_property_split = True
+        for key, side in (("first", "first_side"), ("second", "second_side")):
+            layout.prop(self, key, text=f"{key.title()} ({names.get(getattr(self, key), 'none')})")
+            layout.prop(self, side)
+        P = base.points(self, context, self.curve)
+        if len(P):
+            centre = model.drawing_to_pixels(context.scene, P.mean(axis=0))[0]
+            layout.label(text=f"Curve: {len(P)} point(s) about pixel ({centre[0]:.0f}, {centre[1]:.0f})")
+
+    def run(self, context, an):
+        if not len(self.curve):
+            self.report({'ERROR'}, "A connection needs a curve of at least one point")
+            return {'CANCELLED'}
+        d = api.connection(self.first, self.second, base.points(self, context, self.curve), self.first_side.lower(),
+                           self.second_side.lower())
         return api.add_annotation(self, context, an, d)
 
 
@@ -167,6 +205,7 @@ class DEPICT_OT_edit_annotation_section(base.ModelOperator, bpy.types.Operator):
 
 classes = (
     DEPICT_OT_add_annotation,
+    DEPICT_OT_add_connection,
     DEPICT_OT_annotate_selected,
     DEPICT_OT_remove_annotation,
     DEPICT_OT_edit_annotation_section,

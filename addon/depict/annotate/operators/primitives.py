@@ -121,8 +121,12 @@ HANDLE_KINDS = (
 )
 
 
+_HANDLE_LABELS = {kind: label for kind, label, _description in HANDLE_KINDS}
+
+
 class DEPICT_OT_drag_handle(base.ModelOperator, bpy.types.Operator):
-    """Drag a primitive's handle to a point, as the annotate tool does (see handles.py)"""
+    """Drag a primitive's handle to a point, as the annotate tool does (see handles.py); ``value`` or ``angle``,
+    when given, then sets the number the handle stands for (a scale, an end cap, an axis, a tilt or director angle)"""
     bl_idname = "depict.drag_handle"
     bl_label = "Drag Handle"
     bl_options = {'REGISTER', 'UNDO', 'INTERNAL'}
@@ -135,6 +139,34 @@ class DEPICT_OT_drag_handle(base.ModelOperator, bpy.types.Operator):
     target: FloatVectorProperty(name="Target", size=2)
     units: EnumProperty(name="Units", items=base.UNITS, default='WORLD')
     symmetric: BoolProperty(name="Symmetric", description="Scale: keep the spine, move both silhouettes")
+    value: FloatProperty(name="Value", min=0.0,
+                         description="The handle's value after the drag: a scale or an axis (world units), "
+                                     "an end cap's protrusion (times the end scale)")
+    angle: FloatProperty(name="Angle", subtype='ANGLE',
+                         description="The handle's angle after the drag: a tilt or the symmetry director's")
+
+    def draw(self, context):
+        """The redo panel (F9) of a handle drag: the primitive, the handle (and its t) and its value."""
+        layout = self.layout
+        layout.use_property_split = True
+        _index, item = model.find_primitive(context.scene, self.primitive_id)
+        if item is None:
+            layout.prop(self, "primitive_id")
+            return
+        p, label = model.primitive_dict(item), _HANDLE_LABELS[self.handle]
+        try:
+            t = handles.handle_t(p, self.handle, self.index)
+        except IndexError:
+            t = None
+        layout.label(text=f"{item.name}: {label}" + ("" if t is None else f" at t = {t:.2f}"))
+        if handles.has_value(p, self.handle):
+            layout.prop(self, "angle" if self.handle in handles.ANGLE_HANDLES else "value", text=label)
+        else:  # a point: where it went
+            layout.prop(self, "target")
+            if self.handle == 'SPINE':
+                layout.prop(self, "grab_t")
+        if self.handle == 'SCALE':
+            layout.prop(self, "symmetric")
 
     def run(self, context, an):
         scene = context.scene
@@ -146,12 +178,72 @@ class DEPICT_OT_drag_handle(base.ModelOperator, bpy.types.Operator):
         if self.units == 'PIXELS':
             target = model.pixels_to_drawing(scene, target)[0]
         p = model.primitive_dict(item)
+        name = "angle" if self.handle in handles.ANGLE_HANDLES else "value"
         try:
             q = handles.drag(an, p, self.handle, self.index, self.side, self.grab_t, target, self.symmetric)
+            value = getattr(self, name)
+            # A value as the drag left it (single precision, as properties are) keeps the drag's own.
+            if self.properties.is_property_set(name) and \
+                    np.float32(value) != np.float32(handles.handle_value(q, self.handle, self.index)):
+                q = handles.with_value(q, self.handle, self.index, value)
+                schema.check_primitive(q)  # NaN or inf, named by field
         except (ValueError, IndexError) as error:
             self.report({'ERROR'}, explain(error))
             return {'CANCELLED'}
         return api.replace_primitive(self, context, an, index, q)
+
+
+class DEPICT_OT_oversketch_spine(base.ModelOperator, bpy.types.Operator):
+    """Redraw part of a cylinder's spine (thesis §3.4.1): the stroke replaces the spine between its ends, or
+    continues it from the end it starts or ends near"""
+    bl_idname = "depict.oversketch_spine"
+    bl_label = "Over-Sketch Spine"
+    bl_options = {'REGISTER', 'UNDO', 'INTERNAL'}
+
+    primitive_id: IntProperty(name="Id", default=0, min=0, description="The cylinder; 0: the one nearest the stroke")
+    points: CollectionProperty(type=DepictStrokePoint, name="Stroke")
+    units: EnumProperty(name="Units", items=base.UNITS, default='PIXELS')
+    snap: FloatProperty(name="Snap Distance", default=0.0, min=0.0,
+                        description="A stroke end this near the spine (in the operator's units) joins it there; "
+                                    "0: 10 drawing pixels")
+
+    def draw(self, context):
+        """The redo panel (F9) of an over-sketch: the cylinder, how near an end must be to join, the new spine."""
+        layout = self.layout
+        layout.use_property_split = True
+        layout.prop(self, "primitive_id", text="Cylinder")
+        layout.prop(self, "snap")
+        _index, item = model.find_primitive(context.scene, self.primitive_id)
+        if item is not None and item.kind == 'CYLINDER':
+            p = model.primitive_dict(item)
+            pixels = model.drawing_to_pixels(context.scene, p["spine"])
+            length = float(np.sum(np.linalg.norm(np.diff(pixels, axis=0), axis=1)))
+            scales = [h["scale"] / model.double(model.settings(context.scene), "pixel_size")
+                      for h in p["scale_handles"]]
+            layout.label(text=f"{item.name}: spine {length:.0f} px, {len(pixels)} samples, "
+                              f"scale {min(scales):.1f}-{max(scales):.1f} px")
+
+    def run(self, context, an):
+        scene = context.scene
+        stroke = np.ascontiguousarray(base.points(self, context, self.points))
+        pixel = model.double(model.settings(scene), "pixel_size")
+        snap = self.snap * (pixel if self.units == 'PIXELS' else 1.0) if self.snap > 0 else 10.0 * pixel
+        primitives = [model.primitive_dict(p) for p in model.settings(scene).primitives]
+        if self.primitive_id:
+            target = next((p for p in primitives if p["id"] == self.primitive_id), None)
+        else:
+            target = handles.nearest_cylinder(an, primitives, stroke) if len(stroke) >= 2 else None
+        if target is None or target["type"] != schema.CYLINDER or len(stroke) < 2:
+            self.report({'ERROR'}, "Over-sketch: draw a stroke along a cylinder's spine")
+            return {'CANCELLED'}
+        try:
+            new = an.oversketch_spine(schema._native_primitive(an, target).cylinder, stroke, snap)
+        except ValueError as error:
+            self.report({'ERROR'}, explain(error))
+            return {'CANCELLED'}
+        self.primitive_id = target["id"]  # F9 shows (and keeps) the cylinder it went to
+        index, _item = model.find_primitive(scene, target["id"])
+        return api.replace_primitive(self, context, an, index, dict(target, spine=new.spine.tolist()))
 
 
 class DEPICT_OT_edit_handles(base.ModelOperator, bpy.types.Operator):
@@ -225,6 +317,7 @@ classes = (
     DEPICT_OT_remove_primitive,
     DEPICT_OT_rebuild_model,
     DEPICT_OT_drag_handle,
+    DEPICT_OT_oversketch_spine,
     DEPICT_OT_edit_handles,
     DEPICT_OT_edit_section_key,
 )

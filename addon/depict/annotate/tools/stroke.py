@@ -89,7 +89,7 @@ class DEPICT_OT_annotate_stroke(viewport.ViewportOperator, bpy.types.Operator):
             self._index, self._handle = index, (kind, hindex, side, grab_t)
             self._start = primitives[index]
             self._offset = model.placement(context.scene, self._start["id"])
-            self._last_error = ""
+            self._last_error, self._last_drag = "", None
             s.active_primitive = index
             self._hint = _DRAG_HINT.format(kind.lower())
         elif not viewport.facing_drawing(self._region, self._rv3d):
@@ -136,6 +136,7 @@ class DEPICT_OT_annotate_stroke(viewport.ViewportOperator, bpy.types.Operator):
                 model.set_primitive(item, before)  # keep the last shape that built
                 raise
             self._last_error = ""
+            self._last_drag = (np.asarray(xy, dtype=np.float64), q)
             context.area.header_text_set(self._hint)
         except ValueError as error:
             self._last_error = explain(error)
@@ -168,13 +169,7 @@ class DEPICT_OT_annotate_stroke(viewport.ViewportOperator, bpy.types.Operator):
 
     def _finish(self, context):
         if self._mode == 'DRAG':
-            if not self._moved:
-                return {'CANCELLED'}  # a click that only made the primitive active: no undo step of its own
-            if self._last_error:
-                self.report({'WARNING'}, f"Kept the last valid shape: {self._last_error}")
-            if api.surface_object(context.scene) is not None:
-                api.update_surface(self._an, context.scene)
-            return {'FINISHED'}
+            return self._finish_drag(context)
         P = np.asarray(self._points, dtype=np.float64)
         length = float(np.sum(np.linalg.norm(np.diff(P, axis=0), axis=1))) if len(P) > 1 else 0.0
         if self._mode == 'CONNECT':
@@ -184,13 +179,42 @@ class DEPICT_OT_annotate_stroke(viewport.ViewportOperator, bpy.types.Operator):
         closed = len(P) >= 5 and length > 0 and np.linalg.norm(P[-1] - P[0]) < CLOSED_STROKE_RATIO * length
         return self._hand_over(context, P, closed)
 
+    def _register(self, context, idname, args):
+        """Hand the edit to the registered operator ``idname`` (the next turn of the event loop, in this
+        viewport): it makes the edit's one undo step and is the last of the redo stack, so F9 and Adjust
+        Last Operation show its parameters and run it again with others. This operator ends CANCELLED:
+        nothing to undo of its own."""
+        redo.hand_over(idname, args, redo.caller(context.window, context.area, self._region))
+        return {'CANCELLED'}
+
+    def _finish_drag(self, context):
+        """A drag's last valid shape, made again by depict.drag_handle from the primitive as it was, with the
+        handle's value (a scale, a tilt at t, ...) for F9 to show; the live shape is the registered call's to
+        make, so the data goes back first (the parts are rebuilt by that call)."""
+        if not self._moved:
+            return {'CANCELLED'}  # a click that only made the primitive active: no undo step of its own
+        if self._last_drag is None:
+            self._restore(context)
+            self.report({'WARNING'}, "The drag changed nothing" + (f": {self._last_error}" if self._last_error else ""))
+            return {'CANCELLED'}
+        if self._last_error:
+            self.report({'WARNING'}, f"Kept the last valid shape: {self._last_error}")
+        target, q = self._last_drag
+        kind, hindex, side, grab_t = self._handle
+        _i, item = model.find_primitive(context.scene, self._start["id"])
+        model.set_primitive(item, model.shifted(self._start, -self._offset))
+        args = {"primitive_id": self._start["id"], "handle": kind, "index": hindex, "side": side, "grab_t": grab_t,
+                "target": tuple(float(v) for v in target - self._offset), "units": 'WORLD',
+                "symmetric": self.symmetric}
+        if handles.has_value(q, kind):
+            args["angle" if kind in handles.ANGLE_HANDLES else "value"] = handles.handle_value(q, kind, hindex)
+        return self._register(context, "depict.drag_handle", args)
+
     def _hand_over(self, context, P, closed):
         """A new primitive's stroke: fitted here first, so that a stroke the core rejects is a
         status-bar warning (a popup under the cursor would swallow the next stroke), then added
-        by depict.add_ellipsoid / add_cylinder as a registered call in this viewport (the next
-        turn of the event loop). That operator is the last of the redo stack: F9 and Adjust Last
-        Operation set the new primitive's scale (the fitted radius, in world units) and tilt, and
-        its undo step is the stroke's."""
+        by depict.add_ellipsoid / add_cylinder (_register): F9 sets the new primitive's scale (the
+        fitted radius, in world units) and tilt."""
         pixels = np.ascontiguousarray(model.drawing_to_pixels(context.scene, P))
         fit = self._an.ellipsoid_from_stroke if closed else self._an.cylinder_from_stroke
         try:
@@ -198,51 +222,49 @@ class DEPICT_OT_annotate_stroke(viewport.ViewportOperator, bpy.types.Operator):
         except ValueError as error:
             self.report({'WARNING'}, explain(error))
             return {'CANCELLED'}
-        args = {"points": [{"name": "", "co": (float(x), float(y))} for x, y in P], "units": 'WORLD'}
+        args = {"points": api.points_arg(P), "units": 'WORLD'}
         if not closed:  # the radius it gets, so that the redo panel shows it
             try:
                 args["scale"] = api.fitted_radius(self._an, context.scene, P)
             except ValueError:
                 pass  # add_cylinder fits it, or says why it cannot
-        redo.hand_over("depict.add_ellipsoid" if closed else "depict.add_cylinder", args,
-                       redo.caller(context.window, context.area, self._region))
-        return {'CANCELLED'}  # the registered call pushes the undo step
+        return self._register(context, "depict.add_ellipsoid" if closed else "depict.add_cylinder", args)
 
     def _oversketch(self, context, stroke):
-        """§3.4.1 over-sketch: the stroke replaces the part of the nearest spine between its ends."""
-        s = model.settings(context.scene)
-        primitives = [model.primitive_dict(p) for p in s.primitives]
-        cylinders = [p for p in primitives if p["type"] == schema.CYLINDER]
-        if not cylinders or len(stroke) < 2:
+        """§3.4.1 over-sketch: the stroke replaces the part of the nearest spine between its ends, made by
+        depict.oversketch_spine (_register) once the core accepts it here (a refusal is a warning)."""
+        primitives = [model.primitive_dict(p) for p in model.settings(context.scene).primitives]
+        target = handles.nearest_cylinder(self._an, primitives, stroke)
+        if target is None or len(stroke) < 2:
             self.report({'WARNING'}, "Over-sketch: draw a stroke along a cylinder's spine")
             return {'CANCELLED'}
         snap = viewport.PICK_RADIUS_PX * self._scale
-
-        def distance(p):
-            spine = np.ascontiguousarray(p["spine"], dtype=np.float64)
-            return min(self._an.closest_point_on_polyline(spine, q)["distance"] for q in (stroke[0], stroke[-1]))
-
-        target = min(cylinders, key=distance)
         spec = schema._native_primitive(self._an, target).cylinder
         try:
-            new = self._an.oversketch_spine(spec, np.ascontiguousarray(stroke), snap)
+            self._an.oversketch_spine(spec, np.ascontiguousarray(stroke), snap)
         except ValueError as error:
             self.report({'WARNING'}, explain(error))
             return {'CANCELLED'}
-        index, _item = model.find_primitive(context.scene, target["id"])
-        return api.replace_primitive(viewport.StatusReports(self), context, self._an, index,
-                                           dict(target, spine=new.spine.tolist()))
+        return self._register(context, "depict.oversketch_spine",
+                              {"primitive_id": target["id"], "points": api.points_arg(stroke), "units": 'WORLD',
+                               "snap": snap})
 
     def _connect(self, context, curve):
+        """§3.4.2: connect the two primitives the curve covers most, made by depict.add_connection
+        (_register) once the core's checks pass here (a refusal is a warning, its curve marked red)."""
         primitives = model.placed_primitives(context.scene)
         under = handles.primitives_under(self._an, primitives, curve)
         if len(under) < 2:
             self.report({'WARNING'}, f"A connection curve must lie over two primitives (found {len(under)})")
             return {'CANCELLED'}
         first, second = under[:2]
-        d = {"type": schema.CONNECTION, "first": first, "second": second, "curve": curve.tolist(),
-             "first_side": "front", "second_side": "front"}
-        return api.add_annotation(viewport.StatusReports(self), context, self._an, d)
+        problem = api.annotation_problem(self._an, context.scene, api.connection(first, second, curve))
+        if problem:
+            self.report({'WARNING'}, problem)
+            return {'CANCELLED'}
+        return self._register(context, "depict.add_connection",
+                              {"first": first, "second": second, "curve": api.points_arg(curve), "units": 'WORLD',
+                               "first_side": 'FRONT', "second_side": 'FRONT'})
 
     def cancel(self, context):
         if self._mode == 'DRAG':
