@@ -8,8 +8,7 @@ import bpy
 
 from . import native
 from .utils.ui import draw_native_status
-from .touch import devices as touch_devices
-from .touch import mapping as touch_mapping
+from .touch import api as touch
 from .touch import panel as touch_panel
 
 
@@ -38,18 +37,18 @@ class DepictPreferences(bpy.types.AddonPreferences):
     touch_device: bpy.props.EnumProperty(
         name="Touch Device",
         description="The multi-touch device the Touch Texture session reads (Refresh scans /dev/input again)",
-        items=touch_devices.enum_items,
+        items=touch.device_items,
     )
     touch_screen_mapping: bpy.props.EnumProperty(
         name="Touchscreen Mapping",
         description="Where a touchscreen's surface is on the screen",
         items=(
-            (touch_mapping.SCREEN, "Whole Screen",
+            (touch.SCREEN, "Whole Screen",
              "The touchscreen is the monitor: the Blender window's position on it places the fingers"),
-            (touch_mapping.WINDOW, "Blender Window",
+            (touch.WINDOW, "Blender Window",
              "The touchscreen covers exactly the Blender window (a full-screen window)"),
         ),
-        default=touch_mapping.SCREEN,
+        default=touch.SCREEN,
     )
     touch_screen_size: bpy.props.IntVectorProperty(
         name="Screen Size",
@@ -63,11 +62,11 @@ class DepictPreferences(bpy.types.AddonPreferences):
         name="Touchpad Mapping",
         description="How a touchpad maps onto the 3D viewport region under the mouse (absolute)",
         items=(
-            (touch_mapping.STRETCH, "Whole Region", "The pad's rectangle onto the region's rectangle"),
-            (touch_mapping.ASPECT, "Keep Proportions",
+            (touch.STRETCH, "Whole Region", "The pad's rectangle onto the region's rectangle"),
+            (touch.ASPECT, "Keep Proportions",
              "The pad keeps its proportions, centred in the region (needs the pad's size in mm)"),
         ),
-        default=touch_mapping.STRETCH,
+        default=touch.STRETCH,
     )
 
     def draw(self, context):
@@ -93,5 +92,5 @@ def get(context):
     if addon is not None and addon.preferences is not None:
         return addon.preferences
     defaults = {name: prop.keywords.get("default") for name, prop in DepictPreferences.__annotations__.items()}
-    defaults["touch_device"] = touch_devices.AUTO  # items from a callback: no static default
+    defaults["touch_device"] = touch.AUTO_DEVICE  # items from a callback: no static default
     return SimpleNamespace(**defaults)

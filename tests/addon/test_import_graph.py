@@ -131,3 +131,27 @@ def test_function_local_imports_say_why():
                     if "#" not in here and not above.startswith("#"):
                         unexplained.append(f"{path.relative_to(ADDON)}:{node.lineno}: {here.strip()}")
     assert not unexplained, "function-local imports without a reason:\n" + "\n".join(unexplained)
+
+
+SYSTEMS = ("annotate", "shading", "texture", "touch")
+
+
+def test_systems_follow_the_template():
+    """Each system's api imports none of its operators, tools or panel; a system reaches
+    another only through that one's api or properties, and the shared modules (the sidebar,
+    the preferences) through those or its panel (docs/architecture.md)."""
+    graph = import_graph()
+    wrong = []
+    for system in SYSTEMS:
+        ui = (f"{system}.operators", f"{system}.tools", f"{system}.panel")
+        wrong += [f"{system}.api -> {m}" for m in graph[f"{system}.api"] if m.startswith(ui)]
+    for module, imported in graph.items():
+        own = module.split(".")[0]
+        for m in imported:
+            other = m.split(".")[0]
+            allowed = {other, f"{other}.api", f"{other}.properties"}
+            if own not in SYSTEMS:
+                allowed.add(f"{other}.panel")
+            if other in SYSTEMS and other != own and m not in allowed:
+                wrong.append(f"{module} -> {m}")
+    assert not wrong, "outside the template:\n" + "\n".join(sorted(wrong))

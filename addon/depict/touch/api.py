@@ -6,6 +6,9 @@ and how it maps fingers onto the window's 3D viewports.
     open_frame_source(...)    the session's frame source: the factory's, or the chosen device's
     view_regions(window)      the window's 3D viewport regions
     make_mapper(...)          mapping.Mapper for a device on those regions
+    device_items, AUTO_DEVICE the preferences' device choices (devices.py)
+    SCREEN, WINDOW            where a touchscreen's surface is (mapping.py)
+    STRETCH, ASPECT           how a touchpad maps onto a region (mapping.py)
 
 A frame source is an object with start() -> status dict, poll_frames(),
 status(), stop() and a ``device`` dict, like depict_native.touch.TouchReader.
@@ -14,6 +17,9 @@ their own (docs/touch.md, "Scripting").
 """
 
 from . import devices, mapping
+from .devices import AUTO as AUTO_DEVICE
+from .devices import enum_items as device_items
+from .mapping import ASPECT, SCREEN, STRETCH, WINDOW
 
 # Tests (and replayed recordings) set this to a callable(context) -> frame source.
 # None: the device chosen in the preferences.
