@@ -179,12 +179,8 @@ rays through shared edges and vertices do not fall through.)doc");
   });
 }
 
-}  // namespace
-
-void bind_geometry(py::module_& m) {
-  register_error<geometry::MeshError>(m, "MeshError", PyExc_ValueError);
-  bind_picking(m);
-
+// Mesh validation: the contract every mesh-taking function states.
+void bind_validation(py::module_& m) {
   m.def(
       "validate_mesh",
       [](const VRef& V, const FRef& F, double degenerate_tolerance) {
@@ -204,7 +200,10 @@ void bind_geometry(py::module_& m) {
         throw_unmatched("validate_mesh");
       },
       py::arg("V"), py::arg("F"), py::arg("degenerate_tolerance") = py::none());
+}
 
+// Per-mesh operators: Laplacians, areas and normals.
+void bind_mesh_operators(py::module_& m) {
   def_mesh_function(
       m, "cotan_laplacian",
       [](const VRef& V, const FRef& F) { return to_coo(geometry::cotan_laplacian(V, F)); },
@@ -229,7 +228,10 @@ void bind_geometry(py::module_& m) {
       m, "face_normals",
       [](const VRef& V, const FRef& F) { return geometry::face_normals(V, F); },
       "Unit face normals, float64 (m, 3); zero for zero-area faces.");
+}
 
+// Polygons to triangles without zero-area ears.
+void bind_triangulation(py::module_& m) {
   using IRef = Eigen::Ref<const Eigen::VectorXi>;
   m.def(
       "triangulate_polygons",
@@ -250,7 +252,10 @@ void bind_geometry(py::module_& m) {
         throw_unmatched("triangulate_polygons");
       },
       py::arg("V"), py::arg("corners"), py::arg("sizes"));
+}
 
+// Generated test and primitive meshes.
+void bind_generated_meshes(py::module_& m) {
   m.def("grid_mesh", [](int nx, int ny, double width, double height) {
         return to_tuple(geometry::grid_mesh(nx, ny, width, height));
       },
@@ -264,7 +269,10 @@ void bind_geometry(py::module_& m) {
       },
       py::arg("segments"), py::arg("rings"),
       "Unit UV sphere (V, F) with one vertex per pole.");
+}
 
+// TriangleMesh and its connectivity queries.
+void bind_triangle_mesh(py::module_& m) {
   py::class_<geometry::TriangleMesh>(m, "TriangleMesh",
                                      "Validated triangle mesh with connectivity queries.")
       .def(py::init([](const VRef& V, const FRef& F) { return geometry::TriangleMesh(V, F); }),
@@ -291,6 +299,18 @@ void bind_geometry(py::module_& m) {
            "(m, 3) int32: face across edge (F[f, k], F[f, (k + 1) % 3]), or -1.")
       .def("is_boundary_vertex", &geometry::TriangleMesh::is_boundary_vertex, py::arg("v"))
       .def("is_loose_vertex", &geometry::TriangleMesh::is_loose_vertex, py::arg("v"));
+}
+
+}  // namespace
+
+void bind_geometry(py::module_& m) {
+  register_error<geometry::MeshError>(m, "MeshError", PyExc_ValueError);
+  bind_picking(m);
+  bind_validation(m);
+  bind_mesh_operators(m);
+  bind_triangulation(m);
+  bind_generated_meshes(m);
+  bind_triangle_mesh(m);
 }
 
 }  // namespace depict::python

@@ -77,23 +77,9 @@ RgbaImage rgba_view(const py::object& obj) {
   return {static_cast<float*>(a.mutable_data()), static_cast<int>(a.shape(1)), static_cast<int>(a.shape(0))};
 }
 
-}  // namespace
 
-void bind_texture(py::module_& parent) {
-  py::module_ m = parent.def_submodule(
-      "texture", "Direct texture placement (thesis ch.1): patches, LSCM placement, SMW deformation, airbrush.");
-
-  register_error<TextureError>(m, "TextureError", PyExc_ValueError);
-
-  py::enum_<DeformationEnergy>(m, "DeformationEnergy")
-      .value("BENDING", DeformationEnergy::kBending)
-      .value("HARMONIC", DeformationEnergy::kHarmonic);
-  py::enum_<ConstraintKind>(m, "ConstraintKind")
-      .value("LIVE", ConstraintKind::kLive)
-      .value("PUSHPIN", ConstraintKind::kPushpin);
-  py::enum_<RestMetric>(m, "RestMetric").value("SURFACE", RestMetric::kSurface).value("TEXTURE", RestMetric::kTexture);
-
-  // ---- patches
+// Patches: their counts, extraction, growth and LSCM / free-boundary flattening (patch.h).
+void bind_patches(py::module_& m) {
   py::class_<PatchTopology>(m, "PatchTopology", "Counts of a face set (patch.h).")
       .def_readonly("vertices", &PatchTopology::vertices)
       .def_readonly("edges", &PatchTopology::edges)
@@ -151,7 +137,10 @@ void bind_texture(py::module_& parent) {
           throw_unmatched("free_boundary_parameterization");
         },
         py::arg("V"), py::arg("F"), py::arg("boundary"));
+}
 
+// Placement (placement.h) and the fold checks of a texture map.
+void bind_placement(py::module_& m) {
   py::class_<TexturePlacement>(m, "TexturePlacement", "Result of place_texture (placement.h).")
       .def_readonly("patch", &TexturePlacement::patch)
       .def_property_readonly("param", [](const TexturePlacement& t) { return t.param; })
@@ -211,8 +200,10 @@ void bind_texture(py::module_& parent) {
         require_uv(uv, "uv");
         throw_unmatched("count_flipped_triangles");
       }, py::arg("F"), py::arg("uv"));
+}
 
-  // ---- radius widget and airbrush
+// The radius widget's faces and the transparency airbrush (airbrush.h).
+void bind_airbrush(py::module_& m) {
   m.def("faces_under_circle",
         [](const UvRef& screen, const FacesRef& F, const Eigen::Vector2d& center, double radius) {
           const std::vector<int> f = faces_under_circle(screen, F, center, radius);
@@ -240,8 +231,10 @@ void bind_texture(py::module_& parent) {
         py::arg("flow"),
         "Transparency airbrush, in place on pixels' alpha; the picked triangle's uv and screen corners "
         "(3, 2) give the texture-to-screen map. Returns the visited texel rect (x0, y0, x1, y1).");
+}
 
-  // ---- deformation session
+// One texture's deformation state (deformation_session.h).
+void bind_deformation_session(py::module_& m) {
   py::class_<DeformationSession>(m, "DeformationSession",
                                  "One texture's deformation state with one factorization (deformation_session.h).")
       .def(py::init([](const Patch& patch, const UvRef& rest_uv, DeformationEnergy energy, RestMetric metric,
@@ -383,6 +376,28 @@ void bind_texture(py::module_& parent) {
           "bytes kept for cached unit columns (8 per patch vertex each); never changes a result")
       .def("clear_column_cache", &DeformationSession::clear_column_cache,
            "drop the cached unit columns (frees their memory; later moves solve them again)");
+}
+
+}  // namespace
+
+void bind_texture(py::module_& parent) {
+  py::module_ m = parent.def_submodule(
+      "texture", "Direct texture placement (thesis ch.1): patches, LSCM placement, SMW deformation, airbrush.");
+
+  register_error<TextureError>(m, "TextureError", PyExc_ValueError);
+
+  py::enum_<DeformationEnergy>(m, "DeformationEnergy")
+      .value("BENDING", DeformationEnergy::kBending)
+      .value("HARMONIC", DeformationEnergy::kHarmonic);
+  py::enum_<ConstraintKind>(m, "ConstraintKind")
+      .value("LIVE", ConstraintKind::kLive)
+      .value("PUSHPIN", ConstraintKind::kPushpin);
+  py::enum_<RestMetric>(m, "RestMetric").value("SURFACE", RestMetric::kSurface).value("TEXTURE", RestMetric::kTexture);
+
+  bind_patches(m);
+  bind_placement(m);
+  bind_airbrush(m);
+  bind_deformation_session(m);
 }
 
 }  // namespace depict::python

@@ -30,6 +30,21 @@ void check_face(const Eigen::Ref<const Faces>& F, Eigen::Index f, int n) {
   }
 }
 
+// Compressed rows: `count` items over `rows` rows, each row's items in
+// their order. row_of(i) is item i's row and place(i, slot) stores item i at
+// its slot; returns the rows' starts (rows + 1 entries).
+template <typename RowOf, typename Place>
+std::vector<int> compressed_rows(std::size_t rows, std::size_t count, RowOf row_of, Place place) {
+  std::vector<int> start(rows + 1, 0);
+  for (std::size_t i = 0; i < count; ++i) ++start[static_cast<std::size_t>(row_of(i)) + 1];
+  std::partial_sum(start.begin(), start.end(), start.begin());
+  std::vector<int> fill(start.begin(), start.end() - 1);
+  for (std::size_t i = 0; i < count; ++i) {
+    place(i, static_cast<std::size_t>(fill[static_cast<std::size_t>(row_of(i))]++));
+  }
+  return start;
+}
+
 }  // namespace
 
 MeshTopology::MeshTopology(Eigen::Index num_vertices, const Eigen::Ref<const Faces>& F) {
@@ -48,18 +63,13 @@ MeshTopology::MeshTopology(Eigen::Index num_vertices, const Eigen::Ref<const Fac
   // Halfedge h = 3 f + k, bucketed by its smaller vertex (a counting sort),
   // each bucket sorted by (larger vertex, h): the edges come out in
   // lexicographic order and equal edges side by side.
-  std::vector<int> bucket(n + 1, 0);
-  for (int h = 0; h < 3 * m; ++h) ++bucket[static_cast<std::size_t>(std::min(from(h), to(h))) + 1];
-  std::partial_sum(bucket.begin(), bucket.end(), bucket.begin());
   std::vector<std::uint64_t> key(static_cast<std::size_t>(3 * m));  // larger vertex << 32 | h
-  {
-    std::vector<int> fill(bucket.begin(), bucket.end() - 1);
-    for (int h = 0; h < 3 * m; ++h) {
-      const int a = from(h), b = to(h);
-      key[static_cast<std::size_t>(fill[static_cast<std::size_t>(std::min(a, b))]++)] =
-          (static_cast<std::uint64_t>(std::max(a, b)) << 32) | static_cast<std::uint32_t>(h);
-    }
-  }
+  const std::vector<int> bucket = compressed_rows(
+      n, key.size(), [&](std::size_t h) { return std::min(from(static_cast<int>(h)), to(static_cast<int>(h))); },
+      [&](std::size_t h, std::size_t slot) {
+        const int larger_end = std::max(from(static_cast<int>(h)), to(static_cast<int>(h)));
+        key[slot] = (static_cast<std::uint64_t>(larger_end) << 32) | static_cast<std::uint32_t>(h);
+      });
   for (std::size_t v = 0; v < n; ++v) std::sort(key.begin() + bucket[v], key.begin() + bucket[v + 1]);
 
   face_adjacency_ = Faces::Constant(m, 3, -1);
@@ -111,35 +121,22 @@ MeshTopology::MeshTopology(Eigen::Index num_vertices, const Eigen::Ref<const Fac
   // Neighbours, filled in edge order: each vertex first gets its smaller
   // neighbours (edges (u, v), u ascending), then its larger ones (edges
   // (v, w), w ascending), so every list is ascending.
-  neighbour_start_.assign(n + 1, 0);
-  for (const int v : edge_ends) ++neighbour_start_[static_cast<std::size_t>(v) + 1];
-  std::partial_sum(neighbour_start_.begin(), neighbour_start_.end(), neighbour_start_.begin());
   neighbour_.resize(2 * num_edges);
   neighbour_edge_.resize(2 * num_edges);
-  {
-    std::vector<int> fill(neighbour_start_.begin(), neighbour_start_.end() - 1);
-    for (std::size_t e = 0; e < num_edges; ++e) {
-      const int a = edge_ends[2 * e], b = edge_ends[2 * e + 1];
-      const int ia = fill[static_cast<std::size_t>(a)]++, ib = fill[static_cast<std::size_t>(b)]++;
-      neighbour_[static_cast<std::size_t>(ia)] = b;
-      neighbour_[static_cast<std::size_t>(ib)] = a;
-      neighbour_edge_[static_cast<std::size_t>(ia)] = neighbour_edge_[static_cast<std::size_t>(ib)] =
-          static_cast<int>(e);
-    }
-  }
+  neighbour_start_ = compressed_rows(
+      n, edge_ends.size(), [&](std::size_t end) { return edge_ends[end]; },
+      [&](std::size_t end, std::size_t slot) {
+        neighbour_[slot] = edge_ends[end ^ 1];  // the edge's other end
+        neighbour_edge_[slot] = static_cast<int>(end / 2);
+      });
 
-  vertex_face_start_.assign(n + 1, 0);
-  for (Eigen::Index f = 0; f < m; ++f) {
-    for (int k = 0; k < 3; ++k) ++vertex_face_start_[static_cast<std::size_t>(F(f, k)) + 1];
-  }
-  std::partial_sum(vertex_face_start_.begin(), vertex_face_start_.end(), vertex_face_start_.begin());
   vertex_face_.resize(static_cast<std::size_t>(3 * m));
-  {
-    std::vector<int> fill(vertex_face_start_.begin(), vertex_face_start_.end() - 1);
-    for (Eigen::Index f = 0; f < m; ++f) {
-      for (int k = 0; k < 3; ++k) vertex_face_[static_cast<std::size_t>(fill[F(f, k)]++)] = static_cast<int>(f);
-    }
-  }
+  const auto corner_vertex = [&F](std::size_t corner) {
+    return F(static_cast<Eigen::Index>(corner / 3), static_cast<Eigen::Index>(corner % 3));
+  };
+  vertex_face_start_ =
+      compressed_rows(n, vertex_face_.size(), corner_vertex,
+                      [&](std::size_t corner, std::size_t slot) { vertex_face_[slot] = static_cast<int>(corner / 3); });
 }
 
 void MeshTopology::require_size(Eigen::Index num_vertices, Eigen::Index num_faces, const char* caller) const {
