@@ -57,9 +57,10 @@ def run_threaded(addon, work):
         return stop.value
 
 
-def cancel_at_every_step(addon, make_work):
-    """Close a fresh work at its 1st, 2nd, ... yield; the scene is unchanged each time.
-    Returns how many steps the work has."""
+def cancel_at_every_step(addon, make_work, unchanged=lambda: True):
+    """Close a fresh work at its 1st, 2nd, ... yield; the scene is unchanged each time, and so
+    is whatever ``unchanged()`` checks. Returns how many steps the work has (its last run,
+    uncancelled, goes to the end)."""
     steps = 0
     while True:
         before = scene_state()
@@ -68,6 +69,7 @@ def cancel_at_every_step(addon, make_work):
             return steps
         work.close()
         assert_same_scene(before, scene_state())
+        assert unchanged(), f"cancelled at step {steps + 1}"
         steps += 1
 
 
@@ -107,9 +109,10 @@ def test_an_export_cancelled_at_any_step_writes_nothing(addon, tmp_path):
     assert load(tmp_path, json.dumps(small_model())) == {'FINISHED'}
     path = tmp_path / "model.glb"
     export = addon.operators.export_model
-    steps = cancel_at_every_step(addon, lambda: export.export_steps(bpy.context, str(path), resolution=32))
+    steps = cancel_at_every_step(addon, lambda: export.export_steps(bpy.context, str(path), resolution=32),
+                                 unchanged=lambda: not path.exists())
     assert steps == 3  # after the join, between the UV map and the bake, before the glTF export
-    assert not path.exists()
+    path.unlink()  # the last run, to the end
     before = scene_state()
     assert bpy.ops.depict.export_model(filepath=str(path), resolution=32) == {'FINISHED'}
     assert path.stat().st_size > 0
@@ -151,7 +154,8 @@ def test_make_surface_cancelled_at_any_step_leaves_the_scene_as_it_was(addon, tm
     addon.annotate.one_surface.remove(bpy.context.scene)
     assert bpy.ops.depict.make_surface(**properties) == {'FINISHED'}
     surface = addon.annotate.one_surface.surface_object(bpy.context.scene)
-    np.testing.assert_array_equal(snapshot(surface.data)["positions"], threaded)
+    # The same surface up to float32 rounding (the blend sums on several threads).
+    np.testing.assert_allclose(snapshot(surface.data)["positions"], threaded, rtol=0, atol=1e-6)
 
 
 def test_load_annotations_cancelled_at_any_step_leaves_the_scene_as_it_was(addon, tmp_path):
@@ -165,7 +169,8 @@ def test_load_annotations_cancelled_at_any_step_leaves_the_scene_as_it_was(addon
     steps = cancel_at_every_step(addon, lambda: operator_work("DEPICT_OT_load_annotations", bpy.context,
                                                              new_token(addon), **properties)[1])
     assert steps == 3  # reading the file, building the model, before writing the parts
-    assert [p.id for p in bpy.context.scene.depict_annotate.primitives] == [1, 2]
+    assert [p.id for p in bpy.context.scene.depict_annotate.primitives] == [1, 2, 3]  # the last run's
+    assert load(tmp_path, json.dumps(small_model())) == {'FINISHED'}
     caller, work = operator_work("DEPICT_OT_load_annotations", bpy.context, new_token(addon), **properties)
     assert run_threaded(addon, work) == {'FINISHED'}, caller.reports
     assert [p.id for p in bpy.context.scene.depict_annotate.primitives] == [1, 2, 3]

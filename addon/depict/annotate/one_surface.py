@@ -130,12 +130,6 @@ def make_steps(an, scene, token=None, blend_radius=None, voxel_size=None):
     return V, F, parts
 
 
-def same_parts(a, b):
-    """Whether two part_surfaces() lists hold the same triangles."""
-    return len(a) == len(b) and all(np.array_equal(Va, Vb) and np.array_equal(Fa, Fb)
-                                    for (Va, Fa), (Vb, Fb) in zip(a, b))
-
-
 def surface_object(scene):
     s = model.settings(scene)
     obj = s.surface

@@ -78,17 +78,37 @@ def _smart_project(context, obj, uv_name, island_margin):
     others = [o for o in view_layer.objects if o.select_get() and o != obj]
     for other in others:
         other.select_set(False)
+    selection = _mesh_selection(mesh)
     try:
         bpy.ops.object.mode_set(mode='EDIT')
         bpy.ops.mesh.select_all(action='SELECT')
-        bpy.ops.uv.smart_project(angle_limit=math.radians(66.0), island_margin=island_margin)
+        # The bake's image is square: no correction for the aspect of the material's image.
+        bpy.ops.uv.smart_project(angle_limit=math.radians(66.0), island_margin=island_margin,
+                                 correct_aspect=False)
     finally:
         bpy.ops.object.mode_set(mode='OBJECT')
+        _set_mesh_selection(mesh, selection)
         for other in others:
             other.select_set(True)
         view_layer.objects.active = previous_object
     if previous_active >= 0:  # a mesh without UV maps keeps the new one active (the bake needs one)
         mesh.uv_layers.active_index = previous_active
+
+
+def _mesh_selection(mesh):
+    """The select flags of mesh's vertices, edges and faces (Smart UV Project needs all selected)."""
+    selection = {}
+    for name in ("vertices", "edges", "polygons"):
+        elements = getattr(mesh, name)
+        flags = np.empty(len(elements), dtype=bool)
+        elements.foreach_get("select", flags)
+        selection[name] = flags
+    return selection
+
+
+def _set_mesh_selection(mesh, selection):
+    for name, flags in selection.items():
+        getattr(mesh, name).foreach_set("select", flags)
 
 
 def _colour_source(material):

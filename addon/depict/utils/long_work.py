@@ -129,15 +129,21 @@ class _Progress:
 
 
 def run_to_end(work, window_manager=None):
-    """Drive a work generator synchronously; returns what it returns. With a window manager,
-    Blender's progress counter (0-100) shows its steps."""
-    value = None
+    """Drive a work generator synchronously; returns what it returns. A worker call's error is
+    raised inside the generator, as in the modal run. With a window manager, Blender's progress
+    counter (0-100) shows its steps."""
+    value = error = None
     if window_manager is not None:
         window_manager.progress_begin(0, 100)
     try:
         while True:
-            item = work.send(value)
-            value = item.call() if isinstance(item, Native) else None
+            item = work.send(value) if error is None else work.throw(error)
+            value = error = None
+            if isinstance(item, Native):
+                try:
+                    value = item.call()
+                except Exception as failure:  # noqa: BLE001 (handed to the generator)
+                    error = failure
             if window_manager is not None:
                 window_manager.progress_update(int(100 * item.fraction))
     except StopIteration as stop:

@@ -7,7 +7,8 @@ import bpy
 from bpy.props import BoolProperty, StringProperty
 from bpy_extras.io_utils import ExportHelper, ImportHelper
 
-from ...utils import redo
+from ... import native
+from ...utils import long_work, redo
 from .. import api, drawing, model, schema
 from ..messages import explain
 from . import base
@@ -19,34 +20,51 @@ def _resolve(path, base):
     return os.path.normpath(os.path.join(base, path))
 
 
-class DEPICT_OT_load_annotations(redo.FileBrowserOperator, base.ModelOperator, bpy.types.Operator, ImportHelper):
+def _read_annotations(path, an):
+    with open(path, encoding="utf-8") as f:
+        return schema.loads(f.read(), an)
+
+
+class DEPICT_OT_load_annotations(redo.FileBrowserOperator, long_work.LongWork, base.ModelOperator,
+                                 bpy.types.Operator, ImportHelper):
     """Load an annotated drawing (JSON, docs/annotate.md) and build its model"""
     bl_idname = "depict.load_annotations"
     bl_label = "Load Annotations"
+    long_work_text = "Loading the annotations"
 
     filename_ext = ".json"
     filter_glob: StringProperty(default="*.json", options={'HIDDEN'})
     setup_drawing: BoolProperty(name="Set Up Drawing", default=True,
                                 description="Load the drawing as the underlay, with the 2D camera")
 
-    def run(self, context, an):
+    def work(self, context, token):
+        core = native.require(self)
+        if core is None:
+            return {'CANCELLED'}
+        an, path = core.annotate, self.filepath
         try:
-            with open(self.filepath, encoding="utf-8") as f:
-                data = schema.loads(f.read(), an)
+            data = yield long_work.python(lambda: _read_annotations(path, an), until=0.1,
+                                          text="Reading the file")
         except (OSError, ValueError) as error:
-            self.report({'ERROR'}, f"Cannot load '{self.filepath}': {explain(error)}")
+            self.report({'ERROR'}, f"Cannot load '{path}': {explain(error)}")
             return {'CANCELLED'}
         try:
-            model.check(an, data)
+            problems = model.check(an, data)
+            # Built here, on a worker thread; the change below finds the parts in the builder's cache.
+            builder = model.builder(an, context.scene, len(data["primitives"]))
+            native_model = schema.to_native(an, data, skip=problems)
+            yield long_work.native(lambda: builder.build(native_model, cancel=token), until=0.9,
+                                   text="Building the model")
         except ValueError as error:
-            self.report({'ERROR'}, f"'{self.filepath}' is not a consistent model: {explain(error)}")
+            self.report({'ERROR'}, f"'{path}' is not a consistent model: {explain(error)}")
             return {'CANCELLED'}
+        yield long_work.step(0.9, "Writing the parts")
         status = api.apply_change(self, context, an, lambda scene: (model.clear_parts(scene), model.write(scene, data)))
         if status != {'FINISHED'}:
             return status
         if self.setup_drawing and data["drawing"]["image"]:
-            path = _resolve(data["drawing"]["image"], os.path.dirname(os.path.abspath(self.filepath)))
-            image, problem = drawing.load_image(path)
+            image_path = _resolve(data["drawing"]["image"], os.path.dirname(os.path.abspath(path)))
+            image, problem = drawing.load_image(image_path)
             if image is None:
                 self.report({'WARNING'}, problem + "; the model is loaded without its drawing")
             else:

@@ -7,6 +7,7 @@ from bpy.props import FloatProperty, IntProperty
 
 from ... import native
 from ...texture import api as texture
+from ...utils import long_work
 from .. import api, armature, colours, model, one_surface
 from ..messages import explain
 
@@ -46,11 +47,12 @@ class DEPICT_OT_make_armature(bpy.types.Operator):
         return {'FINISHED'}
 
 
-class DEPICT_OT_make_surface(bpy.types.Operator):
+class DEPICT_OT_make_surface(long_work.LongWork, bpy.types.Operator):
     """Make the model's parts into one closed surface with smooth blends where they meet (remade on every rebuild)"""
     bl_idname = "depict.make_surface"
     bl_label = "Make One Surface"
     bl_options = {'REGISTER', 'UNDO'}
+    long_work_text = "Making one surface"
 
     blend_radius: FloatProperty(name="Blend Radius", default=0.0, min=0.0, unit='LENGTH',
                                 description="Width of the fillet where parts meet; 0: 2% of the drawing's width")
@@ -65,9 +67,9 @@ class DEPICT_OT_make_surface(bpy.types.Operator):
     def invoke(self, context, event):
         s = model.settings(context.scene)
         self.blend_radius, self.voxel_size = s.blend_radius, s.voxel_size
-        return self.execute(context)
+        return self.start(context)
 
-    def execute(self, context):
+    def work(self, context, token):
         core = native.require(self)
         if core is None:
             return {'CANCELLED'}
@@ -76,15 +78,16 @@ class DEPICT_OT_make_surface(bpy.types.Operator):
         if not len(s.primitives):
             self.report({'ERROR'}, "The model has no primitives: add a cylinder or an ellipsoid first")
             return {'CANCELLED'}
-        before = (s.blend_radius, s.voxel_size)
-        s["blend_radius"], s["voxel_size"] = self.blend_radius, self.voxel_size  # (no update: made below)
         try:
+            # The parts as the model has them (an unchanged part's mesh is left untouched).
             api.rebuild(core.annotate, scene, surface=False)
-            note = one_surface.update(core.annotate, scene, create=True)
+            V, F, _parts = yield from one_surface.make_steps(core.annotate, scene, token, self.blend_radius,
+                                                             self.voxel_size)
         except ValueError as error:
-            s["blend_radius"], s["voxel_size"] = before
             self.report({'ERROR'}, explain(error))
             return {'CANCELLED'}
+        s["blend_radius"], s["voxel_size"] = self.blend_radius, self.voxel_size  # (no update: written below)
+        note = one_surface.write(scene, V, F)
         obj = one_surface.surface_object(scene)
         radius, voxel = one_surface.resolved(scene)
         self.report({'INFO'}, f"One surface of {len(obj.data.vertices)} vertices from "
