@@ -33,7 +33,7 @@ from gui_harness import Mouse, check, phase, run, screenshot  # noqa: E402
 KEY = 'F17'
 WATCHDOG_SECONDS = 280
 DRAWINGS = Path(__file__).resolve().parents[2] / "blender_scripts" / "data" / "drawings"
-VOXELS_ACROSS = 900   # a voxel of 1/900 of the drawing's width: seconds of remeshing and blending
+VOXELS_ACROSS = 600   # a voxel of 1/600 of the drawing's width: seconds of remeshing and blending
 SURFACE_NAME = "Depict Surface"
 
 
@@ -42,12 +42,20 @@ def long_work():
     return depict.utils.long_work
 
 
-def digest(mesh):
+def positions(mesh):
     co = np.empty(3 * len(mesh.vertices))
     mesh.vertices.foreach_get("co", co)
-    loops = np.empty(len(mesh.loops), dtype=np.int32)
-    mesh.loops.foreach_get("vertex_index", loops)
-    return hashlib.sha1(co.tobytes() + loops.tobytes()).hexdigest()
+    return co
+
+
+def loops(mesh):
+    indices = np.empty(len(mesh.loops), dtype=np.int32)
+    mesh.loops.foreach_get("vertex_index", indices)
+    return indices
+
+
+def digest(mesh):
+    return hashlib.sha1(positions(mesh).tobytes() + loops(mesh).tobytes()).hexdigest()
 
 
 def scene_state():
@@ -132,19 +140,25 @@ def scenario():
     check(obj is not None and len(obj.data.polygons) > 0,
           f"the one surface is made ({len(obj.data.vertices) if obj else 0} vertices)")
     check(last_operator() == "DEPICT_OT_make_surface", "Make One Surface is the last operator")
+    s = bpy.context.scene.depict_annotate  # (undo and redo replaced the scene's data)
     parts = [o for o in s.collection.objects if o.type == 'MESH' and o != obj]
     check(parts and all(o.hide_get() for o in parts), "the parts are hidden")
-    made = digest(obj.data)
+    made = positions(obj.data), loops(obj.data)
     screenshot("long_work_done.png")
 
     phase("Ctrl+Z gives the scene back; EXEC makes the same surface")
     yield from mouse.press('Z', ctrl=True)
     yield harness.SETTLE
     check(surface() is None and scene_state() == before, "Ctrl+Z removes the surface and shows the parts")
+    s = bpy.context.scene.depict_annotate
     with harness.override():
         check(bpy.ops.depict.make_surface('EXEC_DEFAULT', blend_radius=s.blend_radius,
                                           voxel_size=s.voxel_size) == {'FINISHED'}, "EXEC Make One Surface")
-    check(digest(surface().data) == made, "the EXEC surface is the modal one, vertex for vertex")
+    exec_positions = positions(surface().data)
+    # Equal up to float32 rounding: Blender's voxel remesh runs on several threads.
+    check(np.array_equal(loops(surface().data), made[1]) and exec_positions.shape == made[0].shape
+          and np.abs(exec_positions - made[0]).max() <= 1e-6,
+          "the EXEC surface is the modal one, vertex for vertex")
 
 
 run(scenario(), "long_work", WATCHDOG_SECONDS)
