@@ -15,13 +15,17 @@ Scenario:
      where the mouse went, its mesh in the model collection.
   3. Drag its start tilt handle along the spine: the cross-section lifts
      out of the image plane (tilt > 0, the spine and the mesh gain depth),
-     and the meshes update during the drag.
+     and the meshes update during the drag. The drag is Drag Handle, the
+     last operator, with the tilt it reached; F9 opens its redo panel, and
+     redoing it with another angle (as the panel's field does) sets that
+     tilt in the same undo step.
   4. Start dragging the other tilt handle and press Esc: it is restored.
   5. Ctrl-stroke a bulge between two points of the arm's spine: the spine is
-     over-sketched there. Draw a closed loop over the head: an ellipsoid.
+     over-sketched there, by Over-Sketch Spine (the last operator, F9).
+     Draw a closed loop over the head: an ellipsoid.
   6. Draw the body; Shift-click where the arm overlaps it: a connection
-     (the one-point variant) between the two. A Shift-click over one
-     primitive only is refused.
+     (the one-point variant) between the two, by Add Connection (the last
+     operator, F9). A Shift-click over one primitive only is refused.
   7. A 3-pixel stroke adds nothing, and the next stroke still works.
   8. Alt+C over the arm's spine opens the cross-section canvas; a drawn
      triangle becomes a cross-section key there. Alt+T over the arm's tilt
@@ -34,7 +38,9 @@ Scenario:
      body, the head ellipsoid, the over-sketch, the tilt, then the cylinder are undone.
 
 Screenshots in --out: annotate_spine.png (after drawing), annotate_tilt.png
-(after the tilt drag, the checking view shows the lifted arm),
+(after the tilt drag, the checking view shows the lifted arm), F9's redo
+panels annotate_tilt_f9.png, annotate_oversketch_f9.png and
+annotate_connection_f9.png,
 annotate_ellipsoid.png, annotate_connection.png, annotate_cross_section.png
 (the canvas while drawing), annotate_same_tilt.png, annotate_context_menu.png,
 annotate_undone.png. Exit 0 on success, 1 on the
@@ -92,6 +98,26 @@ def pixel_to_world(px, py):
     s = settings()
     h = s["_pixel_size"]
     return ((px - s.width / 2) * h, (s.height / 2 - py) * h)
+
+
+def last_operator():
+    """The redo stack's last operator, with its redo panel (the HUD region) in the work view."""
+    operators = bpy.context.window_manager.operators
+    hud = any(r.type == 'HUD' for r in work_view()[0].regions)
+    return (operators[-1] if len(operators) else None), hud
+
+
+def f9(mouse, name, at):
+    """Press F9 over the work view at ``at`` (region pixels), screenshot its popup, move off it (it closes)."""
+    yield from mouse.move_to(at)
+    yield from mouse.press('F9')
+    yield SETTLE
+    screenshot(name)
+    yield from mouse.press('ESC')  # closes the popup
+    yield SETTLE
+    _area, region, _rv3d = work_view()
+    yield from mouse.move_to((region.width - 40.0, region.height - 120.0), 8)
+    yield SETTLE
 
 
 def primitive(i):
@@ -185,6 +211,21 @@ def scenario():
           f"the mesh was regenerated during and after the drag (depth {depth_flat:.3f} -> {mid_depth:.3f} -> "
           f"{depth_tilted:.3f})")
     screenshot("annotate_tilt.png")
+    op, hud = last_operator()
+    check(op is not None and op.bl_idname == "DEPICT_OT_drag_handle" and op.properties.handle == 'TILT' and hud,
+          f"the drag is Drag Handle, the last operator, with its redo panel ({op and op.bl_idname})")
+    check(abs(op.properties.angle - angle) < 1e-6, f"F9 shows the tilt it reached ({op.properties.angle:.3f})")
+    yield from f9(mouse, "annotate_tilt_f9.png", (60, 120))
+    op, _hud = last_operator()
+    op.properties.angle = 0.5  # what the redo panel's field does: set it, then undo and run again
+    with override():  # undo=True: as from the UI, the operator run again pushes its undo step
+        bpy.ops.ed.undo_redo('EXEC_DEFAULT', True)
+    yield SETTLE
+    s = settings()  # the undo step reloaded the scene's data
+    redone = primitive(0)
+    check(abs(redone["tilt_handles"][0]["angle"] - 0.5) < 1e-6 and redone["spine"] == tilted["spine"],
+          f"redone with another angle: that tilt, the same spine ({redone['tilt_handles'][0]['angle']:.3f})")
+    tilted = redone
 
     phase("Esc during a drag of the end tilt handle restores it")
     end = to_region(tilted["spine"][-1])
@@ -220,6 +261,10 @@ def scenario():
           "and keeps its start and its sample count")
     check(sketched["tilt_handles"] == tilted["tilt_handles"], "the handles keep their values")
     screenshot("annotate_oversketch.png")
+    op, hud = last_operator()
+    check(op is not None and op.bl_idname == "DEPICT_OT_oversketch_spine" and op.properties.primitive_id == cyl["id"]
+          and hud, f"the over-sketch is Over-Sketch Spine on the arm, the last operator ({op and op.bl_idname})")
+    yield from f9(mouse, "annotate_oversketch_f9.png", (60, 120))
 
     phase("a closed loop over the head makes an ellipsoid; a tiny stroke makes nothing")
     loop = [to_region(pixel_to_world(184 + 80 * math.cos(a), 118 + 60 * math.sin(a)))
@@ -245,6 +290,11 @@ def scenario():
     conn = model_api.annotation_dict(s.annotations[0])
     check({conn["first"], conn["second"]} == {cyl["id"], primitive(2)["id"]} and len(conn["curve"]) == 1,
           f"between the arm and the body, the one-point variant ({conn['first']}, {conn['second']})")
+    op, hud = last_operator()
+    check(op is not None and op.bl_idname == "DEPICT_OT_add_connection" and hud and
+          {op.properties.first, op.properties.second} == {conn["first"], conn["second"]},
+          f"the connection is Add Connection, the last operator ({op and op.bl_idname})")
+    yield from f9(mouse, "annotate_connection_f9.png", (60, 120))
     result, problems = model_api.rebuild(an, bpy.context.scene)
     check(problems == {} and len(result.parts) == 3, "the connected model builds")
     yield from mouse.move_to(to_region(pixel_to_world(300, 60)))
