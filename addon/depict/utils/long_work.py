@@ -36,6 +36,8 @@ import threading
 
 import bpy
 
+from .. import native as native_core  # (native() below is a step)
+
 # Seconds between the timer's looks at the worker.
 POLL_INTERVAL = 0.05
 # Inputs that pass to Blender while the work runs: they change nothing.
@@ -88,8 +90,7 @@ def python(call, until, text=None):
 
 
 def new_token():
-    from .. import native as depict_native  # utils stays importable without the native module
-    core = depict_native.load()
+    core = native_core.load()
     return core.CancelToken() if core is not None else None
 
 
