@@ -129,15 +129,18 @@ def uv_at_point(mesh, uv_map, polygon, p):
 
 def check_framed(area, objects, what, least=0.35):
     """Check that the bounding box of ``objects`` seen in ``area``'s main region fills at least
-    ``least`` of the region on its fuller side, lies inside it and is about centred (the region's
-    matrices are the last redraw's: yield before calling)."""
+    ``least`` of the region's visible part (left of an overlapping sidebar) on its fuller side,
+    lies inside that part and is about centred in it (the region's matrices are the last
+    redraw's: yield before calling)."""
     from bpy_extras import view3d_utils
     region = next(r for r in area.regions if r.type == 'WINDOW')
     rv3d = area.spaces.active.region_3d
     corners = [obj.matrix_world @ Vector(c) for obj in objects for c in obj.bound_box]
     P = np.array([tuple(view3d_utils.location_3d_to_region_2d(region, rv3d, c) or (np.nan, np.nan))
                   for c in corners])
-    size = np.array([region.width, region.height], dtype=np.float64)
+    sidebar = next((r.width for r in area.regions if r.type == 'UI'), 0) \
+        if area.spaces.active.show_region_ui and bpy.context.preferences.system.use_region_overlap else 0
+    size = np.array([region.width - sidebar, region.height], dtype=np.float64)
     lo, hi = P.min(axis=0) / size, P.max(axis=0) / size
     fill = float(np.max(hi - lo))
     centre = 0.5 * (lo + hi)

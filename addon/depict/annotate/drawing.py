@@ -152,8 +152,9 @@ def hide_covering(scene):
     return [obj.name for obj in covering]
 
 
-def frame_model(scene, space, size):
-    """Point a perspective view at the model's parts, or at the drawing while there are none."""
+def frame_model(scene, space, size, covered=0):
+    """Point a perspective view at the model's parts, or at the drawing while there are none
+    (``covered``: the pixels its sidebar hides, framing.frame)."""
     parts = [obj for obj in model.part_objects(scene).values() if obj.visible_get()]
     if parts:
         corners = framing.world_corners(parts)
@@ -161,7 +162,7 @@ def frame_model(scene, space, size):
         s = model.settings(scene)
         half = 0.5 * np.array([s.width, s.height]) * model.double(s, "pixel_size")
         corners = model.to_world(scene, [(x, y, 0.0) for x in (-half[0], half[0]) for y in (-half[1], half[1])])
-    framing.frame(space, corners, size)
+    framing.frame(space, corners, size, covered=covered)
 
 
 def set_up_views(context):
@@ -204,7 +205,7 @@ def set_up_views(context):
     work.region_3d.view_perspective = 'CAMERA'
     check = checking.spaces.active
     check.region_3d.view_rotation = Euler((1.25, 0.0, -0.6)).to_quaternion()  # front left, a little above
-    frame_model(context.scene, check, size)
+    frame_model(context.scene, check, size, framing.sidebar_width(checking, context.preferences))
     check.overlay.show_floor = False
     return checking
 

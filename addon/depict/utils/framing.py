@@ -26,20 +26,35 @@ def world_corners(objects):
     return np.vstack(boxes) if boxes else np.zeros((0, 3))
 
 
-def frame(space, corners, size, fill=FILL):
+def frame(space, corners, size, fill=FILL, covered=0.0):
     """Point the perspective view of ``space`` (a SpaceView3D) at the box around ``corners`` (n, 3),
-    keeping its rotation; ``size`` is the (width, height) its main region has or will have."""
+    keeping its rotation; ``size`` is the (width, height) its main region has or will have, and
+    ``covered`` the pixels at its right that a sidebar hides (sidebar_width): the box is framed in
+    the part left of it."""
     if len(corners) == 0:
         return
     lo, hi = corners.min(axis=0), corners.max(axis=0)
     radius = max(0.5 * float(np.linalg.norm(hi - lo)), 1e-3)
     width, height = max(size[0], 1.0), max(size[1], 1.0)
+    visible = max(width - covered, 0.25 * width)
     tan_half = 0.5 * SENSOR_WIDTH / space.lens * PERSPECTIVE_ZOOM  # on the larger side
-    tan_small = tan_half * min(width, height) / max(width, height)
+    tan_small = tan_half * min(visible, height) / max(width, height)
     rv3d = space.region_3d
     rv3d.view_perspective = 'PERSP'
-    rv3d.view_location = tuple(0.5 * (lo + hi))
-    rv3d.view_distance = radius / (fill * tan_small)
+    distance = radius / (fill * tan_small)
+    # The view's centre moves right by half the hidden width: the box sits in the visible part's middle.
+    pixel = 2.0 * distance * tan_half / max(width, height)
+    right = np.array(rv3d.view_rotation.to_matrix(), dtype=np.float64)[:, 0]
+    rv3d.view_location = tuple(0.5 * (lo + hi) + right * 0.5 * (width - visible) * pixel)
+    rv3d.view_distance = distance
+
+
+def sidebar_width(area, preferences):
+    """The pixels of ``area``'s main region that its open sidebar covers (0 when the sidebar is
+    closed or, without region overlap, beside the main region)."""
+    if not getattr(area.spaces.active, "show_region_ui", False) or not preferences.system.use_region_overlap:
+        return 0
+    return next((r.width for r in area.regions if r.type == 'UI'), 0)
 
 
 def close_sidebar(area):

@@ -5,7 +5,7 @@ import bpy
 import numpy as np
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, FloatVectorProperty, IntProperty, StringProperty
 
-from ...utils import redo
+from ...utils import framing, redo
 from .. import api, images, picking
 from .common import PointProperties, TextureOperator, find_view_area, surface_point
 
@@ -50,7 +50,8 @@ class DEPICT_OT_add_texture(redo.FileBrowserOperator, TextureOperator, PointProp
         point = surface_point(context, geo, obj, self.face, self.barycentric, self.location, required=False)
         area, region, rv3d = find_view_area(context)
         if point is None:
-            point = self._default_point(geo, obj, context, region, rv3d)
+            covered = framing.sidebar_width(area, context.preferences) if area is not None else 0
+            point = self._default_point(geo, obj, context, region, rv3d, covered)
         height = self.height
         if height <= 0.0:
             height = api.default_height(geo, picking.view_height(obj, region, rv3d, geo.positions([point])[0]))
@@ -70,32 +71,42 @@ class DEPICT_OT_add_texture(redo.FileBrowserOperator, TextureOperator, PointProp
             raise
         for warning in warnings:
             self.report({'WARNING'}, warning)
-        self._show_in_view(area, obj.data, layer)
+        self._show_in_view(context, area, obj.data, layer)
         return (f"Texture '{layer.name}' added to '{obj.name}' (UV map '{layer.uv_map}', "
                 f"{len(layer['rest_uv']) // 2} patch vertices)")
 
-    def _show_in_view(self, area, mesh, layer):
-        """The viewport the user is in shows the texture: Solid shading's colour
-        turns to Texture (its image and UV map are the new layer's)."""
+    def _show_in_view(self, context, area, mesh, layer):
+        """The screen's 3D viewports show the texture: Solid shading's colour turns to Texture (its
+        image and UV map are the new layer's) in each of them, the one the user is in first."""
         uv_layer = mesh.uv_layers.get(layer.uv_map)
         if uv_layer is not None:
             mesh.uv_layers.active = uv_layer
-        if area is None:
+        screen = getattr(context, "screen", None)
+        areas = [a for a in screen.areas if a.type == 'VIEW_3D' and a != area] if screen is not None else []
+        if area is not None:
+            areas.insert(0, area)
+        if not areas:
             return
-        shading = area.spaces.active.shading
-        if shading.type == 'SOLID' and shading.color_type != 'TEXTURE':
-            shading.color_type = 'TEXTURE'
+        changed = wireframe = False
+        for view in areas:
+            shading = view.spaces.active.shading
+            if shading.type == 'SOLID' and shading.color_type != 'TEXTURE':
+                shading.color_type = 'TEXTURE'
+                changed = True
+            wireframe = wireframe or (view == areas[0] and shading.type == 'WIREFRAME')
+        if changed:
             self.report({'INFO'}, "Solid shading now colours by Texture so the texture shows (Viewport Shading, "
                                   "Color); Material Preview shows every texture layer with its blending")
-        elif shading.type == 'WIREFRAME':
+        elif wireframe:
             self.report({'INFO'}, "Switch the viewport to Solid or Material Preview shading to see the texture")
 
     @staticmethod
-    def _default_point(geo, obj, context, region, rv3d):
-        """Under the view's centre; where the mesh is not there, under its vertex drawn nearest to the
-        centre; with no view, the surface point nearest to the 3D cursor."""
+    def _default_point(geo, obj, context, region, rv3d, covered=0):
+        """Under the centre of the view's visible part (left of the ``covered`` pixels of its
+        sidebar); where the mesh is not there, under its vertex drawn nearest to that centre; with
+        no view, the surface point nearest to the 3D cursor."""
         if region is not None:
-            centre = np.array([region.width / 2, region.height / 2])
+            centre = np.array([max(region.width - covered, 1) / 2, region.height / 2])
             try:
                 return picking.pick_region(geo, obj, region, rv3d, centre)
             except picking.PickMissed:
