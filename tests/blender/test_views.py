@@ -3,6 +3,7 @@
 pointed, and when the Annotate tool refuses to draw. The GUI tests (test_workflow.py,
 test_shading_stroke.py, test_menus.py) check the same in a window."""
 
+import math
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -47,15 +48,24 @@ def test_load_annotations_hides_what_covers_its_drawing(addon):
 def test_frame_points_a_view_at_the_box(addon):
     """The box's bounding sphere at FILL of the smaller side, through Blender's viewport lens."""
     framing = addon.utils.framing
-    rv3d = SimpleNamespace(view_perspective='ORTHO', view_location=None, view_distance=None)
+    rotation = Euler((0.0, 0.0, math.pi / 2)).to_quaternion()  # the view's right is world +y
+    rv3d = SimpleNamespace(view_perspective='ORTHO', view_location=None, view_distance=None,
+                           view_rotation=rotation)
     space = SimpleNamespace(lens=50.0, region_3d=rv3d)
     corners = np.array([[0.0, 0.0, 0.0], [2.0, 2.0, 1.0]])
     framing.frame(space, corners, (600, 800))
     assert rv3d.view_perspective == 'PERSP' and rv3d.view_location == pytest.approx((1.0, 1.0, 0.5))
-    tan_small = 0.5 * 36.0 / 50.0 * 2.0 * 600 / 800
+    tan_half = 0.5 * 36.0 / 50.0 * 2.0
+    tan_small = tan_half * 600 / 800
     assert rv3d.view_distance == pytest.approx(1.5 / (framing.FILL * tan_small))
     framing.frame(space, corners, (800, 600))  # the same fit with the sides swapped
     assert rv3d.view_distance == pytest.approx(1.5 / (framing.FILL * tan_small))
+    # A sidebar over the right 300 pixels: the box fits the 500 left of it, its centre there.
+    framing.frame(space, corners, (800, 600), covered=300)
+    distance = 1.5 / (framing.FILL * tan_half * 500 / 800)
+    assert rv3d.view_distance == pytest.approx(distance)
+    shift = 0.5 * 300 * (2.0 * distance * tan_half / 800)  # world units along the view's right
+    assert rv3d.view_location == pytest.approx((1.0, 1.0 + shift, 0.5))
 
 
 def test_annotate_tool_refuses_without_a_drawing(addon):
