@@ -31,10 +31,8 @@ and confirmed with Enter. After each step the scene is checked:
      stroke makes a glue record. The Blend tool: a drag fades the mask.
   5. Bake to One Texture: a baked image and UV map on the body.
 
-Screenshots in --out: tutorial_*.png for each step, and for the docs
-(tools/update_doc_screenshots.sh): annotate_teddy_model.png,
-shading_preview.png (during the drag), shading_stroke.png,
-texture_layers.png (Material Preview) and texture_panel.png (the sidebar).
+Screenshots in --out: tutorial_*.png for each step (the docs' tutorial images come from
+tests/gui/test_workflow.py, which frames each step for them).
 Exit 0 on success, 1 on the first failed check, 2 from the watchdog.
 """
 
@@ -50,7 +48,7 @@ from mathutils import Vector
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import gui_harness as harness  # noqa: E402
-from gui_harness import OUT, check, phase, run, window  # noqa: E402
+from gui_harness import check, phase, run, window  # noqa: E402
 
 WATCHDOG_SECONDS = 280     # below the CTest timeout (300 s)
 STEP = 0.04
@@ -315,28 +313,6 @@ def screenshot(name):
     return harness.screenshot(name, work_view)
 
 
-def save_crop(path, name, box):
-    """A PNG of the window box (x0, y0, x1, y1) of a screenshot, through Blender's image API."""
-    image = bpy.data.images.load(path)
-    try:
-        w, h = image.size
-        pixels = np.empty(w * h * 4, dtype=np.float32)
-        image.pixels.foreach_get(pixels)
-        x0, y0, x1, y1 = box
-        crop = np.ascontiguousarray(pixels.reshape(h, w, 4)[y0:y1, x0:x1])
-        crop[..., 3] = 1.0
-        out = bpy.data.images.new("crop", x1 - x0, y1 - y0, alpha=False)
-        try:
-            out.pixels.foreach_set(crop.ravel())
-            out.filepath_raw = os.path.join(OUT, name)
-            out.file_format = 'PNG'
-            out.save()
-        finally:
-            bpy.data.images.remove(out)
-    finally:
-        bpy.data.images.remove(image)
-
-
 # --- the tutorial ---------------------------------------------------------------------
 
 def open_depict_tab():
@@ -405,7 +381,7 @@ def describe():
           f"eleven connections, an alignment, four mirrors ({kinds})")
     check({"body", "head", "ear", "arm", "foot"} <= {o.name for o in parts().values()}, "the parts are meshes")
     yield SETTLE
-    screenshot("annotate_teddy_model.png")
+    screenshot("tutorial_2_model.png")
 
 
 def add_detail():
@@ -457,10 +433,10 @@ def add_detail():
     for p in socket[1:]:
         yield from HAND.move_to(p, 2)
     yield SETTLE
-    screenshot("shading_preview.png")
+    screenshot("tutorial_3_preview.png")
     window().event_simulate('LEFTMOUSE', 'RELEASE', x=int(HAND.co.x), y=int(HAND.co.y))
     yield 1.0
-    screenshot("shading_stroke.png")
+    screenshot("tutorial_3_stroke.png")
     yield from HAND.press('RET')
     yield SETTLE
     head = part("head")
@@ -513,10 +489,16 @@ def texture():
     layer = part("body").data.depict_texture.layers[0]
     check(len(layer.pins) == 1 and last_operator() == "DEPICT_OT_texture_deform",
           f"the drag left one pin and is Deform Texture ({len(layer.pins)}, {last_operator()})")
-    undo_before = len(bpy.context.window_manager.operators)
     yield from HAND.click(at((200, 272)))
     layer = part("body").data.depict_texture.layers[0]
     check(len(layer.pins) == 1 and layer.active_pin == 0, "a click on the pin selects it")
+    yield from HAND.press('Z', ctrl=True)
+    yield SETTLE
+    check(len(part("body").data.depict_texture.layers[0].pins) == 0,
+          "the click was no undo step of its own: one Ctrl+Z undoes the drag")
+    yield from HAND.press('Z', ctrl=True, shift=True)
+    yield SETTLE
+    check(len(part("body").data.depict_texture.layers[0].pins) == 1, "Ctrl+Shift+Z brings the pin back")
 
     phase("4. Glue: a stroke over the flower's lower part")
     yield from pick_tool("depict.texture_glue_tool")
@@ -537,7 +519,6 @@ def texture():
     check(float(alpha[3::4].mean()) < opaque and last_operator() == "DEPICT_OT_texture_blend",
           f"the drag lowered the mask's alpha ({opaque:.4f} -> {alpha[3::4].mean():.4f})")
     screenshot("tutorial_4_texture.png")
-    del undo_before
 
 
 def bake():
