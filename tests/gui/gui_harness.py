@@ -204,6 +204,17 @@ class Mouse:
         yield self.settle
 
 
+def wait_for(condition, seconds, step=0.1):
+    """Yield (for a scenario's ``yield from``) until ``condition()`` holds or ``seconds`` pass;
+    returns whether it held. For what a busy machine makes slow: windows opening, long work."""
+    end = time.monotonic() + seconds
+    while not condition():
+        if time.monotonic() > end:
+            return False
+        yield step
+    return True
+
+
 def run(scenario, name, watchdog_seconds):
     """Step the generator ``scenario`` on a timer until it ends; exit with the verdict."""
 

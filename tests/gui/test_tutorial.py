@@ -289,11 +289,18 @@ def file_browser():
     return None
 
 
-def confirm_file(path):
-    """In the file browser the click opened: the folder and the file name, then Enter."""
-    yield 1.0
+def idle_after(operator):
+    """True once ``operator`` (a bl_idname) is the last operator and no long work runs."""
+    from depict.utils import long_work
+    return last_operator() == operator and not long_work.shown()
+
+
+def confirm_file(path, operator):
+    """In the file browser the click opened: the folder and the file name, then Enter; waits until
+    ``operator`` (the bl_idname the browser hands the file to) has run."""
+    opened = yield from harness.wait_for(lambda: file_browser() is not None, 20)
+    check(opened, f"the click opened the file browser, for {path.name}")
     browser = file_browser()
-    check(browser is not None, f"the click opened the file browser, for {path.name}")
     win, area = browser
     params = area.spaces.active.params
     params.directory = str(path.parent).encode() if isinstance(params.directory, bytes) else str(path.parent)
@@ -305,8 +312,11 @@ def confirm_file(path):
     yield STEP
     win.event_simulate('RET', 'PRESS', x=x, y=y)
     win.event_simulate('RET', 'RELEASE', x=x, y=y)
-    yield 1.5
-    check(file_browser() is None, "Enter confirmed the file and closed the browser")
+    closed = yield from harness.wait_for(lambda: file_browser() is None, 20)
+    check(closed, "Enter confirmed the file and closed the browser")
+    done = yield from harness.wait_for(lambda: idle_after(operator), 60)
+    check(done, f"{operator} ran with the file ({last_operator()})")
+    yield SETTLE
 
 
 def screenshot(name):
@@ -335,7 +345,7 @@ def open_depict_tab():
 def open_drawing():
     phase("1. Open the drawing: Annotate Drawing, teddy_bear.png")
     yield from click_button("depict.annotate_drawing")
-    yield from confirm_file(DRAWINGS / "teddy_bear.png")
+    yield from confirm_file(DRAWINGS / "teddy_bear.png", "DEPICT_OT_annotate_drawing")
     yield SETTLE
     s = settings()
     check(s.image is not None and s.image.name == "teddy_bear.png", "the drawing is the underlay")
@@ -373,7 +383,7 @@ def describe():
     phase("2. Load: teddy_bear.json")
     yield from scroll_to_top(sidebar_area())
     yield from click_button("depict.load_annotations")
-    yield from confirm_file(DRAWINGS / "teddy_bear.json")
+    yield from confirm_file(DRAWINGS / "teddy_bear.json", "DEPICT_OT_load_annotations")
     s = settings()
     kinds = [a.kind for a in s.annotations]
     check(len(s.primitives) == 12, f"twelve primitives ({len(s.primitives)})")
@@ -474,7 +484,7 @@ def texture():
     body = part("body")
     check(bpy.context.view_layer.objects.active == body, "the click selected the body")
     yield from click_button("depict.add_texture", columns=(-14,))
-    yield from confirm_file(DRAWINGS / "flower.png")
+    yield from confirm_file(DRAWINGS / "flower.png", "DEPICT_OT_add_texture")
     body = part("body")
     check(len(body.data.depict_texture.layers) == 1, "the flower is a texture on the body")
     check(last_operator() == "DEPICT_OT_add_texture", f"Add Texture is the last operator, for F9 ({last_operator()})")
@@ -526,7 +536,7 @@ def bake():
     body = part("body")
     uv_maps = len(body.data.uv_layers)
     yield from click_button("depict.bake_textures")
-    yield 1.0
+    yield from harness.wait_for(lambda: idle_after("DEPICT_OT_bake_textures"), 60)
     body = part("body")
     check(len(body.data.uv_layers) == uv_maps + 1 and last_operator() == "DEPICT_OT_bake_textures",
           f"a new UV map for the baked image ({[u.name for u in body.data.uv_layers]})")
