@@ -52,7 +52,8 @@ def frame(space, corners, size, fill=FILL, covered=0.0):
 def sidebar_width(area, preferences):
     """The pixels of ``area``'s main region that its open sidebar covers (0 when the sidebar is
     closed or, without region overlap, beside the main region)."""
-    if not getattr(area.spaces.active, "show_region_ui", False) or not preferences.system.use_region_overlap:
+    overlap = getattr(preferences.system, "use_region_overlap", True)
+    if not getattr(area.spaces.active, "show_region_ui", False) or not overlap:
         return 0
     return next((r.width for r in area.regions if r.type == 'UI'), 0)
 
