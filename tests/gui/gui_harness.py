@@ -69,6 +69,31 @@ def window():
     return bpy.context.window_manager.windows[0]
 
 
+def views():
+    """The window's 3D viewports, left to right."""
+    return sorted((a for a in window().screen.areas if a.type == 'VIEW_3D'), key=lambda a: a.x)
+
+
+def last_operator():
+    """The bl_idname of the redo stack's last operator, or None."""
+    operators = bpy.context.window_manager.operators
+    return operators[-1].bl_idname if len(operators) else None
+
+
+def settings():
+    """The scene's annotate settings (read again after every undo: undo replaces the data)."""
+    return bpy.context.scene.depict_annotate
+
+
+def parts():
+    from depict.annotate import model
+    return model.part_objects(bpy.context.scene)
+
+
+def part(name):
+    return next(o for o in parts().values() if o.name == name)
+
+
 def largest_view3d():
     """(area, main region, RegionView3D) of the window's largest 3D viewport."""
     areas = [a for a in window().screen.areas if a.type == 'VIEW_3D']

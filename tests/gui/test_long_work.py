@@ -28,7 +28,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import gui_harness as harness  # noqa: E402
-from gui_harness import Mouse, check, phase, run, screenshot  # noqa: E402
+from gui_harness import Mouse, check, last_operator, phase, run, screenshot  # noqa: E402
 
 KEY = 'F17'
 WATCHDOG_SECONDS = 280
@@ -67,11 +67,6 @@ def scene_state():
 
 def surface():
     return bpy.data.objects.get(SURFACE_NAME)
-
-
-def last_operator():
-    ops = bpy.context.window_manager.operators
-    return ops[-1].bl_idname if len(ops) else ""
 
 
 def wait_until_done(limit):

@@ -33,7 +33,7 @@ import bpy
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import gui_harness as harness  # noqa: E402
-from gui_harness import Mouse, check, phase, run, screenshot, window  # noqa: E402
+from gui_harness import Mouse, check, last_operator, phase, run, screenshot, window  # noqa: E402
 
 WATCHDOG_SECONDS = 120
 SETTLE = 0.5
@@ -60,11 +60,6 @@ def file_browser():
 
 def layers():
     return bpy.data.objects["Cube"].data.depict_texture.layers
-
-
-def last_operator():
-    operators = bpy.context.window_manager.operators
-    return operators[-1].bl_idname if len(operators) else None
 
 
 def undo_steps():

@@ -48,7 +48,7 @@ from mathutils import Vector
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import gui_harness as harness  # noqa: E402
-from gui_harness import check, phase, run, window  # noqa: E402
+from gui_harness import check, last_operator, part, parts, phase, run, settings, views, window  # noqa: E402
 
 WATCHDOG_SECONDS = 280     # below the CTest timeout (300 s)
 STEP = 0.04
@@ -61,10 +61,6 @@ DEMO_LIGHT = (-0.25, -0.55, 0.8)
 
 # --- where things are ---------------------------------------------------------------
 
-def views():
-    return sorted((a for a in window().screen.areas if a.type == 'VIEW_3D'), key=lambda a: a.x)
-
-
 def region_of(area, kind='WINDOW'):
     return next(r for r in area.regions if r.type == kind)
 
@@ -76,24 +72,6 @@ def work_view():
 
 def sidebar_area():
     return next(a for a in views() if a.spaces.active.show_region_ui)
-
-
-def last_operator():
-    operators = bpy.context.window_manager.operators
-    return operators[-1].bl_idname if len(operators) else None
-
-
-def settings():
-    return bpy.context.scene.depict_annotate
-
-
-def parts():
-    from depict.annotate import model
-    return model.part_objects(bpy.context.scene)
-
-
-def part(name):
-    return next(o for o in parts().values() if o.name == name)
 
 
 def digest(mesh):

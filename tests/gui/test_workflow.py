@@ -52,7 +52,7 @@ from mathutils import Vector
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import gui_harness as harness  # noqa: E402
-from gui_harness import OUT, Mouse, check, phase, run, window  # noqa: E402
+from gui_harness import OUT, Mouse, check, last_operator, part, parts, phase, run, settings, views, window  # noqa: E402
 
 SHADING_KEY = 'F18'
 STEP = 0.04
@@ -62,10 +62,6 @@ UV_TOLERANCE = 3e-3        # UV units: float32 UV maps, integer event pixels
 DRAWINGS = Path(__file__).resolve().parents[2] / "blender_scripts" / "data" / "drawings"
 ANNOTATE_TOOL = "depict.annotate_tool"
 DEFORM_TOOL = "depict.texture_deform_tool"
-
-
-def views():
-    return sorted((a for a in window().screen.areas if a.type == 'VIEW_3D'), key=lambda a: a.x)
 
 
 def work_view():
@@ -126,11 +122,6 @@ def work_view_area():
     return work_view()[0]
 
 
-def last_operator():
-    operators = bpy.context.window_manager.operators
-    return operators[-1].bl_idname if len(operators) else None
-
-
 def sidebar_box():
     area = views()[-1]
     region = next(r for r in area.regions if r.type == 'UI')
@@ -153,19 +144,6 @@ def activate(obj):
     for other in bpy.context.view_layer.objects:
         other.select_set(other == obj)
     bpy.context.view_layer.objects.active = obj
-
-
-def settings():
-    return bpy.context.scene.depict_annotate
-
-
-def parts():
-    from depict.annotate import model
-    return model.part_objects(bpy.context.scene)
-
-
-def part(name):
-    return next(o for o in parts().values() if o.name == name)
 
 
 def digest(mesh):

@@ -158,7 +158,7 @@ def replay(core, obj, params_list):
     finally:
         bpy.data.meshes.remove(scratch)
     state.result_hash = engine.mesh_hash(obj.data)
-    # The copy keeps the scratch mesh's elements in order: the last session still maps onto it.
+    # The copy keeps the scratch mesh's elements in order: the last stroke's solver state still maps onto it.
     session = outcomes[-1].session if outcomes else None
     if session is not None:
         session.mesh_pointer = obj.data.as_pointer()

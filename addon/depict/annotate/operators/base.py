@@ -50,6 +50,14 @@ class ModelOperator:
         return self.run(context, core.annotate)
 
 
+def has_primitives(op, scene):
+    """Whether the scene's model has a primitive; reports what to do when it has none."""
+    if len(model.settings(scene).primitives):
+        return True
+    op.report({'ERROR'}, "The model has no primitives: add a cylinder or an ellipsoid first")
+    return False
+
+
 def draw_redo(layout, op, names):
     """The redo panel (F9) of an operator: its properties ``names``."""
     layout.use_property_split = True

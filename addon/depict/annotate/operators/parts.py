@@ -10,31 +10,23 @@ from ...texture import api as texture
 from ...utils import long_work
 from .. import api, armature, colours, model, one_surface
 from ..messages import explain
+from . import base
 
 
-class DEPICT_OT_make_armature(bpy.types.Operator):
+class DEPICT_OT_make_armature(base.ModelOperator, bpy.types.Operator):
     """Turn the model's spines into an armature joined at the connections, parent the parts weighted to their bones"""
     bl_idname = "depict.make_armature"
     bl_label = "Make Armature"
-    bl_options = {'REGISTER', 'UNDO'}
 
     bones_per_spine: IntProperty(name="Bones per Spine", default=3, min=1, max=32,
                                  description="Bones along each cylinder's spine (an ellipsoid gets one)")
 
-    @classmethod
-    def poll(cls, context):
-        return context.scene is not None and context.mode == 'OBJECT'
-
-    def execute(self, context):
-        core = native.require(self)
-        if core is None:
-            return {'CANCELLED'}
+    def run(self, context, an):
         scene = context.scene
-        if not len(model.settings(scene).primitives):
-            self.report({'ERROR'}, "The model has no primitives: add a cylinder or an ellipsoid first")
+        if not base.has_primitives(self, scene):
             return {'CANCELLED'}
         try:
-            result, _ = api.rebuild(core.annotate, scene)
+            result, _ = api.rebuild(an, scene)
         except ValueError as error:
             self.report({'ERROR'}, explain(error))
             return {'CANCELLED'}
@@ -75,8 +67,7 @@ class DEPICT_OT_make_surface(long_work.LongWork, bpy.types.Operator):
             return {'CANCELLED'}
         scene = context.scene
         s = model.settings(scene)
-        if not len(s.primitives):
-            self.report({'ERROR'}, "The model has no primitives: add a cylinder or an ellipsoid first")
+        if not base.has_primitives(self, scene):
             return {'CANCELLED'}
         try:
             # The parts as the model has them (an unchanged part's mesh is left untouched).

@@ -87,17 +87,16 @@ class DEPICT_OT_add_texture(redo.FileBrowserOperator, TextureOperator, PointProp
             areas.insert(0, area)
         if not areas:
             return
-        changed = wireframe = False
+        changed = False
         for view in areas:
             shading = view.spaces.active.shading
             if shading.type == 'SOLID' and shading.color_type != 'TEXTURE':
                 shading.color_type = 'TEXTURE'
                 changed = True
-            wireframe = wireframe or (view == areas[0] and shading.type == 'WIREFRAME')
         if changed:
             self.report({'INFO'}, "Solid shading now colours by Texture so the texture shows (Viewport Shading, "
                                   "Color); Material Preview shows every texture layer with its blending")
-        elif wireframe:
+        elif areas[0].spaces.active.shading.type == 'WIREFRAME':
             self.report({'INFO'}, "Switch the viewport to Solid or Material Preview shading to see the texture")
 
     @staticmethod
