@@ -186,6 +186,31 @@ def screenshot(name, view=largest_view3d):
     return path
 
 
+def save_crop(path, name, box, scale=1.0):
+    """OUT/name: the window box (x0, y0, x1, y1) of the screenshot at ``path``, scaled by
+    ``scale``, through Blender's image API (the docs' panel pictures)."""
+    image = bpy.data.images.load(path)
+    try:
+        w, h = image.size
+        pixels = np.empty(w * h * 4, dtype=np.float32)
+        image.pixels.foreach_get(pixels)
+        x0, y0, x1, y1 = box
+        crop = np.ascontiguousarray(pixels.reshape(h, w, 4)[y0:y1, x0:x1])
+        crop[..., 3] = 1.0
+        out = bpy.data.images.new("crop", x1 - x0, y1 - y0, alpha=False)
+        try:
+            out.pixels.foreach_set(crop.ravel())
+            if scale != 1.0:
+                out.scale(int((x1 - x0) * scale), int((y1 - y0) * scale))
+            out.filepath_raw = os.path.join(OUT, name)
+            out.file_format = 'PNG'
+            out.save()
+        finally:
+            bpy.data.images.remove(out)
+    finally:
+        bpy.data.images.remove(image)
+
+
 class Mouse:
     """A simulated mouse in the region coordinates of ``view()``'s main
     region; moves in several steps, so modal tools see real motion."""

@@ -32,7 +32,9 @@ and confirmed with Enter. After each step the scene is checked:
   5. Bake to One Texture: a baked image and UV map on the body.
 
 Screenshots in --out: tutorial_*.png for each step (the docs' tutorial images come from
-tests/gui/test_workflow.py, which frames each step for them).
+tests/gui/test_workflow.py, which frames each step for them), and two crops for the
+docs: the toolbar's six tools (toolbar_tools.png) and the checking view with the
+Texture panel after step 4 (texture_panel.png).
 Exit 0 on success, 1 on the first failed check, 2 from the watchdog.
 """
 
@@ -244,6 +246,17 @@ def click_button(name, area=None, kind='UI', columns=(0.3, 0.75)):
     yield from HAND.click(co)
 
 
+def toolbar_picture():
+    """docs' toolbar_tools.png: the work view's toolbar from the Annotate tool to the Blend tool."""
+    area = work_view()[0]
+    first = yield from find(area, 'TOOLS', '"depict.annotate_tool"')
+    last = yield from find(area, 'TOOLS', '"depict.texture_blend_tool"')
+    check(first.y > last.y, f"the toolbar's order is the workflow's: Annotate above Blend ({first.y} > {last.y})")
+    region = region_of(area, 'TOOLS')
+    harness.save_crop(screenshot("tutorial_toolbar.png"), "toolbar_tools.png",
+                      (region.x, int(last.y) - 20, region.x + region.width, int(first.y) + 20))
+
+
 def pick_tool(idname):
     """A click on the tool's button in the work view's toolbar."""
     yield from click_button(f'"{idname}"', work_view()[0], 'TOOLS')
@@ -338,6 +351,7 @@ def open_drawing():
 
 def describe():
     phase("2. The Annotate tool: an open stroke, a closed stroke")
+    yield from toolbar_picture()
     yield from pick_tool("depict.annotate_tool")
     s = settings()
     yield from HAND.drag([at(p) for p in ((332, 300), (342, 330), (350, 360), (354, 390))])
@@ -488,12 +502,13 @@ def texture():
     yield SETTLE
     check(len(part("body").data.depict_texture.layers[0].pins) == 1, "Ctrl+Shift+Z brings the pin back")
 
-    phase("4. Glue: a stroke over the flower's lower part")
+    phase("4. Glue: a stroke over the flower's lower left, away from the pin")
     yield from pick_tool("depict.texture_glue_tool")
-    yield from HAND.drag([at(p) for p in ((160, 290), (175, 292), (190, 292), (205, 290))])
+    yield from HAND.drag([at(p) for p in ((130, 315), (140, 318), (150, 318))])
     layer = part("body").data.depict_texture.layers[0]
     check(len(layer.glues) >= 1 and last_operator() == "DEPICT_OT_texture_glue",
           f"the stroke made a glue record ({len(layer.glues)}, {last_operator()})")
+    check(len(layer.pins) == 1, f"the glue away from the pin keeps it ({len(layer.pins)} pins)")
 
     phase("4. Blend: a drag fades the flower's right edge")
     yield from pick_tool("depict.texture_blend_tool")
@@ -507,6 +522,15 @@ def texture():
     check(float(alpha[3::4].mean()) < opaque and last_operator() == "DEPICT_OT_texture_blend",
           f"the drag lowered the mask's alpha ({opaque:.4f} -> {alpha[3::4].mean():.4f})")
     screenshot("tutorial_4_texture.png")
+
+    phase("4. Shading folded: the whole Texture panel shows (docs/texture.md's picture)")
+    yield from fold_panel(1)
+    yield SETTLE
+    co = yield from sweep(sidebar_area(), 'UI', "depict.make_plastic", (0.5,))
+    check(co is not None, "with Annotate and Shading folded, the Texture panel shows the active texture's state")
+    checking = sidebar_area()
+    harness.save_crop(screenshot("tutorial_4_panel.png"), "texture_panel.png",
+                      (checking.x, checking.y, checking.x + checking.width, checking.y + checking.height))
 
 
 def bake():

@@ -75,30 +75,6 @@ def override():
     return harness.override(work_view)
 
 
-def save_crop(path, name, box, scale):
-    """A downscaled PNG of a window box (x0, y0, x1, y1) of a screenshot, through Blender's image API."""
-    image = bpy.data.images.load(path)
-    try:
-        w, h = image.size
-        pixels = np.empty(w * h * 4, dtype=np.float32)
-        image.pixels.foreach_get(pixels)
-        x0, y0, x1, y1 = box
-        crop = np.ascontiguousarray(pixels.reshape(h, w, 4)[y0:y1, x0:x1])
-        crop[..., 3] = 1.0
-        out = bpy.data.images.new("crop", x1 - x0, y1 - y0, alpha=False)
-        try:
-            out.pixels.foreach_set(crop.ravel())
-            if scale != 1.0:
-                out.scale(int((x1 - x0) * scale), int((y1 - y0) * scale))
-            out.filepath_raw = os.path.join(OUT, name)
-            out.file_format = 'PNG'
-            out.save()
-        finally:
-            bpy.data.images.remove(out)
-    finally:
-        bpy.data.images.remove(image)
-
-
 def work_box():
     """The window box of the work view's main region (the tutorial's pictures)."""
     _, region, _ = work_view()
@@ -132,7 +108,7 @@ def screenshot(name, tutorial=None, box=None, scale=1.0):
     """The window as OUT/name; with ``tutorial``, also a crop of it for the docs."""
     path = harness.screenshot(name, work_view)
     if tutorial:
-        save_crop(path, tutorial, box or work_box(), scale)
+        harness.save_crop(path, tutorial, box or work_box(), scale)
     return path
 
 

@@ -9,6 +9,13 @@ from ..utils import ui
 from .operators.glue import glue_label
 
 
+def _right_of_name(row):
+    """A list row's marks, as wide as they need, so the name before them keeps the rest."""
+    marks = row.row(align=True)
+    marks.alignment = 'RIGHT'
+    return marks
+
+
 class DEPICT_UL_textures(bpy.types.UIList):
     """Depict textures of a mesh, topmost first."""
 
@@ -21,10 +28,11 @@ class DEPICT_UL_textures(bpy.types.UIList):
         else:
             row.label(text="", icon='TEXTURE')
         row.prop(item, "name", text="", emboss=False)
+        marks = _right_of_name(row)
         if item.metric == 'TEXTURE':
-            row.label(text="", icon='MOD_SOFT')
+            marks.label(text="", icon='MOD_SOFT')
         if len(item.pins):
-            row.label(text=str(len(item.pins)), icon='PINNED')
+            marks.label(text=str(len(item.pins)), icon='PINNED')
 
     def filter_items(self, context, data, propname):
         items = getattr(data, propname)
@@ -42,7 +50,7 @@ class DEPICT_UL_texture_glues(bpy.types.UIList):
         row = layout.row(align=True)
         row.label(text=glue_label(data, index), icon='PROP_CON' if item.kind == 'RING' else 'BRUSH_DATA')
         faces = item.get("faces")
-        row.label(text=f"{len(faces) if faces is not None else 0} triangles")
+        _right_of_name(row).label(text=f"{len(faces) if faces is not None else 0} triangles")
 
 
 classes = (DEPICT_UL_textures, DEPICT_UL_texture_glues)
