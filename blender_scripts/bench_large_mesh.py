@@ -2,24 +2,27 @@
 million triangles, a real scan subdivided at run time.
 
     BLENDER_USER_SCRIPTS=<staged scripts> blender --background --factory-startup \
-        --python blender_scripts/bench_large_mesh.py -- [--mesh human] [--levels 2] [--pins 3]
+        --python blender_scripts/bench_large_mesh.py -- [--mesh human] [--levels 2] [--pins 3] [--height 0.05]
 
 The scan (tests/real_data.py) gets a Simple subdivision of --levels levels,
 applied: the human's 35k triangles become 420k quads, 840k loop triangles.
 Timed, each operator as a script calls it (wall time):
 
   * depict.analyze_mesh;
-  * depict.add_texture of a 64 x 64 picture, 0.05 of the mesh's height,
-    at a surface point near the front of the scan;
-  * depict.add_pin at --pins points of that texture (the median per pin
-    over blocks of pins: how the cost grows with the pins already there),
-    then depict.move_pin of the last pin to a nearby point.
+  * depict.add_texture of a 64 x 64 picture, --height of the mesh's height,
+    at a surface point near the front of the scan (a thousand pins need a
+    picture that covers a thousand front triangles: --height 0.4);
+  * depict.add_pin at --pins triangles inside the picture, each with a
+    corner of its own (the median per pin over blocks of pins: how the cost grows
+    with the pins already there), then depict.move_pin of the last pin to
+    another such triangle.
 
 Prints a Markdown table. The Depict add-on must be installed or on
 BLENDER_USER_SCRIPTS.
 """
 
 import argparse
+import importlib
 import sys
 import tempfile
 import time
@@ -38,11 +41,15 @@ def parse_arguments():
     parser.add_argument("--mesh", default="human")
     parser.add_argument("--levels", type=int, default=2)
     parser.add_argument("--pins", type=int, default=3)
+    parser.add_argument("--height", type=float, default=0.05)
     return parser.parse_args(argv)
 
 
 def subdivided(name, levels):
     obj = real_object(name)
+    if levels == 0:
+        obj.data.calc_loop_triangles()
+        return obj
     modifier = obj.modifiers.new("Subdivide", 'SUBSURF')
     modifier.subdivision_type = 'SIMPLE'
     modifier.levels = modifier.render_levels = levels
@@ -81,6 +88,27 @@ def pin_blocks(count):
     return blocks
 
 
+def pin_faces(api, obj, count):
+    """``count`` triangles of the texture's patch inside the picture, in random order, each with a
+    corner that no triangle before it has and that is off the patch boundary: pins there are
+    independent (each constraint row reaches a vertex the rows before it do not)."""
+    session = api.get_session(obj, obj.data.depict_texture.layers[0]).native
+    P, uv = session.patch, session.uv()
+    centres = uv[P.F].mean(axis=1)
+    inside = np.flatnonzero(np.all((centres > 0.02) & (centres < 0.98), axis=1))
+    used = np.zeros(P.num_vertices, bool)
+    used[np.asarray(P.boundary)] = True
+    chosen = []
+    for f in np.random.default_rng(1).permutation(inside):
+        if not used[P.F[f]].all():
+            used[P.F[f]] = True
+            chosen.append(int(P.faces[f]))
+            if len(chosen) == count:
+                return chosen
+    sys.exit(f"bench_large_mesh.py: the picture covers room for {len(chosen)} pins, not {count}: "
+             "raise --height or --levels")
+
+
 def timed(call):
     start = time.perf_counter()
     result = call()
@@ -101,25 +129,25 @@ def picture(folder):
 
 def main():
     args = parse_arguments()
-    ensure_addon("bench_large_mesh.py")
+    api = importlib.import_module(ensure_addon("bench_large_mesh.py") + ".texture.api")
     obj = subdivided(args.mesh, args.levels)
     triangles = len(obj.data.loop_triangles)
     rows = [("analyze_mesh", *timed(bpy.ops.depict.analyze_mesh))]
-    faces, height = front_triangles(obj, 4 * args.pins + 200)
+    faces, height = front_triangles(obj, 1)
     third = (1 / 3, 1 / 3, 1 / 3)
     with tempfile.TemporaryDirectory() as folder:
         path = picture(folder)
         rows.append(("add_texture 64²", *timed(lambda: bpy.ops.depict.add_texture(
-            filepath=path, face=int(faces[0]), barycentric=third, height=0.05 * height))))
+            filepath=path, face=int(faces[0]), barycentric=third, height=args.height * height))))
+    spots = pin_faces(api, obj, args.pins + 1)
     pins = []
-    for k in range(args.pins):
-        face = int(faces[4 * k + 8])
+    for face in spots[:args.pins]:
         pins.append(timed(lambda: bpy.ops.depict.add_pin(face=face, barycentric=third)))
     for first, last in pin_blocks(args.pins):
         seconds = float(np.median([t for t, _ in pins[first - 1:last]]))
         rows.append((f"add_pin {first}" + (f"–{last} (median)" if last > first else ""), seconds, pins[last - 1][1]))
     if args.pins:
-        rows.append(("move_pin", *timed(lambda: bpy.ops.depict.move_pin(face_to=int(faces[5]), barycentric_to=third))))
+        rows.append(("move_pin", *timed(lambda: bpy.ops.depict.move_pin(face_to=spots[-1], barycentric_to=third))))
     print(f"\n{args.mesh}, {args.levels} subdivision levels: {len(obj.data.vertices)} vertices, "
           f"{triangles} loop triangles\n")
     print("| operation | wall time | result |\n|---|---:|---|")

@@ -151,7 +151,9 @@ void bind_placement(py::module_& m) {
       .def_readonly("shrunk", &TexturePlacement::shrunk,
                     "the image needed a patch with a hole or a handle: the patch is the largest disk grown, "
                     "the image clipped")
-      .def_readonly("limit", &TexturePlacement::limit, "why and where the patch stopped (when shrunk)");
+      .def_readonly("limit", &TexturePlacement::limit, "why and where the patch stopped (when shrunk)")
+      .def_readonly("trimmed", &TexturePlacement::trimmed,
+                    "faces mapped over 1.5 image sizes past the image were cut from the patch");
   m.def("place_texture",
         [](const geometry::TriangleMesh& mesh, int face, const Eigen::Vector3d& bary, double height, double aspect,
            const Eigen::Vector3d& up, double margin) {

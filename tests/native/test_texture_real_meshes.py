@@ -99,10 +99,14 @@ def test_repaired_placement_keeps_lscm_distortion():
     from the folds the angle distortion is LSCM's (the same map), and over
     the patch it stays within a few percent of LSCM's."""
     V, F, done = placements("human", 6, seed=13)
+    mesh = dn.TriangleMesh(V, F)
     repaired = 0
-    for _, _, p in done:
+    for face, bary, p in done:
         P = p.patch
-        lscm = tx.lscm(P.V, P.F, list(P.boundary), *farthest_pins(P))
+        # LSCM of the grown patch, at the vertices the trimmed one keeps.
+        grown = tx.grow_disk_patch(mesh, face, bary, p.radius) if p.trimmed else P
+        lscm = tx.lscm(grown.V, grown.F, list(grown.boundary), *farthest_pins(grown))
+        lscm = lscm[np.searchsorted(grown.vertices, P.vertices)]
         flips = tx.flipped_triangles(P.F, lscm)
         if len(flips) == 0:
             continue
@@ -256,3 +260,29 @@ def test_glue_after_a_fold_repair_moves_nothing():
         np.testing.assert_array_equal(session.uv(), before)
         assert len(session.flipped_faces()) == 0 and session.residual() <= 1e-9
     assert repaired > 0, "no drag needed a fold repair: the test checks nothing"
+
+
+def test_a_large_picture_is_trimmed_to_its_neighbourhood_and_takes_near_pins():
+    """A picture 0.4 of the human's height on its chest: the free-boundary map
+    magnifies the grown patch's far parts by up to 1e13 in area. They show
+    nothing of the picture, and in the deformation's energy they made two
+    pins a few triangles apart numerically dependent (every pin refused).
+    The placement keeps the faces within 1.5 picture sizes of the picture,
+    still a disk, and forty pins near the centre are all met exactly."""
+    V, F = load("human")
+    mesh = dn.TriangleMesh(V, F)
+    C = V[F].mean(axis=1)
+    middle = V.mean(axis=0)
+    front = np.argsort(C[:, 1] - 10.0 * np.hypot(C[:, 0] - middle[0], C[:, 2] - middle[2]))
+    third = np.full(3, 1 / 3)
+    p = tx.place_texture(mesh, int(front[0]), third, height=0.4 * float(np.ptp(V[:, 2])))
+    P = p.patch
+    assert p.trimmed and p.texture_inside
+    assert tx.patch_topology(P.F).is_disk
+    assert p.uv.min() >= -1.5 and p.uv.max() <= 2.5
+    assert tx.count_flipped_triangles(P.F, p.uv) == 0
+    session = tx.DeformationSession(P, p.uv)
+    for k in range(40):
+        session.add_constraint(int(front[4 * k + 8]), third, kind=tx.ConstraintKind.PUSHPIN)
+    assert session.num_constraints == 40
+    assert session.residual() <= 1e-9

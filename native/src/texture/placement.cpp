@@ -10,6 +10,7 @@
 #include <sstream>
 #include <string>
 
+#include "depict/geometry/mesh_topology.h"
 #include "depict/texture/errors.h"
 #include "depict/texture/bending_energy.h"
 #include "depict/texture/lscm.h"
@@ -108,6 +109,64 @@ TextureCoords image_coordinates(const Patch& patch, const TextureCoords& param,
   TextureCoords uv = s.apply_rows(param);
   uv.col(0) /= request.aspect;
   return uv;
+}
+
+// How far past the image, in image sizes (uv units), a placement's patch reaches.
+constexpr double kPatchReach = 1.5;
+
+// Cuts p's patch down to the faces joined to the centre face across edges
+// whose corners all lie within kPatchReach of the image. A free-boundary map
+// of a scan can magnify far parts of its patch by ten orders of magnitude in
+// area; they show nothing of the image, and they make the deformation's
+// bending energy so stiff there that two pins a few triangles apart are
+// numerically dependent. Keeps the patch when the cut is not a disk.
+bool trim_to_image(const geometry::TriangleMesh& mesh, const SurfacePoint& centre, TexturePlacement& p) {
+  const Patch& patch = p.patch;
+  auto near = [&](int v) {
+    return p.uv.row(v).minCoeff() >= -kPatchReach && p.uv.row(v).maxCoeff() <= 1.0 + kPatchReach;
+  };
+  std::vector<char> keep(static_cast<std::size_t>(patch.num_faces()));
+  int kept = 0;
+  for (int f = 0; f < patch.num_faces(); ++f) {
+    keep[f] = near(patch.F(f, 0)) && near(patch.F(f, 1)) && near(patch.F(f, 2));
+    kept += keep[f];
+  }
+  const int start = patch.local_face(centre.face);
+  if (kept == patch.num_faces() || start < 0 || !keep[start]) return false;
+  const geometry::MeshTopology topology(patch.num_vertices(), patch.F);
+  std::vector<char> seen(keep.size(), 0);
+  std::vector<int> faces, stack{start};
+  seen[start] = 1;
+  while (!stack.empty()) {
+    const int f = stack.back();
+    stack.pop_back();
+    faces.push_back(patch.faces(f));
+    for (int k = 0; k < 3; ++k) {
+      const int g = topology.face_adjacency()(f, k);
+      if (g >= 0 && keep[g] && !seen[g]) {
+        seen[g] = 1;
+        stack.push_back(g);
+      }
+    }
+  }
+  Patch cut;
+  try {
+    cut = extract_patch(mesh, faces);
+  } catch (const TextureError& e) {
+    if (e.kind() != Kind::kNotADisk) throw;
+    return false;
+  }
+  // Both vertex lists ascend by mesh id: the kept rows in one pass.
+  TextureCoords param(cut.num_vertices(), 2), uv(cut.num_vertices(), 2);
+  for (Eigen::Index i = 0, j = 0; i < cut.vertices.size(); ++i, ++j) {
+    while (patch.vertices(j) != cut.vertices(i)) ++j;
+    param.row(i) = p.param.row(j);
+    uv.row(i) = p.uv.row(j);
+  }
+  p.patch = std::move(cut);
+  p.param = std::move(param);
+  p.uv = std::move(uv);
+  return true;
 }
 
 }  // namespace
@@ -240,11 +299,12 @@ TexturePlacement place_texture(const geometry::TriangleMesh& mesh, const Texture
     uv = image_coordinates(patch, param, request);
     inside = texture_inside_patch(patch, uv);
   }
-  result.texture_inside = inside;
   result.patch = std::move(patch);
   result.param = std::move(param);
   result.uv = std::move(uv);
   result.radius = radius;
+  result.trimmed = trim_to_image(mesh, request.center, result);
+  result.texture_inside = result.trimmed ? texture_inside_patch(result.patch, result.uv) : inside;
   return result;
 }
 

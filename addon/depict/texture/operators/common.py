@@ -134,6 +134,14 @@ def _problems(core):
             core.texture.TextureError, core.MeshError)
 
 
+def _message(core, error):
+    """The report of one of _problems(): a point off the texture's patch in the user's words."""
+    if isinstance(error, core.texture.TextureError) and error.kind == "pick_outside_patch":
+        return ("That point is off the texture's patch, the part of the surface it covers (the picture and up "
+                "to 1.5 picture sizes around it): pick a point on or near the picture")
+    return str(error)
+
+
 class TextureOperator:
     """Mix-in: poll for an object-mode mesh, with a texture layer if
     ``needs_layer``; run() wraps the body in the common error path."""
@@ -164,7 +172,7 @@ class TextureOperator:
         try:
             message = body(core, obj)
         except _problems(core) as error:
-            return self._fail(obj, str(error))
+            return self._fail(obj, _message(core, error))
         except RuntimeError as error:  # a singular factorization from the native solver
             return self._fail(obj, f"The texture solver failed: {error}")
         return self._finish(message)
@@ -179,7 +187,7 @@ class TextureOperator:
         try:
             message = yield from body(core, obj)
         except _problems(core) as error:
-            return self._fail(obj, str(error))
+            return self._fail(obj, _message(core, error))
         except RuntimeError as error:
             return self._fail(obj, f"The texture solver failed: {error}")
         return self._finish(message)
