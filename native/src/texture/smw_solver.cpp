@@ -44,26 +44,43 @@ double SmwConstraintSolver::dot(const ConstraintRow& c, const Eigen::Ref<const E
   return s;
 }
 
-Eigen::LDLT<Eigen::MatrixXd> SmwConstraintSolver::factor_schur(const Eigen::MatrixXd& S) {
-  Eigen::LDLT<Eigen::MatrixXd> ldlt(S);
-  if (S.rows() == 0) return ldlt;
-  // Pivot k of the (diagonally pivoted) LDL^T is the part of its row's
-  // A^-1 norm^2 that the rows pivoted before it do not explain.
-  const Eigen::VectorXd diag = ldlt.transpositionsP() * S.diagonal();
-  const Eigen::VectorXd D = ldlt.vectorD();
-  double worst = 1.0;
-  for (Eigen::Index k = 0; k < D.size(); ++k) {
-    const double ratio = diag(k) > 0.0 ? D(k) / diag(k) : -1.0;
-    worst = std::min(worst, std::isfinite(ratio) ? ratio : -1.0);
+Eigen::MatrixXd SmwConstraintSolver::factor_schur(const Eigen::MatrixXd& S, const Eigen::MatrixXd& L,
+                                                  Eigen::Index first) {
+  const Eigen::Index m = S.rows(), p = first, q = m - first;
+  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(m, m);
+  out.topLeftCorner(p, p) = L.topLeftCorner(p, p);
+  if (q > 0) {
+    // [L11 0; L21 L22]: L21 = S21 L11^-T, L22 L22^T = S22 - L21 L21^T. Pivot
+    // k is the part of row k's A^-1 norm^2 that the rows before it do not
+    // explain.
+    if (p > 0)
+      out.bottomLeftCorner(q, p) =
+          out.topLeftCorner(p, p).triangularView<Eigen::Lower>().solve(S.topRightCorner(p, q)).transpose();
+    Eigen::MatrixXd rest = S.bottomRightCorner(q, q);
+    rest.noalias() -= out.bottomLeftCorner(q, p) * out.bottomLeftCorner(q, p).transpose();
+    Eigen::LLT<Eigen::MatrixXd> llt(rest);
+    double worst = llt.info() == Eigen::Success ? 1.0 : -1.0;
+    if (llt.info() == Eigen::Success) {
+      out.bottomRightCorner(q, q) = llt.matrixL();
+      for (Eigen::Index k = p; k < m; ++k) {
+        const double ratio = S(k, k) > 0.0 ? out(k, k) * out(k, k) / S(k, k) : -1.0;
+        worst = std::min(worst, std::isfinite(ratio) ? ratio : -1.0);
+      }
+    }
+    if (!(worst >= kDependenceTolerance)) {
+      std::ostringstream s;
+      s << "more constraints than the patch can satisfy: the " << m
+        << " constraints are linearly dependent (singular Schur complement, relative pivot " << worst << " < "
+        << kDependenceTolerance << ")";
+      throw TextureError(Kind::kTooManyConstraints, s.str());
+    }
   }
-  if (ldlt.info() != Eigen::Success || !(worst >= kDependenceTolerance)) {
-    std::ostringstream s;
-    s << "more constraints than the patch can satisfy: the " << S.rows()
-      << " constraints are linearly dependent (singular Schur complement, relative pivot " << worst << " < "
-      << kDependenceTolerance << ")";
-    throw TextureError(Kind::kTooManyConstraints, s.str());
-  }
-  return ldlt;
+  return out;
+}
+
+Eigen::MatrixXd SmwConstraintSolver::solve_schur(const Eigen::MatrixXd& R) const {
+  const auto L = S_factor_.triangularView<Eigen::Lower>();
+  return L.transpose().solve(L.solve(R));
 }
 
 Eigen::MatrixXd SmwConstraintSolver::apply_inverse(const Eigen::Ref<const Eigen::MatrixXd>& R) const {
@@ -227,7 +244,7 @@ void SmwConstraintSolver::refactor_columns(const Eigen::Ref<const Eigen::MatrixX
   Eigen::MatrixXd S(m, m);
   for (int i = 0; i < m; ++i)
     for (int j = 0; j <= i; ++j) S(i, j) = S(j, i) = dot(rows[i], W.col(j));
-  S_factor_ = factor_schur(S);
+  S_factor_ = factor_schur(S, Eigen::MatrixXd(), 0);
   W_ = std::move(W);
   S_ = std::move(S);
   D_ = values;
@@ -240,21 +257,30 @@ int SmwConstraintSolver::add(const ConstraintRow& c, const Eigen::Ref<const Eige
     throw TextureError(Kind::kInvalidArgument, "SmwConstraintSolver::add: value has " + std::to_string(d.size()) +
                                                    " columns, the right-hand side " + std::to_string(columns()));
   const int m = num_constraints();
+  const double bytes = 8.0 * static_cast<double>(size()) * (m + 1);
+  if (bytes > kColumnBudgetBytes) {
+    std::ostringstream s;
+    s << "the texture holds " << m << " constraints on " << size() << " unknowns: each keeps a column of "
+      << size() << " values, and one more would pass the " << (kColumnBudgetBytes >> 30)
+      << " GiB kept for them; remove pins or glue, or place a smaller texture";
+    throw TextureError(Kind::kTooManyConstraints, s.str());
+  }
   const Eigen::VectorXd w = row_columns({c}, {});
   Eigen::MatrixXd S(m + 1, m + 1);
   S.topLeftCorner(m, m) = S_;
   for (int j = 0; j < m; ++j) S(m, j) = S(j, m) = dot(c, W_.col(j));
   S(m, m) = dot(c, w);
-  Eigen::LDLT<Eigen::MatrixXd> ldlt = factor_schur(S);
+  Eigen::MatrixXd L = factor_schur(S, S_factor_, m);
 
   if (W_.cols() <= m) {
-    Eigen::MatrixXd grown(size(), std::max(4, 2 * m));
+    const auto most = static_cast<Eigen::Index>(kColumnBudgetBytes / (8 * std::max<Eigen::Index>(1, size())));
+    Eigen::MatrixXd grown(size(), std::max<Eigen::Index>(m + 1, std::min<Eigen::Index>(std::max(4, 2 * m), most)));
     grown.leftCols(m) = W_.leftCols(m);
     W_.swap(grown);
   }
   W_.col(m) = w;
   S_ = std::move(S);
-  S_factor_ = std::move(ldlt);
+  S_factor_ = std::move(L);
   D_.conservativeResize(m + 1, columns());
   D_.row(m) = d;
   rows_.push_back(c);
@@ -292,7 +318,7 @@ void SmwConstraintSolver::replace(const std::vector<int>& which, const std::vect
     const int j = which[i];
     for (int k = 0; k < m; ++k) S(k, j) = S(j, k) = dot(row_of(k), Wnew.col(i));
   }
-  Eigen::LDLT<Eigen::MatrixXd> ldlt = factor_schur(S);
+  Eigen::MatrixXd L = factor_schur(S, S_factor_, *std::min_element(which.begin(), which.end()));
 
   for (int i = 0; i < r; ++i) {
     W_.col(which[i]) = Wnew.col(i);
@@ -300,7 +326,7 @@ void SmwConstraintSolver::replace(const std::vector<int>& which, const std::vect
     D_.row(which[i]) = values.row(i);
   }
   S_ = std::move(S);
-  S_factor_ = std::move(ldlt);
+  S_factor_ = std::move(L);
 }
 
 void SmwConstraintSolver::set_value(int j, const Eigen::Ref<const Eigen::RowVectorXd>& d) {
@@ -329,15 +355,15 @@ void SmwConstraintSolver::remove(int j) {
   Eigen::MatrixXd D = D_.topRows(last);
   S_ = std::move(S);
   D_ = std::move(D);
-  // A principal submatrix of an SPD matrix is SPD: no dependence check.
-  S_factor_.compute(S_);
+  // A principal submatrix of an SPD matrix is SPD: the rows from j on refactor without a refusal.
+  S_factor_ = factor_schur(S_, S_factor_, std::min(j, last));
 }
 
 void SmwConstraintSolver::clear() {
   rows_.clear();
   S_.resize(0, 0);
   D_.resize(0, columns());
-  S_factor_.compute(S_);
+  S_factor_.resize(0, 0);
 }
 
 Eigen::MatrixXd SmwConstraintSolver::solve() const {
@@ -346,11 +372,13 @@ Eigen::MatrixXd SmwConstraintSolver::solve() const {
   Eigen::MatrixXd R = D_;
   for (int j = 0; j < m; ++j)
     for (int c = 0; c < columns(); ++c) R(j, c) -= dot(rows_[j], Y_.col(c));
-  Eigen::MatrixXd mu = S_factor_.solve(R);
+  Eigen::MatrixXd mu = solve_schur(R);
   const Eigen::MatrixXd correction = R - S_ * mu;
-  mu += S_factor_.solve(correction);
+  mu += solve_schur(correction);
   Eigen::MatrixXd X = Y_;
-  X.noalias() += W_.leftCols(m) * mu;
+  // One matrix-vector product per column: a matrix product would copy all
+  // of W (n by m, hundreds of MB at a thousand pins) into its packing buffer.
+  for (Eigen::Index c = 0; c < X.cols(); ++c) X.col(c).noalias() += W_.leftCols(m) * mu.col(c);
   return X;
 }
 

@@ -93,6 +93,41 @@ TEST(SmwConstraintSolver, AddReplaceRemoveMatchDenseKkt) {
   EXPECT_EQ(s.factorizations(), 1);
 }
 
+TEST(SmwConstraintSolver, SchurFactorUpdatedFromAnyRowMatchesDenseKkt) {
+  // The Schur factor is refactored only from the first changed row: every
+  // position of a change (first, middle, last) and a removal of the last row.
+  const int n = 120;
+  const SparseMatrix A = spd_matrix(n);
+  const Eigen::MatrixXd B = Eigen::MatrixXd::Random(n, 2);
+  SmwConstraintSolver s;
+  s.precompute(A, B);
+  std::vector<ConstraintRow> rows;
+  Eigen::MatrixXd D(0, 2);
+  auto check = [&] { EXPECT_LT((s.solve() - dense_kkt(A, B, rows, D)).cwiseAbs().maxCoeff(), 1e-10); };
+  for (int j = 0; j < 36; ++j) {
+    rows.push_back(row3(3 * j, 0.2, 3 * j + 1, 0.5, 3 * j + 2, 0.3));
+    D.conservativeResize(j + 1, 2);
+    D.row(j) = Eigen::RowVector2d(std::sin(j), std::cos(3.0 * j));
+    s.add(rows.back(), D.row(j));
+  }
+  check();
+  for (int j : {35, 17, 0}) {
+    rows[j] = row3(3 * j, 0.6, 3 * j + 1, 0.1, 3 * j + 2, 0.3);
+    s.replace({j}, {rows[j]}, D.row(j));
+    check();
+  }
+  s.remove(35);
+  rows.pop_back();
+  D.conservativeResize(35, 2);
+  check();
+  s.remove(0);
+  rows[0] = rows.back();
+  rows.pop_back();
+  D.row(0) = D.row(34);
+  D.conservativeResize(34, 2);
+  check();
+}
+
 TEST(SmwConstraintSolver, DependentRowsAreRejectedAndStateKept) {
   const SparseMatrix A = spd_matrix(10);
   SmwConstraintSolver s;

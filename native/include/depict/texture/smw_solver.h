@@ -80,6 +80,10 @@ class SmwConstraintSolver {
   // at least this fraction of its whole (squared). Below it the rows are
   // dependent (duplicates, contradictions, more constraints than unknowns).
   static constexpr double kDependenceTolerance = 1e-11;
+  // Memory for the columns A^-1 c of the constraints (n doubles each): past
+  // it add() refuses (kTooManyConstraints), naming the limit. A thousand
+  // pins on a 100k-vertex patch take 0.8 GiB.
+  static constexpr std::int64_t kColumnBudgetBytes = std::int64_t{2} << 30;
 
   explicit SmwConstraintSolver(solver::FactorizationBackend backend = solver::kDefaultFactorizationBackend);
 
@@ -176,8 +180,13 @@ class SmwConstraintSolver {
   void factor(const SparseMatrix& M);
   void refactor_columns(const Eigen::Ref<const Eigen::MatrixXd>& B, const std::vector<ConstraintRow>& rows,
                         const Eigen::Ref<const Eigen::MatrixXd>& values);
-  // LDL^T of S (m by m); throws kTooManyConstraints if its rows are dependent.
-  static Eigen::LDLT<Eigen::MatrixXd> factor_schur(const Eigen::MatrixXd& S);
+  // The Cholesky factor of S (m by m, S = L L^T), its rows before `first`
+  // taken from L (a factor of S's leading block): adding or changing the
+  // last rows costs O(m^2) per row, not O(m^3). Throws kTooManyConstraints
+  // if a row's pivot is below kDependenceTolerance of its diagonal (it
+  // depends on the rows before it).
+  static Eigen::MatrixXd factor_schur(const Eigen::MatrixXd& S, const Eigen::MatrixXd& L, Eigen::Index first);
+  Eigen::MatrixXd solve_schur(const Eigen::MatrixXd& R) const;
 
   solver::SparseFactorization factor_;
   bool product_ = false;
@@ -187,7 +196,7 @@ class SmwConstraintSolver {
   Eigen::MatrixXd S_;                // m by m
   Eigen::MatrixXd D_;                // m by k
   std::vector<ConstraintRow> rows_;  // m
-  Eigen::LDLT<Eigen::MatrixXd> S_factor_;
+  Eigen::MatrixXd S_factor_;         // m by m, lower: S = L L^T
   ColumnCache unit_columns_;
   std::int64_t factorizations_ = 0;
   std::int64_t column_solves_ = 0;
