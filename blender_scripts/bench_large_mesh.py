@@ -78,9 +78,9 @@ def front_triangles(obj, count):
 
 
 def pin_blocks(count):
-    """(first, last) pin numbers of the table's rows: 1, 2, 3, then 4–10, 11–100, 101–1000."""
+    """(first, last) pin numbers of the table's rows: 1, 2, 3, then 4–10, 11–100, 101–500, 501–1000."""
     blocks, first = [], 1
-    for last in (1, 2, 3, 10, 100, 1000, 10000):
+    for last in (1, 2, 3, 10, 100, 500, 1000, 10000):
         if first > count:
             break
         blocks.append((first, min(last, count)))
@@ -139,6 +139,7 @@ def main():
         path = picture(folder)
         rows.append(("add_texture 64²", *timed(lambda: bpy.ops.depict.add_texture(
             filepath=path, face=int(faces[0]), barycentric=third, height=args.height * height))))
+    patch = api.get_session(obj, obj.data.depict_texture.layers[0]).native.patch.num_vertices
     spots = pin_faces(api, obj, args.pins + 1)
     pins = []
     for face in spots[:args.pins]:
@@ -149,7 +150,7 @@ def main():
     if args.pins:
         rows.append(("move_pin", *timed(lambda: bpy.ops.depict.move_pin(face_to=spots[-1], barycentric_to=third))))
     print(f"\n{args.mesh}, {args.levels} subdivision levels: {len(obj.data.vertices)} vertices, "
-          f"{triangles} loop triangles\n")
+          f"{triangles} loop triangles; the texture's patch: {patch} vertices\n")
     print("| operation | wall time | result |\n|---|---:|---|")
     for name, seconds, result in rows:
         print(f"| {name} | {seconds * 1000:.0f} ms | {sorted(result)[0]} |")

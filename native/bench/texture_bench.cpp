@@ -29,6 +29,7 @@
 //                                  the bilaplacian instead of the Laplacian
 //   BM_SessionPrecompute/<cells>   building a session (energy, analysis,
 //                                  factorization)
+//   BM_PinAmongPins/<cells>/<m>    one more pushpin among m already there
 //   BM_AirbrushDab/<radius px>     one dab on a 4096 x 4096 RGBA float mask
 //   BM_FoldRepairDrag/<cells>      a drag of 0.4 of the patch size (grab at
 //                                  the centre, 24 events) with 4 pushpins,
@@ -347,6 +348,32 @@ void BM_FoldRepairDrag(benchmark::State& state) {
   }
 }
 
+// One more pushpin among m on a k x k lattice over the patch (k = ceil(sqrt m),
+// a few grid steps apart): add_constraint() alone, the new pin between the
+// lattice's first four, removed again untimed. How the cost grows with the
+// pins already there (the Schur factor is extended, W streamed once).
+void BM_PinAmongPins(benchmark::State& state) {
+  const int cells = static_cast<int>(state.range(0)), m = static_cast<int>(state.range(1));
+  const Grid& g = grid(cells);
+  DeformationSession& s = session(cells);
+  for (const auto& c : s.constraints()) s.remove_constraint(c.id);
+  const int k = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(m))));
+  const double spacing = 1.8 / k;
+  std::vector<ConstraintId> pins;
+  for (int i = 0; i < m; ++i) {
+    const double x = -0.9 + spacing * (i % k + 0.5), y = -0.9 + spacing * (i / k + 0.5);
+    pins.push_back(s.add_constraint(g.at(x, y), ConstraintKind::kPushpin));
+  }
+  const SurfacePoint extra = g.at(-0.9 + spacing, -0.9 + spacing);
+  for (auto _ : state) {
+    const double start = seconds(CLOCK_MONOTONIC);
+    const ConstraintId id = s.add_constraint(extra, ConstraintKind::kPushpin);
+    state.SetIterationTime(seconds(CLOCK_MONOTONIC) - start);
+    s.remove_constraint(id);
+  }
+  for (auto it = pins.rbegin(); it != pins.rend(); ++it) s.remove_constraint(*it);  // last first: no refactoring
+}
+
 void DragArgs(benchmark::internal::Benchmark* b) {
   for (int cells : {45, 99, 315})
     for (int m = 1; m <= 10; ++m) b->Args({cells, m});
@@ -372,6 +399,11 @@ BENCHMARK(BM_DragUpdate)->Apply(DragArgs)->Unit(benchmark::kMillisecond)->MinTim
 BENCHMARK(BM_DragPath)->Apply(DragPathArgs)->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(1);
 BENCHMARK(BM_Refactorize)->Apply(RefactorArgs)->Unit(benchmark::kMillisecond)->MinTime(0.5);
 BENCHMARK(BM_SessionPrecompute)->Arg(45)->Arg(99)->Arg(315)->Unit(benchmark::kMillisecond)->MinTime(0.5);
+BENCHMARK(BM_PinAmongPins)
+    ->ArgsProduct({{99, 315}, {10, 100, 1000}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseManualTime()
+    ->Iterations(20);
 BENCHMARK(BM_FoldRepairDrag)->Arg(99)->Arg(315)->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(1);
 BENCHMARK(BM_AirbrushDab)->Arg(32)->Arg(128)->Arg(512)->Arg(2048)->Unit(benchmark::kMillisecond)->MinTime(0.2);
 
