@@ -17,10 +17,12 @@
 //                                  threads); counters give the median, p90,
 //                                  max, cpu_ms (CPU time of all threads) and
 //                                  the unit solves per event of the warm
-//                                  events, and cold_ms, the first
+//                                  events, cold_ms, the first
 //                                  event of a lap with an empty cache (all 3
 //                                  unknowns of each moving constraint solved:
-//                                  the worst case). b = backend (0 Eigen,
+//                                  the worst case), and repaired, the events
+//                                  whose linear solve folded (the fold repair
+//                                  ran). b = backend (0 Eigen,
 //                                  1 CHOLMOD simplicial, 2 CHOLMOD supernodal,
 //                                  3 Eigen on one thread)
 //   BM_Refactorize/<cells>/<m>/<b> the same update done by refactorizing:
@@ -188,6 +190,7 @@ void BM_DragPath(benchmark::State& state) {
   std::vector<double> warm, cold;
   double warm_cpu = 0.0;
   std::int64_t warm_solves = 0;
+  int repaired = 0;
   const auto factorizations = s.solver().factorizations();
   for (auto _ : state) {
     for (int l = 0; l < laps; ++l) {
@@ -201,6 +204,7 @@ void BM_DragPath(benchmark::State& state) {
         benchmark::DoNotOptimize(s.uv().data());
         const double t = seconds(CLOCK_MONOTONIC) - t0, cpu = seconds(CLOCK_PROCESS_CPUTIME_ID) - cpu0;
         (e == 1 ? cold : warm).push_back(t);
+        repaired += s.fold_report().repaired ? 1 : 0;
         if (e > 1) {
           warm_solves += s.solver().factor_solves() - solves;
           warm_cpu += cpu;
@@ -222,6 +226,7 @@ void BM_DragPath(benchmark::State& state) {
   state.counters["cpu_ms"] = 1e3 * warm_cpu / static_cast<double>(warm.size());
   state.counters["solves"] = static_cast<double>(warm_solves) / static_cast<double>(warm.size());
   state.counters["events"] = static_cast<double>(warm.size() + cold.size());
+  state.counters["repaired"] = repaired;  // events whose linear solve folded
   state.counters["vertices"] = static_cast<double>(g.patch.num_vertices());
   state.counters["residual"] = s.residual();
   state.SetLabel(std::string(solver::to_string(backend)) + (s.solver().solves_on_two_threads() ? ", 2 threads" : ""));
