@@ -54,3 +54,30 @@ def test_vertex_values_to_loops(triangles):
     assert triangles.vertex_values_to_loops(loop_vertices, values).tolist() == [
         [2.0, 2.1], [0.0, 0.1], [1.0, 1.1], [2.0, 2.1]
     ]
+
+
+def _cube():
+    V = np.array([[x, y, z] for x in (0.0, 1.0) for y in (0.0, 1.0) for z in (0.0, 1.0)])
+    quads = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]  # outward
+    return V, quads
+
+
+def _triangles_of(quads):
+    return np.array([t for a, b, c, d in quads for t in ((a, b, c), (a, c, d))], dtype=np.int32)
+
+
+def test_capped_volume_closes_holes_with_fans(triangles):
+    V, quads = _cube()
+    closed = _triangles_of(quads)
+    assert triangles.capped_volume(V, closed) == pytest.approx((1.0, 0.0))
+    assert triangles.signed_volume(V, closed) == pytest.approx(1.0)
+    # Without its top (z = 1) the cube is open; the fan over the hole closes it exactly.
+    open_top = _triangles_of([q for q in quads if q != (1, 5, 7, 3)])
+    assert triangles.signed_volume(V, open_top) != pytest.approx(1.0)
+    volume, holes = triangles.capped_volume(V, open_top)
+    assert volume == pytest.approx(1.0) and holes == pytest.approx(1.0 / 5.0)
+    volume, holes = triangles.capped_volume(V, np.ascontiguousarray(open_top[:, ::-1]))
+    assert volume == pytest.approx(-1.0) and holes == pytest.approx(1.0 / 5.0)
+    # Two holes, top and bottom: a tube; each loop gets its own fan.
+    tube = _triangles_of([q for q in quads if q not in ((1, 5, 7, 3), (0, 2, 6, 4))])
+    assert triangles.capped_volume(V, tube) == pytest.approx((1.0, 2.0 / 4.0))

@@ -15,6 +15,7 @@ import bpy
 import numpy as np
 import pytest
 
+import real_data
 from mesh_state import assert_unchanged, mesh_from_pydata, positions, snapshot
 from test_texture_support import write_image
 
@@ -168,6 +169,35 @@ def test_inside_out_cube_says_recalculate_outside(addon):
     bm.to_mesh(obj.data)
     bm.free()
     refused(analyze, obj, r"'Icosphere' is inside out", r"Recalculate Outside")
+
+
+def test_an_open_scan_wound_inward_is_named_with_the_fix(addon):
+    """libcgal-demo's head scan is open (its neck) and 99.5% of its faces point
+    toward its centre: closed by fans over its holes, its volume is negative.
+    Depict warns (the inside of an open mesh may be meant); Recalculate Outside
+    ends the warning. A bowl, open wide, is not judged either way."""
+    if not real_data.available():
+        pytest.skip("libcgal-demo's data is not installed")
+    validation = addon.bridge.validation
+    V, F = real_data.mesh("head")
+    obj = mesh_from_pydata("head", V, F)
+    V, F = np.asarray(V, dtype=np.float64), np.ascontiguousarray(F, dtype=np.int32)
+    warning = validation.inward_warning(V, F, obj.data)
+    assert warning is not None and re.search(r"'head' looks inside out.*Recalculate Outside", warning)
+    assert validation.inward_warning(V, np.ascontiguousarray(F[:, ::-1]), obj.data) is None
+    bpy.ops.mesh.primitive_uv_sphere_add(segments=16, ring_count=8)
+    bowl = bpy.context.active_object
+    bm = bmesh.new()
+    bm.from_mesh(bowl.data)
+    bmesh.ops.delete(bm, geom=[f for f in bm.faces if f.calc_center_median().z > 0.0], context='FACES')
+    bmesh.ops.reverse_faces(bm, faces=bm.faces[:])
+    bm.to_mesh(bowl.data)
+    bm.free()
+    bowl.data.calc_loop_triangles()
+    P = positions(bowl.data).astype(np.float64)
+    T = np.array([t.vertices[:] for t in bowl.data.loop_triangles], dtype=np.int32)
+    assert addon.bridge.triangles.capped_volume(P, T)[0] < 0.0
+    assert validation.inward_warning(P, T, bowl.data) is None
 
 
 @pytest.mark.parametrize("scale, pattern", [(1e30, r"coordinates as large as 1e\+30"),

@@ -137,3 +137,37 @@ def signed_volume(V, F):
     centre = V[F[0, 0]]  # any point of the mesh: the volume is the same, the precision that of the mesh's size
     a, b, c = V[F[:, 0]] - centre, V[F[:, 1]] - centre, V[F[:, 2]] - centre
     return float(np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6.0)
+
+
+def capped_volume(V, F):
+    """(volume, hole share) of a triangle mesh whose holes are closed by fans
+    from each boundary loop's centroid: the signed volume (negative when the
+    faces are wound inward) and the fans' area over the mesh's. On a closed
+    mesh, (signed_volume, 0)."""
+    n = len(V)
+    edges = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]]).astype(np.int64)
+    keys = np.minimum(edges[:, 0], edges[:, 1]) * n + np.maximum(edges[:, 0], edges[:, 1])
+    _, first, counts = np.unique(keys, return_index=True, return_counts=True)
+    boundary = edges[first[counts == 1]]  # as their one face runs them: a -> b
+    volume = signed_volume(V, F)
+    if len(boundary) == 0:
+        return volume, 0.0
+    # Each boundary loop's label: its smallest vertex, spread along the loop by pointer doubling.
+    follow = np.arange(n)
+    follow[boundary[:, 0]] = boundary[:, 1]
+    label = np.arange(n)
+    step = follow.copy()
+    for _ in range(int(np.ceil(np.log2(len(boundary) + 1)))):
+        label = np.minimum(label, label[step])
+        step = step[step]
+    loop = label[boundary[:, 0]]
+    counts = np.bincount(loop, minlength=n)[:, None]
+    centroids = np.stack([np.bincount(loop, weights=V[boundary[:, 0], k], minlength=n) for k in range(3)], axis=1)
+    centroids = centroids / np.maximum(counts, 1)
+    # The caps run each boundary edge backwards (b, a, centroid), closing the surface consistently.
+    origin = V[F[0, 0]]
+    a, b, c = V[boundary[:, 1]] - origin, V[boundary[:, 0]] - origin, centroids[loop] - origin
+    volume += float(np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6.0)
+    caps = 0.5 * np.linalg.norm(np.cross(a - c, b - c), axis=1).sum()
+    surface = 0.5 * np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]), axis=1).sum()
+    return volume, float(caps / max(surface, 1e-300))

@@ -9,8 +9,9 @@ polygon a triangle comes from, the vertex before compaction, the Blender
 edge between two vertices, and what to do about it in Blender's menus.
 ``check_geometry`` adds what the native core does not refuse but cannot
 compute well with: coordinates near float32's limits or precision floor,
-and an inside-out (inward-facing) closed mesh. ``validate`` does both for
-the arrays a tool is about to use.
+and an inside-out (inward-facing) closed mesh; ``inward_warning`` says when an
+open one with a few holes looks inside out. ``validate`` does the first two
+for the arrays a tool is about to use.
 """
 
 import re
@@ -29,6 +30,13 @@ SMALLEST_RELATIVE_SIZE = 1e-5
 # A closed mesh is inside out when its signed volume is below minus this
 # fraction of its diagonal cubed (a double-sided sheet encloses about 0).
 INSIDE_OUT_VOLUME = 1e-6
+
+# An open mesh is judged only when its holes, closed by fans, are at most this
+# share of its area (a scan with a few holes; not a sheet or a bowl, whose
+# inside may be meant), and inward when that closed volume is below minus
+# INWARD_OPEN_VOLUME of its diagonal cubed.
+MOST_HOLE_SHARE = 0.25
+INWARD_OPEN_VOLUME = 1e-3
 
 RECALCULATE_OUTSIDE = ("In Edit Mode, select all (A) and apply Mesh > Normals > Recalculate Outside "
                        "(Shift+N)")
@@ -161,6 +169,24 @@ def check_geometry(V, F, mesh=None, closed=None):
     if closed and triangles.signed_volume(V, F) < -INSIDE_OUT_VOLUME * size ** 3:
         raise MeshProblem(f"{name} is inside out: its faces point into the solid instead of out of it. "
                           f"{RECALCULATE_OUTSIDE}.")
+
+
+def inward_warning(V, F, mesh=None, closed=None):
+    """A warning (or None) for an open mesh that is closed but for a few holes
+    and whose faces point inward; check_geometry refuses a closed one.
+    ``closed`` as for check_geometry."""
+    if closed is None:
+        closed = mesh is not None and is_closed(mesh)
+    if closed:
+        return None
+    volume, holes = triangles.capped_volume(V, F)
+    size = float(np.linalg.norm(np.ptp(V[np.unique(F)], axis=0)))
+    if holes > MOST_HOLE_SHARE or not volume < -INWARD_OPEN_VOLUME * size ** 3:
+        return None
+    name = f"'{mesh.name}'" if mesh is not None else "The mesh"
+    return (f"{name} looks inside out: with its holes closed, its faces point into the solid, so strokes "
+            f"and shading see its inside. If that is not meant, {RECALCULATE_OUTSIDE[0].lower()}"
+            f"{RECALCULATE_OUTSIDE[1:]}")
 
 
 def is_closed(mesh):

@@ -52,6 +52,7 @@ class DEPICT_OT_analyze_mesh(bpy.types.Operator):
         start = time.perf_counter()
         try:
             validation.validate(core, V, F, mesh, tris, used)
+            inward = validation.inward_warning(V, F, mesh)
             H = curvature.mean_curvature(core, V, F, triangles.boundary_vertices(F, used.size), validated=True)
         except validation.MeshProblem as problem:
             self.report({'ERROR'}, f"Cannot analyze: {problem}")
@@ -71,4 +72,6 @@ class DEPICT_OT_analyze_mesh(bpy.types.Operator):
         if prefs.report_timings:
             message += f"; native core {elapsed * 1e3:.1f} ms"
         self.report({'INFO'}, message)
+        if inward:
+            self.report({'WARNING'}, inward)
         return {'FINISHED'}

@@ -25,6 +25,8 @@ class MeshGeometry:
         self.loop_vertex = loop_vertex
         self.loop_polygon = loop_polygon
         self.key = key
+        self.checked = False  # mesh_geometry's scale and orientation checks ran
+        self.inward = None    # their warning for an open mesh that looks inside out
         self._mesh = None
         self._bvh = None
 
@@ -84,11 +86,14 @@ def geometry(core, mesh):
 
 def mesh_geometry(core, obj):
     """geometry() with bad meshes reported as TextureOperationError (in
-    Blender's terms, bridge.validation), scale and orientation checked once."""
+    Blender's terms, bridge.validation), scale and orientation checked once
+    (``geo.inward``: the warning for an open mesh that looks inside out)."""
     geo = geometry(core, obj.data)
     try:
-        if not getattr(geo, "checked", False):
-            validation.check_geometry(geo.V, geo.F, obj.data)
+        if not geo.checked:
+            closed = validation.is_closed(obj.data)
+            validation.check_geometry(geo.V, geo.F, obj.data, closed=closed)
+            geo.inward = validation.inward_warning(geo.V, geo.F, obj.data, closed=closed)
             geo.checked = True
         geo.mesh
     except core.MeshError as error:

@@ -99,6 +99,8 @@ def add_texture(obj, image, point, height=0.0, up=None, mask_side=images.DEFAULT
     elif not inside:
         warnings.append("The texture is larger than the surface around the point: it is clipped at the patch "
                         "boundary")
+    if geo.inward:
+        warnings.append(geo.inward)
 
     return _add_layer(core, geo, obj, image, aspect, patch, uv, mask_side), warnings
 
