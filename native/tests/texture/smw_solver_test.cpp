@@ -52,80 +52,78 @@ TEST(SmwConstraintSolver, UnconstrainedIsPlainSolve) {
   EXPECT_EQ(s.factorizations(), 1);
 }
 
-TEST(SmwConstraintSolver, AddReplaceRemoveMatchDenseKkt) {
-  const int n = 40;
-  const SparseMatrix A = spd_matrix(n);
-  const Eigen::MatrixXd B = Eigen::MatrixXd::Random(n, 2);
+// A solver on spd_matrix(n) beside the rows and values a dense KKT solve
+// gets, kept in the solver's order (remove moves the last row into the hole).
+struct KktCase {
+  explicit KktCase(int n) : A(spd_matrix(n)), B(Eigen::MatrixXd::Random(n, 2)) { s.precompute(A, B); }
+  int add(const ConstraintRow& row, const Eigen::RowVector2d& value) {
+    rows.push_back(row);
+    D.conservativeResize(D.rows() + 1, 2);
+    D.row(D.rows() - 1) = value;
+    return s.add(row, value);
+  }
+  void replace(const std::vector<int>& which, const std::vector<ConstraintRow>& new_rows) {
+    for (std::size_t i = 0; i < which.size(); ++i) rows[which[i]] = new_rows[i];
+    s.replace(which, new_rows, Eigen::MatrixXd(D(which, Eigen::all)));
+  }
+  void remove(int j) {
+    s.remove(j);
+    rows[j] = rows.back();
+    rows.pop_back();
+    D.row(j) = D.row(D.rows() - 1);
+    D.conservativeResize(D.rows() - 1, 2);
+  }
+  double error() const { return (s.solve() - dense_kkt(A, B, rows, D)).cwiseAbs().maxCoeff(); }
+
+  SparseMatrix A;
+  Eigen::MatrixXd B;
   SmwConstraintSolver s;
-  s.precompute(A, B);
   std::vector<ConstraintRow> rows;
-  Eigen::MatrixXd D(0, 2);
+  Eigen::MatrixXd D = Eigen::MatrixXd(0, 2);
+};
+
+TEST(SmwConstraintSolver, AddReplaceRemoveMatchDenseKkt) {
+  KktCase k(40);
   auto check = [&] {
-    EXPECT_LT((s.solve() - dense_kkt(A, B, rows, D)).cwiseAbs().maxCoeff(), 1e-11);
-    EXPECT_LT(s.residual(s.solve()), 1e-12);
+    EXPECT_LT(k.error(), 1e-11);
+    EXPECT_LT(k.s.residual(k.s.solve()), 1e-12);
   };
   for (int j = 0; j < 5; ++j) {
-    rows.push_back(row3(3 + 7 * j, 0.2, 4 + 7 * j, 0.5, 5 + 7 * j, 0.3));
-    D.conservativeResize(j + 1, 2);
-    D.row(j) = Eigen::RowVector2d(0.1 * j, -0.3 * j);
-    EXPECT_EQ(s.add(rows.back(), D.row(j)), j);
+    EXPECT_EQ(k.add(row3(3 + 7 * j, 0.2, 4 + 7 * j, 0.5, 5 + 7 * j, 0.3), Eigen::RowVector2d(0.1 * j, -0.3 * j)), j);
     check();
   }
-  EXPECT_EQ(s.column_solves(), 5);
+  EXPECT_EQ(k.s.column_solves(), 5);
   // Replacing two rows solves exactly two columns.
-  rows[1] = row3(10, 0.6, 11, 0.2, 12, 0.2);
-  rows[3] = row3(30, 0.1, 31, 0.1, 32, 0.8);
-  s.replace({1, 3}, {rows[1], rows[3]}, Eigen::MatrixXd(D({1, 3}, Eigen::all)));
+  k.replace({1, 3}, {row3(10, 0.6, 11, 0.2, 12, 0.2), row3(30, 0.1, 31, 0.1, 32, 0.8)});
   check();
-  EXPECT_EQ(s.column_solves(), 7);
+  EXPECT_EQ(k.s.column_solves(), 7);
   // New values cost nothing.
-  D.row(2) << 5.0, 6.0;
-  s.set_value(2, D.row(2));
+  k.D.row(2) << 5.0, 6.0;
+  k.s.set_value(2, k.D.row(2));
   check();
   // Removal: the last row moves into the hole.
-  s.remove(1);
-  rows[1] = rows.back();
-  rows.pop_back();
-  D.row(1) = D.row(4);
-  D.conservativeResize(4, 2);
+  k.remove(1);
   check();
-  EXPECT_EQ(s.column_solves(), 7);
-  EXPECT_EQ(s.factorizations(), 1);
+  EXPECT_EQ(k.s.column_solves(), 7);
+  EXPECT_EQ(k.s.factorizations(), 1);
 }
 
 TEST(SmwConstraintSolver, SchurFactorUpdatedFromAnyRowMatchesDenseKkt) {
   // The Schur factor is refactored only from the first changed row: every
-  // position of a change (first, middle, last) and a removal of the last row.
-  const int n = 120;
-  const SparseMatrix A = spd_matrix(n);
-  const Eigen::MatrixXd B = Eigen::MatrixXd::Random(n, 2);
-  SmwConstraintSolver s;
-  s.precompute(A, B);
-  std::vector<ConstraintRow> rows;
-  Eigen::MatrixXd D(0, 2);
-  auto check = [&] { EXPECT_LT((s.solve() - dense_kkt(A, B, rows, D)).cwiseAbs().maxCoeff(), 1e-10); };
-  for (int j = 0; j < 36; ++j) {
-    rows.push_back(row3(3 * j, 0.2, 3 * j + 1, 0.5, 3 * j + 2, 0.3));
-    D.conservativeResize(j + 1, 2);
-    D.row(j) = Eigen::RowVector2d(std::sin(j), std::cos(3.0 * j));
-    s.add(rows.back(), D.row(j));
-  }
-  check();
+  // position of a change (first, middle, last) and removals of the last and
+  // the first row.
+  KktCase k(120);
+  for (int j = 0; j < 36; ++j)
+    k.add(row3(3 * j, 0.2, 3 * j + 1, 0.5, 3 * j + 2, 0.3), Eigen::RowVector2d(std::sin(j), std::cos(3.0 * j)));
+  EXPECT_LT(k.error(), 1e-10);
   for (int j : {35, 17, 0}) {
-    rows[j] = row3(3 * j, 0.6, 3 * j + 1, 0.1, 3 * j + 2, 0.3);
-    s.replace({j}, {rows[j]}, D.row(j));
-    check();
+    k.replace({j}, {row3(3 * j, 0.6, 3 * j + 1, 0.1, 3 * j + 2, 0.3)});
+    EXPECT_LT(k.error(), 1e-10);
   }
-  s.remove(35);
-  rows.pop_back();
-  D.conservativeResize(35, 2);
-  check();
-  s.remove(0);
-  rows[0] = rows.back();
-  rows.pop_back();
-  D.row(0) = D.row(34);
-  D.conservativeResize(34, 2);
-  check();
+  for (int j : {35, 0}) {
+    k.remove(j);
+    EXPECT_LT(k.error(), 1e-10);
+  }
 }
 
 TEST(SmwConstraintSolver, DependentRowsAreRejectedAndStateKept) {
