@@ -45,7 +45,7 @@ double SmwConstraintSolver::dot(const ConstraintRow& c, const Eigen::Ref<const E
 }
 
 Eigen::MatrixXd SmwConstraintSolver::factor_schur(const Eigen::MatrixXd& S, const Eigen::MatrixXd& L,
-                                                  Eigen::Index first) {
+                                                  Eigen::Index first, double tolerance) {
   const Eigen::Index m = S.rows(), p = first, q = m - first;
   Eigen::MatrixXd out = Eigen::MatrixXd::Zero(m, m);
   out.topLeftCorner(p, p) = L.topLeftCorner(p, p);
@@ -67,11 +67,11 @@ Eigen::MatrixXd SmwConstraintSolver::factor_schur(const Eigen::MatrixXd& S, cons
         worst = std::min(worst, std::isfinite(ratio) ? ratio : -1.0);
       }
     }
-    if (!(worst >= kDependenceTolerance)) {
+    if (!(worst >= tolerance) || worst <= 0.0) {
       std::ostringstream s;
       s << "more constraints than the patch can satisfy: the " << m
         << " constraints are linearly dependent (singular Schur complement, relative pivot " << worst << " < "
-        << kDependenceTolerance << ")";
+        << tolerance << ")";
       throw TextureError(Kind::kTooManyConstraints, s.str());
     }
   }
@@ -343,20 +343,23 @@ void SmwConstraintSolver::remove(int j) {
     throw TextureError(Kind::kInvalidArgument, "SmwConstraintSolver::remove: index " + std::to_string(j) +
                                                    " is outside [0, " + std::to_string(m) + ")");
   const int last = m - 1;
+  // The last row moves into the hole. A reordered principal submatrix of an
+  // accepted S is SPD: it is factored (from j on) with no dependence
+  // threshold, before anything changes.
+  std::vector<int> order(static_cast<std::size_t>(last));
+  for (int k = 0; k < last; ++k) order[k] = k == j ? last : k;
+  Eigen::MatrixXd S = S_(order, order);
+  Eigen::MatrixXd L = factor_schur(S, S_factor_, j, 0.0);
   if (j != last) {
     W_.col(j) = W_.col(last);
     rows_[j] = std::move(rows_[last]);
     D_.row(j) = D_.row(last);
-    S_.row(j).swap(S_.row(last));
-    S_.col(j).swap(S_.col(last));
   }
   rows_.pop_back();
-  Eigen::MatrixXd S = S_.topLeftCorner(last, last);
   Eigen::MatrixXd D = D_.topRows(last);
   S_ = std::move(S);
   D_ = std::move(D);
-  // A principal submatrix of an SPD matrix is SPD: the rows from j on refactor without a refusal.
-  S_factor_ = factor_schur(S_, S_factor_, std::min(j, last));
+  S_factor_ = std::move(L);
 }
 
 void SmwConstraintSolver::clear() {

@@ -183,9 +183,10 @@ class SmwConstraintSolver {
   // The Cholesky factor of S (m by m, S = L L^T), its rows before `first`
   // taken from L (a factor of S's leading block): adding or changing the
   // last rows costs O(m^2) per row, not O(m^3). Throws kTooManyConstraints
-  // if a row's pivot is below kDependenceTolerance of its diagonal (it
-  // depends on the rows before it).
-  static Eigen::MatrixXd factor_schur(const Eigen::MatrixXd& S, const Eigen::MatrixXd& L, Eigen::Index first);
+  // if a row's pivot is not positive or below `tolerance` of its diagonal
+  // (it depends on the rows before it).
+  static Eigen::MatrixXd factor_schur(const Eigen::MatrixXd& S, const Eigen::MatrixXd& L, Eigen::Index first,
+                                      double tolerance = kDependenceTolerance);
   Eigen::MatrixXd solve_schur(const Eigen::MatrixXd& R) const;
 
   solver::SparseFactorization factor_;
