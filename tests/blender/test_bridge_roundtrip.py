@@ -73,6 +73,16 @@ def test_triangle_maps(addon, mesh):
     assert np.array_equal(V, expected.astype(np.float64))
 
 
+def test_loop_arrays_are_the_loops_own(addon, mesh):
+    """Each loop's vertex and edge, read through Blender 4's corner attributes where they exist
+    (Blender 3.4 reads the loops), equal the loops' own properties, one by one."""
+    bridge = addon.bridge.mesh
+    assert bridge.loop_vertices(mesh).tolist() == [loop.vertex_index for loop in mesh.loops]
+    assert bridge.loop_edges(mesh).tolist() == [loop.edge_index for loop in mesh.loops]
+    if bpy.app.version >= (4, 0, 0):
+        assert mesh.attributes.get(".corner_vert") is not None, "the fast path is taken"
+
+
 def test_compact_drops_loose_geometry(addon):
     mesh = ngon_mesh().data
     tris = addon.bridge.mesh.triangulate(mesh)

@@ -85,11 +85,26 @@ def write_positions(mesh, V):
     mesh.update()
 
 
+def _corner_ints(mesh, attribute, loop_property):
+    """An int32 per loop: Blender 4's corner attribute in one copy (0.7 ms for 1.7M loops),
+    else the loops' property, read element by element (80-120 ms)."""
+    buffer = np.empty(len(mesh.loops), dtype=np.int32)
+    layer = mesh.attributes.get(attribute)
+    if layer is not None and layer.domain == 'CORNER' and layer.data_type == 'INT':
+        layer.data.foreach_get("value", buffer)
+    else:
+        mesh.loops.foreach_get(loop_property, buffer)
+    return buffer
+
+
 def loop_vertices(mesh):
     """The vertex of every loop, (loops,) int32."""
-    buffer = np.empty(len(mesh.loops), dtype=np.int32)
-    mesh.loops.foreach_get("vertex_index", buffer)
-    return buffer
+    return _corner_ints(mesh, ".corner_vert", "vertex_index")
+
+
+def loop_edges(mesh):
+    """The edge from every loop to the next one of its polygon, (loops,) int32."""
+    return _corner_ints(mesh, ".corner_edge", "edge_index")
 
 
 def polygon_loops(mesh):
@@ -238,9 +253,7 @@ def same_triangles(mesh, F):
         return False
     if mesh.get(TOPOLOGY_KEY) == _topology_digest(F):
         return True
-    loops = np.empty(F.size, dtype=np.int32)
-    mesh.loops.foreach_get("vertex_index", loops)
-    return np.array_equal(loops, F.ravel())
+    return np.array_equal(loop_vertices(mesh), F.ravel())
 
 
 def same_surface(mesh, V, F):

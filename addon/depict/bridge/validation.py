@@ -18,6 +18,7 @@ import re
 
 import numpy as np
 
+from . import mesh as bridge_mesh
 from . import triangles
 
 # The range of sizes (bounding-box diagonal) and coordinates Depict
@@ -192,8 +193,7 @@ def inward_warning(V, F, mesh=None, closed=None):
 def is_closed(mesh):
     """True when every edge of the mesh that borders a face borders exactly two
     (loose edges aside); O(#loops), from Blender's own edge of every loop."""
-    loop_edges = np.empty(len(mesh.loops), dtype=np.int64)
-    mesh.loops.foreach_get("edge_index", loop_edges)
+    loop_edges = bridge_mesh.loop_edges(mesh)
     counts = np.bincount(loop_edges, minlength=len(mesh.edges))
     return bool(loop_edges.size) and bool(np.all(counts[counts > 0] == 2))
 
