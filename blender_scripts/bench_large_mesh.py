@@ -65,8 +65,8 @@ def loop_triangles(mesh):
     return F.reshape(-1, 3)
 
 
-def front_triangles(obj, count):
-    """Loop triangles nearest the scan's front (its -y side), centre first."""
+def front_triangle(obj):
+    """(the loop triangle nearest the scan's front, its -y side, the mesh's height)."""
     mesh = obj.data
     V = np.empty(len(mesh.vertices) * 3)
     mesh.vertices.foreach_get("co", V)
@@ -74,7 +74,7 @@ def front_triangles(obj, count):
     C = V[loop_triangles(mesh)].mean(axis=1)
     centre = V.mean(axis=0)
     front = C[:, 1] - 10.0 * np.hypot(C[:, 0] - centre[0], C[:, 2] - centre[2])
-    return np.argsort(front)[:count], float(np.ptp(V[:, 2]))
+    return int(np.argmin(front)), float(np.ptp(V[:, 2]))
 
 
 def pin_blocks(count):
@@ -88,11 +88,10 @@ def pin_blocks(count):
     return blocks
 
 
-def pin_faces(api, obj, count):
+def pin_faces(session, count):
     """``count`` triangles of the texture's patch inside the picture, in random order, each with a
     corner that no triangle before it has and that is off the patch boundary: pins there are
     independent (each constraint row reaches a vertex the rows before it do not)."""
-    session = api.get_session(obj, obj.data.depict_texture.layers[0]).native
     P, uv = session.patch, session.uv()
     centres = uv[P.F].mean(axis=1)
     inside = np.flatnonzero(np.all((centres > 0.02) & (centres < 0.98), axis=1))
@@ -133,17 +132,18 @@ def main():
     obj = subdivided(args.mesh, args.levels)
     triangles = len(obj.data.loop_triangles)
     rows = [("analyze_mesh", *timed(bpy.ops.depict.analyze_mesh))]
-    faces, height = front_triangles(obj, 1)
+    face, height = front_triangle(obj)
     third = (1 / 3, 1 / 3, 1 / 3)
     with tempfile.TemporaryDirectory() as folder:
         path = picture(folder)
         rows.append(("add_texture 64²", *timed(lambda: bpy.ops.depict.add_texture(
-            filepath=path, face=int(faces[0]), barycentric=third, height=args.height * height))))
-    patch = api.get_session(obj, obj.data.depict_texture.layers[0]).native.patch.num_vertices
-    spots = pin_faces(api, obj, args.pins + 1)
+            filepath=path, face=face, barycentric=third, height=args.height * height))))
+    session = api.get_session(obj, obj.data.depict_texture.layers[0]).native
+    patch = session.patch.num_vertices
+    spots = pin_faces(session, args.pins + 1)
     pins = []
-    for face in spots[:args.pins]:
-        pins.append(timed(lambda: bpy.ops.depict.add_pin(face=face, barycentric=third)))
+    for spot in spots[:args.pins]:
+        pins.append(timed(lambda: bpy.ops.depict.add_pin(face=spot, barycentric=third)))
     for first, last in pin_blocks(args.pins):
         seconds = float(np.median([t for t, _ in pins[first - 1:last]]))
         rows.append((f"add_pin {first}" + (f"–{last} (median)" if last > first else ""), seconds, pins[last - 1][1]))

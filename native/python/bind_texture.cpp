@@ -153,7 +153,8 @@ void bind_placement(py::module_& m) {
                     "the image clipped")
       .def_readonly("limit", &TexturePlacement::limit, "why and where the patch stopped (when shrunk)")
       .def_readonly("trimmed", &TexturePlacement::trimmed,
-                    "faces mapped over 1.5 image sizes past the image were cut from the patch");
+                    "faces mapped over PATCH_REACH image sizes past the image were cut from the patch");
+  m.attr("PATCH_REACH") = kPatchReach;
   m.def("place_texture",
         [](const geometry::TriangleMesh& mesh, int face, const Eigen::Vector3d& bary, double height, double aspect,
            const Eigen::Vector3d& up, double margin) {

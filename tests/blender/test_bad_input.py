@@ -171,7 +171,7 @@ def test_inside_out_cube_says_recalculate_outside(addon):
     refused(analyze, obj, r"'Icosphere' is inside out", r"Recalculate Outside")
 
 
-def test_an_open_scan_wound_inward_is_named_with_the_fix(addon):
+def test_an_open_scan_wound_inward_is_named_with_the_fix(addon, tmp_path):
     """libcgal-demo's head scan is open (its neck) and 99.5% of its faces point
     toward its centre: closed by fans over its holes, its volume is negative.
     Depict warns (the inside of an open mesh may be meant); Recalculate Outside
@@ -182,9 +182,16 @@ def test_an_open_scan_wound_inward_is_named_with_the_fix(addon):
     V, F = real_data.mesh("head")
     obj = mesh_from_pydata("head", V, F)
     V, F = np.asarray(V, dtype=np.float64), np.ascontiguousarray(F, dtype=np.int32)
-    warning = validation.inward_warning(V, F, obj.data)
+    warning = validation.check_geometry(V, F, obj.data)
     assert warning is not None and re.search(r"'head' looks inside out.*Recalculate Outside", warning)
-    assert validation.inward_warning(V, np.ascontiguousarray(F[:, ::-1]), obj.data) is None
+    assert validation.check_geometry(V, np.ascontiguousarray(F[:, ::-1]), obj.data) is None
+    assert validation.check_geometry(V, F, obj.data, orientation=False) is None
+    # Add Texture passes the warning on, and still adds the texture.
+    texture = addon.texture.api
+    picture = bpy.data.images.load(str(write_image(tmp_path / "picture.png", 32, 32)))
+    point = texture.surface_point_near(obj, V.mean(axis=0))
+    layer, warnings = texture.add_texture(obj, picture, point, height=0.1 * float(np.ptp(V[:, 2])))
+    assert layer is not None and any("looks inside out" in w for w in warnings), warnings
     bpy.ops.mesh.primitive_uv_sphere_add(segments=16, ring_count=8)
     bowl = bpy.context.active_object
     bm = bmesh.new()
@@ -197,7 +204,7 @@ def test_an_open_scan_wound_inward_is_named_with_the_fix(addon):
     P = positions(bowl.data).astype(np.float64)
     T = np.array([t.vertices[:] for t in bowl.data.loop_triangles], dtype=np.int32)
     assert addon.bridge.triangles.capped_volume(P, T)[0] < 0.0
-    assert validation.inward_warning(P, T, bowl.data) is None
+    assert validation.check_geometry(P, T, bowl.data) is None
 
 
 @pytest.mark.parametrize("scale, pattern", [(1e30, r"coordinates as large as 1e\+30"),

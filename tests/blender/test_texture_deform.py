@@ -298,7 +298,7 @@ def test_bad_constraints_report_and_change_nothing(textured):
     outside = point_above(obj, 0.95, 0.95)
     with pytest.raises(RuntimeError, match="(?i)outside the patch|not in the texture's patch|no glued face"):
         bpy.ops.depict.glue_texture(stroke=stroke(obj, [(0.95, 0.95)]))
-    with pytest.raises(RuntimeError, match="(?i)patch"):
+    with pytest.raises(RuntimeError, match="off the texture's patch.*pick a point on or near the picture"):
         bpy.ops.depict.add_pin(face=outside[0], barycentric=outside[1])
     with pytest.raises(RuntimeError, match="stroke has no points"):
         bpy.ops.depict.glue_texture(stroke=[])

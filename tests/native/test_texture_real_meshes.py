@@ -279,7 +279,7 @@ def test_a_large_picture_is_trimmed_to_its_neighbourhood_and_takes_near_pins():
     P = p.patch
     assert p.trimmed and p.texture_inside
     assert tx.patch_topology(P.F).is_disk
-    assert p.uv.min() >= -1.5 and p.uv.max() <= 2.5
+    assert p.uv.min() >= -tx.PATCH_REACH and p.uv.max() <= 1.0 + tx.PATCH_REACH
     assert tx.count_flipped_triangles(P.F, p.uv) == 0
     session = tx.DeformationSession(P, p.uv)
     for k in range(40):

@@ -53,8 +53,9 @@ def scatter(values, used, vertex_count, fill=0.0):
     return full
 
 
-def boundary_vertices(F, vertex_count):
-    """Mask of vertices on a boundary edge (an edge used by one triangle)."""
+def _single_edge_keys(F, vertex_count):
+    """Sorted keys u * vertex_count + v (u < v) of the edges used by one triangle, with the
+    triangles' own directed keys a * vertex_count + b."""
     F = as_faces(F).astype(np.int64)
     a, b = F.ravel(), F[:, [1, 2, 0]].ravel()
     # One int64 key per undirected edge: a 1-d sort, many times faster than np.unique(axis=0).
@@ -63,10 +64,24 @@ def boundary_vertices(F, vertex_count):
     once = np.ones(keys.size, dtype=bool)
     once[1:] &= ~repeated
     once[:-1] &= ~repeated
+    return keys[once], a * vertex_count + b
+
+
+def boundary_vertices(F, vertex_count):
+    """Mask of vertices on a boundary edge (an edge used by one triangle)."""
+    keys, _ = _single_edge_keys(F, vertex_count)
     mask = np.zeros(vertex_count, dtype=bool)
-    mask[keys[once] // vertex_count] = True
-    mask[keys[once] % vertex_count] = True
+    mask[keys // vertex_count] = True
+    mask[keys % vertex_count] = True
     return mask
+
+
+def boundary_edges(F, vertex_count):
+    """The edges used by one triangle, (k, 2) int64, each as that triangle runs it."""
+    keys, directed = _single_edge_keys(F, vertex_count)
+    u, v = keys // vertex_count, keys % vertex_count
+    forward = np.isin(keys, directed)
+    return np.column_stack([np.where(forward, u, v), np.where(forward, v, u)])
 
 
 def corner_values_to_loops(triangle_loops, corner_values, loop_count, fill=0.0):
@@ -145,25 +160,21 @@ def capped_volume(V, F):
     faces are wound inward) and the fans' area over the mesh's. On a closed
     mesh, (signed_volume, 0)."""
     n = len(V)
-    edges = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]]).astype(np.int64)
-    keys = np.minimum(edges[:, 0], edges[:, 1]) * n + np.maximum(edges[:, 0], edges[:, 1])
-    _, first, counts = np.unique(keys, return_index=True, return_counts=True)
-    boundary = edges[first[counts == 1]]  # as their one face runs them: a -> b
+    boundary = boundary_edges(F, n)  # a -> b
     volume = signed_volume(V, F)
     if len(boundary) == 0:
         return volume, 0.0
     # Each boundary loop's label: its smallest vertex, spread along the loop by pointer doubling.
-    follow = np.arange(n)
-    follow[boundary[:, 0]] = boundary[:, 1]
+    step = np.arange(n)
+    step[boundary[:, 0]] = boundary[:, 1]
     label = np.arange(n)
-    step = follow.copy()
     for _ in range(int(np.ceil(np.log2(len(boundary) + 1)))):
         label = np.minimum(label, label[step])
         step = step[step]
     loop = label[boundary[:, 0]]
-    counts = np.bincount(loop, minlength=n)[:, None]
+    sizes = np.bincount(loop, minlength=n)[:, None]
     centroids = np.stack([np.bincount(loop, weights=V[boundary[:, 0], k], minlength=n) for k in range(3)], axis=1)
-    centroids = centroids / np.maximum(counts, 1)
+    centroids = centroids / np.maximum(sizes, 1)
     # The caps run each boundary edge backwards (b, a, centroid), closing the surface consistently.
     origin = V[F[0, 0]]
     a, b, c = V[boundary[:, 1]] - origin, V[boundary[:, 0]] - origin, centroids[loop] - origin

@@ -9,9 +9,9 @@ polygon a triangle comes from, the vertex before compaction, the Blender
 edge between two vertices, and what to do about it in Blender's menus.
 ``check_geometry`` adds what the native core does not refuse but cannot
 compute well with: coordinates near float32's limits or precision floor,
-and an inside-out (inward-facing) closed mesh; ``inward_warning`` says when an
-open one with a few holes looks inside out. ``validate`` does the first two
-for the arrays a tool is about to use.
+and an inside-out (inward-facing) closed mesh; it returns a warning when an
+open one with a few holes looks inside out. ``validate`` does both for the
+arrays a tool is about to use.
 """
 
 import re
@@ -136,20 +136,24 @@ def describe(error, mesh=None, tris=None, used=None):
     return f"{name} cannot be used: {text}."
 
 
-def check_geometry(V, F, mesh=None, closed=None):
+def check_geometry(V, F, mesh=None, closed=None, orientation=True):
     """Raise MeshProblem for coordinates outside what Depict computes with
-    reliably, or for a closed mesh whose faces point inward.
+    reliably, or for a closed mesh whose faces point inward. Returns a
+    warning (or None) for an open mesh that is closed but for a few holes
+    and whose faces point inward: its inside may be meant, so it is not
+    refused.
 
-    V, F are the arrays a tool will use (valid indices), in the mesh's own
-    coordinates; ``closed`` (bool) says whether every edge borders two
-    faces, None to ask ``mesh`` (no orientation check without either).
+    V, F are the arrays a tool will use (valid indices); ``closed`` (bool)
+    says whether every edge borders two faces, None to ask ``mesh`` (no
+    orientation check without either). ``orientation=False`` checks the
+    scale only (V in world coordinates, where a mirror turns faces inward).
     """
     name = f"'{mesh.name}'" if mesh is not None else "The mesh"
     referenced = np.zeros(len(V), dtype=bool)
     referenced[F.ravel()] = True
     P = V[referenced]
     if P.size == 0 or not np.isfinite(P).all():
-        return  # nothing to measure, or NaN/inf: native validation names the vertex
+        return None  # nothing to measure, or NaN/inf: native validation names the vertex
     low, high = P.min(axis=0), P.max(axis=0)
     size = float(np.linalg.norm(high - low))
     reach = float(np.abs(P).max())
@@ -165,26 +169,18 @@ def check_geometry(V, F, mesh=None, closed=None):
         raise MeshProblem(f"{name} measures {size:.3g} across but lies {reach:.3g} from its origin, too far for "
                           f"its coordinates' precision. Use Object > Set Origin > Origin to Geometry, "
                           f"then move the object back.")
+    if not orientation or (closed is None and mesh is None):
+        return None
     if closed is None:
-        closed = mesh is not None and is_closed(mesh)
-    if closed and triangles.signed_volume(V, F) < -INSIDE_OUT_VOLUME * size ** 3:
-        raise MeshProblem(f"{name} is inside out: its faces point into the solid instead of out of it. "
-                          f"{RECALCULATE_OUTSIDE}.")
-
-
-def inward_warning(V, F, mesh=None, closed=None):
-    """A warning (or None) for an open mesh that is closed but for a few holes
-    and whose faces point inward; check_geometry refuses a closed one.
-    ``closed`` as for check_geometry."""
-    if closed is None:
-        closed = mesh is not None and is_closed(mesh)
+        closed = is_closed(mesh)
     if closed:
+        if triangles.signed_volume(V, F) < -INSIDE_OUT_VOLUME * size ** 3:
+            raise MeshProblem(f"{name} is inside out: its faces point into the solid instead of out of it. "
+                              f"{RECALCULATE_OUTSIDE}.")
         return None
     volume, holes = triangles.capped_volume(V, F)
-    size = float(np.linalg.norm(np.ptp(V[np.unique(F)], axis=0)))
     if holes > MOST_HOLE_SHARE or not volume < -INWARD_OPEN_VOLUME * size ** 3:
         return None
-    name = f"'{mesh.name}'" if mesh is not None else "The mesh"
     return (f"{name} looks inside out: with its holes closed, its faces point into the solid, so strokes "
             f"and shading see its inside. If that is not meant, {RECALCULATE_OUTSIDE[0].lower()}"
             f"{RECALCULATE_OUTSIDE[1:]}")
@@ -202,9 +198,11 @@ def validate(core, V, F, mesh=None, tris=None, used=None):
     """The shared check before a tool computes on (V, F): native validation
     (validate_mesh: a manifold, consistently wound triangle mesh with finite
     vertices and no zero-area face), then check_geometry. Raises
-    MeshProblem in Blender's terms; see describe() for ``tris`` and ``used``."""
-    check_geometry(V, F, mesh)  # first: overflowing coordinates make every face "zero area"
+    MeshProblem in Blender's terms; see describe() for ``tris`` and ``used``.
+    Returns check_geometry's warning."""
+    warning = check_geometry(V, F, mesh)  # first: overflowing coordinates make every face "zero area"
     try:
         core.validate_mesh(V, F)
     except core.MeshError as error:
         raise MeshProblem(describe(error, mesh, tris, used)) from None
+    return warning

@@ -51,8 +51,7 @@ class DEPICT_OT_analyze_mesh(bpy.types.Operator):
         V = triangles.as_vertices(tris.V[used])
         start = time.perf_counter()
         try:
-            validation.validate(core, V, F, mesh, tris, used)
-            inward = validation.inward_warning(V, F, mesh)
+            inward = validation.validate(core, V, F, mesh, tris, used)
             H = curvature.mean_curvature(core, V, F, triangles.boundary_vertices(F, used.size), validated=True)
         except validation.MeshProblem as problem:
             self.report({'ERROR'}, f"Cannot analyze: {problem}")

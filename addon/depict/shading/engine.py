@@ -225,6 +225,7 @@ class Session:
         # The triangulation of the mesh as the last stroke through this object wrote it (apply_stroke), or
         # None: the next load takes it instead of triangulating and checking the mesh again.
         self.written = None
+        self.inward = None  # check_geometry's warning for the loaded mesh, until a stroke reports it
         self.load(mesh, params, group_index)
 
     def load(self, mesh, params, group_index=None):
@@ -249,8 +250,8 @@ class Session:
         V = triangles.as_vertices(to_world(tris.V[used], M))
         if written is None:  # a written mesh is the checked one, its positions moved by a stroke
             try:
-                validation.check_geometry(tris.V[used], F, mesh)  # scale and orientation of the mesh itself
-                validation.check_geometry(V, F, mesh, closed=False)  # and scale in the world
+                self.inward = validation.check_geometry(tris.V[used], F, mesh)  # the mesh's scale and orientation
+                validation.check_geometry(V, F, mesh, orientation=False)  # and scale in the world
             except validation.MeshProblem as problem:
                 raise ShadingFailure(f"No shading strokes here: {problem}", "mesh") from None
         # Refinement must not flip edges across material borders, UV seams or sharp edges.

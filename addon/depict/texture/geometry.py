@@ -91,9 +91,7 @@ def mesh_geometry(core, obj):
     geo = geometry(core, obj.data)
     try:
         if not geo.checked:
-            closed = validation.is_closed(obj.data)
-            validation.check_geometry(geo.V, geo.F, obj.data, closed=closed)
-            geo.inward = validation.inward_warning(geo.V, geo.F, obj.data, closed=closed)
+            geo.inward = validation.check_geometry(geo.V, geo.F, obj.data)
             geo.checked = True
         geo.mesh
     except core.MeshError as error:

@@ -111,9 +111,6 @@ TextureCoords image_coordinates(const Patch& patch, const TextureCoords& param,
   return uv;
 }
 
-// How far past the image, in image sizes (uv units), a placement's patch reaches.
-constexpr double kPatchReach = 1.5;
-
 // Cuts p's patch down to the faces joined to the centre face across edges
 // whose corners all lie within kPatchReach of the image. A free-boundary map
 // of a scan can magnify far parts of its patch by ten orders of magnitude in

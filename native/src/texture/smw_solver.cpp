@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -258,10 +259,11 @@ int SmwConstraintSolver::add(const ConstraintRow& c, const Eigen::Ref<const Eige
                                                    " columns, the right-hand side " + std::to_string(columns()));
   const int m = num_constraints();
   const double bytes = 8.0 * static_cast<double>(size()) * (m + 1);
-  if (bytes > kColumnBudgetBytes) {
+  if (bytes > static_cast<double>(column_budget_bytes_)) {
     std::ostringstream s;
     s << "the texture holds " << m << " constraints on " << size() << " unknowns: each keeps a column of "
-      << size() << " values, and one more would pass the " << (kColumnBudgetBytes >> 30)
+      << size() << " values, and one more would pass the " << std::setprecision(3)
+      << static_cast<double>(column_budget_bytes_) / (1 << 30)
       << " GiB kept for them; remove pins or glue, or place a smaller texture";
     throw TextureError(Kind::kTooManyConstraints, s.str());
   }
@@ -273,7 +275,7 @@ int SmwConstraintSolver::add(const ConstraintRow& c, const Eigen::Ref<const Eige
   Eigen::MatrixXd L = factor_schur(S, S_factor_, m);
 
   if (W_.cols() <= m) {
-    const auto most = static_cast<Eigen::Index>(kColumnBudgetBytes / (8 * std::max<Eigen::Index>(1, size())));
+    const auto most = static_cast<Eigen::Index>(column_budget_bytes_ / (8 * std::max<Eigen::Index>(1, size())));
     Eigen::MatrixXd grown(size(), std::max<Eigen::Index>(m + 1, std::min<Eigen::Index>(std::max(4, 2 * m), most)));
     grown.leftCols(m) = W_.leftCols(m);
     W_.swap(grown);

@@ -126,6 +126,23 @@ TEST(SmwConstraintSolver, SchurFactorUpdatedFromAnyRowMatchesDenseKkt) {
   }
 }
 
+TEST(SmwConstraintSolver, ColumnsPastTheMemoryBudgetAreRefusedAndStateKept) {
+  KktCase k(40);
+  k.s.set_column_budget(3 * 40 * 8);  // three columns of 40 doubles
+  for (int j = 0; j < 3; ++j) k.add(row3(3 * j, 0.2, 3 * j + 1, 0.5, 3 * j + 2, 0.3), Eigen::RowVector2d(j, -j));
+  const Eigen::MatrixXd before = k.s.solve();
+  try {
+    k.s.add(row3(20, 0.2, 21, 0.5, 22, 0.3), Eigen::RowVector2d(1, 1));
+    FAIL() << "expected kTooManyConstraints";
+  } catch (const TextureError& e) {
+    EXPECT_EQ(e.kind(), TextureError::Kind::kTooManyConstraints);
+    EXPECT_NE(std::string(e.what()).find("holds 3 constraints on 40 unknowns"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(k.s.num_constraints(), 3);
+  EXPECT_EQ(k.s.solve(), before);
+  EXPECT_LT(k.error(), 1e-11);
+}
+
 TEST(SmwConstraintSolver, DependentRowsAreRejectedAndStateKept) {
   const SparseMatrix A = spd_matrix(10);
   SmwConstraintSolver s;

@@ -50,6 +50,9 @@ def run_stroke(operator, context, params, record=True):
     if note:
         message += f" ({note})"
     operator.report({'INFO'}, message)
+    if outcome.session is not None and outcome.session.inward:
+        operator.report({'WARNING'}, outcome.session.inward)
+        outcome.session.inward = None
     return {'FINISHED'}
 
 

@@ -137,8 +137,8 @@ def _problems(core):
 def _message(core, error):
     """The report of one of _problems(): a point off the texture's patch in the user's words."""
     if isinstance(error, core.texture.TextureError) and error.kind == "pick_outside_patch":
-        return ("That point is off the texture's patch, the part of the surface it covers (the picture and up "
-                "to 1.5 picture sizes around it): pick a point on or near the picture")
+        return (f"That point is off the texture's patch, the part of the surface it covers (the picture and up "
+                f"to {core.texture.PATCH_REACH:g} picture sizes around it): pick a point on or near the picture")
     return str(error)
 
 

@@ -83,10 +83,14 @@ struct TexturePlacement {
   // the image is clipped at its boundary; limit says where and why.
   bool shrunk = false;
   std::string limit;
-  // Faces whose texture coordinates lie over 1.5 image sizes past the image
-  // were cut away (their part of the map was magnified, showing nothing).
+  // Faces whose texture coordinates lie over kPatchReach image sizes past
+  // the image were cut away (their part of the map was magnified, showing
+  // nothing).
   bool trimmed = false;
 };
+
+// How far past the image, in image sizes (uv units), a placement's patch reaches.
+constexpr double kPatchReach = 1.5;
 
 // Places a texture of the requested size: grows grow_disk_patch() around
 // the centre, starting at the image's half diagonal times (1 + margin) and
@@ -98,7 +102,7 @@ struct TexturePlacement {
 // toward `up` (or the parameter v axis if up is normal to the centre face).
 // When a grown patch reaches a hole or a handle, the placement shrinks back
 // to the previous (disk) patch, clipped (`shrunk`). Last, faces mapped over
-// 1.5 image sizes past the image are cut away when the rest stays a disk
+// kPatchReach image sizes past the image are cut away when the rest stays a disk
 // (`trimmed`). Throws TextureError:
 // kInvalidArgument (bad request), kNotADisk (already the first patch, the
 // image's half diagonal, reaches a hole or a handle; the message gives the

@@ -80,10 +80,11 @@ class SmwConstraintSolver {
   // at least this fraction of its whole (squared). Below it the rows are
   // dependent (duplicates, contradictions, more constraints than unknowns).
   static constexpr double kDependenceTolerance = 1e-11;
-  // Memory for the columns A^-1 c of the constraints (n doubles each): past
-  // it add() refuses (kTooManyConstraints), naming the limit. A thousand
-  // pins on a 100k-vertex patch take 0.8 GiB.
+  // Default memory for the columns A^-1 c of the constraints (n doubles
+  // each): past it add() refuses (kTooManyConstraints), naming the limit. A
+  // thousand pins on a 100k-vertex patch take 0.8 GiB.
   static constexpr std::int64_t kColumnBudgetBytes = std::int64_t{2} << 30;
+  void set_column_budget(std::int64_t bytes) { column_budget_bytes_ = bytes; }
 
   explicit SmwConstraintSolver(solver::FactorizationBackend backend = solver::kDefaultFactorizationBackend);
 
@@ -199,6 +200,7 @@ class SmwConstraintSolver {
   std::vector<ConstraintRow> rows_;  // m
   Eigen::MatrixXd S_factor_;         // m by m, lower: S = L L^T
   ColumnCache unit_columns_;
+  std::int64_t column_budget_bytes_ = kColumnBudgetBytes;
   std::int64_t factorizations_ = 0;
   std::int64_t column_solves_ = 0;
   std::int64_t factor_solves_ = 0;
