@@ -29,7 +29,7 @@ target_compile_options(depict_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshad
 add_library(depict_sanitizers INTERFACE)
 if(DEPICT_SANITIZE)
   target_compile_options(depict_sanitizers INTERFACE -fsanitize=address,undefined
-    -fno-sanitize-recover=all -fno-omit-frame-pointer -g -O1)
+    -fno-sanitize-recover=all -fno-omit-frame-pointer -g1 -O1)
   target_link_options(depict_sanitizers INTERFACE -fsanitize=address,undefined)
 endif()
 
