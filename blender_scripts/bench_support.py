@@ -1,5 +1,6 @@
 """What the operation benchmarks share: the add-on enabled, real meshes as objects."""
 
+import os
 import sys
 from pathlib import Path
 
@@ -11,10 +12,19 @@ import real_data  # noqa: E402
 
 
 def ensure_addon(script):
-    """The enabled Depict add-on's module name; exits naming ``script`` if it is not installed."""
+    """The enabled Depict add-on's module name; exits naming ``script`` if it is not installed.
+
+    With DEPICT_EXTENSION_ZIP set (Blender 4.2+ or the bpy module), that
+    extension package is installed and enabled first."""
     for name in ("depict", "bl_ext.user_default.depict"):
         if name in bpy.context.preferences.addons:
             return name
+    if os.environ.get("DEPICT_EXTENSION_ZIP"):
+        bpy.ops.extensions.package_install_files(
+            filepath=os.environ["DEPICT_EXTENSION_ZIP"], repo="user_default", enable_on_install=True)
+        if "bl_ext.user_default.depict" in bpy.context.preferences.addons:
+            return "bl_ext.user_default.depict"
+        sys.exit(f"{script}: the extension {os.environ['DEPICT_EXTENSION_ZIP']} did not enable")
     errors = []
     addon_utils.enable("depict", default_set=True, handle_error=errors.append)
     if "depict" not in bpy.context.preferences.addons:

@@ -193,6 +193,21 @@ void bind_validation(py::module_& m) {
       "degenerate face, every edge in <= 2 consistently oriented faces, no "
       "bowtie vertex. Loose vertices are allowed.");
   m.def(
+      "degenerate_faces",
+      [](const VRef& V, const FRef& F) { return geometry::degenerate_faces(V, F); },
+      py::arg("V").noconvert(), py::arg("F").noconvert(),
+      "Bool mask (m,): the faces validate_mesh refuses as degenerate (a repeated "
+      "index, or 2 area <= 1e-12 longest edge^2 with finite corners). MeshError "
+      "for an index out of range.");
+  m.def(
+      "degenerate_faces",
+      [](const py::object& V, const py::object& F) -> py::object {
+        require_vertices(V);
+        require_faces(F);
+        throw_unmatched("degenerate_faces");
+      },
+      py::arg("V"), py::arg("F"));
+  m.def(
       "validate_mesh",
       [](const py::object& V, const py::object& F, const py::object&) {
         require_vertices(V);

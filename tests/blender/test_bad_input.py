@@ -77,8 +77,7 @@ def test_dissolved_ngon_triangulates_without_zero_area_triangles(addon):
     totals = np.array([p.loop_total for p in mesh.polygons])
     assert totals.max() == 16  # the 16-gon: 12 of its corners lie on its sides' lines
     tris = addon.bridge.mesh.triangulate(mesh)
-    triangles = addon.bridge.triangles
-    assert not triangles.degenerate_triangles(tris.V, tris.F).any()
+    assert not addon.native.load().degenerate_faces(tris.V, tris.F).any()
     # Same triangles per polygon as Blender's, each corner the loop it names.
     assert np.array_equal(np.bincount(tris.triangle_polygons, minlength=len(totals)), totals - 2)
     loop_vertex = addon.bridge.mesh.loop_vertices(mesh)

@@ -255,12 +255,17 @@ def valid_mesh_or_none(V, F):
 
 # ---- geometry
 
-@covers("validate_mesh", "cotan_laplacian", "bilaplacian", "mixed_voronoi_areas", "vertex_normals", "face_normals")
+@covers("validate_mesh", "degenerate_faces", "cotan_laplacian", "bilaplacian", "mixed_voronoi_areas",
+        "vertex_normals", "face_normals")
 @fuzz(700)
 @given(mesh_arrays())
 def test_geometry_functions(mesh):
     V, F = mesh
     valid = call(dn.validate_mesh, V, F) is not RAISED
+    degenerate = call(dn.degenerate_faces, V, F)
+    if valid:
+        assert degenerate.dtype == bool and degenerate.shape == (np.reshape(F, (-1, 3)).shape[0],)
+        assert not degenerate.any(), "degenerate_faces names a face of a mesh validate_mesh accepts"
     for fn in (dn.cotan_laplacian, dn.bilaplacian):
         r = call(fn, V, F)
         if r is not RAISED:

@@ -164,3 +164,18 @@ def test_triangulate_polygons_refuses_bad_input():
         dn.triangulate_polygons(V, corners, np.array([4], np.int32))
     with pytest.raises(ValueError, match="corners must be a C-contiguous int32"):
         dn.triangulate_polygons(V, corners.astype(np.int64), np.array([4], np.int32))
+
+
+def test_degenerate_faces_marks_what_validation_refuses_and_leaves_non_finite_corners_to_it():
+    V = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [2, 0, 0], [1e5, 1, 0], [np.nan, 0, 0]])
+    F = np.array([[0, 1, 2],    # a good triangle
+                  [0, 1, 3],    # three collinear corners: zero area
+                  [0, 1, 1],    # a repeated corner
+                  [0, 3, 4],    # 2 area / longest^2 = 2e-10: thin, but above the tolerance
+                  [0, 1, 5]],   # a NaN corner: validation names the vertex
+                 dtype=np.int32)
+    assert dn.degenerate_faces(V, F).tolist() == [False, True, True, False, False]
+    with pytest.raises(dn.MeshError, match="face 1 is degenerate"):
+        dn.validate_mesh(V[:5], F[:4])
+    with pytest.raises(dn.MeshError, match="references vertex 7"):
+        dn.degenerate_faces(V, np.array([[0, 1, 7]], np.int32))

@@ -9,6 +9,12 @@ bit for bit.
 Version differences handled here (and only here):
   * positions: Blender 3.5+ exposes them as the "position" attribute, older
     versions only as ``MeshVertex.co``;
+  * UV maps: float2 corner attributes from Blender 3.5 on, whose bulk copy
+    is one memcpy (the UV layer's elements go one by one: 3.6 ms against
+    145 ms for 4M loops on Blender 5.3), ``MeshUVLoopLayer.data`` before;
+  * loop triangles: their vertices gathered from the loops' vertices and
+    their polygons from ``loop_triangle_polygons`` where those are bulk
+    copies (Blender 4: 6 instead of 200 ms for 840k triangles);
   * the active colour attribute: ``color_attributes.active_color_name`` from
     Blender 4.0 on, the ``active_color`` pointer before.
 """
@@ -23,6 +29,9 @@ from .. import native
 from . import triangles as _triangles
 
 _POSITION_ATTRIBUTE = bpy.app.version >= (3, 5, 0)
+UV_ARE_ATTRIBUTES = bpy.app.version >= (3, 5, 0)
+# Each loop triangle's polygon as one bulk copy (Blender 3.6+); loop_triangles' own is per element.
+_LOOP_TRIANGLE_POLYGONS = "loop_triangle_polygons" in bpy.types.Mesh.bl_rna.properties
 _ACTIVE_COLOR_NAME = bpy.app.version >= (4, 0, 0)
 
 # Attribute data type -> (foreach key, components per element, NumPy dtype).
@@ -85,13 +94,25 @@ def write_positions(mesh, V):
     mesh.update()
 
 
+def uv_loop_data(mesh, name):
+    """(collection, key) for the bulk copy of UV map ``name``'s per-loop values
+    (float32 pairs) with foreach_get/foreach_set."""
+    if UV_ARE_ATTRIBUTES:
+        return mesh.attributes[name].data, "vector"
+    return mesh.uv_layers[name].data, "uv"
+
+
+def _has_int_corners(mesh, attribute):
+    layer = mesh.attributes.get(attribute)
+    return layer is not None and layer.domain == 'CORNER' and layer.data_type == 'INT'
+
+
 def _corner_ints(mesh, attribute, loop_property):
     """An int32 per loop: Blender 4's corner attribute in one copy (0.7 ms for 1.7M loops),
     else the loops' property, read element by element (80-120 ms)."""
     buffer = np.empty(len(mesh.loops), dtype=np.int32)
-    layer = mesh.attributes.get(attribute)
-    if layer is not None and layer.domain == 'CORNER' and layer.data_type == 'INT':
-        layer.data.foreach_get("value", buffer)
+    if _has_int_corners(mesh, attribute):
+        mesh.attributes[attribute].data.foreach_get("value", buffer)
     else:
         mesh.loops.foreach_get(loop_property, buffer)
     return buffer
@@ -130,12 +151,18 @@ def triangulate(mesh):
     mesh.calc_loop_triangles()
     tris = mesh.loop_triangles
     m = len(tris)
-    F = np.empty(m * 3, dtype=np.int32)
     loops = np.empty(m * 3, dtype=np.int32)
     polygons = np.empty(m, dtype=np.int32)
-    tris.foreach_get("vertices", F)
     tris.foreach_get("loops", loops)
-    tris.foreach_get("polygon_index", polygons)
+    if _LOOP_TRIANGLE_POLYGONS:
+        mesh.loop_triangle_polygons.foreach_get("value", polygons)
+    else:
+        tris.foreach_get("polygon_index", polygons)
+    if _has_int_corners(mesh, ".corner_vert"):
+        F = loop_vertices(mesh)[loops]
+    else:
+        F = np.empty(m * 3, dtype=np.int32)
+        tris.foreach_get("vertices", F)
     arrays = TriangleArrays(
         V=read_positions(mesh),
         F=F.reshape(m, 3),
@@ -149,13 +176,13 @@ def triangulate(mesh):
 def _reclip_degenerate_polygons(mesh, arrays):
     """Replace, in place, the triangles of n-gons that have a zero-area one."""
     core = native.load()
-    if core is None or not hasattr(core, "triangulate_polygons") or arrays.F.shape[0] == 0:
+    if core is None or arrays.F.shape[0] == 0:
         return
     starts, totals = polygon_loops(mesh)
     # Only a polygon of 4 or more corners can be clipped otherwise: a triangle
     # of no area stays one, and validation names it.
     of_ngons = np.flatnonzero(totals[arrays.triangle_polygons] > 3)
-    bad = of_ngons[_triangles.degenerate_triangles(arrays.V, arrays.F[of_ngons])]
+    bad = of_ngons[core.degenerate_faces(arrays.V, np.ascontiguousarray(arrays.F[of_ngons]))]
     if bad.size == 0:
         return
     chosen = np.unique(arrays.triangle_polygons[bad])
@@ -199,9 +226,8 @@ def write_uv_map(mesh, name, uv, triangles=None):
             raise RuntimeError(f"mesh '{mesh.name}' already has the maximum number of UV maps")
         if active >= 0:
             mesh.uv_layers.active_index = active
-        # Adding a layer may reallocate the others: look it up again by name.
-        layer = mesh.uv_layers[name]
-    layer.data.foreach_set("uv", np.ascontiguousarray(per_loop, dtype=np.float32).ravel())
+    data, key = uv_loop_data(mesh, name)  # by name: adding a layer may reallocate the others
+    data.foreach_set(key, np.ascontiguousarray(per_loop, dtype=np.float32).ravel())
     mesh.update()
 
 

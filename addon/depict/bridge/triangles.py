@@ -111,27 +111,6 @@ def vertex_values_to_loops(loop_vertices, vertex_values):
     return np.asarray(vertex_values)[np.asarray(loop_vertices)]
 
 
-# 2 area / longest edge^2 below which the native core calls a triangle
-# degenerate (kDegenerateFaceTolerance in native geometry/triangle_mesh.h).
-DEGENERATE_TOLERANCE = 1e-12
-
-
-def degenerate_triangles(V, F, tolerance=DEGENERATE_TOLERANCE):
-    """Mask of the finite triangles the native core would refuse as zero-area.
-
-    The same scale-free measure as its validation (2 area / longest
-    edge^2); triangles with a NaN or inf corner are left to validation,
-    which names the vertex.
-    """
-    a, b, c = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
-    e0, e1, e2 = b - a, c - b, a - c
-    longest_sq = np.maximum(np.maximum(np.einsum("ij,ij->i", e0, e0), np.einsum("ij,ij->i", e1, e1)),
-                            np.einsum("ij,ij->i", e2, e2))
-    twice_area = np.linalg.norm(np.cross(e0, -e2), axis=1)
-    finite = np.isfinite(longest_sq) & np.isfinite(twice_area)
-    return finite & ~(twice_area > tolerance * longest_sq)
-
-
 def polygon_corners(loop_starts, loop_totals, polygons):
     """The loops of ``polygons``, polygon after polygon, and their sizes."""
     sizes = np.asarray(loop_totals, dtype=np.int32)[polygons]
@@ -149,9 +128,13 @@ def polygon_rows(triangle_polygons, polygons):
 def signed_volume(V, F):
     """Volume enclosed by a closed triangle mesh: negative when its faces
     are wound inward (inside out). Computed about the centroid for precision."""
-    centre = V[F[0, 0]]  # any point of the mesh: the volume is the same, the precision that of the mesh's size
-    a, b, c = V[F[:, 0]] - centre, V[F[:, 1]] - centre, V[F[:, 2]] - centre
-    return float(np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6.0)
+    # About any point of the mesh: the volume is the same, the precision that of the mesh's size.
+    # One contiguous row per coordinate and the determinant written out: 3x faster than np.cross.
+    x, y, z = (V - V[F[0, 0]]).T.copy()
+    i, j, k = F[:, 0], F[:, 1], F[:, 2]
+    bx, by, bz, cx, cy, cz = x[j], y[j], z[j], x[k], y[k], z[k]
+    det = x[i] * (by * cz - bz * cy) + y[i] * (bz * cx - bx * cz) + z[i] * (bx * cy - by * cx)
+    return float(det.sum() / 6.0)
 
 
 def capped_volume(V, F):

@@ -12,8 +12,7 @@ import bmesh
 import bpy
 import numpy as np
 
-# Blender 3.5+: UV maps are generic FLOAT2 corner attributes.
-_UV_ARE_ATTRIBUTES = bpy.app.version >= (3, 5, 0)
+from ..bridge.mesh import UV_ARE_ATTRIBUTES
 _SCULPT_MASK = ".sculpt_mask"
 
 # data_type -> (foreach key, components, interpolate linearly?)
@@ -88,7 +87,7 @@ def corner_layers(mesh):
             continue
         key, width, linear = LAYOUT[attribute.data_type]
         layers.append((name, lambda m, name=name: m.attributes[name].data, key, width, linear))
-    if not _UV_ARE_ATTRIBUTES:
+    if not UV_ARE_ATTRIBUTES:
         for layer in mesh.uv_layers:
             layers.append((layer.name, lambda m, name=layer.name: m.uv_layers[name].data, "uv", 2, True))
     return layers

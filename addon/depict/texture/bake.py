@@ -16,6 +16,7 @@ import os
 import bpy
 import numpy as np
 
+from ..bridge import mesh as bridge_mesh
 from ..utils import long_work
 from . import material
 
@@ -221,7 +222,8 @@ def _uv_map_restorer(mesh, uv_map):
     saved = None
     if layer is not None:
         saved = np.empty(2 * len(layer.data), dtype=np.float32)
-        layer.data.foreach_get("uv", saved)
+        data, key = bridge_mesh.uv_loop_data(mesh, uv_map)
+        data.foreach_get(key, saved)
 
     def restore():
         current = mesh.uv_layers.get(uv_map)
@@ -229,7 +231,8 @@ def _uv_map_restorer(mesh, uv_map):
             if current is not None:
                 mesh.uv_layers.remove(current)
         elif current is not None:
-            current.data.foreach_set("uv", saved)
+            data, key = bridge_mesh.uv_loop_data(mesh, uv_map)
+            data.foreach_set(key, saved)
         if 0 <= active < len(mesh.uv_layers):
             mesh.uv_layers.active_index = active
     return restore

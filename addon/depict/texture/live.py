@@ -619,11 +619,10 @@ class LiveSession:
                                    out=self._loop_uv_buffer)
         self._loop_uv_buffer = per_loop
         name = self.layer.uv_map
-        uv_layer = mesh.uv_layers.get(name)
-        if uv_layer is None:
+        if mesh.uv_layers.get(name) is None:
             bridge_mesh.write_uv_map(mesh, name, np.zeros((len(mesh.vertices), 2)))
-            uv_layer = mesh.uv_layers[name]
-        uv_layer.data.foreach_set("uv", per_loop.ravel())
+        data, key = bridge_mesh.uv_loop_data(mesh, name)
+        data.foreach_set(key, per_loop.ravel())
         mesh.update()
 
     def commit(self):

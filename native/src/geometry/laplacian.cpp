@@ -53,8 +53,12 @@ double cot(const Corners& c, std::size_t k) { return c.dot[k] / c.guarded_twice_
 SparseMatrix cotan_laplacian(const Eigen::Ref<const Vertices>& V,
                              const Eigen::Ref<const Faces>& F) {
   validate_triangle_soup(V, F);
+  // The diagonal is summed apart: one triplet per vertex instead of four per
+  // triangle edge halves the triplets setFromTriplets sorts.
   std::vector<Eigen::Triplet<double>> triplets;
-  triplets.reserve(static_cast<std::size_t>(12 * F.rows()));
+  triplets.reserve(static_cast<std::size_t>(6 * F.rows() + V.rows()));
+  Eigen::VectorXd diagonal = Eigen::VectorXd::Zero(V.rows());
+  std::vector<char> on_a_face(static_cast<std::size_t>(V.rows()), 0);  // a stored diagonal, even if 0
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
     const Corners c = corners(V, F, f);
     if (c.guarded_twice_area == 0.0) continue;  // all corners coincide
@@ -66,8 +70,14 @@ SparseMatrix cotan_laplacian(const Eigen::Ref<const Vertices>& V,
       const int i = c.v[(k + 1) % 3], j = c.v[(k + 2) % 3];
       triplets.emplace_back(i, j, w);
       triplets.emplace_back(j, i, w);
-      triplets.emplace_back(i, i, -w);
-      triplets.emplace_back(j, j, -w);
+      diagonal(i) -= w;
+      diagonal(j) -= w;
+      on_a_face[static_cast<std::size_t>(i)] = 1;
+    }
+  }
+  for (Eigen::Index v = 0; v < V.rows(); ++v) {
+    if (on_a_face[static_cast<std::size_t>(v)]) {
+      triplets.emplace_back(static_cast<int>(v), static_cast<int>(v), diagonal(v));
     }
   }
   SparseMatrix L(V.rows(), V.rows());

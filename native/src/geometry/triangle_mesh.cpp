@@ -130,18 +130,21 @@ void check_repeated(const Eigen::Ref<const Faces>& F) {
   for (Eigen::Index f = 0; f < F.rows(); ++f) require_distinct(f, F(f, 0), F(f, 1), F(f, 2));
 }
 
+// (2 area, longest edge^2) of face f: 2 area / longest^2 bounds the sine of
+// every angle from below, a scale-free flatness measure.
+std::pair<double, double> twice_area_and_longest_sq(const Eigen::Ref<const Vertices>& V, int a, int b, int c) {
+  const Eigen::RowVector3d e0 = V.row(b) - V.row(a);
+  const Eigen::RowVector3d e1 = V.row(c) - V.row(b);
+  const Eigen::RowVector3d e2 = V.row(a) - V.row(c);
+  return {e0.cross(-e2).norm(), std::max({e0.squaredNorm(), e1.squaredNorm(), e2.squaredNorm()})};
+}
+
 void check_degenerate(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
                       double tolerance) {
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
     const int a = F(f, 0), b = F(f, 1), c = F(f, 2);
     require_distinct(f, a, b, c);
-    const Eigen::RowVector3d e0 = V.row(b) - V.row(a);
-    const Eigen::RowVector3d e1 = V.row(c) - V.row(b);
-    const Eigen::RowVector3d e2 = V.row(a) - V.row(c);
-    const double longest_sq =
-        std::max({e0.squaredNorm(), e1.squaredNorm(), e2.squaredNorm()});
-    // 2 area / longest^2 <= sin of every angle: a scale-free flatness measure.
-    const double twice_area = e0.cross(-e2).norm();
+    const auto [twice_area, longest_sq] = twice_area_and_longest_sq(V, a, b, c);
     if (!(twice_area > tolerance * longest_sq)) {
       const double ratio = longest_sq > 0.0 ? twice_area / longest_sq : 0.0;
       fail(Kind::kDegenerateFace, "face " + std::to_string(f) +
@@ -373,6 +376,20 @@ MeshTopology validated_topology(const Eigen::Ref<const Vertices>& V, const Eigen
   MeshTopology topology(V.rows(), F);  // step 5: throws kNonManifoldEdge
   check_fans(V, F, twins(F, topology));
   return topology;
+}
+
+Eigen::Array<bool, Eigen::Dynamic, 1> degenerate_faces(const Eigen::Ref<const Vertices>& V,
+                                                       const Eigen::Ref<const Faces>& F,
+                                                       double degenerate_tolerance) {
+  check_indices(V, F);
+  Eigen::Array<bool, Eigen::Dynamic, 1> degenerate(F.rows());
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const int a = F(f, 0), b = F(f, 1), c = F(f, 2);
+    const auto [twice_area, longest_sq] = twice_area_and_longest_sq(V, a, b, c);
+    const bool finite = std::isfinite(twice_area) && std::isfinite(longest_sq);
+    degenerate(f) = a == b || b == c || c == a || (finite && !(twice_area > degenerate_tolerance * longest_sq));
+  }
+  return degenerate;
 }
 
 void validate_mesh(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,

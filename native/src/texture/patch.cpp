@@ -158,7 +158,14 @@ Patch extract_patch(const geometry::TriangleMesh& mesh, const std::vector<int>& 
   return patch;
 }
 
-Eigen::VectorXd edge_distances(const geometry::TriangleMesh& mesh, const SurfacePoint& source) {
+namespace {
+
+// Dijkstra along mesh edges from the source point, stopped at `limit`: every
+// vertex closer than `limit` gets its distance, the others keep +inf or an
+// upper bound >= limit. `reached` (if given) receives the vertices closer
+// than limit, nearest first. Its cost is that of the ball, not the mesh.
+Eigen::VectorXd bounded_edge_distances(const geometry::TriangleMesh& mesh, const SurfacePoint& source, double limit,
+                                       std::vector<int>* reached) {
   const Eigen::Vector3d w = checked_barycentric(source, mesh.num_faces(), "edge_distances");
   const Vertices& V = mesh.vertices();
   const Faces& F = mesh.faces();
@@ -179,8 +186,10 @@ Eigen::VectorXd edge_distances(const geometry::TriangleMesh& mesh, const Surface
   }
   while (!queue.empty()) {
     const auto [d, v] = queue.top();
+    if (!(d < limit)) break;
     queue.pop();
     if (d > dist(v)) continue;
+    if (reached) reached->push_back(v);
     for (const int u : topology.neighbours(v)) {
       const double du = d + (V.row(u) - V.row(v)).norm();
       if (du < dist(u)) {
@@ -192,109 +201,136 @@ Eigen::VectorXd edge_distances(const geometry::TriangleMesh& mesh, const Surface
   return dist;
 }
 
-namespace {
+double face_area(const Vertices& V, const Faces& F, int f) {
+  const Eigen::Vector3d e1 = V.row(F(f, 1)) - V.row(F(f, 0));
+  const Eigen::Vector3d e2 = V.row(F(f, 2)) - V.row(F(f, 0));
+  return 0.5 * e1.cross(e2).norm();
+}
 
-// Faces of the ball of `radius`, holes filled and pinches removed.
-std::vector<int> ball_faces(const geometry::TriangleMesh& mesh, const Faces& adjacency, const Eigen::VectorXd& dist,
-                            int source_face, double radius) {
+// Faces of the ball of `radius`, holes filled and pinches removed. Local:
+// the work is that of the ball and the holes it fills, whatever the mesh.
+std::vector<int> ball_faces(const geometry::TriangleMesh& mesh, const SurfacePoint& source, double radius) {
   const Faces& F = mesh.faces();
   const Vertices& V = mesh.vertices();
+  const geometry::MeshTopology& topology = mesh.topology();
+  const Faces& adjacency = topology.face_adjacency();
   const int nf = mesh.num_faces();
+  std::vector<int> reached;
+  const Eigen::VectorXd dist = bounded_edge_distances(mesh, source, radius, &reached);
   std::vector<char> in(static_cast<std::size_t>(nf), 0);
-  std::vector<char> reachable(static_cast<std::size_t>(nf), 0);
-  for (int f = 0; f < nf; ++f) {
-    const double dmin = std::min({dist(F(f, 0)), dist(F(f, 1)), dist(F(f, 2))});
-    reachable[f] = std::isfinite(dmin) ? 1 : 0;
-    in[f] = dmin < radius ? 1 : 0;
-  }
-  in[source_face] = 1;
+  std::vector<int> ball;
+  const auto add = [&](int f) {
+    if (!in[f]) {
+      in[f] = 1;
+      ball.push_back(f);
+    }
+  };
+  add(source.face);
+  for (const int v : reached)
+    for (const int f : topology.vertex_faces(v)) add(f);
 
+  std::vector<int> region(static_cast<std::size_t>(nf), -1);
+  std::vector<int> fan_starts(static_cast<std::size_t>(mesh.num_vertices()), 0);
   for (int round = 0; round < 8; ++round) {
-    bool changed = false;
-    // Complement regions within the source's component.
-    std::vector<int> region(static_cast<std::size_t>(nf), -1);
-    std::vector<std::vector<int>> regions;
-    std::vector<char> touches_mesh_boundary;
-    std::vector<double> region_area;
-    for (int f = 0; f < nf; ++f) {
-      if (in[f] || !reachable[f] || region[f] >= 0) continue;
-      const int id = static_cast<int>(regions.size());
-      regions.emplace_back();
-      touches_mesh_boundary.push_back(0);
-      region_area.push_back(0.0);
-      std::vector<int> stack{f};
-      region[f] = id;
-      while (!stack.empty()) {
-        const int g = stack.back();
-        stack.pop_back();
-        regions[id].push_back(g);
-        const Eigen::Vector3d e1 = V.row(F(g, 1)) - V.row(F(g, 0));
-        const Eigen::Vector3d e2 = V.row(F(g, 2)) - V.row(F(g, 0));
-        region_area[id] += 0.5 * e1.cross(e2).norm();
-        for (int k = 0; k < 3; ++k) {
-          const int h = adjacency(g, k);
-          if (h < 0) {
-            touches_mesh_boundary[id] = 1;
-          } else if (!in[h] && region[h] < 0) {
-            region[h] = id;
-            stack.push_back(h);
+    double ball_area = 0.0;
+    for (const int f : ball) ball_area += face_area(V, F, f);
+    // Complement regions next to the ball, each flooded until it reaches
+    // the mesh boundary, another region left open, or more area than the
+    // ball: such a region is the rest of the surface and is kept. A region
+    // flooded whole is a hole the ball encloses and is filled, except that
+    // on a closed surface with nothing kept the largest one stays.
+    struct Region {
+      std::vector<int> faces;
+      double area = 0.0;
+      bool kept = false;  // the flood stopped early: the rest of the surface
+    };
+    std::vector<Region> regions;
+    std::vector<int> visited;
+    for (std::size_t i = 0; i < ball.size(); ++i) {
+      for (int k = 0; k < 3; ++k) {
+        const int start = adjacency(ball[i], k);
+        if (start < 0 || in[start] || region[start] >= 0) continue;
+        const int id = static_cast<int>(regions.size());
+        regions.emplace_back();
+        Region& r = regions.back();
+        std::vector<int> stack{start};
+        region[start] = id;
+        visited.push_back(start);
+        while (!stack.empty() && !r.kept) {
+          const int g = stack.back();
+          stack.pop_back();
+          r.faces.push_back(g);
+          r.area += face_area(V, F, g);
+          if (r.area > ball_area) r.kept = true;
+          for (int j = 0; j < 3 && !r.kept; ++j) {
+            const int h = adjacency(g, j);
+            if (h < 0 || (!in[h] && region[h] >= 0 && region[h] != id)) {
+              r.kept = true;  // the mesh boundary, or a region left open: the same rest of the surface
+            } else if (!in[h] && region[h] < 0) {
+              region[h] = id;
+              visited.push_back(h);
+              stack.push_back(h);
+            }
           }
         }
       }
     }
-    // Keep every region that reaches the mesh boundary; on a closed
-    // component keep the largest; fill the rest.
+    const bool any_kept = std::any_of(regions.begin(), regions.end(), [](const Region& r) { return r.kept; });
     int keep = -1;
-    const bool any_boundary =
-        std::find(touches_mesh_boundary.begin(), touches_mesh_boundary.end(), 1) != touches_mesh_boundary.end();
-    if (!any_boundary && !regions.empty())
-      keep = static_cast<int>(std::max_element(region_area.begin(), region_area.end()) - region_area.begin());
+    if (!any_kept && !regions.empty()) {
+      keep = static_cast<int>(std::max_element(regions.begin(), regions.end(), [](const Region& a, const Region& b) {
+                                return a.area < b.area;
+                              }) - regions.begin());
+    }
+    bool changed = false;
     for (std::size_t r = 0; r < regions.size(); ++r) {
-      if (touches_mesh_boundary[r] || static_cast<int>(r) == keep) continue;
-      for (int g : regions[r]) in[g] = 1;
+      if (regions[r].kept || static_cast<int>(r) == keep) continue;
+      for (const int g : regions[r].faces) add(g);
       changed = true;
     }
+    for (const int g : visited) region[g] = -1;
     // Pinch vertices: the selected faces around a vertex form several fans.
     // Going around v, a fan starts at each selected face whose neighbour
     // across its edge (F(f, k-1), F(f, k)) is not selected (or missing);
     // counting those starts per vertex counts the fans (0 for a full ring).
-    std::vector<int> fan_starts(static_cast<std::size_t>(mesh.num_vertices()), 0);
-    for (int f = 0; f < nf; ++f) {
-      if (!in[f]) continue;
+    std::vector<int> counted;
+    for (const int f : ball) {
       for (int k = 0; k < 3; ++k) {
         const int h = adjacency(f, (k + 2) % 3);
-        if (h < 0 || !in[h]) ++fan_starts[F(f, k)];
+        if (h < 0 || !in[h]) {
+          if (fan_starts[F(f, k)]++ == 0) counted.push_back(F(f, k));
+        }
       }
     }
-    std::vector<int> pinched;
-    for (int v = 0; v < mesh.num_vertices(); ++v)
-      if (fan_starts[v] > 1) pinched.push_back(v);
     // Each pinch vertex gets its whole star (the faces around it).
-    if (!pinched.empty()) {
-      std::vector<char> is_pinched(static_cast<std::size_t>(mesh.num_vertices()), 0);
-      for (int v : pinched) is_pinched[v] = 1;
-      for (int f = 0; f < nf; ++f)
-        if (!in[f] && (is_pinched[F(f, 0)] || is_pinched[F(f, 1)] || is_pinched[F(f, 2)])) {
-          in[f] = 1;
-          changed = true;
+    for (const int v : counted) {
+      if (fan_starts[v] > 1) {
+        for (const int f : topology.vertex_faces(v)) {
+          if (!in[f]) {
+            add(f);
+            changed = true;
+          }
         }
+      }
     }
+    for (const int v : counted) fan_starts[v] = 0;
     if (!changed) break;
   }
-  std::vector<int> faces;
-  for (int f = 0; f < nf; ++f)
-    if (in[f]) faces.push_back(f);
-  return faces;
+  std::sort(ball.begin(), ball.end());
+  return ball;
 }
 
 }  // namespace
+
+Eigen::VectorXd edge_distances(const geometry::TriangleMesh& mesh, const SurfacePoint& source) {
+  return bounded_edge_distances(mesh, source, std::numeric_limits<double>::infinity(), nullptr);
+}
 
 Patch grow_disk_patch(const geometry::TriangleMesh& mesh, const SurfacePoint& source, double radius) {
   if (!(radius > 0.0) || !std::isfinite(radius))
     throw TextureError(Kind::kInvalidArgument, "grow_disk_patch: radius must be positive and finite, got " +
                                                    std::to_string(radius));
-  const Eigen::VectorXd dist = edge_distances(mesh, source);
-  return extract_patch(mesh, ball_faces(mesh, mesh.topology().face_adjacency(), dist, source.face, radius));
+  return extract_patch(mesh, ball_faces(mesh, source, radius));
 }
 
 }  // namespace depict::texture

@@ -242,6 +242,24 @@ bool texture_inside_patch(const Patch& patch, const Eigen::Ref<const TextureCoor
   return true;
 }
 
+namespace {
+
+// True when no mesh face outside the patch shares an edge with it: the patch
+// is its whole connected component, and growing it further adds nothing.
+bool covers_its_component(const geometry::TriangleMesh& mesh, const Patch& patch) {
+  const Faces& adjacency = mesh.topology().face_adjacency();
+  const Eigen::VectorXi& faces = patch.faces;  // ascending
+  for (Eigen::Index i = 0; i < faces.size(); ++i) {
+    for (int k = 0; k < 3; ++k) {
+      const int h = adjacency(faces(i), k);
+      if (h >= 0 && !std::binary_search(faces.data(), faces.data() + faces.size(), h)) return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
 TexturePlacement place_texture(const geometry::TriangleMesh& mesh, const TexturePlacementRequest& request) {
   if (!(request.height > 0.0) || !std::isfinite(request.height) || !(request.aspect > 0.0) ||
       !std::isfinite(request.aspect) || !(request.margin >= 0.0) || !std::isfinite(request.margin) ||
@@ -251,11 +269,6 @@ TexturePlacement place_texture(const geometry::TriangleMesh& mesh, const Texture
       << ") must be positive, margin (" << request.margin << ") >= 0, up finite";
     throw TextureError(Kind::kInvalidArgument, s.str());
   }
-  const Eigen::VectorXd dist = edge_distances(mesh, request.center);
-  int reachable_faces = 0;
-  for (int f = 0; f < mesh.num_faces(); ++f)
-    if (std::isfinite(dist(mesh.faces()(f, 0)))) ++reachable_faces;
-
   const double width = request.aspect * request.height;
   double radius = 0.5 * std::hypot(width, request.height) * (1.0 + request.margin);
   TexturePlacement result;
@@ -284,8 +297,7 @@ TexturePlacement place_texture(const geometry::TriangleMesh& mesh, const Texture
     // Growth tries the plain LSCM map; the accepted patch gets the fold-free one.
     param = free_boundary_parameterization(patch.V, patch.F, patch.boundary, false);
     uv = image_coordinates(patch, param, request);
-    const bool whole = patch.num_faces() >= reachable_faces;
-    if (texture_inside_patch(patch, uv) || whole) break;
+    if (texture_inside_patch(patch, uv) || covers_its_component(mesh, patch)) break;
     last_disk = std::move(patch);
     last_radius = radius;
     radius *= 1.25;

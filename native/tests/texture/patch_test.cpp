@@ -3,9 +3,11 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "depict/texture/errors.h"
 #include "texture/texture_fixtures.h"
@@ -122,6 +124,53 @@ TEST(ExtractPatch, RejectsNonDisksWithTheirTopology) {
   EXPECT_THROW(extract_patch(mesh, {99}), TextureError);
 }
 
+// A flat 20 x 20 grid over [-1, 1]^2 with a square finger of `height`
+// rising from the cell whose corner is the origin (the cell's two faces
+// become the finger's four walls, in `rings` storeys, and its cap).
+geometry::MeshData grid_with_finger(double height, int rings) {
+  const int n = 20;
+  geometry::MeshData m = testing::flat_grid(n);
+  const int a = (n / 2) + (n / 2) * (n + 1), b = a + 1, c = a + n + 2, d = a + n + 1;  // counter-clockwise
+  std::vector<Eigen::Vector3i> faces;
+  bool counter_clockwise = true;
+  for (Eigen::Index f = 0; f < m.F.rows(); ++f) {
+    const Eigen::Vector3i t = m.F.row(f).transpose();
+    const auto corner = [&](int v) { return v == a || v == b || v == c || v == d; };
+    if (corner(t(0)) && corner(t(1)) && corner(t(2))) {
+      const Eigen::Vector3d e1 = m.V.row(t(1)) - m.V.row(t(0)), e2 = m.V.row(t(2)) - m.V.row(t(0));
+      counter_clockwise = e1.cross(e2).z() > 0.0;
+    } else {
+      faces.push_back(t);
+    }
+  }
+  const auto face = [&](int i, int j, int k) {
+    faces.push_back(counter_clockwise ? Eigen::Vector3i(i, j, k) : Eigen::Vector3i(i, k, j));
+  };
+  std::vector<Eigen::Vector3d> V(m.V.rows());
+  for (Eigen::Index v = 0; v < m.V.rows(); ++v) V[v] = m.V.row(v).transpose();
+  std::array<int, 4> ring{a, b, c, d};
+  for (int r = 1; r <= rings; ++r) {
+    std::array<int, 4> up{};
+    for (int k = 0; k < 4; ++k) {
+      up[k] = static_cast<int>(V.size());
+      V.push_back(V[ring[k]] + Eigen::Vector3d(0.0, 0.0, height / rings));
+    }
+    for (int k = 0; k < 4; ++k) {
+      const int l = (k + 1) % 4;
+      face(ring[k], ring[l], up[l]);
+      face(ring[k], up[l], up[k]);
+    }
+    ring = up;
+  }
+  face(ring[0], ring[1], ring[2]);
+  face(ring[0], ring[2], ring[3]);
+  m.V.resize(static_cast<Eigen::Index>(V.size()), 3);
+  for (std::size_t v = 0; v < V.size(); ++v) m.V.row(static_cast<Eigen::Index>(v)) = V[v].transpose();
+  m.F.resize(static_cast<Eigen::Index>(faces.size()), 3);
+  for (std::size_t f = 0; f < faces.size(); ++f) m.F.row(static_cast<Eigen::Index>(f)) = faces[f].transpose();
+  return m;
+}
+
 TEST(GrowDiskPatch, GrowsWithRadiusAndCoversTheComponent) {
   const geometry::MeshData m = testing::curved_grid(20);
   const geometry::TriangleMesh mesh(m.V, m.F);
@@ -143,6 +192,29 @@ TEST(GrowDiskPatch, FillsEnclosedRegionsOnClosedSurfaces) {
   try {
     grow_disk_patch(mesh, {0, Eigen::Vector3d(1, 1, 1) / 3.0}, 10.0);
     FAIL();
+  } catch (const TextureError& e) {
+    EXPECT_EQ(e.kind(), Kind::kNotADisk);
+  }
+}
+
+// A finger inside the ball is a hole of the ball and is filled; a region
+// with more area than the ball is the rest of the surface and stays out,
+// so a ball around the base of a long finger is an annulus, not a disk.
+TEST(GrowDiskPatch, FillsASmallFingerAndLeavesALongOneOut) {
+  const double radius = 0.5;
+  const geometry::MeshData short_finger = grid_with_finger(0.8, 8);
+  const geometry::TriangleMesh with_short(short_finger.V, short_finger.F);
+  const SurfacePoint source = testing::point_above(short_finger, 0.25, 0.05);
+  ASSERT_GE(source.face, 0);
+  const Patch p = grow_disk_patch(with_short, source, radius);
+  EXPECT_TRUE(patch_topology(p.F).is_disk());
+  EXPECT_GE(p.local_vertex(static_cast<int>(short_finger.V.rows()) - 1), 0) << "the finger's tip is in the patch";
+
+  const geometry::MeshData long_finger = grid_with_finger(6.0, 60);
+  const geometry::TriangleMesh with_long(long_finger.V, long_finger.F);
+  try {
+    grow_disk_patch(with_long, testing::point_above(long_finger, 0.25, 0.05), radius);
+    FAIL() << "a ball around a long finger's base is an annulus";
   } catch (const TextureError& e) {
     EXPECT_EQ(e.kind(), Kind::kNotADisk);
   }

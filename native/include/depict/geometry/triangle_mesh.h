@@ -74,6 +74,15 @@ void validate_mesh(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const F
 MeshTopology validated_topology(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
                                 double degenerate_tolerance = kDegenerateFaceTolerance);
 
+// Per face, true where step 4 of validate_mesh() would refuse it: a
+// repeated index, or 2 area <= degenerate_tolerance * (longest edge)^2 with
+// finite corners (a face with a NaN or infinite corner is false here and
+// left to step 3, which names the vertex). Throws MeshError for an index
+// out of range. O(#F).
+Eigen::Array<bool, Eigen::Dynamic, 1> degenerate_faces(const Eigen::Ref<const Vertices>& V,
+                                                       const Eigen::Ref<const Faces>& F,
+                                                       double degenerate_tolerance = kDegenerateFaceTolerance);
+
 // Steps 1 and 2 of validate_mesh() only: throws MeshError if V or F is
 // empty or an index is out of range. The minimum every geometry function
 // needs to stay memory-safe; O(#F).

@@ -73,14 +73,17 @@ Eigen::VectorXd edge_distances(const geometry::TriangleMesh& mesh, const Surface
 // A disk-like patch around the source point reaching about `radius` (mesh
 // units) along the surface: every face with a corner closer than radius
 // (plus the source face), then
-//   - complement regions the ball encloses (they touch neither the mesh
-//     boundary nor the rest of the surface) are filled in, so a bump or a
-//     finger inside the ball does not leave a hole;
+//   - complement regions the ball encloses (they touch no mesh boundary
+//     and have less area than the ball; the rest of the surface has more)
+//     are filled in, so a bump or a finger inside the ball does not leave a
+//     hole; on a closed surface whose every region is smaller, the largest
+//     stays out;
 //   - a vertex where the region touches itself gets its whole star of faces.
 // When the ball covers its whole connected component the result is that
 // component (a disk only if the component is). Throws TextureError:
 // kInvalidArgument (bad source, radius <= 0 or not finite), kNotADisk (the
-// ball reaches around a handle, or contains a hole of the mesh).
+// ball reaches around a handle, or contains a hole of the mesh). Its cost
+// is that of the ball and the holes it fills, not of the mesh.
 Patch grow_disk_patch(const geometry::TriangleMesh& mesh, const SurfacePoint& source, double radius);
 
 // Checks a surface point: 0 <= face < num_faces, finite weights, each >=
