@@ -15,7 +15,9 @@ Timed, each operator as a script calls it (wall time):
   * depict.add_pin at --pins triangles inside the picture, each with a
     corner of its own (the median per pin over blocks of pins: how the cost grows
     with the pins already there), then depict.move_pin of the last pin to
-    another such triangle.
+    another such triangle;
+  * depict.glue_texture of an 8-point stroke along the picture's bottom edge,
+    brush radius 0.01 of the mesh's height.
 
 Prints a Markdown table. The Depict add-on must be installed or on
 BLENDER_USER_SCRIPTS.
@@ -108,6 +110,17 @@ def pin_faces(session, count):
              "raise --height or --levels")
 
 
+def glue_faces(session, count=8):
+    """``count`` triangles of the texture's patch along the picture's bottom edge (v = 0.1), left to
+    right: a glue brush stroke across the picture that keeps clear of the pins' middle."""
+    P, uv = session.patch, session.uv()
+    centres = uv[P.F].mean(axis=1)
+    faces = []
+    for u in np.linspace(0.1, 0.9, count):
+        faces.append(int(P.faces[np.argmin(np.hypot(centres[:, 0] - u, centres[:, 1] - 0.1))]))
+    return faces
+
+
 def timed(call):
     start = time.perf_counter()
     result = call()
@@ -149,6 +162,9 @@ def main():
         rows.append((f"add_pin {first}" + (f"–{last} (median)" if last > first else ""), seconds, pins[last - 1][1]))
     if args.pins:
         rows.append(("move_pin", *timed(lambda: bpy.ops.depict.move_pin(face_to=spots[-1], barycentric_to=third))))
+    stroke = [{"name": "", "face": f, "barycentric": third, "location": (-1.0, -1.0)} for f in glue_faces(session)]
+    rows.append(("glue_texture, 8-point stroke", *timed(lambda: bpy.ops.depict.glue_texture(
+        stroke=stroke, radius=0.01 * height))))
     print(f"\n{args.mesh}, {args.levels} subdivision levels: {len(obj.data.vertices)} vertices, "
           f"{triangles} loop triangles; the texture's patch: {patch} vertices\n")
     print("| operation | wall time | result |\n|---|---:|---|")

@@ -29,15 +29,15 @@ from .schema import describe  # noqa: F401
 
 # ---- building
 
-def rebuild(an, scene, surface=True):
+def rebuild(an, scene, surface=True, converted=None):
     """Build the scene's model and update its part objects (and the one surface, if it has one and
-    ``surface``; the Annotate tool makes it once a drag ends).
+    ``surface``; the Annotate tool makes it once a drag ends). converted: see model.build.
 
     Returns (ModelResult, problems). Raises AnnotateError (a ValueError)
     without touching any object when the model cannot be built.
     """
     upright.convert(scene)
-    result, problems, notes = model.build(an, scene)
+    result, problems, notes = model.build(an, scene, converted)
     if surface:
         try:
             notes.append(one_surface.update(an, scene))
@@ -78,17 +78,18 @@ def set_up_drawing(context, image, keep_size=False, size=4.0):
 
 # ---- one edit: change, rebuild, or restore and report
 
-def apply_change(op, context, an, change, after=None):
+def apply_change(op, context, an, change, after=None, converted=None):
     """Run change(scene) on the model data, rebuild; on failure restore and report.
 
     after(result): called with the new ModelResult on success (more reports).
+    converted: the canonical dict the change writes and its native Model (model.build).
     Returns {'FINISHED'} or {'CANCELLED'}.
     """
     scene = context.scene
     before = model.read(scene)
     try:
         change(scene)
-        result, problems = rebuild(an, scene)
+        result, problems = rebuild(an, scene, converted=converted)
     except ValueError as error:  # AnnotateError, SchemaError
         restore(scene, before)
         try:  # the parts as they were (a failed build touched none, a cleared model gets them back)

@@ -338,16 +338,23 @@ def builder(an, scene, count=None):
 def check(an, model):
     """Validate a canonical dict as the native core would build it (missing references skipped).
 
-    Returns the annotation problems {index: message}; raises AnnotateError for
-    the rest (cycles, bad primitives).
+    Returns (the annotation problems {index: message}, the native Model it
+    validated, which build() can take); raises AnnotateError for the rest
+    (cycles, bad primitives).
     """
     problems = schema.missing_references(model)
-    an.validate_model(schema.to_native(an, model, skip=problems))
-    return problems
+    native_model = schema.to_native(an, model, skip=problems)
+    an.validate_model(native_model)
+    return problems, native_model
 
 
-def build(an, scene):
+def build(an, scene, converted=None):
     """Build the scene's model and update its part objects (annotate.api.rebuild: the whole step).
+
+    converted: (canonical dict, its native Model with the dict's missing
+    references skipped) when the caller has converted what it wrote: used if
+    the scene's data equals that dict (a load of 60,000 primitives then
+    converts them once, not twice).
 
     Returns (ModelResult, problems {annotation index: message}, notes for the
     status). Raises AnnotateError (a ValueError) without touching any object
@@ -356,7 +363,11 @@ def build(an, scene):
     s = settings(scene)
     model = read(scene)
     problems = schema.missing_references(model)
-    result = builder(an, scene, len(model["primitives"])).build(schema.to_native(an, model, skip=problems))
+    if converted is not None and converted[0] == model:
+        native_model = converted[1]
+    else:
+        native_model = schema.to_native(an, model, skip=problems)
+    result = builder(an, scene, len(model["primitives"])).build(native_model)
     for i, a in enumerate(s.annotations):
         message = problems.get(i, "")
         if a.status != message:

@@ -49,17 +49,17 @@ class DEPICT_OT_load_annotations(redo.FileBrowserOperator, long_work.LongWork, b
             self.report({'ERROR'}, f"Cannot load '{path}': {explain(error)}")
             return {'CANCELLED'}
         try:
-            problems = model.check(an, data)
+            _problems, native_model = model.check(an, data)
             # Built here, on a worker thread; the change below finds the parts in the builder's cache.
             builder = model.builder(an, context.scene, len(data["primitives"]))
-            native_model = schema.to_native(an, data, skip=problems)
             yield long_work.native(lambda: builder.build(native_model, cancel=token), until=0.9,
                                    text="Building the model")
         except ValueError as error:
             self.report({'ERROR'}, f"'{path}' is not a consistent model: {explain(error)}")
             return {'CANCELLED'}
         yield long_work.step(0.9, "Writing the parts")
-        status = api.apply_change(self, context, an, lambda scene: (model.clear_parts(scene), model.write(scene, data)))
+        status = api.apply_change(self, context, an, lambda scene: (model.clear_parts(scene), model.write(scene, data)),
+                                  converted=(data, native_model))
         if status != {'FINISHED'}:
             return status
         if self.setup_drawing and data["drawing"]["image"]:
