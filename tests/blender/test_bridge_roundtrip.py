@@ -68,6 +68,9 @@ def test_triangle_maps(addon, mesh):
     assert np.all((tris.triangle_loops >= starts[:, None]) & (tris.triangle_loops < ends[:, None]))
     # Every loop of every polygon is a corner of some triangle.
     assert np.array_equal(np.unique(tris.triangle_loops), np.arange(len(mesh.loops)))
+    # Blender's own loop triangles, read one by one (Blender 4 takes bulk copies of other arrays).
+    assert F.tolist() == [list(t.vertices) for t in mesh.loop_triangles]
+    assert tris.triangle_polygons.tolist() == [t.polygon_index for t in mesh.loop_triangles]
     # Positions are Blender's float32 values exactly.
     expected = np.array([v.co[:] for v in mesh.vertices], dtype=np.float32)
     assert np.array_equal(V, expected.astype(np.float64))
@@ -81,6 +84,21 @@ def test_loop_arrays_are_the_loops_own(addon, mesh):
     assert bridge.loop_edges(mesh).tolist() == [loop.edge_index for loop in mesh.loops]
     if bpy.app.version >= (4, 0, 0):
         assert mesh.attributes.get(".corner_vert") is not None, "the fast path is taken"
+
+
+def test_polygon_layout_tells_polygon_sizes_apart(addon):
+    """Two meshes with the same positions and the same loops' vertices, split into polygons of
+    4 + 3 and 3 + 4 corners: the texture cache's key (polygon_layout) tells them apart."""
+    V = [(0, 0, 0), (1, 0, 0), (2, 0, 0), (2, 1, 0), (1.5, 2, 0), (1, 1, 0), (0, 1, 0)]
+    layouts, loops = [], []
+    for faces in ([(0, 1, 5, 6), (1, 2, 3)], [(0, 1, 5), (6, 1, 2, 3)]):
+        mesh = bpy.data.meshes.new("layout")
+        mesh.from_pydata(V, [], faces)
+        mesh.update()
+        layouts.append(addon.bridge.mesh.polygon_layout(mesh).tolist())
+        loops.append([loop.vertex_index for loop in mesh.loops])
+    assert loops[0] == loops[1]
+    assert layouts[0] != layouts[1]
 
 
 def test_compact_drops_loose_geometry(addon):

@@ -30,7 +30,7 @@ from . import triangles as _triangles
 
 _POSITION_ATTRIBUTE = bpy.app.version >= (3, 5, 0)
 UV_ARE_ATTRIBUTES = bpy.app.version >= (3, 5, 0)
-# Each loop triangle's polygon as one bulk copy (Blender 3.6+); loop_triangles' own is per element.
+# Each loop triangle's polygon as one bulk copy where Blender has it (4 and 5); loop_triangles' own goes one by one.
 _LOOP_TRIANGLE_POLYGONS = "loop_triangle_polygons" in bpy.types.Mesh.bl_rna.properties
 _ACTIVE_COLOR_NAME = bpy.app.version >= (4, 0, 0)
 
@@ -130,7 +130,7 @@ def loop_edges(mesh):
 
 def polygon_layout(mesh):
     """An int32 array that changes whenever a polygon's size does: each loop triangle's polygon
-    where that is one bulk copy (Blender 3.6+: 0.5 ms for 840k triangles; a polygon of k corners
+    where that is one bulk copy (Blender 4 and 5: 0.5 ms for 840k triangles; a polygon of k corners
     has k - 2 of them), else each polygon's loop count, read element by element (17-22 ms)."""
     if _LOOP_TRIANGLE_POLYGONS:
         mesh.calc_loop_triangles()
