@@ -43,8 +43,10 @@
 //                                  release_cpu_ms (release() settling the
 //                                  repair), linear_flips (most flipped
 //                                  triangles of a linear solve), repaired
-//                                  events, clamped events, flips after
-//                                  release (must be 0)
+//                                  events, steps (their mean Newton
+//                                  steps), region (the most vertices a
+//                                  repair moved), clamped events, flips
+//                                  after release (must be 0)
 // Patches are curved height-field grids of cells x cells quads:
 // 45 -> 2,116 vertices (the thesis' 2,138), 99 -> 10,000, 315 -> 99,856.
 #include <benchmark/benchmark.h>
@@ -322,7 +324,7 @@ void BM_FoldRepairDrag(benchmark::State& state) {
     const ConstraintId live = s.add_constraint(g.at(0.0, 0.0));
     constexpr int kEvents = 24;
     double total = 0.0, worst = 0.0, cpu = 0.0;
-    int repaired = 0, clamped = 0, flips = 0;
+    int repaired = 0, clamped = 0, flips = 0, steps = 0, region = 0;
     for (int e = 1; e <= kEvents; ++e) {
       const double t0 = seconds(CLOCK_MONOTONIC), c0 = seconds(CLOCK_PROCESS_CPUTIME_ID);
       s.move_constraint(live, g.at(0.8 * e / kEvents, 0.05 * e / kEvents));
@@ -330,6 +332,8 @@ void BM_FoldRepairDrag(benchmark::State& state) {
       flips = std::max(flips, s.fold_report().linear_flips);
       if (s.fold_report().repaired) {
         ++repaired;
+        steps += s.fold_report().iterations;
+        region = std::max(region, s.fold_report().region_vertices);
         total += dt;
         cpu += dc;
         worst = std::max(worst, dt);
@@ -346,6 +350,8 @@ void BM_FoldRepairDrag(benchmark::State& state) {
     state.counters["release_cpu_ms"] = 1e3 * release_cpu;
     state.counters["linear_flips"] = flips;
     state.counters["repaired"] = repaired;
+    state.counters["steps"] = repaired > 0 ? static_cast<double>(steps) / repaired : 0.0;
+    state.counters["region"] = region;
     state.counters["clamped"] = clamped;
     state.counters["flips_after"] = static_cast<double>(s.flipped_faces().size());
     state.counters["residual"] = s.residual();
