@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <mutex>
 #include <numeric>
 #include <sstream>
 #include <string>
@@ -45,8 +46,30 @@ using OpenMeshType = OpenMesh::TriMesh_ArrayKernelT<OpenMeshTraits>;
 struct TriangleMesh::Impl {
   Vertices V;
   Faces F;
-  OpenMeshType mesh;  // vertex handle idx == row of V, face handle idx == row of F
   MeshTopology topology;
+  // Built on the first halfedge query (most callers need only V, F and
+  // topology: a third of the construction time on a large mesh).
+  mutable std::once_flag openmesh_built;
+  mutable OpenMeshType openmesh;  // vertex handle idx == row of V, face handle idx == row of F
+
+  const OpenMeshType& mesh() const {
+    std::call_once(openmesh_built, [this] {
+      openmesh.reserve(static_cast<std::size_t>(V.rows()), static_cast<std::size_t>(3 * F.rows()),
+                       static_cast<std::size_t>(F.rows()));
+      for (Eigen::Index v = 0; v < V.rows(); ++v) {
+        openmesh.add_vertex(OpenMeshType::Point(V(v, 0), V(v, 1), V(v, 2)));
+      }
+      for (Eigen::Index f = 0; f < F.rows(); ++f) {
+        const auto fh = openmesh.add_face(OpenMesh::VertexHandle(F(f, 0)), OpenMesh::VertexHandle(F(f, 1)),
+                                          OpenMesh::VertexHandle(F(f, 2)));
+        // validate_mesh() admits only meshes OpenMesh can represent.
+        if (!fh.is_valid() || fh.idx() != f) {
+          throw std::logic_error("TriangleMesh: OpenMesh rejected validated face " + std::to_string(f));
+        }
+      }
+    });
+    return openmesh;
+  }
 };
 
 namespace {
@@ -403,32 +426,17 @@ TriangleMesh::TriangleMesh(const Eigen::Ref<const Vertices>& V, const Eigen::Ref
   impl->topology = validated_topology(V, F, degenerate_tolerance);
   impl->V = V;
   impl->F = F;
-  OpenMeshType& mesh = impl->mesh;
-  mesh.reserve(static_cast<std::size_t>(V.rows()), static_cast<std::size_t>(3 * F.rows()),
-               static_cast<std::size_t>(F.rows()));
-  for (Eigen::Index v = 0; v < V.rows(); ++v) {
-    mesh.add_vertex(OpenMeshType::Point(V(v, 0), V(v, 1), V(v, 2)));
-  }
-  for (Eigen::Index f = 0; f < F.rows(); ++f) {
-    const auto fh = mesh.add_face(OpenMesh::VertexHandle(F(f, 0)), OpenMesh::VertexHandle(F(f, 1)),
-                                  OpenMesh::VertexHandle(F(f, 2)));
-    // validate_mesh() admits only meshes OpenMesh can represent.
-    if (!fh.is_valid() || fh.idx() != f) {
-      throw std::logic_error("TriangleMesh: OpenMesh rejected validated face " +
-                             std::to_string(f));
-    }
-  }
   impl_ = std::move(impl);
 }
 
-int TriangleMesh::num_vertices() const { return static_cast<int>(impl_->mesh.n_vertices()); }
-int TriangleMesh::num_faces() const { return static_cast<int>(impl_->mesh.n_faces()); }
-int TriangleMesh::num_edges() const { return static_cast<int>(impl_->mesh.n_edges()); }
+int TriangleMesh::num_vertices() const { return static_cast<int>(impl_->V.rows()); }
+int TriangleMesh::num_faces() const { return static_cast<int>(impl_->F.rows()); }
+int TriangleMesh::num_edges() const { return impl_->topology.num_edges(); }
 const Vertices& TriangleMesh::vertices() const { return impl_->V; }
 const Faces& TriangleMesh::faces() const { return impl_->F; }
 
 TriangleMesh::Edges TriangleMesh::edges() const {
-  const OpenMeshType& mesh = impl_->mesh;
+  const OpenMeshType& mesh = impl_->mesh();
   std::vector<std::pair<int, int>> list;
   list.reserve(mesh.n_edges());
   for (const auto eh : mesh.edges()) {
@@ -445,14 +453,14 @@ TriangleMesh::Edges TriangleMesh::edges() const {
 }
 
 bool TriangleMesh::is_boundary_vertex(int v) const {
-  const OpenMeshType& mesh = impl_->mesh;
+  const OpenMeshType& mesh = impl_->mesh();
   if (v < 0 || v >= num_vertices()) throw std::out_of_range("vertex index out of range");
   const OpenMesh::VertexHandle vh(v);
   return !mesh.is_isolated(vh) && mesh.is_boundary(vh);
 }
 
 bool TriangleMesh::is_loose_vertex(int v) const {
-  const OpenMeshType& mesh = impl_->mesh;
+  const OpenMeshType& mesh = impl_->mesh();
   if (v < 0 || v >= num_vertices()) throw std::out_of_range("vertex index out of range");
   return mesh.is_isolated(OpenMesh::VertexHandle(v));
 }
@@ -466,7 +474,7 @@ std::vector<int> TriangleMesh::boundary_vertices() const {
 }
 
 std::vector<std::vector<int>> TriangleMesh::boundary_loops() const {
-  const OpenMeshType& mesh = impl_->mesh;
+  const OpenMeshType& mesh = impl_->mesh();
   std::vector<std::vector<int>> loops;
   std::vector<bool> visited(mesh.n_halfedges(), false);
   for (const auto start : mesh.halfedges()) {
@@ -490,7 +498,7 @@ std::vector<std::vector<int>> TriangleMesh::boundary_loops() const {
 }
 
 std::vector<int> TriangleMesh::vertex_one_ring(int v) const {
-  const OpenMeshType& mesh = impl_->mesh;
+  const OpenMeshType& mesh = impl_->mesh();
   if (v < 0 || v >= num_vertices()) {
     throw std::out_of_range("vertex_one_ring: vertex " + std::to_string(v) +
                             " out of range [0, " + std::to_string(num_vertices()) + ")");
@@ -512,7 +520,7 @@ std::vector<int> TriangleMesh::vertex_one_ring(int v) const {
 }
 
 Faces TriangleMesh::face_adjacency() const {
-  const OpenMeshType& mesh = impl_->mesh;
+  const OpenMeshType& mesh = impl_->mesh();
   const Faces& F = impl_->F;
   Faces A(F.rows(), 3);
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
