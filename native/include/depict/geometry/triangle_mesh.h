@@ -128,8 +128,10 @@ class TriangleMesh {
  public:
   using Edges = Eigen::Matrix<int, Eigen::Dynamic, 2, Eigen::RowMajor>;
 
-  // Validates (throws MeshError, see validate_mesh) and builds the halfedge
-  // structure. Copies V and F.
+  // Validates (throws MeshError, see validate_mesh) and builds topology().
+  // Copies V and F. The OpenMesh halfedge structure behind edges(),
+  // boundary and one-ring queries is built on the first of them (once,
+  // thread-safe): callers of V, F and topology() only never pay for it.
   TriangleMesh(const Eigen::Ref<const Vertices>& V, const Eigen::Ref<const Faces>& F,
                double degenerate_tolerance = kDegenerateFaceTolerance);
 
