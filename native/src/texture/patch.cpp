@@ -215,8 +215,8 @@ std::vector<int> ball_faces(const geometry::TriangleMesh& mesh, const SurfacePoi
   const geometry::MeshTopology& topology = mesh.topology();
   const Faces& adjacency = topology.face_adjacency();
   const int nf = mesh.num_faces();
-  std::vector<int> reached;
-  const Eigen::VectorXd dist = bounded_edge_distances(mesh, source, radius, &reached);
+  std::vector<int> reached;  // the vertices closer than radius: the ball is their faces
+  bounded_edge_distances(mesh, source, radius, &reached);
   std::vector<char> in(static_cast<std::size_t>(nf), 0);
   std::vector<int> ball;
   const auto add = [&](int f) {
