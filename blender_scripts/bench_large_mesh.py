@@ -4,6 +4,11 @@ million triangles, a real scan subdivided at run time.
     BLENDER_USER_SCRIPTS=<staged scripts> blender --background --factory-startup \
         --python blender_scripts/bench_large_mesh.py -- [--mesh human] [--levels 2] [--pins 3] [--height 0.05]
 
+On Blender 4.2+ as PyPI's bpy module, with the extension package:
+
+    DEPICT_EXTENSION_ZIP=build/dist/depict-0.1.0.zip .venv-bpy/5.3/bin/python \
+        blender_scripts/run_with_bpy.py blender_scripts/bench_large_mesh.py -- --pins 10
+
 The scan (tests/real_data.py) gets a Simple subdivision of --levels levels,
 applied: the human's 35k triangles become 420k quads, 840k loop triangles.
 Timed, each operator as a script calls it (wall time):
