@@ -2,7 +2,7 @@
 """Benchmark: depict.shading_stroke against its native solve on real-scan-sized meshes.
 
     BLENDER_USER_SCRIPTS=<staged add-on scripts> blender --background --factory-startup \
-        --python blender_scripts/bench_shading_operator.py [-- --repeat 3 --profile]
+        --python blender_scripts/bench_shading_operator.py [-- --repeat 3 --profile --large]
 
 Meshes: the human scan (17.5k vertices), the bunny scan (38k) and the bunny
 subdivided once (151k), from tests/real_data.py. Each is seen along its
@@ -25,6 +25,10 @@ it (the session and the caches the first one left):
 
 --profile prints the cProfile of one second stroke per mesh (where the
 operator's time goes beyond the native solve).
+
+--large measures instead the human scan with two levels of Simple
+subdivision applied (419,834 vertices, quads, as a sculpt leaves them), its
+strokes with an ROI radius of 40 pixels (about 10k vertices).
 """
 
 import cProfile
@@ -42,17 +46,20 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import bench_support  # noqa: E402
 
 RESOLUTION = 1000
-CASES = (("human", 0), ("bunny", 0), ("bunny", 1))  # (real mesh, subdivision cuts)
+CASES = (("human", 0, 0), ("bunny", 0, 0), ("bunny", 1, 0))  # (real mesh, subdivision cuts, Simple levels)
+LARGE_CASES = (("human", 0, 2),)
+LARGE_ROI_RADIUS = 40.0  # pixels: about 10k vertices of the large case
 
 
 def arguments():
     argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
     repeat = int(argv[argv.index("--repeat") + 1]) if "--repeat" in argv else 3
-    return repeat, "--profile" in argv
+    return repeat, "--profile" in argv, "--large" in argv
 
 
-def build(name, cuts):
-    """The real mesh, its thinnest axis along z, fitted into the unit square, seen from +z."""
+def build(name, cuts, levels=0):
+    """The real mesh (``cuts`` triangulated subdivisions, or ``levels`` of Simple subdivision
+    applied), its thinnest axis along z, fitted into the unit square, seen from +z."""
     for obj in list(bpy.data.objects):
         if obj.type == 'MESH':
             bpy.data.objects.remove(obj)
@@ -68,6 +75,12 @@ def build(name, cuts):
         bmesh.ops.triangulate(bm, faces=bm.faces[:])
         bm.to_mesh(mesh)
         bm.free()
+    if levels:
+        modifier = obj.modifiers.new("Subdivide", 'SUBSURF')
+        modifier.subdivision_type = 'SIMPLE'
+        modifier.levels = modifier.render_levels = levels
+        with bpy.context.temp_override(object=obj, active_object=obj):
+            bpy.ops.object.modifier_apply(modifier=modifier.name)
     V = np.empty(len(mesh.vertices) * 3, dtype=np.float32)
     mesh.vertices.foreach_get("co", V)
     V = V.reshape(-1, 3).astype(np.float64)
@@ -107,11 +120,12 @@ def lit_stroke(obj, offset=(0.0, 0.0), length=60.0):
     raise RuntimeError(f"no lit stroke on {obj.name}")
 
 
-def run_stroke(points, value=0.7):
+def run_stroke(points, value=0.7, roi_radius=0.0):
     items = [{"name": "", "co": (float(u), float(v))} for u, v in points]
     start = time.perf_counter()
     result = bpy.ops.depict.shading_stroke(space='CAMERA', points=items, kind='SHADING', mode='MULTIPLY',
-                                           value=value, width=16.0, softness=0.5, light_source='VIEW')
+                                           value=value, width=16.0, softness=0.5, light_source='VIEW',
+                                           roi_radius=roi_radius)
     wall = time.perf_counter() - start
     assert result == {'FINISHED'}, result
     return wall
@@ -155,7 +169,8 @@ def time_preview(native, engine, views, obj, points, roi_vertices=10000):
 
 
 def main():
-    repeat, profile = arguments()
+    repeat, profile, large = arguments()
+    roi_radius = LARGE_ROI_RADIUS if large else 0.0
     name = bench_support.ensure_addon(__file__)
     package = sys.modules[name]
     native, engine, views = package.native, package.shading.engine, package.shading.views
@@ -171,31 +186,31 @@ def main():
     print("| mesh | vertices | ROI vertices | native, first | operator, first | ratio | native, next "
           "| operator, next | ratio | preview, tool's band | preview at about 10k ROI | its native split |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
-    for mesh_name, cuts in CASES:
+    for mesh_name, cuts, levels in LARGE_CASES if large else CASES:
         first, second = [], []
         for _ in range(repeat):
-            obj = build(mesh_name, cuts)
+            obj = build(mesh_name, cuts, levels)
             n = len(obj.data.vertices)
             points = lit_stroke(obj)
-            wall = run_stroke(points)
+            wall = run_stroke(points, roi_radius=roi_radius)
             first.append((wall, last["outcome"].seconds["total"], last["outcome"].roi_size))
             beside = lit_stroke(obj, offset=(40.0, 40.0))
-            wall = run_stroke(beside, 1.2)
+            wall = run_stroke(beside, 1.2, roi_radius)
             second.append((wall, last["outcome"].seconds["total"]))
         if profile:
             profiler = cProfile.Profile()
             profiler.enable()
-            run_stroke(lit_stroke(obj, offset=(-40.0, 40.0)))
+            run_stroke(lit_stroke(obj, offset=(-40.0, 40.0)), roi_radius=roi_radius)
             profiler.disable()
             text = io.StringIO()
             pstats.Stats(profiler, stream=text).sort_stats("cumulative").print_stats(25)
             print(text.getvalue())
-        obj = build(mesh_name, cuts)
+        obj = build(mesh_name, cuts, levels)
         band, band_roi, preview, preview_roi, split = time_preview(native, engine, views, obj, lit_stroke(obj))
         w1, n1, roi = min(first)
         w2, n2 = min(second)
         parts = ", ".join(f"{key} {1e3 * split[key]:.0f}" for key in ("refine", "trace", "build", "factor", "solve"))
-        print(f"| {mesh_name}{' subdivided' if cuts else ''} | {n:,} | {roi:,} | {1e3 * n1:.0f} ms "
+        print(f"| {mesh_name}{' subdivided' if cuts else ''}{f' (Simple x{levels})' if levels else ''} | {n:,} | {roi:,} | {1e3 * n1:.0f} ms "
               f"| {1e3 * w1:.0f} ms | {w1 / n1:.2f} | {1e3 * n2:.0f} ms | {1e3 * w2:.0f} ms | {w2 / n2:.2f} "
               f"| {1e3 * band:.0f} ms, {1 / band:.1f} Hz ({band_roi:,} vertices) "
               f"| {1e3 * preview:.0f} ms, {1 / preview:.1f} Hz ({preview_roi:,} vertices) | {parts} ms |", flush=True)
