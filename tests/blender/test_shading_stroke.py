@@ -8,12 +8,15 @@ rho(n) = <n, z>. Intensities are computed here in NumPy from the normals of
 the mesh Blender ends up with.
 """
 
+import importlib
+
 import bmesh
 import bpy
 import numpy as np
 import pytest
 
 from mesh_state import assert_unchanged, positions, snapshot
+from test_annotate_messages import Reports
 
 RESOLUTION = 400
 ORTHO_SCALE = 1.25      # world units across the image
@@ -381,3 +384,46 @@ def test_refinement_written_in_place_equals_the_bmesh_write(addon):
         assert (material, smooth) == P2[corners][:2], corners
         np.testing.assert_allclose(uv, P2[corners][2], atol=1e-5)
         np.testing.assert_allclose(tint, P2[corners][3], atol=1e-5)
+
+
+def test_a_stroke_on_a_mesh_wound_inward_names_the_fix(addon):
+    """An open sphere (one face gone) with its faces wound inward: the stroke sees no front, and
+    its refusal comes with the reason and the fix (Recalculate Outside), not only "the stroke
+    misses the mesh". Wound outward again, the same stroke applies with no warning."""
+    stroke_operator = importlib.import_module(addon.__name__ + ".shading.operators.stroke")
+    api = addon.shading.api
+    for obj in list(bpy.data.objects):
+        if obj.type == 'MESH':
+            bpy.data.objects.remove(obj)
+    bpy.ops.mesh.primitive_uv_sphere_add(segments=24, ring_count=12, radius=0.4)
+    obj = bpy.context.active_object
+    setup_camera()
+
+    def rewound(delete_bottom):
+        bm = bmesh.new()
+        bm.from_mesh(obj.data)
+        if delete_bottom:
+            bmesh.ops.delete(bm, geom=[min(bm.faces, key=lambda f: f.calc_center_median().z)], context='FACES')
+        bmesh.ops.reverse_faces(bm, faces=bm.faces[:])
+        bm.to_mesh(obj.data)
+        bm.free()
+        obj.data.update()
+
+    def stroke():
+        view, problem = api.stroke_view(bpy.context, 'CAMERA')
+        assert problem is None
+        line = np.array([(to_image(x), to_image(0.1)) for x in np.linspace(-0.25, 0.25, 20)])
+        params = api.build_params(bpy.context, bpy.context.scene.depict_shading, line * np.array(view[2]), view)
+        op = Reports()
+        return stroke_operator.run_stroke(op, bpy.context, params), op
+
+    rewound(delete_bottom=True)
+    before = snapshot(obj.data)
+    status, op = stroke()
+    assert status == {'CANCELLED'} and "misses the mesh" in op.of('ERROR')[0]
+    warning, = op.of('WARNING')
+    assert "'Sphere' looks inside out" in warning and "Recalculate Outside" in warning
+    assert_unchanged(before, snapshot(obj.data))
+    rewound(delete_bottom=False)
+    status, op = stroke()
+    assert status == {'FINISHED'} and op.of('WARNING') == [], op.log

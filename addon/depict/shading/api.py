@@ -122,9 +122,12 @@ def apply_and_record(core, obj, params, record=True, session=None):
         in_place = mesh.users == 1 and len(obj.vertex_groups) == 0
         outcome = engine.apply_stroke(core, mesh, params, session=session, in_place=in_place,
                                       loop_vertices=loop_vertices)
-    except Exception:
+    except Exception as error:
         if base is not None:
             bpy.data.meshes.remove(base)
+        if isinstance(error, ShadingFailure) and session is not None:
+            # A mesh that looks inside out is the likely reason: the report says so.
+            error.inward, session.inward = session.inward, None
         sessions.keep_session(obj, session)
         raise
     if record:

@@ -9,3 +9,4 @@ class ShadingFailure(Exception):
     def __init__(self, message, kind="invalid"):
         super().__init__(message)
         self.kind = kind
+        self.inward = None  # the mesh's inside-out warning (engine.Session.inward), when its session found one

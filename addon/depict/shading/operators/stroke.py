@@ -45,6 +45,8 @@ def run_stroke(operator, context, params, record=True):
         outcome, note = api.apply_and_record(core, obj, params, record)
     except ShadingFailure as failure:
         operator.report({'ERROR'}, f"Shading stroke on '{obj.name}' not applied: {failure}")
+        if failure.inward:
+            operator.report({'WARNING'}, failure.inward)
         return {'CANCELLED'}
     message = f"Shading stroke on '{obj.name}': {outcome.summary()}"
     if note:
