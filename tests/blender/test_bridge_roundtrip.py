@@ -86,19 +86,25 @@ def test_loop_arrays_are_the_loops_own(addon, mesh):
         assert mesh.attributes.get(".corner_vert") is not None, "the fast path is taken"
 
 
-def test_polygon_layout_tells_polygon_sizes_apart(addon):
+def test_polygon_sizes_are_the_polygons_own(addon, mesh):
+    """Counted from the loop triangles on Blender 4 and 5, read on Blender 3.4: the same as each
+    polygon's loop_total, one by one."""
+    assert addon.bridge.mesh.polygon_sizes(mesh).tolist() == [p.loop_total for p in mesh.polygons]
+
+
+def test_polygon_sizes_tell_apart_meshes_whose_loops_match(addon):
     """Two meshes with the same positions and the same loops' vertices, split into polygons of
-    4 + 3 and 3 + 4 corners: the texture cache's key (polygon_layout) tells them apart."""
+    4 + 3 and 3 + 4 corners: the texture cache's key (polygon_sizes) tells them apart."""
     V = [(0, 0, 0), (1, 0, 0), (2, 0, 0), (2, 1, 0), (1.5, 2, 0), (1, 1, 0), (0, 1, 0)]
-    layouts, loops = [], []
+    sizes, loops = [], []
     for faces in ([(0, 1, 5, 6), (1, 2, 3)], [(0, 1, 5), (6, 1, 2, 3)]):
-        mesh = bpy.data.meshes.new("layout")
+        mesh = bpy.data.meshes.new("sizes")
         mesh.from_pydata(V, [], faces)
         mesh.update()
-        layouts.append(addon.bridge.mesh.polygon_layout(mesh).tolist())
+        sizes.append(addon.bridge.mesh.polygon_sizes(mesh).tolist())
         loops.append([loop.vertex_index for loop in mesh.loops])
     assert loops[0] == loops[1]
-    assert layouts[0] != layouts[1]
+    assert sizes == [[4, 3], [3, 4]]
 
 
 def test_compact_drops_loose_geometry(addon):

@@ -128,27 +128,25 @@ def loop_edges(mesh):
     return _corner_ints(mesh, ".corner_edge", "edge_index")
 
 
-def polygon_layout(mesh):
-    """An int32 array that changes whenever a polygon's size does: each loop triangle's polygon
-    where that is one bulk copy (Blender 4 and 5: 0.5 ms for 840k triangles; a polygon of k corners
-    has k - 2 of them), else each polygon's loop count, read element by element (17-22 ms)."""
+def polygon_sizes(mesh):
+    """Each polygon's corner count, (polygons,) int32: counted from each loop triangle's polygon
+    where that is one bulk copy (Blender 4 and 5: a polygon of k corners has k - 2 triangles; 2 ms
+    for 840k triangles), else read polygon by polygon (17-22 ms)."""
     if _LOOP_TRIANGLE_POLYGONS:
         mesh.calc_loop_triangles()
-        layout = np.empty(len(mesh.loop_triangles), dtype=np.int32)
-        mesh.loop_triangle_polygons.foreach_get("value", layout)
-    else:
-        layout = np.empty(len(mesh.polygons), dtype=np.int32)
-        mesh.polygons.foreach_get("loop_total", layout)
-    return layout
+        polygons = np.empty(len(mesh.loop_triangles), dtype=np.int32)
+        mesh.loop_triangle_polygons.foreach_get("value", polygons)
+        return (np.bincount(polygons, minlength=len(mesh.polygons)) + 2).astype(np.int32)
+    sizes = np.empty(len(mesh.polygons), dtype=np.int32)
+    mesh.polygons.foreach_get("loop_total", sizes)
+    return sizes
 
 
 def polygon_loops(mesh):
     """Each polygon's first loop and loop count, two (polygons,) int32 arrays."""
     starts = np.empty(len(mesh.polygons), dtype=np.int32)
-    totals = np.empty(len(mesh.polygons), dtype=np.int32)
     mesh.polygons.foreach_get("loop_start", starts)
-    mesh.polygons.foreach_get("loop_total", totals)
-    return starts, totals
+    return starts, polygon_sizes(mesh)
 
 
 def triangulate(mesh):

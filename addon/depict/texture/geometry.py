@@ -58,18 +58,18 @@ _geometry = {}  # mesh pointer -> MeshGeometry
 def geometry(core, mesh):
     """The mesh's arrays, reusing the cached ones while nothing changed.
 
-    Positions, each loop's vertex and each polygon's size (polygon_layout)
-    decide Blender's loop triangles, so they are the key: an unchanged mesh
+    Positions, each loop's vertex and each polygon's size decide Blender's
+    loop triangles, so they are the key: an unchanged mesh
     is not triangulated again."""
     if mesh.is_editmode:
         raise TextureOperationError(f"Mesh '{mesh.name}' is in Edit Mode; switch to Object Mode first")
     V = bridge_mesh.read_positions_float32(mesh)
     loop_vertex = bridge_mesh.loop_vertices(mesh)
-    layout = bridge_mesh.polygon_layout(mesh)
+    sizes = bridge_mesh.polygon_sizes(mesh)
     # CRC-32 per array: 4x faster than a cryptographic digest (5 against 18 ms for 13 MB), and an
     # edit that changes an array still changes its checksum but for a chance of 2**-32.
-    checksums = tuple(zlib.crc32(np.ascontiguousarray(array).data) for array in (V, loop_vertex, layout))
-    key = (V.shape[0], len(mesh.polygons), loop_vertex.size) + checksums
+    checksums = tuple(zlib.crc32(np.ascontiguousarray(array).data) for array in (V, loop_vertex, sizes))
+    key = (V.shape[0], sizes.size, loop_vertex.size) + checksums
     pointer = mesh.as_pointer()
     cached = _geometry.get(pointer)
     if cached is not None and cached.key == key and cached.core is core:
@@ -77,8 +77,7 @@ def geometry(core, mesh):
     tris = bridge_mesh.triangulate(mesh)
     if tris.F.shape[0] == 0:
         raise TextureOperationError(f"Mesh '{mesh.name}' has no faces to put a texture on")
-    _, totals = bridge_mesh.polygon_loops(mesh)
-    loop_polygon = np.repeat(np.arange(totals.size, dtype=np.int32), totals)
+    loop_polygon = np.repeat(np.arange(sizes.size, dtype=np.int32), sizes)
     geo = MeshGeometry(core, tris, loop_vertex, loop_polygon, key)
     _geometry[pointer] = geo
     return geo
