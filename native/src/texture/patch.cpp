@@ -163,7 +163,8 @@ namespace {
 // Dijkstra along mesh edges from the source point, stopped at `limit`: every
 // vertex closer than `limit` gets its distance, the others keep +inf or an
 // upper bound >= limit. `reached` (if given) receives the vertices closer
-// than limit, nearest first. Its cost is that of the ball, not the mesh.
+// than limit, nearest first. Its search costs what the ball does (the distance
+// array is one value per mesh vertex).
 Eigen::VectorXd bounded_edge_distances(const geometry::TriangleMesh& mesh, const SurfacePoint& source, double limit,
                                        std::vector<int>* reached) {
   const Eigen::Vector3d w = checked_barycentric(source, mesh.num_faces(), "edge_distances");
@@ -208,7 +209,8 @@ double face_area(const Vertices& V, const Faces& F, int f) {
 }
 
 // Faces of the ball of `radius`, holes filled and pinches removed. Local:
-// the work is that of the ball and the holes it fills, whatever the mesh.
+// the searches cost what the ball and the holes it fills do, whatever the
+// mesh (its flag arrays are one per face and vertex).
 std::vector<int> ball_faces(const geometry::TriangleMesh& mesh, const SurfacePoint& source, double radius) {
   const Faces& F = mesh.faces();
   const Vertices& V = mesh.vertices();

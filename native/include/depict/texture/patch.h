@@ -83,7 +83,8 @@ Eigen::VectorXd edge_distances(const geometry::TriangleMesh& mesh, const Surface
 // component (a disk only if the component is). Throws TextureError:
 // kInvalidArgument (bad source, radius <= 0 or not finite), kNotADisk (the
 // ball reaches around a handle, or contains a hole of the mesh). Its cost
-// is that of the ball and the holes it fills, not of the mesh.
+// is that of the ball and the holes it fills, plus clearing a flag per mesh
+// face and vertex.
 Patch grow_disk_patch(const geometry::TriangleMesh& mesh, const SurfacePoint& source, double radius);
 
 // Checks a surface point: 0 <= face < num_faces, finite weights, each >=
